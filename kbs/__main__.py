@@ -1,0 +1,5 @@
+import sys
+
+from kbs.cli import main
+
+sys.exit(main())

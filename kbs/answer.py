@@ -1,0 +1,110 @@
+"""What an answer to "how do I reach X?" is: the contract between inference, storage and the CLI.
+
+The rule engine (``kbs/engine.py``) produces a :class:`RouteAnswer`; the knowledge base
+stores and loads it; ``ask``/``route`` print it as text or, with ``--json``, as
+:meth:`RouteAnswer.to_json` whose keys are a documented, stable schema (``docs/json.md``).
+Standard library only: answering from the knowledge base must stay light.
+
+Units: metres for lengths, degrees for angles (signed, positive right), pixels ``(col, row)``
+for ``*_px``, map metres ``(x, y)`` for ``*_m`` (see ``perception/model.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Step:
+    """One instruction. ``direction`` is a word from the direction bands (``straight``,
+    ``normal right``, ...) or ``start``/``arrive``; ``angle_deg`` the turn that starts the
+    step (0 for start); ``distance_m`` the walk after the turn; ``node`` where it starts."""
+
+    text: str
+    direction: str
+    angle_deg: float
+    distance_m: float
+    node: str | None = None
+
+
+@dataclass(frozen=True)
+class TargetDoor:
+    """The door of the target on the last corridor: its side for someone walking toward
+    the target and its 1-based ordinal among the doors on that side, in walking order."""
+
+    side: str
+    ordinal: int
+    door: str | None = None
+    of: int | None = None  # how many doors that side of the last corridor has up to the end
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One of the k shortest routes considered, and why it won or lost."""
+
+    nodes: tuple[str, ...]
+    length_m: float
+    turns: int
+    eligible: bool
+    chosen: bool
+    reason: str
+
+
+@dataclass(frozen=True)
+class Firing:
+    """One rule firing: which rule (file and line), on which facts, with what effect."""
+
+    order: int
+    rule: str
+    source: str | None
+    matched: tuple[str, ...]
+    asserted: tuple[str, ...] = ()
+    retracted: tuple[str, ...] = ()
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class RouteAnswer:
+    """The optimal route from ``origin`` to ``target`` with its directions."""
+
+    plan: str
+    origin: str
+    target: str
+    nodes: tuple[str, ...]
+    waypoints_px: tuple[tuple[float, float], ...]
+    waypoints_m: tuple[tuple[float, float], ...]
+    length_m: float
+    turns: int
+    steps: tuple[Step, ...]
+    target_door: TargetDoor | None
+    candidates: tuple[Candidate, ...]
+    rules_hash: str
+    firings: tuple[Firing, ...] = field(default=(), compare=False)
+
+    def text(self) -> str:
+        """The answer in plain language, one step a line, then the totals."""
+        lines = [f"{i}. {s.text}" for i, s in enumerate(self.steps, 1)]
+        lines.append(f"Total {self.length_m:.1f} m, {self.turns} turning"
+                     f"{'' if self.turns == 1 else 's'}.")
+        return "\n".join(lines)
+
+    def to_json(self) -> dict[str, Any]:
+        """The stable JSON schema (``docs/json.md``); extend it, never rename its keys."""
+        return {
+            "schema": SCHEMA_VERSION,
+            "plan": self.plan,
+            "from": self.origin,
+            "to": self.target,
+            "nodes": list(self.nodes),
+            "waypoints_px": [list(p) for p in self.waypoints_px],
+            "waypoints_m": [list(p) for p in self.waypoints_m],
+            "length_m": self.length_m,
+            "turns": self.turns,
+            "steps": [asdict(s) for s in self.steps],
+            "target_door": asdict(self.target_door) if self.target_door else None,
+            "candidates": [dict(asdict(c), nodes=list(c.nodes)) for c in self.candidates],
+            "rules_hash": self.rules_hash,
+        }

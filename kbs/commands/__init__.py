@@ -1,0 +1,1 @@
+"""Sub-commands of ``cogmap``; see :mod:`kbs.cli`. Each module: ``register(subparsers)``."""
