@@ -1,0 +1,672 @@
+"""The rule base: TOML files in ``rules/`` that a domain expert edits, loaded and checked.
+
+A rule file is data. cogmap reads numbers, words and tags from it and never executes
+anything in it; the engine's rules (``kbs/engine.py``) take their parameters from here.
+Five files make a rule base (``docs/rules.md``):
+
+* ``routing.toml``    k shortest paths, length tolerance, turning threshold, preference
+* ``directions.toml`` angle bands -> direction words; how steps are worded
+* ``doors.toml``      where the last corridor starts; the arrival sentence
+* ``policies.toml``   forbid / penalise / one-way by tag, per profile
+* ``profiles.toml``   who walks: minimum clear width (metres)
+
+:func:`load_rules` returns a :class:`RuleBase` or raises :class:`kbs.errors.RuleError` with
+every problem as ``(file, line, message)``; :func:`check_rules` returns that list.
+``RuleBase.hash`` is the sha256 of the canonical parsed content (comments and layout do not
+change it), recorded with every derived answer. Units: angles in degrees, lengths and widths
+in metres.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import os
+import re
+import string
+import tomllib
+from dataclasses import dataclass, field, fields
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+from kbs.errors import RuleError
+
+ENV_VAR = "COGMAP_RULES"
+FILES = ("routing.toml", "directions.toml", "doors.toml", "policies.toml", "profiles.toml")
+
+Problem = tuple[str, "int | None", str]
+
+
+# --------------------------------------------------------------------------- typed rules
+
+@dataclass(frozen=True)
+class Band:
+    """One direction band: |angle| in [min_deg, max_deg) (``closed_top``: up to 180 included)."""
+
+    name: str
+    min_deg: float
+    max_deg: float
+    right: str
+    left: str
+    merge: bool
+    source: str
+    closed_top: bool = False
+
+    def interval(self) -> str:
+        return f"[{self.min_deg:g}, {self.max_deg:g}{']' if self.closed_top else ')'}"
+
+    def contains(self, angle_deg: float) -> bool:
+        a = abs(angle_deg)
+        return self.min_deg <= a < self.max_deg or (self.closed_top and a == self.max_deg)
+
+    def word(self, angle_deg: float) -> str:
+        return self.left if angle_deg < 0 else self.right
+
+
+@dataclass(frozen=True)
+class Policy:
+    """Forbid, penalise or make one-way the edges (or doors) carrying ``tag``."""
+
+    name: str
+    applies_to: str          # "edge" | "door"
+    action: str              # "forbid" | "penalise" | "one_way"
+    source: str
+    tag: str | None = None
+    penalty_factor: float = 1.0
+    penalty_m: float = 0.0
+    direction: str = "forward"
+    profiles: tuple[str, ...] = ()
+    except_profiles: tuple[str, ...] = ()
+    where: tuple[tuple[str, Any], ...] = ()
+
+    def for_profile(self, profile: str) -> bool:
+        if self.profiles and profile not in self.profiles:
+            return False
+        return profile not in self.except_profiles
+
+
+@dataclass(frozen=True)
+class Profile:
+    name: str
+    min_clear_width_m: float
+    description: str
+    source: str
+
+
+@dataclass(frozen=True)
+class RuleBase:
+    """A loaded, checked rule base. ``files`` maps file name -> path; ``hash`` is sha256 hex."""
+
+    dir: Path
+    files: dict[str, Path]
+    data: dict[str, dict]
+    hash: str
+    lines: dict[tuple[str, str], int] = field(repr=False, default_factory=dict)
+    default: bool = False
+
+    # --- where things are written
+    def display(self, file: str) -> str:
+        """How a rule file is named in traces: ``rules/<file>`` for the packaged defaults."""
+        return f"rules/{file}" if self.default else str(self.dir / file)
+
+    def line(self, file: str, key: str) -> int | None:
+        return self.lines.get((file, key))
+
+    def source(self, file: str, key: str) -> str:
+        ln = self.line(file, key)
+        return f"{self.display(file)}:{ln}" if ln else self.display(file)
+
+    # --- routing
+    @property
+    def k(self) -> int:
+        return int(self.data["routing.toml"]["routing"]["k"])
+
+    @property
+    def tolerance(self) -> float:
+        return float(self.data["routing.toml"]["routing"]["tolerance"])
+
+    @property
+    def turning_threshold_deg(self) -> float:
+        return float(self.data["routing.toml"]["routing"]["turning_threshold_deg"])
+
+    @property
+    def prefer(self) -> str:
+        return self.data["routing.toml"]["routing"]["prefer"]
+
+    # --- directions
+    @cached_property
+    def bands(self) -> tuple[Band, ...]:
+        out = []
+        raw = sorted(enumerate(self.data["directions.toml"]["band"]), key=lambda t: t[1]["min_deg"])
+        for j, (i, b) in enumerate(raw):
+            out.append(Band(
+                name=b.get("name", f"band {i + 1}"), min_deg=float(b["min_deg"]),
+                max_deg=float(b["max_deg"]), right=b.get("right", b.get("word")),
+                left=b.get("left", b.get("word")), merge=bool(b.get("merge", False)),
+                source=self.source("directions.toml", f"band[{i}]"),
+                closed_top=(j == len(raw) - 1)))
+        return tuple(out)
+
+    def band_for(self, angle_deg: float) -> Band:
+        for b in self.bands:
+            if b.contains(angle_deg):
+                return b
+        raise ValueError(f"no band for {angle_deg}")  # impossible after check_rules
+
+    def text(self, key: str) -> str:
+        return self.data["directions.toml"]["text"][key]
+
+    # --- doors
+    @property
+    def doors(self) -> dict[str, Any]:
+        return self.data["doors.toml"]["doors"]
+
+    # --- policies and profiles
+    @cached_property
+    def policies(self) -> tuple[Policy, ...]:
+        out = []
+        for i, p in enumerate(self.data["policies.toml"].get("policy", [])):
+            out.append(Policy(
+                name=p["name"], applies_to=p["applies_to"], action=p["action"],
+                source=self.source("policies.toml", f"policy[{i}]"), tag=p.get("tag"),
+                penalty_factor=float(p.get("penalty_factor", 1.0)),
+                penalty_m=float(p.get("penalty_m", 0.0)), direction=p.get("direction", "forward"),
+                profiles=tuple(p.get("profiles", ())),
+                except_profiles=tuple(p.get("except_profiles", ())),
+                where=tuple(sorted(p.get("where", {}).items()))))
+        return tuple(out)
+
+    @cached_property
+    def profiles(self) -> dict[str, Profile]:
+        return {name: Profile(name, float(p.get("min_clear_width_m", 0.0)),
+                              p.get("description", ""),
+                              self.source("profiles.toml", f"profile.{name}"))
+                for name, p in self.data["profiles.toml"].get("profile", {}).items()}
+
+    @property
+    def default_profile(self) -> str:
+        return self.data["profiles.toml"]["default"]
+
+
+# --------------------------------------------------------------------------- schema
+
+@dataclass(frozen=True)
+class Key:
+    """What one key may hold. ``unit`` is "deg" or "m" (checked for plausible magnitudes)."""
+
+    type: str                      # int | float | str | bool | list[str] | table
+    required: bool = True
+    lo: float | None = None
+    hi: float | None = None
+    choices: tuple[str, ...] = ()
+    placeholders: tuple[str, ...] | None = None
+    unit: str | None = None
+    help: str = ""
+
+
+_ROUTING = {
+    "k": Key("int", lo=1, hi=50, help="how many shortest simple paths are candidates"),
+    "tolerance": Key("float", lo=1.0, hi=10.0,
+                     help="a factor >= 1: candidates longer than tolerance x shortest lose"),
+    "turning_threshold_deg": Key("float", lo=0, hi=180, unit="deg"),
+    "prefer": Key("str", choices=("fewest_turnings", "shortest")),
+}
+_BAND = {
+    "name": Key("str", required=False),
+    "min_deg": Key("float", lo=0, hi=180, unit="deg"),
+    "max_deg": Key("float", lo=0, hi=180, unit="deg"),
+    "word": Key("str", required=False),
+    "right": Key("str", required=False),
+    "left": Key("str", required=False),
+    "merge": Key("bool", required=False),
+}
+TEXT_PLACEHOLDERS = {
+    "start": ("origin", "distance"),
+    "turn": ("word", "distance", "angle", "node"),
+    "arrival": ("ordinal", "side", "door", "target", "of"),
+    "arrival_without_door": ("target",),
+}
+_TEXT = {k: Key("str", placeholders=v) for k, v in TEXT_PLACEHOLDERS.items()
+         if k in ("start", "turn")}
+_DOORS = {
+    "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
+    "ignore_tags": Key("list[str]", required=False),
+    "arrival": Key("str", placeholders=TEXT_PLACEHOLDERS["arrival"]),
+    "arrival_without_door": Key("str", placeholders=TEXT_PLACEHOLDERS["arrival_without_door"]),
+}
+_POLICY = {
+    "name": Key("str"),
+    "applies_to": Key("str", choices=("edge", "door")),
+    "tag": Key("str", required=False),
+    "action": Key("str", choices=("forbid", "penalise", "one_way")),
+    "penalty_factor": Key("float", required=False, lo=1.0, hi=1000.0),
+    "penalty_m": Key("float", required=False, lo=0.0, hi=100000.0, unit="m"),
+    "direction": Key("str", required=False, choices=("forward", "backward")),
+    "profiles": Key("list[str]", required=False),
+    "except_profiles": Key("list[str]", required=False),
+    "where": Key("table", required=False),
+}
+_PROFILE = {
+    "description": Key("str", required=False),
+    "min_clear_width_m": Key("float", lo=0.0, hi=5.0, unit="m"),
+}
+
+# Fact fields a policy's `where` may test (perception.model.Edge / Door, minus geometry).
+_NOT_TESTABLE = {"polyline_px", "centre_px", "centre_m"}
+
+
+def _fact_fields(kind: str) -> tuple[str, ...]:
+    from perception.model import Door, Edge
+    cls = Edge if kind == "edge" else Door
+    return tuple(f.name for f in fields(cls) if f.name not in _NOT_TESTABLE)
+
+
+# --------------------------------------------------------------------------- line numbers
+
+_HEADER = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
+_KEYLINE = re.compile(r"^\s*((?:\"[^\"]*\"|'[^']*'|[A-Za-z0-9_\-]+)"
+                      r"(?:\s*\.\s*(?:\"[^\"]*\"|'[^']*'|[A-Za-z0-9_\-]+))*)\s*=")
+
+
+def _unquote(part: str) -> str:
+    part = part.strip()
+    return part[1:-1] if len(part) >= 2 and part[0] in "\"'" and part[-1] == part[0] else part
+
+
+def scan_lines(text: str) -> dict[str, int]:
+    """Dotted key path -> 1-based line, from the raw text (tomllib keeps no positions).
+
+    Arrays of tables get an index: ``band[2].min_deg``; the header itself is ``band[2]``.
+    """
+    out: dict[str, int] = {}
+    counts: dict[str, int] = {}
+    prefix = ""
+    in_multiline = False
+    for n, line in enumerate(text.splitlines(), 1):
+        if in_multiline:  # skip the body of a multi-line string
+            if line.count('"""') % 2 == 1 or line.count("'''") % 2 == 1:
+                in_multiline = False
+            continue
+        m = _HEADER.match(line)
+        if m and "=" not in line.split("]")[0]:
+            name = ".".join(_unquote(p) for p in m.group(2).split("."))
+            if m.group(1) == "[[":
+                i = counts.get(name, -1) + 1
+                counts[name] = i
+                prefix = f"{name}[{i}]"
+            else:
+                prefix = name
+            out.setdefault(prefix, n)
+            continue
+        m = _KEYLINE.match(line)
+        if m:
+            key = ".".join(_unquote(p) for p in m.group(1).split("."))
+            out.setdefault(f"{prefix}.{key}" if prefix else key, n)
+            rest = line[m.end():]
+            if rest.count('"""') % 2 == 1 or rest.count("'''") % 2 == 1:
+                in_multiline = True
+    return out
+
+
+# --------------------------------------------------------------------------- checking
+
+def _type_ok(spec: Key, v: Any) -> bool:
+    if spec.type == "int":
+        return isinstance(v, int) and not isinstance(v, bool)
+    if spec.type == "float":
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+    if spec.type == "str":
+        return isinstance(v, str)
+    if spec.type == "bool":
+        return isinstance(v, bool)
+    if spec.type == "list[str]":
+        return isinstance(v, list) and all(isinstance(x, str) for x in v)
+    if spec.type == "table":
+        return isinstance(v, dict)
+    return False
+
+
+_TYPE_WORDS = {"int": "a whole number", "float": "a number", "str": "a quoted text",
+               "bool": "true or false", "list[str]": "a list of quoted words, e.g. [\"a\", \"b\"]",
+               "table": "a table, e.g. { kind = \"doorway\" }"}
+
+
+def _placeholder_problems(text: str, allowed: tuple[str, ...]) -> list[str]:
+    out = []
+    try:
+        parts = list(string.Formatter().parse(text))
+    except ValueError as exc:
+        return [f"unbalanced braces in {text!r} ({exc}); write {{{{ and }}}} for literal braces"]
+    for _lit, name, spec, conv in parts:
+        if name is None:
+            continue
+        if name not in allowed:
+            out.append(f"unknown placeholder {{{name}}}; this text can use "
+                       + ", ".join(f"{{{a}}}" for a in allowed))
+        elif spec or conv:
+            out.append(f"write {{{name}}} without a format or conversion; cogmap formats it")
+    return out
+
+
+class _Checker:
+    def __init__(self, file: str, display: str, lines: dict[str, int]):
+        self.file, self.display, self.lines = file, display, lines
+        self.problems: list[Problem] = []
+
+    def line(self, path: str) -> int | None:
+        while path:
+            if path in self.lines:
+                return self.lines[path]
+            path = path.rsplit(".", 1)[0] if "." in path else ""
+        return None
+
+    def add(self, path: str, msg: str) -> None:
+        self.problems.append((self.display, self.line(path), msg))
+
+    def table(self, path: str, value: Any, schema: dict[str, Key], what: str) -> None:
+        if not isinstance(value, dict):
+            self.add(path, f"{what} must be a table")
+            return
+        for key, v in value.items():
+            kp = f"{path}.{key}" if path else key
+            if key not in schema:
+                self.add(kp, self._unknown(key, schema, what))
+                continue
+            self.value(kp, key, v, schema[key])
+        for key, spec in schema.items():
+            if spec.required and key not in value:
+                self.add(path, f"{what} lacks `{key}`; add `{key} = ...`"
+                         + (f" ({spec.help})" if spec.help else ""))
+
+    def _unknown(self, key: str, schema: dict[str, Key], what: str) -> str:
+        stem = re.sub(r"_(cm|mm|m|km|ft|in|deg|degrees|rad|radians)$", "", key)
+        for known, spec in schema.items():
+            if spec.unit and re.sub(r"_(m|deg)$", "", known) == stem:
+                unit = "metres" if spec.unit == "m" else "degrees"
+                return f"unknown key `{key}`: write `{known}` in {unit}"
+        close = difflib.get_close_matches(key, list(schema), n=1)
+        hint = f"did you mean `{close[0]}`?" if close else \
+            "known keys: " + ", ".join(f"`{k}`" for k in schema)
+        return f"unknown key `{key}` in {what}; {hint}"
+
+    def value(self, path: str, key: str, v: Any, spec: Key) -> None:
+        if not _type_ok(spec, v):
+            got = type(v).__name__
+            extra = ""
+            if isinstance(v, str) and spec.type in ("int", "float"):
+                extra = " without quotes or units (the unit is in the key's name)"
+            self.add(path, f"`{key}` must be {_TYPE_WORDS[spec.type]}{extra}, not {got} {v!r}")
+            return
+        if spec.type in ("int", "float"):
+            if spec.unit == "deg" and not -360 <= v <= 360:
+                self.add(path, f"`{key}` = {v} is not an angle in degrees; use 0..180")
+                return
+            if spec.unit == "m" and spec.hi is not None and v > spec.hi and v <= spec.hi * 1000:
+                self.add(path, f"`{key}` = {v} is too large for metres (at most {spec.hi:g}); "
+                               f"was it centimetres or millimetres? write metres, e.g. 0.9")
+                return
+            if spec.lo is not None and v < spec.lo or spec.hi is not None and v > spec.hi:
+                self.add(path, f"`{key}` = {v} is out of range; use {spec.lo:g}..{spec.hi:g}"
+                         + (" degrees" if spec.unit == "deg" else
+                            " metres" if spec.unit == "m" else ""))
+        if spec.choices and v not in spec.choices:
+            self.add(path, f"`{key}` = {v!r} is not one of "
+                     + ", ".join(f'"{c}"' for c in spec.choices))
+        if spec.placeholders is not None and isinstance(v, str):
+            for msg in _placeholder_problems(v, spec.placeholders):
+                self.add(path, f"`{key}`: {msg}")
+
+
+def _check_routing(c: _Checker, data: dict) -> None:
+    c.table("", data, {"routing": Key("table")}, "routing.toml")
+    if isinstance(data.get("routing"), dict):
+        c.table("routing", data["routing"], _ROUTING, "[routing]")
+
+
+def _check_directions(c: _Checker, data: dict) -> None:
+    for key in data:
+        if key not in ("band", "text"):
+            c.add(key, c._unknown(key, {"band": Key("table"), "text": Key("table")},
+                                  "directions.toml"))
+    bands = data.get("band")
+    if not isinstance(bands, list) or not bands:
+        c.add("", "no direction bands; add [[band]] tables covering 0..180 degrees")
+    else:
+        good = []
+        for i, b in enumerate(bands):
+            path = f"band[{i}]"
+            n0 = len(c.problems)
+            c.table(path, b, _BAND, "[[band]]")
+            if not isinstance(b, dict):
+                continue
+            if "word" not in b and not ("right" in b and "left" in b):
+                c.add(path, "a band needs `word` (both sides) or both `right` and `left`")
+            if "word" in b and ("right" in b or "left" in b):
+                c.add(path, "give either `word` or `right`/`left`, not both")
+            if len(c.problems) == n0 and b["min_deg"] >= b["max_deg"]:
+                c.add(f"{path}.max_deg", f"`max_deg` ({b['max_deg']}) must be greater than "
+                                         f"`min_deg` ({b['min_deg']})")
+            elif len(c.problems) == n0:
+                good.append((i, b))
+        if len(good) == len(bands):
+            _check_coverage(c, good)
+    text = data.get("text")
+    if text is None:
+        c.add("", "no [text] table; add start = \"...\" and turn = \"...\"")
+    else:
+        c.table("text", text, _TEXT, "[text]")
+
+
+def _band_label(i: int, b: dict) -> str:
+    return f"band {b.get('name', i + 1)!r} [{b['min_deg']:g}, {b['max_deg']:g})"
+
+
+def _check_coverage(c: _Checker, bands: list[tuple[int, dict]]) -> None:
+    """|angle| bands must tile [0, 180]: sorted by min_deg, each starts where the last ended."""
+    order = sorted(bands, key=lambda t: (t[1]["min_deg"], t[1]["max_deg"]))
+    at = 0.0
+    prev = None
+    for i, b in order:
+        lo, hi = b["min_deg"], b["max_deg"]
+        if lo > at:
+            after = f"after {_band_label(*prev)}" if prev else "from 0"
+            c.add(f"band[{i}].min_deg",
+                  f"gap: no band covers |angle| in [{at:g}, {lo:g}) {after} and before "
+                  f"{_band_label(i, b)}; make one band end where the next begins")
+        elif lo < at:
+            c.add(f"band[{i}].min_deg",
+                  f"overlap: {_band_label(i, b)} and {_band_label(*prev)} both cover "
+                  f"[{lo:g}, {min(at, hi):g}); make one band end where the next begins")
+        if hi > at:
+            at, prev = hi, (i, b)
+    if at < 180:
+        c.add(f"band[{order[-1][0]}].max_deg",
+              f"gap: no band covers |angle| in [{at:g}, 180]; the last band must end at 180")
+
+
+def _check_doors(c: _Checker, data: dict) -> None:
+    c.table("", data, {"doors": Key("table")}, "doors.toml")
+    if isinstance(data.get("doors"), dict):
+        c.table("doors", data["doors"], _DOORS, "[doors]")
+
+
+def _check_policies(c: _Checker, data: dict, profiles: set[str] | None) -> None:
+    for key in data:
+        if key != "policy":
+            c.add(key, c._unknown(key, {"policy": Key("table")}, "policies.toml"))
+    pols = data.get("policy", [])
+    if not isinstance(pols, list):
+        c.add("policy", "policies are [[policy]] tables (double brackets)")
+        return
+    for i, p in enumerate(pols):
+        path = f"policy[{i}]"
+        n0 = len(c.problems)
+        c.table(path, p, _POLICY, "[[policy]]")
+        if not isinstance(p, dict) or len(c.problems) > n0:
+            continue
+        act = p["action"]
+        if "tag" not in p and "where" not in p:
+            c.add(path, "a policy needs `tag` or `where` to say what it applies to")
+        if act == "penalise" and "penalty_factor" not in p and "penalty_m" not in p:
+            c.add(path, "a penalise policy needs `penalty_factor` (>= 1) or `penalty_m` (metres)")
+        if act != "penalise" and ("penalty_factor" in p or "penalty_m" in p):
+            c.add(path, f"penalty keys only apply to action = \"penalise\", not {act!r}")
+        if act == "one_way" and "direction" not in p:
+            c.add(path, "a one_way policy needs direction = \"forward\" (u to v) or \"backward\"")
+        if act == "one_way" and p["applies_to"] != "edge":
+            c.add(f"{path}.applies_to", "one_way applies to edges: write applies_to = \"edge\"")
+        if act != "one_way" and "direction" in p:
+            c.add(f"{path}.direction", "`direction` only applies to action = \"one_way\"")
+        for key in ("profiles", "except_profiles"):
+            for name in p.get(key, []):
+                if profiles is not None and name not in profiles:
+                    c.add(f"{path}.{key}", f"unknown profile {name!r}; profiles.toml defines "
+                          + ", ".join(sorted(profiles)))
+        known = _fact_fields(p["applies_to"])
+        for fname, v in p.get("where", {}).items():
+            if fname not in known:
+                c.add(f"{path}.where", f"`where` tests {p['applies_to']} field {fname!r}, which "
+                      f"{p['applies_to']} facts do not have; fields: " + ", ".join(known))
+            elif not isinstance(v, (str, int, float, bool)):
+                c.add(f"{path}.where", f"`where.{fname}` must be a single value to compare")
+
+
+def _check_profiles(c: _Checker, data: dict) -> None:
+    for key in data:
+        if key not in ("default", "profile"):
+            c.add(key, c._unknown(key, {"default": Key("str"), "profile": Key("table")},
+                                  "profiles.toml"))
+    profs = data.get("profile")
+    if not isinstance(profs, dict) or not profs:
+        c.add("", "no profiles; add [profile.walker] with min_clear_width_m = 0.0")
+        return
+    for name, p in profs.items():
+        c.table(f"profile.{name}", p, _PROFILE, f"[profile.{name}]")
+    d = data.get("default")
+    if d is None:
+        c.add("", "no `default` profile; add default = \"" + next(iter(profs)) + "\"")
+    elif not isinstance(d, str) or d not in profs:
+        c.add("default", f"default = {d!r} names no profile; one of " + ", ".join(profs))
+
+
+def _read(dir: Path, display) -> tuple[dict, dict, list[Problem]]:
+    data, lines, problems = {}, {}, []
+    if not dir.is_dir():
+        return data, lines, [(str(dir), None, "not a directory of rule files; "
+                                              "create one with `cogmap rules init DIR`")]
+    for name in FILES:
+        path = dir / name
+        if not path.is_file():
+            problems.append((display(name), None, "missing; copy it from the defaults "
+                                                  "(`cogmap rules init DIR`)"))
+            continue
+        text = path.read_text(encoding="utf-8")
+        try:
+            data[name] = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            m = re.search(r"line (\d+)", str(exc))
+            problems.append((display(name), int(m.group(1)) if m else None,
+                             f"not valid TOML: {exc}"))
+            continue
+        for key, ln in scan_lines(text).items():
+            lines[(name, key)] = ln
+    for path in sorted(dir.glob("*.toml")):
+        if path.name not in FILES:
+            problems.append((display(path.name), None,
+                             "unknown rule file; cogmap reads " + ", ".join(FILES)))
+    return data, lines, problems
+
+
+def _check_all(data: dict, lines: dict, display) -> list[Problem]:
+    problems: list[Problem] = []
+    profiles = None
+    if isinstance(data.get("profiles.toml", {}).get("profile"), dict):
+        profiles = set(data["profiles.toml"]["profile"])
+    checks = {"routing.toml": _check_routing, "directions.toml": _check_directions,
+              "doors.toml": _check_doors, "profiles.toml": _check_profiles}
+    for name in FILES:
+        if name not in data:
+            continue
+        file_lines = {k: v for (f, k), v in lines.items() if f == name}
+        c = _Checker(name, display(name), file_lines)
+        if name == "policies.toml":
+            _check_policies(c, data[name], profiles)
+        else:
+            checks[name](c, data[name])
+        problems.extend(c.problems)
+    return problems
+
+
+# --------------------------------------------------------------------------- public API
+
+def default_rules_dir() -> Path:
+    """The packaged defaults: ``kbs/default_rules`` in an installed wheel, else ``<repo>/rules``."""
+    here = Path(__file__).resolve().parent
+    packaged = here / "default_rules"
+    return packaged if packaged.is_dir() else here.parent / "rules"
+
+
+def resolve_rules_dir(dir: str | os.PathLike | None = None) -> tuple[Path, bool]:
+    """``dir``, else ``$COGMAP_RULES``, else the defaults; and whether it is the defaults."""
+    if dir is None:
+        dir = os.environ.get(ENV_VAR) or None
+    if dir is None:
+        return default_rules_dir(), True
+    p = Path(dir)
+    try:
+        is_default = p.resolve() == default_rules_dir().resolve()
+    except OSError:
+        is_default = False
+    return p, is_default
+
+
+def _display_fn(dir: Path, is_default: bool):
+    return (lambda f: f"rules/{f}") if is_default else (lambda f: str(dir / f))
+
+
+def check_rules(dir: str | os.PathLike | None = None) -> list[Problem]:
+    """Every problem of the rule base in ``dir`` as ``(file, line, message)``; [] if sound."""
+    path, is_default = resolve_rules_dir(dir)
+    display = _display_fn(path, is_default)
+    data, lines, problems = _read(path, display)
+    return problems + _check_all(data, lines, display)
+
+
+def canonical_hash(data: dict) -> str:
+    blob = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(blob.encode("utf-8")).hexdigest()
+
+
+def load_rules(dir: str | os.PathLike | None = None) -> RuleBase:
+    """Load and check the rule base; raise :class:`RuleError` listing every problem.
+
+    ``dir`` None -> ``$COGMAP_RULES`` or the packaged defaults (:func:`default_rules_dir`).
+    """
+    path, is_default = resolve_rules_dir(dir)
+    display = _display_fn(path, is_default)
+    data, lines, problems = _read(path, display)
+    problems += _check_all(data, lines, display)
+    if problems:
+        raise RuleError(problems)
+    return RuleBase(dir=path, files={n: path / n for n in FILES}, data=data,
+                    hash=canonical_hash(data), lines=lines, default=is_default)
+
+
+def add_rules_argument(parser) -> None:
+    """Add ``--rules DIR`` to an argparse parser (default: $COGMAP_RULES or the defaults)."""
+    parser.add_argument("--rules", metavar="DIR", default=None,
+                        help=f"rule base directory (default: ${ENV_VAR} or the bundled "
+                             "rules; make an editable copy with `cogmap rules init DIR`)")
+
+
+def fill(template: str, **values: Any) -> str:
+    """Fill ``{name}`` placeholders of a checked rule-file text; nothing else is interpreted."""
+    out = []
+    for lit, name, _spec, _conv in string.Formatter().parse(template):
+        out.append(lit)
+        if name is not None:
+            v = values.get(name)
+            out.append("" if v is None else str(v))
+    return "".join(out)
