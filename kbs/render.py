@@ -1,0 +1,482 @@
+"""The route drawn on the plan: one PNG a user can look at instead of reading the steps.
+
+:func:`render_route` draws, over the plan image: the walkable spaces lightly tinted (rooms
+and corridors in two pale colours); the medial axis (every edge's centre-line polyline);
+the nodes (junctions and turnings red, as in the paper's Fig. 7; doors, rooms, entrances and
+dead ends in their own colours); the other candidate routes faintly; the chosen route
+boldly in :data:`ROUTE_BGR`; the doors passed on each side numbered ``L1, L2, ..`` /
+``R1, R2, ..`` (the count restarts at every step, as the text counts them); the step numbers
+of the text at the nodes where the steps start; and, in a panel to the right of the plan, a
+legend, a scale bar in metres and the steps' text.
+
+Coordinates: plan pixels ``(col, row)``, origin top-left, the centre of pixel ``(c, r)`` at
+``(c, r)``. The picture shows the plan ``zoom`` times enlarged (nearest neighbour) in its
+top-left corner, so plan pixel ``(c, r)`` is drawn at picture pixel
+:func:`to_picture` ``((c, r), zoom)``; the panel lies at columns ``>= zoom * cols``.
+
+OpenCV is imported here; nothing on the ``ask`` path imports this module unless a picture is
+asked for (``--png``).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import cv2
+import numpy as np
+
+from kbs.answer import RouteAnswer
+from perception.model import Edge, PlanModel, Point, side_of
+
+# Colours are BGR. The route's colour is used by nothing else in the plan area, so a
+# picture can be checked (and read) by it.
+ROUTE_BGR = (230, 60, 20)
+CANDIDATE_BGR = (210, 130, 190)
+AXIS_BGR = (150, 120, 40)
+NODE_BGR = {
+    "junction": (0, 0, 220),
+    "turning": (0, 0, 220),
+    "door": (0, 140, 255),
+    "room": (40, 150, 0),
+    "entrance": (200, 0, 200),
+    "dead_end": (120, 120, 120),
+}
+STEP_BGR = (90, 20, 0)
+ROOM_TINT_BGR = (170, 235, 250)
+CORRIDOR_TINT_BGR = (250, 225, 180)
+TINT_ALPHA = 0.45
+CANDIDATE_ALPHA = 0.55
+PANEL_WIDTH = 330
+_FONT = cv2.FONT_HERSHEY_SIMPLEX
+_SHIFT = 4  # fixed-point bits for sub-pixel drawing
+_ONE = 1 << _SHIFT
+
+
+def zoom_for(shape: Sequence[int]) -> int:
+    """The integer enlargement :func:`render_route` uses by default for a plan of ``shape``
+    (rows, cols): small plans are enlarged so their labels stay readable."""
+    side = max(int(shape[0]), int(shape[1]))
+    return max(1, min(4, 900 // max(side, 1)))
+
+
+def to_picture(p: Point, zoom: int) -> tuple[float, float]:
+    """Plan pixel ``(col, row)`` -> picture pixel ``(col, row)`` at enlargement ``zoom``."""
+    return ((p[0] + 0.5) * zoom - 0.5, (p[1] + 0.5) * zoom - 0.5)
+
+
+def render_route(image: np.ndarray, model: PlanModel, answer: RouteAnswer | None = None, *,
+                 candidates: bool = True, zoom: int | None = None) -> np.ndarray:
+    """The plan with its cognitive map and, if given, ``answer``'s route: a BGR ``uint8``
+    array of ``zoom * rows`` rows (at least the legend's height) and
+    ``zoom * cols + PANEL_WIDTH`` columns.
+
+    ``image`` is the plan (grey, BGR or BGRA, the shape ``model.shape``); ``candidates``
+    draws the routes the engine considered but did not choose; ``zoom`` defaults to
+    :func:`zoom_for` of the plan's shape.
+    """
+    z = zoom_for(model.shape) if zoom is None else int(zoom)
+    plan = _base(image, model, z)
+    scale = _text_scale(z, model.shape)
+
+    _draw_axis(plan, model, z, scale)
+    if answer is not None and candidates:
+        _draw_candidates(plan, model, answer, z, scale)
+    if answer is not None:
+        _draw_polyline(plan, answer.waypoints_px, z, ROUTE_BGR, max(3, round(4 * scale)))
+    _draw_nodes(plan, model, z, scale, answer)
+    if answer is not None:
+        _draw_route_doors(plan, model, answer, z, scale)
+        _draw_steps(plan, model, answer, z, scale)
+        _draw_ends(plan, model, answer, z, scale)
+    panel = _panel(model, answer, z, plan.shape[0])
+    rows = max(plan.shape[0], panel.shape[0])
+    out = np.full((rows, plan.shape[1] + panel.shape[1], 3), 255, np.uint8)
+    out[: plan.shape[0], : plan.shape[1]] = plan
+    out[: panel.shape[0], plan.shape[1]:] = panel
+    return out
+
+
+def write_png(path: str | Path, picture: np.ndarray) -> Path:
+    """Write ``picture`` (BGR or grey ``uint8``) as a PNG at ``path``; returns the path."""
+    path = Path(path)
+    if path.parent and not path.parent.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+    ok, buf = cv2.imencode(".png", picture, [cv2.IMWRITE_PNG_COMPRESSION, 9])
+    if not ok:
+        raise OSError(f"{path}: OpenCV could not encode the picture as PNG")
+    path.write_bytes(buf.tobytes())
+    return path
+
+
+def route_polyline(model: PlanModel, nodes: Sequence[str]) -> list[Point]:
+    """The centre-line polyline (plan pixels) of a walk through ``nodes``, following each
+    edge's own polyline (the shortest edge where two join the same nodes)."""
+    by_pair = _edges_by_pair(model)
+    pts: list[Point] = []
+    for a, b in zip(nodes, nodes[1:]):
+        edge = by_pair.get((a, b))
+        if edge is None:
+            seg = [model.nodes[a].px, model.nodes[b].px] if a in model.nodes and b in model.nodes else []
+        else:
+            seg = list(edge.polyline_px) if edge.u == a else list(reversed(edge.polyline_px))
+        pts.extend(seg if not pts else seg[1:])
+    return pts
+
+
+def route_doors(model: PlanModel, answer: RouteAnswer) -> list[tuple[str, str]]:
+    """The doors the route passes, in walking order, as ``(door id, label)`` where the label
+    is ``L<n>``/``R<n>``: the n-th door on that side since the current step began, as the
+    text counts them. A door the route leaves a room by is not counted; the door it enters
+    the target by is. Sides are seen walking the route (:func:`perception.model.side_of`
+    of the door's opening against the walk past its node)."""
+    door_at = {d.node: d for d in model.doors.values() if d.node}
+    by_pair = _edges_by_pair(model)
+    step_starts = {s.node for s in answer.steps[1:] if s.node}
+    counts = {"left": 0, "right": 0}
+    out: list[tuple[str, str]] = []
+    nodes = [n for n in answer.nodes if n in model.nodes]
+    for i, nid in enumerate(nodes):
+        if i > 0 and nid in step_starts:
+            counts = {"left": 0, "right": 0}
+        door = door_at.get(nid)
+        if door is None or i == 0:
+            continue
+        came = by_pair.get((nodes[i - 1], nid))
+        if came is not None and came.kind == "doorway":
+            continue  # walked out of a room through it
+        before = model.nodes[nodes[i - 1]].px
+        here = model.nodes[nid].px
+        nxt = by_pair.get((nid, nodes[i + 1])) if i + 1 < len(nodes) else None
+        if nxt is not None and nxt.kind != "doorway":
+            side = side_of(before, model.nodes[nodes[i + 1]].px, door.centre_px)
+        else:  # the route turns into the door here: its side on the approach
+            side = side_of(before, here, door.centre_px)
+        counts[side] += 1
+        out.append((door.id, f"{side[0].upper()}{counts[side]}"))
+    return out
+
+
+# --- drawing ------------------------------------------------------------------------------
+
+def _base(image: np.ndarray, model: PlanModel, z: int) -> np.ndarray:
+    img = np.asarray(image)
+    if img.ndim == 3 and img.shape[2] == 4:
+        img = cv2.cvtColor(img, cv2.COLOR_BGRA2GRAY)
+    elif img.ndim == 3:
+        img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    if img.dtype != np.uint8:
+        img = cv2.normalize(img, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
+    if tuple(img.shape[:2]) != tuple(model.shape[:2]):
+        img = cv2.resize(img, (model.shape[1], model.shape[0]), interpolation=cv2.INTER_AREA)
+    # soften the drawing so the map's colours stand out; walls stay dark
+    grey = (96 + img.astype(np.float32) * (159 / 255)).astype(np.uint8)
+    base = cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR)
+    labels = model.labels
+    if labels is not None:
+        labels = np.asarray(labels)
+        kind_of = {s.label: s.kind for s in model.spaces.values()}
+        lut = np.zeros(int(labels.max()) + 1 if labels.size else 1, np.uint8)
+        for lab, kind in kind_of.items():
+            if 0 < lab < lut.size:
+                lut[lab] = 1 if kind == "room" else 2
+        cls = lut[np.clip(labels, 0, lut.size - 1)]
+        cls[labels <= 0] = 0
+        for value, tint in ((1, ROOM_TINT_BGR), (2, CORRIDOR_TINT_BGR)):
+            m = cls == value
+            base[m] = (base[m] * (1 - TINT_ALPHA) + np.array(tint) * TINT_ALPHA).astype(np.uint8)
+    if z != 1:
+        base = cv2.resize(base, None, fx=z, fy=z, interpolation=cv2.INTER_NEAREST)
+    return np.ascontiguousarray(base)
+
+
+def _text_scale(z: int, shape: Sequence[int]) -> float:
+    # symbols grow with the enlargement and, for big plans, a little with their size
+    side = max(shape[0], shape[1]) * z
+    return max(1.0, side / 900) if z == 1 else max(1.0, z / 1.5)
+
+
+def _fixed(pts: Iterable[Point], z: int) -> np.ndarray:
+    return np.array([[round(c * _ONE), round(r * _ONE)] for c, r in
+                     (to_picture(p, z) for p in pts)], np.int32)
+
+
+def _draw_polyline(img, pts, z, colour, thickness):
+    pts = list(pts)
+    if len(pts) >= 2:
+        cv2.polylines(img, [_fixed(pts, z)], False, colour, int(thickness), cv2.LINE_AA, _SHIFT)
+
+
+def _draw_axis(img, model, z, scale):
+    t = max(1, round(scale))
+    polys = [_fixed(e.polyline_px, z) for e in model.edges.values() if len(e.polyline_px) >= 2]
+    if polys:
+        # crisp, not anti-aliased: a one-pixel centre line is exactly where it is drawn
+        cv2.polylines(img, polys, False, AXIS_BGR, t, cv2.LINE_8, _SHIFT)
+
+
+def _draw_candidates(img, model, answer, z, scale):
+    others = [c for c in answer.candidates if not c.chosen and len(c.nodes) >= 2]
+    if not others:
+        return
+    layer = img.copy()
+    for c in others:
+        _draw_polyline(layer, route_polyline(model, c.nodes), z, CANDIDATE_BGR,
+                       max(2, round(3 * scale)))
+    cv2.addWeighted(layer, CANDIDATE_ALPHA, img, 1 - CANDIDATE_ALPHA, 0, dst=img)
+
+
+def _draw_nodes(img, model, z, scale, answer):
+    r = max(3, round(3.5 * scale))
+    for node in model.nodes.values():
+        colour = NODE_BGR.get(node.kind)
+        if colour is None:
+            continue
+        c, rr = to_picture(node.px, z)
+        centre = (round(c * _ONE), round(rr * _ONE))
+        if node.kind == "junction":
+            h = r * _ONE
+            cv2.rectangle(img, (centre[0] - h, centre[1] - h), (centre[0] + h, centre[1] + h),
+                          colour, -1, cv2.LINE_AA, _SHIFT)
+        elif node.kind == "door":
+            _diamond(img, (c, rr), r + 1, colour)
+        else:
+            cv2.circle(img, centre, r * _ONE, colour, -1, cv2.LINE_AA, _SHIFT)
+    # door openings themselves, a short tick across each
+    for door in model.doors.values():
+        c, rr = to_picture(door.centre_px, z)
+        cv2.circle(img, (round(c * _ONE), round(rr * _ONE)), max(2, r - 1) * _ONE,
+                   NODE_BGR["door"], max(1, round(scale)), cv2.LINE_AA, _SHIFT)
+    # room names, small, at their label points
+    fs = 0.35 * scale
+    named = [(s.name, s.label_px) for s in model.spaces.values() if s.kind == "room" and s.name]
+    named += [(e.name, e.px) for e in model.entrances.values() if e.name]
+    if not model.entrances:
+        named += [(n.name, n.px) for n in model.nodes.values() if n.kind == "entrance" and n.name]
+    for name, p in named:
+        c, rr = to_picture(p, z)
+        _text(img, name, (c + r + 2, rr - r - 2), fs, (60, 60, 60), 1)
+
+
+def _draw_route_doors(img, model, answer, z, scale):
+    fs = 0.42 * scale
+    by_pair = _edges_by_pair(model)
+    nodes = answer.nodes
+    entered = {a for a, b in zip(nodes, nodes[1:])
+               if (e := by_pair.get((a, b))) is not None and e.kind == "doorway"}
+    for door_id, label in route_doors(model, answer):
+        door = model.doors[door_id]
+        node = model.nodes.get(door.node) if door.node else None
+        c, r = to_picture(door.centre_px, z)
+        if node is not None:
+            nc, nr = to_picture(node.px, z)
+            dx, dy = c - nc, r - nr
+            n = math.hypot(dx, dy) or 1.0
+            dx, dy = dx / n, dy / n
+            if door.node in entered:
+                dx, dy = -dy, dx  # the route goes through this door: label beside it
+                c, r = c + dx * 16 * scale, r + dy * 16 * scale
+            else:  # beyond the door, away from the route
+                c, r = c + dx * 10 * scale, r + dy * 10 * scale
+        _label_box(img, label, (c, r), fs, (0, 90, 200))
+
+
+def _draw_steps(img, model, answer, z, scale):
+    fs = 0.45 * scale
+    for i, step in enumerate(answer.steps, 1):
+        node = model.nodes.get(step.node) if step.node else None
+        if node is None:
+            continue
+        c, r = to_picture(node.px, z)
+        # offset the disc a little so the node below stays visible
+        _disc_label(img, str(i), (c - 10 * scale, r - 10 * scale), fs)
+
+
+def _draw_ends(img, model, answer, z, scale):
+    """Rings around the start (magenta) and the target (red); their names are in the panel."""
+    for name, p, colour in (
+        (answer.origin, answer.waypoints_px[0] if answer.waypoints_px else None, (200, 0, 200)),
+        (answer.target, answer.waypoints_px[-1] if answer.waypoints_px else None, (0, 0, 200)),
+    ):
+        if p is None:
+            continue
+        c, r = to_picture(p, z)
+        cv2.circle(img, (round(c * _ONE), round(r * _ONE)), round(7 * scale) * _ONE, colour,
+                   max(2, round(2 * scale)), cv2.LINE_AA, _SHIFT)
+
+
+def _diamond(img, centre, r, colour):
+    c, rr = centre
+    pts = np.array([[c, rr - r], [c + r, rr], [c, rr + r], [c - r, rr]]) * _ONE
+    cv2.fillPoly(img, [pts.round().astype(np.int32)], colour, cv2.LINE_AA, _SHIFT)
+
+
+def _text(img, text, org, fs, colour, thickness=1):
+    (w, h), _ = cv2.getTextSize(text, _FONT, fs, thickness)
+    # keep it inside the picture
+    org = (int(round(min(max(org[0], 2), img.shape[1] - w - 2))),
+           int(round(min(max(org[1], h + 2), img.shape[0] - 4))))
+    cv2.putText(img, text, org, _FONT, fs, (255, 255, 255), thickness + 2, cv2.LINE_AA)
+    cv2.putText(img, text, org, _FONT, fs, colour, thickness, cv2.LINE_AA)
+
+
+def _label_box(img, text, centre, fs, colour):
+    (w, h), base = cv2.getTextSize(text, _FONT, fs, 1)
+    x0, y0 = int(round(centre[0] - w / 2)) - 2, int(round(centre[1] - h / 2)) - 2
+    x0 = min(max(x0, 0), img.shape[1] - w - 5)
+    y0 = min(max(y0, 0), img.shape[0] - h - base - 3)
+    cv2.rectangle(img, (x0, y0), (x0 + w + 4, y0 + h + base + 2), (255, 255, 255), -1)
+    cv2.rectangle(img, (x0, y0), (x0 + w + 4, y0 + h + base + 2), colour, 1)
+    cv2.putText(img, text, (x0 + 2, y0 + h + 2), _FONT, fs, colour, 1, cv2.LINE_AA)
+
+
+def _disc_label(img, text, centre, fs):
+    (w, h), _ = cv2.getTextSize(text, _FONT, fs, 1)
+    rad = max(w, h) // 2 + 4
+    c = (int(round(centre[0])), int(round(centre[1])))
+    cv2.circle(img, c, rad, STEP_BGR, -1, cv2.LINE_AA)
+    cv2.circle(img, c, rad, (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(img, text, (c[0] - w // 2, c[1] + h // 2), _FONT, fs, (255, 255, 255), 1,
+                cv2.LINE_AA)
+
+
+# --- the panel: legend, scale bar, steps ----------------------------------------------------
+
+def _panel(model: PlanModel, answer: RouteAnswer | None, z: int, plan_rows: int) -> np.ndarray:
+    w = PANEL_WIDTH
+    lines: list[tuple] = []  # (kind, payload)
+    title = model.name
+    lines.append(("title", title))
+    if answer is not None:
+        lines.append(("text", f"{answer.origin} -> {answer.target}"))
+        lines.append(("text", f"{answer.length_m:.1f} m, {answer.turns} turning"
+                              f"{'' if answer.turns == 1 else 's'}"))
+    lines.append(("gap", None))
+    if answer is not None:
+        lines.append(("line", (ROUTE_BGR, 4, "chosen route")))
+        if any(not c.chosen for c in answer.candidates):
+            lines.append(("line", (_faint(CANDIDATE_BGR), 3, "other candidates")))
+    lines.append(("line", (AXIS_BGR, 1, "medial axis (centre lines)")))
+    lines.append(("swatch", (_tint(CORRIDOR_TINT_BGR), "corridor (walkable)")))
+    lines.append(("swatch", (_tint(ROOM_TINT_BGR), "room (walkable)")))
+    kinds_present = {n.kind for n in model.nodes.values()}
+    for kind, text in (("junction", "junction"), ("turning", "turning"),
+                       ("door", "door (on the centre line)"), ("room", "room centre"),
+                       ("entrance", "entrance / start place"), ("dead_end", "dead end")):
+        if kind in kinds_present:
+            lines.append(("node", (kind, text)))
+    if answer is not None:
+        lines.append(("step", "step number (see below)"))
+        lines.append(("door_label", "L1/R1: doors passed, per side"))
+    lines.append(("gap", None))
+    lines.append(("scale", None))
+    if answer is not None:
+        lines.append(("gap", None))
+        for i, s in enumerate(answer.steps, 1):
+            for j, part in enumerate(_wrap(f"{i}. {s.text}", w - 24, 0.4)):
+                lines.append(("text", ("   " if j else "") + part))
+
+    height = 20 + sum(24 if k in ("title",) else 10 if k == "gap" else 20 for k, _ in lines)
+    panel = np.full((max(height + 10, plan_rows), w, 3), 255, np.uint8)
+    cv2.line(panel, (0, 0), (0, panel.shape[0] - 1), (200, 200, 200), 1)
+    y = 22
+    x = 14
+    for kind, payload in lines:
+        if kind == "title":
+            cv2.putText(panel, payload[:30], (x, y), _FONT, 0.6, (0, 0, 0), 1, cv2.LINE_AA)
+            y += 24
+            continue
+        if kind == "gap":
+            y += 10
+            continue
+        if kind == "text":
+            cv2.putText(panel, payload, (x, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
+        elif kind == "line":
+            colour, t, text = payload
+            cv2.line(panel, (x, y - 5), (x + 30, y - 5), colour, t, cv2.LINE_AA)
+            cv2.putText(panel, text, (x + 40, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
+        elif kind == "swatch":
+            colour, text = payload
+            cv2.rectangle(panel, (x, y - 12), (x + 30, y + 1), colour, -1)
+            cv2.rectangle(panel, (x, y - 12), (x + 30, y + 1), (160, 160, 160), 1)
+            cv2.putText(panel, text, (x + 40, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
+        elif kind == "node":
+            nk, text = payload
+            col = NODE_BGR[nk]
+            cx, cy = x + 15, y - 5
+            if nk == "junction":
+                cv2.rectangle(panel, (cx - 4, cy - 4), (cx + 4, cy + 4), col, -1)
+            elif nk == "door":
+                _diamond(panel, (cx, cy), 5, col)
+            else:
+                cv2.circle(panel, (cx, cy), 4, col, -1, cv2.LINE_AA)
+            cv2.putText(panel, text, (x + 40, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
+        elif kind == "step":
+            _disc_label(panel, "1", (x + 15, y - 5), 0.4)
+            cv2.putText(panel, payload, (x + 40, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
+        elif kind == "door_label":
+            _label_box(panel, "L1", (x + 15, y - 5), 0.4, (0, 90, 200))
+            cv2.putText(panel, payload, (x + 40, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
+        elif kind == "scale":
+            _scale_bar(panel, (x, y), model.scale.m_per_px / z, w - 2 * x)
+        y += 20
+    return panel
+
+
+def _scale_bar(panel, org, m_per_picture_px, max_px):
+    """A bar of a round number of metres, about half the panel wide."""
+    target_m = 0.5 * max_px * m_per_picture_px
+    length_m = _round_length(target_m)
+    px = int(round(length_m / m_per_picture_px))
+    x, y = org
+    cv2.rectangle(panel, (x, y - 8), (x + px, y - 2), (0, 0, 0), -1)
+    half = px // 2
+    cv2.rectangle(panel, (x + 1, y - 7), (x + half, y - 3), (255, 255, 255), -1)
+    label = f"{length_m:g} m"
+    cv2.putText(panel, label, (x + px + 8, y), _FONT, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+
+
+def _round_length(m: float) -> float:
+    """The largest 1, 2 or 5 times a power of ten not above ``m`` (at least a tiny one)."""
+    if m <= 0:
+        return 1.0
+    e = math.floor(math.log10(m))
+    for f in (5, 2, 1):
+        if f * 10 ** e <= m:
+            return float(f * 10 ** e)
+    return float(10 ** e)
+
+
+def _wrap(text: str, width_px: int, fs: float) -> list[str]:
+    words, out, cur = text.split(), [], ""
+    for word in words:
+        trial = f"{cur} {word}".strip()
+        if cv2.getTextSize(trial, _FONT, fs, 1)[0][0] > width_px and cur:
+            out.append(cur)
+            cur = word
+        else:
+            cur = trial
+    if cur:
+        out.append(cur)
+    return out
+
+
+def _faint(colour):
+    return tuple(int(round(c * CANDIDATE_ALPHA + 255 * (1 - CANDIDATE_ALPHA))) for c in colour)
+
+
+def _tint(colour):
+    grey = 96 + 159  # the softened white of the plan
+    return tuple(int(grey * (1 - TINT_ALPHA) + c * TINT_ALPHA) for c in colour)
+
+
+# --- graph helpers -----------------------------------------------------------------------
+
+def _edges_by_pair(model: PlanModel) -> dict[tuple[str, str], Edge]:
+    best: dict[tuple[str, str], Edge] = {}
+    for e in model.edges.values():
+        for key in ((e.u, e.v), (e.v, e.u)):
+            if key not in best or e.length_m < best[key].length_m:
+                best[key] = e
+    return best

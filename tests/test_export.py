@@ -1,0 +1,141 @@
+"""Exports a user hands to other tools: the Nav2 GeoJSON graph, GraphML, the room labels."""
+
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+
+import cv2
+import numpy as np
+import pytest
+
+from kbs import export
+import _handplan
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return _handplan.build()
+
+
+def _graph_features(doc):
+    nodes = [f for f in doc["features"] if f["geometry"]["type"] == "Point"]
+    edges = [f for f in doc["features"] if f["geometry"]["type"] in ("LineString",
+                                                                     "MultiLineString")]
+    return nodes, edges
+
+
+def test_geojson_holds_the_models_nodes_and_edges(plan):
+    _, model, _ = plan
+    doc = json.loads(json.dumps(export.to_geojson(model)))  # what a reader of the file gets
+    nodes, edges = _graph_features(doc)
+    assert {f["properties"]["cogmap_id"] for f in nodes} == set(model.nodes)
+    assert len(nodes) == len(model.nodes)
+    for f in nodes:
+        n = model.nodes[f["properties"]["cogmap_id"]]
+        assert f["properties"]["kind"] == n.kind and f["properties"]["name"] == n.name
+    # each undirected edge is two directed Nav2 edges between the same node ids
+    by_edge: dict[str, list] = {}
+    for f in edges:
+        by_edge.setdefault(f["properties"]["cogmap_id"], []).append(f["properties"])
+    assert set(by_edge) == set(model.edges)
+    id_of = {f["properties"]["cogmap_id"]: f["properties"]["id"] for f in nodes}
+    for eid, props in by_edge.items():
+        e = model.edges[eid]
+        assert sorted((p["startid"], p["endid"]) for p in props) == sorted(
+            [(id_of[e.u], id_of[e.v]), (id_of[e.v], id_of[e.u])])
+        for p in props:
+            assert p["length_m"] == pytest.approx(e.length_m, abs=1e-5)
+            assert p["min_clearance_m"] == pytest.approx(e.min_clearance_m, abs=1e-5)
+            assert p["metadata"]["length_m"] == p["length_m"]
+    # Nav2 requires every id unique, nodes and edges together
+    ids = [f["properties"]["id"] for f in doc["features"]]
+    assert len(ids) == len(set(ids))
+
+
+def test_geojson_coordinates_are_map_metres_that_convert_back_to_pixels(plan):
+    _, model, _ = plan
+    doc = export.to_geojson(model)
+    geo = doc["cogmap"]
+    res, (ox, oy), h = geo["resolution"], geo["origin"], geo["height_px"]
+
+    def to_px(x, y):  # the ROS map_server convention, written out independently
+        return (x - ox) / res - 0.5, h - (y - oy) / res - 0.5
+
+    nodes, edges = _graph_features(doc)
+    for f in nodes:
+        c, r = to_px(*f["geometry"]["coordinates"])
+        want = model.nodes[f["properties"]["cogmap_id"]].px
+        assert abs(c - want[0]) < 0.5 and abs(r - want[1]) < 0.5
+    for f in edges:
+        e = model.edges[f["properties"]["cogmap_id"]]
+        line = f["geometry"]["coordinates"]
+        poly = e.polyline_px if f["properties"]["direction"] == "forward" else e.polyline_px[::-1]
+        assert len(line) == len(poly)
+        for (x, y), (wc, wr) in zip(line, poly):
+            c, r = to_px(x, y)
+            assert math.hypot(c - wc, r - wr) < 0.5
+    # y is up: the entrance row 100 lies above the turning's row 172 in metres
+    ent = next(f for f in nodes if f["properties"]["cogmap_id"] == "E")
+    turn = next(f for f in nodes if f["properties"]["cogmap_id"] == "T")
+    assert ent["geometry"]["coordinates"][1] > turn["geometry"]["coordinates"][1]
+
+
+def test_geojson_metadata_has_no_nulls_nav2_would_reject(plan):
+    _, model, _ = plan
+    for f in export.to_geojson(model)["features"]:
+        assert all(v is not None for v in f["properties"]["metadata"].values())
+
+
+def test_graphml_parses_with_the_same_nodes_and_edges(plan):
+    _, model, _ = plan
+    root = ET.fromstring(export.to_graphml(model).encode())
+    ns = {"g": "http://graphml.graphdrawing.org/xmlns"}
+    graph = root.find("g:graph", ns)
+    nodes = graph.findall("g:node", ns)
+    edges = graph.findall("g:edge", ns)
+    assert {n.get("id") for n in nodes} == set(model.nodes)
+    assert {(e.get("id"), e.get("source"), e.get("target")) for e in edges} == {
+        (e.id, e.u, e.v) for e in model.edges.values()}
+    keys = {k.get("id"): k.get("attr.name") for k in root.findall("g:key", ns)}
+    e4 = next(e for e in edges if e.get("id") == "e4")
+    vals = {keys[d.get("key")]: d.text for d in e4.findall("g:data", ns)}
+    assert float(vals["length_m"]) == pytest.approx(model.edges["e4"].length_m, abs=1e-5)
+
+
+def test_label_png_holds_the_models_spaces_with_their_areas(plan, tmp_path):
+    _, model, _ = plan
+    path = tmp_path / "rooms.png"
+    path.write_bytes(export.rooms_label_png(model))
+    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    assert img.dtype == np.uint16 and img.shape == tuple(model.shape)
+    ids, counts = np.unique(img[img > 0], return_counts=True)
+    assert set(ids.tolist()) == {s.label for s in model.spaces.values()}
+    labels = np.asarray(model.labels)
+    for k, n in zip(ids.tolist(), counts.tolist()):
+        assert n == int((labels == k).sum())
+        space = next(s for s in model.spaces.values() if s.label == k)
+        assert n * model.scale.m_per_px ** 2 == pytest.approx(space.area_m2)
+
+
+def test_rooms_geojson_outlines_each_space_in_metres(plan):
+    _, model, _ = plan
+    doc = json.loads(json.dumps(export.rooms_geojson(model)))
+    assert {f["properties"]["id"] for f in doc["features"]} == {
+        s.label for s in model.spaces.values()}
+    for f in doc["features"]:
+        space = model.spaces[f["properties"]["space_id"]]
+        assert f["properties"]["kind"] == space.kind and f["properties"]["name"] == space.name
+        ring = f["geometry"]["coordinates"][0]
+        assert ring[0] == ring[-1]
+        # counter-clockwise exterior (RFC 7946): positive shoelace area in x-right y-up
+        a2 = sum(p[0] * q[1] - q[0] * p[1] for p, q in zip(ring, ring[1:]))
+        assert a2 > 0
+        # the outline runs through boundary pixel centres: half a pixel short on each side
+        xs, ys = [p[0] for p in ring], [p[1] for p in ring]
+        lab = np.asarray(model.labels) == space.label
+        rows, cols = np.nonzero(lab)
+        res = model.scale.m_per_px
+        assert max(xs) - min(xs) == pytest.approx((cols.max() - cols.min()) * res)
+        assert max(ys) - min(ys) == pytest.approx((rows.max() - rows.min()) * res)

@@ -1,0 +1,112 @@
+"""The route picture shows the route a user was told, and nothing that looks like it elsewhere."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+import _handplan
+from kbs import render
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return _handplan.build()
+
+
+def _route_mask(picture, model, zoom):
+    rows, cols = model.shape[0] * zoom, model.shape[1] * zoom
+    area = picture[:rows, :cols]
+    return np.all(area == np.array(render.ROUTE_BGR, np.uint8), axis=2)
+
+
+def _distance_to(polyline_px, model, zoom):
+    """Distance (picture pixels) of every plan-area picture pixel from the polyline."""
+    rows, cols = model.shape[0] * zoom, model.shape[1] * zoom
+    canvas = np.full((rows, cols), 255, np.uint8)
+    pts = np.array([render.to_picture(p, zoom) for p in polyline_px])
+    cv2.polylines(canvas, [np.round(pts).astype(np.int32)], False, 0, 1)
+    return cv2.distanceTransform(canvas, cv2.DIST_L2, 5), pts
+
+
+@pytest.mark.parametrize("zoom", [2, None])
+def test_route_colour_lies_along_the_waypoints_and_nowhere_else(plan, zoom):
+    img, model, answer = plan
+    picture = render.render_route(img, model, answer, zoom=zoom)
+    z = render.zoom_for(model.shape) if zoom is None else zoom
+    mask = _route_mask(picture, model, z)
+    dist, pts = _distance_to(answer.waypoints_px, model, z)
+    assert mask.sum() > 0
+    # nowhere far: the bold line is at most a few pixels wide
+    assert dist[mask].max() <= 4 * z + 2
+    # along: walking the waypoints every 3 picture pixels, the route colour is right there,
+    # except where a node or step marker is drawn on top (near the route's nodes)
+    marks = np.array([render.to_picture(model.nodes[n].px, z) for n in answer.nodes])
+    samples = []
+    for a, b in zip(pts, pts[1:]):
+        n = max(1, int(math.dist(a, b) // 3))
+        samples += [a + (b - a) * k / n for k in range(n)]
+    samples = [p for p in samples if np.hypot(*(marks - p).T).min() > 14 * z]
+    assert len(samples) > 50
+    hits = 0
+    for c, r in samples:
+        c, r = int(round(c)), int(round(r))
+        hits += bool(mask[max(r - 1, 0):r + 2, max(c - 1, 0):c + 2].any())
+    assert hits / len(samples) > 0.97
+
+
+def test_without_an_answer_no_route_is_drawn(plan):
+    img, model, _ = plan
+    picture = render.render_route(img, model, None, zoom=1)
+    assert not _route_mask(picture, model, 1).any()
+    # ... but the medial axis is: its colour lies on the edges' centre lines
+    axis = np.all(picture[: model.shape[0], : model.shape[1]] == render.AXIS_BGR, axis=2)
+    assert axis.sum() > 100
+
+
+def test_the_candidate_not_chosen_is_not_drawn_as_the_route(plan):
+    img, model, answer = plan
+    picture = render.render_route(img, model, answer, zoom=1)
+    mask = _route_mask(picture, model, 1)
+    # the dead-end arm J -> X is only on the other candidate
+    x = model.nodes["X"].px
+    j = model.nodes["J"].px
+    mid = (int((x[0] + j[0]) / 2), int(x[1]))
+    assert not mask[mid[1] - 6: mid[1] + 7, mid[0] - 6: mid[0] + 7].any()
+    faint = picture[mid[1], mid[0]].astype(int)
+    plain = render.render_route(img, model, answer, zoom=1, candidates=False)[mid[1], mid[0]]
+    assert np.abs(faint - plain.astype(int)).sum() > 30  # something drawn there, faintly
+
+
+def test_doors_are_numbered_per_side_as_the_text_counts_them(plan):
+    _, model, answer = plan
+    labels = render.route_doors(model, answer)
+    # main corridor: A (left), C (right), B (left); after the turn at T the count restarts
+    assert labels == [("door-a", "L1"), ("door-c", "R1"), ("door-b", "L2"), ("door-d", "L1")]
+    td = answer.target_door
+    assert dict(labels)[td.door] == f"{td.side[0].upper()}{td.ordinal}"
+
+
+def test_scale_bar_is_a_round_number_of_metres(plan):
+    img, model, answer = plan
+    z = 2
+    picture = render.render_route(img, model, answer, zoom=z)
+    panel = picture[:, model.shape[1] * z:]
+    black = np.all(panel == 0, axis=2)
+    rows = np.nonzero(black.sum(axis=1) > 20)[0]
+    assert rows.size
+    cols = np.nonzero(black[rows[0]])[0]
+    metres = (cols.max() - cols.min() + 1) * model.scale.m_per_px / z
+    mant = metres / 10 ** math.floor(math.log10(metres))
+    assert min(abs(mant - m) for m in (1, 2, 5, 10)) < 0.1
+
+
+def test_write_png_round_trips(plan, tmp_path):
+    img, model, answer = plan
+    picture = render.render_route(img, model, answer)
+    path = render.write_png(tmp_path / "sub" / "route.png", picture)
+    back = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    assert back is not None and np.array_equal(back, picture)
