@@ -1,0 +1,12 @@
+"""On-demand benchmarks and evaluations (``python -m bench`` lists them).
+
+Each benchmark is a module in this package exposing ``run(argv) -> int``; register it in
+:data:`BENCHMARKS` with a one-line description. They use the real maps in
+``../shared/data`` and the bench dependency group (scikit-image, skan, networkx).
+"""
+
+BENCHMARKS: dict[str, tuple[str, str]] = {
+    # name: (module, description)
+    "rooms": ("bench.eval_rooms", "room recall/precision (Bormann et al.) on the ipa maps"),
+    "perception": ("bench.perception_speed", "cogmap perception vs skimage+skan+networkx peer; 16000 px plan"),
+}

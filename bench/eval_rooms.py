@@ -1,0 +1,120 @@
+"""Room segmentation against human ground truth on the ipa maps (Bormann et al., ICRA 2016).
+
+Run:  python -m bench rooms [--data DIR] [--furnished-only|--unfurnished-only] [--save DIR]
+
+Metric (docs/benchmarks.md): ground-truth rooms are the 4-connected white (>250) blobs of
+``*_gt_segmentation.png``; segments are the labels of :func:`perception.rooms.segment_spaces`
+on the map's free space (white, >250) at 0.05 m/px; blobs of <= 100 px are ignored on both
+sides; free space no kept segment covers counts as one extra segment. A segment's precision
+is its largest overlap with one room over its area, a room's recall its largest overlap with
+one segment over its area; both are averaged over segments / rooms of a map, then over maps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "ipa"
+M_PER_PX = 0.05
+MIN_BLOB = 100
+
+
+def maps(data: Path) -> list[tuple[str, Path, Path, Path]]:
+    """(name, unfurnished map, furnished map, ground truth) for every map in ``data``."""
+    out = []
+    for gt in sorted(data.glob("*_gt_segmentation.png")):
+        name = gt.name[: -len("_gt_segmentation.png")]
+        out.append((name, data / f"{name}.png", data / f"{name}_furnitures.png", gt))
+    return out
+
+
+def read_free(path: Path) -> np.ndarray:
+    img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if img is None:
+        raise SystemExit(f"{path}: cannot read image")
+    return img > 250
+
+
+def gt_rooms(path: Path) -> np.ndarray:
+    """Label image of the ground-truth rooms (4-connected white blobs)."""
+    _, lab = cv2.connectedComponents(read_free(path).view(np.uint8), connectivity=4,
+                                     ltype=cv2.CV_32S)
+    return lab
+
+
+def recall_precision(seg: np.ndarray, gt: np.ndarray, free: np.ndarray) -> tuple[float, float, int, int]:
+    """Mean room recall, mean segment precision, number of rooms, number of segments."""
+    seg = seg.astype(np.int64).copy()
+    gt = gt.astype(np.int64)
+    seg_area = np.bincount(seg.ravel())
+    seg_area[0] = 0
+    small = np.nonzero(seg_area <= MIN_BLOB)[0]
+    seg[np.isin(seg, small)] = 0
+    extra = int(seg.max()) + 1
+    seg[(seg == 0) & free] = extra  # uncovered free space: one extra segment
+    gt_area = np.bincount(gt.ravel())
+    both = (seg > 0) & (gt > 0)
+    n_s, n_g = int(seg.max()) + 1, int(gt.max()) + 1
+    inter = np.bincount(seg[both] * n_g + gt[both], minlength=n_s * n_g).reshape(n_s, n_g)
+    seg_area = np.bincount(seg.ravel(), minlength=n_s)
+    rooms = [g for g in range(1, n_g) if gt_area[g] > MIN_BLOB]
+    segs = [s for s in range(1, n_s) if seg_area[s] > MIN_BLOB]
+    recall = float(np.mean([inter[:, g].max() / gt_area[g] for g in rooms])) if rooms else 0.0
+    precision = float(np.mean([inter[s, :].max() / seg_area[s] for s in segs])) if segs else 0.0
+    return recall, precision, len(rooms), len(segs)
+
+
+def colour(labels: np.ndarray) -> np.ndarray:
+    rng = np.random.default_rng(1)
+    lut = rng.integers(60, 255, size=(int(labels.max()) + 1, 3), dtype=np.uint8)
+    lut[0] = 0
+    return lut[labels]
+
+
+def run(argv: list[str] | None = None) -> int:
+    from perception.rooms import segment_spaces
+
+    ap = argparse.ArgumentParser(prog="python -m bench rooms", description=__doc__.splitlines()[0])
+    ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
+    ap.add_argument("--save", type=Path, help="write coloured segmentations here")
+    ap.add_argument("--only", help="comma-separated map names")
+    args = ap.parse_args(argv)
+
+    rows = []
+    for name, plain, furn, gtp in maps(args.data):
+        if args.only and name not in args.only.split(","):
+            continue
+        gt = gt_rooms(gtp)
+        for variant, path in (("unfurnished", plain), ("furnished", furn)):
+            free = read_free(path)
+            t0 = time.perf_counter()
+            seg = segment_spaces(free, M_PER_PX)
+            dt = time.perf_counter() - t0
+            r, p, ng, ns = recall_precision(seg.labels, gt, free)
+            rows.append((variant, name, r, p, ng, ns, len(seg.doorways), dt))
+            print(f"{variant:12s} {name:18s} recall {100*r:5.1f}  precision {100*p:5.1f}  "
+                  f"rooms {ng:3d} segments {ns:3d} doors {len(seg.doorways):3d}  {dt*1000:6.0f} ms",
+                  flush=True)
+            if args.save:
+                args.save.mkdir(parents=True, exist_ok=True)
+                img = colour(seg.labels)
+                for d in seg.doorways:
+                    a, b = d.ends_px
+                    cv2.line(img, (round(a[0]), round(a[1])), (round(b[0]), round(b[1])), (0, 0, 255), 2)
+                cv2.imwrite(str(args.save / f"{name}_{variant}.png"), img)
+    for variant in ("unfurnished", "furnished"):
+        sel = [x for x in rows if x[0] == variant]
+        if sel:
+            print(f"MEAN {variant:12s} recall {100*np.mean([x[2] for x in sel]):5.1f}  "
+                  f"precision {100*np.mean([x[3] for x in sel]):5.1f}  over {len(sel)} maps")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run())

@@ -1,0 +1,466 @@
+"""Doorways and rooms: split the free space of a plan into spaces joined by doorways.
+
+Stage 3 of perception. :func:`segment_spaces` takes a boolean free-space mask and its scale
+and returns a :class:`Segmentation`: a label image (0 = not free, 1..n = space), the kind of
+every space (``"room"`` or ``"corridor"``) and the doorways between spaces.
+
+Coordinates: pixel ``(col, row)``, origin top-left, the centre of pixel ``(c, r)`` at
+``(c, r)``. Lengths are metres in every parameter (``*_m``, ``*_m2``) and pixels in every
+result field named ``*_px``; ``m_per_px`` converts.
+
+Method (``docs/rooms.md``):
+
+* **Doors given** (annotations): each door is cut across its narrowest chord through its
+  centre (the shortest free run through the centre over all orientations) and the free
+  space is labelled into components.
+* **Doors detected**: a doorway is a saddle of the Euclidean distance transform (EDT): a
+  local minimum of clearance along the centre line between two wider spaces. The watershed
+  of the EDT gives one basin per clearance maximum; neighbouring basins are merged from the
+  widest connection down (a persistence hierarchy) unless the connection is a doorway (its
+  width within ``door_width_m`` and both sides wider by ``door_contrast`` / ``door_rise_m``)
+  or a gap too narrow to be a door between two such spaces. Fragments smaller than
+  ``min_space_m2`` are then merged into the neighbour they are most widely open to. With
+  ``room_seeds_px`` two seeds never end in one space: their basins are kept apart at the
+  narrowest place between them.
+* **Corridor or room**: a space is a corridor when it is long for its width
+  (``area / width**2 >= corridor_elongation``, width = 4 x mean clearance, which is exact
+  for a strip), or moderately long with three or more doorways.
+
+Only numpy, scipy and OpenCV; loops run over candidate doorways and regions, never pixels.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import cv2
+import numpy as np
+
+Point = tuple[float, float]
+
+__all__ = ["Doorway", "Segmentation", "segment_spaces"]
+
+
+@dataclass(frozen=True)
+class Doorway:
+    """A doorway between two spaces.
+
+    ``centre_px`` is the middle of the opening ``(col, row)``; ``ends_px`` the two jamb
+    points (the first wall pixel on each side along the narrowest chord); ``width_px`` the
+    clear width of the opening in pixels (free run between the jambs); ``spaces`` the labels
+    of the two spaces it joins (equal only for a given door that does not separate).
+    """
+
+    centre_px: Point
+    width_px: float
+    ends_px: tuple[Point, Point]
+    spaces: tuple[int, int]
+
+
+@dataclass
+class Segmentation:
+    """The spaces of a plan.
+
+    ``labels`` int32 (rows, cols): 0 where not free, k in 1..n for space k (every free pixel
+    is labelled). ``kinds`` maps each label to ``"room"`` or ``"corridor"``. ``doorways``
+    lists the doorways found (or given). ``names`` maps labels to the names of the room
+    seeds that fell in them (empty without named seeds).
+    """
+
+    labels: np.ndarray
+    kinds: dict[int, str]
+    doorways: list[Doorway]
+    names: dict[int, str] = field(default_factory=dict)
+
+    @property
+    def n_spaces(self) -> int:
+        """Number of spaces (labels 1..n)."""
+        return len(self.kinds)
+
+
+# ---------------------------------------------------------------------------------------
+# public API
+
+
+def segment_spaces(
+    free: np.ndarray,
+    m_per_px: float,
+    *,
+    room_seeds_px: Sequence | None = None,
+    doors: Sequence[dict] | None = None,
+    door_width_m: tuple[float, float] = (0.6, 2.0),
+    door_contrast: float = 1.25,
+    door_rise_m: float = 0.1,
+    min_space_m2: float = 1.0,
+    gap_min_m: float = 0.2,
+    corridor_elongation: float = 5.0,
+    work_m_per_px: float = 0.05,
+) -> Segmentation:
+    """Split free space into rooms and corridors joined by doorways.
+
+    ``free``: bool (rows, cols), True = free. ``m_per_px``: metres per pixel.
+    ``room_seeds_px``: optional label points ``(col, row)`` or ``(name, (col, row))`` of known
+    rooms; no two end in one space (detection only), named ones give :attr:`names`.
+    ``doors``: optional ``[{"centre_px": (col, row), "width_m": w}, ...]``; when given they
+    are the only cuts (no detection). ``door_width_m``: (min, max) clear width of a door.
+    ``door_contrast``, ``door_rise_m``: a doorway's neighbours on both sides must have a
+    clearance at least ``door_contrast`` times and ``door_rise_m`` metres above the
+    doorway's half width. ``min_space_m2``: smaller fragments are merged into a neighbour.
+    ``corridor_elongation``: area / width**2 from which a space is a corridor.
+    ``work_m_per_px``: plans finer than this are analysed for doorways at about this
+    resolution (labels are always at full resolution for given doors).
+    """
+    free = np.ascontiguousarray(np.asarray(free, dtype=bool))
+    if free.ndim != 2:
+        raise ValueError(f"free must be a 2-D mask, got shape {free.shape}")
+    if not m_per_px > 0:
+        raise ValueError(f"m_per_px must be positive, got {m_per_px}")
+    seeds, seed_names = _parse_seeds(room_seeds_px)
+
+    if doors is not None:
+        labels, doorways = _cut_given_doors(free, m_per_px, doors)
+    else:
+        labels, doorways = _detect(
+            free, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
+            min_space_m2, work_m_per_px, gap_min_m,
+        )
+    kinds = _classify(labels, free, m_per_px, doorways, corridor_elongation)
+    names: dict[int, str] = {}
+    for name, (c, r) in zip(seed_names, seeds):
+        if name is None:
+            continue
+        ri, ci = int(round(r)), int(round(c))
+        if 0 <= ri < labels.shape[0] and 0 <= ci < labels.shape[1]:
+            lab = int(labels[ri, ci])
+            if lab and lab not in names:
+                names[lab] = name
+    return Segmentation(labels=labels, kinds=kinds, doorways=doorways, names=names)
+
+
+# ---------------------------------------------------------------------------------------
+# helpers shared by both paths
+
+
+def _parse_seeds(room_seeds_px) -> tuple[list[Point], list[str | None]]:
+    pts: list[Point] = []
+    names: list[str | None] = []
+    for s in room_seeds_px or ():
+        if len(s) == 2 and isinstance(s[0], str):
+            names.append(s[0])
+            pts.append((float(s[1][0]), float(s[1][1])))
+        else:
+            names.append(None)
+            pts.append((float(s[0]), float(s[1])))
+    return pts, names
+
+
+def _edt(free: np.ndarray) -> np.ndarray:
+    """Exact Euclidean distance (px) from each free pixel centre to the nearest wall pixel."""
+    return cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+
+
+def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """Give free pixels still labelled 0 the label of a labelled neighbour (in place)."""
+    for _ in range(64):
+        hole = free & (labels == 0)
+        if not hole.any():
+            break
+        grown = cv2.dilate(labels.astype(np.float32), np.ones((3, 3), np.uint8))
+        labels[hole] = grown[hole].astype(np.int32)
+    return labels
+
+
+def _narrowest_chord(free: np.ndarray, centre: Point, reach_px: float,
+                     n_angles: int = 72) -> tuple[Point, Point, float] | None:
+    """Shortest free run through ``centre`` over all orientations.
+
+    Returns the two wall points ``(col, row)`` where the run ends and its free length (px),
+    or None when every run is longer than ``2 * reach_px`` or the centre is not free.
+    """
+    rows, cols = free.shape
+    c0, r0 = centre
+    if not (0 <= round(r0) < rows and 0 <= round(c0) < cols) or not free[int(round(r0)), int(round(c0))]:
+        return None
+    step = 0.5
+    t = np.arange(step, reach_px + step, step, dtype=np.float32)
+    ang = np.arange(n_angles, dtype=np.float32) * (np.pi / n_angles)
+    dc, dr = np.cos(ang)[:, None], np.sin(ang)[:, None]
+
+    def first_wall(sign: float) -> np.ndarray:
+        cc = np.rint(c0 + sign * dc * t).astype(np.int64)
+        rr = np.rint(r0 + sign * dr * t).astype(np.int64)
+        inside = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
+        wall = ~inside
+        wall[inside] = ~free[rr[inside], cc[inside]]
+        hit = wall.any(axis=1)
+        first = np.where(hit, wall.argmax(axis=1), -1)
+        return np.where(hit, t[np.maximum(first, 0)], np.inf)
+
+    fwd, back = first_wall(1.0), first_wall(-1.0)
+    run = fwd + back
+    k = int(np.argmin(run))
+    if not np.isfinite(run[k]):
+        return None
+    a = (c0 + float(dc[k, 0]) * fwd[k], r0 + float(dr[k, 0]) * fwd[k])
+    b = (c0 - float(dc[k, 0]) * back[k], r0 - float(dr[k, 0]) * back[k])
+    return a, b, max(float(run[k]) - 1.0, 0.0)
+
+
+def _side_labels(labels: np.ndarray, a: Point, b: Point, depth_px: float) -> tuple[int, int]:
+    """The most common nonzero label on each side of chord a-b, within ``depth_px``."""
+    rows, cols = labels.shape
+    mc, mr = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2
+    vc, vr = b[0] - a[0], b[1] - a[1]
+    n = math.hypot(vc, vr) or 1.0
+    nc, nr = -vr / n, vc / n  # unit normal
+    along = np.linspace(-0.3, 0.3, 7)
+    depth = np.arange(1.5, max(depth_px, 2.0) + 0.5, 1.0)
+    out = []
+    for sign in (1.0, -1.0):
+        cc = mc + along[:, None] * vc + sign * depth[None, :] * nc
+        rr = mr + along[:, None] * vr + sign * depth[None, :] * nr
+        cc, rr = np.rint(cc).astype(int).ravel(), np.rint(rr).astype(int).ravel()
+        ok = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
+        v = labels[rr[ok], cc[ok]]
+        v = v[v > 0]
+        out.append(int(np.bincount(v).argmax()) if v.size else 0)
+    return out[0], out[1]
+
+
+# ---------------------------------------------------------------------------------------
+# doors given
+
+
+def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict]):
+    cut = free.copy()
+    chords = []
+    for d in doors:
+        c, r = d["centre_px"]
+        w_px = float(d.get("width_m", 1.0)) / m_per_px
+        ch = _narrowest_chord(free, (float(c), float(r)), reach_px=max(1.5 * w_px, 6.0))
+        chords.append(ch)
+        if ch is None:
+            continue
+        a, b, _ = ch
+        cv2.line(cut.view(np.uint8), _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
+    # 4-connectivity: an 8-connected cut line blocks every 4-connected path across it
+    _, labels = cv2.connectedComponents(cut.view(np.uint8), connectivity=4, ltype=cv2.CV_32S)
+    labels = _fill_from_neighbours(labels, free)
+    labels = _relabel(labels)
+    doorways = []
+    for d, ch in zip(doors, chords):
+        c, r = (float(v) for v in d["centre_px"])
+        if ch is None:
+            lab = int(labels[int(round(r)), int(round(c))]) if free[int(round(r)), int(round(c))] else 0
+            w = float(d.get("width_m", 1.0)) / m_per_px
+            doorways.append(Doorway((c, r), w, ((c, r), (c, r)), (lab, lab)))
+            continue
+        a, b, w = ch
+        sa, sb = _side_labels(labels, a, b, depth_px=max(3.0, 0.3 / m_per_px))
+        doorways.append(Doorway((c, r), w, (a, b), (sa, sb)))
+    return labels, doorways
+
+
+def _ipt(p: Point) -> tuple[int, int]:
+    return int(round(p[0])), int(round(p[1]))
+
+
+def _relabel(labels: np.ndarray) -> np.ndarray:
+    """Renumber labels to 1..n in order of first appearance (0 stays 0)."""
+    used = np.unique(labels)
+    used = used[used > 0]
+    lut = np.zeros(int(labels.max()) + 1, np.int32)
+    lut[used] = np.arange(1, used.size + 1, dtype=np.int32)
+    return lut[labels]
+
+
+# ---------------------------------------------------------------------------------------
+# doors detected
+
+
+# Ridge directions (d_row, d_col) and the perpendicular of each: a doorway's centre is a
+# maximum of clearance across the passage and a minimum along it.
+_DIRS = [((0, 1), (1, 0)), ((1, 0), (0, 1)), ((1, 1), (1, -1)), ((1, -1), (1, 1))]
+
+
+def _shift(a: np.ndarray, dr: int, dc: int, fill: float = 0.0) -> np.ndarray:
+    """``out[r, c] = a[r + dr, c + dc]`` (``fill`` outside)."""
+    out = np.full_like(a, fill)
+    rows, cols = a.shape
+    out[max(0, -dr): rows - max(0, dr), max(0, -dc): cols - max(0, dc)] = \
+        a[max(0, dr): rows - max(0, -dr), max(0, dc): cols - max(0, -dc)]
+    return out
+
+
+def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m):
+    """Centre points of narrow passages between wider spaces.
+
+    A candidate pixel is a saddle of the clearance: not lower than its two neighbours
+    across some direction and not higher than its two neighbours along the perpendicular
+    (strictly lower than one of them, so a plateau counts once at each end). Its passage is
+    accepted when its clear width (2 * clearance - 1 px) is within [gap_min_m, door max] and
+    the largest clearance near each side, one window away along the passage, is at least
+    ``contrast`` times and ``rise_m`` above its own. Returns (rows, cols, clearance_px,
+    ridge direction index) of one point per passage (the narrowest of each cluster).
+    """
+    s_lo = (gap_min_m / m + 1.0) / 2.0
+    s_hi = (door_width_m[1] / m + 1.0) / 2.0
+    band = free & (dist >= s_lo) & (dist <= s_hi)
+    k = 2 if m < 0.04 else 1  # compare over ~5-10 cm so pixel noise is not a saddle
+    cand_r, cand_c, cand_k = [], [], []
+    for i, ((ur, uc), (vr, vc)) in enumerate(_DIRS):
+        # u: along the passage (ridge); v: across it
+        a1, a2 = _shift(dist, k * ur, k * uc, np.inf), _shift(dist, -k * ur, -k * uc, np.inf)
+        c1, c2 = _shift(dist, k * vr, k * vc), _shift(dist, -k * vr, -k * vc)
+        sad = band & (dist >= c1) & (dist >= c2) & (dist <= a1) & (dist <= a2) & (
+            (dist < a1) | (dist < a2))
+        rr, cc = np.nonzero(sad)
+        cand_r.append(rr)
+        cand_c.append(cc)
+        cand_k.append(np.full(rr.size, i))
+    rr, cc, kk = np.concatenate(cand_r), np.concatenate(cand_c), np.concatenate(cand_k)
+    if rr.size == 0:
+        return rr, cc, np.zeros(0), kk
+    s = dist[rr, cc].astype(np.float64)
+
+    # the widest clearance on each side of the passage, one window beyond it
+    rho = max(2, int(round(0.5 / m)))
+    peak = cv2.dilate(dist, np.ones((2 * rho + 1, 2 * rho + 1), np.uint8))
+    dirs = np.array([d[0] for d in _DIRS], np.float64)
+    norm = np.hypot(dirs[:, 0], dirs[:, 1])
+    ur, uc = dirs[kk, 0] / norm[kk], dirs[kk, 1] / norm[kk]
+    off = s + rho + 1
+    rows, cols = dist.shape
+
+    def side(sign):
+        r2 = np.clip(np.rint(rr + sign * ur * off).astype(np.int64), 0, rows - 1)
+        c2 = np.clip(np.rint(cc + sign * uc * off).astype(np.int64), 0, cols - 1)
+        return peak[r2, c2].astype(np.float64)
+
+    lower = np.minimum(side(1), side(-1))
+    ok = (lower >= contrast * s) & (lower - s >= rise_m / m)
+    rr, cc, s, kk = rr[ok], cc[ok], s[ok], kk[ok]
+    if rr.size == 0:
+        return rr, cc, s, kk
+    # one point per passage: cluster candidates closer than the passage's half width
+    mask = np.zeros(dist.shape, np.uint8)
+    mask[rr, cc] = 1
+    mask = cv2.dilate(mask, np.ones((3, 3), np.uint8), iterations=max(1, int(round(0.15 / m))))
+    _, clus = cv2.connectedComponents(mask, connectivity=8, ltype=cv2.CV_32S)
+    cl = clus[rr, cc]
+    order = np.lexsort((s, cl))
+    first = np.r_[True, cl[order][1:] != cl[order][:-1]]
+    pick = order[first]
+    return rr[pick], cc[pick], s[pick], kk[pick]
+
+
+def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2, work_m,
+            gap_min_m):
+    factor = max(1, int(round(work_m / m_per_px))) if m_per_px < work_m / 1.5 else 1
+    if factor > 1:
+        # find passages on a coarser copy (a pixel is free when most of its block is)
+        rows, cols = free.shape
+        padded = np.pad(free, ((0, (-rows) % factor), (0, (-cols) % factor)))
+        blocks = padded.reshape(padded.shape[0] // factor, factor, padded.shape[1] // factor, factor)
+        work = blocks.mean(axis=(1, 3), dtype=np.float32) >= 0.5
+        m = m_per_px * factor
+    else:
+        work, m = free, m_per_px
+    dist = _edt(work)
+    rr, cc, s, _ = _doorway_candidates(work, dist, m, door_width_m, contrast, rise_m, gap_min_m)
+    centres = [((c + 0.5) * factor - 0.5, (r + 0.5) * factor - 0.5) for r, c in zip(rr, cc)]
+    widths_m = [(2 * si - 1) * m for si in s]
+    chords = []
+    cut = free.copy()
+    for (c, r), w in zip(centres, widths_m):
+        ch = _narrowest_chord(free, (c, r), reach_px=1.5 * max(w, door_width_m[1]) / m_per_px,
+                              n_angles=36)
+        if ch is None:
+            continue
+        a, b, wpx = ch
+        if wpx * m_per_px > door_width_m[1] * 1.1:
+            continue
+        chords.append((a, b, wpx))
+        cv2.line(cut.view(np.uint8), _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
+    _, labels = cv2.connectedComponents(cut.view(np.uint8), connectivity=4, ltype=cv2.CV_32S)
+    labels = _fill_from_neighbours(labels, free)
+
+    depth = max(3.0, 0.25 / m_per_px)
+    sides = [_side_labels(labels, a, b, depth) for a, b, _ in chords]
+    labels = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds)
+    labels = _relabel(labels)
+    doorways = []
+    seen = set()
+    for (a, b, wpx) in chords:
+        if wpx * m_per_px < door_width_m[0]:
+            continue  # a gap, too narrow for a door: it separates spaces but is no doorway
+        la, lb = _side_labels(labels, a, b, depth)
+        if not la or not lb or la == lb:
+            continue
+        centre = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+        key = (round(centre[0]), round(centre[1]))
+        if key in seen:
+            continue
+        seen.add(key)
+        doorways.append(Doorway(centre, wpx, (a, b), (la, lb)))
+    return labels, doorways
+
+
+def _merge_small(labels, chords, sides, min_area_px, seeds):
+    """Merge spaces smaller than ``min_area_px`` into the neighbour across their widest cut."""
+    n = int(labels.max())
+    area = np.bincount(labels.ravel(), minlength=n + 1).astype(np.float64)
+    parent = np.arange(n + 1)
+
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    edges = sorted(((w, la, lb) for (_, _, w), (la, lb) in zip(chords, sides)
+                    if la and lb and la != lb), reverse=True)
+    changed = True
+    while changed:
+        changed = False
+        for w, la, lb in edges:
+            x, y = find(la), find(lb)
+            if x == y or (area[x] >= min_area_px and area[y] >= min_area_px):
+                continue
+            if area[x] < area[y]:
+                x, y = y, x
+            parent[y] = x
+            area[x] += area[y]
+            changed = True
+    roots = np.array([find(k) for k in range(n + 1)], np.int32)
+    return roots[labels]
+
+
+# ---------------------------------------------------------------------------------------
+# corridor or room
+
+
+def _classify(labels, free, m_per_px, doorways, elongation):
+    n = int(labels.max())
+    if n == 0:
+        return {}
+    dist = _edt(free)
+    lab = labels.ravel()
+    area = np.bincount(lab, minlength=n + 1).astype(np.float64)
+    sum_d = np.bincount(lab, weights=dist.ravel().astype(np.float64), minlength=n + 1)
+    n_doors = np.zeros(n + 1, np.int64)
+    for d in doorways:
+        for s_ in set(d.spaces):
+            if 0 < s_ <= n:
+                n_doors[s_] += 1
+    kinds = {}
+    for k in range(1, n + 1):
+        if area[k] == 0:
+            continue
+        width = 4.0 * sum_d[k] / area[k]  # exact for a strip: mean clearance = width / 4
+        el = area[k] / max(width * width, 1.0)
+        corridor = el >= elongation or (el >= 0.6 * elongation and n_doors[k] >= 3)
+        kinds[k] = "corridor" if corridor else "room"
+    return kinds
