@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from kbs.answer import Candidate, RouteAnswer, Step, TargetDoor
-from perception.model import Door, Edge, Node, PlanModel, Scale, Space
+from perception.model import Door, Edge, Entrance, Node, PlanModel, Scale, Space
 
 M_PER_PX = 0.05
 SHAPE = (200, 300)
@@ -109,7 +109,9 @@ def build() -> tuple[np.ndarray, PlanModel, RouteAnswer]:
                                 node={"room-a": "rA", "room-b": "rB", "room-c": "rC",
                                       "room-d": "rD"}.get(sid))
     model = PlanModel("handplan", "handplan.png", SHAPE, scale, 0.2, nodes, edges, doors,
-                      space_objs, labels=labels)
+                      space_objs, entrances={"ent-1": Entrance("ent-1", "Entrance", (15, 100),
+                                                               "E")},
+                      labels=labels)
 
     route = ("E", "nA", "nC", "nB", "J", "T", "nD", "rD")
     wp: list = []

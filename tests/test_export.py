@@ -139,3 +139,50 @@ def test_rooms_geojson_outlines_each_space_in_metres(plan):
         res = model.scale.m_per_px
         assert max(xs) - min(xs) == pytest.approx((cols.max() - cols.min()) * res)
         assert max(ys) - min(ys) == pytest.approx((rows.max() - rows.min()) * res)
+
+
+@pytest.fixture(scope="module")
+def kb(plan, tmp_path_factory):
+    """A knowledge base holding the hand-drawn plan, as `cogmap build` leaves it."""
+    from kbs.store import Store
+
+    img, model, answer = plan
+    d = tmp_path_factory.mktemp("kb")
+    cv2.imwrite(str(d / "handplan.png"), img)
+    Store(str(d / "kb.db")).save_plan(model, [answer], rules_hash="test",
+                                      image_path=str(d / "handplan.png"))
+    return d / "kb.db"
+
+
+def test_export_commands_write_what_the_knowledge_base_holds(plan, kb, tmp_path, capsys):
+    from kbs.cli import main
+
+    _, model, _ = plan
+    out = tmp_path / "office_graph.geojson"
+    assert main(["export", "graph", "-o", str(out), "--db", str(kb)]) == 0
+    doc = json.loads(out.read_text())
+    nodes, edges = _graph_features(doc)
+    assert {f["properties"]["cogmap_id"] for f in nodes} == set(model.nodes)
+    assert {f["properties"]["cogmap_id"] for f in edges} == set(model.edges)
+
+    gml = tmp_path / "g.graphml"
+    assert main(["export", "graph", "--format", "graphml", "-o", str(gml), "--db", str(kb)]) == 0
+    assert len(ET.parse(gml).getroot()[-1].findall(
+        "{http://graphml.graphdrawing.org/xmlns}edge")) == len(model.edges)
+
+    png = tmp_path / "rooms.png"
+    assert main(["export", "rooms", "-o", str(png), "--db", str(kb)]) == 0
+    back = cv2.imread(str(png), cv2.IMREAD_UNCHANGED)
+    assert back.dtype == np.uint16 and np.array_equal(back, np.asarray(model.labels))
+
+
+def test_export_refuses_a_format_it_cannot_write(kb, tmp_path, capsys):
+    from kbs.cli import main
+
+    out = tmp_path / "rooms.graphml"
+    assert main(["export", "rooms", "-o", str(out), "--db", str(kb)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "png or geojson" in err
+    assert not out.exists()
+    assert main(["export", "graph", "-o", str(tmp_path / "g.txt"), "--db", str(kb)]) == 2
+    assert "--format" in capsys.readouterr().err

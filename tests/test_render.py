@@ -110,3 +110,33 @@ def test_write_png_round_trips(plan, tmp_path):
     path = render.write_png(tmp_path / "sub" / "route.png", picture)
     back = cv2.imread(str(path), cv2.IMREAD_COLOR)
     assert back is not None and np.array_equal(back, picture)
+
+
+def test_render_command_draws_the_stored_route(plan, tmp_path, capsys):
+    from kbs.cli import main
+    from kbs.store import Store
+
+    img, model, answer = plan
+    cv2.imwrite(str(tmp_path / "handplan.png"), img)
+    db = str(tmp_path / "kb.db")
+    Store(db).save_plan(model, [answer], rules_hash="test",
+                        image_path=str(tmp_path / "handplan.png"))
+    out = tmp_path / "route.png"
+    assert main(["render", "-o", str(out), "--from", "Entrance", "--to", "D104",
+                 "--zoom", "2", "--db", db]) == 0
+    assert "1. Start at Entrance" in capsys.readouterr().out  # the text the numbers match
+    picture = cv2.imread(str(out), cv2.IMREAD_COLOR)
+    mask = _route_mask(picture, model, 2)
+    dist, _ = _distance_to(answer.waypoints_px, model, 2)
+    assert mask.sum() > 200 and dist[mask].max() <= 10
+    # a stage view of the same plan
+    fig7 = tmp_path / "fig7.png"
+    assert main(["render", "-o", str(fig7), "--stage", "labelled", "--db", db]) == 0
+    assert cv2.imread(str(fig7)).shape[:2] == tuple(s * render.zoom_for(model.shape)
+                                                    for s in model.shape)
+    # a place that is not there: one line, exit 2, no file
+    bad = tmp_path / "bad.png"
+    assert main(["render", "-o", str(bad), "--from", "Entranse", "--to", "D104",
+                 "--db", db]) == 2
+    assert "did you mean Entrance" in capsys.readouterr().err
+    assert not bad.exists()

@@ -1,0 +1,141 @@
+"""``cogmap export``: the cognitive map of a plan in formats other tools read.
+
+    cogmap export graph --format geojson -o office_graph.geojson   # Nav2 Route Server graph
+    cogmap export graph --format graphml -o office.graphml         # graph tools
+    cogmap export rooms --format png -o office_rooms.png           # 16-bit label image
+    cogmap export rooms --format geojson -o office_rooms.geojson   # room polygons
+
+``--format`` defaults to the output file's suffix. ``-o -`` writes a text format to stdout.
+Files are written whole or not at all (a temporary file renamed into place). Formats,
+keys and coordinates: ``docs/exports.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+WHAT = {"graph": ("geojson", "graphml"), "rooms": ("png", "geojson")}
+_SUFFIX = {".geojson": "geojson", ".json": "geojson", ".graphml": "graphml", ".xml": "graphml",
+           ".png": "png"}
+
+
+def add_plan_options(p: argparse.ArgumentParser) -> None:
+    """``--plan``/``--level`` and ``--db``, shared with ``cogmap render``."""
+    p.add_argument("--plan", metavar="NAME",
+                   help="the plan to use when the knowledge base holds several")
+    p.add_argument("--level", metavar="NAME",
+                   help="pick the plan by its level name (e.g. L2) instead of --plan")
+    p.add_argument("--db", metavar="URL",
+                   help="knowledge base: SQLAlchemy URL or SQLite file "
+                        "(default $COGMAP_DB or ./knowledge.db)")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "export", help="write the cognitive map as Nav2 GeoJSON / GraphML, or the rooms "
+                       "as a label PNG / GeoJSON",
+        description="Write a plan's centre-line graph (Nav2 Route Server GeoJSON or GraphML) "
+                    "or its spaces (16-bit label PNG or GeoJSON polygons). Coordinates in "
+                    "map metres, x right, y up, ROS map_server origin. See docs/exports.md.")
+    p.add_argument("what", choices=sorted(WHAT), help="graph: nodes and edges; rooms: spaces")
+    p.add_argument("--format", "-f", choices=("geojson", "graphml", "png"),
+                   help="output format (default: from the suffix of -o)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE",
+                   help="file to write ('-' = stdout, text formats only)")
+    add_plan_options(p)
+    p.set_defaults(func=run)
+
+
+def open_plan(args, *, labels: bool = False):
+    """``(store, PlanInfo, PlanModel)`` for ``--plan``/``--level``/``--db``."""
+    from kbs.errors import UserError
+    from kbs.store import Store
+
+    store = Store(args.db, create=False)
+    level = getattr(args, "level", None)
+    if level is not None and getattr(args, "plan", None) is None:
+        hits = [p for p in store.plans() if (p.level or "").lower() == level.lower()]
+        if not hits:
+            levels = sorted({p.level for p in store.plans() if p.level})
+            raise UserError(f"no plan of level {level!r} in the knowledge base; levels are: "
+                            f"{', '.join(levels) or 'none (build with --level)'}")
+        if len(hits) > 1:
+            raise UserError(f"{len(hits)} plans have level {level!r} "
+                            f"({', '.join(p.name for p in hits)}); pass --plan NAME")
+        info = hits[0]
+    else:
+        info = store.plan(getattr(args, "plan", None))
+    return store, info, store.load_model(info, labels=labels)
+
+
+def _format(args) -> str:
+    from kbs.errors import UserError
+
+    fmt = args.format
+    if fmt is None:
+        fmt = _SUFFIX.get(Path(args.output).suffix.lower())
+        if fmt is None:
+            raise UserError(f"cannot tell the format from {args.output!r}; pass --format "
+                            f"{' or --format '.join(WHAT[args.what])}")
+    if fmt not in WHAT[args.what]:
+        raise UserError(f"export {args.what} writes {' or '.join(WHAT[args.what])}, "
+                        f"not {fmt}")
+    return fmt
+
+
+def write_atomic(path: str, data: bytes) -> None:
+    """Write ``data`` to ``path`` whole or not at all ('-' = stdout)."""
+    from kbs.errors import UserError
+
+    if path == "-":
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+        return
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise UserError(f"cannot write {path}: directory {target.parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, target)
+    except OSError as e:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
+
+
+def run(args) -> int:
+    import json
+
+    from kbs import export
+    from kbs.errors import UserError
+
+    fmt = _format(args)
+    if fmt == "png" and args.output == "-":
+        raise UserError("a PNG cannot go to stdout here; pass -o FILE.png")
+    _, info, model = open_plan(args, labels=(args.what == "rooms"))
+    if args.what == "graph":
+        if fmt == "geojson":
+            data = (json.dumps(export.to_geojson(model), indent=1) + "\n").encode()
+        else:
+            data = export.to_graphml(model).encode()
+        what = f"{len(model.nodes)} nodes, {len(model.edges)} edges"
+    else:
+        if model.labels is None:
+            raise UserError(f"plan {info.name!r} has no label image in the knowledge base; "
+                            "rebuild it with `cogmap build`")
+        if fmt == "png":
+            data = export.rooms_label_png(model)
+        else:
+            data = (json.dumps(export.rooms_geojson(model), indent=1) + "\n").encode()
+        what = (f"{len(model.rooms())} rooms, "
+                f"{sum(s.kind == 'corridor' for s in model.spaces.values())} corridor spaces")
+    write_atomic(args.output, data)
+    if args.output != "-":
+        print(f"wrote {args.output} ({fmt}, plan {info.name}: {what})", file=sys.stderr)
+    return 0

@@ -1,0 +1,126 @@
+"""``cogmap render``: a picture of a plan's cognitive map, a route on it, or a paper stage.
+
+    cogmap render -o map.png                          # the cognitive map
+    cogmap render -o route.png --from Entrance --to 12
+    cogmap render -o fig7.png --stage labelled        # the paper's Fig. 7
+    cogmap render -o fig2.png --stage freespace       # Fig. 2: free space, border pixels
+
+What the pictures show: ``docs/pictures.md``. The plan image is read from the path the
+knowledge base recorded at build time; without it the spaces are drawn on white.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from kbs.commands.export import add_plan_options
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "render", help="draw the cognitive map, a route, or a stage of the paper as PNG",
+        description="Draw a plan's cognitive map (medial axis, turnings, junctions, doors, "
+                    "rooms), a route with its steps and doors, or a developer view of the "
+                    "paper's stages, as a PNG. See docs/pictures.md.")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="PNG to write")
+    p.add_argument("--from", dest="origin", metavar="PLACE",
+                   help="draw the route from this place (needs --to)")
+    p.add_argument("--to", dest="target", metavar="PLACE", help="draw the route to this place")
+    p.add_argument("--stage", choices=("freespace", "centrelines", "turnings", "labelled"),
+                   help="a developer view of one stage of the paper instead of the map")
+    p.add_argument("--no-candidates", action="store_true",
+                   help="do not draw the other candidate routes")
+    p.add_argument("--zoom", type=int, metavar="N",
+                   help="enlarge the plan N times (default: small plans 2-4x)")
+    add_plan_options(p)
+    p.set_defaults(func=run)
+
+
+def load_plan_image(info, model):
+    """The plan image (BGR/grey array) recorded for a plan, or a stand-in drawn from its
+    spaces (free white, the rest black) when the file is gone; ``(image, note)``."""
+    import os
+
+    import cv2
+    import numpy as np
+
+    path = info.image_path or model.source
+    if path and os.path.isfile(path):
+        try:
+            from perception.loading import load_plan_image as _load  # the reader build used
+        except ImportError:
+            _load = None
+        img = None
+        if _load is not None:
+            try:
+                img = _load(path)
+            except Exception:  # noqa: BLE001 - fall back to OpenCV's reader
+                img = None
+        if img is None:
+            img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+        if img is not None and tuple(np.asarray(img).shape[:2]) == tuple(model.shape):
+            return np.asarray(img), None
+    stand_in = np.zeros(tuple(model.shape), np.uint8)
+    if model.labels is not None:
+        stand_in[np.asarray(model.labels) > 0] = 255
+    return stand_in, f"plan image {path or '(none recorded)'} not found; drawn from the spaces"
+
+
+def find_route(store, info, origin: str, target: str):
+    """The stored route between two places the user named, or a :class:`UserError` that
+    says what to do."""
+    from kbs.errors import UserError
+
+    ends = []
+    for text in (origin, target):
+        hits = [p for p in store.find_places(info, text) if p.match != "close" and p.node]
+        if not hits:
+            close = [p.name for p in store.find_places(info, text) if p.match == "close"]
+            hint = f"; did you mean {' or '.join(sorted(set(close))[:3])}?" if close else ""
+            raise UserError(f"no place called {text!r} on plan {info.name}{hint}")
+        ends.append(hits[0])
+    # routes are stored under the names the engine gave them: node, place id or name
+    answer = None
+    for a in dict.fromkeys((ends[0].node, ends[0].key, ends[0].name)):
+        for b in dict.fromkeys((ends[1].node, ends[1].key, ends[1].name)):
+            answer = answer or store.get_route(info, a, b, info.rules_hash or "")
+    if answer is None:
+        raise UserError(f"no stored route from {origin!r} to {target!r} on plan {info.name}; "
+                        f"draw it with `cogmap route --from {origin!r} --to {target!r} --png "
+                        "FILE`, which derives it")
+    return answer
+
+
+def run(args) -> int:
+    from kbs import render
+    from kbs.commands.export import open_plan, write_atomic
+    from kbs.errors import UserError
+
+    if (args.origin is None) != (args.target is None):
+        raise UserError("--from and --to go together: pass both to draw a route")
+    if args.stage and args.origin:
+        raise UserError("--stage draws a stage of the map, not a route; drop --from/--to")
+    if args.zoom is not None and not 1 <= args.zoom <= 8:
+        raise UserError(f"--zoom {args.zoom}: choose 1 to 8")
+    store, info, model = open_plan(args, labels=True)
+    image, note = load_plan_image(info, model)
+    if args.stage:
+        from kbs import stages
+        picture = stages.stage_picture(args.stage, image, model,
+                                       stages.stage_arrays_for(image, model), zoom=args.zoom)
+    else:
+        answer = find_route(store, info, args.origin, args.target) if args.origin else None
+        picture = render.render_route(image, model, answer, candidates=not args.no_candidates,
+                                      zoom=args.zoom)
+        if answer is not None:
+            print(answer.text())
+    import cv2
+
+    ok, buf = cv2.imencode(".png", picture, [cv2.IMWRITE_PNG_COMPRESSION, 9])
+    if not ok:
+        raise UserError(f"cannot encode the picture for {args.output}")
+    write_atomic(args.output, buf.tobytes())
+    if note:
+        print(f"note: {note}", file=sys.stderr)
+    print(f"wrote {args.output} ({picture.shape[1]}x{picture.shape[0]})", file=sys.stderr)
+    return 0

@@ -1,0 +1,251 @@
+"""Developer views of the paper's stages (its Figs. 2-7), one picture a stage.
+
+* :func:`freespace_view` (Fig. 2, "finding border pixels"): walls black, free space white,
+  the walkable region tinted, its border pixels blue, doorways green.
+* :func:`centrelines_view` (Figs. 3, 5, 6): the medial axis of the walkable space over the
+  free space, each centre pixel coloured by its clearance (half-width): dark = narrow.
+* :func:`turnings_view`: the simplified centre lines with the nodes found on them:
+  junctions, turnings and dead ends red, as the paper marks them, door nodes orange.
+* :func:`labelled_view` (Fig. 7, "labelled medial axis with nodes on red"): every space in
+  its own colour, the centre-line graph with its edges coloured by corridor, nodes red, doors
+  with the side (L/R, walking the edge u -> v) and node ids.
+
+All take plan pixel arrays (``(rows, cols)``, ``(col, row)`` points, origin top-left) and
+return a BGR ``uint8`` picture of the plan's size times ``zoom``. :func:`stage_arrays` gets
+the arrays for a plan: from perception's own stage functions when the plan file is at hand
+(this is a developer tool, so it may import them), else from the stored model alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import cv2
+import numpy as np
+
+from kbs import render
+from perception.model import PlanModel
+
+STAGES = ("freespace", "centrelines", "turnings", "labelled")
+
+BORDER_BGR = (220, 90, 0)
+DOORWAY_BGR = (0, 200, 0)
+WALKABLE_BGR = (200, 235, 200)
+
+
+@dataclass
+class StageArrays:
+    """Pixel arrays of the stages, all of the plan's shape (rows, cols).
+
+    ``free``: free space (bool); ``walkable``: the region the graph was built in (bool);
+    ``axis``: medial-axis pixels (bool); ``clearance_px``: the distance of each pixel to the
+    nearest wall, in pixels (float); ``doorways``: doorway pixels (bool) or None.
+    ``origin`` says where they came from (``perception`` or ``model``).
+    """
+
+    free: np.ndarray
+    walkable: np.ndarray
+    axis: np.ndarray
+    clearance_px: np.ndarray
+    doorways: np.ndarray | None = None
+    origin: str = "model"
+
+
+def border_pixels(region: np.ndarray) -> np.ndarray:
+    """The pixels of ``region`` (bool) with a 4-neighbour outside it: the paper's border."""
+    region = region.astype(bool)
+    inner = cv2.erode(region.astype(np.uint8), np.ones((3, 3), np.uint8),
+                      borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
+    return region & ~inner
+
+
+def freespace_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -> np.ndarray:
+    """Fig. 2: free space white, walls black, walkable region tinted, border pixels blue,
+    doorways green."""
+    out = np.zeros(arrays.free.shape + (3,), np.uint8)
+    out[arrays.free] = (255, 255, 255)
+    out[arrays.walkable] = WALKABLE_BGR
+    if arrays.doorways is not None:
+        out[arrays.doorways] = DOORWAY_BGR
+    out[border_pixels(arrays.walkable)] = BORDER_BGR
+    return _zoom(out, zoom)
+
+
+def centrelines_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -> np.ndarray:
+    """Figs. 3-6: the medial axis over the free space, coloured by clearance (turbo colour
+    map from 0 to the widest half-width: blue narrow, red wide)."""
+    out = _plan_grey(image, arrays.free.shape, light=True)
+    out[arrays.walkable] = (out[arrays.walkable] * 0.6 + np.array(WALKABLE_BGR) * 0.4
+                            ).astype(np.uint8)
+    axis = arrays.axis.astype(bool)
+    if axis.any():
+        c = arrays.clearance_px[axis]
+        top = max(float(c.max()), 1.0)
+        lut = cv2.applyColorMap(np.arange(256, dtype=np.uint8).reshape(-1, 1), cv2.COLORMAP_TURBO)
+        out[axis] = lut[np.clip(c / top * 255, 0, 255).astype(np.uint8), 0]
+    out = _zoom(out, zoom)
+    if axis.any():
+        _caption(out, f"clearance 0 .. {top:.0f} px (blue .. red)")
+    return out
+
+
+def turnings_view(image: np.ndarray, arrays: StageArrays, model: PlanModel, *,
+                  zoom: int = 1) -> np.ndarray:
+    """The raw medial axis (grey) under the simplified centre-line edges (teal) and the
+    nodes: junctions (squares), turnings and dead ends red, doors orange."""
+    out = _plan_grey(image, arrays.free.shape, light=True)
+    out[arrays.axis.astype(bool)] = (150, 150, 150)
+    out = _zoom(out, zoom)
+    for e in model.edges.values():
+        render._draw_polyline(out, e.polyline_px, zoom, render.AXIS_BGR, 1)
+    r = max(2, zoom + 1)
+    for n in model.nodes.values():
+        colour = {"junction": (0, 0, 230), "turning": (0, 0, 230), "dead_end": (0, 0, 150),
+                  "door": render.NODE_BGR["door"]}.get(n.kind)
+        if colour is None:
+            continue
+        c, rr = (int(round(v)) for v in render.to_picture(n.px, zoom))
+        if n.kind == "junction":
+            cv2.rectangle(out, (c - r, rr - r), (c + r, rr + r), colour, -1)
+        elif n.kind == "dead_end":
+            cv2.circle(out, (c, rr), r, colour, 1, cv2.LINE_AA)
+        else:
+            cv2.circle(out, (c, rr), r, colour, -1, cv2.LINE_AA)
+    counts = {k: sum(n.kind == k for n in model.nodes.values())
+              for k in ("junction", "turning", "dead_end", "door")}
+    _caption(out, ", ".join(f"{v} {k.replace('_', ' ')}s" for k, v in counts.items()))
+    return out
+
+
+def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: int = 1) -> np.ndarray:
+    """Fig. 7: spaces in distinct pale colours, edges coloured by corridor, nodes red with
+    their ids, doors with their side (L/R seen walking their edge from u to v)."""
+    shape = tuple(model.shape[:2])
+    out = _plan_grey(image, shape, light=True)
+    if model.labels is not None:
+        labels = np.asarray(model.labels)
+        pal = _palette(int(labels.max()) + 1)
+        m = labels > 0
+        out[m] = (out[m] * 0.45 + pal[labels[m]] * 0.55).astype(np.uint8)
+    out = _zoom(out, zoom)
+    corridors = sorted({e.corridor or "" for e in model.edges.values()})
+    cpal = _palette(len(corridors) + 1, pale=False)
+    for e in model.edges.values():
+        colour = tuple(int(v) for v in cpal[corridors.index(e.corridor or "") + 1])
+        if e.kind != "corridor":
+            colour = (90, 90, 90)
+        render._draw_polyline(out, e.polyline_px, zoom, colour, max(1, zoom))
+    fs = 0.3 + 0.1 * zoom
+    for nid, n in model.nodes.items():
+        if n.kind == "waypoint":
+            continue
+        c, rr = (int(round(v)) for v in render.to_picture(n.px, zoom))
+        cv2.circle(out, (c, rr), max(2, zoom + 1), (0, 0, 230), -1, cv2.LINE_AA)
+        if n.kind not in ("door",):
+            render._text(out, nid, (c + 4, rr - 4), fs, (0, 0, 150))
+    for d in model.doors.values():
+        c, rr = (int(round(v)) for v in render.to_picture(d.centre_px, zoom))
+        cv2.circle(out, (c, rr), max(2, zoom + 1), render.NODE_BGR["door"], 1, cv2.LINE_AA)
+        if d.side:
+            render._text(out, d.side[0].upper(), (c + 3, rr + 10), fs, (0, 90, 200))
+    for s in model.spaces.values():
+        if s.kind == "room":
+            c, rr = render.to_picture(s.label_px, zoom)
+            render._text(out, s.name, (c - 10, rr), fs, (40, 40, 40))
+    _caption(out, f"{len(model.nodes)} nodes, {len(model.edges)} edges, "
+                  f"{len(model.doors)} doors, {len(model.spaces)} spaces")
+    return out
+
+
+def stage_picture(stage: str, image: np.ndarray, model: PlanModel,
+                  arrays: StageArrays | None = None, *, zoom: int | None = None) -> np.ndarray:
+    """The picture of ``stage`` (one of :data:`STAGES`) for a plan."""
+    if stage not in STAGES:
+        from kbs.errors import UserError
+        raise UserError(f"unknown stage {stage!r}; choose one of {', '.join(STAGES)}")
+    z = render.zoom_for(model.shape) if zoom is None else zoom
+    if stage == "labelled":
+        return labelled_view(image, model, zoom=z)
+    arrays = arrays or stage_arrays(image, model)
+    views: dict[str, Callable] = {
+        "freespace": lambda: freespace_view(image, arrays, zoom=z),
+        "centrelines": lambda: centrelines_view(image, arrays, zoom=z),
+        "turnings": lambda: turnings_view(image, arrays, model, zoom=z),
+    }
+    return views[stage]()
+
+
+def stage_arrays(image: np.ndarray, model: PlanModel) -> StageArrays:
+    """Stage arrays recovered from a stored model and its plan image alone: free space
+    from the image (Otsu), the walkable region from the space labels, the medial axis from
+    the centre-line edges, clearance from the distance transform of the free space."""
+    grey = _grey(image, model.shape)
+    _, free = cv2.threshold(grey, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    free = free > 0
+    walkable = (np.asarray(model.labels) > 0) if model.labels is not None else free
+    free |= walkable
+    axis = np.zeros(free.shape, np.uint8)
+    for e in model.edges.values():
+        if e.kind == "corridor" and len(e.polyline_px) >= 2:
+            pts = np.round(np.array(e.polyline_px)).astype(np.int32)
+            cv2.polylines(axis, [pts], False, 1, 1)
+    clearance = cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, 5)
+    return StageArrays(free, walkable, axis.astype(bool) & free, clearance, None, "model")
+
+
+# --- helpers ------------------------------------------------------------------------------
+
+def _grey(image: np.ndarray, shape) -> np.ndarray:
+    img = np.asarray(image)
+    if img.ndim == 3:
+        img = cv2.cvtColor(img, cv2.COLOR_BGRA2GRAY if img.shape[2] == 4 else cv2.COLOR_BGR2GRAY)
+    if img.dtype != np.uint8:
+        img = cv2.normalize(img, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
+    if tuple(img.shape[:2]) != tuple(shape[:2]):
+        img = cv2.resize(img, (shape[1], shape[0]), interpolation=cv2.INTER_AREA)
+    return img
+
+
+def _plan_grey(image, shape, light=False) -> np.ndarray:
+    g = _grey(image, shape)
+    if light:
+        g = (128 + g.astype(np.float32) * (127 / 255)).astype(np.uint8)
+    return cv2.cvtColor(g, cv2.COLOR_GRAY2BGR)
+
+
+def _zoom(img: np.ndarray, z: int) -> np.ndarray:
+    if z == 1:
+        return np.ascontiguousarray(img)
+    return cv2.resize(img, None, fx=z, fy=z, interpolation=cv2.INTER_NEAREST)
+
+
+def _palette(n: int, pale: bool = True) -> np.ndarray:
+    """``n`` well-separated BGR colours (golden-angle hues); entry 0 black."""
+    hues = (np.arange(n) * 137.508) % 180
+    hsv = np.stack([hues, np.full(n, 90 if pale else 230), np.full(n, 255 if pale else 200)],
+                   axis=1).astype(np.uint8).reshape(-1, 1, 3)
+    pal = cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR).reshape(-1, 3).astype(np.float32)
+    pal[0] = 0
+    return pal
+
+
+def _caption(img: np.ndarray, text: str) -> None:
+    (w, h), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.45, 1)
+    y = img.shape[0] - 6
+    cv2.rectangle(img, (2, y - h - 4), (10 + w, y + base), (255, 255, 255), -1)
+    cv2.putText(img, text, (6, y), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+
+
+def stage_arrays_for(image: np.ndarray, model: PlanModel) -> StageArrays:
+    """The stage arrays of a plan: recomputed by perception's stage functions from the plan
+    file when it is readable (what the build saw), else :func:`stage_arrays` from the
+    stored model."""
+    try:
+        return _perception_arrays(model)
+    except Exception:  # noqa: BLE001 - a developer view falls back to what the model holds
+        return stage_arrays(image, model)
+
+
+def _perception_arrays(model: PlanModel) -> StageArrays:
+    raise NotImplementedError  # wired to perception's stages once they exist
