@@ -1,0 +1,62 @@
+"""``cogmap synth``: generate a floor plan with exact ground truth (docs/synth.md)."""
+
+from __future__ import annotations
+
+import argparse
+
+LAYOUT_NAMES = ("straight", "L", "T", "cross", "loop", "oblique", "widths", "office", "floor")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "synth",
+        help="generate a floor plan (blueprint or occupancy map) with exact ground truth",
+        description="Generate a seeded, deterministic floor plan with its ground truth "
+                    "(STEM.truth.json) and annotations. blueprint writes STEM.png + STEM.yaml "
+                    "(annotations); occupancy writes STEM.pgm + STEM.yaml (ROS map_server) + "
+                    "STEM.annotations.yaml. Prints the paths written.",
+        epilog="example: cogmap synth office --seed 1 -o kbs/examples --stem office",
+    )
+    p.add_argument("layout", metavar="LAYOUT", help="one of: " + ", ".join(LAYOUT_NAMES))
+    p.add_argument("-o", "--out", metavar="DIR", required=True, help="directory to write into")
+    p.add_argument("--style", choices=("blueprint", "occupancy"), default="blueprint",
+                   help="drawing style (default blueprint)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--rotation", type=float, default=0.0, metavar="DEG",
+                   help="rotate the whole plan, degrees counter-clockwise (default 0)")
+    p.add_argument("--noise", type=float, default=0.0, metavar="X",
+                   help="scan noise, 0 = none .. 1 = a poor scan (default 0)")
+    p.add_argument("--scale", type=float, default=0.05, metavar="M_PER_PX",
+                   help="metres per pixel (default 0.05; ignored with --size)")
+    p.add_argument("--size", type=int, default=None, metavar="PX",
+                   help="longer image side in pixels (up to 16000); the scale follows")
+    p.add_argument("--rooms", type=int, default=None, metavar="N",
+                   help="number of rooms (floor, straight)")
+    p.add_argument("--rooms-per-side", type=int, default=None, metavar="N",
+                   help="rooms per side of each corridor stretch (straight, L, T, cross)")
+    p.add_argument("--corridor-width", type=float, default=None, metavar="M",
+                   help="corridor width in metres (default 2.0)")
+    p.add_argument("--door-width", type=float, default=None, metavar="M",
+                   help="door width in metres (default 0.9)")
+    p.add_argument("--stem", default=None, metavar="NAME",
+                   help="file name stem (default: the layout name)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from kbs.errors import UserError
+    from perception.synth import LAYOUTS, generate
+
+    if args.layout not in LAYOUTS:
+        raise UserError(f"unknown layout {args.layout!r}; choose one of {', '.join(LAYOUTS)}")
+    opts = {"rotation_deg": args.rotation, "noise": args.noise}
+    for name, key in (("rooms", "n_rooms"), ("rooms_per_side", "rooms_per_side"),
+                      ("corridor_width", "corridor_width_m"), ("door_width", "door_width_m")):
+        if getattr(args, name) is not None:
+            opts[key] = getattr(args, name)
+    plan = generate(args.layout, style=args.style, seed=args.seed, m_per_px=args.scale,
+                    size=args.size, **opts)
+    paths = plan.write(args.out, args.stem or args.layout)
+    for role, path in paths.items():
+        print(f"{role}: {path}")
+    return 0

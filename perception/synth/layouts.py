@@ -1,0 +1,336 @@
+"""Layouts: functions that build an abstract :class:`~perception.synth.building.Building`.
+
+All lengths in metres, building coordinates (u right, v down, see ``building.py``). Each
+layout takes the options of :func:`perception.synth.generate` and a seeded
+``numpy.random.Generator``; randomness only jitters room widths, door positions along
+their rooms and door hinge sides, so the topology (and the route answers) of a layout is
+the same for every seed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from perception.errors import PlanError
+from perception.synth.building import (Building, Corridor, Door, Entrance, Room, Vec, add,
+                                       right_normal, sub, unit)
+
+
+@dataclass
+class Opts:
+    corridor_width_m: float = 2.0
+    door_width_m: float = 0.9
+    wall_m: float = 0.2
+    room_depth_m: float = 5.0
+    room_width_m: float = 4.0
+    rooms_per_side: int | None = None
+    n_rooms: int | None = None
+    oblique_deg: float = 30.0
+
+
+class _Builder:
+    """Collects corridors, rooms and doors, numbering them C1.., R1.., D1.. in creation order."""
+
+    def __init__(self, o: Opts, rng):
+        self.o, self.rng = o, rng
+        self.b = Building(corridors=[], wall=o.wall_m)
+
+    def corridor(self, name: str, points: list[Vec], width: float | None = None) -> Corridor:
+        c = Corridor(f"C{len(self.b.corridors) + 1}", name, [(float(x), float(y)) for x, y in points],
+                     float(width if width is not None else self.o.corridor_width_m))
+        self.b.corridors.append(c)
+        return c
+
+    def entrance(self, c: Corridor, end: int, name: str = "entrance") -> Entrance:
+        e = Entrance(f"E{len(self.b.entrances) + 1}", name, c.id, end,
+                     min(c.width, max(self.o.door_width_m, 1.6)))
+        self.b.entrances.append(e)
+        return e
+
+    def rooms(self, c: Corridor, seg: int, side: str, s0: float, s1: float,
+              names: list[str] | int, depth: float | None = None) -> list[Room]:
+        """Rooms in a row beside segment ``seg`` of corridor ``c``, on ``side`` ("left"/"right"
+        for someone walking the segment in point order), spanning ``s0..s1`` metres along it
+        from the segment's first point, one door each into the corridor. ``names`` may be a
+        count: then the rooms are named later (see :func:`_number`)."""
+        o, t = self.o, self.o.wall_m
+        depth = depth or o.room_depth_m
+        a, b = c.segment(seg)
+        d = unit(sub(b, a))
+        n = right_normal(d) if side == "right" else (d[1], -d[0])
+        count = names if isinstance(names, int) else len(names)
+        if count <= 0:
+            return []
+        usable = (s1 - s0) - (count - 1) * t
+        weights = [1.0 + self.rng.uniform(-0.15, 0.15) for _ in range(count)]
+        widths = [usable * w / sum(weights) for w in weights]
+        dw = o.door_width_m
+        if min(widths) < dw + 0.8:
+            raise PlanError(None, f"rooms {min(widths):.2f} m wide cannot hold a {dw} m door",
+                            "use fewer rooms per side or a narrower door_width_m")
+        near, far = c.width / 2 + t, c.width / 2 + t + depth
+        out, s = [], s0
+        for i, w in enumerate(widths):
+            p0, p1 = add(a, d, s), add(a, d, s + w)
+            poly = [add(p0, n, near), add(p1, n, near), add(p1, n, far), add(p0, n, far)]
+            label = add(add(a, d, s + w / 2), n, (near + far) / 2)
+            name = names[i] if not isinstance(names, int) else ""
+            room = Room(f"R{len(self.b.rooms) + 1}", name, poly, label)
+            margin = 0.3
+            sd = s + margin + dw / 2 + self.rng.uniform(0.0, max(0.0, w - 2 * margin - dw))
+            centre = add(add(a, d, sd), n, c.width / 2 + t / 2)
+            hinge = 1 if self.rng.uniform() < 0.5 else -1
+            self.b.doors.append(Door(f"D{len(self.b.doors) + 1}", c.id, room.id, centre, dw,
+                                     d, n, hinge))
+            self.b.rooms.append(room)
+            out.append(room)
+            s += w + t
+        return out
+
+
+def _number(rooms: list[Room], first: int, skip: set[str] = frozenset()) -> None:
+    """Name rooms that have no name yet 101, 102, ... in the order given."""
+    k = first
+    for r in rooms:
+        if not r.name:
+            while str(k) in skip:
+                k += 1
+            r.name = str(k)
+            k += 1
+
+
+def _finish(b: Building) -> Building:
+    for r in b.rooms:
+        if r.name and not r.aliases:
+            r.aliases = [f"room {r.name}"] if r.name[:1].isdigit() else []
+    # doors sorted by room so D1 is the door of R1 (rooms are numbered in walking order)
+    order = {r.id: i for i, r in enumerate(b.rooms)}
+    b.doors.sort(key=lambda d: order[d.room])
+    for i, d in enumerate(b.doors):
+        d.id = f"D{i + 1}"
+    return b
+
+
+def _per_side(o: Opts, default: int) -> int:
+    n = o.rooms_per_side or (math.ceil(o.n_rooms / 2) if o.n_rooms else default)
+    if n < 1:
+        raise PlanError(None, f"rooms_per_side must be >= 1, not {n}", None)
+    return n
+
+
+def _run(o: Opts, n: int) -> float:
+    """Length of a corridor stretch holding ``n`` rooms in a row."""
+    return n * o.room_width_m + (n - 1) * o.wall_m
+
+
+# --- the layouts ---------------------------------------------------------------------------
+
+def straight(o: Opts, rng) -> Building:
+    """One corridor west -> east, rooms on both sides, the entrance at its west end."""
+    k = _Builder(o, rng)
+    n = _per_side(o, 4)
+    L = _run(o, n)
+    c = k.corridor("main corridor", [(0, 0), (L, 0)])
+    k.entrance(c, 0)
+    left = k.rooms(c, 0, "left", 0, L, n)
+    right = k.rooms(c, 0, "right", 0, L, n if not o.n_rooms else o.n_rooms - n)
+    _number([r for pair in zip(left, right) for r in pair] + left[len(right):], 101)
+    return _finish(k.b)
+
+
+def oblique(o: Opts, rng) -> Building:
+    """The straight layout drawn at ``oblique_deg`` (30 by default) to the image rows: a
+    corridor that is not axis-aligned yet has no turning."""
+    b = straight(o, rng)
+    b.angle_deg = o.oblique_deg
+    return b
+
+
+def ell(o: Opts, rng) -> Building:
+    """An L: east, then a right turn south; rooms on both sides of both legs."""
+    k = _Builder(o, rng)
+    n = _per_side(o, 3)
+    w, t, D = o.corridor_width_m, o.wall_m, o.room_depth_m
+    A = _run(o, n) + w / 2 + t
+    B = w / 2 + t + D + t + _run(o, n)
+    c = k.corridor("corridor", [(0, 0), (A, 0), (A, B)])
+    k.entrance(c, 0)
+    r1 = k.rooms(c, 0, "left", 0, A + w / 2, n)
+    r2 = k.rooms(c, 0, "right", 0, A - w / 2 - t, n)
+    r3 = k.rooms(c, 1, "left", -w / 2, B, n + 1)
+    r4 = k.rooms(c, 1, "right", w / 2 + t + D + t, B, n)
+    _number(r1 + r2 + r3 + r4, 101)
+    return _finish(k.b)
+
+
+def tee(o: Opts, rng) -> Building:
+    """A T: a west -> east main corridor and a branch south from its middle."""
+    k = _Builder(o, rng)
+    n = _per_side(o, 2)
+    w, t, D = o.corridor_width_m, o.wall_m, o.room_depth_m
+    half = _run(o, n)
+    xb = half + t + w / 2
+    L = 2 * xb
+    B = w / 2 + t + D + t + _run(o, n)
+    main = k.corridor("main corridor", [(0, 0), (L, 0)])
+    branch = k.corridor("south corridor", [(xb, 0), (xb, B)])
+    k.entrance(main, 0)
+    rooms = k.rooms(main, 0, "left", 0, L, 2 * n)
+    rooms += k.rooms(main, 0, "right", 0, xb - w / 2 - t, n)
+    rooms += k.rooms(main, 0, "right", xb + w / 2 + t, L, n)
+    rooms += k.rooms(branch, 0, "left", w / 2 + t + D + t, B, n)
+    rooms += k.rooms(branch, 0, "right", w / 2 + t + D + t, B, n)
+    _number(rooms, 101)
+    return _finish(k.b)
+
+
+def cross(o: Opts, rng) -> Building:
+    """A cross: a west -> east corridor crossed in its middle by a north -> south one."""
+    k = _Builder(o, rng)
+    n = _per_side(o, 2)
+    w, t, D = o.corridor_width_m, o.wall_m, o.room_depth_m
+    half = _run(o, n)
+    xc = half + t + w / 2
+    L = 2 * xc
+    arm = w / 2 + t + D + t + _run(o, n)
+    main = k.corridor("east-west corridor", [(0, 0), (L, 0)])
+    ns = k.corridor("north-south corridor", [(xc, -arm), (xc, arm)])
+    k.entrance(main, 0)
+    rooms = []
+    for side in ("left", "right"):
+        rooms += k.rooms(main, 0, side, 0, xc - w / 2 - t, n)
+        rooms += k.rooms(main, 0, side, xc + w / 2 + t, L, n)
+    inner = w / 2 + t + D + t
+    for side in ("left", "right"):
+        rooms += k.rooms(ns, 0, side, 0, arm - inner, n)
+        rooms += k.rooms(ns, 0, side, arm + inner, 2 * arm, n)
+    _number(rooms, 101)
+    return _finish(k.b)
+
+
+def loop(o: Opts, rng) -> Building:
+    """A ring (north, east and south corridors) with a zig-zag short cut through its middle.
+
+    From the entrance (west end of the north corridor) to the rooms on the south corridor,
+    the zig-zag is shorter (4 turns) and the ring longer with fewer turns (2). Room "A"
+    (north side, near the entrance) -> room "B" (south corridor) is recorded as a room pair.
+    """
+    k = _Builder(o, rng)
+    w, t = 2.0, o.wall_m
+    h = w / 2
+    north = k.corridor("north corridor", [(0, 0), (40, 0)], w)
+    east = k.corridor("east corridor", [(40, 0), (40, 18)], w)
+    south = k.corridor("south corridor", [(24, 18), (40, 18)], w)
+    zig = k.corridor("short cut", [(8, 0), (8, 9), (24, 9), (24, 18)], w)
+    k.entrance(north, 0)
+    rooms = k.rooms(north, 0, "left", 0, 40 + h, ["A", "101", "102", "103", "104", "105",
+                                                  "106", "107"])
+    rooms += k.rooms(north, 0, "right", 0, 8 - h - t, ["108"])
+    rooms += k.rooms(north, 0, "right", 8 + h + t, 40 - h - t, ["109", "110", "111", "112"],
+                     depth=9 - h - t - (h + t))
+    rooms += k.rooms(east, 0, "left", -h, 18 + h, ["113", "114", "115", "116"])
+    rooms += k.rooms(south, 0, "left", 24 + h + t - 24, 40 - h - t - 24, ["117", "118", "119"],
+                     depth=18 - h - t - (9 - h))
+    rooms += k.rooms(south, 0, "right", -h, 16 + h, ["B", "120", "121"])
+    rooms += k.rooms(zig, 1, "right", -h, 16 - h - t, ["122", "123", "124"])
+    k.b.room_pairs = [("A", "B")]
+    return _finish(k.b)
+
+
+def widths(o: Opts, rng) -> Building:
+    """A 2.4 m main corridor with branches 1.6 m, 1.2 m and 0.8 m wide (the last too narrow
+    for a robot of radius >= 0.4 m); rooms along every branch."""
+    k = _Builder(o, rng)
+    t, D = o.wall_m, o.room_depth_m
+    wm = 2.4
+    spec = [("north corridor", 8.0, -1, 1.6), ("south corridor", 20.0, 1, 1.2),
+            ("narrow passage", 32.0, -1, 0.8)]
+    L = 40.0
+    main = k.corridor("main corridor", [(0, 0), (L, 0)], wm)
+    k.entrance(main, 0)
+    arm = wm / 2 + t + D + t + _run(o, 2)
+    branches = [(k.corridor(nm, [(x, 0), (x, s * arm)], wb), x, s, wb) for nm, x, s, wb in spec]
+    rooms = []
+    # rooms along the main corridor between the branches, on both sides
+    for side, sgn in (("left", -1), ("right", 1)):
+        cuts = sorted([x for _, x, s, _ in branches if s == sgn])
+        wb = {x: w_ for _, x, s, w_ in branches}
+        a = 0.0
+        for x in cuts + [None]:
+            b_ = L if x is None else x - wb[x] / 2 - t
+            n = max(1, int((b_ - a + t) // (o.room_width_m + t)))
+            rooms += k.rooms(main, 0, side, a, b_, n)
+            if x is not None:
+                a = x + wb[x] / 2 + t
+    inner = wm / 2 + t + D + t
+    for c, _, _, _ in branches:
+        for side in ("left", "right"):
+            rooms += k.rooms(c, 0, side, inner, arm, 2)
+    _number(rooms, 101)
+    return _finish(k.b)
+
+
+def office(o: Opts, rng) -> Building:
+    """The demo office: a main corridor from the entrance east, a south wing leaving it at a
+    T junction and turning east at its end; 16 rooms incl. a lobby and a kitchen."""
+    k = _Builder(o, rng)
+    w, t, D = o.corridor_width_m, o.wall_m, o.room_depth_m
+    h = w / 2
+    main = k.corridor("main corridor", [(0, 0), (34, 0)])
+    xb = 22.0
+    yb = h + t + D + t + 8.4
+    wing = k.corridor("south wing", [(xb, 0), (xb, yb), (34, yb)])
+    k.entrance(main, 0)
+    rooms = k.rooms(main, 0, "left", 0, 34, ["lobby", "101", "102", "103", "104"])
+    rooms += k.rooms(main, 0, "right", 0, xb - h - t, ["kitchen", "105", "106"])
+    rooms += k.rooms(main, 0, "right", xb + h + t, 34, ["107", "108"])
+    top = h + t + D + t
+    rooms += k.rooms(wing, 0, "right", top, yb + h, ["109", "110"])
+    rooms += k.rooms(wing, 1, "left", h + t, 34 - xb, ["111", "112"], depth=yb - h - t - top)
+    rooms += k.rooms(wing, 1, "right", -h, 34 - xb, ["meeting room", "113"])
+    # the big rooms read better with a longer label
+    for r in rooms:
+        if r.name == "meeting room":
+            r.aliases = ["meeting"]
+    return _finish(k.b)
+
+
+def floor(o: Opts, rng) -> Building:
+    """A parametric floor for benchmarks: parallel east-west corridors with rooms on both
+    sides, joined by a west and an east spine (so there are loops); ``n_rooms`` rooms
+    (default 200), the entrance at the south end of the west spine."""
+    k = _Builder(o, rng)
+    n = o.n_rooms or 200
+    if n < 2:
+        raise PlanError(None, f"the floor layout needs n_rooms >= 2, not {n}", None)
+    w, t, D = o.corridor_width_m, o.wall_m, o.room_depth_m
+    pitch = w + 3 * t + 2 * D
+    rows = max(1, round(math.sqrt(n * (o.room_width_m + t) * pitch / 2) / pitch))
+    sides = 2 * rows
+    per = [n // sides + (1 if i < n % sides else 0) for i in range(sides)]
+    kmax = max(per)
+    span = _run(o, kmax)
+    Lr = w + 2 * t + span
+    vs = [i * pitch for i in range(rows)]
+    west = k.corridor("west spine", [(0, vs[0]), (0, vs[-1] + w / 2 + t + D)])
+    if rows > 1:
+        k.corridor("east spine", [(Lr, vs[0]), (Lr, vs[-1])])
+    k.entrance(west, 1)
+    rooms = []
+    for i, v in enumerate(vs):
+        row = k.corridor(f"corridor {i + 1}", [(0, v), (Lr, v)])
+        for j, side in enumerate(("left", "right")):
+            cnt = per[2 * i + j]
+            if cnt:
+                got = k.rooms(row, 0, side, w / 2 + t, w / 2 + t + span, cnt)
+                for m, r in enumerate(got):
+                    r.name = f"{i + 1}{m * 2 + j + 1:03d}"
+                rooms += got
+    return _finish(k.b)
+
+
+LAYOUT_FUNCS = {
+    "straight": straight, "L": ell, "T": tee, "cross": cross, "loop": loop,
+    "oblique": oblique, "widths": widths, "office": office, "floor": floor,
+}

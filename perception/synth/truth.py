@@ -1,0 +1,249 @@
+"""Ground truth of a synthetic plan (format ``cogmap-truth/1``, see docs/ground-truth.md).
+
+Computed from the abstract building and its exact corridor graph, never from the image.
+Pixel positions are ``(col, row)`` floats (pixel centre at integer coordinates, origin
+top-left); lengths in metres; angles and sides via :func:`perception.model.turn_angle_deg`
+and :func:`perception.model.side_of` on pixel coordinates (positive angle = right turn).
+"""
+
+from __future__ import annotations
+
+import math
+
+from perception.model import side_of, turn_angle_deg
+from perception.synth.building import (Building, Placement, corridor_polygons, door_opening,
+                                       end_kinds, entrance_frame, entrance_opening, norm, sub)
+from perception.synth.routes import (Graph, build_graph, dijkstra, key, path_to, project,
+                                     simple_paths)
+
+FORMAT = "cogmap-truth/1"
+TURN_DEG = 15.0   # a change of heading at least this large is a turn
+ROUND = 3         # decimals of pixel coordinates and metres in the file
+
+
+def _r(x: float) -> float:
+    return round(float(x), ROUND) + 0.0
+
+
+def _pt(p) -> list[float]:
+    return [_r(p[0]), _r(p[1])]
+
+
+def _pts(ps) -> list[list[float]]:
+    return [_pt(p) for p in ps]
+
+
+def _walk_order(b: Building, g: Graph, k: tuple, a: tuple, c: tuple) -> tuple[tuple, tuple]:
+    """The two neighbours of a two-way node in walking order: along the corridor's point
+    order at an inner vertex; from the corridor that ends here into the next at a corner."""
+    for cor in b.corridors:
+        if k in [key(p) for p in cor.points[1:-1]]:
+            sa, sc = project(g.pos[a], cor.points)[0], project(g.pos[c], cor.points)[0]
+            return (a, c) if sa <= sc else (c, a)
+    for cor in b.corridors:
+        if key(cor.points[-1]) == k:
+            return (a, c) if cor.id in g.corridors[a] else (c, a)
+    return a, c
+
+
+def _turnings(b: Building, g: Graph, pl: Placement) -> tuple[list, list, dict]:
+    """Junctions (three or more ways) and turnings (two ways, heading change >= 15 deg)."""
+    junctions, turnings, kind = [], [], {}
+    order = {c.id: i for i, c in enumerate(b.corridors)}
+    for k in sorted(g.pos, key=lambda k: (min(order[c] for c in g.corridors[k]), k)):
+        deg = g.degree(k)
+        if deg >= 3:
+            kind[k] = "junction"
+            junctions.append({"id": f"J{len(junctions) + 1}", "px": _pt(pl.px(g.pos[k])),
+                              "corridors": sorted(g.corridors[k], key=order.get)})
+        elif deg == 2:
+            a, c = list(g.adj[k])
+            ang = turn_angle_deg(pl.px(g.pos[a]), pl.px(g.pos[k]), pl.px(g.pos[c]))
+            if abs(ang) < TURN_DEG:
+                continue
+            a, c = _walk_order(b, g, k, a, c)
+            ang = turn_angle_deg(pl.px(g.pos[a]), pl.px(g.pos[k]), pl.px(g.pos[c]))
+            kind[k] = "turning"
+            turnings.append({"id": f"T{len(turnings) + 1}", "px": _pt(pl.px(g.pos[k])),
+                             "angle_deg": _r(ang),
+                             "corridors": sorted(g.corridors[k], key=order.get)})
+    return junctions, turnings, kind
+
+
+class _Router:
+    """Describes paths through the corridor graph the way the answers need them."""
+
+    def __init__(self, b: Building, g: Graph, pl: Placement, kind: dict):
+        self.b, self.g, self.pl, self.kind = b, g, pl, kind
+        self.doors = {d.id: d for d in b.doors}
+        self.mpp = pl.m_per_px
+
+    def describe(self, nodes: list, corridor_m: float, door, room, prefix_m: float = 0.0,
+                 prefix_px: list | None = None) -> dict:
+        """A path of graph ``nodes`` ending at ``door``'s projection, then through the door
+        to ``room``'s label point; ``prefix_*`` is what comes before the first node (from a
+        room: its label point and door)."""
+        g, pl = self.g, self.pl
+        px = [pl.px(g.pos[k]) for k in nodes]
+        door_px = pl.px(door.centre)
+        label_px = pl.px(room.label)
+        angles = [0.0] * len(nodes)
+        for i in range(1, len(nodes) - 1):
+            angles[i] = turn_angle_deg(px[i - 1], px[i], px[i + 1])
+        turn_idx = [i for i in range(1, len(nodes) - 1) if abs(angles[i]) >= TURN_DEG]
+        leg_nodes = [i for i in range(1, len(nodes) - 1)
+                     if abs(angles[i]) >= TURN_DEG or self.kind.get(nodes[i]) == "junction"]
+        leg0 = leg_nodes[-1] if leg_nodes else 0
+        leg0_turn = turn_idx[-1] if turn_idx else 0
+
+        def heading(i):  # walking direction at node i of the path
+            if i > 0:
+                return px[i - 1], px[i]
+            return px[0], px[1]
+
+        if len(nodes) >= 2:
+            side = side_of(*heading(len(nodes) - 1), door_px)
+        else:  # start on the door's own projection: judge by the corridor direction
+            cor = self.b.corridor(door.corridor)
+            side = side_of(pl.px(cor.points[0]), pl.px(cor.points[1]), door_px)
+
+        def ordinal(first: int) -> int:
+            n = 0
+            for i in range(max(first, 1) if len(nodes) > 1 else 0, len(nodes)):
+                for did in g.doors.get(nodes[i], []):
+                    if did == door.id:
+                        continue
+                    if side_of(*heading(i), pl.px(self.doors[did].centre)) == side:
+                        n += 1
+            return n + 1
+
+        passed = [did for i in range(1, len(nodes) - 1) for did in g.doors.get(nodes[i], [])]
+        way = [px[0]] + [px[i] for i in range(1, len(nodes) - 1) if abs(angles[i]) >= 1.0]
+        way += [px[-1]] if len(nodes) > 1 else []
+        prefix = list(prefix_px or [])
+        leg_m = 0.0
+        for i in range(leg0, len(nodes) - 1):
+            leg_m += g.adj[nodes[i]][nodes[i + 1]]
+        last = norm(sub(g.pos[nodes[-1]], door.centre)) + norm(sub(door.centre, room.label))
+        return {
+            "length_m": _r(prefix_m + corridor_m + last),
+            "corridor_length_m": _r(corridor_m),
+            "turns": len(turn_idx),
+            "turn_angles_deg": [_r(angles[i]) for i in turn_idx],
+            "doors_passed": passed,
+            "target_door": door.id,
+            "side": side,
+            "ordinal": ordinal(leg0),
+            "ordinal_from_turn": ordinal(leg0_turn),
+            "leg_length_m": _r(leg_m),
+            "waypoints_px": _pts(prefix + way + [door_px, label_px]),
+        }
+
+
+def build_truth(b: Building, pl: Placement, meta: dict) -> dict:
+    """The truth dict; ``meta`` carries layout, style, seed, options, image name."""
+    g = build_graph(b)
+    mpp = pl.m_per_px
+    kinds = end_kinds(b)
+    junctions, turnings, kind = _turnings(b, g, pl)
+    truth = {
+        "format": FORMAT,
+        "layout": meta["layout"], "style": meta["style"], "seed": meta["seed"],
+        "options": meta["options"], "image": meta["image"],
+        "shape": [pl.shape[0], pl.shape[1]],
+        "m_per_px": mpp,
+        "origin_m": list(meta["origin_m"]),
+        "rotation_deg": _r(pl.angle_deg),
+        "wall_m": b.wall,
+        "rooms": [{"id": r.id, "name": r.name, "aliases": list(r.aliases),
+                   "polygon_px": _pts(pl.pxs(r.polygon)), "label_px": _pt(pl.px(r.label)),
+                   "area_m2": _r(r.area()),
+                   "doors": [d.id for d in b.doors if d.room == r.id]} for r in b.rooms],
+        "corridors": [],
+        "doors": [],
+        "junctions": junctions,
+        "turnings": turnings,
+        "entrances": [],
+        "routes": [],
+    }
+    for c in b.corridors:
+        truth["corridors"].append({
+            "id": c.id, "name": c.name, "centerline_px": _pts(pl.pxs(c.points)),
+            "width_m": c.width, "length_m": _r(c.length()),
+            "ends": kinds[c.id],
+            "space_polygon_px": _pts(pl.pxs(corridor_polygons(b, c, kinds[c.id]))),
+        })
+    for d in b.doors:
+        c = b.corridor(d.corridor)
+        _, foot, seg = project(d.centre, c.points)
+        side = side_of(pl.px(c.points[seg]), pl.px(c.points[seg + 1]), pl.px(d.centre))
+        truth["doors"].append({
+            "id": d.id, "centre_px": _pt(pl.px(d.centre)), "width_m": d.width,
+            "spaces": [d.corridor, d.room], "corridor": d.corridor, "room": d.room,
+            "offset_m": _r(g.door_offset[d.id]), "side": side,
+            "projection_px": _pt(pl.px(foot)),
+            "opening_px": _pts(pl.pxs(door_opening(d, b.wall, 0.0))),
+            "tags": list(d.tags),
+        })
+    for e in b.entrances:
+        p, _, _ = entrance_frame(b, e)
+        truth["entrances"].append({
+            "id": e.id, "name": e.name, "px": _pt(pl.px(p)), "corridor": e.corridor,
+            "width_m": e.width, "opening_px": _pts(pl.pxs(entrance_opening(b, e, 0.0))),
+        })
+
+    router = _Router(b, g, pl, kind)
+    doors_of = {}
+    for d in b.doors:
+        doors_of.setdefault(d.room, []).append(d)
+    alternatives = meta["layout"] == "loop"
+
+    def best(dist, r):
+        cands = [(dist.get(g.door_node[d.id], math.inf) + norm(sub(g.pos[g.door_node[d.id]],
+                  d.centre)) + norm(sub(d.centre, r.label)), d.id, d) for d in doors_of[r.id]]
+        cands = [c for c in cands if math.isfinite(c[0])]
+        return min(cands)[2] if cands else None
+
+    def route_set(src, prefix_px, prefix_m, r, dist, prev):
+        d = best(dist, r)
+        if d is None:
+            return None
+        dst = g.door_node[d.id]
+        nodes = path_to(prev, dst)
+        main = router.describe(nodes, dist[dst], d, r, prefix_m, prefix_px)
+        if alternatives:
+            alts = []
+            for p in simple_paths(g, src, dst, k=3):
+                L = sum(g.adj[a][c] for a, c in zip(p, p[1:]))
+                alts.append(router.describe(p, L, d, r, prefix_m, prefix_px))
+            fewest = min(range(len(alts)), key=lambda i: (alts[i]["turns"], alts[i]["length_m"]))
+            for i, a in enumerate(alts):
+                a["shortest"] = i == 0
+                a["fewest_turns"] = i == fewest
+            main["alternatives"] = alts
+        return main
+
+    for e in b.entrances:
+        p, _, _ = entrance_frame(b, e)
+        src = key(p)
+        dist, prev = dijkstra(g, src)
+        for r in b.rooms:
+            rt = route_set(src, [], 0.0, r, dist, prev)
+            if rt is not None:
+                truth["routes"].append({"from": e.name, "from_kind": "entrance", "to": r.name,
+                                        "to_room": r.id, **rt})
+    by_name = {r.name: r for r in b.rooms}
+    room_routes = []
+    for a_name, b_name in b.room_pairs:
+        ra, rb = by_name[a_name], by_name[b_name]
+        da = doors_of[ra.id][0]
+        src = g.door_node[da.id]
+        dist, prev = dijkstra(g, src)
+        pre_px = [pl.px(ra.label), pl.px(da.centre)]
+        pre_m = norm(sub(ra.label, da.centre)) + norm(sub(da.centre, g.pos[src]))
+        rt = route_set(src, pre_px, pre_m, rb, dist, prev)
+        room_routes.append({"from": a_name, "from_kind": "room", "to": b_name,
+                            "to_room": rb.id, **rt})
+    if room_routes:
+        truth["room_routes"] = room_routes
+    return truth
