@@ -59,6 +59,7 @@ class SynthPlan:
         self.truth["image"] = img_name
         if self.map_yaml is not None:
             self.map_yaml["image"] = img_name
+        self.annotations["image"] = img_name
         out["image"] = os.path.join(d, img_name)
         if not cv2.imwrite(out["image"], self.image):
             raise PlanError(out["image"], "could not write the image", "check the directory")
@@ -158,6 +159,8 @@ def annotations_from_truth(truth: dict, robot_radius_m: float = 0.25) -> dict:
     """The annotation file a user would write for this plan: scale, room label points and
     names, doors, entrances, robot radius (docs/ground-truth.md, "annotation file")."""
     return {
+        "image": truth["image"],
+        "style": truth["style"],
         "scale": {"m_per_px": truth["m_per_px"]},
         "rooms": [{"name": r["name"], "label_px": r["label_px"],
                    "aliases": list(r.get("aliases", []))} for r in truth["rooms"]],
