@@ -1,0 +1,208 @@
+"""Door counting on the last corridor of a route (the paper's Algorithm 10, any orientation).
+
+The last corridor is the stretch of the route the walker is on when they reach the target
+door: after the route's last turning (``since_last_turning``) or the trailing edges of the
+target door's corridor (``same_corridor``), as ``rules/doors.toml`` says. Each door whose
+node lies on that stretch gets its side for someone walking the route
+(``perception.model.side_of`` on pixel ``(col, row)`` coordinates, so it is right whichever
+way the corridor is walked) and its position in walking order; the target door's ordinal is
+its rank among the doors on its side. Doors further along the same corridor (beyond the
+target) are counted too, for "3rd of 5".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from perception.model import Door, PlanModel, side_of, turn_angle_deg
+
+
+@dataclass(frozen=True)
+class SeenDoor:
+    """A door beside the walked corridor: at route position ``index`` (node ``node``),
+    ``position_m`` metres from the route start, on ``side`` of the walker."""
+
+    door: str
+    node: str
+    index: int
+    side: str
+    position_m: float
+    target: bool
+    name: str | None = None
+    ahead: bool = False      # beyond the target door, on the corridor's continuation
+
+
+_CACHES: list[tuple[PlanModel, tuple[int, int], dict]] = []
+
+
+def _cache(model: PlanModel) -> dict:
+    """Per-model memo (the last few models; dropped when node/edge/door counts change)."""
+    key = (len(model.edges), len(model.doors))
+    for m, k, d in _CACHES:
+        if m is model and k == key:
+            return d
+    d: dict = {}
+    _CACHES.insert(0, (model, key, d))
+    del _CACHES[4:]
+    return d
+
+
+def doors_at(model: PlanModel) -> dict[str, list[Door]]:
+    """Door node id -> the doors attached there."""
+    c = _cache(model)
+    if "doors_at" not in c:
+        out: dict[str, list[Door]] = {}
+        for door in model.doors.values():
+            if door.node is not None:
+                out.setdefault(door.node, []).append(door)
+        c["doors_at"] = out
+    return c["doors_at"]
+
+
+def approach_end(model: PlanModel, nodes: list[str]) -> int:
+    """Index of the node where walking ends and arrival begins: the door node before a room
+    target reached through a doorway edge, else the target itself."""
+    if len(nodes) >= 2 and model.nodes[nodes[-1]].kind == "room":
+        last = _edge_between(model, nodes[-2], nodes[-1])
+        if last is not None and last.kind in ("doorway", "room") and nodes[-2] in doors_at(model):
+            return len(nodes) - 2
+    return len(nodes) - 1
+
+
+def _edge_between(model: PlanModel, a: str, b: str):
+    c = _cache(model)
+    if "pairs" not in c:
+        idx: dict = {}
+        for e in model.edges.values():
+            for p in ((e.u, e.v), (e.v, e.u)):
+                if p not in idx or e.length_m < idx[p].length_m:
+                    idx[p] = e
+        c["pairs"] = idx
+    return c["pairs"].get((a, b))
+
+
+def _corridor_adjacency(model: PlanModel) -> dict[str, list]:
+    c = _cache(model)
+    if "adj" not in c:
+        adj: dict[str, list] = {}
+        for e in model.edges.values():
+            if e.kind == "corridor":
+                adj.setdefault(e.u, []).append((e.v, e))
+                adj.setdefault(e.v, []).append((e.u, e))
+        c["adj"] = adj
+    return c["adj"]
+
+
+def target_door(model: PlanModel, nodes: list[str], end: int) -> Door | None:
+    """The target's door at ``nodes[end]``: the one opening into the target's space, else
+    the only/first door there; None when the route does not end at a door node."""
+    here = doors_at(model).get(nodes[end], [])
+    if not here:
+        return None
+    tnode = model.nodes[nodes[-1]]
+    space = tnode.space or next((s.id for s in model.spaces.values() if s.node == tnode.id), None)
+    for d in here:
+        if space is not None and space in d.spaces:
+            return d
+    for d in here:
+        if tnode.name and d.name == tnode.name:
+            return d
+    return here[0]
+
+
+def last_corridor_start(model: PlanModel, nodes: list[str], end: int, turnings: list[int],
+                        mode: str) -> int:
+    """Index where the last corridor begins (see module doc); ``turnings`` are the route
+    indices counted as turnings."""
+    if mode == "same_corridor" and end >= 1:
+        last = _edge_between(model, nodes[end - 1], nodes[end])
+        cid = last.corridor if last is not None else None
+        s = end
+        while s >= 1 and cid is not None:
+            e = _edge_between(model, nodes[s - 1], nodes[s])
+            if e is None or e.kind != "corridor" or e.corridor != cid:
+                break
+            s -= 1
+        return s if s < end else end - 1
+    before = [i for i in turnings if i < end]
+    return max(before) if before else 0
+
+
+def _heading(model: PlanModel, nodes: list[str], i: int, start: int, end: int):
+    """The walker's (from, to) pixels at route index i on the stretch [start, end]."""
+    px = [model.nodes[n].px for n in nodes]
+    if i > start:
+        a, b = px[i - 1], px[i]
+        if a != b:
+            return a, b
+    if i + 1 < len(nodes):
+        return px[i], px[i + 1]
+    return px[max(i - 1, 0)], px[i]
+
+
+def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: int, end: int,
+               target: Door | None, ignore_tags=()) -> list[SeenDoor]:
+    """Doors with nodes on the route stretch ``start < index <= end``, in walking order,
+    each with its side; the target door is marked. Doors tagged ``ignore_tags`` are left
+    out (never the target)."""
+    at = doors_at(model)
+    ignore = set(ignore_tags)
+    out = []
+    for i in range(start + 1, end + 1):
+        here = at.get(nodes[i], ())
+        if not here:
+            continue
+        a, b = _heading(model, nodes, i, start, end)
+        for d in here:
+            is_target = target is not None and d.id == target.id
+            if not is_target and ignore & set(d.tags):
+                continue
+            out.append(SeenDoor(door=d.id, node=nodes[i], index=i, side=side_of(a, b, d.centre_px),
+                                position_m=round(cum_m[i] + _along(a, b, d.centre_px), 3),
+                                target=is_target, name=d.name))
+    out.sort(key=lambda s: (s.position_m, s.index))
+    return out
+
+
+def _along(a, b, p) -> float:
+    """Signed offset (pixels, tiny) of p along a->b beyond b: orders doors at one node."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    n = (dx * dx + dy * dy) ** 0.5 or 1.0
+    return ((p[0] - b[0]) * dx + (p[1] - b[1]) * dy) / n * 1e-6
+
+
+def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: float,
+                ignore_tags=(), limit: int = 100000) -> list[SeenDoor]:
+    """Doors beyond ``nodes[end]`` along the corridor's straight continuation (no turning of
+    ``threshold_deg`` or more), for "the 3rd of 5 doors"."""
+    if end < 1:
+        return []
+    adj = _corridor_adjacency(model)
+    at = doors_at(model)
+    ignore = set(ignore_tags)
+    prev, cur = nodes[end - 1], nodes[end]
+    # the walker's heading at the target door: along the last corridor edge
+    seen = {prev, cur}
+    out = []
+    pos = 0.0
+    for _ in range(limit):
+        pa, pb = model.nodes[prev].px, model.nodes[cur].px
+        best, best_ang, best_e = None, threshold_deg, None
+        for nxt, e in adj.get(cur, ()):
+            if nxt in seen:
+                continue
+            ang = abs(turn_angle_deg(pa, pb, model.nodes[nxt].px))
+            if ang < best_ang:
+                best, best_ang, best_e = nxt, ang, e
+        if best is None:
+            break
+        pos += best_e.length_m
+        prev, cur = cur, best
+        seen.add(cur)
+        for d in at.get(cur, ()):
+            if ignore & set(d.tags):
+                continue
+            out.append(SeenDoor(door=d.id, node=cur, index=-1,
+                                side=side_of(model.nodes[prev].px, model.nodes[cur].px, d.centre_px),
+                                position_m=round(pos, 3), target=False, name=d.name, ahead=True))
+    return out

@@ -1,0 +1,524 @@
+"""The rule engine: an experta ``KnowledgeEngine`` that derives the optimal route, its
+directions and the target door for one request (the paper's modules E-H).
+
+Facts are what one request reasons about, never the whole graph or pixels (experta's joins
+compare every new fact with every stored one): the request, the profile and policies, the
+direction bands, the k candidate routes and their turning counts, the chosen route's turns,
+the doors of its last corridor. Graph work (edge costs, Yen's k shortest paths, angles,
+sides) runs in numpy/scipy (``kbs/routing.py``, ``kbs/doors.py``) inside the rules, whose
+parameters all come from the rule files (``kbs/rulebase.py``). Every firing is recorded
+(``kbs/trace.py``) and returned in ``RouteAnswer.firings``.
+
+Rule chain, by salience (highest first)::
+
+    apply_profile     Request + Profile            -> GraphFiltered    (narrow edges closed)
+    apply_policy      Request + GraphFiltered + Policy (for this profile) -> PolicyApplied
+    k_shortest        Request + GraphFiltered      -> Candidate x k    (scipy yen)
+    count_turnings    Candidate                    -> Turns            (|angle| >= threshold)
+    judge_length      Candidate + shortest Candidate -> Eligibility    (tolerance)
+    beats             two eligible candidates      -> Beaten           (fewer turnings / shorter)
+    choose            eligible, not Beaten         -> Choice
+    route_turns       Choice + Candidate           -> Turn per route node
+    classify_turn     Turn + Band (angle in band)  -> Direction
+    last_corridor     Choice + Candidate + Turns   -> LastCorridor, CorridorDoor per door
+    count_doors       target CorridorDoor          -> TargetDoor       (side, ordinal)
+    compose_steps     Choice + Directions          -> Step per instruction
+    arrival(_without_door)  StepsDone (+ TargetDoor) -> Arrival
+
+Units: metres, degrees (positive right), pixels ``(col, row)``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable, Iterable
+
+import numpy as np
+
+from kbs import directions as dirs
+from kbs import doors as doormod
+from kbs import routing
+from kbs._experta import MATCH, NOT, TEST, Fact, Rule
+from kbs.answer import Candidate as AnswerCandidate
+from kbs.answer import Firing, RouteAnswer, Step, TargetDoor
+from kbs.errors import UserError
+from kbs.rulebase import RuleBase
+from kbs.trace import TracingEngine
+from perception.model import PlanModel
+
+
+# --------------------------------------------------------------------------- facts
+
+class Request(Fact):
+    """A route question: origin and target node ids, the profile walking."""
+
+
+class Profile(Fact):
+    """The walking profile: name, min_clear_width_m, source (rule file line)."""
+
+
+class Policy(Fact):
+    """One policy of the rule files: name, index, profiles, except_profiles, source."""
+
+
+class Preference(Fact):
+    """How candidates compare: mode ("fewest_turnings" | "shortest"), source."""
+
+
+class Band(Fact):
+    """A direction band: name, lo, hi (|angle| degrees, [lo, hi)), closed_top, right,
+    left, merge, source."""
+
+
+class GraphFiltered(Fact):
+    """The profile's clearance has been applied to the edge costs."""
+
+
+class PolicyApplied(Fact):
+    """A policy changed ``edges`` edges."""
+
+
+class Candidate(Fact):
+    """One of the k shortest simple routes: rank (1 = cheapest), nodes, length_m, cost_m."""
+
+
+class CandidatesFound(Fact):
+    """Yen ran: n candidates."""
+
+
+class NoRoute(Fact):
+    """No walkable route under the profile and policies."""
+
+
+class Turns(Fact):
+    """A candidate's turnings: rank, turns (count), at (route indices), nodes."""
+
+
+class Eligibility(Fact):
+    """Whether a candidate is within the length tolerance: rank, eligible, ratio, cost_m."""
+
+
+class Beaten(Fact):
+    """Candidate ``rank`` loses to candidate ``by``."""
+
+
+class Choice(Fact):
+    """The optimal candidate: rank, reason."""
+
+
+class Turn(Fact):
+    """The chosen route's turn at index/node: angle_deg (positive right)."""
+
+
+class Direction(Fact):
+    """The word for a turn: index, node, word, angle_deg, band, merge."""
+
+
+class LastCorridor(Fact):
+    """Where the last corridor starts (index, node) and the target door ("" if none)."""
+
+
+class CorridorDoor(Fact):
+    """A door beside the last corridor: door, node, side, position_m, target, ahead."""
+
+
+class TargetDoorFact(Fact):
+    """The target door: door, side, ordinal, of."""
+
+
+class StepFact(Fact):
+    """One instruction: order, text, direction, distance_m."""
+
+
+class StepsDone(Fact):
+    """All steps composed: n."""
+
+
+class Arrival(Fact):
+    """The last instruction's text."""
+
+
+def _better(mode: str, ta: int, ca: float, ra: int, tb: int, cb: float, rb: int) -> bool:
+    """Does candidate a beat candidate b? Fewest turnings then cost (or cost only), then rank."""
+    if mode == "shortest":
+        return (ca, ra) < (cb, rb)
+    return (ta, round(ca, 6), ra) < (tb, round(cb, 6), rb)
+
+
+def _in_band(a: float, lo: float, hi: float, top: bool) -> bool:
+    a = abs(a)
+    return lo <= a < hi or (top and a == hi)
+
+
+def _for_profile(p: str, profiles, except_profiles) -> bool:
+    return (not profiles or p in profiles) and p not in except_profiles
+
+
+# --------------------------------------------------------------------------- the engine
+
+class RouteEngine(TracingEngine):
+    """The rules of one request. Set :attr:`model` and :attr:`rules`, then :meth:`ask`."""
+
+    def __init__(self, model: PlanModel, rules: RuleBase,
+                 watch: Callable[[Firing], None] | None = None):
+        super().__init__(watch=watch)
+        self.model = model
+        self.rules = rules
+        self.graph = routing.graph_of(model)
+        self._filtered: dict = {}   # (profile) -> (closed, {policy index: affected}, digraph)
+
+    # -- helpers used by the rules
+    def _src(self, file: str, key: str) -> str:
+        return self.rules.source(file, key)
+
+    def _facts(self, cls) -> list:
+        return [f for f in self.facts.values() if isinstance(f, cls)]
+
+    # -- graph filtering
+    @Rule(Request(profile=MATCH.p),
+          Profile(name=MATCH.p, min_clear_width_m=MATCH.w, source=MATCH.src),
+          salience=100)
+    def apply_profile(self, p, w, src):
+        state = self._state
+        closed = routing.close_narrow(self.graph, self.model, state["costs"], w)
+        self.explain(src, f"profile {p}: {len(closed)} edges narrower than {w:g} m closed")
+        self.declare(GraphFiltered(profile=p, closed=len(closed)))
+
+    @Rule(Request(profile=MATCH.p), GraphFiltered(),
+          Policy(name=MATCH.name, index=MATCH.i, profiles=MATCH.profiles,
+                 except_profiles=MATCH.exc, source=MATCH.src),
+          TEST(lambda p, profiles, exc: _for_profile(p, profiles, exc)),
+          salience=90)
+    def apply_policy(self, p, name, i, src, profiles, exc):
+        pol = self.rules.policies[i]
+        affected = routing.apply_policy(self.graph, self.model, self._state["costs"], pol)
+        what = {"forbid": "forbidden", "penalise": "penalised",
+                "one_way": f"made one-way ({pol.direction})"}[pol.action]
+        self.explain(src, f"policy {name!r}: {len(affected)} edges {what}"
+                     + (f" (tag {pol.tag})" if pol.tag else ""))
+        self.declare(PolicyApplied(name=name, edges=len(affected)))
+
+    # -- candidates
+    @Rule(Request(origin=MATCH.o, target=MATCH.t, profile=MATCH.p), GraphFiltered(),
+          NOT(CandidatesFound()), salience=80)
+    def k_shortest(self, o, t, p):
+        g = self.graph
+        dg = routing.digraph(g, self._state["costs"])
+        self._state["digraph"] = dg
+        k = self.rules.k
+        paths = routing.k_shortest_paths(dg, g.index[o], g.index[t], k)
+        self.explain(self._src("routing.toml", "routing.k"),
+                     f"Yen: {len(paths)} of k = {k} shortest simple routes {o} -> {t}")
+        for rank, (path, cost) in enumerate(paths, 1):
+            edges = routing.path_edges(dg, path)
+            length = float(g.length[edges].sum()) if edges else 0.0
+            self._state["paths"][rank] = (path, edges)
+            self.declare(Candidate(rank=rank, nodes=tuple(g.ids[i] for i in path),
+                                   length_m=round(length, 3), cost_m=round(cost, 3)))
+        self.declare(CandidatesFound(n=len(paths)))
+        if not paths:
+            self.declare(NoRoute(origin=o, target=t, profile=p))
+
+    @Rule(Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=70)
+    def count_turnings(self, r, ns):
+        nodes = list(ns)
+        path, _ = self._state["paths"][r]
+        angles = routing.turn_angles(self.graph.px[path])   # at indices 1..n-2
+        end = doormod.approach_end(self.model, nodes)
+        thr = self.rules.turning_threshold_deg
+        at = tuple(i for i in range(1, end) if abs(angles[i - 1]) >= thr)
+        self._state["angles"][r] = angles
+        self.explain(self._src("routing.toml", "routing.turning_threshold_deg"),
+                     f"route {r}: {len(at)} turnings (|angle| >= {thr:g} degrees)"
+                     + (": " + ", ".join(f"{nodes[i]} {angles[i - 1]:+.0f}" for i in at[:8])
+                        + (" ..." if len(at) > 8 else "") if at else ""))
+        self.declare(Turns(rank=r, turns=len(at), at=at, nodes=tuple(nodes[i] for i in at)))
+
+    @Rule(Candidate(rank=MATCH.r, cost_m=MATCH.c), Candidate(rank=1, cost_m=MATCH.c1),
+          salience=70)
+    def judge_length(self, r, c, c1):
+        tol = self.rules.tolerance
+        ratio = c / c1 if c1 > 0 else 1.0
+        ok = ratio <= tol + 1e-9
+        self.explain(self._src("routing.toml", "routing.tolerance"),
+                     f"route {r}: {ratio:.3f} x the shortest; "
+                     + ("eligible" if ok else f"not eligible (tolerance {tol:g})"))
+        self.declare(Eligibility(rank=r, eligible=ok, ratio=round(ratio, 4), cost_m=c))
+
+    @Rule(Preference(mode=MATCH.mode, source=MATCH.src),
+          Eligibility(rank=MATCH.a, eligible=True, cost_m=MATCH.ca), Turns(rank=MATCH.a, turns=MATCH.ta),
+          Eligibility(rank=MATCH.b, eligible=True, cost_m=MATCH.cb), Turns(rank=MATCH.b, turns=MATCH.tb),
+          TEST(lambda mode, a, b, ta, tb, ca, cb: a != b and _better(mode, ta, ca, a, tb, cb, b)),
+          salience=65)
+    def beats(self, mode, src, a, b, ta, tb, ca, cb):
+        if mode == "shortest" or ta == tb:
+            why = f"as many turnings ({ta}) but {'shorter' if ca < cb else 'ranked first'}" \
+                if ta == tb else ("shorter" if ca < cb else "ranked first")
+        else:
+            why = f"{ta} turnings against {tb}"
+        self.explain(src, f"route {a} beats route {b}: {why}")
+        self.declare(Beaten(rank=b, by=a, reason=why))
+
+    @Rule(Candidate(rank=MATCH.r, length_m=MATCH.length),
+          Eligibility(rank=MATCH.r, eligible=True), Turns(rank=MATCH.r, turns=MATCH.t),
+          NOT(Beaten(rank=MATCH.r)), NOT(Choice()), salience=60)
+    def choose(self, r, length, t):
+        reason = self._choice_reason(r)
+        self.explain(self._src("routing.toml", "routing.prefer"), reason)
+        self.declare(Choice(rank=r, reason=reason))
+
+    def _choice_reason(self, r: int) -> str:
+        cands = {c["rank"]: c for c in self._facts(Candidate)}
+        turns = {f["rank"]: f["turns"] for f in self._facts(Turns)}
+        elig = {f["rank"]: f["eligible"] for f in self._facts(Eligibility)}
+        t = turns[r]
+        n = len(cands)
+        if r == 1:
+            rivals = [q for q in cands if q != 1 and elig.get(q)]
+            if not rivals:
+                return (f"route 1 chosen: the shortest, {t} turning{'s' * (t != 1)}; "
+                        + ("no other candidate" if n == 1 else "no other candidate within the "
+                           f"length tolerance of {self.rules.tolerance:g}"))
+            fewest = min(turns[q] for q in rivals)
+            if self.rules.prefer == "shortest":
+                return f"route 1 chosen: the shortest ({self.rules.prefer})"
+            return (f"route 1 chosen: the shortest, {t} turning{'s' * (t != 1)}"
+                    f"{' against ' + str(fewest) + ' or more' if fewest > t else ', as few as any other'}")
+        l1, lr = cands[1]["length_m"], cands[r]["length_m"]
+        pct = (lr - l1) / lr * 100 if lr > 0 else 0.0
+        return (f"route {r} chosen: {t} turning{'s' * (t != 1)} against {turns[1]} for route 1 "
+                f"(the shortest, {pct:.0f} % shorter)")
+
+    # -- directions
+    @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=50)
+    def route_turns(self, r, ns):
+        nodes = list(ns)
+        angles = self._state["angles"][r]
+        end = doormod.approach_end(self.model, nodes)
+        self._state["end"] = end
+        self.explain(self._src("routing.toml", "routing"),
+                     f"route {r}: turn angles at its {max(end - 1, 0)} inner nodes, from the "
+                     f"perception nodes' pixel positions")
+        self.declare(*[Turn(index=i, node=nodes[i], angle_deg=round(float(angles[i - 1]), 2),
+                            prev=nodes[i - 1], next=nodes[i + 1]) for i in range(1, end)])
+
+    @Rule(Turn(index=MATCH.i, node=MATCH.n, angle_deg=MATCH.a),
+          Band(name=MATCH.band, lo=MATCH.lo, hi=MATCH.hi, closed_top=MATCH.top,
+               right=MATCH.right, left=MATCH.left, merge=MATCH.merge, source=MATCH.src),
+          TEST(lambda a, lo, hi, top: _in_band(a, lo, hi, top)), salience=40)
+    def classify_turn(self, i, n, a, band, lo, hi, top, right, left, merge, src):
+        word = left if a < 0 else right
+        kind = "turning" if abs(a) >= self.rules.turning_threshold_deg else "node"
+        self.explain(src, f"{word}: angle {a:.0f} degrees at {kind} {n} lies in band "
+                          f"[{lo:g}, {hi:g}{']' if top else ')'} of {src.rsplit(':', 1)[0]} "
+                          f"line {src.rsplit(':', 1)[-1]}")
+        self.declare(Direction(index=i, node=n, word=word, angle_deg=a, band=band, merge=merge))
+
+    # -- door counting
+    @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns),
+          Turns(rank=MATCH.r, at=MATCH.at), salience=40)
+    def last_corridor(self, r, ns, at):
+        nodes = list(ns)
+        end = doormod.approach_end(self.model, nodes)
+        cum = self._cum(r)
+        door = doormod.target_door(self.model, nodes, end)
+        d = self.rules.doors
+        start = doormod.last_corridor_start(self.model, nodes, end, list(at), d["last_corridor"])
+        seen = doormod.seen_doors(self.model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
+        ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
+                                    d.get("ignore_tags", ())) if door is not None else []
+        self.explain(self._src("doors.toml", "doors.last_corridor"),
+                     f"last corridor from {nodes[start]} to {nodes[end]} "
+                     f"({d['last_corridor']}): {len(seen)} doors beside it, {len(ahead)} beyond"
+                     + (f"; target door {door.id}" if door else "; no target door"))
+        self.declare(LastCorridor(start=start, start_node=nodes[start], end=end,
+                                  door=door.id if door else ""))
+        self.declare(*[CorridorDoor(door=s.door, node=s.node, side=s.side,
+                                    position_m=s.position_m, target=s.target, ahead=s.ahead,
+                                    name=s.name or "")
+                       for s in seen + ahead])
+
+    @Rule(LastCorridor(door=MATCH.d),
+          CorridorDoor(door=MATCH.d, target=True, side=MATCH.side, position_m=MATCH.pos),
+          salience=30)
+    def count_doors(self, d, side, pos):
+        same = sorted((f for f in self._facts(CorridorDoor) if f["side"] == side),
+                      key=lambda f: (f["ahead"], f["position_m"]))
+        walked = [f for f in same if not f["ahead"]]
+        ordinal = 1 + sum(1 for f in walked if f["position_m"] < pos)
+        of = len(same)
+        listing = ", ".join(f"{f['door']}{' (target)' if f['target'] else ''}"
+                            for f in walked[:12]) + (" ..." if len(walked) > 12 else "")
+        self.explain(self._src("doors.toml", "doors"),
+                     f"{dirs.ordinal(ordinal)} door on the {side}: doors on the {side} of the "
+                     f"last corridor in walking order: {listing}; {of} on that side in all")
+        self.declare(TargetDoorFact(door=d, side=side, ordinal=ordinal, of=of))
+
+    # -- steps and arrival
+    @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns), NOT(StepsDone()),
+          salience=10)
+    def compose_steps(self, r, ns):
+        nodes = list(ns)
+        end = self._state.get("end", doormod.approach_end(self.model, nodes))
+        found = [dirs.Direction(index=f["index"], node=f["node"], word=f["word"],
+                                angle_deg=f["angle_deg"], merge=f["merge"])
+                 for f in self._facts(Direction)]
+        origin = self.model.nodes[nodes[0]]
+        steps = dirs.compose_steps(nodes, self._cum(r), end, found, self.rules,
+                                   origin.name or origin.id)
+        self._state["steps"] = steps
+        self.explain(self._src("directions.toml", "text"),
+                     f"{len(steps)} steps: straight stretches merged into the step before")
+        self.declare(*[StepFact(order=i, text=s.text, direction=s.direction,
+                                distance_m=s.distance_m) for i, s in enumerate(steps, 1)])
+        self.declare(StepsDone(n=len(steps)))
+
+    @Rule(StepsDone(), TargetDoorFact(door=MATCH.d, side=MATCH.side, ordinal=MATCH.o,
+                                      of=MATCH.of), salience=5)
+    def arrival(self, d, side, o, of):
+        t = self.model.nodes[self._state["target"]]
+        door = self.model.doors[d]
+        step = dirs.arrival_step(self.rules, t.id, t.name or t.id, side=side, ordinal_n=o,
+                                 door=door.name or door.id, of=of)
+        self._state["arrival"] = step
+        self.explain(self._src("doors.toml", "doors.arrival"), step.text)
+        self.declare(Arrival(text=step.text))
+
+    @Rule(StepsDone(), LastCorridor(door=""), salience=5)
+    def arrival_without_door(self):
+        t = self.model.nodes[self._state["target"]]
+        step = dirs.arrival_step(self.rules, t.id, t.name or t.id)
+        self._state["arrival"] = step
+        self.explain(self._src("doors.toml", "doors.arrival_without_door"), step.text)
+        self.declare(Arrival(text=step.text))
+
+    def _cum(self, r: int) -> list[float]:
+        _, edges = self._state["paths"][r]
+        return [0.0] + np.cumsum(self.graph.length[edges]).tolist() if edges else [0.0]
+
+    # -- one request
+    def ask(self, origin: str, target: str, profile: str | None = None) -> RouteAnswer:
+        rules, model = self.rules, self.model
+        profile = profile or rules.default_profile
+        for nid, what in ((origin, "origin"), (target, "target")):
+            if nid not in model.nodes:
+                raise UserError(f"{what} {nid!r} is not a node of plan {model.name!r}")
+        profiles = rules.profiles
+        if profile not in profiles:
+            raise UserError(f"unknown profile {profile!r}; the rule base defines "
+                            + ", ".join(sorted(profiles)), path=rules.display("profiles.toml"))
+        self.reset()
+        self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
+                       "target": target}
+        prof = profiles[profile]
+        self.declare(Request(origin=origin, target=target, profile=profile),
+                     Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
+                             source=prof.source),
+                     Preference(mode=rules.prefer, source=self._src("routing.toml",
+                                                                     "routing.prefer")))
+        for i, p in enumerate(rules.policies):
+            self.declare(Policy(name=p.name, index=i, profiles=p.profiles,
+                                except_profiles=p.except_profiles, source=p.source))
+        for b in rules.bands:
+            self.declare(Band(name=b.name, lo=b.min_deg, hi=b.max_deg, closed_top=b.closed_top,
+                              right=b.right, left=b.left, merge=b.merge, source=b.source))
+        self.run()
+        return self._answer(origin, target, profile)
+
+    def _answer(self, origin: str, target: str, profile: str) -> RouteAnswer:
+        model, g = self.model, self.graph
+        if self._facts(NoRoute):
+            closed = [f"{f['name']} ({f['edges']} edges)" for f in self._facts(PolicyApplied)
+                      if f["edges"]]
+            gf = self._facts(GraphFiltered)
+            raise UserError(
+                f"no walkable route from {origin} to {target} in plan {model.name!r} for "
+                f"profile {profile!r}"
+                + (f"; {gf[0]['closed']} edges too narrow" if gf and gf[0]["closed"] else "")
+                + (f"; policies: {', '.join(closed)}" if closed else "")
+                + "; try another profile or edit the policies")
+        choice = self._facts(Choice)[0]
+        r = choice["rank"]
+        cands = sorted(self._facts(Candidate), key=lambda f: f["rank"])
+        turns = {f["rank"]: f for f in self._facts(Turns)}
+        elig = {f["rank"]: f for f in self._facts(Eligibility)}
+        beaten = {}
+        for f in self._facts(Beaten):
+            beaten.setdefault(f["rank"], []).append(f)
+        out_cands = []
+        for c in cands:
+            q = c["rank"]
+            if q == r:
+                reason = "chosen: " + choice["reason"].split(" chosen: ", 1)[-1]
+            elif not elig[q]["eligible"]:
+                reason = (f"not eligible: {(elig[q]['ratio'] - 1) * 100:.0f} % longer than the "
+                          f"shortest (tolerance {self.rules.tolerance:g})")
+            else:
+                by = sorted(beaten.get(q, []), key=lambda f: f["by"] != r)
+                reason = (f"beaten by route {by[0]['by']}: {by[0]['reason']}" if by
+                          else "not chosen")
+            out_cands.append(AnswerCandidate(nodes=tuple(c["nodes"]), length_m=c["length_m"],
+                                             turns=turns[q]["turns"], eligible=elig[q]["eligible"],
+                                             chosen=q == r, reason=reason))
+        path, edges = self._state["paths"][r]
+        nodes = [g.ids[i] for i in path]
+        wp_px = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
+        steps = list(self._state["steps"])
+        if "arrival" in self._state:
+            steps.append(self._state["arrival"])
+        td = self._facts(TargetDoorFact)
+        target_door = (TargetDoor(side=td[0]["side"], ordinal=td[0]["ordinal"], door=td[0]["door"],
+                                  of=td[0]["of"]) if td else None)
+        return RouteAnswer(
+            plan=model.name, origin=origin, target=target, nodes=tuple(nodes),
+            waypoints_px=tuple(wp_px),
+            waypoints_m=tuple(tuple(round(v, 3) for v in model.scale.to_m(p)) for p in wp_px),
+            length_m=cands[r - 1]["length_m"], turns=turns[r]["turns"], steps=tuple(steps),
+            target_door=target_door, candidates=tuple(out_cands), rules_hash=self.rules.hash,
+            firings=tuple(self.firings))
+
+
+def _waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]) -> list[tuple[float, float]]:
+    """The route's pixel polyline: each walked edge's polyline, oriented, joined."""
+    if not edge_ids:
+        return [tuple(model.nodes[nodes[0]].px)]
+    out: list[tuple[float, float]] = []
+    for a, eid in zip(nodes[:-1], edge_ids):
+        e = model.edges[eid]
+        pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
+        if e.u != a:
+            pl = pl[::-1]
+        for p in pl:
+            p = (float(p[0]), float(p[1]))
+            if not out or out[-1] != p:
+                out.append(p)
+    return out
+
+
+# --------------------------------------------------------------------------- public API
+
+def infer_route(model: PlanModel, origin: str, target: str, rules: RuleBase, *,
+                profile: str | None = None,
+                watch: Callable[[Firing], None] | None = None) -> RouteAnswer:
+    """The optimal route ``origin -> target`` (node ids of ``model``) with its directions,
+    target door, candidates and the firings that derived it. ``watch(firing)`` is called as
+    each rule fires. Raises :class:`UserError` for unknown nodes/profiles or no route."""
+    return RouteEngine(model, rules, watch=watch).ask(origin, target, profile)
+
+
+def infer_routes(model: PlanModel, pairs: Iterable[tuple[str, str]], rules: RuleBase, *,
+                 profile: str | None = None,
+                 watch: Callable[[Firing], None] | None = None) -> list[RouteAnswer]:
+    """:func:`infer_route` for each ``(origin, target)``, one engine reset per request."""
+    eng = RouteEngine(model, rules, watch=watch)
+    return [eng.ask(o, t, profile) for o, t in pairs]
+
+
+def distances(model: PlanModel, node_ids) -> dict[tuple[str, str], float]:
+    """All-pairs walking distances in metres between ``node_ids`` (scipy); see
+    :func:`kbs.routing.distances`."""
+    return routing.distances(model, node_ids)
+
+
+__all__ = ["infer_route", "infer_routes", "distances", "RouteEngine"]
+_ = math
