@@ -110,6 +110,48 @@ def write_png(path: str | Path, picture: np.ndarray) -> Path:
     return path
 
 
+def plan_image(path: str | None, model: PlanModel) -> tuple[np.ndarray, str | None]:
+    """The plan image at ``path`` (as perception reads it) when it exists and has the
+    model's shape, else a stand-in drawn from the spaces (free white, the rest black);
+    returns ``(image, note)``, the note saying why a stand-in was drawn."""
+    import os
+
+    if path and os.path.isfile(path) and path.lower().endswith((".yaml", ".yml")):
+        try:  # a ROS map YAML: the picture is its image
+            from perception.loading import load_map_yaml
+            path = load_map_yaml(path).image
+        except Exception:  # noqa: BLE001 - not a map YAML (a building or annotation file)
+            pass
+    if path and os.path.isfile(path):
+        img = None
+        try:
+            from perception.loading import read_image  # the reader the build used
+            img = read_image(path)
+        except Exception:  # noqa: BLE001 - a picture falls back to OpenCV's own reader
+            img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+        if img is not None and tuple(np.asarray(img).shape[:2]) == tuple(model.shape[:2]):
+            return np.asarray(img), None
+        why = f"plan image {path} does not have the plan's size {tuple(model.shape[:2])}"
+    else:
+        why = f"plan image {path or '(none recorded)'} not found"
+    stand_in = np.zeros(tuple(model.shape[:2]), np.uint8)
+    if model.labels is not None:
+        stand_in[np.asarray(model.labels) > 0] = 255
+    return stand_in, why + "; drawn from the spaces"
+
+
+def route_png(path: str | Path, store, plan, answer: RouteAnswer | None, *,
+              candidates: bool = True, zoom: int | None = None) -> str | None:
+    """Draw ``answer`` on the stored ``plan`` (name or ``PlanInfo``) of ``store`` and write
+    it to ``path`` (what ``ask``/``route --png`` do). Returns a note when the plan image was
+    missing and a stand-in was drawn, else None."""
+    info = store.plan(plan) if isinstance(plan, str) or plan is None else plan
+    model = store.load_model(info, labels=True)
+    image, note = plan_image(info.image_path or model.source, model)
+    write_png(path, render_route(image, model, answer, candidates=candidates, zoom=zoom))
+    return note
+
+
 def route_polyline(model: PlanModel, nodes: Sequence[str]) -> list[Point]:
     """The centre-line polyline (plan pixels) of a walk through ``nodes``, following each
     edge's own polyline (the shortest edge where two join the same nodes)."""

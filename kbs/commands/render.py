@@ -36,36 +36,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def load_plan_image(info, model):
-    """The plan image (BGR/grey array) recorded for a plan, or a stand-in drawn from its
-    spaces (free white, the rest black) when the file is gone; ``(image, note)``."""
-    import os
-
-    import cv2
-    import numpy as np
-
-    path = info.image_path or model.source
-    if path and os.path.isfile(path):
-        try:
-            from perception.loading import load_plan_image as _load  # the reader build used
-        except ImportError:
-            _load = None
-        img = None
-        if _load is not None:
-            try:
-                img = _load(path)
-            except Exception:  # noqa: BLE001 - fall back to OpenCV's reader
-                img = None
-        if img is None:
-            img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
-        if img is not None and tuple(np.asarray(img).shape[:2]) == tuple(model.shape):
-            return np.asarray(img), None
-    stand_in = np.zeros(tuple(model.shape), np.uint8)
-    if model.labels is not None:
-        stand_in[np.asarray(model.labels) > 0] = 255
-    return stand_in, f"plan image {path or '(none recorded)'} not found; drawn from the spaces"
-
-
 def find_route(store, info, origin: str, target: str):
     """The stored route between two places the user named, or a :class:`UserError` that
     says what to do."""
@@ -103,7 +73,7 @@ def run(args) -> int:
     if args.zoom is not None and not 1 <= args.zoom <= 8:
         raise UserError(f"--zoom {args.zoom}: choose 1 to 8")
     store, info, model = open_plan(args, labels=True)
-    image, note = load_plan_image(info, model)
+    image, note = render.plan_image(info.image_path or model.source, model)
     if args.stage:
         from kbs import stages
         picture = stages.stage_picture(args.stage, image, model,
