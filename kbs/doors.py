@@ -93,6 +93,16 @@ def _corridor_adjacency(model: PlanModel) -> dict[str, list]:
     return c["adj"]
 
 
+def walk_start(model: PlanModel, nodes: list[str]) -> int:
+    """Index where corridor walking begins: the origin room's door node when the route
+    leaves a room through a doorway edge, else the origin itself."""
+    if len(nodes) >= 2 and model.nodes[nodes[0]].kind == "room":
+        first = _edge_between(model, nodes[0], nodes[1])
+        if first is not None and first.kind in ("doorway", "room") and nodes[1] in doors_at(model):
+            return 1
+    return 0
+
+
 def target_door(model: PlanModel, nodes: list[str], end: int) -> Door | None:
     """The target's door at ``nodes[end]``: the one opening into the target's space, else
     the only/first door there; None when the route does not end at a door node."""
@@ -125,7 +135,7 @@ def last_corridor_start(model: PlanModel, nodes: list[str], end: int, turnings: 
             s -= 1
         return s if s < end else end - 1
     before = [i for i in turnings if i < end]
-    return max(before) if before else 0
+    return max(before) if before else walk_start(model, nodes)
 
 
 def _heading(model: PlanModel, nodes: list[str], i: int, start: int, end: int):
@@ -142,13 +152,15 @@ def _heading(model: PlanModel, nodes: list[str], i: int, start: int, end: int):
 
 def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: int, end: int,
                target: Door | None, ignore_tags=()) -> list[SeenDoor]:
-    """Doors with nodes on the route stretch ``start < index <= end``, in walking order,
-    each with its side; the target door is marked. Doors tagged ``ignore_tags`` are left
-    out (never the target)."""
+    """Doors with nodes on the last corridor, in walking order, each with its side; the
+    target door is marked. The stretch runs from the turning node ``start`` (a door right at
+    the corner counts) to ``end``; without a turning it starts after the walk start (never
+    the origin's own door). Doors tagged ``ignore_tags`` are left out (never the target)."""
     at = doors_at(model)
     ignore = set(ignore_tags)
     out = []
-    for i in range(start + 1, end + 1):
+    s0 = walk_start(model, nodes)
+    for i in range(max(start, s0 + 1), end + 1):
         here = at.get(nodes[i], ())
         if not here:
             continue

@@ -30,7 +30,6 @@ Units: metres, degrees (positive right), pixels ``(col, row)``.
 
 from __future__ import annotations
 
-import math
 from typing import Callable, Iterable
 
 import numpy as np
@@ -138,6 +137,10 @@ class Arrival(Fact):
     """The last instruction's text."""
 
 
+# Below this |angle| (degrees) a route node is passed straight on: not a turn at all.
+STRAIGHT_ON_DEG = 1e-6
+
+
 def _better(mode: str, ta: int, ca: float, ra: int, tb: int, cb: float, rb: int) -> bool:
     """Does candidate a beat candidate b? Fewest turnings then cost (or cost only), then rank."""
     if mode == "shortest":
@@ -224,9 +227,12 @@ class RouteEngine(TracingEngine):
         nodes = list(ns)
         path, _ = self._state["paths"][r]
         angles = routing.turn_angles(self.graph.px[path])   # at indices 1..n-2
+        # turnings of the corridor walk: leaving the origin room and entering the target
+        # room through their doors are not turnings (they are the start and the arrival)
+        s0 = doormod.walk_start(self.model, nodes)
         end = doormod.approach_end(self.model, nodes)
         thr = self.rules.turning_threshold_deg
-        at = tuple(i for i in range(1, end) if abs(angles[i - 1]) >= thr)
+        at = tuple(i for i in range(s0 + 1, end) if abs(angles[i - 1]) >= thr)
         self._state["angles"][r] = angles
         self.explain(self._src("routing.toml", "routing.turning_threshold_deg"),
                      f"route {r}: {len(at)} turnings (|angle| >= {thr:g} degrees)"
@@ -296,11 +302,16 @@ class RouteEngine(TracingEngine):
         angles = self._state["angles"][r]
         end = doormod.approach_end(self.model, nodes)
         self._state["end"] = end
+        # a node the route passes exactly straight on (a door's projection on a straight
+        # corridor) is no turn at all: no Turn fact, which keeps long routes cheap
+        turns = [Turn(index=i, node=nodes[i], angle_deg=round(float(angles[i - 1]), 2),
+                      prev=nodes[i - 1], next=nodes[i + 1])
+                 for i in range(1, end) if abs(angles[i - 1]) > STRAIGHT_ON_DEG]
         self.explain(self._src("routing.toml", "routing"),
-                     f"route {r}: turn angles at its {max(end - 1, 0)} inner nodes, from the "
-                     f"perception nodes' pixel positions")
-        self.declare(*[Turn(index=i, node=nodes[i], angle_deg=round(float(angles[i - 1]), 2),
-                            prev=nodes[i - 1], next=nodes[i + 1]) for i in range(1, end)])
+                     f"route {r}: {len(turns)} of its {max(end - 1, 0)} inner nodes change "
+                     f"heading (angles from the perception nodes' pixel positions)")
+        if turns:
+            self.declare(*turns)
 
     @Rule(Turn(index=MATCH.i, node=MATCH.n, angle_deg=MATCH.a),
           Band(name=MATCH.band, lo=MATCH.lo, hi=MATCH.hi, closed_top=MATCH.top,
@@ -327,16 +338,20 @@ class RouteEngine(TracingEngine):
         seen = doormod.seen_doors(self.model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
         ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
                                     d.get("ignore_tags", ())) if door is not None else []
+        # only the doors on the target door's side take part in counting: assert those
+        side = next((x.side for x in seen if x.target), None)
+        counted = [x for x in seen + ahead if x.side == side]
         self.explain(self._src("doors.toml", "doors.last_corridor"),
                      f"last corridor from {nodes[start]} to {nodes[end]} "
                      f"({d['last_corridor']}): {len(seen)} doors beside it, {len(ahead)} beyond"
-                     + (f"; target door {door.id}" if door else "; no target door"))
+                     + (f"; target door {door.id} on the {side}, {len(counted)} doors on that "
+                        f"side" if door else "; no target door"))
         self.declare(LastCorridor(start=start, start_node=nodes[start], end=end,
                                   door=door.id if door else ""))
         self.declare(*[CorridorDoor(door=s.door, node=s.node, side=s.side,
                                     position_m=s.position_m, target=s.target, ahead=s.ahead,
                                     name=s.name or "")
-                       for s in seen + ahead])
+                       for s in counted])
 
     @Rule(LastCorridor(door=MATCH.d),
           CorridorDoor(door=MATCH.d, target=True, side=MATCH.side, position_m=MATCH.pos),
@@ -411,17 +426,17 @@ class RouteEngine(TracingEngine):
         self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
                        "target": target}
         prof = profiles[profile]
-        self.declare(Request(origin=origin, target=target, profile=profile),
-                     Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
-                             source=prof.source),
-                     Preference(mode=rules.prefer, source=self._src("routing.toml",
-                                                                     "routing.prefer")))
-        for i, p in enumerate(rules.policies):
-            self.declare(Policy(name=p.name, index=i, profiles=p.profiles,
-                                except_profiles=p.except_profiles, source=p.source))
-        for b in rules.bands:
-            self.declare(Band(name=b.name, lo=b.min_deg, hi=b.max_deg, closed_top=b.closed_top,
-                              right=b.right, left=b.left, merge=b.merge, source=b.source))
+        facts = [Request(origin=origin, target=target, profile=profile),
+                 Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
+                         source=prof.source),
+                 Preference(mode=rules.prefer, source=self._src("routing.toml", "routing.prefer"))]
+        facts += [Policy(name=p.name, index=i, profiles=p.profiles,
+                         except_profiles=p.except_profiles, source=p.source)
+                  for i, p in enumerate(rules.policies)]
+        facts += [Band(name=b.name, lo=b.min_deg, hi=b.max_deg, closed_top=b.closed_top,
+                       right=b.right, left=b.left, merge=b.merge, source=b.source)
+                  for b in rules.bands]
+        self.declare(*facts)
         self.run()
         return self._answer(origin, target, profile)
 
@@ -521,4 +536,3 @@ def distances(model: PlanModel, node_ids) -> dict[tuple[str, str], float]:
 
 
 __all__ = ["infer_route", "infer_routes", "distances", "RouteEngine"]
-_ = math

@@ -67,12 +67,11 @@ class TracingEngine(KnowledgeEngine):
                 self._cur["note"] = note
 
     def declare(self, *facts):
-        last = None
-        for f in facts:
-            last = super().declare(f)
-            self.asserted_count += 1
-            if self._cur is not None and last is not None:
-                self._cur["asserted"].append(describe(last))
+        # one call for all: experta updates the agenda once per call when not running
+        last = super().declare(*facts)
+        self.asserted_count += len(facts)
+        if self._cur is not None:
+            self._cur["asserted"].extend(describe(f) for f in facts)
         return last
 
     def retract(self, idx_or_declared_fact):
