@@ -912,6 +912,29 @@ class Store:
                 sa.select(e.c.u, e.c.v).where(e.c.plan_id == pid))]
         return nodes, edges
 
+    def space(self, plan: str | PlanInfo, key: str) -> pm.Space | None:
+        """One space (room or corridor) of a plan by id."""
+        s = T["spaces"]
+        with self._read() as conn:
+            pid = self._plan_id(conn, plan)
+            r = conn.execute(sa.select(s).where(s.c.plan_id == pid, s.c.key == key)).first()
+        if r is None:
+            return None
+        return pm.Space(r.key, r.kind, r.name, r.label, (r.label_col, r.label_row), r.area_m2,
+                        _tup_pts(r.polygon_px), tuple(json.loads(r.aliases)), r.node)
+
+    def doors_of(self, plan: str | PlanInfo, space_key: str) -> list[pm.Door]:
+        """The doors joining space ``space_key`` to another, by id."""
+        d = T["doors"]
+        with self._read() as conn:
+            pid = self._plan_id(conn, plan)
+            rows = conn.execute(sa.select(d).where(
+                d.c.plan_id == pid, sa.or_(d.c.space_a == space_key, d.c.space_b == space_key)
+            ).order_by(d.c.key)).all()
+        return [pm.Door(r.key, (r.col, r.row), (r.x, r.y), r.width_m, (r.space_a, r.space_b),
+                        r.node, r.edge, r.offset_m, r.side, r.name, frozenset(json.loads(r.tags)))
+                for r in rows]
+
     def space_of_label(self, plan: str | PlanInfo, label: int) -> str | None:
         """The id of the space whose label-image value is ``label``."""
         s = T["spaces"]

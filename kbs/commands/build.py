@@ -1,0 +1,194 @@
+"""``cogmap build PLAN``: perceive a plan, infer its cognitive map and store it.
+
+    cogmap build kbs/examples/office.png --annotations kbs/examples/office.yaml
+    cogmap build kbs/examples/office.yaml              # an annotation file naming its image
+    cogmap build map.yaml --name willow                # a ROS map_server map
+    cogmap build plan.png --robot-radius 0.4 --db sqlite:///floors.db --name L2 --level L2
+
+Stages: perception (free space, medial axis, doors, rooms, graph) -> the rule engine derives
+the route from every entrance to every room (the paper's start-to-target) and the all-pairs
+walking distances between rooms and entrances -> ONE transaction stores it all, replacing
+any plan of the same name. Nothing is written before everything is computed, so a build that
+fails or is killed leaves the knowledge base as it was. Progress goes to stderr; the summary
+to stdout. Exit codes: 0 ok, 2 bad input (plan, annotations, rules, --db), 3 a part not
+built yet.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "build", help="perceive a plan, infer its routes and store its cognitive map",
+        description="Read a floor plan (blueprint image with optional annotations, or a ROS "
+                    "map_server YAML), find its corridors, turnings, doors and rooms, derive "
+                    "the route from every entrance to every room and the distances between "
+                    "them, and store everything in the knowledge base in one transaction.")
+    p.add_argument("plan", metavar="PLAN",
+                   help="plan image (PNG, JPG, TIFF, PGM), a map_server YAML, or an "
+                        "annotation YAML whose 'image' names the picture")
+    p.add_argument("--annotations", metavar="FILE",
+                   help="annotation YAML: scale, rooms, doors, entrances (docs/annotations.md)")
+    p.add_argument("--map-yaml", metavar="FILE",
+                   help="ROS map_server YAML of the image (resolution, origin, thresholds)")
+    p.add_argument("--name", metavar="NAME",
+                   help="the plan's name in the knowledge base (default: the file name); "
+                        "building a name again replaces that plan")
+    p.add_argument("--level", metavar="NAME", help="the building level this plan shows")
+    p.add_argument("--robot-radius", type=float, default=0.25, metavar="METRES",
+                   help="radius of who walks, in metres: narrower passages are dropped "
+                        "(default 0.25)")
+    p.add_argument("--db", metavar="URL",
+                   help="knowledge base: SQLAlchemy URL or SQLite file "
+                        "(default $COGMAP_DB or ./knowledge.db)")
+    p.add_argument("--rules", metavar="DIR", default=None,
+                   help="rule base directory (default: $COGMAP_RULES or the bundled rules)")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run)
+
+
+class Progress:
+    """Stage and counter messages on stderr, at most a few a second."""
+
+    def __init__(self, quiet: bool = False):
+        self.quiet = quiet
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+
+    def stage(self, text: str) -> None:
+        if not self.quiet:
+            print(f"[{time.perf_counter() - self.t0:6.1f} s] {text}", file=sys.stderr,
+                  flush=True)
+
+    def count(self, what: str, i: int, n: int) -> None:
+        now = time.perf_counter()
+        if self.quiet or (now - self.last < 1.0 and i != n):
+            return
+        self.last = now
+        self.stage(f"{what} {i}/{n}")
+
+
+def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
+    """``(image, annotations, map_yaml)``: a PLAN that is a YAML file is read as a
+    map_server YAML (it has ``resolution``) or as an annotation file naming its image."""
+    from kbs.errors import UserError
+
+    if not plan.lower().endswith((".yaml", ".yml")):
+        return plan, annotations, map_yaml
+    import yaml
+
+    try:
+        with open(plan, encoding="utf-8") as f:
+            data = yaml.safe_load(f)
+    except OSError as e:
+        raise UserError(f"cannot read the plan: {e.strerror}", path=plan) from None
+    except yaml.YAMLError as e:
+        raise UserError(f"not valid YAML ({str(e).splitlines()[0]})", path=plan) from None
+    if not isinstance(data, dict) or not isinstance(data.get("image"), str):
+        raise UserError("a plan YAML must name its picture in 'image' (a map_server map "
+                        "or an annotation file); or pass the image itself", path=plan)
+    image = os.path.join(os.path.dirname(plan), data["image"])
+    if "resolution" in data:
+        if map_yaml and os.path.abspath(map_yaml) != os.path.abspath(plan):
+            raise UserError("PLAN is a map YAML already; drop --map-yaml", path=plan)
+        return image, annotations, plan
+    if annotations and os.path.abspath(annotations) != os.path.abspath(plan):
+        raise UserError("PLAN is an annotation file already; drop --annotations", path=plan)
+    return image, plan, map_yaml
+
+
+def derive(model, rules, progress: Progress):
+    """Routes entrance -> room for every pair, and all-pairs distances between rooms and
+    entrances. Returns ``(answers, distances, unreachable)``; a room no route reaches
+    (too narrow for the robot, a forbidding policy, no door) is listed, not fatal."""
+    from kbs.engine import RouteEngine, distances
+    from kbs.errors import UserError
+
+    starts = [e for _, e in sorted(model.entrances.items()) if e.node]
+    rooms = model.rooms()
+    pairs = [(e, r) for e in starts for r in rooms]
+    unreachable = [(e.name, r.name, "no graph node") for e in starts for r in rooms
+                   if not r.node]
+    engine = RouteEngine(model, rules)
+    answers = []
+    todo = [(e, r) for e, r in pairs if r.node]
+    for i, (e, r) in enumerate(todo, 1):
+        try:
+            answers.append(engine.ask(e.node, r.node, rules.default_profile))
+        except UserError as exc:
+            unreachable.append((e.name, r.name, str(exc)))
+        progress.count("routes", i, len(todo))
+    ids = list(dict.fromkeys([e.node for e in starts] + [r.node for r in rooms if r.node]))
+    progress.stage(f"distances between {len(ids)} places")
+    dist = distances(model, ids) if len(ids) > 1 else {}
+    return answers, dist, unreachable
+
+
+def run(args) -> int:
+    from kbs.errors import NotBuiltYet, UserError
+
+    t0 = time.perf_counter()
+    progress = Progress(args.quiet)
+    if not (0.0 < args.robot_radius <= 5.0):
+        raise UserError(f"--robot-radius {args.robot_radius}: give the radius in metres, "
+                        "more than 0 and at most 5 (e.g. 0.25)")
+    if args.name is not None and not args.name.strip():
+        raise UserError("--name is empty; give the plan a name or leave it out")
+    from kbs.commands.route import current_rules
+    from kbs.store import Store
+
+    rules = current_rules(args.rules)
+    image, annotations, map_yaml = plan_inputs(args.plan, args.annotations, args.map_yaml)
+    for what, path in (("plan", image), ("annotation file", annotations),
+                       ("map YAML", map_yaml)):
+        if path and not os.path.isfile(path):
+            raise UserError(f"no such {what}", path=path)
+    store = Store(args.db, create=True)  # a bad --db fails now, not after perception
+    try:
+        from perception.pipeline import perceive
+    except ModuleNotFoundError as e:
+        if e.name and e.name.startswith("perception.pipeline"):
+            raise NotBuiltYet("perception (perception/pipeline.py: perceive) is not built "
+                              "yet, so no plan can be built") from None
+        raise
+    try:
+        import kbs.engine  # noqa: F401
+    except ModuleNotFoundError as e:
+        if e.name and e.name.startswith("kbs.engine"):
+            raise NotBuiltYet("the rule engine (kbs/engine.py) is not built yet") from None
+        raise
+    progress.stage(f"perceiving {image}")
+    model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
+                     name=args.name.strip() if args.name else None)
+    progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
+                   f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
+    answers, dist, unreachable = derive(model, rules, progress)
+    progress.stage(f"storing into {store.path or store.url}")
+    info = store.save_plan(model, answers, dist, rules.hash, rules_source=str(rules.dir),
+                           profile=rules.default_profile, image_path=os.path.abspath(image),
+                           level=args.level, build_seconds=time.perf_counter() - t0)
+    seconds = time.perf_counter() - t0
+    n_ent = sum(1 for e in model.entrances.values() if e.node)
+    print(f"Built plan {info.name} from {args.plan} into {store.path or store.url} "
+          f"in {seconds:.1f} s:")
+    print(f"  {len(model.rooms())} rooms, {len(model.doors)} doors, {len(model.nodes)} nodes, "
+          f"{len(model.edges)} edges, {n_ent} entrance{'s' if n_ent != 1 else ''}")
+    print(f"  {len(answers)} routes from the entrance{'s' if n_ent != 1 else ''} to every room"
+          f"{f' ({len(unreachable)} unreachable)' if unreachable else ''}, "
+          f"{len(dist)} distances")
+    for e, r, why in unreachable[:5]:
+        print(f"  unreachable: {r} from {e}: {why}")
+    if len(unreachable) > 5:
+        print(f"  ... and {len(unreachable) - 5} more unreachable")
+    print(f"  rules {rules.hash[:12]} ({rules.dir}), profile {rules.default_profile}")
+    if not n_ent:
+        print("  no entrance: ask with 'from', e.g. cogmap ask \"how do I get to X from Y\"")
+    rooms = model.rooms()
+    if rooms:
+        print(f"Ask: cogmap ask \"how do I reach {rooms[0].name}?\""
+              + (f" --plan {info.name}" if len(store.plans()) > 1 else ""))
+    return 0

@@ -1,0 +1,191 @@
+"""``cogmap route --from P --to P``: the optimal route between two places of a plan.
+
+    cogmap route --from entrance --to 101
+    cogmap route --from "px:34,157" --to kitchen --json
+    cogmap route --from m:1.7,18.4 --to "meeting room" --trace --png route.png
+
+A place is a room or place name (matched forgivingly), ``px:COL,ROW`` (image pixels, origin
+top-left) or ``m:X,Y`` (map metres, y up): the nearest graph node in the same space.
+The answer comes from the knowledge base while the rule set's hash is the one it was derived
+with; otherwise (edited rules, another profile, a pair not precomputed) the rule engine
+derives it and the knowledge base stores it. Also the shared answering code of ``cogmap ask``.
+Exit codes: 0 ok, 2 bad input (unknown place, bad rule file), 3 a part not built yet.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+ORDINALS = {1: "st", 2: "nd", 3: "rd"}
+
+
+def add_answer_options(p: argparse.ArgumentParser) -> None:
+    """Options shared by ``ask`` and ``route``."""
+    p.add_argument("--plan", metavar="NAME",
+                   help="the plan to ask about when the knowledge base holds several")
+    p.add_argument("--db", metavar="URL",
+                   help="knowledge base: SQLAlchemy URL or SQLite file "
+                        "(default $COGMAP_DB or ./knowledge.db)")
+    p.add_argument("--json", action="store_true",
+                   help="print the answer as JSON (schema: docs/json.md)")
+    p.add_argument("--png", metavar="FILE", help="also draw the route on the plan into FILE")
+    p.add_argument("--trace", action="store_true",
+                   help="print the rule firings behind the answer (as they happen when the "
+                        "engine derives it; as stored when it comes from the knowledge base)")
+    p.add_argument("--profile", metavar="NAME",
+                   help="who walks (rules/profiles.toml), e.g. a wheelchair or a large robot")
+    p.add_argument("--rules", metavar="DIR", default=None,
+                   help="rule base directory (default: $COGMAP_RULES or the bundled rules)")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "route", help="the optimal route between two places (names, px:COL,ROW or m:X,Y)",
+        description="The optimal route between two places of a plan with turn-by-turn "
+                    "steps, its length, turnings and the target door's side and ordinal. "
+                    "A place is a room or place name, px:COL,ROW (image pixels) or m:X,Y "
+                    "(map metres).")
+    p.add_argument("--from", dest="origin", required=True, metavar="PLACE",
+                   help="where the route starts")
+    p.add_argument("--to", dest="target", required=True, metavar="PLACE",
+                   help="where the route ends")
+    add_answer_options(p)
+    p.set_defaults(func=run)
+
+
+# ----------------------------------------------------------------------------- answering
+
+def ordinal_word(n: int) -> str:
+    """1st, 2nd, 3rd, 4th, ... 11th, 12th, 13th, ... 21st."""
+    if 10 <= n % 100 <= 20:
+        return f"{n}th"
+    return f"{n}{ORDINALS.get(n % 10, 'th')}"
+
+
+def format_firing(f) -> str:
+    """A stored firing like ``cogmap route --trace`` prints live ones (CLIPS ``watch
+    rules`` style); kept here because kbs.trace imports experta and this path must not."""
+    head = f"FIRE {f.order:>3} {f.rule}" + (f" [{f.source}]" if f.source else "")
+    lines = [head + (": " + ", ".join(m.split(" ", 1)[0] for m in f.matched)
+                     if f.matched else "")]
+    if f.note:
+        lines.append(f"         {f.note}")
+    lines += [f"     ==> {a}" for a in f.asserted[:12]]
+    if len(f.asserted) > 12:
+        lines.append(f"     ==> ... {len(f.asserted) - 12} more facts")
+    lines += [f"     <== {r}" for r in f.retracted]
+    return "\n".join(lines)
+
+
+def current_rules(rules_dir: str | None):
+    """The rule base now in force (checked; a broken one raises RuleError, exit 2)."""
+    from kbs.rulebase import load_rules
+
+    return load_rules(rules_dir)
+
+
+def answer_route(store, info, origin, target, *, rules, profile: str | None = None,
+                 trace: bool = False):
+    """``(RouteAnswer, source)`` for two resolved places: from the knowledge base when it
+    holds the route under the current rule set and profile (``source="knowledge base"``),
+    else derived by the engine and stored (``source="rule engine"``)."""
+    from kbs.errors import NotBuiltYet
+
+    profile = profile or rules.default_profile
+    if profile not in rules.profiles:
+        from kbs.errors import UserError
+        raise UserError(f"unknown profile {profile!r}; the rule base defines "
+                        + ", ".join(sorted(rules.profiles)))
+    answer = store.get_route(info, origin.node, target.node, rules.hash, profile,
+                             firings=trace)
+    if answer is not None:
+        if trace:
+            print(f"# firings stored with this answer (rule set {rules.hash[:12]}):",
+                  file=sys.stderr)
+            for f in answer.firings:
+                print(format_firing(f), file=sys.stderr)
+        return answer, "knowledge base"
+    try:
+        from kbs.engine import infer_route
+    except ModuleNotFoundError as e:
+        if e.name and e.name.startswith("kbs.engine"):
+            raise NotBuiltYet("the rule engine (kbs/engine.py) is not built yet, and the "
+                              "knowledge base holds no route for this request") from None
+        raise
+    watch = None
+    if trace:
+        def watch(f):  # as they happen
+            print(format_firing(f), file=sys.stderr, flush=True)
+    model = store.load_model(info)
+    answer = infer_route(model, origin.node, target.node, rules, profile=profile, watch=watch)
+    store.save_routes(info, [answer], profile, rules_source=str(rules.dir))
+    return answer, "rule engine"
+
+
+def door_sentence(answer) -> str:
+    td = answer.target_door
+    if td is None:
+        return "The target is not behind a door on a corridor."
+    of = f" (of {td.of} on that side)" if td.of else ""
+    return f"Target door: the {ordinal_word(td.ordinal)} door on your {td.side}{of}."
+
+
+def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
+                 png: str | None, store) -> int:
+    """Print a route answer as text or JSON; draw it when ``png`` is given."""
+    note = draw_png(png, store, info, answer) if png else None
+    if as_json:
+        out: dict[str, Any] = answer.to_json()
+        out.update(from_name=origin.name, to_name=target.name, source=source)
+        if png:
+            out["png"] = png
+        print(json.dumps(out, ensure_ascii=False, indent=1))
+    else:
+        print(f"From {origin.name} to {target.name} (plan {info.name}):")
+        print(answer.text())
+        print(door_sentence(answer))
+        if png:
+            print(f"Route picture: {png}")
+    if note:
+        print(f"note: {note}", file=sys.stderr)
+    return 0
+
+
+def draw_png(path: str, store, info, answer) -> str | None:
+    """Draw the route with kbs.render (helper of ``--png``); NotBuiltYet without it."""
+    from kbs.errors import NotBuiltYet, UserError
+
+    try:
+        from kbs.render import route_png
+    except ModuleNotFoundError as e:
+        if e.name and e.name.startswith("kbs.render"):
+            raise NotBuiltYet("route pictures (kbs/render.py) are not built yet; drop --png"
+                              ) from None
+        raise
+    except ImportError as e:
+        raise NotBuiltYet(f"route pictures need kbs.render.route_png, which is not built "
+                          f"yet ({e}); drop --png") from None
+    try:
+        return route_png(path, store, info, answer)
+    except OSError as e:
+        raise UserError(f"{path}: cannot write the route picture: {e}") from None
+
+
+def run(args) -> int:
+    from kbs.questions import resolve_place
+    from kbs.store import Store
+
+    rules = current_rules(args.rules)
+    store = Store(args.db, create=False)
+    info = store.plan(args.plan)
+    target = resolve_place(store, info, args.target, "to")
+    origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node)
+    if target.kind == "point":  # a position: nearest node reachable from the origin
+        target = resolve_place(store, info, args.target, "to", reachable_from=origin.node)
+    answer, source = answer_route(store, info, origin, target, rules=rules,
+                                  profile=args.profile, trace=args.trace)
+    return print_answer(answer, origin, target, info, source, as_json=args.json,
+                        png=args.png, store=store)
