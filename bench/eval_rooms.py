@@ -84,7 +84,14 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
     ap.add_argument("--save", type=Path, help="write coloured segmentations here")
     ap.add_argument("--only", help="comma-separated map names")
+    ap.add_argument("--variant", choices=("unfurnished", "furnished"), help="only this variant")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="segment_spaces keyword argument (float), e.g. --set door_contrast=1.2")
     args = ap.parse_args(argv)
+    kwargs = {}
+    for kv in args.set:
+        k, _, v = kv.partition("=")
+        kwargs[k] = tuple(float(x) for x in v.split(",")) if "," in v else float(v)
 
     rows = []
     for name, plain, furn, gtp in maps(args.data):
@@ -92,9 +99,11 @@ def run(argv: list[str] | None = None) -> int:
             continue
         gt = gt_rooms(gtp)
         for variant, path in (("unfurnished", plain), ("furnished", furn)):
+            if args.variant and variant != args.variant:
+                continue
             free = read_free(path)
             t0 = time.perf_counter()
-            seg = segment_spaces(free, M_PER_PX)
+            seg = segment_spaces(free, M_PER_PX, **kwargs)
             dt = time.perf_counter() - t0
             r, p, ng, ns = recall_precision(seg.labels, gt, free)
             rows.append((variant, name, r, p, ng, ns, len(seg.doorways), dt))

@@ -93,8 +93,9 @@ def segment_spaces(
     door_width_m: tuple[float, float] = (0.6, 2.0),
     door_contrast: float = 1.25,
     door_rise_m: float = 0.1,
-    min_space_m2: float = 1.0,
-    gap_min_m: float = 0.2,
+    min_space_m2: float = 2.0,
+    gap_min_m: float = 0.25,
+    speck_m: float = 0.15,
     corridor_elongation: float = 5.0,
     work_m_per_px: float = 0.05,
 ) -> Segmentation:
@@ -119,14 +120,18 @@ def segment_spaces(
         raise ValueError(f"m_per_px must be positive, got {m_per_px}")
     seeds, seed_names = _parse_seeds(room_seeds_px)
 
+    # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
+    space = _without_specks(free, speck_m / m_per_px)
     if doors is not None:
-        labels, doorways = _cut_given_doors(free, m_per_px, doors)
+        labels, doorways = _cut_given_doors(space, m_per_px, doors)
     else:
         labels, doorways = _detect(
-            free, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
+            space, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
             min_space_m2, work_m_per_px, gap_min_m,
         )
-    kinds = _classify(labels, free, m_per_px, doorways, corridor_elongation)
+    labels, doorways = _drop_isolated(labels, doorways, min_space_m2 / m_per_px**2)
+    kinds = _classify(labels, space, m_per_px, doorways, corridor_elongation)
+    labels[~free] = 0
     names: dict[int, str] = {}
     for name, (c, r) in zip(seed_names, seeds):
         if name is None:
@@ -141,6 +146,35 @@ def segment_spaces(
 
 # ---------------------------------------------------------------------------------------
 # helpers shared by both paths
+
+
+def _without_specks(free: np.ndarray, speck_px: float) -> np.ndarray:
+    """``free`` with wall blobs smaller than ``speck_px`` on both sides made free."""
+    if speck_px < 1.0:
+        return free
+    n, lab, stats, _ = cv2.connectedComponentsWithStats((~free).view(np.uint8), connectivity=8)
+    small = (stats[:, cv2.CC_STAT_WIDTH] <= speck_px) & (stats[:, cv2.CC_STAT_HEIGHT] <= speck_px)
+    small[0] = False  # label 0 is the free space itself
+    if not small.any():
+        return free
+    return free | small[lab]
+
+
+def _drop_isolated(labels: np.ndarray, doorways: list, min_area_px: float):
+    """Unlabel free specks smaller than ``min_area_px`` that no doorway joins to a space;
+    renumber the rest 1..n and the doorways' spaces with them."""
+    n = int(labels.max())
+    area = np.bincount(labels.ravel(), minlength=n + 1)
+    joined = np.zeros(n + 1, bool)
+    for d in doorways:
+        joined[list(d.spaces)] = True
+    keep = (area >= min_area_px) | joined
+    keep[0] = False
+    lut = np.zeros(n + 1, np.int32)
+    lut[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
+    doorways = [Doorway(d.centre_px, d.width_px, d.ends_px,
+                        (int(lut[d.spaces[0]]), int(lut[d.spaces[1]]))) for d in doorways]
+    return lut[labels], doorways
 
 
 def _parse_seeds(room_seeds_px) -> tuple[list[Point], list[str | None]]:
@@ -163,12 +197,14 @@ def _edt(free: np.ndarray) -> np.ndarray:
 
 def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray) -> np.ndarray:
     """Give free pixels still labelled 0 the label of a labelled neighbour (in place)."""
-    for _ in range(64):
-        hole = free & (labels == 0)
-        if not hole.any():
-            break
+    hole = free & (labels == 0)
+    while hole.any():
         grown = cv2.dilate(labels.astype(np.float32), np.ones((3, 3), np.uint8))
         labels[hole] = grown[hole].astype(np.int32)
+        left = free & (labels == 0)
+        if left.sum() == hole.sum():
+            break  # free pixels with no labelled space around them
+        hole = left
     return labels
 
 
@@ -309,13 +345,15 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     s_hi = (door_width_m[1] / m + 1.0) / 2.0
     band = free & (dist >= s_lo) & (dist <= s_hi)
     k = 2 if m < 0.04 else 1  # compare over ~5-10 cm so pixel noise is not a saddle
+    tol_across, tol_along = 0.5, 0.25
     cand_r, cand_c, cand_k = [], [], []
     for i, ((ur, uc), (vr, vc)) in enumerate(_DIRS):
         # u: along the passage (ridge); v: across it
         a1, a2 = _shift(dist, k * ur, k * uc, np.inf), _shift(dist, -k * ur, -k * uc, np.inf)
         c1, c2 = _shift(dist, k * vr, k * vc), _shift(dist, -k * vr, -k * vc)
-        sad = band & (dist >= c1) & (dist >= c2) & (dist <= a1) & (dist <= a2) & (
-            (dist < a1) | (dist < a2))
+        # tolerances absorb the EDT's sub-pixel ripple on digitised (scanned) walls
+        sad = band & (dist >= c1 - tol_across) & (dist >= c2 - tol_across) & (
+            dist <= a1 + tol_along) & (dist <= a2 + tol_along)
         rr, cc = np.nonzero(sad)
         cand_r.append(rr)
         cand_c.append(cc)
@@ -369,14 +407,27 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
     else:
         work, m = free, m_per_px
     dist = _edt(work)
-    rr, cc, s, _ = _doorway_candidates(work, dist, m, door_width_m, contrast, rise_m, gap_min_m)
+    rr, cc, s, kk = _doorway_candidates(work, dist, m, door_width_m, contrast, rise_m, gap_min_m)
     centres = [((c + 0.5) * factor - 0.5, (r + 0.5) * factor - 0.5) for r, c in zip(rr, cc)]
     widths_m = [(2 * si - 1) * m for si in s]
+    ridge = [_DIRS[k][0] for k in kk]
     chords = []
-    cut = free.copy()
-    for (c, r), w in zip(centres, widths_m):
-        ch = _narrowest_chord(free, (c, r), reach_px=1.5 * max(w, door_width_m[1]) / m_per_px,
-                              n_angles=36)
+    # slits narrower than gap_min_m (holes in scanned walls) are wall, or rooms leak
+    # through them: label an opened copy and give the slits to their neighbours after
+    rad = max(1, int(round(gap_min_m / (2 * m_per_px))))
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * rad + 1, 2 * rad + 1))
+    cut = cv2.morphologyEx(free.view(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool)
+    slide = np.arange(-0.3, 0.31, 0.1) / m_per_px  # along the passage, metres -> px
+    for (c, r), w, (ur, uc) in zip(centres, widths_m, ridge):
+        # the saddle may sit at one end of a deep doorway: take the narrowest chord near it
+        un = math.hypot(ur, uc)
+        best = None
+        for t in slide:
+            ch = _narrowest_chord(free, (c + t * uc / un, r + t * ur / un),
+                                  reach_px=1.5 * max(w, door_width_m[1]) / m_per_px, n_angles=36)
+            if ch is not None and (best is None or ch[2] < best[2] - 0.5):
+                best = ch
+        ch = best
         if ch is None:
             continue
         a, b, wpx = ch
