@@ -383,3 +383,19 @@ def test_bundled_example_is_what_the_documented_command_writes(tmp_path):
     for name in ("office.png", "office.yaml", "office.truth.json"):
         assert (ex / name).read_bytes() == (tmp_path / name).read_bytes(), name
     assert (ex / "office.png").stat().st_size < 300_000
+
+
+def test_space_labels_cover_the_drawn_free_space():
+    from perception.synth import space_labels
+    p = plan("office", "occupancy")
+    lab = space_labels(p.truth)
+    free = free_mask(p)
+    n = len(p.truth["rooms"])
+    # every labelled pixel is free; nearly every free pixel is labelled (door gaps are not)
+    assert free[lab > 0].mean() > 0.995
+    assert (lab[free] > 0).mean() > 0.99
+    for i, r in enumerate(p.truth["rooms"]):
+        assert label_of(lab, r["label_px"]) == i + 1
+        area = (lab == i + 1).sum() * p.truth["m_per_px"] ** 2
+        assert area == pytest.approx(r["area_m2"], rel=0.03)
+    assert set(np.unique(lab)) == set(range(n + len(p.truth["corridors"]) + 1))

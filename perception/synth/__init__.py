@@ -171,4 +171,11 @@ def annotations_from_truth(truth: dict, robot_radius_m: float = 0.25) -> dict:
     }
 
 
-__all__ = ["generate", "LAYOUTS", "STYLES", "SynthPlan", "annotations_from_truth"]
+def space_labels(truth: dict, corridors: bool = True):
+    """The truth's rooms (1..n) and corridors (n+1..) as an int32 label image; see
+    :func:`perception.synth.labels.space_labels`."""
+    from perception.synth.labels import space_labels as _labels
+    return _labels(truth, corridors)
+
+
+__all__ = ["generate", "LAYOUTS", "STYLES", "SynthPlan", "annotations_from_truth", "space_labels"]

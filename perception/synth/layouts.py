@@ -318,6 +318,7 @@ def floor(o: Opts, rng) -> Building:
         k.corridor("east spine", [(Lr, vs[0]), (Lr, vs[-1])])
     k.entrance(west, 1)
     rooms = []
+    pad = max(3, len(str(2 * kmax)))  # room numbers: row, then the index on the row
     for i, v in enumerate(vs):
         row = k.corridor(f"corridor {i + 1}", [(0, v), (Lr, v)])
         for j, side in enumerate(("left", "right")):
@@ -325,7 +326,7 @@ def floor(o: Opts, rng) -> Building:
             if cnt:
                 got = k.rooms(row, 0, side, w / 2 + t, w / 2 + t + span, cnt)
                 for m, r in enumerate(got):
-                    r.name = f"{i + 1}{m * 2 + j + 1:03d}"
+                    r.name = f"{i + 1}{m * 2 + j + 1:0{pad}d}"
                 rooms += got
     return _finish(k.b)
 

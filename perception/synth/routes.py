@@ -150,7 +150,6 @@ def path_to(prev: dict, dst: tuple) -> list[tuple]:
 def simple_paths(g: Graph, src: tuple, dst: tuple, k: int = 3, cap: int = 2000) -> list[list[tuple]]:
     """The ``k`` shortest simple paths src -> dst by exhaustive search (small graphs only:
     the loop layout), shortest first."""
-    # compress chains of degree-2 nodes so the search branches only at junctions
     found: list[tuple[float, list[tuple]]] = []
     stack = [(src, [src], 0.0)]
     while stack and len(found) < cap:
