@@ -399,3 +399,28 @@ def test_space_labels_cover_the_drawn_free_space():
         area = (lab == i + 1).sum() * p.truth["m_per_px"] ** 2
         assert area == pytest.approx(r["area_m2"], rel=0.03)
     assert set(np.unique(lab)) == set(range(n + len(p.truth["corridors"]) + 1))
+
+
+def test_office_door_ordinals_count_doors_on_the_walkers_side():
+    """Through the T junction on the main corridor, recount from the doors' offsets."""
+    t = plan("office").truth
+    doors = {d["id"]: d for d in t["doors"]}
+    junction_offset = None
+    main = t["corridors"][0]
+    jx = t["junctions"][0]["px"]
+    junction_offset = (jx[0] - main["centerline_px"][0][0]) * t["m_per_px"]
+    for r in t["routes"]:
+        d = doors[r["target_door"]]
+        if d["corridor"] != main["id"]:
+            continue
+        same = [x for x in t["doors"] if x["corridor"] == main["id"] and x["side"] == d["side"]
+                and x["offset_m"] <= d["offset_m"]]
+        assert r["ordinal_from_turn"] == r["ordinal_on_corridor"] == len(same), r["to"]
+        after_j = [x for x in same if d["offset_m"] < junction_offset or
+                   x["offset_m"] > junction_offset]
+        assert r["ordinal"] == len(after_j), r["to"]
+        assert r["side"] == d["side"]
+    wing = {r["to"]: r for r in t["routes"]}
+    # 111 and 112: right at the junction, left at the corner, then on the left
+    assert wing["112"]["turn_angles_deg"] == [90.0, -90.0] and wing["112"]["side"] == "left"
+    assert wing["112"]["ordinal"] == wing["112"]["ordinal_from_turn"] == 2

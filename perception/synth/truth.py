@@ -95,6 +95,9 @@ class _Router:
                      if abs(angles[i]) >= TURN_DEG or self.kind.get(nodes[i]) == "junction"]
         leg0 = leg_nodes[-1] if leg_nodes else 0
         leg0_turn = turn_idx[-1] if turn_idx else 0
+        leg0_corr = len(nodes) - 1  # where the walker entered the target door's corridor
+        while leg0_corr > 0 and door.corridor in g.corridors[nodes[leg0_corr - 1]]:
+            leg0_corr -= 1
 
         def heading(i):  # walking direction at node i of the path
             if i > 0:
@@ -135,6 +138,7 @@ class _Router:
             "side": side,
             "ordinal": ordinal(leg0),
             "ordinal_from_turn": ordinal(leg0_turn),
+            "ordinal_on_corridor": ordinal(leg0_corr),
             "leg_length_m": _r(leg_m),
             "waypoints_px": _pts(prefix + way + [door_px, label_px]),
         }
