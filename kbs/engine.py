@@ -137,6 +137,39 @@ class Arrival(Fact):
     """The last instruction's text."""
 
 
+# The engine's rules for `cogmap rules list/show`: name -> (what it does, the rule-file
+# entries it takes its parameters from). Keep in step with the methods below.
+RULE_DOCS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
+    "apply_profile": ("close edges narrower than the profile's clear width, and doorways "
+                      "through narrower doors", (("profiles.toml", "profile"),)),
+    "apply_policy": ("forbid, penalise or make one-way the edges/doors with a policy's tag, "
+                     "for the profiles it names", (("policies.toml", "policy"),)),
+    "k_shortest": ("the k shortest simple routes (Yen, scipy) become Candidate facts",
+                   (("routing.toml", "routing.k"),)),
+    "count_turnings": ("count a candidate's turnings: nodes with |turn angle| >= the threshold",
+                       (("routing.toml", "routing.turning_threshold_deg"),)),
+    "judge_length": ("a candidate more than tolerance x the shortest is not eligible",
+                     (("routing.toml", "routing.tolerance"),)),
+    "beats": ("an eligible candidate beats another with more turnings (ties: shorter)",
+              (("routing.toml", "routing.prefer"),)),
+    "choose": ("the eligible candidate nobody beats is the optimal route",
+               (("routing.toml", "routing.prefer"),)),
+    "route_turns": ("the chosen route's heading changes become Turn facts", ()),
+    "classify_turn": ("a turn's angle -> the word of the band it lies in",
+                      (("directions.toml", "band"),)),
+    "last_corridor": ("find the last corridor and the doors beside it, with their sides",
+                      (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags"))),
+    "count_doors": ("the target door's ordinal among the doors on its side, in walking order",
+                    (("doors.toml", "doors"),)),
+    "compose_steps": ("merge straight stretches into 'go N m' steps and word each turn",
+                      (("directions.toml", "text"),)),
+    "arrival": ("the last step names the target door: 'the 3rd door on your left'",
+                (("doors.toml", "doors.arrival"),)),
+    "arrival_without_door": ("the last step when the target is not behind a corridor door",
+                             (("doors.toml", "doors.arrival_without_door"),)),
+}
+
+
 # Below this |angle| (degrees) a route node is passed straight on: not a turn at all.
 STRAIGHT_ON_DEG = 1e-6
 

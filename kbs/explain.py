@@ -1,0 +1,177 @@
+"""Why did cogmap say that? The chain of rule firings and facts behind a route choice, one
+direction, or the target door's ordinal, read from a :class:`kbs.answer.RouteAnswer`.
+
+Pure and standard-library only: it works on an answer the engine just derived or one loaded
+from the knowledge base (with its firings). A firing's matched facts are named
+``f-<id> Type(...)``; the chain follows each matched fact back to the firing that asserted
+it (CLIPS' logical support), down to the facts given at the start of the request: the
+request, profile, policies and bands from the rule files, and the node positions of the
+plan that perception produced.
+"""
+
+from __future__ import annotations
+
+import re
+
+from kbs.answer import Firing, RouteAnswer
+
+_FID = re.compile(r"^f-(\d+) ")
+
+
+def _fid(desc: str) -> str | None:
+    m = _FID.match(desc)
+    return m.group(1) if m else None
+
+
+class _Index:
+    def __init__(self, answer: RouteAnswer):
+        self.firings = list(answer.firings)
+        self.by_fact: dict[str, Firing] = {}
+        self.fact: dict[str, str] = {}
+        for f in self.firings:
+            for a in f.asserted:
+                fid = _fid(a)
+                if fid:
+                    self.by_fact[fid] = f
+                    self.fact[fid] = a
+            for m in f.matched:
+                fid = _fid(m)
+                if fid:
+                    self.fact.setdefault(fid, m)
+
+    def rule(self, name: str) -> list[Firing]:
+        return [f for f in self.firings if f.rule == name]
+
+    def support(self, start: list[Firing], depth: int = 99) -> list[Firing]:
+        """``start`` and every firing that asserted a fact they matched, recursively."""
+        seen: dict[int, Firing] = {}
+        todo = [(f, 0) for f in start]
+        while todo:
+            f, d = todo.pop()
+            if f.order in seen:
+                continue
+            seen[f.order] = f
+            if d >= depth:
+                continue
+            for m in f.matched:
+                fid = _fid(m)
+                if fid and fid in self.by_fact:
+                    todo.append((self.by_fact[fid], d + 1))
+        return [seen[k] for k in sorted(seen)]
+
+    def given(self, chain: list[Firing]) -> list[str]:
+        """Facts the chain matched that no firing asserted: the request's starting facts."""
+        out: dict[str, str] = {}
+        for f in chain:
+            for m in f.matched:
+                fid = _fid(m)
+                if fid and fid not in self.by_fact:
+                    out[fid] = m
+        return [out[k] for k in sorted(out, key=int)]
+
+
+def _line(f: Firing) -> str:
+    src = f" [{f.source}]" if f.source else ""
+    return f"  {f.order:>3}. {f.rule}{src}: {f.note}" if f.note else f"  {f.order:>3}. {f.rule}{src}"
+
+
+def _chain_text(ix: _Index, chain: list[Firing], answer: RouteAnswer) -> list[str]:
+    lines = ["Chain of firings (each uses facts asserted by the ones above it):"]
+    lines += [_line(f) for f in chain]
+    given = ix.given(chain)
+    if given:
+        lines.append("Given at the start of the request (rule files, question):")
+        lines += [f"       {g}" for g in given]
+    lines.append(f"Perception facts: the positions and lengths of the nodes and edges of plan "
+                 f"{answer.plan!r} ({len(answer.nodes)} nodes on this route); rule set "
+                 f"{answer.rules_hash[:12]}.")
+    return lines
+
+
+def explain_route(answer: RouteAnswer) -> str:
+    """Why this route: the candidates and the firings that chose among them."""
+    ix = _Index(answer)
+    chosen = next((c for c in answer.candidates if c.chosen), None)
+    choose = ix.rule("choose")
+    head = choose[-1].note if choose and choose[-1].note else (chosen.reason if chosen else "")
+    lines = [head[:1].upper() + head[1:] + ("." if head and not head.endswith(".") else "")]
+    lines.append(f"Candidates ({len(answer.candidates)}, shortest first):")
+    for i, c in enumerate(answer.candidates, 1):
+        lines.append(f"  route {i}: {c.length_m:.1f} m, {c.turns} turning"
+                     f"{'' if c.turns == 1 else 's'}, {'eligible' if c.eligible else 'not eligible'}"
+                     f" -- {c.reason}")
+    if not answer.firings:
+        lines.append("(no firings stored with this answer; derive it again to trace it)")
+        return "\n".join(lines)
+    chain = ix.support(choose + ix.rule("beats"))
+    lines += _chain_text(ix, chain, answer)
+    return "\n".join(lines)
+
+
+def explain_step(answer: RouteAnswer, n: int) -> str:
+    """Why step ``n`` (1-based) says what it says: its band, angle and distance."""
+    if not 1 <= n <= len(answer.steps):
+        raise ValueError(f"step {n} does not exist; this answer has steps 1..{len(answer.steps)}")
+    step = answer.steps[n - 1]
+    lines = [f"Step {n}: {step.text!r}"]
+    ix = _Index(answer)
+    if step.direction == "arrive":
+        return "\n".join(lines + [explain_door(answer)])
+    if step.direction == "start":
+        nxt = answer.steps[n] if n < len(answer.steps) else None
+        lines.append(f"start at {step.node}: walk {step.distance_m:.1f} m"
+                     + (f" to {nxt.node}, where the next instruction begins" if nxt and nxt.node
+                        else ""))
+        merged = [f for f in ix.rule("classify_turn")
+                  if "straight" in f.note or any("merge=True" in a for a in f.asserted)]
+        if merged:
+            lines.append("nodes passed straight on (their distance joins this step):")
+            lines += [f"       {f.note}" for f in merged[:10]]
+        return "\n".join(lines)
+    fire = None
+    for f in ix.rule("classify_turn"):
+        if any(f"node={step.node}," in a for a in f.asserted):
+            fire = f
+    if fire is None:
+        lines.append("(no firing stored for this step; derive the route again to trace it)")
+        return "\n".join(lines)
+    lines.append(fire.note)
+    lines += [f"  from {m}" for m in fire.matched if " Turn(" in m]
+    chain = ix.support([fire], depth=2)
+    lines += _chain_text(ix, chain, answer)
+    return "\n".join(lines)
+
+
+def explain_door(answer: RouteAnswer) -> str:
+    """Why the target door is "the n-th on your side": the doors counted, in walking order."""
+    td = answer.target_door
+    if td is None:
+        return "The route does not end at a door on a corridor, so no door is counted."
+    ix = _Index(answer)
+    count = ix.rule("count_doors")
+    head = (f"The target door {td.door} is the {td.ordinal}"
+            f"{_suffix(td.ordinal)} door on your {td.side}"
+            + (f" ({td.of} doors on that side of the last corridor)." if td.of else "."))
+    lines = [head]
+    if count:
+        lines.append(count[-1].note)
+        chain = ix.support(count, depth=1)
+        lines += _chain_text(ix, chain, answer)
+    return "\n".join(lines)
+
+
+def _suffix(n: int) -> str:
+    return "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+
+
+def explain(answer: RouteAnswer, what: str = "route") -> str:
+    """``what``: ``"route"`` (the choice), ``"step N"`` (one direction) or ``"door"``."""
+    w = what.strip().lower()
+    if w == "route":
+        return explain_route(answer)
+    if w == "door":
+        return explain_door(answer)
+    m = re.fullmatch(r"step\s*(\d+)", w)
+    if m:
+        return explain_step(answer, int(m.group(1)))
+    raise ValueError(f"cannot explain {what!r}; ask for 'route', 'step N' or 'door'")
