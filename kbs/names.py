@@ -2,7 +2,8 @@
 
 ``normalize("#L2-12")``, ``normalize("l2 12")`` and ``normalize("L2–12.")`` are all
 ``"l 2 12"``; ``normalize("Room 05")`` and ``normalize("room 5")`` are ``"5"``. The rules,
-in order: Unicode NFKC and case folding (so ``Küche`` matches ``KÜCHE``), every run of
+in order: Unicode NFKC and case folding (so ``Küche`` matches ``KÜCHE``), accents
+dropped (``cafe`` matches ``Café``; letters of other scripts stay as they are), every run of
 characters that are neither letters nor digits becomes a space, letters and digits are
 split apart (``room12`` -> ``room 12``), leading zeros of numbers dropped, and leading
 filler words (``the``, ``room``, ``rm``, ``no``, ``number``) removed unless nothing would
@@ -23,6 +24,10 @@ _SPLIT = re.compile(r"\d+|[^\W\d_]+")
 def tokens(text: str) -> tuple[str, ...]:
     """The name's words: letters runs and numbers (without leading zeros), casefolded."""
     folded = unicodedata.normalize("NFKC", str(text)).casefold()
+    if not folded.isascii():  # strip combining accents, keep the base letters
+        folded = unicodedata.normalize("NFKC", "".join(
+            ch for ch in unicodedata.normalize("NFKD", folded)
+            if not unicodedata.combining(ch)))
     out = []
     for tok in _SPLIT.findall(folded):
         out.append(str(int(tok)) if tok.isdigit() and tok.isascii() else tok)

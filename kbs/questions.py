@@ -116,7 +116,7 @@ def parse_question(text: str) -> Question:
         if m and (m.end() == len(t) or not t[m.end()].isalnum()):
             t = t[m.end():].strip(" ,")
             break
-    t = re.sub(r"^(?:to|into|towards?|until|up\s+to|over\s+to)\s+", "", t, flags=re.I)
+    t = re.sub(r"^(?:to|into|towards?|until|up\s+to|over\s+to)(?:\s+|$)", "", t, flags=re.I)
     if not t:
         raise UserError(f"{text!r}: where to? ask e.g. " + " or ".join(EXAMPLES))
     readings: list[tuple[str, str | None]] = []
