@@ -25,7 +25,8 @@ from perception.synth import LAYOUTS, generate
 FREE = {"blueprint": 255, "occupancy": 254}
 CASES = [("straight", "blueprint", 0.0), ("L", "blueprint", 0.0), ("T", "occupancy", 0.0),
          ("cross", "blueprint", 7.0), ("loop", "occupancy", 0.0), ("oblique", "blueprint", 0.0),
-         ("widths", "blueprint", 0.0), ("office", "occupancy", -4.0), ("office", "blueprint", 0.0)]
+         ("widths", "blueprint", 0.0), ("office", "occupancy", -4.0), ("office", "blueprint", 0.0),
+         ("office", "blueprint", 13.0), ("loop", "blueprint", 45.0)]
 
 
 @lru_cache(maxsize=None)

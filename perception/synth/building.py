@@ -236,10 +236,12 @@ def entrance_frame(b: Building, e: Entrance) -> tuple[Vec, Vec, Vec]:
     return p, d, right_normal(d)
 
 
-def entrance_opening(b: Building, e: Entrance, extra: float) -> list[Vec]:
+def entrance_opening(b: Building, e: Entrance, extra: float, extra_out: float = 0.0) -> list[Vec]:
+    """The cut through the outer wall at an entrance: ``extra`` into the corridor, ``extra_out``
+    past the outer face (0: the free space ends exactly at the building's outline)."""
     p, d, n = entrance_frame(b, e)
     c0 = add(p, d, -extra)
-    c1 = add(p, d, b.wall + extra)
+    c1 = add(p, d, b.wall + extra_out)
     h = e.width / 2
     return [add(c0, n, -h), add(c0, n, h), add(c1, n, h), add(c1, n, -h)]
 

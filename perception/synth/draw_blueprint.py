@@ -64,12 +64,13 @@ def _door_swings(img, b: Building, pl: Placement, thin: int) -> None:
 
 def _entrance_sills(img, b: Building, pl: Placement, thin: int) -> None:
     """A thin sill line across each entrance at the outer face of the wall: the drawing shows
-    where the building ends; the opening itself stays free."""
+    where the building ends; the opening itself stays free. Two pixels thick so that it also
+    closes the outline for an 8-connected flood fill at any rotation."""
     for e in b.entrances:
         p, d, n = entrance_frame(b, e)
-        outer = add(p, d, b.wall)
+        outer = add(p, d, b.wall + (thin + 1) / 2 * pl.m_per_px)  # the line lies outside the wall
         raster.line(img, pl.px(add(outer, n, -e.width / 2)), pl.px(add(outer, n, e.width / 2)),
-                    INK, thin)
+                    INK, thin + 1)
 
 
 def label_text_box(name: str, label_px, m_per_px: float, text_m: float = 0.45):
@@ -78,8 +79,8 @@ def label_text_box(name: str, label_px, m_per_px: float, text_m: float = 0.45):
     px_h = max(6.0, text_m / m_per_px)
     scale = px_h / 22.0  # Hershey simplex capitals are ~22 px tall at scale 1
     thick = max(1, int(round(px_h / 12)))
-    (w, h), _ = cv2.getTextSize(name, FONT, scale, thick)
-    gap = max(2, int(round(0.1 / m_per_px))) + thick
+    (w, h), baseline = cv2.getTextSize(name, FONT, scale, thick)
+    gap = max(2, int(round(0.1 / m_per_px))) + thick + baseline  # descenders (g, p) included
     org = (int(round(label_px[0] - w / 2)), int(round(label_px[1] - gap)))
     return org, scale, thick
 
