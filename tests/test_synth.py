@@ -425,3 +425,20 @@ def test_office_door_ordinals_count_doors_on_the_walkers_side():
     # 111 and 112: right at the junction, left at the corner, then on the left
     assert wing["112"]["turn_angles_deg"] == [90.0, -90.0] and wing["112"]["side"] == "left"
     assert wing["112"]["ordinal"] == wing["112"]["ordinal_from_turn"] == 2
+
+
+@pytest.mark.parametrize("layout", ["office", "loop", "cross", "widths"])
+def test_route_waypoints_are_walkable(layout):
+    """Every leg of every route (and loop alternative) runs through free space."""
+    p = plan(layout, "occupancy", 8.0)
+    free = free_mask(p)
+    routes = p.truth["routes"] + p.truth.get("room_routes", [])
+    routes += [a for r in routes for a in r.get("alternatives", [])]
+    for r in routes:
+        w = np.asarray(r["waypoints_px"], float)
+        for a, b in zip(w, w[1:]):
+            n = int(np.linalg.norm(b - a)) + 2
+            assert all(at(free, a + (b - a) * s) for s in np.linspace(0, 1, n)), \
+                f"{layout}: route to {r['to']} crosses a wall between {a} and {b}"
+        length = np.linalg.norm(np.diff(w, axis=0), axis=1).sum() * p.truth["m_per_px"]
+        assert length == pytest.approx(r["length_m"], abs=0.01)

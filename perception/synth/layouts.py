@@ -217,7 +217,9 @@ def loop(o: Opts, rng) -> Building:
     (north side, near the entrance) -> room "B" (south corridor) is recorded as a room pair.
     """
     k = _Builder(o, rng)
-    w, t = 2.0, o.wall_m
+    w, t = o.corridor_width_m, o.wall_m
+    if not 0.6 <= w <= 3.0:
+        raise PlanError(None, f"the loop layout needs corridor_width_m in 0.6..3.0, not {w}", None)
     h = w / 2
     north = k.corridor("north corridor", [(0, 0), (40, 0)], w)
     east = k.corridor("east corridor", [(40, 0), (40, 18)], w)
