@@ -259,7 +259,8 @@ class RouteEngine(TracingEngine):
     def count_turnings(self, r, ns):
         nodes = list(ns)
         path, _ = self._state["paths"][r]
-        angles = routing.turn_angles(self.graph.px[path])   # at indices 1..n-2
+        # at indices 1..n-2; to 0.01 degree, so that a node on a band's edge is on it
+        angles = np.round(routing.turn_angles(self.graph.px[path]), 2)
         # turnings of the corridor walk: leaving the origin room and entering the target
         # room through their doors are not turnings (they are the start and the arrival)
         s0 = doormod.walk_start(self.model, nodes)

@@ -502,35 +502,39 @@ def _check_policies(c: _Checker, data: dict, profiles: set[str] | None) -> None:
         return
     for i, p in enumerate(pols):
         path = f"policy[{i}]"
-        n0 = len(c.problems)
         c.table(path, p, _POLICY, "[[policy]]")
-        if not isinstance(p, dict) or len(c.problems) > n0:
+        if not isinstance(p, dict):
             continue
-        act = p["action"]
+        # cross-checks on what is there, so one unknown key does not hide the rest
+        act = p.get("action") if p.get("action") in _POLICY["action"].choices else None
+        applies = p.get("applies_to") if p.get("applies_to") in ("edge", "door") else None
         if "tag" not in p and "where" not in p:
             c.add(path, "a policy needs `tag` or `where` to say what it applies to")
         if act == "penalise" and "penalty_factor" not in p and "penalty_m" not in p:
             c.add(path, "a penalise policy needs `penalty_factor` (>= 1) or `penalty_m` (metres)")
-        if act != "penalise" and ("penalty_factor" in p or "penalty_m" in p):
+        if act and act != "penalise" and ("penalty_factor" in p or "penalty_m" in p):
             c.add(path, f"penalty keys only apply to action = \"penalise\", not {act!r}")
         if act == "one_way" and "direction" not in p:
             c.add(path, "a one_way policy needs direction = \"forward\" (u to v) or \"backward\"")
-        if act == "one_way" and p["applies_to"] != "edge":
+        if act == "one_way" and applies == "door":
             c.add(f"{path}.applies_to", "one_way applies to edges: write applies_to = \"edge\"")
-        if act != "one_way" and "direction" in p:
+        if act and act != "one_way" and "direction" in p:
             c.add(f"{path}.direction", "`direction` only applies to action = \"one_way\"")
         for key in ("profiles", "except_profiles"):
-            for name in p.get(key, []):
+            names = p.get(key, [])
+            for name in names if isinstance(names, list) else []:
                 if profiles is not None and name not in profiles:
                     c.add(f"{path}.{key}", f"unknown profile {name!r}; profiles.toml defines "
                           + ", ".join(sorted(profiles)))
-        known = _fact_fields(p["applies_to"])
-        for fname, v in p.get("where", {}).items():
-            if fname not in known:
-                c.add(f"{path}.where", f"`where` tests {p['applies_to']} field {fname!r}, which "
-                      f"{p['applies_to']} facts do not have; fields: " + ", ".join(known))
-            elif not isinstance(v, (str, int, float, bool)):
-                c.add(f"{path}.where", f"`where.{fname}` must be a single value to compare")
+        where = p.get("where", {})
+        if applies and isinstance(where, dict):
+            known = _fact_fields(applies)
+            for fname, v in where.items():
+                if fname not in known:
+                    c.add(f"{path}.where", f"`where` tests {applies} field {fname!r}, which "
+                          f"{applies} facts do not have; fields: " + ", ".join(known))
+                elif not isinstance(v, (str, int, float, bool)):
+                    c.add(f"{path}.where", f"`where.{fname}` must be a single value to compare")
 
 
 def _check_profiles(c: _Checker, data: dict) -> None:
