@@ -346,6 +346,10 @@ def test_unknown_layout_or_option_is_a_plan_error():
         generate("spiral")
     with pytest.raises(PlanError, match="unknown option"):
         generate("T", colour="red")
+    with pytest.raises(PlanError, match="rooms_per_side must be"):
+        generate("T", rooms_per_side=0)
+    with pytest.raises(PlanError, match="more than 16000"):
+        generate("straight", rooms_per_side=200)
     assert set(LAYOUTS) == {"straight", "L", "T", "cross", "loop", "oblique", "widths",
                             "office", "floor"}
 

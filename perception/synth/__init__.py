@@ -98,6 +98,10 @@ def _options(layout: str, style: str, m_per_px: float, size, options: dict) -> t
         raise PlanError(None, f"m_per_px must be in (0, 1], not {m_per_px}", None)
     if size is not None and not (16 <= int(size) <= MAX_SIDE_PX):
         raise PlanError(None, f"size must be 16..{MAX_SIDE_PX} px, not {size}", None)
+    for name in ("n_rooms", "rooms_per_side"):
+        v = getattr(o, name)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+            raise PlanError(None, f"{name} must be a whole number >= 1, not {v!r}", None)
     if o.corridor_width_m <= 0 or o.door_width_m <= 0 or o.wall_m <= 0:
         raise PlanError(None, "corridor_width_m, door_width_m and wall_m must be > 0", None)
     return o, options
