@@ -385,8 +385,11 @@ def test_bundled_example_is_what_the_documented_command_writes(tmp_path):
     ex = pathlib.Path(__file__).resolve().parent.parent / "kbs" / "examples"
     out = cli("office", "--seed", "1", "-o", str(tmp_path), "--stem", "office")
     assert out.returncode == 0, out.stderr
-    for name in ("office.png", "office.yaml", "office.truth.json"):
+    for name in ("office.yaml", "office.truth.json"):
         assert (ex / name).read_bytes() == (tmp_path / name).read_bytes(), name
+    # pixels, not PNG bytes: another zlib may compress the same pixels differently
+    committed = cv2.imread(str(ex / "office.png"), cv2.IMREAD_UNCHANGED)
+    assert np.array_equal(committed, cv2.imread(str(tmp_path / "office.png"), cv2.IMREAD_UNCHANGED))
     assert (ex / "office.png").stat().st_size < 300_000
 
 
