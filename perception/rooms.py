@@ -96,6 +96,7 @@ def segment_spaces(
     min_space_m2: float = 2.0,
     gap_min_m: float = 0.25,
     speck_m: float = 0.15,
+    open_frac: float = 0.8,
     corridor_elongation: float = 5.0,
     work_m_per_px: float = 0.05,
 ) -> Segmentation:
@@ -127,7 +128,7 @@ def segment_spaces(
     else:
         labels, doorways = _detect(
             space, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
-            min_space_m2, work_m_per_px, gap_min_m,
+            min_space_m2, work_m_per_px, gap_min_m, open_frac,
         )
     labels, doorways = _drop_isolated(labels, doorways, min_space_m2 / m_per_px**2)
     kinds = _classify(labels, space, m_per_px, doorways, corridor_elongation)
@@ -196,52 +197,66 @@ def _edt(free: np.ndarray) -> np.ndarray:
 
 
 def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray) -> np.ndarray:
-    """Give free pixels still labelled 0 the label of a labelled neighbour (in place)."""
+    """Give free pixels still labelled 0 the label of the nearest labelled pixel (in place).
+
+    Only cut lines and closed slits are unlabelled, so the nearest labelled pixel is next
+    to them on their own side of the wall.
+    """
     hole = free & (labels == 0)
-    while hole.any():
-        grown = cv2.dilate(labels.astype(np.float32), np.ones((3, 3), np.uint8))
-        labels[hole] = grown[hole].astype(np.int32)
-        left = free & (labels == 0)
-        if left.sum() == hole.sum():
-            break  # free pixels with no labelled space around them
-        hole = left
+    if not hole.any():
+        return labels
+    known = labels > 0
+    if not known.any():
+        return labels
+    # nearest known pixel: labels of the zero pixels of ~known, numbered in raster order
+    _, idx = cv2.distanceTransformWithLabels((~known).view(np.uint8), cv2.DIST_L2, 3,
+                                             labelType=cv2.DIST_LABEL_PIXEL)
+    lut = np.concatenate([[0], labels[known]])
+    labels[hole] = lut[idx[hole]]
     return labels
 
 
-def _narrowest_chord(free: np.ndarray, centre: Point, reach_px: float,
+def _narrowest_chord(free: np.ndarray, centres, reach_px: float,
                      n_angles: int = 72) -> tuple[Point, Point, float] | None:
-    """Shortest free run through ``centre`` over all orientations.
+    """Shortest free run through any of ``centres`` (one point or a list) over all orientations.
 
     Returns the two wall points ``(col, row)`` where the run ends and its free length (px),
-    or None when every run is longer than ``2 * reach_px`` or the centre is not free.
+    or None when every run is longer than ``2 * reach_px`` or no centre is free. Ties go to
+    the earlier centre. All centres, angles and ray samples are looked up at once.
     """
     rows, cols = free.shape
-    c0, r0 = centre
-    if not (0 <= round(r0) < rows and 0 <= round(c0) < cols) or not free[int(round(r0)), int(round(c0))]:
+    pts = np.atleast_2d(np.asarray(centres, np.float64))
+    ci, ri = np.rint(pts[:, 0]).astype(np.int64), np.rint(pts[:, 1]).astype(np.int64)
+    ok = (ri >= 0) & (ri < rows) & (ci >= 0) & (ci < cols)
+    ok[ok] = free[ri[ok], ci[ok]]
+    pts = pts[ok]
+    if pts.shape[0] == 0:
         return None
     step = 0.5
-    t = np.arange(step, reach_px + step, step, dtype=np.float32)
-    ang = np.arange(n_angles, dtype=np.float32) * (np.pi / n_angles)
-    dc, dr = np.cos(ang)[:, None], np.sin(ang)[:, None]
+    t = np.arange(step, reach_px + step, step)
+    ang = np.arange(n_angles) * (np.pi / n_angles)
+    dc, dr = np.cos(ang)[None, :, None], np.sin(ang)[None, :, None]
+    c0, r0 = pts[:, 0][:, None, None], pts[:, 1][:, None, None]
 
     def first_wall(sign: float) -> np.ndarray:
         cc = np.rint(c0 + sign * dc * t).astype(np.int64)
         rr = np.rint(r0 + sign * dr * t).astype(np.int64)
         inside = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
-        wall = ~inside
-        wall[inside] = ~free[rr[inside], cc[inside]]
-        hit = wall.any(axis=1)
-        first = np.where(hit, wall.argmax(axis=1), -1)
-        return np.where(hit, t[np.maximum(first, 0)], np.inf)
+        wall = ~free[np.clip(rr, 0, rows - 1), np.clip(cc, 0, cols - 1)] | ~inside
+        hit = wall.any(axis=2)
+        return np.where(hit, t[wall.argmax(axis=2)], np.inf)
 
-    fwd, back = first_wall(1.0), first_wall(-1.0)
+    fwd, back = first_wall(1.0), first_wall(-1.0)  # (centres, angles)
     run = fwd + back
-    k = int(np.argmin(run))
-    if not np.isfinite(run[k]):
+    flat = int(np.argmin(run))  # row-major: earlier centre wins ties
+    i, k = divmod(flat, n_angles)
+    if not np.isfinite(run[i, k]):
         return None
-    a = (c0 + float(dc[k, 0]) * fwd[k], r0 + float(dr[k, 0]) * fwd[k])
-    b = (c0 - float(dc[k, 0]) * back[k], r0 - float(dr[k, 0]) * back[k])
-    return a, b, max(float(run[k]) - 1.0, 0.0)
+    cx, cy = pts[i]
+    ca, sa = math.cos(ang[k]), math.sin(ang[k])
+    a = (cx + ca * fwd[i, k], cy + sa * fwd[i, k])
+    b = (cx - ca * back[i, k], cy - sa * back[i, k])
+    return a, b, max(float(run[i, k]) - 1.0, 0.0)
 
 
 def _side_labels(labels: np.ndarray, a: Point, b: Point, depth_px: float) -> tuple[int, int]:
@@ -321,13 +336,13 @@ def _relabel(labels: np.ndarray) -> np.ndarray:
 _DIRS = [((0, 1), (1, 0)), ((1, 0), (0, 1)), ((1, 1), (1, -1)), ((1, -1), (1, 1))]
 
 
-def _shift(a: np.ndarray, dr: int, dc: int, fill: float = 0.0) -> np.ndarray:
-    """``out[r, c] = a[r + dr, c + dc]`` (``fill`` outside)."""
-    out = np.full_like(a, fill)
-    rows, cols = a.shape
-    out[max(0, -dr): rows - max(0, dr), max(0, -dc): cols - max(0, dc)] = \
-        a[max(0, dr): rows - max(0, -dr), max(0, dc): cols - max(0, -dc)]
-    return out
+def _shifted(padded: np.ndarray, k: int, dr: int, dc: int, shape) -> np.ndarray:
+    """View of ``padded`` (the array padded by ``k``) so that ``out[r, c] = a[r + dr, c + dc]``."""
+    rows, cols = shape
+    return padded[k + dr: k + dr + rows, k + dc: k + dc + cols]
+
+
+_REACH = 2
 
 
 def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m):
@@ -347,10 +362,13 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     k = 2 if m < 0.04 else 1  # compare over ~5-10 cm so pixel noise is not a saddle
     tol_across, tol_along = 0.5, 0.25
     cand_r, cand_c, cand_k = [], [], []
+    hi = np.pad(dist, k, constant_values=np.inf)
+    lo = np.pad(dist, k, constant_values=0.0)
+    shp = dist.shape
     for i, ((ur, uc), (vr, vc)) in enumerate(_DIRS):
         # u: along the passage (ridge); v: across it
-        a1, a2 = _shift(dist, k * ur, k * uc, np.inf), _shift(dist, -k * ur, -k * uc, np.inf)
-        c1, c2 = _shift(dist, k * vr, k * vc), _shift(dist, -k * vr, -k * vc)
+        a1, a2 = _shifted(hi, k, k * ur, k * uc, shp), _shifted(hi, k, -k * ur, -k * uc, shp)
+        c1, c2 = _shifted(lo, k, k * vr, k * vc, shp), _shifted(lo, k, -k * vr, -k * vc, shp)
         # tolerances absorb the EDT's sub-pixel ripple on digitised (scanned) walls
         sad = band & (dist >= c1 - tol_across) & (dist >= c2 - tol_across) & (
             dist <= a1 + tol_along) & (dist <= a2 + tol_along)
@@ -363,7 +381,7 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
         return rr, cc, np.zeros(0), kk
     s = dist[rr, cc].astype(np.float64)
 
-    # the widest clearance on each side of the passage, one window beyond it
+    # the widest clearance near each side of the passage, in windows beyond it
     rho = max(2, int(round(0.5 / m)))
     peak = cv2.dilate(dist, np.ones((2 * rho + 1, 2 * rho + 1), np.uint8))
     dirs = np.array([d[0] for d in _DIRS], np.float64)
@@ -373,9 +391,13 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     rows, cols = dist.shape
 
     def side(sign):
-        r2 = np.clip(np.rint(rr + sign * ur * off).astype(np.int64), 0, rows - 1)
-        c2 = np.clip(np.rint(cc + sign * uc * off).astype(np.int64), 0, cols - 1)
-        return peak[r2, c2].astype(np.float64)
+        best = np.zeros(rr.size)
+        for extra in range(_REACH):  # windows one after the other along the passage
+            o = off + 2 * rho * extra
+            r2 = np.clip(np.rint(rr + sign * ur * o).astype(np.int64), 0, rows - 1)
+            c2 = np.clip(np.rint(cc + sign * uc * o).astype(np.int64), 0, cols - 1)
+            best = np.maximum(best, peak[r2, c2])
+        return best
 
     lower = np.minimum(side(1), side(-1))
     ok = (lower >= contrast * s) & (lower - s >= rise_m / m)
@@ -395,7 +417,7 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
 
 
 def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2, work_m,
-            gap_min_m):
+            gap_min_m, open_frac):
     factor = max(1, int(round(work_m / m_per_px))) if m_per_px < work_m / 1.5 else 1
     if factor > 1:
         # find passages on a coarser copy (a pixel is free when most of its block is)
@@ -417,17 +439,13 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
     rad = max(1, int(round(gap_min_m / (2 * m_per_px))))
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * rad + 1, 2 * rad + 1))
     cut = cv2.morphologyEx(free.view(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool)
-    slide = np.arange(-0.3, 0.31, 0.1) / m_per_px  # along the passage, metres -> px
+    slide = np.array([0.0, -0.1, 0.1, -0.2, 0.2, -0.3, 0.3]) / m_per_px  # along the passage, metres -> px
     for (c, r), w, (ur, uc) in zip(centres, widths_m, ridge):
         # the saddle may sit at one end of a deep doorway: take the narrowest chord near it
         un = math.hypot(ur, uc)
-        best = None
-        for t in slide:
-            ch = _narrowest_chord(free, (c + t * uc / un, r + t * ur / un),
-                                  reach_px=1.5 * max(w, door_width_m[1]) / m_per_px, n_angles=36)
-            if ch is not None and (best is None or ch[2] < best[2] - 0.5):
-                best = ch
-        ch = best
+        reach = 1.5 * max(w, door_width_m[1]) / m_per_px
+        ring = [(c, r)] + [(c + t * uc / un, r + t * ur / un) for t in slide if t != 0]
+        ch = _narrowest_chord(free, ring, reach_px=reach, n_angles=36)
         if ch is None:
             continue
         a, b, wpx = ch
@@ -440,7 +458,7 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
 
     depth = max(3.0, 0.25 / m_per_px)
     sides = [_side_labels(labels, a, b, depth) for a, b, _ in chords]
-    labels = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds)
+    labels = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds, open_frac)
     labels = _relabel(labels)
     doorways = []
     seen = set()
@@ -459,11 +477,23 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
     return labels, doorways
 
 
-def _merge_small(labels, chords, sides, min_area_px, seeds):
-    """Merge spaces smaller than ``min_area_px`` into the neighbour across their widest cut."""
+def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac):
+    """Merge fragments that are not spaces of their own.
+
+    Two neighbours merge when one is smaller than ``min_area_px`` or when the cuts between
+    them are wide for the smaller one (total width >= ``open_frac * sqrt(area)``, e.g. the
+    gaps around furniture that together cross a room); the widest connection first.
+    Two seeds (pixel (col, row)) never end in one space.
+    """
     n = int(labels.max())
     area = np.bincount(labels.ravel(), minlength=n + 1).astype(np.float64)
     parent = np.arange(n + 1)
+    seed = np.full(n + 1, -1, np.int64)
+    rows, cols = labels.shape
+    for i, (c, r) in enumerate(seeds):
+        ri, ci = int(round(r)), int(round(c))
+        if 0 <= ri < rows and 0 <= ci < cols and labels[ri, ci] > 0 and seed[labels[ri, ci]] < 0:
+            seed[labels[ri, ci]] = i
 
     def find(x):
         while parent[x] != x:
@@ -471,19 +501,29 @@ def _merge_small(labels, chords, sides, min_area_px, seeds):
             x = parent[x]
         return x
 
-    edges = sorted(((w, la, lb) for (_, _, w), (la, lb) in zip(chords, sides)
-                    if la and lb and la != lb), reverse=True)
+    edges = [(w, la, lb) for (_, _, w), (la, lb) in zip(chords, sides) if la and lb and la != lb]
     changed = True
     while changed:
         changed = False
+        shared: dict[tuple[int, int], float] = {}
         for w, la, lb in edges:
             x, y = find(la), find(lb)
-            if x == y or (area[x] >= min_area_px and area[y] >= min_area_px):
+            if x != y:
+                key = (min(x, y), max(x, y))
+                shared[key] = shared.get(key, 0.0) + w
+        for (x, y), w in sorted(shared.items(), key=lambda kv: -kv[1]):
+            x, y = find(x), find(y)
+            if x == y or (seed[x] >= 0 and seed[y] >= 0):
+                continue
+            small = min(area[x], area[y])
+            if small >= min_area_px and w < open_frac * math.sqrt(small):
                 continue
             if area[x] < area[y]:
                 x, y = y, x
             parent[y] = x
             area[x] += area[y]
+            if seed[x] < 0:
+                seed[x] = seed[y]
             changed = True
     roots = np.array([find(k) for k in range(n + 1)], np.int32)
     return roots[labels]
