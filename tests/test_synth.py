@@ -449,3 +449,15 @@ def test_route_waypoints_are_walkable(layout):
                 f"{layout}: route to {r['to']} crosses a wall between {a} and {b}"
         length = np.linalg.norm(np.diff(w, axis=0), axis=1).sum() * p.truth["m_per_px"]
         assert length == pytest.approx(r["length_m"], abs=0.01)
+
+
+def test_banded_blur_equals_the_whole_image_blur():
+    """Large plans are blurred band by band; the seams must not show."""
+    from perception.synth.noise import BAND, banded_blur
+    im = np.random.default_rng(0).integers(0, 256, (2 * BAND + 77, 64)).astype(np.uint8)
+    for sigma in (0.4, 1.0):
+        k = 2 * int(np.ceil(4 * sigma)) + 1
+        want = cv2.GaussianBlur(im, (k, k), sigma)
+        got = im.copy()
+        banded_blur(got, sigma)
+        assert np.array_equal(got, want)

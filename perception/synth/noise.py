@@ -17,22 +17,29 @@ def scan_noise(img: np.ndarray, amount: float, rng, ink: int) -> None:
         rr = rng.integers(0, rows, n)
         cc = rng.integers(0, cols, n)
         img[rr, cc] = np.minimum(img[rr, cc], ink + rng.integers(0, 80, n)).astype(np.uint8)
-    sigma = 0.4 + 0.6 * amount
-    pad = int(3 * sigma) + 2
     for r0 in range(0, rows, BAND):
         r1 = min(rows, r0 + BAND)
         band = img[r0:r1].astype(np.int16)
         band += rng.normal(0.0, 6.0 * amount, band.shape).astype(np.int16)
         img[r0:r1] = np.clip(band, 0, 255).astype(np.uint8)
+    banded_blur(img, 0.4 + 0.6 * amount)
+
+
+def banded_blur(img: np.ndarray, sigma: float) -> None:
+    """``cv2.GaussianBlur`` in place, band by band, with the same result as on the whole
+    image: each band is blurred with ``pad`` rows of unblurred context above and below."""
+    rows = img.shape[0]
+    pad = int(np.ceil(4 * sigma)) + 2
     prev_tail = None
     for r0 in range(0, rows, BAND):
         r1 = min(rows, r0 + BAND)
         a0, a1 = max(0, r0 - pad), min(rows, r1 + pad)
         src = img[a0:a1].copy()
         if prev_tail is not None:  # rows above this band as they were before blurring
-            src[: prev_tail.shape[0]] = prev_tail
+            src[: r0 - a0] = prev_tail[-(r0 - a0):]
         prev_tail = img[max(0, r1 - pad):r1].copy()
-        out = cv2.GaussianBlur(src, (0, 0), sigma)
+        ksize = 2 * int(np.ceil(4 * sigma)) + 1
+        out = cv2.GaussianBlur(src, (ksize, ksize), sigma)
         img[r0:r1] = out[r0 - a0: r0 - a0 + (r1 - r0)]
 
 
