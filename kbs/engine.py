@@ -324,10 +324,12 @@ class RouteEngine(TracingEngine):
                 return f"route 1 chosen: the shortest ({self.rules.prefer})"
             return (f"route 1 chosen: the shortest, {t} turning{'s' * (t != 1)}"
                     f"{' against ' + str(fewest) + ' or more' if fewest > t else ', as few as any other'}")
-        l1, lr = cands[1]["length_m"], cands[r]["length_m"]
-        pct = (lr - l1) / lr * 100 if lr > 0 else 0.0
+        c1, cr = cands[1]["cost_m"], cands[r]["cost_m"]
+        pct = (cr - c1) / cr * 100 if cr > 0 else 0.0
+        penalised = any(abs(c["cost_m"] - c["length_m"]) > 1e-6 for c in cands.values())
+        what = "the cheapest after penalties" if penalised else "the shortest"
         return (f"route {r} chosen: {t} turning{'s' * (t != 1)} against {turns[1]} for route 1 "
-                f"(the shortest, {pct:.0f} % shorter)")
+                f"({what}, {pct:.0f} % {'cheaper' if penalised else 'shorter'})")
 
     # -- directions
     @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=50)
