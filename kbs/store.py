@@ -91,6 +91,7 @@ class Plan(Base):
     rules_hash: Mapped[Optional[str]] = mapped_column(sa.ForeignKey("rule_sets.hash"))
     built_at: Mapped[str] = mapped_column(sa.Text)
     build_seconds: Mapped[Optional[float]] = mapped_column(sa.Float)
+    profile: Mapped[str] = mapped_column(sa.Text, server_default="")
 
     spaces: Mapped[list["Space"]] = relationship(cascade="all, delete-orphan",
                                                  passive_deletes=True)
@@ -367,6 +368,7 @@ class PlanInfo:
     rules_hash: str | None
     built_at: str
     build_seconds: float | None
+    profile: str = ""
 
 
 @dataclass(frozen=True)
@@ -532,7 +534,8 @@ class Store:
                         image_path=r.image_path, shape=(r.rows, r.cols),
                         scale=pm.Scale(r.m_per_px, r.height_px, (r.origin_x, r.origin_y)),
                         robot_radius_m=r.robot_radius_m, rules_hash=r.rules_hash,
-                        built_at=r.built_at, build_seconds=r.build_seconds)
+                        built_at=r.built_at, build_seconds=r.build_seconds,
+                        profile=r.profile or "")
 
     def plans(self) -> list[PlanInfo]:
         """Every plan, by name."""
@@ -625,7 +628,7 @@ class Store:
                         height_px=int(model.scale.height_px),
                         robot_radius_m=float(model.robot_radius_m),
                         rules_hash=rules_hash or None, built_at=_now(),
-                        build_seconds=build_seconds)
+                        build_seconds=build_seconds, profile=profile or "")
         with self._write() as conn:
             if rules_hash:
                 self._ensure_rule_set(conn, rules_hash, rules_source)
@@ -746,12 +749,15 @@ class Store:
 
     def routes(self, plan: str | PlanInfo, rules_hash: str | None = None,
                profile: str | None = None) -> list[RouteAnswer]:
-        """Every stored route of a plan (optionally of one rule set), by origin, target."""
+        """Every stored route of a plan (optionally of one rule set and one profile; None:
+        every profile), by origin, target."""
         name = plan.name if isinstance(plan, PlanInfo) else plan
         r = T["routes"]
         with self._read() as conn:
             pid = self._plan_id(conn, name)
-            q = sa.select(r).where(r.c.plan_id == pid, r.c.profile == (profile or ""))
+            q = sa.select(r).where(r.c.plan_id == pid)
+            if profile is not None:
+                q = q.where(r.c.profile == profile)
             if rules_hash is not None:
                 q = q.where(r.c.rules_hash == rules_hash)
             rows = conn.execute(q.order_by(r.c.origin, r.c.target)).all()
@@ -789,25 +795,27 @@ class Store:
     def distance(self, plan: str | PlanInfo, a: str, b: str, rules_hash: str | None = None,
                  profile: str | None = None) -> float | None:
         """Stored walking distance in metres from node ``a`` to node ``b`` (the plan's
-        build rule set unless ``rules_hash``), None when not stored."""
+        build rule set and profile unless given), None when not stored."""
         out = self.distances_from(plan, a, rules_hash, profile)
         return out.get(b)
 
     def distances_from(self, plan: str | PlanInfo, a: str, rules_hash: str | None = None,
                        profile: str | None = None) -> dict[str, float]:
-        """Stored distances in metres from node ``a`` to every other stored place node."""
+        """Stored distances in metres from node ``a`` to every other stored place node
+        (the plan's build rule set and profile unless given)."""
         name = plan.name if isinstance(plan, PlanInfo) else plan
         d, p = T["distances"], T["plans"]
         with self._read() as conn:
-            prow = conn.execute(sa.select(p.c.id, p.c.rules_hash).where(p.c.name == name)
-                                ).first()
+            prow = conn.execute(sa.select(p.c.id, p.c.rules_hash, p.c.profile).where(
+                p.c.name == name)).first()
             if prow is None:
                 return {}
             h = rules_hash or prow.rules_hash or ""
+            prof = prow.profile if profile is None else profile
             return {b: length for b, length in conn.execute(
                 sa.select(d.c.b, d.c.length_m).where(
                     d.c.plan_id == prow.id, d.c.a == a, d.c.rules_hash == h,
-                    d.c.profile == (profile or "")))}
+                    d.c.profile == (prof or "")))}
 
     # -- places ------------------------------------------------------------------------
 

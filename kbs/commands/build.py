@@ -39,9 +39,9 @@ def register(subparsers) -> None:
                    help="the plan's name in the knowledge base (default: the file name); "
                         "building a name again replaces that plan")
     p.add_argument("--level", metavar="NAME", help="the building level this plan shows")
-    p.add_argument("--robot-radius", type=float, default=0.25, metavar="METRES",
+    p.add_argument("--robot-radius", type=float, default=None, metavar="METRES",
                    help="radius of who walks, in metres: narrower passages are dropped "
-                        "(default 0.25)")
+                        "(default: the annotations' robot_radius_m, else 0.25)")
     p.add_argument("--db", metavar="URL",
                    help="knowledge base: SQLAlchemy URL or SQLite file "
                         "(default $COGMAP_DB or ./knowledge.db)")
@@ -73,8 +73,9 @@ class Progress:
 
 
 def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
-    """``(image, annotations, map_yaml)``: a PLAN that is a YAML file is read as a
-    map_server YAML (it has ``resolution``) or as an annotation file naming its image."""
+    """``(plan, annotations, map_yaml)`` for perception: a map_server YAML (it has
+    ``resolution``) or an Open-RMF building YAML is perceived as it is; any other YAML is an
+    annotation file whose ``image`` names the picture."""
     from kbs.errors import UserError
 
     if not plan.lower().endswith((".yaml", ".yml")):
@@ -88,17 +89,16 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
         raise UserError(f"cannot read the plan: {e.strerror}", path=plan) from None
     except yaml.YAMLError as e:
         raise UserError(f"not valid YAML ({str(e).splitlines()[0]})", path=plan) from None
+    if isinstance(data, dict) and ("resolution" in data or "levels" in data
+                                   or plan.endswith(".building.yaml")):
+        return plan, annotations, map_yaml
     if not isinstance(data, dict) or not isinstance(data.get("image"), str):
-        raise UserError("a plan YAML must name its picture in 'image' (a map_server map "
-                        "or an annotation file); or pass the image itself", path=plan)
-    image = os.path.join(os.path.dirname(plan), data["image"])
-    if "resolution" in data:
-        if map_yaml and os.path.abspath(map_yaml) != os.path.abspath(plan):
-            raise UserError("PLAN is a map YAML already; drop --map-yaml", path=plan)
-        return image, annotations, plan
+        raise UserError("a plan YAML must be a map_server map, an Open-RMF building or an "
+                        "annotation file naming its picture in 'image'; or pass the image "
+                        "itself", path=plan)
     if annotations and os.path.abspath(annotations) != os.path.abspath(plan):
         raise UserError("PLAN is an annotation file already; drop --annotations", path=plan)
-    return image, plan, map_yaml
+    return os.path.join(os.path.dirname(plan), data["image"]), plan, map_yaml
 
 
 def derive(model, rules, progress: Progress):
@@ -133,7 +133,7 @@ def run(args) -> int:
 
     t0 = time.perf_counter()
     progress = Progress(args.quiet)
-    if not (0.0 < args.robot_radius <= 5.0):
+    if args.robot_radius is not None and not (0.0 < args.robot_radius <= 5.0):
         raise UserError(f"--robot-radius {args.robot_radius}: give the radius in metres, "
                         "more than 0 and at most 5 (e.g. 0.25)")
     if args.name is not None and not args.name.strip():
@@ -162,8 +162,9 @@ def run(args) -> int:
             raise NotBuiltYet("the rule engine (kbs/engine.py) is not built yet") from None
         raise
     progress.stage(f"perceiving {image}")
+    extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
     model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
-                     name=args.name.strip() if args.name else None)
+                     name=args.name.strip() if args.name else None, **extra)
     progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
                    f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
     answers, dist, unreachable = derive(model, rules, progress)

@@ -57,7 +57,7 @@ def run(args) -> int:
                           "installation")
     print(f"$ cogmap build {plan} --annotations {notes}", flush=True)
     bargs = argparse.Namespace(plan=str(plan), annotations=str(notes), map_yaml=None,
-                               name="office", level=None, robot_radius=0.25, db=args.db,
+                               name="office", level=None, robot_radius=None, db=args.db,
                                rules=None, quiet=False)
     build.run(bargs)
     rules = current_rules(None)

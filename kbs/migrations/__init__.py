@@ -21,7 +21,7 @@ import sqlalchemy as sa
 from kbs.errors import UserError
 
 # Order matters: each entry is a module of this package.
-_MODULES = ("v0001_initial", "v0002_firings_distances_images")
+_MODULES = ("v0001_initial", "v0002_firings_distances_images", "v0003_plan_profile")
 
 MIGRATIONS = tuple(import_module(f"{__name__}.{m}") for m in _MODULES)
 HEAD = MIGRATIONS[-1].VERSION

@@ -1,0 +1,345 @@
+"""Build a generated plan, then ask for every room: the answers are the ground truth's routes.
+
+End to end through the CLI (perception -> rule engine -> knowledge base -> ask), on plans
+from the project's generator whose truth says, for every entrance and room, the doors the
+route passes, the target door, its side and its ordinal (docs/ground-truth.md).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import os
+import shutil
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+from kbs.cli import main
+from kbs.rulebase import default_rules_dir, load_rules
+from kbs.store import Store
+from perception.synth import generate
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EXAMPLE = os.path.join(ROOT, "kbs", "examples")
+# which truth ordinal the default rule base's door counting corresponds to (rules/doors.toml)
+ORDINAL_KEY = {"since_last_turning": "ordinal_from_turn", "same_corridor": "ordinal_on_corridor"}
+
+
+def cli(*args, cwd=None) -> tuple[int, str, str]:
+    """Run the CLI in-process; (exit code, stdout, stderr)."""
+    out, err = io.StringIO(), io.StringIO()
+    old = os.getcwd()
+    try:
+        if cwd:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            rc = main(list(args))
+    finally:
+        os.chdir(old)
+    return rc, out.getvalue(), err.getvalue()
+
+
+def copy_kb(src: str, dst) -> str:
+    """A consistent copy of a knowledge base (its write-ahead log included)."""
+    a, b = sqlite3.connect(src), sqlite3.connect(str(dst))
+    a.backup(b)
+    a.close()
+    b.close()
+    return str(dst)
+
+
+def proc(*args, cwd=ROOT, env=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "kbs", *args], capture_output=True, text=True,
+                          cwd=cwd, env=env, timeout=120)
+
+
+def build_generated(tmp_path, layout, style, seed=0, **opts):
+    plan = generate(layout=layout, style=style, seed=seed, **opts)
+    files = plan.write(tmp_path, f"{layout}_{style}")
+    db = str(tmp_path / "kb.db")
+    rc, out, err = cli("build", files.get("map_yaml", files["image"]), "--annotations",
+                       files["annotations"], "--db", db, "--name", f"{layout}_{style}", "-q")
+    assert rc == 0, err
+    return plan.truth, db, f"{layout}_{style}"
+
+
+def truth_mismatches(truth, db, name):
+    """Ask for every (entrance, room) route of the truth; the differences, one a route."""
+    st = Store(db, create=False)
+    model = st.load_model(name)
+    rules = load_rules()
+    key = ORDINAL_KEY[rules.doors["last_corridor"]]
+    tdoors = truth["doors"]
+    mpp = truth["m_per_px"]
+
+    def truth_door(door_id):  # a perceived door is the truth door within 0.5 m of it
+        c = model.doors[door_id].centre_px
+        best = min(tdoors, key=lambda d: math.dist(d["centre_px"], c))
+        return best["id"] if math.dist(best["centre_px"], c) * mpp <= 0.5 else f"?{door_id}"
+
+    door_at = {d.node: k for k, d in model.doors.items() if d.node}
+    wrong, n = [], 0
+    for r in truth["routes"]:
+        if r["from_kind"] != "entrance":
+            continue
+        n += 1
+        rc, out, err = cli("ask", f"how do I reach {r['to']}?", "--db", db, "--plan", name,
+                           "--json")
+        assert rc == 0, err
+        a = json.loads(out)
+        assert a["to_name"] == r["to"] or r["to"] in a["to_name"]
+        assert a["source"] == "knowledge base"  # precomputed by the build
+        td = a["target_door"]
+        end = a["nodes"].index(model.doors[td["door"]].node) if td else len(a["nodes"])
+        got = {"target_door": truth_door(td["door"]) if td else None,
+               "side": td and td["side"], "ordinal": td and td["ordinal"],
+               "doors_passed": [truth_door(door_at[x]) for x in a["nodes"][1:end]
+                                if x in door_at]}
+        want = {"target_door": r["target_door"], "side": r["side"], "ordinal": r[key],
+                "doors_passed": r["doors_passed"]}
+        if got != want:
+            wrong.append((r["to"], {k: (got[k], want[k]) for k in got if got[k] != want[k]}))
+    assert n > 0
+    return wrong
+
+
+@pytest.mark.parametrize("layout", ["straight", "L", "T", "cross", "loop", "oblique"])
+@pytest.mark.parametrize("style", ["blueprint", "occupancy"])
+def test_every_room_answered_as_the_ground_truth_says(tmp_path, layout, style):
+    truth, db, name = build_generated(tmp_path, layout, style)
+    wrong = truth_mismatches(truth, db, name)
+    assert not wrong, f"{len(wrong)} routes differ from the truth (got, want): {wrong[:3]}"
+
+
+def test_bundled_example_answers_match_its_truth(tmp_path):
+    db = str(tmp_path / "kb.db")
+    rc, _, err = cli("build", os.path.join(EXAMPLE, "office.yaml"), "--db", db, "-q")
+    assert rc == 0, err
+    with open(os.path.join(EXAMPLE, "office.truth.json"), encoding="utf-8") as f:
+        truth = json.load(f)
+    assert not truth_mismatches(truth, db, "office")
+
+
+@pytest.fixture(scope="module")
+def office(tmp_path_factory):
+    """The bundled example built once into a knowledge base."""
+    d = tmp_path_factory.mktemp("office")
+    db = str(d / "knowledge.db")
+    rc, out, err = cli("build", os.path.join(EXAMPLE, "office.png"), "--annotations",
+                       os.path.join(EXAMPLE, "office.yaml"), "--db", db)
+    assert rc == 0, err
+    return db, out, err
+
+
+def test_build_prints_a_summary_and_progress(office):
+    db, out, err = office
+    for word in ("rooms", "doors", "nodes", "edges", "routes", " s:"):
+        assert word in out
+    assert "perceiving" in err and "storing" in err
+    c = Store(db).counts("office")
+    assert f"{c['rooms']} rooms" in out and f"{c['routes']} routes" in out
+    assert c["routes"] == c["rooms"] * c["entrances"]
+
+
+def test_ask_answers_in_plain_words_with_length_turnings_and_door(office):
+    db, _, _ = office
+    rc, out, err = cli("ask", "How do I reach room 112?", "--db", db)
+    assert rc == 0, err
+    assert out.startswith("From entrance to 112")
+    assert "Total " in out and " m, " in out and "turning" in out
+    assert "Target door: the " in out and (" on your left" in out or " on your right" in out)
+
+
+def test_json_has_the_documented_keys(office):
+    db, _, _ = office
+    rc, out, _ = cli("route", "--from", "entrance", "--to", "kitchen", "--db", db, "--json")
+    assert rc == 0
+    a = json.loads(out)
+    for k in ("waypoints_px", "waypoints_m", "length_m", "turns", "steps", "target_door",
+              "candidates", "rules_hash"):
+        assert k in a
+    assert all(len(p) == 2 for p in a["waypoints_m"])
+    assert {"text", "direction", "angle_deg", "distance_m"} <= set(a["steps"][0])
+    assert a["target_door"]["side"] in ("left", "right") and a["target_door"]["ordinal"] >= 1
+    assert all({"length_m", "turns", "reason"} <= set(c) for c in a["candidates"])
+    assert a["rules_hash"] == load_rules().hash
+
+
+def test_route_between_positions_and_names(office):
+    db, _, _ = office
+    st = Store(db)
+    info = st.plan("office")
+    model = st.load_model(info)
+    kitchen = next(s for s in model.rooms() if s.name == "kitchen")
+    x, y = info.scale.to_m(kitchen.label_px)
+    rc, out, err = cli("route", "--from", "lobby", "--to", f"m:{x:.2f},{y:.2f}", "--db", db,
+                       "--json")
+    assert rc == 0, err
+    a = json.loads(out)
+    assert a["to"] == kitchen.node and a["source"] == "rule engine"  # not precomputed
+    # asked again, the derived route now comes from the knowledge base
+    rc, out, _ = cli("route", "--from", "lobby", "--to", f"m:{x:.2f},{y:.2f}", "--db", db,
+                     "--json")
+    assert json.loads(out)["source"] == "knowledge base"
+
+
+@pytest.mark.parametrize("args,code,msg", [
+    (("ask", "how do I reach room 999?"), 2, "no place called"),
+    (("ask", "how do I reach the kitchn"), 2, 'did you mean "kitchen"'),
+    (("ask", ""), 2, "empty"),
+    (("route", "--from", "px:0,0", "--to", "kitchen"), 2, "not in free space"),
+    (("route", "--from", "entrance", "--to", "kitchen", "--profile", "tank"), 2,
+     "unknown profile"),
+    (("ask", "how do I reach 101", "--plan", "nowhere"), 2, "no plan called"),
+])
+def test_bad_questions_are_one_line_errors_and_leave_the_kb_alone(office, args, code, msg):
+    db, _, _ = office
+    before = Store(db).counts("office")
+    rc, out, err = cli(*args, "--db", db)
+    assert rc == code and msg in err and "Traceback" not in err
+    assert Store(db).counts("office") == before
+
+
+def test_no_knowledge_base_yet(tmp_path):
+    rc, _, err = cli("ask", "how do I reach 101", "--db", str(tmp_path / "none.db"))
+    assert rc == 2 and "cogmap build" in err
+    assert not (tmp_path / "none.db").exists()
+
+
+def test_edited_rules_recompute_and_store_under_their_hash(office, tmp_path):
+    db, _, _ = office
+    rules = tmp_path / "rules"
+    shutil.copytree(default_rules_dir(), rules)
+    doors = rules / "doors.toml"
+    doors.write_text(doors.read_text().replace(
+        'arrival = "the target is the {ordinal} door on your {side}"',
+        'arrival = "look for door number {ordinal} on the {side}"'))
+    new_hash = load_rules(rules).hash
+    assert new_hash != load_rules().hash
+    rc, out, err = cli("ask", "how do I reach 105", "--db", db, "--rules", str(rules), "--json")
+    a = json.loads(out)
+    assert a["source"] == "rule engine" and a["rules_hash"] == new_hash
+    assert "look for door number" in a["steps"][-1]["text"].lower()
+    rc, out, err = cli("ask", "how do I reach 105", "--db", db, "--rules", str(rules), "--json")
+    assert json.loads(out)["source"] == "knowledge base"
+    # the default rules' answer is still there, unchanged
+    rc, out, _ = cli("ask", "how do I reach 105", "--db", db, "--json")
+    a = json.loads(out)
+    assert a["source"] == "knowledge base" and "look for" not in a["steps"][-1]["text"].lower()
+    # a broken rule file is refused, nothing is stored
+    doors.write_text(doors.read_text() + "\nnonsense_key = 3\n")
+    before = Store(db).counts("office")
+    rc, _, err = cli("ask", "how do I reach 106", "--db", db, "--rules", str(rules))
+    assert rc == 2 and "doors.toml" in err
+    assert Store(db).counts("office") == before
+
+
+def test_trace_prints_firings_live_and_from_the_kb(office):
+    db, _, _ = office
+    rc, out, err = cli("route", "--from", "kitchen", "--to", "101", "--db", db, "--trace")
+    assert rc == 0 and err.count("FIRE ") >= 5  # derived now: live firings
+    rc, out, err2 = cli("route", "--from", "kitchen", "--to", "101", "--db", db, "--trace")
+    assert "stored with this answer" in err2
+    assert err2.count("FIRE ") == err.count("FIRE ")
+
+
+def test_ask_from_the_kb_imports_no_opencv_scipy_or_experta(office):
+    db, _, _ = office
+    code = ("import sys, io, contextlib\n"
+            "from kbs.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+            f"    rc = main(['ask', 'how do I reach 112?', '--db', {db!r}])\n"
+            "heavy = sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('cv2', 'scipy', 'experta', 'kbs.engine', 'perception.pipeline') "
+            "or m in ('kbs.engine', 'perception.pipeline', 'kbs.trace'))\n"
+            "print(rc, heavy, 'Target door' in out.getvalue())\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                       timeout=60)
+    assert r.stdout.split() == ["0", "[]", "True"], r.stdout + r.stderr
+
+
+def test_bad_plans_fail_cleanly_and_leave_the_kb_as_it_was(office, tmp_path):
+    db, _, _ = office
+    db = copy_kb(db, tmp_path / "kb.db")
+    before = Store(db).routes("office")
+    black = tmp_path / "black.png"
+    import numpy as np
+    import cv2
+    cv2.imwrite(str(black), np.zeros((50, 50), np.uint8))
+    garbage = tmp_path / "garbage.png"
+    garbage.write_bytes(b"\x89PNG not really")
+    for args in (["build", str(black), "--name", "office"],
+                 ["build", str(garbage), "--name", "office"],
+                 ["build", str(tmp_path / "missing.png")],
+                 ["build", os.path.join(EXAMPLE, "office.png"), "--robot-radius", "-1"],
+                 ["build", os.path.join(EXAMPLE, "office.png"), "--annotations",
+                  str(garbage)]):
+        rc, _, err = cli(*args, "--db", db, "-q")
+        assert rc == 2 and "Traceback" not in err, (args, err)
+    assert Store(db).routes("office") == before
+    assert Store(db).integrity_check() == "ok"
+
+
+def test_a_killed_rebuild_leaves_the_old_kb(office, tmp_path):
+    db, _, _ = office
+    db = copy_kb(db, tmp_path / "kb.db")
+    st = Store(db)
+    before = st.routes("office")
+    # kill a rebuild of the same plan at several moments of its run
+    for delay in (0.3, 1.2, 2.0):
+        p = subprocess.Popen([sys.executable, "-m", "kbs", "build",
+                              os.path.join(EXAMPLE, "office.yaml"), "--db", db, "-q"],
+                             cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        p.send_signal(signal.SIGKILL)
+        p.wait(30)
+        con = sqlite3.connect(db)
+        assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+        con.close()
+        after = Store(db).routes("office")
+        assert after == before  # the old plan or its identical rebuild, never a part
+
+
+def test_several_plans_in_one_kb(office, tmp_path):
+    db, _, _ = office
+    db = copy_kb(db, tmp_path / "kb.db")
+    plan = generate(layout="T", style="occupancy", seed=1)
+    files = plan.write(tmp_path, "t")
+    rc, out, err = cli("build", files["map_yaml"], "--annotations", files["annotations"],
+                       "--db", db, "--name", "wing T", "--level", "2", "-q")
+    assert rc == 0, err
+    assert {p.name for p in Store(db).plans()} == {"office", "wing T"}
+    rc, _, err = cli("ask", "how do I reach 101", "--db", db)
+    assert rc == 2 and "--plan" in err
+    rc, out, _ = cli("ask", "how do I reach 101", "--db", db, "--plan", "wing t")
+    assert rc == 0 and "(plan wing T)" in out
+    rc, out, _ = cli("ask", "how do I reach 101", "--db", db, "--plan", "office")
+    assert rc == 0 and "(plan office)" in out
+
+
+def test_env_var_names_the_kb(office, tmp_path):
+    db, _, _ = office
+    env = dict(os.environ, COGMAP_DB=db)
+    r = proc("ask", "where is the kitchen", env=env, cwd=str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert "kitchen" in r.stdout and "m walk from entrance" in r.stdout
+
+
+def test_demo_builds_answers_and_draws(tmp_path):
+    r = proc("demo", cwd=str(tmp_path))
+    if r.returncode == 3:  # a part is not built yet: it must say which, and not answer
+        assert "not built yet" in r.stderr and "Target door" not in r.stdout
+        return
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "knowledge.db").exists()
+    assert "Target door: the " in r.stdout
+    pic = tmp_path / "out" / "demo_route.png"
+    assert pic.exists() and pic.read_bytes()[:4] == b"\x89PNG"
+    assert str(pic) in r.stdout
