@@ -110,34 +110,44 @@ def write_png(path: str | Path, picture: np.ndarray) -> Path:
     return path
 
 
-def plan_image(path: str | None, model: PlanModel) -> tuple[np.ndarray, str | None]:
-    """The plan image at ``path`` (as perception reads it) when it exists and has the
-    model's shape, else a stand-in drawn from the spaces (free white, the rest black);
-    returns ``(image, note)``, the note saying why a stand-in was drawn."""
-    import os
-
-    if path and os.path.isfile(path) and path.lower().endswith((".yaml", ".yml")):
-        try:  # a ROS map YAML: the picture is its image
-            from perception.loading import load_map_yaml
-            path = load_map_yaml(path).image
-        except Exception:  # noqa: BLE001 - not a map YAML (a building or annotation file)
-            pass
-    if path and os.path.isfile(path):
-        img = None
-        try:
-            from perception.loading import read_image  # the reader the build used
-            img = read_image(path)
-        except Exception:  # noqa: BLE001 - a picture falls back to OpenCV's own reader
-            img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
-        if img is not None and tuple(np.asarray(img).shape[:2]) == tuple(model.shape[:2]):
-            return np.asarray(img), None
-        why = f"plan image {path} does not have the plan's size {tuple(model.shape[:2])}"
-    else:
-        why = f"plan image {path or '(none recorded)'} not found"
+def plan_image(path: str | Sequence[str | None] | None,
+               model: PlanModel) -> tuple[np.ndarray, str | None]:
+    """The plan image at ``path`` (or the first of several candidate paths that works) as
+    perception reads it, when it has the model's shape; a ROS map YAML stands for its
+    image. Else a stand-in drawn from the spaces (free white, the rest black). Returns
+    ``(image, note)``, the note saying why a stand-in was drawn."""
+    paths = [path] if path is None or isinstance(path, str) else list(path)
+    paths = [p for p in dict.fromkeys(paths) if p]
+    why = f"plan image {' or '.join(paths) or '(none recorded)'} not found"
+    for p in paths:
+        img = _read_plan(p)
+        if img is not None:
+            if tuple(img.shape[:2]) == tuple(model.shape[:2]):
+                return img, None
+            why = f"plan image {p} does not have the plan's size {tuple(model.shape[:2])}"
     stand_in = np.zeros(tuple(model.shape[:2]), np.uint8)
     if model.labels is not None:
         stand_in[np.asarray(model.labels) > 0] = 255
     return stand_in, why + "; drawn from the spaces"
+
+
+def _read_plan(path: str) -> np.ndarray | None:
+    import os
+
+    if not os.path.isfile(path):
+        return None
+    if path.lower().endswith((".yaml", ".yml")):
+        try:  # a ROS map YAML: the picture is its image
+            from perception.loading import load_map_yaml
+            path = load_map_yaml(path).image
+        except Exception:  # noqa: BLE001 - a building or annotation file: no one image
+            return None
+    try:
+        from perception.loading import read_image  # the reader the build used
+        return np.asarray(read_image(path))
+    except Exception:  # noqa: BLE001 - a picture falls back to OpenCV's own reader
+        img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+        return None if img is None else np.asarray(img)
 
 
 def route_png(path: str | Path, store, plan, answer: RouteAnswer | None, *,
@@ -147,9 +157,21 @@ def route_png(path: str | Path, store, plan, answer: RouteAnswer | None, *,
     missing and a stand-in was drawn, else None."""
     info = store.plan(plan) if isinstance(plan, str) or plan is None else plan
     model = store.load_model(info, labels=True)
-    image, note = plan_image(info.image_path or model.source, model)
+    image, note = plan_image([model.source, info.image_path], model)
     write_png(path, render_route(image, model, answer, candidates=candidates, zoom=zoom))
     return note
+
+
+def place_name(model: PlanModel, key: str) -> str:
+    """A readable name for a route end: the node's own name, its room's, or ``key``."""
+    node = model.nodes.get(key)
+    if node is None:
+        ent = model.entrances.get(key)
+        return ent.name if ent is not None else key
+    if node.name:
+        return node.name
+    space = model.spaces.get(node.space) if node.space else None
+    return space.name if space is not None and space.name else key
 
 
 def route_polyline(model: PlanModel, nodes: Sequence[str]) -> list[Point]:
@@ -290,15 +312,24 @@ def _draw_nodes(img, model, z, scale, answer):
         c, rr = to_picture(door.centre_px, z)
         cv2.circle(img, (round(c * _ONE), round(rr * _ONE)), max(2, r - 1) * _ONE,
                    NODE_BGR["door"], max(1, round(scale)), cv2.LINE_AA, _SHIFT)
-    # room names, small, at their label points
+    # names, small, at their label points: every room's on the map alone; on a route
+    # picture only the start's and the target's (a blueprint prints the others itself)
     fs = 0.35 * scale
-    named = [(s.name, s.label_px) for s in model.spaces.values() if s.kind == "room" and s.name]
-    named += [(e.name, e.px) for e in model.entrances.values() if e.name]
+    named = [(s.name, s.label_px, s.node) for s in model.spaces.values()
+             if s.kind == "room" and s.name]
+    named += [(e.name, e.px, e.node) for e in model.entrances.values() if e.name]
     if not model.entrances:
-        named += [(n.name, n.px) for n in model.nodes.values() if n.kind == "entrance" and n.name]
-    for name, p in named:
+        named += [(n.name, n.px, n.id) for n in model.nodes.values()
+                  if n.kind == "entrance" and n.name]
+    ends = set(answer.nodes[:1] + answer.nodes[-1:]) if answer is not None else None
+    for name, p, nid in named:
+        if ends is not None and nid not in ends:
+            continue
         c, rr = to_picture(p, z)
-        _text(img, name, (c + r + 2, rr - r - 2), fs, (60, 60, 60), 1)
+        if ends is None:
+            _text(img, name, (c + r + 2, rr - r - 2), fs, (60, 60, 60), 1)
+        else:
+            _label_box(img, name, (c, rr + 14 * scale), 0.45 * scale, (40, 40, 40))
 
 
 def _draw_route_doors(img, model, answer, z, scale):
@@ -391,7 +422,8 @@ def _panel(model: PlanModel, answer: RouteAnswer | None, z: int, plan_rows: int)
     title = model.name
     lines.append(("title", title))
     if answer is not None:
-        lines.append(("text", f"{answer.origin} -> {answer.target}"))
+        lines.append(("text", f"{place_name(model, answer.origin)} -> "
+                              f"{place_name(model, answer.target)}"))
         lines.append(("text", f"{answer.length_m:.1f} m, {answer.turns} turning"
                               f"{'' if answer.turns == 1 else 's'}"))
     lines.append(("gap", None))

@@ -79,12 +79,18 @@ def centrelines_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -
     out[arrays.walkable] = (out[arrays.walkable] * 0.6 + np.array(WALKABLE_BGR) * 0.4
                             ).astype(np.uint8)
     axis = arrays.axis.astype(bool)
+    out = _zoom(out, zoom)
     if axis.any():
         c = arrays.clearance_px[axis]
         top = max(float(c.max()), 1.0)
         lut = cv2.applyColorMap(np.arange(256, dtype=np.uint8).reshape(-1, 1), cv2.COLORMAP_TURBO)
-        out[axis] = lut[np.clip(c / top * 255, 0, 255).astype(np.uint8), 0]
-    out = _zoom(out, zoom)
+        # one pixel wide is hard to see: draw each centre pixel as a 3 x 3 (zoomed) dot,
+        # keeping the colour of the widest clearance under it
+        code = np.zeros(axis.shape, np.uint8)
+        code[axis] = np.clip(c / top * 254, 0, 254).astype(np.uint8) + 1
+        code = cv2.dilate(_zoom(code, zoom), np.ones((3, 3), np.uint8))
+        m = code > 0
+        out[m] = lut[code[m] - 1, 0]
     if axis.any():
         _caption(out, f"clearance 0 .. {top:.0f} px (blue .. red)")
     return out
@@ -137,22 +143,22 @@ def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: int = 1) -> np.n
             colour = (90, 90, 90)
         render._draw_polyline(out, e.polyline_px, zoom, colour, max(1, zoom))
     fs = 0.3 + 0.1 * zoom
+    room_of = {s.node: s.name for s in model.spaces.values() if s.node}
     for nid, n in model.nodes.items():
         if n.kind == "waypoint":
             continue
         c, rr = (int(round(v)) for v in render.to_picture(n.px, zoom))
         cv2.circle(out, (c, rr), max(2, zoom + 1), (0, 0, 230), -1, cv2.LINE_AA)
-        if n.kind not in ("door",):
+        if n.kind == "room":  # a room node is known by its room's name
+            render._text(out, room_of.get(nid) or n.name or nid, (c + 4, rr + 12), fs,
+                         (40, 40, 40))
+        elif n.kind != "door":
             render._text(out, nid, (c + 4, rr - 4), fs, (0, 0, 150))
     for d in model.doors.values():
         c, rr = (int(round(v)) for v in render.to_picture(d.centre_px, zoom))
         cv2.circle(out, (c, rr), max(2, zoom + 1), render.NODE_BGR["door"], 1, cv2.LINE_AA)
         if d.side:
             render._text(out, d.side[0].upper(), (c + 3, rr + 10), fs, (0, 90, 200))
-    for s in model.spaces.values():
-        if s.kind == "room":
-            c, rr = render.to_picture(s.label_px, zoom)
-            render._text(out, s.name, (c - 10, rr), fs, (40, 40, 40))
     _caption(out, f"{len(model.nodes)} nodes, {len(model.edges)} edges, "
                   f"{len(model.doors)} doors, {len(model.spaces)} spaces")
     return out
@@ -238,14 +244,59 @@ def _caption(img: np.ndarray, text: str) -> None:
 
 
 def stage_arrays_for(image: np.ndarray, model: PlanModel) -> StageArrays:
-    """The stage arrays of a plan: recomputed by perception's stage functions from the plan
-    file when it is readable (what the build saw), else :func:`stage_arrays` from the
-    stored model."""
+    """The stage arrays of a plan: recomputed by perception's stage functions
+    (:mod:`perception.pipeline`) from the plan image, with the stored scale, robot radius,
+    entrances and space labels (what the build saw), else :func:`stage_arrays` from the
+    stored model alone."""
     try:
-        return _perception_arrays(model)
+        return _perception_arrays(image, model)
     except Exception:  # noqa: BLE001 - a developer view falls back to what the model holds
         return stage_arrays(image, model)
 
 
-def _perception_arrays(model: PlanModel) -> StageArrays:
-    raise NotImplementedError  # wired to perception's stages once they exist
+def _map_spec_for(source: str):
+    """The ROS map YAML next to an occupancy image ``source`` whose ``image`` it is."""
+    import os
+
+    from perception.loading import load_map_yaml
+
+    folder = os.path.dirname(os.path.abspath(source))
+    for name in sorted(os.listdir(folder)):
+        if name.lower().endswith((".yaml", ".yml")):
+            try:
+                spec = load_map_yaml(os.path.join(folder, name))
+            except Exception:  # noqa: BLE001 - annotations, buildings: not a map YAML
+                continue
+            if os.path.abspath(spec.image) == os.path.abspath(source):
+                return spec
+    return None
+
+
+def _perception_arrays(image: np.ndarray, model: PlanModel) -> StageArrays:
+    from perception import pipeline
+
+    m = model.scale.m_per_px
+    spec = _map_spec_for(model.source) if model.source else None
+    free, _style = pipeline.free_space(np.asarray(image), m, map_spec=spec,
+                                       source=model.source or "plan")
+    if free.shape != tuple(model.shape[:2]):
+        raise ValueError("plan image and model differ in size")
+    region = pipeline.main_region(free, m, model.robot_radius_m,
+                                  [e.px for e in model.entrances.values()])
+    walk = region.walkable
+    if model.labels is not None:
+        labels = np.asarray(model.labels)
+        corr = [sp.label for sp in model.spaces.values() if sp.kind == "corridor"]
+        if corr:
+            walk = walk & np.isin(labels, corr)
+    _, _, branches = pipeline.centre_lines(walk, m)
+    axis = np.zeros(free.shape, np.uint8)
+    for poly, _u, _v in branches:
+        pts = np.round(np.asarray(poly, float)).astype(np.int32).reshape(-1, 1, 2)
+        cv2.polylines(axis, [pts], False, 1, 1)
+    doorways = np.zeros(free.shape, np.uint8)
+    for d in model.doors.values():
+        r = max(1, int(round(d.width_m / m / 2)))
+        cv2.circle(doorways, (int(round(d.centre_px[0])), int(round(d.centre_px[1]))), r, 1, -1)
+    return StageArrays(free, region.walkable, axis.astype(bool), region.clearance_px,
+                       doorways.astype(bool) & free, "perception")

@@ -73,7 +73,7 @@ def run(args) -> int:
     if args.zoom is not None and not 1 <= args.zoom <= 8:
         raise UserError(f"--zoom {args.zoom}: choose 1 to 8")
     store, info, model = open_plan(args, labels=True)
-    image, note = render.plan_image(info.image_path or model.source, model)
+    image, note = render.plan_image([model.source, info.image_path], model)
     if args.stage:
         from kbs import stages
         picture = stages.stage_picture(args.stage, image, model,
