@@ -1,0 +1,188 @@
+"""Doorways and rooms (perception.rooms) against the generator's ground truth.
+
+A plan from perception.synth is reduced to its free space (blueprints through
+perception.freespace, occupancy maps by Nav2's free value) and segmented with the truth's
+doors given and without any annotation (detected). Checks, all from the truth: every room's
+label point in a space of its own, one space per room plus the corridors, every door found
+within 0.3 m joining the right two spaces, corridors told from rooms.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from perception.rooms import Doorway, Segmentation, segment_spaces
+from perception.synth import generate
+
+DOOR_TOL_M = 0.3
+LAYOUTS = ("straight", "L", "T", "cross", "loop", "oblique", "office")
+VARIANTS = {"plain": {}, "rotated": {"rotation_deg": 30.0}, "noisy": {"noise": 0.5}}
+
+
+@lru_cache(maxsize=None)
+def plan(layout: str, style: str, variant: str = "plain", m_per_px: float = 0.05):
+    return generate(layout, style=style, seed=0, m_per_px=m_per_px, **VARIANTS[variant])
+
+
+def free_of(p) -> np.ndarray:
+    if p.truth["style"] == "occupancy":
+        return p.image == 254  # map_server trinary: 254 is free
+    from perception.freespace import blueprint_free
+
+    return blueprint_free(p.image, p.truth["m_per_px"])
+
+
+@lru_cache(maxsize=None)
+def segmented(layout: str, style: str, variant: str, given: bool, m_per_px: float = 0.05):
+    p = plan(layout, style, variant, m_per_px)
+    doors = ([{"centre_px": d["centre_px"], "width_m": d["width_m"]} for d in p.truth["doors"]]
+             if given else None)
+    return p, segment_spaces(free_of(p), p.truth["m_per_px"], doors=doors)
+
+
+def label_at(seg: Segmentation, pt) -> int:
+    c, r = pt
+    return int(seg.labels[int(round(r)), int(round(c))])
+
+
+def corridor_space(seg: Segmentation, corridor: dict) -> set[int]:
+    """Labels met along a corridor's centre line (at 1/4, 1/2, 3/4 of each segment)."""
+    pts = np.asarray(corridor["centerline_px"], float)
+    labs = set()
+    for a, b in zip(pts[:-1], pts[1:]):
+        for f in (0.25, 0.5, 0.75):
+            labs.add(label_at(seg, a + f * (b - a)))
+    return labs
+
+
+def spaces_of_truth(p, seg: Segmentation) -> dict[str, int]:
+    out = {r["id"]: label_at(seg, r["label_px"]) for r in p.truth["rooms"]}
+    for c in p.truth["corridors"]:
+        labs = corridor_space(seg, c)
+        assert len(labs) == 1, f"corridor {c['id']} ({c['name']}) crosses spaces {labs}"
+        out[c["id"]] = labs.pop()
+    return out
+
+
+def check_spaces(p, seg: Segmentation) -> dict[str, int]:
+    space = spaces_of_truth(p, seg)
+    assert 0 not in space.values(), f"unlabelled: {[k for k, v in space.items() if v == 0]}"
+    rooms = [space[r["id"]] for r in p.truth["rooms"]]
+    corridors = {space[c["id"]] for c in p.truth["corridors"]}
+    assert len(set(rooms)) == len(rooms), "two rooms share a space"
+    assert not set(rooms) & corridors, "a room is merged with a corridor"
+    # connected corridors may form one corridor space; nothing else may be left over
+    assert seg.n_spaces == len(rooms) + len(corridors), (
+        f"{seg.n_spaces} spaces for {len(rooms)} rooms and {len(corridors)} corridor spaces")
+    return space
+
+
+def check_doors(p, seg: Segmentation, space: dict[str, int]) -> None:
+    tol_px = DOOR_TOL_M / p.truth["m_per_px"]
+    for d in p.truth["doors"]:
+        near = [g for g in seg.doorways
+                if math.dist(g.centre_px, d["centre_px"]) <= tol_px]
+        assert near, f"door {d['id']} at {d['centre_px']} not found within {DOOR_TOL_M} m"
+        best = min(near, key=lambda g: math.dist(g.centre_px, d["centre_px"]))
+        want = {space[s] for s in d["spaces"]}
+        assert set(best.spaces) == want, f"door {d['id']} joins {best.spaces}, not {want}"
+
+
+@pytest.mark.parametrize("style", ["blueprint", "occupancy"])
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_given_doors_cut_the_plan_into_its_rooms(layout, style):
+    p, seg = segmented(layout, style, "plain", True)
+    space = check_spaces(p, seg)
+    check_doors(p, seg, space)
+    assert len(seg.doorways) == len(p.truth["doors"])
+
+
+@pytest.mark.parametrize("variant", list(VARIANTS))
+@pytest.mark.parametrize("style", ["blueprint", "occupancy"])
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_detected_doorways_split_rooms_from_corridors(layout, style, variant):
+    p, seg = segmented(layout, style, variant, False)
+    space = check_spaces(p, seg)
+    check_doors(p, seg, space)
+
+
+@pytest.mark.xfail(reason="a 0.9 m door off a 0.8 m corridor is no narrowing of the free "
+                          "space; needs wall-line continuation (docs/rooms.md)", strict=True)
+def test_door_wider_than_its_corridor_is_detected():
+    p, seg = segmented("widths", "occupancy", "plain", False)
+    check_doors(p, seg, check_spaces(p, seg))
+
+
+@pytest.mark.parametrize("given", [True, False])
+@pytest.mark.parametrize("layout", ["T", "loop", "office"])
+def test_corridors_are_told_from_rooms(layout, given):
+    p, seg = segmented(layout, "occupancy", "plain", given)
+    space = spaces_of_truth(p, seg)
+    for c in p.truth["corridors"]:
+        assert seg.kinds[space[c["id"]]] == "corridor", c["name"]
+    for r in p.truth["rooms"]:
+        assert seg.kinds[space[r["id"]]] == "room", r["name"]
+
+
+def test_doorway_geometry_is_the_opening():
+    p, seg = segmented("office", "occupancy", "plain", False)
+    m = p.truth["m_per_px"]
+    for d in p.truth["doors"]:
+        g = min(seg.doorways, key=lambda g: math.dist(g.centre_px, d["centre_px"]))
+        assert isinstance(g, Doorway)
+        assert abs(g.width_px * m - d["width_m"]) <= 0.15, (d["id"], g.width_px * m)
+        (c0, r0), (c1, r1) = g.ends_px
+        assert abs(math.dist((c0, r0), (c1, r1)) - g.width_px - 1) <= 1.5
+        mid = ((c0 + c1) / 2, (r0 + r1) / 2)
+        assert math.dist(mid, g.centre_px) < 1.0
+
+
+def test_every_free_pixel_of_a_space_is_labelled_and_walls_are_zero():
+    p, seg = segmented("loop", "occupancy", "noisy", False)
+    free = free_of(p)
+    assert seg.labels.dtype == np.int32 and seg.labels.shape == free.shape
+    assert not seg.labels[~free].any()
+    assert set(np.unique(seg.labels[free])) - {0} == set(range(1, seg.n_spaces + 1))
+    assert set(seg.kinds) == set(range(1, seg.n_spaces + 1))
+    # noise specks of free space may stay unlabelled, nothing else
+    assert (seg.labels[free] == 0).sum() * p.truth["m_per_px"] ** 2 < 1.0
+
+
+def test_thresholds_are_metres_not_pixels():
+    """The same building drawn at half the pixel size gives the same rooms and doors."""
+    coarse = segmented("office", "occupancy", "plain", False, 0.05)[1]
+    p, fine = segmented("office", "occupancy", "plain", False, 0.025)
+    assert fine.n_spaces == coarse.n_spaces
+    check_doors(p, fine, check_spaces(p, fine))
+
+
+def test_named_seeds_name_their_spaces():
+    p = plan("T", "occupancy")
+    seeds = [(r["name"], tuple(r["label_px"])) for r in p.truth["rooms"]]
+    seg = segment_spaces(free_of(p), p.truth["m_per_px"], room_seeds_px=seeds)
+    for name, pt in seeds:
+        assert seg.names[label_at(seg, pt)] == name
+
+
+def test_seeds_keep_two_rooms_apart_that_a_wide_opening_joins():
+    # two 4 x 4 m rooms joined by a 3 m opening: too wide for a door, so one space unless
+    # each room carries a seed
+    m = 0.05
+    free = np.zeros((100, 200), bool)
+    free[10:90, 10:90] = True
+    free[10:90, 110:190] = True
+    free[20:80, 90:110] = True
+    assert segment_spaces(free, m).n_spaces == 1
+    seg = segment_spaces(free, m, room_seeds_px=[("A", (50, 50)), ("B", (150, 50))])
+    assert seg.labels[50, 50] != seg.labels[50, 150]
+
+
+def test_bad_mask_is_rejected():
+    with pytest.raises(ValueError):
+        segment_spaces(np.ones((3, 3, 3), bool), 0.05)
+    with pytest.raises(ValueError):
+        segment_spaces(np.ones((30, 30), bool), 0.0)
