@@ -116,7 +116,7 @@ def format_firing(f: Firing) -> str:
     """One firing in the style of CLIPS ``watch rules``: ``FIRE 3 rule (source): matched``
     then ``==>`` asserted and ``<==`` retracted facts."""
     head = f"FIRE {f.order:>3} {f.rule}" + (f" [{f.source}]" if f.source else "")
-    lines = [head + (": " + ", ".join(m.split(" ", 1)[0] for m in f.matched) if f.matched
+    lines = [head + (": " + ", ".join(m.split("(", 1)[0] for m in f.matched) if f.matched
                      else "")]
     if f.note:
         lines.append(f"         {f.note}")
