@@ -95,8 +95,9 @@ class TracingEngine(KnowledgeEngine):
             rule = activation.rule
             name = getattr(rule, "_wrapped", None)
             name = getattr(name, "__name__", None) or getattr(rule, "__name__", "rule")
-            matched = tuple(describe(f) for f in activation.facts
-                            if type(f).__name__ != "InitialFact")
+            facts = sorted((f for f in activation.facts if type(f).__name__ != "InitialFact"),
+                           key=lambda f: getattr(f, "__factid__", -1))
+            matched = tuple(describe(f) for f in facts)
             self._cur = {"source": None, "note": "", "asserted": [], "retracted": []}
             try:
                 rule(self, **{k: v for k, v in activation.context.items()
