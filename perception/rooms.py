@@ -429,32 +429,57 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
     else:
         work, m = free, m_per_px
     dist = _edt(work)
-    rr, cc, s, kk = _doorway_candidates(work, dist, m, door_width_m, contrast, rise_m, gap_min_m)
-    centres = [((c + 0.5) * factor - 0.5, (r + 0.5) * factor - 0.5) for r, c in zip(rr, cc)]
-    widths_m = [(2 * si - 1) * m for si in s]
-    ridge = [_DIRS[k][0] for k in kk]
-    chords = []
+
+    def chords_of(cands, max_m, where=None):
+        rr, cc, s, kk = cands
+        out = []
+        slide = np.array([0.0, -0.1, 0.1, -0.2, 0.2, -0.3, 0.3]) / m_per_px  # along the passage
+        for r, c, si, k in zip(rr, cc, s, kk):
+            c, r = (c + 0.5) * factor - 0.5, (r + 0.5) * factor - 0.5
+            if where is not None and not where[int(round(r)), int(round(c))]:
+                continue
+            w = (2 * si - 1) * m
+            # the saddle may sit at one end of a deep doorway: the narrowest chord near it
+            ur, uc = _DIRS[k][0]
+            un = math.hypot(ur, uc)
+            ring = [(c + t * uc / un, r + t * ur / un) for t in slide]
+            ch = _narrowest_chord(free, ring, reach_px=1.5 * max(w, max_m) / m_per_px, n_angles=36)
+            if ch is not None and ch[2] * m_per_px <= max_m * 1.1:
+                out.append(ch)
+        return out
+
     # slits narrower than gap_min_m (holes in scanned walls) are wall, or rooms leak
     # through them: label an opened copy and give the slits to their neighbours after
     rad = max(1, int(round(gap_min_m / (2 * m_per_px))))
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * rad + 1, 2 * rad + 1))
-    cut = cv2.morphologyEx(free.view(np.uint8), cv2.MORPH_OPEN, kernel).astype(bool)
-    slide = np.array([0.0, -0.1, 0.1, -0.2, 0.2, -0.3, 0.3]) / m_per_px  # along the passage, metres -> px
-    for (c, r), w, (ur, uc) in zip(centres, widths_m, ridge):
-        # the saddle may sit at one end of a deep doorway: take the narrowest chord near it
-        un = math.hypot(ur, uc)
-        reach = 1.5 * max(w, door_width_m[1]) / m_per_px
-        ring = [(c, r)] + [(c + t * uc / un, r + t * ur / un) for t in slide if t != 0]
-        ch = _narrowest_chord(free, ring, reach_px=reach, n_angles=36)
-        if ch is None:
-            continue
-        a, b, wpx = ch
-        if wpx * m_per_px > door_width_m[1] * 1.1:
-            continue
-        chords.append((a, b, wpx))
-        cv2.line(cut.view(np.uint8), _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
-    _, labels = cv2.connectedComponents(cut.view(np.uint8), connectivity=4, ltype=cv2.CV_32S)
-    labels = _fill_from_neighbours(labels, free)
+    opened = cv2.morphologyEx(free.view(np.uint8), cv2.MORPH_OPEN, kernel)
+
+    def label(chords):
+        cut = opened.copy()
+        for a, b, _ in chords:
+            cv2.line(cut, _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
+        # 4-connectivity: an 8-connected cut line blocks every 4-connected path across it
+        _, lab = cv2.connectedComponents(cut, connectivity=4, ltype=cv2.CV_32S)
+        return _fill_from_neighbours(lab, free)
+
+    chords = chords_of(_doorway_candidates(work, dist, m, door_width_m, contrast, rise_m,
+                                           gap_min_m), door_width_m[1])
+    labels = label(chords)
+    depth = max(3.0, 0.25 / m_per_px)
+    min_area = min_space_m2 / m_per_px**2
+    if len(seeds) > 1:
+        # two seeds in one space: that space also splits at its wider, shallower narrowings
+        merged = _merge_small(labels, chords, [_side_labels(labels, a, b, depth)
+                                               for a, b, _ in chords], min_area, seeds, open_frac)
+        at = [int(merged[int(round(r)), int(round(c))]) if 0 <= round(r) < free.shape[0]
+              and 0 <= round(c) < free.shape[1] else 0 for c, r in seeds]
+        shared = {k for k in at if k and at.count(k) > 1}
+        if shared:
+            where = np.isin(merged, list(shared))
+            wide = (door_width_m[0], 2 * door_width_m[1])
+            chords += chords_of(_doorway_candidates(work, dist, m, wide, 1.0, 0.0, gap_min_m),
+                                wide[1], where)
+            labels = label(chords)
 
     depth = max(3.0, 0.25 / m_per_px)
     sides = [_side_labels(labels, a, b, depth) for a, b, _ in chords]
