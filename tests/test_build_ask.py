@@ -70,6 +70,20 @@ def build_generated(tmp_path, layout, style, seed=0, **opts):
     return plan.truth, db, f"{layout}_{style}"
 
 
+def expected(route: dict, rules) -> dict:
+    """The truth route the rule base should choose: where the truth lists alternatives (the
+    loop), the fewest turnings among those within the length tolerance of the shortest,
+    ties to the shorter (rules/routing.toml); else the one route it gives."""
+    alts = route.get("alternatives")
+    if not alts:
+        return route
+    shortest = min(a["length_m"] for a in alts)
+    ok = [a for a in alts if a["length_m"] <= rules.tolerance * shortest]
+    if rules.prefer == "shortest":
+        return min(ok, key=lambda a: a["length_m"])
+    return min(ok, key=lambda a: (a["turns"], a["length_m"]))
+
+
 def truth_mismatches(truth, db, name):
     """Ask for every (entrance, room) route of the truth; the differences, one a route."""
     st = Store(db, create=False)
@@ -102,8 +116,9 @@ def truth_mismatches(truth, db, name):
                "side": td and td["side"], "ordinal": td and td["ordinal"],
                "doors_passed": [truth_door(door_at[x]) for x in a["nodes"][1:end]
                                 if x in door_at]}
-        want = {"target_door": r["target_door"], "side": r["side"], "ordinal": r[key],
-                "doors_passed": r["doors_passed"]}
+        e = expected(r, rules)
+        want = {"target_door": e["target_door"], "side": e["side"], "ordinal": e[key],
+                "doors_passed": e["doors_passed"]}
         if got != want:
             wrong.append((r["to"], {k: (got[k], want[k]) for k in got if got[k] != want[k]}))
     assert n > 0
