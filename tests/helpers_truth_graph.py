@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from perception.model import Corridor, Door, Edge, Node, PlanModel, Scale, Space
+from perception.model import Corridor, Door, Edge, Entrance, Node, PlanModel, Scale, Space
 
 
 def _key(p) -> tuple[float, float]:
@@ -126,9 +126,11 @@ def model_from_truth(truth: dict, name: str = "synth") -> PlanModel:
                                 tuple(tuple(p) for p in c.get("space_polygon_px", ())))
     cors = {c["id"]: Corridor(c["id"], tuple(cor_edges.get(c["id"], ())), c["length_m"],
                               c["width_m"], space=c["id"]) for c in corridors}
+    ents = {e["id"]: Entrance(e["id"], e["name"], tuple(e["px"]), node=by_key[_key(e["px"])])
+            for e in truth["entrances"]}
     return PlanModel(name=name, source="<truth>", shape=(int(h), int(w)), scale=scale,
                      robot_radius_m=0.25, nodes=nodes, edges=edges, doors=doors, spaces=spaces,
-                     corridors=cors)
+                     corridors=cors, entrances=ents)
 
 
 def room_node(model: PlanModel, room_name: str) -> str:
