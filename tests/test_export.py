@@ -186,3 +186,78 @@ def test_export_refuses_a_format_it_cannot_write(kb, tmp_path, capsys):
     assert not out.exists()
     assert main(["export", "graph", "-o", str(tmp_path / "g.txt"), "--db", str(kb)]) == 2
     assert "--format" in capsys.readouterr().err
+
+
+# --- on generated plans, through `cogmap build` and `cogmap export` -------------------------
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    """An occupancy map from the generator, with a map origin away from (0, 0), built into a
+    knowledge base: (truth, db, store model)."""
+    from kbs.cli import main
+    from kbs.store import Store
+    from perception.synth import generate
+
+    d = tmp_path_factory.mktemp("gen")
+    plan = generate(layout="T", style="occupancy", seed=3, origin_m=(-12.5, 3.25))
+    files = plan.write(d, "t_map")
+    db = str(d / "kb.db")
+    assert main(["build", files["map_yaml"], "--annotations", files["annotations"],
+                 "--db", db, "--name", "t_map", "-q"]) == 0
+    return plan.truth, db, Store(db, create=False).load_model("t_map", labels=True)
+
+
+def test_exported_graph_is_the_knowledge_base_graph_in_map_metres(generated, tmp_path):
+    from kbs.cli import main
+
+    truth, db, model = generated
+    out = tmp_path / "g.geojson"
+    assert main(["export", "graph", "--format", "geojson", "-o", str(out), "--db", db]) == 0
+    doc = json.loads(out.read_text())
+    nodes, edges = _graph_features(doc)
+    assert len(nodes) == len(model.nodes) > 5
+    assert {f["properties"]["cogmap_id"] for f in edges} == set(model.edges)
+    assert {f["properties"]["kind"] for f in nodes} >= {"junction", "door", "room"}
+    # the map YAML's numbers, not the export's own, turn metres back into pixels
+    res, (ox, oy) = truth["m_per_px"], truth["origin_m"]
+    rows = truth["shape"][0]
+    for f in nodes:
+        x, y = f["geometry"]["coordinates"]
+        n = model.nodes[f["properties"]["cogmap_id"]]
+        assert abs((x - ox) / res - 0.5 - n.px[0]) < 0.5
+        assert abs(rows - (y - oy) / res - 0.5 - n.px[1]) < 0.5
+        assert (x, y) == pytest.approx(n.m, abs=1e-5)  # the metres the knowledge base holds
+    for f in edges:
+        e = model.edges[f["properties"]["cogmap_id"]]
+        assert f["properties"]["length_m"] == pytest.approx(e.length_m, abs=1e-5)
+        line = f["geometry"]["coordinates"]
+        # the line really is the edge: its length in metres is the edge's length
+        walked = sum(math.dist(a, b) for a, b in zip(line, line[1:]))
+        assert walked == pytest.approx(e.length_m, rel=0.02, abs=0.05)
+
+
+def test_exported_labels_are_the_knowledge_base_rooms_on_the_plan(generated, tmp_path):
+    from kbs.cli import main
+
+    truth, db, model = generated
+    out = tmp_path / "rooms.png"
+    assert main(["export", "rooms", "--format", "png", "-o", str(out), "--db", db]) == 0
+    img = cv2.imread(str(out), cv2.IMREAD_UNCHANGED)
+    assert img.dtype == np.uint16 and img.shape == tuple(truth["shape"])
+    ids, counts = np.unique(img[img > 0], return_counts=True)
+    by_label = {s.label: s for s in model.spaces.values()}
+    assert set(ids.tolist()) == set(by_label)
+    for k, n in zip(ids.tolist(), counts.tolist()):
+        assert n * truth["m_per_px"] ** 2 == pytest.approx(by_label[k].area_m2, rel=1e-6)
+    # registered with the plan: each generated room's label point lies in a room space
+    inside = 0
+    for room in truth["rooms"]:
+        c, r = (int(round(v)) for v in room["label_px"])
+        k = int(img[r, c])
+        inside += k in by_label and by_label[k].kind == "room"
+    assert inside >= 0.9 * len(truth["rooms"])
+
+    gj = tmp_path / "rooms.geojson"
+    assert main(["export", "rooms", "-o", str(gj), "--db", db]) == 0
+    feats = json.loads(gj.read_text())["features"]
+    assert {f["properties"]["id"] for f in feats} == set(by_label)

@@ -140,3 +140,41 @@ def test_render_command_draws_the_stored_route(plan, tmp_path, capsys):
                  "--db", db]) == 2
     assert "did you mean Entrance" in capsys.readouterr().err
     assert not bad.exists()
+
+
+def test_ask_png_on_a_generated_plan_draws_the_answered_route(tmp_path, capsys):
+    """Through the CLI as a user runs it: build a generated office, ask for the room with
+    the most turnings, and look for the route in the picture."""
+    import json
+
+    from kbs.cli import main
+    from kbs.store import Store
+    from perception.synth import generate
+
+    plan = generate(layout="office", style="blueprint", seed=1)
+    files = plan.write(tmp_path, "office")
+    db = str(tmp_path / "kb.db")
+    assert main(["build", files["image"], "--annotations", files["annotations"],
+                 "--db", db, "-q"]) == 0
+    far = max((r for r in plan.truth["routes"] if r["from_kind"] == "entrance"),
+              key=lambda r: (r["turns"], r["length_m"]))
+    png = tmp_path / "route.png"
+    capsys.readouterr()
+    assert main(["ask", f"how do I reach {far['to']}?", "--db", db, "--json",
+                 "--png", str(png)]) == 0
+    answer = json.loads(capsys.readouterr().out)
+    model = Store(db, create=False).load_model("office")
+    z = render.zoom_for(model.shape)
+    picture = cv2.imread(str(png), cv2.IMREAD_COLOR)
+    assert picture.shape[0] >= model.shape[0] * z
+    assert picture.shape[1] == model.shape[1] * z + render.PANEL_WIDTH
+    mask = _route_mask(picture, model, z)
+    wp = [tuple(p) for p in answer["waypoints_px"]]
+    dist, pts = _distance_to(wp, model, z)
+    assert mask.sum() > 0 and dist[mask].max() <= 4 * z + 2
+    # the route runs the length the answer says: the route-coloured pixels cover the
+    # waypoint polyline from end to end (its picture length, within the markers' gaps)
+    poly_len = sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
+    covered = (cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, 3) <= 1.5)
+    on_line = dist <= 0.75
+    assert (covered & on_line).sum() >= 0.8 * poly_len
