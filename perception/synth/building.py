@@ -107,7 +107,10 @@ class Building:
     room_pairs: list[tuple[str, str]] = field(default_factory=list)  # room -> room routes to record
 
     def corridor(self, cid: str) -> Corridor:
-        return next(c for c in self.corridors if c.id == cid)
+        idx = self.__dict__.get("_cidx")
+        if idx is None or len(idx) != len(self.corridors):
+            idx = self.__dict__["_cidx"] = {c.id: c for c in self.corridors}
+        return idx[cid]
 
     def room(self, rid: str) -> Room:
         return next(r for r in self.rooms if r.id == rid)

@@ -8,6 +8,7 @@ and :func:`perception.model.side_of` on pixel coordinates (positive angle = righ
 
 from __future__ import annotations
 
+import bisect
 import math
 
 from perception.model import side_of, turn_angle_deg
@@ -77,6 +78,14 @@ class _Router:
         self.b, self.g, self.pl, self.kind = b, g, pl, kind
         self.doors = {d.id: d for d in b.doors}
         self.mpp = pl.m_per_px
+        self._px: dict = {}
+        self._door_px = {d.id: pl.px(d.centre) for d in b.doors}
+
+    def px_of(self, k: tuple):
+        p = self._px.get(k)
+        if p is None:
+            p = self._px[k] = self.pl.px(self.g.pos[k])
+        return p
 
     def describe(self, nodes: list, corridor_m: float, door, room, prefix_m: float = 0.0,
                  prefix_px: list | None = None) -> dict:
@@ -84,8 +93,8 @@ class _Router:
         to ``room``'s label point; ``prefix_*`` is what comes before the first node (from a
         room: its label point and door)."""
         g, pl = self.g, self.pl
-        px = [pl.px(g.pos[k]) for k in nodes]
-        door_px = pl.px(door.centre)
+        px = [self.px_of(k) for k in nodes]
+        door_px = self._door_px[door.id]
         label_px = pl.px(room.label)
         angles = [0.0] * len(nodes)
         for i in range(1, len(nodes) - 1):
@@ -110,15 +119,15 @@ class _Router:
             cor = self.b.corridor(door.corridor)
             side = side_of(pl.px(cor.points[0]), pl.px(cor.points[1]), door_px)
 
+        # path indices of the other doors on the target's side, counted from a leg's start
+        lo = min(leg0, leg0_turn, leg0_corr)
+        same_side = [i for i in range(max(lo, 1) if len(nodes) > 1 else 0, len(nodes))
+                     for did in g.doors.get(nodes[i], ()) if did != door.id
+                     and side_of(*heading(i), self._door_px[did]) == side]
+
         def ordinal(first: int) -> int:
-            n = 0
-            for i in range(max(first, 1) if len(nodes) > 1 else 0, len(nodes)):
-                for did in g.doors.get(nodes[i], []):
-                    if did == door.id:
-                        continue
-                    if side_of(*heading(i), pl.px(self.doors[did].centre)) == side:
-                        n += 1
-            return n + 1
+            first = max(first, 1) if len(nodes) > 1 else 0
+            return 1 + len(same_side) - bisect.bisect_left(same_side, first)
 
         passed = [did for i in range(1, len(nodes) - 1) for did in g.doors.get(nodes[i], [])]
         way = [px[0]] + [px[i] for i in range(1, len(nodes) - 1) if abs(angles[i]) >= 1.0]
@@ -150,6 +159,9 @@ def build_truth(b: Building, pl: Placement, meta: dict) -> dict:
     mpp = pl.m_per_px
     kinds = end_kinds(b)
     junctions, turnings, kind = _turnings(b, g, pl)
+    doors_of_room: dict[str, list[str]] = {}
+    for d in b.doors:
+        doors_of_room.setdefault(d.room, []).append(d.id)
     truth = {
         "format": FORMAT,
         "layout": meta["layout"], "style": meta["style"], "seed": meta["seed"],
@@ -162,7 +174,7 @@ def build_truth(b: Building, pl: Placement, meta: dict) -> dict:
         "rooms": [{"id": r.id, "name": r.name, "aliases": list(r.aliases),
                    "polygon_px": _pts(pl.pxs(r.polygon)), "label_px": _pt(pl.px(r.label)),
                    "area_m2": _r(r.area()),
-                   "doors": [d.id for d in b.doors if d.room == r.id]} for r in b.rooms],
+                   "doors": doors_of_room.get(r.id, [])} for r in b.rooms],
         "corridors": [],
         "doors": [],
         "junctions": junctions,
