@@ -8,5 +8,6 @@ Each benchmark is a module in this package exposing ``run(argv) -> int``; regist
 BENCHMARKS: dict[str, tuple[str, str]] = {
     # name: (module, description)
     "rooms": ("bench.eval_rooms", "room recall/precision (Bormann et al.) on the ipa maps"),
+    "engine": ("bench.engine_speed", "inference: 200-room floor in < 5 s; one route on a 16000 px floor in < 2 s"),
     "perception": ("bench.perception_speed", "cogmap perception vs skimage+skan+networkx peer; 16000 px plan"),
 }
