@@ -250,10 +250,10 @@ def test_straight_routes_agree_with_door_offsets_and_sides():
         assert d["side"] == side_of(a, b, d["centre_px"]) == r["side"]
         same = [x for x in t["doors"] if x["side"] == d["side"] and x["offset_m"] <= d["offset_m"]]
         assert r["ordinal"] == len(same)
-        before = sorted((x for x in t["doors"] if x["offset_m"] < d["offset_m"] - 1e-9),
-                        key=lambda x: x["offset_m"])
-        assert r["doors_passed"] == [x["id"] for x in before] or \
-            sorted(r["doors_passed"]) == sorted(x["id"] for x in before)
+        before = {x["id"] for x in t["doors"] if x["offset_m"] < d["offset_m"] - 1e-9}
+        assert set(r["doors_passed"]) == before
+        offsets = [doors[i]["offset_m"] for i in r["doors_passed"]]
+        assert offsets == sorted(offsets), "doors passed not in walking order"
         mpp = t["m_per_px"]
         proj, dc = np.asarray(d["projection_px"]), np.asarray(d["centre_px"])
         room = next(x for x in t["rooms"] if x["id"] == r["to_room"])
@@ -413,7 +413,6 @@ def test_office_door_ordinals_count_doors_on_the_walkers_side():
     """Through the T junction on the main corridor, recount from the doors' offsets."""
     t = plan("office").truth
     doors = {d["id"]: d for d in t["doors"]}
-    junction_offset = None
     main = t["corridors"][0]
     jx = t["junctions"][0]["px"]
     junction_offset = (jx[0] - main["centerline_px"][0][0]) * t["m_per_px"]
