@@ -182,6 +182,12 @@ def test_corridor_widths_match_the_drawing():
     too_narrow = [name for name, w in widths.items() if w / 2 < 0.45]
     assert too_narrow == ["narrow passage"]
     assert len(set(widths.values())) == 4
+    # routes say the narrowest width on the way: only rooms off the narrow passage need 0.8 m
+    narrow = next(c["id"] for c in p.truth["corridors"] if c["name"] == "narrow passage")
+    doors = {d["id"]: d for d in p.truth["doors"]}
+    for r in p.truth["routes"]:
+        on_narrow = doors[r["target_door"]]["corridor"] == narrow
+        assert r["min_width_m"] == (0.8 if on_narrow else 0.9), r["to"]
 
 
 @pytest.mark.parametrize("style", ["blueprint", "occupancy"])

@@ -80,6 +80,8 @@ class _Router:
         self.mpp = pl.m_per_px
         self._px: dict = {}
         self._door_px = {d.id: pl.px(d.centre) for d in b.doors}
+        self.width = {c.id: c.width for c in b.corridors}
+        self.start_door = None  # set while describing routes that start in a room
 
     def px_of(self, k: tuple):
         p = self._px.get(k)
@@ -137,6 +139,10 @@ class _Router:
         for i in range(leg0, len(nodes) - 1):
             leg_m += g.adj[nodes[i]][nodes[i + 1]]
         last = norm(sub(g.pos[nodes[-1]], door.centre)) + norm(sub(door.centre, room.label))
+        widths = [door.width] + [self.width[c] for a, b in zip(nodes, nodes[1:])
+                                 for c in (g.corridors[a] & g.corridors[b])]
+        if self.start_door is not None:
+            widths.append(self.start_door.width)
         return {
             "length_m": _r(prefix_m + corridor_m + last),
             "corridor_length_m": _r(corridor_m),
@@ -149,6 +155,7 @@ class _Router:
             "ordinal_from_turn": ordinal(leg0_turn),
             "ordinal_on_corridor": ordinal(leg0_corr),
             "leg_length_m": _r(leg_m),
+            "min_width_m": _r(min(widths)),
             "waypoints_px": _pts(prefix + way + [door_px, label_px]),
         }
 
@@ -257,7 +264,9 @@ def build_truth(b: Building, pl: Placement, meta: dict) -> dict:
         dist, prev = dijkstra(g, src)
         pre_px = [pl.px(ra.label), pl.px(da.centre)]
         pre_m = norm(sub(ra.label, da.centre)) + norm(sub(da.centre, g.pos[src]))
+        router.start_door = da
         rt = route_set(src, pre_px, pre_m, rb, dist, prev)
+        router.start_door = None
         room_routes.append({"from": a_name, "from_kind": "room", "to": b_name,
                             "to_room": rb.id, **rt})
     if room_routes:
