@@ -110,6 +110,20 @@ def to_geojson(model: PlanModel) -> dict[str, Any]:
             "cogmap": georeference(model), "features": features}
 
 
+def dumps(doc: dict[str, Any]) -> str:
+    """A GeoJSON FeatureCollection as text laid out as the Nav2 examples are: the header
+    members first, then one feature a line (readable, and diffs show changed features)."""
+    import json
+
+    head = {k: v for k, v in doc.items() if k != "features"}
+    parts = [f"  {json.dumps(k)}: {json.dumps(v, ensure_ascii=False)}" for k, v in head.items()]
+    feats = [json.dumps(f, ensure_ascii=False, separators=(", ", ": "))
+             for f in doc.get("features", [])]
+    body = ",\n".join(parts + ['  "features": [\n' + ",\n".join(f"    {f}" for f in feats)
+                                + "\n  ]"])
+    return "{\n" + body + "\n}\n"
+
+
 _GRAPHML_NS = "http://graphml.graphdrawing.org/xmlns"
 _NODE_KEYS = (("kind", "string"), ("name", "string"), ("x_m", "double"), ("y_m", "double"),
               ("col_px", "double"), ("row_px", "double"), ("clearance_m", "double"),

@@ -76,6 +76,8 @@ def _format(args) -> str:
     from kbs.errors import UserError
 
     fmt = args.format
+    if fmt is None and args.output == "-":
+        fmt = "geojson"  # the text format both exports have
     if fmt is None:
         fmt = _SUFFIX.get(Path(args.output).suffix.lower())
         if fmt is None:
@@ -113,8 +115,6 @@ def write_atomic(path: str, data: bytes) -> None:
 
 
 def run(args) -> int:
-    import json
-
     from kbs import export
     from kbs.errors import UserError
 
@@ -124,7 +124,7 @@ def run(args) -> int:
     _, info, model = open_plan(args, labels=(args.what == "rooms"))
     if args.what == "graph":
         if fmt == "geojson":
-            data = (json.dumps(export.to_geojson(model), indent=1) + "\n").encode()
+            data = export.dumps(export.to_geojson(model)).encode()
         else:
             data = export.to_graphml(model).encode()
         what = f"{len(model.nodes)} nodes, {len(model.edges)} edges"
@@ -135,7 +135,7 @@ def run(args) -> int:
         if fmt == "png":
             data = export.rooms_label_png(model)
         else:
-            data = (json.dumps(export.rooms_geojson(model), indent=1) + "\n").encode()
+            data = export.dumps(export.rooms_geojson(model)).encode()
         what = (f"{len(model.rooms())} rooms, "
                 f"{sum(s.kind == 'corridor' for s in model.spaces.values())} corridor spaces")
     write_atomic(args.output, data)
