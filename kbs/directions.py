@@ -54,6 +54,8 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     ``cum_m[i]`` is the walking distance from ``nodes[0]`` to ``nodes[i]``; ``directions``
     the words at interior positions ``1..end-1`` (any order).
     """
+    if end <= 0:
+        return []           # already there: the arrival is the only step
     breaks = [d for d in sorted(directions, key=lambda d: d.index)
               if not d.merge and 0 < d.index < end]
     starts = [0] + [d.index for d in breaks]

@@ -376,6 +376,8 @@ class RouteEngine(TracingEngine):
                                     d.get("ignore_tags", ())) if door is not None else []
         # only the doors on the target door's side take part in counting: assert those
         side = next((x.side for x in seen if x.target), None)
+        if door is not None and side is None:
+            door = None      # the walk starts at the target door: nothing to count
         counted = [x for x in seen + ahead if x.side == side]
         self.explain(self._src("doors.toml", "doors.last_corridor"),
                      f"last corridor from {nodes[start]} to {nodes[end]} "

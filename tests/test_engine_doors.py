@@ -88,3 +88,59 @@ def test_walking_both_ways_from_the_middle(corridor):
     check(answers, doors, room_door, room_door[mid])
     sides = {(a.target_door.side, doors[room_door[a.target]]["side"]) for a in answers}
     assert ("left", "right") in sides or ("right", "left") in sides   # some walked backwards
+
+
+def _hand_corridor():
+    """Entrance S, a straight corridor east through door nodes P1..P4 (C1 then C2, no turn);
+    rooms a (P1, left), b (P2, left, tagged cupboard), c (P3, right), d (P4, left)."""
+    from helpers_graph import make_model
+
+    pts = {"S": (0, 300), "P1": (100, 300), "P2": (200, 300), "P3": (300, 300),
+           "P4": (400, 300), "X": (500, 300)}
+    edges = [("S", "P1"), ("P1", "P2"), ("P2", "P3", {"corridor": "C2"}),
+             ("P3", "P4", {"corridor": "C2"}), ("P4", "X", {"corridor": "C2"})]
+    rooms = {"a": ("P1", (100, 250)), "b": ("P2", (200, 250), ["cupboard"]),
+             "c": ("P3", (300, 350)), "d": ("P4", (400, 250))}
+    return make_model(pts, edges, rooms=rooms)
+
+
+def _doors_rules(tmp_path, **doors):
+    import shutil
+
+    from kbs.rulebase import default_rules_dir
+    d = tmp_path / "rules"
+    shutil.copytree(default_rules_dir(), d)
+    p = d / "doors.toml"
+    text = p.read_text()
+    for key, value in doors.items():
+        old = next(ln for ln in text.splitlines() if ln.startswith(f"{key} ="))
+        text = text.replace(old, f"{key} = " + repr(value).replace("'", '"'))
+    p.write_text(text)
+    return load_rules(d)
+
+
+def test_ignored_tags_and_same_corridor_mode(tmp_path):
+    from kbs.engine import infer_route
+
+    m = _hand_corridor()
+    default = infer_route(m, "S", "R:d", load_rules()).target_door
+    assert (default.side, default.ordinal) == ("left", 3)       # a, b, d
+    rb = _doors_rules(tmp_path / "i", ignore_tags=["cupboard"])
+    assert infer_route(m, "S", "R:d", rb).target_door.ordinal == 2   # a, d
+    assert infer_route(m, "S", "R:b", rb).target_door.ordinal == 2   # the target always counts
+    rb = _doors_rules(tmp_path / "s", last_corridor="same_corridor")
+    # from C2's first node P2 (a door there counts, as at a turning): b, d
+    assert infer_route(m, "S", "R:d", rb).target_door.ordinal == 2
+    text = infer_route(m, "S", "R:c", rb).steps[-1].text
+    assert text == "The target is the 1st door on your right"
+
+
+def test_starting_at_the_target_door_or_the_target():
+    from kbs.engine import infer_route
+
+    m = _hand_corridor()
+    at_door = infer_route(m, "P4", "R:d", load_rules())
+    assert at_door.target_door is None
+    assert [s.text for s in at_door.steps] == ["You have arrived at d"]
+    here = infer_route(m, "S", "S", load_rules())
+    assert [s.direction for s in here.steps] == ["arrive"] and here.length_m == 0
