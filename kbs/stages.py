@@ -277,12 +277,18 @@ def _perception_arrays(image: np.ndarray, model: PlanModel) -> StageArrays:
 
     m = model.scale.m_per_px
     spec = _map_spec_for(model.source) if model.source else None
-    free, _style = pipeline.free_space(np.asarray(image), m, map_spec=spec,
-                                       source=model.source or "plan")
+    out = pipeline.free_space(np.asarray(image), m, map_spec=spec,
+                              source=model.source or "plan")
+    # (free, style) or (free, passable, style): clearances are measured to walls only
+    free, passable = out[0], (out[1] if len(out) == 3 else None)
     if free.shape != tuple(model.shape[:2]):
         raise ValueError("plan image and model differ in size")
-    region = pipeline.main_region(free, m, model.robot_radius_m,
-                                  [e.px for e in model.entrances.values()])
+    entrances = [e.px for e in model.entrances.values()]
+    try:
+        region = pipeline.main_region(free, m, model.robot_radius_m, entrances,
+                                      passable=passable)
+    except TypeError:
+        region = pipeline.main_region(free, m, model.robot_radius_m, entrances)
     walk = region.walkable
     if model.labels is not None:
         labels = np.asarray(model.labels)

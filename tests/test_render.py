@@ -178,3 +178,43 @@ def test_ask_png_on_a_generated_plan_draws_the_answered_route(tmp_path, capsys):
     covered = (cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, 3) <= 1.5)
     on_line = dist <= 0.75
     assert (covered & on_line).sum() >= 0.8 * poly_len
+
+
+def test_stage_views_show_the_stage_arrays(plan):
+    from kbs import stages
+
+    img, model, _ = plan
+    arrays = stages.stage_arrays(img, model)
+    fig2 = stages.freespace_view(img, arrays)
+    blue = np.all(fig2 == stages.BORDER_BGR, axis=2)
+    assert np.array_equal(blue, stages.border_pixels(arrays.walkable))
+    assert not (np.all(fig2 == 255, axis=2) & ~arrays.free).any()  # white only where free
+    fig6 = stages.centrelines_view(img, arrays)
+    coloured = (fig6.max(axis=2).astype(int) - fig6.min(axis=2)) > 60
+    near_axis = cv2.dilate(arrays.axis.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    assert coloured.any() and not (coloured & ~near_axis).any()
+
+
+def test_stage_arrays_are_recomputed_by_perception_on_a_generated_plan():
+    from kbs import stages
+    from perception.pipeline import perceive_array
+    from perception.synth import generate
+
+    plan = generate(layout="L", style="blueprint", seed=2)
+    model = perceive_array(plan.image, plan.truth["m_per_px"], plan.annotations)
+    arrays = stages.stage_arrays_for(plan.image, model)
+    assert arrays.origin == "perception"
+    assert arrays.axis.any() and not (arrays.axis & ~arrays.walkable).any()
+    # the model's corridor edges run along the recomputed medial axis (sampled every
+    # pixel; stubs to doors and entrances leave it, so most, not all)
+    near = cv2.distanceTransform((~arrays.axis).astype(np.uint8), cv2.DIST_L2, 3)
+    d = []
+    for e in model.edges.values():
+        if e.kind != "corridor":
+            continue
+        for a, b in zip(e.polyline_px, e.polyline_px[1:]):
+            n = max(1, int(math.dist(a, b)))
+            for k in range(n):
+                c, r = a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n
+                d.append(near[int(round(r)), int(round(c))])
+    assert len(d) > 100 and np.mean(np.array(d) <= 3) > 0.8
