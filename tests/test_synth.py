@@ -358,6 +358,8 @@ def test_unknown_layout_or_option_is_a_plan_error():
         generate("straight", rooms_per_side=200)
     assert set(LAYOUTS) == {"straight", "L", "T", "cross", "loop", "oblique", "widths",
                             "office", "floor"}
+    from kbs.commands.synth import LAYOUT_NAMES  # the --help list, kept without importing cv2
+    assert tuple(LAYOUT_NAMES) == tuple(LAYOUTS)
 
 
 def cli(*args, cwd=None):
