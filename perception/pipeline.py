@@ -1,0 +1,376 @@
+"""Perception end to end: from a plan file to a :class:`perception.model.PlanModel`.
+
+    from perception.pipeline import perceive
+    model = perceive("plan.png", "plan.yaml")                   # blueprint + annotations
+    model = perceive("map.yaml")                                # ROS map_server map
+    model = perceive("hotel.building.yaml", level="L2")         # Open-RMF level
+
+Stages (each a function below; ``docs/perception.md``):
+
+1. :func:`free_space`   raster -> bool free mask (blueprint stroke test / Nav2 thresholds)
+2. :func:`main_region`  -> clearance, the robot-centre region of the main component
+3. :func:`spaces`       -> rooms and corridors label image and doorways (perception.rooms)
+4. :func:`centre_lines` -> the corridors' medial axis as nodes and pixel branches
+5. :func:`graph`        -> nodes, edges, turnings, junctions, doors, rooms, entrances
+
+Pixels ``(col, row)`` origin top-left; metres ``(x, y)`` y up, ROS map_server origin.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from perception.errors import PlanError
+from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, load_annotations,
+                                load_building, load_map_yaml, occupancy_from_image,
+                                parse_annotations, read_image, to_gray)
+from perception.model import Entrance, PlanModel, Scale, Space
+
+__all__ = ["perceive", "perceive_array", "free_space", "main_region", "spaces", "centre_lines",
+           "graph", "DEFAULT_ROBOT_RADIUS_M"]
+
+DEFAULT_ROBOT_RADIUS_M = 0.25
+#: Nav2's usual thresholds, used for an occupancy-style raster given without a map YAML.
+DEFAULT_MAP = dict(negate=False, occupied_thresh=0.65, free_thresh=0.196, mode="trinary")
+
+
+# ------------------------------------------------------------------------------------------
+# stage 1
+
+def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
+               map_spec: MapSpec | None = None, source: str = "plan",
+               wall_min_m: float = 0.1, speck_max_m: float = 0.2) -> tuple[np.ndarray, np.ndarray, str]:
+    """``(free, passable, style)``: bool masks (rows, cols) and the style used.
+
+    ``free`` is the free space inside the plan; ``passable`` is everything that is not a
+    wall (for a blueprint it also holds the paper outside the building, which is not
+    free but is no obstacle either: clearances are measured to walls only).
+
+
+    ``image``: decoded raster (uint8/uint16, grey or colour). With ``map_spec`` (or
+    ``style="occupancy"``, then Nav2's default thresholds) free = Nav2 free cells; else a
+    blueprint: walls by stroke width (``wall_min_m``), outside of the building not free.
+    Isolated specks of non-free smaller than ``speck_max_m`` on both sides (scan noise,
+    dots) are made free. Raises PlanError naming ``source`` for blank or black images.
+    """
+    from perception.freespace import blueprint_walls, detect_style, occupancy_free, outside_mask
+
+    if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3:
+        raise PlanError(source, f"image is too small ({'x'.join(map(str, image.shape))})",
+                        "give a real floor plan")
+    if map_spec is None:
+        gray = to_gray(image)
+        lo, hi = int(gray.min()), int(gray.max())
+        if hi - lo < 16:
+            if hi < 128:
+                raise PlanError(source, "image is all black (no free space)",
+                                "check the file, or 'negate' in its map YAML")
+            raise PlanError(source, "image is blank (all white, no walls)",
+                            "give a plan with walls drawn dark on light paper")
+        style = style or detect_style(gray)
+        if style == "occupancy":
+            spec = MapSpec(source, "", m_per_px, (0.0, 0.0, 0.0), **DEFAULT_MAP)
+            free = occupancy_free(occupancy_from_image(gray, spec))
+            passable = None
+        else:
+            passable = ~blueprint_walls(gray, m_per_px, wall_min_m=wall_min_m)
+            free = passable & ~outside_mask(passable, m_per_px)
+    else:
+        style = "occupancy"
+        free = occupancy_free(occupancy_from_image(image, map_spec))
+        passable = None
+    free[0, :] = free[-1, :] = False
+    free[:, 0] = free[:, -1] = False
+    if not free.any():
+        raise PlanError(source, "no free space found in the image",
+                        "check 'negate' and the thresholds of the map YAML, or the drawing's contrast")
+    free = _fill_specks(free, m_per_px, speck_max_m)
+    if passable is None:
+        passable = free
+    else:
+        passable = _fill_specks(passable, m_per_px, speck_max_m) | free
+    return free, passable, style
+
+
+def _fill_specks(free: np.ndarray, m_per_px: float, max_m: float) -> np.ndarray:
+    lim = max_m / m_per_px
+    if lim < 1.5:
+        return free
+    n, lab, st, _ = cv2.connectedComponentsWithStats((~free).astype(np.uint8), connectivity=8)
+    h, w = free.shape
+    x, y, ww, hh = (st[:, i] for i in range(4))
+    small = (ww < lim) & (hh < lim) & (x > 0) & (y > 0) & (x + ww < w) & (y + hh < h)
+    small[0] = False
+    if not small.any():
+        return free
+    return free | small[lab]
+
+
+# ------------------------------------------------------------------------------------------
+# stage 2
+
+def main_region(free: np.ndarray, m_per_px: float, robot_radius_m: float,
+                entrances_px=(), passable: np.ndarray | None = None):
+    """:class:`perception.region.Region` of the free mask: clearance (px, to the nearest
+    non-``passable`` pixel), the walkable robot-centre region (clearance >
+    ``robot_radius_m``) of the component holding the first entrance (else the largest),
+    and the free space connected to it."""
+    from perception.region import clearance, walkable_region
+
+    cl = clearance(passable) if passable is not None else None
+    return walkable_region(free, m_per_px, robot_radius_m, entrances_px=entrances_px, clearance_px=cl)
+
+
+# ------------------------------------------------------------------------------------------
+# stage 3
+
+def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, **kw):
+    """Rooms, corridors and doorways of the free space (bool, rows x cols) by
+    :func:`perception.rooms.segment_spaces`: the annotated doors cut the space where
+    given, else doorways are detected; annotated room label points keep rooms apart and
+    name them. Pixel ``(col, row)``, widths in metres."""
+    from perception.rooms import segment_spaces
+
+    seeds = [(r.name, r.label_px) for r in ann.rooms] or None
+    doors = None
+    if ann.doors:
+        doors = [{"centre_px": d.centre_px, "width_m": d.width_m or 0.9} for d in ann.doors]
+    return segment_spaces(free, m_per_px, room_seeds_px=seeds, doors=doors, **kw)
+
+
+# ------------------------------------------------------------------------------------------
+# stage 4
+
+def centre_lines(walk: np.ndarray, m_per_px: float, *, work_m_per_px: float = 0.1,
+                 spur_factor: float = 1.5):
+    """Medial axis of the walkable corridor space ``walk`` (bool, rows x cols) as
+    ``(node_px (n, 2), node_degree (n,), branches [(polyline px (k, 2), u, v)])`` in
+    full-resolution pixels. Plans finer than ``work_m_per_px`` are thinned on a
+    block-reduced mask (a block is walkable only if all its pixels are), which keeps the
+    centre line inside the walkable space and the cost bounded."""
+    from perception.medial_axis import medial_graph
+    from perception.region import clearance
+
+    f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
+    if f > 1:
+        h, w = walk.shape
+        hc, wc = h // f, w // f
+        small = cv2.resize(walk[:hc * f, :wc * f].astype(np.uint8) * 255, (wc, hc),
+                           interpolation=cv2.INTER_AREA) == 255
+    else:
+        small = walk
+    dc = clearance(small)
+    g = medial_graph(small, dc, dc, spur_factor=spur_factor)
+    off = (f - 1) / 2.0
+    node_px = g.node_px * f + off
+    branches = [(g.polyline(i) * f + off, u, v) for i, (u, v, _) in enumerate(g.branches)]
+    return node_px, g.node_degree, branches
+
+
+# ------------------------------------------------------------------------------------------
+# stage 5
+
+def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region, seg,
+          ann: Annotations, centre, corridor_labels: set[int]) -> PlanModel:
+    """Assemble the :class:`PlanModel`: spaces (S<label>), room nodes, doors on corridor
+    edges, entrances, turnings, junctions and corridor runs (see
+    :func:`perception.topology.build_topology`)."""
+    from scipy import ndimage as ndi
+
+    from perception.topology import DoorIn, RoomIn, build_topology
+
+    s = scale.m_per_px
+    labels = seg.labels.astype(np.int32, copy=False)
+    labs = sorted(int(k) for k in seg.kinds)
+    space_ids = {k: f"S{k}" for k in labs}
+    clear = region.clearance_px
+    area = np.bincount(labels.ravel(), minlength=(max(labs) + 1) if labs else 1)
+    poles = ndi.maximum_position(clear, labels, labs) if labs else []
+    pole_of = {k: (float(p[1]), float(p[0])) for k, p in zip(labs, poles)}
+    objs = ndi.find_objects(labels)
+    ann_room = {}
+    for r in ann.rooms:
+        ri, ci = int(round(r.label_px[1])), int(round(r.label_px[0]))
+        if 0 <= ri < labels.shape[0] and 0 <= ci < labels.shape[1] and labels[ri, ci]:
+            ann_room.setdefault(int(labels[ri, ci]), r)
+    rooms_in, spaces_out = [], {}
+    nroom = 0
+    for k in labs:
+        kind = "corridor" if k in corridor_labels else "room"
+        note = ann_room.get(k)
+        if kind == "room":
+            nroom += 1
+        nm = (seg.names.get(k) if getattr(seg, "names", None) else None) or (note.name if note else None)
+        nm = nm or (f"room {nroom}" if kind == "room" else f"corridor {k}")
+        lp = note.label_px if note is not None else pole_of[k]
+        spaces_out[k] = dict(kind=kind, name=nm, label_px=lp, aliases=note.aliases if note else (),
+                             polygon=_polygon(labels, k, objs[k - 1] if k - 1 < len(objs) else None))
+        if kind == "room":
+            rooms_in.append(RoomIn(k, space_ids[k], nm, lp))
+    # doorways -> DoorIn, named after the nearest annotated door
+    doors_in = []
+    for dw in seg.doorways:
+        note = None
+        if ann.doors:
+            dist = [math.hypot(d.centre_px[0] - dw.centre_px[0], d.centre_px[1] - dw.centre_px[1]) for d in ann.doors]
+            j = int(np.argmin(dist))
+            if dist[j] * s < 1.0:
+                note = ann.doors[j]
+        width = (note.width_m if note is not None and note.width_m else dw.width_px * s)
+        doors_in.append(DoorIn(tuple(map(float, dw.centre_px)), float(width),
+                               (int(dw.spaces[0]), int(dw.spaces[1])),
+                               note.name if note else None, note.tags if note else frozenset()))
+    ents = [(f"EN{i + 1}", e.name, e.px) for i, e in enumerate(ann.entrances)]
+    node_px, node_deg, branches = centre
+    top = build_topology(branches, node_px, node_deg, scale=scale, clearance_px=clear,
+                         free=region.free_main, labels=labels, space_ids=space_ids,
+                         corridor_labels=corridor_labels, doors=doors_in, rooms=rooms_in,
+                         entrances=ents, robot_radius_m=robot_radius_m)
+    sp: dict[str, Space] = {}
+    for k, d in spaces_out.items():
+        sp[space_ids[k]] = Space(space_ids[k], d["kind"], d["name"], k, d["label_px"],
+                                 float(area[k]) * s * s, d["polygon"], tuple(d["aliases"]),
+                                 top.room_nodes.get(k))
+    entrances = {eid: Entrance(eid, nm, px, top.entrance_nodes.get(eid)) for eid, nm, px in ents}
+    return PlanModel(name=name, source=source, shape=tuple(labels.shape), scale=scale,
+                     robot_radius_m=robot_radius_m, nodes=top.nodes, edges=top.edges,
+                     doors=top.doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
+                     junctions=top.junctions, entrances=entrances, labels=labels)
+
+
+def _polygon(labels: np.ndarray, k: int, sl) -> tuple:
+    if sl is None:
+        return ()
+    r0, c0 = sl[0].start, sl[1].start
+    m = (labels[sl] == k).astype(np.uint8)
+    cs, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not cs:
+        return ()
+    c = max(cs, key=cv2.contourArea)
+    c = cv2.approxPolyDP(c, 1.0, True)
+    return tuple((float(p[0][0] + c0), float(p[0][1] + r0)) for p in c)
+
+
+# ------------------------------------------------------------------------------------------
+# entry points
+
+def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any = None, *,
+                   robot_radius_m: float | None = None, style: str | None = None,
+                   map_spec: MapSpec | None = None, origin_m: tuple[float, float] = (0.0, 0.0),
+                   name: str = "plan", source: str = "<array>", work_m_per_px: float = 0.1,
+                   wall_min_m: float = 0.1, **seg_kw) -> PlanModel:
+    """Perceive a decoded raster. ``m_per_px`` (or the annotations' scale) is required;
+    ``annotations``: dict (annotation YAML content), :class:`Annotations` or None;
+    ``robot_radius_m``: default the annotations' or 0.25 m; ``style``: ``blueprint``,
+    ``occupancy`` or None (annotations' or detected); ``map_spec``: Nav2 thresholds."""
+    ann = annotations if isinstance(annotations, Annotations) else parse_annotations(annotations, None)
+    if m_per_px is None:
+        m_per_px = ann.m_per_px
+    if not m_per_px or m_per_px <= 0:
+        raise PlanError(source, "no scale (metres per pixel) is known",
+                        "give a map YAML with 'resolution', or annotations with scale.m_per_px or a measurement")
+    r_m = robot_radius_m if robot_radius_m is not None else (
+        ann.robot_radius_m if ann.robot_radius_m is not None else DEFAULT_ROBOT_RADIUS_M)
+    free, passable, style = free_space(image, m_per_px, style=style or ann.style, map_spec=map_spec,
+                                       source=source, wall_min_m=wall_min_m)
+    region = main_region(free, m_per_px, r_m, [e.px for e in ann.entrances], passable)
+    if not region.walkable.any():
+        raise PlanError(source, f"no free space is wide enough for a robot of radius {r_m} m",
+                        "check the scale, or use a smaller robot radius")
+    seg = spaces(region.free_main, m_per_px, ann, **seg_kw)
+    corridor_labels = {int(k) for k, v in seg.kinds.items() if v == "corridor"}
+    # a space holding an annotated room label is a room, whatever its shape
+    h, w = seg.labels.shape
+    for r in ann.rooms:
+        ci, ri = int(round(r.label_px[0])), int(round(r.label_px[1]))
+        if 0 <= ri < h and 0 <= ci < w:
+            corridor_labels.discard(int(seg.labels[ri, ci]))
+    if corridor_labels:
+        lut = np.zeros(int(seg.labels.max()) + 1, bool)
+        lut[list(corridor_labels)] = True
+        walk = region.walkable & lut[seg.labels]
+        centre = centre_lines(walk, m_per_px, work_m_per_px=work_m_per_px)
+    else:
+        centre = (np.zeros((0, 2)), np.zeros(0, int), [])
+    scale = Scale(float(m_per_px), int(free.shape[0]), (float(origin_m[0]), float(origin_m[1])))
+    return graph(name=name, source=source, scale=scale, robot_radius_m=r_m, region=region, seg=seg,
+                 ann=ann, centre=centre, corridor_labels=corridor_labels)
+
+
+def _merge(base: Annotations, extra: Annotations) -> Annotations:
+    """``extra`` (given by the caller) over ``base`` (from a building YAML)."""
+    out = Annotations(source=extra.source or base.source,
+                      m_per_px=extra.m_per_px or base.m_per_px,
+                      rooms=extra.rooms or base.rooms, doors=extra.doors or base.doors,
+                      entrances=extra.entrances or base.entrances,
+                      robot_radius_m=extra.robot_radius_m if extra.robot_radius_m is not None else base.robot_radius_m,
+                      style=extra.style or base.style, image=extra.image or base.image)
+    return out
+
+
+def perceive(path: str | os.PathLike, annotations: Any = None, *,
+             robot_radius_m: float | None = None, map_yaml: str | os.PathLike | None = None,
+             max_pixels: int = DEFAULT_MAX_PIXELS, name: str | None = None,
+             level: str | None = None, style: str | None = None, **kw) -> PlanModel:
+    """Perceive a plan file.
+
+    ``path``: a raster (PNG, JPG, TIFF, PGM, BMP), a ROS map_server YAML, or an Open-RMF
+    ``*.building.yaml`` (``level`` picks the level, default the first with a drawing).
+    ``annotations``: an annotation YAML path, a building YAML path (scale, doors and
+    places of the level whose drawing is ``path``), a dict, or None. ``map_yaml``: the
+    map_server YAML of a raster map. ``max_pixels``: image size limit. Scale from the map
+    YAML's resolution, else the annotations' scale or measurement; none -> PlanError.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise PlanError(p, "file not found", "check the path")
+    spec: MapSpec | None = None
+    ann = Annotations()
+    if p.suffix.lower() in (".yaml", ".yml"):
+        if p.name.endswith(".building.yaml") or _has_levels(p):
+            img_path, ann = load_building(p, level=level)
+            p_img = Path(img_path)
+        else:
+            spec = load_map_yaml(p)
+            p_img = Path(spec.image)
+    else:
+        p_img = p
+    if map_yaml is not None:
+        spec = load_map_yaml(map_yaml)
+    if annotations is not None:
+        if isinstance(annotations, Annotations):
+            extra = annotations
+        elif isinstance(annotations, dict):
+            extra = parse_annotations(annotations, "annotations")
+        else:
+            extra = load_annotations(annotations, image=str(p_img), level=level)
+        ann = _merge(ann, extra)
+    if spec is not None and not Path(spec.image).exists() and p_img == Path(spec.image):
+        raise PlanError(spec.source, f"its image {spec.image} does not exist", "fix 'image:'")
+    if not p_img.exists():
+        raise PlanError(p_img, "file not found", "check the path")
+    img = read_image(p_img, max_pixels=max_pixels)
+    m_per_px = spec.resolution if spec is not None else ann.m_per_px
+    if not m_per_px:
+        raise PlanError(p_img, "no scale (metres per pixel) is known",
+                        "give a map YAML with 'resolution', or an annotation file with "
+                        "'scale: {m_per_px: ...}' or a 'measurement'")
+    origin = spec.origin[:2] if spec is not None else (0.0, 0.0)
+    return perceive_array(img, m_per_px, ann, robot_radius_m=robot_radius_m, style=style,
+                          map_spec=spec, origin_m=origin, name=name or p_img.stem,
+                          source=str(p_img), **kw)
+
+
+def _has_levels(p: Path) -> bool:
+    try:
+        with open(p, "r", encoding="utf-8", errors="replace") as f:
+            head = f.read(20000)
+    except OSError:
+        return False
+    return "\nlevels:" in head or head.startswith("levels:")

@@ -1,0 +1,827 @@
+"""Stage 5: from the centre-line branches to the cognitive map's nodes and edges.
+
+Input is a :class:`~perception.medial_axis.SkeletonGraph` of the corridors' walkable space
+(in full-resolution pixels), the clearance image, the space labels and the doorways.
+Output: :class:`perception.model` nodes, edges, turnings, junctions, doors, corridors.
+
+* **Turnings**: each branch is simplified with Douglas-Peucker at a tolerance of
+  ``turn_tolerance`` x its median clearance (so pixel zig-zag and scan noise are not
+  turns, at any orientation); simplified vertices closer together than a corridor width
+  are one corner; a corner whose heading changes by at least ``min_turn_deg`` becomes a
+  turning node, placed where the straight stretches before and after it intersect.
+* **Junctions**: skeleton nodes where three or more branches meet; **dead ends**: where
+  one does. A dead-end edge is extended along its last heading to the end wall (stopping
+  half a pixel short), so corridor lengths run wall to wall; the extension is left out
+  of the edge's ``min_clearance_m`` (nobody needs to stand against the end wall).
+* **Doors**: each doorway on a corridor is projected onto the nearest centre-line edge of
+  that corridor; all doors on an edge split it in order, the first piece keeping the
+  edge's id and direction. ``offset_m`` is the distance from the original edge's ``u``;
+  ``side`` is :func:`perception.model.side_of` for walking that edge ``u -> v``. A door
+  between two rooms gets a node at its centre.
+* **Rooms**: a node at the room's label point (annotated, else its pole of
+  inaccessibility), joined to each door node by a ``doorway`` edge (door node -> door
+  centre -> room node; routed around walls inside the room where the straight line is
+  not free). Doorways narrower than the robot get no edge.
+* **Corridors**: maximal runs of corridor edges, continued through two-way nodes and
+  straight on through junctions (``straight_deg``).
+
+Pixels are ``(col, row)`` floats; metres via :class:`perception.model.Scale`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from perception.model import Corridor, Door, Edge, Junction, Node, Scale, Turning, side_of
+
+__all__ = ["DoorIn", "RoomIn", "build_topology", "simplify", "Topology"]
+
+Point = tuple[float, float]
+
+
+@dataclass
+class DoorIn:
+    """A doorway to place: centre pixel, clear width (m), the labels of its two spaces."""
+
+    centre_px: Point
+    width_m: float
+    labels: tuple[int, int]
+    name: str | None = None
+    tags: frozenset[str] = frozenset()
+
+
+@dataclass
+class RoomIn:
+    """A room space to give a node: its label, id, name and label point."""
+
+    label: int
+    space_id: str
+    name: str
+    label_px: Point
+
+
+@dataclass
+class Topology:
+    nodes: dict[str, Node] = field(default_factory=dict)
+    edges: dict[str, Edge] = field(default_factory=dict)
+    doors: dict[str, Door] = field(default_factory=dict)
+    turnings: dict[str, Turning] = field(default_factory=dict)
+    junctions: dict[str, Junction] = field(default_factory=dict)
+    corridors: dict[str, Corridor] = field(default_factory=dict)
+    room_nodes: dict[int, str] = field(default_factory=dict)
+    entrance_nodes: dict[str, str] = field(default_factory=dict)
+
+
+# ------------------------------------------------------------------------------------------
+# geometry helpers (vectorised over polyline vertices)
+
+def simplify(pts: np.ndarray, tol: float) -> np.ndarray:
+    """Douglas-Peucker: indices of the vertices of ``pts`` (k, 2) kept at tolerance ``tol``
+    (same units), ends always kept. Iterative over segments, vectorised over points."""
+    n = len(pts)
+    if n <= 2:
+        return np.arange(n)
+    keep = np.zeros(n, bool)
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        a, b = stack.pop()
+        if b - a < 2:
+            continue
+        seg = pts[b] - pts[a]
+        L = math.hypot(*seg)
+        q = pts[a + 1:b] - pts[a]
+        if L < 1e-9:
+            d = np.hypot(q[:, 0], q[:, 1])
+        else:
+            d = np.abs(q[:, 0] * seg[1] - q[:, 1] * seg[0]) / L
+        i = int(np.argmax(d))
+        if d[i] > tol:
+            m = a + 1 + i
+            keep[m] = True
+            stack.append((a, m))
+            stack.append((m, b))
+    return np.flatnonzero(keep)
+
+
+def _cum(pts: np.ndarray) -> np.ndarray:
+    return np.r_[0.0, np.cumsum(np.hypot(*np.diff(pts, axis=0).T))] if len(pts) > 1 else np.zeros(1)
+
+
+def _project(pts: np.ndarray, p: Point) -> tuple[float, float, int, np.ndarray]:
+    """(distance, arc position, segment index, foot point) of ``p`` on polyline ``pts``."""
+    a = pts[:-1]
+    d = pts[1:] - a
+    L2 = (d ** 2).sum(axis=1)
+    t = np.where(L2 > 0, ((p[0] - a[:, 0]) * d[:, 0] + (p[1] - a[:, 1]) * d[:, 1]) / np.maximum(L2, 1e-12), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    foot = a + d * t[:, None]
+    dist = np.hypot(foot[:, 0] - p[0], foot[:, 1] - p[1])
+    i = int(np.argmin(dist))
+    cum = _cum(pts)
+    return float(dist[i]), float(cum[i] + t[i] * math.sqrt(L2[i])), i, foot[i]
+
+
+def _cut(pts: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split polyline at arc length ``s``: (first part, second part, cut point)."""
+    cum = _cum(pts)
+    s = float(np.clip(s, 0.0, cum[-1]))
+    i = int(np.searchsorted(cum, s, side="right") - 1)
+    i = min(max(i, 0), len(pts) - 2)
+    seg = cum[i + 1] - cum[i]
+    t = (s - cum[i]) / seg if seg > 0 else 0.0
+    q = pts[i] + (pts[i + 1] - pts[i]) * t
+    first = np.vstack([pts[:i + 1], q[None]])
+    second = np.vstack([q[None], pts[i + 1:]])
+    return first, second, q
+
+
+def _point_at(pts: np.ndarray, s: float) -> np.ndarray:
+    return _cut(pts, s)[2]
+
+
+def _sample(image: np.ndarray, pts: np.ndarray, step: float = 0.5) -> np.ndarray:
+    """Values of ``image`` along polyline ``pts`` every ``step`` pixels (nearest pixel)."""
+    if len(pts) == 1:
+        q = pts
+    else:
+        cum = _cum(pts)
+        s = np.arange(0.0, cum[-1] + 1e-9, step)
+        s = np.r_[s, cum[-1]]
+        q = np.stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])], axis=1)
+    h, w = image.shape[:2]
+    r = np.clip(np.rint(q[:, 1]).astype(int), 0, h - 1)
+    c = np.clip(np.rint(q[:, 0]).astype(int), 0, w - 1)
+    return image[r, c]
+
+
+def _line_intersection(p0, d0, p1, d1) -> np.ndarray | None:
+    m = np.array([[d0[0], -d1[0]], [d0[1], -d1[1]]], float)
+    if abs(np.linalg.det(m)) < 1e-6:
+        return None
+    t = np.linalg.solve(m, np.asarray(p1, float) - np.asarray(p0, float))
+    return np.asarray(p0, float) + t[0] * np.asarray(d0, float)
+
+
+# ------------------------------------------------------------------------------------------
+
+class _Builder:
+    """Accumulates nodes and edges (pixel polylines) before they become model records."""
+
+    def __init__(self, scale: Scale, clearance_px: np.ndarray, free: np.ndarray,
+                 labels: np.ndarray, space_ids: dict[int, str]):
+        self.scale = scale
+        self.s = scale.m_per_px
+        self.clear = clearance_px
+        self.free = free
+        self.labels = labels
+        self.space_ids = space_ids
+        self.nodes: dict[str, dict] = {}
+        self.edges: dict[str, dict] = {}
+        self._n = 0
+        self._e = 0
+
+    def node(self, kind: str, px, name=None, space=None) -> str:
+        self._n += 1
+        nid = f"N{self._n}"
+        self.nodes[nid] = {"kind": kind, "px": (float(px[0]), float(px[1])), "name": name, "space": space}
+        return nid
+
+    def edge(self, u: str, v: str, pts: np.ndarray, kind: str = "corridor",
+             eid: str | None = None, tags=frozenset()) -> str:
+        if eid is None:
+            self._e += 1
+            eid = f"E{self._e}"
+        pts = np.asarray(pts, float)
+        pts[0] = self.nodes[u]["px"]
+        pts[-1] = self.nodes[v]["px"]
+        # cap_u / cap_v: length (px) of an end-wall cap at that end, left out of clearance
+        self.edges[eid] = {"u": u, "v": v, "pts": pts, "kind": kind, "cap_u": 0.0, "cap_v": 0.0,
+                           "tags": tags}
+        return eid
+
+    def incident(self) -> dict[str, list[str]]:
+        inc: dict[str, list[str]] = {n: [] for n in self.nodes}
+        for eid, e in self.edges.items():
+            inc[e["u"]].append(eid)
+            inc[e["v"]].append(eid)
+        return inc
+
+    def split(self, eid: str, cuts: list[tuple[float, str]]) -> list[str]:
+        """Split edge ``eid`` at arc lengths ``cuts`` [(s, node id)], in order; the first
+        piece keeps ``eid``. Returns the piece ids in order u -> v."""
+        e = self.edges[eid]
+        pts = e["pts"]
+        total = _cum(pts)[-1]
+        pieces = []
+        prev_node, prev_s, rest = e["u"], 0.0, pts
+        for s, nid in sorted(cuts):
+            first, rest, _ = _cut(rest, s - prev_s)
+            pieces.append((prev_node, nid, first))
+            prev_node, prev_s = nid, s
+        pieces.append((prev_node, e["v"], rest))
+        ids = []
+        for k, (u, v, p) in enumerate(pieces):
+            ids.append(self.edge(u, v, p, e["kind"], eid if k == 0 else None, e["tags"]))
+        # the wall caps stay with the pieces at their ends
+        self.edges[ids[0]]["cap_u"] = e["cap_u"]
+        self.edges[ids[-1]]["cap_v"] = e["cap_v"]
+        _ = total
+        return ids
+
+    def clearance_at(self, p) -> float:
+        h, w = self.clear.shape
+        r = min(max(int(round(p[1])), 0), h - 1)
+        c = min(max(int(round(p[0])), 0), w - 1)
+        return float(self.clear[r, c])
+
+    def space_of_edge(self, pts: np.ndarray) -> int:
+        lab = _sample(self.labels, pts, 1.0)
+        lab = lab[lab > 0]
+        return int(np.bincount(lab).argmax()) if lab.size else 0
+
+
+def _fit_line(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    m = p.mean(axis=0)
+    _, _, vt = np.linalg.svd(p - m, full_matrices=False)
+    return m, vt[0]
+
+
+def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
+                     clearance_px: np.ndarray, free: np.ndarray):
+    """Move each junction to where its branches' straight stretches meet (least squares
+    over lines fitted to each branch from 1.5 to 3.5 clearances out), and let the branches
+    run straight into it. The medial axis itself bends into the wider crossing area (a
+    T's centre lines meet a quarter width off the crossing), which this undoes. A move
+    is kept only when short (< 1.5 clearances) and free of walls."""
+    node_px = np.asarray(node_px, float).copy()
+    branches = [(np.asarray(p, float).copy(), u, v) for p, u, v in branches]
+    h, w = clearance_px.shape
+    for j in np.flatnonzero(np.asarray(node_degree) >= 3):
+        pj = node_px[j]
+        cj = float(clearance_px[min(max(int(round(pj[1])), 0), h - 1), min(max(int(round(pj[0])), 0), w - 1)])
+        if cj < 2.0:
+            continue
+        lines, ends = [], []
+        for bi, (p, u, v) in enumerate(branches):
+            for end in ("u", "v"):
+                if (u if end == "u" else v) != j:
+                    continue
+                q = p if end == "u" else p[::-1]
+                cum = _cum(q)
+                a0, a1 = 1.5 * cj, 3.5 * cj
+                ends.append((bi, end))
+                if cum[-1] < a1:
+                    continue
+                sel = q[(cum >= a0) & (cum <= a1)]
+                if len(sel) >= 3:
+                    lines.append(_fit_line(sel))
+        if len(lines) < 2:
+            continue
+        A = np.zeros((2, 2))
+        rhs = np.zeros(2)
+        for m, d in lines:
+            P = np.eye(2) - np.outer(d, d)
+            A += P
+            rhs += P @ m
+        if abs(np.linalg.det(A)) < 1e-3:
+            continue
+        x = np.linalg.solve(A, rhs)
+        if np.hypot(*(x - pj)) > 1.5 * cj:
+            continue
+        new = []
+        ok = True
+        for bi, end in ends:
+            p, u, v = branches[bi]
+            q = p if end == "u" else p[::-1]
+            far = np.hypot(q[:, 0] - x[0], q[:, 1] - x[1]) >= cj
+            far[-1] = True
+            k = int(np.argmax(far))
+            q2 = np.vstack([x[None], q[k:]])
+            if not _sample(free, q2[:2]).all():
+                ok = False
+                break
+            new.append((bi, end, q2))
+        if not ok:
+            continue
+        node_px[j] = x
+        for bi, end, q2 in new:
+            p, u, v = branches[bi]
+            if u == v == j:
+                continue
+            branches[bi] = (q2 if end == "u" else q2[::-1], u, v)
+    return branches, node_px
+
+
+def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.ndarray,
+                   node_degree: np.ndarray, *, scale: Scale, clearance_px: np.ndarray,
+                   free: np.ndarray, labels: np.ndarray, space_ids: dict[int, str],
+                   corridor_labels: set[int], doors: Sequence[DoorIn], rooms: Sequence[RoomIn],
+                   entrances: Sequence[tuple[str, str, Point]] = (), robot_radius_m: float = 0.0,
+                   turn_tolerance: float = 0.5, min_turn_deg: float = 15.0,
+                   straight_deg: float = 35.0) -> Topology:
+    """Build the model graph (see module doc).
+
+    ``branches``: ``(polyline px (k, 2) float from node u to node v, u, v)`` in full-resolution
+    pixels; ``node_px`` (n, 2); ``node_degree`` (n,). ``clearance_px``: free-space distance
+    transform (px); ``free``: bool free mask (walls False); ``labels``: int32 space labels;
+    ``space_ids``: label -> space id; ``corridor_labels``: labels of corridor spaces.
+    ``entrances``: ``(entrance id, name, px)``. ``robot_radius_m``: doorways narrower than
+    the robot get no edge.
+    """
+    b = _Builder(scale, clearance_px, free, labels, space_ids)
+    s = scale.m_per_px
+    branches, node_px = refine_junctions(branches, node_px, node_degree, clearance_px, free)
+    sk_node: dict[int, str] = {}
+    for i, deg in enumerate(node_degree):
+        kind = "junction" if deg >= 3 else ("dead_end" if deg <= 1 else "waypoint")
+        sk_node[i] = b.node(kind, node_px[i])
+
+    turning_info: dict[str, float] = {}
+    r_px = robot_radius_m / s
+    for pts, u, v in branches:
+        pts = np.asarray(pts, float)
+        nu, nv = sk_node[u], sk_node[v]
+        cl = _sample(clearance_px, pts, 1.0)
+        half = float(np.median(cl)) if cl.size else 1.0
+        # --- the centre line as straight stretches: Douglas-Peucker at a tolerance tied to
+        # the corridor's half width, so pixel zig-zag, scan noise and the dents of door
+        # openings vanish; tighter if straightening would cut closer to a wall than the
+        # robot may go
+        floor_cl = min(float(cl.min()) if cl.size else 0.0, r_px + 0.5) - 0.5
+        keep = np.arange(len(pts))
+        for tol in (max(1.0, turn_tolerance * half), max(1.0, 0.25 * half), 0.0):
+            keep = simplify(pts, tol) if tol > 0 else np.arange(len(pts))
+            ps = pts[keep]
+            if tol == 0.0 or float(_sample(clearance_px, ps, 0.5).min()) >= floor_cl:
+                break
+        raw = pts
+        # --- a dead end's last stretch bent off the corridor's line (the medial axis tip
+        # drawn toward a door or an opening near the end wall) is not a corner: drop it,
+        # the cap below continues the corridor's line to the wall
+        for end in ("v", "u"):
+            nid = nv if end == "v" else nu
+            if b.nodes[nid]["kind"] != "dead_end" or u == v:
+                continue
+            k = keep if end == "v" else keep[::-1]
+            while len(k) >= 3:
+                q = raw[k[-3:]]
+                last = math.hypot(*(q[2] - q[1]))
+                d0, d1 = q[1] - q[0], q[2] - q[1]
+                ang = abs(math.degrees(math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0 @ d1)))
+                if last < 3.0 * half and ang >= min_turn_deg:
+                    k = k[:-1]
+                else:
+                    break
+            keep = k if end == "v" else k[::-1]
+        corner_pts = _corners(raw, keep, half, min_turn_deg)
+        pts = raw[keep]
+        # --- dead-end caps: extend to the end wall
+        caps = {"u": 0.0, "v": 0.0}
+        for end in ("v", "u"):
+            nid = nv if end == "v" else nu
+            if b.nodes[nid]["kind"] != "dead_end" or (u == v):
+                continue
+            ext = _extend_to_wall(pts if end == "v" else pts[::-1], free, clearance_px)
+            if ext is None:
+                continue
+            if end == "v":
+                pts = np.vstack([pts, ext[None]])
+            else:
+                pts = np.vstack([ext[None], pts])
+            b.nodes[nid]["px"] = (float(ext[0]), float(ext[1]))
+            caps[end] = float(np.hypot(*(ext - (pts[-2] if end == "v" else pts[1]))))
+        # --- turnings: corners of the straightened line, cut at their foot on it
+        cuts = []
+        for px, ang in corner_pts:
+            _, s_at, _, _ = _project(pts, (float(px[0]), float(px[1])))
+            tid = b.node("turning", px)
+            turning_info[tid] = ang
+            cuts.append((s_at, tid))
+        eid = b.edge(nu, nv, pts)
+        b.edges[eid]["cap_u"], b.edges[eid]["cap_v"] = caps["u"], caps["v"]
+        if cuts:
+            # cut at the corner's foot on the centre line; the turning node itself sits
+            # where the straight stretches intersect (the corridor's corner)
+            b.split(eid, cuts)
+
+    # --- doors
+    inc = b.incident()
+    corridor_edges = [eid for eid, e in b.edges.items() if e["kind"] == "corridor"]
+    edge_space = {eid: b.space_of_edge(b.edges[eid]["pts"]) for eid in corridor_edges}
+    door_recs: list[dict] = []
+    per_edge: dict[str, list] = {}
+    for k, d in enumerate(doors):
+        did = f"D{k + 1}"
+        la, lb = d.labels
+        corr = [x for x in (la, lb) if x in corridor_labels]
+        rec = {"id": did, "door": d, "corr": corr[0] if corr else None, "node": None,
+               "edge": None, "offset": None, "side": None}
+        if rec["corr"] is not None:
+            best = None
+            for eid in corridor_edges:
+                if edge_space[eid] not in (la, lb) and edge_space[eid] not in corridor_labels:
+                    continue
+                pts = b.edges[eid]["pts"]
+                dist, at, seg, foot = _project(pts, d.centre_px)
+                pref = 0 if edge_space[eid] == rec["corr"] else 1
+                key = (pref, dist)
+                if best is None or key < best[0]:
+                    best = (key, eid, at, seg, foot)
+            if best is not None:
+                _, eid, at, seg, foot = best
+                pts = b.edges[eid]["pts"]
+                side = side_of(tuple(pts[seg]), tuple(pts[seg + 1]), d.centre_px)
+                rec.update(edge=eid, offset=at, side=side, foot=foot)
+                per_edge.setdefault(eid, []).append(rec)
+        door_recs.append(rec)
+    for eid, recs in per_edge.items():
+        cuts = []
+        total = _cum(b.edges[eid]["pts"])[-1]
+        for rec in recs:
+            # keep a door node off the edge's end nodes (a door at a dead end stays inside)
+            at = min(max(rec["offset"], 1e-3), total - 1e-3)
+            nid = b.node("door", rec["foot"], rec["door"].name,
+                         space_ids.get(edge_space[eid]))
+            rec["node"] = nid
+            cuts.append((at, nid))
+        b.split(eid, cuts)
+    # doors between rooms (or with no corridor edge): a node at the door centre
+    for rec in door_recs:
+        if rec["node"] is None:
+            d = rec["door"]
+            sp = space_ids.get(d.labels[0])
+            rec["node"] = b.node("door", d.centre_px, d.name, sp)
+
+    # --- rooms and doorway edges
+    room_node: dict[int, str] = {}
+    for r in rooms:
+        room_node[r.label] = b.node("room", r.label_px, r.name, r.space_id)
+    r_px = robot_radius_m / s
+    for rec in door_recs:
+        d = rec["door"]
+        if d.width_m / 2 < robot_radius_m:
+            continue
+        for lab in d.labels:
+            if lab in room_node and lab != rec["corr"]:
+                dn = rec["node"]
+                pts = _doorway_path(b.nodes[dn]["px"], d.centre_px, b.nodes[room_node[lab]]["px"],
+                                    free, labels, lab, clearance_px, r_px)
+                if pts is not None:
+                    b.edge(dn, room_node[lab], pts, kind="doorway", tags=d.tags)
+            if d.labels[0] == d.labels[1]:
+                break
+
+    # --- entrances
+    ent_nodes: dict[str, str] = {}
+    inc = b.incident()
+    for ent_id, name, px in entrances:
+        lab = _label_near(labels, px)
+        if lab in room_node and lab not in corridor_labels:
+            nid = b.node("entrance", px, name, space_ids.get(lab))
+            pts = _doorway_path(px, px, b.nodes[room_node[lab]]["px"], free, labels, lab, clearance_px, 0.0)
+            if pts is not None:
+                b.edge(nid, room_node[lab], pts, kind="room")
+            ent_nodes[ent_id] = nid
+            continue
+        best = None
+        for eid, e in b.edges.items():
+            if e["kind"] != "corridor":
+                continue
+            dist, at, seg, foot = _project(e["pts"], px)
+            if best is None or dist < best[0]:
+                best = (dist, eid, at, foot)
+        if best is None:
+            continue
+        dist, eid, at, foot = best
+        e = b.edges[eid]
+        total = _cum(e["pts"])[-1]
+        # an entrance at a corridor's dead end (an opening in the end wall): the centre
+        # line stops at the entrance, the stub beyond it (into the opening) is dropped
+        reach = max(1.0 / s, 2.0 * b.clearance_at(foot))
+        done = False
+        for end, to_end in (("u", at), ("v", total - at)):
+            nd = e[end]
+            if b.nodes[nd]["kind"] in ("dead_end", "waypoint") and to_end <= reach:
+                first, second, q = _cut(e["pts"], at)
+                e["pts"] = second if end == "u" else first
+                b.nodes[nd].update(kind="entrance", name=name, px=(float(q[0]), float(q[1])))
+                # what is left of the end-wall cap stays out of the clearance: an entrance
+                # drawn at the end wall is where one comes in, not a place to pass by it
+                e["cap_" + end] = max(0.0, e["cap_" + end] - to_end)
+                ent_nodes[ent_id] = nd
+                done = True
+                break
+        if done:
+            continue
+        nid = b.node("entrance", foot, name, space_ids.get(b.space_of_edge(b.edges[eid]["pts"])))
+        b.split(eid, [(min(max(at, 1e-3), total - 1e-3), nid)])
+        ent_nodes[ent_id] = nid
+
+    return _finish(b, door_recs, room_node, ent_nodes, turning_info, corridor_labels,
+                   straight_deg, robot_radius_m)
+
+
+def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float):
+    """Corners of the simplified polyline ``raw[keep]``: [(corner px, angle)]. Simplified
+    vertices within a corridor width of each other are one corner. The corner point is
+    where lines fitted to the raw centre line before and after it intersect (away from the
+    rounded medial axis at the corner itself)."""
+    if len(keep) < 3:
+        return []
+    cum = _cum(raw)
+    v = raw[keep]
+    sv = cum[keep]
+    merge = 2.0 * max(half, 1.0)
+    groups: list[list[int]] = []
+    for i in range(1, len(keep) - 1):
+        if groups and sv[i] - sv[groups[-1][-1]] < merge:
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    out = []
+    for g in groups:
+        a, z = g[0] - 1, g[-1] + 1
+        d0 = v[g[0]] - v[a]
+        d1 = v[z] - v[g[-1]]
+        ang = math.degrees(math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0[0] * d1[0] + d0[1] * d1[1]))
+        if abs(ang) < min_turn_deg:
+            continue
+        lines = []
+        for lo, hi, d in ((sv[a], sv[g[0]] - 1.5 * half, d0), (sv[g[-1]] + 1.5 * half, sv[z], d1)):
+            sel = raw[(cum >= lo) & (cum <= hi)]
+            if len(sel) >= 3 and hi - lo >= 2.0:
+                lines.append(_fit_line(sel))
+            else:
+                lines.append((v[a] if d is d0 else v[z], d / max(np.hypot(*d), 1e-9)))
+        p = _line_intersection(lines[0][0], lines[0][1], lines[1][0], lines[1][1])
+        mid = _point_at(raw, 0.5 * (sv[g[0]] + sv[g[-1]]))
+        if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0):
+            p = mid
+        out.append((p, ang))
+    return out
+
+
+def _extend_to_wall(pts: np.ndarray, free: np.ndarray, clear: np.ndarray) -> np.ndarray | None:
+    """The point where the polyline's last heading meets the wall (half a pixel short), at
+    most 2.5 clearances away; None if the tip is not a clean dead end."""
+    tip = pts[-1]
+    h, w = free.shape
+    c_tip = float(clear[min(max(int(round(tip[1])), 0), h - 1), min(max(int(round(tip[0])), 0), w - 1)])
+    if c_tip <= 1.0:
+        return None
+    cum = _cum(pts)
+    # heading of the last straight stretch (the line is already simplified)
+    back = pts[-2] if len(pts) >= 2 and cum[-1] - cum[-2] >= c_tip else \
+        _point_at(pts, max(0.0, cum[-1] - max(4.0, 3.0 * c_tip)))
+    d = tip - back
+    n = math.hypot(*d)
+    if n < 1e-6:
+        return None
+    d = d / n
+    steps = np.arange(0.5, 2.5 * c_tip + 0.5, 0.5)
+    q = tip[None] + steps[:, None] * d[None]
+    r = np.rint(q[:, 1]).astype(int)
+    c = np.rint(q[:, 0]).astype(int)
+    inside = (r >= 0) & (r < h) & (c >= 0) & (c < w)
+    ok = np.zeros(len(q), bool)
+    ok[inside] = free[r[inside], c[inside]]
+    bad = np.flatnonzero(~ok)
+    last = (bad[0] if bad.size else len(q)) - 1
+    if last < 0:
+        return None
+    return q[last]
+
+
+def _label_near(labels: np.ndarray, px: Point, reach: int = 10) -> int:
+    h, w = labels.shape
+    r, c = int(round(px[1])), int(round(px[0]))
+    r0, r1, c0, c1 = max(0, r - reach), min(h, r + reach + 1), max(0, c - reach), min(w, c + reach + 1)
+    if r0 >= r1 or c0 >= c1:
+        return 0
+    win = labels[r0:r1, c0:c1]
+    rr, cc = np.nonzero(win)
+    if rr.size == 0:
+        return 0
+    k = int(np.argmin((rr + r0 - r) ** 2 + (cc + c0 - c) ** 2))
+    return int(win[rr[k], cc[k]])
+
+
+def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarray,
+                  labels: np.ndarray, room_label: int, clear: np.ndarray, r_px: float) -> np.ndarray | None:
+    """Polyline door node -> door centre -> room node inside free space; when the straight
+    line from the door into the room is blocked, a clearance-weighted shortest path over
+    the room's pixels (scipy Dijkstra on the room's bounding box)."""
+    head = np.array([node_px, door_px], float)
+    if np.hypot(*(head[1] - head[0])) < 1e-6:
+        head = head[:1]
+    straight = np.array([door_px, room_px], float)
+    if _sample(free, straight).all():
+        return np.vstack([head, straight[1:]])
+    path = _room_route(door_px, room_px, free, labels, room_label, clear)
+    if path is None:
+        return None
+    return np.vstack([head, path[1:]])
+
+
+def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: int,
+                clear: np.ndarray, step_px: int | None = None) -> np.ndarray | None:
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    rr, cc = np.nonzero(labels == lab) if labels.size <= 4_000_000 else _bbox_nonzero(labels, lab, a, z)
+    if rr.size == 0:
+        return None
+    r0, r1 = min(rr.min(), int(a[1]), int(z[1])) - 2, max(rr.max(), int(a[1]), int(z[1])) + 3
+    c0, c1 = min(cc.min(), int(a[0]), int(z[0])) - 2, max(cc.max(), int(a[0]), int(z[0])) + 3
+    h, w = free.shape
+    r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, h), min(c1, w)
+    # coarse grid so a big room stays cheap
+    f = max(1, int(math.ceil(math.sqrt((r1 - r0) * (c1 - c0) / 40000.0))))
+    sub_free = free[r0:r1:f, c0:c1:f]
+    sub_cl = clear[r0:r1:f, c0:c1:f]
+    H, W = sub_free.shape
+    idx = np.arange(H * W).reshape(H, W)
+    ia, ib, wt = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a_ = idx[max(0, -dr):H - max(0, dr), max(0, -dc):W - max(0, dc)]
+        b_ = idx[max(0, dr):, max(0, dc):][:a_.shape[0], :a_.shape[1]] if dc >= 0 else \
+            idx[dr:, :W + dc][:a_.shape[0], :a_.shape[1]]
+        if dc < 0:
+            a_ = idx[:H - dr, -dc:]
+            b_ = idx[dr:, :W + dc]
+        ok = sub_free.ravel()[a_.ravel()] & sub_free.ravel()[b_.ravel()]
+        L = math.hypot(dr, dc)
+        cl = np.minimum(sub_cl.ravel()[a_.ravel()], sub_cl.ravel()[b_.ravel()])
+        ia.append(a_.ravel()[ok])
+        ib.append(b_.ravel()[ok])
+        wt.append(L * (1.0 + 4.0 / np.maximum(cl[ok], 0.5)))
+    ia, ib, wt = np.concatenate(ia), np.concatenate(ib), np.concatenate(wt)
+    g = coo_matrix((wt, (ia, ib)), shape=(H * W, H * W)).tocsr()
+
+    def cell(p):
+        r = min(max(int(round((p[1] - r0) / f)), 0), H - 1)
+        c = min(max(int(round((p[0] - c0) / f)), 0), W - 1)
+        return r * W + c
+
+    s_, t_ = cell(a), cell(z)
+    dist, pred = dijkstra(g, directed=False, indices=s_, return_predecessors=True)
+    if not np.isfinite(dist[t_]):
+        return None
+    seq = [t_]
+    while seq[-1] != s_:
+        seq.append(int(pred[seq[-1]]))
+    seq = np.array(seq[::-1])
+    pts = np.stack([seq % W * f + c0, seq // W * f + r0], axis=1).astype(float)
+    pts = np.vstack([np.asarray(a, float)[None], pts, np.asarray(z, float)[None]])
+    keep = simplify(pts, 0.5)
+    out = pts[keep]
+    return out if _sample(free, out).all() else pts
+
+
+def _bbox_nonzero(labels, lab, a, z):
+    return np.nonzero(labels == lab)
+
+
+def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor_labels,
+            straight_deg, robot_radius_m) -> Topology:
+    sc, s = b.scale, b.s
+    top = Topology()
+    for nid, n in b.nodes.items():
+        cl = max(0.0, (b.clearance_at(n["px"]) - 0.5) * s)
+        top.nodes[nid] = Node(nid, n["kind"], n["px"], sc.to_m(n["px"]), cl, n["name"], n["space"])
+    for eid, e in b.edges.items():
+        pts = e["pts"]
+        cl = _sample(b.clear, pts, 0.5)
+        if e["cap_u"] or e["cap_v"]:
+            # leave the end-wall caps out of the edge's clearance
+            total = _cum(pts)[-1]
+            ss = np.r_[np.arange(0.0, total + 1e-9, 0.5), total]
+            inner = cl[(ss >= e["cap_u"] - 1e-6) & (ss <= total - e["cap_v"] + 1e-6)]
+            # an edge that is all cap (a door right at a dead end): its open end counts
+            cl = inner if inner.size else cl[:1] if e["cap_v"] else cl[-1:]
+        min_cl = max(0.0, (float(cl.min()) - 0.5) * s) if cl.size else 0.0
+        length = float(_cum(pts)[-1]) * s
+        top.edges[eid] = Edge(eid, e["u"], e["v"], length, min_cl,
+                              tuple((float(p[0]), float(p[1])) for p in pts), e["kind"],
+                              None, frozenset(e["tags"]))
+    inc: dict[str, list[str]] = {n: [] for n in top.nodes}
+    for eid, e in top.edges.items():
+        inc[e.u].append(eid)
+        inc[e.v].append(eid)
+    # junctions: degree over corridor edges
+    for nid, n in top.nodes.items():
+        if n.kind == "junction":
+            deg = sum(1 for e in inc[nid] if top.edges[e].kind == "corridor")
+            top.junctions[nid] = Junction(nid, deg)
+    # turnings: walking in along the edge that ends at the node, out along the one that starts
+    for tid, ang in turning_info.items():
+        ins = [e for e in inc[tid] if top.edges[e].v == tid and top.edges[e].kind == "corridor"]
+        outs = [e for e in inc[tid] if top.edges[e].u == tid and top.edges[e].kind == "corridor"]
+        if ins and outs:
+            a, z = top.edges[ins[0]].u, top.edges[outs[0]].v
+            top.turnings[tid] = Turning(tid, round(float(ang), 2), (a, z))
+    # doors
+    for rec in door_recs:
+        d = rec["door"]
+        sp = [b.space_ids.get(x) for x in d.labels]
+        if rec["corr"] is not None and d.labels[0] != rec["corr"]:
+            sp = sp[::-1]
+        off = rec["offset"] * s if rec["offset"] is not None else None
+        top.doors[rec["id"]] = Door(rec["id"], d.centre_px, sc.to_m(d.centre_px), float(d.width_m),
+                                    (sp[0], sp[1]), rec["node"], rec["edge"], off, rec["side"],
+                                    d.name, frozenset(d.tags))
+    top.room_nodes = room_node
+    top.entrance_nodes = ent_nodes
+    _corridor_runs(top, b, corridor_labels, straight_deg)
+    return top
+
+
+def _heading(pts: tuple, at_start: bool, reach: float) -> np.ndarray:
+    """Unit heading leaving the polyline's start (or arriving at its end), averaged over
+    ``reach`` pixels."""
+    p = np.asarray(pts, float)
+    if not at_start:
+        p = p[::-1]
+    cum = _cum(p)
+    q = _point_at(p, min(reach, cum[-1]))
+    d = q - p[0]
+    n = math.hypot(*d)
+    return d / n if n > 0 else np.array([1.0, 0.0])
+
+
+def _corridor_runs(top: Topology, b: _Builder, corridor_labels, straight_deg) -> None:
+    """Chain corridor edges into corridor runs and set ``Edge.corridor``."""
+    cor_edges = [eid for eid, e in top.edges.items() if e.kind == "corridor"]
+    inc: dict[str, list[str]] = {}
+    for eid in cor_edges:
+        e = top.edges[eid]
+        inc.setdefault(e.u, []).append(eid)
+        inc.setdefault(e.v, []).append(eid)
+    # at every node pair the incident corridor edges that continue each other
+    nxt: dict[tuple[str, str], str] = {}
+    for nid, es in inc.items():
+        if len(es) == 2:
+            nxt[(nid, es[0])] = es[1]
+            nxt[(nid, es[1])] = es[0]
+        elif len(es) >= 3:
+            n_px = np.asarray(top.nodes[nid].px)
+            reach = max(4.0, 3.0 * (top.nodes[nid].clearance_m / b.s + 0.5))
+            heads = {}
+            for eid in es:
+                e = top.edges[eid]
+                heads[eid] = _heading(e.polyline_px, e.u == nid, reach)
+            pairs = []
+            for i in range(len(es)):
+                for j in range(i + 1, len(es)):
+                    # walking in along es[i] means heading -heads[i]; out along heads[j]
+                    a = -heads[es[i]]
+                    z = heads[es[j]]
+                    ang = abs(math.degrees(math.atan2(a[0] * z[1] - a[1] * z[0], a @ z)))
+                    pairs.append((ang, es[i], es[j]))
+            used = set()
+            for ang, x, y in sorted(pairs):
+                if ang > straight_deg or x in used or y in used:
+                    continue
+                used |= {x, y}
+                nxt[(nid, x)] = y
+                nxt[(nid, y)] = x
+            _ = n_px
+    seen: set[str] = set()
+    k = 0
+    for eid in cor_edges:
+        if eid in seen:
+            continue
+        # walk back to the start of the chain
+        chain = [eid]
+        seen.add(eid)
+        for direction in (0, 1):
+            cur = eid
+            node = top.edges[eid].u if direction == 0 else top.edges[eid].v
+            while True:
+                nx = nxt.get((node, cur))
+                if nx is None or nx in seen:
+                    break
+                seen.add(nx)
+                chain.insert(0, nx) if direction == 0 else chain.append(nx)
+                e = top.edges[nx]
+                node = e.u if e.v == node else e.v
+                cur = nx
+        k += 1
+        cid = f"C{k}"
+        length = sum(top.edges[x].length_m for x in chain)
+        cls = []
+        for x in chain:
+            cls.append(_sample(b.clear, np.asarray(top.edges[x].polyline_px), 1.0))
+        allc = np.concatenate(cls)
+        width = 2.0 * max(0.0, (float(np.median(allc)) - 0.5) * b.s) if allc.size else 0.0
+        lab = b.space_of_edge(np.vstack([np.asarray(top.edges[x].polyline_px) for x in chain]))
+        top.corridors[cid] = Corridor(cid, tuple(chain), length, width, b.space_ids.get(lab))
+        for x in chain:
+            e = top.edges[x]
+            top.edges[x] = Edge(e.id, e.u, e.v, e.length_m, e.min_clearance_m, e.polyline_px,
+                                e.kind, cid, e.tags)
