@@ -1,9 +1,9 @@
 """The knowledge base: the cognitive map of every plan, its routes and their reasons, in SQL.
 
-SQLAlchemy 2.0 models (one class a table, listed in ``docs/knowledge-base.md``) over any
-SQLAlchemy URL; by default the SQLite file ``./knowledge.db`` (or ``$COGMAP_DB``). The
-schema is versioned by :mod:`kbs.migrations`: opening an older knowledge base upgrades it
-in place, in one transaction.
+SQLAlchemy 2.0 models (:mod:`kbs.models`, one class a table, listed in
+``docs/knowledge-base.md``) over any SQLAlchemy URL; by default the SQLite file
+``./knowledge.db`` (or ``$COGMAP_DB``). The schema is versioned by :mod:`kbs.migrations`:
+opening an older knowledge base upgrades it in place, in one transaction.
 
 Guarantees the CLI relies on:
 
@@ -16,13 +16,14 @@ Guarantees the CLI relies on:
   SQLite runs in WAL mode, so readers are not blocked while a rebuild writes.
 * Every value reaches SQL as a bound parameter: names with quotes, ``;`` or ``%`` are data.
 
+Writes go through SQLAlchemy Core on the models' tables. Reads are plain SQL with named
+parameters, run by the standard library's ``sqlite3`` for a SQLite file (so answering a
+question never imports SQLAlchemy, OpenCV, scipy or experta and ``cogmap ask`` stays fast)
+and by SQLAlchemy for any other URL.
+
 Coordinates as in :mod:`perception.model`: ``col``/``row`` pixels (origin top-left),
 ``x``/``y`` map metres (y up). Lengths in metres, angles in degrees (positive right).
 Lists (polylines, node sequences, tags, matched facts) are stored as JSON text.
-
-This module imports only the standard library, SQLAlchemy, :mod:`perception.model`,
-:mod:`kbs.answer`, :mod:`kbs.names` and :mod:`kbs.migrations` (numpy only inside the
-label-image helpers), never perception's pipeline, OpenCV, scipy or experta.
 """
 
 from __future__ import annotations
@@ -31,16 +32,15 @@ import datetime as _dt
 import difflib
 import json
 import os
+import sqlite3
 import struct
+import threading
 import zlib
+from collections import namedtuple
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any, Optional
-
-import sqlalchemy as sa
-from sqlalchemy import event, exc as sa_exc
-from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+from typing import Any
 
 from kbs import migrations
 from kbs.answer import Candidate, Firing, RouteAnswer, Step, TargetDoor
@@ -51,303 +51,17 @@ from perception import model as pm
 DEFAULT_DB = "knowledge.db"
 ENV_DB = "COGMAP_DB"
 
-
-# ---------------------------------------------------------------------------------------
-# Models. They mirror kbs/migrations at HEAD (tests/test_store_migrations.py checks it).
-# ---------------------------------------------------------------------------------------
-
-class Base(DeclarativeBase):
-    pass
+_MODEL_NAMES = {"Base", "T", "CHILD_TABLES", "RuleSet", "Plan", "Space", "PlaceName", "Door",
+                "Node", "Edge", "Corridor", "Turning", "Junction", "Entrance", "Route",
+                "RouteStep", "RouteCandidate", "RuleFiring", "Distance", "Image"}
 
 
-def _plan_fk(pk: bool = False):
-    return mapped_column(sa.ForeignKey("plans.id", ondelete="CASCADE"), nullable=False,
-                         index=not pk, primary_key=pk)
-
-
-class RuleSet(Base):
-    """A rule set a result was derived with, by its hash (kbs.rulebase.RuleBase.hash)."""
-    __tablename__ = "rule_sets"
-    hash: Mapped[str] = mapped_column(sa.Text, primary_key=True)
-    source: Mapped[Optional[str]] = mapped_column(sa.Text)
-    first_used_at: Mapped[str] = mapped_column(sa.Text)
-
-
-class Plan(Base):
-    """One plan (a building or a level): its image, scale and the build that made it."""
-    __tablename__ = "plans"
-    id: Mapped[int] = mapped_column(primary_key=True)
-    name: Mapped[str] = mapped_column(sa.Text, unique=True)
-    level: Mapped[Optional[str]] = mapped_column(sa.Text)
-    source: Mapped[Optional[str]] = mapped_column(sa.Text)
-    image_path: Mapped[Optional[str]] = mapped_column(sa.Text)
-    rows: Mapped[int]
-    cols: Mapped[int]
-    m_per_px: Mapped[float] = mapped_column(sa.Float)
-    origin_x: Mapped[float] = mapped_column(sa.Float)
-    origin_y: Mapped[float] = mapped_column(sa.Float)
-    height_px: Mapped[int]
-    robot_radius_m: Mapped[float] = mapped_column(sa.Float)
-    rules_hash: Mapped[Optional[str]] = mapped_column(sa.ForeignKey("rule_sets.hash"))
-    built_at: Mapped[str] = mapped_column(sa.Text)
-    build_seconds: Mapped[Optional[float]] = mapped_column(sa.Float)
-    profile: Mapped[str] = mapped_column(sa.Text, server_default="")
-
-    spaces: Mapped[list["Space"]] = relationship(cascade="all, delete-orphan",
-                                                 passive_deletes=True)
-    nodes: Mapped[list["Node"]] = relationship(cascade="all, delete-orphan",
-                                               passive_deletes=True)
-    edges: Mapped[list["Edge"]] = relationship(cascade="all, delete-orphan",
-                                               passive_deletes=True)
-    doors: Mapped[list["Door"]] = relationship(cascade="all, delete-orphan",
-                                               passive_deletes=True)
-    routes: Mapped[list["Route"]] = relationship(cascade="all, delete-orphan",
-                                                 passive_deletes=True)
-
-
-class Space(Base):
-    """A room or corridor; ``label`` is its value in the rooms label image."""
-    __tablename__ = "spaces"
-    __table_args__ = (sa.UniqueConstraint("plan_id", "key"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    kind: Mapped[str] = mapped_column(sa.Text)
-    name: Mapped[str] = mapped_column(sa.Text)
-    label: Mapped[int]
-    label_col: Mapped[Optional[float]] = mapped_column(sa.Float)
-    label_row: Mapped[Optional[float]] = mapped_column(sa.Float)
-    area_m2: Mapped[Optional[float]] = mapped_column(sa.Float)
-    polygon_px: Mapped[str] = mapped_column(sa.Text, server_default="[]")
-    aliases: Mapped[str] = mapped_column(sa.Text, server_default="[]")
-    node: Mapped[Optional[str]] = mapped_column(sa.Text)
-
-
-class PlaceName(Base):
-    """Every name a place answers to, under its normal form (:func:`kbs.names.normalize`).
-
-    ``name`` is the name or alias as written, ``display`` the place's own name (what an
-    answer calls it); ``how`` is ``name``, ``alias`` or ``id``; ``kind`` the place's kind (room, corridor,
-    entrance, door, node); ``key`` its id in the plan; ``node`` the graph node a route to
-    it ends at."""
-    __tablename__ = "place_names"
-    __table_args__ = (sa.Index("ix_place_names_plan_norm", "plan_id", "norm"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    norm: Mapped[str] = mapped_column(sa.Text)
-    name: Mapped[str] = mapped_column(sa.Text)
-    display: Mapped[str] = mapped_column(sa.Text)
-    how: Mapped[str] = mapped_column(sa.Text)
-    kind: Mapped[str] = mapped_column(sa.Text)
-    key: Mapped[str] = mapped_column(sa.Text)
-    node: Mapped[Optional[str]] = mapped_column(sa.Text)
-
-
-class Door(Base):
-    """A doorway; ``side`` is for walking edge ``edge`` from its ``u`` end."""
-    __tablename__ = "doors"
-    __table_args__ = (sa.UniqueConstraint("plan_id", "key"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    name: Mapped[Optional[str]] = mapped_column(sa.Text)
-    col: Mapped[float] = mapped_column(sa.Float)
-    row: Mapped[float] = mapped_column(sa.Float)
-    x: Mapped[float] = mapped_column(sa.Float)
-    y: Mapped[float] = mapped_column(sa.Float)
-    width_m: Mapped[float] = mapped_column(sa.Float)
-    space_a: Mapped[str] = mapped_column(sa.Text)
-    space_b: Mapped[str] = mapped_column(sa.Text)
-    node: Mapped[Optional[str]] = mapped_column(sa.Text)
-    edge: Mapped[Optional[str]] = mapped_column(sa.Text)
-    offset_m: Mapped[Optional[float]] = mapped_column(sa.Float)
-    side: Mapped[Optional[str]] = mapped_column(sa.Text)
-    tags: Mapped[str] = mapped_column(sa.Text, server_default="[]")
-
-
-class Node(Base):
-    """A node of the centre-line graph."""
-    __tablename__ = "nodes"
-    __table_args__ = (sa.UniqueConstraint("plan_id", "key"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    kind: Mapped[str] = mapped_column(sa.Text)
-    col: Mapped[float] = mapped_column(sa.Float)
-    row: Mapped[float] = mapped_column(sa.Float)
-    x: Mapped[float] = mapped_column(sa.Float)
-    y: Mapped[float] = mapped_column(sa.Float)
-    clearance_m: Mapped[float] = mapped_column(sa.Float)
-    name: Mapped[Optional[str]] = mapped_column(sa.Text)
-    space: Mapped[Optional[str]] = mapped_column(sa.Text)
-
-
-class Edge(Base):
-    """An undirected stretch of centre line; ``polyline_px`` is JSON ``[[col, row], ...]``."""
-    __tablename__ = "edges"
-    __table_args__ = (sa.UniqueConstraint("plan_id", "key"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    u: Mapped[str] = mapped_column(sa.Text)
-    v: Mapped[str] = mapped_column(sa.Text)
-    length_m: Mapped[float] = mapped_column(sa.Float)
-    min_clearance_m: Mapped[float] = mapped_column(sa.Float)
-    polyline_px: Mapped[str] = mapped_column(sa.Text)
-    kind: Mapped[str] = mapped_column(sa.Text)
-    corridor: Mapped[Optional[str]] = mapped_column(sa.Text)
-    tags: Mapped[str] = mapped_column(sa.Text, server_default="[]")
-
-
-class Corridor(Base):
-    __tablename__ = "corridors"
-    __table_args__ = (sa.UniqueConstraint("plan_id", "key"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    edges: Mapped[str] = mapped_column(sa.Text)
-    length_m: Mapped[float] = mapped_column(sa.Float)
-    width_m: Mapped[float] = mapped_column(sa.Float)
-    space: Mapped[Optional[str]] = mapped_column(sa.Text)
-
-
-class Turning(Base):
-    __tablename__ = "turnings"
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    node: Mapped[str] = mapped_column(sa.Text)
-    angle_deg: Mapped[float] = mapped_column(sa.Float)
-    from_node: Mapped[str] = mapped_column(sa.Text)
-    to_node: Mapped[str] = mapped_column(sa.Text)
-
-
-class Junction(Base):
-    __tablename__ = "junctions"
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    node: Mapped[str] = mapped_column(sa.Text)
-    degree: Mapped[int]
-
-
-class Entrance(Base):
-    __tablename__ = "entrances"
-    __table_args__ = (sa.UniqueConstraint("plan_id", "key"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    key: Mapped[str] = mapped_column(sa.Text)
-    name: Mapped[str] = mapped_column(sa.Text)
-    col: Mapped[float] = mapped_column(sa.Float)
-    row: Mapped[float] = mapped_column(sa.Float)
-    node: Mapped[Optional[str]] = mapped_column(sa.Text)
-
-
-class Route(Base):
-    """The optimal route for one request (origin node, target node, rule set, profile)."""
-    __tablename__ = "routes"
-    __table_args__ = (sa.UniqueConstraint("plan_id", "origin", "target", "rules_hash",
-                                          "profile", name="uq_routes_request"),)
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    origin: Mapped[str] = mapped_column(sa.Text)
-    target: Mapped[str] = mapped_column(sa.Text)
-    rules_hash: Mapped[str] = mapped_column(sa.ForeignKey("rule_sets.hash"))
-    profile: Mapped[str] = mapped_column(sa.Text, server_default="")
-    nodes: Mapped[str] = mapped_column(sa.Text)
-    waypoints_px: Mapped[str] = mapped_column(sa.Text)
-    waypoints_m: Mapped[str] = mapped_column(sa.Text)
-    length_m: Mapped[float] = mapped_column(sa.Float)
-    turns: Mapped[int]
-    door_side: Mapped[Optional[str]] = mapped_column(sa.Text)
-    door_ordinal: Mapped[Optional[int]]
-    door_key: Mapped[Optional[str]] = mapped_column(sa.Text)
-    door_of: Mapped[Optional[int]]
-    computed_at: Mapped[str] = mapped_column(sa.Text)
-
-    steps: Mapped[list["RouteStep"]] = relationship(order_by="RouteStep.seq",
-                                                    cascade="all, delete-orphan",
-                                                    passive_deletes=True)
-    candidates: Mapped[list["RouteCandidate"]] = relationship(
-        order_by="RouteCandidate.seq", cascade="all, delete-orphan", passive_deletes=True)
-    firings: Mapped[list["RuleFiring"]] = relationship(
-        order_by="RuleFiring.seq", cascade="all, delete-orphan", passive_deletes=True)
-
-
-class RouteStep(Base):
-    __tablename__ = "steps"
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    route_id: Mapped[int] = mapped_column(sa.ForeignKey("routes.id", ondelete="CASCADE"),
-                                          index=True)
-    seq: Mapped[int]
-    text: Mapped[str] = mapped_column(sa.Text)
-    direction: Mapped[str] = mapped_column(sa.Text)
-    angle_deg: Mapped[float] = mapped_column(sa.Float)
-    distance_m: Mapped[float] = mapped_column(sa.Float)
-    node: Mapped[Optional[str]] = mapped_column(sa.Text)
-
-
-class RouteCandidate(Base):
-    __tablename__ = "candidates"
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    route_id: Mapped[int] = mapped_column(sa.ForeignKey("routes.id", ondelete="CASCADE"),
-                                          index=True)
-    seq: Mapped[int]
-    nodes: Mapped[str] = mapped_column(sa.Text)
-    length_m: Mapped[float] = mapped_column(sa.Float)
-    turns: Mapped[int]
-    eligible: Mapped[bool]
-    chosen: Mapped[bool]
-    reason: Mapped[str] = mapped_column(sa.Text)
-
-
-class RuleFiring(Base):
-    """One rule firing behind a route, in firing order (``seq``); JSON lists of facts."""
-    __tablename__ = "firings"
-    id: Mapped[int] = mapped_column(primary_key=True)
-    plan_id: Mapped[int] = _plan_fk()
-    route_id: Mapped[Optional[int]] = mapped_column(
-        sa.ForeignKey("routes.id", ondelete="CASCADE"), index=True)
-    seq: Mapped[int]
-    rule: Mapped[str] = mapped_column(sa.Text)
-    source: Mapped[Optional[str]] = mapped_column(sa.Text)
-    matched: Mapped[str] = mapped_column(sa.Text, server_default="[]")
-    asserted: Mapped[str] = mapped_column(sa.Text, server_default="[]")
-    retracted: Mapped[str] = mapped_column(sa.Text, server_default="[]")
-    note: Mapped[str] = mapped_column(sa.Text, server_default="")
-
-
-class Distance(Base):
-    """Shortest walking distance (metres) from place node ``a`` to ``b`` (rooms and
-    entrances: the paper's all-pairs step), under a rule set and profile."""
-    __tablename__ = "distances"
-    plan_id: Mapped[int] = _plan_fk(pk=True)
-    a: Mapped[str] = mapped_column(sa.Text, primary_key=True)
-    b: Mapped[str] = mapped_column(sa.Text, primary_key=True)
-    rules_hash: Mapped[str] = mapped_column(sa.Text, primary_key=True)
-    profile: Mapped[str] = mapped_column(sa.Text, primary_key=True, server_default="")
-    length_m: Mapped[float] = mapped_column(sa.Float)
-
-
-class Image(Base):
-    """An image of a plan; kind ``labels`` is the rooms label image as a 16-bit
-    grayscale PNG (0 = not free, k = the space whose label is k)."""
-    __tablename__ = "images"
-    plan_id: Mapped[int] = _plan_fk(pk=True)
-    kind: Mapped[str] = mapped_column(sa.Text, primary_key=True)
-    media_type: Mapped[str] = mapped_column(sa.Text)
-    width: Mapped[int]
-    height: Mapped[int]
-    data: Mapped[bytes] = mapped_column(sa.LargeBinary)
-
-
-T = {name: table for name, table in Base.metadata.tables.items()}
-# Children of a plan, deleted before it (foreign keys point at plans and routes).
-_CHILD_TABLES = ("firings", "steps", "candidates", "routes", "distances", "images",
-                 "place_names", "spaces", "doors", "nodes", "edges", "corridors", "turnings",
-                 "junctions", "entrances")
+def __getattr__(name: str):
+    # The models live in kbs.models (importing SQLAlchemy); kbs.store.Plan etc. still work.
+    if name in _MODEL_NAMES:
+        from kbs import models
+        return getattr(models, name)
+    raise AttributeError(f"module 'kbs.store' has no attribute {name!r}")
 
 
 # ---------------------------------------------------------------------------------------
@@ -436,78 +150,173 @@ KIND_ORDER = {"room": 0, "entrance": 1, "corridor": 2, "door": 3, "node": 4}
 # Store
 # ---------------------------------------------------------------------------------------
 
+# ---------------------------------------------------------------------------------------
+# Reading: plain SQL on sqlite3 (SQLite files) or SQLAlchemy (any other URL)
+# ---------------------------------------------------------------------------------------
+
+_ROW_TYPES: dict[tuple[str, ...], type] = {}
+
+
+def _row_factory(cursor: sqlite3.Cursor, row: tuple) -> Any:
+    """sqlite3 rows with attribute access by column name, like SQLAlchemy's Row."""
+    fields = tuple(c[0] for c in cursor.description)
+    cls = _ROW_TYPES.get(fields)
+    if cls is None:
+        cls = _ROW_TYPES[fields] = namedtuple("Row", fields, rename=True)
+    return cls(*row)
+
+
+class _Reader:
+    """Runs the read queries of one transaction: ``all``/``first``/``scalar`` with named
+    parameters (``:name``); ``in_(name, values)`` expands a list parameter."""
+
+    def __init__(self, run):
+        self._run = run
+
+    def all(self, sql: str, **params: Any) -> list:
+        return self._run(sql, params)
+
+    def first(self, sql: str, **params: Any) -> Any:
+        rows = self._run(sql, params)
+        return rows[0] if rows else None
+
+    def scalar(self, sql: str, **params: Any) -> Any:
+        row = self.first(sql, **params)
+        return None if row is None else row[0]
+
+    @staticmethod
+    def in_(name: str, values: list, params: dict) -> str:
+        keys = [f"{name}{i}" for i in range(len(values))]
+        params.update(zip(keys, values))
+        return "(" + ", ".join(f":{k}" for k in keys) + ")" if keys else "(NULL)"
+
+
 class Store:
     """The knowledge base at ``url`` (see :func:`database_url`).
 
     ``create=False`` (readers: ask, route) refuses to create a missing SQLite file and
     says to build first; ``create=True`` (build) creates it. Opening upgrades an older
-    schema in place (:mod:`kbs.migrations`); a newer one is refused.
+    schema in place (:mod:`kbs.migrations`); a newer one is refused. SQLAlchemy is imported
+    only to write, to migrate, or for a database other than a SQLite file.
     """
 
     def __init__(self, url: str | None = None, *, create: bool = True):
         self.url = database_url(url)
-        u = sa.engine.make_url(self.url)
-        self.is_sqlite = u.get_backend_name() == "sqlite"
-        self.path = u.database if self.is_sqlite and u.database not in (None, "", ":memory:") \
-            else None
+        self.create = create
+        self._engine = None
+        self._con: sqlite3.Connection | None = None
+        self._lock = threading.RLock()
+        self.path = _sqlite_path(self.url)
+        self.is_sqlite = self.path is not None or self.url.startswith("sqlite")
         if self.path and not create and not os.path.exists(self.path):
             raise UserError(f"no knowledge base at {self.path}; run `cogmap build PLAN` first "
                             f"(or pass --db / set {ENV_DB})")
         if self.path and create:
             os.makedirs(os.path.dirname(self.path) or ".", exist_ok=True)
-        kwargs: dict[str, Any] = {}
-        if self.is_sqlite:
-            kwargs["connect_args"] = {"timeout": 60}
-        try:
-            self.engine = sa.create_engine(self.url, **kwargs)
-        except (sa_exc.ArgumentError, sa_exc.NoSuchModuleError, ImportError) as e:
-            raise UserError(f"cannot use database URL {self.url!r}: {e}") from None
-        if self.is_sqlite:
-            _sqlite_transactions(self.engine)
         with self._errors():
             self._migrate()
 
     # -- connections -------------------------------------------------------------------
 
+    @property
+    def engine(self):
+        """The SQLAlchemy engine (created on first use)."""
+        if self._engine is None:
+            import sqlalchemy as sa
+            from sqlalchemy import exc as sa_exc
+
+            kwargs: dict[str, Any] = {}
+            if self.is_sqlite:
+                kwargs["connect_args"] = {"timeout": 60}
+            try:
+                self._engine = sa.create_engine(self.url, **kwargs)
+            except (sa_exc.ArgumentError, sa_exc.NoSuchModuleError, ImportError) as e:
+                raise UserError(f"cannot use database URL {self.url!r}: {e}") from None
+            if self.is_sqlite:
+                _sqlite_transactions(self._engine)
+        return self._engine
+
     @contextmanager
     def _errors(self) -> Iterator[None]:
         try:
             yield
-        except sa_exc.DatabaseError as e:
-            where = self.path or self.url
-            orig = getattr(e, "orig", e)
-            raise UserError(f"{where}: cannot use this knowledge base: {orig}; pass another "
-                            "--db or rebuild it") from None
+        except sqlite3.DatabaseError as e:
+            raise self._unusable(e) from None
+        except Exception as e:  # SQLAlchemy's DatabaseError, without importing it here
+            if type(e).__module__.startswith("sqlalchemy") and \
+                    type(e).__name__ in ("DatabaseError", "OperationalError", "ProgrammingError",
+                                         "InterfaceError", "IntegrityError"):
+                raise self._unusable(getattr(e, "orig", e)) from None
+            raise
+
+    def _unusable(self, e: BaseException) -> UserError:
+        return UserError(f"{self.path or self.url}: cannot use this knowledge base: {e}; pass "
+                         "another --db or rebuild it")
+
+    def _sqlite(self) -> sqlite3.Connection:
+        if self._con is None:
+            # isolation_level=None: we say BEGIN ourselves, so a read is one snapshot.
+            self._con = sqlite3.connect(self.path, timeout=60, isolation_level=None,
+                                        check_same_thread=False)
+            self._con.row_factory = _row_factory
+        return self._con
 
     @contextmanager
-    def _read(self) -> Iterator[sa.Connection]:
+    def _read(self) -> Iterator[_Reader]:
         """One read transaction (a consistent snapshot)."""
-        with self._errors(), self.engine.connect() as conn, conn.begin():
-            yield conn
+        with self._errors():
+            if self.path is not None:
+                with self._lock:
+                    con = self._sqlite()
+                    con.execute("BEGIN")
+                    try:
+                        yield _Reader(lambda sql, p: con.execute(sql, p).fetchall())
+                    finally:
+                        con.execute("COMMIT")
+            else:
+                import sqlalchemy as sa
+
+                with self.engine.connect() as conn, conn.begin():
+                    yield _Reader(lambda sql, p: conn.execute(sa.text(sql), p).all())
 
     @contextmanager
-    def _write(self) -> Iterator[sa.Connection]:
-        """One write transaction; SQLite takes the write lock up front (BEGIN IMMEDIATE)."""
+    def _write(self):
+        """One SQLAlchemy write transaction; SQLite takes the write lock up front."""
         with self._errors(), \
                 self.engine.connect().execution_options(cogmap_begin="IMMEDIATE") as conn, \
                 conn.begin():
             yield conn
 
     def _migrate(self) -> None:
-        with self.engine.connect() as conn:
+        have = None
+        if self.path is not None:
             try:
-                with conn.begin():
-                    have = conn.execute(sa.text("SELECT max(version) FROM schema_version")
-                                        ).scalar()
-            except sa_exc.OperationalError:  # no schema_version table: new or foreign file
-                have = None
+                with self._read() as q:
+                    have = q.scalar("SELECT max(version) FROM schema_version")
+            except UserError as e:
+                if "no such table" not in str(e):
+                    raise
         if have == migrations.HEAD:
             return
+        if have is not None and have > migrations.HEAD:
+            raise migrations.too_new(have)
+        if have is None and not self.create and self.path is not None:
+            with self._read() as q:
+                tables = [r[0] for r in q.all("SELECT name FROM sqlite_master WHERE "
+                                              "type = 'table'")]
+            if not tables:
+                raise UserError(f"no knowledge base at {self.path} (an empty database); run "
+                                "`cogmap build PLAN` first")
         with self._write() as conn:
             migrations.upgrade(conn)  # refuses a newer schema or a foreign database
 
     def close(self) -> None:
-        self.engine.dispose()
+        with self._lock:
+            if self._con is not None:
+                self._con.close()
+                self._con = None
+        if self._engine is not None:
+            self._engine.dispose()
 
     def __enter__(self) -> "Store":
         return self
@@ -516,15 +325,15 @@ class Store:
         self.close()
 
     def schema_version(self) -> int:
-        with self._read() as conn:
-            return migrations.current_version(conn)
+        with self._read() as q:
+            return int(q.scalar("SELECT max(version) FROM schema_version") or 0)
 
     def integrity_check(self) -> str:
         """SQLite's ``PRAGMA integrity_check`` (``"ok"`` when sound); ``"ok"`` elsewhere."""
         if not self.is_sqlite:
             return "ok"
-        with self._read() as conn:
-            return "\n".join(r[0] for r in conn.exec_driver_sql("PRAGMA integrity_check"))
+        with self._read() as q:
+            return "\n".join(r[0] for r in q.all("PRAGMA integrity_check"))
 
     # -- plans -------------------------------------------------------------------------
 
@@ -539,9 +348,8 @@ class Store:
 
     def plans(self) -> list[PlanInfo]:
         """Every plan, by name."""
-        p = T["plans"]
-        with self._read() as conn:
-            return [self._plan_info(r) for r in conn.execute(sa.select(p).order_by(p.c.name))]
+        with self._read() as q:
+            return [self._plan_info(r) for r in q.all("SELECT * FROM plans ORDER BY name")]
 
     def plan(self, name: str | None = None) -> PlanInfo:
         """The plan called ``name`` (forgiving match), or the only plan when ``name`` is
@@ -567,16 +375,31 @@ class Store:
             f"plans are: {', '.join(p.name for p in plans)}"
         raise UserError(f"no plan called {name!r} in the knowledge base; {hint}")
 
-    def _plan_id(self, conn: sa.Connection, plan: str | PlanInfo) -> int:
+    @staticmethod
+    def _pid(q: _Reader, plan: str | PlanInfo) -> int:
         name = plan.name if isinstance(plan, PlanInfo) else plan
-        pid = conn.execute(sa.select(T["plans"].c.id).where(T["plans"].c.name == name)).scalar()
+        pid = q.scalar("SELECT id FROM plans WHERE name = :name", name=name)
         if pid is None:
             raise UserError(f"no plan called {name!r} in the knowledge base; see "
                             "`cogmap ask --help` for --plan")
         return pid
 
+    def _plan_id(self, conn, plan: str | PlanInfo) -> int:
+        """The plan's id inside a SQLAlchemy write transaction."""
+        import sqlalchemy as sa
+
+        from kbs.models import T
+        name = plan.name if isinstance(plan, PlanInfo) else plan
+        pid = conn.execute(sa.select(T["plans"].c.id).where(T["plans"].c.name == name)).scalar()
+        if pid is None:
+            raise UserError(f"no plan called {name!r} in the knowledge base")
+        return pid
+
     def delete_plan(self, name: str) -> bool:
         """Remove a plan and everything derived from it; False when there was none."""
+        import sqlalchemy as sa
+
+        from kbs.models import T
         with self._write() as conn:
             pid = conn.execute(sa.select(T["plans"].c.id).where(T["plans"].c.name == name)
                                ).scalar()
@@ -586,10 +409,13 @@ class Store:
             return True
 
     @staticmethod
-    def _delete_plan_rows(conn: sa.Connection, pid: int) -> None:
-        for name in _CHILD_TABLES:
+    def _delete_plan_rows(conn, pid: int) -> None:
+        from kbs.models import CHILD_TABLES, T
+        for name in CHILD_TABLES:
             conn.execute(T[name].delete().where(T[name].c.plan_id == pid))
         conn.execute(T["plans"].delete().where(T["plans"].c.id == pid))
+
+    # -- writing -----------------------------------------------------------------------
 
     def save_plan(self, model: pm.PlanModel, answers: Iterable[RouteAnswer] = (),
                   distances: Any = None, rules_hash: str = "", *,
@@ -602,10 +428,14 @@ class Store:
         ``answers``: RouteAnswers (from the engine) for this plan; ``distances``: all-pairs
         walking distances in metres as a mapping ``{(a, b): metres}``, an iterable of
         ``(a, b, metres)`` or ``(names, matrix)``; ``rules_hash``: the rule set they were
-        derived with; ``labels_png``: the rooms label image as PNG bytes, else encoded
-        from ``model.labels`` (16-bit PNG). Everything is prepared before the transaction
-        opens, so the write lock is held only while rows are inserted.
+        derived with, ``profile`` the walking profile; ``labels_png``: the rooms label image
+        as PNG bytes, else encoded from ``model.labels`` (16-bit PNG). Everything is
+        prepared before the transaction opens, so the write lock is held only while rows
+        are inserted.
         """
+        import sqlalchemy as sa
+
+        from kbs.models import T
         answers = list(answers)
         for a in answers:
             if a.plan != model.name:
@@ -649,7 +479,10 @@ class Store:
                 T["plans"].c.id == pid)).one())
 
     @staticmethod
-    def _ensure_rule_set(conn: sa.Connection, rules_hash: str, source: str | None) -> None:
+    def _ensure_rule_set(conn, rules_hash: str, source: str | None) -> None:
+        import sqlalchemy as sa
+
+        from kbs.models import T
         rs = T["rule_sets"]
         if conn.execute(sa.select(rs.c.hash).where(rs.c.hash == rules_hash)).first() is None:
             conn.execute(rs.insert().values(hash=rules_hash, source=source,
@@ -659,6 +492,9 @@ class Store:
                     profile: str | None = None, *, rules_source: str | None = None) -> int:
         """Store (or replace) routes of an existing plan in one transaction, e.g. after a
         rule set changed. Returns how many were stored."""
+        import sqlalchemy as sa
+
+        from kbs.models import T
         answers = list(answers)
         with self._write() as conn:
             pid = self._plan_id(conn, plan)
@@ -679,6 +515,7 @@ class Store:
     def save_distances(self, plan: str | PlanInfo, distances: Any, rules_hash: str,
                        profile: str | None = None) -> int:
         """Store (or replace) all-pairs distances of a plan under a rule set."""
+        from kbs.models import T
         rows = list(_distance_rows(distances, rules_hash, profile))
         d = T["distances"]
         with self._write() as conn:
@@ -690,8 +527,9 @@ class Store:
         return len(rows)
 
     @staticmethod
-    def _insert_routes(conn: sa.Connection, pid: int, answers: list[RouteAnswer],
+    def _insert_routes(conn, pid: int, answers: list[RouteAnswer],
                        profile: str | None) -> None:
+        from kbs.models import T
         if not answers:
             return
         now = _now()
@@ -737,52 +575,48 @@ class Store:
         ``rules_hash`` (and ``profile``), or None when it was not precomputed under that
         rule set. ``firings=False`` skips loading the rule firings."""
         name = plan.name if isinstance(plan, PlanInfo) else plan
-        r, p = T["routes"], T["plans"]
-        with self._read() as conn:
-            row = conn.execute(
-                sa.select(r).join(p, p.c.id == r.c.plan_id).where(
-                    p.c.name == name, r.c.origin == origin, r.c.target == target,
-                    r.c.rules_hash == rules_hash, r.c.profile == (profile or ""))).first()
+        with self._read() as q:
+            row = q.first(
+                "SELECT r.* FROM routes r JOIN plans p ON p.id = r.plan_id WHERE p.name = :name "
+                "AND r.origin = :o AND r.target = :t AND r.rules_hash = :h AND r.profile = :pr",
+                name=name, o=origin, t=target, h=rules_hash, pr=profile or "")
             if row is None:
                 return None
-            return self._route_answer(conn, name, row, firings)
+            return self._route_answer(q, name, row, firings)
 
     def routes(self, plan: str | PlanInfo, rules_hash: str | None = None,
                profile: str | None = None) -> list[RouteAnswer]:
         """Every stored route of a plan (optionally of one rule set and one profile; None:
         every profile), by origin, target."""
         name = plan.name if isinstance(plan, PlanInfo) else plan
-        r = T["routes"]
-        with self._read() as conn:
-            pid = self._plan_id(conn, name)
-            q = sa.select(r).where(r.c.plan_id == pid)
+        with self._read() as q:
+            params: dict[str, Any] = {"pid": self._pid(q, name)}
+            sql = "SELECT * FROM routes WHERE plan_id = :pid"
             if profile is not None:
-                q = q.where(r.c.profile == profile)
+                sql += " AND profile = :pr"
+                params["pr"] = profile
             if rules_hash is not None:
-                q = q.where(r.c.rules_hash == rules_hash)
-            rows = conn.execute(q.order_by(r.c.origin, r.c.target)).all()
-            return [self._route_answer(conn, name, row, False) for row in rows]
+                sql += " AND rules_hash = :h"
+                params["h"] = rules_hash
+            rows = q.all(sql + " ORDER BY origin, target, rules_hash, profile", **params)
+            return [self._route_answer(q, name, row, False) for row in rows]
 
     @staticmethod
-    def _route_answer(conn: sa.Connection, plan_name: str, row: Any,
-                      with_firings: bool) -> RouteAnswer:
-        s, c, f = T["steps"], T["candidates"], T["firings"]
+    def _route_answer(q: _Reader, plan_name: str, row: Any, with_firings: bool) -> RouteAnswer:
         steps = tuple(Step(x.text, x.direction, x.angle_deg, x.distance_m, x.node) for x in
-                      conn.execute(sa.select(s.c.text, s.c.direction, s.c.angle_deg,
-                                             s.c.distance_m, s.c.node)
-                                   .where(s.c.route_id == row.id).order_by(s.c.seq)))
+                      q.all("SELECT text, direction, angle_deg, distance_m, node FROM steps "
+                            "WHERE route_id = :r ORDER BY seq", r=row.id))
         cands = tuple(Candidate(tuple(json.loads(x.nodes)), x.length_m, x.turns,
                                 bool(x.eligible), bool(x.chosen), x.reason) for x in
-                      conn.execute(sa.select(c.c.nodes, c.c.length_m, c.c.turns, c.c.eligible,
-                                             c.c.chosen, c.c.reason)
-                                   .where(c.c.route_id == row.id).order_by(c.c.seq)))
+                      q.all("SELECT nodes, length_m, turns, eligible, chosen, reason FROM "
+                            "candidates WHERE route_id = :r ORDER BY seq", r=row.id))
         fires: tuple[Firing, ...] = ()
         if with_firings:
             fires = tuple(Firing(x.seq, x.rule, x.source, tuple(json.loads(x.matched)),
                                  tuple(json.loads(x.asserted)), tuple(json.loads(x.retracted)),
                                  x.note) for x in
-                          conn.execute(sa.select(f).where(f.c.route_id == row.id)
-                                       .order_by(f.c.seq)))
+                          q.all("SELECT seq, rule, source, matched, asserted, retracted, note "
+                                "FROM firings WHERE route_id = :r ORDER BY seq", r=row.id))
         door = TargetDoor(row.door_side, row.door_ordinal, row.door_key, row.door_of) \
             if row.door_side is not None else None
         return RouteAnswer(plan=plan_name, origin=row.origin, target=row.target,
@@ -796,92 +630,89 @@ class Store:
                  profile: str | None = None) -> float | None:
         """Stored walking distance in metres from node ``a`` to node ``b`` (the plan's
         build rule set and profile unless given), None when not stored."""
-        out = self.distances_from(plan, a, rules_hash, profile)
-        return out.get(b)
+        return self.distances_from(plan, a, rules_hash, profile).get(b)
 
     def distances_from(self, plan: str | PlanInfo, a: str, rules_hash: str | None = None,
                        profile: str | None = None) -> dict[str, float]:
         """Stored distances in metres from node ``a`` to every other stored place node
         (the plan's build rule set and profile unless given)."""
         name = plan.name if isinstance(plan, PlanInfo) else plan
-        d, p = T["distances"], T["plans"]
-        with self._read() as conn:
-            prow = conn.execute(sa.select(p.c.id, p.c.rules_hash, p.c.profile).where(
-                p.c.name == name)).first()
-            if prow is None:
+        with self._read() as q:
+            p = q.first("SELECT id, rules_hash, profile FROM plans WHERE name = :name",
+                        name=name)
+            if p is None:
                 return {}
-            h = rules_hash or prow.rules_hash or ""
-            prof = prow.profile if profile is None else profile
-            return {b: length for b, length in conn.execute(
-                sa.select(d.c.b, d.c.length_m).where(
-                    d.c.plan_id == prow.id, d.c.a == a, d.c.rules_hash == h,
-                    d.c.profile == (prof or "")))}
+            return {r.b: r.length_m for r in q.all(
+                "SELECT b, length_m FROM distances WHERE plan_id = :pid AND a = :a AND "
+                "rules_hash = :h AND profile = :pr", pid=p.id, a=a,
+                h=rules_hash or p.rules_hash or "",
+                pr=(p.profile if profile is None else profile) or "")}
 
     # -- places ------------------------------------------------------------------------
 
     def places(self, plan: str | PlanInfo) -> list[Place]:
         """Every name of every place of a plan (names, aliases, ids)."""
-        with self._read() as conn:
-            return self._places(conn, self._plan_id(conn, plan), None, "exact")
+        with self._read() as q:
+            return self._places(q, self._pid(q, plan), None, "exact")
 
-    def _places(self, conn: sa.Connection, pid: int, norm: str | None,
-                match: str, id_text: str | None = None) -> list[Place]:
-        n = T["place_names"]
-        q = sa.select(n).where(n.c.plan_id == pid)
-        if match in ("partial", "close"):  # ids are matched exactly or not at all
-            q = q.where(n.c.how != "id")
-        if norm is not None:
-            q = q.where(n.c.norm == norm)
+    def _places(self, q: _Reader, pid: int, norm: str | None, match: str,
+                id_text: str | None = None) -> list[Place]:
+        sql, params = "SELECT * FROM place_names WHERE plan_id = :pid", {"pid": pid}
         if id_text is not None:
-            q = sa.select(n).where(n.c.plan_id == pid, sa.or_(
-                sa.and_(n.c.how != "id", n.c.norm == norm),
-                sa.and_(n.c.how == "id", n.c.norm == id_text)))
-        rows = conn.execute(q).all()
-        pos = self._positions(conn, pid, rows)
-        out = []
-        for r in rows:
-            px, m = pos.get((r.kind, r.key), (None, None))
-            out.append(Place(r.kind, r.key, r.display, r.node, px, m,
-                             "id" if (match == "exact" and r.how == "id") else match, r.name))
-        return out
+            sql += (" AND ((how != 'id' AND norm = :norm) OR (how = 'id' AND norm = :idn))")
+            params.update(norm=norm, idn=id_text)
+        else:
+            if match in ("partial", "close"):  # ids are matched exactly or not at all
+                sql += " AND how != 'id'"
+            if norm is not None:
+                sql += " AND norm = :norm"
+                params["norm"] = norm
+        rows = q.all(sql + " ORDER BY id", **params)
+        pos = self._positions(q, pid, rows)
+        return [Place(r.kind, r.key, r.display, r.node, *pos.get(r.node, (None, None)),
+                      "id" if (match == "exact" and r.how == "id") else match, r.name)
+                for r in rows]
 
     @staticmethod
-    def _positions(conn: sa.Connection, pid: int, rows: list) -> dict:
-        nodes = {r.node for r in rows if r.node}
+    def _positions(q: _Reader, pid: int, rows: list) -> dict:
+        """node key -> ((col, row), (x, y)) for the nodes of ``rows``."""
+        nodes = sorted({r.node for r in rows if r.node})
         if not nodes:
             return {}
-        t = T["nodes"]
-        xy = {k: ((c, rr), (x, y)) for k, c, rr, x, y in conn.execute(
-            sa.select(t.c.key, t.c.col, t.c.row, t.c.x, t.c.y).where(
-                t.c.plan_id == pid, t.c.key.in_(sorted(nodes))))}
-        return {(r.kind, r.key): xy[r.node] for r in rows if r.node in xy}
+        params: dict[str, Any] = {"pid": pid}
+        if len(nodes) > 400:  # many: read the plan's nodes rather than a huge IN list
+            where = ""
+        else:
+            where = " AND key IN " + _Reader.in_("k", nodes, params)
+        return {r.key: ((r.col, r.row), (r.x, r.y)) for r in q.all(
+            "SELECT key, col, row, x, y FROM nodes WHERE plan_id = :pid" + where, **params)}
 
     def find_places(self, plan: str | PlanInfo, text: str) -> list[Place]:
         """The places ``text`` may name, best first, with how they matched.
 
-        Exact matches of the normal form (:func:`kbs.names.normalize`: case, punctuation,
-        ``room``/``#`` prefixes, leading zeros) of a name, alias or id first; if none, the
-        names that contain the words asked for (``12`` -> ``L2-12``, ``kitchen`` ->
-        ``Staff kitchen``; a trailing number must be the name's trailing number); if none,
-        spelling suggestions (``match="close"``). Callers must not take a ``close`` match
-        without asking (see :mod:`kbs.questions`). Empty list: nothing like it.
+        Exact matches of the normal form (:func:`kbs.names.normalize`: case, accents,
+        punctuation, ``room``/``#`` prefixes, leading zeros) of a name or alias, or of an id
+        as written, first; if none, the names that contain the words asked for (``12`` ->
+        ``L2-12``, ``kitchen`` -> ``Staff kitchen``; a trailing number must be the name's
+        trailing number); if none, spelling suggestions (``match="close"``). Callers must
+        not take a ``close`` match without asking (see :mod:`kbs.questions`). Empty list:
+        nothing like it.
         """
         norm = normalize(text)
         if not norm:
             return []
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            hits = self._places(conn, pid, norm, "exact", id_norm(text))
+        with self._read() as q:
+            pid = self._pid(q, plan)
+            hits = self._places(q, pid, norm, "exact", id_norm(text))
             if hits:
                 return _rank(hits)
-            n = T["place_names"]
-            rows = conn.execute(sa.select(n.c.norm, n.c.name).where(
-                n.c.plan_id == pid, n.c.how != "id")).all()
+            rows = q.all("SELECT norm, name FROM place_names WHERE plan_id = :pid AND "
+                         "how != 'id'", pid=pid)
             names = sorted({r.norm for r in rows})
             want = tuple(norm.split(" "))
             part = [x for x in names if _contains_words(tuple(x.split(" ")), want)]
             if part:
-                return _rank([p for x in part for p in self._places(conn, pid, x, "partial")])
+                return _rank([p for x in part for p in self._places(q, pid, x, "partial")])
             # Spelling suggestions, against the normal form and the words as written
             # ("rom 3" is close to "room 3", not to "3").
             variants: dict[str, str] = {}
@@ -892,64 +723,58 @@ class Store:
             close = difflib.get_close_matches(asked, list(variants), n=6, cutoff=0.6) + \
                 difflib.get_close_matches(norm, list(variants), n=6, cutoff=0.6)
             seen_norms = list(dict.fromkeys(variants[c] for c in close))
-            return _rank([p for x in seen_norms for p in self._places(conn, pid, x, "close")])
+            return _rank([p for x in seen_norms for p in self._places(q, pid, x, "close")])
 
     def entrances(self, plan: str | PlanInfo) -> list[Place]:
         """The plan's entrances (start places) as places, in id order."""
-        e = T["entrances"]
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            rows = conn.execute(sa.select(e).where(e.c.plan_id == pid).order_by(e.c.key)).all()
-            pos = self._positions(conn, pid, [_KindRow("entrance", r.key, r.node)
-                                              for r in rows])
-            out = []
-            for r in rows:
-                px, m = pos.get(("entrance", r.key), ((r.col, r.row), None))
-                out.append(Place("entrance", r.key, r.name, r.node, px, m, "exact", r.name))
-            return out
+        with self._read() as q:
+            pid = self._pid(q, plan)
+            rows = q.all("SELECT * FROM entrances WHERE plan_id = :pid ORDER BY key", pid=pid)
+            pos = self._positions(q, pid, rows)
+            return [Place("entrance", r.key, r.name, r.node,
+                          *pos.get(r.node, ((r.col, r.row), None)), "exact", r.name)
+                    for r in rows]
 
     def graph_nodes(self, plan: str | PlanInfo) -> tuple[list[GraphNode], list[tuple[str, str]]]:
         """All nodes (positions, kind, space) and edges ``(u, v)`` of a plan's graph."""
-        t, e = T["nodes"], T["edges"]
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            nodes = [GraphNode(k, kind, (c, r), (x, y), sp) for k, kind, c, r, x, y, sp in
-                     conn.execute(sa.select(t.c.key, t.c.kind, t.c.col, t.c.row, t.c.x, t.c.y,
-                                            t.c.space).where(t.c.plan_id == pid))]
-            edges = [(u, v) for u, v in conn.execute(
-                sa.select(e.c.u, e.c.v).where(e.c.plan_id == pid))]
+        with self._read() as q:
+            pid = self._pid(q, plan)
+            nodes = [GraphNode(r.key, r.kind, (r.col, r.row), (r.x, r.y), r.space) for r in
+                     q.all("SELECT key, kind, col, row, x, y, space FROM nodes WHERE "
+                           "plan_id = :pid", pid=pid)]
+            edges = [(r.u, r.v) for r in q.all("SELECT u, v FROM edges WHERE plan_id = :pid",
+                                               pid=pid)]
         return nodes, edges
 
-    def space(self, plan: str | PlanInfo, key: str) -> pm.Space | None:
-        """One space (room or corridor) of a plan by id."""
-        s = T["spaces"]
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            r = conn.execute(sa.select(s).where(s.c.plan_id == pid, s.c.key == key)).first()
-        if r is None:
-            return None
+    @staticmethod
+    def _space(r: Any) -> pm.Space:
         return pm.Space(r.key, r.kind, r.name, r.label, (r.label_col, r.label_row), r.area_m2,
                         _tup_pts(r.polygon_px), tuple(json.loads(r.aliases)), r.node)
 
+    @staticmethod
+    def _door(r: Any) -> pm.Door:
+        return pm.Door(r.key, (r.col, r.row), (r.x, r.y), r.width_m, (r.space_a, r.space_b),
+                       r.node, r.edge, r.offset_m, r.side, r.name, frozenset(json.loads(r.tags)))
+
+    def space(self, plan: str | PlanInfo, key: str) -> pm.Space | None:
+        """One space (room or corridor) of a plan by id."""
+        with self._read() as q:
+            r = q.first("SELECT * FROM spaces WHERE plan_id = :pid AND key = :k",
+                        pid=self._pid(q, plan), k=key)
+        return None if r is None else self._space(r)
+
     def doors_of(self, plan: str | PlanInfo, space_key: str) -> list[pm.Door]:
         """The doors joining space ``space_key`` to another, by id."""
-        d = T["doors"]
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            rows = conn.execute(sa.select(d).where(
-                d.c.plan_id == pid, sa.or_(d.c.space_a == space_key, d.c.space_b == space_key)
-            ).order_by(d.c.key)).all()
-        return [pm.Door(r.key, (r.col, r.row), (r.x, r.y), r.width_m, (r.space_a, r.space_b),
-                        r.node, r.edge, r.offset_m, r.side, r.name, frozenset(json.loads(r.tags)))
-                for r in rows]
+        with self._read() as q:
+            rows = q.all("SELECT * FROM doors WHERE plan_id = :pid AND (space_a = :k OR "
+                         "space_b = :k) ORDER BY key", pid=self._pid(q, plan), k=space_key)
+        return [self._door(r) for r in rows]
 
     def space_of_label(self, plan: str | PlanInfo, label: int) -> str | None:
         """The id of the space whose label-image value is ``label``."""
-        s = T["spaces"]
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            return conn.execute(sa.select(s.c.key).where(s.c.plan_id == pid,
-                                                         s.c.label == int(label))).scalar()
+        with self._read() as q:
+            return q.scalar("SELECT key FROM spaces WHERE plan_id = :pid AND label = :l",
+                            pid=self._pid(q, plan), l=int(label))
 
     # -- whole model -------------------------------------------------------------------
 
@@ -957,27 +782,23 @@ class Store:
         """The :class:`perception.model.PlanModel` stored for ``plan``, as it was saved
         (``labels=True`` also decodes the label image, which needs numpy)."""
         name = plan.name if isinstance(plan, PlanInfo) else plan
-        with self._read() as conn:
-            info = self._plan_info(conn.execute(sa.select(T["plans"]).where(
-                T["plans"].c.name == name)).first() or _raise_no_plan(name))
-            pid = info.id
+        with self._read() as q:
+            prow = q.first("SELECT * FROM plans WHERE name = :name", name=name)
+            if prow is None:
+                raise UserError(f"no plan called {name!r} in the knowledge base")
+            info = self._plan_info(prow)
 
-            def rows(table: str):
-                t = T[table]
-                return conn.execute(sa.select(t).where(t.c.plan_id == pid).order_by(t.c.id))
+            def rows(table: str) -> list:
+                return q.all(f"SELECT * FROM {table} WHERE plan_id = :pid ORDER BY id",
+                             pid=info.id)
 
             nodes = {r.key: pm.Node(r.key, r.kind, (r.col, r.row), (r.x, r.y), r.clearance_m,
                                     r.name, r.space) for r in rows("nodes")}
             edges = {r.key: pm.Edge(r.key, r.u, r.v, r.length_m, r.min_clearance_m,
                                     _tup_pts(r.polyline_px), r.kind, r.corridor,
                                     frozenset(json.loads(r.tags))) for r in rows("edges")}
-            doors = {r.key: pm.Door(r.key, (r.col, r.row), (r.x, r.y), r.width_m,
-                                    (r.space_a, r.space_b), r.node, r.edge, r.offset_m, r.side,
-                                    r.name, frozenset(json.loads(r.tags))) for r in rows("doors")}
-            spaces = {r.key: pm.Space(r.key, r.kind, r.name, r.label,
-                                      (r.label_col, r.label_row), r.area_m2,
-                                      _tup_pts(r.polygon_px), tuple(json.loads(r.aliases)),
-                                      r.node) for r in rows("spaces")}
+            doors = {r.key: self._door(r) for r in rows("doors")}
+            spaces = {r.key: self._space(r) for r in rows("spaces")}
             corridors = {r.key: pm.Corridor(r.key, tuple(json.loads(r.edges)), r.length_m,
                                             r.width_m, r.space) for r in rows("corridors")}
             turnings = {r.key: pm.Turning(r.node, r.angle_deg, (r.from_node, r.to_node))
@@ -985,24 +806,21 @@ class Store:
             junctions = {r.key: pm.Junction(r.node, r.degree) for r in rows("junctions")}
             entrances = {r.key: pm.Entrance(r.key, r.name, (r.col, r.row), r.node)
                          for r in rows("entrances")}
-            png = None
-            if labels:
-                im = T["images"]
-                png = conn.execute(sa.select(im.c.data).where(
-                    im.c.plan_id == pid, im.c.kind == "labels")).scalar()
+            png = q.scalar("SELECT data FROM images WHERE plan_id = :pid AND kind = 'labels'",
+                           pid=info.id) if labels else None
         return pm.PlanModel(
             name=info.name, source=info.source or "", shape=info.shape, scale=info.scale,
             robot_radius_m=info.robot_radius_m, nodes=nodes, edges=edges, doors=doors,
             spaces=spaces, corridors=corridors, turnings=turnings, junctions=junctions,
-            entrances=entrances, labels=decode_labels_png(png) if png is not None else None)
+            entrances=entrances, labels=decode_labels_png(bytes(png)) if png is not None
+            else None)
 
     def labels_png(self, plan: str | PlanInfo) -> bytes | None:
         """The rooms label image of a plan as 16-bit PNG bytes (None when not stored)."""
-        im = T["images"]
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            return conn.execute(sa.select(im.c.data).where(
-                im.c.plan_id == pid, im.c.kind == "labels")).scalar()
+        with self._read() as q:
+            data = q.scalar("SELECT data FROM images WHERE plan_id = :pid AND kind = 'labels'",
+                            pid=self._pid(q, plan))
+        return None if data is None else bytes(data)
 
     def label_at(self, plan: str | PlanInfo, col: float, row: float) -> int | None:
         """The label-image value at pixel ``(col, row)`` (0 = not free space), decoding
@@ -1015,27 +833,31 @@ class Store:
 
     def counts(self, plan: str | PlanInfo) -> dict[str, int]:
         """Rows per table for a plan: rooms, corridors, doors, nodes, edges, routes, ..."""
-        with self._read() as conn:
-            pid = self._plan_id(conn, plan)
-            s = T["spaces"]
-            out = {
-                "rooms": conn.execute(sa.select(sa.func.count()).where(
-                    s.c.plan_id == pid, s.c.kind == "room")).scalar(),
-                "corridors": conn.execute(sa.select(sa.func.count()).where(
-                    s.c.plan_id == pid, s.c.kind == "corridor")).scalar(),
-            }
+        with self._read() as q:
+            pid = self._pid(q, plan)
+            out = {kind + "s": q.scalar("SELECT count(*) FROM spaces WHERE plan_id = :pid AND "
+                                        "kind = :k", pid=pid, k=kind)
+                   for kind in ("room", "corridor")}
             for name in ("doors", "nodes", "edges", "entrances", "routes", "steps", "firings",
                          "distances"):
-                t = T[name]
-                out[name] = conn.execute(sa.select(sa.func.count()).select_from(t)
-                                         .where(t.c.plan_id == pid)).scalar()
+                out[name] = q.scalar(f"SELECT count(*) FROM {name} WHERE plan_id = :pid",
+                                     pid=pid)
             return out
 
     def rule_sets(self) -> list[tuple[str, str | None, str]]:
         """``(hash, source, first_used_at)`` of every rule set results were derived with."""
-        rs = T["rule_sets"]
-        with self._read() as conn:
-            return [tuple(r) for r in conn.execute(sa.select(rs).order_by(rs.c.first_used_at))]
+        with self._read() as q:
+            return [tuple(r) for r in q.all(
+                "SELECT hash, source, first_used_at FROM rule_sets ORDER BY first_used_at")]
+
+
+def _sqlite_path(url: str) -> str | None:
+    """The file of a ``sqlite:///PATH`` URL (None for memory databases and other URLs)."""
+    for prefix in ("sqlite:///", "sqlite+pysqlite:///"):
+        if url.startswith(prefix):
+            path = url[len(prefix):].split("?", 1)[0]
+            return None if path in ("", ":memory:") else path
+    return None
 
 
 class _KindRow:
@@ -1075,9 +897,10 @@ def _contains_words(name: tuple[str, ...], want: tuple[str, ...]) -> bool:
     return any(name[i:i + k] == want for i in ends)
 
 
-def _sqlite_transactions(engine: sa.Engine) -> None:
-    """Real transactions for reads too: pysqlite otherwise runs each SELECT on its own,
-    so two SELECTs of one answer could straddle a concurrent rebuild's commit."""
+def _sqlite_transactions(engine) -> None:
+    """Real transactions through SQLAlchemy too: pysqlite otherwise runs each SELECT on its
+    own, and BEGIN IMMEDIATE for writers, so two builds never deadlock on the upgrade."""
+    from sqlalchemy import event
 
     @event.listens_for(engine, "connect")
     def _connect(dbapi_conn, _record):  # noqa: ANN001

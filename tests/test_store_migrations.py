@@ -72,7 +72,8 @@ def test_a_failing_migration_leaves_the_old_version(tmp_path, monkeypatch):
         conn.execute(sa.text("CREATE TABLE half_done (x INTEGER)"))
         raise RuntimeError("migration bug")
 
-    monkeypatch.setattr(migrations.MIGRATIONS[1], "upgrade", broken)
+    from kbs.migrations import v0002_firings_distances_images as v2
+    monkeypatch.setattr(v2, "upgrade", broken)
     with pytest.raises(RuntimeError):
         Store(db)
     monkeypatch.undo()
