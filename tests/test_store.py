@@ -43,8 +43,11 @@ def snapshot(st, plan="test"):
             st.distances_from(plan, "NE"))
 
 
-def test_plan_round_trips_whole(db):
-    st, model = saved(db)
+@pytest.mark.parametrize("backend", ["sqlite3 reads", "SQLAlchemy reads"])
+def test_plan_round_trips_whole(db, backend):
+    # a SQLite file is read through sqlite3; any other URL (here an in-memory database)
+    # through SQLAlchemy: both give the same answers
+    st, model = saved(db if backend == "sqlite3 reads" else "sqlite://")
     back = st.load_model("test", labels=True)
     assert np.array_equal(back.labels, model.labels)
     back.labels, model.labels = None, None
@@ -59,6 +62,7 @@ def test_plan_round_trips_whole(db):
     assert (c["rooms"], c["doors"], c["nodes"], c["edges"], c["routes"]) == (
         6, 6, len(model.nodes), len(model.edges), 6)
     assert st.integrity_check() == "ok"
+    assert [p.name for p in st.find_places("test", "#4")] == ["Room 4"]
 
 
 def test_rebuild_replaces_the_plan_whole_and_keeps_others(db):

@@ -173,6 +173,7 @@ def run(args) -> int:
                            profile=rules.default_profile, image_path=os.path.abspath(image),
                            level=args.level, build_seconds=time.perf_counter() - t0)
     seconds = time.perf_counter() - t0
+    n_dist = store.counts(info)["distances"]
     n_ent = sum(1 for e in model.entrances.values() if e.node)
     print(f"Built plan {info.name} from {args.plan} into {store.path or store.url} "
           f"in {seconds:.1f} s:")
@@ -180,7 +181,7 @@ def run(args) -> int:
           f"{len(model.edges)} edges, {n_ent} entrance{'s' if n_ent != 1 else ''}")
     print(f"  {len(answers)} routes from the entrance{'s' if n_ent != 1 else ''} to every room"
           f"{f' ({len(unreachable)} unreachable)' if unreachable else ''}, "
-          f"{len(dist)} distances")
+          f"{n_dist} distances")
     for e, r, why in unreachable[:5]:
         print(f"  unreachable: {r} from {e}: {why}")
     if len(unreachable) > 5:
