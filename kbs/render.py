@@ -357,13 +357,22 @@ def _draw_route_doors(img, model, answer, z, scale):
 
 def _draw_steps(img, model, answer, z, scale):
     fs = 0.45 * scale
+    placed: list[tuple[float, float]] = []
+    gap = 20 * scale  # about a disc's width
     for i, step in enumerate(answer.steps, 1):
         node = model.nodes.get(step.node) if step.node else None
         if node is None:
             continue
         c, r = to_picture(node.px, z)
-        # offset the disc a little so the node below stays visible
-        _disc_label(img, str(i), (c - 10 * scale, r - 10 * scale), fs)
+        # beside the node (which stays visible), on the diagonal farthest from the discs
+        # already drawn, so the numbers of short steps do not cover each other
+        spots = [(c + dx * 10 * scale, r + dy * 10 * scale)
+                 for dx, dy in ((-1, -1), (1, -1), (-1, 1), (1, 1), (-2, 0), (2, 0))]
+        best = max(spots, key=lambda p: min((math.dist(p, q) for q in placed), default=1e9))
+        if placed and min(math.dist(best, q) for q in placed) < gap:
+            best = max(spots, key=lambda p: min(math.dist(p, q) for q in placed))
+        placed.append(best)
+        _disc_label(img, str(i), best, fs)
 
 
 def _draw_ends(img, model, answer, z, scale):

@@ -289,13 +289,21 @@ def _perception_arrays(image: np.ndarray, model: PlanModel) -> StageArrays:
                                       passable=passable)
     except TypeError:
         region = pipeline.main_region(free, m, model.robot_radius_m, entrances)
-    walk = region.walkable
+    corr = region.free_main
     if model.labels is not None:
         labels = np.asarray(model.labels)
-        corr = [sp.label for sp in model.spaces.values() if sp.kind == "corridor"]
-        if corr:
-            walk = walk & np.isin(labels, corr)
-    _, _, branches = pipeline.centre_lines(walk, m)
+        corr_labels = [sp.label for sp in model.spaces.values() if sp.kind == "corridor"]
+        if corr_labels:
+            corr = corr & np.isin(labels, corr_labels)
+    # as the build calls it: the corridors' free space thinned, kept where the robot fits
+    # (older perception thinned the robot-centre region itself)
+    import inspect
+
+    if len([p for p in inspect.signature(pipeline.centre_lines).parameters.values()
+            if p.default is inspect.Parameter.empty]) >= 3:
+        _, _, branches = pipeline.centre_lines(corr, region.walkable & corr, m)
+    else:
+        _, _, branches = pipeline.centre_lines(region.walkable & corr, m)
     axis = np.zeros(free.shape, np.uint8)
     for poly, _u, _v in branches:
         pts = np.round(np.asarray(poly, float)).astype(np.int32).reshape(-1, 1, 2)
