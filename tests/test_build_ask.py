@@ -266,13 +266,14 @@ def test_trace_prints_firings_live_and_from_the_kb(office):
 
 
 def test_ask_from_the_kb_imports_no_opencv_scipy_or_experta(office):
+    # nor SQLAlchemy or numpy: a SQLite knowledge base is read with the stdlib sqlite3
     db, _, _ = office
     code = ("import sys, io, contextlib\n"
             "from kbs.cli import main\n"
             "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
             f"    rc = main(['ask', 'how do I reach 112?', '--db', {db!r}])\n"
             "heavy = sorted(m for m in sys.modules if m.split('.')[0] in "
-            "('cv2', 'scipy', 'experta', 'kbs.engine', 'perception.pipeline') "
+            "('cv2', 'scipy', 'experta', 'sqlalchemy', 'numpy') "
             "or m in ('kbs.engine', 'perception.pipeline', 'kbs.trace'))\n"
             "print(rc, heavy, 'Target door' in out.getvalue())\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
