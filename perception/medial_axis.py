@@ -296,12 +296,17 @@ def _branch_len(px: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
 
 
 def medial_graph(mask: np.ndarray, order: np.ndarray, clearance_px: np.ndarray, *,
-                 spur_factor: float = 1.5, rounds: int = 3) -> SkeletonGraph:
-    """Thin ``mask`` (see :func:`thin`, ordered by ``order``), build its graph and prune
-    spurs: a branch between a dead end and a junction shorter than ``spur_factor`` x the
-    junction's clearance (``clearance_px`` at the junction, pixels) is removed. Repeated
-    ``rounds`` times, since pruning can leave new short spurs."""
+                 keep: np.ndarray | None = None, spur_factor: float = 1.5,
+                 rounds: int = 3) -> SkeletonGraph:
+    """Thin ``mask`` (see :func:`thin`, ordered by ``order``), keep only the skeleton
+    pixels inside ``keep`` (the robot-centre region: a passage narrower than the robot
+    is cut there), build the graph and prune spurs: a branch between a dead end and a
+    junction shorter than ``spur_factor`` x the junction's clearance (``clearance_px`` at
+    the junction, pixels) is removed. Repeated ``rounds`` times, since pruning can leave
+    new short spurs."""
     skel = thin(mask, order)
+    if keep is not None:
+        skel &= keep
     g = skeleton_graph(skel)
     for _ in range(rounds):
         drop = []

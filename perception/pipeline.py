@@ -147,26 +147,31 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, **kw):
 # ------------------------------------------------------------------------------------------
 # stage 4
 
-def centre_lines(walk: np.ndarray, m_per_px: float, *, work_m_per_px: float = 0.1,
-                 spur_factor: float = 1.5):
-    """Medial axis of the walkable corridor space ``walk`` (bool, rows x cols) as
-    ``(node_px (n, 2), node_degree (n,), branches [(polyline px (k, 2), u, v)])`` in
-    full-resolution pixels. Plans finer than ``work_m_per_px`` are thinned on a
-    block-reduced mask (a block is walkable only if all its pixels are), which keeps the
-    centre line inside the walkable space and the cost bounded."""
+def centre_lines(corridor: np.ndarray, walkable: np.ndarray, m_per_px: float, *,
+                 work_m_per_px: float = 0.1, spur_factor: float = 1.5):
+    """Medial axis of the corridors' free space ``corridor`` (bool, rows x cols), kept
+    where the robot's centre may go (``walkable``), as ``(node_px (n, 2), node_degree
+    (n,), branches [(polyline px (k, 2), u, v)])`` in full-resolution pixels. Thinning
+    the free space (not the robot-centre region) keeps the centre line midway between the
+    walls; cutting it to ``walkable`` drops passages narrower than the robot. Plans finer
+    than ``work_m_per_px`` are thinned on a block-reduced mask (a block counts only if all
+    its pixels do), which keeps the centre line inside and the cost bounded."""
     from perception.medial_axis import medial_graph
     from perception.region import clearance
 
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
     if f > 1:
-        h, w = walk.shape
+        h, w = corridor.shape
         hc, wc = h // f, w // f
-        small = cv2.resize(walk[:hc * f, :wc * f].astype(np.uint8) * 255, (wc, hc),
-                           interpolation=cv2.INTER_AREA) == 255
+
+        def block_all(mask):
+            return cv2.resize(mask[:hc * f, :wc * f].astype(np.uint8) * 255, (wc, hc),
+                              interpolation=cv2.INTER_AREA) == 255
+        small, keep = block_all(corridor), block_all(walkable)
     else:
-        small = walk
+        small, keep = corridor, walkable
     dc = clearance(small)
-    g = medial_graph(small, dc, dc, spur_factor=spur_factor)
+    g = medial_graph(small, dc, dc, keep=keep, spur_factor=spur_factor)
     off = (f - 1) / 2.0
     node_px = g.node_px * f + off
     branches = [(g.polyline(i) * f + off, u, v) for i, (u, v, _) in enumerate(g.branches)]
@@ -294,8 +299,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     if corridor_labels:
         lut = np.zeros(int(seg.labels.max()) + 1, bool)
         lut[list(corridor_labels)] = True
-        walk = region.walkable & lut[seg.labels]
-        centre = centre_lines(walk, m_per_px, work_m_per_px=work_m_per_px)
+        corr = lut[seg.labels] & region.free_main
+        centre = centre_lines(corr, region.walkable & corr, m_per_px, work_m_per_px=work_m_per_px)
     else:
         centre = (np.zeros((0, 2)), np.zeros(0, int), [])
     scale = Scale(float(m_per_px), int(free.shape[0]), (float(origin_m[0]), float(origin_m[1])))

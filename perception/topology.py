@@ -112,6 +112,17 @@ def _cum(pts: np.ndarray) -> np.ndarray:
     return np.r_[0.0, np.cumsum(np.hypot(*np.diff(pts, axis=0).T))] if len(pts) > 1 else np.zeros(1)
 
 
+def _beyond(pts: np.ndarray, p: Point) -> float:
+    """How far (px) ``p`` projects past either end of polyline ``pts`` (0 if it does not)."""
+    out = 0.0
+    for a, b in ((pts[0], pts[1]), (pts[-1], pts[-2])):
+        d = b - a
+        L = math.hypot(*d)
+        if L > 0:
+            out = max(out, -((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / L)
+    return out
+
+
 def _project(pts: np.ndarray, p: Point) -> tuple[float, float, int, np.ndarray]:
     """(distance, arc position, segment index, foot point) of ``p`` on polyline ``pts``."""
     a = pts[:-1]
@@ -199,6 +210,12 @@ class _Builder:
         pts = np.asarray(pts, float)
         pts[0] = self.nodes[u]["px"]
         pts[-1] = self.nodes[v]["px"]
+        if len(pts) > 2:  # no repeated vertices
+            step = np.hypot(*np.diff(pts, axis=0).T) > 1e-9
+            pts = np.vstack([pts[:1], pts[1:][step]]) if step.any() else pts[[0, -1]]
+            if len(pts) == 1:
+                pts = np.vstack([pts, pts])
+            pts[-1] = self.nodes[v]["px"]
         # cap_u / cap_v: length (px) of an end-wall cap at that end, left out of clearance
         self.edges[eid] = {"u": u, "v": v, "pts": pts, "kind": kind, "cap_u": 0.0, "cap_v": 0.0,
                            "tags": tags}
@@ -317,6 +334,42 @@ def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
     return branches, node_px
 
 
+def merge_two_way(branches, node_degree) -> list:
+    """Join the two branches at every node of degree 2 (a cluster left by spur pruning, or
+    a cut on a loop) into one, so corners are looked for along whole corridors. A loop
+    keeps one node."""
+    br = [(np.asarray(p, float), int(u), int(v)) for p, u, v in branches]
+    alive = [True] * len(br)
+    ends: dict[int, list[int]] = {}
+    for i, (_, u, v) in enumerate(br):
+        ends.setdefault(u, []).append(i)
+        ends.setdefault(v, []).append(i)
+    for n, deg in enumerate(node_degree):
+        if deg != 2:
+            continue
+        inc = [i for i in ends.get(n, []) if alive[i]]
+        if len(inc) != 2 or inc[0] == inc[1]:
+            continue
+        i, j = inc
+        pi, ui, vi = br[i]
+        pj, uj, vj = br[j]
+        a = pi if vi == n else pi[::-1]          # ... -> n
+        a_start = ui if vi == n else vi
+        b_ = pj if uj == n else pj[::-1]          # n -> ...
+        b_end = vj if uj == n else uj
+        if a_start == n or b_end == n:
+            continue
+        merged = (np.vstack([a, b_[1:]]), a_start, b_end)
+        br[i] = merged
+        alive[j] = False
+        for x in (a_start, b_end):
+            lst = ends.setdefault(x, [])
+            if j in lst:
+                lst[lst.index(j)] = i
+        ends[n] = []
+    return [b for b, ok in zip(br, alive) if ok]
+
+
 def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.ndarray,
                    node_degree: np.ndarray, *, scale: Scale, clearance_px: np.ndarray,
                    free: np.ndarray, labels: np.ndarray, space_ids: dict[int, str],
@@ -335,9 +388,13 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     """
     b = _Builder(scale, clearance_px, free, labels, space_ids)
     s = scale.m_per_px
+    branches = merge_two_way(branches, node_degree)
     branches, node_px = refine_junctions(branches, node_px, node_degree, clearance_px, free)
+    used = {u for _, u, _ in branches} | {v for _, _, v in branches}
     sk_node: dict[int, str] = {}
     for i, deg in enumerate(node_degree):
+        if i not in used and deg == 2:
+            continue
         kind = "junction" if deg >= 3 else ("dead_end" if deg <= 1 else "waypoint")
         sk_node[i] = b.node(kind, node_px[i])
 
@@ -379,7 +436,12 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                     break
             keep = k if end == "v" else k[::-1]
         corner_pts = _corners(raw, keep, half, min_turn_deg)
-        pts = raw[keep]
+        # the straight stretches run into each corner point (its simplified vertices, on
+        # the medial axis' rounded corner, are replaced by it)
+        vs = [raw[k] for k in keep]
+        for p_, _, g0, g1 in reversed(corner_pts):
+            vs[g0:g1 + 1] = [np.asarray(p_, float)]
+        pts = np.asarray(vs, float)
         # --- dead-end caps: extend to the end wall
         caps = {"u": 0.0, "v": 0.0}
         for end in ("v", "u"):
@@ -397,7 +459,7 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
             caps[end] = float(np.hypot(*(ext - (pts[-2] if end == "v" else pts[1]))))
         # --- turnings: corners of the straightened line, cut at their foot on it
         cuts = []
-        for px, ang in corner_pts:
+        for px, ang, _, _ in corner_pts:
             _, s_at, _, _ = _project(pts, (float(px[0]), float(px[1])))
             tid = b.node("turning", px)
             turning_info[tid] = ang
@@ -429,13 +491,20 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                 pts = b.edges[eid]["pts"]
                 dist, at, seg, foot = _project(pts, d.centre_px)
                 pref = 0 if edge_space[eid] == rec["corr"] else 1
-                key = (pref, dist)
+                # a door at a corner projects onto the end of one leg and into the other:
+                # it belongs to the leg it faces
+                key = (pref, dist + _beyond(pts, d.centre_px))
                 if best is None or key < best[0]:
                     best = (key, eid, at, seg, foot)
             if best is not None:
                 _, eid, at, seg, foot = best
                 pts = b.edges[eid]["pts"]
-                side = side_of(tuple(pts[seg]), tuple(pts[seg + 1]), d.centre_px)
+                # the walking direction at the foot, over a few pixels (robust to
+                # repeated or very short segments)
+                total = _cum(pts)[-1]
+                a0 = _point_at(pts, max(0.0, at - 3.0))
+                a1 = _point_at(pts, min(total, at + 3.0))
+                side = side_of(tuple(a0), tuple(a1), d.centre_px)
                 rec.update(edge=eid, offset=at, side=side, foot=foot)
                 per_edge.setdefault(eid, []).append(rec)
         door_recs.append(rec)
@@ -527,7 +596,8 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
 
 
 def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float):
-    """Corners of the simplified polyline ``raw[keep]``: [(corner px, angle)]. Simplified
+    """Corners of the simplified polyline ``raw[keep]``: [(corner px, angle, first, last)]
+    with first..last the simplified vertices the corner replaces. Simplified
     vertices within a corridor width of each other are one corner. The corner point is
     where lines fitted to the raw centre line before and after it intersect (away from the
     rounded medial axis at the corner itself)."""
@@ -562,7 +632,7 @@ def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float
         mid = _point_at(raw, 0.5 * (sv[g[0]] + sv[g[-1]]))
         if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0):
             p = mid
-        out.append((p, ang))
+        out.append((p, ang, g[0], g[-1]))
     return out
 
 

@@ -67,13 +67,15 @@ def _samples(pts: np.ndarray, step: float = 0.5):
 
 
 def _heading_at(m, node_id: str) -> np.ndarray:
-    """Walking direction at a door node along its original corridor edge (u -> v)."""
+    """Walking direction at a door node along its corridor edge (u -> v): from the piece
+    arriving at it, or the piece leaving it when the arriving one has no length (a door
+    at a corner)."""
     for e in m.edges.values():
-        if e.kind == "corridor" and e.v == node_id:
+        if e.kind == "corridor" and e.v == node_id and e.length_m > 0.05:
             p = np.asarray(e.polyline_px)
             return p[-1] - p[max(0, len(p) - 4)]
     for e in m.edges.values():
-        if e.kind == "corridor" and e.u == node_id:
+        if e.kind == "corridor" and e.u == node_id and e.length_m > 0.05:
             p = np.asarray(e.polyline_px)
             return p[min(len(p) - 1, 3)] - p[0]
     raise AssertionError(f"door node {node_id} is on no corridor edge")
