@@ -70,27 +70,34 @@ def approach_end(model: PlanModel, nodes: list[str]) -> int:
 
 
 def _edge_between(model: PlanModel, a: str, b: str):
-    c = _cache(model)
-    if "pairs" not in c:
-        idx: dict = {}
-        for e in model.edges.values():
-            for p in ((e.u, e.v), (e.v, e.u)):
-                if p not in idx or e.length_m < idx[p].length_m:
-                    idx[p] = e
-        c["pairs"] = idx
-    return c["pairs"].get((a, b))
+    """The shortest edge joining nodes a and b, or None."""
+    from kbs.routing import graph_of
+
+    g = graph_of(model)
+    ia, ib = g.index.get(a), g.index.get(b)
+    if ia is None or ib is None:
+        return None
+    best = None
+    for j in g.edges_at(ia):
+        if g.other_end(j, ia) == ib:
+            e = model.edges[g.edge_ids[j]]
+            if best is None or e.length_m < best.length_m:
+                best = e
+    return best
 
 
-def _corridor_adjacency(model: PlanModel) -> dict[str, list]:
-    c = _cache(model)
-    if "adj" not in c:
-        adj: dict[str, list] = {}
-        for e in model.edges.values():
-            if e.kind == "corridor":
-                adj.setdefault(e.u, []).append((e.v, e))
-                adj.setdefault(e.v, []).append((e.u, e))
-        c["adj"] = adj
-    return c["adj"]
+def _corridor_neighbours(model: PlanModel, node: str) -> list:
+    """(neighbour id, edge) along corridor edges from ``node``."""
+    from kbs.routing import graph_of
+
+    g = graph_of(model)
+    i = g.index[node]
+    out = []
+    for j in g.edges_at(i):
+        e = model.edges[g.edge_ids[j]]
+        if e.kind == "corridor":
+            out.append((g.ids[g.other_end(j, i)], e))
+    return out
 
 
 def walk_start(model: PlanModel, nodes: list[str]) -> int:
@@ -189,7 +196,6 @@ def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: flo
     ``threshold_deg`` or more), for "the 3rd of 5 doors"."""
     if end < 1:
         return []
-    adj = _corridor_adjacency(model)
     at = doors_at(model)
     ignore = set(ignore_tags)
     prev, cur = nodes[end - 1], nodes[end]
@@ -200,7 +206,7 @@ def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: flo
     for _ in range(limit):
         pa, pb = model.nodes[prev].px, model.nodes[cur].px
         best, best_ang, best_e = None, threshold_deg, None
-        for nxt, e in adj.get(cur, ()):
+        for nxt, e in _corridor_neighbours(model, cur):
             if nxt in seen:
                 continue
             ang = abs(turn_angle_deg(pa, pb, model.nodes[nxt].px))

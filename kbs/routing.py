@@ -12,7 +12,7 @@ one-way policy closes one direction; each direction has its own cost array.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import csr_array
@@ -39,22 +39,29 @@ class Graph:
     length: np.ndarray
     clearance: np.ndarray
     px: np.ndarray
-    incident: dict[int, list[int]] | None = None
+    incident: tuple | None = None
+    memo: dict = field(default_factory=dict)   # per-plan results, e.g. a policy's edges
 
     @property
     def n(self) -> int:
         return len(self.ids)
 
     def edges_at(self, node: int) -> list[int]:
-        """Indices of the edges touching ``node`` (built on first use)."""
+        """Indices of the edges touching ``node`` (an incidence CSR, built on first use)."""
         if self.incident is None:
-            inc: dict[int, list[int]] = {}
-            for j, (a, b) in enumerate(zip(self.u.tolist(), self.v.tolist())):
-                inc.setdefault(a, []).append(j)
-                if b != a:
-                    inc.setdefault(b, []).append(j)
-            self.incident = inc
-        return self.incident.get(node, [])
+            ends = np.concatenate([self.u, self.v])
+            eids = np.concatenate([np.arange(len(self.u)), np.arange(len(self.v))])
+            keep = np.r_[np.ones(len(self.u), bool), self.v != self.u]   # self-loops once
+            ends, eids = ends[keep], eids[keep]
+            order = np.argsort(ends, kind="stable")
+            ptr = np.zeros(self.n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(ends, minlength=self.n), out=ptr[1:])
+            self.incident = (ptr, eids[order])
+        ptr, eids = self.incident
+        return eids[ptr[node]:ptr[node + 1]].tolist()
+
+    def other_end(self, j: int, node: int) -> int:
+        return int(self.v[j]) if int(self.u[j]) == node else int(self.u[j])
 
 
 _CACHE: list[tuple[PlanModel, int, Graph]] = []
@@ -129,9 +136,23 @@ def _matches(obj, tag: str | None, where) -> bool:
 def policy_edges(graph: Graph, model: PlanModel, policy) -> list[int]:
     """Indices of the edges a policy acts on: edges carrying its tag (and matching its
     ``where``), or for a door policy the doorway edges through the matching doors."""
+    key = ("policy", policy.applies_to, policy.tag, policy.where)
+    if key not in graph.memo:
+        graph.memo[key] = _policy_edges(graph, model, policy)
+    return graph.memo[key]
+
+
+def _policy_edges(graph: Graph, model: PlanModel, policy) -> list[int]:
     if policy.applies_to == "edge":
-        return [j for j, eid in enumerate(graph.edge_ids)
-                if _matches(model.edges[eid], policy.tag, policy.where)]
+        if policy.tag is not None:       # only tagged edges can match: look at those alone
+            if "tagged" not in graph.memo:
+                graph.memo["tagged"] = [j for j, eid in enumerate(graph.edge_ids)
+                                        if model.edges[eid].tags]
+            pool = graph.memo["tagged"]
+        else:
+            pool = range(len(graph.edge_ids))
+        return [j for j in pool if _matches(model.edges[graph.edge_ids[j]], policy.tag,
+                                            policy.where)]
     out = []
     for door in model.doors.values():
         if door.node in graph.index and _matches(door, policy.tag, policy.where):
@@ -206,17 +227,165 @@ def _path_from_predecessors(pred: np.ndarray, s: int, t: int) -> list[int]:
 
 def k_shortest_paths(dg: Digraph, s: int, t: int, k: int) -> list[tuple[list[int], float]]:
     """Up to ``k`` shortest simple paths ``s -> t`` (node index lists) with their costs,
-    cheapest first (scipy's Yen)."""
+    cheapest first: scipy's Yen on the graph's core (:func:`core_graph`), expanded back."""
     if s == t:
         return [([s], 0.0)]
-    dist, pred = yen(dg.csr, s, t, k, directed=True, return_predecessors=True)
+    core = core_graph(dg, s, t)
+    cs, ct = core.index.get(s), core.index.get(t)
+    if cs is None or ct is None:
+        return []
+    dist, pred = yen(core.csr, cs, ct, k, directed=True, return_predecessors=True)
     out = []
     for d, row in zip(dist, pred):
         if np.isfinite(d):
-            p = _path_from_predecessors(row, s, t)
+            p = _path_from_predecessors(row, cs, ct)
             if p:
-                out.append((p, float(d)))
+                nodes = [s]
+                for x, y in zip(p[:-1], p[1:]):
+                    nodes += core.expand(core.nodes[x], core.nodes[y])[1:]
+                out.append((nodes, float(d)))
     return out
+
+
+@dataclass
+class Core:
+    """The part of a graph simple paths ``s -> t`` can use, contracted: dead-end branches
+    (rooms, stubs) pruned and every chain of two-way nodes replaced by one edge, so Yen runs
+    on a graph of junctions. ``nodes[c]`` is the plan node index of core node ``c``.
+    :meth:`expand` gives the plan nodes walked between two adjacent core nodes."""
+
+    csr: csr_array
+    nodes: np.ndarray
+    index: dict[int, int]
+    label: np.ndarray              # chain id of each two-way node, -1 elsewhere
+    chains: dict[tuple[int, int], int]
+    sym: csr_array                 # undirected structure of the graph
+
+    def expand(self, a: int, b: int) -> list[int]:
+        c = self.chains.get((min(a, b), max(a, b)))
+        if c is None:
+            return [a, b]
+        ptr, idx = self.sym.indptr, self.sym.indices
+        path, prev, cur = [a], a, None
+        for y in idx[ptr[a]:ptr[a + 1]].tolist():
+            if self.label[y] == c:
+                cur = y
+                break
+        while cur is not None and cur != b:
+            path.append(cur)
+            nxt = None
+            for y in idx[ptr[cur]:ptr[cur + 1]].tolist():
+                if y != prev and (self.label[y] == c or y == b):
+                    nxt = y
+                    break
+            prev, cur = cur, nxt
+        path.append(b)
+        return path
+
+
+def core_graph(dg: Digraph, s: int, t: int) -> Core:
+    """Contract ``dg`` for simple paths ``s -> t`` (vectorised with scipy.sparse).
+
+    A simple s-t path never enters a dead-end branch, and it runs any chain of two-way nodes
+    from end to end; so dead ends are pruned (repeatedly dropping nodes with one neighbour)
+    and each chain becomes one edge whose cost is the chain's. Nodes touching an edge with
+    different costs each way (one-way) stay, so chain costs are the same both ways. A chain
+    parallel to an edge or another chain between the same two nodes (the two ways round a
+    loop) is split at one of its nodes until every pair of core nodes has one edge.
+    """
+    from scipy.sparse.csgraph import connected_components
+
+    W = dg.csr
+    n = W.shape[0]
+    WT = W.T.tocsr()
+    S = (W + WT).tocsr()
+    S.data[:] = 1.0
+    S.setdiag(0)
+    S.eliminate_zeros()
+    asym = (W - WT).tocsr()
+    asym.eliminate_zeros()
+    fixed = np.zeros(n, dtype=bool)
+    fixed[np.diff(asym.indptr) > 0] = True
+    fixed[[s, t]] = True
+    deg = np.diff(S.indptr).astype(np.int64)
+    alive = np.ones(n, dtype=bool)
+    while True:                                   # prune dead ends
+        leaves = alive & (deg <= 1) & ~np.isin(np.arange(n), (s, t))
+        if not leaves.any():
+            break
+        alive &= ~leaves
+        deg -= (S @ leaves.astype(float)).astype(np.int64)
+        deg[~alive] = 0
+    two = alive & (deg == 2) & ~fixed
+    while True:
+        ids = np.flatnonzero(two)
+        label = np.full(n, -1, dtype=np.int64)
+        if len(ids):
+            sub = S[ids][:, ids]
+            _, lab = connected_components(sub, directed=False)
+            label[ids] = lab
+        core = alive & ~two
+        # attachments: (two-way node, core neighbour)
+        A = S[two][:, core].tocoo() if len(ids) else None
+        core_ids = np.flatnonzero(core)
+        pairs = {}
+        if A is not None and A.nnz:
+            xs, ys = ids[A.row], core_ids[A.col]
+            comps = label[xs]
+            order = np.argsort(comps, kind="stable")
+            comps, ys = comps[order], ys[order]
+            starts = np.flatnonzero(np.r_[True, comps[1:] != comps[:-1]])
+            counts = np.diff(np.r_[starts, len(comps)])
+            for st, cnt in zip(starts.tolist(), counts.tolist()):
+                if cnt == 2:
+                    a, b = int(ys[st]), int(ys[st + 1])
+                    pairs[int(comps[st])] = (min(a, b), max(a, b))
+        direct = S[core][:, core].tocoo()
+        taken = {(int(core_ids[i]), int(core_ids[j])) for i, j in zip(direct.row, direct.col)
+                 if core_ids[i] < core_ids[j]}
+        split = []
+        for c, (a, b) in pairs.items():
+            if a == b or (a, b) in taken:
+                split.append(c)
+            else:
+                taken.add((a, b))
+        if not split:
+            break
+        first = {}
+        for x in ids.tolist():                    # promote one node of each clashing chain
+            c = int(label[x])
+            if c in split and c not in first:
+                first[c] = x
+        two[list(first.values())] = False
+    core_ids = np.flatnonzero(alive & ~two)
+    index = {int(x): i for i, x in enumerate(core_ids.tolist())}
+    # chain costs: its inner edges (each counted twice in the directed W) and its two ends
+    Wc = W.tocoo()
+    lu, lv = label[Wc.row], label[Wc.col]
+    inner = (lu >= 0) & (lu == lv)
+    m_lab = int(label.max()) + 1 if (label >= 0).any() else 0
+    cost = np.bincount(lu[inner], weights=Wc.data[inner], minlength=m_lab) / 2.0
+    ends = (lu >= 0) & (lv < 0) & alive[Wc.col]
+    cost += np.bincount(lu[ends], weights=Wc.data[ends], minlength=m_lab)
+    src, dst, w = [], [], []
+    chains = {}
+    for c, (a, b) in pairs.items():
+        chains[(a, b)] = c
+        for u, v in ((a, b), (b, a)):
+            src.append(index[u])
+            dst.append(index[v])
+            w.append(max(float(cost[c]), _EPS_M))
+    both = alive[Wc.row] & alive[Wc.col] & ~two[Wc.row] & ~two[Wc.col]
+    src += [index[int(x)] for x in Wc.row[both]]
+    dst += [index[int(x)] for x in Wc.col[both]]
+    w += Wc.data[both].tolist()
+    m = len(core_ids)
+    src_a, dst_a, w_a = np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64), np.array(w)
+    order = np.lexsort((dst_a, src_a))
+    indptr = np.zeros(m + 1, dtype=np.int32)
+    np.cumsum(np.bincount(src_a, minlength=m), out=indptr[1:])
+    csr = csr_array((w_a[order], dst_a[order].astype(np.int32), indptr), shape=(m, m))
+    return Core(csr, core_ids, index, label, chains, S)
 
 
 def path_edges(dg: Digraph, path: list[int]) -> list[int]:

@@ -86,3 +86,72 @@ def test_unreachable_distance_is_inf():
                    [("A", "B"), ("C", "D")])
     d = routing.distances(m, ["A", "C"])
     assert d[("A", "C")] == math.inf and d[("A", "A")] == 0.0
+
+
+def brute_force_directed(dg, s, t):
+    """Every simple path s -> t of a CSR digraph with its cost, cheapest first."""
+    csr = dg.csr
+    out = []
+
+    def walk(node, path, cost):
+        if node == t:
+            out.append((cost, tuple(path)))
+            return
+        for k in range(csr.indptr[node], csr.indptr[node + 1]):
+            nxt = int(csr.indices[k])
+            if nxt not in path:
+                path.append(nxt)
+                walk(nxt, path, cost + float(csr.data[k]))
+                path.pop()
+
+    walk(s, [s], 0.0)
+    return sorted(out)
+
+
+def sparse_model(seed: int):
+    """A sparse graph: a ring with chords, chains of two-way nodes (some parallel), dead-end
+    branches and one-way edges: what the contraction before Yen must get right."""
+    rng = np.random.default_rng(100 + seed)
+    n = 10
+    pts = {f"N{i}": tuple(rng.uniform(0, 300, 2)) for i in range(n)}
+    edges = [(f"N{i}", f"N{(i + 1) % n}") for i in range(n)]            # ring
+    for _ in range(2):
+        a, b = rng.choice(n, 2, replace=False)
+        edges.append((f"N{a}", f"N{b}"))                                # chords
+    for c in range(3):                                                  # chains, some parallel
+        a, b = rng.choice(n, 2, replace=False) if c else (0, 5)
+        prev = f"N{a}"
+        for j in range(int(rng.integers(1, 4))):
+            nid = f"C{c}_{j}"
+            pts[nid] = tuple(rng.uniform(0, 300, 2))
+            edges.append((prev, nid))
+            prev = nid
+        edges.append((prev, f"N{b}"))
+    for leaf in range(4):                                               # dead ends
+        nid = f"L{leaf}"
+        pts[nid] = tuple(rng.uniform(0, 300, 2))
+        edges.append((f"N{int(rng.integers(n))}", nid))
+    edges = [e + ({"tags": ["one-way"]},) if i % 5 == 2 else e for i, e in enumerate(edges)]
+    return make_model(pts, edges)
+
+
+@pytest.mark.parametrize("seed", range(15))
+@pytest.mark.parametrize("k", [3, 8])
+def test_yen_on_the_contracted_core_equals_brute_force(seed, k):
+    from kbs.rulebase import load_rules
+
+    m = sparse_model(seed)
+    g = routing.graph_of(m)
+    costs = routing.Costs.of(g)
+    for pol in load_rules().policies:
+        if pol.action == "one_way":
+            routing.apply_policy(g, m, costs, pol)
+    dg = routing.digraph(g, costs)
+    for s_id, t_id in (("N0", "N5"), ("N3", "L0"), ("C1_0", "N7")):
+        if t_id not in g.index or s_id not in g.index:
+            continue
+        s, t = g.index[s_id], g.index[t_id]
+        want = brute_force_directed(dg, s, t)[:k]
+        got = routing.k_shortest_paths(dg, s, t, k)
+        assert [c for c, _ in want] == pytest.approx([c for _, c in got], abs=1e-9)
+        assert [p for _, p in want] == [tuple(p) for p, _ in got]
