@@ -276,6 +276,14 @@ def occupancy_from_image(img: np.ndarray, spec: MapSpec) -> np.ndarray:
     occ < free_thresh -> 0, else -1; scale: as trinary but in-between values scaled to
     0..100 and any transparent pixel unknown; raw: round(shade * 255) if in 0..100 else -1.
     """
+    if img.ndim == 2 and img.dtype == np.uint8:
+        # grey: one level -> one cell value, a 256-entry table applied in one gather
+        table = _occupancy_float(np.arange(256, dtype=np.uint8)[None], spec)[0]
+        return table[img]
+    return _occupancy_float(img, spec)
+
+
+def _occupancy_float(img: np.ndarray, spec: MapSpec) -> np.ndarray:
     maxv = 65535.0 if img.dtype == np.uint16 else 255.0
     a = img.astype(np.float32)
     alpha = None

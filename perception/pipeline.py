@@ -147,10 +147,10 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, **kw):
 # ------------------------------------------------------------------------------------------
 # stage 4
 
-def centre_lines(corridor: np.ndarray, walkable: np.ndarray, m_per_px: float, *,
+def centre_lines(corridor: np.ndarray, m_per_px: float, *, walkable: np.ndarray | None = None,
                  work_m_per_px: float = 0.1, spur_factor: float = 1.5):
     """Medial axis of the corridors' free space ``corridor`` (bool, rows x cols), kept
-    where the robot's centre may go (``walkable``), as ``(node_px (n, 2), node_degree
+    where the robot's centre may go (``walkable``, default all of ``corridor``), as ``(node_px (n, 2), node_degree
     (n,), branches [(polyline px (k, 2), u, v)])`` in full-resolution pixels. Thinning
     the free space (not the robot-centre region) keeps the centre line midway between the
     walls; cutting it to ``walkable`` drops passages narrower than the robot. Plans finer
@@ -167,7 +167,8 @@ def centre_lines(corridor: np.ndarray, walkable: np.ndarray, m_per_px: float, *,
         def block_all(mask):
             return cv2.resize(mask[:hc * f, :wc * f].astype(np.uint8) * 255, (wc, hc),
                               interpolation=cv2.INTER_AREA) == 255
-        small, keep = block_all(corridor), block_all(walkable)
+        small = block_all(corridor)
+        keep = block_all(walkable) if walkable is not None else None
     else:
         small, keep = corridor, walkable
     dc = clearance(small)
@@ -196,8 +197,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     space_ids = {k: f"S{k}" for k in labs}
     clear = region.clearance_px
     area = np.bincount(labels.ravel(), minlength=(max(labs) + 1) if labs else 1)
-    poles = ndi.maximum_position(clear, labels, labs) if labs else []
-    pole_of = {k: (float(p[1]), float(p[0])) for k, p in zip(labs, poles)}
+    pole_of = _poles(labels, clear, len(area))
     objs = ndi.find_objects(labels)
     ann_room = {}
     for r in ann.rooms:
@@ -247,6 +247,22 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
                      robot_radius_m=robot_radius_m, nodes=top.nodes, edges=top.edges,
                      doors=top.doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
                      junctions=top.junctions, entrances=entrances, labels=labels)
+
+
+def _poles(labels: np.ndarray, clear: np.ndarray, n: int) -> dict[int, tuple[float, float]]:
+    """Pole of inaccessibility of every label: its pixel ``(col, row)`` farthest from a
+    wall (first in raster order on ties), vectorised over all labels at once."""
+    lab = labels.ravel()
+    fg = np.flatnonzero(lab)
+    if fg.size == 0:
+        return {}
+    lf, cf = lab[fg], clear.ravel()[fg]
+    mx = np.full(n, -1.0, np.float32)
+    np.maximum.at(mx, lf, cf)
+    top = fg[cf >= mx[lf]]
+    ks, first = np.unique(lab[top], return_index=True)
+    rows, cols = np.divmod(top[first], labels.shape[1])
+    return {int(k): (float(c), float(r)) for k, r, c in zip(ks, rows, cols)}
 
 
 def _polygon(labels: np.ndarray, k: int, sl) -> tuple:
@@ -300,7 +316,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
         lut = np.zeros(int(seg.labels.max()) + 1, bool)
         lut[list(corridor_labels)] = True
         corr = lut[seg.labels] & region.free_main
-        centre = centre_lines(corr, region.walkable & corr, m_per_px, work_m_per_px=work_m_per_px)
+        centre = centre_lines(corr, m_per_px, walkable=region.walkable & corr,
+                              work_m_per_px=work_m_per_px)
     else:
         centre = (np.zeros((0, 2)), np.zeros(0, int), [])
     scale = Scale(float(m_per_px), int(free.shape[0]), (float(origin_m[0]), float(origin_m[1])))

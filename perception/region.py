@@ -74,6 +74,6 @@ def walkable_region(free: np.ndarray, m_per_px: float, robot_radius_m: float, *,
     # the free components that hold the walkable region
     nf, flab = cv2.connectedComponents(free.astype(np.uint8), connectivity=8)
     keep = np.zeros(nf, bool)
-    keep[np.unique(flab[walkable])] = True
+    keep[flab[walkable]] = True
     keep[0] = False
     return Region(dist, walkable, keep[flab], r_px)

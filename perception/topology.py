@@ -112,6 +112,42 @@ def _cum(pts: np.ndarray) -> np.ndarray:
     return np.r_[0.0, np.cumsum(np.hypot(*np.diff(pts, axis=0).T))] if len(pts) > 1 else np.zeros(1)
 
 
+def _segments(polys: list[np.ndarray]) -> dict:
+    """All segments of the polylines as arrays, for nearest-edge look-ups in one go."""
+    a = np.vstack([p[:-1] for p in polys])
+    z = np.vstack([p[1:] for p in polys])
+    owner = np.concatenate([np.full(len(p) - 1, i) for i, p in enumerate(polys)])
+    start = np.concatenate([_cum(p)[:-1] for p in polys])
+    first = np.array([p[0] for p in polys]), np.array([p[1] for p in polys])
+    last = np.array([p[-1] for p in polys]), np.array([p[-2] for p in polys])
+    return {"a": a, "z": z, "owner": owner, "start": start, "first": first, "last": last,
+            "polys": polys}
+
+
+def _nearest_edge(segs: dict, p: Point, corr: int, edge_space: dict, edge_ids: list[str]):
+    """(key, edge id, arc position, segment, foot) of the corridor edge nearest to ``p``;
+    edges of the door's own corridor space first; a door at a corner projects onto the end
+    of one leg and into the other, and belongs to the leg it faces (so the distance it
+    projects past an edge's end counts against that edge)."""
+    a, z = segs["a"], segs["z"]
+    d = z - a
+    L2 = (d ** 2).sum(axis=1)
+    t = np.clip(((p[0] - a[:, 0]) * d[:, 0] + (p[1] - a[:, 1]) * d[:, 1]) / np.maximum(L2, 1e-12), 0, 1)
+    foot = a + d * t[:, None]
+    dist = np.hypot(foot[:, 0] - p[0], foot[:, 1] - p[1])
+    beyond = np.zeros(len(edge_ids))
+    for (e0, e1) in (segs["first"], segs["last"]):
+        dd = e1 - e0
+        L = np.maximum(np.hypot(dd[:, 0], dd[:, 1]), 1e-12)
+        beyond = np.maximum(beyond, -((p[0] - e0[:, 0]) * dd[:, 0] + (p[1] - e0[:, 1]) * dd[:, 1]) / L)
+    pref = np.array([0.0 if edge_space[e] == corr else 1e9 for e in edge_ids])
+    key = dist + beyond[segs["owner"]] + pref[segs["owner"]]
+    i = int(np.argmin(key))
+    k = int(segs["owner"][i])
+    at = float(segs["start"][i] + t[i] * math.sqrt(L2[i]))
+    return key[i], edge_ids[k], at, i, foot[i]
+
+
 def _beyond(pts: np.ndarray, p: Point) -> float:
     """How far (px) ``p`` projects past either end of polyline ``pts`` (0 if it does not)."""
     out = 0.0
@@ -477,25 +513,15 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     edge_space = {eid: b.space_of_edge(b.edges[eid]["pts"]) for eid in corridor_edges}
     door_recs: list[dict] = []
     per_edge: dict[str, list] = {}
+    segs = _segments([b.edges[eid]["pts"] for eid in corridor_edges]) if corridor_edges else None
     for k, d in enumerate(doors):
         did = f"D{k + 1}"
         la, lb = d.labels
         corr = [x for x in (la, lb) if x in corridor_labels]
         rec = {"id": did, "door": d, "corr": corr[0] if corr else None, "node": None,
                "edge": None, "offset": None, "side": None}
-        if rec["corr"] is not None:
-            best = None
-            for eid in corridor_edges:
-                if edge_space[eid] not in (la, lb) and edge_space[eid] not in corridor_labels:
-                    continue
-                pts = b.edges[eid]["pts"]
-                dist, at, seg, foot = _project(pts, d.centre_px)
-                pref = 0 if edge_space[eid] == rec["corr"] else 1
-                # a door at a corner projects onto the end of one leg and into the other:
-                # it belongs to the leg it faces
-                key = (pref, dist + _beyond(pts, d.centre_px))
-                if best is None or key < best[0]:
-                    best = (key, eid, at, seg, foot)
+        if rec["corr"] is not None and segs is not None:
+            best = _nearest_edge(segs, d.centre_px, rec["corr"], edge_space, corridor_edges)
             if best is not None:
                 _, eid, at, seg, foot = best
                 pts = b.edges[eid]["pts"]
