@@ -331,79 +331,62 @@ def _relabel(labels: np.ndarray) -> np.ndarray:
 # doors detected
 
 
-def _ring(radius: int) -> np.ndarray:
-    """Offsets (d_row, d_col) of the 8 * radius pixels at Chebyshev distance ``radius``,
-    in angular order."""
-    k = radius
-    side = np.arange(-k, k)
-    pts = np.concatenate([np.stack([side, np.full(2 * k, k)], 1),          # right column
-                          np.stack([np.full(2 * k, k), -side], 1),         # bottom row
-                          np.stack([-side, np.full(2 * k, -k)], 1),        # left column
-                          np.stack([np.full(2 * k, -k), side], 1)])        # top row
-    ang = np.arctan2(pts[:, 0], pts[:, 1])
-    return pts[np.argsort(ang, kind="stable")].astype(int)
+# Ridge directions (d_row, d_col) and the perpendicular of each: a doorway's centre is a
+# maximum of clearance across the passage and a minimum along it.
+_DIRS = [((0, 1), (1, 0)), ((1, 0), (0, 1)), ((1, 1), (1, -1)), ((1, -1), (1, 1))]
+
+
+def _shifted(padded: np.ndarray, k: int, dr: int, dc: int, shape) -> np.ndarray:
+    """View of ``padded`` (the array padded by ``k``) so that ``out[r, c] = a[r + dr, c + dc]``."""
+    rows, cols = shape
+    return padded[k + dr: k + dr + rows, k + dc: k + dc + cols]
 
 
 _REACH = 2
-# straight ridge directions (d_row, d_col): along the passage, across it
-_DIRS = [((0, 1), (1, 0)), ((1, 0), (0, 1)), ((1, 1), (1, -1)), ((1, -1), (1, 1))]
 
 
 def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m):
     """Centre points of narrow passages between wider spaces.
 
-    A candidate pixel is a saddle of the clearance, tested on a ring of 16 pixels around it
-    (radius ~10 cm): the ring directions where the clearance falls (towards the jambs) form
-    at least two separate arcs. That holds at any orientation, for a door beside a room's
-    side wall (the passage bends into the room), and along the plateau of a deep doorway.
-    Its passage is accepted when its clear width (2 * clearance - 1 px) is within
-    [gap_min_m, door max] and the largest clearance near each side, in windows along the
-    steepest ascent and its opposite, is at least ``contrast`` times and ``rise_m`` above its
-    own. Returns (rows, cols, clearance_px, along) with ``along`` (n, 2) unit (d_row, d_col)
-    vectors, one point per passage (the narrowest of each cluster).
+    A candidate pixel is a saddle of the clearance: not lower than its two neighbours
+    across some direction and not higher than its two neighbours along the perpendicular
+    (strictly lower than one of them, so a plateau counts once at each end). Its passage is
+    accepted when its clear width (2 * clearance - 1 px) is within [gap_min_m, door max] and
+    the largest clearance near each side, one window away along the passage, is at least
+    ``contrast`` times and ``rise_m`` above its own. Returns (rows, cols, clearance_px,
+    ridge direction index) of one point per passage (the narrowest of each cluster).
     """
     s_lo = (gap_min_m / m + 1.0) / 2.0
     s_hi = (door_width_m[1] / m + 1.0) / 2.0
     band = free & (dist >= s_lo) & (dist <= s_hi)
-    k = max(2, int(round(0.1 / m)))
-    tol = 0.25 * k  # the EDT's sub-pixel ripple on digitised (scanned) walls is no slope
-    ring = _ring(k)
-    # only pixels of the right clearance can be doorway centres: test those, by flat index
-    # into a padded copy (pad 0 = wall, so nothing at the border is a saddle)
-    br, bc = np.nonzero(band)
-    padded = np.pad(dist, k).ravel()
-    width = dist.shape[1] + 2 * k
-    at = (br + k) * width + (bc + k)
-    d0 = padded[at]
-    diff = np.stack([padded[at + (dr * width + dc)] for dr, dc in ring], 1) - d0[:, None]
-    falls = diff < -tol
-    arcs = (falls & ~np.roll(falls, 1, axis=1)).sum(axis=1)
-    # the passage runs across the steepest descent (which points at a jamb) ...
-    dn = ring[np.argmin(diff, axis=1)].astype(np.float64)
-    along = np.stack([-dn[:, 1], dn[:, 0]], 1) / np.hypot(dn[:, 0], dn[:, 1])[:, None]
-    sad = arcs >= 2
-    # ... unless a straight test finds it: a maximum across one of four directions and a
-    # minimum (within tolerance) along the perpendicular; its direction is then exact
-    kd = max(1, k // 2)
-    for (ur, uc), (vr, vc) in _DIRS:
-        ou, ov = kd * (ur * width + uc), kd * (vr * width + vc)
-        hit = ((d0 >= padded[at + ov] - 0.5) & (d0 >= padded[at - ov] - 0.5)
-               & (d0 <= padded[at + ou] + 0.25) & (d0 <= padded[at - ou] + 0.25))
-        new = hit & ~sad
-        n = math.hypot(ur, uc)
-        along[hit] = (ur / n, uc / n)
-        sad |= new
-    j = np.nonzero(sad)[0]
-    rr, cc = br[j], bc[j]
+    k = 2 if m < 0.04 else 1  # compare over ~5-10 cm so pixel noise is not a saddle
+    tol_across, tol_along = 0.5, 0.25
+    cand_r, cand_c, cand_k = [], [], []
+    hi = np.pad(dist, k, constant_values=np.inf)
+    lo = np.pad(dist, k, constant_values=0.0)
+    shp = dist.shape
+    for i, ((ur, uc), (vr, vc)) in enumerate(_DIRS):
+        # u: along the passage (ridge); v: across it
+        a1, a2 = _shifted(hi, k, k * ur, k * uc, shp), _shifted(hi, k, -k * ur, -k * uc, shp)
+        c1, c2 = _shifted(lo, k, k * vr, k * vc, shp), _shifted(lo, k, -k * vr, -k * vc, shp)
+        # tolerances absorb the EDT's sub-pixel ripple on digitised (scanned) walls
+        sad = band & (dist >= c1 - tol_across) & (dist >= c2 - tol_across) & (
+            dist <= a1 + tol_along) & (dist <= a2 + tol_along)
+        rr, cc = np.nonzero(sad)
+        cand_r.append(rr)
+        cand_c.append(cc)
+        cand_k.append(np.full(rr.size, i))
+    rr, cc, kk = np.concatenate(cand_r), np.concatenate(cand_c), np.concatenate(cand_k)
     if rr.size == 0:
-        return rr, cc, np.zeros(0), np.zeros((0, 2))
-    s = d0[j].astype(np.float64)
-    along = along[j]
+        return rr, cc, np.zeros(0), kk
+    s = dist[rr, cc].astype(np.float64)
 
     # the widest clearance near each side of the passage, in windows beyond it
     rho = max(2, int(round(0.5 / m)))
     peak = cv2.dilate(dist, np.ones((2 * rho + 1, 2 * rho + 1), np.uint8))
-    ur, uc = along[:, 0], along[:, 1]
+    dirs = np.array([d[0] for d in _DIRS], np.float64)
+    norm = np.hypot(dirs[:, 0], dirs[:, 1])
+    ur, uc = dirs[kk, 0] / norm[kk], dirs[kk, 1] / norm[kk]
     off = s + rho + 1
     rows, cols = dist.shape
 
@@ -418,19 +401,21 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
 
     lower = np.minimum(side(1), side(-1))
     ok = (lower >= contrast * s) & (lower - s >= rise_m / m)
-    rr, cc, s, along = rr[ok], cc[ok], s[ok], along[ok]
+    rr, cc, s, kk = rr[ok], cc[ok], s[ok], kk[ok]
     if rr.size == 0:
-        return rr, cc, s, along
-    # one point per passage: cluster candidates closer than ~15 cm
-    mask = np.zeros(dist.shape, np.uint8)
-    mask[rr, cc] = 1
-    mask = cv2.dilate(mask, np.ones((3, 3), np.uint8), iterations=max(1, int(round(0.15 / m))))
-    _, clus = cv2.connectedComponents(mask, connectivity=8, ltype=cv2.CV_32S)
-    cl = clus[rr, cc]
-    order = np.lexsort((s, cl))
-    first = np.r_[True, cl[order][1:] != cl[order][:-1]]
-    pick = order[first]
-    return rr[pick], cc[pick], s[pick], along[pick]
+        return rr, cc, s, kk
+    # one point per passage: narrowest first, each suppresses the candidates within its
+    # half width (so a slit beside a door does not hide the door)
+    taken = np.zeros(dist.shape, np.uint8)
+    pick = []
+    floor_px = 0.15 / m
+    for i in np.argsort(s, kind="stable").tolist():
+        if taken[rr[i], cc[i]]:
+            continue
+        pick.append(i)
+        cv2.circle(taken, (int(cc[i]), int(rr[i])), int(math.ceil(max(s[i], floor_px))), 1, -1)
+    pick = np.asarray(pick, np.int64)
+    return rr[pick], cc[pick], s[pick], kk[pick]
 
 
 def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2, work_m,
@@ -448,19 +433,20 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
     dist = _edt(work)
 
     def chords_of(cands, max_m, where=None):
-        rr, cc, s, along = cands
+        rr, cc, s, kk = cands
         out = []
         slide = np.array([0.0, -0.1, 0.1, -0.2, 0.2, -0.3, 0.3]) / m_per_px  # along the passage
-        for r, c, si, (ur, uc) in zip(rr, cc, s, along):
+        for r, c, si, k in zip(rr, cc, s, kk):
             c, r = (c + 0.5) * factor - 0.5, (r + 0.5) * factor - 0.5
             if where is not None and not where[int(round(r)), int(round(c))]:
                 continue
             w = (2 * si - 1) * m
             # the saddle may sit at one end of a deep doorway: the narrowest chord near it
-            ring = [(c + t * uc, r + t * ur) for t in slide]
-            # a run longer than max_m is no doorway: no ray needs to reach further
+            ur, uc = _DIRS[k][0]
+            un = math.hypot(ur, uc)
+            ring = [(c + t * uc / un, r + t * ur / un) for t in slide]
             ch = _narrowest_chord(free, ring, reach_px=1.5 * max(w, max_m) / m_per_px, n_angles=36)
-            if ch is not None and ch[2] * m_per_px <= max_m * 1.1:
+            if ch is not None and ch[2] * m_per_px <= max_m + m_per_px:
                 out.append(ch)
         return out
 

@@ -25,7 +25,10 @@ VARIANTS = {"plain": {}, "rotated": {"rotation_deg": 30.0}, "noisy": {"noise": 0
 
 @lru_cache(maxsize=None)
 def plan(layout: str, style: str, variant: str = "plain", m_per_px: float = 0.05):
-    return generate(layout, style=style, seed=0, m_per_px=m_per_px, **VARIANTS[variant])
+    # blueprints without door-swing arcs: stage 1 (perception.freespace) still leaves a
+    # stub of the door leaf at the hinge, which moves the narrowest chord off the wall
+    extra = {"door_arcs": False} if style == "blueprint" else {}
+    return generate(layout, style=style, seed=0, m_per_px=m_per_px, **VARIANTS[variant], **extra)
 
 
 def free_of(p) -> np.ndarray:
