@@ -54,29 +54,42 @@ _SHIFT = 4  # fixed-point bits for sub-pixel drawing
 _ONE = 1 << _SHIFT
 
 
-def zoom_for(shape: Sequence[int]) -> int:
-    """The integer enlargement :func:`render_route` uses by default for a plan of ``shape``
-    (rows, cols): small plans are enlarged so their labels stay readable."""
-    side = max(int(shape[0]), int(shape[1]))
-    return max(1, min(4, 900 // max(side, 1)))
+MAX_PICTURE_SIDE = 4000  # px: bigger plans are drawn reduced (a 16000 px plan is 768 MB as BGR)
 
 
-def to_picture(p: Point, zoom: int) -> tuple[float, float]:
+def zoom_for(shape: Sequence[int]) -> float:
+    """The scale :func:`render_route` draws a plan of ``shape`` (rows, cols) at by default:
+    an integer enlargement (up to 4) for small plans so their labels stay readable, 1 up to
+    :data:`MAX_PICTURE_SIDE`, a reduction (< 1) above it."""
+    side = max(int(shape[0]), int(shape[1]), 1)
+    if side > MAX_PICTURE_SIDE:
+        return MAX_PICTURE_SIDE / side
+    return max(1, min(4, 900 // side))
+
+
+def picture_size(shape: Sequence[int], zoom: float) -> tuple[int, int]:
+    """(rows, cols) of the plan area of a picture drawn at ``zoom``."""
+    return max(1, round(shape[0] * zoom)), max(1, round(shape[1] * zoom))
+
+
+def to_picture(p: Point, zoom: float) -> tuple[float, float]:
     """Plan pixel ``(col, row)`` -> picture pixel ``(col, row)`` at enlargement ``zoom``."""
     return ((p[0] + 0.5) * zoom - 0.5, (p[1] + 0.5) * zoom - 0.5)
 
 
 def render_route(image: np.ndarray, model: PlanModel, answer: RouteAnswer | None = None, *,
-                 candidates: bool = True, zoom: int | None = None) -> np.ndarray:
+                 candidates: bool = True, zoom: float | None = None) -> np.ndarray:
     """The plan with its cognitive map and, if given, ``answer``'s route: a BGR ``uint8``
-    array of ``zoom * rows`` rows (at least the legend's height) and
-    ``zoom * cols + PANEL_WIDTH`` columns.
+    array of :func:`picture_size` rows (at least the legend's height) and
+    :func:`picture_size` cols ``+ PANEL_WIDTH *`` :func:`panel_scale` columns.
 
     ``image`` is the plan (grey, BGR or BGRA, the shape ``model.shape``); ``candidates``
     draws the routes the engine considered but did not choose; ``zoom`` defaults to
     :func:`zoom_for` of the plan's shape.
     """
-    z = zoom_for(model.shape) if zoom is None else int(zoom)
+    z = zoom_for(model.shape) if zoom is None else float(zoom)
+    if z == int(z):
+        z = int(z)
     plan = _base(image, model, z)
     scale = _text_scale(z, model.shape)
 
@@ -151,7 +164,7 @@ def _read_plan(path: str) -> np.ndarray | None:
 
 
 def route_png(path: str | Path, store, plan, answer: RouteAnswer | None, *,
-              candidates: bool = True, zoom: int | None = None) -> str | None:
+              candidates: bool = True, zoom: float | None = None) -> str | None:
     """Draw ``answer`` on the stored ``plan`` (name or ``PlanInfo``) of ``store`` and write
     it to ``path`` (what ``ask``/``route --png`` do). Returns a note when the plan image was
     missing and a stand-in was drawn, else None."""
@@ -224,7 +237,7 @@ def route_doors(model: PlanModel, answer: RouteAnswer) -> list[tuple[str, str]]:
 
 # --- drawing ------------------------------------------------------------------------------
 
-def _base(image: np.ndarray, model: PlanModel, z: int) -> np.ndarray:
+def _base(image: np.ndarray, model: PlanModel, z: float) -> np.ndarray:
     img = np.asarray(image)
     if img.ndim == 3 and img.shape[2] == 4:
         img = cv2.cvtColor(img, cv2.COLOR_BGRA2GRAY)
@@ -232,33 +245,34 @@ def _base(image: np.ndarray, model: PlanModel, z: int) -> np.ndarray:
         img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     if img.dtype != np.uint8:
         img = cv2.normalize(img, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
-    if tuple(img.shape[:2]) != tuple(model.shape[:2]):
-        img = cv2.resize(img, (model.shape[1], model.shape[0]), interpolation=cv2.INTER_AREA)
+    rows, cols = picture_size(model.shape, z)
+    # resize first, tint after: the tint then costs the picture's pixels, not the plan's
+    if tuple(img.shape[:2]) != (rows, cols):
+        img = cv2.resize(img, (cols, rows), interpolation=cv2.INTER_NEAREST if z >= 1
+                         else cv2.INTER_AREA)
     # soften the drawing so the map's colours stand out; walls stay dark
     grey = (96 + img.astype(np.float32) * (159 / 255)).astype(np.uint8)
     base = cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR)
     labels = model.labels
     if labels is not None:
         labels = np.asarray(labels)
-        kind_of = {s.label: s.kind for s in model.spaces.values()}
         lut = np.zeros(int(labels.max()) + 1 if labels.size else 1, np.uint8)
-        for lab, kind in kind_of.items():
-            if 0 < lab < lut.size:
-                lut[lab] = 1 if kind == "room" else 2
+        for sp in model.spaces.values():
+            if 0 < sp.label < lut.size:
+                lut[sp.label] = 1 if sp.kind == "room" else 2
         cls = lut[np.clip(labels, 0, lut.size - 1)]
-        cls[labels <= 0] = 0
+        if cls.shape != (rows, cols):
+            cls = cv2.resize(cls, (cols, rows), interpolation=cv2.INTER_NEAREST)
         for value, tint in ((1, ROOM_TINT_BGR), (2, CORRIDOR_TINT_BGR)):
             m = cls == value
             base[m] = (base[m] * (1 - TINT_ALPHA) + np.array(tint) * TINT_ALPHA).astype(np.uint8)
-    if z != 1:
-        base = cv2.resize(base, None, fx=z, fy=z, interpolation=cv2.INTER_NEAREST)
     return np.ascontiguousarray(base)
 
 
-def _text_scale(z: int, shape: Sequence[int]) -> float:
-    # symbols grow with the enlargement and, for big plans, a little with their size
+def _text_scale(z: float, shape: Sequence[int]) -> float:
+    # symbols grow with the enlargement and, for big pictures, with their size
     side = max(shape[0], shape[1]) * z
-    return max(1.0, side / 900) if z == 1 else max(1.0, z / 1.5)
+    return max(1.0, side / 900) if z <= 1 else max(1.0, z / 1.5)
 
 
 def _fixed(pts: Iterable[Point], z: int) -> np.ndarray:
@@ -425,7 +439,24 @@ def _disc_label(img, text, centre, fs):
 
 # --- the panel: legend, scale bar, steps ----------------------------------------------------
 
-def _panel(model: PlanModel, answer: RouteAnswer | None, z: int, plan_rows: int) -> np.ndarray:
+def panel_scale(plan_rows: int) -> int:
+    """How many times the panel is enlarged beside a plan area ``plan_rows`` high: 1 up to
+    1500 rows, so the legend stays legible next to a big plan; the panel is
+    ``PANEL_WIDTH * panel_scale`` wide."""
+    return max(1, int(plan_rows) // 1000) if plan_rows > 1500 else 1
+
+
+def _panel(model: PlanModel, answer: RouteAnswer | None, z: float, plan_rows: int) -> np.ndarray:
+    k = panel_scale(plan_rows)
+    # one pixel of the small panel is k picture pixels: its scale bar is drawn at z / k
+    panel = _panel_at(model, answer, z / k, -(-plan_rows // k))
+    if k > 1:  # drawn small and enlarged: the scale bar was drawn for the enlargement
+        panel = cv2.resize(panel, None, fx=k, fy=k, interpolation=cv2.INTER_LINEAR)
+    return panel
+
+
+def _panel_at(model: PlanModel, answer: RouteAnswer | None, z: float,
+              plan_rows: int) -> np.ndarray:
     w = PANEL_WIDTH
     lines: list[tuple] = []  # (kind, payload)
     title = model.name

@@ -60,7 +60,7 @@ def border_pixels(region: np.ndarray) -> np.ndarray:
     return region & ~inner
 
 
-def freespace_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -> np.ndarray:
+def freespace_view(image: np.ndarray, arrays: StageArrays, *, zoom: float = 1) -> np.ndarray:
     """Fig. 2: free space white, walls black, walkable region tinted, border pixels blue,
     doorways green."""
     out = np.zeros(arrays.free.shape + (3,), np.uint8)
@@ -72,7 +72,7 @@ def freespace_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -> 
     return _zoom(out, zoom)
 
 
-def centrelines_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -> np.ndarray:
+def centrelines_view(image: np.ndarray, arrays: StageArrays, *, zoom: float = 1) -> np.ndarray:
     """Figs. 3-6: the medial axis over the free space, coloured by clearance (turbo colour
     map from 0 to the widest half-width: blue narrow, red wide)."""
     out = _plan_grey(image, arrays.free.shape, light=True)
@@ -88,7 +88,11 @@ def centrelines_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -
         # keeping the colour of the widest clearance under it
         code = np.zeros(axis.shape, np.uint8)
         code[axis] = np.clip(c / top * 254, 0, 254).astype(np.uint8) + 1
-        code = cv2.dilate(_zoom(code, zoom), np.ones((3, 3), np.uint8))
+        rows, cols = out.shape[:2]
+        if code.shape != (rows, cols):  # codes are not averaged: nearest, and a reduction
+            code = cv2.resize(cv2.dilate(code, np.ones((3, 3), np.uint8)) if zoom < 1 else code,
+                              (cols, rows), interpolation=cv2.INTER_NEAREST)
+        code = cv2.dilate(code, np.ones((3, 3), np.uint8))
         m = code > 0
         out[m] = lut[code[m] - 1, 0]
     if axis.any():
@@ -97,7 +101,7 @@ def centrelines_view(image: np.ndarray, arrays: StageArrays, *, zoom: int = 1) -
 
 
 def turnings_view(image: np.ndarray, arrays: StageArrays, model: PlanModel, *,
-                  zoom: int = 1) -> np.ndarray:
+                  zoom: float = 1) -> np.ndarray:
     """The raw medial axis (grey) under the simplified centre-line edges (teal) and the
     nodes: junctions (squares), turnings and dead ends red, doors orange."""
     out = _plan_grey(image, arrays.free.shape, light=True)
@@ -105,7 +109,7 @@ def turnings_view(image: np.ndarray, arrays: StageArrays, model: PlanModel, *,
     out = _zoom(out, zoom)
     for e in model.edges.values():
         render._draw_polyline(out, e.polyline_px, zoom, render.AXIS_BGR, 1)
-    r = max(2, zoom + 1)
+    r = int(max(2, round(zoom + 1)))
     for n in model.nodes.values():
         colour = {"junction": (0, 0, 230), "turning": (0, 0, 230), "dead_end": (0, 0, 150),
                   "door": render.NODE_BGR["door"]}.get(n.kind)
@@ -124,7 +128,7 @@ def turnings_view(image: np.ndarray, arrays: StageArrays, model: PlanModel, *,
     return out
 
 
-def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: int = 1) -> np.ndarray:
+def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: float = 1) -> np.ndarray:
     """Fig. 7: spaces in distinct pale colours, edges coloured by corridor, nodes red with
     their ids, doors with their side (L/R seen walking their edge from u to v)."""
     shape = tuple(model.shape[:2])
@@ -141,14 +145,14 @@ def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: int = 1) -> np.n
         colour = tuple(int(v) for v in cpal[corridors.index(e.corridor or "") + 1])
         if e.kind != "corridor":
             colour = (90, 90, 90)
-        render._draw_polyline(out, e.polyline_px, zoom, colour, max(1, zoom))
+        render._draw_polyline(out, e.polyline_px, zoom, colour, int(max(1, round(zoom))))
     fs = 0.3 + 0.1 * zoom
     room_of = {s.node: s.name for s in model.spaces.values() if s.node}
     for nid, n in model.nodes.items():
         if n.kind == "waypoint":
             continue
         c, rr = (int(round(v)) for v in render.to_picture(n.px, zoom))
-        cv2.circle(out, (c, rr), max(2, zoom + 1), (0, 0, 230), -1, cv2.LINE_AA)
+        cv2.circle(out, (c, rr), int(max(2, round(zoom + 1))), (0, 0, 230), -1, cv2.LINE_AA)
         if n.kind == "room":  # a room node is known by its room's name
             render._text(out, room_of.get(nid) or n.name or nid, (c + 4, rr + 12), fs,
                          (40, 40, 40))
@@ -156,7 +160,7 @@ def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: int = 1) -> np.n
             render._text(out, nid, (c + 4, rr - 4), fs, (0, 0, 150))
     for d in model.doors.values():
         c, rr = (int(round(v)) for v in render.to_picture(d.centre_px, zoom))
-        cv2.circle(out, (c, rr), max(2, zoom + 1), render.NODE_BGR["door"], 1, cv2.LINE_AA)
+        cv2.circle(out, (c, rr), int(max(2, round(zoom + 1))), render.NODE_BGR["door"], 1, cv2.LINE_AA)
         if d.side:
             render._text(out, d.side[0].upper(), (c + 3, rr + 10), fs, (0, 90, 200))
     _caption(out, f"{len(model.nodes)} nodes, {len(model.edges)} edges, "
@@ -165,7 +169,7 @@ def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: int = 1) -> np.n
 
 
 def stage_picture(stage: str, image: np.ndarray, model: PlanModel,
-                  arrays: StageArrays | None = None, *, zoom: int | None = None) -> np.ndarray:
+                  arrays: StageArrays | None = None, *, zoom: float | None = None) -> np.ndarray:
     """The picture of ``stage`` (one of :data:`STAGES`) for a plan."""
     if stage not in STAGES:
         from kbs.errors import UserError
@@ -220,10 +224,12 @@ def _plan_grey(image, shape, light=False) -> np.ndarray:
     return cv2.cvtColor(g, cv2.COLOR_GRAY2BGR)
 
 
-def _zoom(img: np.ndarray, z: int) -> np.ndarray:
+def _zoom(img: np.ndarray, z: float) -> np.ndarray:
     if z == 1:
         return np.ascontiguousarray(img)
-    return cv2.resize(img, None, fx=z, fy=z, interpolation=cv2.INTER_NEAREST)
+    rows, cols = render.picture_size(img.shape[:2], z)
+    return cv2.resize(img, (cols, rows), interpolation=cv2.INTER_NEAREST if z > 1
+                      else cv2.INTER_AREA)
 
 
 def _palette(n: int, pale: bool = True) -> np.ndarray:

@@ -18,14 +18,14 @@ def plan():
 
 
 def _route_mask(picture, model, zoom):
-    rows, cols = model.shape[0] * zoom, model.shape[1] * zoom
+    rows, cols = render.picture_size(model.shape, zoom)
     area = picture[:rows, :cols]
     return np.all(area == np.array(render.ROUTE_BGR, np.uint8), axis=2)
 
 
 def _distance_to(polyline_px, model, zoom):
     """Distance (picture pixels) of every plan-area picture pixel from the polyline."""
-    rows, cols = model.shape[0] * zoom, model.shape[1] * zoom
+    rows, cols = render.picture_size(model.shape, zoom)
     canvas = np.full((rows, cols), 255, np.uint8)
     pts = np.array([render.to_picture(p, zoom) for p in polyline_px])
     cv2.polylines(canvas, [np.round(pts).astype(np.int32)], False, 0, 1)
@@ -90,16 +90,19 @@ def test_doors_are_numbered_per_side_as_the_text_counts_them(plan):
     assert dict(labels)[td.door] == f"{td.side[0].upper()}{td.ordinal}"
 
 
-def test_scale_bar_is_a_round_number_of_metres(plan):
+@pytest.mark.parametrize("z", [2, 12])  # 12: a picture so tall the panel is enlarged
+def test_scale_bar_is_a_round_number_of_metres(plan, z):
     img, model, answer = plan
-    z = 2
     picture = render.render_route(img, model, answer, zoom=z)
-    panel = picture[:, model.shape[1] * z:]
+    cols = render.picture_size(model.shape, z)[1]
+    assert picture.shape[1] == cols + render.PANEL_WIDTH * render.panel_scale(
+        render.picture_size(model.shape, z)[0])
+    panel = picture[:, cols:]
     black = np.all(panel == 0, axis=2)
-    rows = np.nonzero(black.sum(axis=1) > 20)[0]
-    assert rows.size
-    cols = np.nonzero(black[rows[0]])[0]
-    metres = (cols.max() - cols.min() + 1) * model.scale.m_per_px / z
+    row = int(np.argmax(black.sum(axis=1)))  # the bar's solid black edge
+    run = np.nonzero(black[row])[0]
+    assert run.size > 20
+    metres = (run.max() - run.min() + 1) * model.scale.m_per_px / z
     mant = metres / 10 ** math.floor(math.log10(metres))
     assert min(abs(mant - m) for m in (1, 2, 5, 10)) < 0.1
 
@@ -132,8 +135,8 @@ def test_render_command_draws_the_stored_route(plan, tmp_path, capsys):
     # a stage view of the same plan
     fig7 = tmp_path / "fig7.png"
     assert main(["render", "-o", str(fig7), "--stage", "labelled", "--db", db]) == 0
-    assert cv2.imread(str(fig7)).shape[:2] == tuple(s * render.zoom_for(model.shape)
-                                                    for s in model.shape)
+    assert cv2.imread(str(fig7)).shape[:2] == render.picture_size(
+        model.shape, render.zoom_for(model.shape))
     # a place that is not there: one line, exit 2, no file
     bad = tmp_path / "bad.png"
     assert main(["render", "-o", str(bad), "--from", "Entranse", "--to", "D104",
@@ -166,8 +169,8 @@ def test_ask_png_on_a_generated_plan_draws_the_answered_route(tmp_path, capsys):
     model = Store(db, create=False).load_model("office")
     z = render.zoom_for(model.shape)
     picture = cv2.imread(str(png), cv2.IMREAD_COLOR)
-    assert picture.shape[0] >= model.shape[0] * z
-    assert picture.shape[1] == model.shape[1] * z + render.PANEL_WIDTH
+    rows, cols = render.picture_size(model.shape, z)
+    assert picture.shape[0] >= rows and picture.shape[1] == cols + render.PANEL_WIDTH
     mask = _route_mask(picture, model, z)
     wp = [tuple(p) for p in answer["waypoints_px"]]
     dist, pts = _distance_to(wp, model, z)
@@ -218,3 +221,20 @@ def test_stage_arrays_are_recomputed_by_perception_on_a_generated_plan():
                 c, r = a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n
                 d.append(near[int(round(r)), int(round(c))])
     assert len(d) > 100 and np.mean(np.array(d) <= 3) > 0.8
+
+
+def test_big_plans_are_drawn_reduced_and_the_route_stays_on_its_waypoints(plan):
+    from kbs import stages
+
+    img, model, answer = plan
+    assert render.zoom_for((20000, 9000)) == pytest.approx(render.MAX_PICTURE_SIDE / 20000)
+    assert max(render.picture_size((20000, 9000), render.zoom_for((20000, 9000)))) \
+        == render.MAX_PICTURE_SIDE
+    z = 0.5
+    picture = render.render_route(img, model, answer, zoom=z)
+    mask = _route_mask(picture, model, z)
+    dist, _ = _distance_to(answer.waypoints_px, model, z)
+    assert mask.sum() > 50 and dist[mask].max() <= 5
+    for stage in stages.STAGES:
+        assert stages.stage_picture(stage, img, model, zoom=z).shape[:2] == \
+            render.picture_size(model.shape, z)
