@@ -162,7 +162,7 @@ def _describe(p: Place) -> str:
 def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place") -> Place:
     """The one place of plan ``info`` that ``text`` names (see the module doc), or
     :class:`UserError` with the candidates ("did you mean ...?")."""
-    hits = [p for p in store.find_places(info, text)]
+    hits = store.find_places(info, text)
     if not hits:
         rooms = [p.name for p in store.places(info) if p.kind == "room" and p.match == "exact"]
         some = sorted(dict.fromkeys(rooms))[:8]
@@ -191,7 +191,8 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place") -
     return place
 
 
-def _components(nodes: list, edges: list[tuple[str, str]]) -> dict[str, int]:
+def _components(nodes: list, edges: list[tuple[str, str]]) -> dict[str, str]:
+    """node key -> a representative node of its connected component (union-find)."""
     parent = {n.key: n.key for n in nodes}
 
     def find(x: str) -> str:
@@ -205,7 +206,7 @@ def _components(nodes: list, edges: list[tuple[str, str]]) -> dict[str, int]:
             ru, rv = find(u), find(v)
             if ru != rv:
                 parent[ru] = rv
-    return {k: hash(find(k)) for k in parent}
+    return {k: find(k) for k in parent}
 
 
 def resolve_position(store: Store, info: PlanInfo, kind: str, xy: tuple[float, float],

@@ -860,20 +860,9 @@ def _sqlite_path(url: str) -> str | None:
     return None
 
 
-class _KindRow:
-    __slots__ = ("kind", "key", "node")
-
-    def __init__(self, kind: str, key: str, node: str | None):
-        self.kind, self.key, self.node = kind, key, node
-
-
 def id_norm(text: str) -> str:
     """How ids are matched: as written, case and surrounding blanks aside."""
     return str(text).strip().casefold()
-
-
-def _raise_no_plan(name: str):
-    raise UserError(f"no plan called {name!r} in the knowledge base")
 
 
 def _rank(places: list[Place]) -> list[Place]:
