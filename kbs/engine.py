@@ -260,11 +260,18 @@ class RouteEngine(TracingEngine):
         nodes = list(ns)
         path, _ = self._state["paths"][r]
         # at indices 1..n-2; to 0.01 degree, so that a node on a band's edge is on it
-        angles = np.round(routing.turn_angles(self.graph.px[path]), 2)
-        # turnings of the corridor walk: leaving the origin room and entering the target
-        # room through their doors are not turnings (they are the start and the arrival)
+        _, edges = self._state["paths"][r]
+        # nodes merged into one place give its turn to the walk's start or end (so a room's
+        # door next to another door does not turn the corridor), else to a junction/turning
         s0 = doormod.walk_start(self.model, nodes)
         end = doormod.approach_end(self.model, nodes)
+        anchor = [2.0 if i in (s0, end) else
+                  1.0 if self.model.nodes[n].kind in ("junction", "turning") else 0.0
+                  for i, n in enumerate(nodes)]
+        angles = np.round(routing.turn_angles(self.graph.px[path], self.graph.length[edges],
+                                              self.rules.merge_within_m, anchor), 2)
+        # turnings of the corridor walk: leaving the origin room and entering the target
+        # room through their doors are not turnings (they are the start and the arrival)
         thr = self.rules.turning_threshold_deg
         at = tuple(i for i in range(s0 + 1, end) if abs(angles[i - 1]) >= thr)
         self._state["angles"][r] = angles

@@ -393,12 +393,46 @@ def path_edges(dg: Digraph, path: list[int]) -> list[int]:
     return [dg.edge_between(a, b) for a, b in zip(path[:-1], path[1:])]
 
 
-def turn_angles(px: np.ndarray) -> np.ndarray:
+def turn_angles(px: np.ndarray, seg_m=None, merge_within_m: float = 0.0,
+                anchor=None) -> np.ndarray:
     """Signed turn angle (degrees, (-180, 180], positive right) at each interior point of a
-    pixel polyline ``px`` (n x 2, (col, row)); 0 where a segment has no length."""
+    pixel polyline ``px`` (n x 2, (col, row)); 0 where a segment has no length.
+
+    With ``seg_m`` (the n-1 segment lengths in metres) and ``merge_within_m`` > 0, points
+    closer than that along the polyline form one place (its mean position): the turn is
+    measured between places and given to the place's point of highest ``anchor`` priority
+    (first on ties: e.g. the walk's end, then junctions and turnings), its other points 0.
+    So a junction that perception split into two nodes a few centimetres apart is one turn
+    (or none), not a spurious pair, and a door a few centimetres before a corner does not
+    take the corner's turn.
+    """
     px = np.asarray(px, dtype=float)
     if len(px) < 3:
         return np.zeros(0)
+    if seg_m is not None and merge_within_m > 0 and len(seg_m) == len(px) - 1:
+        seg = np.asarray(seg_m, dtype=float)
+        if (seg < merge_within_m).any():
+            groups, start, acc = [], 0, 0.0
+            for i in range(1, len(px)):
+                acc += seg[i - 1]
+                if acc >= merge_within_m:
+                    groups.append((start, i))
+                    start, acc = i, 0.0
+            groups.append((start, len(px)))
+            pos = np.array([px[a:b].mean(axis=0) for a, b in groups])
+            inner = _turns(pos) if len(pos) >= 3 else np.zeros(0)
+            out = np.zeros(len(px) - 2)
+            for (a, b), ang in zip(groups[1:-1], inner):
+                at = a
+                if anchor is not None:
+                    at = a + int(np.argmax(np.asarray(anchor[a:b], dtype=float)))
+                if 1 <= at <= len(px) - 2:
+                    out[at - 1] = ang
+            return out
+    return _turns(px)
+
+
+def _turns(px: np.ndarray) -> np.ndarray:
     d1 = px[1:-1] - px[:-2]
     d2 = px[2:] - px[1:-1]
     cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]

@@ -132,6 +132,10 @@ class RuleBase:
         return float(self.data["routing.toml"]["routing"]["turning_threshold_deg"])
 
     @property
+    def merge_within_m(self) -> float:
+        return float(self.data["routing.toml"]["routing"].get("merge_within_m", 0.0))
+
+    @property
     def prefer(self) -> str:
         return self.data["routing.toml"]["routing"]["prefer"]
 
@@ -212,6 +216,8 @@ _ROUTING = {
                      help="a factor >= 1: candidates longer than tolerance x shortest lose"),
     "turning_threshold_deg": Key("float", lo=0, hi=180, unit="deg"),
     "prefer": Key("str", choices=("fewest_turnings", "shortest")),
+    "merge_within_m": Key("float", required=False, lo=0.0, hi=5.0, unit="m",
+                          help="route nodes closer than this are one place for turn angles"),
 }
 _BAND = {
     "name": Key("str", required=False),
