@@ -232,7 +232,7 @@ def _narrowest_chord(free: np.ndarray, centres, reach_px: float,
     pts = pts[ok]
     if pts.shape[0] == 0:
         return None
-    step = 0.5
+    step = 1.0
     t = np.arange(step, reach_px + step, step)
     ang = np.arange(n_angles) * (np.pi / n_angles)
     dc, dr = np.cos(ang)[None, :, None], np.sin(ang)[None, :, None]
@@ -336,12 +336,6 @@ def _relabel(labels: np.ndarray) -> np.ndarray:
 _DIRS = [((0, 1), (1, 0)), ((1, 0), (0, 1)), ((1, 1), (1, -1)), ((1, -1), (1, 1))]
 
 
-def _shifted(padded: np.ndarray, k: int, dr: int, dc: int, shape) -> np.ndarray:
-    """View of ``padded`` (the array padded by ``k``) so that ``out[r, c] = a[r + dr, c + dc]``."""
-    rows, cols = shape
-    return padded[k + dr: k + dr + rows, k + dc: k + dc + cols]
-
-
 _REACH = 2
 
 
@@ -361,22 +355,25 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     band = free & (dist >= s_lo) & (dist <= s_hi)
     k = 2 if m < 0.04 else 1  # compare over ~5-10 cm so pixel noise is not a saddle
     tol_across, tol_along = 0.5, 0.25
-    cand_r, cand_c, cand_k = [], [], []
-    hi = np.pad(dist, k, constant_values=np.inf)
-    lo = np.pad(dist, k, constant_values=0.0)
-    shp = dist.shape
+    # only pixels of the right clearance can be doorway centres: test those, by flat index
+    # into a padded copy (pad 0 = wall, so nothing at the border is a saddle)
+    br, bc = np.nonzero(band)
+    padded = np.pad(dist, k).ravel()
+    width = dist.shape[1] + 2 * k
+    at = (br + k) * width + (bc + k)
+    d0 = padded[at]
+    cand = []
     for i, ((ur, uc), (vr, vc)) in enumerate(_DIRS):
         # u: along the passage (ridge); v: across it
-        a1, a2 = _shifted(hi, k, k * ur, k * uc, shp), _shifted(hi, k, -k * ur, -k * uc, shp)
-        c1, c2 = _shifted(lo, k, k * vr, k * vc, shp), _shifted(lo, k, -k * vr, -k * vc, shp)
+        ou, ov = k * (ur * width + uc), k * (vr * width + vc)
         # tolerances absorb the EDT's sub-pixel ripple on digitised (scanned) walls
-        sad = band & (dist >= c1 - tol_across) & (dist >= c2 - tol_across) & (
-            dist <= a1 + tol_along) & (dist <= a2 + tol_along)
-        rr, cc = np.nonzero(sad)
-        cand_r.append(rr)
-        cand_c.append(cc)
-        cand_k.append(np.full(rr.size, i))
-    rr, cc, kk = np.concatenate(cand_r), np.concatenate(cand_c), np.concatenate(cand_k)
+        sad = ((d0 >= padded[at + ov] - tol_across) & (d0 >= padded[at - ov] - tol_across)
+               & (d0 <= padded[at + ou] + tol_along) & (d0 <= padded[at - ou] + tol_along))
+        j = np.nonzero(sad)[0]
+        cand.append((j, np.full(j.size, i)))
+    j = np.concatenate([c[0] for c in cand])
+    kk = np.concatenate([c[1] for c in cand])
+    rr, cc = br[j], bc[j]
     if rr.size == 0:
         return rr, cc, np.zeros(0), kk
     s = dist[rr, cc].astype(np.float64)
@@ -445,7 +442,8 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
             ur, uc = _DIRS[k][0]
             un = math.hypot(ur, uc)
             ring = [(c + t * uc / un, r + t * ur / un) for t in slide]
-            ch = _narrowest_chord(free, ring, reach_px=1.5 * max(w, max_m) / m_per_px, n_angles=36)
+            # a run longer than max_m is no doorway: no ray needs to reach further
+            ch = _narrowest_chord(free, ring, reach_px=max_m / m_per_px + 2.0, n_angles=24)
             if ch is not None and ch[2] * m_per_px <= max_m + m_per_px:
                 out.append(ch)
         return out
