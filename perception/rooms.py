@@ -123,15 +123,16 @@ def segment_spaces(
 
     # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
     space = _without_specks(free, speck_m / m_per_px)
+    space_dist = _edt(space)
     if doors is not None:
         labels, doorways = _cut_given_doors(space, m_per_px, doors)
     else:
         labels, doorways = _detect(
-            space, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
+            space, space_dist, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
             min_space_m2, work_m_per_px, gap_min_m, open_frac,
         )
     labels, doorways = _drop_isolated(labels, doorways, min_space_m2 / m_per_px**2)
-    kinds = _classify(labels, space, m_per_px, doorways, corridor_elongation)
+    kinds = _classify(labels, space_dist, m_per_px, doorways, corridor_elongation)
     labels[~free] = 0
     names: dict[int, str] = {}
     for name, (c, r) in zip(seed_names, seeds):
@@ -320,7 +321,7 @@ def _ipt(p: Point) -> tuple[int, int]:
 
 def _relabel(labels: np.ndarray) -> np.ndarray:
     """Renumber labels to 1..n in order of first appearance (0 stays 0)."""
-    used = np.unique(labels)
+    used = np.nonzero(np.bincount(labels.ravel()))[0]
     used = used[used > 0]
     lut = np.zeros(int(labels.max()) + 1, np.int32)
     lut[used] = np.arange(1, used.size + 1, dtype=np.int32)
@@ -415,7 +416,7 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     return rr[pick], cc[pick], s[pick], kk[pick]
 
 
-def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2, work_m,
+def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2, work_m,
             gap_min_m, open_frac):
     factor = max(1, int(round(work_m / m_per_px))) if m_per_px < work_m / 1.5 else 1
     if factor > 1:
@@ -427,7 +428,7 @@ def _detect(free, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2,
         m = m_per_px * factor
     else:
         work, m = free, m_per_px
-    dist = _edt(work)
+    dist = free_dist if factor == 1 else _edt(work)
 
     def chords_of(cands, max_m, where=None):
         rr, cc, s, kk = cands
@@ -558,11 +559,10 @@ def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac):
 # corridor or room
 
 
-def _classify(labels, free, m_per_px, doorways, elongation):
+def _classify(labels, dist, m_per_px, doorways, elongation):
     n = int(labels.max())
     if n == 0:
         return {}
-    dist = _edt(free)
     lab = labels.ravel()
     area = np.bincount(lab, minlength=n + 1).astype(np.float64)
     sum_d = np.bincount(lab, weights=dist.ravel().astype(np.float64), minlength=n + 1)
