@@ -7,7 +7,8 @@ dropped (``cafe`` matches ``Café``; letters of other scripts stay as they are),
 characters that are neither letters nor digits becomes a space, letters and digits are
 split apart (``room12`` -> ``room 12``), leading zeros of numbers dropped, and leading
 filler words (``the``, ``room``, ``rm``, ``no``, ``number``) removed unless nothing would
-be left. Standard library only.
+be left. Changing these rules changes stored ``place_names.norm`` values: it needs a
+migration that recomputes them. Standard library only.
 """
 
 from __future__ import annotations
@@ -35,8 +36,11 @@ def tokens(text: str) -> tuple[str, ...]:
 
 
 def normalize(text: str) -> str:
-    """The normal form under which a name is stored and looked up (see module doc)."""
+    """The normal form under which a name is stored and looked up (see module doc). A name
+    without a letter or digit (``"_%_"``) is its own normal form, case-folded."""
     toks = list(tokens(text))
+    if not toks:
+        return " ".join(str(text).split()).casefold()
     while len(toks) > 1 and toks[0] in FILLER:
         toks.pop(0)
     return " ".join(toks)

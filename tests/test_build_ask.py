@@ -359,3 +359,30 @@ def test_demo_builds_answers_and_draws(tmp_path):
     pic = tmp_path / "out" / "demo_route.png"
     assert pic.exists() and pic.read_bytes()[:4] == b"\x89PNG"
     assert str(pic) in r.stdout
+
+
+HOSTILE = ["Robert'); DROP TABLE plans;--", 'O"Brien\'s office', "50% off; sale", "Küche",
+           "会议室", "x' OR '1'='1", "Salle d'été", "_%_"]
+
+
+def test_hostile_room_names_build_and_answer(tmp_path):
+    plan = generate(layout="straight", style="blueprint", seed=0)
+    rooms = plan.annotations["rooms"]
+    for r, name in zip(rooms, HOSTILE):
+        r["name"], r["aliases"] = name, []
+    files = plan.write(tmp_path, "hostile")
+    db = str(tmp_path / "kb.db")
+    rc, _, err = cli("build", files["image"], "--annotations", files["annotations"], "--db", db,
+                     "-q")
+    assert rc == 0, err
+    for name in HOSTILE[:len(rooms)]:
+        rc, out, err = cli("ask", f"how do I reach {name}?", "--db", db, "--json")
+        assert rc == 0, (name, err)
+        a = json.loads(out)
+        assert a["to_name"] == name and a["target_door"] is not None
+        rc, out, err = cli("ask", f"where is {name}", "--db", db)
+        assert rc == 0 and out.startswith(name), (name, err)
+    st = Store(db)
+    assert st.integrity_check() == "ok"
+    assert st.counts("hostile")["routes"] == len(rooms)
+    assert {r.name for r in st.load_model("hostile").rooms()} >= set(HOSTILE[:len(rooms)])
