@@ -13,6 +13,7 @@ one segment over its area; both are averaged over segments / rooms of a map, the
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -70,6 +71,68 @@ def recall_precision(seg: np.ndarray, gt: np.ndarray, free: np.ndarray) -> tuple
     return recall, precision, len(rooms), len(segs)
 
 
+HOTEL = Path(__file__).resolve().parents[2] / "shared" / "data" / "rmf_hotel"
+# Where the printed labels of hotel_L2.png are (read off the drawing by eye, (col, row)
+# px): the 15 numbered rooms and two points on the corridor's centre line (its north-south
+# and east-west arms). Only the scale comes from hotel.building.yaml.
+HOTEL_ROOMS = {
+    "#L2-01": (172, 117), "#L2-02": (320, 121), "#L2-03": (172, 201), "#L2-04": (322, 207),
+    "#L2-05": (172, 287), "#L2-06": (172, 373), "#L2-07": (172, 459), "#L2-08": (322, 459),
+    "#L2-09": (462, 461), "#L2-10": (100, 595), "#L2-11": (195, 607), "#L2-12": (283, 611),
+    "#L2-13": (369, 611), "#L2-14": (455, 609), "#L2-15": (540, 609),
+}
+HOTEL_CORRIDOR = [(245, 250), (400, 530)]
+
+
+def hotel_scale(building: Path) -> float:
+    """m/px of level L2 from its measurement (two vertices and their distance in metres)."""
+    import yaml
+
+    level = yaml.safe_load(building.read_text())["levels"]["L2"]
+    v = level["vertices"]
+    a, b, attrs = level["measurements"][0]
+    return float(attrs["distance"][1]) / math.dist(v[a][:2], v[b][:2])
+
+
+def hotel(save: Path | None = None) -> int:
+    """Segment hotel_L2.png with no annotation but the scale; report the corridor, the 15
+    numbered rooms and their doors."""
+    from perception.pipeline import free_space
+    from perception.rooms import segment_spaces
+
+    m = hotel_scale(HOTEL / "hotel.building.yaml")
+    gray = cv2.imread(str(HOTEL / "hotel_L2.png"), cv2.IMREAD_GRAYSCALE)
+    free, _, _ = free_space(gray, m, style="blueprint")  # perception.freespace stroke test
+    t0 = time.perf_counter()
+    seg = segment_spaces(free, m)
+    dt = time.perf_counter() - t0
+    lab = {n: int(seg.labels[r, c]) for n, (c, r) in HOTEL_ROOMS.items()}
+    corr = {int(seg.labels[r, c]) for c, r in HOTEL_CORRIDOR}
+    print(f"hotel_L2 ({m:.4f} m/px from the 3.4 m measurement): {seg.n_spaces} spaces, "
+          f"{len(seg.doorways)} doorways, {dt * 1000:.0f} ms")
+    ok_corr = len(corr) == 1 and 0 not in corr and seg.kinds[next(iter(corr))] == "corridor"
+    print(f"  corridor: {'one space, kind corridor' if ok_corr else 'NOT found as one corridor: ' + str(corr)}")
+    c = next(iter(corr))
+    found = 0
+    for name, k in lab.items():
+        distinct = k != 0 and k != c and list(lab.values()).count(k) == 1
+        doors = [d for d in seg.doorways if set(d.spaces) == {k, c}]
+        good = distinct and seg.kinds.get(k) == "room" and bool(doors)
+        found += good
+        w = ", ".join(f"{d.width_px * m:.2f} m at ({d.centre_px[0]:.0f}, {d.centre_px[1]:.0f})" for d in doors)
+        print(f"  {name}: space {k} {seg.kinds.get(k)}{'' if distinct else ' (NOT its own space)'}; "
+              f"door to the corridor: {w or 'NONE'}")
+    print(f"  {found}/15 numbered rooms found as rooms of their own with a door to the corridor")
+    if save:
+        save.mkdir(parents=True, exist_ok=True)
+        img = colour(seg.labels)
+        for d in seg.doorways:
+            a, b = d.ends_px
+            cv2.line(img, (round(a[0]), round(a[1])), (round(b[0]), round(b[1])), (0, 0, 255), 2)
+        cv2.imwrite(str(save / "hotel_L2.png"), img)
+    return found
+
+
 def colour(labels: np.ndarray) -> np.ndarray:
     rng = np.random.default_rng(1)
     lut = rng.integers(60, 255, size=(int(labels.max()) + 1, 3), dtype=np.uint8)
@@ -85,6 +148,7 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--save", type=Path, help="write coloured segmentations here")
     ap.add_argument("--only", help="comma-separated map names")
     ap.add_argument("--variant", choices=("unfurnished", "furnished"), help="only this variant")
+    ap.add_argument("--no-hotel", action="store_true", help="skip the rmf_hotel L2 check")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="segment_spaces keyword argument (float), e.g. --set door_contrast=1.2")
     args = ap.parse_args(argv)
@@ -122,6 +186,8 @@ def run(argv: list[str] | None = None) -> int:
         if sel:
             print(f"MEAN {variant:12s} recall {100*np.mean([x[2] for x in sel]):5.1f}  "
                   f"precision {100*np.mean([x[3] for x in sel]):5.1f}  over {len(sel)} maps")
+    if not args.no_hotel and (HOTEL / "hotel_L2.png").exists():
+        hotel(args.save)
     return 0
 
 
