@@ -357,6 +357,9 @@ class Annotations:
     robot_radius_m: float | None = None
     style: str | None = None
     image: str | None = None
+    #: the doors listed are all the plan's doors (annotation files); an Open-RMF level
+    #: often models only some, so its doors name the detected ones instead
+    doors_complete: bool = True
 
 
 def _pt(src: Any, v: Any, what: str) -> Point:
@@ -493,7 +496,7 @@ def load_building(path: str | os.PathLike, *, level: str | None = None,
                             "fix the vertex index")
         return (float(verts[i][0]), float(verts[i][1]))
 
-    ann = Annotations(source=str(p))
+    ann = Annotations(source=str(p), doors_complete=False)
     for m in lv.get("measurements") or []:
         a, b = vpx(m[0], "a measurement"), vpx(m[1], "a measurement")
         d = _rmf_param((m[2] or {}).get("distance")) if len(m) > 2 and isinstance(m[2], dict) else None

@@ -134,12 +134,13 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, **kw):
     """Rooms, corridors and doorways of the free space (bool, rows x cols) by
     :func:`perception.rooms.segment_spaces`: the annotated doors cut the space where
     given, else doorways are detected; annotated room label points keep rooms apart and
-    name them. Pixel ``(col, row)``, widths in metres."""
+    name them. Doors from a source that lists only some (an Open-RMF level) do not cut:
+    doorways are detected and named after them. Pixel ``(col, row)``, widths in metres."""
     from perception.rooms import segment_spaces
 
     seeds = [(r.name, r.label_px) for r in ann.rooms] or None
     doors = None
-    if ann.doors:
+    if ann.doors and ann.doors_complete:
         doors = [{"centre_px": d.centre_px, "width_m": d.width_m or 0.9} for d in ann.doors]
     return segment_spaces(free, m_per_px, room_seeds_px=seeds, doors=doors, **kw)
 
@@ -332,7 +333,8 @@ def _merge(base: Annotations, extra: Annotations) -> Annotations:
                       rooms=extra.rooms or base.rooms, doors=extra.doors or base.doors,
                       entrances=extra.entrances or base.entrances,
                       robot_radius_m=extra.robot_radius_m if extra.robot_radius_m is not None else base.robot_radius_m,
-                      style=extra.style or base.style, image=extra.image or base.image)
+                      style=extra.style or base.style, image=extra.image or base.image,
+                      doors_complete=extra.doors_complete if extra.doors else base.doors_complete)
     return out
 
 

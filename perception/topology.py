@@ -412,7 +412,7 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                    corridor_labels: set[int], doors: Sequence[DoorIn], rooms: Sequence[RoomIn],
                    entrances: Sequence[tuple[str, str, Point]] = (), robot_radius_m: float = 0.0,
                    turn_tolerance: float = 0.5, min_turn_deg: float = 15.0,
-                   straight_deg: float = 35.0) -> Topology:
+                   straight_deg: float = 35.0, min_piece_m: float = 1.0) -> Topology:
     """Build the model graph (see module doc).
 
     ``branches``: ``(polyline px (k, 2) float from node u to node v, u, v)`` in full-resolution
@@ -420,16 +420,24 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     transform (px); ``free``: bool free mask (walls False); ``labels``: int32 space labels;
     ``space_ids``: label -> space id; ``corridor_labels``: labels of corridor spaces.
     ``entrances``: ``(entrance id, name, px)``. ``robot_radius_m``: doorways narrower than
-    the robot get no edge.
+    the robot get no edge. ``turn_tolerance``: Douglas-Peucker tolerance in corridor
+    half-widths; ``min_turn_deg``: smallest heading change that is a turning;
+    ``straight_deg``: largest bend that continues a corridor run through a junction;
+    ``min_piece_m``: isolated centre-line stubs shorter than this are dropped.
     """
     b = _Builder(scale, clearance_px, free, labels, space_ids)
     s = scale.m_per_px
     branches = merge_two_way(branches, node_degree)
+    # a lone stub (dead end to dead end, shorter than min_piece_m) is a scrap of corridor
+    # space cut off by rooms, not a corridor
+    branches = [(p, u, v) for p, u, v in branches
+                if not (node_degree[u] <= 1 and node_degree[v] <= 1 and u != v
+                        and _cum(np.asarray(p, float))[-1] * s < min_piece_m)]
     branches, node_px = refine_junctions(branches, node_px, node_degree, clearance_px, free)
     used = {u for _, u, _ in branches} | {v for _, _, v in branches}
     sk_node: dict[int, str] = {}
     for i, deg in enumerate(node_degree):
-        if i not in used and deg == 2:
+        if i not in used:
             continue
         kind = "junction" if deg >= 3 else ("dead_end" if deg <= 1 else "waypoint")
         sk_node[i] = b.node(kind, node_px[i])

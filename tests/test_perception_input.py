@@ -3,6 +3,7 @@ file and what to fix (the CLI turns it into exit code 2), never a traceback."""
 
 from __future__ import annotations
 
+import math
 import struct
 import zlib
 
@@ -256,7 +257,10 @@ def test_rmf_building_level(tmp_path):
     assert ann.doors[0].name == "door_a" and ann.entrances[0].name == "front"
     m = perceive(b, level="L1")
     assert m.scale.m_per_px == pytest.approx(0.05)
-    assert [d.name for d in m.doors.values()] == ["door_a"]
+    # an RMF level lists only some doors: doorways are detected, the listed one named
+    named = [d for d in m.doors.values() if d.name == "door_a"]
+    assert len(named) == 1 and len(m.doors) == len(p.truth["doors"])
+    assert math.dist(named[0].centre_px, d0["centre_px"]) * 0.05 <= 0.3
     assert m.entrances and next(iter(m.entrances.values())).node
     # the same file as annotations for the drawing
     assert load_annotations(b, image=files["image"]).m_per_px == pytest.approx(0.05)
