@@ -491,13 +491,17 @@ class Store:
     def save_routes(self, plan: str | PlanInfo, answers: Iterable[RouteAnswer],
                     profile: str | None = None, *, rules_source: str | None = None) -> int:
         """Store (or replace) routes of an existing plan in one transaction, e.g. after a
-        rule set changed. Returns how many were stored."""
+        rule set changed; ``profile`` None: the profile the plan was built with. Returns how
+        many were stored."""
         import sqlalchemy as sa
 
         from kbs.models import T
         answers = list(answers)
         with self._write() as conn:
             pid = self._plan_id(conn, plan)
+            if profile is None:
+                profile = conn.execute(sa.select(T["plans"].c.profile).where(
+                    T["plans"].c.id == pid)).scalar() or ""
             for h in {a.rules_hash for a in answers}:
                 self._ensure_rule_set(conn, h, rules_source)
             r = T["routes"]
@@ -572,14 +576,15 @@ class Store:
     def get_route(self, plan: str | PlanInfo, origin: str, target: str, rules_hash: str,
                   profile: str | None = None, *, firings: bool = True) -> RouteAnswer | None:
         """The stored route from node ``origin`` to node ``target`` derived with rule set
-        ``rules_hash`` (and ``profile``), or None when it was not precomputed under that
-        rule set. ``firings=False`` skips loading the rule firings."""
+        ``rules_hash`` and ``profile`` (None: the profile the plan was built with), or None
+        when it was not precomputed so. ``firings=False`` skips loading the rule firings."""
         name = plan.name if isinstance(plan, PlanInfo) else plan
         with self._read() as q:
             row = q.first(
                 "SELECT r.* FROM routes r JOIN plans p ON p.id = r.plan_id WHERE p.name = :name "
-                "AND r.origin = :o AND r.target = :t AND r.rules_hash = :h AND r.profile = :pr",
-                name=name, o=origin, t=target, h=rules_hash, pr=profile or "")
+                "AND r.origin = :o AND r.target = :t AND r.rules_hash = :h "
+                "AND r.profile = COALESCE(:pr, p.profile)",
+                name=name, o=origin, t=target, h=rules_hash, pr=profile)
             if row is None:
                 return None
             return self._route_answer(q, name, row, firings)

@@ -250,3 +250,19 @@ def test_routes_for_another_plan_are_refused(db):
     st, model = saved(db)
     with pytest.raises(UserError, match="no plan called"):
         st.save_routes("nowhere", [fake_answer(model, "NE", "NR1")])
+
+
+def test_routes_are_kept_per_profile_and_default_to_the_builds(db):
+    model = corridor_plan()
+    st = Store(db)
+    st.save_plan(model, all_answers(model), all_distances(model), "h1", profile="walker")
+    assert st.plan("test").profile == "walker"
+    assert st.get_route("test", "NE", "NR2", "h1") is not None          # the build's profile
+    assert st.get_route("test", "NE", "NR2", "h1", "walker") is not None
+    assert st.get_route("test", "NE", "NR2", "h1", "wheelchair") is None
+    chair = fake_answer(model, "NE", "NR2", "h1", note=" (step-free)")
+    st.save_routes("test", [chair], "wheelchair")
+    assert st.get_route("test", "NE", "NR2", "h1", "wheelchair") == chair
+    assert st.get_route("test", "NE", "NR2", "h1") == fake_answer(model, "NE", "NR2", "h1")
+    assert st.distance("test", "NE", "NR2") is not None
+    assert st.distance("test", "NE", "NR2", profile="wheelchair") is None
