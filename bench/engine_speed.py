@@ -60,6 +60,30 @@ def part_floor(n_rooms: int, rules) -> dict:
             "generate_s": gen_s}
 
 
+def part_perceived(n_rooms: int, rules) -> dict:
+    """The same request set on the graph perception builds from the generated image."""
+    from kbs.engine import RouteEngine
+    from perception.pipeline import perceive_array
+    from perception.synth import generate
+
+    plan = generate(layout="floor", seed=0, n_rooms=n_rooms)
+    model = perceive_array(plan.image, plan.truth["m_per_px"], plan.annotations, name="floor")
+    e = next(x.node for x in model.entrances.values())
+    rooms = [s.node for s in model.spaces.values() if s.kind == "room" and s.node]
+    t0 = time.perf_counter()
+    eng = RouteEngine(model, rules)
+    facts = fired = 0
+    for r in rooms:
+        eng.ask(e, r)
+        facts += eng.asserted_count
+        fired += len(eng.firings)
+    dt = time.perf_counter() - t0
+    return {"part": f"entrance -> each of {len(rooms)} rooms, perceived graph",
+            "plan_px": plan.image.shape, "nodes": len(model.nodes), "edges": len(model.edges),
+            "routes": len(rooms), "facts": facts, "fired": fired, "seconds": dt,
+            "target_s": 5.0, "generate_s": 0.0}
+
+
 def part_big(n_rooms: int, size: int, rules) -> dict:
     from kbs.engine import RouteEngine
 
@@ -88,7 +112,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--big-rooms", type=int, default=20000,
                     help="rooms of the large floor (20000: ~40k graph nodes)")
     ap.add_argument("--size", type=int, default=16000, help="large floor's side in px (16000)")
-    ap.add_argument("--skip-big", action="store_true", help="only the 200-room part")
+    ap.add_argument("--skip-big", action="store_true", help="leave out the large floor")
+    ap.add_argument("--skip-perceived", action="store_true",
+                    help="leave out the 200-room floor as perception sees it")
     ap.add_argument("--rules", default=None, help="rule base directory (default: the bundled)")
     args = ap.parse_args(argv)
 
@@ -99,6 +125,8 @@ def main(argv: list[str] | None = None) -> int:
 
     rules = load_rules(args.rules)
     results = [part_floor(args.rooms, rules)]
+    if not args.skip_perceived:
+        results.append(part_perceived(args.rooms, rules))
     if not args.skip_big:
         results.append(part_big(args.big_rooms, args.size, rules))
     print(f"experta {experta.__version__ if hasattr(experta, '__version__') else '1.9.4'}, "

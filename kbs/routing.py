@@ -194,7 +194,22 @@ class Digraph:
 
 
 def digraph(graph: Graph, costs: Costs) -> Digraph:
-    """Build the CSR digraph (int32 indices, as scipy's ``yen`` needs)."""
+    """The CSR digraph of the open edge directions (int32 indices, as scipy's ``yen``
+    needs); the last few are kept per plan, keyed by the costs."""
+    import hashlib
+
+    key = ("digraph", hashlib.blake2b(costs.fwd.tobytes() + costs.bwd.tobytes(),
+                                      digest_size=16).digest())
+    got = graph.memo.get(key)
+    if got is None:
+        got = _digraph(graph, costs)
+        for old in [k for k in graph.memo if k[0] == "digraph"][3:]:
+            del graph.memo[old]
+        graph.memo[key] = got
+    return got
+
+
+def _digraph(graph: Graph, costs: Costs) -> Digraph:
     j = np.arange(len(graph.edge_ids))
     src = np.concatenate([graph.u, graph.v])
     dst = np.concatenate([graph.v, graph.u])
@@ -216,6 +231,7 @@ def digraph(graph: Graph, costs: Costs) -> Digraph:
 
 
 def _path_from_predecessors(pred: np.ndarray, s: int, t: int) -> list[int]:
+    s, t = int(s), int(t)
     path = [t]
     while path[-1] != s:
         p = int(pred[path[-1]])
@@ -225,11 +241,28 @@ def _path_from_predecessors(pred: np.ndarray, s: int, t: int) -> list[int]:
     return path[::-1]
 
 
-def k_shortest_paths(dg: Digraph, s: int, t: int, k: int) -> list[tuple[list[int], float]]:
+# Below this many nodes Yen runs on the graph itself: contracting costs more than it saves.
+CONTRACT_ABOVE = 3000
+
+
+def k_shortest_paths(dg: Digraph, s: int, t: int, k: int,
+                     contract: bool | None = None) -> list[tuple[list[int], float]]:
     """Up to ``k`` shortest simple paths ``s -> t`` (node index lists) with their costs,
-    cheapest first: scipy's Yen on the graph's core (:func:`core_graph`), expanded back."""
+    cheapest first: scipy's Yen, on large graphs on their core (:func:`core_graph`) and
+    expanded back (``contract`` None: when the graph has more than CONTRACT_ABOVE nodes)."""
     if s == t:
         return [([s], 0.0)]
+    if contract is None:
+        contract = dg.csr.shape[0] > CONTRACT_ABOVE
+    if not contract:
+        dist, pred = yen(dg.csr, s, t, k, directed=True, return_predecessors=True)
+        out = []
+        for d, row in zip(dist, pred):
+            if np.isfinite(d):
+                p = _path_from_predecessors(row, s, t)
+                if p:
+                    out.append((p, float(d)))
+        return out
     core = core_graph(dg, s, t)
     cs, ct = core.index.get(s), core.index.get(t)
     if cs is None or ct is None:
@@ -419,7 +452,9 @@ def turn_angles(px: np.ndarray, seg_m=None, merge_within_m: float = 0.0,
                     groups.append((start, i))
                     start, acc = i, 0.0
             groups.append((start, len(px)))
-            pos = np.array([px[a:b].mean(axis=0) for a, b in groups])
+            starts = np.array([a for a, _ in groups])
+            sizes = np.array([b - a for a, b in groups], dtype=float)
+            pos = np.add.reduceat(px, starts, axis=0) / sizes[:, None]
             inner = _turns(pos) if len(pos) >= 3 else np.zeros(0)
             out = np.zeros(len(px) - 2)
             for (a, b), ang in zip(groups[1:-1], inner):

@@ -27,7 +27,7 @@ import re
 import string
 import tomllib
 from dataclasses import dataclass, field, fields
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -671,10 +671,15 @@ def add_rules_argument(parser) -> None:
                              "rules; make an editable copy with `cogmap rules init DIR`)")
 
 
+@lru_cache(maxsize=256)
+def _parsed(template: str) -> tuple:
+    return tuple(string.Formatter().parse(template))
+
+
 def fill(template: str, **values: Any) -> str:
     """Fill ``{name}`` placeholders of a checked rule-file text; nothing else is interpreted."""
     out = []
-    for lit, name, _spec, _conv in string.Formatter().parse(template):
+    for lit, name, _spec, _conv in _parsed(template):
         out.append(lit)
         if name is not None:
             v = values.get(name)

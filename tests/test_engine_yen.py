@@ -54,7 +54,10 @@ def test_yen_equals_brute_force(seed, k):
     g = routing.graph_of(m)
     dg = routing.digraph(g, routing.Costs.of(g))
     want = brute_force(m, "N0", "N6")[:k]
-    got = routing.k_shortest_paths(dg, g.index["N0"], g.index["N6"], k)
+    got = routing.k_shortest_paths(dg, g.index["N0"], g.index["N6"], k, contract=True)
+    direct = routing.k_shortest_paths(dg, g.index["N0"], g.index["N6"], k, contract=False)
+    assert [p for p, _ in got] == [p for p, _ in direct]
+    assert [c for _, c in got] == pytest.approx([c for _, c in direct], abs=1e-9)
     assert len(got) == len(want)
     for (length, path), (nodes, cost) in zip(want, got):
         assert cost == pytest.approx(length, abs=1e-9)
@@ -152,6 +155,7 @@ def test_yen_on_the_contracted_core_equals_brute_force(seed, k):
             continue
         s, t = g.index[s_id], g.index[t_id]
         want = brute_force_directed(dg, s, t)[:k]
-        got = routing.k_shortest_paths(dg, s, t, k)
-        assert [c for c, _ in want] == pytest.approx([c for _, c in got], abs=1e-9)
-        assert [p for _, p in want] == [tuple(p) for p, _ in got]
+        for contract in (True, False):
+            got = routing.k_shortest_paths(dg, s, t, k, contract=contract)
+            assert [c for c, _ in want] == pytest.approx([c for _, c in got], abs=1e-9)
+            assert [p for _, p in want] == [tuple(p) for p, _ in got]
