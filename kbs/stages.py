@@ -63,39 +63,35 @@ def border_pixels(region: np.ndarray) -> np.ndarray:
 def freespace_view(image: np.ndarray, arrays: StageArrays, *, zoom: float = 1) -> np.ndarray:
     """Fig. 2: free space white, walls black, walkable region tinted, border pixels blue,
     doorways green."""
-    out = np.zeros(arrays.free.shape + (3,), np.uint8)
-    out[arrays.free] = (255, 255, 255)
-    out[arrays.walkable] = WALKABLE_BGR
+    size = render.picture_size(arrays.free.shape, zoom)
+    out = np.zeros(size + (3,), np.uint8)
+    out[_fit(arrays.free, zoom)] = (255, 255, 255)
+    out[_fit(arrays.walkable, zoom)] = WALKABLE_BGR
     if arrays.doorways is not None:
-        out[arrays.doorways] = DOORWAY_BGR
-    out[border_pixels(arrays.walkable)] = BORDER_BGR
-    return _zoom(out, zoom)
+        out[_fit(arrays.doorways, zoom, thin=True)] = DOORWAY_BGR
+    out[_fit(border_pixels(arrays.walkable), zoom, thin=True)] = BORDER_BGR
+    return out
 
 
 def centrelines_view(image: np.ndarray, arrays: StageArrays, *, zoom: float = 1) -> np.ndarray:
     """Figs. 3-6: the medial axis over the free space, coloured by clearance (turbo colour
     map from 0 to the widest half-width: blue narrow, red wide)."""
-    out = _plan_grey(image, arrays.free.shape, light=True)
-    out[arrays.walkable] = (out[arrays.walkable] * 0.6 + np.array(WALKABLE_BGR) * 0.4
-                            ).astype(np.uint8)
+    out = _plan_grey(image, arrays.free.shape, light=True, zoom=zoom)
+    walk = _fit(arrays.walkable, zoom)
+    out[walk] = (out[walk] * 0.6 + np.array(WALKABLE_BGR) * 0.4).astype(np.uint8)
     axis = arrays.axis.astype(bool)
-    out = _zoom(out, zoom)
     if axis.any():
-        c = arrays.clearance_px[axis]
+        rows, cols = np.nonzero(axis)
+        c = arrays.clearance_px[rows, cols]
         top = max(float(c.max()), 1.0)
         lut = cv2.applyColorMap(np.arange(256, dtype=np.uint8).reshape(-1, 1), cv2.COLORMAP_TURBO)
-        # one pixel wide is hard to see: draw each centre pixel as a 3 x 3 (zoomed) dot,
-        # keeping the colour of the widest clearance under it
-        code = np.zeros(axis.shape, np.uint8)
-        code[axis] = np.clip(c / top * 254, 0, 254).astype(np.uint8) + 1
-        rows, cols = out.shape[:2]
-        if code.shape != (rows, cols):  # codes are not averaged: nearest, and a reduction
-            code = cv2.resize(cv2.dilate(code, np.ones((3, 3), np.uint8)) if zoom < 1 else code,
-                              (cols, rows), interpolation=cv2.INTER_NEAREST)
+        # one pixel wide is hard to see: each centre pixel is drawn as a 3 x 3 dot (in
+        # picture pixels), keeping the colour of the widest clearance under it
+        code = _scatter_max(arrays.free.shape, rows, cols,
+                            np.clip(c / top * 254, 0, 254).astype(np.uint8) + 1, zoom)
         code = cv2.dilate(code, np.ones((3, 3), np.uint8))
         m = code > 0
         out[m] = lut[code[m] - 1, 0]
-    if axis.any():
         _caption(out, f"clearance 0 .. {top:.0f} px (blue .. red)")
     return out
 
@@ -104,12 +100,14 @@ def turnings_view(image: np.ndarray, arrays: StageArrays, model: PlanModel, *,
                   zoom: float = 1) -> np.ndarray:
     """The raw medial axis (grey) under the simplified centre-line edges (teal) and the
     nodes: junctions (squares), turnings and dead ends red, doors orange."""
-    out = _plan_grey(image, arrays.free.shape, light=True)
-    out[arrays.axis.astype(bool)] = (150, 150, 150)
-    out = _zoom(out, zoom)
+    out = _plan_grey(image, arrays.free.shape, light=True, zoom=zoom)
+    rows, cols = np.nonzero(arrays.axis)
+    out[_scatter_max(arrays.free.shape, rows, cols, np.ones(rows.size, np.uint8), zoom) > 0] = \
+        (150, 150, 150)
     for e in model.edges.values():
         render._draw_polyline(out, e.polyline_px, zoom, render.AXIS_BGR, 1)
-    r = int(max(2, round(zoom + 1)))
+    k = render._text_scale(zoom, arrays.free.shape)
+    r = int(max(2, round(zoom + 1), round(2.5 * k)))
     for n in model.nodes.values():
         colour = {"junction": (0, 0, 230), "turning": (0, 0, 230), "dead_end": (0, 0, 150),
                   "door": render.NODE_BGR["door"]}.get(n.kind)
@@ -132,37 +130,39 @@ def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: float = 1) -> np
     """Fig. 7: spaces in distinct pale colours, edges coloured by corridor, nodes red with
     their ids, doors with their side (L/R seen walking their edge from u to v)."""
     shape = tuple(model.shape[:2])
-    out = _plan_grey(image, shape, light=True)
+    out = _plan_grey(image, shape, light=True, zoom=zoom)
     if model.labels is not None:
-        labels = np.asarray(model.labels)
+        labels = _fit(np.asarray(model.labels), zoom)
         pal = _palette(int(labels.max()) + 1)
         m = labels > 0
         out[m] = (out[m] * 0.45 + pal[labels[m]] * 0.55).astype(np.uint8)
-    out = _zoom(out, zoom)
     corridors = sorted({e.corridor or "" for e in model.edges.values()})
     cpal = _palette(len(corridors) + 1, pale=False)
     for e in model.edges.values():
         colour = tuple(int(v) for v in cpal[corridors.index(e.corridor or "") + 1])
         if e.kind != "corridor":
             colour = (90, 90, 90)
-        render._draw_polyline(out, e.polyline_px, zoom, colour, int(max(1, round(zoom))))
-    fs = 0.3 + 0.1 * zoom
+        render._draw_polyline(out, e.polyline_px, zoom, colour,
+                              int(max(1, round(zoom), round(render._text_scale(zoom, shape)))))
+    k = render._text_scale(zoom, shape)  # symbols and text grow with the picture
+    fs = 0.35 * k
+    rad = int(max(2, round(2.5 * k)))
     room_of = {s.node: s.name for s in model.spaces.values() if s.node}
     for nid, n in model.nodes.items():
         if n.kind == "waypoint":
             continue
         c, rr = (int(round(v)) for v in render.to_picture(n.px, zoom))
-        cv2.circle(out, (c, rr), int(max(2, round(zoom + 1))), (0, 0, 230), -1, cv2.LINE_AA)
+        cv2.circle(out, (c, rr), rad, (0, 0, 230), -1, cv2.LINE_AA)
         if n.kind == "room":  # a room node is known by its room's name
-            render._text(out, room_of.get(nid) or n.name or nid, (c + 4, rr + 12), fs,
-                         (40, 40, 40))
+            render._text(out, room_of.get(nid) or n.name or nid, (c + 4 * k, rr + 12 * k), fs,
+                         (40, 40, 40), max(1, round(k / 2)))
         elif n.kind != "door":
-            render._text(out, nid, (c + 4, rr - 4), fs, (0, 0, 150))
+            render._text(out, nid, (c + 4 * k, rr - 4 * k), fs, (0, 0, 150), max(1, round(k / 2)))
     for d in model.doors.values():
         c, rr = (int(round(v)) for v in render.to_picture(d.centre_px, zoom))
-        cv2.circle(out, (c, rr), int(max(2, round(zoom + 1))), render.NODE_BGR["door"], 1, cv2.LINE_AA)
+        cv2.circle(out, (c, rr), rad, render.NODE_BGR["door"], max(1, round(k)), cv2.LINE_AA)
         if d.side:
-            render._text(out, d.side[0].upper(), (c + 3, rr + 10), fs, (0, 90, 200))
+            render._text(out, d.side[0].upper(), (c + 3 * k, rr + 10 * k), fs, (0, 90, 200))
     _caption(out, f"{len(model.nodes)} nodes, {len(model.edges)} edges, "
                   f"{len(model.doors)} doors, {len(model.spaces)} spaces")
     return out
@@ -170,14 +170,15 @@ def labelled_view(image: np.ndarray, model: PlanModel, *, zoom: float = 1) -> np
 
 def stage_picture(stage: str, image: np.ndarray, model: PlanModel,
                   arrays: StageArrays | None = None, *, zoom: float | None = None) -> np.ndarray:
-    """The picture of ``stage`` (one of :data:`STAGES`) for a plan."""
+    """The picture of ``stage`` (one of :data:`STAGES`) for a plan; ``arrays`` default to
+    :func:`stage_arrays_for` (computed only for the stages that show them)."""
     if stage not in STAGES:
         from kbs.errors import UserError
         raise UserError(f"unknown stage {stage!r}; choose one of {', '.join(STAGES)}")
     z = render.zoom_for(model.shape) if zoom is None else zoom
     if stage == "labelled":
         return labelled_view(image, model, zoom=z)
-    arrays = arrays or stage_arrays(image, model)
+    arrays = arrays or stage_arrays_for(image, model)
     views: dict[str, Callable] = {
         "freespace": lambda: freespace_view(image, arrays, zoom=z),
         "centrelines": lambda: centrelines_view(image, arrays, zoom=z),
@@ -217,19 +218,47 @@ def _grey(image: np.ndarray, shape) -> np.ndarray:
     return img
 
 
-def _plan_grey(image, shape, light=False) -> np.ndarray:
+def _plan_grey(image, shape, light=False, zoom: float = 1) -> np.ndarray:
+    """The plan in grey as a BGR picture of :func:`render.picture_size` ``(shape, zoom)``."""
     g = _grey(image, shape)
+    rows, cols = render.picture_size(shape, zoom)
+    if g.shape != (rows, cols):
+        g = cv2.resize(g, (cols, rows), interpolation=cv2.INTER_NEAREST if zoom > 1
+                       else cv2.INTER_AREA)
     if light:
         g = (128 + g.astype(np.float32) * (127 / 255)).astype(np.uint8)
     return cv2.cvtColor(g, cv2.COLOR_GRAY2BGR)
 
 
-def _zoom(img: np.ndarray, z: float) -> np.ndarray:
-    if z == 1:
-        return np.ascontiguousarray(img)
-    rows, cols = render.picture_size(img.shape[:2], z)
-    return cv2.resize(img, (cols, rows), interpolation=cv2.INTER_NEAREST if z > 1
-                      else cv2.INTER_AREA)
+def _fit(a: np.ndarray, zoom: float, *, thin: bool = False) -> np.ndarray:
+    """A plan-sized mask or label array at picture size: nearest neighbour, except that a
+    reduced ``thin`` mask (borders, doorways) keeps a pixel wherever any of its plan pixels
+    is set, so one-pixel lines do not vanish."""
+    rows, cols = render.picture_size(a.shape[:2], zoom)
+    if a.shape[:2] == (rows, cols):
+        return a
+    if thin and zoom < 1:
+        return cv2.resize(a.astype(np.uint8) * 255, (cols, rows),
+                          interpolation=cv2.INTER_AREA) > 0
+    # nearest by index (works for any dtype, int32 labels included)
+    ri = np.clip(np.round((np.arange(rows) + 0.5) / zoom - 0.5).astype(np.int64), 0, a.shape[0] - 1)
+    ci = np.clip(np.round((np.arange(cols) + 0.5) / zoom - 0.5).astype(np.int64), 0, a.shape[1] - 1)
+    return a[ri[:, None], ci[None, :]]
+
+
+def _scatter_max(plan_shape, rows, cols, values, zoom: float) -> np.ndarray:
+    """A uint8 picture (:func:`render.picture_size` of ``plan_shape`` at ``zoom``) holding
+    ``values`` at plan pixels ``(rows, cols)``, the largest where several meet."""
+    if zoom >= 1:
+        plan = np.zeros(tuple(plan_shape[:2]), np.uint8)
+        np.maximum.at(plan, (rows, cols), values)
+        return _fit(plan, zoom)
+    size = render.picture_size(plan_shape, zoom)
+    out = np.zeros(size, np.uint8)
+    pr = np.clip(np.round((rows + 0.5) * zoom - 0.5).astype(np.int64), 0, size[0] - 1)
+    pc = np.clip(np.round((cols + 0.5) * zoom - 0.5).astype(np.int64), 0, size[1] - 1)
+    np.maximum.at(out, (pr, pc), values)
+    return out
 
 
 def _palette(n: int, pale: bool = True) -> np.ndarray:
@@ -243,10 +272,12 @@ def _palette(n: int, pale: bool = True) -> np.ndarray:
 
 
 def _caption(img: np.ndarray, text: str) -> None:
-    (w, h), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.45, 1)
-    y = img.shape[0] - 6
-    cv2.rectangle(img, (2, y - h - 4), (10 + w, y + base), (255, 255, 255), -1)
-    cv2.putText(img, text, (6, y), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+    k = max(1, round(max(img.shape[:2]) / 1500))
+    fs = 0.45 * k
+    (w, h), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, fs, k)
+    y = img.shape[0] - 6 * k
+    cv2.rectangle(img, (2, y - h - 4 * k), (10 * k + w, y + base), (255, 255, 255), -1)
+    cv2.putText(img, text, (6 * k, y), cv2.FONT_HERSHEY_SIMPLEX, fs, (0, 0, 0), k, cv2.LINE_AA)
 
 
 def stage_arrays_for(image: np.ndarray, model: PlanModel) -> StageArrays:

@@ -76,8 +76,7 @@ def run(args) -> int:
     image, note = render.plan_image([model.source, info.image_path], model)
     if args.stage:
         from kbs import stages
-        picture = stages.stage_picture(args.stage, image, model,
-                                       stages.stage_arrays_for(image, model), zoom=args.zoom)
+        picture = stages.stage_picture(args.stage, image, model, zoom=args.zoom)
     else:
         answer = find_route(store, info, args.origin, args.target) if args.origin else None
         picture = render.render_route(image, model, answer, candidates=not args.no_candidates,
