@@ -149,6 +149,10 @@ def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
         print(door_sentence(answer))
         if png:
             print(f"Route picture: {png}")
+    if source == "rule engine" and not as_json:
+        print(f"note: derived now by the rule engine (rule set {answer.rules_hash[:12]}) and "
+              "stored; the knowledge base had no answer for it under this rule set",
+              file=sys.stderr)
     if note:
         print(f"note: {note}", file=sys.stderr)
     return 0
