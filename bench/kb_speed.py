@@ -166,7 +166,9 @@ def run(argv: list[str]) -> int:
     ok = pct(ask, 0.95) < 0.010 and pct(warm, 0.95) < 0.5
     print("targets (p95 < 10 ms in-process, cogmap ask < 0.5 s):", "met" if ok else "NOT met")
     if args.write_docs:
-        machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+        load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+        machine = (f"{platform.machine()}, {os.cpu_count()} cores, load average {load:.1f}, "
+                   f"Python {platform.python_version()}")
         import sqlalchemy
         section = f"""## Knowledge base
 
