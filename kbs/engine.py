@@ -385,28 +385,28 @@ class RouteEngine(TracingEngine):
         side = next((x.side for x in seen if x.target), None)
         if door is not None and side is None:
             door = None      # the walk starts at the target door: nothing to count
-        counted = [x for x in seen + ahead if x.side == side]
+        counted = [x for x in seen if x.side == side]
+        beyond = sum(1 for x in ahead if x.side == side)
         self.explain(self._src("doors.toml", "doors.last_corridor"),
                      f"last corridor from {nodes[start]} to {nodes[end]} "
                      f"({d['last_corridor']}): {len(seen)} doors beside it, {len(ahead)} beyond"
                      + (f"; target door {door.id} on the {side}, {len(counted)} doors on that "
-                        f"side" if door else "; no target door"))
+                        f"side up to it, {beyond} beyond" if door else "; no target door"))
         self.declare(LastCorridor(start=start, start_node=nodes[start], end=end,
-                                  door=door.id if door else ""))
+                                  door=door.id if door else "", beyond=beyond))
         self.declare(*[CorridorDoor(door=s.door, node=s.node, side=s.side,
                                     position_m=s.position_m, target=s.target, ahead=s.ahead,
                                     name=s.name or "")
                        for s in counted])
 
-    @Rule(LastCorridor(door=MATCH.d),
+    @Rule(LastCorridor(door=MATCH.d, beyond=MATCH.beyond),
           CorridorDoor(door=MATCH.d, target=True, side=MATCH.side, position_m=MATCH.pos),
           salience=30)
-    def count_doors(self, d, side, pos):
-        same = sorted((f for f in self._facts(CorridorDoor) if f["side"] == side),
-                      key=lambda f: (f["ahead"], f["position_m"]))
-        walked = [f for f in same if not f["ahead"]]
+    def count_doors(self, d, beyond, side, pos):
+        walked = sorted((f for f in self._facts(CorridorDoor) if f["side"] == side),
+                        key=lambda f: f["position_m"])
         ordinal = 1 + sum(1 for f in walked if f["position_m"] < pos)
-        of = len(same)
+        of = len(walked) + beyond
         listing = ", ".join(f"{f['door']}{' (target)' if f['target'] else ''}"
                             for f in walked[:12]) + (" ..." if len(walked) > 12 else "")
         self.explain(self._src("doors.toml", "doors"),
