@@ -251,23 +251,32 @@ def _outlines(model: PlanModel) -> dict[int, list[list[list[Point]]]]:
     import cv2
     import numpy as np
 
+    from scipy import ndimage as ndi
+
     img = label_image(model)
     out: dict[int, list] = {}
-    for k in np.unique(img):
-        if k == 0:
+    # one pass for every space's bounding box, then each traced in its own box
+    for k, box in enumerate(ndi.find_objects(img.astype(np.int32)), start=1):
+        if box is None:
             continue
-        mask = (img == k).astype(np.uint8)
+        r0, c0 = box[0].start, box[1].start
+        # a one-pixel margin so an outline along the box edge is still a closed contour
+        mask = np.pad((img[box] == k).astype(np.uint8), 1)
         contours, hier = cv2.findContours(mask, cv2.RETR_CCOMP, cv2.CHAIN_APPROX_SIMPLE)
         if hier is None:
             continue
+
+        def ring(c):
+            return [(float(x + c0 - 1), float(y + r0 - 1)) for x, y in c[:, 0, :]]
+
         polys = []
         for i, c in enumerate(contours):
             if hier[0][i][3] != -1:
                 continue  # a hole; collected with its parent
-            rings = [[(float(x), float(y)) for x, y in c[:, 0, :]]]
+            rings = [ring(c)]
             child = hier[0][i][2]
             while child != -1:
-                rings.append([(float(x), float(y)) for x, y in contours[child][:, 0, :]])
+                rings.append(ring(contours[child]))
                 child = hier[0][child][0]
             polys.append(rings)
         out[int(k)] = polys

@@ -261,3 +261,31 @@ def test_exported_labels_are_the_knowledge_base_rooms_on_the_plan(generated, tmp
     assert main(["export", "rooms", "-o", str(gj), "--db", db]) == 0
     feats = json.loads(gj.read_text())["features"]
     assert {f["properties"]["id"] for f in feats} == set(by_label)
+
+
+def test_room_polygons_keep_holes_and_pieces(plan):
+    """A room with a pillar in it is a polygon with a hole; a space in two pieces is a
+    MultiPolygon: GIS tools then measure the same area as the label image."""
+    import dataclasses
+
+    _, model, _ = plan
+    labels = np.asarray(model.labels).copy()
+    a = model.spaces["room-a"].label
+    b = model.spaces["room-b"].label
+    labels[50:60, 50:60] = 0          # a pillar inside room A
+    labels[150:170, 110:130] = b      # a detached piece of room B (was wall)
+    m2 = dataclasses.replace(model, labels=labels)
+    feats = {f["properties"]["id"]: f for f in export.rooms_geojson(m2)["features"]}
+
+    def shoelace(ring):
+        return sum(p[0] * q[1] - q[0] * p[1] for p, q in zip(ring, ring[1:])) / 2
+
+    ga = feats[a]["geometry"]
+    assert ga["type"] == "Polygon" and len(ga["coordinates"]) == 2
+    outer, hole = ga["coordinates"]
+    assert shoelace(outer) > 0 > shoelace(hole)  # exterior CCW, hole CW
+    res = model.scale.m_per_px
+    # through boundary pixel centres: the pillar's outline is one pixel wider than it
+    assert -shoelace(hole) == pytest.approx((10 + 1) ** 2 * res ** 2, rel=0.05)
+    gb = feats[b]["geometry"]
+    assert gb["type"] == "MultiPolygon" and len(gb["coordinates"]) == 2
