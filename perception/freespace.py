@@ -50,7 +50,7 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
     so 1-px hairlines are never walls). ``blob_min_m``: isolated thick blobs whose bounding
     box is smaller than this on both sides are dropped (dots); blobs under ``text_max_m``
     are kept only when at least 0.2 m thick (pillars, not letters).
-    ``bridge_m``: kept walls grow back this far along connected ink (closing thin spots).
+    ``bridge_m``: kept walls grow back this far into the ink (closing thin spots).
     ``ink_threshold``: grey level below which a pixel is ink (default Otsu).
     """
     if ink_threshold is None:
@@ -60,20 +60,22 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
     # stroke half-thickness test: the opening of the ink by a disc of radius r, done with
     # two distance transforms (exact Euclidean disc, any radius, no per-pixel loop)
     r = max(1.0, 0.5 * wall_min_m / m_per_px)
-    dt_ink = cv2.distanceTransform(ink, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    # exact distances are not needed for a thickness threshold; a big plan takes the
+    # cheaper 3x3 chamfer approximation
+    mask = cv2.DIST_MASK_5 if ink.size <= 16_000_000 else cv2.DIST_MASK_3
+    dt_ink = cv2.distanceTransform(ink, cv2.DIST_L2, mask)
     core = (dt_ink > r).astype(np.uint8)          # centres of discs that fit in the stroke
     if not core.any():
         return np.zeros(gray.shape, bool)
-    dt_core = cv2.distanceTransform(1 - core, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    dt_core = cv2.distanceTransform(1 - core, cv2.DIST_L2, mask)
     walls = ((dt_core <= r + 0.5) & (ink > 0)).astype(np.uint8)
     del dt_core
     # a wall drawn just at the limit is thinner than the test in places (a rotated,
-    # blurred 3-px line): grow the kept walls back along connected ink for ``bridge_m``, so
-    # such gaps close; a door arc or text touching a wall only gains a stub that short
+    # blurred 3-px line): grow the kept walls back into the ink for ``bridge_m``, so such
+    # gaps close; a door arc or text touching a wall only gains a stub that short
     k = int(math.ceil(bridge_m / m_per_px))
-    kernel = np.ones((3, 3), np.uint8)
-    for _ in range(k):
-        walls = cv2.dilate(walls, kernel) & ink
+    if k > 0:
+        walls = cv2.dilate(walls, np.ones((2 * k + 1, 2 * k + 1), np.uint8)) & ink
     walls = walls.astype(bool)
     # isolated blobs: smaller than blob_min_m -> dots, dropped; smaller than text_max_m ->
     # kept only when solid (a pillar, at least 0.2 m and 4 px thick), not a printed glyph

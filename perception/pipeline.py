@@ -45,25 +45,29 @@ DEFAULT_MAP = dict(negate=False, occupied_thresh=0.65, free_thresh=0.196, mode="
 
 def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
                map_spec: MapSpec | None = None, source: str = "plan",
-               wall_min_m: float = 0.1, speck_max_m: float = 0.2) -> tuple[np.ndarray, np.ndarray, str]:
-    """``(free, passable, style)``: bool masks (rows, cols) and the style used.
+               wall_min_m: float = 0.1, speck_max_m: float = 0.2,
+               factor: int = 1) -> tuple[np.ndarray, np.ndarray, str]:
+    """``(free, passable, style)``: bool masks and the style used.
 
     ``free`` is the free space inside the plan; ``passable`` is everything that is not a
     wall (for a blueprint it also holds the paper outside the building, which is not
     free but is no obstacle either: clearances are measured to walls only).
 
-
-    ``image``: decoded raster (uint8/uint16, grey or colour). With ``map_spec`` (or
-    ``style="occupancy"``, then Nav2's default thresholds) free = Nav2 free cells; else a
-    blueprint: walls by stroke width (``wall_min_m``), outside of the building not free.
-    Isolated specks of non-free smaller than ``speck_max_m`` on both sides (scan noise,
-    dots) are made free. Raises PlanError naming ``source`` for blank or black images.
+    ``image``: decoded raster (uint8/uint16, grey or colour), ``m_per_px`` its scale. With
+    ``map_spec`` (or ``style="occupancy"``, then Nav2's default thresholds) free = Nav2
+    free cells; else a blueprint: walls by stroke width (``wall_min_m``), outside of the
+    building not free. Isolated specks of non-free smaller than ``speck_max_m`` on both
+    sides (scan noise, dots) are made free. With ``factor`` > 1 the masks are returned
+    block-reduced by that factor (rows // factor, cols // factor; a block is free only if
+    all its pixels are), after the stroke test, which needs the full resolution. Raises
+    PlanError naming ``source`` for blank or black images.
     """
     from perception.freespace import blueprint_walls, detect_style, occupancy_free, outside_mask
 
-    if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3:
+    if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
         raise PlanError(source, f"image is too small ({'x'.join(map(str, image.shape))})",
                         "give a real floor plan")
+    mw = m_per_px * factor
     if map_spec is None:
         gray = to_gray(image)
         lo, hi = int(gray.min()), int(gray.max())
@@ -76,26 +80,38 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
         style = style or detect_style(gray)
         if style == "occupancy":
             spec = MapSpec(source, "", m_per_px, (0.0, 0.0, 0.0), **DEFAULT_MAP)
-            free = occupancy_free(occupancy_from_image(gray, spec))
+            free = block_all(occupancy_free(occupancy_from_image(gray, spec)), factor)
             passable = None
         else:
-            passable = ~blueprint_walls(gray, m_per_px, wall_min_m=wall_min_m)
-            free = passable & ~outside_mask(passable, m_per_px)
+            passable = block_all(~blueprint_walls(gray, m_per_px, wall_min_m=wall_min_m), factor)
+            free = passable & ~outside_mask(passable, mw)
+        del gray
     else:
         style = "occupancy"
-        free = occupancy_free(occupancy_from_image(image, map_spec))
+        free = block_all(occupancy_free(occupancy_from_image(image, map_spec)), factor)
         passable = None
     free[0, :] = free[-1, :] = False
     free[:, 0] = free[:, -1] = False
     if not free.any():
         raise PlanError(source, "no free space found in the image",
                         "check 'negate' and the thresholds of the map YAML, or the drawing's contrast")
-    free = _fill_specks(free, m_per_px, speck_max_m)
+    free = _fill_specks(free, mw, speck_max_m)
     if passable is None:
         passable = free
     else:
-        passable = _fill_specks(passable, m_per_px, speck_max_m) | free
+        passable = _fill_specks(passable, mw, speck_max_m) | free
     return free, passable, style
+
+
+def block_all(mask: np.ndarray, f: int) -> np.ndarray:
+    """Bool mask reduced by blocks of ``f`` x ``f`` pixels (trailing rows/cols that do not
+    fill a block are dropped): a block is True only if all its pixels are."""
+    if f <= 1:
+        return np.ascontiguousarray(mask, dtype=bool)
+    h, w = mask.shape
+    hc, wc = h // f, w // f
+    return cv2.resize(mask[:hc * f, :wc * f].view(np.uint8) * np.uint8(255), (wc, hc),
+                      interpolation=cv2.INTER_AREA) == 255
 
 
 def _fill_specks(free: np.ndarray, m_per_px: float, max_m: float) -> np.ndarray:
@@ -161,17 +177,8 @@ def centre_lines(corridor: np.ndarray, m_per_px: float, *, walkable: np.ndarray 
     from perception.region import clearance
 
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
-    if f > 1:
-        h, w = corridor.shape
-        hc, wc = h // f, w // f
-
-        def block_all(mask):
-            return cv2.resize(mask[:hc * f, :wc * f].astype(np.uint8) * 255, (wc, hc),
-                              interpolation=cv2.INTER_AREA) == 255
-        small = block_all(corridor)
-        keep = block_all(walkable) if walkable is not None else None
-    else:
-        small, keep = corridor, walkable
+    small = block_all(corridor, f)
+    keep = block_all(walkable, f) if walkable is not None else None
     dc = clearance(small)
     g = medial_graph(small, dc, dc, keep=keep, spur_factor=spur_factor)
     off = (f - 1) / 2.0
@@ -285,12 +292,16 @@ def _polygon(labels: np.ndarray, k: int, sl) -> tuple:
 def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any = None, *,
                    robot_radius_m: float | None = None, style: str | None = None,
                    map_spec: MapSpec | None = None, origin_m: tuple[float, float] = (0.0, 0.0),
-                   name: str = "plan", source: str = "<array>", work_m_per_px: float = 0.1,
-                   wall_min_m: float = 0.1, **seg_kw) -> PlanModel:
+                   name: str = "plan", source: str = "<array>", work_m_per_px: float = 0.05,
+                   skeleton_m_per_px: float = 0.1, wall_min_m: float = 0.1, **seg_kw) -> PlanModel:
     """Perceive a decoded raster. ``m_per_px`` (or the annotations' scale) is required;
     ``annotations``: dict (annotation YAML content), :class:`Annotations` or None;
     ``robot_radius_m``: default the annotations' or 0.25 m; ``style``: ``blueprint``,
-    ``occupancy`` or None (annotations' or detected); ``map_spec``: Nav2 thresholds."""
+    ``occupancy`` or None (annotations' or detected); ``map_spec``: Nav2 thresholds.
+
+    Plans finer than ``work_m_per_px`` are analysed (after the blueprint stroke test) on
+    the free space block-reduced to about that resolution, and the model is mapped back
+    to the image's pixels; the medial axis is thinned at about ``skeleton_m_per_px``."""
     ann = annotations if isinstance(annotations, Annotations) else parse_annotations(annotations, None)
     if m_per_px is None:
         m_per_px = ann.m_per_px
@@ -299,17 +310,21 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                         "give a map YAML with 'resolution', or annotations with scale.m_per_px or a measurement")
     r_m = robot_radius_m if robot_radius_m is not None else (
         ann.robot_radius_m if ann.robot_radius_m is not None else DEFAULT_ROBOT_RADIUS_M)
+    full_shape = tuple(image.shape[:2])
+    f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
     free, passable, style = free_space(image, m_per_px, style=style or ann.style, map_spec=map_spec,
-                                       source=source, wall_min_m=wall_min_m)
-    region = main_region(free, m_per_px, r_m, [e.px for e in ann.entrances], passable)
+                                       source=source, wall_min_m=wall_min_m, factor=f)
+    mw = m_per_px * f
+    ann_w = _scale_annotations(ann, f) if f > 1 else ann
+    region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable)
     if not region.walkable.any():
         raise PlanError(source, f"no free space is wide enough for a robot of radius {r_m} m",
                         "check the scale, or use a smaller robot radius")
-    seg = spaces(region.free_main, m_per_px, ann, **seg_kw)
+    seg = spaces(region.free_main, mw, ann_w, **seg_kw)
     corridor_labels = {int(k) for k, v in seg.kinds.items() if v == "corridor"}
     # a space holding an annotated room label is a room, whatever its shape
     h, w = seg.labels.shape
-    for r in ann.rooms:
+    for r in ann_w.rooms:
         ci, ri = int(round(r.label_px[0])), int(round(r.label_px[1]))
         if 0 <= ri < h and 0 <= ci < w:
             corridor_labels.discard(int(seg.labels[ri, ci]))
@@ -317,13 +332,61 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
         lut = np.zeros(int(seg.labels.max()) + 1, bool)
         lut[list(corridor_labels)] = True
         corr = lut[seg.labels] & region.free_main
-        centre = centre_lines(corr, m_per_px, walkable=region.walkable & corr,
-                              work_m_per_px=work_m_per_px)
+        centre = centre_lines(corr, mw, walkable=region.walkable & corr,
+                              work_m_per_px=skeleton_m_per_px)
     else:
         centre = (np.zeros((0, 2)), np.zeros(0, int), [])
-    scale = Scale(float(m_per_px), int(free.shape[0]), (float(origin_m[0]), float(origin_m[1])))
-    return graph(name=name, source=source, scale=scale, robot_radius_m=r_m, region=region, seg=seg,
-                 ann=ann, centre=centre, corridor_labels=corridor_labels)
+    origin = (float(origin_m[0]), float(origin_m[1]))
+    # the work grid's map frame: its lower-left corner is the full image's lower-left
+    # corner raised by the rows cropped off the bottom
+    crop = full_shape[0] - free.shape[0] * f
+    scale_w = Scale(float(mw), int(free.shape[0]), (origin[0], origin[1] + crop * m_per_px))
+    model = graph(name=name, source=source, scale=scale_w, robot_radius_m=r_m, region=region,
+                  seg=seg, ann=ann_w, centre=centre, corridor_labels=corridor_labels)
+    if f > 1:
+        model = _to_full(model, f, full_shape, Scale(float(m_per_px), int(full_shape[0]), origin), ann)
+    return model
+
+
+def _scale_annotations(ann: Annotations, f: int) -> Annotations:
+    """Annotations in the pixels of the image block-reduced by ``f``."""
+    from dataclasses import replace
+
+    off = (f - 1) / 2.0
+
+    def q(p):
+        return ((p[0] - off) / f, (p[1] - off) / f)
+
+    return replace(
+        ann, m_per_px=ann.m_per_px * f if ann.m_per_px else None,
+        rooms=[replace(r, label_px=q(r.label_px), polygon_px=tuple(q(x) for x in r.polygon_px)) for r in ann.rooms],
+        doors=[replace(d, centre_px=q(d.centre_px)) for d in ann.doors],
+        entrances=[replace(e, px=q(e.px)) for e in ann.entrances])
+
+
+def _to_full(m: PlanModel, f: int, shape: tuple[int, int], scale: Scale, ann: Annotations) -> PlanModel:
+    """A model built on the block-reduced grid, in the full image's pixels and map frame."""
+    from dataclasses import replace
+
+    off = (f - 1) / 2.0
+
+    def q(p):
+        return (p[0] * f + off, p[1] * f + off)
+
+    nodes = {k: replace(n, px=q(n.px), m=scale.to_m(q(n.px))) for k, n in m.nodes.items()}
+    edges = {k: replace(e, polyline_px=tuple(q(p) for p in e.polyline_px)) for k, e in m.edges.items()}
+    doors = {k: replace(d, centre_px=q(d.centre_px), centre_m=scale.to_m(q(d.centre_px)))
+             for k, d in m.doors.items()}
+    spaces = {k: replace(s, label_px=q(s.label_px), polygon_px=tuple(q(p) for p in s.polygon_px))
+              for k, s in m.spaces.items()}
+    given = {e.name: e.px for e in ann.entrances}
+    entrances = {k: replace(e, px=given.get(e.name, q(e.px))) for k, e in m.entrances.items()}
+    lab = np.zeros(shape, np.int32)
+    small = np.asarray(m.labels, np.int32)
+    up = np.repeat(np.repeat(small, f, axis=0), f, axis=1)
+    lab[:up.shape[0], :up.shape[1]] = up
+    return replace(m, shape=shape, scale=scale, nodes=nodes, edges=edges, doors=doors,
+                   spaces=spaces, entrances=entrances, labels=lab)
 
 
 def _merge(base: Annotations, extra: Annotations) -> Annotations:

@@ -453,6 +453,17 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
         # the corridor's half width, so pixel zig-zag, scan noise and the dents of door
         # openings vanish; tighter if straightening would cut closer to a wall than the
         # robot may go
+        # the last half width before a dead end follows the end's shape (an opening, a
+        # door by the end wall), not the corridor's line: the cap below replaces it
+        for end in ("v", "u"):
+            nid = nv if end == "v" else nu
+            if b.nodes[nid]["kind"] != "dead_end" or u == v or len(pts) < 3:
+                continue
+            q = pts if end == "v" else pts[::-1]
+            cq = _cum(q)
+            if cq[-1] > 3.0 * half:
+                q = q[cq <= cq[-1] - half]
+                pts = q if end == "v" else q[::-1]
         floor_cl = min(float(cl.min()) if cl.size else 0.0, r_px + 0.5) - 0.5
         keep = np.arange(len(pts))
         for tol in (max(1.0, turn_tolerance * half), max(1.0, 0.25 * half), 0.0):
