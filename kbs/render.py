@@ -176,15 +176,26 @@ def route_png(path: str | Path, store, plan, answer: RouteAnswer | None, *,
 
 
 def place_name(model: PlanModel, key: str) -> str:
-    """A readable name for a route end: the node's own name, its room's, or ``key``."""
+    """A readable name for a route end given by node, entrance, door or space id: its own
+    name, its room's name, or ``key`` itself."""
     node = model.nodes.get(key)
-    if node is None:
-        ent = model.entrances.get(key)
-        return ent.name if ent is not None else key
-    if node.name:
-        return node.name
-    space = model.spaces.get(node.space) if node.space else None
-    return space.name if space is not None and space.name else key
+    if node is not None:
+        if node.name:
+            return node.name
+        space = model.spaces.get(node.space) if node.space else None
+        return space.name if space is not None and space.name else key
+    if key in model.entrances:
+        return model.entrances[key].name or key
+    if key in model.spaces:
+        return model.spaces[key].name or key
+    door = model.doors.get(key)
+    if door is not None:
+        if door.name:
+            return door.name
+        rooms = [model.spaces[s].name for s in door.spaces
+                 if s in model.spaces and model.spaces[s].kind == "room"]
+        return f"door of {rooms[0]}" if rooms else key
+    return key
 
 
 def route_polyline(model: PlanModel, nodes: Sequence[str]) -> list[Point]:

@@ -238,3 +238,13 @@ def test_big_plans_are_drawn_reduced_and_the_route_stays_on_its_waypoints(plan):
     for stage in stages.STAGES:
         assert stages.stage_picture(stage, img, model, zoom=z).shape[:2] == \
             render.picture_size(model.shape, z)
+
+
+def test_route_ends_are_named_for_people(plan):
+    _, model, _ = plan
+    assert render.place_name(model, "rD") == "D104"          # a room node
+    assert render.place_name(model, "ent-1") == "Entrance"   # an entrance id
+    assert render.place_name(model, "room-c") == "C103"      # a space id
+    assert render.place_name(model, "door-b") == "B102 door"  # a named door
+    assert render.place_name(model, "J") == "main corridor"  # an unnamed node: its space
+    assert render.place_name(model, "nowhere") == "nowhere"
