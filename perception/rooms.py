@@ -120,6 +120,14 @@ def segment_spaces(
     if not m_per_px > 0:
         raise ValueError(f"m_per_px must be positive, got {m_per_px}")
     seeds, seed_names = _parse_seeds(room_seeds_px)
+    factor = int(round(work_m_per_px / m_per_px)) if m_per_px < work_m_per_px / 1.5 else 1
+    if factor > 1:
+        return _segment_coarse(free, m_per_px, factor, seeds, seed_names, doors,
+                               dict(door_width_m=door_width_m, door_contrast=door_contrast,
+                                    door_rise_m=door_rise_m, min_space_m2=min_space_m2,
+                                    gap_min_m=gap_min_m, speck_m=speck_m, open_frac=open_frac,
+                                    corridor_elongation=corridor_elongation,
+                                    work_m_per_px=work_m_per_px))
 
     # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
     space = _without_specks(free, speck_m / m_per_px)
@@ -144,6 +152,41 @@ def segment_spaces(
             if lab and lab not in names:
                 names[lab] = name
     return Segmentation(labels=labels, kinds=kinds, doorways=doorways, names=names)
+
+
+def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmentation:
+    """Segment a plan finer than ``work_m_per_px`` on a copy reduced ``f`` times (a block is
+    free when most of it is), then bring labels and doorways back to full resolution.
+
+    Doorways, rooms and corridors are metre-sized, so ~5 cm blocks lose nothing that
+    matters, and the full-resolution work is one reduction, one enlargement and a mask.
+    """
+    rows, cols = free.shape
+    rc, cc = -(-rows // f), -(-cols // f)
+    padded = np.zeros((rc * f, cc * f), np.uint8)
+    padded[:rows, :cols] = free
+    coarse = cv2.resize(padded * np.uint8(255), (cc, rc), interpolation=cv2.INTER_AREA) >= 128
+    del padded
+
+    def down(p):
+        return ((p[0] - (f - 1) / 2) / f, (p[1] - (f - 1) / 2) / f)
+
+    def up(p):
+        return (p[0] * f + (f - 1) / 2, p[1] * f + (f - 1) / 2)
+
+    cdoors = None if doors is None else [dict(d, centre_px=down(d["centre_px"])) for d in doors]
+    cseeds = [(n, down(p)) if n is not None else down(p) for n, p in zip(seed_names, seeds)]
+    seg = segment_spaces(coarse, m_per_px * f, room_seeds_px=cseeds or None, doors=cdoors, **kw)
+    lab_c = seg.labels
+    # free pixels of a block that was wall take a neighbouring block's space
+    grown = cv2.dilate(lab_c.astype(np.float32), np.ones((3, 3), np.uint8)).astype(np.int32)
+    lab_c = np.where(lab_c > 0, lab_c, grown)
+    labels = np.repeat(np.repeat(lab_c, f, axis=0), f, axis=1)[:rows, :cols]
+    labels[~free] = 0
+    doorways = [Doorway(up(d.centre_px), d.width_px * f, (up(d.ends_px[0]), up(d.ends_px[1])),
+                        d.spaces) for d in seg.doorways]
+    return Segmentation(labels=np.ascontiguousarray(labels), kinds=seg.kinds,
+                        doorways=doorways, names=seg.names)
 
 
 # ---------------------------------------------------------------------------------------
