@@ -119,15 +119,24 @@ def test_render_command_draws_the_stored_route(plan, tmp_path, capsys):
     from kbs.cli import main
     from kbs.store import Store
 
+    import dataclasses
+
+    from kbs.rulebase import load_rules
+
     img, model, answer = plan
     cv2.imwrite(str(tmp_path / "handplan.png"), img)
     db = str(tmp_path / "kb.db")
-    Store(db).save_plan(model, [answer], rules_hash="test",
+    # stored as a build stores it: under the rule set in force, between graph nodes
+    rules = load_rules()
+    answer = dataclasses.replace(answer, origin="E", target="rD", rules_hash=rules.hash)
+    Store(db).save_plan(model, [answer], rules_hash=rules.hash,
+                        profile=rules.default_profile,
                         image_path=str(tmp_path / "handplan.png"))
     out = tmp_path / "route.png"
     assert main(["render", "-o", str(out), "--from", "Entrance", "--to", "D104",
                  "--zoom", "2", "--db", db]) == 0
-    assert "1. Start at Entrance" in capsys.readouterr().out  # the text the numbers match
+    # the stored answer, with the text the step numbers match
+    assert "1. Start at Entrance, go 9.8 m along the main corridor." in capsys.readouterr().out
     picture = cv2.imread(str(out), cv2.IMREAD_COLOR)
     mask = _route_mask(picture, model, 2)
     dist, _ = _distance_to(answer.waypoints_px, model, 2)
@@ -141,7 +150,8 @@ def test_render_command_draws_the_stored_route(plan, tmp_path, capsys):
     bad = tmp_path / "bad.png"
     assert main(["render", "-o", str(bad), "--from", "Entranse", "--to", "D104",
                  "--db", db]) == 2
-    assert "did you mean Entrance" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "did you mean" in err and "Entrance" in err
     assert not bad.exists()
 
 

@@ -37,6 +37,22 @@ def register(subparsers) -> None:
 
 
 def find_route(store, info, origin: str, target: str):
+    """The route between two places the user named (names, ``px:C,R`` or ``m:X,Y``), as
+    ``cogmap route`` answers it: from the knowledge base under the rule set in force, else
+    derived by the engine and stored. Without those modules: the stored route only."""
+    try:
+        from kbs.commands.route import answer_route, current_rules
+        from kbs.questions import resolve_place
+    except ModuleNotFoundError:
+        return _stored_route(store, info, origin, target)
+    to = resolve_place(store, info, target, "to")
+    fr = resolve_place(store, info, origin, "from", reachable_from=to.node)
+    if to.kind == "point":
+        to = resolve_place(store, info, target, "to", reachable_from=fr.node)
+    return answer_route(store, info, fr, to, rules=current_rules(None))[0]
+
+
+def _stored_route(store, info, origin: str, target: str):
     """The stored route between two places the user named, or a :class:`UserError` that
     says what to do."""
     from kbs.errors import UserError
