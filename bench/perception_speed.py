@@ -96,7 +96,14 @@ def cogmap_peer_stages(gray: np.ndarray, m: float) -> dict:
             edges.append((u, v, float(np.hypot(*np.diff(pl, axis=0).T).sum())))
     lengths = _yen3(len(node_px), edges, _nearest(node_px, a), _nearest(node_px, b)) if len(node_px) else []
     t["paths"] = time.perf_counter() - t0
-    return {"times": t, "n_nodes": int(len(node_px)), "path_lengths_px": lengths}
+    # not part of (a): stage 3 alone on the same region, to see its share of (b)
+    from perception.loading import parse_annotations
+    from perception.pipeline import spaces
+
+    t0 = time.perf_counter()
+    spaces(region.free_main, m, parse_annotations(None, None))
+    rooms_s = time.perf_counter() - t0
+    return {"times": t, "n_nodes": int(len(node_px)), "path_lengths_px": lengths, "rooms_s": rooms_s}
 
 
 def cogmap_whole(gray: np.ndarray, m: float) -> dict:
@@ -185,7 +192,8 @@ def run(argv: list[str] | None = None) -> int:
         ps = " ".join(f"{k}={v * 1000:.0f}" for k, v in peer["times"].items())
         cs = " ".join(f"{k}={v * 1000:.0f}" for k, v in cog["times"].items())
         print(f"{path.stem:18s} {gray.size:9d} | {tp:7.3f} {ta:11.3f} {ta / tp:7.2f} | "
-              f"{tb:11.3f} {tb / tp:7.2f} | {ps} ms / {cs} ms", flush=True)
+              f"{tb:11.3f} {tb / tp:7.2f} | {ps} ms / {cs} ms; rooms stage {cog['rooms_s'] * 1000:.0f} ms",
+              flush=True)
     print(f"{'max ratio':18s} {'':9s} | {'':7s} {'':11s} {max(ra):7.2f} | {'':11s} {max(rb):7.2f}")
     print(f"{'mean ratio':18s} {'':9s} | {'':7s} {'':11s} {np.mean(ra):7.2f} | {'':11s} {np.mean(rb):7.2f}")
     ok_a, ok_b = max(ra) <= 0.5, max(rb) <= 1.0
