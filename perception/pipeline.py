@@ -174,12 +174,13 @@ def centre_lines(corridor: np.ndarray, m_per_px: float, *, walkable: np.ndarray 
     than ``work_m_per_px`` are thinned on a block-reduced mask (a block counts only if all
     its pixels do), which keeps the centre line inside and the cost bounded."""
     from perception.medial_axis import medial_graph
-    from perception.region import clearance
 
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
     small = block_all(corridor, f)
     keep = block_all(walkable, f) if walkable is not None else None
-    dc = clearance(small)
+    # the thinning order needs no exact distances: the 5x5 chamfer is exact enough and
+    # twice as fast
+    dc = cv2.distanceTransform(small.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5)
     g = medial_graph(small, dc, dc, keep=keep, spur_factor=spur_factor)
     off = (f - 1) / 2.0
     node_px = g.node_px * f + off

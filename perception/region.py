@@ -13,7 +13,6 @@ Arrays are (rows, cols), points ``(col, row)``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Sequence
 
 import cv2
@@ -22,16 +21,27 @@ import numpy as np
 __all__ = ["Region", "clearance", "walkable_region"]
 
 
-@dataclass
 class Region:
     """``clearance_px`` float32 distance transform of the free space; ``walkable`` bool, the
     main walkable component; ``free_main`` bool, the free pixels of the free components that
-    hold it; ``r_px`` the robot radius in pixels."""
+    hold it (computed on first use); ``r_px`` the robot radius in pixels."""
 
-    clearance_px: np.ndarray
-    walkable: np.ndarray
-    free_main: np.ndarray
-    r_px: float
+    def __init__(self, clearance_px: np.ndarray, walkable: np.ndarray, free: np.ndarray, r_px: float):
+        self.clearance_px = clearance_px
+        self.walkable = walkable
+        self.r_px = r_px
+        self._free = free
+        self._free_main: np.ndarray | None = None
+
+    @property
+    def free_main(self) -> np.ndarray:
+        if self._free_main is None:
+            nf, flab = cv2.connectedComponents(self._free.astype(np.uint8), connectivity=8)
+            keep = np.zeros(nf, bool)
+            keep[flab[self.walkable]] = True
+            keep[0] = False
+            self._free_main = keep[flab]
+        return self._free_main
 
 
 def clearance(free: np.ndarray) -> np.ndarray:
@@ -71,9 +81,4 @@ def walkable_region(free: np.ndarray, m_per_px: float, robot_radius_m: float, *,
     if pick == 0:
         pick = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     walkable = lab == pick
-    # the free components that hold the walkable region
-    nf, flab = cv2.connectedComponents(free.astype(np.uint8), connectivity=8)
-    keep = np.zeros(nf, bool)
-    keep[flab[walkable]] = True
-    keep[0] = False
-    return Region(dist, walkable, keep[flab], r_px)
+    return Region(dist, walkable, free, r_px)
