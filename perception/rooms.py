@@ -527,14 +527,21 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
 
     depth = max(3.0, 0.25 / m_per_px)
     sides = [_side_labels(labels, a, b, depth) for a, b, _ in chords]
-    labels = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds, open_frac)
-    labels = _relabel(labels)
+    roots = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds, open_frac,
+                         apply=False)
+    # renumber the merged spaces 1..n; one look-up for the whole image
+    present = np.bincount(labels.ravel(), minlength=roots.size) > 0
+    present[0] = False
+    used = np.unique(roots[present])
+    final = np.zeros(roots.size, np.int32)
+    final[present] = np.searchsorted(used, roots[present]) + 1
+    labels = final[labels]
     doorways = []
     seen = set()
-    for (a, b, wpx) in chords:
+    for (a, b, wpx), (sa, sb) in zip(chords, sides):
         if wpx * m_per_px < door_width_m[0]:
             continue  # a gap, too narrow for a door: it separates spaces but is no doorway
-        la, lb = _side_labels(labels, a, b, depth)
+        la, lb = int(final[sa]), int(final[sb])
         if not la or not lb or la == lb:
             continue
         centre = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
@@ -546,7 +553,7 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
     return labels, doorways
 
 
-def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac):
+def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=True):
     """Merge fragments that are not spaces of their own.
 
     Two neighbours merge when one is smaller than ``min_area_px`` or when the cuts between
@@ -595,7 +602,7 @@ def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac):
                 seed[x] = seed[y]
             changed = True
     roots = np.array([find(k) for k in range(n + 1)], np.int32)
-    return roots[labels]
+    return roots[labels] if apply else roots
 
 
 # ---------------------------------------------------------------------------------------
