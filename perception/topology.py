@@ -109,7 +109,13 @@ def simplify(pts: np.ndarray, tol: float) -> np.ndarray:
 
 
 def _cum(pts: np.ndarray) -> np.ndarray:
-    return np.r_[0.0, np.cumsum(np.hypot(*np.diff(pts, axis=0).T))] if len(pts) > 1 else np.zeros(1)
+    if len(pts) < 2:
+        return np.zeros(1)
+    d = pts[1:] - pts[:-1]
+    out = np.empty(len(pts))
+    out[0] = 0.0
+    np.cumsum(np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]), out=out[1:])
+    return out
 
 
 def _segments(polys: list[np.ndarray]) -> dict:
@@ -198,7 +204,7 @@ def _sample(image: np.ndarray, pts: np.ndarray, step: float = 0.5) -> np.ndarray
     else:
         cum = _cum(pts)
         s = np.arange(0.0, cum[-1] + 1e-9, step)
-        s = np.r_[s, cum[-1]]
+        s = np.append(s, cum[-1])
         q = np.stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])], axis=1)
     h, w = image.shape[:2]
     r = np.clip(np.rint(q[:, 1]).astype(int), 0, h - 1)
@@ -427,6 +433,8 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     """
     b = _Builder(scale, clearance_px, free, labels, space_ids)
     s = scale.m_per_px
+    from scipy import ndimage as ndi
+    boxes = ndi.find_objects(labels)  # bounding box of every space, for routes in rooms
     branches = merge_two_way(branches, node_degree)
     # a lone stub (dead end to dead end, shorter than min_piece_m) is a scrap of corridor
     # space cut off by rooms, not a corridor
@@ -584,7 +592,7 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
             if lab in room_node and lab != rec["corr"]:
                 dn = rec["node"]
                 pts = _doorway_path(b.nodes[dn]["px"], d.centre_px, b.nodes[room_node[lab]]["px"],
-                                    free, labels, lab, clearance_px, r_px)
+                                    free, labels, lab, clearance_px, r_px, boxes)
                 if pts is not None:
                     b.edge(dn, room_node[lab], pts, kind="doorway", tags=d.tags)
             if d.labels[0] == d.labels[1]:
@@ -597,7 +605,8 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
         lab = _label_near(labels, px)
         if lab in room_node and lab not in corridor_labels:
             nid = b.node("entrance", px, name, space_ids.get(lab))
-            pts = _doorway_path(px, px, b.nodes[room_node[lab]]["px"], free, labels, lab, clearance_px, 0.0)
+            pts = _doorway_path(px, px, b.nodes[room_node[lab]]["px"], free, labels, lab, clearance_px,
+                                0.0, boxes)
             if pts is not None:
                 b.edge(nid, room_node[lab], pts, kind="room")
             ent_nodes[ent_id] = nid
@@ -727,7 +736,8 @@ def _label_near(labels: np.ndarray, px: Point, reach: int = 10) -> int:
 
 
 def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarray,
-                  labels: np.ndarray, room_label: int, clear: np.ndarray, r_px: float) -> np.ndarray | None:
+                  labels: np.ndarray, room_label: int, clear: np.ndarray, r_px: float,
+                  boxes=None) -> np.ndarray | None:
     """Polyline door node -> door centre -> room node inside free space; when the straight
     line from the door into the room is blocked, a clearance-weighted shortest path over
     the room's pixels (scipy Dijkstra on the room's bounding box)."""
@@ -737,18 +747,23 @@ def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarr
     straight = np.array([door_px, room_px], float)
     if _sample(free, straight).all():
         return np.vstack([head, straight[1:]])
-    path = _room_route(door_px, room_px, free, labels, room_label, clear)
+    path = _room_route(door_px, room_px, free, labels, room_label, clear, boxes)
     if path is None:
         return None
     return np.vstack([head, path[1:]])
 
 
 def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: int,
-                clear: np.ndarray, step_px: int | None = None) -> np.ndarray | None:
+                clear: np.ndarray, boxes=None) -> np.ndarray | None:
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    rr, cc = np.nonzero(labels == lab) if labels.size <= 4_000_000 else _bbox_nonzero(labels, lab, a, z)
+    if boxes is not None and lab - 1 < len(boxes) and boxes[lab - 1] is not None:
+        sl = boxes[lab - 1]
+        rr, cc = np.nonzero(labels[sl] == lab)
+        rr, cc = rr + sl[0].start, cc + sl[1].start
+    else:
+        rr, cc = np.nonzero(labels == lab)
     if rr.size == 0:
         return None
     r0, r1 = min(rr.min(), int(a[1]), int(z[1])) - 2, max(rr.max(), int(a[1]), int(z[1])) + 3
@@ -798,10 +813,6 @@ def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: i
     return out if _sample(free, out).all() else pts
 
 
-def _bbox_nonzero(labels, lab, a, z):
-    return np.nonzero(labels == lab)
-
-
 def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor_labels,
             straight_deg, robot_radius_m) -> Topology:
     sc, s = b.scale, b.s
@@ -815,7 +826,7 @@ def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor
         if e["cap_u"] or e["cap_v"]:
             # leave the end-wall caps out of the edge's clearance
             total = _cum(pts)[-1]
-            ss = np.r_[np.arange(0.0, total + 1e-9, 0.5), total]
+            ss = np.append(np.arange(0.0, total + 1e-9, 0.5), total)
             inner = cl[(ss >= e["cap_u"] - 1e-6) & (ss <= total - e["cap_v"] + 1e-6)]
             # an edge that is all cap (a door right at a dead end): its open end counts
             cl = inner if inner.size else cl[:1] if e["cap_v"] else cl[-1:]

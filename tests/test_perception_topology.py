@@ -139,3 +139,25 @@ def test_every_door_is_on_the_corridor_chain():
     # entrance on the graph
     ent = next(iter(m.entrances.values()))
     assert ent.node in m.nodes and m.nodes[ent.node].kind == "entrance"
+
+
+def test_doorway_edge_goes_round_a_corner_inside_the_room():
+    # corridor along the bottom; an L-shaped room above whose label point cannot be seen
+    # from its door: the doorway edge must bend inside the room, never cross a wall
+    img = np.zeros((220, 300), np.uint8)
+    img[170:200, 10:290] = 254                 # corridor, 1.5 m
+    img[100:165, 20:80] = 254                  # room's vertical arm
+    img[20:80, 20:260] = 254                   # room's horizontal arm (joined above)
+    img[80:100, 20:80] = 254
+    img[165:170, 40:60] = 254                  # door 1.0 m
+    ann = {"rooms": [{"name": "L", "label_px": [230, 50]}],
+           "doors": [{"centre_px": [50, 167], "width_m": 1.0}]}
+    m = perceive_array(img, 0.05, ann, style="occupancy", robot_radius_m=0.2)
+    dw = [e for e in m.edges.values() if e.kind == "doorway"]
+    assert len(dw) == 1
+    pts = np.asarray(dw[0].polyline_px)
+    cum = np.concatenate([[0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    s = np.arange(0, cum[-1], 0.5)
+    q = np.stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])], 1)
+    assert (img[np.rint(q[:, 1]).astype(int), np.rint(q[:, 0]).astype(int)] == 254).all()
+    assert len(pts) > 3  # it bends
