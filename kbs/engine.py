@@ -201,7 +201,6 @@ class RouteEngine(TracingEngine):
         self.model = model
         self.rules = rules
         self.graph = routing.graph_of(model)
-        self._filtered: dict = {}   # (profile) -> (closed, {policy index: affected}, digraph)
 
     # -- helpers used by the rules
     def _src(self, file: str, key: str) -> str:
