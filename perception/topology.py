@@ -376,6 +376,36 @@ def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
     return branches, node_px
 
 
+def _drop_doorway_spurs(branches, node_px, node_degree, doors, s, clearance_px):
+    """Drop a branch from a junction to a dead end that ends in a doorway (the corridor's
+    space reaching into a door opening): the doorway is reached through its door node on
+    the corridor's own line, not by a side corridor. Returns the branches and the node
+    degrees recounted."""
+    if not doors or not branches:
+        return branches, node_degree
+    centres = np.array([d.centre_px for d in doors], float)
+    reach = np.array([max(d.width_m, 0.6) / s for d in doors], float)
+    h, w = clearance_px.shape
+    keep = []
+    for p, u, v in branches:
+        du, dv = node_degree[u], node_degree[v]
+        if (du <= 1) != (dv <= 1) and max(du, dv) >= 3:
+            tip = np.asarray(node_px[u if du <= 1 else v], float)
+            j = np.asarray(node_px[v if du <= 1 else u], float)
+            cj = float(clearance_px[min(max(int(round(j[1])), 0), h - 1), min(max(int(round(j[0])), 0), w - 1)])
+            near = np.hypot(centres[:, 0] - tip[0], centres[:, 1] - tip[1]) <= reach
+            if near.any() and _cum(np.asarray(p, float))[-1] <= 4.0 * max(cj, 1.0):
+                continue
+        keep.append((p, u, v))
+    if len(keep) == len(branches):
+        return branches, node_degree
+    deg = np.zeros(len(node_degree), int)
+    for _, u, v in keep:
+        deg[u] += 1
+        deg[v] += 1
+    return keep, deg
+
+
 def merge_two_way(branches, node_degree) -> list:
     """Join the two branches at every node of degree 2 (a cluster left by spur pruning, or
     a cut on a loop) into one, so corners are looked for along whole corridors. A loop
@@ -435,6 +465,7 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     s = scale.m_per_px
     from scipy import ndimage as ndi
     boxes = ndi.find_objects(labels)  # bounding box of every space, for routes in rooms
+    branches, node_degree = _drop_doorway_spurs(branches, node_px, node_degree, doors, s, clearance_px)
     branches = merge_two_way(branches, node_degree)
     # a lone stub (dead end to dead end, shorter than min_piece_m) is a scrap of corridor
     # space cut off by rooms, not a corridor
