@@ -206,6 +206,8 @@ class Store:
         self._engine = None
         self._con: sqlite3.Connection | None = None
         self._lock = threading.RLock()
+        self._snap: _Reader | None = None   # the reader of an open snapshot()
+        self._snap_thread: int | None = None
         self.path = _sqlite_path(self.url)
         self.is_sqlite = self.path is not None or self.url.startswith("sqlite")
         if self.path and not create and not os.path.exists(self.path):
@@ -263,7 +265,10 @@ class Store:
 
     @contextmanager
     def _read(self) -> Iterator[_Reader]:
-        """One read transaction (a consistent snapshot)."""
+        """One read transaction (a consistent snapshot); inside :meth:`snapshot`, that one."""
+        if self._snap is not None and self._snap_thread == threading.get_ident():
+            yield self._snap
+            return
         with self._errors():
             if self.path is not None:
                 with self._lock:
@@ -278,6 +283,22 @@ class Store:
 
                 with self.engine.connect() as conn, conn.begin():
                     yield _Reader(lambda sql, p: conn.execute(sa.text(sql), p).all())
+
+    @contextmanager
+    def snapshot(self) -> Iterator["Store"]:
+        """Make every read inside one read transaction: an answer that takes several reads
+        (the plan, the place names, the entrance, the route) sees one version of the
+        knowledge base even while a rebuild commits. Do not write inside it (store what it
+        derived after it ends)."""
+        if self._snap is not None and self._snap_thread == threading.get_ident():
+            yield self
+            return
+        with self._read() as q:
+            self._snap, self._snap_thread = q, threading.get_ident()
+            try:
+                yield self
+            finally:
+                self._snap, self._snap_thread = None, None
 
     @contextmanager
     def _write(self):
@@ -491,14 +512,17 @@ class Store:
     def save_routes(self, plan: str | PlanInfo, answers: Iterable[RouteAnswer],
                     profile: str | None = None, *, rules_source: str | None = None) -> int:
         """Store (or replace) routes of an existing plan in one transaction, e.g. after a
-        rule set changed; ``profile`` None: the profile the plan was built with. Returns how
-        many were stored."""
+        rule set changed; ``profile`` None: the profile the plan was built with. Given a
+        :class:`PlanInfo` of a plan rebuilt since, nothing is stored (the answers were
+        derived from a version that is gone). Returns how many were stored."""
         import sqlalchemy as sa
 
         from kbs.models import T
         answers = list(answers)
         with self._write() as conn:
             pid = self._plan_id(conn, plan)
+            if isinstance(plan, PlanInfo) and plan.id != pid:
+                return 0  # rebuilt since these answers were derived: they belong to no plan
             if profile is None:
                 profile = conn.execute(sa.select(T["plans"].c.profile).where(
                     T["plans"].c.id == pid)).scalar() or ""

@@ -386,3 +386,33 @@ def test_hostile_room_names_build_and_answer(tmp_path):
     assert st.integrity_check() == "ok"
     assert st.counts("hostile")["routes"] == len(rooms)
     assert {r.name for r in st.load_model("hostile").rooms()} >= set(HOSTILE[:len(rooms)])
+
+
+def test_readers_get_whole_answers_while_a_real_rebuild_runs(office, tmp_path):
+    db = copy_kb(office[0], tmp_path / "kb.db")
+    # the rebuild replaces plan "office" by another building whose rooms are also 101...
+    plan = generate(layout="L", style="blueprint", seed=0)
+    files = plan.write(tmp_path, "l")
+    other = str(tmp_path / "other.db")
+    rc, _, err = cli("build", files["image"], "--annotations", files["annotations"], "--db",
+                     other, "--name", "office", "-q")
+    assert rc == 0, err
+
+    def answer(path):
+        rc, out, err = cli("ask", "how do I reach 101?", "--db", path, "--json")
+        assert rc == 0, err
+        return json.loads(out)
+
+    old, new = answer(db), answer(other)
+    assert old != new
+    p = subprocess.Popen([sys.executable, "-m", "kbs", "build", files["image"], "--annotations",
+                          files["annotations"], "--db", db, "--name", "office", "-q"],
+                         cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    seen = []
+    while p.poll() is None:
+        a = answer(db)
+        assert a in (old, new), {k: (a[k], new[k]) for k in a if a[k] != new.get(k)}
+        seen.append(a == new)
+    assert p.wait(60) == 0, p.stderr.read()
+    assert answer(db) == new and seen and not seen[0]
+    assert Store(db).integrity_check() == "ok"

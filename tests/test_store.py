@@ -266,3 +266,22 @@ def test_routes_are_kept_per_profile_and_default_to_the_builds(db):
     assert st.get_route("test", "NE", "NR2", "h1") == fake_answer(model, "NE", "NR2", "h1")
     assert st.distance("test", "NE", "NR2") is not None
     assert st.distance("test", "NE", "NR2", profile="wheelchair") is None
+
+
+def test_a_snapshot_keeps_one_version_across_reads_while_a_rebuild_commits(db):
+    st, model = saved(db, note=" v1")
+    with st.snapshot():
+        info = st.plan("test")
+        p = start_writer(db, pause=0.2)
+        assert p.wait(30) == 0  # the rebuild has committed
+        # still the version the snapshot began with, in every read
+        assert st.plan("test") == info
+        assert st.get_route(info, "NE", "NR3", "h1").steps[0].text.endswith("v1")
+        assert st.counts("test")["rooms"] == 6
+        assert all(p.match == "close" for p in st.find_places(info, "Extra"))
+    assert st.get_route("test", "NE", "NR3", "h1").steps[0].text.endswith("v2")
+    assert st.counts("test")["rooms"] == 7
+    assert [p.name for p in st.find_places("test", "Extra")] == ["Extra"]
+    # an answer derived from the old version is not stored into the new one
+    assert st.save_routes(info, [fake_answer(model, "NE", "NR1", "h9")]) == 0
+    assert st.get_route("test", "NE", "NR1", "h9") is None

@@ -79,22 +79,25 @@ def where(store, info, place, as_json: bool) -> int:
 
 
 def run(args) -> int:
-    from kbs.commands.route import answer_route, current_rules, print_answer
+    from kbs.commands.route import current_rules, find_answer, print_answer, store_derived
     from kbs.questions import default_origin, parse_question, resolve_question
     from kbs.store import Store
 
     q = parse_question(args.question)
     store = Store(args.db, create=False)
-    info = store.plan(args.plan)
-    origin, target = resolve_question(store, info, q)
-    if q.kind == "where":
-        return where(store, info, target, args.json)
-    rules = current_rules(args.rules)
-    if origin is None:
-        origin = default_origin(store, info, target)
-    if origin.node == target.node:
-        print(f"You are at {target.name} already.", file=sys.stderr)
-    answer, source = answer_route(store, info, origin, target, rules=rules,
-                                  profile=args.profile, trace=args.trace)
-    return print_answer(answer, origin, target, info, source, as_json=args.json,
-                        png=args.png, store=store)
+    with store.snapshot():  # one version of the knowledge base for the whole answer
+        info = store.plan(args.plan)
+        origin, target = resolve_question(store, info, q)
+        if q.kind == "where":
+            return where(store, info, target, args.json)
+        rules = current_rules(args.rules)
+        if origin is None:
+            origin = default_origin(store, info, target)
+        if origin.node == target.node:
+            print(f"You are at {target.name} already.", file=sys.stderr)
+        answer, source = find_answer(store, info, origin, target, rules=rules,
+                                     profile=args.profile, trace=args.trace)
+        print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,
+                     store=store)
+    store_derived(store, info, answer, source, rules=rules, profile=args.profile)
+    return 0

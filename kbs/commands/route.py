@@ -87,16 +87,16 @@ def current_rules(rules_dir: str | None):
     return load_rules(rules_dir)
 
 
-def answer_route(store, info, origin, target, *, rules, profile: str | None = None,
-                 trace: bool = False):
+def find_answer(store, info, origin, target, *, rules, profile: str | None = None,
+                trace: bool = False):
     """``(RouteAnswer, source)`` for two resolved places: from the knowledge base when it
     holds the route under the current rule set and profile (``source="knowledge base"``),
-    else derived by the engine and stored (``source="rule engine"``)."""
-    from kbs.errors import NotBuiltYet
+    else derived by the engine from the stored plan (``source="rule engine"``, not stored
+    yet: call :func:`store_derived` once the read snapshot is over)."""
+    from kbs.errors import NotBuiltYet, UserError
 
     profile = profile or rules.default_profile
     if profile not in rules.profiles:
-        from kbs.errors import UserError
         raise UserError(f"unknown profile {profile!r}; the rule base defines "
                         + ", ".join(sorted(rules.profiles)))
     answer = store.get_route(info, origin.node, target.node, rules.hash, profile,
@@ -120,9 +120,26 @@ def answer_route(store, info, origin, target, *, rules, profile: str | None = No
         def watch(f):  # as they happen
             print(format_firing(f), file=sys.stderr, flush=True)
     model = store.load_model(info)
-    answer = infer_route(model, origin.node, target.node, rules, profile=profile, watch=watch)
-    store.save_routes(info, [answer], profile, rules_source=str(rules.dir))
-    return answer, "rule engine"
+    return infer_route(model, origin.node, target.node, rules, profile=profile,
+                       watch=watch), "rule engine"
+
+
+def store_derived(store, info, answer, source: str, *, rules, profile: str | None = None) -> None:
+    """Store an answer the engine derived (nothing for one read from the knowledge base;
+    nothing either when the plan was rebuilt meanwhile)."""
+    if source == "rule engine":
+        store.save_routes(info, [answer], profile or rules.default_profile,
+                          rules_source=str(rules.dir))
+
+
+def answer_route(store, info, origin, target, *, rules, profile: str | None = None,
+                 trace: bool = False):
+    """:func:`find_answer` then :func:`store_derived`: ``(RouteAnswer, source)``."""
+    with store.snapshot():
+        answer, source = find_answer(store, info, origin, target, rules=rules,
+                                     profile=profile, trace=trace)
+    store_derived(store, info, answer, source, rules=rules, profile=profile)
+    return answer, source
 
 
 def door_sentence(answer) -> str:
@@ -184,12 +201,15 @@ def run(args) -> int:
 
     rules = current_rules(args.rules)
     store = Store(args.db, create=False)
-    info = store.plan(args.plan)
-    target = resolve_place(store, info, args.target, "to")
-    origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node)
-    if target.kind == "point":  # a position: nearest node reachable from the origin
-        target = resolve_place(store, info, args.target, "to", reachable_from=origin.node)
-    answer, source = answer_route(store, info, origin, target, rules=rules,
-                                  profile=args.profile, trace=args.trace)
-    return print_answer(answer, origin, target, info, source, as_json=args.json,
-                        png=args.png, store=store)
+    with store.snapshot():  # one version of the knowledge base for the whole answer
+        info = store.plan(args.plan)
+        target = resolve_place(store, info, args.target, "to")
+        origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node)
+        if target.kind == "point":  # a position: nearest node reachable from the origin
+            target = resolve_place(store, info, args.target, "to", reachable_from=origin.node)
+        answer, source = find_answer(store, info, origin, target, rules=rules,
+                                     profile=args.profile, trace=args.trace)
+        print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,
+                     store=store)
+    store_derived(store, info, answer, source, rules=rules, profile=args.profile)
+    return 0
