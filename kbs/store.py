@@ -123,7 +123,7 @@ def _j(obj: Any) -> str:
 
 
 def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")
 
 
 def _pts(seq: Iterable) -> list[list[float]]:
@@ -521,8 +521,12 @@ class Store:
         answers = list(answers)
         with self._write() as conn:
             pid = self._plan_id(conn, plan)
-            if isinstance(plan, PlanInfo) and plan.id != pid:
-                return 0  # rebuilt since these answers were derived: they belong to no plan
+            if isinstance(plan, PlanInfo):
+                # SQLite reuses ids: a rebuild is told by its build time (microseconds)
+                built = conn.execute(sa.select(T["plans"].c.built_at).where(
+                    T["plans"].c.id == pid)).scalar()
+                if (pid, built) != (plan.id, plan.built_at):
+                    return 0  # rebuilt since these answers were derived from it
             if profile is None:
                 profile = conn.execute(sa.select(T["plans"].c.profile).where(
                     T["plans"].c.id == pid)).scalar() or ""
