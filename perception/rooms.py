@@ -120,6 +120,31 @@ def segment_spaces(
     if not m_per_px > 0:
         raise ValueError(f"m_per_px must be positive, got {m_per_px}")
     seeds, seed_names = _parse_seeds(room_seeds_px)
+    # work on the bounding box of the free space (maps often have wide empty margins)
+    rows_any, cols_any = np.nonzero(free.any(axis=1))[0], np.nonzero(free.any(axis=0))[0]
+    if rows_any.size == 0:
+        return Segmentation(labels=np.zeros(free.shape, np.int32), kinds={}, doorways=[])
+    r0, r1 = max(0, rows_any[0] - 2), min(free.shape[0], rows_any[-1] + 3)
+    c0, c1 = max(0, cols_any[0] - 2), min(free.shape[1], cols_any[-1] + 3)
+    if (r1 - r0) * (c1 - c0) < 0.8 * free.size:
+        def shift(p, dc, dr):
+            return (p[0] + dc, p[1] + dr)
+        sub = segment_spaces(
+            free[r0:r1, c0:c1], m_per_px,
+            room_seeds_px=[(n, shift(p, -c0, -r0)) if n is not None else shift(p, -c0, -r0)
+                           for n, p in zip(seed_names, seeds)] or None,
+            doors=None if doors is None else [dict(d, centre_px=shift(d["centre_px"], -c0, -r0))
+                                              for d in doors],
+            door_width_m=door_width_m, door_contrast=door_contrast, door_rise_m=door_rise_m,
+            min_space_m2=min_space_m2, gap_min_m=gap_min_m, speck_m=speck_m,
+            open_frac=open_frac, corridor_elongation=corridor_elongation,
+            work_m_per_px=work_m_per_px)
+        labels = np.zeros(free.shape, np.int32)
+        labels[r0:r1, c0:c1] = sub.labels
+        doorways = [Doorway(shift(d.centre_px, c0, r0), d.width_px,
+                            (shift(d.ends_px[0], c0, r0), shift(d.ends_px[1], c0, r0)), d.spaces)
+                    for d in sub.doorways]
+        return Segmentation(labels=labels, kinds=sub.kinds, doorways=doorways, names=sub.names)
     factor = int(round(work_m_per_px / m_per_px)) if m_per_px < work_m_per_px / 1.5 else 1
     if factor > 1:
         return _segment_coarse(free, m_per_px, factor, seeds, seed_names, doors,
