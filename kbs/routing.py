@@ -104,16 +104,23 @@ class Costs:
 
 
 def close_narrow(graph: Graph, model: PlanModel, costs: Costs, width_m: float) -> list[str]:
-    """Close edges narrower than ``width_m`` (2 x min_clearance_m < width) and the doorway
-    edges through doors narrower than it. Returns the ids of the edges closed."""
+    """Close edges narrower than ``width_m``: corridor and room edges by their clearance
+    (2 x min_clearance_m < width), doorway edges by their door's clear width (the doorway's
+    narrowest point; the edge's clearance inside the room says little about it), or by
+    their clearance when no door is attached. Returns the ids of the edges closed."""
     if width_m <= 0:
         return []
     bad = 2.0 * graph.clearance < width_m
     for door in model.doors.values():
-        if door.width_m < width_m and door.node in graph.index:
-            for j in graph.edges_at(graph.index[door.node]):
-                if model.edges[graph.edge_ids[j]].kind == "doorway":
-                    bad[j] = True
+        i = graph.index.get(door.node)
+        if i is None:
+            continue
+        for j in graph.edges_at(i):
+            if model.edges[graph.edge_ids[j]].kind != "doorway":
+                continue
+            inside = model.nodes[graph.ids[graph.other_end(j, i)]].space
+            if inside is None or inside in door.spaces:      # the doorway through this door
+                bad[j] = door.width_m < width_m
     newly = bad & (np.isfinite(costs.fwd) | np.isfinite(costs.bwd))
     costs.fwd[bad] = np.inf
     costs.bwd[bad] = np.inf

@@ -77,3 +77,18 @@ def test_unknown_profile_and_node(rules):
         infer_route(m, "A", "B", rules, profile="hoverboard")
     with pytest.raises(UserError, match="'Z' is not a node"):
         infer_route(m, "A", "Z", rules)
+
+
+def test_doorways_are_judged_by_their_door_width(rules):
+    """Perception's clearance along a doorway edge dips inside the room (furniture, labels);
+    what a wheelchair must pass is the door: its clear width decides."""
+    from dataclasses import replace
+
+    pts = {"A": (0, 100), "B": (100, 100)}
+    m = make_model(pts, [("A", "B")], rooms={"x": ("B", (100, 40))})
+    m.edges["W:x"] = replace(m.edges["W:x"], min_clearance_m=0.1)      # 0.2 m "wide"
+    assert infer_route(m, "A", "R:x", rules, profile="wheelchair").nodes == ("A", "B", "R:x")
+    m.doors["D:x"] = replace(m.doors["D:x"], width_m=0.7)
+    with pytest.raises(UserError, match="too narrow"):
+        infer_route(m, "A", "R:x", rules, profile="wheelchair")
+    assert infer_route(m, "A", "R:x", rules).nodes == ("A", "B", "R:x")   # walkers pass
