@@ -214,7 +214,11 @@ class Store:
             raise UserError(f"no knowledge base at {self.path}; run `cogmap build PLAN` first "
                             f"(or pass --db / set {ENV_DB})")
         if self.path and create:
-            os.makedirs(os.path.dirname(self.path) or ".", exist_ok=True)
+            try:
+                os.makedirs(os.path.dirname(self.path) or ".", exist_ok=True)
+            except OSError as e:
+                raise UserError(f"cannot create the knowledge base at {self.path}: "
+                                f"{e.strerror}; pass another --db") from None
         with self._errors():
             self._migrate()
 

@@ -135,6 +135,11 @@ def test_missing_or_foreign_databases_are_user_errors_and_left_alone(tmp_path):
     with pytest.raises(UserError, match="no knowledge base"):
         Store(str(tmp_path / "nope.db"), create=False)
     assert not (tmp_path / "nope.db").exists()
+    (tmp_path / "a-file").write_text("x")
+    with pytest.raises(UserError, match="cannot create the knowledge base"):
+        Store(str(tmp_path / "a-file" / "kb.db"))
+    with pytest.raises(UserError, match="cannot use this knowledge base"):
+        Store(str(tmp_path))  # a directory
     junk = tmp_path / "junk.db"
     junk.write_bytes(b"this is not sqlite at all" * 100)
     with pytest.raises(UserError, match="cannot use this knowledge base"):
