@@ -164,7 +164,8 @@ def segment_spaces(
             space, space_dist, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
             min_space_m2, work_m_per_px, gap_min_m, open_frac,
         )
-    labels, doorways = _drop_isolated(labels, doorways, min_space_m2 / m_per_px**2)
+    labels, doorways = _drop_isolated(labels, doorways, min_space_m2 / m_per_px**2, space,
+                                      1.0 / m_per_px)
     kinds = _classify(labels, space_dist, m_per_px, doorways, corridor_elongation)
     labels[~free] = 0
     names: dict[int, str] = {}
@@ -223,16 +224,23 @@ def _without_specks(free: np.ndarray, speck_px: float) -> np.ndarray:
     if speck_px < 1.0:
         return free
     n, lab, stats, _ = cv2.connectedComponentsWithStats((~free).view(np.uint8), connectivity=8)
-    small = (stats[:, cv2.CC_STAT_WIDTH] <= speck_px) & (stats[:, cv2.CC_STAT_HEIGHT] <= speck_px)
+    x, y, w, h = (stats[:, i] for i in range(4))
+    rows, cols = free.shape
+    small = (w <= speck_px) & (h <= speck_px)
+    # a blob cut by the image border may be part of a larger wall
+    small &= (x > 0) & (y > 0) & (x + w < cols) & (y + h < rows)
     small[0] = False  # label 0 is the free space itself
     if not small.any():
         return free
     return free | small[lab]
 
 
-def _drop_isolated(labels: np.ndarray, doorways: list, min_area_px: float):
-    """Unlabel free specks smaller than ``min_area_px`` that no doorway joins to a space;
-    renumber the rest 1..n and the doorways' spaces with them."""
+def _drop_isolated(labels: np.ndarray, doorways: list, min_area_px: float,
+                   free: np.ndarray, attach_px: float):
+    """Free specks smaller than ``min_area_px`` that no doorway joins to a space are no space
+    of their own: they join the nearest space within ``attach_px`` (free pixels boxed in by
+    furniture or scan noise belong to the room around them), else they stay 0. The rest is
+    renumbered 1..n, and the doorways' spaces with it."""
     n = int(labels.max())
     area = np.bincount(labels.ravel(), minlength=n + 1)
     joined = np.zeros(n + 1, bool)
@@ -244,7 +252,10 @@ def _drop_isolated(labels: np.ndarray, doorways: list, min_area_px: float):
     lut[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
     doorways = [Doorway(d.centre_px, d.width_px, d.ends_px,
                         (int(lut[d.spaces[0]]), int(lut[d.spaces[1]]))) for d in doorways]
-    return lut[labels], doorways
+    labels = lut[labels]
+    if not keep[1:].all():
+        labels = _fill_from_neighbours(labels, free, max_dist_px=attach_px)
+    return labels, doorways
 
 
 def _parse_seeds(room_seeds_px) -> tuple[list[Point], list[str | None]]:
@@ -265,8 +276,10 @@ def _edt(free: np.ndarray) -> np.ndarray:
     return cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
-def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray) -> np.ndarray:
-    """Give free pixels still labelled 0 the label of the nearest labelled pixel (in place).
+def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
+                          max_dist_px: float = np.inf) -> np.ndarray:
+    """Give free pixels still labelled 0 the label of the nearest labelled pixel within
+    ``max_dist_px`` (in place).
 
     Only cut lines and closed slits are unlabelled, so the nearest labelled pixel is next
     to them on their own side of the wall.
@@ -278,8 +291,10 @@ def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray) -> np.ndarray:
     if not known.any():
         return labels
     # nearest known pixel: labels of the zero pixels of ~known, numbered in raster order
-    _, idx = cv2.distanceTransformWithLabels((~known).view(np.uint8), cv2.DIST_L2, 3,
-                                             labelType=cv2.DIST_LABEL_PIXEL)
+    dist, idx = cv2.distanceTransformWithLabels((~known).view(np.uint8), cv2.DIST_L2, 3,
+                                                labelType=cv2.DIST_LABEL_PIXEL)
+    if np.isfinite(max_dist_px):
+        hole &= dist <= max_dist_px
     lut = np.concatenate([[0], labels[known]])
     labels[hole] = lut[idx[hole]]
     return labels
@@ -460,9 +475,11 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
         best = np.zeros(rr.size)
         for extra in range(_REACH):  # windows one after the other along the passage
             o = off + 2 * rho * extra
-            r2 = np.clip(np.rint(rr + sign * ur * o).astype(np.int64), 0, rows - 1)
-            c2 = np.clip(np.rint(cc + sign * uc * o).astype(np.int64), 0, cols - 1)
-            best = np.maximum(best, peak[r2, c2])
+            r2 = np.rint(rr + sign * ur * o).astype(np.int64)
+            c2 = np.rint(cc + sign * uc * o).astype(np.int64)
+            inside = (r2 >= 0) & (r2 < rows) & (c2 >= 0) & (c2 < cols)  # outside: no space
+            v = peak[np.clip(r2, 0, rows - 1), np.clip(c2, 0, cols - 1)]
+            best = np.maximum(best, np.where(inside, v, 0.0))
         return best
 
     lower = np.minimum(side(1), side(-1))
