@@ -46,7 +46,7 @@ DEFAULT_MAP = dict(negate=False, occupied_thresh=0.65, free_thresh=0.196, mode="
 def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
                map_spec: MapSpec | None = None, source: str = "plan",
                wall_min_m: float = 0.1, speck_max_m: float = 0.2,
-               factor: int = 1) -> tuple[np.ndarray, np.ndarray, str]:
+               factor: int = 1, stroke_m_per_px: float = 0.025) -> tuple[np.ndarray, np.ndarray, str]:
     """``(free, passable, style)``: bool masks and the style used.
 
     ``free`` is the free space inside the plan; ``passable`` is everything that is not a
@@ -59,7 +59,8 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
     building not free. Isolated specks of non-free smaller than ``speck_max_m`` on both
     sides (scan noise, dots) are made free. With ``factor`` > 1 the masks are returned
     block-reduced by that factor (rows // factor, cols // factor; a block is free only if
-    all its pixels are), after the stroke test, which needs the full resolution. Raises
+    all its pixels are), after the stroke test, which runs at the full resolution or, for a
+    plan finer than ``stroke_m_per_px``, on an area-averaged grid about that fine. Raises
     PlanError naming ``source`` for blank or black images.
     """
     from perception.freespace import blueprint_walls, detect_style, occupancy_free, outside_mask
@@ -83,7 +84,17 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
             free = block_all(occupancy_free(occupancy_from_image(gray, spec)), factor)
             passable = None
         else:
-            passable = block_all(~blueprint_walls(gray, m_per_px, wall_min_m=wall_min_m), factor)
+            # the stroke test needs strokes, not every pixel of a very fine scan: it runs at
+            # about stroke_m_per_px (an area-averaged grid dividing the work grid)
+            g = max((d for d in range(1, factor + 1) if factor % d == 0 and m_per_px * d <= stroke_m_per_px),
+                    default=1)
+            if g > 1:
+                h, w = gray.shape
+                hs, ws = h // factor * factor // g, w // factor * factor // g
+                gray = cv2.resize(gray[:hs * g, :ws * g], (ws, hs), interpolation=cv2.INTER_AREA)
+            walls = blueprint_walls(gray, m_per_px * g, wall_min_m=wall_min_m)
+            passable = block_all(~walls, factor // g)
+            del walls
             free = passable & ~outside_mask(passable, mw)
         del gray
     else:

@@ -19,10 +19,13 @@ from perception.synth import LAYOUTS, generate
 
 VARIANTS = {"plain": {}, "rotated-noisy": {"rotation_deg": 17.0, "noise": 0.5},
             # finer than the 0.05 m work grid: analysed block-reduced, mapped back
-            "fine": {"m_per_px": 0.02, "rotation_deg": 8.0}}
+            "fine": {"m_per_px": 0.02, "rotation_deg": 8.0},
+            # so fine that the stroke test itself runs on an area-averaged grid
+            "very-fine": {"m_per_px": 0.008, "rotation_deg": 8.0}}
 CASES = [(lay, sty, var) for lay in LAYOUTS for sty in ("blueprint", "occupancy")
          for var in ("plain", "rotated-noisy")]
 CASES += [(lay, sty, "fine") for lay in ("T", "loop") for sty in ("blueprint", "occupancy")]
+CASES += [("T", "blueprint", "very-fine")]
 
 
 def _opts(layout: str, variant: str) -> dict:
