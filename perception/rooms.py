@@ -529,7 +529,10 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
             un = math.hypot(ur, uc)
             ring = [(c + t * uc / un, r + t * ur / un) for t in slide]
             # a run longer than max_m is no doorway: no ray needs to reach further
-            ch = _narrowest_chord(free, ring, reach_px=max_m / m_per_px + 2.0, n_angles=24)
+            reach = max_m / m_per_px + 2.0
+            ch = _narrowest_chord(free, ring[:1], reach_px=reach, n_angles=24)
+            if ch is None or ch[2] > w / m_per_px + 1.0:  # not yet the saddle's width
+                ch = _narrowest_chord(free, ring, reach_px=reach, n_angles=24)
             if ch is not None and ch[2] * m_per_px <= max_m + m_per_px:
                 out.append(ch)
         return out
