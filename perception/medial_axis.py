@@ -297,7 +297,7 @@ def _branch_len(px: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
 
 def medial_graph(mask: np.ndarray, order: np.ndarray, clearance_px: np.ndarray, *,
                  keep: np.ndarray | None = None, spur_factor: float = 1.5,
-                 rounds: int = 3) -> SkeletonGraph:
+                 rounds: int = 4) -> SkeletonGraph:
     """Thin ``mask`` (see :func:`thin`, ordered by ``order``), keep only the skeleton
     pixels inside ``keep`` (the robot-centre region: a passage narrower than the robot
     is cut there), build the graph and prune spurs: a branch between a dead end and a
@@ -328,7 +328,6 @@ def medial_graph(mask: np.ndarray, order: np.ndarray, clearance_px: np.ndarray, 
                 skel[px[:, 1], px[:, 0]] = False
             t = g.node_px[tip]
             skel[int(round(t[1])), int(round(t[0]))] = False
-        # removing a spur can leave a stub pixel at the junction; thin again (cheap)
-        skel = thin(skel, order)
+        # a stub pixel left at the junction is a spur itself and goes in the next round
         g = skeleton_graph(skel)
     return g
