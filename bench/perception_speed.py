@@ -124,11 +124,6 @@ def cogmap_whole(gray: np.ndarray, m: float) -> dict:
             "n_spaces": len(model.spaces), "path_lengths_m": lengths}
 
 
-def best_of(fn, repeat: int):
-    runs = [fn() for _ in range(repeat)]
-    return runs
-
-
 def big_plan(size: int) -> dict:
     """Generate and perceive a size x size plan in a child process: wall time, peak RSS."""
     code = f"""
@@ -183,8 +178,9 @@ def run(argv: list[str] | None = None) -> int:
     for path in maps:
         gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
         peer = min((run_peer(gray) for _ in range(args.repeat)), key=lambda r: sum(r["times"].values()))
-        cog = min((cogmap_peer_stages(gray, M_PER_PX) for _ in range(args.repeat)),
-                  key=lambda r: sum(r["times"].values()))
+        cogs = [cogmap_peer_stages(gray, M_PER_PX) for _ in range(args.repeat)]
+        cog = min(cogs, key=lambda r: sum(r["times"].values()))
+        cog["rooms_s"] = min(r["rooms_s"] for r in cogs)
         whole = min((cogmap_whole(gray, M_PER_PX) for _ in range(args.repeat)), key=lambda r: r["time"])
         tp, ta, tb = sum(peer["times"].values()), sum(cog["times"].values()), whole["time"]
         ra.append(ta / tp)
