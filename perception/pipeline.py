@@ -256,7 +256,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     top = build_topology(branches, node_px, node_deg, scale=scale, clearance_px=clear,
                          free=region.free_main, labels=labels, space_ids=space_ids,
                          corridor_labels=corridor_labels, doors=doors_in, rooms=rooms_in,
-                         entrances=ents, robot_radius_m=robot_radius_m)
+                         entrances=ents, robot_radius_m=robot_radius_m, boxes=objs)
     sp: dict[str, Space] = {}
     for k, d in spaces_out.items():
         sp[space_ids[k]] = Space(space_ids[k], d["kind"], d["name"], k, d["label_px"],
@@ -272,17 +272,29 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
 def _poles(labels: np.ndarray, clear: np.ndarray, n: int) -> dict[int, tuple[float, float]]:
     """Pole of inaccessibility of every label: its pixel ``(col, row)`` farthest from a
     wall (first in raster order on ties), vectorised over all labels at once."""
-    lab = labels.ravel()
+    # on every other row and column: a pole one pixel off costs nothing, a quarter of the
+    # pixels does (a space too small to show on that grid falls back to the full one)
+    full = labels
+    if min(labels.shape) >= 200:
+        labels, clear = labels[::2, ::2], clear[::2, ::2]
+    lab = np.ascontiguousarray(labels).ravel()
     fg = np.flatnonzero(lab)
     if fg.size == 0:
         return {}
-    lf, cf = lab[fg], clear.ravel()[fg]
+    lf, cf = lab[fg], np.ascontiguousarray(clear).ravel()[fg]
     mx = np.full(n, -1.0, np.float32)
     np.maximum.at(mx, lf, cf)
     top = fg[cf >= mx[lf]]
     ks, first = np.unique(lab[top], return_index=True)
     rows, cols = np.divmod(top[first], labels.shape[1])
-    return {int(k): (float(c), float(r)) for k, r, c in zip(ks, rows, cols)}
+    st = 2 if labels is not full else 1
+    out = {int(k): (float(c * st), float(r * st)) for k, r, c in zip(ks, rows, cols)}
+    if st == 2 and len(out) < n - 1:
+        for k in set(range(1, n)) - set(out):
+            rr, cc = np.nonzero(full == k)
+            if rr.size:
+                out[k] = (float(cc[0]), float(rr[0]))
+    return out
 
 
 def _polygon(labels: np.ndarray, k: int, sl) -> tuple:

@@ -182,7 +182,7 @@ def _project(pts: np.ndarray, p: Point) -> tuple[float, float, int, np.ndarray]:
 def _cut(pts: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Split polyline at arc length ``s``: (first part, second part, cut point)."""
     cum = _cum(pts)
-    s = float(np.clip(s, 0.0, cum[-1]))
+    s = min(max(float(s), 0.0), float(cum[-1]))
     i = int(np.searchsorted(cum, s, side="right") - 1)
     i = min(max(i, 0), len(pts) - 2)
     seg = cum[i + 1] - cum[i]
@@ -448,7 +448,8 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                    corridor_labels: set[int], doors: Sequence[DoorIn], rooms: Sequence[RoomIn],
                    entrances: Sequence[tuple[str, str, Point]] = (), robot_radius_m: float = 0.0,
                    turn_tolerance: float = 0.5, min_turn_deg: float = 15.0,
-                   straight_deg: float = 35.0, min_piece_m: float = 1.0) -> Topology:
+                   straight_deg: float = 35.0, min_piece_m: float = 1.0,
+                   boxes: list | None = None) -> Topology:
     """Build the model graph (see module doc).
 
     ``branches``: ``(polyline px (k, 2) float from node u to node v, u, v)`` in full-resolution
@@ -459,12 +460,14 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     the robot get no edge. ``turn_tolerance``: Douglas-Peucker tolerance in corridor
     half-widths; ``min_turn_deg``: smallest heading change that is a turning;
     ``straight_deg``: largest bend that continues a corridor run through a junction;
-    ``min_piece_m``: isolated centre-line stubs shorter than this are dropped.
+    ``min_piece_m``: isolated centre-line stubs shorter than this are dropped. ``boxes``:
+    ``scipy.ndimage.find_objects(labels)`` if already computed.
     """
     b = _Builder(scale, clearance_px, free, labels, space_ids)
     s = scale.m_per_px
-    from scipy import ndimage as ndi
-    boxes = ndi.find_objects(labels)  # bounding box of every space, for routes in rooms
+    if boxes is None:  # bounding box of every space, for routes inside rooms
+        from scipy import ndimage as ndi
+        boxes = ndi.find_objects(labels)
     branches, node_degree = _drop_doorway_spurs(branches, node_px, node_degree, doors, s, clearance_px)
     branches = merge_two_way(branches, node_degree)
     # a lone stub (dead end to dead end, shorter than min_piece_m) is a scrap of corridor
@@ -853,11 +856,11 @@ def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor
         top.nodes[nid] = Node(nid, n["kind"], n["px"], sc.to_m(n["px"]), cl, n["name"], n["space"])
     for eid, e in b.edges.items():
         pts = e["pts"]
-        cl = _sample(b.clear, pts, 0.5)
+        cl = _sample(b.clear, pts, 1.0)
         if e["cap_u"] or e["cap_v"]:
             # leave the end-wall caps out of the edge's clearance
             total = _cum(pts)[-1]
-            ss = np.append(np.arange(0.0, total + 1e-9, 0.5), total)
+            ss = np.append(np.arange(0.0, total + 1e-9, 1.0), total)
             inner = cl[(ss >= e["cap_u"] - 1e-6) & (ss <= total - e["cap_v"] + 1e-6)]
             # an edge that is all cap (a door right at a dead end): its open end counts
             cl = inner if inner.size else cl[:1] if e["cap_v"] else cl[-1:]
