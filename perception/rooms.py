@@ -300,13 +300,13 @@ def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
     return labels
 
 
-def _narrowest_chord(free: np.ndarray, centres, reach_px: float,
-                     n_angles: int = 72) -> tuple[Point, Point, float] | None:
+def _narrowest_chord(free: np.ndarray, centres, reach_px: float, n_angles: int = 72,
+                     min_run_px: float = 0.0) -> tuple[Point, Point, float] | None:
     """Shortest free run through any of ``centres`` (one point or a list) over all orientations.
 
     Returns the two wall points ``(col, row)`` where the run ends and its free length (px),
-    or None when every run is longer than ``2 * reach_px`` or no centre is free. Ties go to
-    the earlier centre. All centres, angles and ray samples are looked up at once.
+    or None when every run is longer than ``2 * reach_px`` (or shorter than ``min_run_px``)
+    or no centre is free. Ties go to the earlier centre. All centres, angles and ray samples are looked up at once.
     """
     rows, cols = free.shape
     pts = np.atleast_2d(np.asarray(centres, np.float64))
@@ -332,6 +332,8 @@ def _narrowest_chord(free: np.ndarray, centres, reach_px: float,
 
     fwd, back = first_wall(1.0), first_wall(-1.0)  # (centres, angles)
     run = fwd + back
+    if min_run_px > 0:
+        run = np.where(run - 1.0 >= min_run_px, run, np.inf)
     flat = int(np.argmin(run))  # row-major: earlier centre wins ties
     i, k = divmod(flat, n_angles)
     if not np.isfinite(run[i, k]):
@@ -368,13 +370,29 @@ def _side_labels(labels: np.ndarray, a: Point, b: Point, depth_px: float) -> tup
 # doors given
 
 
-def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict]):
+def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict],
+                     search_m: float = 0.3):
+    """Cut each given door across the narrowest chord near its centre.
+
+    The annotated centre may be a little off the opening (a click on the wall, or in front
+    of the door): chords through points within ``search_m`` of it are tried, nearest first,
+    and the narrowest one at least half the door's width wins (narrower ones are slits).
+    """
+    rows, cols = free.shape
     cut = free.copy()
     chords = []
+    step = max(1.0, 0.1 / m_per_px)
+    k = int(search_m / m_per_px / step)
+    g = np.arange(-k, k + 1) * step
+    gc, gr = np.meshgrid(g, g)
+    near = np.hypot(gc, gr) <= search_m / m_per_px + 1e-9
+    offs = np.stack([gc[near], gr[near]], 1)
+    offs = offs[np.argsort(np.hypot(offs[:, 0], offs[:, 1]), kind="stable")]
     for d in doors:
-        c, r = d["centre_px"]
-        w_px = float(d.get("width_m", 1.0)) / m_per_px
-        ch = _narrowest_chord(free, (float(c), float(r)), reach_px=max(1.5 * w_px, 6.0))
+        c, r = (float(v) for v in d["centre_px"])
+        w_px = float(d.get("width_m") or 1.0) / m_per_px
+        ch = _narrowest_chord(free, offs + (c, r), reach_px=max(1.5 * w_px, 6.0),
+                              min_run_px=0.5 * w_px)
         chords.append(ch)
         if ch is None:
             continue
@@ -387,14 +405,16 @@ def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict]):
     doorways = []
     for d, ch in zip(doors, chords):
         c, r = (float(v) for v in d["centre_px"])
-        if ch is None:
-            lab = int(labels[int(round(r)), int(round(c))]) if free[int(round(r)), int(round(c))] else 0
-            w = float(d.get("width_m", 1.0)) / m_per_px
+        if ch is None:  # no opening near the given centre: a doorway that separates nothing
+            ri, ci = int(round(r)), int(round(c))
+            inside = 0 <= ri < rows and 0 <= ci < cols
+            lab = int(labels[ri, ci]) if inside else 0
+            w = float(d.get("width_m") or 1.0) / m_per_px
             doorways.append(Doorway((c, r), w, ((c, r), (c, r)), (lab, lab)))
             continue
         a, b, w = ch
         sa, sb = _side_labels(labels, a, b, depth_px=max(3.0, 0.3 / m_per_px))
-        doorways.append(Doorway((c, r), w, (a, b), (sa, sb)))
+        doorways.append(Doorway(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), w, (a, b), (sa, sb)))
     return labels, doorways
 
 

@@ -189,3 +189,22 @@ def test_bad_mask_is_rejected():
         segment_spaces(np.ones((3, 3, 3), bool), 0.05)
     with pytest.raises(ValueError):
         segment_spaces(np.ones((30, 30), bool), 0.0)
+
+
+@pytest.mark.parametrize("off_m", [0.0, 0.2])
+def test_given_doors_a_little_off_the_opening_still_cut_it(off_m):
+    """Annotated door centres 0.2 m into the room (a careless click) cut the same doors."""
+    p = plan("office", "occupancy")
+    m = p.truth["m_per_px"]
+    rooms = {r["id"]: r for r in p.truth["rooms"]}
+    doors = []
+    for d in p.truth["doors"]:
+        c, r = d["centre_px"]
+        room = rooms.get(d.get("room"))
+        if room is not None:  # shift towards the room's label point
+            lc, lr = room["label_px"]
+            n = math.hypot(lc - c, lr - r) or 1.0
+            c, r = c + (lc - c) / n * off_m / m, r + (lr - r) / n * off_m / m
+        doors.append({"centre_px": (c, r), "width_m": d["width_m"]})
+    seg = segment_spaces(free_of(p), m, doors=doors)
+    check_doors(p, seg, check_spaces(p, seg))
