@@ -491,12 +491,15 @@ def distances(model: PlanModel, node_ids) -> dict[tuple[str, str], float]:
     Floyd step, by Dijkstra from each of them); unreachable pairs are ``math.inf``."""
     g = graph_of(model)
     ids = list(node_ids)
-    idx = [g.index[i] for i in ids]
+    idx = np.array([g.index[i] for i in ids], dtype=np.int64)
     dg = digraph(g, Costs.of(g))
-    d = dijkstra(dg.csr, directed=True, indices=idx) if idx else np.zeros((0, g.n))
     out = {}
-    for r, a in enumerate(ids):
-        for c, b in enumerate(ids):
-            v = float(d[r, idx[c]])
-            out[(a, b)] = v if np.isfinite(v) else math.inf
+    # Dijkstra from a block of sources at a time: a (block x nodes) array, not (n x nodes)
+    block = max(1, min(len(ids), 2_000_000 // max(g.n, 1)))
+    for lo in range(0, len(ids), block):
+        d = dijkstra(dg.csr, directed=True, indices=idx[lo:lo + block])[:, idx]
+        for r, row in enumerate(d.tolist()):
+            a = ids[lo + r]
+            for b, v in zip(ids, row):
+                out[(a, b)] = v
     return out
