@@ -109,6 +109,26 @@ def _space_truth_map(p, m) -> dict[str, set[str]]:
 @pytest.mark.parametrize("layout,style,variant", CASES)
 def test_doors_on_centre_line_with_side_and_spaces(layout, style, variant):
     p, m = case(layout, style, variant)
+    _check_doors(p, m)
+
+
+# detection on clean maps (on noisy, rotated scans some detected doorways still sit up to
+# 0.4 m off: perception.rooms' part, reported there)
+DETECT = [(lay, "occupancy", "plain") for lay in LAYOUTS]
+
+
+@pytest.mark.parametrize("layout,style,variant", [
+    c if c[0] != "widths" else pytest.param(*c, marks=pytest.mark.xfail(
+        reason="0.9 m doors off the 0.8 m corridor are no narrowing of the free space "
+               "(see tests/test_rooms.py and docs/rooms.md)", strict=False))
+    for c in DETECT])
+def test_detected_doors_on_centre_line(layout, style, variant):
+    # no door annotations: doorways detected (perception.rooms), then placed on the graph
+    p, m = case(layout, style, variant, 0.25, False)
+    _check_doors(p, m)
+
+
+def _check_doors(p, m):
     s = p.truth["m_per_px"]
     smap = _space_truth_map(p, m)
     cors = {c["id"]: np.asarray(c["centerline_px"], float) for c in p.truth["corridors"]}
