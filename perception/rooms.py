@@ -374,9 +374,10 @@ def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict],
                      search_m: float = 0.3):
     """Cut each given door across the narrowest chord near its centre.
 
-    The annotated centre may be a little off the opening (a click on the wall, or in front
-    of the door): chords through points within ``search_m`` of it are tried, nearest first,
-    and the narrowest one at least half the door's width wins (narrower ones are slits).
+    The chord is the narrowest through the centre, if its width is 0.5-1.5 x the door's.
+    Otherwise the annotated centre is off the opening (a click on the wall, or in front of
+    the door): chords through points within ``search_m`` of it are tried, nearest first, and
+    the one whose width is closest to the door's wins.
     """
     rows, cols = free.shape
     cut = free.copy()
@@ -391,8 +392,17 @@ def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict],
     for d in doors:
         c, r = (float(v) for v in d["centre_px"])
         w_px = float(d.get("width_m") or 1.0) / m_per_px
-        ch = _narrowest_chord(free, offs + (c, r), reach_px=max(1.5 * w_px, 6.0),
-                              min_run_px=0.5 * w_px)
+        reach = max(1.5 * w_px, 6.0)
+        ch = _narrowest_chord(free, [(c, r)], reach_px=reach)
+        if ch is None or not 0.5 * w_px <= ch[2] <= 1.5 * w_px:
+            # off the opening: the chord nearby whose width is closest to the door's
+            best = None
+            for oc, orr in offs[1:]:
+                alt = _narrowest_chord(free, [(c + oc, r + orr)], reach_px=reach,
+                                       min_run_px=0.5 * w_px)
+                if alt is not None and (best is None or abs(alt[2] - w_px) < abs(best[2] - w_px) - 0.5):
+                    best = alt
+            ch = best if best is not None else ch
         chords.append(ch)
         if ch is None:
             continue
