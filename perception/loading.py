@@ -411,15 +411,26 @@ def parse_annotations(doc: dict | None, source: str | None = None) -> Annotation
         ann.style = style
     if isinstance(doc.get("image"), str):
         ann.image = doc["image"]
+    for key in ("rooms", "doors", "entrances"):
+        if doc.get(key) is not None and not isinstance(doc[key], list):
+            raise PlanError(src, f"'{key}' must be a list, got {type(doc[key]).__name__}",
+                            f"write '{key}:' as a list of entries (see docs/plan-formats.md)")
     for i, r in enumerate(doc.get("rooms") or []):
         if not isinstance(r, dict) or "label_px" not in r and "polygon_px" not in r:
             raise PlanError(src, f"rooms[{i}] needs name and label_px", "fix rooms")
-        poly = tuple(_pt(src, q, f"rooms[{i}].polygon_px") for q in (r.get("polygon_px") or ()))
+        raw_poly = r.get("polygon_px") or ()
+        if not isinstance(raw_poly, (list, tuple)):
+            raise PlanError(src, f"rooms[{i}].polygon_px must be a list of [col, row]", "fix rooms")
+        poly = tuple(_pt(src, q, f"rooms[{i}].polygon_px") for q in raw_poly)
         if "label_px" in r:
             lab = _pt(src, r["label_px"], f"rooms[{i}].label_px")
         else:
             lab = (sum(q[0] for q in poly) / len(poly), sum(q[1] for q in poly) / len(poly))
         aliases = r.get("aliases") or ()
+        if isinstance(aliases, str):
+            aliases = (aliases,)
+        if not isinstance(aliases, (list, tuple)):
+            raise PlanError(src, f"rooms[{i}].aliases must be a list of names", "fix rooms")
         ann.rooms.append(RoomNote(str(r.get("name") or f"room {i + 1}"), lab,
                                   tuple(str(a) for a in aliases), poly))
     for i, d in enumerate(doc.get("doors") or []):
@@ -428,8 +439,12 @@ def parse_annotations(doc: dict | None, source: str | None = None) -> Annotation
         c = _pt(src, d.get("centre_px", d.get("center_px")), f"doors[{i}].centre_px")
         w = d.get("width_m")
         w = _pos(src, w, f"doors[{i}].width_m") if w is not None else None
+        tags = d.get("tags") or ()
+        tags = (tags,) if isinstance(tags, str) else tags
+        if not isinstance(tags, (list, tuple)):
+            raise PlanError(src, f"doors[{i}].tags must be a list of words", "fix doors")
         ann.doors.append(DoorNote(c, w, None if d.get("name") is None else str(d["name"]),
-                                  frozenset(str(t) for t in (d.get("tags") or ()))))
+                                  frozenset(str(t) for t in tags)))
     for i, e in enumerate(doc.get("entrances") or []):
         if not isinstance(e, dict) or "px" not in e:
             raise PlanError(src, f"entrances[{i}] needs name and px", "fix entrances")

@@ -187,6 +187,26 @@ def test_bad_annotations(tmp_path):
     _one_line_naming(e.value, "a.yaml")
 
 
+@pytest.mark.parametrize("doc", [
+    [1, 2, 3],
+    {"scale": {"m_per_px": 0.05}, "rooms": 5},
+    {"scale": {"m_per_px": 0.05}, "rooms": [{"name": "a", "label_px": [1, 2], "aliases": 3}]},
+    {"scale": {"m_per_px": 0.05}, "rooms": [{"name": "a", "polygon_px": 7}]},
+    {"scale": {"m_per_px": 0.05}, "doors": [{"centre_px": [1, 2], "tags": 4}]},
+    {"scale": {"m_per_px": 0.05}, "entrances": [{"name": "e"}]},
+    {"scale": {"m_per_px": 0.05}, "style": "sketch"},
+    {"scale": "big"},
+    {"measurement": {"a_px": [1, 1], "b_px": [1, 1], "distance_m": 2}},
+])
+def test_malformed_annotations_are_one_line_errors(tmp_path, doc):
+    p, files = _plan(tmp_path, "blueprint")
+    a = tmp_path / "ann.yaml"
+    a.write_text(yaml.safe_dump(doc))
+    with pytest.raises(PlanError) as e:
+        perceive(files["image"], a)
+    _one_line_naming(e.value, "ann.yaml")
+
+
 def test_measurement_gives_scale(tmp_path):
     p, files = _plan(tmp_path, "blueprint")
     ann = dict(p.annotations)
