@@ -851,9 +851,15 @@ def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor
             straight_deg, robot_radius_m) -> Topology:
     sc, s = b.scale, b.s
     top = Topology()
+    h, w = b.labels.shape
     for nid, n in b.nodes.items():
         cl = max(0.0, (b.clearance_at(n["px"]) - 0.5) * s)
-        top.nodes[nid] = Node(nid, n["kind"], n["px"], sc.to_m(n["px"]), cl, n["name"], n["space"])
+        space = n["space"]
+        if space is None:  # the space the node lies in
+            r = min(max(int(round(n["px"][1])), 0), h - 1)
+            c = min(max(int(round(n["px"][0])), 0), w - 1)
+            space = b.space_ids.get(int(b.labels[r, c]))
+        top.nodes[nid] = Node(nid, n["kind"], n["px"], sc.to_m(n["px"]), cl, n["name"], space)
     for eid, e in b.edges.items():
         pts = e["pts"]
         cl = _sample(b.clear, pts, 1.0)
