@@ -58,6 +58,14 @@ class Doorway:
     ends_px: tuple[Point, Point]
     spaces: tuple[int, int]
 
+    def __post_init__(self):
+        # plain Python numbers, so a doorway serialises (JSON, SQL) as it is
+        f = object.__setattr__
+        f(self, "centre_px", (float(self.centre_px[0]), float(self.centre_px[1])))
+        f(self, "width_px", float(self.width_px))
+        f(self, "ends_px", tuple((float(p[0]), float(p[1])) for p in self.ends_px))
+        f(self, "spaces", (int(self.spaces[0]), int(self.spaces[1])))
+
 
 @dataclass
 class Segmentation:
