@@ -65,6 +65,21 @@ class Firing:
     retracted: tuple[str, ...] = ()
     note: str = ""
 
+    def format(self) -> str:
+        """This firing in the style of CLIPS ``watch rules``: ``FIRE 3 rule [source]:
+        matched`` then ``==>`` asserted and ``<==`` retracted facts. Lives here, not in
+        kbs.trace, so printing stored firings never imports experta."""
+        head = f"FIRE {self.order:>3} {self.rule}" + (f" [{self.source}]" if self.source else "")
+        lines = [head + (": " + ", ".join(m.split("(", 1)[0] for m in self.matched)
+                         if self.matched else "")]
+        if self.note:
+            lines.append(f"         {self.note}")
+        lines += [f"     ==> {a}" for a in self.asserted[:12]]
+        if len(self.asserted) > 12:
+            lines.append(f"     ==> ... {len(self.asserted) - 12} more facts")
+        lines += [f"     <== {r}" for r in self.retracted]
+        return "\n".join(lines)
+
 
 @dataclass(frozen=True)
 class RouteAnswer:

@@ -39,7 +39,7 @@ from kbs import doors as doormod
 from kbs import routing
 from kbs._experta import MATCH, NOT, TEST, Fact, Rule
 from kbs.answer import Candidate as AnswerCandidate
-from kbs.answer import Firing, RouteAnswer, Step, TargetDoor
+from kbs.answer import Firing, RouteAnswer, TargetDoor
 from kbs.errors import UserError
 from kbs.rulebase import RuleBase
 from kbs.trace import TracingEngine

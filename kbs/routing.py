@@ -11,7 +11,6 @@ one-way policy closes one direction; each direction has its own cost array.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np

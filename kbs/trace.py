@@ -114,18 +114,8 @@ class TracingEngine(KnowledgeEngine):
 
 
 def format_firing(f: Firing) -> str:
-    """One firing in the style of CLIPS ``watch rules``: ``FIRE 3 rule (source): matched``
-    then ``==>`` asserted and ``<==`` retracted facts."""
-    head = f"FIRE {f.order:>3} {f.rule}" + (f" [{f.source}]" if f.source else "")
-    lines = [head + (": " + ", ".join(m.split("(", 1)[0] for m in f.matched) if f.matched
-                     else "")]
-    if f.note:
-        lines.append(f"         {f.note}")
-    lines += [f"     ==> {a}" for a in f.asserted[:12]]
-    if len(f.asserted) > 12:
-        lines.append(f"     ==> ... {len(f.asserted) - 12} more facts")
-    lines += [f"     <== {r}" for r in f.retracted]
-    return "\n".join(lines)
+    """One firing in the style of CLIPS ``watch rules`` (see :meth:`Firing.format`)."""
+    return f.format()
 
 
 def watch_printer(stream=None) -> Callable[[Firing], None]:

@@ -98,7 +98,7 @@ def test_explain_one_direction(loop_answer):
     node = ans.steps[step - 1].node
     assert (f"normal right: angle 90 degrees at turning {node} lies in band [30, 135) of "
             f"rules/directions.toml line {line}") in text
-    assert f"Turn(index=" in text and f"node={node}" in text
+    assert "Turn(index=" in text and f"node={node}" in text
     assert "choose" in text   # back to the route choice
 
 

@@ -49,7 +49,7 @@ def test_why_a_direction(kb, capsys):
     assert code == 0
     line = load_rules().line("directions.toml", "band[2]")
     assert "Step 2: 'Turn normal right and go 15 m'" in out
-    assert (f"normal right: angle 90 degrees at turning" in out
+    assert ("normal right: angle 90 degrees at turning" in out
             and f"lies in band [30, 135) of rules/directions.toml line {line}" in out)
 
 

@@ -129,7 +129,7 @@ def derive(model, rules, progress: Progress):
 
 
 def run(args) -> int:
-    from kbs.errors import NotBuiltYet, UserError
+    from kbs.errors import UserError
 
     t0 = time.perf_counter()
     progress = Progress(args.quiet)
@@ -148,19 +148,7 @@ def run(args) -> int:
         if path and not os.path.isfile(path):
             raise UserError(f"no such {what}", path=path)
     store = Store(args.db, create=True)  # a bad --db fails now, not after perception
-    try:
-        from perception.pipeline import perceive
-    except ModuleNotFoundError as e:
-        if e.name and e.name.startswith("perception.pipeline"):
-            raise NotBuiltYet("perception (perception/pipeline.py: perceive) is not built "
-                              "yet, so no plan can be built") from None
-        raise
-    try:
-        import kbs.engine  # noqa: F401
-    except ModuleNotFoundError as e:
-        if e.name and e.name.startswith("kbs.engine"):
-            raise NotBuiltYet("the rule engine (kbs/engine.py) is not built yet") from None
-        raise
+    from perception.pipeline import perceive
     progress.stage(f"perceiving {image}")
     extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
     model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,

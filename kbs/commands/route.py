@@ -65,21 +65,6 @@ def ordinal_word(n: int) -> str:
     return f"{n}{ORDINALS.get(n % 10, 'th')}"
 
 
-def format_firing(f) -> str:
-    """A stored firing like ``cogmap route --trace`` prints live ones (CLIPS ``watch
-    rules`` style); kept here because kbs.trace imports experta and this path must not."""
-    head = f"FIRE {f.order:>3} {f.rule}" + (f" [{f.source}]" if f.source else "")
-    lines = [head + (": " + ", ".join(m.split(" ", 1)[0] for m in f.matched)
-                     if f.matched else "")]
-    if f.note:
-        lines.append(f"         {f.note}")
-    lines += [f"     ==> {a}" for a in f.asserted[:12]]
-    if len(f.asserted) > 12:
-        lines.append(f"     ==> ... {len(f.asserted) - 12} more facts")
-    lines += [f"     <== {r}" for r in f.retracted]
-    return "\n".join(lines)
-
-
 def current_rules(rules_dir: str | None):
     """The rule base now in force (checked; a broken one raises RuleError, exit 2)."""
     from kbs.rulebase import load_rules
@@ -93,7 +78,7 @@ def find_answer(store, info, origin, target, *, rules, profile: str | None = Non
     holds the route under the current rule set and profile (``source="knowledge base"``),
     else derived by the engine from the stored plan (``source="rule engine"``, not stored
     yet: call :func:`store_derived` once the read snapshot is over)."""
-    from kbs.errors import NotBuiltYet, UserError
+    from kbs.errors import UserError
 
     profile = profile or rules.default_profile
     if profile not in rules.profiles:
@@ -106,19 +91,14 @@ def find_answer(store, info, origin, target, *, rules, profile: str | None = Non
             print(f"# firings stored with this answer (rule set {rules.hash[:12]}):",
                   file=sys.stderr)
             for f in answer.firings:
-                print(format_firing(f), file=sys.stderr)
+                print(f.format(), file=sys.stderr)
         return answer, "knowledge base"
-    try:
-        from kbs.engine import infer_route
-    except ModuleNotFoundError as e:
-        if e.name and e.name.startswith("kbs.engine"):
-            raise NotBuiltYet("the rule engine (kbs/engine.py) is not built yet, and the "
-                              "knowledge base holds no route for this request") from None
-        raise
+    from kbs.engine import infer_route
+
     watch = None
     if trace:
         def watch(f):  # as they happen
-            print(format_firing(f), file=sys.stderr, flush=True)
+            print(f.format(), file=sys.stderr, flush=True)
     model = store.load_model(info)
     return infer_route(model, origin.node, target.node, rules, profile=profile,
                        watch=watch), "rule engine"
@@ -176,19 +156,10 @@ def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
 
 
 def draw_png(path: str, store, info, answer) -> str | None:
-    """Draw the route with kbs.render (helper of ``--png``); NotBuiltYet without it."""
-    from kbs.errors import NotBuiltYet, UserError
+    """Draw the route with kbs.render (helper of ``--png``; imports OpenCV only then)."""
+    from kbs.errors import UserError
+    from kbs.render import route_png
 
-    try:
-        from kbs.render import route_png
-    except ModuleNotFoundError as e:
-        if e.name and e.name.startswith("kbs.render"):
-            raise NotBuiltYet("route pictures (kbs/render.py) are not built yet; drop --png"
-                              ) from None
-        raise
-    except ImportError as e:
-        raise NotBuiltYet(f"route pictures need kbs.render.route_png, which is not built "
-                          f"yet ({e}); drop --png") from None
     try:
         return route_png(path, store, info, answer)
     except OSError as e:
