@@ -573,10 +573,10 @@ def infer_routes(model: PlanModel, pairs: Iterable[tuple[str, str]], rules: Rule
     return [eng.ask(o, t, profile) for o, t in pairs]
 
 
-def distances(model: PlanModel, node_ids) -> dict[tuple[str, str], float]:
-    """All-pairs walking distances in metres between ``node_ids`` (scipy); see
-    :func:`kbs.routing.distances`."""
-    return routing.distances(model, node_ids)
+def distances(model: PlanModel, node_ids, sources=None) -> dict[tuple[str, str], float]:
+    """Walking distances in metres from ``sources`` (default: all of ``node_ids``) to
+    ``node_ids`` (scipy); see :func:`kbs.routing.distances`."""
+    return routing.distances(model, node_ids, sources)
 
 
 __all__ = ["infer_route", "infer_routes", "distances", "RouteEngine"]

@@ -485,20 +485,23 @@ def _turns(px: np.ndarray) -> np.ndarray:
     return ang
 
 
-def distances(model: PlanModel, node_ids) -> dict[tuple[str, str], float]:
-    """Shortest walking distance (metres) between every two of ``node_ids`` (the paper's
-    Floyd step, by Dijkstra from each of them); unreachable pairs are ``math.inf``."""
+def distances(model: PlanModel, node_ids, sources=None) -> dict[tuple[str, str], float]:
+    """Shortest walking distance (metres) from each of ``sources`` (default: ``node_ids``
+    themselves, the paper's Floyd step) to each of ``node_ids``, by Dijkstra from every
+    source; unreachable pairs are ``math.inf``."""
     g = graph_of(model)
     ids = list(node_ids)
+    srcs = ids if sources is None else list(sources)
     idx = np.array([g.index[i] for i in ids], dtype=np.int64)
+    src_idx = np.array([g.index[i] for i in srcs], dtype=np.int64)
     dg = digraph(g, Costs.of(g))
     out = {}
     # Dijkstra from a block of sources at a time: a (block x nodes) array, not (n x nodes)
-    block = max(1, min(len(ids), 2_000_000 // max(g.n, 1)))
-    for lo in range(0, len(ids), block):
-        d = dijkstra(dg.csr, directed=True, indices=idx[lo:lo + block])[:, idx]
+    block = max(1, min(len(srcs), 2_000_000 // max(g.n, 1)))
+    for lo in range(0, len(srcs), block):
+        d = dijkstra(dg.csr, directed=True, indices=src_idx[lo:lo + block])[:, idx]
         for r, row in enumerate(d.tolist()):
-            a = ids[lo + r]
+            a = srcs[lo + r]
             for b, v in zip(ids, row):
                 out[(a, b)] = v
     return out

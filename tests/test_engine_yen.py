@@ -84,6 +84,16 @@ def test_distances_are_all_pairs_shortest():
             assert d[(a, b)] == pytest.approx(bf[0][0] if a != b else 0.0, abs=1e-9)
 
 
+def test_distances_from_some_sources_equal_those_rows_of_all_pairs():
+    # what build keeps for plans with too many places for all pairs
+    m = random_model(4)
+    ids = ["N0", "N2", "N5", "N6"]
+    full = routing.distances(m, ids)
+    part = routing.distances(m, ids, sources=["N2"])
+    assert set(part) == {("N2", b) for b in ids}
+    assert all(part[k] == full[k] for k in part)
+
+
 def test_unreachable_distance_is_inf():
     m = make_model({"A": (0, 0), "B": (10, 0), "C": (50, 50), "D": (60, 50)},
                    [("A", "B"), ("C", "D")])

@@ -101,6 +101,11 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
     return os.path.join(os.path.dirname(plan), data["image"]), plan, map_yaml
 
 
+# Above this many rooms and entrances the knowledge base keeps distances from the entrances
+# only, not between every two places.
+ALL_PAIRS_LIMIT = 1500
+
+
 def derive(model, rules, progress: Progress):
     """Routes entrance -> room for every pair, and all-pairs distances between rooms and
     entrances. Returns ``(answers, distances, unreachable)``; a room no route reaches
@@ -123,8 +128,14 @@ def derive(model, rules, progress: Progress):
             unreachable.append((e.name, r.name, str(exc)))
         progress.count("routes", i, len(todo))
     ids = list(dict.fromkeys([e.node for e in starts] + [r.node for r in rooms if r.node]))
-    progress.stage(f"distances between {len(ids)} places")
-    dist = distances(model, ids) if len(ids) > 1 else {}
+    if len(ids) <= ALL_PAIRS_LIMIT:
+        progress.stage(f"distances between {len(ids)} places")
+        dist = distances(model, ids) if len(ids) > 1 else {}
+    else:
+        # n^2 pairs stop paying (4 M rows at 2000 places); keep entrance -> every place
+        progress.stage(f"distances from {len(starts)} entrances to {len(ids)} places "
+                       f"(more than {ALL_PAIRS_LIMIT} places: not all pairs)")
+        dist = distances(model, ids, sources=[e.node for e in starts])
     return answers, dist, unreachable
 
 
