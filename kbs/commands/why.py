@@ -71,21 +71,24 @@ def run(args) -> int:
 
     rules = load_rules(args.rules)
     store = Store(args.db, create=False)
-    info = store.plan(args.plan)
-    origin, target = _places(store, info, args)
     profile = args.profile or rules.default_profile
     if profile not in rules.profiles:
         raise UserError(f"unknown profile {profile!r}; the rule base defines "
                         + ", ".join(sorted(rules.profiles)))
-    answer = store.get_route(info, origin.node, target.node, rules.hash, profile, firings=True)
-    source = "knowledge base"
-    if answer is None or not answer.firings:
-        from kbs.engine import infer_route
+    with store.snapshot():  # one version of the knowledge base, even during a rebuild
+        info = store.plan(args.plan)
+        origin, target = _places(store, info, args)
+        answer = store.get_route(info, origin.node, target.node, rules.hash, profile,
+                                 firings=True)
+        source = "knowledge base"
+        if answer is None or not answer.firings:
+            from kbs.engine import infer_route
 
-        model = store.load_model(info)
-        answer = infer_route(model, origin.node, target.node, rules, profile=profile)
+            model = store.load_model(info)
+            answer = infer_route(model, origin.node, target.node, rules, profile=profile)
+            source = "rule engine"
+    if source == "rule engine":
         store.save_routes(info, [answer], profile, rules_source=str(rules.dir))
-        source = "rule engine"
     what = "door" if args.door else f"step {args.step}" if args.step is not None else "route"
     try:
         text = explain(answer, what)
