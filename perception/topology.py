@@ -197,18 +197,26 @@ def _point_at(pts: np.ndarray, s: float) -> np.ndarray:
     return _cut(pts, s)[2]
 
 
+def _stations(total: float, step: float) -> np.ndarray:
+    """Arc positions 0, step, 2 step, ... and the end ``total`` (once)."""
+    s = np.arange(0.0, total, step)
+    return np.append(s, total) if s.size == 0 or s[-1] < total else s
+
+
 def _sample(image: np.ndarray, pts: np.ndarray, step: float = 0.5) -> np.ndarray:
     """Values of ``image`` along polyline ``pts`` every ``step`` pixels (nearest pixel)."""
+    pts = np.asarray(pts, float)
+    h, w = image.shape[:2]
     if len(pts) == 1:
-        q = pts
+        x, y = pts[:, 0], pts[:, 1]
     else:
         cum = _cum(pts)
-        s = np.arange(0.0, cum[-1] + 1e-9, step)
-        s = np.append(s, cum[-1])
-        q = np.stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])], axis=1)
-    h, w = image.shape[:2]
-    r = np.clip(np.rint(q[:, 1]).astype(int), 0, h - 1)
-    c = np.clip(np.rint(q[:, 0]).astype(int), 0, w - 1)
+        s = _stations(float(cum[-1]), step)
+        x = np.interp(s, cum, pts[:, 0])
+        y = np.interp(s, cum, pts[:, 1])
+    # round half up and clamp, without numpy's clip wrapper (called thousands of times)
+    r = np.minimum(np.maximum((y + 0.5).astype(np.intp), 0), h - 1)
+    c = np.minimum(np.maximum((x + 0.5).astype(np.intp), 0), w - 1)
     return image[r, c]
 
 
@@ -866,7 +874,7 @@ def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor
         if e["cap_u"] or e["cap_v"]:
             # leave the end-wall caps out of the edge's clearance
             total = _cum(pts)[-1]
-            ss = np.append(np.arange(0.0, total + 1e-9, 1.0), total)
+            ss = _stations(float(total), 1.0)
             inner = cl[(ss >= e["cap_u"] - 1e-6) & (ss <= total - e["cap_v"] + 1e-6)]
             # an edge that is all cap (a door right at a dead end): its open end counts
             cl = inner if inner.size else cl[:1] if e["cap_v"] else cl[-1:]
