@@ -6,6 +6,7 @@ exercises kbs/_experta.py's compatibility shim on Python >= 3.10.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import venv
@@ -60,14 +61,34 @@ def test_pip_install_engine_runs(pip_venv):
     out = subprocess.run([str(py), "-c", ENGINE_RUN], capture_output=True, text=True, cwd="/")
     assert out.returncode == 0, out.stderr[-2000:]
     assert '"fired": [1]' in out.stdout
+    # pip honours experta's pin, so this is the frozendict 1.2 that needs kbs/_experta.py
+    assert '"frozendict": "1.2"' in out.stdout
 
 
 @pytest.mark.slow
 def test_pip_install_ships_default_rules(pip_venv):
-    if not (REPO / "kbs" / "rulebase.py").exists():
-        pytest.skip("kbs/rulebase.py not built yet")
     exe = pip_venv / "bin" / "cogmap"
-    env = {k: v for k, v in os.environ.items() if k != "COGMAP_RULES"}
+    env = {k: v for k, v in os.environ.items() if k not in ("COGMAP_RULES", "COGMAP_DB")}
     out = subprocess.run([str(exe), "rules", "check"], capture_output=True, text=True,
                          cwd="/", env=env)
     assert out.returncode == 0, out.stdout + out.stderr
+    assert "default_rules" in out.stdout + out.stderr  # the packaged copy, not a checkout
+
+
+@pytest.mark.slow
+def test_pip_installed_demo_and_route_work_end_to_end(pip_venv, tmp_path):
+    # perception -> engine -> knowledge base -> answer -> picture, from the installed wheel
+    exe = str(pip_venv / "bin" / "cogmap")
+    env = {k: v for k, v in os.environ.items() if k not in ("COGMAP_RULES", "COGMAP_DB")}
+    demo = subprocess.run([exe, "demo"], capture_output=True, text=True, cwd=tmp_path, env=env,
+                          timeout=600)
+    assert demo.returncode == 0, demo.stdout[-2000:] + demo.stderr[-2000:]
+    assert (tmp_path / "knowledge.db").is_file()
+    assert (tmp_path / "out" / "demo_route.png").stat().st_size > 10_000
+    route = subprocess.run([exe, "route", "--from", "entrance", "--to", "107", "--json"],
+                           capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert route.returncode == 0, route.stderr
+    answer = json.loads(route.stdout)
+    assert answer["target_door"]["side"] in ("left", "right")
+    assert answer["target_door"]["ordinal"] >= 1
+    assert answer["length_m"] > 0 and answer["steps"][-1]["direction"] == "arrive"
