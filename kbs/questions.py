@@ -184,6 +184,10 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place") -
         raise UserError(f"{text!r} {how} {len(by_node)} places on plan {info.name}: "
                         f"did you mean {_quote_list(names)}? say which")
     place = top[0]
+    if best == "partial" and place.kind not in ("room", "corridor", "entrance"):
+        # "1" is part of door "D1"'s name, but a person asking for "1" means a room: ask
+        raise UserError(f"no room or place called {text!r} on plan {info.name}; did you "
+                        f"mean {_quote_list([_describe(place)])}?")
     if place.node is None:
         raise UserError(f"{_describe(place)} on plan {info.name} is not connected to the "
                         f"corridor graph (no door found), so no route leads {role} it; "

@@ -172,6 +172,14 @@ def test_ask_answers_in_plain_words_with_length_turnings_and_door(office):
     assert "Target door: the " in out and (" on your left" in out or " on your right" in out)
 
 
+def test_a_number_that_is_only_part_of_a_door_name_is_not_taken_for_a_room(office):
+    # the example has no room "3", but its doors are named D1, D2, ...: ask, don't guess
+    db, _, _ = office
+    rc, out, err = cli("ask", "how do I reach 3?", "--db", db)
+    assert rc == 2 and out == ""
+    assert "no room or place called '3'" in err and "did you mean" in err
+
+
 def test_json_has_the_documented_keys(office):
     db, _, _ = office
     rc, out, _ = cli("route", "--from", "entrance", "--to", "kitchen", "--db", db, "--json")
