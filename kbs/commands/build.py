@@ -32,7 +32,7 @@ def register(subparsers) -> None:
                    help="plan image (PNG, JPG, TIFF, PGM), a map_server YAML, or an "
                         "annotation YAML whose 'image' names the picture")
     p.add_argument("--annotations", metavar="FILE",
-                   help="annotation YAML: scale, rooms, doors, entrances (docs/annotations.md)")
+                   help="annotation YAML: scale, rooms, doors, entrances (docs/plan-formats.md)")
     p.add_argument("--map-yaml", metavar="FILE",
                    help="ROS map_server YAML of the image (resolution, origin, thresholds)")
     p.add_argument("--name", metavar="NAME",
