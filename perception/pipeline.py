@@ -157,7 +157,7 @@ def main_region(free: np.ndarray, m_per_px: float, robot_radius_m: float,
 # ------------------------------------------------------------------------------------------
 # stage 3
 
-def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, **kw):
+def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = True, **kw):
     """Rooms, corridors and doorways of the free space (bool, rows x cols) by
     :func:`perception.rooms.segment_spaces`: the annotated doors cut the space where
     given, else doorways are detected; annotated room label points keep rooms apart and
@@ -169,7 +169,19 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, **kw):
     doors = None
     if ann.doors and ann.doors_complete:
         doors = [{"centre_px": d.centre_px, "width_m": d.width_m or 0.9} for d in ann.doors]
-    return segment_spaces(free, m_per_px, room_seeds_px=seeds, doors=doors, **kw)
+    seg = segment_spaces(free, m_per_px, room_seeds_px=seeds, doors=doors, **kw)
+    if doors is not None or not seg.doorways or not snap:
+        return seg
+    # detected doorways can sit beside their opening (a door leaf, scan noise) or twice
+    # for one door: snap them to the wall gap, merge duplicates, and cut there
+    from perception.wall_gaps import snap_doorways
+
+    gaps = snap_doorways(free, m_per_px, seg.doorways,
+                         door_width_m=kw.get("door_width_m", (0.6, 2.0)))
+    if len(gaps) == len(seg.doorways) and not any(g.moved for g in gaps):
+        return seg
+    cut = [{"centre_px": g.centre_px, "width_m": g.width_px * m_per_px} for g in gaps]
+    return segment_spaces(free, m_per_px, room_seeds_px=seeds, doors=cut, **kw)
 
 
 # ------------------------------------------------------------------------------------------

@@ -1,0 +1,141 @@
+"""Detected doorways snapped to the wall gap they pass through, duplicates merged.
+
+A doorway found as a narrow place of the free space (:mod:`perception.rooms`) can sit
+beside the opening rather than in it: next to a door leaf drawn open into the room, where
+scan noise narrows the free space, or twice for one door (once at each face of the wall).
+The opening itself is told by its jambs: in a wall gap the free run parallel to the wall
+stays the same (the door's width) across the whole thickness of the wall, because both
+jamb faces run across the wall. A chord from a leaf tip to a jamb corner, or between two
+noise specks, changes length as soon as it is moved.
+
+:func:`snap_doorways` searches, around every doorway, chords at all orientations and
+offsets and keeps the one whose free run is shortest even when moved a little across
+(the largest run over a small window of offsets, so one lucky pixel does not win); the
+doorway's new centre is the middle of the chord in the middle of that plateau (the middle
+of the wall gap), its width the plateau's median run. Doorways that then lie closer than
+``merge_m`` (a wall thickness) are one door.
+
+Pixels ``(col, row)``, origin top-left; ``free`` is a bool mask ``[row, col]``; lengths in
+metres are converted with ``m_per_px``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Gap", "snap_doorways"]
+
+
+@dataclass(frozen=True)
+class Gap:
+    """A doorway's opening: ``centre_px`` (col, row) the middle of the wall gap,
+    ``width_px`` the free run between the jambs, ``ends_px`` the first wall pixel on each
+    side, ``source`` the index of the doorway it came from, ``moved`` whether the centre
+    moved."""
+
+    centre_px: tuple[float, float]
+    width_px: float
+    ends_px: tuple[tuple[float, float], tuple[float, float]]
+    source: int
+    moved: bool
+
+
+def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
+                  door_width_m: tuple[float, float] = (0.6, 2.0), search_m: float = 0.5,
+                  window_m: float = 0.05, merge_m: float = 0.35, n_angles: int = 36) -> list[Gap]:
+    """The wall gap of every doorway (objects with ``centre_px``, ``width_px``,
+    ``ends_px``), duplicates merged (the first of a pair closer than ``merge_m`` is kept,
+    the better snapped first). A doorway whose neighbourhood has no gap within
+    ``door_width_m`` keeps its own chord. ``search_m``: how far across the centre moves;
+    ``window_m``: half the offset window a gap's run must hold over."""
+    free = np.asarray(free, bool)
+    rows, cols = free.shape
+    s = float(m_per_px)
+    lo, hi = door_width_m[0] / s, door_width_m[1] / s
+    reach = int(math.ceil(hi)) + 1                       # along the chord, each side
+    k = max(1, int(round(search_m / s)))                 # offsets across
+    h = max(1, int(round(window_m / s)))
+    th = np.arange(n_angles) * (math.pi / n_angles)
+    u = np.stack([np.cos(th), np.sin(th)], 1)            # chord directions (col, row)
+    n = np.stack([-u[:, 1], u[:, 0]], 1)                 # offset directions
+    t = np.arange(-k, k + 1, dtype=float)
+    a = np.arange(1, reach + 1, dtype=float)
+    out: list[tuple[float, Gap]] = []
+    for i, d in enumerate(doorways):
+        c = np.asarray(d.centre_px, float)
+        # p[a, t] = c + t n_a ; samples p +- a u_a
+        p = c[None, None, :] + t[None, :, None] * n[:, None, :]          # (A, T, 2)
+        fwd = p[:, :, None, :] + a[None, None, :, None] * u[:, None, None, :]
+        bwd = p[:, :, None, :] - a[None, None, :, None] * u[:, None, None, :]
+        f_ok, b_ok, p_ok = _free_at(free, fwd), _free_at(free, bwd), _free_at(free, p)
+        rf = _first_wall(f_ok)                                        # (A, T) 1..reach+1
+        rb = _first_wall(b_ok)
+        run = (rf - 1) + (rb - 1) + 1.0
+        run[~p_ok | (rf > reach) | (rb > reach)] = np.inf
+        # the run must hold over +-h offsets: a gap between jamb faces does
+        pad = np.pad(run, ((0, 0), (h, h)), constant_values=np.inf)
+        held = np.max(np.stack([pad[:, j:j + run.shape[1]] for j in range(2 * h + 1)]), axis=0)
+        held[(held < lo) | (held > hi)] = np.inf
+        # a chord that holds across the whole search range is a passage (a corridor's
+        # width), not a gap in a wall
+        spans = np.isfinite(held[:, 0]) & np.isfinite(held[:, -1])
+        held[spans & (np.isfinite(held).sum(axis=1) == held.shape[1])] = np.inf
+        best = float(held.min())
+        if not np.isfinite(best):
+            out.append((math.inf, Gap(tuple(map(float, c)), float(d.width_px),
+                                      tuple(tuple(map(float, e)) for e in d.ends_px), i, False)))
+            continue
+        # among equally good chords, the one nearest the detected centre
+        cand = np.argwhere(held <= best + 0.5)
+        ai, ti = min(cand, key=lambda x: (abs(t[x[1]]), x[0]))
+        ai, ti = int(ai), int(ti)
+        # the plateau of this orientation: offsets around ti whose run stays near the gap's
+        tol = max(1.5, 0.05 / s)
+        ok = np.isfinite(run[ai]) & (run[ai] <= best + tol)
+        j0 = j1 = ti
+        while j0 - 1 >= 0 and ok[j0 - 1]:
+            j0 -= 1
+        while j1 + 1 < len(t) and ok[j1 + 1]:
+            j1 += 1
+        tm = 0.5 * (t[j0] + t[j1])
+        jm = int(round((tm + k)))
+        jm = min(max(jm, j0), j1)
+        e0 = p[ai, jm] - rb[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
+        e1 = p[ai, jm] + rf[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
+        mid = 0.5 * (e0 + e1)
+        width = float(np.median(run[ai, j0:j1 + 1]))
+        moved = math.dist(mid, c) > 0.5
+        out.append((best, Gap((float(mid[0]), float(mid[1])), width,
+                              ((float(e0[0]), float(e0[1])), (float(e1[0]), float(e1[1]))), i, moved)))
+    # merge: the better snapped of two close gaps stays
+    order = sorted(range(len(out)), key=lambda j: out[j][0])
+    kept: list[Gap] = []
+    lim = merge_m / s
+    for j in order:
+        g = out[j][1]
+        if all(math.dist(g.centre_px, q.centre_px) > lim for q in kept):
+            kept.append(g)
+    kept.sort(key=lambda g: g.source)
+    return kept
+
+
+def _free_at(free: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """``free`` at the nearest pixel of every point (col, row); outside the image False."""
+    cc = np.rint(pts[..., 0]).astype(np.int64)
+    rr = np.rint(pts[..., 1]).astype(np.int64)
+    rows, cols = free.shape
+    ok = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
+    v = np.zeros(cc.shape, bool)
+    v[ok] = free[rr[ok], cc[ok]]
+    return v
+
+
+def _first_wall(ok: np.ndarray) -> np.ndarray:
+    """Index (1-based) of the first False along the last axis; ``len + 1`` when none."""
+    m = ~ok
+    first = np.argmax(m, axis=-1) + 1
+    first[~m.any(axis=-1)] = ok.shape[-1] + 1
+    return first.astype(float)
