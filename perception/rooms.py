@@ -165,17 +165,20 @@ def segment_spaces(
     # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
     space = _without_specks(free, speck_m / m_per_px)
     space_dist = _edt(space)
+    # both paths return raw labels, a look-up to the spaces and the spaces' areas, so the
+    # whole image is relabelled once
     if doors is not None:
-        labels, doorways = _cut_given_doors(space, m_per_px, doors)
+        raw, lut, area, doorways = _cut_given_doors(space, m_per_px, doors)
     else:
-        labels, doorways = _detect(
+        raw, lut, area, doorways = _detect(
             space, space_dist, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
             min_space_m2, work_m_per_px, gap_min_m, open_frac,
         )
-    labels, doorways = _drop_isolated(labels, doorways, min_space_m2 / m_per_px**2, space,
-                                      1.0 / m_per_px)
-    kinds = _classify(labels, space_dist, m_per_px, doorways, corridor_elongation)
-    labels[~free] = 0
+    labels, area, doorways = _drop_isolated(raw, lut, area, doorways, min_space_m2 / m_per_px**2,
+                                            space, 1.0 / m_per_px)
+    kinds = _classify(labels, space_dist, m_per_px, doorways, corridor_elongation, area)
+    if space is not free:
+        labels[~free] = 0
     names: dict[int, str] = {}
     for name, (c, r) in zip(seed_names, seeds):
         if name is None:
@@ -243,27 +246,32 @@ def _without_specks(free: np.ndarray, speck_px: float) -> np.ndarray:
     return free | small[lab]
 
 
-def _drop_isolated(labels: np.ndarray, doorways: list, min_area_px: float,
-                   free: np.ndarray, attach_px: float):
+def _drop_isolated(raw: np.ndarray, lut: np.ndarray, area: np.ndarray, doorways: list,
+                   min_area_px: float, free: np.ndarray, attach_px: float):
     """Free specks smaller than ``min_area_px`` that no doorway joins to a space are no space
     of their own: they join the nearest space within ``attach_px`` (free pixels boxed in by
     furniture or scan noise belong to the room around them), else they stay 0. The rest is
-    renumbered 1..n, and the doorways' spaces with it."""
-    n = int(labels.max())
-    area = np.bincount(labels.ravel(), minlength=n + 1)
+    renumbered 1..n, and the doorways' spaces with it.
+
+    The spaces are ``lut[raw]`` with areas ``area`` (px, per space); returns the labels
+    (int32, one look-up of ``raw``), the new areas and the doorways."""
+    n = lut.size and int(lut.max())
+    area = np.asarray(area, np.int64)[:n + 1]
     joined = np.zeros(n + 1, bool)
     for d in doorways:
         joined[list(d.spaces)] = True
     keep = (area >= min_area_px) | joined
     keep[0] = False
-    lut = np.zeros(n + 1, np.int32)
-    lut[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
+    lut2 = np.zeros(n + 1, np.int32)
+    lut2[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
     doorways = [Doorway(d.centre_px, d.width_px, d.ends_px,
-                        (int(lut[d.spaces[0]]), int(lut[d.spaces[1]]))) for d in doorways]
-    labels = lut[labels]
+                        (int(lut2[d.spaces[0]]), int(lut2[d.spaces[1]]))) for d in doorways]
+    labels = lut2[lut].take(raw)
+    new_area = np.zeros(int(keep.sum()) + 1, np.int64)
+    new_area[lut2[keep]] = area[keep]
     if not keep[1:].all():
-        labels = _fill_from_neighbours(labels, free, max_dist_px=attach_px)
-    return labels, doorways
+        labels = _fill_from_neighbours(labels, free, max_dist_px=attach_px, area=new_area)
+    return labels, new_area, doorways
 
 
 def _parse_seeds(room_seeds_px) -> tuple[list[Point], list[str | None]]:
@@ -285,17 +293,31 @@ def _edt(free: np.ndarray) -> np.ndarray:
 
 
 def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
-                          max_dist_px: float = np.inf) -> np.ndarray:
+                          max_dist_px: float = np.inf, area: np.ndarray | None = None) -> np.ndarray:
     """Give free pixels still labelled 0 the label of the nearest labelled pixel within
-    ``max_dist_px`` (in place).
+    ``max_dist_px`` (in place); ``area`` (pixels per label), when given, is updated.
 
     Only cut lines and closed slits are unlabelled, so the nearest labelled pixel is next
     to them on their own side of the wall.
     """
     hole = free & (labels == 0)
-    if not hole.any():
+    hr = np.flatnonzero(hole.any(axis=1))
+    if hr.size == 0:
         return labels
-    known = labels > 0
+    rows, cols = labels.shape
+    r0, r1 = int(hr[0]), int(hr[-1]) + 1
+    hc = np.flatnonzero(hole[r0:r1].any(axis=0))
+    c0, c1 = int(hc[0]), int(hc[-1]) + 1
+    if np.isfinite(max_dist_px):
+        # a distance within the reach comes from a path within it: a window around the
+        # holes gives the same nearest pixel (the transform treats the border as far)
+        e = int(math.ceil(max_dist_px)) + 2
+        r0, r1, c0, c1 = max(0, r0 - e), min(rows, r1 + e), max(0, c0 - e), min(cols, c1 + e)
+    else:
+        r0, r1, c0, c1 = 0, rows, 0, cols
+    win = labels[r0:r1, c0:c1]
+    hole = hole[r0:r1, c0:c1]
+    known = win > 0
     if not known.any():
         return labels
     # nearest known pixel: labels of the zero pixels of ~known, numbered in raster order
@@ -303,47 +325,62 @@ def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
                                                 labelType=cv2.DIST_LABEL_PIXEL)
     if np.isfinite(max_dist_px):
         hole &= dist <= max_dist_px
-    lut = np.concatenate([[0], labels[known]])
-    labels[hole] = lut[idx[hole]]
+    lut = np.concatenate([[0], win[known]])
+    got = lut[idx[hole]]
+    win[hole] = got
+    if area is not None and got.size:
+        area += np.bincount(got, minlength=area.size)[:area.size]
+        area[0] -= got.size
     return labels
 
 
-def _narrowest_chord(free: np.ndarray, centres, reach_px: float, n_angles: int = 72,
-                     min_run_px: float = 0.0) -> tuple[Point, Point, float] | None:
-    """Shortest free run through any of ``centres`` (one point or a list) over all orientations.
+class _Rays:
+    """Ray look-ups over one free mask, padded with wall so no sample needs a bounds test
+    (outside the image is wall, as for a run that leaves it)."""
 
-    Returns the two wall points ``(col, row)`` where the run ends and its free length (px),
-    or None when every run is longer than ``2 * reach_px`` (or shorter than ``min_run_px``)
-    or no centre is free. Ties go to the earlier centre. All centres, angles and ray samples are looked up at once.
-    """
-    rows, cols = free.shape
-    pts = np.atleast_2d(np.asarray(centres, np.float64))
-    ci, ri = np.rint(pts[:, 0]).astype(np.int64), np.rint(pts[:, 1]).astype(np.int64)
-    ok = (ri >= 0) & (ri < rows) & (ci >= 0) & (ci < cols)
-    ok[ok] = free[ri[ok], ci[ok]]
-    pts = pts[ok]
-    if pts.shape[0] == 0:
-        return None
-    step = 1.0
-    t = np.arange(step, reach_px + step, step)
-    ang = np.arange(n_angles) * (np.pi / n_angles)
-    dc, dr = np.cos(ang)[None, :, None], np.sin(ang)[None, :, None]
-    c0, r0 = pts[:, 0][:, None, None], pts[:, 1][:, None, None]
+    def __init__(self, free: np.ndarray, reach_px: float):
+        self.rows, self.cols = free.shape
+        self.pad = int(math.ceil(reach_px)) + 2
+        self.free = np.pad(free, self.pad).ravel()
+        self.width = self.cols + 2 * self.pad
 
-    def first_wall(sign: float) -> np.ndarray:
-        cc = np.rint(c0 + sign * dc * t).astype(np.int64)
-        rr = np.rint(r0 + sign * dr * t).astype(np.int64)
-        inside = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
-        wall = ~free[np.clip(rr, 0, rows - 1), np.clip(cc, 0, cols - 1)] | ~inside
-        hit = wall.any(axis=2)
-        return np.where(hit, t[wall.argmax(axis=2)], np.inf)
+    def runs(self, pts: np.ndarray, reach_px: float, n_angles: int):
+        """Free runs through every point of ``pts`` (float (n, 2) ``(col, row)``) in
+        ``n_angles`` orientations: ``(fwd, back, angles)``, ``fwd``/``back`` (n, n_angles)
+        the distance (px, sample step 1) to the first wall sample each way, inf when none
+        within ``reach_px``; ``back`` is inf for a point whose own pixel is not free."""
+        step = 1.0
+        t = np.arange(step, reach_px + step, step)
+        ang = np.arange(n_angles) * (np.pi / n_angles)
+        dc, dr = np.cos(ang)[None, :, None], np.sin(ang)[None, :, None]
+        c0, r0 = pts[:, 0][:, None, None], pts[:, 1][:, None, None]
+        ci, ri = np.rint(pts[:, 0]).astype(np.int64), np.rint(pts[:, 1]).astype(np.int64)
+        ok = (ri >= 0) & (ri < self.rows) & (ci >= 0) & (ci < self.cols)
+        ok[ok] = self.free[(ri[ok] + self.pad) * self.width + ci[ok] + self.pad]
+        out = []
+        for sign in (1.0, -1.0):
+            cc = np.rint(c0 + sign * dc * t).astype(np.int64)
+            rr = np.rint(r0 + sign * dr * t).astype(np.int64)
+            # a sample beyond the padding can only follow a wall sample inside it
+            np.clip(cc, -self.pad, self.cols + self.pad - 1, out=cc)
+            np.clip(rr, -self.pad, self.rows + self.pad - 1, out=rr)
+            wall = ~self.free[(rr + self.pad) * self.width + (cc + self.pad)]
+            hit = wall.any(axis=2)
+            out.append(np.where(hit, t[wall.argmax(axis=2)], np.inf))
+        fwd, back = out
+        back[~ok] = np.inf
+        return fwd, back, ang
 
-    fwd, back = first_wall(1.0), first_wall(-1.0)  # (centres, angles)
+
+def _best_chord(pts: np.ndarray, fwd: np.ndarray, back: np.ndarray, ang: np.ndarray,
+                min_run_px: float = 0.0) -> tuple[Point, Point, float] | None:
+    """The shortest of the runs of :meth:`_Rays.runs` (earlier point, then earlier angle, on
+    ties) as ``(a, b, free length px)``, None when every run is infinite."""
     run = fwd + back
     if min_run_px > 0:
         run = np.where(run - 1.0 >= min_run_px, run, np.inf)
     flat = int(np.argmin(run))  # row-major: earlier centre wins ties
-    i, k = divmod(flat, n_angles)
+    i, k = divmod(flat, ang.size)
     if not np.isfinite(run[i, k]):
         return None
     cx, cy = pts[i]
@@ -353,25 +390,62 @@ def _narrowest_chord(free: np.ndarray, centres, reach_px: float, n_angles: int =
     return a, b, max(float(run[i, k]) - 1.0, 0.0)
 
 
+def _narrowest_chord(free: np.ndarray, centres, reach_px: float, n_angles: int = 72,
+                     min_run_px: float = 0.0, rays: _Rays | None = None) -> tuple[Point, Point, float] | None:
+    """Shortest free run through any of ``centres`` (one point or a list) over all orientations.
+
+    Returns the two wall points ``(col, row)`` where the run ends and its free length (px),
+    or None when every run is longer than ``2 * reach_px`` (or shorter than ``min_run_px``)
+    or no centre is free. Ties go to the earlier centre. All centres, angles and ray
+    samples are looked up at once (``rays``: a :class:`_Rays` of ``free`` to reuse).
+    """
+    pts = np.atleast_2d(np.asarray(centres, np.float64))
+    if rays is None:
+        rays = _Rays(free, reach_px)
+    fwd, back, ang = rays.runs(pts, reach_px, n_angles)
+    return _best_chord(pts, fwd, back, ang, min_run_px)
+
+
 def _side_labels(labels: np.ndarray, a: Point, b: Point, depth_px: float) -> tuple[int, int]:
     """The most common nonzero label on each side of chord a-b, within ``depth_px``."""
+    return _sides_of(labels, [(a, b, 0.0)], depth_px)[0]
+
+
+def _sides_of(labels: np.ndarray, chords, depth_px: float) -> list[tuple[int, int]]:
+    """:func:`_side_labels` of every chord ``(a, b, width)``, all samples looked up at once
+    (the most common label, the smallest on ties, 0 when none)."""
+    if not chords:
+        return []
     rows, cols = labels.shape
-    mc, mr = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2
-    vc, vr = b[0] - a[0], b[1] - a[1]
-    n = math.hypot(vc, vr) or 1.0
+    a = np.array([c[0] for c in chords], np.float64)
+    b = np.array([c[1] for c in chords], np.float64)
+    mc, mr = (a[:, 0] + b[:, 0]) / 2, (a[:, 1] + b[:, 1]) / 2
+    vc, vr = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
+    n = np.array([math.hypot(x, y) or 1.0 for x, y in zip(vc.tolist(), vr.tolist())])
     nc, nr = -vr / n, vc / n  # unit normal
-    along = np.linspace(-0.3, 0.3, 7)
+    along = np.linspace(-0.3, 0.3, 7)[None, :, None]
     depth = np.arange(1.5, max(depth_px, 2.0) + 0.5, 1.0)
     out = []
+    m = len(chords)
     for sign in (1.0, -1.0):
-        cc = mc + along[:, None] * vc + sign * depth[None, :] * nc
-        rr = mr + along[:, None] * vr + sign * depth[None, :] * nr
-        cc, rr = np.rint(cc).astype(int).ravel(), np.rint(rr).astype(int).ravel()
+        sd = (sign * depth)[None, None, :]
+        cc = mc[:, None, None] + along * vc[:, None, None] + sd * nc[:, None, None]
+        rr = mr[:, None, None] + along * vr[:, None, None] + sd * nr[:, None, None]
+        cc, rr = np.rint(cc).astype(np.int64).reshape(m, -1), np.rint(rr).astype(np.int64).reshape(m, -1)
         ok = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
-        v = labels[rr[ok], cc[ok]]
-        v = v[v > 0]
-        out.append(int(np.bincount(v).argmax()) if v.size else 0)
-    return out[0], out[1]
+        v = np.where(ok, labels[np.clip(rr, 0, rows - 1), np.clip(cc, 0, cols - 1)], 0)
+        # mode of each row's nonzero labels: count (row, label) pairs, most first
+        row = np.broadcast_to(np.arange(m)[:, None], v.shape)[v > 0]
+        lab = v[v > 0].astype(np.int64)
+        best = np.zeros(m, np.int64)
+        if lab.size:
+            key, cnt = np.unique(row * (int(lab.max()) + 1) + lab, return_counts=True)
+            kr, kl = np.divmod(key, int(lab.max()) + 1)
+            o = np.lexsort((kl, -cnt, kr))
+            first = o[np.r_[True, kr[o][1:] != kr[o][:-1]]]
+            best[kr[first]] = kl[first]
+        out.append(best)
+    return [(int(x), int(y)) for x, y in zip(out[0].tolist(), out[1].tolist())]
 
 
 # ---------------------------------------------------------------------------------------
@@ -397,17 +471,20 @@ def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict],
     near = np.hypot(gc, gr) <= search_m / m_per_px + 1e-9
     offs = np.stack([gc[near], gr[near]], 1)
     offs = offs[np.argsort(np.hypot(offs[:, 0], offs[:, 1]), kind="stable")]
-    for d in doors:
+    widths = [float(d.get("width_m") or 1.0) / m_per_px for d in doors]
+    rays = _Rays(free, max([max(1.5 * w, 6.0) for w in widths], default=6.0))
+    for d, w_px in zip(doors, widths):
         c, r = (float(v) for v in d["centre_px"])
-        w_px = float(d.get("width_m") or 1.0) / m_per_px
         reach = max(1.5 * w_px, 6.0)
-        ch = _narrowest_chord(free, [(c, r)], reach_px=reach)
+        ch = _narrowest_chord(free, [(c, r)], reach_px=reach, rays=rays)
         if ch is None or not 0.5 * w_px <= ch[2] <= 1.5 * w_px:
-            # off the opening: the chord nearby whose width is closest to the door's
+            # off the opening: the chord nearby whose width is closest to the door's (all
+            # nearby points' rays at once, then judged nearest first)
+            pts = np.array([c, r]) + offs[1:]
+            fwd, back, ang = rays.runs(pts, reach, 72)
             best = None
-            for oc, orr in offs[1:]:
-                alt = _narrowest_chord(free, [(c + oc, r + orr)], reach_px=reach,
-                                       min_run_px=0.5 * w_px)
+            for i in range(pts.shape[0]):
+                alt = _best_chord(pts[i:i + 1], fwd[i:i + 1], back[i:i + 1], ang, 0.5 * w_px)
                 if alt is not None and (best is None or abs(alt[2] - w_px) < abs(best[2] - w_px) - 0.5):
                     best = alt
             ch = best if best is not None else ch
@@ -417,23 +494,34 @@ def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict],
         a, b, _ = ch
         cv2.line(cut.view(np.uint8), _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
     # 4-connectivity: an 8-connected cut line blocks every 4-connected path across it
-    _, labels = cv2.connectedComponents(cut.view(np.uint8), connectivity=4, ltype=cv2.CV_32S)
-    labels = _fill_from_neighbours(labels, free)
-    labels = _relabel(labels)
+    _, labels, st, _ = cv2.connectedComponentsWithStats(cut.view(np.uint8), connectivity=4,
+                                                        ltype=cv2.CV_32S)
+    area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
+    labels = _fill_from_neighbours(labels, free, area=area)
+    # renumber the labels in use 1..n (in order, so a side's most common label stays so)
+    used = area > 0
+    used[0] = False
+    lut = np.zeros(area.size, np.int32)
+    lut[used] = np.arange(1, int(used.sum()) + 1, dtype=np.int32)
+    new_area = np.zeros(int(used.sum()) + 1, np.int64)
+    new_area[1:] = area[used]
+    sides = iter(_sides_of(labels, [ch for ch in chords if ch is not None],
+                           depth_px=max(3.0, 0.3 / m_per_px)))
     doorways = []
     for d, ch in zip(doors, chords):
         c, r = (float(v) for v in d["centre_px"])
         if ch is None:  # no opening near the given centre: a doorway that separates nothing
             ri, ci = int(round(r)), int(round(c))
             inside = 0 <= ri < rows and 0 <= ci < cols
-            lab = int(labels[ri, ci]) if inside else 0
+            lab = int(lut[labels[ri, ci]]) if inside else 0
             w = float(d.get("width_m") or 1.0) / m_per_px
             doorways.append(Doorway((c, r), w, ((c, r), (c, r)), (lab, lab)))
             continue
         a, b, w = ch
-        sa, sb = _side_labels(labels, a, b, depth_px=max(3.0, 0.3 / m_per_px))
-        doorways.append(Doorway(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), w, (a, b), (sa, sb)))
-    return labels, doorways
+        sa, sb = next(sides)
+        doorways.append(Doorway(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), w, (a, b),
+                                (int(lut[sa]), int(lut[sb]))))
+    return labels, lut, new_area, doorways
 
 
 def _ipt(p: Point) -> tuple[int, int]:
@@ -474,28 +562,37 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     """
     s_lo = (gap_min_m / m + 1.0) / 2.0
     s_hi = (door_width_m[1] / m + 1.0) / 2.0
-    band = free & (dist >= s_lo) & (dist <= s_hi)
     k = 2 if m < 0.04 else 1  # compare over ~5-10 cm so pixel noise is not a saddle
-    tol_across, tol_along = 0.5, 0.25
-    # only pixels of the right clearance can be doorway centres: test those, by flat index
-    # into a padded copy (pad 0 = wall, so nothing at the border is a saddle)
-    br, bc = np.nonzero(band)
-    padded = np.pad(dist, k).ravel()
-    width = dist.shape[1] + 2 * k
-    at = (br + k) * width + (bc + k)
-    d0 = padded[at]
-    cand = []
-    for i, ((ur, uc), (vr, vc)) in enumerate(_DIRS):
-        # u: along the passage (ridge); v: across it
-        ou, ov = k * (ur * width + uc), k * (vr * width + vc)
-        # tolerances absorb the EDT's sub-pixel ripple on digitised (scanned) walls
-        sad = ((d0 >= padded[at + ov] - tol_across) & (d0 >= padded[at - ov] - tol_across)
-               & (d0 <= padded[at + ou] + tol_along) & (d0 <= padded[at - ou] + tol_along))
-        j = np.nonzero(sad)[0]
-        cand.append((j, np.full(j.size, i)))
+    tol_across, tol_along = np.float32(0.5), np.float32(0.25)
+    # shifted views of a padded copy (pad 0 = wall, so nothing at the border is a saddle),
+    # a band of rows at a time so the temporaries stay in cache
+    rows, cols = dist.shape
+    padded = cv2.copyMakeBorder(dist, k, k, k, k, cv2.BORDER_CONSTANT, value=0)
+    cand = [[] for _ in _DIRS]
+    step = 32
+    for r0 in range(0, rows, step):
+        r1 = min(rows, r0 + step)
+        d = dist[r0:r1]
+        band = free[r0:r1] & (d >= s_lo) & (d <= s_hi)
+        if not band.any():
+            continue
+
+        def nb(dr, dc):
+            return padded[k + dr * k + r0:k + dr * k + r1, k + dc * k:k + dc * k + cols]
+
+        for i, (u, v) in enumerate(_DIRS):
+            # u: along the passage (ridge); v: across it; the tolerances absorb the EDT's
+            # sub-pixel ripple on digitised (scanned) walls
+            sad = (band & (d >= np.maximum(nb(*v), nb(-v[0], -v[1])) - tol_across)
+                   & (d <= np.minimum(nb(*u), nb(-u[0], -u[1])) + tol_along))
+            j = np.flatnonzero(sad)
+            if j.size:
+                cand[i].append(j + r0 * cols)
+    cand = [(np.concatenate(c) if c else np.zeros(0, np.int64)) for c in cand]
+    cand = [(c, np.full(c.size, i)) for i, c in enumerate(cand)]
     j = np.concatenate([c[0] for c in cand])
     kk = np.concatenate([c[1] for c in cand])
-    rr, cc = br[j], bc[j]
+    rr, cc = np.divmod(j, cols)
     if rr.size == 0:
         return rr, cc, np.zeros(0), kk
     s = dist[rr, cc].astype(np.float64)
@@ -507,7 +604,6 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     norm = np.hypot(dirs[:, 0], dirs[:, 1])
     ur, uc = dirs[kk, 0] / norm[kk], dirs[kk, 1] / norm[kk]
     off = s + rho + 1
-    rows, cols = dist.shape
 
     def side(sign):
         best = np.zeros(rr.size)
@@ -555,22 +651,46 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
 
     def chords_of(cands, max_m, where=None):
         rr, cc, s, kk = cands
-        out = []
         slide = np.array([0.0, -0.1, 0.1, -0.2, 0.2, -0.3, 0.3]) / m_per_px  # along the passage
-        for r, c, si, k in zip(rr, cc, s, kk):
-            c, r = (c + 0.5) * factor - 0.5, (r + 0.5) * factor - 0.5
-            if where is not None and not where[int(round(r)), int(round(c))]:
-                continue
-            w = (2 * si - 1) * m
-            # the saddle may sit at one end of a deep doorway: the narrowest chord near it
-            ur, uc = _DIRS[k][0]
-            un = math.hypot(ur, uc)
-            ring = [(c + t * uc / un, r + t * ur / un) for t in slide]
-            # a run longer than max_m is no doorway: no ray needs to reach further
-            reach = max_m / m_per_px + 2.0
-            ch = _narrowest_chord(free, ring[:1], reach_px=reach, n_angles=24)
-            if ch is None or ch[2] > w / m_per_px + 1.0:  # not yet the saddle's width
-                ch = _narrowest_chord(free, ring, reach_px=reach, n_angles=24)
+        cs, rs = (cc + 0.5) * factor - 0.5, (rr + 0.5) * factor - 0.5
+        if where is not None and cs.size:
+            inside = where[np.round(rs).astype(np.int64), np.round(cs).astype(np.int64)]
+            cs, rs, s, kk = cs[inside], rs[inside], s[inside], kk[inside]
+        if cs.size == 0:
+            return []
+        w_px = (2 * s - 1) * m / m_per_px + 1.0
+        # the saddle may sit at one end of a deep doorway: the narrowest chord near it, on
+        # points slid along the passage (unit direction of each candidate's ridge)
+        d = np.array([_DIRS[k][0] for k in range(4)], np.float64)
+        un = np.hypot(d[:, 0], d[:, 1])
+        ur, uc = (d[:, 0] / un)[kk], (d[:, 1] / un)[kk]
+        ring = np.stack([cs[:, None] + slide[None, :] * uc[:, None],
+                         rs[:, None] + slide[None, :] * ur[:, None]], axis=2)  # (n, 7, 2)
+        # a run longer than max_m is no doorway: no ray needs to reach further
+        reach = max_m / m_per_px + 2.0
+        rays = _Rays(free, reach)
+        out = []
+        first = ring[:, 0]
+        fwd, back, ang = rays.runs(first, reach, 24)
+        run = fwd + back
+        kbest = np.argmin(run, axis=1)
+        rbest = run[np.arange(run.shape[0]), kbest]
+        # not yet the saddle's width: try the whole ring (its first point included)
+        again = ~(np.isfinite(rbest) & (np.maximum(rbest - 1.0, 0.0) <= w_px))
+        redo = {}
+        idx = np.flatnonzero(again)
+        for lo in range(0, idx.size, 64):  # bounded memory: 64 rings of 7 points at a time
+            part = idx[lo:lo + 64]
+            pts = ring[part].reshape(-1, 2)
+            f2, b2, _ = rays.runs(pts, reach, 24)
+            f2, b2 = f2.reshape(part.size, 7, -1), b2.reshape(part.size, 7, -1)
+            for j, i in enumerate(part.tolist()):
+                redo[i] = _best_chord(ring[i], f2[j], b2[j], ang)
+        for i in range(cs.size):
+            if i in redo:
+                ch = redo[i]
+            else:
+                ch = _best_chord(first[i:i + 1], fwd[i:i + 1], back[i:i + 1], ang)
             if ch is not None and ch[2] * m_per_px <= max_m + m_per_px:
                 out.append(ch)
         return out
@@ -586,18 +706,19 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         for a, b, _ in chords:
             cv2.line(cut, _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
         # 4-connectivity: an 8-connected cut line blocks every 4-connected path across it
-        _, lab = cv2.connectedComponents(cut, connectivity=4, ltype=cv2.CV_32S)
-        return _fill_from_neighbours(lab, free)
+        _, lab, st, _ = cv2.connectedComponentsWithStats(cut, connectivity=4, ltype=cv2.CV_32S)
+        area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
+        return _fill_from_neighbours(lab, free, area=area), area
 
     chords = chords_of(_doorway_candidates(work, dist, m, door_width_m, contrast, rise_m,
                                            gap_min_m), door_width_m[1])
-    labels = label(chords)
+    labels, area = label(chords)
     depth = max(3.0, 0.25 / m_per_px)
     min_area = min_space_m2 / m_per_px**2
     if len(seeds) > 1:
         # two seeds in one space: that space also splits at its wider, shallower narrowings
-        merged = _merge_small(labels, chords, [_side_labels(labels, a, b, depth)
-                                               for a, b, _ in chords], min_area, seeds, open_frac)
+        merged = _merge_small(labels, chords, _sides_of(labels, chords, depth), min_area, seeds,
+                              open_frac, area=area)
         at = [int(merged[int(round(r)), int(round(c))]) if 0 <= round(r) < free.shape[0]
               and 0 <= round(c) < free.shape[1] else 0 for c, r in seeds]
         shared = {k for k in at if k and at.count(k) > 1}
@@ -606,19 +727,20 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
             wide = (door_width_m[0], 2 * door_width_m[1])
             chords += chords_of(_doorway_candidates(work, dist, m, wide, 1.0, 0.0, gap_min_m),
                                 wide[1], where)
-            labels = label(chords)
+            labels, area = label(chords)
 
     depth = max(3.0, 0.25 / m_per_px)
-    sides = [_side_labels(labels, a, b, depth) for a, b, _ in chords]
+    sides = _sides_of(labels, chords, depth)
     roots = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds, open_frac,
-                         apply=False)
-    # renumber the merged spaces 1..n; one look-up for the whole image
-    present = np.bincount(labels.ravel(), minlength=roots.size) > 0
+                         apply=False, area=area)
+    # renumber the merged spaces 1..n (the caller relabels the image once)
+    present = area[:roots.size] > 0
     present[0] = False
     used = np.unique(roots[present])
     final = np.zeros(roots.size, np.int32)
     final[present] = np.searchsorted(used, roots[present]) + 1
-    labels = final[labels]
+    final_area = np.bincount(final[present], weights=area[:roots.size][present],
+                             minlength=used.size + 1).astype(np.int64)
     doorways = []
     seen = set()
     for (a, b, wpx), (sa, sb) in zip(chords, sides):
@@ -633,19 +755,22 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
             continue
         seen.add(key)
         doorways.append(Doorway(centre, wpx, (a, b), (la, lb)))
-    return labels, doorways
+    return labels, final, final_area, doorways
 
 
-def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=True):
+def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=True, area=None):
     """Merge fragments that are not spaces of their own.
 
     Two neighbours merge when one is smaller than ``min_area_px`` or when the cuts between
     them are wide for the smaller one (total width >= ``open_frac * sqrt(area)``, e.g. the
     gaps around furniture that together cross a room); the widest connection first.
-    Two seeds (pixel (col, row)) never end in one space.
+    Two seeds (pixel (col, row)) never end in one space. ``area``: pixels per label, when
+    known.
     """
-    n = int(labels.max())
-    area = np.bincount(labels.ravel(), minlength=n + 1).astype(np.float64)
+    if area is None:
+        area = np.bincount(labels.ravel())
+    n = area.size - 1
+    area = area.astype(np.float64)
     parent = np.arange(n + 1)
     seed = np.full(n + 1, -1, np.int64)
     rows, cols = labels.shape
@@ -692,13 +817,15 @@ def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=Tru
 # corridor or room
 
 
-def _classify(labels, dist, m_per_px, doorways, elongation):
-    n = int(labels.max())
+def _classify(labels, dist, m_per_px, doorways, elongation, area=None):
+    lab = labels.ravel()
+    if area is None:
+        area = np.bincount(lab)
+    n = area.size - 1
     if n == 0:
         return {}
-    lab = labels.ravel()
-    area = np.bincount(lab, minlength=n + 1).astype(np.float64)
-    sum_d = np.bincount(lab, weights=dist.ravel().astype(np.float64), minlength=n + 1)
+    area = area.astype(np.float64)
+    sum_d = np.bincount(lab, weights=dist.ravel(), minlength=n + 1)
     n_doors = np.zeros(n + 1, np.int64)
     for d in doorways:
         for s_ in set(d.spaces):
