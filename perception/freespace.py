@@ -23,7 +23,8 @@ import numpy as np
 
 from perception.loading import FREE
 
-__all__ = ["detect_style", "occupancy_free", "blueprint_walls", "blueprint_free", "outside_mask"]
+__all__ = ["detect_style", "occupancy_free", "blueprint_walls", "blueprint_free", "outside_mask",
+           "door_leaves"]
 
 
 def detect_style(gray: np.ndarray) -> str:
@@ -43,6 +44,7 @@ def occupancy_free(cells: np.ndarray) -> np.ndarray:
 
 def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.1,
                     blob_min_m: float = 0.25, text_max_m: float = 0.6, bridge_m: float = 0.15,
+                    leaf_m: tuple[float, float] = (0.5, 1.6),
                     ink_threshold: int | None = None) -> np.ndarray:
     """Wall pixels of a drawing (``uint8`` grey, dark ink on light paper).
 
@@ -51,6 +53,9 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
     box is smaller than this on both sides are dropped (dots); blobs under ``text_max_m``
     are kept only when at least 0.2 m thick (pillars, not letters).
     ``bridge_m``: kept walls grow back this far into the ink (closing thin spots).
+    ``leaf_m``: door leaves drawn open with their swing, this long, are no walls even when
+    their line is as thick as a wall at this scale (:func:`door_leaves`); kept walls do not
+    grow back into them.
     ``ink_threshold``: grey level below which a pixel is ink (default Otsu).
     """
     if ink_threshold is None:
@@ -70,12 +75,26 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
     dt_core = cv2.distanceTransform(1 - core, cv2.DIST_L2, mask)
     walls = ((dt_core <= r + 0.5) & (ink > 0)).astype(np.uint8)
     del dt_core
+    # faint hairlines: a blurred 1-px swing can be lighter than the ink threshold in
+    # places; half-way to the paper it is whole
+    paper = int(np.median(gray[::7, ::7]))
+    faint = gray <= (ink_threshold + max(paper, ink_threshold)) // 2
+    leaves = door_leaves(faint, walls, m_per_px, leaf_m=leaf_m)
+    if leaves is not None:
+        # the leaf out, and the stroke test again: slivers of it beside the cut are thin
+        walls[leaves] = 0
+        core = (cv2.distanceTransform(walls, cv2.DIST_L2, mask) > r).astype(np.uint8)
+        walls = ((cv2.distanceTransform(1 - core, cv2.DIST_L2, mask) <= r + 0.5) & (walls > 0)).astype(np.uint8)
+        leaves = (ink > 0) & (walls == 0) & cv2.dilate(leaves.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
     # a wall drawn just at the limit is thinner than the test in places (a rotated,
-    # blurred 3-px line): grow the kept walls back into the ink for ``bridge_m``, so such
-    # gaps close; a door arc or text touching a wall only gains a stub that short
+    # blurred 3-px line): ink between kept walls up to ``bridge_m`` apart is wall again (a
+    # closing, so such gaps close while a door arc, leaf or text that touches a wall gains
+    # nothing: it sticks out of the wall, it does not lie between two walls)
     k = int(math.ceil(bridge_m / m_per_px))
     if k > 0:
-        walls = cv2.dilate(walls, np.ones((2 * k + 1, 2 * k + 1), np.uint8)) & ink
+        grow = ink if leaves is None else ink & ~leaves.astype(np.uint8)
+        closed = cv2.morphologyEx(walls, cv2.MORPH_CLOSE, np.ones((2 * k + 1, 2 * k + 1), np.uint8))
+        walls = walls | (closed & grow)
     walls = walls.astype(bool)
     # isolated blobs: smaller than blob_min_m -> dots, dropped; smaller than text_max_m ->
     # kept only when solid (a pillar, at least 0.2 m and 4 px thick), not a printed glyph
@@ -94,6 +113,136 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
                 walls &= ~drop[lab]
     return walls
 
+
+def door_leaves(hair_ink: np.ndarray, walls: np.ndarray, m_per_px: float, *,
+                leaf_m: tuple[float, float] = (0.5, 1.6), fit_px: float = 1.5) -> np.ndarray | None:
+    """Pixels of ``walls`` that are door leaves drawn open, as a bool mask (None: none).
+
+    A door is drawn as a leaf (a straight line from the hinge) and its swing (a thin
+    quarter circle centred on the hinge, from the leaf's tip to the other jamb). At a
+    coarse scale the leaf line is as many pixels thick as the thinnest wall, so stroke
+    width cannot tell it; its swing can. Every thin stroke of ``hair_ink`` that is no wall
+    and is about ``leaf_m`` across is fitted with a circle; when the fit is good (RMS under
+    ``fit_px``) the arc's two ends are looked at: from the leaf's tip the way to the centre
+    runs along wall ink (the leaf), from the other end through the open doorway. The leaf's
+    pixels are the wall pixels along the line fitted to that ink, from the tip to where the
+    stroke widens into the jamb. ``hair_ink``, ``walls``: bool/uint8 (rows, cols)."""
+    halo = cv2.dilate(walls.astype(np.uint8), np.ones((3, 3), np.uint8))
+    hair = ((hair_ink > 0) & (halo == 0)).astype(np.uint8)
+    n, lab, st, _ = cv2.connectedComponentsWithStats(hair, connectivity=8)
+    if n <= 1:
+        return None
+    lo, hi = leaf_m[0] / m_per_px, leaf_m[1] / m_per_px
+    ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT])
+    cand = np.flatnonzero((ext >= 0.4 * lo) & (ext <= 1.2 * hi))
+    cand = cand[cand > 0]
+    if cand.size == 0:
+        return None
+    wall = walls > 0
+    rows, cols = wall.shape
+    out = np.zeros(wall.shape, bool)
+    found = False
+    band = np.arange(-3, 4, dtype=float)
+    for k in cand:
+        x0, y0, w, h = (int(v) for v in st[k, :4])
+        yy, xx = np.nonzero(lab[y0:y0 + h, x0:x0 + w] == k)
+        if xx.size < 8:
+            continue
+        xs, ys = xx + float(x0), yy + float(y0)
+        # algebraic circle fit: x^2 + y^2 = 2 a x + 2 b y + c
+        A = np.stack([2 * xs, 2 * ys, np.ones_like(xs)], 1)
+        sol, *_ = np.linalg.lstsq(A, xs ** 2 + ys ** 2, rcond=None)
+        a, b = sol[0], sol[1]
+        rad2 = sol[2] + a * a + b * b
+        if rad2 <= 0:
+            continue
+        R = math.sqrt(rad2)
+        if not 0.6 * lo <= R <= hi:
+            continue
+        resid = np.hypot(xs - a, ys - b) - R
+        if float(np.sqrt(np.mean(resid ** 2))) > fit_px:
+            continue
+        ang = np.arctan2(ys - b, xs - a)
+        mean = math.atan2(float(np.mean(np.sin(ang))), float(np.mean(np.cos(ang))))
+        rel = (ang - mean + math.pi) % (2 * math.pi) - math.pi
+        if float(rel.max() - rel.min()) < math.radians(45):
+            continue
+        c = np.array([a, b])
+        ends, share = [], []
+        for end in (rel.argmin(), rel.argmax()):
+            e = np.array([xs[end], ys[end]])
+            L = float(np.hypot(*(e - c)))
+            d = (c - e) / max(L, 1e-9)
+            nn = np.array([-d[1], d[0]])
+            s = np.arange(0.15 * L, 0.85 * L)
+            q = e[None, None] + s[:, None, None] * d + band[None, :, None] * nn
+            hit = _at(wall, q).any(axis=1)
+            ends.append((e, L, d))
+            share.append(float(hit.mean()) if hit.size else 0.0)
+        # the leaf runs through wall ink, the other radius through the open doorway
+        j = int(np.argmax(share))
+        if share[j] < 0.6 or share[1 - j] > 0.35:
+            continue
+        e, L, d = ends[j]
+        sel = _leaf_pixels(wall, e, d, L, thin_px=5.0)
+        if sel is not None:
+            out |= sel
+            found = True
+    return out if found else None
+
+
+def _at(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """``mask`` at the nearest pixel of points ``(..., 2)`` (col, row); outside False."""
+    cc = np.rint(pts[..., 0]).astype(np.int64)
+    rr = np.rint(pts[..., 1]).astype(np.int64)
+    ok = (cc >= 0) & (cc < mask.shape[1]) & (rr >= 0) & (rr < mask.shape[0])
+    v = np.zeros(cc.shape, bool)
+    v[ok] = mask[rr[ok], cc[ok]]
+    return v
+
+
+def _leaf_pixels(wall: np.ndarray, tip: np.ndarray, d: np.ndarray, L: float,
+                 thin_px: float) -> np.ndarray | None:
+    """Wall pixels of the leaf that starts at ``tip`` and runs about along ``d`` for about
+    ``L`` px: the line fitted to the wall pixels near that way, followed from the tip until
+    the stroke is wider than ``thin_px`` (the jamb it hangs from)."""
+    rows, cols = wall.shape
+    r = int(math.ceil(L)) + 8
+    x0, x1 = max(0, int(tip[0]) - r), min(cols, int(tip[0]) + r + 1)
+    y0, y1 = max(0, int(tip[1]) - r), min(rows, int(tip[1]) + r + 1)
+    gy, gx = np.nonzero(wall[y0:y1, x0:x1])
+    if gx.size < 4:
+        return None
+    px, py = gx + float(x0) - tip[0], gy + float(y0) - tip[1]
+    along = px * d[0] + py * d[1]
+    across = -px * d[1] + py * d[0]
+    near = (along >= -1) & (along <= 0.85 * L) & (np.abs(across) <= 3.5)
+    if near.sum() < 4:
+        return None
+    # the leaf's own line through those pixels
+    P = np.stack([px[near], py[near]], 1)
+    m = P.mean(axis=0)
+    _, _, vt = np.linalg.svd(P - m, full_matrices=False)
+    v = vt[0] if float(np.dot(vt[0], d)) >= 0 else -vt[0]
+    along = (px - m[0]) * v[0] + (py - m[1]) * v[1]
+    across = -(px - m[0]) * v[1] + (py - m[1]) * v[0]
+    a_tip = -(m[0] * v[0] + m[1] * v[1])          # the tip's position along the line
+    # cross-section of the wall at every step along the line: where it widens, the jamb
+    steps = np.arange(math.floor(a_tip) - 1, a_tip + L + 4)
+    idx = np.rint(along).astype(np.int64)
+    width = np.zeros(steps.size)
+    inrow = np.abs(across) <= 6
+    pos = idx - int(steps[0])
+    okp = inrow & (pos >= 0) & (pos < steps.size)
+    np.add.at(width, pos[okp], 1)
+    wide = np.flatnonzero((width > thin_px) & (steps > a_tip + 0.4 * L))
+    stop = steps[wide[0]] - 1 if wide.size else a_tip + L + 1
+    sel = (along >= a_tip - 1) & (along <= stop) & (np.abs(across) <= 2.0)
+    if not sel.any():
+        return None
+    out = np.zeros(wall.shape, bool)
+    out[gy[sel] + y0, gx[sel] + x0] = True
+    return out
 
 def outside_mask(free: np.ndarray, m_per_px: float, *, envelope_gap_m: float = 2.5) -> np.ndarray:
     """Free pixels outside the building envelope: reachable from beyond the image border by

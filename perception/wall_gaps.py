@@ -45,12 +45,14 @@ class Gap:
 
 def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
                   door_width_m: tuple[float, float] = (0.6, 2.0), search_m: float = 0.5,
-                  window_m: float = 0.05, merge_m: float = 0.35, n_angles: int = 36) -> list[Gap]:
+                  window_m: float = 0.05, merge_m: float = 0.35, shift_m: float = 0.35,
+                  wider: float = 1.5, n_angles: int = 36) -> list[Gap]:
     """The wall gap of every doorway (objects with ``centre_px``, ``width_px``,
     ``ends_px``), duplicates merged (the first of a pair closer than ``merge_m`` is kept,
     the better snapped first). A doorway whose neighbourhood has no gap within
     ``door_width_m`` keeps its own chord. ``search_m``: how far across the centre moves;
-    ``window_m``: half the offset window a gap's run must hold over."""
+    ``window_m``: half the offset window a gap's run must hold over; ``shift_m``: how far
+    along a chord its free start may lie from the detected centre."""
     free = np.asarray(free, bool)
     rows, cols = free.shape
     s = float(m_per_px)
@@ -62,19 +64,36 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
     u = np.stack([np.cos(th), np.sin(th)], 1)            # chord directions (col, row)
     n = np.stack([-u[:, 1], u[:, 0]], 1)                 # offset directions
     t = np.arange(-k, k + 1, dtype=float)
-    a = np.arange(1, reach + 1, dtype=float)
+    sa = np.arange(-reach, reach + 1, dtype=float)
+    idx = np.arange(sa.size)
+    N = sa.size
+    shift_px = max(1.0, shift_m / s)
+    # the sample pattern, relative to the centre's pixel, once: lines through t n_a along
+    # u_a, sampled at s = -reach..reach, as flat indices into the padded mask
+    rel = (t[None, :, None] * n[:, None, :])[:, :, None, :] + sa[None, None, :, None] * u[:, None, None, :]
+    margin = reach + k + 2
+    fp = np.pad(free, margin, constant_values=False)
+    wp = fp.shape[1]
+    rel_i = np.rint(rel).astype(np.int64)
+    flat = rel_i[..., 1] * wp + rel_i[..., 0]                         # (A, T, N)
+    fpr = fp.ravel()
     out: list[tuple[float, Gap]] = []
     for i, d in enumerate(doorways):
-        c = np.asarray(d.centre_px, float)
-        # p[a, t] = c + t n_a ; samples p +- a u_a
+        c = np.rint(np.asarray(d.centre_px, float))
+        if not (0 <= c[0] < cols and 0 <= c[1] < rows):
+            continue
+        # on each line the free run holding the free sample nearest to the line's foot
+        # (within shift_px: a detected centre can lie on a jamb's end beside the gap)
         p = c[None, None, :] + t[None, :, None] * n[:, None, :]          # (A, T, 2)
-        fwd = p[:, :, None, :] + a[None, None, :, None] * u[:, None, None, :]
-        bwd = p[:, :, None, :] - a[None, None, :, None] * u[:, None, None, :]
-        f_ok, b_ok, p_ok = _free_at(free, fwd), _free_at(free, bwd), _free_at(free, p)
-        rf = _first_wall(f_ok)                                        # (A, T) 1..reach+1
-        rb = _first_wall(b_ok)
-        run = (rf - 1) + (rb - 1) + 1.0
-        run[~p_ok | (rf > reach) | (rb > reach)] = np.inf
+        F = fpr[flat + (int(c[1]) + margin) * wp + int(c[0]) + margin]       # (A, T, N)
+        foot = np.where(F, np.abs(sa), np.inf)
+        js = np.argmin(foot, axis=-1)
+        near = np.take_along_axis(foot, js[..., None], -1)[..., 0] <= shift_px
+        left = np.where(~F & (idx < js[..., None]), idx, -1).max(axis=-1)
+        right = np.where(~F & (idx > js[..., None]), idx, N).min(axis=-1)
+        run = (right - left - 1).astype(float)
+        run[~near | (left < 0) | (right >= N)] = np.inf
+        sl, sr = sa[np.clip(left, 0, N - 1)], sa[np.clip(right, 0, N - 1)]
         # the run must hold over +-h offsets: a gap between jamb faces does
         pad = np.pad(run, ((0, 0), (h, h)), constant_values=np.inf)
         held = np.max(np.stack([pad[:, j:j + run.shape[1]] for j in range(2 * h + 1)]), axis=0)
@@ -84,7 +103,9 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         spans = np.isfinite(held[:, 0]) & np.isfinite(held[:, -1])
         held[spans & (np.isfinite(held).sum(axis=1) == held.shape[1])] = np.inf
         best = float(held.min())
-        if not np.isfinite(best):
+        # a gap much wider than the detected chord is another opening (a wall too thin
+        # here to hold a run across it): the detection stays
+        if not np.isfinite(best) or best > wider * max(float(d.width_px), lo):
             out.append((math.inf, Gap(tuple(map(float, c)), float(d.width_px),
                                       tuple(tuple(map(float, e)) for e in d.ends_px), i, False)))
             continue
@@ -103,8 +124,8 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         tm = 0.5 * (t[j0] + t[j1])
         jm = int(round((tm + k)))
         jm = min(max(jm, j0), j1)
-        e0 = p[ai, jm] - rb[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
-        e1 = p[ai, jm] + rf[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
+        e0 = p[ai, jm] + sl[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
+        e1 = p[ai, jm] + sr[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
         mid = 0.5 * (e0 + e1)
         width = float(np.median(run[ai, j0:j1 + 1]))
         moved = math.dist(mid, c) > 0.5
@@ -121,21 +142,3 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
     kept.sort(key=lambda g: g.source)
     return kept
 
-
-def _free_at(free: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """``free`` at the nearest pixel of every point (col, row); outside the image False."""
-    cc = np.rint(pts[..., 0]).astype(np.int64)
-    rr = np.rint(pts[..., 1]).astype(np.int64)
-    rows, cols = free.shape
-    ok = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
-    v = np.zeros(cc.shape, bool)
-    v[ok] = free[rr[ok], cc[ok]]
-    return v
-
-
-def _first_wall(ok: np.ndarray) -> np.ndarray:
-    """Index (1-based) of the first False along the last axis; ``len + 1`` when none."""
-    m = ~ok
-    first = np.argmax(m, axis=-1) + 1
-    first[~m.any(axis=-1)] = ok.shape[-1] + 1
-    return first.astype(float)

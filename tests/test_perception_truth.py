@@ -112,9 +112,10 @@ def test_doors_on_centre_line_with_side_and_spaces(layout, style, variant):
     _check_doors(p, m)
 
 
-# detection on clean maps (on noisy, rotated scans some detected doorways still sit up to
-# 0.4 m off: perception.rooms' part, reported there)
-DETECT = [(lay, "occupancy", "plain") for lay in LAYOUTS]
+# detection (no door annotations): both drawing styles (blueprints with door swings),
+# straight and rotated with scan noise; doorways snapped to their wall gap
+DETECT = [(lay, sty, var) for lay in LAYOUTS for sty in ("blueprint", "occupancy")
+          for var in ("plain", "rotated-noisy")]
 
 
 @pytest.mark.parametrize("layout,style,variant", [
