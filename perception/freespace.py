@@ -6,8 +6,11 @@
   told from thin strokes (door-swing arcs, text, dimension and furniture lines) by stroke
   width: an opening of the ink with a disc of radius ``wall_min_m / 2`` keeps only strokes
   at least ``wall_min_m`` thick; wall blobs smaller than ``blob_min_m`` across (bold
-  letters, dots) are dropped. So door openings stay free and printed labels never block a
-  corridor. Everything outside the building envelope (paper around the plan, reached
+  letters, dots) are dropped. A door leaf drawn open is as thick as the thinnest wall at a
+  coarse scale: it is told by its swing, a thin circular arc centred on its hinge
+  (:func:`door_leaves`). Thin spots of walls are closed by a closing limited to ink, which
+  never grows a stroke that touches a wall into a stub. So door openings stay free, a door
+  is open from jamb to jamb, and printed labels never block a corridor. Everything outside the building envelope (paper around the plan, reached
   through openings narrower than ``envelope_gap_m``) is not free.
 
 All masks are ``bool`` (rows, cols), indexed ``[row, col]``; lengths are metres and
@@ -52,10 +55,12 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
     so 1-px hairlines are never walls). ``blob_min_m``: isolated thick blobs whose bounding
     box is smaller than this on both sides are dropped (dots); blobs under ``text_max_m``
     are kept only when at least 0.2 m thick (pillars, not letters).
-    ``bridge_m``: kept walls grow back this far into the ink (closing thin spots).
+    ``bridge_m``: ink between kept walls up to this far apart is wall again (a closing of
+    the walls, limited to ink: thin spots of a wall close, strokes touching a wall do not
+    grow a stub).
     ``leaf_m``: door leaves drawn open with their swing, this long, are no walls even when
-    their line is as thick as a wall at this scale (:func:`door_leaves`); kept walls do not
-    grow back into them.
+    their line is as thick as a wall at this scale (:func:`door_leaves`, run only where the
+    stroke test is at its pixel limit, about 0.05 m/px and coarser).
     ``ink_threshold``: grey level below which a pixel is ink (default Otsu).
     """
     if ink_threshold is None:
@@ -75,11 +80,15 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
     dt_core = cv2.distanceTransform(1 - core, cv2.DIST_L2, mask)
     walls = ((dt_core <= r + 0.5) & (ink > 0)).astype(np.uint8)
     del dt_core
-    # faint hairlines: a blurred 1-px swing can be lighter than the ink threshold in
-    # places; half-way to the paper it is whole
-    paper = int(np.median(gray[::7, ::7]))
-    faint = gray <= (ink_threshold + max(paper, ink_threshold)) // 2
-    leaves = door_leaves(faint, walls, m_per_px, leaf_m=leaf_m)
+    # door leaves: only where the stroke test is at its pixel limit (r under 1.5 px) can
+    # a leaf line pass it. Their swings are hairlines, and a blurred 1-px swing can be
+    # lighter than the ink threshold in places; half-way to the paper it is whole
+    leaves = None
+    if r < 1.5:
+        paper = int(np.median(gray[::7, ::7]))
+        faint = gray <= (ink_threshold + max(paper, ink_threshold)) // 2
+        leaves = door_leaves(faint, walls, m_per_px, leaf_m=leaf_m)
+        del faint
     if leaves is not None:
         # the leaf out, and the stroke test again: slivers of it beside the cut are thin
         walls[leaves] = 0
