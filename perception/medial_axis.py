@@ -303,7 +303,34 @@ def medial_graph(mask: np.ndarray, order: np.ndarray, clearance_px: np.ndarray, 
     is cut there), build the graph and prune spurs: a branch between a dead end and a
     junction shorter than ``spur_factor`` x the junction's clearance (``clearance_px`` at
     the junction, pixels) is removed. Repeated ``rounds`` times, since pruning can leave
-    new short spurs."""
+    new short spurs.
+
+    The work is done on the mask's bounding box (one pixel wider, cut at even rows and
+    columns so the thinning's subfields are the same): the result is that of the whole
+    image, shifted back."""
+    full_shape = mask.shape
+    rows = np.flatnonzero(mask.any(axis=1))
+    r0 = c0 = 0
+    if rows.size:
+        r0, r1 = max(0, int(rows[0]) - 1) & ~1, min(full_shape[0], int(rows[-1]) + 2)
+        cols = np.flatnonzero(mask[r0:r1].any(axis=0))
+        c0, c1 = max(0, int(cols[0]) - 1) & ~1, min(full_shape[1], int(cols[-1]) + 2)
+        if (r1 - r0) * (c1 - c0) < 0.9 * mask.size:
+            mask, order, clearance_px = mask[r0:r1, c0:c1], order[r0:r1, c0:c1], clearance_px[r0:r1, c0:c1]
+            keep = keep[r0:r1, c0:c1] if keep is not None else None
+        else:
+            r0 = c0 = 0
+    g = _medial_graph(mask, order, clearance_px, keep, spur_factor, rounds)
+    if mask.shape == full_shape:
+        return g
+    skel = np.zeros(full_shape, bool)
+    skel[r0:r0 + mask.shape[0], c0:c0 + mask.shape[1]] = g.mask
+    shift = np.array([c0, r0])
+    return SkeletonGraph(g.node_px + shift, g.node_degree,
+                         [(u, v, px + shift) for u, v, px in g.branches], skel)
+
+
+def _medial_graph(mask, order, clearance_px, keep, spur_factor, rounds) -> SkeletonGraph:
     skel = thin(mask, order)
     if keep is not None:
         skel &= keep

@@ -8,7 +8,9 @@ component containing the entrance (the first entrance on walkable space), else t
 ``free_main`` is the free space connected to it (the rooms and doorways a person could
 reach, used for segmentation and the labels image).
 
-Arrays are (rows, cols), points ``(col, row)``.
+Arrays are (rows, cols), points ``(col, row)``. Every step works on the bounding box of the
+free space (plus a ring of wall pixels) and pastes the result into full-size arrays: a map is
+often mostly unknown margin, and the results are the same as on the whole image.
 """
 
 from __future__ import annotations
@@ -26,29 +28,60 @@ class Region:
     main walkable component; ``free_main`` bool, the free pixels of the free components that
     hold it (computed on first use); ``r_px`` the robot radius in pixels."""
 
-    def __init__(self, clearance_px: np.ndarray, walkable: np.ndarray, free: np.ndarray, r_px: float):
+    def __init__(self, clearance_px: np.ndarray, walkable: np.ndarray, free: np.ndarray, r_px: float,
+                 box: tuple[int, int, int, int] | None = None):
         self.clearance_px = clearance_px
         self.walkable = walkable
         self.r_px = r_px
         self._free = free
+        self._box = box  # (r0, r1, c0, c1) holding every free pixel, or None: everywhere
         self._free_main: np.ndarray | None = None
 
     @property
     def free_main(self) -> np.ndarray:
         if self._free_main is None:
-            nf, flab = cv2.connectedComponents(self._free.astype(np.uint8), connectivity=8)
+            r0, r1, c0, c1 = self._box or (0, self._free.shape[0], 0, self._free.shape[1])
+            free = self._free[r0:r1, c0:c1]
+            nf, flab = cv2.connectedComponents(free.view(np.uint8) if free.dtype == bool
+                                               else free.astype(np.uint8), connectivity=8)
             keep = np.zeros(nf, bool)
-            keep[flab[self.walkable]] = True
+            keep[flab[self.walkable[r0:r1, c0:c1]]] = True
             keep[0] = False
-            self._free_main = keep[flab]
+            out = np.zeros(self._free.shape, bool)
+            out[r0:r1, c0:c1] = keep.view(np.uint8).take(flab).view(bool)
+            self._free_main = out
         return self._free_main
+
+
+def _box(mask: np.ndarray, ring: int) -> tuple[int, int, int, int] | None:
+    """``(r0, r1, c0, c1)``: the bounding box of ``mask``'s True pixels widened by ``ring``
+    (clipped to the image), None when the mask is empty."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if rows.size == 0:
+        return None
+    r0, r1 = int(rows[0]), int(rows[-1]) + 1
+    cols = np.flatnonzero(mask[r0:r1].any(axis=0))
+    c0, c1 = int(cols[0]), int(cols[-1]) + 1
+    h, w = mask.shape
+    return max(0, r0 - ring), min(h, r1 + ring), max(0, c0 - ring), min(w, c1 + ring)
 
 
 def clearance(free: np.ndarray) -> np.ndarray:
     """Euclidean distance transform (float32 pixels) of a bool free mask: OpenCV's 5x5
-    chamfer approximation (within 2 % of the exact distance, a fifth of its cost)."""
-    return cv2.distanceTransform(free.view(np.uint8) if free.dtype == bool else free.astype(np.uint8),
-                                 cv2.DIST_L2, cv2.DIST_MASK_5)
+    chamfer approximation (within 2 % of the exact distance, a fifth of its cost).
+
+    Computed on the free pixels' bounding box with a ring of two non-free pixels: every
+    chamfer step (at most two pixels) from outside into the box lands on that ring, so the
+    distances are those of the whole image."""
+    u8 = free.view(np.uint8) if free.dtype == bool else free.astype(np.uint8)
+    box = _box(u8 != 0, 2) if u8.size > 4096 else None
+    if box is None:
+        return cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_5)
+    r0, r1, c0, c1 = box
+    out = np.zeros(u8.shape, np.float32)
+    out[r0:r1, c0:c1] = cv2.distanceTransform(np.ascontiguousarray(u8[r0:r1, c0:c1]), cv2.DIST_L2,
+                                              cv2.DIST_MASK_5)
+    return out
 
 
 def walkable_region(free: np.ndarray, m_per_px: float, robot_radius_m: float, *,
@@ -59,9 +92,14 @@ def walkable_region(free: np.ndarray, m_per_px: float, robot_radius_m: float, *,
     robot radius plus a metre of) walkable space picks the component."""
     dist = clearance(free) if clearance_px is None else clearance_px
     r_px = robot_radius_m / m_per_px
-    ok = ((dist > r_px + 0.5) & free).astype(np.uint8)
+    box = _box(free, 1)
+    if box is None:
+        empty = np.zeros(free.shape, bool)
+        return Region(dist, empty, empty, r_px)
+    # the walkable region lies inside the free space's box: label that window only
+    r0, r1, c0, c1 = box
+    ok = ((dist[r0:r1, c0:c1] > r_px + 0.5) & free[r0:r1, c0:c1]).view(np.uint8)
     n, lab, stats, _ = cv2.connectedComponentsWithStats(ok, connectivity=8)
-    h, w = free.shape
     if n <= 1:
         empty = np.zeros(free.shape, bool)
         return Region(dist, empty, empty, r_px)
@@ -69,18 +107,20 @@ def walkable_region(free: np.ndarray, m_per_px: float, robot_radius_m: float, *,
     reach = int(round(r_px + 1.0 / m_per_px)) + 1
     for c, r in entrances_px:
         ci, ri = int(round(c)), int(round(r))
-        r0, r1 = max(0, ri - reach), min(h, ri + reach + 1)
-        c0, c1 = max(0, ci - reach), min(w, ci + reach + 1)
-        if r0 >= r1 or c0 >= c1:
+        # the search window in image pixels, then in the labelled box's
+        y0, y1 = max(r0, ri - reach), min(r1, ri + reach + 1)
+        x0, x1 = max(c0, ci - reach), min(c1, ci + reach + 1)
+        if y0 >= y1 or x0 >= x1:
             continue
-        win = lab[r0:r1, c0:c1]
+        win = lab[y0 - r0:y1 - r0, x0 - c0:x1 - c0]
         if not win.any():
             continue
         rr, cc = np.nonzero(win)
-        k = np.argmin((rr + r0 - r) ** 2 + (cc + c0 - c) ** 2)
+        k = np.argmin((rr + y0 - r) ** 2 + (cc + x0 - c) ** 2)
         pick = int(win[rr[k], cc[k]])
         break
     if pick == 0:
         pick = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    walkable = lab == pick
-    return Region(dist, walkable, free, r_px)
+    walkable = np.zeros(free.shape, bool)
+    walkable[r0:r1, c0:c1] = lab == pick
+    return Region(dist, walkable, free, r_px, box)
