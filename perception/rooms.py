@@ -163,8 +163,7 @@ def segment_spaces(
                                     work_m_per_px=work_m_per_px))
 
     # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
-    space = _without_specks(free, speck_m / m_per_px)
-    space_dist = _edt(space)
+    space, space_dist = _prepared(free, speck_m / m_per_px)
     # both paths return raw labels, a look-up to the spaces and the spaces' areas, so the
     # whole image is relabelled once
     if doors is not None:
@@ -230,6 +229,30 @@ def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmenta
 # helpers shared by both paths
 
 
+# the last free mask's cleaned copy and distance transform: detecting doorways and then
+# cutting snapped ones segments the same mask twice (perception.pipeline.spaces)
+_PREPARED: list = []
+_PREPARED_MAX_PX = 16_000_000
+
+
+def _prepared(free: np.ndarray, speck_px: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(space, distance)``: ``free`` without wall specks (:func:`_without_specks`) and its
+    :func:`_edt`, reused when the same mask (equal content) comes again."""
+    for key, copy, space, dist in _PREPARED:
+        if key == (free.shape, speck_px) and np.array_equal(copy, free):
+            return space, dist
+    space = _without_specks(free, speck_px)
+    dist = _edt(space)
+    _PREPARED.clear()
+    if free.size <= _PREPARED_MAX_PX:
+        # callers write into neither (labels are new arrays); kept read-only to be sure
+        space = space if space is not free else free.copy()
+        space.flags.writeable = False
+        dist.flags.writeable = False
+        _PREPARED.append(((free.shape, speck_px), free.copy(), space, dist))
+    return space, dist
+
+
 def _without_specks(free: np.ndarray, speck_px: float) -> np.ndarray:
     """``free`` with wall blobs smaller than ``speck_px`` on both sides made free."""
     if speck_px < 1.0:
@@ -266,11 +289,24 @@ def _drop_isolated(raw: np.ndarray, lut: np.ndarray, area: np.ndarray, doorways:
     lut2[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
     doorways = [Doorway(d.centre_px, d.width_px, d.ends_px,
                         (int(lut2[d.spaces[0]]), int(lut2[d.spaces[1]]))) for d in doorways]
-    labels = lut2[lut].take(raw)
+    comp = lut2[lut]
+    labels = comp.take(raw)
     new_area = np.zeros(int(keep.sum()) + 1, np.int64)
     new_area[lut2[keep]] = area[keep]
-    if not keep[1:].all():
-        labels = _fill_from_neighbours(labels, free, max_dist_px=attach_px, area=new_area)
+    dropped = ~keep
+    dropped[0] = False
+    if dropped.any():
+        boxes = None
+        if int(dropped.sum()) <= 64:
+            # windows around the few dropped specks (their pixels found by one look-up)
+            rr, cc = np.nonzero(dropped[lut].view(np.uint8).take(raw))
+            which = lut[raw[rr, cc]]
+            boxes = []
+            for k in np.unique(which).tolist():
+                sel = which == k
+                boxes.append((rr[sel].min(), rr[sel].max() + 1, cc[sel].min(), cc[sel].max() + 1))
+        labels = _fill_from_neighbours(labels, free, max_dist_px=attach_px, area=new_area,
+                                       boxes=boxes)
     return labels, new_area, doorways
 
 
@@ -293,14 +329,25 @@ def _edt(free: np.ndarray) -> np.ndarray:
 
 
 def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
-                          max_dist_px: float = np.inf, area: np.ndarray | None = None) -> np.ndarray:
+                          max_dist_px: float = np.inf, area: np.ndarray | None = None,
+                          boxes=None) -> np.ndarray:
     """Give free pixels still labelled 0 the label of the nearest labelled pixel within
     ``max_dist_px`` (in place); ``area`` (pixels per label), when given, is updated.
+    ``boxes``: optional ``(r0, r1, c0, c1)`` windows known to hold every unlabelled pixel
+    (the cut lines), so only small windows around them are transformed.
 
     Only cut lines and closed slits are unlabelled, so the nearest labelled pixel is next
     to them on their own side of the wall.
     """
     hole = free & (labels == 0)
+    if boxes is not None:
+        if np.isfinite(max_dist_px):
+            # the reach bounds every path that counts: windows that wide are exact
+            if _fill_in_boxes(labels, hole, boxes, area, margin=int(math.ceil(max_dist_px)) + 2,
+                              max_dist_px=max_dist_px):
+                return labels
+        elif _fill_in_boxes(labels, hole, boxes, area):
+            return labels
     hr = np.flatnonzero(hole.any(axis=1))
     if hr.size == 0:
         return labels
@@ -332,6 +379,59 @@ def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
         area += np.bincount(got, minlength=area.size)[:area.size]
         area[0] -= got.size
     return labels
+
+
+def _fill_in_boxes(labels: np.ndarray, hole: np.ndarray, boxes, area, margin: int = 8,
+                   max_dist_px: float | None = None) -> bool:
+    """:func:`_fill_from_neighbours` for holes inside ``boxes``, each window widened by
+    ``margin``: a hole pixel whose nearest labelled pixel lies within the margin gets the
+    same one as from the whole image (a shorter path stays inside the window). With
+    ``max_dist_px`` (< margin) pixels farther than that stay 0, as they would. Returns
+    False, changing nothing, when some hole pixel is not settled that way."""
+    rows, cols = labels.shape
+    total = int(np.count_nonzero(hole))
+    if total == 0:
+        return True
+    flat_l = labels.ravel()
+    got_idx, got_lab, seen = [], [], []
+    for r0, r1, c0, c1 in boxes:
+        r0, r1 = max(0, int(r0) - margin), min(rows, int(r1) + margin)
+        c0, c1 = max(0, int(c0) - margin), min(cols, int(c1) + margin)
+        if r0 >= r1 or c0 >= c1:
+            continue
+        win = labels[r0:r1, c0:c1]
+        h = hole[r0:r1, c0:c1]
+        if not h.any():
+            continue
+        known = win > 0
+        if not known.any():
+            if max_dist_px is None:
+                return False
+            continue
+        dist, idx = cv2.distanceTransformWithLabels((~known).view(np.uint8), cv2.DIST_L2, 3,
+                                                    labelType=cv2.DIST_LABEL_PIXEL)
+        ok = h & (dist <= (margin if max_dist_px is None else max_dist_px))
+        rr, cc = np.nonzero(h)
+        seen.append((rr + r0) * cols + (cc + c0))
+        rr, cc = np.nonzero(ok)
+        got_idx.append((rr + r0) * cols + (cc + c0))
+        got_lab.append(np.concatenate([[0], win[known]])[idx[ok]])
+    # every hole pixel must lie in some window; without a reach, every one must be settled
+    if not seen or np.unique(np.concatenate(seen)).size != total:
+        return False
+    if not got_idx:
+        return True
+    at = np.concatenate(got_idx)
+    lab = np.concatenate(got_lab)
+    at, first = np.unique(at, return_index=True)
+    if max_dist_px is None and at.size != total:
+        return False
+    lab = lab[first].astype(np.int32)
+    flat_l[at] = lab
+    if area is not None:
+        area += np.bincount(lab, minlength=area.size)[:area.size]
+        area[0] -= lab.size
+    return True
 
 
 class _Rays:
@@ -472,11 +572,20 @@ def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict],
     offs = np.stack([gc[near], gr[near]], 1)
     offs = offs[np.argsort(np.hypot(offs[:, 0], offs[:, 1]), kind="stable")]
     widths = [float(d.get("width_m") or 1.0) / m_per_px for d in doors]
-    rays = _Rays(free, max([max(1.5 * w, 6.0) for w in widths], default=6.0))
-    for d, w_px in zip(doors, widths):
+    reaches = np.array([max(1.5 * w, 6.0) for w in widths])
+    rays = _Rays(free, float(reaches.max()) if reaches.size else 6.0)
+    # the chord through every centre at once, rays as long as the longest; a wall beyond a
+    # door's own reach (sample t >= reach + 1) counts as none
+    centres = np.array([[float(v) for v in d["centre_px"]] for d in doors], np.float64).reshape(-1, 2)
+    if len(doors):
+        f_all, b_all, ang_all = rays.runs(centres, float(reaches.max()), 72)
+        lim = (reaches + 1.0)[:, None]
+        f_all = np.where(f_all < lim, f_all, np.inf)
+        b_all = np.where(b_all < lim, b_all, np.inf)
+    for i, (d, w_px) in enumerate(zip(doors, widths)):
         c, r = (float(v) for v in d["centre_px"])
-        reach = max(1.5 * w_px, 6.0)
-        ch = _narrowest_chord(free, [(c, r)], reach_px=reach, rays=rays)
+        reach = float(reaches[i])
+        ch = _best_chord(centres[i:i + 1], f_all[i:i + 1], b_all[i:i + 1], ang_all)
         if ch is None or not 0.5 * w_px <= ch[2] <= 1.5 * w_px:
             # off the opening: the chord nearby whose width is closest to the door's (all
             # nearby points' rays at once, then judged nearest first)
@@ -497,7 +606,9 @@ def _cut_given_doors(free: np.ndarray, m_per_px: float, doors: Sequence[dict],
     _, labels, st, _ = cv2.connectedComponentsWithStats(cut.view(np.uint8), connectivity=4,
                                                         ltype=cv2.CV_32S)
     area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
-    labels = _fill_from_neighbours(labels, free, area=area)
+    boxes = [(min(a[1], b[1]) - 1, max(a[1], b[1]) + 2, min(a[0], b[0]) - 1, max(a[0], b[0]) + 2)
+             for a, b, _ in (ch for ch in chords if ch is not None)]
+    labels = _fill_from_neighbours(labels, free, area=area, boxes=boxes)
     # renumber the labels in use 1..n (in order, so a side's most common label stays so)
     used = area > 0
     used[0] = False
@@ -825,7 +936,8 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None):
     if n == 0:
         return {}
     area = area.astype(np.float64)
-    sum_d = np.bincount(lab, weights=dist.ravel(), minlength=n + 1)
+    # float64 weights given: bincount's own conversion of float32 is twice as slow
+    sum_d = np.bincount(lab, weights=dist.ravel().astype(np.float64), minlength=n + 1)
     n_doors = np.zeros(n + 1, np.int64)
     for d in doorways:
         for s_ in set(d.spaces):
