@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from kbs.errors import UserError
+from kbs.names import normalize
 from kbs.store import Place, PlanInfo, Store
 
 # ----------------------------------------------------------------------------- questions
@@ -176,6 +177,11 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place") -
                         f"{_quote_list(names)}?")
     # A name or alias beats an id ("D1" the room over D1 the door); ranked so already.
     top = [p for p in hits if p.match == best]
+    # A start place named after the room it stands in or at the door of (an Open-RMF
+    # named vertex, see docs/plan-formats.md) shares the room's name: the name means the room.
+    rooms = [p for p in top if p.kind == "room"]
+    if len(rooms) == 1 and all(p.kind in ("room", "entrance") for p in top):
+        top = [p for p in top if p.kind == "room" or p.node == rooms[0].node]
     # Several names for one node (a room and its centre node) are one place.
     by_node = {p.node or f"{p.kind}:{p.key}" for p in top}
     if len(by_node) > 1:
@@ -262,8 +268,12 @@ def resolve_place(store: Store, info: PlanInfo, text: str, role: str = "place",
 
 def default_origin(store: Store, info: PlanInfo, target: Place) -> Place:
     """Where a route starts when the question does not say: the plan's entrance; with
-    several, the one nearest to ``target`` by the stored all-pairs distances."""
+    several, the one nearest to ``target`` by the stored all-pairs distances, leaving out
+    a start place named like the target (the named vertex at its door)."""
     ents = [e for e in store.entrances(info) if e.node]
+    # a start place named like the target is its doorstep, not where a route starts
+    own = normalize(target.name)
+    ents = [e for e in ents if normalize(e.name) != own] or ents
     if not ents:
         raise UserError(f"plan {info.name} has no entrance to start from; say where from, "
                         f"e.g. \"how do I reach {target.name} from ROOM\"")

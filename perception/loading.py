@@ -431,7 +431,9 @@ def parse_annotations(doc: dict | None, source: str | None = None) -> Annotation
             aliases = (aliases,)
         if not isinstance(aliases, (list, tuple)):
             raise PlanError(src, f"rooms[{i}].aliases must be a list of names", "fix rooms")
-        ann.rooms.append(RoomNote(str(r.get("name") or f"room {i + 1}"), lab,
+        # a room without a name stays unnamed ("") here: perception names it after a named
+        # place in it or at its door, else "unnamed room A", ... (perception.pipeline)
+        ann.rooms.append(RoomNote(str(r.get("name") or ""), lab,
                                   tuple(str(a) for a in aliases), poly))
     for i, d in enumerate(doc.get("doors") or []):
         if not isinstance(d, dict) or "centre_px" not in d and "center_px" not in d:

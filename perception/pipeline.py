@@ -33,7 +33,7 @@ from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, load_a
 from perception.model import Entrance, PlanModel, Scale, Space
 
 __all__ = ["perceive", "perceive_array", "free_space", "main_region", "spaces", "centre_lines",
-           "graph", "DEFAULT_ROBOT_RADIUS_M"]
+           "graph", "unnamed_name", "place_rooms", "DEFAULT_ROBOT_RADIUS_M"]
 
 DEFAULT_ROBOT_RADIUS_M = 0.25
 #: Nav2's usual thresholds, used for an occupancy-style raster given without a map YAML.
@@ -165,7 +165,7 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
     doorways are detected and named after them. Pixel ``(col, row)``, widths in metres."""
     from perception.rooms import segment_spaces
 
-    seeds = [(r.name, r.label_px) for r in ann.rooms] or None
+    seeds = [(r.name or None, r.label_px) for r in ann.rooms] or None
     doors = None
     if ann.doors and ann.doors_complete:
         doors = [{"centre_px": d.centre_px, "width_m": d.width_m or 0.9} for d in ann.doors]
@@ -236,15 +236,24 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         ri, ci = int(round(r.label_px[1])), int(round(r.label_px[0]))
         if 0 <= ri < labels.shape[0] and 0 <= ci < labels.shape[1] and labels[ri, ci]:
             ann_room.setdefault(int(labels[ri, ci]), r)
+    # names: printed/annotated ones, else a named place inside the room or at its door,
+    # else a fallback that cannot be mistaken for a printed number (unnamed_name)
+    given = {k: (seg.names.get(k) if getattr(seg, "names", None) else None)
+             or (ann_room[k].name if k in ann_room and ann_room[k].name else None) for k in labs}
+    place_of = place_rooms(labels, {k: ("corridor" if k in corridor_labels else "room") for k in labs},
+                           [(e.name, e.px) for e in ann.entrances], seg.doorways, s)
+    for k, nm in place_of.items():
+        if not given.get(k):
+            given[k] = nm
     rooms_in, spaces_out = [], {}
-    nroom = 0
+    n_unnamed = {"room": 0, "corridor": 0}
     for k in labs:
         kind = "corridor" if k in corridor_labels else "room"
         note = ann_room.get(k)
-        if kind == "room":
-            nroom += 1
-        nm = (seg.names.get(k) if getattr(seg, "names", None) else None) or (note.name if note else None)
-        nm = nm or (f"room {nroom}" if kind == "room" else f"corridor {k}")
+        nm = given.get(k)
+        if not nm:
+            n_unnamed[kind] += 1
+            nm = unnamed_name(kind, n_unnamed[kind])
         lp = note.label_px if note is not None else pole_of[k]
         spaces_out[k] = dict(kind=kind, name=nm, label_px=lp, aliases=note.aliases if note else (),
                              polygon=_polygon(labels, k, objs[k - 1] if k - 1 < len(objs) else None))
@@ -279,6 +288,54 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
                      robot_radius_m=robot_radius_m, nodes=top.nodes, edges=top.edges,
                      doors=top.doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
                      junctions=top.junctions, entrances=entrances, labels=labels)
+
+
+def unnamed_name(kind: str, i: int) -> str:
+    """Fallback name of the ``i``-th (from 1, in perception order) room or corridor that
+    nobody named: ``unnamed room A``, ``unnamed room B``, ... ``unnamed room Z``,
+    ``unnamed room AA``, ...; ``corridor A``, ... Letters, not numbers: a person asking for
+    "room 12" of a plan whose printed labels say "#L2-12" must never be given some other
+    room numbered 12 by the order perception happened to find it in."""
+    letters = ""
+    while i > 0:
+        i, r = divmod(i - 1, 26)
+        letters = chr(ord("A") + r) + letters
+    return f"unnamed room {letters}" if kind == "room" else f"corridor {letters}"
+
+
+def place_rooms(labels: np.ndarray, kinds: dict[int, str], places, doorways, m_per_px: float,
+                *, door_reach_m: float = 1.5, clearly: float = 0.6) -> dict[int, str]:
+    """Rooms named by named places (``[(name, (col, row))]``, e.g. Open-RMF named vertices
+    or annotated entrances): ``{label: name}``.
+
+    A place inside a room names that room. A place in a corridor names the room behind a
+    door whose centre is within ``door_reach_m`` of it, when that door is the only one so
+    near or clearly the nearest (the next is at least 1 / ``clearly`` times as far): a
+    named vertex in front of a door stands for the room behind it. A room claimed by two
+    places keeps the first. ``doorways``: objects with ``centre_px`` and ``spaces``
+    (labels)."""
+    out: dict[int, str] = {}
+    rows, cols = labels.shape
+    reach = door_reach_m / m_per_px
+    for name, (c, r) in places:
+        if not name:
+            continue
+        ci, ri = int(round(c)), int(round(r))
+        lab = int(labels[ri, ci]) if 0 <= ri < rows and 0 <= ci < cols else 0
+        room = None
+        if lab and kinds.get(lab) == "room":
+            room = lab
+        elif lab:
+            near = sorted((math.hypot(d.centre_px[0] - c, d.centre_px[1] - r), d) for d in doorways
+                          if lab in d.spaces)
+            near = [(dist, d) for dist, d in near if dist <= 2 * reach]
+            if near and near[0][0] <= reach and (len(near) == 1 or near[0][0] <= clearly * near[1][0]
+                                                 or near[1][0] > reach):
+                side = [x for x in near[0][1].spaces if x != lab and kinds.get(x) == "room"]
+                room = side[0] if len(side) == 1 else None
+        if room is not None and room not in out:
+            out[room] = name
+    return out
 
 
 def _poles(labels: np.ndarray, clear: np.ndarray, n: int) -> dict[int, tuple[float, float]]:
