@@ -3,7 +3,11 @@
 Run:  python -m bench perception [--data DIR] [--repeat N] [--big SIZE | --no-big]
 
 For every ipa map, in one process, both pipelines run on the same grey image; each figure is
-the best of ``--repeat`` runs (after one warm-up run, which also compiles skan's numba code):
+the best of ``--repeat`` runs (after one warm-up run, which also compiles skan's numba code).
+The repetitions are interleaved (peer, cogmap (a), cogmap (b), peer, ...) so a burst of load
+on the shared machine hits both sides alike, and cogmap's cache of the last segmented mask
+(perception.rooms.clear_cache) is emptied before every timed run, so no run reuses work of
+an earlier one:
 
 (a) the stages the peer also does: free space, skeleton (cogmap: walkable region + medial
     axis), skeleton graph, 3 shortest paths between the graph nodes nearest to the same two
@@ -80,6 +84,9 @@ def cogmap_peer_stages(gray: np.ndarray, m: float) -> dict:
     from bench.peer import endpoints
     from perception.pipeline import centre_lines, free_space, main_region
 
+    from perception.rooms import clear_cache
+
+    clear_cache()
     t = {}
     t0 = time.perf_counter()
     free, passable, _ = free_space(gray, m, style="occupancy")
@@ -100,8 +107,10 @@ def cogmap_peer_stages(gray: np.ndarray, m: float) -> dict:
     from perception.loading import parse_annotations
     from perception.pipeline import spaces
 
+    free_main = region.free_main
+    clear_cache()
     t0 = time.perf_counter()
-    spaces(region.free_main, m, parse_annotations(None, None))
+    spaces(free_main, m, parse_annotations(None, None))
     rooms_s = time.perf_counter() - t0
     return {"times": t, "n_nodes": int(len(node_px)), "path_lengths_px": lengths, "rooms_s": rooms_s}
 
@@ -110,7 +119,9 @@ def cogmap_whole(gray: np.ndarray, m: float) -> dict:
     """perceive_array (every stage, rooms and doors included) + 3 shortest paths on its graph."""
     from bench.peer import endpoints
     from perception.pipeline import perceive_array
+    from perception.rooms import clear_cache
 
+    clear_cache()
     t0 = time.perf_counter()
     model = perceive_array(gray, m, None, style="occupancy")
     ids = list(model.nodes)
@@ -155,7 +166,7 @@ def run(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(prog="python -m bench perception", description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--big", type=int, default=16000, help="side of the generated plan (px)")
     ap.add_argument("--no-big", action="store_true", help="skip the generated big plan")
     ap.add_argument("--only", help="comma-separated map names")
@@ -177,11 +188,15 @@ def run(argv: list[str] | None = None) -> int:
     ra, rb = [], []
     for path in maps:
         gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-        peer = min((run_peer(gray) for _ in range(args.repeat)), key=lambda r: sum(r["times"].values()))
-        cogs = [cogmap_peer_stages(gray, M_PER_PX) for _ in range(args.repeat)]
+        peers, cogs, wholes = [], [], []
+        for _ in range(args.repeat):  # interleaved, best of each
+            peers.append(run_peer(gray))
+            cogs.append(cogmap_peer_stages(gray, M_PER_PX))
+            wholes.append(cogmap_whole(gray, M_PER_PX))
+        peer = min(peers, key=lambda r: sum(r["times"].values()))
         cog = min(cogs, key=lambda r: sum(r["times"].values()))
         cog["rooms_s"] = min(r["rooms_s"] for r in cogs)
-        whole = min((cogmap_whole(gray, M_PER_PX) for _ in range(args.repeat)), key=lambda r: r["time"])
+        whole = min(wholes, key=lambda r: r["time"])
         tp, ta, tb = sum(peer["times"].values()), sum(cog["times"].values()), whole["time"]
         ra.append(ta / tp)
         rb.append(tb / tp)

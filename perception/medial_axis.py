@@ -136,12 +136,16 @@ def thin(mask: np.ndarray, order: np.ndarray, *, ridge_tol: float = 0.5) -> np.n
             k = lay * 4 + s
             new = flat[bounds[k]:bounds[k + 1]] if k < nkeys else flat[:0]
             cand.append(np.concatenate([carry[s], new]) if carry[s].size else new)
+        # a subfield needs a look only when its codes may have changed since its last one:
+        # deleting pixels of one subfield changes the codes of the other three only
+        dirty = [True] * 4
         for _ in range(64):
             changed = 0
             for s in range(4):
                 c = cand[s]
-                if c.size == 0:
+                if c.size == 0 or not dirty[s]:
                     continue
+                dirty[s] = False
                 dl = lut[ridge[c].view(np.uint8), code[c]]
                 d = c[dl]
                 if d.size:
@@ -149,6 +153,8 @@ def thin(mask: np.ndarray, order: np.ndarray, *, ridge_tol: float = 0.5) -> np.n
                     for i in range(8):
                         code[d + offs[i]] &= clear_bit[i]
                     cand[s] = c[~dl]
+                    dirty = [True] * 4
+                    dirty[s] = False
             if not changed:
                 break
         carry = cand

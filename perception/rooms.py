@@ -40,7 +40,7 @@ import numpy as np
 
 Point = tuple[float, float]
 
-__all__ = ["Doorway", "Segmentation", "segment_spaces"]
+__all__ = ["Doorway", "Segmentation", "segment_spaces", "clear_cache"]
 
 
 @dataclass(frozen=True)
@@ -233,6 +233,11 @@ def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmenta
 # cutting snapped ones segments the same mask twice (perception.pipeline.spaces)
 _PREPARED: list = []
 _PREPARED_MAX_PX = 16_000_000
+
+
+def clear_cache() -> None:
+    """Forget the cached cleaned mask (benchmarks time every run from scratch)."""
+    _PREPARED.clear()
 
 
 def _prepared(free: np.ndarray, speck_px: float) -> tuple[np.ndarray, np.ndarray]:
