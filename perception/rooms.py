@@ -446,7 +446,7 @@ class _Rays:
     def __init__(self, free: np.ndarray, reach_px: float):
         self.rows, self.cols = free.shape
         self.pad = int(math.ceil(reach_px)) + 2
-        self.free = np.pad(free, self.pad).ravel()
+        self.wall = np.pad(~free, self.pad, constant_values=True).ravel()
         self.width = self.cols + 2 * self.pad
 
     def runs(self, pts: np.ndarray, reach_px: float, n_angles: int):
@@ -461,17 +461,29 @@ class _Rays:
         c0, r0 = pts[:, 0][:, None, None], pts[:, 1][:, None, None]
         ci, ri = np.rint(pts[:, 0]).astype(np.int64), np.rint(pts[:, 1]).astype(np.int64)
         ok = (ri >= 0) & (ri < self.rows) & (ci >= 0) & (ci < self.cols)
-        ok[ok] = self.free[(ri[ok] + self.pad) * self.width + ci[ok] + self.pad]
+        ok[ok] = ~self.wall[(ri[ok] + self.pad) * self.width + ci[ok] + self.pad]
+        # every sample stays inside the padding when the points are inside the image and
+        # the rays no longer than it; else samples are clipped to it (still wall)
+        spare = self.pad - (t[-1] if t.size else 0.0) - 1.0
+        inside = bool(pts.size) and bool(
+            pts[:, 0].min() >= -spare and pts[:, 0].max() <= self.cols - 1 + spare
+            and pts[:, 1].min() >= -spare and pts[:, 1].max() <= self.rows - 1 + spare)
+        base = float(self.pad * self.width + self.pad)
         out = []
         for sign in (1.0, -1.0):
-            cc = np.rint(c0 + sign * dc * t).astype(np.int64)
-            rr = np.rint(r0 + sign * dr * t).astype(np.int64)
-            # a sample beyond the padding can only follow a wall sample inside it
-            np.clip(cc, -self.pad, self.cols + self.pad - 1, out=cc)
-            np.clip(rr, -self.pad, self.rows + self.pad - 1, out=rr)
-            wall = ~self.free[(rr + self.pad) * self.width + (cc + self.pad)]
-            hit = wall.any(axis=2)
-            out.append(np.where(hit, t[wall.argmax(axis=2)], np.inf))
+            fc = np.rint(c0 + sign * dc * t)
+            fr = np.rint(r0 + sign * dr * t)
+            if not inside:
+                np.clip(fc, -self.pad, self.cols + self.pad - 1, out=fc)
+                np.clip(fr, -self.pad, self.rows + self.pad - 1, out=fr)
+            # whole numbers in float64 are exact here: one conversion to an index
+            fr *= self.width
+            fr += fc
+            fr += base
+            wall = self.wall[fr.astype(np.int64)]
+            first = wall.argmax(axis=2)
+            hit = np.take_along_axis(wall, first[..., None], axis=2)[..., 0]
+            out.append(np.where(hit, t[first], np.inf))
         fwd, back = out
         back[~ok] = np.inf
         return fwd, back, ang
