@@ -176,8 +176,10 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
     # for one door: snap them to the wall gap, merge duplicates, and cut there
     from perception.wall_gaps import snap_doorways
 
+    area = np.bincount(seg.labels.ravel()) * (m_per_px * m_per_px)
     gaps = snap_doorways(free, m_per_px, seg.doorways,
-                         door_width_m=kw.get("door_width_m", (0.6, 2.0)))
+                         door_width_m=kw.get("door_width_m", (0.6, 2.0)),
+                         space_area_m2={k: float(a) for k, a in enumerate(area)})
     if len(gaps) == len(seg.doorways) and not any(g.moved for g in gaps):
         return seg
     cut = [{"centre_px": g.centre_px, "width_m": g.width_px * m_per_px} for g in gaps]

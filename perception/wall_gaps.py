@@ -46,13 +46,16 @@ class Gap:
 def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
                   door_width_m: tuple[float, float] = (0.6, 2.0), search_m: float = 0.5,
                   window_m: float = 0.05, merge_m: float = 0.35, shift_m: float = 0.35,
-                  wider: float = 1.5, n_angles: int = 36) -> list[Gap]:
+                  wider: float = 1.5, n_angles: int = 36,
+                  space_area_m2: dict | None = None, sliver_m2: float = 2.0) -> list[Gap]:
     """The wall gap of every doorway (objects with ``centre_px``, ``width_px``,
     ``ends_px``), duplicates merged (the first of a pair closer than ``merge_m`` is kept,
     the better snapped first). A doorway whose neighbourhood has no gap within
     ``door_width_m`` keeps its own chord. ``search_m``: how far across the centre moves;
     ``window_m``: half the offset window a gap's run must hold over; ``shift_m``: how far
-    along a chord its free start may lie from the detected centre."""
+    along a chord its free start may lie from the detected centre. Two close gaps are one
+    door when their doorways join the same spaces, or share only spaces smaller than
+    ``sliver_m2`` (``space_area_m2``: label -> m², the doorways' ``spaces`` labels)."""
     free = np.asarray(free, bool)
     rows, cols = free.shape
     s = float(m_per_px)
@@ -97,6 +100,14 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         # the run must hold over +-h offsets: a gap between jamb faces does
         pad = np.pad(run, ((0, 0), (h, h)), constant_values=np.inf)
         held = np.max(np.stack([pad[:, j:j + run.shape[1]] for j in range(2 * h + 1)]), axis=0)
+        # ... and with both ends in place: jamb faces run across the wall, while in the
+        # wedge between two walls meeting at an angle one end slides as the chord moves
+        lp = np.pad(sl, ((0, 0), (h, h)), mode="edge")
+        rp = np.pad(sr, ((0, 0), (h, h)), mode="edge")
+        slide = np.max(np.stack([np.maximum(np.abs(lp[:, j:j + run.shape[1]] - sl),
+                                            np.abs(rp[:, j:j + run.shape[1]] - sr))
+                                 for j in range(2 * h + 1)]), axis=0)
+        held[slide > max(1.5, h + 0.5)] = np.inf
         held[(held < lo) | (held > hi)] = np.inf
         # a chord that holds across the whole search range is a passage (a corridor's
         # width), not a gap in a wall
@@ -131,14 +142,35 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         moved = math.dist(mid, c) > 0.5
         out.append((best, Gap((float(mid[0]), float(mid[1])), width,
                               ((float(e0[0]), float(e0[1])), (float(e1[0]), float(e1[1]))), i, moved)))
-    # merge: the better snapped of two close gaps stays
+    # merge: of two close gaps the better snapped stays, when they are one door found
+    # twice (the same two spaces, or two cuts around a sliver between them); two doorways
+    # into different rooms that snapped onto one gap (side-by-side doors) are two doors:
+    # the later keeps its own chord
     order = sorted(range(len(out)), key=lambda j: out[j][0])
     kept: list[Gap] = []
     lim = merge_m / s
+
+    def one_door(a, b) -> bool:
+        sa_, sb_ = set(getattr(a, "spaces", ()) or ()), set(getattr(b, "spaces", ()) or ())
+        if not sa_ or not sb_ or sa_ == sb_:
+            return True
+        shared = sa_ & sb_
+        return bool(shared) and space_area_m2 is not None and \
+            all(space_area_m2.get(x, 0.0) < sliver_m2 for x in shared)
+
     for j in order:
         g = out[j][1]
-        if all(math.dist(g.centre_px, q.centre_px) > lim for q in kept):
+        clash = [q for q in kept if math.dist(g.centre_px, q.centre_px) <= lim]
+        if not clash:
             kept.append(g)
+            continue
+        if any(one_door(doorways[g.source], doorways[q.source]) for q in clash):
+            continue
+        d = doorways[g.source]
+        raw = Gap(tuple(map(float, d.centre_px)), float(d.width_px),
+                  tuple(tuple(map(float, e)) for e in d.ends_px), g.source, False)
+        if all(math.dist(raw.centre_px, q.centre_px) > lim for q in kept):
+            kept.append(raw)
     kept.sort(key=lambda g: g.source)
     return kept
 
