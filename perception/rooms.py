@@ -301,17 +301,22 @@ def _drop_isolated(raw: np.ndarray, lut: np.ndarray, area: np.ndarray, doorways:
     dropped = ~keep
     dropped[0] = False
     if dropped.any():
-        boxes = None
+        done = False
         if int(dropped.sum()) <= 64:
-            # windows around the few dropped specks (their pixels found by one look-up)
-            rr, cc = np.nonzero(dropped[lut].view(np.uint8).take(raw))
+            # every other free pixel is labelled: the holes are the dropped specks' pixels
+            # (found by one look-up), filled in windows around them
+            rr, cc = np.divmod(np.flatnonzero(dropped[lut].view(np.uint8).take(raw)), raw.shape[1])
             which = lut[raw[rr, cc]]
             boxes = []
             for k in np.unique(which).tolist():
                 sel = which == k
                 boxes.append((rr[sel].min(), rr[sel].max() + 1, cc[sel].min(), cc[sel].max() + 1))
-        labels = _fill_from_neighbours(labels, free, max_dist_px=attach_px, area=new_area,
-                                       boxes=boxes)
+            hole = np.zeros(labels.shape, bool)
+            hole[rr, cc] = free[rr, cc]
+            done = _fill_in_boxes(labels, hole, boxes, new_area, margin=int(math.ceil(attach_px)) + 2,
+                                  max_dist_px=attach_px, total=int(np.count_nonzero(hole[rr, cc])))
+        if not done:
+            labels = _fill_from_neighbours(labels, free, max_dist_px=attach_px, area=new_area)
     return labels, new_area, doorways
 
 
@@ -387,14 +392,15 @@ def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
 
 
 def _fill_in_boxes(labels: np.ndarray, hole: np.ndarray, boxes, area, margin: int = 8,
-                   max_dist_px: float | None = None) -> bool:
+                   max_dist_px: float | None = None, total: int | None = None) -> bool:
     """:func:`_fill_from_neighbours` for holes inside ``boxes``, each window widened by
     ``margin``: a hole pixel whose nearest labelled pixel lies within the margin gets the
     same one as from the whole image (a shorter path stays inside the window). With
     ``max_dist_px`` (< margin) pixels farther than that stay 0, as they would. Returns
-    False, changing nothing, when some hole pixel is not settled that way."""
+    False, changing nothing, when some hole pixel is not settled that way. ``total``: the
+    number of hole pixels, when known."""
     rows, cols = labels.shape
-    total = int(np.count_nonzero(hole))
+    total = int(np.count_nonzero(hole)) if total is None else total
     if total == 0:
         return True
     flat_l = labels.ravel()
