@@ -121,3 +121,16 @@ def test_snapping_moves_doorways_into_the_opening_and_merges_duplicates():
         worst[snap], extra[snap] = max(errs), more
     assert worst[False] > TOL_M and extra[False] > 0, (worst, extra)
     assert worst[True] <= TOL_M and extra[True] == 0, (worst, extra)
+
+
+@pytest.mark.parametrize("style", ["blueprint", "occupancy"])
+@pytest.mark.parametrize("layout,seed,rotation", [("oblique", 2, 39.0), ("office", 1, 28.0),
+                                                  ("loop", 3, 50.0), ("cross", 4, 61.0)])
+def test_detected_doors_on_other_seeds_and_angles(layout, seed, rotation, style):
+    # other door positions and hinges, other angles (oblique at 39 deg has a door in the
+    # wedge where two walls meet, which a snap without fixed chord ends got wrong)
+    p = generate(layout, style=style, seed=seed, rotation_deg=rotation, noise=0.5)
+    ann = {k: v for k, v in p.annotations.items() if k != "doors"}
+    m = perceive_array(p.image, p.truth["m_per_px"], ann)
+    _check_found(p, m)
+    _check_no_duplicates(p, m)
