@@ -101,12 +101,17 @@ def _corridor_neighbours(model: PlanModel, node: str) -> list:
 
 
 def walk_start(model: PlanModel, nodes: list[str]) -> int:
-    """Index where corridor walking begins: the origin room's door node when the route
-    leaves a room through a doorway edge, else the origin itself."""
-    if len(nodes) >= 2 and model.nodes[nodes[0]].kind == "room":
-        first = _edge_between(model, nodes[0], nodes[1])
-        if first is not None and first.kind in ("doorway", "room") and nodes[1] in doors_at(model):
-            return 1
+    """Index where corridor walking begins: the door node by which the route leaves the
+    origin's room, else the origin itself. The origin may be the room's centre or any place
+    inside the room (an entrance in a suite), joined to its door by room and doorway edges;
+    the origin room's own door is not one the walker passes."""
+    doors = doors_at(model)
+    for i in range(len(nodes) - 1):
+        e = _edge_between(model, nodes[i], nodes[i + 1])
+        if e is None or e.kind not in ("doorway", "room"):
+            break
+        if e.kind == "doorway" and nodes[i + 1] in doors:
+            return i + 1
     return 0
 
 

@@ -144,3 +144,24 @@ def test_starting_at_the_target_door_or_the_target():
     assert [s.text for s in at_door.steps] == ["You have arrived at d"]
     here = infer_route(m, "S", "S", load_rules())
     assert [s.direction for s in here.steps] == ["arrive"] and here.length_m == 0
+
+
+def test_a_start_place_inside_a_room_does_not_count_its_own_door():
+    # an entrance inside room a (a suite's start place, joined to a's centre by a room
+    # edge): the walker leaves through a's door, which is behind, not beside, the way
+    import dataclasses
+    import math
+
+    from kbs.engine import infer_route
+    from perception.model import Edge, Node
+
+    m = _hand_corridor()
+    room = m.nodes["R:a"]
+    q = (room.px[0] - 30, room.px[1] - 20)
+    m.nodes["Q"] = Node("Q", "entrance", q, m.scale.to_m(q), 1.0, name="suite", space=room.space)
+    m.edges["Wq"] = Edge("Wq", "Q", "R:a", math.dist(q, room.px) * m.scale.m_per_px, 1.0,
+                         (q, room.px), kind="room")
+    td = infer_route(m, "Q", "R:d", load_rules()).target_door
+    assert (td.side, td.ordinal) == ("left", 2)        # b, d; not a, b, d
+    assert dataclasses.asdict(infer_route(m, "R:a", "R:d", load_rules()).target_door) == \
+        dataclasses.asdict(td)
