@@ -358,19 +358,21 @@ def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
                 return labels
         elif _fill_in_boxes(labels, hole, boxes, area):
             return labels
-    hr = np.flatnonzero(hole.any(axis=1))
-    if hr.size == 0:
-        return labels
     rows, cols = labels.shape
-    r0, r1 = int(hr[0]), int(hr[-1]) + 1
-    hc = np.flatnonzero(hole[r0:r1].any(axis=0))
-    c0, c1 = int(hc[0]), int(hc[-1]) + 1
     if np.isfinite(max_dist_px):
+        hr = np.flatnonzero(hole.any(axis=1))
+        if hr.size == 0:
+            return labels
+        r0, r1 = int(hr[0]), int(hr[-1]) + 1
+        hc = np.flatnonzero(hole[r0:r1].any(axis=0))
+        c0, c1 = int(hc[0]), int(hc[-1]) + 1
         # a distance within the reach comes from a path within it: a window around the
         # holes gives the same nearest pixel (the transform treats the border as far)
         e = int(math.ceil(max_dist_px)) + 2
         r0, r1, c0, c1 = max(0, r0 - e), min(rows, r1 + e), max(0, c0 - e), min(cols, c1 + e)
     else:
+        if not hole.any():
+            return labels
         r0, r1, c0, c1 = 0, rows, 0, cols
     win = labels[r0:r1, c0:c1]
     hole = hole[r0:r1, c0:c1]
@@ -815,9 +817,10 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         idx = np.flatnonzero(again)
         for lo in range(0, idx.size, 64):  # bounded memory: 64 rings of 7 points at a time
             part = idx[lo:lo + 64]
-            pts = ring[part].reshape(-1, 2)
-            f2, b2, _ = rays.runs(pts, reach, 24)
-            f2, b2 = f2.reshape(part.size, 7, -1), b2.reshape(part.size, 7, -1)
+            # the first point's rays are known already
+            f2, b2, _ = rays.runs(ring[part, 1:].reshape(-1, 2), reach, 24)
+            f2 = np.concatenate([fwd[part][:, None], f2.reshape(part.size, 6, -1)], axis=1)
+            b2 = np.concatenate([back[part][:, None], b2.reshape(part.size, 6, -1)], axis=1)
             for j, i in enumerate(part.tolist()):
                 redo[i] = _best_chord(ring[i], f2[j], b2[j], ang)
         for i in range(cs.size):
