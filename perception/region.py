@@ -75,7 +75,8 @@ def clearance(free: np.ndarray) -> np.ndarray:
     distances are those of the whole image."""
     u8 = free.view(np.uint8) if free.dtype == bool else free.astype(np.uint8)
     box = _box(u8 != 0, 2) if u8.size > 4096 else None
-    if box is None:
+    # the copy in and out costs more than it saves unless the box is much smaller
+    if box is None or (box[1] - box[0]) * (box[3] - box[2]) > 0.6 * u8.size:
         return cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_5)
     r0, r1, c0, c1 = box
     out = np.zeros(u8.shape, np.float32)
