@@ -110,9 +110,10 @@ def thin(mask: np.ndarray, order: np.ndarray, *, ridge_tol: float = 0.5) -> np.n
     opad = np.zeros((h + 2, wp), np.float32)
     opad[1:-1, 1:-1] = np.where(mask, order, 0)
     ridge = (opad >= cv2.dilate(opad, np.ones((3, 3), np.uint8)) - ridge_tol).ravel()
-    # LUT[ridge, code]: deletable
+    # LUT[ridge * 256 + code]: deletable
     end = deg[eff] == 1
-    lut = np.stack([simple, simple & ~end])
+    lut = np.concatenate([simple, simple & ~end])
+    rid = ridge.astype(np.uint16) << 8
 
     flat = np.flatnonzero(img)
     if flat.size == 0:
@@ -146,7 +147,7 @@ def thin(mask: np.ndarray, order: np.ndarray, *, ridge_tol: float = 0.5) -> np.n
                 if c.size == 0 or not dirty[s]:
                     continue
                 dirty[s] = False
-                dl = lut[ridge[c].view(np.uint8), code[c]]
+                dl = lut[rid[c] | code[c]]
                 d = c[dl]
                 if d.size:
                     changed += d.size
