@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 from scipy import ndimage as ndi
 from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components, depth_first_order
+from scipy.sparse.csgraph import depth_first_order
 
 __all__ = ["thin", "SkeletonGraph", "skeleton_graph", "medial_graph"]
 
@@ -187,6 +187,27 @@ class SkeletonGraph:
         return np.vstack([self.node_px[u][None], px.astype(float), self.node_px[v][None]])
 
 
+def _components(n: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Connected components of the graph on vertices 0..n-1 with edges ``a[i]-b[i]``: each
+    vertex labelled with the smallest vertex of its component (the order
+    scipy.sparse.csgraph.connected_components numbers them in), by hooking roots onto
+    smaller ones and pointer jumping: a few vector steps, no sparse matrix to build."""
+    lab = np.arange(n)
+    while a.size:
+        la, lb = lab[a], lab[b]
+        diff = la != lb
+        if not diff.any():
+            break
+        la, lb = la[diff], lb[diff]
+        np.minimum.at(lab, np.maximum(la, lb), np.minimum(la, lb))
+        while True:
+            nxt = lab[lab]
+            if np.array_equal(nxt, lab):
+                break
+            lab = nxt
+    return lab
+
+
 def skeleton_graph(skel: np.ndarray, forced: np.ndarray | None = None) -> SkeletonGraph:
     """Nodes and branches of a one-pixel skeleton (bool rows x cols), see
     :class:`SkeletonGraph`. ``forced`` (bool, same shape) marks pixels that must be nodes;
@@ -223,8 +244,7 @@ def skeleton_graph(skel: np.ndarray, forced: np.ndarray | None = None) -> Skelet
         node |= fpad.ravel()[flat]
     # node clusters: components over node-node links
     nn = node[la] & node[lb]
-    g = coo_matrix((np.ones(int(nn.sum()), np.int8), (la[nn], lb[nn])), shape=(n, n))
-    _, comp = connected_components(g, directed=False)
+    comp = _components(n, la[nn], lb[nn])
     node_idx = np.flatnonzero(node)
     cl_ids, cl_of = np.unique(comp[node_idx], return_inverse=True)
     ncl = cl_ids.size
@@ -237,8 +257,7 @@ def skeleton_graph(skel: np.ndarray, forced: np.ndarray | None = None) -> Skelet
     # branches: components over branch-branch links
     br = ~node
     bb = br[la] & br[lb]
-    g = coo_matrix((np.ones(int(bb.sum()), np.int8), (la[bb], lb[bb])), shape=(n, n))
-    _, bcomp = connected_components(g, directed=False)
+    bcomp = _components(n, la[bb], lb[bb])
     # branch pixel <-> node cluster attachments
     m1 = br[la] & node[lb]
     m2 = node[la] & br[lb]
