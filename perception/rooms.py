@@ -27,6 +27,9 @@ Method (``docs/rooms.md``):
   for a strip), or moderately long with three or more doorways.
 
 Only numpy, scipy and OpenCV; loops run over candidate doorways and regions, never pixels.
+The cleaned mask and its distance transform are kept for the last mask segmented (the
+pipeline segments one mask twice: detected doorways, then snapped cuts); :func:`clear_cache`
+drops them.
 """
 
 from __future__ import annotations
