@@ -231,8 +231,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     space_ids = {k: f"S{k}" for k in labs}
     clear = region.clearance_px
     area = np.bincount(labels.ravel(), minlength=(max(labs) + 1) if labs else 1)
-    pole_of = _poles(labels, clear, len(area))
     objs = ndi.find_objects(labels)
+    pole_of = _poles(labels, clear, len(area), objs)
     ann_room = {}
     for r in ann.rooms:
         ri, ci = int(round(r.label_px[1])), int(round(r.label_px[0]))
@@ -340,25 +340,38 @@ def place_rooms(labels: np.ndarray, kinds: dict[int, str], places, doorways, m_p
     return out
 
 
-def _poles(labels: np.ndarray, clear: np.ndarray, n: int) -> dict[int, tuple[float, float]]:
+def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None) -> dict[int, tuple[float, float]]:
     """Pole of inaccessibility of every label: its pixel ``(col, row)`` farthest from a
-    wall (first in raster order on ties), vectorised over all labels at once."""
+    wall (first in raster order on ties). ``boxes``: ``scipy.ndimage.find_objects(labels)``
+    if already computed (each label's maximum is then taken inside its box)."""
     # on every other row and column: a pole one pixel off costs nothing, a quarter of the
     # pixels does (a space too small to show on that grid falls back to the full one)
     full = labels
+    st = 1
     if min(labels.shape) >= 200:
-        labels, clear = labels[::2, ::2], clear[::2, ::2]
+        labels, clear, st = labels[::2, ::2], clear[::2, ::2], 2
     lab = np.ascontiguousarray(labels).ravel()
     fg = np.flatnonzero(lab)
     if fg.size == 0:
         return {}
     lf, cf = lab[fg], np.ascontiguousarray(clear).ravel()[fg]
     mx = np.full(n, -1.0, np.float32)
-    np.maximum.at(mx, lf, cf)
+    if boxes is not None and len(boxes) == n - 1:
+        # per label inside its bounding box (on the grid's rows and columns): the same
+        # maxima as an unbuffered maximum over all pixels, several times faster
+        for k, sl in enumerate(boxes, 1):
+            if sl is None:
+                continue
+            b = (slice(-(-sl[0].start // st), -(-sl[0].stop // st)),
+                 slice(-(-sl[1].start // st), -(-sl[1].stop // st)))
+            v = clear[b][labels[b] == k]
+            if v.size:
+                mx[k] = v.max()
+    else:
+        np.maximum.at(mx, lf, cf)
     top = fg[cf >= mx[lf]]
     ks, first = np.unique(lab[top], return_index=True)
     rows, cols = np.divmod(top[first], labels.shape[1])
-    st = 2 if labels is not full else 1
     out = {int(k): (float(c * st), float(r * st)) for k, r, c in zip(ks, rows, cols)}
     if st == 2 and len(out) < n - 1:
         for k in set(range(1, n)) - set(out):

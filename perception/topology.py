@@ -109,13 +109,21 @@ def simplify(pts: np.ndarray, tol: float) -> np.ndarray:
 
 
 def _cum(pts: np.ndarray) -> np.ndarray:
+    """Arc length (same units as ``pts``) at every vertex of polyline ``pts`` (k, 2)."""
     if len(pts) < 2:
         return np.zeros(1)
     d = pts[1:] - pts[:-1]
+    dx, dy = d[:, 0], d[:, 1]
     out = np.empty(len(pts))
     out[0] = 0.0
-    np.cumsum(np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]), out=out[1:])
+    # add.accumulate is what cumsum runs, without its Python wrappers (called ~1000 times
+    # per plan)
+    _accumulate(_sqrt(dx * dx + dy * dy), out=out[1:])
     return out
+
+
+_accumulate = np.add.accumulate
+_sqrt = np.sqrt
 
 
 def _segments(polys: list[np.ndarray]) -> dict:
@@ -211,13 +219,19 @@ def _sample(image: np.ndarray, pts: np.ndarray, step: float = 0.5) -> np.ndarray
         x, y = pts[:, 0], pts[:, 1]
     else:
         cum = _cum(pts)
-        s = _stations(float(cum[-1]), step)
-        x = np.interp(s, cum, pts[:, 0])
-        y = np.interp(s, cum, pts[:, 1])
+        total = float(cum[-1])
+        s = np.arange(0.0, total, step)
+        if s.size == 0 or s[-1] < total:  # the stations and the end (_stations)
+            s = np.concatenate((s, (total,)))
+        x = _interp(s, cum, pts[:, 0])
+        y = _interp(s, cum, pts[:, 1])
     # round half up and clamp, without numpy's clip wrapper (called thousands of times)
     r = np.minimum(np.maximum((y + 0.5).astype(np.intp), 0), h - 1)
     c = np.minimum(np.maximum((x + 0.5).astype(np.intp), 0), w - 1)
     return image[r, c]
+
+
+_interp = np.interp
 
 
 def _line_intersection(p0, d0, p1, d1) -> np.ndarray | None:
@@ -243,6 +257,8 @@ class _Builder:
         self.space_ids = space_ids
         self.nodes: dict[str, dict] = {}
         self.edges: dict[str, dict] = {}
+        #: clearance (px) sampled every pixel along each final edge (set by _finish)
+        self.edge_clear: dict[str, np.ndarray] = {}
         self._n = 0
         self._e = 0
 
@@ -871,6 +887,7 @@ def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor
     for eid, e in b.edges.items():
         pts = e["pts"]
         cl = _sample(b.clear, pts, 1.0)
+        b.edge_clear[eid] = cl  # the corridor runs' widths reuse it
         if e["cap_u"] or e["cap_v"]:
             # leave the end-wall caps out of the edge's clearance
             total = _cum(pts)[-1]
@@ -988,10 +1005,7 @@ def _corridor_runs(top: Topology, b: _Builder, corridor_labels, straight_deg) ->
         k += 1
         cid = f"C{k}"
         length = sum(top.edges[x].length_m for x in chain)
-        cls = []
-        for x in chain:
-            cls.append(_sample(b.clear, np.asarray(top.edges[x].polyline_px), 1.0))
-        allc = np.concatenate(cls)
+        allc = np.concatenate([b.edge_clear[x] for x in chain])
         width = 2.0 * max(0.0, (float(np.median(allc)) - 0.5) * b.s) if allc.size else 0.0
         lab = b.space_of_edge(np.vstack([np.asarray(top.edges[x].polyline_px) for x in chain]))
         top.corridors[cid] = Corridor(cid, tuple(chain), length, width, b.space_ids.get(lab))
