@@ -26,7 +26,7 @@ import numpy as np
 
 from perception.loading import FREE
 
-__all__ = ["detect_style", "occupancy_free", "blueprint_walls", "blueprint_free", "outside_mask",
+__all__ = ["detect_style", "occupancy_free", "free_cells", "blueprint_walls", "blueprint_free", "outside_mask",
            "door_leaves"]
 
 
@@ -43,6 +43,21 @@ def occupancy_free(cells: np.ndarray) -> np.ndarray:
     """Free cells of a Nav2 occupancy grid (int8, 0 free, 100 occupied, -1 unknown):
     exactly the value 0. Unknown is not free."""
     return cells == FREE
+
+
+def free_cells(img: np.ndarray, spec) -> np.ndarray:
+    """Nav2 free cells of decoded pixels ``img`` under ``spec`` (a
+    :class:`perception.loading.MapSpec`): bool (rows, cols), the same as
+    ``occupancy_free(occupancy_from_image(img, spec))``. An 8-bit grey image goes through
+    one 256-entry table (one level, one answer) in a single ``cv2.LUT`` pass, without the
+    int8 occupancy grid in between."""
+    from perception.loading import occupancy_from_image
+
+    if img.ndim == 2 and img.dtype == np.uint8:
+        levels = np.arange(256, dtype=np.uint8)[None]
+        table = occupancy_free(occupancy_from_image(levels, spec)).view(np.uint8)
+        return cv2.LUT(img, table).view(bool)
+    return occupancy_free(occupancy_from_image(img, spec))
 
 
 def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.1,

@@ -63,7 +63,7 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
     plan finer than ``stroke_m_per_px``, on an area-averaged grid about that fine. Raises
     PlanError naming ``source`` for blank or black images.
     """
-    from perception.freespace import blueprint_walls, detect_style, occupancy_free, outside_mask
+    from perception.freespace import blueprint_walls, detect_style, free_cells, outside_mask
 
     if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
         raise PlanError(source, f"image is too small ({'x'.join(map(str, image.shape))})",
@@ -81,7 +81,7 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
         style = style or detect_style(gray)
         if style == "occupancy":
             spec = MapSpec(source, "", m_per_px, (0.0, 0.0, 0.0), **DEFAULT_MAP)
-            free = block_all(occupancy_free(occupancy_from_image(gray, spec)), factor)
+            free = block_all(free_cells(gray, spec), factor)
             passable = None
         else:
             # the stroke test needs strokes, not every pixel of a very fine scan: it runs at
@@ -99,7 +99,7 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
         del gray
     else:
         style = "occupancy"
-        free = block_all(occupancy_free(occupancy_from_image(image, map_spec)), factor)
+        free = block_all(free_cells(image, map_spec), factor)
         passable = None
     free[0, :] = free[-1, :] = False
     free[:, 0] = free[:, -1] = False
@@ -126,17 +126,30 @@ def block_all(mask: np.ndarray, f: int) -> np.ndarray:
 
 
 def _fill_specks(free: np.ndarray, m_per_px: float, max_m: float) -> np.ndarray:
+    """``free`` with the components of not-free (8-connected) that touch no image border
+    and are under ``max_m`` across on both sides made free."""
     lim = max_m / m_per_px
     if lim < 1.5:
         return free
-    n, lab, st, _ = cv2.connectedComponentsWithStats((~free).astype(np.uint8), connectivity=8)
+    # a speck is enclosed by free pixels, so it lies inside their bounding box: work on
+    # that box and a one-pixel ring around it (all not free, like everything outside the
+    # box, which reaches the image border, so what touches the ring is no speck either)
+    c0, r0, bw, bh = cv2.boundingRect(free.view(np.uint8))
+    if bw == 0 or bh == 0:
+        return free
     h, w = free.shape
+    r0, c0, r1, c1 = max(r0 - 1, 0), max(c0 - 1, 0), min(r0 + bh + 1, h), min(c0 + bw + 1, w)
+    box = free[r0:r1, c0:c1]
+    n, lab, st, _ = cv2.connectedComponentsWithStats((~box).view(np.uint8), connectivity=8)
+    hb, wb = box.shape
     x, y, ww, hh = (st[:, i] for i in range(4))
-    small = (ww < lim) & (hh < lim) & (x > 0) & (y > 0) & (x + ww < w) & (y + hh < h)
+    small = (ww < lim) & (hh < lim) & (x > 0) & (y > 0) & (x + ww < wb) & (y + hh < hb)
     small[0] = False
     if not small.any():
         return free
-    return free | small[lab]
+    out = free.copy()
+    out[r0:r1, c0:c1] |= small[lab]
+    return out
 
 
 # ------------------------------------------------------------------------------------------
