@@ -68,51 +68,90 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
     n = np.stack([-u[:, 1], u[:, 0]], 1)                 # offset directions
     t = np.arange(-k, k + 1, dtype=float)
     sa = np.arange(-reach, reach + 1, dtype=float)
-    idx = np.arange(sa.size)
     N = sa.size
     shift_px = max(1.0, shift_m / s)
     # the sample pattern, relative to the centre's pixel, once: lines through t n_a along
-    # u_a, sampled at s = -reach..reach, as flat indices into the padded mask
+    # u_a, sampled at s = -reach..reach
     rel = (t[None, :, None] * n[:, None, :])[:, :, None, :] + sa[None, None, :, None] * u[:, None, None, :]
     margin = reach + k + 2
     fp = np.pad(free, margin, constant_values=False)
-    wp = fp.shape[1]
     rel_i = np.rint(rel).astype(np.int64)
-    flat = rel_i[..., 1] * wp + rel_i[..., 0]                         # (A, T, N)
-    fpr = fp.ravel()
-    out: list[tuple[float, Gap]] = []
-    for i, d in enumerate(doorways):
+    # samples within shift_px of the line's foot, nearest first (the negative side first
+    # on a tie): the first free one of them is the free sample nearest to the foot
+    by_foot = np.argsort(np.abs(sa), kind="stable")
+    by_foot = by_foot[np.abs(sa[by_foot]) <= shift_px]
+    j_lo, j_hi = int(by_foot.min()), int(by_foot.max())
+    T = t.size
+    slide_max = max(1.5, h + 0.5)
+    dws = list(doorways)
+    inside = []
+    for i, d in enumerate(dws):
         c = np.rint(np.asarray(d.centre_px, float))
-        if not (0 <= c[0] < cols and 0 <= c[1] < rows):
-            continue
+        if 0 <= c[0] < cols and 0 <= c[1] < rows:
+            inside.append((i, c))
+    held_of: dict[int, tuple] = {}
+    # the pattern as flat indices into a (2 margin + 1)-square window around the centre,
+    # samples first: running max / min and picks along them are element-wise over
+    # contiguous planes, and a gather copies one row of all the batch's doorways at once
+    side = 2 * margin + 1
+    local = np.ascontiguousarray(np.moveaxis((rel_i[..., 1] + margin) * side + rel_i[..., 0] + margin,
+                                             -1, 0))                    # (N, A, T)
+    chunk = max(1, 4_000_000 // local.size)              # doorways per batch (memory)
+    for b0 in range(0, len(inside), chunk):
+        batch = inside[b0:b0 + chunk]
+        win = np.stack([fp[int(c[1]):int(c[1]) + side, int(c[0]):int(c[0]) + side] for _, c in batch])
         # on each line the free run holding the free sample nearest to the line's foot
         # (within shift_px: a detected centre can lie on a jamb's end beside the gap)
-        p = c[None, None, :] + t[None, :, None] * n[:, None, :]          # (A, T, 2)
-        F = fpr[flat + (int(c[1]) + margin) * wp + int(c[0]) + margin]       # (A, T, N)
-        foot = np.where(F, np.abs(sa), np.inf)
-        js = np.argmin(foot, axis=-1)
-        near = np.take_along_axis(foot, js[..., None], -1)[..., 0] <= shift_px
-        left = np.where(~F & (idx < js[..., None]), idx, -1).max(axis=-1)
-        right = np.where(~F & (idx > js[..., None]), idx, N).min(axis=-1)
-        run = (right - left - 1).astype(float)
+        F = win.reshape(len(batch), -1).T[local]                         # (N, A, T, B)
+        # (a line without one gets no run, so its js, left and right are never used)
+        js = np.zeros(F.shape[1:], np.int16)
+        near = np.zeros(F.shape[1:], bool)
+        for q in by_foot[::-1]:                          # the nearest free sample wins
+            np.copyto(js, q, where=F[q])
+            near |= F[q]
+        # the nearest wall sample before / after js (js lies within the foot's +-shift_px)
+        wall = ~F
+        left = np.full(js.shape, -1, np.int16)
+        right = np.full(js.shape, N, np.int16)
+        for q in range(0, j_lo):
+            np.copyto(left, q, where=wall[q])
+        for q in range(j_lo, j_hi):
+            np.copyto(left, q, where=wall[q] & (js > q))
+        for q in range(N - 1, j_hi, -1):
+            np.copyto(right, q, where=wall[q])
+        for q in range(j_hi, j_lo, -1):
+            np.copyto(right, q, where=wall[q] & (js < q))
+        run = (right - left - 1).astype(float)                           # (A, T, B)
         run[~near | (left < 0) | (right >= N)] = np.inf
         sl, sr = sa[np.clip(left, 0, N - 1)], sa[np.clip(right, 0, N - 1)]
-        # the run must hold over +-h offsets: a gap between jamb faces does
-        pad = np.pad(run, ((0, 0), (h, h)), constant_values=np.inf)
-        held = np.max(np.stack([pad[:, j:j + run.shape[1]] for j in range(2 * h + 1)]), axis=0)
+        # the run must hold over +-h offsets (a running maximum): a gap between jamb faces does
+        pad = np.pad(run, ((0, 0), (h, h), (0, 0)), constant_values=np.inf)
+        held = pad[:, 0:T].copy()
+        for j in range(1, 2 * h + 1):
+            np.maximum(held, pad[:, j:j + T], out=held)
         # ... and with both ends in place: jamb faces run across the wall, while in the
         # wedge between two walls meeting at an angle one end slides as the chord moves
-        lp = np.pad(sl, ((0, 0), (h, h)), mode="edge")
-        rp = np.pad(sr, ((0, 0), (h, h)), mode="edge")
-        slide = np.max(np.stack([np.maximum(np.abs(lp[:, j:j + run.shape[1]] - sl),
-                                            np.abs(rp[:, j:j + run.shape[1]] - sr))
-                                 for j in range(2 * h + 1)]), axis=0)
-        held[slide > max(1.5, h + 0.5)] = np.inf
+        lp = np.pad(sl, ((0, 0), (h, h), (0, 0)), mode="edge")
+        rp = np.pad(sr, ((0, 0), (h, h), (0, 0)), mode="edge")
+        slide = np.zeros_like(sl)
+        for j in range(2 * h + 1):
+            np.maximum(slide, np.abs(lp[:, j:j + T] - sl), out=slide)
+            np.maximum(slide, np.abs(rp[:, j:j + T] - sr), out=slide)
+        held[slide > slide_max] = np.inf
         held[(held < lo) | (held > hi)] = np.inf
         # a chord that holds across the whole search range is a passage (a corridor's
         # width), not a gap in a wall
-        spans = np.isfinite(held[:, 0]) & np.isfinite(held[:, -1])
-        held[spans & (np.isfinite(held).sum(axis=1) == held.shape[1])] = np.inf
+        fin = np.isfinite(held)
+        spans = fin[:, 0] & fin[:, -1] & fin.all(axis=1)                 # (A, B)
+        held[np.broadcast_to(spans[:, None], held.shape)] = np.inf
+        for q, (i, c) in enumerate(batch):
+            held_of[i] = (c, held[..., q], run[..., q], sl[..., q], sr[..., q])
+    out: list[tuple[float, Gap]] = []
+    for i, d in enumerate(dws):
+        if i not in held_of:
+            continue
+        c, held, run, sl, sr = held_of[i]
+        p = c[None, None, :] + t[None, :, None] * n[:, None, :]          # (A, T, 2)
         best = float(held.min())
         # a gap much wider than the detected chord is another opening (a wall too thin
         # here to hold a run across it): the detection stays
@@ -138,7 +177,8 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         e0 = p[ai, jm] + sl[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
         e1 = p[ai, jm] + sr[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
         mid = 0.5 * (e0 + e1)
-        width = float(np.median(run[ai, j0:j1 + 1]))
+        v = sorted(run[ai, j0:j1 + 1].tolist())          # the median (finite runs)
+        width = float(v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2]))
         moved = math.dist(mid, c) > 0.5
         out.append((best, Gap((float(mid[0]), float(mid[1])), width,
                               ((float(e0[0]), float(e0[1])), (float(e1[0]), float(e1[1]))), i, moved)))
