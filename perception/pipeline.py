@@ -243,9 +243,13 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     labs = sorted(int(k) for k in seg.kinds)
     space_ids = {k: f"S{k}" for k in labs}
     clear = region.clearance_px
-    area = np.bincount(labels.ravel(), minlength=(max(labs) + 1) if labs else 1)
     objs = ndi.find_objects(labels)
-    pole_of = _poles(labels, clear, len(area), objs)
+    # every space's pixels inside its bounding box, once: its area, pole and outline
+    masks = {k: labels[sl] == k for k, sl in enumerate(objs, 1) if sl is not None}
+    area = np.zeros(max(len(objs) + 1, (max(labs) + 1) if labs else 1), np.int64)
+    for k, m in masks.items():
+        area[k] = np.count_nonzero(m)
+    pole_of = _poles(labels, clear, len(area), objs, masks)
     ann_room = {}
     for r in ann.rooms:
         ri, ci = int(round(r.label_px[1])), int(round(r.label_px[0]))
@@ -271,7 +275,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
             nm = unnamed_name(kind, n_unnamed[kind])
         lp = note.label_px if note is not None else pole_of[k]
         spaces_out[k] = dict(kind=kind, name=nm, label_px=lp, aliases=note.aliases if note else (),
-                             polygon=_polygon(labels, k, objs[k - 1] if k - 1 < len(objs) else None))
+                             polygon=_polygon(labels, k, objs[k - 1] if k - 1 < len(objs) else None,
+                                              masks.get(k)))
         if kind == "room":
             rooms_in.append(RoomIn(k, space_ids[k], nm, lp))
     # doorways -> DoorIn, named after the nearest annotated door
@@ -353,10 +358,13 @@ def place_rooms(labels: np.ndarray, kinds: dict[int, str], places, doorways, m_p
     return out
 
 
-def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None) -> dict[int, tuple[float, float]]:
+def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None,
+           masks=None) -> dict[int, tuple[float, float]]:
     """Pole of inaccessibility of every label: its pixel ``(col, row)`` farthest from a
     wall (first in raster order on ties). ``boxes``: ``scipy.ndimage.find_objects(labels)``
-    if already computed (each label's maximum is then taken inside its box)."""
+    if already computed (each label's maximum is then taken inside its box); ``masks``:
+    ``{label: labels[box] == label}`` if already computed."""
+    sub_full = clear
     # on every other row and column: a pole one pixel off costs nothing, a quarter of the
     # pixels does (a space too small to show on that grid falls back to the full one)
     full = labels
@@ -375,9 +383,14 @@ def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None) -> dict[in
         for k, sl in enumerate(boxes, 1):
             if sl is None:
                 continue
-            b = (slice(-(-sl[0].start // st), -(-sl[0].stop // st)),
-                 slice(-(-sl[1].start // st), -(-sl[1].stop // st)))
-            v = clear[b][labels[b] == k]
+            if masks is not None and k in masks:
+                # the grid's rows and columns inside the box: the even ones
+                ro, co = (-sl[0].start) % st, (-sl[1].start) % st
+                v = sub_full[sl][ro::st, co::st][masks[k][ro::st, co::st]]
+            else:
+                b = (slice(-(-sl[0].start // st), -(-sl[0].stop // st)),
+                     slice(-(-sl[1].start // st), -(-sl[1].stop // st)))
+                v = clear[b][labels[b] == k]
             if v.size:
                 mx[k] = v.max()
     else:
@@ -394,11 +407,13 @@ def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None) -> dict[in
     return out
 
 
-def _polygon(labels: np.ndarray, k: int, sl) -> tuple:
+def _polygon(labels: np.ndarray, k: int, sl, mask: np.ndarray | None = None) -> tuple:
+    """Outline of label ``k`` (its largest outer contour, simplified to 1 px) in pixels
+    ``(col, row)``; ``sl`` its bounding box, ``mask`` ``labels[sl] == k`` if computed."""
     if sl is None:
         return ()
     r0, c0 = sl[0].start, sl[1].start
-    m = (labels[sl] == k).astype(np.uint8)
+    m = (labels[sl] == k if mask is None else mask).view(np.uint8)
     cs, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     if not cs:
         return ()

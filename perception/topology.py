@@ -202,7 +202,15 @@ def _cut(pts: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def _point_at(pts: np.ndarray, s: float) -> np.ndarray:
-    return _cut(pts, s)[2]
+    """The point at arc length ``s`` of polyline ``pts`` (clamped to its ends): the cut
+    point of :func:`_cut`, without building the two parts."""
+    cum = _cum(pts)
+    s = min(max(float(s), 0.0), float(cum[-1]))
+    i = int(np.searchsorted(cum, s, side="right") - 1)
+    i = min(max(i, 0), len(pts) - 2)
+    seg = cum[i + 1] - cum[i]
+    t = (s - cum[i]) / seg if seg > 0 else 0.0
+    return pts[i] + (pts[i + 1] - pts[i]) * t
 
 
 def _stations(total: float, step: float) -> np.ndarray:
