@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -41,6 +42,29 @@ class Gap:
     ends_px: tuple[tuple[float, float], tuple[float, float]]
     source: int
     moved: bool
+
+
+@lru_cache(maxsize=8)
+def _pattern(reach: int, k: int, n_angles: int):
+    """The sample pattern around a doorway's centre pixel, computed once per scale:
+    chord directions ``u`` and offset directions ``n`` (A, 2) (col, row), offsets ``t``
+    (T,) and samples ``sa`` (N,) in px, and ``local`` (N, A, T): the flat index, in a
+    (2 margin + 1)-square window centred on the pixel (margin = reach + k + 2), of the
+    pixel nearest to ``t n_a + s u_a`` (the line at offset t, sampled at s)."""
+    th = np.arange(n_angles) * (math.pi / n_angles)
+    u = np.stack([np.cos(th), np.sin(th)], 1)
+    n = np.stack([-u[:, 1], u[:, 0]], 1)
+    t = np.arange(-k, k + 1, dtype=float)
+    sa = np.arange(-reach, reach + 1, dtype=float)
+    rel = (t[None, :, None] * n[:, None, :])[:, :, None, :] + sa[None, None, :, None] * u[:, None, None, :]
+    rel_i = np.rint(rel).astype(np.int64)
+    margin = reach + k + 2
+    side = 2 * margin + 1
+    local = np.ascontiguousarray(np.moveaxis((rel_i[..., 1] + margin) * side + rel_i[..., 0] + margin,
+                                             -1, 0))
+    for a in (u, n, t, sa, local):
+        a.flags.writeable = False
+    return u, n, t, sa, local
 
 
 def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
@@ -63,19 +87,13 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
     reach = int(math.ceil(hi)) + 1                       # along the chord, each side
     k = max(1, int(round(search_m / s)))                 # offsets across
     h = max(1, int(round(window_m / s)))
-    th = np.arange(n_angles) * (math.pi / n_angles)
-    u = np.stack([np.cos(th), np.sin(th)], 1)            # chord directions (col, row)
-    n = np.stack([-u[:, 1], u[:, 0]], 1)                 # offset directions
-    t = np.arange(-k, k + 1, dtype=float)
-    sa = np.arange(-reach, reach + 1, dtype=float)
+    u, n, t, sa, local = _pattern(reach, k, n_angles)
     N = sa.size
-    shift_px = max(1.0, shift_m / s)
-    # the sample pattern, relative to the centre's pixel, once: lines through t n_a along
-    # u_a, sampled at s = -reach..reach
-    rel = (t[None, :, None] * n[:, None, :])[:, :, None, :] + sa[None, None, :, None] * u[:, None, None, :]
     margin = reach + k + 2
-    fp = np.pad(free, margin, constant_values=False)
-    rel_i = np.rint(rel).astype(np.int64)
+    side = 2 * margin + 1
+    shift_px = max(1.0, shift_m / s)
+    fp = np.zeros((rows + 2 * margin, cols + 2 * margin), bool)
+    fp[margin:-margin, margin:-margin] = free
     # samples within shift_px of the line's foot, nearest first (the negative side first
     # on a tie): the first free one of them is the free sample nearest to the foot
     by_foot = np.argsort(np.abs(sa), kind="stable")
@@ -90,20 +108,16 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         if 0 <= c[0] < cols and 0 <= c[1] < rows:
             inside.append((i, c))
     held_of: dict[int, tuple] = {}
-    # the pattern as flat indices into a (2 margin + 1)-square window around the centre,
-    # samples first: running max / min and picks along them are element-wise over
-    # contiguous planes, and a gather copies one row of all the batch's doorways at once
-    side = 2 * margin + 1
-    local = np.ascontiguousarray(np.moveaxis((rel_i[..., 1] + margin) * side + rel_i[..., 0] + margin,
-                                             -1, 0))                    # (N, A, T)
     chunk = max(1, 4_000_000 // local.size)              # doorways per batch (memory)
     for b0 in range(0, len(inside), chunk):
         batch = inside[b0:b0 + chunk]
         win = np.stack([fp[int(c[1]):int(c[1]) + side, int(c[0]):int(c[0]) + side] for _, c in batch])
+        # samples first: running max / min and picks along them are element-wise over
+        # contiguous planes, and the gather copies one row of all the batch's doorways
+        F = np.take(np.ascontiguousarray(win.reshape(len(batch), -1).T), local, axis=0)  # (N, A, T, B)
         # on each line the free run holding the free sample nearest to the line's foot
-        # (within shift_px: a detected centre can lie on a jamb's end beside the gap)
-        F = win.reshape(len(batch), -1).T[local]                         # (N, A, T, B)
-        # (a line without one gets no run, so its js, left and right are never used)
+        # (within shift_px: a detected centre can lie on a jamb's end beside the gap; a
+        # line without one gets no run, so its js, left and right are never used)
         js = np.zeros(F.shape[1:], np.int16)
         near = np.zeros(F.shape[1:], bool)
         for q in by_foot[::-1]:                          # the nearest free sample wins
