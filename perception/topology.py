@@ -219,24 +219,46 @@ def _stations(total: float, step: float) -> np.ndarray:
     return np.append(s, total) if s.size == 0 or s[-1] < total else s
 
 
-def _sample(image: np.ndarray, pts: np.ndarray, step: float = 0.5) -> np.ndarray:
-    """Values of ``image`` along polyline ``pts`` every ``step`` pixels (nearest pixel)."""
+def _sample(image: np.ndarray, pts: np.ndarray, step: float = 0.5,
+            cum: np.ndarray | None = None) -> np.ndarray:
+    """Values of ``image`` along polyline ``pts`` every ``step`` pixels (nearest pixel);
+    ``cum``: ``_cum(pts)`` if already computed."""
     pts = np.asarray(pts, float)
     h, w = image.shape[:2]
-    if len(pts) == 1:
-        x, y = pts[:, 0], pts[:, 1]
-    else:
-        cum = _cum(pts)
-        total = float(cum[-1])
-        s = np.arange(0.0, total, step)
-        if s.size == 0 or s[-1] < total:  # the stations and the end (_stations)
-            s = np.concatenate((s, (total,)))
-        x = _interp(s, cum, pts[:, 0])
-        y = _interp(s, cum, pts[:, 1])
+    x, y = _stations_xy(pts, step, cum)
     # round half up and clamp, without numpy's clip wrapper (called thousands of times)
     r = np.minimum(np.maximum((y + 0.5).astype(np.intp), 0), h - 1)
     c = np.minimum(np.maximum((x + 0.5).astype(np.intp), 0), w - 1)
     return image[r, c]
+
+
+def _stations_xy(pts: np.ndarray, step: float, cum: np.ndarray | None = None):
+    """``(x, y)`` of the points every ``step`` pixels along ``pts`` and its end."""
+    if len(pts) == 1:
+        return pts[:, 0], pts[:, 1]
+    if cum is None:
+        cum = _cum(pts)
+    total = float(cum[-1])
+    s = np.arange(0.0, total, step)
+    if s.size == 0 or s[-1] < total:  # the stations and the end (_stations)
+        s = np.concatenate((s, (total,)))
+    return _interp(s, cum, pts[:, 0]), _interp(s, cum, pts[:, 1])
+
+
+def _sample_many(image: np.ndarray, polys: list[np.ndarray], step: float,
+                 cums: list[np.ndarray]) -> list[np.ndarray]:
+    """:func:`_sample` of every polyline of ``polys`` (float (k, 2) arrays with their
+    ``cums``), the pixel look-up done once for all."""
+    if not polys:
+        return []
+    h, w = image.shape[:2]
+    xy = [_stations_xy(p, step, c) for p, c in zip(polys, cums)]
+    x = np.concatenate([a for a, _ in xy])
+    y = np.concatenate([b for _, b in xy])
+    r = np.minimum(np.maximum((y + 0.5).astype(np.intp), 0), h - 1)
+    c = np.minimum(np.maximum((x + 0.5).astype(np.intp), 0), w - 1)
+    vals = image[r, c]
+    return np.split(vals, np.cumsum([len(a) for a, _ in xy])[:-1])
 
 
 _interp = np.interp
@@ -892,19 +914,24 @@ def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor
             c = min(max(int(round(n["px"][0])), 0), w - 1)
             space = b.space_ids.get(int(b.labels[r, c]))
         top.nodes[nid] = Node(nid, n["kind"], n["px"], sc.to_m(n["px"]), cl, n["name"], space)
-    for eid, e in b.edges.items():
+    # every edge's clearance sampled in one look-up; the corridor runs' widths reuse it
+    eids = list(b.edges)
+    cums = [_cum(b.edges[eid]["pts"]) for eid in eids]
+    b.edge_clear = dict(zip(eids, _sample_many(b.clear, [b.edges[eid]["pts"] for eid in eids],
+                                               1.0, cums)))
+    for eid, cum in zip(eids, cums):
+        e = b.edges[eid]
         pts = e["pts"]
-        cl = _sample(b.clear, pts, 1.0)
-        b.edge_clear[eid] = cl  # the corridor runs' widths reuse it
+        cl = b.edge_clear[eid]
         if e["cap_u"] or e["cap_v"]:
             # leave the end-wall caps out of the edge's clearance
-            total = _cum(pts)[-1]
+            total = cum[-1]
             ss = _stations(float(total), 1.0)
             inner = cl[(ss >= e["cap_u"] - 1e-6) & (ss <= total - e["cap_v"] + 1e-6)]
             # an edge that is all cap (a door right at a dead end): its open end counts
             cl = inner if inner.size else cl[:1] if e["cap_v"] else cl[-1:]
         min_cl = max(0.0, (float(cl.min()) - 0.5) * s) if cl.size else 0.0
-        length = float(_cum(pts)[-1]) * s
+        length = float(cum[-1]) * s
         top.edges[eid] = Edge(eid, e["u"], e["v"], length, min_cl,
                               tuple((float(p[0]), float(p[1])) for p in pts), e["kind"],
                               None, frozenset(e["tags"]))
