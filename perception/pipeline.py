@@ -401,7 +401,14 @@ def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None,
     out = {int(k): (float(c * st), float(r * st)) for k, r, c in zip(ks, rows, cols)}
     if st == 2 and len(out) < n - 1:
         for k in set(range(1, n)) - set(out):
-            rr, cc = np.nonzero(full == k)
+            if masks is not None and boxes is not None and len(boxes) == n - 1:
+                # its first pixel in raster order is its box's first (no full-image scan)
+                if k not in masks:
+                    continue
+                rr, cc = np.nonzero(masks[k])
+                rr, cc = rr + boxes[k - 1][0].start, cc + boxes[k - 1][1].start
+            else:
+                rr, cc = np.nonzero(full == k)
             if rr.size:
                 out[k] = (float(cc[0]), float(rr[0]))
     return out
