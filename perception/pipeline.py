@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -189,14 +190,39 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
     # for one door: snap them to the wall gap, merge duplicates, and cut there
     from perception.wall_gaps import snap_doorways
 
-    area = np.bincount(seg.labels.ravel()) * (m_per_px * m_per_px)
     gaps = snap_doorways(free, m_per_px, seg.doorways,
                          door_width_m=kw.get("door_width_m", (0.6, 2.0)),
-                         space_area_m2={k: float(a) for k, a in enumerate(area)})
+                         space_area_m2=_SpaceAreas(seg.labels, m_per_px))
     if len(gaps) == len(seg.doorways) and not any(g.moved for g in gaps):
         return seg
     cut = [{"centre_px": g.centre_px, "width_m": g.width_px * m_per_px} for g in gaps]
     return segment_spaces(free, m_per_px, room_seeds_px=seeds, doors=cut, **kw)
+
+
+class _SpaceAreas(Mapping):
+    """label -> area (m²) of a label image, counted on first use: the doorway snapping
+    asks only when two close doorways join different spaces, most plans never."""
+
+    def __init__(self, labels: np.ndarray, m_per_px: float):
+        self._labels, self._m2 = labels, m_per_px * m_per_px
+        self._area = None
+
+    def _areas(self) -> np.ndarray:
+        if self._area is None:
+            self._area = np.bincount(self._labels.ravel()) * self._m2
+        return self._area
+
+    def __getitem__(self, k) -> float:
+        a = self._areas()
+        if not (isinstance(k, (int, np.integer)) and 0 <= k < a.size):
+            raise KeyError(k)
+        return float(a[k])
+
+    def __iter__(self):
+        return iter(range(self._areas().size))
+
+    def __len__(self) -> int:
+        return int(self._areas().size)
 
 
 # ------------------------------------------------------------------------------------------
