@@ -672,19 +672,25 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     for r in rooms:
         room_node[r.label] = b.node("room", r.label_px, r.name, r.space_id)
     r_px = robot_radius_m / s
+    links = []  # (door record, room label): the doorway edges to make, in order
     for rec in door_recs:
         d = rec["door"]
         if d.width_m / 2 < robot_radius_m:
             continue
         for lab in d.labels:
             if lab in room_node and lab != rec["corr"]:
-                dn = rec["node"]
-                pts = _doorway_path(b.nodes[dn]["px"], d.centre_px, b.nodes[room_node[lab]]["px"],
-                                    free, labels, lab, clearance_px, r_px, boxes)
-                if pts is not None:
-                    b.edge(dn, room_node[lab], pts, kind="doorway", tags=d.tags)
+                links.append((rec, lab))
             if d.labels[0] == d.labels[1]:
                 break
+    # is the straight line door centre -> room node free? all links in one look-up
+    lines = [np.array([rec["door"].centre_px, b.nodes[room_node[lab]]["px"]], float) for rec, lab in links]
+    clear_line = [bool(v.all()) for v in _sample_many(free, lines, 0.5, [_cum(q) for q in lines])]
+    for (rec, lab), straight_ok in zip(links, clear_line):
+        d, dn = rec["door"], rec["node"]
+        pts = _doorway_path(b.nodes[dn]["px"], d.centre_px, b.nodes[room_node[lab]]["px"],
+                            free, labels, lab, clearance_px, r_px, boxes, straight_ok)
+        if pts is not None:
+            b.edge(dn, room_node[lab], pts, kind="doorway", tags=d.tags)
 
     # --- entrances
     ent_nodes: dict[str, str] = {}
@@ -825,15 +831,18 @@ def _label_near(labels: np.ndarray, px: Point, reach: int = 10) -> int:
 
 def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarray,
                   labels: np.ndarray, room_label: int, clear: np.ndarray, r_px: float,
-                  boxes=None) -> np.ndarray | None:
+                  boxes=None, straight_ok: bool | None = None) -> np.ndarray | None:
     """Polyline door node -> door centre -> room node inside free space; when the straight
     line from the door into the room is blocked, a clearance-weighted shortest path over
-    the room's pixels (scipy Dijkstra on the room's bounding box)."""
+    the room's pixels (scipy Dijkstra on the room's bounding box). ``straight_ok``:
+    whether that straight line is free, if already known."""
     head = np.array([node_px, door_px], float)
     if np.hypot(*(head[1] - head[0])) < 1e-6:
         head = head[:1]
     straight = np.array([door_px, room_px], float)
-    if _sample(free, straight).all():
+    if straight_ok is None:
+        straight_ok = bool(_sample(free, straight).all())
+    if straight_ok:
         return np.vstack([head, straight[1:]])
     path = _room_route(door_px, room_px, free, labels, room_label, clear, boxes)
     if path is None:
