@@ -260,8 +260,6 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     """Assemble the :class:`PlanModel`: spaces (S<label>), room nodes, doors on corridor
     edges, entrances, turnings, junctions and corridor runs (see
     :func:`perception.topology.build_topology`)."""
-    from scipy import ndimage as ndi
-
     from perception.topology import DoorIn, RoomIn, build_topology
 
     s = scale.m_per_px
@@ -269,7 +267,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     labs = sorted(int(k) for k in seg.kinds)
     space_ids = {k: f"S{k}" for k in labs}
     clear = region.clearance_px
-    objs = ndi.find_objects(labels)
+    objs = _find_objects(labels)
     # every space's pixels inside its bounding box, once: its area, pole and outline
     masks = {k: labels[sl] == k for k, sl in enumerate(objs, 1) if sl is not None}
     area = np.zeros(max(len(objs) + 1, (max(labs) + 1) if labs else 1), np.int64)
@@ -382,6 +380,19 @@ def place_rooms(labels: np.ndarray, kinds: dict[int, str], places, doorways, m_p
         if room is not None and room not in out:
             out[room] = name
     return out
+
+
+def _find_objects(labels: np.ndarray) -> list:
+    """``scipy.ndimage.find_objects(labels)``, searched only inside the bounding box of the
+    labelled pixels (the free space often fills half of a scan's image)."""
+    from scipy import ndimage as ndi
+
+    c0, r0, w, h = cv2.boundingRect((labels != 0).view(np.uint8))
+    if w * h >= 0.8 * labels.size:
+        return ndi.find_objects(labels)
+    return [None if sl is None else (slice(sl[0].start + r0, sl[0].stop + r0),
+                                     slice(sl[1].start + c0, sl[1].stop + c0))
+            for sl in ndi.find_objects(labels[r0:r0 + h, c0:c0 + w])]
 
 
 def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None,
