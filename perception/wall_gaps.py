@@ -99,6 +99,9 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
     by_foot = np.argsort(np.abs(sa), kind="stable")
     by_foot = by_foot[np.abs(sa[by_foot]) <= shift_px]
     j_lo, j_hi = int(by_foot.min()), int(by_foot.max())
+    nf = by_foot.size
+    qa = np.arange(N, dtype=np.int16 if N < 2**14 else np.int32)
+    rank_w = (nf - np.arange(nf)).astype(qa.dtype)[:, None, None, None]
     T = t.size
     slide_max = max(1.5, h + 0.5)
     dws = list(doorways)
@@ -118,23 +121,22 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         # on each line the free run holding the free sample nearest to the line's foot
         # (within shift_px: a detected centre can lie on a jamb's end beside the gap; a
         # line without one gets no run, so its js, left and right are never used)
-        js = np.zeros(F.shape[1:], np.int16)
-        near = np.zeros(F.shape[1:], bool)
-        for q in by_foot[::-1]:                          # the nearest free sample wins
-            np.copyto(js, q, where=F[q])
-            near |= F[q]
-        # the nearest wall sample before / after js (js lies within the foot's +-shift_px)
+        # (the rank of the first free sample in by_foot order as a max of weighted masks:
+        # np.copyto(..., where=) over the planes is several times slower)
+        rank = (F[by_foot] * rank_w).max(axis=0)
+        near = rank > 0
+        js = by_foot[np.where(near, nf - rank, 0)].astype(qa.dtype)
+        # the nearest wall sample before / after js (js lies within the foot's +-shift_px),
+        # again as maxima of weighted masks: q + 1 before, N - q after
         wall = ~F
-        left = np.full(js.shape, -1, np.int16)
-        right = np.full(js.shape, N, np.int16)
-        for q in range(0, j_lo):
-            np.copyto(left, q, where=wall[q])
-        for q in range(j_lo, j_hi):
-            np.copyto(left, q, where=wall[q] & (js > q))
-        for q in range(N - 1, j_hi, -1):
-            np.copyto(right, q, where=wall[q])
-        for q in range(j_hi, j_lo, -1):
-            np.copyto(right, q, where=wall[q] & (js < q))
+        left = np.maximum(
+            (wall[:j_lo] * (qa[:j_lo] + 1)[:, None, None, None]).max(axis=0, initial=0),
+            ((wall[j_lo:j_hi] & (js > qa[j_lo:j_hi, None, None, None]))
+             * (qa[j_lo:j_hi] + 1)[:, None, None, None]).max(axis=0, initial=0)) - 1
+        right = N - np.maximum(
+            (wall[j_hi + 1:] * (N - qa[j_hi + 1:])[:, None, None, None]).max(axis=0, initial=0),
+            ((wall[j_lo + 1:j_hi + 1] & (js < qa[j_lo + 1:j_hi + 1, None, None, None]))
+             * (N - qa[j_lo + 1:j_hi + 1])[:, None, None, None]).max(axis=0, initial=0))
         run = (right - left - 1).astype(float)                           # (A, T, B)
         run[~near | (left < 0) | (right >= N)] = np.inf
         sl, sr = sa[np.clip(left, 0, N - 1)], sa[np.clip(right, 0, N - 1)]
@@ -165,7 +167,6 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         if i not in held_of:
             continue
         c, held, run, sl, sr = held_of[i]
-        p = c[None, None, :] + t[None, :, None] * n[:, None, :]          # (A, T, 2)
         best = float(held.min())
         # a gap much wider than the detected chord is another opening (a wall too thin
         # here to hold a run across it): the detection stays
@@ -175,7 +176,7 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
             continue
         # among equally good chords, the one nearest the detected centre
         cand = np.argwhere(held <= best + 0.5)
-        ai, ti = min(cand, key=lambda x: (abs(t[x[1]]), x[0]))
+        ai, ti = cand[np.lexsort((cand[:, 1], cand[:, 0], np.abs(t)[cand[:, 1]]))[0]]
         ai, ti = int(ai), int(ti)
         # the plateau of this orientation: offsets around ti whose run stays near the gap's
         tol = max(1.5, 0.05 / s)
@@ -188,8 +189,9 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         tm = 0.5 * (t[j0] + t[j1])
         jm = int(round((tm + k)))
         jm = min(max(jm, j0), j1)
-        e0 = p[ai, jm] + sl[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
-        e1 = p[ai, jm] + sr[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
+        p = c + t[jm] * n[ai]                            # the foot of line (ai, jm)
+        e0 = p + sl[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
+        e1 = p + sr[ai, jm] * u[ai] + (tm - t[jm]) * n[ai]
         mid = 0.5 * (e0 + e1)
         v = sorted(run[ai, j0:j1 + 1].tolist())          # the median (finite runs)
         width = float(v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2]))
