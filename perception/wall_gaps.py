@@ -100,7 +100,8 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
     by_foot = by_foot[np.abs(sa[by_foot]) <= shift_px]
     j_lo, j_hi = int(by_foot.min()), int(by_foot.max())
     nf = by_foot.size
-    qa = np.arange(N, dtype=np.int16 if N < 2**14 else np.int32)
+    it = np.int16 if N < 2**14 else np.int32                # sample indices, signed
+    qa = np.arange(N, dtype=np.uint8 if N < 255 else it)  # (small weights: less to move)
     rank_w = (nf - np.arange(nf)).astype(qa.dtype)[:, None, None, None]
     T = t.size
     slide_max = max(1.5, h + 0.5)
@@ -117,26 +118,26 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         win = np.stack([fp[int(c[1]):int(c[1]) + side, int(c[0]):int(c[0]) + side] for _, c in batch])
         # samples first: running max / min and picks along them are element-wise over
         # contiguous planes, and the gather copies one row of all the batch's doorways
-        F = np.take(np.ascontiguousarray(win.reshape(len(batch), -1).T), local, axis=0)  # (N, A, T, B)
+        winT = np.ascontiguousarray(win.reshape(len(batch), -1).T)
+        wall = np.take(~winT, local, axis=0)                            # (N, A, T, B)
         # on each line the free run holding the free sample nearest to the line's foot
         # (within shift_px: a detected centre can lie on a jamb's end beside the gap; a
         # line without one gets no run, so its js, left and right are never used)
         # (the rank of the first free sample in by_foot order as a max of weighted masks:
         # np.copyto(..., where=) over the planes is several times slower)
-        rank = (F[by_foot] * rank_w).max(axis=0)
+        rank = (np.take(winT, local[by_foot], axis=0) * rank_w).max(axis=0)
         near = rank > 0
         js = by_foot[np.where(near, nf - rank, 0)].astype(qa.dtype)
         # the nearest wall sample before / after js (js lies within the foot's +-shift_px),
         # again as maxima of weighted masks: q + 1 before, N - q after
-        wall = ~F
         left = np.maximum(
             (wall[:j_lo] * (qa[:j_lo] + 1)[:, None, None, None]).max(axis=0, initial=0),
             ((wall[j_lo:j_hi] & (js > qa[j_lo:j_hi, None, None, None]))
-             * (qa[j_lo:j_hi] + 1)[:, None, None, None]).max(axis=0, initial=0)) - 1
+             * (qa[j_lo:j_hi] + 1)[:, None, None, None]).max(axis=0, initial=0)).astype(it) - 1
         right = N - np.maximum(
             (wall[j_hi + 1:] * (N - qa[j_hi + 1:])[:, None, None, None]).max(axis=0, initial=0),
             ((wall[j_lo + 1:j_hi + 1] & (js < qa[j_lo + 1:j_hi + 1, None, None, None]))
-             * (N - qa[j_lo + 1:j_hi + 1])[:, None, None, None]).max(axis=0, initial=0))
+             * (N - qa[j_lo + 1:j_hi + 1])[:, None, None, None]).max(axis=0, initial=0)).astype(it)
         run = (right - left - 1).astype(float)                           # (A, T, B)
         run[~near | (left < 0) | (right >= N)] = np.inf
         sl, sr = sa[np.clip(left, 0, N - 1)], sa[np.clip(right, 0, N - 1)]
