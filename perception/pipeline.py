@@ -463,7 +463,7 @@ def _polygon(labels: np.ndarray, k: int, sl, mask: np.ndarray | None = None) -> 
         return ()
     c = max(cs, key=cv2.contourArea)
     c = cv2.approxPolyDP(c, 1.0, True)
-    return tuple((float(p[0][0] + c0), float(p[0][1] + r0)) for p in c)
+    return tuple((float(x + c0), float(y + r0)) for x, y in c[:, 0].tolist())
 
 
 # ------------------------------------------------------------------------------------------

@@ -942,7 +942,7 @@ def _finish(b: _Builder, door_recs, room_node, ent_nodes, turning_info, corridor
         min_cl = max(0.0, (float(cl.min()) - 0.5) * s) if cl.size else 0.0
         length = float(cum[-1]) * s
         top.edges[eid] = Edge(eid, e["u"], e["v"], length, min_cl,
-                              tuple((float(p[0]), float(p[1])) for p in pts), e["kind"],
+                              tuple(map(tuple, np.asarray(pts, float).tolist())), e["kind"],
                               None, frozenset(e["tags"]))
     inc: dict[str, list[str]] = {n: [] for n in top.nodes}
     for eid, e in top.edges.items():
