@@ -22,6 +22,7 @@ metres are converted with ``m_per_px``.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -71,7 +72,7 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
                   door_width_m: tuple[float, float] = (0.6, 2.0), search_m: float = 0.5,
                   window_m: float = 0.05, merge_m: float = 0.35, shift_m: float = 0.35,
                   wider: float = 1.5, n_angles: int = 36,
-                  space_area_m2: dict | None = None, sliver_m2: float = 2.0) -> list[Gap]:
+                  space_area_m2: Mapping | None = None, sliver_m2: float = 2.0) -> list[Gap]:
     """The wall gap of every doorway (objects with ``centre_px``, ``width_px``,
     ``ends_px``), duplicates merged (the first of a pair closer than ``merge_m`` is kept,
     the better snapped first). A doorway whose neighbourhood has no gap within
@@ -122,9 +123,9 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         wall = np.take(~winT, local, axis=0)                            # (N, A, T, B)
         # on each line the free run holding the free sample nearest to the line's foot
         # (within shift_px: a detected centre can lie on a jamb's end beside the gap; a
-        # line without one gets no run, so its js, left and right are never used)
-        # (the rank of the first free sample in by_foot order as a max of weighted masks:
-        # np.copyto(..., where=) over the planes is several times slower)
+        # line without one gets no run, so its js, left and right are never used); the
+        # first free sample in by_foot order by its rank, a max of weighted masks
+        # (np.copyto(..., where=) over the planes is several times slower)
         rank = (np.take(winT, local[by_foot], axis=0) * rank_w).max(axis=0)
         near = rank > 0
         js = by_foot[np.where(near, nf - rank, 0)].astype(qa.dtype)
