@@ -134,8 +134,15 @@ def _segments(polys: list[np.ndarray]) -> dict:
     start = np.concatenate([_cum(p)[:-1] for p in polys])
     first = np.array([p[0] for p in polys]), np.array([p[1] for p in polys])
     last = np.array([p[-1] for p in polys]), np.array([p[-2] for p in polys])
+    d = z - a
+    # what every look-up needs and no door changes: segment vectors, squared lengths, the
+    # end segments' directions
+    ends = []
+    for (e0, e1) in (first, last):
+        dd = e1 - e0
+        ends.append((e0, dd, np.maximum(np.hypot(dd[:, 0], dd[:, 1]), 1e-12)))
     return {"a": a, "z": z, "owner": owner, "start": start, "first": first, "last": last,
-            "polys": polys}
+            "polys": polys, "d": d, "L2": (d ** 2).sum(axis=1), "ends": ends, "pref": {}}
 
 
 def _nearest_edge(segs: dict, p: Point, corr: int, edge_space: dict, edge_ids: list[str]):
@@ -143,18 +150,16 @@ def _nearest_edge(segs: dict, p: Point, corr: int, edge_space: dict, edge_ids: l
     edges of the door's own corridor space first; a door at a corner projects onto the end
     of one leg and into the other, and belongs to the leg it faces (so the distance it
     projects past an edge's end counts against that edge)."""
-    a, z = segs["a"], segs["z"]
-    d = z - a
-    L2 = (d ** 2).sum(axis=1)
+    a, d, L2 = segs["a"], segs["d"], segs["L2"]
     t = np.clip(((p[0] - a[:, 0]) * d[:, 0] + (p[1] - a[:, 1]) * d[:, 1]) / np.maximum(L2, 1e-12), 0, 1)
     foot = a + d * t[:, None]
     dist = np.hypot(foot[:, 0] - p[0], foot[:, 1] - p[1])
     beyond = np.zeros(len(edge_ids))
-    for (e0, e1) in (segs["first"], segs["last"]):
-        dd = e1 - e0
-        L = np.maximum(np.hypot(dd[:, 0], dd[:, 1]), 1e-12)
+    for (e0, dd, L) in segs["ends"]:
         beyond = np.maximum(beyond, -((p[0] - e0[:, 0]) * dd[:, 0] + (p[1] - e0[:, 1]) * dd[:, 1]) / L)
-    pref = np.array([0.0 if edge_space[e] == corr else 1e9 for e in edge_ids])
+    pref = segs["pref"].get(corr)
+    if pref is None:  # per corridor space, once
+        pref = segs["pref"][corr] = np.array([0.0 if edge_space[e] == corr else 1e9 for e in edge_ids])
     key = dist + beyond[segs["owner"]] + pref[segs["owner"]]
     i = int(np.argmin(key))
     k = int(segs["owner"][i])
@@ -307,8 +312,12 @@ class _Builder:
         pts[0] = self.nodes[u]["px"]
         pts[-1] = self.nodes[v]["px"]
         if len(pts) > 2:  # no repeated vertices
-            step = np.hypot(*np.diff(pts, axis=0).T) > 1e-9
-            pts = np.vstack([pts[:1], pts[1:][step]]) if step.any() else pts[[0, -1]]
+            dp = pts[1:] - pts[:-1]
+            step = np.hypot(dp[:, 0], dp[:, 1]) > 1e-9
+            if step.all():  # the common case: the same vertices, in a new array
+                pts = pts.copy()
+            else:
+                pts = np.vstack([pts[:1], pts[1:][step]]) if step.any() else pts[[0, -1]]
             if len(pts) == 1:
                 pts = np.vstack([pts, pts])
             pts[-1] = self.nodes[v]["px"]
