@@ -146,10 +146,17 @@ def _fill_specks(free: np.ndarray, m_per_px: float, max_m: float) -> np.ndarray:
     x, y, ww, hh = (st[:, i] for i in range(4))
     small = (ww < lim) & (hh < lim) & (x > 0) & (y > 0) & (x + ww < wb) & (y + hh < hb)
     small[0] = False
-    if not small.any():
+    ids = np.flatnonzero(small)
+    if ids.size == 0:
         return free
     out = free.copy()
-    out[r0:r1, c0:c1] |= small[lab]
+    if ids.size > 64:
+        out[r0:r1, c0:c1] |= small[lab]
+        return out
+    # a few specks (the usual case): each filled inside its own box, no full look-up
+    for i in ids.tolist():
+        xi, yi, wi, hi = (int(v) for v in st[i, :4])
+        out[r0 + yi:r0 + yi + hi, c0 + xi:c0 + xi + wi] |= lab[yi:yi + hi, xi:xi + wi] == i
     return out
 
 
