@@ -406,55 +406,59 @@ def _poles(labels: np.ndarray, clear: np.ndarray, n: int, boxes=None,
            masks=None) -> dict[int, tuple[float, float]]:
     """Pole of inaccessibility of every label: its pixel ``(col, row)`` farthest from a
     wall (first in raster order on ties). ``boxes``: ``scipy.ndimage.find_objects(labels)``
-    if already computed (each label's maximum is then taken inside its box); ``masks``:
-    ``{label: labels[box] == label}`` if already computed."""
-    sub_full = clear
+    and ``masks``: ``{label: labels[box] == label}``, if already computed (then each label
+    is looked at inside its box only)."""
     # on every other row and column: a pole one pixel off costs nothing, a quarter of the
     # pixels does (a space too small to show on that grid falls back to the full one)
+    st = 2 if min(labels.shape) >= 200 else 1
+    if boxes is not None and masks is not None and len(boxes) == n - 1:
+        return _poles_in_boxes(clear, st, boxes, masks)
     full = labels
-    st = 1
-    if min(labels.shape) >= 200:
-        labels, clear, st = labels[::2, ::2], clear[::2, ::2], 2
+    if st == 2:
+        labels, clear = labels[::2, ::2], clear[::2, ::2]
     lab = np.ascontiguousarray(labels).ravel()
     fg = np.flatnonzero(lab)
     if fg.size == 0:
         return {}
     lf, cf = lab[fg], np.ascontiguousarray(clear).ravel()[fg]
     mx = np.full(n, -1.0, np.float32)
-    if boxes is not None and len(boxes) == n - 1:
-        # per label inside its bounding box (on the grid's rows and columns): the same
-        # maxima as an unbuffered maximum over all pixels, several times faster
-        for k, sl in enumerate(boxes, 1):
-            if sl is None:
-                continue
-            if masks is not None and k in masks:
-                # the grid's rows and columns inside the box: the even ones
-                ro, co = (-sl[0].start) % st, (-sl[1].start) % st
-                v = sub_full[sl][ro::st, co::st][masks[k][ro::st, co::st]]
-            else:
-                b = (slice(-(-sl[0].start // st), -(-sl[0].stop // st)),
-                     slice(-(-sl[1].start // st), -(-sl[1].stop // st)))
-                v = clear[b][labels[b] == k]
-            if v.size:
-                mx[k] = v.max()
-    else:
-        np.maximum.at(mx, lf, cf)
+    np.maximum.at(mx, lf, cf)
     top = fg[cf >= mx[lf]]
     ks, first = np.unique(lab[top], return_index=True)
     rows, cols = np.divmod(top[first], labels.shape[1])
     out = {int(k): (float(c * st), float(r * st)) for k, r, c in zip(ks, rows, cols)}
     if st == 2 and len(out) < n - 1:
         for k in set(range(1, n)) - set(out):
-            if masks is not None and boxes is not None and len(boxes) == n - 1:
-                # its first pixel in raster order is its box's first (no full-image scan)
-                if k not in masks:
-                    continue
-                rr, cc = np.nonzero(masks[k])
-                rr, cc = rr + boxes[k - 1][0].start, cc + boxes[k - 1][1].start
-            else:
-                rr, cc = np.nonzero(full == k)
+            rr, cc = np.nonzero(full == k)
             if rr.size:
                 out[k] = (float(cc[0]), float(rr[0]))
+    return out
+
+
+def _poles_in_boxes(clear: np.ndarray, st: int, boxes, masks) -> dict[int, tuple[float, float]]:
+    """:func:`_poles` label by label inside each bounding box, on the grid of every
+    ``st``-th row and column of the image (the first pixel in raster order of a box is the
+    first of its label in the image's raster order, so ties go the same way)."""
+    out: dict[int, tuple[float, float]] = {}
+    missing = []
+    for k, sl in enumerate(boxes, 1):
+        if sl is None:
+            continue
+        ro, co = (-sl[0].start) % st, (-sl[1].start) % st  # the grid's first row, col in the box
+        m = masks[k][ro::st, co::st]
+        if not m.any():
+            missing.append(k)
+            continue
+        v = clear[sl][ro::st, co::st]
+        top = m & (v >= v[m].max())
+        r, c = divmod(int(np.argmax(top)), top.shape[1])
+        out[k] = (float(sl[1].start + co + c * st), float(sl[0].start + ro + r * st))
+    if not out:  # nothing on the grid at all (as the image-wide version answers)
+        return {}
+    for k in missing:  # too small to show on the grid: its first pixel
+        rr, cc = np.nonzero(masks[k])
+        if rr.size:
+            out[k] = (float(cc[0] + boxes[k - 1][1].start), float(rr[0] + boxes[k - 1][0].start))
     return out
 
 
