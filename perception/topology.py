@@ -192,15 +192,21 @@ def _project(pts: np.ndarray, p: Point) -> tuple[float, float, int, np.ndarray]:
     return float(dist[i]), float(cum[i] + t[i] * math.sqrt(L2[i])), i, foot[i]
 
 
-def _cut(pts: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Split polyline at arc length ``s``: (first part, second part, cut point)."""
+def _locate(pts: np.ndarray, s: float) -> tuple[int, np.ndarray]:
+    """``(i, q)``: the point ``q`` at arc length ``s`` of polyline ``pts`` (clamped to its
+    ends) and the index ``i`` of the segment ``pts[i] -> pts[i + 1]`` it lies on."""
     cum = _cum(pts)
     s = min(max(float(s), 0.0), float(cum[-1]))
     i = int(np.searchsorted(cum, s, side="right") - 1)
     i = min(max(i, 0), len(pts) - 2)
     seg = cum[i + 1] - cum[i]
     t = (s - cum[i]) / seg if seg > 0 else 0.0
-    q = pts[i] + (pts[i + 1] - pts[i]) * t
+    return i, pts[i] + (pts[i + 1] - pts[i]) * t
+
+
+def _cut(pts: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split polyline at arc length ``s``: (first part, second part, cut point)."""
+    i, q = _locate(pts, s)
     first = np.vstack([pts[:i + 1], q[None]])
     second = np.vstack([q[None], pts[i + 1:]])
     return first, second, q
@@ -209,13 +215,7 @@ def _cut(pts: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 def _point_at(pts: np.ndarray, s: float) -> np.ndarray:
     """The point at arc length ``s`` of polyline ``pts`` (clamped to its ends): the cut
     point of :func:`_cut`, without building the two parts."""
-    cum = _cum(pts)
-    s = min(max(float(s), 0.0), float(cum[-1]))
-    i = int(np.searchsorted(cum, s, side="right") - 1)
-    i = min(max(i, 0), len(pts) - 2)
-    seg = cum[i + 1] - cum[i]
-    t = (s - cum[i]) / seg if seg > 0 else 0.0
-    return pts[i] + (pts[i + 1] - pts[i]) * t
+    return _locate(pts, s)[1]
 
 
 def _stations(total: float, step: float) -> np.ndarray:
