@@ -251,6 +251,18 @@ def _path_from_predecessors(pred: np.ndarray, s: int, t: int) -> list[int]:
 CONTRACT_ABOVE = 3000
 
 
+def _yen_paths(csr, s: int, t: int, k: int) -> list[tuple[list[int], float]]:
+    """scipy's Yen on ``csr``: up to ``k`` simple paths ``s -> t`` with their costs."""
+    dist, pred = yen(csr, s, t, k, directed=True, return_predecessors=True)
+    out = []
+    for d, row in zip(dist, pred):
+        if np.isfinite(d):
+            p = _path_from_predecessors(row, s, t)
+            if p:
+                out.append((p, float(d)))
+    return out
+
+
 def k_shortest_paths(dg: Digraph, s: int, t: int, k: int,
                      contract: bool | None = None) -> list[tuple[list[int], float]]:
     """Up to ``k`` shortest simple paths ``s -> t`` (node index lists) with their costs,
@@ -261,28 +273,17 @@ def k_shortest_paths(dg: Digraph, s: int, t: int, k: int,
     if contract is None:
         contract = dg.csr.shape[0] > CONTRACT_ABOVE
     if not contract:
-        dist, pred = yen(dg.csr, s, t, k, directed=True, return_predecessors=True)
-        out = []
-        for d, row in zip(dist, pred):
-            if np.isfinite(d):
-                p = _path_from_predecessors(row, s, t)
-                if p:
-                    out.append((p, float(d)))
-        return out
+        return _yen_paths(dg.csr, s, t, k)
     core = core_graph(dg, s, t)
     cs, ct = core.index.get(s), core.index.get(t)
     if cs is None or ct is None:
         return []
-    dist, pred = yen(core.csr, cs, ct, k, directed=True, return_predecessors=True)
     out = []
-    for d, row in zip(dist, pred):
-        if np.isfinite(d):
-            p = _path_from_predecessors(row, cs, ct)
-            if p:
-                nodes = [s]
-                for x, y in zip(p[:-1], p[1:]):
-                    nodes += core.expand(core.nodes[x], core.nodes[y])[1:]
-                out.append((nodes, float(d)))
+    for p, d in _yen_paths(core.csr, cs, ct, k):
+        nodes = [s]
+        for x, y in zip(p[:-1], p[1:]):
+            nodes += core.expand(core.nodes[x], core.nodes[y])[1:]
+        out.append((nodes, d))
     return out
 
 
