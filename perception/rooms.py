@@ -308,7 +308,11 @@ def _drop_isolated(raw: np.ndarray, lut: np.ndarray, area: np.ndarray, doorways:
         if int(dropped.sum()) <= 64:
             # every other free pixel is labelled: the holes are the dropped specks' pixels
             # (found by one look-up), filled in windows around them
-            rr, cc = np.divmod(np.flatnonzero(dropped[lut].view(np.uint8).take(raw)), raw.shape[1])
+            # (a dropped speck's pixel is unlabelled now but was not in raw: two compares
+            # find the few candidates faster than a second look-up of the whole image)
+            at = np.flatnonzero((labels == 0) & (raw != 0))
+            at = at[dropped[lut[raw.ravel()[at]]]]
+            rr, cc = np.divmod(at, raw.shape[1])
             which = lut[raw[rr, cc]]
             boxes = []
             for k in np.unique(which).tolist():
@@ -965,8 +969,10 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None):
     if n == 0:
         return {}
     area = area.astype(np.float64)
-    # float64 weights given: bincount's own conversion of float32 is twice as slow
-    sum_d = np.bincount(lab, weights=dist.ravel().astype(np.float64), minlength=n + 1)
+    # float64 weights given: bincount's own conversion of float32 is twice as slow; the
+    # labelled pixels only (each space's sum adds the same values in the same order)
+    on = lab > 0
+    sum_d = np.bincount(lab[on], weights=dist.ravel()[on].astype(np.float64), minlength=n + 1)
     n_doors = np.zeros(n + 1, np.int64)
     for d in doorways:
         for s_ in set(d.spaces):
