@@ -486,8 +486,11 @@ class _Rays:
         base = float(self.pad * self.width + self.pad)
         out = []
         for sign in (1.0, -1.0):
-            fc = np.rint(c0 + sign * dc * t)
-            fr = np.rint(r0 + sign * dr * t)
+            # rounded in place: one (points, angles, samples) array each, not two
+            fc = np.add(c0, sign * dc * t)
+            np.rint(fc, out=fc)
+            fr = np.add(r0, sign * dr * t)
+            np.rint(fr, out=fr)
             if not inside:
                 np.clip(fc, -self.pad, self.cols + self.pad - 1, out=fc)
                 np.clip(fr, -self.pad, self.rows + self.pad - 1, out=fr)
@@ -495,7 +498,7 @@ class _Rays:
             fr *= self.width
             fr += fc
             fr += base
-            wall = self.wall[fr.astype(np.int64)]
+            wall = self.wall.take(fr.astype(np.intp))
             first = wall.argmax(axis=2)
             hit = np.take_along_axis(wall, first[..., None], axis=2)[..., 0]
             out.append(np.where(hit, t[first], np.inf))
