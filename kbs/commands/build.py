@@ -20,6 +20,9 @@ import os
 import sys
 import time
 
+from kbs.commands import add_db_argument
+from kbs.rulebase import add_rules_argument
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -42,11 +45,8 @@ def register(subparsers) -> None:
     p.add_argument("--robot-radius", type=float, default=None, metavar="METRES",
                    help="radius of who walks, in metres: narrower passages are dropped "
                         "(default: the annotations' robot_radius_m, else 0.25)")
-    p.add_argument("--db", metavar="URL",
-                   help="knowledge base: SQLAlchemy URL or SQLite file "
-                        "(default $COGMAP_DB or ./knowledge.db)")
-    p.add_argument("--rules", metavar="DIR", default=None,
-                   help="rule base directory (default: $COGMAP_RULES or the bundled rules)")
+    add_db_argument(p)
+    add_rules_argument(p)
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
     p.set_defaults(func=run)
 

@@ -14,6 +14,8 @@ import os
 import sys
 from pathlib import Path
 
+from kbs.commands import add_db_argument
+
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
@@ -23,8 +25,7 @@ def register(subparsers) -> None:
         description="Build the knowledge base of the bundled example plan "
                     "(kbs/examples/office.png), answer 'how do I reach room X?' from the "
                     "entrance and write the route picture.")
-    p.add_argument("--db", metavar="URL", default=None,
-                   help="knowledge base (default $COGMAP_DB or ./knowledge.db)")
+    add_db_argument(p)
     p.add_argument("-o", "--output", metavar="FILE", default=os.path.join("out", "demo_route.png"),
                    help="route picture to write (default out/demo_route.png)")
     p.set_defaults(func=run)

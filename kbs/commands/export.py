@@ -18,6 +18,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from kbs.commands import add_db_argument
+
 WHAT = {"graph": ("geojson", "graphml"), "rooms": ("png", "geojson")}
 _SUFFIX = {".geojson": "geojson", ".json": "geojson", ".graphml": "graphml", ".xml": "graphml",
            ".png": "png"}
@@ -29,9 +31,7 @@ def add_plan_options(p: argparse.ArgumentParser) -> None:
                    help="the plan to use when the knowledge base holds several")
     p.add_argument("--level", metavar="NAME",
                    help="pick the plan by its level name (e.g. L2) instead of --plan")
-    p.add_argument("--db", metavar="URL",
-                   help="knowledge base: SQLAlchemy URL or SQLite file "
-                        "(default $COGMAP_DB or ./knowledge.db)")
+    add_db_argument(p)
 
 
 def register(subparsers) -> None:

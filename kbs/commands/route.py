@@ -19,6 +19,9 @@ import json
 import sys
 from typing import Any
 
+from kbs.commands import add_db_argument
+from kbs.rulebase import add_rules_argument
+
 ORDINALS = {1: "st", 2: "nd", 3: "rd"}
 
 
@@ -26,9 +29,7 @@ def add_answer_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``ask`` and ``route``."""
     p.add_argument("--plan", metavar="NAME",
                    help="the plan to ask about when the knowledge base holds several")
-    p.add_argument("--db", metavar="URL",
-                   help="knowledge base: SQLAlchemy URL or SQLite file "
-                        "(default $COGMAP_DB or ./knowledge.db)")
+    add_db_argument(p)
     p.add_argument("--json", action="store_true",
                    help="print the answer as JSON (schema: docs/json.md)")
     p.add_argument("--png", metavar="FILE", help="also draw the route on the plan into FILE")
@@ -37,8 +38,7 @@ def add_answer_options(p: argparse.ArgumentParser) -> None:
                         "engine derives it; as stored when it comes from the knowledge base)")
     p.add_argument("--profile", metavar="NAME",
                    help="who walks (rules/profiles.toml), e.g. a wheelchair or a large robot")
-    p.add_argument("--rules", metavar="DIR", default=None,
-                   help="rule base directory (default: $COGMAP_RULES or the bundled rules)")
+    add_rules_argument(p)
 
 
 def register(subparsers) -> None:

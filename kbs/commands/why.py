@@ -13,6 +13,8 @@ a step that does not exist).
 
 from __future__ import annotations
 
+from kbs.commands import add_db_argument
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -31,9 +33,7 @@ def register(subparsers) -> None:
     what.add_argument("--step", type=int, metavar="N", help="why step N says what it says")
     what.add_argument("--door", action="store_true", help="why the target door's ordinal")
     p.add_argument("--plan", metavar="NAME", help="the plan, when the knowledge base has several")
-    p.add_argument("--db", metavar="URL",
-                   help="knowledge base: SQLAlchemy URL or SQLite file "
-                        "(default $COGMAP_DB or ./knowledge.db)")
+    add_db_argument(p)
     p.add_argument("--profile", metavar="NAME", help="who walks (rules/profiles.toml)")
     from kbs.rulebase import add_rules_argument
     add_rules_argument(p)
@@ -42,8 +42,12 @@ def register(subparsers) -> None:
 
 def _places(store, info, args):
     from kbs.errors import UserError
-    from kbs.questions import (default_origin, parse_question, resolve_place,
-                               resolve_question)
+    from kbs.questions import (
+        default_origin,
+        parse_question,
+        resolve_place,
+        resolve_question,
+    )
 
     if args.question:
         q = parse_question(args.question)
