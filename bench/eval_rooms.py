@@ -1,10 +1,12 @@
 """Room segmentation against human ground truth on the ipa maps (Bormann et al., ICRA 2016).
 
-Run:  python -m bench rooms [--data DIR] [--furnished-only|--unfurnished-only] [--save DIR]
+Run:  python -m bench rooms [--data DIR] [--variant unfurnished|furnished] [--save DIR]
 
 Metric (docs/benchmarks.md): ground-truth rooms are the 4-connected white (>250) blobs of
-``*_gt_segmentation.png``; segments are the labels of :func:`perception.rooms.segment_spaces`
-on the map's free space (white, >250) at 0.05 m/px; blobs of <= 100 px are ignored on both
+``*_gt_segmentation.png``; segments are the labels of :func:`perception.pipeline.spaces` (the
+product's stage 3: :func:`perception.rooms.segment_spaces`, doorways snapped to their wall
+gaps) on the map's whole free space (white, >250) at 0.05 m/px, as the compared methods
+segment the whole map (perceive itself labels only the robot's main region); blobs of <= 100 px are ignored on both
 sides; free space no kept segment covers counts as one extra segment. A segment's precision
 is its largest overlap with one room over its area, a room's recall its largest overlap with
 one segment over its area; both are averaged over segments / rooms of a map, then over maps.
@@ -98,13 +100,14 @@ def hotel(save: Path | None = None) -> int:
     """Segment hotel_L2.png with no annotation but the scale; report the corridor, the 15
     numbered rooms and their doors."""
     from perception.pipeline import free_space
-    from perception.rooms import segment_spaces
+    from perception.loading import parse_annotations
+    from perception.pipeline import spaces
 
     m = hotel_scale(HOTEL / "hotel.building.yaml")
     gray = cv2.imread(str(HOTEL / "hotel_L2.png"), cv2.IMREAD_GRAYSCALE)
     free, _, _ = free_space(gray, m, style="blueprint")  # perception.freespace stroke test
     t0 = time.perf_counter()
-    seg = segment_spaces(free, m)
+    seg = spaces(free, m, parse_annotations(None, None))
     dt = time.perf_counter() - t0
     lab = {n: int(seg.labels[r, c]) for n, (c, r) in HOTEL_ROOMS.items()}
     corr = {int(seg.labels[r, c]) for c, r in HOTEL_CORRIDOR}
@@ -141,7 +144,8 @@ def colour(labels: np.ndarray) -> np.ndarray:
 
 
 def run(argv: list[str] | None = None) -> int:
-    from perception.rooms import segment_spaces
+    from perception.loading import parse_annotations
+    from perception.pipeline import spaces
 
     ap = argparse.ArgumentParser(prog="python -m bench rooms", description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
@@ -150,7 +154,7 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--variant", choices=("unfurnished", "furnished"), help="only this variant")
     ap.add_argument("--no-hotel", action="store_true", help="skip the rmf_hotel L2 check")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="segment_spaces keyword argument (float), e.g. --set door_contrast=1.2")
+                    help="perception.rooms.segment_spaces keyword argument (float), e.g. --set door_contrast=1.2")
     args = ap.parse_args(argv)
     kwargs = {}
     for kv in args.set:
@@ -167,7 +171,7 @@ def run(argv: list[str] | None = None) -> int:
                 continue
             free = read_free(path)
             t0 = time.perf_counter()
-            seg = segment_spaces(free, M_PER_PX, **kwargs)
+            seg = spaces(free, M_PER_PX, parse_annotations(None, None), **kwargs)
             dt = time.perf_counter() - t0
             r, p, ng, ns = recall_precision(seg.labels, gt, free)
             rows.append((variant, name, r, p, ng, ns, len(seg.doorways), dt))

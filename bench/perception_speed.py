@@ -5,9 +5,8 @@ Run:  python -m bench perception [--data DIR] [--repeat N] [--big SIZE | --no-bi
 For every ipa map, in one process, both pipelines run on the same grey image; each figure is
 the best of ``--repeat`` runs (after one warm-up run, which also compiles skan's numba code).
 The repetitions are interleaved (peer, cogmap (a), cogmap (b), peer, ...) so a burst of load
-on the shared machine hits both sides alike, and cogmap's cache of the last segmented mask
-(perception.rooms.clear_cache) is emptied before every timed run, so no run reuses work of
-an earlier one:
+on the shared machine hits both sides alike; no run reuses work of an earlier one (cogmap
+keeps no cache between calls but constant sample patterns, perception.wall_gaps._pattern):
 
 (a) the stages the peer also does: free space, skeleton (cogmap: walkable region + medial
     axis), skeleton graph, 3 shortest paths between the graph nodes nearest to the same two
@@ -84,9 +83,6 @@ def cogmap_peer_stages(gray: np.ndarray, m: float) -> dict:
     from bench.peer import endpoints
     from perception.pipeline import centre_lines, free_space, main_region
 
-    from perception.rooms import clear_cache
-
-    clear_cache()
     t = {}
     t0 = time.perf_counter()
     free, passable, _ = free_space(gray, m, style="occupancy")
@@ -108,7 +104,6 @@ def cogmap_peer_stages(gray: np.ndarray, m: float) -> dict:
     from perception.pipeline import spaces
 
     free_main = region.free_main
-    clear_cache()
     t0 = time.perf_counter()
     spaces(free_main, m, parse_annotations(None, None))
     rooms_s = time.perf_counter() - t0
@@ -119,9 +114,6 @@ def cogmap_whole(gray: np.ndarray, m: float) -> dict:
     """perceive_array (every stage, rooms and doors included) + 3 shortest paths on its graph."""
     from bench.peer import endpoints
     from perception.pipeline import perceive_array
-    from perception.rooms import clear_cache
-
-    clear_cache()
     t0 = time.perf_counter()
     model = perceive_array(gray, m, None, style="occupancy")
     ids = list(model.nodes)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -194,16 +195,18 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
     if doors is not None or not seg.doorways or not snap:
         return seg
     # detected doorways can sit beside their opening (a door leaf, scan noise) or twice
-    # for one door: snap them to the wall gap, merge duplicates, and cut there
+    # for one door: snap them to the wall gap and merge duplicates. The spaces stay as
+    # detected: cutting again at the gaps alone would undo the cuts that are no doorway
+    # (gaps too narrow for a door), and a sliver between two cuts of one door is smaller
+    # than min_space_m2, so already joined to a side
+    from perception.rooms import Doorway
     from perception.wall_gaps import snap_doorways
 
     gaps = snap_doorways(free, m_per_px, seg.doorways,
                          door_width_m=kw.get("door_width_m", (0.6, 2.0)),
                          space_area_m2=_SpaceAreas(seg.labels, m_per_px))
-    if len(gaps) == len(seg.doorways) and not any(g.moved for g in gaps):
-        return seg
-    cut = [{"centre_px": g.centre_px, "width_m": g.width_px * m_per_px} for g in gaps]
-    return segment_spaces(free, m_per_px, room_seeds_px=seeds, doors=cut, **kw)
+    return replace(seg, doorways=[Doorway(g.centre_px, g.width_px, g.ends_px,
+                                          seg.doorways[g.source].spaces) for g in gaps])
 
 
 class _SpaceAreas(Mapping):
@@ -541,7 +544,6 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
 
 def _scale_annotations(ann: Annotations, f: int) -> Annotations:
     """Annotations in the pixels of the image block-reduced by ``f``."""
-    from dataclasses import replace
 
     off = (f - 1) / 2.0
 
@@ -557,7 +559,6 @@ def _scale_annotations(ann: Annotations, f: int) -> Annotations:
 
 def _to_full(m: PlanModel, f: int, shape: tuple[int, int], scale: Scale, ann: Annotations) -> PlanModel:
     """A model built on the block-reduced grid, in the full image's pixels and map frame."""
-    from dataclasses import replace
 
     off = (f - 1) / 2.0
 

@@ -27,9 +27,6 @@ Method (``docs/rooms.md``):
   for a strip), or moderately long with three or more doorways.
 
 Only numpy, scipy and OpenCV; loops run over candidate doorways and regions, never pixels.
-The cleaned mask and its distance transform are kept for the last mask segmented (the
-pipeline segments one mask twice: detected doorways, then snapped cuts); :func:`clear_cache`
-drops them.
 """
 
 from __future__ import annotations
@@ -43,7 +40,7 @@ import numpy as np
 
 Point = tuple[float, float]
 
-__all__ = ["Doorway", "Segmentation", "segment_spaces", "clear_cache"]
+__all__ = ["Doorway", "Segmentation", "segment_spaces"]
 
 
 @dataclass(frozen=True)
@@ -232,33 +229,11 @@ def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmenta
 # helpers shared by both paths
 
 
-# the last free mask's cleaned copy and distance transform: detecting doorways and then
-# cutting snapped ones segments the same mask twice (perception.pipeline.spaces)
-_PREPARED: list = []
-_PREPARED_MAX_PX = 16_000_000
-
-
-def clear_cache() -> None:
-    """Forget the cached cleaned mask (benchmarks time every run from scratch)."""
-    _PREPARED.clear()
-
-
 def _prepared(free: np.ndarray, speck_px: float) -> tuple[np.ndarray, np.ndarray]:
     """``(space, distance)``: ``free`` without wall specks (:func:`_without_specks`) and its
-    :func:`_edt`, reused when the same mask (equal content) comes again."""
-    for key, copy, space, dist in _PREPARED:
-        if key == (free.shape, speck_px) and np.array_equal(copy, free):
-            return space, dist
+    :func:`_edt`."""
     space = _without_specks(free, speck_px)
-    dist = _edt(space)
-    _PREPARED.clear()
-    if free.size <= _PREPARED_MAX_PX:
-        # callers write into neither (labels are new arrays); kept read-only to be sure
-        space = space if space is not free else free.copy()
-        space.flags.writeable = False
-        dist.flags.writeable = False
-        _PREPARED.append(((free.shape, speck_px), free.copy(), space, dist))
-    return space, dist
+    return space, _edt(space)
 
 
 def _without_specks(free: np.ndarray, speck_px: float) -> np.ndarray:

@@ -314,12 +314,14 @@ def test_bad_plans_fail_cleanly_and_leave_the_kb_as_it_was(office, tmp_path):
 def test_a_killed_rebuild_leaves_the_old_kb(office, tmp_path):
     db, _, _ = office
     db = copy_kb(db, tmp_path / "kb.db")
-    st = Store(db)
-    default = load_rules().hash
-    before = st.routes("office")
-    # kill a rebuild of the same plan at several moments of its run; one that completes
-    # recomputes the default rules' routes and drops answers cached under other rule sets
-    # (their files are not known to the build), so those are either all kept or all gone
+    before = Store(db).routes("office")
+    # what a rebuild that completes leaves: the routes it precomputes (answers cached by
+    # earlier questions, or under other rule sets, go with the old map)
+    done = copy_kb(db, tmp_path / "done.db")
+    r = proc("build", os.path.join(EXAMPLE, "office.yaml"), "--db", done, "-q")
+    assert r.returncode == 0, r.stderr
+    rebuilt = Store(done).routes("office")
+    # kill a rebuild of the same plan at several moments of its run
     for delay in (0.3, 1.2, 2.0):
         p = subprocess.Popen([sys.executable, "-m", "kbs", "build",
                               os.path.join(EXAMPLE, "office.yaml"), "--db", db, "-q"],
@@ -331,11 +333,7 @@ def test_a_killed_rebuild_leaves_the_old_kb(office, tmp_path):
         assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
         con.close()
         after = Store(db).routes("office")
-        # the old plan or its identical rebuild, never a part
-        assert [r for r in after if r.rules_hash == default] == \
-            [r for r in before if r.rules_hash == default]
-        others = [r for r in after if r.rules_hash != default]
-        assert others in ([], [r for r in before if r.rules_hash != default])
+        assert after in (before, rebuilt)  # the old plan or its whole rebuild, never a part
 
 
 def test_several_plans_in_one_kb(office, tmp_path):

@@ -134,3 +134,33 @@ def test_detected_doors_on_other_seeds_and_angles(layout, seed, rotation, style)
     m = perceive_array(p.image, p.truth["m_per_px"], ann)
     _check_found(p, m)
     _check_no_duplicates(p, m)
+
+
+def test_snapped_doorways_keep_the_detected_spaces():
+    # two rooms over a corridor, a door from each to the corridor, and a 0.4 m slit in the
+    # wall between the rooms (too narrow for a door): snapping the doorways must not join
+    # the rooms through the slit (cutting again at the doors alone did)
+    import numpy as np
+
+    from perception.loading import parse_annotations
+    from perception.pipeline import spaces
+    from perception.rooms import segment_spaces
+
+    s = 0.05
+    free = np.zeros((150, 260), bool)
+    free[100:140, 10:250] = True                       # corridor, 2 m x 12 m
+    free[10:96, 10:128] = True                         # room A, 0.2 m wall below it
+    free[10:96, 132:250] = True                        # room B, 0.2 m wall between A and B
+    free[96:100, 50:68] = True                         # 0.9 m door A <-> corridor
+    free[96:100, 190:208] = True                       # 0.9 m door B <-> corridor
+    free[40:48, 128:132] = True                        # 0.4 m slit A <-> B
+    seg = spaces(free, s, parse_annotations(None, None))
+    a, b, c = (int(seg.labels[r, cc]) for r, cc in ((50, 60), (50, 200), (120, 130)))
+    assert len({a, b, c}) == 3 and 0 not in (a, b, c), (a, b, c)
+    assert np.array_equal(seg.labels, segment_spaces(free, s).labels)
+    assert sorted(tuple(sorted(d.spaces)) for d in seg.doorways) == sorted(
+        [tuple(sorted((a, c))), tuple(sorted((b, c)))])
+    for d, (col, row) in zip(sorted(seg.doorways, key=lambda d: d.centre_px[0]),
+                             ((58.5, 97.5), (198.5, 97.5))):
+        assert math.dist(d.centre_px, (col, row)) * s <= 0.1, d.centre_px
+        assert abs(d.width_px * s - 0.9) <= 0.1, d.width_px
