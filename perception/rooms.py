@@ -289,10 +289,14 @@ def _drop_isolated(raw: np.ndarray, lut: np.ndarray, area: np.ndarray, doorways:
             at = at[dropped[lut[raw.ravel()[at]]]]
             rr, cc = np.divmod(at, raw.shape[1])
             which = lut[raw[rr, cc]]
-            boxes = []
-            for k in np.unique(which).tolist():
-                sel = which == k
-                boxes.append((rr[sel].min(), rr[sel].max() + 1, cc[sel].min(), cc[sel].max() + 1))
+            # each speck's box, by speck label (grouped by one sort, not a pass per speck)
+            order = np.argsort(which, kind="stable")
+            wo, ro, co = which[order], rr[order], cc[order]
+            starts = np.flatnonzero(np.r_[True, wo[1:] != wo[:-1]]) if wo.size else wo
+            boxes = list(zip(np.minimum.reduceat(ro, starts).tolist(),
+                             (np.maximum.reduceat(ro, starts) + 1).tolist(),
+                             np.minimum.reduceat(co, starts).tolist(),
+                             (np.maximum.reduceat(co, starts) + 1).tolist())) if wo.size else []
             hole = np.zeros(labels.shape, bool)
             hole[rr, cc] = free[rr, cc]
             done = _fill_in_boxes(labels, hole, boxes, new_area, margin=int(math.ceil(attach_px)) + 2,
@@ -372,6 +376,42 @@ def _fill_from_neighbours(labels: np.ndarray, free: np.ndarray,
     if area is not None and got.size:
         area += np.bincount(got, minlength=area.size)[:area.size]
         area[0] -= got.size
+    return labels
+
+
+def _fill_through_holes(labels: np.ndarray, free: np.ndarray, area: np.ndarray) -> np.ndarray:
+    """Give the free pixels still labelled 0 (cut lines, slits opened away) the label of a
+    labelled pixel they touch through such pixels, in place; ``area`` (pixels per label) is
+    updated. Rounds of contact: a pixel takes the label of a neighbour labelled in an
+    earlier round, 4-neighbours first (up, left, right, down), then the diagonals, so a cut
+    line's pixel joins the space above or left of it and a slit the space it opens into.
+    Free pixels no labelled pixel reaches that way (specks apart from every space) take
+    the nearest label (:func:`_fill_from_neighbours`)."""
+    rows, cols = labels.shape
+    flat = labels.ravel()
+    todo = np.flatnonzero(free.ravel() & (flat == 0))
+    if todo.size == 0:
+        return labels
+    r, c = np.divmod(todo, cols)
+    # a pixel on the image's edge has no neighbour there: it waits for the fallback
+    inner = (r > 0) & (r < rows - 1) & (c > 0) & (c < cols - 1)
+    late = todo[~inner]
+    todo = todo[inner]
+    offs = np.array([-cols, -1, 1, cols, -cols - 1, -cols + 1, cols - 1, cols + 1], np.int64)
+    while todo.size:
+        nb = flat[todo[:, None] + offs]                      # (n, 8) labels of the neighbours
+        has = nb > 0
+        got = has.any(axis=1)
+        if not got.any():
+            break
+        first = np.argmax(has, axis=1)
+        at, lab = todo[got], nb[got, first[got]]
+        flat[at] = lab                                       # all at once: one round
+        area += np.bincount(lab, minlength=area.size)[:area.size]
+        area[0] -= lab.size
+        todo = todo[~got]
+    if todo.size or late.size:
+        labels = _fill_from_neighbours(labels, free, area=area)
     return labels
 
 
@@ -830,7 +870,7 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         # 4-connectivity: an 8-connected cut line blocks every 4-connected path across it
         _, lab, st, _ = cv2.connectedComponentsWithStats(cut, connectivity=4, ltype=cv2.CV_32S)
         area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
-        return _fill_from_neighbours(lab, free, area=area), area
+        return _fill_through_holes(lab, free, area), area
 
     chords = chords_of(_doorway_candidates(work, dist, m, door_width_m, contrast, rise_m,
                                            gap_min_m), door_width_m[1])

@@ -208,3 +208,17 @@ def test_given_doors_a_little_off_the_opening_still_cut_it(off_m):
         doors.append({"centre_px": (c, r), "width_m": d["width_m"]})
     seg = segment_spaces(free_of(p), m, doors=doors)
     check_doors(p, seg, check_spaces(p, seg))
+
+
+def test_a_crack_in_a_wall_belongs_to_the_room_it_opens_into():
+    # two rooms behind a 0.5 m wall; a 0.15 m crack runs from room A 0.4 m into the wall,
+    # ending 0.1 m from room B: it is part of A (it opens into A), though B lies nearer
+    s = 0.05
+    free = np.zeros((80, 130), bool)
+    free[5:75, 5:60] = True                  # room A
+    free[5:75, 70:125] = True                # room B, wall cols 60..69 (0.5 m)
+    free[38:41, 60:68] = True                # the crack: 3 px wide, 8 px deep
+    seg = segment_spaces(free, s)
+    a, b = int(seg.labels[40, 30]), int(seg.labels[40, 100])
+    assert a and b and a != b
+    assert (seg.labels[38:41, 60:68] == a).all(), seg.labels[38:41, 58:72]
