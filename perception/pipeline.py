@@ -45,9 +45,14 @@ DEFAULT_MAP = dict(negate=False, occupied_thresh=0.65, free_thresh=0.196, mode="
 # ------------------------------------------------------------------------------------------
 # stage 1
 
+# wall specks made free by free_space, by segment_spaces (its defaults), and the grid
+# segment_spaces works on
+_SPECK_MAX_M, _SPECK_M, _SEG_WORK_M = 0.2, 0.15, 0.05
+
+
 def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
                map_spec: MapSpec | None = None, source: str = "plan",
-               wall_min_m: float = 0.1, speck_max_m: float = 0.2,
+               wall_min_m: float = 0.1, speck_max_m: float = _SPECK_MAX_M,
                factor: int = 1, stroke_m_per_px: float = 0.025) -> tuple[np.ndarray, np.ndarray, str]:
     """``(free, passable, style)``: bool masks and the style used.
 
@@ -514,6 +519,12 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     if not region.walkable.any():
         raise PlanError(source, f"no free space is wide enough for a robot of radius {r_m} m",
                         "check the scale, or use a smaller robot radius")
+    if "speck_m" not in seg_kw and _SPECK_M < _SPECK_MAX_M and _SPECK_MAX_M / mw >= 1.5 \
+            and mw >= _SEG_WORK_M / 1.5:
+        # free_space made every wall speck under _SPECK_MAX_M free, and a free component
+        # apart from free_main adds its wall around it: segment_spaces (at this grid, not a
+        # coarser one) would find no speck of its own to fill
+        seg_kw = dict(seg_kw, speck_m=0.0)
     seg = spaces(region.free_main, mw, ann_w, **seg_kw)
     corridor_labels = {int(k) for k, v in seg.kinds.items() if v == "corridor"}
     # a space holding an annotated room label is a room, whatever its shape

@@ -222,3 +222,25 @@ def test_a_crack_in_a_wall_belongs_to_the_room_it_opens_into():
     a, b = int(seg.labels[40, 30]), int(seg.labels[40, 100])
     assert a and b and a != b
     assert (seg.labels[38:41, 60:68] == a).all(), seg.labels[38:41, 58:72]
+
+
+def test_the_pipeline_skips_the_speck_clean_up_only_where_free_space_did_it():
+    # perceive_array lets segment_spaces skip its wall-speck clean-up because free_space
+    # already made larger specks free; that holds only while the defaults agree
+    import inspect
+
+    from perception import pipeline
+
+    seg = inspect.signature(segment_spaces).parameters
+    fs = inspect.signature(pipeline.free_space).parameters
+    assert seg["speck_m"].default == pipeline._SPECK_M
+    assert seg["work_m_per_px"].default == pipeline._SEG_WORK_M
+    assert fs["speck_max_m"].default == pipeline._SPECK_MAX_M > pipeline._SPECK_M
+    # and the spaces are the same with and without it on a noisy scan with specks
+    p = generate("office", style="occupancy", seed=0, rotation_deg=17.0, noise=0.5)
+    s = p.truth["m_per_px"]
+    free, passable, _ = pipeline.free_space(p.image, s)
+    reg = pipeline.main_region(free, s, 0.25, [], passable)
+    a = segment_spaces(reg.free_main, s)
+    b = segment_spaces(reg.free_main, s, speck_m=0.0)
+    assert np.array_equal(a.labels, b.labels) and a.doorways == b.doorways
