@@ -525,6 +525,9 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
         # apart from free_main adds its wall around it: segment_spaces (at this grid, not a
         # coarser one) would find no speck of its own to fill
         seg_kw = dict(seg_kw, speck_m=0.0)
+    if passable is free and "clearance_px" not in seg_kw:
+        # the clearance of the free space is free_main's own there (whole components)
+        seg_kw = dict(seg_kw, clearance_px=region.clearance_px)
     seg = spaces(region.free_main, mw, ann_w, **seg_kw)
     corridor_labels = {int(k) for k, v in seg.kinds.items() if v == "corridor"}
     # a space holding an annotated room label is a room, whatever its shape

@@ -1,6 +1,6 @@
 """Stage 2: the walkable main region, with the robot's radius taken off the free space.
 
-``clearance_px`` is the Euclidean distance (pixels; 5x5 chamfer, within 2 %) from each free
+``clearance_px`` is the exact Euclidean distance (pixels) from each free
 pixel's centre to the nearest non-free pixel's centre; the wall boundary lies half a pixel closer, so a pixel's
 clearance in metres is ``(clearance_px - 0.5) * m_per_px``. The robot's centre may stand
 where that clearance exceeds its radius (``walkable``). The main region is the walkable
@@ -67,21 +67,21 @@ def _box(mask: np.ndarray, ring: int) -> tuple[int, int, int, int] | None:
 
 
 def clearance(free: np.ndarray) -> np.ndarray:
-    """Euclidean distance transform (float32 pixels) of a bool free mask: OpenCV's 5x5
-    chamfer approximation (within 2 % of the exact distance, a fifth of its cost).
+    """Exact Euclidean distance transform (float32 pixels) of a bool free mask (OpenCV's
+    ``DIST_MASK_PRECISE``, which runs on every core; the 5x5 chamfer is no cheaper there).
 
-    Computed on the free pixels' bounding box with a ring of two non-free pixels: every
-    chamfer step (at most two pixels) from outside into the box lands on that ring, so the
-    distances are those of the whole image."""
+    Computed on the free pixels' bounding box with a ring of two non-free pixels: for a
+    non-free pixel outside the box, the ring pixel nearest to it is no farther from any pixel
+    inside, so the distances are those of the whole image."""
     u8 = free.view(np.uint8) if free.dtype == bool else free.astype(np.uint8)
     box = _box(u8 != 0, 2) if u8.size > 4096 else None
     # the copy in and out costs more than it saves unless the box is much smaller
     if box is None or (box[1] - box[0]) * (box[3] - box[2]) > 0.6 * u8.size:
-        return cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_5)
+        return cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     r0, r1, c0, c1 = box
     out = np.zeros(u8.shape, np.float32)
     out[r0:r1, c0:c1] = cv2.distanceTransform(np.ascontiguousarray(u8[r0:r1, c0:c1]), cv2.DIST_L2,
-                                              cv2.DIST_MASK_5)
+                                              cv2.DIST_MASK_PRECISE)
     return out
 
 

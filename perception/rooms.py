@@ -107,6 +107,7 @@ def segment_spaces(
     open_frac: float = 0.8,
     corridor_elongation: float = 5.0,
     work_m_per_px: float = 0.05,
+    clearance_px: np.ndarray | None = None,
 ) -> Segmentation:
     """Split free space into rooms and corridors joined by doorways.
 
@@ -120,7 +121,10 @@ def segment_spaces(
     doorway's half width. ``min_space_m2``: smaller fragments are merged into a neighbour.
     ``corridor_elongation``: area / width**2 from which a space is a corridor.
     ``work_m_per_px``: plans finer than this are analysed for doorways at about this
-    resolution (labels are always at full resolution for given doors).
+    resolution (labels are always at full resolution for given doors). ``clearance_px``:
+    the exact Euclidean distance transform (float32 px, ``cv2.DIST_MASK_PRECISE``) of a mask
+    ``free`` is made of whole 8-connected components of (so it is ``free``'s own on
+    ``free``), when the caller has it; else it is computed.
     """
     free = np.ascontiguousarray(np.asarray(free, dtype=bool))
     if free.ndim != 2:
@@ -146,7 +150,8 @@ def segment_spaces(
             door_width_m=door_width_m, door_contrast=door_contrast, door_rise_m=door_rise_m,
             min_space_m2=min_space_m2, gap_min_m=gap_min_m, speck_m=speck_m,
             open_frac=open_frac, corridor_elongation=corridor_elongation,
-            work_m_per_px=work_m_per_px)
+            work_m_per_px=work_m_per_px,
+            clearance_px=None if clearance_px is None else clearance_px[r0:r1, c0:c1])
         labels = np.zeros(free.shape, np.int32)
         labels[r0:r1, c0:c1] = sub.labels
         doorways = [Doorway(shift(d.centre_px, c0, r0), d.width_px,
@@ -163,7 +168,7 @@ def segment_spaces(
                                     work_m_per_px=work_m_per_px))
 
     # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
-    space, space_dist = _prepared(free, speck_m / m_per_px)
+    space, space_dist = _prepared(free, speck_m / m_per_px, clearance_px)
     # both paths return raw labels, a look-up to the spaces and the spaces' areas, so the
     # whole image is relabelled once
     if doors is not None:
@@ -229,10 +234,14 @@ def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmenta
 # helpers shared by both paths
 
 
-def _prepared(free: np.ndarray, speck_px: float) -> tuple[np.ndarray, np.ndarray]:
+def _prepared(free: np.ndarray, speck_px: float,
+              clearance_px: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``(space, distance)``: ``free`` without wall specks (:func:`_without_specks`) and its
-    :func:`_edt`."""
+    :func:`_edt`; with no speck to fill, the caller's ``clearance_px`` (segment_spaces) on
+    ``free``, 0 elsewhere."""
     space = _without_specks(free, speck_px)
+    if space is free and clearance_px is not None and clearance_px.shape == free.shape:
+        return space, np.multiply(clearance_px, free, dtype=np.float32)
     return space, _edt(space)
 
 

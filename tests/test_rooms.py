@@ -244,3 +244,22 @@ def test_the_pipeline_skips_the_speck_clean_up_only_where_free_space_did_it():
     a = segment_spaces(reg.free_main, s)
     b = segment_spaces(reg.free_main, s, speck_m=0.0)
     assert np.array_equal(a.labels, b.labels) and a.doorways == b.doorways
+
+
+def test_a_given_clearance_of_the_whole_free_space_gives_the_same_spaces():
+    # the pipeline hands over the clearance of all free space; free_main is whole
+    # components of it, so its clearance there is free_main's own
+    import cv2
+
+    from perception import pipeline
+
+    p = generate("office", style="occupancy", seed=0, rotation_deg=17.0, noise=0.5)
+    s = p.truth["m_per_px"]
+    free, passable, _ = pipeline.free_space(p.image, s)
+    free[5:9, 5:9] = True                    # a free speck apart from the plan
+    reg = pipeline.main_region(free, s, 0.25, [], passable)
+    assert not reg.free_main[5:9, 5:9].any()
+    cl = cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    a = segment_spaces(reg.free_main, s, speck_m=0.0)
+    b = segment_spaces(reg.free_main, s, speck_m=0.0, clearance_px=cl)
+    assert np.array_equal(a.labels, b.labels) and a.doorways == b.doorways and a.kinds == b.kinds
