@@ -25,8 +25,8 @@ __all__ = ["Region", "clearance", "walkable_region"]
 
 class Region:
     """``clearance_px`` float32 distance transform of the free space; ``walkable`` bool, the
-    main walkable component; ``free_main`` bool, the free pixels of the free components that
-    hold it (computed on first use); ``r_px`` the robot radius in pixels."""
+    main walkable component; ``free_main`` bool, the free pixels of the free component that
+    holds it (computed on first use); ``r_px`` the robot radius in pixels."""
 
     def __init__(self, clearance_px: np.ndarray, walkable: np.ndarray, free: np.ndarray, r_px: float,
                  box: tuple[int, int, int, int] | None = None):
@@ -42,13 +42,15 @@ class Region:
         if self._free_main is None:
             r0, r1, c0, c1 = self._box or (0, self._free.shape[0], 0, self._free.shape[1])
             free = self._free[r0:r1, c0:c1]
-            nf, flab = cv2.connectedComponents(free.view(np.uint8) if free.dtype == bool
-                                               else free.astype(np.uint8), connectivity=8)
-            keep = np.zeros(nf, bool)
-            keep[flab[self.walkable[r0:r1, c0:c1]]] = True
-            keep[0] = False
             out = np.zeros(self._free.shape, bool)
-            out[r0:r1, c0:c1] = keep.view(np.uint8).take(flab).view(bool)
+            # the walkable region is one 8-connected component inside the free space, so
+            # one free component holds all of it: the one under any of its pixels
+            wb = np.ascontiguousarray(self.walkable[r0:r1, c0:c1]).ravel()
+            at = int(np.argmax(wb))  # the first walkable pixel (argmax stops at it)
+            if wb.size and wb[at]:
+                _, flab = cv2.connectedComponents(free.view(np.uint8) if free.dtype == bool
+                                                  else free.astype(np.uint8), connectivity=8)
+                out[r0:r1, c0:c1] = flab == flab.ravel()[at]
             self._free_main = out
         return self._free_main
 
