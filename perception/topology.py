@@ -877,7 +877,7 @@ def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: i
     h, w = free.shape
     r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, h), min(c1, w)
     # coarse grid so a big room stays cheap
-    f = max(1, int(math.ceil(math.sqrt((r1 - r0) * (c1 - c0) / 40000.0))))
+    f = max(1, int(math.ceil(math.sqrt((r1 - r0) * (c1 - c0) / 10000.0))))
     sub_free = free[r0:r1:f, c0:c1:f]
     sub_cl = clear[r0:r1:f, c0:c1:f]
     H, W = sub_free.shape
