@@ -501,6 +501,9 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     Plans finer than ``work_m_per_px`` are analysed (after the blueprint stroke test) on
     the free space block-reduced to about that resolution, and the model is mapped back
     to the image's pixels; the medial axis is thinned at about ``skeleton_m_per_px``."""
+    from perception.heap import keep_heap
+
+    keep_heap()  # image buffers stay in the heap between stages (perception/heap.py)
     ann = annotations if isinstance(annotations, Annotations) else parse_annotations(annotations, None)
     if m_per_px is None:
         m_per_px = ann.m_per_px
