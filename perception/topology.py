@@ -108,6 +108,15 @@ def simplify(pts: np.ndarray, tol: float) -> np.ndarray:
     return np.flatnonzero(keep)
 
 
+def _median(x: np.ndarray) -> float:
+    """``float(np.median(x))`` of a small non-empty 1-D array, without its wrappers
+    (called for every centre-line branch): the middle value, or the mean of the two."""
+    x = np.sort(x)
+    n = x.size
+    a, b = x[(n - 1) // 2], x[n // 2]
+    return float(a if n % 2 else (a + b) / x.dtype.type(2))
+
+
 def _cum(pts: np.ndarray) -> np.ndarray:
     """Arc length (same units as ``pts``) at every vertex of polyline ``pts`` (k, 2)."""
     if len(pts) < 2:
@@ -553,7 +562,7 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
         pts = np.asarray(pts, float)
         nu, nv = sk_node[u], sk_node[v]
         cl = _sample(clearance_px, pts, 1.0)
-        half = float(np.median(cl)) if cl.size else 1.0
+        half = _median(cl) if cl.size else 1.0
         # --- the centre line as straight stretches: Douglas-Peucker at a tolerance tied to
         # the corridor's half width, so pixel zig-zag, scan noise and the dents of door
         # openings vanish; tighter if straightening would cut closer to a wall than the
@@ -1059,7 +1068,7 @@ def _corridor_runs(top: Topology, b: _Builder, corridor_labels, straight_deg) ->
         cid = f"C{k}"
         length = sum(top.edges[x].length_m for x in chain)
         allc = np.concatenate([b.edge_clear[x] for x in chain])
-        width = 2.0 * max(0.0, (float(np.median(allc)) - 0.5) * b.s) if allc.size else 0.0
+        width = 2.0 * max(0.0, (_median(allc) - 0.5) * b.s) if allc.size else 0.0
         lab = b.space_of_edge(np.vstack([np.asarray(top.edges[x].polyline_px) for x in chain]))
         top.corridors[cid] = Corridor(cid, tuple(chain), length, width, b.space_ids.get(lab))
         for x in chain:
