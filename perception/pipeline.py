@@ -542,7 +542,7 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     if corridor_labels:
         lut = np.zeros(int(seg.labels.max()) + 1, bool)
         lut[list(corridor_labels)] = True
-        corr = lut[seg.labels]  # (labels are 0 off free_main)
+        corr = lut.view(np.uint8).take(seg.labels).view(bool)  # (labels are 0 off free_main)
         centre = centre_lines(corr, mw, walkable=region.walkable & corr,
                               work_m_per_px=skeleton_m_per_px)
     else:
