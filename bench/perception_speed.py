@@ -1,6 +1,7 @@
 """Speed: cogmap's perception against the plain skimage + skan + networkx peer (bench/peer.py).
 
-Run:  python -m bench perception [--data DIR] [--repeat N] [--big SIZE | --no-big]
+Run:  python -m bench perception [--data DIR] [--repeat N] [--only A,B] [--furnished]
+                                  [--big SIZE | --no-big]
 
 For every ipa map, in one process, both pipelines run on the same grey image; each figure is
 the best of ``--repeat`` runs (after one warm-up run, which also compiles skan's numba code).
@@ -162,6 +163,8 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--big", type=int, default=16000, help="side of the generated plan (px)")
     ap.add_argument("--no-big", action="store_true", help="skip the generated big plan")
     ap.add_argument("--only", help="comma-separated map names")
+    ap.add_argument("--furnished", action="store_true",
+                    help="the furnished variants (*_furnitures.png) instead")
     args = ap.parse_args(argv)
 
     print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; {machine()}")
@@ -169,13 +172,16 @@ def run(argv: list[str] | None = None) -> int:
                   if not p.name.endswith(("_furnitures.png", "_gt_segmentation.png")))
     if args.only:
         maps = [p for p in maps if p.stem in args.only.split(",")]
+    if args.furnished:
+        maps = [q for q in (p.with_name(p.stem + "_furnitures.png") for p in maps) if q.exists()]
     # warm-up: imports, numba compilation of skan, OpenCV's first calls
     g0 = cv2.imread(str(maps[0]), cv2.IMREAD_GRAYSCALE)
     run_peer(g0)
     cogmap_peer_stages(g0, M_PER_PX)
     cogmap_whole(g0, M_PER_PX)
 
-    print(f"{'map':18s} {'px':>9s} | {'peer s':>7s} {'cogmap(a) s':>11s} {'ratio a':>7s} | "
+    w = max([18] + [len(p.stem) for p in maps])
+    print(f"{'map':{w}s} {'px':>9s} | {'peer s':>7s} {'cogmap(a) s':>11s} {'ratio a':>7s} | "
           f"{'cogmap(b) s':>11s} {'ratio b':>7s} | peer stages / cogmap stages")
     ra, rb = [], []
     for path in maps:
@@ -194,11 +200,11 @@ def run(argv: list[str] | None = None) -> int:
         rb.append(tb / tp)
         ps = " ".join(f"{k}={v * 1000:.0f}" for k, v in peer["times"].items())
         cs = " ".join(f"{k}={v * 1000:.0f}" for k, v in cog["times"].items())
-        print(f"{path.stem:18s} {gray.size:9d} | {tp:7.3f} {ta:11.3f} {ta / tp:7.2f} | "
+        print(f"{path.stem:{w}s} {gray.size:9d} | {tp:7.3f} {ta:11.3f} {ta / tp:7.2f} | "
               f"{tb:11.3f} {tb / tp:7.2f} | {ps} ms / {cs} ms; rooms stage {cog['rooms_s'] * 1000:.0f} ms",
               flush=True)
-    print(f"{'max ratio':18s} {'':9s} | {'':7s} {'':11s} {max(ra):7.2f} | {'':11s} {max(rb):7.2f}")
-    print(f"{'mean ratio':18s} {'':9s} | {'':7s} {'':11s} {np.mean(ra):7.2f} | {'':11s} {np.mean(rb):7.2f}")
+    print(f"{'max ratio':{w}s} {'':9s} | {'':7s} {'':11s} {max(ra):7.2f} | {'':11s} {max(rb):7.2f}")
+    print(f"{'mean ratio':{w}s} {'':9s} | {'':7s} {'':11s} {np.mean(ra):7.2f} | {'':11s} {np.mean(rb):7.2f}")
     ok_a, ok_b = max(ra) <= 0.5, max(rb) <= 1.0
     print(f"targets: (a) <= 0.5 on every map: {'met' if ok_a else 'MISSED'}; "
           f"(b) <= 1.0 on every map: {'met' if ok_b else 'MISSED'}")
