@@ -1027,7 +1027,7 @@ def _corridor_runs(top: Topology, b: _Builder, corridor_labels, straight_deg) ->
             heads = {}
             for eid in es:
                 e = top.edges[eid]
-                heads[eid] = _heading(e.polyline_px, e.u == nid, reach)
+                heads[eid] = _heading(b.edges[eid]["pts"], e.u == nid, reach)
             pairs = []
             for i in range(len(es)):
                 for j in range(i + 1, len(es)):
@@ -1069,7 +1069,7 @@ def _corridor_runs(top: Topology, b: _Builder, corridor_labels, straight_deg) ->
         length = sum(top.edges[x].length_m for x in chain)
         allc = np.concatenate([b.edge_clear[x] for x in chain])
         width = 2.0 * max(0.0, (_median(allc) - 0.5) * b.s) if allc.size else 0.0
-        lab = b.space_of_edge(np.vstack([np.asarray(top.edges[x].polyline_px) for x in chain]))
+        lab = b.space_of_edge(np.vstack([np.asarray(b.edges[x]["pts"], float) for x in chain]))
         top.corridors[cid] = Corridor(cid, tuple(chain), length, width, b.space_ids.get(lab))
         for x in chain:
             e = top.edges[x]
