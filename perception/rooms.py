@@ -750,11 +750,14 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
         def nb(dr, dc):
             return padded[k + dr * k + r0:k + dr * k + r1, k + dc * k:k + dc * k + cols]
 
+        # the tolerances added to the pixel's own clearance once, not to every neighbour's
+        # (the same test up to float32 rounding at the tolerance's edge)
+        d_up, d_down = d + tol_across, d - tol_along
         for i, (u, v) in enumerate(_DIRS):
             # u: along the passage (ridge); v: across it; the tolerances absorb the EDT's
             # sub-pixel ripple on digitised (scanned) walls
-            sad = (band & (d >= np.maximum(nb(*v), nb(-v[0], -v[1])) - tol_across)
-                   & (d <= np.minimum(nb(*u), nb(-u[0], -u[1])) + tol_along))
+            sad = (band & (d_up >= np.maximum(nb(*v), nb(-v[0], -v[1])))
+                   & (d_down <= np.minimum(nb(*u), nb(-u[0], -u[1]))))
             j = np.flatnonzero(sad)
             if j.size:
                 cand[i].append(j + r0 * cols)
