@@ -58,12 +58,11 @@ class Region:
 def _box(mask: np.ndarray, ring: int) -> tuple[int, int, int, int] | None:
     """``(r0, r1, c0, c1)``: the bounding box of ``mask``'s True pixels widened by ``ring``
     (clipped to the image), None when the mask is empty."""
-    rows = np.flatnonzero(mask.any(axis=1))
-    if rows.size == 0:
+    u8 = mask.view(np.uint8) if mask.dtype in (bool, np.uint8) else (mask != 0).view(np.uint8)
+    c0, r0, bw, bh = cv2.boundingRect(np.ascontiguousarray(u8))
+    if bw == 0 or bh == 0:
         return None
-    r0, r1 = int(rows[0]), int(rows[-1]) + 1
-    cols = np.flatnonzero(mask[r0:r1].any(axis=0))
-    c0, c1 = int(cols[0]), int(cols[-1]) + 1
+    r1, c1 = r0 + bh, c0 + bw
     h, w = mask.shape
     return max(0, r0 - ring), min(h, r1 + ring), max(0, c0 - ring), min(w, c1 + ring)
 
@@ -76,7 +75,7 @@ def clearance(free: np.ndarray) -> np.ndarray:
     non-free pixel outside the box, the ring pixel nearest to it is no farther from any pixel
     inside, so the distances are those of the whole image."""
     u8 = free.view(np.uint8) if free.dtype == bool else free.astype(np.uint8)
-    box = _box(u8 != 0, 2) if u8.size > 4096 else None
+    box = _box(u8, 2) if u8.size > 4096 else None
     # the copy in and out costs more than it saves unless the box is much smaller
     if box is None or (box[1] - box[0]) * (box[3] - box[2]) > 0.6 * u8.size:
         return cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)

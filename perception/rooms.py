@@ -133,11 +133,11 @@ def segment_spaces(
         raise ValueError(f"m_per_px must be positive, got {m_per_px}")
     seeds, seed_names = _parse_seeds(room_seeds_px)
     # work on the bounding box of the free space (maps often have wide empty margins)
-    rows_any, cols_any = np.nonzero(free.any(axis=1))[0], np.nonzero(free.any(axis=0))[0]
-    if rows_any.size == 0:
+    bc, br, bw, bh = cv2.boundingRect(free.view(np.uint8))
+    if bw == 0 or bh == 0:
         return Segmentation(labels=np.zeros(free.shape, np.int32), kinds={}, doorways=[])
-    r0, r1 = max(0, rows_any[0] - 2), min(free.shape[0], rows_any[-1] + 3)
-    c0, c1 = max(0, cols_any[0] - 2), min(free.shape[1], cols_any[-1] + 3)
+    r0, r1 = max(0, br - 2), min(free.shape[0], br + bh + 2)
+    c0, c1 = max(0, bc - 2), min(free.shape[1], bc + bw + 2)
     if (r1 - r0) * (c1 - c0) < 0.8 * free.size:
         def shift(p, dc, dr):
             return (p[0] + dc, p[1] + dr)
@@ -799,11 +799,12 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     taken = np.zeros(dist.shape, np.uint8)
     pick = []
     floor_px = 0.15 / m
+    rl, cl, sl = rr.tolist(), cc.tolist(), s.tolist()  # plain numbers: thousands of looks
     for i in np.argsort(s, kind="stable").tolist():
-        if taken[rr[i], cc[i]]:
+        if taken[rl[i], cl[i]]:
             continue
         pick.append(i)
-        cv2.circle(taken, (int(cc[i]), int(rr[i])), int(math.ceil(max(s[i], floor_px))), 1, -1)
+        cv2.circle(taken, (cl[i], rl[i]), int(math.ceil(max(sl[i], floor_px))), 1, -1)
     pick = np.asarray(pick, np.int64)
     return rr[pick], cc[pick], s[pick], kk[pick]
 
