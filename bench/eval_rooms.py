@@ -6,10 +6,11 @@ Metric (docs/benchmarks.md): ground-truth rooms are the 4-connected white (>250)
 ``*_gt_segmentation.png``; segments are the labels of :func:`perception.pipeline.spaces` (the
 product's stage 3: :func:`perception.rooms.segment_spaces`, doorways snapped to their wall
 gaps) on the map's whole free space (white, >250) at 0.05 m/px, as the compared methods
-segment the whole map (perceive itself labels only the robot's main region); blobs of <= 100 px are ignored on both
-sides; free space no kept segment covers counts as one extra segment. A segment's precision
-is its largest overlap with one room over its area, a room's recall its largest overlap with
-one segment over its area; both are averaged over segments / rooms of a map, then over maps.
+segment the whole map (perceive itself labels only the robot's main region); blobs of
+<= 100 px are ignored on both sides; free space no kept segment covers counts as one extra
+segment. A segment's precision is its largest overlap with one room over its area, a room's
+recall its largest overlap with one segment over its area; both are averaged over segments /
+rooms of a map, then over maps.
 """
 
 from __future__ import annotations
@@ -99,9 +100,8 @@ def hotel_scale(building: Path) -> float:
 def hotel(save: Path | None = None) -> int:
     """Segment hotel_L2.png with no annotation but the scale; report the corridor, the 15
     numbered rooms and their doors."""
-    from perception.pipeline import free_space
     from perception.loading import parse_annotations
-    from perception.pipeline import spaces
+    from perception.pipeline import free_space, spaces
 
     m = hotel_scale(HOTEL / "hotel.building.yaml")
     gray = cv2.imread(str(HOTEL / "hotel_L2.png"), cv2.IMREAD_GRAYSCALE)
@@ -154,7 +154,8 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--variant", choices=("unfurnished", "furnished"), help="only this variant")
     ap.add_argument("--no-hotel", action="store_true", help="skip the rmf_hotel L2 check")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="perception.rooms.segment_spaces keyword argument (float), e.g. --set door_contrast=1.2")
+                    help="perception.rooms.segment_spaces keyword argument (float), "
+                         "e.g. --set door_contrast=1.2")
     args = ap.parse_args(argv)
     kwargs = {}
     for kv in args.set:

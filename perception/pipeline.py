@@ -30,8 +30,8 @@ import numpy as np
 
 from perception.errors import PlanError
 from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, load_annotations,
-                                load_building, load_map_yaml, occupancy_from_image,
-                                parse_annotations, read_image, to_gray)
+                                load_building, load_map_yaml, parse_annotations, read_image,
+                                to_gray)
 from perception.model import Entrance, PlanModel, Scale, Space
 
 __all__ = ["perceive", "perceive_array", "free_space", "main_region", "spaces", "centre_lines",

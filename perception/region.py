@@ -1,7 +1,7 @@
 """Stage 2: the walkable main region, with the robot's radius taken off the free space.
 
-``clearance_px`` is the exact Euclidean distance (pixels) from each free
-pixel's centre to the nearest non-free pixel's centre; the wall boundary lies half a pixel closer, so a pixel's
+``clearance_px`` is the exact Euclidean distance (pixels) from each free pixel's centre to
+the nearest non-free pixel's centre; the wall boundary lies half a pixel closer, so a pixel's
 clearance in metres is ``(clearance_px - 0.5) * m_per_px``. The robot's centre may stand
 where that clearance exceeds its radius (``walkable``). The main region is the walkable
 component containing the entrance (the first entrance on walkable space), else the largest.

@@ -1001,15 +1001,16 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None):
         return {}
     area = area.astype(np.float64)
     # the mean clearance of a space from every other row and column: a quarter of the
-    # work, and within a fraction of a pixel for any space with a few hundred samples;
-    # a smaller space (or a thin image) is measured on every pixel
+    # work, and within a fraction of a pixel for any space with a hundred samples or more;
+    # when some space has fewer, every pixel is measured
     sub, sd = labels[::2, ::2], dist[::2, ::2]
     on = sub > 0
     sv = sub[on]
     n_sub = np.bincount(sv, minlength=n + 1)
     if n_sub[1:][area[1:] > 0].min(initial=1 << 30) >= 100:
         # float64 weights given: bincount's own conversion of float32 is twice as slow
-        mean_d = np.bincount(sv, weights=sd[on].astype(np.float64), minlength=n + 1) / np.maximum(n_sub, 1)
+        sum_d = np.bincount(sv, weights=sd[on].astype(np.float64), minlength=n + 1)
+        mean_d = sum_d / np.maximum(n_sub, 1)
     else:
         on = lab > 0
         sum_d = np.bincount(lab[on], weights=dist.ravel()[on].astype(np.float64), minlength=n + 1)

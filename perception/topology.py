@@ -712,7 +712,6 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
 
     # --- entrances
     ent_nodes: dict[str, str] = {}
-    inc = b.incident()
     for ent_id, name, px in entrances:
         lab = _label_near(labels, px)
         if lab in room_node and lab not in corridor_labels:
