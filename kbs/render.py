@@ -424,7 +424,11 @@ def _text(img, text, org, fs, colour, thickness=1):
     # keep it inside the picture
     org = (int(round(min(max(org[0], 2), img.shape[1] - w - 2))),
            int(round(min(max(org[1], h + 2), img.shape[0] - 4))))
-    cv2.putText(img, text, org, _FONT, fs, (255, 255, 255), thickness + 2, cv2.LINE_AA)
+    # a white halo: the same strokes shifted a pixel each way (a thicker stroke would widen
+    # every glyph's advance, and the halo would run ahead of the text as a ghost letter)
+    for dx, dy in ((-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)):
+        cv2.putText(img, text, (org[0] + dx, org[1] + dy), _FONT, fs, (255, 255, 255),
+                    thickness, cv2.LINE_AA)
     cv2.putText(img, text, org, _FONT, fs, colour, thickness, cv2.LINE_AA)
 
 

@@ -258,3 +258,13 @@ def test_route_ends_are_named_for_people(plan):
     assert render.place_name(model, "door-b") == "B102 door"  # a named door
     assert render.place_name(model, "J") == "main corridor"  # an unnamed node: its space
     assert render.place_name(model, "nowhere") == "nowhere"
+
+
+def test_a_label_s_white_halo_hugs_its_letters():
+    # the halo around a name must follow the letters: no white ghost letter beside the text
+    img = np.full((60, 400, 3), (200, 120, 220), np.uint8)
+    render._text(img, "unnamed room WW", (10, 40), 0.7, (60, 60, 60), 1)
+    changed = (img != (200, 120, 220)).any(axis=2)
+    dark = (img.max(axis=2) < 150)
+    near = cv2.dilate(dark.view(np.uint8), np.ones((5, 5), np.uint8)).view(bool)
+    assert dark.any() and not (changed & ~near).any()
