@@ -363,15 +363,24 @@ def test_env_var_names_the_kb(office, tmp_path):
 
 def test_demo_builds_answers_and_draws(tmp_path):
     r = proc("demo", cwd=str(tmp_path))
-    if r.returncode == 3:  # a part is not built yet: it must say which, and not answer
-        assert "not built yet" in r.stderr and "Target door" not in r.stdout
-        return
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "knowledge.db").exists()
     assert "Target door: the " in r.stdout
     pic = tmp_path / "out" / "demo_route.png"
     assert pic.exists() and pic.read_bytes()[:4] == b"\x89PNG"
     assert str(pic) in r.stdout
+
+
+def test_demo_with_rules_that_allow_no_route_says_so(tmp_path):
+    rules = tmp_path / "rules"
+    shutil.copytree(default_rules_dir(), rules)
+    with open(rules / "policies.toml", "a", encoding="utf-8") as f:
+        f.write('\n[[policy]]\nname = "no doorways"\napplies_to = "edge"\naction = "forbid"\n'
+                'where = { kind = "doorway" }\n')
+    r = proc("demo", cwd=str(tmp_path), env=dict(os.environ, COGMAP_RULES=str(rules)))
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert "gives no route" in r.stderr and str(rules) in r.stderr and "COGMAP_RULES" in r.stderr
+    assert "Target door" not in r.stdout
 
 
 HOSTILE = ["Robert'); DROP TABLE plans;--", 'O"Brien\'s office', "50% off; sale", "Küche",

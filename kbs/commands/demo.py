@@ -48,14 +48,14 @@ def pick_question(store, info, rules_hash: str):
 def run(args) -> int:
     from kbs.commands import build
     from kbs.commands.route import answer_route, current_rules, print_answer
-    from kbs.errors import NotBuiltYet
+    from kbs.errors import UserError
     from kbs.store import Store
 
     plan = EXAMPLES / "office.png"
     notes = EXAMPLES / "office.yaml"
     if not plan.is_file() or not notes.is_file():
-        raise NotBuiltYet(f"the bundled example ({plan} with {notes.name}) is not in this "
-                          "installation")
+        raise UserError(f"the bundled example ({plan} with {notes.name}) is missing from this "
+                        "installation; reinstall cogmap (pip install --force-reinstall)")
     print(f"$ cogmap build {plan} --annotations {notes}", flush=True)
     bargs = argparse.Namespace(plan=str(plan), annotations=str(notes), map_yaml=None,
                                name="office", level=None, robot_radius=None, db=args.db,
@@ -66,8 +66,11 @@ def run(args) -> int:
     info = store.plan("office")
     picked = pick_question(store, info, rules.hash)
     if picked is None:
-        raise NotBuiltYet("the build stored no route from the entrance to a room, so the "
-                          "demo has no question to answer")
+        # the example always has routes under the bundled rules: edited ones forbid them
+        raise UserError(f"the rule base in use ({rules.dir}) gives no route from the entrance "
+                        "to any room of the example, so the demo has no question to answer; "
+                        "check it with 'cogmap rules check', or unset COGMAP_RULES to use the "
+                        "bundled rules")
     origin, target = picked
     print(f"\n$ cogmap ask \"how do I reach {target.name}?\" --png {args.output}", flush=True)
     answer, source = answer_route(store, info, origin, target, rules=rules)
