@@ -438,3 +438,24 @@ def test_readers_get_whole_answers_while_a_real_rebuild_runs(office, tmp_path):
     assert p.wait(60) == 0, p.stderr.read()
     assert answer(db) == new and seen and not seen[0]
     assert Store(db).integrity_check() == "ok"
+
+
+def test_the_build_suggests_a_question_that_has_an_answer(tmp_path):
+    # with an entrance: a room its stored routes reach; with no route at all: no suggestion
+    db = str(tmp_path / "kb.db")
+    rc, out, err = cli("build", os.path.join(EXAMPLE, "office.yaml"), "--db", db)
+    assert rc == 0, err
+    ask = [ln for ln in out.splitlines() if ln.startswith("Ask: cogmap ask ")]
+    assert len(ask) == 1
+    question = ask[0][len("Ask: cogmap ask "):].strip().strip('"')
+    rc, out, err = cli("ask", question, "--db", db)
+    assert rc == 0 and "Target door" in out, err
+    rules = tmp_path / "rules"
+    shutil.copytree(default_rules_dir(), rules)
+    with open(rules / "policies.toml", "a", encoding="utf-8") as f:
+        f.write('\n[[policy]]\nname = "no doorways"\napplies_to = "edge"\naction = "forbid"\n'
+                'where = { kind = "doorway" }\n')
+    rc, out, err = cli("build", os.path.join(EXAMPLE, "office.yaml"), "--db",
+                       str(tmp_path / "none.db"), "--rules", str(rules))
+    assert rc == 0, err
+    assert "unreachable" in out and "Ask: " not in out

@@ -188,8 +188,14 @@ def run(args) -> int:
     print(f"  rules {rules.hash[:12]} ({rules.dir}), profile {rules.default_profile}")
     if not n_ent:
         print("  no entrance: ask with 'from', e.g. cogmap ask \"how do I get to X from Y\"")
-    rooms = model.rooms()
-    if rooms:
-        print(f"Ask: cogmap ask \"how do I reach {rooms[0].name}?\""
-              + (f" --plan {info.name}" if len(store.plans()) > 1 else ""))
+    # a question that has an answer: a room with a stored route, else (no entrance) one
+    # room from another
+    plan_opt = f" --plan {info.name}" if len(store.plans()) > 1 else ""
+    room_of = {s.node: s.name for s in model.rooms() if s.node}
+    reached = [room_of[a.target] for a in answers if a.target in room_of]
+    rooms = [s.name for s in model.rooms() if s.name]
+    if reached:
+        print(f"Ask: cogmap ask \"how do I reach {reached[0]}?\"{plan_opt}")
+    elif not n_ent and len(rooms) >= 2:
+        print(f"Ask: cogmap ask \"how do I get to {rooms[1]} from {rooms[0]}?\"{plan_opt}")
     return 0
