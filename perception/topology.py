@@ -154,26 +154,36 @@ def _segments(polys: list[np.ndarray]) -> dict:
             "polys": polys, "d": d, "L2": (d ** 2).sum(axis=1), "ends": ends, "pref": {}}
 
 
-def _nearest_edge(segs: dict, p: Point, corr: int, edge_space: dict, edge_ids: list[str]):
-    """(key, edge id, arc position, segment, foot) of the corridor edge nearest to ``p``;
+def _nearest_edges(segs: dict, pts: Sequence[Point], corrs: Sequence[int], edge_space: dict,
+                   edge_ids: list[str]) -> list[tuple]:
+    """For every point of ``pts`` (a door centre) with its door's corridor space ``corrs``:
+    ``(key, edge id, arc position, segment, foot)`` of the corridor edge nearest to it,
     edges of the door's own corridor space first; a door at a corner projects onto the end
     of one leg and into the other, and belongs to the leg it faces (so the distance it
-    projects past an edge's end counts against that edge)."""
+    projects past an edge's end counts against that edge). One (points, segments) array."""
+    if not len(pts):
+        return []
     a, d, L2 = segs["a"], segs["d"], segs["L2"]
-    t = np.clip(((p[0] - a[:, 0]) * d[:, 0] + (p[1] - a[:, 1]) * d[:, 1]) / np.maximum(L2, 1e-12), 0, 1)
-    foot = a + d * t[:, None]
-    dist = np.hypot(foot[:, 0] - p[0], foot[:, 1] - p[1])
-    beyond = np.zeros(len(edge_ids))
+    p = np.asarray(pts, float)
+    px, py = p[:, 0:1], p[:, 1:2]
+    t = np.clip(((px - a[:, 0]) * d[:, 0] + (py - a[:, 1]) * d[:, 1]) / np.maximum(L2, 1e-12), 0, 1)
+    fx, fy = a[:, 0] + d[:, 0] * t, a[:, 1] + d[:, 1] * t
+    dist = np.hypot(fx - px, fy - py)
+    beyond = np.zeros((len(p), len(edge_ids)))
     for (e0, dd, L) in segs["ends"]:
-        beyond = np.maximum(beyond, -((p[0] - e0[:, 0]) * dd[:, 0] + (p[1] - e0[:, 1]) * dd[:, 1]) / L)
-    pref = segs["pref"].get(corr)
-    if pref is None:  # per corridor space, once
-        pref = segs["pref"][corr] = np.array([0.0 if edge_space[e] == corr else 1e9 for e in edge_ids])
-    key = dist + beyond[segs["owner"]] + pref[segs["owner"]]
-    i = int(np.argmin(key))
-    k = int(segs["owner"][i])
-    at = float(segs["start"][i] + t[i] * math.sqrt(L2[i]))
-    return key[i], edge_ids[k], at, i, foot[i]
+        beyond = np.maximum(beyond, -((px - e0[:, 0]) * dd[:, 0] + (py - e0[:, 1]) * dd[:, 1]) / L)
+    for c in set(corrs):
+        if c not in segs["pref"]:  # per corridor space, once
+            segs["pref"][c] = np.array([0.0 if edge_space[e] == c else 1e9 for e in edge_ids])
+    pref = np.stack([segs["pref"][c] for c in corrs])
+    owner = segs["owner"]
+    key = dist + beyond[:, owner] + pref[:, owner]
+    out = []
+    for j, i in enumerate(np.argmin(key, axis=1).tolist()):
+        k = int(owner[i])
+        at = float(segs["start"][i] + t[j, i] * math.sqrt(L2[i]))
+        out.append((key[j, i], edge_ids[k], at, i, np.array([fx[j, i], fy[j, i]])))
+    return out
 
 
 def _beyond(pts: np.ndarray, p: Point) -> float:
@@ -647,14 +657,17 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     door_recs: list[dict] = []
     per_edge: dict[str, list] = {}
     segs = _segments([b.edges[eid]["pts"] for eid in corridor_edges]) if corridor_edges else None
+    door_corr = [next((x for x in d.labels if x in corridor_labels), None) for d in doors]
+    on_corr = [k for k, c in enumerate(door_corr) if c is not None] if segs is not None else []
+    nearest = dict(zip(on_corr, _nearest_edges(segs, [doors[k].centre_px for k in on_corr],
+                                               [door_corr[k] for k in on_corr], edge_space,
+                                               corridor_edges))) if on_corr else {}
     for k, d in enumerate(doors):
         did = f"D{k + 1}"
-        la, lb = d.labels
-        corr = [x for x in (la, lb) if x in corridor_labels]
-        rec = {"id": did, "door": d, "corr": corr[0] if corr else None, "node": None,
+        rec = {"id": did, "door": d, "corr": door_corr[k], "node": None,
                "edge": None, "offset": None, "side": None}
-        if rec["corr"] is not None and segs is not None:
-            best = _nearest_edge(segs, d.centre_px, rec["corr"], edge_space, corridor_edges)
+        if k in nearest:
+            best = nearest[k]
             if best is not None:
                 _, eid, at, seg, foot = best
                 pts = b.edges[eid]["pts"]
