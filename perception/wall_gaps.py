@@ -71,7 +71,7 @@ def _pattern(reach: int, k: int, n_angles: int):
 def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
                   door_width_m: tuple[float, float] = (0.6, 2.0), search_m: float = 0.5,
                   window_m: float = 0.05, merge_m: float = 0.35, shift_m: float = 0.35,
-                  wider: float = 1.5, n_angles: int = 24,
+                  wider: float = 1.5, n_angles: int = 36,
                   space_area_m2: Mapping | None = None, sliver_m2: float = 2.0) -> list[Gap]:
     """The wall gap of every doorway (objects with ``centre_px``, ``width_px``,
     ``ends_px``), duplicates merged (the first of a pair closer than ``merge_m`` is kept,
