@@ -484,8 +484,10 @@ class _Rays:
 
     def __init__(self, free: np.ndarray, reach_px: float):
         self.rows, self.cols = free.shape
-        self.pad = int(math.ceil(reach_px)) + 2
-        self.wall = np.pad(~free, self.pad, constant_values=True).ravel()
+        self.pad = p = int(math.ceil(reach_px)) + 2
+        wall = np.ones((self.rows + 2 * p, self.cols + 2 * p), bool)
+        np.logical_not(free, out=wall[p:p + self.rows, p:p + self.cols])
+        self.wall = wall.ravel()
         self.width = self.cols + 2 * self.pad
 
     def runs(self, pts: np.ndarray, reach_px: float, n_angles: int):
@@ -861,11 +863,19 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
             b2 = np.concatenate([back[part][:, None], b2.reshape(part.size, 6, -1)], axis=1)
             for j, i in enumerate(part.tolist()):
                 redo[i] = _best_chord(ring[i], f2[j], b2[j], ang)
+        # the others' chord is the narrowest through their first point, known already
+        # (what _best_chord gives for one point, in plain numbers)
+        kb, rb = kbest.tolist(), rbest.tolist()
+        fl, bl, pl = fwd.tolist(), back.tolist(), first.tolist()
         for i in range(cs.size):
             if i in redo:
                 ch = redo[i]
             else:
-                ch = _best_chord(first[i:i + 1], fwd[i:i + 1], back[i:i + 1], ang)
+                k, (cx, cy) = kb[i], pl[i]
+                ca, sa = math.cos(ang[k]), math.sin(ang[k])
+                f_, b_ = fl[i][k], bl[i][k]
+                ch = ((cx + ca * f_, cy + sa * f_), (cx - ca * b_, cy - sa * b_),
+                      max(rb[i] - 1.0, 0.0))
             if ch is not None and ch[2] * m_per_px <= max_m + m_per_px:
                 out.append(ch)
         return out
