@@ -545,10 +545,14 @@ def _best_chord(pts: np.ndarray, fwd: np.ndarray, back: np.ndarray, ang: np.ndar
     if not np.isfinite(run[i, k]):
         return None
     cx, cy = pts[i]
-    ca, sa = math.cos(ang[k]), math.sin(ang[k])
-    a = (cx + ca * fwd[i, k], cy + sa * fwd[i, k])
-    b = (cx - ca * back[i, k], cy - sa * back[i, k])
-    return a, b, max(float(run[i, k]) - 1.0, 0.0)
+    return _chord(cx, cy, ang[k], fwd[i, k], back[i, k], float(run[i, k]))
+
+
+def _chord(cx, cy, angle: float, fwd, back, run: float) -> tuple[Point, Point, float]:
+    """``(a, b, free length px)`` of the run through ``(cx, cy)`` at ``angle``: ``fwd`` ahead,
+    ``back`` behind (px), ``run`` their sum."""
+    ca, sa = math.cos(angle), math.sin(angle)
+    return (cx + ca * fwd, cy + sa * fwd), (cx - ca * back, cy - sa * back), max(run - 1.0, 0.0)
 
 
 def _narrowest_chord(free: np.ndarray, centres, reach_px: float, n_angles: int = 72,
@@ -872,10 +876,7 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
                 ch = redo[i]
             else:
                 k, (cx, cy) = kb[i], pl[i]
-                ca, sa = math.cos(ang[k]), math.sin(ang[k])
-                f_, b_ = fl[i][k], bl[i][k]
-                ch = ((cx + ca * f_, cy + sa * f_), (cx - ca * b_, cy - sa * b_),
-                      max(rb[i] - 1.0, 0.0))
+                ch = _chord(cx, cy, ang[k], fl[i][k], bl[i][k], rb[i])
             if ch is not None and ch[2] * m_per_px <= max_m + m_per_px:
                 out.append(ch)
         return out

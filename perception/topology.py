@@ -667,18 +667,16 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
         rec = {"id": did, "door": d, "corr": door_corr[k], "node": None,
                "edge": None, "offset": None, "side": None}
         if k in nearest:
-            best = nearest[k]
-            if best is not None:
-                _, eid, at, seg, foot = best
-                pts = b.edges[eid]["pts"]
-                # the walking direction at the foot, over a few pixels (robust to
-                # repeated or very short segments)
-                total = _cum(pts)[-1]
-                a0 = _point_at(pts, max(0.0, at - 3.0))
-                a1 = _point_at(pts, min(total, at + 3.0))
-                side = side_of(tuple(a0), tuple(a1), d.centre_px)
-                rec.update(edge=eid, offset=at, side=side, foot=foot)
-                per_edge.setdefault(eid, []).append(rec)
+            _, eid, at, seg, foot = nearest[k]
+            pts = b.edges[eid]["pts"]
+            # the walking direction at the foot, over a few pixels (robust to
+            # repeated or very short segments)
+            total = _cum(pts)[-1]
+            a0 = _point_at(pts, max(0.0, at - 3.0))
+            a1 = _point_at(pts, min(total, at + 3.0))
+            side = side_of(tuple(a0), tuple(a1), d.centre_px)
+            rec.update(edge=eid, offset=at, side=side, foot=foot)
+            per_edge.setdefault(eid, []).append(rec)
         door_recs.append(rec)
     for eid, recs in per_edge.items():
         cuts = []

@@ -191,9 +191,10 @@ def run(args) -> int:
     # a question that has an answer: a room with a stored route, else (no entrance) one
     # room from another
     plan_opt = f" --plan {info.name}" if len(store.plans()) > 1 else ""
-    room_of = {s.node: s.name for s in model.rooms() if s.node}
+    rooms = [s for s in model.rooms() if s.name]
+    room_of = {s.node: s.name for s in rooms if s.node}
     reached = [room_of[a.target] for a in answers if a.target in room_of]
-    rooms = [s.name for s in model.rooms() if s.name]
+    rooms = [s.name for s in rooms]
     if reached:
         print(f"Ask: cogmap ask \"how do I reach {reached[0]}?\"{plan_opt}")
     elif not n_ent and len(rooms) >= 2:
