@@ -340,8 +340,13 @@ class DoorNote:
 
 @dataclass(frozen=True)
 class EntranceNote:
+    """A named place (a start place): ``tags`` are free words (``charger``, ``lift``,
+    ``stairs``...); ``link`` the id a lift or stairs shares across the levels it joins."""
+
     name: str
     px: Point
+    tags: frozenset[str] = frozenset()
+    link: str | None = None
 
 
 @dataclass
@@ -411,7 +416,7 @@ def parse_annotations(doc: dict | None, source: str | None = None) -> Annotation
         ann.style = style
     if isinstance(doc.get("image"), str):
         ann.image = doc["image"]
-    for key in ("rooms", "doors", "entrances"):
+    for key in ("rooms", "doors", "entrances", "links"):
         if doc.get(key) is not None and not isinstance(doc[key], list):
             raise PlanError(src, f"'{key}' must be a list, got {type(doc[key]).__name__}",
                             f"write '{key}:' as a list of entries (see docs/plan-formats.md)")
@@ -452,6 +457,15 @@ def parse_annotations(doc: dict | None, source: str | None = None) -> Annotation
             raise PlanError(src, f"entrances[{i}] needs name and px", "fix entrances")
         ann.entrances.append(EntranceNote(str(e.get("name") or f"entrance {i + 1}"),
                                           _pt(src, e["px"], f"entrances[{i}].px")))
+    for i, e in enumerate(doc.get("links") or []):
+        # a lift or stairs of a building drawn one image a level: the same id on each level
+        if not isinstance(e, dict) or "px" not in e or not isinstance(e.get("id"), (str, int)) \
+                or e.get("kind") not in ("lift", "stairs"):
+            raise PlanError(src, f"links[{i}] needs id, kind (lift or stairs) and px",
+                            "fix links (see docs/plan-formats.md)")
+        ann.entrances.append(EntranceNote(str(e.get("name") or e["id"]),
+                                          _pt(src, e["px"], f"links[{i}].px"),
+                                          frozenset({e["kind"]}), str(e["id"])))
     return ann
 
 

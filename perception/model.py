@@ -178,12 +178,16 @@ class Junction:
 
 @dataclass(frozen=True)
 class Entrance:
-    """A start place: a building entrance, a lift, a named spot."""
+    """A start place: a building entrance, a lift, a named spot. ``tags`` are free words
+    (``charger``, ``lift``, ``stairs``...); ``link`` is the id a lift or stairs shares
+    across the levels it joins (None for other places)."""
 
     id: str
     name: str
     px: Point
     node: str | None = None
+    tags: frozenset[str] = field(default_factory=frozenset)
+    link: str | None = None
 
 
 @dataclass
@@ -193,6 +197,8 @@ class PlanModel:
     ``labels`` is an ``int32`` array of the image's shape (rows, cols): 0 = not free space,
     ``k`` = the space whose :attr:`Space.label` is ``k``. ``robot_radius_m`` is the radius
     the walkable region was computed for. ``source`` is the plan file perception read.
+    ``level`` and ``elevation_m`` are the building level the plan shows (None for a plan
+    that is no level of a building).
     """
 
     name: str
@@ -209,6 +215,8 @@ class PlanModel:
     junctions: dict[str, Junction] = field(default_factory=dict)
     entrances: dict[str, Entrance] = field(default_factory=dict)
     labels: object = None  # numpy.ndarray; typed loosely so this module needs no numpy
+    level: str | None = None
+    elevation_m: float | None = None
 
     def rooms(self) -> list[Space]:
         """The spaces of kind ``room``, in id order."""

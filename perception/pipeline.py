@@ -342,7 +342,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         sp[space_ids[k]] = Space(space_ids[k], d["kind"], d["name"], k, d["label_px"],
                                  float(area[k]) * s * s, d["polygon"], tuple(d["aliases"]),
                                  top.room_nodes.get(k))
-    entrances = {eid: Entrance(eid, nm, px, top.entrance_nodes.get(eid)) for eid, nm, px in ents}
+    entrances = {eid: Entrance(eid, nm, px, top.entrance_nodes.get(eid), e.tags, e.link)
+                 for (eid, nm, px), e in zip(ents, ann.entrances)}
     return PlanModel(name=name, source=source, shape=tuple(labels.shape), scale=scale,
                      robot_radius_m=robot_radius_m, nodes=top.nodes, edges=top.edges,
                      doors=top.doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
@@ -630,8 +631,11 @@ def perceive(path: str | os.PathLike, annotations: Any = None, *,
     ann = Annotations()
     if p.suffix.lower() in (".yaml", ".yml"):
         if p.name.endswith(".building.yaml") or _has_levels(p):
-            img_path, ann = load_building(p, level=level)
-            p_img = Path(img_path)
+            from perception.rmf import read_building
+
+            building = read_building(p)
+            return perceive_level(building, level or next(iter(building.levels)),
+                                  annotations, robot_radius_m=robot_radius_m, name=name, **kw)
         else:
             spec = load_map_yaml(p)
             p_img = Path(spec.image)
@@ -661,6 +665,28 @@ def perceive(path: str | os.PathLike, annotations: Any = None, *,
     return perceive_array(img, m_per_px, ann, robot_radius_m=robot_radius_m, style=style,
                           map_spec=spec, origin_m=origin, name=name or p_img.stem,
                           source=str(p_img), **kw)
+
+
+def perceive_level(building, level: str, annotations: Any = None, *,
+                   robot_radius_m: float | None = None, name: str | None = None,
+                   **kw) -> PlanModel:
+    """Perceive one level of an Open-RMF building (:func:`perception.rmf.read_building`)
+    from the YAML's geometry (:func:`perception.rmf.level_plan`); ``annotations`` (a path,
+    dict or :class:`Annotations`) add to the YAML's. The model's pixels are those of the
+    level's drawing; ``level`` and ``elevation_m`` are set."""
+    from perception.rmf import level_plan
+
+    img, ann, style = level_plan(building, level)
+    if annotations is not None:
+        extra = (annotations if isinstance(annotations, Annotations) else
+                 parse_annotations(annotations, "annotations") if isinstance(annotations, dict)
+                 else load_annotations(annotations, level=level))
+        ann = _merge(ann, extra)
+    lv = building.levels[level]
+    model = perceive_array(img, lv.m_per_px, ann, robot_radius_m=robot_radius_m,
+                           style=style or None, name=name or f"{building.name}_{level}",
+                           source=lv.drawing or building.source, **kw)
+    return replace(model, level=level, elevation_m=lv.elevation_m)
 
 
 def _has_levels(p: Path) -> bool:

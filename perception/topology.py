@@ -733,13 +733,18 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                 b.edge(nid, room_node[lab], pts, kind="room")
             ent_nodes[ent_id] = nid
             continue
-        best = None
+        # the nearest corridor centre line of the place's own space: never one behind a
+        # wall (a named spot in a hall must not snap to the corridor next door)
+        best = best_any = None
         for eid, e in b.edges.items():
             if e["kind"] != "corridor":
                 continue
             dist, at, seg, foot = _project(e["pts"], px)
-            if best is None or dist < best[0]:
+            if best_any is None or dist < best_any[0]:
+                best_any = (dist, eid, at, foot)
+            if lab and b.space_of_edge(e["pts"]) == lab and (best is None or dist < best[0]):
                 best = (dist, eid, at, foot)
+        best = best or (best_any if not lab else None)
         if best is None:
             continue
         dist, eid, at, foot = best
@@ -751,6 +756,7 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
         done = False
         for end, to_end in (("u", at), ("v", total - at)):
             nd = e[end]
+            # a dead end another place took already stays that place's: two names, two nodes
             if b.nodes[nd]["kind"] in ("dead_end", "waypoint") and to_end <= reach:
                 first, second, q = _cut(e["pts"], at)
                 e["pts"] = second if end == "u" else first
@@ -763,12 +769,27 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                 break
         if done:
             continue
-        nid = b.node("entrance", foot, name, space_ids.get(b.space_of_edge(b.edges[eid]["pts"])))
-        b.split(eid, [(min(max(at, 1e-3), total - 1e-3), nid)])
+        sid = space_ids.get(b.space_of_edge(b.edges[eid]["pts"]))
+        spur = np.array([foot, px], float)
+        if dist * s > PLACE_SPUR_M and bool(_sample_many(free, [spur], 0.5, [_cum(spur)])[0].all()):
+            # a place off the centre line (a charger by the wall, a spot in a hall) stays
+            # where it is, joined to the centre line by a straight spur through free space
+            fork = b.node("junction", foot, None, sid)
+            b.split(eid, [(min(max(at, 1e-3), total - 1e-3), fork)])
+            nid = b.node("entrance", px, name, sid)
+            b.edge(fork, nid, spur, kind="room")
+        else:
+            nid = b.node("entrance", foot, name, sid)
+            b.split(eid, [(min(max(at, 1e-3), total - 1e-3), nid)])
         ent_nodes[ent_id] = nid
 
     return _finish(b, door_recs, room_node, ent_nodes, turning_info, corridor_labels,
                    straight_deg, robot_radius_m)
+
+
+#: A place farther than this from the corridor centre line keeps its own position, joined
+#: by a spur: about an arm's length, less than any place worth telling apart.
+PLACE_SPUR_M = 0.5
 
 
 def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float):
