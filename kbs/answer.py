@@ -20,14 +20,19 @@ SCHEMA_VERSION = 1
 @dataclass(frozen=True)
 class Step:
     """One instruction. ``direction`` is a word from the direction bands (``straight``,
-    ``normal right``, ...) or ``start``/``arrive``; ``angle_deg`` the turn that starts the
-    step (0 for start); ``distance_m`` the walk after the turn; ``node`` where it starts."""
+    ``normal right``, ...) or ``start``/``arrive`` (``lift``/``stairs`` for a ride to
+    another level); ``angle_deg`` the turn that starts the step (0 for start); ``distance_m``
+    the walk after the turn; ``node`` where it starts; ``level`` the building level it is on
+    (None for a plan that is no level); ``kind`` ``walk`` (the start), ``turn``, ``lift``,
+    ``stairs`` or ``arrive``."""
 
     text: str
     direction: str
     angle_deg: float
     distance_m: float
     node: str | None = None
+    level: str | None = None
+    kind: str = ""
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,8 @@ class RouteAnswer:
     candidates: tuple[Candidate, ...]
     rules_hash: str
     firings: tuple[Firing, ...] = field(default=(), compare=False)
+    #: the level of each waypoint of a route between levels of a building (empty otherwise)
+    waypoint_levels: tuple[str | None, ...] = ()
 
     def text(self) -> str:
         """The answer in plain language, one step a line, then the totals."""
@@ -122,4 +129,6 @@ class RouteAnswer:
             "target_door": asdict(self.target_door) if self.target_door else None,
             "candidates": [dict(asdict(c), nodes=list(c.nodes)) for c in self.candidates],
             "rules_hash": self.rules_hash,
+            "waypoint_levels": list(self.waypoint_levels),
+            "levels": list(dict.fromkeys(s.level for s in self.steps if s.level)),
         }

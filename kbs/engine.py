@@ -34,6 +34,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from kbs import building as bld
 from kbs import directions as dirs
 from kbs import doors as doormod
 from kbs import routing
@@ -217,6 +218,14 @@ class RouteEngine(TracingEngine):
         state = self._state
         closed = routing.close_narrow(self.graph, self.model, state["costs"], w)
         self.explain(src, f"profile {p}: {len(closed)} edges narrower than {w:g} m closed")
+        v = self.rules.vertical
+        n = bld.vertical_costs(self.model, self.graph.edge_ids, state["costs"].fwd,
+                               state["costs"].bwd, v)
+        if n:
+            self.explain(self._src("routing.toml", "vertical"),
+                         f"{n} lift and stairs links priced: a lift {v['lift_wait_m']:g} m + "
+                         f"{v['lift_per_floor_m']:g} m a floor, stairs "
+                         f"{v['stairs_per_floor_m']:g} m a floor")
         self.declare(GraphFiltered(profile=p, closed=len(closed)))
 
     @Rule(Request(profile=MATCH.p), GraphFiltered(),
@@ -267,8 +276,11 @@ class RouteEngine(TracingEngine):
         anchor = [2.0 if i in (s0, end) else
                   1.0 if self.model.nodes[n].kind in ("junction", "turning") else 0.0
                   for i, n in enumerate(nodes)]
-        angles = np.round(routing.turn_angles(self.graph.px[path], self.graph.length[edges],
-                                              self.rules.merge_within_m, anchor), 2)
+        rides = bld.vertical_positions(self.model, [self.graph.edge_ids[j] for j in edges])
+        self._state["rides"][r] = rides
+        angles = np.round(bld.turn_angles_by_level(
+            routing.turn_angles, self.graph.px[path], self.graph.length[edges],
+            self.rules.merge_within_m, anchor, rides), 2)
         # turnings of the corridor walk: leaving the origin room and entering the target
         # room through their doors are not turnings (they are the start and the arrival)
         thr = self.rules.turning_threshold_deg
@@ -377,6 +389,9 @@ class RouteEngine(TracingEngine):
         door = doormod.target_door(self.model, nodes, end)
         d = self.rules.doors
         start = doormod.last_corridor_start(self.model, nodes, end, list(at), d["last_corridor"])
+        rides = self._state["rides"].get(r, [])
+        if rides:   # the last corridor is on the target's level, after the last ride
+            start = max(start, min(rides[-1] + 1, end))
         seen = doormod.seen_doors(self.model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
         ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
                                     d.get("ignore_tags", ())) if door is not None else []
@@ -423,8 +438,9 @@ class RouteEngine(TracingEngine):
                                 angle_deg=f["angle_deg"], merge=f["merge"])
                  for f in self._facts(Direction)]
         origin = self.model.nodes[nodes[0]]
-        steps = dirs.compose_steps(nodes, self._cum(r), end, found, self.rules,
-                                   origin.name or origin.id)
+        steps = bld.ride_steps(self.model, nodes, self._state["rides"].get(r, []),
+                               dirs.compose_steps, self.rules, self._cum(r), end, found,
+                               origin.name or origin.id)
         self._state["steps"] = steps
         self.explain(self._src("directions.toml", "text"),
                      f"{len(steps)} steps: straight stretches merged into the step before")
@@ -468,7 +484,7 @@ class RouteEngine(TracingEngine):
                             + ", ".join(sorted(profiles)), path=rules.display("profiles.toml"))
         self.reset()
         self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
-                       "target": target}
+                       "target": target, "rides": {}}
         prof = profiles[profile]
         facts = [Request(origin=origin, target=target, profile=profile),
                  Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
@@ -521,37 +537,51 @@ class RouteEngine(TracingEngine):
                                              chosen=q == r, reason=reason))
         path, edges = self._state["paths"][r]
         nodes = [g.ids[i] for i in path]
-        wp_px = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
+        wp_px, wp_levels = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
         steps = list(self._state["steps"])
         if "arrival" in self._state:
             steps.append(self._state["arrival"])
+        steps = bld.step_kinds(model, steps)
+        if isinstance(model, bld.BuildingModel):
+            scales = [model.levels[lv].scale for lv in wp_levels]
+        else:
+            scales = [model.scale] * len(wp_px)
         td = self._facts(TargetDoorFact)
         target_door = (TargetDoor(side=td[0]["side"], ordinal=td[0]["ordinal"], door=td[0]["door"],
                                   of=td[0]["of"]) if td else None)
         return RouteAnswer(
             plan=model.name, origin=origin, target=target, nodes=tuple(nodes),
             waypoints_px=tuple(wp_px),
-            waypoints_m=tuple(tuple(round(v, 3) for v in model.scale.to_m(p)) for p in wp_px),
+            waypoints_m=tuple(tuple(round(v, 3) for v in sc.to_m(p)) for p, sc in zip(wp_px, scales)),
+            waypoint_levels=tuple(wp_levels) if isinstance(model, bld.BuildingModel) else (),
             length_m=cands[r - 1]["length_m"], turns=turns[r]["turns"], steps=tuple(steps),
             target_door=target_door, candidates=tuple(out_cands), rules_hash=self.rules.hash,
             firings=tuple(self.firings))
 
 
-def _waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]) -> list[tuple[float, float]]:
-    """The route's pixel polyline: each walked edge's polyline, oriented, joined."""
+def _waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]
+               ) -> tuple[list[tuple[float, float]], list[str | None]]:
+    """The route's pixel polyline (each walked edge's polyline, oriented, joined) and the
+    level of each point (a building route changes drawing at a lift or stairs)."""
+    level = model.level_of if isinstance(model, bld.BuildingModel) else (lambda _k: model.level)
     if not edge_ids:
-        return [tuple(model.nodes[nodes[0]].px)]
+        return [tuple(model.nodes[nodes[0]].px)], [level(nodes[0])]
     out: list[tuple[float, float]] = []
+    levels: list[str | None] = []
     for a, eid in zip(nodes[:-1], edge_ids):
         e = model.edges[eid]
+        if e.kind in bld.VERTICAL_KINDS:
+            continue     # the ride: the next edge starts where the walker leaves it
+        lv = level(e.u)
         pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
         if e.u != a:
             pl = pl[::-1]
         for p in pl:
             p = (float(p[0]), float(p[1]))
-            if not out or out[-1] != p:
+            if not out or out[-1] != p or levels[-1] != lv:
                 out.append(p)
-    return out
+                levels.append(lv)
+    return out, levels
 
 
 # --------------------------------------------------------------------------- public API

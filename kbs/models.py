@@ -60,6 +60,8 @@ class Plan(Base):
     built_at: Mapped[str] = mapped_column(sa.Text)
     build_seconds: Mapped[Optional[float]] = mapped_column(sa.Float)
     profile: Mapped[str] = mapped_column(sa.Text, server_default="")
+    building: Mapped[Optional[str]] = mapped_column(sa.Text, index=True)
+    elevation_m: Mapped[Optional[float]] = mapped_column(sa.Float)
 
     spaces: Mapped[list["Space"]] = relationship(cascade="all, delete-orphan",
                                                  passive_deletes=True)
@@ -209,6 +211,8 @@ class Entrance(Base):
     col: Mapped[float] = mapped_column(sa.Float)
     row: Mapped[float] = mapped_column(sa.Float)
     node: Mapped[Optional[str]] = mapped_column(sa.Text)
+    tags: Mapped[str] = mapped_column(sa.Text, server_default="[]")
+    link: Mapped[Optional[str]] = mapped_column(sa.Text)
 
 
 class Route(Base):
@@ -232,6 +236,7 @@ class Route(Base):
     door_key: Mapped[Optional[str]] = mapped_column(sa.Text)
     door_of: Mapped[Optional[int]]
     computed_at: Mapped[str] = mapped_column(sa.Text)
+    waypoint_levels: Mapped[str] = mapped_column(sa.Text, server_default="[]")
 
     steps: Mapped[list["RouteStep"]] = relationship(order_by="RouteStep.seq",
                                                     cascade="all, delete-orphan",
@@ -254,6 +259,8 @@ class RouteStep(Base):
     angle_deg: Mapped[float] = mapped_column(sa.Float)
     distance_m: Mapped[float] = mapped_column(sa.Float)
     node: Mapped[Optional[str]] = mapped_column(sa.Text)
+    level: Mapped[Optional[str]] = mapped_column(sa.Text)
+    kind: Mapped[str] = mapped_column(sa.Text, server_default="")
 
 
 class RouteCandidate(Base):

@@ -160,7 +160,14 @@ class RuleBase:
         raise ValueError(f"no band for {angle_deg}")  # impossible after check_rules
 
     def text(self, key: str) -> str:
-        return self.data["directions.toml"]["text"][key]
+        text = self.data["directions.toml"]["text"]
+        return text[key] if key in text else TEXT_DEFAULTS[key]
+
+    @property
+    def vertical(self) -> dict[str, float]:
+        """Costs of changing level (``[vertical]`` of routing.toml), metres-equivalent."""
+        v = self.data["routing.toml"].get("vertical", {})
+        return {k: float(v.get(k, d)) for k, d in VERTICAL_DEFAULTS.items()}
 
     # --- doors
     @property
@@ -219,6 +226,17 @@ _ROUTING = {
     "merge_within_m": Key("float", required=False, lo=0.0, hi=5.0, unit="m",
                           help="route nodes closer than this are one place for turn angles"),
 }
+# What going between levels costs, in metres of walking it is worth (kbs/building.py).
+_VERTICAL = {
+    "lift_wait_m": Key("float", lo=0.0, hi=10000.0, unit="m",
+                       help="waiting for a lift, as metres of walking"),
+    "lift_per_floor_m": Key("float", lo=0.0, hi=10000.0, unit="m",
+                            help="riding a lift one floor, as metres of walking"),
+    "stairs_per_floor_m": Key("float", lo=0.0, hi=10000.0, unit="m",
+                              help="climbing or descending one floor of stairs, as metres"),
+}
+#: Used when routing.toml has no [vertical] table (a rule base from before buildings).
+VERTICAL_DEFAULTS = {"lift_wait_m": 30.0, "lift_per_floor_m": 4.0, "stairs_per_floor_m": 15.0}
 _BAND = {
     "name": Key("str", required=False),
     "min_deg": Key("float", lo=0, hi=180, unit="deg"),
@@ -233,9 +251,13 @@ TEXT_PLACEHOLDERS = {
     "turn": ("word", "distance", "angle", "node"),
     "arrival": ("ordinal", "side", "door", "target", "of"),
     "arrival_without_door": ("target",),
+    "ride": ("how", "name", "way", "level", "floors"),
+    "leave": ("how", "name"),
 }
-_TEXT = {k: Key("str", placeholders=v) for k, v in TEXT_PLACEHOLDERS.items()
-         if k in ("start", "turn")}
+_TEXT = {k: Key("str", placeholders=v, required=k in ("start", "turn"))
+         for k, v in TEXT_PLACEHOLDERS.items() if k in ("start", "turn", "ride", "leave")}
+#: Used when directions.toml's [text] has no ride / leave (a rule base from before buildings).
+TEXT_DEFAULTS = {"ride": "take {name} {way} to {level}", "leave": "leave the {how}"}
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
     "ignore_tags": Key("list[str]", required=False),
@@ -426,9 +448,12 @@ class _Checker:
 
 
 def _check_routing(c: _Checker, data: dict) -> None:
-    c.table("", data, {"routing": Key("table")}, "routing.toml")
+    c.table("", data, {"routing": Key("table"), "vertical": Key("table", required=False)},
+            "routing.toml")
     if isinstance(data.get("routing"), dict):
         c.table("routing", data["routing"], _ROUTING, "[routing]")
+    if isinstance(data.get("vertical"), dict):
+        c.table("vertical", data["vertical"], _VERTICAL, "[vertical]")
 
 
 def _check_directions(c: _Checker, data: dict) -> None:

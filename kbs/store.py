@@ -83,6 +83,9 @@ class PlanInfo:
     built_at: str
     build_seconds: float | None
     profile: str = ""
+    #: the building this plan is a level of (None: a plan on its own) and its elevation
+    building: str | None = None
+    elevation_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -369,12 +372,26 @@ class Store:
                         scale=pm.Scale(r.m_per_px, r.height_px, (r.origin_x, r.origin_y)),
                         robot_radius_m=r.robot_radius_m, rules_hash=r.rules_hash,
                         built_at=r.built_at, build_seconds=r.build_seconds,
-                        profile=r.profile or "")
+                        profile=r.profile or "", building=r.building,
+                        elevation_m=r.elevation_m)
 
     def plans(self) -> list[PlanInfo]:
         """Every plan, by name."""
         with self._read() as q:
             return [self._plan_info(r) for r in q.all("SELECT * FROM plans ORDER BY name")]
+
+    def buildings(self) -> list[str]:
+        """The names of the buildings whose levels the knowledge base holds."""
+        with self._read() as q:
+            return [r[0] for r in q.all("SELECT DISTINCT building FROM plans WHERE building "
+                                        "IS NOT NULL ORDER BY building")]
+
+    def levels(self, building: str) -> list[PlanInfo]:
+        """The plans of a building's levels, lowest first (by elevation, then name)."""
+        with self._read() as q:
+            return [self._plan_info(r) for r in q.all(
+                "SELECT * FROM plans WHERE building = :b ORDER BY COALESCE(elevation_m, 0), "
+                "name", b=building)]
 
     def plan(self, name: str | None = None) -> PlanInfo:
         """The plan called ``name`` (forgiving match), or the only plan when ``name`` is
@@ -458,9 +475,58 @@ class Store:
         prepared before the transaction opens, so the write lock is held only while rows
         are inserted.
         """
+        return self.save_plans([dict(
+            model=model, answers=answers, distances=distances, image_path=image_path,
+            labels_png=labels_png, level=level, build_seconds=build_seconds)],
+            rules_hash, rules_source=rules_source, profile=profile)[0]
+
+    def save_plans(self, plans: list[dict], rules_hash: str = "", *,
+                   rules_source: str | None = None, profile: str | None = None,
+                   building: str | None = None) -> list[PlanInfo]:
+        """:meth:`save_plan` for several plans (a building's levels) in ONE transaction:
+        each dict holds ``model`` and optionally ``answers``, ``distances``,
+        ``image_path``, ``labels_png``, ``level``, ``build_seconds``. With ``building``
+        every plan is stored as a level of it (``level`` defaults to the model's level), and
+        the building's routes between levels (derived under the old levels) are dropped."""
         import sqlalchemy as sa
 
         from kbs.models import T
+        prepared = [self._plan_rows(rules_hash=rules_hash, profile=profile, building=building,
+                                    **p) for p in plans]
+        with self._write() as conn:
+            if rules_hash:
+                self._ensure_rule_set(conn, rules_hash, rules_source)
+            out = []
+            for plan_row, rows, dist_rows, image, answers in prepared:
+                pid = self._insert_plan(conn, plan_row, rows, dist_rows, image)
+                self._insert_routes(conn, pid, answers, profile)
+                out.append(self._plan_info(conn.execute(sa.select(T["plans"]).where(
+                    T["plans"].c.id == pid)).one()))
+            if building:
+                self._drop_routes_between_levels(conn, building)
+            return out
+
+    @staticmethod
+    def _drop_routes_between_levels(conn, building: str) -> None:
+        """Routes between levels (their nodes are level-qualified ``L3/N5``) of a building
+        whose levels changed: they would mix old and new graphs."""
+        import sqlalchemy as sa
+
+        pids = [r[0] for r in conn.execute(sa.text(
+            "SELECT id FROM plans WHERE building = :b"), {"b": building})]
+        for pid in pids:
+            rids = [r[0] for r in conn.execute(sa.text(
+                "SELECT id FROM routes WHERE plan_id = :p AND origin LIKE '%/%'"), {"p": pid})]
+            for rid in rids:
+                for t in ("firings", "steps", "candidates"):
+                    conn.execute(sa.text(f"DELETE FROM {t} WHERE route_id = :r"), {"r": rid})
+                conn.execute(sa.text("DELETE FROM routes WHERE id = :r"), {"r": rid})
+
+    def _plan_rows(self, *, model: pm.PlanModel, answers: Iterable[RouteAnswer] = (),
+                   distances: Any = None, rules_hash: str = "", profile: str | None = None,
+                   image_path: str | None = None, labels_png: bytes | None = None,
+                   level: str | None = None, build_seconds: float | None = None,
+                   building: str | None = None):
         answers = list(answers)
         for a in answers:
             if a.plan != model.name:
@@ -474,7 +540,10 @@ class Store:
             w, h = png_size(labels_png)
             image = dict(kind="labels", media_type="image/png", width=w, height=h,
                          data=labels_png)
+        level = level if level is not None else getattr(model, "level", None)
+        elevation = getattr(model, "elevation_m", None)
         plan_row = dict(name=model.name, level=level, source=model.source,
+                        building=building, elevation_m=elevation,
                         image_path=image_path or model.source,
                         rows=int(model.shape[0]), cols=int(model.shape[1]),
                         m_per_px=float(model.scale.m_per_px),
@@ -484,24 +553,27 @@ class Store:
                         robot_radius_m=float(model.robot_radius_m),
                         rules_hash=rules_hash or None, built_at=_now(),
                         build_seconds=build_seconds, profile=profile or "")
-        with self._write() as conn:
-            if rules_hash:
-                self._ensure_rule_set(conn, rules_hash, rules_source)
-            old = conn.execute(sa.select(T["plans"].c.id).where(T["plans"].c.name == model.name)
-                               ).scalar()
-            if old is not None:
-                self._delete_plan_rows(conn, old)
-            pid = conn.execute(T["plans"].insert().values(**plan_row)).inserted_primary_key[0]
-            for table, trows in rows.items():
-                if trows:
-                    conn.execute(T[table].insert(), [dict(r, plan_id=pid) for r in trows])
-            if dist_rows:
-                conn.execute(T["distances"].insert(), [dict(r, plan_id=pid) for r in dist_rows])
-            if image:
-                conn.execute(T["images"].insert().values(plan_id=pid, **image))
-            self._insert_routes(conn, pid, answers, profile)
-            return self._plan_info(conn.execute(sa.select(T["plans"]).where(
-                T["plans"].c.id == pid)).one())
+        return plan_row, rows, dist_rows, image, answers
+
+    def _insert_plan(self, conn, plan_row: dict, rows: dict, dist_rows: list,
+                     image: dict | None) -> int:
+        """Replace the plan called ``plan_row['name']`` by these rows; its new id."""
+        import sqlalchemy as sa
+
+        from kbs.models import T
+        old = conn.execute(sa.select(T["plans"].c.id).where(
+            T["plans"].c.name == plan_row["name"])).scalar()
+        if old is not None:
+            self._delete_plan_rows(conn, old)
+        pid = conn.execute(T["plans"].insert().values(**plan_row)).inserted_primary_key[0]
+        for table, trows in rows.items():
+            if trows:
+                conn.execute(T[table].insert(), [dict(r, plan_id=pid) for r in trows])
+        if dist_rows:
+            conn.execute(T["distances"].insert(), [dict(r, plan_id=pid) for r in dist_rows])
+        if image:
+            conn.execute(T["images"].insert().values(plan_id=pid, **image))
+        return pid
 
     @staticmethod
     def _ensure_rule_set(conn, rules_hash: str, source: str | None) -> None:
@@ -580,7 +652,7 @@ class Store:
                 length_m=float(a.length_m), turns=int(a.turns),
                 door_side=td.side if td else None, door_ordinal=td.ordinal if td else None,
                 door_key=td.door if td else None, door_of=td.of if td else None,
-                computed_at=now))
+                computed_at=now, waypoint_levels=_j(list(a.waypoint_levels))))
         ids = [row[0] for row in conn.execute(
             r.insert().returning(r.c.id, sort_by_parameter_order=True), route_rows)]
         steps, cands, fires = [], [], []
@@ -588,7 +660,8 @@ class Store:
             for i, s in enumerate(a.steps):
                 steps.append(dict(plan_id=pid, route_id=rid, seq=i, text=s.text,
                                   direction=s.direction, angle_deg=float(s.angle_deg),
-                                  distance_m=float(s.distance_m), node=s.node))
+                                  distance_m=float(s.distance_m), node=s.node,
+                                  level=s.level, kind=s.kind or ""))
             for i, c in enumerate(a.candidates):
                 cands.append(dict(plan_id=pid, route_id=rid, seq=i, nodes=_j(list(c.nodes)),
                                   length_m=float(c.length_m), turns=int(c.turns),
@@ -640,9 +713,10 @@ class Store:
 
     @staticmethod
     def _route_answer(q: _Reader, plan_name: str, row: Any, with_firings: bool) -> RouteAnswer:
-        steps = tuple(Step(x.text, x.direction, x.angle_deg, x.distance_m, x.node) for x in
-                      q.all("SELECT text, direction, angle_deg, distance_m, node FROM steps "
-                            "WHERE route_id = :r ORDER BY seq", r=row.id))
+        steps = tuple(Step(x.text, x.direction, x.angle_deg, x.distance_m, x.node, x.level,
+                           x.kind or "") for x in
+                      q.all("SELECT text, direction, angle_deg, distance_m, node, level, kind "
+                            "FROM steps WHERE route_id = :r ORDER BY seq", r=row.id))
         cands = tuple(Candidate(tuple(json.loads(x.nodes)), x.length_m, x.turns,
                                 bool(x.eligible), bool(x.chosen), x.reason) for x in
                       q.all("SELECT nodes, length_m, turns, eligible, chosen, reason FROM "
@@ -661,7 +735,8 @@ class Store:
                            waypoints_px=_tup_pts(row.waypoints_px),
                            waypoints_m=_tup_pts(row.waypoints_m), length_m=row.length_m,
                            turns=row.turns, steps=steps, target_door=door, candidates=cands,
-                           rules_hash=row.rules_hash, firings=fires)
+                           rules_hash=row.rules_hash, firings=fires,
+                           waypoint_levels=tuple(json.loads(row.waypoint_levels or "[]")))
 
     def distance(self, plan: str | PlanInfo, a: str, b: str, rules_hash: str | None = None,
                  profile: str | None = None) -> float | None:
@@ -841,7 +916,8 @@ class Store:
             turnings = {r.key: pm.Turning(r.node, r.angle_deg, (r.from_node, r.to_node))
                         for r in rows("turnings")}
             junctions = {r.key: pm.Junction(r.node, r.degree) for r in rows("junctions")}
-            entrances = {r.key: pm.Entrance(r.key, r.name, (r.col, r.row), r.node)
+            entrances = {r.key: pm.Entrance(r.key, r.name, (r.col, r.row), r.node,
+                                            frozenset(json.loads(r.tags or "[]")), r.link)
                          for r in rows("entrances")}
             png = q.scalar("SELECT data FROM images WHERE plan_id = :pid AND kind = 'labels'",
                            pid=info.id) if labels else None
@@ -850,7 +926,7 @@ class Store:
             robot_radius_m=info.robot_radius_m, nodes=nodes, edges=edges, doors=doors,
             spaces=spaces, corridors=corridors, turnings=turnings, junctions=junctions,
             entrances=entrances, labels=decode_labels_png(bytes(png)) if png is not None
-            else None)
+            else None, level=info.level, elevation_m=info.elevation_m)
 
     def labels_png(self, plan: str | PlanInfo) -> bytes | None:
         """The rooms label image of a plan as 16-bit PNG bytes (None when not stored)."""
@@ -987,7 +1063,8 @@ def _model_rows(model: pm.PlanModel) -> dict[str, list[dict]]:
         rows["junctions"].append(dict(key=k, node=jn.node, degree=int(jn.degree)))
     for k, e in model.entrances.items():
         rows["entrances"].append(dict(key=k, name=e.name, col=float(e.px[0]),
-                                      row=float(e.px[1]), node=e.node))
+                                      row=float(e.px[1]), node=e.node,
+                                      tags=_j(sorted(e.tags)), link=e.link))
     rows["place_names"] = _name_rows(model)
     return rows
 

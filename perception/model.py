@@ -24,7 +24,7 @@ from typing import Literal
 
 Point = tuple[float, float]
 
-NodeKind = Literal["junction", "turning", "dead_end", "door", "room", "entrance", "waypoint"]
+NodeKind = Literal["junction", "turning", "dead_end", "door", "room", "entrance", "waypoint", "lift"]
 SpaceKind = Literal["room", "corridor"]
 Side = Literal["left", "right"]
 
@@ -65,7 +65,8 @@ class Node:
 
     ``kind`` is one of junction (three or more ways), turning (a corner of the simplified
     centre line), dead_end, door (a doorway projected onto the corridor centre line), room
-    (a room's centre), entrance (a start place), waypoint (any other vertex kept for shape).
+    (a room's centre), entrance (a start place), waypoint (any other vertex kept for shape),
+    lift (a lift cabin at its door on this level; ``name`` is the lift).
     ``clearance_m`` is the distance from the node to the nearest wall. ``name`` is the room,
     door or entrance name where there is one; ``space`` the id of the space the node lies in.
     """
@@ -87,7 +88,8 @@ class Edge:
     the polyline's length in metres, ``min_clearance_m`` the smallest wall distance along it
     (a robot of radius r may use the edge only if r <= min_clearance_m). ``kind`` is
     ``corridor`` (along a corridor), ``doorway`` (through a door, from a corridor node into a
-    room) or ``room`` (inside a room). ``tags`` are free words a rule file can act on
+    room), ``room`` (inside a room), or ``lift``/``stairs`` (between two levels of a building:
+    no walking length, its cost comes from the rule base; ``kbs/building.py``). ``tags`` are free words a rule file can act on
     (``staff-only``, ``stairs``, ``one-way``...).
     """
 
@@ -97,7 +99,7 @@ class Edge:
     length_m: float
     min_clearance_m: float
     polyline_px: tuple[Point, ...]
-    kind: Literal["corridor", "doorway", "room"] = "corridor"
+    kind: Literal["corridor", "doorway", "room", "lift", "stairs"] = "corridor"
     corridor: str | None = None
     tags: frozenset[str] = field(default_factory=frozenset)
 

@@ -674,7 +674,7 @@ def perceive_level(building, level: str, annotations: Any = None, *,
     from the YAML's geometry (:func:`perception.rmf.level_plan`); ``annotations`` (a path,
     dict or :class:`Annotations`) add to the YAML's. The model's pixels are those of the
     level's drawing; ``level`` and ``elevation_m`` are set."""
-    from perception.rmf import level_plan
+    from perception.rmf import add_lift_cabins, level_plan
 
     img, ann, style = level_plan(building, level)
     if annotations is not None:
@@ -686,6 +686,7 @@ def perceive_level(building, level: str, annotations: Any = None, *,
     model = perceive_array(img, lv.m_per_px, ann, robot_radius_m=robot_radius_m,
                            style=style or None, name=name or f"{building.name}_{level}",
                            source=lv.drawing or building.source, **kw)
+    model = add_lift_cabins(model, building, level)
     return replace(model, level=level, elevation_m=lv.elevation_m)
 
 

@@ -34,7 +34,7 @@ from perception.errors import PlanError
 from perception.loading import Annotations, DoorNote, EntranceNote, _yaml_load, image_size
 
 __all__ = ["Building", "Level", "Lift", "LiftStop", "Place", "Wall", "read_building",
-           "level_plan", "DEFAULT_WALL_THICKNESS_M", "LANDING_OFFSET_M"]
+           "level_plan", "add_lift_cabins", "DEFAULT_WALL_THICKNESS_M", "LANDING_OFFSET_M"]
 
 Point = tuple[float, float]
 
@@ -499,3 +499,29 @@ def level_plan(building: Building, level: str) -> tuple[np.ndarray, Annotations,
 
 def _inside(rows: int, cols: int):
     return lambda p: -0.5 <= p[0] <= cols - 0.5 and -0.5 <= p[1] <= rows - 0.5
+
+
+def add_lift_cabins(model, building: Building, level: str):
+    """``model`` (a PlanModel of ``level``) with a node of kind ``lift`` at the door of each
+    lift cabin whose landing perception attached, joined to the landing by a short ``room``
+    edge (the step through the lift door): routes board the lift there, and leaving it the
+    walker faces out of the door."""
+    from dataclasses import replace
+
+    from perception.model import Edge, Node
+
+    nodes, edges = dict(model.nodes), dict(model.edges)
+    landing = {e.link: e for e in model.entrances.values() if e.link and e.node and "lift" in e.tags}
+    for lift, st in building.lifts_at(level):
+        ent = landing.get(lift.name)
+        if ent is None:
+            continue
+        land = nodes[ent.node]
+        nid, eid = f"LIFT:{lift.name}", f"LIFT:{lift.name}:door"
+        px = (float(st.door_px[0]), float(st.door_px[1]))
+        nodes[nid] = Node(nid, "lift", px, model.scale.to_m(px),
+                          max(st.door_width_m / 2, land.clearance_m), lift.name, land.space)
+        length = math.dist(px, land.px) * model.scale.m_per_px
+        edges[eid] = Edge(eid, ent.node, nid, length, min(st.door_width_m / 2, land.clearance_m),
+                          (land.px, px), kind="room", tags=frozenset({"lift door"}))
+    return replace(model, nodes=nodes, edges=edges)

@@ -29,11 +29,28 @@ def make_v1_kb(path: str):
             cols=model.shape[1], m_per_px=model.scale.m_per_px, origin_x=0.0, origin_y=0.0,
             height_px=model.scale.height_px, robot_radius_m=model.robot_radius_m,
             rules_hash="h1", built_at="2026-01-01T00:00:00")).inserted_primary_key[0]
+        old = _OldSchema(conn)
         for table, rows in _model_rows(model).items():
-            conn.execute(T[table].insert(), [dict(r, plan_id=pid) for r in rows])
-        Store._insert_routes(conn, pid, answers, None)
+            old.execute(T[table].insert(), [dict(r, plan_id=pid) for r in rows])
+        Store._insert_routes(old, pid, answers, None)
     eng.dispose()
     return model, answers
+
+
+class _OldSchema:
+    """A connection that writes today's rows into an older schema: the columns a later
+    version added are left out, as that version's cogmap would have written them."""
+
+    def __init__(self, conn):
+        self.conn = conn
+        self.cols = {t: {c["name"] for c in sa.inspect(conn).get_columns(t)}
+                     for t in sa.inspect(conn).get_table_names()}
+
+    def execute(self, stmt, rows=None):
+        if rows is None:
+            return self.conn.execute(stmt)
+        keep = self.cols[stmt.table.name]
+        return self.conn.execute(stmt, [{k: v for k, v in r.items() if k in keep} for r in rows])
 
 
 def tables_of(path):

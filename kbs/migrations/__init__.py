@@ -19,7 +19,8 @@ from importlib import import_module
 from kbs.errors import UserError
 
 # Order matters: each entry is a module of this package; version = position + 1.
-MODULES = ("v0001_initial", "v0002_firings_distances_images", "v0003_plan_profile")
+MODULES = ("v0001_initial", "v0002_firings_distances_images", "v0003_plan_profile",
+           "v0004_buildings")
 HEAD = len(MODULES)
 
 

@@ -1,0 +1,269 @@
+"""A building: its levels' plans joined into one graph by their lifts and stairs.
+
+Each level is a plan of its own (perceived, stored and drawn alone); a route between levels
+runs on :func:`join_levels`' graph, whose ids are the level's ids qualified by the level
+(``L3/N12``, :func:`qualify`). Vertical links come from the places perception tagged with a
+``link`` id (an Open-RMF lift's landing on each level it serves, or a lift or stairs an
+annotation file names on each floor image): the same id on two levels joins them, level by
+level in order of elevation. A lift is entered through its cabin node (kind ``lift``, at the
+cabin door, beside its landing), so leaving it gives the walker a heading; a stairs link joins
+the landings themselves. A vertical edge has no walking length: its cost is the rule base's
+(``routing.toml`` ``[vertical]``), added by :func:`vertical_costs`.
+
+Pure functions over :class:`perception.model.PlanModel`; no OpenCV, no experta.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from perception.model import Edge, PlanModel, Scale
+
+SEP = "/"
+VERTICAL_KINDS = ("lift", "stairs")
+
+
+def qualify(level: str, key: str | None) -> str | None:
+    """``L3`` + ``N12`` -> ``L3/N12`` (None stays None)."""
+    return None if key is None else f"{level}{SEP}{key}"
+
+
+def split(key: str) -> tuple[str | None, str]:
+    """``L3/N12`` -> ``("L3", "N12")``; an unqualified id -> ``(None, id)``."""
+    level, sep, rest = key.rpartition(SEP)
+    return (level, rest) if sep else (None, key)
+
+
+@dataclass
+class BuildingModel(PlanModel):
+    """The levels of one building as one :class:`PlanModel` for routing. ``levels`` maps a
+    level name to its own plan (lowest first); node and edge ids are qualified."""
+
+    levels: dict | None = None
+    plan_of_level: dict | None = None
+
+    def level_of(self, key: str) -> str | None:
+        return split(key)[0]
+
+    def scale_of(self, key: str) -> Scale:
+        lv = self.level_of(key)
+        return self.levels[lv].scale if lv in (self.levels or {}) else self.scale
+
+
+def vertical_stops(model: PlanModel) -> dict[str, list[tuple[str, str, str]]]:
+    """``{link id: [(kind, node where one boards, landing node)]}`` of one level: a lift is
+    boarded at its cabin node (``lift`` kind, named after the link), stairs at the landing."""
+    cabins = {n.name: k for k, n in model.nodes.items() if n.kind == "lift" and n.name}
+    out: dict[str, list[tuple[str, str, str]]] = {}
+    for e in model.entrances.values():
+        if not e.link or not e.node:
+            continue
+        kind = "lift" if "lift" in e.tags else "stairs"
+        board = cabins.get(e.link, e.node) if kind == "lift" else e.node
+        out.setdefault(e.link, []).append((kind, board, e.node))
+    return out
+
+
+def join_levels(name: str, levels: list[PlanModel]) -> BuildingModel:
+    """One graph of ``levels`` (each a PlanModel with ``level`` set, lowest first) and the
+    vertical edges of their shared lifts and stairs (kind ``lift``/``stairs``, tagged so,
+    0 m long; ``floors`` levels apart, recorded in the edge id ``V:<link>:<a>:<b>``)."""
+    nodes, edges, doors, spaces, corridors, turnings, junctions, entrances = ({} for _ in range(8))
+    for m in levels:
+        lv = m.level
+        q = lambda k, lv=lv: qualify(lv, k)  # noqa: E731
+        for k, n in m.nodes.items():
+            nodes[q(k)] = replace(n, id=q(k), space=q(n.space))
+        for k, e in m.edges.items():
+            edges[q(k)] = replace(e, id=q(k), u=q(e.u), v=q(e.v), corridor=q(e.corridor))
+        for k, d in m.doors.items():
+            doors[q(k)] = replace(d, id=q(k), spaces=(q(d.spaces[0]), q(d.spaces[1])),
+                                  node=q(d.node), edge=q(d.edge))
+        for k, s in m.spaces.items():
+            spaces[q(k)] = replace(s, id=q(k), node=q(s.node))
+        for k, c in m.corridors.items():
+            corridors[q(k)] = replace(c, id=q(k), edges=tuple(q(x) for x in c.edges),
+                                      space=q(c.space))
+        for k, t in m.turnings.items():
+            turnings[q(k)] = replace(t, node=q(t.node), between=(q(t.between[0]), q(t.between[1])))
+        for k, j in m.junctions.items():
+            junctions[q(k)] = replace(j, node=q(j.node))
+        for k, e in m.entrances.items():
+            entrances[q(k)] = replace(e, id=q(k), node=q(e.node))
+    stops: dict[str, list[tuple[int, str, str]]] = {}
+    for i, m in enumerate(levels):
+        for link, found in vertical_stops(m).items():
+            kind, board, _ = found[0]
+            stops.setdefault(link, []).append((i, kind, qualify(m.level, board)))
+    for link, at in stops.items():
+        at.sort()
+        # a lift rides from any level it serves to any other (one wait); stairs go a floor
+        # at a time
+        pairs = ([(x, y) for i, x in enumerate(at) for y in at[i + 1:]] if at[0][1] == "lift"
+                 else list(zip(at, at[1:])))
+        for (ia, kind, a), (ib, _, b) in pairs:
+            eid = f"V:{link}:{levels[ia].level}:{levels[ib].level}"
+            pa, pb = nodes[a].px, nodes[b].px
+            clear = min(nodes[a].clearance_m, nodes[b].clearance_m) if kind == "stairs" else 1.0
+            edges[eid] = Edge(eid, a, b, 0.0, clear, (pa, pb), kind=kind, tags=frozenset({kind}))
+    first = levels[0]
+    return BuildingModel(
+        name=name, source=first.source, shape=first.shape, scale=first.scale,
+        robot_radius_m=first.robot_radius_m, nodes=nodes, edges=edges, doors=doors,
+        spaces=spaces, corridors=corridors, turnings=turnings, junctions=junctions,
+        entrances=entrances, labels=None, levels={m.level: m for m in levels},
+        plan_of_level={m.level: m.name for m in levels})
+
+
+def floors_apart(model: BuildingModel, edge: Edge) -> int:
+    """How many levels a vertical edge spans (1 for neighbouring levels)."""
+    order = list(model.levels or {})
+    a, b = model.level_of(edge.u), model.level_of(edge.v)
+    return abs(order.index(a) - order.index(b)) if a in order and b in order else 1
+
+
+def vertical_costs(model: PlanModel, edge_ids: list[str], fwd, bwd, vertical: dict) -> int:
+    """Give every vertical edge its cost in metres-equivalent (``vertical`` is the rule
+    base's ``[vertical]``: ``lift_wait_m`` + ``lift_per_floor_m`` per floor, or
+    ``stairs_per_floor_m`` per floor), in place in the ``fwd``/``bwd`` cost arrays (closed
+    directions stay closed). Returns how many edges were priced."""
+    if not isinstance(model, BuildingModel):
+        return 0
+    n = 0
+    for j, eid in enumerate(edge_ids):
+        e = model.edges[eid]
+        if e.kind not in VERTICAL_KINDS:
+            continue
+        floors = floors_apart(model, e)
+        cost = (vertical["lift_wait_m"] + vertical["lift_per_floor_m"] * floors if e.kind == "lift"
+                else vertical["stairs_per_floor_m"] * floors)
+        for arr in (fwd, bwd):
+            if arr[j] != float("inf"):
+                arr[j] = max(cost, 1e-6)
+        n += 1
+    return n
+
+
+
+def vertical_positions(model: PlanModel, edge_ids: list[str]) -> list[int]:
+    """Positions ``k`` along a route (edge ``k`` joins route nodes ``k`` and ``k+1``) where
+    it changes level."""
+    return [k for k, eid in enumerate(edge_ids) if model.edges[eid].kind in VERTICAL_KINDS]
+
+
+def turn_angles_by_level(turn_angles, px, seg_m, merge_within_m: float, anchor,
+                         rides: list[int]):
+    """:func:`kbs.routing.turn_angles` measured on each level's stretch of a route alone
+    (pixels of different levels are different drawings); no turn at the nodes around a
+    level change: stepping into a lift is no turning, and the heading after it is the one
+    the walker leaves the lift with."""
+    import numpy as np
+
+    n = len(px)
+    out = np.zeros(max(n - 2, 0))
+    if not rides:
+        return turn_angles(px, seg_m, merge_within_m, anchor)
+    bounds = [0] + [k + 1 for k in rides] + [n]
+    starts = [0] + [k + 1 for k in rides]
+    stops = [k + 1 for k in rides] + [n]
+    del bounds
+    for a, b in zip(starts, stops):
+        if b - a >= 3:
+            piece = turn_angles(px[a:b], seg_m[a:b - 1], merge_within_m, anchor[a:b])
+            out[a:b - 2] = piece          # node a+1+i has angle out[a+i]
+    for k in rides:
+        for node in (k - 1, k, k + 1):     # the node before boarding, and both ends
+            if 1 <= node <= n - 2:
+                out[node - 1] = 0.0
+    return out
+
+
+def ride_steps(model: PlanModel, nodes: list[str], rides: list[int], compose, rules,
+               cum_m: list[float], end: int, directions, origin_name: str) -> list:
+    """Steps of a route that changes level: each level's stretch worded by ``compose``
+    (:func:`kbs.directions.compose_steps`), joined by a ride step (``take Lift1 up to L3``,
+    kind ``lift`` or ``stairs``); the first step after a ride says leaving the lift, and
+    takes in a turn made right at its door."""
+    from kbs.answer import Step
+    from kbs.rulebase import fill
+
+    if not rides:
+        return compose(nodes, cum_m, end, directions, rules, origin_name)
+    order = list(getattr(model, "levels", {}) or {})
+    steps: list = []
+    a = 0
+    # consecutive links (stairs a floor at a time) are one ride
+    groups: list[list[int]] = []
+    for k in rides:
+        if groups and k == groups[-1][-1] + 1:
+            groups[-1].append(k)
+        else:
+            groups.append([k])
+    rides = [g[0] for g in groups]
+    last = {g[0]: g[-1] for g in groups}
+    pieces = [(a0, k) for a0, k in zip([0] + [last[k] + 1 for k in rides], rides)] + \
+        [(last[rides[-1]] + 1, end)]
+    for i, (a, b) in enumerate(pieces):
+        sub = [d for d in directions if a < d.index < b]
+        sub = [type(d)(d.index - a, d.node, d.word, d.angle_deg, d.merge) for d in sub]
+        cum = [c - cum_m[a] for c in cum_m[a:b + 1]]
+        part = compose(nodes[a:b + 1], cum, b - a, sub, rules, origin_name) if b > a else []
+        if i > 0:
+            k = rides[i - 1]
+            e = model.edges[_edge_between(model, nodes[k], nodes[k + 1])]
+            how = e.kind
+            name = model.nodes[nodes[k]].name or how
+            la, lb = split(nodes[k])[0], split(nodes[last[k] + 1])[0]
+            way = "up" if (la in order and lb in order and order.index(lb) > order.index(la)) else "down"
+            floors = abs(order.index(lb) - order.index(la)) if la in order and lb in order else 1
+            ride = fill(rules.text("ride"), how=how, name=name, way=way, level=lb or "",
+                        floors=str(floors))
+            steps.append(Step(text=_sentence(ride), direction=how, angle_deg=0.0, distance_m=0.0,
+                              node=nodes[k], level=la, kind=how))
+            leave = fill(rules.text("leave"), how=how, name=name)
+            if part:
+                first = part[0]
+                nxt = part[1] if len(part) > 1 else None
+                if nxt is not None and first.distance_m < MERGE_AFTER_RIDE_M:
+                    # turning right at the lift door: one step, "leave the lift, turn left ..."
+                    part = [replace(nxt, text=_sentence(f"{leave}, {_lower(nxt.text)}"),
+                                    distance_m=round(nxt.distance_m + first.distance_m, 3))] + part[2:]
+                else:
+                    walk = first.text.split(" and ", 1)[-1] if " and " in first.text else first.text
+                    part = [replace(first, text=_sentence(f"{leave} and {walk}"))] + part[1:]
+        steps += part
+    return steps
+
+
+#: A turn this close after leaving a lift (metres) is told with the leaving: "leave the lift,
+#: turn left and go 8 m", not a 1 m walk and then a turn.
+MERGE_AFTER_RIDE_M = 1.5
+
+
+def _edge_between(model: PlanModel, a: str, b: str) -> str:
+    for eid, e in model.edges.items():
+        if e.kind in VERTICAL_KINDS and {e.u, e.v} == {a, b}:
+            return eid
+    raise KeyError((a, b))
+
+
+def _sentence(text: str) -> str:
+    text = text.strip()
+    return text[:1].upper() + text[1:] if text else text
+
+
+def _lower(text: str) -> str:
+    return text[:1].lower() + text[1:] if text else text
+
+
+def step_kinds(model: PlanModel, steps) -> list:
+    """Each step with its ``level`` (the level of the node it starts at) and ``kind``:
+    ``walk`` (the start), ``turn``, ``lift``/``stairs`` (a ride), ``arrive``."""
+    plan_level = getattr(model, "level", None)
+    out = []
+    for s in steps:
+        kind = s.kind or {"start": "walk", "arrive": "arrive"}.get(s.direction, "turn")
+        level = s.level or (split(s.node)[0] if s.node and isinstance(model, BuildingModel)
+                            else plan_level)
+        out.append(replace(s, kind=kind, level=level))
+    return out
