@@ -847,6 +847,19 @@ class Store:
                           *pos.get(r.node, ((r.col, r.row), None)), "exact", r.name)
                     for r in rows]
 
+    def link_places(self, plan: str | PlanInfo) -> set[str]:
+        """The keys of a plan's places that are a lift's or stairs' landing."""
+        with self._read() as q:
+            return {r.key for r in q.all("SELECT key FROM entrances WHERE plan_id = :pid AND "
+                                         "link IS NOT NULL", pid=self._pid(q, plan))}
+
+    def place_tags(self, plan: str | PlanInfo) -> dict[str, tuple[list[str], str | None]]:
+        """``{place key: (tags, link)}`` of a plan's places (entrances, named spots)."""
+        with self._read() as q:
+            return {r.key: (json.loads(r.tags or "[]"), r.link) for r in q.all(
+                "SELECT key, tags, link FROM entrances WHERE plan_id = :pid",
+                pid=self._pid(q, plan))}
+
     def graph_nodes(self, plan: str | PlanInfo) -> tuple[list[GraphNode], list[tuple[str, str]]]:
         """All nodes (positions, kind, space) and edges ``(u, v)`` of a plan's graph."""
         with self._read() as q:

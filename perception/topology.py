@@ -735,18 +735,20 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
             continue
         # the nearest corridor centre line of the place's own space: never one behind a
         # wall (a named spot in a hall must not snap to the corridor next door)
-        best = best_any = None
+        # and of those the nearest seen from the place in a straight free line (a spot
+        # behind a lift shaft joins the corridor it can walk to, not the one behind the shaft)
+        cands = []
         for eid, e in b.edges.items():
-            if e["kind"] != "corridor":
+            if e["kind"] != "corridor" or (lab and b.space_of_edge(e["pts"]) != lab):
                 continue
             dist, at, seg, foot = _project(e["pts"], px)
-            if best_any is None or dist < best_any[0]:
-                best_any = (dist, eid, at, foot)
-            if lab and b.space_of_edge(e["pts"]) == lab and (best is None or dist < best[0]):
-                best = (dist, eid, at, foot)
-        best = best or (best_any if not lab else None)
-        if best is None:
+            cands.append((dist, eid, at, foot))
+        if not cands:
             continue
+        cands.sort(key=lambda c: c[0])
+        spurs = [np.array([c[3], px], float) for c in cands[:12]]
+        seen = _sample_many(free, spurs, 0.5, [_cum(q) for q in spurs])
+        best = next((c for c, ok in zip(cands, seen) if bool(ok.all())), cands[0])
         dist, eid, at, foot = best
         e = b.edges[eid]
         total = _cum(e["pts"])[-1]
@@ -771,16 +773,21 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
             continue
         sid = space_ids.get(b.space_of_edge(b.edges[eid]["pts"]))
         spur = np.array([foot, px], float)
-        if dist * s > PLACE_SPUR_M and bool(_sample_many(free, [spur], 0.5, [_cum(spur)])[0].all()):
+        if dist * s > PLACE_SPUR_M:
             # a place off the centre line (a charger by the wall, a spot in a hall) stays
-            # where it is, joined to the centre line by a straight spur through free space
-            fork = b.node("junction", foot, None, sid)
-            b.split(eid, [(min(max(at, 1e-3), total - 1e-3), fork)])
-            nid = b.node("entrance", px, name, sid)
-            b.edge(fork, nid, spur, kind="room")
-        else:
-            nid = b.node("entrance", foot, name, sid)
-            b.split(eid, [(min(max(at, 1e-3), total - 1e-3), nid)])
+            # where it is, joined to the centre line by a spur through free space
+            if not bool(_sample_many(free, [spur], 0.5, [_cum(spur)])[0].all()):
+                # no straight line: walk round what is in the way, inside the space
+                spur = _doorway_path(foot, foot, px, free, labels, lab, clearance_px, 0.0, boxes)
+            if spur is not None:
+                fork = b.node("junction", foot, None, sid)
+                b.split(eid, [(min(max(at, 1e-3), total - 1e-3), fork)])
+                nid = b.node("entrance", px, name, sid)
+                b.edge(fork, nid, spur, kind="room")
+                ent_nodes[ent_id] = nid
+            continue
+        nid = b.node("entrance", foot, name, sid)
+        b.split(eid, [(min(max(at, 1e-3), total - 1e-3), nid)])
         ent_nodes[ent_id] = nid
 
     return _finish(b, door_recs, room_node, ent_nodes, turning_info, corridor_labels,

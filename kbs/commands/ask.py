@@ -83,21 +83,77 @@ def run(args) -> int:
     from kbs.questions import default_origin, parse_question, resolve_question
     from kbs.store import Store
 
+    from kbs import building_answers as ba
+
     q = parse_question(args.question)
     store = Store(args.db, create=False)
     with store.snapshot():  # one version of the knowledge base for the whole answer
-        info = store.plan(args.plan)
-        origin, target = resolve_question(store, info, q)
+        plans = ba.scope(store, args.plan)
+        if len(plans) == 1:
+            info = plans[0]
+            origin, target = resolve_question(store, info, q)
+            located = None
+        else:
+            located = _locate_question(store, plans, q)
+            origin_at, target_at = located
+            info, target = target_at.info, target_at.place
+            origin = origin_at.place if origin_at else None
         if q.kind == "where":
             return where(store, info, target, args.json)
         rules = current_rules(args.rules)
-        if origin is None:
-            origin = default_origin(store, info, target)
-        if origin.node == target.node:
-            print(f"You are at {target.name} already.", file=sys.stderr)
-        answer, source = find_answer(store, info, origin, target, rules=rules,
-                                     profile=args.profile, trace=args.trace)
-        print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,
-                     store=store)
-    store_derived(store, info, answer, source, rules=rules, profile=args.profile)
+        if located is not None:
+            origin_at = located[0] or ba.building_origin(store, plans, located[1], default_origin)
+            if ba.between_levels(origin_at, located[1]):
+                answer, source = ba.building_answer(store, origin_at, located[1], rules=rules,
+                                                    profile=args.profile, trace=args.trace)
+                print_answer(answer, origin_at.place, target, origin_at.info, source,
+                             as_json=args.json, png=None, store=store,
+                             levels=(origin_at.info.level, located[1].info.level))
+                if args.png:
+                    print("note: --png draws routes on one level; this one changes level",
+                          file=sys.stderr)
+                store_building = (origin_at, answer, source)
+            else:
+                info, origin = origin_at.info, origin_at.place
+                store_building = None
+        else:
+            store_building = None
+        if store_building is None:
+            if origin is None:
+                origin = default_origin(store, info, target)
+            if origin.node == target.node:
+                print(f"You are at {target.name} already.", file=sys.stderr)
+            answer, source = find_answer(store, info, origin, target, rules=rules,
+                                         profile=args.profile, trace=args.trace)
+            print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,
+                         store=store)
+    if store_building is not None:
+        ba.store_building_answer(store, store_building[0], store_building[1],
+                                 store_building[2], rules=rules, profile=args.profile)
+    else:
+        store_derived(store, info, answer, source, rules=rules, profile=args.profile)
     return 0
+
+
+def _locate_question(store, plans, q):
+    """``(origin Located or None, target Located)`` of a question over a building's levels;
+    tries each reading of the question, raising the first reading's error if none works."""
+    from kbs import building_answers as ba
+    from kbs.errors import UserError
+    from kbs.questions import resolve_place
+
+    first = None
+    for target_text, origin_text in q.readings:
+        try:
+            target = ba.locate(store, plans, target_text, "to", resolve_place)
+            origin = None
+            if origin_text is not None:
+                near = [target.info] + [p for p in plans if p.id != target.info.id]
+                try:
+                    origin = ba.locate(store, [target.info], origin_text, "from", resolve_place)
+                except UserError:
+                    origin = ba.locate(store, near, origin_text, "from", resolve_place)
+            return origin, target
+        except UserError as e:
+            first = first or e
+    raise first

@@ -41,7 +41,12 @@ def register(subparsers) -> None:
     p.add_argument("--name", metavar="NAME",
                    help="the plan's name in the knowledge base (default: the file name); "
                         "building a name again replaces that plan")
-    p.add_argument("--level", metavar="NAME", help="the building level this plan shows")
+    p.add_argument("--level", metavar="NAME",
+                   help="the building level this plan shows; for an Open-RMF building YAML, "
+                        "build only this level (default: every level)")
+    p.add_argument("--building", metavar="NAME",
+                   help="store the plan as a level of building NAME (with --level), so that "
+                        "its lifts and stairs join the building's other levels")
     p.add_argument("--robot-radius", type=float, default=None, metavar="METRES",
                    help="radius of who walks, in metres: narrower passages are dropped "
                         "(default: the annotations' robot_radius_m, else 0.25)")
@@ -159,6 +164,8 @@ def run(args) -> int:
         if path and not os.path.isfile(path):
             raise UserError(f"no such {what}", path=path)
     store = Store(args.db, create=True)  # a bad --db fails now, not after perception
+    if image.endswith(".building.yaml") or (image.endswith((".yaml", ".yml")) and _is_building(image)):
+        return run_building(args, image, annotations, rules, store, progress, t0)
     from perception.pipeline import perceive
     progress.stage(f"perceiving {image}")
     extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
@@ -168,9 +175,17 @@ def run(args) -> int:
                    f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
     answers, dist, unreachable = derive(model, rules, progress)
     progress.stage(f"storing into {store.path or store.url}")
-    info = store.save_plan(model, answers, dist, rules.hash, rules_source=str(rules.dir),
-                           profile=rules.default_profile, image_path=os.path.abspath(image),
-                           level=args.level, build_seconds=time.perf_counter() - t0)
+    if args.building and not args.level:
+        raise UserError("--building needs --level: the level of the building this plan shows")
+    if args.level:
+        from dataclasses import replace
+        model = replace(model, level=args.level)
+    info = store.save_plans([dict(model=model, answers=answers, distances=dist,
+                                  image_path=os.path.abspath(image), level=args.level,
+                                  build_seconds=time.perf_counter() - t0)],
+                            rules.hash, rules_source=str(rules.dir),
+                            profile=rules.default_profile,
+                            building=args.building.strip() if args.building else None)[0]
     seconds = time.perf_counter() - t0
     n_dist = store.counts(info)["distances"]
     n_ent = sum(1 for e in model.entrances.values() if e.node)
@@ -199,4 +214,58 @@ def run(args) -> int:
         print(f"Ask: cogmap ask \"how do I reach {reached[0]}?\"{plan_opt}")
     elif not n_ent and len(rooms) >= 2:
         print(f"Ask: cogmap ask \"how do I get to {rooms[1]} from {rooms[0]}?\"{plan_opt}")
+    return 0
+
+
+def _is_building(path: str) -> bool:
+    from perception.pipeline import _has_levels
+    from pathlib import Path
+
+    return _has_levels(Path(path))
+
+
+def run_building(args, path: str, annotations, rules, store, progress: Progress, t0: float) -> int:
+    """``cogmap build X.building.yaml``: every level (or ``--level``) perceived from the
+    YAML's geometry, its routes derived, and all stored as one building in ONE
+    transaction; plans are named ``<building>_<level>``."""
+    from kbs.errors import UserError
+    from perception.pipeline import perceive_level
+    from perception.rmf import read_building
+
+    building = read_building(path)
+    name = args.name.strip() if args.name else building.name
+    if args.level and args.level not in building.levels:
+        raise UserError(f"{path}: has no level {args.level!r} (levels: "
+                        f"{', '.join(building.levels)}); name one of them")
+    levels = [args.level] if args.level else list(building.levels)
+    todo = []
+    for lv in levels:
+        progress.stage(f"perceiving level {lv} of {name}")
+        model = perceive_level(building, lv, annotations, robot_radius_m=args.robot_radius,
+                               name=f"{name}_{lv}")
+        progress.stage(f"{lv}: {len(model.rooms())} rooms, {len(model.doors)} doors, "
+                       f"{len(model.nodes)} nodes; inferring routes")
+        answers, dist, unreachable = derive(model, rules, progress)
+        todo.append((model, answers, dist, unreachable))
+    progress.stage(f"storing into {store.path or store.url}")
+    infos = store.save_plans(
+        [dict(model=m, answers=a, distances=d, image_path=m.source if m.source != path else None,
+              level=m.level, build_seconds=time.perf_counter() - t0) for m, a, d, _ in todo],
+        rules.hash, rules_source=str(rules.dir), profile=rules.default_profile, building=name)
+    seconds = time.perf_counter() - t0
+    lifts = ", ".join(f"{lf.name} ({'-'.join(lf.levels)})" for lf in building.lifts.values())
+    print(f"Built building {name} from {args.plan} into {store.path or store.url} in "
+          f"{seconds:.1f} s: {len(infos)} level{'s' * (len(infos) != 1)}"
+          + (f", lifts {lifts}" if lifts else ", no lifts"))
+    for info, (m, answers, _, unreachable) in zip(infos, todo):
+        n_ent = sum(1 for e in m.entrances.values() if e.node)
+        print(f"  {m.level} (plan {info.name}, elevation {m.elevation_m:g} m): "
+              f"{len(m.rooms())} rooms, {len(m.doors)} doors, {len(m.nodes)} nodes, "
+              f"{n_ent} named places, {len(answers)} routes"
+              + (f" ({len(unreachable)} unreachable)" if unreachable else ""))
+    print(f"  rules {rules.hash[:12]} ({rules.dir}), profile {rules.default_profile}")
+    top = todo[-1][0]
+    named = [e.name for e in top.entrances.values() if e.node and not e.link]
+    if named:
+        print(f"Ask: cogmap ask \"how do I reach {named[0]}?\"")
     return 0

@@ -58,7 +58,7 @@ def run(args) -> int:
                         "installation; reinstall cogmap (pip install --force-reinstall)")
     print(f"$ cogmap build {plan} --annotations {notes}", flush=True)
     bargs = argparse.Namespace(plan=str(plan), annotations=str(notes), map_yaml=None,
-                               name="office", level=None, robot_radius=None, db=args.db,
+                               name="office", level=None, building=None, robot_radius=None, db=args.db,
                                rules=None, quiet=False)
     build.run(bargs)
     rules = current_rules(None)

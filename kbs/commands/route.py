@@ -131,15 +131,24 @@ def door_sentence(answer) -> str:
 
 
 def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
-                 png: str | None, store) -> int:
-    """Print a route answer as text or JSON; draw it when ``png`` is given."""
+                 png: str | None, store, levels: tuple[str | None, str | None] | None = None
+                 ) -> int:
+    """Print a route answer as text or JSON; draw it when ``png`` is given. ``levels``:
+    the origin's and the target's level of a route between levels of a building."""
     note = draw_png(png, store, info, answer) if png else None
     if as_json:
         out: dict[str, Any] = answer.to_json()
         out.update(from_name=origin.name, to_name=target.name, source=source)
+        if levels:
+            out.update(from_level=levels[0], to_level=levels[1], building=info.building)
         if png:
             out["png"] = png
         print(json.dumps(out, ensure_ascii=False, indent=1))
+    elif levels:
+        print(f"From {origin.name} on {levels[0]} to {target.name} on {levels[1]} "
+              f"(building {info.building}):")
+        print(answer.text())
+        print(door_sentence(answer))
     else:
         print(f"From {origin.name} to {target.name} (plan {info.name}):")
         print(answer.text())
