@@ -1116,7 +1116,7 @@ def _name_rows(model: pm.PlanModel) -> list[dict]:
     for k, d in sorted(model.doors.items()):
         add(d.name, "name", "door", k, d.node)
         add(k, "id", "door", k, d.node, d.name or f"door {k}")
-    named_kinds = {"room", "door", "entrance"}
+    named_kinds = {"room", "door", "entrance", "lift"}  # a lift is named by its landing
     for k, n in sorted(model.nodes.items()):
         if n.name and n.kind not in named_kinds:
             add(n.name, "name", "node", k, k)

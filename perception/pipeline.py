@@ -386,8 +386,8 @@ def place_rooms(labels: np.ndarray, kinds: dict[int, str], places, doorways, m_p
         if lab and kinds.get(lab) == "room":
             room = lab
         elif lab:
-            near = sorted((math.hypot(d.centre_px[0] - c, d.centre_px[1] - r), d) for d in doorways
-                          if lab in d.spaces)
+            near = sorted(((math.hypot(d.centre_px[0] - c, d.centre_px[1] - r), d) for d in doorways
+                           if lab in d.spaces), key=lambda t: t[0])  # (doorways do not order)
             near = [(dist, d) for dist, d in near if dist <= 2 * reach]
             if near and near[0][0] <= reach and (len(near) == 1 or near[0][0] <= clearly * near[1][0]
                                                  or near[1][0] > reach):

@@ -755,8 +755,11 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
         # an entrance at a corridor's dead end (an opening in the end wall): the centre
         # line stops at the entrance, the stub beyond it (into the opening) is dropped
         reach = max(1.0 / s, 2.0 * b.clearance_at(foot))
+        # a place at the wall (an opening in the end wall) is where the dead end stops; a
+        # spot out in a hall keeps its own position (on a spur, below)
+        at_wall = dist * s <= PLACE_SPUR_M or b.clearance_at(px) * s <= PLACE_SPUR_M
         done = False
-        for end, to_end in (("u", at), ("v", total - at)):
+        for end, to_end in (("u", at), ("v", total - at)) if at_wall else ():
             nd = e[end]
             # a dead end another place took already stays that place's: two names, two nodes
             if b.nodes[nd]["kind"] in ("dead_end", "waypoint") and to_end <= reach:
