@@ -94,16 +94,24 @@ def building_origin(store: Store, plans: list[PlanInfo], target: Located, defaul
     entrance (``default_origin``); on a building whose target is on an upper level, the
     first named place of the lowest level that is no lift or stairs (its lobby)."""
     lowest = plans[0] if plans[0].building else target.info
-    if len(plans) == 1 or target.info.id == lowest.id:
+    if len(plans) == 1:
         return Located(target.info, default_origin(store, target.info, target.place))
-    ents = [e for e in store.entrances(lowest) if e.node and not _is_link(store, lowest, e)]
+    if target.info.id == lowest.id:
+        # the nearest named place that is no lift landing (one does not start in a lift)
+        links = store.link_places(lowest)
+        own = normalize(target.place.name)
+        ents = [e for e in store.entrances(lowest) if e.node and e.key not in links
+                and normalize(e.name) != own and e.node != target.place.node]
+        dist = {e.key: store.distance(lowest, e.node, target.place.node) for e in ents}
+        known = [e for e in ents if dist[e.key] is not None]
+        if known:
+            return Located(lowest, min(known, key=lambda e: dist[e.key]))
+        return Located(target.info, default_origin(store, target.info, target.place))
+    links = store.link_places(lowest)
+    ents = [e for e in store.entrances(lowest) if e.node and e.key not in links]
     if not ents:
         return Located(target.info, default_origin(store, target.info, target.place))
     return Located(lowest, ents[0])
-
-
-def _is_link(store: Store, info: PlanInfo, place: Place) -> bool:
-    return place.key in store.link_places(info)
 
 
 def between_levels(origin: Located, target: Located) -> bool:

@@ -15,7 +15,8 @@ import sys
 from kbs import __version__
 
 # Order is the order of `cogmap --help`.
-COMMANDS = ("demo", "build", "ask", "route", "why", "rules", "render", "export", "synth")
+COMMANDS = ("demo", "build", "ask", "route", "places", "why", "rules", "render", "export",
+            "synth")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -717,7 +717,8 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     for (rec, lab), straight_ok in zip(links, clear_line):
         d, dn = rec["door"], rec["node"]
         pts = _doorway_path(b.nodes[dn]["px"], d.centre_px, b.nodes[room_node[lab]]["px"],
-                            free, labels, lab, clearance_px, r_px, boxes, straight_ok)
+                            free, labels, lab, clearance_px, r_px, boxes, straight_ok,
+                            node_label=rec["corr"])
         if pts is not None:
             b.edge(dn, room_node[lab], pts, kind="doorway", tags=d.tags)
 
@@ -890,14 +891,22 @@ def _label_near(labels: np.ndarray, px: Point, reach: int = 10) -> int:
 
 def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarray,
                   labels: np.ndarray, room_label: int, clear: np.ndarray, r_px: float,
-                  boxes=None, straight_ok: bool | None = None) -> np.ndarray | None:
+                  boxes=None, straight_ok: bool | None = None,
+                  node_label: int | None = None) -> np.ndarray | None:
     """Polyline door node -> door centre -> room node inside free space; when the straight
     line from the door into the room is blocked, a clearance-weighted shortest path over
     the room's pixels (scipy Dijkstra on the room's bounding box). ``straight_ok``:
-    whether that straight line is free, if already known."""
+    whether that straight line is free, if already known. The stretch from the door node
+    (on the centre line of space ``node_label``) to the door goes round a wall end in the
+    way the same way (a door far from its hall's centre line sees it past a jamb)."""
     head = np.array([node_px, door_px], float)
     if np.hypot(*(head[1] - head[0])) < 1e-6:
         head = head[:1]
+    elif node_label and not bool(_sample(free, head).all()):
+        around = _room_route(node_px, door_px, free, labels, node_label, clear, boxes)
+        if around is None:
+            return None
+        head = around
     straight = np.array([door_px, room_px], float)
     if straight_ok is None:
         straight_ok = bool(_sample(free, straight).all())

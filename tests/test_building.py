@@ -175,3 +175,40 @@ def test_the_hotel(tmp_path):
     assert a["length_m"] > 0
     r = cogmap("ask", "how do I reach the restaurant from the lobby", "--db", db, "--json")
     assert json.loads(r.stdout)["length_m"] > 5.0   # not 0 m: two places, two nodes
+
+
+def _crosses(p, q, a, b) -> bool:
+    """Do segments p-q and a-b cross (proper intersection; touching ends do not count)?"""
+    def orient(u, v, w):
+        return (v[0] - u[0]) * (w[1] - u[1]) - (v[1] - u[1]) * (w[0] - u[0])
+    d1, d2 = orient(a, b, p), orient(a, b, q)
+    d3, d4 = orient(p, q, a), orient(p, q, b)
+    return d1 * d2 < 0 and d3 * d4 < 0
+
+
+@pytest.mark.skipif(not HOTEL.exists(), reason="the public hotel is not beside the checkout")
+def test_hotel_routes_cross_no_wall_and_every_place_reaches_every_other(tmp_path):
+    from kbs import routing
+    from kbs.building import join_levels
+    from perception.rmf import read_building
+
+    db = f"sqlite:///{tmp_path / 'hotel.db'}"
+    cogmap("build", str(HOTEL), "--db", db, "-q")
+    st = Store(db, create=False)
+    building = read_building(HOTEL)
+    levels = st.levels("hotel")
+    for p in levels:
+        walls = [(w.a_px, w.b_px) for w in building.levels[p.level].walls]
+        routes = st.routes(p)
+        assert routes, p.name
+        for r in routes:
+            pts = r.waypoints_px
+            for s0, s1 in zip(pts, pts[1:]):
+                hit = [w for w in walls if _crosses(s0, s1, *w)]
+                assert not hit, (p.name, r.origin, r.target, s0, s1, hit[0])
+    # one building graph: every named place reaches every other (lifts join the levels)
+    model = join_levels("hotel", [st.load_model(p) for p in levels])
+    places = [e.node for e in model.entrances.values() if e.node]
+    reach = routing.distances(model, places, sources=places[:1])
+    far = [n for n in places if not math.isfinite(reach[(places[0], n)])]
+    assert not far, far
