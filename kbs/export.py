@@ -291,3 +291,69 @@ def _ring_m(model: PlanModel, ring: list[Point], outer: bool) -> list[list[float
     if (area2 < 0) == outer:  # outer rings counter-clockwise, holes clockwise
         pts.reverse()
     return pts + [pts[0]]
+
+
+# ------------------------------------------------------------------------------------------
+# Open-RMF navigation graph
+
+#: Place tags that are Open-RMF vertex options of the same meaning (``is_<tag>: true``).
+RMF_FLAGS = ("charger", "holding_point", "parking_spot", "passthrough_point")
+
+
+def to_rmf_nav_graph(levels: list[PlanModel], building: str) -> dict[str, Any]:
+    """The cognitive map of a building (its levels' models, lowest first; a plan on its own
+    is one level) as an Open-RMF navigation graph, the YAML an RMF fleet adapter loads
+    (``rmf_fleet_adapter`` ``parse_graph``): ``building_name`` and, per level, ``vertices``
+    ``[x, y, {options}]`` in metres and ``lanes`` ``[from, to, {options}]`` (one a
+    direction; indices are the level's vertices). A named place's vertex carries ``name``
+    and its RMF flags (``is_charger`` ...); a lift's cabin vertex ``lift: <name>`` on every
+    level it serves (RMF joins those itself), at the same metres on each; a lane through a
+    named door ``door_name``. Coordinates: the map metres of the levels (one building frame,
+    x right, y up). Lanes closed by nothing here: policies act when cogmap routes."""
+    out_levels: dict[str, Any] = {}
+    for model in levels:
+        names = {e.node: e for e in model.entrances.values() if e.node and not e.link}
+        index = {nid: i for i, nid in enumerate(model.nodes)}
+        verts = []
+        for nid, n in model.nodes.items():
+            x, y = model.scale.to_m(n.px)
+            opts: dict[str, Any] = {}
+            place = names.get(nid)
+            if place is not None:
+                opts["name"] = place.name
+                opts.update({f"is_{t}": True for t in sorted(place.tags) if t in RMF_FLAGS})
+            if n.kind == "lift" and n.name:
+                opts["lift"] = n.name
+            verts.append([_r(x), _r(y), opts])
+        door_of = {d.node: d for d in model.doors.values() if d.node and d.name}
+        lanes = []
+        for e in model.edges.values():
+            if e.kind in ("lift", "stairs"):
+                continue
+            opts = {"speed_limit": 0.0}
+            door = door_of.get(e.u) or door_of.get(e.v) if e.kind == "doorway" else None
+            if door is not None:
+                opts["door_name"] = door.name
+            a, b = index[e.u], index[e.v]
+            lanes += [[a, b, dict(opts)], [b, a, dict(opts)]]
+        out_levels[model.level or model.name] = {"vertices": verts, "lanes": lanes}
+    return {"building_name": building, "levels": out_levels}
+
+
+def rmf_yaml(doc: dict[str, Any]) -> str:
+    """The nav graph as YAML text, one vertex or lane a line as rmf_building_map_tools
+    writes it (``- [x, y, {name: lobby}]``)."""
+    import yaml
+
+    class Flow(list):
+        pass
+
+    class Dumper(yaml.SafeDumper):
+        pass
+
+    Dumper.add_representer(Flow, lambda d, v: d.represent_sequence(
+        "tag:yaml.org,2002:seq", v, flow_style=True))
+    levels = {name: {k: [Flow(item) for item in items] for k, items in lv.items()}
+              for name, lv in doc["levels"].items()}
+    return yaml.dump(dict(doc, levels=levels), Dumper=Dumper, sort_keys=False,
+                     allow_unicode=True, width=1000)

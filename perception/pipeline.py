@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
@@ -303,6 +304,26 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     for k, nm in place_of.items():
         if not given.get(k):
             given[k] = nm
+    # the annotated (or Open-RMF) door each doorway is, if any: within 1 m
+    note_of = {}
+    for i, dw in enumerate(seg.doorways):
+        if ann.doors:
+            dist = [math.hypot(d.centre_px[0] - dw.centre_px[0], d.centre_px[1] - dw.centre_px[1])
+                    for d in ann.doors]
+            j = int(np.argmin(dist))
+            if dist[j] * s < 1.0:
+                note_of[i] = ann.doors[j]
+    # a room still without a name takes its named door's ("L1_left_consult_rm_1_inner" ->
+    # "left consult rm 1"), when its named doors say one name
+    from_doors: dict[int, set[str]] = {}
+    for i, dw in enumerate(seg.doorways):
+        nm = name_from_door(note_of[i].name) if i in note_of and note_of[i].name else None
+        for k in dw.spaces:
+            if nm and k not in corridor_labels:
+                from_doors.setdefault(int(k), set()).add(nm)
+    for k, names in from_doors.items():
+        if not given.get(k) and len(names) == 1:
+            given[k] = next(iter(names))
     rooms_in, spaces_out = [], {}
     n_unnamed = {"room": 0, "corridor": 0}
     for k in labs:
@@ -320,13 +341,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
             rooms_in.append(RoomIn(k, space_ids[k], nm, lp))
     # doorways -> DoorIn, named after the nearest annotated door
     doors_in = []
-    for dw in seg.doorways:
-        note = None
-        if ann.doors:
-            dist = [math.hypot(d.centre_px[0] - dw.centre_px[0], d.centre_px[1] - dw.centre_px[1]) for d in ann.doors]
-            j = int(np.argmin(dist))
-            if dist[j] * s < 1.0:
-                note = ann.doors[j]
+    for i, dw in enumerate(seg.doorways):
+        note = note_of.get(i)
         width = (note.width_m if note is not None and note.width_m else dw.width_px * s)
         doors_in.append(DoorIn(tuple(map(float, dw.centre_px)), float(width),
                                (int(dw.spaces[0]), int(dw.spaces[1])),
@@ -348,6 +364,36 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
                      robot_radius_m=robot_radius_m, nodes=top.nodes, edges=top.edges,
                      doors=top.doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
                      junctions=top.junctions, entrances=entrances, labels=labels)
+
+
+#: Words of a door's name that say which door it is, not what is behind it.
+_DOOR_WORDS = {"door", "doors", "inner", "outer", "in", "out", "entry", "exit", "main",
+               "left", "right", "front", "back", "side", "double", "single", "sliding", "hinged",
+               "north", "south", "east", "west"}
+
+
+def name_from_door(door: str) -> str | None:
+    """The room a named door opens into, from the door's name: a level prefix (``L1_``) and
+    trailing words about the door itself (``inner``, ``door``, ``2``) dropped, underscores as
+    spaces: ``L1_left_consult_rm_1_inner`` -> ``left consult rm 1``; ``L2_door5`` -> None
+    (nothing left but the door), ``G_east_door`` -> None. Leading words stay (``left`` in
+    ``left consult rm``)."""
+    words = [w for w in re.split(r"[_\s]+", door.strip()) if w]
+    # a level code first: L1, G, GF, B2, F3 (upper case, at most 3 characters), level2
+    if len(words) > 1 and (re.fullmatch(r"[A-Z]{1,2}\d{0,2}|[A-Z]\d{1,2}", words[0])
+                           or re.fullmatch(r"[Ll]evel\d*", words[0])):
+        words = words[1:]
+    while words and (words[-1].lower() in _DOOR_WORDS or re.fullmatch(r"d?\d+", words[-1].lower())
+                     and len(words) >= 2 and words[-2].lower() in _DOOR_WORDS):
+        words = words[:-1]
+    if words and words[-1].lower() in _DOOR_WORDS:
+        words = words[:-1]
+    text = " ".join(words)
+    if not words or re.fullmatch(r"(?:door\s*)?d?\d*", text.lower()) or \
+            all(w.lower() in _DOOR_WORDS or w.isdigit() for w in words) or \
+            re.fullmatch(r"door\d+", text.lower()):
+        return None
+    return text
 
 
 def unnamed_name(kind: str, i: int) -> str:
@@ -685,7 +731,8 @@ def perceive_level(building, level: str, annotations: Any = None, *,
     lv = building.levels[level]
     model = perceive_array(img, lv.m_per_px, ann, robot_radius_m=robot_radius_m,
                            style=style or None, name=name or f"{building.name}_{level}",
-                           source=lv.drawing or building.source, **kw)
+                           source=lv.drawing or building.source,
+                           origin_m=building.origin_m(level), **kw)
     model = add_lift_cabins(model, building, level)
     return replace(model, level=level, elevation_m=lv.elevation_m)
 

@@ -138,6 +138,23 @@ class Building:
     def lifts_at(self, level: str) -> list[tuple[Lift, LiftStop]]:
         return [(lift, s) for lift in self.lifts.values() for s in lift.stops if s.level == level]
 
+    def origin_m(self, level: str) -> tuple[float, float]:
+        """The map origin (metres, ROS convention) that puts ``level``'s pixels into the
+        building's frame: the lowest level's map frame, the levels aligned by their shared
+        fiducials (translation and scale; a rotated level is aligned at its fiducials'
+        centre only). So a lift's cabin has the same metres on every level."""
+        ref = next(iter(self.levels.values()))
+        lv = self.levels[level]
+        a, b = _similarity(ref.fiducials, lv.fiducials)     # z_level = a z_ref + b
+        # the reference-level pixel under this level's pixel (0, 0), and the scales
+        z0 = -b / a
+        mpp = ref.m_per_px
+        rows_ref = ref.shape[0]
+        # x = ox + (col + 0.5) * mpp_level ~ (col_ref + 0.5) * mpp; y likewise, rows down
+        ox = (z0.real + 0.5) * mpp - 0.5 * lv.m_per_px
+        oy = (rows_ref - z0.imag - 0.5) * mpp - (lv.shape[0] - 0.5) * lv.m_per_px
+        return (float(ox), float(oy))
+
 
 # ------------------------------------------------------------------------------ reading
 
@@ -234,6 +251,7 @@ def read_building(path: str | os.PathLike) -> Building:
     order = sorted(levels, key=lambda k: (levels[k].elevation_m, list(levels).index(k)))
     levels = {k: levels[k] for k in order}
     _shared_scale(rd, levels)
+    _align_scales(levels)
     lifts = _read_lifts(rd, doc.get("lifts"), levels)
     return Building(name=name, source=str(p), levels=levels, lifts=lifts)
 
@@ -338,6 +356,18 @@ def _shared_scale(rd: _Reader, levels: dict[str, Level]) -> None:
             if lv.shape[0] * lv.shape[1] > 400_000_000:
                 raise rd.fail(f"level {lv.name}", f"its geometry spans {lv.shape[1]} x "
                               f"{lv.shape[0]} pixels", "check the vertices and the measurement")
+
+
+def _align_scales(levels: dict[str, Level]) -> None:
+    """A level that shares two or more fiducials with the lowest level takes the scale they
+    imply (the lowest level's over their ratio): its own measurement may differ by a few
+    tenths of a percent, enough to put a lift 0.2 m apart on two levels, and one building
+    needs one frame (a lift's cabin at the same metres on every level)."""
+    ref = next(iter(levels.values()))
+    for lv in list(levels.values())[1:]:
+        if len(set(ref.fiducials) & set(lv.fiducials)) >= 2:
+            a, _ = _similarity(ref.fiducials, lv.fiducials)
+            lv.m_per_px = ref.m_per_px / abs(a)
 
 
 def _similarity(src: dict[str, Point], dst: dict[str, Point]) -> tuple[complex, complex]:

@@ -212,3 +212,55 @@ def test_hotel_routes_cross_no_wall_and_every_place_reaches_every_other(tmp_path
     reach = routing.distances(model, places, sources=places[:1])
     far = [n for n in places if not math.isfinite(reach[(places[0], n)])]
     assert not far, far
+
+
+def test_export_rmf_nav_graph_loads_back_with_names_lanes_and_aligned_lifts(built, tmp_path):
+    out = tmp_path / "nav.yaml"
+    cogmap("export", "graph", "--format", "rmf", "-o", str(out), "--db", built,
+           "--plan", "twofloor_G")
+    doc = yaml.safe_load(out.read_text())
+    assert doc["building_name"] == "twofloor" and list(doc["levels"]) == ["G", "F1"]
+    st = Store(built, create=False)
+    lifts = {}
+    for level, info in zip(("G", "F1"), st.levels("twofloor")):
+        lv, model = doc["levels"][level], st.load_model(info)
+        assert len(lv["vertices"]) == len(model.nodes)
+        names = {v[2]["name"] for v in lv["vertices"] if "name" in v[2]}
+        assert {f"{level}_west_room", f"{level}_east_room"} <= names
+        n = len(lv["vertices"])
+        assert all(0 <= a < n and 0 <= b < n for a, b, _ in lv["lanes"])
+        # every edge of the cognitive map both ways, a named door's lanes carry its name
+        assert len(lv["lanes"]) == 2 * len(model.edges)
+        doors = {o.get("door_name") for _, _, o in lv["lanes"]} - {None}
+        assert doors == {f"{level}_west_door", f"{level}_east_door"}
+        lifts[level] = [v[:2] for v in lv["vertices"] if v[2].get("lift") == "LiftA"]
+    # RMF joins a lift's vertices across levels and refuses them more than 0.1 m apart
+    assert len(lifts["G"]) == len(lifts["F1"]) == 1
+    assert math.dist(lifts["G"][0], lifts["F1"][0]) < 0.1
+
+
+@pytest.mark.parametrize("door, room", [
+    ("L1_left_consult_rm_1_inner", "left consult rm 1"), ("L3_staff_room_door_2", "staff room"),
+    ("reception_door", "reception"), ("L2_door5", None), ("D7", None), ("L1_door_2", None)])
+def test_a_named_door_names_the_room_behind_it(door, room):
+    from perception.pipeline import name_from_door
+
+    assert name_from_door(door) == room
+
+
+def test_an_unnamed_room_takes_its_rmf_door_name(tmp_path):
+    from perception.pipeline import perceive_level
+    from perception.rmf import read_building
+
+    path = make_building(tmp_path)
+    doc = yaml.safe_load(path.read_text())
+    for lv in doc["levels"].values():     # no named places: the doors must name the rooms
+        for v in lv["vertices"]:
+            v[3] = ""
+        lv["doors"][0][2]["name"] = [1, "G_linen_store_door"]
+    path.write_text(yaml.safe_dump(doc))
+    model = perceive_level(read_building(path), "G")
+    names = sorted(r.name for r in model.rooms())
+    assert "linen store" in names, names
+    # the other room's door is "G_east_door": a door's own words, no room name
+    assert not any(n.startswith("east") for n in names), names

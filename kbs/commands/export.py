@@ -2,6 +2,7 @@
 
     cogmap export graph --format geojson -o office_graph.geojson   # Nav2 Route Server graph
     cogmap export graph --format graphml -o office.graphml         # graph tools
+    cogmap export graph --format rmf -o nav.yaml                   # Open-RMF nav graph
     cogmap export rooms --format png -o office_rooms.png           # 16-bit label image
     cogmap export rooms --format geojson -o office_rooms.geojson   # room polygons
 
@@ -20,9 +21,9 @@ from pathlib import Path
 
 from kbs.commands import add_db_argument
 
-WHAT = {"graph": ("geojson", "graphml"), "rooms": ("png", "geojson")}
+WHAT = {"graph": ("geojson", "graphml", "rmf"), "rooms": ("png", "geojson")}
 _SUFFIX = {".geojson": "geojson", ".json": "geojson", ".graphml": "graphml", ".xml": "graphml",
-           ".png": "png"}
+           ".png": "png", ".yaml": "rmf", ".yml": "rmf"}
 
 
 def add_plan_options(p: argparse.ArgumentParser) -> None:
@@ -42,7 +43,7 @@ def register(subparsers) -> None:
                     "or its spaces (16-bit label PNG or GeoJSON polygons). Coordinates in "
                     "map metres, x right, y up, ROS map_server origin. See docs/exports.md.")
     p.add_argument("what", choices=sorted(WHAT), help="graph: nodes and edges; rooms: spaces")
-    p.add_argument("--format", "-f", choices=("geojson", "graphml", "png"),
+    p.add_argument("--format", "-f", choices=("geojson", "graphml", "rmf", "png"),
                    help="output format (default: from the suffix of -o)")
     p.add_argument("-o", "--output", required=True, metavar="FILE",
                    help="file to write ('-' = stdout, text formats only)")
@@ -121,13 +122,22 @@ def run(args) -> int:
     fmt = _format(args)
     if fmt == "png" and args.output == "-":
         raise UserError("a PNG cannot go to stdout here; pass -o FILE.png")
-    _, info, model = open_plan(args, labels=(args.what == "rooms"))
+    store, info, model = open_plan(args, labels=(args.what == "rooms"))
+    args._store = store
     if args.what == "graph":
         if fmt == "geojson":
             data = export.dumps(export.to_geojson(model)).encode()
+        elif fmt == "rmf":
+            # a level of a building: the whole building (RMF joins its lifts' levels)
+            levels = _building_models(args, info) or [model]
+            data = export.rmf_yaml(export.to_rmf_nav_graph(levels, info.building or info.name)
+                                   ).encode()
         else:
             data = export.to_graphml(model).encode()
         what = f"{len(model.nodes)} nodes, {len(model.edges)} edges"
+        if fmt == "rmf" and len(levels) > 1:
+            what = (f"building {info.building}, {len(levels)} levels, "
+                    f"{sum(len(m.nodes) for m in levels)} vertices")
     else:
         if model.labels is None:
             raise UserError(f"plan {info.name!r} has no label image in the knowledge base; "
@@ -142,3 +152,12 @@ def run(args) -> int:
     if args.output != "-":
         print(f"wrote {args.output} ({fmt}, plan {info.name}: {what})", file=sys.stderr)
     return 0
+
+
+def _building_models(args, info) -> list:
+    """The models of every level of ``info``'s building, lowest first ([] for a plan that
+    is no level of a building, or when --level picked one level)."""
+    if not info.building or getattr(args, "level", None):
+        return []
+    store = args._store
+    return [store.load_model(p) for p in store.levels(info.building)]
