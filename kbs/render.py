@@ -609,3 +609,53 @@ def _edges_by_pair(model: PlanModel) -> dict[tuple[str, str], Edge]:
             if key not in best or e.length_m < best[key].length_m:
                 best[key] = e
     return best
+
+
+def level_part(answer: RouteAnswer, level: str) -> RouteAnswer:
+    """The stretch of a route between levels (``answer.waypoint_levels`` set) that lies on
+    ``level``, in that level's own ids, for drawing on its plan; its steps keep their
+    numbers (the steps of other levels are not drawn here)."""
+    from dataclasses import replace
+
+    from kbs.building import split
+
+    def own(key):
+        lv, k = split(key)
+        return k if lv == level else None
+
+    keep = [i for i, lv in enumerate(answer.waypoint_levels) if lv == level]
+    nodes = tuple(k for k in (own(n) for n in answer.nodes) if k)
+    steps = tuple(replace(s, node=own(s.node) or s.node) if s.node else s for s in answer.steps)
+    last = split(answer.target)[0] == level
+    return replace(answer, nodes=nodes, origin=nodes[0] if nodes else answer.origin,
+                   target=nodes[-1] if nodes else answer.target,
+                   waypoints_px=tuple(answer.waypoints_px[i] for i in keep),
+                   waypoints_m=tuple(answer.waypoints_m[i] for i in keep), steps=steps,
+                   target_door=answer.target_door if last else None, candidates=(),
+                   waypoint_levels=())
+
+
+def building_route_png(path: str | Path, store, answer: RouteAnswer, *,
+                       zoom: float | None = None) -> str | None:
+    """Draw a route between levels of a building: each level's stretch on that level's
+    plan, the pictures one below the other in walking order, the step numbers those of the
+    text. Returns a note when a plan image was missing (a stand-in was drawn)."""
+    info = store.plan(answer.plan)
+    by_level = {p.level: p for p in store.levels(info.building)}
+    pictures, notes = [], []
+    for level in dict.fromkeys(answer.waypoint_levels):
+        lv_info = by_level[level]
+        model = store.load_model(lv_info, labels=True)
+        image, note = plan_image([model.source, lv_info.image_path], model)
+        if note:
+            notes.append(note)
+        pictures.append(render_route(image, model, level_part(answer, level), candidates=False,
+                                     zoom=zoom))
+    width = max(p.shape[1] for p in pictures)
+    out = np.full((sum(p.shape[0] for p in pictures), width, 3), 255, np.uint8)
+    row = 0
+    for p in pictures:
+        out[row:row + p.shape[0], :p.shape[1]] = p
+        row += p.shape[0]
+    write_png(path, out)
+    return "; ".join(notes) or None

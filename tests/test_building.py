@@ -264,3 +264,35 @@ def test_an_unnamed_room_takes_its_rmf_door_name(tmp_path):
     assert "linen store" in names, names
     # the other room's door is "G_east_door": a door's own words, no room name
     assert not any(n.startswith("east") for n in names), names
+
+
+def test_floor_images_with_shared_stairs_make_one_building(tmp_path):
+    """Two generated floors (the L layout, one above the other) whose annotation files name
+    the same stairs at the corridor's dead end: built as levels of one building, a room on
+    the upper floor is reached by the stairs from the ground floor's entrance, and a
+    wheelchair gets no route (no stairs on wheels)."""
+    from perception.synth import generate
+
+    db = f"sqlite:///{tmp_path / 'kb.db'}"
+    for level in ("F0", "F1"):
+        folder = tmp_path / level
+        cogmap("synth", "L", "-o", str(folder))
+        notes = yaml.safe_load((folder / "L.yaml").read_text())
+        truth = json.loads((folder / "L.truth.json").read_text())
+        end = truth["corridors"][0]["centerline_px"][-1]   # the dead end
+        notes["links"] = [{"id": "S", "kind": "stairs", "px": [end[0], end[1] - 10],
+                           "name": "the stairs"}]
+        (folder / "L.yaml").write_text(yaml.safe_dump(notes))
+        cogmap("build", str(folder / "L.png"), "--annotations", str(folder / "L.yaml"), "--db",
+               db, "--building", "tower", "--level", level, "--name", f"tower_{level}", "-q")
+    assert generate  # the generator the synth command runs
+    a = json.loads(cogmap("ask", "how do I reach 110 on F1", "--db", db, "--json").stdout)
+    kinds = [s["kind"] for s in a["steps"]]
+    assert kinds.count("stairs") == 1, kinds
+    ride = a["steps"][kinds.index("stairs")]
+    assert ride["text"] == "Take the stairs up to F1" and ride["level"] == "F0"
+    assert a["from_level"] == "F0" and a["to_level"] == "F1"
+    assert all(s["level"] == "F1" for s in a["steps"][kinds.index("stairs") + 1:])
+    r = cogmap("ask", "how do I reach 110 on F1", "--db", db, "--profile", "wheelchair",
+               check=False)
+    assert r.returncode == 2 and "no walkable route" in r.stderr

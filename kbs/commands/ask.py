@@ -107,11 +107,8 @@ def run(args) -> int:
                 answer, source = ba.building_answer(store, origin_at, located[1], rules=rules,
                                                     profile=args.profile, trace=args.trace)
                 print_answer(answer, origin_at.place, target, origin_at.info, source,
-                             as_json=args.json, png=None, store=store,
+                             as_json=args.json, png=args.png, store=store,
                              levels=(origin_at.info.level, located[1].info.level))
-                if args.png:
-                    print("note: --png draws routes on one level; this one changes level",
-                          file=sys.stderr)
                 store_building = (origin_at, answer, source)
             else:
                 info, origin = origin_at.info, origin_at.place

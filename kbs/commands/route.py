@@ -149,6 +149,8 @@ def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
               f"(building {info.building}):")
         print(answer.text())
         print(door_sentence(answer))
+        if png:
+            print(f"Route picture: {png}")
     else:
         print(f"From {origin.name} to {target.name} (plan {info.name}):")
         print(answer.text())
@@ -167,9 +169,11 @@ def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
 def draw_png(path: str, store, info, answer) -> str | None:
     """Draw the route with kbs.render (helper of ``--png``; imports OpenCV only then)."""
     from kbs.errors import UserError
-    from kbs.render import route_png
+    from kbs.render import building_route_png, route_png
 
     try:
+        if answer.waypoint_levels:
+            return building_route_png(path, store, answer)
         return route_png(path, store, info, answer)
     except OSError as e:
         raise UserError(f"{path}: cannot write the route picture: {e}") from None
@@ -192,7 +196,7 @@ def run(args) -> int:
                 answer, source = ba.building_answer(store, origin, target, rules=rules,
                                                     profile=args.profile, trace=args.trace)
                 print_answer(answer, origin.place, target.place, origin.info, source,
-                             as_json=args.json, png=None, store=store,
+                             as_json=args.json, png=args.png, store=store,
                              levels=(origin.info.level, target.info.level))
             else:
                 answer = None
