@@ -313,8 +313,14 @@ def _perception_arrays(image: np.ndarray, model: PlanModel) -> StageArrays:
     from perception import pipeline
 
     m = model.scale.m_per_px
-    spec = _map_spec_for(model.source) if model.source else None
-    out = pipeline.free_space(np.asarray(image), m, map_spec=spec,
+    style = None
+    if model.source and model.source.endswith(".building.yaml") and model.level:
+        # an Open-RMF level was perceived from the YAML's geometry, not from its drawing
+        from perception.rmf import level_plan, read_building
+
+        image, _, style = level_plan(read_building(model.source), model.level)
+    spec = _map_spec_for(model.source) if model.source and style is None else None
+    out = pipeline.free_space(np.asarray(image), m, map_spec=spec, style=style,
                               source=model.source or "plan")
     # (free, style) or (free, passable, style): clearances are measured to walls only
     free, passable = out[0], (out[1] if len(out) == 3 else None)

@@ -731,7 +731,7 @@ def perceive_level(building, level: str, annotations: Any = None, *,
     lv = building.levels[level]
     model = perceive_array(img, lv.m_per_px, ann, robot_radius_m=robot_radius_m,
                            style=style or None, name=name or f"{building.name}_{level}",
-                           source=lv.drawing or building.source,
+                           source=building.source,
                            origin_m=building.origin_m(level), **kw)
     model = add_lift_cabins(model, building, level)
     return replace(model, level=level, elevation_m=lv.elevation_m)

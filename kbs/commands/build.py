@@ -249,7 +249,7 @@ def run_building(args, path: str, annotations, rules, store, progress: Progress,
         todo.append((model, answers, dist, unreachable))
     progress.stage(f"storing into {store.path or store.url}")
     infos = store.save_plans(
-        [dict(model=m, answers=a, distances=d, image_path=m.source if m.source != path else None,
+        [dict(model=m, answers=a, distances=d, image_path=building.levels[m.level].drawing,
               level=m.level, build_seconds=time.perf_counter() - t0) for m, a, d, _ in todo],
         rules.hash, rules_source=str(rules.dir), profile=rules.default_profile, building=name)
     seconds = time.perf_counter() - t0
