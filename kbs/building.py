@@ -152,27 +152,26 @@ def vertical_positions(model: PlanModel, edge_ids: list[str]) -> list[int]:
 
 
 def turn_angles_by_level(turn_angles, px, seg_m, merge_within_m: float, anchor,
-                         rides: list[int]):
+                         rides: list[int], cabins: tuple[int, ...] = ()):
     """:func:`kbs.routing.turn_angles` measured on each level's stretch of a route alone
-    (pixels of different levels are different drawings); no turn at the nodes around a
-    level change: stepping into a lift is no turning, and the heading after it is the one
-    the walker leaves the lift with."""
+    (pixels of different levels are different drawings); no turn at either end of a level
+    change, nor at the landing before a lift cabin (``cabins``: the ride positions boarded
+    at a cabin): stepping into a lift is no turning; the heading after it is the one the
+    walker leaves the lift (or the stairs) with."""
     import numpy as np
 
     n = len(px)
     out = np.zeros(max(n - 2, 0))
     if not rides:
         return turn_angles(px, seg_m, merge_within_m, anchor)
-    bounds = [0] + [k + 1 for k in rides] + [n]
     starts = [0] + [k + 1 for k in rides]
     stops = [k + 1 for k in rides] + [n]
-    del bounds
     for a, b in zip(starts, stops):
         if b - a >= 3:
             piece = turn_angles(px[a:b], seg_m[a:b - 1], merge_within_m, anchor[a:b])
             out[a:b - 2] = piece          # node a+1+i has angle out[a+i]
     for k in rides:
-        for node in (k - 1, k, k + 1):     # the node before boarding, and both ends
+        for node in ((k - 1, k, k + 1) if k in cabins else (k, k + 1)):
             if 1 <= node <= n - 2:
                 out[node - 1] = 0.0
     return out
@@ -191,7 +190,6 @@ def ride_steps(model: PlanModel, nodes: list[str], rides: list[int], compose, ru
         return compose(nodes, cum_m, end, directions, rules, origin_name)
     order = list(getattr(model, "levels", {}) or {})
     steps: list = []
-    a = 0
     # consecutive links (stairs a floor at a time) are one ride
     groups: list[list[int]] = []
     for k in rides:

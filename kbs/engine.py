@@ -278,9 +278,10 @@ class RouteEngine(TracingEngine):
                   for i, n in enumerate(nodes)]
         rides = bld.vertical_positions(self.model, [self.graph.edge_ids[j] for j in edges])
         self._state["rides"][r] = rides
+        cabins = tuple(k for k in rides if self.model.nodes[nodes[k]].kind == "lift")
         angles = np.round(bld.turn_angles_by_level(
             routing.turn_angles, self.graph.px[path], self.graph.length[edges],
-            self.rules.merge_within_m, anchor, rides), 2)
+            self.rules.merge_within_m, anchor, rides, cabins), 2)
         # turnings of the corridor walk: leaving the origin room and entering the target
         # room through their doors are not turnings (they are the start and the arrival)
         thr = self.rules.turning_threshold_deg

@@ -209,9 +209,12 @@ def test_hotel_routes_cross_no_wall_and_every_place_reaches_every_other(tmp_path
     # one building graph: every named place reaches every other (lifts join the levels)
     model = join_levels("hotel", [st.load_model(p) for p in levels])
     places = [e.node for e in model.entrances.values() if e.node]
-    reach = routing.distances(model, places, sources=places[:1])
-    far = [n for n in places if not math.isfinite(reach[(places[0], n)])]
-    assert not far, far
+    reach = routing.distances(model, places)
+    far = [(a, b) for a in places for b in places if not math.isfinite(reach[(a, b)])]
+    assert not far, far[:5]
+    # two different places are never 0 m apart (no two names on one spot of the graph)
+    zero = [(a, b) for a in places for b in places if a != b and reach[(a, b)] <= 0.0]
+    assert not zero, zero[:5]
 
 
 def test_export_rmf_nav_graph_loads_back_with_names_lanes_and_aligned_lifts(built, tmp_path):
