@@ -299,3 +299,21 @@ def test_floor_images_with_shared_stairs_make_one_building(tmp_path):
     r = cogmap("ask", "how do I reach 110 on F1", "--db", db, "--profile", "wheelchair",
                check=False)
     assert r.returncode == 2 and "no walkable route" in r.stderr
+
+
+def test_a_route_between_levels_is_drawn_level_by_level(built, tmp_path):
+    import cv2
+
+    png = tmp_path / "route.png"
+    r = cogmap("ask", "how do I reach F1_east_room from G_west_room", "--db", built,
+               "--png", str(png))
+    assert f"Route picture: {png}" in r.stdout
+    pic = cv2.imread(str(png))
+    st = Store(built, create=False)
+    one = st.levels("twofloor")[0]
+    # the two levels' pictures one below the other: at least twice one plan's height
+    assert pic is not None and pic.shape[0] >= 2 * one.shape[0]
+    # the route's blue is drawn on both halves
+    blue = (pic[:, :, 0] > 150) & (pic[:, :, 2] < 80) & (pic[:, :, 1] < 120)
+    half = pic.shape[0] // 2
+    assert blue[:half].sum() > 50 and blue[half:].sum() > 50
