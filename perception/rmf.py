@@ -240,6 +240,15 @@ def read_building(path: str | os.PathLike) -> Building:
         raise PlanError(p, f"has {len(doc['levels'])} levels (at most 500)", "check the file")
     name = doc.get("name")
     name = name.strip() if isinstance(name, str) and name.strip() else p.name.split(".")[0]
+    system = doc.get("coordinate_system") or "reference_image"
+    if system == "web_mercator":
+        raise PlanError(p, "uses coordinate_system web_mercator (geographic coordinates)",
+                        "save the building with reference_image or cartesian_meters coordinates")
+    if system not in ("reference_image", "legacy", "cartesian_meters"):
+        raise PlanError(p, f"coordinate_system {system!r} is not one cogmap knows",
+                        "use reference_image (drawing pixels) or cartesian_meters")
+    if system == "cartesian_meters":
+        doc = _metres_to_canvas(rd, doc)
     levels: dict[str, Level] = {}
     for lname, lv in doc["levels"].items():
         lname = str(lname)
@@ -254,6 +263,58 @@ def read_building(path: str | os.PathLike) -> Building:
     _align_scales(levels)
     lifts = _read_lifts(rd, doc.get("lifts"), levels)
     return Building(name=name, source=str(p), levels=levels, lifts=lifts)
+
+
+#: The canvas resolution of a building given in metres (``coordinate_system:
+#: cartesian_meters``): 5 cm, the resolution of the occupancy maps cogmap is tuned on.
+METRES_CANVAS_M_PER_PX = 0.05
+
+
+def _metres_to_canvas(rd: _Reader, doc: dict) -> dict:
+    """A ``cartesian_meters`` building (vertices and lifts in metres, y up) as a
+    ``reference_image`` one on a canvas of :data:`METRES_CANVAS_M_PER_PX`, with a
+    measurement giving that scale and no drawings (their placement in metres is the
+    editor's, not the file's)."""
+    import copy
+
+    doc = copy.deepcopy(doc)
+    xs, ys = [], []
+    for lv in doc["levels"].values():
+        for v in (lv.get("vertices") or []) if isinstance(lv, dict) else []:
+            if isinstance(v, list) and len(v) >= 2 and _finite(v[0]) and _finite(v[1]):
+                xs.append(float(v[0]))
+                ys.append(float(v[1]))
+    for lf in (doc.get("lifts") or {}).values() if isinstance(doc.get("lifts"), dict) else []:
+        if isinstance(lf, dict) and _finite(lf.get("x")) and _finite(lf.get("y")):
+            xs.append(float(lf["x"]))
+            ys.append(float(lf["y"]))
+    if not xs:
+        raise rd.fail("every level", "has no vertices", "add the levels' vertices")
+    mpp, margin = METRES_CANVAS_M_PER_PX, CANVAS_MARGIN_M
+    x0, y1 = min(xs) - margin, max(ys) + margin
+
+    def to_px(x: float, y: float) -> tuple[float, float]:
+        return ((x - x0) / mpp, (y1 - y) / mpp)
+
+    for lv in doc["levels"].values():
+        if not isinstance(lv, dict):
+            continue
+        verts = lv.get("vertices") or []
+        for v in verts:
+            if isinstance(v, list) and len(v) >= 2 and _finite(v[0]) and _finite(v[1]):
+                v[0], v[1] = to_px(float(v[0]), float(v[1]))
+        for f in lv.get("fiducials") or []:
+            if isinstance(f, list) and len(f) >= 2 and _finite(f[0]) and _finite(f[1]):
+                f[0], f[1] = to_px(float(f[0]), float(f[1]))
+        lv.pop("drawing", None)
+        lv.pop("fiducials", None)         # one frame already: the metres
+        n = len(verts)
+        verts += [[0.0, 0.0, 0, ""], [1.0 / mpp, 0.0, 0, ""]]
+        lv["measurements"] = [[n, n + 1, {"distance": [3, 1.0]}]]
+    for lf in (doc.get("lifts") or {}).values() if isinstance(doc.get("lifts"), dict) else []:
+        if isinstance(lf, dict) and _finite(lf.get("x")) and _finite(lf.get("y")):
+            lf["x"], lf["y"] = to_px(float(lf["x"]), float(lf["y"]))
+    return doc
 
 
 def _read_level(rd: _Reader, p: Path, lname: str, lv: dict) -> Level:

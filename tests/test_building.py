@@ -317,3 +317,29 @@ def test_a_route_between_levels_is_drawn_level_by_level(built, tmp_path):
     blue = (pic[:, :, 0] > 150) & (pic[:, :, 2] < 80) & (pic[:, :, 1] < 120)
     half = pic.shape[0] // 2
     assert blue[:half].sum() > 50 and blue[half:].sum() > 50
+
+
+def test_a_building_in_metres_is_the_same_building(built, tmp_path):
+    """coordinate_system: cartesian_meters (vertices and lifts in metres, y up): the same
+    route as the pixel version of the same building."""
+    doc = yaml.safe_load(make_building(tmp_path).read_text())
+    doc["coordinate_system"] = "cartesian_meters"
+    for lv in doc["levels"].values():
+        for v in lv["vertices"]:
+            v[0], v[1] = (v[0] - 20) / PX_PER_M, -(v[1] - 20) / PX_PER_M
+        del lv["measurements"], lv["fiducials"]
+    for lf in doc["lifts"].values():
+        lf["x"], lf["y"] = (lf["x"] - 20) / PX_PER_M, -(lf["y"] - 20) / PX_PER_M
+    path = tmp_path / "metres.building.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    db = f"sqlite:///{tmp_path / 'm.db'}"
+    cogmap("build", str(path), "--db", db, "-q")
+    q = "how do I reach F1_east_room from G_west_room"
+    a = json.loads(cogmap("ask", q, "--db", db, "--json").stdout)
+    b = json.loads(cogmap("ask", q, "--db", built, "--json").stdout)
+    assert [s["kind"] for s in a["steps"]] == [s["kind"] for s in b["steps"]]
+    assert abs(a["length_m"] - b["length_m"]) < 0.5
+    doc["coordinate_system"] = "web_mercator"
+    path.write_text(yaml.safe_dump(doc))
+    r = cogmap("build", str(path), "--db", db, "-q", check=False)
+    assert r.returncode == 2 and "web_mercator" in r.stderr
