@@ -482,7 +482,7 @@ def _read_lifts(rd: _Reader, doc: Any, levels: dict[str, Level]) -> dict[str, Li
                 raise rd.fail(where, f"level_doors.{level.name} must be a list of door names", "fix level_doors")
             a, b = _similarity(refl.fiducials, level.fiducials)
             for dn in names:
-                d = doors.get(dn)
+                d = doors.get(dn) if isinstance(dn, (str, int)) else None
                 if not isinstance(d, dict) or not all(_finite(d.get(k)) for k in ("x", "y")):
                     raise rd.fail(where, f"door {dn!r} of level {level.name} is not among its doors "
                                   "or lacks x, y", "fix the lift's doors")
