@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from kbs.errors import UserError
@@ -160,9 +160,86 @@ def _describe(p: Place) -> str:
     return p.name if p.kind in ("room", "entrance") else f"{p.name} ({p.kind} {p.key})"
 
 
-def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place") -> Place:
+# "NAME (KIND KEY)": the handle every suggestion can be asked back as (see _handle_of)
+_HANDLE = re.compile(r"^(?P<name>.*?)\s*\(\s*(?P<kind>room|corridor|door|entrance|node)\s+"
+                     r"(?P<key>[^()\s]+)\s*\)$", re.I)
+# "room 12 on L2", "the kitchen on level 2", "12 at floor L2"
+_ON_LEVEL = re.compile(r"^(?P<x>.+?)\s+(?:on|at|in)\s+(?:the\s+)?(?:(?:level|floor|storey)\s+)?"
+                       r"(?P<lv>[A-Za-z]{0,3}\s?-?\d{1,3}|[A-Za-z]{1,3}\d{0,3})$", re.I)
+# suggestions listed at most; beyond, the message says how many it shows
+MAX_LISTED = 12
+
+
+class AmbiguousPlace(UserError):
+    """A name that means several places: ``places`` one per place (its graph node),
+    in rank order. Still a :class:`UserError` (exit 2) for callers that do not choose."""
+
+    def __init__(self, message: str, places: list[Place]):
+        super().__init__(message)
+        self.places = places
+
+
+def _handle_of(store: Store, info: PlanInfo, p: Place) -> str:
+    """What to ask to mean exactly ``p``: its name when the name alone resolves to it,
+    else ``NAME (KIND KEY)`` (:data:`_HANDLE`), which :func:`resolve_name` resolves to it."""
+    hits = [h for h in store.find_places(info, p.name) if h.match == "exact"]
+    nodes = {h.node or f"{h.kind}:{h.key}" for h in hits}
+    same = any((h.kind, h.key) == (p.kind, p.key) for h in hits)
+    if same and len(nodes) == 1 and (hits[0].kind, hits[0].key) == (p.kind, p.key):
+        return p.name
+    return f"{p.name} ({p.kind} {p.key})"
+
+
+def _by_handle(store: Store, info: PlanInfo, text: str) -> Place | None:
+    """The place ``NAME (KIND KEY)`` names, when KEY is a KIND of the plan called NAME (an
+    empty NAME matches any); None otherwise (the text is then an ordinary name)."""
+    m = _HANDLE.match(text.strip())
+    if not m:
+        return None
+    kind, key, name = m.group("kind").lower(), m.group("key"), m.group("name").strip()
+    for p in store.find_places(info, key):
+        if p.match == "id" and p.kind == kind and p.key.casefold() == key.casefold():
+            if not name or normalize(name) in (normalize(p.name), normalize(p.key)) or any(
+                    h.kind == kind and h.key == p.key and h.match == "exact"
+                    for h in store.find_places(info, name)):
+                return replace(p, match="exact")
+    return None
+
+
+def _same_level(info: PlanInfo, level: str) -> bool:
+    """``level`` ("L2", "2", "level 2") is the level plan ``info`` shows (or its name)."""
+    want = normalize(level).split(" ")
+    for have in (info.level, info.name):
+        toks = normalize(have or "").split(" ")
+        if have and (toks == want or toks[-len(want):] == want and toks[-1].isdigit()):
+            return True
+    return False
+
+
+def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place",
+                 near: Place | None = None) -> Place:
     """The one place of plan ``info`` that ``text`` names (see the module doc), or
-    :class:`UserError` with the candidates ("did you mean ...?")."""
+    :class:`UserError` with the candidates ("did you mean ...?"); every candidate is
+    listed as a text that, asked as written, resolves to exactly that place.
+
+    ``text`` may be ``NAME (KIND KEY)`` (how suggestions are written) or end in a level
+    (``room 12 on L2``). A name shared by several entrances ("entrance") means the one
+    nearest to ``near`` by the stored walking distances, returned with ``match="nearest"``.
+    """
+    handled = _by_handle(store, info, text)
+    if handled is not None:
+        return _connected(handled, info, role)
+    m = _ON_LEVEL.match(text.strip())
+    if m and not any(h.match in ("exact", "id") for h in store.find_places(info, text)):
+        if not _same_level(info, m.group("lv")):
+            raise UserError(f"{text!r}: plan {info.name} shows level {info.level or info.name}, "
+                            f"not {m.group('lv')}; ask on that level's plan (--plan NAME)")
+        x = m.group("x").strip()
+        with_level = f"{m.group('lv')} {' '.join(normalize(x).split())}"
+        hits = store.find_places(info, with_level)
+        if hits and hits[0].match in ("exact", "id"):
+            return resolve_name(store, info, with_level, role, near)
+        return resolve_name(store, info, x, role, near)
     hits = store.find_places(info, text)
     if not hits:
         rooms = [p.name for p in store.places(info) if p.kind == "room" and p.match == "exact"]
@@ -172,9 +249,9 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place") -
                         f"(`cogmap ask \"where is ...\"` finds a room by name)")
     best = hits[0].match
     if best == "close":
-        names = list(dict.fromkeys(_describe(p) for p in hits))[:5]
+        one = _groups(hits)[:5]
         raise UserError(f"no place called {text!r} on plan {info.name}; did you mean "
-                        f"{_quote_list(names)}?")
+                        f"{_quote_list([_handle_of(store, info, p) for p in one])}?")
     # A name or alias beats an id ("D1" the room over D1 the door); ranked so already.
     top = [p for p in hits if p.match == best]
     # A start place named after the room it stands in or at the door of (an Open-RMF
@@ -183,22 +260,59 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place") -
     if len(rooms) == 1 and all(p.kind in ("room", "entrance") for p in top):
         top = [p for p in top if p.kind == "room" or p.node == rooms[0].node]
     # Several names for one node (a room and its centre node) are one place.
-    by_node = {p.node or f"{p.kind}:{p.key}" for p in top}
-    if len(by_node) > 1:
-        names = list(dict.fromkeys(_describe(p) for p in top))[:6]
+    groups = _groups(top)
+    if len(groups) > 1:
+        if near is not None and near.node and all(p.kind == "entrance" for p in groups):
+            chosen = nearest_entrance(store, info, groups, near)
+            if chosen is not None:
+                return chosen
         how = "may mean" if best != "partial" else "is part of the names of"
-        raise UserError(f"{text!r} {how} {len(by_node)} places on plan {info.name}: "
-                        f"did you mean {_quote_list(names)}? say which")
-    place = top[0]
+        shown = groups[:MAX_LISTED]
+        of = f" ({len(shown)} of them)" if len(shown) < len(groups) else ""
+        raise AmbiguousPlace(
+            f"{text!r} {how} {len(groups)} places on plan {info.name}{of}: did you mean "
+            f"{_quote_list([_handle_of(store, info, p) for p in shown])}? say which", groups)
+    place = groups[0]
     if best == "partial" and place.kind not in ("room", "corridor", "entrance"):
         # "1" is part of door "D1"'s name, but a person asking for "1" means a room: ask
         raise UserError(f"no room or place called {text!r} on plan {info.name}; did you "
-                        f"mean {_quote_list([_describe(place)])}?")
+                        f"mean {_quote_list([_handle_of(store, info, place)])}?")
+    return _connected(place, info, role)
+
+
+def _groups(places: list[Place]) -> list[Place]:
+    """One place per graph node (the first, i.e. best ranked, of each), in order."""
+    out, seen = [], set()
+    for p in places:
+        k = p.node or f"{p.kind}:{p.key}"
+        if k not in seen:
+            seen.add(k)
+            out.append(p)
+    return out
+
+
+def _connected(place: Place, info: PlanInfo, role: str) -> Place:
     if place.node is None:
         raise UserError(f"{_describe(place)} on plan {info.name} is not connected to the "
                         f"corridor graph (no door found), so no route leads {role} it; "
                         "check its door in the annotations and rebuild")
     return place
+
+
+def nearest_entrance(store: Store, info: PlanInfo, entrances: list[Place],
+                     near: Place) -> Place | None:
+    """The entrance of ``entrances`` with the shortest stored walk to (or from) ``near``,
+    with ``match="nearest"``; None when no distance is stored for any."""
+    best, best_d = None, math.inf
+    for e in entrances:
+        if not e.node:
+            continue
+        d = store.distance(info, e.node, near.node)
+        if d is None:
+            d = store.distance(info, near.node, e.node)
+        if d is not None and d < best_d:
+            best, best_d = e, d
+    return replace(best, match="nearest") if best is not None else None
 
 
 def _components(nodes: list, edges: list[tuple[str, str]]) -> dict[str, str]:
@@ -258,18 +372,21 @@ def resolve_position(store: Store, info: PlanInfo, kind: str, xy: tuple[float, f
 
 
 def resolve_place(store: Store, info: PlanInfo, text: str, role: str = "place",
-                  reachable_from: str | None = None) -> Place:
-    """A ``--from``/``--to`` place: a name, ``px:COL,ROW`` or ``m:X,Y``."""
+                  reachable_from: str | None = None, near: Place | None = None) -> Place:
+    """A ``--from``/``--to`` place: a name, ``px:COL,ROW`` or ``m:X,Y``. ``near``: the
+    other end of the route, which picks the nearest of several entrances a name means."""
     pos = parse_position(text)
     if pos is not None:
         return resolve_position(store, info, pos[0], pos[1], text, reachable_from)
-    return resolve_name(store, info, text, role)
+    return resolve_name(store, info, text, role, near=near)
 
 
 def default_origin(store: Store, info: PlanInfo, target: Place) -> Place:
     """Where a route starts when the question does not say: the plan's entrance; with
     several, the one nearest to ``target`` by the stored all-pairs distances, leaving out
-    a start place named like the target (the named vertex at its door)."""
+    a start place named like the target (the named vertex at its door). A choice among
+    several comes back with ``match="nearest"`` (or ``"first"`` when no distance is
+    stored), so the answer can say which entrance it starts from and why."""
     ents = [e for e in store.entrances(info) if e.node]
     # a start place named like the target is its doorstep, not where a route starts
     own = normalize(target.name)
@@ -279,22 +396,39 @@ def default_origin(store: Store, info: PlanInfo, target: Place) -> Place:
                         f"e.g. \"how do I reach {target.name} from ROOM\"")
     if len(ents) == 1:
         return ents[0]
-    dist = {e.key: store.distance(info, e.node, target.node) for e in ents}
-    known = [e for e in ents if dist[e.key] is not None]
-    return min(known, key=lambda e: dist[e.key]) if known else ents[0]
+    return nearest_entrance(store, info, ents, target) or replace(ents[0], match="first")
+
+
+def origin_note(store: Store, info: PlanInfo, origin: Place, target: Place) -> str | None:
+    """Why a route starts where it does when cogmap chose among several entrances:
+    ``"the nearest of 3 entrances to #L2-12"``; None when the asker named the start."""
+    if origin.match not in ("nearest", "first"):
+        return None
+    n = sum(1 for e in store.entrances(info) if e.node)
+    if origin.match == "first":
+        return f"the first of {n} entrances; no walking distance to {target.name} is stored"
+    return f"the nearest of {n} entrances to {target.name}"
 
 
 def resolve_question(store: Store, info: PlanInfo, q: Question) -> tuple[Place | None, Place]:
     """``(origin, target)`` places of a route question (origin None: the caller picks the
     entrance), or ``(None, target)`` for a "where" question; tries each reading of the
-    question in turn and raises the first reading's error when none resolves."""
+    question in turn and raises the first reading's error when none resolves. An origin
+    that means several entrances ("from the entrance") is the one nearest to the target;
+    a target that does ("to the exit") the one nearest to the origin."""
     first_error: UserError | None = None
     for target_text, origin_text in q.readings:
         try:
-            target = resolve_place(store, info, target_text, "to")
+            try:
+                target = resolve_place(store, info, target_text, "to")
+            except AmbiguousPlace as e:
+                if origin_text is None or not all(p.kind == "entrance" for p in e.places):
+                    raise
+                origin = resolve_place(store, info, origin_text, "from")
+                return origin, resolve_place(store, info, target_text, "to", near=origin)
             origin = None
             if origin_text is not None:
-                origin = resolve_place(store, info, origin_text, "from")
+                origin = resolve_place(store, info, origin_text, "from", near=target)
             return origin, target
         except UserError as e:
             first_error = first_error or e

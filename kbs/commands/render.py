@@ -46,7 +46,7 @@ def find_route(store, info, origin: str, target: str):
     except ModuleNotFoundError:
         return _stored_route(store, info, origin, target)
     to = resolve_place(store, info, target, "to")
-    fr = resolve_place(store, info, origin, "from", reachable_from=to.node)
+    fr = resolve_place(store, info, origin, "from", reachable_from=to.node, near=to)
     if to.kind == "point":
         to = resolve_place(store, info, target, "to", reachable_from=fr.node)
     return answer_route(store, info, fr, to, rules=current_rules(None))[0]

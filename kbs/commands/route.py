@@ -133,15 +133,21 @@ def door_sentence(answer) -> str:
 def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
                  png: str | None, store) -> int:
     """Print a route answer as text or JSON; draw it when ``png`` is given."""
+    from kbs.questions import origin_note
+
     note = draw_png(png, store, info, answer) if png else None
+    why_origin = origin_note(store, info, origin, target)
     if as_json:
         out: dict[str, Any] = answer.to_json()
         out.update(from_name=origin.name, to_name=target.name, source=source)
+        if why_origin:
+            out["from_choice"] = why_origin
         if png:
             out["png"] = png
         print(json.dumps(out, ensure_ascii=False, indent=1))
     else:
-        print(f"From {origin.name} to {target.name} (plan {info.name}):")
+        chose = f" ({why_origin})" if why_origin else ""
+        print(f"From {origin.name}{chose} to {target.name} (plan {info.name}):")
         print(answer.text())
         print(door_sentence(answer))
         if png:
@@ -174,8 +180,17 @@ def run(args) -> int:
     store = Store(args.db, create=False)
     with store.snapshot():  # one version of the knowledge base for the whole answer
         info = store.plan(args.plan)
-        target = resolve_place(store, info, args.target, "to")
-        origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node)
+        from kbs.questions import AmbiguousPlace
+
+        try:
+            target = resolve_place(store, info, args.target, "to")
+        except AmbiguousPlace as e:  # "--to exit" of several: the nearest to the origin
+            if not all(p.kind == "entrance" for p in e.places):
+                raise
+            origin = resolve_place(store, info, args.origin, "from")
+            target = resolve_place(store, info, args.target, "to", near=origin)
+        origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node,
+                               near=target)
         if target.kind == "point":  # a position: nearest node reachable from the origin
             target = resolve_place(store, info, args.target, "to", reachable_from=origin.node)
         answer, source = find_answer(store, info, origin, target, rules=rules,

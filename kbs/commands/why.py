@@ -57,8 +57,8 @@ def _places(store, info, args):
         origin, target = resolve_question(store, info, q)
     elif args.target:
         target = resolve_place(store, info, args.target, "to")
-        origin = (resolve_place(store, info, args.origin, "from", reachable_from=target.node)
-                  if args.origin else None)
+        origin = (resolve_place(store, info, args.origin, "from", reachable_from=target.node,
+                                near=target) if args.origin else None)
     else:
         raise UserError("say which route: `cogmap why --to PLACE [--from PLACE]` or "
                         "`cogmap why \"how do I reach PLACE\"`")
