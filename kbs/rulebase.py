@@ -9,6 +9,8 @@ Five files make a rule base (``docs/rules.md``):
 * ``doors.toml``      where the last corridor starts; the arrival sentence
 * ``policies.toml``   forbid / penalise / one-way by tag, per profile
 * ``profiles.toml``   who walks: minimum clear width (metres)
+* ``names.toml``      which texts printed on a plan are room names (read at build time;
+  optional: a rule directory without it uses the packaged one)
 
 :func:`load_rules` returns a :class:`RuleBase` or raises :class:`kbs.errors.RuleError` with
 every problem as ``(file, line, message)``; :func:`check_rules` returns that list.
@@ -34,7 +36,14 @@ from typing import Any
 from kbs.errors import RuleError
 
 ENV_VAR = "COGMAP_RULES"
-FILES = ("routing.toml", "directions.toml", "doors.toml", "policies.toml", "profiles.toml")
+FILES = ("routing.toml", "directions.toml", "doors.toml", "policies.toml", "profiles.toml",
+         "names.toml")
+# Files a rule directory may leave out (the packaged one is read instead): names.toml came
+# after `cogmap rules init` had made rule directories without it.
+OPTIONAL_FILES = ("names.toml",)
+# What routes are derived with: the hash recorded with every route covers these only, so
+# editing names.toml (read by `cogmap build`) leaves the stored routes current.
+ROUTE_FILES = FILES[:5]
 
 Problem = tuple[str, "int | None", str]
 
@@ -193,6 +202,12 @@ class RuleBase:
     def default_profile(self) -> str:
         return self.data["profiles.toml"]["default"]
 
+    # --- names
+    @property
+    def names(self) -> dict[str, Any]:
+        """names.toml as plain data (``perception.text.NameRules.from_data`` takes it)."""
+        return self.data.get("names.toml", {})
+
 
 # --------------------------------------------------------------------------- schema
 
@@ -258,6 +273,22 @@ _PROFILE = {
     "description": Key("str", required=False),
     "min_clear_width_m": Key("float", lo=0.0, hi=5.0, unit="m"),
 }
+
+_NAMES_TEXT = {
+    "min_confidence": Key("float", lo=0.0, hi=1.0,
+                          help="OCR confidence (0..1) below which a phrase is no name"),
+}
+_NAMES = {
+    "number_patterns": Key("list[str]", help="regular expressions of room numbers"),
+    "name_patterns": Key("list[str]", help="regular expressions of room names"),
+    "min_letters": Key("int", required=False, lo=1, hi=20),
+    "short_names": Key("list[str]", required=False),
+    "strip": Key("str", required=False),
+    "never": Key("list[str]", required=False),
+    "never_words": Key("list[str]", required=False),
+    "never_patterns": Key("list[str]", required=False),
+}
+_PATTERN_KEYS = ("number_patterns", "name_patterns", "never_patterns")
 
 # Fact fields a policy's `where` may test (perception.model.Edge / Door, minus geometry).
 _NOT_TESTABLE = {"polyline_px", "centre_px", "centre_m"}
@@ -561,6 +592,72 @@ def _check_profiles(c: _Checker, data: dict) -> None:
         c.add("default", f"default = {d!r} names no profile; one of " + ", ".join(profs))
 
 
+def _check_names(c: _Checker, data: dict) -> None:
+    c.table("", data, {"text": Key("table"), "names": Key("table")}, "names.toml")
+    if isinstance(data.get("text"), dict):
+        c.table("text", data["text"], _NAMES_TEXT, "[text]")
+    names = data.get("names")
+    if not isinstance(names, dict):
+        return
+    c.table("names", names, _NAMES, "[names]")
+    for key in _PATTERN_KEYS:
+        pats = names.get(key)
+        if not isinstance(pats, list):
+            continue
+        if key != "never_patterns" and not pats:
+            c.add(f"names.{key}", f"`{key}` is empty: no text would ever be taken as a "
+                                  "room " + ("number" if key.startswith("number") else "name"))
+        for i, pat in enumerate(pats):
+            if not isinstance(pat, str):
+                continue
+            path = f"names.{key}[{i}]"
+            try:
+                rx = re.compile(pat, re.I)
+            except re.error as exc:
+                c.add(path, f"`{key}` pattern {pat!r} is not a valid regular expression "
+                            f"({exc}); write it in Python's re syntax, e.g. '#?\\d{{1,4}}'")
+                continue
+            if rx.fullmatch(""):
+                c.add(path, f"`{key}` pattern {pat!r} matches an empty text; make it need at "
+                            "least one character (use + rather than *)")
+    for key in ("never", "never_words", "short_names"):
+        items = names.get(key, [])
+        for i, w in enumerate(items if isinstance(items, list) else []):
+            if isinstance(w, str) and not w.strip():
+                c.add(f"names.{key}[{i}]", f"`{key}` holds an empty text; remove it")
+            elif key == "never_words" and isinstance(w, str) and len(w.split()) > 1:
+                c.add(f"names.{key}[{i}]", f"`never_words` entry {w!r} is several words; "
+                                           "list single words, or put the phrase in `never`")
+
+
+def _list_lines(text: str, lines: dict[str, int], table: str) -> None:
+    """Lines of the elements of the lists of ``[table]`` (``key[i]``): the line where the
+    i-th quoted element starts, found in the raw text from the key's line on."""
+    raw = text.splitlines()
+    tokens = re.compile(r"'{3}.*?'{3}|'[^']*'|\"(?:[^\"\\]|\\.)*\"|[\[\]]|#.*")
+    for key, ln in list(lines.items()):
+        if not key.startswith(table + ".") or "[" in key:
+            continue
+        i, n, depth = 0, ln - 1, 0
+        while n < len(raw):
+            line = raw[n]
+            part = line.split("=", 1)[1] if n == ln - 1 and "=" in line else line
+            for m in tokens.finditer(part):
+                tok = m.group(0)
+                if tok.startswith("#"):
+                    break
+                if tok == "[":
+                    depth += 1
+                elif tok == "]":
+                    depth -= 1
+                elif depth == 1:
+                    lines.setdefault(f"{key}[{i}]", n + 1)
+                    i += 1
+            if depth <= 0:
+                break
+            n += 1
+
+
 def _read(dir: Path, display) -> tuple[dict, dict, list[Problem]]:
     data, lines, problems = {}, {}, []
     if not dir.is_dir():
@@ -568,6 +665,8 @@ def _read(dir: Path, display) -> tuple[dict, dict, list[Problem]]:
                                               "create one with `cogmap rules init DIR`")]
     for name in FILES:
         path = dir / name
+        if not path.is_file() and name in OPTIONAL_FILES:
+            path = default_rules_dir() / name
         if not path.is_file():
             problems.append((display(name), None, "missing; copy it from the defaults "
                                                   "(`cogmap rules init DIR`)"))
@@ -580,7 +679,10 @@ def _read(dir: Path, display) -> tuple[dict, dict, list[Problem]]:
             problems.append((display(name), int(m.group(1)) if m else None,
                              f"not valid TOML: {exc}"))
             continue
-        for key, ln in scan_lines(text).items():
+        file_lines = scan_lines(text)
+        if name == "names.toml":
+            _list_lines(text, file_lines, "names")
+        for key, ln in file_lines.items():
             lines[(name, key)] = ln
     for path in sorted(dir.glob("*.toml")):
         if path.name not in FILES:
@@ -595,7 +697,8 @@ def _check_all(data: dict, lines: dict, display) -> list[Problem]:
     if isinstance(data.get("profiles.toml", {}).get("profile"), dict):
         profiles = set(data["profiles.toml"]["profile"])
     checks = {"routing.toml": _check_routing, "directions.toml": _check_directions,
-              "doors.toml": _check_doors, "profiles.toml": _check_profiles}
+              "doors.toml": _check_doors, "profiles.toml": _check_profiles,
+              "names.toml": _check_names}
     for name in FILES:
         if name not in data:
             continue
@@ -645,6 +748,8 @@ def check_rules(dir: str | os.PathLike | None = None) -> list[Problem]:
 
 
 def canonical_hash(data: dict) -> str:
+    """sha256 of the route files' parsed content (:data:`ROUTE_FILES`)."""
+    data = {k: v for k, v in data.items() if k in ROUTE_FILES}
     blob = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 
