@@ -311,8 +311,23 @@ class Image(Base):
     data: Mapped[bytes] = mapped_column(sa.LargeBinary)
 
 
+class NameSourceRow(Base):
+    """One name of a place and where it came from (``perception.model.NameSource``):
+    ``source`` annotation, yaml, ocr or generated; ``confidence`` the OCR's (0..1), else
+    None; ``seq`` the name's rank (0 = the name the place is called by)."""
+    __tablename__ = "name_sources"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    plan_id: Mapped[int] = _plan_fk()
+    kind: Mapped[str] = mapped_column(sa.Text)
+    key: Mapped[str] = mapped_column(sa.Text)
+    seq: Mapped[int]
+    name: Mapped[str] = mapped_column(sa.Text)
+    source: Mapped[str] = mapped_column(sa.Text)
+    confidence: Mapped[Optional[float]] = mapped_column(sa.Float)
+
+
 T = {name: table for name, table in Base.metadata.tables.items()}
 # Children of a plan, deleted before it (foreign keys point at plans and routes).
 CHILD_TABLES = ("firings", "steps", "candidates", "routes", "distances", "images",
-                 "place_names", "spaces", "doors", "nodes", "edges", "corridors", "turnings",
+                 "place_names", "name_sources", "spaces", "doors", "nodes", "edges", "corridors", "turnings",
                  "junctions", "entrances")

@@ -166,6 +166,8 @@ _HANDLE = re.compile(r"^(?P<name>.*?)\s*\(\s*(?P<kind>room|corridor|door|entranc
 # "room 12 on L2", "the kitchen on level 2", "12 at floor L2"
 _ON_LEVEL = re.compile(r"^(?P<x>.+?)\s+(?:on|at|in)\s+(?:the\s+)?(?:(?:level|floor|storey)\s+)?"
                        r"(?P<lv>[A-Za-z]{0,3}\s?-?\d{1,3}|[A-Za-z]{1,3}\d{0,3})$", re.I)
+# what a person means by part of a name, before doors and graph nodes
+_PLACES = ("room", "corridor", "entrance")
 # suggestions listed at most; beyond, the message says how many it shows
 MAX_LISTED = 12
 
@@ -254,6 +256,9 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place",
                         f"{_quote_list([_handle_of(store, info, p) for p in one])}?")
     # A name or alias beats an id ("D1" the room over D1 the door); ranked so already.
     top = [p for p in hits if p.match == best]
+    if best == "partial" and any(p.kind in _PLACES for p in top):
+        # "room 12" is part of "#L2-12" and of door "L2_door12": a person means the room
+        top = [p for p in top if p.kind in _PLACES]
     # A start place named after the room it stands in or at the door of (an Open-RMF
     # named vertex, see docs/plan-formats.md) shares the room's name: the name means the room.
     rooms = [p for p in top if p.kind == "room"]

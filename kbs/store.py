@@ -466,6 +466,7 @@ class Store:
             if a.plan != model.name:
                 raise ValueError(f"answer for plan {a.plan!r} saved with plan {model.name!r}")
         rows = _model_rows(model)
+        source_rows = _name_source_rows(model)
         dist_rows = list(_distance_rows(distances, rules_hash, profile))
         image = None
         if labels_png is None and getattr(model, "labels", None) is not None:
@@ -497,6 +498,9 @@ class Store:
                     conn.execute(T[table].insert(), [dict(r, plan_id=pid) for r in trows])
             if dist_rows:
                 conn.execute(T["distances"].insert(), [dict(r, plan_id=pid) for r in dist_rows])
+            if source_rows:
+                conn.execute(T["name_sources"].insert(),
+                             [dict(r, plan_id=pid) for r in source_rows])
             if image:
                 conn.execute(T["images"].insert().values(plan_id=pid, **image))
             self._insert_routes(conn, pid, answers, profile)
@@ -762,6 +766,21 @@ class Store:
             seen_norms = list(dict.fromkeys(variants[c] for c in close))
             return _rank([p for x in seen_norms for p in self._places(q, pid, x, "close")])
 
+    def name_sources(self, plan: str | PlanInfo) -> dict[tuple[str, str], list[pm.NameSource]]:
+        """Every name of every room, corridor, door and entrance of a plan with where it
+        came from: ``{(kind, key): [NameSource(name, source, confidence), ...]}``, the name
+        the place is called by first. ``source``: ``annotation``, ``yaml``, ``ocr``
+        (``confidence`` 0..1) or ``generated``; a plan built before sources were kept
+        has none (empty dict)."""
+        with self._read() as q:
+            pid = self._pid(q, plan)
+            out: dict[tuple[str, str], list[pm.NameSource]] = {}
+            for r in q.all("SELECT kind, key, name, source, confidence FROM name_sources "
+                           "WHERE plan_id = :pid ORDER BY kind, key, seq", pid=pid):
+                out.setdefault((r.kind, r.key), []).append(
+                    pm.NameSource(r.name, r.source, r.confidence))
+            return out
+
     def entrances(self, plan: str | PlanInfo) -> list[Place]:
         """The plan's entrances (start places) as places, in id order."""
         with self._read() as q:
@@ -1018,6 +1037,8 @@ def _name_rows(model: pm.PlanModel) -> list[dict]:
         add(s.name, "name", s.kind, k, node)
         for a in s.aliases:
             add(a, "alias", s.kind, k, node, s.name)
+        for ns in s.names[1:]:  # names from other sources answer too ("#L2-10" of a suite)
+            add(ns.name, "alias", s.kind, k, node, s.name)
         add(k, "id", s.kind, k, node, s.name)
     for k, e in sorted(model.entrances.items()):
         add(e.name, "name", "entrance", k, e.node)
@@ -1031,6 +1052,22 @@ def _name_rows(model: pm.PlanModel) -> list[dict]:
         if n.name and n.kind not in named_kinds:
             add(n.name, "name", "node", k, k)
         add(k, "id", "node", k, k, n.name or f"node {k}")
+    return out
+
+
+def _name_source_rows(model: pm.PlanModel) -> list[dict]:
+    """Rows of ``name_sources``: each space's and door's names with their sources; an
+    entrance's name is from the annotations or YAML that placed it."""
+    out: list[dict] = []
+    for k, s in sorted(model.spaces.items()):
+        names = s.names or (pm.NameSource(s.name, "unknown"),)
+        for i, ns in enumerate(names):
+            out.append(dict(kind=s.kind, key=k, seq=i, name=ns.name, source=ns.source,
+                            confidence=ns.confidence))
+    for k, d in sorted(model.doors.items()):
+        for i, ns in enumerate(d.names):
+            out.append(dict(kind="door", key=k, seq=i, name=ns.name, source=ns.source,
+                            confidence=ns.confidence))
     return out
 
 

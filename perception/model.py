@@ -112,6 +112,7 @@ class Door:
     ``edge`` the corridor edge that node was inserted into and ``offset_m`` the node's
     distance from that edge's ``u`` end before the split. ``side`` is the door's side for
     someone walking that corridor edge from ``u`` to ``v``; walking it the other way flips it.
+    ``names``: its name with the name's source (:class:`NameSource`), when it has one.
     """
 
     id: str
@@ -125,6 +126,23 @@ class Door:
     side: Side | None = None
     name: str | None = None
     tags: frozenset[str] = field(default_factory=frozenset)
+    names: tuple["NameSource", ...] = ()
+
+
+@dataclass(frozen=True)
+class NameSource:
+    """One name a place was given and where it came from: ``source`` ``annotation`` (an
+    annotation file), ``yaml`` (a map or Open-RMF building YAML: its rooms, named vertices,
+    doors), ``ocr`` (printed on the plan; ``confidence`` 0..1) or ``generated`` (nobody
+    named it: ``unnamed room A``)."""
+
+    name: str
+    source: str
+    confidence: float | None = None
+
+
+#: Which source's name a place is called by when several name it (first wins).
+NAME_PRECEDENCE = ("annotation", "yaml", "ocr", "generated")
 
 
 @dataclass(frozen=True)
@@ -134,6 +152,8 @@ class Space:
     ``label`` is its value in :attr:`PlanModel.labels`; ``label_px`` a point inside it
     (a printed label's position or the pole of inaccessibility); ``area_m2`` its free area;
     ``polygon_px`` its outer boundary. ``node`` is the room-centre node (rooms only).
+    ``names``: every name it was given with its source, by :data:`NAME_PRECEDENCE`
+    (``names[0].name == name`` when given; empty for models made before names had sources).
     """
 
     id: str
@@ -145,6 +165,7 @@ class Space:
     polygon_px: tuple[Point, ...] = ()
     aliases: tuple[str, ...] = ()
     node: str | None = None
+    names: tuple[NameSource, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ from perception.errors import PlanError
 from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, load_annotations,
                                 load_building, load_map_yaml, parse_annotations, read_image,
                                 to_gray)
-from perception.model import Entrance, PlanModel, Scale, Space
+from perception.model import NAME_PRECEDENCE, Entrance, NameSource, PlanModel, Scale, Space
 
 __all__ = ["perceive", "perceive_array", "free_space", "main_region", "spaces", "centre_lines",
            "graph", "unnamed_name", "place_rooms", "DEFAULT_ROBOT_RADIUS_M"]
@@ -271,10 +271,16 @@ def centre_lines(corridor: np.ndarray, m_per_px: float, *, walkable: np.ndarray 
 # stage 5
 
 def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region, seg,
-          ann: Annotations, centre, corridor_labels: set[int]) -> PlanModel:
+          ann: Annotations, centre, corridor_labels: set[int], read_names=None,
+          name_sources: dict[str, str] | None = None) -> PlanModel:
     """Assemble the :class:`PlanModel`: spaces (S<label>), room nodes, doors on corridor
     edges, entrances, turnings, junctions and corridor runs (see
-    :func:`perception.topology.build_topology`)."""
+    :func:`perception.topology.build_topology`).
+
+    ``read_names``: ``(space names, doorway names)`` read off the plan
+    (:func:`perception.text.names_of_spaces`); ``name_sources``: where the annotations'
+    ``rooms`` and ``entrances`` came from (``annotation`` or ``yaml``). A space is called
+    by its name of the first source in :data:`perception.model.NAME_PRECEDENCE`."""
     from perception.topology import DoorIn, RoomIn, build_topology
 
     s = scale.m_per_px
@@ -294,33 +300,46 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         ri, ci = int(round(r.label_px[1])), int(round(r.label_px[0]))
         if 0 <= ri < labels.shape[0] and 0 <= ci < labels.shape[1] and labels[ri, ci]:
             ann_room.setdefault(int(labels[ri, ci]), r)
-    # names: printed/annotated ones, else a named place inside the room or at its door,
-    # else a fallback that cannot be mistaken for a printed number (unnamed_name)
-    given = {k: (seg.names.get(k) if getattr(seg, "names", None) else None)
-             or (ann_room[k].name if k in ann_room and ann_room[k].name else None) for k in labs}
+    # names: annotated ones, a named place inside the room or at its door, the names
+    # printed in it; else a fallback that cannot be mistaken for a printed number
+    # (unnamed_name). Each with its source; the first by NAME_PRECEDENCE names the space.
+    src = {"rooms": "annotation", "entrances": "annotation", **(name_sources or {})}
+    named: dict[int, list[NameSource]] = {k: [] for k in labs}
+    for k in labs:
+        nm = (seg.names.get(k) if getattr(seg, "names", None) else None) \
+            or (ann_room[k].name if k in ann_room and ann_room[k].name else None)
+        if nm:
+            named[k].append(NameSource(nm, src["rooms"]))
     place_of = place_rooms(labels, {k: ("corridor" if k in corridor_labels else "room") for k in labs},
                            [(e.name, e.px) for e in ann.entrances], seg.doorways, s)
     for k, nm in place_of.items():
-        if not given.get(k):
-            given[k] = nm
+        named[k].append(NameSource(nm, src["entrances"]))
+    room_text, door_text = read_names if read_names is not None else ({}, {})
+    for k, reads in room_text.items():
+        if k in named and k not in corridor_labels:  # a corridor is not called by its text
+            named[k] += [NameSource(r.text, "ocr", round(float(r.confidence), 3)) for r in reads]
+    rank = {x: i for i, x in enumerate(NAME_PRECEDENCE)}
     rooms_in, spaces_out = [], {}
     n_unnamed = {"room": 0, "corridor": 0}
     for k in labs:
         kind = "corridor" if k in corridor_labels else "room"
         note = ann_room.get(k)
-        nm = given.get(k)
-        if not nm:
+        names_k = sorted(_distinct(named[k]), key=lambda x: rank.get(x.source, len(rank)))
+        if not names_k:
             n_unnamed[kind] += 1
-            nm = unnamed_name(kind, n_unnamed[kind])
+            names_k = [NameSource(unnamed_name(kind, n_unnamed[kind]), "generated")]
+        nm = names_k[0].name
         lp = note.label_px if note is not None else pole_of[k]
         spaces_out[k] = dict(kind=kind, name=nm, label_px=lp, aliases=note.aliases if note else (),
+                             names=tuple(names_k),
                              polygon=_polygon(labels, k, objs[k - 1] if k - 1 < len(objs) else None,
                                               masks.get(k)))
         if kind == "room":
             rooms_in.append(RoomIn(k, space_ids[k], nm, lp))
     # doorways -> DoorIn, named after the nearest annotated door
     doors_in = []
-    for dw in seg.doorways:
+    door_src: dict[str, NameSource] = {}
+    for i_dw, dw in enumerate(seg.doorways):
         note = None
         if ann.doors:
             dist = [math.hypot(d.centre_px[0] - dw.centre_px[0], d.centre_px[1] - dw.centre_px[1]) for d in ann.doors]
@@ -328,9 +347,16 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
             if dist[j] * s < 1.0:
                 note = ann.doors[j]
         width = (note.width_m if note is not None and note.width_m else dw.width_px * s)
+        door_name = note.name if note else None
+        if door_name:
+            door_src[door_name] = NameSource(door_name, src["rooms"])
+        elif door_text.get(i_dw):
+            r = door_text[i_dw][0]
+            door_name = r.text
+            door_src[door_name] = NameSource(r.text, "ocr", round(float(r.confidence), 3))
         doors_in.append(DoorIn(tuple(map(float, dw.centre_px)), float(width),
                                (int(dw.spaces[0]), int(dw.spaces[1])),
-                               note.name if note else None, note.tags if note else frozenset()))
+                               door_name, note.tags if note else frozenset()))
     ents = [(f"EN{i + 1}", e.name, e.px) for i, e in enumerate(ann.entrances)]
     node_px, node_deg, branches = centre
     top = build_topology(branches, node_px, node_deg, scale=scale, clearance_px=clear,
@@ -341,12 +367,26 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     for k, d in spaces_out.items():
         sp[space_ids[k]] = Space(space_ids[k], d["kind"], d["name"], k, d["label_px"],
                                  float(area[k]) * s * s, d["polygon"], tuple(d["aliases"]),
-                                 top.room_nodes.get(k))
+                                 top.room_nodes.get(k), d["names"])
+    doors = {k: replace(d, names=(door_src[d.name],)) if d.name in door_src else d
+             for k, d in top.doors.items()}
     entrances = {eid: Entrance(eid, nm, px, top.entrance_nodes.get(eid)) for eid, nm, px in ents}
     return PlanModel(name=name, source=source, shape=tuple(labels.shape), scale=scale,
                      robot_radius_m=robot_radius_m, nodes=top.nodes, edges=top.edges,
-                     doors=top.doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
+                     doors=doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
                      junctions=top.junctions, entrances=entrances, labels=labels)
+
+
+def _distinct(names: list[NameSource]) -> list[NameSource]:
+    """The first of each name as a person would ask for it (case, "#", spaces aside)."""
+    out, seen = [], set()
+    for n in names:
+        key = " ".join("".join(ch for ch in n.name.casefold() if ch.isalnum() or ch == " ").split())
+        key = key or n.name.strip().casefold()  # a name of no letter or digit ("_%_") as is
+        if key and key not in seen:
+            seen.add(key)
+            out.append(n)
+    return out
 
 
 def unnamed_name(kind: str, i: int) -> str:
@@ -492,7 +532,9 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                    robot_radius_m: float | None = None, style: str | None = None,
                    map_spec: MapSpec | None = None, origin_m: tuple[float, float] = (0.0, 0.0),
                    name: str = "plan", source: str = "<array>", work_m_per_px: float = 0.05,
-                   skeleton_m_per_px: float = 0.1, wall_min_m: float = 0.1, **seg_kw) -> PlanModel:
+                   skeleton_m_per_px: float = 0.1, wall_min_m: float = 0.1,
+                   names: Any = None, name_sources: dict[str, str] | None = None,
+                   **seg_kw) -> PlanModel:
     """Perceive a decoded raster. ``m_per_px`` (or the annotations' scale) is required;
     ``annotations``: dict (annotation YAML content), :class:`Annotations` or None;
     ``robot_radius_m``: default the annotations' or 0.25 m; ``style``: ``blueprint``,
@@ -500,7 +542,14 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
 
     Plans finer than ``work_m_per_px`` are analysed (after the blueprint stroke test) on
     the free space block-reduced to about that resolution, and the model is mapped back
-    to the image's pixels; the medial axis is thinned at about ``skeleton_m_per_px``."""
+    to the image's pixels; the medial axis is thinned at about ``skeleton_m_per_px``.
+
+    ``names``: read the text printed on a blueprint (:mod:`perception.text`) with these
+    name rules (a :class:`perception.text.NameRules` or the plain data of
+    ``rules/names.toml``); None (default) reads none. The text is erased from the drawing
+    before the free space is computed, and the names it gives are stored with source
+    ``ocr``. No OCR engine installed: nothing is read (``perception.text.engine()``).
+    ``name_sources``: see :func:`graph`."""
     from perception.heap import keep_heap
 
     keep_heap()  # image buffers stay in the heap between stages (perception/heap.py)
@@ -514,6 +563,9 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
         ann.robot_radius_m if ann.robot_radius_m is not None else DEFAULT_ROBOT_RADIUS_M)
     full_shape = tuple(image.shape[:2])
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
+    texts, name_rules = [], None
+    if names is not None and map_spec is None:
+        image, texts, name_rules, style = _read_and_erase_text(image, names, style or ann.style)
     free, passable, style = free_space(image, m_per_px, style=style or ann.style, map_spec=map_spec,
                                        source=source, wall_min_m=wall_min_m, factor=f)
     mw = m_per_px * f
@@ -552,11 +604,39 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     # corner raised by the rows cropped off the bottom
     crop = full_shape[0] - free.shape[0] * f
     scale_w = Scale(float(mw), int(free.shape[0]), (origin[0], origin[1] + crop * m_per_px))
+    read = None
+    if texts:
+        from perception.text import names_of_spaces
+
+        off = (f - 1) / 2.0
+        read = names_of_spaces(texts, seg.labels, name_rules, doorways=seg.doorways,
+                               to_labels=lambda p: ((p[0] - off) / f, (p[1] - off) / f))
     model = graph(name=name, source=source, scale=scale_w, robot_radius_m=r_m, region=region,
-                  seg=seg, ann=ann_w, centre=centre, corridor_labels=corridor_labels)
+                  seg=seg, ann=ann_w, centre=centre, corridor_labels=corridor_labels,
+                  read_names=read, name_sources=name_sources)
     if f > 1:
         model = _to_full(model, f, full_shape, Scale(float(m_per_px), int(full_shape[0]), origin), ann)
     return model
+
+
+def _read_and_erase_text(image: np.ndarray, names: Any, style: str | None):
+    """``(image without its text, text boxes, NameRules, style)`` for a blueprint; an
+    occupancy grid (no printed text) or a machine without OCR comes back as it was."""
+    from perception.freespace import detect_style
+    from perception.text import NameRules, OcrUnavailable, engine, erase_text, read_text
+
+    rules = names if isinstance(names, NameRules) else NameRules.from_data(names)
+    gray = to_gray(image)
+    if gray.dtype != np.uint8:
+        return image, [], rules, style
+    style = style or detect_style(gray)
+    if style != "blueprint" or engine() is None:
+        return image, [], rules, style
+    try:
+        boxes = read_text(gray)
+    except OcrUnavailable:
+        return image, [], rules, style
+    return erase_text(gray, boxes, min_confidence=rules.min_confidence), boxes, rules, style
 
 
 def _scale_annotations(ann: Annotations, f: int) -> Annotations:
@@ -628,10 +708,12 @@ def perceive(path: str | os.PathLike, annotations: Any = None, *,
         raise PlanError(p, "file not found", "check the path")
     spec: MapSpec | None = None
     ann = Annotations()
+    sources: dict[str, str] = {}  # where the rooms' and named places' names come from
     if p.suffix.lower() in (".yaml", ".yml"):
         if p.name.endswith(".building.yaml") or _has_levels(p):
             img_path, ann = load_building(p, level=level)
             p_img = Path(img_path)
+            sources = {"rooms": "yaml", "entrances": "yaml"}
         else:
             spec = load_map_yaml(p)
             p_img = Path(spec.image)
@@ -647,6 +729,7 @@ def perceive(path: str | os.PathLike, annotations: Any = None, *,
         else:
             extra = load_annotations(annotations, image=str(p_img), level=level)
         ann = _merge(ann, extra)
+        sources.update({k: "annotation" for k in ("rooms", "entrances") if getattr(extra, k)})
     if spec is not None and not Path(spec.image).exists() and p_img == Path(spec.image):
         raise PlanError(spec.source, f"its image {spec.image} does not exist", "fix 'image:'")
     if not p_img.exists():
@@ -658,6 +741,7 @@ def perceive(path: str | os.PathLike, annotations: Any = None, *,
                         "give a map YAML with 'resolution', or an annotation file with "
                         "'scale: {m_per_px: ...}' or a 'measurement'")
     origin = spec.origin[:2] if spec is not None else (0.0, 0.0)
+    kw.setdefault("name_sources", sources)
     return perceive_array(img, m_per_px, ann, robot_radius_m=robot_radius_m, style=style,
                           map_spec=spec, origin_m=origin, name=name or p_img.stem,
                           source=str(p_img), **kw)

@@ -60,7 +60,7 @@ def test_upgrade_from_the_first_version_keeps_every_answer(tmp_path):
     assert st.integrity_check() == "ok"
     con = sqlite3.connect(db)
     assert [r[0] for r in con.execute("SELECT version FROM schema_version ORDER BY 1")] == \
-        list(range(1, migrations.HEAD + 1))
+        [m.VERSION for m in migrations.migrations()]
 
 
 def test_a_failing_migration_leaves_the_old_version(tmp_path, monkeypatch):

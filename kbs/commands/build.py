@@ -162,8 +162,13 @@ def run(args) -> int:
     from perception.pipeline import perceive
     progress.stage(f"perceiving {image}")
     extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
+    from perception.text import engine as ocr_engine
+
+    if ocr_engine() is None and not args.quiet:
+        print("note: no OCR engine (tesseract) installed: names printed on the plan are not "
+              "read; install it with `make ocr` (Debian's tesseract-ocr)", file=sys.stderr)
     model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
-                     name=args.name.strip() if args.name else None, **extra)
+                     name=args.name.strip() if args.name else None, names=rules.names, **extra)
     progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
                    f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
     answers, dist, unreachable = derive(model, rules, progress)

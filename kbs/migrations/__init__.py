@@ -18,15 +18,20 @@ from importlib import import_module
 
 from kbs.errors import UserError
 
-# Order matters: each entry is a module of this package; version = position + 1.
-MODULES = ("v0001_initial", "v0002_firings_distances_images", "v0003_plan_profile")
-HEAD = len(MODULES)
+# Order matters: each entry is a module of this package named vNNNN_<what>, NNNN its
+# version; versions increase along the tuple (version 4 is being written on another branch:
+# it goes between v0003 and v0005 here when merged).
+MODULES = ("v0001_initial", "v0002_firings_distances_images", "v0003_plan_profile",
+           "v0005_name_sources")
+HEAD = int(MODULES[-1][1:5])
 
 
 def migrations() -> tuple:
     """The migration modules, in order (imports SQLAlchemy)."""
     mods = tuple(import_module(f"{__name__}.{m}") for m in MODULES)
-    assert [m.VERSION for m in mods] == list(range(1, HEAD + 1)), "migrations must be 1..N"
+    versions = [m.VERSION for m in mods]
+    assert versions == [int(m[1:5]) for m in MODULES] and versions == sorted(set(versions)), \
+        "migrations must be numbered as their modules are named, increasing"
     return mods
 
 
