@@ -18,6 +18,7 @@ Why Tesseract and not RapidOCR: docs/benchmarks.md, "OCR engines".
 
 from __future__ import annotations
 
+import bisect
 import math
 import os
 import re
@@ -31,13 +32,6 @@ import numpy as np
 __all__ = ["TextBox", "NameRules", "ReadName", "OcrUnavailable", "engine", "read_text",
            "erase_text", "classify", "names_of_spaces"]
 
-# Tesseract reads glyphs best about 20-30 px high; printed labels of 8-60 px are scaled
-# by this so the smallest become ~20 px (measured on hotel L2: 11 px text read 0/15 room
-# numbers right at 1x, 15/15 at 2x; docs/benchmarks.md).
-UPSCALE = 2.0
-# Above this many pixels (after upscaling) the image is read at a smaller factor: Tesseract
-# takes about a second per 1.5 million pixels on this machine.
-MAX_OCR_PIXELS = 24_000_000
 # A run of Tesseract on one image may take this long before it is given up (seconds).
 TIMEOUT_S = 120.0
 
@@ -73,14 +67,135 @@ def engine() -> str | None:
     return os.environ.get("COGMAP_TESSERACT") or shutil.which("tesseract")
 
 
-def _tesseract_tsv(gray: np.ndarray, exe: str, timeout_s: float) -> str:
+# ----------------------------------------------------------------------------- finding lines
+
+# Glyphs are the dark connected components at most this tall and wide (pixels): printed
+# labels are 8-60 px high; walls, joined into one network, are far larger.
+MAX_GLYPH_PX = 80
+# Two glyphs are of one line when the gap between them is at most this many glyph heights.
+GAP = 0.9
+# Each line is scaled to this height on the sheet Tesseract reads (it reads 20-40 px best:
+# 61/65 generated room names right at 24 px, 62/65 at 32 and 48; docs/benchmarks.md).
+LINE_PX = 32
+SHEET_GAP_PX = 24
+
+
+def _glyphs(gray: np.ndarray) -> np.ndarray:
+    """``(n, 4)`` int boxes ``(col0, row0, col1, row1)`` of the glyph-sized dark components."""
+    thr, ink = cv2.threshold(gray, 0, 1, cv2.THRESH_BINARY_INV | cv2.THRESH_OTSU)
+    n, _, stats, _ = cv2.connectedComponentsWithStats(ink, connectivity=8)
+    st = stats[1:]
+    keep = (st[:, 2] <= MAX_GLYPH_PX) & (st[:, 3] <= MAX_GLYPH_PX) & (st[:, 4] >= 2)
+    st = st[keep]
+    return np.stack([st[:, 0], st[:, 1], st[:, 0] + st[:, 2], st[:, 1] + st[:, 3]], 1)
+
+
+def _group(boxes: np.ndarray, axis: int) -> list[list[int]]:
+    """Glyphs joined into lines along ``axis`` (0: left to right, 1: top to bottom): a
+    glyph joins its neighbour when the gap is under ``GAP`` heights (height across the
+    line) and it lies mostly within the neighbour's band, or is punctuation inside it."""
+    n = len(boxes)
+    parent = list(range(n))
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    a0, a1 = (0, 2) if axis == 0 else (1, 3)  # along the line
+    b0, b1 = (1, 3) if axis == 0 else (0, 2)  # across it
+    order = np.argsort(boxes[:, a0], kind="stable")
+    across = boxes[:, b1] - boxes[:, b0]
+    for ii, i in enumerate(order):
+        hi = across[i]
+        for j in order[ii + 1:]:
+            gap = boxes[j, a0] - boxes[i, a1]
+            h = max(hi, across[j])
+            if gap > GAP * h:
+                break
+            lo, up = max(boxes[i, b0], boxes[j, b0]), min(boxes[i, b1], boxes[j, b1])
+            small = min(hi, across[j])
+            if up - lo < 0.5 * small or max(hi, across[j]) > 3 * small and small > 0.4 * h:
+                continue
+            parent[find(int(j))] = find(int(i))
+    groups: dict[int, list[int]] = {}
+    for i in range(n):
+        groups.setdefault(find(i), []).append(i)
+    return list(groups.values())
+
+
+def _lines(gray: np.ndarray) -> list[tuple[tuple[int, int, int, int], bool]]:
+    """Candidate text lines: ``(box, vertical)``. A glyph in a vertical run of two or more
+    that stands alone across it is read as vertical text."""
+    g = _glyphs(gray)
+    if len(g) == 0:
+        return []
+    horiz = _group(g, 0)
+    vert = _group(g, 1)
+    h_size = {i: len(grp) for grp in horiz for i in grp}
+    out = []
+    used = set()
+    for grp in vert:
+        # a glyph of a horizontal line of three or more is no part of a vertical one; an
+        # i's dot or a colon stands beside its glyph in turned text: most, not all, of a
+        # vertical line's glyphs stand alone across it
+        grp = [i for i in grp if h_size[i] <= 2]
+        if len(grp) >= 2 and sum(h_size[i] == 1 for i in grp) >= 0.6 * len(grp):
+            b = g[grp]
+            w, h = b[:, 2].max() - b[:, 0].min(), b[:, 3].max() - b[:, 1].min()
+            if h > w:
+                out.append(((int(b[:, 0].min()), int(b[:, 1].min()), int(b[:, 2].max()),
+                             int(b[:, 3].max())), True))
+                used.update(grp)
+    for grp in horiz:
+        if used.intersection(grp):
+            continue
+        b = g[grp]
+        out.append(((int(b[:, 0].min()), int(b[:, 1].min()), int(b[:, 2].max()),
+                     int(b[:, 3].max())), False))
+    return out
+
+
+def _sheet(gray: np.ndarray, lines) -> tuple[np.ndarray, list[tuple[int, int, int, float, tuple]]]:
+    """All candidate lines on one sheet, one under the other, each scaled to ``LINE_PX``
+    high (vertical ones turned both ways): ``(sheet, [(row0, row1, angle, scale, box)])``."""
+    rows, cols = gray.shape
+    crops, bands = [], []
+    y = SHEET_GAP_PX
+    for box, vertical in lines:
+        c0, r0, c1, r1 = box
+        pad = max(2, int(0.15 * ((c1 - c0) if vertical else (r1 - r0))))
+        crop = gray[max(0, r0 - pad):min(rows, r1 + pad), max(0, c0 - pad):min(cols, c1 + pad)]
+        turns = [(90, cv2.ROTATE_90_CLOCKWISE), (270, cv2.ROTATE_90_COUNTERCLOCKWISE)] \
+            if vertical else [(0, None)]
+        for angle, rot in turns:
+            c = cv2.rotate(crop, rot) if rot is not None else crop
+            f = LINE_PX / max(c.shape[0], 1)
+            c = cv2.resize(c, None, fx=f, fy=f,
+                           interpolation=cv2.INTER_AREA if f < 1 else cv2.INTER_CUBIC)
+            if c.shape[1] > 4000:  # a line longer than any label: not text
+                continue
+            crops.append((y, c))
+            bands.append((y, y + c.shape[0], angle, f, box))
+            y += c.shape[0] + SHEET_GAP_PX
+    if not crops:
+        return np.zeros((0, 0), np.uint8), []
+    width = max(c.shape[1] for _, c in crops) + 2 * SHEET_GAP_PX
+    sheet = np.full((y, width), 255, np.uint8)
+    for yy, c in crops:
+        sheet[yy:yy + c.shape[0], SHEET_GAP_PX:SHEET_GAP_PX + c.shape[1]] = c
+    return sheet, bands
+
+
+def _tesseract_tsv(gray: np.ndarray, exe: str, timeout_s: float, psm: int = 6) -> str:
     ok, png = cv2.imencode(".png", gray)
     if not ok:  # pragma: no cover - OpenCV encodes any uint8 image
         raise OcrUnavailable("could not encode the image for OCR")
     # one thread: the machine's cores are better spent on two plans than on one
     env = dict(os.environ, OMP_THREAD_LIMIT="1")
     try:
-        res = subprocess.run([exe, "stdin", "stdout", "--psm", "11", "-l", "eng", "tsv"],
+        res = subprocess.run([exe, "stdin", "stdout", "--psm", str(psm), "-l", "eng", "tsv"],
                              input=png.tobytes(), capture_output=True, timeout=timeout_s,
                              env=env, check=False)
     except (OSError, subprocess.TimeoutExpired) as e:
@@ -91,10 +206,9 @@ def _tesseract_tsv(gray: np.ndarray, exe: str, timeout_s: float) -> str:
     return res.stdout.decode("utf-8", "replace")
 
 
-def _phrases(tsv: str, f: float) -> list[tuple[str, float, tuple[float, float, float, float]]]:
-    """Words of a Tesseract TSV grouped into phrases: the words of one line closer than a
-    glyph height apart. Boxes divided by the upscaling ``f``."""
-    lines: dict[tuple, list] = {}
+def _words(tsv: str) -> list[tuple[int, int, int, int, float, str]]:
+    """``(left, top, right, bottom, confidence 0..1, text)`` of every word of a TSV."""
+    out = []
     for row in tsv.splitlines()[1:]:
         p = row.split("\t")
         if len(p) < 12 or not p[11].strip():
@@ -104,45 +218,24 @@ def _phrases(tsv: str, f: float) -> list[tuple[str, float, tuple[float, float, f
             left, top, w, h = (int(x) for x in p[6:10])
         except ValueError:
             continue
-        if conf < 0:
-            continue
-        lines.setdefault((p[1], p[2], p[3], p[4]), []).append(
-            (left, top, left + w, top + h, conf / 100.0, p[11].strip()))
-    out = []
-    for words in lines.values():
-        words.sort()
-        group = [words[0]]
-        for w in words[1:]:
-            hgt = max(g[3] - g[1] for g in group)
-            if w[0] - group[-1][2] > 1.0 * hgt:
-                out.append(group)
-                group = [w]
-            else:
-                group.append(w)
-        out.append(group)
-    res = []
-    for g in out if lines else []:
-        box = (min(w[0] for w in g) / f, min(w[1] for w in g) / f,
-               max(w[2] for w in g) / f, max(w[3] for w in g) / f)
-        res.append((" ".join(w[5] for w in g), min(w[4] for w in g), box))
-    return res
+        if conf >= 0:
+            out.append((left, top, left + w, top + h, conf / 100.0, p[11].strip()))
+    return out
 
 
-def _iou(a, b) -> float:
-    iw = min(a[2], b[2]) - max(a[0], b[0])
-    ih = min(a[3], b[3]) - max(a[1], b[1])
-    if iw <= 0 or ih <= 0:
-        return 0.0
-    inter = iw * ih
-    return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
+# Rows of one sheet Tesseract reads at a time (its images stay well under 32767 px).
+SHEET_ROWS = 12000
 
 
-def read_text(gray: np.ndarray, *, angles: tuple[int, ...] = (0, 90),
-              upscale: float = UPSCALE, max_pixels: int = MAX_OCR_PIXELS,
-              timeout_s: float = TIMEOUT_S) -> list[TextBox]:
-    """Every phrase Tesseract reads on ``gray`` (uint8, rows x cols), at each of ``angles``
-    (0: left to right; 90: bottom to top, read on the image turned a quarter clockwise).
-    A phrase read at 90 degrees that covers one read at 0 is kept only if more confident.
+def read_text(gray: np.ndarray, *, timeout_s: float = TIMEOUT_S,
+              max_lines: int = 2000) -> list[TextBox]:
+    """Every phrase printed on ``gray`` (uint8 or colour, rows x cols) that Tesseract
+    reads, left to right or turned a quarter either way.
+
+    Glyph-sized dark components are joined into candidate lines (:func:`_lines`), each
+    line is scaled to ``LINE_PX`` high onto a sheet (a vertical one turned both ways, the
+    better reading kept) and the sheet is read in one run of Tesseract: reading the plan
+    as a page instead missed most labels among walls and door swings (docs/benchmarks.md).
     Raises :class:`OcrUnavailable` when there is no engine."""
     exe = engine()
     if exe is None:
@@ -151,37 +244,34 @@ def read_text(gray: np.ndarray, *, angles: tuple[int, ...] = (0, 90),
         gray = cv2.cvtColor(gray, cv2.COLOR_BGR2GRAY)
     if gray.dtype != np.uint8:
         gray = cv2.normalize(gray, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
-    rows, cols = gray.shape
-    f = min(upscale, math.sqrt(max_pixels / max(rows * cols, 1)))
-    big = cv2.resize(gray, None, fx=f, fy=f, interpolation=cv2.INTER_CUBIC) if f != 1 else gray
-    found: list[TextBox] = []
-    for a in angles:
-        if a == 0:
-            for text, conf, box in _phrases(_tesseract_tsv(big, exe, timeout_s), f):
-                found.append(TextBox(text, conf, box, 0))
-        elif a == 90:
-            turned = cv2.rotate(big, cv2.ROTATE_90_CLOCKWISE)
-            for text, conf, (c0, r0, c1, r1) in _phrases(_tesseract_tsv(turned, exe, timeout_s), f):
-                # turned[r', c'] = image[rows - 1 - c', r'] (in the image's own pixels)
-                box = (r0, rows - c1, r1, rows - c0)
-                found.append(TextBox(text, conf, box, 90))
-        elif a == 270:
-            turned = cv2.rotate(big, cv2.ROTATE_90_COUNTERCLOCKWISE)
-            for text, conf, (c0, r0, c1, r1) in _phrases(_tesseract_tsv(turned, exe, timeout_s), f):
-                # turned[r', c'] = image[r'... ] : image col = cols - 1 - r', image row = c'
-                box = (cols - r1, c0, cols - r0, c1)
-                found.append(TextBox(text, conf, box, 270))
-        else:
-            raise ValueError(f"angle {a}: only 0, 90 and 270 are read")
-    flat = [b for b in found if b.angle_deg == 0]
-    keep = list(flat)
-    for b in found:
-        if b.angle_deg == 0:
+    lines = _lines(gray)[:max_lines]
+    best: dict[tuple, TextBox] = {}
+    i = 0
+    while i < len(lines):
+        chunk, rows = [], 0
+        while i < len(lines) and rows < SHEET_ROWS:
+            chunk.append(lines[i])
+            rows += 2 * (LINE_PX + SHEET_GAP_PX)
+            i += 1
+        sheet, bands = _sheet(gray, chunk)
+        if not bands:
             continue
-        rivals = [x for x in flat if _iou(x.box_px, b.box_px) > 0.1]
-        if all(b.confidence > x.confidence for x in rivals):
-            keep = [x for x in keep if x not in rivals] + [b]
-    return keep
+        starts = [b[0] for b in bands]
+        per: dict[int, list] = {}
+        for w in _words(_tesseract_tsv(sheet, exe, timeout_s)):
+            k = bisect.bisect_right(starts, (w[1] + w[3]) / 2) - 1
+            if 0 <= k < len(bands) and (w[1] + w[3]) / 2 < bands[k][1] + SHEET_GAP_PX / 2:
+                per.setdefault(k, []).append(w)
+        for k, ws in per.items():
+            ws.sort()
+            text = " ".join(w[5] for w in ws)
+            conf = min(w[4] for w in ws)
+            _, _, angle, _, box = bands[k]
+            tb = TextBox(text, conf, tuple(float(v) for v in box), angle)
+            old = best.get(box)
+            if old is None or tb.confidence > old.confidence:
+                best[box] = tb
+    return sorted(best.values(), key=lambda b: (b.box_px[1], b.box_px[0]))
 
 
 def erase_text(gray: np.ndarray, boxes: list[TextBox], *, min_confidence: float = 0.5,
@@ -293,12 +383,32 @@ def classify(text: str, rules: NameRules) -> tuple[str, str] | None:
         return "name", t
     if any(rx.fullmatch(t) for rx in never_rx):
         return None
-    if any(ch.isdigit() for ch in t) and any(rx.fullmatch(t) for rx in numbers):
-        return "number", t
+    if any(ch.isdigit() for ch in t):
+        for cand in dict.fromkeys((_digits_fixed(t), t)):  # undone confusions first
+            if any(rx.fullmatch(cand) for rx in numbers) and \
+                    not any(rx.fullmatch(cand) for rx in never_rx):
+                return "number", cand
     letters = sum(ch.isalpha() for ch in t)
     if letters >= rules.min_letters and any(rx.fullmatch(t) for rx in names):
         return "name", t
     return None
+
+
+_LOOKALIKE = str.maketrans({"i": "1", "I": "1", "l": "1", "|": "1", "!": "1", "o": "0",
+                            "O": "0"})
+
+
+def _digits_fixed(text: str) -> str:
+    """OCR's usual confusions undone in words holding a digit: after a word's first letter,
+    ``i l I | !`` are ``1`` and ``o O`` are ``0`` ("Li-10" -> "L1-10", "1O4" -> "104")."""
+    out = []
+    for w in text.split(" "):
+        if any(ch.isdigit() for ch in w):
+            head = 2 if w[:1] == "#" else 1
+            w = w[:head] + w[head:].translate(_LOOKALIKE) if w[:head].strip("#").isalpha() \
+                else w.translate(_LOOKALIKE)
+        out.append(w)
+    return " ".join(out)
 
 
 @dataclass(frozen=True)

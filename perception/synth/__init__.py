@@ -88,7 +88,8 @@ def _options(layout: str, style: str, m_per_px: float, size, options: dict) -> t
     if style not in STYLES:
         raise PlanError(None, f"unknown style {style!r}", f"choose one of {', '.join(STYLES)}")
     known = {f.name for f in fields(Opts)}
-    extra = {"rotation_deg", "noise", "labels", "door_arcs", "origin_m", "robot_radius_m"}
+    extra = {"rotation_deg", "noise", "labels", "door_arcs", "origin_m", "robot_radius_m",
+             "lettering"}
     bad = sorted(set(options) - known - extra)
     if bad:
         raise PlanError(None, f"unknown option(s) {', '.join(bad)}",
@@ -119,7 +120,9 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     ``door_width_m``, ``wall_m``, ``room_depth_m``, ``room_width_m``, ``rooms_per_side``,
     ``n_rooms``, ``oblique_deg``, ``labels`` / ``door_arcs`` (blueprint, default True),
     ``origin_m`` (map position of the lower-left pixel corner, default (0, 0)),
-    ``robot_radius_m`` (written to the annotations, default 0.25).
+    ``robot_radius_m`` (written to the annotations, default 0.25), ``lettering``
+    (blueprint: rooms renamed and printed in several fonts, sizes and orientations, with
+    text that is no name; truth in ``truth["texts"]``, see perception/synth/lettering.py).
     Raises :class:`~perception.errors.PlanError` for unknown layouts, styles or options.
     """
     o, options = _options(layout, style, m_per_px, size, options)
@@ -142,16 +145,29 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     from perception.synth.truth import build_truth
 
     stem_img = "plan." + ("pgm" if style == "occupancy" else "png")  # renamed by write()
+    texts: list[dict] | None = None
+    lettering = None
+    if style == "blueprint" and options.get("lettering"):
+        from perception.synth.lettering import rename_rooms
+
+        # its own stream, so the rest of the plan is the plan of the same seed without it
+        lrng = np.random.default_rng([int(seed), 12])
+        rename_rooms(b, lrng)
+        texts = []
+        lettering = (lrng, texts)
     if style == "occupancy":
         image = draw_occupancy.draw(b, pl, noise, rng)
     else:
         image = draw_blueprint.draw(b, pl, noise, rng, labels=bool(options.get("labels", True)),
-                                    door_arcs=bool(options.get("door_arcs", True)))
+                                    door_arcs=bool(options.get("door_arcs", True)),
+                                    lettering=lettering)
     recorded = {k: (list(v) if isinstance(v, tuple) else v) for k, v in sorted(options.items())}
     if size is not None:
         recorded["size"] = int(size)
     truth = build_truth(b, pl, {"layout": layout, "style": style, "seed": int(seed),
                                 "options": recorded, "image": stem_img, "origin_m": origin_m})
+    if texts is not None:
+        truth["texts"] = texts
     plan = SynthPlan(image=image, truth=truth, annotations={}, style=style)
     plan.annotations = annotations_from_truth(truth, float(options.get("robot_radius_m", 0.25)))
     if style == "occupancy":

@@ -92,14 +92,22 @@ def _labels(img, b: Building, pl: Placement) -> None:
 
 
 def draw(b: Building, pl: Placement, noise: float, rng, labels: bool = True,
-         door_arcs: bool = True) -> np.ndarray:
+         door_arcs: bool = True, lettering=None) -> np.ndarray:
+    """The blueprint. ``lettering``: ``(rng, texts)`` to print the rooms' names in varied
+    fonts, sizes and orientations with texts that are no name
+    (:func:`perception.synth.lettering.draw_lettering`, its truth records appended to
+    ``texts``) instead of the plain labels."""
     img = np.full(pl.shape, PAPER, dtype=np.uint8)
     _walls_and_spaces(img, b, pl, INK, PAPER)
     thin = max(1, int(round(0.025 / pl.m_per_px)))
     if door_arcs:
         _door_swings(img, b, pl, thin)
     _entrance_sills(img, b, pl, thin)
-    if labels:
+    if lettering is not None:
+        from perception.synth.lettering import draw_lettering
+
+        lettering[1].extend(draw_lettering(img, b, pl, lettering[0], INK, PAPER))
+    elif labels:
         _labels(img, b, pl)
     if noise > 0:
         scan_noise(img, noise, rng, INK)
