@@ -7,13 +7,25 @@ VENV   := .venv
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(VENV)
 
-.PHONY: demo test bench eval lock clean
+.PHONY: demo test bench eval lock clean ocr
 
 demo: $(VENV)/.synced   ## build the knowledge base of the bundled example and answer one question
 	$(VENV)/bin/cogmap demo
 
-test: $(VENV)/.synced   ## the whole test suite (what CI runs)
+test: $(VENV)/.synced ocr  ## the whole test suite (what CI runs)
 	$(VENV)/bin/python -m pytest
+
+# The OCR engine that reads room names printed on plans: Debian's tesseract-ocr (its English
+# model ships in the package). Installed when missing and apt-get can (root); otherwise a
+# note, and cogmap builds without reading printed names (their tests are skipped).
+ocr:
+	@command -v tesseract >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    (apt-get install -y --no-install-recommends tesseract-ocr tesseract-ocr-eng >/dev/null 2>&1 || \
+	     { apt-get update >/dev/null 2>&1 && \
+	       apt-get install -y --no-install-recommends tesseract-ocr tesseract-ocr-eng >/dev/null 2>&1; }) && \
+	    echo "installed tesseract-ocr"; \
+	  else echo "note: tesseract-ocr is not installed (sudo apt-get install tesseract-ocr): printed room names are not read"; fi; }
 
 bench: $(VENV)/.synced  ## benchmarks, on demand; figures go to docs/benchmarks.md
 	$(VENV)/bin/python -m bench

@@ -280,16 +280,18 @@ def erase_text(gray: np.ndarray, boxes: list[TextBox], *, min_confidence: float 
     each box (grown by a fifth of its height), every dark connected component that does not
     reach the grown box's border. Walls a label is printed across run on beyond its box,
     so they stay. Boxes less confident than ``min_confidence``, taller than
-    ``max_height_px``, without a letter or digit, or of one character read with less than
-    0.8 confidence (a misread drawing: a stair's lines read "|", "=", "1") are left alone."""
+    ``max_height_px``, of fewer than two letters or digits, or of two read with less than
+    0.85 confidence (a misread drawing: a door swing read "D" or "is", a stair "|") are
+    left alone."""
     out = gray.copy()
     rows, cols = gray.shape[:2]
     for b in boxes:
         if b.confidence < min_confidence or b.height_px > max_height_px:
             continue
-        # a line, a hatch or a stair read as "|", "=", "1": not enough to call it text
+        # a door swing read as "D", "is" or a stair as "|", "=": a glyph or two is no
+        # evidence of text, and the swing is evidence of a door (perception.freespace)
         alnum = sum(ch.isalnum() for ch in b.text)
-        if alnum == 0 or (alnum == 1 and b.confidence < 0.8):
+        if alnum < 2 or (alnum == 2 and b.confidence < 0.85):
             continue
         pad = max(2, int(round(0.2 * b.height_px)))
         c0 = max(0, int(math.floor(b.box_px[0])) - pad)

@@ -8,8 +8,8 @@ OCR tests need Debian's tesseract-ocr (`make ocr`) and are skipped without it.
 
 from __future__ import annotations
 
-import tomllib
 from functools import lru_cache
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -148,3 +148,34 @@ def test_a_label_across_a_doorway_does_not_close_it():
     m = perceive_array(img, p.truth["m_per_px"], ann, names=load_rules().names)
     assert len(m.rooms()) == n_rooms and all(s.node for s in m.rooms())
     assert len(m.doors) >= len(p.truth["doors"])
+
+
+HOTEL = Path(__file__).resolve().parents[2] / "shared" / "data" / "rmf_hotel" / "hotel.building.yaml"
+
+
+@needs_ocr
+@pytest.mark.skipif(not HOTEL.exists(), reason="shared/data/rmf_hotel is not here")
+@pytest.mark.parametrize("level", ["L2", "L3"])
+def test_hotel_rooms_answer_to_their_printed_numbers(tmp_path, capsys, level):
+    """The bar of issue 12: every numbered room of hotel L2 and L3 is named by the number
+    printed in it, and "how do I reach room 12" is answered."""
+    from kbs.cli import main
+    from kbs.questions import resolve_name
+    from kbs.store import Store
+
+    db = str(tmp_path / "kb.db")
+    assert main(["build", str(HOTEL), "--level", level, "--name", level, "--db", db, "-q"]) == 0
+    st = Store(db, create=False)
+    info = st.plan(level)
+    sources = st.name_sources(info)
+    for n in range(1, 16):
+        printed = f"#{level}-{n:02d}"
+        for asked in (printed, f"room {n}", f"{level} {n}", f"room {n} on {level}"):
+            p = resolve_name(st, info, asked)
+            assert p.kind == "room", (asked, p)
+            names = [x for x in sources[("room", p.key)] if x.name == printed]
+            assert names and names[0].source == "ocr" and names[0].confidence >= 0.5
+    capsys.readouterr()
+    assert main(["ask", "how do I reach room 12", "--db", db]) == 0
+    out = capsys.readouterr().out
+    assert f"to #{level}-12 (plan {level})" in out and "Target door" in out

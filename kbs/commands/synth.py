@@ -38,6 +38,11 @@ def register(subparsers) -> None:
                    help="corridor width in metres (default 2.0)")
     p.add_argument("--door-width", type=float, default=None, metavar="M",
                    help="door width in metres (default 0.9)")
+    p.add_argument("--lettering", action="store_true",
+                   help="blueprint: print the rooms' names and numbers in several fonts, "
+                        "sizes (8-60 px) and orientations, with text that is no name (N, "
+                        "scale, title, a dimension); STEM.truth.json 'texts' says which "
+                        "room each belongs to")
     p.add_argument("--stem", default=None, metavar="NAME",
                    help="file name stem (default: the layout name)")
     p.set_defaults(func=run)
@@ -50,6 +55,11 @@ def run(args: argparse.Namespace) -> int:
     if args.layout not in LAYOUTS:
         raise UserError(f"unknown layout {args.layout!r}; choose one of {', '.join(LAYOUTS)}")
     opts = {"rotation_deg": args.rotation, "noise": args.noise}
+    if args.lettering:
+        if args.style != "blueprint":
+            raise UserError("--lettering prints text on a blueprint; drop it or use "
+                            "--style blueprint")
+        opts["lettering"] = True
     for name, key in (("rooms", "n_rooms"), ("rooms_per_side", "rooms_per_side"),
                       ("corridor_width", "corridor_width_m"), ("door_width", "door_width_m")):
         if getattr(args, name) is not None:
