@@ -325,8 +325,10 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         kind = "corridor" if k in corridor_labels else "room"
         note = ann_room.get(k)
         names_k = sorted(_distinct(named[k]), key=lambda x: rank.get(x.source, len(rank)))
+        # the letter is the space's place among all spaces of its kind, named or not: a
+        # room the OCR reads on one build and misses on the next renames no other room
+        n_unnamed[kind] += 1
         if not names_k:
-            n_unnamed[kind] += 1
             names_k = [NameSource(unnamed_name(kind, n_unnamed[kind]), "generated")]
         nm = names_k[0].name
         lp = note.label_px if note is not None else pole_of[k]
@@ -390,8 +392,8 @@ def _distinct(names: list[NameSource]) -> list[NameSource]:
 
 
 def unnamed_name(kind: str, i: int) -> str:
-    """Fallback name of the ``i``-th (from 1, in perception order) room or corridor that
-    nobody named: ``unnamed room A``, ``unnamed room B``, ... ``unnamed room Z``,
+    """Fallback name of the ``i``-th (from 1, in perception order, counting named ones too)
+    room or corridor, when nobody named it: ``unnamed room A``, ``unnamed room B``, ... ``unnamed room Z``,
     ``unnamed room AA``, ...; ``corridor A``, ... Letters, not numbers: a person asking for
     "room 12" of a plan whose printed labels say "#L2-12" must never be given some other
     room numbered 12 by the order perception happened to find it in."""

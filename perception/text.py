@@ -449,8 +449,9 @@ def names_of_spaces(boxes: list[TextBox], labels: np.ndarray, rules: NameRules, 
                                                           dict[int, list[ReadName]]]:
     """``(space names, doorway names)``: ``{label: [ReadName, ...]}`` for the spaces of
     ``labels`` (int, 0 = no space) that hold a name the rules accept, numbers first then in
-    reading order; ``{doorway index: [...]}`` for a name printed in no space but across a
-    doorway (``doorways``: objects with ``centre_px`` in label pixels).
+    reading order; ``{doorway index: [...]}`` for a name printed across a doorway: over
+    both spaces it joins, centred on it (``doorways``: objects with ``centre_px`` and
+    ``spaces`` in label pixels and labels).
 
     A phrase belongs to the space under most of its box's pixels; a phrase over no space
     (the margin, a title block, a wall) names nothing. ``to_labels`` maps a point of the
@@ -473,17 +474,22 @@ def names_of_spaces(boxes: list[TextBox], labels: np.ndarray, rules: NameRules, 
         under = labels[ri0:ri1, ci0:ci1].ravel()
         counts = np.bincount(under[under > 0]) if np.any(under > 0) else np.zeros(1, int)
         area = under.size
+        if doorways:
+            # printed across a doorway (over both spaces it joins, its middle within half
+            # the box's height of the doorway's centre): the door's name
+            cx, cy = to(b.centre_px)
+            near = min(((math.hypot(d.centre_px[0] - cx, d.centre_px[1] - cy), i)
+                        for i, d in enumerate(doorways)), default=None)
+            if near is not None:
+                d = doorways[near[1]]
+                both = all(int(k) < counts.size and counts[int(k)] >= 0.1 * area
+                           for k in d.spaces)
+                if both and near[0] <= 0.5 * max(r1 - r0, c1 - c0, 1):
+                    per_door.setdefault(near[1], []).append((b, kt[0], kt[1]))
+                    continue
         lab = int(np.argmax(counts)) if counts.size > 1 else 0
         if lab and counts[lab] >= 0.3 * area:
             per_space.setdefault(lab, []).append((b, kt[0], kt[1]))
-            continue
-        if doorways:  # across a doorway: the nearest doorway centre inside the box, grown
-            cx, cy = to(b.centre_px)
-            reach = max(c1 - c0, r1 - r0)
-            near = sorted((math.hypot(d.centre_px[0] - cx, d.centre_px[1] - cy), i)
-                          for i, d in enumerate(doorways))
-            if near and near[0][0] <= reach:
-                per_door.setdefault(near[0][1], []).append((b, kt[0], kt[1]))
 
     def finish(groups: dict[int, list]) -> dict[int, list[ReadName]]:
         out = {}

@@ -179,3 +179,38 @@ def test_hotel_rooms_answer_to_their_printed_numbers(tmp_path, capsys, level):
     assert main(["ask", "how do I reach room 12", "--db", db]) == 0
     out = capsys.readouterr().out
     assert f"to #{level}-12 (plan {level})" in out and "Target door" in out
+
+
+def test_a_room_nobody_named_keeps_its_generated_name_when_others_get_names():
+    p = generate("office", style="occupancy", seed=0)
+    ann = {k: v for k, v in p.annotations.items() if k not in ("rooms", "doors")}
+    before = perceive_array(p.image, p.truth["m_per_px"], ann)
+    rooms = p.truth["rooms"]
+    ann2 = dict(ann, rooms=[{"name": f"Named {i}", "label_px": r["label_px"]}
+                            for i, r in enumerate(rooms) if i % 2 == 0])
+    after = perceive_array(p.image, p.truth["m_per_px"], ann2)
+    was = {s.label: s.name for s in before.rooms()}
+    kept = [s for s in after.rooms() if s.names[0].source == "generated"]
+    assert kept and len(kept) < len(was)
+    for s in kept:
+        assert s.name == was[s.label] and s.name.startswith("unnamed room ")
+    for s in after.rooms():
+        if s.names[0].source == "annotation":
+            assert s.name.startswith("Named ")
+
+
+@needs_ocr
+def test_a_name_printed_in_a_doorway_names_the_door():
+    p = generate("office", style="blueprint", seed=2, labels=False, door_width_m=1.6,
+                 door_arcs=False)
+    img = p.image.copy()
+    d = p.truth["doors"][3]
+    (w, h), _ = cv2.getTextSize("EXIT", cv2.FONT_HERSHEY_SIMPLEX, 0.4, 1)
+    c, r = d["centre_px"]
+    cv2.putText(img, "EXIT", (int(c - w / 2), int(r + h / 2)), cv2.FONT_HERSHEY_SIMPLEX,
+                0.4, 30, 1, cv2.LINE_AA)
+    ann = {k: v for k, v in p.annotations.items() if k not in ("rooms", "doors")}
+    m = perceive_array(img, p.truth["m_per_px"], ann, names=load_rules().names)
+    door = min(m.doors.values(), key=lambda x: (x.centre_px[0] - c) ** 2 + (x.centre_px[1] - r) ** 2)
+    assert door.name == "EXIT" and door.names[0].source == "ocr"
+    assert not any(n.name == "EXIT" for s in m.spaces.values() for n in s.names)
