@@ -244,9 +244,11 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place",
         return resolve_name(store, info, x, role, near)
     hits = store.find_places(info, text)
     if not hits:
-        rooms = [p.name for p in store.places(info) if p.kind == "room" and p.match == "exact"]
-        some = sorted(dict.fromkeys(rooms))[:8]
-        listing = f"; rooms include {_quote_list(some)}" if some else ""
+        rooms = [p for p in store.places(info) if p.kind == "room" and p.match == "exact"
+                 and p.matched == p.name]
+        some = sorted(_groups(rooms), key=lambda p: p.name)[:8]
+        listing = (f"; rooms include {_quote_list([_handle_of(store, info, p) for p in some])}"
+                   if some else "")
         raise UserError(f"no place called {text!r} on plan {info.name}{listing} "
                         f"(`cogmap ask \"where is ...\"` finds a room by name)")
     best = hits[0].match

@@ -1056,18 +1056,19 @@ def _name_rows(model: pm.PlanModel) -> list[dict]:
 
 
 def _name_source_rows(model: pm.PlanModel) -> list[dict]:
-    """Rows of ``name_sources``: each space's and door's names with their sources; an
-    entrance's name is from the annotations or YAML that placed it."""
+    """Rows of ``name_sources``: each space's, door's and entrance's names with their
+    sources (a space that does not say: ``unknown``)."""
     out: list[dict] = []
     for k, s in sorted(model.spaces.items()):
         names = s.names or (pm.NameSource(s.name, "unknown"),)
         for i, ns in enumerate(names):
             out.append(dict(kind=s.kind, key=k, seq=i, name=ns.name, source=ns.source,
                             confidence=ns.confidence))
-    for k, d in sorted(model.doors.items()):
-        for i, ns in enumerate(d.names):
-            out.append(dict(kind="door", key=k, seq=i, name=ns.name, source=ns.source,
-                            confidence=ns.confidence))
+    for kind, items in (("door", model.doors), ("entrance", model.entrances)):
+        for k, x in sorted(items.items()):
+            for i, ns in enumerate(getattr(x, "names", ())):
+                out.append(dict(kind=kind, key=k, seq=i, name=ns.name, source=ns.source,
+                                confidence=ns.confidence))
     return out
 
 

@@ -199,12 +199,14 @@ class Junction:
 
 @dataclass(frozen=True)
 class Entrance:
-    """A start place: a building entrance, a lift, a named spot."""
+    """A start place: a building entrance, a lift, a named spot. ``names``: its name with
+    the name's source (:class:`NameSource`), when known."""
 
     id: str
     name: str
     px: Point
     node: str | None = None
+    names: tuple["NameSource", ...] = ()
 
 
 @dataclass

@@ -279,7 +279,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
 
     ``read_names``: ``(space names, doorway names)`` read off the plan
     (:func:`perception.text.names_of_spaces`); ``name_sources``: where the annotations'
-    ``rooms`` and ``entrances`` came from (``annotation`` or ``yaml``). A space is called
+    ``rooms``, ``entrances`` and ``doors`` came from (``annotation`` or ``yaml``). A space is called
     by its name of the first source in :data:`perception.model.NAME_PRECEDENCE`."""
     from perception.topology import DoorIn, RoomIn, build_topology
 
@@ -303,7 +303,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     # names: annotated ones, a named place inside the room or at its door, the names
     # printed in it; else a fallback that cannot be mistaken for a printed number
     # (unnamed_name). Each with its source; the first by NAME_PRECEDENCE names the space.
-    src = {"rooms": "annotation", "entrances": "annotation", **(name_sources or {})}
+    src = {"rooms": "annotation", "entrances": "annotation", "doors": "annotation",
+           **(name_sources or {})}
     named: dict[int, list[NameSource]] = {k: [] for k in labs}
     for k in labs:
         nm = (seg.names.get(k) if getattr(seg, "names", None) else None) \
@@ -351,7 +352,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         width = (note.width_m if note is not None and note.width_m else dw.width_px * s)
         door_name = note.name if note else None
         if door_name:
-            door_src[door_name] = NameSource(door_name, src["rooms"])
+            door_src[door_name] = NameSource(door_name, src["doors"])
         elif door_text.get(i_dw):
             r = door_text[i_dw][0]
             door_name = r.text
@@ -372,7 +373,9 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
                                  top.room_nodes.get(k), d["names"])
     doors = {k: replace(d, names=(door_src[d.name],)) if d.name in door_src else d
              for k, d in top.doors.items()}
-    entrances = {eid: Entrance(eid, nm, px, top.entrance_nodes.get(eid)) for eid, nm, px in ents}
+    entrances = {eid: Entrance(eid, nm, px, top.entrance_nodes.get(eid),
+                               (NameSource(nm, src["entrances"]),) if nm else ())
+                 for eid, nm, px in ents}
     return PlanModel(name=name, source=source, shape=tuple(labels.shape), scale=scale,
                      robot_radius_m=robot_radius_m, nodes=top.nodes, edges=top.edges,
                      doors=doors, spaces=sp, corridors=top.corridors, turnings=top.turnings,
@@ -715,7 +718,7 @@ def perceive(path: str | os.PathLike, annotations: Any = None, *,
         if p.name.endswith(".building.yaml") or _has_levels(p):
             img_path, ann = load_building(p, level=level)
             p_img = Path(img_path)
-            sources = {"rooms": "yaml", "entrances": "yaml"}
+            sources = {"rooms": "yaml", "entrances": "yaml", "doors": "yaml"}
         else:
             spec = load_map_yaml(p)
             p_img = Path(spec.image)
@@ -731,7 +734,8 @@ def perceive(path: str | os.PathLike, annotations: Any = None, *,
         else:
             extra = load_annotations(annotations, image=str(p_img), level=level)
         ann = _merge(ann, extra)
-        sources.update({k: "annotation" for k in ("rooms", "entrances") if getattr(extra, k)})
+        sources.update({k: "annotation" for k in ("rooms", "entrances", "doors")
+                        if getattr(extra, k)})
     if spec is not None and not Path(spec.image).exists() and p_img == Path(spec.image):
         raise PlanError(spec.source, f"its image {spec.image} does not exist", "fix 'image:'")
     if not p_img.exists():

@@ -140,3 +140,13 @@ def test_cli_says_which_entrance_it_starts_from(kb, capsys):
     for s in _suggestions(err):
         assert main(["ask", f"where is {s}", "--db", db]) == 0, s
         capsys.readouterr()
+
+
+def test_the_rooms_an_unknown_name_lists_can_each_be_asked(kb):
+    st, info, _, _ = kb
+    with pytest.raises(UserError) as e:
+        resolve_name(st, info, "zzz")
+    listed = re.findall(r'"([^"]+)"', str(e.value).split("rooms include", 1)[1].split(" (`")[0])
+    assert len(listed) >= 5
+    got = {(resolve_name(st, info, s).kind, resolve_name(st, info, s).key) for s in listed}
+    assert len(got) == len(listed)  # both rooms called Procedure, each by its own handle

@@ -175,6 +175,9 @@ def test_hotel_rooms_answer_to_their_printed_numbers(tmp_path, capsys, level):
             assert p.kind == "room", (asked, p)
             names = [x for x in sources[("room", p.key)] if x.name == printed]
             assert names and names[0].source == "ocr" and names[0].confidence >= 0.5
+    # the Open-RMF named vertices and doors keep their names, from the YAML
+    assert {x[0].source for k, x in sources.items() if k[0] == "entrance"} == {"yaml"}
+    assert "yaml" in {x[0].source for k, x in sources.items() if k[0] == "door"}
     capsys.readouterr()
     assert main(["ask", "how do I reach room 12", "--db", db]) == 0
     out = capsys.readouterr().out
