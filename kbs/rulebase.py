@@ -282,6 +282,7 @@ _NAMES = {
     "number_patterns": Key("list[str]", help="regular expressions of room numbers"),
     "name_patterns": Key("list[str]", help="regular expressions of room names"),
     "min_letters": Key("int", required=False, lo=1, hi=20),
+    "min_chars": Key("int", required=False, lo=1, hi=20),
     "short_names": Key("list[str]", required=False),
     "strip": Key("str", required=False),
     "never": Key("list[str]", required=False),

@@ -331,6 +331,7 @@ class NameRules:
     strip: str = " .,:;*_|!"
     min_confidence: float = 0.5
     min_letters: int = 3
+    min_chars: int = 2
 
     @classmethod
     def from_data(cls, data: dict | None) -> "NameRules":
@@ -348,7 +349,8 @@ class NameRules:
                    short_names=tuple(n.get("short_names", ())),
                    strip=n.get("strip", d.strip),
                    min_confidence=float(t.get("min_confidence", d.min_confidence)),
-                   min_letters=int(n.get("min_letters", d.min_letters)))
+                   min_letters=int(n.get("min_letters", d.min_letters)),
+                   min_chars=int(n.get("min_chars", d.min_chars)))
 
     @property
     def _compiled(self):
@@ -371,7 +373,7 @@ _COMPILED: dict = {}
 def classify(text: str, rules: NameRules) -> tuple[str, str] | None:
     """``("number", "#L2-12")`` or ``("name", "CONSULT. RM")`` for a text the rules take as
     a room number or name (stripped of the ``strip`` characters at its ends), None for
-    anything else: a ``never`` text ("N"), a phrase holding a ``never_words`` word
+    anything else: one of fewer than ``min_chars`` letters and digits, a ``never`` text ("N"), a phrase holding a ``never_words`` word
     ("SCALE"), a ``never_patterns`` phrase (a dimension), a name of fewer than
     ``min_letters`` letters not in ``short_names``, or a text no pattern fits."""
     numbers, names, never_rx, never, never_words, short = rules._compiled
@@ -379,6 +381,8 @@ def classify(text: str, rules: NameRules) -> tuple[str, str] | None:
     if not t:
         return None
     words = re.findall(r"[^\W_]+", t.casefold())
+    if sum(len(w) for w in words) < rules.min_chars:
+        return None
     if t.casefold() in never or any(w in never_words for w in words):
         return None
     if t.casefold() in short:

@@ -19,7 +19,7 @@ from kbs.names import normalize
 from kbs.rulebase import check_rules, default_rules_dir, load_rules
 from perception.pipeline import perceive_array
 from perception.synth import generate
-from perception.text import NameRules, classify, engine
+from perception.text import NameRules, classify, engine, read_text
 
 needs_ocr = pytest.mark.skipif(engine() is None, reason="tesseract-ocr is not installed")
 
@@ -39,7 +39,7 @@ def rules() -> NameRules:
     ("SCALE", None), ("SCALE 1:100", None), ("N", None), ("Not to Scale", None),
     ("Level 2", None), ("FLOOR PLAN", None), ("3.60", None), ("3,600", None),
     ("12'-6\"", None), ("4 m", None), ("2400 x 1200", None), ("1:100", None), ("aa", None),
-    ("|", None), ("25%", None),
+    ("|", None), ("25%", None), ("4", None), ("#7", None),
 ])
 def test_name_rules_take_names_and_numbers_and_nothing_else(text, want):
     assert classify(text, rules()) == want
@@ -217,3 +217,18 @@ def test_a_name_printed_in_a_doorway_names_the_door():
     door = min(m.doors.values(), key=lambda x: (x.centre_px[0] - c) ** 2 + (x.centre_px[1] - r) ** 2)
     assert door.name == "EXIT" and door.names[0].source == "ocr"
     assert not any(n.name == "EXIT" for s in m.spaces.values() for n in s.names)
+
+
+IPA = HOTEL.parents[1] / "ipa"
+
+
+@needs_ocr
+@pytest.mark.skipif(not IPA.exists(), reason="shared/data/ipa is not here")
+def test_furniture_is_never_read_as_a_name():
+    # scanned maps with chairs, tables and beds drawn in: shapes OCR reads as "4" or "6"
+    # (the three of the ipa maps where furniture reads as digits: 13 lone digits)
+    for f in (IPA / f"{m}_furnitures.png" for m in ("Freiburg101_scan", "NLB", "lab_a_scan")):
+        gray = cv2.imread(str(f), cv2.IMREAD_GRAYSCALE)
+        names = [b.text for b in read_text(gray)
+                 if b.confidence >= rules().min_confidence and classify(b.text, rules())]
+        assert names == [], (f.name, names)
