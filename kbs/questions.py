@@ -395,9 +395,11 @@ def default_origin(store: Store, info: PlanInfo, target: Place) -> Place:
     several comes back with ``match="nearest"`` (or ``"first"`` when no distance is
     stored), so the answer can say which entrance it starts from and why."""
     ents = [e for e in store.entrances(info) if e.node]
-    # a start place named like the target is its doorstep, not where a route starts
-    own = normalize(target.name)
-    ents = [e for e in ents if normalize(e.name) != own] or ents
+    # a start place named like the target (by any of its names) is its doorstep, not
+    # where a route starts
+    own = {normalize(p.matched) for p in store.places(info)
+           if (p.kind, p.key) == (target.kind, target.key)} | {normalize(target.name)}
+    ents = [e for e in ents if normalize(e.name) not in own] or ents
     if not ents:
         raise UserError(f"plan {info.name} has no entrance to start from; say where from, "
                         f"e.g. \"how do I reach {target.name} from ROOM\"")

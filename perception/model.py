@@ -141,7 +141,9 @@ class NameSource:
     confidence: float | None = None
 
 
-#: Which source's name a place is called by when several name it (first wins).
+#: Which source's name a place is called by when several give it its own name (first wins).
+#: A named place that only stands in a room or at its door (an Open-RMF vertex) comes after
+#: the room's own and printed names (docs/plan-formats.md, "Names").
 NAME_PRECEDENCE = ("annotation", "yaml", "ocr", "generated")
 
 
@@ -152,8 +154,8 @@ class Space:
     ``label`` is its value in :attr:`PlanModel.labels`; ``label_px`` a point inside it
     (a printed label's position or the pole of inaccessibility); ``area_m2`` its free area;
     ``polygon_px`` its outer boundary. ``node`` is the room-centre node (rooms only).
-    ``names``: every name it was given with its source, by :data:`NAME_PRECEDENCE`
-    (``names[0].name == name`` when given; empty for models made before names had sources).
+    ``names``: every name it was given with its source, the one it is called by first
+    (``names[0].name == name``; empty for models made before names had sources).
     """
 
     id: str

@@ -280,7 +280,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     ``read_names``: ``(space names, doorway names)`` read off the plan
     (:func:`perception.text.names_of_spaces`); ``name_sources``: where the annotations'
     ``rooms``, ``entrances`` and ``doors`` came from (``annotation`` or ``yaml``). A space is called
-    by its name of the first source in :data:`perception.model.NAME_PRECEDENCE`."""
+    by its own name (annotation before YAML, :data:`perception.model.NAME_PRECEDENCE`),
+    else the name printed in it, else a named place in it or at its door."""
     from perception.topology import DoorIn, RoomIn, build_topology
 
     s = scale.m_per_px
@@ -300,9 +301,9 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         ri, ci = int(round(r.label_px[1])), int(round(r.label_px[0]))
         if 0 <= ri < labels.shape[0] and 0 <= ci < labels.shape[1] and labels[ri, ci]:
             ann_room.setdefault(int(labels[ri, ci]), r)
-    # names: annotated ones, a named place inside the room or at its door, the names
-    # printed in it; else a fallback that cannot be mistaken for a printed number
-    # (unnamed_name). Each with its source; the first by NAME_PRECEDENCE names the space.
+    # names: the room's own (annotation > YAML), then the names printed in it, then a named
+    # place inside it or at its door (docs/plan-formats.md, "Names"); else a fallback that
+    # cannot be mistaken for a printed number (unnamed_name). Each with its source.
     src = {"rooms": "annotation", "entrances": "annotation", "doors": "annotation",
            **(name_sources or {})}
     named: dict[int, list[NameSource]] = {k: [] for k in labs}
@@ -313,19 +314,23 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
             named[k].append(NameSource(nm, src["rooms"]))
     place_of = place_rooms(labels, {k: ("corridor" if k in corridor_labels else "room") for k in labs},
                            [(e.name, e.px) for e in ann.entrances], seg.doorways, s)
-    for k, nm in place_of.items():
-        named[k].append(NameSource(nm, src["entrances"]))
+    rank = {x: i for i, x in enumerate(NAME_PRECEDENCE)}
+    for k in labs:
+        named[k].sort(key=lambda x: rank.get(x.source, len(rank)))
     room_text, door_text = read_names if read_names is not None else ({}, {})
     for k, reads in room_text.items():
         if k in named and k not in corridor_labels:  # a corridor is not called by its text
             named[k] += [NameSource(r.text, "ocr", round(float(r.confidence), 3)) for r in reads]
-    rank = {x: i for i, x in enumerate(NAME_PRECEDENCE)}
+    # a named place (an Open-RMF vertex "L2_room15" in front of the door) stands for the
+    # room it is in or at; what the room itself says, given or printed, names it first
+    for k, nm in place_of.items():
+        named[k].append(NameSource(nm, src["entrances"]))
     rooms_in, spaces_out = [], {}
     n_unnamed = {"room": 0, "corridor": 0}
     for k in labs:
         kind = "corridor" if k in corridor_labels else "room"
         note = ann_room.get(k)
-        names_k = sorted(_distinct(named[k]), key=lambda x: rank.get(x.source, len(rank)))
+        names_k = _distinct(named[k])
         # the letter is the space's place among all spaces of its kind, named or not: a
         # room the OCR reads on one build and misses on the next renames no other room
         n_unnamed[kind] += 1
