@@ -24,7 +24,8 @@ ocr:
 	    (apt-get install -y --no-install-recommends tesseract-ocr tesseract-ocr-eng >/dev/null 2>&1 || \
 	     { apt-get update >/dev/null 2>&1 && \
 	       apt-get install -y --no-install-recommends tesseract-ocr tesseract-ocr-eng >/dev/null 2>&1; }) && \
-	    echo "installed tesseract-ocr"; \
+	    echo "installed tesseract-ocr" || \
+	    echo "note: could not install tesseract-ocr: printed room names are not read"; \
 	  else echo "note: tesseract-ocr is not installed (sudo apt-get install tesseract-ocr): printed room names are not read"; fi; }
 
 bench: $(VENV)/.synced  ## benchmarks, on demand; figures go to docs/benchmarks.md

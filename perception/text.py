@@ -1,9 +1,9 @@
 """Text printed on a plan: read it (OCR), take it out of the drawing, turn it into names.
 
-* :func:`read_text` reads the words of a grey image with Tesseract (Debian's
-  ``tesseract-ocr``, run as a program: its English model ships inside the package, nothing is
-  fetched at run time) at 0 degrees and at 90 degrees (text reading bottom to top), and
-  groups them into phrases (:class:`TextBox`).
+* :func:`read_text` finds the lines of glyphs on a grey image and reads them with Tesseract
+  (Debian's ``tesseract-ocr``, run as a program: its English model ships inside the package,
+  nothing is fetched at run time), left to right or turned a quarter either way, as phrases
+  (:class:`TextBox`).
 * :func:`erase_text` paints the glyphs of those phrases in the paper's colour, so a label
   never becomes wall: it cannot cut a room nor close a doorway.
 * :func:`names_of_spaces` keeps the phrases the name rules accept (:class:`NameRules`, plain
@@ -44,7 +44,8 @@ class OcrUnavailable(RuntimeError):
 class TextBox:
     """One phrase read off the plan. ``confidence`` in 0..1 (the lowest of its words);
     ``box_px`` ``(col0, row0, col1, row1)``; ``angle_deg`` 0 (left to right), 90 (bottom
-    to top) or 270 (top to bottom); ``height_px`` the glyphs' height (across the reading direction)."""
+    to top) or 270 (top to bottom); ``height_px`` the glyphs' height (across the reading
+    direction)."""
 
     text: str
     confidence: float
@@ -373,9 +374,10 @@ _COMPILED: dict = {}
 def classify(text: str, rules: NameRules) -> tuple[str, str] | None:
     """``("number", "#L2-12")`` or ``("name", "CONSULT. RM")`` for a text the rules take as
     a room number or name (stripped of the ``strip`` characters at its ends), None for
-    anything else: one of fewer than ``min_chars`` letters and digits, a ``never`` text ("N"), a phrase holding a ``never_words`` word
-    ("SCALE"), a ``never_patterns`` phrase (a dimension), a name of fewer than
-    ``min_letters`` letters not in ``short_names``, or a text no pattern fits."""
+    anything else: one of fewer than ``min_chars`` letters and digits, a ``never`` text
+    ("N"), a phrase holding a ``never_words`` word ("SCALE"), a ``never_patterns`` phrase
+    (a dimension), a name of fewer than ``min_letters`` letters not in ``short_names``, or
+    a text no pattern fits."""
     numbers, names, never_rx, never, never_words, short = rules._compiled
     t = " ".join(text.split()).strip(rules.strip)
     if not t:

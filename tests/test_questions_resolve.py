@@ -94,7 +94,8 @@ def test_entrance_means_the_nearest_entrance_to_the_target(kb):
     origin, target = resolve_question(st, info, parse_question("route to #L2-14 from the entrance"))
     assert target.key == "R8" and origin.name == "East door" and origin.match == "nearest"
     assert "nearest of 3 entrances" in origin_note(st, info, origin, target)
-    origin, target = resolve_question(st, info, parse_question("how do I reach L2-12 from entrance"))
+    origin, target = resolve_question(st, info,
+                                      parse_question("how do I reach L2-12 from entrance"))
     assert origin.name == "West door"
     # no origin at all: the same choice, and it is said
     o = default_origin(st, info, resolve_name(st, info, "#L2-14"))

@@ -150,7 +150,8 @@ def test_a_label_across_a_doorway_does_not_close_it():
     assert len(m.doors) >= len(p.truth["doors"])
 
 
-HOTEL = Path(__file__).resolve().parents[2] / "shared" / "data" / "rmf_hotel" / "hotel.building.yaml"
+HOTEL = (Path(__file__).resolve().parents[2] / "shared" / "data" / "rmf_hotel"
+         / "hotel.building.yaml")
 
 
 @needs_ocr
@@ -214,7 +215,8 @@ def test_a_name_printed_in_a_doorway_names_the_door():
                 0.4, 30, 1, cv2.LINE_AA)
     ann = {k: v for k, v in p.annotations.items() if k not in ("rooms", "doors")}
     m = perceive_array(img, p.truth["m_per_px"], ann, names=load_rules().names)
-    door = min(m.doors.values(), key=lambda x: (x.centre_px[0] - c) ** 2 + (x.centre_px[1] - r) ** 2)
+    door = min(m.doors.values(),
+               key=lambda x: (x.centre_px[0] - c) ** 2 + (x.centre_px[1] - r) ** 2)
     assert door.name == "EXIT" and door.names[0].source == "ocr"
     assert not any(n.name == "EXIT" for s in m.spaces.values() for n in s.names)
 

@@ -155,7 +155,8 @@ def _other_text(img, b: Building, pl: Placement, rng, ink: int, paper: int) -> l
     out = []
     h = float(np.clip(0.5 / pl.m_per_px, MIN_PX, 40))
     spots = [("N", (cols - 3 * h, 2 * h)), ("SCALE 1:100", (cols / 2, rows - 1.6 * h)),
-             ("FLOOR PLAN", (cols / 4, rows - 1.6 * h)), ("LEVEL 1", (3 * cols / 4, rows - 1.6 * h))]
+             ("FLOOR PLAN", (cols / 4, rows - 1.6 * h)),
+             ("LEVEL 1", (3 * cols / 4, rows - 1.6 * h))]
     if b.corridors:
         c = b.corridors[0]
         a, e = c.segment(0)
