@@ -84,7 +84,7 @@ def lettered(i: int):
 
 @needs_ocr
 def test_generated_room_names_end_up_on_their_rooms_and_nothing_else_is_a_name():
-    right = total = 0
+    right = total = on_fill = right_on_fill = 0
     missed = []
     for i in range(len(PLANS)):
         p, m = lettered(i)
@@ -102,14 +102,19 @@ def test_generated_room_names_end_up_on_their_rooms_and_nothing_else_is_a_name()
             total += 1
             c, r = (int(round(v)) for v in rooms[t["room"]]["label_px"])
             s = by_label.get(int(m.labels[r, c]))
-            if s is not None and any(n.source == "ocr" and normalize(n.name) ==
-                                     normalize(t["text"]) for n in s.names):
+            ok = s is not None and any(n.source == "ocr" and normalize(n.name) ==
+                                       normalize(t["text"]) for n in s.names)
+            on_fill += t["fill"] is not None
+            right_on_fill += ok and t["fill"] is not None
+            if ok:
                 right += 1
             else:
                 missed.append((PLANS[i][:2], t["text"], t["angle_deg"], t["font"],
                                s.names if s else None))
     assert total >= 60
     assert right >= 0.95 * total, (right, total, missed)
+    # names printed on a grey tag are read as well (at most one missed)
+    assert on_fill >= 5 and right_on_fill >= on_fill - 1, (right_on_fill, on_fill)
 
 
 @needs_ocr

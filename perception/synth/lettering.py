@@ -8,7 +8,8 @@ name: a north arrow's "N", a scale, a title block, a dimension printed in a corr
 :func:`draw_lettering` instead of the plain labels and records every text in
 ``truth["texts"]``: ``text``, ``kind`` (``number``, ``name`` or ``other``), ``room`` (the
 room id it belongs to, None for other text), ``box_px`` ``[col0, row0, col1, row1]``,
-``angle_deg``, ``font``, ``height_px``. Pixels ``(col, row)``, origin top-left.
+``angle_deg``, ``font``, ``height_px``, ``fill`` (the grey of the tag a quarter of the
+room names are printed on, else None). Pixels ``(col, row)``, origin top-left.
 """
 
 from __future__ import annotations
@@ -128,6 +129,8 @@ def draw_lettering(img: np.ndarray, b: Building, pl: Placement, rng, ink: int,
         font_name = fonts[int(rng.integers(0, len(fonts)))]
         font = FONTS[font_name]
         angle = int(rng.choice([0, 0, 0, 0, 90, 270]))
+        # a quarter of the labels on a grey tag (a fill 200-235 around the text)
+        fill = int(rng.integers(200, 236)) if rng.random() < 0.25 else None
         h = float(rng.uniform(MIN_PX, MAX_PX))
         while True:  # shrink until it fits in its room with a little paper around
             patch = _rotate(_patch(r.name, font, h, ink, paper), angle)
@@ -138,12 +141,20 @@ def draw_lettering(img: np.ndarray, b: Building, pl: Placement, rng, ink: int,
             h = max(MIN_PX, h * 0.85)
         if not (_inside(poly, box, 2) and _blank(img, box, paper)):
             continue  # no room for it clear of the walls and door swings: printed nowhere
+        if fill is not None:
+            pad = int(round(0.3 * h)) + 2
+            c0, r0 = int(box[0]) - pad, int(box[1]) - pad
+            c1, r1 = int(np.ceil(box[2])) + pad, int(np.ceil(box[3])) + pad
+            if _inside(poly, (c0, r0, c1, r1), 1) and _blank(img, (c0, r0, c1, r1), paper):
+                img[r0:r1, c0:c1] = fill
+            else:
+                fill = None
         at = _paste(img, patch, centre)
         if at is None:
             continue
         kind = "name" if any(ch.isalpha() for ch in r.name.replace("L1", "")) else "number"
         out.append(dict(text=r.name, kind=kind, room=r.id, box_px=_ink_box(patch, at, paper),
-                        angle_deg=angle, font=font_name, height_px=round(h, 1)))
+                        angle_deg=angle, font=font_name, height_px=round(h, 1), fill=fill))
     out += _other_text(img, b, pl, rng, ink, paper)
     return out
 
@@ -173,5 +184,5 @@ def _other_text(img, b: Building, pl: Placement, rng, ink: int, paper: int) -> l
         if at is not None:
             out.append(dict(text=text, kind="other", room=None,
                             box_px=_ink_box(patch, at, paper), angle_deg=0, font="simplex",
-                            height_px=round(hh, 1)))
+                            height_px=round(hh, 1), fill=None))
     return out
