@@ -394,12 +394,7 @@ def default_origin(store: Store, info: PlanInfo, target: Place) -> Place:
     a start place named like the target (the named vertex at its door). A choice among
     several comes back with ``match="nearest"`` (or ``"first"`` when no distance is
     stored), so the answer can say which entrance it starts from and why."""
-    ents = [e for e in store.entrances(info) if e.node]
-    # a start place named like the target (by any of its names) is its doorstep, not
-    # where a route starts
-    own = {normalize(p.matched) for p in store.places(info)
-           if (p.kind, p.key) == (target.kind, target.key)} | {normalize(target.name)}
-    ents = [e for e in ents if normalize(e.name) not in own] or ents
+    ents = _start_places(store, info, target)
     if not ents:
         raise UserError(f"plan {info.name} has no entrance to start from; say where from, "
                         f"e.g. \"how do I reach {target.name} from ROOM\"")
@@ -408,12 +403,21 @@ def default_origin(store: Store, info: PlanInfo, target: Place) -> Place:
     return nearest_entrance(store, info, ents, target) or replace(ents[0], match="first")
 
 
+def _start_places(store: Store, info: PlanInfo, target: Place) -> list[Place]:
+    """The entrances a route to ``target`` may start at: all with a graph node but one
+    named like the target (by any of its names), which is its doorstep."""
+    ents = [e for e in store.entrances(info) if e.node]
+    own = {normalize(p.matched) for p in store.places(info)
+           if (p.kind, p.key) == (target.kind, target.key)} | {normalize(target.name)}
+    return [e for e in ents if normalize(e.name) not in own] or ents
+
+
 def origin_note(store: Store, info: PlanInfo, origin: Place, target: Place) -> str | None:
     """Why a route starts where it does when cogmap chose among several entrances:
     ``"the nearest of 3 entrances to #L2-12"``; None when the asker named the start."""
     if origin.match not in ("nearest", "first"):
         return None
-    n = sum(1 for e in store.entrances(info) if e.node)
+    n = len(_start_places(store, info, target))
     if origin.match == "first":
         return f"the first of {n} entrances; no walking distance to {target.name} is stored"
     return f"the nearest of {n} entrances to {target.name}"

@@ -8,6 +8,7 @@ OCR tests need Debian's tesseract-ocr (`make ocr`) and are skipped without it.
 
 from __future__ import annotations
 
+import json
 from functools import lru_cache
 from pathlib import Path
 
@@ -188,6 +189,13 @@ def test_hotel_rooms_answer_to_their_printed_numbers(tmp_path, capsys, level):
     assert main(["ask", "how do I reach room 12", "--db", db]) == 0
     out = capsys.readouterr().out
     assert f"to #{level}-12 (plan {level})" in out and "Target door" in out
+    # where the suite's names come from: printed twice (number and "Suite"), and its vertex
+    assert main(["ask", "where is suite", "--db", db, "--json"]) == 0
+    names = json.loads(capsys.readouterr().out)["names"]
+    assert names[0] == {"name": f"#{level}-10", "source": "ocr",
+                        "confidence": names[0]["confidence"]}
+    assert {(n["name"], n["source"]) for n in names[1:]} == {
+        ("Suite", "ocr"), (f"{level}_master_suite", "yaml")}
 
 
 def test_a_room_nobody_named_keeps_its_generated_name_when_others_get_names():

@@ -44,6 +44,8 @@ def where(store, info, place, as_json: bool) -> int:
             d = store.distance(info, e.node, place.node) if e.node else None
             if d is not None:
                 dist[e.name] = d
+    sources = store.name_sources(info).get((place.kind, place.key), [])
+    others = [n for n in sources if n.name != place.name]
     pos_px = space.label_px if space else place.px
     pos_m = info.scale.to_m(pos_px) if pos_px else place.m
     if as_json:
@@ -53,6 +55,8 @@ def where(store, info, place, as_json: bool) -> int:
             "m": [round(v, 3) for v in pos_m] if pos_m else None,
             "area_m2": space.area_m2 if space else None,
             "aliases": list(space.aliases) if space else [],
+            "names": [{"name": n.name, "source": n.source, "confidence": n.confidence}
+                      for n in sources],
             "doors": [{"id": d.id, "name": d.name, "spaces": list(d.spaces),
                        "px": list(d.centre_px), "m": list(d.centre_m), "width_m": d.width_m}
                       for d in doors],
@@ -65,8 +69,11 @@ def where(store, info, place, as_json: bool) -> int:
                      f"{pos_px[1]:.0f})")
     if space and space.area_m2:
         lines.append(f"  area {space.area_m2:.1f} m2")
-    if space and space.aliases:
-        lines.append(f"  also called {', '.join(space.aliases)}")
+    also = list(space.aliases) if space else []
+    also += [f"{n.name} ({'printed' if n.source == 'ocr' else n.source})" for n in others
+             if n.name not in also]
+    if also:
+        lines.append(f"  also called {', '.join(also)}")
     for d in doors:
         other = d.spaces[0] if d.spaces[1] == place.key else d.spaces[1]
         other_space = store.space(info, other)
