@@ -313,15 +313,16 @@ class Store:
             yield conn
 
     def _migrate(self) -> None:
-        have = None
+        have, count = None, 0
         if self.path is not None:
             try:
                 with self._read() as q:
-                    have = q.scalar("SELECT max(version) FROM schema_version")
+                    r = q.first("SELECT max(version) AS v, count(*) AS n FROM schema_version")
+                    have, count = (r.v, r.n) if r is not None else (None, 0)
             except UserError as e:
                 if "no such table" not in str(e):
                     raise
-        if have == migrations.HEAD:
+        if have == migrations.HEAD and count == len(migrations.MODULES):
             return
         if have is not None and have > migrations.HEAD:
             raise migrations.too_new(have)

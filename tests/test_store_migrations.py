@@ -108,3 +108,28 @@ def test_a_newer_knowledge_base_is_refused_untouched(tmp_path):
         Store(db)
     con = sqlite3.connect(db)
     assert con.execute("SELECT max(version) FROM schema_version").fetchone()[0] == 99
+
+
+def test_a_migration_merged_in_below_the_applied_ones_still_runs(tmp_path, monkeypatch):
+    # version 4 is written on another branch while this one has 5: a knowledge base made
+    # with 1, 2, 3, 5 gets 4 when the code that has it opens it
+    import types
+
+    db = str(tmp_path / "kb.db")
+    Store(db).save_plan(corridor_plan(), [], None, "h1")
+    ran = []
+    v4 = types.SimpleNamespace(VERSION=4, TITLE="late",
+                               upgrade=lambda conn: ran.append(4) or conn.execute(
+                                   sa.text("CREATE TABLE late_one (x INTEGER)")))
+    real = migrations.migrations()
+    merged = tuple(sorted(real + (v4,), key=lambda m: m.VERSION))
+    if 4 in [m.VERSION for m in real]:
+        pytest.skip("version 4 is merged already")
+    monkeypatch.setattr(migrations, "migrations", lambda: merged)
+    monkeypatch.setattr(migrations, "MODULES", migrations.MODULES + ("v0004_late",))
+    st = Store(db)
+    assert ran == [4] and "late_one" in tables_of(db)
+    con = sqlite3.connect(db)
+    assert sorted(r[0] for r in con.execute("SELECT version FROM schema_version")) == \
+        sorted(m.VERSION for m in merged)
+    assert [p.name for p in st.plans()] == ["test"]

@@ -71,10 +71,12 @@ def too_new(have: int) -> UserError:
 
 
 def upgrade(conn, target: int = HEAD) -> list[int]:
-    """Apply every migration above the current version up to ``target``, in order, on
+    """Apply every migration not yet recorded, up to version ``target``, in order, on
     SQLAlchemy ``conn`` (the caller owns the transaction, so a failure leaves the old
     version). Returns the versions applied."""
     import datetime as _dt
+
+    import sqlalchemy as sa
 
     have = current_version(conn)
     if have > HEAD:
@@ -82,9 +84,12 @@ def upgrade(conn, target: int = HEAD) -> list[int]:
     vt = _version_table()
     if have == 0:
         vt.create(conn, checkfirst=True)
+    # by the versions recorded, not the highest: a migration merged in below one already
+    # applied (version 4 arriving after 5) still runs
+    done = set(conn.execute(sa.select(vt.c.version)).scalars()) if have else set()
     applied = []
     for m in migrations():
-        if have < m.VERSION <= target:
+        if m.VERSION not in done and m.VERSION <= target:
             m.upgrade(conn)
             conn.execute(vt.insert().values(
                 version=m.VERSION, title=m.TITLE,
