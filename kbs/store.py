@@ -316,15 +316,16 @@ class Store:
             yield conn
 
     def _migrate(self) -> None:
-        have = None
+        have, count = None, 0
         if self.path is not None:
             try:
                 with self._read() as q:
-                    have = q.scalar("SELECT max(version) FROM schema_version")
+                    r = q.first("SELECT max(version) AS v, count(*) AS n FROM schema_version")
+                    have, count = (r.v, r.n) if r is not None else (None, 0)
             except UserError as e:
                 if "no such table" not in str(e):
                     raise
-        if have == migrations.HEAD:
+        if have == migrations.HEAD and count == len(migrations.MODULES):
             return
         if have is not None and have > migrations.HEAD:
             raise migrations.too_new(have)
@@ -532,6 +533,7 @@ class Store:
             if a.plan != model.name:
                 raise ValueError(f"answer for plan {a.plan!r} saved with plan {model.name!r}")
         rows = _model_rows(model)
+        rows["name_sources"] = _name_source_rows(model)
         dist_rows = list(_distance_rows(distances, rules_hash, profile))
         image = None
         if labels_png is None and getattr(model, "labels", None) is not None:
@@ -837,6 +839,21 @@ class Store:
             seen_norms = list(dict.fromkeys(variants[c] for c in close))
             return _rank([p for x in seen_norms for p in self._places(q, pid, x, "close")])
 
+    def name_sources(self, plan: str | PlanInfo) -> dict[tuple[str, str], list[pm.NameSource]]:
+        """Every name of every room, corridor, door and entrance of a plan with where it
+        came from: ``{(kind, key): [NameSource(name, source, confidence), ...]}``, the name
+        the place is called by first. ``source``: ``annotation``, ``yaml``, ``ocr``
+        (``confidence`` 0..1) or ``generated``; a plan built before sources were kept
+        has none (empty dict)."""
+        with self._read() as q:
+            pid = self._pid(q, plan)
+            out: dict[tuple[str, str], list[pm.NameSource]] = {}
+            for r in q.all("SELECT kind, key, name, source, confidence FROM name_sources "
+                           "WHERE plan_id = :pid ORDER BY kind, key, seq", pid=pid):
+                out.setdefault((r.kind, r.key), []).append(
+                    pm.NameSource(r.name, r.source, r.confidence))
+            return out
+
     def entrances(self, plan: str | PlanInfo) -> list[Place]:
         """The plan's entrances (start places) as places, in id order."""
         with self._read() as q:
@@ -1108,6 +1125,8 @@ def _name_rows(model: pm.PlanModel) -> list[dict]:
         add(s.name, "name", s.kind, k, node)
         for a in s.aliases:
             add(a, "alias", s.kind, k, node, s.name)
+        for ns in s.names[1:]:  # names from other sources answer too ("#L2-10" of a suite)
+            add(ns.name, "alias", s.kind, k, node, s.name)
         add(k, "id", s.kind, k, node, s.name)
     for k, e in sorted(model.entrances.items()):
         add(e.name, "name", "entrance", k, e.node)
@@ -1121,6 +1140,23 @@ def _name_rows(model: pm.PlanModel) -> list[dict]:
         if n.name and n.kind not in named_kinds:
             add(n.name, "name", "node", k, k)
         add(k, "id", "node", k, k, n.name or f"node {k}")
+    return out
+
+
+def _name_source_rows(model: pm.PlanModel) -> list[dict]:
+    """Rows of ``name_sources``: each space's, door's and entrance's names with their
+    sources (a space that does not say: ``unknown``)."""
+    out: list[dict] = []
+    for k, s in sorted(model.spaces.items()):
+        names = s.names or (pm.NameSource(s.name, "unknown"),)
+        for i, ns in enumerate(names):
+            out.append(dict(kind=s.kind, key=k, seq=i, name=ns.name, source=ns.source,
+                            confidence=ns.confidence))
+    for kind, items in (("door", model.doors), ("entrance", model.entrances)):
+        for k, x in sorted(items.items()):
+            for i, ns in enumerate(getattr(x, "names", ())):
+                out.append(dict(kind=kind, key=k, seq=i, name=ns.name, source=ns.source,
+                                confidence=ns.confidence))
     return out
 
 

@@ -114,6 +114,7 @@ class Door:
     ``edge`` the corridor edge that node was inserted into and ``offset_m`` the node's
     distance from that edge's ``u`` end before the split. ``side`` is the door's side for
     someone walking that corridor edge from ``u`` to ``v``; walking it the other way flips it.
+    ``names``: its name with the name's source (:class:`NameSource`), when it has one.
     """
 
     id: str
@@ -127,6 +128,25 @@ class Door:
     side: Side | None = None
     name: str | None = None
     tags: frozenset[str] = field(default_factory=frozenset)
+    names: tuple["NameSource", ...] = ()
+
+
+@dataclass(frozen=True)
+class NameSource:
+    """One name a place was given and where it came from: ``source`` ``annotation`` (an
+    annotation file), ``yaml`` (a map or Open-RMF building YAML: its rooms, named vertices,
+    doors), ``ocr`` (printed on the plan; ``confidence`` 0..1) or ``generated`` (nobody
+    named it: ``unnamed room A``)."""
+
+    name: str
+    source: str
+    confidence: float | None = None
+
+
+#: Which source's name a place is called by when several give it its own name (first wins).
+#: A named place that only stands in a room or at its door (an Open-RMF vertex) comes after
+#: the room's own and printed names (docs/plan-formats.md, "Names").
+NAME_PRECEDENCE = ("annotation", "yaml", "ocr", "generated")
 
 
 @dataclass(frozen=True)
@@ -136,6 +156,8 @@ class Space:
     ``label`` is its value in :attr:`PlanModel.labels`; ``label_px`` a point inside it
     (a printed label's position or the pole of inaccessibility); ``area_m2`` its free area;
     ``polygon_px`` its outer boundary. ``node`` is the room-centre node (rooms only).
+    ``names``: every name it was given with its source, the one it is called by first
+    (``names[0].name == name``; empty for models made before names had sources).
     """
 
     id: str
@@ -147,6 +169,7 @@ class Space:
     polygon_px: tuple[Point, ...] = ()
     aliases: tuple[str, ...] = ()
     node: str | None = None
+    names: tuple[NameSource, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -182,7 +205,8 @@ class Junction:
 class Entrance:
     """A start place: a building entrance, a lift, a named spot. ``tags`` are free words
     (``charger``, ``lift``, ``stairs``...); ``link`` is the id a lift or stairs shares
-    across the levels it joins (None for other places)."""
+    across the levels it joins (None for other places). ``names``: its name with the
+    name's source (:class:`NameSource`), when known."""
 
     id: str
     name: str
@@ -190,6 +214,7 @@ class Entrance:
     node: str | None = None
     tags: frozenset[str] = field(default_factory=frozenset)
     link: str | None = None
+    names: tuple["NameSource", ...] = ()
 
 
 @dataclass

@@ -343,3 +343,22 @@ def test_a_building_in_metres_is_the_same_building(built, tmp_path):
     path.write_text(yaml.safe_dump(doc))
     r = cogmap("build", str(path), "--db", db, "-q", check=False)
     assert r.returncode == 2 and "web_mercator" in r.stderr
+
+
+def test_places_lists_what_a_question_can_name_and_each_resolves(built):
+    entries = json.loads(cogmap("places", "--db", built, "--json").stdout)
+    by = {(e["level"], e["name"]): e for e in entries}
+    for level in ("G", "F1"):
+        room = by[(level, f"{level}_west_room")]
+        assert room["kind"] in ("room", "place") and room["building"] == "twofloor"
+        lift = by[(level, "LiftA")]
+        assert lift["kind"] == "lift" and lift["link"] == "LiftA" and "lift" in lift["tags"]
+        assert by[(level, f"{level}_west_door")]["kind"] == "door"
+        assert lift["names"][0]["source"] == "yaml"
+    only_f1 = json.loads(cogmap("places", "--db", built, "--json", "--level", "F1").stdout)
+    assert {e["level"] for e in only_f1} == {"F1"}
+    # every room and named place, asked as written with its level, is found
+    for e in entries:
+        if e["kind"] in ("room", "place"):
+            r = cogmap("ask", f"where is {e['name']} on {e['level']}", "--db", built, "--json")
+            assert json.loads(r.stdout)["plan"] == e["plan"], e

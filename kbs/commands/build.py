@@ -169,8 +169,13 @@ def run(args) -> int:
     from perception.pipeline import perceive
     progress.stage(f"perceiving {image}")
     extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
+    from perception.text import engine as ocr_engine
+
+    if ocr_engine() is None and not args.quiet:
+        print("note: no OCR engine (tesseract) installed: names printed on the plan are not "
+              "read; install it with `make ocr` (Debian's tesseract-ocr)", file=sys.stderr)
     model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
-                     name=args.name.strip() if args.name else None, **extra)
+                     name=args.name.strip() if args.name else None, names=rules.names, **extra)
     progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
                    f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
     answers, dist, unreachable = derive(model, rules, progress)
@@ -233,7 +238,9 @@ def run_building(args, path: str, annotations, rules, store, progress: Progress,
     from perception.rmf import read_building
 
     building = read_building(path)
-    name = args.name.strip() if args.name else building.name
+    # --name names the building, its plans <name>_<level>; with --level it names that plan
+    one = args.name.strip() if args.name and args.level else None
+    name = args.name.strip() if args.name and not args.level else building.name
     if args.level and args.level not in building.levels:
         raise UserError(f"{path}: has no level {args.level!r} (levels: "
                         f"{', '.join(building.levels)}); name one of them")
@@ -242,7 +249,7 @@ def run_building(args, path: str, annotations, rules, store, progress: Progress,
     for lv in levels:
         progress.stage(f"perceiving level {lv} of {name}")
         model = perceive_level(building, lv, annotations, robot_radius_m=args.robot_radius,
-                               name=f"{name}_{lv}")
+                               name=one or f"{name}_{lv}", names=rules.names)
         progress.stage(f"{lv}: {len(model.rooms())} rooms, {len(model.doors)} doors, "
                        f"{len(model.nodes)} nodes; inferring routes")
         answers, dist, unreachable = derive(model, rules, progress)

@@ -5,7 +5,8 @@
     cogmap places --plan hotel_L1
 
 One line a place: its name, what it is (room, corridor, a named place and its tags, a door,
-a lift or stairs landing), its id, and its other names; each asked as written resolves to
+a lift or stairs landing), its id, where its name comes from (annotation, yaml, ocr with its
+confidence, generated) and its other names; each asked as written resolves to
 that place (``cogmap ask "how do I reach NAME"``, with "on LEVEL" where a name is on several
 levels). Reads only the knowledge base. Exit codes: 0 ok, 2 bad input.
 """
@@ -33,6 +34,7 @@ def register(subparsers) -> None:
 def place_list(store, info) -> list[dict]:
     """The places of one plan: name, kind, id, node, aliases, tags, link (JSON-ready)."""
     tags = store.place_tags(info)
+    sources = store.name_sources(info)
     by_key: dict[tuple[str, str], dict] = {}
     for pl in store.places(info):
         key = (pl.kind, pl.key)
@@ -44,7 +46,9 @@ def place_list(store, info) -> list[dict]:
             entry = by_key[key] = {
                 "name": pl.name, "kind": _kind(pl.kind, t), "id": pl.key, "node": pl.node,
                 "aliases": [], "tags": sorted(t), "link": link,
-                "plan": info.name, "level": info.level, "building": info.building}
+                "plan": info.name, "level": info.level, "building": info.building,
+                "names": [{"name": n.name, "source": n.source, "confidence": n.confidence}
+                          for n in sources.get((pl.kind, pl.key), [])]}
         if pl.matched not in (entry["name"], pl.key, "entrance") and pl.match != "id":
             entry["aliases"].append(pl.matched)
     return sorted(by_key.values(), key=lambda e: (_ORDER.get(e["kind"], 9), e["name"].lower()))
@@ -83,6 +87,9 @@ def run(args) -> int:
         print(f"{info.name} ({where}): {len(entries)} places")
         for e in entries:
             extra = []
+            if e["names"]:
+                extra.append(e["names"][0]["source"] + (
+                    f" {e['names'][0]['confidence']:.2f}" if e["names"][0]["confidence"] else ""))
             if e["tags"] and e["kind"] == "place":
                 extra.append(", ".join(e["tags"]))
             if e["aliases"]:

@@ -135,12 +135,17 @@ def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
                  ) -> int:
     """Print a route answer as text or JSON; draw it when ``png`` is given. ``levels``:
     the origin's and the target's level of a route between levels of a building."""
+    from kbs.questions import origin_note
+
     note = draw_png(png, store, info, answer) if png else None
+    why_origin = None if levels else origin_note(store, info, origin, target)
     if as_json:
         out: dict[str, Any] = answer.to_json()
         out.update(from_name=origin.name, to_name=target.name, source=source)
         if levels:
             out.update(from_level=levels[0], to_level=levels[1], building=info.building)
+        if why_origin:
+            out["from_choice"] = why_origin
         if png:
             out["png"] = png
         print(json.dumps(out, ensure_ascii=False, indent=1))
@@ -152,7 +157,8 @@ def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
         if png:
             print(f"Route picture: {png}")
     else:
-        print(f"From {origin.name} to {target.name} (plan {info.name}):")
+        chose = f" ({why_origin})" if why_origin else ""
+        print(f"From {origin.name}{chose} to {target.name} (plan {info.name}):")
         print(answer.text())
         print(door_sentence(answer))
         if png:
@@ -218,17 +224,25 @@ def _is_position(text: str) -> bool:
 def _one_plan(args, store, rules, found) -> int:
     """The route on one plan: ``found`` the (origin, target) a building's level holds both
     of, else the places of ``--plan`` or the only plan."""
-    from kbs.questions import resolve_place
+    from kbs.questions import AmbiguousPlace, resolve_place
 
     with store.snapshot():
         if found is not None:
             info, origin, target = found[0].info, found[0].place, found[1].place
         else:
             info = store.plan(args.plan)
-            target = resolve_place(store, info, args.target, "to")
-            origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node)
-            if target.kind == "point":  # a position: the nearest node the origin reaches
-                target = resolve_place(store, info, args.target, "to", reachable_from=origin.node)
+            try:
+                target = resolve_place(store, info, args.target, "to")
+            except AmbiguousPlace as e:  # "--to exit" of several: the nearest to the origin
+                if not all(p.kind == "entrance" for p in e.places):
+                    raise
+                origin = resolve_place(store, info, args.origin, "from")
+                target = resolve_place(store, info, args.target, "to", near=origin)
+            origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node,
+                                   near=target)
+            if target.kind == "point":  # a position: nearest node reachable from the origin
+                target = resolve_place(store, info, args.target, "to",
+                                       reachable_from=origin.node)
         answer, source = find_answer(store, info, origin, target, rules=rules,
                                      profile=args.profile, trace=args.trace)
         print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,

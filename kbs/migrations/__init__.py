@@ -18,16 +18,19 @@ from importlib import import_module
 
 from kbs.errors import UserError
 
-# Order matters: each entry is a module of this package; version = position + 1.
+# Order matters: each entry is a module of this package named vNNNN_<what>, NNNN its
+# version; versions increase along the tuple.
 MODULES = ("v0001_initial", "v0002_firings_distances_images", "v0003_plan_profile",
-           "v0004_buildings")
-HEAD = len(MODULES)
+           "v0004_buildings", "v0005_name_sources")
+HEAD = int(MODULES[-1][1:5])
 
 
 def migrations() -> tuple:
     """The migration modules, in order (imports SQLAlchemy)."""
     mods = tuple(import_module(f"{__name__}.{m}") for m in MODULES)
-    assert [m.VERSION for m in mods] == list(range(1, HEAD + 1)), "migrations must be 1..N"
+    versions = [m.VERSION for m in mods]
+    assert versions == [int(m[1:5]) for m in MODULES] and versions == sorted(set(versions)), \
+        "migrations must be numbered as their modules are named, increasing"
     return mods
 
 
@@ -67,10 +70,12 @@ def too_new(have: int) -> UserError:
 
 
 def upgrade(conn, target: int = HEAD) -> list[int]:
-    """Apply every migration above the current version up to ``target``, in order, on
+    """Apply every migration not yet recorded, up to version ``target``, in order, on
     SQLAlchemy ``conn`` (the caller owns the transaction, so a failure leaves the old
     version). Returns the versions applied."""
     import datetime as _dt
+
+    import sqlalchemy as sa
 
     have = current_version(conn)
     if have > HEAD:
@@ -78,9 +83,12 @@ def upgrade(conn, target: int = HEAD) -> list[int]:
     vt = _version_table()
     if have == 0:
         vt.create(conn, checkfirst=True)
+    # by the versions recorded, not the highest: a migration merged in below one already
+    # applied (version 4 arriving after 5) still runs
+    done = set(conn.execute(sa.select(vt.c.version)).scalars()) if have else set()
     applied = []
     for m in migrations():
-        if have < m.VERSION <= target:
+        if m.VERSION not in done and m.VERSION <= target:
             m.upgrade(conn)
             conn.execute(vt.insert().values(
                 version=m.VERSION, title=m.TITLE,
