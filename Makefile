@@ -7,24 +7,31 @@ VENV   := .venv
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(VENV)
 
-.PHONY: demo test bench eval lock clean
+.PHONY: demo test bench eval lock clean compile
 
-demo: $(VENV)/.synced   ## build the knowledge base of the bundled example and answer one question
+demo: compile  ## build the knowledge base of the bundled example and answer one question
 	$(VENV)/bin/cogmap demo
 
-test: $(VENV)/.synced   ## the whole test suite (what CI runs)
+test: compile  ## the whole test suite (what CI runs)
 	$(VENV)/bin/python -m pytest
 
-bench: $(VENV)/.synced  ## benchmarks, on demand; figures go to docs/benchmarks.md
+bench: compile ## benchmarks, on demand; figures go to docs/benchmarks.md
 	$(VENV)/bin/python -m bench
 
 $(UV):
 	$(PYTHON) -m venv $(TOOLS)
 	$(TOOLS)/bin/python -m pip install --quiet "uv>=0.5,<1"
 
+# --compile-bytecode and compileall: many machines and Docker images set
+# PYTHONDONTWRITEBYTECODE=1, and without stored bytecode every run compiles ~650 modules
+# again (9 s of a build, most of a `cogmap ask`). The project's own modules are compiled
+# on every make (a no-op when up to date), since the editable install leaves them here.
 $(VENV)/.synced: $(UV) pyproject.toml uv.lock
-	$(UV) sync --frozen --python $(PYTHON)
+	$(UV) sync --frozen --compile-bytecode --python $(PYTHON)
 	@touch $@
+
+compile: $(VENV)/.synced  ## bytecode of the project's own modules (kept by PYTHONDONTWRITEBYTECODE runs)
+	@$(VENV)/bin/python -m compileall -q kbs perception bench
 
 lock: $(UV)
 	$(UV) lock
