@@ -29,7 +29,8 @@ import cv2
 import numpy as np
 
 from perception.errors import PlanError
-from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, load_annotations,
+from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, check_inside,
+                                load_annotations,
                                 load_building, load_map_yaml, parse_annotations, read_image,
                                 to_gray)
 from perception.model import Entrance, PlanModel, Scale, Space
@@ -73,7 +74,9 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
     from perception.freespace import blueprint_walls, detect_style, free_cells, outside_mask
 
     if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
-        raise PlanError(source, f"image is too small ({'x'.join(map(str, image.shape))})",
+        raise PlanError(source, "image is too small ("
+                        + (f"{image.shape[1]} x {image.shape[0]} px" if image.ndim >= 2 else "empty")
+                        + ")",
                         "give a real floor plan")
     mw = m_per_px * factor
     if map_spec is None:
@@ -513,6 +516,7 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     r_m = robot_radius_m if robot_radius_m is not None else (
         ann.robot_radius_m if ann.robot_radius_m is not None else DEFAULT_ROBOT_RADIUS_M)
     full_shape = tuple(image.shape[:2])
+    check_inside(ann, full_shape, source)  # an annotated point off the image is a user error
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
     free, passable, style = free_space(image, m_per_px, style=style or ann.style, map_spec=map_spec,
                                        source=source, wall_min_m=wall_min_m, factor=f)

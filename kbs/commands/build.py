@@ -78,17 +78,14 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
     annotation file whose ``image`` names the picture."""
     from kbs.errors import UserError
 
+    from perception.loading import check_regular, yaml_load
+
+    for what, path in (("plan", plan), ("annotation file", annotations), ("map YAML", map_yaml)):
+        if path:  # a FIFO, device or directory is refused before it is opened
+            check_regular(path, what)
     if not plan.lower().endswith((".yaml", ".yml")):
         return plan, annotations, map_yaml
-    import yaml
-
-    try:
-        with open(plan, encoding="utf-8") as f:
-            data = yaml.safe_load(f)
-    except OSError as e:
-        raise UserError(f"cannot read the plan: {e.strerror}", path=plan) from None
-    except yaml.YAMLError as e:
-        raise UserError(f"not valid YAML ({str(e).splitlines()[0]})", path=plan) from None
+    data = yaml_load(plan)  # bounded: size, nesting, aliases; UTF-8
     if isinstance(data, dict) and ("resolution" in data or "levels" in data
                                    or plan.endswith(".building.yaml")):
         return plan, annotations, map_yaml
@@ -98,7 +95,9 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
                         "itself", path=plan)
     if annotations and os.path.abspath(annotations) != os.path.abspath(plan):
         raise UserError("PLAN is an annotation file already; drop --annotations", path=plan)
-    return os.path.join(os.path.dirname(plan), data["image"]), plan, map_yaml
+    image = os.path.join(os.path.dirname(plan), data["image"])
+    check_regular(image, "plan image")
+    return image, plan, map_yaml
 
 
 # Above this many rooms and entrances the knowledge base keeps distances from the entrances
