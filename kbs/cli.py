@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import io
 import os
 import sys
 
@@ -37,7 +38,53 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Control characters (C0 but newline and tab, DEL, C1) as \\xNN: a name or rule text holding
+# ESC cannot drive the terminal.
+_ESCAPES = {c: f"\\x{c:02x}" for c in [*range(0x20), *range(0x7F, 0xA0)] if c not in (9, 10)}
+
+#: Longest error message printed, in characters (a message quoting a huge value is cut).
+MAX_MESSAGE_CHARS = 2000
+
+
+class _Printable(io.TextIOBase):
+    """A text stream that writes control characters as ``\\xNN`` and bytes of a file name
+    that is not UTF-8 as ``\\xNN`` instead of failing."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        text = text.translate(_ESCAPES)
+        try:
+            self._stream.write(text)
+        except UnicodeEncodeError:
+            enc = getattr(self._stream, "encoding", None) or "utf-8"
+            self._stream.write(text.encode(enc, "backslashreplace").decode(enc))
+        return len(text)
+
+    def flush(self) -> None:
+        self._stream.flush()
+
+    def __getattr__(self, name: str):  # buffer, fileno, isatty, encoding, ...
+        return getattr(self._stream, name)
+
+
+def message(exc: BaseException) -> str:
+    """An error's one-line text as printed: cut to :data:`MAX_MESSAGE_CHARS`."""
+    text = str(exc)
+    return text if len(text) <= MAX_MESSAGE_CHARS else text[:MAX_MESSAGE_CHARS] + " [...]"
+
+
 def main(argv: list[str] | None = None) -> int:
+    out, err = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = _Printable(out), _Printable(err)
+    try:
+        return _main(argv)
+    finally:
+        sys.stdout, sys.stderr = out, err
+
+
+def _main(argv: list[str] | None) -> int:
     from kbs.errors import UserError
     from perception.errors import PlanError
 
@@ -49,8 +96,16 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except (UserError, PlanError) as exc:
-        print(f"cogmap {args.command}: error: {exc}", file=sys.stderr)
+        print(f"cogmap {args.command}: error: {message(exc)}", file=sys.stderr)
         return getattr(exc, "exit_code", 2)
+    except MemoryError:
+        # the limits (docs/reliability.md) keep a build within its documented memory; a
+        # machine with less than that ends here, with the knowledge base unchanged
+        what = getattr(args, "plan", None)
+        print(f"cogmap {args.command}: error: {what + ': ' if what else ''}out of memory; "
+              "the knowledge base is unchanged; give a smaller plan or more memory",
+              file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"cogmap {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -22,8 +22,10 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
+import math
 import os
 import re
+import stat
 import string
 import tomllib
 from dataclasses import dataclass, field, fields
@@ -318,6 +320,73 @@ def scan_lines(text: str) -> dict[str, int]:
 
 # --------------------------------------------------------------------------- checking
 
+#: Largest rule file read (the defaults are 2-6 kB each).
+MAX_RULE_FILE_BYTES = 1 << 20
+#: Deepest nesting of tables and arrays in a rule file (the schema needs 3).
+MAX_RULE_DEPTH = 16
+
+
+def _read_rule_file(path: Path) -> tuple[str | None, str | None]:
+    """``(text, None)`` of a rule file, or ``(None, problem)``: not a regular file (a FIFO
+    is refused without blocking), unreadable, over :data:`MAX_RULE_FILE_BYTES`, not
+    UTF-8."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as e:
+        return None, f"cannot read it ({e.strerror or e}); check its permissions"
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            return None, "is not a regular file (a FIFO, device or directory); give a TOML file"
+        if st.st_size > MAX_RULE_FILE_BYTES:
+            return None, (f"is {st.st_size} bytes, over the limit of {MAX_RULE_FILE_BYTES} "
+                          "for a rule file")
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            data = f.read(MAX_RULE_FILE_BYTES + 1)
+    except OSError as e:
+        return None, f"cannot read it ({e.strerror or e}); check its permissions"
+    finally:
+        os.close(fd)
+    try:
+        return data.decode("utf-8"), None
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        return None, (f"is not UTF-8 text (byte 0x{data[e.start]:02x} at line {line}); "
+                      "save it as UTF-8")
+
+
+def _depth(v: Any) -> int:
+    """Nesting depth of parsed TOML (tables and arrays), without recursion."""
+    deepest, todo = 0, [(v, 0)]
+    while todo:
+        x, d = todo.pop()
+        if isinstance(x, dict):
+            todo.extend((y, d + 1) for y in x.values())
+        elif isinstance(x, list):
+            todo.extend((y, d + 1) for y in x)
+        else:
+            continue
+        deepest = max(deepest, d + 1)
+    return deepest
+
+
+def _control(text: str) -> str | None:
+    """The first control character of ``text`` (C0 incl. newline and tab, DEL, C1)."""
+    for ch in text:
+        o = ord(ch)
+        if o < 0x20 or 0x7F <= o < 0xA0:
+            return ch
+    return None
+
+
+def _finite(v: Any) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except (OverflowError, TypeError, ValueError):
+        return False
+
+
 def _type_ok(spec: Key, v: Any) -> bool:
     if spec.type == "int":
         return isinstance(v, int) and not isinstance(v, bool)
@@ -332,6 +401,13 @@ def _type_ok(spec: Key, v: Any) -> bool:
     if spec.type == "table":
         return isinstance(v, dict)
     return False
+
+
+def _short(v: Any, n: int = 60) -> str:
+    """``repr`` of a value cut to about ``n`` characters (a message never prints a whole
+    huge value)."""
+    r = v if isinstance(v, str) and n > 60 else repr(v)
+    return r if len(r) <= n else r[:n] + "..."
 
 
 _TYPE_WORDS = {"int": "a whole number", "float": "a number", "str": "a quoted text",
@@ -403,8 +479,19 @@ class _Checker:
             extra = ""
             if isinstance(v, str) and spec.type in ("int", "float"):
                 extra = " without quotes or units (the unit is in the key's name)"
-            self.add(path, f"`{key}` must be {_TYPE_WORDS[spec.type]}{extra}, not {got} {v!r}")
+            self.add(path, f"`{key}` must be {_TYPE_WORDS[spec.type]}{extra}, not {got} "
+                           f"{_short(v)}")
             return
+        if spec.type in ("int", "float") and not _finite(v):
+            rng = f"; use {spec.lo:g}..{spec.hi:g}" if spec.lo is not None and spec.hi is not None else ""
+            self.add(path, f"`{key}` = {v} is not a finite number{rng}")
+            return
+        for text in ([v] if isinstance(v, str) else v if spec.type == "list[str]" else []):
+            ch = _control(text)
+            if ch is not None:
+                self.add(path, f"`{key}` holds the control character {ch!r}; texts are one "
+                               "line of printable characters")
+                return
         if spec.type in ("int", "float"):
             if spec.unit == "deg" and not -360 <= v <= 360:
                 self.add(path, f"`{key}` = {v} is not an angle in degrees; use 0..180")
@@ -418,7 +505,7 @@ class _Checker:
                          + (" degrees" if spec.unit == "deg" else
                             " metres" if spec.unit == "m" else ""))
         if spec.choices and v not in spec.choices:
-            self.add(path, f"`{key}` = {v!r} is not one of "
+            self.add(path, f"`{key}` = {_short(v)} is not one of "
                      + ", ".join(f'"{c}"' for c in spec.choices))
         if spec.placeholders is not None and isinstance(v, str):
             for msg in _placeholder_problems(v, spec.placeholders):
@@ -541,6 +628,10 @@ def _check_policies(c: _Checker, data: dict, profiles: set[str] | None) -> None:
                           f"{applies} facts do not have; fields: " + ", ".join(known))
                 elif not isinstance(v, (str, int, float, bool)):
                     c.add(f"{path}.where", f"`where.{fname}` must be a single value to compare")
+                elif isinstance(v, float) and not _finite(v):
+                    c.add(f"{path}.where", f"`where.{fname}` = {v} is not a finite number")
+                elif isinstance(v, str) and _control(v) is not None:
+                    c.add(f"{path}.where", f"`where.{fname}` holds a control character")
 
 
 def _check_profiles(c: _Checker, data: dict) -> None:
@@ -572,14 +663,26 @@ def _read(dir: Path, display) -> tuple[dict, dict, list[Problem]]:
             problems.append((display(name), None, "missing; copy it from the defaults "
                                                   "(`cogmap rules init DIR`)"))
             continue
-        text = path.read_text(encoding="utf-8")
+        text, problem = _read_rule_file(path)
+        if problem is not None:
+            problems.append((display(name), None, problem))
+            continue
         try:
-            data[name] = tomllib.loads(text)
+            parsed = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             m = re.search(r"line (\d+)", str(exc))
             problems.append((display(name), int(m.group(1)) if m else None,
-                             f"not valid TOML: {exc}"))
+                             f"not valid TOML: {_short(str(exc), 200)}"))
             continue
+        except RecursionError:
+            problems.append((display(name), None, f"nests tables or arrays more than "
+                                                  f"{MAX_RULE_DEPTH} deep; flatten it"))
+            continue
+        if _depth(parsed) > MAX_RULE_DEPTH:
+            problems.append((display(name), None, f"nests tables or arrays more than "
+                                                  f"{MAX_RULE_DEPTH} deep; flatten it"))
+            continue
+        data[name] = parsed
         for key, ln in scan_lines(text).items():
             lines[(name, key)] = ln
     for path in sorted(dir.glob("*.toml")):

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import difflib
+import functools
 import json
 import os
 import sqlite3
@@ -145,6 +146,38 @@ def database_url(url: str | None = None) -> str:
 
 KIND_ORDER = {"room": 0, "entrance": 1, "corridor": 2, "door": 3, "node": 4}
 
+#: Seconds a writer waits for another writer's lock before it gives up with "another
+#: build is writing; retry" (a build's write transaction takes seconds, not minutes).
+LOCK_TIMEOUT_S = 20.0
+
+
+def _text(value: str | None) -> str | None:
+    """Text SQLite can store: a file name that is not UTF-8 (Python keeps its bytes as
+    surrogates) with those bytes written as ``\\xNN``."""
+    if value is None:
+        return None
+    return value.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
+def _decoded(method):
+    """A reading method that decodes stored JSON or PNG: data that does not decode (a
+    damaged or hand-edited knowledge base) is a :class:`UserError` saying so, not a
+    traceback."""
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except UserError:
+            raise
+        except (ValueError, TypeError, KeyError, IndexError, AttributeError, zlib.error,
+                struct.error) as e:
+            if type(e).__name__ == "PlanError":
+                raise
+            raise UserError(f"{self.path or self.url}: the knowledge base holds damaged data "
+                            f"({type(e).__name__}: {str(e)[:200]}); rebuild the plan with "
+                            "`cogmap build` or pass another --db") from None
+    return wrapper
+
 
 # ---------------------------------------------------------------------------------------
 # Store
@@ -210,6 +243,17 @@ class Store:
         self._snap_thread: int | None = None
         self.path = _sqlite_path(self.url)
         self.is_sqlite = self.path is not None or self.url.startswith("sqlite")
+        query = self.url.split("?", 1)[1] if "?" in self.url else ""
+        params = dict(kv.partition("=")[::2] for kv in query.split("&") if kv)
+        #: ``?mode=ro`` (or ``immutable=1``): never written, not even a derived route
+        self.read_only = params.get("mode") == "ro" or params.get("immutable") == "1"
+        #: an in-memory SQLite database (gone when the process ends)
+        self.in_memory = self.is_sqlite and self.path is None
+        if create and self.read_only:
+            raise UserError(f"{self.url}: the URL opens the knowledge base read-only "
+                            "(mode=ro), so a build cannot store into it; drop '?mode=ro'")
+        if self.path and os.path.isdir(self.path):
+            raise UserError(f"{self.path} is a directory, not a knowledge base; pass --db FILE")
         if self.path and not create and not os.path.exists(self.path):
             raise UserError(f"no knowledge base at {self.path}; run `cogmap build PLAN` first "
                             f"(or pass --db / set {ENV_DB})")
@@ -233,7 +277,7 @@ class Store:
 
             kwargs: dict[str, Any] = {}
             if self.is_sqlite:
-                kwargs["connect_args"] = {"timeout": 60}
+                kwargs["connect_args"] = {"timeout": LOCK_TIMEOUT_S}
             try:
                 self._engine = sa.create_engine(self.url, **kwargs)
             except (sa_exc.ArgumentError, sa_exc.NoSuchModuleError, ImportError) as e:
@@ -248,6 +292,10 @@ class Store:
             yield
         except sqlite3.DatabaseError as e:
             raise self._unusable(e) from None
+        except UnicodeDecodeError as e:  # text that is not UTF-8: a damaged database
+            raise UserError(f"{self.path or self.url}: the knowledge base holds damaged text "
+                            f"({e.reason} at byte {e.start}); rebuild it with `cogmap build` "
+                            "or pass another --db") from None
         except Exception as e:  # SQLAlchemy's DatabaseError, without importing it here
             if type(e).__module__.startswith("sqlalchemy") and \
                     type(e).__name__ in ("DatabaseError", "OperationalError", "ProgrammingError",
@@ -256,14 +304,30 @@ class Store:
             raise
 
     def _unusable(self, e: BaseException) -> UserError:
-        return UserError(f"{self.path or self.url}: cannot use this knowledge base: {e}; pass "
+        where = self.path or self.url
+        text = str(e)
+        if "locked" in text or "busy" in text:
+            return UserError(f"{where}: another build is writing this knowledge base (waited "
+                             f"{LOCK_TIMEOUT_S:g} s); retry when it has finished")
+        if "constraint failed" in text:  # a write the models refuse: not a broken database
+            return UserError(f"{where}: cannot store the plan: {text}; the knowledge base is "
+                             "unchanged (this is a cogmap bug: please report it with the plan)")
+        if "readonly" in text or "read-only" in text:
+            return UserError(f"{where}: cannot write the knowledge base ({text}); check its "
+                             "permissions or pass another --db")
+        return UserError(f"{where}: cannot use this knowledge base: {e}; pass "
                          "another --db or rebuild it")
 
     def _sqlite(self) -> sqlite3.Connection:
         if self._con is None:
             # isolation_level=None: we say BEGIN ourselves, so a read is one snapshot.
-            self._con = sqlite3.connect(self.path, timeout=60, isolation_level=None,
-                                        check_same_thread=False)
+            # mode=ro: opened read-only, so reading can never change a byte of the file.
+            target, uri = self.path, False
+            if self.read_only:
+                from urllib.parse import quote
+                target, uri = f"file:{quote(os.path.abspath(self.path))}?mode=ro", True
+            self._con = sqlite3.connect(target, timeout=LOCK_TIMEOUT_S, isolation_level=None,
+                                        check_same_thread=False, uri=uri)
             self._con.row_factory = _row_factory
         return self._con
 
@@ -324,14 +388,23 @@ class Store:
         if have == migrations.HEAD:
             return
         if have is not None and have > migrations.HEAD:
-            raise migrations.too_new(have)
-        if have is None and not self.create and self.path is not None:
+            raise UserError(str(migrations.too_new(have)), path=self.path or self.url)
+        if have is None and self.path is not None:
             with self._read() as q:
                 tables = [r[0] for r in q.all("SELECT name FROM sqlite_master WHERE "
                                               "type = 'table'")]
-            if not tables:
+            if tables:  # someone else's database: refused before anything is written
+                raise UserError(f"{self.path}: this database is not a cogmap knowledge base "
+                                f"(it has tables {', '.join(sorted(tables)[:5])} but no "
+                                "schema_version); it is left unchanged; pass another --db")
+            if not self.create:
                 raise UserError(f"no knowledge base at {self.path} (an empty database); run "
                                 "`cogmap build PLAN` first")
+        if self.read_only:
+            raise UserError(f"{self.path or self.url}: the knowledge base has schema version "
+                            f"{have or 0} and needs upgrading to {migrations.HEAD}, which a "
+                            "read-only URL (mode=ro) does not allow; open it once without "
+                            "'?mode=ro'")
         with self._write() as conn:
             migrations.upgrade(conn)  # refuses a newer schema or a foreign database
 
@@ -446,9 +519,12 @@ class Store:
                   distances: Any = None, rules_hash: str = "", *,
                   rules_source: str | None = None, profile: str | None = None,
                   image_path: str | None = None, labels_png: bytes | None = None,
-                  level: str | None = None, build_seconds: float | None = None) -> PlanInfo:
+                  level: str | None = None, build_seconds: float | None = None,
+                  replace: bool = True) -> PlanInfo:
         """Store ``model`` with its precomputed routes and distances, replacing any plan of
-        the same name, in ONE transaction.
+        the same name, in ONE transaction. ``replace=False``: a plan of that name built
+        from another file (``image_path``) is kept and :class:`UserError` says to pass
+        ``--replace`` or another ``--name``; the same file rebuilds it.
 
         ``answers``: RouteAnswers (from the engine) for this plan; ``distances``: all-pairs
         walking distances in metres as a mapping ``{(a, b): metres}``, an iterable of
@@ -474,8 +550,8 @@ class Store:
             w, h = png_size(labels_png)
             image = dict(kind="labels", media_type="image/png", width=w, height=h,
                          data=labels_png)
-        plan_row = dict(name=model.name, level=level, source=model.source,
-                        image_path=image_path or model.source,
+        plan_row = dict(name=model.name, level=level, source=_text(model.source),
+                        image_path=_text(image_path or model.source),
                         rows=int(model.shape[0]), cols=int(model.shape[1]),
                         m_per_px=float(model.scale.m_per_px),
                         origin_x=float(model.scale.origin_m[0]),
@@ -487,10 +563,14 @@ class Store:
         with self._write() as conn:
             if rules_hash:
                 self._ensure_rule_set(conn, rules_hash, rules_source)
-            old = conn.execute(sa.select(T["plans"].c.id).where(T["plans"].c.name == model.name)
-                               ).scalar()
+            old = conn.execute(sa.select(T["plans"].c.id, T["plans"].c.image_path).where(
+                T["plans"].c.name == model.name)).first()
+            if old is not None and not replace and old.image_path != plan_row["image_path"]:
+                raise UserError(f"{self.path or self.url} already holds a plan called "
+                                f"{model.name!r}, built from {old.image_path}; pass --replace "
+                                "to replace it, or --name to store this one beside it")
             if old is not None:
-                self._delete_plan_rows(conn, old)
+                self._delete_plan_rows(conn, old.id)
             pid = conn.execute(T["plans"].insert().values(**plan_row)).inserted_primary_key[0]
             for table, trows in rows.items():
                 if trows:
@@ -518,7 +598,10 @@ class Store:
         """Store (or replace) routes of an existing plan in one transaction, e.g. after a
         rule set changed; ``profile`` None: the profile the plan was built with. Given a
         :class:`PlanInfo` of a plan rebuilt since, nothing is stored (the answers were
-        derived from a version that is gone). Returns how many were stored."""
+        derived from a version that is gone). Returns how many were stored (none through
+        a read-only URL)."""
+        if self.read_only:  # mode=ro: nothing is ever written
+            return 0
         import sqlalchemy as sa
 
         from kbs.models import T
@@ -605,6 +688,7 @@ class Store:
 
     # -- routes ------------------------------------------------------------------------
 
+    @_decoded
     def get_route(self, plan: str | PlanInfo, origin: str, target: str, rules_hash: str,
                   profile: str | None = None, *, firings: bool = True) -> RouteAnswer | None:
         """The stored route from node ``origin`` to node ``target`` derived with rule set
@@ -621,6 +705,7 @@ class Store:
                 return None
             return self._route_answer(q, name, row, firings)
 
+    @_decoded
     def routes(self, plan: str | PlanInfo, rules_hash: str | None = None,
                profile: str | None = None) -> list[RouteAnswer]:
         """Every stored route of a plan (optionally of one rule set and one profile; None:
@@ -687,6 +772,7 @@ class Store:
 
     # -- places ------------------------------------------------------------------------
 
+    @_decoded
     def places(self, plan: str | PlanInfo) -> list[Place]:
         """Every name of every place of a plan (names, aliases, ids)."""
         with self._read() as q:
@@ -724,6 +810,7 @@ class Store:
         return {r.key: ((r.col, r.row), (r.x, r.y)) for r in q.all(
             "SELECT key, col, row, x, y FROM nodes WHERE plan_id = :pid" + where, **params)}
 
+    @_decoded
     def find_places(self, plan: str | PlanInfo, text: str) -> list[Place]:
         """The places ``text`` may name, best first, with how they matched.
 
@@ -772,6 +859,7 @@ class Store:
                           *pos.get(r.node, ((r.col, r.row), None)), "exact", r.name)
                     for r in rows]
 
+    @_decoded
     def graph_nodes(self, plan: str | PlanInfo) -> tuple[list[GraphNode], list[tuple[str, str]]]:
         """All nodes (positions, kind, space) and edges ``(u, v)`` of a plan's graph."""
         with self._read() as q:
@@ -793,6 +881,7 @@ class Store:
         return pm.Door(r.key, (r.col, r.row), (r.x, r.y), r.width_m, (r.space_a, r.space_b),
                        r.node, r.edge, r.offset_m, r.side, r.name, frozenset(json.loads(r.tags)))
 
+    @_decoded
     def space(self, plan: str | PlanInfo, key: str) -> pm.Space | None:
         """One space (room or corridor) of a plan by id."""
         with self._read() as q:
@@ -800,6 +889,7 @@ class Store:
                         pid=self._pid(q, plan), k=key)
         return None if r is None else self._space(r)
 
+    @_decoded
     def doors_of(self, plan: str | PlanInfo, space_key: str) -> list[pm.Door]:
         """The doors joining space ``space_key`` to another, by id."""
         with self._read() as q:
@@ -815,6 +905,7 @@ class Store:
 
     # -- whole model -------------------------------------------------------------------
 
+    @_decoded
     def load_model(self, plan: str | PlanInfo, *, labels: bool = False) -> pm.PlanModel:
         """The :class:`perception.model.PlanModel` stored for ``plan``, as it was saved
         (``labels=True`` also decodes the label image, which needs numpy)."""
@@ -859,6 +950,7 @@ class Store:
                             pid=self._pid(q, plan))
         return None if data is None else bytes(data)
 
+    @_decoded
     def label_at(self, plan: str | PlanInfo, col: float, row: float) -> int | None:
         """The label-image value at pixel ``(col, row)`` (0 = not free space), decoding
         only the rows up to ``row`` (stdlib only); None when no label image is stored or

@@ -89,6 +89,10 @@ def _kind_of(mode: int) -> str:
     return "not a regular file"
 
 
+def _a(what: str) -> str:
+    return f"an {what}" if what[:1] in "aeiou" else f"a {what}"
+
+
 def _open_regular(p: Path, limit: int, what: str) -> tuple[int, int]:
     """``(fd, size)`` of a regular file opened for reading. FIFOs, devices, sockets and
     directories are refused before anything is read (opened non-blocking, so a FIFO with
@@ -99,18 +103,18 @@ def _open_regular(p: Path, limit: int, what: str) -> tuple[int, int]:
     except FileNotFoundError:
         raise PlanError(p, f"no such {what}", "check the path") from None
     except IsADirectoryError:
-        raise PlanError(p, f"is a directory, not a {what}", "give the file itself") from None
+        raise PlanError(p, f"is a directory, not {_a(what)}", "give the file itself") from None
     except OSError as e:
         raise PlanError(p, f"cannot read the {what} ({e.strerror or e})",
                         "check the path and permissions") from None
     try:
         st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
-            raise PlanError(p, f"is {_kind_of(st.st_mode)}, not a {what}",
+            raise PlanError(p, f"is {_kind_of(st.st_mode)}, not {_a(what)}",
                             "give a regular file")
         if st.st_size > limit:
             raise PlanError(p, f"is {st.st_size / 2**20:.1f} MiB, over the limit of "
-                               f"{limit / 2**20:.0f} MiB for a {what}",
+                               f"{limit / 2**20:.0f} MiB for {_a(what)}",
                             "give a smaller file (see docs/reliability.md)")
         if hasattr(os, "set_blocking"):
             os.set_blocking(fd, True)
@@ -143,7 +147,7 @@ def read_bytes(path: str | os.PathLike, *, limit: int = MAX_TEXT_BYTES, what: st
     finally:
         os.close(fd)
     if head is None and len(data) > limit:  # grew while read
-        raise PlanError(p, f"is over the limit of {limit / 2**20:.0f} MiB for a {what}",
+        raise PlanError(p, f"is over the limit of {limit / 2**20:.0f} MiB for {_a(what)}",
                         "give a smaller file")
     return data if head is None else data[:head]
 
@@ -282,13 +286,13 @@ def image_header(path: str | os.PathLike, data: bytes | None = None) -> ImageHea
     only."""
     p = Path(path)
     head = data if data is not None else read_bytes(
-        p, what="image", head=64 * 1024, limit=MAX_IMAGE_FILE_BYTES)
+        p, what="image file", head=64 * 1024, limit=MAX_IMAGE_FILE_BYTES)
     if not head:
         raise PlanError(p, "file is empty", "give a PNG, JPG, TIFF or PGM image")
 
     def whole() -> bytes:
         return data if data is not None else read_bytes(p, limit=MAX_IMAGE_FILE_BYTES,
-                                                        what="image")
+                                                        what="image file")
     try:
         if head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR":
             w, h = struct.unpack(">II", head[16:24])
@@ -394,7 +398,7 @@ def read_image(path: str | os.PathLike, *, max_pixels: int = DEFAULT_MAX_PIXELS,
     import cv2
 
     p = Path(path)
-    data = read_bytes(p, limit=MAX_IMAGE_FILE_BYTES, what="image")
+    data = read_bytes(p, limit=MAX_IMAGE_FILE_BYTES, what="image file")
     hd = image_header(p, data)
     w, h = hd.width, hd.height
     if w <= 0 or h <= 0:

@@ -195,7 +195,8 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
     doorways are detected and named after them. Pixel ``(col, row)``, widths in metres."""
     from perception.rooms import segment_spaces
 
-    seeds = [(r.name or None, r.label_px) for r in ann.rooms] or None
+    # an unnamed room's seed is its bare point (rooms._parse_seeds reads (name, point) or point)
+    seeds = [(r.name, r.label_px) if r.name else r.label_px for r in ann.rooms] or None
     doors = None
     if ann.doors and ann.doors_complete:
         doors = [{"centre_px": d.centre_px, "width_m": d.width_m or 0.9} for d in ann.doors]
@@ -406,6 +407,8 @@ def _find_objects(labels: np.ndarray) -> list:
     from scipy import ndimage as ndi
 
     c0, r0, w, h = cv2.boundingRect((labels != 0).view(np.uint8))
+    if w == 0 or h == 0:  # nothing labelled (a plan of noise): no objects
+        return []
     if w * h >= 0.8 * labels.size:
         return ndi.find_objects(labels)
     return [None if sl is None else (slice(sl[0].start + r0, sl[0].stop + r0),

@@ -428,7 +428,7 @@ def test_readers_get_whole_answers_while_a_real_rebuild_runs(office, tmp_path):
     old, new = answer(db), answer(other)
     assert old != new
     p = subprocess.Popen([sys.executable, "-m", "kbs", "build", files["image"], "--annotations",
-                          files["annotations"], "--db", db, "--name", "office", "-q"],
+                          files["annotations"], "--db", db, "--name", "office", "--replace", "-q"],
                          cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     seen = []
     while p.poll() is None:

@@ -84,6 +84,9 @@ def run(args) -> int:
     from kbs.store import Store
 
     q = parse_question(args.question)
+    if args.png:  # before anything is read: a missing directory is not created
+        from kbs.commands.export import check_output
+        check_output(args.png)
     store = Store(args.db, create=False)
     with store.snapshot():  # one version of the knowledge base for the whole answer
         info = store.plan(args.plan)

@@ -24,6 +24,20 @@ from kbs.commands import add_db_argument
 from kbs.rulebase import add_rules_argument
 
 
+def _metres(text: str) -> float:
+    """A finite number (argparse type): nan and inf are refused by the flag's parser."""
+    import argparse
+    import math
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of metres") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number of metres")
+    return v
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "build", help="perceive a plan, infer its routes and store its cognitive map",
@@ -40,9 +54,12 @@ def register(subparsers) -> None:
                    help="ROS map_server YAML of the image (resolution, origin, thresholds)")
     p.add_argument("--name", metavar="NAME",
                    help="the plan's name in the knowledge base (default: the file name); "
-                        "building a name again replaces that plan")
+                        "building the same file again replaces its plan")
+    p.add_argument("--replace", action="store_true",
+                   help="replace a plan of the same name built from another file (without "
+                        "it such a build is refused and the stored plan kept)")
     p.add_argument("--level", metavar="NAME", help="the building level this plan shows")
-    p.add_argument("--robot-radius", type=float, default=None, metavar="METRES",
+    p.add_argument("--robot-radius", type=_metres, default=None, metavar="METRES",
                    help="radius of who walks, in metres: narrower passages are dropped "
                         "(default: the annotations' robot_radius_m, else 0.25)")
     add_db_argument(p)
@@ -86,7 +103,8 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
     if not plan.lower().endswith((".yaml", ".yml")):
         return plan, annotations, map_yaml
     data = yaml_load(plan)  # bounded: size, nesting, aliases; UTF-8
-    if isinstance(data, dict) and ("resolution" in data or "levels" in data
+    map_keys = ("resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+    if isinstance(data, dict) and (any(k in data for k in map_keys) or "levels" in data
                                    or plan.endswith(".building.yaml")):
         return plan, annotations, map_yaml
     if not isinstance(data, dict) or not isinstance(data.get("image"), str):
@@ -148,32 +166,55 @@ def run(args) -> int:
                         "more than 0 and at most 5 (e.g. 0.25)")
     if args.name is not None and not args.name.strip():
         raise UserError("--name is empty; give the plan a name or leave it out")
+    if args.name is not None and (not args.name.isprintable() or len(args.name) > 200):
+        raise UserError(f"--name {args.name!r}: give a name of at most 200 printable "
+                        "characters (no control characters)")
     from kbs.commands.route import current_rules
-    from kbs.store import Store
+    from kbs.store import Store, _text
 
     rules = current_rules(args.rules)
     image, annotations, map_yaml = plan_inputs(args.plan, args.annotations, args.map_yaml)
-    for what, path in (("plan", image), ("annotation file", annotations),
-                       ("map YAML", map_yaml)):
-        if path and not os.path.isfile(path):
-            raise UserError(f"no such {what}", path=path)
     store = Store(args.db, create=True)  # a bad --db fails now, not after perception
+    if store.in_memory:
+        raise UserError(f"--db {store.url}: an in-memory database is gone when cogmap exits, "
+                        "so a build would store nothing; pass --db FILE")
+    replace = bool(getattr(args, "replace", False))
+    if args.name and not replace:  # a name taken by another file: refused now too
+        taken = {p.name: p.image_path for p in store.plans()}
+        if args.name.strip() in taken and taken[args.name.strip()] != _text(os.path.abspath(image)):
+            raise UserError(f"{store.path or store.url} already holds a plan called "
+                            f"{args.name.strip()!r}, built from {taken[args.name.strip()]}; "
+                            "pass --replace to replace it, or another --name")
     from perception.pipeline import perceive
     progress.stage(f"perceiving {image}")
     extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
     model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
                      name=args.name.strip() if args.name else None, **extra)
+    for d in model.doors.values():  # an annotated door on a wall or off the plan's spaces
+        if not all(d.spaces):
+            where = annotations or image
+            raise UserError(f"door {d.name or d.id} at pixel ({d.centre_px[0]:.0f}, "
+                            f"{d.centre_px[1]:.0f}) joins no two spaces: it is not on a "
+                            "doorway between free spaces; move its centre_px onto the "
+                            "opening", path=where)
+    if _text(model.name) != model.name or not model.name.isprintable():
+        # a name from a file name that is not UTF-8 or holds control characters
+        import dataclasses
+
+        clean = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" for c in _text(model.name))
+        model = dataclasses.replace(model, name=clean)
     progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
                    f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
     answers, dist, unreachable = derive(model, rules, progress)
     progress.stage(f"storing into {store.path or store.url}")
     info = store.save_plan(model, answers, dist, rules.hash, rules_source=str(rules.dir),
                            profile=rules.default_profile, image_path=os.path.abspath(image),
-                           level=args.level, build_seconds=time.perf_counter() - t0)
+                           level=args.level, build_seconds=time.perf_counter() - t0,
+                           replace=replace)
     seconds = time.perf_counter() - t0
     n_dist = store.counts(info)["distances"]
     n_ent = sum(1 for e in model.entrances.values() if e.node)
-    print(f"Built plan {info.name} from {args.plan} into {store.path or store.url} "
+    print(f"Built plan {info.name} from {_text(args.plan)} into {store.path or store.url} "
           f"in {seconds:.1f} s:")
     print(f"  {len(model.rooms())} rooms, {len(model.doors)} doors, {len(model.nodes)} nodes, "
           f"{len(model.edges)} edges, {n_ent} entrance{'s' if n_ent != 1 else ''}")

@@ -72,6 +72,8 @@ def run(args) -> int:
                         "check it with 'cogmap rules check', or unset COGMAP_RULES to use the "
                         "bundled rules")
     origin, target = picked
+    if args.output == os.path.join("out", "demo_route.png"):
+        os.makedirs("out", exist_ok=True)  # the demo's own default folder; any other must exist
     print(f"\n$ cogmap ask \"how do I reach {target.name}?\" --png {args.output}", flush=True)
     answer, source = answer_route(store, info, origin, target, rules=rules)
     print_answer(answer, origin, target, info, source, as_json=False, png=args.output,

@@ -89,6 +89,29 @@ def _format(args) -> str:
     return fmt
 
 
+def check_output(path: str) -> None:
+    """Refuse an output path before any work is done: its directory must exist (it is
+    never created) and be writable, and the path must not be a directory. The same rule for
+    ``export -o``, ``render -o`` and ``ask/route --png``."""
+    from kbs.errors import UserError
+
+    if path == "-":
+        return
+    target = Path(path)
+    parent = target.parent
+    if not parent.is_dir():
+        what = "is not a directory" if parent.exists() else "does not exist"
+        raise UserError(f"cannot write {path}: directory {parent} {what}; create it first "
+                        "or write elsewhere")
+    if target.is_dir():
+        raise UserError(f"cannot write {path}: it is a directory; give a file name")
+    if target.exists() and not target.is_file():
+        raise UserError(f"cannot write {path}: it is not a regular file; give a file name")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UserError(f"cannot write {path}: directory {parent} is not writable; write "
+                        "elsewhere")
+
+
 def write_atomic(path: str, data: bytes) -> None:
     """Write ``data`` to ``path`` whole or not at all ('-' = stdout)."""
     from kbs.errors import UserError
@@ -97,10 +120,12 @@ def write_atomic(path: str, data: bytes) -> None:
         sys.stdout.buffer.write(data)
         sys.stdout.flush()
         return
+    check_output(path)
     target = Path(path)
-    if not target.parent.is_dir():
-        raise UserError(f"cannot write {path}: directory {target.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    except OSError as e:  # a read-only file system, a full disk, ...
+        raise UserError(f"cannot write {path}: {e.strerror or e}; write elsewhere") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
@@ -121,6 +146,7 @@ def run(args) -> int:
     fmt = _format(args)
     if fmt == "png" and args.output == "-":
         raise UserError("a PNG cannot go to stdout here; pass -o FILE.png")
+    check_output(args.output)  # before the plan is loaded
     _, info, model = open_plan(args, labels=(args.what == "rooms"))
     if args.what == "graph":
         if fmt == "geojson":

@@ -88,6 +88,8 @@ def run(args) -> int:
         raise UserError("--stage draws a stage of the map, not a route; drop --from/--to")
     if args.zoom is not None and not 1 <= args.zoom <= 8:
         raise UserError(f"--zoom {args.zoom}: choose 1 to 8")
+    from kbs.commands.export import check_output
+    check_output(args.output)  # before anything is drawn
     store, info, model = open_plan(args, labels=True)
     image, note = render.plan_image([model.source, info.image_path], model)
     if args.stage:

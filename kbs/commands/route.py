@@ -157,19 +157,24 @@ def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
 
 def draw_png(path: str, store, info, answer) -> str | None:
     """Draw the route with kbs.render (helper of ``--png``; imports OpenCV only then)."""
+    from kbs.commands.export import check_output
     from kbs.errors import UserError
     from kbs.render import route_png
 
+    check_output(path)  # the same rule as render -o: a missing directory is not created
     try:
         return route_png(path, store, info, answer)
     except OSError as e:
-        raise UserError(f"{path}: cannot write the route picture: {e}") from None
+        raise UserError(f"{path}: cannot write the route picture: {e.strerror or e}") from None
 
 
 def run(args) -> int:
     from kbs.questions import resolve_place
     from kbs.store import Store
 
+    if args.png:
+        from kbs.commands.export import check_output
+        check_output(args.png)
     rules = current_rules(args.rules)
     store = Store(args.db, create=False)
     with store.snapshot():  # one version of the knowledge base for the whole answer

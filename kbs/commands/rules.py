@@ -76,13 +76,22 @@ def _init(args) -> int:
 
     dst = Path(args.dir)
     src = default_rules_dir()
+    if dst.exists() and not dst.is_dir():
+        raise UserError(f"{dst} is a file, not a directory; give a directory for the rule "
+                        "files (it is created when missing)")
     existing = [f for f in FILES if (dst / f).exists()]
     if existing and not args.force:
         raise UserError(f"{dst} already holds {', '.join(existing)}; pass --force to "
                         "overwrite them or choose an empty directory")
-    dst.mkdir(parents=True, exist_ok=True)
-    for f in FILES:
-        shutil.copyfile(src / f, dst / f)
+    try:
+        dst.mkdir(parents=True, exist_ok=True)
+        for f in FILES:
+            if (dst / f).exists() and not (dst / f).is_file():
+                raise UserError(f"{dst / f} is not a regular file; remove it first")
+            shutil.copyfile(src / f, dst / f)
+    except OSError as e:
+        raise UserError(f"cannot write the rule files into {dst}: {e.strerror or e}; choose "
+                        "another directory") from None
     print(f"copied {len(FILES)} rule files to {dst}; edit them, run "
           f"`cogmap rules check --rules {dst}`, then use `--rules {dst}` "
           f"(or export COGMAP_RULES={dst})")
