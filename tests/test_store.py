@@ -138,8 +138,8 @@ def test_missing_or_foreign_databases_are_user_errors_and_left_alone(tmp_path):
     (tmp_path / "a-file").write_text("x")
     with pytest.raises(UserError, match="cannot create the knowledge base"):
         Store(str(tmp_path / "a-file" / "kb.db"))
-    with pytest.raises(UserError, match="cannot use this knowledge base"):
-        Store(str(tmp_path))  # a directory
+    with pytest.raises(UserError, match="is a directory, not a knowledge base"):
+        Store(str(tmp_path))
     junk = tmp_path / "junk.db"
     junk.write_bytes(b"this is not sqlite at all" * 100)
     with pytest.raises(UserError, match="cannot use this knowledge base"):
@@ -150,10 +150,15 @@ def test_missing_or_foreign_databases_are_user_errors_and_left_alone(tmp_path):
     con.execute("CREATE TABLE customers (id INTEGER, name TEXT)")
     con.commit()
     con.close()
-    with pytest.raises(UserError, match="not a cogmap knowledge base"):
-        Store(str(other))
+    before = other.read_bytes()
+    for create in (True, False):  # a build and a reader alike: not a byte changed, no WAL
+        with pytest.raises(UserError, match="not a cogmap knowledge base"):
+            Store(str(other), create=create)
+        assert other.read_bytes() == before
+        assert not (tmp_path / "other.db-wal").exists()
     con = sqlite3.connect(other)
     assert [r[0] for r in con.execute("SELECT name FROM sqlite_master")] == ["customers"]
+    assert con.execute("PRAGMA journal_mode").fetchone()[0] == "delete"
 
 
 def test_unknown_plan_suggests_the_known_ones(db):
