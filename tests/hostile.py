@@ -44,6 +44,9 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "kbs" / "examples"
 #: No case may run longer (the issue's bar: no hang past 30 s).
 TIME_LIMIT_S = 30.0
+#: Peak RSS of one hostile case run as a child (docs/reliability.md): a refused input needs
+#: the interpreter and its libraries (about 150 MiB), never the decoded size it claims.
+MEMORY_LIMIT_MIB = 1024
 QUESTION = "how do I reach lobby?"
 
 #: Hostile numbers: not finite, huge, tiny, negative, a 400-digit integer.
@@ -83,6 +86,7 @@ class Outcome:
     err: str
     seconds: float
     problems: list[str]
+    peak_mib: float | None = None
 
 
 class _Timeout(Exception):
@@ -127,15 +131,40 @@ def cli_inprocess(argv: list[str], limit_s: float = TIME_LIMIT_S) -> tuple[int, 
 def cli_child(argv: list[str], limit_s: float = TIME_LIMIT_S, env: dict | None = None
               ) -> tuple[int, str, str, float]:
     """``cogmap ARGV`` as a child process, killed at ``limit_s`` (exit code 98)."""
+    rc, out, err, s, _ = cli_child_rss(argv, limit_s, env)
+    return rc, out, err, s
+
+
+def cli_child_rss(argv: list[str], limit_s: float = TIME_LIMIT_S, env: dict | None = None
+                  ) -> tuple[int, str, str, float, float]:
+    """:func:`cli_child` and the child's peak RSS in MiB (the kernel's own accounting)."""
+    import tempfile
+
     t0 = time.perf_counter()
     e = dict(os.environ, **(env or {}))
-    try:
-        r = subprocess.run([sys.executable, "-m", "kbs", *argv], capture_output=True,
-                           text=True, errors="backslashreplace", cwd=ROOT, env=e,
-                           timeout=limit_s, stdin=subprocess.DEVNULL)
-        return r.returncode, r.stdout, r.stderr, time.perf_counter() - t0
-    except subprocess.TimeoutExpired as x:
-        return 98, "", f"{x.stderr or ''}\n[hung past {limit_s:g} s]", time.perf_counter() - t0
+    with tempfile.TemporaryFile() as fo, tempfile.TemporaryFile() as fe:
+        p = subprocess.Popen([sys.executable, "-m", "kbs", *argv], stdout=fo, stderr=fe,
+                             cwd=ROOT, env=e, stdin=subprocess.DEVNULL)
+        deadline, rc, rss = t0 + limit_s, None, 0.0
+        while rc is None:
+            pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+            if pid:
+                rc = os.waitstatus_to_exitcode(status)
+                rss = usage.ru_maxrss / 1024
+                p.returncode = rc
+            elif time.perf_counter() > deadline:
+                p.kill()
+                _, status, usage = os.wait4(p.pid, 0)
+                p.returncode, rc, rss = 98, 98, usage.ru_maxrss / 1024
+            else:
+                time.sleep(0.01)
+        fo.seek(0)
+        fe.seek(0)
+        out = fo.read().decode("utf-8", "backslashreplace")
+        err = fe.read().decode("utf-8", "backslashreplace")
+    if rc == 98:
+        err += f"\n[hung past {limit_s:g} s]"
+    return rc, out, err, time.perf_counter() - t0, rss
 
 
 def judge(case: Case, rc: int, out: str, err: str, seconds: float) -> list[str]:
@@ -164,15 +193,20 @@ def judge(case: Case, rc: int, out: str, err: str, seconds: float) -> list[str]:
     return problems
 
 
-def run_case(case: Case) -> Outcome:
-    if case.child:
-        rc, out, err, s = cli_child(case.argv, env=case.env)
+def run_case(case: Case, child: bool | None = None) -> Outcome:
+    """Run one case (as a child when ``case.child`` or ``child``; then its peak memory is
+    checked too)."""
+    rss = None
+    if case.child or child:
+        rc, out, err, s, rss = cli_child_rss(case.argv, env=case.env)
     else:
         rc, out, err, s = cli_inprocess(case.argv)
     problems = judge(case, rc, out, err, s)
+    if rss is not None and rss > MEMORY_LIMIT_MIB:
+        problems.append(f"peak RSS {rss:.0f} MiB over {MEMORY_LIMIT_MIB} MiB")
     if case.unchanged and case.unchanged[1] and _sha(case.unchanged[0]) != case.unchanged[1]:
         problems.append(f"{case.unchanged[0]} changed")
-    return Outcome(rc, out, err, s, problems)
+    return Outcome(rc, out, err, s, problems, rss)
 
 
 # ----------------------------------------------------------------------------- reference
@@ -342,7 +376,8 @@ class Corpus:
                     (1, 2 ** 31, 8, 0), (0, 0, 8, 0), (30000, 30000, 8, 2), (65535, 65535, 16, 6),
                     (20000, 20000, 8, 0), (12000, 12000, 16, 2)])
                 p = self.file(".png", png_header(w, h, depth, ctype))
-                out.append(self.build("image/bomb", p, "--annotations", ann))
+                # in a child: its peak memory shows nothing near the decoded size was held
+                out.append(self.build("image/bomb", p, "--annotations", ann, child=True))
             elif r < 0.7:  # a real image that is noise: builds or is refused, never crashes
                 w, h = rng.randrange(1, 200), rng.randrange(1, 200)
                 p = self.file(".png", noise_png(rng, w, h, rng.choice([1, 3, 4])))
@@ -477,7 +512,8 @@ class Corpus:
             m = self.file(".yaml", _dump(d))
             # a bad image may be named itself rather than the YAML that names it
             image = d.get("image") if isinstance(d.get("image"), str) else None
-            names = (m, image, str(Path(m).parent)) if key == "image" and image else m
+            # (and a map of only occupied cells, from thresholds in range, names its image)
+            names = (m, image, str(Path(m).parent)) if key == "image" and image else (m, img)
             out.append(self.build("map-yaml", m, names=names, db=self.ref.db))
         return out
 
