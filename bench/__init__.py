@@ -11,4 +11,6 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "engine": ("bench.engine_speed", "inference: 200-room floor in < 5 s; one route on a 16000 px floor in < 2 s"),
     "perception": ("bench.perception_speed", "cogmap perception vs skimage+skan+networkx peer; 16000 px plan"),
     "kb": ("bench.kb_speed", "knowledge base: answer p95 < 10 ms in-process, cogmap ask < 0.5 s (200 rooms)"),
+    "fuzz": ("bench.fuzz", "hostile inputs for --minutes N: no traceback, hang, nonsense or changed knowledge base"),
+    "memory": ("bench.build_memory", "peak RSS of cogmap build against the image's pixels and decoded bytes"),
 }

@@ -191,7 +191,7 @@ def run(args) -> int:
     model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
                      name=args.name.strip() if args.name else None, **extra)
     for d in model.doors.values():  # an annotated door on a wall or off the plan's spaces
-        if not all(d.spaces):
+        if None in d.spaces:
             where = annotations or image
             raise UserError(f"door {d.name or d.id} at pixel ({d.centre_px[0]:.0f}, "
                             f"{d.centre_px[1]:.0f}) joins no two spaces: it is not on a "
