@@ -32,7 +32,7 @@ __all__ = [
     "parse_annotations", "load_building", "to_gray", "read_bytes", "check_regular",
     "decode_text", "yaml_load", "yaml_loads", "show", "check_inside", "ImageHeader",
     "image_header", "DEFAULT_MAX_DECODED_BYTES", "MAX_TEXT_BYTES", "MAX_IMAGE_FILE_BYTES",
-    "MAX_YAML_DEPTH", "MAX_YAML_VALUES", "MAX_ITEMS", "M_PER_PX_RANGE", "finite",
+    "MAX_YAML_DEPTH", "MAX_YAML_VALUES", "MAX_ITEMS", "MAX_ENTRANCES", "M_PER_PX_RANGE", "finite",
 ]
 
 # Limits on what is read (docs/reliability.md says why each is what it is).
@@ -50,8 +50,12 @@ MAX_TEXT_BYTES = 4 << 20
 MAX_YAML_DEPTH = 64
 #: Most values (scalars and collections) a YAML document may hold after alias expansion.
 MAX_YAML_VALUES = 1_000_000
-#: Most rooms, doors or entrances one annotation file (or level) may list.
+#: Most rooms or doors one annotation file (or level) may list (a real floor has a few
+#: hundred; 2000 doors build in about 11 s, 5000 ran past 90 s).
 MAX_ITEMS = 2000
+#: Most entrances (start places) one annotation file may list: each becomes a graph node
+#: and a start of precomputed routes (200 took 31 s to build, 2000 minutes).
+MAX_ENTRANCES = 100
 #: Plausible metres per pixel: 0.1 mm (a 2400 dpi scan of a 1:50 plan is 0.5 mm) to 10 m.
 M_PER_PX_RANGE = (1e-4, 10.0)
 
@@ -769,8 +773,9 @@ def parse_annotations(doc: dict | None, source: str | None = None) -> Annotation
         if doc.get(key) is not None and not isinstance(doc[key], list):
             raise PlanError(src, f"'{key}' must be a list, got {type(doc[key]).__name__}",
                             f"write '{key}:' as a list of entries (see docs/plan-formats.md)")
-        if len(doc.get(key) or ()) > MAX_ITEMS:
-            raise PlanError(src, f"'{key}' lists {len(doc[key])} entries, more than {MAX_ITEMS}",
+        most = MAX_ENTRANCES if key == "entrances" else MAX_ITEMS
+        if len(doc.get(key) or ()) > most:
+            raise PlanError(src, f"'{key}' lists {len(doc[key])} entries, more than {most}",
                             "split the plan, or list fewer (see docs/reliability.md)")
     for i, r in enumerate(doc.get("rooms") or []):
         if not isinstance(r, dict) or "label_px" not in r and "polygon_px" not in r:

@@ -461,7 +461,7 @@ class Corpus:
                 out.append(Case("annotations/bytes", ["build", self.png, "--annotations", a,
                                 "--db", self.scratch, "-q"], names=a, expect="any"))
             else:  # structure: bombs, depth, size, counts, tags, empty outlines
-                what = rng.randrange(9)
+                what = rng.randrange(10)
                 if what == 0:
                     text = alias_bomb(rng.randrange(6, 10), rng.randrange(6, 10))
                 elif what == 1:
@@ -480,6 +480,9 @@ class Corpus:
                     text = _dump(dict(d, rooms=[{"name": "x", "polygon_px": [[1, 1]]}]))
                 elif what == 7:
                     text = "a: &a [*a]\n"
+                elif what == 8:
+                    text = _dump(dict(d, entrances=[{"name": f"e{i}", "px": [34, 157.5]}
+                                                    for i in range(150)]))
                 else:
                     text = "scale: {m_per_px: 0.05}\n# " + "x" * (5 << 20) + "\n"
                 a = self.file(".yaml", text)

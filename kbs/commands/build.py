@@ -121,12 +121,18 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
 # Above this many rooms and entrances the knowledge base keeps distances from the entrances
 # only, not between every two places.
 ALL_PAIRS_LIMIT = 1500
+# Most entrance -> room routes a build derives ahead (the rule engine takes about 7.5 ms of
+# cpu a route: 200 in 1.5 s, docs/benchmarks.md; 1000 are 7 s, 13 s on a loaded machine);
+# the rest are derived and stored when first asked. 200 entrances x 16 rooms took 31 s.
+MAX_PRECOMPUTED_ROUTES = 1000
 
 
 def derive(model, rules, progress: Progress):
-    """Routes entrance -> room for every pair, and all-pairs distances between rooms and
-    entrances. Returns ``(answers, distances, unreachable)``; a room no route reaches
-    (too narrow for the robot, a forbidding policy, no door) is listed, not fatal."""
+    """Routes entrance -> room for every pair (at most :data:`MAX_PRECOMPUTED_ROUTES`, in
+    entrance order), and all-pairs distances between rooms and entrances. Returns
+    ``(answers, distances, unreachable, deferred)``; a room no route reaches (too narrow
+    for the robot, a forbidding policy, no door) is listed, not fatal; ``deferred`` counts
+    the pairs left to derive when asked."""
     from kbs.engine import RouteEngine, distances
     from kbs.errors import UserError
 
@@ -138,6 +144,8 @@ def derive(model, rules, progress: Progress):
     engine = RouteEngine(model, rules)
     answers = []
     todo = [(e, r) for e, r in pairs if r.node]
+    deferred = max(0, len(todo) - MAX_PRECOMPUTED_ROUTES)
+    todo = todo[:MAX_PRECOMPUTED_ROUTES]
     for i, (e, r) in enumerate(todo, 1):
         try:
             answers.append(engine.ask(e.node, r.node, rules.default_profile))
@@ -153,7 +161,7 @@ def derive(model, rules, progress: Progress):
         progress.stage(f"distances from {len(starts)} entrances to {len(ids)} places "
                        f"(more than {ALL_PAIRS_LIMIT} places: not all pairs)")
         dist = distances(model, ids, sources=[e.node for e in starts])
-    return answers, dist, unreachable
+    return answers, dist, unreachable, deferred
 
 
 def run(args) -> int:
@@ -205,7 +213,7 @@ def run(args) -> int:
         model = dataclasses.replace(model, name=clean)
     progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
                    f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
-    answers, dist, unreachable = derive(model, rules, progress)
+    answers, dist, unreachable, deferred = derive(model, rules, progress)
     progress.stage(f"storing into {store.path or store.url}")
     info = store.save_plan(model, answers, dist, rules.hash, rules_source=str(rules.dir),
                            profile=rules.default_profile, image_path=os.path.abspath(image),
@@ -221,6 +229,9 @@ def run(args) -> int:
     print(f"  {len(answers)} routes from the entrance{'s' if n_ent != 1 else ''} to every room"
           f"{f' ({len(unreachable)} unreachable)' if unreachable else ''}, "
           f"{n_dist} distances")
+    if deferred:
+        print(f"  {deferred} more entrance-room routes (over {MAX_PRECOMPUTED_ROUTES}) are "
+              "derived and stored when first asked")
     for e, r, why in unreachable[:5]:
         print(f"  unreachable: {r} from {e}: {why}")
     if len(unreachable) > 5:
