@@ -254,6 +254,9 @@ class Store:
                             "(mode=ro), so a build cannot store into it; drop '?mode=ro'")
         if self.path and os.path.isdir(self.path):
             raise UserError(f"{self.path} is a directory, not a knowledge base; pass --db FILE")
+        if self.path and os.path.exists(self.path) and not os.path.isfile(self.path):
+            raise UserError(f"{self.path} is not a regular file (a FIFO or device), not a "
+                            "knowledge base; pass --db FILE")
         if self.path and not create and not os.path.exists(self.path):
             raise UserError(f"no knowledge base at {self.path}; run `cogmap build PLAN` first "
                             f"(or pass --db / set {ENV_DB})")

@@ -718,11 +718,14 @@ class Corpus:
                 Path(p).write_bytes(rng.choice([b"", b"SQLite format 3\0" + b"\0" * 84,
                                                 bytes(rng.randrange(256) for _ in range(4096))]))
             elif what == 7:
-                os.makedirs(p, exist_ok=True)
+                if rng.random() < 0.5:
+                    os.makedirs(p, exist_ok=True)
+                else:
+                    os.mkfifo(p)
             else:
                 p = rng.choice(["sqlite://", "sqlite:///:memory:", f"sqlite:///{self.ref.db}?mode=ro"])
             is_url = p.startswith("sqlite:")
-            before = None if is_url or os.path.isdir(p) else _sha(p)
+            before = None if is_url or not os.path.isfile(p) else _sha(p)
             cmd = rng.choice([["ask", QUESTION, "--json"], ["route", "--from", "entrance", "--to", "101"],
                               ["export", "graph", "-o", "-"], ["render", "-o", str(self.dir / "r.png")],
                               ["export", "rooms", "-o", str(self.dir / "r.png")],
