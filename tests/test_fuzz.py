@@ -115,8 +115,7 @@ def test_aliases_expand_within_the_bound_or_are_refused(levels, width):
     expanded = width ** levels
     try:
         loading.yaml_loads(text, "b.yaml")
-        assert expanded * 2 <= loading.MAX_YAML_VALUES * 2  # loaded: it fitted the bound
-        assert expanded <= loading.MAX_YAML_VALUES
+        assert expanded <= loading.MAX_YAML_VALUES  # loaded: it fitted the bound
     except PlanError as e:
         assert expanded > loading.MAX_YAML_VALUES // 3 or levels + 2 > loading.MAX_YAML_DEPTH
         assert "lol" not in str(e)
@@ -125,11 +124,13 @@ def test_aliases_expand_within_the_bound_or_are_refused(levels, width):
 @FAST
 @given(depth=st.integers(1, 3000), flow=st.booleans())
 def test_nesting_beyond_the_bound_is_refused(depth, flow):
+    # flow: a mapping holding `depth` nested lists; block: `depth` nested mappings
+    levels = depth + 1 if flow else depth
     try:
         loading.yaml_loads(hostile.deep_yaml(depth, flow), "d.yaml")
-        assert depth + 1 <= loading.MAX_YAML_DEPTH
+        assert levels <= loading.MAX_YAML_DEPTH
     except PlanError as e:
-        assert depth + 1 > loading.MAX_YAML_DEPTH and "d.yaml" in str(e)
+        assert levels > loading.MAX_YAML_DEPTH and "d.yaml" in str(e)
 
 
 SIGNATURES = [b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR", b"\xff\xd8\xff\xe0", b"II*\0", b"MM\0*",
