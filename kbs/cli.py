@@ -75,6 +75,27 @@ def message(exc: BaseException) -> str:
     return text if len(text) <= MAX_MESSAGE_CHARS else text[:MAX_MESSAGE_CHARS] + " [...]"
 
 
+# Arguments that are text (names, questions), not file names: they must be UTF-8. A file name
+# may hold any bytes (Python keeps them as surrogates; they are shown as \\xNN).
+_TEXT_ARGS = ("question", "origin", "target", "profile", "name", "level")
+
+
+def _check_text_args(args) -> None:
+    from kbs.errors import UserError
+
+    names = _TEXT_ARGS + (("plan",) if args.command != "build" else ())
+    for key in names:
+        v = getattr(args, key, None)
+        if isinstance(v, str):
+            try:
+                v.encode("utf-8")
+            except UnicodeEncodeError as e:
+                bad = v[e.start].encode("utf-8", "surrogateescape")[0]
+                flag = key if key == "question" else "--" + {"origin": "from", "target": "to"}.get(key, key)
+                raise UserError(f"{flag} is not UTF-8 text (byte 0x{bad:02x}); type it in a "
+                                "UTF-8 terminal") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     out, err = sys.stdout, sys.stderr
     sys.stdout, sys.stderr = _Printable(out), _Printable(err)
@@ -94,6 +115,7 @@ def _main(argv: list[str] | None) -> int:
         parser.print_help()
         return 2
     try:
+        _check_text_args(args)
         return int(args.func(args) or 0)
     except (UserError, PlanError) as exc:
         print(f"cogmap {args.command}: error: {message(exc)}", file=sys.stderr)

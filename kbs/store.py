@@ -169,6 +169,9 @@ def _decoded(method):
             return method(self, *args, **kwargs)
         except UserError:
             raise
+        except UnicodeEncodeError as e:  # text from outside that is not UTF-8, not our data
+            raise UserError(f"a name asked for is not UTF-8 text ({e.reason}); give it in "
+                            "UTF-8") from None
         except (ValueError, TypeError, KeyError, IndexError, AttributeError, zlib.error,
                 struct.error) as e:
             if type(e).__name__ == "PlanError":

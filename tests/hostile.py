@@ -635,6 +635,19 @@ class Corpus:
                                     rng.randrange(0x80, 0x800)])) for _ in range(rng.randrange(0, 80)))
                 out.append(Case("ask/text", ["ask", q, "--db", self.copy] +
                                 rng.choice([[], ["--json"]]), expect="any"))
+            elif r < 0.4:  # bytes that are not UTF-8 (a shell passes them as they are)
+                raw = bytes(rng.randrange(0x80, 0x100) for _ in range(rng.randrange(1, 6)))
+                text = os.fsdecode(b"how do I reach " + raw)
+                cmd = rng.choice([["ask", text], ["route", "--from", os.fsdecode(raw), "--to", "101"],
+                                  ["ask", QUESTION, "--plan", os.fsdecode(raw)]])
+                try:
+                    text.encode("utf-8")
+                    expect = "any"
+                except UnicodeEncodeError:
+                    expect = "error"
+                out.append(Case("ask/bytes", cmd + ["--db", db], names="UTF-8"
+                                if expect == "error" and cmd[1] != QUESTION else None,
+                                expect=expect))
             elif r < 0.55:
                 a = rng.choice(["nan", "inf", "-1e300", "1e300", "99999", "-5", "x", "1e309"])
                 b = rng.choice(["nan", "0", "-inf", "1e300", "100000"])
