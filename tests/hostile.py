@@ -22,7 +22,6 @@ import contextlib
 import copy
 import hashlib
 import io
-import json
 import math
 import os
 import random

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import shutil
-import string
 
 import numpy as np
 import pytest
