@@ -8,13 +8,20 @@ opening an older knowledge base upgrades it in place, in one transaction.
 Guarantees the CLI relies on:
 
 * :meth:`Store.save_plan` writes a whole plan (graph, facts, names, routes, firings,
-  distances, label image) in ONE transaction, replacing any plan of the same name. A build
+  distances, label image) in ONE transaction, replacing any plan of the same name (with
+  ``replace=False``, as ``cogmap build`` without ``--replace``, only one built from the
+  same file). A build
   that raises or is killed before the commit leaves the previous knowledge base exactly as
   it was (SQLite's write-ahead log; nothing is written until everything is computed).
 * Every read (:meth:`get_route`, :meth:`load_model`, ...) runs inside one read
   transaction, so a reader sees the plan before or after a concurrent rebuild, never a mix.
   SQLite runs in WAL mode, so readers are not blocked while a rebuild writes.
 * Every value reaches SQL as a bound parameter: names with quotes, ``;`` or ``%`` are data.
+* Nothing is written to a database that is not a cogmap knowledge base (refused before any
+  write, so not even the WAL switch changes it), nor through a ``?mode=ro`` URL. A writer
+  waits :data:`LOCK_TIMEOUT_S` for another writer, then says "another build is writing".
+  Stored data that does not decode is reported as a damaged knowledge base, a constraint a
+  write breaks as a cogmap bug (docs/reliability.md).
 
 Writes go through SQLAlchemy Core on the models' tables. Reads are plain SQL with named
 parameters, run by the standard library's ``sqlite3`` for a SQLite file (so answering a
