@@ -196,7 +196,8 @@ def run_case(case: Case, child: bool | None = None) -> Outcome:
     """Run one case (as a child when ``case.child`` or ``child``; then its peak memory is
     checked too)."""
     rss = None
-    if case.child or child:
+    # no program can be given a NUL in its arguments: such a case runs in this process
+    if (case.child or child) and not any("\x00" in a for a in case.argv):
         rc, out, err, s, rss = cli_child_rss(case.argv, env=case.env)
     else:
         rc, out, err, s = cli_inprocess(case.argv)
