@@ -3,7 +3,7 @@
 Generated floors (``perception.synth``, blueprint, 200 rooms at the largest) of several
 sizes are written as 8-bit grey PNGs, one also as a 16-bit RGBA PNG (8 bytes a pixel
 decoded), and built by child processes; their peak RSS comes from the kernel's accounting
-(``wait4``). Baseline in the same run: a child that imports what a build imports and
+(``VmHWM`` of the child, read every 10 ms). Baseline in the same run: a child that imports what a build imports and
 exits. Prints, per plan, pixels, decoded bytes, peak RSS and
 ``(peak - baseline) / pixels`` and checks the bound documented in docs/reliability.md:
 
@@ -30,16 +30,31 @@ IMPORTS = ("import cv2, numpy, scipy.ndimage, scipy.sparse.csgraph, sqlalchemy, 
            "perception.pipeline, kbs.engine, kbs.store, kbs.commands.build")
 
 
+def _hwm_mib(pid: int) -> float:
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return 0.0
+
+
 def _child(cmd: list[str]) -> tuple[int, float, float, str]:
-    """(exit code, seconds, peak RSS MiB, stderr tail) of a child process."""
+    """(exit code, seconds, peak RSS MiB, stderr tail) of a child process. The peak is the
+    child's own ``VmHWM`` (high-water mark) read every 10 ms: ``wait4``'s ``ru_maxrss``
+    would keep this process's peak (the plan generation) across fork and exec."""
     t0 = time.perf_counter()
+    peak = 0.0
     with tempfile.TemporaryFile() as fe:
         p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=fe)
-        _, status, usage = os.wait4(p.pid, 0)
-        p.returncode = os.waitstatus_to_exitcode(status)
+        while p.poll() is None:
+            peak = max(peak, _hwm_mib(p.pid))
+            time.sleep(0.01)
         fe.seek(0)
         err = fe.read().decode(errors="replace")[-300:]
-    return p.returncode, time.perf_counter() - t0, usage.ru_maxrss / 1024, err
+    return p.returncode, time.perf_counter() - t0, peak, err
 
 
 def run(argv: list[str]) -> int:

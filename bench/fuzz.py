@@ -4,7 +4,7 @@ as asked, a new seed each round (issue 16; docs/reliability.md).
 Every case must exit 0 or 2 without a traceback, within 30 s, refuse nonsense naming the
 file at fault, and leave the reference knowledge base (the bundled example, built once)
 byte-identical and answering as before. Every ``--child-every``-th case runs as a child
-process, whose peak RSS (the kernel's accounting, ``wait4``) must stay under the bound;
+process, whose peak RSS (its ``VmHWM``, read every 10 ms) must stay under the bound;
 each round also SIGKILLs ``--kills`` rebuilds at random moments and checks the knowledge
 base is whole. Prints a summary by family; exit 1 when any promise was broken. The
 Open-RMF cases are counted apart (the reader is being rewritten: issue 10).

@@ -134,9 +134,23 @@ def cli_child(argv: list[str], limit_s: float = TIME_LIMIT_S, env: dict | None =
     return rc, out, err, s
 
 
+def vm_hwm_mib(pid: int) -> float:
+    """Peak resident memory so far of a running process (``VmHWM``), MiB; 0 once it exited."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return 0.0
+
+
 def cli_child_rss(argv: list[str], limit_s: float = TIME_LIMIT_S, env: dict | None = None
                   ) -> tuple[int, str, str, float, float]:
-    """:func:`cli_child` and the child's peak RSS in MiB (the kernel's own accounting)."""
+    """:func:`cli_child` and the child's peak RSS in MiB: its ``VmHWM`` (the kernel's
+    high-water mark of the process's own memory) read every 10 ms while it runs. Not
+    ``wait4``'s ``ru_maxrss``: that one keeps the parent's peak across fork and exec."""
     import tempfile
 
     t0 = time.perf_counter()
@@ -146,15 +160,15 @@ def cli_child_rss(argv: list[str], limit_s: float = TIME_LIMIT_S, env: dict | No
                              cwd=ROOT, env=e, stdin=subprocess.DEVNULL)
         deadline, rc, rss = t0 + limit_s, None, 0.0
         while rc is None:
-            pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+            rss = max(rss, vm_hwm_mib(p.pid))
+            pid, status = os.waitpid(p.pid, os.WNOHANG)
             if pid:
                 rc = os.waitstatus_to_exitcode(status)
-                rss = usage.ru_maxrss / 1024
                 p.returncode = rc
             elif time.perf_counter() > deadline:
                 p.kill()
-                _, status, usage = os.wait4(p.pid, 0)
-                p.returncode, rc, rss = 98, 98, usage.ru_maxrss / 1024
+                os.waitpid(p.pid, 0)
+                p.returncode, rc = 98, 98
             else:
                 time.sleep(0.01)
         fo.seek(0)
@@ -282,7 +296,9 @@ def alias_bomb(levels: int = 9, width: int = 9) -> str:
 
 
 def deep_yaml(depth: int, flow: bool = True) -> str:
-    if flow:
+    """YAML nested ``depth`` deep: flow lists under a key, or block mappings (whose
+    indentation grows with depth: at most 2000 levels, 4 MB, are written so)."""
+    if flow or depth > 2000:
         return "scale: " + "[" * depth + "]" * depth + "\n"
     return "".join("  " * i + f"k{i}:\n" for i in range(depth)) + "  " * depth + "v\n"
 
