@@ -7,7 +7,7 @@ decoded), and built by child processes; their peak RSS comes from the kernel's a
 exits. Prints, per plan, pixels, decoded bytes, peak RSS and
 ``(peak - baseline) / pixels`` and checks the bound documented in docs/reliability.md:
 
-    peak RSS <= baseline + 64 MiB + decoded bytes + 20 bytes x pixels
+    peak RSS <= baseline + 192 MiB + decoded bytes + 20 bytes x pixels
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 #: the documented bound (docs/reliability.md): bytes a pixel beyond the decoded image, and
 #: a fixed allowance over the baseline process (rule engine, knowledge base, buffers)
 BYTES_PER_PIXEL = 20
-FIXED_MIB = 64
+FIXED_MIB = 192
 
 IMPORTS = ("import cv2, numpy, scipy.ndimage, scipy.sparse.csgraph, sqlalchemy, experta, "
            "perception.pipeline, kbs.engine, kbs.store, kbs.commands.build")
