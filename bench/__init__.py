@@ -12,4 +12,6 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "perception": ("bench.perception_speed", "cogmap perception vs skimage+skan+networkx peer; 16000 px plan"),
     "rmf": ("bench.rmf_lanes", "route lengths between named places against an Open-RMF building's own lanes"),
     "kb": ("bench.kb_speed", "knowledge base: answer p95 < 10 ms in-process, cogmap ask < 0.5 s (200 rooms)"),
+    "fuzz": ("bench.fuzz", "hostile inputs for --minutes N: no traceback, hang, nonsense or changed knowledge base"),
+    "memory": ("bench.build_memory", "peak RSS of cogmap build against the image's pixels and decoded bytes"),
 }

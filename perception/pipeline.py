@@ -30,7 +30,8 @@ import cv2
 import numpy as np
 
 from perception.errors import PlanError
-from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, load_annotations,
+from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, check_inside,
+                                load_annotations,
                                 load_building, load_map_yaml, parse_annotations, read_image,
                                 to_gray)
 from perception.model import NAME_PRECEDENCE, Entrance, NameSource, PlanModel, Scale, Space
@@ -74,7 +75,9 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
     from perception.freespace import blueprint_walls, detect_style, free_cells, outside_mask
 
     if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
-        raise PlanError(source, f"image is too small ({'x'.join(map(str, image.shape))})",
+        raise PlanError(source, "image is too small ("
+                        + (f"{image.shape[1]} x {image.shape[0]} px" if image.ndim >= 2 else "empty")
+                        + ")",
                         "give a real floor plan")
     mw = m_per_px * factor
     if map_spec is None:
@@ -193,7 +196,8 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
     doorways are detected and named after them. Pixel ``(col, row)``, widths in metres."""
     from perception.rooms import segment_spaces
 
-    seeds = [(r.name or None, r.label_px) for r in ann.rooms] or None
+    # an unnamed room's seed is its bare point (rooms._parse_seeds reads (name, point) or point)
+    seeds = [(r.name, r.label_px) if r.name else r.label_px for r in ann.rooms] or None
     doors = None
     if ann.doors and ann.doors_complete:
         doors = [{"centre_px": d.centre_px, "width_m": d.width_m or 0.9} for d in ann.doors]
@@ -499,6 +503,8 @@ def _find_objects(labels: np.ndarray) -> list:
     from scipy import ndimage as ndi
 
     c0, r0, w, h = cv2.boundingRect((labels != 0).view(np.uint8))
+    if w == 0 or h == 0:  # nothing labelled (a plan of noise): no objects
+        return []
     if w * h >= 0.8 * labels.size:
         return ndi.find_objects(labels)
     return [None if sl is None else (slice(sl[0].start + r0, sl[0].stop + r0),
@@ -620,6 +626,7 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     r_m = robot_radius_m if robot_radius_m is not None else (
         ann.robot_radius_m if ann.robot_radius_m is not None else DEFAULT_ROBOT_RADIUS_M)
     full_shape = tuple(image.shape[:2])
+    check_inside(ann, full_shape, source)  # an annotated point off the image is a user error
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
     texts, name_rules = [], None
     if names is not None and map_spec is None and text_image is not None:

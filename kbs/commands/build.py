@@ -24,6 +24,20 @@ from kbs.commands import add_db_argument
 from kbs.rulebase import add_rules_argument
 
 
+def _metres(text: str) -> float:
+    """A finite number (argparse type): nan and inf are refused by the flag's parser."""
+    import argparse
+    import math
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of metres") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number of metres")
+    return v
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "build", help="perceive a plan, infer its routes and store its cognitive map",
@@ -40,14 +54,17 @@ def register(subparsers) -> None:
                    help="ROS map_server YAML of the image (resolution, origin, thresholds)")
     p.add_argument("--name", metavar="NAME",
                    help="the plan's name in the knowledge base (default: the file name); "
-                        "building a name again replaces that plan")
+                        "building the same file again replaces its plan")
+    p.add_argument("--replace", action="store_true",
+                   help="replace a plan of the same name built from another file (without "
+                        "it such a build is refused and the stored plan kept)")
     p.add_argument("--level", metavar="NAME",
                    help="the building level this plan shows; for an Open-RMF building YAML, "
                         "build only this level (default: every level)")
     p.add_argument("--building", metavar="NAME",
                    help="store the plan as a level of building NAME (with --level), so that "
                         "its lifts and stairs join the building's other levels")
-    p.add_argument("--robot-radius", type=float, default=None, metavar="METRES",
+    p.add_argument("--robot-radius", type=_metres, default=None, metavar="METRES",
                    help="radius of who walks, in metres: narrower passages are dropped "
                         "(default: the annotations' robot_radius_m, else 0.25)")
     add_db_argument(p)
@@ -83,18 +100,16 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
     annotation file whose ``image`` names the picture."""
     from kbs.errors import UserError
 
+    from perception.loading import check_regular, yaml_load
+
+    for what, path in (("plan", plan), ("annotation file", annotations), ("map YAML", map_yaml)):
+        if path:  # a FIFO, device or directory is refused before it is opened
+            check_regular(path, what)
     if not plan.lower().endswith((".yaml", ".yml")):
         return plan, annotations, map_yaml
-    import yaml
-
-    try:
-        with open(plan, encoding="utf-8") as f:
-            data = yaml.safe_load(f)
-    except OSError as e:
-        raise UserError(f"cannot read the plan: {e.strerror}", path=plan) from None
-    except yaml.YAMLError as e:
-        raise UserError(f"not valid YAML ({str(e).splitlines()[0]})", path=plan) from None
-    if isinstance(data, dict) and ("resolution" in data or "levels" in data
+    data = yaml_load(plan)  # bounded: size, nesting, aliases; UTF-8
+    map_keys = ("resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+    if isinstance(data, dict) and (any(k in data for k in map_keys) or "levels" in data
                                    or plan.endswith(".building.yaml")):
         return plan, annotations, map_yaml
     if not isinstance(data, dict) or not isinstance(data.get("image"), str):
@@ -103,18 +118,26 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
                         "itself", path=plan)
     if annotations and os.path.abspath(annotations) != os.path.abspath(plan):
         raise UserError("PLAN is an annotation file already; drop --annotations", path=plan)
-    return os.path.join(os.path.dirname(plan), data["image"]), plan, map_yaml
+    image = os.path.join(os.path.dirname(plan), data["image"])
+    check_regular(image, "plan image")
+    return image, plan, map_yaml
 
 
 # Above this many rooms and entrances the knowledge base keeps distances from the entrances
 # only, not between every two places.
 ALL_PAIRS_LIMIT = 1500
+# Most entrance -> room routes a build derives ahead (the rule engine takes about 7.5 ms of
+# cpu a route: 200 in 1.5 s, docs/benchmarks.md; 1000 are 7 s, 13 s on a loaded machine);
+# the rest are derived and stored when first asked. 200 entrances x 16 rooms took 31 s.
+MAX_PRECOMPUTED_ROUTES = 1000
 
 
 def derive(model, rules, progress: Progress):
-    """Routes entrance -> room for every pair, and all-pairs distances between rooms and
-    entrances. Returns ``(answers, distances, unreachable)``; a room no route reaches
-    (too narrow for the robot, a forbidding policy, no door) is listed, not fatal."""
+    """Routes entrance -> room for every pair (at most :data:`MAX_PRECOMPUTED_ROUTES`, in
+    entrance order), and all-pairs distances between rooms and entrances. Returns
+    ``(answers, distances, unreachable, deferred)``; a room no route reaches (too narrow
+    for the robot, a forbidding policy, no door) is listed, not fatal; ``deferred`` counts
+    the pairs left to derive when asked."""
     from kbs.engine import RouteEngine, distances
     from kbs.errors import UserError
 
@@ -126,6 +149,8 @@ def derive(model, rules, progress: Progress):
     engine = RouteEngine(model, rules)
     answers = []
     todo = [(e, r) for e, r in pairs if r.node]
+    deferred = max(0, len(todo) - MAX_PRECOMPUTED_ROUTES)
+    todo = todo[:MAX_PRECOMPUTED_ROUTES]
     for i, (e, r) in enumerate(todo, 1):
         try:
             answers.append(engine.ask(e.node, r.node, rules.default_profile))
@@ -141,7 +166,7 @@ def derive(model, rules, progress: Progress):
         progress.stage(f"distances from {len(starts)} entrances to {len(ids)} places "
                        f"(more than {ALL_PAIRS_LIMIT} places: not all pairs)")
         dist = distances(model, ids, sources=[e.node for e in starts])
-    return answers, dist, unreachable
+    return answers, dist, unreachable, deferred
 
 
 def run(args) -> int:
@@ -154,18 +179,27 @@ def run(args) -> int:
                         "more than 0 and at most 5 (e.g. 0.25)")
     if args.name is not None and not args.name.strip():
         raise UserError("--name is empty; give the plan a name or leave it out")
+    if args.name is not None and (not args.name.isprintable() or len(args.name) > 200):
+        raise UserError(f"--name {args.name!r}: give a name of at most 200 printable "
+                        "characters (no control characters)")
     from kbs.commands.route import current_rules
-    from kbs.store import Store
+    from kbs.store import Store, _text
 
     rules = current_rules(args.rules)
     image, annotations, map_yaml = plan_inputs(args.plan, args.annotations, args.map_yaml)
-    for what, path in (("plan", image), ("annotation file", annotations),
-                       ("map YAML", map_yaml)):
-        if path and not os.path.isfile(path):
-            raise UserError(f"no such {what}", path=path)
     store = Store(args.db, create=True)  # a bad --db fails now, not after perception
+    if store.in_memory:
+        raise UserError(f"--db {store.url}: an in-memory database is gone when cogmap exits, "
+                        "so a build would store nothing; pass --db FILE")
+    replace = bool(getattr(args, "replace", False))
     if image.endswith(".building.yaml") or (image.endswith((".yaml", ".yml")) and _is_building(image)):
-        return run_building(args, image, annotations, rules, store, progress, t0)
+        return run_building(args, image, annotations, rules, store, progress, t0, replace)
+    if args.name and not replace:  # a name taken by another file: refused now too
+        taken = {p.name: p.image_path for p in store.plans()}
+        if args.name.strip() in taken and taken[args.name.strip()] != _text(os.path.abspath(image)):
+            raise UserError(f"{store.path or store.url} already holds a plan called "
+                            f"{args.name.strip()!r}, built from {taken[args.name.strip()]}; "
+                            "pass --replace to replace it, or another --name")
     from perception.pipeline import perceive
     progress.stage(f"perceiving {image}")
     extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
@@ -176,31 +210,48 @@ def run(args) -> int:
               "read; install it with `make ocr` (Debian's tesseract-ocr)", file=sys.stderr)
     model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
                      name=args.name.strip() if args.name else None, names=rules.names, **extra)
+    for d in model.doors.values():  # an annotated door on a wall or off the plan's spaces
+        if None in d.spaces:
+            where = annotations or image
+            raise UserError(f"door {d.name or d.id} at pixel ({d.centre_px[0]:.0f}, "
+                            f"{d.centre_px[1]:.0f}) joins no two spaces: it is not on a "
+                            "doorway between free spaces; move its centre_px onto the "
+                            "opening", path=where)
+    if _text(model.name) != model.name or not model.name.isprintable():
+        # a name from a file name that is not UTF-8 or holds control characters
+        import dataclasses
+
+        clean = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" for c in _text(model.name))
+        model = dataclasses.replace(model, name=clean)
     progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
                    f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
-    answers, dist, unreachable = derive(model, rules, progress)
+    answers, dist, unreachable, deferred = derive(model, rules, progress)
     progress.stage(f"storing into {store.path or store.url}")
     if args.building and not args.level:
         raise UserError("--building needs --level: the level of the building this plan shows")
     if args.level:
-        from dataclasses import replace
-        model = replace(model, level=args.level)
+        from dataclasses import replace as with_level
+        model = with_level(model, level=args.level)
     info = store.save_plans([dict(model=model, answers=answers, distances=dist,
                                   image_path=os.path.abspath(image), level=args.level,
                                   build_seconds=time.perf_counter() - t0)],
                             rules.hash, rules_source=str(rules.dir),
                             profile=rules.default_profile,
-                            building=args.building.strip() if args.building else None)[0]
+                            building=args.building.strip() if args.building else None,
+                            replace=replace)[0]
     seconds = time.perf_counter() - t0
     n_dist = store.counts(info)["distances"]
     n_ent = sum(1 for e in model.entrances.values() if e.node)
-    print(f"Built plan {info.name} from {args.plan} into {store.path or store.url} "
+    print(f"Built plan {info.name} from {_text(args.plan)} into {store.path or store.url} "
           f"in {seconds:.1f} s:")
     print(f"  {len(model.rooms())} rooms, {len(model.doors)} doors, {len(model.nodes)} nodes, "
           f"{len(model.edges)} edges, {n_ent} entrance{'s' if n_ent != 1 else ''}")
     print(f"  {len(answers)} routes from the entrance{'s' if n_ent != 1 else ''} to every room"
           f"{f' ({len(unreachable)} unreachable)' if unreachable else ''}, "
           f"{n_dist} distances")
+    if deferred:
+        print(f"  {deferred} more entrance-room routes (over {MAX_PRECOMPUTED_ROUTES}) are "
+              "derived and stored when first asked")
     for e, r, why in unreachable[:5]:
         print(f"  unreachable: {r} from {e}: {why}")
     if len(unreachable) > 5:
@@ -229,7 +280,8 @@ def _is_building(path: str) -> bool:
     return _has_levels(Path(path))
 
 
-def run_building(args, path: str, annotations, rules, store, progress: Progress, t0: float) -> int:
+def run_building(args, path: str, annotations, rules, store, progress: Progress, t0: float,
+                 replace: bool = True) -> int:
     """``cogmap build X.building.yaml``: every level (or ``--level``) perceived from the
     YAML's geometry, its routes derived, and all stored as one building in ONE
     transaction; plans are named ``<building>_<level>``."""
@@ -252,24 +304,26 @@ def run_building(args, path: str, annotations, rules, store, progress: Progress,
                                name=one or f"{name}_{lv}", names=rules.names)
         progress.stage(f"{lv}: {len(model.rooms())} rooms, {len(model.doors)} doors, "
                        f"{len(model.nodes)} nodes; inferring routes")
-        answers, dist, unreachable = derive(model, rules, progress)
-        todo.append((model, answers, dist, unreachable))
+        answers, dist, unreachable, deferred = derive(model, rules, progress)
+        todo.append((model, answers, dist, unreachable, deferred))
     progress.stage(f"storing into {store.path or store.url}")
     infos = store.save_plans(
         [dict(model=m, answers=a, distances=d, image_path=building.levels[m.level].drawing,
-              level=m.level, build_seconds=time.perf_counter() - t0) for m, a, d, _ in todo],
-        rules.hash, rules_source=str(rules.dir), profile=rules.default_profile, building=name)
+              level=m.level, build_seconds=time.perf_counter() - t0) for m, a, d, _, _ in todo],
+        rules.hash, rules_source=str(rules.dir), profile=rules.default_profile, building=name,
+        replace=replace)
     seconds = time.perf_counter() - t0
     lifts = ", ".join(f"{lf.name} ({'-'.join(lf.levels)})" for lf in building.lifts.values())
     print(f"Built building {name} from {args.plan} into {store.path or store.url} in "
           f"{seconds:.1f} s: {len(infos)} level{'s' * (len(infos) != 1)}"
           + (f", lifts {lifts}" if lifts else ", no lifts"))
-    for info, (m, answers, _, unreachable) in zip(infos, todo):
+    for info, (m, answers, _, unreachable, deferred) in zip(infos, todo):
         n_ent = sum(1 for e in m.entrances.values() if e.node)
         print(f"  {m.level} (plan {info.name}, elevation {m.elevation_m:g} m): "
               f"{len(m.rooms())} rooms, {len(m.doors)} doors, {len(m.nodes)} nodes, "
               f"{n_ent} named places, {len(answers)} routes"
-              + (f" ({len(unreachable)} unreachable)" if unreachable else ""))
+              + (f" ({len(unreachable)} unreachable)" if unreachable else "")
+              + (f", {deferred} more derived when asked" if deferred else ""))
     print(f"  rules {rules.hash[:12]} ({rules.dir}), profile {rules.default_profile}")
     top = todo[-1][0]
     named = [e.name for e in top.entrances.values() if e.node and not e.link]
