@@ -566,8 +566,7 @@ class Corpus:
                 else:
                     lv["doors"] = [[1, 2, 3]] * 3 + [7]
             b = self.file(".building.yaml", _dump(d))
-            out.append(self.build("rmf", b, names=b, db=self.ref.db,
-                                  xfail="RMF reader being rewritten (issue 10)"))
+            out.append(self.build("rmf", b, names=b, db=self.ref.db))
         return out
 
     # -- rule files

@@ -67,14 +67,6 @@ def test_hostile_cases_are_refused_cleanly(family, cases, ref):
     assert not failures, f"{len(failures)} of {len(mine)} failed:\n" + "\n".join(failures[:20])
 
 
-@pytest.mark.xfail(strict=False, reason="RMF reader being rewritten (issue 10)")
-def test_malformed_open_rmf_buildings_are_refused_cleanly(cases, ref):
-    mine = [c for c in cases if c.xfail]
-    assert mine
-    failures = _run(mine, ref)
-    assert not failures, f"{len(failures)} of {len(mine)} failed:\n" + "\n".join(failures[:20])
-
-
 def test_the_harness_sees_a_traceback_a_hang_and_nonsense_accepted():
     # the judge itself can fail: each promise broken once is reported
     c = Case("self", [], names="plan.yaml")
