@@ -1,16 +1,27 @@
 """Room segmentation against human ground truth on the ipa maps (Bormann et al., ICRA 2016).
 
-Run:  python -m bench rooms [--data DIR] [--variant unfurnished|furnished] [--save DIR]
+Run:  python -m bench rooms [--folds 5] [--data DIR] [--variant unfurnished|furnished]
+                            [--save DIR] [--cli] [--set NAME=VALUE ...]
+
+What is scored is the product's stored segmentation: every map goes through
+:func:`perception.pipeline.perceive` (what ``cogmap build`` runs) with a map_server YAML
+(0.05 m/px, Nav2's default thresholds) and :func:`kbs.export.label_image` (what
+``cogmap export rooms --format png`` encodes), so the benchmark and the product cannot
+drift apart; ``--cli`` runs the two commands themselves in a scratch knowledge base and
+checks that their PNG is the same image.
 
 Metric (docs/benchmarks.md): ground-truth rooms are the 4-connected white (>250) blobs of
-``*_gt_segmentation.png``; segments are the labels of :func:`perception.pipeline.spaces` (the
-product's stage 3: :func:`perception.rooms.segment_spaces`, doorways snapped to their wall
-gaps) on the map's whole free space (white, >250) at 0.05 m/px, as the compared methods
-segment the whole map (perceive itself labels only the robot's main region); blobs of
-<= 100 px are ignored on both sides; free space no kept segment covers counts as one extra
-segment. A segment's precision is its largest overlap with one room over its area, a room's
-recall its largest overlap with one segment over its area; both are averaged over segments /
-rooms of a map, then over maps.
+``*_gt_segmentation.png``; segments are the exported labels; blobs of <= 100 px are ignored
+on both sides; free space (white, >250) no kept segment covers counts as one extra segment.
+A segment's precision is its largest overlap with one room over its area, a room's recall
+its largest overlap with one segment over its area; both are averaged over segments / rooms
+of a map, then over maps.
+
+``--folds K``: cross-validation. The maps (sorted by name) are dealt into K folds; for each
+fold the setting of :data:`GRID` with the best mean (recall + precision) / 2 on the other
+folds' maps (both variants) is chosen and scored on the fold's own maps. Every map is scored
+once, held out; the report gives each fold's choice, each map's held-out figures, the mean
+and the worst map.
 """
 
 from __future__ import annotations
@@ -27,6 +38,14 @@ import numpy as np
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "ipa"
 M_PER_PX = 0.05
 MIN_BLOB = 100
+#: The settings cross-validation chooses from (perception.rooms.segment_spaces keywords):
+#: how much wider than a wide opening (2-3 m) both sides must be, and how much wider than a
+#: door. The product's defaults (1.5, 1.25) are the middle of each range.
+GRID = [{"opening_contrast": oc, "door_contrast": dc}
+        for oc in (1.3, 1.5, 1.7) for dc in (1.15, 1.25, 1.35)]
+#: map_server YAML fields for an ipa map (what a user gives ``cogmap build``)
+MAP_YAML = {"resolution": M_PER_PX, "origin": [0.0, 0.0, 0.0], "negate": 0,
+            "occupied_thresh": 0.65, "free_thresh": 0.196, "mode": "trinary"}
 
 
 def maps(data: Path) -> list[tuple[str, Path, Path, Path]]:
@@ -72,6 +91,44 @@ def recall_precision(seg: np.ndarray, gt: np.ndarray, free: np.ndarray) -> tuple
     recall = float(np.mean([inter[:, g].max() / gt_area[g] for g in rooms])) if rooms else 0.0
     precision = float(np.mean([inter[s, :].max() / seg_area[s] for s in segs])) if segs else 0.0
     return recall, precision, len(rooms), len(segs)
+
+
+def map_yaml(image: Path, scratch: Path) -> Path:
+    """A map_server YAML for an ipa image, written into ``scratch``."""
+    import yaml
+
+    scratch.mkdir(parents=True, exist_ok=True)
+    out = scratch / f"{image.stem}.yaml"
+    out.write_text(yaml.safe_dump({"image": str(image.resolve()), **MAP_YAML}, sort_keys=False))
+    return out
+
+
+def product_labels(image: Path, scratch: Path, **kw):
+    """``(labels, model)``: the label image ``cogmap export rooms --format png`` writes for
+    ``image`` built as ``cogmap build`` builds it (perception.pipeline.perceive on its map
+    YAML, then kbs.export.label_image); ``kw``: segment_spaces keywords."""
+    from kbs.export import label_image
+    from perception.pipeline import perceive
+
+    model = perceive(map_yaml(image, scratch), name=image.stem, **kw)
+    return label_image(model), model
+
+
+def cli_labels(image: Path, scratch: Path) -> np.ndarray:
+    """The label PNG of ``cogmap build MAP.yaml`` + ``cogmap export rooms --format png``,
+    run as commands in a scratch knowledge base."""
+    import subprocess
+
+    y = map_yaml(image, scratch)
+    db, png = scratch / f"{image.stem}.db", scratch / f"{image.stem}_rooms.png"
+    db.unlink(missing_ok=True)
+    exe = [sys.executable, "-m", "kbs"]  # the cogmap command (kbs/__main__.py)
+    for cmd in (["build", str(y), "--db", str(db), "-q"],
+                ["export", "rooms", "--format", "png", "-o", str(png), "--db", str(db)]):
+        r = subprocess.run(exe + cmd, capture_output=True, text=True)
+        if r.returncode:
+            raise SystemExit(f"cogmap {' '.join(cmd)} failed: {r.stderr.strip()}")
+    return cv2.imread(str(png), cv2.IMREAD_UNCHANGED)
 
 
 HOTEL = Path(__file__).resolve().parents[2] / "shared" / "data" / "rmf_hotel"
@@ -143,15 +200,71 @@ def colour(labels: np.ndarray) -> np.ndarray:
     return lut[labels]
 
 
+def score_all(entries, settings, variants, scratch: Path, save: Path | None = None,
+              verbose: bool = True) -> dict:
+    """``{(setting index, variant, map name): (recall, precision, rooms, segments, doors,
+    seconds)}`` for every setting, variant and map."""
+    out = {}
+    for name, plain, furn, gtp in entries:
+        gt = gt_rooms(gtp)
+        for variant, path in (("unfurnished", plain), ("furnished", furn)):
+            if variant not in variants:
+                continue
+            free = read_free(path)
+            for si, kw in enumerate(settings):
+                t0 = time.perf_counter()
+                labels, model = product_labels(path, scratch, **kw)
+                dt = time.perf_counter() - t0
+                r, p, ng, ns = recall_precision(labels, gt, free)
+                out[si, variant, name] = (r, p, ng, ns, len(model.doors), dt)
+                if verbose:
+                    tag = "" if len(settings) == 1 else f" [{_fmt(kw)}]"
+                    print(f"{variant:12s} {name:18s} recall {100*r:5.1f}  precision {100*p:5.1f}  "
+                          f"rooms {ng:3d} segments {ns:3d} doors {len(model.doors):3d}  "
+                          f"{dt*1000:6.0f} ms{tag}", flush=True)
+                if save and si == 0:
+                    save.mkdir(parents=True, exist_ok=True)
+                    cv2.imwrite(str(save / f"{name}_{variant}.png"), colour(labels.astype(np.int32)))
+    return out
+
+
+def _fmt(kw: dict) -> str:
+    return ", ".join(f"{k}={v}" for k, v in kw.items()) or "defaults"
+
+
+def cross_validate(table: dict, names: list[str], variants, k: int) -> list[dict]:
+    """Per fold: the chosen setting (best mean (recall + precision) / 2 over the other folds'
+    maps and ``variants``; the first, i.e. the defaults' neighbourhood order of GRID, on a
+    tie) and the held-out maps."""
+    folds = [names[i::k] for i in range(k)]
+    n_set = 1 + max(si for si, _, _ in table)
+    out = []
+    for fi, held in enumerate(folds):
+        train = [n for n in names if n not in held]
+
+        def fit(si):
+            v = [(table[si, var, n][0] + table[si, var, n][1]) / 2 for n in train for var in variants]
+            return float(np.mean(v))
+
+        fits = [fit(si) for si in range(n_set)]
+        best = max(range(n_set), key=lambda si: (round(fits[si], 6), -abs(si - n_set // 2)))
+        out.append({"fold": fi + 1, "held_out": held, "setting": best, "train_fit": fits[best]})
+    return out
+
+
 def run(argv: list[str] | None = None) -> int:
-    from perception.loading import parse_annotations
-    from perception.pipeline import spaces
+    import tempfile
 
     ap = argparse.ArgumentParser(prog="python -m bench rooms", description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
     ap.add_argument("--save", type=Path, help="write coloured segmentations here")
     ap.add_argument("--only", help="comma-separated map names")
     ap.add_argument("--variant", choices=("unfurnished", "furnished"), help="only this variant")
+    ap.add_argument("--folds", type=int, default=0,
+                    help="cross-validate the settings of GRID over this many folds of maps")
+    ap.add_argument("--cli", action="store_true",
+                    help="also run cogmap build + cogmap export rooms as commands and check "
+                         "their PNG is the scored image")
     ap.add_argument("--no-hotel", action="store_true", help="skip the rmf_hotel L2 check")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="perception.rooms.segment_spaces keyword argument (float), "
@@ -161,39 +274,64 @@ def run(argv: list[str] | None = None) -> int:
     for kv in args.set:
         k, _, v = kv.partition("=")
         kwargs[k] = tuple(float(x) for x in v.split(",")) if "," in v else float(v)
-
-    rows = []
-    for name, plain, furn, gtp in maps(args.data):
-        if args.only and name not in args.only.split(","):
-            continue
-        gt = gt_rooms(gtp)
-        for variant, path in (("unfurnished", plain), ("furnished", furn)):
-            if args.variant and variant != args.variant:
-                continue
-            free = read_free(path)
-            t0 = time.perf_counter()
-            seg = spaces(free, M_PER_PX, parse_annotations(None, None), **kwargs)
-            dt = time.perf_counter() - t0
-            r, p, ng, ns = recall_precision(seg.labels, gt, free)
-            rows.append((variant, name, r, p, ng, ns, len(seg.doorways), dt))
-            print(f"{variant:12s} {name:18s} recall {100*r:5.1f}  precision {100*p:5.1f}  "
-                  f"rooms {ng:3d} segments {ns:3d} doors {len(seg.doorways):3d}  {dt*1000:6.0f} ms",
+    entries = [e for e in maps(args.data) if not args.only or e[0] in args.only.split(",")]
+    if not entries:
+        raise SystemExit(f"{args.data}: no *_gt_segmentation.png maps found")
+    variants = [args.variant] if args.variant else ["unfurnished", "furnished"]
+    names = [e[0] for e in entries]
+    with tempfile.TemporaryDirectory(prefix="cogmap_bench_rooms_") as tmp:
+        scratch = Path(tmp)
+        if args.folds:
+            if not 2 <= args.folds <= len(entries):
+                raise SystemExit(f"--folds must be 2..{len(entries)} (maps), not {args.folds}")
+            settings = [dict(g, **kwargs) for g in GRID]
+            print(f"scoring {len(settings)} settings x {len(entries)} maps x {len(variants)} variants",
                   flush=True)
-            if args.save:
-                args.save.mkdir(parents=True, exist_ok=True)
-                img = colour(seg.labels)
-                for d in seg.doorways:
-                    a, b = d.ends_px
-                    cv2.line(img, (round(a[0]), round(a[1])), (round(b[0]), round(b[1])), (0, 0, 255), 2)
-                cv2.imwrite(str(args.save / f"{name}_{variant}.png"), img)
-    for variant in ("unfurnished", "furnished"):
-        sel = [x for x in rows if x[0] == variant]
-        if sel:
-            print(f"MEAN {variant:12s} recall {100*np.mean([x[2] for x in sel]):5.1f}  "
-                  f"precision {100*np.mean([x[3] for x in sel]):5.1f}  over {len(sel)} maps")
+            table = score_all(entries, settings, variants, scratch, verbose=False)
+            folds = cross_validate(table, names, variants, args.folds)
+            held = {}
+            for f in folds:
+                print(f"fold {f['fold']}: held out {', '.join(f['held_out'])}; chosen on the other "
+                      f"{len(names) - len(f['held_out'])} maps: {_fmt(settings[f['setting']])} "
+                      f"(train (R+P)/2 {100 * f['train_fit']:.1f})")
+                for n in f["held_out"]:
+                    for var in variants:
+                        held[var, n] = table[f["setting"], var, n]
+            report(held, names, variants, "held out")
+        else:
+            table = score_all(entries, [kwargs], variants, scratch, save=args.save)
+            report({(v, n): table[0, v, n] for v in variants for n in names}, names, variants,
+                   "in sample" if kwargs else "defaults")
+        if args.cli:
+            for name, plain, furn, _ in entries:
+                for var, path in (("unfurnished", plain), ("furnished", furn)):
+                    if var not in variants:
+                        continue
+                    a = cli_labels(path, scratch)
+                    b, _ = product_labels(path, scratch, **kwargs)
+                    same = a is not None and a.shape == b.shape and bool(np.array_equal(a, b))
+                    print(f"cli {var:12s} {name:18s} {'same image' if same else 'DIFFERENT'}")
     if not args.no_hotel and (HOTEL / "hotel_L2.png").exists():
         hotel(args.save)
     return 0
+
+
+def report(rows: dict, names, variants, what: str) -> None:
+    """Per-map table, then the mean and the worst map of each variant."""
+    if len(rows) and next(iter(rows.values())):
+        for var in variants:
+            for n in names:
+                r, p, ng, ns, nd, dt = rows[var, n]
+                print(f"{what:9s} {var:12s} {n:18s} recall {100*r:5.1f}  precision {100*p:5.1f}  "
+                      f"rooms {ng:3d} segments {ns:3d} doors {nd:3d}  {dt*1000:6.0f} ms")
+    for var in variants:
+        sel = [(n, rows[var, n]) for n in names]
+        r = [x[1][0] for x in sel]
+        p = [x[1][1] for x in sel]
+        wr, wp = min(sel, key=lambda x: x[1][0]), min(sel, key=lambda x: x[1][1])
+        print(f"MEAN {what} {var:12s} recall {100*np.mean(r):5.1f}  precision {100*np.mean(p):5.1f}  "
+              f"over {len(sel)} maps; worst recall {100*wr[1][0]:.1f} ({wr[0]}), worst precision "
+              f"{100*wp[1][1]:.1f} ({wp[0]})")
 
 
 if __name__ == "__main__":

@@ -108,6 +108,9 @@ def segment_spaces(
     corridor_elongation: float = 5.0,
     work_m_per_px: float = 0.05,
     clearance_px: np.ndarray | None = None,
+    opening_m: float = 3.0,
+    opening_contrast: float = 1.5,
+    wall_lines: bool = True,
 ) -> Segmentation:
     """Split free space into rooms and corridors joined by doorways.
 
@@ -151,7 +154,8 @@ def segment_spaces(
             min_space_m2=min_space_m2, gap_min_m=gap_min_m, speck_m=speck_m,
             open_frac=open_frac, corridor_elongation=corridor_elongation,
             work_m_per_px=work_m_per_px,
-            clearance_px=None if clearance_px is None else clearance_px[r0:r1, c0:c1])
+            clearance_px=None if clearance_px is None else clearance_px[r0:r1, c0:c1],
+            opening_m=opening_m, opening_contrast=opening_contrast, wall_lines=wall_lines)
         labels = np.zeros(free.shape, np.int32)
         labels[r0:r1, c0:c1] = sub.labels
         doorways = [Doorway(shift(d.centre_px, c0, r0), d.width_px,
@@ -165,7 +169,9 @@ def segment_spaces(
                                     door_rise_m=door_rise_m, min_space_m2=min_space_m2,
                                     gap_min_m=gap_min_m, speck_m=speck_m, open_frac=open_frac,
                                     corridor_elongation=corridor_elongation,
-                                    work_m_per_px=work_m_per_px))
+                                    work_m_per_px=work_m_per_px, opening_m=opening_m,
+                                    opening_contrast=opening_contrast,
+                                    wall_lines=wall_lines))
 
     # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
     space, space_dist = _prepared(free, speck_m / m_per_px, clearance_px)
@@ -177,6 +183,8 @@ def segment_spaces(
         raw, lut, area, doorways = _detect(
             space, space_dist, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
             min_space_m2, work_m_per_px, gap_min_m, open_frac,
+            opening=(opening_m, opening_contrast) if opening_m > door_width_m[1] else None,
+            wall_lines=wall_lines, elongation=corridor_elongation,
         )
     labels, area, doorways = _drop_isolated(raw, lut, area, doorways, min_space_m2 / m_per_px**2,
                                             space, 1.0 / m_per_px)
@@ -725,7 +733,8 @@ _DIRS = [((0, 1), (1, 0)), ((1, 0), (0, 1)), ((1, 1), (1, -1)), ((1, -1), (1, 1)
 _REACH = 2
 
 
-def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m):
+def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m,
+                        opening=None):
     """Centre points of narrow passages between wider spaces.
 
     A candidate pixel is a saddle of the clearance: not lower than its two neighbours
@@ -737,7 +746,7 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     ridge direction index) of one point per passage (the narrowest of each cluster).
     """
     s_lo = (gap_min_m / m + 1.0) / 2.0
-    s_hi = (door_width_m[1] / m + 1.0) / 2.0
+    s_hi = ((opening[0] if opening else door_width_m[1]) / m + 1.0) / 2.0
     k = 2 if m < 0.04 else 1  # compare over ~5-10 cm so pixel noise is not a saddle
     tol_across, tol_along = np.float32(0.5), np.float32(0.25)
     # shifted views of a padded copy (pad 0 = wall, so nothing at the border is a saddle),
@@ -796,7 +805,12 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
         return best
 
     lower = np.minimum(side(1), side(-1))
-    ok = (lower >= contrast * s) & (lower - s >= rise_m / m)
+    if opening:
+        # wider than a door: an opening, a room of its own only behind a clear narrowing
+        wide = (2 * s - 1) * m > door_width_m[1]
+        ok = (lower >= np.where(wide, opening[1], contrast) * s) & (lower - s >= rise_m / m)
+    else:
+        ok = (lower >= contrast * s) & (lower - s >= rise_m / m)
     rr, cc, s, kk = rr[ok], cc[ok], s[ok], kk[ok]
     if rr.size == 0:
         return rr, cc, s, kk
@@ -816,7 +830,7 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
 
 
 def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2, work_m,
-            gap_min_m, open_frac):
+            gap_min_m, open_frac, opening=None, wall_lines=False, elongation=5.0):
     factor = max(1, int(round(work_m / m_per_px))) if m_per_px < work_m / 1.5 else 1
     if factor > 1:
         # find passages on a coarser copy (a pixel is free when most of its block is)
@@ -896,29 +910,44 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
         return _fill_through_holes(lab, free, area), area
 
+    max_m = opening[0] if opening else door_width_m[1]
     chords = chords_of(_doorway_candidates(work, dist, m, door_width_m, contrast, rise_m,
-                                           gap_min_m), door_width_m[1])
+                                           gap_min_m, opening), max_m)
+    if opening:
+        chords = _clear_openings(chords, free, free_dist, door_width_m[1] / m_per_px,
+                                 opening[1], 2.5 / m_per_px)
+    n_saddle = len(chords)
+    if wall_lines:
+        chords += _line_chords(free, m_per_px, chords, (door_width_m[1] / 2, max_m))
+    # wall-line chords close a straight wall: no furniture gap, never merged for width
+    structural = [False] * n_saddle + [True] * (len(chords) - n_saddle)
     labels, area = label(chords)
     depth = max(3.0, 0.25 / m_per_px)
     min_area = min_space_m2 / m_per_px**2
     if len(seeds) > 1:
         # two seeds in one space: that space also splits at its wider, shallower narrowings
         merged = _merge_small(labels, chords, _sides_of(labels, chords, depth), min_area, seeds,
-                              open_frac, area=area)
+                              open_frac, area=area, structural=structural)
         at = [int(merged[int(round(r)), int(round(c))]) if 0 <= round(r) < free.shape[0]
               and 0 <= round(c) < free.shape[1] else 0 for c, r in seeds]
         shared = {k for k in at if k and at.count(k) > 1}
         if shared:
             where = np.isin(merged, list(shared))
             wide = (door_width_m[0], 2 * door_width_m[1])
-            chords += chords_of(_doorway_candidates(work, dist, m, wide, 1.0, 0.0, gap_min_m),
-                                wide[1], where)
+            more = chords_of(_doorway_candidates(work, dist, m, wide, 1.0, 0.0, gap_min_m),
+                             wide[1], where)
+            chords += more
+            structural += [False] * len(more)
             labels, area = label(chords)
 
     depth = max(3.0, 0.25 / m_per_px)
     sides = _sides_of(labels, chords, depth)
     roots = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds, open_frac,
-                         apply=False, area=area)
+                         apply=False, area=area, structural=structural)
+    wide_px = door_width_m[1] / m_per_px
+    if any(s_ or w > wide_px for (_, _, w), s_ in zip(chords, structural)):
+        roots = _rejoin_corridors(roots, labels, free_dist, area, chords, sides, structural,
+                                  wide_px, elongation, seeds)
     # renumber the merged spaces 1..n (the caller relabels the image once)
     present = area[:roots.size] > 0
     present[0] = False
@@ -944,7 +973,152 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
     return labels, final, final_area, doorways
 
 
-def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=True, area=None):
+def _clear_openings(chords, free, dist, door_px, contrast, reach_px):
+    """Chords wider than a door (``door_px``) kept only where the free space is clearly
+    wider on both sides along the passage itself: walking from the chord's middle along
+    its normal (up to ``reach_px``, stopping at the first wall), the largest clearance on
+    each side must be at least ``contrast`` times the chord's half width. (The saddle test
+    looks along one of four grid directions, which on a plan drawn at an angle can look
+    through a wall; a corridor of about the chord's width is never clearly wider.)"""
+    wide = [i for i, (_, _, w) in enumerate(chords) if w > door_px]
+    if not wide:
+        return chords
+    rows, cols = free.shape
+    a = np.array([chords[i][0] for i in wide], np.float64)
+    b = np.array([chords[i][1] for i in wide], np.float64)
+    w = np.array([chords[i][2] for i in wide], np.float64)
+    mid = (a + b) / 2
+    v = b - a
+    nrm = np.stack([-v[:, 1], v[:, 0]], 1) / np.maximum(np.hypot(v[:, 0], v[:, 1]), 1e-9)[:, None]
+    t = np.arange(1.0, reach_px + 1.0)
+    ok = np.ones(len(wide), bool)
+    for sign in (1.0, -1.0):
+        pc = np.rint(mid[:, None, 0] + sign * t[None, :] * nrm[:, None, 0]).astype(np.int64)
+        pr = np.rint(mid[:, None, 1] + sign * t[None, :] * nrm[:, None, 1]).astype(np.int64)
+        inside = (pc >= 0) & (pc < cols) & (pr >= 0) & (pr < rows)
+        pc, pr = np.clip(pc, 0, cols - 1), np.clip(pr, 0, rows - 1)
+        open_ = np.cumprod(inside & free[pr, pc], axis=1).astype(bool)  # up to the first wall
+        best = np.where(open_, dist[pr, pc], 0.0).max(axis=1)
+        ok &= best >= contrast * (w + 1.0) / 2.0
+    drop = {i for i, k in zip(wide, ok.tolist()) if not k}
+    return [c for i, c in enumerate(chords) if i not in drop]
+
+
+def _free_run(free, p, u, reach):
+    """Free pixels from points ``p`` (n, 2) (col, row) along unit directions ``u`` (n, 2)
+    up to the first wall, at most ``reach`` px."""
+    rows, cols = free.shape
+    t = np.arange(1.0, reach + 1.0)
+    pc = np.rint(p[:, None, 0] + t[None, :] * u[:, None, 0]).astype(np.int64)
+    pr = np.rint(p[:, None, 1] + t[None, :] * u[:, None, 1]).astype(np.int64)
+    inside = (pc >= 0) & (pc < cols) & (pr >= 0) & (pr < rows)
+    ok = inside & free[np.clip(pr, 0, rows - 1), np.clip(pc, 0, cols - 1)]
+    return np.cumprod(ok, axis=1).sum(axis=1).astype(np.float64)
+
+
+def _not_capping(lines, free, depth=3.0, narrow=1.3):
+    """Wall-line chords that do not cap a corridor: a chord across the end of a passage
+    about as wide as the chord itself (the free space behind it runs on for ``depth``
+    times the chord's width or more and stays within ``narrow`` times its width at a
+    quarter, half and three quarters of that) is where a corridor goes on, not the mouth
+    of a room (a corridor that passes between two rooms whose walls line up, a branch at
+    a T junction). A room behind its opening is wider than the opening, or shallow."""
+    if not lines:
+        return lines
+    a = np.array([c[0] for c in lines], np.float64)
+    b = np.array([c[1] for c in lines], np.float64)
+    w = np.array([c[2] for c in lines], np.float64) + 1.0
+    mid = (a + b) / 2
+    v = (b - a) / np.maximum(np.hypot(*(b - a).T), 1e-9)[:, None]
+    nrm = np.stack([-v[:, 1], v[:, 0]], 1)
+    caps = np.zeros(len(lines), bool)
+    reach = float(depth * w.max()) + 2.0
+    for sign in (1.0, -1.0):
+        run = _free_run(free, mid, sign * nrm, reach)
+        n_narrow = np.zeros(len(lines), np.int64)
+        for f in (0.25, 0.5, 0.75):
+            q = mid + sign * nrm * (f * np.minimum(run, depth * w))[:, None]
+            across = _free_run(free, q, v, 2 * reach) + _free_run(free, q, -v, 2 * reach) + 1
+            n_narrow += across <= narrow * w
+        caps |= (run >= depth * w) & (n_narrow >= 2)  # the median width is narrow
+    return [c for c, k in zip(lines, caps.tolist()) if not k]
+
+
+def _line_chords(free, m_per_px, chords, width_m):
+    """Chords closing gaps ``width_m`` (min, max) wide in straight wall lines
+    (:func:`perception.wall_lines.wall_gap_chords`), but none within 0.5 m of a saddle's
+    chord (the same opening, found already)."""
+    from perception.wall_lines import wall_gap_chords
+
+    lines = _not_capping(wall_gap_chords(free, m_per_px, width_m=width_m), free)
+    if not lines or not chords:
+        return lines
+    have = np.array([((a[0] + b[0]) / 2, (a[1] + b[1]) / 2) for a, b, _ in chords])
+    lim = 0.5 / m_per_px
+    out = []
+    for a, b, w in lines:
+        c = np.array([(a[0] + b[0]) / 2, (a[1] + b[1]) / 2])
+        if np.min(np.hypot(*(have - c).T)) > lim:
+            out.append((a, b, w))
+    return out
+
+
+def _rejoin_corridors(roots, labels, dist, area, chords, sides, structural, wide_px,
+                      elongation, seeds):
+    """Undo the openings between two corridors: spaces joined only by wide cuts (wall-line
+    gaps, or saddles wider than a door) are one space when both are long for their width
+    (``area / (4 x mean clearance)² >= elongation``): a corridor branching off another is
+    no room behind an opening, and the two stay one corridor. Returns the new roots
+    (label -> merged label)."""
+    n = roots.size
+    sum_d = np.bincount(labels.ravel(), weights=dist.ravel().astype(np.float64), minlength=n)[:n]
+    a = np.bincount(roots, weights=np.asarray(area[:n], np.float64), minlength=n)
+    d = np.bincount(roots, weights=sum_d, minlength=n)
+    parent = np.arange(n)
+    seed = np.zeros(n, bool)
+    rows, cols = labels.shape
+    for c, r in seeds:
+        ri, ci = int(round(r)), int(round(c))
+        if 0 <= ri < rows and 0 <= ci < cols and labels[ri, ci] > 0:
+            seed[roots[labels[ri, ci]]] = True
+
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    def el(x):
+        return a[x] ** 3 / max(16.0 * d[x] ** 2, 1.0)
+
+    changed = True
+    while changed:
+        changed = False
+        narrow: set[tuple[int, int]] = set()
+        wide: set[tuple[int, int]] = set()
+        for (_, _, w), (la, lb), st in zip(chords, sides, structural):
+            if not la or not lb:
+                continue
+            x, y = find(roots[la]), find(roots[lb])
+            if x == y:
+                continue
+            key = (min(x, y), max(x, y))
+            (wide if st or w > wide_px else narrow).add(key)
+        for x, y in sorted(wide - narrow):
+            x, y = find(x), find(y)
+            if x == y or (seed[x] and seed[y]) or el(x) < elongation or el(y) < elongation:
+                continue
+            parent[y] = x
+            a[x] += a[y]
+            d[x] += d[y]
+            seed[x] |= seed[y]
+            changed = True
+    top = np.array([find(int(k)) for k in range(n)], np.int64)
+    return top[roots].astype(roots.dtype)
+
+
+def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=True, area=None,
+                 structural=None):
     """Merge fragments that are not spaces of their own.
 
     Two neighbours merge when one is smaller than ``min_area_px`` or when the cuts between
@@ -971,22 +1145,28 @@ def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=Tru
             x = parent[x]
         return x
 
-    edges = [(w, la, lb) for (_, _, w), (la, lb) in zip(chords, sides) if la and lb and la != lb]
+    structural = structural or [False] * len(chords)
+    edges = [(w, la, lb, st) for (_, _, w), (la, lb), st in zip(chords, sides, structural)
+             if la and lb and la != lb]
     changed = True
     while changed:
         changed = False
         shared: dict[tuple[int, int], float] = {}
-        for w, la, lb in edges:
+        walled: set[tuple[int, int]] = set()
+        for w, la, lb, st in edges:
             x, y = find(la), find(lb)
             if x != y:
                 key = (min(x, y), max(x, y))
                 shared[key] = shared.get(key, 0.0) + w
+                if st:
+                    walled.add(key)
         for (x, y), w in sorted(shared.items(), key=lambda kv: -kv[1]):
+            key = (x, y)
             x, y = find(x), find(y)
             if x == y or (seed[x] >= 0 and seed[y] >= 0):
                 continue
             small = min(area[x], area[y])
-            if small >= min_area_px and w < open_frac * math.sqrt(small):
+            if small >= min_area_px and (key in walled or w < open_frac * math.sqrt(small)):
                 continue
             if area[x] < area[y]:
                 x, y = y, x

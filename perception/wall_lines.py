@@ -1,0 +1,233 @@
+"""Openings in wall lines: a straight wall interrupted by a gap wider than a door.
+
+A room that opens onto a corridor or a hall through a wide gap (1-3 m: a lab bay, an
+alcove, a row of cubicles) is no narrowing of the free space when the room is shallow,
+so the clearance saddles of :mod:`perception.rooms` do not find it. Its wall line does:
+the two wall ends either side of the gap lie on one straight line, each a thin wall
+(a lip, the end of a partition) that stops facing the other. The gap is closed along
+that line, as a person drawing the plan (and the ipa ground truth) closes it. This is the
+structural half of the ROSE² idea (walls found by their lines, not pixel by pixel):
+only thin, straight, collinear wall ends count, so furniture blobs (deep, short),
+ragged scan edges (short) and outer walls with unknown space behind them (thick) do not.
+
+:func:`wall_gap_chords` returns the chords ``((col, row), (col, row), width_px)`` from the
+first wall pixel on one side of a gap to the first on the other. Walls are searched
+along the plan's two dominant directions (the plan may be drawn at an angle: it is turned
+so that they are the rows and columns, and the chords turned back).
+
+Pixels ``(col, row)``, origin top-left; ``free`` is a bool mask ``[row, col]``; lengths in
+metres are converted with ``m_per_px``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+__all__ = ["wall_gap_chords", "dominant_angle_deg"]
+
+Chord = tuple[tuple[float, float], tuple[float, float], float]
+
+
+def dominant_angle_deg(free: np.ndarray) -> float:
+    """The direction (degrees in [-45, 45), counter-clockwise on screen) of the plan's
+    walls: the peak of the edge orientations of ``free`` modulo 90 degrees, weighted by
+    gradient magnitude (0 for an axis-aligned plan)."""
+    # a blurred copy at half resolution: the gradient of a digitised (staircase) edge is
+    # then the edge's own direction; angles times four make 0 and 90 degrees one direction
+    f = cv2.GaussianBlur(free[::2, ::2].view(np.uint8).astype(np.float32), (0, 0), 1.5)
+    gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)
+    w = gx * gx + gy * gy
+    at = np.flatnonzero(w.ravel() > 1e-3)
+    if at.size == 0:
+        return 0.0
+    x, y, w = gx.ravel()[at], gy.ravel()[at], w.ravel()[at]
+    # the mode, not the mean: a plan with a diagonal wing still has one main direction
+    th = np.degrees(np.arctan2(y, x)).astype(np.float64)
+    th = (th + 45.0) % 90.0 - 45.0                           # [-45, 45)
+    hist, edges = np.histogram(th, bins=90, range=(-45.0, 45.0), weights=w)
+    sm = np.convolve(np.r_[hist[-1:], hist, hist[:1]], [1.0, 2.0, 1.0], mode="valid")
+    peak = (edges[int(np.argmax(sm))] + 0.5 + 45.0) % 90.0 - 45.0
+    near = ((th - peak + 45.0) % 90.0 - 45.0)
+    sel = np.abs(near) <= 10.0                                # refined within 10 degrees
+    a = peak + float(np.sum(w[sel] * near[sel]) / max(float(np.sum(w[sel])), 1e-9))
+    a = -a  # rows grow downwards: screen angles turn the other way
+    return float((a + 45.0) % 90.0 - 45.0)
+
+
+class _Runs:
+    """The runs of wall along the rows of a mask: starts and (exclusive) ends as sorted flat
+    keys ``row * (cols + 1) + col`` (one ``diff`` of the image; a free column closes every
+    row). The same object, made of the transposed mask, answers how far the wall through
+    a pixel reaches up and down (a binary search per query, no per-row work)."""
+
+    def __init__(self, wall: np.ndarray):
+        rows, cols = wall.shape
+        self.wall, self.n = wall, cols + 1
+        pad = np.zeros((rows, cols + 2), np.int8)
+        pad[:, 1:-1] = wall
+        d = np.diff(pad, axis=1).ravel()                    # (rows * (cols + 1),)
+        at = np.flatnonzero(d)
+        up = d[at] > 0
+        self.start, self.end = at[up], at[~up]             # alternate within every row
+
+    def extent(self, r: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Wall pixels before and after ``(r, c)`` (row ``r``, column ``c`` of the mask this
+        was made of) in its unbroken run (0, 0 off walls)."""
+        if r.size == 0 or self.start.size == 0:
+            return np.zeros(r.size, np.int64), np.zeros(r.size, np.int64)
+        key = r.astype(np.int64) * self.n + c
+        j = np.clip(np.searchsorted(self.start, key, side="right") - 1, 0, None)
+        on = self.wall[r, c]
+        return np.where(on, key - self.start[j], 0), np.where(on, self.end[j] - 1 - key, 0)
+
+
+def _row_gaps(runs: _Runs, across: _Runs, lo: int, hi: int, stub: int, thick: int) -> np.ndarray:
+    """Gaps along rows: ``(row, c_first_free, c_last_free)`` for every free run of ``lo``..``hi``
+    px between two wall ends on the row. A wall end: the wall at the gap reaches at most
+    ``thick`` px up or down from the row (it ends on the line, or is a thin wall along it;
+    a wall crossing the line does not end there). At least one of the two is a wall along
+    the line: a run of >= ``stub`` px on the row, at most ``thick`` px thick across all
+    along its first ``stub`` px from the gap (a free end: a lip, a partition's end). ``runs``: the rows' wall runs; ``across``: the
+    columns' (the transposed mask's)."""
+    n = runs.n
+    ws_r, ws_c = np.divmod(runs.start, n)
+    we_c = runs.end - ws_r * n
+    if ws_r.size < 2:
+        return np.zeros((0, 3), np.int64)
+    length = we_c - ws_c
+    gap = ws_c[1:] - we_c[:-1]                              # free run between runs i, i+1
+    i = np.flatnonzero((ws_r[1:] == ws_r[:-1]) & (gap >= lo) & (gap <= hi))
+    if i.size == 0:
+        return np.zeros((0, 3), np.int64)
+    r = ws_r[i]
+    ta, tb = we_c[i] - 1, ws_c[i + 1]                       # the wall pixels at the gap
+    cols = n - 1
+
+    def ends(c):
+        u, d_ = across.extent(c, r)
+        return np.minimum(u, d_) <= thick
+
+    def along(c, ln, sign):
+        # thin all along its first stub px from the tip: a free end (a lip, a partition's
+        # end), not a wall meeting the line's other walls there
+        ok = ln >= stub
+        for k in np.linspace(0, stub - 1, 5).round().astype(int).tolist():
+            u, d_ = across.extent(np.clip(c - sign * k, 0, cols - 1), r)
+            ok &= u + d_ + 1 <= thick
+        return ok
+
+    keep = ends(ta) & ends(tb) & (along(ta, length[i], 1) | along(tb, length[i + 1], -1))
+    i, r = i[keep], r[keep]
+    return np.stack([r, we_c[i], ws_c[i + 1] - 1], axis=1)
+
+
+def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float,
+                       thick_m: float, side_m: float, structure_m: float) -> list[Chord]:
+    wall = ~free
+    # structure: wall components at least structure_m across (furniture, chairs and scan
+    # specks are smaller; a wall belongs to a network that spans a room)
+    _, comp, st, _ = cv2.connectedComponentsWithStats(wall.view(np.uint8), connectivity=8,
+                                                      ltype=cv2.CV_32S)
+    big = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * m_per_px >= structure_m
+    big[0] = False
+    lo = max(1, int(math.floor(width_m[0] / m_per_px)))
+    hi = int(math.ceil(width_m[1] / m_per_px))
+    stub = max(2, int(round(stub_m / m_per_px)))
+    thick = max(1, int(round(thick_m / m_per_px)))
+    side = max(2, int(round(side_m / m_per_px)))
+    out: list[Chord] = []
+    rows, cols = free.shape
+    runs = {False: _Runs(wall), True: _Runs(np.ascontiguousarray(wall.T))}
+    for transpose in (False, True):
+        f = free.T if transpose else free
+        g = _row_gaps(runs[transpose], runs[not transpose], lo, hi, stub, thick)
+        if g.size == 0:
+            continue
+        # free space on both sides of the line across the gap's middle: the line
+        # separates two places (not a slot along a wall)
+        rr, ca, cb = g[:, 0], g[:, 1], g[:, 2]
+        cm = comp.T if transpose else comp
+        g = g[big[cm[rr, ca - 1]] & big[cm[rr, cb + 1]]]
+        rr, ca, cb = g[:, 0], g[:, 1], g[:, 2]
+        mid = (ca + cb) // 2
+        R, C = f.shape
+        up, dn = rr - side, rr + side
+        inside = (up >= 0) & (dn < R)
+        ok = np.zeros(rr.size, bool)
+        ri, mi = rr[inside], mid[inside]
+        # ... and right beside it (not a row grazing a wall's face)
+        ok[inside] = f[ri - side, mi] & f[ri + side, mi] & f[ri - 1, mi] & f[ri + 1, mi]
+        g = g[ok]
+        if g.size == 0:
+            continue
+        # one chord per wall: the rows of one wall's thickness give the same gap; keep
+        # the middle row of each group of rows whose gaps overlap
+        order = np.lexsort((g[:, 1], g[:, 0]))              # by row, then start
+        g = g[order]
+        groups: list[list[int]] = []
+        last: dict[int, int] = {}
+        gl = g.tolist()
+        for j, (r, a, b) in enumerate(gl):
+            hit = None
+            for gi in range(len(groups) - 1, max(-1, len(groups) - 64), -1):
+                r2, a2, b2 = gl[groups[gi][-1]]
+                if 0 < r - r2 <= 2 and abs(a - a2) <= 2 and abs(b - b2) <= 2:
+                    hit = gi
+                    break
+            if hit is None:
+                groups.append([j])
+            else:
+                groups[hit].append(j)
+        del last
+        for grp in groups:
+            r, a, b = gl[grp[len(grp) // 2]]
+            if len(grp) > thick + 2:
+                continue  # thicker than a wall: a free run between two long masses
+            a0, b0 = a - 1, b + 1                          # first wall pixel each side
+            if transpose:
+                out.append(((float(r), float(a0)), (float(r), float(b0)), float(b - a + 1)))
+            else:
+                out.append(((float(a0), float(r)), (float(b0), float(r)), float(b - a + 1)))
+    return out
+
+
+def wall_gap_chords(free: np.ndarray, m_per_px: float, *, width_m=(1.0, 3.0),
+                    stub_m: float = 0.25, thick_m: float = 0.45, side_m: float = 0.5,
+                    structure_m: float = 4.0, angle_deg: float | None = None) -> list[Chord]:
+    """Chords closing the gaps of straight wall lines.
+
+    A gap is a free run ``width_m`` (min, max) long along a wall direction between two
+    wall runs at least ``stub_m`` long on that line, each no thicker than ``thick_m``
+    across it (measured ``stub_m / 2`` back from the gap: a wall end, not a wall corner
+    with a wall running away from the line there), with free space ``side_m`` away on both
+    sides of the line at the gap's middle, both ends on walls that span ``structure_m``
+    or more (a wall network, not furniture). The rows of one wall's thickness give one
+    chord, through the middle of the wall. ``angle_deg``: the wall direction
+    (default :func:`dominant_angle_deg`). Returns ``[((col, row), (col, row), width_px)]``,
+    the ends being the first wall pixel on each side."""
+    free = np.ascontiguousarray(np.asarray(free, bool))
+    a = dominant_angle_deg(free) if angle_deg is None else float(angle_deg)
+    kw = dict(width_m=width_m, stub_m=stub_m, thick_m=thick_m, side_m=side_m,
+              structure_m=structure_m)
+    if abs(a) < 3.0:  # a wall tilted less than this crosses a row over 20+ wall thicknesses: rows do
+        return _gaps_axis_aligned(free, m_per_px, **kw)
+    # turn the plan so its walls run along rows and columns, find the gaps, turn back
+    rows, cols = free.shape
+    c = (cols / 2.0, rows / 2.0)
+    M = cv2.getRotationMatrix2D(c, -a, 1.0)
+    cos, sin = abs(M[0, 0]), abs(M[0, 1])
+    nw, nh = int(math.ceil(rows * sin + cols * cos)) + 2, int(math.ceil(rows * cos + cols * sin)) + 2
+    M[0, 2] += nw / 2.0 - c[0]
+    M[1, 2] += nh / 2.0 - c[1]
+    turned = cv2.warpAffine(free.view(np.uint8), M, (nw, nh), flags=cv2.INTER_NEAREST,
+                            borderValue=0).astype(bool)
+    inv = cv2.invertAffineTransform(M)
+    out = []
+    for p, q, w in _gaps_axis_aligned(turned, m_per_px, **kw):
+        pq = np.array([[p[0], p[1], 1.0], [q[0], q[1], 1.0]]) @ inv.T
+        out.append(((float(pq[0, 0]), float(pq[0, 1])), (float(pq[1, 0]), float(pq[1, 1])), w))
+    return out
