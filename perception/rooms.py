@@ -19,7 +19,10 @@ Method (``docs/rooms.md``):
   widest connection down (a persistence hierarchy) unless the connection is a doorway (its
   width within ``door_width_m`` and both sides wider by ``door_contrast`` / ``door_rise_m``)
   or a gap too narrow to be a door between two such spaces. Fragments smaller than
-  ``min_space_m2`` are then merged into the neighbour they are most widely open to. With
+  ``min_space_m2`` are then merged into the neighbour they are most widely open to.
+  Openings wider than a door (up to ``opening_m``) cut where the narrowing is clear
+  (``opening_contrast``), and gaps in straight wall lines (:mod:`perception.wall_lines`)
+  cut rooms shallower than their opening (bays); a corridor is not split by them. With
   ``room_seeds_px`` two seeds never end in one space: their basins are kept apart at the
   narrowest place between them.
 * **Corridor or room**: a space is a corridor when it is long for its width
@@ -127,7 +130,10 @@ def segment_spaces(
     resolution (labels are always at full resolution for given doors). ``clearance_px``:
     the exact Euclidean distance transform (float32 px, ``cv2.DIST_MASK_PRECISE``) of a mask
     ``free`` is made of whole 8-connected components of (so it is ``free``'s own on
-    ``free``), when the caller has it; else it is computed.
+    ``free``), when the caller has it; else it is computed. ``opening_m``: the widest
+    opening (saddle or wall-line gap) that still makes a room of its own;
+    ``opening_contrast``: both sides of a saddle wider than a door must be this times
+    wider; ``wall_lines``: close gaps of straight wall lines (docs/rooms.md, step 5b).
     """
     free = np.ascontiguousarray(np.asarray(free, dtype=bool))
     if free.ndim != 2:
@@ -918,7 +924,9 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
                                  opening[1], 2.5 / m_per_px)
     n_saddle = len(chords)
     if wall_lines:
-        chords += _line_chords(free, m_per_px, chords, (door_width_m[1] / 2, max_m))
+        # (the widest by two pixels more: a 3 m gap drawn or scanned is 60-62 px at 5 cm)
+        chords += _line_chords(free, m_per_px, chords,
+                               (door_width_m[1] / 2, max_m + 2 * m_per_px))
     # wall-line chords close a straight wall: no furniture gap, never merged for width
     structural = [False] * n_saddle + [True] * (len(chords) - n_saddle)
     labels, area = label(chords)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 LAYOUT_NAMES = ("straight", "L", "T", "cross", "loop", "oblique", "widths", "office", "floor")
+ROOM_LAYOUT_NAMES = ("openings", "hall")  # perception.synth.ROOM_LAYOUTS (room segmentation)
 
 
 def register(subparsers) -> None:
@@ -17,7 +18,7 @@ def register(subparsers) -> None:
                     "STEM.annotations.yaml. Prints the paths written.",
         epilog="example: cogmap synth office --seed 1 -o kbs/examples --stem office",
     )
-    p.add_argument("layout", metavar="LAYOUT", help="one of: " + ", ".join(LAYOUT_NAMES))
+    p.add_argument("layout", metavar="LAYOUT", help="one of: " + ", ".join(LAYOUT_NAMES + ROOM_LAYOUT_NAMES))
     p.add_argument("-o", "--out", metavar="DIR", required=True, help="directory to write into")
     p.add_argument("--style", choices=("blueprint", "occupancy"), default="blueprint",
                    help="drawing style (default blueprint)")
@@ -45,10 +46,11 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from kbs.errors import UserError
-    from perception.synth import LAYOUTS, generate
+    from perception.synth import LAYOUTS, ROOM_LAYOUTS, generate
 
-    if args.layout not in LAYOUTS:
-        raise UserError(f"unknown layout {args.layout!r}; choose one of {', '.join(LAYOUTS)}")
+    if args.layout not in LAYOUTS + ROOM_LAYOUTS:
+        raise UserError(f"unknown layout {args.layout!r}; choose one of "
+                        f"{', '.join(LAYOUTS + ROOM_LAYOUTS)}")
     opts = {"rotation_deg": args.rotation, "noise": args.noise}
     for name, key in (("rooms", "n_rooms"), ("rooms_per_side", "rooms_per_side"),
                       ("corridor_width", "corridor_width_m"), ("door_width", "door_width_m")):

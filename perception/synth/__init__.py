@@ -23,9 +23,12 @@ import numpy as np
 
 from perception.errors import PlanError
 from perception.synth.building import corridor_polygons, end_kinds, grow_convex, place
-from perception.synth.layouts import LAYOUT_FUNCS, Opts
+from perception.synth.layouts import LAYOUT_FUNCS, ROOM_LAYOUT_FUNCS, Opts
 
 LAYOUTS = tuple(LAYOUT_FUNCS)
+#: further layouts for room segmentation (rooms behind wide openings, bays along a hall)
+ROOM_LAYOUTS = tuple(ROOM_LAYOUT_FUNCS)
+_ALL_LAYOUTS = {**LAYOUT_FUNCS, **ROOM_LAYOUT_FUNCS}
 STYLES = ("blueprint", "occupancy")
 MAX_SIDE_PX = 16000
 MARGIN_M = 1.5
@@ -83,8 +86,9 @@ def _write_yaml(path: str, data: dict, yaml) -> None:
 
 
 def _options(layout: str, style: str, m_per_px: float, size, options: dict) -> tuple[Opts, dict]:
-    if layout not in LAYOUT_FUNCS:
-        raise PlanError(None, f"unknown layout {layout!r}", f"choose one of {', '.join(LAYOUTS)}")
+    if layout not in _ALL_LAYOUTS:
+        raise PlanError(None, f"unknown layout {layout!r}",
+                        f"choose one of {', '.join(LAYOUTS + ROOM_LAYOUTS)}")
     if style not in STYLES:
         raise PlanError(None, f"unknown style {style!r}", f"choose one of {', '.join(STYLES)}")
     known = {f.name for f in fields(Opts)}
@@ -111,7 +115,7 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
              *, size: int | None = None, **options) -> SynthPlan:
     """Generate one plan.
 
-    ``layout``: one of :data:`LAYOUTS`; ``style``: ``blueprint`` or ``occupancy``; ``seed``
+    ``layout``: one of :data:`LAYOUTS` or :data:`ROOM_LAYOUTS`; ``style``: ``blueprint`` or ``occupancy``; ``seed``
     jitters room widths, door positions and hinges and the noise; ``m_per_px`` the scale
     (metres per pixel), unless ``size`` (px) fixes the longer image side, then the scale
     follows from the building's extent. Options: ``rotation_deg`` (whole plan,
@@ -124,7 +128,7 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     """
     o, options = _options(layout, style, m_per_px, size, options)
     rng = np.random.default_rng(int(seed))
-    b = LAYOUT_FUNCS[layout](o, rng)
+    b = _ALL_LAYOUTS[layout](o, rng)
     rotation = float(options.get("rotation_deg", 0.0))
     noise = float(options.get("noise", 0.0))
     if noise < 0:
@@ -182,4 +186,4 @@ def space_labels(truth: dict, corridors: bool = True):
     return _labels(truth, corridors)
 
 
-__all__ = ["generate", "LAYOUTS", "STYLES", "SynthPlan", "annotations_from_truth", "space_labels"]
+__all__ = ["generate", "LAYOUTS", "ROOM_LAYOUTS", "STYLES", "SynthPlan", "annotations_from_truth", "space_labels"]

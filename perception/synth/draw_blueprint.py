@@ -45,8 +45,11 @@ def draw_spaces(img, b: Building, pl: Placement, wall_value: int, free_value: in
 
 def _door_swings(img, b: Building, pl: Placement, thin: int) -> None:
     """Leaf (a line) and swing (a quarter circle) of every door, inside its room; the leaf
-    stands open at right angles to the wall from the hinge jamb."""
+    stands open at right angles to the wall from the hinge jamb. An opening (tag
+    "opening") has no leaf."""
     for d in b.doors:
+        if "opening" in d.tags:
+            continue
         hinge = add(add(d.centre, d.normal, b.wall / 2), d.along, d.hinge * d.width / 2)
         tip = add(hinge, d.normal, d.width)
         h, t = pl.px(hinge), pl.px(tip)

@@ -49,11 +49,15 @@ class _Builder:
         return e
 
     def rooms(self, c: Corridor, seg: int, side: str, s0: float, s1: float,
-              names: list[str] | int, depth: float | None = None) -> list[Room]:
+              names: list[str] | int, depth: float | None = None,
+              openings: list[float] | None = None) -> list[Room]:
         """Rooms in a row beside segment ``seg`` of corridor ``c``, on ``side`` ("left"/"right"
         for someone walking the segment in point order), spanning ``s0..s1`` metres along it
         from the segment's first point, one door each into the corridor. ``names`` may be a
-        count: then the rooms are named later (see :func:`_number`)."""
+        count: then the rooms are named later (see :func:`_number`). ``openings``: the clear
+        width of each room's opening in metres instead of a door (no leaf; tagged
+        "opening"), centred on the room, cycled when shorter than the row; an opening of 0
+        or less is the room's whole width but for 0.4 m of wall at each end."""
         o, t = self.o, self.o.wall_m
         depth = depth or o.room_depth_m
         a, b = c.segment(seg)
@@ -66,6 +70,8 @@ class _Builder:
         weights = [1.0 + self.rng.uniform(-0.15, 0.15) for _ in range(count)]
         widths = [usable * w / sum(weights) for w in weights]
         dw = o.door_width_m
+        if openings:
+            return self._open_rooms(c, a, d, n, s0, widths, names, depth, openings)
         if min(widths) < dw + 0.8:
             raise PlanError(None, f"rooms {min(widths):.2f} m wide cannot hold a {dw} m door",
                             "use fewer rooms per side or a narrower door_width_m")
@@ -83,6 +89,32 @@ class _Builder:
             hinge = 1 if self.rng.uniform() < 0.5 else -1
             self.b.doors.append(Door(f"D{len(self.b.doors) + 1}", c.id, room.id, centre, dw,
                                      d, n, hinge))
+            self.b.rooms.append(room)
+            out.append(room)
+            s += w + t
+        return out
+
+
+    def _open_rooms(self, c, a, d, n, s0, widths, names, depth, openings) -> list[Room]:
+        """:meth:`rooms` with a wide opening (no door leaf) in the middle of each room's
+        wall onto the corridor."""
+        t = self.o.wall_m
+        near, far = c.width / 2 + t, c.width / 2 + t + depth
+        out, s = [], s0
+        for i, w in enumerate(widths):
+            ow = openings[i % len(openings)]
+            ow = w - 0.8 if ow <= 0 else ow
+            if ow > w - 0.6:
+                raise PlanError(None, f"a {w:.2f} m room cannot hold a {ow} m opening",
+                                "use fewer rooms or narrower openings")
+            p0, p1 = add(a, d, s), add(a, d, s + w)
+            poly = [add(p0, n, near), add(p1, n, near), add(p1, n, far), add(p0, n, far)]
+            label = add(add(a, d, s + w / 2), n, (near + far) / 2)
+            room = Room(f"R{len(self.b.rooms) + 1}", names[i] if not isinstance(names, int) else "",
+                        poly, label)
+            centre = add(add(a, d, s + w / 2), n, c.width / 2 + t / 2)
+            self.b.doors.append(Door(f"D{len(self.b.doors) + 1}", c.id, room.id, centre,
+                                     round(ow, 3), d, n, 1, ["opening"]))
             self.b.rooms.append(room)
             out.append(room)
             s += w + t
@@ -333,7 +365,59 @@ def floor(o: Opts, rng) -> Building:
     return _finish(k.b)
 
 
+#: clear widths of the openings of the "openings" layout's rooms, metres: wider than a door,
+#: narrower than the 3.2 m ring corridor and the rooms
+OPENINGS_M = (1.2, 1.6, 2.0, 2.4, 2.8, 3.0)
+
+
+def openings(o: Opts, rng) -> Building:
+    """A lab floor: a ring corridor 3.2 m wide (north, east, south and west arms) with rooms
+    outside and inside the ring that open onto it through gaps of 1.2-3 m (OPENINGS_M, no
+    door leaf), a few with ordinary doors; the entrance at the end of a short corridor west
+    from the west arm.
+    The gaps are wider than a door and narrower than the corridor and the rooms."""
+    k = _Builder(o, rng)
+    w, t = 3.2, o.wall_m
+    h = w / 2
+    L, H = 34.0, 17.0
+    north = k.corridor("north corridor", [(0, 0), (L, 0)], w)
+    east = k.corridor("east corridor", [(L, 0), (L, H)], w)
+    south = k.corridor("south corridor", [(L, H), (0, H)], w)
+    k.corridor("west corridor", [(0, H), (0, 0)], w)
+    lobby = k.corridor("entrance corridor", [(0, H / 2), (-5.0, H / 2)], o.corridor_width_m)
+    k.entrance(lobby, 1)
+    inner = H - 2 * (h + t)                         # between the arms' inner walls
+    depth_in = (inner - t) / 2
+    rooms = k.rooms(north, 0, "left", h + t, L - h - t, 6, openings=list(OPENINGS_M))
+    rooms += k.rooms(north, 0, "right", h + t, L - h - t, 6, depth=depth_in,
+                     openings=list(OPENINGS_M[::-1]))
+    rooms += k.rooms(south, 0, "left", h + t, L - h - t, 5, openings=[2.2, 1.4, 2.6])
+    rooms += k.rooms(south, 0, "right", h + t, L - h - t, 3, depth=depth_in)  # doors
+    rooms += k.rooms(east, 0, "left", h + t, H - h - t, 2, openings=[1.8, 2.4])
+    _number(rooms, 101)
+    return _finish(k.b)
+
+
+def hall(o: Opts, rng) -> Building:
+    """A hall 6 m wide and 28 m long (a corridor by its shape) with shallow bays on both
+    sides, 3.2 m wide and 2.6 m deep, each open along its whole side but for 0.4 m of wall
+    at each end (lab bays, cubicles); the entrance at the hall's west end."""
+    k = _Builder(o, rng)
+    t = o.wall_m
+    L, W = 28.0, 6.0
+    hall_ = k.corridor("hall", [(0, 0), (L, 0)], W)
+    k.entrance(hall_, 0)
+    rooms = k.rooms(hall_, 0, "left", 0.5, L - 0.5, 8, depth=2.6, openings=[0.0])
+    rooms += k.rooms(hall_, 0, "right", 0.5, L - 0.5, 8, depth=2.6, openings=[0.0])
+    _number(rooms, 101)
+    return _finish(k.b)
+
+
 LAYOUT_FUNCS = {
     "straight": straight, "L": ell, "T": tee, "cross": cross, "loop": loop,
     "oblique": oblique, "widths": widths, "office": office, "floor": floor,
 }
+#: layouts for room segmentation (issue 13): rooms behind wide openings and bays along a
+#: hall. Kept apart from LAYOUT_FUNCS, whose corridor graphs and routes the perception tests
+#: check layout by layout (a ring's corners and a 6 m hall are not what those tests model)
+ROOM_LAYOUT_FUNCS = {"openings": openings, "hall": hall}
