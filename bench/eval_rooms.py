@@ -7,7 +7,8 @@ What is scored is the product's stored segmentation: every map goes through
 :func:`perception.pipeline.perceive` (what ``cogmap build`` runs) with a map_server YAML
 (0.05 m/px, Nav2's default thresholds) and :func:`kbs.export.label_image` (what
 ``cogmap export rooms --format png`` encodes), so the benchmark and the product cannot
-drift apart; ``--cli`` runs the two commands themselves in a scratch knowledge base and
+drift apart (the YAML says ipa's convention: white, > 250, is free, :data:`MAP_YAML`;
+``--nav2`` uses Nav2's default thresholds instead); ``--cli`` runs the two commands themselves in a scratch knowledge base and
 checks that their PNG is the same image.
 
 Metric (docs/benchmarks.md): ground-truth rooms are the 4-connected white (>250) blobs of
@@ -43,9 +44,13 @@ MIN_BLOB = 100
 #: door. The product's defaults (1.5, 1.25) are the middle of each range.
 GRID = [{"opening_contrast": oc, "door_contrast": dc}
         for oc in (1.3, 1.5, 1.7) for dc in (1.15, 1.25, 1.35)]
-#: map_server YAML fields for an ipa map (what a user gives ``cogmap build``)
+#: map_server YAML fields for an ipa map (what a user gives ``cogmap build``): ipa's
+#: convention, white (> 250) free and everything else (black walls, grey unknown, the grey
+#: furniture of the furnished variants) not free, so free_thresh 0.0196 (occupancy
+#: (255 - p) / 255 < 0.0196 exactly for p > 250); Nav2's default 0.196 would make the grey
+#: (205-250) unknown and furniture free
 MAP_YAML = {"resolution": M_PER_PX, "origin": [0.0, 0.0, 0.0], "negate": 0,
-            "occupied_thresh": 0.65, "free_thresh": 0.196, "mode": "trinary"}
+            "occupied_thresh": 0.65, "free_thresh": 0.0196, "mode": "trinary"}
 
 
 def maps(data: Path) -> list[tuple[str, Path, Path, Path]]:
@@ -265,11 +270,16 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--cli", action="store_true",
                     help="also run cogmap build + cogmap export rooms as commands and check "
                          "their PNG is the scored image")
+    ap.add_argument("--nav2", action="store_true",
+                    help="read the maps with Nav2's default thresholds (free_thresh 0.196: grey "
+                         "unknown and furniture free) instead of ipa's convention")
     ap.add_argument("--no-hotel", action="store_true", help="skip the rmf_hotel L2 check")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="perception.rooms.segment_spaces keyword argument (float), "
                          "e.g. --set door_contrast=1.2")
     args = ap.parse_args(argv)
+    if args.nav2:
+        MAP_YAML["free_thresh"] = 0.196
     kwargs = {}
     for kv in args.set:
         k, _, v = kv.partition("=")

@@ -209,6 +209,80 @@ def segment_spaces(
     return Segmentation(labels=labels, kinds=kinds, doorways=doorways, names=names)
 
 
+def attach_stray_free(labels: np.ndarray, free: np.ndarray, m_per_px: float,
+                      reach_m: float = 1.0, clutter_m: float = 4.0) -> np.ndarray:
+    """``labels`` (int32, rows x cols; 0 = no space) with two kinds of pixels no space held
+    given to the space beside them, in place:
+
+    * free pixels apart from the segmented free space (scan noise in a wall, a pixel boxed
+      in by furniture): the label of the nearest labelled pixel within ``reach_m`` (farther
+      ones stay 0);
+    * clutter: components of not-free pixels (8-connected) under ``clutter_m`` across that
+      touch no wall, i.e. every pixel around them is free (furniture, small unknown
+      patches, scan specks standing in a room; the ROSE² idea: what is not structure is
+      part of the room it stands in, as the ground truth draws rooms): the label of their
+      nearest labelled pixel. Walls, and furniture standing against a wall, belong to the
+      wall's component and stay 0.
+
+    ``free`` bool (rows, cols). The specks are found in 64 px tiles, so only windows around
+    them are transformed."""
+    rows, cols = labels.shape
+    stray = free & (labels == 0)
+    clutter = np.zeros_like(stray)
+    # clutter: small obstacle components inside the bounding box of the spaces whose ring
+    # (their 8-neighbours, free by construction) is labelled throughout
+    c0, r0, bw, bh = cv2.boundingRect((labels > 0).view(np.uint8))
+    if bw and bh:
+        r0, r1 = max(0, r0 - 1), min(rows, r0 + bh + 1)
+        c0, c1 = max(0, c0 - 1), min(cols, c0 + bw + 1)
+        box = ~free[r0:r1, c0:c1]
+        n, comp, st, _ = cv2.connectedComponentsWithStats(box.view(np.uint8), connectivity=8,
+                                                          ltype=cv2.CV_32S)
+        x, y, w, h = (st[:, i] for i in range(4))
+        small = (np.maximum(w, h) < clutter_m / m_per_px) & (x > 0) & (y > 0) \
+            & (x + w < box.shape[1]) & (y + h < box.shape[0])
+        small[0] = False
+        if small.any():
+            # a component next to a free pixel of no space (another region) is not inside
+            # a room: the components around such pixels (few) are looked up directly
+            sub = labels[r0:r1, c0:c1]
+            ring = cv2.dilate(box.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & ~box
+            rr, cc = np.nonzero(ring & (sub == 0))
+            if rr.size:
+                hh, ww = box.shape
+                nb = [comp[np.clip(rr + dr, 0, hh - 1), np.clip(cc + dc, 0, ww - 1)]
+                      for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+                small[np.concatenate(nb)] = False
+            small[0] = False
+            if small.any():
+                clutter[r0:r1, c0:c1] = small[comp]
+    for hole, reach_px in ((clutter, clutter_m / 2 / m_per_px), (stray, reach_m / m_per_px)):
+        _fill_holes_near(labels, hole, reach_px)
+    return labels
+
+
+def _fill_holes_near(labels: np.ndarray, hole: np.ndarray, reach_px: float) -> None:
+    """Pixels of ``hole`` take the label of the nearest labelled pixel within ``reach_px``
+    (in place), found in windows around 64 px tiles of holes."""
+    at = np.flatnonzero(hole)
+    if at.size == 0:
+        return
+    rows, cols = labels.shape
+    rr, cc = np.divmod(at, cols)
+    tile = 64
+    key = (rr // tile) * (cols // tile + 1) + cc // tile
+    order = np.argsort(key, kind="stable")
+    key, rr, cc = key[order], rr[order], cc[order]
+    starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+    boxes = list(zip(np.minimum.reduceat(rr, starts).tolist(),
+                     (np.maximum.reduceat(rr, starts) + 1).tolist(),
+                     np.minimum.reduceat(cc, starts).tolist(),
+                     (np.maximum.reduceat(cc, starts) + 1).tolist()))
+    if not _fill_in_boxes(labels, hole, boxes, None, margin=int(math.ceil(reach_px)) + 2,
+                          max_dist_px=reach_px, total=int(at.size)):
+        _fill_from_neighbours(labels, hole | (labels > 0), max_dist_px=reach_px)
+
+
 def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmentation:
     """Segment a plan finer than ``work_m_per_px`` on a copy reduced ``f`` times (a block is
     free when most of it is), then bring labels and doorways back to full resolution.
@@ -917,8 +991,14 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         return _fill_through_holes(lab, free, area), area
 
     max_m = opening[0] if opening else door_width_m[1]
-    chords = chords_of(_doorway_candidates(work, dist, m, door_width_m, contrast, rise_m,
-                                           gap_min_m, opening), max_m)
+    cands = _doorway_candidates(work, dist, m, door_width_m, contrast, rise_m, gap_min_m, opening)
+    if opening:
+        # the doors' rays need not reach as far as the openings'
+        wide = (2 * cands[2] - 1) * m > door_width_m[1]
+        chords = (chords_of(tuple(c[~wide] for c in cands), door_width_m[1])
+                  + chords_of(tuple(c[wide] for c in cands), max_m))
+    else:
+        chords = chords_of(cands, max_m)
     if opening:
         chords = _clear_openings(chords, free, free_dist, door_width_m[1] / m_per_px,
                                  opening[1], 2.5 / m_per_px)
@@ -952,10 +1032,6 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
     sides = _sides_of(labels, chords, depth)
     roots = _merge_small(labels, chords, sides, min_space_m2 / m_per_px**2, seeds, open_frac,
                          apply=False, area=area, structural=structural)
-    wide_px = door_width_m[1] / m_per_px
-    if any(s_ or w > wide_px for (_, _, w), s_ in zip(chords, structural)):
-        roots = _rejoin_corridors(roots, labels, free_dist, area, chords, sides, structural,
-                                  wide_px, elongation, seeds)
     # renumber the merged spaces 1..n (the caller relabels the image once)
     present = area[:roots.size] > 0
     present[0] = False
@@ -1069,60 +1145,6 @@ def _line_chords(free, m_per_px, chords, width_m):
         if np.min(np.hypot(*(have - c).T)) > lim:
             out.append((a, b, w))
     return out
-
-
-def _rejoin_corridors(roots, labels, dist, area, chords, sides, structural, wide_px,
-                      elongation, seeds):
-    """Undo the openings between two corridors: spaces joined only by wide cuts (wall-line
-    gaps, or saddles wider than a door) are one space when both are long for their width
-    (``area / (4 x mean clearance)² >= elongation``): a corridor branching off another is
-    no room behind an opening, and the two stay one corridor. Returns the new roots
-    (label -> merged label)."""
-    n = roots.size
-    sum_d = np.bincount(labels.ravel(), weights=dist.ravel().astype(np.float64), minlength=n)[:n]
-    a = np.bincount(roots, weights=np.asarray(area[:n], np.float64), minlength=n)
-    d = np.bincount(roots, weights=sum_d, minlength=n)
-    parent = np.arange(n)
-    seed = np.zeros(n, bool)
-    rows, cols = labels.shape
-    for c, r in seeds:
-        ri, ci = int(round(r)), int(round(c))
-        if 0 <= ri < rows and 0 <= ci < cols and labels[ri, ci] > 0:
-            seed[roots[labels[ri, ci]]] = True
-
-    def find(x):
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    def el(x):
-        return a[x] ** 3 / max(16.0 * d[x] ** 2, 1.0)
-
-    changed = True
-    while changed:
-        changed = False
-        narrow: set[tuple[int, int]] = set()
-        wide: set[tuple[int, int]] = set()
-        for (_, _, w), (la, lb), st in zip(chords, sides, structural):
-            if not la or not lb:
-                continue
-            x, y = find(roots[la]), find(roots[lb])
-            if x == y:
-                continue
-            key = (min(x, y), max(x, y))
-            (wide if st or w > wide_px else narrow).add(key)
-        for x, y in sorted(wide - narrow):
-            x, y = find(x), find(y)
-            if x == y or (seed[x] and seed[y]) or el(x) < elongation or el(y) < elongation:
-                continue
-            parent[y] = x
-            a[x] += a[y]
-            d[x] += d[y]
-            seed[x] |= seed[y]
-            changed = True
-    top = np.array([find(int(k)) for k in range(n)], np.int64)
-    return top[roots].astype(roots.dtype)
 
 
 def _merge_small(labels, chords, sides, min_area_px, seeds, open_frac, apply=True, area=None,

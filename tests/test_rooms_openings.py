@@ -123,3 +123,16 @@ def test_lab_bays_off_the_ring_corridor_are_rooms():
         if on.sum() > 100:
             prec.append(np.bincount(gt[on & (gt > 0)]).max() / on.sum())
     assert np.mean(prec) >= 0.95
+
+
+def test_free_specks_apart_from_the_spaces_join_the_space_beside_them():
+    from perception.rooms import attach_stray_free
+
+    free = np.zeros((100, 200), bool)
+    free[10:60, 10:60] = True                 # a room
+    labels = np.where(free, 3, 0).astype(np.int32)
+    free[30, 62] = free[31, 63] = True       # scan specks in its wall, 0.1-0.15 m away
+    free[30, 150] = True                     # a speck 4.5 m away
+    got = attach_stray_free(labels.copy(), free, 0.05)
+    assert got[30, 62] == got[31, 63] == 3 and got[30, 150] == 0
+    assert np.array_equal(got[free & (labels > 0)], labels[free & (labels > 0)])
