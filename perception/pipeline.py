@@ -550,7 +550,7 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     # free specks apart from free_main (scan noise in a wall) belong to the space beside
     # them, so the label image labels every free pixel near a space (issue 13)
     from perception.rooms import attach_stray_free
-    seg = replace(seg, labels=attach_stray_free(seg.labels, free, mw))
+    seg = replace(seg, labels=attach_stray_free(seg.labels, free, mw, clutter=seg.clutter))
     origin = (float(origin_m[0]), float(origin_m[1]))
     # the work grid's map frame: its lower-left corner is the full image's lower-left
     # corner raised by the rows cropped off the bottom

@@ -84,6 +84,9 @@ class Segmentation:
     kinds: dict[int, str]
     doorways: list[Doorway]
     names: dict[int, str] = field(default_factory=dict)
+    #: bool (rows, cols) or None: obstacle pixels that are no structure (furniture, specks
+    #: standing apart from every wall; perception.wall_lines.clutter_mask), when known
+    clutter: np.ndarray | None = None
 
     @property
     def n_spaces(self) -> int:
@@ -167,7 +170,12 @@ def segment_spaces(
         doorways = [Doorway(shift(d.centre_px, c0, r0), d.width_px,
                             (shift(d.ends_px[0], c0, r0), shift(d.ends_px[1], c0, r0)), d.spaces)
                     for d in sub.doorways]
-        return Segmentation(labels=labels, kinds=sub.kinds, doorways=doorways, names=sub.names)
+        clutter = None
+        if sub.clutter is not None:
+            clutter = np.zeros(free.shape, bool)
+            clutter[r0:r1, c0:c1] = sub.clutter
+        return Segmentation(labels=labels, kinds=sub.kinds, doorways=doorways, names=sub.names,
+                            clutter=clutter)
     factor = int(round(work_m_per_px / m_per_px)) if m_per_px < work_m_per_px / 1.5 else 1
     if factor > 1:
         return _segment_coarse(free, m_per_px, factor, seeds, seed_names, doors,
@@ -183,10 +191,11 @@ def segment_spaces(
     space, space_dist = _prepared(free, speck_m / m_per_px, clearance_px)
     # both paths return raw labels, a look-up to the spaces and the spaces' areas, so the
     # whole image is relabelled once
+    clutter = None
     if doors is not None:
         raw, lut, area, doorways = _cut_given_doors(space, m_per_px, doors)
     else:
-        raw, lut, area, doorways = _detect(
+        raw, lut, area, doorways, clutter = _detect(
             space, space_dist, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
             min_space_m2, work_m_per_px, gap_min_m, open_frac,
             opening=(opening_m, opening_contrast) if opening_m > door_width_m[1] else None,
@@ -206,58 +215,45 @@ def segment_spaces(
             lab = int(labels[ri, ci])
             if lab and lab not in names:
                 names[lab] = name
-    return Segmentation(labels=labels, kinds=kinds, doorways=doorways, names=names)
+    if clutter is not None:
+        clutter &= ~free
+    return Segmentation(labels=labels, kinds=kinds, doorways=doorways, names=names,
+                        clutter=clutter)
 
 
 def attach_stray_free(labels: np.ndarray, free: np.ndarray, m_per_px: float,
-                      reach_m: float = 1.0, clutter_m: float = 4.0) -> np.ndarray:
+                      reach_m: float = 1.0, clutter_m: float = 4.0,
+                      clutter: np.ndarray | None = None) -> np.ndarray:
     """``labels`` (int32, rows x cols; 0 = no space) with two kinds of pixels no space held
     given to the space beside them, in place:
 
     * free pixels apart from the segmented free space (scan noise in a wall, a pixel boxed
       in by furniture): the label of the nearest labelled pixel within ``reach_m`` (farther
       ones stay 0);
-    * clutter: components of not-free pixels (8-connected) under ``clutter_m`` across that
-      touch no wall, i.e. every pixel around them is free (furniture, small unknown
-      patches, scan specks standing in a room; the ROSE² idea: what is not structure is
-      part of the room it stands in, as the ground truth draws rooms): the label of their
-      nearest labelled pixel. Walls, and furniture standing against a wall, belong to the
-      wall's component and stay 0.
+    * clutter: obstacle components under ``clutter_m`` across standing apart from every
+      wall (furniture, small unknown patches, scan specks standing in a room; the ROSE²
+      idea: what is not structure is part of the room it stands in, as the ground truth
+      draws rooms): the label of the nearest labelled pixel within ``clutter_m / 2``.
+      Walls, and furniture standing against a wall, belong to the wall's component and
+      stay 0. ``clutter``: that mask (:attr:`Segmentation.clutter`), when known; else it is
+      found here, among the obstacles around ``labels``' spaces.
 
-    ``free`` bool (rows, cols). The specks are found in 64 px tiles, so only windows around
+    ``free`` bool (rows, cols). The pixels are found in 64 px tiles, so only windows around
     them are transformed."""
-    rows, cols = labels.shape
+    if clutter is None:
+        from perception.wall_lines import clutter_mask, structure
+
+        clutter = clutter_mask(labels > 0, structure(labels > 0, m_per_px, clutter_m))
+    _fill_holes_near(labels, clutter & (labels == 0), clutter_m / 2 / m_per_px)
     stray = free & (labels == 0)
-    clutter = np.zeros_like(stray)
-    # clutter: small obstacle components inside the bounding box of the spaces whose ring
-    # (their 8-neighbours, free by construction) is labelled throughout
-    c0, r0, bw, bh = cv2.boundingRect((labels > 0).view(np.uint8))
-    if bw and bh:
-        r0, r1 = max(0, r0 - 1), min(rows, r0 + bh + 1)
-        c0, c1 = max(0, c0 - 1), min(cols, c0 + bw + 1)
-        box = ~free[r0:r1, c0:c1]
-        n, comp, st, _ = cv2.connectedComponentsWithStats(box.view(np.uint8), connectivity=8,
-                                                          ltype=cv2.CV_32S)
-        x, y, w, h = (st[:, i] for i in range(4))
-        small = (np.maximum(w, h) < clutter_m / m_per_px) & (x > 0) & (y > 0) \
-            & (x + w < box.shape[1]) & (y + h < box.shape[0])
-        small[0] = False
-        if small.any():
-            # a component next to a free pixel of no space (another region) is not inside
-            # a room: the components around such pixels (few) are looked up directly
-            sub = labels[r0:r1, c0:c1]
-            ring = cv2.dilate(box.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & ~box
-            rr, cc = np.nonzero(ring & (sub == 0))
-            if rr.size:
-                hh, ww = box.shape
-                nb = [comp[np.clip(rr + dr, 0, hh - 1), np.clip(cc + dc, 0, ww - 1)]
-                      for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
-                small[np.concatenate(nb)] = False
-            small[0] = False
-            if small.any():
-                clutter[r0:r1, c0:c1] = small[comp]
-    for hole, reach_px in ((clutter, clutter_m / 2 / m_per_px), (stray, reach_m / m_per_px)):
-        _fill_holes_near(labels, hole, reach_px)
+    if stray.any():
+        # most specks touch a space within a few pixels: one max filter of the labels
+        # (4 px, 0.2 m at 5 cm) settles them; the rest look for their nearest space
+        k = 2 * min(4, max(1, int(reach_m / m_per_px))) + 1
+        grown = cv2.dilate(labels.astype(np.float32), np.ones((k, k), np.uint8))
+        near = stray & (grown > 0)
+        labels[near] = grown[near].astype(np.int32)
+        _fill_holes_near(labels, stray & ~near, reach_m / m_per_px)
     return labels
 
 
@@ -314,8 +310,11 @@ def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmenta
     labels[~free] = 0
     doorways = [Doorway(up(d.centre_px), d.width_px * f, (up(d.ends_px[0]), up(d.ends_px[1])),
                         d.spaces) for d in seg.doorways]
+    clutter = None
+    if seg.clutter is not None:
+        clutter = np.repeat(np.repeat(seg.clutter, f, axis=0), f, axis=1)[:rows, :cols] & ~free
     return Segmentation(labels=np.ascontiguousarray(labels), kinds=seg.kinds,
-                        doorways=doorways, names=seg.names)
+                        doorways=doorways, names=seg.names, clutter=clutter)
 
 
 # ---------------------------------------------------------------------------------------
@@ -1003,10 +1002,16 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         chords = _clear_openings(chords, free, free_dist, door_width_m[1] / m_per_px,
                                  opening[1], 2.5 / m_per_px)
     n_saddle = len(chords)
+    clutter = None
     if wall_lines:
+        from perception.wall_lines import clutter_mask, structure
+
+        # wall networks and clutter (what is no structure) from one component analysis
+        struct = structure(free, m_per_px)
+        clutter = clutter_mask(free, struct)
         # (the widest by two pixels more: a 3 m gap drawn or scanned is 60-62 px at 5 cm)
         chords += _line_chords(free, m_per_px, chords,
-                               (door_width_m[1] / 2, max_m + 2 * m_per_px))
+                               (door_width_m[1] / 2, max_m + 2 * m_per_px), struct)
     # wall-line chords close a straight wall: no furniture gap, never merged for width
     structural = [False] * n_saddle + [True] * (len(chords) - n_saddle)
     labels, area = label(chords)
@@ -1054,7 +1059,7 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
             continue
         seen.add(key)
         doorways.append(Doorway(centre, wpx, (a, b), (la, lb)))
-    return labels, final, final_area, doorways
+    return labels, final, final_area, doorways, clutter
 
 
 def _clear_openings(chords, free, dist, door_px, contrast, reach_px):
@@ -1092,12 +1097,14 @@ def _free_run(free, p, u, reach):
     """Free pixels from points ``p`` (n, 2) (col, row) along unit directions ``u`` (n, 2)
     up to the first wall, at most ``reach`` px."""
     rows, cols = free.shape
-    t = np.arange(1.0, reach + 1.0)
+    t = np.arange(1.0, float(int(reach)) + 1.0)
     pc = np.rint(p[:, None, 0] + t[None, :] * u[:, None, 0]).astype(np.int64)
     pr = np.rint(p[:, None, 1] + t[None, :] * u[:, None, 1]).astype(np.int64)
     inside = (pc >= 0) & (pc < cols) & (pr >= 0) & (pr < rows)
     ok = inside & free[np.clip(pr, 0, rows - 1), np.clip(pc, 0, cols - 1)]
-    return np.cumprod(ok, axis=1).sum(axis=1).astype(np.float64)
+    # the index of the first wall sample (all free: the whole reach)
+    first = np.argmin(ok, axis=1)
+    return np.where(ok.all(axis=1), float(t.size), first.astype(np.float64))
 
 
 def _not_capping(lines, free, depth=3.0, narrow=1.3):
@@ -1122,19 +1129,21 @@ def _not_capping(lines, free, depth=3.0, narrow=1.3):
         n_narrow = np.zeros(len(lines), np.int64)
         for f in (0.25, 0.5, 0.75):
             q = mid + sign * nrm * (f * np.minimum(run, depth * w))[:, None]
-            across = _free_run(free, q, v, 2 * reach) + _free_run(free, q, -v, 2 * reach) + 1
+            # (each side need only reach as far as the narrow width itself)
+            side_reach = narrow * float(w.max()) + 2.0
+            across = _free_run(free, q, v, side_reach) + _free_run(free, q, -v, side_reach) + 1
             n_narrow += across <= narrow * w
         caps |= (run >= depth * w) & (n_narrow >= 2)  # the median width is narrow
     return [c for c, k in zip(lines, caps.tolist()) if not k]
 
 
-def _line_chords(free, m_per_px, chords, width_m):
+def _line_chords(free, m_per_px, chords, width_m, struct=None):
     """Chords closing gaps ``width_m`` (min, max) wide in straight wall lines
     (:func:`perception.wall_lines.wall_gap_chords`), but none within 0.5 m of a saddle's
     chord (the same opening, found already)."""
     from perception.wall_lines import wall_gap_chords
 
-    lines = _not_capping(wall_gap_chords(free, m_per_px, width_m=width_m), free)
+    lines = _not_capping(wall_gap_chords(free, m_per_px, width_m=width_m, struct=struct), free)
     if not lines or not chords:
         return lines
     have = np.array([((a[0] + b[0]) / 2, (a[1] + b[1]) / 2) for a, b, _ in chords])

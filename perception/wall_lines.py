@@ -26,7 +26,7 @@ import math
 import cv2
 import numpy as np
 
-__all__ = ["wall_gap_chords", "dominant_angle_deg"]
+__all__ = ["wall_gap_chords", "dominant_angle_deg", "structure", "clutter_mask"]
 
 Chord = tuple[tuple[float, float], tuple[float, float], float]
 
@@ -35,9 +35,14 @@ def dominant_angle_deg(free: np.ndarray) -> float:
     """The direction (degrees in [-45, 45), counter-clockwise on screen) of the plan's
     walls: the peak of the edge orientations of ``free`` modulo 90 degrees, weighted by
     gradient magnitude (0 for an axis-aligned plan)."""
-    # a blurred copy at half resolution: the gradient of a digitised (staircase) edge is
-    # then the edge's own direction; angles times four make 0 and 90 degrees one direction
-    f = cv2.GaussianBlur(free[::2, ::2].view(np.uint8).astype(np.float32), (0, 0), 1.5)
+    # a blurred copy at a quarter of the resolution (walls are metres long: 20 cm samples
+    # see them): the gradient of a digitised (staircase) edge is then the edge's own
+    # direction
+    rows, cols = free.shape
+    # (every other row and column first: the multiply and the averaging touch a quarter)
+    f = cv2.resize(free[::2, ::2].view(np.uint8) * np.uint8(255),
+                   (max(1, cols // 4), max(1, rows // 4)), interpolation=cv2.INTER_AREA)
+    f = cv2.GaussianBlur(f.astype(np.float32) * np.float32(1 / 255), (0, 0), 1.0)
     gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)
     w = gx * gx + gy * gy
@@ -125,15 +130,49 @@ def _row_gaps(runs: _Runs, across: _Runs, lo: int, hi: int, stub: int, thick: in
     return np.stack([r, we_c[i], ws_c[i + 1] - 1], axis=1)
 
 
-def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float,
-                       thick_m: float, side_m: float, structure_m: float) -> list[Chord]:
-    wall = ~free
-    # structure: wall components at least structure_m across (furniture, chairs and scan
-    # specks are smaller; a wall belongs to a network that spans a room)
-    _, comp, st, _ = cv2.connectedComponentsWithStats(wall.view(np.uint8), connectivity=8,
-                                                      ltype=cv2.CV_32S)
-    big = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * m_per_px >= structure_m
+def structure(free: np.ndarray, m_per_px: float, structure_m: float = 4.0):
+    """``(comp2, big)``: the components of not-free space (8-connected) on a copy halved by
+    "any not-free pixel in the 2 x 2 block" (walls only thicken, so a component stays
+    whole, at a quarter of the pixels; ``comp2[r // 2, c // 2]`` is pixel (r, c)'s), and
+    which of them are structure: at least ``structure_m`` across (a wall network spans a
+    room; furniture, chairs and scan specks are smaller). ``big[0]`` (free blocks) is
+    False."""
+    rows0, cols0 = free.shape
+    if rows0 % 2 or cols0 % 2:  # (a free row / column completes the last blocks)
+        f = np.ones((rows0 + rows0 % 2, cols0 + cols0 % 2), bool)
+        f[:rows0, :cols0] = free
+    else:
+        f = free
+    half = ~(f[0::2, 0::2] & f[1::2, 0::2] & f[0::2, 1::2] & f[1::2, 1::2])
+    _, comp2, st, _ = cv2.connectedComponentsWithStats(half.view(np.uint8), connectivity=8,
+                                                       ltype=cv2.CV_32S)
+    big = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * 2 * m_per_px >= structure_m
     big[0] = False
+    return comp2, big
+
+
+def clutter_mask(free: np.ndarray, struct) -> np.ndarray:
+    """The not-free pixels of components that are no structure (:func:`structure`): bool
+    (rows, cols). They stand apart from every wall (at least a pixel: the halving would
+    join them otherwise)."""
+    comp2, big = struct
+    small = ~big
+    small[0] = False
+    if not small.any():
+        return np.zeros(free.shape, bool)
+    m = small.view(np.uint8)[comp2]
+    up = cv2.resize(m, (comp2.shape[1] * 2, comp2.shape[0] * 2), interpolation=cv2.INTER_NEAREST)
+    return up[:free.shape[0], :free.shape[1]].view(bool) & ~free
+
+
+def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float,
+                       thick_m: float, side_m: float, structure_m: float,
+                       struct=None) -> list[Chord]:
+    """:func:`wall_gap_chords` on a plan whose walls run along rows and columns.
+    ``struct``: :func:`structure` of ``free``."""
+    wall = ~free
+    # structure: wall components at least structure_m across
+    comp2, big = struct if struct is not None else structure(free, m_per_px, structure_m)
     lo = max(1, int(math.floor(width_m[0] / m_per_px)))
     hi = int(math.ceil(width_m[1] / m_per_px))
     stub = max(2, int(round(stub_m / m_per_px)))
@@ -150,8 +189,10 @@ def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float
         # free space on both sides of the line across the gap's middle: the line
         # separates two places (not a slot along a wall)
         rr, ca, cb = g[:, 0], g[:, 1], g[:, 2]
-        cm = comp.T if transpose else comp
-        g = g[big[cm[rr, ca - 1]] & big[cm[rr, cb + 1]]]
+        def on_structure(r_, c_):
+            rr_, cc_ = (c_, r_) if transpose else (r_, c_)
+            return big[comp2[rr_ // 2, cc_ // 2]]
+        g = g[on_structure(rr, ca - 1) & on_structure(rr, cb + 1)]
         rr, ca, cb = g[:, 0], g[:, 1], g[:, 2]
         mid = (ca + cb) // 2
         R, C = f.shape
@@ -197,7 +238,8 @@ def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float
 
 def wall_gap_chords(free: np.ndarray, m_per_px: float, *, width_m=(1.0, 3.0),
                     stub_m: float = 0.25, thick_m: float = 0.45, side_m: float = 0.5,
-                    structure_m: float = 4.0, angle_deg: float | None = None) -> list[Chord]:
+                    structure_m: float = 4.0, angle_deg: float | None = None,
+                    struct=None) -> list[Chord]:
     """Chords closing the gaps of straight wall lines.
 
     A gap is a free run ``width_m`` (min, max) long along a wall direction between two
@@ -207,14 +249,15 @@ def wall_gap_chords(free: np.ndarray, m_per_px: float, *, width_m=(1.0, 3.0),
     sides of the line at the gap's middle, both ends on walls that span ``structure_m``
     or more (a wall network, not furniture). The rows of one wall's thickness give one
     chord, through the middle of the wall. ``angle_deg``: the wall direction
-    (default :func:`dominant_angle_deg`). Returns ``[((col, row), (col, row), width_px)]``,
+    (default :func:`dominant_angle_deg`); ``struct``: :func:`structure` of ``free``, when
+    the caller has it. Returns ``[((col, row), (col, row), width_px)]``,
     the ends being the first wall pixel on each side."""
     free = np.ascontiguousarray(np.asarray(free, bool))
     a = dominant_angle_deg(free) if angle_deg is None else float(angle_deg)
     kw = dict(width_m=width_m, stub_m=stub_m, thick_m=thick_m, side_m=side_m,
               structure_m=structure_m)
     if abs(a) < 3.0:  # a wall tilted less than this crosses a row over 20+ wall thicknesses: rows do
-        return _gaps_axis_aligned(free, m_per_px, **kw)
+        return _gaps_axis_aligned(free, m_per_px, **kw, struct=struct)
     # turn the plan so its walls run along rows and columns, find the gaps, turn back
     rows, cols = free.shape
     c = (cols / 2.0, rows / 2.0)
