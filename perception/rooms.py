@@ -244,16 +244,26 @@ def attach_stray_free(labels: np.ndarray, free: np.ndarray, m_per_px: float,
         from perception.wall_lines import clutter_mask, structure
 
         clutter = clutter_mask(labels > 0, structure(labels > 0, m_per_px, clutter_m))
-    _fill_holes_near(labels, clutter & (labels == 0), clutter_m / 2 / m_per_px)
-    stray = free & (labels == 0)
-    if stray.any():
-        # most specks touch a space within a few pixels: one max filter of the labels
-        # (4 px, 0.2 m at 5 cm) settles them; the rest look for their nearest space
-        k = 2 * min(4, max(1, int(reach_m / m_per_px))) + 1
-        grown = cv2.dilate(labels.astype(np.float32), np.ones((k, k), np.uint8))
-        near = stray & (grown > 0)
-        labels[near] = grown[near].astype(np.int32)
-        _fill_holes_near(labels, stray & ~near, reach_m / m_per_px)
+    # (clutter is not free, so no space holds it yet)
+    _fill_holes_near(labels, clutter, clutter_m / 2 / m_per_px)
+    at = np.flatnonzero(free.ravel() & (labels.ravel() == 0))
+    if at.size:
+        # most specks touch a space within a few pixels: the largest label in a window
+        # of 4 px (0.2 m at 5 cm) around each settles them; the rest look for their
+        # nearest space
+        rows, cols = labels.shape
+        k = min(4, max(1, int(reach_m / m_per_px)))
+        rr, cc = np.divmod(at, cols)
+        d = np.arange(-k, k + 1)
+        wr = np.clip(rr[:, None, None] + d[None, :, None], 0, rows - 1)
+        wc = np.clip(cc[:, None, None] + d[None, None, :], 0, cols - 1)
+        got = labels[wr, wc].reshape(at.size, -1).max(axis=1)
+        np.put(labels, at, got)  # (in place, whatever the strides)
+        rest = at[got == 0]
+        if rest.size:
+            hole = np.zeros(labels.shape, bool)
+            hole.ravel()[rest] = True
+            _fill_holes_near(labels, hole, reach_m / m_per_px)
     return labels
 
 
