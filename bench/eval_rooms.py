@@ -5,10 +5,10 @@ Run:  python -m bench rooms [--folds 5] [--data DIR] [--variant unfurnished|furn
 
 What is scored is the product's stored segmentation: every map goes through
 :func:`perception.pipeline.perceive` (what ``cogmap build`` runs) with a map_server YAML
-(0.05 m/px, Nav2's default thresholds) and :func:`kbs.export.label_image` (what
+(0.05 m/px; ipa's convention, white (> 250) free: :data:`MAP_YAML`; ``--nav2`` reads the
+maps with Nav2's default thresholds instead) and :func:`kbs.export.label_image` (what
 ``cogmap export rooms --format png`` encodes), so the benchmark and the product cannot
-drift apart (the YAML says ipa's convention: white, > 250, is free, :data:`MAP_YAML`;
-``--nav2`` uses Nav2's default thresholds instead); ``--cli`` runs the two commands themselves in a scratch knowledge base and
+drift apart; ``--cli`` runs the two commands themselves in a scratch knowledge base and
 checks that their PNG is the same image.
 
 Metric (docs/benchmarks.md): ground-truth rooms are the 4-connected white (>250) blobs of
@@ -176,7 +176,8 @@ def hotel(save: Path | None = None) -> int:
     print(f"hotel_L2 ({m:.4f} m/px from the 3.4 m measurement): {seg.n_spaces} spaces, "
           f"{len(seg.doorways)} doorways, {dt * 1000:.0f} ms")
     ok_corr = len(corr) == 1 and 0 not in corr and seg.kinds[next(iter(corr))] == "corridor"
-    print(f"  corridor: {'one space, kind corridor' if ok_corr else 'NOT found as one corridor: ' + str(corr)}")
+    print("  corridor: " + ("one space, kind corridor" if ok_corr
+                            else f"NOT found as one corridor: {corr}"))
     c = next(iter(corr))
     found = 0
     for name, k in lab.items():
@@ -184,7 +185,8 @@ def hotel(save: Path | None = None) -> int:
         doors = [d for d in seg.doorways if set(d.spaces) == {k, c}]
         good = distinct and seg.kinds.get(k) == "room" and bool(doors)
         found += good
-        w = ", ".join(f"{d.width_px * m:.2f} m at ({d.centre_px[0]:.0f}, {d.centre_px[1]:.0f})" for d in doors)
+        w = ", ".join(f"{d.width_px * m:.2f} m at ({d.centre_px[0]:.0f}, {d.centre_px[1]:.0f})"
+                      for d in doors)
         print(f"  {name}: space {k} {seg.kinds.get(k)}{'' if distinct else ' (NOT its own space)'}; "
               f"door to the corridor: {w or 'NONE'}")
     print(f"  {found}/15 numbered rooms found as rooms of their own with a door to the corridor")

@@ -96,7 +96,8 @@ def _row_gaps(runs: _Runs, across: _Runs, lo: int, hi: int, stub: int, thick: in
     ``thick`` px up or down from the row (it ends on the line, or is a thin wall along it;
     a wall crossing the line does not end there). At least one of the two is a wall along
     the line: a run of >= ``stub`` px on the row, at most ``thick`` px thick across all
-    along its first ``stub`` px from the gap (a free end: a lip, a partition's end). ``runs``: the rows' wall runs; ``across``: the
+    along its first ``stub`` px from the gap (a free end: a lip, a partition's end).
+    ``runs``: the rows' wall runs; ``across``: the
     columns' (the transposed mask's)."""
     n = runs.n
     ws_r, ws_c = np.divmod(runs.start, n)
@@ -210,7 +211,6 @@ def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float
         order = np.lexsort((g[:, 1], g[:, 0]))              # by row, then start
         g = g[order]
         groups: list[list[int]] = []
-        last: dict[int, int] = {}
         gl = g.tolist()
         for j, (r, a, b) in enumerate(gl):
             hit = None
@@ -223,7 +223,6 @@ def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float
                 groups.append([j])
             else:
                 groups[hit].append(j)
-        del last
         for grp in groups:
             r, a, b = gl[grp[len(grp) // 2]]
             if len(grp) > thick + 2:

@@ -136,3 +136,23 @@ def test_free_specks_apart_from_the_spaces_join_the_space_beside_them():
     got = attach_stray_free(labels.copy(), free, 0.05)
     assert got[30, 62] == got[31, 63] == 3 and got[30, 150] == 0
     assert np.array_equal(got[free & (labels > 0)], labels[free & (labels > 0)])
+
+
+def test_bench_scores_what_cogmap_exports(tmp_path):
+    """bench rooms scores perceive + kbs.export.label_image; `cogmap build` then `cogmap
+    export rooms --format png` writes the same image (the product and the benchmark cannot
+    drift apart), and it segments the generated rooms behind wide openings."""
+    import cv2
+
+    from bench.eval_rooms import cli_labels, product_labels, recall_precision
+    from perception.synth import space_labels
+
+    p = generate("openings", style="occupancy", seed=2, m_per_px=0.05)
+    img = tmp_path / "lab.png"
+    cv2.imwrite(str(img), np.where(p.image == 254, 255, 0).astype(np.uint8))  # ipa colours
+    mine, _ = product_labels(img, tmp_path)
+    assert np.array_equal(cli_labels(img, tmp_path), mine)
+    truth = space_labels(p.truth)
+    truth[truth > len(p.truth["rooms"])] = len(p.truth["rooms"]) + 1  # the ring is one corridor
+    r, prec, _, _ = recall_precision(mine, truth, p.image == 254)
+    assert r >= 0.97 and prec >= 0.97, (r, prec)
