@@ -42,11 +42,11 @@ def dominant_angle_deg(free: np.ndarray) -> float:
     # (every other row and column first: the multiply and the averaging touch a quarter)
     f = cv2.resize(free[::2, ::2].view(np.uint8) * np.uint8(255),
                    (max(1, cols // 4), max(1, rows // 4)), interpolation=cv2.INTER_AREA)
-    f = cv2.GaussianBlur(f.astype(np.float32) * np.float32(1 / 255), (0, 0), 1.0)
+    f = cv2.GaussianBlur(f, (0, 0), 1.0)   # (uint8: 0-255 keeps the edges' grades)
     gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)
     w = gx * gx + gy * gy
-    at = np.flatnonzero(w.ravel() > 1e-3)
+    at = np.flatnonzero(w.ravel() > 64.0)   # (a grade of 255 per pixel gives ~1e6)
     if at.size == 0:
         return 0.0
     x, y, w = gx.ravel()[at], gy.ravel()[at], w.ravel()[at]
@@ -57,7 +57,7 @@ def dominant_angle_deg(free: np.ndarray) -> float:
     sm = np.convolve(np.r_[hist[-1:], hist, hist[:1]], [1.0, 2.0, 1.0], mode="valid")
     peak = (edges[int(np.argmax(sm))] + 0.5 + 45.0) % 90.0 - 45.0
     near = ((th - peak + 45.0) % 90.0 - 45.0)
-    sel = np.abs(near) <= 10.0                                # refined within 10 degrees
+    sel = np.abs(near) <= 4.0                                 # refined within 4 degrees
     a = peak + float(np.sum(w[sel] * near[sel]) / max(float(np.sum(w[sel])), 1e-9))
     a = -a  # rows grow downwards: screen angles turn the other way
     return float((a + 45.0) % 90.0 - 45.0)
@@ -72,11 +72,12 @@ class _Runs:
     def __init__(self, wall: np.ndarray):
         rows, cols = wall.shape
         self.wall, self.n = wall, cols + 1
-        pad = np.zeros((rows, cols + 2), np.int8)
+        pad = np.zeros((rows, cols + 2), bool)
         pad[:, 1:-1] = wall
-        d = np.diff(pad, axis=1).ravel()                    # (rows * (cols + 1),)
-        at = np.flatnonzero(d)
-        up = d[at] > 0
+        # where a row changes between free and wall (a bool compare: numpy's fast path)
+        at = np.flatnonzero(pad[:, 1:] != pad[:, :-1])      # keys of (rows, cols + 1)
+        r, c = np.divmod(at, cols + 1)
+        up = pad[r, c + 1]                                  # wall after the change: a start
         self.start, self.end = at[up], at[~up]             # alternate within every row
 
     def extent(self, r: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -181,7 +182,8 @@ def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float
     side = max(2, int(round(side_m / m_per_px)))
     out: list[Chord] = []
     rows, cols = free.shape
-    runs = {False: _Runs(wall), True: _Runs(np.ascontiguousarray(wall.T))}
+    # (cv2.transpose: a bool mask turned several times faster than numpy copies it)
+    runs = {False: _Runs(wall), True: _Runs(cv2.transpose(wall.view(np.uint8)).view(bool))}
     for transpose in (False, True):
         f = free.T if transpose else free
         g = _row_gaps(runs[transpose], runs[not transpose], lo, hi, stub, thick)
