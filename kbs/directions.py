@@ -23,6 +23,12 @@ class Direction:
     word: str
     angle_deg: float
     merge: bool
+    kind: str = "turn"      # "turn" or "continue" (a decision point passed straight on)
+
+
+# The wording of a decision point passed straight on when directions.toml has no
+# ``text.continue`` (rule bases written before it existed).
+CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
 
 
 def ordinal(n: int) -> str:
@@ -48,8 +54,10 @@ def _sentence(text: str) -> str:
 
 def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: list[Direction],
                   rules: RuleBase, origin_name: str) -> list[Step]:
-    """Steps from ``nodes[0]`` to ``nodes[end]``: a start step, then one step per turn whose
-    band does not merge; a merged (straight) node adds its distance to the step before.
+    """Steps from ``nodes[0]`` to ``nodes[end]``: a start step, then one step per
+    instruction (:func:`plan_instructions`): a turn whose band does not merge, or a
+    "continue" at a decision point passed straight on; everything between two instructions
+    is one "go N m".
 
     ``cum_m[i]`` is the walking distance from ``nodes[0]`` to ``nodes[i]``; ``directions``
     the words at interior positions ``1..end-1`` (any order).
@@ -57,7 +65,7 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     if end <= 0:
         return []           # already there: the arrival is the only step
     breaks = [d for d in sorted(directions, key=lambda d: d.index)
-              if not d.merge and 0 < d.index < end]
+              if (d.kind == "continue" or not d.merge) and 0 < d.index < end]
     starts = [0] + [d.index for d in breaks]
     stops = starts[1:] + [end]
     steps = [Step(text=_sentence(fill(rules.text("start"), origin=origin_name,
@@ -66,6 +74,13 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
                   distance_m=round(cum_m[stops[0]] - cum_m[0], 3), node=nodes[0])]
     for d, a, b in zip(breaks, starts[1:], stops[1:]):
         dist = cum_m[b] - cum_m[a]
+        if d.kind == "continue":
+            text = rules.data["directions.toml"]["text"].get("continue", CONTINUE_TEXT)
+            steps.append(Step(text=_sentence(fill(text, distance=metres(dist), node=d.node,
+                                                  angle=f"{abs(d.angle_deg):.0f}")),
+                              direction="continue", angle_deg=round(d.angle_deg, 2),
+                              distance_m=round(dist, 3), node=d.node))
+            continue
         steps.append(Step(text=_sentence(fill(rules.text("turn"), word=d.word,
                                               distance=metres(dist),
                                               angle=f"{abs(d.angle_deg):.0f}", node=d.node)),
@@ -87,3 +102,80 @@ def arrival_step(rules: RuleBase, target: str, target_name: str, side: str | Non
         text = fill(d["arrival_without_door"], target=target_name)
     return Step(text=_sentence(text), direction="arrive", angle_deg=0.0, distance_m=0.0,
                 node=target)
+
+
+# --------------------------------------------------------------------------- instructions
+
+@dataclass(frozen=True)
+class Instruction:
+    """Where a step begins: route position ``index`` (node ``node``), the summed heading
+    change ``angle_deg`` of the bends merged into it (degrees, (-180, 180], positive right),
+    ``kind`` "turn" (|angle| reaches the threshold and its band does not merge) or
+    "continue" (a decision point passed straight on); ``bends`` the ``(node, angle)`` pairs
+    summed; ``decision`` what makes the place a decision point ("junction", "lift", "") ."""
+
+    index: int
+    node: str
+    angle_deg: float
+    kind: str
+    bends: tuple[tuple[str, float], ...]
+    decision: str = ""
+
+
+@dataclass(frozen=True)
+class DroppedBend:
+    """Bends of the centre line that give no instruction: their summed ``angle_deg`` is
+    below the threshold (or in a merging band) and no decision is made there."""
+
+    bends: tuple[tuple[str, float], ...]
+    angle_deg: float
+
+
+def wrap_deg(a: float) -> float:
+    """An angle in degrees folded into (-180, 180]."""
+    a = (a + 180.0) % 360.0 - 180.0
+    return 180.0 if a <= -180.0 else a
+
+
+def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
+                      decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
+                      merges) -> tuple[list[Instruction], list[DroppedBend]]:
+    """Where a walker is told something, from the route's node-by-node heading changes.
+
+    ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
+    (leaving the origin room and entering the target room are the start and the arrival).
+    Bends (non-zero angles) and decision points (``decisions``: index -> what) closer along
+    the route than ``gap_m`` (metres, per position: the larger of the two ends' gaps) form
+    one group, whose heading change is the sum of its bends (so a corner drawn as two bends
+    is one turn, a weave that swings back is none, and a route that overshoots a junction
+    and comes back gives the turn the walker makes, not a U-turn). A group is a "turn" when
+    ``|sum| >= threshold_deg`` and ``merges(sum)`` is false (its band is not the straight
+    one), placed at its first decision point, else at its largest bend; a group holding a
+    decision point that is not a turn is a "continue"; any other group is dropped.
+    """
+    inner = [i for i in range(start + 1, end)
+             if i in decisions or abs(float(angles[i - 1])) > 1e-6]
+    groups: list[list[int]] = []
+    for i in inner:
+        if groups:
+            last = groups[-1][-1]
+            if cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last]):
+                groups[-1].append(i)
+                continue
+        groups.append([i])
+    out: list[Instruction] = []
+    dropped: list[DroppedBend] = []
+    for g in groups:
+        bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
+                      if abs(float(angles[i - 1])) > 1e-6)
+        net = round(wrap_deg(sum(a for _, a in bends)), 2)
+        dec = [i for i in g if i in decisions]
+        turn = abs(net) >= threshold_deg and not merges(net)
+        if turn or dec:
+            at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
+            out.append(Instruction(index=at, node=nodes[at], angle_deg=net,
+                                   kind="turn" if turn else "continue", bends=bends,
+                                   decision=decisions.get(at, "")))
+        else:
+            dropped.append(DroppedBend(bends=bends, angle_deg=net))
+    return out, dropped

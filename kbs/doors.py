@@ -12,6 +12,7 @@ target) are counted too, for "3rd of 5".
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from perception.model import Door, PlanModel, side_of, turn_angle_deg
@@ -69,35 +70,36 @@ def approach_end(model: PlanModel, nodes: list[str]) -> int:
     return len(nodes) - 1
 
 
-def _edge_between(model: PlanModel, a: str, b: str):
-    """The shortest edge joining nodes a and b, or None."""
-    from kbs.routing import graph_of
+def _pairs(model: PlanModel) -> dict:
+    """(a, b) node ids -> the shortest edge joining them (both orders), memoised."""
+    c = _cache(model)
+    if "pairs" not in c:
+        out: dict = {}
+        for e in model.edges.values():
+            for k in ((e.u, e.v), (e.v, e.u)):
+                if k not in out or e.length_m < out[k].length_m:
+                    out[k] = e
+        c["pairs"] = out
+    return c["pairs"]
 
-    g = graph_of(model)
-    ia, ib = g.index.get(a), g.index.get(b)
-    if ia is None or ib is None:
-        return None
-    best = None
-    for j in g.edges_at(ia):
-        if g.other_end(j, ia) == ib:
-            e = model.edges[g.edge_ids[j]]
-            if best is None or e.length_m < best.length_m:
-                best = e
-    return best
+
+def _edge_between(model: PlanModel, a: str, b: str):
+    """The shortest edge joining nodes a and b, or None (standard library only, so the
+    picture of a stored answer can count doors without scipy)."""
+    return _pairs(model).get((a, b))
 
 
 def _corridor_neighbours(model: PlanModel, node: str) -> list:
     """(neighbour id, edge) along corridor edges from ``node``."""
-    from kbs.routing import graph_of
-
-    g = graph_of(model)
-    i = g.index[node]
-    out = []
-    for j in g.edges_at(i):
-        e = model.edges[g.edge_ids[j]]
-        if e.kind == "corridor":
-            out.append((g.ids[g.other_end(j, i)], e))
-    return out
+    c = _cache(model)
+    if "corr_adj" not in c:
+        adj: dict = {}
+        for e in model.edges.values():
+            if e.kind == "corridor" and e.u != e.v:
+                adj.setdefault(e.u, []).append((e.v, e))
+                adj.setdefault(e.v, []).append((e.u, e))
+        c["corr_adj"] = adj
+    return c["corr_adj"].get(node, [])
 
 
 def walk_start(model: PlanModel, nodes: list[str]) -> int:
@@ -150,16 +152,32 @@ def last_corridor_start(model: PlanModel, nodes: list[str], end: int, turnings: 
     return max(before) if before else walk_start(model, nodes)
 
 
-def _heading(model: PlanModel, nodes: list[str], i: int, start: int, end: int):
-    """The walker's (from, to) pixels at route index i on the stretch [start, end]."""
-    px = [model.nodes[n].px for n in nodes]
-    if i > start:
-        a, b = px[i - 1], px[i]
-        if a != b:
-            return a, b
-    if i + 1 < len(nodes):
-        return px[i], px[i + 1]
-    return px[max(i - 1, 0)], px[i]
+# The walker's heading at a route node is taken from the last route node at least this far
+# back (metres): nodes a few centimetres apart (a junction perception split in two, a door
+# projected next to a corner) give no heading of their own.
+HEADING_BACK_M = 0.3
+
+
+def walk_heading(model: PlanModel, nodes: list[str], i: int, forward: bool = False):
+    """The walker's ``(from, to)`` pixels at route index ``i``: the way they arrive there
+    (from the last node at least :data:`HEADING_BACK_M` before), or with ``forward`` (at
+    the start of a stretch: a door at the corner is seen after turning) the way they leave.
+    The side of a door is ``side_of(*walk_heading(...), door.centre_px)``: the text, the
+    JSON, the picture's L/R labels and ``cogmap why --door`` all take it from here."""
+    here = model.nodes[nodes[i]]
+    if not forward and i > 0:
+        j = i - 1
+        while j > 0 and math.dist(model.nodes[nodes[j]].m, here.m) < HEADING_BACK_M:
+            j -= 1
+        if model.nodes[nodes[j]].px != here.px:
+            return model.nodes[nodes[j]].px, here.px
+    for j in range(i + 1, len(nodes)):
+        p = model.nodes[nodes[j]]
+        if p.px != here.px and (math.dist(p.m, here.m) >= HEADING_BACK_M or j == len(nodes) - 1):
+            return here.px, p.px
+    if i > 0:
+        return model.nodes[nodes[i - 1]].px, here.px
+    return here.px, here.px
 
 
 def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: int, end: int,
@@ -176,7 +194,7 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
         here = at.get(nodes[i], ())
         if not here:
             continue
-        a, b = _heading(model, nodes, i, start, end)
+        a, b = walk_heading(model, nodes, i, forward=(i == start and i > s0))
         for d in here:
             is_target = target is not None and d.id == target.id
             if not is_target and ignore & set(d.tags):
@@ -228,4 +246,42 @@ def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: flo
             out.append(SeenDoor(door=d.id, node=cur, index=-1,
                                 side=side_of(model.nodes[prev].px, model.nodes[cur].px, d.centre_px),
                                 position_m=round(pos, 3), target=False, name=d.name, ahead=True))
+    return out
+
+
+@dataclass(frozen=True)
+class PassedDoor:
+    """A door the walker passes (or enters the target by) at route index ``index``: its
+    ``side`` and ``label`` (``L2`` = the 2nd door on the left since counting restarted)."""
+
+    door: str
+    index: int
+    side: str
+    label: str
+
+
+def passed_doors(model: PlanModel, nodes: list[str], restarts) -> list[PassedDoor]:
+    """The doors along a route in walking order with the labels of its picture: counting
+    restarts at the route indices ``restarts`` (where the turn steps begin, as
+    ``doors.last_corridor = "since_last_turning"`` counts), and a door at a restart index is
+    seen after the turn. The door the route leaves a room by is not counted; the door it
+    enters the target by is. Sides as :func:`walk_heading` gives them."""
+    restarts = set(restarts)
+    at = doors_at(model)
+    counts = {"left": 0, "right": 0}
+    out: list[PassedDoor] = []
+    s0 = walk_start(model, nodes)
+    for i, nid in enumerate(nodes):
+        if i in restarts:
+            counts = {"left": 0, "right": 0}
+        if i <= s0 or not at.get(nid):
+            continue
+        came = _edge_between(model, nodes[i - 1], nid)
+        if came is not None and came.kind == "doorway":
+            continue  # walked out of a room through it
+        a, b = walk_heading(model, nodes, i, forward=i in restarts)
+        for d in sorted(at[nid], key=lambda d: (_along(a, b, d.centre_px), d.id)):
+            side = side_of(a, b, d.centre_px)
+            counts[side] += 1
+            out.append(PassedDoor(d.id, i, side, f"{side[0].upper()}{counts[side]}"))
     return out

@@ -14,11 +14,12 @@ Rule chain, by salience (highest first)::
     apply_profile     Request + Profile            -> GraphFiltered    (narrow edges closed)
     apply_policy      Request + GraphFiltered + Policy (for this profile) -> PolicyApplied
     k_shortest        Request + GraphFiltered      -> Candidate x k    (scipy yen)
-    count_turnings    Candidate                    -> Turns            (|angle| >= threshold)
+    count_turnings    Candidate                    -> Turns            (turn instructions)
     judge_length      Candidate + shortest Candidate -> Eligibility    (tolerance)
     beats             two eligible candidates      -> Beaten           (fewer turnings / shorter)
     choose            eligible, not Beaten         -> Choice
-    route_turns       Choice + Candidate           -> Turn per route node
+    route_turns       Choice + Candidate           -> Turn per instruction, MergedBends,
+                                                      DroppedBends
     classify_turn     Turn + Band (angle in band)  -> Direction
     last_corridor     Choice + Candidate + Turns   -> LastCorridor, CorridorDoor per door
     count_doors       target CorridorDoor          -> TargetDoor       (side, ordinal)
@@ -109,6 +110,14 @@ class Turn(Fact):
     """The chosen route's turn at index/node: angle_deg (positive right)."""
 
 
+class MergedBends(Fact):
+    """Bends of the centre line summed into the instruction at node ``at``: bends, angle_deg."""
+
+
+class DroppedBends(Fact):
+    """Bends of the centre line that give no instruction: bends, angle_deg (their sum)."""
+
+
 class Direction(Fact):
     """The word for a turn: index, node, word, angle_deg, band, merge."""
 
@@ -146,15 +155,20 @@ RULE_DOCS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
                      "for the profiles it names", (("policies.toml", "policy"),)),
     "k_shortest": ("the k shortest simple routes (Yen, scipy) become Candidate facts",
                    (("routing.toml", "routing.k"),)),
-    "count_turnings": ("count a candidate's turnings: nodes with |turn angle| >= the threshold",
-                       (("routing.toml", "routing.turning_threshold_deg"),)),
+    "count_turnings": ("count a candidate's turnings: its turn instructions (bends closer "
+                       "than the decision distance summed; |sum| >= the threshold)",
+                       (("routing.toml", "routing.turning_threshold_deg"),
+                        ("directions.toml", "decisions"))),
     "judge_length": ("a candidate more than tolerance x the shortest is not eligible",
                      (("routing.toml", "routing.tolerance"),)),
     "beats": ("an eligible candidate beats another with more turnings (ties: shorter)",
               (("routing.toml", "routing.prefer"),)),
     "choose": ("the eligible candidate nobody beats is the optimal route",
                (("routing.toml", "routing.prefer"),)),
-    "route_turns": ("the chosen route's heading changes become Turn facts", ()),
+    "route_turns": ("the chosen route's instructions become Turn facts: bends closer than the "
+                    "decision distance summed (MergedBends), those that cancel dropped "
+                    "(DroppedBends), junctions passed straight on a 'continue'",
+                    (("directions.toml", "decisions"),)),
     "classify_turn": ("a turn's angle -> the word of the band it lies in",
                       (("directions.toml", "band"),)),
     "last_corridor": ("find the last corridor and the doors beside it, with their sides",
@@ -270,15 +284,35 @@ class RouteEngine(TracingEngine):
         angles = np.round(routing.turn_angles(self.graph.px[path], self.graph.length[edges],
                                               self.rules.merge_within_m, anchor), 2)
         # turnings of the corridor walk: leaving the origin room and entering the target
-        # room through their doors are not turnings (they are the start and the arrival)
+        # room through their doors are not turnings (they are the start and the arrival);
+        # a turning is a turn instruction (kbs.directions.plan_instructions): bends closer
+        # than the decision distance are summed, a weave that swings back is none
         thr = self.rules.turning_threshold_deg
-        at = tuple(i for i in range(s0 + 1, end) if abs(angles[i - 1]) >= thr)
+        instr, dropped = self._instructions(nodes, path, edges, angles, s0, end)
+        at = tuple(x.index for x in instr if x.kind == "turn")
         self._state["angles"][r] = angles
+        self._state["instructions"][r] = (instr, dropped)
         self.explain(self._src("routing.toml", "routing.turning_threshold_deg"),
-                     f"route {r}: {len(at)} turnings (|angle| >= {thr:g} degrees)"
-                     + (": " + ", ".join(f"{nodes[i]} {angles[i - 1]:+.0f}" for i in at[:8])
-                        + (" ..." if len(at) > 8 else "") if at else ""))
+                     f"route {r}: {len(at)} turnings (summed |angle| >= {thr:g} degrees)"
+                     + (": " + ", ".join(f"{x.node} {x.angle_deg:+.0f}" for x in instr
+                                         if x.kind == "turn")[:400]
+                        if at else ""))
         self.declare(Turns(rank=r, turns=len(at), at=at, nodes=tuple(nodes[i] for i in at)))
+
+    def _instructions(self, nodes, path, edges, angles, s0, end):
+        """The route's instructions and dropped bends (kbs.directions.plan_instructions)
+        with the decision points and bend-merging gaps of the rule files."""
+        rules, g = self.rules, self.graph
+        decisions = routing.decision_points(g, self.model, path,
+                                            stub_max_m=rules.decision("stub_max_m"),
+                                            bypass_max_m=rules.decision("bypass_max_m"))
+        settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
+        gap = [max(settle, widths * 2.0 * float(self.model.nodes[n].clearance_m))
+               for n in nodes]
+        cum = [0.0] + np.cumsum(g.length[edges]).tolist() if edges else [0.0]
+        return dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
+                                      rules.turning_threshold_deg,
+                                      lambda a: rules.band_for(a).merge)
 
     @Rule(Candidate(rank=MATCH.r, cost_m=MATCH.c), Candidate(rank=1, cost_m=MATCH.c1),
           salience=70)
@@ -341,19 +375,34 @@ class RouteEngine(TracingEngine):
     @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=50)
     def route_turns(self, r, ns):
         nodes = list(ns)
-        angles = self._state["angles"][r]
         end = doormod.approach_end(self.model, nodes)
         self._state["end"] = end
-        # a node the route passes exactly straight on (a door's projection on a straight
-        # corridor) is no turn at all: no Turn fact, which keeps long routes cheap
-        turns = [Turn(index=i, node=nodes[i], angle_deg=round(float(angles[i - 1]), 2),
-                      prev=nodes[i - 1], next=nodes[i + 1])
-                 for i in range(1, end) if abs(angles[i - 1]) > STRAIGHT_ON_DEG]
-        self.explain(self._src("routing.toml", "routing"),
-                     f"route {r}: {len(turns)} of its {max(end - 1, 0)} inner nodes change "
-                     f"heading (angles from the perception nodes' pixel positions)")
-        if turns:
-            self.declare(*turns)
+        instr, dropped = self._state["instructions"][r]
+        # one Turn per instruction, with the summed angle of the bends it stands for; the
+        # bends merged into it and those dropped are facts too, so the trace shows them
+        turns = [Turn(index=x.index, node=x.node, angle_deg=x.angle_deg, kind=x.kind,
+                      decision=x.decision, prev=nodes[x.index - 1], next=nodes[x.index + 1])
+                 for x in instr]
+        merged = [MergedBends(at=x.node, angle_deg=x.angle_deg,
+                              bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends))
+                  for x in instr if len(x.bends) > 1]
+        gone = [DroppedBends(angle_deg=d.angle_deg,
+                             bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]))
+                for d in dropped]
+        src = self.rules.decision_source("settle_m")
+        note = (f"route {r}: {len(instr)} instructions ({sum(x.kind == 'turn' for x in instr)} "
+                f"turns, {sum(x.kind == 'continue' for x in instr)} continue) from "
+                f"{sum(len(x.bends) for x in instr) + sum(len(d.bends) for d in dropped)} "
+                f"bends; bends closer than max(settle_m = {self.rules.decision('settle_m'):g} m, "
+                f"merge_widths = {self.rules.decision('merge_widths'):g} corridor widths) "
+                f"summed: {len(merged)} merged, {len(dropped)} dropped")
+        parts = [f"merged {' '.join(m['bends'])} into {m['angle_deg']:+.0f} at {m['at']}"
+                 for m in merged[:6]]
+        parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f})"
+                  for d in gone[:6]]
+        self.explain(src, note + ("; " + "; ".join(parts) if parts else ""))
+        if turns or merged or gone:
+            self.declare(*turns, *merged, *gone)
 
     @Rule(Turn(index=MATCH.i, node=MATCH.n, angle_deg=MATCH.a),
           Band(name=MATCH.band, lo=MATCH.lo, hi=MATCH.hi, closed_top=MATCH.top,
@@ -419,15 +468,18 @@ class RouteEngine(TracingEngine):
     def compose_steps(self, r, ns):
         nodes = list(ns)
         end = self._state.get("end", doormod.approach_end(self.model, nodes))
+        kinds = {t["index"]: t["kind"] for t in self._facts(Turn)}
         found = [dirs.Direction(index=f["index"], node=f["node"], word=f["word"],
-                                angle_deg=f["angle_deg"], merge=f["merge"])
+                                angle_deg=f["angle_deg"], merge=f["merge"],
+                                kind=kinds.get(f["index"], "turn"))
                  for f in self._facts(Direction)]
         origin = self.model.nodes[nodes[0]]
         steps = dirs.compose_steps(nodes, self._cum(r), end, found, self.rules,
                                    origin.name or origin.id)
         self._state["steps"] = steps
         self.explain(self._src("directions.toml", "text"),
-                     f"{len(steps)} steps: straight stretches merged into the step before")
+                     f"{len(steps)} steps: one per instruction, the walk between two "
+                     "instructions one 'go N m'")
         self.declare(*[StepFact(order=i, text=s.text, direction=s.direction,
                                 distance_m=s.distance_m) for i, s in enumerate(steps, 1)])
         self.declare(StepsDone(n=len(steps)))
@@ -468,7 +520,7 @@ class RouteEngine(TracingEngine):
                             + ", ".join(sorted(profiles)), path=rules.display("profiles.toml"))
         self.reset()
         self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
-                       "target": target}
+                       "instructions": {}, "target": target}
         prof = profiles[profile]
         facts = [Request(origin=origin, target=target, profile=profile),
                  Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,

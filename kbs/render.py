@@ -5,7 +5,7 @@ and corridors in two pale colours); the medial axis (every edge's centre-line po
 the nodes (junctions and turnings red, as in the paper's Fig. 7; doors, rooms, entrances and
 dead ends in their own colours); the other candidate routes faintly; the chosen route
 boldly in :data:`ROUTE_BGR`; the doors passed on each side numbered ``L1, L2, ..`` /
-``R1, R2, ..`` (the count restarts at every step, as the text counts them); the step numbers
+``R1, R2, ..`` (the count restarts at every turn step, as the text counts them); the step numbers
 of the text at the nodes where the steps start; and, in a panel to the right of the plan, a
 legend, a scale bar in metres and the steps' text.
 
@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 
 from kbs.answer import RouteAnswer
-from perception.model import Edge, PlanModel, Point, side_of
+from perception.model import Edge, PlanModel, Point
 
 # Colours are BGR. The route's colour is used by nothing else in the plan area, so a
 # picture can be checked (and read) by it.
@@ -215,34 +215,27 @@ def route_polyline(model: PlanModel, nodes: Sequence[str]) -> list[Point]:
 
 def route_doors(model: PlanModel, answer: RouteAnswer) -> list[tuple[str, str]]:
     """The doors the route passes, in walking order, as ``(door id, label)`` where the label
-    is ``L<n>``/``R<n>``: the n-th door on that side since the current step began, as the
-    text counts them. A door the route leaves a room by is not counted; the door it enters
-    the target by is. Sides are seen walking the route (:func:`perception.model.side_of`
-    of the door's opening against the walk past its node)."""
-    door_at = {d.node: d for d in model.doors.values() if d.node}
-    by_pair = _edges_by_pair(model)
-    step_starts = {s.node for s in answer.steps[1:] if s.node}
-    counts = {"left": 0, "right": 0}
-    out: list[tuple[str, str]] = []
+    is ``L<n>``/``R<n>``: the n-th door on that side since the last turn step, as the text
+    counts them (``doors.last_corridor = "since_last_turning"``). A door the route leaves a
+    room by is not counted; the door it enters the target by is. Sides and order come from
+    :func:`kbs.doors.passed_doors`, the function the engine's door count uses; the target
+    door's label is the answer's own side and ordinal, so the picture never contradicts
+    the text."""
+    from kbs import doors as doormod
+
     nodes = [n for n in answer.nodes if n in model.nodes]
-    for i, nid in enumerate(nodes):
-        if i > 0 and nid in step_starts:
-            counts = {"left": 0, "right": 0}
-        door = door_at.get(nid)
-        if door is None or i == 0:
-            continue
-        came = by_pair.get((nodes[i - 1], nid))
-        if came is not None and came.kind == "doorway":
-            continue  # walked out of a room through it
-        before = model.nodes[nodes[i - 1]].px
-        here = model.nodes[nid].px
-        nxt = by_pair.get((nid, nodes[i + 1])) if i + 1 < len(nodes) else None
-        if nxt is not None and nxt.kind != "doorway":
-            side = side_of(before, model.nodes[nodes[i + 1]].px, door.centre_px)
-        else:  # the route turns into the door here: its side on the approach
-            side = side_of(before, here, door.centre_px)
-        counts[side] += 1
-        out.append((door.id, f"{side[0].upper()}{counts[side]}"))
+    index = {}
+    for i, n in enumerate(nodes):
+        index.setdefault(n, i)
+    restarts = {index[s.node] for s in answer.steps[1:]
+                if s.node in index and s.direction not in ("start", "arrive", "continue")}
+    td = answer.target_door
+    out = []
+    for p in doormod.passed_doors(model, nodes, restarts):
+        label = p.label
+        if td is not None and p.door == td.door:
+            label = f"{td.side[0].upper()}{td.ordinal}"
+        out.append((p.door, label))
     return out
 
 

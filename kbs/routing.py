@@ -11,6 +11,7 @@ one-way policy closes one direction; each direction has its own cost array.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -506,3 +507,96 @@ def distances(model: PlanModel, node_ids, sources=None) -> dict[tuple[str, str],
             for b, v in zip(ids, row):
                 out[(a, b)] = v
     return out
+
+
+# Edge kinds that are no "other way" at a junction: a room's own doorway and the edges
+# inside a room lead into one room, not on to somewhere a walker chooses between.
+_NO_WAY_KINDS = ("doorway", "room")
+# Edge kinds between levels (lifts, stairs: issue of multi-level buildings) and node kinds
+# of lifts: a walk on one level ends there, so it is always a decision point.
+LEVEL_EDGE_KINDS = ("lift", "stairs", "escalator", "ramp")
+LEVEL_NODE_KINDS = ("lift", "stairs", "escalator")
+_PLACE_KINDS = ("room", "door", "entrance") + LEVEL_NODE_KINDS
+
+
+def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max_m: float,
+                    bypass_max_m: float) -> dict[int, str]:
+    """Route positions (indices into ``path``, a list of node indices) where a walker makes
+    a choice: ``"junction"`` where another walkable way leaves, ``"lift"`` at either end of
+    a route edge between levels (a lift, stairs; any edge kind not known to be a corridor,
+    doorway or room edge) or at a node of a lift kind.
+
+    A side branch is another way unless it is a stub of the centre line (it dead-ends
+    within ``stub_max_m`` metres at no place: no room, door, entrance, lift) or the other
+    side of an obstacle (it rejoins the route within ``bypass_max_m`` metres). A stub may be
+    as long as the space is wide at the junction (twice the node's clearance): the medial
+    axis of a hall reaches into its corners that far. Doorway and
+    room edges are never other ways: a door beside a corridor is passed, not chosen.
+    """
+    on_route = set(path)
+    doors = {d.node for d in model.doors.values() if d.node is not None}
+    out: dict[int, str] = {}
+    kinds = [model.edges[e].kind for e in graph.edge_ids]
+    for i in range(len(path)):
+        n = path[i]
+        if model.nodes[graph.ids[n]].kind in LEVEL_NODE_KINDS:
+            out[i] = "lift"
+            continue
+        near = {path[i - 1] if i > 0 else -1, path[i + 1] if i + 1 < len(path) else -1}
+        for j in graph.edges_at(n):
+            o = graph.other_end(j, n)
+            if o in near:
+                if kinds[j] not in ("corridor",) + _NO_WAY_KINDS and i not in out:
+                    out[i] = "lift"
+                continue
+            if kinds[j] in _NO_WAY_KINDS or kinds[j] in LEVEL_EDGE_KINDS or o == n:
+                continue
+            stub = max(stub_max_m, 2.0 * float(model.nodes[graph.ids[n]].clearance_m))
+            if i not in out and _is_way(graph, model, kinds, n, j, on_route, doors,
+                                        stub, bypass_max_m):
+                out[i] = "junction"
+    # the route's own ends are the start and the arrival, not decisions on the way
+    out.pop(0, None)
+    out.pop(len(path) - 1, None)
+    return out
+
+
+def _is_way(graph: Graph, model: PlanModel, kinds, n: int, j: int, on_route: set, doors: set,
+            stub_max_m: float, bypass_max_m: float) -> bool:
+    """Does edge ``j`` leaving route node ``n`` start another way (see decision_points)?
+
+    The branch's region is searched (Dijkstra, not through route nodes) to ``bypass_max_m``:
+    when it gets back onto the route within that walk it is the other side of an obstacle
+    (a braid of centre lines round seating in a hall: no way); else it is another way when
+    it reaches farther, or when, a dead end, it reaches beyond ``stub_max_m`` or holds a
+    place (a room, door, entrance, lift)."""
+    import heapq
+
+    o = graph.other_end(j, n)
+    if o in on_route:
+        return float(graph.length[j]) > bypass_max_m
+    best = {o: float(graph.length[j])}
+    heap = [(best[o], o)]
+    far, place = 0.0, False
+    while heap:
+        d, cur = heapq.heappop(heap)
+        if d > best.get(cur, math.inf):
+            continue
+        if d > bypass_max_m:
+            return True
+        far = max(far, d)
+        node = model.nodes[graph.ids[cur]]
+        place = place or node.kind in _PLACE_KINDS or graph.ids[cur] in doors
+        for k in graph.edges_at(cur):
+            if kinds[k] in _NO_WAY_KINDS:
+                continue
+            y = graph.other_end(k, cur)
+            if y in on_route:
+                if not (cur == o and y == n and k == j) and d + float(graph.length[k]) <= bypass_max_m:
+                    return False     # back on the route soon: the other side of an obstacle
+                continue
+            nd = d + float(graph.length[k])
+            if nd < best.get(y, math.inf):
+                best[y] = nd
+                heapq.heappush(heap, (nd, y))
+    return far > stub_max_m or place

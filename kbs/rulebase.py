@@ -162,6 +162,17 @@ class RuleBase:
     def text(self, key: str) -> str:
         return self.data["directions.toml"]["text"][key]
 
+    def decision(self, key: str) -> float:
+        """A value of directions.toml ``[decisions]`` (metres or corridor widths), its
+        default (:data:`DECISION_DEFAULTS`) when the file predates the table."""
+        got = self.data["directions.toml"].get("decisions", {}).get(key)
+        return float(DECISION_DEFAULTS[key] if got is None else got)
+
+    def decision_source(self, key: str) -> str:
+        if "decisions" in self.data["directions.toml"]:
+            return self.source("directions.toml", f"decisions.{key}")
+        return f"{self.display('directions.toml')} (default {key} = {DECISION_DEFAULTS[key]:g})"
+
     # --- doors
     @property
     def doors(self) -> dict[str, Any]:
@@ -228,14 +239,29 @@ _BAND = {
     "left": Key("str", required=False),
     "merge": Key("bool", required=False),
 }
+# directions.toml [decisions]: where a step is given (docs/rules.md, docs/angles.md).
+DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "stub_max_m": 2.0,
+                     "bypass_max_m": 20.0}
+_DECISIONS = {
+    "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                    help="a heading change must last this far; closer bends are summed"),
+    "merge_widths": Key("float", required=False, lo=0.0, hi=20.0,
+                        help="bends closer than this many corridor widths are one turn"),
+    "stub_max_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                      help="a side branch dead-ending within this is no way to choose"),
+    "bypass_max_m": Key("float", required=False, lo=0.0, hi=500.0, unit="m",
+                        help="a side branch rejoining the route within this is no way"),
+}
 TEXT_PLACEHOLDERS = {
     "start": ("origin", "distance"),
     "turn": ("word", "distance", "angle", "node"),
+    "continue": ("distance", "angle", "node"),
     "arrival": ("ordinal", "side", "door", "target", "of"),
     "arrival_without_door": ("target",),
 }
 _TEXT = {k: Key("str", placeholders=v) for k, v in TEXT_PLACEHOLDERS.items()
          if k in ("start", "turn")}
+_TEXT["continue"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["continue"])
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
     "ignore_tags": Key("list[str]", required=False),
@@ -433,9 +459,14 @@ def _check_routing(c: _Checker, data: dict) -> None:
 
 def _check_directions(c: _Checker, data: dict) -> None:
     for key in data:
-        if key not in ("band", "text"):
-            c.add(key, c._unknown(key, {"band": Key("table"), "text": Key("table")},
-                                  "directions.toml"))
+        if key not in ("band", "text", "decisions"):
+            c.add(key, c._unknown(key, {"band": Key("table"), "text": Key("table"),
+                                        "decisions": Key("table")}, "directions.toml"))
+    if "decisions" in data:
+        if isinstance(data["decisions"], dict):
+            c.table("decisions", data["decisions"], _DECISIONS, "[decisions]")
+        else:
+            c.add("decisions", "`decisions` must be a table: [decisions]")
     bands = data.get("band")
     if not isinstance(bands, list) or not bands:
         c.add("", "no direction bands; add [[band]] tables covering 0..180 degrees")

@@ -103,8 +103,8 @@ EDITED_TABLE = [
 
 
 def word_through_engine(angle, rules):
-    """The direction the engine gives the turn at B of A -> B -> C (10 m legs); merged
-    (straight) words come back from the classify_turn firing, the rest from the steps."""
+    """The direction the engine gives the turn at B of A -> B -> C (10 m legs): the turn
+    step's word, or "straight" when the bend gives no step (and the trace drops it)."""
     ans = infer_route(angle_model(angle), "A", "C", rules)
     turn_steps = [s for s in ans.steps if s.direction not in ("start", "arrive")]
     fired = [a for f in ans.firings if f.rule == "classify_turn" for a in f.asserted]
@@ -116,11 +116,15 @@ def word_through_engine(angle, rules):
     # merged: one "go 20 m" step; a non-zero angle still went through a band
     assert [s.direction for s in ans.steps] == ["start", "arrive"]
     assert ans.steps[0].distance_m == pytest.approx(20.0)
+    dropped = [a for f in ans.firings if f.rule == "route_turns" for a in f.asserted
+               if "DroppedBends(" in a]
+    assert fired == []              # a bend that gives no step is not worded
     if angle == 0:
-        assert fired == []          # exactly straight on: not a turn at all
-        return "straight"
-    (desc,) = fired
-    return desc.split("word=", 1)[1].split(",", 1)[0]
+        assert dropped == []        # exactly straight on: not a bend at all
+    else:                           # the trace says it was dropped, with its angle
+        (desc,) = dropped
+        assert f"B {angle:+.0f}" in desc
+    return "straight"
 
 
 @pytest.fixture(scope="module")

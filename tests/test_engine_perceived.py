@@ -44,13 +44,16 @@ def test_perceived_plans_answer_as_the_ground_truth(layout, opts):
 
 def test_a_split_junction_is_one_place():
     """A corridor east with a junction perception split into J1/J2 3 cm apart (off the line
-    by 2 cm): no turn; the same split at a right-angle corner: one turn of 90 degrees."""
+    by 2 cm): no turn, the junction passed straight on is said once; the same split at a
+    right-angle corner: one turn of 90 degrees."""
     pts = {"A": (0, 100), "J1": (100, 100), "J2": (100.6, 100.4), "B": (200, 100),
            "S": (100.3, 300)}
     straight = make_model(pts, [("A", "J1"), ("J1", "J2"), ("J2", "B"), ("J2", "S")],
                           m_per_px=0.05, kinds={"J1": "junction", "J2": "junction"})
     ans = infer_route(straight, "A", "B", load_rules())
-    assert ans.turns == 0 and [s.direction for s in ans.steps] == ["start", "arrive"]
+    assert ans.turns == 0
+    assert [s.direction for s in ans.steps] == ["start", "continue", "arrive"]
+    assert ans.steps[1].node == "J2" and ans.steps[1].text.startswith("Continue straight past")
     corner = make_model({"A": (0, 100), "J1": (100, 100), "J2": (100.4, 100.6),
                          "C": (100.4, 300), "E": (200, 100)},
                         [("A", "J1"), ("J1", "J2"), ("J2", "C"), ("J1", "E")],

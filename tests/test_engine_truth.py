@@ -35,8 +35,16 @@ def test_routes_match_ground_truth(layout, opts):
         td = ans.target_door
         assert (td.door, td.side, td.ordinal) == (r["target_door"], r["side"],
                                                   r["ordinal_from_turn"]), r["to"]
-        turn_steps = [s for s in ans.steps if s.direction not in ("start", "arrive")]
+        turn_steps = [s for s in ans.steps if s.direction not in ("start", "arrive", "continue")]
         assert [s.direction for s in turn_steps] == [word(a) for a in r["turn_angles_deg"]]
+        # one truth: the summary's turnings are the turn steps
+        assert ans.turns == len(turn_steps)
+        # every junction the route passes straight on is said, and nothing else is
+        junctions = {(round(j["px"][0], 1), round(j["px"][1], 1)) for j in truth["junctions"]}
+        turned = {s.node for s in turn_steps}
+        passed = [n for n in ans.nodes[1:-1] if n not in turned and
+                  (round(m.nodes[n].px[0], 1), round(m.nodes[n].px[1], 1)) in junctions]
+        assert [s.node for s in ans.steps if s.direction == "continue"] == passed, r["to"]
         assert [s.angle_deg for s in turn_steps] == pytest.approx(r["turn_angles_deg"], abs=0.01)
         assert sum(s.distance_m for s in ans.steps) == pytest.approx(r["corridor_length_m"],
                                                                      abs=0.01)
