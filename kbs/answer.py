@@ -29,6 +29,12 @@ class Step:
     distance_m: float
     node: str | None = None
 
+    @property
+    def kind(self) -> str:
+        """``start``, ``turn``, ``continue`` (a junction passed straight on) or ``arrive``:
+        the turnings an answer counts are exactly its ``turn`` steps."""
+        return self.direction if self.direction in ("start", "continue", "arrive") else "turn"
+
 
 @dataclass(frozen=True)
 class TargetDoor:
@@ -99,6 +105,12 @@ class RouteAnswer:
     rules_hash: str
     firings: tuple[Firing, ...] = field(default=(), compare=False)
 
+    @property
+    def centreline_length_m(self) -> float:
+        """The length of the route along the centre line (the medial axis) it was found
+        on: the chosen candidate's length. ``length_m`` is the walked path's, at most this."""
+        return next((c.length_m for c in self.candidates if c.chosen), self.length_m)
+
     def text(self) -> str:
         """The answer in plain language, one step a line, then the totals."""
         lines = [f"{i}. {s.text}" for i, s in enumerate(self.steps, 1)]
@@ -117,8 +129,9 @@ class RouteAnswer:
             "waypoints_px": [list(p) for p in self.waypoints_px],
             "waypoints_m": [list(p) for p in self.waypoints_m],
             "length_m": self.length_m,
+            "centreline_length_m": self.centreline_length_m,
             "turns": self.turns,
-            "steps": [asdict(s) for s in self.steps],
+            "steps": [dict(asdict(s), kind=s.kind) for s in self.steps],
             "target_door": asdict(self.target_door) if self.target_door else None,
             "candidates": [dict(asdict(c), nodes=list(c.nodes)) for c in self.candidates],
             "rules_hash": self.rules_hash,

@@ -281,6 +281,9 @@ class RouteEngine(TracingEngine):
         anchor = [2.0 if i in (s0, end) else
                   1.0 if self.model.nodes[n].kind in ("junction", "turning") else 0.0
                   for i, n in enumerate(nodes)]
+        # heading changes of the centre line (the corridors' own corners: the walked path
+        # cuts a corner the walker still turns at); their distances are walked ones
+        self._walked(r, nodes, edges)
         angles = np.round(routing.turn_angles(self.graph.px[path], self.graph.length[edges],
                                               self.rules.merge_within_m, anchor), 2)
         # turnings of the corridor walk: leaving the origin room and entering the target
@@ -288,7 +291,7 @@ class RouteEngine(TracingEngine):
         # a turning is a turn instruction (kbs.directions.plan_instructions): bends closer
         # than the decision distance are summed, a weave that swings back is none
         thr = self.rules.turning_threshold_deg
-        instr, dropped = self._instructions(nodes, path, edges, angles, s0, end)
+        instr, dropped = self._instructions(r, nodes, path, angles, s0, end)
         at = tuple(x.index for x in instr if x.kind == "turn")
         self._state["angles"][r] = angles
         self._state["instructions"][r] = (instr, dropped)
@@ -299,7 +302,7 @@ class RouteEngine(TracingEngine):
                         if at else ""))
         self.declare(Turns(rank=r, turns=len(at), at=at, nodes=tuple(nodes[i] for i in at)))
 
-    def _instructions(self, nodes, path, edges, angles, s0, end):
+    def _instructions(self, r, nodes, path, angles, s0, end):
         """The route's instructions and dropped bends (kbs.directions.plan_instructions)
         with the decision points and bend-merging gaps of the rule files."""
         rules, g = self.rules, self.graph
@@ -309,7 +312,7 @@ class RouteEngine(TracingEngine):
         settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
         gap = [max(settle, widths * 2.0 * float(self.model.nodes[n].clearance_m))
                for n in nodes]
-        cum = [0.0] + np.cumsum(g.length[edges]).tolist() if edges else [0.0]
+        cum = self._cum(r)
         return dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                       rules.turning_threshold_deg,
                                       lambda a: rules.band_for(a).merge)
@@ -504,8 +507,26 @@ class RouteEngine(TracingEngine):
         self.declare(Arrival(text=step.text))
 
     def _cum(self, r: int) -> list[float]:
+        """Walked distance (metres) from the start to each node of candidate ``r``: along
+        the walked path when there is one, else along the centre line."""
         _, edges = self._state["paths"][r]
+        if self._state["walked"].get(r) is not None:
+            return self._state["walked"][r].node_m.tolist()
         return [0.0] + np.cumsum(self.graph.length[edges]).tolist() if edges else [0.0]
+
+    def _walked(self, r: int, nodes: list[str], edges: list[int]):
+        """Candidate ``r``'s walked path (kbs.walked), memoised; None without free space."""
+        if r not in self._state["walked"]:
+            w = None
+            if self.model.labels is not None and edges:
+                from kbs.walked import walked_path
+
+                pts, node_at = _centreline(self.model, nodes,
+                                           [self.graph.edge_ids[j] for j in edges])
+                w = walked_path(self.model.labels, self.model.scale.m_per_px, pts, node_at,
+                                self._state["clear_m"])
+            self._state["walked"][r] = w
+        return self._state["walked"][r]
 
     # -- one request
     def ask(self, origin: str, target: str, profile: str | None = None) -> RouteAnswer:
@@ -519,9 +540,13 @@ class RouteEngine(TracingEngine):
             raise UserError(f"unknown profile {profile!r}; the rule base defines "
                             + ", ".join(sorted(profiles)), path=rules.display("profiles.toml"))
         self.reset()
-        self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
-                       "instructions": {}, "target": target}
         prof = profiles[profile]
+        # the walked path keeps the profile's half clear width from walls, at least the
+        # robot radius the plan was perceived with (a person keeps about that much)
+        self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
+                       "instructions": {}, "walked": {}, "target": target,
+                       "clear_m": max(prof.min_clear_width_m / 2.0,
+                                      float(model.robot_radius_m or 0.0))}
         facts = [Request(origin=origin, target=target, profile=profile),
                  Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
                          source=prof.source),
@@ -573,7 +598,13 @@ class RouteEngine(TracingEngine):
                                              chosen=q == r, reason=reason))
         path, edges = self._state["paths"][r]
         nodes = [g.ids[i] for i in path]
-        wp_px = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
+        walked = self._state["walked"].get(r)
+        if walked is not None:
+            wp_px = [(round(float(c), 3), round(float(rr), 3)) for c, rr in walked.px]
+            length = round(walked.length_m, 3)
+        else:
+            wp_px = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
+            length = cands[r - 1]["length_m"]
         steps = list(self._state["steps"])
         if "arrival" in self._state:
             steps.append(self._state["arrival"])
@@ -584,9 +615,28 @@ class RouteEngine(TracingEngine):
             plan=model.name, origin=origin, target=target, nodes=tuple(nodes),
             waypoints_px=tuple(wp_px),
             waypoints_m=tuple(tuple(round(v, 3) for v in model.scale.to_m(p)) for p in wp_px),
-            length_m=cands[r - 1]["length_m"], turns=turns[r]["turns"], steps=tuple(steps),
+            length_m=length, turns=turns[r]["turns"], steps=tuple(steps),
             target_door=target_door, candidates=tuple(out_cands), rules_hash=self.rules.hash,
             firings=tuple(self.firings))
+
+
+def _centreline(model: PlanModel, nodes: list[str],
+                edge_ids: list[str]) -> tuple[list[tuple[float, float]], list[int]]:
+    """The route's centre-line pixel polyline (each walked edge's polyline, oriented, from
+    node to node) and the polyline index of every route node."""
+    pts: list[tuple[float, float]] = [tuple(map(float, model.nodes[nodes[0]].px))]
+    at = [0]
+    for a, b, eid in zip(nodes[:-1], nodes[1:], edge_ids):
+        e = model.edges[eid]
+        pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
+        if e.u != a:
+            pl = pl[::-1]
+        for p in list(pl[1:-1]) + [model.nodes[b].px]:
+            p = (float(p[0]), float(p[1]))
+            if p != pts[-1]:
+                pts.append(p)
+        at.append(len(pts) - 1)
+    return pts, at
 
 
 def _waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]) -> list[tuple[float, float]]:

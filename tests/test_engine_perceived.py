@@ -39,7 +39,11 @@ def test_perceived_plans_answer_as_the_ground_truth(layout, opts):
         td = ans.target_door
         assert (ans.turns, td.side, td.ordinal) == (want["turns"], want["side"],
                                                     want["ordinal_from_turn"]), r["to"]
-        assert ans.length_m == pytest.approx(want["length_m"], abs=1.0), r["to"]
+        assert ans.centreline_length_m == pytest.approx(want["length_m"], abs=1.0), r["to"]
+        # the walked path is the centre line pulled taut: never longer, and every step's
+        # distance is walked
+        assert ans.length_m <= ans.centreline_length_m + 1e-6, r["to"]
+        assert sum(s.distance_m for s in ans.steps) <= ans.length_m + 1e-6, r["to"]
 
 
 def test_a_split_junction_is_one_place():

@@ -99,7 +99,7 @@ def find_answer(store, info, origin, target, *, rules, profile: str | None = Non
     if trace:
         def watch(f):  # as they happen
             print(f.format(), file=sys.stderr, flush=True)
-    model = store.load_model(info)
+    model = store.load_model(info, labels=True)  # free space: the walked path
     return infer_route(model, origin.node, target.node, rules, profile=profile,
                        watch=watch), "rule engine"
 

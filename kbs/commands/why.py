@@ -88,7 +88,7 @@ def run(args) -> int:
         if answer is None or not answer.firings:
             from kbs.engine import infer_route
 
-            model = store.load_model(info)
+            model = store.load_model(info, labels=True)  # free space: the walked path
             answer = infer_route(model, origin.node, target.node, rules, profile=profile)
             source = "rule engine"
     if source == "rule engine":

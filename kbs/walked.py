@@ -1,0 +1,134 @@
+"""The walked path: a route's centre line pulled taut inside the walkable space.
+
+A person does not follow the medial axis: they cross a hall in a straight line and cut a
+corner as close as they comfortably can. :func:`walked_path` takes the route's centre-line
+polyline and the plan's free space (``PlanModel.labels > 0``) and keeps, greedily, the
+farthest centre-line point still visible from the last one kept through pixels at least
+``clearance`` from every wall (never less than the clearance the centre line itself has
+there, so a doorway narrower than twice the clearance stays passable). The result is a
+polyline between the same ends, homotopic to the centre line, never closer to a wall than
+the profile allows, and at most as long.
+
+Used when an answer is derived (numpy and scipy's distance transform); answers read from
+the knowledge base carry the result and never import this module. Pixels ``(col, row)``,
+origin top-left; lengths in pixels unless a name ends in ``_m``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# Centre-line points are kept this far apart (metres) before pulling: fine enough that a
+# chord between two of them hugs a corner within a few centimetres of the taut line.
+SAMPLE_M = 0.25
+
+
+@dataclass(frozen=True)
+class Walked:
+    """A walked path: ``px`` its vertices (m x 2 pixels), ``length_m`` its length,
+    ``node_m[k]`` the walked distance (metres) at which the walker passes route node k,
+    ``node_px[k]`` where on the path that is."""
+
+    px: np.ndarray
+    length_m: float
+    node_m: np.ndarray
+    node_px: np.ndarray
+
+
+def _resample(pts: np.ndarray, breaks: list[int], step: float) -> tuple[np.ndarray, list[int]]:
+    """Points every ``step`` pixels along the polyline ``pts`` (its vertices kept), and the
+    new index of each vertex index in ``breaks``."""
+    out, where = [pts[0]], {0: 0}
+    for i in range(1, len(pts)):
+        a, b = pts[i - 1], pts[i]
+        n = int(np.ceil(np.hypot(*(b - a)) / step))
+        for t in np.arange(1, n) / max(n, 1):
+            out.append(a + (b - a) * t)
+        out.append(b)
+        where[i] = len(out) - 1
+    return np.asarray(out, dtype=float), [where[b] for b in breaks]
+
+
+def _clearance(labels: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Distance (pixels) of every pixel of the window ``[lo, hi)`` (col, row) to the nearest
+    pixel that is not free; outside the image counts as wall."""
+    from scipy.ndimage import distance_transform_edt
+
+    c0, r0 = lo
+    c1, r1 = hi
+    win = np.zeros((r1 - r0 + 2, c1 - c0 + 2), dtype=bool)
+    h, w = labels.shape[:2]
+    rs, re, cs, ce = max(r0, 0), min(r1, h), max(c0, 0), min(c1, w)
+    if rs < re and cs < ce:
+        win[1 + rs - r0:1 + re - r0, 1 + cs - c0:1 + ce - c0] = labels[rs:re, cs:ce] > 0
+    return distance_transform_edt(win)[1:-1, 1:-1]
+
+
+def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
+                clearance_m: float) -> Walked | None:
+    """Pull the centre line ``polyline_px`` (n x 2 pixels) taut in the free space of
+    ``labels`` (rows x cols, > 0 = free), keeping ``clearance_m`` metres from walls (or
+    the centre line's own clearance where that is less). ``node_at[k]`` is the polyline
+    vertex index of route node k. None without a label image or for a degenerate line."""
+    if labels is None or m_per_px <= 0:
+        return None
+    pts = np.asarray(polyline_px, dtype=float).reshape(-1, 2)
+    if len(pts) < 2:
+        return None
+    step = max(SAMPLE_M / m_per_px, 1.0)
+    pts, at = _resample(pts, list(node_at), step)
+    r = clearance_m / m_per_px
+    pad = int(np.ceil(r)) + 3
+    lo = np.floor(pts.min(axis=0)).astype(int) - pad
+    hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
+    dist = _clearance(np.asarray(labels), lo, hi)
+    shape = dist.shape
+
+    def clear_at(p: np.ndarray) -> np.ndarray:
+        ij = np.rint(p - lo).astype(int)
+        ij[:, 0] = np.clip(ij[:, 0], 0, shape[1] - 1)
+        ij[:, 1] = np.clip(ij[:, 1], 0, shape[0] - 1)
+        return dist[ij[:, 1], ij[:, 0]]
+
+    own = clear_at(pts)
+
+    def visible(a: int, b: int) -> bool:
+        p, q = pts[a], pts[b]
+        n = max(2, int(np.ceil(np.hypot(*(q - p)) * 2)))
+        seg = p + (q - p) * (np.arange(n + 1) / n)[:, None]
+        need = min(r, own[a], own[b]) - 0.5
+        return bool((clear_at(seg) >= need).all())
+
+    keep = [0]
+    a, last = 0, len(pts) - 1
+    while a < last:
+        b, jump = a + 1, 1
+        while b + jump <= last and visible(a, b + jump):      # gallop, then halve
+            b += jump
+            jump *= 2
+        while jump >= 1:
+            if b + jump <= last and visible(a, b + jump):
+                b += jump
+            jump //= 2
+        keep.append(b)
+        a = b
+    path = pts[keep]
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    cum = np.r_[0.0, np.cumsum(seg)]
+    # where the walker passes each node: its sample projected on the chord spanning it
+    kept = np.asarray(keep)
+    node_m, node_px = [], []
+    for s in at:
+        j = min(int(np.searchsorted(kept, s, side="right")) - 1, len(kept) - 2)
+        j = max(j, 0)
+        p, q = path[j], path[j + 1]
+        d = q - p
+        L2 = float(d @ d)
+        t = 0.0 if L2 == 0 else float(np.clip((pts[s] - p) @ d / L2, 0.0, 1.0))
+        node_m.append(cum[j] + t * np.sqrt(L2))
+        node_px.append(p + t * d)
+    node_m_arr = np.maximum.accumulate(np.asarray(node_m)) * m_per_px
+    return Walked(px=path, length_m=float(cum[-1] * m_per_px), node_m=node_m_arr,
+                  node_px=np.asarray(node_px))
