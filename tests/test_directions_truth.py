@@ -1,0 +1,164 @@
+"""One truth in text, JSON and picture (issue 11): the summary's turnings are the turn steps
+and `turns` in --json; the target door's side and ordinal are the same in the text, the JSON,
+the picture's L/R labels and `cogmap why --door`, and equal the generator's ground truth on
+doors on both sides, doors across a junction and target doors reached through a turn.
+Steps only where a choice is made: a 210 m concourse weaving round seating is at most three
+steps; a route that overshoots a junction and comes back is one right turn, no U-turn; a
+150-degree corner drawn as two bends is one hard turn."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from helpers_graph import make_model
+from helpers_truth_graph import entrance_node, model_from_truth, room_node
+from kbs import doors as doormod
+from kbs import render
+from kbs.directions import ordinal
+from kbs.engine import infer_route, infer_routes
+from kbs.explain import explain_door
+from kbs.rulebase import load_rules
+from perception.synth import generate
+
+
+def turn_steps(ans):
+    return [s for s in ans.steps if s.kind == "turn"]
+
+
+def summary_turnings(ans) -> int:
+    return int(re.search(r"(\d+) turnings?\.$", ans.text()).group(1))
+
+
+@pytest.mark.parametrize("layout,opts", [
+    ("straight", {}),                       # doors on both sides
+    ("T", {"rotation_deg": 20.0}),          # doors across a junction
+    ("cross", {}),                          # passed straight on and turned at
+    ("L", {}),                              # target doors reached through a turn
+    ("office", {}), ("floor", {"n_rooms": 24}),
+])
+def test_text_json_picture_and_why_agree_with_the_ground_truth(layout, opts):
+    truth = generate(layout=layout, seed=1, **opts).truth
+    m = model_from_truth(truth)
+    e = entrance_node(m)
+    routes = truth["routes"]
+    answers = infer_routes(m, [(e, room_node(m, r["to"])) for r in routes], load_rules())
+    kinds = set()
+    for r, ans in zip(routes, answers):
+        js = ans.to_json()
+        n = len(turn_steps(ans))
+        assert ans.turns == n == js["turns"] == summary_turnings(ans) == r["turns"], r["to"]
+        assert [s["kind"] for s in js["steps"]].count("turn") == n
+        td = ans.target_door
+        assert (td.side, td.ordinal) == (r["side"], r["ordinal_from_turn"]), r["to"]
+        assert js["target_door"]["side"] == td.side and js["target_door"]["ordinal"] == td.ordinal
+        assert ans.steps[-1].text.endswith(f"{ordinal(td.ordinal)} door on your {td.side}")
+        # the picture's labels come from the same count: the target's own label, and the
+        # doors on its side since the last turn numbered 1..ordinal in walking order
+        restarts = {ans.nodes.index(s.node) for s in turn_steps(ans)}
+        passed = doormod.passed_doors(m, list(ans.nodes), restarts)
+        tgt = [p for p in passed if p.door == td.door]
+        assert [p.label for p in tgt] == [f"{td.side[0].upper()}{td.ordinal}"], r["to"]
+        last = max(restarts, default=-1)
+        same = [p.door for p in passed if p.index >= last and p.side == td.side]
+        assert same.index(td.door) + 1 == td.ordinal
+        assert dict(render.route_doors(m, ans))[td.door] == tgt[0].label
+        # `cogmap why --door` says the same
+        assert f"is the {td.ordinal}" in explain_door(ans) and f"on your {td.side}" in explain_door(ans)
+        # every numbered step of the picture starts at a node of the route, in walking order
+        at = [ans.nodes.index(s.node) for s in ans.steps[:-1]]
+        assert at == sorted(at)
+        kinds.add(td.side)
+        if turn_steps(ans) and ans.nodes.index(turn_steps(ans)[-1].node) > 0:
+            kinds.add("through a turn")
+    if layout == "straight":
+        assert kinds >= {"left", "right"}
+    if layout == "L":
+        assert "through a turn" in kinds
+
+
+def test_overshoot_and_back_is_one_right_turn():
+    """The lab example: heading east, the route passes junction J1, overshoots to J2 0.22 m
+    on, comes back 1 m (-179 degrees) and turns south: the walker turns right once."""
+    pts = {"A": (0, 100), "J1": (100, 100), "J2": (104.4, 100), "K": (84.4, 100.4),
+           "B": (84.4, 300), "N": (100, 0), "E": (300, 100)}
+    m = make_model(pts, [("A", "J1"), ("J1", "J2"), ("J2", "K"), ("K", "B"), ("J1", "N"),
+                         ("J2", "E")], m_per_px=0.05,
+                   kinds={"J1": "junction", "J2": "junction", "K": "turning"})
+    ans = infer_route(m, "A", "B", load_rules())
+    assert ans.nodes == ("A", "J1", "J2", "K", "B")
+    (turn,) = turn_steps(ans)
+    assert turn.direction == "normal right" and turn.angle_deg == pytest.approx(91, abs=2)
+    assert ans.turns == 1 and all(abs(s.angle_deg) < 170 for s in ans.steps)
+    merged = [a for f in ans.firings if f.rule == "route_turns" for a in f.asserted
+              if "MergedBends(" in a]
+    assert merged and "J2 +179" in merged[0] and "at=J1" in merged[0]
+
+
+def test_a_150_degree_corner_in_two_bends_is_one_hard_turn():
+    """A 2 m corridor's 150-degree corner drawn as two 75-degree bends 1 m apart."""
+    mpp = 0.05
+    th = np.radians(75)
+    a, b = (0.0, 500.0), (200.0, 500.0)
+    c = (b[0] + 20 * np.cos(th), b[1] + 20 * np.sin(th))          # 1 m on, 75 deg right
+    d = (c[0] + 200 * np.cos(2 * th), c[1] + 200 * np.sin(2 * th))  # another 75 deg
+    m = make_model({"A": a, "B": b, "C": c, "D": d}, [("A", "B"), ("B", "C"), ("C", "D")],
+                   m_per_px=mpp, kinds={"B": "turning", "C": "turning"})
+    ans = infer_route(m, "A", "D", load_rules())
+    (turn,) = turn_steps(ans)
+    assert turn.direction == "hard right" and turn.angle_deg == pytest.approx(150, abs=0.5)
+    assert ans.turns == 1 == summary_turnings(ans)
+
+
+def test_bends_farther_apart_than_the_settle_distance_stay_two_turns():
+    """Two 75-degree corners 5 m apart in a 2 m corridor are two turns: merging is a rule
+    with a distance, not a habit."""
+    th = np.radians(75)
+    a, b = (0.0, 500.0), (200.0, 500.0)
+    c = (b[0] + 100 * np.cos(th), b[1] + 100 * np.sin(th))
+    d = (c[0] + 200 * np.cos(2 * th), c[1] + 200 * np.sin(2 * th))
+    m = make_model({"A": a, "B": b, "C": c, "D": d}, [("A", "B"), ("B", "C"), ("C", "D")],
+                   m_per_px=0.05, kinds={"B": "turning", "C": "turning"})
+    ans = infer_route(m, "A", "D", load_rules())
+    assert [s.direction for s in turn_steps(ans)] == ["normal right", "normal right"]
+
+
+def concourse(obstacles: bool = True):
+    """A generated 210 m concourse 10 m wide, rooms on both sides, with blocks of seating
+    (walls in the image) staggered along it."""
+    plan = generate(layout="straight", seed=3, corridor_width_m=10.0, rooms_per_side=50,
+                    m_per_px=0.05)
+    img, tr = plan.image.copy(), plan.truth
+    mpp = tr["m_per_px"]
+    (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
+    rng = np.random.default_rng(0)
+    for k, x in enumerate(np.arange(x0 + 15 / mpp, x1 - 10 / mpp, 9 / mpp) if obstacles else []):
+        off = (2.2 if k % 2 else -2.2) / mpp + rng.uniform(-0.5, 0.5) / mpp
+        w, h = rng.uniform(2, 4) / mpp, rng.uniform(1.0, 1.6) / mpp
+        r0, c0 = int(y0 + off - h / 2), int(x - w / 2)
+        img[r0:int(r0 + h), c0:int(c0 + w)] = 0
+    return img, plan
+
+
+def test_a_straight_concourse_walk_is_at_most_three_steps():
+    from perception.pipeline import perceive_array
+
+    img, plan = concourse()
+    tr = plan.truth
+    m = perceive_array(img, tr["m_per_px"], plan.annotations, name="concourse")
+    ent = next(e.node for e in m.entrances.values())
+    rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
+    far = [r for r in tr["routes"] if r["length_m"] >= 200]
+    assert len(far) >= 4
+    for r in far:
+        ans = infer_route(m, ent, rooms[r["to"]], load_rules())
+        assert len(ans.steps) <= 3, (r["to"], [s.text for s in ans.steps])
+        assert ans.turns == len(turn_steps(ans)) == summary_turnings(ans)
+        assert all(abs(s.angle_deg) < 170 for s in ans.steps)
+        assert ans.target_door.side == r["side"]
+        # the walked path crosses the hall straighter than the weaving centre line
+        assert ans.length_m < ans.centreline_length_m
+        start, end = np.array(ans.waypoints_px[0]), np.array(ans.waypoints_px[-1])
+        assert ans.length_m >= np.hypot(*(end - start)) * tr["m_per_px"] - 1e-6
