@@ -10,5 +10,6 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "rooms": ("bench.eval_rooms", "room recall/precision (Bormann et al.) on the ipa maps"),
     "engine": ("bench.engine_speed", "inference: 200-room floor in < 5 s; one route on a 16000 px floor in < 2 s"),
     "perception": ("bench.perception_speed", "cogmap perception vs skimage+skan+networkx peer; 16000 px plan"),
+    "walked": ("bench.walked_length", "walked path vs the 8-connected grid optimum on the ipa maps: median <= 1.05"),
     "kb": ("bench.kb_speed", "knowledge base: answer p95 < 10 ms in-process, cogmap ask < 0.5 s (200 rooms)"),
 }
