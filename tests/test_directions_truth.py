@@ -162,3 +162,40 @@ def test_a_straight_concourse_walk_is_at_most_three_steps():
         assert ans.length_m < ans.centreline_length_m
         start, end = np.array(ans.waypoints_px[0]), np.array(ans.waypoints_px[-1])
         assert ans.length_m >= np.hypot(*(end - start)) * tr["m_per_px"] - 1e-6
+
+
+def corner_150():
+    th = np.radians(75)
+    a, b = (0.0, 500.0), (200.0, 500.0)
+    c = (b[0] + 20 * np.cos(th), b[1] + 20 * np.sin(th))
+    d = (c[0] + 200 * np.cos(2 * th), c[1] + 200 * np.sin(2 * th))
+    return make_model({"A": a, "B": b, "C": c, "D": d}, [("A", "B"), ("B", "C"), ("C", "D")],
+                      m_per_px=0.05, kinds={"B": "turning", "C": "turning"})
+
+
+def test_the_merging_distance_is_a_rule_and_the_trace_names_it(tmp_path):
+    import shutil
+
+    from kbs.rulebase import default_rules_dir
+
+    d = tmp_path / "rules"
+    shutil.copytree(default_rules_dir(), d)
+    p = d / "directions.toml"
+    p.write_text(p.read_text().replace("settle_m = 2.0", "settle_m = 0.5")
+                 .replace("merge_widths = 1.0", "merge_widths = 0.0")
+                 .replace("continue straight past the junction", "keep going"))
+    rules = load_rules(d)
+    ans = infer_route(corner_150(), "A", "D", rules)
+    assert [s.direction for s in turn_steps(ans)] == ["normal right", "normal right"]
+    # with the defaults the firing that merged them names the [decisions] line
+    ans = infer_route(corner_150(), "A", "D", load_rules())
+    (f,) = [f for f in ans.firings if f.rule == "route_turns"]
+    line = load_rules().line("directions.toml", "decisions.settle_m")
+    assert f.source == f"rules/directions.toml:{line}"
+    assert "merged B +75 C +75 into +150 at" in f.note
+    # and the continue wording comes from the rule file
+    pts = {"A": (0, 100), "J": (100, 100), "B": (200, 100), "S": (100, 300)}
+    m = make_model(pts, [("A", "J"), ("J", "B"), ("J", "S")], m_per_px=0.05,
+                   kinds={"J": "junction"})
+    steps = infer_route(m, "A", "B", rules).steps
+    assert [s.text for s in steps[:2]] == ["Start at A and go 5 m", "Keep going and go 5 m"]
