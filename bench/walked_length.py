@@ -15,7 +15,9 @@ rooms (seeded), answer each with the rule engine (profile ``walker``) and compar
   scipy.sparse.csgraph on the free pixels, step 1 or sqrt(2) pixels.
 
 Prints per map the median of walked/grid and centre/grid, and the overall median and 90th
-percentile; goal: walked/grid <= 1.05 at the median. Pairs whose ends the grid cannot join
+percentile; goal: walked/grid <= 1.05 at the median. Also per map: the median number of
+steps, the routes with a step turning by 170 degrees or more ("rev"), with a walked-path
+vertex reversing that much ("rev wp"), and whose ``turns`` differ from their turn steps. Pairs whose ends the grid cannot join
 with that clearance (a doorway narrower than twice the clearance: the walked path may use
 the centre line's own clearance there) are counted and left out.
 """
@@ -53,6 +55,16 @@ def _grid_graph(ok: np.ndarray):
     return g, idx
 
 
+def _reversals(px: np.ndarray) -> int:
+    """Vertices of a polyline where the heading turns back by 170 degrees or more."""
+    if len(px) < 3:
+        return 0
+    d1, d2 = px[1:-1] - px[:-2], px[2:] - px[1:-1]
+    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    ang = np.degrees(np.arctan2(cross, (d1 * d2).sum(axis=1)))
+    return int((np.abs(ang) >= 170).sum())
+
+
 def run(argv: list[str]) -> int:
     import cv2
     from scipy.ndimage import distance_transform_edt
@@ -82,7 +94,9 @@ def run(argv: list[str]) -> int:
           f"(seed {args.seed}); {platform.node()} {platform.processor() or platform.machine()}, "
           f"{time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC")
     print(f"{'map':22s} {'pairs':>5s} {'no grid':>7s} {'walked/grid':>11s} {'centre/grid':>11s} "
-          f"{'p90 walked':>10s} {'s/route':>7s}")
+          f"{'p90 walked':>10s} {'s/route':>7s} {'steps':>6s} {'rev':>5s} {'rev wp':>6s} "
+          f"{'turns!=':>8s}")
+    totals = [0, 0, 0]
     all_w, all_c = [], []
     for path in names:
         gray = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
@@ -98,6 +112,8 @@ def run(argv: list[str]) -> int:
         r_px = None
         graph = idx = None
         ws, cs, missing, t_eng = [], [], 0, 0.0
+        bad_count = rev_steps = rev_walked = 0
+        n_steps: list[int] = []
         tried = 0
         while len(ws) + missing < args.pairs and tried < args.pairs * 5:
             tried += 1
@@ -121,6 +137,11 @@ def run(argv: list[str]) -> int:
                 missing += 1
                 continue
             grid_m = d * M_PER_PX
+            turns = sum(1 for x in ans.steps if x.kind == "turn")
+            bad_count += int(turns != ans.turns)
+            rev_steps += int(any(abs(x.angle_deg) >= 170 for x in ans.steps))
+            rev_walked += int(_reversals(np.asarray(ans.waypoints_px)) > 0)
+            n_steps.append(len(ans.steps))
             ws.append(ans.length_m / grid_m)
             cs.append(ans.centreline_length_m / grid_m)
         all_w += ws
@@ -128,10 +149,17 @@ def run(argv: list[str]) -> int:
         if ws:
             print(f"{path.stem:22s} {len(ws):5d} {missing:7d} {np.median(ws):11.3f} "
                   f"{np.median(cs):11.3f} {np.percentile(ws, 90):10.3f} "
-                  f"{t_eng / max(len(ws) + missing, 1):7.3f}")
+                  f"{t_eng / max(len(ws) + missing, 1):7.3f} {np.median(n_steps):6.0f} "
+                  f"{rev_steps:5d} {rev_walked:6d} {bad_count:8d}")
+        totals[0] += rev_steps
+        totals[1] += rev_walked
+        totals[2] += bad_count
     if all_w:
         print(f"{'all':22s} {len(all_w):5d} {'':7s} {np.median(all_w):11.3f} "
               f"{np.median(all_c):11.3f} {np.percentile(all_w, 90):10.3f}")
+        print(f"routes with a step turning >= 170 deg: {totals[0]}; with a walked-path vertex "
+              f"reversing >= 170 deg: {totals[1]}; whose turns differ from their turn steps: "
+              f"{totals[2]}")
         print("goal walked/grid <= 1.05 at the median: "
               + ("met" if np.median(all_w) <= 1.05 else "NOT met"))
     return 0

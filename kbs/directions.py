@@ -146,7 +146,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     (leaving the origin room and entering the target room are the start and the arrival).
     Bends (non-zero angles) and decision points (``decisions``: index -> what) closer along
     the route than ``gap_m`` (metres, per position: the larger of the two ends' gaps) form
-    one group, whose heading change is the sum of its bends (so a corner drawn as two bends
+    one group (as long as its bends sum to at most 180 degrees either way: more is two turns
+    the same way round), whose heading change is the sum of its bends (so a corner drawn as two bends
     is one turn, a weave that swings back is none, and a route that overshoots a junction
     and comes back gives the turn the walker makes, not a U-turn). A group is a "turn" when
     ``|sum| >= threshold_deg`` and ``merges(sum)`` is false (its band is not the straight
@@ -156,13 +157,20 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
     groups: list[list[int]] = []
+    total = 0.0
     for i in inner:
+        a = float(angles[i - 1])
         if groups:
             last = groups[-1][-1]
-            if cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last]):
+            # a group is one corner: its bends sum to at most a half turn (two real turns
+            # the same way round, 130 then 90 degrees, are two turns, not a -140 one)
+            if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
+                    and abs(total + a) <= 180.0 + 1e-6):
                 groups[-1].append(i)
+                total += a
                 continue
         groups.append([i])
+        total = a
     out: list[Instruction] = []
     dropped: list[DroppedBend] = []
     for g in groups:
