@@ -29,6 +29,7 @@ class Direction:
 # The wording of a decision point passed straight on when directions.toml has no
 # ``text.continue`` (rule bases written before it existed).
 CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
+TURN_AT_TEXT = "turn {word} at the {landmark} and go {distance} m"
 
 
 def ordinal(n: int) -> str:
@@ -53,15 +54,18 @@ def _sentence(text: str) -> str:
 
 
 def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: list[Direction],
-                  rules: RuleBase, origin_name: str) -> list[Step]:
+                  rules: RuleBase, origin_name: str,
+                  landmarks: dict[str, str] | None = None) -> list[Step]:
     """Steps from ``nodes[0]`` to ``nodes[end]``: a start step, then one step per
     instruction (:func:`plan_instructions`): a turn whose band does not merge, or a
     "continue" at a decision point passed straight on; everything between two instructions
     is one "go N m".
 
     ``cum_m[i]`` is the walking distance from ``nodes[0]`` to ``nodes[i]``; ``directions``
-    the words at interior positions ``1..end-1`` (any order).
+    the words at interior positions ``1..end-1`` (any order); ``landmarks`` the name of a
+    landmark beside a turn node (:func:`landmarks_near`), worded by ``text.turn_at``.
     """
+    landmarks = landmarks or {}
     if end <= 0:
         return []           # already there: the arrival is the only step
     breaks = [d for d in sorted(directions, key=lambda d: d.index)
@@ -81,7 +85,10 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
                               direction="continue", angle_deg=round(d.angle_deg, 2),
                               distance_m=round(dist, 3), node=d.node))
             continue
-        steps.append(Step(text=_sentence(fill(rules.text("turn"), word=d.word,
+        at = landmarks.get(d.node)
+        template = rules.text("turn") if at is None else \
+            rules.data["directions.toml"]["text"].get("turn_at", TURN_AT_TEXT)
+        steps.append(Step(text=_sentence(fill(template, word=d.word, landmark=at,
                                               distance=metres(dist),
                                               angle=f"{abs(d.angle_deg):.0f}", node=d.node)),
                           direction=d.word, angle_deg=round(d.angle_deg, 2),
@@ -187,3 +194,45 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         else:
             dropped.append(DroppedBend(bends=bends, angle_deg=net))
     return out, dropped
+
+
+# --------------------------------------------------------------------------- landmarks
+
+def _named(name: str | None) -> bool:
+    """A room name a walker can see and say ("kitchen", "meeting room"), not a number or a
+    placeholder ("112", "room 112", "unnamed room J")."""
+    if not name or name.lower().startswith("unnamed"):
+        return False
+    return any(len(w) >= 3 and w.isalpha() and w.lower() != "room" for w in name.split())
+
+
+def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
+                   exclude_spaces=()) -> dict[str, str]:
+    """For each of ``node_ids`` (turn nodes), the nearest landmark within ``within_m``
+    metres (straight-line, map metres), as the step names it: a node whose kind is in
+    ``kinds`` (``lift``, ``stairs``, ``entrance``, ...: its name, else its kind) or, with
+    ``named_room`` in ``kinds``, the door node of a room with a name (the room's name).
+    Rooms in ``exclude_spaces`` (the route's own origin and target) are never landmarks."""
+    import math
+
+    kinds = set(kinds)
+    places: list[tuple[tuple[float, float], str]] = []
+    for n in model.nodes.values():
+        if n.kind in kinds and n.kind != "room":
+            places.append((n.m, n.name or n.kind))
+    if "named_room" in kinds:
+        for d in model.doors.values():
+            if d.node is None or d.node not in model.nodes:
+                continue
+            for sid in d.spaces:
+                sp = model.spaces.get(sid)
+                if (sp is not None and sp.kind == "room" and sid not in exclude_spaces
+                        and _named(sp.name)):
+                    places.append((model.nodes[d.node].m, sp.name))
+    out = {}
+    for nid in node_ids:
+        here = model.nodes[nid].m
+        best = min(((math.dist(here, p), name) for p, name in places), default=None)
+        if best is not None and best[0] <= within_m:
+            out[nid] = best[1]
+    return out

@@ -477,12 +477,19 @@ class RouteEngine(TracingEngine):
                                 kind=kinds.get(f["index"], "turn"))
                  for f in self._facts(Direction)]
         origin = self.model.nodes[nodes[0]]
+        kinds, within = self.rules.landmarks
+        ends = {self.model.nodes[n].space for n in (nodes[0], nodes[-1])} - {None}
+        turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge]
+        marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within, ends) \
+            if kinds and turn_nodes else {}
         steps = dirs.compose_steps(nodes, self._cum(r), end, found, self.rules,
-                                   origin.name or origin.id)
+                                   origin.name or origin.id, marks)
         self._state["steps"] = steps
         self.explain(self._src("directions.toml", "text"),
                      f"{len(steps)} steps: one per instruction, the walk between two "
-                     "instructions one 'go N m'")
+                     "instructions one 'go N m'"
+                     + ("; landmarks (directions.toml [landmarks]): "
+                        + ", ".join(f"{n} at the {v}" for n, v in marks.items()) if marks else ""))
         self.declare(*[StepFact(order=i, text=s.text, direction=s.direction,
                                 distance_m=s.distance_m) for i, s in enumerate(steps, 1)])
         self.declare(StepsDone(n=len(steps)))

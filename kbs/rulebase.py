@@ -168,6 +168,13 @@ class RuleBase:
         got = self.data["directions.toml"].get("decisions", {}).get(key)
         return float(DECISION_DEFAULTS[key] if got is None else got)
 
+    @property
+    def landmarks(self) -> tuple[tuple[str, ...], float]:
+        """(kinds, within_m) of directions.toml ``[landmarks]`` (defaults when absent)."""
+        lm = self.data["directions.toml"].get("landmarks", {})
+        return (tuple(lm.get("kinds", LANDMARK_DEFAULTS["kinds"])),
+                float(lm.get("within_m", LANDMARK_DEFAULTS["within_m"])))
+
     def decision_source(self, key: str) -> str:
         if "decisions" in self.data["directions.toml"]:
             return self.source("directions.toml", f"decisions.{key}")
@@ -252,16 +259,27 @@ _DECISIONS = {
     "bypass_max_m": Key("float", required=False, lo=0.0, hi=500.0, unit="m",
                         help="a side branch rejoining the route within this is no way"),
 }
+# directions.toml [landmarks]: what may name a turn ("turn left at the lifts").
+LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")
+LANDMARK_DEFAULTS = {"kinds": ("lift", "stairs", "entrance", "named_room"), "within_m": 3.0}
+_LANDMARKS = {
+    "kinds": Key("list[str]", required=False,
+                 help="node kinds that are landmarks, and named_room for rooms with a name"),
+    "within_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                    help="a landmark this close to a turn names it"),
+}
 TEXT_PLACEHOLDERS = {
     "start": ("origin", "distance"),
     "turn": ("word", "distance", "angle", "node"),
     "continue": ("distance", "angle", "node"),
+    "turn_at": ("word", "distance", "angle", "node", "landmark"),
     "arrival": ("ordinal", "side", "door", "target", "of"),
     "arrival_without_door": ("target",),
 }
 _TEXT = {k: Key("str", placeholders=v) for k, v in TEXT_PLACEHOLDERS.items()
          if k in ("start", "turn")}
 _TEXT["continue"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["continue"])
+_TEXT["turn_at"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["turn_at"])
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
     "ignore_tags": Key("list[str]", required=False),
@@ -459,9 +477,20 @@ def _check_routing(c: _Checker, data: dict) -> None:
 
 def _check_directions(c: _Checker, data: dict) -> None:
     for key in data:
-        if key not in ("band", "text", "decisions"):
+        if key not in ("band", "text", "decisions", "landmarks"):
             c.add(key, c._unknown(key, {"band": Key("table"), "text": Key("table"),
-                                        "decisions": Key("table")}, "directions.toml"))
+                                        "decisions": Key("table"), "landmarks": Key("table")},
+                                  "directions.toml"))
+    if "landmarks" in data:
+        lm = data["landmarks"]
+        if isinstance(lm, dict):
+            c.table("landmarks", lm, _LANDMARKS, "[landmarks]")
+            for k in lm.get("kinds", ()) if isinstance(lm.get("kinds"), list) else ():
+                if k not in LANDMARK_KINDS:
+                    c.add("landmarks.kinds", f"`kinds`: {k!r} is not a landmark kind; use "
+                          + ", ".join(f'"{x}"' for x in LANDMARK_KINDS))
+        else:
+            c.add("landmarks", "`landmarks` must be a table: [landmarks]")
     if "decisions" in data:
         if isinstance(data["decisions"], dict):
             c.table("decisions", data["decisions"], _DECISIONS, "[decisions]")

@@ -199,3 +199,23 @@ def test_the_merging_distance_is_a_rule_and_the_trace_names_it(tmp_path):
                    kinds={"J": "junction"})
     steps = infer_route(m, "A", "B", rules).steps
     assert [s.text for s in steps[:2]] == ["Start at A and go 5 m", "Keep going and go 5 m"]
+
+
+def test_a_turn_names_the_landmark_beside_it():
+    """Turning left at a corner with the kitchen's door 1 m before it, and right at a corner
+    with a lift beside it; a numbered room is no landmark, nor the target itself."""
+    pts = {"A": (0, 500), "Q": (100, 500), "K": (190, 500), "B": (200, 500), "C": (200, 300),
+           "L": (215, 285), "D": (400, 300)}
+    m = make_model(pts, [("A", "Q"), ("Q", "K"), ("K", "B"), ("B", "C"), ("C", "D"),
+                         ("C", "L")],
+                   m_per_px=0.05, kinds={"B": "turning", "C": "junction", "L": "lift",
+                                         "A": "entrance", "Q": "waypoint"},
+                   rooms={"kitchen": ("K", (190, 600)), "112": ("Q", (100, 600)),
+                          "meeting room": ("D", (400, 200))})
+    ans = infer_route(m, "A", "R:meeting room", load_rules())
+    texts = [s.text for s in ans.steps]
+    assert texts[1].startswith("Turn normal left at the kitchen and go")
+    assert texts[2].startswith("Turn normal right at the lift and go")
+    assert ans.turns == 2
+    (f,) = [f for f in ans.firings if f.rule == "compose_steps"]
+    assert "B at the kitchen" in f.note and "C at the lift" in f.note
