@@ -56,13 +56,11 @@ def bare_route(model, rules, origin: str, target: str, profile: str | None = Non
     functions the rules call (``kbs.routing``, ``kbs.doors``, ``kbs.directions``) run in
     rule order, with no facts, agenda or trace. The baseline the engine's overhead factor is
     measured against; ``RouteAnswer.firings`` is empty and the candidates' reasons short."""
-    import numpy as np
-
     from kbs import directions as dirs
     from kbs import doors as doormod
     from kbs import routing
     from kbs.answer import Candidate, RouteAnswer, TargetDoor
-    from kbs.engine import STRAIGHT_ON_DEG, _better, _waypoints
+    from kbs.engine import _better, _waypoints, candidate_walk, walk_clearance, walked_of
 
     g = routing.graph_of(model)
     profile = profile or rules.default_profile
@@ -76,19 +74,15 @@ def bare_route(model, rules, origin: str, target: str, profile: str | None = Non
     if not paths:
         raise ValueError(f"no route {origin} -> {target}")
     thr, tol = rules.turning_threshold_deg, rules.tolerance
-    cands = []                       # (path, edges, nodes, length, cost, angles, at)
+    clear = walk_clearance(model, rules, profile)
+    cands = []                       # (path, edges, nodes, length, cost, walk, at)
     for path, cost in paths:
         edges = routing.path_edges(dg, path)
         nodes = [g.ids[i] for i in path]
-        s0, end = doormod.walk_start(model, nodes), doormod.approach_end(model, nodes)
-        anchor = [2.0 if i in (s0, end) else
-                  1.0 if model.nodes[n].kind in ("junction", "turning") else 0.0
-                  for i, n in enumerate(nodes)]
-        angles = np.round(routing.turn_angles(g.px[path], g.length[edges],
-                                              rules.merge_within_m, anchor), 2)
-        at = [i for i in range(s0 + 1, end) if abs(angles[i - 1]) >= thr]
+        walk = candidate_walk(model, rules, g, path, edges, clear)
+        at = [x.index for x in walk.instructions if x.kind == "turn"]
         length = float(g.length[edges].sum()) if edges else 0.0
-        cands.append((path, edges, nodes, round(length, 3), round(cost, 3), angles, at))
+        cands.append((path, edges, nodes, round(length, 3), round(cost, 3), walk, at))
     c1 = cands[0][4]
     eligible = [(c[4] / c1 if c1 > 0 else 1.0) <= tol + 1e-9 for c in cands]
     ranks = [q for q in range(len(cands)) if eligible[q]]
@@ -97,16 +91,13 @@ def bare_route(model, rules, origin: str, target: str, profile: str | None = Non
         if _better(rules.prefer, len(cands[q][6]), cands[q][4], q + 1,
                    len(cands[best][6]), cands[best][4], best + 1):
             best = q
-    path, edges, nodes, length, _, angles, at = cands[best]
+    path, edges, nodes, length, _, walk, at = cands[best]
     end = doormod.approach_end(model, nodes)
-    found = []
-    for i in range(1, end):
-        a = round(float(angles[i - 1]), 2)
-        if abs(a) > STRAIGHT_ON_DEG:
-            b = rules.band_for(a)
-            found.append(dirs.Direction(index=i, node=nodes[i], word=b.word(a), angle_deg=a,
-                                        merge=b.merge))
-    cum = [0.0] + np.cumsum(g.length[edges]).tolist() if edges else [0.0]
+    found = [dirs.Direction(index=x.index, node=x.node, word=rules.band_for(x.angle_deg).word(x.angle_deg),
+                            angle_deg=x.angle_deg, merge=rules.band_for(x.angle_deg).merge,
+                            kind=x.kind) for x in walk.instructions]
+    wpath = walked_of(model, g, path, edges, clear)
+    cum = wpath.node_m.tolist() if wpath is not None else walk.cum_m
     d = rules.doors
     door = doormod.target_door(model, nodes, end)
     start = doormod.last_corridor_start(model, nodes, end, at, d["last_corridor"])
@@ -115,7 +106,13 @@ def bare_route(model, rules, origin: str, target: str, profile: str | None = Non
         if door is not None else []
     side = next((x.side for x in seen if x.target), None)
     origin_node, t = model.nodes[nodes[0]], model.nodes[target]
-    steps = dirs.compose_steps(nodes, cum, end, found, rules, origin_node.name or origin_node.id)
+    kinds, within = rules.landmarks
+    ends = {model.nodes[n].space for n in (nodes[0], nodes[-1])} - {None}
+    turn_nodes = [f.node for f in found if f.kind == "turn" and not f.merge]
+    marks = dirs.landmarks_near(model, turn_nodes, kinds, within, ends) \
+        if kinds and turn_nodes else {}
+    steps = dirs.compose_steps(nodes, cum, end, found, rules, origin_node.name or origin_node.id,
+                               marks)
     td = None
     if door is not None and side is not None:
         walked = [x for x in seen if x.side == side]
@@ -127,7 +124,11 @@ def bare_route(model, rules, origin: str, target: str, profile: str | None = Non
         td = TargetDoor(side=side, ordinal=ordinal, door=door.id, of=of)
     else:
         steps.append(dirs.arrival_step(rules, t.id, t.name or t.id))
-    wp = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
+    if wpath is not None:
+        wp = [(round(float(c), 3), round(float(r), 3)) for c, r in wpath.px]
+        length = round(wpath.length_m, 3)
+    else:
+        wp = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
     out_cands = tuple(Candidate(nodes=tuple(c[2]), length_m=c[3], turns=len(c[6]),
                                 eligible=eligible[q], chosen=q == best,
                                 reason="chosen" if q == best else

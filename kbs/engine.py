@@ -31,6 +31,7 @@ Units: metres, degrees (positive right), pixels ``(col, row)``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable, Iterable
 
 import numpy as np
@@ -271,51 +272,25 @@ class RouteEngine(TracingEngine):
     @Rule(Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=70)
     def count_turnings(self, r, ns):
         nodes = list(ns)
-        path, _ = self._state["paths"][r]
-        # at indices 1..n-2; to 0.01 degree, so that a node on a band's edge is on it
-        _, edges = self._state["paths"][r]
-        # nodes merged into one place give its turn to the walk's start or end (so a room's
-        # door next to another door does not turn the corridor), else to a junction/turning
-        s0 = doormod.walk_start(self.model, nodes)
-        end = doormod.approach_end(self.model, nodes)
-        anchor = [2.0 if i in (s0, end) else
-                  1.0 if self.model.nodes[n].kind in ("junction", "turning") else 0.0
-                  for i, n in enumerate(nodes)]
-        # heading changes of the centre line (the corridors' own corners: the walked path
-        # cuts a corner the walker still turns at); their distances are walked ones
-        self._walked(r, nodes, edges)
-        angles = np.round(routing.turn_angles(self.graph.px[path], self.graph.length[edges],
-                                              self.rules.merge_within_m, anchor), 2)
+        path, edges = self._state["paths"][r]
         # turnings of the corridor walk: leaving the origin room and entering the target
         # room through their doors are not turnings (they are the start and the arrival);
         # a turning is a turn instruction (kbs.directions.plan_instructions): bends closer
         # than the decision distance are summed, a weave that swings back is none
+        walk = candidate_walk(self.model, self.rules, self.graph, path, edges,
+                              self._state["clear_m"])
         thr = self.rules.turning_threshold_deg
-        instr, dropped = self._instructions(r, nodes, path, angles, s0, end)
+        instr = walk.instructions
         at = tuple(x.index for x in instr if x.kind == "turn")
-        self._state["angles"][r] = angles
-        self._state["instructions"][r] = (instr, dropped)
+        self._state["angles"][r] = walk.angles
+        self._state["instructions"][r] = (instr, walk.dropped)
+        self._state["cum"][r] = walk.cum_m
         self.explain(self._src("routing.toml", "routing.turning_threshold_deg"),
                      f"route {r}: {len(at)} turnings (summed |angle| >= {thr:g} degrees)"
                      + (": " + ", ".join(f"{x.node} {x.angle_deg:+.0f}" for x in instr
                                          if x.kind == "turn")[:400]
                         if at else ""))
         self.declare(Turns(rank=r, turns=len(at), at=at, nodes=tuple(nodes[i] for i in at)))
-
-    def _instructions(self, r, nodes, path, angles, s0, end):
-        """The route's instructions and dropped bends (kbs.directions.plan_instructions)
-        with the decision points and bend-merging gaps of the rule files."""
-        rules, g = self.rules, self.graph
-        decisions = routing.decision_points(g, self.model, path,
-                                            stub_max_m=rules.decision("stub_max_m"),
-                                            bypass_max_m=rules.decision("bypass_max_m"))
-        settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
-        gap = [max(settle, widths * 2.0 * float(self.model.nodes[n].clearance_m))
-               for n in nodes]
-        cum = self._cum(r)
-        return dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
-                                      rules.turning_threshold_deg,
-                                      lambda a: rules.band_for(a).merge)
 
     @Rule(Candidate(rank=MATCH.r, cost_m=MATCH.c), Candidate(rank=1, cost_m=MATCH.c1),
           salience=70)
@@ -381,6 +356,12 @@ class RouteEngine(TracingEngine):
         end = doormod.approach_end(self.model, nodes)
         self._state["end"] = end
         instr, dropped = self._state["instructions"][r]
+        # the chosen route is walked taut: its steps' distances and length are walked ones
+        path, edges = self._state["paths"][r]
+        walked = walked_of(self.model, self.graph, path, edges, self._state["clear_m"])
+        self._state["walked"][r] = walked
+        if walked is not None:
+            self._state["cum"][r] = walked.node_m.tolist()
         # one Turn per instruction, with the summed angle of the bends it stands for; the
         # bends merged into it and those dropped are facts too, so the trace shows them
         turns = [Turn(index=x.index, node=x.node, angle_deg=x.angle_deg, kind=x.kind,
@@ -516,24 +497,7 @@ class RouteEngine(TracingEngine):
     def _cum(self, r: int) -> list[float]:
         """Walked distance (metres) from the start to each node of candidate ``r``: along
         the walked path when there is one, else along the centre line."""
-        _, edges = self._state["paths"][r]
-        if self._state["walked"].get(r) is not None:
-            return self._state["walked"][r].node_m.tolist()
-        return [0.0] + np.cumsum(self.graph.length[edges]).tolist() if edges else [0.0]
-
-    def _walked(self, r: int, nodes: list[str], edges: list[int]):
-        """Candidate ``r``'s walked path (kbs.walked), memoised; None without free space."""
-        if r not in self._state["walked"]:
-            w = None
-            if self.model.labels is not None and edges:
-                from kbs.walked import walked_path
-
-                pts, node_at = _centreline(self.model, nodes,
-                                           [self.graph.edge_ids[j] for j in edges])
-                w = walked_path(self.model.labels, self.model.scale.m_per_px, pts, node_at,
-                                self._state["clear_m"])
-            self._state["walked"][r] = w
-        return self._state["walked"][r]
+        return self._state["cum"][r]
 
     # -- one request
     def ask(self, origin: str, target: str, profile: str | None = None) -> RouteAnswer:
@@ -548,12 +512,9 @@ class RouteEngine(TracingEngine):
                             + ", ".join(sorted(profiles)), path=rules.display("profiles.toml"))
         self.reset()
         prof = profiles[profile]
-        # the walked path keeps the profile's half clear width from walls, at least the
-        # robot radius the plan was perceived with (a person keeps about that much)
         self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
-                       "instructions": {}, "walked": {}, "target": target,
-                       "clear_m": max(prof.min_clear_width_m / 2.0,
-                                      float(model.robot_radius_m or 0.0))}
+                       "instructions": {}, "walked": {}, "cum": {}, "target": target,
+                       "clear_m": walk_clearance(model, rules, profile)}
         facts = [Request(origin=origin, target=target, profile=profile),
                  Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
                          source=prof.source),
@@ -625,6 +586,67 @@ class RouteEngine(TracingEngine):
             length_m=length, turns=turns[r]["turns"], steps=tuple(steps),
             target_door=target_door, candidates=tuple(out_cands), rules_hash=self.rules.hash,
             firings=tuple(self.firings))
+
+
+@dataclass(frozen=True)
+class CandidateWalk:
+    """What one candidate route is for a walker: the centre line's turn ``angles`` at its
+    inner nodes, the distance ``cum_m`` along the centre line to each node, its
+    ``instructions`` and ``dropped`` bends."""
+
+    angles: np.ndarray
+    cum_m: list[float]
+    instructions: list
+    dropped: list
+
+
+def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], edges: list[int],
+                   clear_m: float) -> CandidateWalk:
+    """The walk of one candidate (node indices ``path``, edge indices ``edges`` of
+    ``graph``): the functions the rules ``count_turnings`` and ``route_turns`` rest on, as
+    one pure function (``bench.engine_speed.bare_route`` calls it too)."""
+    nodes = [graph.ids[i] for i in path]
+    # nodes merged into one place give its turn to the walk's start or end (so a room's
+    # door next to another door does not turn the corridor), else to a junction/turning
+    s0 = doormod.walk_start(model, nodes)
+    end = doormod.approach_end(model, nodes)
+    anchor = [2.0 if i in (s0, end) else
+              1.0 if model.nodes[n].kind in ("junction", "turning") else 0.0
+              for i, n in enumerate(nodes)]
+    # heading changes of the centre line (the corridors' own corners: the walked path cuts
+    # a corner the walker still turns at), to 0.01 degree so a node on a band's edge is on
+    # it; their distances are walked ones
+    angles = np.round(routing.turn_angles(graph.px[path], graph.length[edges],
+                                          rules.merge_within_m, anchor), 2)
+    # bends are grouped by their distance along the centre line (where they are drawn)
+    cum = [0.0] + np.cumsum(graph.length[edges]).tolist() if edges else [0.0]
+    decisions = routing.decision_points(graph, model, path,
+                                        stub_max_m=rules.decision("stub_max_m"),
+                                        bypass_max_m=rules.decision("bypass_max_m"))
+    settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
+    gap = [max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
+    instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
+                                            rules.turning_threshold_deg,
+                                            lambda a: rules.band_for(a).merge)
+    return CandidateWalk(angles, cum, instr, dropped)
+
+
+def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):
+    """The walked path of a route (kbs.walked.walked_path), None without free space."""
+    if model.labels is None or not edges:
+        return None
+    from kbs.walked import walked_path
+
+    nodes = [graph.ids[i] for i in path]
+    pts, node_at = _centreline(model, nodes, [graph.edge_ids[j] for j in edges])
+    return walked_path(model.labels, model.scale.m_per_px, pts, node_at, clear_m)
+
+
+def walk_clearance(model: PlanModel, rules: RuleBase, profile: str) -> float:
+    """The walked path's clearance from walls (metres): half the profile's clear width, at
+    least the robot radius the plan was perceived with (a person keeps about that much)."""
+    return max(rules.profiles[profile].min_clear_width_m / 2.0,
+               float(model.robot_radius_m or 0.0))
 
 
 def _centreline(model: PlanModel, nodes: list[str],

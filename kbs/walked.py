@@ -40,15 +40,35 @@ class Walked:
 def _resample(pts: np.ndarray, breaks: list[int], step: float) -> tuple[np.ndarray, list[int]]:
     """Points every ``step`` pixels along the polyline ``pts`` (its vertices kept), and the
     new index of each vertex index in ``breaks``."""
-    out, where = [pts[0]], {0: 0}
-    for i in range(1, len(pts)):
-        a, b = pts[i - 1], pts[i]
-        n = int(np.ceil(np.hypot(*(b - a)) / step))
-        for t in np.arange(1, n) / max(n, 1):
-            out.append(a + (b - a) * t)
-        out.append(b)
-        where[i] = len(out) - 1
-    return np.asarray(out, dtype=float), [where[b] for b in breaks]
+    seg = np.diff(pts, axis=0)
+    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(int), 1)
+    first = np.r_[0, np.cumsum(n)]                     # new index of each vertex
+    k = np.repeat(np.arange(len(seg)), n)               # segment of each new point
+    t = (np.arange(int(first[-1])) - first[k]) / n[k]
+    out = np.vstack([pts[k] + seg[k] * t[:, None], pts[-1:]])
+    return out, [int(first[b]) for b in breaks]
+
+
+# Plans up to this many pixels get one distance transform for all their routes (float32,
+# 4 bytes a pixel: 160 MB at the limit); larger ones one per route, of its bounding box.
+WHOLE_PLAN_MAX_PX = 40_000_000
+_WHOLE: list[tuple[object, np.ndarray]] = []
+
+
+def _whole(labels: np.ndarray) -> np.ndarray:
+    """The distance transform of a whole plan's free space (outside counts as wall), kept
+    for the last two label images."""
+    from scipy.ndimage import distance_transform_edt
+
+    for lab, dist in _WHOLE:
+        if lab is labels:
+            return dist
+    free = np.zeros((labels.shape[0] + 2, labels.shape[1] + 2), dtype=bool)
+    free[1:-1, 1:-1] = labels > 0
+    dist = distance_transform_edt(free)[1:-1, 1:-1].astype(np.float32)
+    _WHOLE.insert(0, (labels, dist))
+    del _WHOLE[2:]
+    return dist
 
 
 def _clearance(labels: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -83,7 +103,11 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     pad = int(np.ceil(r)) + 3
     lo = np.floor(pts.min(axis=0)).astype(int) - pad
     hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
-    dist = _clearance(np.asarray(labels), lo, hi)
+    labels = labels if isinstance(labels, np.ndarray) else np.asarray(labels)
+    if labels.shape[0] * labels.shape[1] <= WHOLE_PLAN_MAX_PX:
+        dist, lo = _whole(labels), np.zeros(2, dtype=int)    # the centre line is inside
+    else:
+        dist = _clearance(labels, lo, hi)
     shape = dist.shape
 
     def clear_at(p: np.ndarray) -> np.ndarray:
