@@ -459,3 +459,34 @@ def test_the_build_suggests_a_question_that_has_an_answer(tmp_path):
                        str(tmp_path / "none.db"), "--rules", str(rules))
     assert rc == 0, err
     assert "unreachable" in out and "Ask: " not in out
+
+
+def test_walked_path_and_one_count_stored_and_derived_alike(office, tmp_path):
+    """The stored answer (derived at build from the perceived plan) and one derived now from
+    the knowledge base's model (edited wording, so the engine runs again) walk the same
+    taut path: the same length_m, waypoints and step distances; the centre line is at least
+    as long; `turns` is the number of turn steps in both."""
+    db, _, _ = office
+    rules = tmp_path / "rules"
+    shutil.copytree(default_rules_dir(), rules)
+    d = rules / "directions.toml"
+    d.write_text(d.read_text().replace('turn = "turn {word} and go {distance} m"',
+                                       'turn = "go {word}, then {distance} m"'))
+    rc, out, _ = cli("ask", "how do I reach 112", "--db", db, "--json")
+    stored = json.loads(out)
+    rc2, out2, err2 = cli("ask", "how do I reach 112", "--db", db, "--rules", str(rules), "--json")
+    assert rc == 0 and rc2 == 0, err2
+    derived = json.loads(out2)
+    assert stored["source"] == "knowledge base" and derived["source"] == "rule engine"
+    for a in (stored, derived):
+        assert a["length_m"] <= a["centreline_length_m"] + 1e-6
+        assert a["turns"] == sum(s["kind"] == "turn" for s in a["steps"]) >= 1
+        assert sum(s["distance_m"] for s in a["steps"]) <= a["length_m"] + 1e-6
+    assert derived["length_m"] == pytest.approx(stored["length_m"], abs=1e-3)
+    assert derived["centreline_length_m"] == pytest.approx(stored["centreline_length_m"])
+    assert len(derived["waypoints_px"]) == len(stored["waypoints_px"])
+    for p, q in zip(derived["waypoints_px"], stored["waypoints_px"]):
+        assert p == pytest.approx(q, abs=1e-3)
+    assert [s["distance_m"] for s in derived["steps"]] == \
+        pytest.approx([s["distance_m"] for s in stored["steps"]])
+    assert any(s["text"].startswith("Go normal") for s in derived["steps"])

@@ -219,3 +219,38 @@ def test_a_turn_names_the_landmark_beside_it():
     assert ans.turns == 2
     (f,) = [f for f in ans.firings if f.rule == "compose_steps"]
     assert "B at the kitchen" in f.note and "C at the lift" in f.note
+
+
+@pytest.mark.parametrize("layout,opts", [
+    ("L", {"rotation_deg": 30.0}), ("office", {"noise": 0.5}),
+    ("cross", {"rotation_deg": -60.0, "noise": 0.3}), ("T", {"style": "occupancy"}),
+])
+def test_one_truth_on_perceived_plans(layout, opts):
+    """The same agreement on what perception built from the generated images, with the
+    walked path: no step and no walked-path vertex reverses by 170 degrees or more."""
+    from perception.pipeline import perceive_array
+    from test_engine_perceived import optimal
+
+    plan = generate(layout=layout, seed=2, **opts)
+    truth = plan.truth
+    m = perceive_array(plan.image, truth["m_per_px"], plan.annotations, name=layout)
+    entrance = next(e.node for e in m.entrances.values())
+    rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
+    routes = [r for r in truth["routes"] if r["to"] in rooms]
+    answers = infer_routes(m, [(entrance, rooms[r["to"]]) for r in routes], load_rules())
+    for r, ans in zip(routes, answers):
+        want = optimal(r)
+        td = ans.target_door
+        assert ans.turns == len(turn_steps(ans)) == ans.to_json()["turns"] == summary_turnings(ans)
+        assert (ans.turns, td.side, td.ordinal) == (want["turns"], want["side"],
+                                                    want["ordinal_from_turn"]), r["to"]
+        restarts = {ans.nodes.index(s.node) for s in turn_steps(ans)}
+        (lab,) = [p.label for p in doormod.passed_doors(m, list(ans.nodes), restarts)
+                  if p.door == td.door]
+        assert lab == f"{td.side[0].upper()}{td.ordinal}" == dict(render.route_doors(m, ans))[td.door]
+        assert all(abs(s.angle_deg) < 170 for s in ans.steps)
+        wp = np.asarray(ans.waypoints_px)
+        d1, d2 = wp[1:-1] - wp[:-2], wp[2:] - wp[1:-1]
+        ang = np.degrees(np.arctan2(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0], (d1 * d2).sum(1)))
+        assert (np.abs(ang) < 170).all(), r["to"]
+        assert ans.length_m <= ans.centreline_length_m + 1e-6
