@@ -624,7 +624,10 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                         stub_max_m=rules.decision("stub_max_m"),
                                         bypass_max_m=rules.decision("bypass_max_m"))
     settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
-    gap = [max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
+    # a corridor's (or hall's) width is twice the clearance of its centre line; a room
+    # centre's clearance is no corridor width (two turns through a room are two turns)
+    gap = [settle if model.nodes[n].kind == "room" else
+           max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
                                             lambda a: rules.band_for(a).merge)

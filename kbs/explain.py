@@ -122,11 +122,12 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
         lines.append(f"start at {step.node}: walk {step.distance_m:.1f} m"
                      + (f" to {nxt.node}, where the next instruction begins" if nxt and nxt.node
                         else ""))
-        merged = [f for f in ix.rule("classify_turn")
-                  if "straight" in f.note or any("merge=True" in a for a in f.asserted)]
-        if merged:
-            lines.append("nodes passed straight on (their distance joins this step):")
-            lines += [f"       {f.note}" for f in merged[:10]]
+        dropped = [(f, a) for f in ix.rule("route_turns") for a in f.asserted
+                   if "DroppedBends(" in a]
+        if dropped:
+            lines.append("bends of the centre line that give no step (summed, below the "
+                         f"turning threshold; {dropped[0][0].source}):")
+            lines += [f"       {a.split(' ', 1)[-1]}" for _, a in dropped[:10]]
         return "\n".join(lines)
     fire = None
     for f in ix.rule("classify_turn"):
@@ -137,6 +138,10 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
         return "\n".join(lines)
     lines.append(fire.note)
     lines += [f"  from {m}" for m in fire.matched if " Turn(" in m]
+    merged = [(f, a) for f in ix.rule("route_turns") for a in f.asserted
+              if "MergedBends(" in a and f"at={step.node}," in a]
+    for f, a in merged:
+        lines.append(f"  the bends summed into it ({f.source}): {a.split(' ', 1)[-1]}")
     chain = ix.support([fire], depth=2)
     lines += _chain_text(ix, chain, answer)
     return "\n".join(lines)
