@@ -95,7 +95,7 @@ def bare_route(model, rules, origin: str, target: str, profile: str | None = Non
     end = doormod.approach_end(model, nodes)
     found = [dirs.Direction(index=x.index, node=x.node, word=rules.band_for(x.angle_deg).word(x.angle_deg),
                             angle_deg=x.angle_deg, merge=rules.band_for(x.angle_deg).merge,
-                            kind=x.kind) for x in walk.instructions]
+                            kind=x.kind, decision=x.decision) for x in walk.instructions]
     wpath = walked_of(model, g, path, edges, clear)
     cum = wpath.node_m.tolist() if wpath is not None else walk.cum_m
     d = rules.doors

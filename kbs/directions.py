@@ -24,12 +24,15 @@ class Direction:
     angle_deg: float
     merge: bool
     kind: str = "turn"      # "turn" or "continue" (a decision point passed straight on)
+    decision: str = ""      # "junction", or the lift/stairs kind of a change of level
 
 
 # The wording of a decision point passed straight on when directions.toml has no
 # ``text.continue`` (rule bases written before it existed).
 CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
 TURN_AT_TEXT = "turn {word} at the {landmark} and go {distance} m"
+# A lift, stairs or other change of level passed straight on: never "past the junction".
+LEVEL_TEXT = "take the {landmark} and go {distance} m"
 
 
 def ordinal(n: int) -> str:
@@ -79,9 +82,12 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     for d, a, b in zip(breaks, starts[1:], stops[1:]):
         dist = cum_m[b] - cum_m[a]
         if d.kind == "continue":
-            text = rules.data["directions.toml"]["text"].get("continue", CONTINUE_TEXT)
+            level = d.decision not in ("", "junction")
+            text = LEVEL_TEXT if level else \
+                rules.data["directions.toml"]["text"].get("continue", CONTINUE_TEXT)
             steps.append(Step(text=_sentence(fill(text, distance=metres(dist), node=d.node,
-                                                  angle=f"{abs(d.angle_deg):.0f}")),
+                                                  angle=f"{abs(d.angle_deg):.0f}",
+                                                  landmark=d.decision)),
                               direction="continue", angle_deg=round(d.angle_deg, 2),
                               distance_m=round(dist, 3), node=d.node))
             continue

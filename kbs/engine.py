@@ -452,10 +452,13 @@ class RouteEngine(TracingEngine):
     def compose_steps(self, r, ns):
         nodes = list(ns)
         end = self._state.get("end", doormod.approach_end(self.model, nodes))
-        kinds = {t["index"]: t["kind"] for t in self._facts(Turn)}
+        turn_of = {t["index"]: t for t in self._facts(Turn)}
         found = [dirs.Direction(index=f["index"], node=f["node"], word=f["word"],
                                 angle_deg=f["angle_deg"], merge=f["merge"],
-                                kind=kinds.get(f["index"], "turn"))
+                                kind=turn_of[f["index"]]["kind"] if f["index"] in turn_of
+                                else "turn",
+                                decision=turn_of[f["index"]]["decision"] if f["index"] in turn_of
+                                else "")
                  for f in self._facts(Direction)]
         origin = self.model.nodes[nodes[0]]
         kinds, within = self.rules.landmarks

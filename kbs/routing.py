@@ -522,9 +522,9 @@ _PLACE_KINDS = ("room", "door", "entrance") + LEVEL_NODE_KINDS
 def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max_m: float,
                     bypass_max_m: float) -> dict[int, str]:
     """Route positions (indices into ``path``, a list of node indices) where a walker makes
-    a choice: ``"junction"`` where another walkable way leaves, ``"lift"`` at either end of
-    a route edge between levels (a lift, stairs; any edge kind not known to be a corridor,
-    doorway or room edge) or at a node of a lift kind.
+    a choice: ``"junction"`` where another walkable way leaves; at either end of a route
+    edge between levels (a lift, stairs; any edge kind not known to be a corridor, doorway
+    or room edge) that edge's kind, at a node of a lift kind the node's kind.
 
     A side branch is another way unless it is a stub of the centre line (it dead-ends
     within ``stub_max_m`` metres at no place: no room, door, entrance, lift) or the other
@@ -540,14 +540,14 @@ def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max
     for i in range(len(path)):
         n = path[i]
         if model.nodes[graph.ids[n]].kind in LEVEL_NODE_KINDS:
-            out[i] = "lift"
+            out[i] = model.nodes[graph.ids[n]].kind
             continue
         near = {path[i - 1] if i > 0 else -1, path[i + 1] if i + 1 < len(path) else -1}
         for j in graph.edges_at(n):
             o = graph.other_end(j, n)
             if o in near:
                 if kinds[j] not in ("corridor",) + _NO_WAY_KINDS and i not in out:
-                    out[i] = "lift"
+                    out[i] = kinds[j] or "level change"
                 continue
             if kinds[j] in _NO_WAY_KINDS or kinds[j] in LEVEL_EDGE_KINDS or o == n:
                 continue

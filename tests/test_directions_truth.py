@@ -254,3 +254,14 @@ def test_one_truth_on_perceived_plans(layout, opts):
         ang = np.degrees(np.arctan2(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0], (d1 * d2).sum(1)))
         assert (np.abs(ang) < 170).all(), r["to"]
         assert ans.length_m <= ans.centreline_length_m + 1e-6
+
+
+def test_a_lift_between_levels_is_a_decision_point_not_a_junction():
+    """Edges of kinds the engine does not know (the lead's multi-level "lift"/"stairs") end
+    a walk: a step at the lift, worded as taking it, never "past the junction"."""
+    pts = {"A": (0, 100), "L1": (100, 100), "L2": (100, 100.5), "B": (300, 100)}
+    m = make_model(pts, [("A", "L1"), ("L1", "L2", {"kind": "lift"}), ("L2", "B")],
+                   m_per_px=0.05, kinds={"L1": "waypoint", "L2": "waypoint"})
+    ans = infer_route(m, "A", "B", load_rules())
+    assert [s.kind for s in ans.steps] == ["start", "continue", "arrive"]
+    assert ans.steps[1].text.startswith("Take the lift and go") and ans.turns == 0
