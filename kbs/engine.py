@@ -176,8 +176,10 @@ RULE_DOCS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
                       (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags"))),
     "count_doors": ("the target door's ordinal among the doors on its side, in walking order",
                     (("doors.toml", "doors"),)),
-    "compose_steps": ("merge straight stretches into 'go N m' steps and word each turn",
-                      (("directions.toml", "text"),)),
+    "compose_steps": ("one step per instruction (a turn, or a 'continue' at a junction "
+                      "passed straight on), the walk between two one 'go N m'; a landmark "
+                      "beside a turn names it",
+                      (("directions.toml", "text"), ("directions.toml", "landmarks"))),
     "arrival": ("the last step names the target door: 'the 3rd door on your left'",
                 (("doors.toml", "doors.arrival"),)),
     "arrival_without_door": ("the last step when the target is not behind a corridor door",

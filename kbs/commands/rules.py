@@ -101,9 +101,22 @@ def _entries(rb):
                  if float(x["min_deg"]) == b.min_deg)
         out.append((b.name, "band", "directions.toml", f"band[{i}]",
                     f"|angle| in {b.interval()}: {words}{' (merged into go N m)' if b.merge else ''}"))
-    for key in ("start", "turn"):
-        out.append((f"text.{key}", "text", "directions.toml", f"text.{key}",
-                    repr(rb.text(key))))
+    from kbs.rulebase import DECISION_DEFAULTS
+
+    dd = rb.data["directions.toml"].get("decisions", {})
+    for key in DECISION_DEFAULTS:
+        out.append((key, "decisions", "directions.toml", f"decisions.{key}",
+                    f"{key} = {rb.decision(key):g}" + ("" if key in dd else " (default)")))
+    kinds, within = rb.landmarks
+    lm = rb.data["directions.toml"].get("landmarks", {})
+    out.append(("landmarks", "landmarks", "directions.toml", "landmarks",
+                f"kinds = {list(kinds)!r}, within_m = {within:g}"
+                + ("" if lm else " (default)")))
+    texts = rb.data["directions.toml"]["text"]
+    for key in ("start", "turn", "continue", "turn_at"):
+        if key in texts:
+            out.append((f"text.{key}", "text", "directions.toml", f"text.{key}",
+                        repr(texts[key])))
     d = rb.doors
     for key in ("last_corridor", "ignore_tags", "arrival", "arrival_without_door"):
         if key in d:
@@ -136,7 +149,7 @@ def _list(args) -> int:
         if file != current:
             current = file
             print(f"\n{rb.display(file)}")
-        print(f"  {kind:8s} {name:22s} {summary}  [line {rb.line(file, key) or '?'}]")
+        print(f"  {kind:9s} {name:22s} {summary}  [line {rb.line(file, key) or '?'}]")
     print("\nEngine rules (kbs/engine.py), in the order they fire; parameters from:")
     for name, (what, params) in RULE_DOCS.items():
         srcs = ", ".join(rb.source(f, k) for f, k in params) or "-"
