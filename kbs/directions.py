@@ -30,6 +30,7 @@ class Direction:
 # The wording of a decision point passed straight on when directions.toml has no
 # ``text.continue`` (rule bases written before it existed).
 CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
+CONTINUE_MANY_TEXT = "continue straight past {count} junctions and go {distance} m"
 TURN_AT_TEXT = "turn {word} at the {landmark} and go {distance} m"
 # A lift, stairs or other change of level passed straight on: never "past the junction".
 LEVEL_TEXT = "take the {landmark} and go {distance} m"
@@ -79,15 +80,26 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
                                       distance=metres(cum_m[stops[0]] - cum_m[0]))),
                   direction="start", angle_deg=0.0,
                   distance_m=round(cum_m[stops[0]] - cum_m[0], 3), node=nodes[0])]
+    # junctions passed straight on one after another are one step: "continue straight past
+    # 3 junctions and go 40 m" (the walker needs the next turn, not every side way)
+    segs: list[list] = []
     for d, a, b in zip(breaks, starts[1:], stops[1:]):
+        junction = d.kind == "continue" and d.decision in ("", "junction")
+        if junction and segs and segs[-1][3]:
+            segs[-1][2] = b
+            segs[-1][4] += 1
+        else:
+            segs.append([d, a, b, junction, 1])
+    texts = rules.data["directions.toml"]["text"]
+    for d, a, b, junction, count in segs:
         dist = cum_m[b] - cum_m[a]
         if d.kind == "continue":
-            level = d.decision not in ("", "junction")
-            text = LEVEL_TEXT if level else \
-                rules.data["directions.toml"]["text"].get("continue", CONTINUE_TEXT)
+            text = (LEVEL_TEXT if not junction else
+                    texts.get("continue", CONTINUE_TEXT) if count == 1 else
+                    texts.get("continue_many", CONTINUE_MANY_TEXT))
             steps.append(Step(text=_sentence(fill(text, distance=metres(dist), node=d.node,
                                                   angle=f"{abs(d.angle_deg):.0f}",
-                                                  landmark=d.decision)),
+                                                  landmark=d.decision, count=count)),
                               direction="continue", angle_deg=round(d.angle_deg, 2),
                               distance_m=round(dist, 3), node=d.node))
             continue

@@ -272,6 +272,7 @@ TEXT_PLACEHOLDERS = {
     "start": ("origin", "distance"),
     "turn": ("word", "distance", "angle", "node"),
     "continue": ("distance", "angle", "node"),
+    "continue_many": ("count", "distance", "angle", "node"),
     "turn_at": ("word", "distance", "angle", "node", "landmark"),
     "arrival": ("ordinal", "side", "door", "target", "of"),
     "arrival_without_door": ("target",),
@@ -280,6 +281,8 @@ _TEXT = {k: Key("str", placeholders=v) for k, v in TEXT_PLACEHOLDERS.items()
          if k in ("start", "turn")}
 _TEXT["continue"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["continue"])
 _TEXT["turn_at"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["turn_at"])
+_TEXT["continue_many"] = Key("str", required=False,
+                             placeholders=TEXT_PLACEHOLDERS["continue_many"])
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
     "ignore_tags": Key("list[str]", required=False),

@@ -265,3 +265,19 @@ def test_a_lift_between_levels_is_a_decision_point_not_a_junction():
     ans = infer_route(m, "A", "B", load_rules())
     assert [s.kind for s in ans.steps] == ["start", "continue", "arrive"]
     assert ans.steps[1].text.startswith("Take the lift and go") and ans.turns == 0
+
+
+def test_junctions_passed_one_after_another_are_one_step():
+    """Three side corridors passed straight on, then a right turn: one continue step that
+    counts them, then the turn; the summary counts one turning."""
+    pts = {"A": (0, 100), "J1": (100, 100), "J2": (200, 100), "J3": (300, 100),
+           "C": (400, 100), "B": (400, 300),
+           "S1": (100, 0), "S2": (200, 0), "S3": (300, 0)}
+    m = make_model(pts, [("A", "J1"), ("J1", "J2"), ("J2", "J3"), ("J3", "C"), ("C", "B"),
+                         ("J1", "S1"), ("J2", "S2"), ("J3", "S3")], m_per_px=0.05,
+                   kinds={"C": "turning"})
+    ans = infer_route(m, "A", "B", load_rules())
+    assert [s.text for s in ans.steps[:3]] == [
+        "Start at A and go 5 m", "Continue straight past 3 junctions and go 15 m",
+        "Turn normal right and go 10 m"]
+    assert ans.steps[1].node == "J1" and ans.turns == 1 == summary_turnings(ans)

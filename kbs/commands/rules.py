@@ -113,7 +113,7 @@ def _entries(rb):
                 f"kinds = {list(kinds)!r}, within_m = {within:g}"
                 + ("" if lm else " (default)")))
     texts = rb.data["directions.toml"]["text"]
-    for key in ("start", "turn", "continue", "turn_at"):
+    for key in ("start", "turn", "continue", "continue_many", "turn_at"):
         if key in texts:
             out.append((f"text.{key}", "text", "directions.toml", f"text.{key}",
                         repr(texts[key])))
