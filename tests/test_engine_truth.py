@@ -39,12 +39,23 @@ def test_routes_match_ground_truth(layout, opts):
         assert [s.direction for s in turn_steps] == [word(a) for a in r["turn_angles_deg"]]
         # one truth: the summary's turnings are the turn steps
         assert ans.turns == len(turn_steps)
-        # every junction the route passes straight on is said, and nothing else is
+        # every junction the route passes straight on is said (a run of them, with no turn
+        # between, by one "continue ... past n junctions" at its first), nothing else is
         junctions = {(round(j["px"][0], 1), round(j["px"][1], 1)) for j in truth["junctions"]}
-        turned = {s.node for s in turn_steps}
-        passed = [n for n in ans.nodes[1:-1] if n not in turned and
-                  (round(m.nodes[n].px[0], 1), round(m.nodes[n].px[1], 1)) in junctions]
-        assert [s.node for s in ans.steps if s.direction == "continue"] == passed, r["to"]
+        at = {s.node: s for s in ans.steps[1:-1]}
+        said, counted = False, 0
+        for n in ans.nodes[1:-1]:
+            step = at.get(n)
+            is_junction = (round(m.nodes[n].px[0], 1), round(m.nodes[n].px[1], 1)) in junctions
+            if step is not None:
+                said = step.direction == "continue"
+                assert not said or is_junction, r["to"]
+            if is_junction and (step is None or step.direction == "continue"):
+                assert said, (r["to"], n)
+                counted += 1
+        assert counted == sum(int(s.text.split("past ")[1].split()[0])
+                              if "junctions" in s.text else 1
+                              for s in ans.steps if s.direction == "continue"), r["to"]
         assert [s.angle_deg for s in turn_steps] == pytest.approx(r["turn_angles_deg"], abs=0.01)
         assert sum(s.distance_m for s in ans.steps) == pytest.approx(r["corridor_length_m"],
                                                                      abs=0.01)
