@@ -187,10 +187,6 @@ RULE_DOCS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
 }
 
 
-# Below this |angle| (degrees) a route node is passed straight on: not a turn at all.
-STRAIGHT_ON_DEG = 1e-6
-
-
 def _better(mode: str, ta: int, ca: float, ra: int, tb: int, cb: float, rb: int) -> bool:
     """Does candidate a beat candidate b? Fewest turnings then cost (or cost only), then rank."""
     if mode == "shortest":
