@@ -185,7 +185,8 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
     """Doors with nodes on the last corridor, in walking order, each with its side; the
     target door is marked. The stretch runs from the turning node ``start`` (a door right at
     the corner counts) to ``end``; without a turning it starts after the walk start (never
-    the origin's own door). Doors tagged ``ignore_tags`` are left out (never the target)."""
+    the origin's own door). Doors tagged ``ignore_tags`` are left out (never the target), and
+    so is a door the route goes through into a room it only crosses."""
     at = doors_at(model)
     ignore = set(ignore_tags)
     out = []
@@ -195,15 +196,41 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
         if not here:
             continue
         a, b = walk_heading(model, nodes, i, forward=(i == start and i > s0))
+        through = _walked_into(model, nodes, i) | _walked_out_of(model, nodes, i)
         for d in here:
             is_target = target is not None and d.id == target.id
-            if not is_target and ignore & set(d.tags):
+            if not is_target and (ignore & set(d.tags) or d.id in through):
                 continue
             out.append(SeenDoor(door=d.id, node=nodes[i], index=i, side=side_of(a, b, d.centre_px),
                                 position_m=round(cum_m[i] + _along(a, b, d.centre_px), 3),
                                 target=is_target, name=d.name))
     out.sort(key=lambda s: (s.position_m, s.index))
     return out
+
+
+def _walked_out_of(model: PlanModel, nodes: list[str], i: int) -> set[str]:
+    """Ids of the doors at route node ``i`` the route has just come out of a room by."""
+    if i < 1:
+        return set()
+    e = _edge_between(model, nodes[i - 1], nodes[i])
+    if e is None or e.kind != "doorway":
+        return set()
+    inside = model.nodes[nodes[i - 1]].space
+    return {d.id for d in doors_at(model).get(nodes[i], ())
+            if inside is None or inside in d.spaces}
+
+
+def _walked_into(model: PlanModel, nodes: list[str], i: int) -> set[str]:
+    """Ids of the doors at route node ``i`` the route goes through into a room it only
+    crosses (not the target's): a door walked through is not a door passed."""
+    if i + 1 >= len(nodes) - 1:
+        return set()
+    e = _edge_between(model, nodes[i], nodes[i + 1])
+    if e is None or e.kind != "doorway":
+        return set()
+    inside = model.nodes[nodes[i + 1]].space
+    return {d.id for d in doors_at(model).get(nodes[i], ())
+            if inside is None or inside in d.spaces}
 
 
 def _along(a, b, p) -> float:
@@ -264,8 +291,9 @@ def passed_doors(model: PlanModel, nodes: list[str], restarts) -> list[PassedDoo
     """The doors along a route in walking order with the labels of its picture: counting
     restarts at the route indices ``restarts`` (where the turn steps begin, as
     ``doors.last_corridor = "since_last_turning"`` counts), and a door at a restart index is
-    seen after the turn. The door the route leaves a room by is not counted; the door it
-    enters the target by is. Sides as :func:`walk_heading` gives them."""
+    seen after the turn. The door the route leaves a room by is not counted, nor one it
+    goes through into a room it only crosses; the door it enters the target by is. Sides
+    as :func:`walk_heading` gives them."""
     restarts = set(restarts)
     at = doors_at(model)
     counts = {"left": 0, "right": 0}
@@ -276,11 +304,15 @@ def passed_doors(model: PlanModel, nodes: list[str], restarts) -> list[PassedDoo
             counts = {"left": 0, "right": 0}
         if i <= s0 or not at.get(nid):
             continue
-        came = _edge_between(model, nodes[i - 1], nid)
-        if came is not None and came.kind == "doorway":
-            continue  # walked out of a room through it
         a, b = walk_heading(model, nodes, i, forward=i in restarts)
+        # doors walked through are not passed: out of a room, or into one only crossed
+        # (the door into the target is counted, as the text counts it)
+        through = _walked_into(model, nodes, i)
+        if i != len(nodes) - 2:
+            through |= _walked_out_of(model, nodes, i)
         for d in sorted(at[nid], key=lambda d: (_along(a, b, d.centre_px), d.id)):
+            if d.id in through:
+                continue
             side = side_of(a, b, d.centre_px)
             counts[side] += 1
             out.append(PassedDoor(d.id, i, side, f"{side[0].upper()}{counts[side]}"))

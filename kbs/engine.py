@@ -617,8 +617,15 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # heading changes of the centre line (the corridors' own corners: the walked path cuts
     # a corner the walker still turns at), to 0.01 degree so a node on a band's edge is on
     # it; their distances are walked ones
-    angles = np.round(routing.turn_angles(graph.px[path], graph.length[edges],
-                                          rules.merge_within_m, anchor), 2)
+    # a room the route passes through is crossed from door to door, not via its centre
+    # node (an artefact of the room's star of edges): there, the centre is put on the line
+    # between its neighbours, so the turns are at the doors, where the walker makes them
+    px = graph.px[path].copy()
+    for i in range(1, len(nodes) - 1):
+        if model.nodes[nodes[i]].kind == "room":
+            px[i] = (px[i - 1] + px[i + 1]) / 2.0
+    angles = np.round(routing.turn_angles(px, graph.length[edges], rules.merge_within_m,
+                                          anchor), 2)
     # bends are grouped by their distance along the centre line (where they are drawn)
     cum = [0.0] + np.cumsum(graph.length[edges]).tolist() if edges else [0.0]
     decisions = routing.decision_points(graph, model, path,

@@ -281,3 +281,35 @@ def test_junctions_passed_one_after_another_are_one_step():
         "Start at A and go 5 m", "Continue straight past 3 junctions and go 15 m",
         "Turn normal right and go 10 m"]
     assert ans.steps[1].node == "J1" and ans.turns == 1 == summary_turnings(ans)
+
+
+def test_a_room_crossed_on_the_way_turns_at_its_doors_and_its_door_is_not_passed():
+    """A corridor east, through room X (in by one door, out by another) to a second corridor
+    and the target: the turns are at X's doors (the walker crosses X door to door, never via
+    its centre), X's entry door is walked through, not passed, and the picture labels the
+    target door as the text counts it."""
+    import math
+
+    from perception.model import Door, Edge
+
+    pts = {"A": (0, 100), "Q": (100, 100), "K1": (200, 100), "K2": (300, 200),
+           "T": (500, 200)}
+    m = make_model(pts, [("A", "Q"), ("Q", "K1"), ("K2", "T")],
+                   m_per_px=0.05, kinds={"A": "entrance", "Q": "door", "K1": "door",
+                                         "K2": "door", "T": "door"},
+                   rooms={"q": ("Q", (100, 0)), "X": ("K1", (200, 200)),
+                          "Y": ("T", (500, 300))})
+    c = (266.7, 200.0)
+    m.doors["D:X2"] = Door("D:X2", c, m.scale.to_m(c), 0.9, ("C1", "S:X"), node="K2")
+    x, k2 = m.nodes["R:X"].px, m.nodes["K2"].px
+    m.edges["W:X2"] = Edge("W:X2", "K2", "R:X", math.dist(x, k2) * 0.05, 1.0, (k2, x),
+                           kind="doorway")
+    ans = infer_route(m, "A", "R:Y", load_rules())
+    assert ans.nodes == ("A", "Q", "K1", "R:X", "K2", "T", "R:Y")
+    steps = [(s.node, s.direction) for s in ans.steps]
+    assert steps == [("A", "start"), ("K1", "normal right"), ("K2", "normal left"),
+                     ("R:Y", "arrive")]
+    td = ans.target_door
+    assert (td.door, td.side, td.ordinal) == ("D:Y", "right", 1)
+    labels = dict(render.route_doors(m, ans))
+    assert labels["D:Y"] == "R1" and "D:X" not in labels
