@@ -71,19 +71,31 @@ def _whole(labels: np.ndarray) -> np.ndarray:
     return dist
 
 
-def _clearance(labels: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+def _clearance(labels: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, int]:
     """Distance (pixels) of every pixel of the window ``[lo, hi)`` (col, row) to the nearest
-    pixel that is not free; outside the image counts as wall."""
+    pixel that is not free (outside the image counts as wall), and the factor ``f`` it is
+    sampled at: a window above :data:`WHOLE_PLAN_MAX_PX` is block-reduced by ``f`` (a block
+    is free only when all its pixels are, and distances lose half a block's diagonal), so
+    a 16000 px plan's long route costs a distance transform of at most that many pixels."""
     from scipy.ndimage import distance_transform_edt
 
     c0, r0 = lo
     c1, r1 = hi
-    win = np.zeros((r1 - r0 + 2, c1 - c0 + 2), dtype=bool)
+    f = max(1, int(np.ceil(np.sqrt((r1 - r0) * (c1 - c0) / WHOLE_PLAN_MAX_PX))))
+    rows, cols = -(-(r1 - r0) // f) * f, -(-(c1 - c0) // f) * f
+    win = np.zeros((rows, cols), dtype=bool)
     h, w = labels.shape[:2]
     rs, re, cs, ce = max(r0, 0), min(r1, h), max(c0, 0), min(c1, w)
     if rs < re and cs < ce:
-        win[1 + rs - r0:1 + re - r0, 1 + cs - c0:1 + ce - c0] = labels[rs:re, cs:ce] > 0
-    return distance_transform_edt(win)[1:-1, 1:-1]
+        win[rs - r0:re - r0, cs - c0:ce - c0] = labels[rs:re, cs:ce] > 0
+    if f > 1:
+        win = win.reshape(rows // f, f, cols // f, f).all(axis=(1, 3))
+    pad = np.zeros((win.shape[0] + 2, win.shape[1] + 2), dtype=bool)
+    pad[1:-1, 1:-1] = win
+    dist = distance_transform_edt(pad)[1:-1, 1:-1] * f
+    if f > 1:      # a pixel may lie up to a block's half diagonal nearer a wall than its block
+        dist = np.maximum(dist - f * 0.7072, 0.0)
+    return dist.astype(np.float32), f
 
 
 def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
@@ -104,14 +116,15 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     lo = np.floor(pts.min(axis=0)).astype(int) - pad
     hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
     labels = labels if isinstance(labels, np.ndarray) else np.asarray(labels)
+    f = 1
     if labels.shape[0] * labels.shape[1] <= WHOLE_PLAN_MAX_PX:
         dist, lo = _whole(labels), np.zeros(2, dtype=int)    # the centre line is inside
     else:
-        dist = _clearance(labels, lo, hi)
+        dist, f = _clearance(labels, lo, hi)
     shape = dist.shape
 
     def clear_at(p: np.ndarray) -> np.ndarray:
-        ij = np.rint(p - lo).astype(int)
+        ij = np.floor((p - lo) / f + (0.5 if f == 1 else 0.0)).astype(int)
         ij[:, 0] = np.clip(ij[:, 0], 0, shape[1] - 1)
         ij[:, 1] = np.clip(ij[:, 1], 0, shape[0] - 1)
         return dist[ij[:, 1], ij[:, 0]]

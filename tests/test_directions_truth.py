@@ -313,3 +313,24 @@ def test_a_room_crossed_on_the_way_turns_at_its_doors_and_its_door_is_not_passed
     assert (td.door, td.side, td.ordinal) == ("D:Y", "right", 1)
     labels = dict(render.route_doors(m, ans))
     assert labels["D:Y"] == "R1" and "D:X" not in labels
+
+
+def test_a_plan_too_large_for_one_distance_transform_is_walked_on_a_coarser_grid(monkeypatch):
+    """Above the whole-plan limit the route's window is block-reduced: the walked path stays
+    inside the free space, never longer than the centre line, and close to the full-size one."""
+    from kbs import walked
+
+    plan = generate(layout="L", seed=1)
+    from perception.pipeline import perceive_array
+
+    m = perceive_array(plan.image, plan.truth["m_per_px"], plan.annotations, name="L")
+    ent = next(e.node for e in m.entrances.values())
+    room = next(s.node for s in m.spaces.values() if s.kind == "room" and s.name == plan.truth["routes"][-1]["to"])
+    full = infer_route(m, ent, room, load_rules())
+    monkeypatch.setattr(walked, "WHOLE_PLAN_MAX_PX", 20_000)
+    coarse = infer_route(m, ent, room, load_rules())
+    assert coarse.length_m <= coarse.centreline_length_m + 1e-6
+    assert coarse.length_m == pytest.approx(full.length_m, rel=0.03)
+    lab = np.asarray(m.labels)
+    for c, r in coarse.waypoints_px:
+        assert lab[int(round(r)), int(round(c))] > 0
