@@ -24,7 +24,9 @@ class Step:
     another level); ``angle_deg`` the turn that starts the step (0 for start); ``distance_m``
     the walk after the turn; ``node`` where it starts; ``level`` the building level it is on
     (None for a plan that is no level); ``kind`` ``walk`` (the start), ``turn``, ``lift``,
-    ``stairs`` or ``arrive``."""
+    ``stairs``, ``continue`` (a junction passed straight on) or ``arrive``: the turnings an
+    answer counts are exactly its ``turn`` steps. A step stored before kinds were kept has
+    ``kind`` "" (:func:`step_kind` tells it from the direction)."""
 
     text: str
     direction: str
@@ -33,6 +35,14 @@ class Step:
     node: str | None = None
     level: str | None = None
     kind: str = ""
+
+
+def step_kind(step: Step) -> str:
+    """The step's kind, from its direction when it has none stored."""
+    if step.kind:
+        return step.kind
+    return {"start": "walk", "continue": "continue", "arrive": "arrive", "lift": "lift",
+            "stairs": "stairs"}.get(step.direction, "turn")
 
 
 @dataclass(frozen=True)
@@ -106,6 +116,12 @@ class RouteAnswer:
     #: the level of each waypoint of a route between levels of a building (empty otherwise)
     waypoint_levels: tuple[str | None, ...] = ()
 
+    @property
+    def centreline_length_m(self) -> float:
+        """The length of the route along the centre line (the medial axis) it was found
+        on: the chosen candidate's length. ``length_m`` is the walked path's, at most this."""
+        return next((c.length_m for c in self.candidates if c.chosen), self.length_m)
+
     def text(self) -> str:
         """The answer in plain language, one step a line, then the totals."""
         lines = [f"{i}. {s.text}" for i, s in enumerate(self.steps, 1)]
@@ -124,8 +140,9 @@ class RouteAnswer:
             "waypoints_px": [list(p) for p in self.waypoints_px],
             "waypoints_m": [list(p) for p in self.waypoints_m],
             "length_m": self.length_m,
+            "centreline_length_m": self.centreline_length_m,
             "turns": self.turns,
-            "steps": [asdict(s) for s in self.steps],
+            "steps": [dict(asdict(s), kind=step_kind(s)) for s in self.steps],
             "target_door": asdict(self.target_door) if self.target_door else None,
             "candidates": [dict(asdict(c), nodes=list(c.nodes)) for c in self.candidates],
             "rules_hash": self.rules_hash,

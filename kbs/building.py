@@ -202,8 +202,7 @@ def ride_steps(model: PlanModel, nodes: list[str], rides: list[int], compose, ru
     pieces = [(a0, k) for a0, k in zip([0] + [last[k] + 1 for k in rides], rides)] + \
         [(last[rides[-1]] + 1, end)]
     for i, (a, b) in enumerate(pieces):
-        sub = [d for d in directions if a < d.index < b]
-        sub = [type(d)(d.index - a, d.node, d.word, d.angle_deg, d.merge) for d in sub]
+        sub = [replace(d, index=d.index - a) for d in directions if a < d.index < b]
         cum = [c - cum_m[a] for c in cum_m[a:b + 1]]
         part = compose(nodes[a:b + 1], cum, b - a, sub, rules, origin_name) if b > a else []
         if i > 0:
@@ -256,11 +255,13 @@ def _lower(text: str) -> str:
 
 def step_kinds(model: PlanModel, steps) -> list:
     """Each step with its ``level`` (the level of the node it starts at) and ``kind``:
-    ``walk`` (the start), ``turn``, ``lift``/``stairs`` (a ride), ``arrive``."""
+    ``walk`` (the start), ``turn``, ``continue``, ``lift``/``stairs`` (a ride), ``arrive``."""
+    from kbs.answer import step_kind
+
     plan_level = getattr(model, "level", None)
     out = []
     for s in steps:
-        kind = s.kind or {"start": "walk", "arrive": "arrive"}.get(s.direction, "turn")
+        kind = step_kind(s)
         level = s.level or (split(s.node)[0] if s.node and isinstance(model, BuildingModel)
                             else plan_level)
         out.append(replace(s, kind=kind, level=level))

@@ -23,6 +23,17 @@ class Direction:
     word: str
     angle_deg: float
     merge: bool
+    kind: str = "turn"      # "turn" or "continue" (a decision point passed straight on)
+    decision: str = ""      # "junction", or the lift/stairs kind of a change of level
+
+
+# The wording of a decision point passed straight on when directions.toml has no
+# ``text.continue`` (rule bases written before it existed).
+CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
+CONTINUE_MANY_TEXT = "continue straight past {count} junctions and go {distance} m"
+TURN_AT_TEXT = "turn {word} at the {landmark} and go {distance} m"
+# A lift, stairs or other change of level passed straight on: never "past the junction".
+LEVEL_TEXT = "take the {landmark} and go {distance} m"
 
 
 def ordinal(n: int) -> str:
@@ -47,26 +58,55 @@ def _sentence(text: str) -> str:
 
 
 def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: list[Direction],
-                  rules: RuleBase, origin_name: str) -> list[Step]:
-    """Steps from ``nodes[0]`` to ``nodes[end]``: a start step, then one step per turn whose
-    band does not merge; a merged (straight) node adds its distance to the step before.
+                  rules: RuleBase, origin_name: str,
+                  landmarks: dict[str, str] | None = None) -> list[Step]:
+    """Steps from ``nodes[0]`` to ``nodes[end]``: a start step, then one step per
+    instruction (:func:`plan_instructions`): a turn whose band does not merge, or a
+    "continue" at a decision point passed straight on; everything between two instructions
+    is one "go N m".
 
     ``cum_m[i]`` is the walking distance from ``nodes[0]`` to ``nodes[i]``; ``directions``
-    the words at interior positions ``1..end-1`` (any order).
+    the words at interior positions ``1..end-1`` (any order); ``landmarks`` the name of a
+    landmark beside a turn node (:func:`landmarks_near`), worded by ``text.turn_at``.
     """
+    landmarks = landmarks or {}
     if end <= 0:
         return []           # already there: the arrival is the only step
     breaks = [d for d in sorted(directions, key=lambda d: d.index)
-              if not d.merge and 0 < d.index < end]
+              if (d.kind == "continue" or not d.merge) and 0 < d.index < end]
     starts = [0] + [d.index for d in breaks]
     stops = starts[1:] + [end]
     steps = [Step(text=_sentence(fill(rules.text("start"), origin=origin_name,
                                       distance=metres(cum_m[stops[0]] - cum_m[0]))),
                   direction="start", angle_deg=0.0,
                   distance_m=round(cum_m[stops[0]] - cum_m[0], 3), node=nodes[0])]
+    # junctions passed straight on one after another are one step: "continue straight past
+    # 3 junctions and go 40 m" (the walker needs the next turn, not every side way)
+    segs: list[list] = []
     for d, a, b in zip(breaks, starts[1:], stops[1:]):
+        junction = d.kind == "continue" and d.decision in ("", "junction")
+        if junction and segs and segs[-1][3]:
+            segs[-1][2] = b
+            segs[-1][4] += 1
+        else:
+            segs.append([d, a, b, junction, 1])
+    texts = rules.data["directions.toml"]["text"]
+    for d, a, b, junction, count in segs:
         dist = cum_m[b] - cum_m[a]
-        steps.append(Step(text=_sentence(fill(rules.text("turn"), word=d.word,
+        if d.kind == "continue":
+            text = (LEVEL_TEXT if not junction else
+                    texts.get("continue", CONTINUE_TEXT) if count == 1 else
+                    texts.get("continue_many", CONTINUE_MANY_TEXT))
+            steps.append(Step(text=_sentence(fill(text, distance=metres(dist), node=d.node,
+                                                  angle=f"{abs(d.angle_deg):.0f}",
+                                                  landmark=d.decision, count=count)),
+                              direction="continue", angle_deg=round(d.angle_deg, 2),
+                              distance_m=round(dist, 3), node=d.node))
+            continue
+        at = landmarks.get(d.node)
+        template = rules.text("turn") if at is None else \
+            rules.data["directions.toml"]["text"].get("turn_at", TURN_AT_TEXT)
+        steps.append(Step(text=_sentence(fill(template, word=d.word, landmark=at,
                                               distance=metres(dist),
                                               angle=f"{abs(d.angle_deg):.0f}", node=d.node)),
                           direction=d.word, angle_deg=round(d.angle_deg, 2),
@@ -87,3 +127,135 @@ def arrival_step(rules: RuleBase, target: str, target_name: str, side: str | Non
         text = fill(d["arrival_without_door"], target=target_name)
     return Step(text=_sentence(text), direction="arrive", angle_deg=0.0, distance_m=0.0,
                 node=target)
+
+
+# --------------------------------------------------------------------------- instructions
+
+@dataclass(frozen=True)
+class Instruction:
+    """Where a step begins: route position ``index`` (node ``node``), the summed heading
+    change ``angle_deg`` of the bends merged into it (degrees, (-180, 180], positive right),
+    ``kind`` "turn" (|angle| reaches the threshold and its band does not merge) or
+    "continue" (a decision point passed straight on); ``bends`` the ``(node, angle)`` pairs
+    summed; ``decision`` what makes the place a decision point ("junction", "lift", "") ."""
+
+    index: int
+    node: str
+    angle_deg: float
+    kind: str
+    bends: tuple[tuple[str, float], ...]
+    decision: str = ""
+
+
+@dataclass(frozen=True)
+class DroppedBend:
+    """Bends of the centre line that give no instruction: their summed ``angle_deg`` is
+    below the threshold (or in a merging band) and no decision is made there."""
+
+    bends: tuple[tuple[str, float], ...]
+    angle_deg: float
+
+
+def wrap_deg(a: float) -> float:
+    """An angle in degrees folded into (-180, 180]."""
+    a = (a + 180.0) % 360.0 - 180.0
+    return 180.0 if a <= -180.0 else a
+
+
+def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
+                      decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
+                      merges) -> tuple[list[Instruction], list[DroppedBend]]:
+    """Where a walker is told something, from the route's node-by-node heading changes.
+
+    ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
+    (leaving the origin room and entering the target room are the start and the arrival).
+    Bends (non-zero angles) and decision points (``decisions``: index -> what) closer along
+    the route than ``gap_m`` (metres, per position: the larger of the two ends' gaps) form
+    one group (as long as its bends sum to at most 180 degrees either way: more is two turns
+    the same way round), whose heading change is the sum of its bends (so a corner drawn as two bends
+    is one turn, a weave that swings back is none, and a route that overshoots a junction
+    and comes back gives the turn the walker makes, not a U-turn). A group is a "turn" when
+    ``|sum| >= threshold_deg`` and ``merges(sum)`` is false (its band is not the straight
+    one), placed at its first decision point, else at its largest bend; a group holding a
+    decision point that is not a turn is a "continue"; any other group is dropped.
+    """
+    inner = [i for i in range(start + 1, end)
+             if i in decisions or abs(float(angles[i - 1])) > 1e-6]
+    groups: list[list[int]] = []
+    total = 0.0
+    for i in inner:
+        a = float(angles[i - 1])
+        if groups:
+            last = groups[-1][-1]
+            # a group is one corner: its bends sum to at most a half turn (two real turns
+            # the same way round, 130 then 90 degrees, are two turns, not a -140 one)
+            if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
+                    and abs(total + a) <= 180.0 + 1e-6):
+                groups[-1].append(i)
+                total += a
+                continue
+        groups.append([i])
+        total = a
+    out: list[Instruction] = []
+    dropped: list[DroppedBend] = []
+    for g in groups:
+        bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
+                      if abs(float(angles[i - 1])) > 1e-6)
+        net = round(wrap_deg(sum(a for _, a in bends)), 2)
+        dec = [i for i in g if i in decisions]
+        turn = abs(net) >= threshold_deg and not merges(net)
+        if turn or dec:
+            at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
+            out.append(Instruction(index=at, node=nodes[at], angle_deg=net,
+                                   kind="turn" if turn else "continue", bends=bends,
+                                   decision=decisions.get(at, "")))
+        else:
+            dropped.append(DroppedBend(bends=bends, angle_deg=net))
+    return out, dropped
+
+
+# --------------------------------------------------------------------------- landmarks
+
+def _named(name: str | None) -> bool:
+    """A room name a walker can see and say ("kitchen", "meeting room"), not a number or a
+    placeholder ("112", "room 112", "unnamed room J")."""
+    if not name or name.lower().startswith("unnamed"):
+        return False
+    return any(len(w) >= 3 and w.isalpha() and w.lower() != "room" for w in name.split())
+
+
+def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
+                   exclude_spaces=()) -> dict[str, str]:
+    """For each of ``node_ids`` (turn nodes), the nearest landmark within ``within_m``
+    metres (straight-line, map metres), as the step names it: a node whose kind is in
+    ``kinds`` (``lift``, ``stairs``, ``entrance``, ...: its name, else its kind) or, with
+    ``named_room`` in ``kinds``, the door node of a room with a name (the room's name).
+    Rooms in ``exclude_spaces`` (the route's own origin and target) are never landmarks."""
+    import math
+
+    from kbs.building import split
+
+    # a building's levels share one frame of metres: a landmark is one of the same level
+    level = (lambda key: split(key)[0]) if getattr(model, "levels", None) else (lambda key: None)
+    kinds = set(kinds)
+    places: list[tuple[tuple[float, float], str, str | None]] = []
+    for n in model.nodes.values():
+        if n.kind in kinds and n.kind != "room":
+            places.append((n.m, n.name or n.kind, level(n.id)))
+    if "named_room" in kinds:
+        for d in model.doors.values():
+            if d.node is None or d.node not in model.nodes:
+                continue
+            for sid in d.spaces:
+                sp = model.spaces.get(sid)
+                if (sp is not None and sp.kind == "room" and sid not in exclude_spaces
+                        and _named(sp.name)):
+                    places.append((model.nodes[d.node].m, sp.name, level(d.node)))
+    out = {}
+    for nid in node_ids:
+        here, lv = model.nodes[nid].m, level(nid)
+        best = min(((math.dist(here, p), name) for p, name, plv in places if plv == lv),
+                   default=None)
+        if best is not None and best[0] <= within_m:
+            out[nid] = best[1]
+    return out

@@ -14,11 +14,12 @@ Rule chain, by salience (highest first)::
     apply_profile     Request + Profile            -> GraphFiltered    (narrow edges closed)
     apply_policy      Request + GraphFiltered + Policy (for this profile) -> PolicyApplied
     k_shortest        Request + GraphFiltered      -> Candidate x k    (scipy yen)
-    count_turnings    Candidate                    -> Turns            (|angle| >= threshold)
+    count_turnings    Candidate                    -> Turns            (turn instructions)
     judge_length      Candidate + shortest Candidate -> Eligibility    (tolerance)
     beats             two eligible candidates      -> Beaten           (fewer turnings / shorter)
     choose            eligible, not Beaten         -> Choice
-    route_turns       Choice + Candidate           -> Turn per route node
+    route_turns       Choice + Candidate           -> Turn per instruction, MergedBends,
+                                                      DroppedBends
     classify_turn     Turn + Band (angle in band)  -> Direction
     last_corridor     Choice + Candidate + Turns   -> LastCorridor, CorridorDoor per door
     count_doors       target CorridorDoor          -> TargetDoor       (side, ordinal)
@@ -30,6 +31,7 @@ Units: metres, degrees (positive right), pixels ``(col, row)``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable, Iterable
 
 import numpy as np
@@ -110,6 +112,14 @@ class Turn(Fact):
     """The chosen route's turn at index/node: angle_deg (positive right)."""
 
 
+class MergedBends(Fact):
+    """Bends of the centre line summed into the instruction at node ``at``: bends, angle_deg."""
+
+
+class DroppedBends(Fact):
+    """Bends of the centre line that give no instruction: bends, angle_deg (their sum)."""
+
+
 class Direction(Fact):
     """The word for a turn: index, node, word, angle_deg, band, merge."""
 
@@ -147,32 +157,35 @@ RULE_DOCS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
                      "for the profiles it names", (("policies.toml", "policy"),)),
     "k_shortest": ("the k shortest simple routes (Yen, scipy) become Candidate facts",
                    (("routing.toml", "routing.k"),)),
-    "count_turnings": ("count a candidate's turnings: nodes with |turn angle| >= the threshold",
-                       (("routing.toml", "routing.turning_threshold_deg"),)),
+    "count_turnings": ("count a candidate's turnings: its turn instructions (bends closer "
+                       "than the decision distance summed; |sum| >= the threshold)",
+                       (("routing.toml", "routing.turning_threshold_deg"),
+                        ("directions.toml", "decisions"))),
     "judge_length": ("a candidate more than tolerance x the shortest is not eligible",
                      (("routing.toml", "routing.tolerance"),)),
     "beats": ("an eligible candidate beats another with more turnings (ties: shorter)",
               (("routing.toml", "routing.prefer"),)),
     "choose": ("the eligible candidate nobody beats is the optimal route",
                (("routing.toml", "routing.prefer"),)),
-    "route_turns": ("the chosen route's heading changes become Turn facts", ()),
+    "route_turns": ("the chosen route's instructions become Turn facts: bends closer than the "
+                    "decision distance summed (MergedBends), those that cancel dropped "
+                    "(DroppedBends), junctions passed straight on a 'continue'",
+                    (("directions.toml", "decisions"),)),
     "classify_turn": ("a turn's angle -> the word of the band it lies in",
                       (("directions.toml", "band"),)),
     "last_corridor": ("find the last corridor and the doors beside it, with their sides",
                       (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags"))),
     "count_doors": ("the target door's ordinal among the doors on its side, in walking order",
                     (("doors.toml", "doors"),)),
-    "compose_steps": ("merge straight stretches into 'go N m' steps and word each turn",
-                      (("directions.toml", "text"),)),
+    "compose_steps": ("one step per instruction (a turn, or a 'continue' at a junction "
+                      "passed straight on), the walk between two one 'go N m'; a landmark "
+                      "beside a turn names it",
+                      (("directions.toml", "text"), ("directions.toml", "landmarks"))),
     "arrival": ("the last step names the target door: 'the 3rd door on your left'",
                 (("doors.toml", "doors.arrival"),)),
     "arrival_without_door": ("the last step when the target is not behind a corridor door",
                              (("doors.toml", "doors.arrival_without_door"),)),
 }
-
-
-# Below this |angle| (degrees) a route node is passed straight on: not a turn at all.
-STRAIGHT_ON_DEG = 1e-6
 
 
 def _better(mode: str, ta: int, ca: float, ra: int, tb: int, cb: float, rb: int) -> bool:
@@ -266,31 +279,25 @@ class RouteEngine(TracingEngine):
     @Rule(Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=70)
     def count_turnings(self, r, ns):
         nodes = list(ns)
-        path, _ = self._state["paths"][r]
-        # at indices 1..n-2; to 0.01 degree, so that a node on a band's edge is on it
-        _, edges = self._state["paths"][r]
-        # nodes merged into one place give its turn to the walk's start or end (so a room's
-        # door next to another door does not turn the corridor), else to a junction/turning
-        s0 = doormod.walk_start(self.model, nodes)
-        end = doormod.approach_end(self.model, nodes)
-        anchor = [2.0 if i in (s0, end) else
-                  1.0 if self.model.nodes[n].kind in ("junction", "turning") else 0.0
-                  for i, n in enumerate(nodes)]
-        rides = bld.vertical_positions(self.model, [self.graph.edge_ids[j] for j in edges])
-        self._state["rides"][r] = rides
-        cabins = tuple(k for k in rides if self.model.nodes[nodes[k]].kind == "lift")
-        angles = np.round(bld.turn_angles_by_level(
-            routing.turn_angles, self.graph.px[path], self.graph.length[edges],
-            self.rules.merge_within_m, anchor, rides, cabins), 2)
+        path, edges = self._state["paths"][r]
         # turnings of the corridor walk: leaving the origin room and entering the target
-        # room through their doors are not turnings (they are the start and the arrival)
+        # room through their doors are not turnings (they are the start and the arrival);
+        # a turning is a turn instruction (kbs.directions.plan_instructions): bends closer
+        # than the decision distance are summed, a weave that swings back is none
+        walk = candidate_walk(self.model, self.rules, self.graph, path, edges,
+                              self._state["clear_m"])
+        self._state["rides"][r] = walk.rides
         thr = self.rules.turning_threshold_deg
-        at = tuple(i for i in range(s0 + 1, end) if abs(angles[i - 1]) >= thr)
-        self._state["angles"][r] = angles
+        instr = walk.instructions
+        at = tuple(x.index for x in instr if x.kind == "turn")
+        self._state["angles"][r] = walk.angles
+        self._state["instructions"][r] = (instr, walk.dropped)
+        self._state["cum"][r] = walk.cum_m
         self.explain(self._src("routing.toml", "routing.turning_threshold_deg"),
-                     f"route {r}: {len(at)} turnings (|angle| >= {thr:g} degrees)"
-                     + (": " + ", ".join(f"{nodes[i]} {angles[i - 1]:+.0f}" for i in at[:8])
-                        + (" ..." if len(at) > 8 else "") if at else ""))
+                     f"route {r}: {len(at)} turnings (summed |angle| >= {thr:g} degrees)"
+                     + (": " + ", ".join(f"{x.node} {x.angle_deg:+.0f}" for x in instr
+                                         if x.kind == "turn")[:400]
+                        if at else ""))
         self.declare(Turns(rank=r, turns=len(at), at=at, nodes=tuple(nodes[i] for i in at)))
 
     @Rule(Candidate(rank=MATCH.r, cost_m=MATCH.c), Candidate(rank=1, cost_m=MATCH.c1),
@@ -354,19 +361,40 @@ class RouteEngine(TracingEngine):
     @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=50)
     def route_turns(self, r, ns):
         nodes = list(ns)
-        angles = self._state["angles"][r]
         end = doormod.approach_end(self.model, nodes)
         self._state["end"] = end
-        # a node the route passes exactly straight on (a door's projection on a straight
-        # corridor) is no turn at all: no Turn fact, which keeps long routes cheap
-        turns = [Turn(index=i, node=nodes[i], angle_deg=round(float(angles[i - 1]), 2),
-                      prev=nodes[i - 1], next=nodes[i + 1])
-                 for i in range(1, end) if abs(angles[i - 1]) > STRAIGHT_ON_DEG]
-        self.explain(self._src("routing.toml", "routing"),
-                     f"route {r}: {len(turns)} of its {max(end - 1, 0)} inner nodes change "
-                     f"heading (angles from the perception nodes' pixel positions)")
-        if turns:
-            self.declare(*turns)
+        instr, dropped = self._state["instructions"][r]
+        # the chosen route is walked taut: its steps' distances and length are walked ones
+        path, edges = self._state["paths"][r]
+        walked = walked_of(self.model, self.graph, path, edges, self._state["clear_m"])
+        self._state["walked"][r] = walked
+        if walked is not None:
+            self._state["cum"][r] = walked.node_m.tolist()
+        # one Turn per instruction, with the summed angle of the bends it stands for; the
+        # bends merged into it and those dropped are facts too, so the trace shows them
+        turns = [Turn(index=x.index, node=x.node, angle_deg=x.angle_deg, kind=x.kind,
+                      decision=x.decision, prev=nodes[x.index - 1], next=nodes[x.index + 1])
+                 for x in instr]
+        merged = [MergedBends(at=x.node, angle_deg=x.angle_deg,
+                              bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends))
+                  for x in instr if len(x.bends) > 1]
+        gone = [DroppedBends(angle_deg=d.angle_deg,
+                             bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]))
+                for d in dropped]
+        src = self.rules.decision_source("settle_m")
+        note = (f"route {r}: {len(instr)} instructions ({sum(x.kind == 'turn' for x in instr)} "
+                f"turns, {sum(x.kind == 'continue' for x in instr)} continue) from "
+                f"{sum(len(x.bends) for x in instr) + sum(len(d.bends) for d in dropped)} "
+                f"bends; bends closer than max(settle_m = {self.rules.decision('settle_m'):g} m, "
+                f"merge_widths = {self.rules.decision('merge_widths'):g} corridor widths) "
+                f"summed: {len(merged)} merged, {len(dropped)} dropped")
+        parts = [f"merged {' '.join(m['bends'])} into {m['angle_deg']:+.0f} at {m['at']}"
+                 for m in merged[:6]]
+        parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f})"
+                  for d in gone[:6]]
+        self.explain(src, note + ("; " + "; ".join(parts) if parts else ""))
+        if turns or merged or gone:
+            self.declare(*turns, *merged, *gone)
 
     @Rule(Turn(index=MATCH.i, node=MATCH.n, angle_deg=MATCH.a),
           Band(name=MATCH.band, lo=MATCH.lo, hi=MATCH.hi, closed_top=MATCH.top,
@@ -435,16 +463,31 @@ class RouteEngine(TracingEngine):
     def compose_steps(self, r, ns):
         nodes = list(ns)
         end = self._state.get("end", doormod.approach_end(self.model, nodes))
+        turn_of = {t["index"]: t for t in self._facts(Turn)}
         found = [dirs.Direction(index=f["index"], node=f["node"], word=f["word"],
-                                angle_deg=f["angle_deg"], merge=f["merge"])
+                                angle_deg=f["angle_deg"], merge=f["merge"],
+                                kind=turn_of[f["index"]]["kind"] if f["index"] in turn_of
+                                else "turn",
+                                decision=turn_of[f["index"]]["decision"] if f["index"] in turn_of
+                                else "")
                  for f in self._facts(Direction)]
         origin = self.model.nodes[nodes[0]]
-        steps = bld.ride_steps(self.model, nodes, self._state["rides"].get(r, []),
-                               dirs.compose_steps, self.rules, self._cum(r), end, found,
-                               origin.name or origin.id)
+        kinds, within = self.rules.landmarks
+        ends = {self.model.nodes[n].space for n in (nodes[0], nodes[-1])} - {None}
+        turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge]
+        marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within, ends) \
+            if kinds and turn_nodes else {}
+        steps = bld.ride_steps(
+            self.model, nodes, self._state["rides"].get(r, []),
+            lambda ns, cum, e, fd, rules, name: dirs.compose_steps(ns, cum, e, fd, rules, name,
+                                                                   marks),
+            self.rules, self._cum(r), end, found, origin.name or origin.id)
         self._state["steps"] = steps
         self.explain(self._src("directions.toml", "text"),
-                     f"{len(steps)} steps: straight stretches merged into the step before")
+                     f"{len(steps)} steps: one per instruction, the walk between two "
+                     "instructions one 'go N m'"
+                     + ("; landmarks (directions.toml [landmarks]): "
+                        + ", ".join(f"{n} at the {v}" for n, v in marks.items()) if marks else ""))
         self.declare(*[StepFact(order=i, text=s.text, direction=s.direction,
                                 distance_m=s.distance_m) for i, s in enumerate(steps, 1)])
         self.declare(StepsDone(n=len(steps)))
@@ -469,8 +512,9 @@ class RouteEngine(TracingEngine):
         self.declare(Arrival(text=step.text))
 
     def _cum(self, r: int) -> list[float]:
-        _, edges = self._state["paths"][r]
-        return [0.0] + np.cumsum(self.graph.length[edges]).tolist() if edges else [0.0]
+        """Walked distance (metres) from the start to each node of candidate ``r``: along
+        the walked path when there is one, else along the centre line."""
+        return self._state["cum"][r]
 
     # -- one request
     def ask(self, origin: str, target: str, profile: str | None = None) -> RouteAnswer:
@@ -484,9 +528,11 @@ class RouteEngine(TracingEngine):
             raise UserError(f"unknown profile {profile!r}; the rule base defines "
                             + ", ".join(sorted(profiles)), path=rules.display("profiles.toml"))
         self.reset()
-        self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
-                       "target": target, "rides": {}}
         prof = profiles[profile]
+        self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
+                       "instructions": {}, "walked": {}, "cum": {}, "target": target,
+                       "rides": {},
+                       "clear_m": walk_clearance(model, rules, profile)}
         facts = [Request(origin=origin, target=target, profile=profile),
                  Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
                          source=prof.source),
@@ -538,15 +584,21 @@ class RouteEngine(TracingEngine):
                                              chosen=q == r, reason=reason))
         path, edges = self._state["paths"][r]
         nodes = [g.ids[i] for i in path]
-        wp_px, wp_levels = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
+        walked = self._state["walked"].get(r)
+        if walked is not None:
+            wp_px = [(round(float(c), 3), round(float(rr), 3)) for c, rr in walked.px]
+            wp_levels = [model.level] * len(wp_px)
+            length = round(walked.length_m, 3)
+        else:
+            wp_px, wp_levels = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
+            length = cands[r - 1]["length_m"]
         steps = list(self._state["steps"])
         if "arrival" in self._state:
             steps.append(self._state["arrival"])
         steps = bld.step_kinds(model, steps)
-        if isinstance(model, bld.BuildingModel):
-            scales = [model.levels[lv].scale for lv in wp_levels]
-        else:
-            scales = [model.scale] * len(wp_px)
+        building = isinstance(model, bld.BuildingModel)
+        scales = [model.levels[lv].scale for lv in wp_levels] if building \
+            else [model.scale] * len(wp_px)
         td = self._facts(TargetDoorFact)
         target_door = (TargetDoor(side=td[0]["side"], ordinal=td[0]["ordinal"], door=td[0]["door"],
                                   of=td[0]["of"]) if td else None)
@@ -554,10 +606,105 @@ class RouteEngine(TracingEngine):
             plan=model.name, origin=origin, target=target, nodes=tuple(nodes),
             waypoints_px=tuple(wp_px),
             waypoints_m=tuple(tuple(round(v, 3) for v in sc.to_m(p)) for p, sc in zip(wp_px, scales)),
-            waypoint_levels=tuple(wp_levels) if isinstance(model, bld.BuildingModel) else (),
-            length_m=cands[r - 1]["length_m"], turns=turns[r]["turns"], steps=tuple(steps),
+            waypoint_levels=tuple(wp_levels) if building else (),
+            length_m=length, turns=turns[r]["turns"], steps=tuple(steps),
             target_door=target_door, candidates=tuple(out_cands), rules_hash=self.rules.hash,
             firings=tuple(self.firings))
+
+
+@dataclass(frozen=True)
+class CandidateWalk:
+    """What one candidate route is for a walker: the centre line's turn ``angles`` at its
+    inner nodes, the distance ``cum_m`` along the centre line to each node, its
+    ``instructions`` and ``dropped`` bends."""
+
+    angles: np.ndarray
+    cum_m: list[float]
+    instructions: list
+    dropped: list
+    rides: list = ()      # positions where the route changes level (kbs.building)
+
+
+def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], edges: list[int],
+                   clear_m: float) -> CandidateWalk:
+    """The walk of one candidate (node indices ``path``, edge indices ``edges`` of
+    ``graph``): the functions the rules ``count_turnings`` and ``route_turns`` rest on, as
+    one pure function (``bench.engine_speed.bare_route`` calls it too)."""
+    nodes = [graph.ids[i] for i in path]
+    # nodes merged into one place give its turn to the walk's start or end (so a room's
+    # door next to another door does not turn the corridor), else to a junction/turning
+    s0 = doormod.walk_start(model, nodes)
+    end = doormod.approach_end(model, nodes)
+    anchor = [2.0 if i in (s0, end) else
+              1.0 if model.nodes[n].kind in ("junction", "turning") else 0.0
+              for i, n in enumerate(nodes)]
+    # heading changes of the centre line (the corridors' own corners: the walked path cuts
+    # a corner the walker still turns at), to 0.01 degree so a node on a band's edge is on
+    # it; their distances are walked ones
+    # a room the route passes through is crossed from door to door, not via its centre
+    # node (an artefact of the room's star of edges): there, the centre is put on the line
+    # between its neighbours, so the turns are at the doors, where the walker makes them
+    px = graph.px[path].copy()
+    for i in range(1, len(nodes) - 1):
+        if model.nodes[nodes[i]].kind == "room":
+            px[i] = (px[i - 1] + px[i + 1]) / 2.0
+    # a route between levels: each level's stretch measured alone, no turn at a ride
+    rides = bld.vertical_positions(model, [graph.edge_ids[j] for j in edges]) \
+        if isinstance(model, bld.BuildingModel) else []
+    cabins = tuple(k for k in rides if model.nodes[nodes[k]].kind == "lift")
+    angles = np.round(bld.turn_angles_by_level(routing.turn_angles, px, graph.length[edges],
+                                               rules.merge_within_m, anchor, rides, cabins), 2)
+    # bends are grouped by their distance along the centre line (where they are drawn)
+    cum = [0.0] + np.cumsum(graph.length[edges]).tolist() if edges else [0.0]
+    decisions = routing.decision_points(graph, model, path,
+                                        stub_max_m=rules.decision("stub_max_m"),
+                                        bypass_max_m=rules.decision("bypass_max_m"))
+    settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
+    # a corridor's (or hall's) width is twice the clearance of its centre line; a room
+    # centre's clearance is no corridor width (two turns through a room are two turns)
+    gap = [settle if model.nodes[n].kind == "room" else
+           max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
+    instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
+                                            rules.turning_threshold_deg,
+                                            lambda a: rules.band_for(a).merge)
+    return CandidateWalk(angles, cum, instr, dropped, rides)
+
+
+def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):
+    """The walked path of a route (kbs.walked.walked_path), None without free space."""
+    if model.labels is None or not edges:
+        return None
+    from kbs.walked import walked_path
+
+    nodes = [graph.ids[i] for i in path]
+    pts, node_at = _centreline(model, nodes, [graph.edge_ids[j] for j in edges])
+    return walked_path(model.labels, model.scale.m_per_px, pts, node_at, clear_m)
+
+
+def walk_clearance(model: PlanModel, rules: RuleBase, profile: str) -> float:
+    """The walked path's clearance from walls (metres): half the profile's clear width, at
+    least the robot radius the plan was perceived with (a person keeps about that much)."""
+    return max(rules.profiles[profile].min_clear_width_m / 2.0,
+               float(model.robot_radius_m or 0.0))
+
+
+def _centreline(model: PlanModel, nodes: list[str],
+                edge_ids: list[str]) -> tuple[list[tuple[float, float]], list[int]]:
+    """The route's centre-line pixel polyline (each walked edge's polyline, oriented, from
+    node to node) and the polyline index of every route node."""
+    pts: list[tuple[float, float]] = [tuple(map(float, model.nodes[nodes[0]].px))]
+    at = [0]
+    for a, b, eid in zip(nodes[:-1], nodes[1:], edge_ids):
+        e = model.edges[eid]
+        pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
+        if e.u != a:
+            pl = pl[::-1]
+        for p in list(pl[1:-1]) + [model.nodes[b].px]:
+            p = (float(p[0]), float(p[1]))
+            if p != pts[-1]:
+                pts.append(p)
+        at.append(len(pts) - 1)
+    return pts, at
 
 
 def _waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]

@@ -180,6 +180,24 @@ class RuleBase:
         v = self.data["routing.toml"].get("vertical", {})
         return {k: float(v.get(k, d)) for k, d in VERTICAL_DEFAULTS.items()}
 
+    def decision(self, key: str) -> float:
+        """A value of directions.toml ``[decisions]`` (metres or corridor widths), its
+        default (:data:`DECISION_DEFAULTS`) when the file predates the table."""
+        got = self.data["directions.toml"].get("decisions", {}).get(key)
+        return float(DECISION_DEFAULTS[key] if got is None else got)
+
+    @property
+    def landmarks(self) -> tuple[tuple[str, ...], float]:
+        """(kinds, within_m) of directions.toml ``[landmarks]`` (defaults when absent)."""
+        lm = self.data["directions.toml"].get("landmarks", {})
+        return (tuple(lm.get("kinds", LANDMARK_DEFAULTS["kinds"])),
+                float(lm.get("within_m", LANDMARK_DEFAULTS["within_m"])))
+
+    def decision_source(self, key: str) -> str:
+        if "decisions" in self.data["directions.toml"]:
+            return self.source("directions.toml", f"decisions.{key}")
+        return f"{self.display('directions.toml')} (default {key} = {DECISION_DEFAULTS[key]:g})"
+
     # --- doors
     @property
     def doors(self) -> dict[str, Any]:
@@ -263,9 +281,34 @@ _BAND = {
     "left": Key("str", required=False),
     "merge": Key("bool", required=False),
 }
+# directions.toml [decisions]: where a step is given (docs/rules.md, docs/angles.md).
+DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "stub_max_m": 2.0,
+                     "bypass_max_m": 20.0}
+_DECISIONS = {
+    "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                    help="a heading change must last this far; closer bends are summed"),
+    "merge_widths": Key("float", required=False, lo=0.0, hi=20.0,
+                        help="bends closer than this many corridor widths are one turn"),
+    "stub_max_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                      help="a side branch dead-ending within this is no way to choose"),
+    "bypass_max_m": Key("float", required=False, lo=0.0, hi=500.0, unit="m",
+                        help="a side branch rejoining the route within this is no way"),
+}
+# directions.toml [landmarks]: what may name a turn ("turn left at the lifts").
+LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")
+LANDMARK_DEFAULTS = {"kinds": ("lift", "stairs", "entrance", "named_room"), "within_m": 3.0}
+_LANDMARKS = {
+    "kinds": Key("list[str]", required=False,
+                 help="node kinds that are landmarks, and named_room for rooms with a name"),
+    "within_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                    help="a landmark this close to a turn names it"),
+}
 TEXT_PLACEHOLDERS = {
     "start": ("origin", "distance"),
     "turn": ("word", "distance", "angle", "node"),
+    "continue": ("distance", "angle", "node"),
+    "continue_many": ("count", "distance", "angle", "node"),
+    "turn_at": ("word", "distance", "angle", "node", "landmark"),
     "arrival": ("ordinal", "side", "door", "target", "of"),
     "arrival_without_door": ("target",),
     "ride": ("how", "name", "way", "level", "floors"),
@@ -275,6 +318,10 @@ _TEXT = {k: Key("str", placeholders=v, required=k in ("start", "turn"))
          for k, v in TEXT_PLACEHOLDERS.items() if k in ("start", "turn", "ride", "leave")}
 #: Used when directions.toml's [text] has no ride / leave (a rule base from before buildings).
 TEXT_DEFAULTS = {"ride": "take {name} {way} to {level}", "leave": "leave the {how}"}
+_TEXT["continue"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["continue"])
+_TEXT["turn_at"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["turn_at"])
+_TEXT["continue_many"] = Key("str", required=False,
+                             placeholders=TEXT_PLACEHOLDERS["continue_many"])
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
     "ignore_tags": Key("list[str]", required=False),
@@ -577,9 +624,25 @@ def _check_routing(c: _Checker, data: dict) -> None:
 
 def _check_directions(c: _Checker, data: dict) -> None:
     for key in data:
-        if key not in ("band", "text"):
-            c.add(key, c._unknown(key, {"band": Key("table"), "text": Key("table")},
+        if key not in ("band", "text", "decisions", "landmarks"):
+            c.add(key, c._unknown(key, {"band": Key("table"), "text": Key("table"),
+                                        "decisions": Key("table"), "landmarks": Key("table")},
                                   "directions.toml"))
+    if "landmarks" in data:
+        lm = data["landmarks"]
+        if isinstance(lm, dict):
+            c.table("landmarks", lm, _LANDMARKS, "[landmarks]")
+            for k in lm.get("kinds", ()) if isinstance(lm.get("kinds"), list) else ():
+                if k not in LANDMARK_KINDS:
+                    c.add("landmarks.kinds", f"`kinds`: {k!r} is not a landmark kind; use "
+                          + ", ".join(f'"{x}"' for x in LANDMARK_KINDS))
+        else:
+            c.add("landmarks", "`landmarks` must be a table: [landmarks]")
+    if "decisions" in data:
+        if isinstance(data["decisions"], dict):
+            c.table("decisions", data["decisions"], _DECISIONS, "[decisions]")
+        else:
+            c.add("decisions", "`decisions` must be a table: [decisions]")
     bands = data.get("band")
     if not isinstance(bands, list) or not bands:
         c.add("", "no direction bands; add [[band]] tables covering 0..180 degrees")

@@ -1,0 +1,171 @@
+"""The walked path: a route's centre line pulled taut inside the walkable space.
+
+A person does not follow the medial axis: they cross a hall in a straight line and cut a
+corner as close as they comfortably can. :func:`walked_path` takes the route's centre-line
+polyline and the plan's free space (``PlanModel.labels > 0``) and keeps, greedily, the
+farthest centre-line point still visible from the last one kept through pixels at least
+``clearance`` from every wall (never less than the clearance the centre line itself has
+there, so a doorway narrower than twice the clearance stays passable). The result is a
+polyline between the same ends, homotopic to the centre line, never closer to a wall than
+the profile allows, and at most as long.
+
+Used when an answer is derived (numpy and scipy's distance transform); answers read from
+the knowledge base carry the result and never import this module. Pixels ``(col, row)``,
+origin top-left; lengths in pixels unless a name ends in ``_m``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# Centre-line points are kept this far apart (metres) before pulling: fine enough that a
+# chord between two of them hugs a corner within a few centimetres of the taut line.
+SAMPLE_M = 0.25
+
+
+@dataclass(frozen=True)
+class Walked:
+    """A walked path: ``px`` its vertices (m x 2 pixels), ``length_m`` its length,
+    ``node_m[k]`` the walked distance (metres) at which the walker passes route node k,
+    ``node_px[k]`` where on the path that is."""
+
+    px: np.ndarray
+    length_m: float
+    node_m: np.ndarray
+    node_px: np.ndarray
+
+
+def _resample(pts: np.ndarray, breaks: list[int], step: float) -> tuple[np.ndarray, list[int]]:
+    """Points every ``step`` pixels along the polyline ``pts`` (its vertices kept), and the
+    new index of each vertex index in ``breaks``."""
+    seg = np.diff(pts, axis=0)
+    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(int), 1)
+    first = np.r_[0, np.cumsum(n)]                     # new index of each vertex
+    k = np.repeat(np.arange(len(seg)), n)               # segment of each new point
+    t = (np.arange(int(first[-1])) - first[k]) / n[k]
+    out = np.vstack([pts[k] + seg[k] * t[:, None], pts[-1:]])
+    return out, [int(first[b]) for b in breaks]
+
+
+# Plans up to this many pixels get one distance transform for all their routes (float32,
+# 4 bytes a pixel: 160 MB at the limit); larger ones one per route, of its bounding box.
+WHOLE_PLAN_MAX_PX = 40_000_000
+_WHOLE: list[tuple[object, np.ndarray]] = []
+
+
+def _whole(labels: np.ndarray) -> np.ndarray:
+    """The distance transform of a whole plan's free space (outside counts as wall), kept
+    for the last two label images."""
+    from scipy.ndimage import distance_transform_edt
+
+    for lab, dist in _WHOLE:
+        if lab is labels:
+            return dist
+    free = np.zeros((labels.shape[0] + 2, labels.shape[1] + 2), dtype=bool)
+    free[1:-1, 1:-1] = labels > 0
+    dist = distance_transform_edt(free)[1:-1, 1:-1].astype(np.float32)
+    _WHOLE.insert(0, (labels, dist))
+    del _WHOLE[2:]
+    return dist
+
+
+def _clearance(labels: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, int]:
+    """Distance (pixels) of every pixel of the window ``[lo, hi)`` (col, row) to the nearest
+    pixel that is not free (outside the image counts as wall), and the factor ``f`` it is
+    sampled at: a window above :data:`WHOLE_PLAN_MAX_PX` is block-reduced by ``f`` (a block
+    is free only when all its pixels are, and distances lose half a block's diagonal), so
+    a 16000 px plan's long route costs a distance transform of at most that many pixels."""
+    from scipy.ndimage import distance_transform_edt
+
+    c0, r0 = lo
+    c1, r1 = hi
+    f = max(1, int(np.ceil(np.sqrt((r1 - r0) * (c1 - c0) / WHOLE_PLAN_MAX_PX))))
+    rows, cols = -(-(r1 - r0) // f) * f, -(-(c1 - c0) // f) * f
+    win = np.zeros((rows, cols), dtype=bool)
+    h, w = labels.shape[:2]
+    rs, re, cs, ce = max(r0, 0), min(r1, h), max(c0, 0), min(c1, w)
+    if rs < re and cs < ce:
+        win[rs - r0:re - r0, cs - c0:ce - c0] = labels[rs:re, cs:ce] > 0
+    if f > 1:
+        win = win.reshape(rows // f, f, cols // f, f).all(axis=(1, 3))
+    pad = np.zeros((win.shape[0] + 2, win.shape[1] + 2), dtype=bool)
+    pad[1:-1, 1:-1] = win
+    dist = distance_transform_edt(pad)[1:-1, 1:-1] * f
+    if f > 1:      # a pixel may lie up to a block's half diagonal nearer a wall than its block
+        dist = np.maximum(dist - f * 0.7072, 0.0)
+    return dist.astype(np.float32), f
+
+
+def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
+                clearance_m: float) -> Walked | None:
+    """Pull the centre line ``polyline_px`` (n x 2 pixels) taut in the free space of
+    ``labels`` (rows x cols, > 0 = free), keeping ``clearance_m`` metres from walls (or
+    the centre line's own clearance where that is less). ``node_at[k]`` is the polyline
+    vertex index of route node k. None without a label image or for a degenerate line."""
+    if labels is None or m_per_px <= 0:
+        return None
+    pts = np.asarray(polyline_px, dtype=float).reshape(-1, 2)
+    if len(pts) < 2:
+        return None
+    step = max(SAMPLE_M / m_per_px, 1.0)
+    pts, at = _resample(pts, list(node_at), step)
+    r = clearance_m / m_per_px
+    pad = int(np.ceil(r)) + 3
+    lo = np.floor(pts.min(axis=0)).astype(int) - pad
+    hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
+    labels = labels if isinstance(labels, np.ndarray) else np.asarray(labels)
+    f = 1
+    if labels.shape[0] * labels.shape[1] <= WHOLE_PLAN_MAX_PX:
+        dist, lo = _whole(labels), np.zeros(2, dtype=int)    # the centre line is inside
+    else:
+        dist, f = _clearance(labels, lo, hi)
+    shape = dist.shape
+
+    def clear_at(p: np.ndarray) -> np.ndarray:
+        ij = np.floor((p - lo) / f + (0.5 if f == 1 else 0.0)).astype(int)
+        ij[:, 0] = np.clip(ij[:, 0], 0, shape[1] - 1)
+        ij[:, 1] = np.clip(ij[:, 1], 0, shape[0] - 1)
+        return dist[ij[:, 1], ij[:, 0]]
+
+    own = clear_at(pts)
+
+    def visible(a: int, b: int) -> bool:
+        p, q = pts[a], pts[b]
+        n = max(2, int(np.ceil(np.hypot(*(q - p)) * 2)))
+        seg = p + (q - p) * (np.arange(n + 1) / n)[:, None]
+        need = min(r, own[a], own[b]) - 0.5
+        return bool((clear_at(seg) >= need).all())
+
+    keep = [0]
+    a, last = 0, len(pts) - 1
+    while a < last:
+        b, jump = a + 1, 1
+        while b + jump <= last and visible(a, b + jump):      # gallop, then halve
+            b += jump
+            jump *= 2
+        while jump >= 1:
+            if b + jump <= last and visible(a, b + jump):
+                b += jump
+            jump //= 2
+        keep.append(b)
+        a = b
+    path = pts[keep]
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    cum = np.r_[0.0, np.cumsum(seg)]
+    # where the walker passes each node: its sample projected on the chord spanning it
+    kept = np.asarray(keep)
+    node_m, node_px = [], []
+    for s in at:
+        j = min(int(np.searchsorted(kept, s, side="right")) - 1, len(kept) - 2)
+        j = max(j, 0)
+        p, q = path[j], path[j + 1]
+        d = q - p
+        L2 = float(d @ d)
+        t = 0.0 if L2 == 0 else float(np.clip((pts[s] - p) @ d / L2, 0.0, 1.0))
+        node_m.append(cum[j] + t * np.sqrt(L2))
+        node_px.append(p + t * d)
+    node_m_arr = np.maximum.accumulate(np.asarray(node_m)) * m_per_px
+    return Walked(px=path, length_m=float(cum[-1] * m_per_px), node_m=node_m_arr,
+                  node_px=np.asarray(node_px))
