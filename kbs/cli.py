@@ -16,7 +16,7 @@ from kbs import __version__
 
 # Order is the order of `cogmap --help`.
 COMMANDS = ("demo", "build", "ask", "route", "places", "why", "rules", "render", "export",
-            "synth")
+            "synth", "serve")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -47,16 +47,9 @@ def where(store, info, place, as_json: bool) -> int:
     pos_px = space.label_px if space else place.px
     pos_m = info.scale.to_m(pos_px) if pos_px else place.m
     if as_json:
-        print(json.dumps({
-            "plan": info.name, "place": place.name, "kind": place.kind, "id": place.key,
-            "node": place.node, "px": list(pos_px) if pos_px else None,
-            "m": [round(v, 3) for v in pos_m] if pos_m else None,
-            "area_m2": space.area_m2 if space else None,
-            "aliases": list(space.aliases) if space else [],
-            "doors": [{"id": d.id, "name": d.name, "spaces": list(d.spaces),
-                       "px": list(d.centre_px), "m": list(d.centre_m), "width_m": d.width_m}
-                      for d in doors],
-            "distance_m": dist}, ensure_ascii=False, indent=1))
+        from kbs.answering import where_json
+
+        print(json.dumps(where_json(store, info, place), ensure_ascii=False, indent=1))
         return 0
     what = f"{place.kind} {place.key}" if place.name != place.key else place.kind
     lines = [f"{place.name} ({what}, plan {info.name})"]
@@ -133,24 +126,7 @@ def run(args) -> int:
 
 
 def _locate_question(store, plans, q):
-    """``(origin Located or None, target Located)`` of a question over a building's levels;
-    tries each reading of the question, raising the first reading's error if none works."""
-    from kbs import building_answers as ba
-    from kbs.errors import UserError
-    from kbs.questions import resolve_place
+    """See :func:`kbs.answering.locate_question` (shared with the web server)."""
+    from kbs.answering import locate_question
 
-    first = None
-    for target_text, origin_text in q.readings:
-        try:
-            target = ba.locate(store, plans, target_text, "to", resolve_place)
-            origin = None
-            if origin_text is not None:
-                near = [target.info] + [p for p in plans if p.id != target.info.id]
-                try:
-                    origin = ba.locate(store, [target.info], origin_text, "from", resolve_place)
-                except UserError:
-                    origin = ba.locate(store, near, origin_text, "from", resolve_place)
-            return origin, target
-        except UserError as e:
-            first = first or e
-    raise first
+    return locate_question(store, plans, q)
