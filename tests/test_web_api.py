@@ -140,6 +140,8 @@ def test_suggestions_as_one_types_with_did_you_mean(client):
     assert names[:2] == ["110", "110"] and {"111", "112", "113"} <= set(names)
     assert {p["ask"] for p in s["places"] if p["name"] == "110"} == {"110 on F0", "110 on F1"}
     assert s["did_you_mean"] is None
+    s = client.get("/api/suggest", params={"q": "110 on F"}).json()   # typing the level
+    assert [p["ask"] for p in s["places"]] == ["110 on F0", "110 on F1"]
     s = client.get("/api/suggest", params={"q": "the stairs", "plan": "tower_F1"}).json()
     assert s["places"][0]["kind"] == "stairs"
     s = client.get("/api/suggest", params={"q": "corridr"}).json()

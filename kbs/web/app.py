@@ -161,8 +161,11 @@ class Service:
                 seen = set()
                 hits = [(h.match, by_key.get(h.key)) for h in store.find_places(info, text)
                         if h.kind != "node"] if want else []
+                # as one types: the start of a name, an alias or "NAME on LEVEL"
+                on = f" on {info.level}" if info.level else ""
                 hits += [("prefix", e) for e in listed[info.id] if want and any(
-                    normalize(n).startswith(want) for n in [e["name"], *e["aliases"]])]
+                    normalize(n).startswith(want)
+                    for n in [e["name"], *e["aliases"], e["name"] + on])]
                 for match, e in hits:
                     if e is None or (e["kind"], e["id"]) in seen or (e["kind"], e["id"]) \
                             not in by_id or e["kind"] == "node":
