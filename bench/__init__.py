@@ -11,5 +11,6 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "engine": ("bench.engine_speed", "inference: 200-room floor in < 5 s; one route on a 16000 px floor in < 2 s"),
     "perception": ("bench.perception_speed", "cogmap perception vs skimage+skan+networkx peer; 16000 px plan"),
     "rmf": ("bench.rmf_lanes", "route lengths between named places against an Open-RMF building's own lanes"),
+    "serve": ("bench.serve", "cogmap serve under N concurrent loopback clients: p50/p95 of stored routes vs a bare endpoint"),
     "kb": ("bench.kb_speed", "knowledge base: answer p95 < 10 ms in-process, cogmap ask < 0.5 s (200 rooms)"),
 }

@@ -282,3 +282,18 @@ def test_serve_without_a_knowledge_base_says_how_to_build_one(tmp_path, monkeypa
     assert code == 2
     assert "no knowledge base at" in err and "cogmap build" in err
     assert not (tmp_path / "knowledge.db").exists()
+
+
+def test_ask_does_not_load_the_web_stack(kb):
+    """`cogmap ask` starts light: FastAPI, uvicorn and Starlette load only in `serve`."""
+    import subprocess
+    import sys
+
+    code = ("import sys, io, contextlib\nfrom kbs.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    assert main(['ask', 'how do I reach 104 on F0', '--db', {str(kb)!r}]) == 0\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('fastapi', 'uvicorn', 'starlette', 'pydantic', 'kbs.web')))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"

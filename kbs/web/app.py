@@ -202,6 +202,16 @@ class Service:
         return self.answers.get(key, lambda: self._answer(
             plan, lambda store: _question_ends(store, plan, question), profile))
 
+    def cached(self, kind: str, plan: str | None, *args) -> bytes | None:
+        """An answer already in memory (the event loop serves it without a worker thread),
+        else None. ``args``: what :meth:`route` / :meth:`ask` take after ``plan``."""
+        profile = args[-1] or self.rules.default_profile
+        if profile not in self.rules.profiles or self._gen[0] == 0.0 or \
+                time.monotonic() - self._gen[0] >= GENERATION_TTL_S:
+            return None   # checked (and the generation re-read) on a worker thread
+        hit = self.answers.peek((kind, plan, *args[:-1], profile, self.rules.hash, self._gen[1]))
+        return hit[1] if hit is not None and hit[0] else None
+
     def _answer(self, plan, resolve, profile: str) -> bytes:
         from kbs import answering
 
@@ -467,12 +477,12 @@ def create_app(db: str | None = None, *, allow_build: bool = False, rules_dir: s
                     origin: str | None = _text("where it starts (default: the entrance)",
                                                alias="from"),
                     profile: str | None = profile_q, plan: str | None = plan_q):
-        return await _json(svc.route, plan, origin, to, profile)
+        return await _json(svc, "route", plan, origin, to, profile)
 
     @app.get("/api/ask", summary="answer a question (as `cogmap ask --json`)")
     async def ask(q: str = _text('the question, e.g. "how do I reach 110"', required=True),
                   profile: str | None = profile_q, plan: str | None = plan_q):
-        return await _json(svc.ask, plan, q, profile)
+        return await _json(svc, "ask", plan, q, profile)
 
     @app.get("/api/why", summary="why this route, step or door (as `cogmap why`)")
     def why(to: str = _text("where the route ends", required=True),
@@ -514,7 +524,10 @@ def _path_text(text: str) -> str:
     return text
 
 
-async def _json(fn, *args) -> Response:
-    """A cached answer straight from memory; otherwise computed on a worker thread."""
-    body = await run_in_threadpool(fn, *args)
+async def _json(svc: Service, kind: str, plan, *args) -> Response:
+    """A cached answer straight from memory; otherwise found or derived on a worker thread
+    (a knowledge-base read or the rule engine must not hold up the event loop)."""
+    body = svc.cached(kind, plan, *args)
+    if body is None:
+        body = await run_in_threadpool(getattr(svc, kind), plan, *args)
     return Response(body, media_type="application/json")
