@@ -55,8 +55,10 @@ def check_schema(url: str, allow_build: bool) -> None:
     if not os.path.exists(path):
         raise UserError(f"no knowledge base at {path}; build one with `cogmap build PLAN "
                         f"--db {path}` (or pass --db / set COGMAP_DB)")
+    from urllib.parse import quote
+
     try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        con = sqlite3.connect(f"file:{quote(path)}?mode=ro", uri=True)
         try:
             have = con.execute("SELECT max(version) FROM schema_version").fetchone()[0]
         finally:

@@ -67,10 +67,11 @@ class Service:
         self.rules = load_rules(rules_dir)
         self._local = threading.local()
         self.answers = SingleFlight(cache_size)
-        self.pictures = SingleFlight(64)
+        self.pictures = SingleFlight(64)   # pictures and node positions, per plan build
         self._gen: tuple[float, tuple] = (0.0, ())
         self._gen_lock = threading.Lock()
-        self._tmp = tempfile.mkdtemp(prefix="cogmap-serve-")
+        self._tmpdir = tempfile.TemporaryDirectory(prefix="cogmap-serve-")  # route pictures
+        self._tmp = self._tmpdir.name
         first = Store(self.url, create=False)  # says how to build one when there is none
         self._local.store = first
         if not first.plans():
@@ -223,12 +224,18 @@ class Service:
             answer, source = answering.find(store, ends, rules=self.rules, profile=profile)
             out = answering.answer_json(ends, answer, source)
             out["profile"] = profile
-            out["drawing"] = _drawing(store, ends, answer)
+            out["drawing"] = _drawing(store, ends, answer, self.node_px)
         if self.allow_build:
             answering.keep(store, ends, answer, source, rules=self.rules, profile=profile)
         elif source == "rule engine":
             out["source"] = "rule engine (kept in the server's memory; read-only)"
         return _dumps(out)
+
+    def node_px(self, store, info) -> dict:
+        """``{node id: (col, row)}`` of a plan (kept per build: 2/3 of an answer's time
+        was reading them)."""
+        return self.pictures.get(("nodes", info.id, info.built_at), lambda: {
+            g.key: g.px for g in store.graph_nodes(info)[0]})
 
     def why(self, plan: str | None, origin: str | None, target: str, what: str,
             profile: str | None) -> dict:
@@ -244,6 +251,8 @@ class Service:
                 ends = _route_ends(store, plan, origin, target)
                 answer, source = answering.find_with_firings(store, ends, rules=self.rules,
                                                              profile=profile)
+            if self.allow_build:
+                answering.keep(store, ends, answer, source, rules=self.rules, profile=profile)
             return ends, answer, source
 
         ends, answer, source = self.answers.get(key, derive)
@@ -329,7 +338,7 @@ def _question_ends(store, plan, question):
     return ends
 
 
-def _drawing(store, ends, answer) -> list[dict]:
+def _drawing(store, ends, answer, node_px) -> list[dict]:
     """For the page: per plan the route walked there (plan pixels) and where each step
     starts, numbered as the text numbers them (1 = the first step)."""
     from kbs.building import split
@@ -356,7 +365,7 @@ def _drawing(store, ends, answer) -> list[dict]:
         d = part(lv)
         pos = positions.get(d["plan"])
         if pos is None:
-            pos = positions[d["plan"]] = {g.key: g.px for g in store.graph_nodes(d["_info"])[0]}
+            pos = positions[d["plan"]] = node_px(store, d["_info"])
         if key in pos:
             d["steps"].append({"n": n, "px": [round(pos[key][0], 2), round(pos[key][1], 2)],
                                "text": step.text})
