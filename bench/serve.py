@@ -125,6 +125,36 @@ async def _phase(port: int, paths: list[str], clients: int, seconds: float,
             "max": lat[-1] * 1000 if lat else float("nan"), "first_error": errors[:1]}
 
 
+def _derive_once(port: int, paths: list[str], clients: int) -> tuple[float, float, int]:
+    """Routes the knowledge base does not hold (between two rooms), after one to warm the
+    engine up: the time of one request alone, then of ``clients`` identical requests for
+    another such route sent at once (derived once, the others wait for it)."""
+    rooms = [urllib.parse.parse_qs(urllib.parse.urlparse(p).query) for p in paths]
+    pair = [(rooms[i], rooms[-1 - i]) for i in range(3)]
+
+    def path(a, b):
+        return "/api/route?" + urllib.parse.urlencode({"from": a["to"][0], "to": b["to"][0],
+                                                      "plan": a["plan"][0]})
+
+    def get(p):
+        t0 = time.perf_counter()
+        urllib.request.urlopen(f"http://{HOST}:{port}{p}", timeout=120).read()
+        return (time.perf_counter() - t0) * 1000
+
+    get(path(*pair[0]))          # the first derivation imports the engine: not counted
+    alone = get(path(*pair[1]))
+    lat: list[float] = []
+    errors: list[str] = []
+    asyncio.run(_phase_once(port, path(*pair[2]), clients, lat, errors))
+    return alone, max(lat) * 1000, len(errors)
+
+
+async def _phase_once(port, path, clients, lat, errors):
+    until = time.perf_counter() + 120
+    await asyncio.gather(*(_client(port, [path], until, 1, lat, errors, i, 0.0)
+                           for i in range(clients)))
+
+
 def run(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="python -m bench serve", description=__doc__.split("\n")[0])
     ap.add_argument("--db", help="knowledge base (default: build a generated floor plan)")
@@ -161,9 +191,14 @@ def run(argv: list[str]) -> int:
                       f"{r['rps']:8.0f}/s  "
                       f"p50 {r['p50']:6.1f} ms  p95 {r['p95']:6.1f} ms  p99 {r['p99']:6.1f} ms  "
                       f"errors {r['errors']} {r['first_error']}", flush=True)
+            if not extra:
+                once = _derive_once(port, paths, a.clients)
         finally:
             proc.terminate()
             proc.wait(10)
+    print(f"# not stored (room to room, derived by the rule engine): one request alone "
+          f"{once[0]:.0f} ms; {a.clients} identical requests at once, all answered in "
+          f"{once[1]:.0f} ms (the slowest), {once[2]} errors")
     print(f"# load average at the end {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print("\n| server | think | endpoint | requests | requests/s | p50 ms | p95 ms | p99 ms | "
           "errors |")
