@@ -118,15 +118,17 @@ def check_profile(rules, profile: str | None) -> str:
     return profile
 
 
-def find(store, ends: Ends, *, rules, profile: str | None = None):
+def find(store, ends: Ends, *, rules, profile: str | None = None, trace: bool = False):
     """``(RouteAnswer, source)``: from the knowledge base, else derived (not stored: see
-    :func:`keep`). Call inside ``store.snapshot()``."""
+    :func:`keep`); ``trace`` prints the firings to stderr as the CLI's ``--trace``. Call
+    inside ``store.snapshot()``."""
     from kbs.commands.route import find_answer
 
     if ends.between:
-        return ba.building_answer(store, ends.origin, ends.target, rules=rules, profile=profile)
+        return ba.building_answer(store, ends.origin, ends.target, rules=rules, profile=profile,
+                                  trace=trace)
     return find_answer(store, ends.origin.info, ends.origin.place, ends.target.place,
-                       rules=rules, profile=profile)
+                       rules=rules, profile=profile, trace=trace)
 
 
 def find_with_firings(store, ends: Ends, *, rules, profile: str | None = None):

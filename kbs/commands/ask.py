@@ -72,56 +72,26 @@ def where(store, info, place, as_json: bool) -> int:
 
 
 def run(args) -> int:
-    from kbs.commands.route import current_rules, find_answer, print_answer, store_derived
-    from kbs.questions import default_origin, parse_question, resolve_question
+    from kbs import answering
+    from kbs.commands.route import current_rules, print_answer
     from kbs.store import Store
 
-    from kbs import building_answers as ba
-
-    q = parse_question(args.question)
     store = Store(args.db, create=False)
     with store.snapshot():  # one version of the knowledge base for the whole answer
-        plans = ba.scope(store, args.plan)
-        if len(plans) == 1:
-            info = plans[0]
-            origin, target = resolve_question(store, info, q)
-            located = None
-        else:
-            located = _locate_question(store, plans, q)
-            origin_at, target_at = located
-            info, target = target_at.info, target_at.place
-            origin = origin_at.place if origin_at else None
-        if q.kind == "where":
-            return where(store, info, target, args.json)
+        kind, ends = answering.question_ends(store, args.plan, args.question)
+        if kind == "where":
+            return where(store, ends.info, ends.place, args.json)
         rules = current_rules(args.rules)
-        if located is not None:
-            origin_at = located[0] or ba.building_origin(store, plans, located[1], default_origin)
-            if ba.between_levels(origin_at, located[1]):
-                answer, source = ba.building_answer(store, origin_at, located[1], rules=rules,
-                                                    profile=args.profile, trace=args.trace)
-                print_answer(answer, origin_at.place, target, origin_at.info, source,
-                             as_json=args.json, png=args.png, store=store,
-                             levels=(origin_at.info.level, located[1].info.level))
-                store_building = (origin_at, answer, source)
-            else:
-                info, origin = origin_at.info, origin_at.place
-                store_building = None
-        else:
-            store_building = None
-        if store_building is None:
-            if origin is None:
-                origin = default_origin(store, info, target)
-            if origin.node == target.node:
-                print(f"You are at {target.name} already.", file=sys.stderr)
-            answer, source = find_answer(store, info, origin, target, rules=rules,
-                                         profile=args.profile, trace=args.trace)
-            print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,
-                         store=store)
-    if store_building is not None:
-        ba.store_building_answer(store, store_building[0], store_building[1],
-                                 store_building[2], rules=rules, profile=args.profile)
-    else:
-        store_derived(store, info, answer, source, rules=rules, profile=args.profile)
+        origin, target = ends.origin.place, ends.target.place
+        if not ends.between and origin.node == target.node:
+            print(f"You are at {target.name} already.", file=sys.stderr)
+        answer, source = answering.find(store, ends, rules=rules, profile=args.profile,
+                                        trace=args.trace)
+        print_answer(answer, origin, target, ends.origin.info, source, as_json=args.json,
+                     png=args.png, store=store,
+                     levels=(ends.origin.info.level, ends.target.info.level)
+                     if ends.between else None)
+    answering.keep(store, ends, answer, source, rules=rules, profile=args.profile)
     return 0
 
 

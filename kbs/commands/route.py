@@ -180,58 +180,18 @@ def draw_png(path: str, store, info, answer) -> str | None:
 
 
 def run(args) -> int:
-    from kbs import building_answers as ba
-    from kbs.questions import resolve_place
+    from kbs import answering
     from kbs.store import Store
 
     rules = current_rules(args.rules)
     store = Store(args.db, create=False)
     with store.snapshot():  # one version of the knowledge base for the whole answer
-        plans = ba.scope(store, args.plan)
-        if len(plans) > 1 and not any(_is_position(t) for t in (args.origin, args.target)):
-            target = ba.locate(store, plans, args.target, "to", resolve_place)
-            near = [target.info] + [p for p in plans if p.id != target.info.id]
-            origin = ba.locate(store, near, args.origin, "from", resolve_place)
-            if ba.between_levels(origin, target):
-                answer, source = ba.building_answer(store, origin, target, rules=rules,
-                                                    profile=args.profile, trace=args.trace)
-                print_answer(answer, origin.place, target.place, origin.info, source,
-                             as_json=args.json, png=args.png, store=store,
-                             levels=(origin.info.level, target.info.level))
-            else:
-                answer = None
-                found = (origin, target)
-        else:
-            answer = origin = found = None
-        if answer is None:
-            return _one_plan(args, store, rules, found)
-    ba.store_building_answer(store, origin, answer, source, rules=rules, profile=args.profile)
-    return 0
-
-
-def _is_position(text: str) -> bool:
-    from kbs.questions import parse_position
-
-    return parse_position(text) is not None
-
-
-def _one_plan(args, store, rules, found) -> int:
-    """The route on one plan: ``found`` the (origin, target) a building's level holds both
-    of, else the places of ``--plan`` or the only plan."""
-    from kbs.questions import resolve_place
-
-    with store.snapshot():
-        if found is not None:
-            info, origin, target = found[0].info, found[0].place, found[1].place
-        else:
-            info = store.plan(args.plan)
-            target = resolve_place(store, info, args.target, "to")
-            origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node)
-            if target.kind == "point":  # a position: the nearest node the origin reaches
-                target = resolve_place(store, info, args.target, "to", reachable_from=origin.node)
-        answer, source = find_answer(store, info, origin, target, rules=rules,
-                                     profile=args.profile, trace=args.trace)
-        print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,
-                     store=store)
-    store_derived(store, info, answer, source, rules=rules, profile=args.profile)
+        ends = answering.route_ends(store, args.plan, args.origin, args.target)
+        answer, source = answering.find(store, ends, rules=rules, profile=args.profile,
+                                        trace=args.trace)
+        print_answer(answer, ends.origin.place, ends.target.place, ends.origin.info, source,
+                     as_json=args.json, png=args.png, store=store,
+                     levels=(ends.origin.info.level, ends.target.info.level)
+                     if ends.between else None)
+    answering.keep(store, ends, answer, source, rules=rules, profile=args.profile)
     return 0
