@@ -8,6 +8,7 @@ import hashlib
 import json
 import struct
 import threading
+import warnings
 import xml.etree.ElementTree as ET
 from concurrent.futures import ThreadPoolExecutor
 
@@ -16,7 +17,9 @@ import pytest
 from web_kb import cogmap, stairs_kb
 
 pytest.importorskip("fastapi")
-from fastapi.testclient import TestClient  # noqa: E402
+with warnings.catch_warnings():  # Starlette 1.x would have httpx2 here; httpx works as well
+    warnings.simplefilter("ignore", DeprecationWarning)
+    from fastapi.testclient import TestClient  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -297,3 +300,49 @@ def test_ask_does_not_load_the_web_stack(kb):
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
+
+
+def test_a_plan_on_its_own_is_a_building_of_one_level(tmp_path):
+    """A hand-made corridor plan (tests/kb_plans.py) with no stored routes: listed as a
+    one-level building, suggested by its forgiving names, routed by the rule engine (kept in
+    memory, read-only) with the steps of `cogmap route`, its picture drawn from the spaces."""
+    from kb_plans import corridor_plan
+
+    from kbs.store import Store
+    from kbs.web.app import create_app
+
+    db = tmp_path / "one.db"
+    with Store(str(db)) as st:
+        st.save_plan(corridor_plan(["Lobby", "Room 2", "Kitchen", "Room 4"], name="corr"))
+    with TestClient(create_app(str(db))) as c:
+        b = c.get("/api/buildings").json()
+        assert [(x["name"], x["kind"], [lv["plan"] for lv in x["levels"]]) for x in b] == \
+            [("corr", "plan", ["corr"])]
+        s = c.get("/api/suggest", params={"q": "kit"}).json()
+        assert [p["ask"] for p in s["places"]] == ["Kitchen"]
+        s = c.get("/api/suggest", params={"q": "kitchn"}).json()
+        assert s["did_you_mean"] == ["Kitchen"]
+        r = c.get("/api/route", params={"to": "room 04"})
+        assert r.status_code == 200, r.text
+        a = r.json()
+        assert a["to_name"] == "Room 4" and a["source"].startswith("rule engine")
+        assert [d["plan"] for d in a["drawing"]] == ["corr"]
+        img = c.get("/api/plans/corr/image.png")
+        assert img.status_code == 200 and img.content[:4] == b"\x89PNG"
+    code, out, err = cogmap("route", "--from", "Entrance", "--to", "room 04", "--db", str(db),
+                            "--json")
+    assert code == 0, err
+    assert json.loads(out)["steps"] == a["steps"]
+
+
+def test_serve_says_when_the_port_is_taken(kb):
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen(1)
+        port = s.getsockname()[1]
+        code, _, err = cogmap("serve", "--db", str(kb), "--port", str(port))
+    assert code == 2
+    assert err.strip() == (f"cogmap serve: error: cannot listen on 127.0.0.1:{port}: Address "
+                           "already in use; pass another --port or --host")

@@ -87,30 +87,33 @@ def run(args) -> int:
 
     app = create_app(args.db, allow_build=args.allow_build, rules_dir=args.rules,
                      cache_size=args.cache)
-    config = uvicorn.Config(app, host=args.host, port=args.port, log_level="warning",
-                            access_log=False)
+    sock = listen(args.host, args.port)
+    config = uvicorn.Config(app, log_level="warning", access_log=False)
     server = uvicorn.Server(config)
     mode = "read-write (--allow-build)" if args.allow_build else "read-only"
-    _announce(server, args.host, mode, app.state.service.url)
-    server.run()
+    host, port = sock.getsockname()[:2]
+    shown = f"[{host}]" if ":" in host else host
+    print(f"cogmap serve: http://{shown}:{port}/ ({mode}; {app.state.service.url})",
+          file=sys.stderr, flush=True)
+    server.run(sockets=[sock])
     return 0
 
 
-def _announce(server, host: str, mode: str, url: str) -> None:
-    """Print the address once the socket is bound (the port may have been 0)."""
-    import asyncio
+def listen(host: str, port: int):
+    """A listening socket on ``host:port`` (port 0: a free one), or a one-line error."""
+    import socket
 
-    startup = server.startup
+    from kbs.errors import UserError
 
-    async def started(sockets=None):
-        await startup(sockets=sockets)
-        for s in server.servers:
-            for sock in s.sockets:
-                port = sock.getsockname()[1]
-                shown = f"[{host}]" if ":" in host else host
-                print(f"cogmap serve: http://{shown}:{port}/ ({mode}; {url})", file=sys.stderr,
-                      flush=True)
-                return
-
-    server.startup = started
-    assert asyncio  # uvicorn runs its own loop
+    try:
+        family, kind, proto, _, addr = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM,
+                                                          flags=socket.AI_PASSIVE)[0]
+        sock = socket.socket(family, kind, proto)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind(addr)
+        sock.listen(2048)
+    except OSError as e:
+        raise UserError(f"cannot listen on {host}:{port}: {e.strerror or e}; pass another "
+                        "--port or --host") from None
+    sock.set_inheritable(True)
+    return sock
