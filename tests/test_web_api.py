@@ -18,7 +18,7 @@ from web_kb import cogmap, stairs_kb
 
 pytest.importorskip("fastapi")
 with warnings.catch_warnings():  # Starlette 1.x would have httpx2 here; httpx works as well
-    warnings.simplefilter("ignore", DeprecationWarning)
+    warnings.simplefilter("ignore")
     from fastapi.testclient import TestClient  # noqa: E402
 
 
