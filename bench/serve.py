@@ -26,6 +26,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import urllib.parse
 import urllib.request
@@ -56,6 +57,7 @@ def _start(db: Path, extra: list[str]) -> tuple[subprocess.Popen, int]:
         line = proc.stderr.readline()
         m = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
         if m:
+            threading.Thread(target=proc.stderr.read, daemon=True).start()  # never a full pipe
             return proc, int(m.group(1))
         if proc.poll() is not None:
             raise SystemExit(f"cogmap serve exited: {line}{proc.stderr.read()}")

@@ -13,6 +13,7 @@ import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 import urllib.request
 
@@ -56,6 +57,8 @@ def server(tmp_path_factory):
                 raise AssertionError(f"cogmap serve exited: {line}{proc.stderr.read()}")
         else:
             raise AssertionError("cogmap serve did not start within 60 s")
+        # keep reading what the server says, so a full pipe never stalls it
+        threading.Thread(target=proc.stderr.read, daemon=True).start()
         url = f"http://127.0.0.1:{m.group(1)}"
         urllib.request.urlopen(url + "/api/ping", timeout=10).read()
         yield url
