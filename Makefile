@@ -7,7 +7,7 @@ VENV   := .venv
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(VENV)
 
-.PHONY: demo test bench eval lock clean ocr compile
+.PHONY: demo test bench eval lock clean ocr compile browser serve
 
 demo: compile  ## build the knowledge base of the bundled example and answer one question
 	$(VENV)/bin/cogmap demo
@@ -27,6 +27,14 @@ ocr:
 	    echo "installed tesseract-ocr" || \
 	    echo "note: could not install tesseract-ocr: printed room names are not read"; \
 	  else echo "note: tesseract-ocr is not installed (sudo apt-get install tesseract-ocr): printed room names are not read"; fi; }
+
+serve: $(VENV)/.synced  ## the page and HTTP API over ./knowledge.db on http://127.0.0.1:8000/
+	$(VENV)/bin/cogmap serve
+
+browser:                ## Debian's headless chromium + chromedriver for the browser tests (root)
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
+	  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	      chromium chromium-driver >/dev/null; }
 
 bench: compile ## benchmarks, on demand; figures go to docs/benchmarks.md
 	$(VENV)/bin/python -m bench

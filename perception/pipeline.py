@@ -318,7 +318,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         if nm:
             named[k].append(NameSource(nm, src["rooms"]))
     place_of = place_rooms(labels, {k: ("corridor" if k in corridor_labels else "room") for k in labs},
-                           [(e.name, e.px) for e in ann.entrances], seg.doorways, s)
+                           [(e.name, e.px) for e in ann.entrances if not e.link], seg.doorways, s)
     rank = {x: i for i, x in enumerate(NAME_PRECEDENCE)}
     for k in labs:
         named[k].sort(key=lambda x: rank.get(x.source, len(rank)))

@@ -49,18 +49,9 @@ def where(store, info, place, as_json: bool) -> int:
     pos_px = space.label_px if space else place.px
     pos_m = info.scale.to_m(pos_px) if pos_px else place.m
     if as_json:
-        print(json.dumps({
-            "plan": info.name, "place": place.name, "kind": place.kind, "id": place.key,
-            "node": place.node, "px": list(pos_px) if pos_px else None,
-            "m": [round(v, 3) for v in pos_m] if pos_m else None,
-            "area_m2": space.area_m2 if space else None,
-            "aliases": list(space.aliases) if space else [],
-            "names": [{"name": n.name, "source": n.source, "confidence": n.confidence}
-                      for n in sources],
-            "doors": [{"id": d.id, "name": d.name, "spaces": list(d.spaces),
-                       "px": list(d.centre_px), "m": list(d.centre_m), "width_m": d.width_m}
-                      for d in doors],
-            "distance_m": dist}, ensure_ascii=False, indent=1))
+        from kbs.answering import where_json
+
+        print(json.dumps(where_json(store, info, place), ensure_ascii=False, indent=1))
         return 0
     what = f"{place.kind} {place.key}" if place.name != place.key else place.kind
     lines = [f"{place.name} ({what}, plan {info.name})"]
