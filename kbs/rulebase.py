@@ -167,6 +167,12 @@ class RuleBase:
     def doors(self) -> dict[str, Any]:
         return self.data["doors.toml"]["doors"]
 
+    @property
+    def widest_door_m(self) -> float:
+        """The widest door (m): a drawing's outer-wall openings up to this wide are
+        entrances, closed to tell the building's inside from the outside (default 2.0)."""
+        return float(self.doors.get("widest_door_m", 2.0))
+
     # --- policies and profiles
     @cached_property
     def policies(self) -> tuple[Policy, ...]:
@@ -241,6 +247,8 @@ _DOORS = {
     "ignore_tags": Key("list[str]", required=False),
     "arrival": Key("str", placeholders=TEXT_PLACEHOLDERS["arrival"]),
     "arrival_without_door": Key("str", placeholders=TEXT_PLACEHOLDERS["arrival_without_door"]),
+    "widest_door_m": Key("float", required=False, lo=0.5, hi=10.0, unit="m",
+                         help="openings of a drawing's outer wall up to this wide are entrances"),
 }
 _POLICY = {
     "name": Key("str"),

@@ -303,3 +303,73 @@ def blueprint_free(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.1
     free[0, :] = free[-1, :] = False
     free[:, 0] = free[:, -1] = False
     return free
+
+
+def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "plan",
+                 wall_min_m: float = 0.1, factor: int = 1, stroke_m_per_px: float = 0.025,
+                 widest_door_m: float = 2.0, lines: bool | None = None,
+                 line_share: float = 0.25):
+    """``(free, passable, kind, interior)`` of a drawing (``kind`` from
+    :func:`perception.drawing.detect_kind`), masks block-reduced by ``factor``.
+
+    Ink: dark on the paper (light-on-dark drawings inverted; with floor fills, darker than
+    the local background). Walls: by stroke width (:func:`blueprint_walls`) for a filled
+    plan; for a line drawing (``lines`` True, or None and the stroke test keeps under
+    ``line_share`` of the ink: the walls are thin lines) every long line and the hollow of
+    drawn wall outlines (:func:`perception.drawing.line_walls`). ``passable`` = not wall;
+    ``free`` = the building's interior (:func:`perception.interior.building_interior`).
+    The returned ``kind`` says which reading was used."""
+    from dataclasses import replace
+
+    from perception.drawing import drawing_gray, line_walls, local_ink
+    from perception.interior import building_interior
+
+    gray = drawing_gray(image)
+    if kind.polarity == "light on dark":
+        gray = 255 - gray
+    if kind.fills:
+        gray = np.where(local_ink(gray, m_per_px), np.uint8(0), np.uint8(255))
+    # the stroke test needs strokes, not every pixel of a very fine scan: it runs at about
+    # stroke_m_per_px (an area-averaged grid dividing the work grid)
+    g = max((d for d in range(1, factor + 1) if factor % d == 0 and m_per_px * d <= stroke_m_per_px),
+            default=1)
+    h, w = gray.shape
+    hs, ws = h // factor * factor // g, w // factor * factor // g
+    t, _ = cv2.threshold(gray, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    walls = None
+    if lines is not True:
+        sg = gray if g == 1 else cv2.resize(gray[:hs * g, :ws * g], (ws, hs), interpolation=cv2.INTER_AREA)
+        walls = blueprint_walls(sg, m_per_px * g, wall_min_m=wall_min_m)
+        del sg
+    if lines is None:
+        ink_px = int(np.count_nonzero(gray <= t)) / (g * g)
+        lines = int(np.count_nonzero(walls)) < line_share * ink_px
+    if lines:
+        # a 1-px line must survive the coarser grid: a block with any ink is ink
+        ink = (gray <= t).view(np.uint8)
+        if g > 1:
+            ink = cv2.resize(ink[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
+                             interpolation=cv2.INTER_AREA) > 0
+        walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g)
+        del ink
+        if kind.kind != "wall raster":
+            kind = replace(kind, kind="line drawing",
+                           reason=kind.reason + ("" if kind.forced else ", walls are thin lines"))
+    elif kind.kind != "filled plan":
+        kind = replace(kind, kind="filled plan")
+    del gray
+    passable = block_all_(~walls, factor // g)
+    del walls
+    interior = building_interior(passable, m_per_px * factor, widest_door_m=widest_door_m)
+    return interior.free, passable, kind, interior
+
+
+def block_all_(mask: np.ndarray, f: int) -> np.ndarray:
+    """Bool mask reduced by blocks of ``f`` x ``f`` (a block is True only if all its pixels
+    are; trailing rows/cols dropped)."""
+    if f <= 1:
+        return np.ascontiguousarray(mask, dtype=bool)
+    h, w = mask.shape
+    hc, wc = h // f, w // f
+    return cv2.resize(mask[:hc * f, :wc * f].view(np.uint8) * np.uint8(255), (wc, hc),
+                      interpolation=cv2.INTER_AREA) == 255

@@ -347,7 +347,7 @@ class EntranceNote:
 @dataclass
 class Annotations:
     """What a person (or another tool) tells about a plan. ``m_per_px`` is None when no
-    scale was given; ``style`` is ``blueprint``, ``occupancy`` or None (detect)."""
+    scale was given; ``style`` is ``blueprint``, ``lines``, ``occupancy`` or None (detect)."""
 
     source: str | None = None
     m_per_px: float | None = None
@@ -406,8 +406,9 @@ def parse_annotations(doc: dict | None, source: str | None = None) -> Annotation
         ann.robot_radius_m = float(r)
     style = doc.get("style")
     if style is not None:
-        if style not in ("blueprint", "occupancy"):
-            raise PlanError(src, f"style must be blueprint or occupancy, got {style!r}", "fix style")
+        if style not in ("blueprint", "lines", "occupancy"):
+            raise PlanError(src, f"style must be blueprint, lines or occupancy, got {style!r}",
+                            "fix style")
         ann.style = style
     if isinstance(doc.get("image"), str):
         ann.image = doc["image"]

@@ -53,31 +53,41 @@ _SPECK_MAX_M, _SPECK_M, _SEG_WORK_M = 0.2, 0.15, 0.05
 def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
                map_spec: MapSpec | None = None, source: str = "plan",
                wall_min_m: float = 0.1, speck_max_m: float = _SPECK_MAX_M,
-               factor: int = 1, stroke_m_per_px: float = 0.025) -> tuple[np.ndarray, np.ndarray, str]:
+               factor: int = 1, stroke_m_per_px: float = 0.025,
+               widest_door_m: float = 2.0, info: dict | None = None) -> tuple[np.ndarray, np.ndarray, str]:
     """``(free, passable, style)``: bool masks and the style used.
 
     ``free`` is the free space inside the plan; ``passable`` is everything that is not a
-    wall (for a blueprint it also holds the paper outside the building, which is not
+    wall (for a drawing it also holds the paper outside the building, which is not
     free but is no obstacle either: clearances are measured to walls only).
 
     ``image``: decoded raster (uint8/uint16, grey or colour), ``m_per_px`` its scale. With
     ``map_spec`` (or ``style="occupancy"``, then Nav2's default thresholds) free = Nav2
-    free cells; else a blueprint: walls by stroke width (``wall_min_m``), outside of the
-    building not free. Isolated specks of non-free smaller than ``speck_max_m`` on both
-    sides (scan noise, dots) are made free. With ``factor`` > 1 the masks are returned
-    block-reduced by that factor (rows // factor, cols // factor; a block is free only if
-    all its pixels are), after the stroke test, which runs at the full resolution or, for a
-    plan finer than ``stroke_m_per_px``, on an area-averaged grid about that fine. Raises
+    free cells; else a drawing (``perception.drawing``: its kind detected unless ``style``
+    is ``blueprint`` (filled plan) or ``lines`` (line drawing)): walls by stroke width
+    (``wall_min_m``) or, for a line drawing, every long line; free is the building's
+    interior (``perception.interior``, openings up to ``widest_door_m`` closed). Isolated
+    specks of non-free smaller than ``speck_max_m`` on both sides (scan noise, dots) are
+    made free. With ``factor`` > 1 the masks are returned block-reduced by that factor
+    (rows // factor, cols // factor; a block is free only if all its pixels are), after
+    the stroke test, which runs at the full resolution or, for a plan finer than
+    ``stroke_m_per_px``, on an area-averaged grid about that fine. ``info`` (a dict) is
+    filled with ``kind`` (:class:`perception.drawing.ImageKind`) and, for a drawing,
+    ``interior`` (:class:`perception.interior.Interior`, in the returned grid). Raises
     PlanError naming ``source`` for blank or black images.
     """
-    from perception.freespace import blueprint_walls, detect_style, free_cells, outside_mask
+    from perception.drawing import ImageKind, detect_kind, drawing_gray
+    from perception.freespace import free_cells
 
     if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
         raise PlanError(source, f"image is too small ({'x'.join(map(str, image.shape))})",
                         "give a real floor plan")
+    if style not in (None, "blueprint", "occupancy", "lines"):
+        raise PlanError(source, f"unknown style {style!r}", "use blueprint, lines or occupancy")
+    info = {} if info is None else info
     mw = m_per_px * factor
     if map_spec is None:
-        gray = to_gray(image)
+        gray = drawing_gray(image)
         lo, hi = int(gray.min()), int(gray.max())
         if hi - lo < 16:
             if hi < 128:
@@ -85,34 +95,38 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
                                 "check the file, or 'negate' in its map YAML")
             raise PlanError(source, "image is blank (all white, no walls)",
                             "give a plan with walls drawn dark on light paper")
-        style = style or detect_style(gray)
-        if style == "occupancy":
+        del gray
+        if style is None:
+            kind = detect_kind(image, m_per_px)
+        else:
+            kind = ImageKind({"occupancy": "occupancy map", "blueprint": "filled plan",
+                              "lines": "line drawing"}[style], forced=True)
+        if kind.kind == "occupancy map":
+            style = "occupancy"
+            info["kind"] = kind
             spec = MapSpec(source, "", m_per_px, (0.0, 0.0, 0.0), **DEFAULT_MAP)
-            free = block_all(free_cells(gray, spec), factor)
+            free = block_all(free_cells(to_gray(image), spec), factor)
             passable = None
         else:
-            # the stroke test needs strokes, not every pixel of a very fine scan: it runs at
-            # about stroke_m_per_px (an area-averaged grid dividing the work grid)
-            g = max((d for d in range(1, factor + 1) if factor % d == 0 and m_per_px * d <= stroke_m_per_px),
-                    default=1)
-            if g > 1:
-                h, w = gray.shape
-                hs, ws = h // factor * factor // g, w // factor * factor // g
-                gray = cv2.resize(gray[:hs * g, :ws * g], (ws, hs), interpolation=cv2.INTER_AREA)
-            walls = blueprint_walls(gray, m_per_px * g, wall_min_m=wall_min_m)
-            passable = block_all(~walls, factor // g)
-            del walls
-            free = passable & ~outside_mask(passable, mw)
-        del gray
+            from perception.freespace import drawing_free
+
+            free, passable, kind, interior = drawing_free(
+                image, m_per_px, kind, source=source, wall_min_m=wall_min_m, factor=factor,
+                stroke_m_per_px=stroke_m_per_px, widest_door_m=widest_door_m,
+                lines=None if style is None else style == "lines")
+            style = "blueprint"
+            info["kind"], info["interior"] = kind, interior
     else:
         style = "occupancy"
+        info["kind"] = ImageKind("occupancy map", reason="map YAML given")
         free = block_all(free_cells(image, map_spec), factor)
         passable = None
     free[0, :] = free[-1, :] = False
     free[:, 0] = free[:, -1] = False
     if not free.any():
-        raise PlanError(source, "no free space found in the image",
-                        "check 'negate' and the thresholds of the map YAML, or the drawing's contrast")
+        raise PlanError(source, f"no free space found in the image, read as {info['kind'].line()}",
+                        "check 'negate' and the thresholds of the map YAML" if map_spec is not None
+                        else "try --style lines, blueprint or occupancy, or check the drawing's contrast")
     free = _fill_specks(free, mw, speck_max_m)
     if passable is None:
         passable = free
@@ -271,10 +285,12 @@ def centre_lines(corridor: np.ndarray, m_per_px: float, *, walkable: np.ndarray 
 # stage 5
 
 def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region, seg,
-          ann: Annotations, centre, corridor_labels: set[int]) -> PlanModel:
+          ann: Annotations, centre, corridor_labels: set[int],
+          unnamed_places: frozenset = frozenset()) -> PlanModel:
     """Assemble the :class:`PlanModel`: spaces (S<label>), room nodes, doors on corridor
     edges, entrances, turnings, junctions and corridor runs (see
-    :func:`perception.topology.build_topology`)."""
+    :func:`perception.topology.build_topology`). Entrances named in ``unnamed_places``
+    (found by perception, not named by anyone) name no room."""
     from perception.topology import DoorIn, RoomIn, build_topology
 
     s = scale.m_per_px
@@ -299,7 +315,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     given = {k: (seg.names.get(k) if getattr(seg, "names", None) else None)
              or (ann_room[k].name if k in ann_room and ann_room[k].name else None) for k in labs}
     place_of = place_rooms(labels, {k: ("corridor" if k in corridor_labels else "room") for k in labs},
-                           [(e.name, e.px) for e in ann.entrances], seg.doorways, s)
+                           [(e.name, e.px) for e in ann.entrances if e.name not in unnamed_places],
+                           seg.doorways, s)
     for k, nm in place_of.items():
         if not given.get(k):
             given[k] = nm
@@ -403,6 +420,8 @@ def _find_objects(labels: np.ndarray) -> list:
     from scipy import ndimage as ndi
 
     c0, r0, w, h = cv2.boundingRect((labels != 0).view(np.uint8))
+    if w == 0 or h == 0:
+        return []  # no space at all (the caller's checks say so; no zero-size search)
     if w * h >= 0.8 * labels.size:
         return ndi.find_objects(labels)
     return [None if sl is None else (slice(sl[0].start + r0, sl[0].stop + r0),
@@ -492,7 +511,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                    robot_radius_m: float | None = None, style: str | None = None,
                    map_spec: MapSpec | None = None, origin_m: tuple[float, float] = (0.0, 0.0),
                    name: str = "plan", source: str = "<array>", work_m_per_px: float = 0.05,
-                   skeleton_m_per_px: float = 0.1, wall_min_m: float = 0.1, **seg_kw) -> PlanModel:
+                   skeleton_m_per_px: float = 0.1, wall_min_m: float = 0.1,
+                   widest_door_m: float = 2.0, report: dict | None = None, **seg_kw) -> PlanModel:
     """Perceive a decoded raster. ``m_per_px`` (or the annotations' scale) is required;
     ``annotations``: dict (annotation YAML content), :class:`Annotations` or None;
     ``robot_radius_m``: default the annotations' or 0.25 m; ``style``: ``blueprint``,
@@ -500,7 +520,12 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
 
     Plans finer than ``work_m_per_px`` are analysed (after the blueprint stroke test) on
     the free space block-reduced to about that resolution, and the model is mapped back
-    to the image's pixels; the medial axis is thinned at about ``skeleton_m_per_px``."""
+    to the image's pixels; the medial axis is thinned at about ``skeleton_m_per_px``.
+    ``widest_door_m``: openings of a drawing's outer wall up to this wide are entrances,
+    wider ones let the outside in (``perception.interior``). ``report`` (a dict) is filled
+    with what perception decided: ``kind`` (:class:`perception.drawing.ImageKind`),
+    ``interior`` (drawings: buildings, entrances, footprint), ``work_m_per_px``,
+    ``free_main_m2``."""
     from perception.heap import keep_heap
 
     keep_heap()  # image buffers stay in the heap between stages (perception/heap.py)
@@ -514,11 +539,25 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
         ann.robot_radius_m if ann.robot_radius_m is not None else DEFAULT_ROBOT_RADIUS_M)
     full_shape = tuple(image.shape[:2])
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
+    report = {} if report is None else report
     free, passable, style = free_space(image, m_per_px, style=style or ann.style, map_spec=map_spec,
-                                       source=source, wall_min_m=wall_min_m, factor=f)
+                                       source=source, wall_min_m=wall_min_m, factor=f,
+                                       widest_door_m=widest_door_m, info=report)
     mw = m_per_px * f
+    report["work_m_per_px"] = mw
     ann_w = _scale_annotations(ann, f) if f > 1 else ann
+    interior = report.get("interior")
+    if interior is not None and interior.entrances_px and not ann_w.entrances:
+        # the openings of the outer wall are the start places when nobody named any
+        from perception.loading import EntranceNote
+
+        n_e = len(interior.entrances_px)
+        ann_w = replace(ann_w, entrances=[
+            EntranceNote("entrance" if n_e == 1 else f"entrance {i}", tuple(p))
+            for i, p in enumerate(interior.entrances_px, 1)])
+        report["detected_entrances"] = [e.name for e in ann_w.entrances]
     region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable)
+    report["free_main_m2"] = float(np.count_nonzero(region.free_main)) * mw * mw if region.walkable.any() else 0.0
     if not region.walkable.any():
         raise PlanError(source, f"no free space is wide enough for a robot of radius {r_m} m",
                         "check the scale, or use a smaller robot radius")
@@ -553,7 +592,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     crop = full_shape[0] - free.shape[0] * f
     scale_w = Scale(float(mw), int(free.shape[0]), (origin[0], origin[1] + crop * m_per_px))
     model = graph(name=name, source=source, scale=scale_w, robot_radius_m=r_m, region=region,
-                  seg=seg, ann=ann_w, centre=centre, corridor_labels=corridor_labels)
+                  seg=seg, ann=ann_w, centre=centre, corridor_labels=corridor_labels,
+                  unnamed_places=frozenset(report.get("detected_entrances", ())))
     if f > 1:
         model = _to_full(model, f, full_shape, Scale(float(m_per_px), int(full_shape[0]), origin), ann)
     return model

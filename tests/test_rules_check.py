@@ -97,6 +97,8 @@ BROKEN = [
     ("policies.toml", "penalty_factor = 2.0", "penalty = 2.0", "penalty = 2.0",
      ["unknown key `penalty`", "needs `penalty_factor`"]),
     ("doors.toml", "{ordinal} door", "{number} door", "arrival =", ["unknown placeholder {number}"]),
+    ("doors.toml", "widest_door_m = 2.0", "widest_door_m = 200", "widest_door_m =",
+     ["too large for metres"]),
     ("doors.toml", 'last_corridor = "since_last_turning"', 'last_corridor = "since_last_turn"',
      "last_corridor =",
      ['"since_last_turning"']),

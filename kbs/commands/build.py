@@ -45,6 +45,11 @@ def register(subparsers) -> None:
     p.add_argument("--robot-radius", type=float, default=None, metavar="METRES",
                    help="radius of who walks, in metres: narrower passages are dropped "
                         "(default: the annotations' robot_radius_m, else 0.25)")
+    p.add_argument("--style", choices=("auto", "blueprint", "lines", "occupancy"), default=None,
+                   help="how to read a raster: blueprint (walls drawn thick and filled), "
+                        "lines (walls drawn as thin lines or outlines), occupancy (white free, "
+                        "black wall, grey unknown); default auto: detected and printed "
+                        "(docs/plan-formats.md)")
     add_db_argument(p)
     add_rules_argument(p)
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -99,6 +104,44 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
     if annotations and os.path.abspath(annotations) != os.path.abspath(plan):
         raise UserError("PLAN is an annotation file already; drop --annotations", path=plan)
     return os.path.join(os.path.dirname(plan), data["image"]), plan, map_yaml
+
+
+def _sqlite_file(url: str | None) -> str | None:
+    from kbs.store import _sqlite_path, database_url
+
+    try:
+        return _sqlite_path(database_url(url))
+    except Exception:  # a bad URL is reported by Store itself
+        return None
+
+
+def _db_files(path: str) -> list[str]:
+    return [path, path + "-journal", path + "-wal", path + "-shm"]
+
+
+def _perceive(args, image, annotations, map_yaml, rules, progress):
+    """Perception with the detected kind of image printed, and a drawing whose map is
+    implausible refused (``perception.plausibility``): ``(model, report)``."""
+    from kbs.errors import UserError
+    from perception.pipeline import perceive
+    from perception.plausibility import implausible
+
+    progress.stage(f"perceiving {image}")
+    extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
+    style = getattr(args, "style", None)
+    style = None if style in (None, "auto") else style
+    report: dict = {}
+    model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
+                     name=args.name.strip() if args.name else None, style=style,
+                     widest_door_m=rules.widest_door_m, report=report, **extra)
+    if report.get("kind") is not None:
+        progress.stage(f"read as {report['kind'].line()}")
+    problem = implausible(model, report)
+    if problem:
+        raise UserError(problem, path=image)
+    progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
+                   f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
+    return model, report
 
 
 # Above this many rooms and entrances the knowledge base keeps distances from the entrances
@@ -158,26 +201,37 @@ def run(args) -> int:
                        ("map YAML", map_yaml)):
         if path and not os.path.isfile(path):
             raise UserError(f"no such {what}", path=path)
-    store = Store(args.db, create=True)  # a bad --db fails now, not after perception
-    from perception.pipeline import perceive
-    progress.stage(f"perceiving {image}")
-    extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
-    model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
-                     name=args.name.strip() if args.name else None, **extra)
-    progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
-                   f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
-    answers, dist, unreachable = derive(model, rules, progress)
-    progress.stage(f"storing into {store.path or store.url}")
-    info = store.save_plan(model, answers, dist, rules.hash, rules_source=str(rules.dir),
-                           profile=rules.default_profile, image_path=os.path.abspath(image),
-                           level=args.level, build_seconds=time.perf_counter() - t0)
+    db_file = _sqlite_file(args.db)
+    fresh = [f for f in _db_files(db_file) if not os.path.exists(f)] if db_file else []
+    try:
+        store = Store(args.db, create=True)  # a bad --db fails now, not after perception
+        model, report = _perceive(args, image, annotations, map_yaml, rules, progress)
+        answers, dist, unreachable = derive(model, rules, progress)
+        progress.stage(f"storing into {store.path or store.url}")
+        info = store.save_plan(model, answers, dist, rules.hash, rules_source=str(rules.dir),
+                               profile=rules.default_profile, image_path=os.path.abspath(image),
+                               level=args.level, build_seconds=time.perf_counter() - t0)
+    except BaseException:
+        # a failed first build leaves no (empty) knowledge base behind
+        for f in fresh:
+            try:
+                os.remove(f)
+            except OSError:
+                pass
+        raise
     seconds = time.perf_counter() - t0
     n_dist = store.counts(info)["distances"]
     n_ent = sum(1 for e in model.entrances.values() if e.node)
     print(f"Built plan {info.name} from {args.plan} into {store.path or store.url} "
           f"in {seconds:.1f} s:")
+    print(f"  read as {report['kind'].line()}" if report.get("kind") else "  read as a building")
     print(f"  {len(model.rooms())} rooms, {len(model.doors)} doors, {len(model.nodes)} nodes, "
           f"{len(model.edges)} edges, {n_ent} entrance{'s' if n_ent != 1 else ''}")
+    interior = report.get("interior")
+    if interior is not None and len(interior.buildings_m2) > 1:
+        print(f"  {len(interior.buildings_m2)} buildings on the sheet, largest first: "
+              + ", ".join(f"{a:.0f} m²" for a in interior.buildings_m2)
+              + " (the map is of the first)")
     print(f"  {len(answers)} routes from the entrance{'s' if n_ent != 1 else ''} to every room"
           f"{f' ({len(unreachable)} unreachable)' if unreachable else ''}, "
           f"{n_dist} distances")

@@ -26,7 +26,7 @@ from perception.synth.building import corridor_polygons, end_kinds, grow_convex,
 from perception.synth.layouts import LAYOUT_FUNCS, Opts
 
 LAYOUTS = tuple(LAYOUT_FUNCS)
-STYLES = ("blueprint", "occupancy")
+STYLES = ("blueprint", "occupancy", "lines", "filled", "rgba")
 MAX_SIDE_PX = 16000
 MARGIN_M = 1.5
 
@@ -88,7 +88,8 @@ def _options(layout: str, style: str, m_per_px: float, size, options: dict) -> t
     if style not in STYLES:
         raise PlanError(None, f"unknown style {style!r}", f"choose one of {', '.join(STYLES)}")
     known = {f.name for f in fields(Opts)}
-    extra = {"rotation_deg", "noise", "labels", "door_arcs", "origin_m", "robot_radius_m"}
+    extra = {"rotation_deg", "noise", "labels", "door_arcs", "origin_m", "robot_radius_m",
+             "line_px", "extras", "furniture", "jpeg"}
     bad = sorted(set(options) - known - extra)
     if bad:
         raise PlanError(None, f"unknown option(s) {', '.join(bad)}",
@@ -133,7 +134,11 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     kinds = end_kinds(b)
     outlines = [corridor_polygons(b, c, kinds[c.id], b.wall) for c in b.corridors]
     outlines += [grow_convex(r.polygon, b.wall) for r in b.rooms]
-    pl = place(outlines, b.angle_deg + rotation, m_per_px, MARGIN_M, size)
+    from perception.synth.draw_styles import EXTRAS_MARGIN_M, STYLES as DRAWN
+
+    drawn = style in DRAWN
+    margin = EXTRAS_MARGIN_M if drawn and options.get("extras", True) else MARGIN_M
+    pl = place(outlines, b.angle_deg + rotation, m_per_px, margin, size)
     if max(pl.shape) > MAX_SIDE_PX:
         raise PlanError(None, f"the plan would be {pl.shape[1]} x {pl.shape[0]} px, more than "
                         f"{MAX_SIDE_PX}", "use a coarser m_per_px, fewer rooms or --size")
@@ -144,6 +149,14 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     stem_img = "plan." + ("pgm" if style == "occupancy" else "png")  # renamed by write()
     if style == "occupancy":
         image = draw_occupancy.draw(b, pl, noise, rng)
+    elif drawn:
+        from perception.synth import draw_styles
+
+        image = draw_styles.draw(style, b, pl, rng, line_px=int(options.get("line_px", 1)),
+                                 extras=bool(options.get("extras", True)),
+                                 door_arcs=bool(options.get("door_arcs", True)),
+                                 furniture=bool(options.get("furniture", True)),
+                                 jpeg=int(options.get("jpeg", 0)))
     else:
         image = draw_blueprint.draw(b, pl, noise, rng, labels=bool(options.get("labels", True)),
                                     door_arcs=bool(options.get("door_arcs", True)))
@@ -164,7 +177,8 @@ def annotations_from_truth(truth: dict, robot_radius_m: float = 0.25) -> dict:
     names, doors, entrances, robot radius (docs/ground-truth.md, "annotation file")."""
     return {
         "image": truth["image"],
-        "style": truth["style"],
+        # the new drawing styles leave the kind of image to be detected
+        **({"style": truth["style"]} if truth["style"] in ("blueprint", "occupancy") else {}),
         "scale": {"m_per_px": truth["m_per_px"]},
         "rooms": [{"name": r["name"], "label_px": r["label_px"],
                    "aliases": list(r.get("aliases", []))} for r in truth["rooms"]],

@@ -1,0 +1,201 @@
+"""What kind of image a raster plan is, and the ink of a drawing (stage 1, before walls).
+
+Kinds (``docs/plan-formats.md``, "Kinds of image"):
+
+* ``occupancy map`` -- white free, black walls, grey (or black) unknown around the mapped
+  area; read with Nav2's thresholds.
+* ``wall raster``   -- strokes on a transparent background (RGBA, most pixels alpha < 128):
+  whatever is opaque is ink, whatever its colour (CAD layers exported without paper).
+* ``filled plan``   -- walls drawn as solid strokes thicker than ``wall_min_m``; thin strokes
+  (door swings, text, furniture) are no walls (:func:`perception.freespace.blueprint_walls`).
+* ``line drawing``  -- walls drawn as 1-3 px lines or outlines (every long stroke is a wall,
+  the hollow inside of a drawn wall outline is wall too: :func:`line_walls`).
+
+Polarity: ``dark on light`` (ink darker than the paper) or ``light on dark`` (a CAD screen
+export: light lines on black); a light-on-dark drawing is inverted before anything else.
+Floor fills (corridors drawn grey, rooms coloured) are floor, not wall: with fills the ink is
+what is clearly darker than its *local* background (a grey closing wider than any wall),
+not what is darker than one global threshold.
+
+Arrays are (rows, cols) ``uint8`` grey unless said otherwise; lengths in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = ["ImageKind", "detect_kind", "drawing_gray", "floor_fills", "local_ink", "line_walls",
+           "KINDS", "STYLE_OF_KIND"]
+
+#: the kinds of image, and the pipeline style each is read in
+KINDS = ("line drawing", "filled plan", "wall raster", "occupancy map")
+STYLE_OF_KIND = {"line drawing": "lines", "filled plan": "blueprint", "wall raster": "lines",
+                 "occupancy map": "occupancy"}
+
+# a pixel counts as paper at this grey level and above; the frame test of an occupancy map
+_PAPER = 235
+# light strokes on dark: the light pixels' stroke half-width (px) stays under this
+_THIN_PX = 3.0
+
+
+@dataclass(frozen=True)
+class ImageKind:
+    """``kind`` one of :data:`KINDS` (refined from ``drawing`` to line drawing / filled plan
+    once the walls are looked at); ``polarity`` ``dark on light`` or ``light on dark``;
+    ``transparent``: the background is transparent; ``fills``: floor drawn as grey or colour
+    areas; ``reason``: why, in a few words; ``forced``: given by ``--style``."""
+
+    kind: str
+    polarity: str = "dark on light"
+    transparent: bool = False
+    fills: bool = False
+    reason: str = ""
+    forced: bool = False
+
+    def line(self) -> str:
+        """One line for the user: ``line drawing, dark on light (why)``."""
+        extra = ", transparent background" if self.transparent else ""
+        extra += ", grey/colour floor fills" if self.fills else ""
+        how = "given by --style" if self.forced else self.reason
+        return f"{self.kind}, {self.polarity}{extra} ({how})"
+
+
+def _transparent(img: np.ndarray) -> bool:
+    return img.ndim == 3 and img.shape[2] == 4 and float(np.mean(_alpha8(img) < 128)) > 0.5
+
+
+def _alpha8(img: np.ndarray) -> np.ndarray:
+    a = img[:, :, 3]
+    return (a >> 8).astype(np.uint8) if a.dtype == np.uint16 else a
+
+
+def drawing_gray(img: np.ndarray) -> np.ndarray:
+    """The grey image a drawing is read from (ink dark, paper 255): a transparent
+    background (RGBA, most pixels alpha < 128) gives ``255 - alpha`` (every opaque stroke is
+    ink whatever its colour, transparent is paper); anything else
+    :func:`perception.loading.to_gray` (colour averaged, alpha composited on white, 16 bit
+    scaled, palette and CMYK already decoded to BGR)."""
+    from perception.loading import to_gray
+
+    if _transparent(img):
+        return np.ascontiguousarray(255 - _alpha8(img))
+    return to_gray(img)
+
+
+def _frame(gray: np.ndarray) -> np.ndarray:
+    h, w = gray.shape
+    k = max(1, min(h, w) // 50)
+    return np.concatenate([gray[:k].ravel(), gray[-k:].ravel(), gray[:, :k].ravel(),
+                           gray[:, -k:].ravel()])
+
+
+def _sub(gray: np.ndarray, limit: int = 4_000_000) -> np.ndarray:
+    """Every s-th pixel so that at most ``limit`` remain (statistics of a big sheet)."""
+    s = max(1, int(math.ceil(math.sqrt(gray.size / limit))))
+    return gray[::s, ::s]
+
+
+def _light_is_thin(gray: np.ndarray) -> bool:
+    """The light pixels are strokes (half-width under ``_THIN_PX`` for 99 % of them), not
+    areas: light lines on a dark screen, not the free space of an occupancy map."""
+    light = (gray >= 128).astype(np.uint8)
+    if not light.any():
+        return False
+    dt = cv2.distanceTransform(light, cv2.DIST_L2, cv2.DIST_MASK_3)
+    return float(np.percentile(dt[light > 0], 99)) <= _THIN_PX
+
+
+def floor_fills(gray: np.ndarray, m_per_px: float | None = None) -> bool:
+    """Large areas of a level between the ink and the paper (a grey corridor, coloured
+    rooms): more than 3 % of the sheet in solid patches at least 0.25 m (or 5 px) across
+    whose grey is neither paper nor the darkest ink. Scan noise and antialiased strokes
+    never form such patches."""
+    g = _sub(gray)
+    dark = float(np.percentile(g, 0.5))
+    paper = float(np.percentile(g, 99))
+    if paper - dark < 48:
+        return False
+    mid = ((g > dark + 0.35 * (paper - dark)) & (g < paper - 20)).astype(np.uint8)
+    k = 5 if m_per_px is None else max(5, int(round(0.25 / m_per_px * g.shape[0] / gray.shape[0])) | 1)
+    solid = cv2.erode(mid, np.ones((k, k), np.uint8))
+    return float(solid.mean()) > 0.03
+
+
+def detect_kind(img: np.ndarray, m_per_px: float | None = None) -> ImageKind:
+    """The kind of a decoded raster (see the module doc). ``drawing`` kinds come back as
+    ``filled plan`` (with ``reason`` naming the frame); :func:`perception.freespace` turns a
+    drawing whose walls are thin lines into a ``line drawing``."""
+    if _transparent(img):
+        return ImageKind("wall raster", transparent=True,
+                         reason=f"{100 * float(np.mean(_alpha8(img) < 128)):.0f} % of the pixels transparent")
+    gray = drawing_gray(img)
+    g = _sub(gray)
+    fr = _frame(g)
+    paper = float(np.mean(fr >= _PAPER))
+    if paper > 0.5:
+        fills = floor_fills(gray, m_per_px)
+        return ImageKind("filled plan", fills=fills,
+                         reason=f"frame {100 * paper:.0f} % white paper")
+    dark = float(np.mean(g < 128))
+    if dark > 0.6 and float(np.mean(fr < 64)) > 0.5 and _light_is_thin(g):
+        return ImageKind("line drawing", polarity="light on dark",
+                         reason=f"{100 * dark:.0f} % dark, light thin strokes")
+    grey = float(np.mean((fr > 64) & (fr < _PAPER)))
+    why = (f"frame {100 * grey:.0f} % grey (unknown)" if grey >= 0.25
+           else f"frame {100 * (1 - paper):.0f} % dark, light areas wide")
+    return ImageKind("occupancy map", reason=why)
+
+
+def local_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
+              contrast: int = 40) -> np.ndarray:
+    """Ink of a drawing with floor fills: pixels at least ``contrast`` grey levels darker
+    than their local background, the grey closing of the image by a square ``widest_wall_m``
+    across (which removes every stroke narrower than that and keeps the fills). A grey
+    corridor is its own background, so it is floor; a wall on it is ink. bool (rows, cols)."""
+    k = max(3, int(math.ceil(widest_wall_m / m_per_px)) | 1)
+    ker = cv2.getStructuringElement(cv2.MORPH_RECT, (k, k))
+    bg = cv2.morphologyEx(gray, cv2.MORPH_CLOSE, ker)
+    return cv2.subtract(bg, gray) >= contrast
+
+
+def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
+               wall_max_m: float = 0.7) -> np.ndarray:
+    """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
+    (shorter ones are glyphs, dots and symbols: a letter never closes a doorway), plus the
+    paper enclosed by wall lines that is thinner than ``wall_max_m`` (the hollow inside of
+    a wall drawn as two lines). A door-swing arc drawn as thick as the walls is a wall here
+    (it closes its doorway: not handled yet, docs/plan-formats.md). bool (rows, cols)."""
+    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
+    n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
+    ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT])
+    keep = ext * m_per_px >= text_max_m
+    keep[0] = False
+    walls = keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
+    del lab
+    # paper between two wall lines: enclosed, and no disc wider than wall_max_m fits in it
+    paper = (~walls).view(np.uint8)
+    n, lab, st, _ = cv2.connectedComponentsWithStats(paper, connectivity=4)
+    if n <= 1:
+        return walls
+    h, w = ink.shape
+    x, y, ww, hh = (st[:, i] for i in range(4))
+    inner = (x > 0) & (y > 0) & (x + ww < w) & (y + hh < h)
+    inner[0] = False
+    lim = 0.5 * wall_max_m / m_per_px
+    if not inner.any():
+        return walls
+    dt = cv2.distanceTransform(paper, cv2.DIST_L2, cv2.DIST_MASK_3)
+    from scipy import ndimage as ndi
+
+    ids = np.flatnonzero(inner)
+    mx = np.asarray(ndi.maximum(dt, lab, ids))
+    thin = np.zeros(n, bool)
+    thin[ids[mx <= lim]] = True
+    if thin.any():
+        walls |= thin.view(np.uint8).take(lab).view(bool)
+    return walls
+

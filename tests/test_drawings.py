@@ -1,0 +1,193 @@
+"""Real-looking drawings (issue 9): the kind of image is detected, the building's interior is
+the walkable region (never the outside, a scale bar or a title block), entrances are the
+openings of the outer wall, and a drawing that gives an implausible map fails with one line
+(exit 2) and leaves no knowledge base behind. Plans are generated (perception.synth) with
+exact ground truth; the public real plans are used when present."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from perception.drawing import detect_kind
+from perception.loading import read_image
+from perception.pipeline import perceive_array
+from perception.synth import generate, space_labels
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT.parent / "shared" / "data"
+
+# style, options, the kind perception must say
+CASES = {
+    "lines-1px": ("lines", {"door_arcs": False}, "line drawing"),
+    "lines-3px-rotated": ("lines", {"door_arcs": False, "line_px": 3, "rotation_deg": 5.0}, None),
+    "rgba-rotated": ("rgba", {"door_arcs": False, "rotation_deg": 7.0}, "wall raster"),
+    "filled-fills-arcs": ("filled", {}, "filled plan"),
+    "filled-jpeg-rotated": ("filled", {"jpeg": 60, "rotation_deg": 4.0}, "filled plan"),
+}
+
+
+@lru_cache(maxsize=None)
+def case(name: str, layout: str = "T"):
+    style, opts, _ = CASES[name]
+    p = generate(layout=layout, style=style, seed=0, **opts)
+    # only the scale: rooms, doors and entrances are for perception to find
+    ann = {"scale": {"m_per_px": p.truth["m_per_px"]}}
+    report: dict = {}
+    m = perceive_array(p.image, p.truth["m_per_px"], ann, report=report)
+    return p, m, report
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_kind_is_detected(name):
+    _, _, report = case(name)
+    want = CASES[name][2]
+    if want:
+        assert report["kind"].kind == want, report["kind"].line()
+    assert report["kind"].kind != "occupancy map"
+    if CASES[name][0] == "filled":
+        assert report["kind"].fills, report["kind"].line()
+
+
+@pytest.mark.parametrize("layout", ["T", "loop"])
+@pytest.mark.parametrize("name", CASES)
+def test_rooms_and_doors_against_truth(name, layout):
+    p, m, _ = case(name, layout)
+    s = p.truth["m_per_px"]
+    truth_rooms, truth_doors = p.truth["rooms"], p.truth["doors"]
+    assert len(m.rooms()) >= math.ceil(0.8 * len(truth_rooms)), (len(m.rooms()), len(truth_rooms))
+    # every truth room holds one perceived room's label point
+    lab = space_labels(p.truth, corridors=False)
+    got = {int(lab[int(round(r.label_px[1])), int(round(r.label_px[0]))]) for r in m.rooms()}
+    assert len(got - {0}) >= math.ceil(0.8 * len(truth_rooms)), got
+    found = 0
+    for d in truth_doors:
+        c = d["centre_px"]
+        dist = min((math.hypot(x.centre_px[0] - c[0], x.centre_px[1] - c[1]) for x in m.doors.values()),
+                   default=math.inf)
+        found += dist * s <= 0.5
+    assert found >= math.ceil(0.8 * len(truth_doors)), (found, len(truth_doors))
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_walkable_region_is_the_inside_and_entrances_are_the_openings(name):
+    p, m, report = case(name)
+    s = p.truth["m_per_px"]
+    inside = space_labels(p.truth) > 0
+    # the free space perception kept lies in the building (a wall's width of slack), never
+    # in the title block, scale bar or the paper around
+    grown = cv2.dilate(inside.view(np.uint8), np.ones((2 * int(0.4 / s) + 1,) * 2, np.uint8)) > 0
+    rows, cols = np.nonzero(m.labels)
+    assert rows.size and np.mean(grown[rows, cols]) > 0.999
+    assert np.count_nonzero(m.labels) * s * s > 0.7 * np.count_nonzero(inside) * s * s
+    # the drawn entrance gap is found as an entrance, where the truth has it
+    ents = list(m.entrances.values())
+    assert len(ents) == len(p.truth["entrances"]), [e.px for e in ents]
+    for e in p.truth["entrances"]:
+        d = min(math.hypot(x.px[0] - e["px"][0], x.px[1] - e["px"][1]) for x in ents) * s
+        assert d <= 1.5, d
+
+
+def test_rgba_and_grey_read_alike():
+    """The same drawing as grey, RGBA on transparent, 16-bit and palette-like colour gives the
+    same walls (the kind may differ, the rooms may not)."""
+    p = generate(layout="L", style="lines", seed=1, door_arcs=False)
+    grey = p.image
+    rgba = np.zeros(grey.shape + (4,), np.uint8)
+    rgba[..., :3] = (40, 160, 20)
+    rgba[..., 3] = 255 - grey
+    wide = grey.astype(np.uint16) * 257
+    bgr = cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR)
+    counts = set()
+    for img in (grey, rgba, wide, bgr):
+        m = perceive_array(img, p.truth["m_per_px"], {"scale": {"m_per_px": p.truth["m_per_px"]}})
+        counts.add((len(m.rooms()), len(m.doors)))
+    assert len(counts) == 1 and next(iter(counts))[0] == len(p.truth["rooms"]), counts
+
+
+PUBLIC = [("stage/889_05.png", "line drawing"), ("mlstruct/floor848.png", "wall raster"),
+          ("rmf_hotel/hotel_L2.png", "filled plan"), ("rmf_hotel/hotel_L1.png", "filled plan"),
+          ("ipa/office_a.png", "occupancy map"), ("ipa/NLB.png", "occupancy map")]
+
+
+@pytest.mark.parametrize("rel,kind", PUBLIC, ids=[r for r, _ in PUBLIC])
+def test_public_plans_kind(rel, kind):
+    path = DATA / rel
+    if not path.exists():
+        pytest.skip(f"{path} not present")
+    assert detect_kind(read_image(path)).kind in (kind, "filled plan" if kind == "line drawing" else kind)
+
+
+def test_thin_line_public_plan_builds_its_interior():
+    path = DATA / "stage" / "889_05.png"
+    if not path.exists():
+        pytest.skip(f"{path} not present")
+    report: dict = {}
+    m = perceive_array(read_image(path), 0.05, {"scale": {"m_per_px": 0.05}}, report=report)
+    assert report["kind"].kind == "line drawing"
+    assert len(m.rooms()) >= 15          # about 25 rooms drawn; it found none before
+    assert not report["interior"].open
+
+
+def proc(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "kbs", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=120)
+
+
+def test_build_prints_the_kind_and_style_overrides_it(tmp_path):
+    files = generate(layout="T", style="lines", seed=0, door_arcs=False).write(tmp_path, "t")
+    db = tmp_path / "kb.db"
+    r = proc("build", files["image"], "--annotations", files["annotations"], "--db", str(db), "-q")
+    assert r.returncode == 0, r.stderr
+    line = [x for x in r.stdout.splitlines() if "read as" in x]
+    assert len(line) == 1 and "line drawing" in line[0], r.stdout
+    r = proc("build", files["image"], "--annotations", files["annotations"], "--db", str(db), "-q",
+             "--style", "occupancy")
+    # read as an occupancy map the paper is free: whatever it gives, it says so
+    assert "occupancy map" in (r.stdout + r.stderr)
+
+
+def test_sheet_without_a_building_fails_in_one_line_and_leaves_no_db(tmp_path):
+    """A sheet with only a title block and a scale bar (the building missing): never a map of
+    the inside of the title block, never an empty knowledge base."""
+    img = np.full((600, 900), 255, np.uint8)
+    cv2.rectangle(img, (500, 400), (860, 560), 0, 2)           # title block
+    cv2.line(img, (500, 480), (860, 480), 0, 2)
+    cv2.putText(img, "FLOOR 4", (520, 460), cv2.FONT_HERSHEY_SIMPLEX, 1.2, 0, 2)
+    for i in range(5):                                        # scale bar
+        cv2.rectangle(img, (40 + 40 * i, 500), (80 + 40 * i, 512), 0, -1 if i % 2 == 0 else 1)
+    plan = tmp_path / "sheet.png"
+    cv2.imwrite(str(plan), img)
+    ann = tmp_path / "sheet.yaml"
+    ann.write_text("scale: {m_per_px: 0.05}\n")
+    db = tmp_path / "kb.db"
+    r = proc("build", str(plan), "--annotations", str(ann), "--db", str(db), "-q")
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert "sheet.png" in err[0] and "--style" in err[0], err
+    assert not any(os.path.exists(str(db) + x) for x in ("", "-journal", "-wal")), os.listdir(tmp_path)
+
+
+def test_failed_rebuild_keeps_the_knowledge_base(tmp_path):
+    good = generate(layout="T", style="lines", seed=0, door_arcs=False).write(tmp_path, "t")
+    db = tmp_path / "kb.db"
+    r = proc("build", good["image"], "--annotations", good["annotations"], "--db", str(db), "-q",
+             "--name", "p")
+    assert r.returncode == 0, r.stderr
+    before = db.read_bytes()
+    blank = np.full((300, 300), 255, np.uint8)
+    cv2.rectangle(blank, (20, 20), (60, 40), 0, 2)
+    cv2.imwrite(str(tmp_path / "b.png"), blank)
+    r = proc("build", str(tmp_path / "b.png"), "--annotations", good["annotations"], "--db", str(db),
+             "-q", "--name", "p")
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert db.read_bytes() == before
