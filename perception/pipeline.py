@@ -184,15 +184,17 @@ def _fill_specks(free: np.ndarray, m_per_px: float, max_m: float) -> np.ndarray:
 # stage 2
 
 def main_region(free: np.ndarray, m_per_px: float, robot_radius_m: float,
-                entrances_px=(), passable: np.ndarray | None = None):
+                entrances_px=(), passable: np.ndarray | None = None, several: bool = False):
     """:class:`perception.region.Region` of the free mask: clearance (px, to the nearest
     non-``passable`` pixel), the walkable robot-centre region (clearance >
     ``robot_radius_m``) of the component holding the first entrance (else the largest),
-    and the free space connected to it."""
+    and the free space connected to it; ``several``: one such component per free component
+    (the buildings of a sheet)."""
     from perception.region import clearance, walkable_region
 
     cl = clearance(passable) if passable is not None else None
-    return walkable_region(free, m_per_px, robot_radius_m, entrances_px=entrances_px, clearance_px=cl)
+    return walkable_region(free, m_per_px, robot_radius_m, entrances_px=entrances_px, clearance_px=cl,
+                           several=several)
 
 
 # ------------------------------------------------------------------------------------------
@@ -556,7 +558,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
             EntranceNote("entrance" if n_e == 1 else f"entrance {i}", tuple(p))
             for i, p in enumerate(interior.entrances_px, 1)])
         report["detected_entrances"] = [e.name for e in ann_w.entrances]
-    region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable)
+    several = interior is not None and len(interior.buildings_m2) > 1
+    region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable, several=several)
     report["free_main_m2"] = float(np.count_nonzero(region.free_main)) * mw * mw if region.walkable.any() else 0.0
     if not region.walkable.any():
         raise PlanError(source, f"no free space is wide enough for a robot of radius {r_m} m",

@@ -29,13 +29,14 @@ class Region:
     holds it (computed on first use); ``r_px`` the robot radius in pixels."""
 
     def __init__(self, clearance_px: np.ndarray, walkable: np.ndarray, free: np.ndarray, r_px: float,
-                 box: tuple[int, int, int, int] | None = None):
+                 box: tuple[int, int, int, int] | None = None, several: bool = False):
         self.clearance_px = clearance_px
         self.walkable = walkable
         self.r_px = r_px
         self._free = free
         self._box = box  # (r0, r1, c0, c1) holding every free pixel, or None: everywhere
         self._free_main: np.ndarray | None = None
+        self.several = several  # the walkable region is one component per building
 
     @property
     def free_main(self) -> np.ndarray:
@@ -50,7 +51,14 @@ class Region:
             if wb.size and wb[at]:
                 _, flab = cv2.connectedComponents(free.view(np.uint8) if free.dtype == bool
                                                   else free.astype(np.uint8), connectivity=8)
-                out[r0:r1, c0:c1] = flab == flab.ravel()[at]
+                if self.several:
+                    # one free component per building kept: all those under the walkable
+                    keep = np.zeros(int(flab.max()) + 1, bool)
+                    keep[np.unique(flab.ravel()[wb])] = True
+                    keep[0] = False
+                    out[r0:r1, c0:c1] = keep[flab]
+                else:
+                    out[r0:r1, c0:c1] = flab == flab.ravel()[at]
             self._free_main = out
         return self._free_main
 
@@ -88,10 +96,12 @@ def clearance(free: np.ndarray) -> np.ndarray:
 
 def walkable_region(free: np.ndarray, m_per_px: float, robot_radius_m: float, *,
                     entrances_px: Sequence[tuple[float, float]] = (),
-                    clearance_px: np.ndarray | None = None) -> Region:
+                    clearance_px: np.ndarray | None = None, several: bool = False) -> Region:
     """The robot-centre region of the main component (see module doc). ``robot_radius_m``
     in metres; ``entrances_px`` pixel points ``(col, row)``, the first on (or within one
-    robot radius plus a metre of) walkable space picks the component."""
+    robot radius plus a metre of) walkable space picks the component. ``several``: every
+    free component is a building of its own (a sheet of several): the region is the main
+    component of each (the picked one in its building, the largest in the others)."""
     dist = clearance(free) if clearance_px is None else clearance_px
     r_px = robot_radius_m / m_per_px
     box = _box(free, 1)
@@ -124,5 +134,23 @@ def walkable_region(free: np.ndarray, m_per_px: float, robot_radius_m: float, *,
     if pick == 0:
         pick = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     walkable = np.zeros(free.shape, bool)
-    walkable[r0:r1, c0:c1] = lab == pick
-    return Region(dist, walkable, free, r_px, box)
+    if several:
+        # the largest walkable component of every free component (building), the picked
+        # one in its own
+        _, flab = cv2.connectedComponents(np.ascontiguousarray(free[r0:r1, c0:c1]).view(np.uint8),
+                                          connectivity=8)
+        fg = np.flatnonzero(lab.ravel())
+        owner = np.zeros(n, np.int64)
+        owner[lab.ravel()[fg]] = flab.ravel()[fg]
+        area = stats[:, cv2.CC_STAT_AREA].astype(np.int64)
+        keep = np.zeros(n, bool)
+        taken = {int(owner[pick])}
+        keep[pick] = True
+        for k in np.argsort(-area):
+            if k > 0 and int(owner[k]) not in taken:
+                taken.add(int(owner[k]))
+                keep[k] = True
+        walkable[r0:r1, c0:c1] = keep[lab]
+    else:
+        walkable[r0:r1, c0:c1] = lab == pick
+    return Region(dist, walkable, free, r_px, box, several)

@@ -137,6 +137,9 @@ _sqrt = np.sqrt
 
 def _segments(polys: list[np.ndarray]) -> dict:
     """All segments of the polylines as arrays, for nearest-edge look-ups in one go."""
+    # an edge cut down to one point (an entrance or door at its very end) is a segment of
+    # no length
+    polys = [p if len(p) >= 2 else np.vstack([p, p]) for p in polys]
     a = np.vstack([p[:-1] for p in polys])
     z = np.vstack([p[1:] for p in polys])
     owner = np.concatenate([np.full(len(p) - 1, i) for i, p in enumerate(polys)])
@@ -199,6 +202,8 @@ def _beyond(pts: np.ndarray, p: Point) -> float:
 
 def _project(pts: np.ndarray, p: Point) -> tuple[float, float, int, np.ndarray]:
     """(distance, arc position, segment index, foot point) of ``p`` on polyline ``pts``."""
+    if len(pts) < 2:
+        pts = np.vstack([pts, pts])
     a = pts[:-1]
     d = pts[1:] - a
     L2 = (d ** 2).sum(axis=1)

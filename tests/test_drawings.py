@@ -27,9 +27,10 @@ DATA = ROOT.parent / "shared" / "data"
 
 # style, options, the kind perception must say
 CASES = {
-    "lines-1px": ("lines", {"door_arcs": False}, "line drawing"),
-    "lines-3px-rotated": ("lines", {"door_arcs": False, "line_px": 3, "rotation_deg": 5.0}, None),
-    "rgba-rotated": ("rgba", {"door_arcs": False, "rotation_deg": 7.0}, "wall raster"),
+    "lines-1px-arcs": ("lines", {}, "line drawing"),
+    "lines-1px-arcs-rotated-jpeg": ("lines", {"rotation_deg": 6.0, "jpeg": 70}, "line drawing"),
+    "lines-3px-rotated": ("lines", {"line_px": 3, "rotation_deg": 5.0}, None),
+    "rgba-arcs-rotated": ("rgba", {"rotation_deg": -9.0}, "wall raster"),
     "filled-fills-arcs": ("filled", {}, "filled plan"),
     "filled-jpeg-rotated": ("filled", {"jpeg": 60, "rotation_deg": 4.0}, "filled plan"),
 }
@@ -191,3 +192,22 @@ def test_failed_rebuild_keeps_the_knowledge_base(tmp_path):
              "-q", "--name", "p")
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
     assert db.read_bytes() == before
+
+
+def test_several_buildings_on_one_sheet_are_each_kept():
+    """Two buildings drawn side by side: both are found, largest first, and the rooms of
+    both are rooms of the map."""
+    a = generate(layout="T", style="lines", seed=0, extras=False)
+    b = generate(layout="straight", style="lines", seed=0, extras=False)
+    h = max(a.image.shape[0], b.image.shape[0])
+    pad = lambda im: np.pad(im, ((0, h - im.shape[0]), (0, 0)), constant_values=255)  # noqa: E731
+    sheet = np.hstack([pad(a.image), np.full((h, 60), 255, np.uint8), pad(b.image)])
+    report: dict = {}
+    m = perceive_array(sheet, 0.05, {"scale": {"m_per_px": 0.05}}, report=report)
+    areas = report["interior"].buildings_m2
+    assert len(areas) == 2 and areas[0] > areas[1], areas
+    n_truth = len(a.truth["rooms"]) + len(b.truth["rooms"])
+    assert len(m.rooms()) >= math.ceil(0.8 * n_truth), (len(m.rooms()), n_truth)
+    # rooms on both sides of the gap between them
+    cols = [r.label_px[0] for r in m.rooms()]
+    assert min(cols) < a.image.shape[1] < max(cols)

@@ -231,7 +231,7 @@ def run(args) -> int:
     if interior is not None and len(interior.buildings_m2) > 1:
         print(f"  {len(interior.buildings_m2)} buildings on the sheet, largest first: "
               + ", ".join(f"{a:.0f} m²" for a in interior.buildings_m2)
-              + " (the map is of the first)")
+              + " (each mapped; routes stay inside one)")
     print(f"  {len(answers)} routes from the entrance{'s' if n_ent != 1 else ''} to every room"
           f"{f' ({len(unreachable)} unreachable)' if unreachable else ''}, "
           f"{n_dist} distances")

@@ -19,8 +19,10 @@ def register(subparsers) -> None:
     )
     p.add_argument("layout", metavar="LAYOUT", help="one of: " + ", ".join(LAYOUT_NAMES))
     p.add_argument("-o", "--out", metavar="DIR", required=True, help="directory to write into")
-    p.add_argument("--style", choices=("blueprint", "occupancy"), default="blueprint",
-                   help="drawing style (default blueprint)")
+    p.add_argument("--style", choices=("blueprint", "occupancy", "lines", "filled", "rgba"),
+                   default="blueprint",
+                   help="drawing style (default blueprint; lines, filled, rgba: real-looking "
+                        "drawings with a scale bar and title block, docs/synth.md)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--rotation", type=float, default=0.0, metavar="DEG",
                    help="rotate the whole plan, degrees counter-clockwise (default 0)")
@@ -38,6 +40,14 @@ def register(subparsers) -> None:
                    help="corridor width in metres (default 2.0)")
     p.add_argument("--door-width", type=float, default=None, metavar="M",
                    help="door width in metres (default 0.9)")
+    p.add_argument("--line-px", type=int, default=None, metavar="N",
+                   help="lines/rgba: wall line width in pixels, 1-3 (default 1)")
+    p.add_argument("--jpeg", type=int, default=None, metavar="QUALITY",
+                   help="lines/filled/rgba: pass the image through JPEG at this quality")
+    p.add_argument("--no-extras", action="store_true",
+                   help="lines/filled/rgba: no dimension line, scale bar or title block")
+    p.add_argument("--no-furniture", action="store_true", help="lines/filled/rgba: no furniture")
+    p.add_argument("--no-door-arcs", action="store_true", help="no door leaves and swings")
     p.add_argument("--stem", default=None, metavar="NAME",
                    help="file name stem (default: the layout name)")
     p.set_defaults(func=run)
@@ -54,6 +64,20 @@ def run(args: argparse.Namespace) -> int:
                       ("corridor_width", "corridor_width_m"), ("door_width", "door_width_m")):
         if getattr(args, name) is not None:
             opts[key] = getattr(args, name)
+    if args.line_px is not None:
+        if not 1 <= args.line_px <= 3:
+            raise UserError(f"--line-px {args.line_px}: give 1, 2 or 3")
+        opts["line_px"] = args.line_px
+    if args.jpeg is not None:
+        if not 1 <= args.jpeg <= 100:
+            raise UserError(f"--jpeg {args.jpeg}: give a JPEG quality 1..100")
+        opts["jpeg"] = args.jpeg
+    if args.no_extras:
+        opts["extras"] = False
+    if args.no_furniture:
+        opts["furniture"] = False
+    if args.no_door_arcs:
+        opts["door_arcs"] = False
     plan = generate(args.layout, style=args.style, seed=args.seed, m_per_px=args.scale,
                     size=args.size, **opts)
     paths = plan.write(args.out, args.stem or args.layout)

@@ -94,6 +94,11 @@ def _options(layout: str, style: str, m_per_px: float, size, options: dict) -> t
     if bad:
         raise PlanError(None, f"unknown option(s) {', '.join(bad)}",
                         f"known options: {', '.join(sorted(known | extra | {'size'}))}")
+    if style == "rgba" and options.get("jpeg"):
+        raise PlanError(None, "JPEG has no transparency: jpeg does not go with style rgba",
+                        "use style lines or filled for JPEG noise")
+    if not 1 <= int(options.get("line_px", 1)) <= 3:
+        raise PlanError(None, f"line_px must be 1, 2 or 3, not {options.get('line_px')!r}", None)
     o = Opts(**{k: v for k, v in options.items() if k in known})
     if not (0 < m_per_px <= 1.0):
         raise PlanError(None, f"m_per_px must be in (0, 1], not {m_per_px}", None)
@@ -120,7 +125,9 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     ``door_width_m``, ``wall_m``, ``room_depth_m``, ``room_width_m``, ``rooms_per_side``,
     ``n_rooms``, ``oblique_deg``, ``labels`` / ``door_arcs`` (blueprint, default True),
     ``origin_m`` (map position of the lower-left pixel corner, default (0, 0)),
-    ``robot_radius_m`` (written to the annotations, default 0.25).
+    ``robot_radius_m`` (written to the annotations, default 0.25); for the drawing styles
+    ``lines``, ``filled``, ``rgba`` (``perception.synth.draw_styles``): ``line_px``,
+    ``extras``, ``furniture``, ``jpeg``.
     Raises :class:`~perception.errors.PlanError` for unknown layouts, styles or options.
     """
     o, options = _options(layout, style, m_per_px, size, options)

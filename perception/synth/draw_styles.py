@@ -128,7 +128,7 @@ def draw(style: str, b: Building, pl: Placement, rng, *, line_px: int = 1, extra
         img = np.full(pl.shape, PAPER, np.uint8)
         img[_outline(walls, thin)] = INK
         if door_arcs:
-            _door_swings(img, b, pl, thin - 1 if thin > 1 else 1)
+            _door_swings(img, b, pl, 1)  # doors in a finer pen than walls, as drafted
         if furniture:
             _furniture(img, b, pl, INK, 1)
         if extras:
