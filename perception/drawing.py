@@ -166,7 +166,8 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
                wall_max_m: float = 0.7, arcs: bool = True) -> np.ndarray:
     """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
     (shorter ones are glyphs, dots and symbols: a letter never closes a doorway) but for
-    free-standing furniture symbols (under 2.0 m, drawn in outline), plus the
+    free-standing furniture symbols (under 2.0 m, drawn in outline, not long and thin like a
+    piece of wall), plus the
     paper enclosed by wall lines that is thinner than ``wall_max_m`` (the hollow inside of
     a wall drawn as two lines). Door-swing arcs (:func:`swing_arcs`) are taken out last
     when ``arcs`` (a swing closes no doorway; the hollows are found with them in place, so
@@ -189,7 +190,16 @@ def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: 
     # drawn in outline, so under half of its box is ink) is no wall; a pillar drawn solid
     # and a short partition (a thin box full of ink) are
     box = st[:, cv2.CC_STAT_WIDTH].astype(np.int64) * st[:, cv2.CC_STAT_HEIGHT]
-    symbol = (ext * m_per_px < furniture_max_m) & (st[:, cv2.CC_STAT_AREA] < 0.5 * box)
+    symbol = keep & (ext * m_per_px < furniture_max_m) & (st[:, cv2.CC_STAT_AREA] < 0.5 * box)
+    symbol[0] = False
+    for k in np.flatnonzero(symbol):
+        # a piece of wall drawn as its outline is long and thin (3:1 and more), a symbol
+        # is not: the spread of its pixels along and across its main axis
+        x0, y0, ww, hh = (int(v) for v in st[k, :4])
+        yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
+        ev = np.linalg.eigvalsh(np.cov(np.stack([xx, yy]).astype(float))) if xx.size > 2 else (0, 0)
+        if ev[0] <= 0 or math.sqrt(ev[1] / ev[0]) >= 3.0:
+            symbol[k] = False
     keep &= ~symbol
     keep[0] = False
     walls = keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
@@ -207,12 +217,11 @@ def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: 
     if not inner.any():
         return walls
     dt = cv2.distanceTransform(paper, cv2.DIST_L2, cv2.DIST_MASK_3)
-    from scipy import ndimage as ndi
-
-    ids = np.flatnonzero(inner)
-    mx = np.asarray(ndi.maximum(dt, lab, ids))
-    thin = np.zeros(n, bool)
-    thin[ids[mx <= lim]] = True
+    # a component is thin when none of its pixels is farther than lim from ink: count its
+    # pixels that are (one pass, no per-label sort)
+    wide = np.bincount(lab[dt > lim], minlength=n)
+    del dt
+    thin = inner & (wide == 0)
     if thin.any():
         walls |= thin.view(np.uint8).take(lab).view(bool)
     return walls

@@ -549,17 +549,26 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     report["work_m_per_px"] = mw
     ann_w = _scale_annotations(ann, f) if f > 1 else ann
     interior = report.get("interior")
+    several = interior is not None and len(interior.buildings_m2) > 1
+    # the main region: by the entrances a person named (a detected opening may lead into a
+    # nook of the outer wall; it does not choose the building's main component)
+    region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable, several=several)
     if interior is not None and interior.entrances_px and not ann_w.entrances:
-        # the openings of the outer wall are the start places when nobody named any
+        # the openings of the outer wall are the start places when nobody named any: those
+        # on the region (within a robot radius and a metre of it, as named entrances)
         from perception.loading import EntranceNote
 
-        n_e = len(interior.entrances_px)
+        reach = int(round(r_m / mw + 1.0 / mw)) + 1
+        wk = region.walkable
+        on = []
+        for c, r in interior.entrances_px:
+            ci, ri = int(round(c)), int(round(r))
+            if wk[max(0, ri - reach):ri + reach + 1, max(0, ci - reach):ci + reach + 1].any():
+                on.append((float(c), float(r)))
         ann_w = replace(ann_w, entrances=[
-            EntranceNote("entrance" if n_e == 1 else f"entrance {i}", tuple(p))
-            for i, p in enumerate(interior.entrances_px, 1)])
+            EntranceNote("entrance" if len(on) == 1 else f"entrance {i}", p)
+            for i, p in enumerate(on, 1)])
         report["detected_entrances"] = [e.name for e in ann_w.entrances]
-    several = interior is not None and len(interior.buildings_m2) > 1
-    region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable, several=several)
     report["free_main_m2"] = float(np.count_nonzero(region.free_main)) * mw * mw if region.walkable.any() else 0.0
     if not region.walkable.any():
         raise PlanError(source, f"no free space is wide enough for a robot of radius {r_m} m",

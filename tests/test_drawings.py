@@ -211,3 +211,15 @@ def test_several_buildings_on_one_sheet_are_each_kept():
     # rooms on both sides of the gap between them
     cols = [r.label_px[0] for r in m.rooms()]
     assert min(cols) < a.image.shape[1] < max(cols)
+
+
+@pytest.mark.parametrize("style,kind", [("blueprint", "filled plan"), ("occupancy", "occupancy map")])
+def test_existing_styles_keep_their_kind(style, kind):
+    """The two older generated styles are read as before: a drawing with thick walls, and an
+    occupancy map (white free, black wall, grey unknown) even without its map YAML."""
+    from perception.pipeline import free_space
+
+    p = generate(layout="T", style=style, seed=0, rotation_deg=17.0, noise=0.5)
+    info: dict = {}
+    free_space(p.image, p.truth["m_per_px"], info=info)
+    assert info["kind"].kind == kind, info["kind"].line()

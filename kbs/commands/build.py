@@ -131,9 +131,25 @@ def _perceive(args, image, annotations, map_yaml, rules, progress):
     style = getattr(args, "style", None)
     style = None if style in (None, "auto") else style
     report: dict = {}
-    model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
-                     name=args.name.strip() if args.name else None, style=style,
-                     widest_door_m=rules.widest_door_m, report=report, **extra)
+    from perception.errors import PlanError
+
+    try:
+        model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
+                         name=args.name.strip() if args.name else None, style=style,
+                         widest_door_m=rules.widest_door_m, report=report, **extra)
+    except (PlanError, UserError, KeyboardInterrupt):
+        raise
+    except MemoryError:
+        raise UserError("not enough memory to perceive this image; downscale it (the walls "
+                        "need about 0.05 m per pixel)", path=image) from None
+    except Exception as exc:  # noqa: BLE001 - no traceback for an image that loads
+        if os.environ.get("COGMAP_DEBUG"):
+            raise
+        kind = f", read as {report['kind'].line()}" if report.get("kind") else ""
+        first = (str(exc).splitlines() or [""])[0][:160]
+        raise UserError(f"perception failed on this image ({type(exc).__name__}: {first}"
+                        f"{kind}); a cogmap bug, please report it (COGMAP_DEBUG=1 shows where); "
+                        "meanwhile try --style lines, blueprint or occupancy", path=image) from None
     if report.get("kind") is not None:
         progress.stage(f"read as {report['kind'].line()}")
     problem = implausible(model, report)
