@@ -223,3 +223,28 @@ def test_existing_styles_keep_their_kind(style, kind):
     info: dict = {}
     free_space(p.image, p.truth["m_per_px"], info=info)
     assert info["kind"].kind == kind, info["kind"].line()
+
+
+def test_light_on_dark_drawing_is_inverted():
+    p = generate(layout="T", style="lines", seed=0)
+    report: dict = {}
+    m = perceive_array(255 - p.image, 0.05, {"scale": {"m_per_px": 0.05}}, report=report)
+    assert report["kind"].polarity == "light on dark", report["kind"].line()
+    assert len(m.rooms()) >= math.ceil(0.8 * len(p.truth["rooms"]))
+
+
+def test_palette_and_cmyk_files_read_as_the_grey_drawing(tmp_path):
+    """The same drawing saved as grey PNG, palette PNG and CMYK JPEG: the same rooms."""
+    Image = pytest.importorskip("PIL.Image")
+    p = generate(layout="T", style="filled", seed=0, extras=False)
+    rgb = Image.fromarray(cv2.cvtColor(p.image, cv2.COLOR_BGR2RGB))
+    files = {"grey": tmp_path / "g.png", "palette": tmp_path / "p.png", "cmyk": tmp_path / "c.jpg"}
+    rgb.convert("L").save(files["grey"])
+    rgb.convert("P", palette=Image.ADAPTIVE, colors=32).save(files["palette"])
+    rgb.convert("CMYK").save(files["cmyk"], quality=92)
+    got = {}
+    for k, f in files.items():
+        img = read_image(f)
+        m = perceive_array(img, 0.05, {"scale": {"m_per_px": 0.05}})
+        got[k] = len(m.rooms())
+    assert set(got.values()) == {len(p.truth["rooms"])}, got
