@@ -248,3 +248,25 @@ def test_palette_and_cmyk_files_read_as_the_grey_drawing(tmp_path):
         m = perceive_array(img, 0.05, {"scale": {"m_per_px": 0.05}})
         got[k] = len(m.rooms())
     assert set(got.values()) == {len(p.truth["rooms"])}, got
+
+
+def test_widest_door_rule_decides_what_is_an_entrance(tmp_path):
+    """The 1.6 m entrance gap is an entrance under the default widest door (2.0 m); with a
+    rule base whose widest door is 1.0 m it lets the outside in, and the build refuses the
+    map that is left rather than store it."""
+    import shutil
+
+    from perception.pipeline import free_space
+
+    p = generate(layout="T", style="lines", seed=0)
+    info: dict = {}
+    free_space(p.image, 0.05, info=info)
+    assert len(info["interior"].entrances_px) == 1
+    files = p.write(tmp_path, "t")
+    rules = tmp_path / "rules"
+    shutil.copytree(ROOT / "rules", rules)
+    doors = rules / "doors.toml"
+    doors.write_text(doors.read_text().replace("widest_door_m = 2.0", "widest_door_m = 1.0"))
+    r = proc("build", files["image"], "--annotations", files["annotations"], "--db",
+             str(tmp_path / "kb.db"), "-q", "--rules", str(rules))
+    assert r.returncode == 2 and "implausible" in r.stderr, (r.returncode, r.stderr)
