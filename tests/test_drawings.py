@@ -270,3 +270,32 @@ def test_widest_door_rule_decides_what_is_an_entrance(tmp_path):
     r = proc("build", files["image"], "--annotations", files["annotations"], "--db",
              str(tmp_path / "kb.db"), "-q", "--rules", str(rules))
     assert r.returncode == 2 and "implausible" in r.stderr, (r.returncode, r.stderr)
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, marks=pytest.mark.xfail(
+        strict=True, reason="one door of the rotated JPEG line drawing is found 1.3 m off its "
+                            "opening (its swing and leaf are taken out): its doorway edge cuts the jamb "
+                            "(door placement is perception/rooms.py and wall_gaps.py, issue 13)"))
+    if n == "lines-1px-arcs-rotated-jpeg" else n for n in CASES])
+def test_no_edge_crosses_a_drawn_wall(name):
+    """No edge of the map (corridor centre lines, the ways into rooms through their doors)
+    runs through a wall of the building the generator drew."""
+    p, m, _ = case(name)
+    _, opts, _ = CASES[name]
+    # the same building on the same placement, drawn filled without doors' arcs, furniture
+    # or noise: its ink is exactly the walls
+    q = generate(layout="T", style="filled", seed=0, door_arcs=False, furniture=False,
+                 **{k: v for k, v in opts.items() if k == "rotation_deg"})
+    assert q.image.shape[:2] == p.image.shape[:2]
+    wall = np.all(q.image == 30, axis=2) & (space_labels(q.truth) == 0)
+    wall = cv2.erode(wall.view(np.uint8), np.ones((3, 3), np.uint8)) > 0  # a pixel's rounding
+    h, w = wall.shape
+    for e in m.edges.values():
+        pts = np.asarray(e.polyline_px, float)
+        t = np.linspace(0, 1, 20)[:, None]
+        samples = (np.vstack([a + (b - a) * t for a, b in zip(pts[:-1], pts[1:])])
+                   if len(pts) > 1 else pts)
+        r = np.clip(np.rint(samples[:, 1]).astype(int), 0, h - 1)
+        c = np.clip(np.rint(samples[:, 0]).astype(int), 0, w - 1)
+        assert not wall[r, c].any(), (e.id, e.kind)
