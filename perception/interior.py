@@ -11,7 +11,11 @@ component smaller than ``min_share`` of the largest (or than ``min_area_m2``) is
 the others are the buildings (or wings) of the sheet, largest first -- except those open to
 the outside along more than ``open_edge`` of their edge (the paper between a building and a
 dimension line or title block close to it: a building meets the outside at its entrances
-only).
+only), and those whose edge runs along the largest building, within ``along_m`` (a wall's
+width) of its free space for more than ``along_share`` of the edge and long for its width
+(area / width² over ``strip_elongation``, as a corridor in ``docs/rooms.md``): the paper
+between the outer wall and a dimension line drawn along it. A room closed on every side
+beside the building is compact and stays.
 
 A building cut by the image edge (a section of a floor) has no outside: the disc floods
 it. When the enclosed interior is under ``open_share`` of the sheet's non-outside part,
@@ -54,9 +58,10 @@ def _outside(passable: np.ndarray, m_per_px: float, gap_m: float) -> np.ndarray:
 
 
 def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: float = 2.0,
-                      min_share: float = 0.05, min_area_m2: float = 4.0,
+                      min_share: float = 0.10, min_area_m2: float = 4.0,
                       open_share: float = 0.05, min_entrance_m: float = 0.7,
-                      open_edge: float = 0.05) -> Interior:
+                      open_edge: float = 0.05, along_m: float = 0.7,
+                      along_share: float = 0.3, strip_elongation: float = 5.0) -> Interior:
     """The interior of the drawing whose not-wall pixels are ``passable`` (see module)."""
     m2 = m_per_px * m_per_px
     # a disc one pixel wider than the widest door: an opening that wide is still closed
@@ -105,9 +110,24 @@ def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: f
         edge = inner & (cv2.erode(inner.view(np.uint8), np.ones((3, 3), np.uint8)) == 0)
         opened = np.bincount(lab[edge & ring], minlength=n)
         rim = np.bincount(lab[edge], minlength=n)
+        # paper enclosed between the building's outer wall and a dimension line drawn along
+        # it lies along the building: most of its edge is a wall's width from the building
+        # (a separate building stands apart, beyond the outside paper)
+        near = cv2.distanceTransform((lab != ids[0]).view(np.uint8), cv2.DIST_L2,
+                                     cv2.DIST_MASK_3) <= along_m / m_per_px
+        beside = np.bincount(lab[edge & near], minlength=n)
+        del near
+        # ... and long and thin like it: a room closed on every side (its door drawn shut)
+        # beside the building is compact and stays, a space of its own
         for k in ids[1:]:
             if opened[k] > open_edge * rim[k]:
                 keep[k] = False
+            elif beside[k] > along_share * rim[k]:
+                x0, y0, ww, hh = (int(v) for v in st[k, :4])
+                sub = np.pad((lab[y0:y0 + hh, x0:x0 + ww] == k).view(np.uint8), 1)
+                r = float(cv2.distanceTransform(sub, cv2.DIST_L2, cv2.DIST_MASK_3).max())
+                if area[k] / max(2 * r, 1.0) ** 2 > strip_elongation:
+                    keep[k] = False
         ids = [k for k in ids if keep[k]]
     free = keep.view(np.uint8).take(lab).view(bool)
     big = ids[0]

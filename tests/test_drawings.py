@@ -89,6 +89,9 @@ def test_walkable_region_is_the_inside_and_entrances_are_the_openings(name):
     rows, cols = np.nonzero(m.labels)
     assert rows.size and np.mean(grown[rows, cols]) > 0.999
     assert np.count_nonzero(m.labels) * s * s > 0.7 * np.count_nonzero(inside) * s * s
+    # one building: the paper between it and its dimension line, scale bar or title block is
+    # no second one
+    assert len(report["interior"].buildings_m2) == 1, report["interior"].buildings_m2
     # the drawn entrance gap is found as an entrance, where the truth has it
     ents = list(m.entrances.values())
     assert len(ents) == len(p.truth["entrances"]), [e.px for e in ents]
@@ -299,3 +302,18 @@ def test_no_edge_crosses_a_drawn_wall(name):
         r = np.clip(np.rint(samples[:, 1]).astype(int), 0, h - 1)
         c = np.clip(np.rint(samples[:, 0]).astype(int), 0, w - 1)
         assert not wall[r, c].any(), (e.id, e.kind)
+
+
+@pytest.mark.parametrize("layout", ["office", "loop", "L", "straight", "widths"])
+def test_dimension_strip_and_title_cell_are_no_building(layout):
+    """A dimension line 1.5 m above a long building encloses a strip of paper with the outer
+    wall (its ends narrower than the widest door), and a title block's cell is a framed box
+    beside a small building: neither is a second building, nothing outside is free."""
+    from perception.pipeline import free_space
+
+    p = generate(layout=layout, style="lines", seed=0)
+    info: dict = {}
+    free, _, _ = free_space(p.image, 0.05, info=info)
+    assert len(info["interior"].buildings_m2) == 1, info["interior"].buildings_m2
+    inside = cv2.dilate((space_labels(p.truth) > 0).view(np.uint8), np.ones((9, 9), np.uint8)) > 0
+    assert not (free & ~inside).any()
