@@ -8,7 +8,9 @@ Where the interior touches the outside is an opening of the outer wall: an **ent
 Enclosed paper that is not a building -- the inside of a scale bar, a title block, a
 legend, a text box, a north arrow -- is much smaller than the building: every interior
 component smaller than ``min_share`` of the largest (or than ``min_area_m2``) is dropped;
-the others are the buildings (or wings) of the sheet, largest first -- except those open to
+the others are the buildings (or wings) of the sheet, largest first (a smaller component
+within the largest one's convex hull is a room closed on every side, kept as a space of its
+own, not a building) -- except those open to
 the outside along more than ``open_edge`` of their edge (the paper between a building and a
 dimension line or title block close to it: a building meets the outside at its entrances
 only), and those whose edge runs along the largest building, within ``along_m`` (a wall's
@@ -40,7 +42,8 @@ class Interior:
     """``free``: the buildings' free pixels; ``entrances_px``/``entrance_widths_m``: the
     openings of the outer wall, widest first; ``buildings_m2``: the area of each building's
     free space, largest first; ``footprint_m2``: the largest building's area within its
-    outer walls (walls included); ``open``: read as a section (no outside found)."""
+    outer walls (walls included); ``open``: read as a section (no outside found);
+    ``enclosed``: how many rooms closed on every side inside it were kept besides."""
 
     free: np.ndarray
     entrances_px: list = field(default_factory=list)
@@ -49,6 +52,8 @@ class Interior:
     footprint_m2: float = 0.0
     open: bool = False
     dropped: int = 0
+    #: rooms closed on every side within the largest building (kept, not buildings)
+    enclosed: int = 0
 
 
 def _outside(passable: np.ndarray, m_per_px: float, gap_m: float) -> np.ndarray:
@@ -98,9 +103,18 @@ def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: f
         free[:, 0] = free[:, -1] = False
         return Interior(free, open=True, buildings_m2=[float(np.count_nonzero(free)) * m2],
                         footprint_m2=float(free.size) * m2)
-    keep = (area >= max(min_share * biggest, min_area_m2 / m2))
-    keep[0] = False
     order = np.argsort(-area)
+    # a room closed on every side (its door drawn shut, a shaft) lies within the largest
+    # building's convex hull: kept whatever its size (over min_area_m2), a space of its own
+    mask0 = (lab == int(order[0])).view(np.uint8)
+    cs, _ = cv2.findContours(mask0, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    hull = np.zeros(lab.shape, np.uint8)
+    cv2.fillPoly(hull, [cv2.convexHull(np.vstack(cs))], 1)
+    within = np.bincount(lab[hull > 0], minlength=n)
+    del hull, mask0
+    enclosed = (area >= min_area_m2 / m2) & (within >= 0.9 * area) & (area < min_share * biggest)
+    keep = (area >= max(min_share * biggest, min_area_m2 / m2)) | enclosed
+    keep[0] = False
     ids = [int(k) for k in order if keep[k]]
     # paper between the building and a dimension line, scale bar or title block is
     # enclosed too, but open to the outside along much of its edge: a building (other than
@@ -122,7 +136,7 @@ def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: f
         for k in ids[1:]:
             if opened[k] > open_edge * rim[k]:
                 keep[k] = False
-            elif beside[k] > along_share * rim[k]:
+            elif beside[k] > along_share * rim[k] and not enclosed[k]:
                 x0, y0, ww, hh = (int(v) for v in st[k, :4])
                 sub = np.pad((lab[y0:y0 + hh, x0:x0 + ww] == k).view(np.uint8), 1)
                 r = float(cv2.distanceTransform(sub, cv2.DIST_L2, cv2.DIST_MASK_3).max())
@@ -138,8 +152,9 @@ def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: f
     footprint = float(np.count_nonzero(slab == slab[r, c])) * m2
     del slab
     ents, widths = _entrances(free, outside, lab, ids, m_per_px, min_entrance_m)
-    return Interior(free, ents, widths, [float(area[k]) * m2 for k in ids], footprint,
-                    dropped=int(np.count_nonzero(area[1:] > 0)) - len(ids))
+    return Interior(free, ents, widths, [float(area[k]) * m2 for k in ids if not enclosed[k]],
+                    footprint, dropped=int(np.count_nonzero(area[1:] > 0)) - len(ids),
+                    enclosed=sum(1 for k in ids if enclosed[k]))
 
 
 def _entrances(free: np.ndarray, outside: np.ndarray, lab: np.ndarray, ids: list,

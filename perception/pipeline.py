@@ -549,7 +549,7 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     report["work_m_per_px"] = mw
     ann_w = _scale_annotations(ann, f) if f > 1 else ann
     interior = report.get("interior")
-    several = interior is not None and len(interior.buildings_m2) > 1
+    several = interior is not None and (len(interior.buildings_m2) > 1 or interior.enclosed > 0)
     # the main region: by the entrances a person named (a detected opening may lead into a
     # nook of the outer wall; it does not choose the building's main component)
     region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable, several=several)
