@@ -55,33 +55,43 @@ _SPECK_MAX_M, _SPECK_M, _SEG_WORK_M = 0.2, 0.15, 0.05
 def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
                map_spec: MapSpec | None = None, source: str = "plan",
                wall_min_m: float = 0.1, speck_max_m: float = _SPECK_MAX_M,
-               factor: int = 1, stroke_m_per_px: float = 0.025) -> tuple[np.ndarray, np.ndarray, str]:
+               factor: int = 1, stroke_m_per_px: float = 0.025,
+               widest_door_m: float = 2.0, info: dict | None = None) -> tuple[np.ndarray, np.ndarray, str]:
     """``(free, passable, style)``: bool masks and the style used.
 
     ``free`` is the free space inside the plan; ``passable`` is everything that is not a
-    wall (for a blueprint it also holds the paper outside the building, which is not
+    wall (for a drawing it also holds the paper outside the building, which is not
     free but is no obstacle either: clearances are measured to walls only).
 
     ``image``: decoded raster (uint8/uint16, grey or colour), ``m_per_px`` its scale. With
     ``map_spec`` (or ``style="occupancy"``, then Nav2's default thresholds) free = Nav2
-    free cells; else a blueprint: walls by stroke width (``wall_min_m``), outside of the
-    building not free. Isolated specks of non-free smaller than ``speck_max_m`` on both
-    sides (scan noise, dots) are made free. With ``factor`` > 1 the masks are returned
-    block-reduced by that factor (rows // factor, cols // factor; a block is free only if
-    all its pixels are), after the stroke test, which runs at the full resolution or, for a
-    plan finer than ``stroke_m_per_px``, on an area-averaged grid about that fine. Raises
+    free cells; else a drawing (``perception.drawing``: its kind detected unless ``style``
+    is ``blueprint`` (filled plan) or ``lines`` (line drawing)): walls by stroke width
+    (``wall_min_m``) or, for a line drawing, every long line; free is the building's
+    interior (``perception.interior``, openings up to ``widest_door_m`` closed). Isolated
+    specks of non-free smaller than ``speck_max_m`` on both sides (scan noise, dots) are
+    made free. With ``factor`` > 1 the masks are returned block-reduced by that factor
+    (rows // factor, cols // factor; a block is free only if all its pixels are), after
+    the stroke test, which runs at the full resolution or, for a plan finer than
+    ``stroke_m_per_px``, on an area-averaged grid about that fine. ``info`` (a dict) is
+    filled with ``kind`` (:class:`perception.drawing.ImageKind`) and, for a drawing,
+    ``interior`` (:class:`perception.interior.Interior`, in the returned grid). Raises
     PlanError naming ``source`` for blank or black images.
     """
-    from perception.freespace import blueprint_walls, detect_style, free_cells, outside_mask
+    from perception.drawing import ImageKind, detect_kind, drawing_gray
+    from perception.freespace import free_cells
 
     if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
         raise PlanError(source, "image is too small ("
                         + (f"{image.shape[1]} x {image.shape[0]} px" if image.ndim >= 2 else "empty")
                         + ")",
                         "give a real floor plan")
+    if style not in (None, "blueprint", "occupancy", "lines"):
+        raise PlanError(source, f"unknown style {style!r}", "use blueprint, lines or occupancy")
+    info = {} if info is None else info
     mw = m_per_px * factor
     if map_spec is None:
-        gray = to_gray(image)
+        gray = drawing_gray(image)
         lo, hi = int(gray.min()), int(gray.max())
         if hi - lo < 16:
             if hi < 128:
@@ -89,34 +99,38 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
                                 "check the file, or 'negate' in its map YAML")
             raise PlanError(source, "image is blank (all white, no walls)",
                             "give a plan with walls drawn dark on light paper")
-        style = style or detect_style(gray)
-        if style == "occupancy":
+        del gray
+        if style is None:
+            kind = detect_kind(image, m_per_px)
+        else:
+            kind = ImageKind({"occupancy": "occupancy map", "blueprint": "filled plan",
+                              "lines": "line drawing"}[style], forced=True)
+        if kind.kind == "occupancy map":
+            style = "occupancy"
+            info["kind"] = kind
             spec = MapSpec(source, "", m_per_px, (0.0, 0.0, 0.0), **DEFAULT_MAP)
-            free = block_all(free_cells(gray, spec), factor)
+            free = block_all(free_cells(to_gray(image), spec), factor)
             passable = None
         else:
-            # the stroke test needs strokes, not every pixel of a very fine scan: it runs at
-            # about stroke_m_per_px (an area-averaged grid dividing the work grid)
-            g = max((d for d in range(1, factor + 1) if factor % d == 0 and m_per_px * d <= stroke_m_per_px),
-                    default=1)
-            if g > 1:
-                h, w = gray.shape
-                hs, ws = h // factor * factor // g, w // factor * factor // g
-                gray = cv2.resize(gray[:hs * g, :ws * g], (ws, hs), interpolation=cv2.INTER_AREA)
-            walls = blueprint_walls(gray, m_per_px * g, wall_min_m=wall_min_m)
-            passable = block_all(~walls, factor // g)
-            del walls
-            free = passable & ~outside_mask(passable, mw)
-        del gray
+            from perception.freespace import drawing_free
+
+            free, passable, kind, interior = drawing_free(
+                image, m_per_px, kind, source=source, wall_min_m=wall_min_m, factor=factor,
+                stroke_m_per_px=stroke_m_per_px, widest_door_m=widest_door_m,
+                lines=None if style is None else style == "lines")
+            style = "blueprint"
+            info["kind"], info["interior"] = kind, interior
     else:
         style = "occupancy"
+        info["kind"] = ImageKind("occupancy map", reason="map YAML given")
         free = block_all(free_cells(image, map_spec), factor)
         passable = None
     free[0, :] = free[-1, :] = False
     free[:, 0] = free[:, -1] = False
     if not free.any():
-        raise PlanError(source, "no free space found in the image",
-                        "check 'negate' and the thresholds of the map YAML, or the drawing's contrast")
+        raise PlanError(source, f"no free space found in the image, read as {info['kind'].line()}",
+                        "check 'negate' and the thresholds of the map YAML" if map_spec is not None
+                        else "try --style lines, blueprint or occupancy, or check the drawing's contrast")
     free = _fill_specks(free, mw, speck_max_m)
     if passable is None:
         passable = free
@@ -174,15 +188,17 @@ def _fill_specks(free: np.ndarray, m_per_px: float, max_m: float) -> np.ndarray:
 # stage 2
 
 def main_region(free: np.ndarray, m_per_px: float, robot_radius_m: float,
-                entrances_px=(), passable: np.ndarray | None = None):
+                entrances_px=(), passable: np.ndarray | None = None, several: bool = False):
     """:class:`perception.region.Region` of the free mask: clearance (px, to the nearest
     non-``passable`` pixel), the walkable robot-centre region (clearance >
     ``robot_radius_m``) of the component holding the first entrance (else the largest),
-    and the free space connected to it."""
+    and the free space connected to it; ``several``: one such component per free component
+    (the buildings of a sheet)."""
     from perception.region import clearance, walkable_region
 
     cl = clearance(passable) if passable is not None else None
-    return walkable_region(free, m_per_px, robot_radius_m, entrances_px=entrances_px, clearance_px=cl)
+    return walkable_region(free, m_per_px, robot_radius_m, entrances_px=entrances_px, clearance_px=cl,
+                           several=several)
 
 
 # ------------------------------------------------------------------------------------------
@@ -277,7 +293,8 @@ def centre_lines(corridor: np.ndarray, m_per_px: float, *, walkable: np.ndarray 
 
 def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region, seg,
           ann: Annotations, centre, corridor_labels: set[int], read_names=None,
-          name_sources: dict[str, str] | None = None) -> PlanModel:
+          name_sources: dict[str, str] | None = None,
+          unnamed_places: frozenset = frozenset()) -> PlanModel:
     """Assemble the :class:`PlanModel`: spaces (S<label>), room nodes, doors on corridor
     edges, entrances, turnings, junctions and corridor runs (see
     :func:`perception.topology.build_topology`).
@@ -286,7 +303,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     (:func:`perception.text.names_of_spaces`); ``name_sources``: where the annotations'
     ``rooms``, ``entrances`` and ``doors`` came from (``annotation`` or ``yaml``). A space is called
     by its own name (annotation before YAML, :data:`perception.model.NAME_PRECEDENCE`),
-    else the name printed in it, else a named place in it or at its door."""
+    else the name printed in it, else a named place in it or at its door. Entrances named
+    in ``unnamed_places`` (found by perception, not named by anyone) name no room."""
     from perception.topology import DoorIn, RoomIn, build_topology
 
     s = scale.m_per_px
@@ -318,7 +336,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
         if nm:
             named[k].append(NameSource(nm, src["rooms"]))
     place_of = place_rooms(labels, {k: ("corridor" if k in corridor_labels else "room") for k in labs},
-                           [(e.name, e.px) for e in ann.entrances if not e.link], seg.doorways, s)
+                           [(e.name, e.px) for e in ann.entrances
+                            if not e.link and e.name not in unnamed_places], seg.doorways, s)
     rank = {x: i for i, x in enumerate(NAME_PRECEDENCE)}
     for k in labs:
         named[k].sort(key=lambda x: rank.get(x.source, len(rank)))
@@ -596,7 +615,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                    name: str = "plan", source: str = "<array>", work_m_per_px: float = 0.05,
                    skeleton_m_per_px: float = 0.1, wall_min_m: float = 0.1,
                    names: Any = None, name_sources: dict[str, str] | None = None,
-                   text_image: np.ndarray | None = None, **seg_kw) -> PlanModel:
+                   text_image: np.ndarray | None = None, widest_door_m: float = 2.0,
+                   report: dict | None = None, **seg_kw) -> PlanModel:
     """Perceive a decoded raster. ``m_per_px`` (or the annotations' scale) is required;
     ``annotations``: dict (annotation YAML content), :class:`Annotations` or None;
     ``robot_radius_m``: default the annotations' or 0.25 m; ``style``: ``blueprint``,
@@ -613,7 +633,12 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     ``ocr``. No OCR engine installed: nothing is read (``perception.text.engine()``).
     ``name_sources``: see :func:`graph`. ``text_image``: the picture the text is read from
     when it is not ``image`` (an Open-RMF level: its drawing, in the same pixels as the
-    raster drawn from its geometry, which has no text to erase)."""
+    raster drawn from its geometry, which has no text to erase).
+    ``widest_door_m``: openings of a drawing's outer wall up to this wide are entrances,
+    wider ones let the outside in (``perception.interior``). ``report`` (a dict) is filled
+    with what perception decided: ``kind`` (:class:`perception.drawing.ImageKind`),
+    ``interior`` (drawings: buildings, entrances, footprint), ``work_m_per_px``,
+    ``free_main_m2``."""
     from perception.heap import keep_heap
 
     keep_heap()  # image buffers stay in the heap between stages (perception/heap.py)
@@ -628,16 +653,40 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     full_shape = tuple(image.shape[:2])
     check_inside(ann, full_shape, source)  # an annotated point off the image is a user error
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
+    report = {} if report is None else report
     texts, name_rules = [], None
     if names is not None and map_spec is None and text_image is not None:
         _, texts, name_rules, _ = _read_and_erase_text(text_image, names, None)
     elif names is not None and map_spec is None:
         image, texts, name_rules, style = _read_and_erase_text(image, names, style or ann.style)
     free, passable, style = free_space(image, m_per_px, style=style or ann.style, map_spec=map_spec,
-                                       source=source, wall_min_m=wall_min_m, factor=f)
+                                       source=source, wall_min_m=wall_min_m, factor=f,
+                                       widest_door_m=widest_door_m, info=report)
     mw = m_per_px * f
+    report["work_m_per_px"] = mw
     ann_w = _scale_annotations(ann, f) if f > 1 else ann
-    region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable)
+    interior = report.get("interior")
+    several = interior is not None and (len(interior.buildings_m2) > 1 or interior.enclosed > 0)
+    # the main region: by the entrances a person named (a detected opening may lead into a
+    # nook of the outer wall; it does not choose the building's main component)
+    region = main_region(free, mw, r_m, [e.px for e in ann_w.entrances], passable, several=several)
+    if interior is not None and interior.entrances_px and not ann_w.entrances:
+        # the openings of the outer wall are the start places when nobody named any: those
+        # on the region (within a robot radius and a metre of it, as named entrances)
+        from perception.loading import EntranceNote
+
+        reach = int(round(r_m / mw + 1.0 / mw)) + 1
+        wk = region.walkable
+        on = []
+        for c, r in interior.entrances_px:
+            ci, ri = int(round(c)), int(round(r))
+            if wk[max(0, ri - reach):ri + reach + 1, max(0, ci - reach):ci + reach + 1].any():
+                on.append((float(c), float(r)))
+        ann_w = replace(ann_w, entrances=[
+            EntranceNote("entrance" if len(on) == 1 else f"entrance {i}", p)
+            for i, p in enumerate(on, 1)])
+        report["detected_entrances"] = [e.name for e in ann_w.entrances]
+    report["free_main_m2"] = float(np.count_nonzero(region.free_main)) * mw * mw if region.walkable.any() else 0.0
     if not region.walkable.any():
         raise PlanError(source, f"no free space is wide enough for a robot of radius {r_m} m",
                         "check the scale, or use a smaller robot radius")
@@ -684,7 +733,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                                to_labels=lambda p: ((p[0] - off) / f, (p[1] - off) / f))
     model = graph(name=name, source=source, scale=scale_w, robot_radius_m=r_m, region=region,
                   seg=seg, ann=ann_w, centre=centre, corridor_labels=corridor_labels,
-                  read_names=read, name_sources=name_sources)
+                  read_names=read, name_sources=name_sources,
+                  unnamed_places=frozenset(report.get("detected_entrances", ())))
     if f > 1:
         model = _to_full(model, f, full_shape, Scale(float(m_per_px), int(full_shape[0]), origin), ann)
     return model
@@ -700,8 +750,9 @@ def _read_and_erase_text(image: np.ndarray, names: Any, style: str | None):
     gray = to_gray(image)
     if gray.dtype != np.uint8:
         return image, [], rules, style
-    style = style or detect_style(gray)
-    if style != "blueprint" or engine() is None:
+    # a drawing is read for text; the style given stays the caller's (free_space detects
+    # the kind of drawing itself: perception/drawing.py)
+    if (style or detect_style(gray)) not in ("blueprint", "lines") or engine() is None:
         return image, [], rules, style
     try:
         boxes = read_text(gray)

@@ -67,6 +67,11 @@ def register(subparsers) -> None:
     p.add_argument("--robot-radius", type=_metres, default=None, metavar="METRES",
                    help="radius of who walks, in metres: narrower passages are dropped "
                         "(default: the annotations' robot_radius_m, else 0.25)")
+    p.add_argument("--style", choices=("auto", "blueprint", "lines", "occupancy"), default=None,
+                   help="how to read a raster: blueprint (walls drawn thick and filled), "
+                        "lines (walls drawn as thin lines or outlines), occupancy (white free, "
+                        "black wall, grey unknown); default auto: detected and printed "
+                        "(docs/plan-formats.md)")
     add_db_argument(p)
     add_rules_argument(p)
     p.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
@@ -121,6 +126,61 @@ def plan_inputs(plan: str, annotations: str | None, map_yaml: str | None):
     image = os.path.join(os.path.dirname(plan), data["image"])
     check_regular(image, "plan image")
     return image, plan, map_yaml
+
+
+def _sqlite_file(url: str | None) -> str | None:
+    from kbs.store import _sqlite_path, database_url
+
+    try:
+        return _sqlite_path(database_url(url))
+    except Exception:  # a bad URL is reported by Store itself
+        return None
+
+
+def _db_files(path: str) -> list[str]:
+    return [path, path + "-journal", path + "-wal", path + "-shm"]
+
+
+def _perceive(args, image, annotations, map_yaml, rules, progress):
+    """Perception with the detected kind of image printed, and a drawing whose map is
+    implausible refused (``perception.plausibility``): ``(model, report)``."""
+    from kbs.errors import UserError
+    from perception.pipeline import perceive
+    from perception.plausibility import implausible
+
+    progress.stage(f"perceiving {image}")
+    extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
+    style = getattr(args, "style", None)
+    style = None if style in (None, "auto") else style
+    report: dict = {}
+    from perception.errors import PlanError
+
+    try:
+        model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
+                         name=args.name.strip() if args.name else None, style=style,
+                         widest_door_m=rules.widest_door_m, report=report,
+                         names=rules.names, **extra)
+    except (PlanError, UserError, KeyboardInterrupt):
+        raise
+    except MemoryError:
+        raise UserError("not enough memory to perceive this image; downscale it (the walls "
+                        "need about 0.05 m per pixel)", path=image) from None
+    except Exception as exc:  # noqa: BLE001 - no traceback for an image that loads
+        if os.environ.get("COGMAP_DEBUG"):
+            raise
+        kind = f", read as {report['kind'].line()}" if report.get("kind") else ""
+        first = (str(exc).splitlines() or [""])[0][:160]
+        raise UserError(f"perception failed on this image ({type(exc).__name__}: {first}"
+                        f"{kind}); a cogmap bug, please report it (COGMAP_DEBUG=1 shows where); "
+                        "meanwhile try --style lines, blueprint or occupancy", path=image) from None
+    if report.get("kind") is not None:
+        progress.stage(f"read as {report['kind'].line()}")
+    problem = implausible(model, report)
+    if problem:
+        raise UserError(problem, path=image)
+    progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
+                   f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
+    return model, report
 
 
 # Above this many rooms and entrances the knowledge base keeps distances from the entrances
@@ -187,65 +247,81 @@ def run(args) -> int:
 
     rules = current_rules(args.rules)
     image, annotations, map_yaml = plan_inputs(args.plan, args.annotations, args.map_yaml)
-    store = Store(args.db, create=True)  # a bad --db fails now, not after perception
-    if store.in_memory:
-        raise UserError(f"--db {store.url}: an in-memory database is gone when cogmap exits, "
-                        "so a build would store nothing; pass --db FILE")
-    replace = bool(getattr(args, "replace", False))
-    if image.endswith(".building.yaml") or (image.endswith((".yaml", ".yml")) and _is_building(image)):
-        return run_building(args, image, annotations, rules, store, progress, t0, replace)
-    if args.name and not replace:  # a name taken by another file: refused now too
-        taken = {p.name: p.image_path for p in store.plans()}
-        if args.name.strip() in taken and taken[args.name.strip()] != _text(os.path.abspath(image)):
-            raise UserError(f"{store.path or store.url} already holds a plan called "
-                            f"{args.name.strip()!r}, built from {taken[args.name.strip()]}; "
-                            "pass --replace to replace it, or another --name")
-    from perception.pipeline import perceive
-    progress.stage(f"perceiving {image}")
-    extra = {"level": args.level} if args.level and image.endswith((".yaml", ".yml")) else {}
-    from perception.text import engine as ocr_engine
+    db_file = _sqlite_file(args.db)
+    fresh = [f for f in _db_files(db_file) if not os.path.exists(f)] if db_file else []
+    try:
+        store = Store(args.db, create=True)  # a bad --db fails now, not after perception
+        if store.in_memory:
+            raise UserError(f"--db {store.url}: an in-memory database is gone when cogmap "
+                            "exits, so a build would store nothing; pass --db FILE")
+        replace = bool(getattr(args, "replace", False))
+        if image.endswith(".building.yaml") or (image.endswith((".yaml", ".yml"))
+                                                and _is_building(image)):
+            return run_building(args, image, annotations, rules, store, progress, t0, replace)
+        if args.name and not replace:  # a name taken by another file: refused now too
+            taken = {p.name: p.image_path for p in store.plans()}
+            if args.name.strip() in taken and \
+                    taken[args.name.strip()] != _text(os.path.abspath(image)):
+                raise UserError(f"{store.path or store.url} already holds a plan called "
+                                f"{args.name.strip()!r}, built from {taken[args.name.strip()]}; "
+                                "pass --replace to replace it, or another --name")
+        from perception.text import engine as ocr_engine
 
-    if ocr_engine() is None and not args.quiet:
-        print("note: no OCR engine (tesseract) installed: names printed on the plan are not "
-              "read; install it with `make ocr` (Debian's tesseract-ocr)", file=sys.stderr)
-    model = perceive(image, annotations, robot_radius_m=args.robot_radius, map_yaml=map_yaml,
-                     name=args.name.strip() if args.name else None, names=rules.names, **extra)
-    for d in model.doors.values():  # an annotated door on a wall or off the plan's spaces
-        if None in d.spaces:
-            where = annotations or image
-            raise UserError(f"door {d.name or d.id} at pixel ({d.centre_px[0]:.0f}, "
-                            f"{d.centre_px[1]:.0f}) joins no two spaces: it is not on a "
-                            "doorway between free spaces; move its centre_px onto the "
-                            "opening", path=where)
-    if _text(model.name) != model.name or not model.name.isprintable():
-        # a name from a file name that is not UTF-8 or holds control characters
-        import dataclasses
+        if ocr_engine() is None and not args.quiet:
+            print("note: no OCR engine (tesseract) installed: names printed on the plan are "
+                  "not read; install it with `make ocr` (Debian's tesseract-ocr)",
+                  file=sys.stderr)
+        model, report = _perceive(args, image, annotations, map_yaml, rules, progress)
+        for d in model.doors.values():  # an annotated door on a wall or off the plan's spaces
+            if None in d.spaces:
+                where = annotations or image
+                raise UserError(f"door {d.name or d.id} at pixel ({d.centre_px[0]:.0f}, "
+                                f"{d.centre_px[1]:.0f}) joins no two spaces: it is not on a "
+                                "doorway between free spaces; move its centre_px onto the "
+                                "opening", path=where)
+        if _text(model.name) != model.name or not model.name.isprintable():
+            # a name from a file name that is not UTF-8 or holds control characters
+            import dataclasses
 
-        clean = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" for c in _text(model.name))
-        model = dataclasses.replace(model, name=clean)
-    progress.stage(f"{len(model.rooms())} rooms, {len(model.doors)} doors, "
-                   f"{len(model.nodes)} nodes, {len(model.edges)} edges; inferring routes")
-    answers, dist, unreachable, deferred = derive(model, rules, progress)
-    progress.stage(f"storing into {store.path or store.url}")
-    if args.building and not args.level:
-        raise UserError("--building needs --level: the level of the building this plan shows")
-    if args.level:
-        from dataclasses import replace as with_level
-        model = with_level(model, level=args.level)
-    info = store.save_plans([dict(model=model, answers=answers, distances=dist,
-                                  image_path=os.path.abspath(image), level=args.level,
-                                  build_seconds=time.perf_counter() - t0)],
-                            rules.hash, rules_source=str(rules.dir),
-                            profile=rules.default_profile,
-                            building=args.building.strip() if args.building else None,
-                            replace=replace)[0]
+            clean = "".join(c if c.isprintable() else f"\\x{ord(c):02x}"
+                            for c in _text(model.name))
+            model = dataclasses.replace(model, name=clean)
+        answers, dist, unreachable, deferred = derive(model, rules, progress)
+        progress.stage(f"storing into {store.path or store.url}")
+        if args.building and not args.level:
+            raise UserError("--building needs --level: the level of the building this plan "
+                            "shows")
+        if args.level:
+            from dataclasses import replace as with_level
+            model = with_level(model, level=args.level)
+        info = store.save_plans([dict(model=model, answers=answers, distances=dist,
+                                      image_path=os.path.abspath(image), level=args.level,
+                                      build_seconds=time.perf_counter() - t0)],
+                                rules.hash, rules_source=str(rules.dir),
+                                profile=rules.default_profile,
+                                building=args.building.strip() if args.building else None,
+                                replace=replace)[0]
+    except BaseException:
+        # a failed first build leaves no (empty) knowledge base behind
+        for f in fresh:
+            try:
+                os.remove(f)
+            except OSError:
+                pass
+        raise
     seconds = time.perf_counter() - t0
     n_dist = store.counts(info)["distances"]
     n_ent = sum(1 for e in model.entrances.values() if e.node)
     print(f"Built plan {info.name} from {_text(args.plan)} into {store.path or store.url} "
           f"in {seconds:.1f} s:")
+    print(f"  read as {report['kind'].line()}" if report.get("kind") else "  read as a building")
     print(f"  {len(model.rooms())} rooms, {len(model.doors)} doors, {len(model.nodes)} nodes, "
           f"{len(model.edges)} edges, {n_ent} entrance{'s' if n_ent != 1 else ''}")
+    interior = report.get("interior")
+    if interior is not None and len(interior.buildings_m2) > 1:
+        print(f"  {len(interior.buildings_m2)} buildings on the sheet, largest first: "
+              + ", ".join(f"{a:.0f} m²" for a in interior.buildings_m2)
+              + " (each mapped; routes stay inside one)")
     print(f"  {len(answers)} routes from the entrance{'s' if n_ent != 1 else ''} to every room"
           f"{f' ({len(unreachable)} unreachable)' if unreachable else ''}, "
           f"{n_dist} distances")

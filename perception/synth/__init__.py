@@ -29,7 +29,7 @@ LAYOUTS = tuple(LAYOUT_FUNCS)
 #: further layouts for room segmentation (rooms behind wide openings, bays along a hall)
 ROOM_LAYOUTS = tuple(ROOM_LAYOUT_FUNCS)
 _ALL_LAYOUTS = {**LAYOUT_FUNCS, **ROOM_LAYOUT_FUNCS}
-STYLES = ("blueprint", "occupancy")
+STYLES = ("blueprint", "occupancy", "lines", "filled", "rgba")
 MAX_SIDE_PX = 16000
 MARGIN_M = 1.5
 
@@ -93,11 +93,16 @@ def _options(layout: str, style: str, m_per_px: float, size, options: dict) -> t
         raise PlanError(None, f"unknown style {style!r}", f"choose one of {', '.join(STYLES)}")
     known = {f.name for f in fields(Opts)}
     extra = {"rotation_deg", "noise", "labels", "door_arcs", "origin_m", "robot_radius_m",
-             "lettering"}
+             "lettering", "line_px", "extras", "furniture", "jpeg"}
     bad = sorted(set(options) - known - extra)
     if bad:
         raise PlanError(None, f"unknown option(s) {', '.join(bad)}",
                         f"known options: {', '.join(sorted(known | extra | {'size'}))}")
+    if style == "rgba" and options.get("jpeg"):
+        raise PlanError(None, "JPEG has no transparency: jpeg does not go with style rgba",
+                        "use style lines or filled for JPEG noise")
+    if not 1 <= int(options.get("line_px", 1)) <= 3:
+        raise PlanError(None, f"line_px must be 1, 2 or 3, not {options.get('line_px')!r}", None)
     o = Opts(**{k: v for k, v in options.items() if k in known})
     if not (0 < m_per_px <= 1.0):
         raise PlanError(None, f"m_per_px must be in (0, 1], not {m_per_px}", None)
@@ -127,6 +132,9 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     ``robot_radius_m`` (written to the annotations, default 0.25), ``lettering``
     (blueprint: rooms renamed and printed in several fonts, sizes and orientations, with
     text that is no name; truth in ``truth["texts"]``, see perception/synth/lettering.py).
+    For the drawing styles
+    ``lines``, ``filled``, ``rgba`` (``perception.synth.draw_styles``): ``line_px``,
+    ``extras``, ``furniture``, ``jpeg``.
     Raises :class:`~perception.errors.PlanError` for unknown layouts, styles or options.
     """
     o, options = _options(layout, style, m_per_px, size, options)
@@ -140,7 +148,11 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
     kinds = end_kinds(b)
     outlines = [corridor_polygons(b, c, kinds[c.id], b.wall) for c in b.corridors]
     outlines += [grow_convex(r.polygon, b.wall) for r in b.rooms]
-    pl = place(outlines, b.angle_deg + rotation, m_per_px, MARGIN_M, size)
+    from perception.synth.draw_styles import EXTRAS_MARGIN_M, STYLES as DRAWN
+
+    drawn = style in DRAWN
+    margin = EXTRAS_MARGIN_M if drawn and options.get("extras", True) else MARGIN_M
+    pl = place(outlines, b.angle_deg + rotation, m_per_px, margin, size)
     if max(pl.shape) > MAX_SIDE_PX:
         raise PlanError(None, f"the plan would be {pl.shape[1]} x {pl.shape[0]} px, more than "
                         f"{MAX_SIDE_PX}", "use a coarser m_per_px, fewer rooms or --size")
@@ -161,6 +173,14 @@ def generate(layout: str = "T", style: str = "blueprint", seed: int = 0, m_per_p
         lettering = (lrng, texts)
     if style == "occupancy":
         image = draw_occupancy.draw(b, pl, noise, rng)
+    elif drawn:
+        from perception.synth import draw_styles
+
+        image = draw_styles.draw(style, b, pl, rng, line_px=int(options.get("line_px", 1)),
+                                 extras=bool(options.get("extras", True)),
+                                 door_arcs=bool(options.get("door_arcs", True)),
+                                 furniture=bool(options.get("furniture", True)),
+                                 jpeg=int(options.get("jpeg", 0)))
     else:
         image = draw_blueprint.draw(b, pl, noise, rng, labels=bool(options.get("labels", True)),
                                     door_arcs=bool(options.get("door_arcs", True)),
@@ -184,7 +204,8 @@ def annotations_from_truth(truth: dict, robot_radius_m: float = 0.25) -> dict:
     names, doors, entrances, robot radius (docs/ground-truth.md, "annotation file")."""
     return {
         "image": truth["image"],
-        "style": truth["style"],
+        # the new drawing styles leave the kind of image to be detected
+        **({"style": truth["style"]} if truth["style"] in ("blueprint", "occupancy") else {}),
         "scale": {"m_per_px": truth["m_per_px"]},
         "rooms": [{"name": r["name"], "label_px": r["label_px"],
                    "aliases": list(r.get("aliases", []))} for r in truth["rooms"]],

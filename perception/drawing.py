@@ -1,0 +1,390 @@
+"""What kind of image a raster plan is, and the ink of a drawing (stage 1, before walls).
+
+Kinds (``docs/plan-formats.md``, "Kinds of image"):
+
+* ``occupancy map`` -- white free, black walls, grey (or black) unknown around the mapped
+  area; read with Nav2's thresholds.
+* ``wall raster``   -- strokes on a transparent background (RGBA, most pixels alpha < 128):
+  whatever is opaque is ink, whatever its colour (CAD layers exported without paper).
+* ``filled plan``   -- walls drawn as solid strokes thicker than ``wall_min_m``; thin strokes
+  (door swings, text, furniture) are no walls (:func:`perception.freespace.blueprint_walls`).
+* ``line drawing``  -- walls drawn as 1-3 px lines or outlines (every long stroke is a wall,
+  the hollow inside of a drawn wall outline is wall too: :func:`line_walls`).
+
+Polarity: ``dark on light`` (ink darker than the paper) or ``light on dark`` (a CAD screen
+export: light lines on black); a light-on-dark drawing is inverted before anything else.
+Floor fills (corridors drawn grey, rooms coloured) are floor, not wall: with fills the ink is
+what is clearly darker than its *local* background (a grey closing wider than any wall),
+not what is darker than one global threshold.
+
+Arrays are (rows, cols) ``uint8`` grey unless said otherwise; lengths in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = ["ImageKind", "detect_kind", "drawing_gray", "floor_fills", "local_ink", "line_walls",
+           "swing_arcs", "KINDS", "STYLE_OF_KIND"]
+
+#: the kinds of image, and the pipeline style each is read in
+KINDS = ("line drawing", "filled plan", "wall raster", "occupancy map")
+STYLE_OF_KIND = {"line drawing": "lines", "filled plan": "blueprint", "wall raster": "lines",
+                 "occupancy map": "occupancy"}
+
+# a pixel counts as paper at this grey level and above; the frame test of an occupancy map
+_PAPER = 235
+# light strokes on dark: the light pixels' stroke half-width (px) stays under this
+_THIN_PX = 3.0
+
+
+@dataclass(frozen=True)
+class ImageKind:
+    """``kind`` one of :data:`KINDS` (refined from ``drawing`` to line drawing / filled plan
+    once the walls are looked at); ``polarity`` ``dark on light`` or ``light on dark``;
+    ``transparent``: the background is transparent; ``fills``: floor drawn as grey or colour
+    areas; ``reason``: why, in a few words; ``forced``: given by ``--style``."""
+
+    kind: str
+    polarity: str = "dark on light"
+    transparent: bool = False
+    fills: bool = False
+    reason: str = ""
+    forced: bool = False
+
+    def line(self) -> str:
+        """One line for the user: ``line drawing, dark on light (why)``."""
+        extra = ", transparent background" if self.transparent else ""
+        extra += ", grey/colour floor fills" if self.fills else ""
+        how = "given by --style" if self.forced else self.reason
+        return f"{self.kind}, {self.polarity}{extra} ({how})"
+
+
+def _transparent(img: np.ndarray) -> bool:
+    return img.ndim == 3 and img.shape[2] == 4 and float(np.mean(_alpha8(img) < 128)) > 0.5
+
+
+def _alpha8(img: np.ndarray) -> np.ndarray:
+    a = img[:, :, 3]
+    return (a >> 8).astype(np.uint8) if a.dtype == np.uint16 else a
+
+
+def drawing_gray(img: np.ndarray) -> np.ndarray:
+    """The grey image a drawing is read from (ink dark, paper 255): a transparent
+    background (RGBA, most pixels alpha < 128) gives ``255 - alpha`` (every opaque stroke is
+    ink whatever its colour, transparent is paper); anything else
+    :func:`perception.loading.to_gray` (colour averaged, alpha composited on white, 16 bit
+    scaled, palette and CMYK already decoded to BGR)."""
+    from perception.loading import to_gray
+
+    if _transparent(img):
+        return np.ascontiguousarray(255 - _alpha8(img))
+    return to_gray(img)
+
+
+def _frame(gray: np.ndarray) -> np.ndarray:
+    h, w = gray.shape
+    k = max(1, min(h, w) // 50)
+    return np.concatenate([gray[:k].ravel(), gray[-k:].ravel(), gray[:, :k].ravel(),
+                           gray[:, -k:].ravel()])
+
+
+def _sub(gray: np.ndarray, limit: int = 4_000_000) -> np.ndarray:
+    """Every s-th pixel so that at most ``limit`` remain (statistics of a big sheet)."""
+    s = max(1, int(math.ceil(math.sqrt(gray.size / limit))))
+    return gray[::s, ::s]
+
+
+def _light_is_thin(gray: np.ndarray) -> bool:
+    """The light pixels are strokes (half-width under ``_THIN_PX`` for 99 % of them), not
+    areas: light lines on a dark screen, not the free space of an occupancy map."""
+    light = (gray >= 128).astype(np.uint8)
+    if not light.any():
+        return False
+    dt = cv2.distanceTransform(light, cv2.DIST_L2, cv2.DIST_MASK_3)
+    return float(np.percentile(dt[light > 0], 99)) <= _THIN_PX
+
+
+def floor_fills(gray: np.ndarray, m_per_px: float | None = None) -> bool:
+    """Large areas of a level between the ink and the paper (a grey corridor, coloured
+    rooms): more than 3 % of the sheet in solid patches at least 0.25 m (or 5 px) across
+    whose grey is neither paper nor the darkest ink. Scan noise and antialiased strokes
+    never form such patches."""
+    g = _sub(gray)
+    dark = float(np.percentile(g, 0.5))
+    paper = float(np.percentile(g, 99))
+    if paper - dark < 48:
+        return False
+    mid = ((g > dark + 0.35 * (paper - dark)) & (g < paper - 20)).astype(np.uint8)
+    k = 5 if m_per_px is None else max(5, int(round(0.25 / m_per_px * g.shape[0] / gray.shape[0])) | 1)
+    solid = cv2.erode(mid, np.ones((k, k), np.uint8))
+    return float(solid.mean()) > 0.03
+
+
+def detect_kind(img: np.ndarray, m_per_px: float | None = None) -> ImageKind:
+    """The kind of a decoded raster (see the module doc). ``drawing`` kinds come back as
+    ``filled plan`` (with ``reason`` naming the frame); :func:`perception.freespace` turns a
+    drawing whose walls are thin lines into a ``line drawing``."""
+    if _transparent(img):
+        return ImageKind("wall raster", transparent=True,
+                         reason=f"{100 * float(np.mean(_alpha8(img) < 128)):.0f} % of the pixels transparent")
+    gray = drawing_gray(img)
+    g = _sub(gray)
+    fr = _frame(g)
+    paper = float(np.mean(fr >= _PAPER))
+    if paper > 0.5:
+        fills = floor_fills(gray, m_per_px)
+        return ImageKind("filled plan", fills=fills,
+                         reason=f"frame {100 * paper:.0f} % white paper")
+    dark = float(np.mean(g < 128))
+    if dark > 0.6 and float(np.mean(fr < 64)) > 0.5 and _light_is_thin(g):
+        return ImageKind("line drawing", polarity="light on dark",
+                         reason=f"{100 * dark:.0f} % dark, light thin strokes")
+    grey = float(np.mean((fr > 64) & (fr < _PAPER)))
+    why = (f"frame {100 * grey:.0f} % grey (unknown)" if grey >= 0.25
+           else f"frame {100 * (1 - paper):.0f} % dark, light areas wide")
+    return ImageKind("occupancy map", reason=why)
+
+
+def local_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
+              contrast: int = 40) -> np.ndarray:
+    """Ink of a drawing with floor fills: pixels at least ``contrast`` grey levels darker
+    than their local background, the grey closing of the image by a square ``widest_wall_m``
+    across (which removes every stroke narrower than that and keeps the fills). A grey
+    corridor is its own background, so it is floor; a wall on it is ink. bool (rows, cols)."""
+    k = max(3, int(math.ceil(widest_wall_m / m_per_px)) | 1)
+    ker = cv2.getStructuringElement(cv2.MORPH_RECT, (k, k))
+    bg = cv2.morphologyEx(gray, cv2.MORPH_CLOSE, ker)
+    return cv2.subtract(bg, gray) >= contrast
+
+
+def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
+               wall_max_m: float = 0.7, arcs: bool = True) -> np.ndarray:
+    """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
+    (shorter ones are glyphs, dots and symbols: a letter never closes a doorway) but for
+    free-standing furniture symbols (under 2.0 m, drawn in outline, not long and thin like a
+    piece of wall), plus the
+    paper enclosed by wall lines that is thinner than ``wall_max_m`` (the hollow inside of
+    a wall drawn as two lines). Door-swing arcs (:func:`swing_arcs`) are taken out last
+    when ``arcs`` (a swing closes no doorway; the hollows are found with them in place, so
+    that an arc's end cut from a jamb opens no wall's hollow). bool (rows, cols)."""
+    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
+    arcs = swing_arcs(u8, m_per_px) if arcs else None
+    walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m)
+    if arcs is not None:
+        walls &= ~arcs
+    return walls
+
+
+def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: float,
+                furniture_max_m: float = 2.0) -> np.ndarray:
+    ink = u8
+    n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
+    ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT])
+    keep = ext * m_per_px >= text_max_m
+    # a free-standing symbol (a desk, a bed, a table with chairs: under furniture_max_m,
+    # drawn in outline, so under half of its box is ink) is no wall; a pillar drawn solid
+    # and a short partition (a thin box full of ink) are
+    box = st[:, cv2.CC_STAT_WIDTH].astype(np.int64) * st[:, cv2.CC_STAT_HEIGHT]
+    symbol = keep & (ext * m_per_px < furniture_max_m) & (st[:, cv2.CC_STAT_AREA] < 0.5 * box)
+    symbol[0] = False
+    for k in np.flatnonzero(symbol):
+        # a piece of wall drawn as its outline is long and thin (3:1 and more), a symbol
+        # is not: the spread of its pixels along and across its main axis
+        x0, y0, ww, hh = (int(v) for v in st[k, :4])
+        yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
+        ev = np.linalg.eigvalsh(np.cov(np.stack([xx, yy]).astype(float))) if xx.size > 2 else (0, 0)
+        if ev[0] <= 0 or math.sqrt(ev[1] / ev[0]) >= 3.0:
+            symbol[k] = False
+    keep &= ~symbol
+    keep[0] = False
+    walls = keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
+    del lab
+    # paper between two wall lines: enclosed, and no disc wider than wall_max_m fits in it
+    paper = (~walls).view(np.uint8)
+    n, lab, st, _ = cv2.connectedComponentsWithStats(paper, connectivity=4)
+    if n <= 1:
+        return walls
+    h, w = ink.shape
+    x, y, ww, hh = (st[:, i] for i in range(4))
+    inner = (x > 0) & (y > 0) & (x + ww < w) & (y + hh < h)
+    inner[0] = False
+    lim = 0.5 * wall_max_m / m_per_px
+    if not inner.any():
+        return walls
+    dt = cv2.distanceTransform(paper, cv2.DIST_L2, cv2.DIST_MASK_3)
+    # a component is thin when none of its pixels is farther than lim from ink: count its
+    # pixels that are (one pass, no per-label sort)
+    wide = np.bincount(lab[dt > lim], minlength=n)
+    del dt
+    thin = inner & (wide == 0)
+    if thin.any():
+        walls |= thin.view(np.uint8).take(lab).view(bool)
+    return walls
+
+
+
+def swing_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float] = (0.5, 1.4),
+               straight_m: float = 1.6, work_m_per_px: float = 0.05, fit_px: float = 1.5,
+               min_span_deg: float = 60.0, seed: int = 0) -> np.ndarray | None:
+    """Door-swing arcs among the ink of a line drawing, as a bool mask of ``ink``'s grid
+    (None: none found).
+
+    In a line drawing the swing is as thick as the walls and closes the doorway from the
+    leaf's tip to the other jamb; it is told by its shape. Ink on a straight run of
+    ``straight_m`` (within a 3-px band) is a wall line; each 8-connected piece of the rest
+    (an arc with its leaf, short wall pieces, symbols) gets a circle fitted by RANSAC (three
+    pixels at a time, inliers within ``fit_px``): a circle of a door's radius
+    (``radius_m``) whose inliers cover at least ``min_span_deg`` of it without a gap is a
+    swing, and its inliers, but for a pixel or two at each end (where it meets the leaf and
+    the jamb), are the arc. Looked for on a grid about ``work_m_per_px`` fine (a block with
+    any ink is ink) and mapped back to the ink of ``ink``'s grid."""
+    f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
+    h, w = ink.shape
+    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
+    if f > 1:
+        hc, wc = h // f, w // f
+        small = (cv2.resize(u8[:hc * f, :wc * f] * np.uint8(255), (wc, hc),
+                            interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
+    else:
+        small = u8
+    mw = m_per_px * f
+    lo, hi = radius_m[0] / mw, radius_m[1] / mw
+    if hi < 4:
+        return None
+    band = cv2.dilate(small, np.ones((3, 3), np.uint8))
+    L = max(5, int(round(straight_m / mw))) | 1
+    c = L // 2
+    straight = np.zeros(small.shape, np.uint8)
+    for deg in range(0, 180, 10):
+        k = np.zeros((L, L), np.uint8)
+        dx, dy = math.cos(math.radians(deg)) * c, math.sin(math.radians(deg)) * c
+        cv2.line(k, (int(round(c - dx)), int(round(c - dy))), (int(round(c + dx)), int(round(c + dy))), 1, 1)
+        straight |= cv2.morphologyEx(band, cv2.MORPH_OPEN, k)
+    curved = (small > 0) & (straight == 0)
+    n, lab, st, _ = cv2.connectedComponentsWithStats(curved.view(np.uint8), connectivity=8)
+    rng = np.random.default_rng(seed)
+    out = np.zeros(small.shape, bool)
+    found = False
+    for k in range(1, n):
+        x0, y0, ww, hh = (int(v) for v in st[k, :4])
+        ext = max(ww, hh)
+        if ext < 0.6 * lo or ext > 2.5 * hi or st[k, cv2.CC_STAT_AREA] < 8:
+            continue
+        yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
+        P = np.stack([xx + float(x0), yy + float(y0)], 1)
+        hit = _ransac_arc(P, lo, hi, fit_px, math.radians(min_span_deg), rng)
+        if hit is not None and _on_ink(band, hit[1][0], hit[1][1]):
+            # a swing turns about its hinge, which is on the jamb's ink
+            arc, circle = hit
+            out[arc[:, 1], arc[:, 0]] = True
+            leaf = _leaf(small, circle)
+            if leaf is not None:
+                out[leaf[:, 1], leaf[:, 0]] = True
+            found = True
+    if not found:
+        return None
+    out = cv2.dilate(out.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & (small > 0)
+    if f > 1:
+        big = np.zeros((h, w), bool)
+        up = np.repeat(np.repeat(out, f, axis=0), f, axis=1)
+        big[:up.shape[0], :up.shape[1]] = up
+        return big & (u8 > 0)
+    return out & (u8 > 0)
+
+
+def _ransac_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float, rng,
+                tries: int = 200) -> np.ndarray | None:
+    """Integer pixels ``(col, row)`` of the best circular arc among points ``P`` (k, 2): the
+    circle (radius in [lo, hi], inliers within ``fit_px``) whose inliers run without a gap
+    over 2 px for the longest arc, when that run covers ``min_span`` radians to at most 200
+    degrees; the run's ends trimmed by two pixels of arc. None: no arc."""
+    m = P.shape[0]
+    best, best_len = None, 0.0
+    for _ in range(tries):
+        i, j, k = rng.choice(m, 3, replace=False)
+        a, b, c = P[i], P[j], P[k]
+        d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
+        if abs(d) < 1e-9:
+            continue
+        sa, sb, sc = a @ a, b @ b, c @ c
+        ux = (sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1])) / d
+        uy = (sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])) / d
+        R = math.hypot(a[0] - ux, a[1] - uy)
+        if not lo <= R <= hi:
+            continue
+        inl = np.flatnonzero(np.abs(np.hypot(P[:, 0] - ux, P[:, 1] - uy) - R) <= fit_px)
+        if inl.size < 0.5 * R * min_span:
+            continue
+        run = _longest_run(np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux), R)
+        if run[1] > best_len:
+            best_len, best = run[1], (ux, uy, R, inl, run[0], run[2])
+    if best is None:
+        return None
+    ux, uy, R, inl, start, span = best
+    if span < min_span or span > math.radians(200):
+        return None
+    rel = (np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux) - start) % (2 * math.pi)
+    trim = 2.0 / R
+    keep = (rel >= trim) & (rel <= span - trim)
+    return np.rint(P[inl][keep]).astype(np.int64), (ux, uy, R, start, span)
+
+
+def _on_ink(band: np.ndarray, x: float, y: float) -> bool:
+    """Is there (dilated) ink within 2 px of ``(x, y)`` (a fitted centre is a pixel or two
+    off)?"""
+    c, r = int(round(x)), int(round(y))
+    if not (0 <= r < band.shape[0] and 0 <= c < band.shape[1]):
+        return False
+    return bool(band[max(0, r - 2):r + 3, max(0, c - 2):c + 3].any())
+
+
+def _leaf(ink: np.ndarray, circle) -> np.ndarray | None:
+    """Pixels ``(col, row)`` of the door leaf of a swing ``circle`` ``(cx, cy, R, start,
+    span)``: the radius to whichever end of the arc runs along ink (70 % of it), from 0.2 R
+    off the hinge (the jamb stays) to the arc, 3 px wide. None: no leaf drawn."""
+    cx, cy, R, start, span = circle
+    h, w = ink.shape
+    t = np.linspace(0.2, 1.0, max(4, int(R)))
+    for a in (start, start + span):
+        ex, ey = math.cos(a), math.sin(a)
+        xs, ys = cx + t * R * ex, cy + t * R * ey
+        ok = (xs >= 0) & (xs < w - 0.5) & (ys >= 0) & (ys < h - 0.5)
+        if not ok.all():
+            continue
+        on = ink[np.rint(ys).astype(int), np.rint(xs).astype(int)] > 0
+        near = on.copy()
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            q = ink[np.clip(np.rint(ys + dy).astype(int), 0, h - 1), np.clip(np.rint(xs + dx).astype(int), 0, w - 1)] > 0
+            near |= q
+        if near.mean() >= 0.7:
+            pts = np.stack([xs, ys], 1)
+            off = np.array([(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)], float)
+            allp = np.rint((pts[:, None, :] + off[None]).reshape(-1, 2)).astype(np.int64)
+            allp[:, 0] = np.clip(allp[:, 0], 0, w - 1)
+            allp[:, 1] = np.clip(allp[:, 1], 0, h - 1)
+            return allp
+    return None
+
+
+def _longest_run(ang: np.ndarray, R: float, gap_px: float = 2.0) -> tuple[float, float, float]:
+    """``(start angle, run length px, span radians)`` of the longest stretch of the angles
+    ``ang`` on a circle of radius ``R`` with no gap over ``gap_px`` of arc."""
+    s = np.sort(ang)
+    n = s.size
+    if n < 2:
+        return 0.0, 0.0, 0.0
+    d = np.diff(np.r_[s, s[0] + 2 * math.pi]) * R          # gap after each angle (px)
+    breaks = np.flatnonzero(d > gap_px)
+    if breaks.size == 0:
+        return float(s[0]), 2 * math.pi * R, 2 * math.pi
+    # runs go from just after one break to the next break (cyclically)
+    starts = (breaks + 1) % n
+    ends = np.r_[breaks[1:], breaks[0]]
+    spans = (s[ends] - s[starts]) % (2 * math.pi)
+    j = int(np.argmax(spans))
+    return float(s[starts[j]]), float(spans[j] * R), float(spans[j])
