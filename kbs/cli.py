@@ -66,7 +66,14 @@ class _Printable(io.TextIOBase):
     def flush(self) -> None:
         self._stream.flush()
 
-    def __getattr__(self, name: str):  # buffer, fileno, isatty, encoding, ...
+    # io.TextIOBase defines these (raising or answering for itself): the stream's own
+    def fileno(self) -> int:
+        return self._stream.fileno()
+
+    def isatty(self) -> bool:
+        return self._stream.isatty()
+
+    def __getattr__(self, name: str):  # buffer, encoding, ...
         return getattr(self._stream, name)
 
 

@@ -362,3 +362,32 @@ def test_places_lists_what_a_question_can_name_and_each_resolves(built):
         if e["kind"] in ("room", "place"):
             r = cogmap("ask", f"where is {e['name']} on {e['level']}", "--db", built, "--json")
             assert json.loads(r.stdout)["plan"] == e["plan"], e
+
+
+@pytest.mark.skipif(not HOTEL.exists(), reason="the public hotel is not beside the checkout")
+def test_the_hotel_suite_is_a_room_behind_its_wide_door():
+    """Hotel L2's suite opens onto the corridor through a 2.3 m double door (L2_door2), wider
+    than a door detector's doors: the wall-line gap across it makes the suite (where the
+    vertex L2_master_suite stands) a room of its own behind that door, named as the YAML
+    names it."""
+    from perception.pipeline import perceive_level
+    from perception.rmf import read_building
+
+    model = perceive_level(read_building(HOTEL), "L2")
+    spot = next(e for e in model.entrances.values() if e.name == "L2_master_suite")
+    lab = int(model.labels[int(round(spot.px[1])), int(round(spot.px[0]))])
+    suite = next(sp for sp in model.spaces.values() if sp.label == lab)
+    assert suite.kind == "room", suite
+    door = [d for d in model.doors.values() if d.name == "L2_door2"]
+    assert door and suite.id in door[0].spaces
+    assert abs(door[0].width_m - 2.3) < 0.2
+
+
+def test_a_listing_cut_short_by_its_reader_is_no_error(built):
+    """`cogmap places | head -1`: the reader goes away, cogmap stops quietly."""
+    p = subprocess.Popen([sys.executable, "-m", "kbs", "places", "--db", built],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.readline()
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=60) == 0 and "Traceback" not in err, err
