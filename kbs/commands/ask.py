@@ -82,6 +82,7 @@ def run(args) -> int:
     from kbs.store import Store
 
     from kbs import building_answers as ba
+    from kbs.answering import locate_question
 
     q = parse_question(args.question)
     if args.png:  # before anything is read: a missing directory is not created
@@ -95,7 +96,7 @@ def run(args) -> int:
             origin, target = resolve_question(store, info, q)
             located = None
         else:
-            located = _locate_question(store, plans, q)
+            located = locate_question(store, plans, q)
             origin_at, target_at = located
             info, target = target_at.info, target_at.place
             origin = origin_at.place if origin_at else None
@@ -132,26 +133,3 @@ def run(args) -> int:
         store_derived(store, info, answer, source, rules=rules, profile=args.profile)
     return 0
 
-
-def _locate_question(store, plans, q):
-    """``(origin Located or None, target Located)`` of a question over a building's levels;
-    tries each reading of the question, raising the first reading's error if none works."""
-    from kbs import building_answers as ba
-    from kbs.errors import UserError
-    from kbs.questions import resolve_place
-
-    first = None
-    for target_text, origin_text in q.readings:
-        try:
-            target = ba.locate(store, plans, target_text, "to", resolve_place)
-            origin = None
-            if origin_text is not None:
-                near = [target.info] + [p for p in plans if p.id != target.info.id]
-                try:
-                    origin = ba.locate(store, [target.info], origin_text, "from", resolve_place)
-                except UserError:
-                    origin = ba.locate(store, near, origin_text, "from", resolve_place)
-            return origin, target
-        except UserError as e:
-            first = first or e
-    raise first
