@@ -488,7 +488,10 @@ def names_of_spaces(boxes: list[TextBox], labels: np.ndarray, rules: NameRules, 
                         for i, d in enumerate(doorways)), default=None)
             if near is not None:
                 d = doorways[near[1]]
-                both = all(int(k) < counts.size and counts[int(k)] >= 0.1 * area
+                # a room number names its room unless the doorway splits it about evenly
+                # (rooms are numbered, doors seldom: "#L2-10" beside the suite's own door)
+                share = 0.3 if kt[0] == "number" else 0.1
+                both = all(int(k) < counts.size and counts[int(k)] >= share * area
                            for k in d.spaces)
                 if both and near[0] <= 0.5 * max(r1 - r0, c1 - c0, 1):
                     per_door.setdefault(near[1], []).append((b, kt[0], kt[1]))

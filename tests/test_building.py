@@ -391,3 +391,22 @@ def test_a_listing_cut_short_by_its_reader_is_no_error(built):
     p.stdout.close()
     err = p.stderr.read().decode()
     assert p.wait(timeout=60) == 0 and "Traceback" not in err, err
+
+
+@pytest.mark.skipif(not HOTEL.exists(), reason="the public hotel is not beside the checkout")
+def test_the_hotel_building_names_its_rooms_by_their_printed_numbers(tmp_path):
+    """Issue 12's bar on the building path: the YAML gives the geometry, the drawings' print
+    gives the names: every numbered room of L2 and L3 is called by its number."""
+    import shutil
+
+    if shutil.which("tesseract") is None:
+        pytest.skip("no OCR engine (tesseract) installed")
+    db = f"sqlite:///{tmp_path / 'hotel.db'}"
+    cogmap("build", str(HOTEL), "--db", db, "-q")
+    entries = json.loads(cogmap("places", "--db", db, "--json").stdout)
+    for level in ("L2", "L3"):
+        rooms = {e["name"] for e in entries if e["level"] == level and e["kind"] == "room"}
+        want = {f"#{level}-{n:02d}" for n in range(1, 16)}
+        assert want <= rooms, sorted(want - rooms)
+    r = cogmap("ask", "how do I reach room 12 on L2", "--db", db)
+    assert "to #L2-12 on L2" in r.stdout and "Target door" in r.stdout
