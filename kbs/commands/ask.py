@@ -34,47 +34,35 @@ def register(subparsers) -> None:
 
 
 def where(store, info, place, as_json: bool) -> int:
-    """Say where a place is: position, size, doors and distance from the entrances."""
+    """Say where a place is: position, size, doors and distance from the entrances (the
+    facts of :func:`kbs.answering.where_json`, as JSON or as lines of text)."""
+    from kbs.answering import where_json
 
-    space = store.space(info, place.key) if place.kind in ("room", "corridor") else None
-    doors = store.doors_of(info, place.key) if space else []
-    dist = {}
-    if place.node:
-        for e in store.entrances(info):
-            d = store.distance(info, e.node, place.node) if e.node else None
-            if d is not None:
-                dist[e.name] = d
-    sources = store.name_sources(info).get((place.kind, place.key), [])
-    others = [n for n in sources if n.name != place.name]
-    pos_px = space.label_px if space else place.px
-    pos_m = info.scale.to_m(pos_px) if pos_px else place.m
+    facts = where_json(store, info, place)
     if as_json:
-        from kbs.answering import where_json
-
-        print(json.dumps(where_json(store, info, place), ensure_ascii=False, indent=1))
+        print(json.dumps(facts, ensure_ascii=False, indent=1))
         return 0
     what = f"{place.kind} {place.key}" if place.name != place.key else place.kind
     lines = [f"{place.name} ({what}, plan {info.name})"]
-    if pos_m:
-        lines.append(f"  at x {pos_m[0]:.1f} m, y {pos_m[1]:.1f} m (pixel {pos_px[0]:.0f}, "
-                     f"{pos_px[1]:.0f})")
-    if space and space.area_m2:
-        lines.append(f"  area {space.area_m2:.1f} m2")
-    also = list(space.aliases) if space else []
-    also += [f"{n.name} ({'printed' if n.source == 'ocr' else n.source})" for n in others
-             if n.name not in also]
+    if facts["m"]:
+        (x, y), (c, r) = facts["m"], facts["px"] or (float("nan"), float("nan"))
+        lines.append(f"  at x {x:.1f} m, y {y:.1f} m (pixel {c:.0f}, {r:.0f})")
+    if facts["area_m2"]:
+        lines.append(f"  area {facts['area_m2']:.1f} m2")
+    also = list(facts["aliases"])
+    also += [f"{n['name']} ({'printed' if n['source'] == 'ocr' else n['source']})"
+             for n in facts["names"] if n["name"] != place.name and n["name"] not in also]
     if also:
         lines.append(f"  also called {', '.join(also)}")
-    for d in doors:
-        other = d.spaces[0] if d.spaces[1] == place.key else d.spaces[1]
+    for d in facts["doors"]:
+        other = d["spaces"][0] if d["spaces"][1] == place.key else d["spaces"][1]
         other_space = store.space(info, other)
-        lines.append(f"  door {d.name or d.id} ({d.width_m:.2f} m wide) to "
+        lines.append(f"  door {d['name'] or d['id']} ({d['width_m']:.2f} m wide) to "
                      f"{other_space.name if other_space else other}")
-    for name, d in dist.items():
+    for name, d in facts["distance_m"].items():
         lines.append(f"  {d:.1f} m walk from {name}")
     print("\n".join(lines))
     return 0
-
 
 def run(args) -> int:
     from kbs.commands.route import current_rules, find_answer, print_answer, store_derived
