@@ -261,6 +261,10 @@ def resolve_name(store: Store, info: PlanInfo, text: str, role: str = "place",
     if best == "partial" and any(p.kind in _PLACES for p in top):
         # "room 12" is part of "#L2-12" and of door "L2_door12": a person means the room
         top = [p for p in top if p.kind in _PLACES]
+    if best == "partial" and re.match(r"\s*room\b", text, re.I) and \
+            any(p.kind == "room" for p in top):
+        # "room B" is part of "unnamed room B" and of "corridor B": the asker said room
+        top = [p for p in top if p.kind == "room"]
     # A start place named after the room it stands in or at the door of (an Open-RMF
     # named vertex, see docs/plan-formats.md) shares the room's name: the name means the room.
     rooms = [p for p in top if p.kind == "room"]

@@ -151,3 +151,18 @@ def test_the_rooms_an_unknown_name_lists_can_each_be_asked(kb):
     assert len(listed) >= 5
     got = {(resolve_name(st, info, s).kind, resolve_name(st, info, s).key) for s in listed}
     assert len(got) == len(listed)  # both rooms called Procedure, each by its own handle
+
+
+def test_room_said_means_a_room_not_a_corridor_of_the_same_letter(tmp_path):
+    """'room B' is part of "unnamed room B" and of "corridor B": the asker said room."""
+    m = corridor_plan(["unnamed room A", "unnamed room B"], name="p")
+    spaces = dict(m.spaces)
+    corr = next(k for k, s in spaces.items() if s.kind == "corridor")
+    spaces[corr] = replace(spaces[corr], name="corridor B")
+    m = replace(m, spaces=spaces)
+    st = Store(str(tmp_path / "kb.db"))
+    st.save_plan(m, all_answers(m), all_distances(m), "h1")
+    info = st.plan("p")
+    assert resolve_name(st, info, "room B").name == "unnamed room B"
+    with pytest.raises(AmbiguousPlace):   # without "room", both stay candidates
+        resolve_name(st, info, "B")
