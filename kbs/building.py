@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from perception.model import Edge, PlanModel, Scale
+from perception.model import Edge, PlanModel
 
 SEP = "/"
 VERTICAL_KINDS = ("lift", "stairs")
@@ -44,10 +44,6 @@ class BuildingModel(PlanModel):
 
     def level_of(self, key: str) -> str | None:
         return split(key)[0]
-
-    def scale_of(self, key: str) -> Scale:
-        lv = self.level_of(key)
-        return self.levels[lv].scale if lv in (self.levels or {}) else self.scale
 
 
 def vertical_stops(model: PlanModel) -> dict[str, list[tuple[str, str, str]]]:

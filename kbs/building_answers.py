@@ -149,7 +149,3 @@ def store_building_answer(store: Store, origin: Located, answer, source: str, *,
     if source == "rule engine":
         store.save_routes(origin.info, [answer], profile or rules.default_profile,
                           rules_source=str(rules.dir))
-
-
-def level_of_node(key: str) -> str | None:
-    return split(key)[0]
