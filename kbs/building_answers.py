@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, replace
 
-from kbs.building import qualify, split
+from kbs.building import qualify
 from kbs.errors import UserError
 from kbs.names import normalize
 from kbs.store import Place, PlanInfo, Store
