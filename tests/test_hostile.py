@@ -120,11 +120,11 @@ def test_a_fifo_is_refused_without_blocking(tmp_path):
 
 
 def test_a_locked_database_ends_with_another_build_is_writing(tmp_path, ref, monkeypatch):
-    import kbs.store
+    import kbs.store.transactions
 
     db = str(tmp_path / "kb.db")
     shutil.copyfile(ref.db, db)
-    monkeypatch.setattr(kbs.store, "LOCK_TIMEOUT_S", 0.5)
+    monkeypatch.setattr(kbs.store.transactions, "LOCK_TIMEOUT_S", 0.5)
     holder = sqlite3.connect(db, isolation_level=None)
     holder.execute("BEGIN IMMEDIATE")  # another writer holds the lock
     try:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from kbs.errors import UserError
-from kbs.store import Store, decode_labels_png, encode_labels_png, png16_pixel
+from kbs.store import Store, decode_labels_png, encode_labels_png, png16_pixel, writes
 from kb_plans import all_answers, all_distances, corridor_plan, fake_answer
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -177,7 +177,7 @@ def test_a_build_that_raises_mid_transaction_leaves_the_old_kb(db, monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(Store, "_insert_routes", staticmethod(boom))
+    monkeypatch.setattr(writes, "insert_routes", boom)
     with pytest.raises(RuntimeError):
         st.save_plan(bigger, all_answers(bigger), all_distances(bigger), "h2")
     monkeypatch.undo()
@@ -195,14 +195,14 @@ WRITER = textwrap.dedent("""
     import sys, time
     sys.path.insert(0, {tests!r})
     from kb_plans import corridor_plan, fake_answer, all_distances
-    from kbs.store import Store
+    from kbs.store import Store, writes
     st = Store({db!r})
-    real = Store._insert_routes
+    real = writes.insert_routes
     def slow(conn, pid, answers, profile):
         real(conn, pid, answers, profile)
         print("IN-TRANSACTION", flush=True)
         time.sleep({pause})
-    Store._insert_routes = staticmethod(slow)
+    writes.insert_routes = slow
     import dataclasses
     m = corridor_plan(["Room %d" % i for i in range(1, 7)] + ["Extra"])
     ans = [dataclasses.replace(fake_answer(m, "NE", s.node, "h1", " v2"), length_m=1000.0)

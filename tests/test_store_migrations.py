@@ -10,7 +10,7 @@ import sqlalchemy as sa
 
 from kbs import migrations
 from kbs.errors import UserError
-from kbs.store import Base, Store, T, _model_rows
+from kbs.store import Base, Store, T, _model_rows, writes
 from kb_plans import corridor_plan, fake_answer
 
 
@@ -32,7 +32,7 @@ def make_v1_kb(path: str):
         old = _OldSchema(conn)
         for table, rows in _model_rows(model).items():
             old.execute(T[table].insert(), [dict(r, plan_id=pid) for r in rows])
-        Store._insert_routes(old, pid, answers, None)
+        writes.insert_routes(old, pid, answers, None)
     eng.dispose()
     return model, answers
 
