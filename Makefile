@@ -52,7 +52,7 @@ $(VENV)/.synced: $(UV) pyproject.toml uv.lock
 	@touch $@
 
 compile: $(VENV)/.synced  ## bytecode of the project's own modules (kept by PYTHONDONTWRITEBYTECODE runs)
-	@$(VENV)/bin/python -m compileall -q kbs perception bench
+	@$(VENV)/bin/python -m compileall -q cognitive_map kbs perception bench
 
 lock: $(UV)
 	$(UV) lock

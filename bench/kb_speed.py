@@ -283,7 +283,7 @@ matches the room's name and picks the entrance.
 """
         section += """Answering from a SQLite knowledge base reads it with the standard library's `sqlite3` (plain
 SQL, one read transaction an answer); the path imports `kbs.store`, `kbs.questions`,
-`kbs.answer`, `perception.model` and the rule-base loader (to compare the rule set's hash), and
+`kbs.answer`, `cognitive_map` and the rule-base loader (to compare the rule set's hash), and
 neither SQLAlchemy (used to write and migrate) nor OpenCV, scipy or experta
 (`tests/test_build_ask.py::test_ask_from_the_kb_imports_no_opencv_scipy_or_experta`). Without a
 bytecode cache Python recompiles the modules it imports on every run; an installed cogmap

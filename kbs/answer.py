@@ -6,7 +6,7 @@ stores and loads it; ``ask``/``route`` print it as text or, with ``--json``, as
 Standard library only: answering from the knowledge base must stay light.
 
 Units: metres for lengths, degrees for angles (signed, positive right), pixels ``(col, row)``
-for ``*_px``, map metres ``(x, y)`` for ``*_m`` (see ``perception/model.py``).
+for ``*_px``, map metres ``(x, y)`` for ``*_m`` (see ``cognitive_map/``).
 """
 
 from __future__ import annotations

@@ -10,14 +10,14 @@ cabin door, beside its landing), so leaving it gives the walker a heading; a sta
 the landings themselves. A vertical edge has no walking length: its cost is the rule base's
 (``routing.toml`` ``[vertical]``), added by :func:`vertical_costs`.
 
-Pure functions over :class:`perception.model.PlanModel`; no OpenCV, no experta.
+Pure functions over :class:`cognitive_map.PlanModel`; no OpenCV, no experta.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from perception.model import Edge, PlanModel
+from cognitive_map import Edge, PlanModel
 
 SEP = "/"
 VERTICAL_KINDS = ("lift", "stairs")

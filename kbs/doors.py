@@ -4,7 +4,7 @@ The last corridor is the stretch of the route the walker is on when they reach t
 door: after the route's last turning (``since_last_turning``) or the trailing edges of the
 target door's corridor (``same_corridor``), as ``rules/doors.toml`` says. Each door whose
 node lies on that stretch gets its side for someone walking the route
-(``perception.model.side_of`` on pixel ``(col, row)`` coordinates, so it is right whichever
+(``cognitive_map.side_of`` on pixel ``(col, row)`` coordinates, so it is right whichever
 way the corridor is walked) and its position in walking order; the target door's ordinal is
 its rank among the doors on its side. Doors further along the same corridor (beyond the
 target) are counted too, for "3rd of 5".
@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from perception.model import Door, PlanModel, side_of, turn_angle_deg
+from cognitive_map import Door, PlanModel, side_of, turn_angle_deg
 
 
 @dataclass(frozen=True)

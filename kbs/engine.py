@@ -46,7 +46,7 @@ from kbs.answer import Firing, RouteAnswer, TargetDoor
 from kbs.errors import UserError
 from kbs.rulebase import RuleBase
 from kbs.trace import TracingEngine
-from perception.model import PlanModel
+from cognitive_map import PlanModel
 
 
 # --------------------------------------------------------------------------- facts

@@ -8,7 +8,7 @@
   (0 = no space, k = the space whose ``label`` is k), as ipa_room_segmentation's ground truth.
 * :func:`rooms_geojson`: the spaces' outlines as polygons in map metres.
 
-Everything here is a pure function of a :class:`~perception.model.PlanModel`. numpy is
+Everything here is a pure function of a :class:`~cognitive_map.PlanModel`. numpy is
 imported where needed; OpenCV only for the label PNG and the outlines, inside the functions.
 """
 
@@ -18,7 +18,7 @@ import math
 import xml.etree.ElementTree as ET
 from typing import Any
 
-from perception.model import PlanModel, Point
+from cognitive_map import PlanModel, Point
 
 #: The CRS member the Nav2 example graphs carry; Nav2 ignores it and reads the coordinates
 #: in the graph's ``frame`` (here ``map``).

@@ -319,7 +319,7 @@ class Image(Base):
 
 
 class NameSourceRow(Base):
-    """One name of a place and where it came from (``perception.model.NameSource``):
+    """One name of a place and where it came from (``cognitive_map.NameSource``):
     ``source`` annotation, yaml, ocr or generated; ``confidence`` the OCR's (0..1), else
     None; ``seq`` the name's rank (0 = the name the place is called by)."""
     __tablename__ = "name_sources"

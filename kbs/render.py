@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 
 from kbs.answer import RouteAnswer
-from perception.model import Edge, PlanModel, Point
+from cognitive_map import Edge, PlanModel, Point
 
 # Colours are BGR. The route's colour is used by nothing else in the plan area, so a
 # picture can be checked (and read) by it.

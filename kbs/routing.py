@@ -5,7 +5,7 @@ step) and the turn angles along a path.
 The engine (``kbs/engine.py``) calls these from its rules and asserts only their results as
 facts. Units: lengths and costs in metres (a penalised edge costs more metres than it is
 long), angles in degrees, (-180, 180], positive right, measured on pixel ``(col, row)``
-coordinates (``perception.model.turn_angle_deg``). Graph edges are undirected unless a
+coordinates (``cognitive_map.turn_angle_deg``). Graph edges are undirected unless a
 one-way policy closes one direction; each direction has its own cost array.
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 from scipy.sparse import csr_array
 from scipy.sparse.csgraph import dijkstra, yen
 
-from perception.model import PlanModel
+from cognitive_map import PlanModel
 
 # scipy's sparse graphs drop explicit zeros, so a zero-length edge (two nodes at one spot)
 # gets this cost instead: nothing in a plan is this short.

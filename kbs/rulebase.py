@@ -370,12 +370,12 @@ _NAMES = {
 }
 _PATTERN_KEYS = ("number_patterns", "name_patterns", "never_patterns")
 
-# Fact fields a policy's `where` may test (perception.model.Edge / Door, minus geometry).
+# Fact fields a policy's `where` may test (cognitive_map.Edge / Door, minus geometry).
 _NOT_TESTABLE = {"polyline_px", "centre_px", "centre_m"}
 
 
 def _fact_fields(kind: str) -> tuple[str, ...]:
-    from perception.model import Door, Edge
+    from cognitive_map import Door, Edge
     cls = Edge if kind == "edge" else Door
     return tuple(f.name for f in fields(cls) if f.name not in _NOT_TESTABLE)
 

@@ -25,7 +25,7 @@ import cv2
 import numpy as np
 
 from kbs import render
-from perception.model import PlanModel
+from cognitive_map import PlanModel
 
 STAGES = ("freespace", "centrelines", "turnings", "labelled")
 

@@ -1,8 +1,8 @@
 """Image processing: from a floor plan to the facts the rule engine reasons about.
 
 Never imports ``kbs`` or experta. The public entry point is :func:`perception.pipeline.perceive`
-(re-exported here lazily, so importing :mod:`perception.model` or :mod:`perception.errors`
-stays free of OpenCV and scipy).
+(re-exported here lazily, so importing :mod:`perception.errors` stays free of OpenCV and
+scipy). What it produces, the plan's facts, is the neutral package :mod:`cognitive_map`.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Perception end to end: from a plan file to a :class:`perception.model.PlanModel`.
+"""Perception end to end: from a plan file to a :class:`cognitive_map.PlanModel`.
 
     from perception.pipeline import perceive
     model = perceive("plan.png", "plan.yaml")                   # blueprint + annotations
@@ -34,7 +34,7 @@ from perception.loading import (DEFAULT_MAX_PIXELS, Annotations, MapSpec, check_
                                 load_annotations,
                                 load_building, load_map_yaml, parse_annotations, read_image,
                                 to_gray)
-from perception.model import NAME_PRECEDENCE, Entrance, NameSource, PlanModel, Scale, Space
+from cognitive_map import NAME_PRECEDENCE, Entrance, NameSource, PlanModel, Scale, Space
 
 __all__ = ["perceive", "perceive_array", "free_space", "main_region", "spaces", "centre_lines",
            "graph", "unnamed_name", "place_rooms", "DEFAULT_ROBOT_RADIUS_M"]
@@ -302,7 +302,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     ``read_names``: ``(space names, doorway names)`` read off the plan
     (:func:`perception.text.names_of_spaces`); ``name_sources``: where the annotations'
     ``rooms``, ``entrances`` and ``doors`` came from (``annotation`` or ``yaml``). A space is called
-    by its own name (annotation before YAML, :data:`perception.model.NAME_PRECEDENCE`),
+    by its own name (annotation before YAML, :data:`cognitive_map.NAME_PRECEDENCE`),
     else the name printed in it, else a named place in it or at its door. Entrances named
     in ``unnamed_places`` (found by perception, not named by anyone) name no room."""
     from perception.topology import DoorIn, RoomIn, build_topology

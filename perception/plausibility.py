@@ -20,7 +20,7 @@ __all__ = ["implausible"]
 
 def implausible(model, report: dict, *, min_share: float = 0.25,
                 one_space_m2: float = 150.0) -> str | None:
-    """What is implausible about ``model`` (a :class:`perception.model.PlanModel`) given the
+    """What is implausible about ``model`` (a :class:`cognitive_map.PlanModel`) given the
     ``report`` of :func:`perception.pipeline.perceive_array`, as one clause ending in what
     to try, or None when it is plausible (or no drawing)."""
     kind = report.get("kind")

@@ -599,7 +599,7 @@ def add_lift_cabins(model, building: Building, level: str):
     walker faces out of the door."""
     from dataclasses import replace
 
-    from perception.model import Edge, Node
+    from cognitive_map import Edge, Node
 
     nodes, edges = dict(model.nodes), dict(model.edges)
     landing = {e.link: e for e in model.entrances.values() if e.link and e.node and "lift" in e.tags}

@@ -2,7 +2,7 @@
 
 Input is a :class:`~perception.medial_axis.SkeletonGraph` of the corridors' walkable space
 (in full-resolution pixels), the clearance image, the space labels and the doorways.
-Output: :class:`perception.model` nodes, edges, turnings, junctions, doors, corridors.
+Output: :class:`cognitive_map` nodes, edges, turnings, junctions, doors, corridors.
 
 * **Turnings**: each branch is simplified with Douglas-Peucker at a tolerance of
   ``turn_tolerance`` x its median clearance (so pixel zig-zag and scan noise are not
@@ -16,7 +16,7 @@ Output: :class:`perception.model` nodes, edges, turnings, junctions, doors, corr
 * **Doors**: each doorway on a corridor is projected onto the nearest centre-line edge of
   that corridor; all doors on an edge split it in order, the first piece keeping the
   edge's id and direction. ``offset_m`` is the distance from the original edge's ``u``;
-  ``side`` is :func:`perception.model.side_of` for walking that edge ``u -> v``. A door
+  ``side`` is :func:`cognitive_map.side_of` for walking that edge ``u -> v``. A door
   between two rooms gets a node at its centre.
 * **Rooms**: a node at the room's label point (annotated, else its pole of
   inaccessibility), joined to each door node by a ``doorway`` edge (door node -> door
@@ -25,7 +25,7 @@ Output: :class:`perception.model` nodes, edges, turnings, junctions, doors, corr
 * **Corridors**: maximal runs of corridor edges, continued through two-way nodes and
   straight on through junctions (``straight_deg``).
 
-Pixels are ``(col, row)`` floats; metres via :class:`perception.model.Scale`.
+Pixels are ``(col, row)`` floats; metres via :class:`cognitive_map.Scale`.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from typing import Sequence
 
 import numpy as np
 
-from perception.model import Corridor, Door, Edge, Junction, Node, Scale, Turning, side_of
+from cognitive_map import Corridor, Door, Edge, Junction, Node, Scale, Turning, side_of
 
 __all__ = ["DoorIn", "RoomIn", "build_topology", "simplify", "Topology"]
 

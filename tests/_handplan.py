@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from kbs.answer import Candidate, RouteAnswer, Step, TargetDoor
-from perception.model import Door, Edge, Entrance, Node, PlanModel, Scale, Space
+from cognitive_map import Door, Edge, Entrance, Node, PlanModel, Scale, Space
 
 M_PER_PX = 0.05
 SHAPE = (200, 300)

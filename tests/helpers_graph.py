@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from perception.model import Door, Edge, Node, PlanModel, Scale, Space
+from cognitive_map import Door, Edge, Node, PlanModel, Scale, Space
 
 
 def make_model(points: dict[str, tuple[float, float]], edges, *, rooms=None, m_per_px=0.1,

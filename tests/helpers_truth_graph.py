@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from perception.model import Corridor, Door, Edge, Entrance, Node, PlanModel, Scale, Space
+from cognitive_map import Corridor, Door, Edge, Entrance, Node, PlanModel, Scale, Space
 
 
 def _key(p) -> tuple[float, float]:

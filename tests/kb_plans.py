@@ -12,7 +12,7 @@ import heapq
 import numpy as np
 
 from kbs.answer import Candidate, Firing, RouteAnswer, Step, TargetDoor
-from perception.model import (Corridor, Door, Edge, Entrance, Junction, Node, PlanModel,
+from cognitive_map import (Corridor, Door, Edge, Entrance, Junction, Node, PlanModel,
                               Scale, Space, Turning)
 
 M_PER_PX = 0.1

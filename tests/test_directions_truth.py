@@ -290,7 +290,7 @@ def test_a_room_crossed_on_the_way_turns_at_its_doors_and_its_door_is_not_passed
     target door as the text counts it."""
     import math
 
-    from perception.model import Door, Edge
+    from cognitive_map import Door, Edge
 
     pts = {"A": (0, 100), "Q": (100, 100), "K1": (200, 100), "K2": (300, 200),
            "T": (500, 200)}

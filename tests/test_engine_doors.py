@@ -153,7 +153,7 @@ def test_a_start_place_inside_a_room_does_not_count_its_own_door():
     import math
 
     from kbs.engine import infer_route
-    from perception.model import Edge, Node
+    from cognitive_map import Edge, Node
 
     m = _hand_corridor()
     room = m.nodes["R:a"]

@@ -16,10 +16,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("perception", "kbs")
+PACKAGES = ("cognitive_map", "perception", "kbs")
 
 #: The contract every layer shares (plain dataclasses of the plan's facts).
-CONTRACT = "perception.model"
+CONTRACT = "cognitive_map"
 ENGINE = ("kbs.engine", "kbs.rulebase", "kbs.routing", "kbs.trace", "kbs.explain",
           "kbs._experta", "experta")
 HEAVY = ("cv2", "scipy", "experta", "sqlalchemy", "numpy", "kbs.engine", "kbs._experta",
@@ -37,7 +37,8 @@ def module_name(path: Path, root: Path = ROOT) -> str:
 
 
 def modules(root: Path = ROOT) -> dict[str, Path]:
-    return {module_name(p, root): p for pkg in PACKAGES for p in sorted((root / pkg).rglob("*.py"))}
+    return {module_name(p, root): p
+            for pkg in PACKAGES for p in sorted((root / pkg).rglob("*.py"))}
 
 
 def imports(path: Path, root: Path = ROOT, *,
@@ -66,7 +67,7 @@ def under(name: str, prefixes) -> bool:
     return any(name == p or name.startswith(p + ".") for p in prefixes)
 
 
-def breaches(owners, forbidden, allowed=(), root: Path = ROOT) -> list[str]:
+def breaches(owners, forbidden, root: Path = ROOT) -> list[str]:
     """``file:line imports X`` for every import of a forbidden module by a module under
     ``owners``, anywhere in the file (a lazy import inside a function counts)."""
     out = []
@@ -74,9 +75,7 @@ def breaches(owners, forbidden, allowed=(), root: Path = ROOT) -> list[str]:
         if not under(name, owners):
             continue
         for imp, line in imports(path, root):
-            # `from perception import model` names the package on the way to the contract
-            via = any(a.startswith(imp + ".") for a in allowed)
-            if under(imp, forbidden) and not under(imp, allowed) and not via:
+            if under(imp, forbidden):
                 out.append(f"{path.relative_to(root)}:{line} imports {imp}")
     return out
 
@@ -108,8 +107,7 @@ def test_perception_never_imports_the_knowledge_based_system_or_experta():
 
 def test_the_knowledge_base_never_imports_perception_or_the_engine():
     assert breaches(["kbs.store", "kbs.models", "kbs.migrations"],
-                    ["perception", *ENGINE, "cv2", "scipy", "kbs.commands", "kbs.web"],
-                    allowed=[CONTRACT]) == []
+                    ["perception", *ENGINE, "cv2", "scipy", "kbs.commands", "kbs.web"]) == []
 
 
 def test_the_contract_imports_only_the_standard_library():

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from perception.medial_axis import _derive_luts, _luts, skeleton_graph, thin
-from perception.model import turn_angle_deg
+from cognitive_map import turn_angle_deg
 from perception.pipeline import perceive_array
 from perception.region import clearance
 from perception.topology import simplify

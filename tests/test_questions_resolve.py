@@ -20,7 +20,7 @@ from kbs.questions import (AmbiguousPlace, default_origin, origin_note, parse_qu
                            resolve_name, resolve_question)
 from kbs.store import Store
 from kb_plans import all_answers, all_distances, corridor_plan
-from perception.model import Entrance
+from cognitive_map import Entrance
 
 ROOMS = ["#L2-12", "#L2-02", "Procedure", "Kitchen", "Procedure", "Staff kitchen", "Lobby",
          "#L2-14"]

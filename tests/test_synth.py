@@ -19,7 +19,7 @@ import pytest
 import yaml
 
 from perception.errors import PlanError
-from perception.model import Scale, side_of
+from cognitive_map import Scale, side_of
 from perception.synth import LAYOUTS, generate
 
 FREE = {"blueprint": 255, "occupancy": 254}
@@ -301,7 +301,7 @@ def test_occupancy_has_three_levels_and_a_valid_map_yaml(tmp_path):
     occ = (255 - img.astype(float)) / 255.0
     assert ((occ > m["occupied_thresh"]) == (img == 0)).all()
     assert ((occ < m["free_thresh"]) == (img == 254)).all()
-    # truth pixels convert to map metres with perception.model.Scale
+    # truth pixels convert to map metres with cognitive_map.Scale
     t = json.load(open(files["truth"]))
     s = Scale(t["m_per_px"], t["shape"][0], tuple(t["origin_m"]))
     x, y = s.to_m((0.0, t["shape"][0] - 1.0))

@@ -39,7 +39,7 @@ Where each part lives (this file is the one public API; import from ``kbs.store`
 * :mod:`~kbs.store.columns` JSON text, points, times; :mod:`~kbs.store.labels_png` the
   label image's PNG codec; :mod:`~kbs.store.values` PlanInfo, Place, GraphNode.
 
-Coordinates as in :mod:`perception.model`: ``col``/``row`` pixels (origin top-left),
+Coordinates as in :mod:`cognitive_map`: ``col``/``row`` pixels (origin top-left),
 ``x``/``y`` map metres (y up). Lengths in metres, angles in degrees (positive right).
 Lists (polylines, node sequences, tags, matched facts) are stored as JSON text.
 """

@@ -11,11 +11,11 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import cognitive_map as pm
 from kbs.answer import Candidate, Firing, RouteAnswer, Step, TargetDoor
 from kbs.store.columns import points_of
 from kbs.store.labels_png import decode_labels_png
 from kbs.store.values import PlanInfo
-from perception import model as pm
 
 
 def plan_info(r: Any) -> PlanInfo:
@@ -30,52 +30,52 @@ def plan_info(r: Any) -> PlanInfo:
 
 
 def space(r: Any) -> pm.Space:
-    """A ``spaces`` row as a :class:`perception.model.Space`."""
+    """A ``spaces`` row as a :class:`cognitive_map.Space`."""
     return pm.Space(r.key, r.kind, r.name, r.label, (r.label_col, r.label_row), r.area_m2,
                     points_of(r.polygon_px), tuple(json.loads(r.aliases)), r.node)
 
 
 def door(r: Any) -> pm.Door:
-    """A ``doors`` row as a :class:`perception.model.Door`."""
+    """A ``doors`` row as a :class:`cognitive_map.Door`."""
     return pm.Door(r.key, (r.col, r.row), (r.x, r.y), r.width_m, (r.space_a, r.space_b),
                    r.node, r.edge, r.offset_m, r.side, r.name, frozenset(json.loads(r.tags)))
 
 
 def node(r: Any) -> pm.Node:
-    """A ``nodes`` row as a :class:`perception.model.Node`."""
+    """A ``nodes`` row as a :class:`cognitive_map.Node`."""
     return pm.Node(r.key, r.kind, (r.col, r.row), (r.x, r.y), r.clearance_m, r.name, r.space)
 
 
 def edge(r: Any) -> pm.Edge:
-    """An ``edges`` row as a :class:`perception.model.Edge`."""
+    """An ``edges`` row as a :class:`cognitive_map.Edge`."""
     return pm.Edge(r.key, r.u, r.v, r.length_m, r.min_clearance_m, points_of(r.polyline_px),
                    r.kind, r.corridor, frozenset(json.loads(r.tags)))
 
 
 def corridor(r: Any) -> pm.Corridor:
-    """A ``corridors`` row as a :class:`perception.model.Corridor`."""
+    """A ``corridors`` row as a :class:`cognitive_map.Corridor`."""
     return pm.Corridor(r.key, tuple(json.loads(r.edges)), r.length_m, r.width_m, r.space)
 
 
 def turning(r: Any) -> pm.Turning:
-    """A ``turnings`` row as a :class:`perception.model.Turning`."""
+    """A ``turnings`` row as a :class:`cognitive_map.Turning`."""
     return pm.Turning(r.node, r.angle_deg, (r.from_node, r.to_node))
 
 
 def junction(r: Any) -> pm.Junction:
-    """A ``junctions`` row as a :class:`perception.model.Junction`."""
+    """A ``junctions`` row as a :class:`cognitive_map.Junction`."""
     return pm.Junction(r.node, r.degree)
 
 
 def entrance(r: Any) -> pm.Entrance:
-    """An ``entrances`` row as a :class:`perception.model.Entrance`."""
+    """An ``entrances`` row as a :class:`cognitive_map.Entrance`."""
     return pm.Entrance(r.key, r.name, (r.col, r.row), r.node,
                        frozenset(json.loads(r.tags or "[]")), r.link)
 
 
 def plan_model(info: PlanInfo, tables: dict[str, list],
                labels_png: bytes | None = None) -> pm.PlanModel:
-    """The :class:`perception.model.PlanModel` of a plan from its rows by table (``nodes``,
+    """The :class:`cognitive_map.PlanModel` of a plan from its rows by table (``nodes``,
     ``edges``, ``doors``, ``spaces``, ``corridors``, ``turnings``, ``junctions``,
     ``entrances``, each in id order) and its label image as PNG bytes (decoded, which needs
     numpy; None: the model has no labels)."""

@@ -12,13 +12,13 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
+import cognitive_map as pm
 from kbs.answer import RouteAnswer
 from kbs.names import normalize
 from kbs.store import place_search, reads, to_rows, writes
 from kbs.store.labels_png import png16_pixel
 from kbs.store.transactions import Transactions, decoded
 from kbs.store.values import GraphNode, Place, PlanInfo, plan_name
-from perception import model as pm
 
 
 class Store(Transactions):
@@ -256,7 +256,7 @@ class Store(Transactions):
 
     @decoded
     def load_model(self, plan: str | PlanInfo, *, labels: bool = False) -> pm.PlanModel:
-        """The :class:`perception.model.PlanModel` stored for ``plan``, as it was saved
+        """The :class:`cognitive_map.PlanModel` stored for ``plan``, as it was saved
         (``labels=True`` also decodes the label image, which needs numpy)."""
         with self._read() as q:
             return reads.plan_model(q, plan_name(plan), labels)

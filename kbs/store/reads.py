@@ -13,12 +13,12 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import cognitive_map as pm
 from kbs.answer import RouteAnswer
 from kbs.errors import UserError
 from kbs.store import from_rows
 from kbs.store.database import Reader
 from kbs.store.values import GraphNode, Place, PlanInfo, plan_name
-from perception import model as pm
 
 #: The tables a plan's model is read from, in the order they are decoded.
 MODEL_TABLES = ("nodes", "edges", "doors", "spaces", "corridors", "turnings", "junctions",

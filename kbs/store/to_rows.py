@@ -11,12 +11,12 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Mapping
 from typing import Any
 
+import cognitive_map as pm
 from kbs.answer import RouteAnswer
 from kbs.names import normalize
 from kbs.store.columns import json_text, point_list
 from kbs.store.columns import id_norm, sqlite_text, utc_now
 from kbs.store.labels_png import encode_labels_png, png_size
-from perception import model as pm
 
 
 def plan_rows(*, model: pm.PlanModel, answers: Iterable[RouteAnswer] = (),

@@ -1,6 +1,6 @@
 """What the knowledge base hands out besides the plan's own facts: plain, immutable values.
 
-Positions as in :mod:`perception.model`: ``px`` pixels ``(col, row)`` (origin top-left),
+Positions as in :mod:`cognitive_map`: ``px`` pixels ``(col, row)`` (origin top-left),
 ``m`` map metres ``(x, y)`` (y up). Standard library only, like every reading module.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from perception import model as pm
+import cognitive_map as pm
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,8 @@
 
 Computed from the abstract building and its exact corridor graph, never from the image.
 Pixel positions are ``(col, row)`` floats (pixel centre at integer coordinates, origin
-top-left); lengths in metres; angles and sides via :func:`perception.model.turn_angle_deg`
-and :func:`perception.model.side_of` on pixel coordinates (positive angle = right turn).
+top-left); lengths in metres; angles and sides via :func:`cognitive_map.turn_angle_deg`
+and :func:`cognitive_map.side_of` on pixel coordinates (positive angle = right turn).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import bisect
 import math
 
-from perception.model import side_of, turn_angle_deg
+from cognitive_map import side_of, turn_angle_deg
 from perception.synth.building import (Building, Placement, corridor_polygons, door_opening,
                                        end_kinds, entrance_frame, entrance_opening, norm, sub)
 from perception.synth.routes import (Graph, build_graph, dijkstra, key, path_to, project,

@@ -1,8 +1,10 @@
-"""The facts perception hands to the rule engine: plain, immutable dataclasses.
+"""The cognitive map of a plan: the facts every layer shares, as plain, immutable dataclasses.
 
-This module is the contract between ``perception/`` (which produces a :class:`PlanModel`)
-and ``kbs/`` (which asserts its parts as facts, reasons over them and stores them). It
-imports nothing but the standard library, so both sides and the storage layer can use it.
+This package is the contract between ``perception/`` (which produces a :class:`PlanModel`),
+the rule engine in ``kbs/`` (which asserts its parts as facts and reasons over them) and the
+knowledge base ``kbs/store/`` (which stores and loads it). It belongs to none of them and
+imports nothing but the standard library, so each side depends on it and on nothing of the
+other (``docs/architecture.md``; ``tests/test_layout.py`` checks it).
 
 Coordinate conventions (``docs/conventions.md``):
 
