@@ -85,7 +85,7 @@ def in_process(db: str, runs: int) -> tuple[list[float], list[float], list[float
     file), each run doing all three for one random room in rotating order."""
     import sqlite3
 
-    from kbs.commands.route import current_rules
+    from kbs.rulebase import load_rules as current_rules
     from kbs.questions import default_origin, parse_question, resolve_question
     from kbs.store import Store
 

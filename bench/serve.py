@@ -10,8 +10,11 @@ connections, HTTP/1.1 keep-alive, each waiting for its answer and then ``--think
 a person reads, before asking again; 0 = as fast as the server answers) ask
 ``/api/route?to=ROOM`` for random rooms (the entrance's routes, stored by ``cogmap build``)
 and, in the same run and server, the bare static endpoint ``/api/ping`` (the framework's own
-cost). Bounded: at most ``--seconds`` per phase and ``--max-requests`` per client. Prints
-requests/s and p50/p95/p99 latency per phase (markdown for docs/benchmarks.md).
+cost). First, the floor: the same clients against uvicorn alone answering a constant (no
+application), which is what the loopback, the HTTP server and the clients sharing the cores
+cost. Bounded: at most ``--seconds`` per phase and ``--max-requests`` per client. Prints
+requests/s, p50/p95/p99 latency and the CPU the server process and the clients used (share
+of one core) per phase (markdown for docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -63,6 +66,55 @@ def _start(db: Path, extra: list[str]) -> tuple[subprocess.Popen, int]:
             raise SystemExit(f"cogmap serve exited: {line}{proc.stderr.read()}")
     proc.kill()
     raise SystemExit("cogmap serve did not start within 60 s")
+
+
+# The floor: uvicorn (same options as `cogmap serve`) with an ASGI app that answers a
+# constant at once: what the loopback, the HTTP server and these clients cost on this
+# machine with no application at all.
+_FLOOR = """
+import socket, sys, uvicorn
+async def app(scope, receive, send):
+    if scope["type"] != "http":
+        return
+    await send({"type": "http.response.start", "status": 200,
+                "headers": [(b"content-type", b"application/json"), (b"content-length", b"11")]})
+    await send({"type": "http.response.body", "body": b'{"ok":true}'})
+sock = socket.socket(); sock.bind(("127.0.0.1", 0)); sock.listen(2048)
+print(f"floor: http://127.0.0.1:{sock.getsockname()[1]}/", file=sys.stderr, flush=True)
+uvicorn.Server(uvicorn.Config(app, log_level="warning", access_log=False,
+                              lifespan="off")).run(sockets=[sock])
+"""
+
+
+def _start_floor() -> tuple[subprocess.Popen, int]:
+    proc = subprocess.Popen([sys.executable, "-c", _FLOOR], stderr=subprocess.PIPE, text=True)
+    line = proc.stderr.readline()
+    m = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+    if not m:
+        proc.kill()
+        raise SystemExit(f"the floor server did not start: {line}{proc.stderr.read()}")
+    threading.Thread(target=proc.stderr.read, daemon=True).start()
+    return proc, int(m.group(1))
+
+
+def _cpu_s(pid: int) -> float:
+    """CPU seconds (user + system) a process has used (Linux /proc; nan elsewhere)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return float("nan")
+
+
+def _measured(pid: int, port: int, paths, clients, seconds, max_requests, think_s) -> dict:
+    """One phase, with the CPU the server process and these clients used meanwhile (as a
+    share of one core over the phase's wall time)."""
+    s0, c0, t0 = _cpu_s(pid), time.process_time(), time.perf_counter()
+    r = asyncio.run(_phase(port, paths, clients, seconds, max_requests, think_s))
+    wall = time.perf_counter() - t0
+    r["server_cpu"] = (_cpu_s(pid) - s0) / wall
+    r["client_cpu"] = (time.process_time() - c0) / wall
+    return r
 
 
 def _targets(port: int) -> list[str]:
@@ -157,6 +209,13 @@ async def _phase_once(port, path, clients, lat, errors):
                            for i in range(clients)))
 
 
+def _line(label: str, what: str, r: dict) -> None:
+    print(f"{label:16s} think {r['think']:5g} ms {what:44s} {r['requests']:7d} req "
+          f"{r['rps']:8.0f}/s  p50 {r['p50']:6.1f} ms  p95 {r['p95']:6.1f} ms  "
+          f"p99 {r['p99']:6.1f} ms  errors {r['errors']} {r['first_error']}  "
+          f"cpu server {r['server_cpu']:.0%} client {r['client_cpu']:.0%}", flush=True)
+
+
 def run(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="python -m bench serve", description=__doc__.split("\n")[0])
     ap.add_argument("--db", help="knowledge base (default: build a generated floor plan)")
@@ -172,10 +231,24 @@ def run(argv: list[str]) -> int:
     tmp = tempfile.TemporaryDirectory(prefix="bench-serve-")
     db = Path(a.db) if a.db else _build(Path(tmp.name))
     print(f"# python -m bench serve {' '.join(argv)}".rstrip())
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True, cwd=Path(__file__).parent).stdout.strip()
+    print(f"# commit {commit or 'unknown'}; {platform.processor() or platform.machine()}")
     print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {platform.python_version()}, "
           f"{os.cpu_count()} cpus, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}; "
           f"{a.clients} clients, {a.seconds:g} s a phase")
     rows = []
+    floor, fport = _start_floor()
+    try:
+        for think in a.think_ms:
+            r = _measured(floor.pid, fport, ["/"], a.clients, a.seconds, a.max_requests,
+                          think / 1000)
+            r["think"] = think
+            rows.append(("uvicorn alone", "constant (the floor: no application)", r))
+            _line(*rows[-1])
+    finally:
+        floor.terminate()
+        floor.wait(10)
     for label, extra in (("cache (default)", []), ("--cache 0", ["--cache", "0"])):
         proc, port = _start(db, extra)
         try:
@@ -185,14 +258,11 @@ def run(argv: list[str]) -> int:
             for think, (what, ps) in ((t, w) for t in a.think_ms for w in (
                     ("/api/ping (bare, same server)", ["/api/ping"]),
                     (f"/api/route?to=ROOM ({len(paths)} rooms, random)", paths))):
-                r = asyncio.run(_phase(port, ps, a.clients, a.seconds, a.max_requests,
-                                       think / 1000))
+                r = _measured(proc.pid, port, ps, a.clients, a.seconds, a.max_requests,
+                              think / 1000)
                 r["think"] = think
                 rows.append((label, what, r))
-                print(f"{label:16s} think {think:5g} ms {what:44s} {r['requests']:7d} req "
-                      f"{r['rps']:8.0f}/s  "
-                      f"p50 {r['p50']:6.1f} ms  p95 {r['p95']:6.1f} ms  p99 {r['p99']:6.1f} ms  "
-                      f"errors {r['errors']} {r['first_error']}", flush=True)
+                _line(*rows[-1])
             if not extra:
                 once = _derive_once(port, paths, a.clients)
         finally:
@@ -202,12 +272,12 @@ def run(argv: list[str]) -> int:
           f"{once[0]:.0f} ms; {a.clients} identical requests at once, all answered in "
           f"{once[1]:.0f} ms (the slowest), {once[2]} errors")
     print(f"# load average at the end {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print("\n| server | think | endpoint | requests | requests/s | p50 ms | p95 ms | p99 ms | "
-          "errors |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n| server | pause | endpoint | requests | requests/s | p50 ms | p95 ms | p99 ms | "
+          "errors | server cpu | client cpu |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label, what, r in rows:
         print(f"| {label} | {r['think']:g} ms | {what} | {r['requests']} | {r['rps']:.0f} | "
-              f"{r['p50']:.1f} | "
-              f"{r['p95']:.1f} | {r['p99']:.1f} | {r['errors']} |")
+              f"{r['p50']:.1f} | {r['p95']:.1f} | {r['p99']:.1f} | {r['errors']} | "
+              f"{r['server_cpu']:.0%} | {r['client_cpu']:.0%} |")
     tmp.cleanup()
     return 0

@@ -411,6 +411,8 @@ def _start_places(store: Store, info: PlanInfo, target: Place) -> list[Place]:
     """The entrances a route to ``target`` may start at: all with a graph node but one
     named like the target (by any of its names), which is its doorstep."""
     ents = [e for e in store.entrances(info) if e.node]
+    if len(ents) <= 1:  # the only entrance either way: no need to read every name (a
+        return ents     # plan's place names were 85 % of a web answer read anew)
     own = {normalize(p.matched) for p in store.places(info)
            if (p.kind, p.key) == (target.kind, target.key)} | {normalize(target.name)}
     return [e for e in ents if normalize(e.name) not in own] or ents

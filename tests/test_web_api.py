@@ -346,3 +346,75 @@ def test_serve_says_when_the_port_is_taken(kb):
     assert code == 2
     assert err.strip() == (f"cogmap serve: error: cannot listen on 127.0.0.1:{port}: Address "
                            "already in use; pass another --port or --host")
+
+
+def test_a_repeated_request_is_served_from_memory_until_the_plan_is_rebuilt(tmp_path):
+    """`cogmap serve` answers a request it answered before from the same bytes, without the
+    framework (kbs.web.app.ServedAgain); a rebuild of the plan is seen within a second."""
+    import time
+
+    from kb_plans import corridor_plan
+
+    from kbs.store import Store
+    from kbs.web.app import GENERATION_TTL_S, asgi, create_app
+
+    db = tmp_path / "one.db"
+    with Store(str(db)) as st:
+        st.save_plan(corridor_plan(["Lobby", "Room 2", "Kitchen", "Room 4"], name="corr"))
+    app = create_app(str(db))
+    svc = app.state.service
+    computed = []
+    real = svc.route_of
+
+    def counting(*a):
+        computed.append(a)
+        return real(*a)
+
+    svc.route_of = counting
+    with TestClient(asgi(app)) as c:
+        first = c.get("/api/route", params={"to": "room 04"})
+        assert first.status_code == 200 and len(computed) == 1
+        for _ in range(3):   # the same request again: the same bytes, nothing recomputed
+            again = c.get("/api/route", params={"to": "room 04"})
+            assert again.content == first.content
+            assert again.headers["content-type"] == "application/json"
+        assert len(computed) == 1 and svc.answers.computed == 1
+        # an error is never served from memory; a valid request differently spelled is
+        # answered by the framework (then kept as well)
+        assert c.get("/api/route", params={"to": "nowhere"}).status_code == 404
+        assert c.get("/api/route", params={"to": "Room 4"}).json()["nodes"] == \
+            first.json()["nodes"]
+        assert len(computed) == 3
+        with Store(str(db)) as st:   # rebuilt meanwhile: one room more, another build time
+            st.save_plan(corridor_plan(["Lobby", "Room 2", "Kitchen", "Room 4", "Room 5"],
+                                       name="corr"))
+        time.sleep(GENERATION_TTL_S * 1.6)
+        rebuilt = c.get("/api/route", params={"to": "room 04"})
+        assert rebuilt.status_code == 200 and len(computed) == 4
+        assert svc.answers.computed == 4   # derived anew for the new build (the error: 1)
+        assert c.get("/api/route", params={"to": "room 5"}).status_code == 200
+
+
+def test_concurrent_identical_questions_are_derived_once(kb, monkeypatch):
+    """/api/ask as /api/route: a question whose answer is not stored, asked by eight
+    clients at once, runs the rule engine once."""
+    import kbs.engine
+    from kbs.web.app import create_app
+
+    calls = []
+    real = kbs.engine.infer_route
+    gate = threading.Event()
+
+    def counting(*a, **k):
+        calls.append(1)
+        gate.wait(5)
+        return real(*a, **k)
+
+    monkeypatch.setattr(kbs.engine, "infer_route", counting)
+    params = {"q": "how do I get to 105 on F0 from 111 on F0"}
+    with TestClient(create_app(str(kb))) as c, ThreadPoolExecutor(8) as pool:
+        futures = [pool.submit(c.get, "/api/ask", params=params) for _ in range(8)]
+        threading.Timer(1.0, gate.set).start()
+        answers = [f.result() for f in futures]
+    assert [r.status_code for r in answers] == [200] * 8, answers[0].text
+    assert len({r.content for r in answers}) == 1 and len(calls) == 1

@@ -47,7 +47,9 @@ def pick_question(store, info, rules_hash: str):
 
 def run(args) -> int:
     from kbs.commands import build
-    from kbs.commands.route import answer_route, current_rules, print_answer
+    from kbs import wayfinding
+    from kbs.building_answers import Located
+    from kbs.commands.route import print_answer
     from kbs.errors import UserError
     from kbs.store import Store
 
@@ -61,7 +63,7 @@ def run(args) -> int:
                                name="office", level=None, building=None, robot_radius=None, db=args.db,
                                rules=None, quiet=False)
     build.run(bargs)
-    rules = current_rules(None)
+    rules = wayfinding.load_rules(None)
     store = Store(args.db, create=False)
     info = store.plan("office")
     picked = pick_question(store, info, rules.hash)
@@ -75,9 +77,9 @@ def run(args) -> int:
     if args.output == os.path.join("out", "demo_route.png"):
         os.makedirs("out", exist_ok=True)  # the demo's own default folder; any other must exist
     print(f"\n$ cogmap ask \"how do I reach {target.name}?\" --png {args.output}", flush=True)
-    answer, source = answer_route(store, info, origin, target, rules=rules)
-    print_answer(answer, origin, target, info, source, as_json=False, png=args.output,
-                 store=store)
+    ends = wayfinding.Ends(Located(info, origin), Located(info, target))
+    answer, source = wayfinding.answer_route(store, ends, rules=rules)
+    print_answer(store, ends, answer, source, as_json=False, png=args.output)
     print(f"\nThe route picture is at {os.path.abspath(args.output)}")
     print(f"The knowledge base is {store.path or store.url}; try cogmap ask \"where is "
           f"{target.name}\" or cogmap why (see docs/cli.md).")

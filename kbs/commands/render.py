@@ -41,15 +41,11 @@ def find_route(store, info, origin: str, target: str):
     ``cogmap route`` answers it: from the knowledge base under the rule set in force, else
     derived by the engine and stored. Without those modules: the stored route only."""
     try:
-        from kbs.commands.route import answer_route, current_rules
-        from kbs.questions import resolve_place
+        from kbs import wayfinding
     except ModuleNotFoundError:
         return _stored_route(store, info, origin, target)
-    to = resolve_place(store, info, target, "to")
-    fr = resolve_place(store, info, origin, "from", reachable_from=to.node, near=to)
-    if to.kind == "point":
-        to = resolve_place(store, info, target, "to", reachable_from=fr.node)
-    return answer_route(store, info, fr, to, rules=current_rules(None))[0]
+    ends = wayfinding.plan_ends(store, info, origin, target)
+    return wayfinding.answer_route(store, ends, rules=wayfinding.load_rules(None))[0]
 
 
 def _stored_route(store, info, origin: str, target: str):

@@ -8,7 +8,8 @@ A place is a room or place name (matched forgivingly), ``px:COL,ROW`` (image pix
 top-left) or ``m:X,Y`` (map metres, y up): the nearest graph node in the same space.
 The answer comes from the knowledge base while the rule set's hash is the one it was derived
 with; otherwise (edited rules, another profile, a pair not precomputed) the rule engine
-derives it and the knowledge base stores it. Also the shared answering code of ``cogmap ask``.
+derives it and the knowledge base stores it. The answering is :mod:`kbs.wayfinding` (the
+web server's too); this command parses its arguments and prints (also for ``cogmap ask``).
 Exit codes: 0 ok, 2 bad input (unknown place, bad rule file), 3 a part not built yet.
 """
 
@@ -65,60 +66,38 @@ def ordinal_word(n: int) -> str:
     return f"{n}{ORDINALS.get(n % 10, 'th')}"
 
 
-def current_rules(rules_dir: str | None):
-    """The rule base now in force (checked; a broken one raises RuleError, exit 2)."""
-    from kbs.rulebase import load_rules
-
-    return load_rules(rules_dir)
-
-
-def find_answer(store, info, origin, target, *, rules, profile: str | None = None,
-                trace: bool = False):
-    """``(RouteAnswer, source)`` for two resolved places: from the knowledge base when it
-    holds the route under the current rule set and profile (``source="knowledge base"``),
-    else derived by the engine from the stored plan (``source="rule engine"``, not stored
-    yet: call :func:`store_derived` once the read snapshot is over)."""
-    from kbs.errors import UserError
-
-    profile = profile or rules.default_profile
-    if profile not in rules.profiles:
-        raise UserError(f"unknown profile {profile!r}; the rule base defines "
-                        + ", ".join(sorted(rules.profiles)))
-    answer = store.get_route(info, origin.node, target.node, rules.hash, profile,
-                             firings=trace)
-    if answer is not None:
-        if trace:
-            print(f"# firings stored with this answer (rule set {rules.hash[:12]}):",
-                  file=sys.stderr)
-            for f in answer.firings:
-                print(f.format(), file=sys.stderr)
-        return answer, "knowledge base"
-    from kbs.engine import infer_route
-
-    watch = None
-    if trace:
-        def watch(f):  # as they happen
-            print(f.format(), file=sys.stderr, flush=True)
-    model = store.load_model(info, labels=True)  # free space: the walked path
-    return infer_route(model, origin.node, target.node, rules, profile=profile,
-                       watch=watch), "rule engine"
+def print_firings(answer, source: str, rules) -> None:
+    """``--trace`` of an answer read from the knowledge base: the firings stored with it
+    (a derived one's were printed as they happened)."""
+    if source == "knowledge base":
+        print(f"# firings stored with this answer (rule set {rules.hash[:12]}):",
+              file=sys.stderr)
+        for f in answer.firings:
+            print(f.format(), file=sys.stderr)
 
 
-def store_derived(store, info, answer, source: str, *, rules, profile: str | None = None) -> None:
-    """Store an answer the engine derived (nothing for one read from the knowledge base;
-    nothing either when the plan was rebuilt meanwhile)."""
-    if source == "rule engine":
-        store.save_routes(info, [answer], profile or rules.default_profile,
-                          rules_source=str(rules.dir))
+def live_firings(trace: bool):
+    """The engine's ``watch`` of ``--trace``: each firing printed as it happens."""
+    if not trace:
+        return None
+
+    def watch(f):
+        print(f.format(), file=sys.stderr, flush=True)
+    return watch
 
 
-def answer_route(store, info, origin, target, *, rules, profile: str | None = None,
-                 trace: bool = False):
-    """:func:`find_answer` then :func:`store_derived`: ``(RouteAnswer, source)``."""
-    with store.snapshot():
-        answer, source = find_answer(store, info, origin, target, rules=rules,
-                                     profile=profile, trace=trace)
-    store_derived(store, info, answer, source, rules=rules, profile=profile)
+def answer_and_print(store, ends, args, rules):
+    """Find the answer to ``ends`` (read, else derived), print it as ``args`` say (text or
+    ``--json``, ``--png``, ``--trace``) and store a derived one: what ``cogmap route`` and
+    ``cogmap ask`` do once the ends are resolved. Call inside ``store.snapshot()``; the
+    answer is stored after it (:func:`kbs.wayfinding.keep`). ``(answer, source)``."""
+    from kbs import wayfinding
+
+    answer, source = wayfinding.find(store, ends, rules=rules, profile=args.profile,
+                                     firings=args.trace, watch=live_firings(args.trace))
+    if args.trace:
+        print_firings(answer, source, rules)
+    print_answer(store, ends, answer, source, as_json=args.json, png=args.png)
     return answer, source
 
 
@@ -130,33 +109,27 @@ def door_sentence(answer) -> str:
     return f"Target door: the {ordinal_word(td.ordinal)} door on your {td.side}{of}."
 
 
-def print_answer(answer, origin, target, info, source: str, *, as_json: bool,
-                 png: str | None, store, levels: tuple[str | None, str | None] | None = None
-                 ) -> int:
-    """Print a route answer as text or JSON; draw it when ``png`` is given. ``levels``:
-    the origin's and the target's level of a route between levels of a building."""
-    from kbs.questions import origin_note
+def print_answer(store, ends, answer, source: str, *, as_json: bool, png: str | None) -> int:
+    """Print a route answer as text or JSON (:func:`kbs.wayfinding.answer_json`); draw it
+    when ``png`` is given."""
+    from kbs.wayfinding import answer_json, origin_choice
 
-    note = draw_png(png, store, info, answer) if png else None
-    why_origin = None if levels else origin_note(store, info, origin, target)
+    note = draw_png(png, store, ends.origin.info, answer) if png else None
+    origin, target, info = ends.origin.place, ends.target.place, ends.origin.info
     if as_json:
-        out: dict[str, Any] = answer.to_json()
-        out.update(from_name=origin.name, to_name=target.name, source=source)
-        if levels:
-            out.update(from_level=levels[0], to_level=levels[1], building=info.building)
-        if why_origin:
-            out["from_choice"] = why_origin
+        out: dict[str, Any] = answer_json(store, ends, answer, source)
         if png:
             out["png"] = png
         print(json.dumps(out, ensure_ascii=False, indent=1))
-    elif levels:
-        print(f"From {origin.name} on {levels[0]} to {target.name} on {levels[1]} "
-              f"(building {info.building}):")
+    elif ends.between:
+        print(f"From {origin.name} on {info.level} to {target.name} on "
+              f"{ends.target.info.level} (building {info.building}):")
         print(answer.text())
         print(door_sentence(answer))
         if png:
             print(f"Route picture: {png}")
     else:
+        why_origin = origin_choice(store, ends)
         chose = f" ({why_origin})" if why_origin else ""
         print(f"From {origin.name}{chose} to {target.name} (plan {info.name}):")
         print(answer.text())
@@ -188,69 +161,16 @@ def draw_png(path: str, store, info, answer) -> str | None:
 
 
 def run(args) -> int:
-    from kbs import building_answers as ba
-    from kbs.questions import resolve_place
+    from kbs import wayfinding
     from kbs.store import Store
 
     if args.png:
         from kbs.commands.export import check_output
         check_output(args.png)
-    rules = current_rules(args.rules)
+    rules = wayfinding.load_rules(args.rules)
     store = Store(args.db, create=False)
     with store.snapshot():  # one version of the knowledge base for the whole answer
-        plans = ba.scope(store, args.plan)
-        if len(plans) > 1 and not any(_is_position(t) for t in (args.origin, args.target)):
-            target = ba.locate(store, plans, args.target, "to", resolve_place)
-            near = [target.info] + [p for p in plans if p.id != target.info.id]
-            origin = ba.locate(store, near, args.origin, "from", resolve_place)
-            if ba.between_levels(origin, target):
-                answer, source = ba.building_answer(store, origin, target, rules=rules,
-                                                    profile=args.profile, trace=args.trace)
-                print_answer(answer, origin.place, target.place, origin.info, source,
-                             as_json=args.json, png=args.png, store=store,
-                             levels=(origin.info.level, target.info.level))
-            else:
-                answer = None
-                found = (origin, target)
-        else:
-            answer = origin = found = None
-        if answer is None:
-            return _one_plan(args, store, rules, found)
-    ba.store_building_answer(store, origin, answer, source, rules=rules, profile=args.profile)
-    return 0
-
-
-def _is_position(text: str) -> bool:
-    from kbs.questions import parse_position
-
-    return parse_position(text) is not None
-
-
-def _one_plan(args, store, rules, found) -> int:
-    """The route on one plan: ``found`` the (origin, target) a building's level holds both
-    of, else the places of ``--plan`` or the only plan."""
-    from kbs.questions import AmbiguousPlace, resolve_place
-
-    with store.snapshot():
-        if found is not None:
-            info, origin, target = found[0].info, found[0].place, found[1].place
-        else:
-            info = store.plan(args.plan)
-            try:
-                target = resolve_place(store, info, args.target, "to")
-            except AmbiguousPlace as e:  # "--to exit" of several: the nearest to the origin
-                if not all(p.kind == "entrance" for p in e.places):
-                    raise
-                origin = resolve_place(store, info, args.origin, "from")
-                target = resolve_place(store, info, args.target, "to", near=origin)
-            origin = resolve_place(store, info, args.origin, "from", reachable_from=target.node,
-                                   near=target)
-            if target.kind == "point":  # a position: nearest node reachable from the origin
-                target = resolve_place(store, info, args.target, "to",
-                                       reachable_from=origin.node)
-        answer, source = find_answer(store, info, origin, target, rules=rules,
-                                     profile=args.profile, trace=args.trace)
-        print_answer(answer, origin, target, info, source, as_json=args.json, png=args.png,
-                     store=store)
-    store_derived(store, info, answer, source, rules=rules, profile=args.profile)
+        ends = wayfinding.route_ends(store, args.plan, args.origin, args.target)
+        answer, source = answer_and_print(store, ends, args, rules)
+    wayfinding.keep(store, ends, answer, source, rules=rules, profile=args.profile)
     return 0

@@ -83,12 +83,12 @@ def run(args) -> int:
     check_schema(url, args.allow_build)
     import uvicorn
 
-    from kbs.web.app import create_app
+    from kbs.web.app import asgi, create_app
 
     app = create_app(args.db, allow_build=args.allow_build, rules_dir=args.rules,
                      cache_size=args.cache)
     sock = listen(args.host, args.port)
-    config = uvicorn.Config(app, log_level="warning", access_log=False)
+    config = uvicorn.Config(asgi(app), log_level="warning", access_log=False)
     server = uvicorn.Server(config)
     mode = "read-write (--allow-build)" if args.allow_build else "read-only"
     host, port = sock.getsockname()[:2]

@@ -1,9 +1,10 @@
 """The web server of ``cogmap serve``: the page (``static/``) and the HTTP API (docs/web.md).
 
 :func:`create_app` builds a FastAPI application over one knowledge base. Answers are the
-CLI's (:mod:`kbs.answering`); JSON bodies are the CLI's ``--json`` (``docs/json.md``) plus
-a few keys for drawing. Every client value is a query or path parameter checked by type
-and length (422 when it is not), then used only as data: place and plan names are matched
+CLI's: both call :mod:`kbs.wayfinding`, and JSON bodies are the CLI's ``--json``
+(``docs/json.md``) plus a few keys for drawing. Every client value is a query or path
+parameter checked by type and length (422 when it is not), then used only as data: place
+and plan names are matched
 against the knowledge base's names through bound SQL parameters, and no client value is
 ever part of a file path (pictures are drawn from the paths the build recorded; the
 static files are the package's own).
@@ -22,6 +23,7 @@ import os
 import tempfile
 import threading
 import time
+from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any
 
@@ -70,6 +72,12 @@ class Service:
         self.pictures = SingleFlight(64)   # pictures and node positions, per plan build
         self._gen: tuple[float, tuple] = (0.0, ())
         self._gen_lock = threading.Lock()
+        # whole JSON responses by (path, raw query string): the event loop answers a repeat
+        # of a request without routing or parameter parsing (FastAPI's cost per request)
+        self._served: dict[tuple[str, bytes], tuple[tuple, bytes]] = {}
+        self._served_size = cache_size
+        self._refresher: threading.Thread | None = None
+        self._stop = threading.Event()
         self._tmpdir = tempfile.TemporaryDirectory(prefix="cogmap-serve-")  # route pictures
         self._tmp = self._tmpdir.name
         first = Store(self.url, create=False)  # says how to build one when there is none
@@ -102,8 +110,53 @@ class Service:
                 self._gen = (time.monotonic(), gen)
             return self._gen[1]
 
+    def _refresh_generations(self) -> None:
+        while not self._stop.wait(GENERATION_TTL_S / 2):
+            try:
+                self._gen = (time.monotonic(),
+                             tuple((p.id, p.name, p.built_at) for p in self.store.plans()))
+            except Exception:  # noqa: BLE001 - a request re-reads it and reports the error
+                self._gen = (0.0, self._gen[1])
+
+    def start(self) -> None:
+        """Re-read the generation every half :data:`GENERATION_TTL_S` on a thread of its own,
+        so that requests served from memory never wait for it (nor leave the event loop)."""
+        if self._refresher is None and self._served_size:
+            self._stop.clear()
+            self._refresher = threading.Thread(target=self._refresh_generations,
+                                               name="cogmap-generation", daemon=True)
+            self._refresher.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._refresher is not None:
+            self._refresher.join(5)
+            self._refresher = None
+
+    def fresh_generation(self) -> tuple | None:
+        """The generation when read less than :data:`GENERATION_TTL_S` ago, else None."""
+        stamp, gen = self._gen
+        return gen if stamp and time.monotonic() - stamp < GENERATION_TTL_S else None
+
+    def served(self, path: str, query: bytes) -> bytes | None:
+        """The JSON body answered before to this very request (path and query string), while
+        the knowledge base's generation is the same; else None."""
+        hit = self._served.get((path, query))
+        if hit is None:
+            return None
+        gen = self.fresh_generation()
+        return hit[1] if gen is not None and hit[0] == gen else None
+
+    def serve_again(self, path: str, query: bytes, gen: tuple, body: bytes) -> None:
+        """Keep a 200 answer for :meth:`served` (at most the cache size; oldest out)."""
+        if not self._served_size:
+            return
+        if len(self._served) >= self._served_size:
+            self._served.pop(next(iter(self._served)), None)
+        self._served[(path, query)] = (gen, body)
+
     def profile(self, profile: str | None) -> str:
-        from kbs.answering import check_profile
+        from kbs.wayfinding import check_profile
 
         try:
             return check_profile(self.rules, profile)
@@ -192,41 +245,52 @@ class Service:
     def route(self, plan: str | None, origin: str | None, target: str, profile: str | None
               ) -> bytes:
         """The route answer as JSON bytes (cached; derived once when not stored)."""
+        return self.route_of(plan, origin, target, profile)[1]
+
+    def route_of(self, plan, origin, target, profile) -> tuple[tuple, bytes]:
+        """``(generation, JSON bytes)`` of :meth:`route`."""
         profile = self.profile(profile)
-        key = ("route", plan, origin, target, profile, self.rules.hash, self.generation())
-        return self.answers.get(key, lambda: self._answer(
+        gen = self.generation()
+        key = ("route", plan, origin, target, profile, self.rules.hash, gen)
+        return gen, self.answers.get(key, lambda: self._answer(
             plan, lambda store: _route_ends(store, plan, origin, target), profile))
 
     def ask(self, plan: str | None, question: str, profile: str | None) -> bytes:
+        return self.ask_of(plan, question, profile)[1]
+
+    def ask_of(self, plan, question, profile) -> tuple[tuple, bytes]:
+        """``(generation, JSON bytes)`` of :meth:`ask`."""
         profile = self.profile(profile)
-        key = ("ask", plan, question, profile, self.rules.hash, self.generation())
-        return self.answers.get(key, lambda: self._answer(
+        gen = self.generation()
+        key = ("ask", plan, question, profile, self.rules.hash, gen)
+        return gen, self.answers.get(key, lambda: self._answer(
             plan, lambda store: _question_ends(store, plan, question), profile))
 
-    def cached(self, kind: str, plan: str | None, *args) -> bytes | None:
-        """An answer already in memory (the event loop serves it without a worker thread),
-        else None. ``args``: what :meth:`route` / :meth:`ask` take after ``plan``."""
+    def cached(self, kind: str, plan: str | None, *args) -> tuple[tuple, bytes] | None:
+        """``(generation, body)`` of an answer already in memory (the event loop serves it
+        without a worker thread), else None. ``args``: what :meth:`route` / :meth:`ask`
+        take after ``plan``."""
         profile = args[-1] or self.rules.default_profile
-        if profile not in self.rules.profiles or self._gen[0] == 0.0 or \
-                time.monotonic() - self._gen[0] >= GENERATION_TTL_S:
+        gen = self.fresh_generation()
+        if profile not in self.rules.profiles or gen is None:
             return None   # checked (and the generation re-read) on a worker thread
-        hit = self.answers.peek((kind, plan, *args[:-1], profile, self.rules.hash, self._gen[1]))
-        return hit[1] if hit is not None and hit[0] else None
+        hit = self.answers.peek((kind, plan, *args[:-1], profile, self.rules.hash, gen))
+        return (gen, hit[1]) if hit is not None and hit[0] else None
 
     def _answer(self, plan, resolve, profile: str) -> bytes:
-        from kbs import answering
+        from kbs import wayfinding
 
         store = self.store
         with store.snapshot():
             ends = resolve(store)
-            if not isinstance(ends, answering.Ends):   # a "where" question
-                return _dumps(answering.where_json(store, ends.info, ends.place))
-            answer, source = answering.find(store, ends, rules=self.rules, profile=profile)
-            out = answering.answer_json(ends, answer, source)
+            if not isinstance(ends, wayfinding.Ends):   # a "where" question
+                return _dumps(wayfinding.where_json(store, ends.info, ends.place))
+            answer, source = wayfinding.find(store, ends, rules=self.rules, profile=profile)
+            out = wayfinding.answer_json(store, ends, answer, source)
             out["profile"] = profile
             out["drawing"] = _drawing(store, ends, answer, self.node_px)
         if self.allow_build:
-            answering.keep(store, ends, answer, source, rules=self.rules, profile=profile)
+            wayfinding.keep(store, ends, answer, source, rules=self.rules, profile=profile)
         elif source == "rule engine":
             out["source"] = "rule engine (kept in the server's memory; read-only)"
         return _dumps(out)
@@ -239,7 +303,7 @@ class Service:
 
     def why(self, plan: str | None, origin: str | None, target: str, what: str,
             profile: str | None) -> dict:
-        from kbs import answering
+        from kbs import wayfinding
         from kbs.explain import explain
 
         profile = self.profile(profile)
@@ -249,10 +313,10 @@ class Service:
             store = self.store
             with store.snapshot():
                 ends = _route_ends(store, plan, origin, target)
-                answer, source = answering.find_with_firings(store, ends, rules=self.rules,
+                answer, source = wayfinding.find_with_firings(store, ends, rules=self.rules,
                                                              profile=profile)
             if self.allow_build:
-                answering.keep(store, ends, answer, source, rules=self.rules, profile=profile)
+                wayfinding.keep(store, ends, answer, source, rules=self.rules, profile=profile)
             return ends, answer, source
 
         ends, answer, source = self.answers.get(key, derive)
@@ -289,7 +353,7 @@ class Service:
 
     def route_png(self, plan: str | None, origin: str | None, target: str,
                   profile: str | None) -> bytes:
-        from kbs import answering
+        from kbs import wayfinding
 
         profile = self.profile(profile)
         key = ("route.png", plan, origin, target, profile, self.rules.hash, self.generation())
@@ -300,7 +364,7 @@ class Service:
             store = self.store
             with store.snapshot():
                 ends = _route_ends(store, plan, origin, target)
-                answer, _ = answering.find(store, ends, rules=self.rules, profile=profile)
+                answer, _ = wayfinding.find(store, ends, rules=self.rules, profile=profile)
             fd, path = tempfile.mkstemp(suffix=".png", dir=self._tmp)
             os.close(fd)
             try:
@@ -326,16 +390,15 @@ class Service:
 
 
 def _route_ends(store, plan, origin, target):
-    from kbs.answering import route_ends
+    from kbs.wayfinding import route_ends
 
     return route_ends(store, plan, origin, target)
 
 
 def _question_ends(store, plan, question):
-    from kbs.answering import question_ends
+    from kbs.wayfinding import question_ends
 
-    kind, ends = question_ends(store, plan, question)
-    return ends
+    return question_ends(store, plan, question)[1]
 
 
 def _drawing(store, ends, answer, node_px) -> list[dict]:
@@ -407,7 +470,17 @@ def create_app(db: str | None = None, *, allow_build: bool = False, rules_dir: s
                cache_size: int = 2048) -> FastAPI:
     """The application over the knowledge base ``db`` (see :func:`kbs.store.database_url`)."""
     svc = Service(db, allow_build=allow_build, rules_dir=rules_dir, cache_size=cache_size)
+
+    @asynccontextmanager
+    async def lifespan(app):
+        svc.start()
+        try:
+            yield
+        finally:
+            svc.stop()
+
     app = FastAPI(title="cogmap", version=__version__, docs_url=None, redoc_url=None,
+                  lifespan=lifespan,
                   description="How do I reach room X? Routes, steps and their reasons from "
                               "a cogmap knowledge base. JSON keys: docs/json.md and "
                               "docs/web.md. Errors: `{\"error\": message}` with 404 (no such "
@@ -482,16 +555,18 @@ def create_app(db: str | None = None, *, allow_build: bool = False, rules_dir: s
         return svc.suggest(q, plan, limit)
 
     @app.get("/api/route", summary="the optimal route (as `cogmap route --json`)")
-    async def route(to: str = _text("where the route ends", required=True),
+    async def route(request: Request,
+                    to: str = _text("where the route ends", required=True),
                     origin: str | None = _text("where it starts (default: the entrance)",
                                                alias="from"),
                     profile: str | None = profile_q, plan: str | None = plan_q):
-        return await _json(svc, "route", plan, origin, to, profile)
+        return await _json(svc, request, "route", plan, origin, to, profile)
 
     @app.get("/api/ask", summary="answer a question (as `cogmap ask --json`)")
-    async def ask(q: str = _text('the question, e.g. "how do I reach 110"', required=True),
+    async def ask(request: Request,
+                  q: str = _text('the question, e.g. "how do I reach 110"', required=True),
                   profile: str | None = profile_q, plan: str | None = plan_q):
-        return await _json(svc, "ask", plan, q, profile)
+        return await _json(svc, request, "ask", plan, q, profile)
 
     @app.get("/api/why", summary="why this route, step or door (as `cogmap why`)")
     def why(to: str = _text("where the route ends", required=True),
@@ -533,10 +608,48 @@ def _path_text(text: str) -> str:
     return text
 
 
-async def _json(svc: Service, kind: str, plan, *args) -> Response:
+async def _json(svc: Service, request: Request, kind: str, plan, *args) -> Response:
     """A cached answer straight from memory; otherwise found or derived on a worker thread
-    (a knowledge-base read or the rule engine must not hold up the event loop)."""
-    body = svc.cached(kind, plan, *args)
-    if body is None:
-        body = await run_in_threadpool(getattr(svc, kind), plan, *args)
+    (a knowledge-base read or the rule engine must not hold up the event loop). Kept for
+    :class:`ServedAgain` to answer the same request again."""
+    hit = svc.cached(kind, plan, *args)
+    if hit is None:
+        hit = await run_in_threadpool(getattr(svc, kind + "_of"), plan, *args)
+    gen, body = hit
+    svc.serve_again(request.scope["path"], request.scope.get("query_string", b""), gen, body)
     return Response(body, media_type="application/json")
+
+
+_SERVED_PATHS = frozenset(("/api/route", "/api/ask"))
+
+
+def asgi(app: FastAPI) -> "ServedAgain":
+    """What ``cogmap serve`` runs: ``app`` (:func:`create_app`) behind :class:`ServedAgain`,
+    outermost, so that a repeated request skips every layer of the framework."""
+    return ServedAgain(app, app.state.service)
+
+
+class ServedAgain:
+    """ASGI middleware: a ``GET /api/route`` or ``/api/ask`` whose path and query string
+    were answered before (200, same knowledge-base generation, :meth:`Service.served`) is
+    answered from those bytes at once, without routing, parameter validation or a
+    response object: what a stored answer costs the server is then less than FastAPI's
+    own bare endpoint (docs/benchmarks.md). A query string answered before was valid then
+    and means the same now, so nothing is skipped that could change the answer."""
+
+    def __init__(self, app, service: Service):
+        self.app = app
+        self.service = service
+        self.state = getattr(app, "state", None)   # app.state.service, as on the app
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] == "http" and scope["path"] in _SERVED_PATHS and \
+                scope["method"] == "GET":
+            body = self.service.served(scope["path"], scope.get("query_string", b""))
+            if body is not None:
+                await send({"type": "http.response.start", "status": 200,
+                            "headers": [(b"content-type", b"application/json"),
+                                        (b"content-length", str(len(body)).encode())]})
+                await send({"type": "http.response.body", "body": body})
+                return
+        await self.app(scope, receive, send)
