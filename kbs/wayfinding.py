@@ -15,9 +15,11 @@ Answering: :func:`route_ends` / :func:`question_ends` resolve the two ends of a 
 forgiving, "did you mean", the nearest entrance when no start is given, the level of a
 building a place is on), :func:`find` reads the answer from the knowledge base under the
 rule set in force or derives it with the engine, :func:`keep` stores a derived one, and
-:func:`answer_json` / :func:`where_json` are the JSON of ``docs/json.md``. Reading a stored
-answer imports no OpenCV, scipy, experta, numpy or SQLAlchemy (the engine and perception
-are imported only when something must be derived or built).
+:func:`answer_json` / :func:`where_json` are the JSON of ``docs/json.md``;
+:func:`place_list` is what a question can name (``cogmap places``, the web's listing and
+suggestions). Reading a stored answer imports no OpenCV, scipy, experta, numpy or
+SQLAlchemy (the engine and perception are imported only when something must be derived or
+built).
 """
 
 from __future__ import annotations
@@ -617,3 +619,60 @@ def where_text(store, info, place, facts: dict[str, Any] | None = None) -> str:
     for name, d in facts["distance_m"].items():
         lines.append(f"  {d:.1f} m walk from {name}")
     return "\n".join(lines)
+
+
+# ============================================================================ places
+
+def place_list(store, info) -> list[dict]:
+    """The places of one plan: name, kind, id, node, aliases, tags, link (JSON-ready)."""
+    tags = store.place_tags(info)
+    sources = store.name_sources(info)
+    by_key: dict[tuple[str, str], dict] = {}
+    for pl in store.places(info):
+        key = (pl.kind, pl.key)
+        entry = by_key.get(key)
+        if entry is None:
+            if pl.kind == "node" and pl.match == "id":
+                continue            # graph nodes are for developers (their ids still work)
+            t, link = tags.get(pl.key, ([], None)) if pl.kind == "entrance" else ([], None)
+            entry = by_key[key] = {
+                "name": pl.name, "kind": _kind(pl.kind, t), "id": pl.key, "node": pl.node,
+                "aliases": [], "tags": sorted(t), "link": link,
+                "plan": info.name, "level": info.level, "building": info.building,
+                "names": [{"name": n.name, "source": n.source, "confidence": n.confidence}
+                          for n in sources.get((pl.kind, pl.key), [])]}
+        if pl.matched not in (entry["name"], pl.key, "entrance") and pl.match != "id":
+            entry["aliases"].append(pl.matched)
+    return sorted(by_key.values(), key=lambda e: (_ORDER.get(e["kind"], 9), e["name"].lower()))
+
+
+_ORDER = {"room": 0, "place": 1, "lift": 2, "stairs": 2, "door": 3, "corridor": 4, "node": 5}
+
+
+def _kind(kind: str, tags: list[str]) -> str:
+    if kind != "entrance":
+        return kind
+    return "lift" if "lift" in tags else "stairs" if "stairs" in tags else "place"
+
+
+def plans_listed(store, plan: str | None = None, level: str | None = None) -> list:
+    """The plans ``cogmap places [--plan P] [--level L]`` lists: every plan (the buildings'
+    levels lowest first, then plans on their own), or ``plan``, narrowed to ``level``."""
+    plans = [store.plan(plan)] if plan else _all_plans(store)
+    if level:
+        plans = [p for p in plans if ba.level_matches(p, level)]
+        if not plans:
+            have = sorted({p.level for p in _all_plans(store) if p.level})
+            raise UserError(f"no level {level!r} in the knowledge base"
+                            + (f"; levels are {', '.join(have)}" if have else
+                               "; its plans are no levels of a building"))
+    return plans
+
+
+def _all_plans(store) -> list:
+    """Every plan: the buildings' levels lowest first, then plans on their own."""
+    plans = store.plans()
+    out = []
+    for b in sorted({p.building for p in plans if p.building}):
+        out += store.levels(b)
+    return out + [p for p in plans if not p.building]

@@ -169,7 +169,8 @@ def test_both_front_ends_answer_through_one_module(kb, monkeypatch):
 
 def test_answering_a_stored_route_imports_no_opencv_scipy_or_experta(kb):
     """kbs.wayfinding, and the web server through it, read a stored answer without the
-    engine, perception or their libraries (nor numpy or SQLAlchemy)."""
+    engine, perception or their libraries (nor numpy or SQLAlchemy); the web server
+    imports no command module (the commands only parse and print)."""
     code = (
         "import sys\n"
         "from kbs import wayfinding\n"
@@ -185,10 +186,12 @@ def test_answering_a_stored_route_imports_no_opencv_scipy_or_experta(kb):
         "from kbs.web.app import create_app\n"
         f"svc = create_app({str(kb)!r}).state.service\n"
         "web = svc.route(None, 'west exit', '105', None)\n"
+        "svc.places('T'), svc.suggest('10', None, 5)\n"
+        "cmds = sorted(m for m in sys.modules if m.startswith('kbs.commands'))\n"
         "heavy = sorted(m for m in sys.modules if m.split('.')[0] in "
         "('cv2', 'scipy', 'experta', 'sqlalchemy', 'numpy') "
         "or m in ('kbs.engine', 'perception.pipeline', 'kbs.trace'))\n"
-        "print(source, '|', b'knowledge base' in web, heavy)\n")
+        "print(source, '|', b'knowledge base' in web, heavy, cmds)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
                        timeout=120)
-    assert r.stdout.strip() == "knowledge base | True []", r.stdout + r.stderr
+    assert r.stdout.strip() == "knowledge base | True [] []", r.stdout + r.stderr

@@ -4,10 +4,10 @@
 CLI's: both call :mod:`kbs.wayfinding`, and JSON bodies are the CLI's ``--json``
 (``docs/json.md``) plus a few keys for drawing. Every client value is a query or path
 parameter checked by type and length (422 when it is not), then used only as data: place
-and plan names are matched
-against the knowledge base's names through bound SQL parameters, and no client value is
-ever part of a file path (pictures are drawn from the paths the build recorded; the
-static files are the package's own).
+and plan names are matched against the knowledge base's names through bound SQL
+parameters, and no client value is ever part of a file path (pictures are drawn from the
+paths the build recorded; the static files are the package's own). :func:`asgi` puts
+:class:`ServedAgain` in front: a request answered before is answered from its bytes.
 
 Read-only unless ``allow_build``: answers the knowledge base lacks are derived once, kept
 in memory (:class:`kbs.web.cache.SingleFlight`) and, only with ``allow_build``, stored
@@ -185,7 +185,7 @@ class Service:
                 "image": f"/api/plans/{p.name}/image.png", "built_at": p.built_at}
 
     def places(self, plan: str) -> list[dict]:
-        from kbs.commands.places import place_list
+        from kbs.wayfinding import place_list
 
         store = self.store
         with store.snapshot():
@@ -195,7 +195,7 @@ class Service:
         """Places whose names start with, equal or contain what was typed (the forgiving
         names of ``cogmap ask``), and "did you mean" spellings when nothing matches."""
         from kbs import building_answers as ba
-        from kbs.commands.places import place_list
+        from kbs.wayfinding import place_list
         from kbs.names import normalize
 
         store = self.store
