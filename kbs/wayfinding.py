@@ -144,7 +144,7 @@ class Built:
 
     store: Any
     info: Any                      # the stored plan (kbs.store.PlanInfo)
-    model: Any                     # the perceived map (perception.model.MapModel)
+    model: Any                     # the perceived map (cognitive_map.MapModel)
     report: dict                   # perception's report: the kind of image, the interior
     answers: list                  # the routes derived ahead
     unreachable: list              # (entrance, room, why) no route reaches
