@@ -24,9 +24,9 @@ import math
 import cv2
 import numpy as np
 
-from perception.loading import FREE
+from perception.loading import FREE, UNKNOWN
 
-__all__ = ["detect_style", "occupancy_free", "free_cells", "blueprint_walls", "blueprint_free", "outside_mask",
+__all__ = ["detect_style", "occupancy_free", "free_cells", "unknown_cells", "blueprint_walls", "blueprint_free", "outside_mask",
            "door_leaves"]
 
 
@@ -58,6 +58,19 @@ def free_cells(img: np.ndarray, spec) -> np.ndarray:
         table = occupancy_free(occupancy_from_image(levels, spec)).view(np.uint8)
         return cv2.LUT(img, table).view(bool)
     return occupancy_free(occupancy_from_image(img, spec))
+
+
+def unknown_cells(img: np.ndarray, spec) -> np.ndarray:
+    """Nav2 unknown cells (-1) of decoded pixels ``img`` under ``spec``: bool (rows, cols),
+    as :func:`free_cells` (one table pass for 8-bit grey). Neither free nor occupied: what
+    no sensor saw, or what a map drew grey (ipa's furniture)."""
+    from perception.loading import occupancy_from_image
+
+    if img.ndim == 2 and img.dtype == np.uint8:
+        levels = np.arange(256, dtype=np.uint8)[None]
+        table = (occupancy_from_image(levels, spec) == UNKNOWN).view(np.uint8)
+        return cv2.LUT(img, table).view(bool)
+    return occupancy_from_image(img, spec) == UNKNOWN
 
 
 def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.1,

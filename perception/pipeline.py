@@ -79,7 +79,7 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
     PlanError naming ``source`` for blank or black images.
     """
     from perception.drawing import ImageKind, detect_kind, drawing_gray
-    from perception.freespace import free_cells
+    from perception.freespace import free_cells, unknown_cells
 
     if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
         raise PlanError(source, "image is too small ("
@@ -110,6 +110,7 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
             info["kind"] = kind
             spec = MapSpec(source, "", m_per_px, (0.0, 0.0, 0.0), **DEFAULT_MAP)
             free = block_all(free_cells(to_gray(image), spec), factor)
+            info["unknown"] = block_all(unknown_cells(to_gray(image), spec), factor)
             passable = None
         else:
             from perception.freespace import drawing_free
@@ -124,6 +125,7 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
         style = "occupancy"
         info["kind"] = ImageKind("occupancy map", reason="map YAML given")
         free = block_all(free_cells(image, map_spec), factor)
+        info["unknown"] = block_all(unknown_cells(image, map_spec), factor)
         passable = None
     free[0, :] = free[-1, :] = False
     free[:, 0] = free[:, -1] = False
@@ -663,6 +665,7 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                                        source=source, wall_min_m=wall_min_m, factor=f,
                                        widest_door_m=widest_door_m, info=report)
     mw = m_per_px * f
+    unknown = report.pop("unknown", None)  # (occupancy maps: Nav2's unknown cells)
     report["work_m_per_px"] = mw
     ann_w = _scale_annotations(ann, f) if f > 1 else ann
     interior = report.get("interior")
@@ -718,7 +721,13 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     # free specks apart from free_main (scan noise in a wall) belong to the space beside
     # them, so the label image labels every free pixel near a space (issue 13)
     from perception.rooms import attach_stray_free
-    seg = replace(seg, labels=attach_stray_free(seg.labels, free, mw, clutter=seg.clutter))
+    # and a map's grey shapes thicker than a wall inside a room (furniture) belong to it
+    furniture = None
+    if unknown is not None:
+        from perception.wall_lines import furniture_mask
+        furniture = furniture_mask(unknown & ~free, mw)
+    seg = replace(seg, labels=attach_stray_free(seg.labels, free, mw, clutter=seg.clutter,
+                                                furniture=furniture))
     origin = (float(origin_m[0]), float(origin_m[1]))
     # the work grid's map frame: its lower-left corner is the full image's lower-left
     # corner raised by the rows cropped off the bottom

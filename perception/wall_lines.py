@@ -25,8 +25,9 @@ import math
 
 import cv2
 import numpy as np
+from scipy import ndimage
 
-__all__ = ["wall_gap_chords", "dominant_angle_deg", "structure", "clutter_mask"]
+__all__ = ["wall_gap_chords", "dominant_angle_deg", "structure", "clutter_mask", "furniture_mask"]
 
 Chord = tuple[tuple[float, float], tuple[float, float], float]
 
@@ -165,6 +166,49 @@ def clutter_mask(free: np.ndarray, struct) -> np.ndarray:
     m = small.view(np.uint8)[comp2]
     up = cv2.resize(m, (comp2.shape[1] * 2, comp2.shape[0] * 2), interpolation=cv2.INTER_NEAREST)
     return up[:free.shape[0], :free.shape[1]].view(bool) & ~free
+
+
+def furniture_mask(unknown: np.ndarray, m_per_px: float, size_m: float = 4.0,
+                   thick_m: float = 0.45) -> np.ndarray:
+    """The furniture of an occupancy map: bool (rows, cols), the components (8-connected)
+    of ``unknown`` (bool (rows, cols): Nav2's unknown cells, neither free nor occupied)
+    that are under ``size_m`` across (a room's side, as clutter; the unknown outside the
+    building, a courtyard nobody mapped, are larger), do not touch the image's edge (the
+    outside does) and are at least ``thick_m`` thick somewhere (``2 x`` their largest
+    clearance ``- 1 px``; a wall is at most 0.45 m thick, as for the wall lines: a grey
+    partition is thinner, a desk or a cupboard thicker), with the pixel around them (a
+    drawn shape's anti-aliased edge reads occupied). A map that draws furniture grey (ipa's
+    furnished maps) draws it standing against the walls too, where no component analysis
+    of the not-free space tells it from the wall (:func:`clutter_mask`)."""
+    rows, cols = unknown.shape
+    out = np.zeros((rows, cols), bool)
+    if not unknown.any():
+        return out
+    n, comp, st, _ = cv2.connectedComponentsWithStats(unknown.view(np.uint8), connectivity=8,
+                                                      ltype=cv2.CV_32S)
+    x, y = st[:, cv2.CC_STAT_LEFT], st[:, cv2.CC_STAT_TOP]
+    w, h = st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]
+    keep = ((np.maximum(w, h) * m_per_px < size_m) & (x > 0) & (y > 0)
+            & (x + w < cols) & (y + h < rows))
+    keep[0] = False
+    thick = thick_m / m_per_px
+    if not keep.any() or min(rows, cols) < 3 or thick <= 1.0:
+        return out
+    ks = np.flatnonzero(keep)
+    # the candidates' clearance, on the box around them all
+    r0, r1 = int(y[ks].min()) - 1, int((y[ks] + h[ks]).max()) + 1
+    c0, c1 = int(x[ks].min()) - 1, int((x[ks] + w[ks]).max()) + 1
+    sub = comp[r0:r1, c0:c1]
+    cand = keep[sub]
+    edt = cv2.distanceTransform(cand.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    peak = np.zeros(n, np.float32)
+    peak[ks] = ndimage.maximum(edt, sub, ks)
+    good = keep & (2.0 * peak - 1.0 >= thick)
+    if not good.any():
+        return out
+    mask = good[sub].view(np.uint8)
+    out[r0:r1, c0:c1] = cv2.dilate(mask, np.ones((3, 3), np.uint8)).view(bool)
+    return out
 
 
 def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float,
