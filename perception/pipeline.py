@@ -724,8 +724,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     # and a map's grey shapes thicker than a wall inside a room (furniture) belong to it
     furniture = None
     if unknown is not None:
-        from perception.wall_lines import furniture_mask
-        furniture = furniture_mask(unknown & ~free, mw)
+        from perception.wall_lines import furniture_pieces
+        furniture = furniture_pieces(unknown & ~free, mw)
     seg = replace(seg, labels=attach_stray_free(seg.labels, free, mw, clutter=seg.clutter,
                                                 furniture=furniture))
     origin = (float(origin_m[0]), float(origin_m[1]))

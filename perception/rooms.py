@@ -224,7 +224,7 @@ def segment_spaces(
 def attach_stray_free(labels: np.ndarray, free: np.ndarray, m_per_px: float,
                       reach_m: float = 1.0, clutter_m: float = 4.0,
                       clutter: np.ndarray | None = None,
-                      furniture: np.ndarray | None = None) -> np.ndarray:
+                      furniture: list | None = None) -> np.ndarray:
     """``labels`` (int32, rows x cols; 0 = no space) with two kinds of pixels no space held
     given to the space beside them, in place:
 
@@ -238,9 +238,10 @@ def attach_stray_free(labels: np.ndarray, free: np.ndarray, m_per_px: float,
       Walls, and furniture standing against a wall, belong to the wall's component and
       stay 0. ``clutter``: that mask (:attr:`Segmentation.clutter`), when known; else it is
       found here, among the obstacles around ``labels``' spaces.
-    * ``furniture`` (bool (rows, cols), :func:`perception.wall_lines.furniture_mask`, or
-      None): an occupancy map's grey shapes thicker than a wall, standing against a wall or
-      not: the label of the nearest labelled pixel within ``clutter_m / 2``, as clutter.
+    * ``furniture`` (:func:`perception.wall_lines.furniture_pieces`, or None): an
+      occupancy map's grey shapes thicker than a wall, standing against a wall or not:
+      each piece whole the label most labelled pixels around it carry (a piece with none
+      around it: the nearest labelled pixel within ``clutter_m / 2``, as clutter).
 
     ``free`` bool (rows, cols). The pixels are found in 64 px tiles, so only windows around
     them are transformed."""
@@ -249,7 +250,7 @@ def attach_stray_free(labels: np.ndarray, free: np.ndarray, m_per_px: float,
 
         clutter = clutter_mask(labels > 0, structure(labels > 0, m_per_px, clutter_m))
     # (clutter is not free, so no space holds it yet)
-    if furniture is not None and furniture.any():
+    if furniture:
         clutter = clutter | _give_furniture(labels, furniture)
     _fill_holes_near(labels, clutter, clutter_m / 2 / m_per_px)
     at = np.flatnonzero(free.ravel() & (labels.ravel() == 0))
@@ -273,30 +274,27 @@ def attach_stray_free(labels: np.ndarray, free: np.ndarray, m_per_px: float,
     return labels
 
 
-def _give_furniture(labels: np.ndarray, furniture: np.ndarray) -> np.ndarray:
-    """Each piece of ``furniture`` (8-connected) not yet labelled takes, whole, the label
-    most of the labelled pixels around it carry (in place): the room it stands in is the
-    one it faces, even against a wall thinner than the piece is deep, where the room
-    behind the wall is nearer to its far pixels. Returns the pixels of the pieces with no
-    labelled pixel around them (for the nearest-space fill)."""
-    hole = furniture & (labels == 0)
-    n, comp = cv2.connectedComponents(hole.view(np.uint8), connectivity=8, ltype=cv2.CV_32S)
-    if n <= 1:
-        return hole
-    # (float32 holds every piece's number exactly; where two pieces meet, the larger's)
-    ring = cv2.dilate(comp.astype(np.float32), np.ones((3, 3), np.uint8)).astype(np.int64)
-    at = (ring > 0) & (comp == 0) & (labels > 0)
-    pc, lab = ring[at], labels[at].astype(np.int64)
-    if pc.size == 0:
-        return hole
-    nl = int(lab.max()) + 1
-    votes = np.bincount(pc * nl + lab, minlength=n * nl).reshape(n, nl)
-    best = votes.argmax(axis=1).astype(labels.dtype)
-    best[votes.max(axis=1) == 0] = 0
-    best[0] = 0
-    got = best[comp]
-    labels[hole] = got[hole]
-    return hole & (got == 0)
+def _give_furniture(labels: np.ndarray, pieces) -> np.ndarray:
+    """Each piece of furniture (``(row0, col0, mask)``,
+    :func:`perception.wall_lines.furniture_pieces`) takes, whole where no space holds it
+    yet, the label most of the labelled pixels around it carry (in place): the room it
+    stands in is the one it faces, even against a wall thinner than the piece is deep,
+    where the room behind the wall is nearer to its far pixels. Returns the pixels of the
+    pieces with no labelled pixel around them (bool (rows, cols), for the nearest-space
+    fill)."""
+    rest = np.zeros(labels.shape, bool)
+    one = np.ones((3, 3), np.uint8)
+    for r0, c0, piece in pieces:
+        r1, c1 = r0 + piece.shape[0], c0 + piece.shape[1]
+        lab = labels[r0:r1, c0:c1]
+        around = lab[cv2.dilate(piece.view(np.uint8), one).view(bool) & ~piece]
+        around = around[around > 0]
+        hole = piece & (lab == 0)
+        if around.size:
+            lab[hole] = np.bincount(around).argmax()
+        else:
+            rest[r0:r1, c0:c1] |= hole
+    return rest
 
 
 def _fill_holes_near(labels: np.ndarray, hole: np.ndarray, reach_px: float) -> None:

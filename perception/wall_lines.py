@@ -25,9 +25,8 @@ import math
 
 import cv2
 import numpy as np
-from scipy import ndimage
 
-__all__ = ["wall_gap_chords", "dominant_angle_deg", "structure", "clutter_mask", "furniture_mask"]
+__all__ = ["wall_gap_chords", "dominant_angle_deg", "structure", "clutter_mask", "furniture_pieces"]
 
 Chord = tuple[tuple[float, float], tuple[float, float], float]
 
@@ -115,20 +114,30 @@ def _row_gaps(runs: _Runs, across: _Runs, lo: int, hi: int, stub: int, thick: in
     ta, tb = we_c[i] - 1, ws_c[i + 1]                       # the wall pixels at the gap
     cols = n - 1
 
-    def ends(c):
+    def ends(c, r):
         u, d_ = across.extent(c, r)
         return np.minimum(u, d_) <= thick
 
-    def along(c, ln, sign):
+    def along(c, r, ln, sign):
         # thin all along its first stub px from the tip: a free end (a lip, a partition's
         # end), not a wall meeting the line's other walls there
         ok = ln >= stub
         for k in np.linspace(0, stub - 1, 5).round().astype(int).tolist():
-            u, d_ = across.extent(np.clip(c - sign * k, 0, cols - 1), r)
-            ok &= u + d_ + 1 <= thick
+            at = np.flatnonzero(ok)  # (only where every sample so far was thin)
+            if at.size == 0:
+                break
+            u, d_ = across.extent(np.clip(c[at] - sign * k, 0, cols - 1), r[at])
+            ok[at] = u + d_ + 1 <= thick
         return ok
 
-    keep = ends(ta) & ends(tb) & (along(ta, length[i], 1) | along(tb, length[i + 1], -1))
+    # (the cheap test first: the free-end test only on gaps between two wall ends, and
+    # the second side's only where the first is none)
+    e = ends(ta, r) & ends(tb, r)
+    i, r, ta, tb = i[e], r[e], ta[e], tb[e]
+    keep = along(ta, r, length[i], 1)
+    rest = ~keep
+    if rest.any():
+        keep[rest] = along(tb[rest], r[rest], length[i[rest] + 1], -1)
     i, r = i[keep], r[keep]
     return np.stack([r, we_c[i], ws_c[i + 1] - 1], axis=1)
 
@@ -168,47 +177,73 @@ def clutter_mask(free: np.ndarray, struct) -> np.ndarray:
     return up[:free.shape[0], :free.shape[1]].view(bool) & ~free
 
 
-def furniture_mask(unknown: np.ndarray, m_per_px: float, size_m: float = 4.0,
-                   thick_m: float = 0.45) -> np.ndarray:
-    """The furniture of an occupancy map: bool (rows, cols), the components (8-connected)
+def furniture_pieces(unknown: np.ndarray, m_per_px: float, size_m: float = 4.0,
+                     thick_m: float = 0.45) -> list[tuple[int, int, np.ndarray]]:
+    """The furniture of an occupancy map, piece by piece: ``(row0, col0, mask)``, ``mask``
+    bool over the piece's box from that corner. The pieces are the components (8-connected)
     of ``unknown`` (bool (rows, cols): Nav2's unknown cells, neither free nor occupied)
     that are under ``size_m`` across (a room's side, as clutter; the unknown outside the
     building, a courtyard nobody mapped, are larger), do not touch the image's edge (the
-    outside does) and are at least ``thick_m`` thick somewhere (``2 x`` their largest
-    clearance ``- 1 px``; a wall is at most 0.45 m thick, as for the wall lines: a grey
-    partition is thinner, a desk or a cupboard thicker), with the pixel around them (a
-    drawn shape's anti-aliased edge reads occupied). A map that draws furniture grey (ipa's
-    furnished maps) draws it standing against the walls too, where no component analysis
-    of the not-free space tells it from the wall (:func:`clutter_mask`)."""
+    outside does) and hold a disc ``thick_m`` across (a wall is at most 0.45 m thick, as
+    for the wall lines: a grey partition is thinner, a desk or a cupboard deeper), with the
+    pixel around them (a drawn shape's anti-aliased edge reads occupied). A map that draws
+    furniture grey (ipa's furnished maps) draws it standing against the walls too, where no
+    component analysis of the not-free space tells it from the wall (:func:`clutter_mask`).
+
+    Only the components holding such a disc are looked at, each in a window ``size_m``
+    wider on every side than where the disc fits (a component under ``size_m`` across lies
+    inside it; one reaching the window's edge is larger), at full resolution (on a halved
+    copy, furniture on both sides of a thin wall, or by a thin outer wall, would join)."""
     rows, cols = unknown.shape
-    out = np.zeros((rows, cols), bool)
-    if not unknown.any():
+    out: list[tuple[int, int, np.ndarray]] = []
+    d = int(round(thick_m / m_per_px))
+    if d < 2 or min(rows, cols) < 3:
         return out
-    n, comp, st, _ = cv2.connectedComponentsWithStats(unknown.view(np.uint8), connectivity=8,
-                                                      ltype=cv2.CV_32S)
-    x, y = st[:, cv2.CC_STAT_LEFT], st[:, cv2.CC_STAT_TOP]
-    w, h = st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]
-    keep = ((np.maximum(w, h) * m_per_px < size_m) & (x > 0) & (y > 0)
-            & (x + w < cols) & (y + h < rows))
-    keep[0] = False
-    thick = thick_m / m_per_px
-    if not keep.any() or min(rows, cols) < 3 or thick <= 1.0:
+    u8 = unknown.view(np.uint8)
+    # where a disc thick_m across fits (its centres), found on the box of the unknown
+    seeds = cv2.erode(u8, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (d, d)),
+                      borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    if not seeds.any():
         return out
-    ks = np.flatnonzero(keep)
-    # the candidates' clearance, on the box around them all
-    r0, r1 = int(y[ks].min()) - 1, int((y[ks] + h[ks]).max()) + 1
-    c0, c1 = int(x[ks].min()) - 1, int((x[ks] + w[ks]).max()) + 1
-    sub = comp[r0:r1, c0:c1]
-    cand = keep[sub]
-    edt = cv2.distanceTransform(cand.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    peak = np.zeros(n, np.float32)
-    peak[ks] = ndimage.maximum(edt, sub, ks)
-    good = keep & (2.0 * peak - 1.0 >= thick)
-    if not good.any():
-        return out
-    mask = good[sub].view(np.uint8)
-    out[r0:r1, c0:c1] = cv2.dilate(mask, np.ones((3, 3), np.uint8)).view(bool)
-    return out
+    # the seeds' own components, on a copy halved by "any seed in the 2 x 2 block" (seeds
+    # lie d / 2 px inside their component: no two components' seeds meet there); a seed
+    # component as wide as size_m, or on the image's edge, is no furniture's
+    f = seeds if rows % 2 == 0 and cols % 2 == 0 else np.pad(seeds, ((0, rows % 2), (0, cols % 2)))
+    half = f[0::2, 0::2] | f[1::2, 0::2] | f[0::2, 1::2] | f[1::2, 1::2]
+    n, _, st, _ = cv2.connectedComponentsWithStats(half, connectivity=8, ltype=cv2.CV_32S)
+    span = int(math.ceil(size_m / m_per_px)) + 3  # (and the box a piece is given in)
+    done = np.zeros((rows, cols), bool)
+    one = np.ones((3, 3), np.uint8)
+    found = []
+    for k in range(1, n):
+        x, y, w, h = (2 * int(v) for v in st[k, :4])
+        if max(w, h) * m_per_px >= size_m + 2 * m_per_px:
+            continue
+        r0, c0 = max(y - span, 0), max(x - span, 0)
+        r1, c1 = min(y + h + span, rows), min(x + w + span, cols)
+        sr, sc = np.nonzero(seeds[y:y + h, x:x + w])
+        if sr.size == 0 or done[y + sr[0], x + sc[0]]:
+            continue  # (another seed of a component found already)
+        # the seed's component: a flood fill (its work is the component's, not the
+        # window's) on a copy of the window
+        win = u8[r0:r1, c0:c1].copy()
+        _, _, _, (px, py, pw, ph) = cv2.floodFill(win, None, (int(x + sc[0] - c0), int(y + sr[0] - r0)),
+                                                  2, flags=8)
+        px, py = px + c0, py + r0
+        if (max(pw, ph) * m_per_px >= size_m or px == 0 or py == 0 or px + pw == cols
+                or py + ph == rows):
+            continue
+        # the piece, with the pixel around it and one more (what a caller looks at)
+        b0, a0 = max(py - 2, 0), max(px - 2, 0)
+        b1, a1 = min(py + ph + 2, rows), min(px + pw + 2, cols)
+        piece = (win[b0 - r0:b1 - r0, a0 - c0:a1 - c0] == 2).view(np.uint8)
+        done[b0:b1, a0:a1] |= piece.view(bool)
+        first = int(np.argmax(piece[py - b0]))  # (the piece's first pixel in raster order)
+        found.append(((py, a0 + first), (b0, a0, cv2.dilate(piece, one).view(bool))))
+    # in raster order of their first pixels (where two pieces' rings overlap, the first
+    # piece's label stands, whatever order the seeds came in)
+    found.sort(key=lambda t: t[0])
+    return [p for _, p in found]
 
 
 def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float,
