@@ -214,7 +214,7 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
     doorways are detected and named after them. Pixel ``(col, row)``, widths in metres."""
     from perception.rooms import segment_spaces
 
-    # an unnamed room's seed is its bare point (rooms._parse_seeds reads (name, point) or point)
+    # an unnamed room's seed is its bare point (perception.rooms.segment._parse_seeds reads (name, point) or point)
     seeds = [(r.name, r.label_px) if r.name else r.label_px for r in ann.rooms] or None
     doors = None
     if ann.doors and ann.doors_complete:

@@ -261,7 +261,8 @@ def test_a_given_clearance_of_the_whole_free_space_gives_the_same_spaces():
     assert not reg.free_main[5:9, 5:9].any()
     cl = cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     # stage 3 sees free_main's own clearance: the speck apart from the plan is no free space
-    from perception.rooms import _edt, _prepared
+    from perception.rooms.fill import _edt
+    from perception.rooms.segment import _prepared
 
     _, own = _prepared(reg.free_main, 0.0, cl)
     assert cl[5:9, 5:9].any() and np.array_equal(own, _edt(reg.free_main))

@@ -1,0 +1,101 @@
+"""Cuts wider than a door: a saddle wider than the widest door only behind a clear
+narrowing (the Voronoi critical-point test, step 5a), and the gaps of straight wall lines
+(:mod:`perception.wall_lines`) unless they cap a corridor (step 5b)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _clear_openings(chords, free, dist, door_px, contrast, reach_px):
+    """Chords wider than a door (``door_px``) kept only where the free space is clearly
+    wider on both sides along the passage itself: walking from the chord's middle along
+    its normal (up to ``reach_px``, stopping at the first wall), the largest clearance on
+    each side must be at least ``contrast`` times the chord's half width. (The saddle test
+    looks along one of four grid directions, which on a plan drawn at an angle can look
+    through a wall; a corridor of about the chord's width is never clearly wider.)"""
+    wide = [i for i, (_, _, w) in enumerate(chords) if w > door_px]
+    if not wide:
+        return chords
+    rows, cols = free.shape
+    a = np.array([chords[i][0] for i in wide], np.float64)
+    b = np.array([chords[i][1] for i in wide], np.float64)
+    w = np.array([chords[i][2] for i in wide], np.float64)
+    mid = (a + b) / 2
+    v = b - a
+    nrm = np.stack([-v[:, 1], v[:, 0]], 1) / np.maximum(np.hypot(v[:, 0], v[:, 1]), 1e-9)[:, None]
+    t = np.arange(1.0, reach_px + 1.0)
+    ok = np.ones(len(wide), bool)
+    for sign in (1.0, -1.0):
+        pc = np.rint(mid[:, None, 0] + sign * t[None, :] * nrm[:, None, 0]).astype(np.int64)
+        pr = np.rint(mid[:, None, 1] + sign * t[None, :] * nrm[:, None, 1]).astype(np.int64)
+        inside = (pc >= 0) & (pc < cols) & (pr >= 0) & (pr < rows)
+        pc, pr = np.clip(pc, 0, cols - 1), np.clip(pr, 0, rows - 1)
+        open_ = np.cumprod(inside & free[pr, pc], axis=1).astype(bool)  # up to the first wall
+        best = np.where(open_, dist[pr, pc], 0.0).max(axis=1)
+        ok &= best >= contrast * (w + 1.0) / 2.0
+    drop = {i for i, k in zip(wide, ok.tolist()) if not k}
+    return [c for i, c in enumerate(chords) if i not in drop]
+
+
+def _free_run(free, p, u, reach):
+    """Free pixels from points ``p`` (n, 2) (col, row) along unit directions ``u`` (n, 2)
+    up to the first wall, at most ``reach`` px."""
+    rows, cols = free.shape
+    t = np.arange(1.0, float(int(reach)) + 1.0)
+    pc = np.rint(p[:, None, 0] + t[None, :] * u[:, None, 0]).astype(np.int64)
+    pr = np.rint(p[:, None, 1] + t[None, :] * u[:, None, 1]).astype(np.int64)
+    inside = (pc >= 0) & (pc < cols) & (pr >= 0) & (pr < rows)
+    ok = inside & free[np.clip(pr, 0, rows - 1), np.clip(pc, 0, cols - 1)]
+    # the index of the first wall sample (all free: the whole reach)
+    first = np.argmin(ok, axis=1)
+    return np.where(ok.all(axis=1), float(t.size), first.astype(np.float64))
+
+
+def _not_capping(lines, free, depth=3.0, narrow=1.3):
+    """Wall-line chords that do not cap a corridor: a chord across the end of a passage
+    about as wide as the chord itself (the free space behind it runs on for ``depth``
+    times the chord's width or more and stays within ``narrow`` times its width at a
+    quarter, half and three quarters of that) is where a corridor goes on, not the mouth
+    of a room (a corridor that passes between two rooms whose walls line up, a branch at
+    a T junction). A room behind its opening is wider than the opening, or shallow."""
+    if not lines:
+        return lines
+    a = np.array([c[0] for c in lines], np.float64)
+    b = np.array([c[1] for c in lines], np.float64)
+    w = np.array([c[2] for c in lines], np.float64) + 1.0
+    mid = (a + b) / 2
+    v = (b - a) / np.maximum(np.hypot(*(b - a).T), 1e-9)[:, None]
+    nrm = np.stack([-v[:, 1], v[:, 0]], 1)
+    caps = np.zeros(len(lines), bool)
+    reach = float(depth * w.max()) + 2.0
+    for sign in (1.0, -1.0):
+        run = _free_run(free, mid, sign * nrm, reach)
+        n_narrow = np.zeros(len(lines), np.int64)
+        for f in (0.25, 0.5, 0.75):
+            q = mid + sign * nrm * (f * np.minimum(run, depth * w))[:, None]
+            # (each side need only reach as far as the narrow width itself)
+            side_reach = narrow * float(w.max()) + 2.0
+            across = _free_run(free, q, v, side_reach) + _free_run(free, q, -v, side_reach) + 1
+            n_narrow += across <= narrow * w
+        caps |= (run >= depth * w) & (n_narrow >= 2)  # the median width is narrow
+    return [c for c, k in zip(lines, caps.tolist()) if not k]
+
+
+def _line_chords(free, m_per_px, chords, width_m, struct=None):
+    """Chords closing gaps ``width_m`` (min, max) wide in straight wall lines
+    (:func:`perception.wall_lines.wall_gap_chords`), but none within 0.5 m of a saddle's
+    chord (the same opening, found already)."""
+    from perception.wall_lines import wall_gap_chords
+
+    lines = _not_capping(wall_gap_chords(free, m_per_px, width_m=width_m, struct=struct), free)
+    if not lines or not chords:
+        return lines
+    have = np.array([((a[0] + b[0]) / 2, (a[1] + b[1]) / 2) for a, b, _ in chords])
+    lim = 0.5 / m_per_px
+    out = []
+    for a, b, w in lines:
+        c = np.array([(a[0] + b[0]) / 2, (a[1] + b[1]) / 2])
+        if np.min(np.hypot(*(have - c).T)) > lim:
+            out.append((a, b, w))
+    return out
