@@ -163,7 +163,8 @@ def local_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
 
 
 def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
-               wall_max_m: float = 0.7, arcs: bool = True) -> np.ndarray:
+               wall_max_m: float = 0.7, arcs: bool = True,
+               found: list | None = None) -> np.ndarray:
     """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
     (shorter ones are glyphs, dots and symbols: a letter never closes a doorway) but for
     free-standing furniture symbols (under 2.0 m, drawn in outline, not long and thin like a
@@ -171,9 +172,17 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     paper enclosed by wall lines that is thinner than ``wall_max_m`` (the hollow inside of
     a wall drawn as two lines). Door-swing arcs (:func:`swing_arcs`) are taken out last
     when ``arcs`` (a swing closes no doorway; the hollows are found with them in place, so
-    that an arc's end cut from a jamb opens no wall's hollow). bool (rows, cols)."""
+    that an arc's end cut from a jamb opens no wall's hollow). bool (rows, cols).
+    ``found`` (a list): the arcs (:class:`perception.door_arcs.Arc`) are appended to it."""
+    from perception.door_arcs import find_arcs
+
     u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
-    arcs = swing_arcs(u8, m_per_px) if arcs else None
+    if arcs:
+        arcs, got = find_arcs(u8, m_per_px)
+        if found is not None:
+            found.extend(got)
+    else:
+        arcs = None
     walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m)
     if arcs is not None:
         walls &= ~arcs
@@ -227,164 +236,9 @@ def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: 
     return walls
 
 
-
-def swing_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float] = (0.5, 1.4),
-               straight_m: float = 1.6, work_m_per_px: float = 0.05, fit_px: float = 1.5,
-               min_span_deg: float = 60.0, seed: int = 0) -> np.ndarray | None:
+def swing_arcs(ink: np.ndarray, m_per_px: float, **kw) -> np.ndarray | None:
     """Door-swing arcs among the ink of a line drawing, as a bool mask of ``ink``'s grid
-    (None: none found).
+    (None: none found): :func:`perception.door_arcs.find_arcs`."""
+    from perception.door_arcs import find_arcs
 
-    In a line drawing the swing is as thick as the walls and closes the doorway from the
-    leaf's tip to the other jamb; it is told by its shape. Ink on a straight run of
-    ``straight_m`` (within a 3-px band) is a wall line; each 8-connected piece of the rest
-    (an arc with its leaf, short wall pieces, symbols) gets a circle fitted by RANSAC (three
-    pixels at a time, inliers within ``fit_px``): a circle of a door's radius
-    (``radius_m``) whose inliers cover at least ``min_span_deg`` of it without a gap is a
-    swing, and its inliers, but for a pixel or two at each end (where it meets the leaf and
-    the jamb), are the arc. Looked for on a grid about ``work_m_per_px`` fine (a block with
-    any ink is ink) and mapped back to the ink of ``ink``'s grid."""
-    f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
-    h, w = ink.shape
-    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
-    if f > 1:
-        hc, wc = h // f, w // f
-        small = (cv2.resize(u8[:hc * f, :wc * f] * np.uint8(255), (wc, hc),
-                            interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
-    else:
-        small = u8
-    mw = m_per_px * f
-    lo, hi = radius_m[0] / mw, radius_m[1] / mw
-    if hi < 4:
-        return None
-    band = cv2.dilate(small, np.ones((3, 3), np.uint8))
-    L = max(5, int(round(straight_m / mw))) | 1
-    c = L // 2
-    straight = np.zeros(small.shape, np.uint8)
-    for deg in range(0, 180, 10):
-        k = np.zeros((L, L), np.uint8)
-        dx, dy = math.cos(math.radians(deg)) * c, math.sin(math.radians(deg)) * c
-        cv2.line(k, (int(round(c - dx)), int(round(c - dy))), (int(round(c + dx)), int(round(c + dy))), 1, 1)
-        straight |= cv2.morphologyEx(band, cv2.MORPH_OPEN, k)
-    curved = (small > 0) & (straight == 0)
-    n, lab, st, _ = cv2.connectedComponentsWithStats(curved.view(np.uint8), connectivity=8)
-    rng = np.random.default_rng(seed)
-    out = np.zeros(small.shape, bool)
-    found = False
-    for k in range(1, n):
-        x0, y0, ww, hh = (int(v) for v in st[k, :4])
-        ext = max(ww, hh)
-        if ext < 0.6 * lo or ext > 2.5 * hi or st[k, cv2.CC_STAT_AREA] < 8:
-            continue
-        yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
-        P = np.stack([xx + float(x0), yy + float(y0)], 1)
-        hit = _ransac_arc(P, lo, hi, fit_px, math.radians(min_span_deg), rng)
-        if hit is not None and _on_ink(band, hit[1][0], hit[1][1]):
-            # a swing turns about its hinge, which is on the jamb's ink
-            arc, circle = hit
-            out[arc[:, 1], arc[:, 0]] = True
-            leaf = _leaf(small, circle)
-            if leaf is not None:
-                out[leaf[:, 1], leaf[:, 0]] = True
-            found = True
-    if not found:
-        return None
-    out = cv2.dilate(out.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & (small > 0)
-    if f > 1:
-        big = np.zeros((h, w), bool)
-        up = np.repeat(np.repeat(out, f, axis=0), f, axis=1)
-        big[:up.shape[0], :up.shape[1]] = up
-        return big & (u8 > 0)
-    return out & (u8 > 0)
-
-
-def _ransac_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float, rng,
-                tries: int = 200) -> np.ndarray | None:
-    """Integer pixels ``(col, row)`` of the best circular arc among points ``P`` (k, 2): the
-    circle (radius in [lo, hi], inliers within ``fit_px``) whose inliers run without a gap
-    over 2 px for the longest arc, when that run covers ``min_span`` radians to at most 200
-    degrees; the run's ends trimmed by two pixels of arc. None: no arc."""
-    m = P.shape[0]
-    best, best_len = None, 0.0
-    for _ in range(tries):
-        i, j, k = rng.choice(m, 3, replace=False)
-        a, b, c = P[i], P[j], P[k]
-        d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
-        if abs(d) < 1e-9:
-            continue
-        sa, sb, sc = a @ a, b @ b, c @ c
-        ux = (sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1])) / d
-        uy = (sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])) / d
-        R = math.hypot(a[0] - ux, a[1] - uy)
-        if not lo <= R <= hi:
-            continue
-        inl = np.flatnonzero(np.abs(np.hypot(P[:, 0] - ux, P[:, 1] - uy) - R) <= fit_px)
-        if inl.size < 0.5 * R * min_span:
-            continue
-        run = _longest_run(np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux), R)
-        if run[1] > best_len:
-            best_len, best = run[1], (ux, uy, R, inl, run[0], run[2])
-    if best is None:
-        return None
-    ux, uy, R, inl, start, span = best
-    if span < min_span or span > math.radians(200):
-        return None
-    rel = (np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux) - start) % (2 * math.pi)
-    trim = 2.0 / R
-    keep = (rel >= trim) & (rel <= span - trim)
-    return np.rint(P[inl][keep]).astype(np.int64), (ux, uy, R, start, span)
-
-
-def _on_ink(band: np.ndarray, x: float, y: float) -> bool:
-    """Is there (dilated) ink within 2 px of ``(x, y)`` (a fitted centre is a pixel or two
-    off)?"""
-    c, r = int(round(x)), int(round(y))
-    if not (0 <= r < band.shape[0] and 0 <= c < band.shape[1]):
-        return False
-    return bool(band[max(0, r - 2):r + 3, max(0, c - 2):c + 3].any())
-
-
-def _leaf(ink: np.ndarray, circle) -> np.ndarray | None:
-    """Pixels ``(col, row)`` of the door leaf of a swing ``circle`` ``(cx, cy, R, start,
-    span)``: the radius to whichever end of the arc runs along ink (70 % of it), from 0.2 R
-    off the hinge (the jamb stays) to the arc, 3 px wide. None: no leaf drawn."""
-    cx, cy, R, start, span = circle
-    h, w = ink.shape
-    t = np.linspace(0.2, 1.0, max(4, int(R)))
-    for a in (start, start + span):
-        ex, ey = math.cos(a), math.sin(a)
-        xs, ys = cx + t * R * ex, cy + t * R * ey
-        ok = (xs >= 0) & (xs < w - 0.5) & (ys >= 0) & (ys < h - 0.5)
-        if not ok.all():
-            continue
-        on = ink[np.rint(ys).astype(int), np.rint(xs).astype(int)] > 0
-        near = on.copy()
-        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            q = ink[np.clip(np.rint(ys + dy).astype(int), 0, h - 1), np.clip(np.rint(xs + dx).astype(int), 0, w - 1)] > 0
-            near |= q
-        if near.mean() >= 0.7:
-            pts = np.stack([xs, ys], 1)
-            off = np.array([(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)], float)
-            allp = np.rint((pts[:, None, :] + off[None]).reshape(-1, 2)).astype(np.int64)
-            allp[:, 0] = np.clip(allp[:, 0], 0, w - 1)
-            allp[:, 1] = np.clip(allp[:, 1], 0, h - 1)
-            return allp
-    return None
-
-
-def _longest_run(ang: np.ndarray, R: float, gap_px: float = 2.0) -> tuple[float, float, float]:
-    """``(start angle, run length px, span radians)`` of the longest stretch of the angles
-    ``ang`` on a circle of radius ``R`` with no gap over ``gap_px`` of arc."""
-    s = np.sort(ang)
-    n = s.size
-    if n < 2:
-        return 0.0, 0.0, 0.0
-    d = np.diff(np.r_[s, s[0] + 2 * math.pi]) * R          # gap after each angle (px)
-    breaks = np.flatnonzero(d > gap_px)
-    if breaks.size == 0:
-        return float(s[0]), 2 * math.pi * R, 2 * math.pi
-    # runs go from just after one break to the next break (cyclically)
-    starts = (breaks + 1) % n
-    ends = np.r_[breaks[1:], breaks[0]]
-    spans = (s[ends] - s[starts]) % (2 * math.pi)
-    j = int(np.argmax(spans))
-    return float(s[starts[j]]), float(spans[j] * R), float(spans[j])
+    return find_arcs(ink, m_per_px, **kw)[0]

@@ -321,6 +321,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     The returned ``kind`` says which reading was used."""
     from dataclasses import replace
 
+    from perception.door_arcs import find_arcs, scale_swings, swings_of
     from perception.drawing import drawing_gray, line_walls, local_ink
     from perception.interior import building_interior
 
@@ -337,6 +338,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     hs, ws = h // factor * factor // g, w // factor * factor // g
     t, _ = cv2.threshold(gray, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
     walls = None
+    arcs: list = []  # door-swing arcs (perception.door_arcs), on the stroke grid
     if lines is not True:
         sg = gray if g == 1 else cv2.resize(gray[:hs * g, :ws * g], (ws, hs), interpolation=cv2.INTER_AREA)
         walls = blueprint_walls(sg, m_per_px * g, wall_min_m=wall_min_m)
@@ -350,17 +352,29 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         if g > 1:
             ink = cv2.resize(ink[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
                              interpolation=cv2.INTER_AREA) > 0
-        walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g)
+        walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g, found=arcs)
         del ink
         if kind.kind != "wall raster":
             kind = replace(kind, kind="line drawing",
                            reason=kind.reason + ("" if kind.forced else ", walls are thin lines"))
-    elif kind.kind != "filled plan":
-        kind = replace(kind, kind="filled plan")
+    else:
+        if kind.kind != "filled plan":
+            kind = replace(kind, kind="filled plan")
+        # the thin swings beside the solid walls (they are no walls: the stroke test left them)
+        ink = (gray <= t).view(np.uint8)
+        if g > 1:
+            ink = cv2.resize(ink[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
+                             interpolation=cv2.INTER_AREA) > 0
+        arcs = find_arcs(ink, m_per_px * g)[1]
+        del ink
     del gray
+    swings = swings_of(arcs, walls, m_per_px * g) if arcs else []
     passable = block_all_(~walls, factor // g)
     del walls
     interior = building_interior(passable, m_per_px * factor, widest_door_m=widest_door_m)
+    # the doors the swings mark, in the returned grid's pixels
+    interior.swings = scale_swings(swings, lambda p: ((p[0] * g + (g - 1) / 2 - (factor - 1) / 2) / factor,
+                                                      (p[1] * g + (g - 1) / 2 - (factor - 1) / 2) / factor))
     return interior.free, passable, kind, interior
 
 

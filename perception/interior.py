@@ -54,6 +54,8 @@ class Interior:
     dropped: int = 0
     #: rooms closed on every side within the largest building (kept, not buildings)
     enclosed: int = 0
+    #: doors marked by their swing arcs (:class:`perception.door_arcs.Swing`, this grid)
+    swings: list = field(default_factory=list)
 
 
 def _outside(passable: np.ndarray, m_per_px: float, gap_m: float) -> np.ndarray:

@@ -204,12 +204,29 @@ def main_region(free: np.ndarray, m_per_px: float, robot_radius_m: float,
 # ------------------------------------------------------------------------------------------
 # stage 3
 
-def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = True, **kw):
+def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = True,
+           swings: list | None = None, report: dict | None = None, **kw):
     """Rooms, corridors and doorways of the free space (bool, rows x cols) by
     :func:`perception.rooms.segment_spaces`: the annotated doors cut the space where
     given, else doorways are detected; annotated room label points keep rooms apart and
     name them. Doors from a source that lists only some (an Open-RMF level) do not cut:
-    doorways are detected and named after them. Pixel ``(col, row)``, widths in metres."""
+    doorways are detected and named after them. ``swings``: doors marked by their swing
+    arcs (:class:`perception.door_arcs.Swing`), which cut the space at their openings and
+    are the doorways of their doors, unless the doors are annotated
+    (:func:`perception.door_arcs.apply_swings`; ``report["swing_doorways"]``: ``(doorway
+    index, label of the space it opens into)`` of each). Pixel ``(col, row)``, widths in
+    metres."""
+    seg = _spaces(free, m_per_px, ann, snap=snap, **kw)
+    if swings and not (ann.doors and ann.doors_complete):
+        from perception.door_arcs import apply_swings
+
+        seg, applied = apply_swings(seg, free, swings, m_per_px)
+        if report is not None:
+            report["swing_doorways"] = applied
+    return seg
+
+
+def _spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = True, **kw):
     from perception.rooms import segment_spaces
 
     # an unnamed room's seed is its bare point (rooms._parse_seeds reads (name, point) or point)
@@ -699,7 +716,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
     if passable is free and "clearance_px" not in seg_kw:
         # the clearance of the free space is free_main's own there (whole components)
         seg_kw = dict(seg_kw, clearance_px=region.clearance_px)
-    seg = spaces(region.free_main, mw, ann_w, **seg_kw)
+    seg = spaces(region.free_main, mw, ann_w, swings=interior.swings if interior is not None else None,
+                 report=report, **seg_kw)
     corridor_labels = {int(k) for k, v in seg.kinds.items() if v == "corridor"}
     # a space holding an annotated room label is a room, whatever its shape
     h, w = seg.labels.shape
@@ -735,9 +753,26 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                   seg=seg, ann=ann_w, centre=centre, corridor_labels=corridor_labels,
                   read_names=read, name_sources=name_sources,
                   unnamed_places=frozenset(report.get("detected_entrances", ())))
+    if "swing_doorways" in report:
+        report["door_swings"] = _swing_doors(model, seg, report.pop("swing_doorways"), f)
     if f > 1:
         model = _to_full(model, f, full_shape, Scale(float(m_per_px), int(full_shape[0]), origin), ann)
     return model
+
+
+def _swing_doors(model: PlanModel, seg, applied, f: int) -> list[dict]:
+    """The doors marked by swing arcs: ``{"door": id, "centre_px" (the image's pixels),
+    "width_m", "into": id of the space it opens into}`` (docs/plan-formats.md)."""
+    at = {tuple(d.centre_px): d for d in model.doors.values()}
+    off = (f - 1) / 2.0
+    out = []
+    for i, into in applied:
+        d = at.get(tuple(seg.doorways[i].centre_px))
+        if d is None:
+            continue
+        out.append({"door": d.id, "centre_px": (d.centre_px[0] * f + off, d.centre_px[1] * f + off),
+                    "width_m": d.width_m, "into": f"S{into}" if f"S{into}" in model.spaces else None})
+    return out
 
 
 def _read_and_erase_text(image: np.ndarray, names: Any, style: str | None):

@@ -59,18 +59,15 @@ def test_kind_is_detected(name):
 
 
 _ROTATED_FILLED_JPEG = (
-    "the rotated filled JPEG drawing: since the wall-line gaps and wide saddles of issue 13 "
-    "met the drawing kinds of issue 9, one doorway of it is placed off its opening and its "
-    "edge cuts a jamb (perception/rooms.py, wall_lines.py); the line drawing that failed so "
-    "before now passes")
+    "the rotated filled JPEG drawing: its door arcs are mostly not found under the JPEG noise "
+    "(2 of 12), and one detected doorway without its arc is placed off its opening, its "
+    "edge cutting a jamb (perception/rooms.py, wall_lines.py); its rooms and doors are "
+    "found since the door arcs (issue 9)")
 
 
 @pytest.mark.parametrize("layout", ["T", "loop"])
 @pytest.mark.parametrize("name", CASES)
-def test_rooms_and_doors_against_truth(name, layout, request):
-    if (name, layout) == ("filled-jpeg-rotated", "T"):
-        request.applymarker(pytest.mark.xfail(strict=True, reason=_ROTATED_FILLED_JPEG +
-                                              " (9 of its 12 doors within 0.5 m, 10 needed)"))
+def test_rooms_and_doors_against_truth(name, layout):
     p, m, _ = case(name, layout)
     s = p.truth["m_per_px"]
     truth_rooms, truth_doors = p.truth["rooms"], p.truth["doors"]

@@ -1,0 +1,692 @@
+"""Door-swing arcs of a drawing, and the doors they mark (the paper's door masks).
+
+A door is drafted as its leaf (a line from the hinge, standing open at right angles to the
+wall) and its swing (a quarter circle of the leaf's length from the leaf's tip to the other
+jamb). The arc's radius is the door's width, its two ends say where the opening is (from
+the hinge to the end that meets the far jamb) and which room the door opens into (the side
+of the wall the leaf stands in: the sweep).
+
+* :func:`find_arcs` -- the arcs among a drawing's ink (RANSAC circles of a door's radius),
+  with the mask of their pixels (so that a swing closes no doorway);
+* :func:`swings_of` -- the door of each arc, placed on the walls: its opening's centre in
+  the middle of the wall's thickness, its jambs, its width, a point in its sweep;
+  two leaves meeting in the middle are one double door;
+* :func:`apply_swings` -- a segmentation into spaces cut at every swing's opening, the
+  detected doorways of those doors replaced by the swings' (docs/plan-formats.md, "Door
+  swings").
+
+Pixels ``(col, row)`` origin top-left; lengths in metres unless ``_px``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import cv2
+import numpy as np
+
+__all__ = ["Arc", "Swing", "find_arcs", "swings_of", "apply_swings", "scale_swings"]
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Arc:
+    """A swing arc on the grid it was found on: ``hinge`` (the circle's centre), ``radius``
+    (px), the angles (radians, image axes: x right, y down) of its two ends, counter-
+    clockwise on screen from the first to the second."""
+
+    hinge: Point
+    radius: float
+    ends: tuple[float, float]
+    #: a quarter circle about a right-angled hinge (a door's swing), not only a fit
+    square: bool = False
+
+
+@dataclass(frozen=True)
+class Swing:
+    """A door marked by its swing. ``centre_px``: the middle of the opening, in the middle
+    of the wall's thickness; ``ends_px``: the two jambs there; ``width_m``: the clear width
+    (the arc's radius, two leaves' for a double door); ``into_px``: a point in the sweep,
+    in the room the door opens into; ``out_px``: its mirror across the wall (the space the
+    door opens from); ``leaves``: 1, or 2 for a double door."""
+
+    centre_px: Point
+    ends_px: tuple[Point, Point]
+    width_m: float
+    into_px: Point
+    out_px: Point
+    leaves: int = 1
+
+
+# ------------------------------------------------------------------------------------------
+# the arcs
+
+
+def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float] = (0.5, 1.4),
+              straight_m: float = 1.6, work_m_per_px: float = 0.05, fit_px: float = 1.5,
+              min_span_deg: float = 60.0, seed: int = 0) -> tuple[np.ndarray | None, list[Arc]]:
+    """Door-swing arcs among the ink (bool or 0/1, rows x cols) of a drawing: ``(mask of
+    their pixels and their leaves' on ``ink``'s grid, or None; the arcs in ``ink``'s
+    pixels)``.
+
+    Ink on a straight run of ``straight_m`` (within a 3-px band) is a wall line; each
+    8-connected piece of the rest (an arc with its leaf, short wall pieces, symbols) gets a
+    circle fitted by RANSAC (three pixels at a time, inliers within ``fit_px``): a circle
+    of a door's radius (``radius_m``) whose inliers cover at least ``min_span_deg`` of it
+    without a gap, and whose centre (the hinge) is on ink, is a swing; its inliers, but for
+    a pixel or two at each end (where it meets the leaf and the jamb), are the arc. Looked
+    for on a grid about ``work_m_per_px`` fine (a block with any ink is ink)."""
+    f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
+    h, w = ink.shape
+    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
+    if f > 1:
+        hc, wc = h // f, w // f
+        small = (cv2.resize(u8[:hc * f, :wc * f] * np.uint8(255), (wc, hc),
+                            interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
+    else:
+        small = u8
+    mw = m_per_px * f
+    lo, hi = radius_m[0] / mw, radius_m[1] / mw
+    if hi < 4:
+        return None, []
+    band = cv2.dilate(small, np.ones((3, 3), np.uint8))
+    L = max(5, int(round(straight_m / mw))) | 1
+    c = L // 2
+    straight = np.zeros(small.shape, np.uint8)
+    for deg in range(0, 180, 10):
+        k = np.zeros((L, L), np.uint8)
+        dx, dy = math.cos(math.radians(deg)) * c, math.sin(math.radians(deg)) * c
+        cv2.line(k, (int(round(c - dx)), int(round(c - dy))), (int(round(c + dx)), int(round(c + dy))), 1, 1)
+        straight |= cv2.morphologyEx(band, cv2.MORPH_OPEN, k)
+    curved = (small > 0) & (straight == 0)
+    n, lab, st, _ = cv2.connectedComponentsWithStats(curved.view(np.uint8), connectivity=8)
+    rng = np.random.default_rng(seed)
+    out = np.zeros(small.shape, bool)
+    arcs: list[Arc] = []
+    off = (f - 1) / 2.0  # a block's centre on ink's grid
+    for k in range(1, n):
+        x0, y0, ww, hh = (int(v) for v in st[k, :4])
+        ext = max(ww, hh)
+        if ext < 0.6 * lo or ext > 2.5 * hi or st[k, cv2.CC_STAT_AREA] < 8:
+            continue
+        yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
+        P = np.stack([xx + float(x0), yy + float(y0)], 1)
+        hit = _ransac_arc(P, lo, hi, fit_px, math.radians(min_span_deg), rng, band=band)
+        if hit is not None and _on_ink(band, hit[1][0], hit[1][1]):
+            # a swing turns about its hinge, which is on the jamb's ink
+            pix, circle, run_ends = hit
+            out[pix[:, 1], pix[:, 0]] = True
+            leaf = _leaf(small, circle)
+            if leaf is not None:
+                out[leaf[:, 1], leaf[:, 0]] = True
+            q = _quarter(run_ends, circle, pix, band, fit_px)
+            if q is None:
+                q = _quarter_search(P, circle, band, fit_px)
+                if q is not None:
+                    # the right-angled apex over the ends of that quarter's run
+                    (hx, hy), R, (b0, b1) = q
+                    ends = [(hx + R * math.cos(b), hy + R * math.sin(b)) for b in (b0, b1)]
+                    q = _quarter(ends, (hx, hy, R), pix, band, fit_px) or q
+            if q is not None:
+                (hx, hy), R, ends = q
+                arcs.append(Arc((hx * f + off, hy * f + off), R * f, ends, True))
+            else:
+                cx, cy, R, start, span = circle
+                arcs.append(Arc((cx * f + off, cy * f + off), R * f, (start, start + span)))
+    if not arcs:
+        return None, []
+    out = cv2.dilate(out.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & (small > 0)
+    if f > 1:
+        big = np.zeros((h, w), bool)
+        up = np.repeat(np.repeat(out, f, axis=0), f, axis=1)
+        big[:up.shape[0], :up.shape[1]] = up
+        return big & (u8 > 0), arcs
+    return out & (u8 > 0), arcs
+
+
+def _ransac_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float, rng,
+                tries: int = 200, band: np.ndarray | None = None):
+    """``(integer pixels (col, row) of the arc, (cx, cy, R, start, span), (the run's first
+    point, its last))`` of the best circular arc among points ``P`` (k, 2): the circle
+    (radius in [lo, hi], inliers within ``fit_px``) whose inliers run without a gap over
+    2 px for the longest arc, when that run covers ``min_span`` radians to at most 200
+    degrees; the pixels but two of arc at each end. With ``band`` (dilated ink), only
+    circles centred on it are tried (a swing turns about its hinge, on the jamb's ink; a
+    circle centred off it can take the leaf for a stretch of arc). None: no arc."""
+    m = P.shape[0]
+    best, best_len = None, 0.0
+    for _ in range(tries):
+        i, j, k = rng.choice(m, 3, replace=False)
+        a, b, c = P[i], P[j], P[k]
+        d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
+        if abs(d) < 1e-9:
+            continue
+        sa, sb, sc = a @ a, b @ b, c @ c
+        ux = (sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1])) / d
+        uy = (sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])) / d
+        R = math.hypot(a[0] - ux, a[1] - uy)
+        if not lo <= R <= hi or (band is not None and not _on_ink(band, ux, uy)):
+            continue
+        inl = np.flatnonzero(np.abs(np.hypot(P[:, 0] - ux, P[:, 1] - uy) - R) <= fit_px)
+        if inl.size < 0.5 * R * min_span:
+            continue
+        run = _longest_run(np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux), R)
+        if run[1] > best_len:
+            best_len, best = run[1], (ux, uy, R, inl, run[0], run[2])
+    if best is None:
+        return None
+    ux, uy, R, inl, start, span = best
+    if span < min_span or span > math.radians(200):
+        return None
+    rel = (np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux) - start) % (2 * math.pi)
+    on = rel <= span + 1e-9
+    e0, e1 = P[inl][on][int(np.argmin(rel[on]))], P[inl][on][int(np.argmax(rel[on]))]
+    trim = 2.0 / R
+    keep = (rel >= trim) & (rel <= span - trim)
+    return np.rint(P[inl][keep]).astype(np.int64), (ux, uy, R, start, span), (e0, e1)
+
+
+def _quarter(run_ends, circle, pix: np.ndarray, band: np.ndarray, fit_px: float):
+    """``((hinge col, row), radius, (angle of one end, of the other))`` of the quarter circle
+    through the two ends of an arc's run, on the side of its fitted centre, when the arc's
+    pixels lie on it (median off by ``fit_px`` or less) and its centre is on ink; None
+    otherwise. A door is drafted open at right angles: the hinge is the right-angled apex
+    over the chord of its swing, which a fit to a quarter circle's pixels alone leaves loose
+    (a smaller circle centred nearer the arc fits them almost as well)."""
+    e0, e1 = np.asarray(run_ends[0], float), np.asarray(run_ends[1], float)
+    c = e1 - e0
+    ln = float(np.hypot(*c))
+    if ln < 4:
+        return None
+    mid = 0.5 * (e0 + e1)
+    q = np.array([-c[1], c[0]]) / ln
+    cands = (mid + q * ln / 2, mid - q * ln / 2)
+    fc = np.array(circle[:2])
+    h = min(cands, key=lambda p: float(np.hypot(*(p - fc))))
+    R = ln / math.sqrt(2.0)
+    res = np.abs(np.hypot(pix[:, 0] - h[0], pix[:, 1] - h[1]) - R)
+    if pix.shape[0] < 5 or float(np.median(res)) > fit_px or not _on_ink(band, h[0], h[1]):
+        return None
+    a0 = math.atan2(e0[1] - h[1], e0[0] - h[0])
+    a1 = math.atan2(e1[1] - h[1], e1[0] - h[0])
+    if (a1 - a0) % (2 * math.pi) > math.pi:
+        a0, a1 = a1, a0
+    return (float(h[0]), float(h[1])), R, (a0, a1)
+
+
+def _quarter_search(P: np.ndarray, circle, band: np.ndarray, fit_px: float,
+             span_deg: tuple[float, float] = (75.0, 105.0), search: float = 0.25):
+    """``((hinge col, row), radius, (angle of one end, of the other))`` of the quarter circle
+    that best fits the points ``P`` (k, 2) of an arc's piece, or None.
+
+    A door is drafted open at right angles, and a fit to a quarter circle's pixels alone
+    is loose along its bisector (a smaller circle centred nearer the arc fits them almost
+    as well, the leaf helping). So hinges on ink within ``search`` of the radius around the
+    fitted centre are each given the radius most pixels are at (1-px bins), and the one
+    whose pixels within ``fit_px`` run without a gap over ``span_deg`` (a quarter) for the
+    longest arc wins."""
+    cx, cy, R0 = circle[:3]
+    k = max(1, int(math.ceil(search * R0)))
+    best, best_len = None, 0.0
+    lo, hi = (math.radians(v) for v in span_deg)
+    for dy in range(-k, k + 1):
+        for dx in range(-k, k + 1):
+            hx, hy = cx + dx, cy + dy
+            if not _on_ink(band, hx, hy):
+                continue
+            d = np.hypot(P[:, 0] - hx, P[:, 1] - hy)
+            near = d[(d >= 0.7 * R0) & (d <= 1.3 * R0)]
+            if near.size < 8:
+                continue
+            hist = np.bincount(np.rint(near).astype(np.int64))
+            # the radius: the densest 3-px window of distances, its mean
+            win = np.convolve(hist, np.ones(3), "same")
+            r = int(np.argmax(win))
+            sel = np.abs(near - r) <= 1.5
+            R = float(near[sel].mean())
+            inl = np.abs(d - R) <= fit_px
+            if inl.sum() < 8:
+                continue
+            start, length, span = _longest_run(np.arctan2(P[inl, 1] - hy, P[inl, 0] - hx), R)
+            if lo <= span <= hi and length > best_len:
+                best_len, best = length, ((float(hx), float(hy)), R, (start, start + span))
+    return best
+
+
+def _on_ink(band: np.ndarray, x: float, y: float) -> bool:
+    """Is there (dilated) ink within 2 px of ``(x, y)`` (a fitted centre is a pixel or two
+    off)?"""
+    c, r = int(round(x)), int(round(y))
+    if not (0 <= r < band.shape[0] and 0 <= c < band.shape[1]):
+        return False
+    return bool(band[max(0, r - 2):r + 3, max(0, c - 2):c + 3].any())
+
+
+def _leaf(ink: np.ndarray, circle) -> np.ndarray | None:
+    """Pixels ``(col, row)`` of the door leaf of a swing ``circle`` ``(cx, cy, R, start,
+    span)``: the radius to whichever end of the arc runs along ink (70 % of it), from 0.2 R
+    off the hinge (the jamb stays) to the arc, 3 px wide. None: no leaf drawn."""
+    cx, cy, R, start, span = circle
+    h, w = ink.shape
+    t = np.linspace(0.2, 1.0, max(4, int(R)))
+    for a in (start, start + span):
+        ex, ey = math.cos(a), math.sin(a)
+        xs, ys = cx + t * R * ex, cy + t * R * ey
+        ok = (xs >= 0) & (xs < w - 0.5) & (ys >= 0) & (ys < h - 0.5)
+        if not ok.all():
+            continue
+        on = ink[np.rint(ys).astype(int), np.rint(xs).astype(int)] > 0
+        near = on.copy()
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            q = ink[np.clip(np.rint(ys + dy).astype(int), 0, h - 1), np.clip(np.rint(xs + dx).astype(int), 0, w - 1)] > 0
+            near |= q
+        if near.mean() >= 0.7:
+            pts = np.stack([xs, ys], 1)
+            off = np.array([(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)], float)
+            allp = np.rint((pts[:, None, :] + off[None]).reshape(-1, 2)).astype(np.int64)
+            allp[:, 0] = np.clip(allp[:, 0], 0, w - 1)
+            allp[:, 1] = np.clip(allp[:, 1], 0, h - 1)
+            return allp
+    return None
+
+
+def _longest_run(ang: np.ndarray, R: float, gap_px: float = 2.0) -> tuple[float, float, float]:
+    """``(start angle, run length px, span radians)`` of the longest stretch of the angles
+    ``ang`` on a circle of radius ``R`` with no gap over ``gap_px`` of arc."""
+    s = np.sort(ang)
+    n = s.size
+    if n < 2:
+        return 0.0, 0.0, 0.0
+    d = np.diff(np.r_[s, s[0] + 2 * math.pi]) * R          # gap after each angle (px)
+    breaks = np.flatnonzero(d > gap_px)
+    if breaks.size == 0:
+        return float(s[0]), 2 * math.pi * R, 2 * math.pi
+    # runs go from just after one break to the next break (cyclically)
+    starts = (breaks + 1) % n
+    ends = np.r_[breaks[1:], breaks[0]]
+    spans = (s[ends] - s[starts]) % (2 * math.pi)
+    j = int(np.argmax(spans))
+    return float(s[starts[j]]), float(spans[j] * R), float(spans[j])
+
+
+# ------------------------------------------------------------------------------------------
+# the doors they mark
+
+
+def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
+              span_deg: tuple[float, float] = (60.0, 120.0), behind: float = 0.6,
+              thick_m: float = 1.0, double_m: float = 0.2,
+              width_tol: float = 0.25) -> list[Swing]:
+    """The door of each arc among ``walls`` (bool, rows x cols, the same grid as the arcs).
+
+    A door's swing spans a quarter circle (``span_deg``; the ends cut where the arc meets
+    the leaf and the jamb). Of its two ends, the opening runs from the hinge to the one that
+    meets the far jamb (wall just past the arc) and whose direction, turned back past the
+    hinge, runs along the wall (``behind`` of it); the leaf is the other, standing into the
+    room. The directions are set square about the arc's bisector. The opening's centre is in
+    the middle of the wall's thickness (the wall run through the jambs, across the opening,
+    at most ``thick_m`` thick); its width the clear run between the jambs there when
+    that is within ``width_tol`` of the radius (the leaf fills its opening; a drawn arc's
+    ends are a pixel or two loose), else the radius. Two leaves whose tips' far ends meet within ``double_m`` and
+    that open into the same side are one double door."""
+    h, w = walls.shape
+    wall = walls.view(np.uint8) if walls.dtype == bool else (walls > 0).astype(np.uint8)
+    # a wall within a pixel or two: a fitted hinge is a pixel or two off the face
+    band = cv2.dilate(wall, np.ones((5, 5), np.uint8)) > 0
+
+    def at(mask, pts) -> np.ndarray:
+        c = np.rint(pts[:, 0]).astype(int)
+        r = np.rint(pts[:, 1]).astype(int)
+        ok = (c >= 0) & (c < w) & (r >= 0) & (r < h)
+        v = np.zeros(len(pts), bool)
+        v[ok] = mask[r[ok], c[ok]]
+        return v
+
+    raw = []
+    lo, hi = (math.radians(v) for v in span_deg)
+    for a in arcs:
+        if not a.square:
+            continue
+        e0, e1 = a.ends
+        span = (e1 - e0) % (2 * math.pi)
+        if not lo <= span <= hi:
+            continue
+        hinge = np.array(a.hinge, float)
+        R = a.radius
+        mid = e0 + span / 2
+        # the ends squared about the bisector: 45 degrees either side
+        u0 = np.array([math.cos(mid - math.pi / 4), math.sin(mid - math.pi / 4)])
+        u1 = np.array([math.cos(mid + math.pi / 4), math.sin(mid + math.pi / 4)])
+        t = np.linspace(0.15, 0.7, 12)[:, None]
+        tf = np.linspace(1.0, 1.2, 5)[:, None]
+        score = []
+        for u in (u0, u1):
+            back = float(at(band, hinge - t * R * u).mean())
+            far = bool(at(band, hinge + tf * R * u).any())
+            score.append((back, far))
+        i = 0 if (score[0][0] + score[0][1]) >= (score[1][0] + score[1][1]) else 1
+        a_dir, n_dir = (u0, u1) if i == 0 else (u1, u0)
+        if score[i][0] < behind or not score[i][1]:
+            continue
+        # the wall's thickness through both jambs, across the opening (along n)
+        s = np.arange(-thick_m / m_per_px, 0.3 / m_per_px + 1e-9, 1.0)
+        mids, halves = [], []
+        for q in (hinge - 2.0 * a_dir, hinge + (R + 2.0) * a_dir):
+            on = at(wall > 0, q[None, :] + s[:, None] * n_dir[None, :])
+            run = _run_at(on, s)
+            if run is not None:
+                mids.append(0.5 * (run[0] + run[1]))
+                halves.append(0.5 * (run[1] - run[0]))
+        m0 = float(np.mean(mids)) if mids else 0.0
+        half = float(np.mean(halves)) if halves else 0.0
+        j0 = hinge + m0 * n_dir
+        j1 = j0 + R * a_dir
+        # the leaf fills its opening: the clear run between the jambs in the wall's middle
+        # (the median of three lines across its thickness), when it is about the arc's
+        # radius (a drawn arc's ends are a pixel or two loose)
+        t = np.arange(-0.5 * R, 1.5 * R + 1e-9, 0.5)
+        runs = []
+        for dn in (-0.5 * half, 0.0, 0.5 * half):
+            run = _free_run(at(wall > 0, (j0 + dn * n_dir)[None, :] + t[:, None] * a_dir[None, :]),
+                            t, 0.5 * R)
+            if run is not None:
+                runs.append(run)
+        if runs:
+            t0, t1 = min(runs, key=lambda r: r[1] - r[0]) if len(runs) < 3 else \
+                sorted(runs, key=lambda r: r[1] - r[0])[1]
+            if (1 - width_tol) * R <= t1 - t0 <= (1 + width_tol) * R:
+                j0, j1, R = j0 + t0 * a_dir, j0 + t1 * a_dir, float(t1 - t0)
+        raw.append((j0, j1, R, n_dir, half))
+    # double doors: two leaves hinged on either jamb, their arcs meeting in the middle
+    used = [False] * len(raw)
+    out = []
+    for i, (j0, j1, R, n_dir, half) in enumerate(raw):
+        if used[i]:
+            continue
+        used[i] = True
+        ends, width, leaves = (j0, j1), R, 1
+        for k in range(i + 1, len(raw)):
+            k0, k1, Rk, nk, _ = raw[k]
+            if used[k] or float(n_dir @ nk) < 0.9:
+                continue
+            if np.hypot(*(j1 - k1)) * m_per_px <= double_m:
+                used[k] = True
+                ends, width, leaves = (j0, k0), float(np.hypot(*(k0 - j0))), 2
+                break
+        c = 0.5 * (ends[0] + ends[1])
+        depth = half + min(0.3 / m_per_px, 0.5 * width)
+        into = c + n_dir * depth
+        outp = c - n_dir * depth
+        out.append(Swing(_pt(c), (_pt(ends[0]), _pt(ends[1])), float(width * m_per_px),
+                         _pt(into), _pt(outp), leaves))
+    return out
+
+
+def _free_run(on: np.ndarray, t: np.ndarray, at_t: float):
+    """``(t0, t1)``: the stretch without wall (``on`` False) of the samples at stations
+    ``t`` (0.5 px apart) around station ``at_t``, walled at both ends, half a sample added
+    either side; None when ``at_t`` is on wall or the stretch reaches an end."""
+    i = int(np.argmin(np.abs(t - at_t)))
+    if on[i]:
+        return None
+    i0 = i
+    while i0 > 0 and not on[i0 - 1]:
+        i0 -= 1
+    i1 = i
+    while i1 + 1 < on.size and not on[i1 + 1]:
+        i1 += 1
+    if i0 == 0 or i1 == on.size - 1:
+        return None
+    return float(t[i0]) - 0.25, float(t[i1]) + 0.25
+
+
+def _run_at(on: np.ndarray, s: np.ndarray, near_px: float = 3.0):
+    """``(s0, s1)``: the run of True samples of ``on`` (at stations ``s``) that holds or is
+    within ``near_px`` of station 0; None when there is none."""
+    idx = np.flatnonzero(on)
+    if idx.size == 0:
+        return None
+    j = idx[int(np.argmin(np.abs(s[idx])))]
+    if abs(s[j]) > near_px:
+        return None
+    a = j
+    while a > 0 and on[a - 1]:
+        a -= 1
+    b = j
+    while b + 1 < on.size and on[b + 1]:
+        b += 1
+    return float(s[a]), float(s[b])
+
+
+def _pt(p) -> Point:
+    return (float(p[0]), float(p[1]))
+
+
+def scale_swings(swings: list[Swing], to) -> list[Swing]:
+    """The swings with every point mapped by ``to`` (a point -> point function; widths are
+    in metres and stay)."""
+    return [replace(s, centre_px=to(s.centre_px), ends_px=(to(s.ends_px[0]), to(s.ends_px[1])),
+                    into_px=to(s.into_px), out_px=to(s.out_px)) for s in swings]
+
+
+# ------------------------------------------------------------------------------------------
+# the spaces cut at them
+
+
+def apply_swings(seg, free: np.ndarray, swings: list[Swing], m_per_px: float, *,
+                 min_space_m2: float = 2.0, elongation: float = 5.0, near_m: float = 0.6):
+    """``(segmentation, [(doorway index, label of the room it opens into) per swing
+    applied])``: ``seg`` (:class:`perception.rooms.Segmentation` of the free space ``free``)
+    with every space cut across each swing's opening, jamb to jamb, and each swing a
+    doorway of its width there.
+
+    A detected doorway of the same door (its centre within the door's width, or
+    ``near_m``, of the swing's) is dropped: when it joins the swing's two spaces, or a
+    sliver under ``min_space_m2`` (cut off between it and the opening) to a space, that
+    sliver joining the space. A swing whose two sides stay one space (the space goes
+    round by another way) moves the detected doorway of its door, if any, to the opening.
+    Spaces cut or joined are classified again as :mod:`perception.rooms` does (a corridor
+    when area / width² >= ``elongation``, width four times the mean clearance)."""
+    from perception.rooms import Doorway, Segmentation
+
+    if not swings:
+        return seg, []
+    labels = seg.labels.copy()
+    h, w = labels.shape
+    cut = np.zeros((h, w), np.uint8)
+    for s in swings:
+        a, b = np.array(s.ends_px), np.array(s.ends_px[1])
+        a = np.array(s.ends_px[0])
+        u = (b - a) / max(1e-9, float(np.hypot(*(b - a))))
+        cv2.line(cut, _ipt(a - 2 * u), _ipt(b + 2 * u), 1, 1, cv2.LINE_8)
+    cut_on = (cut > 0) & (labels > 0)
+    nxt = int(labels.max()) + 1
+    changed: set[int] = set()
+    born: set[int] = set()
+    for k in np.unique(labels[cut_on]).tolist():
+        sel = labels == k
+        x0, y0, ww, hh = cv2.boundingRect(sel.view(np.uint8))
+        sub = sel[y0:y0 + hh, x0:x0 + ww] & ~(cut[y0:y0 + hh, x0:x0 + ww] > 0)
+        n, lab, st, _ = cv2.connectedComponentsWithStats(sub.view(np.uint8), connectivity=4)
+        if n <= 2:
+            continue
+        order = np.argsort(-st[1:, cv2.CC_STAT_AREA]) + 1
+        win = labels[y0:y0 + hh, x0:x0 + ww]
+        for j in order[1:].tolist():
+            if st[j, cv2.CC_STAT_AREA] * m_per_px ** 2 < 0.05:
+                continue  # a corner the line clipped: stays
+            win[lab == j] = nxt
+            born.add(nxt)
+            changed.add(nxt)
+            nxt += 1
+        changed.add(int(k))
+    depth = max(3.0, 0.3 / m_per_px)
+
+    def near_label(p: Point) -> int:
+        c, r = int(round(p[0])), int(round(p[1]))
+        if 0 <= r < h and 0 <= c < w and labels[r, c] > 0:
+            return int(labels[r, c])
+        k = int(math.ceil(0.2 / m_per_px))
+        win = labels[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1]
+        v = win[win > 0]
+        return int(np.bincount(v).argmax()) if v.size else 0
+
+    # the detected doorways' spaces where a space was cut: the labels either side of them
+    doorways = list(seg.doorways)
+    if changed:
+        for i, d in enumerate(doorways):
+            if not set(d.spaces) & (changed - born):
+                continue
+            a, b = np.array(d.ends_px[0]), np.array(d.ends_px[1])
+            c = np.array(d.centre_px)
+            v = b - a
+            ln = float(np.hypot(*v))
+            if ln < 1e-6:
+                continue
+            nrm = np.array([-v[1], v[0]]) / ln
+            la, lb = near_label(_pt(c + depth * nrm)), near_label(_pt(c - depth * nrm))
+            if la and lb and la != lb:
+                doorways[i] = Doorway(d.centre_px, d.width_px, d.ends_px, (la, lb))
+    parent: dict[int, int] = {}
+
+    def find(x: int) -> int:
+        while parent.get(x, x) != x:
+            x = parent[x]
+        return x
+
+    area = np.bincount(labels.ravel(), minlength=nxt)
+    # a piece cut off that is smaller than a space (the corner of a swing's sweep that a
+    # detected doorway had given the other side) joins the space it touches most, not
+    # counting across the cut
+    for b in sorted(born):
+        if area[b] * m_per_px ** 2 >= min_space_m2:
+            continue
+        sel = labels == b
+        x0, y0, ww, hh = cv2.boundingRect(sel.view(np.uint8))
+        r0, c0 = max(0, y0 - 1), max(0, x0 - 1)
+        win = sel[r0:y0 + hh + 1, c0:x0 + ww + 1]
+        ring = (cv2.dilate(win.view(np.uint8), np.ones((3, 3), np.uint8)) > 0) & ~win
+        ring &= cut[r0:y0 + hh + 1, c0:x0 + ww + 1] == 0
+        v = labels[r0:y0 + hh + 1, c0:x0 + ww + 1][ring]
+        v = np.array([find(int(x)) for x in v[v > 0]], np.int64)
+        v = v[v != b]
+        if v.size:
+            other = int(np.bincount(v).argmax())
+            parent[b] = other
+            area[other] += area[b]
+            changed.add(other)
+    applied = []  # (doorway index or None, swing, (out label, in label) or None)
+    drop: set[int] = set()
+    for s in swings:
+        c = np.array(s.centre_px)
+        reach = max(near_m, s.width_m) / m_per_px
+        lin, lout = near_label(s.into_px), near_label(s.out_px)
+        close = [i for i, d in enumerate(doorways) if i not in drop and
+                 math.hypot(d.centre_px[0] - c[0], d.centre_px[1] - c[1]) <= reach]
+        if not lin or not lout:
+            continue
+        if find(lin) == find(lout):
+            # no cut here: the detected doorway of this door, if any, moves to the opening
+            if close:
+                i = min(close, key=lambda i: math.hypot(doorways[i].centre_px[0] - c[0],
+                                                        doorways[i].centre_px[1] - c[1]))
+                d = doorways[i]
+                doorways[i] = Doorway(s.centre_px, s.width_m / m_per_px, s.ends_px, d.spaces)
+                applied.append((i, s, None))
+            continue
+        for i in close:
+            sp = {find(x) for x in doorways[i].spaces}
+            if sp == {find(lin), find(lout)}:
+                drop.add(i)
+                continue
+            small = [x for x in sp if x in (find(lin), find(lout))
+                     and area[x] * m_per_px ** 2 < min_space_m2]
+            if small and len(sp) == 2:
+                x = small[0]
+                other = next(iter(sp - {x}))
+                parent[x] = other
+                area[other] += area[x]
+                changed.add(other)
+                drop.add(i)
+        applied.append((None, s, (lout, lin)))
+    # relabel: joined slivers to their space, then 1..n in order
+    n_old = nxt
+    lut = np.arange(n_old, dtype=np.int64)
+    for x in list(parent):
+        lut[x] = find(x)
+    labels = lut[labels].astype(np.int32)
+    used = np.zeros(n_old, bool)
+    used[np.unique(labels)] = True
+    used[0] = False
+    ren = np.zeros(n_old, np.int32)
+    ren[used] = np.arange(1, int(used.sum()) + 1, dtype=np.int32)
+    labels = ren[labels]
+
+    def rl(x: int) -> int:
+        return int(ren[lut[x]])
+
+    out_doors, result = [], []
+    for i, d in enumerate(doorways):
+        if i in drop:
+            continue
+        sp = (rl(d.spaces[0]), rl(d.spaces[1]))
+        if sp[0] == 0 or sp[1] == 0 or (sp[0] == sp[1] and d.spaces[0] != d.spaces[1]):
+            continue  # (a doorway of a sliver that joined the space beyond it)
+        for j, s, _ in applied:
+            if j == i:
+                result.append((len(out_doors), rl(near_label(s.into_px))))
+        out_doors.append(Doorway(d.centre_px, d.width_px, d.ends_px, sp))
+    for j, s, sides in applied:
+        if j is not None or sides is None:
+            continue
+        sp = (rl(sides[0]), rl(sides[1]))
+        if sp[0] == sp[1] or 0 in sp:
+            continue
+        result.append((len(out_doors), sp[1]))
+        out_doors.append(Doorway(s.centre_px, s.width_m / m_per_px, s.ends_px, sp))
+    # kinds: kept where nothing changed, classified again where a space was cut or joined
+    kinds: dict[int, str] = {}
+    redo = {rl(x) for x in changed if rl(x)}
+    for k, v in seg.kinds.items():
+        nk = rl(k)
+        if nk and nk not in redo:
+            kinds[nk] = v
+    if redo:
+        n_doors = np.zeros(int(labels.max()) + 1, np.int64)
+        for d in out_doors:
+            for x in set(d.spaces):
+                n_doors[x] += 1
+        for k in sorted(redo):
+            kinds[k] = _kind(labels, free, k, m_per_px, elongation, int(n_doors[k]))
+    for k in range(1, int(labels.max()) + 1):
+        kinds.setdefault(k, "room")
+    names = {rl(k): v for k, v in seg.names.items() if rl(k)}
+    return Segmentation(labels=labels, kinds=dict(sorted(kinds.items())), doorways=out_doors,
+                        names=names, clutter=seg.clutter), result
+
+
+def _kind(labels: np.ndarray, free: np.ndarray, k: int, m_per_px: float, elongation: float,
+          n_doors: int) -> str:
+    """``corridor`` or ``room`` by the rule of :mod:`perception.rooms` (docs/rooms.md): width
+    = 4 x the mean clearance (to walls) of the space, a corridor when area / width² is at
+    least ``elongation`` (or 0.6 of it with three doors or more)."""
+    sel = labels == k
+    x0, y0, ww, hh = cv2.boundingRect(sel.view(np.uint8))
+    pad = int(math.ceil(2.0 / m_per_px))
+    r0, c0 = max(0, y0 - pad), max(0, x0 - pad)
+    r1, c1 = min(labels.shape[0], y0 + hh + pad), min(labels.shape[1], x0 + ww + pad)
+    fr = np.ascontiguousarray(free[r0:r1, c0:c1]).view(np.uint8)
+    dist = cv2.distanceTransform(fr, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    m = sel[r0:r1, c0:c1]
+    area = float(np.count_nonzero(m))
+    if area == 0:
+        return "room"
+    width = 4.0 * float(dist[m].mean())
+    el = area / max(width * width, 1.0)
+    return "corridor" if el >= elongation or (el >= 0.6 * elongation and n_doors >= 3) else "room"
+
+
+def _ipt(p) -> tuple[int, int]:
+    return int(round(float(p[0]))), int(round(float(p[1])))
