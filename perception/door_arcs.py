@@ -42,6 +42,8 @@ class Arc:
     ends: tuple[float, float]
     #: a quarter circle about a right-angled hinge (a door's swing), not only a fit
     square: bool = False
+    #: the angle of the end whose radius is drawn (the door's leaf), None: no leaf
+    leaf: float | None = None
 
 
 @dataclass(frozen=True)
@@ -120,18 +122,23 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
             out[pix[:, 1], pix[:, 0]] = True
             leaf = _leaf(small, circle)
             if leaf is not None:
-                out[leaf[:, 1], leaf[:, 0]] = True
-            q = _quarter(run_ends, circle, pix, band, fit_px)
+                out[leaf[0][:, 1], leaf[0][:, 0]] = True
+            q = _quarter(run_ends, circle, pix, band, fit_px, P)
             if q is None:
                 q = _quarter_search(P, circle, band, fit_px)
                 if q is not None:
                     # the right-angled apex over the ends of that quarter's run
                     (hx, hy), R, (b0, b1) = q
                     ends = [(hx + R * math.cos(b), hy + R * math.sin(b)) for b in (b0, b1)]
-                    q = _quarter(ends, (hx, hy, R), pix, band, fit_px) or q
+                    q = _quarter(ends, (hx, hy, R), pix, band, fit_px, P) or q
             if q is not None:
                 (hx, hy), R, ends = q
-                arcs.append(Arc((hx * f + off, hy * f + off), R * f, ends, True))
+                # the leaf drawn from the hinge to one end of the quarter
+                lq = _leaf(small, (hx, hy, R, ends[0], (ends[1] - ends[0]) % (2 * math.pi)))
+                if lq is not None:
+                    out[lq[0][:, 1], lq[0][:, 0]] = True
+                arcs.append(Arc((hx * f + off, hy * f + off), R * f, ends, True,
+                                None if lq is None else lq[1]))
             else:
                 cx, cy, R, start, span = circle
                 arcs.append(Arc((cx * f + off, cy * f + off), R * f, (start, start + span)))
@@ -188,7 +195,8 @@ def _ransac_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: fl
     return np.rint(P[inl][keep]).astype(np.int64), (ux, uy, R, start, span), (e0, e1)
 
 
-def _quarter(run_ends, circle, pix: np.ndarray, band: np.ndarray, fit_px: float):
+def _quarter(run_ends, circle, pix: np.ndarray, band: np.ndarray, fit_px: float,
+             every: np.ndarray | None = None):
     """``((hinge col, row), radius, (angle of one end, of the other))`` of the quarter circle
     through the two ends of an arc's run, on the side of its fitted centre, when the arc's
     pixels lie on it (median off by ``fit_px`` or less) and its centre is on ink; None
@@ -213,6 +221,14 @@ def _quarter(run_ends, circle, pix: np.ndarray, band: np.ndarray, fit_px: float)
     a1 = math.atan2(e1[1] - h[1], e1[0] - h[0])
     if (a1 - a0) % (2 * math.pi) > math.pi:
         a0, a1 = a1, a0
+    # drawn all along: a pixel of the piece on the circle in at least 80 % of its 5-degree
+    # steps
+    allp = pix if every is None else every
+    on = allp[np.abs(np.hypot(allp[:, 0] - h[0], allp[:, 1] - h[1]) - R) <= fit_px]
+    rel = (np.arctan2(on[:, 1] - h[1], on[:, 0] - h[0]) - a0) % (2 * math.pi)
+    steps = np.unique(np.floor(rel[rel <= math.pi / 2 + 1e-9] / math.radians(5.0)))
+    if steps.size < 0.8 * 18:
+        return None
     return (float(h[0]), float(h[1])), R, (a0, a1)
 
 
@@ -264,10 +280,11 @@ def _on_ink(band: np.ndarray, x: float, y: float) -> bool:
     return bool(band[max(0, r - 2):r + 3, max(0, c - 2):c + 3].any())
 
 
-def _leaf(ink: np.ndarray, circle) -> np.ndarray | None:
-    """Pixels ``(col, row)`` of the door leaf of a swing ``circle`` ``(cx, cy, R, start,
-    span)``: the radius to whichever end of the arc runs along ink (70 % of it), from 0.2 R
-    off the hinge (the jamb stays) to the arc, 3 px wide. None: no leaf drawn."""
+def _leaf(ink: np.ndarray, circle):
+    """``(pixels (col, row), angle of its end)`` of the door leaf of a swing ``circle``
+    ``(cx, cy, R, start, span)``: the radius to whichever end of the arc runs along ink
+    (70 % of it), from 0.2 R off the hinge (the jamb stays) to the arc, 3 px wide. None:
+    no leaf drawn."""
     cx, cy, R, start, span = circle
     h, w = ink.shape
     t = np.linspace(0.2, 1.0, max(4, int(R)))
@@ -288,7 +305,7 @@ def _leaf(ink: np.ndarray, circle) -> np.ndarray | None:
             allp = np.rint((pts[:, None, :] + off[None]).reshape(-1, 2)).astype(np.int64)
             allp[:, 0] = np.clip(allp[:, 0], 0, w - 1)
             allp[:, 1] = np.clip(allp[:, 1], 0, h - 1)
-            return allp
+            return allp, float(a)
     return None
 
 
@@ -318,14 +335,19 @@ def _longest_run(ang: np.ndarray, R: float, gap_px: float = 2.0) -> tuple[float,
 def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
               span_deg: tuple[float, float] = (60.0, 120.0), behind: float = 0.6,
               thick_m: float = 1.0, double_m: float = 0.2,
-              width_tol: float = 0.25) -> list[Swing]:
+              width_tol: float = 0.15, open_share: float = 0.9,
+              jambs: np.ndarray | None = None,
+              radius_m: tuple[float, float] = (0.5, 1.4)) -> list[Swing]:
     """The door of each arc among ``walls`` (bool, rows x cols, the same grid as the arcs).
 
-    A door's swing spans a quarter circle (``span_deg``; the ends cut where the arc meets
+    A door's swing spans a quarter circle (``span_deg``) of a door's radius (``radius_m``,
+    as :func:`find_arcs`; the ends cut where the arc meets
     the leaf and the jamb). Of its two ends, the opening runs from the hinge to the one that
     meets the far jamb (wall just past the arc) and whose direction, turned back past the
-    hinge, runs along the wall (``behind`` of it); the leaf is the other, standing into the
-    room. The directions are set square about the arc's bisector. The opening's centre is in
+    hinge, runs along the wall (``behind`` of it); the leaf (drawn: an arc without one is
+    no door) is the other, standing into the room. The opening and the quarter the leaf sweeps are open floor (``open_share`` of
+    them not wall). ``jambs``: the walls to measure the opening on (default ``walls``; a line
+    drawing's walls before its arcs were taken out, whose jambs are whole). The directions are set square about the arc's bisector. The opening's centre is in
     the middle of the wall's thickness (the wall run through the jambs, across the opening,
     at most ``thick_m`` thick); its width the clear run between the jambs there when
     that is within ``width_tol`` of the radius (the leaf fills its opening; a drawn arc's
@@ -333,6 +355,8 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
     that open into the same side are one double door."""
     h, w = walls.shape
     wall = walls.view(np.uint8) if walls.dtype == bool else (walls > 0).astype(np.uint8)
+    jamb = wall if jambs is None else (jambs.view(np.uint8) if jambs.dtype == bool else
+                                       (jambs > 0).astype(np.uint8))
     # a wall within a pixel or two: a fitted hinge is a pixel or two off the face
     band = cv2.dilate(wall, np.ones((5, 5), np.uint8)) > 0
 
@@ -347,7 +371,7 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
     raw = []
     lo, hi = (math.radians(v) for v in span_deg)
     for a in arcs:
-        if not a.square:
+        if not a.square or a.leaf is None or not radius_m[0] <= a.radius * m_per_px <= radius_m[1]:
             continue
         e0, e1 = a.ends
         span = (e1 - e0) % (2 * math.pi)
@@ -366,9 +390,21 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
             back = float(at(band, hinge - t * R * u).mean())
             far = bool(at(band, hinge + tf * R * u).any())
             score.append((back, far))
-        i = 0 if (score[0][0] + score[0][1]) >= (score[1][0] + score[1][1]) else 1
+        # the leaf stands into the room: the opening is the other end
+        lv = np.array([math.cos(a.leaf), math.sin(a.leaf)])
+        i = 1 if float(lv @ u0) > float(lv @ u1) else 0
         a_dir, n_dir = (u0, u1) if i == 0 else (u1, u0)
         if score[i][0] < behind or not score[i][1]:
+            continue
+        # a door's opening and the quarter its leaf sweeps are open floor (the arc and the
+        # leaf taken out): a corner or a notch of walls that looks like an arc is not
+        ang = np.linspace(0.1, 0.9, 9) * (math.pi / 2)
+        rad = np.linspace(0.2, 0.85, 8)
+        sweep = (hinge[None, None, :] + R * rad[None, :, None] *
+                 (np.cos(ang)[:, None, None] * a_dir + np.sin(ang)[:, None, None] * n_dir))
+        opening = hinge[None, :] + np.linspace(0.2, 0.8, 13)[:, None] * R * a_dir[None, :]
+        if at(wall > 0, sweep.reshape(-1, 2)).mean() > 1 - open_share or \
+                at(wall > 0, opening).mean() > 1 - open_share:
             continue
         # the wall's thickness through both jambs, across the opening (along n)
         s = np.arange(-thick_m / m_per_px, 0.3 / m_per_px + 1e-9, 1.0)
@@ -383,21 +419,20 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         half = float(np.mean(halves)) if halves else 0.0
         j0 = hinge + m0 * n_dir
         j1 = j0 + R * a_dir
-        # the leaf fills its opening: the clear run between the jambs in the wall's middle
-        # (the median of three lines across its thickness), when it is about the arc's
+        # the leaf fills its opening: its width is the clear gap between the two jambs (the
+        # walls within 0.4 R of the hinge and of the far end) when that is about the arc's
         # radius (a drawn arc's ends are a pixel or two loose)
-        t = np.arange(-0.5 * R, 1.5 * R + 1e-9, 0.5)
-        runs = []
-        for dn in (-0.5 * half, 0.0, 0.5 * half):
-            run = _free_run(at(wall > 0, (j0 + dn * n_dir)[None, :] + t[:, None] * a_dir[None, :]),
-                            t, 0.5 * R)
-            if run is not None:
-                runs.append(run)
-        if runs:
-            t0, t1 = min(runs, key=lambda r: r[1] - r[0]) if len(runs) < 3 else \
-                sorted(runs, key=lambda r: r[1] - r[0])[1]
-            if (1 - width_tol) * R <= t1 - t0 <= (1 + width_tol) * R:
-                j0, j1, R = j0 + t0 * a_dir, j0 + t1 * a_dir, float(t1 - t0)
+        # (not the stubs of the leaf and arc left on the room's side of the wall)
+        gap = _jamb_gap(jamb, hinge, hinge + R * a_dir, 0.4 * R, n_dir, m0 + 0.5 * half)
+        if gap is not None:
+            pa, pb = gap
+            wd = float(np.hypot(*(pb - pa))) - 1.0   # (wall pixels' centres: one pixel less)
+            if (1 - width_tol) * R <= wd <= (1 + width_tol) * R:
+                u = (pb - pa) / (wd + 1.0)
+                # the jambs' faces, in the wall's middle (along the opening's own normal)
+                nn = np.array([-u[1], u[0]]) * (1.0 if float(np.array([-u[1], u[0]]) @ n_dir) >= 0 else -1.0)
+                base = pa + 0.5 * u - float((pa - hinge) @ nn) * nn + m0 * nn
+                j0, j1, R = base, base + wd * u, wd
         raw.append((j0, j1, R, n_dir, half))
     # double doors: two leaves hinged on either jamb, their arcs meeting in the middle
     used = [False] * len(raw)
@@ -422,6 +457,35 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         out.append(Swing(_pt(c), (_pt(ends[0]), _pt(ends[1])), float(width * m_per_px),
                          _pt(into), _pt(outp), leaves))
     return out
+
+
+def _jamb_gap(wall: np.ndarray, p: np.ndarray, q: np.ndarray, r: float, n: np.ndarray,
+              face: float):
+    """``(a, b)``: the closest pair of wall pixels, ``a`` within ``r`` of ``p`` and ``b``
+    within ``r`` of ``q`` (the two jambs of an opening from ``p`` to ``q``), both no farther
+    than ``face`` from ``p`` along ``n``; None when either has no wall."""
+    h, w = wall.shape
+    x0 = max(0, int(math.floor(min(p[0], q[0]) - r - 1)))
+    x1 = min(w, int(math.ceil(max(p[0], q[0]) + r + 2)))
+    y0 = max(0, int(math.floor(min(p[1], q[1]) - r - 1)))
+    y1 = min(h, int(math.ceil(max(p[1], q[1]) + r + 2)))
+    if x1 <= x0 or y1 <= y0:
+        return None
+    sub = wall[y0:y1, x0:x1] > 0
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    sub &= (xx - p[0]) * n[0] + (yy - p[1]) * n[1] <= face
+    A = sub & (np.hypot(xx - p[0], yy - p[1]) <= r)
+    B = sub & (np.hypot(xx - q[0], yy - q[1]) <= r)
+    if not A.any() or not B.any():
+        return None
+    dt, lab = cv2.distanceTransformWithLabels((~B).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_5,
+                                              labelType=cv2.DIST_LABEL_PIXEL)
+    ay, ax = np.nonzero(A)
+    i = int(np.argmin(dt[ay, ax]))
+    a = np.array([ax[i] + x0, ay[i] + y0], float)
+    by, bx = np.nonzero(B)
+    j = int(np.argmin(np.hypot(bx + x0 - a[0], by + y0 - a[1])))
+    return a, np.array([bx[j] + x0, by[j] + y0], float)
 
 
 def _free_run(on: np.ndarray, t: np.ndarray, at_t: float):

@@ -164,7 +164,7 @@ def local_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
 
 def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
                wall_max_m: float = 0.7, arcs: bool = True,
-               found: list | None = None) -> np.ndarray:
+               found: list | None = None, with_arcs: list | None = None) -> np.ndarray:
     """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
     (shorter ones are glyphs, dots and symbols: a letter never closes a doorway) but for
     free-standing furniture symbols (under 2.0 m, drawn in outline, not long and thin like a
@@ -173,7 +173,9 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     a wall drawn as two lines). Door-swing arcs (:func:`swing_arcs`) are taken out last
     when ``arcs`` (a swing closes no doorway; the hollows are found with them in place, so
     that an arc's end cut from a jamb opens no wall's hollow). bool (rows, cols).
-    ``found`` (a list): the arcs (:class:`perception.door_arcs.Arc`) are appended to it."""
+    ``found`` (a list): the arcs (:class:`perception.door_arcs.Arc`) are appended to it;
+    ``with_arcs`` (a list): the walls before the arcs were taken out (the jambs whole, for
+    measuring the doors' openings)."""
     from perception.door_arcs import find_arcs
 
     u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
@@ -184,6 +186,8 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     else:
         arcs = None
     walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m)
+    if with_arcs is not None:
+        with_arcs.append(walls.copy() if arcs is not None else walls)
     if arcs is not None:
         walls &= ~arcs
     return walls

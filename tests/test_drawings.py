@@ -85,6 +85,55 @@ def test_rooms_and_doors_against_truth(name, layout):
     assert found >= math.ceil(0.8 * len(truth_doors)), (found, len(truth_doors))
 
 
+# drawings whose door arcs are drawn in a pen as fine as the walls' or finer, and the share
+# of the truth's doors (all are drawn with a leaf and a swing) whose arcs must be found
+SWUNG = {"lines-1px-arcs": 1.0, "lines-1px-arcs-rotated-jpeg": 1.0, "rgba-arcs-rotated": 1.0,
+         "filled-fills-arcs": 0.75}
+
+
+@pytest.mark.parametrize("layout", ["T", "loop"])
+@pytest.mark.parametrize("name", SWUNG)
+def test_door_arcs_are_doors_at_their_openings(name, layout):
+    """Each door-swing arc found is a door of the map: at the opening (within 0.3 m of the
+    truth's door centre), as wide as the door (within 0.1 m), and opening into the truth's
+    room (the space the sweep lies in holds that room's label point)."""
+    p, m, report = case(name, layout)
+    s = p.truth["m_per_px"]
+    rooms = {r["id"]: r for r in p.truth["rooms"]}
+    swings = report.get("door_swings", [])
+    leafed = [d for d in p.truth["doors"] if "opening" not in d["tags"]]
+    assert len(swings) >= math.ceil(SWUNG[name] * len(leafed)), (len(swings), len(leafed))
+    matched = set()
+    for sw in swings:
+        d = min(leafed, key=lambda d: math.dist(d["centre_px"], sw["centre_px"]))
+        assert math.dist(d["centre_px"], sw["centre_px"]) * s <= 0.3, (sw, d["id"])
+        assert abs(sw["width_m"] - d["width_m"]) <= 0.1, (sw, d["id"], d["width_m"])
+        lp = rooms[d["room"]]["label_px"]
+        assert sw["into"] is not None and \
+            m.spaces[sw["into"]].label == int(m.labels[int(round(lp[1])), int(round(lp[0]))]), (sw, d["room"])
+        # the map's door is that door, between the corridor and that room
+        door = m.doors[sw["door"]]
+        assert sw["into"] in door.spaces and math.dist(door.centre_px, sw["centre_px"]) < 1e-6
+        matched.add(d["id"])
+    assert len(matched) == len(swings)  # one door per arc, never two
+
+
+def test_door_arcs_join_each_room_to_its_corridor():
+    """With every door's arc found, every room of the truth is a room of its own and each
+    arc's door joins a corridor to a room (the cut at the opening leaves no sliver of the
+    room with the corridor, nor of the corridor with the room)."""
+    p, m, report = case("lines-1px-arcs", "loop")
+    lab = space_labels(p.truth, corridors=False)
+    rooms = {int(lab[int(round(r.label_px[1])), int(round(r.label_px[0]))]) for r in m.rooms()}
+    assert len(rooms - {0}) == len(p.truth["rooms"])
+    assert len(report["door_swings"]) == len(p.truth["doors"])
+    # every room's door joins it to a corridor
+    kinds = {k: v.kind for k, v in m.spaces.items()}
+    for sw in report["door_swings"]:
+        a, b = m.doors[sw["door"]].spaces
+        assert {kinds[a], kinds[b]} == {"corridor", "room"}, (sw, kinds[a], kinds[b])
+
+
 @pytest.mark.parametrize("name", CASES)
 def test_walkable_region_is_the_inside_and_entrances_are_the_openings(name):
     p, m, report = case(name)
