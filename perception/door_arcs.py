@@ -21,12 +21,12 @@ Pixels ``(col, row)`` origin top-left; lengths in metres unless ``_px``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 
-__all__ = ["Arc", "Swing", "find_arcs", "swings_of", "apply_swings", "scale_swings"]
+__all__ = ["Arc", "Swing", "find_arcs", "arcs_mask", "swings_of", "apply_swings", "scale_swings"]
 
 Point = tuple[float, float]
 
@@ -44,6 +44,11 @@ class Arc:
     square: bool = False
     #: the angle of the end whose radius is drawn (the door's leaf), None: no leaf
     leaf: float | None = None
+    #: its pixels and its leaf's ``(col, row)`` on the grid it was looked for on, ``grid``
+    #: times coarser than the ink's (:func:`arcs_mask`)
+    pixels: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), np.int64), compare=False,
+                               repr=False)
+    grid: int = 1
 
 
 @dataclass(frozen=True)
@@ -60,6 +65,8 @@ class Swing:
     into_px: Point
     out_px: Point
     leaves: int = 1
+    #: the indices of its arcs in the list :func:`swings_of` was given
+    arcs: tuple[int, ...] = ()
 
 
 # ------------------------------------------------------------------------------------------
@@ -105,7 +112,6 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     curved = (small > 0) & (straight == 0)
     n, lab, st, _ = cv2.connectedComponentsWithStats(curved.view(np.uint8), connectivity=8)
     rng = np.random.default_rng(seed)
-    out = np.zeros(small.shape, bool)
     arcs: list[Arc] = []
     off = (f - 1) / 2.0  # a block's centre on ink's grid
     for k in range(1, n):
@@ -119,10 +125,10 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
         if hit is not None and _on_ink(band, hit[1][0], hit[1][1]):
             # a swing turns about its hinge, which is on the jamb's ink
             pix, circle, run_ends = hit
-            out[pix[:, 1], pix[:, 0]] = True
+            mine = [pix]
             leaf = _leaf(small, circle)
             if leaf is not None:
-                out[leaf[0][:, 1], leaf[0][:, 0]] = True
+                mine.append(leaf[0])
             q = _quarter(run_ends, circle, pix, band, fit_px, P)
             if q is None:
                 q = _quarter_search(P, circle, band, fit_px)
@@ -136,21 +142,43 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
                 # the leaf drawn from the hinge to one end of the quarter
                 lq = _leaf(small, (hx, hy, R, ends[0], (ends[1] - ends[0]) % (2 * math.pi)))
                 if lq is not None:
-                    out[lq[0][:, 1], lq[0][:, 0]] = True
+                    mine.append(lq[0])
                 arcs.append(Arc((hx * f + off, hy * f + off), R * f, ends, True,
-                                None if lq is None else lq[1]))
+                                None if lq is None else lq[1], np.vstack(mine), f))
             else:
                 cx, cy, R, start, span = circle
-                arcs.append(Arc((cx * f + off, cy * f + off), R * f, (start, start + span)))
+                arcs.append(Arc((cx * f + off, cy * f + off), R * f, (start, start + span),
+                                pixels=np.vstack(mine), grid=f))
     if not arcs:
         return None, []
+    return arcs_mask(u8, arcs), arcs
+
+
+def arcs_mask(ink: np.ndarray, arcs: list[Arc]) -> np.ndarray | None:
+    """The ink (bool or 0/1, rows x cols, the grid :func:`find_arcs` was given) of the
+    ``arcs`` and their leaves, a pixel around them included: what is taken out of the walls
+    so that a swing closes no doorway. None: no arcs."""
+    if not arcs:
+        return None
+    f = arcs[0].grid
+    h, w = ink.shape
+    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
+    if f > 1:
+        hc, wc = h // f, w // f
+        small = (cv2.resize(u8[:hc * f, :wc * f] * np.uint8(255), (wc, hc),
+                            interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
+    else:
+        small = u8
+    out = np.zeros(small.shape, bool)
+    for a in arcs:
+        out[a.pixels[:, 1], a.pixels[:, 0]] = True
     out = cv2.dilate(out.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & (small > 0)
     if f > 1:
         big = np.zeros((h, w), bool)
         up = np.repeat(np.repeat(out, f, axis=0), f, axis=1)
         big[:up.shape[0], :up.shape[1]] = up
-        return big & (u8 > 0), arcs
-    return out & (u8 > 0), arcs
+        return big & (u8 > 0)
+    return out & (u8 > 0)
 
 
 def _ransac_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float, rng,
@@ -370,7 +398,7 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
 
     raw = []
     lo, hi = (math.radians(v) for v in span_deg)
-    for a in arcs:
+    for ia, a in enumerate(arcs):
         if not a.square or a.leaf is None or not radius_m[0] <= a.radius * m_per_px <= radius_m[1]:
             continue
         e0, e1 = a.ends
@@ -433,29 +461,29 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
                 nn = np.array([-u[1], u[0]]) * (1.0 if float(np.array([-u[1], u[0]]) @ n_dir) >= 0 else -1.0)
                 base = pa + 0.5 * u - float((pa - hinge) @ nn) * nn + m0 * nn
                 j0, j1, R = base, base + wd * u, wd
-        raw.append((j0, j1, R, n_dir, half))
+        raw.append((j0, j1, R, n_dir, half, ia))
     # double doors: two leaves hinged on either jamb, their arcs meeting in the middle
     used = [False] * len(raw)
     out = []
-    for i, (j0, j1, R, n_dir, half) in enumerate(raw):
+    for i, (j0, j1, R, n_dir, half, ia) in enumerate(raw):
         if used[i]:
             continue
         used[i] = True
-        ends, width, leaves = (j0, j1), R, 1
+        ends, width, leaves, which = (j0, j1), R, 1, (ia,)
         for k in range(i + 1, len(raw)):
-            k0, k1, Rk, nk, _ = raw[k]
+            k0, k1, Rk, nk, _, ka = raw[k]
             if used[k] or float(n_dir @ nk) < 0.9:
                 continue
             if np.hypot(*(j1 - k1)) * m_per_px <= double_m:
                 used[k] = True
-                ends, width, leaves = (j0, k0), float(np.hypot(*(k0 - j0))), 2
+                ends, width, leaves, which = (j0, k0), float(np.hypot(*(k0 - j0))), 2, (ia, ka)
                 break
         c = 0.5 * (ends[0] + ends[1])
         depth = half + min(0.3 / m_per_px, 0.5 * width)
         into = c + n_dir * depth
         outp = c - n_dir * depth
         out.append(Swing(_pt(c), (_pt(ends[0]), _pt(ends[1])), float(width * m_per_px),
-                         _pt(into), _pt(outp), leaves))
+                         _pt(into), _pt(outp), leaves, which))
     return out
 
 

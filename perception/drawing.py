@@ -164,32 +164,35 @@ def local_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
 
 def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
                wall_max_m: float = 0.7, arcs: bool = True,
-               found: list | None = None, with_arcs: list | None = None) -> np.ndarray:
+               swings: list | None = None) -> np.ndarray:
     """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
     (shorter ones are glyphs, dots and symbols: a letter never closes a doorway) but for
     free-standing furniture symbols (under 2.0 m, drawn in outline, not long and thin like a
     piece of wall), plus the
     paper enclosed by wall lines that is thinner than ``wall_max_m`` (the hollow inside of
-    a wall drawn as two lines). Door-swing arcs (:func:`swing_arcs`) are taken out last
-    when ``arcs`` (a swing closes no doorway; the hollows are found with them in place, so
-    that an arc's end cut from a jamb opens no wall's hollow). bool (rows, cols).
-    ``found`` (a list): the arcs (:class:`perception.door_arcs.Arc`) are appended to it;
-    ``with_arcs`` (a list): the walls before the arcs were taken out (the jambs whole, for
-    measuring the doors' openings)."""
-    from perception.door_arcs import find_arcs
+    a wall drawn as two lines). Door swings (:mod:`perception.door_arcs`: an arc with its
+    leaf, open floor in its sweep) are taken out last when ``arcs`` (a swing closes no
+    doorway; the hollows are found with them in place, so that an arc's end cut from a
+    jamb opens no wall's hollow); arcs that are no door's (a wall's rounded or chamfered
+    corner) stay walls. ``swings`` (a list): the doors the swings mark
+    (:class:`perception.door_arcs.Swing`, this grid) are appended to it. bool (rows, cols)."""
+    from perception.door_arcs import arcs_mask, find_arcs, swings_of
 
     u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
-    if arcs:
-        arcs, got = find_arcs(u8, m_per_px)
-        if found is not None:
-            found.extend(got)
-    else:
-        arcs = None
     walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m)
-    if with_arcs is not None:
-        with_arcs.append(walls.copy() if arcs is not None else walls)
-    if arcs is not None:
-        walls &= ~arcs
+    if not arcs:
+        return walls
+    every, got = find_arcs(u8, m_per_px)
+    if every is None:
+        return walls
+    # the doors among the arcs, judged on the walls without any arc (their sweeps open),
+    # measured on the walls with them (the jambs whole)
+    doors = swings_of(got, walls & ~every, m_per_px, jambs=walls)
+    if swings is not None:
+        swings.extend(doors)
+    mask = arcs_mask(u8, [got[i] for d in doors for i in d.arcs])
+    if mask is not None:
+        walls &= ~mask
     return walls
 
 

@@ -338,8 +338,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     hs, ws = h // factor * factor // g, w // factor * factor // g
     t, _ = cv2.threshold(gray, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
     walls = None
-    whole: list | None = None
-    arcs: list = []  # door-swing arcs (perception.door_arcs), on the stroke grid
+    swings: list = []  # doors marked by swing arcs (perception.door_arcs), on the stroke grid
     if lines is not True:
         sg = gray if g == 1 else cv2.resize(gray[:hs * g, :ws * g], (ws, hs), interpolation=cv2.INTER_AREA)
         walls = blueprint_walls(sg, m_per_px * g, wall_min_m=wall_min_m)
@@ -353,9 +352,8 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         if g > 1:
             ink = cv2.resize(ink[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
                              interpolation=cv2.INTER_AREA) > 0
-        whole: list = []
-        walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g, found=arcs,
-                           with_arcs=whole)
+        walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g,
+                           swings=swings)
         del ink
         if kind.kind != "wall raster":
             kind = replace(kind, kind="line drawing",
@@ -370,14 +368,14 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
                              interpolation=cv2.INTER_AREA) > 0
         arcs = find_arcs(ink, m_per_px * g)[1]
         del ink
+        swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
     del gray
-    # (a line drawing's jambs measured whole: taking an arc out takes a pixel off its jamb)
-    swings = swings_of(arcs, walls, m_per_px * g, jambs=whole[0] if lines and whole else None) \
-        if arcs else []
-    whole = None
     passable = block_all_(~walls, factor // g)
     del walls
     interior = building_interior(passable, m_per_px * factor, widest_door_m=widest_door_m)
+    if interior.cut:
+        kind = replace(kind, reason=kind.reason + f", cut by the image edge: {interior.cut} "
+                       f"space{'s' if interior.cut != 1 else ''} open to it kept")
     # the doors the swings mark, in the returned grid's pixels
     interior.swings = scale_swings(swings, lambda p: ((p[0] * g + (g - 1) / 2 - (factor - 1) / 2) / factor,
                                                       (p[1] * g + (g - 1) / 2 - (factor - 1) / 2) / factor))

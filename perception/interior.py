@@ -54,6 +54,8 @@ class Interior:
     dropped: int = 0
     #: rooms closed on every side within the largest building (kept, not buildings)
     enclosed: int = 0
+    #: spaces of the building cut by the image edge, kept (a sheet cropping the building)
+    cut: int = 0
     #: doors marked by their swing arcs (:class:`perception.door_arcs.Swing`, this grid)
     swings: list = field(default_factory=list)
 
@@ -68,7 +70,8 @@ def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: f
                       min_share: float = 0.10, min_area_m2: float = 4.0,
                       open_share: float = 0.05, min_entrance_m: float = 0.7,
                       open_edge: float = 0.05, along_m: float = 0.7,
-                      along_share: float = 0.3, strip_elongation: float = 5.0) -> Interior:
+                      along_share: float = 0.3, strip_elongation: float = 5.0,
+                      edge_share: float = 0.5, hull_share: float = 0.9) -> Interior:
     """The interior of the drawing whose not-wall pixels are ``passable`` (see module)."""
     m2 = m_per_px * m_per_px
     # a disc one pixel wider than the widest door: an opening that wide is still closed
@@ -146,6 +149,14 @@ def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: f
                     keep[k] = False
         ids = [k for k in ids if keep[k]]
     free = keep.view(np.uint8).take(lab).view(bool)
+    cut = _cut_by_edge(passable, outside, lab == ids[0], m_per_px, min_area_m2, edge_share,
+                       hull_share)
+    n_cut = 0
+    if cut is not None:
+        n_cut, cut = cut
+        free |= cut
+        outside = outside & ~cut
+        inner = inner | cut
     big = ids[0]
     # footprint: what is not outside around the largest building (its walls included)
     solid = (~outside).view(np.uint8)
@@ -156,7 +167,48 @@ def building_interior(passable: np.ndarray, m_per_px: float, *, widest_door_m: f
     ents, widths = _entrances(free, outside, lab, ids, m_per_px, min_entrance_m)
     return Interior(free, ents, widths, [float(area[k]) * m2 for k in ids if not enclosed[k]],
                     footprint, dropped=int(np.count_nonzero(area[1:] > 0)) - len(ids),
-                    enclosed=sum(1 for k in ids if enclosed[k]))
+                    enclosed=sum(1 for k in ids if enclosed[k]), cut=n_cut)
+
+
+def _cut_by_edge(passable: np.ndarray, outside: np.ndarray, main: np.ndarray, m_per_px: float,
+                 min_area_m2: float, edge_share: float, hull_share: float):
+    """``(count, mask)`` of the spaces of a building cut by the image edge, or None.
+
+    A sheet that crops the building leaves the rooms it cuts open to the edge, and the
+    disc from beyond the border floods them. Walls running to the image edge say the
+    building is cut there; the paper reached from the edge that lies within the convex
+    hull of the largest building and those walls (``hull_share`` of it: the building's
+    own extent, never the margin around its uncut sides), is bounded by walls along most
+    of its rim (the edge at most ``edge_share`` of it: a room has walls on its other
+    sides, the margin runs along the edge) and is over ``min_area_m2`` is the building's."""
+    h, w = passable.shape
+    border = np.zeros((h, w), bool)
+    border[0, :] = border[-1, :] = True
+    border[:, 0] = border[:, -1] = True
+    wall_edge = border & ~passable
+    if not wall_edge.any():
+        return None
+    cand = outside & passable
+    n, lab, st, _ = cv2.connectedComponentsWithStats(cand.view(np.uint8), connectivity=4)
+    if n <= 1:
+        return None
+    cs, _ = cv2.findContours(main.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    pts = np.vstack([c.reshape(-1, 2) for c in cs] + [np.argwhere(wall_edge)[:, ::-1]])
+    hull = np.zeros((h, w), np.uint8)
+    cv2.fillPoly(hull, [cv2.convexHull(pts.astype(np.int32))], 1)
+    within = np.bincount(lab[hull > 0], minlength=n)
+    del hull
+    rim = cand & (cv2.erode(cand.view(np.uint8), np.ones((3, 3), np.uint8),
+                            borderType=cv2.BORDER_CONSTANT, borderValue=0) == 0)
+    on_edge = np.bincount(lab[rim & border], minlength=n)
+    rim_n = np.bincount(lab[rim], minlength=n)
+    area = st[:, cv2.CC_STAT_AREA]
+    ok = (area * m_per_px ** 2 >= min_area_m2) & (within >= hull_share * area) & \
+        (on_edge <= edge_share * rim_n)
+    ok[0] = False
+    if not ok.any():
+        return None
+    return int(ok.sum()), ok.view(np.uint8).take(lab).view(bool)
 
 
 def _entrances(free: np.ndarray, outside: np.ndarray, lab: np.ndarray, ids: list,

@@ -370,3 +370,28 @@ def test_dimension_strip_and_title_cell_are_no_building(layout):
     assert len(info["interior"].buildings_m2) == 1, info["interior"].buildings_m2
     inside = cv2.dilate((space_labels(p.truth) > 0).view(np.uint8), np.ones((9, 9), np.uint8)) > 0
     assert not (free & ~inside).any()
+
+
+@pytest.mark.parametrize("style", ["lines", "filled"])
+def test_building_cut_by_the_image_edge_keeps_its_cut_rooms(style):
+    """A sheet that crops the building through two rooms and the corridor: the rooms cut by
+    the edge (walls on their other sides) are rooms of the map, the paper around the uncut
+    sides is not free, and the one-line kind report says the building is cut."""
+    p = generate(layout="T", style=style, seed=0, extras=False)
+    inside = space_labels(p.truth)
+    # 1 m left of the leftmost rooms' label points: those rooms are cut, open to the edge
+    x0 = int(min(r["label_px"][0] for r in p.truth["rooms"]) - 1.0 / 0.05)
+    crop = np.ascontiguousarray(p.image[:, x0:])
+    report: dict = {}
+    m = perceive_array(crop, 0.05, {"scale": {"m_per_px": 0.05}}, report=report)
+    assert "cut by the image edge" in report["kind"].line(), report["kind"].line()
+    cut = [r for r in p.truth["rooms"]
+           if min(q[0] for q in r["polygon_px"]) < x0 and r["label_px"][0] - x0 > 0.5 / 0.05]
+    assert len(cut) >= 2
+    room_labels = {s.label for s in m.rooms()}
+    for r in cut + [r for r in p.truth["rooms"] if min(q[0] for q in r["polygon_px"]) >= x0]:
+        c, w = int(round(r["label_px"][0])) - x0, int(round(r["label_px"][1]))
+        assert int(m.labels[w, c]) in room_labels, r["id"]
+    grown = cv2.dilate((inside[:, x0:] > 0).view(np.uint8), np.ones((9, 9), np.uint8)) > 0
+    rows, cols = np.nonzero(m.labels)
+    assert np.mean(grown[rows, cols]) > 0.999
