@@ -412,15 +412,21 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         u0 = np.array([math.cos(mid - math.pi / 4), math.sin(mid - math.pi / 4)])
         u1 = np.array([math.cos(mid + math.pi / 4), math.sin(mid + math.pi / 4)])
         t = np.linspace(0.15, 0.7, 12)[:, None]
-        tf = np.linspace(1.0, 1.2, 5)[:, None]
+        # the far jamb: wall just past the arc's end, within a fifth of the radius of it
+        # (the end's direction is a few degrees loose)
+        tf, sf = np.meshgrid(np.linspace(0.95, 1.2, 6), np.linspace(-0.2, 0.2, 5))
         score = []
         for u in (u0, u1):
             back = float(at(band, hinge - t * R * u).mean())
-            far = bool(at(band, hinge + tf * R * u).any())
+            v = np.array([-u[1], u[0]])
+            far = bool(at(band, hinge + R * (tf.reshape(-1, 1) * u + sf.reshape(-1, 1) * v)).any())
             score.append((back, far))
-        # the leaf stands into the room: the opening is the other end
+        # the opening runs along the wall to the far jamb; the leaf stands into the room,
+        # at the other end (on a plan whose walls are solid ink the leaf's test can take the
+        # wall's face for a leaf: the walls decide first)
         lv = np.array([math.cos(a.leaf), math.sin(a.leaf)])
-        i = 1 if float(lv @ u0) > float(lv @ u1) else 0
+        lean = [0.5 * float(lv @ u1 > lv @ u0), 0.5 * float(lv @ u0 > lv @ u1)]
+        i = 0 if score[0][0] + score[0][1] + lean[0] >= score[1][0] + score[1][1] + lean[1] else 1
         a_dir, n_dir = (u0, u1) if i == 0 else (u1, u0)
         if score[i][0] < behind or not score[i][1]:
             continue

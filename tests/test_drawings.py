@@ -88,7 +88,7 @@ def test_rooms_and_doors_against_truth(name, layout):
 # drawings whose door arcs are drawn in a pen as fine as the walls' or finer, and the share
 # of the truth's doors (all are drawn with a leaf and a swing) whose arcs must be found
 SWUNG = {"lines-1px-arcs": 1.0, "lines-1px-arcs-rotated-jpeg": 1.0, "rgba-arcs-rotated": 1.0,
-         "filled-fills-arcs": 0.75}
+         "filled-fills-arcs": 0.9}
 
 
 @pytest.mark.parametrize("layout", ["T", "loop"])
