@@ -365,7 +365,8 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
               thick_m: float = 1.0, double_m: float = 0.2,
               width_tol: float = 0.15, open_share: float = 0.9,
               jambs: np.ndarray | None = None,
-              radius_m: tuple[float, float] = (0.5, 1.4)) -> list[Swing]:
+              radius_m: tuple[float, float] = (0.5, 1.4),
+              need_leaf: bool = True) -> list[Swing]:
     """The door of each arc among ``walls`` (bool, rows x cols, the same grid as the arcs).
 
     A door's swing spans a quarter circle (``span_deg``) of a door's radius (``radius_m``,
@@ -373,7 +374,7 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
     the leaf and the jamb). Of its two ends, the opening runs from the hinge to the one that
     meets the far jamb (wall just past the arc) and whose direction, turned back past the
     hinge, runs along the wall (``behind`` of it); the leaf (drawn: an arc without one is
-    no door) is the other, standing into the room. The opening and the quarter the leaf sweeps are open floor (``open_share`` of
+    no door, unless not ``need_leaf``) is the other, standing into the room. The opening and the quarter the leaf sweeps are open floor (``open_share`` of
     them not wall). ``jambs``: the walls to measure the opening on (default ``walls``; a line
     drawing's walls before its arcs were taken out, whose jambs are whole). The directions are set square about the arc's bisector. The opening's centre is in
     the middle of the wall's thickness (the wall run through the jambs, across the opening,
@@ -399,7 +400,8 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
     raw = []
     lo, hi = (math.radians(v) for v in span_deg)
     for ia, a in enumerate(arcs):
-        if not a.square or a.leaf is None or not radius_m[0] <= a.radius * m_per_px <= radius_m[1]:
+        if not a.square or (a.leaf is None and need_leaf) or \
+                not radius_m[0] <= a.radius * m_per_px <= radius_m[1]:
             continue
         e0, e1 = a.ends
         span = (e1 - e0) % (2 * math.pi)
@@ -424,8 +426,10 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         # the opening runs along the wall to the far jamb; the leaf stands into the room,
         # at the other end (on a plan whose walls are solid ink the leaf's test can take the
         # wall's face for a leaf: the walls decide first)
-        lv = np.array([math.cos(a.leaf), math.sin(a.leaf)])
-        lean = [0.5 * float(lv @ u1 > lv @ u0), 0.5 * float(lv @ u0 > lv @ u1)]
+        lean = [0.0, 0.0]
+        if a.leaf is not None:
+            lv = np.array([math.cos(a.leaf), math.sin(a.leaf)])
+            lean = [0.5 * float(lv @ u1 > lv @ u0), 0.5 * float(lv @ u0 > lv @ u1)]
         i = 0 if score[0][0] + score[0][1] + lean[0] >= score[1][0] + score[1][1] + lean[1] else 1
         a_dir, n_dir = (u0, u1) if i == 0 else (u1, u0)
         if score[i][0] < behind or not score[i][1]:

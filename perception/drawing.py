@@ -173,8 +173,9 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     a wall drawn as two lines). Door swings (:mod:`perception.door_arcs`: an arc with its
     leaf, open floor in its sweep) are taken out last when ``arcs`` (a swing closes no
     doorway; the hollows are found with them in place, so that an arc's end cut from a
-    jamb opens no wall's hollow); arcs that are no door's (a wall's rounded or chamfered
-    corner) stay walls. ``swings`` (a list): the doors the swings mark
+    jamb opens no wall's hollow), and so is every quarter circle whose opening and sweep
+    are open floor (its leaf found or not) and every arc that is no quarter; a quarter whose
+    sweep is wall (a wall's rounded or chamfered corner) stays. ``swings`` (a list): the doors the swings mark
     (:class:`perception.door_arcs.Swing`, this grid) are appended to it. bool (rows, cols)."""
     from perception.door_arcs import arcs_mask, find_arcs, swings_of
 
@@ -190,7 +191,14 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     doors = swings_of(got, walls & ~every, m_per_px, jambs=walls)
     if swings is not None:
         swings.extend(doors)
-    mask = arcs_mask(u8, [got[i] for d in doors for i in d.arcs])
+    # taken out: the doors' arcs, and every quarter whose opening and sweep are open floor
+    # though its leaf was not found (on a coarse grid a thin leaf is lost: left in, the arc
+    # would close the doorway), and every arc that is no quarter (as fitted); a wall's rounded
+    # or chamfered corner (a quarter whose sweep is wall) stays
+    used = {i for d in doors for i in d.arcs}
+    used |= {i for d in swings_of(got, walls & ~every, m_per_px, jambs=walls, need_leaf=False)
+             for i in d.arcs}
+    mask = arcs_mask(u8, [a for i, a in enumerate(got) if i in used or not a.square])
     if mask is not None:
         walls &= ~mask
     return walls
