@@ -59,18 +59,15 @@ def test_kind_is_detected(name):
 
 
 _ROTATED_FILLED_JPEG = (
-    "the rotated filled JPEG drawing: since the wall-line gaps and wide saddles of issue 13 "
-    "met the drawing kinds of issue 9, one doorway of it is placed off its opening and its "
-    "edge cuts a jamb (perception/rooms.py, wall_lines.py); the line drawing that failed so "
-    "before now passes")
+    "the rotated filled JPEG drawing: its door arcs are mostly not found under the JPEG noise "
+    "(2 of 12), and one detected doorway without its arc is placed off its opening, its "
+    "edge cutting a jamb (perception/rooms.py, wall_lines.py); its rooms and doors are "
+    "found since the door arcs (issue 9)")
 
 
 @pytest.mark.parametrize("layout", ["T", "loop"])
 @pytest.mark.parametrize("name", CASES)
-def test_rooms_and_doors_against_truth(name, layout, request):
-    if (name, layout) == ("filled-jpeg-rotated", "T"):
-        request.applymarker(pytest.mark.xfail(strict=True, reason=_ROTATED_FILLED_JPEG +
-                                              " (9 of its 12 doors within 0.5 m, 10 needed)"))
+def test_rooms_and_doors_against_truth(name, layout):
     p, m, _ = case(name, layout)
     s = p.truth["m_per_px"]
     truth_rooms, truth_doors = p.truth["rooms"], p.truth["doors"]
@@ -86,6 +83,55 @@ def test_rooms_and_doors_against_truth(name, layout, request):
                    default=math.inf)
         found += dist * s <= 0.5
     assert found >= math.ceil(0.8 * len(truth_doors)), (found, len(truth_doors))
+
+
+# drawings whose door arcs are drawn in a pen as fine as the walls' or finer, and the share
+# of the truth's doors (all are drawn with a leaf and a swing) whose arcs must be found
+SWUNG = {"lines-1px-arcs": 1.0, "lines-1px-arcs-rotated-jpeg": 1.0, "rgba-arcs-rotated": 1.0,
+         "filled-fills-arcs": 0.9}
+
+
+@pytest.mark.parametrize("layout", ["T", "loop"])
+@pytest.mark.parametrize("name", SWUNG)
+def test_door_arcs_are_doors_at_their_openings(name, layout):
+    """Each door-swing arc found is a door of the map: at the opening (within 0.3 m of the
+    truth's door centre), as wide as the door (within 0.1 m), and opening into the truth's
+    room (the space the sweep lies in holds that room's label point)."""
+    p, m, report = case(name, layout)
+    s = p.truth["m_per_px"]
+    rooms = {r["id"]: r for r in p.truth["rooms"]}
+    swings = report.get("door_swings", [])
+    leafed = [d for d in p.truth["doors"] if "opening" not in d["tags"]]
+    assert len(swings) >= math.ceil(SWUNG[name] * len(leafed)), (len(swings), len(leafed))
+    matched = set()
+    for sw in swings:
+        d = min(leafed, key=lambda d: math.dist(d["centre_px"], sw["centre_px"]))
+        assert math.dist(d["centre_px"], sw["centre_px"]) * s <= 0.3, (sw, d["id"])
+        assert abs(sw["width_m"] - d["width_m"]) <= 0.1, (sw, d["id"], d["width_m"])
+        lp = rooms[d["room"]]["label_px"]
+        assert sw["into"] is not None and \
+            m.spaces[sw["into"]].label == int(m.labels[int(round(lp[1])), int(round(lp[0]))]), (sw, d["room"])
+        # the map's door is that door, between the corridor and that room
+        door = m.doors[sw["door"]]
+        assert sw["into"] in door.spaces and math.dist(door.centre_px, sw["centre_px"]) < 1e-6
+        matched.add(d["id"])
+    assert len(matched) == len(swings)  # one door per arc, never two
+
+
+def test_door_arcs_join_each_room_to_its_corridor():
+    """With every door's arc found, every room of the truth is a room of its own and each
+    arc's door joins a corridor to a room (the cut at the opening leaves no sliver of the
+    room with the corridor, nor of the corridor with the room)."""
+    p, m, report = case("lines-1px-arcs", "loop")
+    lab = space_labels(p.truth, corridors=False)
+    rooms = {int(lab[int(round(r.label_px[1])), int(round(r.label_px[0]))]) for r in m.rooms()}
+    assert len(rooms - {0}) == len(p.truth["rooms"])
+    assert len(report["door_swings"]) == len(p.truth["doors"])
+    # every room's door joins it to a corridor
+    kinds = {k: v.kind for k, v in m.spaces.items()}
+    for sw in report["door_swings"]:
+        a, b = m.doors[sw["door"]].spaces
+        assert {kinds[a], kinds[b]} == {"corridor", "room"}, (sw, kinds[a], kinds[b])
 
 
 @pytest.mark.parametrize("name", CASES)
@@ -324,3 +370,28 @@ def test_dimension_strip_and_title_cell_are_no_building(layout):
     assert len(info["interior"].buildings_m2) == 1, info["interior"].buildings_m2
     inside = cv2.dilate((space_labels(p.truth) > 0).view(np.uint8), np.ones((9, 9), np.uint8)) > 0
     assert not (free & ~inside).any()
+
+
+@pytest.mark.parametrize("style", ["lines", "filled"])
+def test_building_cut_by_the_image_edge_keeps_its_cut_rooms(style):
+    """A sheet that crops the building through two rooms and the corridor: the rooms cut by
+    the edge (walls on their other sides) are rooms of the map, the paper around the uncut
+    sides is not free, and the one-line kind report says the building is cut."""
+    p = generate(layout="T", style=style, seed=0, extras=False)
+    inside = space_labels(p.truth)
+    # 1 m left of the leftmost rooms' label points: those rooms are cut, open to the edge
+    x0 = int(min(r["label_px"][0] for r in p.truth["rooms"]) - 1.0 / 0.05)
+    crop = np.ascontiguousarray(p.image[:, x0:])
+    report: dict = {}
+    m = perceive_array(crop, 0.05, {"scale": {"m_per_px": 0.05}}, report=report)
+    assert "cut by the image edge" in report["kind"].line(), report["kind"].line()
+    cut = [r for r in p.truth["rooms"]
+           if min(q[0] for q in r["polygon_px"]) < x0 and r["label_px"][0] - x0 > 0.5 / 0.05]
+    assert len(cut) >= 2
+    room_labels = {s.label for s in m.rooms()}
+    for r in cut + [r for r in p.truth["rooms"] if min(q[0] for q in r["polygon_px"]) >= x0]:
+        c, w = int(round(r["label_px"][0])) - x0, int(round(r["label_px"][1]))
+        assert int(m.labels[w, c]) in room_labels, r["id"]
+    grown = cv2.dilate((inside[:, x0:] > 0).view(np.uint8), np.ones((9, 9), np.uint8)) > 0
+    rows, cols = np.nonzero(m.labels)
+    assert np.mean(grown[rows, cols]) > 0.999
