@@ -61,7 +61,7 @@ def test_kind_is_detected(name):
 _ROTATED_FILLED_JPEG = (
     "the rotated filled JPEG drawing: its door arcs are mostly not found under the JPEG noise "
     "(2 of 12), and one detected doorway without its arc is placed off its opening, its "
-    "edge cutting a jamb (perception/rooms.py, wall_lines.py); its rooms and doors are "
+    "edge cutting a jamb (perception/rooms/, wall_lines.py); its rooms and doors are "
     "found since the door arcs (issue 9)")
 
 
