@@ -14,11 +14,13 @@ The plan model is the generator's exact centre-line graph (``tests/helpers_truth
 so the figures measure inference alone, not perception. Reports facts asserted, rules fired
 and wall time per part.
 
-Baseline, same run: every request is also answered by :func:`bare_route`, the graph
-functions the rules call run in rule order by a plain program (no facts, agenda or trace),
-interleaved with the engine request by request so that load on the machine hits both alike;
-the table gives its time and the engine's overhead factor (engine / baseline), and the
-answers of the two are compared.
+Baseline, same run: for every request :func:`bare_graph_calls` calls the graph functions
+the engine's rules call (``kbs.routing``, ``kbs.route_walk``, ``kbs.doors``,
+``kbs.directions``), as often as the rules call them, with no facts, agenda or trace and no
+copy of the rules' decisions (the route to word is the engine's answer, found in an
+untimed first pass); interleaved with the engine request by request so that load on the
+machine hits both alike. The table gives its time and the engine's overhead factor
+(engine / baseline).
 """
 
 from __future__ import annotations
@@ -51,105 +53,67 @@ def _truth_model(layout: str, **opts):
 
 # --------------------------------------------------------------------------- the baseline
 
-def bare_route(model, rules, origin: str, target: str, profile: str | None = None):
-    """The same answer as ``RouteEngine.ask`` computed by a plain program: the graph
-    functions the rules call (``kbs.routing``, ``kbs.doors``, ``kbs.directions``) run in
-    rule order, with no facts, agenda or trace. The baseline the engine's overhead factor is
-    measured against; ``RouteAnswer.firings`` is empty and the candidates' reasons short."""
+def bare_graph_calls(model, rules, origin: str, target: str, chosen: tuple[str, ...],
+                     profile: str | None = None) -> int:
+    """The graph functions the engine's rules call for one request, each as often as the
+    rules call it, with no facts, agenda or trace: edge costs under the profile and its
+    policies (``kbs.routing``), the digraph and Yen's k shortest paths, each candidate's walk
+    (``kbs.route_walk.candidate_walk``), then for the route ``chosen`` (node ids: the
+    engine's answer, since choosing is the rules' work, not a graph function's) the walked
+    path, the band of each instruction, the last corridor's doors (``kbs.doors``), the steps
+    and the arrival (``kbs.directions``). No decision of the rules is repeated here: this
+    measures what the engine's answer costs without the engine, and returns the number of
+    steps composed (so the work cannot be skipped)."""
     from kbs import building as bld
     from kbs import directions as dirs
     from kbs import doors as doormod
     from kbs import routing
-    from kbs.answer import Candidate, RouteAnswer, TargetDoor
-    from kbs.engine import _better, _waypoints, candidate_walk, walk_clearance, walked_of
+    from kbs.route_walk import candidate_walk, walk_clearance, walked_of
 
     g = routing.graph_of(model)
     profile = profile or rules.default_profile
     costs = routing.Costs.of(g)
     routing.close_narrow(g, model, costs, rules.profiles[profile].min_clear_width_m)
+    bld.vertical_costs(model, g.edge_ids, costs.fwd, costs.bwd, rules.vertical)
     for pol in rules.policies:
         if pol.for_profile(profile):
+            costs = costs.copy()
             routing.apply_policy(g, model, costs, pol)
     dg = routing.digraph(g, costs)
     paths = routing.k_shortest_paths(dg, g.index[origin], g.index[target], rules.k)
-    if not paths:
-        raise ValueError(f"no route {origin} -> {target}")
-    thr, tol = rules.turning_threshold_deg, rules.tolerance
     clear = walk_clearance(model, rules, profile)
-    cands = []                       # (path, edges, nodes, length, cost, walk, at)
-    for path, cost in paths:
+    walks = {}
+    for path, _ in paths:
         edges = routing.path_edges(dg, path)
-        nodes = [g.ids[i] for i in path]
-        walk = candidate_walk(model, rules, g, path, edges, clear)
-        at = [x.index for x in walk.instructions if x.kind == "turn"]
-        length = float(g.length[edges].sum()) if edges else 0.0
-        cands.append((path, edges, nodes, round(length, 3), round(cost, 3), walk, at))
-    c1 = cands[0][4]
-    eligible = [(c[4] / c1 if c1 > 0 else 1.0) <= tol + 1e-9 for c in cands]
-    ranks = [q for q in range(len(cands)) if eligible[q]]
-    best = ranks[0]
-    for q in ranks[1:]:
-        if _better(rules.prefer, len(cands[q][6]), cands[q][4], q + 1,
-                   len(cands[best][6]), cands[best][4], best + 1):
-            best = q
-    path, edges, nodes, length, _, walk, at = cands[best]
+        walks[tuple(g.ids[i] for i in path)] = (path, edges, candidate_walk(
+            model, rules, g, path, edges, clear))
+    path, edges, walk = walks[tuple(chosen)]
+    nodes = list(chosen)
     end = doormod.approach_end(model, nodes)
-    found = [dirs.Direction(index=x.index, node=x.node, word=rules.band_for(x.angle_deg).word(x.angle_deg),
-                            angle_deg=x.angle_deg, merge=rules.band_for(x.angle_deg).merge,
-                            kind=x.kind, decision=x.decision) for x in walk.instructions]
     wpath = walked_of(model, g, path, edges, clear)
     cum = wpath.node_m.tolist() if wpath is not None else walk.cum_m
+    found = [dirs.Direction(index=x.index, node=x.node,
+                            word=rules.band_for(x.angle_deg).word(x.angle_deg),
+                            angle_deg=x.angle_deg, merge=rules.band_for(x.angle_deg).merge,
+                            kind=x.kind, decision=x.decision) for x in walk.instructions]
     d = rules.doors
+    at = [x.index for x in walk.instructions if x.kind == "turn"]
     door = doormod.target_door(model, nodes, end)
     start = doormod.last_corridor_start(model, nodes, end, at, d["last_corridor"])
-    seen = doormod.seen_doors(model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
-    ahead = doormod.doors_ahead(model, nodes, end, thr, d.get("ignore_tags", ())) \
-        if door is not None else []
-    side = next((x.side for x in seen if x.target), None)
-    origin_node, t = model.nodes[nodes[0]], model.nodes[target]
+    doormod.seen_doors(model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
+    if door is not None:
+        doormod.doors_ahead(model, nodes, end, rules.turning_threshold_deg,
+                            d.get("ignore_tags", ()))
     kinds, within = rules.landmarks
     ends = {model.nodes[n].space for n in (nodes[0], nodes[-1])} - {None}
     turn_nodes = [f.node for f in found if f.kind == "turn" and not f.merge]
     marks = dirs.landmarks_near(model, turn_nodes, kinds, within, ends) \
         if kinds and turn_nodes else {}
+    origin_node, t = model.nodes[nodes[0]], model.nodes[target]
     steps = dirs.compose_steps(nodes, cum, end, found, rules, origin_node.name or origin_node.id,
                                marks)
-    td = None
-    if door is not None and side is not None:
-        walked = [x for x in seen if x.side == side]
-        pos = next(x.position_m for x in seen if x.target)
-        ordinal = 1 + sum(1 for x in walked if x.position_m < pos)
-        of = len(walked) + sum(1 for x in ahead if x.side == side)
-        steps.append(dirs.arrival_step(rules, t.id, t.name or t.id, side=side, ordinal_n=ordinal,
-                                       door=door.name or door.id, of=of))
-        td = TargetDoor(side=side, ordinal=ordinal, door=door.id, of=of)
-    else:
-        steps.append(dirs.arrival_step(rules, t.id, t.name or t.id))
-    if wpath is not None:
-        wp = [(round(float(c), 3), round(float(r), 3)) for c, r in wpath.px]
-        length = round(wpath.length_m, 3)
-    else:
-        wp = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])[0]
-    out_cands = tuple(Candidate(nodes=tuple(c[2]), length_m=c[3], turns=len(c[6]),
-                                eligible=eligible[q], chosen=q == best,
-                                reason="chosen" if q == best else
-                                "not eligible" if not eligible[q] else "beaten")
-                      for q, c in enumerate(cands))
-    return RouteAnswer(
-        plan=model.name, origin=origin, target=target, nodes=tuple(nodes),
-        waypoints_px=tuple(wp),
-        waypoints_m=tuple(tuple(round(v, 3) for v in model.scale.to_m(p)) for p in wp),
-        length_m=length, turns=len(at), steps=tuple(bld.step_kinds(model, steps)),
-        target_door=td,
-        candidates=out_cands, rules_hash=rules.hash, firings=())
-
-
-def same_answer(a, b) -> bool:
-    """Do the engine's and the baseline's answers agree (route, steps, door, candidates)?"""
-    return (a.nodes == b.nodes and a.steps == b.steps and a.target_door == b.target_door
-            and a.length_m == b.length_m and a.turns == b.turns
-            and [(c.nodes, c.turns, c.eligible, c.chosen) for c in a.candidates]
-            == [(c.nodes, c.turns, c.eligible, c.chosen) for c in b.candidates])
+    steps.append(dirs.arrival_step(rules, t.id, t.name or t.id))
+    return len(bld.step_kinds(model, steps))
 
 
 def fresh_caches() -> None:
@@ -162,12 +126,15 @@ def fresh_caches() -> None:
 
 
 def _requests(model, e: str, rooms: list[str], rules) -> dict:
-    """Each request ``e -> room`` answered by the engine and by :func:`bare_route`,
-    interleaved (the order alternating request by request) so that load on the machine hits
-    both alike; their total times, the engine's facts and firings, and how many answers
-    agree."""
-    from kbs.engine import RouteEngine
+    """Each request ``e -> room`` answered by the engine and done by
+    :func:`bare_graph_calls`, interleaved (the order alternating request by request) so that
+    load on the machine hits both alike; their total times, the engine's facts and firings,
+    and in how many requests both composed as many steps. An untimed first pass finds the
+    route each request words (and builds the per-plan caches for both)."""
+    from kbs.engine import RouteEngine, infer_routes
 
+    chosen = {r: a.nodes for r, a in zip(rooms, infer_routes(model, [(e, r) for r in rooms],
+                                                             rules))}
     eng_s = bare_s = 0.0
     facts = fired = agree = 0
     eng = None
@@ -182,9 +149,9 @@ def _requests(model, e: str, rooms: list[str], rules) -> dict:
                 facts += eng.asserted_count
                 fired += len(eng.firings)
             else:
-                b = bare_route(model, rules, e, r)
+                b = bare_graph_calls(model, rules, e, r, chosen[r])
                 bare_s += time.perf_counter() - t0
-        agree += same_answer(a, b)
+        agree += len(a.steps) == b
     return {"routes": len(rooms), "facts": facts, "fired": fired, "seconds": eng_s,
             "bare_s": bare_s, "agree": agree}
 
@@ -224,6 +191,7 @@ def part_big(n_rooms: int, size: int, rules, rounds: int = 3) -> dict:
               key=lambda n: math.hypot(n.px[0] - ex, n.px[1] - ey))
     t = {"engine": [], "bare": [], "engine_warm": [], "bare_warm": []}
     agree = 0
+    chosen = RouteEngine(model, rules).ask(e, far.id).nodes     # untimed: the route to word
     for i in range(rounds):
         for who in (("engine", "bare") if i % 2 == 0 else ("bare", "engine")):
             fresh_caches()
@@ -234,9 +202,9 @@ def part_big(n_rooms: int, size: int, rules, rounds: int = 3) -> dict:
                         eng = RouteEngine(model, rules)   # builds the graph arrays
                     ans = eng.ask(e, far.id)
                 else:
-                    bare = bare_route(model, rules, e, far.id)
+                    bare = bare_graph_calls(model, rules, e, far.id, chosen)
                 t[key].append(time.perf_counter() - t0)
-        agree += same_answer(ans, bare)
+        agree += len(ans.steps) == bare
     med = statistics.median
     return {"part": f"one route, entrance -> farthest room ({far.name})", "plan_px": shape,
             "nodes": len(model.nodes), "edges": len(model.edges), "routes": 1,
@@ -296,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"experta {experta.__version__ if hasattr(experta, '__version__') else '1.9.4'}, "
           f"scipy {scipy.__version__}, Python {sys.version.split()[0]}")
     print("| part | plan (px) | graph nodes / edges | routes | facts asserted | rules fired "
-          "| time | target | baseline: bare graph algorithms, same run | engine / baseline |")
+          "| time | target | baseline: the same graph functions bare, same run | engine / baseline |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     ok = True
     for r in results:
@@ -310,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
               f"| {_t(r['bare_s'])}{bextra} | {ratio} |")
         ok &= r["seconds"] < r["target_s"]
     for r in results:
-        print(f"\n{r['part']}: the baseline's answers equal the engine's in {r['agree']} of "
+        print(f"\n{r['part']}: the baseline composed as many steps as the engine in {r['agree']} of "
               f"{r.get('rounds', r['routes'])} {'rounds' if 'rounds' in r else 'routes'}"
               + (f" (medians of {r['rounds']} rounds)" if "rounds" in r else ""))
     for r in results:

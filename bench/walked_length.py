@@ -71,6 +71,7 @@ def run(argv: list[str]) -> int:
     from scipy.sparse.csgraph import dijkstra
 
     from kbs.engine import RouteEngine
+    from kbs.route_walk import walk_clearance
     from kbs.rulebase import load_rules
     from perception.pipeline import perceive_array
 
@@ -125,7 +126,7 @@ def run(argv: list[str]) -> int:
                 continue
             t_eng += time.perf_counter() - t0
             if r_px is None:
-                r_px = eng._state["clear_m"] / M_PER_PX
+                r_px = walk_clearance(model, rules, rules.default_profile) / M_PER_PX
                 graph, idx = _grid_graph(dist >= r_px)
             p0, p1 = (np.rint(ans.waypoints_px[0]).astype(int), np.rint(ans.waypoints_px[-1]).astype(int))
             s, t = idx[p0[1], p0[0]], idx[p1[1], p1[0]]

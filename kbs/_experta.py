@@ -18,8 +18,9 @@ for _name in ("Mapping", "MutableMapping", "Sequence", "Iterable", "Callable", "
 
 import experta  # noqa: E402
 from experta import (  # noqa: E402,F401
-    AS, MATCH, NOT, TEST, W, Fact, Field, KnowledgeEngine, L, Rule, P, DefFacts,
+    AS, EXISTS, FORALL, MATCH, NOT, TEST, W, Fact, Field, KnowledgeEngine, L, Rule, P, DefFacts,
 )
+from experta.strategies import DepthStrategy  # noqa: E402,F401
 
-__all__ = ["experta", "AS", "MATCH", "NOT", "TEST", "W", "Fact", "Field", "KnowledgeEngine",
-           "L", "Rule", "P", "DefFacts"]
+__all__ = ["experta", "AS", "EXISTS", "FORALL", "MATCH", "NOT", "TEST", "W", "Fact", "Field", "KnowledgeEngine",
+           "L", "Rule", "P", "DefFacts", "DepthStrategy"]

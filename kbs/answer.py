@@ -89,6 +89,9 @@ class Firing:
                          if self.matched else "")]
         if self.note:
             lines.append(f"         {self.note}")
+        lines += [f"     uses {m}" for m in self.matched[:12]]
+        if len(self.matched) > 12:
+            lines.append(f"     uses ... {len(self.matched) - 12} more facts")
         lines += [f"     ==> {a}" for a in self.asserted[:12]]
         if len(self.asserted) > 12:
             lines.append(f"     ==> ... {len(self.asserted) - 12} more facts")

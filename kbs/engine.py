@@ -3,50 +3,72 @@ directions and the target door for one request (the paper's modules E-H).
 
 Facts are what one request reasons about, never the whole graph or pixels (experta's joins
 compare every new fact with every stored one): the request, the profile and policies, the
-direction bands, the k candidate routes and their turning counts, the chosen route's turns,
-the doors of its last corridor. Graph work (edge costs, Yen's k shortest paths, angles,
-sides) runs in numpy/scipy (``kbs/routing.py``, ``kbs/doors.py``) inside the rules, whose
+direction bands, the edge costs stage by stage, the k candidate routes and their turning
+counts, the chosen route's turns, the doors of its last corridor, the steps. Graph work
+(edge costs, Yen's k shortest paths, angles, sides) runs in numpy/scipy
+(``kbs/routing.py``, ``kbs/route_walk.py``, ``kbs/doors.py``) inside the rules, whose
 parameters all come from the rule files (``kbs/rulebase.py``). Every firing is recorded
 (``kbs/trace.py``) and returned in ``RouteAnswer.firings``.
 
-Rule chain, by salience (highest first)::
+**Facts carry the chain.** Each rule fires because the facts it needs exist, never because
+of its salience (salience only says which of two applicable rules runs first;
+``COGMAP_SALIENCE=equal`` or ``shuffle:SEED`` overrides every salience and must give the
+same answers, ``tests/test_engine_salience.py``):
 
-    apply_profile     Request + Profile            -> GraphFiltered    (narrow edges closed)
-    apply_policy      Request + GraphFiltered + Policy (for this profile) -> PolicyApplied
-    k_shortest        Request + GraphFiltered      -> Candidate x k    (scipy yen)
-    count_turnings    Candidate                    -> Turns            (turn instructions)
-    judge_length      Candidate + shortest Candidate -> Eligibility    (tolerance)
-    beats             two eligible candidates      -> Beaten           (fewer turnings / shorter)
-    choose            eligible, not Beaten         -> Choice
-    route_turns       Choice + Candidate           -> Turn per instruction, MergedBends,
-                                                      DroppedBends
-    classify_turn     Turn + Band (angle in band)  -> Direction
-    last_corridor     Choice + Candidate + Turns   -> LastCorridor, CorridorDoor per door
-    count_doors       target CorridorDoor          -> TargetDoor       (side, ordinal)
-    compose_steps     Choice + Directions          -> Step per instruction
-    arrival(_without_door)  StepsDone (+ TargetDoor) -> Arrival
+    apply_profile     Request + Profile              -> Costs(stage=0), GraphFiltered
+    apply_policy      Costs(stage=i) + Policy(index=i) for the profile
+                                                     -> PolicyApplied, Costs(stage=i+1)
+    skip_policy       Costs(stage=i) + Policy(index=i) not for the profile -> Costs(stage=i+1)
+    costs_ready       Costs(stage=s), no Policy(index=s) -> CostsReady (every policy applied)
+    k_shortest        Request + CostsReady           -> Candidate x k, CandidatesFound
+    count_turnings    Candidate                      -> Turns
+    judge_length      Candidate + Candidate(rank=1)  -> Eligibility
+    beats             two eligible candidates        -> Beaten
+    judged            Eligibility + Turns of a candidate -> Judged
+    choose            every Candidate Judged         -> Choice
+    route_turns       Choice + its Candidate, Turns  -> RouteWalk, Turn per instruction,
+                                                        MergedBends, DroppedBends
+    classify_turn     Turn + Band (angle in band)    -> Direction
+    last_corridor     RouteWalk                      -> LastCorridor, CorridorDoor per door
+    count_doors       LastCorridor + target CorridorDoor -> TargetDoorFact (side, ordinal)
+    compose_steps     RouteWalk + every Turn has its Direction -> StepFact.., StepsDone
+    arrival(_without_door)  StepsDone + TargetDoorFact (or LastCorridor without door)
+                                                     -> Arrival
+
+Large values (edge cost arrays, a candidate's walk, the walked path) are carried by the
+facts as :class:`kbs.trace.Ref` handles: written once by the rule that asserts the fact,
+read-only after, shown in the trace by their label. The model, its graph arrays and the
+rule base are the request's immutable context. A rule that needs a whole set of facts
+(``choose``, ``count_doors``, ``compose_steps``) waits for a pattern that says the set is
+complete and then reads it with :meth:`kbs.trace.TracingEngine.gather`, which records the
+facts read as matched, so the trace holds them.
 
 Units: metres, degrees (positive right), pixels ``(col, row)``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable, Iterable
-
-import numpy as np
+import os
+import random
+from dataclasses import replace
+from typing import Callable, Iterable, Mapping
 
 from kbs import building as bld
 from kbs import directions as dirs
 from kbs import doors as doormod
 from kbs import routing
-from kbs._experta import MATCH, NOT, TEST, Fact, Rule
+from kbs._experta import FORALL, MATCH, NOT, TEST, Fact, Rule
 from kbs.answer import Candidate as AnswerCandidate
-from kbs.answer import Firing, RouteAnswer, TargetDoor
+from kbs.answer import Firing, RouteAnswer, Step, TargetDoor
 from kbs.errors import UserError
+from kbs.route_walk import (  # noqa: F401  (public names of this module before the split)
+    CandidateWalk, candidate_walk, walk_clearance, walked_of, waypoints,
+)
 from kbs.rulebase import RuleBase
-from kbs.trace import TracingEngine
+from kbs.trace import Ref, TracingEngine
 from perception.model import PlanModel
+
+SALIENCE_ENV = "COGMAP_SALIENCE"
 
 
 # --------------------------------------------------------------------------- facts
@@ -73,15 +95,39 @@ class Band(Fact):
 
 
 class GraphFiltered(Fact):
-    """The profile's clearance has been applied to the edge costs."""
+    """The profile's clearance has been applied to the edge costs: profile, closed (edges)."""
+
+
+class Costs(Fact):
+    """Edge costs (metres, a :class:`kbs.routing.Costs` behind ``costs``) after the profile
+    and the policies with index < ``stage``."""
 
 
 class PolicyApplied(Fact):
-    """A policy changed ``edges`` edges."""
+    """A policy changed ``edges`` edges: name, index, edges."""
+
+
+class CostStages(Fact):
+    """How many cost stages a request has: ``n`` = the policies and the expert cost rules
+    (forbid, penalise, prefer of expert.toml), applied in that order."""
+
+
+class ExpertApplied(Fact):
+    """An expert cost rule changed ``edges`` edges: name, kind, edges."""
+
+
+class Caution(Fact):
+    """An expert ``say`` rule's sentence for step ``order``: text, rule."""
+
+
+class CostsReady(Fact):
+    """Every policy of the rule base has been applied or found not for the profile:
+    ``costs`` are final; ``policies`` how many were looked at."""
 
 
 class Candidate(Fact):
-    """One of the k shortest simple routes: rank (1 = cheapest), nodes, length_m, cost_m."""
+    """One of the k shortest simple routes: rank (1 = cheapest), nodes, path (node
+    indices), edges (edge indices), length_m, cost_m."""
 
 
 class CandidatesFound(Fact):
@@ -93,7 +139,8 @@ class NoRoute(Fact):
 
 
 class Turns(Fact):
-    """A candidate's turnings: rank, turns (count), at (route indices), nodes."""
+    """A candidate's turnings: rank, turns (count), at (route indices), nodes, walk (its
+    :class:`kbs.route_walk.CandidateWalk`)."""
 
 
 class Eligibility(Fact):
@@ -108,8 +155,20 @@ class Choice(Fact):
     """The optimal candidate: rank, reason."""
 
 
+class RouteWalk(Fact):
+    """The chosen route as walked: rank, nodes, end (route index where the approach ends),
+    at (its turnings' route indices), rides (where it changes level), cum_m (walked metres
+    to each route node), instructions (how many Turn facts it has), walked (the walked path or
+    None)."""
+
+
+class Judged(Fact):
+    """Candidate ``rank`` has its Eligibility and its Turns."""
+
+
 class Turn(Fact):
-    """The chosen route's turn at index/node: angle_deg (positive right)."""
+    """The chosen route's instruction at index/node: angle_deg (positive right), kind,
+    decision, prev, next."""
 
 
 class MergedBends(Fact):
@@ -121,7 +180,7 @@ class DroppedBends(Fact):
 
 
 class Direction(Fact):
-    """The word for a turn: index, node, word, angle_deg, band, merge."""
+    """The word for a turn: index, node, word, angle_deg, band, merge, kind, decision."""
 
 
 class LastCorridor(Fact):
@@ -137,7 +196,7 @@ class TargetDoorFact(Fact):
 
 
 class StepFact(Fact):
-    """One instruction: order, text, direction, distance_m."""
+    """One instruction: order, text, direction, angle_deg, distance_m, node, level, kind."""
 
 
 class StepsDone(Fact):
@@ -145,47 +204,29 @@ class StepsDone(Fact):
 
 
 class Arrival(Fact):
-    """The last instruction's text."""
+    """The last instruction: text, direction, angle_deg, distance_m, node, level, kind."""
 
 
-# The engine's rules for `cogmap rules list/show`: name -> (what it does, the rule-file
-# entries it takes its parameters from). Keep in step with the methods below.
-RULE_DOCS: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
-    "apply_profile": ("close edges narrower than the profile's clear width, and doorways "
-                      "through narrower doors", (("profiles.toml", "profile"),)),
-    "apply_policy": ("forbid, penalise or make one-way the edges/doors with a policy's tag, "
-                     "for the profiles it names", (("policies.toml", "policy"),)),
-    "k_shortest": ("the k shortest simple routes (Yen, scipy) become Candidate facts",
-                   (("routing.toml", "routing.k"),)),
-    "count_turnings": ("count a candidate's turnings: its turn instructions (bends closer "
-                       "than the decision distance summed; |sum| >= the threshold)",
-                       (("routing.toml", "routing.turning_threshold_deg"),
-                        ("directions.toml", "decisions"))),
-    "judge_length": ("a candidate more than tolerance x the shortest is not eligible",
-                     (("routing.toml", "routing.tolerance"),)),
-    "beats": ("an eligible candidate beats another with more turnings (ties: shorter)",
-              (("routing.toml", "routing.prefer"),)),
-    "choose": ("the eligible candidate nobody beats is the optimal route",
-               (("routing.toml", "routing.prefer"),)),
-    "route_turns": ("the chosen route's instructions become Turn facts: bends closer than the "
-                    "decision distance summed (MergedBends), those that cancel dropped "
-                    "(DroppedBends), junctions passed straight on a 'continue'",
-                    (("directions.toml", "decisions"),)),
-    "classify_turn": ("a turn's angle -> the word of the band it lies in",
-                      (("directions.toml", "band"),)),
-    "last_corridor": ("find the last corridor and the doors beside it, with their sides",
-                      (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags"))),
-    "count_doors": ("the target door's ordinal among the doors on its side, in walking order",
-                    (("doors.toml", "doors"),)),
-    "compose_steps": ("one step per instruction (a turn, or a 'continue' at a junction "
-                      "passed straight on), the walk between two one 'go N m'; a landmark "
-                      "beside a turn names it",
-                      (("directions.toml", "text"), ("directions.toml", "landmarks"))),
-    "arrival": ("the last step names the target door: 'the 3rd door on your left'",
-                (("doors.toml", "doors.arrival"),)),
-    "arrival_without_door": ("the last step when the target is not behind a corridor door",
-                             (("doors.toml", "doors.arrival_without_door"),)),
-}
+def about(what: str, produces: tuple = (), reads: tuple[tuple[str, str], ...] = (),
+          gathers: tuple = ()):
+    """Declare, next to a rule, what it does, the fact types it may assert, the rule-file
+    entries ``(file, key)`` it takes its parameters from and the fact types it
+    :meth:`~kbs.trace.TracingEngine.gather` reads (``cogmap rules list/graph``; the types it
+    matches are read from its patterns, :func:`kbs.rule_network.rule_network`)."""
+    def mark(fn):
+        fn._about = (what, tuple(produces), tuple(reads), tuple(gathers))
+        return fn
+    return mark
+
+
+def _step_fields(s: Step) -> dict:
+    return {"text": s.text, "direction": s.direction, "angle_deg": s.angle_deg,
+            "distance_m": s.distance_m, "node": s.node, "level": s.level, "kind": s.kind}
+
+
+def _step_of(f: Fact) -> Step:
+    return Step(text=f["text"], direction=f["direction"], angle_deg=f["angle_deg"],
+                distance_m=f["distance_m"], node=f["node"], level=f["level"], kind=f["kind"])
 
 
 def _better(mode: str, ta: int, ca: float, ra: int, tb: int, cb: float, rb: int) -> bool:
@@ -204,104 +245,145 @@ def _for_profile(p: str, profiles, except_profiles) -> bool:
     return (not profiles or p in profiles) and p not in except_profiles
 
 
+
 # --------------------------------------------------------------------------- the engine
 
 class RouteEngine(TracingEngine):
-    """The rules of one request. Set :attr:`model` and :attr:`rules`, then :meth:`ask`."""
+    """The rules of one request on ``model`` with the rule base ``rules``; :meth:`ask`.
+    ``saliences`` (rule name -> salience) overrides the rules' saliences, e.g. to show that
+    the answers do not depend on them; default: ``$COGMAP_SALIENCE`` (``equal`` or
+    ``shuffle:SEED``), else the saliences written on the rules."""
 
     def __init__(self, model: PlanModel, rules: RuleBase,
-                 watch: Callable[[Firing], None] | None = None):
-        super().__init__(watch=watch)
+                 watch: Callable[[Firing], None] | None = None,
+                 saliences: Mapping[str, int] | None = None):
+        if saliences is None:
+            saliences = salience_override(os.environ.get(SALIENCE_ENV, ""))
         self.model = model
-        self.rules = rules
+        self.rules = rules      # before experta's __init__: get_rules() compiles expert.toml
         self.graph = routing.graph_of(model)
+        super().__init__(watch=watch, saliences=saliences)
 
-    # -- helpers used by the rules
+    def get_rules(self):
+        return super().get_rules() + [r for _, r in compiled_rules(self.rules)]
+
     def _src(self, file: str, key: str) -> str:
         return self.rules.source(file, key)
 
-    def _facts(self, cls) -> list:
-        return [f for f in self.facts.values() if isinstance(f, cls)]
-
-    # -- graph filtering
+    # -- edge costs: the profile, then each policy in the order of the rule files
     @Rule(Request(profile=MATCH.p),
           Profile(name=MATCH.p, min_clear_width_m=MATCH.w, source=MATCH.src),
           salience=100)
+    @about("close edges narrower than the profile's clear width, and doorways through "
+           "narrower doors; price lift and stairs links", (Costs, GraphFiltered),
+           (("profiles.toml", "profile"), ("routing.toml", "vertical")))
     def apply_profile(self, p, w, src):
-        state = self._state
-        closed = routing.close_narrow(self.graph, self.model, state["costs"], w)
+        costs = routing.Costs.of(self.graph)
+        closed = routing.close_narrow(self.graph, self.model, costs, w)
         self.explain(src, f"profile {p}: {len(closed)} edges narrower than {w:g} m closed")
         v = self.rules.vertical
-        n = bld.vertical_costs(self.model, self.graph.edge_ids, state["costs"].fwd,
-                               state["costs"].bwd, v)
+        n = bld.vertical_costs(self.model, self.graph.edge_ids, costs.fwd, costs.bwd, v)
         if n:
             self.explain(self._src("routing.toml", "vertical"),
                          f"{n} lift and stairs links priced: a lift {v['lift_wait_m']:g} m + "
                          f"{v['lift_per_floor_m']:g} m a floor, stairs "
                          f"{v['stairs_per_floor_m']:g} m a floor")
-        self.declare(GraphFiltered(profile=p, closed=len(closed)))
+        self.declare(GraphFiltered(profile=p, closed=len(closed)),
+                     Costs(stage=0, costs=Ref(costs.frozen(), f"costs of profile {p}")))
 
-    @Rule(Request(profile=MATCH.p), GraphFiltered(),
+    @Rule(Request(profile=MATCH.p), Costs(stage=MATCH.i, costs=MATCH.c),
           Policy(name=MATCH.name, index=MATCH.i, profiles=MATCH.profiles,
                  except_profiles=MATCH.exc, source=MATCH.src),
           TEST(lambda p, profiles, exc: _for_profile(p, profiles, exc)),
           salience=90)
-    def apply_policy(self, p, name, i, src, profiles, exc):
+    @about("forbid, penalise or make one-way the edges/doors with a policy's tag, for the "
+           "profiles it names", (PolicyApplied, Costs), (("policies.toml", "policy"),))
+    def apply_policy(self, p, i, c, name, src, profiles, exc):
         pol = self.rules.policies[i]
-        affected = routing.apply_policy(self.graph, self.model, self._state["costs"], pol)
+        costs = c.value.copy()
+        affected = routing.apply_policy(self.graph, self.model, costs, pol)
         what = {"forbid": "forbidden", "penalise": "penalised",
                 "one_way": f"made one-way ({pol.direction})"}[pol.action]
         self.explain(src, f"policy {name!r}: {len(affected)} edges {what}"
                      + (f" (tag {pol.tag})" if pol.tag else ""))
-        self.declare(PolicyApplied(name=name, edges=len(affected)))
+        self.declare(PolicyApplied(name=name, index=i, edges=len(affected)),
+                     Costs(stage=i + 1, costs=Ref(costs.frozen(), f"costs after policy {name!r}")
+                           if affected else c))
+
+    @Rule(Request(profile=MATCH.p), Costs(stage=MATCH.i, costs=MATCH.c),
+          Policy(name=MATCH.name, index=MATCH.i, profiles=MATCH.profiles,
+                 except_profiles=MATCH.exc, source=MATCH.src),
+          TEST(lambda p, profiles, exc: not _for_profile(p, profiles, exc)),
+          salience=90)
+    @about("a policy not for the walking profile leaves the costs as they are", (Costs,),
+           (("policies.toml", "policy"),))
+    def skip_policy(self, p, i, c, name, src, profiles, exc):
+        self.explain(src, f"policy {name!r} is not for profile {p}")
+        self.declare(Costs(stage=i + 1, costs=c))
+
+    @Rule(Costs(stage=MATCH.s, costs=MATCH.c), CostStages(n=MATCH.s), salience=85)
+    @about("the costs are ready once every policy and expert cost rule has been applied or "
+           "skipped", (CostsReady,), (("policies.toml", "policy"),))
+    def costs_ready(self, s, c):
+        self.explain(self.rules.display("policies.toml"),
+                     f"all {s} cost stages looked at ({len(self.rules.policies)} policies, "
+                     f"{s - len(self.rules.policies)} expert rules): the edge costs are final")
+        self.declare(CostsReady(costs=c, policies=s))
 
     # -- candidates
-    @Rule(Request(origin=MATCH.o, target=MATCH.t, profile=MATCH.p), GraphFiltered(),
-          NOT(CandidatesFound()), salience=80)
-    def k_shortest(self, o, t, p):
+    @Rule(Request(origin=MATCH.o, target=MATCH.t, profile=MATCH.p),
+          CostsReady(costs=MATCH.c), salience=80)
+    @about("the k shortest simple routes (Yen, scipy) on the final costs become Candidate "
+           "facts", (Candidate, CandidatesFound, NoRoute), (("routing.toml", "routing.k"),))
+    def k_shortest(self, o, t, p, c):
         g = self.graph
-        dg = routing.digraph(g, self._state["costs"])
-        self._state["digraph"] = dg
+        dg = routing.digraph(g, c.value)
         k = self.rules.k
         paths = routing.k_shortest_paths(dg, g.index[o], g.index[t], k)
+        clear = walk_clearance(self.model, self.rules, p)
         self.explain(self._src("routing.toml", "routing.k"),
                      f"Yen: {len(paths)} of k = {k} shortest simple routes {o} -> {t}")
+        facts = []
         for rank, (path, cost) in enumerate(paths, 1):
             edges = routing.path_edges(dg, path)
             length = float(g.length[edges].sum()) if edges else 0.0
-            self._state["paths"][rank] = (path, edges)
-            self.declare(Candidate(rank=rank, nodes=tuple(g.ids[i] for i in path),
-                                   length_m=round(length, 3), cost_m=round(cost, 3)))
-        self.declare(CandidatesFound(n=len(paths)))
+            facts.append(Candidate(rank=rank, nodes=tuple(g.ids[i] for i in path),
+                                   path=tuple(int(i) for i in path),
+                                   edges=tuple(int(j) for j in edges),
+                                   length_m=round(length, 3), cost_m=round(cost, 3),
+                                   clear_m=clear))
+        facts.append(CandidatesFound(n=len(paths)))
         if not paths:
-            self.declare(NoRoute(origin=o, target=t, profile=p))
+            facts.append(NoRoute(origin=o, target=t, profile=p))
+        self.declare(*facts)
 
-    @Rule(Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=70)
-    def count_turnings(self, r, ns):
-        nodes = list(ns)
-        path, edges = self._state["paths"][r]
+    @Rule(Candidate(rank=MATCH.r, path=MATCH.path, edges=MATCH.edges, clear_m=MATCH.clear),
+          salience=70)
+    @about("count a candidate's turnings: its turn instructions (bends closer than the "
+           "decision distance summed; |sum| >= the threshold)", (Turns,),
+           (("routing.toml", "routing.turning_threshold_deg"), ("directions.toml", "decisions")))
+    def count_turnings(self, r, path, edges, clear):
         # turnings of the corridor walk: leaving the origin room and entering the target
         # room through their doors are not turnings (they are the start and the arrival);
         # a turning is a turn instruction (kbs.directions.plan_instructions): bends closer
         # than the decision distance are summed, a weave that swings back is none
-        walk = candidate_walk(self.model, self.rules, self.graph, path, edges,
-                              self._state["clear_m"])
-        self._state["rides"][r] = walk.rides
+        walk = candidate_walk(self.model, self.rules, self.graph, list(path), list(edges), clear)
+        nodes = [self.graph.ids[i] for i in path]
         thr = self.rules.turning_threshold_deg
         instr = walk.instructions
         at = tuple(x.index for x in instr if x.kind == "turn")
-        self._state["angles"][r] = walk.angles
-        self._state["instructions"][r] = (instr, walk.dropped)
-        self._state["cum"][r] = walk.cum_m
         self.explain(self._src("routing.toml", "routing.turning_threshold_deg"),
                      f"route {r}: {len(at)} turnings (summed |angle| >= {thr:g} degrees)"
                      + (": " + ", ".join(f"{x.node} {x.angle_deg:+.0f}" for x in instr
                                          if x.kind == "turn")[:400]
                         if at else ""))
-        self.declare(Turns(rank=r, turns=len(at), at=at, nodes=tuple(nodes[i] for i in at)))
+        self.declare(Turns(rank=r, turns=len(at), at=at, nodes=tuple(nodes[i] for i in at),
+                           walk=Ref(walk, f"walk of route {r}: {len(instr)} instructions")))
 
     @Rule(Candidate(rank=MATCH.r, cost_m=MATCH.c), Candidate(rank=1, cost_m=MATCH.c1),
           salience=70)
+    @about("a candidate more than tolerance x the shortest is not eligible", (Eligibility,),
+           (("routing.toml", "routing.tolerance"),))
     def judge_length(self, r, c, c1):
         tol = self.rules.tolerance
         ratio = c / c1 if c1 > 0 else 1.0
@@ -316,6 +398,8 @@ class RouteEngine(TracingEngine):
           Eligibility(rank=MATCH.b, eligible=True, cost_m=MATCH.cb), Turns(rank=MATCH.b, turns=MATCH.tb),
           TEST(lambda mode, a, b, ta, tb, ca, cb: a != b and _better(mode, ta, ca, a, tb, cb, b)),
           salience=65)
+    @about("an eligible candidate beats another with more turnings (ties: shorter)", (Beaten,),
+           (("routing.toml", "routing.prefer"),))
     def beats(self, mode, src, a, b, ta, tb, ca, cb):
         if mode == "shortest" or ta == tb:
             why = f"as many turnings ({ta}) but {'shorter' if ca < cb else 'ranked first'}" \
@@ -325,22 +409,39 @@ class RouteEngine(TracingEngine):
         self.explain(src, f"route {a} beats route {b}: {why}")
         self.declare(Beaten(rank=b, by=a, reason=why))
 
-    @Rule(Candidate(rank=MATCH.r, length_m=MATCH.length),
-          Eligibility(rank=MATCH.r, eligible=True), Turns(rank=MATCH.r, turns=MATCH.t),
-          NOT(Beaten(rank=MATCH.r)), NOT(Choice()), salience=60)
-    def choose(self, r, length, t):
-        reason = self._choice_reason(r)
-        self.explain(self._src("routing.toml", "routing.prefer"), reason)
-        self.declare(Choice(rank=r, reason=reason))
+    @Rule(Eligibility(rank=MATCH.r), Turns(rank=MATCH.r, turns=MATCH.t), salience=65)
+    @about("a candidate with its eligibility and its turnings is judged", (Judged,),
+           (("routing.toml", "routing.prefer"),))
+    def judged(self, r, t):
+        self.explain(self._src("routing.toml", "routing.prefer"),
+                     f"route {r} judged: {t} turning{'s' * (t != 1)}")
+        self.declare(Judged(rank=r))
 
-    def _choice_reason(self, r: int) -> str:
-        cands = {c["rank"]: c for c in self._facts(Candidate)}
-        turns = {f["rank"]: f["turns"] for f in self._facts(Turns)}
-        elig = {f["rank"]: f["eligible"] for f in self._facts(Eligibility)}
+    @Rule(Preference(mode=MATCH.mode, source=MATCH.src), CandidatesFound(n=MATCH.n),
+          TEST(lambda n: n > 0),
+          FORALL(Candidate(rank=MATCH.q), Judged(rank=MATCH.q)), salience=60)
+    @about("once every candidate is judged, the eligible one no other beats is the optimal "
+           "route", (Choice,), (("routing.toml", "routing.prefer"),),
+           gathers=(Eligibility, Turns, Candidate))
+    def choose(self, mode, src, n):
+        # the set is complete (the FORALL above): read it; the same order `beats` uses
+        elig = {f["rank"]: f for f in self.gather(Eligibility)}
+        turns = {f["rank"]: f["turns"] for f in self.gather(Turns)}
+        cands = {f["rank"]: f for f in self.gather(Candidate)}
+        best = None
+        for q in sorted(q for q in elig if elig[q]["eligible"]):
+            if best is None or _better(mode, turns[q], elig[q]["cost_m"], q,
+                                       turns[best], elig[best]["cost_m"], best):
+                best = q
+        reason = self._choice_reason(best, cands, turns, elig)
+        self.explain(src, reason)
+        self.declare(Choice(rank=best, reason=reason))
+
+    def _choice_reason(self, r: int, cands, turns, elig) -> str:
         t = turns[r]
         n = len(cands)
         if r == 1:
-            rivals = [q for q in cands if q != 1 and elig.get(q)]
+            rivals = [q for q in cands if q != 1 and elig[q]["eligible"]]
             if not rivals:
                 return (f"route 1 chosen: the shortest, {t} turning{'s' * (t != 1)}; "
                         + ("no other candidate" if n == 1 else "no other candidate within the "
@@ -358,18 +459,23 @@ class RouteEngine(TracingEngine):
                 f"({what}, {pct:.0f} % {'cheaper' if penalised else 'shorter'})")
 
     # -- directions
-    @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns), salience=50)
-    def route_turns(self, r, ns):
+    @Rule(Choice(rank=MATCH.r),
+          Candidate(rank=MATCH.r, nodes=MATCH.ns, path=MATCH.path, edges=MATCH.edges,
+                    clear_m=MATCH.clear),
+          Turns(rank=MATCH.r, at=MATCH.at, walk=MATCH.w), salience=50)
+    @about("the chosen route is walked taut; its instructions become Turn facts: bends closer "
+           "than the decision distance summed (MergedBends), those that cancel dropped "
+           "(DroppedBends), junctions passed straight on a 'continue'",
+           (RouteWalk, Turn, MergedBends, DroppedBends),
+           (("directions.toml", "decisions"),))
+    def route_turns(self, r, ns, path, edges, clear, at, w):
         nodes = list(ns)
+        walk = w.value
         end = doormod.approach_end(self.model, nodes)
-        self._state["end"] = end
-        instr, dropped = self._state["instructions"][r]
         # the chosen route is walked taut: its steps' distances and length are walked ones
-        path, edges = self._state["paths"][r]
-        walked = walked_of(self.model, self.graph, path, edges, self._state["clear_m"])
-        self._state["walked"][r] = walked
-        if walked is not None:
-            self._state["cum"][r] = walked.node_m.tolist()
+        walked = walked_of(self.model, self.graph, list(path), list(edges), clear)
+        cum = walked.node_m.tolist() if walked is not None else list(walk.cum_m)
+        instr, dropped = walk.instructions, walk.dropped
         # one Turn per instruction, with the summed angle of the bends it stands for; the
         # bends merged into it and those dropped are facts too, so the trace shows them
         turns = [Turn(index=x.index, node=x.node, angle_deg=x.angle_deg, kind=x.kind,
@@ -393,35 +499,47 @@ class RouteEngine(TracingEngine):
         parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f})"
                   for d in gone[:6]]
         self.explain(src, note + ("; " + "; ".join(parts) if parts else ""))
-        if turns or merged or gone:
-            self.declare(*turns, *merged, *gone)
+        label = "walked path" if walked is not None else "no walked path (centre line)"
+        self.declare(RouteWalk(rank=r, nodes=ns, edges=edges, end=end, at=at,
+                               rides=tuple(walk.rides),
+                               cum_m=tuple(round(x, 6) for x in cum), instructions=len(turns),
+                               walked=Ref(walked, f"{label} of route {r}")),
+                     *turns, *merged, *gone)
 
-    @Rule(Turn(index=MATCH.i, node=MATCH.n, angle_deg=MATCH.a),
+    @Rule(Turn(index=MATCH.i, node=MATCH.n, angle_deg=MATCH.a, kind=MATCH.kind,
+               decision=MATCH.decision),
           Band(name=MATCH.band, lo=MATCH.lo, hi=MATCH.hi, closed_top=MATCH.top,
-               right=MATCH.right, left=MATCH.left, merge=MATCH.merge, source=MATCH.src),
+               right=MATCH.right, left=MATCH.left, merge=MATCH.merge, source=MATCH.src,
+               renamed_by=MATCH.renamed),
           TEST(lambda a, lo, hi, top: _in_band(a, lo, hi, top)), salience=40)
-    def classify_turn(self, i, n, a, band, lo, hi, top, right, left, merge, src):
+    @about("a turn's angle -> the word of the band it lies in", (Direction,),
+           (("directions.toml", "band"),))
+    def classify_turn(self, i, n, a, kind, decision, band, lo, hi, top, right, left, merge, src,
+                      renamed):
         word = left if a < 0 else right
-        kind = "turning" if abs(a) >= self.rules.turning_threshold_deg else "node"
-        self.explain(src, f"{word}: angle {a:.0f} degrees at {kind} {n} lies in band "
+        what = "turning" if abs(a) >= self.rules.turning_threshold_deg else "node"
+        self.explain(src, f"{word}: angle {a:.0f} degrees at {what} {n} lies in band "
                           f"[{lo:g}, {hi:g}{']' if top else ')'} of {src.rsplit(':', 1)[0]} "
-                          f"line {src.rsplit(':', 1)[-1]}")
-        self.declare(Direction(index=i, node=n, word=word, angle_deg=a, band=band, merge=merge))
+                          f"line {src.rsplit(':', 1)[-1]}"
+                          + (f" (its words from the rename rule at {renamed})" if renamed else ""))
+        self.declare(Direction(index=i, node=n, word=word, angle_deg=a, band=band, merge=merge,
+                               kind=kind, decision=decision))
 
     # -- door counting
-    @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns),
-          Turns(rank=MATCH.r, at=MATCH.at), salience=40)
-    def last_corridor(self, r, ns, at):
+    @Rule(RouteWalk(nodes=MATCH.ns, end=MATCH.end, at=MATCH.at, rides=MATCH.rides,
+                    cum_m=MATCH.cum), salience=40)
+    @about("find the last corridor and the doors beside it, with their sides",
+           (LastCorridor, CorridorDoor),
+           (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags")))
+    def last_corridor(self, ns, end, at, rides, cum):
         nodes = list(ns)
-        end = doormod.approach_end(self.model, nodes)
-        cum = self._cum(r)
         door = doormod.target_door(self.model, nodes, end)
         d = self.rules.doors
         start = doormod.last_corridor_start(self.model, nodes, end, list(at), d["last_corridor"])
-        rides = self._state["rides"].get(r, [])
         if rides:   # the last corridor is on the target's level, after the last ride
             start = max(start, min(rides[-1] + 1, end))
-        seen = doormod.seen_doors(self.model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
+        seen = doormod.seen_doors(self.model, nodes, list(cum), start, end, door,
+                                  d.get("ignore_tags", ()))
         ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
                                     d.get("ignore_tags", ())) if door is not None else []
         # only the doors on the target door's side take part in counting: assert those
@@ -436,8 +554,8 @@ class RouteEngine(TracingEngine):
                      + (f"; target door {door.id} on the {side}, {len(counted)} doors on that "
                         f"side up to it, {beyond} beyond" if door else "; no target door"))
         self.declare(LastCorridor(start=start, start_node=nodes[start], end=end,
-                                  door=door.id if door else "", beyond=beyond))
-        self.declare(*[CorridorDoor(door=s.door, node=s.node, side=s.side,
+                                  door=door.id if door else "", beyond=beyond),
+                     *[CorridorDoor(door=s.door, node=s.node, side=s.side,
                                     position_m=s.position_m, target=s.target, ahead=s.ahead,
                                     name=s.name or "")
                        for s in counted])
@@ -445,9 +563,11 @@ class RouteEngine(TracingEngine):
     @Rule(LastCorridor(door=MATCH.d, beyond=MATCH.beyond),
           CorridorDoor(door=MATCH.d, target=True, side=MATCH.side, position_m=MATCH.pos),
           salience=30)
+    @about("the target door's ordinal among the doors on its side, in walking order",
+           (TargetDoorFact,), (("doors.toml", "doors"),), gathers=(CorridorDoor,))
     def count_doors(self, d, beyond, side, pos):
-        walked = sorted((f for f in self._facts(CorridorDoor) if f["side"] == side),
-                        key=lambda f: f["position_m"])
+        # last_corridor asserts every CorridorDoor with the LastCorridor: the set is complete
+        walked = sorted(self.gather(CorridorDoor, side=side), key=lambda f: f["position_m"])
         ordinal = 1 + sum(1 for f in walked if f["position_m"] < pos)
         of = len(walked) + beyond
         listing = ", ".join(f"{f['door']}{' (target)' if f['target'] else ''}"
@@ -458,63 +578,61 @@ class RouteEngine(TracingEngine):
         self.declare(TargetDoorFact(door=d, side=side, ordinal=ordinal, of=of))
 
     # -- steps and arrival
-    @Rule(Choice(rank=MATCH.r), Candidate(rank=MATCH.r, nodes=MATCH.ns), NOT(StepsDone()),
+    @Rule(RouteWalk(nodes=MATCH.ns, end=MATCH.end, rides=MATCH.rides, cum_m=MATCH.cum),
+          FORALL(Turn(index=MATCH.i), Direction(index=MATCH.i)),
           salience=10)
-    def compose_steps(self, r, ns):
+    @about("once every turn has its word: one step per instruction (a turn, or a 'continue' "
+           "at a junction passed straight on), the walk between two one 'go N m'; a landmark "
+           "beside a turn names it", (StepFact, StepsDone),
+           (("directions.toml", "text"), ("directions.toml", "landmarks")),
+           gathers=(Direction,))
+    def compose_steps(self, ns, end, rides, cum):
         nodes = list(ns)
-        end = self._state.get("end", doormod.approach_end(self.model, nodes))
-        turn_of = {t["index"]: t for t in self._facts(Turn)}
         found = [dirs.Direction(index=f["index"], node=f["node"], word=f["word"],
-                                angle_deg=f["angle_deg"], merge=f["merge"],
-                                kind=turn_of[f["index"]]["kind"] if f["index"] in turn_of
-                                else "turn",
-                                decision=turn_of[f["index"]]["decision"] if f["index"] in turn_of
-                                else "")
-                 for f in self._facts(Direction)]
+                                angle_deg=f["angle_deg"], merge=f["merge"], kind=f["kind"],
+                                decision=f["decision"])
+                 for f in sorted(self.gather(Direction), key=lambda f: f["index"])]
         origin = self.model.nodes[nodes[0]]
         kinds, within = self.rules.landmarks
         ends = {self.model.nodes[n].space for n in (nodes[0], nodes[-1])} - {None}
         turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge]
         marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within, ends) \
             if kinds and turn_nodes else {}
+        marks = {n: self.rules.place_word(v) for n, v in marks.items()}   # expert renames
         steps = bld.ride_steps(
-            self.model, nodes, self._state["rides"].get(r, []),
+            self.model, nodes, list(rides),
             lambda ns, cum, e, fd, rules, name: dirs.compose_steps(ns, cum, e, fd, rules, name,
                                                                    marks),
-            self.rules, self._cum(r), end, found, origin.name or origin.id)
-        self._state["steps"] = steps
+            self.rules, list(cum), end, found, origin.name or origin.id)
         self.explain(self._src("directions.toml", "text"),
                      f"{len(steps)} steps: one per instruction, the walk between two "
                      "instructions one 'go N m'"
                      + ("; landmarks (directions.toml [landmarks]): "
                         + ", ".join(f"{n} at the {v}" for n, v in marks.items()) if marks else ""))
-        self.declare(*[StepFact(order=i, text=s.text, direction=s.direction,
-                                distance_m=s.distance_m) for i, s in enumerate(steps, 1)])
-        self.declare(StepsDone(n=len(steps)))
+        self.declare(*[StepFact(order=i, **_step_fields(s)) for i, s in enumerate(steps, 1)],
+                     StepsDone(n=len(steps)))
 
-    @Rule(StepsDone(), TargetDoorFact(door=MATCH.d, side=MATCH.side, ordinal=MATCH.o,
-                                      of=MATCH.of), salience=5)
-    def arrival(self, d, side, o, of):
-        t = self.model.nodes[self._state["target"]]
+    @Rule(Request(target=MATCH.t), StepsDone(),
+          TargetDoorFact(door=MATCH.d, side=MATCH.side, ordinal=MATCH.o, of=MATCH.of),
+          salience=5)
+    @about("the last step names the target door: 'the 3rd door on your left'", (Arrival,),
+           (("doors.toml", "doors.arrival"),))
+    def arrival(self, t, d, side, o, of):
+        node = self.model.nodes[t]
         door = self.model.doors[d]
-        step = dirs.arrival_step(self.rules, t.id, t.name or t.id, side=side, ordinal_n=o,
-                                 door=door.name or door.id, of=of)
-        self._state["arrival"] = step
+        step = dirs.arrival_step(self.rules, node.id, node.name or node.id, side=side,
+                                 ordinal_n=o, door=door.name or door.id, of=of)
         self.explain(self._src("doors.toml", "doors.arrival"), step.text)
-        self.declare(Arrival(text=step.text))
+        self.declare(Arrival(**_step_fields(step)))
 
-    @Rule(StepsDone(), LastCorridor(door=""), salience=5)
-    def arrival_without_door(self):
-        t = self.model.nodes[self._state["target"]]
-        step = dirs.arrival_step(self.rules, t.id, t.name or t.id)
-        self._state["arrival"] = step
+    @Rule(Request(target=MATCH.t), StepsDone(), LastCorridor(door=""), salience=5)
+    @about("the last step when the target is not behind a corridor door", (Arrival,),
+           (("doors.toml", "doors.arrival_without_door"),))
+    def arrival_without_door(self, t):
+        node = self.model.nodes[t]
+        step = dirs.arrival_step(self.rules, node.id, node.name or node.id)
         self.explain(self._src("doors.toml", "doors.arrival_without_door"), step.text)
-        self.declare(Arrival(text=step.text))
-
-    def _cum(self, r: int) -> list[float]:
-        """Walked distance (metres) from the start to each node of candidate ``r``: along
-        the walked path when there is one, else along the centre line."""
-        return self._state["cum"][r]
+        self.declare(Arrival(**_step_fields(step)))
 
     # -- one request
     def ask(self, origin: str, target: str, profile: str | None = None) -> RouteAnswer:
@@ -529,10 +647,6 @@ class RouteEngine(TracingEngine):
                             + ", ".join(sorted(profiles)), path=rules.display("profiles.toml"))
         self.reset()
         prof = profiles[profile]
-        self._state = {"costs": routing.Costs.of(self.graph), "paths": {}, "angles": {},
-                       "instructions": {}, "walked": {}, "cum": {}, "target": target,
-                       "rides": {},
-                       "clear_m": walk_clearance(model, rules, profile)}
         facts = [Request(origin=origin, target=target, profile=profile),
                  Profile(name=profile, min_clear_width_m=prof.min_clear_width_m,
                          source=prof.source),
@@ -541,31 +655,37 @@ class RouteEngine(TracingEngine):
                          except_profiles=p.except_profiles, source=p.source)
                   for i, p in enumerate(rules.policies)]
         facts += [Band(name=b.name, lo=b.min_deg, hi=b.max_deg, closed_top=b.closed_top,
-                       right=b.right, left=b.left, merge=b.merge, source=b.source)
+                       right=b.right, left=b.left, merge=b.merge, source=b.source,
+                       renamed_by=b.renamed_by)
                   for b in rules.bands]
+        facts.append(CostStages(n=len(rules.policies) + len(_cost_rules(rules))))
         self.declare(*facts)
         self.run()
         return self._answer(origin, target, profile)
 
+    def _final(self, cls) -> list:
+        """The facts of type ``cls`` once the run is over (the answer is read from them)."""
+        return [f for f in self.facts.values() if isinstance(f, cls)]
+
     def _answer(self, origin: str, target: str, profile: str) -> RouteAnswer:
         model, g = self.model, self.graph
-        if self._facts(NoRoute):
-            closed = [f"{f['name']} ({f['edges']} edges)" for f in self._facts(PolicyApplied)
+        if self._final(NoRoute):
+            closed = [f"{f['name']} ({f['edges']} edges)" for f in self._final(PolicyApplied)
                       if f["edges"]]
-            gf = self._facts(GraphFiltered)
+            gf = self._final(GraphFiltered)
             raise UserError(
                 f"no walkable route from {origin} to {target} in plan {model.name!r} for "
                 f"profile {profile!r}"
                 + (f"; {gf[0]['closed']} edges too narrow" if gf and gf[0]["closed"] else "")
                 + (f"; policies: {', '.join(closed)}" if closed else "")
                 + "; try another profile or edit the policies")
-        choice = self._facts(Choice)[0]
+        choice = self._final(Choice)[0]
         r = choice["rank"]
-        cands = sorted(self._facts(Candidate), key=lambda f: f["rank"])
-        turns = {f["rank"]: f for f in self._facts(Turns)}
-        elig = {f["rank"]: f for f in self._facts(Eligibility)}
+        cands = sorted(self._final(Candidate), key=lambda f: f["rank"])
+        turns = {f["rank"]: f for f in self._final(Turns)}
+        elig = {f["rank"]: f for f in self._final(Eligibility)}
         beaten = {}
-        for f in self._facts(Beaten):
+        for f in self._final(Beaten):
             beaten.setdefault(f["rank"], []).append(f)
         out_cands = []
         for c in cands:
@@ -576,30 +696,35 @@ class RouteEngine(TracingEngine):
                 reason = (f"not eligible: {(elig[q]['ratio'] - 1) * 100:.0f} % longer than the "
                           f"shortest (tolerance {self.rules.tolerance:g})")
             else:
-                by = sorted(beaten.get(q, []), key=lambda f: f["by"] != r)
+                by = sorted(beaten.get(q, []), key=lambda f: (f["by"] != r, f["by"]))
                 reason = (f"beaten by route {by[0]['by']}: {by[0]['reason']}" if by
                           else "not chosen")
             out_cands.append(AnswerCandidate(nodes=tuple(c["nodes"]), length_m=c["length_m"],
                                              turns=turns[q]["turns"], eligible=elig[q]["eligible"],
                                              chosen=q == r, reason=reason))
-        path, edges = self._state["paths"][r]
-        nodes = [g.ids[i] for i in path]
-        walked = self._state["walked"].get(r)
+        chosen = cands[r - 1]
+        nodes = list(chosen["nodes"])
+        walked = self._final(RouteWalk)[0]["walked"].value
         if walked is not None:
             wp_px = [(round(float(c), 3), round(float(rr), 3)) for c, rr in walked.px]
             wp_levels = [model.level] * len(wp_px)
             length = round(walked.length_m, 3)
         else:
-            wp_px, wp_levels = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
-            length = cands[r - 1]["length_m"]
-        steps = list(self._state["steps"])
-        if "arrival" in self._state:
-            steps.append(self._state["arrival"])
+            wp_px, wp_levels = waypoints(model, nodes, [g.edge_ids[j] for j in chosen["edges"]])
+            length = chosen["length_m"]
+        said: dict[int, list[str]] = {}
+        for f in sorted(self._final(Caution), key=lambda f: f.get("__factid__", 0)):
+            if f["text"] not in said.setdefault(f["order"], []):
+                said[f["order"]].append(f["text"])
+        steps = [_step_of(f) for f in sorted(self._final(StepFact), key=lambda f: f["order"])]
+        steps = [replace(s, text="; ".join([s.text] + said[i])) if i in said else s
+                 for i, s in enumerate(steps, 1)]
+        steps += [_step_of(f) for f in self._final(Arrival)]
         steps = bld.step_kinds(model, steps)
         building = isinstance(model, bld.BuildingModel)
         scales = [model.levels[lv].scale for lv in wp_levels] if building \
             else [model.scale] * len(wp_px)
-        td = self._facts(TargetDoorFact)
+        td = self._final(TargetDoorFact)
         target_door = (TargetDoor(side=td[0]["side"], ordinal=td[0]["ordinal"], door=td[0]["door"],
                                   of=td[0]["of"]) if td else None)
         return RouteAnswer(
@@ -612,124 +737,148 @@ class RouteEngine(TracingEngine):
             firings=tuple(self.firings))
 
 
-@dataclass(frozen=True)
-class CandidateWalk:
-    """What one candidate route is for a walker: the centre line's turn ``angles`` at its
-    inner nodes, the distance ``cum_m`` along the centre line to each node, its
-    ``instructions`` and ``dropped`` bends."""
-
-    angles: np.ndarray
-    cum_m: list[float]
-    instructions: list
-    dropped: list
-    rides: list = ()      # positions where the route changes level (kbs.building)
+def rule_names() -> list[str]:
+    """The engine's own rules, in the order they are written."""
+    return [name for name, _ in _rules()]
 
 
-def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], edges: list[int],
-                   clear_m: float) -> CandidateWalk:
-    """The walk of one candidate (node indices ``path``, edge indices ``edges`` of
-    ``graph``): the functions the rules ``count_turnings`` and ``route_turns`` rest on, as
-    one pure function (``bench.engine_speed.bare_route`` calls it too)."""
-    nodes = [graph.ids[i] for i in path]
-    # nodes merged into one place give its turn to the walk's start or end (so a room's
-    # door next to another door does not turn the corridor), else to a junction/turning
-    s0 = doormod.walk_start(model, nodes)
-    end = doormod.approach_end(model, nodes)
-    anchor = [2.0 if i in (s0, end) else
-              1.0 if model.nodes[n].kind in ("junction", "turning") else 0.0
-              for i, n in enumerate(nodes)]
-    # heading changes of the centre line (the corridors' own corners: the walked path cuts
-    # a corner the walker still turns at), to 0.01 degree so a node on a band's edge is on
-    # it; their distances are walked ones
-    # a room the route passes through is crossed from door to door, not via its centre
-    # node (an artefact of the room's star of edges): there, the centre is put on the line
-    # between its neighbours, so the turns are at the doors, where the walker makes them
-    px = graph.px[path].copy()
-    for i in range(1, len(nodes) - 1):
-        if model.nodes[nodes[i]].kind == "room":
-            px[i] = (px[i - 1] + px[i + 1]) / 2.0
-    # a route between levels: each level's stretch measured alone, no turn at a ride
-    rides = bld.vertical_positions(model, [graph.edge_ids[j] for j in edges]) \
-        if isinstance(model, bld.BuildingModel) else []
-    cabins = tuple(k for k in rides if model.nodes[nodes[k]].kind == "lift")
-    angles = np.round(bld.turn_angles_by_level(routing.turn_angles, px, graph.length[edges],
-                                               rules.merge_within_m, anchor, rides, cabins), 2)
-    # bends are grouped by their distance along the centre line (where they are drawn)
-    cum = [0.0] + np.cumsum(graph.length[edges]).tolist() if edges else [0.0]
-    decisions = routing.decision_points(graph, model, path,
-                                        stub_max_m=rules.decision("stub_max_m"),
-                                        bypass_max_m=rules.decision("bypass_max_m"))
-    settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
-    # a corridor's (or hall's) width is twice the clearance of its centre line; a room
-    # centre's clearance is no corridor width (two turns through a room are two turns)
-    gap = [settle if model.nodes[n].kind == "room" else
-           max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
-    instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
-                                            rules.turning_threshold_deg,
-                                            lambda a: rules.band_for(a).merge)
-    return CandidateWalk(angles, cum, instr, dropped, rides)
+def _rules(rules: RuleBase | None = None):
+    """(name, experta Rule) of the engine's rules, then those compiled from ``rules``'
+    expert.toml."""
+    out = []
+    for name, v in vars(RouteEngine).items():
+        if isinstance(v, Rule) and hasattr(getattr(v, "_wrapped", None), "_about"):
+            out.append((name, v))
+    return out + (compiled_rules(rules) if rules is not None else [])
 
 
-def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):
-    """The walked path of a route (kbs.walked.walked_path), None without free space."""
-    if model.labels is None or not edges:
+# --------------------------------------------------------------------------- expert.toml
+
+def _cost_rules(rules: RuleBase) -> list:
+    from kbs.rule_kinds import COST_KINDS
+    return [r for r in rules.expert_rules if r.kind in COST_KINDS]
+
+
+_COMPILED: dict[str, list] = {}
+
+
+def compiled_rules(rules: RuleBase) -> list:
+    """The experta rules compiled from the rule base's expert.toml (cached per rule set):
+    a forbid/penalise/prefer rule is a cost stage after the policies (``Costs(stage=s)`` ->
+    ``Costs(stage=s+1)``); a say rule adds a Caution to each step that walks a matching
+    edge or passes a matching door, once the steps are done. Rename rules change the Band
+    facts and landmark words a request starts with (:attr:`RuleBase.bands`,
+    :meth:`RuleBase.place_word`) and compile to no rule."""
+    got = _COMPILED.get(rules.hash)
+    if got is not None:
+        return got
+    out = []
+    for j, r in enumerate(_cost_rules(rules)):
+        out.append(_compile_cost(r, len(rules.policies) + j))
+    for j, r in enumerate(x for x in rules.expert_rules if x.kind == "say"):
+        out.append(_compile_say(r, j))
+    if len(_COMPILED) > 16:
+        _COMPILED.clear()
+    _COMPILED[rules.hash] = out
+    return out
+
+
+def _compile_cost(er, stage: int):
+    import numpy as np
+
+    from kbs.rule_kinds import matching_edges
+
+    def fire(self, p, c):
+        if not er.for_profile(p):
+            self.explain(er.source, f"expert rule {er.name!r} is not for profile {p}")
+            self.declare(Costs(stage=stage + 1, costs=c))
+            return
+        js = np.array(matching_edges(self.graph, self.model, er), dtype=np.int64)
+        costs = c.value.copy()
+        if js.size:
+            for arr in (costs.fwd, costs.bwd):
+                if er.kind == "forbid":
+                    arr[js] = np.inf
+                elif er.kind == "penalise":
+                    arr[js] = arr[js] * er.factor + er.penalty_m
+                else:           # prefer: cheaper, never free (scipy drops zero costs)
+                    arr[js] = np.maximum(arr[js] * er.factor, routing._EPS_M)
+        what = {"forbid": "forbidden", "penalise": "penalised", "prefer": "preferred"}[er.kind]
+        self.explain(er.source, f"expert rule {er.name!r}: {js.size} {er.on} edges {what}")
+        self.declare(ExpertApplied(name=er.name, kind=er.kind, edges=int(js.size)),
+                     Costs(stage=stage + 1, costs=Ref(costs.frozen(), f"costs after {er.name!r}")
+                           if js.size else c))
+
+    name = f"{er.kind}_{stage}"
+    fire.__name__ = name
+    fire._about = (f"expert rule {er.name!r} ({er.source}): {er.kind} {er.on}s where "
+                   + _when_text(er.when), (ExpertApplied, Costs),
+                   (("expert.toml", f"rule[{er.index}]"),), ())
+    return name, Rule(Request(profile=MATCH.p), Costs(stage=stage, costs=MATCH.c),
+                      salience=88)(fire)
+
+
+def _compile_say(er, j: int):
+    from kbs.rule_kinds import matching_doors, matching_edges
+
+    def fire(self, ns, es):
+        nodes = list(ns)
+        steps = sorted(self.gather(StepFact), key=lambda f: f["order"])
+        # route position where each step starts (steps start in walking order)
+        starts, at = [], 0
+        for f in steps:
+            if f["node"] in nodes[at:]:
+                at = nodes.index(f["node"], at)
+            starts.append(at)
+        if er.on == "edge":
+            hit = set(matching_edges(self.graph, self.model, er))
+            pos = [k for k, e in enumerate(es) if e in hit]
+        else:
+            doors = matching_doors(self.model, er)
+            pos = [i for i, n in enumerate(nodes) if n in doors]
+        orders = sorted({steps[max(q for q, s in enumerate(starts) if s <= k)]["order"]
+                         for k in pos} if steps else set())
+        self.explain(er.source, f"expert rule {er.name!r}: {len(pos)} matching {er.on}s on the "
+                     f"route" + (f"; said at step{'s' * (len(orders) > 1)} "
+                                 + ", ".join(map(str, orders)) if orders else ""))
+        if orders:
+            self.declare(*[Caution(order=o, text=er.text, rule=er.name) for o in orders])
+
+    name = f"say_{j}"
+    fire.__name__ = name
+    fire._about = (f"expert rule {er.name!r} ({er.source}): say {er.text!r} at the step "
+                   f"that passes {er.on}s where " + _when_text(er.when), (Caution,),
+                   (("expert.toml", f"rule[{er.index}]"),), (StepFact,))
+    return name, Rule(StepsDone(), RouteWalk(nodes=MATCH.ns, edges=MATCH.es), salience=3)(fire)
+
+
+def _when_text(when) -> str:
+    return " and ".join(f"{f} {'=' if op == '=' else op} {v!r}" for f, op, v in when) or "-"
+
+
+def salience_override(spec: str) -> dict[str, int] | None:
+    """Saliences from ``$COGMAP_SALIENCE``: ``""`` none (the rules' own), ``equal`` all 0,
+    ``shuffle:SEED`` a random permutation of 0..n-1 over the rules (seeded)."""
+    spec = (spec or "").strip()
+    if not spec:
         return None
-    from kbs.walked import walked_path
-
-    nodes = [graph.ids[i] for i in path]
-    pts, node_at = _centreline(model, nodes, [graph.edge_ids[j] for j in edges])
-    return walked_path(model.labels, model.scale.m_per_px, pts, node_at, clear_m)
-
-
-def walk_clearance(model: PlanModel, rules: RuleBase, profile: str) -> float:
-    """The walked path's clearance from walls (metres): half the profile's clear width, at
-    least the robot radius the plan was perceived with (a person keeps about that much)."""
-    return max(rules.profiles[profile].min_clear_width_m / 2.0,
-               float(model.robot_radius_m or 0.0))
+    names = rule_names()
+    if spec == "equal":
+        return dict.fromkeys(names, 0)
+    if spec.startswith("shuffle:"):
+        order = list(range(len(names)))
+        random.Random(int(spec.split(":", 1)[1])).shuffle(order)
+        return dict(zip(names, order))
+    raise UserError(f"${SALIENCE_ENV}={spec!r}: give 'equal' or 'shuffle:SEED' (or unset it)")
 
 
-def _centreline(model: PlanModel, nodes: list[str],
-                edge_ids: list[str]) -> tuple[list[tuple[float, float]], list[int]]:
-    """The route's centre-line pixel polyline (each walked edge's polyline, oriented, from
-    node to node) and the polyline index of every route node."""
-    pts: list[tuple[float, float]] = [tuple(map(float, model.nodes[nodes[0]].px))]
-    at = [0]
-    for a, b, eid in zip(nodes[:-1], nodes[1:], edge_ids):
-        e = model.edges[eid]
-        pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
-        if e.u != a:
-            pl = pl[::-1]
-        for p in list(pl[1:-1]) + [model.nodes[b].px]:
-            p = (float(p[0]), float(p[1]))
-            if p != pts[-1]:
-                pts.append(p)
-        at.append(len(pts) - 1)
-    return pts, at
+def rule_docs() -> dict[str, tuple[str, tuple[tuple[str, str], ...]]]:
+    """name -> (what it does, the rule-file entries it reads), from the declarations next
+    to the rules (:func:`about`)."""
+    return {name: (r._wrapped._about[0], r._wrapped._about[2]) for name, r in _rules()}
 
 
-def _waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]
-               ) -> tuple[list[tuple[float, float]], list[str | None]]:
-    """The route's pixel polyline (each walked edge's polyline, oriented, joined) and the
-    level of each point (a building route changes drawing at a lift or stairs)."""
-    level = model.level_of if isinstance(model, bld.BuildingModel) else (lambda _k: model.level)
-    if not edge_ids:
-        return [tuple(model.nodes[nodes[0]].px)], [level(nodes[0])]
-    out: list[tuple[float, float]] = []
-    levels: list[str | None] = []
-    for a, eid in zip(nodes[:-1], edge_ids):
-        e = model.edges[eid]
-        if e.kind in bld.VERTICAL_KINDS:
-            continue     # the ride: the next edge starts where the walker leaves it
-        lv = level(e.u)
-        pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
-        if e.u != a:
-            pl = pl[::-1]
-        for p in pl:
-            p = (float(p[0]), float(p[1]))
-            if not out or out[-1] != p or levels[-1] != lv:
-                out.append(p)
-                levels.append(lv)
-    return out, levels
+RULE_DOCS = rule_docs()
 
 
 # --------------------------------------------------------------------------- public API

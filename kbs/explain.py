@@ -75,9 +75,32 @@ def _line(f: Firing) -> str:
     return f"  {f.order:>3}. {f.rule}{src}: {f.note}" if f.note else f"  {f.order:>3}. {f.rule}{src}"
 
 
+# facts listed under one firing of a chain; the rest are counted
+_MAX_FACTS = 8
+
+
+def _facts_text(f: Firing, ix: "_Index") -> list[str]:
+    """The facts a firing matched (with the firing that asserted each, or "given") and
+    those it asserted: ``f-<id> Type(field=value, ...)``."""
+    out = []
+    for m in f.matched[:_MAX_FACTS]:
+        fid = _fid(m)
+        by = ix.by_fact.get(fid) if fid else None
+        out.append(f"         uses {m}" + (f"   <- {by.order}. {by.rule}" if by else "   (given)"))
+    if len(f.matched) > _MAX_FACTS:
+        out.append(f"         uses ... {len(f.matched) - _MAX_FACTS} more facts")
+    out += [f"         ==> {a}" for a in f.asserted[:_MAX_FACTS]]
+    if len(f.asserted) > _MAX_FACTS:
+        out.append(f"         ==> ... {len(f.asserted) - _MAX_FACTS} more facts")
+    return out
+
+
 def _chain_text(ix: _Index, chain: list[Firing], answer: RouteAnswer) -> list[str]:
-    lines = ["Chain of firings (each uses facts asserted by the ones above it):"]
-    lines += [_line(f) for f in chain]
+    lines = ["Chain of firings (each uses facts asserted by the ones above it; "
+             "[file:line] is where its parameters are written):"]
+    for f in chain:
+        lines.append(_line(f))
+        lines += _facts_text(f, ix)
     given = ix.given(chain)
     if given:
         lines.append("Given at the start of the request (rule files, question):")
@@ -142,7 +165,8 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
               if "MergedBends(" in a and f"at={step.node}," in a]
     for f, a in merged:
         lines.append(f"  the bends summed into it ({f.source}): {a.split(' ', 1)[-1]}")
-    chain = ix.support([fire], depth=2)
+    # the turn's word, and the firing that made the steps of the words
+    chain = ix.support([fire] + ix.rule("compose_steps"))
     lines += _chain_text(ix, chain, answer)
     return "\n".join(lines)
 
@@ -160,7 +184,7 @@ def explain_door(answer: RouteAnswer) -> str:
     lines = [head]
     if count:
         lines.append(count[-1].note)
-        chain = ix.support(count, depth=1)
+        chain = ix.support(count)
         lines += _chain_text(ix, chain, answer)
     return "\n".join(lines)
 

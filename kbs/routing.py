@@ -102,6 +102,16 @@ class Costs:
         w = np.maximum(graph.length, _EPS_M)
         return cls(w.copy(), w.copy())
 
+    def copy(self) -> "Costs":
+        """Writable copies of both arrays (a rule changes its own copy, never a fact's)."""
+        return Costs(self.fwd.copy(), self.bwd.copy())
+
+    def frozen(self) -> "Costs":
+        """These costs made read-only: what a fact carries is never changed after."""
+        self.fwd.setflags(write=False)
+        self.bwd.setflags(write=False)
+        return self
+
 
 def close_narrow(graph: Graph, model: PlanModel, costs: Costs, width_m: float) -> list[str]:
     """Close edges narrower than ``width_m``: corridor and room edges by their clearance

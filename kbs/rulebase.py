@@ -11,6 +11,8 @@ Five files make a rule base (``docs/rules.md``):
 * ``profiles.toml``   who walks: minimum clear width (metres)
 * ``names.toml``      which texts printed on a plan are room names (read at build time;
   optional: a rule directory without it uses the packaged one)
+* ``expert.toml``     rules an expert adds: forbid, penalise, prefer, say, rename
+  (``kbs/rule_kinds.py``; optional like names.toml)
 
 :func:`load_rules` returns a :class:`RuleBase` or raises :class:`kbs.errors.RuleError` with
 every problem as ``(file, line, message)``; :func:`check_rules` returns that list.
@@ -30,7 +32,7 @@ import re
 import stat
 import string
 import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Any
@@ -39,13 +41,13 @@ from kbs.errors import RuleError
 
 ENV_VAR = "COGMAP_RULES"
 FILES = ("routing.toml", "directions.toml", "doors.toml", "policies.toml", "profiles.toml",
-         "names.toml")
-# Files a rule directory may leave out (the packaged one is read instead): names.toml came
-# after `cogmap rules init` had made rule directories without it.
-OPTIONAL_FILES = ("names.toml",)
+         "names.toml", "expert.toml")
+# Files a rule directory may leave out (the packaged one is read instead): names.toml and
+# expert.toml came after `cogmap rules init` had made rule directories without them.
+OPTIONAL_FILES = ("names.toml", "expert.toml")
 # What routes are derived with: the hash recorded with every route covers these only, so
 # editing names.toml (read by `cogmap build`) leaves the stored routes current.
-ROUTE_FILES = FILES[:5]
+ROUTE_FILES = tuple(f for f in FILES if f != "names.toml")
 
 Problem = tuple[str, "int | None", str]
 
@@ -64,6 +66,7 @@ class Band:
     merge: bool
     source: str
     closed_top: bool = False
+    renamed_by: str = ""     # expert.toml rename rule (file:line) that gave its words
 
     def interval(self) -> str:
         return f"[{self.min_deg:g}, {self.max_deg:g}{']' if self.closed_top else ')'}"
@@ -162,7 +165,27 @@ class RuleBase:
                 left=b.get("left", b.get("word")), merge=bool(b.get("merge", False)),
                 source=self.source("directions.toml", f"band[{i}]"),
                 closed_top=(j == len(raw) - 1)))
+        # expert.toml `rename` rules give a band other words (in the order written)
+        for r in self.expert_rules:
+            if r.kind == "rename" and r.band:
+                out = [replace(b, right=r.right or b.right, left=r.left or b.left,
+                               renamed_by=r.source) if b.name == r.band else b for b in out]
         return tuple(out)
+
+    # --- rules an expert adds (expert.toml)
+    @cached_property
+    def expert_rules(self) -> tuple:
+        """The rules of expert.toml (:class:`kbs.rule_kinds.ExpertRule`), in file order."""
+        from kbs.rule_kinds import parse
+        return parse(self.data.get("expert.toml", {}),
+                     lambda i: self.source("expert.toml", f"rule[{i}]"))
+
+    def place_word(self, word: str) -> str:
+        """The word for a place kind in landmark texts (expert.toml `rename` place_kind)."""
+        for r in self.expert_rules:
+            if r.kind == "rename" and r.place_kind == word:
+                word = r.word
+        return word
 
     def band_for(self, angle_deg: float) -> Band:
         for b in self.bands:
@@ -906,6 +929,11 @@ def _check_all(data: dict, lines: dict, display) -> list[Problem]:
         c = _Checker(name, display(name), file_lines)
         if name == "policies.toml":
             _check_policies(c, data[name], profiles)
+        elif name == "expert.toml":
+            from kbs.rule_kinds import check as check_expert
+            bands = {b.get("name") for b in data.get("directions.toml", {}).get("band", [])
+                     if isinstance(b, dict)}
+            check_expert(c, data[name], bands, profiles)
         else:
             checks[name](c, data[name])
         problems.extend(c.problems)
@@ -949,7 +977,9 @@ def check_rules(dir: str | os.PathLike | None = None) -> list[Problem]:
 
 def canonical_hash(data: dict) -> str:
     """sha256 of the route files' parsed content (:data:`ROUTE_FILES`)."""
-    data = {k: v for k, v in data.items() if k in ROUTE_FILES}
+    # an expert.toml without rules changes no route (and leaves older hashes as they were)
+    data = {k: v for k, v in data.items() if k in ROUTE_FILES
+            and not (k == "expert.toml" and not v.get("rule"))}
     blob = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 

@@ -12,10 +12,28 @@ are shortened so a line stays readable.
 from __future__ import annotations
 
 import sys
-from typing import Callable
+from typing import Callable, Mapping
 
-from kbs._experta import Fact, KnowledgeEngine
+from kbs._experta import DepthStrategy, Fact, KnowledgeEngine
 from kbs.answer import Firing
+
+
+class Ref:
+    """A large value a fact carries by reference (edge cost arrays, a candidate's walk, a
+    walked path): written once by the rule that asserts the fact and never changed after
+    (arrays are made read-only), hashed and compared by identity, shown in the trace by its
+    ``label`` as ``<label>``. ``value`` is the object."""
+
+    __slots__ = ("value", "label")
+
+    def __init__(self, value, label: str):
+        self.value = value
+        self.label = label
+
+    def __repr__(self) -> str:
+        return f"<{self.label}>"
+
+    __str__ = __repr__
 
 
 def _short(v) -> str:
@@ -41,22 +59,57 @@ def describe(fact: Fact) -> str:
     return f"f-{fid} {name}({body})" if fid is not None else f"{name}({body})"
 
 
+def _rule_name(rule) -> str:
+    name = getattr(rule, "_wrapped", None)
+    return getattr(name, "__name__", None) or getattr(rule, "__name__", "rule")
+
+
+class _SalienceStrategy(DepthStrategy):
+    """experta's depth strategy (salience, then the newest facts first) with the saliences
+    of ``override`` (rule name -> salience) instead of those written on the rules."""
+
+    def __init__(self, override: Mapping[str, int]):
+        super().__init__()
+        self.override = dict(override)
+
+    def get_key(self, activation):
+        sal = self.override.get(_rule_name(activation.rule), activation.rule.salience)
+        return (sal, sorted((f["__factid__"] for f in activation.facts), reverse=True))
+
+
 class TracingEngine(KnowledgeEngine):
     """A KnowledgeEngine that records each firing. A rule method may call
-    :meth:`explain` to give its firing a source (rule file and line) and a note."""
+    :meth:`explain` to give its firing a source (rule file and line) and a note, and
+    :meth:`gather` to read a set of facts its patterns proved complete. ``saliences``
+    (rule name -> salience) replaces the saliences written on the rules."""
 
-    def __init__(self, watch: Callable[[Firing], None] | None = None):
+    def __init__(self, watch: Callable[[Firing], None] | None = None,
+                 saliences: Mapping[str, int] | None = None):
         super().__init__()
+        if saliences is not None:
+            self.strategy = _SalienceStrategy(saliences)
         self.watch = watch
         self.firings: list[Firing] = []
         self.asserted_count = 0
         self._cur: dict | None = None
+        self._desc: dict[int, str] = {}
 
     def reset(self, **kwargs):
         self.firings = []
         self.asserted_count = 0
         self._cur = None
+        self._desc = {}
         super().reset(**kwargs)
+
+    def _describe(self, fact) -> str:
+        # facts never change: each is described once per request
+        fid = getattr(fact, "__factid__", None)
+        d = self._desc.get(fid) if fid is not None else None
+        if d is None:
+            d = describe(fact)
+            if fid is not None:
+                self._desc[fid] = d
+        return d
 
     # -- recording
     def explain(self, source: str | None = None, note: str = "") -> None:
@@ -66,12 +119,22 @@ class TracingEngine(KnowledgeEngine):
             if note:
                 self._cur["note"] = note
 
+    def gather(self, cls, **fields) -> list:
+        """The facts of type ``cls`` whose ``fields`` equal the given values, in fact-id
+        order; recorded as matched by the current firing (a fact-set query, like CLIPS'
+        ``find-all-facts``: call it only once a pattern says the set is complete)."""
+        out = [f for f in self.facts.values() if isinstance(f, cls)
+               and all(f.get(k) == v for k, v in fields.items())]
+        if self._cur is not None:
+            self._cur["read"].extend(out)
+        return out
+
     def declare(self, *facts):
         # one call for all: experta updates the agenda once per call when not running
         last = super().declare(*facts)
         self.asserted_count += len(facts)
         if self._cur is not None:
-            self._cur["asserted"].extend(describe(f) for f in facts)
+            self._cur["asserted"].extend(self._describe(f) for f in facts)
         return last
 
     def retract(self, idx_or_declared_fact):
@@ -93,17 +156,19 @@ class TracingEngine(KnowledgeEngine):
                 break
             steps -= 1
             rule = activation.rule
-            name = getattr(rule, "_wrapped", None)
-            name = getattr(name, "__name__", None) or getattr(rule, "__name__", "rule")
-            facts = sorted((f for f in activation.facts if type(f).__name__ != "InitialFact"),
-                           key=lambda f: getattr(f, "__factid__", -1))
-            matched = tuple(describe(f) for f in facts)
-            self._cur = {"source": None, "note": "", "asserted": [], "retracted": []}
+            name = _rule_name(rule)
+            facts = [f for f in activation.facts if type(f).__name__ != "InitialFact"]
+            self._cur = {"source": None, "note": "", "asserted": [], "retracted": [],
+                         "read": []}
             try:
                 rule(self, **{k: v for k, v in activation.context.items()
                               if not k.startswith("__")})
             finally:
                 cur, self._cur = self._cur, None
+                seen = {id(f) for f in facts}
+                facts += [f for f in cur["read"] if id(f) not in seen and not seen.add(id(f))]
+                facts.sort(key=lambda f: getattr(f, "__factid__", -1))
+                matched = tuple(self._describe(f) for f in facts)
                 firing = Firing(order=len(self.firings) + 1, rule=name, source=cur["source"],
                                 matched=matched, asserted=tuple(cur["asserted"]),
                                 retracted=tuple(cur["retracted"]), note=cur["note"])

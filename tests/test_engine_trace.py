@@ -31,7 +31,9 @@ def test_watch_sees_every_firing_in_order(loop_answer):
     assert [f.order for f in ans.firings] == list(range(1, len(ans.firings) + 1))
     rules = [f.rule for f in ans.firings]
     for before, after in [("apply_profile", "k_shortest"), ("k_shortest", "count_turnings"),
-                          ("beats", "choose"), ("choose", "classify_turn"),
+                          ("judge_length", "choose"), ("count_turnings", "choose"),
+                              ("costs_ready", "k_shortest"), ("choose", "classify_turn"),
+                              ("classify_turn", "compose_steps"),
                           ("count_doors", "arrival"), ("compose_steps", "arrival")]:
         assert rules.index(before) < rules.index(after)
 
@@ -116,3 +118,40 @@ def test_explain_rejects_unknown_requests(loop_answer):
         explain(ans, "step 99")
     with pytest.raises(ValueError, match="'route', 'step N' or 'door'"):
         explain(ans, "everything")
+
+
+def _chain_orders(text: str) -> tuple[list[int], list[int]]:
+    """The firings listed in an explanation's chain, and those its facts point back to."""
+    listed = [int(m) for m in re.findall(r"^\s+(\d+)\. \w+", text, re.M)]
+    cited = [int(m) for m in re.findall(r"<- (\d+)\. \w+", text)]
+    return listed, cited
+
+
+@pytest.mark.parametrize("what", ["door", "step"])
+def test_explanation_is_the_whole_chain_back_to_the_given_facts(loop_answer, what):
+    ans, _ = loop_answer
+    if what == "step":
+        n = next(i for i, s in enumerate(ans.steps, 1) if s.direction == "normal right")
+        what = f"step {n}"
+    text = explain(ans, what)
+    listed, cited = _chain_orders(text)
+    # every fact a listed firing used is either given or asserted by a firing also listed:
+    # the chain is closed, from the step (or door) back to the request's starting facts
+    assert cited and set(cited) <= set(listed)
+    by_order = {f.order: f for f in ans.firings}
+    rules = {by_order[o].rule for o in listed}
+    assert {"apply_profile", "costs_ready", "k_shortest", "count_turnings", "choose",
+            "route_turns"} <= rules
+    assert re.search(r"uses f-\d+ Request\(origin=E1, target=R20, profile=walker\)\s+\(given\)",
+                     text)
+    assert re.search(r"uses f-\d+ Policy\(name=staff only, .*\(given\)", text)
+    for o in listed:   # each firing names its rule-file line
+        assert by_order[o].source and re.search(rf"{o}\. {by_order[o].rule} \[rules/\w+\.toml", text)
+
+
+def test_trace_shows_the_facts_each_firing_used(loop_answer):
+    ans, _ = loop_answer
+    f = next(f for f in ans.firings if f.rule == "classify_turn")
+    text = f.format()
+    assert re.search(r"^     uses f-\d+ Turn\(index=\d+, node=\w+, angle_deg=", text, re.M)
+    assert re.search(r"^     uses f-\d+ Band\(name=\w+, lo=", text, re.M)

@@ -4,6 +4,7 @@
     cogmap rules show normal               # one band, policy, profile, file or engine rule
     cogmap rules check --rules my_rules/   # every problem as file:line: what to change
     cogmap rules init my_rules/            # copy the defaults to edit
+    cogmap rules graph -o rules.png        # the rule network (.png, .dot or .md)
 
 ``--rules DIR`` (or ``$COGMAP_RULES``) selects the rule base, as for every command. Exit
 codes: 0 ok, 2 broken rules (``check``) or bad input.
@@ -33,6 +34,12 @@ def register(subparsers) -> None:
     pc = sub.add_parser("check", help="report every problem (file:line: what to change); "
                                       "exit 2 if any")
     add_rules_argument(pc)
+    pg = sub.add_parser("graph", help="the rule network: for each engine rule the facts it "
+                                      "consumes and produces and the rule-file entries it reads")
+    pg.add_argument("-o", "--output", required=True, metavar="FILE",
+                    help="rules.png (Graphviz dot if installed, else OpenCV), rules.dot or "
+                         "rules.md")
+    add_rules_argument(pg)
     pi = sub.add_parser("init", help="copy the default rule files into DIR to edit them")
     pi.add_argument("dir", metavar="DIR")
     pi.add_argument("--force", action="store_true", help="overwrite rule files already in DIR")
@@ -44,7 +51,16 @@ def run(args) -> int:
     if action is None:
         args._rules_parser.print_help()
         return 2
-    return {"list": _list, "show": _show, "check": _check, "init": _init}[action](args)
+    return {"list": _list, "show": _show, "check": _check, "init": _init,
+            "graph": _graph}[action](args)
+
+
+def _graph(args) -> int:
+    from kbs.rule_network import write
+    from kbs.rulebase import load_rules
+
+    print(write(args.output, load_rules(args.rules)))
+    return 0
 
 
 def _check(args) -> int:
@@ -163,6 +179,10 @@ def _list(args) -> int:
     for name, (what, params) in RULE_DOCS.items():
         srcs = ", ".join(rb.source(f, k) for f, k in params) or "-"
         print(f"  {name:22s} {what}  [{srcs}]")
+    if rb.expert_rules:
+        print(f"\nRules an expert added ({rb.display('expert.toml')}):")
+        for r in rb.expert_rules:
+            print(f"  {r.kind:9s} {r.name:22s} [{r.source}]")
     return 0
 
 

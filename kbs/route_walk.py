@@ -1,0 +1,140 @@
+"""A candidate route as a walker walks it: turn angles, instructions, walked path and the
+route's pixel polyline. Pure functions over a plan model and its graph arrays
+(``kbs.routing.Graph``); the engine's rules call them (``count_turnings``, ``route_turns``,
+``k_shortest``) and the inference benchmark's baseline calls the same functions bare.
+
+Units: metres along the route, degrees (positive right), pixels ``(col, row)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from kbs import building as bld
+from kbs import directions as dirs
+from kbs import doors as doormod
+from kbs import routing
+from kbs.rulebase import RuleBase
+from perception.model import PlanModel
+
+
+@dataclass(frozen=True)
+class CandidateWalk:
+    """What one candidate route is for a walker: the centre line's turn ``angles`` at its
+    inner nodes, the distance ``cum_m`` along the centre line to each node, its
+    ``instructions`` and ``dropped`` bends."""
+
+    angles: np.ndarray
+    cum_m: list[float]
+    instructions: list
+    dropped: list
+    rides: list = ()      # positions where the route changes level (kbs.building)
+
+
+def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], edges: list[int],
+                   clear_m: float) -> CandidateWalk:
+    """The walk of one candidate (node indices ``path``, edge indices ``edges`` of
+    ``graph``): the functions the rules ``count_turnings`` and ``route_turns`` rest on, as
+    one pure function (the inference benchmark's baseline calls it too)."""
+    nodes = [graph.ids[i] for i in path]
+    # nodes merged into one place give its turn to the walk's start or end (so a room's
+    # door next to another door does not turn the corridor), else to a junction/turning
+    s0 = doormod.walk_start(model, nodes)
+    end = doormod.approach_end(model, nodes)
+    anchor = [2.0 if i in (s0, end) else
+              1.0 if model.nodes[n].kind in ("junction", "turning") else 0.0
+              for i, n in enumerate(nodes)]
+    # heading changes of the centre line (the corridors' own corners: the walked path cuts
+    # a corner the walker still turns at), to 0.01 degree so a node on a band's edge is on
+    # it; their distances are walked ones
+    # a room the route passes through is crossed from door to door, not via its centre
+    # node (an artefact of the room's star of edges): there, the centre is put on the line
+    # between its neighbours, so the turns are at the doors, where the walker makes them
+    px = graph.px[path].copy()
+    for i in range(1, len(nodes) - 1):
+        if model.nodes[nodes[i]].kind == "room":
+            px[i] = (px[i - 1] + px[i + 1]) / 2.0
+    # a route between levels: each level's stretch measured alone, no turn at a ride
+    rides = bld.vertical_positions(model, [graph.edge_ids[j] for j in edges]) \
+        if isinstance(model, bld.BuildingModel) else []
+    cabins = tuple(k for k in rides if model.nodes[nodes[k]].kind == "lift")
+    angles = np.round(bld.turn_angles_by_level(routing.turn_angles, px, graph.length[edges],
+                                               rules.merge_within_m, anchor, rides, cabins), 2)
+    # bends are grouped by their distance along the centre line (where they are drawn)
+    cum = [0.0] + np.cumsum(graph.length[edges]).tolist() if edges else [0.0]
+    decisions = routing.decision_points(graph, model, path,
+                                        stub_max_m=rules.decision("stub_max_m"),
+                                        bypass_max_m=rules.decision("bypass_max_m"))
+    settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
+    # a corridor's (or hall's) width is twice the clearance of its centre line; a room
+    # centre's clearance is no corridor width (two turns through a room are two turns)
+    gap = [settle if model.nodes[n].kind == "room" else
+           max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
+    instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
+                                            rules.turning_threshold_deg,
+                                            lambda a: rules.band_for(a).merge)
+    return CandidateWalk(angles, cum, instr, dropped, rides)
+
+
+def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):
+    """The walked path of a route (kbs.walked.walked_path), None without free space."""
+    if model.labels is None or not edges:
+        return None
+    from kbs.walked import walked_path
+
+    nodes = [graph.ids[i] for i in path]
+    pts, node_at = _centreline(model, nodes, [graph.edge_ids[j] for j in edges])
+    return walked_path(model.labels, model.scale.m_per_px, pts, node_at, clear_m)
+
+
+def walk_clearance(model: PlanModel, rules: RuleBase, profile: str) -> float:
+    """The walked path's clearance from walls (metres): half the profile's clear width, at
+    least the robot radius the plan was perceived with (a person keeps about that much)."""
+    return max(rules.profiles[profile].min_clear_width_m / 2.0,
+               float(model.robot_radius_m or 0.0))
+
+
+def _centreline(model: PlanModel, nodes: list[str],
+                edge_ids: list[str]) -> tuple[list[tuple[float, float]], list[int]]:
+    """The route's centre-line pixel polyline (each walked edge's polyline, oriented, from
+    node to node) and the polyline index of every route node."""
+    pts: list[tuple[float, float]] = [tuple(map(float, model.nodes[nodes[0]].px))]
+    at = [0]
+    for a, b, eid in zip(nodes[:-1], nodes[1:], edge_ids):
+        e = model.edges[eid]
+        pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
+        if e.u != a:
+            pl = pl[::-1]
+        for p in list(pl[1:-1]) + [model.nodes[b].px]:
+            p = (float(p[0]), float(p[1]))
+            if p != pts[-1]:
+                pts.append(p)
+        at.append(len(pts) - 1)
+    return pts, at
+
+
+def waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]
+               ) -> tuple[list[tuple[float, float]], list[str | None]]:
+    """The route's pixel polyline (each walked edge's polyline, oriented, joined) and the
+    level of each point (a building route changes drawing at a lift or stairs)."""
+    level = model.level_of if isinstance(model, bld.BuildingModel) else (lambda _k: model.level)
+    if not edge_ids:
+        return [tuple(model.nodes[nodes[0]].px)], [level(nodes[0])]
+    out: list[tuple[float, float]] = []
+    levels: list[str | None] = []
+    for a, eid in zip(nodes[:-1], edge_ids):
+        e = model.edges[eid]
+        if e.kind in bld.VERTICAL_KINDS:
+            continue     # the ride: the next edge starts where the walker leaves it
+        lv = level(e.u)
+        pl = list(e.polyline_px) or [model.nodes[e.u].px, model.nodes[e.v].px]
+        if e.u != a:
+            pl = pl[::-1]
+        for p in pl:
+            p = (float(p[0]), float(p[1]))
+            if not out or out[-1] != p or levels[-1] != lv:
+                out.append(p)
+                levels.append(lv)
+    return out, levels
