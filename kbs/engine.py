@@ -24,8 +24,7 @@ same answers, ``tests/test_engine_salience.py``):
     count_turnings    Candidate                      -> Turns
     judge_length      Candidate + Candidate(rank=1)  -> Eligibility
     beats             two eligible candidates        -> Beaten
-    judged            Eligibility + Turns of a candidate -> Judged
-    choose            every Candidate Judged         -> Choice
+    choose            every Candidate has its Eligibility and Turns -> Choice
     route_turns       Choice + its Candidate, Turns  -> RouteWalk, Turn per instruction,
                                                         MergedBends, DroppedBends
     classify_turn     Turn + Band (angle in band)    -> Direction
@@ -57,7 +56,7 @@ from kbs import building as bld
 from kbs import directions as dirs
 from kbs import doors as doormod
 from kbs import routing
-from kbs._experta import FORALL, MATCH, NOT, TEST, Fact, Rule
+from kbs._experta import AS, FORALL, MATCH, TEST, Fact, Rule
 from kbs.answer import Candidate as AnswerCandidate
 from kbs.answer import Firing, RouteAnswer, Step, TargetDoor
 from kbs.errors import UserError
@@ -160,10 +159,6 @@ class RouteWalk(Fact):
     at (its turnings' route indices), rides (where it changes level), cum_m (walked metres
     to each route node), instructions (how many Turn facts it has), walked (the walked path or
     None)."""
-
-
-class Judged(Fact):
-    """Candidate ``rank`` has its Eligibility and its Turns."""
 
 
 class Turn(Fact):
@@ -292,13 +287,13 @@ class RouteEngine(TracingEngine):
                      Costs(stage=0, costs=Ref(costs.frozen(), f"costs of profile {p}")))
 
     @Rule(Request(profile=MATCH.p), Costs(stage=MATCH.i, costs=MATCH.c),
-          Policy(name=MATCH.name, index=MATCH.i, profiles=MATCH.profiles,
-                 except_profiles=MATCH.exc, source=MATCH.src),
-          TEST(lambda p, profiles, exc: _for_profile(p, profiles, exc)),
+          AS.pol << Policy(index=MATCH.i),
+          TEST(lambda p, pol: _for_profile(p, pol["profiles"], pol["except_profiles"])),
           salience=90)
     @about("forbid, penalise or make one-way the edges/doors with a policy's tag, for the "
            "profiles it names", (PolicyApplied, Costs), (("policies.toml", "policy"),))
-    def apply_policy(self, p, i, c, name, src, profiles, exc):
+    def apply_policy(self, p, i, c, pol):
+        name, src = pol["name"], pol["source"]
         pol = self.rules.policies[i]
         costs = c.value.copy()
         affected = routing.apply_policy(self.graph, self.model, costs, pol)
@@ -311,13 +306,13 @@ class RouteEngine(TracingEngine):
                            if affected else c))
 
     @Rule(Request(profile=MATCH.p), Costs(stage=MATCH.i, costs=MATCH.c),
-          Policy(name=MATCH.name, index=MATCH.i, profiles=MATCH.profiles,
-                 except_profiles=MATCH.exc, source=MATCH.src),
-          TEST(lambda p, profiles, exc: not _for_profile(p, profiles, exc)),
+          AS.pol << Policy(index=MATCH.i),
+          TEST(lambda p, pol: not _for_profile(p, pol["profiles"], pol["except_profiles"])),
           salience=90)
     @about("a policy not for the walking profile leaves the costs as they are", (Costs,),
            (("policies.toml", "policy"),))
-    def skip_policy(self, p, i, c, name, src, profiles, exc):
+    def skip_policy(self, p, i, c, pol):
+        name, src = pol["name"], pol["source"]
         self.explain(src, f"policy {name!r} is not for profile {p}")
         self.declare(Costs(stage=i + 1, costs=c))
 
@@ -409,17 +404,10 @@ class RouteEngine(TracingEngine):
         self.explain(src, f"route {a} beats route {b}: {why}")
         self.declare(Beaten(rank=b, by=a, reason=why))
 
-    @Rule(Eligibility(rank=MATCH.r), Turns(rank=MATCH.r, turns=MATCH.t), salience=65)
-    @about("a candidate with its eligibility and its turnings is judged", (Judged,),
-           (("routing.toml", "routing.prefer"),))
-    def judged(self, r, t):
-        self.explain(self._src("routing.toml", "routing.prefer"),
-                     f"route {r} judged: {t} turning{'s' * (t != 1)}")
-        self.declare(Judged(rank=r))
-
     @Rule(Preference(mode=MATCH.mode, source=MATCH.src), CandidatesFound(n=MATCH.n),
           TEST(lambda n: n > 0),
-          FORALL(Candidate(rank=MATCH.q), Judged(rank=MATCH.q)), salience=60)
+          FORALL(Candidate(rank=MATCH.q), Eligibility(rank=MATCH.q), Turns(rank=MATCH.q)),
+          salience=60)
     @about("once every candidate is judged, the eligible one no other beats is the optimal "
            "route", (Choice,), (("routing.toml", "routing.prefer"),),
            gathers=(Eligibility, Turns, Candidate))
@@ -506,16 +494,19 @@ class RouteEngine(TracingEngine):
                                walked=Ref(walked, f"{label} of route {r}")),
                      *turns, *merged, *gone)
 
-    @Rule(Turn(index=MATCH.i, node=MATCH.n, angle_deg=MATCH.a, kind=MATCH.kind,
-               decision=MATCH.decision),
-          Band(name=MATCH.band, lo=MATCH.lo, hi=MATCH.hi, closed_top=MATCH.top,
-               right=MATCH.right, left=MATCH.left, merge=MATCH.merge, source=MATCH.src,
-               renamed_by=MATCH.renamed),
-          TEST(lambda a, lo, hi, top: _in_band(a, lo, hi, top)), salience=40)
+    # whole facts bound (AS), not field by field: each bound field is a Rete node every
+    # fact of the type passes through (docs/benchmarks.md, "Inference")
+    @Rule(AS.t << Turn(), AS.b << Band(),
+          TEST(lambda t, b: _in_band(t["angle_deg"], b["lo"], b["hi"], b["closed_top"])),
+          salience=40)
     @about("a turn's angle -> the word of the band it lies in", (Direction,),
            (("directions.toml", "band"),))
-    def classify_turn(self, i, n, a, kind, decision, band, lo, hi, top, right, left, merge, src,
-                      renamed):
+    def classify_turn(self, t, b):
+        i, n, a, kind, decision = (t[k] for k in ("index", "node", "angle_deg", "kind",
+                                                  "decision"))
+        band, lo, hi, top, right, left, merge, src, renamed = (
+            b[k] for k in ("name", "lo", "hi", "closed_top", "right", "left", "merge", "source",
+                           "renamed_by"))
         word = left if a < 0 else right
         what = "turning" if abs(a) >= self.rules.turning_threshold_deg else "node"
         self.explain(src, f"{word}: angle {a:.0f} degrees at {what} {n} lies in band "

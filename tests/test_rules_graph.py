@@ -91,7 +91,7 @@ def test_graph_command_writes_dot_md_png(tmp_path, capsys):
         assert main(["rules", "graph", "-o", str(p)]) == 0
     text = dot.read_text()
     assert text.startswith("digraph rules {")
-    assert '"Judged" -> "rule:choose" [style=dotted, label="for all"];' in text
+    assert '"Eligibility" -> "rule:choose" [style=dotted, label="for all"];' in text
     assert '"rule:k_shortest" -> "Candidate"' in text
     assert '"routing.toml: routing.k" -> "rule:k_shortest"' in text
     rows = [ln for ln in md.read_text().splitlines() if ln.startswith("| `")]
