@@ -165,8 +165,12 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
               if "MergedBends(" in a and f"at={step.node}," in a]
     for f, a in merged:
         lines.append(f"  the bends summed into it ({f.source}): {a.split(' ', 1)[-1]}")
-    # the turn's word, and the firing that made the steps of the words
-    chain = ix.support([fire] + ix.rule("compose_steps"))
+    # sentences expert.toml `say` rules added to this step (Caution facts)
+    said = [f for f in ix.firings if any(f"Caution(order={n}," in x for x in f.asserted)]
+    for f in said:
+        lines.append(f"  said by {f.rule} [{f.source}]: {f.note}")
+    # the turn's word, the firing that made the steps of the words, and the say rules
+    chain = ix.support([fire] + ix.rule("compose_steps") + said)
     lines += _chain_text(ix, chain, answer)
     return "\n".join(lines)
 

@@ -57,7 +57,7 @@ def _same(ans, alt) -> None:
 
 
 def test_every_kind_has_one_worked_example():
-    assert set(examples()) == {"forbid", "penalise", "prefer", "say", "rename"}
+    assert set(examples()) == {"forbid", "penalise", "prefer", "say", "rename", "rename_place"}
 
 
 def test_default_route_is_the_way_round(loop):
@@ -100,6 +100,12 @@ def test_say_example(loop, tmp_path):
     plain = RouteEngine(m, load_rules()).ask(e, t)
     assert [s.text for s in ans.steps if s not in said] == \
         [s.text for s in plain.steps if not said[0].text.startswith(s.text)]
+    # `why` on that step names the say rule and its line
+    from kbs.explain import explain
+    n = list(ans.steps).index(said[0]) + 1
+    why = explain(ans, f"step {n}")
+    assert re.search(r"said by say_0 \[\S+expert\.toml:1\]: expert rule 'mind the ramp'", why)
+    assert re.search(r"==> f-\d+ Caution\(order=%d, text=mind the ramp" % n, why)
     # a room on the north corridor: the route never reaches the south corridor
     north = RouteEngine(m, rules).ask(e, room_node(m, "103"))
     assert "south corridor" not in _corridors(m, north.nodes)
@@ -117,6 +123,26 @@ def test_rename_example(loop, tmp_path):
     assert not any("normal" in s.text for s in ans.steps)
     note = next(f.note for f in eng.firings if f.rule == "classify_turn" and "right:" in f.note)
     assert "rename rule at" in note and "expert.toml:1" in note
+
+
+def test_rename_place_example(tmp_path):
+    """The lift beside a turn is called an elevator (the plan of
+    test_directions_truth.test_a_turn_names_the_landmark_beside_it)."""
+    from helpers_graph import make_model
+
+    pts = {"A": (0, 500), "Q": (100, 500), "K": (190, 500), "B": (200, 500), "C": (200, 300),
+           "L": (215, 285), "D": (400, 300)}
+    m = make_model(pts, [("A", "Q"), ("Q", "K"), ("K", "B"), ("B", "C"), ("C", "D"),
+                         ("C", "L")],
+                   m_per_px=0.05, kinds={"B": "turning", "C": "junction", "L": "lift",
+                                         "A": "entrance", "Q": "waypoint"},
+                   rooms={"kitchen": ("K", (190, 600)), "meeting room": ("D", (400, 200))})
+    plain = RouteEngine(m, load_rules()).ask("A", "R:meeting room")
+    ans = RouteEngine(m, load_rules(rules_with(tmp_path, examples()["rename_place"]))).ask(
+        "A", "R:meeting room")
+    assert plain.steps[2].text.startswith("Turn normal right at the lift and go")
+    assert ans.steps[2].text == plain.steps[2].text.replace("the lift", "the elevator")
+    assert ans.steps[1].text == plain.steps[1].text      # the kitchen keeps its name
 
 
 @pytest.mark.parametrize("toml,line,expect", [
@@ -154,6 +180,14 @@ def test_empty_expert_file_changes_nothing(tmp_path):
     d = rules_with(tmp_path, "# no rules\n")
     assert load_rules(d).hash == load_rules().hash
     assert load_rules(rules_with(tmp_path, examples()["say"], "s")).hash != load_rules().hash
+
+
+def test_rules_list_names_the_expert_rules(tmp_path, capsys):
+    d = rules_with(tmp_path, examples()["forbid"] + "\n" + examples()["say"])
+    assert main(["rules", "list", "--rules", str(d)]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"forbid +short cut closed +\[\S+expert\.toml:1\]", out)
+    assert re.search(r"say +mind the ramp +\[\S+expert\.toml:\d+\]", out)
 
 
 def test_rules_graph_shows_compiled_expert_rules(tmp_path, capsys):
