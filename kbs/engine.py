@@ -750,7 +750,7 @@ def _cost_rules(rules: RuleBase) -> list:
     return [r for r in rules.expert_rules if r.kind in COST_KINDS]
 
 
-_COMPILED: dict[str, list] = {}
+_COMPILED: dict[str, list] = {}     # compiled expert rules per rule base (hash and directory)
 
 
 def compiled_rules(rules: RuleBase) -> list:
@@ -760,7 +760,8 @@ def compiled_rules(rules: RuleBase) -> list:
     edge or passes a matching door, once the steps are done. Rename rules change the Band
     facts and landmark words a request starts with (:attr:`RuleBase.bands`,
     :meth:`RuleBase.place_word`) and compile to no rule."""
-    got = _COMPILED.get(rules.hash)
+    key = f"{rules.hash}:{rules.dir}"       # the sources name the rule files' paths
+    got = _COMPILED.get(key)
     if got is not None:
         return got
     out = []
@@ -770,7 +771,7 @@ def compiled_rules(rules: RuleBase) -> list:
         out.append(_compile_say(r, j))
     if len(_COMPILED) > 16:
         _COMPILED.clear()
-    _COMPILED[rules.hash] = out
+    _COMPILED[key] = out
     return out
 
 
