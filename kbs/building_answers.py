@@ -61,11 +61,12 @@ def scope(store: Store, plan: str | None) -> list[PlanInfo]:
     return [store.plan(None)]
 
 
-def locate(store: Store, plans: list[PlanInfo], text: str, role: str, resolve) -> Located:
+def locate(store: Store, plans: list[PlanInfo], text: str, role: str, resolve,
+           prefer: PlanInfo | None = None) -> Located:
     """The place ``text`` names on one of ``plans`` (``resolve(store, info, text, role)`` is
     :func:`kbs.questions.resolve_place`). On one plan: exactly as there. On a building: the
     level the place is on ("on L3" picks the level); a name found on several levels asks
-    which one."""
+    which one, unless one of them is on ``prefer`` (the level ``--plan`` named)."""
     bare, level = strip_level(text)
     if level is not None:
         on = [p for p in plans if level_matches(p, level)]
@@ -81,6 +82,8 @@ def locate(store: Store, plans: list[PlanInfo], text: str, role: str, resolve) -
             errors.append(e)
     exact = [f for f in found if f.place.match in ("exact", "id")]
     found = exact or found
+    if len(found) > 1 and prefer is not None:
+        found = [f for f in found if f.info.id == prefer.id] or found
     if len(found) == 1:
         return found[0]
     if not found:

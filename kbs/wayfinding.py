@@ -409,12 +409,14 @@ def route_ends(store, plan: str | None, origin_text: str | None, target_text: st
 
     plans = ba.scope(store, plan)
     if len(plans) > 1 and not (_is_position(origin_text) or _is_position(target_text)):
-        target = ba.locate(store, plans, target_text, "to", resolve_place)
+        named = plans[0] if plan is not None else None  # --plan's level wins a tie
+        target = ba.locate(store, plans, target_text, "to", resolve_place, prefer=named)
         if origin_text is None:
             origin = ba.building_origin(store, plans, target, default_origin)
         else:
             near = [target.info] + [p for p in plans if p.id != target.info.id]
-            origin = ba.locate(store, near, origin_text, "from", resolve_place)
+            origin = ba.locate(store, near, origin_text, "from", resolve_place,
+                               prefer=named or target.info)
         return Ends(origin, target)
     # one plan (or a position on a building's level: --plan names it)
     info = plans[0] if len(plans) == 1 or plan is not None else store.plan(plan)
@@ -535,6 +537,15 @@ def keep(store, ends: Ends, answer, source: str, *, rules, profile: str | None =
     else:
         store.save_routes(ends.origin.info, [answer], profile or rules.default_profile,
                           rules_source=str(rules.dir))
+
+
+def why_heading(ends: Ends, source: str) -> str:
+    """The first line of ``cogmap why`` (and the web's "why"): the route's ends, where they
+    are and where the answer came from."""
+    info = ends.origin.info
+    where = f"building {info.building}" if ends.between else f"plan {info.name}"
+    return (f"From {ends.origin.place.name} to {ends.target.place.name} ({where}; "
+            f"answer from the {source}):")
 
 
 def answer_route(store, ends: Ends, *, rules, profile: str | None = None):

@@ -40,65 +40,43 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _places(store, info, args):
+def _ends(store, args):
+    """The route's ends, as `cogmap ask` (a question) or `cogmap route` (--from/--to) reads
+    them, on one plan or across a building's levels."""
+    from kbs import wayfinding
     from kbs.errors import UserError
-    from kbs.questions import (
-        default_origin,
-        parse_question,
-        resolve_place,
-        resolve_question,
-    )
 
     if args.question:
-        q = parse_question(args.question)
-        if q.kind != "route":
+        kind, ends = wayfinding.question_ends(store, args.plan, args.question)
+        if kind != "route":
             raise UserError(f"{args.question!r} is not a route question; ask e.g. "
                             "\"how do I reach 101\"")
-        origin, target = resolve_question(store, info, q)
-    elif args.target:
-        target = resolve_place(store, info, args.target, "to")
-        origin = (resolve_place(store, info, args.origin, "from", reachable_from=target.node,
-                                near=target) if args.origin else None)
-    else:
-        raise UserError("say which route: `cogmap why --to PLACE [--from PLACE]` or "
-                        "`cogmap why \"how do I reach PLACE\"`")
-    if origin is None:
-        origin = default_origin(store, info, target)
-    return origin, target
+        return ends
+    if args.target:
+        return wayfinding.route_ends(store, args.plan, args.origin, args.target)
+    raise UserError("say which route: `cogmap why --to PLACE [--from PLACE]` or "
+                    "`cogmap why \"how do I reach PLACE\"`")
 
 
 def run(args) -> int:
+    from kbs import wayfinding
     from kbs.errors import UserError
     from kbs.explain import explain
-    from kbs.rulebase import load_rules
     from kbs.store import Store
 
-    rules = load_rules(args.rules)
+    rules = wayfinding.load_rules(args.rules)
+    profile = wayfinding.check_profile(rules, args.profile)
     store = Store(args.db, create=False)
-    profile = args.profile or rules.default_profile
-    if profile not in rules.profiles:
-        raise UserError(f"unknown profile {profile!r}; the rule base defines "
-                        + ", ".join(sorted(rules.profiles)))
     with store.snapshot():  # one version of the knowledge base, even during a rebuild
-        info = store.plan(args.plan)
-        origin, target = _places(store, info, args)
-        answer = store.get_route(info, origin.node, target.node, rules.hash, profile,
-                                 firings=True)
-        source = "knowledge base"
-        if answer is None or not answer.firings:
-            from kbs.engine import infer_route
-
-            model = store.load_model(info, labels=True)  # free space: the walked path
-            answer = infer_route(model, origin.node, target.node, rules, profile=profile)
-            source = "rule engine"
-    if source == "rule engine":
-        store.save_routes(info, [answer], profile, rules_source=str(rules.dir))
+        ends = _ends(store, args)
+        answer, source = wayfinding.find_with_firings(store, ends, rules=rules, profile=profile)
+    wayfinding.keep(store, ends, answer, source, rules=rules, profile=profile)
     what = "door" if args.door else f"step {args.step}" if args.step is not None else "route"
     try:
         text = explain(answer, what)
     except ValueError as e:
         raise UserError(str(e)) from None
-    print(f"From {origin.name} to {target.name} (plan {info.name}; answer from the {source}):")
+    print(wayfinding.why_heading(ends, source))
     print(answer.text())
     print()
     print(text)

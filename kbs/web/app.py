@@ -324,12 +324,9 @@ class Service:
             text = explain(answer, what)
         except ValueError as e:
             raise BadParameter(str(e)) from None
-        info = ends.origin.info
-        where = f"building {info.building}" if ends.between else f"plan {info.name}"
         return {"from_name": ends.origin.place.name, "to_name": ends.target.place.name,
                 "what": what, "profile": profile, "source": source,
-                "heading": f"From {ends.origin.place.name} to {ends.target.place.name} "
-                           f"({where}; answer from the {source}):",
+                "heading": wayfinding.why_heading(ends, source),
                 "steps": [s.text for s in answer.steps], "text": text}
 
     # -- pictures and exports ----------------------------------------------------------
