@@ -165,6 +165,10 @@ def test_why_is_the_fact_trace_of_cogmap_why(client, kb):
     assert step["text"] in out and step["text"] != w["text"]
     between = client.get("/api/why", params={"to": "110 on F1"})
     assert between.status_code == 200 and between.json()["steps"][2].startswith("Take the stairs")
+    # the CLI explains a route between levels as the page does, from the same look-up
+    code, out, err = cogmap("why", "--to", "110 on F1", "--db", str(kb))
+    assert code == 0, err
+    assert out.startswith(between.json()["heading"]) and between.json()["text"] in out
 
 
 def test_places_and_graph_exports_are_the_cli_exports(client, kb, tmp_path):
