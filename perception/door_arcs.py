@@ -88,14 +88,7 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     a pixel or two at each end (where it meets the leaf and the jamb), are the arc. Looked
     for on a grid about ``work_m_per_px`` fine (a block with any ink is ink)."""
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
-    h, w = ink.shape
-    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
-    if f > 1:
-        hc, wc = h // f, w // f
-        small = (cv2.resize(u8[:hc * f, :wc * f] * np.uint8(255), (wc, hc),
-                            interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
-    else:
-        small = u8
+    small = _coarse(ink, f)
     mw = m_per_px * f
     lo, hi = radius_m[0] / mw, radius_m[1] / mw
     if hi < 4:
@@ -151,7 +144,7 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
                                 pixels=np.vstack(mine), grid=f))
     if not arcs:
         return None, []
-    return arcs_mask(u8, arcs), arcs
+    return arcs_mask(ink, arcs), arcs
 
 
 def arcs_mask(ink: np.ndarray, arcs: list[Arc]) -> np.ndarray | None:
@@ -161,24 +154,29 @@ def arcs_mask(ink: np.ndarray, arcs: list[Arc]) -> np.ndarray | None:
     if not arcs:
         return None
     f = arcs[0].grid
-    h, w = ink.shape
-    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
-    if f > 1:
-        hc, wc = h // f, w // f
-        small = (cv2.resize(u8[:hc * f, :wc * f] * np.uint8(255), (wc, hc),
-                            interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
-    else:
-        small = u8
+    small = _coarse(ink, f)
     out = np.zeros(small.shape, bool)
     for a in arcs:
         out[a.pixels[:, 1], a.pixels[:, 0]] = True
     out = cv2.dilate(out.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & (small > 0)
+    inked = ink > 0
     if f > 1:
-        big = np.zeros((h, w), bool)
+        big = np.zeros(ink.shape, bool)
         up = np.repeat(np.repeat(out, f, axis=0), f, axis=1)
         big[:up.shape[0], :up.shape[1]] = up
-        return big & (u8 > 0)
-    return out & (u8 > 0)
+        return big & inked
+    return out & inked
+
+
+def _coarse(ink: np.ndarray, f: int) -> np.ndarray:
+    """The ink (bool or 0/1, rows x cols) on a grid ``f`` times coarser (uint8 0/1): a block
+    with any ink is ink; ``f`` 1 is the ink itself."""
+    u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
+    if f <= 1:
+        return u8
+    hc, wc = ink.shape[0] // f, ink.shape[1] // f
+    return (cv2.resize(u8[:hc * f, :wc * f] * np.uint8(255), (wc, hc),
+                       interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
 
 
 def _ransac_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float, rng,
