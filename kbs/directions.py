@@ -164,7 +164,7 @@ def wrap_deg(a: float) -> float:
 
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
-                      merges) -> tuple[list[Instruction], list[DroppedBend]]:
+                      merges, walked_turn=None) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
@@ -178,6 +178,12 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     ``|sum| >= threshold_deg`` and ``merges(sum)`` is false (its band is not the straight
     one), placed at its first decision point, else at its largest bend; a group holding a
     decision point that is not a turn is a "continue"; any other group is dropped.
+
+    ``walked_turn(first, last, gap)`` (optional) is the heading change of the walked path
+    across the group's route positions ``first..last`` (``gap``: the group's distance in
+    metres), None when it cannot tell: a group the walked path crosses turning by less than
+    ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
+    line weaves between strands round pillars and seating; the walker walks on straight).
     """
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
@@ -204,6 +210,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
         turn = abs(net) >= threshold_deg and not merges(net)
+        if turn and walked_turn is not None:
+            w = walked_turn(g[0], g[-1], max(gap_m[i] for i in g))
+            turn = w is None or abs(w) >= threshold_deg
         if turn or dec:
             at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
             out.append(Instruction(index=at, node=nodes[at], angle_deg=net,

@@ -8,6 +8,10 @@ node lies on that stretch gets its side for someone walking the route
 way the corridor is walked) and its position in walking order; the target door's ordinal is
 its rank among the doors on its side. Doors further along the same corridor (beyond the
 target) are counted too, for "3rd of 5".
+
+With the walked path and the plan's free space, the doors are those beside the walked path
+(:func:`doors_along_path`, ``docs/angles.md``): in a hall a door hangs on the centre-line
+strand nearest it, not necessarily the one the route follows.
 """
 
 from __future__ import annotations
@@ -181,12 +185,25 @@ def walk_heading(model: PlanModel, nodes: list[str], i: int, forward: bool = Fal
 
 
 def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: int, end: int,
-               target: Door | None, ignore_tags=()) -> list[SeenDoor]:
-    """Doors with nodes on the last corridor, in walking order, each with its side; the
-    target door is marked. The stretch runs from the turning node ``start`` (a door right at
-    the corner counts) to ``end``; without a turning it starts after the walk start (never
-    the origin's own door). Doors tagged ``ignore_tags`` are left out (never the target), and
-    so is a door the route goes through into a room it only crosses."""
+               target: Door | None, ignore_tags=(), path=None) -> list[SeenDoor]:
+    """Doors on the last corridor, in walking order, each with its side; the target door is
+    marked. The stretch runs from the turning node ``start`` (a door right at the corner
+    counts) to ``end``; without a turning it starts after the walk start (never the origin's
+    own door). Doors tagged ``ignore_tags`` are left out (never the target), and so is a door
+    the route goes through into a room it only crosses.
+
+    With the walked ``path`` (pixel polyline) and the plan's labels the doors are those
+    beside the path (:func:`doors_along_path`), whichever centre-line strand they hang on;
+    else those whose nodes are on the route."""
+    if path is not None and model.labels is not None and len(path) >= 2:
+        along = doors_along_path(model, nodes, path, {start}, end, target, ignore_tags)
+        last = 1 if walk_start(model, nodes) < start <= end else 0
+        m = model.scale.m_per_px
+        return [SeenDoor(door=p.door, node=model.doors[p.door].node or "", index=-1,
+                         side=p.side, position_m=round(p.s_px * m, 3),
+                         target=target is not None and p.door == target.id,
+                         name=model.doors[p.door].name)
+                for p in along if p.stretch == last]
     at = doors_at(model)
     ignore = set(ignore_tags)
     out = []
@@ -276,6 +293,301 @@ def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: flo
     return out
 
 
+# --------------------------------------------------------------------------- along the walked path
+#
+# In a hall the centre line has several strands (round pillars, seating, bays) and a door
+# attaches to the strand nearest it, which need not be the one the route follows. Doors are
+# therefore counted against the walked path itself: a door is passed where the foot of its
+# perpendicular on the path lies, on the side of the path it lies, if it opens onto the
+# walker's space, faces across the path and nothing but walls and obstacles (no other space)
+# lies between it and the path.
+
+# A door passed faces across the walked path: its opening's normal within this many degrees
+# of the path's perpendicular. One that faces more along the path (the end wall ahead, a side
+# corridor's wall at a junction) is walked towards or away from, not passed.
+FACING_DEG = 45.0
+# The walker's heading at a door is their direction over this much walked path (metres)
+# either side of the foot of the door (within its counting stretch): about a stride, so a
+# vertex of the taut path at a jamb or a pillar gives no heading of its own.
+SIDE_BACK_M = 1.0
+
+
+@dataclass(frozen=True)
+class PathDoor:
+    """A door beside the walked path: ``s_px`` the walked distance (pixels) to the foot of
+    its perpendicular, ``side`` for the walker there, ``stretch`` the index of the counting
+    stretch it falls in (see :func:`doors_along_path`)."""
+
+    door: str
+    s_px: float
+    side: str
+    stretch: int
+
+
+def _path_cum(path) -> list[float]:
+    cum = [0.0]
+    for a, b in zip(path, path[1:]):
+        cum.append(cum[-1] + math.dist(a, b))
+    return cum
+
+
+def node_stations(path, pts) -> list[float]:
+    """Walked distance (pixels) at which the walker passes each of ``pts`` (route nodes, in
+    walking order): each point's nearest point on the path at or after the previous one's."""
+    cum = _path_cum(path)
+    out, j0 = [], 0
+    for p in pts:
+        best = (math.inf, cum[j0], j0)
+        for j in range(j0, max(len(path) - 1, 1)):
+            a, b = path[j], path[min(j + 1, len(path) - 1)]
+            f, t = _foot(a, b, p)
+            d = math.dist(f, p)
+            if d < best[0] - 1e-9:
+                best = (d, cum[j] + t * math.dist(a, b), j)
+        out.append(max(best[1], out[-1] if out else 0.0))
+        j0 = best[2]
+    return out
+
+
+def _foot(a, b, p):
+    """The nearest point to ``p`` on segment a-b and its parameter 0..1."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    L2 = dx * dx + dy * dy
+    t = 0.0 if L2 == 0 else max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / L2))
+    return (a[0] + t * dx, a[1] + t * dy), t
+
+
+def _point_at(path, cum, s: float):
+    """The path's point at walked distance ``s`` (pixels)."""
+    import bisect
+
+    j = min(max(bisect.bisect_right(cum, s) - 1, 0), len(path) - 2)
+    L = cum[j + 1] - cum[j]
+    t = 0.0 if L <= 0 else min(max((s - cum[j]) / L, 0.0), 1.0)
+    a, b = path[j], path[j + 1]
+    return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+
+
+def _heading(path, cum, s: float, reach_px: float, lo: float, hi: float):
+    """The walker's ``(from, to)`` at walked distance ``s``: the path from ``reach_px``
+    before to ``reach_px`` after it, kept within the stretch ``lo..hi`` (so a door at a
+    turn is seen walking the new way)."""
+    fr = _point_at(path, cum, max(s - reach_px, lo))
+    to = _point_at(path, cum, min(s + reach_px, hi))
+    if math.dist(fr, to) < 1e-6:
+        fr = _point_at(path, cum, max(s - reach_px, 0.0))
+        to = _point_at(path, cum, min(s + reach_px, cum[-1]))
+    return fr, to
+
+
+def door_normal(model: PlanModel, door: Door, walked_labels: set[int]):
+    """Unit vector (pixels) out of the door's opening onto the walker's side: from the mean
+    of the pixels of its other space to the mean of those of the walker's space within a door
+    width of its centre (``model.labels``); None when the labels do not show both."""
+    import numpy as np
+
+    c = _cache(model).setdefault("normals", {})
+    key = (door.id, frozenset(walked_labels))
+    if key in c:
+        return c[key]
+    labels = np.asarray(model.labels)
+    r = max(door.width_m, 0.5) / model.scale.m_per_px
+    x, y = door.centre_px
+    c0, c1 = max(int(x - r), 0), min(int(x + r) + 1, labels.shape[1])
+    r0, r1 = max(int(y - r), 0), min(int(y + r) + 1, labels.shape[0])
+    win = labels[r0:r1, c0:c1]
+    rows, cols = np.mgrid[r0:r1, c0:c1]
+    inside = (cols - x) ** 2 + (rows - y) ** 2 <= r * r
+    own = {model.spaces[s].label for s in door.spaces if s in model.spaces}
+    mine = inside & np.isin(win, list(walked_labels & own) or list(walked_labels))
+    other = inside & np.isin(win, list(own - walked_labels))
+    out = None
+    if mine.any() and other.any():
+        v = (cols[mine].mean() - cols[other].mean(), rows[mine].mean() - rows[other].mean())
+        n = math.hypot(*v)
+        out = None if n < 1e-9 else (float(v[0] / n), float(v[1] / n))
+    c[key] = out
+    return out
+
+
+def _clear_between(labels, a, b, allowed: set[int]) -> bool:
+    """No pixel of a space other than ``allowed`` on the segment a-b (pixels; walls and
+    obstacles, label 0, do not block: a door across a hall of seating is still passed)."""
+    import numpy as np
+
+    n = max(2, int(math.ceil(math.dist(a, b))) + 1)
+    t = np.linspace(0.0, 1.0, n)
+    cols = np.clip(np.rint(a[0] + (b[0] - a[0]) * t).astype(int), 0, labels.shape[1] - 1)
+    rows = np.clip(np.rint(a[1] + (b[1] - a[1]) * t).astype(int), 0, labels.shape[0] - 1)
+    seen = set(np.unique(labels[rows, cols]).tolist())
+    return seen <= allowed | {0}
+
+
+def _nearest_on(path, cum, c, lo: float, hi: float):
+    """``(distance, walked distance, foot)`` of the point of the path between walked
+    distances ``lo`` and ``hi`` (pixels) nearest to ``c``, None when the range is empty."""
+    best = None
+    for j in range(len(path) - 1):
+        if cum[j + 1] < lo - 1e-9 or cum[j] > hi + 1e-9:
+            continue
+        f, t = _foot(path[j], path[j + 1], c)
+        s = cum[j] + t * (cum[j + 1] - cum[j])
+        if s < lo - 1e-9 or s > hi + 1e-9:
+            s = min(max(s, lo), hi)
+            f = _point_at(path, cum, s)
+        dd = math.dist(f, c)
+        if best is None or dd < best[0] - 1e-9:
+            best = (dd, s, f)
+    return best
+
+
+def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
+    """:func:`_nearest_on` for many points at once (numpy)."""
+    import numpy as np
+
+    if not pts:
+        return []
+    P = np.asarray(path, dtype=float)
+    C = np.asarray(cum, dtype=float)
+    keep = (C[1:] >= lo - 1e-9) & (C[:-1] <= hi + 1e-9)
+    if not keep.any():
+        return [None] * len(pts)
+    A, B = P[:-1][keep], P[1:][keep]
+    c0, c1 = C[:-1][keep], C[1:][keep]
+    Q = np.asarray(pts, dtype=float)[:, None, :]                  # D x 1 x 2
+    d = B - A                                                     # S x 2
+    L2 = (d * d).sum(axis=1)
+    t = np.where(L2 > 0, ((Q - A) * d).sum(axis=2) / np.where(L2 > 0, L2, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    s = c0 + t * (c1 - c0)                                        # D x S
+    s = np.clip(s, lo, hi)
+    t = np.where(c1 > c0, (s - c0) / np.where(c1 > c0, c1 - c0, 1.0), 0.0)
+    F = A + t[..., None] * d                                      # D x S x 2
+    dist = np.hypot(*(F - Q).transpose(2, 0, 1))
+    j = dist.argmin(axis=1)
+    r = np.arange(len(pts))
+    return [(float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1])))
+            for i, k in zip(r, j)]
+
+
+def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: int,
+                     target: Door | None = None, ignore_tags=(),
+                     stations: list[float] | None = None) -> list[PathDoor]:
+    """The doors the walker passes along the walked ``path`` (pixel polyline of the route
+    ``nodes``, ``model.labels`` needed), in walking order, up to the route's node ``end``
+    (where the arrival begins). Counting stretches begin at the route indices ``restarts``
+    (the first at the walk start); a door belongs to the stretch its foot falls in (one at
+    a stretch's first node is seen after the turn). The door the route leaves a room by is
+    not counted, nor one it goes through into a room it only crosses, nor doors tagged
+    ``ignore_tags`` (never ``target``). The target door is the one walked into: its side is
+    where its wall lies for the walker arriving there."""
+    path = [tuple(map(float, p)) for p in path]
+    labels = model.labels
+    if labels is None or len(path) < 2 or end < 1:
+        return []
+    import numpy as np
+
+    labels = np.asarray(labels)
+    m = model.scale.m_per_px
+    cum = _path_cum(path)
+    st = stations if stations is not None else node_stations(path, [model.nodes[n].px
+                                                                     for n in nodes])
+    first = walk_start(model, nodes)
+    if end <= first:
+        return []
+    bounds = sorted({first} | {i for i in restarts if first < i <= end})
+    lo_s, hi_s = st[first], st[end]
+    back = SIDE_BACK_M / m
+    walked_spaces = {model.nodes[n].space for n in nodes[first:end + 1]} - {None}
+    walked_spaces -= {model.nodes[nodes[-1]].space} - {model.nodes[nodes[end]].space}
+    through: set[str] = set()
+    for i in range(len(nodes)):
+        through |= _walked_into(model, nodes, i)
+        if i != len(nodes) - 2:
+            through |= _walked_out_of(model, nodes, i)
+    if first > 0:
+        through |= {d.id for d in doors_at(model).get(nodes[first], ())}
+    ignore = set(ignore_tags)
+    # the stretch's segments (with a little slack before its start: a door at the corner)
+    lab_of = {sid: sp.label for sid, sp in model.spaces.items()}
+    walked_labels = {lab_of[s] for s in walked_spaces if s in lab_of}
+    cos_facing = math.cos(math.radians(90.0 - FACING_DEG))
+    xs = [p[0] for p in path]
+    ys = [p[1] for p in path]
+    span = max(max(xs) - min(xs), max(ys) - min(ys))
+    box = (min(xs) - span, min(ys) - span, max(xs) + span, max(ys) + span)
+    # the stretch ends where the walker reaches the target door (its foot on the path, which
+    # in a hall may lie beyond its node on another strand), else at the node ``end``
+    top = hi_s
+    if target is not None:
+        tb = _nearest_on(path, cum, target.centre_px, lo_s, cum[-1])
+        if tb is not None:
+            top = max(hi_s, tb[1])
+    out: list[PathDoor] = []
+    cands = []
+    for d in model.doors.values():
+        is_target = target is not None and d.id == target.id
+        if not is_target:
+            if d.node is None or d.id in through or ignore & set(d.tags):
+                continue
+            if not walked_spaces & set(d.spaces):
+                continue
+        c = d.centre_px
+        if box[0] <= c[0] <= box[2] and box[1] <= c[1] <= box[3]:
+            cands.append(d)
+    feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top)
+    for d, best in zip(cands, feet):
+        is_target = target is not None and d.id == target.id
+        c = d.centre_px
+        if is_target:
+            best = _nearest_on(path, cum, c, lo_s, cum[-1])
+        if best is None:
+            continue
+        dd, s, f = best
+        if is_target:
+            s = min(s, top)
+        k = 0
+        for q, i in enumerate(bounds):
+            if s >= st[i] - 1e-9:
+                k = q
+        a, b = _heading(path, cum, s, back, st[bounds[k]],
+                        st[bounds[k + 1]] if k + 1 < len(bounds) else top)
+        h = (b[0] - a[0], b[1] - a[1])
+        hn = math.hypot(*h) or 1.0
+        n = door_normal(model, d, walked_labels)
+        if is_target:
+            # the door walked into: the side its wall lies on, seen arriving there
+            if n is not None:
+                side = side_of((0.0, 0.0), h, (-n[0], -n[1]))
+            else:
+                side = side_of(a, b, c)
+        else:
+            # the foot must be a real perpendicular (not a stretch's clamped end) ...
+            if dd > 1e-6:
+                v = ((c[0] - f[0]) / dd, (c[1] - f[1]) / dd)
+                if abs(v[0] * h[0] + v[1] * h[1]) / hn > cos_facing:
+                    continue
+            # ... the door face across the path, towards it ...
+            if n is not None:
+                if abs(n[0] * h[0] + n[1] * h[1]) / hn > cos_facing:
+                    continue
+                if (f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1] < 0:
+                    continue
+            # ... and no other space lie between them (a parallel corridor's doors)
+            if not _clear_between(labels, c, f, walked_labels | {lab_of[x] for x in d.spaces
+                                                                 if x in lab_of}):
+                continue
+            side = side_of(a, b, c)
+        out.append(PathDoor(d.id, round(s, 6), side, k))
+    out.sort(key=lambda p: (p.s_px, p.door != (target.id if target else None), p.door))
+    if target is not None:
+        # nothing is passed after the door walked into
+        ts = next((p.s_px for p in out if p.door == target.id), None)
+        if ts is not None:
+            out = [p for p in out if p.s_px <= ts]
+    return out
+
+
 @dataclass(frozen=True)
 class PassedDoor:
     """A door the walker passes (or enters the target by) at route index ``index``: its
@@ -287,7 +599,7 @@ class PassedDoor:
     label: str
 
 
-def passed_doors(model: PlanModel, nodes: list[str], restarts) -> list[PassedDoor]:
+def passed_doors(model: PlanModel, nodes: list[str], restarts, path=None) -> list[PassedDoor]:
     """The doors along a route in walking order with the labels of its picture: counting
     restarts at the route indices ``restarts`` (where the turn steps begin, as
     ``doors.last_corridor = "since_last_turning"`` counts), and a door at a restart index is
@@ -295,6 +607,18 @@ def passed_doors(model: PlanModel, nodes: list[str], restarts) -> list[PassedDoo
     goes through into a room it only crosses; the door it enters the target by is. Sides
     as :func:`walk_heading` gives them."""
     restarts = set(restarts)
+    if path is not None and model.labels is not None and len(path) >= 2:
+        # beside the walked path (doors_along_path), as the engine counts them
+        out: list[PassedDoor] = []
+        counts: dict = {}
+        index = {n: i for i, n in reversed(list(enumerate(nodes)))}
+        for p in doors_along_path(model, nodes, path, restarts, approach_end(model, nodes),
+                                  target_door(model, nodes, approach_end(model, nodes))):
+            c = counts.setdefault(p.stretch, {"left": 0, "right": 0})
+            c[p.side] += 1
+            out.append(PassedDoor(p.door, index.get(model.doors[p.door].node, -1), p.side,
+                                  f"{p.side[0].upper()}{c[p.side]}"))
+        return out
     at = doors_at(model)
     counts = {"left": 0, "right": 0}
     out: list[PassedDoor] = []

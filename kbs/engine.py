@@ -287,6 +287,8 @@ class RouteEngine(TracingEngine):
         walk = candidate_walk(self.model, self.rules, self.graph, path, edges,
                               self._state["clear_m"])
         self._state["rides"][r] = walk.rides
+        if walk.walked is not False:       # pulled taut already (False: not yet)
+            self._state["walked"][r] = walk.walked
         thr = self.rules.turning_threshold_deg
         instr = walk.instructions
         at = tuple(x.index for x in instr if x.kind == "turn")
@@ -365,9 +367,11 @@ class RouteEngine(TracingEngine):
         self._state["end"] = end
         instr, dropped = self._state["instructions"][r]
         # the chosen route is walked taut: its steps' distances and length are walked ones
-        path, edges = self._state["paths"][r]
-        walked = walked_of(self.model, self.graph, path, edges, self._state["clear_m"])
-        self._state["walked"][r] = walked
+        if r not in self._state["walked"]:
+            path, edges = self._state["paths"][r]
+            self._state["walked"][r] = walked_of(self.model, self.graph, path, edges,
+                                                 self._state["clear_m"])
+        walked = self._state["walked"][r]
         if walked is not None:
             self._state["cum"][r] = walked.node_m.tolist()
         # one Turn per instruction, with the summed angle of the bends it stands for; the
@@ -421,7 +425,9 @@ class RouteEngine(TracingEngine):
         rides = self._state["rides"].get(r, [])
         if rides:   # the last corridor is on the target's level, after the last ride
             start = max(start, min(rides[-1] + 1, end))
-        seen = doormod.seen_doors(self.model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
+        walked = self._state["walked"].get(r)
+        seen = doormod.seen_doors(self.model, nodes, cum, start, end, door, d.get("ignore_tags", ()),
+                                  path=None if walked is None else walked.px.tolist())
         ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
                                     d.get("ignore_tags", ())) if door is not None else []
         # only the doors on the target door's side take part in counting: assert those
@@ -623,6 +629,8 @@ class CandidateWalk:
     instructions: list
     dropped: list
     rides: list = ()      # positions where the route changes level (kbs.building)
+    walked: object = False  # its walked path (kbs.walked.Walked) when pulled to check a
+    # turn, None without free space, False when not pulled
 
 
 def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], edges: list[int],
@@ -664,10 +672,32 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # centre's clearance is no corridor width (two turns through a room are two turns)
     gap = [settle if model.nodes[n].kind == "room" else
            max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
+    # a turn is one the walked path makes too (kbs.walked.heading_change); the path is
+    # pulled only for a candidate with a turn to check
+    walk: dict = {}
+
+    def veto(a: int, b: int, g: float):
+        from kbs.walked import heading_change
+
+        if "w" not in walk:
+            walk["w"] = walked_of(model, graph, path, edges, clear_m)
+        w = walk["w"]
+        if w is None:
+            return None
+        if "normal" not in walk:
+            door = doormod.target_door(model, nodes, end)
+            sp = model.spaces.get(model.nodes[nodes[end]].space or "")
+            walk["normal"] = doormod.door_normal(model, door, {sp.label}) if door and sp else None
+            walk["door"] = door.centre_px if door else None
+        wm = w.node_m
+        return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
+                              float(wm[s0]), float(wm[end]), walk["normal"], walk["door"])
+
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
-                                            lambda a: rules.band_for(a).merge)
-    return CandidateWalk(angles, cum, instr, dropped, rides)
+                                            lambda a: rules.band_for(a).merge,
+                                            veto if model.labels is not None else None)
+    return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
 def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):

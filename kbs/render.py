@@ -231,7 +231,10 @@ def route_doors(model: PlanModel, answer: RouteAnswer) -> list[tuple[str, str]]:
                 if s.node in index and s.direction not in ("start", "arrive", "continue")}
     td = answer.target_door
     out = []
-    for p in doormod.passed_doors(model, nodes, restarts):
+    # along the walked path, as the engine counted them (a building's levels: node by node)
+    path = answer.waypoints_px if model.labels is not None and not answer.waypoint_levels \
+        and len(nodes) == len(answer.nodes) else None
+    for p in doormod.passed_doors(model, nodes, restarts, path=path):
         label = p.label
         if td is not None and p.door == td.door:
             label = f"{td.side[0].upper()}{td.ordinal}"

@@ -123,10 +123,12 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
         dist, f = _clearance(labels, lo, hi)
     shape = dist.shape
 
+    top = np.array([shape[1] - 1, shape[0] - 1])
+
     def clear_at(p: np.ndarray) -> np.ndarray:
-        ij = np.floor((p - lo) / f + (0.5 if f == 1 else 0.0)).astype(int)
-        ij[:, 0] = np.clip(ij[:, 0], 0, shape[1] - 1)
-        ij[:, 1] = np.clip(ij[:, 1], 0, shape[0] - 1)
+        # ufuncs, not np.clip: this runs some ten thousand times a route
+        ij = np.minimum(np.maximum(np.floor((p - lo) / f + (0.5 if f == 1 else 0.0))
+                                   .astype(int), 0), top)
         return dist[ij[:, 1], ij[:, 0]]
 
     own = clear_at(pts)
@@ -169,3 +171,70 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     node_m_arr = np.maximum.accumulate(np.asarray(node_m)) * m_per_px
     return Walked(px=path, length_m=float(cum[-1] * m_per_px), node_m=node_m_arr,
                   node_px=np.asarray(node_px))
+
+
+def stations(walked: Walked) -> np.ndarray:
+    """Walked distance (pixels) at each vertex of ``walked.px``."""
+    seg = np.hypot(*np.diff(walked.px, axis=0).T) if len(walked.px) > 1 else np.zeros(0)
+    return np.r_[0.0, np.cumsum(seg)]
+
+
+def _at(px: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
+    j = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(px) - 2))
+    L = cum[j + 1] - cum[j]
+    t = 0.0 if L <= 0 else float(np.clip((s - cum[j]) / L, 0.0, 1.0))
+    return px[j] + t * (px[j + 1] - px[j])
+
+
+# A heading needs at least this much walked path (metres) to be measured.
+MIN_CHORD_M = 0.25
+
+
+def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
+                   chord_m: float, lo_m: float, hi_m: float,
+                   arrival_normal=None, arrival_px=None) -> float | None:
+    """The walked path's change of heading (degrees, (-180, 180], positive right) across
+    the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
+    direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
+    starting ``away_m`` after ``b_m``, kept within ``lo_m..hi_m`` (the walk from the origin's
+    door to the target's). Near an end the chord runs from that end to the stretch. None
+    when there is too little path before it to tell (a heading is not yet known).
+
+    A stretch too near the arrival for a heading after it: 0 (no turn) when the target
+    door's wall (``arrival_normal``: the unit normal of its opening, pixels) runs along the
+    way already walked, within 45 degrees, and the door (centre ``arrival_px``) lies ahead of
+    where the walker was ``away_m`` before the stretch (it is beside them: they need not turn
+    to reach it), else None (the door is round the corner or behind: the centre line's turn
+    stands)."""
+    px = np.asarray(walked.px, dtype=float)
+    if len(px) < 2:
+        return None
+    cum = stations(walked) * m_per_px
+    lo, hi = max(lo_m, 0.0), min(hi_m, float(cum[-1]))
+
+    def chord(s0: float, s1: float):
+        s0, s1 = min(max(s0, lo), hi), min(max(s1, lo), hi)
+        if s1 - s0 < MIN_CHORD_M:
+            return None
+        d = _at(px, cum, s1) - _at(px, cum, s0)
+        return None if float(np.hypot(*d)) < 1e-9 else d
+
+    before = chord(a_m - away_m - chord_m, a_m - away_m)
+    if before is None:
+        before = chord(lo, a_m)
+    after = chord(b_m + away_m, b_m + away_m + chord_m)
+    if after is None:
+        after = chord(b_m, hi)
+    if before is None:
+        return None
+    if after is None:
+        if arrival_normal is None:
+            return None
+        n = np.asarray(arrival_normal, dtype=float)
+        along = abs(float(before @ np.array([-n[1], n[0]]))) / float(np.hypot(*before))
+        # ahead of where the walker was one decision distance before the bends
+        ahead = arrival_px is None or float(before @ (np.asarray(arrival_px, dtype=float)
+                                                      - _at(px, cum, max(a_m - away_m, lo)))) > 0
+        return 0.0 if along >= np.cos(np.radians(45.0)) and ahead else None
+    cross = before[0] * after[1] - before[1] * after[0]
+    return float(np.degrees(np.arctan2(cross, float(before @ after))))

@@ -1,0 +1,84 @@
+"""Doors in wide halls (issue 11): a hall's centre line has several parallel strands (round a
+row of pillars, seating), and a door hangs on the strand nearest it, often not the one the
+route follows. The target door's side and ordinal are counted against the walked path, so
+they equal the generator's ground truth in the text, the JSON, the picture's L/R labels and
+`cogmap why --door`, for doors on both walls; the centre line's weave between strands gives
+no turn."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from kbs import doors as doormod
+from kbs import render
+from kbs.directions import ordinal
+from kbs.engine import infer_routes
+from kbs.explain import explain_door
+from kbs.rulebase import load_rules
+from perception.synth import generate
+
+
+def pillared_hall(width_m: float, rooms_per_side: int = 10, pitch_m: float = 4.0,
+                  pillar_m: float = 0.8, seed: int = 1):
+    """A generated straight hall ``width_m`` wide, rooms (one door each) on both walls, and a
+    row of square pillars (walls in the image) down its middle every ``pitch_m``."""
+    plan = generate(layout="straight", seed=seed, corridor_width_m=width_m,
+                    rooms_per_side=rooms_per_side, m_per_px=0.05)
+    img, tr = plan.image.copy(), plan.truth
+    mpp = tr["m_per_px"]
+    (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
+    h = pillar_m / mpp / 2
+    for x in np.arange(x0 + 4 / mpp, x1 - 2 / mpp, pitch_m / mpp):
+        img[int(y0 - h):int(y0 + h), int(x - h):int(x + h)] = 0
+    return img, plan
+
+
+def turn_steps(ans):
+    return [s for s in ans.steps if s.kind == "turn"]
+
+
+@pytest.mark.parametrize("width_m", [6.0, 8.0])
+def test_doors_on_both_walls_of_a_pillared_hall_are_counted_as_the_truth(width_m):
+    from perception.pipeline import perceive_array
+
+    img, plan = pillared_hall(width_m)
+    truth = plan.truth
+    m = perceive_array(img, truth["m_per_px"], plan.annotations, name="hall")
+    entrance = next(e.node for e in m.entrances.values())
+    rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
+    routes = [r for r in truth["routes"] if r["to"] in rooms]
+    assert len(routes) == len(truth["routes"]) == 20
+    answers = infer_routes(m, [(entrance, rooms[r["to"]]) for r in routes], load_rules())
+    tdoors = {d["id"]: d for d in truth["doors"]}
+    off_route = 0
+    sides = set()
+    for r, ans in zip(routes, answers):
+        td = ans.target_door
+        js = ans.to_json()
+        # a straight walk along the hall: no turn, however the centre line weaves
+        assert ans.turns == 0 == len(turn_steps(ans)) == js["turns"], r["to"]
+        assert (td.side, td.ordinal) == (r["side"], r["ordinal_from_turn"]), r["to"]
+        assert (js["target_door"]["side"], js["target_door"]["ordinal"]) == (td.side, td.ordinal)
+        assert ans.steps[-1].text.endswith(f"{ordinal(td.ordinal)} door on your {td.side}")
+        why = explain_door(ans)
+        assert f"is the {td.ordinal}" in why and f"door on your {td.side}" in why
+        # the picture's labels: the doors on the target's wall up to it are that side's
+        # 1st, 2nd, ... in walking order, as the truth orders them along the hall
+        labels = dict(render.route_doors(m, ans))
+        want = sorted((d for d in tdoors.values() if d["side"] == r["side"]
+                       and d["offset_m"] <= tdoors[r["target_door"]]["offset_m"]),
+                      key=lambda d: d["offset_m"])
+        by_name = {m.doors[k].name: v for k, v in labels.items()}
+        assert [by_name.get(d["id"]) for d in want] == \
+            [f"{r['side'][0].upper()}{k}" for k in range(1, len(want) + 1)], r["to"]
+        # the walked path's labels are those of the doors' own walls, whatever strand
+        # their nodes hang on
+        for name, lab in by_name.items():
+            assert lab[0] == tdoors[name]["side"][0].upper(), (r["to"], name)
+        off_route += m.doors[td.door].node not in ans.nodes or any(
+            m.doors[k].node not in ans.nodes for k in labels)
+        sides.add(td.side)
+    assert sides == {"left", "right"}
+    # the case the walked path is for: doors counted whose nodes are on other strands
+    assert off_route >= 5
