@@ -153,10 +153,10 @@ def find_with_firings(store, ends: Ends, *, rules, profile: str | None = None):
         from kbs.building import join_levels
 
         levels = store.levels(o.info.building)
-        model = join_levels(o.info.building, [store.load_model(p) for p in levels])
+        model = join_levels(o.info.building, [store.load_model(p, labels=True) for p in levels])
         return replace(infer_route(model, o_key, t_key, rules, profile=profile),
                        plan=o.info.name), "rule engine"
-    return infer_route(store.load_model(o.info), o_key, t_key, rules, profile=profile), \
+    return infer_route(store.load_model(o.info, labels=True), o_key, t_key, rules, profile=profile), \
         "rule engine"
 
 

@@ -174,16 +174,22 @@ def turn_angles_by_level(turn_angles, px, seg_m, merge_within_m: float, anchor,
 
 
 def ride_steps(model: PlanModel, nodes: list[str], rides: list[int], compose, rules,
-               cum_m: list[float], end: int, directions, origin_name: str) -> list:
+               cum_m: list[float], end: int, directions, origin_name: str,
+               landmarks: dict[str, str] | None = None) -> list:
     """Steps of a route that changes level: each level's stretch worded by ``compose``
-    (:func:`kbs.directions.compose_steps`), joined by a ride step (``take Lift1 up to L3``,
-    kind ``lift`` or ``stairs``); the first step after a ride says leaving the lift, and
-    takes in a turn made right at its door."""
+    (:func:`kbs.directions.compose_steps`, with the ``landmarks`` beside its turns), joined
+    by a ride step (``take Lift1 up to L3``, kind ``lift`` or ``stairs``); the first step
+    after a ride says leaving the lift (``text.leave_walk``), and takes in a turn made right
+    at its door (``text.leave_turn``). The lift or stairs just left is no landmark of the
+    turns after it (the walker has just stepped out of it); the one to be taken names the
+    turn to it."""
     from kbs.answer import Step
+    from kbs.directions import metres
     from kbs.rulebase import fill
 
+    landmarks = landmarks or {}
     if not rides:
-        return compose(nodes, cum_m, end, directions, rules, origin_name)
+        return compose(nodes, cum_m, end, directions, rules, origin_name, landmarks)
     order = list(getattr(model, "levels", {}) or {})
     steps: list = []
     # consecutive links (stairs a floor at a time) are one ride
@@ -200,7 +206,12 @@ def ride_steps(model: PlanModel, nodes: list[str], rides: list[int], compose, ru
     for i, (a, b) in enumerate(pieces):
         sub = [replace(d, index=d.index - a) for d in directions if a < d.index < b]
         cum = [c - cum_m[a] for c in cum_m[a:b + 1]]
-        part = compose(nodes[a:b + 1], cum, b - a, sub, rules, origin_name) if b > a else []
+        marks = landmarks
+        if i > 0:
+            left = {model.nodes[nodes[x]].name for x in (rides[i - 1], last[rides[i - 1]] + 1)}
+            marks = {n: v for n, v in landmarks.items() if v not in left}
+        part = compose(nodes[a:b + 1], cum, b - a, sub, rules, origin_name, marks) \
+            if b > a else []
         if i > 0:
             k = rides[i - 1]
             e = model.edges[_edge_between(model, nodes[k], nodes[k + 1])]
@@ -213,17 +224,19 @@ def ride_steps(model: PlanModel, nodes: list[str], rides: list[int], compose, ru
                         floors=str(floors))
             steps.append(Step(text=_sentence(ride), direction=how, angle_deg=0.0, distance_m=0.0,
                               node=nodes[k], level=la, kind=how))
-            leave = fill(rules.text("leave"), how=how, name=name)
             if part:
                 first = part[0]
                 nxt = part[1] if len(part) > 1 else None
                 if nxt is not None and first.distance_m < MERGE_AFTER_RIDE_M:
                     # turning right at the lift door: one step, "leave the lift, turn left ..."
-                    part = [replace(nxt, text=_sentence(f"{leave}, {_lower(nxt.text)}"),
+                    text = fill(rules.text("leave_turn"), how=how, name=name,
+                                turn=_lower(nxt.text))
+                    part = [replace(nxt, text=_sentence(text),
                                     distance_m=round(nxt.distance_m + first.distance_m, 3))] + part[2:]
                 else:
-                    walk = first.text.split(" and ", 1)[-1] if " and " in first.text else first.text
-                    part = [replace(first, text=_sentence(f"{leave} and {walk}"))] + part[1:]
+                    text = fill(rules.text("leave_walk"), how=how, name=name,
+                                distance=metres(first.distance_m))
+                    part = [replace(first, text=_sentence(text))] + part[1:]
         steps += part
     return steps
 
@@ -262,3 +275,51 @@ def step_kinds(model: PlanModel, steps) -> list:
                             else plan_level)
         out.append(replace(s, kind=kind, level=level))
     return out
+
+
+def walked_by_level(model: BuildingModel, nodes: list[str], edge_ids: list[str], clear_m: float):
+    """The walked path of a route between levels (:class:`kbs.walked.Walked`, with
+    ``levels``): each level's stretch pulled taut in that level's free space
+    (``kbs.walked.walked_path``, its own scale) and the stretches joined at the rides, which
+    add no length. A level without free space (its model loaded without labels) walks its
+    centre line. None for a route with no walking."""
+    import numpy as np
+
+    from kbs.engine import _centreline
+    from kbs.walked import Walked, walked_path
+
+    if not edge_ids:
+        return None
+    rides = vertical_positions(model, edge_ids)
+    starts = [0] + [k + 1 for k in rides]
+    stops = [k for k in rides] + [len(nodes) - 1]
+    px: list = []
+    levels: list = []
+    node_m = np.zeros(len(nodes))
+    node_px = np.zeros((len(nodes), 2))
+    total = 0.0
+    for a, b in zip(starts, stops):
+        lv = model.level_of(nodes[a])
+        plan = (model.levels or {}).get(lv)
+        node_px[a] = model.nodes[nodes[a]].px
+        node_m[a] = total
+        if b <= a or plan is None:
+            px.append(tuple(model.nodes[nodes[a]].px))
+            levels.append(lv)
+            continue
+        pts, at = _centreline(model, nodes[a:b + 1], edge_ids[a:b])
+        w = walked_path(plan.labels, plan.scale.m_per_px, pts, at, clear_m) \
+            if plan.labels is not None else None
+        if w is None:        # no free space: the centre line is the walk
+            arr = np.asarray(pts, dtype=float)
+            seg = np.hypot(*np.diff(arr, axis=0).T) * plan.scale.m_per_px
+            cum = np.r_[0.0, np.cumsum(seg)]
+            w = Walked(px=arr, length_m=float(cum[-1]), node_m=cum[np.asarray(at)],
+                       node_px=arr[np.asarray(at)])
+        px += [tuple(map(float, p)) for p in w.px]
+        levels += [lv] * len(w.px)
+        node_m[a:b + 1] = total + w.node_m
+        node_px[a:b + 1] = w.node_px
+        total += w.length_m
+    return Walked(px=np.asarray(px, dtype=float), length_m=float(total), node_m=node_m,
+                  node_px=node_px, levels=tuple(levels))

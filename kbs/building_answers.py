@@ -138,7 +138,8 @@ def building_answer(store: Store, origin: Located, target: Located, *, rules, pr
     from kbs.engine import infer_route
 
     levels = store.levels(origin.info.building)
-    model = join_levels(origin.info.building, [store.load_model(p) for p in levels])
+    # each level's free space: its stretch of the route is walked taut (kbs.building)
+    model = join_levels(origin.info.building, [store.load_model(p, labels=True) for p in levels])
     watch = (lambda f: print(f.format(), file=sys.stderr, flush=True)) if trace else None
     answer = infer_route(model, o, t, rules, profile=profile, watch=watch)
     return replace(answer, plan=origin.info.name), "rule engine"

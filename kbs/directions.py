@@ -32,8 +32,6 @@ class Direction:
 CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
 CONTINUE_MANY_TEXT = "continue straight past {count} junctions and go {distance} m"
 TURN_AT_TEXT = "turn {word} at the {landmark} and go {distance} m"
-# A lift, stairs or other change of level passed straight on: never "past the junction".
-LEVEL_TEXT = "take the {landmark} and go {distance} m"
 
 
 def ordinal(n: int) -> str:
@@ -94,12 +92,14 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     for d, a, b, junction, count in segs:
         dist = cum_m[b] - cum_m[a]
         if d.kind == "continue":
-            text = (LEVEL_TEXT if not junction else
+            # a lift, stairs or other change of level: taken, never "past the junction"
+            text = (rules.text("take") if not junction else
                     texts.get("continue", CONTINUE_TEXT) if count == 1 else
                     texts.get("continue_many", CONTINUE_MANY_TEXT))
             steps.append(Step(text=_sentence(fill(text, distance=metres(dist), node=d.node,
                                                   angle=f"{abs(d.angle_deg):.0f}",
-                                                  landmark=d.decision, count=count)),
+                                                  how=d.decision, landmark=d.decision,
+                                                  count=count)),
                               direction="continue", angle_deg=round(d.angle_deg, 2),
                               distance_m=round(dist, 3), node=d.node))
             continue

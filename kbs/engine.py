@@ -483,11 +483,9 @@ class RouteEngine(TracingEngine):
         turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge]
         marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within, ends) \
             if kinds and turn_nodes else {}
-        steps = bld.ride_steps(
-            self.model, nodes, self._state["rides"].get(r, []),
-            lambda ns, cum, e, fd, rules, name: dirs.compose_steps(ns, cum, e, fd, rules, name,
-                                                                   marks),
-            self.rules, self._cum(r), end, found, origin.name or origin.id)
+        steps = bld.ride_steps(self.model, nodes, self._state["rides"].get(r, []),
+                               dirs.compose_steps, self.rules, self._cum(r), end, found,
+                               origin.name or origin.id, landmarks=marks)
         self._state["steps"] = steps
         self.explain(self._src("directions.toml", "text"),
                      f"{len(steps)} steps: one per instruction, the walk between two "
@@ -593,7 +591,7 @@ class RouteEngine(TracingEngine):
         walked = self._state["walked"].get(r)
         if walked is not None:
             wp_px = [(round(float(c), 3), round(float(rr), 3)) for c, rr in walked.px]
-            wp_levels = [model.level] * len(wp_px)
+            wp_levels = list(walked.levels) or [model.level] * len(wp_px)
             length = round(walked.length_m, 3)
         else:
             wp_px, wp_levels = _waypoints(model, nodes, [g.edge_ids[j] for j in edges])
@@ -701,7 +699,11 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
 
 
 def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):
-    """The walked path of a route (kbs.walked.walked_path), None without free space."""
+    """The walked path of a route (kbs.walked.walked_path; a building's level by level,
+    kbs.building.walked_by_level), None without free space."""
+    if isinstance(model, bld.BuildingModel) and edges:
+        return bld.walked_by_level(model, [graph.ids[i] for i in path],
+                                   [graph.edge_ids[j] for j in edges], clear_m)
     if model.labels is None or not edges:
         return None
     from kbs.walked import walked_path

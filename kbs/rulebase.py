@@ -172,7 +172,12 @@ class RuleBase:
 
     def text(self, key: str) -> str:
         text = self.data["directions.toml"]["text"]
-        return text[key] if key in text else TEXT_DEFAULTS[key]
+        if key in text:
+            return text[key]
+        if key in ("leave_walk", "leave_turn") and "leave" in text:
+            # a rule base from before these keys: its own leave, joined as it then was
+            return text["leave"] + (" and go {distance} m" if key == "leave_walk" else ", {turn}")
+        return TEXT_DEFAULTS[key]
 
     @property
     def vertical(self) -> dict[str, float]:
@@ -319,11 +324,19 @@ TEXT_PLACEHOLDERS = {
     "arrival_without_door": ("target",),
     "ride": ("how", "name", "way", "level", "floors"),
     "leave": ("how", "name"),
+    "leave_walk": ("how", "name", "distance"),
+    "leave_turn": ("how", "name", "turn"),
+    "take": ("how", "distance", "angle", "node"),
 }
 _TEXT = {k: Key("str", placeholders=v, required=k in ("start", "turn"))
          for k, v in TEXT_PLACEHOLDERS.items() if k in ("start", "turn", "ride", "leave")}
 #: Used when directions.toml's [text] has no ride / leave (a rule base from before buildings).
-TEXT_DEFAULTS = {"ride": "take {name} {way} to {level}", "leave": "leave the {how}"}
+TEXT_DEFAULTS = {"ride": "take {name} {way} to {level}", "leave": "leave the {how}",
+                 "leave_walk": "leave the {how} and go {distance} m",
+                 "leave_turn": "leave the {how}, {turn}",
+                 "take": "take the {how} and go {distance} m"}
+for _k in ("leave_walk", "leave_turn", "take"):
+    _TEXT[_k] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS[_k])
 _TEXT["continue"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["continue"])
 _TEXT["turn_at"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["turn_at"])
 _TEXT["continue_many"] = Key("str", required=False,

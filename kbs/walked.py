@@ -29,12 +29,14 @@ SAMPLE_M = 0.25
 class Walked:
     """A walked path: ``px`` its vertices (m x 2 pixels), ``length_m`` its length,
     ``node_m[k]`` the walked distance (metres) at which the walker passes route node k,
-    ``node_px[k]`` where on the path that is."""
+    ``node_px[k]`` where on the path that is; ``levels`` the building level of each vertex
+    (a route between levels, ``kbs.building.walked_by_level``; empty on one plan)."""
 
     px: np.ndarray
     length_m: float
     node_m: np.ndarray
     node_px: np.ndarray
+    levels: tuple = ()
 
 
 def _resample(pts: np.ndarray, breaks: list[int], step: float) -> tuple[np.ndarray, list[int]]:
@@ -134,6 +136,10 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     own = clear_at(pts)
 
     def visible(a: int, b: int) -> bool:
+        # a centre-line point outside the free space (a lift cabin's node at its door) is
+        # left along the centre line: a chord from it would be cleared by no wall at all
+        if own[a] < 1.0 or own[b] < 1.0:
+            return b - a <= 1
         p, q = pts[a], pts[b]
         n = max(2, int(np.ceil(np.hypot(*(q - p)) * 2)))
         seg = p + (q - p) * (np.arange(n + 1) / n)[:, None]
