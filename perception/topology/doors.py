@@ -1,0 +1,122 @@
+"""Where doors attach: each doorway on a corridor projected onto the nearest centre-line
+edge of its own corridor space, which is split at the door node; its offset along the
+edge and its side for someone walking the edge ``u -> v``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from perception.model import side_of
+from perception.topology.builder import _Builder
+from perception.topology.geometry import _cum, _point_at
+from perception.topology.records import DoorIn, Point
+
+
+def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]) -> list[dict]:
+    """Each doorway onto a corridor projected onto the nearest centre-line edge of its
+    corridor space (the leg it faces at a corner), the edges split at the door nodes in
+    order; a door between rooms (or with no corridor edge) gets a node at its centre.
+    Returns one record per door (id, node, edge, offset along it, side)."""
+    space_ids = b.space_ids
+    corridor_edges = [eid for eid, e in b.edges.items() if e["kind"] == "corridor"]
+    edge_space = {eid: b.space_of_edge(b.edges[eid]["pts"]) for eid in corridor_edges}
+    door_recs: list[dict] = []
+    per_edge: dict[str, list] = {}
+    segs = _segments([b.edges[eid]["pts"] for eid in corridor_edges]) if corridor_edges else None
+    door_corr = [next((x for x in d.labels if x in corridor_labels), None) for d in doors]
+    on_corr = [k for k, c in enumerate(door_corr) if c is not None] if segs is not None else []
+    nearest = dict(zip(on_corr, _nearest_edges(segs, [doors[k].centre_px for k in on_corr],
+                                               [door_corr[k] for k in on_corr], edge_space,
+                                               corridor_edges))) if on_corr else {}
+    for k, d in enumerate(doors):
+        did = f"D{k + 1}"
+        rec = {"id": did, "door": d, "corr": door_corr[k], "node": None,
+               "edge": None, "offset": None, "side": None}
+        if k in nearest:
+            _, eid, at, seg, foot = nearest[k]
+            pts = b.edges[eid]["pts"]
+            # the walking direction at the foot, over a few pixels (robust to
+            # repeated or very short segments)
+            total = _cum(pts)[-1]
+            a0 = _point_at(pts, max(0.0, at - 3.0))
+            a1 = _point_at(pts, min(total, at + 3.0))
+            side = side_of(tuple(a0), tuple(a1), d.centre_px)
+            rec.update(edge=eid, offset=at, side=side, foot=foot)
+            per_edge.setdefault(eid, []).append(rec)
+        door_recs.append(rec)
+    for eid, recs in per_edge.items():
+        cuts = []
+        total = _cum(b.edges[eid]["pts"])[-1]
+        for rec in recs:
+            # keep a door node off the edge's end nodes (a door at a dead end stays inside)
+            at = min(max(rec["offset"], 1e-3), total - 1e-3)
+            nid = b.node("door", rec["foot"], rec["door"].name,
+                         space_ids.get(edge_space[eid]))
+            rec["node"] = nid
+            cuts.append((at, nid))
+        b.split(eid, cuts)
+    # doors between rooms (or with no corridor edge): a node at the door centre
+    for rec in door_recs:
+        if rec["node"] is None:
+            d = rec["door"]
+            sp = space_ids.get(d.labels[0])
+            rec["node"] = b.node("door", d.centre_px, d.name, sp)
+    return door_recs
+
+
+def _segments(polys: list[np.ndarray]) -> dict:
+    """All segments of the polylines as arrays, for nearest-edge look-ups in one go."""
+    # an edge cut down to one point (an entrance or door at its very end) is a segment of
+    # no length
+    polys = [p if len(p) >= 2 else np.vstack([p, p]) for p in polys]
+    a = np.vstack([p[:-1] for p in polys])
+    z = np.vstack([p[1:] for p in polys])
+    owner = np.concatenate([np.full(len(p) - 1, i) for i, p in enumerate(polys)])
+    start = np.concatenate([_cum(p)[:-1] for p in polys])
+    first = np.array([p[0] for p in polys]), np.array([p[1] for p in polys])
+    last = np.array([p[-1] for p in polys]), np.array([p[-2] for p in polys])
+    d = z - a
+    # what every look-up needs and no door changes: segment vectors, squared lengths, the
+    # end segments' directions
+    ends = []
+    for (e0, e1) in (first, last):
+        dd = e1 - e0
+        ends.append((e0, dd, np.maximum(np.hypot(dd[:, 0], dd[:, 1]), 1e-12)))
+    return {"a": a, "z": z, "owner": owner, "start": start, "first": first, "last": last,
+            "polys": polys, "d": d, "L2": (d ** 2).sum(axis=1), "ends": ends, "pref": {}}
+
+
+def _nearest_edges(segs: dict, pts: Sequence[Point], corrs: Sequence[int], edge_space: dict,
+                   edge_ids: list[str]) -> list[tuple]:
+    """For every point of ``pts`` (a door centre) with its door's corridor space ``corrs``:
+    ``(key, edge id, arc position, segment, foot)`` of the corridor edge nearest to it,
+    edges of the door's own corridor space first; a door at a corner projects onto the end
+    of one leg and into the other, and belongs to the leg it faces (so the distance it
+    projects past an edge's end counts against that edge). One (points, segments) array."""
+    if not len(pts):
+        return []
+    a, d, L2 = segs["a"], segs["d"], segs["L2"]
+    p = np.asarray(pts, float)
+    px, py = p[:, 0:1], p[:, 1:2]
+    t = np.clip(((px - a[:, 0]) * d[:, 0] + (py - a[:, 1]) * d[:, 1]) / np.maximum(L2, 1e-12), 0, 1)
+    fx, fy = a[:, 0] + d[:, 0] * t, a[:, 1] + d[:, 1] * t
+    dist = np.hypot(fx - px, fy - py)
+    beyond = np.zeros((len(p), len(edge_ids)))
+    for (e0, dd, L) in segs["ends"]:
+        beyond = np.maximum(beyond, -((px - e0[:, 0]) * dd[:, 0] + (py - e0[:, 1]) * dd[:, 1]) / L)
+    for c in set(corrs):
+        if c not in segs["pref"]:  # per corridor space, once
+            segs["pref"][c] = np.array([0.0 if edge_space[e] == c else 1e9 for e in edge_ids])
+    pref = np.stack([segs["pref"][c] for c in corrs])
+    owner = segs["owner"]
+    key = dist + beyond[:, owner] + pref[:, owner]
+    out = []
+    for j, i in enumerate(np.argmin(key, axis=1).tolist()):
+        k = int(owner[i])
+        at = float(segs["start"][i] + t[j, i] * math.sqrt(L2[i]))
+        out.append((key[j, i], edge_ids[k], at, i, np.array([fx[j, i], fy[j, i]])))
+    return out

@@ -1,0 +1,180 @@
+"""Where a corridor turns: each centre-line branch straightened into stretches, the
+corners between them (turning nodes, where the stretches before and after intersect) and
+dead ends extended to their end wall.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from perception.topology.builder import _Builder
+from perception.topology.geometry import (_cum, _fit_line, _line_intersection, _median,
+                                          _point_at, _project, _sample, simplify)
+
+
+def straighten(b: _Builder, branches, sk_node: dict[int, str], clearance_px: np.ndarray,
+               free: np.ndarray, robot_radius_m: float, turn_tolerance: float,
+               min_turn_deg: float) -> dict[str, float]:
+    """Each branch as straight stretches (Douglas-Peucker at ``turn_tolerance`` of its
+    median clearance), a dead end capped at its end wall, corners of at least
+    ``min_turn_deg`` cut into turning nodes; the branches become edges of ``b``. Returns
+    turning node id -> its angle (degrees, positive right)."""
+    s = b.s
+    turning_info: dict[str, float] = {}
+    r_px = robot_radius_m / s
+    for pts, u, v in branches:
+        pts = np.asarray(pts, float)
+        nu, nv = sk_node[u], sk_node[v]
+        cl = _sample(clearance_px, pts, 1.0)
+        half = _median(cl) if cl.size else 1.0
+        # --- the centre line as straight stretches: Douglas-Peucker at a tolerance tied to
+        # the corridor's half width, so pixel zig-zag, scan noise and the dents of door
+        # openings vanish; tighter if straightening would cut closer to a wall than the
+        # robot may go
+        # the last half width before a dead end follows the end's shape (an opening, a
+        # door by the end wall), not the corridor's line: the cap below replaces it
+        for end in ("v", "u"):
+            nid = nv if end == "v" else nu
+            if b.nodes[nid]["kind"] != "dead_end" or u == v or len(pts) < 3:
+                continue
+            q = pts if end == "v" else pts[::-1]
+            cq = _cum(q)
+            if cq[-1] > 3.0 * half:
+                q = q[cq <= cq[-1] - half]
+                pts = q if end == "v" else q[::-1]
+        floor_cl = min(float(cl.min()) if cl.size else 0.0, r_px + 0.5) - 0.5
+        keep = np.arange(len(pts))
+        for tol in (max(1.0, turn_tolerance * half), max(1.0, 0.25 * half), 0.0):
+            keep = simplify(pts, tol) if tol > 0 else np.arange(len(pts))
+            ps = pts[keep]
+            if tol == 0.0 or float(_sample(clearance_px, ps, 0.5).min()) >= floor_cl:
+                break
+        raw = pts
+        # --- a dead end's last stretch bent off the corridor's line (the medial axis tip
+        # drawn toward a door or an opening near the end wall) is not a corner: drop it,
+        # the cap below continues the corridor's line to the wall
+        for end in ("v", "u"):
+            nid = nv if end == "v" else nu
+            if b.nodes[nid]["kind"] != "dead_end" or u == v:
+                continue
+            k = keep if end == "v" else keep[::-1]
+            while len(k) >= 3:
+                q = raw[k[-3:]]
+                last = math.hypot(*(q[2] - q[1]))
+                d0, d1 = q[1] - q[0], q[2] - q[1]
+                ang = abs(math.degrees(math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0 @ d1)))
+                if last < 3.0 * half and ang >= min_turn_deg:
+                    k = k[:-1]
+                else:
+                    break
+            keep = k if end == "v" else k[::-1]
+        corner_pts = _corners(raw, keep, half, min_turn_deg)
+        # the straight stretches run into each corner point (its simplified vertices, on
+        # the medial axis' rounded corner, are replaced by it)
+        vs = [raw[k] for k in keep]
+        for p_, _, g0, g1 in reversed(corner_pts):
+            vs[g0:g1 + 1] = [np.asarray(p_, float)]
+        pts = np.asarray(vs, float)
+        # --- dead-end caps: extend to the end wall
+        caps = {"u": 0.0, "v": 0.0}
+        for end in ("v", "u"):
+            nid = nv if end == "v" else nu
+            if b.nodes[nid]["kind"] != "dead_end" or (u == v):
+                continue
+            ext = _extend_to_wall(pts if end == "v" else pts[::-1], free, clearance_px)
+            if ext is None:
+                continue
+            if end == "v":
+                pts = np.vstack([pts, ext[None]])
+            else:
+                pts = np.vstack([ext[None], pts])
+            b.nodes[nid]["px"] = (float(ext[0]), float(ext[1]))
+            caps[end] = float(np.hypot(*(ext - (pts[-2] if end == "v" else pts[1]))))
+        # --- turnings: corners of the straightened line, cut at their foot on it
+        cuts = []
+        for px, ang, _, _ in corner_pts:
+            _, s_at, _, _ = _project(pts, (float(px[0]), float(px[1])))
+            tid = b.node("turning", px)
+            turning_info[tid] = ang
+            cuts.append((s_at, tid))
+        eid = b.edge(nu, nv, pts)
+        b.edges[eid]["cap_u"], b.edges[eid]["cap_v"] = caps["u"], caps["v"]
+        if cuts:
+            # cut at the corner's foot on the centre line; the turning node itself sits
+            # where the straight stretches intersect (the corridor's corner)
+            b.split(eid, cuts)
+    return turning_info
+
+
+def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float):
+    """Corners of the simplified polyline ``raw[keep]``: [(corner px, angle, first, last)]
+    with first..last the simplified vertices the corner replaces. Simplified
+    vertices within a corridor width of each other are one corner. The corner point is
+    where lines fitted to the raw centre line before and after it intersect (away from the
+    rounded medial axis at the corner itself)."""
+    if len(keep) < 3:
+        return []
+    cum = _cum(raw)
+    v = raw[keep]
+    sv = cum[keep]
+    merge = 2.0 * max(half, 1.0)
+    groups: list[list[int]] = []
+    for i in range(1, len(keep) - 1):
+        if groups and sv[i] - sv[groups[-1][-1]] < merge:
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    out = []
+    for g in groups:
+        a, z = g[0] - 1, g[-1] + 1
+        d0 = v[g[0]] - v[a]
+        d1 = v[z] - v[g[-1]]
+        ang = math.degrees(math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0[0] * d1[0] + d0[1] * d1[1]))
+        if abs(ang) < min_turn_deg:
+            continue
+        lines = []
+        for lo, hi, d in ((sv[a], sv[g[0]] - 1.5 * half, d0), (sv[g[-1]] + 1.5 * half, sv[z], d1)):
+            sel = raw[(cum >= lo) & (cum <= hi)]
+            if len(sel) >= 3 and hi - lo >= 2.0:
+                lines.append(_fit_line(sel))
+            else:
+                lines.append((v[a] if d is d0 else v[z], d / max(np.hypot(*d), 1e-9)))
+        p = _line_intersection(lines[0][0], lines[0][1], lines[1][0], lines[1][1])
+        mid = _point_at(raw, 0.5 * (sv[g[0]] + sv[g[-1]]))
+        if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0):
+            p = mid
+        out.append((p, ang, g[0], g[-1]))
+    return out
+
+
+def _extend_to_wall(pts: np.ndarray, free: np.ndarray, clear: np.ndarray) -> np.ndarray | None:
+    """The point where the polyline's last heading meets the wall (half a pixel short), at
+    most 2.5 clearances away; None if the tip is not a clean dead end."""
+    tip = pts[-1]
+    h, w = free.shape
+    c_tip = float(clear[min(max(int(round(tip[1])), 0), h - 1), min(max(int(round(tip[0])), 0), w - 1)])
+    if c_tip <= 1.0:
+        return None
+    cum = _cum(pts)
+    # heading of the last straight stretch (the line is already simplified)
+    back = pts[-2] if len(pts) >= 2 and cum[-1] - cum[-2] >= c_tip else \
+        _point_at(pts, max(0.0, cum[-1] - max(4.0, 3.0 * c_tip)))
+    d = tip - back
+    n = math.hypot(*d)
+    if n < 1e-6:
+        return None
+    d = d / n
+    steps = np.arange(0.5, 2.5 * c_tip + 0.5, 0.5)
+    q = tip[None] + steps[:, None] * d[None]
+    r = np.rint(q[:, 1]).astype(int)
+    c = np.rint(q[:, 0]).astype(int)
+    inside = (r >= 0) & (r < h) & (c >= 0) & (c < w)
+    ok = np.zeros(len(q), bool)
+    ok[inside] = free[r[inside], c[inside]]
+    bad = np.flatnonzero(~ok)
+    last = (bad[0] if bad.size else len(q)) - 1
+    if last < 0:
+        return None
+    return q[last]
