@@ -110,14 +110,16 @@ def walk_start(model: PlanModel, nodes: list[str]) -> int:
     """Index where corridor walking begins: the door node by which the route leaves the
     origin's room, else the origin itself. The origin may be the room's centre or any place
     inside the room (an entrance in a suite), joined to its door by room and doorway edges;
-    the origin room's own door is not one the walker passes."""
+    the origin room's own door is not one the walker passes. When that door is the target's
+    (a hall perception took for a room, crossed from its entrance to a door in its wall),
+    the walk is that space's and starts at the origin."""
     doors = doors_at(model)
     for i in range(len(nodes) - 1):
         e = _edge_between(model, nodes[i], nodes[i + 1])
         if e is None or e.kind not in ("doorway", "room"):
             break
         if e.kind == "doorway" and nodes[i + 1] in doors:
-            return i + 1
+            return i + 1 if i + 1 < approach_end(model, nodes) else 0
     return 0
 
 
@@ -423,6 +425,23 @@ def _clear_between(labels, a, b, allowed: set[int]) -> bool:
     return seen <= allowed | {0}
 
 
+def walker_spaces(model: PlanModel, nodes: list[str], first: int, end: int) -> set[str]:
+    """The spaces the walker walks in from route index ``first`` to ``end``: those of its
+    nodes, but not the target room's (a door node may be recorded in the room it opens
+    into) unless that is all there is."""
+    out = {model.nodes[n].space for n in nodes[first:end + 1]} - {None}
+    last = model.nodes[nodes[-1]]
+    if last.kind == "room" and end < len(nodes) - 1 and len(out) > 1:
+        out.discard(last.space)
+    return out
+
+
+def walker_labels(model: PlanModel, nodes: list[str], first: int, end: int) -> set[int]:
+    """:func:`walker_spaces` as label values of ``model.labels``."""
+    return {model.spaces[s].label for s in walker_spaces(model, nodes, first, end)
+            if s in model.spaces}
+
+
 def _nearest_on(path, cum, c, lo: float, hi: float):
     """``(distance, walked distance, foot)`` of the point of the path between walked
     distances ``lo`` and ``hi`` (pixels) nearest to ``c``, None when the range is empty."""
@@ -498,8 +517,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     bounds = sorted({first} | {i for i in restarts if first < i <= end})
     lo_s, hi_s = st[first], st[end]
     back = SIDE_BACK_M / m
-    walked_spaces = {model.nodes[n].space for n in nodes[first:end + 1]} - {None}
-    walked_spaces -= {model.nodes[nodes[-1]].space} - {model.nodes[nodes[end]].space}
+    walked_spaces = walker_spaces(model, nodes, first, end)
     through: set[str] = set()
     for i in range(len(nodes)):
         through |= _walked_into(model, nodes, i)

@@ -684,8 +684,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             return None
         if "normal" not in walk:
             door = doormod.target_door(model, nodes, end)
-            sp = model.spaces.get(model.nodes[nodes[end]].space or "")
-            walk["normal"] = doormod.door_normal(model, door, {sp.label}) if door and sp else None
+            mine = doormod.walker_labels(model, nodes, s0, end)
+            walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
             walk["door"] = door.centre_px if door else None
         wm = w.node_m
         return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,

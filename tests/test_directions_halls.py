@@ -20,16 +20,17 @@ from perception.synth import generate
 
 
 def pillared_hall(width_m: float, rooms_per_side: int = 10, pitch_m: float = 4.0,
-                  pillar_m: float = 0.8, seed: int = 1):
-    """A generated straight hall ``width_m`` wide, rooms (one door each) on both walls, and a
-    row of square pillars (walls in the image) down its middle every ``pitch_m``."""
+                  pillar_m: float = 0.8, seed: int = 1, pillars: bool = True):
+    """A generated straight hall ``width_m`` wide, rooms (one door each) on both walls, and
+    (``pillars``) a row of square pillars (walls in the image) down its middle every
+    ``pitch_m``."""
     plan = generate(layout="straight", seed=seed, corridor_width_m=width_m,
                     rooms_per_side=rooms_per_side, m_per_px=0.05)
     img, tr = plan.image.copy(), plan.truth
     mpp = tr["m_per_px"]
     (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
     h = pillar_m / mpp / 2
-    for x in np.arange(x0 + 4 / mpp, x1 - 2 / mpp, pitch_m / mpp):
+    for x in np.arange(x0 + 4 / mpp, x1 - 2 / mpp, pitch_m / mpp) if pillars else ():
         img[int(y0 - h):int(y0 + h), int(x - h):int(x + h)] = 0
     return img, plan
 
@@ -38,11 +39,15 @@ def turn_steps(ans):
     return [s for s in ans.steps if s.kind == "turn"]
 
 
-@pytest.mark.parametrize("width_m", [6.0, 8.0])
-def test_doors_on_both_walls_of_a_pillared_hall_are_counted_as_the_truth(width_m):
+@pytest.mark.parametrize("width_m,pillars", [(6.0, True), (8.0, True), (8.0, False),
+                                             (10.0, False)])
+def test_doors_on_both_walls_of_a_wide_hall_are_counted_as_the_truth(width_m, pillars):
+    """With pillars the centre line has two strands; without, an 8-10 m hall is a room to
+    perception (the route crosses it by its centre node): either way the doors are counted
+    along the walked path."""
     from perception.pipeline import perceive_array
 
-    img, plan = pillared_hall(width_m)
+    img, plan = pillared_hall(width_m, pillars=pillars)
     truth = plan.truth
     m = perceive_array(img, truth["m_per_px"], plan.annotations, name="hall")
     entrance = next(e.node for e in m.entrances.values())
