@@ -21,77 +21,25 @@ def straighten(b: _Builder, branches, sk_node: dict[int, str], clearance_px: np.
     median clearance), a dead end capped at its end wall, corners of at least
     ``min_turn_deg`` cut into turning nodes; the branches become edges of ``b``. Returns
     turning node id -> its angle (degrees, positive right)."""
-    s = b.s
     turning_info: dict[str, float] = {}
-    r_px = robot_radius_m / s
+    r_px = robot_radius_m / b.s
     for pts, u, v in branches:
         pts = np.asarray(pts, float)
         nu, nv = sk_node[u], sk_node[v]
+        ends = [end for end in ("v", "u")
+                if b.nodes[nv if end == "v" else nu]["kind"] == "dead_end" and u != v]
         cl = _sample(clearance_px, pts, 1.0)
         half = _median(cl) if cl.size else 1.0
-        # --- the centre line as straight stretches: Douglas-Peucker at a tolerance tied to
-        # the corridor's half width, so pixel zig-zag, scan noise and the dents of door
-        # openings vanish; tighter if straightening would cut closer to a wall than the
-        # robot may go
-        # the last half width before a dead end follows the end's shape (an opening, a
-        # door by the end wall), not the corridor's line: the cap below replaces it
-        for end in ("v", "u"):
-            nid = nv if end == "v" else nu
-            if b.nodes[nid]["kind"] != "dead_end" or u == v or len(pts) < 3:
-                continue
-            q = pts if end == "v" else pts[::-1]
-            cq = _cum(q)
-            if cq[-1] > 3.0 * half:
-                q = q[cq <= cq[-1] - half]
-                pts = q if end == "v" else q[::-1]
-        floor_cl = min(float(cl.min()) if cl.size else 0.0, r_px + 0.5) - 0.5
-        keep = np.arange(len(pts))
-        for tol in (max(1.0, turn_tolerance * half), max(1.0, 0.25 * half), 0.0):
-            keep = simplify(pts, tol) if tol > 0 else np.arange(len(pts))
-            ps = pts[keep]
-            if tol == 0.0 or float(_sample(clearance_px, ps, 0.5).min()) >= floor_cl:
-                break
-        raw = pts
-        # --- a dead end's last stretch bent off the corridor's line (the medial axis tip
-        # drawn toward a door or an opening near the end wall) is not a corner: drop it,
-        # the cap below continues the corridor's line to the wall
-        for end in ("v", "u"):
-            nid = nv if end == "v" else nu
-            if b.nodes[nid]["kind"] != "dead_end" or u == v:
-                continue
-            k = keep if end == "v" else keep[::-1]
-            while len(k) >= 3:
-                q = raw[k[-3:]]
-                last = math.hypot(*(q[2] - q[1]))
-                d0, d1 = q[1] - q[0], q[2] - q[1]
-                ang = abs(math.degrees(math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0 @ d1)))
-                if last < 3.0 * half and ang >= min_turn_deg:
-                    k = k[:-1]
-                else:
-                    break
-            keep = k if end == "v" else k[::-1]
+        raw = _trim_dead_end_tips(pts, ends, half)
+        keep = _simplified(raw, cl, half, r_px, turn_tolerance, clearance_px)
+        keep = _drop_end_bends(raw, keep, ends, half, min_turn_deg)
         corner_pts = _corners(raw, keep, half, min_turn_deg)
         # the straight stretches run into each corner point (its simplified vertices, on
         # the medial axis' rounded corner, are replaced by it)
         vs = [raw[k] for k in keep]
         for p_, _, g0, g1 in reversed(corner_pts):
             vs[g0:g1 + 1] = [np.asarray(p_, float)]
-        pts = np.asarray(vs, float)
-        # --- dead-end caps: extend to the end wall
-        caps = {"u": 0.0, "v": 0.0}
-        for end in ("v", "u"):
-            nid = nv if end == "v" else nu
-            if b.nodes[nid]["kind"] != "dead_end" or (u == v):
-                continue
-            ext = _extend_to_wall(pts if end == "v" else pts[::-1], free, clearance_px)
-            if ext is None:
-                continue
-            if end == "v":
-                pts = np.vstack([pts, ext[None]])
-            else:
-                pts = np.vstack([ext[None], pts])
-            b.nodes[nid]["px"] = (float(ext[0]), float(ext[1]))
-            caps[end] = float(np.hypot(*(ext - (pts[-2] if end == "v" else pts[1]))))
+        pts, caps = _cap_dead_ends(b, np.asarray(vs, float), ends, nu, nv, free, clearance_px)
         # --- turnings: corners of the straightened line, cut at their foot on it
         cuts = []
         for px, ang, _, _ in corner_pts:
@@ -106,6 +54,76 @@ def straighten(b: _Builder, branches, sk_node: dict[int, str], clearance_px: np.
             # where the straight stretches intersect (the corridor's corner)
             b.split(eid, cuts)
     return turning_info
+
+
+def _trim_dead_end_tips(pts: np.ndarray, ends, half: float) -> np.ndarray:
+    """The branch without the last half width before each dead end of ``ends`` ("v", "u"):
+    it follows the end's shape (an opening, a door by the end wall), not the corridor's
+    line; the cap (:func:`_cap_dead_ends`) replaces it."""
+    for end in ends:
+        if len(pts) < 3:
+            continue
+        q = pts if end == "v" else pts[::-1]
+        cq = _cum(q)
+        if cq[-1] > 3.0 * half:
+            q = q[cq <= cq[-1] - half]
+            pts = q if end == "v" else q[::-1]
+    return pts
+
+
+def _simplified(pts: np.ndarray, cl: np.ndarray, half: float, r_px: float,
+                turn_tolerance: float, clearance_px: np.ndarray) -> np.ndarray:
+    """Indices of the vertices kept when the centre line becomes straight stretches:
+    Douglas-Peucker at a tolerance tied to the corridor's half width, so pixel zig-zag, scan
+    noise and the dents of door openings vanish; tighter if straightening would cut closer
+    to a wall than the robot (radius ``r_px``) may go."""
+    floor_cl = min(float(cl.min()) if cl.size else 0.0, r_px + 0.5) - 0.5
+    keep = np.arange(len(pts))
+    for tol in (max(1.0, turn_tolerance * half), max(1.0, 0.25 * half), 0.0):
+        keep = simplify(pts, tol) if tol > 0 else np.arange(len(pts))
+        ps = pts[keep]
+        if tol == 0.0 or float(_sample(clearance_px, ps, 0.5).min()) >= floor_cl:
+            break
+    return keep
+
+
+def _drop_end_bends(raw: np.ndarray, keep: np.ndarray, ends, half: float,
+                    min_turn_deg: float) -> np.ndarray:
+    """``keep`` without a dead end's last stretch bent off the corridor's line (the medial
+    axis tip drawn toward a door or an opening near the end wall): that is no corner, the
+    cap continues the corridor's line to the wall."""
+    for end in ends:
+        k = keep if end == "v" else keep[::-1]
+        while len(k) >= 3:
+            q = raw[k[-3:]]
+            last = math.hypot(*(q[2] - q[1]))
+            d0, d1 = q[1] - q[0], q[2] - q[1]
+            ang = abs(math.degrees(math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0 @ d1)))
+            if last < 3.0 * half and ang >= min_turn_deg:
+                k = k[:-1]
+            else:
+                break
+        keep = k if end == "v" else k[::-1]
+    return keep
+
+
+def _cap_dead_ends(b: _Builder, pts: np.ndarray, ends, nu: str, nv: str, free: np.ndarray,
+                   clearance_px: np.ndarray) -> tuple[np.ndarray, dict[str, float]]:
+    """The line extended at each dead end of ``ends`` to its end wall (the dead-end node
+    moved there), and the length (px) of each cap, left out of the edge's clearance."""
+    caps = {"u": 0.0, "v": 0.0}
+    for end in ends:
+        nid = nv if end == "v" else nu
+        ext = _extend_to_wall(pts if end == "v" else pts[::-1], free, clearance_px)
+        if ext is None:
+            continue
+        if end == "v":
+            pts = np.vstack([pts, ext[None]])
+        else:
+            pts = np.vstack([ext[None], pts])
+        b.nodes[nid]["px"] = (float(ext[0]), float(ext[1]))
+        caps[end] = float(np.hypot(*(ext - (pts[-2] if end == "v" else pts[1]))))
+    return pts, caps
 
 
 def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float):
