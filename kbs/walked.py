@@ -146,13 +146,35 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
         need = min(r, own[a], own[b]) - 0.5
         return bool((clear_at(seg) >= need).all())
 
+    def visible_many(a: int, bs: list[int]) -> list[bool]:
+        """:func:`visible` of ``a`` with each of ``bs``, the pixel look-up done once."""
+        if own[a] < 1.0:
+            return [b - a <= 1 for b in bs]
+        p = pts[a]
+        parts, needs = [], []
+        for b in bs:
+            q = pts[b]
+            n = max(2, int(np.ceil(np.hypot(*(q - p)) * 2)))
+            parts.append(p + (q - p) * (np.arange(n + 1) / n)[:, None])
+            needs.append(min(r, own[a], own[b]) - 0.5)
+        vals = np.split(clear_at(np.vstack(parts)), np.cumsum([len(x) for x in parts])[:-1])
+        return [(b - a <= 1) if own[b] < 1.0 else bool((v >= need).all())
+                for b, v, need in zip(bs, vals, needs)]
+
     keep = [0]
     a, last = 0, len(pts) - 1
     while a < last:
-        b, jump = a + 1, 1
-        while b + jump <= last and visible(a, b + jump):      # gallop, then halve
-            b += jump
-            jump *= 2
+        # gallop (a + 2, a + 4, a + 8, ... tested at once: the farthest before the first
+        # that is not visible), then halve
+        tests, k = [], 2
+        while a + k <= last:
+            tests.append(a + k)
+            k *= 2
+        ok = visible_many(a, tests) if tests else []
+        m = next((i for i, v in enumerate(ok) if not v), len(ok))
+        b = jump = 1 << m
+        b += a
+        jump //= 2            # b + 2^m is the failed (or past the end) test
         while jump >= 1:
             if b + jump <= last and visible(a, b + jump):
                 b += jump
