@@ -76,9 +76,11 @@ _REPR.maxlevel = 3
 
 def show(v: Any) -> str:
     """A value as a message shows it: ``repr`` cut to about 60 characters a string and 6
-    items a list (an alias bomb's value is never printed whole); control characters
-    escaped as ``repr`` escapes them."""
-    return _REPR.repr(v)
+    items a list (an alias bomb's value is never printed whole), and to 200 characters in
+    all (nested lists of long keys add up); control characters escaped as ``repr`` escapes
+    them."""
+    text = _REPR.repr(v)
+    return text if len(text) <= 200 else text[:197] + "..."
 
 
 def _kind_of(mode: int) -> str:
