@@ -150,10 +150,12 @@ class Instruction:
 @dataclass(frozen=True)
 class DroppedBend:
     """Bends of the centre line that give no instruction: their summed ``angle_deg`` is
-    below the threshold (or in a merging band) and no decision is made there."""
+    below the threshold (or in a merging band), or ``walked_deg``, the walked path's turn
+    across them, is (no turn the walker makes), and no decision is made there."""
 
     bends: tuple[tuple[str, float], ...]
     angle_deg: float
+    walked_deg: float | None = None
 
 
 def wrap_deg(a: float) -> float:
@@ -210,6 +212,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
         turn = abs(net) >= threshold_deg and not merges(net)
+        w = None
         if turn and walked_turn is not None:
             w = walked_turn(g[0], g[-1], max(gap_m[i] for i in g))
             turn = w is None or abs(w) >= threshold_deg
@@ -219,7 +222,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                                    kind="turn" if turn else "continue", bends=bends,
                                    decision=decisions.get(at, "")))
         else:
-            dropped.append(DroppedBend(bends=bends, angle_deg=net))
+            dropped.append(DroppedBend(bends=bends, angle_deg=net,
+                                       walked_deg=None if w is None else round(w, 2)))
     return out, dropped
 
 

@@ -117,7 +117,8 @@ class MergedBends(Fact):
 
 
 class DroppedBends(Fact):
-    """Bends of the centre line that give no instruction: bends, angle_deg (their sum)."""
+    """Bends of the centre line that give no instruction: bends, angle_deg (their sum),
+    walked_deg (the walked path's turn across them, when that is why)."""
 
 
 class Direction(Fact):
@@ -383,7 +384,8 @@ class RouteEngine(TracingEngine):
                               bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends))
                   for x in instr if len(x.bends) > 1]
         gone = [DroppedBends(angle_deg=d.angle_deg,
-                             bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]))
+                             bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]),
+                             **({} if d.walked_deg is None else {"walked_deg": d.walked_deg}))
                 for d in dropped]
         src = self.rules.decision_source("settle_m")
         note = (f"route {r}: {len(instr)} instructions ({sum(x.kind == 'turn' for x in instr)} "
@@ -394,7 +396,9 @@ class RouteEngine(TracingEngine):
                 f"summed: {len(merged)} merged, {len(dropped)} dropped")
         parts = [f"merged {' '.join(m['bends'])} into {m['angle_deg']:+.0f} at {m['at']}"
                  for m in merged[:6]]
-        parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f})"
+        parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f}"
+                  + (f"; the walked path turns {d['walked_deg']:+.0f}" if "walked_deg" in d
+                     else "") + ")"
                   for d in gone[:6]]
         self.explain(src, note + ("; " + "; ".join(parts) if parts else ""))
         if turns or merged or gone:

@@ -85,5 +85,9 @@ def test_doors_on_both_walls_of_a_wide_hall_are_counted_as_the_truth(width_m, pi
             m.doors[k].node not in ans.nodes for k in labels)
         sides.add(td.side)
     assert sides == {"left", "right"}
+    # the trace says why a weave of the centre line gave no turn
+    if pillars:
+        notes = [f.note for a in answers for f in a.firings if f.rule == "route_turns"]
+        assert any("the walked path turns" in n for n in notes)
     # the case the walked path is for: doors counted whose nodes are on other strands
     assert off_route >= 5
