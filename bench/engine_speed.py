@@ -90,7 +90,7 @@ def bare_graph_calls(model, rules, origin: str, target: str, chosen: tuple[str, 
     path, edges, walk = walks[tuple(chosen)]
     nodes = list(chosen)
     end = doormod.approach_end(model, nodes)
-    wpath = walked_of(model, g, path, edges, clear)
+    wpath = walk.walked if walk.walked is not False else walked_of(model, g, path, edges, clear)
     cum = wpath.node_m.tolist() if wpath is not None else walk.cum_m
     found = [dirs.Direction(index=x.index, node=x.node,
                             word=rules.band_for(x.angle_deg).word(x.angle_deg),
@@ -100,7 +100,8 @@ def bare_graph_calls(model, rules, origin: str, target: str, chosen: tuple[str, 
     at = [x.index for x in walk.instructions if x.kind == "turn"]
     door = doormod.target_door(model, nodes, end)
     start = doormod.last_corridor_start(model, nodes, end, at, d["last_corridor"])
-    doormod.seen_doors(model, nodes, cum, start, end, door, d.get("ignore_tags", ()))
+    doormod.seen_doors(model, nodes, cum, start, end, door, d.get("ignore_tags", ()),
+                       path=None if wpath is None else wpath.px.tolist())
     if door is not None:
         doormod.doors_ahead(model, nodes, end, rules.turning_threshold_deg,
                             d.get("ignore_tags", ()))

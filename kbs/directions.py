@@ -32,8 +32,6 @@ class Direction:
 CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
 CONTINUE_MANY_TEXT = "continue straight past {count} junctions and go {distance} m"
 TURN_AT_TEXT = "turn {word} at the {landmark} and go {distance} m"
-# A lift, stairs or other change of level passed straight on: never "past the junction".
-LEVEL_TEXT = "take the {landmark} and go {distance} m"
 
 
 def ordinal(n: int) -> str:
@@ -94,12 +92,14 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     for d, a, b, junction, count in segs:
         dist = cum_m[b] - cum_m[a]
         if d.kind == "continue":
-            text = (LEVEL_TEXT if not junction else
+            # a lift, stairs or other change of level: taken, never "past the junction"
+            text = (rules.text("take") if not junction else
                     texts.get("continue", CONTINUE_TEXT) if count == 1 else
                     texts.get("continue_many", CONTINUE_MANY_TEXT))
             steps.append(Step(text=_sentence(fill(text, distance=metres(dist), node=d.node,
                                                   angle=f"{abs(d.angle_deg):.0f}",
-                                                  landmark=d.decision, count=count)),
+                                                  how=d.decision, landmark=d.decision,
+                                                  count=count)),
                               direction="continue", angle_deg=round(d.angle_deg, 2),
                               distance_m=round(dist, 3), node=d.node))
             continue
@@ -150,10 +150,12 @@ class Instruction:
 @dataclass(frozen=True)
 class DroppedBend:
     """Bends of the centre line that give no instruction: their summed ``angle_deg`` is
-    below the threshold (or in a merging band) and no decision is made there."""
+    below the threshold (or in a merging band), or ``walked_deg``, the walked path's turn
+    across them, is (no turn the walker makes), and no decision is made there."""
 
     bends: tuple[tuple[str, float], ...]
     angle_deg: float
+    walked_deg: float | None = None
 
 
 def wrap_deg(a: float) -> float:
@@ -164,7 +166,7 @@ def wrap_deg(a: float) -> float:
 
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
-                      merges) -> tuple[list[Instruction], list[DroppedBend]]:
+                      merges, walked_turn=None) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
@@ -178,6 +180,12 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     ``|sum| >= threshold_deg`` and ``merges(sum)`` is false (its band is not the straight
     one), placed at its first decision point, else at its largest bend; a group holding a
     decision point that is not a turn is a "continue"; any other group is dropped.
+
+    ``walked_turn(first, last, gap)`` (optional) is the heading change of the walked path
+    across the group's route positions ``first..last`` (``gap``: the group's distance in
+    metres), None when it cannot tell: a group the walked path crosses turning by less than
+    ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
+    line weaves between strands round pillars and seating; the walker walks on straight).
     """
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
@@ -204,13 +212,18 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
         turn = abs(net) >= threshold_deg and not merges(net)
+        w = None
+        if turn and walked_turn is not None:
+            w = walked_turn(g[0], g[-1], max(gap_m[i] for i in g))
+            turn = w is None or abs(w) >= threshold_deg
         if turn or dec:
             at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
             out.append(Instruction(index=at, node=nodes[at], angle_deg=net,
                                    kind="turn" if turn else "continue", bends=bends,
                                    decision=decisions.get(at, "")))
         else:
-            dropped.append(DroppedBend(bends=bends, angle_deg=net))
+            dropped.append(DroppedBend(bends=bends, angle_deg=net,
+                                       walked_deg=None if w is None else round(w, 2)))
     return out, dropped
 
 

@@ -171,7 +171,8 @@ class MergedBends(Fact):
 
 
 class DroppedBends(Fact):
-    """Bends of the centre line that give no instruction: bends, angle_deg (their sum)."""
+    """Bends of the centre line that give no instruction: bends, angle_deg (their sum),
+    walked_deg (the walked path's turn across them, when that is why)."""
 
 
 class Direction(Fact):
@@ -461,7 +462,8 @@ class RouteEngine(TracingEngine):
         walk = w.value
         end = doormod.approach_end(self.model, nodes)
         # the chosen route is walked taut: its steps' distances and length are walked ones
-        walked = walked_of(self.model, self.graph, list(path), list(edges), clear)
+        walked = walk.walked if walk.walked is not False else \
+            walked_of(self.model, self.graph, list(path), list(edges), clear)
         cum = walked.node_m.tolist() if walked is not None else list(walk.cum_m)
         instr, dropped = walk.instructions, walk.dropped
         # one Turn per instruction, with the summed angle of the bends it stands for; the
@@ -473,7 +475,8 @@ class RouteEngine(TracingEngine):
                               bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends))
                   for x in instr if len(x.bends) > 1]
         gone = [DroppedBends(angle_deg=d.angle_deg,
-                             bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]))
+                             bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]),
+                             **({} if d.walked_deg is None else {"walked_deg": d.walked_deg}))
                 for d in dropped]
         src = self.rules.decision_source("settle_m")
         note = (f"route {r}: {len(instr)} instructions ({sum(x.kind == 'turn' for x in instr)} "
@@ -484,7 +487,9 @@ class RouteEngine(TracingEngine):
                 f"summed: {len(merged)} merged, {len(dropped)} dropped")
         parts = [f"merged {' '.join(m['bends'])} into {m['angle_deg']:+.0f} at {m['at']}"
                  for m in merged[:6]]
-        parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f})"
+        parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f}"
+                  + (f"; the walked path turns {d['walked_deg']:+.0f}" if "walked_deg" in d
+                     else "") + ")"
                   for d in gone[:6]]
         self.explain(src, note + ("; " + "; ".join(parts) if parts else ""))
         label = "walked path" if walked is not None else "no walked path (centre line)"
@@ -518,19 +523,21 @@ class RouteEngine(TracingEngine):
 
     # -- door counting
     @Rule(RouteWalk(nodes=MATCH.ns, end=MATCH.end, at=MATCH.at, rides=MATCH.rides,
-                    cum_m=MATCH.cum), salience=40)
+                    cum_m=MATCH.cum, walked=MATCH.w), salience=40)
     @about("find the last corridor and the doors beside it, with their sides",
            (LastCorridor, CorridorDoor),
            (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags")))
-    def last_corridor(self, ns, end, at, rides, cum):
+    def last_corridor(self, ns, end, at, rides, cum, w):
         nodes = list(ns)
         door = doormod.target_door(self.model, nodes, end)
         d = self.rules.doors
         start = doormod.last_corridor_start(self.model, nodes, end, list(at), d["last_corridor"])
         if rides:   # the last corridor is on the target's level, after the last ride
             start = max(start, min(rides[-1] + 1, end))
+        walked = w.value
         seen = doormod.seen_doors(self.model, nodes, list(cum), start, end, door,
-                                  d.get("ignore_tags", ()))
+                                  d.get("ignore_tags", ()),
+                                  path=None if walked is None else walked.px.tolist())
         ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
                                     d.get("ignore_tags", ())) if door is not None else []
         # only the doors on the target door's side take part in counting: assert those
@@ -590,11 +597,9 @@ class RouteEngine(TracingEngine):
         marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within, ends) \
             if kinds and turn_nodes else {}
         marks = {n: self.rules.place_word(v) for n, v in marks.items()}   # expert renames
-        steps = bld.ride_steps(
-            self.model, nodes, list(rides),
-            lambda ns, cum, e, fd, rules, name: dirs.compose_steps(ns, cum, e, fd, rules, name,
-                                                                   marks),
-            self.rules, list(cum), end, found, origin.name or origin.id)
+        steps = bld.ride_steps(self.model, nodes, list(rides), dirs.compose_steps, self.rules,
+                               list(cum), end, found, origin.name or origin.id,
+                               landmarks=marks)
         self.explain(self._src("directions.toml", "text"),
                      f"{len(steps)} steps: one per instruction, the walk between two "
                      "instructions one 'go N m'"
@@ -698,7 +703,7 @@ class RouteEngine(TracingEngine):
         walked = self._final(RouteWalk)[0]["walked"].value
         if walked is not None:
             wp_px = [(round(float(c), 3), round(float(rr), 3)) for c, rr in walked.px]
-            wp_levels = [model.level] * len(wp_px)
+            wp_levels = list(walked.levels) or [model.level] * len(wp_px)
             length = round(walked.length_m, 3)
         else:
             wp_px, wp_levels = waypoints(model, nodes, [g.edge_ids[j] for j in chosen["edges"]])

@@ -31,6 +31,8 @@ class CandidateWalk:
     instructions: list
     dropped: list
     rides: list = ()      # positions where the route changes level (kbs.building)
+    walked: object = False  # its walked path (kbs.walked.Walked) when pulled to check a
+    # turn, None without free space, False when not pulled
 
 
 def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], edges: list[int],
@@ -72,20 +74,46 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # centre's clearance is no corridor width (two turns through a room are two turns)
     gap = [settle if model.nodes[n].kind == "room" else
            max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
+    # a turn is one the walked path makes too (kbs.walked.heading_change); the path is
+    # pulled only for a candidate with a turn to check
+    walk: dict = {}
+
+    def veto(a: int, b: int, g: float):
+        from kbs.walked import heading_change
+
+        if "w" not in walk:
+            walk["w"] = walked_of(model, graph, path, edges, clear_m)
+        w = walk["w"]
+        if w is None:
+            return None
+        if "normal" not in walk:
+            door = doormod.target_door(model, nodes, end)
+            mine = doormod.walker_labels(model, nodes, s0, end)
+            walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
+            walk["door"] = door.centre_px if door else None
+        wm = w.node_m
+        return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
+                              float(wm[s0]), float(wm[end]), walk["normal"], walk["door"])
+
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
-                                            lambda a: rules.band_for(a).merge)
-    return CandidateWalk(angles, cum, instr, dropped, rides)
+                                            lambda a: rules.band_for(a).merge,
+                                            veto if model.labels is not None else None)
+    return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
 def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):
-    """The walked path of a route (kbs.walked.walked_path), None without free space."""
+    """The walked path of a route (kbs.walked.walked_path; a building's level by level,
+    kbs.building.walked_by_level), None without free space."""
+    if isinstance(model, bld.BuildingModel) and edges:
+        return bld.walked_by_level(model, [graph.ids[i] for i in path],
+                                   [graph.edge_ids[j] for j in edges], clear_m)
     if model.labels is None or not edges:
         return None
     from kbs.walked import walked_path
 
     nodes = [graph.ids[i] for i in path]
-    pts, node_at = _centreline(model, nodes, [graph.edge_ids[j] for j in edges])
+    pts, node_at = centreline(model, nodes, [graph.edge_ids[j] for j in edges])
     return walked_path(model.labels, model.scale.m_per_px, pts, node_at, clear_m)
 
 
@@ -96,7 +124,7 @@ def walk_clearance(model: PlanModel, rules: RuleBase, profile: str) -> float:
                float(model.robot_radius_m or 0.0))
 
 
-def _centreline(model: PlanModel, nodes: list[str],
+def centreline(model: PlanModel, nodes: list[str],
                 edge_ids: list[str]) -> tuple[list[tuple[float, float]], list[int]]:
     """The route's centre-line pixel polyline (each walked edge's polyline, oriented, from
     node to node) and the polyline index of every route node."""
