@@ -419,9 +419,12 @@ def _clear_between(labels, a, b, allowed: set[int]) -> bool:
 
     n = max(2, int(math.ceil(math.dist(a, b))) + 1)
     t = np.linspace(0.0, 1.0, n)
-    cols = np.clip(np.rint(a[0] + (b[0] - a[0]) * t).astype(int), 0, labels.shape[1] - 1)
-    rows = np.clip(np.rint(a[1] + (b[1] - a[1]) * t).astype(int), 0, labels.shape[0] - 1)
-    seen = set(np.unique(labels[rows, cols]).tolist())
+    # ufuncs and a set, not np.clip and np.unique: this runs thousands of times a plan
+    cols = np.minimum(np.maximum(np.rint(a[0] + (b[0] - a[0]) * t).astype(int), 0),
+                      labels.shape[1] - 1)
+    rows = np.minimum(np.maximum(np.rint(a[1] + (b[1] - a[1]) * t).astype(int), 0),
+                      labels.shape[0] - 1)
+    seen = set(labels[rows, cols].tolist())
     return seen <= allowed | {0}
 
 
