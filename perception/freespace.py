@@ -383,7 +383,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         del ink
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
     del gray
-    passable = block_all_(~walls, factor // g)
+    passable = block_all(~walls, factor // g)
     del walls
     interior = building_interior(passable, m_per_px * factor, widest_door_m=widest_door_m)
     if interior.cut:
@@ -395,7 +395,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     return interior.free, passable, kind, interior
 
 
-def block_all_(mask: np.ndarray, f: int) -> np.ndarray:
+def block_all(mask: np.ndarray, f: int) -> np.ndarray:
     """Bool mask reduced by blocks of ``f`` x ``f`` (a block is True only if all its pixels
     are; trailing rows/cols dropped)."""
     if f <= 1:

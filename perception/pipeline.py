@@ -79,7 +79,7 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
     PlanError naming ``source`` for blank or black images.
     """
     from perception.drawing import ImageKind, detect_kind, drawing_gray
-    from perception.freespace import free_cells, unknown_cells
+    from perception.freespace import block_all, free_cells, unknown_cells
 
     if image.size == 0 or image.ndim < 2 or min(image.shape[:2]) < 3 * factor:
         raise PlanError(source, "image is too small ("
@@ -139,17 +139,6 @@ def free_space(image: np.ndarray, m_per_px: float, *, style: str | None = None,
     else:
         passable = _fill_specks(passable, mw, speck_max_m) | free
     return free, passable, style
-
-
-def block_all(mask: np.ndarray, f: int) -> np.ndarray:
-    """Bool mask reduced by blocks of ``f`` x ``f`` pixels (trailing rows/cols that do not
-    fill a block are dropped): a block is True only if all its pixels are."""
-    if f <= 1:
-        return np.ascontiguousarray(mask, dtype=bool)
-    h, w = mask.shape
-    hc, wc = h // f, w // f
-    return cv2.resize(mask[:hc * f, :wc * f].view(np.uint8) * np.uint8(255), (wc, hc),
-                      interpolation=cv2.INTER_AREA) == 255
 
 
 def _fill_specks(free: np.ndarray, m_per_px: float, max_m: float) -> np.ndarray:
@@ -292,6 +281,7 @@ def centre_lines(corridor: np.ndarray, m_per_px: float, *, walkable: np.ndarray 
     walls; cutting it to ``walkable`` drops passages narrower than the robot. Plans finer
     than ``work_m_per_px`` are thinned on a block-reduced mask (a block counts only if all
     its pixels do), which keeps the centre line inside and the cost bounded."""
+    from perception.freespace import block_all
     from perception.medial_axis import medial_graph
 
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
