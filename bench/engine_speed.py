@@ -106,9 +106,8 @@ def bare_graph_calls(model, rules, origin: str, target: str, chosen: tuple[str, 
         doormod.doors_ahead(model, nodes, end, rules.turning_threshold_deg,
                             d.get("ignore_tags", ()))
     kinds, within = rules.landmarks
-    ends = {model.nodes[n].space for n in (nodes[0], nodes[-1])} - {None}
     turn_nodes = [f.node for f in found if f.kind == "turn" and not f.merge]
-    marks = dirs.landmarks_near(model, turn_nodes, kinds, within, ends) \
+    marks = dirs.landmarks_near(model, turn_nodes, kinds, within, (nodes[0], nodes[-1])) \
         if kinds and turn_nodes else {}
     origin_node, t = model.nodes[nodes[0]], model.nodes[target]
     steps = dirs.compose_steps(nodes, cum, end, found, rules, origin_node.name or origin_node.id,

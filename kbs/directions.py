@@ -238,12 +238,13 @@ def _named(name: str | None) -> bool:
 
 
 def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
-                   exclude_spaces=()) -> dict[str, str]:
+                   route_ends=()) -> dict[str, str]:
     """For each of ``node_ids`` (turn nodes), the nearest landmark within ``within_m``
     metres (straight-line, map metres), as the step names it: a node whose kind is in
     ``kinds`` (``lift``, ``stairs``, ``entrance``, ...: its name, else its kind) or, with
     ``named_room`` in ``kinds``, the door node of a room with a name (the room's name).
-    Rooms in ``exclude_spaces`` (the route's own origin and target) are never landmarks."""
+    The route's own origin and target (``route_ends``, node ids) and their rooms are never
+    landmarks: "start at the entrance ... turn left at the entrance" tells nothing."""
     import math
 
     from kbs.building import split
@@ -251,9 +252,10 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     # a building's levels share one frame of metres: a landmark is one of the same level
     level = (lambda key: split(key)[0]) if getattr(model, "levels", None) else (lambda key: None)
     kinds = set(kinds)
+    exclude_spaces = {model.nodes[n].space for n in route_ends} - {None}
     places: list[tuple[tuple[float, float], str, str | None]] = []
     for n in model.nodes.values():
-        if n.kind in kinds and n.kind != "room":
+        if n.kind in kinds and n.kind != "room" and n.id not in route_ends:
             places.append((n.m, n.name or n.kind, level(n.id)))
     if "named_room" in kinds:
         for d in model.doors.values():

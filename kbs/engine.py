@@ -592,9 +592,9 @@ class RouteEngine(TracingEngine):
                  for f in sorted(self.gather(Direction), key=lambda f: f["index"])]
         origin = self.model.nodes[nodes[0]]
         kinds, within = self.rules.landmarks
-        ends = {self.model.nodes[n].space for n in (nodes[0], nodes[-1])} - {None}
         turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge]
-        marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within, ends) \
+        marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within,
+                                     (nodes[0], nodes[-1])) \
             if kinds and turn_nodes else {}
         marks = {n: self.rules.place_word(v) for n, v in marks.items()}   # expert renames
         steps = bld.ride_steps(self.model, nodes, list(rides), dirs.compose_steps, self.rules,

@@ -221,6 +221,20 @@ def test_a_turn_names_the_landmark_beside_it():
     assert "B at the kitchen" in f.note and "C at the lift" in f.note
 
 
+def test_the_start_is_no_landmark_of_the_turn_after_it():
+    """Leaving the entrance and turning 2 m on: the turn is not "at the entrance" the walker
+    just left (floor848 from look-at-real-plans said so), though an entrance is a landmark
+    kind; another entrance beside a later turn still names it."""
+    pts = {"A": (0, 500), "B": (40, 500), "C": (40, 200), "E": (55, 185), "D": (300, 200)}
+    m = make_model(pts, [("A", "B"), ("B", "C"), ("C", "D"), ("C", "E")],
+                   m_per_px=0.05, kinds={"A": "entrance", "B": "turning", "C": "junction",
+                                         "E": "entrance"},
+                   rooms={"meeting room": ("D", (300, 100))})
+    texts = [s.text for s in infer_route(m, "A", "R:meeting room", load_rules()).steps]
+    assert texts[1].startswith("Turn normal left and go"), texts
+    assert texts[2].startswith("Turn normal right at the entrance and go"), texts
+
+
 @pytest.mark.parametrize("layout,opts", [
     ("L", {"rotation_deg": 30.0}), ("office", {"noise": 0.5}),
     ("cross", {"rotation_deg": -60.0, "noise": 0.3}), ("T", {"style": "occupancy"}),
