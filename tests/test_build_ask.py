@@ -461,6 +461,39 @@ def test_the_build_suggests_a_question_that_has_an_answer(tmp_path):
     assert "unreachable" in out and "Ask: " not in out
 
 
+def test_without_an_entrance_the_suggested_question_is_one_with_an_answer(tmp_path):
+    """No entrance, and the first room (101) sealed off: the build suggests two rooms the
+    stored distances join, never "102 from 101" (hotel_L2 from look-at-real-plans suggested
+    a pair with no walkable route)."""
+    import cv2
+    import numpy as np
+    import yaml
+
+    plan = generate(layout="T", style="occupancy", seed=1)
+    files = plan.write(tmp_path, "T")
+    door = next(d for d in plan.truth["doors"] if d["room"] == "R1")
+    img = cv2.imread(files["image"], cv2.IMREAD_UNCHANGED)
+    cv2.fillPoly(img, [np.round(np.array(door["opening_px"])).astype(np.int32)], 0)
+    cv2.imwrite(files["image"], img)
+    with open(files["annotations"], encoding="utf-8") as f:
+        ann = yaml.safe_load(f)
+    assert ann["rooms"][0]["name"] == "101"
+    ann.pop("entrances"), ann.pop("doors", None)      # no entrance; doors detected
+    with open(files["annotations"], "w", encoding="utf-8") as f:
+        yaml.safe_dump(ann, f)
+    db = str(tmp_path / "kb.db")
+    rc, out, err = cli("build", files["map_yaml"], "--annotations", files["annotations"],
+                       "--db", db)
+    assert rc == 0, err
+    assert "0 entrances" in out
+    ask = [ln for ln in out.splitlines() if ln.startswith("Ask: cogmap ask ")]
+    assert len(ask) == 1, out
+    question = ask[0][len("Ask: cogmap ask "):].strip().strip('"')
+    assert "101" not in question
+    rc, out, err = cli("ask", question, "--db", db)
+    assert rc == 0 and "Target door" in out, (question, err)
+
+
 def test_walked_path_and_one_count_stored_and_derived_alike(office, tmp_path):
     """The stored answer (derived at build from the perceived plan) and one derived now from
     the knowledge base's model (edited wording, so the engine runs again) walk the same

@@ -144,16 +144,19 @@ def run(args) -> int:
     if not n_ent:
         print("  no entrance: ask with 'from', e.g. cogmap ask \"how do I get to X from Y\"")
     # a question that has an answer: a room with a stored route, else (no entrance) one
-    # room from another
+    # room from another that its stored distances say it reaches
     plan_opt = f" --plan {info.name}" if len(store.plans()) > 1 else ""
     rooms = [s for s in model.rooms() if s.name]
     room_of = {s.node: s.name for s in rooms if s.node}
     reached = [room_of[a.target] for a in answers if a.target in room_of]
-    rooms = [s.name for s in rooms]
     if reached:
         print(f"Ask: cogmap ask \"how do I reach {reached[0]}?\"{plan_opt}")
-    elif not n_ent and len(rooms) >= 2:
-        print(f"Ask: cogmap ask \"how do I get to {rooms[1]} from {rooms[0]}?\"{plan_opt}")
+    elif not n_ent:
+        pair = next(((a, b) for a in room_of for b in store.distances_from(info, a)
+                     if b in room_of and b != a), None)
+        if pair:
+            print(f"Ask: cogmap ask \"how do I get to {room_of[pair[1]]} from "
+                  f"{room_of[pair[0]]}?\"{plan_opt}")
     return 0
 
 
