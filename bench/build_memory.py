@@ -30,7 +30,9 @@ IMPORTS = ("import cv2, numpy, scipy.ndimage, scipy.sparse.csgraph, sqlalchemy, 
            "perception.pipeline, kbs.engine, kbs.store, kbs.commands.build")
 
 
-def _hwm_mib(pid: int) -> float:
+def vm_hwm_mib(pid: int) -> float:
+    """Peak resident memory so far of a running process (``VmHWM``), MiB; 0 once it exited
+    (the hostile-input tests' memory bound reads it too)."""
     try:
         with open(f"/proc/{pid}/status") as f:
             for line in f:
@@ -50,7 +52,7 @@ def _child(cmd: list[str]) -> tuple[int, float, float, str]:
     with tempfile.TemporaryFile() as fe:
         p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=fe)
         while p.poll() is None:
-            peak = max(peak, _hwm_mib(p.pid))
+            peak = max(peak, vm_hwm_mib(p.pid))
             time.sleep(0.01)
         fe.seek(0)
         err = fe.read().decode(errors="replace")[-300:]

@@ -39,6 +39,8 @@ from pathlib import Path
 
 import yaml
 
+from bench.build_memory import vm_hwm_mib
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "kbs" / "examples"
 #: No case may run longer (the issue's bar: no hang past 30 s).
@@ -132,18 +134,6 @@ def cli_child(argv: list[str], limit_s: float = TIME_LIMIT_S, env: dict | None =
     """``cogmap ARGV`` as a child process, killed at ``limit_s`` (exit code 98)."""
     rc, out, err, s, _ = cli_child_rss(argv, limit_s, env)
     return rc, out, err, s
-
-
-def vm_hwm_mib(pid: int) -> float:
-    """Peak resident memory so far of a running process (``VmHWM``), MiB; 0 once it exited."""
-    try:
-        with open(f"/proc/{pid}/status") as f:
-            for line in f:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 1024
-    except OSError:
-        pass
-    return 0.0
 
 
 def cli_child_rss(argv: list[str], limit_s: float = TIME_LIMIT_S, env: dict | None = None
