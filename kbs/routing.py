@@ -170,12 +170,20 @@ def _policy_edges(graph: Graph, model: PlanModel, policy) -> list[int]:
             pool = range(len(graph.edge_ids))
         return [j for j in pool if _matches(model.edges[graph.edge_ids[j]], policy.tag,
                                             policy.where)]
-    out = []
-    for door in model.doors.values():
-        if door.node in graph.index and _matches(door, policy.tag, policy.where):
-            out += [j for j in graph.edges_at(graph.index[door.node])
-                    if model.edges[graph.edge_ids[j]].kind == "doorway"]
-    return sorted(set(out))
+    return doorway_edges(graph, model, (d for d in model.doors.values()
+                                        if _matches(d, policy.tag, policy.where)))
+
+
+def doorway_edges(graph: Graph, model: PlanModel, doors) -> list[int]:
+    """Indices of the doorway edges through ``doors`` (what a rule on doors acts on: the
+    way through them), sorted; doors off the graph have none."""
+    out: set[int] = set()
+    for door in doors:
+        i = graph.index.get(door.node)
+        if i is not None:
+            out.update(j for j in graph.edges_at(i)
+                       if model.edges[graph.edge_ids[j]].kind == "doorway")
+    return sorted(out)
 
 
 def apply_policy(graph: Graph, model: PlanModel, costs: Costs, policy) -> list[str]:

@@ -172,13 +172,10 @@ def matching_edges(graph, model, rule: ExpertRule) -> list[int]:
             got = [j for j, eid in enumerate(graph.edge_ids)
                    if holds(edge_fields(model, eid), rule.when)]
         else:
-            got = []
-            for door in model.doors.values():
-                i = graph.index.get(door.node)
-                if i is not None and holds(door_fields(model, door), rule.when):
-                    got += [j for j in graph.edges_at(i)
-                            if model.edges[graph.edge_ids[j]].kind == "doorway"]
-            got = sorted(set(got))
+            from kbs.routing import doorway_edges
+
+            got = doorway_edges(graph, model, (d for d in model.doors.values()
+                                               if holds(door_fields(model, d), rule.when)))
         graph.memo[key] = got
     return got
 
