@@ -64,19 +64,26 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     is one "go N m".
 
     ``cum_m[i]`` is the walking distance from ``nodes[0]`` to ``nodes[i]``; ``directions``
-    the words at interior positions ``1..end-1`` (any order); ``landmarks`` the name of a
+    the words at interior positions ``1..end-1`` (any order; one of kind ``leave``, the turn
+    out of the origin room's door, words the start step by ``text.start_turn``); ``landmarks`` the name of a
     landmark beside a turn node (:func:`landmarks_near`), worded by ``text.turn_at``.
     """
     landmarks = landmarks or {}
     if end <= 0:
         return []           # already there: the arrival is the only step
     breaks = [d for d in sorted(directions, key=lambda d: d.index)
-              if (d.kind == "continue" or not d.merge) and 0 < d.index < end]
+              if d.kind != "leave" and (d.kind == "continue" or not d.merge) and 0 < d.index < end]
     starts = [0] + [d.index for d in breaks]
     stops = starts[1:] + [end]
-    steps = [Step(text=_sentence(fill(rules.text("start"), origin=origin_name,
-                                      distance=metres(cum_m[stops[0]] - cum_m[0]))),
-                  direction="start", angle_deg=0.0,
+    first = metres(cum_m[stops[0]] - cum_m[0])
+    leave = next((d for d in directions if d.kind == "leave" and not d.merge
+                  and 0 < d.index < stops[0]), None)
+    text = fill(rules.text("start"), origin=origin_name, distance=first) if leave is None else \
+        fill(rules.text("start_turn"), origin=origin_name,
+             turn=fill(rules.text("turn"), word=leave.word, distance=first,
+                       angle=f"{abs(leave.angle_deg):.0f}", node=leave.node))
+    steps = [Step(text=_sentence(text), direction="start",
+                  angle_deg=0.0 if leave is None else round(leave.angle_deg, 2),
                   distance_m=round(cum_m[stops[0]] - cum_m[0], 3), node=nodes[0])]
     # junctions passed straight on one after another are one step: "continue straight past
     # 3 junctions and go 40 m" (the walker needs the next turn, not every side way)
@@ -166,11 +173,14 @@ def wrap_deg(a: float) -> float:
 
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
-                      merges, walked_turn=None) -> tuple[list[Instruction], list[DroppedBend]]:
+                      merges, walked_turn=None, walked_m=None
+                      ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
-    (leaving the origin room and entering the target room are the start and the arrival).
+    (leaving the origin room and entering the target room are the start and the arrival);
+    a turn at ``start`` itself (the origin room's door, ``start > 0``) that reaches the
+    threshold is an instruction of kind "leave", said in the start step.
     Bends (non-zero angles) and decision points (``decisions``: index -> what) closer along
     the route than ``gap_m`` (metres, per position: the larger of the two ends' gaps) form
     one group (as long as its bends sum to at most 180 degrees either way: more is two turns
@@ -186,7 +196,21 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     metres), None when it cannot tell: a group the walked path crosses turning by less than
     ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
     line weaves between strands round pillars and seating; the walker walks on straight).
+
+    ``walked_m(i)`` (optional) is the walked distance (metres) to route position ``i``: two
+    turns one after the other that the walked path puts closer than the decision distance
+    (centre-line bends on either side of a room or a bay, one corner for the walker) are
+    one group again, judged as above.
     """
+    out: list[Instruction] = []
+    dropped: list[DroppedBend] = []
+    if 0 < start < end:
+        # leaving the origin's room by its door onto the walk: a turn there is said in the
+        # first step ("leave 112, turn normal left"), and is no turning of the route
+        a = round(wrap_deg(float(angles[start - 1])), 2)
+        if abs(a) >= threshold_deg and not merges(a):
+            out.append(Instruction(index=start, node=nodes[start], angle_deg=a, kind="leave",
+                                   bends=((nodes[start], a),), decision="door"))
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
     groups: list[list[int]] = []
@@ -204,9 +228,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 continue
         groups.append([i])
         total = a
-    out: list[Instruction] = []
-    dropped: list[DroppedBend] = []
-    for g in groups:
+    def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
                       if abs(float(angles[i - 1])) > 1e-6)
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
@@ -218,12 +240,29 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             turn = w is None or abs(w) >= threshold_deg
         if turn or dec:
             at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
-            out.append(Instruction(index=at, node=nodes[at], angle_deg=net,
-                                   kind="turn" if turn else "continue", bends=bends,
-                                   decision=decisions.get(at, "")))
-        else:
-            dropped.append(DroppedBend(bends=bends, angle_deg=net,
-                                       walked_deg=None if w is None else round(w, 2)))
+            return Instruction(index=at, node=nodes[at], angle_deg=net,
+                               kind="turn" if turn else "continue", bends=bends,
+                               decision=decisions.get(at, ""))
+        return DroppedBend(bends=bends, angle_deg=net,
+                           walked_deg=None if w is None else round(w, 2))
+
+    judged = [judge(g) for g in groups]
+    if walked_m is not None:
+        k = 0
+        while k + 1 < len(groups):
+            a, b = groups[k], groups[k + 1]
+            if (isinstance(judged[k], Instruction) and judged[k].kind == "turn"
+                    and isinstance(judged[k + 1], Instruction) and judged[k + 1].kind == "turn"):
+                near = walked_m(b[0]) - walked_m(a[-1])
+                total = sum(float(angles[i - 1]) for i in a + b)
+                if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])
+                        and abs(total) <= 180.0 + 1e-6):
+                    groups[k:k + 2] = [a + b]
+                    judged[k:k + 2] = [judge(a + b)]
+                    continue
+            k += 1
+    out += [x for x in judged if isinstance(x, Instruction)]
+    dropped += [x for x in judged if isinstance(x, DroppedBend)]
     return out, dropped
 
 

@@ -382,6 +382,31 @@ def _heading(path, cum, s: float, reach_px: float, lo: float, hi: float):
     return fr, to
 
 
+def leaving_heading(model: PlanModel, nodes: list[str], start: int, end: int):
+    """Unit vector (pixels) in which the walker steps out of the origin's room by its door at
+    route index ``start`` (:func:`walk_start`): out of the opening onto the walk's side
+    (:func:`door_normal`), else from the door's centre in the wall to its node on the centre
+    line; None when the walk does not leave a room by a door or neither tells a direction.
+    The turn from it onto the walk is the "leave 112, turn left" of the first step."""
+    if not 0 < start < end:
+        return None
+    out = _walked_out_of(model, nodes, start)
+    door = next((d for d in doors_at(model).get(nodes[start], ()) if d.id in out), None)
+    if door is None:
+        return None
+    if model.labels is not None:
+        n = door_normal(model, door, walker_labels(model, nodes, start, end))
+        if n is not None:
+            return n
+    node = model.nodes[nodes[start]].px
+    v = (node[0] - door.centre_px[0], node[1] - door.centre_px[1])
+    n = math.hypot(*v)
+    # a node this close to the opening tells no direction out of it
+    if n * model.scale.m_per_px < HEADING_BACK_M:
+        return None
+    return (v[0] / n, v[1] / n)
+
+
 def door_normal(model: PlanModel, door: Door, walked_labels: set[int]):
     """Unit vector (pixels) out of the door's opening onto the walker's side: from the mean
     of the pixels of its other space to the mean of those of the walker's space within a door

@@ -58,6 +58,12 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     for i in range(1, len(nodes) - 1):
         if model.nodes[nodes[i]].kind == "room":
             px[i] = (px[i - 1] + px[i + 1]) / 2.0
+    # leaving the origin's room: the turn at its door is from the way out of the opening
+    # (the room's centre may lie to one side of the door), so "leave 112, turn left" is
+    # the walker's turn into the corridor
+    out = doormod.leaving_heading(model, nodes, s0, end)
+    if out is not None:
+        px[s0 - 1] = px[s0] - np.asarray(out) / model.scale.m_per_px
     # a route between levels: each level's stretch measured alone, no turn at a ride
     rides = bld.vertical_positions(model, [graph.edge_ids[j] for j in edges]) \
         if isinstance(model, bld.BuildingModel) else []
@@ -95,10 +101,15 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"])
 
+    def walked_m(i: int):
+        w = walk.get("w")      # pulled by the veto of the turns it is asked about
+        return None if w is None else float(w.node_m[i])
+
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
                                             lambda a: rules.band_for(a).merge,
-                                            veto if model.labels is not None else None)
+                                            veto if model.labels is not None else None,
+                                            walked_m if model.labels is not None else None)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 

@@ -339,6 +339,7 @@ _LANDMARKS = {
 }
 TEXT_PLACEHOLDERS = {
     "start": ("origin", "distance"),
+    "start_turn": ("origin", "turn"),
     "turn": ("word", "distance", "angle", "node"),
     "continue": ("distance", "angle", "node"),
     "continue_many": ("count", "distance", "angle", "node"),
@@ -357,13 +358,11 @@ _TEXT = {k: Key("str", placeholders=v, required=k in ("start", "turn"))
 TEXT_DEFAULTS = {"ride": "take {name} {way} to {level}", "leave": "leave the {how}",
                  "leave_walk": "leave the {how} and go {distance} m",
                  "leave_turn": "leave the {how}, {turn}",
-                 "take": "take the {how} and go {distance} m"}
-for _k in ("leave_walk", "leave_turn", "take"):
+                 "take": "take the {how} and go {distance} m",
+                 "start_turn": "leave {origin}, {turn}"}
+for _k in ("leave_walk", "leave_turn", "take", "start_turn", "continue", "turn_at",
+           "continue_many"):
     _TEXT[_k] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS[_k])
-_TEXT["continue"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["continue"])
-_TEXT["turn_at"] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["turn_at"])
-_TEXT["continue_many"] = Key("str", required=False,
-                             placeholders=TEXT_PLACEHOLDERS["continue_many"])
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
     "ignore_tags": Key("list[str]", required=False),
