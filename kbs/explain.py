@@ -151,6 +151,14 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
             lines.append("bends of the centre line that give no step (summed, below the "
                          f"turning threshold; {dropped[0][0].source}):")
             lines += [f"       {a.split(' ', 1)[-1]}" for _, a in dropped[:10]]
+        # the turn out of the origin room's door the step says ("leave 104, turn ...")
+        leave = [f for f in ix.rule("classify_turn")
+                 if any(" kind=leave," in a for a in f.asserted)]
+        if leave:
+            lines.append("the turn out of the origin room's door (docs/angles.md, "
+                         f"\"Leaving a room\"): {leave[-1].note}")
+            lines += [f"  from {m}" for m in leave[-1].matched if " Turn(" in m]
+            lines += _chain_text(ix, ix.support(leave[-1:] + ix.rule("compose_steps")), answer)
         return "\n".join(lines)
     fire = None
     for f in ix.rule("classify_turn"):

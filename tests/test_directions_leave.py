@@ -13,6 +13,7 @@ import pytest
 
 from helpers_truth_graph import entrance_node, model_from_truth, room_node
 from kbs.engine import infer_routes
+from kbs.explain import explain_step
 from kbs.rulebase import load_rules
 from perception.synth import generate
 
@@ -64,6 +65,9 @@ def test_the_first_step_turns_out_of_the_door_as_the_truth(layout, opts):
         assert (first.angle_deg > 0) == (side == "right"), (a, b, first.angle_deg)
         # said in the start step, and no turning of the route
         assert first.kind == "walk" and ans.turns == sum(s.kind == "turn" for s in ans.steps)
+    # `cogmap why --step 1` shows the firing that worded the turn out of the door
+    why = explain_step(answers[0], 1)
+    assert "the turn out of the origin room's door" in why and "kind=leave" in why
 
 
 def test_a_route_from_the_entrance_starts_without_leaving():
