@@ -793,13 +793,7 @@ def _compile_cost(er, stage: int):
         js = np.array(matching_edges(self.graph, self.model, er), dtype=np.int64)
         costs = c.value.copy()
         if js.size:
-            for arr in (costs.fwd, costs.bwd):
-                if er.kind == "forbid":
-                    arr[js] = np.inf
-                elif er.kind == "penalise":
-                    arr[js] = arr[js] * er.factor + er.penalty_m
-                else:           # prefer: cheaper, never free (scipy drops zero costs)
-                    arr[js] = np.maximum(arr[js] * er.factor, routing._EPS_M)
+            routing.change_costs(costs, js, er.kind, er.factor, er.penalty_m)
         what = {"forbid": "forbidden", "penalise": "penalised", "prefer": "preferred"}[er.kind]
         self.explain(er.source, f"expert rule {er.name!r}: {js.size} {er.on} edges {what}")
         self.declare(ExpertApplied(name=er.name, kind=er.kind, edges=int(js.size)),

@@ -186,19 +186,32 @@ def doorway_edges(graph: Graph, model: PlanModel, doors) -> list[int]:
     return sorted(out)
 
 
+def change_costs(costs: Costs, js: np.ndarray, action: str, factor: float = 1.0,
+                 penalty_m: float = 0.0) -> None:
+    """Change the costs of edges ``js`` (indices) in place, both directions: ``forbid``
+    closes them, ``penalise`` makes them ``cost * factor + penalty_m`` metres, ``prefer``
+    ``cost * factor`` but never free (scipy drops zero costs). The one place a policy
+    (routing.toml) or an expert rule (expert.toml) changes what an edge costs."""
+    for arr in (costs.fwd, costs.bwd):
+        if action == "forbid":
+            arr[js] = np.inf
+        elif action == "penalise":
+            arr[js] = arr[js] * factor + penalty_m
+        elif action == "prefer":
+            arr[js] = np.maximum(arr[js] * factor, _EPS_M)
+        else:
+            raise ValueError(f"unknown cost action {action!r}")
+
+
 def apply_policy(graph: Graph, model: PlanModel, costs: Costs, policy) -> list[str]:
     """Apply one policy (``kbs.rulebase.Policy``) to ``costs``; the ids of edges affected."""
     js = np.array(policy_edges(graph, model, policy), dtype=np.int64)
     if js.size == 0:
         return []
-    if policy.action == "forbid":
-        costs.fwd[js] = np.inf
-        costs.bwd[js] = np.inf
-    elif policy.action == "penalise":
-        for arr in (costs.fwd, costs.bwd):
-            arr[js] = arr[js] * policy.penalty_factor + policy.penalty_m
-    elif policy.action == "one_way":
+    if policy.action == "one_way":
         (costs.bwd if policy.direction == "forward" else costs.fwd)[js] = np.inf
+    else:
+        change_costs(costs, js, policy.action, policy.penalty_factor, policy.penalty_m)
     return [graph.edge_ids[j] for j in js]
 
 
