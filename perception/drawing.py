@@ -29,7 +29,7 @@ import cv2
 import numpy as np
 
 __all__ = ["ImageKind", "detect_kind", "drawing_gray", "floor_fills", "local_ink", "line_walls",
-           "swing_arcs", "KINDS", "STYLE_OF_KIND"]
+           "colour_layers", "layer_masks", "swing_arcs", "KINDS", "STYLE_OF_KIND"]
 
 #: the kinds of image, and the pipeline style each is read in
 KINDS = ("line drawing", "filled plan", "wall raster", "occupancy map")
@@ -109,6 +109,69 @@ def _light_is_thin(gray: np.ndarray) -> bool:
     return float(np.percentile(dt[light > 0], 99)) <= _THIN_PX
 
 
+def colour_layers(image: np.ndarray, ink: np.ndarray, *, layer_share: float = 0.01,
+                  colour_share: float = 0.25) -> np.ndarray | None:
+    """The colour layers of a CAD drawing: ``uint8`` (rows, cols), 0 off ``ink``, ``k`` the
+    k-th layer's ink (``k`` >= 1), or None when the drawing is no colour drawing.
+
+    A CAD export draws each layer (walls, windows, doors, furniture, fixtures, text,
+    hatching, dimensions) in its own colour, so that strokes of two colours that touch
+    (a bed against a wall, a label across a tile pattern) are two things, not one. A layer
+    is a colour (each channel quantised to 8 levels) holding at least ``layer_share`` of
+    the ink; the ink of rarer colours (antialiased edges, blends) goes to the nearest layer
+    colour. It is a colour drawing when at least ``colour_share`` of the ink is chromatic
+    (channels 64 or more levels apart) and two layers or more hold 5 % of the ink each: a
+    grey drawing with a coloured logo or a red route is read as one layer (None).
+    ``image``: BGR or BGRA (8 or 16 bit); ``ink``: bool (rows, cols), the same grid."""
+    if image.ndim != 3 or image.shape[2] < 3 or not ink.any():
+        return None
+    bgr = image[:, :, :3]
+    if bgr.dtype == np.uint16:
+        bgr = (bgr >> 8).astype(np.uint8)
+    px = bgr[ink]                                   # (n, 3) the ink's colours
+    spread = px.max(axis=1).astype(np.int16) - px.min(axis=1)
+    if float(np.mean(spread >= 64)) < colour_share:
+        return None
+    q = px >> 5
+    code = (q[:, 0].astype(np.int32) << 6) | (q[:, 1].astype(np.int32) << 3) | q[:, 2]
+    count = np.bincount(code, minlength=512)
+    share = count / float(code.size)
+    major = np.flatnonzero(share >= layer_share)
+    if int(np.count_nonzero(share >= 0.05)) < 2:
+        return None
+    # each major colour's mean, and every ink pixel to the nearest of them
+    sums = np.stack([np.bincount(code, weights=px[:, c].astype(np.float64), minlength=512)
+                     for c in range(3)], axis=1)
+    centres = sums[major] / count[major, None]
+    lut = np.zeros(512, np.uint8)
+    lut[major] = np.arange(1, major.size + 1, dtype=np.uint8)
+    lab = lut[code]
+    rest = np.flatnonzero(lab == 0)
+    if rest.size:
+        d = ((px[rest, None, :].astype(np.float32) - centres[None, :, :].astype(np.float32)) ** 2).sum(axis=2)
+        lab[rest] = (np.argmin(d, axis=1) + 1).astype(np.uint8)
+    out = np.zeros(ink.shape, np.uint8)
+    out[ink] = lab
+    return out
+
+
+def layer_masks(layers: np.ndarray, g: int, shape: tuple[int, int]) -> list[np.ndarray]:
+    """Each layer of :func:`colour_layers` as a bool mask on a grid ``g`` times coarser
+    (``shape`` = (rows, cols) of that grid; a block with any of the layer's ink is the
+    layer's, as for the ink: a 1 px line survives)."""
+    hs, ws = shape
+    out = []
+    for k in range(1, int(layers.max()) + 1):
+        m = (layers[:hs * g, :ws * g] == k).view(np.uint8)
+        if g > 1:
+            m = cv2.resize(m * np.uint8(255), (ws, hs), interpolation=cv2.INTER_AREA) > 0
+        else:
+            m = m.view(bool)
+        if m.any():
+            out.append(np.ascontiguousarray(m))
+    return out
+
+
 def floor_fills(gray: np.ndarray, m_per_px: float | None = None) -> bool:
     """Large areas of a level between the ink and the paper (a grey corridor, coloured
     rooms): more than 3 % of the sheet in solid patches at least 0.25 m (or 5 px) across
@@ -164,7 +227,7 @@ def local_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
 
 def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
                wall_max_m: float = 0.7, arcs: bool = True,
-               swings: list | None = None) -> np.ndarray:
+               swings: list | None = None, layers: list | None = None) -> np.ndarray:
     """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
     (shorter ones are glyphs, dots and symbols: a letter never closes a doorway) but for
     free-standing furniture symbols (under 2.0 m, drawn in outline, not long and thin like a
@@ -176,11 +239,15 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     jamb opens no wall's hollow), and so is every quarter circle whose opening and sweep
     are open floor (its leaf found or not) and every arc that is no quarter; a quarter whose
     sweep is wall (a wall's rounded or chamfered corner) stays. ``swings`` (a list): the doors the swings mark
-    (:class:`perception.door_arcs.Swing`, this grid) are appended to it. bool (rows, cols)."""
+    (:class:`perception.door_arcs.Swing`, this grid) are appended to it. ``layers``: the
+    colour layers of a CAD drawing (:func:`layer_masks`, bool masks of this grid whose union
+    is ``ink``): the strokes are then judged layer by layer (a piece of furniture drawn
+    against a wall in another colour is a free-standing symbol of its own layer). bool
+    (rows, cols)."""
     from perception.door_arcs import arcs_mask, find_arcs, swings_of
 
     u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
-    walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m)
+    walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m, layers=layers)
     if not arcs:
         return walls
     every, got = find_arcs(u8, m_per_px)
@@ -205,7 +272,22 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
 
 
 def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: float,
-                furniture_max_m: float = 2.0) -> np.ndarray:
+                furniture_max_m: float = 2.0, layers: list | None = None) -> np.ndarray:
+    ink = u8
+    if layers:
+        walls = np.zeros(ink.shape, bool)
+        for m in layers:
+            walls |= _long_strokes(m.view(np.uint8), m_per_px, text_max_m, furniture_max_m,
+                                   dashes=True)
+    else:
+        walls = _long_strokes(u8, m_per_px, text_max_m, furniture_max_m)
+    return _with_hollows(walls, m_per_px, wall_max_m)
+
+
+def _long_strokes(u8: np.ndarray, m_per_px: float, text_max_m: float,
+                  furniture_max_m: float, dashes: bool = False) -> np.ndarray:
+    """The strokes of ``u8`` that are walls: long ones but free-standing symbols (and, with
+    ``dashes``, but the dashes of a dashed line: :func:`_dashed`)."""
     ink = u8
     n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
     ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT])
@@ -226,8 +308,79 @@ def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: 
             symbol[k] = False
     keep &= ~symbol
     keep[0] = False
-    walls = keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
-    del lab
+    if dashes and keep.any():
+        keep &= ~_dashed(lab, st, keep, m_per_px)
+    return keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
+
+
+def _dashed(lab: np.ndarray, st: np.ndarray, cand: np.ndarray, m_per_px: float, *,
+            dash_max_m: float = 2.0, gap_max_m: float = 1.5, chain: int = 3,
+            spread: float = 0.3) -> np.ndarray:
+    """Which components (of ``lab``, among ``cand``) are dashes of a dashed line (an axis,
+    grid, centre or hidden line of a CAD drawing, drawn across rooms and corridors): a
+    straight stroke (no thicker than 0.06 m or 3 px across, four times as long as thick)
+    under ``dash_max_m`` long (a wall between two doors or columns that stands free of any
+    other wall is longer), one of ``chain`` or more such strokes in a row, each on the line
+    of the next (5 degrees, 0.06 m) and at most ``gap_max_m`` from it (a centre line's gap
+    holds a dot, a glyph-sized stroke dropped before: dash-dot-dash spans about 1.5 m), of
+    one length (the lengths' coefficient of variation at most ``spread``: a linetype
+    repeats one dash; the pieces of a wall broken by doors differ). bool over the labels."""
+    out = np.zeros(cand.size, bool)
+    tol = max(3.0, 0.06 / m_per_px)
+    ids, segs = [], []
+    for k in np.flatnonzero(cand):
+        x0, y0, ww, hh = (int(v) for v in st[k, :4])
+        if max(ww, hh) * m_per_px > dash_max_m * 1.01 + m_per_px:
+            continue
+        yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
+        if xx.size < 3:
+            continue
+        p = np.stack([xx + x0, yy + y0], axis=1).astype(float)
+        c = p.mean(axis=0)
+        _, vec = np.linalg.eigh(np.cov((p - c).T))
+        d = vec[:, 1]
+        a = (p - c) @ d
+        e = (p - c) @ np.array([-d[1], d[0]])
+        thick = float(e.max() - e.min())
+        length = float(a.max() - a.min())
+        if thick > tol or length < 4 * max(thick, 1.0):
+            continue
+        ids.append(k)
+        segs.append((c[0], c[1], d[0], d[1], a.min(), a.max()))
+    if len(ids) < chain:
+        return out
+    s = np.array(segs)
+    cx, cy, dx, dy, a0, a1 = s.T
+    # pairs on one line: directions within 5 degrees, each centre on the other's line
+    cos = np.abs(dx[:, None] * dx[None, :] + dy[:, None] * dy[None, :])
+    rx, ry = cx[None, :] - cx[:, None], cy[None, :] - cy[:, None]
+    off = np.abs(rx * -dy[:, None] + ry * dx[:, None])
+    along = rx * dx[:, None] + ry * dy[:, None]           # j's centre along i's line
+    # the gap between the two strokes along the line (negative: they overlap)
+    half_i = 0.5 * (a1 - a0)
+    gap = np.abs(along) - half_i[:, None] - half_i[None, :]
+    g = gap_max_m / m_per_px
+    link = (cos >= math.cos(math.radians(5.0))) & (off <= tol) & (gap > 0) & (gap <= g)
+    np.fill_diagonal(link, False)
+    link |= link.T
+    # the chains: components of the link graph
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    _, comp = connected_components(csr_matrix(link), directed=False)
+    size = np.bincount(comp)
+    ln = a1 - a0
+    mean = np.bincount(comp, weights=ln) / size
+    sd = np.sqrt(np.maximum(np.bincount(comp, weights=ln * ln) / size - mean ** 2, 0.0))
+    ok = (size >= chain) & (sd <= spread * mean)
+    ids = np.asarray(ids)
+    out[ids[ok[comp]]] = True
+    return out
+
+
+def _with_hollows(walls: np.ndarray, m_per_px: float, wall_max_m: float) -> np.ndarray:
+    """``walls`` with the paper enclosed by wall lines thinner than ``wall_max_m``."""
+    ink = walls
     # paper between two wall lines: enclosed, and no disc wider than wall_max_m fits in it
     paper = (~walls).view(np.uint8)
     n, lab, st, _ = cv2.connectedComponentsWithStats(paper, connectivity=4)

@@ -335,7 +335,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     from dataclasses import replace
 
     from perception.door_arcs import find_arcs, scale_swings, swings_of
-    from perception.drawing import drawing_gray, line_walls, local_ink
+    from perception.drawing import colour_layers, drawing_gray, layer_masks, line_walls, local_ink
     from perception.interior import building_interior
 
     gray = drawing_gray(image)
@@ -362,11 +362,16 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     if lines:
         # a 1-px line must survive the coarser grid: a block with any ink is ink
         ink = (gray <= t).view(np.uint8)
+        # a colour CAD drawing's layers: its strokes judged layer by layer
+        lab = colour_layers(image, ink.view(bool))
         if g > 1:
             ink = cv2.resize(ink[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
                              interpolation=cv2.INTER_AREA) > 0
+        layers = None if lab is None else layer_masks(lab, g, ink.shape)
+        del lab
         walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g,
-                           swings=swings)
+                           swings=swings, layers=layers)
+        del layers
         del ink
         if kind.kind != "wall raster":
             kind = replace(kind, kind="line drawing",

@@ -792,7 +792,19 @@ def _read_and_erase_text(image: np.ndarray, names: Any, style: str | None):
         boxes = read_text(gray)
     except OcrUnavailable:
         return image, [], rules, style
-    return erase_text(gray, boxes, min_confidence=rules.min_confidence), boxes, rules, style
+    erased = erase_text(gray, boxes, min_confidence=rules.min_confidence)
+    if image.ndim == 3 and image.dtype == np.uint8:
+        # a colour drawing keeps its colours (perception.drawing.colour_layers: a CAD
+        # drawing's layers) and its transparency: the glyphs become paper there
+        gone = erased != gray
+        out = image.copy()
+        if out.shape[2] == 4 and float(np.mean(out[:, :, 3] < 128)) > 0.5:
+            out[gone, 3] = 0
+        else:
+            out[gone] = erased[gone][:, None] if out.shape[2] == 3 else np.concatenate(
+                [np.repeat(erased[gone][:, None], 3, axis=1), out[gone][:, 3:]], axis=1)
+        return out, boxes, rules, style
+    return erased, boxes, rules, style
 
 
 def _scale_annotations(ann: Annotations, f: int) -> Annotations:
