@@ -247,7 +247,9 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     from perception.door_arcs import arcs_mask, find_arcs, swings_of
 
     u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
-    walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m, layers=layers)
+    if layers:
+        return _layered_walls(u8, layers, m_per_px, text_max_m, wall_max_m, arcs, swings)
+    walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m)
     if not arcs:
         return walls
     every, got = find_arcs(u8, m_per_px)
@@ -271,23 +273,106 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     return walls
 
 
+def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: float,
+                   wall_max_m: float, arcs: bool, swings: list | None,
+                   furniture_max_m: float = 2.0, door_share: float = 0.5,
+                   least: int = 3) -> np.ndarray:
+    """:func:`line_walls` of a colour drawing: each layer's walls (:func:`_layer_walls`),
+    the hollows of their union, and the door swings looked for layer by layer (a swing
+    drawn in a door layer touches no wall stroke there). In a door layer -- ``least`` arcs
+    or more, at least ``door_share`` of them a door by the arc, its leaf, the far jamb and
+    open floor in its opening and sweep (furniture's arcs, a chair's back or a basin's rim,
+    mostly are not) -- no wall is asked for behind the hinge: a door at a wall's corner or
+    at a partition's end, common in flats, has none, and the layer says what the arc is.
+    In any other layer the hinge needs the wall behind it, as in a one-colour drawing.
+    Arcs are taken out of the walls only where they are the walls' own strokes (a wall
+    layer's rounded corner is kept as in :func:`line_walls`): a door layer gives no walls,
+    and its leaf standing along a partition must not take the partition with it."""
+    from dataclasses import replace
+
+    from perception.door_arcs import arcs_mask, find_arcs, swings_of
+
+    walls = np.zeros(u8.shape, bool)
+    wall_layer = []
+    for m in layers:
+        w, is_wall = _layer_walls(m.view(np.uint8), m_per_px, text_max_m, furniture_max_m)
+        walls |= w
+        wall_layer.append(is_wall)
+    walls = _with_hollows(walls, m_per_px, wall_max_m)
+    if not arcs:
+        return walls
+    found = []
+    every = np.zeros(u8.shape, bool)
+    for m in layers:
+        e, got = find_arcs(m.view(np.uint8), m_per_px)
+        found.append(got)
+        if e is not None:
+            every |= e
+    open_ = walls & ~every
+    out = np.zeros(u8.shape, bool)
+    n = 0
+    for m, got, is_wall in zip(layers, found, wall_layer):
+        if not got:
+            continue
+        ds = swings_of(got, open_, m_per_px, jambs=walls)
+        if len(got) >= least:
+            loose = swings_of(got, open_, m_per_px, jambs=walls, behind=0.0)
+            if len(loose) >= door_share * len(got):
+                ds = loose
+        if swings is not None:
+            swings.extend(replace(d, arcs=tuple(i + n for i in d.arcs)) for d in ds)
+        n += len(got)
+        if is_wall:
+            used = {i for d in ds for i in d.arcs}
+            used |= {i for d in swings_of(got, open_, m_per_px, jambs=walls, need_leaf=False)
+                     for i in d.arcs}
+            mask = arcs_mask(m.view(np.uint8), [a for i, a in enumerate(got) if i in used or not a.square])
+            if mask is not None:
+                out |= mask
+    walls &= ~out
+    return walls
+
+
 def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: float,
-                furniture_max_m: float = 2.0, layers: list | None = None) -> np.ndarray:
-    ink = u8
-    if layers:
-        walls = np.zeros(ink.shape, bool)
-        for m in layers:
-            walls |= _long_strokes(m.view(np.uint8), m_per_px, text_max_m, furniture_max_m,
-                                   dashes=True)
+                furniture_max_m: float = 2.0) -> np.ndarray:
+    return _with_hollows(_long_strokes(u8, m_per_px, text_max_m, furniture_max_m), m_per_px,
+                         wall_max_m)
+
+
+def _layer_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, furniture_max_m: float,
+                 wall_share: float = 1 / 3, solid_m: float = 0.1) -> tuple[np.ndarray, bool]:
+    """``(walls, wall layer)``: the walls among one colour layer's strokes. A wall layer (walls, partitions,
+    windows, railings: at least ``wall_share`` of its ink in strokes spanning
+    ``furniture_max_m`` or more, longer than any free-standing symbol) gives every stroke
+    longer than ``text_max_m`` but dashed lines (its small pieces are walls too: a bath's
+    or a closet's partitions drawn as a box of their own); any other layer (furniture,
+    fixtures, door leaves and swings, text, hatching, stair treads: under a third of its
+    ink in strokes that long) gives only what is drawn solid (a pillar, a column: half its
+    box or more is ink, and it is ``solid_m`` or more across both ways, which no line is),
+    never an outline or a line, however long (a kitchen counter, a tile pattern, an axis)."""
+    n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
+    if n <= 1:
+        return np.zeros(u8.shape, bool), False
+    ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * m_per_px
+    area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
+    area[0] = 0
+    long_ink = int(area[ext >= furniture_max_m].sum())
+    keep = ext >= text_max_m
+    is_wall = long_ink >= wall_share * int(area.sum())
+    if is_wall:
+        keep[0] = False
+        if keep.any():
+            keep &= ~_dashed(lab, st, keep, m_per_px)
     else:
-        walls = _long_strokes(u8, m_per_px, text_max_m, furniture_max_m)
-    return _with_hollows(walls, m_per_px, wall_max_m)
+        w, h = st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]
+        keep &= (area >= 0.5 * w.astype(np.int64) * h) & (np.minimum(w, h) * m_per_px >= solid_m)
+        keep[0] = False
+    return keep.view(np.uint8).take(lab).view(bool), is_wall
 
 
 def _long_strokes(u8: np.ndarray, m_per_px: float, text_max_m: float,
-                  furniture_max_m: float, dashes: bool = False) -> np.ndarray:
-    """The strokes of ``u8`` that are walls: long ones but free-standing symbols (and, with
-    ``dashes``, but the dashes of a dashed line: :func:`_dashed`)."""
+                  furniture_max_m: float) -> np.ndarray:
+    """The strokes of ``u8`` that are walls: long ones but free-standing symbols."""
     ink = u8
     n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
     ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT])
@@ -308,8 +393,6 @@ def _long_strokes(u8: np.ndarray, m_per_px: float, text_max_m: float,
             symbol[k] = False
     keep &= ~symbol
     keep[0] = False
-    if dashes and keep.any():
-        keep &= ~_dashed(lab, st, keep, m_per_px)
     return keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
 
 
