@@ -79,8 +79,36 @@ def score(name: str, tol_m: float = 0.10) -> dict:
     recall = float(np.mean(near_w[truth])) if truth.any() else float("nan")
     mine = walls & in_slab
     precision = float(np.mean(near_t[mine])) if mine.any() else float("nan")
+    # what the perceived walls off the JSON's are drawn in: the colour layer nearest each
+    # (a colour drawing's partitions are walls the JSON, structure only, does not hold)
+    false_by = []
+    from perception.drawing import colour_layers
+
+    lab = colour_layers(img, ink)
+    if lab is not None and mine.any():
+        bgr = img[:, :, :3] if img.dtype == np.uint8 else (img[:, :, :3] >> 8).astype(np.uint8)
+        off_t = mine & ~near_t
+        # each work pixel's layer: the most common layer in its block (any ink in it)
+        blocks = np.zeros(walls.shape + (int(lab.max()) + 1,), np.int32)
+        for dy in range(f):
+            for dx in range(f):
+                b = lab[dy: walls.shape[0] * f: f, dx: walls.shape[1] * f: f][: walls.shape[0], : walls.shape[1]]
+                for k in range(1, blocks.shape[2]):
+                    blocks[:, :, k] += b == k
+        got = blocks[:, :, 1:].argmax(axis=2) + 1
+        has = blocks[:, :, 1:].max(axis=2) > 0
+        total = int(np.count_nonzero(off_t))
+        for k in range(1, blocks.shape[2]):
+            cnt = int(np.count_nonzero(off_t & has & (got == k)))
+            if cnt:
+                col = tuple(int(v) for v in np.median(bgr[lab == k], axis=0)[::-1])
+                false_by.append((cnt / total, f"rgb{col}"))
+        hollow = int(np.count_nonzero(off_t & ~has))
+        if hollow:
+            false_by.append((hollow / total, "no ink (the hollow between a wall's two lines)"))
+        false_by.sort(reverse=True)
     return {"name": name, "kind": kind.line(), "recall": recall, "precision": precision,
-            "grid_m": mw, "seconds": secs, "walls": len(rects)}
+            "grid_m": mw, "seconds": secs, "walls": len(rects), "false_by": false_by}
 
 
 def main(argv=None) -> int:
@@ -93,6 +121,9 @@ def main(argv=None) -> int:
         print(f"{n}: {r['walls']} walls; read as {r['kind']}; grid {r['grid_m']:.4f} m/px; "
               f"recall {100 * r['recall']:.1f} %, precision {100 * r['precision']:.1f} % "
               f"(within 0.10 m); walls in {r['seconds']:.1f} s")
+        if r["false_by"]:
+            print("  perceived walls off the JSON's, by the colour they are drawn in: " + ", ".join(
+                f"{100 * v:.0f} % {c}" for v, c in r["false_by"][:5]))
     return 0
 
 
