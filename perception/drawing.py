@@ -340,14 +340,17 @@ def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: 
 
 
 def _layer_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, furniture_max_m: float,
-                 wall_share: float = 1 / 3, solid_m: float = 0.1) -> tuple[np.ndarray, bool]:
-    """``(walls, wall layer)``: the walls among one colour layer's strokes. A wall layer (walls, partitions,
-    windows, railings: at least ``wall_share`` of its ink in strokes spanning
-    ``furniture_max_m`` or more, longer than any free-standing symbol) gives every stroke
+                 wall_share: float = 0.2, span_m: float = 3.0,
+                 solid_m: float = 0.1) -> tuple[np.ndarray, bool]:
+    """``(walls, wall layer)``: the walls among one colour layer's strokes. A wall layer
+    (walls, partitions, windows, railings: at least ``wall_share`` of its ink in strokes
+    spanning ``span_m`` or more, longer than any piece of furniture -- a bed, a sofa, a
+    wardrobe are under 2.5 m; a long kitchen counter is a small part of a fixtures
+    layer) gives every stroke
     longer than ``text_max_m`` but dashed lines (its small pieces are walls too: a bath's
     or a closet's partitions drawn as a box of their own); any other layer (furniture,
-    fixtures, door leaves and swings, text, hatching, stair treads: under a third of its
-    ink in strokes that long) gives only what is drawn solid (a pillar, a column: half its
+    fixtures, door leaves and swings, text, hatching, stair treads: less of its ink in
+    strokes that long) gives only what is drawn solid (a pillar, a column: half its
     box or more is ink, and it is ``solid_m`` or more across both ways, which no line is),
     never an outline or a line, however long (a kitchen counter, a tile pattern, an axis)."""
     n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
@@ -356,7 +359,7 @@ def _layer_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, furniture_m
     ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * m_per_px
     area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
     area[0] = 0
-    long_ink = int(area[ext >= furniture_max_m].sum())
+    long_ink = int(area[ext >= span_m].sum())
     keep = ext >= text_max_m
     is_wall = long_ink >= wall_share * int(area.sum())
     if is_wall:

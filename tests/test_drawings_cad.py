@@ -1,0 +1,204 @@
+"""Colour CAD drawings (issue 9): each layer in its own colour on a transparent sheet, as
+MLSTRUCT's floor302 -- walls drawn as the outline of their thickness, door leaves and swings,
+furniture standing against the walls, printed names, a dashed axis line across the rooms.
+
+The drawing is made here from the exact geometry of a generated plan (perception.synth's
+truth: rooms, corridors and door openings), so its ground truth is the synth's: every room a
+room of its own, joined to the corridor through its door, and no furniture, text or axis line
+read as a wall."""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import cv2
+import numpy as np
+import pytest
+
+from perception.drawing import colour_layers, detect_kind
+from perception.freespace import drawing_free
+from perception.pipeline import perceive_array
+from perception.synth import generate, space_labels
+
+# BGR colours of the layers (as a CAD export draws them)
+WALL, DOOR, FURNITURE, TEXT, AXIS = (0, 255, 0), (127, 127, 127), (255, 0, 255), (255, 255, 0), (0, 255, 255)
+K = 2  # the CAD sheet is K times finer than the synth's plan (0.025 m/px)
+
+
+def _px(p, k=K):
+    return ((p[0] + 0.5) * k - 0.5, (p[1] + 0.5) * k - 0.5)
+
+
+def _poly(pts, k=K):
+    return np.array([_px(p, k) for p in pts], np.float64)
+
+
+def _fill(mask, pts):
+    cv2.fillPoly(mask, [np.rint(pts * 16).astype(np.int32)], 1, cv2.LINE_8, 4)
+
+
+@lru_cache(maxsize=None)
+def cad(layout: str = "T", furniture: bool = True, axis: bool = True):
+    """``(image BGRA, m_per_px, truth, furniture mask, axis mask)`` of a colour CAD drawing
+    of the synth plan ``layout``; the masks are where the furniture and the axis line are
+    drawn (bool, the sheet's grid)."""
+    p = generate(layout=layout, style="lines", seed=0)
+    t = p.truth
+    s = t["m_per_px"] / K
+    h, w = t["shape"][0] * K, t["shape"][1] * K
+    free = np.zeros((h, w), np.uint8)
+    for r in t["rooms"]:
+        _fill(free, _poly(r["polygon_px"]))
+    for c in t["corridors"]:
+        _fill(free, _poly(c["space_polygon_px"]))
+    for d in t["doors"] + t["entrances"]:
+        _fill(free, _poly(d["opening_px"]))
+    # the walls: the floor grown by a wall's thickness, less the floor
+    wt = int(round(t["wall_m"] / s))
+    wall = cv2.dilate(free, np.ones((2 * wt + 1, 2 * wt + 1), np.uint8)) & (1 - free)
+    img = np.zeros((h, w, 4), np.uint8)
+
+    def ink(mask, colour):
+        img[mask > 0, :3] = colour
+        img[mask > 0, 3] = 255
+
+    # each wall drawn as the outline of its thickness (a 1 px line each side)
+    edge = (wall > 0) & (cv2.erode(wall, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT) == 0)
+    ink(edge.view(np.uint8), WALL)
+    furn = np.zeros((h, w), np.uint8)
+    labels = np.zeros((h, w), np.uint8)
+    rooms = {r["id"]: r for r in t["rooms"]}
+    doors_layer = np.zeros((h, w), np.uint8)
+    for d in t["doors"]:
+        q = _poly(d["opening_px"])
+        c = q.mean(axis=0)
+        # the opening's long axis runs along the wall; the leaf stands into the room
+        e0, e1 = q[1] - q[0], q[2] - q[1]
+        along = e0 if np.hypot(*e0) > np.hypot(*e1) else e1
+        along = along / np.hypot(*along)
+        n = np.array([-along[1], along[0]])
+        lp = np.array(_px(rooms[d["room"]]["label_px"]))
+        if (lp - c) @ n < 0:
+            n = -n
+        half_t = min(np.hypot(*e0), np.hypot(*e1)) / 2
+        width = d["width_m"] / s
+        hinge = c - along * width / 2 + n * half_t
+        tip = hinge + n * width
+        cv2.line(doors_layer, tuple(np.rint(hinge).astype(int)), tuple(np.rint(tip).astype(int)), 1, 1)
+        a0 = math.degrees(math.atan2(n[1], n[0]))
+        a1 = math.degrees(math.atan2(along[1], along[0]))
+        lo, hi = sorted((a0, a1))
+        if hi - lo > 180:
+            lo, hi = hi, lo + 360
+        cv2.ellipse(doors_layer, tuple(np.rint(hinge).astype(int)), (int(round(width)), int(round(width))),
+                    0, lo, hi, 1, 1)
+    ink(doors_layer, DOOR)
+    if furniture:
+        for r in t["rooms"]:
+            poly = _poly(r["polygon_px"])
+            x0, y0 = poly.min(axis=0)
+            x1, y1 = poly.max(axis=0)
+            bw, bl = 1.4 / s, 2.0 / s
+            door = np.array(_px(next(d for d in t["doors"] if d["room"] == r["id"])["centre_px"]))
+            # a bed with its head against the wall away from the door, a wardrobe against a
+            # side wall: outlines touching the wall's line (the pixel beside it)
+            cx = 0.5 * (x0 + x1)
+            if abs(door[1] - y0) > abs(door[1] - y1):   # door at the bottom: bed at the top
+                by0, by1 = y0 + 1, y0 + 1 + bl
+                wy0, wy1 = y1 - 0.6 / s - 1.2 / s, y1 - 1.2 / s
+            else:
+                by0, by1 = y1 - 1 - bl, y1 - 1
+                wy0, wy1 = y0 + 1.2 / s, y0 + 1.2 / s + 0.6 / s
+            cv2.rectangle(furn, (int(cx - bw / 2), int(by0)), (int(cx + bw / 2), int(by1)), 1, 1)
+            cv2.rectangle(furn, (int(np.ceil(x0 + 1)), int(wy0)), (int(x0 + 1 + 1.6 / s), int(wy1)), 1, 1)
+            furn &= 1 - edge.view(np.uint8)
+            lx, ly = _px(r["label_px"])
+            cv2.putText(labels, r["name"], (int(lx - 0.4 / s), int(ly + 0.8 / s)), cv2.FONT_HERSHEY_SIMPLEX,
+                        0.5, 1, 1)
+        ink(furn, FURNITURE)
+        ink(labels, TEXT)
+    ax = np.zeros((h, w), np.uint8)
+    if axis:
+        # a centre line (dash 1.2 m, gap 0.3 m, dot, gap 0.3 m) across the whole sheet
+        # through the rooms' label points' row
+        row = int(round(_px(t["rooms"][0]["label_px"])[1] - 0.6 / s))
+        x = 0.0
+        dash, gap = 1.2 / s, 0.3 / s
+        while x < w:
+            cv2.line(ax, (int(x), row), (int(min(x + dash, w - 1)), row), 1, 1)
+            dot = x + dash + gap
+            cv2.line(ax, (int(dot), row), (int(dot + 1), row), 1, 1)
+            x = dot + 1 + gap
+        ink(ax & (1 - edge.view(np.uint8)), AXIS)
+    return img, s, t, furn > 0, ax > 0
+
+
+def test_colour_layers_are_found_and_a_grey_drawing_has_none():
+    img, s, _, _, _ = cad()
+    ink = img[:, :, 3] >= 128
+    lab = colour_layers(img, ink)
+    assert lab is not None and int(lab.max()) == 5
+    grey = img.copy()
+    grey[ink, :3] = 0
+    assert colour_layers(grey, ink) is None
+
+
+@pytest.mark.parametrize("layout", ["T", "loop"])
+def test_furniture_text_and_axis_lines_are_no_walls(layout):
+    """The furniture drawn against the walls, the printed names and the dashed axis line
+    across the rooms are floor; the walls' lines stay walls."""
+    img, s, t, furn, ax = cad(layout)
+    kind = detect_kind(img, s)
+    assert kind.kind == "wall raster"
+    _, passable, _, _ = drawing_free(img, s, kind, factor=1)
+    lab = space_labels(t, corridors=True)
+    inside = np.zeros(passable.shape, bool)
+    # (the synth's labels on the sheet's grid, a pixel in from the walls)
+    small = cv2.resize((lab > 0).view(np.uint8) if lab.dtype == bool else (lab > 0).astype(np.uint8),
+                       (passable.shape[1], passable.shape[0]), interpolation=cv2.INTER_NEAREST)
+    inside = cv2.erode(small, np.ones((5, 5), np.uint8)) > 0
+    assert np.mean(passable[furn & inside]) >= 0.99
+    assert np.mean(passable[ax & inside]) >= 0.99
+    wall_ink = (img[:, :, 3] >= 128) & np.all(img[:, :, :3] == WALL, axis=2)
+    assert np.mean(~passable[wall_ink]) >= 0.99
+
+
+@pytest.mark.parametrize("layout", ["T", "loop"])
+def test_every_room_is_a_room_joined_to_the_corridor_by_its_door(layout):
+    """Each room of the truth is a room of its own, and each door of the truth (its swing
+    drawn in the door layer) is a door of the map within 0.3 m joining that room to the
+    walkable network."""
+    img, s, t, _, _ = cad(layout)
+    m = perceive_array(img, s, {"scale": {"m_per_px": s}})
+    lab = space_labels(t, corridors=False)
+
+    def truth_room(px):
+        r, c = int(round((px[1] + 0.5) / K - 0.5)), int(round((px[0] + 0.5) / K - 0.5))
+        return int(lab[r, c])
+
+    held = [truth_room(r.label_px) for r in m.rooms()]
+    got = set(held) - {0}
+    assert len(got) == len(t["rooms"]), (len(got), len(t["rooms"]))
+    # no room cut in two (by its furniture, its name or the axis line)
+    assert all(held.count(k) == 1 for k in got), sorted(held)
+    for d in t["doors"]:
+        c = _px(d["centre_px"])
+        near = min(m.doors.values(), key=lambda x: math.dist(x.centre_px, c))
+        assert math.dist(near.centre_px, c) * s <= 0.3, d["id"]
+        kinds = {m.spaces[k].kind for k in near.spaces}
+        assert "room" in kinds, (d["id"], kinds)
+    # and every room's node is reachable from every other through the map's edges (one
+    # walkable network, entered through the doors)
+    adj: dict[str, set[str]] = {}
+    for e in m.edges.values():
+        adj.setdefault(e.u, set()).add(e.v)
+        adj.setdefault(e.v, set()).add(e.u)
+    start = m.rooms()[0].node
+    seen, todo = {start}, [start]
+    while todo:
+        for v in adj.get(todo.pop(), ()):
+            if v not in seen:
+                seen.add(v)
+                todo.append(v)
+    assert all(r.node in seen for r in m.rooms()), [r.id for r in m.rooms() if r.node not in seen]
