@@ -350,9 +350,9 @@ def _layer_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, furniture_m
     longer than ``text_max_m`` but dashed lines (its small pieces are walls too: a bath's
     or a closet's partitions drawn as a box of their own); any other layer (furniture,
     fixtures, door leaves and swings, text, hatching, stair treads: less of its ink in
-    strokes that long) gives only what is drawn solid (a pillar, a column: half its
-    box or more is ink, and it is ``solid_m`` or more across both ways, which no line is),
-    never an outline or a line, however long (a kitchen counter, a tile pattern, an axis)."""
+    strokes that long) gives only what is drawn solid (a pillar, a column: a disc
+    ``solid_m`` across fits in its ink, as in no line and no glyph of a printed name), never
+    an outline or a line, however long (a kitchen counter, a tile pattern, an axis)."""
     n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
     if n <= 1:
         return np.zeros(u8.shape, bool), False
@@ -367,8 +367,10 @@ def _layer_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, furniture_m
         if keep.any():
             keep &= ~_dashed(lab, st, keep, m_per_px)
     else:
-        w, h = st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]
-        keep &= (area >= 0.5 * w.astype(np.int64) * h) & (np.minimum(w, h) * m_per_px >= solid_m)
+        # solid: a disc solid_m across fits in it (a line of text, a hatch, a leaf never)
+        dt = cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_3)
+        thick = np.bincount(lab[dt >= max(1.0, 0.5 * solid_m / m_per_px)], minlength=n) > 0
+        keep &= thick
         keep[0] = False
     return keep.view(np.uint8).take(lab).view(bool), is_wall
 

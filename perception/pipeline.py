@@ -214,7 +214,24 @@ def spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = 
         seg, applied = apply_swings(seg, free, swings, m_per_px)
         if report is not None:
             report["swing_doorways"] = applied
+        seg = _rooms_swung_into(seg, free, m_per_px, applied,
+                                kw.get("corridor_elongation", 5.0))
     return seg
+
+
+def _rooms_swung_into(seg, free: np.ndarray, m_per_px: float, applied, elongation: float):
+    """A door swings into the room it serves (the paper's door masks: the room a door
+    opens into): a space some swing opens into that is a corridor only by the doors
+    clause (moderately long, area / width² under ``elongation``, with three doors or more:
+    a flat's living room with its entrance, bedroom and bath doors) is a room. A space
+    long for its width stays a corridor whatever opens into it."""
+    from perception.rooms.kinds import elongation as elongation_of
+
+    into = {int(k) for _, k in applied if k and seg.kinds.get(int(k)) == "corridor"}
+    turn = {k for k in into if elongation_of(seg.labels, free, k, m_per_px) < elongation}
+    if not turn:
+        return seg
+    return replace(seg, kinds={k: ("room" if k in turn else v) for k, v in seg.kinds.items()})
 
 
 def _spaces(free: np.ndarray, m_per_px: float, ann: Annotations, *, snap: bool = True, **kw):

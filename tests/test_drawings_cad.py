@@ -202,3 +202,24 @@ def test_every_room_is_a_room_joined_to_the_corridor_by_its_door(layout):
                 seen.add(v)
                 todo.append(v)
     assert all(r.node in seen for r in m.rooms()), [r.id for r in m.rooms() if r.node not in seen]
+
+
+def test_a_space_a_door_swings_into_is_a_room_unless_long():
+    """A door swings into the room it serves: a flat's living room (square, three doors,
+    called a corridor by the doors clause) that the entrance door swings into is a room; a
+    strip five times as long as wide stays a corridor whatever door swings into it."""
+    from perception.pipeline import _rooms_swung_into
+    from perception.rooms import Segmentation
+
+    s = 0.05
+    free = np.zeros((200, 400), bool)
+    free[10:90, 10:90] = True        # 4 m x 4 m: the living room, space 1
+    free[110:150, 10:390] = True     # 2 m x 19 m: a corridor, space 2
+    labels = np.zeros(free.shape, np.int32)
+    labels[10:90, 10:90] = 1
+    labels[110:150, 10:390] = 2
+    seg = Segmentation(labels, {1: "corridor", 2: "corridor"}, [])
+    out = _rooms_swung_into(seg, free, s, [(0, 1), (1, 2)], 5.0)
+    assert out.kinds == {1: "room", 2: "corridor"}
+    # nothing swung into the square: it stays as segmented
+    assert _rooms_swung_into(seg, free, s, [(1, 2)], 5.0).kinds == {1: "corridor", 2: "corridor"}

@@ -43,3 +43,25 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None):
         corridor = el >= elongation or (el >= 0.6 * elongation and n_doors[k] >= 3)
         kinds[k] = "corridor" if corridor else "room"
     return kinds
+
+
+def elongation(labels: np.ndarray, free: np.ndarray, k: int, m_per_px: float) -> float:
+    """``area / width²`` of space ``k`` of ``labels`` (int, rows x cols), width four times
+    its mean clearance to the walls of ``free`` (bool, the same grid), as :func:`_classify`
+    measures it; 0 for an empty space."""
+    import math
+
+    import cv2
+
+    sel = labels == k
+    if not sel.any():
+        return 0.0
+    x0, y0, ww, hh = cv2.boundingRect(sel.view(np.uint8))
+    pad = int(math.ceil(2.0 / m_per_px))
+    r0, c0 = max(0, y0 - pad), max(0, x0 - pad)
+    r1, c1 = min(labels.shape[0], y0 + hh + pad), min(labels.shape[1], x0 + ww + pad)
+    dist = cv2.distanceTransform(np.ascontiguousarray(free[r0:r1, c0:c1]).view(np.uint8),
+                                 cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    m = sel[r0:r1, c0:c1]
+    width = 4.0 * float(dist[m].mean())
+    return float(np.count_nonzero(m)) / max(width * width, 1.0)
