@@ -223,3 +223,25 @@ def test_a_space_a_door_swings_into_is_a_room_unless_long():
     assert out.kinds == {1: "room", 2: "corridor"}
     # nothing swung into the square: it stays as segmented
     assert _rooms_swung_into(seg, free, s, [(1, 2)], 5.0).kinds == {1: "corridor", 2: "corridor"}
+
+
+def test_text_read_off_a_colour_drawing_is_erased_in_its_colours(monkeypatch):
+    """The OCR step erases the glyphs it read and keeps the drawing's colours and its
+    transparent background (the layers are read after it); a wall the label is printed
+    across stays."""
+    import perception.text as text
+    from perception.pipeline import _read_and_erase_text
+
+    img = np.zeros((120, 300, 4), np.uint8)
+    img[60, 10:290, :3], img[60, 10:290, 3] = WALL, 255          # a wall across the label
+    glyphs = np.zeros((120, 300), np.uint8)
+    cv2.putText(glyphs, "DEPTO", (60, 50), cv2.FONT_HERSHEY_SIMPLEX, 1.0, 1, 2)
+    img[glyphs > 0, :3], img[glyphs > 0, 3] = TEXT, 255
+    box = text.TextBox("DEPTO", 0.95, (55.0, 20.0, 170.0, 56.0))
+    monkeypatch.setattr(text, "engine", lambda: "tesseract")
+    monkeypatch.setattr(text, "read_text", lambda gray: [box])
+    out, boxes, _, _ = _read_and_erase_text(img, text.NameRules(), None)
+    assert boxes == [box]
+    assert out.shape == img.shape and out.dtype == np.uint8
+    assert not out[glyphs > 0, 3].any()                                  # glyphs gone: transparent
+    assert (out[60, 10:290] == img[60, 10:290]).all()                     # the wall, in its colour
