@@ -287,7 +287,8 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
     In any other layer the hinge needs the wall behind it, as in a one-colour drawing.
     Arcs are taken out of the walls only where they are the walls' own strokes (a wall
     layer's rounded corner is kept as in :func:`line_walls`): a door layer gives no walls,
-    and its leaf standing along a partition must not take the partition with it."""
+    and its leaf standing along a partition must not take the partition with it. Paper
+    thinner than 0.25 m is wall (:func:`_thin_paper_walls`)."""
     from dataclasses import replace
 
     from perception.door_arcs import arcs_mask, find_arcs, swings_of
@@ -330,7 +331,22 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
             if mask is not None:
                 out |= mask
     walls &= ~out
-    return walls
+    return _thin_paper_walls(walls, m_per_px)
+
+
+def _thin_paper_walls(walls: np.ndarray, m_per_px: float, gap_m: float = 0.25) -> np.ndarray:
+    """``walls`` with the paper no disc ``gap_m`` across fits in (the hollow between a
+    wall's two lines left open where the jamb's cap is drawn in another layer -- a door
+    frame -- or by a fixture: open at one end, it is no enclosed hollow, and it would join
+    the rooms either side of the wall as a channel of floor). Nobody passes 0.25 m; a door
+    is 0.6 m or more; a room's corner loses under a pixel."""
+    d = int(round(gap_m / m_per_px)) | 1
+    if d < 3:
+        return walls
+    ker = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (d, d))
+    paper = (~walls).view(np.uint8)
+    wide = cv2.morphologyEx(paper, cv2.MORPH_OPEN, ker, borderType=cv2.BORDER_CONSTANT, borderValue=1)
+    return walls | (wide == 0)
 
 
 def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: float,

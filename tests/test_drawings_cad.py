@@ -245,3 +245,21 @@ def test_text_read_off_a_colour_drawing_is_erased_in_its_colours(monkeypatch):
     assert out.shape == img.shape and out.dtype == np.uint8
     assert not out[glyphs > 0, 3].any()                                  # glyphs gone: transparent
     assert (out[60, 10:290] == img[60, 10:290]).all()                     # the wall, in its colour
+
+
+def test_a_wall_hollow_open_at_its_jamb_is_wall_and_a_doorway_stays_open():
+    """A wall drawn as two lines 0.15 m apart whose jamb cap is in another layer (a door
+    frame) leaves its hollow open to the room: that channel is wall, not floor joining the
+    rooms either side; a 0.6 m doorway between two walls stays open."""
+    from perception.drawing import _thin_paper_walls
+
+    s = 0.02
+    walls = np.zeros((100, 300), bool)
+    walls[40, 10:120] = walls[47, 10:120] = True    # two faces, 0.14 m apart, open at col 120
+    walls[40, 150:290] = walls[47, 150:290] = True  # the wall on, past a 0.6 m doorway
+    walls[40:48, 10] = walls[40:48, 289] = True     # capped at its far ends
+    out = _thin_paper_walls(walls, s)
+    # the hollows, but for their mouths (within 0.25 m of the open end)
+    assert out[41:47, 11:108].all() and out[41:47, 163:289].all()
+    assert not out[30:58, 121:149].any()                                # the doorway, 0.6 m
+    assert not out[:38].any() and not out[50:].any()                    # the rooms
