@@ -29,7 +29,7 @@ import cv2
 import numpy as np
 
 __all__ = ["ImageKind", "detect_kind", "drawing_gray", "floor_fills", "local_ink", "line_walls",
-           "swing_arcs", "KINDS", "STYLE_OF_KIND"]
+           "colour_layers", "layer_masks", "swing_arcs", "KINDS", "STYLE_OF_KIND"]
 
 #: the kinds of image, and the pipeline style each is read in
 KINDS = ("line drawing", "filled plan", "wall raster", "occupancy map")
@@ -109,6 +109,69 @@ def _light_is_thin(gray: np.ndarray) -> bool:
     return float(np.percentile(dt[light > 0], 99)) <= _THIN_PX
 
 
+def colour_layers(image: np.ndarray, ink: np.ndarray, *, layer_share: float = 0.01,
+                  colour_share: float = 0.25) -> np.ndarray | None:
+    """The colour layers of a CAD drawing: ``uint8`` (rows, cols), 0 off ``ink``, ``k`` the
+    k-th layer's ink (``k`` >= 1), or None when the drawing is no colour drawing.
+
+    A CAD export draws each layer (walls, windows, doors, furniture, fixtures, text,
+    hatching, dimensions) in its own colour, so that strokes of two colours that touch
+    (a bed against a wall, a label across a tile pattern) are two things, not one. A layer
+    is a colour (each channel quantised to 8 levels) holding at least ``layer_share`` of
+    the ink; the ink of rarer colours (antialiased edges, blends) goes to the nearest layer
+    colour. It is a colour drawing when at least ``colour_share`` of the ink is chromatic
+    (channels 64 or more levels apart) and two layers or more hold 5 % of the ink each: a
+    grey drawing with a coloured logo or a red route is read as one layer (None).
+    ``image``: BGR or BGRA (8 or 16 bit); ``ink``: bool (rows, cols), the same grid."""
+    if image.ndim != 3 or image.shape[2] < 3 or not ink.any():
+        return None
+    bgr = image[:, :, :3]
+    if bgr.dtype == np.uint16:
+        bgr = (bgr >> 8).astype(np.uint8)
+    px = bgr[ink]                                   # (n, 3) the ink's colours
+    spread = px.max(axis=1).astype(np.int16) - px.min(axis=1)
+    if float(np.mean(spread >= 64)) < colour_share:
+        return None
+    q = px >> 5
+    code = (q[:, 0].astype(np.int32) << 6) | (q[:, 1].astype(np.int32) << 3) | q[:, 2]
+    count = np.bincount(code, minlength=512)
+    share = count / float(code.size)
+    major = np.flatnonzero(share >= layer_share)
+    if int(np.count_nonzero(share >= 0.05)) < 2:
+        return None
+    # each major colour's mean, and every ink pixel to the nearest of them
+    sums = np.stack([np.bincount(code, weights=px[:, c].astype(np.float64), minlength=512)
+                     for c in range(3)], axis=1)
+    centres = sums[major] / count[major, None]
+    lut = np.zeros(512, np.uint8)
+    lut[major] = np.arange(1, major.size + 1, dtype=np.uint8)
+    lab = lut[code]
+    rest = np.flatnonzero(lab == 0)
+    if rest.size:
+        d = ((px[rest, None, :].astype(np.float32) - centres[None, :, :].astype(np.float32)) ** 2).sum(axis=2)
+        lab[rest] = (np.argmin(d, axis=1) + 1).astype(np.uint8)
+    out = np.zeros(ink.shape, np.uint8)
+    out[ink] = lab
+    return out
+
+
+def layer_masks(layers: np.ndarray, g: int, shape: tuple[int, int]) -> list[np.ndarray]:
+    """Each layer of :func:`colour_layers` as a bool mask on a grid ``g`` times coarser
+    (``shape`` = (rows, cols) of that grid; a block with any of the layer's ink is the
+    layer's, as for the ink: a 1 px line survives)."""
+    hs, ws = shape
+    out = []
+    for k in range(1, int(layers.max()) + 1):
+        m = (layers[:hs * g, :ws * g] == k).view(np.uint8)
+        if g > 1:
+            m = cv2.resize(m * np.uint8(255), (ws, hs), interpolation=cv2.INTER_AREA) > 0
+        else:
+            m = m.view(bool)
+        if m.any():
+            out.append(np.ascontiguousarray(m))
+    return out
+
+
 def floor_fills(gray: np.ndarray, m_per_px: float | None = None) -> bool:
     """Large areas of a level between the ink and the paper (a grey corridor, coloured
     rooms): more than 3 % of the sheet in solid patches at least 0.25 m (or 5 px) across
@@ -164,7 +227,7 @@ def local_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
 
 def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
                wall_max_m: float = 0.7, arcs: bool = True,
-               swings: list | None = None) -> np.ndarray:
+               swings: list | None = None, layers: list | None = None) -> np.ndarray:
     """Walls of a line drawing: every ink stroke (8-connected) longer than ``text_max_m``
     (shorter ones are glyphs, dots and symbols: a letter never closes a doorway) but for
     free-standing furniture symbols (under 2.0 m, drawn in outline, not long and thin like a
@@ -176,10 +239,16 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     jamb opens no wall's hollow), and so is every quarter circle whose opening and sweep
     are open floor (its leaf found or not) and every arc that is no quarter; a quarter whose
     sweep is wall (a wall's rounded or chamfered corner) stays. ``swings`` (a list): the doors the swings mark
-    (:class:`perception.door_arcs.Swing`, this grid) are appended to it. bool (rows, cols)."""
+    (:class:`perception.door_arcs.Swing`, this grid) are appended to it. ``layers``: the
+    colour layers of a CAD drawing (:func:`layer_masks`, bool masks of this grid whose union
+    is ``ink``): the strokes are then judged layer by layer (a piece of furniture drawn
+    against a wall in another colour is a free-standing symbol of its own layer). bool
+    (rows, cols)."""
     from perception.door_arcs import arcs_mask, find_arcs, swings_of
 
     u8 = ink.view(np.uint8) if ink.dtype == bool else (ink > 0).astype(np.uint8)
+    if layers:
+        return _layered_walls(u8, layers, m_per_px, text_max_m, wall_max_m, arcs, swings)
     walls = _line_walls(u8, m_per_px, text_max_m, wall_max_m)
     if not arcs:
         return walls
@@ -204,8 +273,127 @@ def line_walls(ink: np.ndarray, m_per_px: float, *, text_max_m: float = 0.6,
     return walls
 
 
+def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: float,
+                   wall_max_m: float, arcs: bool, swings: list | None,
+                   furniture_max_m: float = 2.0, door_share: float = 0.5,
+                   least: int = 3) -> np.ndarray:
+    """:func:`line_walls` of a colour drawing: each layer's walls (:func:`_layer_walls`),
+    the hollows of their union, and the door swings looked for layer by layer (a swing
+    drawn in a door layer touches no wall stroke there). In a door layer -- ``least`` arcs
+    or more, at least ``door_share`` of them a door by the arc, its leaf, the far jamb and
+    open floor in its opening and sweep (furniture's arcs, a chair's back or a basin's rim,
+    mostly are not) -- no wall is asked for behind the hinge: a door at a wall's corner or
+    at a partition's end, common in flats, has none, and the layer says what the arc is.
+    In any other layer the hinge needs the wall behind it, as in a one-colour drawing.
+    Arcs are taken out of the walls only where they are the walls' own strokes (a wall
+    layer's rounded corner is kept as in :func:`line_walls`): a door layer gives no walls,
+    and its leaf standing along a partition must not take the partition with it. Paper
+    thinner than 0.25 m is wall (:func:`_thin_paper_walls`)."""
+    from dataclasses import replace
+
+    from perception.door_arcs import arcs_mask, find_arcs, swings_of
+
+    walls = np.zeros(u8.shape, bool)
+    wall_layer = []
+    for m in layers:
+        w, is_wall = _layer_walls(m.view(np.uint8), m_per_px, text_max_m, furniture_max_m)
+        walls |= w
+        wall_layer.append(is_wall)
+    walls = _with_hollows(walls, m_per_px, wall_max_m)
+    if not arcs:
+        return walls
+    found = []
+    every = np.zeros(u8.shape, bool)
+    for m in layers:
+        e, got = find_arcs(m.view(np.uint8), m_per_px)
+        found.append(got)
+        if e is not None:
+            every |= e
+    open_ = walls & ~every
+    out = np.zeros(u8.shape, bool)
+    n = 0
+    for m, got, is_wall in zip(layers, found, wall_layer):
+        if not got:
+            continue
+        ds = swings_of(got, open_, m_per_px, jambs=walls)
+        if len(got) >= least:
+            loose = swings_of(got, open_, m_per_px, jambs=walls, behind=0.0)
+            if len(loose) >= door_share * len(got):
+                ds = loose
+        if swings is not None:
+            swings.extend(replace(d, arcs=tuple(i + n for i in d.arcs)) for d in ds)
+        n += len(got)
+        if is_wall:
+            used = {i for d in ds for i in d.arcs}
+            used |= {i for d in swings_of(got, open_, m_per_px, jambs=walls, need_leaf=False)
+                     for i in d.arcs}
+            mask = arcs_mask(m.view(np.uint8), [a for i, a in enumerate(got) if i in used or not a.square])
+            if mask is not None:
+                out |= mask
+    walls &= ~out
+    return _thin_paper_walls(walls, m_per_px)
+
+
+def _thin_paper_walls(walls: np.ndarray, m_per_px: float, gap_m: float = 0.25) -> np.ndarray:
+    """``walls`` with the paper no disc ``gap_m`` across fits in (the hollow between a
+    wall's two lines left open where the jamb's cap is drawn in another layer -- a door
+    frame -- or by a fixture: open at one end, it is no enclosed hollow, and it would join
+    the rooms either side of the wall as a channel of floor). Nobody passes 0.25 m; a door
+    is 0.6 m or more; a room's corner loses under a pixel."""
+    d = int(round(gap_m / m_per_px)) | 1
+    if d < 3:
+        return walls
+    ker = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (d, d))
+    paper = (~walls).view(np.uint8)
+    wide = cv2.morphologyEx(paper, cv2.MORPH_OPEN, ker, borderType=cv2.BORDER_CONSTANT, borderValue=1)
+    return walls | (wide == 0)
+
+
 def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: float,
                 furniture_max_m: float = 2.0) -> np.ndarray:
+    return _with_hollows(_long_strokes(u8, m_per_px, text_max_m, furniture_max_m), m_per_px,
+                         wall_max_m)
+
+
+def _layer_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, furniture_max_m: float,
+                 wall_share: float = 0.2, span_m: float = 3.0,
+                 solid_m: float = 0.1) -> tuple[np.ndarray, bool]:
+    """``(walls, wall layer)``: the walls among one colour layer's strokes. A wall layer
+    (walls, partitions, windows, railings: at least ``wall_share`` of its ink in strokes
+    spanning ``span_m`` or more, longer than any piece of furniture -- a bed, a sofa, a
+    wardrobe are under 2.5 m; a long kitchen counter is a small part of a fixtures
+    layer) gives every stroke
+    longer than ``text_max_m`` but dashed lines (its small pieces are walls too: a bath's
+    or a closet's partitions drawn as a box of their own); any other layer (furniture,
+    fixtures, door leaves and swings, text, hatching, stair treads: less of its ink in
+    strokes that long) gives only what is drawn solid (a pillar, a column: a disc
+    ``solid_m`` across fits in its ink, as in no line and no glyph of a printed name), never
+    an outline or a line, however long (a kitchen counter, a tile pattern, an axis)."""
+    n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
+    if n <= 1:
+        return np.zeros(u8.shape, bool), False
+    ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * m_per_px
+    area = st[:, cv2.CC_STAT_AREA].astype(np.int64)
+    area[0] = 0
+    long_ink = int(area[ext >= span_m].sum())
+    keep = ext >= text_max_m
+    is_wall = long_ink >= wall_share * int(area.sum())
+    if is_wall:
+        keep[0] = False
+        if keep.any():
+            keep &= ~_dashed(lab, st, keep, m_per_px)
+    else:
+        # solid: a disc solid_m across fits in it (a line of text, a hatch, a leaf never)
+        dt = cv2.distanceTransform(u8, cv2.DIST_L2, cv2.DIST_MASK_3)
+        thick = np.bincount(lab[dt >= max(1.0, 0.5 * solid_m / m_per_px)], minlength=n) > 0
+        keep &= thick
+        keep[0] = False
+    return keep.view(np.uint8).take(lab).view(bool), is_wall
+
+
+def _long_strokes(u8: np.ndarray, m_per_px: float, text_max_m: float,
+                  furniture_max_m: float) -> np.ndarray:
+    """The strokes of ``u8`` that are walls: long ones but free-standing symbols."""
     ink = u8
     n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
     ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT])
@@ -226,8 +414,77 @@ def _line_walls(u8: np.ndarray, m_per_px: float, text_max_m: float, wall_max_m: 
             symbol[k] = False
     keep &= ~symbol
     keep[0] = False
-    walls = keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
-    del lab
+    return keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
+
+
+def _dashed(lab: np.ndarray, st: np.ndarray, cand: np.ndarray, m_per_px: float, *,
+            dash_max_m: float = 2.0, gap_max_m: float = 1.5, chain: int = 3,
+            spread: float = 0.3) -> np.ndarray:
+    """Which components (of ``lab``, among ``cand``) are dashes of a dashed line (an axis,
+    grid, centre or hidden line of a CAD drawing, drawn across rooms and corridors): a
+    straight stroke (no thicker than 0.06 m or 3 px across, four times as long as thick)
+    under ``dash_max_m`` long (a wall between two doors or columns that stands free of any
+    other wall is longer), one of ``chain`` or more such strokes in a row, each on the line
+    of the next (5 degrees, 0.06 m) and at most ``gap_max_m`` from it (a centre line's gap
+    holds a dot, a glyph-sized stroke dropped before: dash-dot-dash spans about 1.5 m), of
+    one length (the lengths' coefficient of variation at most ``spread``: a linetype
+    repeats one dash; the pieces of a wall broken by doors differ). bool over the labels."""
+    out = np.zeros(cand.size, bool)
+    tol = max(3.0, 0.06 / m_per_px)
+    ids, segs = [], []
+    for k in np.flatnonzero(cand):
+        x0, y0, ww, hh = (int(v) for v in st[k, :4])
+        if max(ww, hh) * m_per_px > dash_max_m * 1.01 + m_per_px:
+            continue
+        yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
+        if xx.size < 3:
+            continue
+        p = np.stack([xx + x0, yy + y0], axis=1).astype(float)
+        c = p.mean(axis=0)
+        _, vec = np.linalg.eigh(np.cov((p - c).T))
+        d = vec[:, 1]
+        a = (p - c) @ d
+        e = (p - c) @ np.array([-d[1], d[0]])
+        thick = float(e.max() - e.min())
+        length = float(a.max() - a.min())
+        if thick > tol or length < 4 * max(thick, 1.0):
+            continue
+        ids.append(k)
+        segs.append((c[0], c[1], d[0], d[1], a.min(), a.max()))
+    if len(ids) < chain:
+        return out
+    s = np.array(segs)
+    cx, cy, dx, dy, a0, a1 = s.T
+    # pairs on one line: directions within 5 degrees, each centre on the other's line
+    cos = np.abs(dx[:, None] * dx[None, :] + dy[:, None] * dy[None, :])
+    rx, ry = cx[None, :] - cx[:, None], cy[None, :] - cy[:, None]
+    off = np.abs(rx * -dy[:, None] + ry * dx[:, None])
+    along = rx * dx[:, None] + ry * dy[:, None]           # j's centre along i's line
+    # the gap between the two strokes along the line (negative: they overlap)
+    half_i = 0.5 * (a1 - a0)
+    gap = np.abs(along) - half_i[:, None] - half_i[None, :]
+    g = gap_max_m / m_per_px
+    link = (cos >= math.cos(math.radians(5.0))) & (off <= tol) & (gap > 0) & (gap <= g)
+    np.fill_diagonal(link, False)
+    link |= link.T
+    # the chains: components of the link graph
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    _, comp = connected_components(csr_matrix(link), directed=False)
+    size = np.bincount(comp)
+    ln = a1 - a0
+    mean = np.bincount(comp, weights=ln) / size
+    sd = np.sqrt(np.maximum(np.bincount(comp, weights=ln * ln) / size - mean ** 2, 0.0))
+    ok = (size >= chain) & (sd <= spread * mean)
+    ids = np.asarray(ids)
+    out[ids[ok[comp]]] = True
+    return out
+
+
+def _with_hollows(walls: np.ndarray, m_per_px: float, wall_max_m: float) -> np.ndarray:
+    """``walls`` with the paper enclosed by wall lines thinner than ``wall_max_m``."""
+    ink = walls
     # paper between two wall lines: enclosed, and no disc wider than wall_max_m fits in it
     paper = (~walls).view(np.uint8)
     n, lab, st, _ = cv2.connectedComponentsWithStats(paper, connectivity=4)
