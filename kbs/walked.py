@@ -100,6 +100,103 @@ def _clearance(labels: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.n
     return dist.astype(np.float32), f
 
 
+# A chord is first looked at every CHORD_STRIDE-th of its samples (two a pixel); the
+# samples between two of them are looked at only where the distances seen there do not
+# prove them clear (see _chords_clear). Any stride gives the same answers; 16 is fastest.
+CHORD_STRIDE = 16
+_SQRT2 = float(np.sqrt(2.0))
+
+
+def _looker(flat: np.ndarray, width: int, top: np.ndarray, lo: np.ndarray, f: int,
+            half: float, pts: np.ndarray):
+    """``look(x, y)``: the distances ``flat`` (row-major, ``width`` columns) at the pixels
+    of the points ``(x, y)``, as ``clear_at`` in :func:`walked_path` gives them (pixel
+    ``trunc((x - lo) / f + half)``, clamped to ``[0, top]``). When every point of ``pts``
+    lies safely inside the grid, so does every chord between two of them, and the clamps
+    and the window's shift (0 on a whole plan) are left out: they would change nothing."""
+    t0, t1 = int(top[0]), int(top[1])
+    if f == 1 and not lo.any() and half == 0.5 and len(pts) and \
+            pts.min() > -1.0 and pts[:, 0].max() < t0 + 0.25 and pts[:, 1].max() < t1 + 0.25:
+        def look(x, y):
+            return flat[(y + 0.5).astype(np.intp) * width + (x + 0.5).astype(np.intp)]
+        return look
+    l0, l1 = int(lo[0]), int(lo[1])
+
+    def look(x, y):
+        i = np.minimum(np.maximum(((x - l0) / f + half).astype(np.intp), 0), t0)
+        j = np.minimum(np.maximum(((y - l1) / f + half).astype(np.intp), 0), t1)
+        return flat[j * width + i]
+    return look
+
+
+def _chord_clear(look, p: np.ndarray, q: np.ndarray, need: np.float32, f: int,
+                 stride: int = CHORD_STRIDE) -> bool:
+    """:func:`_chords_clear` of one chord, in fewer numpy calls (some ten thousand a
+    route)."""
+    dx, dy = float(q[0] - p[0]), float(q[1] - p[1])
+    n = max(2, int(np.ceil(np.hypot(q[0] - p[0], q[1] - p[1]) * 2)))
+    m = (n + (stride - 1)) // stride + 1
+    kk = np.arange(0, m * stride, stride)
+    kk[-1] = n
+    t = kk / n
+    p0, p1 = float(p[0]), float(p[1])
+    v = look(p0 + dx * t, p1 + dy * t)
+    if v.min() < need:
+        return False
+    rad = v * (1.0 - 1e-6) - (need + (f * _SQRT2 + 0.01))
+    both = rad[1:] + rad[:-1]
+    step = float(np.hypot(dx, dy)) / n
+    open_ = both < stride * step
+    open_[-1] = both[-1] < (n - kk[-2]) * step
+    if not open_.any():
+        return True
+    fk = (kk[:-1][open_][:, None] + np.arange(1, stride)).ravel()
+    fk = fk[fk < n]
+    if not fk.size:
+        return True
+    t = fk / n
+    return bool(look(p0 + dx * t, p1 + dy * t).min() >= need)
+
+
+def _chords_clear(look, p: np.ndarray, qs: np.ndarray, needs: np.ndarray, f: int,
+                  stride: int = CHORD_STRIDE) -> np.ndarray:
+    """For each chord from ``p`` to a row of ``qs`` (pixels): are the distances at all its
+    samples (``n + 1`` of them, ``t = 0, 1/n, .., 1`` with ``n = max(2, ceil(2 |q - p|))``)
+    at least its ``needs`` (float32)? The answer of looking at every sample, found by
+    looking at fewer: every ``stride``-th sample (and the last) first; a chord with one of
+    them short is not clear; between two that are not, a sample is clear without looking
+    when it lies within ``v - need - f sqrt 2`` pixels of one of them, ``v`` that one's
+    distance: a distance transform changes by at most the distance between two pixels
+    (``f`` pixels a step on a block-reduced grid), and a sample's pixel is within ``f``
+    of it on each axis. Only the samples of gaps those radii do not cover are looked at."""
+    d = qs - p
+    ns = np.maximum(2, np.ceil(np.hypot(d[:, 0], d[:, 1]) * 2).astype(np.intp))
+    k = len(ns)
+    m = (ns + (stride - 1)) // stride + 1                 # samples 0, s, 2s, ..., n
+    first = np.cumsum(m) - m
+    cid = np.repeat(np.arange(k), m)
+    kk = np.minimum((np.arange(int(m.sum())) - first[cid]) * stride, ns[cid])
+    t = kk / ns[cid]
+    v = look(p[0] + d[cid, 0] * t, p[1] + d[cid, 1] * t)
+    need = needs[cid]
+    bad = np.zeros(k, dtype=bool)
+    bad[cid[v < need]] = True
+    # radius (pixels) each sample's distance proves clear, less a margin for float32
+    rad = v * (1.0 - 1e-6) - need - (f * _SQRT2 + 0.01)
+    step = np.hypot(d[:, 0], d[:, 1]) / ns                # pixels between samples
+    gap = (kk[1:] - kk[:-1]) * step[cid[:-1]]
+    open_ = (rad[1:] + rad[:-1] < gap) & (cid[1:] == cid[:-1]) & ~bad[cid[:-1]]
+    if open_.any():
+        j = np.flatnonzero(open_)
+        cnt = kk[j + 1] - kk[j] - 1
+        fc = np.repeat(cid[j], cnt)
+        fk = np.repeat(kk[j] + 1 - (np.cumsum(cnt) - cnt), cnt) + np.arange(int(cnt.sum()))
+        t = fk / ns[fc]
+        v = look(p[0] + d[fc, 0] * t, p[1] + d[fc, 1] * t)
+        bad[fc[v < needs[fc]]] = True
+    return ~bad
+
+
 def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
                 clearance_m: float) -> Walked | None:
     """Pull the centre line ``polyline_px`` (n x 2 pixels) taut in the free space of
@@ -138,32 +235,27 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
         return flat[ij[:, 1] * width + ij[:, 0]]
 
     own = clear_at(pts)
+    look = _looker(flat, width, top, lo, f, half, pts)
+
+    def needs(a: int, bs) -> np.ndarray:
+        # float32, as the distances: the comparison the samples are held to
+        return np.array([min(r, own[a], own[b]) - 0.5 for b in bs], dtype=np.float32)
 
     def visible(a: int, b: int) -> bool:
         # a centre-line point outside the free space (a lift cabin's node at its door) is
         # left along the centre line: a chord from it would be cleared by no wall at all
         if own[a] < 1.0 or own[b] < 1.0:
             return b - a <= 1
-        p, q = pts[a], pts[b]
-        n = max(2, int(np.ceil(np.hypot(*(q - p)) * 2)))
-        seg = p + (q - p) * (np.arange(n + 1) / n)[:, None]
-        need = min(r, own[a], own[b]) - 0.5
-        return bool((clear_at(seg) >= need).all())
+        return _chord_clear(look, pts[a], pts[b], np.float32(min(r, own[a], own[b]) - 0.5), f)
 
     def visible_many(a: int, bs: list[int]) -> list[bool]:
         """:func:`visible` of ``a`` with each of ``bs``, the pixel look-up done once."""
         if own[a] < 1.0:
             return [b - a <= 1 for b in bs]
-        p = pts[a]
-        parts, needs = [], []
-        for b in bs:
-            q = pts[b]
-            n = max(2, int(np.ceil(np.hypot(*(q - p)) * 2)))
-            parts.append(p + (q - p) * (np.arange(n + 1) / n)[:, None])
-            needs.append(min(r, own[a], own[b]) - 0.5)
-        vals = np.split(clear_at(np.vstack(parts)), np.cumsum([len(x) for x in parts])[:-1])
-        return [(b - a <= 1) if own[b] < 1.0 else bool((v >= need).all())
-                for b, v, need in zip(bs, vals, needs)]
+        inside = [b for b in bs if own[b] >= 1.0]
+        ok = dict(zip(inside, _chords_clear(look, pts[a], pts[inside], needs(a, inside), f)
+                      .tolist())) if inside else {}
+        return [ok[b] if b in ok else b - a <= 1 for b in bs]
 
     keep = [0]
     a, last = 0, len(pts) - 1
