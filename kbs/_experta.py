@@ -21,6 +21,46 @@ from experta import (  # noqa: E402,F401
     AS, EXISTS, FORALL, MATCH, NOT, TEST, W, Fact, Field, KnowledgeEngine, L, Rule, P, DefFacts,
 )
 from experta.strategies import DepthStrategy  # noqa: E402,F401
+from experta.matchers.rete.check import TypeCheck  # noqa: E402
+from experta.matchers.rete.nodes import BusNode  # noqa: E402
+from experta.matchers.rete.token import Token  # noqa: E402
+
+
+class TypedBusNode(BusNode):
+    """experta's root node, handing a fact only to the alpha branches that test for its
+    type. experta's root passes every fact to every branch (one a fact type the rules
+    match, some twenty), each of which copies the token and rejects it unless
+    ``type(fact)`` is its type: the same tokens reach the same branches in the same order,
+    with a dictionary look-up instead of the rejections."""
+
+    def _route(self, fact_type) -> list:
+        got = self._by_type.get(fact_type)
+        if got is None:
+            # a branch whose first test is not a type test takes every fact
+            got = [c for c in self.children
+                   if not isinstance(c.node.matcher, TypeCheck)
+                   or c.node.matcher.fact_type is fact_type]
+            self._by_type[fact_type] = got
+        return got
+
+    def add(self, fact):
+        token = Token.valid(fact)
+        for child in self._route(type(fact)):
+            child.callback(token)
+
+    def remove(self, fact):
+        token = Token.invalid(fact)
+        for child in self._route(type(fact)):
+            child.callback(token)
+
+
+def route_by_type(engine) -> None:
+    """Make ``engine``'s Rete root a :class:`TypedBusNode` (after its network is built;
+    an engine whose matcher has no plain BusNode root is left as it is)."""
+    root = getattr(getattr(engine, "matcher", None), "root_node", None)
+    if type(root) is BusNode and all(hasattr(c.node, "matcher") for c in root.children):
+        root.__class__ = TypedBusNode
+        root._by_type = {}
 
 __all__ = ["experta", "AS", "EXISTS", "FORALL", "MATCH", "NOT", "TEST", "W", "Fact", "Field", "KnowledgeEngine",
-           "L", "Rule", "P", "DefFacts", "DepthStrategy"]
+           "L", "Rule", "P", "DefFacts", "DepthStrategy", "route_by_type"]

@@ -14,7 +14,7 @@ from __future__ import annotations
 import sys
 from typing import Callable, Mapping
 
-from kbs._experta import DepthStrategy, Fact, KnowledgeEngine
+from kbs._experta import DepthStrategy, Fact, KnowledgeEngine, route_by_type
 from kbs.answer import Firing
 
 
@@ -86,6 +86,7 @@ class TracingEngine(KnowledgeEngine):
     def __init__(self, watch: Callable[[Firing], None] | None = None,
                  saliences: Mapping[str, int] | None = None):
         super().__init__()
+        route_by_type(self)     # the same matching, without rejecting each fact ~20 times
         if saliences is not None:
             self.strategy = _SalienceStrategy(saliences)
         self.watch = watch
