@@ -16,6 +16,8 @@ origin top-left; lengths in pixels unless a name ends in ``_m``.
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -281,16 +283,15 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     seg = np.hypot(*np.diff(path, axis=0).T)
     cum = np.r_[0.0, np.cumsum(seg)]
     # where the walker passes each node: its sample projected on the chord spanning it
-    kept = np.asarray(keep)
+    # (bisect and math on scalars: the same numbers as numpy's, without its per-call cost)
     node_m, node_px = [], []
     for s in at:
-        j = min(int(np.searchsorted(kept, s, side="right")) - 1, len(kept) - 2)
-        j = max(j, 0)
+        j = max(min(bisect.bisect_right(keep, s) - 1, len(keep) - 2), 0)
         p, q = path[j], path[j + 1]
         d = q - p
         L2 = float(d @ d)
-        t = 0.0 if L2 == 0 else float(np.clip((pts[s] - p) @ d / L2, 0.0, 1.0))
-        node_m.append(cum[j] + t * np.sqrt(L2))
+        t = 0.0 if L2 == 0 else min(max(float((pts[s] - p) @ d / L2), 0.0), 1.0)
+        node_m.append(cum[j] + t * math.sqrt(L2))
         node_px.append(p + t * d)
     node_m_arr = np.maximum.accumulate(np.asarray(node_m)) * m_per_px
     return Walked(px=path, length_m=float(cum[-1] * m_per_px), node_m=node_m_arr,
