@@ -12,7 +12,8 @@ section "Inference").
 
 The plan model is the generator's exact centre-line graph (``tests/helpers_truth_graph.py``),
 so the figures measure inference alone, not perception. Reports facts asserted, rules fired
-and wall time per part.
+and wall time per part, and for the 200-room parts the CPU time of engine and baseline too
+(on a shared machine it varies less than wall time).
 
 Baseline, same run: for every request :func:`bare_graph_calls` calls the graph functions
 the engine's rules call (``kbs.routing``, ``kbs.route_walk``, ``kbs.doors``,
@@ -135,25 +136,27 @@ def _requests(model, e: str, rooms: list[str], rules) -> dict:
 
     chosen = {r: a.nodes for r, a in zip(rooms, infer_routes(model, [(e, r) for r in rooms],
                                                              rules))}
-    eng_s = bare_s = 0.0
+    eng_s = bare_s = eng_cpu = bare_cpu = 0.0
     facts = fired = agree = 0
     eng = None
     for i, r in enumerate(rooms):
         for who in (("engine", "bare") if i % 2 == 0 else ("bare", "engine")):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             if who == "engine":
                 if eng is None:
                     eng = RouteEngine(model, rules)
                 a = eng.ask(e, r)
                 eng_s += time.perf_counter() - t0
+                eng_cpu += time.process_time() - c0
                 facts += eng.asserted_count
                 fired += len(eng.firings)
             else:
                 b = bare_graph_calls(model, rules, e, r, chosen[r])
                 bare_s += time.perf_counter() - t0
+                bare_cpu += time.process_time() - c0
         agree += len(a.steps) == b
     return {"routes": len(rooms), "facts": facts, "fired": fired, "seconds": eng_s,
-            "bare_s": bare_s, "agree": agree}
+            "bare_s": bare_s, "agree": agree, "cpu_s": eng_cpu, "bare_cpu_s": bare_cpu}
 
 
 def part_floor(n_rooms: int, rules) -> dict:
@@ -281,6 +284,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\n{r['part']}: the baseline composed as many steps as the engine in {r['agree']} of "
               f"{r.get('rounds', r['routes'])} {'rounds' if 'rounds' in r else 'routes'}"
               + (f" (medians of {r['rounds']} rounds)" if "rounds" in r else ""))
+    for r in results:
+        if "cpu_s" in r:     # on a shared machine CPU time varies less than wall time
+            print(f"\n{r['part']}: CPU time (this process) engine {_t(r['cpu_s'])}, baseline "
+                  f"{_t(r['bare_cpu_s'])}")
     for r in results:
         if "route" in r:
             print(f"\nlarge floor route: {r['route']}; generating the plan took "
