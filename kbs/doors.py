@@ -299,14 +299,16 @@ def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: flo
 #
 # In a hall the centre line has several strands (round pillars, seating, bays) and a door
 # attaches to the strand nearest it, which need not be the one the route follows. Doors are
-# therefore counted against the walked path itself: a door is passed where the foot of its
-# perpendicular on the path lies, on the side of the path it lies, if it opens onto the
-# walker's space, faces across the path and nothing but walls and obstacles (no other space)
-# lies between it and the path.
+# therefore counted against the walked path itself: a door is passed where the walker draws
+# level with it along its wall (the path crosses the line of its opening's normal), on the
+# side of the path it lies, if it opens onto the walker's space and nothing but walls and
+# obstacles (no other space) lies between it and the path.
 
-# A door passed faces across the walked path: its opening's normal within this many degrees
-# of the path's perpendicular. One that faces more along the path (the end wall ahead, a side
-# corridor's wall at a junction) is walked towards or away from, not passed.
+# A door whose opening the labels do not show is passed at the foot of its perpendicular on
+# the walked path when the direction to it lies within this many degrees of the path's
+# perpendicular (a real foot, not a stretch's clamped end). A door whose opening they show is
+# passed where the walker draws level with it along its wall (:func:`_abreast_many`), at
+# whatever angle the path crosses a hall (docs/angles.md).
 FACING_DEG = 45.0
 # The walker's heading at a door is their direction over this much walked path (metres)
 # either side of the foot of the door (within its counting stretch): about a stride, so a
@@ -316,8 +318,8 @@ SIDE_BACK_M = 1.0
 
 @dataclass(frozen=True)
 class PathDoor:
-    """A door beside the walked path: ``s_px`` the walked distance (pixels) to the foot of
-    its perpendicular, ``side`` for the walker there, ``stretch`` the index of the counting
+    """A door beside the walked path: ``s_px`` the walked distance (pixels) to where the
+    walker draws level with it (or the foot of its perpendicular), ``side`` for the walker there, ``stretch`` the index of the counting
     stretch it falls in (see :func:`doors_along_path`)."""
 
     door: str
@@ -492,6 +494,48 @@ def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
             for i, k in zip(r, j)]
 
 
+def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
+    """Where the walker comes abreast of each door: for door centre ``pts[i]`` (pixels)
+    with unit normal ``normals[i]`` (out of its opening), the point of the path between
+    walked distances ``lo`` and ``hi`` that crosses the line through the door along its
+    normal, on the side the door opens to, nearest the door: ``(distance, walked distance,
+    point)``, None when the walker never draws level with it (a door on the wall ahead, on a
+    side corridor's wall, or beyond the stretch). In the door's own wall's frame, so a walker
+    crossing a hall steeply towards a far door still passes the doors of that wall in order."""
+    import numpy as np
+
+    if not pts:
+        return []
+    P = np.asarray(path, dtype=float)
+    C = np.asarray(cum, dtype=float)
+    keep = (C[1:] >= lo - 1e-9) & (C[:-1] <= hi + 1e-9)
+    if not keep.any():
+        return [None] * len(pts)
+    A, B = P[:-1][keep], P[1:][keep]                               # S x 2
+    c0, c1 = C[:-1][keep], C[1:][keep]
+    Q = np.asarray(pts, dtype=float)[:, None, :]                    # D x 1 x 2
+    N = np.asarray(normals, dtype=float)[:, None, :]                # D x 1 x 2
+    W = np.concatenate([-N[..., 1:], N[..., :1]], axis=2)           # along the door's wall
+    ga = ((A - Q) * W).sum(axis=2)                                  # D x S
+    gb = ((B - Q) * W).sum(axis=2)
+    den = ga - gb
+    cross = (ga * gb <= 0) & (np.abs(den) > 1e-12)
+    t = np.where(cross, ga / np.where(cross, den, 1.0), 0.0)
+    F = A + t[..., None] * (B - A)                                  # D x S x 2
+    s = c0 + t * (c1 - c0)
+    front = ((F - Q) * N).sum(axis=2)                               # >0: on its open side
+    ok = cross & (s >= lo - 1e-9) & (s <= hi + 1e-9) & (front > 0)
+    dist = np.where(ok, np.hypot(*(F - Q).transpose(2, 0, 1)), np.inf)
+    j = dist.argmin(axis=1)
+    out = []
+    for i, k in enumerate(j):
+        if not np.isfinite(dist[i, k]):
+            out.append(None)
+        else:
+            out.append((float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1]))))
+    return out
+
+
 def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: int,
                      target: Door | None = None, ignore_tags=(),
                      stations: list[float] | None = None) -> list[PathDoor]:
@@ -556,12 +600,20 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         c = d.centre_px
         if box[0] <= c[0] <= box[2] and box[1] <= c[1] <= box[3]:
             cands.append(d)
-    feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top)
-    for d, best in zip(cands, feet):
+    normals = [door_normal(model, d, walked_labels) for d in cands]
+    # a door whose opening the labels show is passed where the walker draws level with it
+    # along its wall; one without, at the foot of its perpendicular on the path
+    with_n = [i for i, n in enumerate(normals) if n is not None]
+    level = dict(zip(with_n, _abreast_many(path, cum, [cands[i].centre_px for i in with_n],
+                                           [normals[i] for i in with_n], lo_s, top)))
+    rest = [i for i, n in enumerate(normals) if n is None]
+    level.update(zip(rest, _nearest_many(path, cum, [cands[i].centre_px for i in rest],
+                                         lo_s, top)))
+    for i, d in enumerate(cands):
         is_target = target is not None and d.id == target.id
         c = d.centre_px
-        if is_target:
-            best = _nearest_on(path, cum, c, lo_s, cum[-1])
+        n = normals[i]
+        best = _nearest_on(path, cum, c, lo_s, cum[-1]) if is_target else level[i]
         if best is None:
             continue
         dd, s, f = best
@@ -575,7 +627,6 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                         st[bounds[k + 1]] if k + 1 < len(bounds) else top)
         h = (b[0] - a[0], b[1] - a[1])
         hn = math.hypot(*h) or 1.0
-        n = door_normal(model, d, walked_labels)
         if is_target:
             # the door walked into: the side its wall lies on, seen arriving there
             if n is not None:
@@ -583,16 +634,11 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             else:
                 side = side_of(a, b, c)
         else:
-            # the foot must be a real perpendicular (not a stretch's clamped end) ...
-            if dd > 1e-6:
+            # without its opening: the foot must be a real perpendicular (not a stretch's
+            # clamped end) ...
+            if n is None and dd > 1e-6:
                 v = ((c[0] - f[0]) / dd, (c[1] - f[1]) / dd)
                 if abs(v[0] * h[0] + v[1] * h[1]) / hn > cos_facing:
-                    continue
-            # ... the door face across the path, towards it ...
-            if n is not None:
-                if abs(n[0] * h[0] + n[1] * h[1]) / hn > cos_facing:
-                    continue
-                if (f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1] < 0:
                     continue
             # ... and no other space lie between them (a parallel corridor's doors)
             if not _clear_between(labels, c, f, walked_labels | {lab_of[x] for x in d.spaces

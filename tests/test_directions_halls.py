@@ -40,11 +40,13 @@ def turn_steps(ans):
 
 
 @pytest.mark.parametrize("width_m,pillars", [(6.0, True), (8.0, True), (8.0, False),
-                                             (10.0, False)])
+                                             (10.0, False), (12.0, False)])
 def test_doors_on_both_walls_of_a_wide_hall_are_counted_as_the_truth(width_m, pillars):
-    """With pillars the centre line has two strands; without, an 8-10 m hall is a room to
+    """With pillars the centre line has two strands; without, an 8-12 m hall is a room to
     perception (the route crosses it by its centre node): either way the doors are counted
-    along the walked path."""
+    along the walked path. In the 12 m hall the walk from the entrance, in the middle of the
+    end wall, to a door near it crosses the hall at about 47 degrees: the doors of that wall
+    before it are still passed (where the walker draws level with them along their wall)."""
     from perception.pipeline import perceive_array
 
     img, plan = pillared_hall(width_m, pillars=pillars)
@@ -81,6 +83,10 @@ def test_doors_on_both_walls_of_a_wide_hall_are_counted_as_the_truth(width_m, pi
         # their nodes hang on
         for name, lab in by_name.items():
             assert lab[0] == tdoors[name]["side"][0].upper(), (r["to"], name)
+            # ... and a door is passed only once the walker has drawn level with it: none on
+            # either wall beyond the target (half a door's width for the drawing)
+            assert tdoors[name]["offset_m"] <= tdoors[r["target_door"]]["offset_m"] + 0.5, \
+                (r["to"], name)
         off_route += m.doors[td.door].node not in ans.nodes or any(
             m.doors[k].node not in ans.nodes for k in labels)
         sides.add(td.side)
@@ -90,4 +96,5 @@ def test_doors_on_both_walls_of_a_wide_hall_are_counted_as_the_truth(width_m, pi
         notes = [f.note for a in answers for f in a.firings if f.rule == "route_turns"]
         assert any("the walked path turns" in n for n in notes)
     # the case the walked path is for: doors counted whose nodes are on other strands
-    assert off_route >= 5
+    if pillars:
+        assert off_route >= 5
