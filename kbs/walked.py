@@ -232,7 +232,8 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     door to the target's). Near an end the chord runs from that end to the stretch. None
     when there is too little path before it to tell (a heading is not yet known).
 
-    A stretch too near the arrival for a heading after it: 0 (no turn) when the target
+    A stretch too near the arrival for a heading after it clear of the arrival (its chord
+    after would reach the target door): 0 (no turn) when the target
     door's wall (``arrival_normal``: the unit normal of its opening, pixels) runs along the
     way already walked, within 45 degrees, and the door (centre ``arrival_px``) lies ahead of
     where the walker was ``away_m`` before the stretch (it is beside them: they need not turn
@@ -259,14 +260,23 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         after = chord(b_m, hi)
     if before is None:
         return None
-    if after is None:
+    # the heading after the bends runs into the arrival: that is the approach to the target
+    # door (in a hall, angling across to it), no turn when the door is beside the walker
+    if after is None or b_m + away_m + chord_m > hi + 1e-9:
         if arrival_normal is None:
-            return None
+            return None if after is None else _turn(before, after)
         n = np.asarray(arrival_normal, dtype=float)
         along = abs(float(before @ np.array([-n[1], n[0]]))) / float(np.hypot(*before))
         # ahead of where the walker was one decision distance before the bends
         ahead = arrival_px is None or float(before @ (np.asarray(arrival_px, dtype=float)
                                                       - _at(px, cum, max(a_m - away_m, lo)))) > 0
-        return 0.0 if along >= np.cos(np.radians(45.0)) and ahead else None
+        if along >= np.cos(np.radians(45.0)) and ahead:
+            return 0.0
+        return None if after is None else _turn(before, after)
+    return _turn(before, after)
+
+
+def _turn(before, after) -> float:
+    """Degrees from heading ``before`` to ``after`` (pixel vectors), positive right."""
     cross = before[0] * after[1] - before[1] * after[0]
     return float(np.degrees(np.arctan2(cross, float(before @ after))))
