@@ -323,3 +323,68 @@ def walked_by_level(model: BuildingModel, nodes: list[str], edge_ids: list[str],
         total += w.length_m
     return Walked(px=np.asarray(px, dtype=float), length_m=float(total), node_m=node_m,
                   node_px=node_px, levels=tuple(levels))
+
+
+def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: list[int],
+                         a: int, b: int, away_m: float, chord_m: float, s0: int, end: int):
+    """:func:`kbs.walked.heading_change` of the bends at route positions ``a..b`` of a
+    route between levels, measured on the walked path of the level they are on alone (its
+    own vertices, pixels and scale: the levels' drawings are different pictures), kept
+    within that level's walk; on the target's level the target door's opening (in that
+    level's plan) tells an approach from a turn. Bends at the landing just stepped onto from
+    stairs are no turn (no heading yet, as at a route's start). None when the level has no
+    walked path or no heading can be told."""
+    import numpy as np
+
+    from kbs import doors as doormod
+    from kbs.walked import Walked, heading_change
+
+    lv = model.level_of(nodes[a])
+    plan = (model.levels or {}).get(lv)
+    levels = list(walked.levels)
+    if plan is None or lv not in levels:
+        return None
+    k0 = max([k + 1 for k in rides if k < a] + [s0])
+    k1 = min([k for k in rides if k >= b] + [end])
+    # the run of walked vertices of this level holding the bends (a level may be walked
+    # twice: the run whose metres span them)
+    px = np.asarray(walked.px, dtype=float)
+    runs, i = [], 0
+    while i < len(levels):
+        j = i
+        while j < len(levels) and levels[j] == lv:
+            j += 1
+        if j > i:
+            runs.append((i, j))
+            i = j
+        else:
+            i += 1
+    wm = np.asarray(walked.node_m, dtype=float)
+    base = float(wm[k0])
+    lo_m, hi_m = 0.0, float(wm[k1]) - base
+    seg = np.hypot(*np.diff(px, axis=0).T) * plan.scale.m_per_px if len(px) > 1 else np.zeros(0)
+    run = None
+    for r0, r1 in runs:
+        if r1 - r0 >= 2 and float(seg[r0:r1 - 1].sum()) >= hi_m - 1e-3:
+            run = (r0, r1)
+            break
+    if run is None:
+        return None
+    part = Walked(px=px[run[0]:run[1]], length_m=float(seg[run[0]:run[1] - 1].sum()),
+                  node_m=wm[k0:k1 + 1] - base, node_px=np.asarray(walked.node_px)[k0:k1 + 1])
+    normal = door_px = None
+    if k1 == end:
+        local = [split(n)[1] for n in nodes[k0:]]
+        door = doormod.target_door(model, nodes, end)
+        ldoor = plan.doors.get(split(door.id)[1]) if door is not None else None
+        if ldoor is not None and plan.labels is not None and all(n in plan.nodes for n in local):
+            mine = doormod.walker_labels(plan, local, 0, end - k0)
+            normal = doormod.door_normal(plan, ldoor, mine) if mine else None
+            door_px = ldoor.centre_px
+    out = heading_change(part, plan.scale.m_per_px, float(wm[a]) - base, float(wm[b]) - base,
+                         away_m, chord_m, lo_m, hi_m, normal, door_px)
+    if out is None and a == k0 > s0 and model.nodes[nodes[k0]].kind != "lift":
+        # bends at the landing just stepped onto from the stairs: the walker has no heading
+        # yet (a lift's cabin door gives one, stairs none), as at a route's start
+        return 0.0
+    return out

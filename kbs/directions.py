@@ -166,7 +166,8 @@ def wrap_deg(a: float) -> float:
 
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
-                      merges, walked_turn=None) -> tuple[list[Instruction], list[DroppedBend]]:
+                      merges, walked_turn=None,
+                      breaks=()) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
@@ -186,7 +187,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     metres), None when it cannot tell: a group the walked path crosses turning by less than
     ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
     line weaves between strands round pillars and seating; the walker walks on straight).
+
+    ``breaks`` are positions ``k`` where the route changes level (the edge from ``k`` to
+    ``k + 1`` is a ride, no walking length): no group spans one, as bends on two floors are
+    no one corner; a turn placed at a ride's end (its decision point) is placed at its
+    largest bend off it, else it is no turn (the ride's own).
     """
+    breaks = set(breaks)
+    ride_ends = breaks | {k + 1 for k in breaks}
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
     groups: list[list[int]] = []
@@ -198,7 +206,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # a group is one corner: its bends sum to at most a half turn (two real turns
             # the same way round, 130 then 90 degrees, are two turns, not a -140 one)
             if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
-                    and abs(total + a) <= 180.0 + 1e-6):
+                    and abs(total + a) <= 180.0 + 1e-6
+                    and not any(last <= k < i for k in breaks)):
                 groups[-1].append(i)
                 total += a
                 continue
@@ -218,6 +227,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             turn = w is None or abs(w) >= threshold_deg
         if turn or dec:
             at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
+            if turn and at in ride_ends:
+                # a turn is no step at a ride's ends (the ride step is told there): at its
+                # largest bend off them, else it is the ride's own (stepping into a lift)
+                off = [i for i in g if i not in ride_ends and abs(float(angles[i - 1])) > 1e-6]
+                if off:
+                    at = max(off, key=lambda i: abs(float(angles[i - 1])))
+                else:
+                    turn = False
             out.append(Instruction(index=at, node=nodes[at], angle_deg=net,
                                    kind="turn" if turn else "continue", bends=bends,
                                    decision=decisions.get(at, "")))

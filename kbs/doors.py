@@ -187,7 +187,8 @@ def walk_heading(model: PlanModel, nodes: list[str], i: int, forward: bool = Fal
 
 
 def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: int, end: int,
-               target: Door | None, ignore_tags=(), path=None) -> list[SeenDoor]:
+               target: Door | None, ignore_tags=(), path=None,
+               path_levels=()) -> list[SeenDoor]:
     """Doors on the last corridor, in walking order, each with its side; the target door is
     marked. The stretch runs from the turning node ``start`` (a door right at the corner
     counts) to ``end``; without a turning it starts after the walk start (never the origin's
@@ -196,7 +197,16 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
 
     With the walked ``path`` (pixel polyline) and the plan's labels the doors are those
     beside the path (:func:`doors_along_path`), whichever centre-line strand they hang on;
-    else those whose nodes are on the route."""
+    else those whose nodes are on the route.
+
+    On a building (``model.levels``; ``path_levels`` the level of each vertex of ``path``,
+    :func:`kbs.building.walked_by_level`) the stretch is on the target's level: counted along
+    that level's walked path in that level's own plan and free space, as on one plan."""
+    if path is not None and path_levels and getattr(model, "levels", None):
+        on_level = _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path,
+                                  path_levels)
+        if on_level is not None:
+            return on_level
     if path is not None and model.labels is not None and len(path) >= 2:
         along = doors_along_path(model, nodes, path, {start}, end, target, ignore_tags)
         last = 1 if walk_start(model, nodes) < start <= end else 0
@@ -225,6 +235,41 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
                                 target=is_target, name=d.name))
     out.sort(key=lambda s: (s.position_m, s.index))
     return out
+
+
+def _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path, path_levels):
+    """:func:`seen_doors` of a building's route on the target's level alone: that level's
+    stretch of route nodes (ids unqualified) and of the walked path (its last run of
+    vertices on that level), counted in the level's plan; ids qualified back. None when the
+    level has no plan with free space."""
+    from kbs.building import qualify, split
+
+    lv = split(nodes[end])[0]
+    plan = (model.levels or {}).get(lv)
+    if plan is None or plan.labels is None:
+        return None
+    i0 = end
+    while i0 > 0 and split(nodes[i0 - 1])[0] == lv:
+        i0 -= 1
+    j1 = len(path_levels)
+    while j1 > 0 and path_levels[j1 - 1] != lv:
+        j1 -= 1
+    j0 = j1
+    while j0 > 0 and path_levels[j0 - 1] == lv:
+        j0 -= 1
+    local = [split(n)[1] for n in nodes[i0:]]
+    block = path[j0:j1]
+    if len(block) < 2 or any(n not in plan.nodes for n in local):
+        return None
+    door = plan.doors.get(split(target.id)[1]) if target is not None else None
+    cum = [c - cum_m[i0] for c in cum_m[i0:]]
+    seen = seen_doors(plan, local, cum, max(start - i0, 0), end - i0, door, ignore_tags,
+                      path=block)
+    return [SeenDoor(door=qualify(lv, x.door), node=qualify(lv, x.node) if x.node else "",
+                     index=x.index + i0 if x.index >= 0 else -1, side=x.side,
+                     position_m=round(x.position_m + cum_m[i0], 3), target=x.target,
+                     name=x.name, ahead=x.ahead)
+            for x in seen]
 
 
 def _walked_out_of(model: PlanModel, nodes: list[str], i: int) -> set[str]:

@@ -537,7 +537,8 @@ class RouteEngine(TracingEngine):
         walked = w.value
         seen = doormod.seen_doors(self.model, nodes, list(cum), start, end, door,
                                   d.get("ignore_tags", ()),
-                                  path=None if walked is None else walked.px.tolist())
+                                  path=None if walked is None else walked.px.tolist(),
+                                  path_levels=() if walked is None else walked.levels)
         ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
                                     d.get("ignore_tags", ())) if door is not None else []
         # only the doors on the target door's side take part in counting: assert those

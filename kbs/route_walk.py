@@ -86,6 +86,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         w = walk["w"]
         if w is None:
             return None
+        if isinstance(model, bld.BuildingModel):   # on the level the bends are on
+            return bld.level_heading_change(model, w, nodes, rides, a, b, g, settle, s0, end)
         if "normal" not in walk:
             door = doormod.target_door(model, nodes, end)
             mine = doormod.walker_labels(model, nodes, s0, end)
@@ -98,7 +100,9 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
                                             lambda a: rules.band_for(a).merge,
-                                            veto if model.labels is not None else None)
+                                            veto if model.labels is not None
+                                            or isinstance(model, bld.BuildingModel) else None,
+                                            breaks=rides)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
