@@ -15,5 +15,6 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "serve": ("bench.serve", "cogmap serve under N concurrent loopback clients: p50/p95 of stored routes vs a bare endpoint"),
     "kb": ("bench.kb_speed", "knowledge base: answer p95 < 10 ms in-process, cogmap ask < 0.5 s (200 rooms)"),
     "fuzz": ("bench.fuzz", "hostile inputs for --minutes N: no traceback, hang, nonsense or changed knowledge base"),
+    "directions": ("bench.directions_truth", "directions vs generated truth on held-out plans: corner words, door side/ordinal, turns, reversals, <= 3 steps on 200 m"),
     "memory": ("bench.build_memory", "peak RSS of cogmap build against the image's pixels and decoded bytes"),
 }

@@ -344,16 +344,17 @@ def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: flo
 #
 # In a hall the centre line has several strands (round pillars, seating, bays) and a door
 # attaches to the strand nearest it, which need not be the one the route follows. Doors are
-# therefore counted against the walked path itself: a door is passed where the walker draws
-# level with it along its wall (the path crosses the line of its opening's normal), on the
-# side of the path it lies, if it opens onto the walker's space and nothing but walls and
-# obstacles (no other space) lies between it and the path.
+# therefore counted against the walked path itself: a door is passed where the foot of its
+# perpendicular on the path lies, on the side of the path it lies, if it opens onto the
+# walker's space, faces across the path and nothing but walls and obstacles (no other space)
+# lies between it and the path; one that faces more along the path is still passed where the
+# walker draws level with it along its own wall (the path crosses the line of its normal).
 
-# A door whose opening the labels do not show is passed at the foot of its perpendicular on
-# the walked path when the direction to it lies within this many degrees of the path's
-# perpendicular (a real foot, not a stretch's clamped end). A door whose opening they show is
-# passed where the walker draws level with it along its wall (:func:`_abreast_many`), at
-# whatever angle the path crosses a hall (docs/angles.md).
+# A door passed at the foot of its perpendicular faces across the walked path: its opening's
+# normal (and the direction to it) within this many degrees of the path's perpendicular. One
+# that faces more along the path is passed only where the walker draws level with it along its
+# wall (:func:`_abreast_many`: a walk crossing a hall steeply towards a far door); the end
+# wall ahead or a side corridor's wall at a junction never is (docs/angles.md).
 FACING_DEG = 45.0
 # The walker's heading at a door is their direction over this much walked path (metres)
 # either side of the foot of the door (within its counting stretch): about a stride, so a
@@ -539,6 +540,25 @@ def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
             for i, k in zip(r, j)]
 
 
+def _overshoot(path, cum, c, s: float) -> float:
+    """How far (pixels) beyond the ends of the path's segment(s) at walked distance ``s``
+    the foot of ``c``'s perpendicular would fall: 0 for a real foot, more for a foot at a
+    vertex of the path with the point in the wedge outside its bend."""
+    import bisect
+
+    best = math.inf
+    j0 = max(bisect.bisect_left(cum, s - 1e-6) - 1, 0)
+    for j in range(j0, min(j0 + 3, len(path) - 1)):
+        if cum[j] - 1e-6 <= s <= cum[j + 1] + 1e-6:
+            a, b = path[j], path[j + 1]
+            L = cum[j + 1] - cum[j]
+            if L <= 0:
+                continue
+            t = ((c[0] - a[0]) * (b[0] - a[0]) + (c[1] - a[1]) * (b[1] - a[1])) / L
+            best = min(best, max(0.0, -t, t - L))
+    return 0.0 if best == math.inf else best
+
+
 def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
     """Where the walker comes abreast of each door: for door centre ``pts[i]`` (pixels)
     with unit normal ``normals[i]`` (out of its opening), the point of the path between
@@ -646,51 +666,70 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         if box[0] <= c[0] <= box[2] and box[1] <= c[1] <= box[3]:
             cands.append(d)
     normals = [door_normal(model, d, walked_labels) for d in cands]
-    # a door whose opening the labels show is passed where the walker draws level with it
-    # along its wall; one without, at the foot of its perpendicular on the path
-    with_n = [i for i, n in enumerate(normals) if n is not None]
-    level = dict(zip(with_n, _abreast_many(path, cum, [cands[i].centre_px for i in with_n],
-                                           [normals[i] for i in with_n], lo_s, top)))
-    rest = [i for i, n in enumerate(normals) if n is None]
-    level.update(zip(rest, _nearest_many(path, cum, [cands[i].centre_px for i in rest],
-                                         lo_s, top)))
-    for i, d in enumerate(cands):
-        is_target = target is not None and d.id == target.id
-        c = d.centre_px
-        n = normals[i]
-        best = _nearest_on(path, cum, c, lo_s, cum[-1]) if is_target else level[i]
-        if best is None:
-            continue
-        dd, s, f = best
-        if is_target:
-            s = min(s, top)
+    feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top)
+
+    def stretch_heading(s: float):
         k = 0
         for q, i in enumerate(bounds):
             if s >= st[i] - 1e-9:
                 k = q
         a, b = _heading(path, cum, s, back, st[bounds[k]],
                         st[bounds[k + 1]] if k + 1 < len(bounds) else top)
-        h = (b[0] - a[0], b[1] - a[1])
-        hn = math.hypot(*h) or 1.0
+        return k, a, b
+
+    later = []
+    for i, d in enumerate(cands):
+        is_target = target is not None and d.id == target.id
+        c = d.centre_px
+        n = normals[i]
         if is_target:
-            # the door walked into: the side its wall lies on, seen arriving there
-            if n is not None:
-                side = side_of((0.0, 0.0), h, (-n[0], -n[1]))
-            else:
-                side = side_of(a, b, c)
-        else:
-            # without its opening: the foot must be a real perpendicular (not a stretch's
-            # clamped end) ...
-            if n is None and dd > 1e-6:
-                v = ((c[0] - f[0]) / dd, (c[1] - f[1]) / dd)
-                if abs(v[0] * h[0] + v[1] * h[1]) / hn > cos_facing:
-                    continue
-            # ... and no other space lie between them (a parallel corridor's doors)
-            if not _clear_between(labels, c, f, walked_labels | {lab_of[x] for x in d.spaces
-                                                                 if x in lab_of}):
+            best = _nearest_on(path, cum, c, lo_s, cum[-1])
+            if best is None:
                 continue
-            side = side_of(a, b, c)
-        out.append(PathDoor(d.id, round(s, 6), side, k))
+            s = min(best[1], top)
+            k, a, b = stretch_heading(s)
+            h = (b[0] - a[0], b[1] - a[1])
+            # the door walked into: the side its wall lies on, seen arriving there
+            side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
+            out.append(PathDoor(d.id, round(s, 6), side, k))
+            continue
+        allowed = walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}
+        placed = None
+        # passed at the foot of its perpendicular on the path: a real foot (not a stretch's
+        # clamped end), the door facing across the path, towards it ...
+        if feet[i] is not None:
+            dd, s, f = feet[i]
+            k, a, b = stretch_heading(s)
+            h = (b[0] - a[0], b[1] - a[1])
+            hn = math.hypot(*h) or 1.0
+            ok = True
+            if dd > 1e-6:
+                v = ((c[0] - f[0]) / dd, (c[1] - f[1]) / dd)
+                ok = (abs(v[0] * h[0] + v[1] * h[1]) / hn <= cos_facing
+                      and _overshoot(path, cum, c, s) <= back)
+            if ok and n is not None:
+                ok = (abs(n[0] * h[0] + n[1] * h[1]) / hn <= cos_facing
+                      and (f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1] >= 0)
+            if ok and _clear_between(labels, c, f, allowed):
+                placed = (s, k, a, b)
+        if placed is not None:
+            s, k, a, b = placed
+            out.append(PathDoor(d.id, round(s, 6), side_of(a, b, c), k))
+        elif n is not None:
+            later.append(i)
+    # ... else where the walker draws level with it along its wall (a path crossing a hall
+    # steeply towards a far door passes the doors of that wall on the way)
+    level = _abreast_many(path, cum, [cands[i].centre_px for i in later],
+                          [normals[i] for i in later], lo_s, top)
+    for i, hit in zip(later, level):
+        d = cands[i]
+        if hit is None:
+            continue
+        dd, s, f = hit
+        if _clear_between(labels, d.centre_px, f,
+                          walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}):
+            k, a, b = stretch_heading(s)
+            out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
     out.sort(key=lambda p: (p.s_px, p.door != (target.id if target else None), p.door))
     if target is not None:
         # nothing is passed after the door walked into

@@ -83,10 +83,10 @@ def test_doors_on_both_walls_of_a_wide_hall_are_counted_as_the_truth(width_m, pi
         # their nodes hang on
         for name, lab in by_name.items():
             assert lab[0] == tdoors[name]["side"][0].upper(), (r["to"], name)
-            # ... and a door is passed only once the walker has drawn level with it: none on
-            # either wall beyond the target (half a door's width for the drawing)
-            assert tdoors[name]["offset_m"] <= tdoors[r["target_door"]]["offset_m"] + 0.5, \
-                (r["to"], name)
+            # ... and none on the target's wall beyond it is passed
+            if tdoors[name]["side"] == r["side"]:
+                assert tdoors[name]["offset_m"] <= tdoors[r["target_door"]]["offset_m"], \
+                    (r["to"], name)
         off_route += m.doors[td.door].node not in ans.nodes or any(
             m.doors[k].node not in ans.nodes for k in labels)
         sides.add(td.side)

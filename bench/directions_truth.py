@@ -1,0 +1,400 @@
+"""Directions against the generated truth on held-out plans (issue 11's bar).
+
+Run:  python -m bench directions [--seed S] [--sample N] [--only CASE,...]
+
+Generates plans with ``perception.synth`` at seeds the tests do not use (``--seed``, default
+101, and the next one), perceives each (``perception.pipeline.perceive_array``), answers
+routes with the rule engine (every generated route, or a seeded sample of ``--sample`` per
+plan) and checks each answer against the generator's truth:
+
+* ``words``: the direction word of every turn step is the word of the band
+  (``rules/directions.toml``) the truth's corner angle lies in, counted per corner when the
+  answer has the truth's number of turns (a route with another count is a ``turns`` miss);
+* ``door``: the target door's side and ordinal (``ordinal_from_turn``) equal the truth's;
+* ``sum``: the summary's turnings = the turn steps = ``turns`` in ``--json`` (violations);
+* ``rev``: steps or walked-path vertices reversing by 170 degrees or more (violations: no
+  generated target needs one);
+* ``steps``: on the straight concourse, the most steps of a walk of 200 m or more (bar <= 3).
+
+The truth compared is the generator's route among its alternatives within 1.3x the shortest
+with the fewest turns (as ``tests/test_engine_perceived.optimal``: the engine's profile
+prefers fewer turnings within that tolerance).
+
+Cases: every generated layout (``straight``: doors on both sides; ``T``/``cross``: doors
+across a junction; ``L``/``office``/``floor``: target doors reached through a turn; rotated
+and noisy variants), wide halls (one and two rows of square pillars in 6 m and 8 m halls,
+a plain 12 m hall), a 10 m concourse with staggered seating, a >= 200 m straight concourse,
+single sharp corners of a 2 m corridor (perceived from a drawn polyline; the truth is the
+drawn angle) and a two-level building (a generated floor twice, joined by a lift or stairs:
+the upper floor's walk from the landing is the generator's route from its entrance).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import platform
+import random
+import re
+import time
+from dataclasses import replace
+
+import numpy as np
+
+M_PER_PX = 0.05
+
+
+def optimal(route: dict, tolerance: float = 1.3) -> dict:
+    alts = route.get("alternatives") or [route]
+    shortest = min(a["length_m"] for a in alts)
+    ok = [a for a in alts if a["length_m"] <= tolerance * shortest + 1e-6]
+    return min(ok, key=lambda a: (a["turns"], a["length_m"]))
+
+
+# --------------------------------------------------------------------------- the plans
+
+def _hall(seed: int, width_m: float, rows: int, pitch_m: float = 4.0, pillar_m: float = 0.8,
+          rooms_per_side: int = 10):
+    """A straight hall ``width_m`` wide, rooms on both walls, ``rows`` rows of square
+    pillars (0, 1: down its middle, 2: at a third and two thirds of its width)."""
+    from perception.synth import generate
+
+    plan = generate(layout="straight", seed=seed, corridor_width_m=width_m,
+                    rooms_per_side=rooms_per_side, m_per_px=M_PER_PX)
+    img, tr = plan.image.copy(), plan.truth
+    (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
+    h = pillar_m / M_PER_PX / 2
+    offs = {0: [], 1: [0.0], 2: [-width_m / 6, width_m / 6]}[rows]
+    for off in offs:
+        yc = y0 + off / M_PER_PX
+        for x in np.arange(x0 + 4 / M_PER_PX, x1 - 2 / M_PER_PX, pitch_m / M_PER_PX):
+            img[int(yc - h):int(yc + h), int(x - h):int(x + h)] = 0
+    return img, plan
+
+
+def _concourse(seed: int, rooms_per_side: int):
+    """A straight concourse 10 m wide with blocks of seating staggered along it (walls in
+    the image), ``rooms_per_side`` rooms on each wall (50: over 200 m long)."""
+    from perception.synth import generate
+
+    plan = generate(layout="straight", seed=seed, corridor_width_m=10.0,
+                    rooms_per_side=rooms_per_side, m_per_px=M_PER_PX)
+    img, tr = plan.image.copy(), plan.truth
+    (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
+    rng = np.random.default_rng(seed)
+    for k, x in enumerate(np.arange(x0 + 15 / M_PER_PX, x1 - 10 / M_PER_PX, 9 / M_PER_PX)):
+        off = (2.2 if k % 2 else -2.2) / M_PER_PX + rng.uniform(-0.5, 0.5) / M_PER_PX
+        w, h = rng.uniform(2, 4) / M_PER_PX, rng.uniform(1.0, 1.6) / M_PER_PX
+        r0, c0 = int(y0 + off - h / 2), int(x - w / 2)
+        img[r0:int(r0 + h), c0:int(c0 + w)] = 0
+    return img, plan
+
+
+def _layout(name: str, seed: int, **opts):
+    from perception.synth import generate
+
+    plan = generate(layout=name, seed=seed, **opts)
+    return plan.image, plan
+
+
+def plan_cases(seed: int) -> list[tuple[str, object]]:
+    """(name, thunk -> (image, plan)) of the single-plan cases at ``seed``."""
+    out = []
+    for lay, opts in [("straight", {}), ("straight", {"rotation_deg": 33.0}),
+                      ("L", {}), ("L", {"rotation_deg": -25.0, "noise": 0.3}),
+                      ("T", {}), ("T", {"style": "occupancy"}), ("cross", {}),
+                      ("cross", {"rotation_deg": 50.0}), ("loop", {}), ("oblique", {}),
+                      ("widths", {}), ("office", {}), ("office", {"noise": 0.5}),
+                      ("floor", {"n_rooms": 24})]:
+        tag = ",".join(f"{k}={v}" for k, v in opts.items())
+        out.append((f"{lay}[{tag}]" if tag else lay,
+                    lambda lay=lay, opts=opts: _layout(lay, seed, **opts)))
+    out += [("hall 6 m, pillars", lambda: _hall(seed, 6.0, 1)),
+            ("hall 8 m, pillars", lambda: _hall(seed, 8.0, 1)),
+            ("hall 8 m, two rows", lambda: _hall(seed, 8.0, 2)),
+            ("hall 12 m, plain", lambda: _hall(seed, 12.0, 0)),
+            ("concourse 10 m, seating", lambda: _concourse(seed, 20))]
+    return out
+
+
+# --------------------------------------------------------------------------- checks
+
+def expected_word(rules, angle: float) -> str:
+    b = rules.band_for(abs(angle))
+    return b.left if angle < 0 else b.right
+
+
+def _summary_turnings(ans) -> int:
+    m = re.search(r"(\d+) turnings?\.$", ans.text())
+    return int(m.group(1)) if m else -1
+
+
+def _reverses(px, levels=()) -> bool:
+    """Does the polyline turn back by 170 degrees or more at a vertex (on one level)?"""
+    px = np.asarray(px, dtype=float)
+    lv = list(levels) or [None] * len(px)
+    for i in range(1, len(px) - 1):
+        if not (lv[i - 1] == lv[i] == lv[i + 1]):
+            continue
+        d1, d2 = px[i] - px[i - 1], px[i + 1] - px[i]
+        if np.hypot(*d1) < 1e-9 or np.hypot(*d2) < 1e-9:
+            continue
+        a = math.degrees(math.atan2(d1[0] * d2[1] - d1[1] * d2[0], float(d1 @ d2)))
+        if abs(a) >= 170.0:
+            return True
+    return False
+
+
+class Tally:
+    def __init__(self, name: str):
+        self.name = name
+        self.routes = self.words = self.words_ok = self.doors = self.doors_ok = 0
+        self.turns_bad = self.sum_bad = self.rev = 0
+        self.steps_max = 0
+        self.misses: list[str] = []
+
+    def check(self, ans, want: dict, rules, *, turn_steps=None, label: str = ""):
+        """One answer against one truth route (``turn_steps``: the steps compared with the
+        truth's turns, default all turn steps); None: no route found, every check missed."""
+        self.routes += 1
+        if ans is None:
+            self.turns_bad += 1
+            self.doors += "side" in want
+            self.misses.append(f"{label}: no route found")
+            return
+        turns = [s for s in ans.steps if s.kind == "turn"]
+        mine = turns if turn_steps is None else turn_steps
+        if not (ans.turns == len(turns) == ans.to_json()["turns"] == _summary_turnings(ans)):
+            self.sum_bad += 1
+            self.misses.append(f"{label}: summary {_summary_turnings(ans)} / turns {ans.turns} "
+                               f"/ turn steps {len(turns)}")
+        if len(mine) != want["turns"]:
+            self.turns_bad += 1
+            self.misses.append(f"{label}: {len(mine)} turn steps, truth {want['turns']}: "
+                               + " | ".join(s.text for s in ans.steps))
+        else:
+            for s, a in zip(mine, want.get("turn_angles_deg", [])):
+                self.words += 1
+                if s.direction == expected_word(rules, a):
+                    self.words_ok += 1
+                else:
+                    self.misses.append(f"{label}: said {s.direction!r} at a {a:+.0f} deg corner")
+        if "side" in want:
+            self.doors += 1
+            td = ans.target_door
+            got = (td.side, td.ordinal) if td else None
+            if got == (want["side"], want["ordinal_from_turn"]):
+                self.doors_ok += 1
+            else:
+                self.misses.append(f"{label}: door {got}, truth "
+                                   f"{(want['side'], want['ordinal_from_turn'])}")
+        if any(abs(s.angle_deg) >= 170 for s in ans.steps) or \
+                _reverses(ans.waypoints_px, ans.waypoint_levels):
+            self.rev += 1
+            self.misses.append(f"{label}: a reversal of 170 degrees or more")
+
+    def row(self) -> str:
+        pct = lambda a, b: f"{a}/{b}" if b else "-"  # noqa: E731
+        return (f"| {self.name} | {self.routes} | {pct(self.words_ok, self.words)} | "
+                f"{pct(self.doors_ok, self.doors)} | {self.turns_bad} | {self.sum_bad} | "
+                f"{self.rev} | {self.steps_max or ''} |")
+
+    def perfect(self) -> bool:
+        return (self.words_ok == self.words and self.doors_ok == self.doors
+                and not (self.turns_bad or self.sum_bad or self.rev)
+                and self.steps_max <= 3)
+
+
+def answer_all(model, pairs, rules) -> list:
+    """The engine's answers to ``pairs``, None where it finds no route (a miss)."""
+    from kbs.engine import infer_route, infer_routes
+    from kbs.errors import UserError
+
+    try:
+        return infer_routes(model, pairs, rules)
+    except UserError:
+        out = []
+        for o, t in pairs:
+            try:
+                out.append(infer_route(model, o, t, rules))
+            except UserError:
+                out.append(None)
+        return out
+
+
+def _pick(routes: list, sample: int, rng: random.Random) -> list:
+    return routes if sample <= 0 or len(routes) <= sample else rng.sample(routes, sample)
+
+
+def run_plan(name, thunk, rules, sample, rng) -> Tally:
+    from perception.pipeline import perceive_array
+
+    img, plan = thunk()
+    tr = plan.truth
+    m = perceive_array(img, tr["m_per_px"], plan.annotations, name="bench")
+    ent = next(e.node for e in m.entrances.values())
+    rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
+    t = Tally(name)
+    routes = [r for r in _pick(tr["routes"], sample, rng)]
+    missing = [r["to"] for r in routes if r["to"] not in rooms]
+    for x in missing:
+        t.misses.append(f"{x}: room not perceived")
+    routes = [r for r in routes if r["to"] in rooms]
+    answers = answer_all(m, [(ent, rooms[r["to"]]) for r in routes], rules)
+    for r, ans in zip(routes, answers):
+        t.check(ans, optimal(r), rules, label=r["to"])
+    return t
+
+
+def run_long_concourse(seed, rules, sample, rng) -> Tally:
+    """The >= 200 m concourse: every walk of 200 m or more (and the sample's others)."""
+    from perception.pipeline import perceive_array
+
+    img, plan = _concourse(seed, 50)
+    tr = plan.truth
+    m = perceive_array(img, tr["m_per_px"], plan.annotations, name="concourse")
+    ent = next(e.node for e in m.entrances.values())
+    rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
+    far = [r for r in tr["routes"] if r["length_m"] >= 200 and r["to"] in rooms]
+    t = Tally(f"concourse >= 200 m ({len(far)} walks of 200 m+)")
+    answers = answer_all(m, [(ent, rooms[r["to"]]) for r in far], rules)
+    for r, ans in zip(far, answers):
+        t.check(ans, optimal(r), rules, label=r["to"])
+        if ans is None:
+            continue
+        t.steps_max = max(t.steps_max, len(ans.steps))
+        if len(ans.steps) > 3:
+            t.misses.append(f"{r['to']}: {len(ans.steps)} steps on a {r['length_m']:.0f} m walk")
+    return t
+
+
+def run_corners(seed, rules) -> Tally:
+    """One sharp corner of a 2 m corridor, 15 m legs, at held-out angles (a seeded jitter
+    of the band middles and edges, never within 3 degrees of a band edge)."""
+    import cv2
+
+    from perception.pipeline import perceive_array
+
+    rng = random.Random(seed)
+    edges = sorted({b.min_deg for b in rules.bands} | {b.max_deg for b in rules.bands})
+    angles = []
+    for base in (100, 125, 140, 155, 165, 172):
+        for sign in (1, -1):
+            a = base + rng.uniform(-4, 4)
+            if all(abs(a - e) > 3 for e in edges):
+                angles.append(sign * round(a, 1))
+    t = Tally("sharp corners (2 m corridor)")
+    for turn in angles:
+        img = np.zeros((900, 1000), np.uint8)
+        a = np.array([100.0, 200.0] if turn > 0 else [100.0, 700.0])
+        b = a + [600, 0]
+        th = math.radians(turn)
+        c = b + 600 * np.array([math.cos(th), math.sin(th)])
+        cv2.polylines(img, [np.array([a, b, c]).astype(np.int32)], False, 255, 40)
+        m = perceive_array(img, M_PER_PX, None, style="occupancy", name="corner")
+        ends = [n for n in m.nodes.values() if n.kind == "dead_end"]
+        s = min(ends, key=lambda n: math.dist(n.px, a))
+        e = min(ends, key=lambda n: math.dist(n.px, c))
+        (ans,) = answer_all(m, [(s.id, e.id)], rules)
+        t.check(ans, {"turns": 1, "turn_angles_deg": [turn]}, rules, label=f"{turn:+.1f} deg")
+    return t
+
+
+def _building(layout: str, kind: str, thunk):
+    """Two levels of one generated plan joined by a ``kind`` link: 3 m into the corridor on
+    the ground floor, at the entrance on the upper floor."""
+    from kbs.building import join_levels
+    from perception.pipeline import perceive_array
+
+    levels, truth = [], None
+    for lv in ("F0", "F1"):
+        img, plan = thunk()
+        tr = plan.truth
+        ann = copy.deepcopy(plan.annotations)
+        e = tr["entrances"][0]["px"]
+        (x0, y0), (x1, y1) = tr["corridors"][0]["centerline_px"][:2]
+        k = (3.0 if lv == "F0" else 0.0) / tr["m_per_px"] / math.hypot(x1 - x0, y1 - y0)
+        ann["links"] = [{"id": "S", "kind": kind, "name": kind,
+                         "px": [e[0] + (x1 - x0) * k, e[1] + (y1 - y0) * k]}]
+        m = perceive_array(img, tr["m_per_px"], ann, name=f"{layout}_{lv}")
+        levels.append(replace(m, level=lv))
+        truth = tr
+    return join_levels("tower", levels), levels, truth
+
+
+def run_building(seed, rules, sample, rng) -> Tally:
+    from kbs.building import qualify
+
+    t = Tally("building, 2 levels (lift / stairs)")
+    for name, kind, thunk in [("straight", "lift", lambda: _layout("straight", seed)),
+                              ("L", "stairs", lambda: _layout("L", seed)),
+                              ("T", "lift", lambda: _layout("T", seed, rotation_deg=20.0)),
+                              ("hall 8 m", "stairs", lambda: _hall(seed, 8.0, 1))]:
+        model, levels, truth = _building(name, kind, thunk)
+        ent = next(qualify("F0", e.node) for e in levels[0].entrances.values() if not e.link)
+        rooms = {s.name: qualify("F1", s.node) for s in levels[1].spaces.values()
+                 if s.kind == "room"}
+        routes = [r for r in _pick(truth["routes"], sample, rng) if r["to"] in rooms]
+        answers = answer_all(model, [(ent, rooms[r["to"]]) for r in routes], rules)
+        for r, ans in zip(routes, answers):
+            if ans is None:
+                t.check(None, optimal(r), rules, label=f"{name}/{r['to']}")
+                continue
+            kinds = [s.kind for s in ans.steps]
+            upper = ans.steps[kinds.index(kind) + 1:] if kind in kinds else ans.steps
+            t.check(ans, optimal(r), rules, label=f"{name}/{r['to']}",
+                    turn_steps=[s for s in upper if s.kind == "turn"])
+    return t
+
+
+def run(argv: list[str]) -> int:
+    from kbs.rulebase import load_rules
+
+    ap = argparse.ArgumentParser(prog="python -m bench directions", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seed", type=int, default=101,
+                    help="first generator seed (held out: the tests use 0..5); two are run")
+    ap.add_argument("--sample", type=int, default=0,
+                    help="routes per plan, seeded sample (0: every route)")
+    ap.add_argument("--only", default="", help="comma-separated case name prefixes")
+    ap.add_argument("--misses", type=int, default=40, help="print at most this many misses")
+    args = ap.parse_args(argv)
+    rules = load_rules()
+    rng = random.Random(args.seed)
+    only = [x.strip() for x in args.only.split(",") if x.strip()]
+    want = (lambda n: not only or any(n.startswith(o) for o in only))
+    t0 = time.time()
+    tallies: list[Tally] = []
+    for seed in (args.seed, args.seed + 1):
+        for name, thunk in plan_cases(seed):
+            if want(name):
+                tallies.append(run_plan(f"{name} s{seed}", thunk, rules, args.sample, rng))
+    if want("concourse >= 200"):
+        tallies.append(run_long_concourse(args.seed, rules, args.sample, rng))
+    if want("sharp"):
+        tallies.append(run_corners(args.seed, rules))
+    if want("building"):
+        tallies.append(run_building(args.seed, rules, args.sample, rng))
+    print(f"# directions against the generated truth, seeds {args.seed},{args.seed + 1}; "
+          f"{platform.node()} ({platform.machine()}, {platform.python_version()}), "
+          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {time.time() - t0:.0f} s")
+    print("| case | routes | corner words right | door side+ordinal right | turn-count "
+          "misses | summary != turn steps | reversals >= 170 | steps (>= 200 m) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for t in tallies:
+        print(t.row())
+    tot = Tally("all")
+    for t in tallies:
+        for k in ("routes", "words", "words_ok", "doors", "doors_ok", "turns_bad", "sum_bad",
+                  "rev"):
+            setattr(tot, k, getattr(tot, k) + getattr(t, k))
+        tot.steps_max = max(tot.steps_max, t.steps_max)
+    print(tot.row().replace("| all |", "| **all** |"))
+    misses = [f"{t.name}: {m}" for t in tallies for m in t.misses]
+    for line in misses[:args.misses]:
+        print("  miss:", line)
+    if len(misses) > args.misses:
+        print(f"  ... {len(misses) - args.misses} more")
+    print("bar met" if all(t.perfect() for t in tallies) else "bar NOT met")
+    return 0
