@@ -466,7 +466,7 @@ def _clear_between(labels, a, b, allowed: set[int]) -> bool:
     import numpy as np
 
     n = max(2, int(math.ceil(math.dist(a, b))) + 1)
-    t = np.linspace(0.0, 1.0, n)
+    t = np.arange(n) * (1.0 / (n - 1))
     # ufuncs and a set, not np.clip and np.unique: this runs thousands of times a plan
     cols = np.minimum(np.maximum(np.rint(a[0] + (b[0] - a[0]) * t).astype(int), 0),
                       labels.shape[1] - 1)
@@ -528,6 +528,8 @@ def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
     d = B - A                                                     # S x 2
     L2 = (d * d).sum(axis=1)
     t = np.where(L2 > 0, ((Q - A) * d).sum(axis=2) / np.where(L2 > 0, L2, 1.0), 0.0)
+    # how far (pixels) beyond its segment's ends each foot would fall unclamped
+    over = np.maximum(np.maximum(-t, t - 1.0), 0.0) * np.sqrt(L2)
     t = np.clip(t, 0.0, 1.0)
     s = c0 + t * (c1 - c0)                                        # D x S
     s = np.clip(s, lo, hi)
@@ -536,27 +538,55 @@ def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
     dist = np.hypot(*(F - Q).transpose(2, 0, 1))
     j = dist.argmin(axis=1)
     r = np.arange(len(pts))
-    return [(float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1])))
+    # at a vertex both segments give the foot: the smaller overshoot is the foot's
+    best = dist[r, j][:, None]
+    ov = np.where(dist <= best + 1e-6, over, np.inf).min(axis=1)
+    return [(float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1])),
+             float(ov[i]))
             for i, k in zip(r, j)]
 
 
-def _overshoot(path, cum, c, s: float) -> float:
-    """How far (pixels) beyond the ends of the path's segment(s) at walked distance ``s``
-    the foot of ``c``'s perpendicular would fall: 0 for a real foot, more for a foot at a
-    vertex of the path with the point in the wedge outside its bend."""
-    import bisect
+# A door is beside the walk, not down a side way, when the open space between it and the
+# walker runs along the walk at least this fraction of the way to it (docs/angles.md).
+BESIDE_RUN = 0.5
+# ... which a door this near (metres) is without looking: a side way it could be down would
+# be under 1 m wide (BESIDE_RUN of 2 m), narrower than a corridor one is sent along.
+BESIDE_NEAR_M = 2.0
 
-    best = math.inf
-    j0 = max(bisect.bisect_left(cum, s - 1e-6) - 1, 0)
-    for j in range(j0, min(j0 + 3, len(path) - 1)):
-        if cum[j] - 1e-6 <= s <= cum[j + 1] + 1e-6:
-            a, b = path[j], path[j + 1]
-            L = cum[j + 1] - cum[j]
-            if L <= 0:
-                continue
-            t = ((c[0] - a[0]) * (b[0] - a[0]) + (c[1] - a[1]) * (b[1] - a[1])) / L
-            best = min(best, max(0.0, -t, t - L))
-    return 0.0 if best == math.inf else best
+
+def _beside(labels, c, f, h, near_px: float) -> bool:
+    """Is the door at ``c`` (pixels) beside the walker at ``f`` heading ``h``, not at the
+    end of a side corridor seen across a junction? Somewhere on the line between them the
+    free space (labels > 0) runs along the heading, unbroken through that point, for at
+    least :data:`BESIDE_RUN` of the distance between them: in a corridor or a hall it runs
+    on along the walk; down a side corridor deeper than twice its width it does not. A door
+    within ``near_px`` (:data:`BESIDE_NEAR_M`) is beside the walker without looking."""
+    import numpy as np
+
+    d = math.dist(c, f)
+    hn = math.hypot(*h)
+    if d <= near_px or hn < 1e-9:
+        return True
+    ux, uy = h[0] / hn, h[1] / hn
+    need = BESIDE_RUN * d
+    half = int(math.ceil(need)) + 1
+    t = np.arange(-half, half + 1, dtype=float)
+    H, W = labels.shape
+    for q in (0.5, 0.35, 0.65, 0.2, 0.8):
+        # the line along the heading through the point ``q`` of the way to the door
+        x0, y0 = f[0] + (c[0] - f[0]) * q, f[1] + (c[1] - f[1]) * q
+        cols = np.minimum(np.maximum((x0 + t * ux + 0.5).astype(np.intp), 0), W - 1)
+        rows = np.minimum(np.maximum((y0 + t * uy + 0.5).astype(np.intp), 0), H - 1)
+        line = labels[rows, cols] > 0
+        if not line[half]:
+            continue
+        back, ahead = line[half::-1], line[half:]
+        # unbroken run through the point: to the first wall pixel either way
+        lo = half if back.all() else int(np.argmin(back)) - 1
+        hi = half if ahead.all() else int(np.argmin(ahead)) - 1
+        if lo + hi >= need:
+            return True
+    return False
 
 
 def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
@@ -629,6 +659,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     bounds = sorted({first} | {i for i in restarts if first < i <= end})
     lo_s, hi_s = st[first], st[end]
     back = SIDE_BACK_M / m
+    near = BESIDE_NEAR_M / m
     walked_spaces = walker_spaces(model, nodes, first, end)
     through: set[str] = set()
     for i in range(len(nodes)):
@@ -677,7 +708,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                         st[bounds[k + 1]] if k + 1 < len(bounds) else top)
         return k, a, b
 
-    later = []
+    later: list[int] = []
     for i, d in enumerate(cands):
         is_target = target is not None and d.id == target.id
         c = d.centre_px
@@ -697,26 +728,26 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         placed = None
         # passed at the foot of its perpendicular on the path: a real foot (not a stretch's
         # clamped end), the door facing across the path, towards it ...
-        if feet[i] is not None:
-            dd, s, f = feet[i]
+        facing = True
+        if feet[i] is not None and feet[i][3] <= back:
+            dd, s, f, _ = feet[i]
             k, a, b = stretch_heading(s)
             h = (b[0] - a[0], b[1] - a[1])
             hn = math.hypot(*h) or 1.0
             ok = True
             if dd > 1e-6:
                 v = ((c[0] - f[0]) / dd, (c[1] - f[1]) / dd)
-                ok = (abs(v[0] * h[0] + v[1] * h[1]) / hn <= cos_facing
-                      and _overshoot(path, cum, c, s) <= back)
+                ok = abs(v[0] * h[0] + v[1] * h[1]) / hn <= cos_facing
             if ok and n is not None:
-                ok = (abs(n[0] * h[0] + n[1] * h[1]) / hn <= cos_facing
-                      and (f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1] >= 0)
-            if ok and _clear_between(labels, c, f, allowed):
+                facing = abs(n[0] * h[0] + n[1] * h[1]) / hn <= cos_facing
+                ok = facing and (f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1] >= 0
+                if not facing:
+                    later.append(i)      # a real foot; only its facing fails
+            if ok and _clear_between(labels, c, f, allowed) and _beside(labels, c, f, h, near):
                 placed = (s, k, a, b)
         if placed is not None:
             s, k, a, b = placed
             out.append(PathDoor(d.id, round(s, 6), side_of(a, b, c), k))
-        elif n is not None:
-            later.append(i)
     # ... else where the walker draws level with it along its wall (a path crossing a hall
     # steeply towards a far door passes the doors of that wall on the way)
     level = _abreast_many(path, cum, [cands[i].centre_px for i in later],
@@ -729,7 +760,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         if _clear_between(labels, d.centre_px, f,
                           walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}):
             k, a, b = stretch_heading(s)
-            out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
+            if _beside(labels, d.centre_px, f, (b[0] - a[0], b[1] - a[1]), near):
+                out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
     out.sort(key=lambda p: (p.s_px, p.door != (target.id if target else None), p.door))
     if target is not None:
         # nothing is passed after the door walked into
