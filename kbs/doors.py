@@ -478,9 +478,25 @@ def _clear_between(labels, a, b, allowed: set[int]) -> bool:
 
 def walker_spaces(model: PlanModel, nodes: list[str], first: int, end: int) -> set[str]:
     """The spaces the walker walks in from route index ``first`` to ``end``: those of its
-    nodes, but not the target room's (a door node may be recorded in the room it opens
+    nodes (a room only by its centre node or its doorway and room edges), but not the
+    target room's (a door node may be recorded in the room it opens
     into) unless that is all there is."""
     out = {model.nodes[n].space for n in nodes[first:end + 1]} - {None}
+    # a room is walked in only by its centre node or along its doorway and room edges: a
+    # corridor node recorded in a room (the centre line bulging into a door's recess where
+    # seating squeezes a hall against its wall, a door node) does not put the walker there
+    inside = set()
+    for i in range(first, end + 1):
+        n = model.nodes[nodes[i]]
+        if n.kind == "room" or any(
+                (e := _edge_between(model, nodes[j], nodes[j + 1])) is not None
+                and e.kind in ("doorway", "room")
+                for j in (i - 1, i) if 0 <= j < len(nodes) - 1):
+            inside.add(n.space)
+    rooms = {sp for sp in out - inside
+             if sp in model.spaces and model.spaces[sp].kind == "room"}
+    if out - rooms:
+        out -= rooms
     last = model.nodes[nodes[-1]]
     if last.kind == "room" and end < len(nodes) - 1 and len(out) > 1:
         out.discard(last.space)
@@ -740,14 +756,22 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                 ok = abs(v[0] * h[0] + v[1] * h[1]) / hn <= cos_facing
             if ok and n is not None:
                 facing = abs(n[0] * h[0] + n[1] * h[1]) / hn <= cos_facing
-                ok = facing and (f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1] >= 0
+                # towards it: the walker on its open side, or brushing its opening (the taut
+                # path may cut into a door's recess by up to half its width, where seating
+                # squeezes a hall's centre line against the wall)
+                ok = facing and ((f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1]
+                                 >= -0.5 * d.width_m / m)
                 if not facing:
                     later.append(i)      # a real foot; only its facing fails
             if ok and _clear_between(labels, c, f, allowed) and _beside(labels, c, f, h, near):
                 placed = (s, k, a, b)
         if placed is not None:
             s, k, a, b = placed
-            out.append(PathDoor(d.id, round(s, 6), side_of(a, b, c), k))
+            # on the side its wall lies on for the walker there (the same as where the door
+            # lies, unless the path brushes its opening)
+            h = (b[0] - a[0], b[1] - a[1])
+            side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
+            out.append(PathDoor(d.id, round(s, 6), side, k))
     # ... else where the walker draws level with it along its wall (a path crossing a hall
     # steeply towards a far door passes the doors of that wall on the way)
     level = _abreast_many(path, cum, [cands[i].centre_px for i in later],
