@@ -1,7 +1,8 @@
 """Doors on a route between levels (issue 11): on the target's level the doors are counted
 along that level's walked path in its own plan, as on one plan, so the target door's side
 and ordinal equal the generator's truth; the summary's turnings are the turn steps; bends on
-two floors are never one corner, and a turn is never hidden in a ride step.
+two floors are never one corner, and a turn is never hidden in a ride step; the upper
+floor's picture labels the doors as the text counts them.
 
 The building is two generated floors of one layout, joined by a lift or stairs (an
 annotation ``links`` entry with the same id on both): on the ground floor 3 m into the
@@ -16,7 +17,8 @@ from dataclasses import replace
 
 import pytest
 
-from kbs.building import join_levels, qualify
+from kbs import render
+from kbs.building import join_levels, qualify, split
 from kbs.engine import infer_routes
 from kbs.explain import explain_door
 from kbs.rulebase import load_rules
@@ -79,6 +81,14 @@ def test_doors_on_the_upper_floor_are_counted_as_the_truth(layout, kind, opts):
         assert td.door.startswith("F1/")
         why = explain_door(ans)
         assert f"is the {td.ordinal}" in why and f"door on your {td.side}" in why
+        # the upper floor's picture (drawn on that level's plan) labels the doors of the
+        # target's side up to it 1..ordinal, the target's own label the text's
+        order = render.route_doors(levels[1], render.level_part(ans, "F1"))
+        mark = td.side[0].upper()
+        ids = [k for k, _ in order]
+        upto = [v for k, v in order[:ids.index(split(td.door)[1]) + 1] if v[0] == mark]
+        assert upto[-td.ordinal:] == [f"{mark}{k}" for k in range(1, td.ordinal + 1)], \
+            (r["to"], order)
         assert all(abs(s.angle_deg) < 170 for s in ans.steps)
         sides.add(td.side)
     assert sides == {"left", "right"} or layout == "L"
