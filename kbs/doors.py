@@ -503,6 +503,44 @@ def walker_spaces(model: PlanModel, nodes: list[str], first: int, end: int) -> s
     return out
 
 
+# The walker's facing at an entrance is the way into the free space within this distance of
+# it (metres): about the depth of a doorway and a step, so the far walls of a hall do not
+# count and a corridor's width does.
+START_REACH_M = 1.0
+
+
+def start_heading(model: PlanModel, nodes: list[str], s0: int, mine: set[int]):
+    """The way (unit pixel vector) the walker faces where the walk starts: out of the
+    origin room's door onto the walker's side (:func:`door_normal`), or at an entrance on
+    the plan's edge from it into the walker's space (the mean of that space's pixels within
+    :data:`START_REACH_M`). None when the labels do not tell (an origin inside a room, a
+    start with free space all round)."""
+    import numpy as np
+
+    if model.labels is None or not mine or not nodes:
+        return None
+    here = doors_at(model).get(nodes[s0], ())
+    if s0 > 0 and here:
+        return door_normal(model, here[0], mine)
+    node = model.nodes[nodes[s0]]
+    if node.kind != "entrance":
+        return None
+    labels = np.asarray(model.labels)
+    r = START_REACH_M / model.scale.m_per_px
+    x, y = node.px
+    c0, c1 = max(int(x - r), 0), min(int(x + r) + 1, labels.shape[1])
+    r0, r1 = max(int(y - r), 0), min(int(y + r) + 1, labels.shape[0])
+    win = labels[r0:r1, c0:c1]
+    rows, cols = np.mgrid[r0:r1, c0:c1]
+    ok = ((cols - x) ** 2 + (rows - y) ** 2 <= r * r) & np.isin(win, list(mine))
+    if not ok.any():
+        return None
+    v = (cols[ok].mean() - x, rows[ok].mean() - y)
+    n = math.hypot(*v)
+    # free space nearly all round (an entrance drawn inside a hall) gives no facing
+    return None if n < 0.25 * r else (float(v[0] / n), float(v[1] / n))
+
+
 def walker_labels(model: PlanModel, nodes: list[str], first: int, end: int) -> set[int]:
     """:func:`walker_spaces` as label values of ``model.labels``."""
     return {model.spaces[s].label for s in walker_spaces(model, nodes, first, end)

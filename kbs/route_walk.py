@@ -93,9 +93,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             mine = doormod.walker_labels(model, nodes, s0, end)
             walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
             walk["door"] = door.centre_px if door else None
+            # the way the walker faces at the walk's start: into the building from an
+            # entrance, out of the origin room's door (kbs.doors.start_heading)
+            walk["start"] = doormod.start_heading(model, nodes, s0, mine)
         wm = w.node_m
         return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
-                              float(wm[s0]), float(wm[end]), walk["normal"], walk["door"])
+                              float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
+                              start_heading=walk["start"])
 
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,

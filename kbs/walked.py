@@ -224,7 +224,7 @@ MIN_CHORD_M = 0.25
 
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, hi_m: float,
-                   arrival_normal=None, arrival_px=None) -> float | None:
+                   arrival_normal=None, arrival_px=None, start_heading=None) -> float | None:
     """The walked path's change of heading (degrees, (-180, 180], positive right) across
     the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
     direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
@@ -238,7 +238,8 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     way already walked, within 45 degrees, and the door (centre ``arrival_px``) lies ahead of
     where the walker was ``away_m`` before the stretch (it is beside them: they need not turn
     to reach it), else None (the door is round the corner or behind: the centre line's turn
-    stands)."""
+    stands). ``start_heading`` (pixels, optional): the way the walker faces at ``lo_m``, the
+    heading before bends too near the start for a chord of their own."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 2:
         return None
@@ -255,6 +256,9 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     before = chord(a_m - away_m - chord_m, a_m - away_m)
     if before is None:
         before = chord(lo, a_m)
+    if before is None and start_heading is not None:
+        # bends right at the walk's start: the way the walker faces there
+        before = np.asarray(start_heading, dtype=float)
     after = chord(b_m + away_m, b_m + away_m + chord_m)
     if after is None:
         after = chord(b_m, hi)
