@@ -173,8 +173,8 @@ def wrap_deg(a: float) -> float:
 
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
-                      merges, walked_turn=None, walked_m=None
-                      ) -> tuple[list[Instruction], list[DroppedBend]]:
+                      merges, walked_turn=None, walked_m=None,
+                      breaks=()) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
@@ -201,7 +201,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     turns one after the other that the walked path puts closer than the decision distance
     (centre-line bends on either side of a room or a bay, one corner for the walker) are
     one group again, judged as above.
+
+    ``breaks`` are positions ``k`` where the route changes level (the edge from ``k`` to
+    ``k + 1`` is a ride, no walking length): no group spans one, as bends on two floors are
+    no one corner; a turn placed at a ride's end (its decision point) is placed at its
+    largest bend off it, else it is no turn (the ride's own).
     """
+    breaks = set(breaks)
+    ride_ends = breaks | {k + 1 for k in breaks}
     out: list[Instruction] = []
     dropped: list[DroppedBend] = []
     if 0 < start < end:
@@ -222,12 +229,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # a group is one corner: its bends sum to at most a half turn (two real turns
             # the same way round, 130 then 90 degrees, are two turns, not a -140 one)
             if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
-                    and abs(total + a) <= 180.0 + 1e-6):
+                    and abs(total + a) <= 180.0 + 1e-6
+                    and not any(last <= k < i for k in breaks)):
                 groups[-1].append(i)
                 total += a
                 continue
         groups.append([i])
         total = a
+
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
                       if abs(float(angles[i - 1])) > 1e-6)
@@ -240,6 +249,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             turn = w is None or abs(w) >= threshold_deg
         if turn or dec:
             at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
+            if turn and at in ride_ends:
+                # a turn is no step at a ride's ends (the ride step is told there): at its
+                # largest bend off them, else it is the ride's own (stepping into a lift)
+                off = [i for i in g if i not in ride_ends and abs(float(angles[i - 1])) > 1e-6]
+                if off:
+                    at = max(off, key=lambda i: abs(float(angles[i - 1])))
+                else:
+                    turn = False
             return Instruction(index=at, node=nodes[at], angle_deg=net,
                                kind="turn" if turn else "continue", bends=bends,
                                decision=decisions.get(at, ""))
@@ -252,7 +269,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         while k + 1 < len(groups):
             a, b = groups[k], groups[k + 1]
             if (isinstance(judged[k], Instruction) and judged[k].kind == "turn"
-                    and isinstance(judged[k + 1], Instruction) and judged[k + 1].kind == "turn"):
+                    and isinstance(judged[k + 1], Instruction) and judged[k + 1].kind == "turn"
+                    and not any(a[-1] <= r < b[0] for r in breaks)):
                 near = walked_m(b[0]) - walked_m(a[-1])
                 total = sum(float(angles[i - 1]) for i in a + b)
                 if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])

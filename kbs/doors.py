@@ -187,7 +187,8 @@ def walk_heading(model: PlanModel, nodes: list[str], i: int, forward: bool = Fal
 
 
 def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: int, end: int,
-               target: Door | None, ignore_tags=(), path=None) -> list[SeenDoor]:
+               target: Door | None, ignore_tags=(), path=None,
+               path_levels=()) -> list[SeenDoor]:
     """Doors on the last corridor, in walking order, each with its side; the target door is
     marked. The stretch runs from the turning node ``start`` (a door right at the corner
     counts) to ``end``; without a turning it starts after the walk start (never the origin's
@@ -196,7 +197,16 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
 
     With the walked ``path`` (pixel polyline) and the plan's labels the doors are those
     beside the path (:func:`doors_along_path`), whichever centre-line strand they hang on;
-    else those whose nodes are on the route."""
+    else those whose nodes are on the route.
+
+    On a building (``model.levels``; ``path_levels`` the level of each vertex of ``path``,
+    :func:`kbs.building.walked_by_level`) the stretch is on the target's level: counted along
+    that level's walked path in that level's own plan and free space, as on one plan."""
+    if path is not None and path_levels and getattr(model, "levels", None):
+        on_level = _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path,
+                                  path_levels)
+        if on_level is not None:
+            return on_level
     if path is not None and model.labels is not None and len(path) >= 2:
         along = doors_along_path(model, nodes, path, {start}, end, target, ignore_tags)
         last = 1 if walk_start(model, nodes) < start <= end else 0
@@ -225,6 +235,41 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
                                 target=is_target, name=d.name))
     out.sort(key=lambda s: (s.position_m, s.index))
     return out
+
+
+def _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path, path_levels):
+    """:func:`seen_doors` of a building's route on the target's level alone: that level's
+    stretch of route nodes (ids unqualified) and of the walked path (its last run of
+    vertices on that level), counted in the level's plan; ids qualified back. None when the
+    level has no plan with free space."""
+    from kbs.building import qualify, split
+
+    lv = split(nodes[end])[0]
+    plan = (model.levels or {}).get(lv)
+    if plan is None or plan.labels is None:
+        return None
+    i0 = end
+    while i0 > 0 and split(nodes[i0 - 1])[0] == lv:
+        i0 -= 1
+    j1 = len(path_levels)
+    while j1 > 0 and path_levels[j1 - 1] != lv:
+        j1 -= 1
+    j0 = j1
+    while j0 > 0 and path_levels[j0 - 1] == lv:
+        j0 -= 1
+    local = [split(n)[1] for n in nodes[i0:]]
+    block = path[j0:j1]
+    if len(block) < 2 or any(n not in plan.nodes for n in local):
+        return None
+    door = plan.doors.get(split(target.id)[1]) if target is not None else None
+    cum = [c - cum_m[i0] for c in cum_m[i0:]]
+    seen = seen_doors(plan, local, cum, max(start - i0, 0), end - i0, door, ignore_tags,
+                      path=block)
+    return [SeenDoor(door=qualify(lv, x.door), node=qualify(lv, x.node) if x.node else "",
+                     index=x.index + i0 if x.index >= 0 else -1, side=x.side,
+                     position_m=round(x.position_m + cum_m[i0], 3), target=x.target,
+                     name=x.name, ahead=x.ahead)
+            for x in seen]
 
 
 def _walked_out_of(model: PlanModel, nodes: list[str], i: int) -> set[str]:
@@ -302,11 +347,14 @@ def doors_ahead(model: PlanModel, nodes: list[str], end: int, threshold_deg: flo
 # therefore counted against the walked path itself: a door is passed where the foot of its
 # perpendicular on the path lies, on the side of the path it lies, if it opens onto the
 # walker's space, faces across the path and nothing but walls and obstacles (no other space)
-# lies between it and the path.
+# lies between it and the path; one that faces more along the path is still passed where the
+# walker draws level with it along its own wall (the path crosses the line of its normal).
 
-# A door passed faces across the walked path: its opening's normal within this many degrees
-# of the path's perpendicular. One that faces more along the path (the end wall ahead, a side
-# corridor's wall at a junction) is walked towards or away from, not passed.
+# A door passed at the foot of its perpendicular faces across the walked path: its opening's
+# normal (and the direction to it) within this many degrees of the path's perpendicular. One
+# that faces more along the path is passed only where the walker draws level with it along its
+# wall (:func:`_abreast_many`: a walk crossing a hall steeply towards a far door); the end
+# wall ahead or a side corridor's wall at a junction never is (docs/angles.md).
 FACING_DEG = 45.0
 # The walker's heading at a door is their direction over this much walked path (metres)
 # either side of the foot of the door (within its counting stretch): about a stride, so a
@@ -316,8 +364,8 @@ SIDE_BACK_M = 1.0
 
 @dataclass(frozen=True)
 class PathDoor:
-    """A door beside the walked path: ``s_px`` the walked distance (pixels) to the foot of
-    its perpendicular, ``side`` for the walker there, ``stretch`` the index of the counting
+    """A door beside the walked path: ``s_px`` the walked distance (pixels) to where the
+    walker draws level with it (or the foot of its perpendicular), ``side`` for the walker there, ``stretch`` the index of the counting
     stretch it falls in (see :func:`doors_along_path`)."""
 
     door: str
@@ -443,7 +491,7 @@ def _clear_between(labels, a, b, allowed: set[int]) -> bool:
     import numpy as np
 
     n = max(2, int(math.ceil(math.dist(a, b))) + 1)
-    t = np.linspace(0.0, 1.0, n)
+    t = np.arange(n) * (1.0 / (n - 1))
     # ufuncs and a set, not np.clip and np.unique: this runs thousands of times a plan
     cols = np.minimum(np.maximum(np.rint(a[0] + (b[0] - a[0]) * t).astype(int), 0),
                       labels.shape[1] - 1)
@@ -455,13 +503,67 @@ def _clear_between(labels, a, b, allowed: set[int]) -> bool:
 
 def walker_spaces(model: PlanModel, nodes: list[str], first: int, end: int) -> set[str]:
     """The spaces the walker walks in from route index ``first`` to ``end``: those of its
-    nodes, but not the target room's (a door node may be recorded in the room it opens
+    nodes (a room only by its centre node or its doorway and room edges), but not the
+    target room's (a door node may be recorded in the room it opens
     into) unless that is all there is."""
     out = {model.nodes[n].space for n in nodes[first:end + 1]} - {None}
+    # a room is walked in only by its centre node or along its doorway and room edges: a
+    # corridor node recorded in a room (the centre line bulging into a door's recess where
+    # seating squeezes a hall against its wall, a door node) does not put the walker there
+    inside = set()
+    for i in range(first, end + 1):
+        n = model.nodes[nodes[i]]
+        if n.kind == "room" or any(
+                (e := _edge_between(model, nodes[j], nodes[j + 1])) is not None
+                and e.kind in ("doorway", "room")
+                for j in (i - 1, i) if 0 <= j < len(nodes) - 1):
+            inside.add(n.space)
+    rooms = {sp for sp in out - inside
+             if sp in model.spaces and model.spaces[sp].kind == "room"}
+    if out - rooms:
+        out -= rooms
     last = model.nodes[nodes[-1]]
     if last.kind == "room" and end < len(nodes) - 1 and len(out) > 1:
         out.discard(last.space)
     return out
+
+
+# The walker's facing at an entrance is the way into the free space within this distance of
+# it (metres): about the depth of a doorway and a step, so the far walls of a hall do not
+# count and a corridor's width does.
+START_REACH_M = 1.0
+
+
+def start_heading(model: PlanModel, nodes: list[str], s0: int, mine: set[int]):
+    """The way (unit pixel vector) the walker faces where the walk starts: out of the
+    origin room's door onto the walker's side (:func:`door_normal`), or at an entrance on
+    the plan's edge from it into the walker's space (the mean of that space's pixels within
+    :data:`START_REACH_M`). None when the labels do not tell (an origin inside a room, a
+    start with free space all round)."""
+    import numpy as np
+
+    if model.labels is None or not mine or not nodes:
+        return None
+    here = doors_at(model).get(nodes[s0], ())
+    if s0 > 0 and here:
+        return door_normal(model, here[0], mine)
+    node = model.nodes[nodes[s0]]
+    if node.kind != "entrance":
+        return None
+    labels = np.asarray(model.labels)
+    r = START_REACH_M / model.scale.m_per_px
+    x, y = node.px
+    c0, c1 = max(int(x - r), 0), min(int(x + r) + 1, labels.shape[1])
+    r0, r1 = max(int(y - r), 0), min(int(y + r) + 1, labels.shape[0])
+    win = labels[r0:r1, c0:c1]
+    rows, cols = np.mgrid[r0:r1, c0:c1]
+    ok = ((cols - x) ** 2 + (rows - y) ** 2 <= r * r) & np.isin(win, list(mine))
+    if not ok.any():
+        return None
+    v = (cols[ok].mean() - x, rows[ok].mean() - y)
+    n = math.hypot(*v)
+    # free space nearly all round (an entrance drawn inside a hall) gives no facing
+    return None if n < 0.25 * r else (float(v[0] / n), float(v[1] / n))
 
 
 def walker_labels(model: PlanModel, nodes: list[str], first: int, end: int) -> set[int]:
@@ -505,6 +607,8 @@ def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
     d = B - A                                                     # S x 2
     L2 = (d * d).sum(axis=1)
     t = np.where(L2 > 0, ((Q - A) * d).sum(axis=2) / np.where(L2 > 0, L2, 1.0), 0.0)
+    # how far (pixels) beyond its segment's ends each foot would fall unclamped
+    over = np.maximum(np.maximum(-t, t - 1.0), 0.0) * np.sqrt(L2)
     t = np.clip(t, 0.0, 1.0)
     s = c0 + t * (c1 - c0)                                        # D x S
     s = np.clip(s, lo, hi)
@@ -513,8 +617,97 @@ def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
     dist = np.hypot(*(F - Q).transpose(2, 0, 1))
     j = dist.argmin(axis=1)
     r = np.arange(len(pts))
-    return [(float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1])))
+    # at a vertex both segments give the foot: the smaller overshoot is the foot's
+    best = dist[r, j][:, None]
+    ov = np.where(dist <= best + 1e-6, over, np.inf).min(axis=1)
+    return [(float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1])),
+             float(ov[i]))
             for i, k in zip(r, j)]
+
+
+# A door is beside the walk, not down a side way, when the open space between it and the
+# walker runs along the walk at least this fraction of the way to it (docs/angles.md).
+BESIDE_RUN = 0.5
+# ... which a door this near (metres) is without looking: a side way it could be down would
+# be under 1 m wide (BESIDE_RUN of 2 m), narrower than a corridor one is sent along.
+BESIDE_NEAR_M = 2.0
+
+
+def _beside(labels, c, f, h, near_px: float) -> bool:
+    """Is the door at ``c`` (pixels) beside the walker at ``f`` heading ``h``, not at the
+    end of a side corridor seen across a junction? Somewhere on the line between them the
+    free space (labels > 0) runs along the heading, unbroken through that point, for at
+    least :data:`BESIDE_RUN` of the distance between them: in a corridor or a hall it runs
+    on along the walk; down a side corridor deeper than twice its width it does not. A door
+    within ``near_px`` (:data:`BESIDE_NEAR_M`) is beside the walker without looking."""
+    import numpy as np
+
+    d = math.dist(c, f)
+    hn = math.hypot(*h)
+    if d <= near_px or hn < 1e-9:
+        return True
+    ux, uy = h[0] / hn, h[1] / hn
+    need = BESIDE_RUN * d
+    half = int(math.ceil(need)) + 1
+    t = np.arange(-half, half + 1, dtype=float)
+    H, W = labels.shape
+    for q in (0.5, 0.35, 0.65, 0.2, 0.8):
+        # the line along the heading through the point ``q`` of the way to the door
+        x0, y0 = f[0] + (c[0] - f[0]) * q, f[1] + (c[1] - f[1]) * q
+        cols = np.minimum(np.maximum((x0 + t * ux + 0.5).astype(np.intp), 0), W - 1)
+        rows = np.minimum(np.maximum((y0 + t * uy + 0.5).astype(np.intp), 0), H - 1)
+        line = labels[rows, cols] > 0
+        if not line[half]:
+            continue
+        back, ahead = line[half::-1], line[half:]
+        # unbroken run through the point: to the first wall pixel either way
+        lo = half if back.all() else int(np.argmin(back)) - 1
+        hi = half if ahead.all() else int(np.argmin(ahead)) - 1
+        if lo + hi >= need:
+            return True
+    return False
+
+
+def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
+    """Where the walker comes abreast of each door: for door centre ``pts[i]`` (pixels)
+    with unit normal ``normals[i]`` (out of its opening), the point of the path between
+    walked distances ``lo`` and ``hi`` that crosses the line through the door along its
+    normal, on the side the door opens to, nearest the door: ``(distance, walked distance,
+    point)``, None when the walker never draws level with it (a door on the wall ahead, on a
+    side corridor's wall, or beyond the stretch). In the door's own wall's frame, so a walker
+    crossing a hall steeply towards a far door still passes the doors of that wall in order."""
+    import numpy as np
+
+    if not pts:
+        return []
+    P = np.asarray(path, dtype=float)
+    C = np.asarray(cum, dtype=float)
+    keep = (C[1:] >= lo - 1e-9) & (C[:-1] <= hi + 1e-9)
+    if not keep.any():
+        return [None] * len(pts)
+    A, B = P[:-1][keep], P[1:][keep]                               # S x 2
+    c0, c1 = C[:-1][keep], C[1:][keep]
+    Q = np.asarray(pts, dtype=float)[:, None, :]                    # D x 1 x 2
+    N = np.asarray(normals, dtype=float)[:, None, :]                # D x 1 x 2
+    W = np.concatenate([-N[..., 1:], N[..., :1]], axis=2)           # along the door's wall
+    ga = ((A - Q) * W).sum(axis=2)                                  # D x S
+    gb = ((B - Q) * W).sum(axis=2)
+    den = ga - gb
+    cross = (ga * gb <= 0) & (np.abs(den) > 1e-12)
+    t = np.where(cross, ga / np.where(cross, den, 1.0), 0.0)
+    F = A + t[..., None] * (B - A)                                  # D x S x 2
+    s = c0 + t * (c1 - c0)
+    front = ((F - Q) * N).sum(axis=2)                               # >0: on its open side
+    ok = cross & (s >= lo - 1e-9) & (s <= hi + 1e-9) & (front > 0)
+    dist = np.where(ok, np.hypot(*(F - Q).transpose(2, 0, 1)), np.inf)
+    j = dist.argmin(axis=1)
+    out = []
+    for i, k in enumerate(j):
+        if not np.isfinite(dist[i, k]):
+            out.append(None)
+        else:
+            out.append((float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1]))))
+    return out
 
 
 def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: int,
@@ -545,6 +738,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     bounds = sorted({first} | {i for i in restarts if first < i <= end})
     lo_s, hi_s = st[first], st[end]
     back = SIDE_BACK_M / m
+    near = BESIDE_NEAR_M / m
     walked_spaces = walker_spaces(model, nodes, first, end)
     through: set[str] = set()
     for i in range(len(nodes)):
@@ -581,50 +775,80 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         c = d.centre_px
         if box[0] <= c[0] <= box[2] and box[1] <= c[1] <= box[3]:
             cands.append(d)
+    normals = [door_normal(model, d, walked_labels) for d in cands]
     feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top)
-    for d, best in zip(cands, feet):
-        is_target = target is not None and d.id == target.id
-        c = d.centre_px
-        if is_target:
-            best = _nearest_on(path, cum, c, lo_s, cum[-1])
-        if best is None:
-            continue
-        dd, s, f = best
-        if is_target:
-            s = min(s, top)
+
+    def stretch_heading(s: float):
         k = 0
         for q, i in enumerate(bounds):
             if s >= st[i] - 1e-9:
                 k = q
         a, b = _heading(path, cum, s, back, st[bounds[k]],
                         st[bounds[k + 1]] if k + 1 < len(bounds) else top)
-        h = (b[0] - a[0], b[1] - a[1])
-        hn = math.hypot(*h) or 1.0
-        n = door_normal(model, d, walked_labels)
+        return k, a, b
+
+    later: list[int] = []
+    for i, d in enumerate(cands):
+        is_target = target is not None and d.id == target.id
+        c = d.centre_px
+        n = normals[i]
         if is_target:
+            best = _nearest_on(path, cum, c, lo_s, cum[-1])
+            if best is None:
+                continue
+            s = min(best[1], top)
+            k, a, b = stretch_heading(s)
+            h = (b[0] - a[0], b[1] - a[1])
             # the door walked into: the side its wall lies on, seen arriving there
-            if n is not None:
-                side = side_of((0.0, 0.0), h, (-n[0], -n[1]))
-            else:
-                side = side_of(a, b, c)
-        else:
-            # the foot must be a real perpendicular (not a stretch's clamped end) ...
+            side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
+            out.append(PathDoor(d.id, round(s, 6), side, k))
+            continue
+        allowed = walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}
+        placed = None
+        # passed at the foot of its perpendicular on the path: a real foot (not a stretch's
+        # clamped end), the door facing across the path, towards it ...
+        facing = True
+        if feet[i] is not None and feet[i][3] <= back:
+            dd, s, f, _ = feet[i]
+            k, a, b = stretch_heading(s)
+            h = (b[0] - a[0], b[1] - a[1])
+            hn = math.hypot(*h) or 1.0
+            ok = True
             if dd > 1e-6:
                 v = ((c[0] - f[0]) / dd, (c[1] - f[1]) / dd)
-                if abs(v[0] * h[0] + v[1] * h[1]) / hn > cos_facing:
-                    continue
-            # ... the door face across the path, towards it ...
-            if n is not None:
-                if abs(n[0] * h[0] + n[1] * h[1]) / hn > cos_facing:
-                    continue
-                if (f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1] < 0:
-                    continue
-            # ... and no other space lie between them (a parallel corridor's doors)
-            if not _clear_between(labels, c, f, walked_labels | {lab_of[x] for x in d.spaces
-                                                                 if x in lab_of}):
-                continue
-            side = side_of(a, b, c)
-        out.append(PathDoor(d.id, round(s, 6), side, k))
+                ok = abs(v[0] * h[0] + v[1] * h[1]) / hn <= cos_facing
+            if ok and n is not None:
+                facing = abs(n[0] * h[0] + n[1] * h[1]) / hn <= cos_facing
+                # towards it: the walker on its open side, or brushing its opening (the taut
+                # path may cut into a door's recess by up to half its width, where seating
+                # squeezes a hall's centre line against the wall)
+                ok = facing and ((f[0] - c[0]) * n[0] + (f[1] - c[1]) * n[1]
+                                 >= -0.5 * d.width_m / m)
+                if not facing:
+                    later.append(i)      # a real foot; only its facing fails
+            if ok and _clear_between(labels, c, f, allowed) and _beside(labels, c, f, h, near):
+                placed = (s, k, a, b)
+        if placed is not None:
+            s, k, a, b = placed
+            # on the side its wall lies on for the walker there (the same as where the door
+            # lies, unless the path brushes its opening)
+            h = (b[0] - a[0], b[1] - a[1])
+            side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
+            out.append(PathDoor(d.id, round(s, 6), side, k))
+    # ... else where the walker draws level with it along its wall (a path crossing a hall
+    # steeply towards a far door passes the doors of that wall on the way)
+    level = _abreast_many(path, cum, [cands[i].centre_px for i in later],
+                          [normals[i] for i in later], lo_s, top)
+    for i, hit in zip(later, level):
+        d = cands[i]
+        if hit is None:
+            continue
+        dd, s, f = hit
+        if _clear_between(labels, d.centre_px, f,
+                          walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}):
+            k, a, b = stretch_heading(s)
+            if _beside(labels, d.centre_px, f, (b[0] - a[0], b[1] - a[1]), near):
+                out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
     out.sort(key=lambda p: (p.s_px, p.door != (target.id if target else None), p.door))
     if target is not None:
         # nothing is passed after the door walked into

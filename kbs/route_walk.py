@@ -92,14 +92,20 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         w = walk["w"]
         if w is None:
             return None
+        if isinstance(model, bld.BuildingModel):   # on the level the bends are on
+            return bld.level_heading_change(model, w, nodes, rides, a, b, g, settle, s0, end)
         if "normal" not in walk:
             door = doormod.target_door(model, nodes, end)
             mine = doormod.walker_labels(model, nodes, s0, end)
             walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
             walk["door"] = door.centre_px if door else None
+            # the way the walker faces at the walk's start: into the building from an
+            # entrance, out of the origin room's door (kbs.doors.start_heading)
+            walk["start"] = doormod.start_heading(model, nodes, s0, mine)
         wm = w.node_m
         return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
-                              float(wm[s0]), float(wm[end]), walk["normal"], walk["door"])
+                              float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
+                              start_heading=walk["start"])
 
     def walked_m(i: int):
         w = walk.get("w")      # pulled by the veto of the turns it is asked about
@@ -108,8 +114,11 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
                                             lambda a: rules.band_for(a).merge,
-                                            veto if model.labels is not None else None,
-                                            walked_m if model.labels is not None else None)
+                                            veto if model.labels is not None
+                                            or isinstance(model, bld.BuildingModel) else None,
+                                            walked_m if model.labels is not None
+                                            or isinstance(model, bld.BuildingModel) else None,
+                                            breaks=rides)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 

@@ -317,7 +317,7 @@ MIN_CHORD_M = 0.25
 
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, hi_m: float,
-                   arrival_normal=None, arrival_px=None) -> float | None:
+                   arrival_normal=None, arrival_px=None, start_heading=None) -> float | None:
     """The walked path's change of heading (degrees, (-180, 180], positive right) across
     the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
     direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
@@ -325,12 +325,14 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     door to the target's). Near an end the chord runs from that end to the stretch. None
     when there is too little path before it to tell (a heading is not yet known).
 
-    A stretch too near the arrival for a heading after it: 0 (no turn) when the target
+    A stretch too near the arrival for a heading after it clear of the arrival (its chord
+    after would reach the target door): 0 (no turn) when the target
     door's wall (``arrival_normal``: the unit normal of its opening, pixels) runs along the
     way already walked, within 45 degrees, and the door (centre ``arrival_px``) lies ahead of
     where the walker was ``away_m`` before the stretch (it is beside them: they need not turn
     to reach it), else None (the door is round the corner or behind: the centre line's turn
-    stands)."""
+    stands). ``start_heading`` (pixels, optional): the way the walker faces at ``lo_m``, the
+    heading before bends too near the start for a chord of their own."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 2:
         return None
@@ -347,19 +349,31 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     before = chord(a_m - away_m - chord_m, a_m - away_m)
     if before is None:
         before = chord(lo, a_m)
+    if before is None and start_heading is not None:
+        # bends right at the walk's start: the way the walker faces there
+        before = np.asarray(start_heading, dtype=float)
     after = chord(b_m + away_m, b_m + away_m + chord_m)
     if after is None:
         after = chord(b_m, hi)
     if before is None:
         return None
-    if after is None:
+    # the heading after the bends runs into the arrival: that is the approach to the target
+    # door (in a hall, angling across to it), no turn when the door is beside the walker
+    if after is None or b_m + away_m + chord_m > hi + 1e-9:
         if arrival_normal is None:
-            return None
+            return None if after is None else _turn(before, after)
         n = np.asarray(arrival_normal, dtype=float)
         along = abs(float(before @ np.array([-n[1], n[0]]))) / float(np.hypot(*before))
         # ahead of where the walker was one decision distance before the bends
         ahead = arrival_px is None or float(before @ (np.asarray(arrival_px, dtype=float)
                                                       - _at(px, cum, max(a_m - away_m, lo)))) > 0
-        return 0.0 if along >= np.cos(np.radians(45.0)) and ahead else None
+        if along >= np.cos(np.radians(45.0)) and ahead:
+            return 0.0
+        return None if after is None else _turn(before, after)
+    return _turn(before, after)
+
+
+def _turn(before, after) -> float:
+    """Degrees from heading ``before`` to ``after`` (pixel vectors), positive right."""
     cross = before[0] * after[1] - before[1] * after[0]
     return float(np.degrees(np.arctan2(cross, float(before @ after))))
