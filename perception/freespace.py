@@ -321,7 +321,7 @@ def blueprint_free(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.1
 def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "plan",
                  wall_min_m: float = 0.1, factor: int = 1, stroke_m_per_px: float = 0.025,
                  widest_door_m: float = 2.0, lines: bool | None = None,
-                 line_share: float = 0.25):
+                 line_share: float = 0.5):
     """``(free, passable, kind, interior)`` of a drawing (``kind`` from
     :func:`perception.drawing.detect_kind`), masks block-reduced by ``factor``.
 

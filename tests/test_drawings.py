@@ -33,6 +33,9 @@ CASES = {
     "rgba-arcs-rotated": ("rgba", {"rotation_deg": -9.0}, "wall raster"),
     "filled-fills-arcs": ("filled", {}, "filled plan"),
     "filled-jpeg-rotated": ("filled", {"jpeg": 60, "rotation_deg": 4.0}, "filled plan"),
+    # a sheet drawn at an angle to the paper (a wing of a building, a scan laid crooked):
+    # its walls are no longer near the image axes
+    "lines-1px-arcs-rotated-30": ("lines", {"rotation_deg": 30.0}, "line drawing"),
 }
 
 
@@ -65,8 +68,8 @@ _ROTATED_FILLED_JPEG = (
     "found since the door arcs (issue 9)")
 
 
-@pytest.mark.parametrize("layout", ["T", "loop"])
-@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("name,layout", [(n, lay) for n in CASES for lay in ("T", "loop")] +
+                         [("lines-1px-arcs-rotated-30", "L")])
 def test_rooms_and_doors_against_truth(name, layout):
     p, m, _ = case(name, layout)
     s = p.truth["m_per_px"]
