@@ -26,7 +26,8 @@ from dataclasses import dataclass, field, replace
 import cv2
 import numpy as np
 
-__all__ = ["Arc", "Swing", "find_arcs", "arcs_mask", "swings_of", "apply_swings", "scale_swings"]
+__all__ = ["Arc", "Swing", "find_arcs", "arcs_mask", "speckless", "swings_of", "apply_swings",
+           "scale_swings"]
 
 Point = tuple[float, float]
 
@@ -75,7 +76,8 @@ class Swing:
 
 def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float] = (0.5, 1.4),
               straight_m: float = 1.6, work_m_per_px: float = 0.05, fit_px: float = 1.5,
-              min_span_deg: float = 60.0, seed: int = 0) -> tuple[np.ndarray | None, list[Arc]]:
+              min_span_deg: float = 60.0, seed: int = 0,
+              clean: np.ndarray | None = None) -> tuple[np.ndarray | None, list[Arc]]:
     """Door-swing arcs among the ink (bool or 0/1, rows x cols) of a drawing: ``(mask of
     their pixels and their leaves' on ``ink``'s grid, or None; the arcs in ``ink``'s
     pixels)``.
@@ -86,7 +88,20 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     of a door's radius (``radius_m``) whose inliers cover at least ``min_span_deg`` of it
     without a gap, and whose centre (the hinge) is on ink, is a swing; its inliers, but for
     a pixel or two at each end (where it meets the leaf and the jamb), are the arc. Looked
-    for on a grid about ``work_m_per_px`` fine (a block with any ink is ink)."""
+    for on a grid about ``work_m_per_px`` fine (a block with any ink is ink).
+
+    ``clean`` (the same grid as ``ink``, :func:`speckless`): the ink without its specks, looked
+    at as well; its door-like arcs (quarters with a leaf) are taken where ``ink`` gave none
+    within half a radius (a JPEG's ringing or a scan's speckle stuck to a 1-px arc takes its
+    piece's fit off; the specks gone, a stroke they broke is no door), replacing the arcs
+    ``ink`` gave there; its other arcs are added where ``ink`` gave none."""
+    if clean is not None:
+        kw = dict(radius_m=radius_m, straight_m=straight_m, work_m_per_px=work_m_per_px,
+                  fit_px=fit_px, min_span_deg=min_span_deg, seed=seed)
+        arcs = _merge(find_arcs(ink, m_per_px, **kw)[1], find_arcs(clean, m_per_px, **kw)[1])
+        if not arcs:
+            return None, []
+        return arcs_mask(ink, arcs), arcs
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
     small = _coarse(ink, f)
     mw = m_per_px * f
@@ -145,6 +160,44 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     if not arcs:
         return None, []
     return arcs_mask(ink, arcs), arcs
+
+
+def _door_like(a: Arc) -> bool:
+    return a.square and a.leaf is not None
+
+
+def _merge(arcs: list[Arc], more: list[Arc]) -> list[Arc]:
+    """``arcs`` with those of ``more`` (found on the same ink without its specks) where
+    ``arcs`` has no door-like arc (a quarter with a leaf) within half a radius: a door-like
+    one of ``more`` replaces the arcs there, another is added beside them."""
+    out = list(arcs)
+    for a in more:
+        near = [b for b in out if math.dist(a.hinge, b.hinge) < 0.5 * max(a.radius, b.radius)]
+        if any(_door_like(b) for b in near):
+            continue
+        if _door_like(a):
+            out = [b for b in out if all(b is not c for c in near)]
+        out.append(a)
+    return out
+
+
+def speckless(shade: np.ndarray, ink: np.ndarray, m_per_px: float, *, sigma_px: float = 1.0,
+              contrast: int = 20, widest_wall_m: float = 1.0) -> np.ndarray:
+    """The ``ink`` (bool or 0/1, rows x cols) of the grey drawing ``shade`` (uint8, dark ink
+    on a light floor, the same grid) without its specks: the ink pixels that, the drawing
+    smoothed by a Gaussian of ``sigma_px`` (pixels: JPEG's ringing and a scan's speckle are
+    artefacts of the file's pixels, not of the building), are still ``contrast`` grey levels
+    darker than their local background (the grey closing by a square ``widest_wall_m``
+    across, as :func:`perception.drawing.local_ink`). A stroke's pixels keep most of their
+    darkness (a 1-px line about half of it), an isolated speck loses it; never a pixel more
+    than ``ink``. bool (rows, cols)."""
+    g = cv2.GaussianBlur(shade, (0, 0), sigma_px)
+    k = max(3, int(math.ceil(widest_wall_m / m_per_px)) | 1)
+    bg = cv2.morphologyEx(g, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_RECT, (k, k)))
+    out = cv2.subtract(bg, g) >= contrast
+    del g, bg
+    out &= ink.view(bool) if ink.dtype == bool else ink > 0
+    return out
 
 
 def arcs_mask(ink: np.ndarray, arcs: list[Arc]) -> np.ndarray | None:
@@ -439,8 +492,12 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         sweep = (hinge[None, None, :] + R * rad[None, :, None] *
                  (np.cos(ang)[:, None, None] * a_dir + np.sin(ang)[:, None, None] * n_dir))
         opening = hinge[None, :] + np.linspace(0.2, 0.8, 13)[:, None] * R * a_dir[None, :]
-        if at(wall > 0, sweep.reshape(-1, 2)).mean() > 1 - open_share or \
-                at(wall > 0, opening).mean() > 1 - open_share:
+        # (the arc's own ink, its leaf above all, is no wall: where walls are found by stroke
+        # width a leaf drawn on a slant can be two pixels wide and kept as wall, and the
+        # sweep's edge runs along it)
+        own = a.pixels * float(a.grid) + (a.grid - 1) / 2.0
+        if _walled(at, wall, sweep.reshape(-1, 2), own, 1.5 * a.grid) > 1 - open_share or \
+                _walled(at, wall, opening, own, 1.5 * a.grid) > 1 - open_share:
             continue
         # the wall's thickness through both jambs, across the opening (along n)
         s = np.arange(-thick_m / m_per_px, 0.3 / m_per_px + 1e-9, 1.0)
@@ -493,6 +550,16 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         out.append(Swing(_pt(c), (_pt(ends[0]), _pt(ends[1])), float(width * m_per_px),
                          _pt(into), _pt(outp), leaves, which))
     return out
+
+
+def _walled(at, wall: np.ndarray, pts: np.ndarray, own: np.ndarray, near_px: float) -> float:
+    """The share of the points ``pts`` (k, 2) on ``wall`` but farther than ``near_px`` from
+    every pixel ``own`` (m, 2) of the arc being judged."""
+    hit = at(wall > 0, pts)
+    if own.size and hit.any():
+        d = np.hypot(pts[hit, None, 0] - own[None, :, 0], pts[hit, None, 1] - own[None, :, 1])
+        hit[np.flatnonzero(hit)[d.min(1) <= near_px]] = False
+    return float(hit.mean()) if hit.size else 0.0
 
 
 def _jamb_gap(wall: np.ndarray, p: np.ndarray, q: np.ndarray, r: float, n: np.ndarray,

@@ -334,13 +334,14 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     The returned ``kind`` says which reading was used."""
     from dataclasses import replace
 
-    from perception.door_arcs import find_arcs, scale_swings, swings_of
+    from perception.door_arcs import find_arcs, scale_swings, speckless, swings_of
     from perception.drawing import drawing_gray, line_walls, local_ink
     from perception.interior import building_interior
 
     gray = drawing_gray(image)
     if kind.polarity == "light on dark":
         gray = 255 - gray
+    shade = gray  # the grey drawing, for the door arcs' ink without its specks
     if kind.fills:
         gray = np.where(local_ink(gray, m_per_px), np.uint8(0), np.uint8(255))
     # the stroke test needs strokes, not every pixel of a very fine scan: it runs at about
@@ -376,13 +377,16 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
             kind = replace(kind, kind="filled plan")
         # the thin swings beside the solid walls (they are no walls: the stroke test left them)
         ink = (gray <= t).view(np.uint8)
+        clean = speckless(shade, ink, m_per_px).view(np.uint8)
         if g > 1:
             ink = cv2.resize(ink[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
                              interpolation=cv2.INTER_AREA) > 0
-        arcs = find_arcs(ink, m_per_px * g)[1]
-        del ink
+            clean = cv2.resize(clean[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
+                               interpolation=cv2.INTER_AREA) > 0
+        arcs = find_arcs(ink, m_per_px * g, clean=clean)[1]
+        del ink, clean
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
-    del gray
+    del gray, shade
     passable = block_all(~walls, factor // g)
     del walls
     interior = building_interior(passable, m_per_px * factor, widest_door_m=widest_door_m)

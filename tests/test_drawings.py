@@ -62,10 +62,10 @@ def test_kind_is_detected(name):
 
 
 _ROTATED_FILLED_JPEG = (
-    "the rotated filled JPEG drawing: its door arcs are mostly not found under the JPEG noise "
-    "(2 of 12), and one detected doorway without its arc is placed off its opening, its "
-    "edge cutting a jamb (perception/rooms/, wall_lines.py); its rooms and doors are "
-    "found since the door arcs (issue 9)")
+    "the rotated filled JPEG drawing: its door arcs are found (10 of 12 within 0.3 m since "
+    "their ink without JPEG specks is looked at too), but three doorway edges that the room "
+    "segmentation (perception/rooms/) places where no door is run along a wall to it "
+    "(E30, E31, E42 of the T layout); its rooms and doors are found (issue 9)")
 
 
 @pytest.mark.parametrize("name,layout", [(n, lay) for n in CASES for lay in ("T", "loop")] +
@@ -119,6 +119,21 @@ def test_door_arcs_are_doors_at_their_openings(name, layout):
         assert sw["into"] in door.spaces and math.dist(door.centre_px, sw["centre_px"]) < 1e-6
         matched.add(d["id"])
     assert len(matched) == len(swings)  # one door per arc, never two
+
+
+@pytest.mark.parametrize("layout", ["T", "loop"])
+def test_door_arcs_under_jpeg_noise_and_rotation(layout):
+    """A filled plan passed through JPEG (quality 60: ringing around every 1-px arc on the
+    coloured floors) and rotated 4 degrees: the door arcs of at least 80 % of the truth's
+    doors are found within 0.3 m of their openings (half of them were, before the arcs
+    were looked for on the ink without its specks)."""
+    p, m, report = case("filled-jpeg-rotated", layout)
+    s = p.truth["m_per_px"]
+    swings = report.get("door_swings", [])
+    leafed = [d for d in p.truth["doors"] if "opening" not in d["tags"]]
+    found = sum(min((math.dist(d["centre_px"], sw["centre_px"]) for sw in swings),
+                    default=math.inf) * s <= 0.3 for d in leafed)
+    assert found >= math.ceil(0.8 * len(leafed)), (found, len(leafed))
 
 
 def test_door_arcs_join_each_room_to_its_corridor():
