@@ -63,9 +63,11 @@ def test_kind_is_detected(name):
 
 _ROTATED_FILLED_JPEG = (
     "the rotated filled JPEG drawing: its door arcs are found (10 of 12 within 0.3 m since "
-    "their ink without JPEG specks is looked at too), but three doorway edges that the room "
-    "segmentation (perception/rooms/) places where no door is run along a wall to it "
-    "(E30, E31, E42 of the T layout); its rooms and doors are found (issue 9)")
+    "their ink without JPEG specks is looked at too), but the room segmentation "
+    "(perception/rooms/) gives doorways where no door is, a pixel or two beside a closed "
+    "wall (D7, D8, D19 of the T layout), and their doorway edges (perception/topology/"
+    "doorways.py) run from the corridor's centre line across that wall (E30, E31, E42); "
+    "its rooms and doors are found (issue 9)")
 
 
 @pytest.mark.parametrize("name,layout", [(n, lay) for n in CASES for lay in ("T", "loop")] +
