@@ -176,6 +176,22 @@ def test_walkable_region_is_the_inside_and_entrances_are_the_openings(name):
         assert d <= 1.5, d
 
 
+@pytest.mark.parametrize("layout", ["L", "loop"])
+@pytest.mark.parametrize("angle", [35.0, 60.0])
+def test_line_drawing_at_any_angle_is_read_as_lines(layout, angle):
+    """A 1-px line drawing laid at an angle to the paper (its wall outlines touch in
+    places, so the stroke test keeps up to a third of its ink): still a line drawing, with
+    its rooms (as a filled plan it had 1 of 26 rooms at 35 degrees, 2 of 13 at 60)."""
+    p = generate(layout=layout, style="lines", seed=0, rotation_deg=angle)
+    s = p.truth["m_per_px"]
+    report: dict = {}
+    m = perceive_array(p.image, s, {"scale": {"m_per_px": s}}, report=report)
+    assert report["kind"].kind == "line drawing", report["kind"].line()
+    lab = space_labels(p.truth, corridors=False)
+    got = {int(lab[int(round(r.label_px[1])), int(round(r.label_px[0]))]) for r in m.rooms()}
+    assert len(got - {0}) >= math.ceil(0.8 * len(p.truth["rooms"])), (len(got), len(p.truth["rooms"]))
+
+
 def test_rgba_and_grey_read_alike():
     """The same drawing as grey, RGBA on transparent, 16-bit and palette-like colour gives the
     same walls (the kind may differ, the rooms may not)."""
