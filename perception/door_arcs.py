@@ -173,11 +173,11 @@ def _merge(arcs: list[Arc], more: list[Arc]) -> list[Arc]:
     out = list(arcs)
     for a in more:
         near = [b for b in out if math.dist(a.hinge, b.hinge) < 0.5 * max(a.radius, b.radius)]
-        if any(_door_like(b) for b in near):
-            continue
-        if _door_like(a):
+        if _door_like(a) and not any(_door_like(b) for b in near):
             out = [b for b in out if all(b is not c for c in near)]
-        out.append(a)
+            out.append(a)
+        elif not near:
+            out.append(a)
     return out
 
 
@@ -857,3 +857,66 @@ def _kind(labels: np.ndarray, free: np.ndarray, k: int, m_per_px: float, elongat
 
 def _ipt(p) -> tuple[int, int]:
     return int(round(float(p[0]))), int(round(float(p[1])))
+
+
+def open_sills(walls: np.ndarray, swings: list[Swing], m_per_px: float, *,
+               thin: float = 0.6, reach_m: float = 1.0) -> int:
+    """Take out of ``walls`` (bool, rows x cols, the swings' grid; changed in place) the
+    line drawn across a swing's opening when it is thinner than the wall at its jambs
+    (``thin`` of it or less): a door's threshold or its leaf shown closed, drawn as a thin
+    wall between the jambs, which would close the doorway the swing marks. Measured along
+    the opening's normal (up to ``reach_m`` either side) through its middle and beside each
+    jamb (up to half the opening's width past it); the band between the jambs (a pixel short
+    of each), as deep as the jambs' wall, is cleared. Returns the number of openings
+    cleared.
+
+    The swing's opening is where its arc says (the leaves may stand in front of the wall, as
+    a double door's on a curved wall): the wall nearest to it along the normal is taken, and
+    the thicker of the two jambs (one of a double door's leaves may be the only one found,
+    its far jamb the threshold again)."""
+    h, w = walls.shape
+    n_open = 0
+    k = int(math.ceil(reach_m / m_per_px))
+    s = np.arange(-k, k + 1, dtype=float)
+
+    def run(p: np.ndarray, n: np.ndarray):
+        pts = p[None, :] + s[:, None] * n[None, :]
+        c = np.rint(pts[:, 0]).astype(int)
+        r = np.rint(pts[:, 1]).astype(int)
+        ok = (c >= 0) & (c < w) & (r >= 0) & (r < h)
+        on = np.zeros(s.size, bool)
+        on[ok] = walls[r[ok], c[ok]]
+        return _run_at(on, s, float(k))
+
+    for sw in swings:
+        a, b = np.array(sw.ends_px[0], float), np.array(sw.ends_px[1], float)
+        ln = float(np.hypot(*(b - a)))
+        if ln < 3:
+            continue
+        u = (b - a) / ln
+        n = np.array([-u[1], u[0]])
+        mid = run(0.5 * (a + b), n)
+        if mid is None:
+            continue  # open already
+        # the jambs: the wall beside each end, up to half the opening's width past it
+        jam = [run(e + t * d * u, n) for e, d in ((a, -1.0), (b, 1.0))
+               for t in np.arange(2.0, max(3.0, 0.5 * ln) + 1e-9)]
+        jam = [j for j in jam if j is not None]
+        if not jam:
+            continue
+        deep = max(j[1] - j[0] for j in jam)
+        if mid[1] - mid[0] > thin * deep:
+            continue
+        lo = min(min(j[0] for j in jam), mid[0]) - 1.0
+        hi = max(max(j[1] for j in jam), mid[1]) + 1.0
+        quad = np.array([a + u + lo * n, b - u + lo * n, b - u + hi * n, a + u + hi * n])
+        x0, y0 = np.floor(quad.min(0)).astype(int)
+        x1, y1 = np.ceil(quad.max(0)).astype(int)
+        x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1 + 1), min(h, y1 + 1)
+        if x1 <= x0 or y1 <= y0:
+            continue
+        sub = np.zeros((y1 - y0, x1 - x0), np.uint8)
+        cv2.fillConvexPoly(sub, np.rint(quad - [x0, y0]).astype(np.int32), 1)
+        walls[y0:y1, x0:x1] &= sub == 0
+        n_open += 1
+    return n_open

@@ -334,7 +334,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     The returned ``kind`` says which reading was used."""
     from dataclasses import replace
 
-    from perception.door_arcs import find_arcs, scale_swings, speckless, swings_of
+    from perception.door_arcs import find_arcs, open_sills, scale_swings, speckless, swings_of
     from perception.drawing import drawing_gray, line_walls, local_ink
     from perception.interior import building_interior
 
@@ -386,6 +386,8 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         arcs = find_arcs(ink, m_per_px * g, clean=clean)[1]
         del ink, clean
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
+        # a thin line drawn across a swing's opening (its threshold) is no wall
+        open_sills(walls, swings, m_per_px * g)
     del gray, shade
     passable = block_all(~walls, factor // g)
     del walls
