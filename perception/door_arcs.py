@@ -873,7 +873,9 @@ def open_sills(walls: np.ndarray, swings: list[Swing], m_per_px: float, *,
     The swing's opening is where its arc says (the leaves may stand in front of the wall, as
     a double door's on a curved wall): the wall nearest to it along the normal is taken, and
     the thicker of the two jambs (one of a double door's leaves may be the only one found,
-    its far jamb the threshold again)."""
+    its far jamb the threshold again), when the band lies within that wall's thickness; a
+    run of wall as long as the look (a wall along the normal, beside the opening) is no
+    jamb."""
     h, w = walls.shape
     n_open = 0
     k = int(math.ceil(reach_m / m_per_px))
@@ -901,11 +903,14 @@ def open_sills(walls: np.ndarray, swings: list[Swing], m_per_px: float, *,
         # the jambs: the wall beside each end, up to half the opening's width past it
         jam = [run(e + t * d * u, n) for e, d in ((a, -1.0), (b, 1.0))
                for t in np.arange(2.0, max(3.0, 0.5 * ln) + 1e-9)]
-        jam = [j for j in jam if j is not None]
+        # (a run as long as the look is a wall along the normal, not a jamb)
+        jam = [j for j in jam if j is not None and j[0] > s[0] and j[1] < s[-1]]
         if not jam:
             continue
         deep = max(j[1] - j[0] for j in jam)
-        if mid[1] - mid[0] > thin * deep:
+        # the band lies in the jambs' wall (not another wall beside the opening)
+        if mid[1] - mid[0] > thin * deep or mid[0] < min(j[0] for j in jam) - 1.0 or \
+                mid[1] > max(j[1] for j in jam) + 1.0:
             continue
         lo = min(min(j[0] for j in jam), mid[0]) - 1.0
         hi = max(max(j[1] for j in jam), mid[1]) + 1.0
