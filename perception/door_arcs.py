@@ -26,7 +26,8 @@ from dataclasses import dataclass, field, replace
 import cv2
 import numpy as np
 
-__all__ = ["Arc", "Swing", "find_arcs", "arcs_mask", "swings_of", "apply_swings", "scale_swings"]
+__all__ = ["Arc", "Swing", "find_arcs", "arcs_mask", "speckless", "swings_of", "apply_swings",
+           "scale_swings"]
 
 Point = tuple[float, float]
 
@@ -75,7 +76,8 @@ class Swing:
 
 def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float] = (0.5, 1.4),
               straight_m: float = 1.6, work_m_per_px: float = 0.05, fit_px: float = 1.5,
-              min_span_deg: float = 60.0, seed: int = 0) -> tuple[np.ndarray | None, list[Arc]]:
+              min_span_deg: float = 60.0, seed: int = 0,
+              clean: np.ndarray | None = None) -> tuple[np.ndarray | None, list[Arc]]:
     """Door-swing arcs among the ink (bool or 0/1, rows x cols) of a drawing: ``(mask of
     their pixels and their leaves' on ``ink``'s grid, or None; the arcs in ``ink``'s
     pixels)``.
@@ -86,7 +88,20 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     of a door's radius (``radius_m``) whose inliers cover at least ``min_span_deg`` of it
     without a gap, and whose centre (the hinge) is on ink, is a swing; its inliers, but for
     a pixel or two at each end (where it meets the leaf and the jamb), are the arc. Looked
-    for on a grid about ``work_m_per_px`` fine (a block with any ink is ink)."""
+    for on a grid about ``work_m_per_px`` fine (a block with any ink is ink).
+
+    ``clean`` (the same grid as ``ink``, :func:`speckless`): the ink without its specks, looked
+    at as well; its door-like arcs (quarters with a leaf) are taken where ``ink`` gave none
+    within half a radius (a JPEG's ringing or a scan's speckle stuck to a 1-px arc takes its
+    piece's fit off; the specks gone, a stroke they broke is no door), replacing the arcs
+    ``ink`` gave there; its other arcs are added where ``ink`` gave none."""
+    if clean is not None:
+        kw = dict(radius_m=radius_m, straight_m=straight_m, work_m_per_px=work_m_per_px,
+                  fit_px=fit_px, min_span_deg=min_span_deg, seed=seed)
+        arcs = _merge(find_arcs(ink, m_per_px, **kw)[1], find_arcs(clean, m_per_px, **kw)[1])
+        if not arcs:
+            return None, []
+        return arcs_mask(ink, arcs), arcs
     f = max(1, int(math.floor(work_m_per_px / m_per_px + 1e-6)))
     small = _coarse(ink, f)
     mw = m_per_px * f
@@ -145,6 +160,44 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     if not arcs:
         return None, []
     return arcs_mask(ink, arcs), arcs
+
+
+def _door_like(a: Arc) -> bool:
+    return a.square and a.leaf is not None
+
+
+def _merge(arcs: list[Arc], more: list[Arc]) -> list[Arc]:
+    """``arcs`` with those of ``more`` (found on the same ink without its specks) where
+    ``arcs`` has no door-like arc (a quarter with a leaf) within half a radius: a door-like
+    one of ``more`` replaces the arcs there, another is added beside them."""
+    out = list(arcs)
+    for a in more:
+        near = [b for b in out if math.dist(a.hinge, b.hinge) < 0.5 * max(a.radius, b.radius)]
+        if _door_like(a) and not any(_door_like(b) for b in near):
+            out = [b for b in out if all(b is not c for c in near)]
+            out.append(a)
+        elif not near:
+            out.append(a)
+    return out
+
+
+def speckless(shade: np.ndarray, ink: np.ndarray, m_per_px: float, *, sigma_px: float = 1.0,
+              contrast: int = 20, widest_wall_m: float = 1.0) -> np.ndarray:
+    """The ``ink`` (bool or 0/1, rows x cols) of the grey drawing ``shade`` (uint8, dark ink
+    on a light floor, the same grid) without its specks: the ink pixels that, the drawing
+    smoothed by a Gaussian of ``sigma_px`` (pixels: JPEG's ringing and a scan's speckle are
+    artefacts of the file's pixels, not of the building), are still ``contrast`` grey levels
+    darker than their local background (the grey closing by a square ``widest_wall_m``
+    across, as :func:`perception.drawing.local_ink`). A stroke's pixels keep most of their
+    darkness (a 1-px line about half of it), an isolated speck loses it; never a pixel more
+    than ``ink``. bool (rows, cols)."""
+    g = cv2.GaussianBlur(shade, (0, 0), sigma_px)
+    k = max(3, int(math.ceil(widest_wall_m / m_per_px)) | 1)
+    bg = cv2.morphologyEx(g, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_RECT, (k, k)))
+    out = cv2.subtract(bg, g) >= contrast
+    del g, bg
+    out &= ink.view(bool) if ink.dtype == bool else ink > 0
+    return out
 
 
 def arcs_mask(ink: np.ndarray, arcs: list[Arc]) -> np.ndarray | None:
@@ -439,8 +492,12 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         sweep = (hinge[None, None, :] + R * rad[None, :, None] *
                  (np.cos(ang)[:, None, None] * a_dir + np.sin(ang)[:, None, None] * n_dir))
         opening = hinge[None, :] + np.linspace(0.2, 0.8, 13)[:, None] * R * a_dir[None, :]
-        if at(wall > 0, sweep.reshape(-1, 2)).mean() > 1 - open_share or \
-                at(wall > 0, opening).mean() > 1 - open_share:
+        # (the arc's own ink, its leaf above all, is no wall: where walls are found by stroke
+        # width a leaf drawn on a slant can be two pixels wide and kept as wall, and the
+        # sweep's edge runs along it)
+        own = a.pixels * float(a.grid) + (a.grid - 1) / 2.0
+        if _walled(at, wall, sweep.reshape(-1, 2), own, 1.5 * a.grid) > 1 - open_share or \
+                _walled(at, wall, opening, own, 1.5 * a.grid) > 1 - open_share:
             continue
         # the wall's thickness through both jambs, across the opening (along n)
         s = np.arange(-thick_m / m_per_px, 0.3 / m_per_px + 1e-9, 1.0)
@@ -493,6 +550,16 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         out.append(Swing(_pt(c), (_pt(ends[0]), _pt(ends[1])), float(width * m_per_px),
                          _pt(into), _pt(outp), leaves, which))
     return out
+
+
+def _walled(at, wall: np.ndarray, pts: np.ndarray, own: np.ndarray, near_px: float) -> float:
+    """The share of the points ``pts`` (k, 2) on ``wall`` but farther than ``near_px`` from
+    every pixel ``own`` (m, 2) of the arc being judged."""
+    hit = at(wall > 0, pts)
+    if own.size and hit.any():
+        d = np.hypot(pts[hit, None, 0] - own[None, :, 0], pts[hit, None, 1] - own[None, :, 1])
+        hit[np.flatnonzero(hit)[d.min(1) <= near_px]] = False
+    return float(hit.mean()) if hit.size else 0.0
 
 
 def _jamb_gap(wall: np.ndarray, p: np.ndarray, q: np.ndarray, r: float, n: np.ndarray,
@@ -790,3 +857,71 @@ def _kind(labels: np.ndarray, free: np.ndarray, k: int, m_per_px: float, elongat
 
 def _ipt(p) -> tuple[int, int]:
     return int(round(float(p[0]))), int(round(float(p[1])))
+
+
+def open_sills(walls: np.ndarray, swings: list[Swing], m_per_px: float, *,
+               thin: float = 0.6, reach_m: float = 1.0) -> int:
+    """Take out of ``walls`` (bool, rows x cols, the swings' grid; changed in place) the
+    line drawn across a swing's opening when it is thinner than the wall at its jambs
+    (``thin`` of it or less): a door's threshold or its leaf shown closed, drawn as a thin
+    wall between the jambs, which would close the doorway the swing marks. Measured along
+    the opening's normal (up to ``reach_m`` either side) through its middle and beside each
+    jamb (up to half the opening's width past it); the band between the jambs (a pixel short
+    of each), as deep as the jambs' wall, is cleared. Returns the number of openings
+    cleared.
+
+    The swing's opening is where its arc says (the leaves may stand in front of the wall, as
+    a double door's on a curved wall): the wall nearest to it along the normal is taken, and
+    the thicker of the two jambs (one of a double door's leaves may be the only one found,
+    its far jamb the threshold again), when the band lies within that wall's thickness; a
+    run of wall as long as the look (a wall along the normal, beside the opening) is no
+    jamb."""
+    h, w = walls.shape
+    n_open = 0
+    k = int(math.ceil(reach_m / m_per_px))
+    s = np.arange(-k, k + 1, dtype=float)
+
+    def run(p: np.ndarray, n: np.ndarray):
+        pts = p[None, :] + s[:, None] * n[None, :]
+        c = np.rint(pts[:, 0]).astype(int)
+        r = np.rint(pts[:, 1]).astype(int)
+        ok = (c >= 0) & (c < w) & (r >= 0) & (r < h)
+        on = np.zeros(s.size, bool)
+        on[ok] = walls[r[ok], c[ok]]
+        return _run_at(on, s, float(k))
+
+    for sw in swings:
+        a, b = np.array(sw.ends_px[0], float), np.array(sw.ends_px[1], float)
+        ln = float(np.hypot(*(b - a)))
+        if ln < 3:
+            continue
+        u = (b - a) / ln
+        n = np.array([-u[1], u[0]])
+        mid = run(0.5 * (a + b), n)
+        if mid is None:
+            continue  # open already
+        # the jambs: the wall beside each end, up to half the opening's width past it
+        jam = [run(e + t * d * u, n) for e, d in ((a, -1.0), (b, 1.0))
+               for t in np.arange(2.0, max(3.0, 0.5 * ln) + 1e-9)]
+        # (a run as long as the look is a wall along the normal, not a jamb)
+        jam = [j for j in jam if j is not None and j[0] > s[0] and j[1] < s[-1]]
+        if not jam:
+            continue
+        deep = max(j[1] - j[0] for j in jam)
+        # the band lies in the jambs' wall (not another wall beside the opening)
+        if mid[1] - mid[0] > thin * deep or mid[0] < min(j[0] for j in jam) - 1.0 or \
+                mid[1] > max(j[1] for j in jam) + 1.0:
+            continue
+        lo = min(min(j[0] for j in jam), mid[0]) - 1.0
+        hi = max(max(j[1] for j in jam), mid[1]) + 1.0
+        quad = np.array([a + u + lo * n, b - u + lo * n, b - u + hi * n, a + u + hi * n])
+        x0, y0 = np.floor(quad.min(0)).astype(int)
+        x1, y1 = np.ceil(quad.max(0)).astype(int)
+        x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1 + 1), min(h, y1 + 1)
+        if x1 <= x0 or y1 <= y0:
+            continue
+        sub = np.zeros((y1 - y0, x1 - x0), np.uint8)
+        cv2.fillConvexPoly(sub, np.rint(quad - [x0, y0]).astype(np.int32), 1)
+        walls[y0:y1, x0:x1] &= sub == 0
+        n_open += 1
+    return n_open

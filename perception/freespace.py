@@ -321,7 +321,7 @@ def blueprint_free(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.1
 def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "plan",
                  wall_min_m: float = 0.1, factor: int = 1, stroke_m_per_px: float = 0.025,
                  widest_door_m: float = 2.0, lines: bool | None = None,
-                 line_share: float = 0.25):
+                 line_share: float = 0.5):
     """``(free, passable, kind, interior)`` of a drawing (``kind`` from
     :func:`perception.drawing.detect_kind`), masks block-reduced by ``factor``.
 
@@ -334,13 +334,14 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     The returned ``kind`` says which reading was used."""
     from dataclasses import replace
 
-    from perception.door_arcs import find_arcs, scale_swings, swings_of
+    from perception.door_arcs import find_arcs, open_sills, scale_swings, speckless, swings_of
     from perception.drawing import colour_layers, drawing_gray, layer_masks, line_walls, local_ink
     from perception.interior import building_interior
 
     gray = drawing_gray(image)
     if kind.polarity == "light on dark":
         gray = 255 - gray
+    shade = gray  # the grey drawing, for the door arcs' ink without its specks
     if kind.fills:
         gray = np.where(local_ink(gray, m_per_px), np.uint8(0), np.uint8(255))
     # the stroke test needs strokes, not every pixel of a very fine scan: it runs at about
@@ -381,13 +382,18 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
             kind = replace(kind, kind="filled plan")
         # the thin swings beside the solid walls (they are no walls: the stroke test left them)
         ink = (gray <= t).view(np.uint8)
+        clean = speckless(shade, ink, m_per_px).view(np.uint8)
         if g > 1:
             ink = cv2.resize(ink[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
                              interpolation=cv2.INTER_AREA) > 0
-        arcs = find_arcs(ink, m_per_px * g)[1]
-        del ink
+            clean = cv2.resize(clean[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
+                               interpolation=cv2.INTER_AREA) > 0
+        arcs = find_arcs(ink, m_per_px * g, clean=clean)[1]
+        del ink, clean
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
-    del gray
+        # a thin line drawn across a swing's opening (its threshold) is no wall
+        open_sills(walls, swings, m_per_px * g)
+    del gray, shade
     passable = block_all(~walls, factor // g)
     del walls
     interior = building_interior(passable, m_per_px * factor, widest_door_m=widest_door_m)

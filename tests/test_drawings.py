@@ -33,6 +33,9 @@ CASES = {
     "rgba-arcs-rotated": ("rgba", {"rotation_deg": -9.0}, "wall raster"),
     "filled-fills-arcs": ("filled", {}, "filled plan"),
     "filled-jpeg-rotated": ("filled", {"jpeg": 60, "rotation_deg": 4.0}, "filled plan"),
+    # a sheet drawn at an angle to the paper (a wing of a building, a scan laid crooked):
+    # its walls are no longer near the image axes
+    "lines-1px-arcs-rotated-30": ("lines", {"rotation_deg": 30.0}, "line drawing"),
 }
 
 
@@ -59,14 +62,16 @@ def test_kind_is_detected(name):
 
 
 _ROTATED_FILLED_JPEG = (
-    "the rotated filled JPEG drawing: its door arcs are mostly not found under the JPEG noise "
-    "(2 of 12), and one detected doorway without its arc is placed off its opening, its "
-    "edge cutting a jamb (perception/rooms/, wall_lines.py); its rooms and doors are "
-    "found since the door arcs (issue 9)")
+    "the rotated filled JPEG drawing: its door arcs are found (10 of 12 within 0.3 m since "
+    "their ink without JPEG specks is looked at too), but the room segmentation "
+    "(perception/rooms/) gives doorways where no door is, a pixel or two beside a closed "
+    "wall (D7, D8, D19 of the T layout), and their doorway edges (perception/topology/"
+    "doorways.py) run from the corridor's centre line across that wall (E30, E31, E42); "
+    "its rooms and doors are found (issue 9)")
 
 
-@pytest.mark.parametrize("layout", ["T", "loop"])
-@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("name,layout", [(n, lay) for n in CASES for lay in ("T", "loop")] +
+                         [("lines-1px-arcs-rotated-30", "L")])
 def test_rooms_and_doors_against_truth(name, layout):
     p, m, _ = case(name, layout)
     s = p.truth["m_per_px"]
@@ -118,6 +123,21 @@ def test_door_arcs_are_doors_at_their_openings(name, layout):
     assert len(matched) == len(swings)  # one door per arc, never two
 
 
+@pytest.mark.parametrize("layout", ["T", "loop"])
+def test_door_arcs_under_jpeg_noise_and_rotation(layout):
+    """A filled plan passed through JPEG (quality 60: ringing around every 1-px arc on the
+    coloured floors) and rotated 4 degrees: the door arcs of at least 80 % of the truth's
+    doors are found within 0.3 m of their openings (half of them were, before the arcs
+    were looked for on the ink without its specks)."""
+    p, m, report = case("filled-jpeg-rotated", layout)
+    s = p.truth["m_per_px"]
+    swings = report.get("door_swings", [])
+    leafed = [d for d in p.truth["doors"] if "opening" not in d["tags"]]
+    found = sum(min((math.dist(d["centre_px"], sw["centre_px"]) for sw in swings),
+                    default=math.inf) * s <= 0.3 for d in leafed)
+    assert found >= math.ceil(0.8 * len(leafed)), (found, len(leafed))
+
+
 def test_door_arcs_join_each_room_to_its_corridor():
     """With every door's arc found, every room of the truth is a room of its own and each
     arc's door joins a corridor to a room (the cut at the opening leaves no sliver of the
@@ -154,6 +174,22 @@ def test_walkable_region_is_the_inside_and_entrances_are_the_openings(name):
     for e in p.truth["entrances"]:
         d = min(math.hypot(x.px[0] - e["px"][0], x.px[1] - e["px"][1]) for x in ents) * s
         assert d <= 1.5, d
+
+
+@pytest.mark.parametrize("layout", ["L", "loop"])
+@pytest.mark.parametrize("angle", [35.0, 60.0])
+def test_line_drawing_at_any_angle_is_read_as_lines(layout, angle):
+    """A 1-px line drawing laid at an angle to the paper (its wall outlines touch in
+    places, so the stroke test keeps up to a third of its ink): still a line drawing, with
+    its rooms (as a filled plan it had 1 of 26 rooms at 35 degrees, 2 of 13 at 60)."""
+    p = generate(layout=layout, style="lines", seed=0, rotation_deg=angle)
+    s = p.truth["m_per_px"]
+    report: dict = {}
+    m = perceive_array(p.image, s, {"scale": {"m_per_px": s}}, report=report)
+    assert report["kind"].kind == "line drawing", report["kind"].line()
+    lab = space_labels(p.truth, corridors=False)
+    got = {int(lab[int(round(r.label_px[1])), int(round(r.label_px[0]))]) for r in m.rooms()}
+    assert len(got - {0}) >= math.ceil(0.8 * len(p.truth["rooms"])), (len(got), len(p.truth["rooms"]))
 
 
 def test_rgba_and_grey_read_alike():
