@@ -590,19 +590,29 @@ def _nearest_on(path, cum, c, lo: float, hi: float):
     return best
 
 
+def _segments_between(path, cum, lo: float, hi: float):
+    """The path's segments that overlap walked distances ``lo..hi`` (pixels): their starts,
+    ends and the walked distances at both (numpy arrays), None when there are none."""
+    import numpy as np
+
+    P = np.asarray(path, dtype=float)
+    C = np.asarray(cum, dtype=float)
+    keep = (C[1:] >= lo - 1e-9) & (C[:-1] <= hi + 1e-9)
+    if not keep.any():
+        return None
+    return P[:-1][keep], P[1:][keep], C[:-1][keep], C[1:][keep]
+
+
 def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
     """:func:`_nearest_on` for many points at once (numpy)."""
     import numpy as np
 
     if not pts:
         return []
-    P = np.asarray(path, dtype=float)
-    C = np.asarray(cum, dtype=float)
-    keep = (C[1:] >= lo - 1e-9) & (C[:-1] <= hi + 1e-9)
-    if not keep.any():
+    seg = _segments_between(path, cum, lo, hi)
+    if seg is None:
         return [None] * len(pts)
-    A, B = P[:-1][keep], P[1:][keep]
-    c0, c1 = C[:-1][keep], C[1:][keep]
+    A, B, c0, c1 = seg                                             # S x 2, S x 2, S, S
     Q = np.asarray(pts, dtype=float)[:, None, :]                  # D x 1 x 2
     d = B - A                                                     # S x 2
     L2 = (d * d).sum(axis=1)
@@ -680,13 +690,10 @@ def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
 
     if not pts:
         return []
-    P = np.asarray(path, dtype=float)
-    C = np.asarray(cum, dtype=float)
-    keep = (C[1:] >= lo - 1e-9) & (C[:-1] <= hi + 1e-9)
-    if not keep.any():
+    seg = _segments_between(path, cum, lo, hi)
+    if seg is None:
         return [None] * len(pts)
-    A, B = P[:-1][keep], P[1:][keep]                               # S x 2
-    c0, c1 = C[:-1][keep], C[1:][keep]
+    A, B, c0, c1 = seg                                             # S x 2, S x 2, S, S
     Q = np.asarray(pts, dtype=float)[:, None, :]                    # D x 1 x 2
     N = np.asarray(normals, dtype=float)[:, None, :]                # D x 1 x 2
     W = np.concatenate([-N[..., 1:], N[..., :1]], axis=2)           # along the door's wall
