@@ -295,13 +295,16 @@ def _named(name: str | None) -> bool:
 
 
 def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
-                   route_ends=()) -> dict[str, str]:
+                   route_ends=(), not_tags=()) -> dict[str, str]:
     """For each of ``node_ids`` (turn nodes), the nearest landmark within ``within_m``
     metres (straight-line, map metres), as the step names it: a node whose kind is in
     ``kinds`` (``lift``, ``stairs``, ``entrance``, ...: its name, else its kind) or, with
     ``named_room`` in ``kinds``, the door node of a room with a name (the room's name).
     The route's own origin and target (``route_ends``, node ids) and their rooms are never
-    landmarks: "start at the entrance ... turn left at the entrance" tells nothing."""
+    landmarks: "start at the entrance ... turn left at the entrance" tells nothing. A named
+    place with one of ``not_tags`` (an Open-RMF charger, parking spot or cleaning zone: a
+    place for robots) is no landmark either: "turn right at the clean_waiting_area" names
+    nothing a person sees."""
     import math
 
     from kbs.building import split
@@ -311,8 +314,11 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     kinds = set(kinds)
     exclude_spaces = {model.nodes[n].space for n in route_ends} - {None}
     places: list[tuple[tuple[float, float], str, str | None]] = []
+    robots = {e.node for e in getattr(model, "entrances", {}).values()
+              if e.node and set(e.tags) & set(not_tags)}
     for n in model.nodes.values():
-        if n.kind in kinds and n.kind != "room" and n.id not in route_ends:
+        if (n.kind in kinds and n.kind != "room" and n.id not in route_ends
+                and n.id not in robots):
             places.append((n.m, n.name or n.kind, level(n.id)))
     if "named_room" in kinds:
         for d in model.doors.values():

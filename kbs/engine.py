@@ -595,7 +595,7 @@ class RouteEngine(TracingEngine):
         kinds, within = self.rules.landmarks
         turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge]
         marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within,
-                                     (nodes[0], nodes[-1])) \
+                                     (nodes[0], nodes[-1]), self.rules.landmark_not_tags) \
             if kinds and turn_nodes else {}
         marks = {n: self.rules.place_word(v) for n, v in marks.items()}   # expert renames
         steps = bld.ride_steps(self.model, nodes, list(rides), dirs.compose_steps, self.rules,

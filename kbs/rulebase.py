@@ -221,6 +221,13 @@ class RuleBase:
         return (tuple(lm.get("kinds", LANDMARK_DEFAULTS["kinds"])),
                 float(lm.get("within_m", LANDMARK_DEFAULTS["within_m"])))
 
+    @property
+    def landmark_not_tags(self) -> tuple[str, ...]:
+        """Tags of named places that are no landmark (``[landmarks] not_tags``): places for
+        robots (a charger, a parking spot), not a sight a person knows."""
+        lm = self.data["directions.toml"].get("landmarks", {})
+        return tuple(lm.get("not_tags", LANDMARK_DEFAULTS["not_tags"]))
+
     def decision_source(self, key: str) -> str:
         if "decisions" in self.data["directions.toml"]:
             return self.source("directions.toml", f"decisions.{key}")
@@ -330,12 +337,16 @@ _DECISIONS = {
 }
 # directions.toml [landmarks]: what may name a turn ("turn left at the lifts").
 LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")
-LANDMARK_DEFAULTS = {"kinds": ("lift", "stairs", "entrance", "named_room"), "within_m": 3.0}
+LANDMARK_DEFAULTS = {"kinds": ("lift", "stairs", "entrance", "named_room"), "within_m": 3.0,
+                     "not_tags": ("charger", "parking_spot", "spawn", "cleaning_zone",
+                                  "holding_point")}
 _LANDMARKS = {
     "kinds": Key("list[str]", required=False,
                  help="node kinds that are landmarks, and named_room for rooms with a name"),
     "within_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                     help="a landmark this close to a turn names it"),
+    "not_tags": Key("list[str]", required=False,
+                    help="named places with one of these tags (robot places) are no landmark"),
 }
 TEXT_PLACEHOLDERS = {
     "start": ("origin", "distance"),

@@ -523,3 +523,30 @@ def test_walked_path_and_one_count_stored_and_derived_alike(office, tmp_path):
     assert [s["distance_m"] for s in derived["steps"]] == \
         pytest.approx([s["distance_m"] for s in stored["steps"]])
     assert any(s["text"].startswith("Go normal") for s in derived["steps"])
+
+
+def test_the_suggested_question_names_rooms_by_a_name_of_their_own(tmp_path):
+    """Every flat of floor302 is printed "DEPTO": the build suggested "how do I get to DEPTO
+    from 990?", which asks back which DEPTO is meant. Rooms sharing a name are not
+    suggested; the suggestion is answered as it stands."""
+    import yaml
+
+    plan = generate(layout="T", style="occupancy", seed=1)
+    files = plan.write(tmp_path, "T")
+    with open(files["annotations"], encoding="utf-8") as f:
+        ann = yaml.safe_load(f)
+    for r in ann["rooms"][:-2]:
+        r["name"] = "DEPTO"
+    ann.pop("entrances"), ann.pop("doors", None)
+    with open(files["annotations"], "w", encoding="utf-8") as f:
+        yaml.safe_dump(ann, f)
+    db = str(tmp_path / "kb.db")
+    rc, out, err = cli("build", files["map_yaml"], "--annotations", files["annotations"],
+                       "--db", db)
+    assert rc == 0, err
+    ask = [ln for ln in out.splitlines() if ln.startswith("Ask: cogmap ask ")]
+    assert len(ask) == 1, out
+    question = ask[0][len("Ask: cogmap ask "):].strip().strip('"')
+    assert "DEPTO" not in question, question
+    rc, out, err = cli("ask", question, "--db", db)
+    assert rc == 0 and "Target door" in out, (question, err)

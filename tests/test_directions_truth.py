@@ -377,3 +377,27 @@ def test_a_sharp_corner_through_perception_is_one_turn_of_its_word(turn, word):
     (step,) = turn_steps(ans)
     assert step.direction == word and step.angle_deg == pytest.approx(turn, abs=5)
     assert ans.turns == 1 == summary_turnings(ans)
+
+
+def test_a_place_for_robots_is_no_landmark():
+    """An Open-RMF building names its robots' places (chargers, cleaning zones) like any
+    other; the hotel said "turn normal right at the clean_waiting_area". A named place with
+    a tag of `[landmarks] not_tags` names no turn; without the tag it does."""
+    from dataclasses import replace
+
+    from cognitive_map import Entrance
+
+    pts = {"A": (0, 500), "B": (40, 500), "C": (40, 200), "E": (55, 185), "D": (300, 200)}
+
+    def route(tags):
+        m = make_model(pts, [("A", "B"), ("B", "C"), ("C", "D"), ("C", "E")],
+                       m_per_px=0.05, kinds={"A": "entrance", "B": "turning", "C": "junction",
+                                             "E": "entrance"},
+                       rooms={"meeting room": ("D", (300, 100))})
+        m.nodes["E"] = replace(m.nodes["E"], name="clean_waiting_area")
+        m.entrances["EN9"] = Entrance(id="EN9", name="clean_waiting_area", px=pts["E"],
+                                      node="E", tags=frozenset(tags))
+        return [s.text for s in infer_route(m, "A", "R:meeting room", load_rules()).steps]
+
+    assert route({"cleaning_zone"})[2].startswith("Turn normal right and go")
+    assert route(set())[2].startswith("Turn normal right at the clean_waiting_area and go")

@@ -17,6 +17,8 @@ and prints.
 
 from __future__ import annotations
 
+from collections import Counter
+
 import sys
 import time
 
@@ -147,7 +149,10 @@ def run(args) -> int:
     # room from another that its stored distances say it reaches
     plan_opt = f" --plan {info.name}" if len(store.plans()) > 1 else ""
     rooms = [s for s in model.rooms() if s.name]
-    room_of = {s.node: s.name for s in rooms if s.node}
+    # a name several rooms share ("DEPTO" on every flat of floor302) asks back which one
+    # is meant: the suggestion names rooms by a name of their own
+    shared = Counter(s.name.casefold() for s in rooms)
+    room_of = {s.node: s.name for s in rooms if s.node and shared[s.name.casefold()] == 1}
     reached = [room_of[a.target] for a in answers if a.target in room_of]
     if reached:
         print(f"Ask: cogmap ask \"how do I reach {reached[0]}?\"{plan_opt}")

@@ -135,7 +135,8 @@ def _entries(rb):
     kinds, within = rb.landmarks
     lm = rb.data["directions.toml"].get("landmarks", {})
     out.append(("landmarks", "landmarks", "directions.toml", "landmarks",
-                f"kinds = {list(kinds)!r}, within_m = {within:g}"
+                f"kinds = {list(kinds)!r}, within_m = {within:g}, "
+                f"not_tags = {list(rb.landmark_not_tags)!r}"
                 + ("" if lm else " (default)")))
     texts = rb.data["directions.toml"]["text"]
     for key in ("start", "turn", "continue", "continue_many", "turn_at"):
