@@ -335,6 +335,12 @@ def _perception_arrays(image: np.ndarray, model: PlanModel) -> StageArrays:
     corr = region.free_main
     if model.labels is not None:
         labels = np.asarray(model.labels)
+        # the view shows what the build saw: a recomputation that misses most of the stored
+        # walkable region (the build read a colour drawing with its text erased first, say)
+        # gives way to the stored model's arrays
+        stored = labels > 0
+        if np.count_nonzero(region.walkable & stored) < 0.5 * np.count_nonzero(stored):
+            raise ValueError("the recomputed walkable region is not the stored one")
         corr_labels = [sp.label for sp in model.spaces.values() if sp.kind == "corridor"]
         if corr_labels:
             corr = corr & np.isin(labels, corr_labels)

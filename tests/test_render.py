@@ -233,6 +233,33 @@ def test_stage_arrays_are_recomputed_by_perception_on_a_generated_plan():
     assert len(d) > 100 and np.mean(np.array(d) <= 3) > 0.8
 
 
+def test_a_recomputed_stage_that_misses_the_stored_walkable_region_gives_way(monkeypatch):
+    """floor302's freespace view showed a balcony strip as the walkable region: the view's
+    recomputation read the colour drawing otherwise than the build. A recomputed region that
+    misses most of the stored one gives way to the stored model's arrays."""
+    from types import SimpleNamespace
+
+    from kbs import stages
+    from perception import pipeline
+    from perception.pipeline import perceive_array
+    from perception.synth import generate
+
+    plan = generate(layout="L", style="blueprint", seed=2)
+    model = perceive_array(plan.image, plan.truth["m_per_px"], plan.annotations)
+    real = pipeline.main_region
+
+    def strip(*a, **k):          # the recomputation finds only a corner of the plan
+        r = real(*a, **k)
+        w = np.zeros_like(r.walkable)
+        w[:20, :20] = r.walkable[:20, :20]
+        return SimpleNamespace(free_main=r.free_main, walkable=w, clearance_px=r.clearance_px)
+
+    monkeypatch.setattr(pipeline, "main_region", strip)
+    arrays = stages.stage_arrays_for(plan.image, model)
+    assert arrays.origin == "model"
+    assert (arrays.walkable == (np.asarray(model.labels) > 0)).all()
+
+
 def test_big_plans_are_drawn_reduced_and_the_route_stays_on_its_waypoints(plan):
     from kbs import stages
 
