@@ -111,13 +111,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         w = walk.get("w")      # pulled by the veto of the turns it is asked about
         return None if w is None else float(w.node_m[i])
 
+    # only a plan with free space (or a building of such levels) has a walked path to ask
+    walks = model.labels is not None or isinstance(model, bld.BuildingModel)
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
                                             lambda a: rules.band_for(a).merge,
-                                            veto if model.labels is not None
-                                            or isinstance(model, bld.BuildingModel) else None,
-                                            walked_m if model.labels is not None
-                                            or isinstance(model, bld.BuildingModel) else None,
+                                            veto if walks else None,
+                                            walked_m if walks else None,
                                             breaks=rides)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 

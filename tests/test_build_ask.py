@@ -461,23 +461,23 @@ def test_the_build_suggests_a_question_that_has_an_answer(tmp_path):
     assert "unreachable" in out and "Ask: " not in out
 
 
-def test_without_an_entrance_the_suggested_question_is_one_with_an_answer(tmp_path):
-    """No entrance, and the first room (101) sealed off: the build suggests two rooms the
-    stored distances join, never "102 from 101" (hotel_L2 from look-at-real-plans suggested
-    a pair with no walkable route)."""
+def _suggested_without_entrance(tmp_path, edit_rooms=None, edit_image=None):
+    """Build a generated T (occupancy) with its entrances and doors left out of the
+    annotations, after ``edit_image(img, plan)`` and ``edit_rooms(rooms)``; the build's output
+    and the question it suggests, which is asked and must be answered."""
     import cv2
-    import numpy as np
     import yaml
 
     plan = generate(layout="T", style="occupancy", seed=1)
     files = plan.write(tmp_path, "T")
-    door = next(d for d in plan.truth["doors"] if d["room"] == "R1")
-    img = cv2.imread(files["image"], cv2.IMREAD_UNCHANGED)
-    cv2.fillPoly(img, [np.round(np.array(door["opening_px"])).astype(np.int32)], 0)
-    cv2.imwrite(files["image"], img)
+    if edit_image is not None:
+        img = cv2.imread(files["image"], cv2.IMREAD_UNCHANGED)
+        edit_image(img, plan)
+        cv2.imwrite(files["image"], img)
     with open(files["annotations"], encoding="utf-8") as f:
         ann = yaml.safe_load(f)
-    assert ann["rooms"][0]["name"] == "101"
+    if edit_rooms is not None:
+        edit_rooms(ann["rooms"])
     ann.pop("entrances"), ann.pop("doors", None)      # no entrance; doors detected
     with open(files["annotations"], "w", encoding="utf-8") as f:
         yaml.safe_dump(ann, f)
@@ -485,13 +485,31 @@ def test_without_an_entrance_the_suggested_question_is_one_with_an_answer(tmp_pa
     rc, out, err = cli("build", files["map_yaml"], "--annotations", files["annotations"],
                        "--db", db)
     assert rc == 0, err
-    assert "0 entrances" in out
     ask = [ln for ln in out.splitlines() if ln.startswith("Ask: cogmap ask ")]
     assert len(ask) == 1, out
     question = ask[0][len("Ask: cogmap ask "):].strip().strip('"')
+    rc, answer, err = cli("ask", question, "--db", db)
+    assert rc == 0 and "Target door" in answer, (question, err)
+    return out, question
+
+
+def test_without_an_entrance_the_suggested_question_is_one_with_an_answer(tmp_path):
+    """No entrance, and the first room (101) sealed off: the build suggests two rooms the
+    stored distances join, never "102 from 101" (hotel_L2 from look-at-real-plans suggested
+    a pair with no walkable route)."""
+    import cv2
+    import numpy as np
+
+    def seal_101(img, plan):
+        door = next(d for d in plan.truth["doors"] if d["room"] == "R1")
+        cv2.fillPoly(img, [np.round(np.array(door["opening_px"])).astype(np.int32)], 0)
+
+    def first_is_101(rooms):
+        assert rooms[0]["name"] == "101"
+
+    out, question = _suggested_without_entrance(tmp_path, first_is_101, seal_101)
+    assert "0 entrances" in out
     assert "101" not in question
-    rc, out, err = cli("ask", question, "--db", db)
-    assert rc == 0 and "Target door" in out, (question, err)
 
 
 def test_walked_path_and_one_count_stored_and_derived_alike(office, tmp_path):
@@ -529,24 +547,9 @@ def test_the_suggested_question_names_rooms_by_a_name_of_their_own(tmp_path):
     """Every flat of floor302 is printed "DEPTO": the build suggested "how do I get to DEPTO
     from 990?", which asks back which DEPTO is meant. Rooms sharing a name are not
     suggested; the suggestion is answered as it stands."""
-    import yaml
+    def all_but_two_depto(rooms):
+        for r in rooms[:-2]:
+            r["name"] = "DEPTO"
 
-    plan = generate(layout="T", style="occupancy", seed=1)
-    files = plan.write(tmp_path, "T")
-    with open(files["annotations"], encoding="utf-8") as f:
-        ann = yaml.safe_load(f)
-    for r in ann["rooms"][:-2]:
-        r["name"] = "DEPTO"
-    ann.pop("entrances"), ann.pop("doors", None)
-    with open(files["annotations"], "w", encoding="utf-8") as f:
-        yaml.safe_dump(ann, f)
-    db = str(tmp_path / "kb.db")
-    rc, out, err = cli("build", files["map_yaml"], "--annotations", files["annotations"],
-                       "--db", db)
-    assert rc == 0, err
-    ask = [ln for ln in out.splitlines() if ln.startswith("Ask: cogmap ask ")]
-    assert len(ask) == 1, out
-    question = ask[0][len("Ask: cogmap ask "):].strip().strip('"')
+    _, question = _suggested_without_entrance(tmp_path, all_but_two_depto)
     assert "DEPTO" not in question, question
-    rc, out, err = cli("ask", question, "--db", db)
-    assert rc == 0 and "Target door" in out, (question, err)
