@@ -118,11 +118,7 @@ DETECT = [(lay, sty, var) for lay in LAYOUTS for sty in ("blueprint", "occupancy
           for var in ("plain", "rotated-noisy")]
 
 
-@pytest.mark.parametrize("layout,style,variant", [
-    c if c[0] != "widths" else pytest.param(*c, marks=pytest.mark.xfail(
-        reason="0.9 m doors off the 0.8 m corridor are no narrowing of the free space "
-               "(see tests/test_rooms.py and docs/rooms.md)", strict=False))
-    for c in DETECT])
+@pytest.mark.parametrize("layout,style,variant", DETECT)
 def test_detected_doors_on_centre_line(layout, style, variant):
     # no door annotations: doorways detected (perception.rooms), then placed on the graph
     p, m = case(layout, style, variant, 0.25, False)

@@ -113,10 +113,12 @@ def test_detected_doorways_split_rooms_from_corridors(layout, style, variant):
     check_doors(p, seg, space)
 
 
-@pytest.mark.xfail(reason="a 0.9 m door off a 0.8 m corridor is no narrowing of the free "
-                          "space; needs wall-line continuation (docs/rooms.md)", strict=True)
-def test_door_wider_than_its_corridor_is_detected():
-    p, seg = segmented("widths", "occupancy", "plain", False)
+@pytest.mark.parametrize("variant", ["plain", "rotated", "noisy"])
+@pytest.mark.parametrize("style", ["blueprint", "occupancy"])
+def test_door_wider_than_its_corridor_is_detected(style, variant):
+    # a 0.9 m door off a 0.8 m corridor is no narrowing of the free space: the corridor's
+    # side wall goes on beyond it in the same line (wall-line continuation, docs/rooms.md)
+    p, seg = segmented("widths", style, variant, False)
     check_doors(p, seg, check_spaces(p, seg))
 
 

@@ -212,7 +212,7 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         chords = chords_of(cands, max_m)
     if opening:
         chords = _clear_openings(chords, free, free_dist, door_width_m[1] / m_per_px,
-                                 opening[1], 2.5 / m_per_px)
+                                 opening[1], 2.5 / m_per_px, m_per_px=m_per_px, door_contrast=contrast)
     n_saddle = len(chords)
     clutter = None
     if wall_lines:

@@ -7,25 +7,54 @@ from __future__ import annotations
 import numpy as np
 
 
-def _clear_openings(chords, free, dist, door_px, contrast, reach_px):
+def _clear_openings(chords, free, dist, door_px, contrast, reach_px, m_per_px=None,
+                    door_contrast=1.25):
     """Chords wider than a door (``door_px``) kept only where the free space is clearly
     wider on both sides along the passage itself: walking from the chord's middle along
     its normal (up to ``reach_px``, stopping at the first wall), the largest clearance on
     each side must be at least ``contrast`` times the chord's half width. (The saddle test
     looks along one of four grid directions, which on a plan drawn at an angle can look
-    through a wall; a corridor of about the chord's width is never clearly wider.)"""
+    through a wall; a corridor of about the chord's width is never clearly wider.)
+    ``m_per_px``: when given, door-wide chords are dropped too where they cross a corridor
+    (:func:`perception.rooms.continuation.across_corridor`: both ends on side walls that go
+    on) that is not ``door_contrast`` times wider on both sides along itself (on a plan
+    drawn at an angle, the saddle test sees the rooms beside a narrow corridor through its
+    walls; docs/rooms.md, step 5)."""
+    if m_per_px is not None:
+        # door-wide chords across a corridor whose side walls go on past both ends, where
+        # the corridor is no wider along it on one side (perception.rooms.continuation)
+        from perception.rooms.continuation import across_corridor
+
+        narrow = [i for i, (_, _, w) in enumerate(chords) if w <= door_px]
+        cross = across_corridor([chords[i] for i in narrow], free, m_per_px)
+        cand = [i for i, k in zip(narrow, cross.tolist()) if k]
+        wider = _wider_both_sides([chords[i] for i in cand], free, dist, door_contrast, reach_px)
+        gone = {i for i, k in zip(cand, wider.tolist()) if not k}
+        chords = [c for i, c in enumerate(chords) if i not in gone]
     wide = [i for i, (_, _, w) in enumerate(chords) if w > door_px]
     if not wide:
         return chords
+    ok = _wider_both_sides([chords[i] for i in wide], free, dist, contrast, reach_px)
+    drop = {i for i, k in zip(wide, ok.tolist()) if not k}
+    return [c for i, c in enumerate(chords) if i not in drop]
+
+
+def _wider_both_sides(chords, free, dist, contrast, reach_px):
+    """Whether the free space is ``contrast`` times wider than each chord on both sides,
+    along the passage itself (bool, one per chord): walking from the chord's middle along
+    its normal (up to ``reach_px``, stopping at the first wall), the largest clearance
+    ``dist`` on each side is at least ``contrast`` times the chord's half width."""
+    if not chords:
+        return np.zeros(0, bool)
     rows, cols = free.shape
-    a = np.array([chords[i][0] for i in wide], np.float64)
-    b = np.array([chords[i][1] for i in wide], np.float64)
-    w = np.array([chords[i][2] for i in wide], np.float64)
+    a = np.array([c[0] for c in chords], np.float64)
+    b = np.array([c[1] for c in chords], np.float64)
+    w = np.array([c[2] for c in chords], np.float64)
     mid = (a + b) / 2
     v = b - a
     nrm = np.stack([-v[:, 1], v[:, 0]], 1) / np.maximum(np.hypot(v[:, 0], v[:, 1]), 1e-9)[:, None]
     t = np.arange(1.0, reach_px + 1.0)
-    ok = np.ones(len(wide), bool)
+    ok = np.ones(len(chords), bool)
     for sign in (1.0, -1.0):
         pc = np.rint(mid[:, None, 0] + sign * t[None, :] * nrm[:, None, 0]).astype(np.int64)
         pr = np.rint(mid[:, None, 1] + sign * t[None, :] * nrm[:, None, 1]).astype(np.int64)
@@ -34,8 +63,7 @@ def _clear_openings(chords, free, dist, door_px, contrast, reach_px):
         open_ = np.cumprod(inside & free[pr, pc], axis=1).astype(bool)  # up to the first wall
         best = np.where(open_, dist[pr, pc], 0.0).max(axis=1)
         ok &= best >= contrast * (w + 1.0) / 2.0
-    drop = {i for i, k in zip(wide, ok.tolist()) if not k}
-    return [c for i, c in enumerate(chords) if i not in drop]
+    return ok
 
 
 def _free_run(free, p, u, reach):

@@ -10,6 +10,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
+from perception.rooms.continuation import close_continuations, reopen_continuations
 from perception.rooms.doorways import _detect
 from perception.rooms.fill import _edt, _fill_from_neighbours, _fill_in_boxes
 from perception.rooms.given_doors import _cut_given_doors
@@ -114,12 +115,18 @@ def segment_spaces(
     if doors is not None:
         raw, lut, area, doorways = _cut_given_doors(space, m_per_px, doors)
     else:
+        # walls that go on beyond a door are made whole first (docs/rooms.md, step 0)
+        closed, cont = (close_continuations(space, m_per_px, door_width_m) if wall_lines
+                        else (space, []))
         raw, lut, area, doorways, clutter = _detect(
-            space, space_dist, m_per_px, seeds, door_width_m, door_contrast, door_rise_m,
-            min_space_m2, work_m_per_px, gap_min_m, open_frac,
+            closed, _edt(closed) if cont else space_dist, m_per_px, seeds, door_width_m,
+            door_contrast, door_rise_m, min_space_m2, work_m_per_px, gap_min_m, open_frac,
             opening=(opening_m, opening_contrast) if opening_m > door_width_m[1] else None,
             wall_lines=wall_lines, elongation=corridor_elongation,
         )
+        if cont:
+            doorways = reopen_continuations(raw, lut, area, doorways, cont, space, closed,
+                                            m_per_px, min_space_m2, door_width_m[0])
     labels, area, doorways = _drop_isolated(raw, lut, area, doorways, min_space_m2 / m_per_px**2,
                                             space, 1.0 / m_per_px)
     kinds = _classify(labels, space_dist, m_per_px, doorways, corridor_elongation, area)
