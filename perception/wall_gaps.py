@@ -169,6 +169,12 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
         if i not in held_of:
             continue
         c, held, run, sl, sr = held_of[i]
+        # a chord turned more than 45 degrees off the detected one crosses another opening
+        # (the corridor beside a door as wide as it: docs/rooms.md, wall-line continuation)
+        dv = np.subtract(d.ends_px[1], d.ends_px[0])
+        if math.hypot(*dv) > 0:
+            held = np.where((np.abs(u @ dv) >= math.cos(math.pi / 4) * math.hypot(*dv))[:, None],
+                            held, np.inf)
         best = float(held.min())
         # a gap much wider than the detected chord is another opening (a wall too thin
         # here to hold a run across it): the detection stays

@@ -237,22 +237,63 @@ def close_continuations(free: np.ndarray, m_per_px: float, door_width_m=(0.6, 2.
     found = _continuations(free, m_per_px, door_width_m)
     if not found:
         return free, []
+    return _closed(free, found), [c for c, _ in found]
+
+
+def close_given(free: np.ndarray, m_per_px: float, doors, door_width_m=(0.6, 2.0),
+                search_m: float = 0.3):
+    """``(closed, chords, at)`` for doors given: the :func:`continuation_chords` gaps that
+    hold a given door (its centre within ``search_m`` of the chord's middle, as for a
+    given door's chord, and the chord 0.5-1.5 x the door's ``width_m``), made wall in
+    ``closed``; ``at`` maps a door's index to its chord's. Such a door's opening is the gap
+    in the wall line, not the narrowest chord through its centre (across a corridor no
+    wider than the door, beside it)."""
+    found = _continuations(free, m_per_px, door_width_m)
+    if not found or not doors:
+        return free, [], {}
+    mids = np.array([_mid(c) for c, _ in found])
+    at: dict[int, int] = {}
+    chosen: list = []
+    used: set[int] = set()
+    for i, d in enumerate(doors):
+        c = np.asarray(d["centre_px"], np.float64)
+        dist = np.hypot(*(mids - c).T)
+        j = int(np.argmin(dist))
+        w = float(d.get("width_m") or 1.0) / m_per_px
+        if dist[j] * m_per_px <= search_m and 0.5 * w <= found[j][0][2] <= 1.5 * w and j not in used:
+            at[i] = len(chosen)
+            chosen.append(found[j])
+            used.add(j)
+    if not at:
+        return free, [], {}
+    return _closed(free, chosen), [c for c, _ in chosen], at
+
+
+def _mid(c):
+    (a, b, _) = c
+    return ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+
+
+def _closed(free, found):
     closed = free.view(np.uint8).copy()
     for _, quad in found:
         poly = np.rint(np.array(quad)).astype(np.int32)
         cv2.fillConvexPoly(closed, poly, 0, cv2.LINE_8)
         cv2.polylines(closed, [poly], True, 0, 1, cv2.LINE_8)
-    return closed.view(bool), [c for c, _ in found]
+    return closed.view(bool)
 
 
 def reopen_continuations(raw, lut, area, doorways, chords, free, closed, m_per_px,
-                         min_space_m2: float, min_door_m: float):
+                         min_space_m2: float, min_door_m: float, given: bool = False):
     """Give the closed lines back: their free pixels take the nearest space's label (in
     ``raw``, in place), and each line is a doorway between the spaces either side
     (``lut[raw]``), unless one of them is smaller than ``min_space_m2`` (a recess, an
     alcove: it is part of the other, ``lut`` and ``area`` changed in place) or both are one
     space. ``raw``, ``lut``, ``area``, ``doorways``: what
-    :func:`perception.rooms.doorways._detect` returned on ``closed``. Returns the doorways."""
+    :func:`perception.rooms.doorways._detect` returned on ``closed``. Returns the doorways.
+    ``given``: the chords are given doors' (:func:`close_given`): every one is a doorway,
+    in the chords' order, after ``doorways`` (joining one space twice when it separates
+    nothing), and no side is merged."""
     hole = free & ~closed
     if hole.any():
         pad = 3
@@ -267,6 +308,10 @@ def reopen_continuations(raw, lut, area, doorways, chords, free, closed, m_per_p
     out = list(doorways)
     for (a, b, w), (sa, sb) in zip(chords, sides):
         la, lb = int(lut[sa]), int(lut[sb])
+        if given:
+            out.append(Doorway(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), w, (a, b),
+                               (la or lb, lb or la)))
+            continue
         if not la or not lb or la == lb:
             continue
         small = la if area[la] < area[lb] else lb

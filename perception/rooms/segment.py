@@ -10,7 +10,7 @@ from typing import Sequence
 import cv2
 import numpy as np
 
-from perception.rooms.continuation import close_continuations, reopen_continuations
+from perception.rooms.continuation import close_continuations, close_given, reopen_continuations
 from perception.rooms.doorways import _detect
 from perception.rooms.fill import _edt, _fill_from_neighbours, _fill_in_boxes
 from perception.rooms.given_doors import _cut_given_doors
@@ -113,7 +113,17 @@ def segment_spaces(
     # whole image is relabelled once
     clutter = None
     if doors is not None:
-        raw, lut, area, doorways = _cut_given_doors(space, m_per_px, doors)
+        # a given door in a wall that goes on beyond it is the gap in the wall's line
+        # (docs/rooms.md, step 0), not the narrowest chord through its centre
+        closed, cont, at = (close_given(space, m_per_px, doors, door_width_m) if wall_lines
+                            else (space, [], {}))
+        rest = [d for i, d in enumerate(doors) if i not in at]
+        raw, lut, area, doorways = _cut_given_doors(closed, m_per_px, rest)
+        if cont:
+            extra = reopen_continuations(raw, lut, area, [], cont, space, closed, m_per_px,
+                                         0.0, 0.0, given=True)
+            cut = iter(doorways)
+            doorways = [extra[at[i]] if i in at else next(cut) for i in range(len(doors))]
     else:
         # walls that go on beyond a door are made whole first (docs/rooms.md, step 0)
         closed, cont = (close_continuations(space, m_per_px, door_width_m) if wall_lines
