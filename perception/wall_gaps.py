@@ -166,15 +166,16 @@ def snap_doorways(free: np.ndarray, m_per_px: float, doorways, *,
             held_of[i] = (c, held[..., q], run[..., q], sl[..., q], sr[..., q])
     out: list[tuple[float, Gap]] = []
     for i, d in enumerate(dws):
+        if getattr(d, "wall_line", False):
+            # closed along a wall line that goes on beyond it: the chord is the gap itself
+            # (a snap would cross the corridor beside a door as wide as it); first in the
+            # merge below
+            out.append((-1.0, Gap(tuple(map(float, d.centre_px)), float(d.width_px),
+                                  tuple(tuple(map(float, e)) for e in d.ends_px), i, False)))
+            continue
         if i not in held_of:
             continue
         c, held, run, sl, sr = held_of[i]
-        # a chord turned more than 45 degrees off the detected one crosses another opening
-        # (the corridor beside a door as wide as it: docs/rooms.md, wall-line continuation)
-        dv = np.subtract(d.ends_px[1], d.ends_px[0])
-        if math.hypot(*dv) > 0:
-            held = np.where((np.abs(u @ dv) >= math.cos(math.pi / 4) * math.hypot(*dv))[:, None],
-                            held, np.inf)
         best = float(held.min())
         # a gap much wider than the detected chord is another opening (a wall too thin
         # here to hold a run across it): the detection stays

@@ -114,7 +114,9 @@ def test_snapping_moves_doorways_into_the_opening_and_merges_duplicates():
             ann = parse_annotations({k: v for k, v in p.annotations.items() if k != "doors"}, None)
             free, passable, _ = free_space(p.image, s)
             reg = main_region(free, s, 0.25, [], passable)
-            seg = spaces(reg.free_main, s, ann, snap=snap)
+            # (wall-line continuation, docs/rooms.md step 0, closes most of these doors along
+            # their wall line, where no snap is needed: the snap is tested on the saddles')
+            seg = spaces(reg.free_main, s, ann, snap=snap, continue_walls=False)
             errs += [min(math.dist(g.centre_px, td["centre_px"]) for g in seg.doorways) * s
                      for td in p.truth["doors"]]
             more += len(seg.doorways) - len(p.truth["doors"])

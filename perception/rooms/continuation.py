@@ -310,7 +310,7 @@ def reopen_continuations(raw, lut, area, doorways, chords, free, closed, m_per_p
         la, lb = int(lut[sa]), int(lut[sb])
         if given:
             out.append(Doorway(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), w, (a, b),
-                               (la or lb, lb or la)))
+                               (la or lb, lb or la), wall_line=True))
             continue
         if not la or not lb or la == lb:
             continue
@@ -321,12 +321,14 @@ def reopen_continuations(raw, lut, area, doorways, chords, free, closed, m_per_p
             area[keep] += area[small]
             area[small] = 0
             out = [Doorway(d.centre_px, d.width_px, d.ends_px,
-                           tuple(keep if s == small else s for s in d.spaces)) for d in out]
+                           tuple(keep if s == small else s for s in d.spaces), d.wall_line)
+                   for d in out]
             out = [d for d in out if d.spaces[0] != d.spaces[1]]
             continue
         if w * m_per_px < min_door_m:
             continue
-        out.append(Doorway(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), w, (a, b), (la, lb)))
+        out.append(Doorway(((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), w, (a, b), (la, lb),
+                           wall_line=True))
     return out
 
 

@@ -37,6 +37,7 @@ def segment_spaces(
     opening_m: float = 3.0,
     opening_contrast: float = 1.5,
     wall_lines: bool = True,
+    continue_walls: bool = True,
 ) -> Segmentation:
     """Split free space into rooms and corridors joined by doorways.
 
@@ -56,7 +57,9 @@ def segment_spaces(
     ``free``), when the caller has it; else it is computed. ``opening_m``: the widest
     opening (saddle or wall-line gap) that still makes a room of its own;
     ``opening_contrast``: both sides of a saddle wider than a door must be this times
-    wider; ``wall_lines``: close gaps of straight wall lines (docs/rooms.md, step 5b).
+    wider; ``wall_lines``: close gaps of straight wall lines (docs/rooms.md, step 5b);
+    ``continue_walls`` (with ``wall_lines``): close door-wide gaps of walls that go on
+    beyond them first, given doors included (step 0, :mod:`perception.rooms.continuation`).
     """
     free = np.ascontiguousarray(np.asarray(free, dtype=bool))
     if free.ndim != 2:
@@ -84,11 +87,13 @@ def segment_spaces(
             open_frac=open_frac, corridor_elongation=corridor_elongation,
             work_m_per_px=work_m_per_px,
             clearance_px=None if clearance_px is None else clearance_px[r0:r1, c0:c1],
-            opening_m=opening_m, opening_contrast=opening_contrast, wall_lines=wall_lines)
+            opening_m=opening_m, opening_contrast=opening_contrast, wall_lines=wall_lines,
+            continue_walls=continue_walls)
         labels = np.zeros(free.shape, np.int32)
         labels[r0:r1, c0:c1] = sub.labels
         doorways = [Doorway(shift(d.centre_px, c0, r0), d.width_px,
-                            (shift(d.ends_px[0], c0, r0), shift(d.ends_px[1], c0, r0)), d.spaces)
+                            (shift(d.ends_px[0], c0, r0), shift(d.ends_px[1], c0, r0)), d.spaces,
+                            d.wall_line)
                     for d in sub.doorways]
         clutter = None
         if sub.clutter is not None:
@@ -105,7 +110,7 @@ def segment_spaces(
                                     corridor_elongation=corridor_elongation,
                                     work_m_per_px=work_m_per_px, opening_m=opening_m,
                                     opening_contrast=opening_contrast,
-                                    wall_lines=wall_lines))
+                                    wall_lines=wall_lines, continue_walls=continue_walls))
 
     # specks of wall (scan noise, dust) would make every nearby pixel a narrow passage
     space, space_dist = _prepared(free, speck_m / m_per_px, clearance_px)
@@ -115,8 +120,8 @@ def segment_spaces(
     if doors is not None:
         # a given door in a wall that goes on beyond it is the gap in the wall's line
         # (docs/rooms.md, step 0), not the narrowest chord through its centre
-        closed, cont, at = (close_given(space, m_per_px, doors, door_width_m) if wall_lines
-                            else (space, [], {}))
+        closed, cont, at = (close_given(space, m_per_px, doors, door_width_m)
+                            if wall_lines and continue_walls else (space, [], {}))
         rest = [d for i, d in enumerate(doors) if i not in at]
         raw, lut, area, doorways = _cut_given_doors(closed, m_per_px, rest)
         if cont:
@@ -126,8 +131,8 @@ def segment_spaces(
             doorways = [extra[at[i]] if i in at else next(cut) for i in range(len(doors))]
     else:
         # walls that go on beyond a door are made whole first (docs/rooms.md, step 0)
-        closed, cont = (close_continuations(space, m_per_px, door_width_m) if wall_lines
-                        else (space, []))
+        closed, cont = (close_continuations(space, m_per_px, door_width_m)
+                        if wall_lines and continue_walls else (space, []))
         raw, lut, area, doorways, clutter = _detect(
             closed, _edt(closed) if cont else space_dist, m_per_px, seeds, door_width_m,
             door_contrast, door_rise_m, min_space_m2, work_m_per_px, gap_min_m, open_frac,
@@ -187,7 +192,7 @@ def _segment_coarse(free, m_per_px, f, seeds, seed_names, doors, kw) -> Segmenta
     labels = np.repeat(np.repeat(lab_c, f, axis=0), f, axis=1)[:rows, :cols]
     labels[~free] = 0
     doorways = [Doorway(up(d.centre_px), d.width_px * f, (up(d.ends_px[0]), up(d.ends_px[1])),
-                        d.spaces) for d in seg.doorways]
+                        d.spaces, d.wall_line) for d in seg.doorways]
     clutter = None
     if seg.clutter is not None:
         clutter = np.repeat(np.repeat(seg.clutter, f, axis=0), f, axis=1)[:rows, :cols] & ~free
@@ -241,7 +246,8 @@ def _drop_isolated(raw: np.ndarray, lut: np.ndarray, area: np.ndarray, doorways:
     lut2 = np.zeros(n + 1, np.int32)
     lut2[keep] = np.arange(1, int(keep.sum()) + 1, dtype=np.int32)
     doorways = [Doorway(d.centre_px, d.width_px, d.ends_px,
-                        (int(lut2[d.spaces[0]]), int(lut2[d.spaces[1]]))) for d in doorways]
+                        (int(lut2[d.spaces[0]]), int(lut2[d.spaces[1]])), d.wall_line)
+                for d in doorways]
     comp = lut2[lut]
     labels = comp.take(raw)
     new_area = np.zeros(int(keep.sum()) + 1, np.int64)

@@ -19,12 +19,15 @@ class Doorway:
     points (the first wall pixel on each side along the narrowest chord); ``width_px`` the
     clear width of the opening in pixels (free run between the jambs); ``spaces`` the labels
     of the two spaces it joins (equal only for a given door that does not separate).
+    ``wall_line``: the opening was closed along a wall line that goes on beyond it
+    (:mod:`perception.rooms.continuation`): the chord is the wall gap itself.
     """
 
     centre_px: Point
     width_px: float
     ends_px: tuple[Point, Point]
     spaces: tuple[int, int]
+    wall_line: bool = False
 
     def __post_init__(self):
         # plain Python numbers, so a doorway serialises (JSON, SQL) as it is
