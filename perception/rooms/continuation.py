@@ -195,7 +195,8 @@ def _continuations(free, m_per_px, width_m, angle_deg=None, struct=None):
             return found
         # the capping test on the plan with its wider wall-line gaps closed (bays' and
         # rooms' open sides, 1-3 m: perception.wall_lines): a passage between two rows of
-        # bays open along their side is a corridor only once their mouths are drawn
+        # bays open along their side is a corridor only once their mouths are drawn (the
+        # gaps of step 5b: half the widest door up to opening_m's 3 m, and 2 px of drawing)
         from perception.wall_lines import wall_gap_chords
 
         walled = f.view(np.uint8).copy()
