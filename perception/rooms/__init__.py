@@ -32,8 +32,9 @@ Method (``docs/rooms.md``):
 Only numpy, scipy and OpenCV; loops run over candidate doorways and regions, never pixels.
 
 The package's modules, by what they do: :mod:`~perception.rooms.segment` (the assembly,
-:func:`segment_spaces`), :mod:`~perception.rooms.doorways` (saddles, their chords, cuts
-and labelling), :mod:`~perception.rooms.openings` (cuts wider than a door: clear
+:func:`segment_spaces`), :mod:`~perception.rooms.continuation` (walls made whole across
+door-wide gaps first, chords across corridors), :mod:`~perception.rooms.doorways` (saddles,
+their chords, cuts and labelling), :mod:`~perception.rooms.openings` (cuts wider than a door: clear
 narrowings, wall-line gaps), :mod:`~perception.rooms.given_doors`,
 :mod:`~perception.rooms.merging` (fragments across cuts), :mod:`~perception.rooms.kinds`
 (corridor or room), :mod:`~perception.rooms.chords` (rays, narrowest chords, sides),
