@@ -30,7 +30,7 @@ VARIANTS = {"plain": {}, "rotated": {"rotation_deg": 30.0}, "noisy": {"noise": 0
 # wide as the widest door) and of 1 m (a side corridor no wider than a door)
 LAYOUTS = [("T", {}), ("cross", {}), ("loop", {}), ("office", {}), ("floor", {"n_rooms": 6}),
            ("T", {"corridor_width_m": 1.0}), ("cross", {"corridor_width_m": 1.0}),
-           ("office", {"corridor_width_m": 1.0}), ("widths", {})]
+           ("office", {"corridor_width_m": 1.0}), ("widths", {}), ("openings", {}), ("hall", {})]
 
 
 @lru_cache(maxsize=None)
