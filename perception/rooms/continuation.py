@@ -261,7 +261,8 @@ def close_given(free: np.ndarray, m_per_px: float, doors, door_width_m=(0.6, 2.0
         dist = np.hypot(*(mids - c).T)
         j = int(np.argmin(dist))
         w = float(d.get("width_m") or 1.0) / m_per_px
-        if dist[j] * m_per_px <= search_m and 0.5 * w <= found[j][0][2] <= 1.5 * w and j not in used:
+        if (dist[j] * m_per_px <= search_m and 0.5 * w <= found[j][0][2] <= 1.5 * w
+                and j not in used):
             at[i] = len(chosen)
             chosen.append(found[j])
             used.add(j)
