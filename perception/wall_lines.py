@@ -33,33 +33,48 @@ Chord = tuple[tuple[float, float], tuple[float, float], float]
 
 def dominant_angle_deg(free: np.ndarray) -> float:
     """The direction (degrees in [-45, 45), counter-clockwise on screen) of the plan's
-    walls: the peak of the edge orientations of ``free`` modulo 90 degrees, weighted by
-    gradient magnitude (0 for an axis-aligned plan)."""
-    # a blurred copy at a quarter of the resolution (walls are metres long: 20 cm samples
-    # see them): the gradient of a digitised (staircase) edge is then the edge's own
-    # direction
+    walls (0 for an axis-aligned plan): the angle at which the free space's edge pixels
+    line up best, i.e. whose projections across that direction and across the one at
+    right angles pile up into the fewest 1-px bins (the sum of squared bin counts, the
+    projection-profile test of document deskewing).
+
+    Every straight edge of a wall network adds a sharp peak at its own direction and the
+    mode over all edges is the main direction, so a plan with a diagonal wing still has
+    one. The gradient orientations of a staircase (a digitised edge a few degrees off the
+    axes) lean towards the axes: a 4 degree plan read as 1.4 degrees (and was then
+    searched row by row, giving wall-line gaps along the walls' faces); the projections
+    have no such bias (generated plans at 2-44 degrees within 0.1 degree)."""
     rows, cols = free.shape
-    # (every other row and column first: the multiply and the averaging touch a quarter)
-    f = cv2.resize(free[::2, ::2].view(np.uint8) * np.uint8(255),
-                   (max(1, cols // 4), max(1, rows // 4)), interpolation=cv2.INTER_AREA)
-    f = cv2.GaussianBlur(f, (0, 0), 1.0)   # (uint8: 0-255 keeps the edges' grades)
-    gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
-    gy = cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)
-    w = gx * gx + gy * gy
-    at = np.flatnonzero(w.ravel() > 64.0)   # (a grade of 255 per pixel gives ~1e6)
-    if at.size == 0:
+    # every k-th row and column (about 2 Mpx looked at: a 16k x 16k plan at 0.5 cm is
+    # read at 6 cm, walls are metres long)
+    k = max(1, int(math.ceil(math.sqrt(rows * cols / 2.0e6))))
+    f = np.ascontiguousarray(free[::k, ::k]) if k > 1 else free
+    edge = np.zeros(f.shape, bool)
+    np.not_equal(f[:, 1:], f[:, :-1], out=edge[:, 1:])
+    edge[1:] |= f[1:] != f[:-1]
+    y, x = np.nonzero(edge)
+    if y.size < 2:
         return 0.0
-    x, y, w = gx.ravel()[at], gy.ravel()[at], w.ravel()[at]
-    # the mode, not the mean: a plan with a diagonal wing still has one main direction
-    th = np.degrees(np.arctan2(y, x)).astype(np.float64)
-    th = (th + 45.0) % 90.0 - 45.0                           # [-45, 45)
-    hist, edges = np.histogram(th, bins=90, range=(-45.0, 45.0), weights=w)
-    sm = np.convolve(np.r_[hist[-1:], hist, hist[:1]], [1.0, 2.0, 1.0], mode="valid")
-    peak = (edges[int(np.argmax(sm))] + 0.5 + 45.0) % 90.0 - 45.0
-    near = ((th - peak + 45.0) % 90.0 - 45.0)
-    sel = np.abs(near) <= 4.0                                 # refined within 4 degrees
-    a = peak + float(np.sum(w[sel] * near[sel]) / max(float(np.sum(w[sel])), 1e-9))
-    a = -a  # rows grow downwards: screen angles turn the other way
+    x, y = x.astype(np.float64), y.astype(np.float64)
+
+    def score(a: float, step: int, bin_px: float) -> float:
+        t = math.radians(a)
+        c, s = math.cos(t), math.sin(t)
+        xs, ys = x[::step], y[::step]
+        tot = 0.0
+        for p in (xs * s + ys * c, xs * c - ys * s):  # across the walls, and along them
+            h = np.bincount(((p - p.min()) / bin_px).astype(np.int64))
+            tot += float(np.dot(h, h))
+        return tot
+
+    # every degree on up to 50k edge pixels with 3-px bins (a wall 0.5 degree off the
+    # probe still piles up), then every 0.1 degree within 1 degree on up to 200k, 1-px bins
+    coarse = np.arange(-45.0, 45.0, 1.0)
+    st = max(1, y.size // 50000)
+    a0 = float(coarse[int(np.argmax([score(a, st, 3.0) for a in coarse]))])
+    fine = a0 + np.arange(-1.0, 1.0 + 1e-9, 0.1)
+    st = max(1, y.size // 200000)
+    a = float(fine[int(np.argmax([score(a, st, 1.0) for a in fine]))])
     return float((a + 45.0) % 90.0 - 45.0)
 
 

@@ -61,15 +61,6 @@ def test_kind_is_detected(name):
         assert report["kind"].fills, report["kind"].line()
 
 
-_ROTATED_FILLED_JPEG = (
-    "the rotated filled JPEG drawing: its door arcs are found (10 of 12 within 0.3 m since "
-    "their ink without JPEG specks is looked at too), but the room segmentation "
-    "(perception/rooms/) gives doorways where no door is, a pixel or two beside a closed "
-    "wall (D7, D8, D19 of the T layout), and their doorway edges (perception/topology/"
-    "doorways.py) run from the corridor's centre line across that wall (E30, E31, E42); "
-    "its rooms and doors are found (issue 9)")
-
-
 @pytest.mark.parametrize("name,layout", [(n, lay) for n in CASES for lay in ("T", "loop")] +
                          [("lines-1px-arcs-rotated-30", "L")])
 def test_rooms_and_doors_against_truth(name, layout):
@@ -367,9 +358,7 @@ def test_widest_door_rule_decides_what_is_an_entrance(tmp_path):
     assert r.returncode == 2 and "implausible" in r.stderr, (r.returncode, r.stderr)
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=_ROTATED_FILLED_JPEG))
-    if n == "filled-jpeg-rotated" else n for n in CASES])
+@pytest.mark.parametrize("name", CASES)
 def test_no_edge_crosses_a_drawn_wall(name):
     """No edge of the map (corridor centre lines, the ways into rooms through their doors)
     runs through a wall of the building the generator drew."""

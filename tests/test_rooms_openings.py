@@ -96,7 +96,7 @@ def test_furniture_in_a_row_is_no_wall_line():
     assert wall_gap_chords(free, m, angle_deg=0.0) == []
 
 
-@pytest.mark.parametrize("deg", [0.0, 12.0, 30.0, -20.0])
+@pytest.mark.parametrize("deg", [0.0, 12.0, 30.0, -20.0, 3.5, 4.0, -5.0])
 def test_the_walls_direction_is_found(deg):
     p = generate("straight", style="occupancy", seed=0, rotation_deg=deg)
     got = dominant_angle_deg(p.image == 254)
