@@ -358,20 +358,18 @@ def test_widest_door_rule_decides_what_is_an_entrance(tmp_path):
     assert r.returncode == 2 and "implausible" in r.stderr, (r.returncode, r.stderr)
 
 
-@pytest.mark.parametrize("name", CASES)
-def test_no_edge_crosses_a_drawn_wall(name):
-    """No edge of the map (corridor centre lines, the ways into rooms through their doors)
-    runs through a wall of the building the generator drew."""
-    p, m, _ = case(name)
-    _, opts, _ = CASES[name]
+def _edges_through_drawn_walls(p, m, layout: str, rotation_deg: float) -> list:
+    """The edges of map ``m`` (perceived from plan ``p``) that run through a wall of the
+    building the generator drew: ``[(edge id, kind)]``."""
     # the same building on the same placement, drawn filled without doors' arcs, furniture
     # or noise: its ink is exactly the walls
-    q = generate(layout="T", style="filled", seed=0, door_arcs=False, furniture=False,
-                 **{k: v for k, v in opts.items() if k == "rotation_deg"})
+    q = generate(layout=layout, style="filled", seed=0, door_arcs=False, furniture=False,
+                 rotation_deg=rotation_deg)
     assert q.image.shape[:2] == p.image.shape[:2]
     wall = np.all(q.image == 30, axis=2) & (space_labels(q.truth) == 0)
     wall = cv2.erode(wall.view(np.uint8), np.ones((3, 3), np.uint8)) > 0  # a pixel's rounding
     h, w = wall.shape
+    out = []
     for e in m.edges.values():
         pts = np.asarray(e.polyline_px, float)
         t = np.linspace(0, 1, 20)[:, None]
@@ -379,7 +377,75 @@ def test_no_edge_crosses_a_drawn_wall(name):
                    if len(pts) > 1 else pts)
         r = np.clip(np.rint(samples[:, 1]).astype(int), 0, h - 1)
         c = np.clip(np.rint(samples[:, 0]).astype(int), 0, w - 1)
-        assert not wall[r, c].any(), (e.id, e.kind)
+        if wall[r, c].any():
+            out.append((e.id, e.kind))
+    return out
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_no_edge_crosses_a_drawn_wall(name):
+    """No edge of the map (corridor centre lines, the ways into rooms through their doors)
+    runs through a wall of the building the generator drew."""
+    p, m, _ = case(name)
+    _, opts, _ = CASES[name]
+    assert _edges_through_drawn_walls(p, m, "T", opts.get("rotation_deg", 0.0)) == []
+
+
+def _doors_against_truth(p, m) -> tuple[int, int, int, int]:
+    """``(doors found, truth doors, found within 0.5 m of a truth door, truth doors with a
+    found door within 0.5 m)``."""
+    s = p.truth["m_per_px"]
+    truth = [d["centre_px"] for d in p.truth["doors"]]
+    got = [d.centre_px for d in m.doors.values()]
+    near = lambda q, pts: min((math.dist(q, x) for x in pts), default=math.inf) * s <= 0.5  # noqa: E731
+    return len(got), len(truth), sum(near(g, truth) for g in got), sum(near(t, got) for t in truth)
+
+
+@pytest.mark.parametrize("style,layout", [("filled", "T"), ("lines", "T"), ("filled", "loop")])
+def test_doorways_are_openings_in_walls_whatever_the_wall_direction(style, layout, monkeypatch):
+    """A plan drawn at 4 degrees whose wall-line gaps are searched row by row, as they were
+    when the wall direction was read as 1.4 degrees (a staircase's gradients lean towards
+    the axes): the cuts that search gives along the walls' faces, a pixel or two beside a
+    closed wall, are no doorways (a doorway crosses a wall's line with free space on both
+    sides), and no doorway edge crosses a drawn wall (each line is checked pixel by pixel,
+    a diagonal squeeze between two wall pixels included). Before: 41 doorways for the 12
+    doors of the filled T and 5 doorway edges through walls."""
+    import perception.wall_lines as wall_lines
+
+    monkeypatch.setattr(wall_lines, "dominant_angle_deg", lambda free: 0.0)
+    p = generate(layout=layout, style=style, seed=0, rotation_deg=4.0)
+    s = p.truth["m_per_px"]
+    m = perceive_array(p.image, s, {"scale": {"m_per_px": s}})
+    n_got, n_truth, tp_got, tp_truth = _doors_against_truth(p, m)
+    assert tp_got >= 0.9 * n_got and tp_truth >= 0.9 * n_truth, (n_got, n_truth, tp_got, tp_truth)
+    assert _edges_through_drawn_walls(p, m, layout, 4.0) == []
+
+
+@pytest.mark.parametrize("rotation", [3.0, 5.0, 8.0])
+@pytest.mark.parametrize("style", ["filled", "lines"])
+def test_rotated_drawings_have_their_doors_and_few_more(style, rotation):
+    """Drawn at a few degrees (the wall direction found within 0.1 degree, the wall lines
+    searched along it), the filled and line T plans have at least 90 % of the truth's
+    doors within 0.5 m and at least 90 % of the doorways found are doors (before: 37-44
+    doorways for 12 doors at 3-5 degrees)."""
+    p = generate(layout="T", style=style, seed=0, rotation_deg=rotation)
+    s = p.truth["m_per_px"]
+    m = perceive_array(p.image, s, {"scale": {"m_per_px": s}})
+    n_got, n_truth, tp_got, tp_truth = _doors_against_truth(p, m)
+    assert tp_got >= 0.9 * n_got and tp_truth >= 0.9 * n_truth, (n_got, n_truth, tp_got, tp_truth)
+
+
+def test_a_line_across_a_diagonal_wall_crosses_it():
+    """A wall drawn at 45 degrees one pixel wide is 8-connected: a line across it can pass
+    between two of its pixels without landing on one. The doorway edges' check sees it."""
+    from perception.topology.doorways import _through_wall
+
+    free = np.ones((40, 40), bool)
+    for i in range(40):
+        free[i, i] = False          # the wall: pixels touching at their corners
+    assert _through_wall(free, np.array([[30.0, 10.0], [10.0, 30.0]]))
+    assert _through_wall(free, np.array([[20.5, 19.5], [19.5, 20.5]]))  # between two pixels
+    assert not _through_wall(free, np.array([[30.0, 10.0], [38.0, 2.0]]))  # beside it
 
 
 @pytest.mark.parametrize("layout", ["office", "loop", "L", "straight", "widths"])

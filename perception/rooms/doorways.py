@@ -120,6 +120,43 @@ def _doorway_candidates(free, dist, m, door_width_m, contrast, rise_m, gap_min_m
     return rr[pick], cc[pick], s[pick], kk[pick]
 
 
+def _across_walls(chords, free: np.ndarray, m_per_px: float, depth_m: float) -> list[bool]:
+    """Which chords ``((col, row), (col, row), width_px)`` are openings in a wall: both
+    ends (the jambs) on wall (a non-free pixel within 1 px), and free space on both sides
+    of the chord's middle, along its normal, for ``depth_m`` (the caller gives half the
+    narrowest door: a person passing an opening walks through it, so a cut with a wall
+    closer than that on one side runs along the wall's face, not across its line). This
+    drops the cuts a wall-line search along the wrong direction gives a pixel or two
+    beside a closed wall (a plan drawn at a few degrees read as axis-aligned)."""
+    if not chords:
+        return []
+    h, w = free.shape
+    a = np.array([c[0] for c in chords], np.float64)
+    b = np.array([c[1] for c in chords], np.float64)
+    mid = (a + b) / 2
+    d = b - a
+    ln = np.hypot(d[:, 0], d[:, 1])
+    ln[ln == 0] = 1.0
+    nx, ny = -d[:, 1] / ln, d[:, 0] / ln  # the chord's normal, (col, row)
+    t = np.arange(1.0, max(1.0, depth_m / m_per_px) + 0.25, 0.5)
+    t = np.concatenate([t, -t])
+    cx = mid[:, 0:1] + nx[:, None] * t[None]
+    cy = mid[:, 1:2] + ny[:, None] * t[None]
+    inside = (cx >= -0.5) & (cx < w - 0.5) & (cy >= -0.5) & (cy < h - 0.5)
+    r = np.clip(np.rint(cy).astype(np.int64), 0, h - 1)
+    c = np.clip(np.rint(cx).astype(np.int64), 0, w - 1)
+    sides = (free[r, c] & inside).all(axis=1)
+    wall = cv2.dilate((~free).view(np.uint8), np.ones((3, 3), np.uint8)).view(bool)
+
+    def on_wall(p):
+        rr = np.clip(np.rint(p[:, 1]).astype(np.int64), 0, h - 1)
+        cc = np.clip(np.rint(p[:, 0]).astype(np.int64), 0, w - 1)
+        outside = (p[:, 0] < -0.5) | (p[:, 0] >= w - 0.5) | (p[:, 1] < -0.5) | (p[:, 1] >= h - 0.5)
+        return wall[rr, cc] | outside
+
+    return (sides & on_wall(a) & on_wall(b)).tolist()
+
+
 def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, min_space_m2, work_m,
             gap_min_m, open_frac, opening=None, wall_lines=False, elongation=5.0):
     factor = max(1, int(round(work_m / m_per_px))) if m_per_px < work_m / 1.5 else 1
@@ -226,6 +263,11 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
                                (door_width_m[1] / 2, max_m + 2 * m_per_px), struct)
     # wall-line chords close a straight wall: no furniture gap, never merged for width
     structural = [False] * n_saddle + [True] * (len(chords) - n_saddle)
+    # a cut is an opening in a wall: it crosses the wall's line with free space on both
+    # sides, never runs along a wall's face
+    keep = _across_walls(chords, free, m_per_px, door_width_m[0] / 2)
+    chords = [c for c, k in zip(chords, keep) if k]
+    structural = [s for s, k in zip(structural, keep) if k]
     labels, area = label(chords)
     depth = max(3.0, 0.25 / m_per_px)
     min_area = min_space_m2 / m_per_px**2

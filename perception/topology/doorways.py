@@ -1,5 +1,8 @@
 """Rooms on the graph: a node per room and the doorway edges from its doors' nodes to
-it, routed round walls inside the room when the straight line is not free.
+it, routed round walls inside the room when the straight line is not free. No doorway
+edge crosses a wall: every line is checked pixel by pixel (:func:`_through_wall`), a
+line that would cross is routed over free space, and a doorway no route over free space
+reaches gets no edge (``b.doorway_drops`` says which and why).
 """
 
 from __future__ import annotations
@@ -7,10 +10,11 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
+import cv2
 import numpy as np
 
 from perception.topology.builder import _Builder
-from perception.topology.geometry import _cum, _sample, _sample_many, simplify
+from perception.topology.geometry import _stations_xy, simplify
 from perception.topology.records import Point, RoomIn
 
 
@@ -35,17 +39,42 @@ def link_rooms(b: _Builder, door_recs: list[dict], rooms: Sequence[RoomIn],
                 links.append((rec, lab))
             if d.labels[0] == d.labels[1]:
                 break
-    # is the straight line door centre -> room node free? all links in one look-up
-    lines = [np.array([rec["door"].centre_px, b.nodes[room_node[lab]]["px"]], float) for rec, lab in links]
-    clear_line = [bool(v.all()) for v in _sample_many(free, lines, 0.5, [_cum(q) for q in lines])]
-    for (rec, lab), straight_ok in zip(links, clear_line):
+    drops = []  # (door node, room label, why): doorways left without an edge
+    for rec, lab in links:
         d, dn = rec["door"], rec["node"]
         pts = _doorway_path(b.nodes[dn]["px"], d.centre_px, b.nodes[room_node[lab]]["px"],
-                            free, labels, lab, clearance_px, r_px, boxes, straight_ok,
+                            free, labels, lab, clearance_px, r_px, boxes,
                             node_label=rec["corr"])
-        if pts is not None:
-            b.edge(dn, room_node[lab], pts, kind="doorway", tags=d.tags)
+        if pts is None:
+            drops.append((dn, lab, "no way over free space from the corridor's centre line "
+                                   "through the door to the room's node"))
+            continue
+        b.edge(dn, room_node[lab], pts, kind="doorway", tags=d.tags)
+    b.doorway_drops = drops
     return room_node
+
+
+def _through_wall(free: np.ndarray, pts: np.ndarray, step: float = 0.25) -> bool:
+    """Whether polyline ``pts`` ((k, 2) ``(col, row)`` px) touches a wall pixel of
+    ``free`` (bool, True = free), i.e. meets clearance 0 on the free space's distance
+    transform, or squeezes diagonally between two wall pixels that touch at a corner (an
+    8-connected wall line drawn at an angle, which a line crosses without ever sampling a
+    wall pixel): stations every ``step`` px (so consecutive stations are at most one
+    pixel apart in each direction), a diagonal step passable only when one of the two
+    pixels beside it is free."""
+    pts = np.asarray(pts, float)
+    h, w = free.shape
+    x, y = _stations_xy(pts, step)
+    r = np.minimum(np.maximum((y + 0.5).astype(np.intp), 0), h - 1)
+    c = np.minimum(np.maximum((x + 0.5).astype(np.intp), 0), w - 1)
+    if not free[r, c].all():
+        return True
+    if r.size < 2:
+        return False
+    diag = (r[1:] != r[:-1]) & (c[1:] != c[:-1])
+    if not diag.any():
+        return False
+    return bool((diag & ~free[r[:-1], c[1:]] & ~free[r[1:], c[:-1]]).any())
 
 
 def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarray,
@@ -61,14 +90,15 @@ def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarr
     head = np.array([node_px, door_px], float)
     if np.hypot(*(head[1] - head[0])) < 1e-6:
         head = head[:1]
-    elif node_label and not bool(_sample(free, head).all()):
-        around = _room_route(node_px, door_px, free, labels, node_label, clear, boxes)
+    elif _through_wall(free, head):
+        # (a door node off the space's labels still goes round: over the free space)
+        around = _room_route(node_px, door_px, free, labels, node_label or 0, clear, boxes)
         if around is None:
             return None
         head = around
     straight = np.array([door_px, room_px], float)
     if straight_ok is None:
-        straight_ok = bool(_sample(free, straight).all())
+        straight_ok = not _through_wall(free, straight)
     if straight_ok:
         return np.vstack([head, straight[1:]])
     path = _room_route(door_px, room_px, free, labels, room_label, clear, boxes)
@@ -82,21 +112,52 @@ def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: i
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    if boxes is not None and lab - 1 < len(boxes) and boxes[lab - 1] is not None:
+    if lab <= 0:
+        rr = cc = np.zeros(0, np.intp)
+    elif boxes is not None and lab - 1 < len(boxes) and boxes[lab - 1] is not None:
         sl = boxes[lab - 1]
         rr, cc = np.nonzero(labels[sl] == lab)
         rr, cc = rr + sl[0].start, cc + sl[1].start
     else:
         rr, cc = np.nonzero(labels == lab)
     if rr.size == 0:
-        return None
+        if lab > 0:
+            return None
+        # no space given (a door node on no space's labels): the box round the two ends,
+        # grown by their distance so a way round a wall end fits in it
+        pad = int(max(abs(a[0] - z[0]), abs(a[1] - z[1]))) + 3
+        rr = np.array([min(a[1], z[1]) - pad, max(a[1], z[1]) + pad]).astype(np.intp)
+        cc = np.array([min(a[0], z[0]) - pad, max(a[0], z[0]) + pad]).astype(np.intp)
     r0, r1 = min(rr.min(), int(a[1]), int(z[1])) - 2, max(rr.max(), int(a[1]), int(z[1])) + 3
     c0, c1 = min(cc.min(), int(a[0]), int(z[0])) - 2, max(cc.max(), int(a[0]), int(z[0])) + 3
     h, w = free.shape
     r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, h), min(c1, w)
     # coarse grid so a big room stays cheap
     f = max(1, int(math.ceil(math.sqrt((r1 - r0) * (c1 - c0) / 10000.0))))
-    sub_free = free[r0:r1:f, c0:c1:f]
+    out = _grid_route(a, z, free, clear, (r0, r1, c0, c1), f)
+    if out is None and f > 1:
+        out = _grid_route(a, z, free, clear, (r0, r1, c0, c1), 1)  # a door narrower than the grid
+    return out
+
+
+def _grid_route(a: Point, z: Point, free: np.ndarray, clear: np.ndarray, box, f: int):
+    """Clearance-weighted shortest path ``a`` -> ``z`` (``(col, row)`` px) over the free
+    pixels of ``box`` (r0, r1, c0, c1) on every ``f``-th pixel, or None. A coarse cell
+    is free when every pixel within ``f // 2`` of it is (so a step between two cells runs
+    on free pixels), a diagonal step needs one of the two cells beside it free (no
+    squeezing between two wall pixels that touch at a corner), and the path is kept only
+    when it crosses no wall (:func:`_through_wall`)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    r0, r1, c0, c1 = box
+    if f > 1:
+        k = 2 * (f // 2) + 1
+        inner = cv2.erode(free[r0:r1, c0:c1].view(np.uint8), np.ones((k, k), np.uint8),
+                          borderValue=0).view(bool)
+        sub_free = inner[::f, ::f]
+    else:
+        sub_free = free[r0:r1, c0:c1]
     sub_cl = clear[r0:r1:f, c0:c1:f]
     H, W = sub_free.shape
     idx = np.arange(H * W).reshape(H, W)
@@ -109,6 +170,10 @@ def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: i
             a_ = idx[:H - dr, -dc:]
             b_ = idx[dr:, :W + dc]
         ok = sub_free.ravel()[a_.ravel()] & sub_free.ravel()[b_.ravel()]
+        if dr and dc:  # diagonal: one of the two cells beside the step free
+            ra, ca = np.divmod(a_.ravel(), W)
+            rb, cb = np.divmod(b_.ravel(), W)
+            ok &= sub_free[ra, cb] | sub_free[rb, ca]
         L = math.hypot(dr, dc)
         cl = np.minimum(sub_cl.ravel()[a_.ravel()], sub_cl.ravel()[b_.ravel()])
         ia.append(a_.ravel()[ok])
@@ -134,4 +199,6 @@ def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: i
     pts = np.vstack([np.asarray(a, float)[None], pts, np.asarray(z, float)[None]])
     keep = simplify(pts, 0.5)
     out = pts[keep]
-    return out if _sample(free, out).all() else pts
+    if not _through_wall(free, out):
+        return out
+    return None if _through_wall(free, pts) else pts
