@@ -146,13 +146,14 @@ def _across_walls(chords, free: np.ndarray, m_per_px: float, depth_m: float) -> 
     r = np.clip(np.rint(cy).astype(np.int64), 0, h - 1)
     c = np.clip(np.rint(cx).astype(np.int64), 0, w - 1)
     sides = (free[r, c] & inside).all(axis=1)
-    wall = cv2.dilate((~free).view(np.uint8), np.ones((3, 3), np.uint8)).view(bool)
 
     def on_wall(p):
-        rr = np.clip(np.rint(p[:, 1]).astype(np.int64), 0, h - 1)
-        cc = np.clip(np.rint(p[:, 0]).astype(np.int64), 0, w - 1)
-        outside = (p[:, 0] < -0.5) | (p[:, 0] >= w - 0.5) | (p[:, 1] < -0.5) | (p[:, 1] >= h - 0.5)
-        return wall[rr, cc] | outside
+        # a wall pixel (or the image's edge) among the 3 x 3 pixels round the point (the
+        # look-ups only: no whole-image temporary on a 16k x 16k plan)
+        rr = np.rint(p[:, 1]).astype(np.int64)[:, None] + np.repeat([-1, 0, 1], 3)[None]
+        cc = np.rint(p[:, 0]).astype(np.int64)[:, None] + np.tile([-1, 0, 1], 3)[None]
+        off = (rr < 0) | (rr >= h) | (cc < 0) | (cc >= w)
+        return (off | ~free[np.clip(rr, 0, h - 1), np.clip(cc, 0, w - 1)]).any(axis=1)
 
     return (sides & on_wall(a) & on_wall(b)).tolist()
 
