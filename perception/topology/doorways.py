@@ -109,9 +109,10 @@ def _doorway_path(node_px: Point, door_px: Point, room_px: Point, free: np.ndarr
 
 def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: int,
                 clear: np.ndarray, boxes=None) -> np.ndarray | None:
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
-
+    """A way ``a`` -> ``z`` (``(col, row)`` px) over the free pixels of the bounding box of
+    space ``lab`` (0: of the two ends, grown by their distance) that crosses no wall, or
+    None (:func:`_grid_route`, on a coarse grid first, finer ones when a door narrower
+    than the coarse grid's cells blocks it)."""
     if lab <= 0:
         rr = cc = np.zeros(0, np.intp)
     elif boxes is not None and lab - 1 < len(boxes) and boxes[lab - 1] is not None:
@@ -133,11 +134,17 @@ def _room_route(a: Point, z: Point, free: np.ndarray, labels: np.ndarray, lab: i
     h, w = free.shape
     r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, h), min(c1, w)
     # coarse grid so a big room stays cheap
-    f = max(1, int(math.ceil(math.sqrt((r1 - r0) * (c1 - c0) / 10000.0))))
-    out = _grid_route(a, z, free, clear, (r0, r1, c0, c1), f)
-    if out is None and f > 1:
-        out = _grid_route(a, z, free, clear, (r0, r1, c0, c1), 1)  # a door narrower than the grid
-    return out
+    area = (r1 - r0) * (c1 - c0)
+    f = max(1, int(math.ceil(math.sqrt(area / 10000.0))))
+    # finer grids when a door narrower than a coarse cell's neighbourhood blocks the way,
+    # up to about 1 million cells (a hall 50 m across at 5 cm)
+    for g in sorted({f, max(1, f // 2), max(1, f // 4), 1}, reverse=True):
+        if g < f and area / (g * g) > 1.0e6:
+            continue
+        out = _grid_route(a, z, free, clear, (r0, r1, c0, c1), g)
+        if out is not None:
+            return out
+    return None
 
 
 def _grid_route(a: Point, z: Point, free: np.ndarray, clear: np.ndarray, box, f: int):
