@@ -794,6 +794,30 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                         st[bounds[k + 1]] if k + 1 < len(bounds) else top)
         return k, a, b
 
+    def leg(i: int, step: int):
+        # the centre line's heading from route node i to the next distinct one that way
+        p = model.nodes[nodes[i]].px
+        for q in range(i + step, len(nodes) if step > 0 else -1, step):
+            r = model.nodes[nodes[q]].px
+            if math.dist(p, r) > 1e-6:
+                return (r[0] - p[0], r[1] - p[1]) if step > 0 else (p[0] - r[0], p[1] - r[1])
+        return None
+
+    def counted_in(k: int, s: float, n) -> int:
+        # a door at a corner, passed just after the turn, in a wall along the corridor
+        # before it rather than the one after (the end wall of the way before) is one of
+        # the stretch before: "the 1st door on your left" after a turn is in a wall along
+        # the new way. The corridors' own headings (the centre line), since the taut path
+        # may cut across the corner into the target's door
+        if k == 0 or n is None or s - st[bounds[k]] > near:
+            return k
+        h0, h1 = leg(bounds[k], -1), leg(bounds[k], 1)
+        if h0 is None or h1 is None:
+            return k
+        along0 = abs(n[0] * h0[0] + n[1] * h0[1]) / math.hypot(*h0)
+        along1 = abs(n[0] * h1[0] + n[1] * h1[1]) / math.hypot(*h1)
+        return k - 1 if along1 > along0 else k
+
     later: list[int] = []
     for i, d in enumerate(cands):
         is_target = target is not None and d.id == target.id
@@ -841,7 +865,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             # lies, unless the path brushes its opening)
             h = (b[0] - a[0], b[1] - a[1])
             side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
-            out.append(PathDoor(d.id, round(s, 6), side, k))
+            out.append(PathDoor(d.id, round(s, 6), side, counted_in(k, s, n)))
     # ... else where the walker draws level with it along its wall (a path crossing a hall
     # steeply towards a far door passes the doors of that wall on the way)
     level = _abreast_many(path, cum, [cands[i].centre_px for i in later],
@@ -855,7 +879,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                           walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}):
             k, a, b = stretch_heading(s)
             if _beside(labels, d.centre_px, f, (b[0] - a[0], b[1] - a[1]), near):
-                out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
+                out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px),
+                                    counted_in(k, s, normals[i])))
     out.sort(key=lambda p: (p.s_px, p.door != (target.id if target else None), p.door))
     if target is not None:
         # nothing is passed after the door walked into

@@ -316,6 +316,10 @@ def skeleton_graph(skel: np.ndarray, forced: np.ndarray | None = None) -> Skelet
     return SkeletonGraph(node_px, node_degree, branches, skel)
 
 
+#: a spur whose tip keeps this share of its junction's clearance is never pruned
+KEEP_CLEARANCE = 0.8
+
+
 def _branch_len(px: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     pts = np.vstack([a[None], px.astype(float), b[None]])
     return float(np.hypot(*np.diff(pts, axis=0).T).sum())
@@ -371,6 +375,13 @@ def _medial_graph(mask, order, clearance_px, keep, spur_factor, rounds) -> Skele
             tip = v if dv == 1 else u
             jc = g.node_px[j]
             cj = float(clearance_px[int(round(jc[1])), int(round(jc[0]))])
+            tc = g.node_px[tip]
+            ct = float(clearance_px[int(round(tc[1])), int(round(tc[0]))])
+            # a spur into a corner or a notch narrows to its tip; one that keeps the
+            # junction's clearance to its end is the hall going on (a wide hall's open end,
+            # where its doors are), not a bulge of the wall
+            if ct >= KEEP_CLEARANCE * cj:
+                continue
             if _branch_len(px, g.node_px[u], g.node_px[v]) < spur_factor * cj:
                 drop.append((px, tip))
         if not drop:

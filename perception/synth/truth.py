@@ -8,12 +8,12 @@ and :func:`cognitive_map.side_of` on pixel coordinates (positive angle = right t
 
 from __future__ import annotations
 
-import bisect
 import math
 
 from cognitive_map import side_of, turn_angle_deg
 from perception.synth.building import (Building, Placement, corridor_polygons, door_opening,
-                                       end_kinds, entrance_frame, entrance_opening, norm, sub)
+                                       add, end_kinds, entrance_frame, entrance_opening, norm,
+                                       sub)
 from perception.synth.routes import (Graph, build_graph, dijkstra, key, path_to, project,
                                      simple_paths)
 
@@ -123,13 +123,31 @@ class _Router:
 
         # path indices of the other doors on the target's side, counted from a leg's start
         lo = min(leg0, leg0_turn, leg0_corr)
-        same_side = [i for i in range(max(lo, 1) if len(nodes) > 1 else 0, len(nodes))
-                     for did in g.doors.get(nodes[i], ()) if did != door.id
-                     and side_of(*heading(i), self._door_px[did]) == side]
+        same_side_ids = [(i, did) for i in range(max(lo, 1) if len(nodes) > 1 else 0, len(nodes))
+                         for did in g.doors.get(nodes[i], ()) if did != door.id
+                         and side_of(*heading(i), self._door_px[did]) == side]
+
+        def behind(i: int, did: str) -> bool:
+            # a door projected onto the corner node itself belongs to the leg whose wall it
+            # is in: one in the end wall of the leg before (its normal along the new way)
+            # is behind the walker once they have turned
+            if i + 1 >= len(nodes) or abs(angles[i]) < TURN_DEG:
+                return False
+            d = self.doors[did]
+            q0, q1 = self._door_px[did], pl.px(add(d.centre, d.normal))
+            n = (q1[0] - q0[0], q1[1] - q0[1])
+
+            def along(a, c):
+                h = (c[0] - a[0], c[1] - a[1])
+                return abs(n[0] * h[0] + n[1] * h[1]) / (math.hypot(*h) * math.hypot(*n) or 1.0)
+
+            return along(px[i], px[i + 1]) > along(px[i - 1], px[i])
 
         def ordinal(first: int) -> int:
             first = max(first, 1) if len(nodes) > 1 else 0
-            return 1 + len(same_side) - bisect.bisect_left(same_side, first)
+            mine = [i for i, did in same_side_ids if i > first or
+                    (i == first and not behind(i, did))]
+            return 1 + len(mine)
 
         passed = [did for i in range(1, len(nodes) - 1) for did in g.doors.get(nodes[i], [])]
         way = [px[0]] + [px[i] for i in range(1, len(nodes) - 1) if abs(angles[i]) >= 1.0]

@@ -33,7 +33,7 @@ def straighten(b: _Builder, branches, sk_node: dict[int, str], clearance_px: np.
         raw = _trim_dead_end_tips(pts, ends, half)
         keep = _simplified(raw, cl, half, r_px, turn_tolerance, clearance_px)
         keep = _drop_end_bends(raw, keep, ends, half, min_turn_deg)
-        corner_pts = _corners(raw, keep, half, min_turn_deg)
+        corner_pts = _corners(raw, keep, half, min_turn_deg, clearance_px)
         # the straight stretches run into each corner point (its simplified vertices, on
         # the medial axis' rounded corner, are replaced by it)
         vs = [raw[k] for k in keep]
@@ -126,7 +126,19 @@ def _cap_dead_ends(b: _Builder, pts: np.ndarray, ends, nu: str, nv: str, free: n
     return pts, caps
 
 
-def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float):
+#: a corner point nearer a wall than this share of its corridor's half width is no corner
+#: of the corridor (a square corner's meeting point has the full half width)
+CORNER_CLEARANCE = 0.5
+
+
+def _clearance_at(clearance_px: np.ndarray, p) -> float:
+    h, w = clearance_px.shape
+    return float(clearance_px[min(max(int(round(p[1])), 0), h - 1),
+                              min(max(int(round(p[0])), 0), w - 1)])
+
+
+def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float,
+             clearance_px: np.ndarray):
     """Corners of the simplified polyline ``raw[keep]``: [(corner px, angle, first, last)]
     with first..last the simplified vertices the corner replaces. Simplified
     vertices within a corridor width of each other are one corner. The corner point is
@@ -161,7 +173,11 @@ def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float
                 lines.append((v[a] if d is d0 else v[z], d / max(np.hypot(*d), 1e-9)))
         p = _line_intersection(lines[0][0], lines[0][1], lines[1][0], lines[1][1])
         mid = _point_at(raw, 0.5 * (sv[g[0]] + sv[g[-1]]))
-        if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0):
+        # the stretches' meeting point is the corridor's corner when it lies in the open;
+        # in a hall whose centre line loops round pillars it can land on a wall, where
+        # no one walks: the centre line's own corner then
+        if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0) or \
+                _clearance_at(clearance_px, p) < CORNER_CLEARANCE * half:
             p = mid
         out.append((p, ang, g[0], g[-1]))
     return out
