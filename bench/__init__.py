@@ -17,4 +17,5 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "fuzz": ("bench.fuzz", "hostile inputs for --minutes N: no traceback, hang, nonsense or changed knowledge base"),
     "directions": ("bench.directions_truth", "directions vs generated truth on held-out plans: corner words, door side/ordinal, turns, reversals, <= 3 steps on 200 m"),
     "memory": ("bench.build_memory", "peak RSS of cogmap build against the image's pixels and decoded bytes"),
+    "drawings": ("bench.drawings_bar", "issue 9 bar on the public drawings: builds, visible rooms found and reachable, edges and routes crossing a wall"),
 }
