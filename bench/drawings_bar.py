@@ -87,6 +87,36 @@ VISIBLE: dict[str, dict] = {
     },
     "hotel_L2": _HOTEL_UPPER,
     "hotel_L3": _HOTEL_UPPER,
+    # structural walls only (the JSON's 80 rectangles are all of its ink): partitions hang
+    # from the north wall and a broken corridor wall runs 5 m south of it; the bays that
+    # have their four walls, the fourth with gaps (doors), are rooms: 7, x 1880-7250 px
+    "floor848": {
+        "rooms": {"bay 1880-2600": (2240, 1750), "bay 2600-3300": (2950, 1750),
+                  "bay 3300-4130": (3715, 1750), "bay 4130-4870": (4500, 1750),
+                  "bay 4870-5700": (5285, 1750), "bay 5700-6530": (6115, 1750),
+                  "bay 6530-7250": (6890, 1750)},
+        "lifts": 0, "stairs": 0,
+        "what": "7 bays along the north wall closed by the broken corridor wall (x 1880-7250 "
+                "px); the bays west of 1880 and east of 7250 have no fourth wall and the "
+                "south-west wing is one hall with free-standing partitions: not rooms",
+    },
+    # 13 flats (DEPTO. 701..713 and the floors above), each 1-3 bedrooms, a living room with
+    # its open kitchen, a bath, some a laundry or a hall closet; plus the lift lobby's two
+    # service rooms: about 50 (flats 703-706 checked room by room in 3x crops: 5, 3, 3, 3;
+    # the same count as session 5's). Counted by number: no point per room was placed
+    "floor302": {
+        "count": 50, "lifts": 3, "stairs": 1,
+        "what": "about 50: 13 flats x 3-5 rooms (bedrooms, living+kitchen, bath, laundry) "
+                "and 2 service rooms by the lifts; 3 lifts, 1 stair",
+    },
+}
+
+#: drawings whose rooms are not counted, and why
+NOT_COUNTED = {
+    "889_05": "walls are drawn as outlines of their bodies (hollow), and most bays open onto "
+              "the corridor across their whole width or through a gap of unclear width, "
+              "and several hollow wall bodies look like small closed rooms: the bays were "
+              "not counted room by room with confidence on 2026-12-24; build and walls only",
 }
 
 # ---------------------------------------------------------------------------------------
@@ -234,8 +264,21 @@ def _network(model) -> set[str]:
 
 
 def rooms(model, m_per_px: float, vis: dict) -> dict:
-    """Visible rooms against the model's spaces (see the module's docstring)."""
+    """Visible rooms against the model's spaces (see the module's docstring). A drawing
+    counted by number only (``vis["count"]``, no point per room) is scored by number: the
+    room spaces reachable through a door, at most the visible count (an upper bound: a room
+    space that is no visible room, or half of one, counts too)."""
     net = _network(model)
+    if "count" in vis:
+        rs = [s for s in model.spaces.values() if s.kind == "room"]
+        door_ok = {s for d in model.doors.values() if d.node in net and len(set(d.spaces)) == 2
+                   for s in d.spaces}
+        reach = sum(1 for s in rs if s.node in net and s.id in door_ok)
+        n = vis["count"]
+        f = min(len(rs), n)
+        return {"visible": n, "found": f, "reachable": min(reach, n), "share": f / n,
+                "rows": [], "closed": {}, "room_spaces": len(rs), "extra": [], "by_count": True,
+                "doors": len(model.doors), "lifts": vis.get("lifts", 0), "stairs": vis.get("stairs", 0)}
     doors_of: dict[str, list] = {}
     for d in model.doors.values():
         for s in d.spaces:
@@ -266,7 +309,7 @@ def rooms(model, m_per_px: float, vis: dict) -> dict:
     f = sum(r["found"] for r in rows)
     return {"visible": n, "found": f, "reachable": sum(r["reachable"] for r in rows),
             "share": f / n if n else float("nan"), "rows": rows, "closed": closed,
-            "room_spaces": len(room_spaces), "extra": sorted(s.id for s in room_spaces
+            "room_spaces": len(room_spaces), "by_count": False, "extra": sorted(s.id for s in room_spaces
                                                             if s.id not in taken),
             "doors": len(model.doors), "lifts": vis.get("lifts", 0), "stairs": vis.get("stairs", 0)}
 
@@ -390,7 +433,8 @@ def _contacts(core, pts, m_per_px: float) -> list[dict]:
             free = (~core[r0:r1, c0:c1]).view(np.uint8)
             _, lab = cv2.connectedComponents(free, connectivity=4)
             crossing = lab[before[1] - r0, before[0] - c0] != lab[after[1] - r0, after[0] - c0]
-        out.append({"at": seq[i], "px": j - i + 1, "crossing": bool(crossing)})
+        out.append({"at": seq[i], "px": j - i + 1, "crossing": bool(crossing),
+                    "run": [seq[k] for k in range(i, j + 1)]})
     return out
 
 
@@ -421,7 +465,7 @@ def _fname(key: str) -> str:
 
 def walls(st, info, dr: Drawing, max_crops: int = 30) -> dict:
     """Stored edges and routes of plan ``info`` against the drawing's wall core."""
-    model = st.load_model(info)
+    model = st.load_model(info, labels=True)
     m_per_px = info.scale.m_per_px
     core, gray = wall_core(dr, m_per_px)
     if core.shape != tuple(info.shape):
@@ -439,6 +483,28 @@ def walls(st, info, dr: Drawing, max_crops: int = 30) -> dict:
         cs = _contacts(core, pts, m_per_px)
         if cs:
             bad_r.append((f"{r.origin}->{r.target}", "route", cs, pts))
+    # a crossing within a stored door's half-width (+ 0.3 m) of its centre is where the
+    # knowledge base has a door and the drawing a wall (a source such as a building YAML
+    # that declares a door the drawing does not show); one within 1.5 m of a lift node is a
+    # lift's door in a shaft drawn closed
+    doors = [(d.centre_px, (d.width_m / 2 + 0.3) / m_per_px) for d in model.doors.values()]
+    lifts = [n.px for n in model.nodes.values() if n.kind == "lift"]
+    for _, _, cs, _ in bad_e + bad_r:
+        for c in cs:
+            if not c["crossing"]:
+                continue
+            at = c["at"]
+            lab = model.labels
+            # perception's own free space there: free all along the crossing (the wall was
+            # not perceived) or not (the edge's geometry left the free space)
+            c["free"] = ("in the stored free space" if lab is not None and all(lab[r, q] > 0 for q, r in c["run"])
+                         else "off the stored free space")
+            if any(math.dist(at, p) <= r for p, r in doors):
+                c["where"] = "at a stored door"
+            elif any(math.dist(at, p) <= 1.5 / m_per_px for p in lifts):
+                c["where"] = "at a lift"
+            else:
+                c["where"] = "through a wall"
     crops = 0
     for key, kind, cs, pts in bad_e + bad_r:
         c = next((c for c in cs if c["crossing"]), None)
@@ -496,9 +562,9 @@ def _print(rows: list[dict]) -> None:
             closed = sum(1 for k in ro["closed"].values() if k == "room")
             rtxt = (f"| {ro['found']} / {ro['visible']} | {100 * ro['share']:.0f} % | "
                     f"{'pass' if ro['share'] >= BAR else 'FAIL'} | {ro['reachable']} / {ro['visible']} "
-                    f"| {ro['room_spaces']} ({len(ro['extra'])}) | {ro['doors']} | {closed} / {len(ro['closed'])} ")
+                    f"| {ro['room_spaces']} ({'by count' if ro['by_count'] else len(ro['extra'])}) | {ro['doors']} | {closed} / {len(ro['closed'])} ")
         else:
-            rtxt = "| not counted | | | | | | "
+            rtxt = f"| not counted{' (see below)' if r['plan'] in NOT_COUNTED else ''} | | | | | | "
         if "error" in w:
             print(head + rtxt + f"| {w['error']} | |")
         else:
@@ -510,6 +576,8 @@ def _print(rows: list[dict]) -> None:
         ro, w = r.get("rooms"), r.get("walls")
         b = r["build"]
         print(f"\n{r['plan']} ({r.get('case', '')}): {b['read_as'] or b['last']}")
+        if r["plan"] in NOT_COUNTED:
+            print(f"  rooms not counted: {NOT_COUNTED[r['plan']]}")
         if r.get("empty"):
             print("  EMPTY MAP (no space or no edge)")
         if ro:
@@ -523,7 +591,7 @@ def _print(rows: list[dict]) -> None:
             for key, kind, cs, _ in w["edges_crossing"] + w["routes_crossing"]:
                 xs = [c for c in cs if c["crossing"]]
                 print(f"  crosses a wall: {kind} {key}: {len(xs)} time(s), at px "
-                      + ", ".join(f"{c['at'][0]},{c['at'][1]} ({c['px']} px)" for c in xs)
+                      + ", ".join(f"{c['at'][0]},{c['at'][1]} ({c['px']} px, {c['where']}, {c['free']})" for c in xs)
                       + f" -> bench/results/drawings/{r['plan']}_{_fname(key)}.png")
             gz = [(k, c) for k, _, cs, _ in w["edges_touching"] + w["routes_touching"] for c in cs
                   if not c["crossing"]]
@@ -538,6 +606,8 @@ def run(argv: list[str]) -> int:
     ap.add_argument("--only", nargs="*", help="case names (default: all): " + ", ".join(c.name for c in CASES))
     ap.add_argument("--jobs", type=int, default=2, help="builds at a time (default 2)")
     ap.add_argument("--json", help="also write the figures as JSON to this file")
+    ap.add_argument("--no-ocr", action="store_true",
+                    help="build without the OCR engine (printed names not read), as where tesseract is missing")
     ap.add_argument("--reuse", action="store_true",
                     help="evaluate the knowledge bases of the last run again, without building")
     args = ap.parse_args(argv)
@@ -546,6 +616,23 @@ def run(argv: list[str]) -> int:
     if missing:
         print(f"not present in {DATA}: {', '.join(missing)}", file=sys.stderr)
         cases = [c for c in cases if c.plan_file.exists()]
+    OUT.mkdir(parents=True, exist_ok=True)
+    for old in OUT.glob("*.png"):
+        old.unlink()
+    if args.no_ocr:
+        # a PATH without tesseract: perception.text finds no OCR engine, as on a machine
+        # without it (the build's own Python is called by its absolute path)
+        nobin = OUT / "no-ocr-bin"
+        nobin.mkdir(exist_ok=True)
+        os.environ["PATH"] = str(nobin)
+        os.environ.pop("COGMAP_TESSERACT", None)
+    import shutil
+
+    ocr = shutil.which("tesseract")
+    if ocr:
+        v = subprocess.run([ocr, "--version"], capture_output=True, text=True)
+        ocr = f"{ocr} ({(v.stdout or v.stderr).splitlines()[0].strip()})"
+    print(f"OCR engine for printed names: {ocr or 'none (names are not read)'}")
     t0 = time.perf_counter()
     # the slowest first, so that two lanes finish together
     order = sorted(cases, key=lambda c: -os.path.getsize(c.plan_file))
@@ -567,7 +654,8 @@ def run(argv: list[str]) -> int:
             if "walls" in r and "edges_crossing" in r["walls"]:
                 r["walls"] = dict(r["walls"])
                 for k in ("edges_crossing", "routes_crossing", "edges_touching", "routes_touching"):
-                    r["walls"][k] = [x[:3] for x in r["walls"][k]]
+                    r["walls"][k] = [(x[0], x[1], [{q: v for q, v in c.items() if q != "run"} for c in x[2]])
+                                     for x in r["walls"][k]]
             return r
         Path(args.json).write_text(json.dumps([_clean(r) for r in rows], indent=1, default=str))
     bad = any(r["build"]["traceback"] for r in rows)
