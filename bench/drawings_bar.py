@@ -14,7 +14,8 @@ the whole ``hotel.building.yaml``, mlstruct floor302 and floor848, stage 889_05)
    count once); *reachable* when that room also has a door (``doors``: a door joining it to
    another space) whose node lies on the walkable network: the connected part of the stored
    graph (``edges``) holding the entrances, or when there is none, the most corridor length.
-   Share = found / visible, pass at >= 80 % (issue 9's bar); reachable is reported beside it.
+   Share = found and reachable / visible, pass at >= 80 % (issue 9's bar: rooms "each
+   reachable from the walkable network through a door").
 3. **Walls crossed.** Every stored edge (its ``polyline_px``: corridor centre lines, doorway
    and room edges) and every stored route's walked path (``waypoints_px``, only the waypoints
    on this level for a route between levels) is rasterised 4-connected on the drawing's
@@ -69,7 +70,7 @@ _HOTEL_UPPER = {  # hotel_L2 and hotel_L3 are the same floor (names #L2-xx / #L3
         "13": (370, 590), "14": (455, 590), "15": (540, 590),
     },
     "closed": {"maintenance": (360, 360)},
-    "lifts": 3, "stairs": 1,
+    "lifts": 3, "stairs": 1, "shafts": [(295, 290), (345, 290), (295, 380), (548, 465)],
     "what": "15 guest rooms #Lx-01..15 (door leaf and swing each; 10 is the suite); the "
             "maintenance closet beside the lower lift has no door drawn; 3 lift shafts, 1 stair",
 }
@@ -79,7 +80,7 @@ VISIBLE: dict[str, dict] = {
         "rooms": {"Restaurant": (250, 250), "shop": (130, 610), "Lobby": (380, 640)},
         "closed": {"Kitchen": (352, 178), "store": (503, 500), "washroom N": (533, 645),
                    "washroom S": (533, 700), "box beside the lower lift": (362, 437)},
-        "lifts": 3, "stairs": 1,
+        "lifts": 3, "stairs": 1, "shafts": [(305, 335), (355, 335), (305, 437), (572, 500)],
         "what": "the Restaurant (double door onto the lobby), the shop (double door in its "
                 "curved wall) and the Lobby (named on the drawing; the hall with the two "
                 "sliding entrance doors, the walkable network runs through it); Kitchen, store, both washrooms and the box beside the lower lift "
@@ -276,7 +277,7 @@ def rooms(model, m_per_px: float, vis: dict) -> dict:
         reach = sum(1 for s in rs if s.node in net and s.id in door_ok)
         n = vis["count"]
         f = min(len(rs), n)
-        return {"visible": n, "found": f, "reachable": min(reach, n), "share": f / n,
+        return {"visible": n, "found": f, "reachable": min(reach, n), "share": min(reach, n) / n,
                 "rows": [], "closed": {}, "room_spaces": len(rs), "extra": [], "by_count": True,
                 "doors": len(model.doors), "lifts": vis.get("lifts", 0), "stairs": vis.get("stairs", 0)}
     doors_of: dict[str, list] = {}
@@ -305,12 +306,22 @@ def rooms(model, m_per_px: float, vis: dict) -> dict:
         sp = model.spaces.get(sid) if sid else None
         closed[name] = sp.kind if sp else None
     room_spaces = [s for s in model.spaces.values() if s.kind == "room"]
+    for pt in vis.get("shafts", ()):  # lifts and stairs: said as such among the extra spaces
+        sid = _space_at(model, pt, m_per_px)
+        if sid and sid not in taken:
+            taken[sid] = "lift/stair"
+    for name, pt in vis.get("closed", {}).items():
+        sid = _space_at(model, pt, m_per_px)
+        if sid and sid not in taken:
+            taken[sid] = name
     n = len(rows)
     f = sum(r["found"] for r in rows)
-    return {"visible": n, "found": f, "reachable": sum(r["reachable"] for r in rows),
-            "share": f / n if n else float("nan"), "rows": rows, "closed": closed,
-            "room_spaces": len(room_spaces), "by_count": False, "extra": sorted(s.id for s in room_spaces
-                                                            if s.id not in taken),
+    reach = sum(r["reachable"] for r in rows)
+    return {"visible": n, "found": f, "reachable": reach,
+            "share": reach / n if n else float("nan"), "rows": rows, "closed": closed,
+            "room_spaces": len(room_spaces), "by_count": False,
+            "extra": sorted(s.id for s in room_spaces if s.id not in taken),
+            "shafts": sorted(s.id for s in room_spaces if taken.get(s.id) == "lift/stair"),
             "doors": len(model.doors), "lifts": vis.get("lifts", 0), "stairs": vis.get("stairs", 0)}
 
 
@@ -547,8 +558,8 @@ def evaluate(case: Case, b: dict) -> list[dict]:
 
 
 def _print(rows: list[dict]) -> None:
-    print("\n| drawing | build | rc | traceback | s | rooms found / visible | share | bar 80 % "
-          "| reachable through a door | room spaces (not a visible room) | doors | closed rooms "
+    print("\n| drawing | build | rc | traceback | s | rooms found / visible | of them reachable through a door "
+          "| share | bar 80 % | room spaces (other: pieces, recesses) | doors | closed rooms "
           "found as rooms | edges crossing a wall / edges (grazing only) | routes crossing / routes (grazing only) |")
     print("|" + "---|" * 14)
     for r in rows:
@@ -560,8 +571,8 @@ def _print(rows: list[dict]) -> None:
         ro, w = r.get("rooms"), r["walls"]
         if ro:
             closed = sum(1 for k in ro["closed"].values() if k == "room")
-            rtxt = (f"| {ro['found']} / {ro['visible']} | {100 * ro['share']:.0f} % | "
-                    f"{'pass' if ro['share'] >= BAR else 'FAIL'} | {ro['reachable']} / {ro['visible']} "
+            rtxt = (f"| {ro['found']} / {ro['visible']} | {ro['reachable']} / {ro['visible']} "
+                    f"| {100 * ro['share']:.0f} % | {'pass' if ro['share'] >= BAR else 'FAIL'} "
                     f"| {ro['room_spaces']} ({'by count' if ro['by_count'] else len(ro['extra'])}) | {ro['doors']} | {closed} / {len(ro['closed'])} ")
         else:
             rtxt = f"| not counted{' (see below)' if r['plan'] in NOT_COUNTED else ''} | | | | | | "
@@ -585,8 +596,11 @@ def _print(rows: list[dict]) -> None:
             if miss:
                 print("  rooms missed or unreachable: " + "; ".join(miss))
             print("  closed rooms (no door drawn): " + ", ".join(f"{k}: {v}" for k, v in ro["closed"].items()))
+            if ro.get("shafts"):
+                print(f"  room spaces on a lift or stair: {', '.join(ro['shafts'])}")
             if ro["extra"]:
-                print(f"  room spaces that are no visible room: {', '.join(ro['extra'])}")
+                print(f"  room spaces that are no visible room, lift, stair or closed room (pieces, "
+                      f"door recesses): {', '.join(ro['extra'])}")
         if w and "error" not in w:
             for key, kind, cs, _ in w["edges_crossing"] + w["routes_crossing"]:
                 xs = [c for c in cs if c["crossing"]]
