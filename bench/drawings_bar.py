@@ -195,7 +195,8 @@ def build(case: Case) -> dict:
     return {"cmd": cmd, "rc": p.returncode, "seconds": secs, "db": db,
             "traceback": "Traceback (most recent call last)" in p.stderr,
             "last": err[-1] if err else "", "stdout": p.stdout,
-            "read_as": next((ln.strip() for ln in p.stdout.splitlines() if "read as" in ln), "")}
+            "read_as": next((ln.strip() for ln in p.stdout.splitlines() if "read as" in ln),
+                            p.stdout.strip().splitlines()[0] if p.stdout.strip() else "")}
 
 
 def _reused(case: Case) -> dict:
