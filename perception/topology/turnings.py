@@ -33,7 +33,7 @@ def straighten(b: _Builder, branches, sk_node: dict[int, str], clearance_px: np.
         raw = _trim_dead_end_tips(pts, ends, half)
         keep = _simplified(raw, cl, half, r_px, turn_tolerance, clearance_px)
         keep = _drop_end_bends(raw, keep, ends, half, min_turn_deg)
-        corner_pts = _corners(raw, keep, half, min_turn_deg, clearance_px)
+        corner_pts = _corners(raw, keep, half, min_turn_deg, clearance_px, r_px)
         # the straight stretches run into each corner point (its simplified vertices, on
         # the medial axis' rounded corner, are replaced by it)
         vs = [raw[k] for k in keep]
@@ -137,8 +137,19 @@ def _clearance_at(clearance_px: np.ndarray, p) -> float:
                               min(max(int(round(p[0])), 0), w - 1)])
 
 
+def _keeps_clear(clearance_px: np.ndarray, centre: np.ndarray, lines, r_px: float) -> bool:
+    """Do the straight ``lines`` (a polyline, px) keep the robot's clearance ``r_px`` (or as
+    much as the stretch of ``centre`` line they replace keeps, if less; within half a
+    pixel)? The lines to a corner point must not cut a jamb or a wall end the centre line
+    bends round."""
+    if len(centre) == 0:
+        return True
+    least = min(float(_sample(clearance_px, centre, 1.0).min()), r_px) - 0.5
+    return float(_sample(clearance_px, np.asarray(lines, float), 0.5).min()) >= least
+
+
 def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float,
-             clearance_px: np.ndarray):
+             clearance_px: np.ndarray, r_px: float):
     """Corners of the simplified polyline ``raw[keep]``: [(corner px, angle, first, last)]
     with first..last the simplified vertices the corner replaces. Simplified
     vertices within a corridor width of each other are one corner. The corner point is
@@ -177,7 +188,9 @@ def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float
         # in a hall whose centre line loops round pillars it can land on a wall, where
         # no one walks: the centre line's own corner then
         if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0) or \
-                _clearance_at(clearance_px, p) < CORNER_CLEARANCE * half:
+                _clearance_at(clearance_px, p) < CORNER_CLEARANCE * half or \
+                not _keeps_clear(clearance_px, raw[(cum >= sv[a]) & (cum <= sv[z])],
+                                 [v[a], p, v[z]], r_px):
             p = mid
         out.append((p, ang, g[0], g[-1]))
     return out
