@@ -189,8 +189,11 @@ class Tally:
             else:
                 self.misses.append(f"{label}: door {got}, truth "
                                    f"{(want['side'], want['ordinal_from_turn'])}")
-        if any(abs(s.angle_deg) >= 170 for s in ans.steps) or \
-                _reverses(ans.waypoints_px, ans.waypoint_levels):
+        # a hairpin the truth turns (a sharp corner of 170 degrees or more, within the
+        # 10 degrees perception may read it off) is a reversal the target needs
+        needed = any(abs(a) >= 160 for a in want.get("turn_angles_deg", []))
+        if not needed and (any(abs(s.angle_deg) >= 170 for s in ans.steps) or
+                           _reverses(ans.waypoints_px, ans.waypoint_levels)):
             self.rev += 1
             self.misses.append(f"{label}: a reversal of 170 degrees or more")
 

@@ -661,7 +661,7 @@ def _beside(labels, c, f, h, near_px: float) -> bool:
     half = int(math.ceil(need)) + 1
     t = np.arange(-half, half + 1, dtype=float)
     H, W = labels.shape
-    for q in (0.5, 0.35, 0.65, 0.2, 0.8):
+    for q in (0.5, 0.35, 0.65, 0.2):
         # the line along the heading through the point ``q`` of the way to the door
         x0, y0 = f[0] + (c[0] - f[0]) * q, f[1] + (c[1] - f[1]) * q
         cols = np.minimum(np.maximum((x0 + t * ux + 0.5).astype(np.intp), 0), W - 1)
@@ -829,6 +829,13 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                 continue
             s = min(best[1], top)
             k, a, b = stretch_heading(s)
+            # the heading is the walker's as they come up to it: the path before the door
+            # node (where the walk along the corridor ends), not the step into the doorway
+            arr = min(s, hi_s)
+            fa = _point_at(path, cum, max(arr - back, st[bounds[k]]))
+            fb = _point_at(path, cum, arr)
+            if math.dist(fa, fb) > 0.25 * back:
+                a, b = fa, fb
             h = (b[0] - a[0], b[1] - a[1])
             # the door walked into: the side its wall lies on, seen arriving there
             side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)

@@ -32,6 +32,12 @@ def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]
     nearest = dict(zip(on_corr, _nearest_edges(segs, [doors[k].centre_px for k in on_corr],
                                                [door_corr[k] for k in on_corr], edge_space,
                                                corridor_edges))) if on_corr else {}
+    for k in on_corr:
+        # in a hall the nearest centre line can lie ahead of the door (a strand angling
+        # round seating): the door is where a walker on the centre line draws level with it
+        hit = _abreast(b, segs, doors[k], door_corr[k], edge_space, corridor_edges, nearest[k])
+        if hit is not None:
+            nearest[k] = hit
     for k, d in enumerate(doors):
         did = f"D{k + 1}"
         rec = {"id": did, "door": d, "corr": door_corr[k], "node": None,
@@ -120,3 +126,68 @@ def _nearest_edges(segs: dict, pts: Sequence[Point], corrs: Sequence[int], edge_
         at = float(segs["start"][i] + t[j, i] * math.sqrt(L2[i]))
         out.append((key[j, i], edge_ids[k], at, i, np.array([fx[j, i], fy[j, i]])))
     return out
+
+
+#: the abreast point is taken when no farther than this many times the nearest foot: in a
+#: corridor they are one point; in a hall the walker passes in front of the door a little
+#: farther off than the nearest strand, which may run on past it
+ABREAST_REACH = 1.5
+
+
+def _door_normal(b: _Builder, d: DoorIn, corr: int) -> np.ndarray | None:
+    """Unit vector (col, row) from the door's centre into its corridor space: towards the
+    mean of that space's pixels within the door's width (or 1 m) of it."""
+    r = max(d.width_m, 1.0) / b.s
+    x, y = d.centre_px
+    h, w = b.labels.shape
+    c0, c1 = max(int(x - r), 0), min(int(x + r) + 1, w)
+    r0, r1 = max(int(y - r), 0), min(int(y + r) + 1, h)
+    if c1 <= c0 or r1 <= r0:
+        return None
+    rows, cols = np.mgrid[r0:r1, c0:c1]
+    ok = (b.labels[r0:r1, c0:c1] == corr) & ((cols - x) ** 2 + (rows - y) ** 2 <= r * r)
+    if not ok.any():
+        return None
+    v = np.array([cols[ok].mean() - x, rows[ok].mean() - y])
+    n = float(np.hypot(*v))
+    # corridor space all round the centre (a door drawn in the open) gives no normal
+    return v / n if n >= 0.25 * r else None
+
+
+def _abreast(b: _Builder, segs: dict, d: DoorIn, corr: int, edge_space: dict,
+             edge_ids: list[str], near: tuple):
+    """``near`` (a :func:`_nearest_edges` record) replaced by the point where the door's
+    normal line meets a centre-line edge of its own corridor space, when that point is no
+    farther than :data:`ABREAST_REACH` x the nearest foot and seen from the door through
+    free space; None when ``near`` stands."""
+    dist0 = float(np.hypot(*(np.asarray(near[4]) - np.asarray(d.centre_px))))
+    if dist0 < 1e-6:
+        return None
+    n = _door_normal(b, d, corr)
+    if n is None:
+        return None
+    mine = np.array([edge_space[edge_ids[int(o)]] == corr for o in segs["owner"]])
+    a, dd = segs["a"], segs["d"]
+    c = np.asarray(d.centre_px, float)
+    # ray c + t n against segments a + u dd: solve by 2-D cross products
+    den = n[0] * dd[:, 1] - n[1] * dd[:, 0]
+    ok = mine & (np.abs(den) > 1e-9)
+    w = a - c
+    t = np.where(ok, (w[:, 0] * dd[:, 1] - w[:, 1] * dd[:, 0]) / np.where(ok, den, 1.0), np.inf)
+    u = np.where(ok, (w[:, 0] * n[1] - w[:, 1] * n[0]) / np.where(ok, den, 1.0), -1.0)
+    ok &= (t > 0) & (u >= 0) & (u <= 1) & (t <= ABREAST_REACH * dist0)
+    if not ok.any():
+        return None
+    i = int(np.argmin(np.where(ok, t, np.inf)))
+    if abs(float(t[i]) - dist0) < 0.5:
+        return None     # the nearest foot is where the walker passes it (a corridor)
+    foot = c + float(t[i]) * n
+    # seen from the door: no wall between (the line inside the free space)
+    k = max(2, int(np.ceil(float(t[i]))))
+    q = c[None] + np.linspace(0.0, 1.0, k)[:, None] * (foot - c)[None]
+    rr = np.clip(np.rint(q[:, 1]).astype(int), 0, b.free.shape[0] - 1)
+    cc = np.clip(np.rint(q[:, 0]).astype(int), 0, b.free.shape[1] - 1)
+    if not b.free[rr, cc].all():
+        return None
+    at = float(segs["start"][i] + u[i] * np.sqrt(segs["L2"][i]))
+    return (float(t[i]), edge_ids[int(segs["owner"][i])], at, i, foot)
