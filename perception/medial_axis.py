@@ -377,12 +377,14 @@ def _medial_graph(mask, order, clearance_px, keep, spur_factor, rounds) -> Skele
             cj = float(clearance_px[int(round(jc[1])), int(round(jc[0]))])
             tc = g.node_px[tip]
             ct = float(clearance_px[int(round(tc[1])), int(round(tc[0]))])
+            length = _branch_len(px, g.node_px[u], g.node_px[v])
             # a spur into a corner or a notch narrows to its tip; one that keeps the
-            # junction's clearance to its end is the hall going on (a wide hall's open end,
-            # where its doors are), not a bulge of the wall
-            if ct >= KEEP_CLEARANCE * cj:
+            # junction's clearance to its end, over half of it or more, is the hall going on
+            # (a wide hall's open end, where its doors are), not a bulge of the wall (a stub
+            # of a few pixels is skeleton noise either way)
+            if ct >= KEEP_CLEARANCE * cj and length >= 0.5 * cj:
                 continue
-            if _branch_len(px, g.node_px[u], g.node_px[v]) < spur_factor * cj:
+            if length < spur_factor * cj:
                 drop.append((px, tip))
         if not drop:
             break
