@@ -122,7 +122,8 @@ def segment_spaces(
         )
     labels, area, doorways = _drop_isolated(raw, lut, area, doorways, min_space_m2 / m_per_px**2,
                                             space, 1.0 / m_per_px)
-    kinds = _classify(labels, space_dist, m_per_px, doorways, corridor_elongation, area)
+    kinds = _classify(labels, space_dist, m_per_px, doorways, corridor_elongation, area,
+                      clutter=clutter)
     if space is not free:
         labels[~free] = 0
     names: dict[int, str] = {}
