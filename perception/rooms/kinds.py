@@ -19,9 +19,11 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=N
     """``{space: "corridor" | "room"}`` of ``labels`` (int, rows x cols, 0 = no space) with
     ``dist`` the clearance (px, float) of the free space: area / width² at least
     ``elongation`` (or 0.6 of it with three doorways or more) is a corridor, width four
-    times the mean clearance of the space with its islands filled in (:func:`_filled`;
-    ``clutter``, bool like ``labels``: the not-free pixels of free-standing obstacles, when
-    the caller has them, else found here). ``area``: the spaces' pixel counts."""
+    times the mean clearance of the space with its islands filled in (:func:`_refilled`).
+    ``area``: the spaces' pixel counts. ``clutter`` (bool, the same grid, or None): the
+    not-free pixels of obstacles standing apart from every wall
+    (:func:`perception.wall_lines.clutter_mask`), when the caller has them: only the spaces
+    they touch can have islands (a plan with no clutter is measured once)."""
     lab = labels.ravel()
     if area is None:
         area = np.bincount(lab)
@@ -45,19 +47,27 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=N
         sum_d = np.bincount(lab[on], weights=dist.ravel()[on].astype(np.float64), minlength=n + 1)
         mean_d = sum_d / np.maximum(area, 1.0)
     width = 4.0 * mean_d  # exact for a strip: mean clearance = width / 4
-    area = area.copy()
-    # spaces with islands (furniture, pillars standing free in them) are measured again with
-    # the islands filled in: a furnished room's tables lower its mean clearance, a hall's
-    # pillars its too, but neither makes it narrower
-    for k in _with_islands(labels, m_per_px, clutter, n):
-        a, w = _filled(labels, labels > 0, int(k), m_per_px)
-        if a > 0:
-            area[k], width[k] = a, w
     n_doors = np.zeros(n + 1, np.int64)
     for d in doorways:
         for s_ in set(d.spaces):
             if 0 < s_ <= n:
                 n_doors[s_] += 1
+    # the spaces that would be corridors are measured again with their islands (furniture,
+    # pillars standing free in them) filled in: a furnished room's tables lower its mean
+    # clearance, a hall's pillars its too, but neither makes it narrower (filling can only
+    # widen a space far more than it adds to its area, so a room stays a room and needs no
+    # second look)
+    el = area / np.maximum(width * width, 1.0)
+    maybe = (el >= 0.6 * elongation) & (area > 0)
+    maybe[0] = False
+    if clutter is not None and maybe.any():
+        maybe &= _touched(labels, clutter, n)
+    if maybe.any():
+        got = _refilled(labels, m_per_px, np.flatnonzero(maybe))
+        if got is not None:
+            ks, f_area, f_width = got
+            area = area.copy()
+            area[ks], width[ks] = f_area, f_width
     kinds = {}
     for k in range(1, n + 1):
         if area[k] == 0:
@@ -68,25 +78,120 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=N
     return kinds
 
 
-def _with_islands(labels: np.ndarray, m_per_px: float, clutter, n: int) -> np.ndarray:
-    """The spaces of ``labels`` that some piece of ``clutter`` (bool, the same grid; None:
-    :func:`perception.wall_lines.clutter_mask` of the labels' free space) touches (3 x 3):
-    those that may have islands."""
-    if clutter is None:
-        from perception.wall_lines import clutter_mask, structure
-
-        free = labels > 0
-        clutter = clutter_mask(free, structure(free, m_per_px, ISLAND_MAX_M))
-    if clutter is None or not clutter.any():
-        return np.zeros(0, np.int64)
+def _touched(labels: np.ndarray, clutter: np.ndarray, n: int) -> np.ndarray:
+    """bool (n + 1): the spaces of ``labels`` a pixel of ``clutter`` (bool, the same grid)
+    touches (3 x 3); the work is done on the box of the clutter."""
+    out = np.zeros(n + 1, bool)
     u8 = np.ascontiguousarray(clutter).view(np.uint8)
     x, y, w, h = cv2.boundingRect(u8)
+    if w == 0 or h == 0:
+        return out
     r0, c0 = max(0, y - 1), max(0, x - 1)
     r1, c1 = min(labels.shape[0], y + h + 1), min(labels.shape[1], x + w + 1)
-    near = cv2.dilate(u8[r0:r1, c0:c1], np.ones((3, 3), np.uint8)) > 0
-    got = np.bincount(labels[r0:r1, c0:c1][near], minlength=n + 1)
-    got[0] = 0
-    return np.flatnonzero(got)
+    near = cv2.dilate(u8[r0:r1, c0:c1], np.ones((3, 3), np.uint8)).view(bool)
+    got = np.bincount(labels[r0:r1, c0:c1][near], minlength=n + 1)[:n + 1] > 0
+    out |= got
+    out[0] = False
+    return out
+
+
+def _refilled(labels: np.ndarray, m_per_px: float, spaces: np.ndarray,
+              island_max_m: float = ISLAND_MAX_M):
+    """``(spaces with islands, their areas px, their widths px)`` among ``spaces`` of
+    ``labels`` (int, rows x cols, 0 = no space), with the islands filled in, or None when
+    none has one. An island of space k: a component (8-connected) of the pixels of no space,
+    off the grid's edge and under ``island_max_m`` across, whose every 8-neighbour outside it
+    is a pixel of k (a table, a pillar standing in a room; not a piece between two spaces,
+    nor a wall). Width: four times the mean clearance (the exact Euclidean distance to the
+    pixels of no space) with the islands free, from every other row and column as
+    :func:`_classify` measures it (every pixel when a space has under 100 such samples)."""
+    # the box of the spaces (2 m of margin: a clearance measured there is within 2 m of a
+    # wall or exact), on which all is done
+    want = np.zeros(int(labels.max()) + 2, bool)
+    want[spaces] = True
+    bx, by, bw, bh = cv2.boundingRect(want.view(np.uint8).take(labels))
+    if bw == 0 or bh == 0:
+        return None
+    pad = int(math.ceil(2.0 / m_per_px))
+    labels = labels[max(0, by - pad):by + bh + pad, max(0, bx - pad):bx + bw + pad]
+    rows, cols = labels.shape
+    # (components without their stats: a tenth of the time; the few candidates' boxes are
+    # measured from their own pixels below)
+    m, cl = cv2.connectedComponents((labels == 0).view(np.uint8), connectivity=8,
+                                    ltype=cv2.CV_32S)
+    if m <= 2:
+        return None
+    cand = np.ones(m, bool)
+    cand[0] = False
+    for edge_px in (cl[0], cl[-1], cl[:, 0], cl[:, -1]):   # off the grid's edge
+        cand[edge_px] = False
+    lim = island_max_m / m_per_px
+    cand &= np.bincount(cl.ravel(), minlength=m) < lim * lim
+    if not cand.any():
+        return None
+    on = cand.view(np.uint8).take(cl).view(bool)
+    rr, cc = np.nonzero(on)
+    ids = cl[rr, cc]
+    # each candidate's box: rows are in order, columns sorted within each piece
+    order = np.lexsort((cc, ids))
+    si, sr, sc = ids[order], rr[order], cc[order]
+    first = np.r_[0, np.flatnonzero(np.diff(si)) + 1]
+    last = np.r_[first[1:] - 1, si.size - 1]
+    r_lo = np.zeros(m, np.int64)
+    r_hi = np.zeros(m, np.int64)
+    c_lo = np.zeros(m, np.int64)
+    c_hi = np.zeros(m, np.int64)
+    r_lo[si[first]] = np.minimum.reduceat(sr, first)
+    r_hi[si[first]] = np.maximum.reduceat(sr, first)
+    c_lo[si[first]], c_hi[si[first]] = sc[first], sc[last]
+    cand &= np.maximum(r_hi - r_lo, c_hi - c_lo) + 1 < lim
+    on &= cand.view(np.uint8).take(cl).view(bool)
+    if not on.any():
+        return None
+    r0, r1 = int(rr.min()) - 1, int(rr.max()) + 2
+    c0, c1 = int(cc.min()) - 1, int(cc.max()) + 2
+    cb = cl[r0:r1, c0:c1]
+    on = on[r0:r1, c0:c1]
+    # the largest and the smallest label around each pixel (3 x 3), the candidates' own
+    # pixels left out (0 for the largest, above every label for the smallest): a piece is
+    # an island of k when every pixel of it has either k as both (its edge) or only its
+    # own pixels around (its inside)
+    n = int(spaces.max())
+    lf = labels[r0:r1, c0:c1].astype(np.float32)
+    ker = np.ones((3, 3), np.uint8)
+    hi = cv2.dilate(lf, ker)[on]
+    lf[on] = float(labels.max()) + 1.0
+    lo = cv2.erode(lf, ker)[on]
+    del lf
+    edge = (hi == lo) & (hi > 0)
+    inside = (hi == 0) & (lo > n) & (lo == lo.max(initial=0))
+    ids = cb[on]
+    n_bad = np.bincount(ids, weights=~(edge | inside), minlength=m)
+    n_edge = np.bincount(ids, weights=edge, minlength=m)
+    k_sum = np.bincount(ids, weights=np.where(edge, hi, 0).astype(np.float64), minlength=m)
+    ok = cand & (n_bad == 0) & (n_edge > 0)
+    own = np.zeros(m, labels.dtype)
+    own[ok] = np.rint(k_sum[ok] / np.maximum(n_edge[ok], 1))
+    own[~want[own]] = 0
+    if not own.any():
+        return None
+    ks = np.unique(own[own > 0]).astype(np.int64)
+    flab = labels.copy()
+    fill = own[ids]
+    sub = flab[r0:r1, c0:c1]
+    sub[on] = np.where(fill > 0, fill, sub[on])
+    fd = cv2.distanceTransform((flab > 0).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    nl = int(labels.max()) + 1
+    f_area = np.bincount(flab.ravel(), minlength=nl)[ks].astype(np.float64)
+    fs = flab[::2, ::2]
+    f_n = np.bincount(fs.ravel(), minlength=nl)[ks]
+    if f_n.min() >= 100:
+        f_mean = np.bincount(fs.ravel(), weights=fd[::2, ::2].ravel().astype(np.float64),
+                             minlength=nl)[ks] / f_n
+    else:
+        f_mean = np.bincount(flab.ravel(), weights=fd.ravel().astype(np.float64),
+                             minlength=nl)[ks] / np.maximum(f_area, 1.0)
+    return ks, f_area, 4.0 * f_mean
 
 
 def _filled(labels: np.ndarray, free: np.ndarray, k: int, m_per_px: float,
