@@ -13,6 +13,10 @@ import numpy as np
 #: :func:`perception.wall_lines.structure` tells clutter from structure (a wall network
 #: spans a room; furniture is smaller); a courtyard or a block of rooms is larger
 ISLAND_MAX_M = 4.0
+#: the distance transform of a space measured again with its islands filled in: the 5 x 5
+#: chamfer mask (within 2 % of the Euclidean distance; the precise one takes 2.5 times as
+#: long, and the space's width only decides whether area / width² is over 5)
+REFILL_MASK = cv2.DIST_MASK_5
 
 
 def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=None):
@@ -63,7 +67,7 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=N
     if clutter is not None and maybe.any():
         maybe &= _touched(labels, clutter, n)
     if maybe.any():
-        got = _refilled(labels, m_per_px, np.flatnonzero(maybe))
+        got = _refilled(labels, m_per_px, np.flatnonzero(maybe), within=clutter)
         if got is not None:
             ks, f_area, f_width = got
             area = area.copy()
@@ -95,93 +99,96 @@ def _touched(labels: np.ndarray, clutter: np.ndarray, n: int) -> np.ndarray:
     return out
 
 
-def _refilled(labels: np.ndarray, m_per_px: float, spaces: np.ndarray,
-              island_max_m: float = ISLAND_MAX_M):
+def _refilled(labels: np.ndarray, m_per_px: float, spaces: np.ndarray, *,
+              within: np.ndarray | None = None, island_max_m: float = ISLAND_MAX_M):
     """``(spaces with islands, their areas px, their widths px)`` among ``spaces`` of
     ``labels`` (int, rows x cols, 0 = no space), with the islands filled in, or None when
     none has one. An island of space k: a component (8-connected) of the pixels of no space,
     off the grid's edge and under ``island_max_m`` across, whose every 8-neighbour outside it
     is a pixel of k (a table, a pillar standing in a room; not a piece between two spaces,
-    nor a wall). Width: four times the mean clearance (the exact Euclidean distance to the
-    pixels of no space) with the islands free, from every other row and column as
-    :func:`_classify` measures it (every pixel when a space has under 100 such samples)."""
-    # the box of the spaces (2 m of margin: a clearance measured there is within 2 m of a
-    # wall or exact), on which all is done
-    want = np.zeros(int(labels.max()) + 2, bool)
-    want[spaces] = True
-    bx, by, bw, bh = cv2.boundingRect(want.view(np.uint8).take(labels))
-    if bw == 0 or bh == 0:
-        return None
-    pad = int(math.ceil(2.0 / m_per_px))
-    labels = labels[max(0, by - pad):by + bh + pad, max(0, bx - pad):bx + bw + pad]
+    nor a wall). Islands are looked for in the box of ``within`` (bool, the same grid: the
+    clutter; None: everywhere). Width: four times the mean clearance to the pixels of no
+    space with the islands free (:data:`REFILL_MASK`), on the box of the spaces with islands
+    and 2 m around (a clearance is measured within 2 m of a wall, or it is exact), from
+    every other row and column as :func:`_classify` measures it (every pixel when a space
+    has under 100 such samples)."""
     rows, cols = labels.shape
+    if within is not None:
+        x, y, w, h = cv2.boundingRect(np.ascontiguousarray(within).view(np.uint8))
+        if w == 0 or h == 0:
+            return None
+        # a pixel of margin: a piece cut by the box's edge is no island
+        r0, c0 = max(0, y - 2), max(0, x - 2)
+        r1, c1 = min(rows, y + h + 2), min(cols, x + w + 2)
+    else:
+        r0, c0, r1, c1 = 0, 0, rows, cols
+    lab = labels[r0:r1, c0:c1]
+    hh, ww = lab.shape
     # (components without their stats: a tenth of the time; the few candidates' boxes are
     # measured from their own pixels below)
-    m, cl = cv2.connectedComponents((labels == 0).view(np.uint8), connectivity=8,
-                                    ltype=cv2.CV_32S)
+    m, cl = cv2.connectedComponents((lab == 0).view(np.uint8), connectivity=8, ltype=cv2.CV_32S)
     if m <= 2:
         return None
     cand = np.ones(m, bool)
     cand[0] = False
-    for edge_px in (cl[0], cl[-1], cl[:, 0], cl[:, -1]):   # off the grid's edge
+    for edge_px in (cl[0], cl[-1], cl[:, 0], cl[:, -1]):   # off the box's edge
         cand[edge_px] = False
     lim = island_max_m / m_per_px
     cand &= np.bincount(cl.ravel(), minlength=m) < lim * lim
     if not cand.any():
         return None
-    on = cand.view(np.uint8).take(cl).view(bool)
-    rr, cc = np.nonzero(on)
+    rr, cc = np.nonzero(cand.view(np.uint8).take(cl))
     ids = cl[rr, cc]
     # each candidate's box: rows are in order, columns sorted within each piece
     order = np.lexsort((cc, ids))
     si, sr, sc = ids[order], rr[order], cc[order]
     first = np.r_[0, np.flatnonzero(np.diff(si)) + 1]
     last = np.r_[first[1:] - 1, si.size - 1]
-    r_lo = np.zeros(m, np.int64)
-    r_hi = np.zeros(m, np.int64)
-    c_lo = np.zeros(m, np.int64)
-    c_hi = np.zeros(m, np.int64)
-    r_lo[si[first]] = np.minimum.reduceat(sr, first)
-    r_hi[si[first]] = np.maximum.reduceat(sr, first)
-    c_lo[si[first]], c_hi[si[first]] = sc[first], sc[last]
-    cand &= np.maximum(r_hi - r_lo, c_hi - c_lo) + 1 < lim
-    on &= cand.view(np.uint8).take(cl).view(bool)
-    if not on.any():
-        return None
-    r0, r1 = int(rr.min()) - 1, int(rr.max()) + 2
-    c0, c1 = int(cc.min()) - 1, int(cc.max()) + 2
-    cb = cl[r0:r1, c0:c1]
-    on = on[r0:r1, c0:c1]
-    # the largest and the smallest label around each pixel (3 x 3), the candidates' own
-    # pixels left out (0 for the largest, above every label for the smallest): a piece is
-    # an island of k when every pixel of it has either k as both (its edge) or only its
-    # own pixels around (its inside)
-    n = int(spaces.max())
-    lf = labels[r0:r1, c0:c1].astype(np.float32)
-    ker = np.ones((3, 3), np.uint8)
-    hi = cv2.dilate(lf, ker)[on]
-    lf[on] = float(labels.max()) + 1.0
-    lo = cv2.erode(lf, ker)[on]
-    del lf
+    span = np.zeros(m, np.int64)
+    span[si[first]] = np.maximum(np.maximum.reduceat(sr, first) - np.minimum.reduceat(sr, first),
+                                 sc[last] - sc[first]) + 1
+    cand &= span < lim
+    # the labels around each candidate pixel (8 neighbours, off the piece): an island of k
+    # has k and only k there (at its edge), or only its own pixels (inside it)
+    n = int(labels.max())
+    lo = np.full(rr.size, n + 1, np.int64)
+    hi = np.zeros(rr.size, np.int64)
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            if dr == dc == 0:
+                continue
+            r2, c2 = rr + dr, cc + dc              # inside the box: no candidate is on its edge
+            same = cl[r2, c2] == ids
+            v = lab[r2, c2].astype(np.int64)
+            hi = np.maximum(hi, np.where(same, 0, v))
+            lo = np.minimum(lo, np.where(same, n + 1, v))
     edge = (hi == lo) & (hi > 0)
-    inside = (hi == 0) & (lo > n) & (lo == lo.max(initial=0))
-    ids = cb[on]
+    inside = (hi == 0) & (lo == n + 1)
     n_bad = np.bincount(ids, weights=~(edge | inside), minlength=m)
     n_edge = np.bincount(ids, weights=edge, minlength=m)
     k_sum = np.bincount(ids, weights=np.where(edge, hi, 0).astype(np.float64), minlength=m)
     ok = cand & (n_bad == 0) & (n_edge > 0)
-    own = np.zeros(m, labels.dtype)
-    own[ok] = np.rint(k_sum[ok] / np.maximum(n_edge[ok], 1))
+    own = np.zeros(m, np.int64)
+    own[ok] = np.rint(k_sum[ok] / np.maximum(n_edge[ok], 1)).astype(np.int64)
+    want = np.zeros(n + 2, bool)
+    want[spaces] = True
     own[~want[own]] = 0
     if not own.any():
         return None
-    ks = np.unique(own[own > 0]).astype(np.int64)
-    flab = labels.copy()
+    ks = np.unique(own[own > 0])
     fill = own[ids]
-    sub = flab[r0:r1, c0:c1]
-    sub[on] = np.where(fill > 0, fill, sub[on])
-    fd = cv2.distanceTransform((flab > 0).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    nl = int(labels.max()) + 1
+    keep = fill > 0
+    fr, fc, fk = rr[keep] + r0, cc[keep] + c0, fill[keep]
+    # the box of the spaces with islands, 2 m around
+    sel = np.zeros(n + 2, bool)
+    sel[ks] = True
+    bx, by, bw, bh = cv2.boundingRect(sel.view(np.uint8).take(labels))
+    pad = int(math.ceil(2.0 / m_per_px))
+    y0, x0 = max(0, by - pad), max(0, bx - pad)
+    flab = labels[y0:by + bh + pad, x0:bx + bw + pad].copy()
+    flab[fr - y0, fc - x0] = fk.astype(flab.dtype)
+    fd = cv2.distanceTransform((flab > 0).view(np.uint8), cv2.DIST_L2, REFILL_MASK)
+    nl = n + 1
     f_area = np.bincount(flab.ravel(), minlength=nl)[ks].astype(np.float64)
     fs = flab[::2, ::2]
     f_n = np.bincount(fs.ravel(), minlength=nl)[ks]
