@@ -402,19 +402,77 @@ def _long_strokes(u8: np.ndarray, m_per_px: float, text_max_m: float,
     # drawn in outline, so under half of its box is ink) is no wall; a pillar drawn solid
     # and a short partition (a thin box full of ink) are
     box = st[:, cv2.CC_STAT_WIDTH].astype(np.int64) * st[:, cv2.CC_STAT_HEIGHT]
-    symbol = keep & (ext * m_per_px < furniture_max_m) & (st[:, cv2.CC_STAT_AREA] < 0.5 * box)
+    hollow = st[:, cv2.CC_STAT_AREA] < 0.5 * box
+    symbol = keep & (ext * m_per_px < furniture_max_m) & hollow
     symbol[0] = False
-    for k in np.flatnonzero(symbol):
-        # a piece of wall drawn as its outline is long and thin (3:1 and more), a symbol
-        # is not: the spread of its pixels along and across its main axis
+    # a short partition drawn as its outline, down to PARTITION_MIN_M long (shorter than a
+    # glyph may be): a wall piece's closed outline (:func:`_wall_outline`)
+    short = ~keep & (ext * m_per_px >= PARTITION_MIN_M) & hollow
+    short[0] = False
+    for k in np.flatnonzero(symbol | short):
         x0, y0, ww, hh = (int(v) for v in st[k, :4])
         yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
-        ev = np.linalg.eigvalsh(np.cov(np.stack([xx, yy]).astype(float))) if xx.size > 2 else (0, 0)
-        if ev[0] <= 0 or math.sqrt(ev[1] / ev[0]) >= 3.0:
+        if symbol[k]:
+            # a piece of wall drawn as its outline is long and thin (3:1 and more), a
+            # symbol is not: the spread of its pixels along and across its main axis
+            ev = np.linalg.eigvalsh(np.cov(np.stack([xx, yy]).astype(float))) if xx.size > 2 else (0, 0)
+            if ev[0] <= 0 or math.sqrt(ev[1] / ev[0]) >= 3.0:
+                symbol[k] = False
+                continue
+        if _wall_outline(xx, yy, m_per_px):
             symbol[k] = False
+            keep[k] = True
     keep &= ~symbol
     keep[0] = False
     return keep.view(np.uint8).take(lab).view(bool) if n > 1 else np.zeros(ink.shape, bool)
+
+
+#: the shortest free-standing partition kept when drawn as its closed outline (m): a piece
+#: of wall between two doors or a screen is longer; a glyph's closed outline ("0", "D") is
+#: shorter or no thin rectangle
+PARTITION_MIN_M = 0.5
+
+
+def _wall_outline(xx: np.ndarray, yy: np.ndarray, m_per_px: float, *,
+                  thick_m: tuple[float, float] = (0.1, 0.4), min_ratio: float = 2.5,
+                  on_frac: float = 0.9) -> bool:
+    """Whether the pixels ``xx``, ``yy`` (cols, rows of one stroke) are the closed outline of
+    a piece of wall: a rectangle (any angle) ``thick_m`` thick -- a partition's or a wall's
+    body, 0.1-0.4 m (a wall is at most 0.45 m thick; a table, a bed, a desk are 0.6 m
+    and more across, a door leaf under 0.1 m) -- at least ``min_ratio`` times as long (a
+    bedside cabinet or a shelf 0.4 x 0.8 m is not), and at least
+    :data:`PARTITION_MIN_M` long, the stroke on its four sides (``on_frac`` of the
+    rectangle's outline has ink within a pixel and a half, ``on_frac`` of the ink is on the
+    outline: no stroke inside, as a sink's basin or a bed's pillow). Lengths measured on
+    the stroke's centre line (the rectangle through the middle of its pen)."""
+    if xx.size < 8:
+        return False
+    pts = np.stack([xx, yy], axis=1).astype(np.float32)
+    (cx, cy), (w, h), ang = cv2.minAreaRect(pts)
+    t_px, l_px = min(w, h), max(w, h)
+    t_m, l_m = t_px * m_per_px, l_px * m_per_px
+    if not (thick_m[0] - 1.5 * m_per_px <= t_m <= thick_m[1] + 1.5 * m_per_px):
+        return False
+    if l_m < PARTITION_MIN_M or l_px < min_ratio * t_px:
+        return False
+    # the rectangle's outline, through the middle of the pen: the box shrunk by half the
+    # pen's width (the stroke's pixels per unit of outline)
+    pen = max(1.0, xx.size / max(2.0 * (w + h), 1.0))
+    inner = ((cx, cy), (max(w - (pen - 1.0), 1.0), max(h - (pen - 1.0), 1.0)), ang)
+    corners = cv2.boxPoints(inner)
+    x0, y0 = int(math.floor(min(xx.min(), corners[:, 0].min()))) - 3, \
+        int(math.floor(min(yy.min(), corners[:, 1].min()))) - 3
+    x1, y1 = int(math.ceil(max(xx.max(), corners[:, 0].max()))) + 4, \
+        int(math.ceil(max(yy.max(), corners[:, 1].max()))) + 4
+    ink = np.zeros((y1 - y0, x1 - x0), np.uint8)
+    ink[yy - y0, xx - x0] = 1
+    line = np.zeros_like(ink)
+    cv2.polylines(line, [np.round(corners - (x0, y0)).astype(np.int32)], True, 1, 1)
+    near_ink = cv2.dilate(ink, np.ones((3, 3), np.uint8))
+    band = cv2.dilate(line, np.ones((int(2 * math.ceil(pen / 2.0)) + 1,) * 2, np.uint8))
+    covered = np.count_nonzero(line & near_ink) / max(np.count_nonzero(line), 1)
+    on_line = np.count_nonzero(ink & band) / max(np.count_nonzero(ink), 1)
+    return covered >= on_frac and on_line >= on_frac
 
 
 def _dashed(lab: np.ndarray, st: np.ndarray, cand: np.ndarray, m_per_px: float, *,
