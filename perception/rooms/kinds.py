@@ -241,6 +241,7 @@ def _filled(labels: np.ndarray, free: np.ndarray, k: int, m_per_px: float,
 def elongation(labels: np.ndarray, free: np.ndarray, k: int, m_per_px: float) -> float:
     """``area / width²`` of space ``k`` of ``labels`` (int, rows x cols), width four times
     its mean clearance to the walls of ``free`` (bool, the same grid) with its islands
-    filled in (:func:`_filled`), as :func:`_classify` measures it; 0 for an empty space."""
+    filled in (:func:`_filled`), as :func:`_classify` measures it (there by the 5 x 5
+    chamfer distance, :data:`REFILL_MASK`; here exact, for one space); 0 for an empty space."""
     a, w = _filled(labels, free, k, m_per_px)
     return a / max(w * w, 1.0) if a > 0 else 0.0
