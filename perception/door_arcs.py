@@ -76,7 +76,7 @@ class Swing:
 
 def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float] = (0.5, 1.4),
               straight_m: float = 1.6, work_m_per_px: float = 0.05, fit_px: float = 1.5,
-              min_span_deg: float = 60.0, seed: int = 0,
+              min_span_deg: float = 60.0,
               clean: np.ndarray | None = None) -> tuple[np.ndarray | None, list[Arc]]:
     """Door-swing arcs among the ink (bool or 0/1, rows x cols) of a drawing: ``(mask of
     their pixels and their leaves' on ``ink``'s grid, or None; the arcs in ``ink``'s
@@ -97,7 +97,7 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     ``ink`` gave there; its other arcs are added where ``ink`` gave none."""
     if clean is not None:
         kw = dict(radius_m=radius_m, straight_m=straight_m, work_m_per_px=work_m_per_px,
-                  fit_px=fit_px, min_span_deg=min_span_deg, seed=seed)
+                  fit_px=fit_px, min_span_deg=min_span_deg)
         arcs = _merge(find_arcs(ink, m_per_px, **kw)[1], find_arcs(clean, m_per_px, **kw)[1])
         if not arcs:
             return None, []
@@ -119,9 +119,10 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
         straight |= cv2.morphologyEx(band, cv2.MORPH_OPEN, k)
     curved = (small > 0) & (straight == 0)
     n, lab, st, _ = cv2.connectedComponentsWithStats(curved.view(np.uint8), connectivity=8)
-    rng = np.random.default_rng(seed)
+    # the centres a circle may have: within 2 px of the band (a fitted centre is a pixel or
+    # two off the ink; as _on_ink)
+    hub = cv2.dilate(band, np.ones((5, 5), np.uint8))
     arcs: list[Arc] = []
-    off = (f - 1) / 2.0  # a block's centre on ink's grid
     for k in range(1, n):
         x0, y0, ww, hh = (int(v) for v in st[k, :4])
         ext = max(ww, hh)
@@ -129,37 +130,71 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
             continue
         yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
         P = np.stack([xx + float(x0), yy + float(y0)], 1)
-        hit = _ransac_arc(P, lo, hi, fit_px, math.radians(min_span_deg), rng, band=band)
-        if hit is not None and _on_ink(band, hit[1][0], hit[1][1]):
-            # a swing turns about its hinge, which is on the jamb's ink
-            pix, circle, run_ends = hit
-            mine = [pix]
-            leaf = _leaf(small, circle)
-            if leaf is not None:
-                mine.append(leaf[0])
-            q = _quarter(run_ends, circle, pix, band, fit_px, P)
-            if q is None:
-                q = _quarter_search(P, circle, band, fit_px)
-                if q is not None:
-                    # the right-angled apex over the ends of that quarter's run
-                    (hx, hy), R, (b0, b1) = q
-                    ends = [(hx + R * math.cos(b), hy + R * math.sin(b)) for b in (b0, b1)]
-                    q = _quarter(ends, (hx, hy, R), pix, band, fit_px, P) or q
-            if q is not None:
-                (hx, hy), R, ends = q
-                # the leaf drawn from the hinge to one end of the quarter
-                lq = _leaf(small, (hx, hy, R, ends[0], (ends[1] - ends[0]) % (2 * math.pi)))
-                if lq is not None:
-                    mine.append(lq[0])
-                arcs.append(Arc((hx * f + off, hy * f + off), R * f, ends, True,
-                                None if lq is None else lq[1], np.vstack(mine), f))
-            else:
-                cx, cy, R, start, span = circle
-                arcs.append(Arc((cx * f + off, cy * f + off), R * f, (start, start + span),
-                                pixels=np.vstack(mine), grid=f))
+        # the circles that best fit the piece, longest first: the first that is a door's
+        # swing (a quarter with its leaf) is the piece's arc, else the longest
+        # (a door's leaf is drawn from its hinge to the arc: a piece of the same ink, unless
+        # it lies along a wall; a wall line taken for a leaf lets a circle through the leaf
+        # and a jamb's stub pass for a swing)
+        ranked = []
+        for hit in _search_arc(P, lo, hi, fit_px, math.radians(min_span_deg), hub):
+            arc = _arc_of(hit, small, band, fit_px, P, f)
+            if arc is not None:
+                own = _door_like(arc) and _leaf_on(P, arc, f)
+                ranked.append((0 if own else 1 if _door_like(arc) else 2, len(ranked), arc))
+                if own:
+                    break  # (none after it can rank before it)
+        if ranked:
+            arcs.append(min(ranked, key=lambda r: r[:2])[2])
     if not arcs:
         return None, []
     return arcs_mask(ink, arcs), arcs
+
+
+def _arc_of(hit, small: np.ndarray, band: np.ndarray, fit_px: float, P: np.ndarray,
+            f: int) -> Arc | None:
+    """The :class:`Arc` (on the grid ``f`` times finer than ``small``'s) of a circle
+    :func:`_search_arc` fitted to the piece ``P``: a quarter about a right-angled hinge when
+    its pixels make one (:func:`_quarter`, :func:`_quarter_search`), with its leaf if drawn;
+    else the arc as fitted. None: its centre is off the ink."""
+    pix, circle, run_ends = hit
+    if not _on_ink(band, circle[0], circle[1]):
+        return None  # a swing turns about its hinge, which is on the jamb's ink
+    off = (f - 1) / 2.0  # a block's centre on the finer grid
+    mine = [pix]
+    leaf = _leaf(small, circle)
+    if leaf is not None:
+        mine.append(leaf[0])
+    q = _quarter(run_ends, circle, pix, band, fit_px, P)
+    if q is None:
+        q = _quarter_search(P, circle, band, fit_px)
+        if q is not None:
+            # the right-angled apex over the ends of that quarter's run
+            (hx, hy), R, (b0, b1) = q
+            ends = [(hx + R * math.cos(b), hy + R * math.sin(b)) for b in (b0, b1)]
+            q = _quarter(ends, (hx, hy, R), pix, band, fit_px, P) or q
+    if q is not None:
+        (hx, hy), R, ends = q
+        # the leaf drawn from the hinge to one end of the quarter
+        lq = _leaf(small, (hx, hy, R, ends[0], (ends[1] - ends[0]) % (2 * math.pi)))
+        if lq is not None:
+            mine.append(lq[0])
+        return Arc((hx * f + off, hy * f + off), R * f, ends, True,
+                   None if lq is None else lq[1], np.vstack(mine), f)
+    cx, cy, R, start, span = circle
+    return Arc((cx * f + off, cy * f + off), R * f, (start, start + span),
+               pixels=np.vstack(mine), grid=f)
+
+
+def _leaf_on(P: np.ndarray, a: Arc, f: int) -> bool:
+    """Does the leaf of the arc ``a`` (ink's grid) run along the piece ``P`` (k, 2; the
+    coarse grid's pixels) it was fitted to: a pixel of it within 1 px of at least half of
+    the leaf's stations, from 0.2 R off the hinge to 0.9 R?"""
+    off = (f - 1) / 2.0
+    hx, hy, R = (a.hinge[0] - off) / f, (a.hinge[1] - off) / f, a.radius / f
+    t = np.linspace(0.2, 0.9, max(4, int(R)))
+    xs, ys = hx + t * R * math.cos(a.leaf), hy + t * R * math.sin(a.leaf)
+    d = np.maximum(np.abs(xs[:, None] - P[None, :, 0]), np.abs(ys[:, None] - P[None, :, 1]))
+    return float(np.mean(d.min(1) <= 1.5)) >= 0.5
 
 
 def _door_like(a: Arc) -> bool:
@@ -232,46 +267,187 @@ def _coarse(ink: np.ndarray, f: int) -> np.ndarray:
                        interpolation=cv2.INTER_AREA) > 0).view(np.uint8)
 
 
-def _ransac_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float, rng,
-                tries: int = 200, band: np.ndarray | None = None):
+def _search_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float,
+                hub: np.ndarray, *, sectors: int = 36, most: int = 48, alts: int = 3):
     """``(integer pixels (col, row) of the arc, (cx, cy, R, start, span), (the run's first
-    point, its last))`` of the best circular arc among points ``P`` (k, 2): the circle
-    (radius in [lo, hi], inliers within ``fit_px``) whose inliers run without a gap over
-    2 px for the longest arc, when that run covers ``min_span`` radians to at most 200
-    degrees; the pixels but two of arc at each end. With ``band`` (dilated ink), only
-    circles centred on it are tried (a swing turns about its hinge, on the jamb's ink; a
-    circle centred off it can take the leaf for a stretch of arc). None: no arc."""
+    point, its last))`` of the best circular arc among the points ``P`` (k, 2; pixels
+    ``(col, row)``) of one piece of ink, or None: no arc. Deterministic: the answer is a
+    function of ``P`` and of ``hub`` around them alone, whatever else the drawing holds.
+
+    Every circle is tried whose centre is a pixel of ``hub`` (the ink dilated to within
+    3 px: a swing turns about its hinge, on the jamb's ink; a circle centred off it can take
+    the leaf for a stretch of arc) within reach of the piece, and whose radius (whole px) is
+    in [lo, hi]. Each point votes, as in a Hough transform, for the circles it is within
+    ``fit_px`` of, in the one of ``sectors`` equal sectors of angle about the centre it lies
+    in: a circle's vote is its longest run of sectors with a point in each, in px (the arc's
+    extent, whatever the stroke's thickness: counting pixels prefers a circle through the
+    thick ends of a leaf and a jamb to the thin arc). The ``most`` circles with the longest
+    such runs, of half ``min_span`` at least, are judged exactly by the longest run of their
+    inliers without a gap over 2 px of arc (:func:`_longest_runs`), and the winner's centre
+    and radius are then refined by half and quarter pixels the same way; the longest wins
+    (ties: more inliers, then the first candidate: the longer vote, the first centre in
+    row-major order, the smaller radius). That run must cover ``min_span`` radians to at
+    most 200 degrees (a round table or a column's full circle is no swing). The pixels but
+    two px of arc at each end are returned (where the arc meets the leaf and the jamb)."""
     m = P.shape[0]
-    best, best_len = None, 0.0
-    for _ in range(tries):
-        i, j, k = rng.choice(m, 3, replace=False)
-        a, b, c = P[i], P[j], P[k]
-        d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
-        if abs(d) < 1e-9:
+    if m < 3:
+        return
+    H, W = hub.shape
+    reach = hi + fit_px
+    x0 = max(0, int(math.floor(P[:, 0].min() - reach)))
+    x1 = min(W, int(math.ceil(P[:, 0].max() + reach)) + 1)
+    y0 = max(0, int(math.floor(P[:, 1].min() - reach)))
+    y1 = min(H, int(math.ceil(P[:, 1].max() + reach)) + 1)
+    if x1 <= x0 or y1 <= y0:
+        return
+    cy, cx = np.nonzero(hub[y0:y1, x0:x1])
+    if cx.size == 0:
+        return
+    cx = (cx + x0).astype(np.float32)
+    cy = (cy + y0).astype(np.float32)
+    px, py = P[:, 0].astype(np.float32), P[:, 1].astype(np.float32)
+    r0 = int(math.ceil(lo))
+    radii = np.arange(r0, int(math.floor(hi)) + 1, dtype=float)
+    nr = radii.size
+    if nr == 0:
+        return
+    w = int(math.floor(2 * fit_px)) + 1                # whole radii within fit_px of a point
+    sec = 2 * math.pi / sectors
+    need = int(math.ceil(0.5 * min_span / sec))
+    C = cx.size
+    rows, rads, vote = [], [], []
+    chunk = max(1, 300_000 // (m * w))
+    for s in range(0, C, chunk):
+        e = min(C, s + chunk)
+        n = e - s
+        dx = px[None, :] - cx[s:e, None]
+        dy = py[None, :] - cy[s:e, None]
+        d = np.hypot(dx, dy)
+        near = (d >= r0 - fit_px) & (d <= r0 + nr - 1 + fit_px)
+        row, col = np.nonzero(near)
+        d = d[row, col]
+        a = ((np.arctan2(dy[row, col], dx[row, col]) + math.pi) / sec).astype(np.int32) % sectors
+        jlo = np.maximum(np.ceil(d - fit_px - r0), 0).astype(np.int32)
+        jhi = np.minimum(np.floor(d + fit_px - r0), nr - 1).astype(np.int32)
+        # (centre and radius, sector) voted, a circle's sectors as the bits of a word
+        occ = np.zeros((n * nr, 64), bool)
+        at = row.astype(np.int32) * nr + jlo
+        for o in range(w):
+            ok = jlo + o <= jhi
+            occ[at[ok] + o, a[ok]] = True
+        x = np.packbits(occ, axis=1, bitorder="little").view("<u8").ravel()
+        cand = np.flatnonzero(np.bitwise_count(x) >= need)
+        if cand.size == 0:
             continue
-        sa, sb, sc = a @ a, b @ b, c @ c
-        ux = (sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1])) / d
-        uy = (sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])) / d
-        R = math.hypot(a[0] - ux, a[1] - uy)
-        if not lo <= R <= hi or (band is not None and not _on_ink(band, ux, uy)):
+        run = _bit_runs(x[cand], sectors)
+        keep = run >= need
+        rows.append(s + cand[keep] // nr)
+        rads.append(cand[keep] % nr)
+        vote.append(run[keep] * radii[cand[keep] % nr])
+    if not rows or not sum(r.size for r in rows):
+        return
+    ci, rj, v = np.concatenate(rows), np.concatenate(rads), np.concatenate(vote)
+    order = np.lexsort((rj, ci, -v))[:most]
+    ux, uy, R = cx[ci[order]].astype(float), cy[ci[order]].astype(float), radii[rj[order]]
+    n_out = 0
+    taken: list[np.ndarray] = []
+    for b in _ranked_circles(P, ux, uy, R, fit_px):
+        if n_out == alts:
+            return
+        # another circle through mostly the same pixels is the same arc
+        if any(np.count_nonzero(b[5] & t) > 0.5 * np.count_nonzero(b[5]) for t in taken):
             continue
-        inl = np.flatnonzero(np.abs(np.hypot(P[:, 0] - ux, P[:, 1] - uy) - R) <= fit_px)
-        if inl.size < 0.5 * R * min_span:
+        taken.append(b[5])
+        # refined: its centre by half pixels, its radius by quarter pixels
+        g = np.array([-0.5, 0.0, 0.5])
+        rq = np.array([-0.5, -0.25, 0.0, 0.25, 0.5])
+        fx, fy, fr = np.meshgrid(b[0] + g, b[1] + g, b[2] + rq, indexing="ij")
+        fine = (fr >= lo) & (fr <= hi)
+        ux_, uy_, R_, st, sp, sel = _ranked_circles(P, fx[fine], fy[fine], fr[fine], fit_px)[0]
+        if sp < min_span or sp > math.radians(200):
             continue
-        run = _longest_run(np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux), R)
-        if run[1] > best_len:
-            best_len, best = run[1], (ux, uy, R, inl, run[0], run[2])
-    if best is None:
-        return None
-    ux, uy, R, inl, start, span = best
-    if span < min_span or span > math.radians(200):
-        return None
-    rel = (np.arctan2(P[inl, 1] - uy, P[inl, 0] - ux) - start) % (2 * math.pi)
-    on = rel <= span + 1e-9
-    e0, e1 = P[inl][on][int(np.argmin(rel[on]))], P[inl][on][int(np.argmax(rel[on]))]
-    trim = 2.0 / R
-    keep = (rel >= trim) & (rel <= span - trim)
-    return np.rint(P[inl][keep]).astype(np.int64), (ux, uy, R, start, span), (e0, e1)
+        ang = np.arctan2(P[sel, 1] - uy_, P[sel, 0] - ux_)
+        rel = (ang - st) % (2 * math.pi)
+        on = rel <= sp + 1e-9
+        Q = P[sel]
+        e0, e1 = Q[on][int(np.argmin(rel[on]))], Q[on][int(np.argmax(rel[on]))]
+        trim = 2.0 / R_
+        keep = (rel >= trim) & (rel <= sp - trim)
+        n_out += 1
+        yield np.rint(Q[keep]).astype(np.int64), (ux_, uy_, R_, st, sp), (e0, e1)
+
+
+def _ranked_circles(P: np.ndarray, ux: np.ndarray, uy: np.ndarray, R: np.ndarray,
+                    fit_px: float) -> list:
+    """``[(cx, cy, R, start, span, inliers (k,) bool)]`` of the candidate circles (centres
+    ``ux``, ``uy``, radii ``R``; px), best first: by the longest run of their inliers among
+    the points ``P`` (k, 2), within ``fit_px``, without a gap over 2 px of arc (ties: more
+    inliers, then the first candidate)."""
+    d = np.hypot(ux[:, None] - P[None, :, 0], uy[:, None] - P[None, :, 1])
+    inl = np.abs(d - R[:, None]) <= fit_px
+    ang = np.arctan2(P[None, :, 1] - uy[:, None], P[None, :, 0] - ux[:, None])
+    start, span = _longest_runs(ang, inl, R)
+    length = np.round(span * R, 6)
+    order = np.lexsort((np.arange(length.size), -inl.sum(1), -length))
+    return [(float(ux[b]), float(uy[b]), float(R[b]), float(start[b]), float(span[b]), inl[b])
+            for b in order.tolist()]
+
+
+def _bit_runs(x: np.ndarray, k: int) -> np.ndarray:
+    """The longest cyclic run of set bits among the low ``k`` bits of each of ``x`` (uint64):
+    how many times ``x & rotate(x)`` can be taken before it is 0 (k: every bit set)."""
+    mask = np.uint64((1 << k) - 1)
+    one, back = np.uint64(1), np.uint64(k - 1)
+    x = x & mask
+    run = np.zeros(x.size, np.int64)
+    full = x == mask
+    live = ~full & (x != 0)
+    y = x.copy()
+    while live.any():
+        run += live
+        y = y & (((y << one) | (y >> back)) & mask)
+        live &= y != 0
+    run[full] = k
+    return run
+
+
+def _longest_runs(ang: np.ndarray, inl: np.ndarray, R: np.ndarray,
+                  gap_px: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_longest_run` of each row at once: ``(start angle, span radians)`` of the
+    longest stretch of the angles ``ang`` (n, k; radians) where ``inl`` (n, k) is True, on a
+    circle of radius ``R`` (n,; px), with no gap over ``gap_px`` of arc; span 0 for a row
+    of fewer than two."""
+    n, k = ang.shape
+    two_pi = 2 * math.pi
+    far = 1e3                                    # past every angle (a sentinel, finite)
+    rows = np.arange(n)
+    a = np.where(inl, ang, far)
+    a.sort(axis=1)
+    cnt = inl.sum(1)
+    idx = np.arange(k)
+    valid = idx[None, :] < cnt[:, None]
+    # the gap after each angle (the last one's wraps round to the first)
+    nxt = np.roll(a, -1, axis=1)
+    nxt[rows, np.maximum(cnt - 1, 0)] = a[:, 0] + two_pi
+    gap = np.where(valid, (nxt - a) * R[:, None], -1.0)
+    g = np.argmax(gap, axis=1)                   # the widest gap: no run crosses it
+    full = gap[rows, g] <= gap_px                # no gap at all: the whole circle
+    # the angles from the one after the widest gap, in order
+    a0 = a[rows, (g + 1) % np.maximum(cnt, 1)]
+    rel = np.where(valid, (a - a0[:, None]) % two_pi, far)
+    rel.sort(axis=1)
+    brk = np.ones((n, k), bool)                  # a run starts at each True
+    brk[:, 1:] = np.diff(rel, axis=1) * R[:, None] > gap_px
+    first = np.maximum.accumulate(np.where(brk, idx[None, :], 0), axis=1)
+    rel0 = np.take_along_axis(rel, first, axis=1)
+    span = np.where(valid, rel - rel0, -1.0)
+    j = np.argmax(span, axis=1)
+    out_span = np.maximum(span[rows, j], 0.0)
+    out_start = (a0 + rel0[rows, j]) % two_pi
+    out_start = np.where(out_start > math.pi, out_start - two_pi, out_start)
+    out_span = np.where(cnt < 2, 0.0, np.where(full, two_pi, out_span))
+    out_start = np.where(full, a[:, 0], out_start)
+    return np.where(cnt < 1, 0.0, out_start), out_span
 
 
 def _quarter(run_ends, circle, pix: np.ndarray, band: np.ndarray, fit_px: float,
