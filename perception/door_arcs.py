@@ -6,8 +6,9 @@ jamb). The arc's radius is the door's width, its two ends say where the opening 
 the hinge to the end that meets the far jamb) and which room the door opens into (the side
 of the wall the leaf stands in: the sweep).
 
-* :func:`find_arcs` -- the arcs among a drawing's ink (RANSAC circles of a door's radius),
-  with the mask of their pixels (so that a swing closes no doorway);
+* :func:`find_arcs` -- the arcs among a drawing's ink (circles of a door's radius, each
+  piece of ink searched for its own, deterministically), with the mask of their pixels (so
+  that a swing closes no doorway);
 * :func:`swings_of` -- the door of each arc, placed on the walls: its opening's centre in
   the middle of the wall's thickness, its jambs, its width, a point in its sweep;
   two leaves meeting in the middle are one double door;
@@ -83,12 +84,17 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     pixels)``.
 
     Ink on a straight run of ``straight_m`` (within a 3-px band) is a wall line; each
-    8-connected piece of the rest (an arc with its leaf, short wall pieces, symbols) gets a
-    circle fitted by RANSAC (three pixels at a time, inliers within ``fit_px``): a circle
-    of a door's radius (``radius_m``) whose inliers cover at least ``min_span_deg`` of it
-    without a gap, and whose centre (the hinge) is on ink, is a swing; its inliers, but for
-    a pixel or two at each end (where it meets the leaf and the jamb), are the arc. Looked
-    for on a grid about ``work_m_per_px`` fine (a block with any ink is ink).
+    8-connected piece of the rest (an arc with its leaf, short wall pieces, symbols) is
+    searched for its circles (:func:`_search_arc`: every circle centred on ink near it,
+    inliers within ``fit_px``; no random draw, so a piece's arc does not change with ink
+    elsewhere, as text erased by OCR): a circle of a door's radius (``radius_m``) whose
+    inliers cover at least ``min_span_deg`` of it without a gap, and whose centre (the
+    hinge) is on ink, is a swing; its inliers, but for a pixel or two at each end (where it
+    meets the leaf and the jamb), are the arc. Of a piece's three best circles the first
+    that makes a quarter with its leaf drawn along the piece is taken (a circle through a
+    thick leaf and a jamb's stub can be a few px longer than the arc), else the first that
+    makes a quarter with a leaf, else the best. Looked for on a grid about
+    ``work_m_per_px`` fine (a block with any ink is ink).
 
     ``clean`` (the same grid as ``ink``, :func:`speckless`): the ink without its specks, looked
     at as well; its door-like arcs (quarters with a leaf) are taken where ``ink`` gave none
@@ -268,11 +274,14 @@ def _coarse(ink: np.ndarray, f: int) -> np.ndarray:
 
 
 def _search_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: float,
-                hub: np.ndarray, *, sectors: int = 36, most: int = 48, alts: int = 3):
-    """``(integer pixels (col, row) of the arc, (cx, cy, R, start, span), (the run's first
-    point, its last))`` of the best circular arc among the points ``P`` (k, 2; pixels
-    ``(col, row)``) of one piece of ink, or None: no arc. Deterministic: the answer is a
-    function of ``P`` and of ``hub`` around them alone, whatever else the drawing holds.
+                hub: np.ndarray, *, sectors: int = 36, most: int = 48, refine: int = 8,
+                alts: int = 3):
+    """The circular arcs that best fit the points ``P`` (k, 2; pixels ``(col, row)``) of
+    one piece of ink, best first, up to ``alts`` of them through different pixels: each
+    ``(integer pixels (col, row) of the arc, (cx, cy, R, start, span), (the run's first
+    point, its last))``; none: no arc. Deterministic: a function of ``P`` and of ``hub``
+    around them alone, whatever else the drawing holds (RANSAC's single random stream made
+    each piece's fit depend on every piece looked at before it).
 
     Every circle is tried whose centre is a pixel of ``hub`` (the ink dilated to within
     3 px: a swing turns about its hinge, on the jamb's ink; a circle centred off it can take
@@ -282,11 +291,13 @@ def _search_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: fl
     in: a circle's vote is its longest run of sectors with a point in each, in px (the arc's
     extent, whatever the stroke's thickness: counting pixels prefers a circle through the
     thick ends of a leaf and a jamb to the thin arc). The ``most`` circles with the longest
-    such runs, of half ``min_span`` at least, are judged exactly by the longest run of their
-    inliers without a gap over 2 px of arc (:func:`_longest_runs`), and the winner's centre
-    and radius are then refined by half and quarter pixels the same way; the longest wins
-    (ties: more inliers, then the first candidate: the longer vote, the first centre in
-    row-major order, the smaller radius). That run must cover ``min_span`` radians to at
+    such runs, of half ``min_span`` at least, are judged exactly (:func:`_ranked_circles`:
+    the longest run of their inliers without a gap over 2 px of arc, scored by how close
+    to the circle its points lie all along it); the ``refine`` best are tried again with
+    their centres moved by half pixels and their radii by quarter pixels, and all are
+    ranked by that score (ties: more inliers, then the first: the longer vote, the first
+    centre in row-major order, the smaller radius). A circle through mostly (half) the
+    pixels of a better one is the same arc; a run must cover ``min_span`` radians to at
     most 200 degrees (a round table or a column's full circle is no swing). The pixels but
     two px of arc at each end are returned (where the arc meets the leaf and the jamb)."""
     m = P.shape[0]
@@ -349,27 +360,28 @@ def _search_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: fl
     ci, rj, v = np.concatenate(rows), np.concatenate(rads), np.concatenate(vote)
     order = np.lexsort((rj, ci, -v))[:most]
     ux, uy, R = cx[ci[order]].astype(float), cy[ci[order]].astype(float), radii[rj[order]]
+    # the best of them refined: their centres by half pixels, their radii by quarter pixels
+    top = _ranked_circles(P, ux, uy, R, fit_px)[:refine]
+    g = np.array([-0.5, 0.0, 0.5])
+    rq = np.array([-0.5, -0.25, 0.0, 0.25, 0.5])
+    fx, fy, fr = (np.concatenate([v.ravel() for v in vs]) for vs in zip(*(
+        np.meshgrid(b[0] + g, b[1] + g, b[2] + rq, indexing="ij") for b in top)))
+    fine = (fr >= lo) & (fr <= hi)
+    ux, uy, R = np.r_[fx[fine], ux], np.r_[fy[fine], uy], np.r_[fr[fine], R]
     n_out = 0
     taken: list[np.ndarray] = []
-    for b in _ranked_circles(P, ux, uy, R, fit_px):
+    for ux_, uy_, R_, st, sp, sel in _ranked_circles(P, ux, uy, R, fit_px):
         if n_out == alts:
             return
         # another circle through mostly the same pixels is the same arc
-        if any(np.count_nonzero(b[5] & t) > 0.5 * np.count_nonzero(b[5]) for t in taken):
+        if any(np.count_nonzero(sel & t) > 0.5 * np.count_nonzero(sel) for t in taken):
             continue
-        taken.append(b[5])
-        # refined: its centre by half pixels, its radius by quarter pixels
-        g = np.array([-0.5, 0.0, 0.5])
-        rq = np.array([-0.5, -0.25, 0.0, 0.25, 0.5])
-        fx, fy, fr = np.meshgrid(b[0] + g, b[1] + g, b[2] + rq, indexing="ij")
-        fine = (fr >= lo) & (fr <= hi)
-        ux_, uy_, R_, st, sp, sel = _ranked_circles(P, fx[fine], fy[fine], fr[fine], fit_px)[0]
+        taken.append(sel)
         if sp < min_span or sp > math.radians(200):
             continue
-        ang = np.arctan2(P[sel, 1] - uy_, P[sel, 0] - ux_)
-        rel = (ang - st) % (2 * math.pi)
-        on = rel <= sp + 1e-9
         Q = P[sel]
+        rel = (np.arctan2(Q[:, 1] - uy_, Q[:, 0] - ux_) - st) % (2 * math.pi)
+        on = rel <= sp + 1e-9
         e0, e1 = Q[on][int(np.argmin(rel[on]))], Q[on][int(np.argmax(rel[on]))]
         trim = 2.0 / R_
         keep = (rel >= trim) & (rel <= sp - trim)
@@ -380,15 +392,27 @@ def _search_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: fl
 def _ranked_circles(P: np.ndarray, ux: np.ndarray, uy: np.ndarray, R: np.ndarray,
                     fit_px: float) -> list:
     """``[(cx, cy, R, start, span, inliers (k,) bool)]`` of the candidate circles (centres
-    ``ux``, ``uy``, radii ``R``; px), best first: by the longest run of their inliers among
-    the points ``P`` (k, 2), within ``fit_px``, without a gap over 2 px of arc (ties: more
-    inliers, then the first candidate)."""
+    ``ux``, ``uy``, radii ``R``; px), best first. Each circle's arc is the longest run of its
+    inliers among the points ``P`` (k, 2), within ``fit_px``, without a gap over 2 px of arc;
+    its score is how well the arc is drawn along it: each px of the run counts ``1 -
+    (r / fit_px)²`` for the point on it off the circle by the least ``r`` (the points of a
+    drawn arc lie on its circle all along; a circle that cuts across a leaf or a jamb's end
+    at an angle, or runs past the arc's end into them, is longer by a few px but off by a
+    px or more along most of its run). Ties: more inliers, then the first candidate."""
     d = np.hypot(ux[:, None] - P[None, :, 0], uy[:, None] - P[None, :, 1])
-    inl = np.abs(d - R[:, None]) <= fit_px
+    res = np.abs(d - R[:, None])
+    inl = res <= fit_px
     ang = np.arctan2(P[None, :, 1] - uy[:, None], P[None, :, 0] - ux[:, None])
     start, span = _longest_runs(ang, inl, R)
-    length = np.round(span * R, 6)
-    order = np.lexsort((np.arange(length.size), -inl.sum(1), -length))
+    rel = (ang - start[:, None]) % (2 * math.pi)
+    on = inl & (rel <= span[:, None] + 1e-9)
+    k = int(math.ceil(2 * math.pi * float(R.max()))) + 1
+    st = np.minimum((rel * R[:, None]).astype(np.int64), k - 1)   # the px of the run
+    best = np.zeros((R.size, k))
+    rows = np.broadcast_to(np.arange(R.size)[:, None], st.shape)
+    np.maximum.at(best, (rows[on], st[on]), 1.0 - (res[on] / fit_px) ** 2)
+    score = np.round(best.sum(1), 6)
+    order = np.lexsort((np.arange(score.size), -inl.sum(1), -score))
     return [(float(ux[b]), float(uy[b]), float(R[b]), float(start[b]), float(span[b]), inl[b])
             for b in order.tolist()]
 
@@ -644,9 +668,15 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         # the far jamb: wall just past the arc's end, within a fifth of the radius of it
         # (the end's direction is a few degrees loose)
         tf, sf = np.meshgrid(np.linspace(0.95, 1.2, 6), np.linspace(-0.2, 0.2, 5))
+        fan = np.radians([0.0, -3.0, 3.0, -6.0, 6.0])
         score = []
         for u in (u0, u1):
-            back = float(at(band, hinge - t * R * u).mean())
+            # the wall behind the hinge, along the opening turned back: the best of a fan of
+            # directions a few degrees either side (the end's direction is a few degrees
+            # loose, and a curved wall leaves the straight line)
+            back = max(float(at(band, hinge - t * R * (math.cos(dl) * u + math.sin(dl) *
+                                                       np.array([-u[1], u[0]]))).mean())
+                       for dl in fan)
             v = np.array([-u[1], u[0]])
             far = bool(at(band, hinge + R * (tf.reshape(-1, 1) * u + sf.reshape(-1, 1) * v)).any())
             score.append((back, far))
@@ -696,7 +726,9 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         if gap is not None:
             pa, pb = gap
             wd = float(np.hypot(*(pb - pa))) - 1.0   # (wall pixels' centres: one pixel less)
-            if (1 - width_tol) * R <= wd <= (1 + width_tol) * R:
+            # (and a pixel: the fitted radius and the jambs' wall pixels are each a pixel
+            # loose on the grid)
+            if abs(wd - R) <= width_tol * R + 1.0:
                 u = (pb - pa) / (wd + 1.0)
                 # the jambs' faces, in the wall's middle (along the opening's own normal)
                 nn = np.array([-u[1], u[0]]) * (1.0 if float(np.array([-u[1], u[0]]) @ n_dir) >= 0 else -1.0)
