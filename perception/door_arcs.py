@@ -361,22 +361,25 @@ def _search_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: fl
     order = np.lexsort((rj, ci, -v))[:most]
     ux, uy, R = cx[ci[order]].astype(float), cy[ci[order]].astype(float), radii[rj[order]]
     # the best of them refined: their centres by half pixels, their radii by quarter pixels
-    top = _ranked_circles(P, ux, uy, R, fit_px)[:refine]
+    top = _ranked_circles(P, ux, uy, R, fit_px)
     g = np.array([-0.5, 0.0, 0.5])
     rq = np.array([-0.5, -0.25, 0.0, 0.25, 0.5])
     fx, fy, fr = (np.concatenate([v.ravel() for v in vs]) for vs in zip(*(
-        np.meshgrid(b[0] + g, b[1] + g, b[2] + rq, indexing="ij") for b in top)))
+        np.meshgrid(top[0][i] + g, top[1][i] + g, top[2][i] + rq, indexing="ij")
+        for i in range(min(refine, top[0].size)))))
     fine = (fr >= lo) & (fr <= hi)
     ux, uy, R = np.r_[fx[fine], ux], np.r_[fy[fine], uy], np.r_[fr[fine], R]
+    ux, uy, R, start, span, inl = _ranked_circles(P, ux, uy, R, fit_px)
+    left = np.ones(ux.size, bool)
+    size = inl.sum(1)
     n_out = 0
-    taken: list[np.ndarray] = []
-    for ux_, uy_, R_, st, sp, sel in _ranked_circles(P, ux, uy, R, fit_px):
-        if n_out == alts:
-            return
-        # another circle through mostly the same pixels is the same arc
-        if any(np.count_nonzero(sel & t) > 0.5 * np.count_nonzero(sel) for t in taken):
-            continue
-        taken.append(sel)
+    while n_out < alts and left.any():
+        i = int(np.argmax(left))
+        # a circle through mostly (half) the same pixels is the same arc
+        left &= ~(np.count_nonzero(inl & inl[i], axis=1) > 0.5 * size)
+        left[i] = False
+        ux_, uy_, R_, st, sp, sel = (float(ux[i]), float(uy[i]), float(R[i]), float(start[i]),
+                                     float(span[i]), inl[i])
         if sp < min_span or sp > math.radians(200):
             continue
         Q = P[sel]
@@ -391,8 +394,8 @@ def _search_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span: fl
 
 def _ranked_circles(P: np.ndarray, ux: np.ndarray, uy: np.ndarray, R: np.ndarray,
                     fit_px: float) -> list:
-    """``[(cx, cy, R, start, span, inliers (k,) bool)]`` of the candidate circles (centres
-    ``ux``, ``uy``, radii ``R``; px), best first. Each circle's arc is the longest run of its
+    """``(cx, cy, R, start, span, inliers (n, k) bool)`` of the candidate circles (centres
+    ``ux``, ``uy``, radii ``R``; px; arrays of n), best first. Each circle's arc is the longest run of its
     inliers among the points ``P`` (k, 2), within ``fit_px``, without a gap over 2 px of arc;
     its score is how well the arc is drawn along it: each px of the run counts ``1 -
     (r / fit_px)²`` for the point on it off the circle by the least ``r`` (the points of a
@@ -412,9 +415,8 @@ def _ranked_circles(P: np.ndarray, ux: np.ndarray, uy: np.ndarray, R: np.ndarray
     rows = np.broadcast_to(np.arange(R.size)[:, None], st.shape)
     np.maximum.at(best, (rows[on], st[on]), 1.0 - (res[on] / fit_px) ** 2)
     score = np.round(best.sum(1), 6)
-    order = np.lexsort((np.arange(score.size), -inl.sum(1), -score))
-    return [(float(ux[b]), float(uy[b]), float(R[b]), float(start[b]), float(span[b]), inl[b])
-            for b in order.tolist()]
+    o = np.lexsort((np.arange(score.size), -inl.sum(1), -score))
+    return ux[o], uy[o], R[o], start[o], span[o], inl[o]
 
 
 def _bit_runs(x: np.ndarray, k: int) -> np.ndarray:
