@@ -136,11 +136,11 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
             continue
         yy, xx = np.nonzero(lab[y0:y0 + hh, x0:x0 + ww] == k)
         P = np.stack([xx + float(x0), yy + float(y0)], 1)
-        # the circles that best fit the piece, longest first: the first that is a door's
-        # swing (a quarter with its leaf) is the piece's arc, else the longest
-        # (a door's leaf is drawn from its hinge to the arc: a piece of the same ink, unless
-        # it lies along a wall; a wall line taken for a leaf lets a circle through the leaf
-        # and a jamb's stub pass for a swing)
+        # the circles that best fit the piece, best first: the first that is a door's swing
+        # with its leaf on the piece is the piece's arc, else the first swing with a leaf,
+        # else the best (a door's leaf is drawn from its hinge to the arc: a piece of the
+        # same ink, unless it lies along a wall; a wall line taken for a leaf lets a circle
+        # through the leaf and a jamb's stub pass for a swing)
         ranked = []
         for hit in _search_arc(P, lo, hi, fit_px, math.radians(min_span_deg), hub):
             arc = _arc_of(hit, small, band, fit_px, P, f)
