@@ -140,3 +140,45 @@ def merge_two_way(branches, node_degree) -> list:
                 lst[lst.index(j)] = i
         ends[n] = []
     return [b for b, ok in zip(br, alive) if ok]
+
+
+def merge_close_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
+                          clearance_px: np.ndarray, within: float = 0.5):
+    """Junctions joined by a branch shorter than ``within`` x the smaller of their
+    clearances are one junction at their midpoint (a cross drawn at an angle thins to two
+    three-way nodes a few pixels apart; the route through them overshoots by that stub and
+    comes back, two turns the walker never makes). Returns ``(branches, node_px,
+    node_degree)``, copies; a merged-away node keeps its index but no branch."""
+    node_px = np.asarray(node_px, float).copy()
+    node_degree = np.asarray(node_degree).copy()
+    h, w = clearance_px.shape
+
+    def clear(i: int) -> float:
+        p = node_px[i]
+        return float(clearance_px[min(max(int(round(p[1])), 0), h - 1),
+                                  min(max(int(round(p[0])), 0), w - 1)])
+
+    branches = list(branches)
+    while True:
+        short = next((k for k, (p, u, v) in enumerate(branches)
+                      if u != v and node_degree[u] >= 3 and node_degree[v] >= 3
+                      and _cum(np.asarray(p, float))[-1] < within * min(clear(u), clear(v))),
+                     None)
+        if short is None:
+            return branches, node_px, node_degree
+        _, u, v = branches.pop(short)
+        mid = (node_px[u] + node_px[v]) / 2.0
+        node_px[u] = mid
+        node_degree[u] = node_degree[u] + node_degree[v] - 2
+        node_degree[v] = 0
+        out = []
+        for p, a, b in branches:
+            p = np.asarray(p, float).copy()
+            if a in (u, v):
+                p[0] = mid
+                a = u
+            if b in (u, v):
+                p[-1] = mid
+                b = u
+            out.append((p, a, b))
+        branches = out

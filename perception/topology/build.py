@@ -11,7 +11,8 @@ import numpy as np
 
 from cognitive_map import Scale
 from perception.topology.assemble import finish
-from perception.topology.branches import _drop_doorway_spurs, merge_two_way, refine_junctions
+from perception.topology.branches import (_drop_doorway_spurs, merge_close_junctions, merge_two_way,
+                                          refine_junctions)
 from perception.topology.builder import _Builder
 from perception.topology.doors import attach_doors
 from perception.topology.doorways import link_rooms
@@ -55,6 +56,8 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                 if not (node_degree[u] <= 1 and node_degree[v] <= 1 and u != v
                         and _cum(np.asarray(p, float))[-1] * s < min_piece_m)]
     branches, node_px = refine_junctions(branches, node_px, node_degree, clearance_px, free)
+    branches, node_px, node_degree = merge_close_junctions(branches, node_px, node_degree,
+                                                           clearance_px)
     used = {u for _, u, _ in branches} | {v for _, _, v in branches}
     sk_node: dict[int, str] = {}
     for i, deg in enumerate(node_degree):
