@@ -135,6 +135,11 @@ def _axis_aligned(free: np.ndarray, m_per_px: float, width_m, struct) -> list[Ch
             inside = (up >= 0) & (dn < R)
             ok &= inside
             ok[inside] &= f[up[inside], mid[inside]] & f[dn[inside], mid[inside]]
+        # ... and free through the wall's whole thickness there: a door's gap is no wall
+        # from face to face (on a plan drawn at an angle and turned to the grid, a face row
+        # alone can look gapped where the staircase of the wall steps a pixel)
+        for j in np.flatnonzero(ok):
+            ok[j] = bool(f[max(g[j, 3], 0):min(g[j, 4], R - 1) + 1, mid[j]].all())
         g = g[ok]
         # one chord per wall: the rows of its thickness give the same gap; the middle one
         order = np.lexsort((g[:, 1], g[:, 0]))
