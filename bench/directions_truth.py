@@ -54,41 +54,16 @@ def optimal(route: dict, tolerance: float = 1.3) -> dict:
 
 # --------------------------------------------------------------------------- the plans
 
-def _hall(seed: int, width_m: float, rows: int, pitch_m: float = 4.0, pillar_m: float = 0.8,
-          rooms_per_side: int = 10):
-    """A straight hall ``width_m`` wide, rooms on both walls, ``rows`` rows of square
-    pillars (0, 1: down its middle, 2: at a third and two thirds of its width)."""
-    from perception.synth import generate
+def _hall(seed: int, width_m: float, rows: int):
+    from perception.synth.halls import pillared_hall
 
-    plan = generate(layout="straight", seed=seed, corridor_width_m=width_m,
-                    rooms_per_side=rooms_per_side, m_per_px=M_PER_PX)
-    img, tr = plan.image.copy(), plan.truth
-    (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
-    h = pillar_m / M_PER_PX / 2
-    offs = {0: [], 1: [0.0], 2: [-width_m / 6, width_m / 6]}[rows]
-    for off in offs:
-        yc = y0 + off / M_PER_PX
-        for x in np.arange(x0 + 4 / M_PER_PX, x1 - 2 / M_PER_PX, pitch_m / M_PER_PX):
-            img[int(yc - h):int(yc + h), int(x - h):int(x + h)] = 0
-    return img, plan
+    return pillared_hall(seed, width_m, rows, m_per_px=M_PER_PX)
 
 
 def _concourse(seed: int, rooms_per_side: int):
-    """A straight concourse 10 m wide with blocks of seating staggered along it (walls in
-    the image), ``rooms_per_side`` rooms on each wall (50: over 200 m long)."""
-    from perception.synth import generate
+    from perception.synth.halls import seated_concourse
 
-    plan = generate(layout="straight", seed=seed, corridor_width_m=10.0,
-                    rooms_per_side=rooms_per_side, m_per_px=M_PER_PX)
-    img, tr = plan.image.copy(), plan.truth
-    (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
-    rng = np.random.default_rng(seed)
-    for k, x in enumerate(np.arange(x0 + 15 / M_PER_PX, x1 - 10 / M_PER_PX, 9 / M_PER_PX)):
-        off = (2.2 if k % 2 else -2.2) / M_PER_PX + rng.uniform(-0.5, 0.5) / M_PER_PX
-        w, h = rng.uniform(2, 4) / M_PER_PX, rng.uniform(1.0, 1.6) / M_PER_PX
-        r0, c0 = int(y0 + off - h / 2), int(x - w / 2)
-        img[r0:int(r0 + h), c0:int(c0 + w)] = 0
-    return img, plan
+    return seated_concourse(seed, rooms_per_side, m_per_px=M_PER_PX)
 
 
 def _layout(name: str, seed: int, **opts):

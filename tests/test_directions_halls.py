@@ -7,32 +7,22 @@ no turn."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
-from kbs import doors as doormod
 from kbs import render
 from kbs.directions import ordinal
 from kbs.engine import infer_routes
 from kbs.explain import explain_door
 from kbs.rulebase import load_rules
-from perception.synth import generate
 
 
-def pillared_hall(width_m: float, rooms_per_side: int = 10, pitch_m: float = 4.0,
-                  pillar_m: float = 0.8, seed: int = 1, pillars: bool = True):
+def pillared_hall(width_m: float, pillars: bool = True):
     """A generated straight hall ``width_m`` wide, rooms (one door each) on both walls, and
-    (``pillars``) a row of square pillars (walls in the image) down its middle every
-    ``pitch_m``."""
-    plan = generate(layout="straight", seed=seed, corridor_width_m=width_m,
-                    rooms_per_side=rooms_per_side, m_per_px=0.05)
-    img, tr = plan.image.copy(), plan.truth
-    mpp = tr["m_per_px"]
-    (x0, y0), (x1, _) = tr["corridors"][0]["centerline_px"][0], tr["corridors"][0]["centerline_px"][-1]
-    h = pillar_m / mpp / 2
-    for x in np.arange(x0 + 4 / mpp, x1 - 2 / mpp, pitch_m / mpp) if pillars else ():
-        img[int(y0 - h):int(y0 + h), int(x - h):int(x + h)] = 0
-    return img, plan
+    (``pillars``) a row of square pillars down its middle every 4 m
+    (:func:`perception.synth.halls.pillared_hall`)."""
+    from perception.synth.halls import pillared_hall as hall
+
+    return hall(1, width_m, 1 if pillars else 0)
 
 
 def turn_steps(ans):

@@ -1,0 +1,99 @@
+"""Directions on perceived plans equal the generator's truth route by route (issue 11): the
+cases the held-out benchmark (``python -m bench directions``) found wrong, at seeds of their
+own. A wide concourse's open end, a walk from a hall's entrance angling at once to a door
+near it, a cross drawn at 50 degrees (its junction thinned to two nodes) and a loop whose
+side corridor turns parallel to the walk."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from kbs.engine import infer_routes
+from kbs.rulebase import load_rules
+from perception.pipeline import perceive_array
+from perception.synth import generate
+from perception.synth.halls import pillared_hall, seated_concourse
+
+
+def optimal(route, tolerance=1.3):
+    """The truth's route the engine's profile prefers: fewest turns within 1.3x the
+    shortest (as tests/test_engine_perceived.py)."""
+    alts = route.get("alternatives") or [route]
+    shortest = min(a["length_m"] for a in alts)
+    ok = [a for a in alts if a["length_m"] <= tolerance * shortest + 1e-6]
+    return min(ok, key=lambda a: (a["turns"], a["length_m"]))
+
+
+def _reverses(px) -> bool:
+    px = np.asarray(px, dtype=float)
+    for i in range(1, len(px) - 1):
+        d1, d2 = px[i] - px[i - 1], px[i + 1] - px[i]
+        if min(np.hypot(*d1), np.hypot(*d2)) < 1e-9:
+            continue
+        if abs(math.degrees(math.atan2(d1[0] * d2[1] - d1[1] * d2[0], float(d1 @ d2)))) >= 170:
+            return True
+    return False
+
+
+def misses(img, plan) -> list[str]:
+    """Every generated route from the entrance answered on the perceived plan, against the
+    truth: the room perceived, a route found, the number of turn steps, the target door's
+    side and ordinal (from the last turn), no reversal of 170 degrees or more."""
+    tr = plan.truth
+    m = perceive_array(img, tr["m_per_px"], plan.annotations, name="held-out")
+    ent = next(e.node for e in m.entrances.values())
+    rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
+    out = [f"{r['to']}: not perceived" for r in tr["routes"] if r["to"] not in rooms]
+    routes = [r for r in tr["routes"] if r["to"] in rooms]
+    answers = infer_routes(m, [(ent, rooms[r["to"]]) for r in routes], load_rules())
+    for r, ans in zip(routes, answers):
+        want = optimal(r)
+        turns = [s for s in ans.steps if s.kind == "turn"]
+        if len(turns) != want["turns"] or ans.turns != want["turns"]:
+            out.append(f"{r['to']}: {len(turns)} turns, truth {want['turns']}: {ans.text()}")
+        td = ans.target_door
+        got = (td.side, td.ordinal) if td else None
+        if got != (want["side"], want["ordinal_from_turn"]):
+            out.append(f"{r['to']}: door {got}, truth {(want['side'], want['ordinal_from_turn'])}")
+        if _reverses(ans.waypoints_px):
+            out.append(f"{r['to']}: a reversal")
+    return out
+
+
+def test_a_concourse_open_end_keeps_its_centre_line_and_its_doors():
+    """The concourse is open for its first 15 m (10 m wide): its centre line reaches the end
+    wall there, so rooms 101-108 are reached by their own doors and counted from the
+    entrance (the centre line used to be pruned back to the first seating, 17 m from room
+    101's door: no route to 107, and 'turn normal right and go 0 m' to 101)."""
+    img, plan = seated_concourse(1, 20)
+    assert misses(img, plan) == []
+
+
+def test_a_walk_from_a_hall_entrance_angling_to_a_near_door_is_no_turn():
+    """In an 8 m hall with two rows of pillars the walked path leaves the entrance straight
+    for a door 2 m along the side wall: 'go 4 m, the 1st door on your left', with no 'turn
+    light right and go 1 m' round the first pillar (the walker faces into the hall at the
+    start)."""
+    img, plan = pillared_hall(2, 8.0, 2)
+    assert misses(img, plan) == []
+
+
+def test_a_cross_drawn_at_an_angle_turns_once_at_its_junction():
+    """A cross at 50 degrees thins to two three-way nodes 0.2 m apart; the route through
+    them is one turn the walker makes, not 'turn normal right and go 0 m, turn hard right'
+    with a reversal over the stub between them."""
+    p = generate(layout="cross", seed=9, rotation_deg=50.0)
+    assert misses(p.image, p) == []
+
+
+@pytest.mark.parametrize("seed", [5, 10])
+def test_doors_on_a_loop_are_counted_on_the_walls_walked_past(seed):
+    """A loop's short cut leaves the north corridor and turns parallel to it: a door down
+    it is not beside the walk along the north corridor (seed 10 counted room 122's door,
+    9 m down it, as the 1st on the right); a door at a corner belongs to the leg whose wall
+    it is in."""
+    p = generate(layout="loop", seed=seed)
+    assert misses(p.image, p) == []
