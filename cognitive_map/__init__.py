@@ -246,6 +246,10 @@ class PlanModel:
     labels: object = None  # numpy.ndarray; typed loosely so this module needs no numpy
     level: str | None = None
     elevation_m: float | None = None
+    #: bool (rows, cols) or None: pixels a space's label covers that nobody walks through
+    #: (furniture, a free-standing partition or pillar given to the room it stands in, as
+    #: rooms are drawn whole); the walked path keeps out of them
+    obstacles: object = None
 
     def rooms(self) -> list[Space]:
         """The spaces of kind ``room``, in id order."""

@@ -286,7 +286,7 @@ def walked_by_level(model: BuildingModel, nodes: list[str], edge_ids: list[str],
     import numpy as np
 
     from kbs.route_walk import centreline  # (imports kbs.building)
-    from kbs.walked import Walked, walked_path
+    from kbs.walked import Walked, walkable, walked_path
 
     if not edge_ids:
         return None
@@ -308,7 +308,7 @@ def walked_by_level(model: BuildingModel, nodes: list[str], edge_ids: list[str],
             levels.append(lv)
             continue
         pts, at = centreline(model, nodes[a:b + 1], edge_ids[a:b])
-        w = walked_path(plan.labels, plan.scale.m_per_px, pts, at, clear_m) \
+        w = walked_path(walkable(plan), plan.scale.m_per_px, pts, at, clear_m) \
             if plan.labels is not None else None
         if w is None:        # no free space: the centre line is the walk
             arr = np.asarray(pts, dtype=float)

@@ -131,11 +131,11 @@ def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_
                                    [graph.edge_ids[j] for j in edges], clear_m)
     if model.labels is None or not edges:
         return None
-    from kbs.walked import walked_path
+    from kbs.walked import walkable, walked_path
 
     nodes = [graph.ids[i] for i in path]
     pts, node_at = centreline(model, nodes, [graph.edge_ids[j] for j in edges])
-    return walked_path(model.labels, model.scale.m_per_px, pts, node_at, clear_m)
+    return walked_path(walkable(model), model.scale.m_per_px, pts, node_at, clear_m)
 
 
 def walk_clearance(model: PlanModel, rules: RuleBase, profile: str) -> float:

@@ -199,6 +199,26 @@ def _chords_clear(look, p: np.ndarray, qs: np.ndarray, needs: np.ndarray, f: int
     return ~bad
 
 
+_WALKABLE: list = []
+
+
+def walkable(model):
+    """The label image the walker walks in: ``model.labels`` with its obstacles (furniture,
+    a pillar or a partition a room's label covers, ``PlanModel.obstacles``) taken out,
+    kept for the last two label images (so the whole-plan distances are too)."""
+    obstacles = getattr(model, "obstacles", None)
+    labels = model.labels
+    if obstacles is None or labels is None:
+        return labels
+    for lab, ob, out in _WALKABLE:
+        if lab is labels and ob is obstacles:
+            return out
+    out = np.where(np.asarray(obstacles, bool), 0, np.asarray(labels))
+    _WALKABLE.insert(0, (labels, obstacles, out))
+    del _WALKABLE[2:]
+    return out
+
+
 def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
                 clearance_m: float) -> Walked | None:
     """Pull the centre line ``polyline_px`` (n x 2 pixels) taut in the free space of

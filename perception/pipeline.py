@@ -753,6 +753,8 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
         furniture = furniture_pieces(unknown & ~free, mw)
     seg = replace(seg, labels=attach_stray_free(seg.labels, free, mw, clutter=seg.clutter,
                                                 furniture=furniture))
+    # what a label now covers that is no free space (clutter, furniture) is no way through
+    obstacles = (seg.labels > 0) & ~free
     origin = (float(origin_m[0]), float(origin_m[1]))
     # the work grid's map frame: its lower-left corner is the full image's lower-left
     # corner raised by the rows cropped off the bottom
@@ -771,6 +773,7 @@ def perceive_array(image: np.ndarray, m_per_px: float | None, annotations: Any =
                   unnamed_places=frozenset(report.get("detected_entrances", ())))
     if "swing_doorways" in report:
         report["door_swings"] = _swing_doors(model, seg, report.pop("swing_doorways"), f)
+    model = replace(model, obstacles=obstacles if obstacles.any() else None)
     if f > 1:
         model = _to_full(model, f, full_shape, Scale(float(m_per_px), int(full_shape[0]), origin), ann)
     return model
@@ -859,8 +862,13 @@ def _to_full(m: PlanModel, f: int, shape: tuple[int, int], scale: Scale, ann: An
     small = np.asarray(m.labels, np.int32)
     up = np.repeat(np.repeat(small, f, axis=0), f, axis=1)
     lab[:up.shape[0], :up.shape[1]] = up
+    obstacles = None
+    if m.obstacles is not None:
+        obstacles = np.zeros(shape, bool)
+        ob = np.repeat(np.repeat(np.asarray(m.obstacles, bool), f, axis=0), f, axis=1)
+        obstacles[:ob.shape[0], :ob.shape[1]] = ob
     return replace(m, shape=shape, scale=scale, nodes=nodes, edges=edges, doors=doors,
-                   spaces=spaces, entrances=entrances, labels=lab)
+                   spaces=spaces, entrances=entrances, labels=lab, obstacles=obstacles)
 
 
 def _merge(base: Annotations, extra: Annotations) -> Annotations:

@@ -14,7 +14,7 @@ from typing import Any
 import cognitive_map as pm
 from kbs.answer import Candidate, Firing, RouteAnswer, Step, TargetDoor
 from kbs.store.columns import points_of
-from kbs.store.labels_png import decode_labels_png
+from kbs.store.labels_png import decode_labels_png, decode_obstacles_png
 from kbs.store.values import PlanInfo
 
 
@@ -90,7 +90,8 @@ def plan_model(info: PlanInfo, tables: dict[str, list],
         turnings=keyed("turnings", turning), junctions=keyed("junctions", junction),
         entrances=keyed("entrances", entrance),
         labels=decode_labels_png(bytes(labels_png)) if labels_png is not None else None,
-        level=info.level, elevation_m=info.elevation_m)
+        level=info.level, elevation_m=info.elevation_m,
+        obstacles=decode_obstacles_png(bytes(labels_png)) if labels_png is not None else None)
 
 
 def step(r: Any) -> Step:

@@ -5,6 +5,11 @@ A label image is a 2-D array ``(rows, cols)`` of space labels (0 = not free spac
 row, so :func:`png16_pixel` can read one pixel by decompressing only the rows up to it,
 with the standard library alone (``cogmap ask`` at a pixel). Encoding and full decoding
 need numpy, imported when called.
+
+Obstacles (pixels a space's label covers that nobody walks through: furniture, a pillar)
+ride in the top bit of each value (:data:`OBSTACLE_BIT`) when a ``tEXt`` chunk says so
+(:data:`OBSTACLE_KEY`); an image without it (written before, or a plan with none) has no
+obstacles and its values are the labels as they are.
 """
 
 from __future__ import annotations
@@ -19,9 +24,16 @@ def _chunk(tag: bytes, data: bytes) -> bytes:
         struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
 
 
-def encode_labels_png(labels: Any, level: int = 3) -> bytes:
+#: the value bit that marks an obstacle pixel, and the tEXt keyword saying the image uses it
+OBSTACLE_BIT = 0x8000
+OBSTACLE_KEY = b"cogmap-obstacles"
+
+
+def encode_labels_png(labels: Any, obstacles: Any = None, level: int = 3) -> bytes:
     """A label array (rows, cols) of non-negative ints < 65536 as 16-bit grayscale PNG
-    bytes (filter 0 on every row, so :func:`png16_pixel` can seek a row cheaply)."""
+    bytes (filter 0 on every row, so :func:`png16_pixel` can seek a row cheaply);
+    ``obstacles`` (bool, the same shape, or None) marked by :data:`OBSTACLE_BIT` on the
+    labelled pixels, which then must lie under it."""
     import numpy as np
 
     a = np.asarray(labels)
@@ -29,6 +41,15 @@ def encode_labels_png(labels: Any, level: int = 3) -> bytes:
         raise ValueError(f"labels must be 2-D, got shape {a.shape}")
     if a.size and (int(a.min()) < 0 or int(a.max()) > 0xFFFF):
         raise ValueError("labels must lie in 0..65535 to fit a 16-bit PNG")
+    text = b""
+    if obstacles is not None:
+        ob = np.asarray(obstacles, bool)
+        if ob.shape != a.shape:
+            raise ValueError(f"obstacles must have the labels' shape {a.shape}, got {ob.shape}")
+        if a.size and int(a.max()) >= OBSTACLE_BIT:
+            raise ValueError(f"labels must lie under {OBSTACLE_BIT} to carry obstacles")
+        a = np.where(ob & (a > 0), a | OBSTACLE_BIT, a)
+        text = _chunk(b"tEXt", OBSTACLE_KEY + b"\x00top bit")
     h, w = a.shape
     comp = zlib.compressobj(level)
     parts = []
@@ -40,8 +61,22 @@ def encode_labels_png(labels: Any, level: int = 3) -> bytes:
         parts.append(comp.compress(rows.tobytes()))
     parts.append(comp.flush())
     ihdr = struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", ihdr) + _chunk(b"IDAT", b"".join(parts)) + \
-        _chunk(b"IEND", b"")
+    return b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", ihdr) + text + \
+        _chunk(b"IDAT", b"".join(parts)) + _chunk(b"IEND", b"")
+
+
+def _marks_obstacles(data: bytes) -> bool:
+    """Does the image carry obstacles in its top bit (its tEXt chunk says so)?"""
+    pos = 8
+    while pos + 8 <= len(data):
+        (n,) = struct.unpack(">I", data[pos:pos + 4])
+        tag = data[pos + 4:pos + 8]
+        if tag == b"tEXt" and data[pos + 8:pos + 8 + n].split(b"\x00", 1)[0] == OBSTACLE_KEY:
+            return True
+        if tag == b"IDAT":
+            return False       # text chunks come before the image data
+        pos += 12 + n
+    return False
 
 
 def png_size(data: bytes) -> tuple[int, int]:
@@ -88,7 +123,8 @@ def png16_pixel(data: bytes, col: int, row: int) -> int | None:
     off = row * stride
     if buf[off] != 0:
         raise ValueError("label image uses PNG filters; store it with encode_labels_png")
-    return int.from_bytes(buf[off + 1 + 2 * col: off + 3 + 2 * col], "big")
+    v = int.from_bytes(buf[off + 1 + 2 * col: off + 3 + 2 * col], "big")
+    return v & ~OBSTACLE_BIT if _marks_obstacles(data) else v
 
 
 def decode_labels_png(data: bytes):
@@ -102,4 +138,17 @@ def decode_labels_png(data: bytes):
     raw = np.frombuffer(zlib.decompress(z), np.uint8).reshape(h, 1 + 2 * w)
     if raw[:, 0].any():
         raise ValueError("label image uses PNG filters; store it with encode_labels_png")
-    return raw[:, 1:].copy().view(">u2").reshape(h, w).astype(np.int32)
+    a = raw[:, 1:].copy().view(">u2").reshape(h, w).astype(np.int32)
+    return a & ~OBSTACLE_BIT if _marks_obstacles(data) else a
+
+
+def decode_obstacles_png(data: bytes):
+    """The obstacles (bool (rows, cols)) of a label image written by
+    :func:`encode_labels_png` with obstacles, else None (needs numpy)."""
+    if not _marks_obstacles(data):
+        return None
+    import numpy as np
+
+    w, h, _, _, z = _idat(data)
+    raw = np.frombuffer(zlib.decompress(z), np.uint8).reshape(h, 1 + 2 * w)
+    return (raw[:, 1:].copy().view(">u2").reshape(h, w) & OBSTACLE_BIT) > 0

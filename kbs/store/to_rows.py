@@ -36,7 +36,7 @@ def plan_rows(*, model: pm.PlanModel, answers: Iterable[RouteAnswer] = (),
     dist_rows = list(distance_rows(distances, rules_hash, profile))
     image = None
     if labels_png is None and getattr(model, "labels", None) is not None:
-        labels_png = encode_labels_png(model.labels)
+        labels_png = encode_labels_png(model.labels, getattr(model, "obstacles", None))
     if labels_png is not None:
         w, h = png_size(labels_png)
         image = dict(kind="labels", media_type="image/png", width=w, height=h,

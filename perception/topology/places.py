@@ -103,7 +103,7 @@ def _on_centre_line(b: _Builder, best, name: str, px: Point, lab: int, boxes) ->
     """A place on the centre line (a node splitting the edge at its foot) or, farther off it
     than :data:`PLACE_SPUR_M` (a charger by the wall, a spot in a hall), at its own position
     joined to the line by a spur through free space (round what is in the way, inside the
-    space, when no straight line is free); None when no spur can be drawn."""
+    space, when no straight line is free); at its foot when no spur can be drawn."""
     dist, eid, at, foot = best
     total = _cum(b.edges[eid]["pts"])[-1]
     sid = b.space_ids.get(b.space_of_edge(b.edges[eid]["pts"]))
@@ -111,13 +111,15 @@ def _on_centre_line(b: _Builder, best, name: str, px: Point, lab: int, boxes) ->
     if dist * b.s > PLACE_SPUR_M:
         if not bool(_sample_many(b.free, [spur], 0.5, [_cum(spur)])[0].all()):
             spur = _doorway_path(foot, foot, px, b.free, b.labels, lab, b.clear, 0.0, boxes)
-        if spur is None:
-            return None
+    if dist * b.s > PLACE_SPUR_M and spur is not None:
         fork = b.node("junction", foot, None, sid)
         b.split(eid, [(min(max(at, 1e-3), total - 1e-3), fork)])
         nid = b.node("entrance", px, name, sid)
         b.edge(fork, nid, spur, kind="room")
         return nid
+    # on the line, or no spur can be drawn to it through free space (an opening of the
+    # outer wall reached only past a diagonal squeeze, a space too big to route over):
+    # the place is at its foot on the centre line, not lost
     nid = b.node("entrance", foot, name, sid)
     b.split(eid, [(min(max(at, 1e-3), total - 1e-3), nid)])
     return nid
