@@ -306,20 +306,8 @@ def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float
         # the middle row of each group of rows whose gaps overlap
         order = np.lexsort((g[:, 1], g[:, 0]))              # by row, then start
         g = g[order]
-        groups: list[list[int]] = []
         gl = g.tolist()
-        for j, (r, a, b) in enumerate(gl):
-            hit = None
-            for gi in range(len(groups) - 1, max(-1, len(groups) - 64), -1):
-                r2, a2, b2 = gl[groups[gi][-1]]
-                if 0 < r - r2 <= 2 and abs(a - a2) <= 2 and abs(b - b2) <= 2:
-                    hit = gi
-                    break
-            if hit is None:
-                groups.append([j])
-            else:
-                groups[hit].append(j)
-        for grp in groups:
+        for grp in same_gap_rows(gl):
             r, a, b = gl[grp[len(grp) // 2]]
             if len(grp) > thick + 2:
                 continue  # thicker than a wall: a free run between two long masses
@@ -329,6 +317,25 @@ def _gaps_axis_aligned(free: np.ndarray, m_per_px: float, width_m, stub_m: float
             else:
                 out.append(((float(a0), float(r)), (float(b0), float(r)), float(b - a + 1)))
     return out
+
+
+def same_gap_rows(gaps: list) -> list[list[int]]:
+    """Indices of ``gaps`` (``[row, first, last, ...]`` sorted by row, then first) grouped
+    where consecutive rows (up to 2 apart) have the same gap within 2 px: the rows of one
+    wall's thickness across one opening."""
+    groups: list[list[int]] = []
+    for j, (r, a, b) in enumerate(x[:3] for x in gaps):
+        hit = None
+        for gi in range(len(groups) - 1, max(-1, len(groups) - 64), -1):
+            r2, a2, b2 = gaps[groups[gi][-1]][:3]
+            if 0 < r - r2 <= 2 and abs(a - a2) <= 2 and abs(b - b2) <= 2:
+                hit = gi
+                break
+        if hit is None:
+            groups.append([j])
+        else:
+            groups[hit].append(j)
+    return groups
 
 
 def wall_gap_chords(free: np.ndarray, m_per_px: float, *, width_m=(1.0, 3.0),

@@ -103,7 +103,7 @@ def _row_continuations(runs, across, lo: int, hi: int, stub: int, thick: int, to
 
 def _axis_aligned(free: np.ndarray, m_per_px: float, width_m, struct) -> list[Chord]:
     """:func:`continuation_chords` on a plan whose walls run along rows and columns."""
-    from perception.wall_lines import _Runs, structure
+    from perception.wall_lines import _Runs, same_gap_rows, structure
 
     wall = ~free
     comp2, big = struct if struct is not None else structure(free, m_per_px, STRUCTURE_M)
@@ -144,19 +144,7 @@ def _axis_aligned(free: np.ndarray, m_per_px: float, width_m, struct) -> list[Ch
         # one chord per wall: the rows of its thickness give the same gap; the middle one
         order = np.lexsort((g[:, 1], g[:, 0]))
         gl = g[order].tolist()
-        groups: list[list[int]] = []
-        for j, (r, a, b, _, _) in enumerate(gl):
-            hit = None
-            for gi in range(len(groups) - 1, max(-1, len(groups) - 64), -1):
-                r2, a2, b2 = gl[groups[gi][-1]][:3]
-                if 0 < r - r2 <= 2 and abs(a - a2) <= 2 and abs(b - b2) <= 2:
-                    hit = gi
-                    break
-            if hit is None:
-                groups.append([j])
-            else:
-                groups[hit].append(j)
-        for grp in groups:
+        for grp in same_gap_rows(gl):
             r, a, b = gl[grp[len(grp) // 2]][:3]
             if len(grp) > thick + 2:
                 continue  # thicker than a wall
