@@ -2,7 +2,8 @@
 
 A person does not follow the medial axis: they cross a hall in a straight line and cut a
 corner as close as they comfortably can. :func:`walked_path` takes the route's centre-line
-polyline and the plan's free space (``PlanModel.labels > 0``) and keeps, greedily, the
+polyline and the plan's free space (``PlanModel.labels > 0`` without its obstacles,
+:func:`walkable`) and keeps, greedily, the
 farthest centre-line point still visible from the last one kept through pixels at least
 ``clearance`` from every wall (never less than the clearance the centre line itself has
 there, so a doorway narrower than twice the clearance stays passable). The result is a
