@@ -858,15 +858,14 @@ def _to_full(m: PlanModel, f: int, shape: tuple[int, int], scale: Scale, ann: An
               for k, s in m.spaces.items()}
     given = {e.name: e.px for e in ann.entrances}
     entrances = {k: replace(e, px=given.get(e.name, q(e.px))) for k, e in m.entrances.items()}
-    lab = np.zeros(shape, np.int32)
-    small = np.asarray(m.labels, np.int32)
-    up = np.repeat(np.repeat(small, f, axis=0), f, axis=1)
-    lab[:up.shape[0], :up.shape[1]] = up
-    obstacles = None
-    if m.obstacles is not None:
-        obstacles = np.zeros(shape, bool)
-        ob = np.repeat(np.repeat(np.asarray(m.obstacles, bool), f, axis=0), f, axis=1)
-        obstacles[:ob.shape[0], :ob.shape[1]] = ob
+    def full(a, dtype):
+        out = np.zeros(shape, dtype)
+        up = np.repeat(np.repeat(np.asarray(a, dtype), f, axis=0), f, axis=1)
+        out[:up.shape[0], :up.shape[1]] = up
+        return out
+
+    lab = full(m.labels, np.int32)
+    obstacles = None if m.obstacles is None else full(m.obstacles, bool)
     return replace(m, shape=shape, scale=scale, nodes=nodes, edges=edges, doors=doors,
                    spaces=spaces, entrances=entrances, labels=lab, obstacles=obstacles)
 

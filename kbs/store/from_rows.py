@@ -14,7 +14,7 @@ from typing import Any
 import cognitive_map as pm
 from kbs.answer import Candidate, Firing, RouteAnswer, Step, TargetDoor
 from kbs.store.columns import points_of
-from kbs.store.labels_png import decode_labels_png, decode_obstacles_png
+from kbs.store.labels_png import decode_labels_and_obstacles_png
 from kbs.store.values import PlanInfo
 
 
@@ -82,6 +82,8 @@ def plan_model(info: PlanInfo, tables: dict[str, list],
     def keyed(table: str, fact) -> dict:
         return {r.key: fact(r) for r in tables[table]}
 
+    labels, obstacles = (decode_labels_and_obstacles_png(bytes(labels_png))
+                         if labels_png is not None else (None, None))
     return pm.PlanModel(
         name=info.name, source=info.source or "", shape=info.shape, scale=info.scale,
         robot_radius_m=info.robot_radius_m, nodes=keyed("nodes", node),
@@ -89,9 +91,7 @@ def plan_model(info: PlanInfo, tables: dict[str, list],
         spaces=keyed("spaces", space), corridors=keyed("corridors", corridor),
         turnings=keyed("turnings", turning), junctions=keyed("junctions", junction),
         entrances=keyed("entrances", entrance),
-        labels=decode_labels_png(bytes(labels_png)) if labels_png is not None else None,
-        level=info.level, elevation_m=info.elevation_m,
-        obstacles=decode_obstacles_png(bytes(labels_png)) if labels_png is not None else None)
+        labels=labels, level=info.level, elevation_m=info.elevation_m, obstacles=obstacles)
 
 
 def step(r: Any) -> Step:

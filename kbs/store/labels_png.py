@@ -127,9 +127,10 @@ def png16_pixel(data: bytes, col: int, row: int) -> int | None:
     return v & ~OBSTACLE_BIT if _marks_obstacles(data) else v
 
 
-def decode_labels_png(data: bytes):
-    """The label array (rows, cols) ``int32`` of PNG bytes written by
-    :func:`encode_labels_png` (needs numpy)."""
+def decode_labels_and_obstacles_png(data: bytes):
+    """``(labels, obstacles)`` of PNG bytes written by :func:`encode_labels_png`: the label
+    array (rows, cols) ``int32`` and the obstacles (bool, the same shape), None when the
+    image carries none; one decompression (needs numpy)."""
     import numpy as np
 
     w, h, depth, ctype, z = _idat(data)
@@ -139,16 +140,18 @@ def decode_labels_png(data: bytes):
     if raw[:, 0].any():
         raise ValueError("label image uses PNG filters; store it with encode_labels_png")
     a = raw[:, 1:].copy().view(">u2").reshape(h, w).astype(np.int32)
-    return a & ~OBSTACLE_BIT if _marks_obstacles(data) else a
+    if not _marks_obstacles(data):
+        return a, None
+    return a & ~OBSTACLE_BIT, (a & OBSTACLE_BIT) > 0
+
+
+def decode_labels_png(data: bytes):
+    """The label array (rows, cols) ``int32`` of PNG bytes written by
+    :func:`encode_labels_png` (needs numpy)."""
+    return decode_labels_and_obstacles_png(data)[0]
 
 
 def decode_obstacles_png(data: bytes):
     """The obstacles (bool (rows, cols)) of a label image written by
     :func:`encode_labels_png` with obstacles, else None (needs numpy)."""
-    if not _marks_obstacles(data):
-        return None
-    import numpy as np
-
-    w, h, _, _, z = _idat(data)
-    raw = np.frombuffer(zlib.decompress(z), np.uint8).reshape(h, 1 + 2 * w)
-    return (raw[:, 1:].copy().view(">u2").reshape(h, w) & OBSTACLE_BIT) > 0
+    return decode_labels_and_obstacles_png(data)[1]

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from perception.topology.geometry import _cum, _fit_line, _sample
+from perception.topology.geometry import _cum, _fit_line, _sample, value_at
 
 
 def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
@@ -19,10 +19,9 @@ def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
     is kept only when short (< 1.5 clearances) and free of walls."""
     node_px = np.asarray(node_px, float).copy()
     branches = [(np.asarray(p, float).copy(), u, v) for p, u, v in branches]
-    h, w = clearance_px.shape
     for j in np.flatnonzero(np.asarray(node_degree) >= 3):
         pj = node_px[j]
-        cj = float(clearance_px[min(max(int(round(pj[1])), 0), h - 1), min(max(int(round(pj[0])), 0), w - 1)])
+        cj = value_at(clearance_px, pj)
         if cj < 2.0:
             continue
         lines, ends = [], []
@@ -85,14 +84,13 @@ def _drop_doorway_spurs(branches, node_px, node_degree, doors, s, clearance_px):
         return branches, node_degree
     centres = np.array([d.centre_px for d in doors], float)
     reach = np.array([max(d.width_m, 0.6) / s for d in doors], float)
-    h, w = clearance_px.shape
     keep = []
     for p, u, v in branches:
         du, dv = node_degree[u], node_degree[v]
         if (du <= 1) != (dv <= 1) and max(du, dv) >= 3:
             tip = np.asarray(node_px[u if du <= 1 else v], float)
             j = np.asarray(node_px[v if du <= 1 else u], float)
-            cj = float(clearance_px[min(max(int(round(j[1])), 0), h - 1), min(max(int(round(j[0])), 0), w - 1)])
+            cj = value_at(clearance_px, j)
             near = np.hypot(centres[:, 0] - tip[0], centres[:, 1] - tip[1]) <= reach
             if near.any() and _cum(np.asarray(p, float))[-1] <= 4.0 * max(cj, 1.0):
                 continue
@@ -151,12 +149,9 @@ def merge_close_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray
     node_degree)``, copies; a merged-away node keeps its index but no branch."""
     node_px = np.asarray(node_px, float).copy()
     node_degree = np.asarray(node_degree).copy()
-    h, w = clearance_px.shape
 
     def clear(i: int) -> float:
-        p = node_px[i]
-        return float(clearance_px[min(max(int(round(p[1])), 0), h - 1),
-                                  min(max(int(round(p[0])), 0), w - 1)])
+        return value_at(clearance_px, node_px[i])
 
     branches = list(branches)
     while True:

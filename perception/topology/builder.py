@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from cognitive_map import Scale
-from perception.topology.geometry import _cum, _cut, _sample
+from perception.topology.geometry import _cum, _cut, _sample, value_at
 
 
 class _Builder:
@@ -87,10 +87,7 @@ class _Builder:
         return ids
 
     def clearance_at(self, p) -> float:
-        h, w = self.clear.shape
-        r = min(max(int(round(p[1])), 0), h - 1)
-        c = min(max(int(round(p[0])), 0), w - 1)
-        return float(self.clear[r, c])
+        return value_at(self.clear, p)
 
     def space_of_edge(self, pts: np.ndarray) -> int:
         lab = _sample(self.labels, pts, 1.0)

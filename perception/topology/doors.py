@@ -12,7 +12,7 @@ import numpy as np
 
 from cognitive_map import side_of
 from perception.topology.builder import _Builder
-from perception.topology.geometry import _cum, _point_at
+from perception.topology.geometry import _cum, _point_at, _sample
 from perception.topology.records import DoorIn, Point
 
 
@@ -183,11 +183,7 @@ def _abreast(b: _Builder, segs: dict, d: DoorIn, corr: int, edge_space: dict,
         return None     # the nearest foot is where the walker passes it (a corridor)
     foot = c + float(t[i]) * n
     # seen from the door: no wall between (the line inside the free space)
-    k = max(2, int(np.ceil(float(t[i]))))
-    q = c[None] + np.linspace(0.0, 1.0, k)[:, None] * (foot - c)[None]
-    rr = np.clip(np.rint(q[:, 1]).astype(int), 0, b.free.shape[0] - 1)
-    cc = np.clip(np.rint(q[:, 0]).astype(int), 0, b.free.shape[1] - 1)
-    if not b.free[rr, cc].all():
+    if not _sample(b.free, np.array([c, foot]), 0.5).all():
         return None
     at = float(segs["start"][i] + u[i] * np.sqrt(segs["L2"][i]))
     return (float(t[i]), edge_ids[int(segs["owner"][i])], at, i, foot)

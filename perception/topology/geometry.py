@@ -117,6 +117,12 @@ def _stations(total: float, step: float) -> np.ndarray:
     return np.append(s, total) if s.size == 0 or s[-1] < total else s
 
 
+def value_at(image: np.ndarray, p) -> float:
+    """``image`` at the pixel nearest point ``p`` ``(col, row)``, clamped to the image."""
+    h, w = image.shape[:2]
+    return float(image[min(max(int(round(p[1])), 0), h - 1), min(max(int(round(p[0])), 0), w - 1)])
+
+
 def _sample(image: np.ndarray, pts: np.ndarray, step: float = 0.5,
             cum: np.ndarray | None = None) -> np.ndarray:
     """Values of ``image`` along polyline ``pts`` every ``step`` pixels (nearest pixel);

@@ -11,7 +11,8 @@ import numpy as np
 
 from perception.topology.builder import _Builder
 from perception.topology.geometry import (_cum, _fit_line, _line_intersection, _median,
-                                          _point_at, _project, _sample, simplify)
+                                          _point_at, _project, _sample, simplify,
+                                          value_at)
 
 
 def straighten(b: _Builder, branches, sk_node: dict[int, str], clearance_px: np.ndarray,
@@ -131,12 +132,6 @@ def _cap_dead_ends(b: _Builder, pts: np.ndarray, ends, nu: str, nv: str, free: n
 CORNER_CLEARANCE = 0.5
 
 
-def _clearance_at(clearance_px: np.ndarray, p) -> float:
-    h, w = clearance_px.shape
-    return float(clearance_px[min(max(int(round(p[1])), 0), h - 1),
-                              min(max(int(round(p[0])), 0), w - 1)])
-
-
 def _keeps_clear(clearance_px: np.ndarray, centre: np.ndarray, lines, r_px: float) -> bool:
     """Do the straight ``lines`` (a polyline, px) keep the robot's clearance ``r_px`` (or as
     much as the stretch of ``centre`` line they replace keeps, if less; within half a
@@ -188,7 +183,7 @@ def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float
         # in a hall whose centre line loops round pillars it can land on a wall, where
         # no one walks: the centre line's own corner then
         if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0) or \
-                _clearance_at(clearance_px, p) < CORNER_CLEARANCE * half or \
+                value_at(clearance_px, p) < CORNER_CLEARANCE * half or \
                 not _keeps_clear(clearance_px, raw[(cum >= sv[a]) & (cum <= sv[z])],
                                  [v[a], p, v[z]], r_px):
             p = mid
