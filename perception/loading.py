@@ -721,6 +721,11 @@ def _name(src: Any, v: Any, what: str) -> str:
     if ch is not None:
         raise PlanError(src, f"{what} {show(text)} holds the control character {ch!r}",
                         "remove it (names are one line of printable text)")
+    # (a line separator, a code point no script assigns: nothing a person can read or say)
+    odd = next((c for c in text if not c.isprintable()), None)
+    if odd is not None:
+        raise PlanError(src, f"{what} holds the unprintable character U+{ord(odd):04X}",
+                        "remove it (names are one line of printable text)")
     if len(text) > MAX_NAME_CHARS:
         raise PlanError(src, f"{what} is {len(text)} characters long, more than "
                              f"{MAX_NAME_CHARS}", "shorten it")

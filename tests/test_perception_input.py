@@ -287,3 +287,15 @@ def test_rmf_building_level(tmp_path):
     with pytest.raises(PlanError) as e:
         load_building(b, level="L9")
     _one_line_naming(e.value, "t.building.yaml")
+
+
+def test_a_name_with_an_unprintable_character_is_refused_with_its_code_point():
+    """Hypothesis found an entrance named by a code point no script assigns (U+1239A) let
+    through: names are one line of printable text, said with the character's code point."""
+    from perception import loading
+    from perception.errors import PlanError
+
+    with pytest.raises(PlanError, match=r"entrances\[0\]\.name holds the unprintable character U\+1239A"):
+        loading.parse_annotations({"entrances": [{"px": [0.0, 0.0], "name": "\U0001239a"}]}, "a.yaml")
+    assert loading.parse_annotations({"entrances": [{"px": [0.0, 0.0], "name": "Eingang Süd"}]},
+                                     "a.yaml").entrances[0].name == "Eingang Süd"
