@@ -43,6 +43,8 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from perception.rmf import NOT_DRAWN_TAG
+
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data"
 OUT = ROOT / "bench" / "results" / "drawings"
@@ -499,8 +501,8 @@ def walls(st, info, dr: Drawing, max_crops: int = 30) -> dict:
     # knowledge base has a door and the drawing a wall (a source such as a building YAML
     # that declares a door the drawing does not show); one within 1.5 m of a lift node is a
     # lift's door in a shaft drawn closed
-    doors = [(d.centre_px, (d.width_m / 2 + 0.3) / m_per_px) for d in model.doors.values()]
-    lifts = [n.px for n in model.nodes.values() if n.kind == "lift"]
+    doors = [(d.centre_px, (d.width_m / 2 + 0.3) / m_per_px, d) for d in model.doors.values()]
+    lifts = [n for n in model.nodes.values() if n.kind == "lift"]
     for _, _, cs, _ in bad_e + bad_r:
         for c in cs:
             if not c["crossing"]:
@@ -511,22 +513,44 @@ def walls(st, info, dr: Drawing, max_crops: int = 30) -> dict:
             # not perceived) or not (the edge's geometry left the free space)
             c["free"] = ("in the stored free space" if lab is not None and all(lab[r, q] > 0 for q, r in c["run"])
                          else "off the stored free space")
-            if any(math.dist(at, p) <= r for p, r in doors):
+            door = next((d for p, r, d in doors if math.dist(at, p) <= r), None)
+            lift = next((n for n in lifts if math.dist(at, n.px) <= 1.5 / m_per_px), None)
+            # a door the source declares where the drawing draws wall (a building YAML's
+            # door tagged NOT_DRAWN_TAG by perception.rmf, or a YAML lift's cabin door in a
+            # shaft drawn closed) is a door, not a wall crossed: said apart (policy in
+            # docs/plan-formats.md, "When the YAML and the drawing disagree")
+            if door is not None and NOT_DRAWN_TAG in door.tags:
+                c["where"] = f"at declared door {door.name or door.id}, not drawn"
+                c["declared"] = door.name or door.id
+            elif door is not None:
                 c["where"] = "at a stored door"
-            elif any(math.dist(at, p) <= 1.5 / m_per_px for p in lifts):
-                c["where"] = "at a lift"
+            elif lift is not None:
+                c["where"] = f"at lift {lift.name or lift.id}'s declared door, not drawn"
+                c["declared"] = f"lift {lift.name or lift.id}"
             else:
                 c["where"] = "through a wall"
     crops = 0
     for key, kind, cs, pts in bad_e + bad_r:
-        c = next((c for c in cs if c["crossing"]), None)
+        c = next((c for c in cs if _crosses(c)), None)
         if c is not None and crops < max_crops:
             crops += 1
             _crop(gray, core, pts, c["at"], m_per_px, OUT / f"{dr.plan}_{_fname(key)}.png")
     return {"edges": len(model.edges), "routes": len(routes), "edges_touching": bad_e,
             "routes_touching": bad_r, "wall_px": int(core.sum()),
-            "edges_crossing": [x for x in bad_e if any(c["crossing"] for c in x[2])],
-            "routes_crossing": [x for x in bad_r if any(c["crossing"] for c in x[2])]}
+            "edges_crossing": [x for x in bad_e if any(_crosses(c) for c in x[2])],
+            "routes_crossing": [x for x in bad_r if any(_crosses(c) for c in x[2])],
+            "edges_declared": [x for x in bad_e if _declared_only(x[2])],
+            "routes_declared": [x for x in bad_r if _declared_only(x[2])]}
+
+
+def _crosses(c: dict) -> bool:
+    """A contact that crosses a wall line of the drawing where no declared door is."""
+    return c["crossing"] and not c.get("declared")
+
+
+def _declared_only(cs: list[dict]) -> bool:
+    """The path passes declared doors the drawing does not show, and crosses no wall."""
+    return any(c["crossing"] and c.get("declared") for c in cs) and not any(_crosses(c) for c in cs)
 
 
 # ---------------------------------------------------------------------------------------
@@ -582,8 +606,12 @@ def _print(rows: list[dict]) -> None:
         else:
             ge = len(w["edges_touching"]) - len(w["edges_crossing"])
             gr = len(w["routes_touching"]) - len(w["routes_crossing"])
-            print(head + rtxt + f"| {len(w['edges_crossing'])} / {w['edges']} ({ge}) | "
-                  f"{len(w['routes_crossing'])} / {w['routes']} ({gr}) |")
+            ge -= len(w["edges_declared"])
+            gr -= len(w["routes_declared"])
+            de = f", {len(w['edges_declared'])} at declared doors" if w["edges_declared"] else ""
+            dr = f", {len(w['routes_declared'])} at declared doors" if w["routes_declared"] else ""
+            print(head + rtxt + f"| {len(w['edges_crossing'])} / {w['edges']} ({ge}{de}) | "
+                  f"{len(w['routes_crossing'])} / {w['routes']} ({gr}{dr}) |")
     for r in rows:
         ro, w = r.get("rooms"), r.get("walls")
         b = r["build"]
@@ -603,8 +631,17 @@ def _print(rows: list[dict]) -> None:
                 print(f"  room spaces that are no visible room, lift, stair or closed room (pieces, "
                       f"door recesses): {', '.join(ro['extra'])}")
         if w and "error" not in w:
+            dec = w["edges_declared"] + w["routes_declared"]
+            if dec:
+                by: dict[str, int] = {}
+                for _, _, cs, _ in dec:
+                    for name in {c["declared"] for c in cs if c["crossing"] and c.get("declared")}:
+                        by[name] = by.get(name, 0) + 1
+                print(f"  through doors the source declares and the drawing does not show (no wall "
+                      f"crossed): {len(w['edges_declared'])} edges, {len(w['routes_declared'])} routes; "
+                      + ", ".join(f"{k}: {v}" for k, v in sorted(by.items())))
             for key, kind, cs, _ in w["edges_crossing"] + w["routes_crossing"]:
-                xs = [c for c in cs if c["crossing"]]
+                xs = [c for c in cs if _crosses(c)]
                 print(f"  crosses a wall: {kind} {key}: {len(xs)} time(s), at px "
                       + ", ".join(f"{c['at'][0]},{c['at'][1]} ({c['px']} px, {c['where']}, {c['free']})" for c in xs)
                       + f" -> bench/results/drawings/{r['plan']}_{_fname(key)}.png")
@@ -668,7 +705,8 @@ def run(argv: list[str]) -> int:
             r["build"] = {k: (str(v) if isinstance(v, Path) else v) for k, v in r["build"].items()}
             if "walls" in r and "edges_crossing" in r["walls"]:
                 r["walls"] = dict(r["walls"])
-                for k in ("edges_crossing", "routes_crossing", "edges_touching", "routes_touching"):
+                for k in ("edges_crossing", "routes_crossing", "edges_touching", "routes_touching",
+                          "edges_declared", "routes_declared"):
                     r["walls"][k] = [(x[0], x[1], [{q: v for q, v in c.items() if q != "run"} for c in x[2]])
                                      for x in r["walls"][k]]
             return r

@@ -34,7 +34,9 @@ from perception.errors import PlanError
 from perception.loading import Annotations, DoorNote, EntranceNote, _yaml_load, image_size
 
 __all__ = ["Building", "Level", "Lift", "LiftStop", "Place", "Wall", "read_building",
-           "level_plan", "add_lift_cabins", "DEFAULT_WALL_THICKNESS_M", "LANDING_OFFSET_M"]
+           "level_plan", "add_lift_cabins", "DEFAULT_WALL_THICKNESS_M", "LANDING_OFFSET_M",
+           "DrawnDoor", "door_on_drawing", "drawn_walls", "drawn_doors", "door_notes",
+           "NOT_DRAWN_TAG"]
 
 Point = tuple[float, float]
 
@@ -518,6 +520,165 @@ def _lift_stop(level: Level, ref_mpp: float, a: complex, b: complex, v: dict, do
     return LiftStop(level.name, cabin, door, px(*on_wall), door_w, landing)
 
 
+# ------------------------------------------------------------------- doors on the drawing
+
+#: The tag of a door the YAML declares where its level's drawing shows closed wall: the
+#: door is kept (the people who annotated the building said so, and robots drive through
+#: it), and answers can say it is declared, not drawn (``rules/doors.toml``'s
+#: ``ignore_tags`` can leave such doors out of a door count).
+NOT_DRAWN_TAG = "not drawn"
+#: A wall is told from the other strokes a drawing draws at a door (door leaves, swing arcs,
+#: sliding panels, text: 1-2 px, a few centimetres at the scales buildings are drawn at) by
+#: its thickness: the drawing's dark ink opened by a square this wide (metres). A drawing
+#: whose walls are thinner is not judged (every door reads "unknown").
+DRAWN_WALL_MIN_M = 0.12
+#: How far either side of a door's line its wall is looked for on the drawing: the YAML's
+#: walls lie up to 0.35 m off the drawn ones on the hotel (its L1 store), and the thickest
+#: drawn walls are 0.6 m, half of which lies beyond the line.
+DOOR_ACROSS_M = 0.5
+#: A drawn opening whose centre lies within this of the YAML door's is that door as drawn:
+#: a few pixels of drawing (4-5 px on the hotel, whose YAML doors lie up to 0.16 m off the
+#: drawn openings), not worth moving the door.
+SNAP_MIN_M = 0.25
+#: A drawn opening is at least this wide (metres) and at least half the declared width:
+#: the narrowest door cogmap detects is 0.6 m; a door may be drawn a little narrower than
+#: its leaves' span in the YAML.
+OPENING_MIN_M = 0.4
+
+
+@dataclass(frozen=True)
+class DrawnDoor:
+    """What a level's drawing shows at a YAML door: ``status`` is ``drawn`` (an opening
+    at the declared place), ``offset`` (the opening lies ``shift_m`` along the door's wall,
+    centred at ``drawn_px``), ``not drawn`` (closed wall across the door and a door width
+    either side) or ``unknown`` (no wall drawn thick enough near the door to judge).
+    ``closed_share``: the part of the declared door's width the drawn wall closes.
+    Pixels ``(col, row)`` of the drawing."""
+
+    name: str
+    status: str
+    declared_px: Point
+    drawn_px: Point | None
+    shift_m: float
+    width_m: float
+    closed_share: float
+
+
+def drawn_walls(gray: np.ndarray, m_per_px: float) -> np.ndarray:
+    """The walls of a drawing (``gray``: uint8 rows x cols, ink dark, paper 255): its dark
+    ink (< 128) opened by a square :data:`DRAWN_WALL_MIN_M` across (at least 3 px), so that
+    door leaves, swing arcs, sliding panels and text drop out. bool, rows x cols."""
+    import cv2
+
+    k = max(3, int(round(DRAWN_WALL_MIN_M / m_per_px)))
+    ink = (gray < 128).view(np.uint8)
+    return cv2.morphologyEx(ink, cv2.MORPH_OPEN, np.ones((k, k), np.uint8)) > 0
+
+
+def door_on_drawing(walls: np.ndarray, a_px: Point, b_px: Point, m_per_px: float,
+                    name: str = "") -> DrawnDoor:
+    """Judge the YAML door from ``a_px`` to ``b_px`` (drawing pixels ``(col, row)``)
+    against ``walls`` (bool rows x cols, :func:`drawn_walls`). Along the door's line, from
+    a door width before ``a_px`` to a door width past ``b_px``, every half pixel: is there
+    wall within :data:`DOOR_ACROSS_M` either side of the line? The openings are the runs
+    with none, bounded by wall on both sides, at least :data:`OPENING_MIN_M` and half the
+    door's width long. The nearest opening whose centre lies within a door width of the
+    declared centre is the door as drawn (``drawn`` within :data:`SNAP_MIN_M`, else
+    ``offset``); none, and the declared width mostly closed: ``drawn shut`` when openings
+    of :data:`OPENING_MIN_M` end within half a door width of both its ends, else ``not
+    drawn``; no wall near at all, or the door open but not bounded by wall: ``unknown``."""
+    a, b = np.asarray(a_px, float), np.asarray(b_px, float)
+    w_px = float(np.hypot(*(b - a)))
+    c = (a + b) / 2
+    width_m = w_px * m_per_px
+    if w_px < 1.0:
+        return DrawnDoor(name, "unknown", (float(c[0]), float(c[1])), None, 0.0, width_m, 0.0)
+    u = (b - a) / w_px
+    nrm = np.array([-u[1], u[0]])
+    half = w_px / 2 + w_px                     # a door width either side of the door
+    s = np.arange(-half, half + 1e-9, 0.5)
+    h = DOOR_ACROSS_M / m_per_px
+    d = np.arange(-h, h + 1e-9, 0.5)
+    pts = c[None, None, :] + s[:, None, None] * u + d[None, :, None] * nrm
+    cols = np.rint(pts[..., 0]).astype(np.int64)
+    rows = np.rint(pts[..., 1]).astype(np.int64)
+    inside = (rows >= 0) & (rows < walls.shape[0]) & (cols >= 0) & (cols < walls.shape[1])
+    hit = np.zeros(cols.shape, bool)
+    hit[inside] = walls[rows[inside], cols[inside]]
+    blocked = hit.any(axis=1)
+    own = np.abs(s) <= w_px / 2
+    closed = float(blocked[own].mean()) if own.any() else 0.0
+    declared = (float(c[0]), float(c[1]))
+    if not blocked.any():
+        return DrawnDoor(name, "unknown", declared, None, 0.0, width_m, closed)
+    # the open runs bounded by wall on both sides
+    runs, i = [], 0
+    while i < s.size:
+        if blocked[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < s.size and not blocked[j + 1]:
+            j += 1
+        if i > 0 and j < s.size - 1:
+            runs.append((s[i], s[j]))
+        i = j + 1
+    need = max(OPENING_MIN_M / m_per_px, w_px / 2)
+    cand = [((s0 + s1) / 2, s1 - s0) for s0, s1 in runs
+            if s1 - s0 + 0.5 >= need and abs((s0 + s1) / 2) <= w_px]
+    if cand:
+        mid, _ = min(cand, key=lambda x: abs(x[0]))
+        at = c + mid * u
+        shift = abs(mid) * m_per_px
+        return DrawnDoor(name, "drawn" if shift <= SNAP_MIN_M else "offset", declared,
+                         (float(at[0]), float(at[1])), shift, width_m, closed)
+    if closed < 0.5:                         # open, but not bounded as a door: say nothing
+        return DrawnDoor(name, "unknown", declared, None, 0.0, width_m, closed)
+    # a door drawn shut: its leaves across the opening (as thick as the wall: a sliding
+    # door's panels), the wall broken beside both its ends (the pockets the leaves slide
+    # into, drawn as outlines): an opening of at least OPENING_MIN_M ending within half a
+    # door width of each end of the declared door
+    short = OPENING_MIN_M / m_per_px
+    west = any(s1 - s0 + 0.5 >= short and -w_px <= s1 < 0 for s0, s1 in runs)
+    east = any(s1 - s0 + 0.5 >= short and 0 < s0 <= w_px for s0, s1 in runs)
+    if west and east:
+        return DrawnDoor(name, "drawn shut", declared, declared, 0.0, width_m, closed)
+    return DrawnDoor(name, "not drawn", declared, None, 0.0, width_m, closed)
+
+
+def drawn_doors(building: "Building", level: str) -> list[DrawnDoor]:
+    """Every YAML door of ``level`` judged against the level's drawing
+    (:func:`door_on_drawing`); empty when the level has no drawing or the drawing is not on
+    the level's canvas (another size)."""
+    from perception.drawing import drawing_gray
+    from perception.loading import read_image
+
+    lv = building.levels[level]
+    if lv.drawing is None or not lv.doors:
+        return []
+    gray = drawing_gray(read_image(lv.drawing))
+    if lv.shape is not None and gray.shape[:2] != tuple(lv.shape):
+        return []
+    walls = drawn_walls(gray, lv.m_per_px)
+    return [door_on_drawing(walls, d.a_px, d.b_px, lv.m_per_px, d.name) for d in lv.doors]
+
+
+def door_notes(checks: list[DrawnDoor], level: str) -> list[str]:
+    """One line per door where the drawing disagrees with the YAML: which door, where,
+    what the drawing shows, and what cogmap did."""
+    out = []
+    for k in checks:
+        at = f"({k.declared_px[0]:.0f}, {k.declared_px[1]:.0f}) px"
+        if k.status == "not drawn":
+            out.append(f"level {level}: door {k.name} at {at}: the drawing shows closed wall there "
+                       f"({100 * k.closed_share:.0f} % of its {k.width_m:.2f} m, no opening within a "
+                       f"door width); kept as the YAML declares it, tagged '{NOT_DRAWN_TAG}'")
+        elif k.status == "offset":
+            out.append(f"level {level}: door {k.name} at {at}: drawn {k.shift_m:.2f} m along its wall, "
+                       f"at ({k.drawn_px[0]:.0f}, {k.drawn_px[1]:.0f}) px; placed at the drawn opening")
+    return out
+
+
 # ------------------------------------------------------------------------------ one level
 
 def level_plan(building: Building, level: str) -> tuple[np.ndarray, Annotations, str | None]:
@@ -573,9 +734,25 @@ def level_plan(building: Building, level: str) -> tuple[np.ndarray, Annotations,
         img = np.where(walls.astype(bool), 0, free).astype(np.uint8)
     ann = Annotations(source=building.source, m_per_px=mpp, doors_complete=False, style=style,
                       image=lv.drawing)
+    # the drawing's word on each door (docs/plan-formats.md, "When the YAML and the drawing
+    # disagree"): a door drawn a little off the YAML's place is put at the drawn opening; a
+    # door the drawing shows closed is kept, tagged, and where the drawing is what is
+    # perceived (no floors), its opening is cut through the drawn wall
+    seen = {k.name: k for k in drawn_doors(building, level)}
+    walls_drawn = None
     for d in lv.doors:
         c = ((d.a_px[0] + d.b_px[0]) / 2, (d.a_px[1] + d.b_px[1]) / 2)
-        ann.doors.append(DoorNote(c, math.dist(d.a_px, d.b_px) * mpp, d.name, frozenset({d.kind})))
+        tags = {d.kind}
+        k = seen.get(d.name)
+        if k is not None and k.status == "offset":
+            c = k.drawn_px
+        elif k is not None and k.status == "not drawn":
+            tags.add(NOT_DRAWN_TAG)
+            if style is None:
+                if walls_drawn is None:
+                    walls_drawn = drawn_walls(img, mpp)
+                _cut_door(img, walls_drawn, d.a_px, d.b_px, mpp)
+        ann.doors.append(DoorNote(c, math.dist(d.a_px, d.b_px) * mpp, d.name, frozenset(tags)))
     inside = _inside(rows, cols)
     for pl in lv.places:
         if not inside(pl.px):
@@ -586,6 +763,26 @@ def level_plan(building: Building, level: str) -> tuple[np.ndarray, Annotations,
         if inside(st.landing_px):
             ann.entrances.append(EntranceNote(lift.name, st.landing_px, frozenset({"lift"}), lift.name))
     return img, ann, style
+
+
+def _cut_door(img: np.ndarray, walls: np.ndarray, a_px: Point, b_px: Point, m_per_px: float) -> None:
+    """Paint paper (255) into ``img`` (uint8 rows x cols, ink dark) on the drawn wall
+    (``walls``, :func:`drawn_walls`) within the door's rectangle: from ``a_px`` to ``b_px``
+    (pixels ``(col, row)``) and :data:`DOOR_ACROSS_M` either side of that line. In place."""
+    import cv2
+
+    a, b = np.asarray(a_px, float), np.asarray(b_px, float)
+    n = float(np.hypot(*(b - a)))
+    if n < 1.0:
+        return
+    u = (b - a) / n
+    off = np.array([-u[1], u[0]]) * (DOOR_ACROSS_M / m_per_px)
+    quad = np.array([a + off, b + off, b - off, a - off])
+    mask = np.zeros(img.shape[:2], np.uint8)
+    cv2.fillPoly(mask, [np.round(quad * 16).astype(np.int32).reshape(-1, 1, 2)], 1, cv2.LINE_8, 4)
+    # the ink beside the wall core too (its anti-aliased faces): the core dilated a pixel
+    core = cv2.dilate(walls.view(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    img[(mask > 0) & core] = 255
 
 
 def _inside(rows: int, cols: int):
