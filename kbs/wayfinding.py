@@ -319,7 +319,7 @@ def _build_building(path: str, annotations, rules, store, progress, t0: float, *
     its routes derived, and all stored as one building in ONE transaction; plans are named
     ``<building>_<level>``. The :class:`Built` of the building has one per level."""
     from perception.pipeline import perceive_level
-    from perception.rmf import door_notes, drawn_doors, read_building
+    from perception.rmf import door_notes, read_building
 
     building = read_building(path)
     # name names the building, its plans <name>_<level>; with level it names that plan
@@ -333,7 +333,7 @@ def _build_building(path: str, annotations, rules, store, progress, t0: float, *
     for lv in levels:
         progress.stage(f"perceiving level {lv} of {bname}")
         # where the drawing and the YAML disagree on a door: one line each (docs/plan-formats.md)
-        for line in door_notes(drawn_doors(building, lv), lv):
+        for line in door_notes(building, lv):
             progress.note(line)
         model = perceive_level(building, lv, annotations, robot_radius_m=robot_radius,
                                name=one or f"{bname}_{lv}", names=rules.names)

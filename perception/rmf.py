@@ -663,9 +663,13 @@ def drawn_doors(building: "Building", level: str) -> list[DrawnDoor]:
     return [door_on_drawing(walls, d.a_px, d.b_px, lv.m_per_px, d.name) for d in lv.doors]
 
 
-def door_notes(checks: list[DrawnDoor], level: str) -> list[str]:
-    """One line per door where the drawing disagrees with the YAML: which door, where,
-    what the drawing shows, and what cogmap did."""
+def door_notes(building: "Building", level: str, checks: list[DrawnDoor] | None = None) -> list[str]:
+    """One line per door of ``level`` where the drawing disagrees with the YAML: which door,
+    where, what the drawing shows, and what cogmap did (as :func:`level_plan` does it).
+    ``checks``: :func:`drawn_doors` of the level, when already known."""
+    if checks is None:
+        checks = drawn_doors(building, level)
+    geometry = bool(building.levels[level].floors)
     out = []
     for k in checks:
         at = f"({k.declared_px[0]:.0f}, {k.declared_px[1]:.0f}) px"
@@ -675,7 +679,9 @@ def door_notes(checks: list[DrawnDoor], level: str) -> list[str]:
                        f"door width); kept as the YAML declares it, tagged '{NOT_DRAWN_TAG}'")
         elif k.status == "offset":
             out.append(f"level {level}: door {k.name} at {at}: drawn {k.shift_m:.2f} m along its wall, "
-                       f"at ({k.drawn_px[0]:.0f}, {k.drawn_px[1]:.0f}) px; placed at the drawn opening")
+                       f"at ({k.drawn_px[0]:.0f}, {k.drawn_px[1]:.0f}) px; "
+                       + ("kept where the YAML's walls leave its opening (the YAML's floors are "
+                          "what is walked)" if geometry else "placed at the drawn opening"))
     return out
 
 
@@ -735,20 +741,22 @@ def level_plan(building: Building, level: str) -> tuple[np.ndarray, Annotations,
     ann = Annotations(source=building.source, m_per_px=mpp, doors_complete=False, style=style,
                       image=lv.drawing)
     # the drawing's word on each door (docs/plan-formats.md, "When the YAML and the drawing
-    # disagree"): a door drawn a little off the YAML's place is put at the drawn opening; a
-    # door the drawing shows closed is kept, tagged, and where the drawing is what is
-    # perceived (no floors), its opening is cut through the drawn wall
+    # disagree"): where the drawing is what is perceived (no floors), a door drawn a little
+    # off the YAML's place is put at the drawn opening (with floors the YAML's walls leave
+    # its opening where the YAML says, and that is what is walked); a door the drawing shows
+    # closed is kept and tagged, and where the drawing is perceived its opening is cut
+    # through the drawn wall
     seen = {k.name: k for k in drawn_doors(building, level)}
     walls_drawn = None
     for d in lv.doors:
         c = ((d.a_px[0] + d.b_px[0]) / 2, (d.a_px[1] + d.b_px[1]) / 2)
         tags = {d.kind}
         k = seen.get(d.name)
-        if k is not None and k.status == "offset":
-            c = k.drawn_px
+        if k is not None and k.status == "offset" and style is None:
+            c = k.drawn_px          # the drawing is perceived: its opening is the doorway
         elif k is not None and k.status == "not drawn":
             tags.add(NOT_DRAWN_TAG)
-            if style is None:
+            if style is None:       # the drawing is perceived: open the declared door in it
                 if walls_drawn is None:
                     walls_drawn = drawn_walls(img, mpp)
                 _cut_door(img, walls_drawn, d.a_px, d.b_px, mpp)
