@@ -79,7 +79,78 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=N
         el = area[k] / max(width[k] * width[k], 1.0)
         corridor = el >= elongation or (el >= 0.6 * elongation and n_doors[k] >= 3)
         kinds[k] = "corridor" if corridor else "room"
+    for k in _wide_both_ways(labels, dist, [k for k, v in kinds.items() if v == "corridor"]):
+        kinds[k] = "room"
     return kinds
+
+
+#: A corridor is long even for its widest part: a space whose walked length (its geodesic
+#: diameter) is under this many times the widest disc it holds is wide in both directions,
+#: a hall or lobby with arms, however its area compares with its mean width. A strip has
+#: length / widest disc = length / width, which is over 5 for any strip the area test calls
+#: a corridor; the hotel's Lobby (L1 of hotel.building.yaml: a 19 x 12 m hall with the
+#: entrance, arms to the restaurant door and the stair) has 33.9 m / 13.6 m = 2.5; the
+#: hotel's L2 corridor 12.9, the test halls 6 m x 40 m and 10 m x 90 m 6.7 and 9.
+HALL_LENGTH_FACTOR = 3.0
+
+
+def _wide_both_ways(labels: np.ndarray, dist: np.ndarray, spaces: list[int]) -> list[int]:
+    """The spaces among ``spaces`` (labels of ``labels``, int rows x cols) that are wide in
+    both directions: geodesic diameter under :data:`HALL_LENGTH_FACTOR` times the diameter
+    of the widest disc (twice the largest clearance ``dist``, px, within the space). The
+    diameter by two sweeps of Dijkstra (8-neighbours) on a grid of cells an eighth of that
+    disc across; a space whose bounding box is already that long is not measured."""
+    from scipy import ndimage as ndi
+
+    if not spaces:
+        return []
+    objs = ndi.find_objects(labels)
+    wide = ndi.maximum(dist, labels, index=spaces)
+    out = []
+    for k, r in zip(spaces, np.atleast_1d(wide)):
+        sl = objs[k - 1] if k - 1 < len(objs) else None
+        d = 2.0 * float(r)
+        if sl is None or d <= 0:
+            continue
+        h, w = sl[0].stop - sl[0].start, sl[1].stop - sl[1].start
+        if max(h, w) >= HALL_LENGTH_FACTOR * d:
+            continue
+        if _geodesic_length(labels[sl] == k, max(1, int(d / 8))) < HALL_LENGTH_FACTOR * d:
+            out.append(k)
+    return out
+
+
+def _geodesic_length(mask: np.ndarray, cell: int) -> float:
+    """The geodesic diameter (px) of ``mask`` (bool rows x cols) on cells of ``cell`` px
+    (a cell holding any pixel of the mask is in it): two sweeps of Dijkstra, steps 1 and
+    √2 cells, plus one cell."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    r, c = np.nonzero(mask)
+    if r.size == 0:
+        return 0.0
+    rr, cc = (r - r.min()) // cell, (c - c.min()) // cell
+    h, w = int(rr.max()) + 1, int(cc.max()) + 1
+    idx = np.full((h, w), -1, np.int64)
+    idx[rr, cc] = 0
+    gr, gc = np.nonzero(idx == 0)
+    idx[gr, gc] = np.arange(gr.size)
+    src, dst, wt = [], [], []
+    for dr, dc, step in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2)), (1, -1, math.sqrt(2))):
+        a = idx[:h - dr, max(0, -dc):w - max(0, dc)]
+        b = idx[dr:, max(0, dc):w - max(0, -dc)]
+        ok = (a >= 0) & (b >= 0)
+        src.append(a[ok])
+        dst.append(b[ok])
+        wt.append(np.full(int(ok.sum()), step))
+    n = gr.size
+    g = coo_matrix((np.concatenate(wt), (np.concatenate(src), np.concatenate(dst))), shape=(n, n)).tocsr()
+    d0 = dijkstra(g, directed=False, indices=0)
+    d0[~np.isfinite(d0)] = -1.0
+    d1 = dijkstra(g, directed=False, indices=int(np.argmax(d0)))
+    d1[~np.isfinite(d1)] = -1.0
+    return (float(d1.max()) + 1.0) * cell
 
 
 def _touched(labels: np.ndarray, clutter: np.ndarray, n: int) -> np.ndarray:
