@@ -370,6 +370,14 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     room_text, door_text = read_names if read_names is not None else ({}, {})
     for k, reads in room_text.items():
         if k in named and k not in corridor_labels:  # a corridor is not called by its text
+            # of several names printed in one space, numbers first, then the one printed
+            # nearest its pole (where a label is centred): a hall the YAML's floor joins to
+            # a neighbour's corner (hotel L1: the Lobby and the top of a washroom) is called
+            # by its own name, not by the one printed higher up
+            pole = pole_of.get(k)
+            if pole is not None:
+                reads = sorted(reads, key=lambda r: (r.kind != "number",
+                                                     math.hypot(r.px[0] - pole[0], r.px[1] - pole[1])))
             named[k] += [NameSource(r.text, "ocr", round(float(r.confidence), 3)) for r in reads]
     # a named place (an Open-RMF vertex "L2_room15" in front of the door) stands for the
     # room it is in or at; what the room itself says, given or printed, names it first

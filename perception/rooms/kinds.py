@@ -79,7 +79,7 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=N
         el = area[k] / max(width[k] * width[k], 1.0)
         corridor = el >= elongation or (el >= 0.6 * elongation and n_doors[k] >= 3)
         kinds[k] = "corridor" if corridor else "room"
-    for k in _wide_both_ways(labels, dist, [k for k, v in kinds.items() if v == "corridor"]):
+    for k in _wide_both_ways(labels, dist, [k for k, v in kinds.items() if v == "corridor"], m_per_px):
         kinds[k] = "room"
     return kinds
 
@@ -92,14 +92,22 @@ def _classify(labels, dist, m_per_px, doorways, elongation, area=None, clutter=N
 #: entrance, arms to the restaurant door and the stair) has 33.9 m / 13.6 m = 2.5; the
 #: hotel's L2 corridor 12.9, the test halls 6 m x 40 m and 10 m x 90 m 6.7 and 9.
 HALL_LENGTH_FACTOR = 3.0
+#: ... and only a space wider than any passage is measured so: one holding a disc at least
+#: this across (metres). Corridors and hallways are 1-4 m wide (the hotel's L2 corridor
+#: holds a disc of 3.4 m); a flat's hallway with three doors, 2 m by 5 m, is short for its
+#: width too, but it is a hallway (the doors clause), and so is 889_05's 9 m² space with
+#: three doors (a disc of 2.2 m). The wide halls that are corridors are long (above).
+HALL_MIN_DISC_M = 6.0
 
 
-def _wide_both_ways(labels: np.ndarray, dist: np.ndarray, spaces: list[int]) -> list[int]:
+def _wide_both_ways(labels: np.ndarray, dist: np.ndarray, spaces: list[int],
+                    m_per_px: float) -> list[int]:
     """The spaces among ``spaces`` (labels of ``labels``, int rows x cols) that are wide in
-    both directions: geodesic diameter under :data:`HALL_LENGTH_FACTOR` times the diameter
-    of the widest disc (twice the largest clearance ``dist``, px, within the space). The
-    diameter by two sweeps of Dijkstra (8-neighbours) on a grid of cells an eighth of that
-    disc across; a space whose bounding box is already that long is not measured."""
+    both directions: the widest disc in the space (twice its largest clearance ``dist``, px)
+    at least :data:`HALL_MIN_DISC_M` across, and its geodesic diameter under
+    :data:`HALL_LENGTH_FACTOR` times that disc. The diameter by two sweeps of Dijkstra
+    (8-neighbours) on a grid of cells an eighth of that disc across; a space whose bounding
+    box is already that long is not measured."""
     from scipy import ndimage as ndi
 
     if not spaces:
@@ -110,7 +118,7 @@ def _wide_both_ways(labels: np.ndarray, dist: np.ndarray, spaces: list[int]) -> 
     for k, r in zip(spaces, np.atleast_1d(wide)):
         sl = objs[k - 1] if k - 1 < len(objs) else None
         d = 2.0 * float(r)
-        if sl is None or d <= 0:
+        if sl is None or d * m_per_px < HALL_MIN_DISC_M:
             continue
         h, w = sl[0].stop - sl[0].start, sl[1].stop - sl[1].start
         if max(h, w) >= HALL_LENGTH_FACTOR * d:
