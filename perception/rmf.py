@@ -12,7 +12,8 @@ with doors in the cabin's own metres and the levels each door opens on.
 
 :func:`read_building` validates the file into :class:`Building`; :func:`level_plan` turns one
 level into what perception reads: an occupancy raster drawn from the YAML's geometry (the
-drawing is evidence only where the YAML has no floors and no walls for that level) and
+drawing is evidence only where the YAML has no floors and no walls for that level, and the
+witness each YAML door is checked against: :func:`door_on_drawing`) and
 :class:`~perception.loading.Annotations` (scale, doors with names and types, named places with
 their parameters as tags, the lift landings). Coordinates: pixels ``(col, row)`` of the level's
 drawing, origin top-left; metres as everywhere (x right, y up). Format notes:
@@ -697,7 +698,10 @@ def level_plan(building: Building, level: str) -> tuple[np.ndarray, Annotations,
     walls is free. With neither: the drawing as it is. The annotations carry the scale, the
     doors (name, width, type as a tag; the YAML often models only some doors, so doorways
     are still detected), the named places (params as tags) and one ``lift`` place per lift
-    landing."""
+    landing. Each door is judged against the level's drawing (:func:`drawn_doors`): one
+    drawn closed is tagged :data:`NOT_DRAWN_TAG`; where the drawing is what is perceived
+    (no floors) one drawn off its place is put at the drawn opening and one drawn closed is
+    cut through the drawn wall (:func:`_cut_door`)."""
     import cv2
 
     from perception.loading import read_image, to_gray

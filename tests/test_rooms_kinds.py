@@ -103,3 +103,36 @@ def test_a_courtyard_is_no_island():
     free = _space(26.0, 26.0, [(13.0, 13.0, 20.0, 20.0)])
     got, _, _ = _kind_at_centre(free)
     assert got == "corridor"
+
+
+def _alcoved_hall() -> np.ndarray:
+    """A hall 16 x 12 m with alcoves 0.45 m wide (under a door's width: no doorway) and 3 m
+    deep every metre round all four walls: the alcoves add area at little clearance, so
+    area / width² is a corridor's (about 6), as the hotel's L1 Lobby with its recesses is."""
+    depth, aw, w, h = 3.0, 0.45, 16.0, 12.0
+    pad = 4
+    rows, cols = int(round((h + 2 * depth) / M)) + 2 * pad, int(round((w + 2 * depth) / M)) + 2 * pad
+    free = np.zeros((rows, cols), bool)
+    d, a = int(round(depth / M)), int(round(aw / M))
+    r0, c0, hh, ww = pad + d, pad + d, int(round(h / M)), int(round(w / M))
+    free[r0:r0 + hh, c0:c0 + ww] = True
+    for x in np.arange(0.5, w - 0.4, 1.0):
+        c = c0 + int(round(x / M))
+        free[r0 - d:r0, c:c + a] = True
+        free[r0 + hh:r0 + hh + d, c:c + a] = True
+    for y in np.arange(0.5, h - 0.4, 1.0):
+        r = r0 + int(round(y / M))
+        free[r:r + a, c0 - d:c0] = True
+        free[r:r + a, c0 + ww:c0 + ww + d] = True
+    return free
+
+
+def test_a_hall_wide_in_both_directions_is_a_room():
+    """Its walked length (about 26 m) is under three times the widest disc it holds (12 m):
+    a hall, not a corridor, whatever its area / width² says (docs/rooms.md, "Wide in both
+    directions"); the long halls above stay corridors."""
+    free = _alcoved_hall()
+    got, k, seg = _kind_at_centre(free)
+    assert np.count_nonzero(seg.labels == k) / np.count_nonzero(free) > 0.95
+    assert elongation(seg.labels, free, k, M) >= 5.0      # a corridor by area / width²
+    assert got == "room"
