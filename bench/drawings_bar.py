@@ -101,24 +101,78 @@ VISIBLE: dict[str, dict] = {
                 "px); the bays west of 1880 and east of 7250 have no fourth wall and the "
                 "south-west wing is one hall with free-standing partitions: not rooms",
     },
-    # 13 flats (DEPTO. 701..713 and the floors above), each 1-3 bedrooms, a living room with
-    # its open kitchen, a bath, some a laundry or a hall closet; plus the lift lobby's two
-    # service rooms: about 50 (flats 703-706 checked room by room in 3x crops: 5, 3, 3, 3;
-    # the same count as session 5's). Counted by number: no point per room was placed
+    # mlstruct floor302 at 0.0053 m/px (100 px = 0.53 m), placed by eye on 2026-12-24 from
+    # crops at 0.36-0.55x with the perceived spaces tinted and a grid every 100 px: 13 flats
+    # (DEPTO. 701..713, numbered on the drawing) along one corridor, the lift lobby and the
+    # stair in the middle of its south side. A room = a space closed by walls and doors (door
+    # leaf, swing arc or a gap no wider than a door) that a person enters to stay: bedrooms,
+    # living rooms (each with its open kitchen: no wall between them), bathrooms, the room
+    # beside 703's bath. Not counted: a flat's own hall (its circulation, like the corridor),
+    # wardrobes and ducts narrower than 0.6 m (113 px: nobody walks in; the narrowest door
+    # leaf, see the door-width note in perception/drawing.py), the two 0.6 m strips by the
+    # lifts (S/E, fire doors F60), the stair's vestibule, lifts and stair (said apart).
     "floor302": {
-        "count": 50, "lifts": 3, "stairs": 1,
-        "what": "about 50: 13 flats x 3-5 rooms (bedrooms, living+kitchen, bath, laundry) "
-                "and 2 service rooms by the lifts; 3 lifts, 1 stair",
+        "rooms": {
+            # north of the corridor, west to east
+            "703 bedroom W": (450, 2800), "703 bedroom E": (880, 2720), "703 living": (1250, 2700),
+            "703 bath": (960, 3080), "703 room by the bath": (300, 3100),
+            "704 bedroom": (1950, 2550), "704 bath": (1850, 3030), "704 living": (2450, 2650),
+            "705 living": (3000, 2700), "705 bedroom": (3580, 2500), "705 bath": (3600, 3000),
+            "706 bedroom": (4100, 2500), "706 bath": (4000, 3050), "706 living": (4600, 2650),
+            "707 living": (5200, 2650), "707 bedroom": (5700, 2450), "707 bath": (5800, 3000),
+            "708 bedroom": (6200, 2500), "708 bath": (6050, 3050), "708 living": (6800, 2650),
+            "709 living": (7300, 2650), "709 bedroom": (7850, 2550), "709 bath": (8000, 3000),
+            # 710 holds the east end, both sides of the corridor's end
+            "710 living": (8600, 2500), "710 bedroom NE": (8760, 3400),
+            "710 bedroom E": (8750, 3900), "710 bath N": (8300, 3650),
+            "710 bath S": (8330, 4250), "710 bedroom SE": (8800, 4150),
+            # south of the corridor, west to east
+            "702 bath": (420, 3740), "702 bedroom W": (400, 4150), "702 bedroom E": (800, 4000),
+            "702 living": (1300, 4300),
+            "701 bath W": (1950, 3700), "701 bedroom W": (1900, 4400), "701 living": (2400, 4150),
+            "701 bath E": (2850, 3800), "701 bedroom E": (2800, 4300),
+            "713 living": (5200, 4300), "713 bedroom": (5700, 4400), "713 bath": (5880, 3700),
+            "712 bath": (6100, 3800), "712 bedroom": (6400, 4300), "712 living": (6600, 4050),
+            "711 living": (7350, 4000), "711 bedroom": (7700, 4000), "711 bath": (7950, 3800),
+        },
+        "lifts": 3, "stairs": 1,
+        "what": "47 rooms in 13 flats (bedrooms, living rooms with their kitchens, bathrooms, "
+                "one room beside 703's bath); flats' own halls, wardrobes and ducts under 0.6 m "
+                "not counted; 3 lifts, 1 stair",
+    },
+    # stage 889_05 at 0.05 m/px: walls drawn as the outlines of their (thick, masonry) bodies,
+    # one corridor east-west (rows 120-165) and a south wing. Placed on 2026-12-24 from 3x
+    # crops with a 10 px grid and a picture of the free components (the hollow bodies apart)
+    # and the openings measured as runs of free pixels. A room = a space closed by walls
+    # except for openings each no wider than the widest door (rules/doors.toml widest_door_m,
+    # 2.0 m = 40 px) and narrower than the space behind: a space opening wider (the NW bay,
+    # the big north bay cols 145-415, the NE bay cols 979-1074, the room cols 143-210 rows
+    # 175-282 with its 2.65 m east opening, the west vestibule, the hall cols 548-815 with
+    # its 2.8 m opening onto the corridor) is a bay of the space it opens on, not counted;
+    # a niche as wide as its opening (the E-shaped body's fingers, the 1.2 m passage at col
+    # 573) is a recess. The hollow insides of wall outlines (2-3 px) are no spaces. Three
+    # rooms sit at the 2.0 m bound (openings of 40 px: north cols 438-477, cols 728-767,
+    # south col 620-659).
+    "889_05": {
+        "rooms": {
+            "W (door 1.2 m)": (70, 295), "S 143-247": (190, 320), "S 252-353": (300, 325),
+            "S 358-459": (410, 320), "C 397-459": (430, 230), "C 465-539 (door 0.95 m)": (505, 265),
+            "N 428-492 (2.0 m)": (460, 60), "N 588-631 (door 1.0 m)": (610, 50),
+            "N 638-685": (660, 60), "N 706-795 (2.0 m)": (750, 65),
+            "NE 822-858": (842, 60), "NE 885-935": (910, 60),
+            "E 829-938": (850, 235), "E 961-1018": (988, 235), "E 1023-1079": (1050, 235),
+            "SE hall 822-1083": (950, 320),
+            "SW wing 557-615": (586, 400), "SW wing 620-749 (2.0 m)": (690, 405),
+        },
+        "lifts": 0, "stairs": 0,
+        "what": "18 rooms (openings of at most a door, 2.0 m); bays opening wider, recesses "
+                "as wide as their opening and the hollow insides of wall outlines not counted",
     },
 }
 
-#: drawings whose rooms are not counted, and why
-NOT_COUNTED = {
-    "889_05": "walls are drawn as outlines of their bodies (hollow), and most bays open onto "
-              "the corridor across their whole width or through a gap of unclear width, "
-              "and several hollow wall bodies look like small closed rooms: the bays were "
-              "not counted room by room with confidence on 2026-12-24; build and walls only",
-}
+#: drawings whose rooms are not counted, and why (none since 2026-12-24: 889_05 and
+#: floor302 have a point per room)
+NOT_COUNTED: dict[str, str] = {}
 
 # ---------------------------------------------------------------------------------------
 # The cases: how a user builds each drawing, and which plans of the knowledge base show
