@@ -312,7 +312,8 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
     open_ = walls & ~every
     out = np.zeros(u8.shape, bool)
     n = 0
-    for m, got, is_wall in zip(layers, found, wall_layer):
+    door_layer = [False] * len(layers)
+    for k, (m, got, is_wall) in enumerate(zip(layers, found, wall_layer)):
         if not got:
             continue
         ds = swings_of(got, open_, m_per_px, jambs=walls)
@@ -320,6 +321,7 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
             loose = swings_of(got, open_, m_per_px, jambs=walls, behind=0.0)
             if len(loose) >= door_share * len(got):
                 ds = loose
+                door_layer[k] = True
         if swings is not None:
             swings.extend(replace(d, arcs=tuple(i + n for i in d.arcs)) for d in ds)
         n += len(got)
@@ -331,7 +333,74 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
             if mask is not None:
                 out |= mask
     walls &= ~out
+    walls = _continued_walls(walls, layers, [w or d for w, d in zip(wall_layer, door_layer)],
+                             every, m_per_px, text_max_m)
     return _thin_paper_walls(walls, m_per_px)
+
+
+def _continued_walls(walls: np.ndarray, layers: list, skip: list, arcs: np.ndarray | None,
+                     m_per_px: float, text_max_m: float, gap_m: float = 0.25,
+                     touch_m: float = 0.1) -> np.ndarray:
+    """``walls`` with the walls a colour drawing draws in a layer that is no wall layer: a CAD drawing often ends a wall's face lines in
+    the wall layer short of the wall it meets and draws the rest in the layer of what stands
+    there -- the last 0.8-1 m of a party wall between two bathrooms in the fixtures' layer
+    (the tub's and the tiles' outline), around a duct in the ducts' layer -- so that, the
+    wall layer alone read, a channel runs from one room to the next beside the wall's end
+    (mlstruct floor302: 8 such, each read as a doorway 0.8 m wide between two flats).
+
+    The strokes of the other layers (``skip``: the wall layers and the door layers, whose
+    leaves and swings are doors, not walls) that touch a wall -- within ``touch_m``, the
+    thinnest wall's thickness: a line that stops a hair short of a wall is drawn to it --
+    and are longer than ``text_max_m`` (no glyph; arcs taken out) are drawn with the walls
+    only to find the paper between them and the walls that no disc ``gap_m`` across fits in;
+    of that paper, what runs on from a wall's own hollow (the paper between the wall
+    layer's lines that no such disc fits in, at a wall's open end) is the wall's body
+    continued, and it and the strokes bounding it become wall. The slits of a tile pattern
+    or between a bed and the wall run from no wall's hollow and stay floor. Nobody passes
+    0.25 m (a door is 0.6 m or more: the narrowest leaf made, a WC's; rules/profiles.toml
+    asks 0.8 m for a wheelchair), so no doorway is closed by it; what stands free in the
+    room (a WC, a basin) is left as it is.
+    ``walls`` (bool, rows x cols) and ``layers`` (:func:`layer_masks`) on one grid of
+    ``m_per_px``; ``arcs`` the swing arcs' ink there (or None)."""
+    d = int(round(gap_m / m_per_px)) | 1
+    if d < 3 or not layers:
+        return walls
+    # touching: within ``touch_m``, the thinnest wall's thickness (a line drawn to a wall's
+    # face but stopping a hair short of it, as CAD's layers often do, is drawn to it)
+    t = 2 * max(1, int(round(touch_m / m_per_px))) + 1
+    near = cv2.dilate(walls.view(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (t, t))) > 0
+    other = np.zeros(walls.shape, bool)
+    for m, skipped in zip(layers, skip):
+        if skipped:
+            continue
+        u8 = (m & ~arcs if arcs is not None else m).view(np.uint8)
+        n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
+        if n <= 1:
+            continue
+        ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * m_per_px
+        hit = np.bincount(lab[near & (u8 > 0)], minlength=n) > 0
+        keep = hit & (ext >= text_max_m)
+        keep[0] = False
+        if keep.any():
+            other |= keep.view(np.uint8).take(lab).view(bool)
+    if not other.any():
+        return walls
+    ink = walls | other
+    thin = _thin_paper_walls(ink, m_per_px, gap_m) & ~ink
+    # only the thin paper that runs on from a wall's own hollow (the paper between the wall
+    # layer's lines no disc fits in): a wall's body continued, not the slits of a tile
+    # pattern or between a bed's outline and the wall
+    hollow = _thin_paper_walls(walls, m_per_px, gap_m) & ~walls
+    n, lab = cv2.connectedComponents(thin.view(np.uint8), connectivity=4)
+    if n <= 1 or not hollow.any():
+        return walls
+    keep = np.bincount(lab[hollow & thin], minlength=n) > 0
+    keep[0] = False
+    if not keep.any():
+        return walls
+    body = keep.view(np.uint8).take(lab).view(bool)
+    bound = other & (cv2.dilate(body.view(np.uint8), np.ones((3, 3), np.uint8)) > 0)
+    return walls | body | bound
 
 
 def _thin_paper_walls(walls: np.ndarray, m_per_px: float, gap_m: float = 0.25) -> np.ndarray:
