@@ -107,7 +107,9 @@ VISIBLE: dict[str, dict] = {
     # stair in the middle of its south side. A room = a space closed by walls and doors (door
     # leaf, swing arc or a gap no wider than a door) that a person enters to stay: bedrooms,
     # living rooms (each with its open kitchen: no wall between them), bathrooms, the room
-    # beside 703's bath. Not counted: a flat's own hall (its circulation, like the corridor),
+    # beside 703's bath; the studios 707, 708, 712 and 713 are one room each (their sleeping
+    # area is open to the living room: the partition stops and a dashed line goes on, as
+    # docs/rooms.md says; a point in the living part). Not counted: a flat's own hall (its circulation, like the corridor),
     # wardrobes and ducts narrower than 0.6 m (113 px: nobody walks in; the narrowest door
     # leaf, see the door-width note in perception/drawing.py), the two 0.6 m strips by the
     # lifts (S/E, fire doors F60), the stair's vestibule, lifts and stair (said apart).
@@ -119,8 +121,8 @@ VISIBLE: dict[str, dict] = {
             "704 bedroom": (1950, 2550), "704 bath": (1850, 3030), "704 living": (2450, 2650),
             "705 living": (3000, 2700), "705 bedroom": (3580, 2500), "705 bath": (3600, 3000),
             "706 bedroom": (4100, 2500), "706 bath": (4000, 3050), "706 living": (4600, 2650),
-            "707 living": (5200, 2650), "707 bedroom": (5700, 2450), "707 bath": (5800, 3000),
-            "708 bedroom": (6200, 2500), "708 bath": (6050, 3050), "708 living": (6800, 2650),
+            "707 studio": (5200, 2650), "707 bath": (5800, 3000),
+            "708 bath": (6050, 3050), "708 studio": (6800, 2650),
             "709 living": (7300, 2650), "709 bedroom": (7850, 2550), "709 bath": (8000, 3000),
             # 710 holds the east end, both sides of the corridor's end
             "710 living": (8600, 2500), "710 bedroom NE": (8760, 3400),
@@ -131,13 +133,13 @@ VISIBLE: dict[str, dict] = {
             "702 living": (1300, 4300),
             "701 bath W": (1950, 3700), "701 bedroom W": (1900, 4400), "701 living": (2400, 4150),
             "701 bath E": (2850, 3800), "701 bedroom E": (2800, 4300),
-            "713 living": (5200, 4300), "713 bedroom": (5700, 4400), "713 bath": (5880, 3700),
-            "712 bath": (6100, 3800), "712 bedroom": (6400, 4300), "712 living": (6600, 4050),
+            "713 studio": (5200, 4300), "713 bath": (5880, 3700),
+            "712 bath": (6100, 3800), "712 studio": (6600, 4050),
             "711 living": (7350, 4000), "711 bedroom": (7700, 4000), "711 bath": (7950, 3800),
         },
         "lifts": 3, "stairs": 1,
-        "what": "47 rooms in 13 flats (bedrooms, living rooms with their kitchens, bathrooms, "
-                "one room beside 703's bath); flats' own halls, wardrobes and ducts under 0.6 m "
+        "what": "43 rooms in 13 flats (bedrooms, living rooms with their kitchens, 4 studios, "
+                "bathrooms, one room beside 703's bath); flats' own halls, wardrobes and ducts under 0.6 m "
                 "not counted; 3 lifts, 1 stair",
     },
     # stage 889_05 at 0.05 m/px: walls drawn as the outlines of their (thick, masonry) bodies,
