@@ -11,7 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from kbs.answer import Step
-from kbs.rulebase import RuleBase, fill
+from kbs.rulebase import AHEAD_DEFAULTS, RuleBase, fill
+
+AHEAD = "ahead"   # kbs.doors.AHEAD: the target door's side when it is the door ahead
 
 
 @dataclass(frozen=True)
@@ -124,10 +126,15 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
 def arrival_step(rules: RuleBase, target: str, target_name: str, side: str | None = None,
                  ordinal_n: int | None = None, door: str | None = None,
                  of: int | None = None) -> Step:
-    """The last step: "the target is the 3rd door on your left", or the arrival without a
-    door (the rule file's ``arrival`` / ``arrival_without_door``)."""
+    """The last step: "the target is the 3rd door on your left", "the target is the door
+    ahead" (``side`` :data:`AHEAD`), or the arrival without a door (the rule file's
+    ``arrival`` / ``arrival_ahead`` / ``arrival_without_door``)."""
     d = rules.doors
-    if side is not None and ordinal_n is not None:
+    if side == AHEAD:
+        # the door in the wall straight ahead: no side, no count (docs/angles.md)
+        text = fill(d.get("arrival_ahead", AHEAD_DEFAULTS["arrival_ahead"]), door=door or "",
+                    target=target_name)
+    elif side is not None and ordinal_n is not None:
         text = fill(d["arrival"], ordinal=ordinal(ordinal_n), side=side, door=door or "",
                     target=target_name, of="" if of is None else str(of))
     else:

@@ -186,11 +186,67 @@ def walk_heading(model: PlanModel, nodes: list[str], i: int, forward: bool = Fal
     return here.px, here.px
 
 
+AHEAD = "ahead"   # the side of a target door in the wall straight ahead (docs/angles.md)
+
+
+def arrival_heading(model: PlanModel, nodes: list[str], end: int, back_m: float):
+    """The walker's ``(from, to)`` pixels arriving at route index ``end`` along the centre
+    line: from the last route node at least ``back_m`` metres (straight line) before it, so
+    a stub of a leg shorter than that past a corner (a door in the corner's outer wall
+    projected onto the next leg) gives no heading of its own. None without such a node."""
+    if end < 1:
+        return None
+    here = model.nodes[nodes[end]]
+    j = end - 1
+    while j > 0 and math.dist(model.nodes[nodes[j]].m, here.m) < back_m:
+        j -= 1
+    a = model.nodes[nodes[j]].px
+    return None if math.dist(a, here.px) < 1e-9 else (a, here.px)
+
+
+def faces_walker(into, heading, ahead_deg: float) -> bool:
+    """Is a door whose normal ``into`` (pixels: from the walker's side into the door's other
+    space) within ``ahead_deg`` degrees of the walking direction ``heading`` (pixels)? Its
+    wall then faces the walker head-on or nearly: the door is ahead, not on a side."""
+    ni, nh = math.hypot(*into), math.hypot(*heading)
+    if ni < 1e-9 or nh < 1e-9:
+        return False
+    cos = (into[0] * heading[0] + into[1] * heading[1]) / (ni * nh)
+    return cos >= math.cos(math.radians(ahead_deg)) - 1e-12
+
+
+def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
+               walked_heading=None, normal=None) -> bool:
+    """Is the target ``door`` at route index ``end`` the door ahead (``ahead`` =
+    ``(ahead_deg, ahead_back_m)``, doors.toml; None: never)? Its wall faces the walker
+    arriving there: the door's normal into its room (``normal``: :func:`door_normal`, out of
+    the opening towards the walker, reversed here; without one, from the door's node to its
+    centre) within ``ahead_deg`` of the walker's heading along the centre line
+    (:func:`arrival_heading`) and, given the walked path's heading ``walked_heading``
+    (``(dx, dy)`` pixels), of that too: both the corridor and the walker point at it."""
+    if ahead is None or door is None:
+        return False
+    deg, back_m = ahead
+    h = arrival_heading(model, nodes, end, back_m)
+    if h is None:
+        return False
+    if normal is not None:
+        into = (-normal[0], -normal[1])
+    else:
+        p = model.nodes[nodes[end]].px
+        into = (door.centre_px[0] - p[0], door.centre_px[1] - p[1])
+    hc = (h[1][0] - h[0][0], h[1][1] - h[0][1])
+    if not faces_walker(into, hc, deg):
+        return False
+    return walked_heading is None or faces_walker(into, walked_heading, deg)
+
+
 def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: int, end: int,
                target: Door | None, ignore_tags=(), path=None,
-               path_levels=()) -> list[SeenDoor]:
+               path_levels=(), ahead=None) -> list[SeenDoor]:
     """Doors on the last corridor, in walking order, each with its side; the target door is
-    marked. The stretch runs from the turning node ``start`` (a door right at the corner
+    marked (its side :data:`AHEAD` when :func:`door_ahead` says so, ``ahead`` =
+    ``(ahead_deg, ahead_back_m)``). The stretch runs from the turning node ``start`` (a door right at the corner
     counts) to ``end``; without a turning it starts after the walk start (never the origin's
     own door). Doors tagged ``ignore_tags`` are left out (never the target), and so is a door
     the route goes through into a room it only crosses.
@@ -204,11 +260,12 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
     that level's walked path in that level's own plan and free space, as on one plan."""
     if path is not None and path_levels and getattr(model, "levels", None):
         on_level = _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path,
-                                  path_levels)
+                                  path_levels, ahead)
         if on_level is not None:
             return on_level
     if path is not None and model.labels is not None and len(path) >= 2:
-        along = doors_along_path(model, nodes, path, {start}, end, target, ignore_tags)
+        along = doors_along_path(model, nodes, path, {start}, end, target, ignore_tags,
+                                 ahead=ahead)
         last = 1 if walk_start(model, nodes) < start <= end else 0
         m = model.scale.m_per_px
         return [SeenDoor(door=p.door, node=model.doors[p.door].node or "", index=-1,
@@ -230,14 +287,18 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
             is_target = target is not None and d.id == target.id
             if not is_target and (ignore & set(d.tags) or d.id in through):
                 continue
-            out.append(SeenDoor(door=d.id, node=nodes[i], index=i, side=side_of(a, b, d.centre_px),
+            side = side_of(a, b, d.centre_px)
+            if is_target and i == end and door_ahead(model, nodes, end, d, ahead):
+                side = AHEAD
+            out.append(SeenDoor(door=d.id, node=nodes[i], index=i, side=side,
                                 position_m=round(cum_m[i] + _along(a, b, d.centre_px), 3),
                                 target=is_target, name=d.name))
     out.sort(key=lambda s: (s.position_m, s.index))
     return out
 
 
-def _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path, path_levels):
+def _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path, path_levels,
+                   ahead=None):
     """:func:`seen_doors` of a building's route on the target's level alone: that level's
     stretch of route nodes (ids unqualified) and of the walked path (its last run of
     vertices on that level), counted in the level's plan; ids qualified back. None when the
@@ -264,7 +325,7 @@ def _seen_on_level(model, nodes, cum_m, start, end, target, ignore_tags, path, p
     door = plan.doors.get(split(target.id)[1]) if target is not None else None
     cum = [c - cum_m[i0] for c in cum_m[i0:]]
     seen = seen_doors(plan, local, cum, max(start - i0, 0), end - i0, door, ignore_tags,
-                      path=block)
+                      path=block, ahead=ahead)
     return [SeenDoor(door=qualify(lv, x.door), node=qualify(lv, x.node) if x.node else "",
                      index=x.index + i0 if x.index >= 0 else -1, side=x.side,
                      position_m=round(x.position_m + cum_m[i0], 3), target=x.target,
@@ -719,7 +780,7 @@ def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
 
 def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: int,
                      target: Door | None = None, ignore_tags=(),
-                     stations: list[float] | None = None) -> list[PathDoor]:
+                     stations: list[float] | None = None, ahead=None) -> list[PathDoor]:
     """The doors the walker passes along the walked ``path`` (pixel polyline of the route
     ``nodes``, ``model.labels`` needed), in walking order, up to the route's node ``end``
     (where the arrival begins). Counting stretches begin at the route indices ``restarts``
@@ -727,7 +788,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     a stretch's first node is seen after the turn). The door the route leaves a room by is
     not counted, nor one it goes through into a room it only crosses, nor doors tagged
     ``ignore_tags`` (never ``target``). The target door is the one walked into: its side is
-    where its wall lies for the walker arriving there."""
+    where its wall lies for the walker arriving there, or :data:`AHEAD` when that wall faces
+    them (:func:`door_ahead`, ``ahead`` = ``(ahead_deg, ahead_back_m)``; None: never)."""
     path = [tuple(map(float, p)) for p in path]
     labels = model.labels
     if labels is None or len(path) < 2 or end < 1:
@@ -839,6 +901,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             h = (b[0] - a[0], b[1] - a[1])
             # the door walked into: the side its wall lies on, seen arriving there
             side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
+            if door_ahead(model, nodes, end, d, ahead, walked_heading=h, normal=n):
+                side = AHEAD
             out.append(PathDoor(d.id, round(s, 6), side, k))
             continue
         allowed = walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}

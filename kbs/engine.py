@@ -526,7 +526,8 @@ class RouteEngine(TracingEngine):
                     cum_m=MATCH.cum, walked=MATCH.w), salience=40)
     @about("find the last corridor and the doors beside it, with their sides",
            (LastCorridor, CorridorDoor),
-           (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags")))
+           (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags"),
+            ("doors.toml", "doors.ahead_deg"), ("doors.toml", "doors.ahead_back_m")))
     def last_corridor(self, ns, end, at, rides, cum, w):
         nodes = list(ns)
         door = doormod.target_door(self.model, nodes, end)
@@ -538,7 +539,8 @@ class RouteEngine(TracingEngine):
         seen = doormod.seen_doors(self.model, nodes, list(cum), start, end, door,
                                   d.get("ignore_tags", ()),
                                   path=None if walked is None else walked.px.tolist(),
-                                  path_levels=() if walked is None else walked.levels)
+                                  path_levels=() if walked is None else walked.levels,
+                                  ahead=self.rules.door_ahead)
         ahead = doormod.doors_ahead(self.model, nodes, end, self.rules.turning_threshold_deg,
                                     d.get("ignore_tags", ())) if door is not None else []
         # only the doors on the target door's side take part in counting: assert those
@@ -568,12 +570,22 @@ class RouteEngine(TracingEngine):
         # last_corridor asserts every CorridorDoor with the LastCorridor: the set is complete
         walked = sorted(self.gather(CorridorDoor, side=side), key=lambda f: f["position_m"])
         ordinal = 1 + sum(1 for f in walked if f["position_m"] < pos)
-        of = len(walked) + beyond
+        # the door ahead (doors.toml ahead_deg, ahead_back_m) is the only one: ordinal 1,
+        # no "of" (it is none of the side doors)
+        of = len(walked) + beyond if side != doormod.AHEAD else None
         listing = ", ".join(f"{f['door']}{' (target)' if f['target'] else ''}"
                             for f in walked[:12]) + (" ..." if len(walked) > 12 else "")
-        self.explain(self._src("doors.toml", "doors"),
-                     f"{dirs.ordinal(ordinal)} door on the {side}: doors on the {side} of the "
-                     f"last corridor in walking order: {listing}; {of} on that side in all")
+        if side == doormod.AHEAD:
+            deg, back = self.rules.door_ahead
+            self.explain(self._src("doors.toml", "doors"),
+                         f"the door ahead: {d}'s wall faces the walker within {deg:g} degrees "
+                         f"of head-on (their heading from the route {back:g} m before it); "
+                         "not counted among the doors on either side")
+        else:
+            self.explain(self._src("doors.toml", "doors"),
+                         f"{dirs.ordinal(ordinal)} door on the {side}: doors on the {side} of "
+                         f"the last corridor in walking order: {listing}; {of} on that side "
+                         "in all")
         self.declare(TargetDoorFact(door=d, side=side, ordinal=ordinal, of=of))
 
     # -- steps and arrival
@@ -612,14 +624,16 @@ class RouteEngine(TracingEngine):
     @Rule(Request(target=MATCH.t), StepsDone(),
           TargetDoorFact(door=MATCH.d, side=MATCH.side, ordinal=MATCH.o, of=MATCH.of),
           salience=5)
-    @about("the last step names the target door: 'the 3rd door on your left'", (Arrival,),
-           (("doors.toml", "doors.arrival"),))
+    @about("the last step names the target door: 'the 3rd door on your left', 'the door "
+           "ahead'", (Arrival,), (("doors.toml", "doors.arrival"),
+                                  ("doors.toml", "doors.arrival_ahead")))
     def arrival(self, t, d, side, o, of):
         node = self.model.nodes[t]
         door = self.model.doors[d]
         step = dirs.arrival_step(self.rules, node.id, node.name or node.id, side=side,
                                  ordinal_n=o, door=door.name or door.id, of=of)
-        self.explain(self._src("doors.toml", "doors.arrival"), step.text)
+        key = "doors.arrival_ahead" if side == doormod.AHEAD else "doors.arrival"
+        self.explain(self._src("doors.toml", key), step.text)
         self.declare(Arrival(**_step_fields(step)))
 
     @Rule(Request(target=MATCH.t), StepsDone(), LastCorridor(door=""), salience=5)

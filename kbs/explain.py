@@ -184,15 +184,21 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
 
 
 def explain_door(answer: RouteAnswer) -> str:
-    """Why the target door is "the n-th on your side": the doors counted, in walking order."""
+    """Why the target door is "the n-th on your side" (the doors counted, in walking order)
+    or "the door ahead" (the rule that found its wall facing the walker)."""
     td = answer.target_door
     if td is None:
         return "The route does not end at a door on a corridor, so no door is counted."
     ix = _Index(answer)
     count = ix.rule("count_doors")
-    head = (f"The target door {td.door} is the {td.ordinal}"
-            f"{_suffix(td.ordinal)} door on your {td.side}"
-            + (f" ({td.of} doors on that side of the last corridor)." if td.of else "."))
+    if td.side == "ahead":
+        # the door in the wall facing the walker where the last leg ends (docs/angles.md)
+        head = (f"The target door {td.door} is the door ahead: its wall faces you where "
+                "the walk ends, so it is none of the doors on your left or right.")
+    else:
+        head = (f"The target door {td.door} is the {td.ordinal}"
+                f"{_suffix(td.ordinal)} door on your {td.side}"
+                + (f" ({td.of} doors on that side of the last corridor)." if td.of else "."))
     lines = [head]
     if count:
         lines.append(count[-1].note)

@@ -215,7 +215,8 @@ def route_polyline(model: PlanModel, nodes: Sequence[str]) -> list[Point]:
 
 def route_doors(model: PlanModel, answer: RouteAnswer) -> list[tuple[str, str]]:
     """The doors the route passes, in walking order, as ``(door id, label)`` where the label
-    is ``L<n>``/``R<n>``: the n-th door on that side since the last turn step, as the text
+    is ``L<n>``/``R<n>`` (``A`` for the target door when it is the door ahead): the n-th
+    door on that side since the last turn step, as the text
     counts them (``doors.last_corridor = "since_last_turning"``). A door the route leaves a
     room by is not counted; the door it enters the target by is. Sides and order come from
     :func:`kbs.doors.passed_doors`, the function the engine's door count uses; the target
@@ -237,7 +238,8 @@ def route_doors(model: PlanModel, answer: RouteAnswer) -> list[tuple[str, str]]:
     for p in doormod.passed_doors(model, nodes, restarts, path=path):
         label = p.label
         if td is not None and p.door == td.door:
-            label = f"{td.side[0].upper()}{td.ordinal}"
+            # the door ahead is "A" (no side, no count), a side door L<n>/R<n>
+            label = "A" if td.side == "ahead" else f"{td.side[0].upper()}{td.ordinal}"
         out.append((p.door, label))
     return out
 

@@ -244,6 +244,15 @@ class RuleBase:
         entrances, closed to tell the building's inside from the outside (default 2.0)."""
         return float(self.doors.get("widest_door_m", 2.0))
 
+    @property
+    def door_ahead(self) -> tuple[float, float]:
+        """``(ahead_deg, ahead_back_m)``: the target door is "the door ahead" when its wall
+        faces the walker within ``ahead_deg`` degrees of head-on, the walker's heading taken
+        from the route ``ahead_back_m`` metres before the door (docs/angles.md)."""
+        d = self.doors
+        return (float(d.get("ahead_deg", AHEAD_DEFAULTS["ahead_deg"])),
+                float(d.get("ahead_back_m", AHEAD_DEFAULTS["ahead_back_m"])))
+
     # --- policies and profiles
     @cached_property
     def policies(self) -> tuple[Policy, ...]:
@@ -357,6 +366,7 @@ TEXT_PLACEHOLDERS = {
     "turn_at": ("word", "distance", "angle", "node", "landmark"),
     "arrival": ("ordinal", "side", "door", "target", "of"),
     "arrival_without_door": ("target",),
+    "arrival_ahead": ("door", "target"),
     "ride": ("how", "name", "way", "level", "floors"),
     "leave": ("how", "name"),
     "leave_walk": ("how", "name", "distance"),
@@ -374,11 +384,21 @@ TEXT_DEFAULTS = {"ride": "take {name} {way} to {level}", "leave": "leave the {ho
 for _k in ("leave_walk", "leave_turn", "take", "start_turn", "continue", "turn_at",
            "continue_many"):
     _TEXT[_k] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS[_k])
+#: Used when doors.toml has no ahead_deg / ahead_back_m / arrival_ahead (older rule bases).
+AHEAD_DEFAULTS = {"ahead_deg": 45.0, "ahead_back_m": 1.0,
+                  "arrival_ahead": "the target is the door ahead"}
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
     "ignore_tags": Key("list[str]", required=False),
     "arrival": Key("str", placeholders=TEXT_PLACEHOLDERS["arrival"]),
     "arrival_without_door": Key("str", placeholders=TEXT_PLACEHOLDERS["arrival_without_door"]),
+    "arrival_ahead": Key("str", required=False, placeholders=TEXT_PLACEHOLDERS["arrival_ahead"]),
+    "ahead_deg": Key("float", required=False, lo=0.0, hi=90.0, unit="deg",
+                     help="a target door whose wall faces the walker within this of head-on "
+                          "is the door ahead"),
+    "ahead_back_m": Key("float", required=False, lo=0.0, hi=10.0, unit="m",
+                        help="the walker's heading at the target door is that of the route "
+                             "this far before it"),
     "widest_door_m": Key("float", required=False, lo=0.5, hi=10.0, unit="m",
                          help="openings of a drawing's outer wall up to this wide are entrances"),
 }

@@ -105,6 +105,8 @@ def door_sentence(answer) -> str:
     td = answer.target_door
     if td is None:
         return "The target is not behind a door on a corridor."
+    if td.side == "ahead":
+        return "Target door: the door ahead, in the wall facing you where the walk ends."
     of = f" (of {td.of} on that side)" if td.of else ""
     return f"Target door: the {ordinal_word(td.ordinal)} door on your {td.side}{of}."
 
