@@ -197,11 +197,19 @@ def arrival_heading(model: PlanModel, nodes: list[str], end: int, back_m: float)
     if end < 1:
         return None
     here = model.nodes[nodes[end]]
+    a = model.nodes[nodes[arrival_from(model, nodes, end, back_m)]].px
+    return None if math.dist(a, here.px) < 1e-9 else (a, here.px)
+
+
+def arrival_from(model: PlanModel, nodes: list[str], end: int, back_m: float) -> int:
+    """Index of the last route node at least ``back_m`` metres (straight line) before route
+    index ``end`` (0 when none is): the walker's heading arriving at ``end`` is from it, and
+    the bends after it are not walked when the door there is the door ahead."""
+    here = model.nodes[nodes[end]]
     j = end - 1
     while j > 0 and math.dist(model.nodes[nodes[j]].m, here.m) < back_m:
         j -= 1
-    a = model.nodes[nodes[j]].px
-    return None if math.dist(a, here.px) < 1e-9 else (a, here.px)
+    return max(j, 0)
 
 
 def faces_walker(into, heading, ahead_deg: float) -> bool:

@@ -120,7 +120,34 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             veto if walks else None,
                                             walked_m if walks else None,
                                             breaks=rides)
+    instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+
+
+def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
+                               instr: list, dropped: list) -> tuple[list, list]:
+    """A target door in the wall straight ahead (kbs.doors.door_ahead, doors.toml
+    ahead_deg / ahead_back_m) is walked to straight on: a turn at a corner within
+    ahead_back_m before its node (the door in the corner's outer wall, projected onto the
+    next leg's first centimetres) is no turn the walker makes; it is dropped."""
+    if isinstance(model, bld.BuildingModel) or end < 2:
+        return instr, dropped
+    door = doormod.target_door(model, nodes, end)
+    if door is None:
+        return instr, dropped
+    deg, back_m = rules.door_ahead
+    j = doormod.arrival_from(model, nodes, end, back_m)
+    late = [x for x in instr if x.kind == "turn" and j < x.index < end]
+    if not late:
+        return instr, dropped
+    normal = None
+    if model.labels is not None:
+        mine = doormod.walker_labels(model, nodes, doormod.walk_start(model, nodes), end)
+        normal = doormod.door_normal(model, door, mine) if mine else None
+    if not doormod.door_ahead(model, nodes, end, door, (deg, back_m), normal=normal):
+        return instr, dropped
+    return ([x for x in instr if x not in late],
+            dropped + [dirs.DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late])
 
 
 def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):

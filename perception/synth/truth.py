@@ -19,6 +19,14 @@ from perception.synth.routes import (Graph, build_graph, dijkstra, key, path_to,
 
 FORMAT = "cogmap-truth/1"
 TURN_DEG = 15.0   # a change of heading at least this large is a turn
+# The door ahead (rules/doors.toml ahead_deg, ahead_back_m; docs/angles.md): a target door
+# whose normal into its room lies within AHEAD_DEG of the walker's heading arriving at its
+# projection is in the wall facing them (a corridor's end wall, a turn's outer wall), told
+# "the door ahead"; that heading is the route's from its last node at least AHEAD_BACK_M
+# metres before the projection (a door in a corner's outer wall projects onto the next leg
+# within half a corridor width of the corner: no walk of its own, and no turn).
+AHEAD_DEG = 45.0
+AHEAD_BACK_M = 1.0
 ROUND = 3         # decimals of pixel coordinates and metres in the file
 
 
@@ -89,6 +97,29 @@ class _Router:
             p = self._px[k] = self.pl.px(self.g.pos[k])
         return p
 
+    def _ahead_from(self, nodes: list) -> int:
+        """Index of the last path node at least :data:`AHEAD_BACK_M` (metres, straight
+        line) before the path's last node (the target door's projection): the walker's
+        heading arriving there is from it."""
+        end = self.g.pos[nodes[-1]]
+        j = len(nodes) - 2
+        while j > 0 and norm(sub(self.g.pos[nodes[j]], end)) < AHEAD_BACK_M:
+            j -= 1
+        return j
+
+    def _ahead(self, nodes: list, door) -> bool:
+        """Is ``door`` (the path's target, projected on its last node) the door ahead: its
+        normal into its room within :data:`AHEAD_DEG` of the heading from
+        :meth:`_ahead_from`'s node to the projection (drawn geometry, pixel frame)?"""
+        a, b = self.px_of(nodes[self._ahead_from(nodes)]), self.px_of(nodes[-1])
+        h = (b[0] - a[0], b[1] - a[1])
+        q0, q1 = self._door_px[door.id], self.pl.px(add(door.centre, door.normal))
+        n = (q1[0] - q0[0], q1[1] - q0[1])
+        hn, nn = math.hypot(*h), math.hypot(*n)
+        if hn < 1e-9 or nn < 1e-9:
+            return False
+        return (h[0] * n[0] + h[1] * n[1]) / (hn * nn) >= math.cos(math.radians(AHEAD_DEG)) - 1e-12
+
     def describe(self, nodes: list, corridor_m: float, door, room, prefix_m: float = 0.0,
                  prefix_px: list | None = None) -> dict:
         """A path of graph ``nodes`` ending at ``door``'s projection, then through the door
@@ -120,6 +151,12 @@ class _Router:
         else:  # start on the door's own projection: judge by the corridor direction
             cor = self.b.corridor(door.corridor)
             side = side_of(pl.px(cor.points[0]), pl.px(cor.points[1]), door_px)
+        ahead = len(nodes) >= 2 and self._ahead(nodes, door)
+        if ahead:
+            # the walker walks straight on to it: the bends of the stub of a leg after the
+            # heading's node are not walked
+            back = self._ahead_from(nodes)
+            turn_idx = [i for i in turn_idx if i <= back]
 
         # path indices of the other doors on the target's side, counted from a leg's start
         lo = min(leg0, leg0_turn, leg0_corr)
@@ -161,6 +198,9 @@ class _Router:
                                  for c in (g.corridors[a] & g.corridors[b])]
         if self.start_door is not None:
             widths.append(self.start_door.width)
+        if ahead:
+            side = "ahead"
+            ordinal = lambda first: 1  # noqa: E731  the door ahead is the only one
         return {
             "length_m": _r(prefix_m + corridor_m + last),
             "corridor_length_m": _r(corridor_m),
