@@ -224,14 +224,20 @@ def faces_walker(into, heading, ahead_deg: float) -> bool:
 
 
 def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
-               walked_heading=None, normal=None) -> bool:
+               walked_heading=None, normal=None, leg_start: int = 0) -> bool:
     """Is the target ``door`` at route index ``end`` the door ahead (``ahead`` =
     ``(ahead_deg, ahead_back_m)``, doors.toml; None: never)? Its wall faces the walker
-    arriving there: the door's normal into its room (``normal``: :func:`door_normal`, out of
-    the opening towards the walker, reversed here; without one, from the door's node to its
-    centre) within ``ahead_deg`` of the walker's heading along the centre line
-    (:func:`arrival_heading`) and, given the walked path's heading ``walked_heading``
-    (``(dx, dy)`` pixels), of that too: both the corridor and the walker point at it."""
+    along the last leg: the door's normal into its room (``normal``: :func:`door_normal`, out
+    of the opening towards the walker, reversed here; without one, from the door's centre to
+    the route's room node after it) within ``ahead_deg`` of
+
+    * the walker's heading arriving along the centre line (:func:`arrival_heading`),
+    * the leg's own way: the centre line from the leg's first node ``leg_start`` (the last
+      turn, or the walk's start) to the node that heading is taken from (to the door's node
+      when that is the leg's first): a door a walker crosses a hall towards, off the hall's
+      way, is on a side, whatever the last metres of its centre line do, and
+    * given the walked path's heading ``walked_heading`` (``(dx, dy)`` pixels), that too.
+    """
     if ahead is None or door is None:
         return False
     deg, back_m = ahead
@@ -241,10 +247,23 @@ def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
     if normal is not None:
         into = (-normal[0], -normal[1])
     else:
-        p = model.nodes[nodes[end]].px
-        into = (door.centre_px[0] - p[0], door.centre_px[1] - p[1])
+        # no free space to read the opening from: from the door into its room, towards the
+        # room's node the route ends at (else away from the door's node on the centre line,
+        # which is its perpendicular foot on a side wall, not at a corridor's end)
+        p = model.nodes[nodes[-1]].px if end < len(nodes) - 1 else None
+        if p is not None:
+            into = (p[0] - door.centre_px[0], p[1] - door.centre_px[1])
+        else:
+            p = model.nodes[nodes[end]].px
+            into = (door.centre_px[0] - p[0], door.centre_px[1] - p[1])
     hc = (h[1][0] - h[0][0], h[1][1] - h[0][1])
     if not faces_walker(into, hc, deg):
+        return False
+    j = arrival_from(model, nodes, end, back_m)
+    a = model.nodes[nodes[min(max(leg_start, 0), end)]].px
+    b = model.nodes[nodes[j if j > leg_start else end]].px
+    leg = (b[0] - a[0], b[1] - a[1])
+    if math.hypot(*leg) > 1e-9 and not faces_walker(into, leg, deg):
         return False
     return walked_heading is None or faces_walker(into, walked_heading, deg)
 
@@ -296,7 +315,8 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
             if not is_target and (ignore & set(d.tags) or d.id in through):
                 continue
             side = side_of(a, b, d.centre_px)
-            if is_target and i == end and door_ahead(model, nodes, end, d, ahead):
+            if is_target and i == end and door_ahead(model, nodes, end, d, ahead,
+                                                     leg_start=max(start, s0)):
                 side = AHEAD
             out.append(SeenDoor(door=d.id, node=nodes[i], index=i, side=side,
                                 position_m=round(cum_m[i] + _along(a, b, d.centre_px), 3),
@@ -909,7 +929,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             h = (b[0] - a[0], b[1] - a[1])
             # the door walked into: the side its wall lies on, seen arriving there
             side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
-            if door_ahead(model, nodes, end, d, ahead, walked_heading=h, normal=n):
+            if door_ahead(model, nodes, end, d, ahead, walked_heading=h, normal=n,
+                          leg_start=bounds[k]):
                 side = AHEAD
             out.append(PathDoor(d.id, round(s, 6), side, k))
             continue

@@ -144,7 +144,11 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
     if model.labels is not None:
         mine = doormod.walker_labels(model, nodes, doormod.walk_start(model, nodes), end)
         normal = doormod.door_normal(model, door, mine) if mine else None
-    if not doormod.door_ahead(model, nodes, end, door, (deg, back_m), normal=normal):
+    # the leg runs from the last turn kept (or the walk's start) to the door
+    kept = [x.index for x in instr if x.kind == "turn" and x not in late]
+    leg0 = max(kept, default=doormod.walk_start(model, nodes))
+    if not doormod.door_ahead(model, nodes, end, door, (deg, back_m), normal=normal,
+                              leg_start=leg0):
         return instr, dropped
     return ([x for x in instr if x not in late],
             dropped + [dirs.DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late])

@@ -160,9 +160,14 @@ class _Router:
 
         # path indices of the other doors on the target's side, counted from a leg's start
         lo = min(leg0, leg0_turn, leg0_corr)
+        def seen_from(i):  # a door at a corner is beside the walker once they have turned
+            if 0 < i < len(nodes) - 1 and abs(angles[i]) >= TURN_DEG:
+                return px[i], px[i + 1]
+            return heading(i)
+
         same_side_ids = [(i, did) for i in range(max(lo, 1) if len(nodes) > 1 else 0, len(nodes))
                          for did in g.doors.get(nodes[i], ()) if did != door.id
-                         and side_of(*heading(i), self._door_px[did]) == side]
+                         and side_of(*seen_from(i), self._door_px[did]) == side]
 
         def behind(i: int, did: str) -> bool:
             # a door projected onto the corner node itself belongs to the leg whose wall it
