@@ -111,14 +111,24 @@ class _Router:
         """Is ``door`` (the path's target, projected on its last node) the door ahead: its
         normal into its room within :data:`AHEAD_DEG` of the heading from
         :meth:`_ahead_from`'s node to the projection (drawn geometry, pixel frame)?"""
-        a, b = self.px_of(nodes[self._ahead_from(nodes)]), self.px_of(nodes[-1])
-        h = (b[0] - a[0], b[1] - a[1])
+        j = self._ahead_from(nodes)
         q0, q1 = self._door_px[door.id], self.pl.px(add(door.centre, door.normal))
         n = (q1[0] - q0[0], q1[1] - q0[1])
-        hn, nn = math.hypot(*h), math.hypot(*n)
-        if hn < 1e-9 or nn < 1e-9:
-            return False
-        return (h[0] * n[0] + h[1] * n[1]) / (hn * nn) >= math.cos(math.radians(AHEAD_DEG)) - 1e-12
+
+        def faces(a, b):
+            h = (b[0] - a[0], b[1] - a[1])
+            hn, nn = math.hypot(*h), math.hypot(*n)
+            if hn < 1e-9 or nn < 1e-9:
+                return hn < 1e-9
+            return (h[0] * n[0] + h[1] * n[1]) / (hn * nn) >= math.cos(math.radians(AHEAD_DEG)) - 1e-12
+
+        # ... and the leg's own way, from its last turn before that node (or the start) to
+        # it, as kbs.doors.door_ahead asks
+        px = [self.px_of(k) for k in nodes]
+        turns = [i for i in range(1, j + 1) if abs(turn_angle_deg(px[i - 1], px[i], px[i + 1])) >= TURN_DEG]
+        leg0 = max(turns, default=0)
+        return (faces(px[j], px[-1]) and px[j] != px[-1]
+                and faces(px[leg0], px[j] if j > leg0 else px[-1]))
 
     def describe(self, nodes: list, corridor_m: float, door, room, prefix_m: float = 0.0,
                  prefix_px: list | None = None) -> dict:
