@@ -10,7 +10,10 @@ plan) and checks each answer against the generator's truth:
 * ``words``: the direction word of every turn step is the word of the band
   (``rules/directions.toml``) the truth's corner angle lies in, counted per corner when the
   answer has the truth's number of turns (a route with another count is a ``turns`` miss);
-* ``door``: the target door's side and ordinal (``ordinal_from_turn``) equal the truth's;
+* ``door``: the target door's side and ordinal (``ordinal_from_turn``) equal the truth's
+  (side ``ahead``, ordinal 1, for the door in the wall straight ahead: the truth decides it
+  from the drawn geometry by the rule of ``rules/doors.toml``, docs/angles.md; a line after
+  the table counts those doors and the answers that say "ahead" where the truth does not);
 * ``sum``: the summary's turnings = the turn steps = ``turns`` in ``--json`` (violations);
 * ``rev``: steps or walked-path vertices reversing by 170 degrees or more (violations: no
   generated target needs one);
@@ -126,6 +129,7 @@ class Tally:
         self.name = name
         self.routes = self.words = self.words_ok = self.doors = self.doors_ok = 0
         self.turns_bad = self.sum_bad = self.rev = 0
+        self.ahead = self.ahead_ok = self.ahead_false = 0
         self.steps_max = 0
         self.misses: list[str] = []
 
@@ -164,6 +168,11 @@ class Tally:
             else:
                 self.misses.append(f"{label}: door {got}, truth "
                                    f"{(want['side'], want['ordinal_from_turn'])}")
+            if want["side"] == "ahead":
+                self.ahead += 1
+                self.ahead_ok += got == ("ahead", 1)
+            elif got is not None and got[0] == "ahead":
+                self.ahead_false += 1
         # a hairpin the truth turns (a sharp corner of 170 degrees or more, within the
         # 10 degrees perception may read it off) is a reversal the target needs
         needed = any(abs(a) >= 160 for a in want.get("turn_angles_deg", []))
@@ -365,10 +374,12 @@ def run(argv: list[str]) -> int:
     tot = Tally("all")
     for t in tallies:
         for k in ("routes", "words", "words_ok", "doors", "doors_ok", "turns_bad", "sum_bad",
-                  "rev"):
+                  "rev", "ahead", "ahead_ok", "ahead_false"):
             setattr(tot, k, getattr(tot, k) + getattr(t, k))
         tot.steps_max = max(tot.steps_max, t.steps_max)
     print(tot.row().replace("| all |", "| **all** |"))
+    print(f"doors ahead (truth): {tot.ahead_ok}/{tot.ahead} told \"the door ahead\"; "
+          f"{tot.ahead_false} side doors told \"ahead\"")
     misses = [f"{t.name}: {m}" for t in tallies for m in t.misses]
     for line in misses[:args.misses]:
         print("  miss:", line)
