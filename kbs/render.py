@@ -495,7 +495,9 @@ def _panel_at(model: PlanModel, answer: RouteAnswer | None, z: float,
             lines.append(("node", (kind, text)))
     if answer is not None:
         lines.append(("step", "step number (see below)"))
-        lines.append(("door_label", "L1/R1: doors passed, per side"))
+        ahead = answer.target_door is not None and answer.target_door.side == "ahead"
+        lines.append(("door_label", "L1/R1: doors passed, per side"
+                      + ("; A ahead" if ahead else "")))
     lines.append(("gap", None))
     lines.append(("scale", None))
     if answer is not None:
