@@ -201,6 +201,20 @@ def arrival_heading(model: PlanModel, nodes: list[str], end: int, back_m: float)
     return None if math.dist(a, here.px) < 1e-9 else (a, here.px)
 
 
+def _route_point_back(model: PlanModel, nodes: list[str], end: int, back_m: float):
+    """The pixel point of the route's node chain ``back_m`` metres (along it) before route
+    index ``end`` (its first node when the chain is shorter)."""
+    left = back_m
+    for i in range(end, 0, -1):
+        a, b = model.nodes[nodes[i - 1]], model.nodes[nodes[i]]
+        seg = math.dist(a.m, b.m)
+        if seg >= left and seg > 0:
+            t = left / seg
+            return (b.px[0] + (a.px[0] - b.px[0]) * t, b.px[1] + (a.px[1] - b.px[1]) * t)
+        left -= seg
+    return model.nodes[nodes[0]].px
+
+
 def arrival_from(model: PlanModel, nodes: list[str], end: int, back_m: float) -> int:
     """Index of the last route node at least ``back_m`` metres (straight line) before route
     index ``end`` (0 when none is): the walker's heading arriving at ``end`` is from it, and
@@ -226,7 +240,7 @@ def faces_walker(into, heading, ahead_deg: float) -> bool:
 def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
                walked_heading=None, normal=None, leg_start: int = 0) -> bool:
     """Is the target ``door`` at route index ``end`` the door ahead (``ahead`` =
-    ``(ahead_deg, ahead_back_m)``, doors.toml; None: never)? Its wall faces the walker
+    ``(ahead_deg, ahead_back_m, ahead_offset_m)``, doors.toml; None: never)? Its wall faces the walker
     along the last leg: the door's normal into its room (``normal``: :func:`door_normal`, out
     of the opening towards the walker, reversed here; without one, from the door's centre to
     the route's room node after it) within ``ahead_deg`` of
@@ -236,11 +250,15 @@ def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
       turn, or the walk's start) to the node that heading is taken from (to the door's node
       when that is the leg's first): a door a walker crosses a hall towards, off the hall's
       way, is on a side, whatever the last metres of its centre line do, and
-    * given the walked path's heading ``walked_heading`` (``(dx, dy)`` pixels), that too.
+    * given the walked path's heading ``walked_heading`` (``(dx, dy)`` pixels), that too;
+
+    and its centre lies within ``ahead_offset_m`` of the walker's line: the way the route
+    runs ``ahead_back_m`` before the door's node (from its point twice that far back),
+    continued (in front of them, not in the wall beside a corner they turn at).
     """
     if ahead is None or door is None:
         return False
-    deg, back_m = ahead
+    deg, back_m, offset_m = ahead
     h = arrival_heading(model, nodes, end, back_m)
     if h is None:
         return False
@@ -259,6 +277,16 @@ def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
     hc = (h[1][0] - h[0][0], h[1][1] - h[0][1])
     if not faces_walker(into, hc, deg):
         return False
+    # in front of the walker: the door's centre near their line, the way they walk back_m
+    # before the door's node (from the route's point twice that far back), continued
+    p = _route_point_back(model, nodes, end, back_m)
+    p0 = _route_point_back(model, nodes, end, 2.0 * back_m)
+    u = (p[0] - p0[0], p[1] - p0[1])
+    un = math.hypot(*u)
+    if un > 1e-9:
+        off = abs(u[0] * (door.centre_px[1] - p[1]) - u[1] * (door.centre_px[0] - p[0])) / un
+        if off * model.scale.m_per_px > offset_m + 1e-9:
+            return False
     j = arrival_from(model, nodes, end, back_m)
     a = model.nodes[nodes[min(max(leg_start, 0), end)]].px
     b = model.nodes[nodes[j if j > leg_start else end]].px
@@ -273,7 +301,7 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
                path_levels=(), ahead=None) -> list[SeenDoor]:
     """Doors on the last corridor, in walking order, each with its side; the target door is
     marked (its side :data:`AHEAD` when :func:`door_ahead` says so, ``ahead`` =
-    ``(ahead_deg, ahead_back_m)``). The stretch runs from the turning node ``start`` (a door right at the corner
+    ``(ahead_deg, ahead_back_m, ahead_offset_m)``). The stretch runs from the turning node ``start`` (a door right at the corner
     counts) to ``end``; without a turning it starts after the walk start (never the origin's
     own door). Doors tagged ``ignore_tags`` are left out (never the target), and so is a door
     the route goes through into a room it only crosses.
@@ -817,7 +845,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     not counted, nor one it goes through into a room it only crosses, nor doors tagged
     ``ignore_tags`` (never ``target``). The target door is the one walked into: its side is
     where its wall lies for the walker arriving there, or :data:`AHEAD` when that wall faces
-    them (:func:`door_ahead`, ``ahead`` = ``(ahead_deg, ahead_back_m)``; None: never)."""
+    them (:func:`door_ahead`, ``ahead`` = ``(ahead_deg, ahead_back_m, ahead_offset_m)``; None: never)."""
     path = [tuple(map(float, p)) for p in path]
     labels = model.labels
     if labels is None or len(path) < 2 or end < 1:

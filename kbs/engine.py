@@ -527,7 +527,8 @@ class RouteEngine(TracingEngine):
     @about("find the last corridor and the doors beside it, with their sides",
            (LastCorridor, CorridorDoor),
            (("doors.toml", "doors.last_corridor"), ("doors.toml", "doors.ignore_tags"),
-            ("doors.toml", "doors.ahead_deg"), ("doors.toml", "doors.ahead_back_m")))
+            ("doors.toml", "doors.ahead_deg"), ("doors.toml", "doors.ahead_back_m"),
+            ("doors.toml", "doors.ahead_offset_m")))
     def last_corridor(self, ns, end, at, rides, cum, w):
         nodes = list(ns)
         door = doormod.target_door(self.model, nodes, end)
@@ -576,11 +577,12 @@ class RouteEngine(TracingEngine):
         listing = ", ".join(f"{f['door']}{' (target)' if f['target'] else ''}"
                             for f in walked[:12]) + (" ..." if len(walked) > 12 else "")
         if side == doormod.AHEAD:
-            deg, back = self.rules.door_ahead
+            deg, back, off = self.rules.door_ahead
             self.explain(self._src("doors.toml", "doors"),
                          f"the door ahead: {d}'s wall faces the walker within {deg:g} degrees "
-                         f"of head-on (their heading from the route {back:g} m before it); "
-                         "not counted among the doors on either side")
+                         f"of head-on (their heading from the route {back:g} m before it) and "
+                         f"its centre lies within {off:g} m of their line; not counted among "
+                         "the doors on either side")
         else:
             self.explain(self._src("doors.toml", "doors"),
                          f"{dirs.ordinal(ordinal)} door on the {side}: doors on the {side} of "

@@ -135,7 +135,7 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
     door = doormod.target_door(model, nodes, end)
     if door is None:
         return instr, dropped
-    deg, back_m = rules.door_ahead
+    deg, back_m, offset_m = rules.door_ahead
     j = doormod.arrival_from(model, nodes, end, back_m)
     late = [x for x in instr if x.kind == "turn" and j < x.index < end]
     if not late:
@@ -147,7 +147,7 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
     # the leg runs from the last turn kept (or the walk's start) to the door
     kept = [x.index for x in instr if x.kind == "turn" and x not in late]
     leg0 = max(kept, default=doormod.walk_start(model, nodes))
-    if not doormod.door_ahead(model, nodes, end, door, (deg, back_m), normal=normal,
+    if not doormod.door_ahead(model, nodes, end, door, (deg, back_m, offset_m), normal=normal,
                               leg_start=leg0):
         return instr, dropped
     return ([x for x in instr if x not in late],

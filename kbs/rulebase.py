@@ -245,13 +245,14 @@ class RuleBase:
         return float(self.doors.get("widest_door_m", 2.0))
 
     @property
-    def door_ahead(self) -> tuple[float, float]:
-        """``(ahead_deg, ahead_back_m)``: the target door is "the door ahead" when its wall
-        faces the walker within ``ahead_deg`` degrees of head-on, the walker's heading taken
-        from the route ``ahead_back_m`` metres before the door (docs/angles.md)."""
+    def door_ahead(self) -> tuple[float, float, float]:
+        """``(ahead_deg, ahead_back_m, ahead_offset_m)``: the target door is "the door
+        ahead" when its wall faces the walker within ``ahead_deg`` degrees of head-on, the
+        walker's heading taken from the route ``ahead_back_m`` metres before the door, and
+        its centre lies within ``ahead_offset_m`` of the walker's line (docs/angles.md)."""
         d = self.doors
-        return (float(d.get("ahead_deg", AHEAD_DEFAULTS["ahead_deg"])),
-                float(d.get("ahead_back_m", AHEAD_DEFAULTS["ahead_back_m"])))
+        return tuple(float(d.get(k, AHEAD_DEFAULTS[k]))
+                     for k in ("ahead_deg", "ahead_back_m", "ahead_offset_m"))
 
     # --- policies and profiles
     @cached_property
@@ -385,7 +386,7 @@ for _k in ("leave_walk", "leave_turn", "take", "start_turn", "continue", "turn_a
            "continue_many"):
     _TEXT[_k] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS[_k])
 #: Used when doors.toml has no ahead_deg / ahead_back_m / arrival_ahead (older rule bases).
-AHEAD_DEFAULTS = {"ahead_deg": 45.0, "ahead_back_m": 1.0,
+AHEAD_DEFAULTS = {"ahead_deg": 45.0, "ahead_back_m": 1.0, "ahead_offset_m": 0.5,
                   "arrival_ahead": "the target is the door ahead"}
 _DOORS = {
     "last_corridor": Key("str", choices=("since_last_turning", "same_corridor")),
@@ -396,6 +397,8 @@ _DOORS = {
     "ahead_deg": Key("float", required=False, lo=0.0, hi=90.0, unit="deg",
                      help="a target door whose wall faces the walker within this of head-on "
                           "is the door ahead"),
+    "ahead_offset_m": Key("float", required=False, lo=0.0, hi=10.0, unit="m",
+                          help="the door ahead's centre lies within this of the walker's line"),
     "ahead_back_m": Key("float", required=False, lo=0.0, hi=10.0, unit="m",
                         help="the walker's heading at the target door is that of the route "
                              "this far before it"),

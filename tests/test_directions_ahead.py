@@ -82,7 +82,8 @@ def outer_wall(o, rng, shift: float):
 
 LAYOUTS = {"dead_end": dead_end,
            "outer_corner": lambda o, rng: outer_wall(o, rng, 0.0),
-           "outer_past": lambda o, rng: outer_wall(o, rng, 0.4)}
+           "outer_past": lambda o, rng: outer_wall(o, rng, 0.4),
+           "outer_beside": lambda o, rng: outer_wall(o, rng, 0.9)}
 
 
 @pytest.fixture
@@ -188,6 +189,21 @@ def test_the_door_in_a_turns_outer_wall_is_ahead_without_a_turn(plans, layout):
         assert sides[side] == ("left", 2), how
 
 
+def test_a_door_beside_the_corner_off_the_walkers_line_is_on_its_side_after_the_turn(plans):
+    """The same outer wall, the door's centre 0.9 m off the first leg's line (its projection
+    0.9 m down the next leg, within ahead_back_m of the corner, but beyond ahead_offset_m of
+    the walker's line: its opening is mostly beside the corner, not in front of them): the
+    walker turns and finds it on their left, the 1st there."""
+    plan = plans("outer_beside")
+    tr = plan.truth
+    name = [r["name"] for r in tr["rooms"]][3]
+    r = _route(tr, name)
+    assert (r["side"], r["ordinal_from_turn"], r["turns"]) == ("left", 1, 1)
+    for how, m in _models(plan):
+        sides = _check(m, tr, perceived=how == "perceived")
+        assert sides[name] == ("left", 1), how
+
+
 def test_the_rule_parameters_are_checked_and_worded(tmp_path):
     """ahead_deg, ahead_back_m and arrival_ahead live in rules/doors.toml, checked by
     `cogmap rules check`: an unknown placeholder or an angle past 90 degrees is refused."""
@@ -196,7 +212,7 @@ def test_the_rule_parameters_are_checked_and_worded(tmp_path):
     from kbs.rulebase import check_rules, resolve_rules_dir
 
     rules = load_rules()
-    assert rules.door_ahead == (45.0, 1.0)
+    assert rules.door_ahead == (45.0, 1.0, 0.5)
     assert rules.doors["arrival_ahead"] == "the target is the door ahead"
     for old, new in (('ahead_deg = 45.0', 'ahead_deg = 120.0'),
                      ('arrival_ahead = "the target is the door ahead"',

@@ -19,14 +19,17 @@ from perception.synth.routes import (Graph, build_graph, dijkstra, key, path_to,
 
 FORMAT = "cogmap-truth/1"
 TURN_DEG = 15.0   # a change of heading at least this large is a turn
-# The door ahead (rules/doors.toml ahead_deg, ahead_back_m; docs/angles.md): a target door
+# The door ahead (rules/doors.toml ahead_deg, ahead_back_m, ahead_offset_m; docs/angles.md): a target door
 # whose normal into its room lies within AHEAD_DEG of the walker's heading arriving at its
 # projection is in the wall facing them (a corridor's end wall, a turn's outer wall), told
 # "the door ahead"; that heading is the route's from its last node at least AHEAD_BACK_M
 # metres before the projection (a door in a corner's outer wall projects onto the next leg
 # within half a corridor width of the corner: no walk of its own, and no turn).
+# ... and its centre must lie within AHEAD_OFFSET_M of the walker's line (the way the path
+# runs AHEAD_BACK_M before the projection, continued): in front of them.
 AHEAD_DEG = 45.0
 AHEAD_BACK_M = 1.0
+AHEAD_OFFSET_M = 0.5
 ROUND = 3         # decimals of pixel coordinates and metres in the file
 
 
@@ -125,6 +128,24 @@ class _Router:
         # ... and the leg's own way, from its last turn before that node (or the start) to
         # it, as kbs.doors.door_ahead asks
         px = [self.px_of(k) for k in nodes]
+        def back(d):  # the path's point d metres (along it) before the projection
+            left = d
+            for i in range(len(nodes) - 1, 0, -1):
+                seg = norm(sub(self.g.pos[nodes[i]], self.g.pos[nodes[i - 1]]))
+                if seg >= left and seg > 0:
+                    t = left / seg
+                    return (px[i][0] + (px[i - 1][0] - px[i][0]) * t,
+                            px[i][1] + (px[i - 1][1] - px[i][1]) * t)
+                left -= seg
+            return px[0]
+
+        # the walker's line: the way the path runs AHEAD_BACK_M before the projection
+        p, p0 = back(AHEAD_BACK_M), back(2 * AHEAD_BACK_M)
+        u = (p[0] - p0[0], p[1] - p0[1])
+        un = math.hypot(*u)
+        if un > 1e-9 and abs(u[0] * (q0[1] - p[1]) - u[1] * (q0[0] - p[0])) / un * self.mpp \
+                > AHEAD_OFFSET_M + 1e-9:
+            return False
         turns = [i for i in range(1, j + 1) if abs(turn_angle_deg(px[i - 1], px[i], px[i + 1])) >= TURN_DEG]
         leg0 = max(turns, default=0)
         return (faces(px[j], px[-1]) and px[j] != px[-1]
