@@ -240,10 +240,10 @@ def faces_walker(into, heading, ahead_deg: float) -> bool:
 def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
                walked_heading=None, normal=None, leg_start: int = 0) -> bool:
     """Is the target ``door`` at route index ``end`` the door ahead (``ahead`` =
-    ``(ahead_deg, ahead_back_m, ahead_offset_m)``, doors.toml; None: never)? Its wall faces the walker
-    along the last leg: the door's normal into its room (``normal``: :func:`door_normal`, out
-    of the opening towards the walker, reversed here; without one, from the door's centre to
-    the route's room node after it) within ``ahead_deg`` of
+    ``(ahead_deg, ahead_back_m, ahead_offset_m)``, doors.toml; None: never)? Its wall faces
+    the walker along the last leg: the door's normal into its room (``normal``:
+    :func:`door_normal`, out of the opening towards the walker, reversed here; without one,
+    from the door's centre to the route's room node after it) within ``ahead_deg`` of
 
     * the walker's heading arriving along the centre line (:func:`arrival_heading`),
     * the leg's own way: the centre line from the leg's first node ``leg_start`` (the last
@@ -301,8 +301,8 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
                path_levels=(), ahead=None) -> list[SeenDoor]:
     """Doors on the last corridor, in walking order, each with its side; the target door is
     marked (its side :data:`AHEAD` when :func:`door_ahead` says so, ``ahead`` =
-    ``(ahead_deg, ahead_back_m, ahead_offset_m)``). The stretch runs from the turning node ``start`` (a door right at the corner
-    counts) to ``end``; without a turning it starts after the walk start (never the origin's
+    ``(ahead_deg, ahead_back_m, ahead_offset_m)``). The stretch runs from the turning node
+    ``start`` (a door right at the corner counts) to ``end``; without a turning it starts after the walk start (never the origin's
     own door). Doors tagged ``ignore_tags`` are left out (never the target), and so is a door
     the route goes through into a room it only crosses.
 
@@ -845,7 +845,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     not counted, nor one it goes through into a room it only crosses, nor doors tagged
     ``ignore_tags`` (never ``target``). The target door is the one walked into: its side is
     where its wall lies for the walker arriving there, or :data:`AHEAD` when that wall faces
-    them (:func:`door_ahead`, ``ahead`` = ``(ahead_deg, ahead_back_m, ahead_offset_m)``; None: never)."""
+    them (:func:`door_ahead`, ``ahead`` = ``(ahead_deg, ahead_back_m, ahead_offset_m)``;
+    None: never)."""
     path = [tuple(map(float, p)) for p in path]
     labels = model.labels
     if labels is None or len(path) < 2 or end < 1:
