@@ -19,6 +19,17 @@ from perception.synth.routes import (Graph, build_graph, dijkstra, key, path_to,
 
 FORMAT = "cogmap-truth/1"
 TURN_DEG = 15.0   # a change of heading at least this large is a turn
+# The door ahead (rules/doors.toml ahead_deg, ahead_back_m, ahead_offset_m; docs/angles.md): a target door
+# whose normal into its room lies within AHEAD_DEG of the walker's heading arriving at its
+# projection is in the wall facing them (a corridor's end wall, a turn's outer wall), told
+# "the door ahead"; that heading is the route's from its last node at least AHEAD_BACK_M
+# metres before the projection (a door in a corner's outer wall projects onto the next leg
+# within half a corridor width of the corner: no walk of its own, and no turn).
+# ... and its centre must lie within AHEAD_OFFSET_M of the walker's line (the way the path
+# runs AHEAD_BACK_M before the projection, continued): in front of them.
+AHEAD_DEG = 45.0
+AHEAD_BACK_M = 1.0
+AHEAD_OFFSET_M = 0.5
 ROUND = 3         # decimals of pixel coordinates and metres in the file
 
 
@@ -89,6 +100,57 @@ class _Router:
             p = self._px[k] = self.pl.px(self.g.pos[k])
         return p
 
+    def _ahead_from(self, nodes: list) -> int:
+        """Index of the last path node at least :data:`AHEAD_BACK_M` (metres, straight
+        line) before the path's last node (the target door's projection): the walker's
+        heading arriving there is from it."""
+        end = self.g.pos[nodes[-1]]
+        j = len(nodes) - 2
+        while j > 0 and norm(sub(self.g.pos[nodes[j]], end)) < AHEAD_BACK_M:
+            j -= 1
+        return j
+
+    def _ahead(self, nodes: list, door) -> bool:
+        """Is ``door`` (the path's target, projected on its last node) the door ahead: its
+        normal into its room within :data:`AHEAD_DEG` of the heading from
+        :meth:`_ahead_from`'s node to the projection (drawn geometry, pixel frame)?"""
+        j = self._ahead_from(nodes)
+        q0, q1 = self._door_px[door.id], self.pl.px(add(door.centre, door.normal))
+        n = (q1[0] - q0[0], q1[1] - q0[1])
+
+        def faces(a, b):
+            h = (b[0] - a[0], b[1] - a[1])
+            hn, nn = math.hypot(*h), math.hypot(*n)
+            if hn < 1e-9 or nn < 1e-9:
+                return hn < 1e-9
+            return (h[0] * n[0] + h[1] * n[1]) / (hn * nn) >= math.cos(math.radians(AHEAD_DEG)) - 1e-12
+
+        # ... and the leg's own way, from its last turn before that node (or the start) to
+        # it, as kbs.doors.door_ahead asks
+        px = [self.px_of(k) for k in nodes]
+        def back(d):  # the path's point d metres (along it) before the projection
+            left = d
+            for i in range(len(nodes) - 1, 0, -1):
+                seg = norm(sub(self.g.pos[nodes[i]], self.g.pos[nodes[i - 1]]))
+                if seg >= left and seg > 0:
+                    t = left / seg
+                    return (px[i][0] + (px[i - 1][0] - px[i][0]) * t,
+                            px[i][1] + (px[i - 1][1] - px[i][1]) * t)
+                left -= seg
+            return px[0]
+
+        # the walker's line: the way the path runs AHEAD_BACK_M before the projection
+        p, p0 = back(AHEAD_BACK_M), back(2 * AHEAD_BACK_M)
+        u = (p[0] - p0[0], p[1] - p0[1])
+        un = math.hypot(*u)
+        if un > 1e-9 and abs(u[0] * (q0[1] - p[1]) - u[1] * (q0[0] - p[0])) / un * self.mpp \
+                > AHEAD_OFFSET_M + 1e-9:
+            return False
+        turns = [i for i in range(1, j + 1) if abs(turn_angle_deg(px[i - 1], px[i], px[i + 1])) >= TURN_DEG]
+        leg0 = max(turns, default=0)
+        return (faces(px[j], px[-1]) and px[j] != px[-1]
+                and faces(px[leg0], px[j] if j > leg0 else px[-1]))
+
     def describe(self, nodes: list, corridor_m: float, door, room, prefix_m: float = 0.0,
                  prefix_px: list | None = None) -> dict:
         """A path of graph ``nodes`` ending at ``door``'s projection, then through the door
@@ -120,12 +182,23 @@ class _Router:
         else:  # start on the door's own projection: judge by the corridor direction
             cor = self.b.corridor(door.corridor)
             side = side_of(pl.px(cor.points[0]), pl.px(cor.points[1]), door_px)
+        ahead = len(nodes) >= 2 and self._ahead(nodes, door)
+        if ahead:
+            # the walker walks straight on to it: the bends of the stub of a leg after the
+            # heading's node are not walked
+            back = self._ahead_from(nodes)
+            turn_idx = [i for i in turn_idx if i <= back]
 
         # path indices of the other doors on the target's side, counted from a leg's start
         lo = min(leg0, leg0_turn, leg0_corr)
+        def seen_from(i):  # a door at a corner is beside the walker once they have turned
+            if 0 < i < len(nodes) - 1 and abs(angles[i]) >= TURN_DEG:
+                return px[i], px[i + 1]
+            return heading(i)
+
         same_side_ids = [(i, did) for i in range(max(lo, 1) if len(nodes) > 1 else 0, len(nodes))
                          for did in g.doors.get(nodes[i], ()) if did != door.id
-                         and side_of(*heading(i), self._door_px[did]) == side]
+                         and side_of(*seen_from(i), self._door_px[did]) == side]
 
         def behind(i: int, did: str) -> bool:
             # a door projected onto the corner node itself belongs to the leg whose wall it
@@ -161,6 +234,9 @@ class _Router:
                                  for c in (g.corridors[a] & g.corridors[b])]
         if self.start_door is not None:
             widths.append(self.start_door.width)
+        if ahead:
+            side = "ahead"
+            ordinal = lambda first: 1  # noqa: E731  the door ahead is the only one
         return {
             "length_m": _r(prefix_m + corridor_m + last),
             "corridor_length_m": _r(corridor_m),
