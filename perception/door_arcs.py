@@ -700,12 +700,19 @@ def swings_of(arcs: list[Arc], walls: np.ndarray, m_per_px: float, *,
         sweep = (hinge[None, None, :] + R * rad[None, :, None] *
                  (np.cos(ang)[:, None, None] * a_dir + np.sin(ang)[:, None, None] * n_dir))
         opening = hinge[None, :] + np.linspace(0.2, 0.8, 13)[:, None] * R * a_dir[None, :]
-        # (the arc's own ink, its leaf above all, is no wall: where walls are found by stroke
-        # width a leaf drawn on a slant can be two pixels wide and kept as wall, and the
-        # sweep's edge runs along it)
+        # (the arc's own ink, its leaf above all, is no wall in the sweep: where walls are
+        # found by stroke width a leaf drawn on a slant can be two pixels wide and kept as
+        # wall, and the sweep's edge runs along it. The opening's samples, 0.2-0.8 of the
+        # radius from the hinge, are no nearer than 0.1 m to the leaf or the arc's end, so
+        # nothing of a swing lies on them: its wall is wall whatever ink the circle took in.
+        # A circle fitted through a wall's corner where the swing's hairline is lost (scan
+        # noise blurs it lighter than the ink threshold) takes wall pixels for its arc and
+        # its leaf; excused, a hinge inside an outer wall, its opening along the wall's face,
+        # passed, and open_sills cut the wall: python -m bench directions --seed 105, office
+        # noise=0.5 seed 106, corridor and room 108 one space, 8 doors wrong)
         own = a.pixels * float(a.grid) + (a.grid - 1) / 2.0
         if _walled(at, wall, sweep.reshape(-1, 2), own, 1.5 * a.grid) > 1 - open_share or \
-                _walled(at, wall, opening, own, 1.5 * a.grid) > 1 - open_share:
+                _walled(at, wall, opening, own[:0], 1.5 * a.grid) > 1 - open_share:
             continue
         # the wall's thickness through both jambs, across the opening (along n)
         s = np.arange(-thick_m / m_per_px, 0.3 / m_per_px + 1e-9, 1.0)
