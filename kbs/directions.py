@@ -174,7 +174,7 @@ def wrap_deg(a: float) -> float:
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
-                      breaks=()) -> tuple[list[Instruction], list[DroppedBend]]:
+                      breaks=(), leg_turn=None) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
@@ -201,6 +201,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     turns one after the other that the walked path puts closer than the decision distance
     (centre-line bends on either side of a room or a bay, one corner for the walker) are
     one group again, judged as above.
+
+    ``leg_turn(first, last, net, lo, hi)`` (optional) is the angle between the legs of a
+    group whose summed bends ``net`` make a turn: the centre line's heading before it and
+    after it over their straight lengths, away from the corner's rounding, not beyond the
+    neighbouring turns (route positions ``lo`` and ``hi``, else the walk's ends), None when
+    it cannot tell. It is the group's angle when given: a sharp corner's rounding spreads
+    its bends over more than the decision distance, and the bends left outside the group
+    (a few degrees each) would be missing from its sum.
 
     ``breaks`` are positions ``k`` where the route changes level (the edge from ``k`` to
     ``k + 1`` is a ride, no walking length): no group spans one, as bends on two floors are
@@ -237,12 +245,27 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         groups.append([i])
         total = a
 
+    def summed(g) -> float:
+        return round(wrap_deg(sum(float(angles[i - 1]) for i in g)), 2)
+
+    def turning(a: float) -> bool:
+        return abs(a) >= threshold_deg and not merges(a)
+
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
                       if abs(float(angles[i - 1])) > 1e-6)
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
-        turn = abs(net) >= threshold_deg and not merges(net)
+        if leg_turn is not None and turning(net):
+            k = next(j for j, x in enumerate(groups) if x is g)
+            lo = next((groups[j][-1] for j in range(k - 1, -1, -1)
+                       if turning(summed(groups[j]))), start)
+            hi = next((groups[j][0] for j in range(k + 1, len(groups))
+                       if turning(summed(groups[j]))), end)
+            legs = leg_turn(g[0], g[-1], net, lo, hi)
+            if legs is not None:
+                net = round(wrap_deg(legs), 2)
+        turn = turning(net)
         w = None
         if turn and walked_turn is not None:
             w = walked_turn(g[0], g[-1], max(gap_m[i] for i in g))
@@ -275,8 +298,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 total = sum(float(angles[i - 1]) for i in a + b)
                 if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])
                         and abs(total) <= 180.0 + 1e-6):
-                    groups[k:k + 2] = [a + b]
-                    judged[k:k + 2] = [judge(a + b)]
+                    ab = a + b
+                    groups[k:k + 2] = [ab]
+                    judged[k:k + 2] = [judge(ab)]
                     continue
             k += 1
     out += [x for x in judged if isinstance(x, Instruction)]

@@ -112,6 +112,27 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         w = walk.get("w")      # pulled by the veto of the turns it is asked about
         return None if w is None else float(w.node_m[i])
 
+    # a turn's angle is the angle between its legs, each measured over its straight length
+    # (kbs.walked.legs_turn) beyond the corner's rounding (kbs.walked.corner_rounding_m, at
+    # least the decision distance): the medial axis rounds a sharp corner over more than a
+    # corridor width, perception then draws it as a large bend and a small one some 2 m
+    # on, and the small one, outside the group, would be missing from the corner's angle.
+    # Measured along the route's centre line (its edges' polylines; a room crossed, from
+    # door to door as above), in metres; a route between levels keeps the summed bends.
+    line: dict = {}
+
+    def legs(a: int, b: int, net: float, lo: int, hi: int):
+        from kbs.walked import corner_rounding_m, legs_turn
+
+        if "px" not in line:
+            line["px"], line["m"] = _legs_line(model, graph, path, edges, px)
+        at_m = line["m"]
+        half = max((float(model.nodes[nodes[i]].clearance_m or 0.0) for i in range(a, b + 1)
+                    if model.nodes[nodes[i]].kind != "room"), default=0.0)
+        away = max(max(gap[a:b + 1]), corner_rounding_m(half, net))
+        return legs_turn(line["px"], model.scale.m_per_px, float(at_m[a]), float(at_m[b]),
+                         away, settle, float(at_m[lo]), float(at_m[hi]))
+
     # only a plan with free space (or a building of such levels) has a walked path to ask
     walks = model.labels is not None or isinstance(model, bld.BuildingModel)
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
@@ -119,8 +140,36 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             lambda a: rules.band_for(a).merge,
                                             veto if walks else None,
                                             walked_m if walks else None,
-                                            breaks=rides)
+                                            breaks=rides,
+                                            leg_turn=None if rides or isinstance(
+                                                model, bld.BuildingModel) else legs)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+
+
+def _legs_line(model: PlanModel, graph, path: list[int], edges: list[int], px: np.ndarray):
+    """The route's centre-line polyline (pixels) for measuring its legs, and the distance
+    (metres) along it to each route node: each edge's polyline, but a straight line at a
+    room node the route crosses (``px``: the node positions the turn angles are measured
+    on, a crossed room's centre on the line between its doors)."""
+    nodes = [graph.ids[i] for i in path]
+    room = [0 < i < len(nodes) - 1 and model.nodes[n].kind == "room"
+            for i, n in enumerate(nodes)]
+    pts = [np.asarray(px[0], dtype=float)]
+    at = [0]
+    for k, j in enumerate(edges):
+        e = model.edges[graph.edge_ids[j]]
+        pl = list(e.polyline_px) if not (room[k] or room[k + 1]) else []
+        if pl and e.u != nodes[k]:
+            pl = pl[::-1]
+        for p in [*pl[1:-1], px[k + 1]]:
+            p = np.asarray(p, dtype=float)
+            if np.hypot(*(p - pts[-1])) > 1e-9:
+                pts.append(p)
+        at.append(len(pts) - 1)
+    pts_a = np.asarray(pts)
+    seg = np.hypot(*np.diff(pts_a, axis=0).T) if len(pts_a) > 1 else np.zeros(0)
+    cum = np.r_[0.0, np.cumsum(seg)] * model.scale.m_per_px
+    return pts_a, cum[at]
 
 
 def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_m: float):

@@ -406,3 +406,36 @@ def _turn(before, after) -> float:
     """Degrees from heading ``before`` to ``after`` (pixel vectors), positive right."""
     cross = before[0] * after[1] - before[1] * after[0]
     return float(np.degrees(np.arctan2(cross, float(before @ after))))
+
+
+def corner_rounding_m(half_width_m: float, angle_deg: float) -> float:
+    """How far (metres) along each leg from a corridor's corner its centre line is rounded
+    at a corner turning by ``angle_deg`` in a corridor ``half_width_m`` wide each side:
+    ``half_width * cot(alpha / 2)``, alpha = 180 - |angle| the angle between the legs. The
+    inner corner of the walls lies ``half_width / sin(alpha / 2)`` from the corner along its
+    bisector; nearer the corner than that point's foot on a leg's centre line the leg's
+    inner wall has ended, so the medial axis leaves the leg's line and bends round. Half a
+    width at 53 degrees, one at 90, 2.4 at 135, 3.7 at 150, without bound towards 180 (the
+    legs of a hairpin run side by side)."""
+    alpha = math.radians(180.0 - min(abs(float(angle_deg)), 180.0))
+    if alpha <= 1e-9:
+        return math.inf
+    return max(float(half_width_m), 0.0) / math.tan(alpha / 2.0)
+
+
+def legs_turn(px, m_per_px: float, a_m: float, b_m: float, away_m: float, chord_m: float,
+              lo_m: float, hi_m: float) -> float | None:
+    """The angle (degrees, (-180, 180], positive right) between the two legs of a corner of
+    the polyline ``px`` (n x 2 pixels, a route's centre line through its nodes): its heading
+    over ``chord_m`` metres ending ``away_m`` before ``a_m`` and over ``chord_m`` starting
+    ``away_m`` after ``b_m`` (metres along ``px``: the corner's first and last bend), kept
+    within ``lo_m..hi_m`` (the neighbouring corners, the walk's ends); near those the chord
+    runs from there to the corner. With ``away_m`` the corner's rounding
+    (:func:`corner_rounding_m`) the legs are measured over their straight lengths: a sharp
+    corner that perception drew as a large bend and a small one 2 m on (the rounded medial
+    axis) is the angle between the corridors. None when a leg is too short to measure."""
+    px = np.asarray(px, dtype=float)
+    if len(px) < 3:
+        return None
+    w = Walked(px=px, length_m=0.0, node_m=np.zeros(0), node_px=np.zeros((0, 2)))
+    return heading_change(w, m_per_px, a_m, b_m, away_m, chord_m, lo_m, hi_m)

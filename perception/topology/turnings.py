@@ -181,8 +181,14 @@ def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float
         mid = _point_at(raw, 0.5 * (sv[g[0]] + sv[g[-1]]))
         # the stretches' meeting point is the corridor's corner when it lies in the open;
         # in a hall whose centre line loops round pillars it can land on a wall, where
-        # no one walks: the centre line's own corner then
-        if p is None or np.hypot(*(p - mid)) > 2.0 * max(half, 1.0) or \
+        # no one walks: the centre line's own corner then. It lies up to a corridor width
+        # from the rounded centre line, farther at a corner sharper than a right angle:
+        # the medial axis leaves each leg cot(alpha / 2) half widths before the corner
+        # (alpha the angle between the legs; kbs.walked.corner_rounding_m), 2.7 at 140
+        # degrees, so the corner there is some 2 m from the centre line of a 2 m corridor
+        alpha = math.radians(180.0 - min(abs(ang), 179.0))
+        reach = 2.0 * max(half, 1.0) * max(1.0, 1.0 / math.tan(alpha / 2.0))
+        if p is None or np.hypot(*(p - mid)) > reach or \
                 value_at(clearance_px, p) < CORNER_CLEARANCE * half or \
                 not _keeps_clear(clearance_px, raw[(cum >= sv[a]) & (cum <= sv[z])],
                                  [v[a], p, v[z]], r_px):
