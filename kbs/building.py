@@ -308,8 +308,8 @@ def walked_by_level(model: BuildingModel, nodes: list[str], edge_ids: list[str],
             levels.append(lv)
             continue
         pts, at = centreline(model, nodes[a:b + 1], edge_ids[a:b])
-        w = walked_path(walkable(plan), plan.scale.m_per_px, pts, at, clear_m) \
-            if plan.labels is not None else None
+        w = walked_path(walkable(plan), plan.scale.m_per_px, pts, at, clear_m,
+                        open_labels=plan.labels) if plan.labels is not None else None
         if w is None:        # no free space: the centre line is the walk
             arr = np.asarray(pts, dtype=float)
             seg = np.hypot(*np.diff(arr, axis=0).T) * plan.scale.m_per_px

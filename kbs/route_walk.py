@@ -184,7 +184,8 @@ def walked_of(model: PlanModel, graph, path: list[int], edges: list[int], clear_
 
     nodes = [graph.ids[i] for i in path]
     pts, node_at = centreline(model, nodes, [graph.edge_ids[j] for j in edges])
-    return walked_path(walkable(model), model.scale.m_per_px, pts, node_at, clear_m)
+    return walked_path(walkable(model), model.scale.m_per_px, pts, node_at, clear_m,
+                       open_labels=model.labels)
 
 
 def walk_clearance(model: PlanModel, rules: RuleBase, profile: str) -> float:

@@ -221,11 +221,20 @@ def walkable(model):
 
 
 def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
-                clearance_m: float) -> Walked | None:
+                clearance_m: float, open_labels=None) -> Walked | None:
     """Pull the centre line ``polyline_px`` (n x 2 pixels) taut in the free space of
     ``labels`` (rows x cols, > 0 = free), keeping ``clearance_m`` metres from walls (or
     the centre line's own clearance where that is less). ``node_at[k]`` is the polyline
-    vertex index of route node k. None without a label image or for a degenerate line."""
+    vertex index of route node k. None without a label image or for a degenerate line.
+
+    ``open_labels`` (optional): the same free space with the obstacles that stand in it
+    (pillars, seating, furniture: ``PlanModel.obstacles``) left in, ``model.labels``. The
+    line is then pulled taut there first, past the obstacles, and every straight stretch
+    of that line that keeps its clearance from the obstacles too is the walker's (they pass
+    a pillar on the side it lies, whichever side of it the centre line runs); the others
+    follow the centre line again, and the whole is pulled taut in ``labels``. In a hall the
+    centre line has a strand each side of a row of pillars and a route may follow the one
+    away from its door, then cross between two pillars; the walker walks straight."""
     if labels is None or m_per_px <= 0:
         return None
     pts = np.asarray(polyline_px, dtype=float).reshape(-1, 2)
@@ -234,72 +243,127 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     step = max(SAMPLE_M / m_per_px, 1.0)
     pts, at = _resample(pts, list(node_at), step)
     r = clearance_m / m_per_px
-    pad = int(np.ceil(r)) + 3
-    lo = np.floor(pts.min(axis=0)).astype(int) - pad
-    hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
     labels = labels if isinstance(labels, np.ndarray) else np.asarray(labels)
-    f = 1
-    if labels.shape[0] * labels.shape[1] <= WHOLE_PLAN_MAX_PX:
-        dist, lo = _whole(labels), np.zeros(2, dtype=int)    # the centre line is inside
-    else:
-        dist, f = _clearance(labels, lo, hi)
-    shape = dist.shape
+    if open_labels is not None and open_labels is not labels:
+        open_labels = open_labels if isinstance(open_labels, np.ndarray) else \
+            np.asarray(open_labels)
+        keep0 = _Puller(open_labels, pts, r).taut()
+        here = _Puller(labels, pts, r)
+        ok = [here.visible(a, b) for a, b in zip(keep0[:-1], keep0[1:])]
+        if all(ok):
+            return _walked(pts, keep0, at, m_per_px)
+        pts, at = _mixed(pts, keep0, ok, at)
+        pts, at = _resample(pts, at, step)
+    return _walked(pts, _Puller(labels, pts, r).taut(), at, m_per_px)
 
-    top = np.array([shape[1] - 1, shape[0] - 1])
 
-    flat = np.ascontiguousarray(dist).reshape(-1)   # one flat index, not two: 2.5x faster
-    width = shape[1]
-    half = 0.5 if f == 1 else 0.0
+def _mixed(pts: np.ndarray, keep: list[int], ok: list[bool], at: list[int]
+           ) -> tuple[np.ndarray, list[int]]:
+    """The polyline of ``pts`` (samples) that takes the chord ``keep[j] -> keep[j + 1]``
+    where ``ok[j]`` and the samples between them elsewhere, and the new index of each
+    sample index of ``at`` (a sample inside a chord: its foot on the chord, a vertex)."""
+    out = [pts[keep[0]]]
+    where = {keep[0]: 0}
+    for j, (a, b) in enumerate(zip(keep[:-1], keep[1:])):
+        if ok[j]:
+            d = pts[b] - pts[a]
+            L2 = float(d @ d)
+            feet = []
+            for s in sorted({s for s in at if a < s < b}):
+                t = 0.0 if L2 == 0 else min(max(float((pts[s] - pts[a]) @ d / L2), 0.0), 1.0)
+                feet.append((max([t] + [f for f, _ in feet]), s))   # in walking order
+            for t, s in feet:
+                out.append(pts[a] + t * d)
+                where[s] = len(out) - 1
+            out.append(pts[b])
+            where[b] = len(out) - 1
+        else:
+            for s in range(a + 1, b + 1):
+                out.append(pts[s])
+                where[s] = len(out) - 1
+    return np.asarray(out), [where[s] for s in at]
 
-    def clear_at(p: np.ndarray) -> np.ndarray:
-        # ufuncs, not np.clip: this runs some ten thousand times a route; truncation, not
-        # floor: what either gives below 0 is clamped to 0 alike
-        ij = np.minimum(np.maximum(((p - lo) / f + half).astype(np.intp), 0), top)
-        return flat[ij[:, 1] * width + ij[:, 0]]
 
-    own = clear_at(pts)
-    look = _looker(flat, width, top, lo, f, half, pts)
+class _Puller:
+    """The chords between samples ``pts`` (pixels) that keep ``r`` pixels (or the
+    samples' own clearance, if less) from what is not free in ``labels``."""
 
-    def needs(a: int, bs) -> np.ndarray:
+    def __init__(self, labels: np.ndarray, pts: np.ndarray, r: float):
+        self.pts, self.r = pts, r
+        pad = int(np.ceil(r)) + 3
+        lo = np.floor(pts.min(axis=0)).astype(int) - pad
+        hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
+        f = 1
+        if labels.shape[0] * labels.shape[1] <= WHOLE_PLAN_MAX_PX:
+            dist, lo = _whole(labels), np.zeros(2, dtype=int)    # the centre line is inside
+        else:
+            dist, f = _clearance(labels, lo, hi)
+        shape = dist.shape
+        top = np.array([shape[1] - 1, shape[0] - 1])
+        flat = np.ascontiguousarray(dist).reshape(-1)   # one flat index, not two: 2.5x faster
+        width = shape[1]
+        half = 0.5 if f == 1 else 0.0
+        # ufuncs, not np.clip: truncation, not floor: what either gives below 0 is clamped
+        # to 0 alike
+        ij = np.minimum(np.maximum(((pts - lo) / f + half).astype(np.intp), 0), top)
+        self.own = flat[ij[:, 1] * width + ij[:, 0]]
+        self.look = _looker(flat, width, top, lo, f, half, pts)
+        self.f = f
+
+    def needs(self, a: int, bs) -> np.ndarray:
         # float32, as the distances: the comparison the samples are held to
+        own, r = self.own, self.r
         return np.array([min(r, own[a], own[b]) - 0.5 for b in bs], dtype=np.float32)
 
-    def visible(a: int, b: int) -> bool:
+    def visible(self, a: int, b: int) -> bool:
         # a centre-line point outside the free space (a lift cabin's node at its door) is
         # left along the centre line: a chord from it would be cleared by no wall at all
+        own = self.own
         if own[a] < 1.0 or own[b] < 1.0:
             return b - a <= 1
-        return _chord_clear(look, pts[a], pts[b], np.float32(min(r, own[a], own[b]) - 0.5), f)
+        return _chord_clear(self.look, self.pts[a], self.pts[b],
+                            np.float32(min(self.r, own[a], own[b]) - 0.5), self.f)
 
-    def visible_many(a: int, bs: list[int]) -> list[bool]:
-        """:func:`visible` of ``a`` with each of ``bs``, the pixel look-up done once."""
+    def visible_many(self, a: int, bs: list[int]) -> list[bool]:
+        """:meth:`visible` of ``a`` with each of ``bs``, the pixel look-up done once."""
+        own = self.own
         if own[a] < 1.0:
             return [b - a <= 1 for b in bs]
         inside = [b for b in bs if own[b] >= 1.0]
-        ok = dict(zip(inside, _chords_clear(look, pts[a], pts[inside], needs(a, inside), f)
+        ok = dict(zip(inside, _chords_clear(self.look, self.pts[a], self.pts[inside],
+                                            self.needs(a, inside), self.f)
                       .tolist())) if inside else {}
         return [ok[b] if b in ok else b - a <= 1 for b in bs]
 
-    keep = [0]
-    a, last = 0, len(pts) - 1
-    while a < last:
-        # gallop (a + 2, a + 4, a + 8, ... tested at once: the farthest before the first
-        # that is not visible), then halve
-        tests, k = [], 2
-        while a + k <= last:
-            tests.append(a + k)
-            k *= 2
-        ok = visible_many(a, tests) if tests else []
-        m = next((i for i, v in enumerate(ok) if not v), len(ok))
-        b = jump = 1 << m
-        b += a
-        jump //= 2            # b + 2^m is the failed (or past the end) test
-        while jump >= 1:
-            if b + jump <= last and visible(a, b + jump):
-                b += jump
-            jump //= 2
-        keep.append(b)
-        a = b
+    def taut(self) -> list[int]:
+        """Indices of the samples kept: greedily the farthest sample visible from the last
+        one kept."""
+        keep = [0]
+        a, last = 0, len(self.pts) - 1
+        while a < last:
+            # gallop (a + 2, a + 4, a + 8, ... tested at once: the farthest before the first
+            # that is not visible), then halve
+            tests, k = [], 2
+            while a + k <= last:
+                tests.append(a + k)
+                k *= 2
+            ok = self.visible_many(a, tests) if tests else []
+            m = next((i for i, v in enumerate(ok) if not v), len(ok))
+            b = jump = 1 << m
+            b += a
+            jump //= 2            # b + 2^m is the failed (or past the end) test
+            while jump >= 1:
+                if b + jump <= last and self.visible(a, b + jump):
+                    b += jump
+                jump //= 2
+            keep.append(b)
+            a = b
+        return keep
+
+
+def _walked(pts: np.ndarray, keep: list[int], at: list[int], m_per_px: float) -> Walked:
+    """The walked path through the samples ``pts[keep]``, each route node (sample ``at[k]``)
+    passed where its sample projects on the chord spanning it."""
     path = pts[keep]
     seg = np.hypot(*np.diff(path, axis=0).T)
     cum = np.r_[0.0, np.cumsum(seg)]
