@@ -402,8 +402,7 @@ MIN_CHORD_M = 0.25
 
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, hi_m: float,
-                   arrival_normal=None, arrival_px=None, start_heading=None,
-                   start_facing: bool = False) -> float | None:
+                   arrival_normal=None, arrival_px=None, start_heading=None) -> float | None:
     """The walked path's change of heading (degrees, (-180, 180], positive right) across
     the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
     direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
@@ -418,10 +417,10 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     where the walker was ``away_m`` before the stretch (it is beside them: they need not turn
     to reach it), else None (the door is round the corner or behind: the centre line's turn
     stands). ``start_heading`` (pixels, optional): the way the walker faces at ``lo_m``, the
-    heading before bends too near the start for a chord of their own; with
-    ``start_facing`` (a walk from an entrance, where no step tells a turn) it is the way
-    the walker faces before every stretch whose chord before would reach back past
-    ``lo_m``."""
+    heading before bends too near the start for a chord of their own. A stretch whose chord
+    before would reach back past ``lo_m`` has the walked path's own heading from ``lo_m``
+    to it: from an entrance the walker walks the way the path goes at once (across a hall
+    to its door), so veering off the way the entrance faces is no turn."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 2:
         return None
@@ -436,10 +435,6 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         return None if float(np.hypot(*d)) < 1e-9 else d
 
     before = chord(a_m - away_m - chord_m, a_m - away_m)
-    if start_facing and start_heading is not None and a_m - away_m - chord_m < lo:
-        # bends within the first steps from an entrance: the walker still faces into the
-        # building (the walked path may angle off at once, across a hall to a door)
-        before = np.asarray(start_heading, dtype=float)
     if before is None:
         before = chord(lo, a_m)
     if before is None and start_heading is not None:
