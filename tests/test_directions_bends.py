@@ -195,14 +195,17 @@ def _crosses(obstacles: np.ndarray, px) -> bool:
     return False
 
 
-@pytest.mark.parametrize("seed,width,rows", [(105, 8.0, 1)])
-def test_a_pillared_hall_walked_straight_gives_no_turn(seed, width, rows):
+@pytest.mark.parametrize("seed,width,pitch,pillar", [(0, 8.0, 4.0, 1.2), (0, 7.0, 3.5, 1.0),
+                                                     (2, 8.0, 3.0, 0.8), (4, 7.0, 3.5, 1.0)])
+def test_a_pillared_hall_walked_straight_gives_no_turn(seed, width, pitch, pillar):
     """A straight hall with a row of pillars down its middle: the truth has no turn on any
     route. The centre line has a strand each side of the pillars and a rung between each
     two; a route on the strand away from its door crosses at a rung, and its walked path
-    bent round a pillar there ("turn light right" 6 m in). Pulled taut past the pillars it
-    walks straight: no turn step, the door counted from the entrance, no pillar crossed."""
-    img, plan = pillared_hall(seed, width, rows)
+    bent round a pillar there; a walk from the entrance angling across the hall to a door
+    was a turn against the way the entrance faces ("go 2 m, turn light left and go 9 m").
+    Pulled taut past the pillars the walker walks straight to the door: no turn step, the
+    door counted from the entrance, no pillar crossed."""
+    img, plan = pillared_hall(seed, width, 1, pitch_m=pitch, pillar_m=pillar)
     tr = plan.truth
     m = perceive_array(img, tr["m_per_px"], plan.annotations, name="hall")
     ob = np.asarray(m.obstacles, bool)
