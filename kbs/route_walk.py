@@ -105,7 +105,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         wm = w.node_m
         return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
-                              start_heading=walk["start"])
+                              start_heading=walk["start"],
+                              start_facing=model.nodes[nodes[s0]].kind == "entrance")
 
     def walked_m(i: int):
         w = walk.get("w")      # pulled by the veto of the turns it is asked about

@@ -402,7 +402,8 @@ MIN_CHORD_M = 0.25
 
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, hi_m: float,
-                   arrival_normal=None, arrival_px=None, start_heading=None) -> float | None:
+                   arrival_normal=None, arrival_px=None, start_heading=None,
+                   start_facing: bool = False) -> float | None:
     """The walked path's change of heading (degrees, (-180, 180], positive right) across
     the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
     direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
@@ -420,7 +421,11 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     heading before bends too near the start for a chord of their own. A stretch whose chord
     before would reach back past ``lo_m`` has the walked path's own heading from ``lo_m``
     to it: from an entrance the walker walks the way the path goes at once (across a hall
-    to its door), so veering off the way the entrance faces is no turn."""
+    to a door farther on), so veering off the way the entrance faces is no turn. With
+    ``start_facing`` (a walk from an entrance, where no step tells a turn) the way it faces
+    is the heading before such a stretch when the heading after runs into the arrival: a
+    door just inside, beside the way the walker came in, needs no turn however the walked
+    path angles across to it."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 2:
         return None
@@ -448,6 +453,10 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     # the heading after the bends runs into the arrival: that is the approach to the target
     # door (in a hall, angling across to it), no turn when the door is beside the walker
     if after is None or b_m + away_m + chord_m > hi + 1e-9:
+        if start_facing and start_heading is not None and a_m - away_m - chord_m < lo:
+            # a door within the first steps from an entrance: beside the way the walker
+            # came in (the walked path angles off at once, across a hall to it)
+            before = np.asarray(start_heading, dtype=float)
         if arrival_normal is None:
             return None if after is None else _turn(before, after)
         n = np.asarray(arrival_normal, dtype=float)
