@@ -184,7 +184,7 @@ def _corners(raw: np.ndarray, keep: np.ndarray, half: float, min_turn_deg: float
         # no one walks: the centre line's own corner then. It lies up to a corridor width
         # from the rounded centre line, farther at a corner sharper than a right angle:
         # the medial axis leaves each leg cot(alpha / 2) half widths before the corner
-        # (alpha the angle between the legs; kbs.walked.corner_rounding_m), 2.7 at 140
+        # (alpha the angle between the legs; docs/angles.md), 2.7 at 140
         # degrees, so the corner there is some 2 m from the centre line of a 2 m corridor
         alpha = math.radians(180.0 - min(abs(ang), 179.0))
         reach = 2.0 * max(half, 1.0) * max(1.0, 1.0 / math.tan(alpha / 2.0))
