@@ -221,11 +221,20 @@ def walkable(model):
 
 
 def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
-                clearance_m: float) -> Walked | None:
+                clearance_m: float, open_labels=None) -> Walked | None:
     """Pull the centre line ``polyline_px`` (n x 2 pixels) taut in the free space of
     ``labels`` (rows x cols, > 0 = free), keeping ``clearance_m`` metres from walls (or
     the centre line's own clearance where that is less). ``node_at[k]`` is the polyline
-    vertex index of route node k. None without a label image or for a degenerate line."""
+    vertex index of route node k. None without a label image or for a degenerate line.
+
+    ``open_labels`` (optional): the same free space with the obstacles that stand in it
+    (pillars, seating, furniture: ``PlanModel.obstacles``) left in, ``model.labels``. The
+    line is then pulled taut there first, past the obstacles, and every straight stretch
+    of that line that keeps its clearance from the obstacles too is the walker's (they pass
+    a pillar on the side it lies, whichever side of it the centre line runs); the others
+    follow the centre line again, and the whole is pulled taut in ``labels``. In a hall the
+    centre line has a strand each side of a row of pillars and a route may follow the one
+    away from its door, then cross between two pillars; the walker walks straight."""
     if labels is None or m_per_px <= 0:
         return None
     pts = np.asarray(polyline_px, dtype=float).reshape(-1, 2)
@@ -234,72 +243,127 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     step = max(SAMPLE_M / m_per_px, 1.0)
     pts, at = _resample(pts, list(node_at), step)
     r = clearance_m / m_per_px
-    pad = int(np.ceil(r)) + 3
-    lo = np.floor(pts.min(axis=0)).astype(int) - pad
-    hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
     labels = labels if isinstance(labels, np.ndarray) else np.asarray(labels)
-    f = 1
-    if labels.shape[0] * labels.shape[1] <= WHOLE_PLAN_MAX_PX:
-        dist, lo = _whole(labels), np.zeros(2, dtype=int)    # the centre line is inside
-    else:
-        dist, f = _clearance(labels, lo, hi)
-    shape = dist.shape
+    if open_labels is not None and open_labels is not labels:
+        open_labels = open_labels if isinstance(open_labels, np.ndarray) else \
+            np.asarray(open_labels)
+        keep0 = _Puller(open_labels, pts, r).taut()
+        here = _Puller(labels, pts, r)
+        ok = [here.visible(a, b) for a, b in zip(keep0[:-1], keep0[1:])]
+        if all(ok):
+            return _walked(pts, keep0, at, m_per_px)
+        pts, at = _mixed(pts, keep0, ok, at)
+        pts, at = _resample(pts, at, step)
+    return _walked(pts, _Puller(labels, pts, r).taut(), at, m_per_px)
 
-    top = np.array([shape[1] - 1, shape[0] - 1])
 
-    flat = np.ascontiguousarray(dist).reshape(-1)   # one flat index, not two: 2.5x faster
-    width = shape[1]
-    half = 0.5 if f == 1 else 0.0
+def _mixed(pts: np.ndarray, keep: list[int], ok: list[bool], at: list[int]
+           ) -> tuple[np.ndarray, list[int]]:
+    """The polyline of ``pts`` (samples) that takes the chord ``keep[j] -> keep[j + 1]``
+    where ``ok[j]`` and the samples between them elsewhere, and the new index of each
+    sample index of ``at`` (a sample inside a chord: its foot on the chord, a vertex)."""
+    out = [pts[keep[0]]]
+    where = {keep[0]: 0}
+    for j, (a, b) in enumerate(zip(keep[:-1], keep[1:])):
+        if ok[j]:
+            d = pts[b] - pts[a]
+            L2 = float(d @ d)
+            feet = []
+            for s in sorted({s for s in at if a < s < b}):
+                t = 0.0 if L2 == 0 else min(max(float((pts[s] - pts[a]) @ d / L2), 0.0), 1.0)
+                feet.append((max([t] + [f for f, _ in feet]), s))   # in walking order
+            for t, s in feet:
+                out.append(pts[a] + t * d)
+                where[s] = len(out) - 1
+            out.append(pts[b])
+            where[b] = len(out) - 1
+        else:
+            for s in range(a + 1, b + 1):
+                out.append(pts[s])
+                where[s] = len(out) - 1
+    return np.asarray(out), [where[s] for s in at]
 
-    def clear_at(p: np.ndarray) -> np.ndarray:
-        # ufuncs, not np.clip: this runs some ten thousand times a route; truncation, not
-        # floor: what either gives below 0 is clamped to 0 alike
-        ij = np.minimum(np.maximum(((p - lo) / f + half).astype(np.intp), 0), top)
-        return flat[ij[:, 1] * width + ij[:, 0]]
 
-    own = clear_at(pts)
-    look = _looker(flat, width, top, lo, f, half, pts)
+class _Puller:
+    """The chords between samples ``pts`` (pixels) that keep ``r`` pixels (or the
+    samples' own clearance, if less) from what is not free in ``labels``."""
 
-    def needs(a: int, bs) -> np.ndarray:
+    def __init__(self, labels: np.ndarray, pts: np.ndarray, r: float):
+        self.pts, self.r = pts, r
+        pad = int(np.ceil(r)) + 3
+        lo = np.floor(pts.min(axis=0)).astype(int) - pad
+        hi = np.ceil(pts.max(axis=0)).astype(int) + pad + 1
+        f = 1
+        if labels.shape[0] * labels.shape[1] <= WHOLE_PLAN_MAX_PX:
+            dist, lo = _whole(labels), np.zeros(2, dtype=int)    # the centre line is inside
+        else:
+            dist, f = _clearance(labels, lo, hi)
+        shape = dist.shape
+        top = np.array([shape[1] - 1, shape[0] - 1])
+        flat = np.ascontiguousarray(dist).reshape(-1)   # one flat index, not two: 2.5x faster
+        width = shape[1]
+        half = 0.5 if f == 1 else 0.0
+        # ufuncs, not np.clip: truncation, not floor: what either gives below 0 is clamped
+        # to 0 alike
+        ij = np.minimum(np.maximum(((pts - lo) / f + half).astype(np.intp), 0), top)
+        self.own = flat[ij[:, 1] * width + ij[:, 0]]
+        self.look = _looker(flat, width, top, lo, f, half, pts)
+        self.f = f
+
+    def needs(self, a: int, bs) -> np.ndarray:
         # float32, as the distances: the comparison the samples are held to
+        own, r = self.own, self.r
         return np.array([min(r, own[a], own[b]) - 0.5 for b in bs], dtype=np.float32)
 
-    def visible(a: int, b: int) -> bool:
+    def visible(self, a: int, b: int) -> bool:
         # a centre-line point outside the free space (a lift cabin's node at its door) is
         # left along the centre line: a chord from it would be cleared by no wall at all
+        own = self.own
         if own[a] < 1.0 or own[b] < 1.0:
             return b - a <= 1
-        return _chord_clear(look, pts[a], pts[b], np.float32(min(r, own[a], own[b]) - 0.5), f)
+        return _chord_clear(self.look, self.pts[a], self.pts[b],
+                            np.float32(min(self.r, own[a], own[b]) - 0.5), self.f)
 
-    def visible_many(a: int, bs: list[int]) -> list[bool]:
-        """:func:`visible` of ``a`` with each of ``bs``, the pixel look-up done once."""
+    def visible_many(self, a: int, bs: list[int]) -> list[bool]:
+        """:meth:`visible` of ``a`` with each of ``bs``, the pixel look-up done once."""
+        own = self.own
         if own[a] < 1.0:
             return [b - a <= 1 for b in bs]
         inside = [b for b in bs if own[b] >= 1.0]
-        ok = dict(zip(inside, _chords_clear(look, pts[a], pts[inside], needs(a, inside), f)
+        ok = dict(zip(inside, _chords_clear(self.look, self.pts[a], self.pts[inside],
+                                            self.needs(a, inside), self.f)
                       .tolist())) if inside else {}
         return [ok[b] if b in ok else b - a <= 1 for b in bs]
 
-    keep = [0]
-    a, last = 0, len(pts) - 1
-    while a < last:
-        # gallop (a + 2, a + 4, a + 8, ... tested at once: the farthest before the first
-        # that is not visible), then halve
-        tests, k = [], 2
-        while a + k <= last:
-            tests.append(a + k)
-            k *= 2
-        ok = visible_many(a, tests) if tests else []
-        m = next((i for i, v in enumerate(ok) if not v), len(ok))
-        b = jump = 1 << m
-        b += a
-        jump //= 2            # b + 2^m is the failed (or past the end) test
-        while jump >= 1:
-            if b + jump <= last and visible(a, b + jump):
-                b += jump
-            jump //= 2
-        keep.append(b)
-        a = b
+    def taut(self) -> list[int]:
+        """Indices of the samples kept: greedily the farthest sample visible from the last
+        one kept."""
+        keep = [0]
+        a, last = 0, len(self.pts) - 1
+        while a < last:
+            # gallop (a + 2, a + 4, a + 8, ... tested at once: the farthest before the first
+            # that is not visible), then halve
+            tests, k = [], 2
+            while a + k <= last:
+                tests.append(a + k)
+                k *= 2
+            ok = self.visible_many(a, tests) if tests else []
+            m = next((i for i, v in enumerate(ok) if not v), len(ok))
+            b = jump = 1 << m
+            b += a
+            jump //= 2            # b + 2^m is the failed (or past the end) test
+            while jump >= 1:
+                if b + jump <= last and self.visible(a, b + jump):
+                    b += jump
+                jump //= 2
+            keep.append(b)
+            a = b
+        return keep
+
+
+def _walked(pts: np.ndarray, keep: list[int], at: list[int], m_per_px: float) -> Walked:
+    """The walked path through the samples ``pts[keep]``, each route node (sample ``at[k]``)
+    passed where its sample projects on the chord spanning it."""
     path = pts[keep]
     seg = np.hypot(*np.diff(path, axis=0).T)
     cum = np.r_[0.0, np.cumsum(seg)]
@@ -354,10 +418,14 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     where the walker was ``away_m`` before the stretch (it is beside them: they need not turn
     to reach it), else None (the door is round the corner or behind: the centre line's turn
     stands). ``start_heading`` (pixels, optional): the way the walker faces at ``lo_m``, the
-    heading before bends too near the start for a chord of their own; with
-    ``start_facing`` (a walk from an entrance, where no step tells a turn) it is the way
-    the walker faces before every stretch whose chord before would reach back past
-    ``lo_m``."""
+    heading before bends too near the start for a chord of their own. A stretch whose chord
+    before would reach back past ``lo_m`` has the walked path's own heading from ``lo_m``
+    to it: from an entrance the walker walks the way the path goes at once (across a hall
+    to a door farther on), so veering off the way the entrance faces is no turn. With
+    ``start_facing`` (a walk from an entrance, where no step tells a turn) the way it faces
+    is the heading before such a stretch when the heading after runs into the arrival: a
+    door just inside, beside the way the walker came in, needs no turn however the walked
+    path angles across to it."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 2:
         return None
@@ -372,10 +440,6 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         return None if float(np.hypot(*d)) < 1e-9 else d
 
     before = chord(a_m - away_m - chord_m, a_m - away_m)
-    if start_facing and start_heading is not None and a_m - away_m - chord_m < lo:
-        # bends within the first steps from an entrance: the walker still faces into the
-        # building (the walked path may angle off at once, across a hall to a door)
-        before = np.asarray(start_heading, dtype=float)
     if before is None:
         before = chord(lo, a_m)
     if before is None and start_heading is not None:
@@ -389,6 +453,10 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     # the heading after the bends runs into the arrival: that is the approach to the target
     # door (in a hall, angling across to it), no turn when the door is beside the walker
     if after is None or b_m + away_m + chord_m > hi + 1e-9:
+        if start_facing and start_heading is not None and a_m - away_m - chord_m < lo:
+            # a door within the first steps from an entrance: beside the way the walker
+            # came in (the walked path angles off at once, across a hall to it)
+            before = np.asarray(start_heading, dtype=float)
         if arrival_normal is None:
             return None if after is None else _turn(before, after)
         n = np.asarray(arrival_normal, dtype=float)
@@ -406,3 +474,36 @@ def _turn(before, after) -> float:
     """Degrees from heading ``before`` to ``after`` (pixel vectors), positive right."""
     cross = before[0] * after[1] - before[1] * after[0]
     return float(np.degrees(np.arctan2(cross, float(before @ after))))
+
+
+def corner_rounding_m(half_width_m: float, angle_deg: float) -> float:
+    """How far (metres) along each leg from a corridor's corner its centre line is rounded
+    at a corner turning by ``angle_deg`` in a corridor ``half_width_m`` wide each side:
+    ``half_width * cot(alpha / 2)``, alpha = 180 - |angle| the angle between the legs. The
+    inner corner of the walls lies ``half_width / sin(alpha / 2)`` from the corner along its
+    bisector; nearer the corner than that point's foot on a leg's centre line the leg's
+    inner wall has ended, so the medial axis leaves the leg's line and bends round. Half a
+    width at 53 degrees, one at 90, 2.4 at 135, 3.7 at 150, without bound towards 180 (the
+    legs of a hairpin run side by side)."""
+    alpha = math.radians(180.0 - min(abs(float(angle_deg)), 180.0))
+    if alpha <= 1e-9:
+        return math.inf
+    return max(float(half_width_m), 0.0) / math.tan(alpha / 2.0)
+
+
+def legs_turn(px, m_per_px: float, a_m: float, b_m: float, away_m: float, chord_m: float,
+              lo_m: float, hi_m: float) -> float | None:
+    """The angle (degrees, (-180, 180], positive right) between the two legs of a corner of
+    the polyline ``px`` (n x 2 pixels, a route's centre line through its nodes): its heading
+    over ``chord_m`` metres ending ``away_m`` before ``a_m`` and over ``chord_m`` starting
+    ``away_m`` after ``b_m`` (metres along ``px``: the corner's first and last bend), kept
+    within ``lo_m..hi_m`` (the neighbouring corners, the walk's ends); near those the chord
+    runs from there to the corner. With ``away_m`` the corner's rounding
+    (:func:`corner_rounding_m`) the legs are measured over their straight lengths: a sharp
+    corner that perception drew as a large bend and a small one 2 m on (the rounded medial
+    axis) is the angle between the corridors. None when a leg is too short to measure."""
+    px = np.asarray(px, dtype=float)
+    if len(px) < 3:
+        return None
+    w = Walked(px=px, length_m=0.0, node_m=np.zeros(0), node_px=np.zeros((0, 2)))
+    return heading_change(w, m_per_px, a_m, b_m, away_m, chord_m, lo_m, hi_m)
