@@ -151,6 +151,92 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
     return walls
 
 
+def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: float = 0.6,
+                run_m: float = 0.1, thin_m: float = 0.1, chain_m: float = 1.0,
+                share: float = 0.5,
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """``(chains, gaps)``: the straight wall lines of ``ink`` drawn dashed, made whole.
+
+    A thin wall a few degrees off the image axes is a staircase of short runs; drawn at
+    1-3 px over coloured fills, antialiased or passed through JPEG, its pixels are lost in
+    places and the line falls apart into dashes (a 0.1 m wall at 0.05 m/px rotated 3.5
+    degrees: dashes of 3-15 px with gaps of 1-6 px), so a room leaks through the breaks and
+    the stroke-length test of a line drawing drops the dashes as glyphs. Along each wall
+    direction (``angle_deg``, :func:`perception.wall_lines.dominant_angle_deg`, and at right
+    angles to it; the ink is turned so that these are the rows and the columns) every run of
+    ink at least ``run_m`` long (and 3 px: a stroke across the direction is 1-3 px along
+    it), give or take a pixel across (a turned line's rows jitter by one), is closed with
+    its neighbours on the same line up to ``gap_m`` apart. ``gap_m`` = 0.35 m is half the
+    narrowest door (0.7 m, :func:`perception.interior.building_interior`'s
+    ``min_entrance_m``): a doorway is never closed, even with a speck of ink standing in
+    it. A closed line is a wall line (``chains``) only if it is at least ``chain_m`` long
+    (walls are metres long; a row of printed letters whose bars line up closes into a
+    word, and a word is no wall) and its runs cover ``share`` of its length (a dashed
+    wall; scattered specks along a line are not; ``chains`` are a pixel wider than the line
+    either side). ``gaps``: the pixels that close the chains' breaks (no ink, three pixels
+    across the line). Both bool (rows, cols) of
+    ``ink``'s shape; ``ink`` bool or uint8, True / nonzero is ink."""
+    rows, cols = ink.shape
+    src = (np.asarray(ink) > 0).view(np.uint8) * np.uint8(255)
+    turn = abs(angle_deg) >= 0.05
+    if turn:
+        c = (cols / 2.0, rows / 2.0)
+        M = cv2.getRotationMatrix2D(c, -angle_deg, 1.0)
+        cos, sin = abs(M[0, 0]), abs(M[0, 1])
+        nw = int(math.ceil(rows * sin + cols * cos)) + 2
+        nh = int(math.ceil(rows * cos + cols * sin)) + 2
+        M[0, 2] += nw / 2.0 - c[0]
+        M[1, 2] += nh / 2.0 - c[1]
+        # linear: a turned 1-px line stays one unbroken 1-2 px line (nearest breaks it)
+        R = cv2.warpAffine(src, M, (nw, nh), flags=cv2.INTER_LINEAR) > 64
+    else:
+        R = src > 0
+    run = max(3, int(round(run_m / m_per_px)))
+    thick = max(2, int(round(thin_m / m_per_px)))
+    gap = max(1, int(math.floor(gap_m / m_per_px)))
+    chain_px = chain_m / m_per_px
+    R8 = R.view(np.uint8)
+    chains = np.zeros(R.shape, np.uint8)
+    gaps = np.zeros(R.shape, np.uint8)
+    for along in (0, 1):  # 0: along the rows, 1: along the columns
+        line = (1, run) if along == 0 else (run, 1)
+        cross = (thick + 1, 1) if along == 0 else (1, thick + 1)
+        across = (3, 1) if along == 0 else (1, 3)
+        bridge = (1, gap + 1) if along == 0 else (gap + 1, 1)
+        # pixels on runs along the direction, not on strokes across it (a door leaf
+        # standing open from its jamb, a wall at right angles)
+        runs = cv2.morphologyEx(R8, cv2.MORPH_OPEN, np.ones(line, np.uint8))
+        runs &= 1 - cv2.morphologyEx(R8, cv2.MORPH_OPEN, np.ones(cross, np.uint8))
+        if not runs.any():
+            continue
+        band = cv2.dilate(runs, np.ones(across, np.uint8))
+        closed = cv2.morphologyEx(band, cv2.MORPH_CLOSE, np.ones(bridge, np.uint8))
+        n, lab, st, _ = cv2.connectedComponentsWithStats(closed, connectivity=8)
+        length = st[:, cv2.CC_STAT_WIDTH if along == 0 else cv2.CC_STAT_HEIGHT]
+        cand = length >= chain_px
+        cand[0] = False
+        if not cand.any():
+            continue
+        # the share of the line its runs cover: positions along it holding a run
+        rr, cc = np.nonzero(runs)
+        ll = lab[rr, cc]
+        pos = cc if along == 0 else rr
+        key = np.unique(ll.astype(np.int64) * (max(R.shape) + 1) + pos)
+        covered = np.bincount(key // (max(R.shape) + 1), minlength=n)
+        keep = cand & (covered >= share * np.maximum(length, 1))
+        if keep.any():
+            k = keep[lab] & (closed > 0)
+            chains |= k.view(np.uint8)
+            gaps |= (k & (band == 0)).view(np.uint8)
+    if turn:
+        Mi = cv2.invertAffineTransform(M)
+        chains, gaps = (cv2.warpAffine(m * np.uint8(255), Mi, (cols, rows), flags=cv2.INTER_LINEAR) > 127
+                        for m in (chains, gaps))
+    else:
+        chains, gaps = chains > 0, gaps > 0
+    return chains, gaps & (src == 0)
+
+
 def door_leaves(hair_ink: np.ndarray, walls: np.ndarray, m_per_px: float, *,
                 leaf_m: tuple[float, float] = (0.5, 1.6), fit_px: float = 1.5) -> np.ndarray | None:
     """Pixels of ``walls`` that are door leaves drawn open, as a bool mask (None: none).
@@ -370,6 +456,11 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
                              interpolation=cv2.INTER_AREA) > 0
         layers = None if lab is None else layer_masks(lab, g, ink.shape)
         del lab
+        # a thin wall drawn dashed (rotated, antialiased, JPEG) is made whole along the wall
+        # directions before the strokes are judged by their length (its dashes are shorter
+        # than a glyph); a colour CAD drawing's layers each on their own
+        ink = ink.view(bool) if ink.dtype != bool else ink
+        ink = _join_dashes(ink, layers, m_per_px * g)
         walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g,
                            swings=swings, layers=layers)
         del layers
@@ -404,6 +495,26 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     interior.swings = scale_swings(swings, lambda p: ((p[0] * g + (g - 1) / 2 - (factor - 1) / 2) / factor,
                                                       (p[1] * g + (g - 1) / 2 - (factor - 1) / 2) / factor))
     return interior.free, passable, kind, interior
+
+
+def _join_dashes(ink: np.ndarray, layers: list | None, m_per_px: float) -> np.ndarray:
+    """``ink`` (bool (rows, cols)) with the breaks of its dashed wall lines closed
+    (:func:`wall_dashes`, along the plan's wall direction); with colour ``layers`` each
+    layer's own lines are closed (and the layer mask updated in place), so a stroke of one
+    layer is never joined to another's."""
+    from perception.wall_lines import dominant_angle_deg
+
+    if not ink.any():
+        return ink
+    a = dominant_angle_deg(~ink)
+    out = ink.copy()
+    for m in (layers if layers else [ink]):
+        gaps = wall_dashes(m, m_per_px, a)[1]
+        if gaps.any():
+            out |= gaps
+            if layers:
+                m |= gaps
+    return out
 
 
 def block_all(mask: np.ndarray, f: int) -> np.ndarray:
