@@ -153,7 +153,7 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
 
 def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: float = 0.6,
                 run_m: float = 0.1, thin_m: float = 0.1, chain_m: float = 1.0,
-                share: float = 0.5,
+                share: float = 0.5, flank: float = 0.5,
                 ) -> tuple[np.ndarray, np.ndarray]:
     """``(chains, gaps)``: the straight wall lines of ``ink`` drawn dashed, made whole.
 
@@ -202,7 +202,6 @@ def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: fl
         line = (1, run) if along == 0 else (run, 1)
         cross = (thick + 1, 1) if along == 0 else (1, thick + 1)
         across = (3, 1) if along == 0 else (1, 3)
-        bridge = (1, gap + 1) if along == 0 else (gap + 1, 1)
         # pixels on runs along the direction, not on strokes across it (a door leaf
         # standing open from its jamb, a wall at right angles)
         runs = cv2.morphologyEx(R8, cv2.MORPH_OPEN, np.ones(line, np.uint8))
@@ -210,7 +209,10 @@ def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: fl
         if not runs.any():
             continue
         band = cv2.dilate(runs, np.ones(across, np.uint8))
-        closed = cv2.morphologyEx(band, cv2.MORPH_CLOSE, np.ones(bridge, np.uint8))
+        if along == 0:
+            closed = _close_breaks(band, gap, flank)
+        else:
+            closed = np.ascontiguousarray(_close_breaks(np.ascontiguousarray(band.T), gap, flank).T)
         n, lab, st, _ = cv2.connectedComponentsWithStats(closed, connectivity=8)
         length = st[:, cv2.CC_STAT_WIDTH if along == 0 else cv2.CC_STAT_HEIGHT]
         cand = length >= chain_px
@@ -235,6 +237,34 @@ def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: fl
     else:
         chains, gaps = chains > 0, gaps > 0
     return chains, gaps & (src == 0)
+
+
+def _close_breaks(band: np.ndarray, gap: int, flank: float) -> np.ndarray:
+    """``band`` (uint8 0/1, (rows, cols)) with every break along a row closed that is at
+    most ``gap`` px long and whose runs either side are each at least ``flank`` times as
+    long as it (a dashed line is more line than break; a speck beside a doorway is not a
+    piece of wall that halves it). uint8 0/1 of ``band``'s shape."""
+    rows, cols = band.shape
+    pad = np.zeros((rows, cols + 2), np.int8)
+    pad[:, 1:-1] = band > 0
+    flat = pad.ravel()
+    d = np.diff(flat)
+    start = np.flatnonzero(d == 1) + 1      # first pixel of each run (flat, padded)
+    end = np.flatnonzero(d == -1) + 1       # one past its last pixel
+    if start.size < 2:
+        return band
+    length = end - start
+    row = start // (cols + 2)
+    brk = start[1:] - end[:-1]
+    ok = (row[1:] == row[:-1]) & (brk <= gap) & (np.minimum(length[1:], length[:-1]) >= flank * brk)
+    if not ok.any():
+        return band
+    mark = np.zeros(flat.size + 1, np.int32)
+    np.add.at(mark, end[:-1][ok], 1)
+    np.add.at(mark, start[1:][ok], -1)
+    fill = np.cumsum(mark[:-1]) > 0
+    out = (flat > 0) | fill
+    return out.reshape(rows, cols + 2)[:, 1:-1].view(np.uint8)
 
 
 def door_leaves(hair_ink: np.ndarray, walls: np.ndarray, m_per_px: float, *,
@@ -421,7 +451,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     from dataclasses import replace
 
     from perception.door_arcs import find_arcs, open_sills, scale_swings, speckless, swings_of
-    from perception.drawing import colour_layers, drawing_gray, layer_masks, line_walls, local_ink
+    from perception.drawing import colour_layers, drawing_gray, layer_masks, line_walls
     from perception.interior import building_interior
 
     gray = drawing_gray(image)
@@ -429,7 +459,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         gray = 255 - gray
     shade = gray  # the grey drawing, for the door arcs' ink without its specks
     if kind.fills:
-        gray = np.where(local_ink(gray, m_per_px), np.uint8(0), np.uint8(255))
+        gray = np.where(_fill_ink(gray, m_per_px), np.uint8(0), np.uint8(255))
     # the stroke test needs strokes, not every pixel of a very fine scan: it runs at about
     # stroke_m_per_px (an area-averaged grid dividing the work grid)
     g = max((d for d in range(1, factor + 1) if factor % d == 0 and m_per_px * d <= stroke_m_per_px),
@@ -495,6 +525,28 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     interior.swings = scale_swings(swings, lambda p: ((p[0] * g + (g - 1) / 2 - (factor - 1) / 2) / factor,
                                                       (p[1] * g + (g - 1) / 2 - (factor - 1) / 2) / factor))
     return interior.free, passable, kind, interior
+
+
+def _fill_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
+              contrast: int = 40) -> np.ndarray:
+    """Ink of a drawing with floor fills (bool (rows, cols)): what
+    :func:`perception.drawing.local_ink` calls ink (``contrast`` grey levels darker than
+    the grey closing by a square ``widest_wall_m`` across, the same kernel), and at least
+    half as dark against that background as the drawing's strokes are (the median contrast
+    of those pixels). A pen stroke is dark on any fill; where two fills meet (a door
+    opening's corridor grey drawn a pixel into a light room: 40-60 levels) is no stroke,
+    and on a drawing read as lines it would be one across the doorway. On the generated
+    filled plans the contrasts of the ink are 140-225 and of such edges 40-60, nothing
+    between (JPEG at quality 70 included)."""
+    k = max(3, int(math.ceil(widest_wall_m / m_per_px)) | 1)
+    bg = cv2.morphologyEx(gray, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_RECT, (k, k)))
+    c = cv2.subtract(bg, gray)
+    del bg
+    ink = c >= contrast
+    if ink.any():
+        typical = float(np.median(c[::3, ::3][ink[::3, ::3]])) if ink[::3, ::3].any() else float(np.median(c[ink]))
+        ink &= c >= max(contrast, 0.5 * typical)
+    return ink
 
 
 def _join_dashes(ink: np.ndarray, layers: list | None, m_per_px: float) -> np.ndarray:
