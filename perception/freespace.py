@@ -27,7 +27,7 @@ import numpy as np
 from perception.loading import FREE, UNKNOWN
 
 __all__ = ["detect_style", "occupancy_free", "free_cells", "unknown_cells", "blueprint_walls", "blueprint_free", "outside_mask",
-           "door_leaves"]
+           "door_leaves", "wall_dashes", "thin_wall_lines"]
 
 
 def detect_style(gray: np.ndarray) -> str:
@@ -510,6 +510,10 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
             clean = cv2.resize(clean[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
                                interpolation=cv2.INTER_AREA) > 0
         arcs = find_arcs(ink, m_per_px * g, clean=clean)[1]
+        # a wall drawn at the stroke test's limit (0.1 m at 0.03-0.05 m/px, rotated: 1-3
+        # px) passes it in pieces; its straight thin line, made whole, is wall where it
+        # meets the walls the test kept (:func:`thin_wall_lines`)
+        walls = thin_wall_lines(walls, ink.view(bool) if ink.dtype != bool else ink, m_per_px * g)
         del ink, clean
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
         # a thin line drawn across a swing's opening (its threshold) is no wall
@@ -547,6 +551,33 @@ def _fill_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
         typical = float(np.median(c[::3, ::3][ink[::3, ::3]])) if ink[::3, ::3].any() else float(np.median(c[ink]))
         ink &= c >= max(contrast, 0.5 * typical)
     return ink
+
+
+def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float) -> np.ndarray:
+    """``walls`` (bool (rows, cols), by the stroke test) with the thin wall lines of
+    ``ink`` (bool, same grid) that meet them: the straight lines along the plan's wall
+    directions at least a metre long, their breaks under 0.6 m closed
+    (:func:`wall_dashes`), and only those 8-connected to a wall the stroke test kept (a
+    wall at the test's limit passes it in pieces; a free-standing line -- a desk's edge, a
+    dimension line, a row of printed letters -- touches no wall). A door's leaf standing
+    open is at right angles to its wall and shorter than a metre is no such line; an arc
+    is not straight. Hysteresis: the kept walls are the strong evidence, a thin straight
+    line the weak, taken only where joined to the strong."""
+    from perception.wall_lines import dominant_angle_deg
+
+    if not walls.any() or not ink.any():
+        return walls
+    chains, gaps = wall_dashes(ink, m_per_px, dominant_angle_deg(~ink))
+    line = (chains & ink) | gaps
+    line &= ~walls
+    if not line.any():
+        return walls
+    both = (walls | line).view(np.uint8)
+    n, lab = cv2.connectedComponents(both, connectivity=8)
+    strong = np.zeros(n, bool)
+    strong[np.unique(lab[walls])] = True
+    strong[0] = False
+    return walls | (line & strong[lab])
 
 
 def _join_dashes(ink: np.ndarray, layers: list | None, m_per_px: float) -> np.ndarray:
