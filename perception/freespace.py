@@ -200,7 +200,7 @@ def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: fl
     gaps = np.zeros(R.shape, np.uint8)
     for along in (0, 1):  # 0: along the rows, 1: along the columns
         line = (1, run) if along == 0 else (run, 1)
-        cross = (thick + 1, 1) if along == 0 else (1, thick + 1)
+        cross = (thick + 3, 1) if along == 0 else (1, thick + 3)
         across = (3, 1) if along == 0 else (1, 3)
         # pixels on runs along the direction, not on strokes across it (a door leaf
         # standing open from its jamb, a wall at right angles)
