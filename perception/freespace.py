@@ -553,7 +553,8 @@ def _fill_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
     return ink
 
 
-def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float) -> np.ndarray:
+def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float, *,
+                    chain_m: float = 0.3) -> np.ndarray:
     """``walls`` (bool (rows, cols), by the stroke test) with the thin wall lines of
     ``ink`` (bool, same grid) that meet them: the straight lines along the plan's wall
     directions at least a metre long, their breaks under 0.6 m closed
@@ -567,7 +568,7 @@ def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float) -> np.n
 
     if not walls.any() or not ink.any():
         return walls
-    chains, gaps = wall_dashes(ink, m_per_px, dominant_angle_deg(~ink))
+    chains, gaps = wall_dashes(ink, m_per_px, dominant_angle_deg(~ink), chain_m=chain_m)
     line = (chains & ink) | gaps
     line &= ~walls
     if not line.any():
