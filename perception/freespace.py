@@ -153,7 +153,7 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
 
 def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: float = 0.6,
                 run_m: float = 0.1, thin_m: float = 0.1, chain_m: float = 1.0,
-                share: float = 0.5, flank: float = 0.5,
+                share: float = 0.5, flank: float = 1.0,
                 ) -> tuple[np.ndarray, np.ndarray]:
     """``(chains, gaps)``: the straight wall lines of ``ink`` drawn dashed, made whole.
 
@@ -450,7 +450,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     The returned ``kind`` says which reading was used."""
     from dataclasses import replace
 
-    from perception.door_arcs import find_arcs, open_sills, scale_swings, speckless, swings_of
+    from perception.door_arcs import arcs_mask, find_arcs, open_sills, scale_swings, speckless, swings_of
     from perception.drawing import colour_layers, drawing_gray, layer_masks, line_walls
     from perception.interior import building_interior
 
@@ -512,8 +512,12 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         arcs = find_arcs(ink, m_per_px * g, clean=clean)[1]
         # a wall drawn at the stroke test's limit (0.1 m at 0.03-0.05 m/px, rotated: 1-3
         # px) passes it in pieces; its straight thin line, made whole, is wall where it
-        # meets the walls the test kept (:func:`thin_wall_lines`)
-        walls = thin_wall_lines(walls, ink.view(bool) if ink.dtype != bool else ink, m_per_px * g)
+        # meets the walls the test kept (:func:`thin_wall_lines`); the door arcs found and
+        # their leaves (a leaf is a straight line from its jamb) are no such lines
+        ink_b = ink.view(bool) if ink.dtype != bool else ink
+        swung = arcs_mask(ink_b, arcs) if arcs else None
+        walls = thin_wall_lines(walls, ink_b if swung is None else ink_b & ~swung, m_per_px * g)
+        del ink_b, swung
         del ink, clean
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
         # a thin line drawn across a swing's opening (its threshold) is no wall
