@@ -159,22 +159,27 @@ def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: fl
 
     A thin wall a few degrees off the image axes is a staircase of short runs; drawn at
     1-3 px over coloured fills, antialiased or passed through JPEG, its pixels are lost in
-    places and the line falls apart into dashes (a 0.1 m wall at 0.05 m/px rotated 3.5
-    degrees: dashes of 3-15 px with gaps of 1-6 px), so a room leaks through the breaks and
+    places and the line falls apart into dashes (a 0.1 m wall at 0.04 m/px rotated 3.5
+    degrees: dashes of 3-20 px, breaks of 1-10 px), so a room leaks through the breaks and
     the stroke-length test of a line drawing drops the dashes as glyphs. Along each wall
     direction (``angle_deg``, :func:`perception.wall_lines.dominant_angle_deg`, and at right
-    angles to it; the ink is turned so that these are the rows and the columns) every run of
-    ink at least ``run_m`` long (and 3 px: a stroke across the direction is 1-3 px along
-    it), give or take a pixel across (a turned line's rows jitter by one), is closed with
-    its neighbours on the same line up to ``gap_m`` apart. ``gap_m`` = 0.35 m is half the
-    narrowest door (0.7 m, :func:`perception.interior.building_interior`'s
-    ``min_entrance_m``): a doorway is never closed, even with a speck of ink standing in
-    it. A closed line is a wall line (``chains``) only if it is at least ``chain_m`` long
-    (walls are metres long; a row of printed letters whose bars line up closes into a
-    word, and a word is no wall) and its runs cover ``share`` of its length (a dashed
-    wall; scattered specks along a line are not; ``chains`` are a pixel wider than the line
-    either side). ``gaps``: the pixels that close the chains' breaks (no ink, three pixels
-    across the line). Both bool (rows, cols) of
+    angles to it; the ink is turned so that these are the rows and the columns):
+
+    * a *run* is ink on a run along the direction at least ``run_m`` (and 3 px) long that
+      is no stroke across it: not on a run across longer than ``thin_m`` (the thinnest
+      wall) and a turned pixel either side (a door leaf standing open from its jamb, a
+      wall at right angles), give or take a pixel across (a turned line's rows jitter);
+    * a break between two runs on the same line is closed when it is at most ``gap_m``
+      (0.6 m: under the narrowest door, 0.7 m, :func:`perception.interior.building_interior`'s
+      ``min_entrance_m``, by two pixels at 0.05 m/px) and the runs either side are each at
+      least ``flank`` times as long as it (a dashed wall is at least half line; a speck of
+      ringing in a doorway is shorter than either half of the doorway it stands in);
+    * a closed line is a wall line (``chains``) when at least ``chain_m`` long (walls are
+      metres long; a row of letters whose bars line up is shorter) and its runs cover
+      ``share`` of its length (scattered specks along a line are not).
+
+    ``chains`` are a pixel wider than the line either side; ``gaps``: the pixels that close
+    their breaks (no ink, three pixels across the line). Both bool (rows, cols) of
     ``ink``'s shape; ``ink`` bool or uint8, True / nonzero is ink."""
     rows, cols = ink.shape
     src = (np.asarray(ink) > 0).view(np.uint8) * np.uint8(255)
