@@ -566,13 +566,15 @@ def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float, *,
                     chain_m: float = 0.3) -> np.ndarray:
     """``walls`` (bool (rows, cols), by the stroke test) with the thin wall lines of
     ``ink`` (bool, same grid) that meet them: the straight lines along the plan's wall
-    directions at least a metre long, their breaks under 0.6 m closed
+    directions at least ``chain_m`` long, their breaks under 0.6 m closed
     (:func:`wall_dashes`), and only those 8-connected to a wall the stroke test kept (a
     wall at the test's limit passes it in pieces; a free-standing line -- a desk's edge, a
-    dimension line, a row of printed letters -- touches no wall). A door's leaf standing
-    open is at right angles to its wall and shorter than a metre is no such line; an arc
-    is not straight. Hysteresis: the kept walls are the strong evidence, a thin straight
-    line the weak, taken only where joined to the strong."""
+    dimension line, a row of printed letters -- touches no wall). ``chain_m`` = 0.3 m,
+    three times the thinnest wall: the piece of wall between a door's jamb and a corner
+    (0.6 m on the generated T at 0.033 m/px) is one. An arc is not straight; the caller
+    leaves the door arcs it found and their leaves (straight lines from a jamb) out of
+    ``ink``. Hysteresis: the kept walls are the strong evidence, a thin straight line the
+    weak, taken only where joined to the strong."""
     from perception.wall_lines import dominant_angle_deg
 
     if not walls.any() or not ink.any():
