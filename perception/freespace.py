@@ -491,11 +491,15 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
                              interpolation=cv2.INTER_AREA) > 0
         layers = None if lab is None else layer_masks(lab, g, ink.shape)
         del lab
-        # a thin wall drawn dashed (rotated, antialiased, JPEG) is made whole along the wall
-        # directions before the strokes are judged by their length (its dashes are shorter
-        # than a glyph); a colour CAD drawing's layers each on their own
+        # a thin wall drawn dashed over floor fills (rotated, antialiased, JPEG: the fills
+        # take its pixels) is made whole along the wall directions before the strokes are
+        # judged by their length (its dashes are shorter than a glyph); a colour CAD
+        # drawing's layers each on their own. Only with fills: on paper a line drawing's
+        # strokes keep their pixels, and there the join moved doorways of the rotated
+        # generated line drawings (tests/test_drawings.py, lines at 3 degrees)
         ink = ink.view(bool) if ink.dtype != bool else ink
-        ink = _join_dashes(ink, layers, m_per_px * g)
+        if kind.fills:
+            ink = _join_dashes(ink, layers, m_per_px * g)
         walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g,
                            swings=swings, layers=layers)
         del layers
@@ -518,11 +522,15 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         # a wall drawn at the stroke test's limit (0.1 m at 0.03-0.05 m/px, rotated: 1-3
         # px) passes it in pieces; its straight thin line, made whole, is wall where it
         # meets the walls the test kept (:func:`thin_wall_lines`); the door arcs found and
-        # their leaves (a leaf is a straight line from its jamb) are no such lines
-        ink_b = ink.view(bool) if ink.dtype != bool else ink
-        swung = arcs_mask(ink_b, arcs) if arcs else None
-        walls = thin_wall_lines(walls, ink_b if swung is None else ink_b & ~swung, m_per_px * g)
-        del ink_b, swung
+        # their leaves (a leaf is a straight line from its jamb) are no such lines. Only
+        # with floor fills, where walls are drawn thin over them (a plain blueprint's
+        # walls are solid; there its leaves and labels joined to walls moved doorways:
+        # tests/test_perception_doors.py)
+        if kind.fills:
+            ink_b = ink.view(bool) if ink.dtype != bool else ink
+            swung = arcs_mask(ink_b, arcs) if arcs else None
+            walls = thin_wall_lines(walls, ink_b if swung is None else ink_b & ~swung, m_per_px * g)
+            del ink_b, swung
         del ink, clean
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
         # a thin line drawn across a swing's opening (its threshold) is no wall
@@ -589,7 +597,18 @@ def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float, *,
     strong = np.zeros(n, bool)
     strong[np.unique(lab[walls])] = True
     strong[0] = False
-    return walls | (line & strong[lab])
+    add = line & strong[lab]
+    del lab, both
+    # not the pixels within two of a kept wall: a solid wall's own face, the pixels of its
+    # staircase the stroke test trimmed and the breaks between them, is no line of its own
+    # (added, its bumps made doorways along the faces of the generated filled T's 0.2 m
+    # walls at 3 degrees: 19 for 12 doors); where a line meets a wall end-on, the two
+    # pixels between them close again (a closing by 5 x 5 px limited to the line's ink and
+    # breaks, as blueprint_walls' bridge: a bump on a face lies between no two walls)
+    near = cv2.dilate(walls.view(np.uint8), np.ones((5, 5), np.uint8)).view(bool)
+    out = walls | (add & ~near)
+    shut = cv2.morphologyEx(out.view(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8)).view(bool)
+    return out | (shut & (ink | gaps))
 
 
 def _join_dashes(ink: np.ndarray, layers: list | None, m_per_px: float) -> np.ndarray:
