@@ -599,14 +599,18 @@ def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float, *,
     strong[0] = False
     add = line & strong[lab]
     del lab, both
-    # not the pixels within two of a kept wall: a solid wall's own face, the pixels of its
-    # staircase the stroke test trimmed and the breaks between them, is no line of its own
+    # not the ink beside a kept wall nor the breaks closed within two pixels of one: a solid
+    # wall's own face, the pixels of its staircase the stroke test trimmed and the breaks
+    # between them (a pixel off the face: the breaks are closed a pixel either side of a
+    # line), is no line of its own
     # (added, its bumps made doorways along the faces of the generated filled T's 0.2 m
     # walls at 3 degrees: 19 for 12 doors); where a line meets a wall end-on, the two
     # pixels between them close again (a closing by 5 x 5 px limited to the line's ink and
     # breaks, as blueprint_walls' bridge: a bump on a face lies between no two walls)
-    near = cv2.dilate(walls.view(np.uint8), np.ones((5, 5), np.uint8)).view(bool)
-    out = walls | (add & ~near)
+    w8 = walls.view(np.uint8)
+    near1 = cv2.dilate(w8, np.ones((3, 3), np.uint8)).view(bool)
+    near2 = cv2.dilate(w8, np.ones((5, 5), np.uint8)).view(bool)
+    out = walls | (add & ink & ~near1) | (add & gaps & ~near2)
     shut = cv2.morphologyEx(out.view(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8)).view(bool)
     return out | (shut & (ink | gaps))
 
