@@ -27,7 +27,7 @@ import numpy as np
 from perception.loading import FREE, UNKNOWN
 
 __all__ = ["detect_style", "occupancy_free", "free_cells", "unknown_cells", "blueprint_walls", "blueprint_free", "outside_mask",
-           "door_leaves"]
+           "door_leaves", "wall_dashes", "thin_wall_lines"]
 
 
 def detect_style(gray: np.ndarray) -> str:
@@ -149,6 +149,127 @@ def blueprint_walls(gray: np.ndarray, m_per_px: float, *, wall_min_m: float = 0.
             if drop.any():
                 walls &= ~drop[lab]
     return walls
+
+
+def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: float = 0.6,
+                run_m: float = 0.1, thin_m: float = 0.1, chain_m: float = 1.0,
+                share: float = 0.5, flank: float = 1.0,
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """``(chains, gaps)``: the straight wall lines of ``ink`` drawn dashed, made whole.
+
+    A thin wall a few degrees off the image axes is a staircase of short runs; drawn at
+    1-3 px over coloured fills, antialiased or passed through JPEG, its pixels are lost in
+    places and the line falls apart into dashes (a 0.1 m wall at 0.04 m/px rotated 3.5
+    degrees: dashes of 3-20 px, breaks of 1-10 px), so a room leaks through the breaks and
+    the stroke-length test of a line drawing drops the dashes as glyphs. Along each wall
+    direction (``angle_deg``, :func:`perception.wall_lines.dominant_angle_deg`, and at right
+    angles to it; the ink is turned so that these are the rows and the columns):
+
+    * a *run* is ink on a run along the direction at least ``run_m`` (and 3 px) long that
+      is no stroke across it: not on a run across longer than ``thin_m`` (the thinnest
+      wall) and a turned pixel either side (a door leaf standing open from its jamb, a
+      wall at right angles), give or take a pixel across (a turned line's rows jitter);
+    * a break between two runs on the same line is closed when it is at most ``gap_m``
+      (0.6 m: under the narrowest door, 0.7 m, :func:`perception.interior.building_interior`'s
+      ``min_entrance_m``, by two pixels at 0.05 m/px) and the runs either side are each at
+      least ``flank`` times as long as it (a dashed wall is at least half line; a speck of
+      ringing in a doorway is shorter than either half of the doorway it stands in);
+    * a closed line is a wall line (``chains``) when at least ``chain_m`` long (walls are
+      metres long; a row of letters whose bars line up is shorter) and its runs cover
+      ``share`` of its length (scattered specks along a line are not).
+
+    ``chains`` are a pixel wider than the line either side; ``gaps``: the pixels that close
+    their breaks (no ink, three pixels across the line). Both bool (rows, cols) of
+    ``ink``'s shape; ``ink`` bool or uint8, True / nonzero is ink."""
+    rows, cols = ink.shape
+    src = (np.asarray(ink) > 0).view(np.uint8) * np.uint8(255)
+    turn = abs(angle_deg) >= 0.05
+    if turn:
+        c = (cols / 2.0, rows / 2.0)
+        M = cv2.getRotationMatrix2D(c, -angle_deg, 1.0)
+        cos, sin = abs(M[0, 0]), abs(M[0, 1])
+        nw = int(math.ceil(rows * sin + cols * cos)) + 2
+        nh = int(math.ceil(rows * cos + cols * sin)) + 2
+        M[0, 2] += nw / 2.0 - c[0]
+        M[1, 2] += nh / 2.0 - c[1]
+        # linear: a turned 1-px line stays one unbroken 1-2 px line (nearest breaks it)
+        R = cv2.warpAffine(src, M, (nw, nh), flags=cv2.INTER_LINEAR) > 64
+    else:
+        R = src > 0
+    run = max(3, int(round(run_m / m_per_px)))
+    thick = max(2, int(round(thin_m / m_per_px)))
+    gap = max(1, int(math.floor(gap_m / m_per_px)))
+    chain_px = chain_m / m_per_px
+    R8 = R.view(np.uint8)
+    chains = np.zeros(R.shape, np.uint8)
+    gaps = np.zeros(R.shape, np.uint8)
+    for along in (0, 1):  # 0: along the rows, 1: along the columns
+        line = (1, run) if along == 0 else (run, 1)
+        cross = (thick + 3, 1) if along == 0 else (1, thick + 3)
+        across = (3, 1) if along == 0 else (1, 3)
+        # pixels on runs along the direction, not on strokes across it (a door leaf
+        # standing open from its jamb, a wall at right angles)
+        runs = cv2.morphologyEx(R8, cv2.MORPH_OPEN, np.ones(line, np.uint8))
+        runs &= 1 - cv2.morphologyEx(R8, cv2.MORPH_OPEN, np.ones(cross, np.uint8))
+        if not runs.any():
+            continue
+        band = cv2.dilate(runs, np.ones(across, np.uint8))
+        if along == 0:
+            closed = _close_breaks(band, gap, flank)
+        else:
+            closed = np.ascontiguousarray(_close_breaks(np.ascontiguousarray(band.T), gap, flank).T)
+        n, lab, st, _ = cv2.connectedComponentsWithStats(closed, connectivity=8)
+        length = st[:, cv2.CC_STAT_WIDTH if along == 0 else cv2.CC_STAT_HEIGHT]
+        cand = length >= chain_px
+        cand[0] = False
+        if not cand.any():
+            continue
+        # the share of the line its runs cover: positions along it holding a run
+        rr, cc = np.nonzero(runs)
+        ll = lab[rr, cc]
+        pos = cc if along == 0 else rr
+        key = np.unique(ll.astype(np.int64) * (max(R.shape) + 1) + pos)
+        covered = np.bincount(key // (max(R.shape) + 1), minlength=n)
+        keep = cand & (covered >= share * np.maximum(length, 1))
+        if keep.any():
+            k = keep[lab] & (closed > 0)
+            chains |= k.view(np.uint8)
+            gaps |= (k & (band == 0)).view(np.uint8)
+    if turn:
+        Mi = cv2.invertAffineTransform(M)
+        chains, gaps = (cv2.warpAffine(m * np.uint8(255), Mi, (cols, rows), flags=cv2.INTER_LINEAR) > 127
+                        for m in (chains, gaps))
+    else:
+        chains, gaps = chains > 0, gaps > 0
+    return chains, gaps & (src == 0)
+
+
+def _close_breaks(band: np.ndarray, gap: int, flank: float) -> np.ndarray:
+    """``band`` (uint8 0/1, (rows, cols)) with every break along a row closed that is at
+    most ``gap`` px long and whose runs either side are each at least ``flank`` times as
+    long as it (a dashed line is more line than break; a speck beside a doorway is not a
+    piece of wall that halves it). uint8 0/1 of ``band``'s shape."""
+    rows, cols = band.shape
+    pad = np.zeros((rows, cols + 2), np.int8)
+    pad[:, 1:-1] = band > 0
+    flat = pad.ravel()
+    d = np.diff(flat)
+    start = np.flatnonzero(d == 1) + 1      # first pixel of each run (flat, padded)
+    end = np.flatnonzero(d == -1) + 1       # one past its last pixel
+    if start.size < 2:
+        return band
+    length = end - start
+    row = start // (cols + 2)
+    brk = start[1:] - end[:-1]
+    ok = (row[1:] == row[:-1]) & (brk <= gap) & (np.minimum(length[1:], length[:-1]) >= flank * brk)
+    if not ok.any():
+        return band
+    mark = np.zeros(flat.size + 1, np.int32)
+    np.add.at(mark, end[:-1][ok], 1)
+    np.add.at(mark, start[1:][ok], -1)
+    fill = np.cumsum(mark[:-1]) > 0
+    out = (flat > 0) | fill
+    return out.reshape(rows, cols + 2)[:, 1:-1].view(np.uint8)
 
 
 def door_leaves(hair_ink: np.ndarray, walls: np.ndarray, m_per_px: float, *,
@@ -334,8 +455,8 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     The returned ``kind`` says which reading was used."""
     from dataclasses import replace
 
-    from perception.door_arcs import find_arcs, open_sills, scale_swings, speckless, swings_of
-    from perception.drawing import colour_layers, drawing_gray, layer_masks, line_walls, local_ink
+    from perception.door_arcs import arcs_mask, find_arcs, open_sills, scale_swings, speckless, swings_of
+    from perception.drawing import colour_layers, drawing_gray, layer_masks, line_walls
     from perception.interior import building_interior
 
     gray = drawing_gray(image)
@@ -343,7 +464,7 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
         gray = 255 - gray
     shade = gray  # the grey drawing, for the door arcs' ink without its specks
     if kind.fills:
-        gray = np.where(local_ink(gray, m_per_px), np.uint8(0), np.uint8(255))
+        gray = np.where(_fill_ink(gray, m_per_px), np.uint8(0), np.uint8(255))
     # the stroke test needs strokes, not every pixel of a very fine scan: it runs at about
     # stroke_m_per_px (an area-averaged grid dividing the work grid)
     g = max((d for d in range(1, factor + 1) if factor % d == 0 and m_per_px * d <= stroke_m_per_px),
@@ -370,6 +491,15 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
                              interpolation=cv2.INTER_AREA) > 0
         layers = None if lab is None else layer_masks(lab, g, ink.shape)
         del lab
+        # a thin wall drawn dashed over floor fills (rotated, antialiased, JPEG: the fills
+        # take its pixels) is made whole along the wall directions before the strokes are
+        # judged by their length (its dashes are shorter than a glyph); a colour CAD
+        # drawing's layers each on their own. Only with fills: on paper a line drawing's
+        # strokes keep their pixels, and there the join moved doorways of the rotated
+        # generated line drawings (tests/test_drawings.py, lines at 3 degrees)
+        ink = ink.view(bool) if ink.dtype != bool else ink
+        if kind.fills:
+            ink = _join_dashes(ink, layers, m_per_px * g)
         walls = line_walls(ink.view(bool) if ink.dtype != bool else ink, m_per_px * g,
                            swings=swings, layers=layers)
         del layers
@@ -389,6 +519,18 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
             clean = cv2.resize(clean[:hs * g, :ws * g] * np.uint8(255), (ws, hs),
                                interpolation=cv2.INTER_AREA) > 0
         arcs = find_arcs(ink, m_per_px * g, clean=clean)[1]
+        # a wall drawn at the stroke test's limit (0.1 m at 0.03-0.05 m/px, rotated: 1-3
+        # px) passes it in pieces; its straight thin line, made whole, is wall where it
+        # meets the walls the test kept (:func:`thin_wall_lines`); the door arcs found and
+        # their leaves (a leaf is a straight line from its jamb) are no such lines. Only
+        # with floor fills, where walls are drawn thin over them (a plain blueprint's
+        # walls are solid; there its leaves and labels joined to walls moved doorways:
+        # tests/test_perception_doors.py)
+        if kind.fills:
+            ink_b = ink.view(bool) if ink.dtype != bool else ink
+            swung = arcs_mask(ink_b, arcs) if arcs else None
+            walls = thin_wall_lines(walls, ink_b if swung is None else ink_b & ~swung, m_per_px * g)
+            del ink_b, swung
         del ink, clean
         swings.extend(swings_of(arcs, walls, m_per_px * g) if arcs else [])
         # a thin line drawn across a swing's opening (its threshold) is no wall
@@ -404,6 +546,93 @@ def drawing_free(image: np.ndarray, m_per_px: float, kind, *, source: str = "pla
     interior.swings = scale_swings(swings, lambda p: ((p[0] * g + (g - 1) / 2 - (factor - 1) / 2) / factor,
                                                       (p[1] * g + (g - 1) / 2 - (factor - 1) / 2) / factor))
     return interior.free, passable, kind, interior
+
+
+def _fill_ink(gray: np.ndarray, m_per_px: float, *, widest_wall_m: float = 1.0,
+              contrast: int = 40) -> np.ndarray:
+    """Ink of a drawing with floor fills (bool (rows, cols)): what
+    :func:`perception.drawing.local_ink` calls ink (``contrast`` grey levels darker than
+    the grey closing by a square ``widest_wall_m`` across, the same kernel), and at least
+    half as dark against that background as the drawing's strokes are (the median contrast
+    of those pixels). A pen stroke is dark on any fill; where two fills meet (a door
+    opening's corridor grey drawn a pixel into a light room: 40-60 levels) is no stroke,
+    and on a drawing read as lines it would be one across the doorway. On the generated
+    filled plans the contrasts of the ink are 140-225 and of such edges 40-60, nothing
+    between (JPEG at quality 70 included)."""
+    k = max(3, int(math.ceil(widest_wall_m / m_per_px)) | 1)
+    bg = cv2.morphologyEx(gray, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_RECT, (k, k)))
+    c = cv2.subtract(bg, gray)
+    del bg
+    ink = c >= contrast
+    if ink.any():
+        typical = float(np.median(c[::3, ::3][ink[::3, ::3]])) if ink[::3, ::3].any() else float(np.median(c[ink]))
+        ink &= c >= max(contrast, 0.5 * typical)
+    return ink
+
+
+def thin_wall_lines(walls: np.ndarray, ink: np.ndarray, m_per_px: float, *,
+                    chain_m: float = 0.3) -> np.ndarray:
+    """``walls`` (bool (rows, cols), by the stroke test) with the thin wall lines of
+    ``ink`` (bool, same grid) that meet them: the straight lines along the plan's wall
+    directions at least ``chain_m`` long, their breaks under 0.6 m closed
+    (:func:`wall_dashes`), and only those 8-connected to a wall the stroke test kept (a
+    wall at the test's limit passes it in pieces; a free-standing line -- a desk's edge, a
+    dimension line, a row of printed letters -- touches no wall). ``chain_m`` = 0.3 m,
+    three times the thinnest wall: the piece of wall between a door's jamb and a corner
+    (0.6 m on the generated T at 0.033 m/px) is one. An arc is not straight; the caller
+    leaves the door arcs it found and their leaves (straight lines from a jamb) out of
+    ``ink``. Hysteresis: the kept walls are the strong evidence, a thin straight line the
+    weak, taken only where joined to the strong."""
+    from perception.wall_lines import dominant_angle_deg
+
+    if not walls.any() or not ink.any():
+        return walls
+    chains, gaps = wall_dashes(ink, m_per_px, dominant_angle_deg(~ink), chain_m=chain_m)
+    line = (chains & ink) | gaps
+    line &= ~walls
+    if not line.any():
+        return walls
+    both = (walls | line).view(np.uint8)
+    n, lab = cv2.connectedComponents(both, connectivity=8)
+    strong = np.zeros(n, bool)
+    strong[np.unique(lab[walls])] = True
+    strong[0] = False
+    add = line & strong[lab]
+    del lab, both
+    # not the ink beside a kept wall nor the breaks closed within two pixels of one: a solid
+    # wall's own face, the pixels of its staircase the stroke test trimmed and the breaks
+    # between them (a pixel off the face: the breaks are closed a pixel either side of a
+    # line), is no line of its own
+    # (added, its bumps made doorways along the faces of the generated filled T's 0.2 m
+    # walls at 3 degrees: 19 for 12 doors); where a line meets a wall end-on, the two
+    # pixels between them close again (a closing by 5 x 5 px limited to the line's ink and
+    # breaks, as blueprint_walls' bridge: a bump on a face lies between no two walls)
+    w8 = walls.view(np.uint8)
+    near1 = cv2.dilate(w8, np.ones((3, 3), np.uint8)).view(bool)
+    near2 = cv2.dilate(w8, np.ones((5, 5), np.uint8)).view(bool)
+    out = walls | (add & ink & ~near1) | (add & gaps & ~near2)
+    shut = cv2.morphologyEx(out.view(np.uint8), cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8)).view(bool)
+    return out | (shut & (ink | gaps))
+
+
+def _join_dashes(ink: np.ndarray, layers: list | None, m_per_px: float) -> np.ndarray:
+    """``ink`` (bool (rows, cols)) with the breaks of its dashed wall lines closed
+    (:func:`wall_dashes`, along the plan's wall direction); with colour ``layers`` each
+    layer's own lines are closed (and the layer mask updated in place), so a stroke of one
+    layer is never joined to another's."""
+    from perception.wall_lines import dominant_angle_deg
+
+    if not ink.any():
+        return ink
+    a = dominant_angle_deg(~ink)
+    out = ink.copy()
+    for m in (layers if layers else [ink]):
+        gaps = wall_dashes(m, m_per_px, a)[1]
+        if gaps.any():
+            out |= gaps
+            if layers:
+                m |= gaps
+    return out
 
 
 def block_all(mask: np.ndarray, f: int) -> np.ndarray:
