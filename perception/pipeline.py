@@ -403,7 +403,7 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     for k, names_from in from_doors.items():
         if k in named and not named[k] and len(names_from) == 1:
             named[k].append(NameSource(next(iter(names_from)), src["doors"]))
-    rooms_in, spaces_out = [], {}
+    rooms_in, halls_in, spaces_out = [], [], {}
     n_unnamed = {"room": 0, "corridor": 0}
     for k in labs:
         kind = "corridor" if k in corridor_labels else "room"
@@ -422,6 +422,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
                                               masks.get(k)))
         if kind == "room":
             rooms_in.append(RoomIn(k, space_ids[k], nm, lp))
+        else:
+            halls_in.append(RoomIn(k, space_ids[k], nm, lp))
     # doorways -> DoorIn, named after the nearest annotated door
     doors_in = []
     door_src: dict[str, NameSource] = {}
@@ -443,7 +445,8 @@ def graph(*, name: str, source: str, scale: Scale, robot_radius_m: float, region
     top = build_topology(branches, node_px, node_deg, scale=scale, clearance_px=clear,
                          free=region.free_main, labels=labels, space_ids=space_ids,
                          corridor_labels=corridor_labels, doors=doors_in, rooms=rooms_in,
-                         entrances=ents, robot_radius_m=robot_radius_m, boxes=objs)
+                         entrances=ents, robot_radius_m=robot_radius_m, boxes=objs,
+                         halls=halls_in)
     sp: dict[str, Space] = {}
     for k, d in spaces_out.items():
         sp[space_ids[k]] = Space(space_ids[k], d["kind"], d["name"], k, d["label_px"],

@@ -29,7 +29,7 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                    entrances: Sequence[tuple[str, str, Point]] = (), robot_radius_m: float = 0.0,
                    turn_tolerance: float = 0.5, min_turn_deg: float = 15.0,
                    straight_deg: float = 35.0, min_piece_m: float = 1.0,
-                   boxes: list | None = None) -> Topology:
+                   boxes: list | None = None, halls: Sequence[RoomIn] = ()) -> Topology:
     """Build the model graph (see module doc).
 
     ``branches``: ``(polyline px (k, 2) float from node u to node v, u, v)`` in full-resolution
@@ -41,7 +41,11 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     half-widths; ``min_turn_deg``: smallest heading change that is a turning;
     ``straight_deg``: largest bend that continues a corridor run through a junction;
     ``min_piece_m``: isolated centre-line stubs shorter than this are dropped. ``boxes``:
-    ``scipy.ndimage.find_objects(labels)`` if already computed.
+    ``scipy.ndimage.find_objects(labels)`` if already computed. ``halls``: the corridor
+    spaces' label points (their poles); one left with no centre line of its own (its
+    medial axis pruned away, or narrower than the robot where it is cut to the walkable
+    region) while a door opens onto it gets a node there, joined to each of its doors as a
+    room's node is (a hall behind a door is still a way to the rooms off it).
     """
     b = _Builder(scale, clearance_px, free, labels, space_ids)
     s = scale.m_per_px
@@ -67,8 +71,15 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
         sk_node[i] = b.node(kind, node_px[i])
     turning_info = straighten(b, branches, sk_node, clearance_px, free, robot_radius_m,
                               turn_tolerance, min_turn_deg)
-    door_recs = attach_doors(b, doors, corridor_labels)
-    room_node = link_rooms(b, door_recs, rooms, robot_radius_m, boxes)
+    lined = {b.space_of_edge(e["pts"]) for e in b.edges.values() if e["kind"] == "corridor"}
+    at_doors = {x for d in doors for x in d.labels}
+    hubs = [h for h in halls if h.label in corridor_labels and h.label not in lined
+            and h.label in at_doors]
+    hub_labels = frozenset(h.label for h in hubs)
+    door_recs = attach_doors(b, doors, corridor_labels, hub_labels, robot_radius_m, boxes)
+    room_node = link_rooms(b, door_recs, rooms, robot_radius_m, boxes, hubs=hubs)
     ent_nodes = place_entrances(b, entrances, room_node, corridor_labels, boxes)
+    # a hall's node is no room's: the space stays a corridor with no room node
+    room_node = {k: v for k, v in room_node.items() if k not in hub_labels}
     return finish(b, door_recs, room_node, ent_nodes, turning_info, corridor_labels,
                   straight_deg, robot_radius_m)

@@ -16,18 +16,26 @@ from perception.topology.geometry import _cum, _point_at, _sample
 from perception.topology.records import DoorIn, Point
 
 
-def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]) -> list[dict]:
+def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int],
+                 hubs: frozenset[int] = frozenset(), robot_radius_m: float = 0.0,
+                 boxes=None) -> list[dict]:
     """Each doorway onto a corridor projected onto the nearest centre-line edge of its
     corridor space (the leg it faces at a corner), the edges split at the door nodes in
     order; a door between rooms (or with no corridor edge) gets a node at its centre.
-    Returns one record per door (id, node, edge, offset along it, side)."""
+    ``hubs``: corridor spaces with no centre line of their own that get a node like a room
+    (:func:`perception.topology.doorways.link_rooms`): a door onto one is not attached to
+    some other corridor's line, it is joined to the hub's node. A door between two corridor
+    spaces that both have a centre line joins the second one's line too
+    (:func:`join_corridor_sides`). Returns one record per door (id, node, edge, offset
+    along it, side)."""
     space_ids = b.space_ids
     corridor_edges = [eid for eid, e in b.edges.items() if e["kind"] == "corridor"]
     edge_space = {eid: b.space_of_edge(b.edges[eid]["pts"]) for eid in corridor_edges}
     door_recs: list[dict] = []
     per_edge: dict[str, list] = {}
     segs = _segments([b.edges[eid]["pts"] for eid in corridor_edges]) if corridor_edges else None
-    door_corr = [next((x for x in d.labels if x in corridor_labels), None) for d in doors]
+    door_corr = [next((x for x in d.labels if x in corridor_labels and x not in hubs), None)
+                 for d in doors]
     on_corr = [k for k, c in enumerate(door_corr) if c is not None] if segs is not None else []
     nearest = dict(zip(on_corr, _nearest_edges(segs, [doors[k].centre_px for k in on_corr],
                                                [door_corr[k] for k in on_corr], edge_space,
@@ -65,6 +73,7 @@ def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]
             rec["node"] = nid
             cuts.append((at, nid))
         b.split(eid, cuts)
+    join_corridor_sides(b, door_recs, corridor_labels, robot_radius_m, boxes)
     # doors between rooms (or with no corridor edge): a node at the door centre
     for rec in door_recs:
         if rec["node"] is None:
@@ -187,3 +196,107 @@ def _abreast(b: _Builder, segs: dict, d: DoorIn, corr: int, edge_space: dict,
         return None
     at = float(segs["start"][i] + u[i] * np.sqrt(segs["L2"][i]))
     return (float(t[i]), edge_ids[int(segs["owner"][i])], at, i, foot)
+
+
+#: a door between two corridor spaces is taken as already joining them when the graph's
+#: walk from its node to the other space's nearest centre line is at most this many times
+#: the straight way through the door, plus :data:`JOIN_SLACK_M`: where the medial axis runs
+#: through the door it is about the straight way (a junction a corridor's half-width off);
+#: a longer walk means the two sides meet only far away, or not at all
+JOIN_DETOUR = 2.0
+#: metres added to the straight way before the detour is judged: a door node and a line a
+#: few decimetres apart (a junction just past the door) never need a second way
+JOIN_SLACK_M = 2.0
+
+
+def join_corridor_sides(b: _Builder, door_recs: list[dict], corridor_labels: set[int],
+                        robot_radius_m: float = 0.0, boxes=None) -> None:
+    """A door between two corridor spaces hangs on the centre line of one of them (its
+    ``corr``); when the graph does not also lead from that door node to the other space's
+    own centre line (the medial axis broken at the door: its pixels left out of both
+    spaces, a hall's line pruned back from the opening), a ``doorway`` edge runs from the
+    door node through the door centre to a new node on the other space's nearest centre
+    line (the edge the door node lies on, a stub poking through the door, does not count).
+    Doors narrower than the robot (radius ``robot_radius_m``) are left alone, as
+    :func:`perception.topology.doorways.link_rooms` leaves them. Splits edges and adds
+    nodes and edges on ``b`` in place; ``b.corridor_joins`` lists ``(door id, node)``."""
+    from perception.topology.doorways import _doorway_path
+
+    joins = []
+    for rec in door_recs:
+        d, dn = rec["door"], rec["node"]
+        if dn is None or rec["corr"] is None or d.width_m / 2 < robot_radius_m:
+            continue
+        other = next((x for x in d.labels if x in corridor_labels and x != rec["corr"]), None)
+        if other is None:
+            continue
+        cand = [eid for eid, e in b.edges.items() if e["kind"] == "corridor"
+                and dn not in (e["u"], e["v"]) and b.space_of_edge(e["pts"]) == other]
+        if not cand:
+            continue
+        c = np.asarray(d.centre_px, float)
+        best = None
+        for eid in cand:
+            at, foot, dist = _foot_on(b.edges[eid]["pts"], c)
+            if best is None or dist < best[2]:
+                best = (eid, at, dist, foot)
+        eid, at, dist, foot = best
+        p_node = np.asarray(b.nodes[dn]["px"], float)
+        straight = float(np.hypot(*(c - p_node)) + dist)
+        e = b.edges[eid]
+        total = float(_cum(e["pts"])[-1])
+        reach = _walk(b, dn, JOIN_DETOUR * straight + JOIN_SLACK_M / b.s)
+        walked = min(reach.get(e["u"], math.inf) + at, reach.get(e["v"], math.inf) + total - at)
+        if walked <= JOIN_DETOUR * straight + JOIN_SLACK_M / b.s:
+            continue
+        r_px = robot_radius_m / b.s
+        pts = _doorway_path(tuple(p_node), tuple(c), tuple(foot), b.free, b.labels, other,
+                            b.clear, r_px, boxes, node_label=rec["corr"])
+        if pts is None:
+            continue
+        if at <= 1e-3 or at >= total - 1e-3:   # the foot is the edge's end node
+            nid = e["u"] if at <= 1e-3 else e["v"]
+        else:
+            nid = b.node("waypoint", foot, None, b.space_ids.get(other))
+            b.split(eid, [(at, nid)])
+        b.edge(dn, nid, pts, kind="doorway", tags=d.tags)
+        joins.append((rec["id"], nid))
+    b.corridor_joins = joins
+
+
+def _foot_on(pts: np.ndarray, p: np.ndarray) -> tuple[float, np.ndarray, float]:
+    """``(arc position px, foot (col, row), distance px)`` of point ``p`` on polyline ``pts``."""
+    pts = np.asarray(pts, float)
+    a, z = pts[:-1], pts[1:]
+    d = z - a
+    L2 = np.maximum((d ** 2).sum(axis=1), 1e-12)
+    t = np.clip(((p - a) * d).sum(axis=1) / L2, 0.0, 1.0)
+    f = a + d * t[:, None]
+    dist = np.hypot(f[:, 0] - p[0], f[:, 1] - p[1])
+    i = int(np.argmin(dist))
+    cum = _cum(pts)
+    return float(cum[i] + t[i] * math.sqrt(L2[i])), f[i], float(dist[i])
+
+
+def _walk(b: _Builder, start: str, limit: float) -> dict[str, float]:
+    """Graph distance (px along the edges' polylines) from node ``start`` to every node
+    within ``limit`` px."""
+    import heapq
+
+    adj: dict[str, list[tuple[str, float]]] = {}
+    for e in b.edges.values():
+        L = float(_cum(e["pts"])[-1])
+        adj.setdefault(e["u"], []).append((e["v"], L))
+        adj.setdefault(e["v"], []).append((e["u"], L))
+    best = {start: 0.0}
+    heap = [(0.0, start)]
+    while heap:
+        dd, n = heapq.heappop(heap)
+        if dd > best.get(n, math.inf) or dd > limit:
+            continue
+        for m, L in adj.get(n, ()):
+            nd = dd + L
+            if nd < best.get(m, math.inf) and nd <= limit:
+                best[m] = nd
+                heapq.heappush(heap, (nd, m))
+    return best

@@ -19,15 +19,19 @@ from perception.topology.records import Point, RoomIn
 
 
 def link_rooms(b: _Builder, door_recs: list[dict], rooms: Sequence[RoomIn],
-               robot_radius_m: float, boxes) -> dict[int, str]:
+               robot_radius_m: float, boxes, hubs: Sequence[RoomIn] = ()) -> dict[int, str]:
     """A node at each room's label point, joined to each of its door nodes by a doorway
     edge (door node -> door centre -> room node, round walls inside the room where the
-    straight line is not free); doorways narrower than the robot get none. Returns room
-    label -> node id."""
+    straight line is not free); doorways narrower than the robot get none. ``hubs``:
+    corridor spaces with no centre line (:func:`perception.topology.build_topology`'s
+    ``halls``), linked the same way through a ``waypoint`` node at their label point.
+    Returns room (and hub) label -> node id."""
     s, free, labels, clearance_px = b.s, b.free, b.labels, b.clear
     room_node: dict[int, str] = {}
     for r in rooms:
         room_node[r.label] = b.node("room", r.label_px, r.name, r.space_id)
+    for h in hubs:
+        room_node.setdefault(h.label, b.node("waypoint", h.label_px, None, h.space_id))
     r_px = robot_radius_m / s
     links = []  # (door record, room label): the doorway edges to make, in order
     for rec in door_recs:
