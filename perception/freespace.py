@@ -185,13 +185,9 @@ def wall_dashes(ink: np.ndarray, m_per_px: float, angle_deg: float, *, gap_m: fl
     src = (np.asarray(ink) > 0).view(np.uint8) * np.uint8(255)
     turn = abs(angle_deg) >= 0.05
     if turn:
-        c = (cols / 2.0, rows / 2.0)
-        M = cv2.getRotationMatrix2D(c, -angle_deg, 1.0)
-        cos, sin = abs(M[0, 0]), abs(M[0, 1])
-        nw = int(math.ceil(rows * sin + cols * cos)) + 2
-        nh = int(math.ceil(rows * cos + cols * sin)) + 2
-        M[0, 2] += nw / 2.0 - c[0]
-        M[1, 2] += nh / 2.0 - c[1]
+        from perception.wall_lines import turning_to_walls
+
+        M, (nw, nh) = turning_to_walls(ink.shape, angle_deg)
         # linear: a turned 1-px line stays one unbroken 1-2 px line (nearest breaks it)
         R = cv2.warpAffine(src, M, (nw, nh), flags=cv2.INTER_LINEAR) > 64
     else:

@@ -31,6 +31,23 @@ __all__ = ["wall_gap_chords", "dominant_angle_deg", "structure", "clutter_mask",
 Chord = tuple[tuple[float, float], tuple[float, float], float]
 
 
+def turning_to_walls(shape, angle_deg: float):
+    """``(M, (width, height))``: the affine matrix (``cv2.warpAffine``, x/y pixels) that
+    turns an image of ``shape`` (rows, cols) by ``-angle_deg`` about its centre, so walls
+    at ``angle_deg`` (:func:`dominant_angle_deg`) run along rows and columns, onto a canvas
+    just large enough to hold all of it (one pixel spare each side);
+    ``cv2.invertAffineTransform(M)`` turns back."""
+    rows, cols = shape[:2]
+    c = (cols / 2.0, rows / 2.0)
+    M = cv2.getRotationMatrix2D(c, -angle_deg, 1.0)
+    cos, sin = abs(M[0, 0]), abs(M[0, 1])
+    nw = int(math.ceil(rows * sin + cols * cos)) + 2
+    nh = int(math.ceil(rows * cos + cols * sin)) + 2
+    M[0, 2] += nw / 2.0 - c[0]
+    M[1, 2] += nh / 2.0 - c[1]
+    return M, (nw, nh)
+
+
 def dominant_angle_deg(free: np.ndarray) -> float:
     """The direction (degrees in [-45, 45), counter-clockwise on screen) of the plan's
     walls (0 for an axis-aligned plan): the angle at which the free space's edge pixels
@@ -361,13 +378,7 @@ def wall_gap_chords(free: np.ndarray, m_per_px: float, *, width_m=(1.0, 3.0),
     if abs(a) < 3.0:  # a wall tilted less than this crosses a row over 20+ wall thicknesses: rows do
         return _gaps_axis_aligned(free, m_per_px, **kw, struct=struct)
     # turn the plan so its walls run along rows and columns, find the gaps, turn back
-    rows, cols = free.shape
-    c = (cols / 2.0, rows / 2.0)
-    M = cv2.getRotationMatrix2D(c, -a, 1.0)
-    cos, sin = abs(M[0, 0]), abs(M[0, 1])
-    nw, nh = int(math.ceil(rows * sin + cols * cos)) + 2, int(math.ceil(rows * cos + cols * sin)) + 2
-    M[0, 2] += nw / 2.0 - c[0]
-    M[1, 2] += nh / 2.0 - c[1]
+    M, (nw, nh) = turning_to_walls(free.shape, a)
     turned = cv2.warpAffine(free.view(np.uint8), M, (nw, nh), flags=cv2.INTER_NEAREST,
                             borderValue=0).astype(bool)
     inv = cv2.invertAffineTransform(M)

@@ -181,7 +181,7 @@ def _continuations(free, m_per_px, width_m, angle_deg=None, struct=None):
     """``[(chord, quad)]``: :func:`continuation_chords` and, for each, the gap's box through
     the wall's thickness (four ``(col, row)`` corners), where the wall is made whole."""
     from perception.rooms.openings import _not_capping
-    from perception.wall_lines import dominant_angle_deg
+    from perception.wall_lines import dominant_angle_deg, turning_to_walls
 
     def not_capping(found, f):
         if not found:
@@ -204,14 +204,7 @@ def _continuations(free, m_per_px, width_m, angle_deg=None, struct=None):
     a = dominant_angle_deg(free) if angle_deg is None else float(angle_deg)
     if abs(a) < 3.0:  # (as perception.wall_lines: rows do)
         return not_capping(_axis_aligned(free, m_per_px, width_m, struct), free)
-    rows, cols = free.shape
-    c = (cols / 2.0, rows / 2.0)
-    M = cv2.getRotationMatrix2D(c, -a, 1.0)
-    cos, sin = abs(M[0, 0]), abs(M[0, 1])
-    nw = int(math.ceil(rows * sin + cols * cos)) + 2
-    nh = int(math.ceil(rows * cos + cols * sin)) + 2
-    M[0, 2] += nw / 2.0 - c[0]
-    M[1, 2] += nh / 2.0 - c[1]
+    M, (nw, nh) = turning_to_walls(free.shape, a)
     turned = cv2.warpAffine(free.view(np.uint8), M, (nw, nh), flags=cv2.INTER_NEAREST,
                             borderValue=0).astype(bool)
     inv = cv2.invertAffineTransform(M)
