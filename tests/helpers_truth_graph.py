@@ -14,6 +14,15 @@ import math
 from cognitive_map import Corridor, Door, Edge, Entrance, Node, PlanModel, Scale, Space
 
 
+def optimal(route: dict, tolerance: float = 1.3) -> dict:
+    """The truth's route the engine's walker profile prefers: the fewest turns among the
+    alternatives within ``tolerance`` x the shortest (rules/routing.toml's choice)."""
+    alts = route.get("alternatives") or [route]
+    shortest = min(a["length_m"] for a in alts)
+    ok = [a for a in alts if a["length_m"] <= tolerance * shortest + 1e-6]
+    return min(ok, key=lambda a: (a["turns"], a["length_m"]))
+
+
 def _key(p) -> tuple[float, float]:
     return (round(float(p[0]), 2), round(float(p[1]), 2))
 

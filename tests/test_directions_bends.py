@@ -29,6 +29,8 @@ from perception.synth import layouts
 from perception.synth.halls import pillared_hall
 from perception.synth.noise import occupancy_noise
 
+from helpers_truth_graph import optimal
+
 RULES = load_rules()
 #: how far past a band's edge the corners are drawn (degrees): the perceived angle must
 #: be nearer the drawn one than that
@@ -39,14 +41,6 @@ def word(angle: float) -> str:
     band = RULES.band_for(abs(angle))
     return band.left if angle < 0 else band.right
 
-
-def optimal(route, tolerance=1.3):
-    """The truth's route the engine's profile prefers: fewest turns within 1.3x the
-    shortest (as tests/test_engine_perceived.py)."""
-    alts = route.get("alternatives") or [route]
-    shortest = min(a["length_m"] for a in alts)
-    ok = [a for a in alts if a["length_m"] <= tolerance * shortest + 1e-6]
-    return min(ok, key=lambda a: (a["turns"], a["length_m"]))
 
 
 def bend(turn_deg: float, leg_m: float = 16.0):

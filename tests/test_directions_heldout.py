@@ -17,14 +17,7 @@ from perception.pipeline import perceive_array
 from perception.synth import generate
 from perception.synth.halls import pillared_hall, seated_concourse
 
-
-def optimal(route, tolerance=1.3):
-    """The truth's route the engine's profile prefers: fewest turns within 1.3x the
-    shortest (as tests/test_engine_perceived.py)."""
-    alts = route.get("alternatives") or [route]
-    shortest = min(a["length_m"] for a in alts)
-    ok = [a for a in alts if a["length_m"] <= tolerance * shortest + 1e-6]
-    return min(ok, key=lambda a: (a["turns"], a["length_m"]))
+from helpers_truth_graph import optimal
 
 
 def _reverses(px) -> bool:

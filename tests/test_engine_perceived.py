@@ -11,12 +11,7 @@ from kbs.engine import infer_route, infer_routes
 from kbs.rulebase import load_rules
 from perception.synth import generate
 
-
-def optimal(route, tolerance=1.3):
-    alts = route.get("alternatives") or [route]
-    shortest = min(a["length_m"] for a in alts)
-    ok = [a for a in alts if a["length_m"] <= tolerance * shortest + 1e-6]
-    return min(ok, key=lambda a: (a["turns"], a["length_m"]))
+from helpers_truth_graph import optimal
 
 
 @pytest.mark.parametrize("layout,opts", [
