@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from cognitive_map import Door, Edge, Node, PlanModel, Scale, Space
 
 
@@ -62,3 +64,19 @@ def angle_model(angle_deg: float, leg_px: float = 100.0) -> PlanModel:
     th = math.radians(angle_deg)          # heading east, turn clockwise by th (screen)
     c = (b[0] + leg_px * math.cos(th), b[1] + leg_px * math.sin(th))
     return make_model({"A": a, "B": b, "C": c}, [("A", "B"), ("B", "C")])
+
+
+def segments_crossing(mask, px) -> list:
+    """The segments ``(a, b)`` of the polyline ``px`` (pixels ``(col, row)``) that touch a
+    True pixel of ``mask`` (bool (rows, cols): obstacles, walls), sampled every half
+    pixel; empty when the walk keeps off it."""
+    pts = np.asarray(px, float)
+    hits = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        n = max(2, int(np.ceil(np.hypot(*(b - a)) * 2)))
+        q = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
+        r = np.clip(np.rint(q[:, 1]).astype(int), 0, mask.shape[0] - 1)
+        c = np.clip(np.rint(q[:, 0]).astype(int), 0, mask.shape[1] - 1)
+        if mask[r, c].any():
+            hits.append((tuple(a), tuple(b)))
+    return hits

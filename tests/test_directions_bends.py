@@ -29,6 +29,7 @@ from perception.synth import layouts
 from perception.synth.halls import pillared_hall
 from perception.synth.noise import occupancy_noise
 
+from helpers_graph import segments_crossing
 from helpers_truth_graph import optimal
 
 RULES = load_rules()
@@ -167,26 +168,15 @@ def test_the_walked_path_passes_a_pillar_on_the_side_it_lies():
     above = walked_path(walk, mpp, line, [0, 5], 0.3)
     w = walked_path(walk, mpp, line, [0, 5], 0.3, open_labels=labels)
     straight = math.hypot(440, 50) * mpp
-    assert above.length_m > straight + 0.5 and not _crosses(obstacles, above.px)
+    assert above.length_m > straight + 0.5 and not segments_crossing(obstacles, above.px)
     assert len(w.px) == 2 and w.length_m == pytest.approx(straight, abs=0.01)
-    assert not _crosses(obstacles, w.px) and list(w.node_m) == pytest.approx([0, straight])
+    assert not segments_crossing(obstacles, w.px) and list(w.node_m) == pytest.approx([0, straight])
     obstacles[76:94, 242:258] = True                 # a second pillar, on that line
     walk = np.where(obstacles, 0, labels)
     w = walked_path(walk, mpp, line, [0, 5], 0.3, open_labels=labels)
-    assert not _crosses(obstacles, w.px) and w.length_m > straight + 0.1
+    assert not segments_crossing(obstacles, w.px) and w.length_m > straight + 0.1
     assert w.length_m <= above.length_m + 1e-6
 
-
-def _crosses(obstacles: np.ndarray, px) -> bool:
-    pts = np.asarray(px, float)
-    for a, b in zip(pts[:-1], pts[1:]):
-        n = max(2, int(np.ceil(np.hypot(*(b - a)) * 2)))
-        q = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
-        r = np.clip(np.rint(q[:, 1]).astype(int), 0, obstacles.shape[0] - 1)
-        c = np.clip(np.rint(q[:, 0]).astype(int), 0, obstacles.shape[1] - 1)
-        if obstacles[r, c].any():
-            return True
-    return False
 
 
 @pytest.mark.parametrize("seed,width,pitch,pillar", [(0, 8.0, 4.0, 1.2), (0, 7.0, 3.5, 1.0),
@@ -217,6 +207,6 @@ def test_a_pillared_hall_walked_straight_gives_no_turn(seed, width, pitch, pilla
             bad.append(f"{r['to']}: {ans.text()}")
         if (td.side, td.ordinal) != (want["side"], want["ordinal_from_turn"]):
             bad.append(f"{r['to']}: door {(td.side, td.ordinal)}")
-        if _crosses(ob, ans.waypoints_px):
+        if segments_crossing(ob, ans.waypoints_px):
             bad.append(f"{r['to']}: crosses a pillar")
     assert bad == []

@@ -15,6 +15,8 @@ from kbs.store.labels_png import decode_obstacles_png
 from perception.pipeline import perceive_array
 from perception.synth.halls import pillared_hall
 
+from helpers_graph import segments_crossing
+
 
 def test_obstacles_ride_in_the_label_image_and_old_images_have_none():
     rng = np.random.default_rng(0)
@@ -29,18 +31,6 @@ def test_obstacles_ride_in_the_label_image_and_old_images_have_none():
     assert decode_obstacles_png(plain) is None
     assert np.array_equal(decode_labels_png(plain), labels)
 
-
-def _crosses(obstacles: np.ndarray, px) -> list:
-    pts = np.asarray(px, float)
-    hits = []
-    for a, b in zip(pts[:-1], pts[1:]):
-        n = max(2, int(np.ceil(np.hypot(*(b - a)) * 2)))
-        q = a + (b - a) * np.linspace(0.0, 1.0, n)[:, None]
-        r = np.clip(np.rint(q[:, 1]).astype(int), 0, obstacles.shape[0] - 1)
-        c = np.clip(np.rint(q[:, 0]).astype(int), 0, obstacles.shape[1] - 1)
-        if obstacles[r, c].any():
-            hits.append((tuple(a), tuple(b)))
-    return hits
 
 
 def test_the_walked_path_goes_round_the_pillars_a_hall_is_stored_with(tmp_path):
@@ -57,7 +47,7 @@ def test_the_walked_path_goes_round_the_pillars_a_hall_is_stored_with(tmp_path):
     ent = next(e.node for e in m.entrances.values())
     rooms = [s for s in m.spaces.values() if s.kind == "room"]
     answers = infer_routes(m, [(ent, s.node) for s in rooms], load_rules())
-    assert answers and all(_crosses(ob, a.waypoints_px) == [] for a in answers)
+    assert answers and all(segments_crossing(ob, a.waypoints_px) == [] for a in answers)
     # through the store: the same obstacles come back, and so does the walk round them
     db = f"sqlite:///{tmp_path / 'kb.db'}"
     st = Store(db)
@@ -66,4 +56,4 @@ def test_the_walked_path_goes_round_the_pillars_a_hall_is_stored_with(tmp_path):
     assert np.array_equal(np.asarray(back.obstacles, bool), ob)
     assert np.array_equal(np.asarray(back.labels), np.asarray(m.labels))
     again = infer_routes(back, [(ent, s.node) for s in rooms[:5]], load_rules())
-    assert all(_crosses(ob, a.waypoints_px) == [] for a in again)
+    assert all(segments_crossing(ob, a.waypoints_px) == [] for a in again)
