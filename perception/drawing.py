@@ -311,6 +311,7 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
             every |= e
     open_ = walls & ~every
     out = np.zeros(u8.shape, bool)
+    doors_ink = np.zeros(u8.shape, bool)  # the doors' arcs and leaves
     n = 0
     door_layer = [False] * len(layers)
     for k, (m, got, is_wall) in enumerate(zip(layers, found, wall_layer)):
@@ -322,6 +323,10 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
             if len(loose) >= door_share * len(got):
                 ds = loose
                 door_layer[k] = True
+        if ds:
+            dm = arcs_mask(m.view(np.uint8), [got[i] for d in ds for i in d.arcs])
+            if dm is not None:
+                doors_ink |= dm
         if swings is not None:
             swings.extend(replace(d, arcs=tuple(i + n for i in d.arcs)) for d in ds)
         n += len(got)
@@ -333,9 +338,47 @@ def _layered_walls(u8: np.ndarray, layers: list, m_per_px: float, text_max_m: fl
             if mask is not None:
                 out |= mask
     walls &= ~out
+    walls = _wall_pieces(walls, layers, wall_layer, doors_ink, m_per_px, text_max_m)
     walls = _continued_walls(walls, layers, [w or d for w, d in zip(wall_layer, door_layer)],
                              every, m_per_px, text_max_m)
     return _thin_paper_walls(walls, m_per_px)
+
+
+def _wall_pieces(walls: np.ndarray, layers: list, wall_layer: list, doors: np.ndarray,
+                 m_per_px: float, text_max_m: float, touch_m: float = 0.1) -> np.ndarray:
+    """``walls`` with the pieces of a wall layer shorter than a glyph (``text_max_m``, left
+    out by :func:`_layer_walls`) that are drawn to its walls -- within ``touch_m``, the
+    thinnest wall's thickness: a line broken where another layer's line crosses it --
+    and are neither a door's arc or leaf (``doors``: their ink; a leaf drawn in the wall
+    layer stands from its hinge at a wall) nor a dash of a dashed line. A CAD drawing
+    cuts a party wall's face where a duct's or a shaft's outline (another layer) meets it,
+    0.5 m from its end (mlstruct floor302): without the piece the wall's hollow opens
+    into the duct and the room beyond, read as a doorway between two flats. A piece only
+    adds ink beside a wall; it closes no doorway unless it is drawn across one, and then
+    it is wall in the drawing. ``walls`` (bool, rows x cols), ``layers``
+    (:func:`layer_masks`), ``wall_layer`` (which are wall layers) on one grid of
+    ``m_per_px``."""
+    t = 2 * max(1, int(round(touch_m / m_per_px))) + 1
+    ker = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (t, t))
+    near = cv2.dilate(walls.view(np.uint8), ker) > 0
+    at_door = cv2.dilate(doors.view(np.uint8), ker) > 0 if doors.any() else None
+    add = np.zeros(walls.shape, bool)
+    for m, is_wall in zip(layers, wall_layer):
+        if not is_wall:
+            continue
+        u8 = (m & ~walls).view(np.uint8)
+        n, lab, st, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
+        if n <= 1:
+            continue
+        ext = np.maximum(st[:, cv2.CC_STAT_WIDTH], st[:, cv2.CC_STAT_HEIGHT]) * m_per_px
+        cand = (ext < text_max_m) & (np.bincount(lab[near & (u8 > 0)], minlength=n) > 0)
+        if at_door is not None:
+            cand &= ~(np.bincount(lab[at_door & (u8 > 0)], minlength=n) > 0)
+        cand[0] = False
+        if cand.any():
+            cand &= ~_dashed(lab, st, cand, m_per_px)
+            add |= cand.view(np.uint8).take(lab).view(bool)
+    return walls | add
 
 
 def _continued_walls(walls: np.ndarray, layers: list, skip: list, arcs: np.ndarray | None,

@@ -31,11 +31,16 @@ from perception.pipeline import perceive_array
 from perception.synth import generate, space_labels
 
 # BGR colours of the layers
-WALL, DOOR, FIXTURE = (0, 255, 0), (127, 127, 127), (255, 0, 255)
+WALL, DOOR, FIXTURE, DUCT = (0, 255, 0), (127, 127, 127), (255, 0, 255), (0, 160, 255)
 K = 2  # the sheet is K times finer than the synth's plan: 0.025 m/px
 #: how far from a party wall's end (where it meets the corridor wall) the rooms' side of
 #: the walls is drawn in the fixtures' layer (floor302: 0.8-1.0 m)
 SWAP_M = 0.9
+#: a duct beside a party wall's end, in each room: its outline's side across the room
+#: (DUCT_W from the party wall) and its side along (DUCT_D from the corridor wall), in the
+#: ducts' layer, cutting the wall layer's faces where it meets them (floor302: a duct box
+#: 0.5 m from the corridor wall leaves a 0.5 m piece of the party wall's face)
+DUCT_W, DUCT_D = 0.45, 0.5
 
 
 def _px(p, k=K):
@@ -72,9 +77,11 @@ def _party_wall_ends(t) -> list[tuple[float, float]]:
 
 
 @lru_cache(maxsize=None)
-def sheet(short_px: int = 0):
+def sheet(short_px: int = 0, duct: bool = False):
     """``(image BGRA, m_per_px, truth, party wall ends)``; ``short_px``: the fixtures'
-    lines stop that many pixels short of the wall layer's."""
+    lines stop that many pixels short of the wall layer's; ``duct``: the walls all in the
+    wall layer but for a duct's outline at each party wall's end in each room (the ducts'
+    layer), whose lines cross the wall layer's faces, cut a pixel either side."""
     p = generate(layout="straight", style="lines", seed=0)
     t = p.truth
     s = t["m_per_px"] / K
@@ -99,6 +106,20 @@ def sheet(short_px: int = 0):
         near |= np.hypot(xx - x, yy - y) <= SWAP_M / s
     room_side = edge & (cv2.dilate(rooms, np.ones((3, 3), np.uint8)) > 0)
     swap = room_side & near
+    ducts = np.zeros((h, w), np.uint8)
+    if duct:
+        swap[:] = False
+        cy = np.vstack([_poly(c["space_polygon_px"]) for c in t["corridors"]])[:, 1].mean()
+        half = t["wall_m"] / 2 / s
+        for x, y in ends:
+            into = -1 if y < cy else 1                      # from the corridor into the rooms
+            for side in (-1, 1):
+                xf = x + side * half                        # the party wall's face
+                xo = xf + side * DUCT_W / s
+                yt = y + into * DUCT_D / s
+                cv2.line(ducts, (int(round(xf - side * 2)), int(round(yt))), (int(round(xo)), int(round(yt))), 1, 1)
+                cv2.line(ducts, (int(round(xo)), int(round(yt))), (int(round(xo)), int(round(y - into * 2))), 1, 1)
+        edge &= cv2.dilate(ducts, np.ones((3, 3), np.uint8)) == 0
     img = np.zeros((h, w, 4), np.uint8)
 
     def ink(mask, colour):
@@ -119,6 +140,7 @@ def sheet(short_px: int = 0):
         cv2.rectangle(wc, (int(lx + 0.5 / s), int(ly + 0.6 / s)), (int(lx + 1.1 / s), int(ly + 1.1 / s)), 1, 1)
         fix |= wc > 0
     ink(fix.view(np.uint8), FIXTURE)
+    ink(ducts, DUCT)
     # each door: its leaf standing into the room and its quarter swing, in the doors' layer
     byid = {r["id"]: r for r in t["rooms"]}
     doors = np.zeros((h, w), np.uint8)
@@ -206,3 +228,31 @@ def test_no_doorway_between_two_rooms_and_every_door_found(short_px):
         near = min(m.doors.values(), key=lambda x: math.dist(x.centre_px, c))
         assert math.dist(near.centre_px, c) * s <= 0.3, d["id"]
         assert "room" in {m.spaces[k].kind for k in near.spaces}, d["id"]
+
+
+def test_a_party_wall_cut_by_a_duct_outline_is_wall():
+    """A duct's outline in each room at a party wall's end cuts the wall layer's faces (the
+    party wall's last 0.5 m and the corridor wall's face beside it are pieces shorter than
+    a glyph): they are wall still; no passable pixel joins the two rooms within 1 m of the
+    party wall's end, and no door of the map joins two rooms."""
+    img, s, t, ends = sheet(0, duct=True)
+    lab = colour_layers(img, img[:, :, 3] >= 128)
+    assert lab is not None and int(lab.max()) == 4
+    kind = detect_kind(img, s)
+    _, passable, _, _ = drawing_free(img, s, kind, factor=1)
+    rooms = space_labels(t, corridors=False)
+    big = cv2.resize(rooms.astype(np.int32), (passable.shape[1], passable.shape[0]),
+                     interpolation=cv2.INTER_NEAREST)
+    for x, y in ends:
+        c, r = int(round(x)), int(round(y))
+        rad = int(1.0 / s)
+        win = passable[r - rad:r + rad, c - rad:c + rad].view(np.uint8)
+        n, cc = cv2.connectedComponents(win, connectivity=4)
+        here = big[r - rad:r + rad, c - rad:c + rad]
+        for k in range(1, n):
+            held = set(np.unique(here[(cc == k) & (here > 0)]))
+            assert len(held) <= 1, (x, y, held)
+    m = perceive_array(img, s, {"scale": {"m_per_px": s}})
+    for d in m.doors.values():
+        kinds = [m.spaces[k].kind for k in d.spaces]
+        assert kinds.count("room") <= 1, (d.id, d.spaces, kinds)
