@@ -103,6 +103,9 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             # entrance, out of the origin room's door (kbs.doors.start_heading)
             walk["start"] = doormod.start_heading(model, nodes, s0, mine)
         wm = w.node_m
+        if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
+                                 float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
+            return None
         return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
                               start_heading=walk["start"],
@@ -145,6 +148,46 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                                 model, bld.BuildingModel) else legs)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+
+
+def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum: list[float],
+                          nodes: list[str], s0: int, end: int, a: int, b: int, away_m: float,
+                          settle_m: float, b_walked_m: float, end_walked_m: float,
+                          normal, door_px) -> bool:
+    """Does the group of bends at route positions ``a..b`` turn onto the target door's own
+    leg, round a corner the walker must turn at (so the walked path cannot veto it)?
+
+    The group is the last before the arrival (its heading after, ``away_m`` + ``settle_m``
+    walked metres beyond ``b_walked_m``, would reach the door's node at ``end_walked_m``),
+    the door's wall runs across the corridor before the group (the door's normal,
+    ``normal`` in pixels, within 45 degrees of the centre line's heading over ``settle_m``
+    before ``a``: a wall the walker faces, not one beside them) and the door's centre
+    (``door_px``, pixels ``(x, y)``) lies more than ``ahead_offset_m`` (doors.toml, 0.5 m)
+    off that heading's line continued: it is not in front of the walker (the door ahead,
+    kbs.doors.door_ahead) but in the wall round the corner. The door's side is judged on
+    the leg after the corner (kbs.doors), where the walker faces along the new way; the
+    taut path cuts the corner straight into the doorway, so its heading barely changes,
+    but a walker told no turn would have the door ahead of them, not on that side
+    (docs/angles.md, "A turn onto the door's own leg"). Centre-line ``px`` (n x 2, x/y
+    pixels), ``cum`` metres along it."""
+    if normal is None or door_px is None or b_walked_m + away_m + settle_m <= end_walked_m:
+        return False
+    j = a - 1
+    while j > s0 and cum[a] - cum[j] < settle_m:
+        j -= 1
+    u = np.asarray(px[a], dtype=float) - np.asarray(px[max(j, 0)], dtype=float)
+    un = float(np.hypot(*u))
+    n = np.asarray(normal, dtype=float)
+    nn = float(np.hypot(*n))
+    if un < 1e-9 or nn < 1e-9:
+        return False
+    # the wall across the way walked: its normal within 45 degrees of the heading
+    if abs(float(u @ n)) / (un * nn) < np.cos(np.radians(45.0)):
+        return False
+    d = np.asarray(door_px, dtype=float) - np.asarray(px[a], dtype=float)
+    off = abs(float(u[0] * d[1] - u[1] * d[0])) / un * model.scale.m_per_px
+    _, _, offset_m = rules.door_ahead
+    return off > offset_m + 1e-9
 
 
 def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
