@@ -21,21 +21,10 @@ from perception.freespace import drawing_free
 from perception.pipeline import perceive_array
 from perception.synth import generate, space_labels
 
+from helpers_cad_sheet import door_swings, floor_and_walls, label_at, sheet_poly, sheet_px
+
 # BGR colours of the layers (as a CAD export draws them)
 WALL, DOOR, FURNITURE, TEXT, AXIS = (0, 255, 0), (127, 127, 127), (255, 0, 255), (255, 255, 0), (0, 255, 255)
-K = 2  # the CAD sheet is K times finer than the synth's plan (0.025 m/px)
-
-
-def _px(p, k=K):
-    return ((p[0] + 0.5) * k - 0.5, (p[1] + 0.5) * k - 0.5)
-
-
-def _poly(pts, k=K):
-    return np.array([_px(p, k) for p in pts], np.float64)
-
-
-def _fill(mask, pts):
-    cv2.fillPoly(mask, [np.rint(pts * 16).astype(np.int32)], 1, cv2.LINE_8, 4)
 
 
 @lru_cache(maxsize=None)
@@ -45,62 +34,26 @@ def cad(layout: str = "T", furniture: bool = True, axis: bool = True):
     drawn (bool, the sheet's grid)."""
     p = generate(layout=layout, style="lines", seed=0)
     t = p.truth
-    s = t["m_per_px"] / K
-    h, w = t["shape"][0] * K, t["shape"][1] * K
-    free = np.zeros((h, w), np.uint8)
-    for r in t["rooms"]:
-        _fill(free, _poly(r["polygon_px"]))
-    for c in t["corridors"]:
-        _fill(free, _poly(c["space_polygon_px"]))
-    for d in t["doors"] + t["entrances"]:
-        _fill(free, _poly(d["opening_px"]))
-    # the walls: the floor grown by a wall's thickness, less the floor
-    wt = int(round(t["wall_m"] / s))
-    wall = cv2.dilate(free, np.ones((2 * wt + 1, 2 * wt + 1), np.uint8)) & (1 - free)
+    # the walls drawn as the outline of their thickness (a 1 px line each side)
+    s, free, edge = floor_and_walls(t)
+    h, w = free.shape
     img = np.zeros((h, w, 4), np.uint8)
 
     def ink(mask, colour):
         img[mask > 0, :3] = colour
         img[mask > 0, 3] = 255
 
-    # each wall drawn as the outline of its thickness (a 1 px line each side)
-    edge = (wall > 0) & (cv2.erode(wall, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT) == 0)
     ink(edge.view(np.uint8), WALL)
     furn = np.zeros((h, w), np.uint8)
     labels = np.zeros((h, w), np.uint8)
-    rooms = {r["id"]: r for r in t["rooms"]}
-    doors_layer = np.zeros((h, w), np.uint8)
-    for d in t["doors"]:
-        q = _poly(d["opening_px"])
-        c = q.mean(axis=0)
-        # the opening's long axis runs along the wall; the leaf stands into the room
-        e0, e1 = q[1] - q[0], q[2] - q[1]
-        along = e0 if np.hypot(*e0) > np.hypot(*e1) else e1
-        along = along / np.hypot(*along)
-        n = np.array([-along[1], along[0]])
-        lp = np.array(_px(rooms[d["room"]]["label_px"]))
-        if (lp - c) @ n < 0:
-            n = -n
-        half_t = min(np.hypot(*e0), np.hypot(*e1)) / 2
-        width = d["width_m"] / s
-        hinge = c - along * width / 2 + n * half_t
-        tip = hinge + n * width
-        cv2.line(doors_layer, tuple(np.rint(hinge).astype(int)), tuple(np.rint(tip).astype(int)), 1, 1)
-        a0 = math.degrees(math.atan2(n[1], n[0]))
-        a1 = math.degrees(math.atan2(along[1], along[0]))
-        lo, hi = sorted((a0, a1))
-        if hi - lo > 180:
-            lo, hi = hi, lo + 360
-        cv2.ellipse(doors_layer, tuple(np.rint(hinge).astype(int)), (int(round(width)), int(round(width))),
-                    0, lo, hi, 1, 1)
-    ink(doors_layer, DOOR)
+    ink(door_swings(t, (h, w)), DOOR)
     if furniture:
         for r in t["rooms"]:
-            poly = _poly(r["polygon_px"])
+            poly = sheet_poly(r["polygon_px"])
             x0, y0 = poly.min(axis=0)
             x1, y1 = poly.max(axis=0)
             bw, bl = 1.4 / s, 2.0 / s
-            door = np.array(_px(next(d for d in t["doors"] if d["room"] == r["id"])["centre_px"]))
+            door = np.array(sheet_px(next(d for d in t["doors"] if d["room"] == r["id"])["centre_px"]))
             # a bed with its head against the wall away from the door, a wardrobe against a
             # side wall: outlines touching the wall's line (the pixel beside it)
             cx = 0.5 * (x0 + x1)
@@ -113,7 +66,7 @@ def cad(layout: str = "T", furniture: bool = True, axis: bool = True):
             cv2.rectangle(furn, (int(cx - bw / 2), int(by0)), (int(cx + bw / 2), int(by1)), 1, 1)
             cv2.rectangle(furn, (int(np.ceil(x0 + 1)), int(wy0)), (int(x0 + 1 + 1.6 / s), int(wy1)), 1, 1)
             furn &= 1 - edge.view(np.uint8)
-            lx, ly = _px(r["label_px"])
+            lx, ly = sheet_px(r["label_px"])
             cv2.putText(labels, r["name"], (int(lx - 0.4 / s), int(ly + 0.8 / s)), cv2.FONT_HERSHEY_SIMPLEX,
                         0.5, 1, 1)
         ink(furn, FURNITURE)
@@ -122,7 +75,7 @@ def cad(layout: str = "T", furniture: bool = True, axis: bool = True):
     if axis:
         # a centre line (dash 1.2 m, gap 0.3 m, dot, gap 0.3 m) across the whole sheet
         # through the rooms' label points' row
-        row = int(round(_px(t["rooms"][0]["label_px"])[1] - 0.6 / s))
+        row = int(round(sheet_px(t["rooms"][0]["label_px"])[1] - 0.6 / s))
         x = 0.0
         dash, gap = 1.2 / s, 0.3 / s
         while x < w:
@@ -173,17 +126,13 @@ def test_every_room_is_a_room_joined_to_the_corridor_by_its_door(layout):
     m = perceive_array(img, s, {"scale": {"m_per_px": s}})
     lab = space_labels(t, corridors=False)
 
-    def truth_room(px):
-        r, c = int(round((px[1] + 0.5) / K - 0.5)), int(round((px[0] + 0.5) / K - 0.5))
-        return int(lab[r, c])
-
-    held = [truth_room(r.label_px) for r in m.rooms()]
+    held = [label_at(lab, r.label_px) for r in m.rooms()]
     got = set(held) - {0}
     assert len(got) == len(t["rooms"]), (len(got), len(t["rooms"]))
     # no room cut in two (by its furniture, its name or the axis line)
     assert all(held.count(k) == 1 for k in got), sorted(held)
     for d in t["doors"]:
-        c = _px(d["centre_px"])
+        c = sheet_px(d["centre_px"])
         near = min(m.doors.values(), key=lambda x: math.dist(x.centre_px, c))
         assert math.dist(near.centre_px, c) * s <= 0.3, d["id"]
         kinds = {m.spaces[k].kind for k in near.spaces}

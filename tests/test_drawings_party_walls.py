@@ -30,9 +30,10 @@ from perception.freespace import drawing_free
 from perception.pipeline import perceive_array
 from perception.synth import generate, space_labels
 
+from helpers_cad_sheet import K, door_swings, fill, floor_and_walls, label_at, sheet_poly, sheet_px
+
 # BGR colours of the layers
 WALL, DOOR, FIXTURE, DUCT = (0, 255, 0), (127, 127, 127), (255, 0, 255), (0, 160, 255)
-K = 2  # the sheet is K times finer than the synth's plan: 0.025 m/px
 #: how far from a party wall's end (where it meets the corridor wall) the rooms' side of
 #: the walls is drawn in the fixtures' layer (floor302: 0.8-1.0 m)
 SWAP_M = 0.9
@@ -43,24 +44,12 @@ SWAP_M = 0.9
 DUCT_W, DUCT_D = 0.45, 0.5
 
 
-def _px(p, k=K):
-    return ((p[0] + 0.5) * k - 0.5, (p[1] + 0.5) * k - 0.5)
-
-
-def _poly(pts, k=K):
-    return np.array([_px(p, k) for p in pts], np.float64)
-
-
-def _fill(mask, pts):
-    cv2.fillPoly(mask, [np.rint(pts * 16).astype(np.int32)], 1, cv2.LINE_8, 4)
-
-
 def _party_wall_ends(t) -> list[tuple[float, float]]:
     """Where each party wall (between two rooms side by side) meets the corridor wall: the
     middle of the two rooms' facing edges, at their corridor side (sheet px)."""
     ends = []
-    rooms = [_poly(r["polygon_px"]) for r in t["rooms"]]
-    cor = np.vstack([_poly(c["space_polygon_px"]) for c in t["corridors"]])
+    rooms = [sheet_poly(r["polygon_px"]) for r in t["rooms"]]
+    cor = np.vstack([sheet_poly(c["space_polygon_px"]) for c in t["corridors"]])
     cy = cor[:, 1].mean()
     for i, a in enumerate(rooms):
         for b in rooms[i + 1:]:
@@ -84,20 +73,11 @@ def sheet(short_px: int = 0, duct: bool = False):
     layer), whose lines cross the wall layer's faces, cut a pixel either side."""
     p = generate(layout="straight", style="lines", seed=0)
     t = p.truth
-    s = t["m_per_px"] / K
-    h, w = t["shape"][0] * K, t["shape"][1] * K
-    free = np.zeros((h, w), np.uint8)
+    s, free, edge = floor_and_walls(t)
+    h, w = free.shape
     rooms = np.zeros((h, w), np.uint8)
     for r in t["rooms"]:
-        _fill(free, _poly(r["polygon_px"]))
-        _fill(rooms, _poly(r["polygon_px"]))
-    for c in t["corridors"]:
-        _fill(free, _poly(c["space_polygon_px"]))
-    for d in t["doors"] + t["entrances"]:
-        _fill(free, _poly(d["opening_px"]))
-    wt = int(round(t["wall_m"] / s))
-    wall = cv2.dilate(free, np.ones((2 * wt + 1, 2 * wt + 1), np.uint8)) & (1 - free)
-    edge = (wall > 0) & (cv2.erode(wall, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT) == 0)
+        fill(rooms, sheet_poly(r["polygon_px"]))
     ends = _party_wall_ends(t)
     # the rooms' side of the outlines within SWAP_M of a party wall's end: the fixtures'
     yy, xx = np.mgrid[0:h, 0:w]
@@ -109,7 +89,7 @@ def sheet(short_px: int = 0, duct: bool = False):
     ducts = np.zeros((h, w), np.uint8)
     if duct:
         swap[:] = False
-        cy = np.vstack([_poly(c["space_polygon_px"]) for c in t["corridors"]])[:, 1].mean()
+        cy = np.vstack([sheet_poly(c["space_polygon_px"]) for c in t["corridors"]])[:, 1].mean()
         half = t["wall_m"] / 2 / s
         for x, y in ends:
             into = -1 if y < cy else 1                      # from the corridor into the rooms
@@ -134,7 +114,7 @@ def sheet(short_px: int = 0, duct: bool = False):
         fix &= cv2.dilate(green, np.ones((2 * short_px + 1,) * 2, np.uint8)) == 0
     for r in t["rooms"]:
         # a WC (an oval) and a basin (a box) standing free in the room, in the fixtures'
-        lx, ly = _px(r["label_px"])
+        lx, ly = sheet_px(r["label_px"])
         wc = np.zeros((h, w), np.uint8)
         cv2.ellipse(wc, (int(lx - 0.8 / s), int(ly + 0.9 / s)), (int(0.2 / s), int(0.3 / s)), 0, 0, 360, 1, 1)
         cv2.rectangle(wc, (int(lx + 0.5 / s), int(ly + 0.6 / s)), (int(lx + 1.1 / s), int(ly + 1.1 / s)), 1, 1)
@@ -142,29 +122,27 @@ def sheet(short_px: int = 0, duct: bool = False):
     ink(fix.view(np.uint8), FIXTURE)
     ink(ducts, DUCT)
     # each door: its leaf standing into the room and its quarter swing, in the doors' layer
-    byid = {r["id"]: r for r in t["rooms"]}
-    doors = np.zeros((h, w), np.uint8)
-    for d in t["doors"]:
-        q = _poly(d["opening_px"])
-        c = q.mean(axis=0)
-        e0, e1 = q[1] - q[0], q[2] - q[1]
-        along = e0 if np.hypot(*e0) > np.hypot(*e1) else e1
-        along = along / np.hypot(*along)
-        n = np.array([-along[1], along[0]])
-        if (np.array(_px(byid[d["room"]]["label_px"])) - c) @ n < 0:
-            n = -n
-        half_t = min(np.hypot(*e0), np.hypot(*e1)) / 2
-        width = d["width_m"] / s
-        hinge = c - along * width / 2 + n * half_t
-        tip = hinge + n * width
-        cv2.line(doors, tuple(np.rint(hinge).astype(int)), tuple(np.rint(tip).astype(int)), 1, 1)
-        a0, a1 = math.degrees(math.atan2(n[1], n[0])), math.degrees(math.atan2(along[1], along[0]))
-        lo, hi = sorted((a0, a1))
-        if hi - lo > 180:
-            lo, hi = hi, lo + 360
-        cv2.ellipse(doors, tuple(np.rint(hinge).astype(int)), (int(round(width)),) * 2, 0, lo, hi, 1, 1)
-    ink(doors, DOOR)
+    ink(door_swings(t, (h, w)), DOOR)
     return img, s, t, ends
+
+
+def _rooms_apart_at_ends(img, s, t, ends, within_m: float = 1.0):
+    """Within ``within_m`` of each party wall's end, no passable pixel of the sheet's
+    reading joins two rooms of the truth (4-connected)."""
+    kind = detect_kind(img, s)
+    _, passable, _, _ = drawing_free(img, s, kind, factor=1)
+    lab = space_labels(t, corridors=False)
+    big = cv2.resize(lab.astype(np.int32), (passable.shape[1], passable.shape[0]),
+                     interpolation=cv2.INTER_NEAREST)
+    rad = int(within_m / s)
+    for x, y in ends:
+        c, r = int(round(x)), int(round(y))
+        win = passable[r - rad:r + rad, c - rad:c + rad].view(np.uint8)
+        n, cc = cv2.connectedComponents(win, connectivity=4)
+        here = big[r - rad:r + rad, c - rad:c + rad]
+        for k in range(1, n):
+            held = set(np.unique(here[(cc == k) & (here > 0)]))
+            assert len(held) <= 1, (x, y, held)
 
 
 def test_the_sheet_is_what_it_says():
@@ -186,20 +164,7 @@ def test_a_party_wall_drawn_on_in_another_layer_is_wall(short_px):
     fixtures' layer, are wall: nothing passable between the party wall's faces there, and
     no passable pixel joins the two rooms within 1 m of its end."""
     img, s, t, ends = sheet(short_px)
-    kind = detect_kind(img, s)
-    _, passable, _, _ = drawing_free(img, s, kind, factor=1)
-    lab = space_labels(t, corridors=False)
-    big = cv2.resize(lab.astype(np.int32), (passable.shape[1], passable.shape[0]),
-                     interpolation=cv2.INTER_NEAREST)
-    for x, y in ends:
-        c, r = int(round(x)), int(round(y))
-        rad = int(1.0 / s)
-        win = passable[r - rad:r + rad, c - rad:c + rad].view(np.uint8)
-        n, cc = cv2.connectedComponents(win, connectivity=4)
-        rooms_here = big[r - rad:r + rad, c - rad:c + rad]
-        for k in range(1, n):
-            held = set(np.unique(rooms_here[(cc == k) & (rooms_here > 0)]))
-            assert len(held) <= 1, (x, y, short_px, held)
+    _rooms_apart_at_ends(img, s, t, ends)
 
 
 @pytest.mark.parametrize("short_px", [0, 2])
@@ -211,20 +176,16 @@ def test_no_doorway_between_two_rooms_and_every_door_found(short_px):
     m = perceive_array(img, s, {"scale": {"m_per_px": s}})
     lab = space_labels(t, corridors=False)
 
-    def truth_room(px):
-        r, c = int(round((px[1] + 0.5) / K - 0.5)), int(round((px[0] + 0.5) / K - 0.5))
-        return int(lab[r, c])
-
     for d in m.doors.values():
         assert min(math.dist(d.centre_px, e) for e in ends) * s > 0.6, (d.id, d.centre_px, d.spaces)
         kinds = [m.spaces[k].kind for k in d.spaces]
         assert kinds.count("room") <= 1, (d.id, d.spaces, kinds)
-    held = [truth_room(r.label_px) for r in m.rooms()]
+    held = [label_at(lab, r.label_px) for r in m.rooms()]
     got = set(held) - {0}
     assert len(got) == len(t["rooms"]), (sorted(held), len(t["rooms"]))
     assert all(held.count(k) == 1 for k in got), sorted(held)
     for d in t["doors"]:
-        c = _px(d["centre_px"])
+        c = sheet_px(d["centre_px"])
         near = min(m.doors.values(), key=lambda x: math.dist(x.centre_px, c))
         assert math.dist(near.centre_px, c) * s <= 0.3, d["id"]
         assert "room" in {m.spaces[k].kind for k in near.spaces}, d["id"]
@@ -238,20 +199,7 @@ def test_a_party_wall_cut_by_a_duct_outline_is_wall():
     img, s, t, ends = sheet(0, duct=True)
     lab = colour_layers(img, img[:, :, 3] >= 128)
     assert lab is not None and int(lab.max()) == 4
-    kind = detect_kind(img, s)
-    _, passable, _, _ = drawing_free(img, s, kind, factor=1)
-    rooms = space_labels(t, corridors=False)
-    big = cv2.resize(rooms.astype(np.int32), (passable.shape[1], passable.shape[0]),
-                     interpolation=cv2.INTER_NEAREST)
-    for x, y in ends:
-        c, r = int(round(x)), int(round(y))
-        rad = int(1.0 / s)
-        win = passable[r - rad:r + rad, c - rad:c + rad].view(np.uint8)
-        n, cc = cv2.connectedComponents(win, connectivity=4)
-        here = big[r - rad:r + rad, c - rad:c + rad]
-        for k in range(1, n):
-            held = set(np.unique(here[(cc == k) & (here > 0)]))
-            assert len(held) <= 1, (x, y, held)
+    _rooms_apart_at_ends(img, s, t, ends)
     m = perceive_array(img, s, {"scale": {"m_per_px": s}})
     for d in m.doors.values():
         kinds = [m.spaces[k].kind for k in d.spaces]
