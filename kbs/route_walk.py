@@ -84,6 +84,18 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # pulled only for a candidate with a turn to check
     walk: dict = {}
 
+    def facing() -> dict:
+        # the target door's normal onto the walker's side and the way the walker faces at
+        # the walk's start (into the building from an entrance, out of the origin room's
+        # door: kbs.doors.start_heading), once per candidate
+        if "normal" not in walk:
+            door = doormod.target_door(model, nodes, end)
+            mine = doormod.walker_labels(model, nodes, s0, end)
+            walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
+            walk["door"] = door.centre_px if door else None
+            walk["start"] = doormod.start_heading(model, nodes, s0, mine)
+        return walk
+
     def veto(a: int, b: int, g: float):
         from kbs.walked import heading_change
 
@@ -94,14 +106,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             return None
         if isinstance(model, bld.BuildingModel):   # on the level the bends are on
             return bld.level_heading_change(model, w, nodes, rides, a, b, g, settle, s0, end)
-        if "normal" not in walk:
-            door = doormod.target_door(model, nodes, end)
-            mine = doormod.walker_labels(model, nodes, s0, end)
-            walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
-            walk["door"] = door.centre_px if door else None
-            # the way the walker faces at the walk's start: into the building from an
-            # entrance, out of the origin room's door (kbs.doors.start_heading)
-            walk["start"] = doormod.start_heading(model, nodes, s0, mine)
+        facing()
         wm = w.node_m
         if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
@@ -146,7 +151,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             breaks=rides,
                                             leg_turn=None if rides or isinstance(
                                                 model, bld.BuildingModel) else legs)
-    instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped)
+    instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
+                                                lambda: facing()["normal"])
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
@@ -159,15 +165,15 @@ def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum
 
     The group is the last before the arrival (its heading after, ``away_m`` + ``settle_m``
     walked metres beyond ``b_walked_m``, would reach the door's node at ``end_walked_m``),
-    the door's wall runs across the corridor before the group (the door's normal,
-    ``normal`` in pixels, within 45 degrees of the centre line's heading over ``settle_m``
-    before ``a``: a wall the walker faces, not one beside them) and the door's centre
-    (``door_px``, pixels ``(x, y)``) lies more than ``ahead_offset_m`` (doors.toml, 0.5 m)
-    off that heading's line continued: it is not in front of the walker (the door ahead,
-    kbs.doors.door_ahead) but in the wall round the corner. The door's side is judged on
-    the leg after the corner (kbs.doors), where the walker faces along the new way; the
-    taut path cuts the corner straight into the doorway, so its heading barely changes,
-    but a walker told no turn would have the door ahead of them, not on that side
+    the door's wall runs across the corridor before the group (the door's normal, ``normal``
+    in pixels, within ``ahead_deg`` (doors.toml, 45 degrees) of the centre line's heading
+    over ``settle_m`` before ``a``: a wall the walker faces, not one beside them) and the
+    door's centre (``door_px``, pixels ``(x, y)``) lies more than ``ahead_offset_m``
+    (doors.toml, 0.5 m) off that heading's line continued: it is not in front of the walker
+    (the door ahead, kbs.doors.door_ahead) but in the wall round the corner. The door's side
+    is judged on the leg after the corner (kbs.doors), where the walker faces along the new
+    way; the taut path cuts the corner straight into the doorway, so its heading barely
+    changes, but a walker told no turn would have the door ahead of them, not on that side
     (docs/angles.md, "A turn onto the door's own leg"). Centre-line ``px`` (n x 2, x/y
     pixels), ``cum`` metres along it."""
     if normal is None or door_px is None or b_walked_m + away_m + settle_m <= end_walked_m:
@@ -181,21 +187,23 @@ def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum
     nn = float(np.hypot(*n))
     if un < 1e-9 or nn < 1e-9:
         return False
-    # the wall across the way walked: its normal within 45 degrees of the heading
-    if abs(float(u @ n)) / (un * nn) < np.cos(np.radians(45.0)):
+    # the wall across the way walked: its normal within ahead_deg of the heading (the
+    # door-ahead rule's own angle: a wall the walker faces)
+    deg, _, offset_m = rules.door_ahead
+    if abs(float(u @ n)) / (un * nn) < np.cos(np.radians(deg)):
         return False
     d = np.asarray(door_px, dtype=float) - np.asarray(px[a], dtype=float)
     off = abs(float(u[0] * d[1] - u[1] * d[0])) / un * model.scale.m_per_px
-    _, _, offset_m = rules.door_ahead
     return off > offset_m + 1e-9
 
 
 def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
-                               instr: list, dropped: list) -> tuple[list, list]:
+                               instr: list, dropped: list, door_facing) -> tuple[list, list]:
     """A target door in the wall straight ahead (kbs.doors.door_ahead, doors.toml
     ahead_deg / ahead_back_m) is walked to straight on: a turn at a corner within
     ahead_back_m before its node (the door in the corner's outer wall, projected onto the
-    next leg's first centimetres) is no turn the walker makes; it is dropped."""
+    next leg's first centimetres) is no turn the walker makes; it is dropped.
+    ``door_facing()``: the target door's normal onto the walker's side (pixels), or None."""
     if isinstance(model, bld.BuildingModel) or end < 2:
         return instr, dropped
     door = doormod.target_door(model, nodes, end)
@@ -206,10 +214,7 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
     late = [x for x in instr if x.kind == "turn" and j < x.index < end]
     if not late:
         return instr, dropped
-    normal = None
-    if model.labels is not None:
-        mine = doormod.walker_labels(model, nodes, doormod.walk_start(model, nodes), end)
-        normal = doormod.door_normal(model, door, mine) if mine else None
+    normal = door_facing() if model.labels is not None else None
     # the leg runs from the last turn kept (or the walk's start) to the door
     kept = [x.index for x in instr if x.kind == "turn" and x not in late]
     leg0 = max(kept, default=doormod.walk_start(model, nodes))
@@ -218,7 +223,6 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
         return instr, dropped
     return ([x for x in instr if x not in late],
             dropped + [dirs.DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late])
-
 
 
 def _legs_line(model: PlanModel, graph, path: list[int], edges: list[int], px: np.ndarray):
