@@ -126,7 +126,8 @@ class CostsReady(Fact):
 
 class Candidate(Fact):
     """One of the k shortest simple routes: rank (1 = cheapest), nodes, path (node
-    indices), edges (edge indices), length_m, cost_m."""
+    indices), edges (edge indices), length_m, cost_m (metres: the length plus the penalties
+    this candidate pays beyond those every candidate pays alike)."""
 
 
 class CandidatesFound(Fact):
@@ -330,23 +331,34 @@ class RouteEngine(TracingEngine):
     @Rule(Request(origin=MATCH.o, target=MATCH.t, profile=MATCH.p),
           CostsReady(costs=MATCH.c), salience=80)
     @about("the k shortest simple routes (Yen, scipy) on the final costs become Candidate "
-           "facts", (Candidate, CandidatesFound, NoRoute), (("routing.toml", "routing.k"),))
+           "facts; penalties every candidate pays alike are not compared",
+           (Candidate, CandidatesFound, NoRoute),
+           (("routing.toml", "routing.k"), ("policies.toml", "policy")))
     def k_shortest(self, o, t, p, c):
         g = self.graph
         dg = routing.digraph(g, c.value)
         k = self.rules.k
         paths = routing.k_shortest_paths(dg, g.index[o], g.index[t], k)
         clear = walk_clearance(self.model, self.rules, p)
-        self.explain(self._src("routing.toml", "routing.k"),
-                     f"Yen: {len(paths)} of k = {k} shortest simple routes {o} -> {t}")
-        facts = []
-        for rank, (path, cost) in enumerate(paths, 1):
+        found = []
+        for path, cost in paths:
             edges = routing.path_edges(dg, path)
-            length = float(g.length[edges].sum()) if edges else 0.0
+            found.append((path, edges, float(g.length[edges].sum()) if edges else 0.0, cost))
+        # a penalty every candidate pays alike (the origin's and the target's own doorway
+        # edges under policies.toml "not through rooms", stairs all of them take) decides
+        # nothing: it is taken off, so the length tolerance and the reasons compare what
+        # differs
+        common = max(0.0, min((cost - length for _, _, length, cost in found), default=0.0))
+        self.explain(self._src("routing.toml", "routing.k"),
+                     f"Yen: {len(paths)} of k = {k} shortest simple routes {o} -> {t}"
+                     + (f"; every one pays {common:.1f} m of penalties alike (policies.toml): "
+                        "not compared" if common > 1e-6 else ""))
+        facts = []
+        for rank, (path, edges, length, cost) in enumerate(found, 1):
             facts.append(Candidate(rank=rank, nodes=tuple(g.ids[i] for i in path),
                                    path=tuple(int(i) for i in path),
                                    edges=tuple(int(j) for j in edges),
-                                   length_m=round(length, 3), cost_m=round(cost, 3),
+                                   length_m=round(length, 3), cost_m=round(cost - common, 3),
                                    clear_m=clear))
         facts.append(CandidatesFound(n=len(paths)))
         if not paths:

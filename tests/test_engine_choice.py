@@ -123,7 +123,8 @@ def test_a_forbidden_tag_in_policies_changes_the_answer(tmp_path):
     assert all("U1" not in c.nodes for c in ans.candidates)
     (fired,) = [f for f in ans.firings if f.rule == "apply_policy" and "building works" in f.note]
     assert "1 edges forbidden" in fired.note
-    assert fired.source == f"{rules.dir / 'policies.toml'}:{rules.line('policies.toml', 'policy[4]')}"
+    last = f"policy[{len(rules.policies) - 1}]"  # the one appended above
+    assert fired.source == f"{rules.dir / 'policies.toml'}:{rules.line('policies.toml', last)}"
 
 
 def test_turning_threshold_decides_what_counts(tmp_path):

@@ -15,6 +15,7 @@ from helpers_truth_graph import entrance_node, model_from_truth, room_node
 from kbs.cli import main
 from kbs.engine import RouteEngine
 from kbs.errors import RuleError
+from kbs.rulebase import load_rules
 from kbs.rulebase import check_rules, default_rules_dir, load_rules
 from perception.synth import generate
 
@@ -195,7 +196,8 @@ def test_rules_graph_shows_compiled_expert_rules(tmp_path, capsys):
     out = tmp_path / "g.md"
     assert main(["rules", "graph", "-o", str(out), "--rules", str(d)]) == 0
     text = out.read_text()
-    assert re.search(r"^\| `forbid_4` \| Request, Costs \| ExpertApplied, Costs \|.*expert\.toml:1",
+    stage = len(load_rules(d).policies)  # expert cost rules are the stages after the policies
+    assert re.search(rf"^\| `forbid_{stage}` \| Request, Costs \| ExpertApplied, Costs \|.*expert\.toml:1",
                      text, re.M)
     assert re.search(r"^\| `say_0` \| StepsDone, RouteWalk, gathers StepFact \| Caution \|", text,
                      re.M)
