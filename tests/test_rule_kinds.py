@@ -15,7 +15,6 @@ from helpers_truth_graph import entrance_node, model_from_truth, room_node
 from kbs.cli import main
 from kbs.engine import RouteEngine
 from kbs.errors import RuleError
-from kbs.rulebase import load_rules
 from kbs.rulebase import check_rules, default_rules_dir, load_rules
 from perception.synth import generate
 
