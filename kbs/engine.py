@@ -413,7 +413,7 @@ class RouteEngine(TracingEngine):
             why = f"as many turnings ({ta}) but {'shorter' if ca < cb else 'ranked first'}" \
                 if ta == tb else ("shorter" if ca < cb else "ranked first")
         else:
-            why = f"{ta} turnings against {tb}"
+            why = f"{ta} turning{'s' * (ta != 1)} against {tb}"
         self.explain(src, f"route {a} beats route {b}: {why}")
         self.declare(Beaten(rank=b, by=a, reason=why))
 
