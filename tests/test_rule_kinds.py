@@ -195,7 +195,8 @@ def test_rules_graph_shows_compiled_expert_rules(tmp_path, capsys):
     out = tmp_path / "g.md"
     assert main(["rules", "graph", "-o", str(out), "--rules", str(d)]) == 0
     text = out.read_text()
-    assert re.search(r"^\| `forbid_4` \| Request, Costs \| ExpertApplied, Costs \|.*expert\.toml:1",
+    stage = len(load_rules(d).policies)  # expert cost rules are the stages after the policies
+    assert re.search(rf"^\| `forbid_{stage}` \| Request, Costs \| ExpertApplied, Costs \|.*expert\.toml:1",
                      text, re.M)
     assert re.search(r"^\| `say_0` \| StepsDone, RouteWalk, gathers StepFact \| Caution \|", text,
                      re.M)
