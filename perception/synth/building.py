@@ -72,17 +72,19 @@ class Room:
 class Door:
     """``along`` is the unit vector along the wall, ``normal`` the unit vector from the corridor
     into the room; ``hinge`` (+1/-1) says at which jamb (centre + hinge*along*width/2) the leaf
-    turns."""
+    turns. A door between two corridors (a suite's front door into its small hall) has
+    ``room`` None and ``into`` the corridor it leads into (``normal`` points into it)."""
 
     id: str
     corridor: str
-    room: str
+    room: str | None
     centre: Vec
     width: float
     along: Vec
     normal: Vec
     hinge: int = 1
     tags: list[str] = field(default_factory=list)
+    into: str | None = None
 
 
 @dataclass

@@ -55,7 +55,7 @@ def _furniture(img, b: Building, pl: Placement, value, thick: int) -> None:
     door, 3 m in from the door, clear of the walls and of the room's label point."""
     seen = set()
     for d in b.doors:
-        if d.room in seen:
+        if d.room in seen or d.room is None:  # None: a suite's front door into its hall
             continue
         seen.add(d.room)
         room = b.room(d.room)

@@ -138,7 +138,8 @@ def _finish(b: Building) -> Building:
             r.aliases = [f"room {r.name}"] if r.name[:1].isdigit() else []
     # doors sorted by room so D1 is the door of R1 (rooms are numbered in walking order)
     order = {r.id: i for i, r in enumerate(b.rooms)}
-    b.doors.sort(key=lambda d: order[d.room])
+    # a door between two corridors (a suite's front door) has no room: after the rooms' doors
+    b.doors.sort(key=lambda d: order.get(d.room, len(order)))
     for i, d in enumerate(b.doors):
         d.id = f"D{i + 1}"
     return b
@@ -413,6 +414,239 @@ def hall(o: Opts, rng) -> Building:
     return _finish(k.b)
 
 
+# --- suites: a corridor door into a small hall with rooms off it ----------------------------
+
+#: a suite's front door, its hall's clear width and length, metres (issue 11: apartments, hotel
+#: suites, an office suite behind a reception; floor302's flats open off 1.2-1.6 m halls)
+SUITE_DOOR_M = (0.8, 1.0)
+SUITE_HALL_WIDTH_M = (1.2, 1.8)
+SUITE_HALL_LENGTH_M = (3.0, 7.0)
+#: a far-side door of an "along" hall not straight across from the front door is at least
+#: this far along the hall from it (twice rules/doors.toml ahead_offset_m, 0.5 m: clearly beside
+#: the walker once they have turned, never on the edge of "the door ahead")
+SUITE_CLEAR_M = 1.0
+#: depth of a suite's rooms beside its hall and of the room at its end, metres
+SUITE_ROOM_DEPTH_M = (2.6, 3.8)
+#: a room beside a hall needs a door and 0.4 m of wall each side of it; with the +-15 % width
+#: jitter of :meth:`_Builder.rooms` a row of n needs n * (door + 0.8) * 1.15 / 0.85 metres
+_JITTER = 1.15 / 0.85
+
+
+def _u(rng, lo_hi: tuple[float, float]) -> float:
+    return round(float(rng.uniform(*lo_hi)), 2)
+
+
+def _side_name(h: Vec, n: Vec) -> str:
+    """"right" when ``n`` is on the right of heading ``h`` (v down), else "left"."""
+    r = right_normal(h)
+    return "right" if r[0] * n[0] + r[1] * n[1] > 0 else "left"
+
+
+class _Suite:
+    """One suite's drawn sizes (metres) and room counts, drawn from ``rng``; ``kind``
+    "across" (the hall runs away from the corridor, its front door in the hall's near end)
+    or "along" (the hall runs beside the corridor, its front door in the hall's side near
+    one end, the walker turns inside)."""
+
+    def __init__(self, o: Opts, rng, side: str, kind: str):
+        self.side, self.kind = side, kind
+        self.door = _u(rng, SUITE_DOOR_M)
+        self.hw = _u(rng, SUITE_HALL_WIDTH_M)
+        dw, t = o.door_width_m, o.wall_m
+        one = (dw + 0.8) * _JITTER              # the length a row of one room needs
+        if kind == "across":
+            n_in = int(rng.integers(2, 5))      # rooms off the hall, the end room included
+            sides = n_in - 1                    # beside the hall: 1, 2 or 3
+            if sides == 1:
+                counts = [1, 0] if rng.uniform() < 0.5 else [0, 1]
+            elif sides == 2:
+                counts = [1, 1]
+            else:
+                counts = [2, 1] if rng.uniform() < 0.5 else [1, 2]
+        else:
+            n_in = int(rng.integers(2, 4))      # the end room and 1-2 on the far side
+            counts = [n_in - 1]
+        need = max(counts) * one + (max(counts) - 1) * t
+        lo = max(SUITE_HALL_LENGTH_M[0], need)
+        self.length = _u(rng, (lo, max(lo, SUITE_HALL_LENGTH_M[1])))
+        self.counts = counts
+        self.depths = [_u(rng, SUITE_ROOM_DEPTH_M) for _ in counts]
+        self.end_depth = _u(rng, SUITE_ROOM_DEPTH_M)
+        self.back = rng.uniform() < 0.5         # "along": the hall runs back towards the entrance
+        self.door_in = round(0.3 + self.door / 2 + float(rng.uniform(0.0, 0.3)), 2)
+        t = o.wall_m
+        if kind == "across":
+            self.width = self.hw + sum(dd + t for c, dd in zip(counts, self.depths) if c)
+        else:
+            self.width = self.length + t + self.end_depth
+
+    def _axis(self, a: float, t: float) -> float:
+        """"across": the hall's axis, metres along the corridor, for a block from ``a``."""
+        cnt = dict(zip(("left", "right"), self.counts))
+        dep = dict(zip(("left", "right"), self.depths))
+        # the hall heads away from the corridor: its side towards the corridor's start is its
+        # left for a suite on the corridor's left (v down: heading (0,-1), its right (1,0)),
+        # its right for a suite on the right
+        low = self.side
+        return a + (dep[low] + t if cnt[low] else 0.0) + self.hw / 2
+
+    def front_s(self, a: float, t: float) -> float:
+        """The front door's offset along the corridor, metres, for a block from ``a``."""
+        if self.kind == "across":
+            return self._axis(a, t)
+        return a + self.width - self.door_in if self.back else a + self.door_in
+
+    def build(self, k: _Builder, main: Corridor, a: float, letter: str) -> list[Room]:
+        """The suite's hall (a corridor), front door and rooms, its block spanning ``a`` ..
+        ``a + width`` metres along ``main`` (a straight corridor) on ``self.side``."""
+        o, t, rng = k.o, k.o.wall_m, k.rng
+        p0, p1 = main.segment(0)
+        d = unit(sub(p1, p0))
+        n = right_normal(d) if self.side == "right" else (d[1], -d[0])
+        w, hw = main.width, self.hw
+        at = lambda s, across: add(add(p0, d, s), n, across)  # noqa: E731
+        name = f"suite {letter} hall"
+        if self.kind == "across":
+            cnt = dict(zip(("left", "right"), self.counts))
+            dep = dict(zip(("left", "right"), self.depths))
+            axis = self._axis(a, t)
+            assert (_side_name(n, d) == "right") == (self.side == "left")  # as _axis says
+            h0 = at(axis, w / 2 + t)
+            h1 = at(axis, w / 2 + t + self.length)
+            hall = k.corridor(name, [h0, h1], hw)
+            centre = at(axis, w / 2 + t / 2)
+            self._front(k, main, hall, centre, d, n)
+            rooms = []
+            for side in ("left", "right"):
+                if cnt[side]:
+                    rooms += k.rooms(hall, 0, side, 0.0, self.length, cnt[side], depth=dep[side])
+            hn = n
+            e_lo = -(hw / 2 + (t + dep["left"] if cnt["left"] else 0.0))
+            e_hi = hw / 2 + (t + dep["right"] if cnt["right"] else 0.0)
+            across_u = right_normal(hn)
+        else:
+            hd = (-d[0], -d[1]) if self.back else d
+            s_h0 = a + self.width if self.back else a
+            off = w / 2 + t + hw / 2
+            h0 = at(s_h0, off)
+            h1 = at(s_h0 + (-1 if self.back else 1) * self.length, off)
+            hall = k.corridor(name, [h0, h1], hw)
+            centre = at(s_h0 + (-1 if self.back else 1) * self.door_in, w / 2 + t / 2)
+            self._front(k, main, hall, centre, d, n)
+            far = _side_name(hd, n)
+            rooms = k.rooms(hall, 0, far, 0.0, self.length, self.counts[0], depth=self.depths[0])
+            self._clear_of_front(k, hall, rooms)
+            hn = hd
+            across_u = right_normal(hd)
+            # across the hall: from the corridor's wall to the far rooms' outer wall
+            sgn = 1.0 if far == "right" else -1.0
+            e_lo, e_hi = sorted((-sgn * hw / 2, sgn * (hw / 2 + t + self.depths[0])))
+        # the room at the hall's end, its door in the end wall (straight ahead of the walker)
+        q0 = add(h1, hn, t)
+        q1 = add(h1, hn, t + self.end_depth)
+        poly = [add(q0, across_u, e_lo), add(q0, across_u, e_hi), add(q1, across_u, e_hi),
+                add(q1, across_u, e_lo)]
+        mid = (e_lo + e_hi) / 2
+        label = add(add(h1, hn, t + self.end_depth / 2), across_u, mid)
+        end = Room(f"R{len(k.b.rooms) + 1}", "", poly, label)
+        dw = o.door_width_m
+        slack = max(0.0, (hw - dw) / 2 - 0.1)
+        jit = float(rng.uniform(-slack, slack)) if slack > 0 else 0.0
+        hinge = 1 if rng.uniform() < 0.5 else -1
+        k.b.doors.append(Door(f"D{len(k.b.doors) + 1}", hall.id, end.id,
+                              add(add(h1, hn, t / 2), across_u, jit), dw, across_u, hn, hinge))
+        k.b.rooms.append(end)
+        rooms = sorted(rooms, key=lambda r: _door_s(k.b, r, hall)) + [end]
+        for i, r in enumerate(rooms):
+            r.name = f"{letter}{i + 1}"
+        return rooms
+
+    def _clear_of_front(self, k: _Builder, hall: Corridor, rooms: list[Room]) -> None:
+        """"along": a far-side door facing the front door is either straight across from it
+        (within 0.5 m of the walker's line: the door ahead, rules/doors.toml ahead_offset_m)
+        or :data:`SUITE_CLEAR_M` or more along the hall, never in between, where which of
+        the two it is would hang on a few centimetres."""
+        h0, h1 = hall.segment(0)
+        u = unit(sub(h1, h0))
+        dw = k.o.door_width_m
+        for r in rooms:
+            dd = next(x for x in k.b.doors if x.room == r.id)
+            s = _door_s(k.b, r, hall)
+            if abs(s - self.door_in) >= SUITE_CLEAR_M:
+                continue
+            span = [(p[0] - h0[0]) * u[0] + (p[1] - h0[1]) * u[1] for p in r.polygon]
+            lo, hi = min(span) + 0.3 + dw / 2, max(span) - 0.3 - dw / 2
+            want = self.door_in + SUITE_CLEAR_M
+            if want <= hi:
+                new = want + float(k.rng.uniform(0.0, min(1.0, hi - want)))
+            else:
+                new = min(max(self.door_in, lo), hi)
+            dd.centre = add(dd.centre, u, new - s)
+
+    def _front(self, k: _Builder, main: Corridor, hall: Corridor, centre: Vec, d: Vec, n: Vec):
+        hinge = 1 if k.rng.uniform() < 0.5 else -1
+        k.b.doors.append(Door(f"D{len(k.b.doors) + 1}", main.id, None, centre, self.door, d, n,
+                              hinge, into=hall.id))
+
+
+def _door_s(b: Building, r: Room, c: Corridor) -> float:
+    """Offset of room ``r``'s door along corridor ``c`` (straight), metres."""
+    dd = next(x for x in b.doors if x.room == r.id)
+    p0, p1 = c.segment(0)
+    u = unit(sub(p1, p0))
+    return (dd.centre[0] - p0[0]) * u[0] + (dd.centre[1] - p0[1]) * u[1]
+
+
+def suite(o: Opts, rng) -> Building:
+    """A main corridor west -> east with 2-4 suites off it on either side, ordinary rooms
+    between them; each suite a front door (0.8-1.0 m) into a small hall 1.2-1.8 m wide and
+    3-7 m long running away from the corridor ("across") or beside it ("along"), with 2-4
+    rooms off the hall (its sides and its end). Ordinary rooms ``101``...; a suite's rooms
+    ``A1``, ``A2``... (suites lettered in walking order, rooms in walking order in the hall,
+    the end room last). The entrance at the corridor's west end."""
+    k = _Builder(o, rng)
+    t, rw = o.wall_m, o.room_width_m
+    n_suites = int(rng.integers(2, 5))
+    sides = ["left", "right"] + ["left" if rng.uniform() < 0.5 else "right"
+                                 for _ in range(n_suites - 2)]
+    kinds = ["across", "along"] + ["across" if rng.uniform() < 0.5 else "along"
+                                   for _ in range(n_suites - 2)]
+    sides = [sides[i] for i in rng.permutation(n_suites)]
+    kinds = [kinds[i] for i in rng.permutation(n_suites)]
+    suites = [_Suite(o, rng, s, kd) for s, kd in zip(sides, kinds)]
+    group = lambda m: m * rw + (m - 1) * t  # noqa: E731  a row of m ordinary rooms
+    # each side: a row of 1-2 rooms, then suite, row of 1-2 rooms, suite, ..., a last row
+    plan: dict[str, list] = {"left": [], "right": []}
+    for side in ("left", "right"):
+        s = 0.0
+        for su in [x for x in suites if x.side == side]:
+            m = int(rng.integers(1, 3))
+            plan[side].append(("rooms", s, s + group(m), m))
+            s += group(m) + t
+            plan[side].append(("suite", s, su))
+            s += su.width + t
+        plan[side].append(("end", s))
+    L = max(e[1] for e in (plan["left"][-1], plan["right"][-1])) + group(1)
+    main = k.corridor("main corridor", [(0, 0), (L, 0)])
+    k.entrance(main, 0)
+    ordinary, suite_rooms = [], []
+    for side in ("left", "right"):
+        for item in plan[side]:
+            if item[0] == "rooms":
+                ordinary += k.rooms(main, 0, side, item[1], item[2], item[3])
+            elif item[0] == "suite":
+                suite_rooms.append((item[1], item[2]))
+            else:
+                m = max(1, round((L - item[1] + t) / (rw + t)))
+                ordinary += k.rooms(main, 0, side, item[1], L, m)
+    built = []
+    for i, (a, su) in enumerate(sorted(suite_rooms, key=lambda x: x[1].front_s(x[0], t))):
+        built += su.build(k, main, a, "ABCD"[i])
+    ordinary.sort(key=lambda r: _door_s(k.b, r, main))
+    _number(ordinary, 101)
+    return _finish(k.b)
+
+
 LAYOUT_FUNCS = {
     "straight": straight, "L": ell, "T": tee, "cross": cross, "loop": loop,
     "oblique": oblique, "widths": widths, "office": office, "floor": floor,
@@ -420,4 +654,6 @@ LAYOUT_FUNCS = {
 #: layouts for room segmentation (issue 13): rooms behind wide openings and bays along a
 #: hall. Kept apart from LAYOUT_FUNCS, whose corridor graphs and routes the perception tests
 #: check layout by layout (a ring's corners and a 6 m hall are not what those tests model)
-ROOM_LAYOUT_FUNCS = {"openings": openings, "hall": hall}
+ROOM_LAYOUT_FUNCS = {"openings": openings, "hall": hall,
+                     # suites (issue 11): a hall behind a door, which those tests do not model
+                     "suite": suite}

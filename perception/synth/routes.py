@@ -31,6 +31,9 @@ class Graph:
     door_node: dict[str, tuple] = field(default_factory=dict)        # door id -> node
     door_offset: dict[str, float] = field(default_factory=dict)      # along its corridor, m
     vertex_order: dict[tuple, tuple[str, int]] = field(default_factory=dict)
+    # door centre node -> door id, for a door between two corridors (a suite's front door):
+    # the walk goes corridor -> its projection -> the door centre -> its foot on the other
+    through: dict[tuple, str] = field(default_factory=dict)
 
     def node(self, p: Vec, corridor: str) -> tuple:
         k = key(p)
@@ -102,12 +105,17 @@ def build_graph(b: Building) -> Graph:
                     p, t, u = hit
                     stations[c.id].append((seg_start[c.id][si] + t * norm(sub(a2, a)), p))
                     stations[o.id].append((seg_start[o.id][oi] + u * norm(sub(q2, q)), p))
+    links = []
     for d in b.doors:
         c = b.corridor(d.corridor)
         s, f, _ = project(d.centre, c.points)
         stations[c.id].append((s, f))
         g.door_offset[d.id] = s
         g.door_node[d.id] = key(f)
+        if d.into is not None:  # a door into another corridor: its foot there is a node too
+            s2, f2, _ = project(d.centre, b.corridor(d.into).points)
+            stations[d.into].append((s2, f2))
+            links.append((d, f, f2))
     for c in b.corridors:
         st = sorted(stations[c.id], key=lambda x: x[0])
         prev = None
@@ -121,6 +129,14 @@ def build_graph(b: Building) -> Graph:
             g.vertex_order.setdefault(key(p), (c.id, i))
     for d in b.doors:
         g.doors.setdefault(g.door_node[d.id], []).append(d.id)
+    for d, f, f2 in links:  # projection -> door centre -> foot in the corridor beyond
+        k = key(d.centre)
+        g.pos.setdefault(k, d.centre)
+        g.adj.setdefault(k, {})
+        g.corridors.setdefault(k, set())
+        g.through[k] = d.id
+        g.link(key(f), k, norm(sub(d.centre, f)))
+        g.link(k, key(f2), norm(sub(f2, d.centre)))
     return g
 
 

@@ -62,14 +62,17 @@ def _turnings(b: Building, g: Graph, pl: Placement) -> tuple[list, list, dict]:
     """Junctions (three or more ways) and turnings (two ways, heading change >= 15 deg)."""
     junctions, turnings, kind = [], [], {}
     order = {c.id: i for i, c in enumerate(b.corridors)}
-    for k in sorted(g.pos, key=lambda k: (min(order[c] for c in g.corridors[k]), k)):
-        deg = g.degree(k)
+    # a door between two corridors (a suite's front door) is no junction or turning: its
+    # centre node and the links to it are left out
+    nodes = [k for k in g.pos if k not in g.through]
+    for k in sorted(nodes, key=lambda k: (min(order[c] for c in g.corridors[k]), k)):
+        deg = g.degree(k) - sum(1 for n in g.adj[k] if n in g.through)
         if deg >= 3:
             kind[k] = "junction"
             junctions.append({"id": f"J{len(junctions) + 1}", "px": _pt(pl.px(g.pos[k])),
                               "corridors": sorted(g.corridors[k], key=order.get)})
         elif deg == 2:
-            a, c = list(g.adj[k])
+            a, c = [n for n in g.adj[k] if n not in g.through]
             ang = turn_angle_deg(pl.px(g.pos[a]), pl.px(g.pos[k]), pl.px(g.pos[c]))
             if abs(ang) < TURN_DEG:
                 continue
@@ -171,6 +174,12 @@ class _Router:
         leg0_corr = len(nodes) - 1  # where the walker entered the target door's corridor
         while leg0_corr > 0 and door.corridor in g.corridors[nodes[leg0_corr - 1]]:
             leg0_corr -= 1
+        # doors passed through (a suite's front door: its centre node on the path): the
+        # target's doors are counted again on the stretch after the last of them, and the
+        # last leg starts there (docs/ground-truth.md; /work contract "a door passed through")
+        through = [i for i in range(1, len(nodes) - 1) if nodes[i] in g.through]
+        if through:
+            leg0, leg0_turn, leg0_corr = (max(x, through[-1]) for x in (leg0, leg0_turn, leg0_corr))
 
         def heading(i):  # walking direction at node i of the path
             if i > 0:
@@ -234,6 +243,7 @@ class _Router:
                                  for c in (g.corridors[a] & g.corridors[b])]
         if self.start_door is not None:
             widths.append(self.start_door.width)
+        widths += [self.doors[g.through[nodes[i]]].width for i in through]
         if ahead:
             side = "ahead"
             ordinal = lambda first: 1  # noqa: E731  the door ahead is the only one
@@ -243,6 +253,7 @@ class _Router:
             "turns": len(turn_idx),
             "turn_angles_deg": [_r(angles[i]) for i in turn_idx],
             "doors_passed": passed,
+            **({"doors_through": [g.through[nodes[i]] for i in through]} if through else {}),
             "target_door": door.id,
             "side": side,
             "ordinal": ordinal(leg0),
@@ -262,7 +273,8 @@ def build_truth(b: Building, pl: Placement, meta: dict) -> dict:
     junctions, turnings, kind = _turnings(b, g, pl)
     doors_of_room: dict[str, list[str]] = {}
     for d in b.doors:
-        doors_of_room.setdefault(d.room, []).append(d.id)
+        if d.room is not None:
+            doors_of_room.setdefault(d.room, []).append(d.id)
     truth = {
         "format": FORMAT,
         "layout": meta["layout"], "style": meta["style"], "seed": meta["seed"],
@@ -302,6 +314,9 @@ def build_truth(b: Building, pl: Placement, meta: dict) -> dict:
             "opening_px": _pts(pl.pxs(door_opening(d, b.wall, 0.0))),
             "tags": list(d.tags),
         })
+        if d.into is not None:  # a door into another corridor (a suite's small hall)
+            truth["doors"][-1]["spaces"] = [d.corridor, d.into]
+            truth["doors"][-1]["into"] = d.into
     for e in b.entrances:
         p, _, _ = entrance_frame(b, e)
         truth["entrances"].append({
@@ -312,7 +327,8 @@ def build_truth(b: Building, pl: Placement, meta: dict) -> dict:
     router = _Router(b, g, pl, kind)
     doors_of = {}
     for d in b.doors:
-        doors_of.setdefault(d.room, []).append(d)
+        if d.room is not None:
+            doors_of.setdefault(d.room, []).append(d)
     alternatives = meta["layout"] == "loop"
 
     def best(dist, r):
