@@ -25,7 +25,8 @@ prefers fewer turnings within that tolerance).
 
 Cases: every generated layout (``straight``: doors on both sides; ``T``/``cross``: doors
 across a junction; ``L``/``office``/``floor``: target doors reached through a turn; rotated
-and noisy variants), wide halls (one and two rows of square pillars in 6 m and 8 m halls,
+and noisy variants; ``suite``: rooms behind a suite's front door and small hall, reached by a
+door passed through, their door counted in the hall), wide halls (one and two rows of square pillars in 6 m and 8 m halls,
 a plain 12 m hall), a 10 m concourse with staggered seating, a >= 200 m straight concourse,
 single sharp corners of a 2 m corridor (perceived from a drawn polyline; the truth is the
 drawn angle) and a two-level building (a generated floor twice, joined by a lift or stairs:
@@ -84,7 +85,7 @@ def plan_cases(seed: int) -> list[tuple[str, object]]:
                       ("T", {}), ("T", {"style": "occupancy"}), ("cross", {}),
                       ("cross", {"rotation_deg": 50.0}), ("loop", {}), ("oblique", {}),
                       ("widths", {}), ("office", {}), ("office", {"noise": 0.5}),
-                      ("floor", {"n_rooms": 24})]:
+                      ("floor", {"n_rooms": 24}), ("suite", {})]:
         tag = ",".join(f"{k}={v}" for k, v in opts.items())
         out.append((f"{lay}[{tag}]" if tag else lay,
                     lambda lay=lay, opts=opts: _layout(lay, seed, **opts)))

@@ -232,7 +232,8 @@ class _Router:
             return 1 + len(mine)
 
         passed = [did for i in range(1, len(nodes) - 1) for did in g.doors.get(nodes[i], [])]
-        way = [px[0]] + [px[i] for i in range(1, len(nodes) - 1) if abs(angles[i]) >= 1.0]
+        way = [px[0]] + [px[i] for i in range(1, len(nodes) - 1)
+                         if abs(angles[i]) >= 1.0 or nodes[i] in g.through]
         way += [px[-1]] if len(nodes) > 1 else []
         prefix = list(prefix_px or [])
         leg_m = 0.0
