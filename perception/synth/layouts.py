@@ -606,6 +606,9 @@ def suite(o: Opts, rng) -> Building:
     the end room last). The entrance at the corridor's west end."""
     k = _Builder(o, rng)
     t, rw = o.wall_m, o.room_width_m
+    if o.door_width_m > SUITE_HALL_WIDTH_M[0] - 0.2:
+        raise PlanError(None, f"a {o.door_width_m} m door does not fit the end wall of a "
+                        f"{SUITE_HALL_WIDTH_M[0]} m suite hall", "use door_width_m <= 1.0")
     n_suites = int(rng.integers(2, 5))
     sides = ["left", "right"] + ["left" if rng.uniform() < 0.5 else "right"
                                  for _ in range(n_suites - 2)]
