@@ -114,13 +114,14 @@ def test_routes_to_corridor_rooms_pass_no_door():
                 assert "doors_through" not in r and r["turns"] == 0
 
 
-def test_end_of_an_across_hall_is_turn_through_the_door_then_the_door_ahead():
+@pytest.mark.parametrize("rotation", [0.0, 27.0])
+def test_end_of_an_across_hall_is_turn_through_the_door_then_the_door_ahead(rotation):
     """Hand-checkable: walking east along the corridor, a suite's front door on the left
     (right) is a 90 degree left (right) turn; the hall runs straight on from it to the
     door in its end wall: "turn left through the suite door, then the door ahead"."""
     seen = 0
     for seed in SEEDS:
-        tr = generate("suite", seed=seed).truth
+        tr = generate("suite", seed=seed, rotation_deg=rotation).truth
         for d, hall, inner, kind in _suites(tr):
             if kind != "across":
                 continue
@@ -134,13 +135,14 @@ def test_end_of_an_across_hall_is_turn_through_the_door_then_the_door_ahead():
     assert seen >= 10
 
 
-def test_end_of_an_along_hall_is_two_turns_never_merged():
+@pytest.mark.parametrize("rotation", [0.0, 27.0])
+def test_end_of_an_along_hall_is_two_turns_never_merged(rotation):
     """A hall beside the corridor: the turn through the front door, then a turn inside the
     hall towards its end (the way the hall runs from the door), then the door ahead; the
     two 90 degree turns, 1-2 m apart, are two turns."""
     seen = 0
     for seed in SEEDS:
-        tr = generate("suite", seed=seed).truth
+        tr = generate("suite", seed=seed, rotation_deg=rotation).truth
         for d, hall, inner, kind in _suites(tr):
             if kind != "along":
                 continue
@@ -157,13 +159,14 @@ def test_end_of_an_along_hall_is_two_turns_never_merged():
     assert seen >= 8
 
 
-def test_door_counting_starts_again_in_the_hall():
+@pytest.mark.parametrize("rotation", [0.0, 27.0])
+def test_door_counting_starts_again_in_the_hall(rotation):
     """Side and ordinal of a door off the hall: the walker's side walking the hall from the
     front door towards its end, counting only the hall's doors on that side between the
     front door and the target (never the corridor's, nor the front door)."""
     checked = more_on_corridor = 0
     for seed in SEEDS:
-        tr = generate("suite", seed=seed).truth
+        tr = generate("suite", seed=seed, rotation_deg=rotation).truth
         main = tr["corridors"][0]
         for d, hall, inner, kind in _suites(tr):
             h0, h1 = hall["centerline_px"][0], hall["centerline_px"][-1]
@@ -195,11 +198,12 @@ def test_door_counting_starts_again_in_the_hall():
     assert checked >= 20 and more_on_corridor >= 10
 
 
-def test_route_polyline_goes_through_the_door_centres():
+@pytest.mark.parametrize("rotation", [0.0, 27.0])
+def test_route_polyline_goes_through_the_door_centres(rotation):
     """The route's waypoints run from the corridor through the front door's centre into the
     hall and on to the target door's centre and the room's label point."""
     for seed in SEEDS:
-        tr = generate("suite", seed=seed).truth
+        tr = generate("suite", seed=seed, rotation_deg=rotation).truth
         spaces = {c["id"]: c["space_polygon_px"] for c in tr["corridors"]}
         doors = {x["id"]: x for x in tr["doors"]}
         for r in tr["routes"]:

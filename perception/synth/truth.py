@@ -176,7 +176,7 @@ class _Router:
             leg0_corr -= 1
         # doors passed through (a suite's front door: its centre node on the path): the
         # target's doors are counted again on the stretch after the last of them, and the
-        # last leg starts there (docs/ground-truth.md; /work contract "a door passed through")
+        # last leg starts there (docs/ground-truth.md, doors_through)
         through = [i for i in range(1, len(nodes) - 1) if nodes[i] in g.through]
         if through:
             leg0, leg0_turn, leg0_corr = (max(x, through[-1]) for x in (leg0, leg0_turn, leg0_corr))
