@@ -417,7 +417,8 @@ def hall(o: Opts, rng) -> Building:
 # --- suites: a corridor door into a small hall with rooms off it ----------------------------
 
 #: a suite's front door, its hall's clear width and length, metres (issue 11: apartments, hotel
-#: suites, an office suite behind a reception; floor302's flats open off 1.2-1.6 m halls)
+#: suites, an office suite behind a reception; mlstruct floor302's flats each open off the
+#: central corridor through one front door): a hall a person walks, not a room
 SUITE_DOOR_M = (0.8, 1.0)
 SUITE_HALL_WIDTH_M = (1.2, 1.8)
 SUITE_HALL_LENGTH_M = (3.0, 7.0)
