@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 LAYOUT_NAMES = ("straight", "L", "T", "cross", "loop", "oblique", "widths", "office", "floor")
-ROOM_LAYOUT_NAMES = ("openings", "hall")  # perception.synth.ROOM_LAYOUTS (room segmentation)
+ROOM_LAYOUT_NAMES = ("openings", "hall", "suite")  # perception.synth.ROOM_LAYOUTS (room segmentation)
 
 
 def register(subparsers) -> None:
