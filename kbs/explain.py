@@ -12,6 +12,8 @@ plan that perception produced.
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping, Sequence
 
 from kbs.answer import Firing, RouteAnswer
 
@@ -183,12 +185,15 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
     return "\n".join(lines)
 
 
-def explain_door(answer: RouteAnswer) -> str:
+def explain_door(answer: RouteAnswer, notes: Sequence["DoorNote"] = ()) -> str:
     """Why the target door is "the n-th on your side" (the doors counted, in walking order)
-    or "the door ahead" (the rule that found its wall facing the walker)."""
+    or "the door ahead" (the rule that found its wall facing the walker); with ``notes``
+    (:class:`DoorNote`), that the target door, or another the route goes through, is
+    declared by the plan's source where its drawing shows wall."""
     td = answer.target_door
     if td is None:
-        return "The route does not end at a door on a corridor, so no door is counted."
+        return ("The route does not end at a door on a corridor, so no door is counted."
+                + _notes_text(notes))
     ix = _Index(answer)
     count = ix.rule("count_doors")
     if td.side == "ahead":
@@ -200,25 +205,122 @@ def explain_door(answer: RouteAnswer) -> str:
                 f"{_suffix(td.ordinal)} door on your {td.side}"
                 + (f" ({td.of} doors on that side of the last corridor)." if td.of else "."))
     lines = [head]
+    mine = [n for n in notes if n.target]
+    if mine:
+        n = mine[0]
+        lines.append(f"It is {n.name or n.door}, declared in the building file ({n.source}) but "
+                     f"not drawn: the drawing{_of_level(n)} shows closed wall where it is "
+                     f"declared (tagged {n.tag!r}; kept where the building file declares it).")
     if count:
         lines.append(count[-1].note)
         chain = ix.support(count)
         lines += _chain_text(ix, chain, answer)
-    return "\n".join(lines)
+    return "\n".join(lines) + _notes_text([n for n in notes if not n.target])
 
 
 def _suffix(n: int) -> str:
     return "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
 
 
-def explain(answer: RouteAnswer, what: str = "route") -> str:
-    """``what``: ``"route"`` (the choice), ``"step N"`` (one direction) or ``"door"``."""
+def explain(answer: RouteAnswer, what: str = "route",
+            notes: Sequence["DoorNote"] = ()) -> str:
+    """``what``: ``"route"`` (the choice), ``"step N"`` (one direction) or ``"door"``.
+    ``notes``: the doors of the route its source declares and the drawing does not show
+    (:func:`kbs.wayfinding.route_notes`), said after the route's choice and the door's
+    count."""
     w = what.strip().lower()
     if w == "route":
-        return explain_route(answer)
+        return explain_route(answer) + _notes_text(notes)
     if w == "door":
-        return explain_door(answer)
+        return explain_door(answer, notes)
     m = re.fullmatch(r"step\s*(\d+)", w)
     if m:
         return explain_step(answer, int(m.group(1)))
     raise ValueError(f"cannot explain {what!r}; ask for 'route', 'step N' or 'door'")
+
+
+# ------------------------------------------------------ doors declared but not drawn
+
+#: The tag perception gives a door its source declares (an Open-RMF building YAML) where the
+#: level's drawing shows closed wall: ``perception.rmf.NOT_DRAWN_TAG`` (written again here:
+#: answering never imports perception; tests/test_why_not_drawn.py checks they agree).
+NOT_DRAWN_TAG = "not drawn"
+
+
+@dataclass(frozen=True)
+class DoorNote:
+    """A door the route goes through (or starts or ends at) that its plan's source declares
+    and the drawing does not show. ``door`` is the door's id as the answer names doors
+    (``L1/D4`` on a route between levels, like ``target_door.door``), ``name`` its own name,
+    ``level`` its level (None for a plan that is no level), ``tag`` the tag that says so,
+    ``target`` whether it is the target's door, ``between`` whether the route crosses
+    levels (the sentence then names the level)."""
+
+    door: str
+    name: str | None
+    level: str | None
+    tag: str = NOT_DRAWN_TAG
+    target: bool = False
+    between: bool = False
+    source: str = "Open-RMF YAML"
+
+    def text(self) -> str:
+        """The note line ``cogmap route`` prints under the answer."""
+        what = f"door {self.name or self.door}"
+        if self.between and self.level:
+            what += f" (level {self.level})"
+        if self.target:
+            what += ", the target's door,"
+        return (f"Note: {what} is declared in the building file but the drawing shows wall "
+                "there.")
+
+    def to_json(self) -> dict[str, Any]:
+        """One entry of the answer's ``notes`` (docs/json.md)."""
+        return {"kind": "door not drawn", "door": self.door, "name": self.name,
+                "level": self.level, "tag": self.tag, "target": self.target,
+                "text": self.text()}
+
+
+def doors_through(nodes: Sequence[str], space_of: Mapping[str, str | None],
+                  doors: Iterable[Any], target: str | None = None) -> list[Any]:
+    """The doors a route walks through, in walking order: each door (a
+    :class:`cognitive_map.Door`, or anything with ``id``, ``node`` and ``spaces``) whose node
+    is on the route with the route's nodes around it (the one before, the node itself, the
+    one after) in both the spaces it joins, or whose node starts or ends the route; and the
+    door ``target`` (the target's door, an id) wherever its node lies. A door node on a
+    corridor's centre line the route walks past has the corridor on both sides: not passed.
+    ``nodes`` and ``space_of`` (node id -> space id) are one plan's (local ids)."""
+    at: dict[str, list[int]] = {}
+    for i, k in enumerate(nodes):
+        at.setdefault(k, []).append(i)
+    last = len(nodes) - 1
+    out: list[tuple[int, Any]] = []
+    for d in doors:
+        where = at.get(d.node, []) if d.node else []
+        hit = None
+        for i in where:
+            around = {space_of.get(nodes[j]) for j in (i - 1, i, i + 1) if 0 <= j <= last}
+            if i in (0, last) or set(d.spaces) <= around:
+                hit = i
+                break
+        if hit is None and target is not None and d.id == target:
+            hit = where[-1] if where else last
+        if hit is not None:
+            out.append((hit, d))
+    out.sort(key=lambda p: p[0])
+    return [d for _, d in out]
+
+
+def _of_level(n: DoorNote) -> str:
+    return f" of level {n.level}" if n.level else ""
+
+
+def _notes_text(notes: Sequence[DoorNote]) -> str:
+    if not notes:
+        return ""
+    lines = [""]
+    for n in notes:
+        lines.append(f"The route goes through door {n.name or n.door}, which the building file "
+                     f"({n.source}) declares but the drawing{_of_level(n)} does not show: "
+                     f"closed wall where it is declared (tagged {n.tag!r}).")
+    return "\n".join(lines)

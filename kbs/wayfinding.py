@@ -581,6 +581,47 @@ def answer_json(store, ends: Ends, answer, source: str) -> dict[str, Any]:
     why_origin = origin_choice(store, ends)
     if why_origin:
         out["from_choice"] = why_origin
+    out["notes"] = [n.to_json() for n in route_notes(store, ends, answer)]
+    return out
+
+
+def route_notes(store, ends: Ends, answer) -> list:
+    """The doors the route goes through (or starts or ends at) that the plan's source
+    declares and its drawing does not show (tagged ``not drawn`` by perception: docs/
+    plan-formats.md, "When the YAML and the drawing disagree"), in walking order, as
+    :class:`kbs.explain.DoorNote`. Reads each level's graph nodes and the doors of the
+    spaces the route is in from the knowledge base. Call inside ``store.snapshot()``."""
+    from kbs.building import qualify, split
+    from kbs.explain import NOT_DRAWN_TAG, DoorNote, doors_through
+
+    if ends.between:
+        plans = {p.level: p for p in store.levels(ends.origin.info.building)}
+    else:
+        plans = {None: ends.origin.info}
+    td = answer.target_door.door if answer.target_door is not None else None
+    td_level, td_key = split(td) if td and ends.between else (None, td)
+    runs: list[tuple[str | None, list[str]]] = []   # the route's stretches, level by level
+    for key in answer.nodes:
+        level, local = split(key) if ends.between else (None, key)
+        if runs and runs[-1][0] == level:
+            runs[-1][1].append(local)
+        else:
+            runs.append((level, [local]))
+    out: list = []
+    for i, (level, local) in enumerate(runs):
+        info = plans.get(level)
+        if info is None:
+            continue
+        space_of = {g.key: g.space for g in store.graph_nodes(info)[0]}
+        doors: dict = {}
+        for s in {space_of.get(k) for k in local} - {None}:
+            doors.update((d.id, d) for d in store.doors_of(info, s))
+        target = td_key if i == len(runs) - 1 and td_level == level else None
+        for d in doors_through(local, space_of, doors.values(), target):
+            if NOT_DRAWN_TAG in d.tags:
+                out.append(DoorNote(qualify(level, d.id) if ends.between else d.id, d.name,
+                                    level if ends.between else info.level,
+                                    target=d.id == target, between=ends.between))
     return out
 
 

@@ -111,6 +111,18 @@ def door_sentence(answer) -> str:
     return f"Target door: the {ordinal_word(td.ordinal)} door on your {td.side}{of}."
 
 
+def print_notes(store, ends, answer) -> None:
+    """One line under the answer for each door it goes through that the plan's source
+    declares and the drawing does not show (:func:`kbs.wayfinding.route_notes`): a person
+    holding the drawing would see a wall there. The wording is here, not in a rule file:
+    it is no rule's conclusion, and a rule file's words are hashed with the rules, so
+    editing them would make every stored route stale."""
+    from kbs.wayfinding import route_notes
+
+    for n in route_notes(store, ends, answer):
+        print(n.text())
+
+
 def print_answer(store, ends, answer, source: str, *, as_json: bool, png: str | None) -> int:
     """Print a route answer as text or JSON (:func:`kbs.wayfinding.answer_json`); draw it
     when ``png`` is given."""
@@ -128,6 +140,7 @@ def print_answer(store, ends, answer, source: str, *, as_json: bool, png: str | 
               f"{ends.target.info.level} (building {info.building}):")
         print(answer.text())
         print(door_sentence(answer))
+        print_notes(store, ends, answer)
         if png:
             print(f"Route picture: {png}")
     else:
@@ -136,6 +149,7 @@ def print_answer(store, ends, answer, source: str, *, as_json: bool, png: str | 
         print(f"From {origin.name}{chose} to {target.name} (plan {info.name}):")
         print(answer.text())
         print(door_sentence(answer))
+        print_notes(store, ends, answer)
         if png:
             print(f"Route picture: {png}")
     if source == "rule engine" and not as_json:

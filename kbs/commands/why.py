@@ -70,10 +70,11 @@ def run(args) -> int:
     with store.snapshot():  # one version of the knowledge base, even during a rebuild
         ends = _ends(store, args)
         answer, source = wayfinding.find_with_firings(store, ends, rules=rules, profile=profile)
+        notes = wayfinding.route_notes(store, ends, answer)
     wayfinding.keep(store, ends, answer, source, rules=rules, profile=profile)
     what = "door" if args.door else f"step {args.step}" if args.step is not None else "route"
     try:
-        text = explain(answer, what)
+        text = explain(answer, what, notes)
     except ValueError as e:
         raise UserError(str(e)) from None
     print(wayfinding.why_heading(ends, source))

@@ -315,13 +315,14 @@ class Service:
                 ends = _route_ends(store, plan, origin, target)
                 answer, source = wayfinding.find_with_firings(store, ends, rules=self.rules,
                                                              profile=profile)
+                notes = wayfinding.route_notes(store, ends, answer)
             if self.allow_build:
                 wayfinding.keep(store, ends, answer, source, rules=self.rules, profile=profile)
-            return ends, answer, source
+            return ends, answer, source, notes
 
-        ends, answer, source = self.answers.get(key, derive)
+        ends, answer, source, notes = self.answers.get(key, derive)
         try:
-            text = explain(answer, what)
+            text = explain(answer, what, notes)
         except ValueError as e:
             raise BadParameter(str(e)) from None
         return {"from_name": ends.origin.place.name, "to_name": ends.target.place.name,
