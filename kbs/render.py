@@ -101,6 +101,7 @@ def render_route(image: np.ndarray, model: PlanModel, answer: RouteAnswer | None
     _draw_nodes(plan, model, z, scale, answer)
     if answer is not None:
         _draw_route_doors(plan, model, answer, z, scale)
+        _draw_not_drawn_doors(plan, model, answer, z, scale)
         _draw_steps(plan, model, answer, z, scale)
         _draw_ends(plan, model, answer, z, scale)
     panel = _panel(model, answer, z, plan.shape[0])
@@ -378,6 +379,50 @@ def _draw_route_doors(img, model, answer, z, scale):
         _label_box(img, label, (c, r), fs, (0, 90, 200))
 
 
+#: The mark of a door the route goes through that the plan's source declares where its
+#: drawing shows wall (tagged ``not drawn``): a red label, a colour no other label uses.
+NOT_DRAWN_BGR = (0, 0, 200)
+NOT_DRAWN_LABEL = "not drawn"
+
+
+def not_drawn_doors(model: PlanModel, answer: RouteAnswer) -> list[str]:
+    """Ids of the doors ``answer`` goes through (or starts or ends at) on ``model`` that are
+    tagged ``not drawn`` (:func:`kbs.explain.doors_through`, what the text's notes use)."""
+    from kbs.building import split
+    from kbs.explain import NOT_DRAWN_TAG, doors_through
+
+    td = answer.target_door.door if answer.target_door is not None else None
+    td = split(td)[1] if td else None      # a building route's door is "L1/D4"
+    space_of = {k: n.space for k, n in model.nodes.items()}
+    return [d.id for d in doors_through(answer.nodes, space_of, model.doors.values(), td)
+            if NOT_DRAWN_TAG in d.tags]
+
+
+def _draw_not_drawn_doors(img, model, answer, z, scale):
+    """A red ``not drawn`` label on the side of the door opposite its node (its L/R label
+    is beside or beyond it), and a red cross over the opening."""
+    fs = 0.42 * scale
+    for door_id in not_drawn_doors(model, answer):
+        door = model.doors[door_id]
+        c, r = to_picture(door.centre_px, z)
+        node = model.nodes.get(door.node) if door.node else None
+        dx, dy = (0.0, -1.0)
+        if node is not None:
+            nc, nr = to_picture(node.px, z)
+            n = math.hypot(c - nc, r - nr)
+            if n > 0:
+                dx, dy = (c - nc) / n, (r - nr) / n
+        half = max(4.0, 0.5 * door.width_m / model.scale.m_per_px * z)
+        t = max(1, round(2 * scale))
+        for sx in (-1, 1):
+            a = (c - half * 0.7, r - sx * half * 0.7)
+            b = (c + half * 0.7, r + sx * half * 0.7)
+            cv2.line(img, tuple(round(v * _ONE) for v in a), tuple(round(v * _ONE) for v in b),
+                     NOT_DRAWN_BGR, t, cv2.LINE_AA, _SHIFT)
+        _label_box(img, NOT_DRAWN_LABEL, (c - dy * 22 * scale, r + dx * 22 * scale), fs,
+                   NOT_DRAWN_BGR)
+
+
 def _draw_steps(img, model, answer, z, scale):
     fs = 0.45 * scale
     placed: list[tuple[float, float]] = []
@@ -498,6 +543,8 @@ def _panel_at(model: PlanModel, answer: RouteAnswer | None, z: float,
         ahead = answer.target_door is not None and answer.target_door.side == "ahead"
         lines.append(("door_label", "L1/R1: doors passed, per side"
                       + ("; A ahead" if ahead else "")))
+        if not_drawn_doors(model, answer):
+            lines.append(("not_drawn", "declared door, the drawing has wall"))
     lines.append(("gap", None))
     lines.append(("scale", None))
     if answer is not None:
@@ -547,6 +594,9 @@ def _panel_at(model: PlanModel, answer: RouteAnswer | None, z: float,
         elif kind == "door_label":
             _label_box(panel, "L1", (x + 15, y - 5), 0.4, (0, 90, 200))
             cv2.putText(panel, payload, (x + 40, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
+        elif kind == "not_drawn":
+            _label_box(panel, NOT_DRAWN_LABEL, (x + 33, y - 5), 0.4, NOT_DRAWN_BGR)
+            cv2.putText(panel, payload, (x + 75, y), _FONT, 0.4, (30, 30, 30), 1, cv2.LINE_AA)
         elif kind == "scale":
             _scale_bar(panel, (x, y), model.scale.m_per_px / z, w - 2 * x)
         y += 20
