@@ -142,3 +142,43 @@ def test_the_route_picture_marks_the_door_not_drawn(kb):
         ends = wayfinding.route_ends(st, None, "corridor_place", target)
         answer, _ = wayfinding.answer_route(st, ends, rules=rules)
         assert not_drawn_doors(model, answer) == want
+
+
+def test_a_route_between_levels_names_each_door_by_its_level():
+    """Level by level, in the levels' own ids: door D1 of L2 (left on the way to the lift)
+    and door D1 of L1 (the target's) are two doors, both tagged; their notes name the level
+    and only L1's is the target's (the answer names it ``L1/D1``)."""
+    from types import SimpleNamespace as NS
+
+    from cognitive_map import Door
+    from kbs.answer import TargetDoor
+    from kbs.explain import NOT_DRAWN_TAG
+    from kbs.wayfinding import route_notes
+
+    levels = {  # level -> (node -> space, doors)
+        "L2": ({"N1": "S1", "N2": "S1", "N3": "S2", "LIFT": "S2"},
+               [Door("D1", (0, 0), (0, 0), 1.0, ("S1", "S2"), node="N2", name="L2_d",
+                     tags=frozenset({NOT_DRAWN_TAG}))]),
+        "L1": ({"LIFT": "S4", "N5": "S4", "N6": "S4", "N7": "S5"},
+               [Door("D1", (0, 0), (0, 0), 1.0, ("S4", "S5"), node="N6", name="L1_d",
+                     tags=frozenset({NOT_DRAWN_TAG}))]),
+    }
+    infos = [NS(level=lv, name=f"b_{lv}") for lv in levels]
+
+    class Store:
+        def levels(self, building):
+            return infos
+
+        def graph_nodes(self, info):
+            return [NS(key=k, space=s) for k, s in levels[info.level][0].items()], []
+
+        def doors_of(self, info, space):
+            return [d for d in levels[info.level][1] if space in d.spaces]
+
+    ends = NS(between=True, origin=NS(info=NS(building="b", level="L2")))
+    nodes = ["L2/N1", "L2/N2", "L2/N3", "L2/LIFT", "L1/LIFT", "L1/N5", "L1/N6", "L1/N7"]
+    answer = NS(nodes=nodes, target_door=TargetDoor("left", 1, "L1/D1", 1))
+    notes = route_notes(Store(), ends, answer)
+    assert [(n.door, n.name, n.level, n.target) for n in notes] == [
+        ("L2/D1", "L2_d", "L2", False), ("L1/D1", "L1_d", "L1", True)]
+    assert "(level L1)" in notes[1].text() and "target" in notes[1].text()
