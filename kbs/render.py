@@ -677,11 +677,14 @@ def level_part(answer: RouteAnswer, level: str) -> RouteAnswer:
     nodes = tuple(k for k in (own(n) for n in answer.nodes) if k)
     steps = tuple(replace(s, node=own(s.node) or s.node) if s.node else s for s in answer.steps)
     last = split(answer.target)[0] == level
+    # the target door in the level's own ids too, so its label (L<n>/R<n>/A) is the text's
+    td = answer.target_door
+    td = replace(td, door=own(td.door) or td.door) if last and td is not None else None
     return replace(answer, nodes=nodes, origin=nodes[0] if nodes else answer.origin,
                    target=nodes[-1] if nodes else answer.target,
                    waypoints_px=tuple(answer.waypoints_px[i] for i in keep),
                    waypoints_m=tuple(answer.waypoints_m[i] for i in keep), steps=steps,
-                   target_door=answer.target_door if last else None, candidates=(),
+                   target_door=td, candidates=(),
                    waypoint_levels=())
 
 

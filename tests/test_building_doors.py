@@ -83,9 +83,12 @@ def test_doors_on_the_upper_floor_are_counted_as_the_truth(layout, kind, opts):
         assert f"is the {td.ordinal}" in why and f"door on your {td.side}" in why
         # the upper floor's picture (drawn on that level's plan) labels the doors of the
         # target's side up to it 1..ordinal, the target's own label the text's
-        order = render.route_doors(levels[1], render.level_part(ans, "F1"))
+        part = render.level_part(ans, "F1")
+        assert part.target_door.door == split(td.door)[1]   # the level's own id, as drawn
+        order = render.route_doors(levels[1], part)
         mark = td.side[0].upper()
         ids = [k for k, _ in order]
+        assert dict(order)[part.target_door.door] == f"{mark}{td.ordinal}", (r["to"], order)
         upto = [v for k, v in order[:ids.index(split(td.door)[1]) + 1] if v[0] == mark]
         assert upto[-td.ordinal:] == [f"{mark}{k}" for k in range(1, td.ordinal + 1)], \
             (r["to"], order)
