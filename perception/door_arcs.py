@@ -77,7 +77,7 @@ class Swing:
 
 def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float] = (0.5, 1.4),
               straight_m: float = 1.6, work_m_per_px: float = 0.05, fit_px: float = 1.5,
-              min_span_deg: float = 60.0,
+              min_span_deg: float = 60.0, max_per_piece: int = 3,
               clean: np.ndarray | None = None) -> tuple[np.ndarray | None, list[Arc]]:
     """Door-swing arcs among the ink (bool or 0/1, rows x cols) of a drawing: ``(mask of
     their pixels and their leaves' on ``ink``'s grid, or None; the arcs in ``ink``'s
@@ -103,7 +103,7 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     ``ink`` gave there; its other arcs are added where ``ink`` gave none."""
     if clean is not None:
         kw = dict(radius_m=radius_m, straight_m=straight_m, work_m_per_px=work_m_per_px,
-                  fit_px=fit_px, min_span_deg=min_span_deg)
+                  fit_px=fit_px, min_span_deg=min_span_deg, max_per_piece=max_per_piece)
         arcs = _merge(find_arcs(ink, m_per_px, **kw)[1], find_arcs(clean, m_per_px, **kw)[1])
         if not arcs:
             return None, []
@@ -141,19 +141,148 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
         # else the best (a door's leaf is drawn from its hinge to the arc: a piece of the
         # same ink, unless it lies along a wall; a wall line taken for a leaf lets a circle
         # through the leaf and a jamb's stub pass for a swing)
-        ranked = []
-        for hit in _search_arc(P, lo, hi, fit_px, math.radians(min_span_deg), hub):
-            arc = _arc_of(hit, small, band, fit_px, P, f)
-            if arc is not None:
-                own = _door_like(arc) and _leaf_on(P, arc, f)
-                ranked.append((0 if own else 1 if _door_like(arc) else 2, len(ranked), arc))
-                if own:
-                    break  # (none after it can rank before it)
-        if ranked:
-            arcs.append(min(ranked, key=lambda r: r[:2])[2])
+        # a piece may hold two swings (two doors hinged on one jamb, their arcs touching
+        # at it: a bath's door and the bedroom's beside it): once a door's swing is taken,
+        # the rest of the piece (its arc and leaf taken out) is searched again
+        for i in range(max_per_piece):
+            arc = _piece_arc(P, lo, hi, fit_px, min_span_deg, hub, small, band, f, ink)
+            if arc is None or (i and not _door_like(arc)):
+                break  # (the rest of a door's piece gives only doors: its stubs no arc)
+            arcs.append(arc)
+            if not _door_like(arc):
+                break
+            P = _without(P, arc)
+            if P.shape[0] < 8 or float(np.max(P.max(0) - P.min(0))) + 1 < 0.6 * lo:
+                break
     if not arcs:
         return None, []
     return arcs_mask(ink, arcs), arcs
+
+
+def _piece_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span_deg: float,
+               hub: np.ndarray, small: np.ndarray, band: np.ndarray, f: int,
+               ink: np.ndarray) -> Arc | None:
+    """The arc of the piece ``P`` (k, 2; pixels ``(col, row)`` of the grid ``f`` times
+    coarser than ``ink``), as :func:`find_arcs` ranks them (see there), or None. On a grid
+    coarser than the ink's (``f`` > 1) an arc must also be drawn along its circle on the
+    ink's own pixels (:func:`_drawn_on`)."""
+    ranked = []
+    for hit in _search_arc(P, lo, hi, fit_px, math.radians(min_span_deg), hub):
+        arc = _arc_of(hit, small, band, fit_px, P, f)
+        if arc is not None and (f == 1 or _drawn_on(ink, arc, fit_px * f)):
+            own = _door_like(arc) and _leaf_on(P, arc, f)
+            ranked.append((0 if own else 1 if _door_like(arc) else 2, len(ranked), arc))
+            if own:
+                break  # (none after it can rank before it)
+    return min(ranked, key=lambda r: r[:2])[2] if ranked else None
+
+
+def _without(P: np.ndarray, a: Arc) -> np.ndarray:
+    """The pixels of the piece ``P`` (k, 2; the arc's grid) farther than a pixel
+    (Chebyshev) from every pixel of the arc ``a`` and of its leaf."""
+    own = a.pixels
+    if own.size == 0:
+        return P
+    d = np.maximum(np.abs(P[:, None, 0] - own[None, :, 0]), np.abs(P[:, None, 1] - own[None, :, 1]))
+    return P[d.min(1) > 1.0]
+
+
+def _drawn_on(ink: np.ndarray, a: Arc, tol_px: float, *, share: float = 0.8,
+              rms_px: float = 0.8) -> bool:
+    """Is the arc ``a`` (found on a grid coarser than ``ink``'s, bool or 0/1 rows x cols;
+    its hinge and radius in ``ink``'s pixels) drawn along a circle on ``ink``'s own pixels?
+    A swing is one thin circular stroke, so some circle whose centre is within ``tol_px`` /
+    1.5 of the hinge (the coarse fit is a block loose; a block is ``tol_px`` / 1.5 px) and
+    whose radius is within ``tol_px`` of the arc's has ink of one stroke (8-connected)
+    within a pixel (Chebyshev: the pen) at ``share`` of its points a pixel apart along the
+    arc's span (80 %, as
+    :func:`_quarter` asks of 5-degree steps on the coarse grid; a circle that only crosses
+    strokes meets each over a pixel or two), and that stroke's pixels there, fitted with a
+    circle (least squares, then again on those within 1.5 px of it), lie on it with an RMS
+    of ``rms_px`` or less along ``share`` of the arc (a rasterised circle's pixels are
+    within half a pixel of it, an antialiased one within a pixel). On the coarse grid the two lines of a box
+    drawn double (a duct inside its frame, a bath tub's rim: lines 0.07 m apart, one block
+    there) merge into a band, and a circle cutting the band's inner corner passes there for
+    a quarter with its leaf (mlstruct floor302: three such, whose strokes were then taken
+    out as arcs); on the ink's pixels those are two straight lines meeting at a right
+    angle, which no circle follows over a quarter."""
+    h, w = ink.shape
+    (hx, hy), R = a.hinge, a.radius
+    e0, e1 = a.ends
+    span = (e1 - e0) % (2 * math.pi)
+    if span <= 0:
+        return False
+    k = max(1, int(round(tol_px / 1.5)))
+    r = int(math.ceil(R + tol_px + k + 2))
+    x0, x1 = max(0, int(hx) - r), min(w, int(hx) + r + 2)
+    y0, y1 = max(0, int(hy) - r), min(h, int(hy) + r + 2)
+    if x1 - x0 < 3 or y1 - y0 < 3:
+        return False
+    # the strokes (8-connected), each sample's stroke the one within a pixel of it: a drawn
+    # swing is one stroke, while a circle hugging two lines drawn close together (a box
+    # and its frame, a tub's outline and its rim) meets one, then the other
+    n_lab, lab = cv2.connectedComponents((ink[y0:y1, x0:x1] > 0).view(np.uint8), connectivity=8)
+    if n_lab < 2:
+        return False
+    win = cv2.dilate(lab.astype(np.float32), np.ones((3, 3), np.uint8)).astype(np.int64)
+    hh, ww = win.shape
+    radii = np.arange(max(2.0, R - tol_px), R + tol_px + 1e-9, 0.5)
+    m = max(8, int(math.ceil(span * (R + tol_px))))
+    t = e0 + np.linspace(0.0, span, m)
+    ct, st = np.cos(t), np.sin(t)
+    best = (0.0, 0, 0.0, 0.0, 0.0)   # (share, stroke, cx, cy, r) of the best circle
+    for dy in range(-k, k + 1):
+        for dx in range(-k, k + 1):
+            cx, cy = hx + dx - x0, hy + dy - y0
+            xs = np.rint(cx + radii[:, None] * ct[None, :]).astype(np.int64)
+            ys = np.rint(cy + radii[:, None] * st[None, :]).astype(np.int64)
+            ok = (xs >= 0) & (xs < ww) & (ys >= 0) & (ys < hh)
+            got = np.zeros(xs.shape, np.int64)
+            got[ok] = win[ys[ok], xs[ok]]
+            for i, row in enumerate(got):
+                if np.count_nonzero(row) < share * row.size:
+                    continue
+                cnt = np.bincount(row[row > 0])
+                j = int(np.argmax(cnt))
+                if cnt[j] / row.size > best[0]:
+                    best = (cnt[j] / row.size, j, cx, cy, float(radii[i]))
+    if best[0] < share:
+        return False
+    # the stroke's own pixels there follow a circle (a drawn arc's pixels lie within half
+    # a pixel of one; an outline's corner cut by a circle is two straight runs)
+    _, j, cx, cy, rr = best
+    yy, xx = np.nonzero(lab == j)
+    px, py = xx.astype(float), yy.astype(float)
+    rel = (np.arctan2(py - cy, px - cx) - e0) % (2 * math.pi)
+    sel = (np.abs(np.hypot(px - cx, py - cy) - rr) <= tol_px) & (rel <= span)
+    for _ in range(2):
+        if np.count_nonzero(sel) < 5:
+            return False
+        fit = _circle_fit(px[sel], py[sel])
+        if fit is None:
+            return False
+        cx, cy, rr = fit
+        res = np.abs(np.hypot(px - cx, py - cy) - rr)
+        sel = (res <= 1.5) & (rel <= span)
+    if np.count_nonzero(sel) < 5 or float(np.sqrt(np.mean(res[sel] ** 2))) > rms_px:
+        return False
+    steps = np.unique(np.minimum((rel[sel] * rr).astype(np.int64), int(span * rr)))
+    return steps.size >= share * (span * rr)
+
+def _circle_fit(x: np.ndarray, y: np.ndarray):
+    """``(cx, cy, R)`` of the least-squares circle through the points (Kasa's algebraic
+    fit; px), or None when they are (nearly) on a line."""
+    A = np.stack([x, y, np.ones_like(x)], 1)
+    b = x * x + y * y
+    try:
+        sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+    except np.linalg.LinAlgError:
+        return None
+    cx, cy = sol[0] / 2, sol[1] / 2
+    r2 = sol[2] + cx * cx + cy * cy
+    if not np.isfinite(r2) or r2 <= 0:
+        return None
+    return float(cx), float(cy), float(math.sqrt(r2))
 
 
 def _arc_of(hit, small: np.ndarray, band: np.ndarray, fit_px: float, P: np.ndarray,
