@@ -151,7 +151,7 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
             arcs.append(arc)
             if not _door_like(arc):
                 break
-            P = _without(P, arc)
+            P = _without(P, arc, f, fit_px)
             if P.shape[0] < 8 or float(np.max(P.max(0) - P.min(0))) + 1 < 0.6 * lo:
                 break
     if not arcs:
@@ -177,14 +177,27 @@ def _piece_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span_deg:
     return min(ranked, key=lambda r: r[:2])[2] if ranked else None
 
 
-def _without(P: np.ndarray, a: Arc) -> np.ndarray:
-    """The pixels of the piece ``P`` (k, 2; the arc's grid) farther than a pixel
-    (Chebyshev) from every pixel of the arc ``a`` and of its leaf."""
-    own = a.pixels
-    if own.size == 0:
-        return P
-    d = np.maximum(np.abs(P[:, None, 0] - own[None, :, 0]), np.abs(P[:, None, 1] - own[None, :, 1]))
-    return P[d.min(1) > 1.0]
+def _without(P: np.ndarray, a: Arc, f: int, fit_px: float) -> np.ndarray:
+    """The pixels of the piece ``P`` (k, 2; the coarse grid, ``f`` times the ink's) that are
+    neither on the door's quarter ``a`` (within ``fit_px`` of its circle, over its span and
+    a pixel past its ends) nor on its leaf (within 1.5 px of the radius to the leaf's
+    end): the rest of the piece, another door's arc among it. (A double door's two arcs
+    meet tangent at the middle of the opening: a band no wider than the fit's keeps three
+    quarters of the other's span.)"""
+    off = (f - 1) / 2.0
+    hx, hy, R = (a.hinge[0] - off) / f, (a.hinge[1] - off) / f, a.radius / f
+    e0, e1 = a.ends
+    span = (e1 - e0) % (2 * math.pi)
+    d = np.hypot(P[:, 0] - hx, P[:, 1] - hy)
+    pad = 1.0 / max(R, 1.0)
+    rel = (np.arctan2(P[:, 1] - hy, P[:, 0] - hx) - e0 + pad) % (2 * math.pi)
+    on = (np.abs(d - R) <= fit_px) & (rel <= span + 2 * pad)
+    if a.leaf is not None:
+        u = np.array([math.cos(a.leaf), math.sin(a.leaf)])
+        t = (P[:, 0] - hx) * u[0] + (P[:, 1] - hy) * u[1]
+        across = np.abs(-(P[:, 0] - hx) * u[1] + (P[:, 1] - hy) * u[0])
+        on |= (t >= -1.5) & (t <= R + 1.5) & (across <= 1.5)
+    return P[~on]
 
 
 def _drawn_on(ink: np.ndarray, a: Arc, tol_px: float, *, share: float = 0.8,
