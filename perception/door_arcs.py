@@ -169,7 +169,7 @@ def _piece_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span_deg:
     ranked = []
     for hit in _search_arc(P, lo, hi, fit_px, math.radians(min_span_deg), hub):
         arc = _arc_of(hit, small, band, fit_px, P, f)
-        if arc is not None and (f == 1 or _drawn_on(ink, arc, fit_px * f)):
+        if arc is not None and _drawn_on(ink, arc, fit_px * f):
             own = _door_like(arc) and _leaf_on(P, arc, f)
             ranked.append((0 if own else 1 if _door_like(arc) else 2, len(ranked), arc))
             if own:
@@ -212,7 +212,8 @@ def _drawn_on(ink: np.ndarray, a: Arc, tol_px: float, *, share: float = 0.8,
     :func:`_quarter` asks of 5-degree steps on the coarse grid; a circle that only crosses
     strokes meets each over a pixel or two), and that stroke's pixels there, fitted with a
     circle (least squares, then again on those within 1.5 px of it), lie on it with an RMS
-    of ``rms_px`` or less along ``share`` of the arc (a rasterised circle's pixels are
+    of ``rms_px`` or less along ``share`` of the arc, its radius the arc's (within
+    ``tol_px`` or 15 %: a smaller circle through an outline's chamfered corner is no swing) (a rasterised circle's pixels are
     within half a pixel of it, an antialiased one within a pixel). On the coarse grid the two lines of a box
     drawn double (a duct inside its frame, a bath tub's rim: lines 0.07 m apart, one block
     there) merge into a band, and a circle cutting the band's inner corner passes there for
@@ -277,7 +278,8 @@ def _drawn_on(ink: np.ndarray, a: Arc, tol_px: float, *, share: float = 0.8,
         cx, cy, rr = fit
         res = np.abs(np.hypot(px - cx, py - cy) - rr)
         sel = (res <= 1.5) & (rel <= span)
-    if np.count_nonzero(sel) < 5 or float(np.sqrt(np.mean(res[sel] ** 2))) > rms_px:
+    if np.count_nonzero(sel) < 5 or float(np.sqrt(np.mean(res[sel] ** 2))) > rms_px or \
+            abs(rr - R) > max(tol_px, 0.15 * R):
         return False
     steps = np.unique(np.minimum((rel[sel] * rr).astype(np.int64), int(span * rr)))
     return steps.size >= share * (span * rr)
