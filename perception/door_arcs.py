@@ -144,7 +144,10 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
         # a piece may hold two swings (two doors hinged on one jamb, their arcs touching
         # at it: a bath's door and the bedroom's beside it): once a door's swing is taken,
         # the rest of the piece (its arc and leaf taken out) is searched again
-        for i in range(max_per_piece):
+        # (the rest is searched only where its arcs can be checked on the ink's own finer
+        # pixels, f > 1: at the search's own grid a leftover stub and a wall's end pass
+        # for a quarter -- stage 889_05, 0.05 m/px, gave 5 more such)
+        for i in range(max_per_piece if f > 1 else 1):
             arc = _piece_arc(P, lo, hi, fit_px, min_span_deg, hub, small, band, f, ink)
             if arc is None or (i and not _door_like(arc)):
                 break  # (the rest of a door's piece gives only doors: its stubs no arc)
@@ -169,7 +172,7 @@ def _piece_arc(P: np.ndarray, lo: float, hi: float, fit_px: float, min_span_deg:
     ranked = []
     for hit in _search_arc(P, lo, hi, fit_px, math.radians(min_span_deg), hub):
         arc = _arc_of(hit, small, band, fit_px, P, f)
-        if arc is not None and _drawn_on(ink, arc, fit_px * f):
+        if arc is not None and (f == 1 or _drawn_on(ink, arc, fit_px * f)):
             own = _door_like(arc) and _leaf_on(P, arc, f)
             ranked.append((0 if own else 1 if _door_like(arc) else 2, len(ranked), arc))
             if own:
@@ -272,32 +275,41 @@ def _drawn_on(ink: np.ndarray, a: Arc, tol_px: float, *, share: float = 0.8,
     for _ in range(2):
         if np.count_nonzero(sel) < 5:
             return False
-        fit = _circle_fit(px[sel], py[sel])
+        fit = _circle_fit(px[sel], py[sel], (cx, cy, rr))
         if fit is None:
             return False
         cx, cy, rr = fit
         res = np.abs(np.hypot(px - cx, py - cy) - rr)
         sel = (res <= 1.5) & (rel <= span)
     if np.count_nonzero(sel) < 5 or float(np.sqrt(np.mean(res[sel] ** 2))) > rms_px or \
-            abs(rr - R) > max(tol_px, 0.15 * R):
+            abs(rr - R) > max(tol_px, 0.2 * R):
         return False
-    steps = np.unique(np.minimum((rel[sel] * rr).astype(np.int64), int(span * rr)))
-    return steps.size >= share * (span * rr)
+    # (steps of 2 px of arc: an 8-connected raster steps diagonally, a pixel per 1.4 px)
+    steps = np.unique(np.minimum((rel[sel] * rr / 2.0).astype(np.int64), int(span * rr / 2.0)))
+    return steps.size >= share * (span * rr / 2.0)
 
-def _circle_fit(x: np.ndarray, y: np.ndarray):
-    """``(cx, cy, R)`` of the least-squares circle through the points (Kasa's algebraic
-    fit; px), or None when they are (nearly) on a line."""
-    A = np.stack([x, y, np.ones_like(x)], 1)
-    b = x * x + y * y
-    try:
-        sol, *_ = np.linalg.lstsq(A, b, rcond=None)
-    except np.linalg.LinAlgError:
-        return None
-    cx, cy = sol[0] / 2, sol[1] / 2
-    r2 = sol[2] + cx * cx + cy * cy
-    if not np.isfinite(r2) or r2 <= 0:
-        return None
-    return float(cx), float(cy), float(math.sqrt(r2))
+def _circle_fit(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float]):
+    """``(cx, cy, R)`` of the circle nearest the points (px) in the least-squares sense
+    of their distances to it (geometric: Gauss-Newton from ``start``, 10 steps at most),
+    or None when it does not converge to a circle."""
+    cx, cy, r = start
+    for _ in range(10):
+        dx, dy = x - cx, y - cy
+        d = np.hypot(dx, dy)
+        if np.any(d < 1e-9):
+            return None
+        J = np.stack([-dx / d, -dy / d, -np.ones_like(d)], 1)
+        f = d - r
+        try:
+            step, *_ = np.linalg.lstsq(J, -f, rcond=None)
+        except np.linalg.LinAlgError:
+            return None
+        cx, cy, r = cx + step[0], cy + step[1], r + step[2]
+        if not (np.isfinite(cx) and np.isfinite(cy) and np.isfinite(r)) or r <= 0:
+            return None
+        if float(np.abs(step).max()) < 1e-3:
+            break
+    return float(cx), float(cy), float(r)
 
 
 def _arc_of(hit, small: np.ndarray, band: np.ndarray, fit_px: float, P: np.ndarray,

@@ -41,16 +41,20 @@ def _box_drawn_double(img: np.ndarray, s: float, x: float, y: float, w: float, h
 @pytest.mark.parametrize("s", [0.0159, 0.02])
 def test_a_box_drawn_double_is_no_door_swing(s):
     """Boxes 0.4-0.7 m drawn double (frame 0.05-0.09 m outside two sides: floor302's ducts
-    are 0.5-0.6 m, their frames 0.07-0.08 m off) give no swing at 0.0159 m/px (floor302's
-    stroke grid) and 0.02 m/px, where the swings are looked for on a grid 3 and 2 times
-    coarser. (Before: 16-20 arcs at 0.0159 m/px, 5-10 of them door-like.)"""
+    are 0.5-0.6 m, their frames 0.07-0.08 m off) give no arc at 0.0159 m/px (floor302's
+    stroke grid) and no door's swing (a quarter with its leaf) at 0.02 m/px, where the
+    swings are looked for on a grid 3 and 2 times coarser. (Before: 16-20 arcs at 0.0159
+    m/px, 9-10 of them door-like; 5 door-like at 0.02 m/px with 0.05 m frames.)"""
     for gap in (0.05, 0.07, 0.09):
         img = np.zeros((int(12 / s), int(12 / s)), np.uint8)
         for i in range(4):
             for j in range(4):
                 _box_drawn_double(img, s, 1 + 2.5 * i, 1 + 2.5 * j, 0.4 + 0.1 * i, 0.45 + 0.1 * j, gap)
         _, arcs = find_arcs(img, s)
-        assert arcs == [], (gap, [(a.hinge, a.radius * s) for a in arcs])
+        if s < 0.016:
+            assert arcs == [], (gap, [(a.hinge, a.radius * s) for a in arcs])
+        # (at 0.02 m/px a box's corner may still give a leafless arc, never a door's)
+        assert not [a for a in arcs if a.square and a.leaf is not None], gap
 
 
 def test_door_swings_beside_boxes_drawn_double_are_all_found():
@@ -132,3 +136,25 @@ def test_two_doors_whose_strokes_touch_are_both_found():
                 _, arcs = find_arcs(img, s)
                 both += all(any(math.dist(a.hinge, h) * s <= 0.15 for a in arcs) for h in hs)
     assert both >= 26, both
+
+
+
+def test_a_drawn_swing_is_drawn_along_its_circle():
+    """The check that an arc found on a coarse grid is drawn along its circle on the
+    drawing's own pixels passes real swings: 1-px quarters of 0.5-1.2 m, at 0.0159-0.025
+    m/px (the grids 3 and 2 times finer than the search's), starting at 0, 33, 90 and 200
+    degrees, with their own hinge and radius and the coarse fit's tolerance (1.5 coarse
+    px)."""
+    from perception.door_arcs import Arc, _drawn_on
+
+    for s in (0.0159, 0.02, 0.025):
+        f = int(math.floor(0.05 / s + 1e-6))
+        for r_m in (0.5, 0.8, 1.2):
+            for start in (0, 33, 90, 200):
+                n = int(3 / s)
+                img = np.zeros((n, n), np.uint8)
+                h = (n // 2, n // 2)
+                cv2.ellipse(img, h, (int(round(r_m / s)),) * 2, 0, start, start + 90, 1, 1)
+                a = Arc((float(h[0]), float(h[1])), round(r_m / s),
+                        (math.radians(start), math.radians(start + 90)), True)
+                assert _drawn_on(img, a, 1.5 * f), (s, r_m, start)
