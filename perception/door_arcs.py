@@ -100,7 +100,12 @@ def find_arcs(ink: np.ndarray, m_per_px: float, *, radius_m: tuple[float, float]
     at as well; its door-like arcs (quarters with a leaf) are taken where ``ink`` gave none
     within half a radius (a JPEG's ringing or a scan's speckle stuck to a 1-px arc takes its
     piece's fit off; the specks gone, a stroke they broke is no door), replacing the arcs
-    ``ink`` gave there; its other arcs are added where ``ink`` gave none."""
+    ``ink`` gave there; its other arcs are added where ``ink`` gave none.
+
+    On a grid coarser than ``ink``'s every arc must also be drawn along its circle on
+    ``ink``'s pixels (:func:`_drawn_on`), and once a piece's door (a quarter with its leaf)
+    is taken the rest of the piece is searched again for up to ``max_per_piece`` doors in
+    all (two doors whose strokes touch; :func:`_without`)."""
     if clean is not None:
         kw = dict(radius_m=radius_m, straight_m=straight_m, work_m_per_px=work_m_per_px,
                   fit_px=fit_px, min_span_deg=min_span_deg, max_per_piece=max_per_piece)
@@ -216,7 +221,8 @@ def _drawn_on(ink: np.ndarray, a: Arc, tol_px: float, *, share: float = 0.8,
     strokes meets each over a pixel or two), and that stroke's pixels there, fitted with a
     circle (least squares, then again on those within 1.5 px of it), lie on it with an RMS
     of ``rms_px`` or less along ``share`` of the arc, its radius the arc's (within
-    ``tol_px`` or 15 %: a smaller circle through an outline's chamfered corner is no swing) (a rasterised circle's pixels are
+    ``tol_px`` or 20 %: a 0.5 m quarter at 10 px fits 1.5 px small; a smaller circle
+    through an outline's chamfered corner is no swing) (a rasterised circle's pixels are
     within half a pixel of it, an antialiased one within a pixel). On the coarse grid the two lines of a box
     drawn double (a duct inside its frame, a bath tub's rim: lines 0.07 m apart, one block
     there) merge into a band, and a circle cutting the band's inner corner passes there for
