@@ -126,7 +126,7 @@ def _two_doors(s: float, ra: float, rb: float, rot: float, gap: float = 0.1, sq:
 def test_two_doors_whose_strokes_touch_are_both_found():
     """Both swings of two doors whose strokes touch (one piece of ink) are found: 30
     drawings (0.0159 and 0.025 m/px; leaves 0.6-0.9 m; turned 0, 90, 180, 270 and 7
-    degrees), both hinges within 0.15 m in at least 26 (27 measured on 2026-12-24; before,
+    degrees), both hinges within 0.15 m in at least 26 (30 measured on 2026-12-24; before,
     one swing per piece: in none)."""
     both = 0
     for s in (0.0159, 0.025):
