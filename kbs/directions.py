@@ -46,10 +46,14 @@ def ordinal(n: int) -> str:
 
 
 def metres(d: float) -> str:
-    """A walking distance as the text says it: whole metres, at least 1 when not zero."""
+    """A walking distance (metres) as the text says it: whole metres rounded half up (2.5
+    m is "3", as a reader rounds; Python's ``round`` rounds half to even and said "2"), at
+    least 1 when not zero. Rounded to the millimetre first, as the step's ``distance_m``,
+    so the text is the whole metres of the distance the JSON reports (2.4996 m, reported
+    2.5, is "3")."""
     if d <= 0:
         return "0"
-    return str(max(1, int(round(d))))
+    return str(max(1, int(round(float(d), 3) + 0.5)))   # d > 0: int() is floor
 
 
 def _sentence(text: str) -> str:
