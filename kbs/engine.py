@@ -465,6 +465,17 @@ class RouteEngine(TracingEngine):
         walked = walk.walked if walk.walked is not False else \
             walked_of(self.model, self.graph, list(path), list(edges), clear)
         cum = walked.node_m.tolist() if walked is not None else list(walk.cum_m)
+        if walked is not None and 0 < end < len(nodes) - 1 and \
+                not isinstance(self.model, bld.BuildingModel):
+            # the walk ends where the walker reaches the target door (kbs.walked.arrival_m),
+            # not abreast of its node on the centre line: the last step is walked to it
+            from kbs.walked import arrival_m
+
+            door = doormod.target_door(self.model, nodes, end)
+            reach = None if door is None else arrival_m(walked, self.model.scale.m_per_px,
+                                                        door.centre_px, cum[end - 1],
+                                                        cum[end + 1])
+            cum[end] = cum[end] if reach is None else reach
         instr, dropped = walk.instructions, walk.dropped
         # one Turn per instruction, with the summed angle of the bends it stands for; the
         # bends merged into it and those dropped are facts too, so the trace shows them

@@ -396,8 +396,56 @@ def _at(px: np.ndarray, cum: np.ndarray, s: float) -> np.ndarray:
     return px[j] + t * (px[j + 1] - px[j])
 
 
-# A heading needs at least this much walked path (metres) to be measured.
+def arrival_m(walked: Walked, m_per_px: float, door_px, from_m: float = 0.0,
+              to_m: float | None = None) -> float | None:
+    """Walked distance (metres) at which the walker reaches the door centred at
+    ``door_px`` (``(x, y)`` pixels): where the walked path, between walked metres
+    ``from_m`` and ``to_m`` (default its end), comes nearest that point (it runs through the
+    doorway into the room beyond). A route's last node before its target room is the door's
+    node on the corridor's centre line, which the taut path passes abreast of before it
+    angles into the doorway: its foot (``node_m``) falls short of the door by up to half
+    the corridor's width (0.5-0.7 m at 2 m, "go 1 m" for a walk of 1.9 m to the door), and
+    in a hall by up to half the hall's width (a 12 m hall: "go 1 m" for 6.5 m). None when
+    the range is empty."""
+    px = np.asarray(walked.px, dtype=float)
+    if len(px) < 2 or m_per_px <= 0:
+        return None
+    cum = stations(walked)
+    lo = max(float(from_m), 0.0) / m_per_px
+    hi = float(cum[-1]) if to_m is None else min(float(to_m) / m_per_px, float(cum[-1]))
+    if hi < lo:
+        return None
+    a, b = px[:-1], px[1:]
+    keep = (cum[1:] >= lo - 1e-9) & (cum[:-1] <= hi + 1e-9)
+    if not keep.any():
+        return None
+    a, b, c0, c1 = a[keep], b[keep], cum[:-1][keep], cum[1:][keep]
+    d = b - a
+    L2 = (d * d).sum(axis=1)
+    q = np.asarray(door_px, dtype=float)
+    t = np.where(L2 > 0, ((q - a) * d).sum(axis=1) / np.where(L2 > 0, L2, 1.0), 0.0)
+    s = np.clip(c0 + np.clip(t, 0.0, 1.0) * (c1 - c0), lo, hi)
+    t = np.where(c1 > c0, (s - c0) / np.where(c1 > c0, c1 - c0, 1.0), 0.0)
+    dist = np.hypot(*(a + t[:, None] * d - q).T)
+    return float(s[int(dist.argmin())] * m_per_px)
+
+
+# A heading needs at least this much walked path (metres) to be measured at all: a bend
+# nearer a walk's end than this has no heading on that side (before: the way the walker
+# faces at the start, ``start_heading``; after: the arrival's own reading). One sample
+# step (SAMPLE_M) of the taut path.
 MIN_CHORD_M = 0.25
+# A heading cut short by the walk's end is measured over at least this much walked path
+# (metres) where there is that much between the bends and the end: about a stride (the
+# door side's reach, kbs.doors.SIDE_BACK_M). The taut path's vertices are centre-line
+# samples SAMPLE_M apart kept where a chord first touches a wall's clearance, so its last
+# few tenths of a metre before the target door's node can be one segment veering into the
+# doorway or round a jamb; a chord that short turned by 10-20 degrees more or less as the
+# door's node moved a few centimetres (the chord after jumped from the last 0.25 m to the
+# whole way from the bends once it fell under 0.25 m), and a last turn's veto fell either
+# side of the threshold. A chord the end cuts shorter than this slides towards the bends
+# to this length (never past them).
+STRIDE_M = 1.0
 
 
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
@@ -439,15 +487,18 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         d = _at(px, cum, s1) - _at(px, cum, s0)
         return None if float(np.hypot(*d)) < 1e-9 else d
 
-    before = chord(a_m - away_m - chord_m, a_m - away_m)
-    if before is None:
-        before = chord(lo, a_m)
+    # the chord before ends away_m before the bends, the chord after starts away_m after
+    # them; one the walk's start (end) cuts shorter than a stride slides towards the bends,
+    # a stride long, never past them (all the path there is when they are nearer): so the
+    # heading moves by a few degrees at most as the arrival moves a few centimetres
+    need = min(STRIDE_M, chord_m)
+    s0 = max(a_m - away_m - chord_m, lo)
+    before = chord(s0, min(max(a_m - away_m, s0 + need), a_m))
     if before is None and start_heading is not None:
         # bends right at the walk's start: the way the walker faces there
         before = np.asarray(start_heading, dtype=float)
-    after = chord(b_m + away_m, b_m + away_m + chord_m)
-    if after is None:
-        after = chord(b_m, hi)
+    s1 = min(b_m + away_m + chord_m, hi)
+    after = chord(max(min(b_m + away_m, s1 - need), b_m), s1)
     if before is None:
         return None
     # the heading after the bends runs into the arrival: that is the approach to the target
