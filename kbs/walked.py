@@ -440,11 +440,13 @@ MIN_CHORD_M = 0.25
 # door side's reach, kbs.doors.SIDE_BACK_M). The taut path's vertices are centre-line
 # samples SAMPLE_M apart kept where a chord first touches a wall's clearance, so its last
 # few tenths of a metre before the target door's node can be one segment veering into the
-# doorway or round a jamb; a chord that short turned by 10-20 degrees more or less as the
-# door's node moved a few centimetres (the chord after jumped from the last 0.25 m to the
-# whole way from the bends once it fell under 0.25 m), and a last turn's veto fell either
-# side of the threshold. A chord the end cuts shorter than this slides towards the bends
-# to this length (never past them).
+# doorway or round a jamb. A chord after the bends that short (the last 0.25-1 m before
+# the door's node, which jumped to the whole way from the bends once under 0.25 m) turned
+# by 6-9 degrees as the door's node moved 5 cm (generated pillared 8 m halls; the corner
+# door of docs/angles.md, 10-20 degrees, put a last turn's veto either side of the
+# threshold). A chord the end cuts shorter than this slides towards the bends to this
+# length (never past them): moving its end 5 cm off its line turns it by atan(0.05 / 1) =
+# 3 degrees.
 STRIDE_M = 1.0
 
 
@@ -456,8 +458,10 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
     direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
     starting ``away_m`` after ``b_m``, kept within ``lo_m..hi_m`` (the walk from the origin's
-    door to the target's). Near an end the chord runs from that end to the stretch. None
-    when there is too little path before it to tell (a heading is not yet known).
+    door to the target's). Near an end a chord cut shorter than a stride (:data:`STRIDE_M`)
+    slides towards the stretch to a stride, never past it (from the end to the stretch when
+    that is nearer). None when there is too little path before it to tell (a heading is
+    not yet known).
 
     A stretch too near the arrival for a heading after it clear of the arrival (its chord
     after would reach the target door): 0 (no turn) when the target
