@@ -26,7 +26,10 @@ class Step:
     (None for a plan that is no level); ``kind`` ``walk`` (the start), ``turn``, ``lift``,
     ``stairs``, ``continue`` (a junction passed straight on) or ``arrive``: the turnings an
     answer counts are exactly its ``turn`` steps. A step stored before kinds were kept has
-    ``kind`` "" (:func:`step_kind` tells it from the direction)."""
+    ``kind`` "" (:func:`step_kind` tells it from the direction). A step at a door passed
+    through (from one space into another on the way: docs/angles.md, "A door passed
+    through") has ``door``, the door's id: a turn there keeps its band's word and kind
+    ``turn``; going through straight on is ``direction`` ``through``, kind ``continue``."""
 
     text: str
     direction: str
@@ -35,14 +38,15 @@ class Step:
     node: str | None = None
     level: str | None = None
     kind: str = ""
+    door: str | None = None
 
 
 def step_kind(step: Step) -> str:
     """The step's kind, from its direction when it has none stored."""
     if step.kind:
         return step.kind
-    return {"start": "walk", "continue": "continue", "arrive": "arrive", "lift": "lift",
-            "stairs": "stairs"}.get(step.direction, "turn")
+    return {"start": "walk", "continue": "continue", "through": "continue", "arrive": "arrive",
+            "lift": "lift", "stairs": "stairs"}.get(step.direction, "turn")
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,8 @@ class Direction:
     angle_deg: float
     merge: bool
     kind: str = "turn"      # "turn" or "continue" (a decision point passed straight on)
-    decision: str = ""      # "junction", or the lift/stairs kind of a change of level
+    decision: str = ""      # "junction", "door", or the lift/stairs kind of a change of level
+    door: str = ""          # the door passed through there (decision "door"), its id
 
 
 # The wording of a decision point passed straight on when directions.toml has no
@@ -34,6 +35,11 @@ class Direction:
 CONTINUE_TEXT = "continue straight past the junction and go {distance} m"
 CONTINUE_MANY_TEXT = "continue straight past {count} junctions and go {distance} m"
 TURN_AT_TEXT = "turn {word} at the {landmark} and go {distance} m"
+# ... and of a door passed through (issue 11), when directions.toml has no text.through /
+# text.through_turn (rule bases written before them)
+THROUGH_TEXT = "go through the door and go {distance} m"
+THROUGH_TURN_TEXT = "turn {word} through the door and go {distance} m"
+THROUGH = "through"   # the direction of a step through a door passed straight on
 
 
 def ordinal(n: int) -> str:
@@ -100,6 +106,21 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     texts = rules.data["directions.toml"]["text"]
     for d, a, b, junction, count in segs:
         dist = cum_m[b] - cum_m[a]
+        if d.decision == "door":
+            # a door passed through: "go through the door" straight on (no turn), or "turn
+            # normal left through the door" (a turn, counted in turns); no landmark, the
+            # door is the place (docs/angles.md, "A door passed through")
+            turn = d.kind == "turn"
+            text = texts.get("through_turn", THROUGH_TURN_TEXT) if turn else \
+                texts.get("through", THROUGH_TEXT)
+            steps.append(Step(text=_sentence(fill(text, word=d.word, distance=metres(dist),
+                                                  angle=f"{abs(d.angle_deg):.0f}",
+                                                  node=d.node, door=d.door)),
+                              direction=d.word if turn else THROUGH,
+                              angle_deg=round(d.angle_deg, 2), distance_m=round(dist, 3),
+                              node=d.node, kind="turn" if turn else "continue",
+                              door=d.door or None))
+            continue
         if d.kind == "continue":
             # a lift, stairs or other change of level: taken, never "past the junction"
             text = (rules.text("take") if not junction else
@@ -181,7 +202,8 @@ def wrap_deg(a: float) -> float:
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
-                      breaks=(), leg_turn=None) -> tuple[list[Instruction], list[DroppedBend]]:
+                      breaks=(), leg_turn=None,
+                      doors=()) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
@@ -221,8 +243,15 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     ``k + 1`` is a ride, no walking length): no group spans one, as bends on two floors are
     no one corner; a turn placed at a ride's end (its decision point) is placed at its
     largest bend off it, else it is no turn (the ride's own).
+
+    ``doors`` are positions of doors passed through (``kbs.doors.doors_passed_through``,
+    decision points of kind "door"): no group spans one (the bends up to the door and at
+    it are the turn through the door, those beyond it the next choice, in the space
+    entered: two steps), a group holding one is placed there, and the walked path does not
+    join turns across one.
     """
     breaks = set(breaks)
+    doors = set(doors)
     ride_ends = breaks | {k + 1 for k in breaks}
     out: list[Instruction] = []
     dropped: list[DroppedBend] = []
@@ -245,7 +274,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # the same way round, 130 then 90 degrees, are two turns, not a -140 one)
             if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
                     and abs(total + a) <= 180.0 + 1e-6
-                    and not any(last <= k < i for k in breaks)):
+                    and not any(last <= k < i for k in breaks)
+                    and not any(last <= k < i for k in doors)):
                 groups[-1].append(i)
                 total += a
                 continue
@@ -278,7 +308,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             w = walked_turn(g[0], g[-1], max(gap_m[i] for i in g))
             turn = w is None or abs(w) >= threshold_deg
         if turn or dec:
-            at = dec[0] if dec else max(g, key=lambda i: abs(float(angles[i - 1])))
+            # a door passed through in the group is where its step is (it is the choice)
+            at = next((i for i in g if i in doors), dec[0]) if dec else \
+                max(g, key=lambda i: abs(float(angles[i - 1])))
             if turn and at in ride_ends:
                 # a turn is no step at a ride's ends (the ride step is told there): at its
                 # largest bend off them, else it is the ride's own (stepping into a lift)
@@ -300,7 +332,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             a, b = groups[k], groups[k + 1]
             if (isinstance(judged[k], Instruction) and judged[k].kind == "turn"
                     and isinstance(judged[k + 1], Instruction) and judged[k + 1].kind == "turn"
-                    and not any(a[-1] <= r < b[0] for r in breaks)):
+                    and not any(a[-1] <= r < b[0] for r in breaks)
+                    and not any(a[-1] <= r < b[0] for r in doors)):
                 near = walked_m(b[0]) - walked_m(a[-1])
                 total = sum(float(angles[i - 1]) for i in a + b)
                 if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])

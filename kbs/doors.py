@@ -123,6 +123,59 @@ def walk_start(model: PlanModel, nodes: list[str]) -> int:
     return 0
 
 
+def doors_passed_through(model: PlanModel, nodes: list[str], end: int | None = None,
+                         start: int | None = None) -> dict[int, str]:
+    """Route index -> id of the door the walker passes through there (the contract of
+    issue 11, notes "a door passed through"): a door at route node ``i``, strictly between
+    the walk's start ``start`` (:func:`walk_start`: the origin room's own door) and the
+    arrival ``end`` (:func:`approach_end`: the target's door), whose two spaces are the
+    space the walker is in before it and the one they are in after it (the nearest route
+    nodes either side with a space, not the same): corridor -> a suite's door -> its hall,
+    corridor -> a room crossed -> corridor. A door beside the route (its other space not
+    walked into) is passed, not passed through. Memoised per route."""
+    if end is None:
+        end = approach_end(model, nodes)
+    if start is None:
+        start = walk_start(model, nodes)
+    key = ("through", tuple(nodes), end, start)
+    c = _cache(model)
+    if key in c:
+        return c[key]
+    at = doors_at(model)
+    out: dict[int, str] = {}
+    for i in range(max(start, 0) + 1, end):
+        here = at.get(nodes[i])
+        if not here:
+            continue
+        before = next((model.nodes[nodes[j]].space for j in range(i - 1, -1, -1)
+                       if model.nodes[nodes[j]].space is not None), None)
+        after = next((model.nodes[nodes[j]].space for j in range(i + 1, len(nodes))
+                      if model.nodes[nodes[j]].space is not None), None)
+        if before is None or after is None or before == after:
+            continue
+        for d in sorted(here, key=lambda d: d.id):
+            if before in d.spaces and after in d.spaces:
+                out[i] = d.id
+                break
+    if len(c) < 4096:
+        c[key] = out
+    return out
+
+
+def spaces_after_door(model: PlanModel, nodes: list[str], i: int, end: int) -> set[str]:
+    """The spaces the walker is in after passing through the door at route index ``i``,
+    up to the next door passed through or the arrival ``end``: the doors counted on the
+    stretch after a door passed through open onto one of these (a door back on its far
+    side is never counted)."""
+    through = doors_passed_through(model, nodes, end)
+    stop = min([j for j in through if j > i] + [end])
+    out = {model.nodes[n].space for n in nodes[i + 1:stop + 1]} - {None}
+    last = model.nodes[nodes[-1]]
+    if last.kind == "room" and end < len(nodes) - 1 and len(out) > 1:
+        out.discard(last.space)
+    return out
+
+
 def target_door(model: PlanModel, nodes: list[str], end: int) -> Door | None:
     """The target's door at ``nodes[end]``: the one opening into the target's space, else
     the only/first door there; None when the route does not end at a door node."""
@@ -143,7 +196,10 @@ def target_door(model: PlanModel, nodes: list[str], end: int) -> Door | None:
 def last_corridor_start(model: PlanModel, nodes: list[str], end: int, turnings: list[int],
                         mode: str) -> int:
     """Index where the last corridor begins (see module doc); ``turnings`` are the route
-    indices counted as turnings."""
+    indices counted as turnings. Counting never reaches back past the last door passed
+    through (:func:`doors_passed_through`): the stretch begins there at the latest, in
+    either mode (a door on its far side is back in the space left)."""
+    through = [i for i in doors_passed_through(model, nodes, end) if i < end]
     if mode == "same_corridor" and end >= 1:
         last = _edge_between(model, nodes[end - 1], nodes[end])
         cid = last.corridor if last is not None else None
@@ -153,8 +209,9 @@ def last_corridor_start(model: PlanModel, nodes: list[str], end: int, turnings: 
             if e is None or e.kind != "corridor" or e.corridor != cid:
                 break
             s -= 1
-        return s if s < end else end - 1
-    before = [i for i in turnings if i < end]
+        s = s if s < end else end - 1
+        return max([s] + through)
+    before = [i for i in turnings if i < end] + through
     return max(before) if before else walk_start(model, nodes)
 
 
@@ -332,15 +389,23 @@ def seen_doors(model: PlanModel, nodes: list[str], cum_m: list[float], start: in
     ignore = set(ignore_tags)
     out = []
     s0 = walk_start(model, nodes)
+    # after a door passed through, only the doors onto the spaces beyond it (kbs.doors
+    # doors_passed_through; the stretch starts there at the latest: last_corridor_start)
+    passed = doors_passed_through(model, nodes, end, s0)
+    t = max((i for i in passed if i <= start), default=None)
+    onto = None if t is None else spaces_after_door(model, nodes, t, end)
     for i in range(max(start, s0 + 1), end + 1):
         here = at.get(nodes[i], ())
         if not here:
             continue
         a, b = walk_heading(model, nodes, i, forward=(i == start and i > s0))
         through = _walked_into(model, nodes, i) | _walked_out_of(model, nodes, i)
+        if i in passed:
+            through.add(passed[i])
         for d in here:
             is_target = target is not None and d.id == target.id
-            if not is_target and (ignore & set(d.tags) or d.id in through):
+            if not is_target and (ignore & set(d.tags) or d.id in through
+                                  or (onto is not None and not onto & set(d.spaces))):
                 continue
             side = side_of(a, b, d.centre_px)
             if is_target and i == end and door_ahead(model, nodes, end, d, ahead,
@@ -873,6 +938,16 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             through |= _walked_out_of(model, nodes, i)
     if first > 0:
         through |= {d.id for d in doors_at(model).get(nodes[first], ())}
+    # the doors passed through are walked through, not passed; after one, only doors onto
+    # the spaces beyond it are counted (one back on its far side never is)
+    passed = doors_passed_through(model, nodes, end, first)
+    through |= set(passed.values())
+    beyond = {i: spaces_after_door(model, nodes, i, end) for i in passed}
+
+    def onto_stretch(d, k: int) -> bool:
+        t = max((i for i in passed if i <= bounds[k]), default=None)
+        return t is None or bool(beyond[t] & set(d.spaces))
+
     ignore = set(ignore_tags)
     # the stretch's segments (with a little slack before its start: a door at the corner)
     lab_of = {sid: sp.label for sid, sp in model.spaces.items()}
@@ -994,7 +1069,9 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             # lies, unless the path brushes its opening)
             h = (b[0] - a[0], b[1] - a[1])
             side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
-            out.append(PathDoor(d.id, round(s, 6), side, counted_in(k, s, n)))
+            k = counted_in(k, s, n)
+            if onto_stretch(d, k):
+                out.append(PathDoor(d.id, round(s, 6), side, k))
     # ... else where the walker draws level with it along its wall (a path crossing a hall
     # steeply towards a far door passes the doors of that wall on the way)
     level = _abreast_many(path, cum, [cands[i].centre_px for i in later],
@@ -1007,9 +1084,10 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         if _clear_between(labels, d.centre_px, f,
                           walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}):
             k, a, b = stretch_heading(s)
-            if _beside(labels, d.centre_px, f, (b[0] - a[0], b[1] - a[1]), near):
-                out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px),
-                                    counted_in(k, s, normals[i])))
+            k = counted_in(k, s, normals[i])
+            if _beside(labels, d.centre_px, f, (b[0] - a[0], b[1] - a[1]), near) \
+                    and onto_stretch(d, k):
+                out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
     out.sort(key=lambda p: (p.s_px, p.door != (target.id if target else None), p.door))
     if target is not None:
         # nothing is passed after the door walked into
@@ -1054,19 +1132,27 @@ def passed_doors(model: PlanModel, nodes: list[str], restarts, path=None) -> lis
     counts = {"left": 0, "right": 0}
     out: list[PassedDoor] = []
     s0 = walk_start(model, nodes)
+    end = approach_end(model, nodes)
+    passed = doors_passed_through(model, nodes, end, s0)
+    onto = None
     for i, nid in enumerate(nodes):
         if i in restarts:
             counts = {"left": 0, "right": 0}
+        if i in passed:
+            onto = spaces_after_door(model, nodes, i, end)
         if i <= s0 or not at.get(nid):
             continue
         a, b = walk_heading(model, nodes, i, forward=i in restarts)
         # doors walked through are not passed: out of a room, or into one only crossed
-        # (the door into the target is counted, as the text counts it)
+        # (the door into the target is counted, as the text counts it), or one passed
+        # through; after that, only doors onto the spaces beyond it
         through = _walked_into(model, nodes, i)
         if i != len(nodes) - 2:
             through |= _walked_out_of(model, nodes, i)
+        if i in passed:
+            through.add(passed[i])
         for d in sorted(at[nid], key=lambda d: (_along(a, b, d.centre_px), d.id)):
-            if d.id in through:
+            if d.id in through or (onto is not None and i < end and not onto & set(d.spaces)):
                 continue
             side = side_of(a, b, d.centre_px)
             counts[side] += 1

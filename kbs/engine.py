@@ -163,7 +163,7 @@ class RouteWalk(Fact):
 
 class Turn(Fact):
     """The chosen route's instruction at index/node: angle_deg (positive right), kind,
-    decision, prev, next."""
+    decision, prev, next, door (the door passed through there, decision "door")."""
 
 
 class MergedBends(Fact):
@@ -176,11 +176,12 @@ class DroppedBends(Fact):
 
 
 class Direction(Fact):
-    """The word for a turn: index, node, word, angle_deg, band, merge, kind, decision."""
+    """The word for a turn: index, node, word, angle_deg, band, merge, kind, decision, door."""
 
 
 class LastCorridor(Fact):
-    """Where the last corridor starts (index, node) and the target door ("" if none)."""
+    """Where the last corridor starts (index, node) and the target door ("" if none);
+    through: the door passed through it starts at ("" if it starts elsewhere)."""
 
 
 class CorridorDoor(Fact):
@@ -192,7 +193,8 @@ class TargetDoorFact(Fact):
 
 
 class StepFact(Fact):
-    """One instruction: order, text, direction, angle_deg, distance_m, node, level, kind."""
+    """One instruction: order, text, direction, angle_deg, distance_m, node, level, kind,
+    door (the door passed through where it starts, "" if none)."""
 
 
 class StepsDone(Fact):
@@ -217,12 +219,14 @@ def about(what: str, produces: tuple = (), reads: tuple[tuple[str, str], ...] = 
 
 def _step_fields(s: Step) -> dict:
     return {"text": s.text, "direction": s.direction, "angle_deg": s.angle_deg,
-            "distance_m": s.distance_m, "node": s.node, "level": s.level, "kind": s.kind}
+            "distance_m": s.distance_m, "node": s.node, "level": s.level, "kind": s.kind,
+            "door": s.door or ""}
 
 
 def _step_of(f: Fact) -> Step:
     return Step(text=f["text"], direction=f["direction"], angle_deg=f["angle_deg"],
-                distance_m=f["distance_m"], node=f["node"], level=f["level"], kind=f["kind"])
+                distance_m=f["distance_m"], node=f["node"], level=f["level"], kind=f["kind"],
+                door=f.get("door") or None)
 
 
 def _better(mode: str, ta: int, ca: float, ra: int, tb: int, cb: float, rb: int) -> bool:
@@ -468,8 +472,12 @@ class RouteEngine(TracingEngine):
         instr, dropped = walk.instructions, walk.dropped
         # one Turn per instruction, with the summed angle of the bends it stands for; the
         # bends merged into it and those dropped are facts too, so the trace shows them
+        # a door passed through is a decision point of its own (kbs.doors, issue 11): its
+        # Turn names the door
+        through = doormod.doors_passed_through(self.model, nodes, end)
         turns = [Turn(index=x.index, node=x.node, angle_deg=x.angle_deg, kind=x.kind,
-                      decision=x.decision, prev=nodes[x.index - 1], next=nodes[x.index + 1])
+                      decision=x.decision, prev=nodes[x.index - 1], next=nodes[x.index + 1],
+                      door=through.get(x.index, "") if x.decision == "door" else "")
                  for x in instr]
         merged = [MergedBends(at=x.node, angle_deg=x.angle_deg,
                               bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends))
@@ -509,6 +517,7 @@ class RouteEngine(TracingEngine):
     def classify_turn(self, t, b):
         i, n, a, kind, decision = (t[k] for k in ("index", "node", "angle_deg", "kind",
                                                   "decision"))
+        door = t.get("door", "")
         band, lo, hi, top, right, left, merge, src, renamed = (
             b[k] for k in ("name", "lo", "hi", "closed_top", "right", "left", "merge", "source",
                            "renamed_by"))
@@ -517,9 +526,12 @@ class RouteEngine(TracingEngine):
         self.explain(src, f"{word}: angle {a:.0f} degrees at {what} {n} lies in band "
                           f"[{lo:g}, {hi:g}{']' if top else ')'} of {src.rsplit(':', 1)[0]} "
                           f"line {src.rsplit(':', 1)[-1]}"
-                          + (f" (its words from the rename rule at {renamed})" if renamed else ""))
+                          + (f" (its words from the rename rule at {renamed})" if renamed else "")
+                          + (f"; at door {door}, passed through ("
+                             + ("a turn" if kind == "turn" else "straight on, no turn") + ")"
+                             if door else ""))
         self.declare(Direction(index=i, node=n, word=word, angle_deg=a, band=band, merge=merge,
-                               kind=kind, decision=decision))
+                               kind=kind, decision=decision, door=door))
 
     # -- door counting
     @Rule(RouteWalk(nodes=MATCH.ns, end=MATCH.end, at=MATCH.at, rides=MATCH.rides,
@@ -536,6 +548,10 @@ class RouteEngine(TracingEngine):
         start = doormod.last_corridor_start(self.model, nodes, end, list(at), d["last_corridor"])
         if rides:   # the last corridor is on the target's level, after the last ride
             start = max(start, min(rides[-1] + 1, end))
+        # counting restarts after the last door passed through (issue 11's contract): the
+        # stretch starts there at the latest, and a door back on its far side is not counted
+        through = doormod.doors_passed_through(self.model, nodes, end)
+        via = through.get(start, "") if start == max(through, default=-1) else ""
         walked = w.value
         seen = doormod.seen_doors(self.model, nodes, list(cum), start, end, door,
                                   d.get("ignore_tags", ()),
@@ -552,22 +568,28 @@ class RouteEngine(TracingEngine):
         beyond = sum(1 for x in ahead if x.side == side)
         self.explain(self._src("doors.toml", "doors.last_corridor"),
                      f"last corridor from {nodes[start]} to {nodes[end]} "
-                     f"({d['last_corridor']}): {len(seen)} doors beside it, {len(ahead)} beyond"
+                     f"({d['last_corridor']}"
+                     + (f"; counting starts at door {via}, passed through at {nodes[start]}: "
+                        "doors back beyond it are not counted" if via else "")
+                     + f"): {len(seen)} doors beside it, {len(ahead)} beyond"
                      + (f"; target door {door.id} on the {side}, {len(counted)} doors on that "
                         f"side up to it, {beyond} beyond" if door else "; no target door"))
         self.declare(LastCorridor(start=start, start_node=nodes[start], end=end,
-                                  door=door.id if door else "", beyond=beyond),
+                                  door=door.id if door else "", beyond=beyond, through=via),
                      *[CorridorDoor(door=s.door, node=s.node, side=s.side,
                                     position_m=s.position_m, target=s.target, ahead=s.ahead,
                                     name=s.name or "")
                        for s in counted])
 
-    @Rule(LastCorridor(door=MATCH.d, beyond=MATCH.beyond),
+    @Rule(AS.lc << LastCorridor(door=MATCH.d, beyond=MATCH.beyond),
           CorridorDoor(door=MATCH.d, target=True, side=MATCH.side, position_m=MATCH.pos),
           salience=30)
     @about("the target door's ordinal among the doors on its side, in walking order",
            (TargetDoorFact,), (("doors.toml", "doors"),), gathers=(CorridorDoor,))
-    def count_doors(self, d, beyond, side, pos):
+    def count_doors(self, lc, d, beyond, side, pos):
+        via = lc.get("through", "")
+        since = (f" since door {via}, passed through at {lc['start_node']} (counting "
+                 "starts there)") if via else ""
         # last_corridor asserts every CorridorDoor with the LastCorridor: the set is complete
         walked = sorted(self.gather(CorridorDoor, side=side), key=lambda f: f["position_m"])
         ordinal = 1 + sum(1 for f in walked if f["position_m"] < pos)
@@ -582,12 +604,12 @@ class RouteEngine(TracingEngine):
                          f"the door ahead: {d}'s wall faces the walker within {deg:g} degrees "
                          f"of head-on (their heading from the route {back:g} m before it) and "
                          f"its centre lies within {off:g} m of their line; not counted among "
-                         "the doors on either side")
+                         "the doors on either side" + since)
         else:
             self.explain(self._src("doors.toml", "doors"),
                          f"{dirs.ordinal(ordinal)} door on the {side}: doors on the {side} of "
-                         f"the last corridor in walking order: {listing}; {of} on that side "
-                         "in all")
+                         f"the last corridor{since} in walking order: {listing}; {of} on that "
+                         "side in all")
         self.declare(TargetDoorFact(door=d, side=side, ordinal=ordinal, of=of))
 
     # -- steps and arrival
@@ -603,11 +625,12 @@ class RouteEngine(TracingEngine):
         nodes = list(ns)
         found = [dirs.Direction(index=f["index"], node=f["node"], word=f["word"],
                                 angle_deg=f["angle_deg"], merge=f["merge"], kind=f["kind"],
-                                decision=f["decision"])
+                                decision=f["decision"], door=f.get("door", ""))
                  for f in sorted(self.gather(Direction), key=lambda f: f["index"])]
         origin = self.model.nodes[nodes[0]]
         kinds, within = self.rules.landmarks
-        turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge]
+        turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge
+                      and d.decision != "door"]
         marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within,
                                      (nodes[0], nodes[-1]), self.rules.landmark_not_tags) \
             if kinds and turn_nodes else {}

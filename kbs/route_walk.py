@@ -75,6 +75,10 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     decisions = routing.decision_points(graph, model, path,
                                         stub_max_m=rules.decision("stub_max_m"),
                                         bypass_max_m=rules.decision("bypass_max_m"))
+    # doors passed through (kbs.doors.doors_passed_through): decision points no group of
+    # bends spans; their turn is the centre line's, from the leg arriving at the door to
+    # the leg leaving it into the next space
+    through = sorted(i for i, k in decisions.items() if k == "door")
     settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
     # a corridor's (or hall's) width is twice the clearance of its centre line; a room
     # centre's clearance is no corridor width (two turns through a room are two turns)
@@ -104,6 +108,24 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         w = walk["w"]
         if w is None:
             return None
+        if through:
+            at = _at_door(through, a, b, w.node_m, g, settle)
+            # the leg after the choice, to the target's door node (metres, straight line)
+            leg_m = float(np.hypot(*(px[end] - px[b]))) * model.scale.m_per_px
+            if at == "door" or (at == "after" and leg_m >= rules.door_ahead[1]):
+                return None
+            if at == "after" and not isinstance(model, bld.BuildingModel):
+                # a choice within ahead_back_m of the target's door (doors.toml: a leg that
+                # short gives the walker no heading of its own): the walked path's, from
+                # the way through the door (the centre line from the door into the space)
+                t = max(i for i in through if i < a)
+                way = next((px[q] - px[t] for q in range(t + 1, len(nodes))
+                            if float(np.hypot(*(px[q] - px[t]))) > 1e-9), None)
+                facing()
+                wm = w.node_m
+                return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g,
+                                      settle, float(wm[a]), float(wm[end]), walk["normal"],
+                                      walk["door"], start_heading=way, start_facing=True)
         if isinstance(model, bld.BuildingModel):   # on the level the bends are on
             return bld.level_heading_change(model, w, nodes, rides, a, b, g, settle, s0, end)
         facing()
@@ -150,10 +172,30 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             walked_m if walks else None,
                                             breaks=rides,
                                             leg_turn=None if rides or isinstance(
-                                                model, bld.BuildingModel) else legs)
+                                                model, bld.BuildingModel) else legs,
+                                            doors=through)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
-                                                lambda: facing()["normal"])
+                                                lambda: facing()["normal"], through)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+
+
+def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
+             settle_m: float) -> str | None:
+    """``"door"`` when the group of bends at route positions ``a..b`` is the turn through a
+    door passed through (one of positions ``through`` in it), ``"after"`` when it is the
+    first choice in the space beyond one (its walked heading before, ``away_m`` +
+    ``settle_m`` back from ``a``, would reach back past the door: walked metres
+    ``node_m``), else None. At both the walked path tells no turn of its own: it cuts from
+    the corridor through the doorway straight on towards the next door, while the walker
+    passes the doorway facing into the space entered and then chooses their way in it (two
+    choices: which door, then which way). Such a turn is the centre line's, measured
+    between its legs (issue 11's contract, docs/angles.md, "A door passed through")."""
+    if any(a <= i <= b for i in through):
+        return "door"
+    before = [i for i in through if i < a]
+    if before and float(node_m[a]) - float(node_m[max(before)]) < away_m + settle_m:
+        return "after"
+    return None
 
 
 def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum: list[float],
@@ -198,11 +240,14 @@ def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum
 
 
 def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
-                               instr: list, dropped: list, door_facing) -> tuple[list, list]:
+                               instr: list, dropped: list, door_facing,
+                               through=()) -> tuple[list, list]:
     """A target door in the wall straight ahead (kbs.doors.door_ahead, doors.toml
     ahead_deg / ahead_back_m) is walked to straight on: a turn at a corner within
     ahead_back_m before its node (the door in the corner's outer wall, projected onto the
-    next leg's first centimetres) is no turn the walker makes; it is dropped.
+    next leg's first centimetres) is no turn the walker makes; it is dropped. The turn
+    through a door passed through (route positions ``through``) is never dropped, and the
+    leg to the target door starts there at the latest.
     ``door_facing()``: the target door's normal onto the walker's side (pixels), or None."""
     if isinstance(model, bld.BuildingModel) or end < 2:
         return instr, dropped
@@ -211,12 +256,15 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
         return instr, dropped
     deg, back_m, offset_m = rules.door_ahead
     j = doormod.arrival_from(model, nodes, end, back_m)
-    late = [x for x in instr if x.kind == "turn" and j < x.index < end]
+    late = [x for x in instr if x.kind == "turn" and j < x.index < end
+            and x.index not in through]
     if not late:
         return instr, dropped
     normal = door_facing() if model.labels is not None else None
-    # the leg runs from the last turn kept (or the walk's start) to the door
+    # the leg runs from the last turn kept or door passed through (or the walk's start) to
+    # the door
     kept = [x.index for x in instr if x.kind == "turn" and x not in late]
+    kept += [i for i in through if i < end]
     leg0 = max(kept, default=doormod.walk_start(model, nodes))
     if not doormod.door_ahead(model, nodes, end, door, (deg, back_m, offset_m), normal=normal,
                               leg_start=leg0):

@@ -553,7 +553,9 @@ _PLACE_KINDS = ("room", "door", "entrance") + LEVEL_NODE_KINDS
 def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max_m: float,
                     bypass_max_m: float) -> dict[int, str]:
     """Route positions (indices into ``path``, a list of node indices) where a walker makes
-    a choice: ``"junction"`` where another walkable way leaves; at either end of a route
+    a choice: ``"door"`` at a door passed through (``kbs.doors.doors_passed_through``: from
+    one space into another, neither the origin room's door nor the target's), ``"junction"``
+    where another walkable way leaves; at either end of a route
     edge between levels (a lift, stairs; any edge kind not known to be a corridor, doorway
     or room edge) that edge's kind, at a node of a lift kind the node's kind.
 
@@ -586,6 +588,13 @@ def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max
             if i not in out and _is_way(graph, model, kinds, n, j, on_route, doors,
                                         stub, bypass_max_m):
                 out[i] = "junction"
+    # a door passed through (from one space into another: kbs.doors.doors_passed_through)
+    # is a decision point of its own (issue 11: "a junction, a door, a lift"), whatever
+    # else the place is: its step says the door, and no bend joins it from beyond the door
+    from kbs.doors import doors_passed_through
+
+    for i in doors_passed_through(model, [graph.ids[n] for n in path]):
+        out[i] = "door"
     # the route's own ends are the start and the arrival, not decisions on the way
     out.pop(0, None)
     out.pop(len(path) - 1, None)

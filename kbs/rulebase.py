@@ -373,6 +373,8 @@ TEXT_PLACEHOLDERS = {
     "leave_walk": ("how", "name", "distance"),
     "leave_turn": ("how", "name", "turn"),
     "take": ("how", "distance", "angle", "node"),
+    "through": ("distance", "angle", "node", "door"),
+    "through_turn": ("word", "distance", "angle", "node", "door"),
 }
 _TEXT = {k: Key("str", placeholders=v, required=k in ("start", "turn"))
          for k, v in TEXT_PLACEHOLDERS.items() if k in ("start", "turn", "ride", "leave")}
@@ -383,7 +385,7 @@ TEXT_DEFAULTS = {"ride": "take {name} {way} to {level}", "leave": "leave the {ho
                  "take": "take the {how} and go {distance} m",
                  "start_turn": "leave {origin}, {turn}"}
 for _k in ("leave_walk", "leave_turn", "take", "start_turn", "continue", "turn_at",
-           "continue_many"):
+           "continue_many", "through", "through_turn"):
     _TEXT[_k] = Key("str", required=False, placeholders=TEXT_PLACEHOLDERS[_k])
 #: Used when doors.toml has no ahead_deg / ahead_back_m / arrival_ahead (older rule bases).
 AHEAD_DEFAULTS = {"ahead_deg": 45.0, "ahead_back_m": 1.0, "ahead_offset_m": 0.5,
