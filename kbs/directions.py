@@ -365,7 +365,10 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     ``kinds`` (``lift``, ``stairs``, ``entrance``, ...: its name, else its kind) or, with
     ``named_room`` in ``kinds``, the door node of a room with a name (the room's name).
     The route's own origin and target (``route_ends``, node ids) and their rooms are never
-    landmarks: "start at the entrance ... turn left at the entrance" tells nothing. A named
+    landmarks: "start at the entrance ... turn left at the entrance" tells nothing. A room
+    names a turn only by a door that opens onto the space the turn node is in (the turn
+    node's ``space``; any when it has none): the walker sees that door at the turn, not a
+    room's door behind a wall or in the space beyond a door. A named
     place with one of ``not_tags`` (an Open-RMF charger, parking spot or cleaning zone: a
     place for robots) is no landmark either: "turn right at the clean_waiting_area" names
     nothing a person sees."""
@@ -377,13 +380,14 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     level = (lambda key: split(key)[0]) if getattr(model, "levels", None) else (lambda key: None)
     kinds = set(kinds)
     exclude_spaces = {model.nodes[n].space for n in route_ends} - {None}
-    places: list[tuple[tuple[float, float], str, str | None]] = []
+    # (metres, name, level, spaces the door opens onto: None for a node kind)
+    places: list[tuple[tuple[float, float], str, str | None, frozenset | None]] = []
     robots = {e.node for e in getattr(model, "entrances", {}).values()
               if e.node and set(e.tags) & set(not_tags)}
     for n in model.nodes.values():
         if (n.kind in kinds and n.kind != "room" and n.id not in route_ends
                 and n.id not in robots):
-            places.append((n.m, n.name or n.kind, level(n.id)))
+            places.append((n.m, n.name or n.kind, level(n.id), None))
     if "named_room" in kinds:
         for d in model.doors.values():
             if d.node is None or d.node not in model.nodes:
@@ -392,11 +396,17 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
                 sp = model.spaces.get(sid)
                 if (sp is not None and sp.kind == "room" and sid not in exclude_spaces
                         and _named(sp.name)):
-                    places.append((model.nodes[d.node].m, sp.name, level(d.node)))
+                    places.append((model.nodes[d.node].m, sp.name, level(d.node),
+                                   frozenset(d.spaces)))
     out = {}
     for nid in node_ids:
         here, lv = model.nodes[nid].m, level(nid)
-        best = min(((math.dist(here, p), name) for p, name, plv in places if plv == lv),
+        # a room is a landmark of a turn only by a door onto the space the turn is in:
+        # one the walker sees there, not one through a wall (a suite's room beside a
+        # corridor's corner, behind the suite's hall)
+        at = model.nodes[nid].space
+        best = min(((math.dist(here, p), name) for p, name, plv, onto in places
+                    if plv == lv and (onto is None or at is None or at in onto)),
                    default=None)
         if best is not None and best[0] <= within_m:
             out[nid] = best[1]
