@@ -181,7 +181,8 @@ class Direction(Fact):
 
 class LastCorridor(Fact):
     """Where the last corridor starts (index, node) and the target door ("" if none);
-    through: the door passed through it starts at ("" if it starts elsewhere)."""
+    through, through_node: the last door passed through at or before its start and where
+    ("" if none: counting never reaches back past it)."""
 
 
 class CorridorDoor(Fact):
@@ -551,7 +552,12 @@ class RouteEngine(TracingEngine):
         # counting restarts after the last door passed through (issue 11's contract): the
         # stretch starts there at the latest, and a door back on its far side is not counted
         through = doormod.doors_passed_through(self.model, nodes, end)
-        via = through.get(start, "") if start == max(through, default=-1) else ""
+        last = max((i for i in through if i <= start), default=None)
+        via = through[last] if last is not None else ""
+        at_door = via and last == start
+        where = (f"counting starts at door {via}, passed through at {nodes[start]}" if at_door
+                 else f"counting starts at {nodes[start]}, after door {via}, passed through at "
+                      f"{nodes[last]}" if via else "")
         walked = w.value
         seen = doormod.seen_doors(self.model, nodes, list(cum), start, end, door,
                                   d.get("ignore_tags", ()),
@@ -569,13 +575,13 @@ class RouteEngine(TracingEngine):
         self.explain(self._src("doors.toml", "doors.last_corridor"),
                      f"last corridor from {nodes[start]} to {nodes[end]} "
                      f"({d['last_corridor']}"
-                     + (f"; counting starts at door {via}, passed through at {nodes[start]}: "
-                        "doors back beyond it are not counted" if via else "")
+                     + (f"; {where}: doors back beyond it are not counted" if via else "")
                      + f"): {len(seen)} doors beside it, {len(ahead)} beyond"
                      + (f"; target door {door.id} on the {side}, {len(counted)} doors on that "
                         f"side up to it, {beyond} beyond" if door else "; no target door"))
         self.declare(LastCorridor(start=start, start_node=nodes[start], end=end,
-                                  door=door.id if door else "", beyond=beyond, through=via),
+                                  door=door.id if door else "", beyond=beyond, through=via,
+                                  through_node=nodes[last] if via else ""),
                      *[CorridorDoor(door=s.door, node=s.node, side=s.side,
                                     position_m=s.position_m, target=s.target, ahead=s.ahead,
                                     name=s.name or "")
@@ -587,9 +593,12 @@ class RouteEngine(TracingEngine):
     @about("the target door's ordinal among the doors on its side, in walking order",
            (TargetDoorFact,), (("doors.toml", "doors"),), gathers=(CorridorDoor,))
     def count_doors(self, lc, d, beyond, side, pos):
-        via = lc.get("through", "")
-        since = (f" since door {via}, passed through at {lc['start_node']} (counting "
-                 "starts there)") if via else ""
+        via, at = lc.get("through", ""), lc.get("through_node", "")
+        since = ("" if not via else
+                 f" since door {via}, passed through at {at} (counting starts there)"
+                 if at == lc["start_node"] else
+                 f" from {lc['start_node']}, after door {via}, passed through at {at} (doors "
+                 "back beyond it are not counted)")
         # last_corridor asserts every CorridorDoor with the LastCorridor: the set is complete
         walked = sorted(self.gather(CorridorDoor, side=side), key=lambda f: f["position_m"])
         ordinal = 1 + sum(1 for f in walked if f["position_m"] < pos)
