@@ -261,6 +261,7 @@ class RouteStep(Base):
     node: Mapped[Optional[str]] = mapped_column(sa.Text)
     level: Mapped[Optional[str]] = mapped_column(sa.Text)
     kind: Mapped[str] = mapped_column(sa.Text, server_default="")
+    door: Mapped[Optional[str]] = mapped_column(sa.Text)   # the door passed through (v6)
 
 
 class RouteCandidate(Base):

@@ -260,3 +260,19 @@ def test_a_room_with_two_doors_is_passed_through_door_by_door(turning):
         assert (td.side, td.ordinal, td.of) == (side, on_c.index(dc[0]) + 1, len(on_c)), what
         why = explain_door(ans)
         assert f"door {second}, passed through" in why, why
+
+
+def test_the_door_passed_through_is_kept_by_the_knowledge_base(tmp_path):
+    """A stored answer reads back with its steps' doors (``steps.door``, schema 6): the
+    answer `cogmap ask` reads from the knowledge base says the door as the engine does."""
+    from kbs.store import Store
+
+    m, start, top, truth = _rooms_between(True)
+    (ans,) = infer_routes(m, [(start, top.room_nodes[truth["rooms"]["T"][0]])], RULES)
+    assert [s.door for s in ans.steps if s.door] == [_door_id(m, c) for c in truth["doors"]]
+    st = Store(str(tmp_path / "kb.db"))
+    st.save_plan(m, [ans], None, RULES.hash)
+    back = st.get_route(m.name, ans.origin, ans.target, RULES.hash)
+    assert back is not None
+    assert [s.door for s in back.steps] == [s.door for s in ans.steps]
+    assert back.to_json()["steps"] == ans.to_json()["steps"]

@@ -21,7 +21,7 @@ from kbs.errors import UserError
 # Order matters: each entry is a module of this package named vNNNN_<what>, NNNN its
 # version; versions increase along the tuple.
 MODULES = ("v0001_initial", "v0002_firings_distances_images", "v0003_plan_profile",
-           "v0004_buildings", "v0005_name_sources")
+           "v0004_buildings", "v0005_name_sources", "v0006_step_doors")
 HEAD = int(MODULES[-1][1:5])
 
 

@@ -96,7 +96,8 @@ def plan_model(info: PlanInfo, tables: dict[str, list],
 
 def step(r: Any) -> Step:
     """A ``steps`` row as a :class:`kbs.answer.Step`."""
-    return Step(r.text, r.direction, r.angle_deg, r.distance_m, r.node, r.level, r.kind or "")
+    return Step(r.text, r.direction, r.angle_deg, r.distance_m, r.node, r.level, r.kind or "",
+                r.door)
 
 
 def candidate(r: Any) -> Candidate:

@@ -88,7 +88,7 @@ def routes(q: Reader, name: str, rules_hash: str | None,
 def route_answer(q: Reader, name: str, row: Any, with_firings: bool) -> RouteAnswer:
     """A ``routes`` row with its steps and candidates (and firings) read."""
     steps = tuple(from_rows.step(x) for x in q.all(
-        "SELECT text, direction, angle_deg, distance_m, node, level, kind "
+        "SELECT text, direction, angle_deg, distance_m, node, level, kind, door "
         "FROM steps WHERE route_id = :r ORDER BY seq", r=row.id))
     cands = tuple(from_rows.candidate(x) for x in q.all(
         "SELECT nodes, length_m, turns, eligible, chosen, reason FROM "

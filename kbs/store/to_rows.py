@@ -208,7 +208,7 @@ def route_detail_rows(answer: RouteAnswer) -> dict[str, list[dict]]:
     a = answer
     steps = [dict(seq=i, text=s.text, direction=s.direction, angle_deg=float(s.angle_deg),
                   distance_m=float(s.distance_m), node=s.node, level=s.level,
-                  kind=s.kind or "") for i, s in enumerate(a.steps)]
+                  kind=s.kind or "", door=s.door) for i, s in enumerate(a.steps)]
     cands = [dict(seq=i, nodes=json_text(list(c.nodes)), length_m=float(c.length_m),
                   turns=int(c.turns), eligible=bool(c.eligible), chosen=bool(c.chosen),
                   reason=c.reason) for i, c in enumerate(a.candidates)]
