@@ -613,7 +613,9 @@ class RouteEngine(TracingEngine):
                          f"the door ahead: {d}'s wall faces the walker within {deg:g} degrees "
                          f"of head-on (their heading from the route {back:g} m before it) and "
                          f"its centre lies within {off:g} m of their line; not counted among "
-                         "the doors on either side" + since)
+                         "the doors on either side"
+                         + (f"; the last corridor{since.replace(' since', ', from', 1)}"
+                            if since else ""))
         else:
             self.explain(self._src("doors.toml", "doors"),
                          f"{dirs.ordinal(ordinal)} door on the {side}: doors on the {side} of "
