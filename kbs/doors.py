@@ -132,7 +132,9 @@ def doors_passed_through(model: PlanModel, nodes: list[str], end: int | None = N
     space the walker is in before it and the one they are in after it (the nearest route
     nodes either side with a space, not the same): corridor -> a suite's door -> its hall,
     corridor -> a room crossed -> corridor. A door beside the route (its other space not
-    walked into) is passed, not passed through. Memoised per route."""
+    walked into) is passed, not passed through; an opening at least as wide as the ways it
+    joins (twice the clearance of the route nodes at it and either side) is no doorway.
+    Memoised per route."""
     if end is None:
         end = approach_end(model, nodes)
     if start is None:
@@ -153,8 +155,14 @@ def doors_passed_through(model: PlanModel, nodes: list[str], end: int | None = N
                       if model.nodes[nodes[j]].space is not None), None)
         if before is None or after is None or before == after:
             continue
+        # a doorway narrows the way: a "door" at least as wide as the spaces it joins are
+        # there (twice the clearance of the route's nodes at it and either side) is
+        # perception's cut between two spaces of one open way (a 2 m corridor split at a
+        # sharp corner by a 2.7 m opening), walked through with no doorway to tell
+        way_m = max(2.0 * float(model.nodes[nodes[j]].clearance_m or 0.0)
+                    for j in (i - 1, i, i + 1))
         for d in sorted(here, key=lambda d: d.id):
-            if before in d.spaces and after in d.spaces:
+            if before in d.spaces and after in d.spaces and d.width_m < way_m:
                 out[i] = d.id
                 break
     if len(c) < 4096:
