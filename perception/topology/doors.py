@@ -39,7 +39,7 @@ def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]
     on_corr = [k for k, c in enumerate(door_corr) if c is not None] if segs is not None else []
     nearest = dict(zip(on_corr, _nearest_edges(segs, [doors[k].centre_px for k in on_corr],
                                                [door_corr[k] for k in on_corr], edge_space,
-                                               corridor_edges))) if on_corr else {}
+                                               corridor_edges, b.free))) if on_corr else {}
     for k in on_corr:
         # in a hall the nearest centre line can lie ahead of the door (a strand angling
         # round seating): the door is where a walker on the centre line draws level with it
@@ -105,13 +105,28 @@ def _segments(polys: list[np.ndarray]) -> dict:
             "polys": polys, "d": d, "L2": (d ** 2).sum(axis=1), "ends": ends, "pref": {}}
 
 
+#: how many of the nearest centre-line segments a door looks at for one it sees (the nearest
+#: by :func:`_nearest_edges`' key first); past these the nearest stands, seen or not
+SEEN_CANDIDATES = 64
+
+
 def _nearest_edges(segs: dict, pts: Sequence[Point], corrs: Sequence[int], edge_space: dict,
-                   edge_ids: list[str]) -> list[tuple]:
-    """For every point of ``pts`` (a door centre) with its door's corridor space ``corrs``:
-    ``(key, edge id, arc position, segment, foot)`` of the corridor edge nearest to it,
-    edges of the door's own corridor space first; a door at a corner projects onto the end
-    of one leg and into the other, and belongs to the leg it faces (so the distance it
-    projects past an edge's end counts against that edge). One (points, segments) array."""
+                   edge_ids: list[str], free: np.ndarray | None = None) -> list[tuple]:
+    """For every point of ``pts`` (a door centre, ``(col, row)`` px) with its door's
+    corridor space ``corrs``: ``(key, edge id, arc position, segment, foot)`` of the
+    corridor edge nearest to it, edges of the door's own corridor space first; a door at a
+    corner projects onto the end of one leg and into the other, and belongs to the leg it
+    faces (so the distance it projects past an edge's end counts against that edge). One
+    (points, segments) array.
+
+    With ``free`` (bool, True = free space): the nearest foot the door SEES, the straight
+    line door centre -> foot inside the free space. A wall between the door and the
+    nearest centre line (a partition or wall bar in an open office, the door opening onto
+    the space beyond it) would put the door's node where a walker cannot see the door: its
+    offset along the corridor and its side told as if the wall were not there, and the
+    walked path into the room through some other opening. When no foot among the
+    :data:`SEEN_CANDIDATES` nearest is seen (or the door centre itself is not free), the
+    nearest stands."""
     if not len(pts):
         return []
     a, d, L2 = segs["a"], segs["d"], segs["L2"]
@@ -129,11 +144,42 @@ def _nearest_edges(segs: dict, pts: Sequence[Point], corrs: Sequence[int], edge_
     pref = np.stack([segs["pref"][c] for c in corrs])
     owner = segs["owner"]
     key = dist + beyond[:, owner] + pref[:, owner]
+    best = np.argmin(key, axis=1)
+    if free is not None:
+        best = _seen_nearest(key, best, p, fx, fy, free)
     out = []
-    for j, i in enumerate(np.argmin(key, axis=1).tolist()):
+    for j, i in enumerate(best.tolist()):
         k = int(owner[i])
         at = float(segs["start"][i] + t[j, i] * math.sqrt(L2[i]))
         out.append((key[j, i], edge_ids[k], at, i, np.array([fx[j, i], fy[j, i]])))
+    return out
+
+
+def _seen_nearest(key: np.ndarray, best: np.ndarray, p: np.ndarray, fx: np.ndarray,
+                  fy: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """Per door ``j`` (row of ``key``, (doors, segments)), the segment of least key whose
+    foot ``(fx, fy)[j, i]`` is seen from the door centre ``p[j]`` (``(col, row)`` px) over
+    ``free``; ``best[j]`` (the least key) where it is seen already, where none of the
+    :data:`SEEN_CANDIDATES` least is, or where the centre's pixel is not free."""
+    h, w = free.shape
+    out = best.copy()
+    n = key.shape[1]
+    for j in range(len(p)):
+        c = p[j]
+        r0, c0 = int(round(float(c[1]))), int(round(float(c[0])))
+        if not (0 <= r0 < h and 0 <= c0 < w) or not free[r0, c0]:
+            continue
+        i = int(best[j])
+        if _sample(free, np.array([c, (fx[j, i], fy[j, i])]), 0.5).all():
+            continue
+        m = min(SEEN_CANDIDATES, n)
+        order = np.argpartition(key[j], m - 1)[:m] if m < n else np.arange(n)
+        for i in order[np.argsort(key[j, order], kind="stable")].tolist():
+            if not np.isfinite(key[j, i]) or key[j, i] >= 1e9:
+                break   # only the door's own corridor space (its key carries no 1e9)
+            if _sample(free, np.array([c, (fx[j, i], fy[j, i])]), 0.5).all():
+                out[j] = i
+                break
     return out
 
 
