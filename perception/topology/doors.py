@@ -39,7 +39,7 @@ def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]
     on_corr = [k for k, c in enumerate(door_corr) if c is not None] if segs is not None else []
     nearest = dict(zip(on_corr, _nearest_edges(segs, [doors[k].centre_px for k in on_corr],
                                                [door_corr[k] for k in on_corr], edge_space,
-                                               corridor_edges, b.free))) if on_corr else {}
+                                               corridor_edges, b.free, b.labels))) if on_corr else {}
     for k in on_corr:
         # in a hall the nearest centre line can lie ahead of the door (a strand angling
         # round seating): the door is where a walker on the centre line draws level with it
@@ -52,6 +52,7 @@ def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]
                "edge": None, "offset": None, "side": None}
         if k in nearest:
             _, eid, at, seg, foot = nearest[k]
+            rec["foot_space"] = _label_at(b.labels, foot)
             pts = b.edges[eid]["pts"]
             # the walking direction at the foot, over a few pixels (robust to
             # repeated or very short segments)
@@ -68,8 +69,10 @@ def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]
         for rec in recs:
             # keep a door node off the edge's end nodes (a door at a dead end stays inside)
             at = min(max(rec["offset"], 1e-3), total - 1e-3)
-            nid = b.node("door", rec["foot"], rec["door"].name,
-                         space_ids.get(edge_space[eid]))
+            # the node is in the door's corridor space where its foot lies there (an edge
+            # running on through two corridor spaces has the space of most of its length)
+            sp = rec["corr"] if rec.get("foot_space") == rec["corr"] else edge_space[eid]
+            nid = b.node("door", rec["foot"], rec["door"].name, space_ids.get(sp))
             rec["node"] = nid
             cuts.append((at, nid))
         b.split(eid, cuts)
@@ -110,14 +113,24 @@ def _segments(polys: list[np.ndarray]) -> dict:
 SEEN_CANDIDATES = 64
 
 
+def _label_at(labels: np.ndarray, p) -> int:
+    """The label of the pixel nearest ``p`` (``(col, row)`` px), clamped to the image."""
+    h, w = labels.shape
+    r = min(max(int(float(p[1]) + 0.5), 0), h - 1)
+    c = min(max(int(float(p[0]) + 0.5), 0), w - 1)
+    return int(labels[r, c])
+
+
 def _nearest_edges(segs: dict, pts: Sequence[Point], corrs: Sequence[int], edge_space: dict,
-                   edge_ids: list[str], free: np.ndarray | None = None) -> list[tuple]:
+                   edge_ids: list[str], free: np.ndarray | None = None,
+                   labels: np.ndarray | None = None) -> list[tuple]:
     """For every point of ``pts`` (a door centre, ``(col, row)`` px) with its door's
     corridor space ``corrs``: ``(key, edge id, arc position, segment, foot)`` of the
-    corridor edge nearest to it, edges of the door's own corridor space first; a door at a
-    corner projects onto the end of one leg and into the other, and belongs to the leg it
-    faces (so the distance it projects past an edge's end counts against that edge). One
-    (points, segments) array.
+    corridor edge nearest to it, edges of the door's own corridor space first (with
+    ``labels``, int space labels: also a segment of another space's edge whose foot lies
+    over the door's space); a door at a corner projects onto the end of one leg and into
+    the other, and belongs to the leg it faces (so the distance it projects past an edge's
+    end counts against that edge). One (points, segments) array.
 
     With ``free`` (bool, True = free space): the nearest foot the door SEES, the straight
     line door centre -> foot inside the free space. A wall between the door and the
@@ -138,12 +151,23 @@ def _nearest_edges(segs: dict, pts: Sequence[Point], corrs: Sequence[int], edge_
     beyond = np.zeros((len(p), len(edge_ids)))
     for (e0, dd, L) in segs["ends"]:
         beyond = np.maximum(beyond, -((px - e0[:, 0]) * dd[:, 0] + (py - e0[:, 1]) * dd[:, 1]) / L)
+    owner = segs["owner"]
     for c in set(corrs):
         if c not in segs["pref"]:  # per corridor space, once
-            segs["pref"][c] = np.array([0.0 if edge_space[e] == c else 1e9 for e in edge_ids])
-    pref = np.stack([segs["pref"][c] for c in corrs])
-    owner = segs["owner"]
-    key = dist + beyond[:, owner] + pref[:, owner]
+            segs["pref"][c] = np.array([edge_space[e] == c for e in edge_ids])
+    own = np.stack([segs["pref"][c] for c in corrs])[:, owner]
+    if labels is not None:
+        # a foot over the door's own corridor space is on its own line, whatever the space of
+        # most of the edge's length: an edge can run on through two corridor spaces (a
+        # corridor perception labelled in two parts, the thinned line unbroken where they
+        # meet), and a door of the shorter part would find no edge of its space beside it
+        # and hang on one far off (NLB: room AN's door D3, 1 m from the corridor's line,
+        # put 6.9 m away on the side corridor's)
+        h, w = labels.shape
+        fr = np.minimum(np.maximum((fy + 0.5).astype(np.intp), 0), h - 1)
+        fc = np.minimum(np.maximum((fx + 0.5).astype(np.intp), 0), w - 1)
+        own = own | (labels[fr, fc] == np.asarray(corrs)[:, None])
+    key = dist + beyond[:, owner] + np.where(own, 0.0, 1e9)
     best = np.argmin(key, axis=1)
     if free is not None:
         best = _seen_nearest(key, best, p, fx, fy, free)
@@ -212,7 +236,8 @@ def _door_normal(b: _Builder, d: DoorIn, corr: int) -> np.ndarray | None:
 def _abreast(b: _Builder, segs: dict, d: DoorIn, corr: int, edge_space: dict,
              edge_ids: list[str], near: tuple):
     """``near`` (a :func:`_nearest_edges` record) replaced by the point where the door's
-    normal line meets a centre-line edge of its own corridor space, when that point is no
+    normal line meets a centre-line edge of its own corridor space (or meets another
+    space's edge over the door's space), when that point is no
     farther than :data:`ABREAST_REACH` x the nearest foot and seen from the door through
     free space; None when ``near`` stands."""
     dist0 = float(np.hypot(*(np.asarray(near[4]) - np.asarray(d.centre_px))))
@@ -226,11 +251,17 @@ def _abreast(b: _Builder, segs: dict, d: DoorIn, corr: int, edge_space: dict,
     c = np.asarray(d.centre_px, float)
     # ray c + t n against segments a + u dd: solve by 2-D cross products
     den = n[0] * dd[:, 1] - n[1] * dd[:, 0]
-    ok = mine & (np.abs(den) > 1e-9)
+    ok = np.abs(den) > 1e-9
     w = a - c
     t = np.where(ok, (w[:, 0] * dd[:, 1] - w[:, 1] * dd[:, 0]) / np.where(ok, den, 1.0), np.inf)
     u = np.where(ok, (w[:, 0] * n[1] - w[:, 1] * n[0]) / np.where(ok, den, 1.0), -1.0)
-    ok &= (t > 0) & (u >= 0) & (u <= 1) & (t <= ABREAST_REACH * dist0)
+    # a segment of another space's edge is the door's own where the ray meets it over the
+    # door's corridor space (as in :func:`_nearest_edges`)
+    hit = ok & (t > 0) & (u >= 0) & (u <= 1) & (t <= ABREAST_REACH * dist0)
+    for i in np.nonzero(hit & ~mine)[0].tolist():
+        if _label_at(b.labels, c + float(t[i]) * n) == corr:
+            mine[i] = True
+    ok = hit & mine
     if not ok.any():
         return None
     i = int(np.argmin(np.where(ok, t, np.inf)))
