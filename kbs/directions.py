@@ -368,8 +368,8 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     metres (straight-line, map metres), as the step names it: a node whose kind is in
     ``kinds`` (``lift``, ``stairs``, ``entrance``, ...: its name, else its kind) or, with
     ``named_room`` in ``kinds``, the door node of a room with a name (the room's name).
-    The route's own origin and target (``route_ends``, node ids) and their rooms are never
-    landmarks: "start at the entrance ... turn left at the entrance" tells nothing. A room
+    The route's own origin and target (``route_ends``, node ids), their rooms and any node
+    carrying their name (a lift's cabin beside its landing) are never landmarks: "start at the entrance ... turn left at the entrance" tells nothing. A room
     names a turn only by a door that opens onto the space the turn node is in (the turn
     node's ``space``; any when it has none): the walker sees that door at the turn, not a
     room's door behind a wall or in the space beyond a door. A named
@@ -384,13 +384,17 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     level = (lambda key: split(key)[0]) if getattr(model, "levels", None) else (lambda key: None)
     kinds = set(kinds)
     exclude_spaces = {model.nodes[n].space for n in route_ends} - {None}
+    # the same place by another node: an Open-RMF lift's landing (where the walk starts)
+    # and its cabin node both carry the lift's name ("start at Lift2 ... turn left at the
+    # Lift2", hotel L2)
+    end_names = {model.nodes[n].name for n in route_ends if n in model.nodes} - {None, ""}
     # (metres, name, level, spaces the door opens onto: None for a node kind)
     places: list[tuple[tuple[float, float], str, str | None, frozenset | None]] = []
     robots = {e.node for e in getattr(model, "entrances", {}).values()
               if e.node and set(e.tags) & set(not_tags)}
     for n in model.nodes.values():
         if (n.kind in kinds and n.kind != "room" and n.id not in route_ends
-                and n.id not in robots):
+                and n.id not in robots and not (n.name and n.name in end_names)):
             places.append((n.m, n.name or n.kind, level(n.id), None))
     if "named_room" in kinds:
         for d in model.doors.values():

@@ -235,6 +235,26 @@ def test_the_start_is_no_landmark_of_the_turn_after_it():
     assert texts[2].startswith("Turn normal right at the entrance and go"), texts
 
 
+def test_the_lift_left_is_no_landmark_by_its_cabin_node():
+    """Starting at a lift's landing and turning 2 m on beside the lift's cabin node, which
+    carries the lift's name too (an Open-RMF lift: hotel L2 said "start at Lift2 ... turn
+    normal left at the Lift2"): the turn names no landmark."""
+    from dataclasses import replace
+
+    pts = {"A": (0, 500), "B": (40, 500), "L": (30, 520), "C": (40, 200), "D": (300, 200)}
+    m = make_model(pts, [("A", "B"), ("B", "C"), ("C", "D"), ("A", "L")],
+                   m_per_px=0.05, kinds={"A": "waypoint", "B": "turning", "C": "turning",
+                                         "L": "lift"},
+                   rooms={"meeting room": ("D", (300, 100))})
+    m.nodes["A"] = replace(m.nodes["A"], name="Lift2")
+    m.nodes["L"] = replace(m.nodes["L"], name="Lift2")
+    texts = [s.text for s in infer_route(m, "A", "R:meeting room", load_rules()).steps]
+    assert texts[1].startswith("Turn normal left and go"), texts
+    m.nodes["A"] = replace(m.nodes["A"], name="landing")   # another place: a landmark
+    texts = [s.text for s in infer_route(m, "A", "R:meeting room", load_rules()).steps]
+    assert texts[1].startswith("Turn normal left at the Lift2 and go"), texts
+
+
 @pytest.mark.parametrize("layout,opts", [
     ("L", {"rotation_deg": 30.0}), ("office", {"noise": 0.5}),
     ("cross", {"rotation_deg": -60.0, "noise": 0.3}), ("T", {"style": "occupancy"}),
