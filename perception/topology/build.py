@@ -19,6 +19,7 @@ from perception.topology.doorways import link_rooms
 from perception.topology.geometry import _cum
 from perception.topology.places import place_entrances
 from perception.topology.records import DoorIn, Point, RoomIn, Topology
+from perception.topology.shortcuts import TURNING_THRESHOLD_DEG, add_hall_shortcuts
 from perception.topology.turnings import straighten
 
 
@@ -29,7 +30,8 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
                    entrances: Sequence[tuple[str, str, Point]] = (), robot_radius_m: float = 0.0,
                    turn_tolerance: float = 0.5, min_turn_deg: float = 15.0,
                    straight_deg: float = 35.0, min_piece_m: float = 1.0,
-                   boxes: list | None = None, halls: Sequence[RoomIn] = ()) -> Topology:
+                   boxes: list | None = None, halls: Sequence[RoomIn] = (),
+                   turning_threshold_deg: float = TURNING_THRESHOLD_DEG) -> Topology:
     """Build the model graph (see module doc).
 
     ``branches``: ``(polyline px (k, 2) float from node u to node v, u, v)`` in full-resolution
@@ -79,6 +81,9 @@ def build_topology(branches: Sequence[tuple[np.ndarray, int, int]], node_px: np.
     door_recs = attach_doors(b, doors, corridor_labels, hub_labels, robot_radius_m, boxes)
     room_node = link_rooms(b, door_recs, rooms, robot_radius_m, boxes, hubs=hubs)
     ent_nodes = place_entrances(b, entrances, room_node, corridor_labels, boxes)
+    # the way a person walks across an open space, where the graph's way is a detour
+    turning_info.update(add_hall_shortcuts(b, door_recs, corridor_labels, robot_radius_m,
+                                           turning_threshold_deg))
     # a hall's node is no room's: the space stays a corridor with no room node
     room_node = {k: v for k, v in room_node.items() if k not in hub_labels}
     return finish(b, door_recs, room_node, ent_nodes, turning_info, corridor_labels,
