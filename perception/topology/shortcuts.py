@@ -39,7 +39,7 @@ CELL_M = 0.25
 SNAP_M = 1.0
 #: Douglas-Peucker tolerance of the shortcut's polyline, as a fraction of the robot radius:
 #: the rounded arc a taut path takes round a wall's end (radius = the robot's) becomes one
-#: corner, and the straightened line keeps at least half the robot's clearance.
+#: or two corners (a vertex is dropped only where the chord keeps the robot's clearance).
 SIMPLIFY_OF_RADIUS = 0.5
 #: Bends of the shortcut closer together than this (m) are one corner: about a stride and a
 #: half, the shortest stretch a walker takes as a leg of its own.
@@ -120,6 +120,40 @@ def _taut(pts: np.ndarray, ok: np.ndarray) -> np.ndarray:
         out.append(pts[lo])
         i = lo
     return np.asarray(out, float)
+
+
+def _tighten(pts: np.ndarray, ok: np.ndarray, step_px: float = 4.0, min_step_px: float = 0.25,
+             rounds: int = 4) -> np.ndarray:
+    """Each inner vertex slid, in steps halving from ``step_px`` to ``min_step_px``, in
+    whichever of 16 directions or along either leg shortens its two legs while both stay in ``ok``: the grid's
+    cell centres become the points where the walk touches the wall's clearance line (a wall
+    end's tangents), so the length is the walk's, not the grid's."""
+    pts = np.array(pts, float)
+    dirs0 = [np.array([math.cos(a), math.sin(a)]) for a in np.arange(16) * math.pi / 8]
+    for _ in range(rounds):
+        moved = False
+        for i in range(1, len(pts) - 1):
+            a, c = pts[i - 1], pts[i + 1]
+            step = step_px
+            while step >= min_step_px:
+                p = pts[i]
+                cur = math.hypot(*(p - a)) + math.hypot(*(c - p))
+                best = None
+                legs = [(q - p) / max(math.hypot(*(q - p)), 1e-9) for q in (a, c)]
+                for d in dirs0 + legs:
+                    x = p + step * d
+                    ln = math.hypot(*(x - a)) + math.hypot(*(c - x))
+                    if ln < cur - 1e-6 and (best is None or ln < best[0]) \
+                            and _visible(ok, a, x) and _visible(ok, x, c):
+                        best = (ln, x)
+                if best is None:
+                    step /= 2
+                else:
+                    pts[i] = best[1]
+                    moved = True
+        if not moved:
+            break
+    return pts
 
 
 def _simplify(pts: np.ndarray, tol: float, ok: np.ndarray) -> np.ndarray:
@@ -307,9 +341,9 @@ def hall_shortcuts(node_px: dict[str, tuple[float, float]], node_kind: dict[str,
                                  cell_px[path[::-1]],
                                  np.asarray(node_px[nodes[j]], float)[None]])
                 r_e = min(r_m, _clear_at(clear_m, pts[0]), _clear_at(clear_m, pts[-1]))
-                pts = _taut(pts, free & (clear_m >= r_e))
-                loose = free & (clear_m >= 0.5 * r_e)
-                pts = _merge_corners(_simplify(pts, tol, loose), merge_px, loose)
+                tight = free & (clear_m >= r_e)
+                pts = _taut(pts, tight)
+                pts = _tighten(_merge_corners(_simplify(pts, tol, tight), merge_px, tight), tight)
                 length = _length(pts) * s
                 if D[i, j] > ratio * length + margin_m:
                     out.append(Shortcut(nodes[i], nodes[j], k, pts, length, _bends(pts)))
