@@ -87,7 +87,18 @@ def _length(pts: np.ndarray) -> float:
     return float(np.hypot(d[:, 0], d[:, 1]).sum())
 
 
-def _visible(ok: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+class _Clear:
+    """Free pixels with at least ``r`` m clearance, looked up where asked (no image made):
+    ``mask[rows, cols]`` as a bool array would be."""
+
+    def __init__(self, free: np.ndarray, clear_m: np.ndarray, r: float):
+        self.free, self.clear_m, self.r, self.shape = free, clear_m, r, free.shape
+
+    def __getitem__(self, idx):
+        return self.free[idx] & (self.clear_m[idx] >= self.r)
+
+
+def _visible(ok, a: np.ndarray, b: np.ndarray) -> bool:
     """Whether every pixel on segment ``a``-``b`` (col, row) is True in ``ok``."""
     n = int(math.ceil(max(abs(b[0] - a[0]), abs(b[1] - a[1])) * 2)) + 1
     t = np.linspace(0.0, 1.0, n + 1)
@@ -255,6 +266,10 @@ def hall_shortcuts(node_px: dict[str, tuple[float, float]], node_kind: dict[str,
     tol = max(0.5, SIMPLIFY_OF_RADIUS * r_m / s)
     merge_px = MERGE_M / s
     boxes = ndi.find_objects(labels)
+
+    def mask_at(r: float) -> "_Clear":
+        return _Clear(free, clear_m, r)
+
     by_space: dict[int, list[str]] = {}
     for n in ids:
         if node_kind.get(n) in KINDS:
@@ -306,11 +321,11 @@ def hall_shortcuts(node_px: dict[str, tuple[float, float]], node_kind: dict[str,
             d = np.hypot(cell_px[:, 0] - p[0], cell_px[:, 1] - p[1])
             r_n = min(r_m, max(0.0, float(clear_m[min(max(int(round(p[1])), 0), h - 1),
                                                   min(max(int(round(p[0])), 0), w - 1)])))
-            ok_n = clear_m >= r_n
+            ok_n = mask_at(r_n)
             for j in np.argsort(d)[:8]:
                 if d[j] > snap:
                     break
-                if _visible(ok_n & free, p, cell_px[j]):
+                if _visible(ok_n, p, cell_px[j]):
                     snapped[n] = int(j)
                     break
         nodes = [n for n in nodes if n in snapped]
@@ -319,29 +334,34 @@ def hall_shortcuts(node_px: dict[str, tuple[float, float]], node_kind: dict[str,
         src = np.array([snapped[n] for n in nodes])
         # the graph's distances among this space's nodes
         D = dijkstra(G, indices=[index[n] for n in nodes])[:, [index[n] for n in nodes]]
-        geo, pred = dijkstra(C, indices=src, return_predecessors=True)
-        g = geo[:, src]
         # node to its cell and back, straight
         off = np.array([math.hypot(*(np.asarray(node_px[n], float) - cell_px[snapped[n]])) * s
                         for n in nodes])
-        g = g + off[:, None] + off[None, :]
         m = len(nodes)
-        m = len(nodes)
-        for i in range(m):
+        for i in range(m - 1):
+            # one source at a time (memory: one row of the grid), searched no farther than
+            # the longest geodesic that could still qualify
+            far = (D[i, i + 1:] - margin_m) / ratio
+            far = far[np.isfinite(far)]
+            if far.size == 0 or far.max() <= 0:
+                continue
+            geo, pred = dijkstra(C, indices=int(src[i]), return_predecessors=True,
+                                 limit=float(far.max()))
             for j in range(i + 1, m):
-                if not (np.isfinite(g[i, j]) and D[i, j] > ratio * g[i, j] + margin_m):
+                g = geo[src[j]] + off[i] + off[j]
+                if not (np.isfinite(g) and D[i, j] > ratio * g + margin_m):
                     continue
                 # the grid path, cell by cell, from node i's cell to node j's
                 path = [src[j]]
                 while path[-1] != src[i] and path[-1] >= 0:
-                    path.append(pred[i, path[-1]])
+                    path.append(pred[path[-1]])
                 if path[-1] != src[i]:
                     continue
                 pts = np.vstack([np.asarray(node_px[nodes[i]], float)[None],
                                  cell_px[path[::-1]],
                                  np.asarray(node_px[nodes[j]], float)[None]])
                 r_e = min(r_m, _clear_at(clear_m, pts[0]), _clear_at(clear_m, pts[-1]))
-                tight = free & (clear_m >= r_e)
+                tight = mask_at(r_e)
                 pts = _taut(pts, tight)
                 pts = _tighten(_merge_corners(_simplify(pts, tol, tight), merge_px, tight), tight)
                 length = _length(pts) * s
