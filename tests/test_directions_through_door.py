@@ -37,7 +37,7 @@ from kbs.explain import explain_door
 from kbs.rulebase import load_rules
 from perception.pipeline import centre_lines
 from perception.topology import DoorIn, RoomIn, build_topology
-from test_topology_small_hall import SHAPE, M, ROBOT_M, _door_node, _model, _plan
+from test_topology_small_hall import SHAPE, M, ROBOT_M, _door_node, hall_model
 
 RULES = load_rules()
 
@@ -60,21 +60,6 @@ def _one_count(ans) -> None:
     assert ans.turns == len(turns) == ans.to_json()["turns"] == _summary(ans), ans.text()
 
 
-def _hall_model(hw: float, hd: float):
-    top, truth = _model(hw, hd)
-    _, _, lab, _ = _plan(hw, hd)
-    spaces = {f"S{k}": Space(f"S{k}", "room", name, k, p, 5.0, (), (), top.room_nodes[k])
-              for name, (k, p, _) in truth["rooms"].items()}
-    spaces["S1"] = Space("S1", "corridor", "corridor", 1, truth["entrance"], 26.0)
-    spaces["S2"] = Space("S2", "corridor", "hall", 2, truth["hall"][1], 5.0)
-    ent = Entrance("EN1", "entrance", truth["entrance"], top.entrance_nodes["EN1"])
-    m = PlanModel(name="hall", source="<test>", shape=SHAPE, scale=Scale(M, SHAPE[0]),
-                  robot_radius_m=ROBOT_M, nodes=top.nodes, edges=top.edges, doors=top.doors,
-                  spaces=spaces, corridors=top.corridors, turnings=top.turnings,
-                  junctions=top.junctions, entrances={"EN1": ent}, labels=lab)
-    return m, top, truth, ent
-
-
 def _door_id(model, centre) -> str:
     node = _door_node(model, centre)
     return next(d.id for d in model.doors.values() if d.node == node
@@ -84,7 +69,7 @@ def _door_id(model, centre) -> str:
 @pytest.mark.parametrize("hall_w_m,hall_d_m", [(4.0, 1.4), (1.4, 1.4)],
                          ids=["hall 4 x 1.4 m", "hall 1.4 m square"])
 def test_the_hall_door_is_a_step_and_the_count_starts_inside_the_hall(hall_w_m, hall_d_m):
-    m, top, truth, ent = _hall_model(hall_w_m, hall_d_m)
+    m, top, truth, ent = hall_model(hall_w_m, hall_d_m)
     names = ["west", "north", "east"]
     answers = infer_routes(m, [(ent.node, top.room_nodes[truth["rooms"][n][0]]) for n in names],
                            RULES)

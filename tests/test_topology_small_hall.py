@@ -114,6 +114,25 @@ def _model(hall_w_m: float, hall_d_m: float):
     return top, truth
 
 
+def hall_model(hall_w_m: float, hall_d_m: float):
+    """``(model, topology, truth, entrance)``: the plan as the engine gets it (a PlanModel
+    of the topology's records: the rooms, the corridor S1, the hall S2 of kind corridor)."""
+    from cognitive_map import Entrance, PlanModel, Space
+
+    top, truth = _model(hall_w_m, hall_d_m)
+    _, _, lab, _ = _plan(hall_w_m, hall_d_m)
+    spaces = {f"S{k}": Space(f"S{k}", "room", name, k, p, 5.0, (), (), top.room_nodes[k])
+              for name, (k, p, _) in truth["rooms"].items()}
+    spaces["S1"] = Space("S1", "corridor", "corridor", 1, truth["entrance"], 26.0)
+    spaces["S2"] = Space("S2", "corridor", "hall", 2, truth["hall"][1], 5.0)
+    ent = Entrance("EN1", "entrance", truth["entrance"], top.entrance_nodes["EN1"])
+    m = PlanModel(name="hall", source="<test>", shape=SHAPE, scale=Scale(M, SHAPE[0]),
+                  robot_radius_m=ROBOT_M, nodes=top.nodes, edges=top.edges, doors=top.doors,
+                  spaces=spaces, corridors=top.corridors, turnings=top.turnings,
+                  junctions=top.junctions, entrances={"EN1": ent}, labels=lab)
+    return m, top, truth, ent
+
+
 def _route(top, a: str, z: str):
     """Shortest path (node ids, metres) over the topology's edges, or (None, inf)."""
     adj: dict[str, list] = {}
@@ -174,21 +193,10 @@ def test_rooms_behind_a_small_hall_are_reached_through_its_door(hall_w_m, hall_d
 def test_the_engine_routes_to_the_rooms_behind_the_hall_through_its_door(hall_w_m, hall_d_m):
     """The rule engine's answer (kbs.engine.infer_routes on the model these records make)
     passes the hall's door, then the room's, and ends at the room."""
-    from cognitive_map import Entrance, PlanModel, Space
     from kbs.engine import infer_routes
     from kbs.rulebase import load_rules
 
-    top, truth = _model(hall_w_m, hall_d_m)
-    _, _, lab, _ = _plan(hall_w_m, hall_d_m)
-    spaces = {f"S{k}": Space(f"S{k}", "room", name, k, p, 5.0, (), (), top.room_nodes[k])
-              for name, (k, p, _) in truth["rooms"].items()}
-    spaces["S1"] = Space("S1", "corridor", "corridor", 1, truth["entrance"], 26.0)
-    spaces["S2"] = Space("S2", "corridor", "hall", 2, truth["hall"][1], 5.0)
-    ent = Entrance("EN1", "entrance", truth["entrance"], top.entrance_nodes["EN1"])
-    m = PlanModel(name="hall", source="<test>", shape=SHAPE, scale=Scale(M, SHAPE[0]),
-                  robot_radius_m=ROBOT_M, nodes=top.nodes, edges=top.edges, doors=top.doors,
-                  spaces=spaces, corridors=top.corridors, turnings=top.turnings,
-                  junctions=top.junctions, entrances={"EN1": ent}, labels=lab)
+    m, top, truth, ent = hall_model(hall_w_m, hall_d_m)
     names = [n for n in truth["rooms"] if n != "south"]
     answers = infer_routes(m, [(ent.node, top.room_nodes[truth["rooms"][n][0]]) for n in names],
                            load_rules())
