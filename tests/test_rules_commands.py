@@ -18,8 +18,11 @@ def test_list_names_every_entry_with_its_line(capsys):
     rb = load_rules()
     assert f"[line {rb.line('directions.toml', 'band[2]')}]" in out
     for word in ("normal right / normal left", "tolerance = 1.3", "staff only", "wheelchair",
-                 "classify_turn", "k_shortest"):
+                 "classify_turn", "k_shortest", "not through rooms"):
         assert word in out, word
+    # every wording an expert can change is listed, with its line
+    for key in rb.data["directions.toml"]["text"]:
+        assert f"text.{key} " in out and f"[line {rb.line('directions.toml', f'text.{key}')}]" in out, key
 
 
 def test_show_a_band_prints_its_text_from_the_file(capsys):

@@ -139,8 +139,8 @@ def _entries(rb):
                 f"not_tags = {list(rb.landmark_not_tags)!r}"
                 + ("" if lm else " (default)")))
     texts = rb.data["directions.toml"]["text"]
-    for key in ("start", "turn", "continue", "continue_many", "turn_at"):
-        if key in texts:
+    for key in texts:   # every wording the file gives (rules check has vetted the keys)
+        if isinstance(texts[key], str):
             out.append((f"text.{key}", "text", "directions.toml", f"text.{key}",
                         repr(texts[key])))
     d = rb.doors
