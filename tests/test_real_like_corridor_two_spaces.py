@@ -33,6 +33,7 @@ import numpy as np
 from cognitive_map import Entrance, PlanModel, Scale, Space
 from perception.pipeline import centre_lines
 from perception.topology import DoorIn, RoomIn, build_topology
+from helpers_boxes import box_canvas
 
 M = 0.05
 ROBOT_M = 0.25
@@ -46,12 +47,7 @@ SPLIT = 200                  # the corridor's cols from here on are space 2
 def _plan():
     """``(free, thin labels, labels, truth)``: labels 1 and 2 the corridor's two spaces (2
     also the side corridor), 3 the room."""
-    free = np.zeros(SHAPE, bool)
-    lab = np.zeros(SHAPE, np.int32)
-
-    def box(c0, c1, r0, r1, k):
-        free[r0:r1, c0:c1] = True
-        lab[r0:r1, c0:c1] = k
+    free, lab, box = box_canvas(SHAPE)
 
     c0, c1, r0, r1 = CORR
     box(c0, SPLIT, r0, r1, 1)

@@ -36,6 +36,7 @@ import pytest
 from cognitive_map import Entrance, PlanModel, Scale, Space
 from perception.pipeline import centre_lines
 from perception.topology import DoorIn, RoomIn, build_topology
+from helpers_boxes import box_canvas
 
 M = 0.05
 ROBOT_M = 0.25
@@ -50,12 +51,7 @@ def _plan(bay_w_m: float = 4.0):
     """``(free, thin labels, labels, truth)``: labels 1 corridor (with its bay), 2 room A,
     3 the south room. ``truth``: per room ``(label, label point, door centre)``, the
     entrance, the bay's cols, the bar's cols and rows (c0, c1, r0, r1)."""
-    free = np.zeros(SHAPE, bool)
-    lab = np.zeros(SHAPE, np.int32)
-
-    def box(c0, c1, r0, r1, k):
-        free[r0:r1, c0:c1] = True
-        lab[r0:r1, c0:c1] = k
+    free, lab, box = box_canvas(SHAPE)
 
     c0, c1, r0, r1 = CORR
     box(c0, c1, r0, r1, 1)

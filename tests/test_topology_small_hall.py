@@ -30,6 +30,7 @@ import pytest
 from cognitive_map import Scale
 from perception.pipeline import centre_lines
 from perception.topology import DoorIn, RoomIn, build_topology
+from helpers_boxes import box_canvas
 
 M = 0.05
 ROBOT_M = 0.25
@@ -43,12 +44,7 @@ def _plan(hall_w_m: float, hall_d_m: float):
     """``(free, labels for thinning, labels, truth)``: labels 1 corridor, 2 hall, 3.. rooms;
     ``truth``: rooms ``{name: (label, label point, door centre)}``, the hall's door centre,
     the entrance, the corridor's centre row."""
-    free = np.zeros(SHAPE, bool)
-    lab = np.zeros(SHAPE, np.int32)
-
-    def box(c0, c1, r0, r1, k):
-        free[r0:r1, c0:c1] = True
-        lab[r0:r1, c0:c1] = k
+    free, lab, box = box_canvas(SHAPE)
 
     c0, c1, r0, r1 = CORR
     box(c0, c1, r0, r1, 1)
