@@ -37,6 +37,7 @@ from kbs.explain import explain_door
 from kbs.rulebase import load_rules
 from perception.pipeline import centre_lines
 from perception.topology import DoorIn, RoomIn, build_topology
+from helpers_boxes import box_canvas
 from test_topology_small_hall import SHAPE, M, ROBOT_M, _door_node, hall_model
 
 RULES = load_rules()
@@ -140,12 +141,7 @@ def _rooms_between(turning: bool):
     ``(model, entrance node, truth)``; truth: ``rooms`` {name: (label, label point, door
     centre)}, ``doors`` the room's two door centres in walking order, ``points`` the
     truth's walk to the room's first door, across it and on along C (pixels)."""
-    free = np.zeros(SHAPE, bool)
-    lab = np.zeros(SHAPE, np.int32)
-
-    def box(c0, c1, r0, r1, k):
-        free[r0:r1, c0:c1] = True
-        lab[r0:r1, c0:c1] = k
+    free, lab, box = box_canvas(SHAPE)
 
     if not turning:
         box(10, 120, 100, 136, 1)          # corridor A, 5.5 x 1.8 m
