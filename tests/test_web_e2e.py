@@ -8,6 +8,7 @@ Skipped when the browser or its driver is absent, except under CI (``CI=true``, 
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import shutil
@@ -15,6 +16,7 @@ import subprocess
 import sys
 import threading
 import time
+import urllib.parse
 import urllib.request
 
 import pytest
@@ -39,10 +41,9 @@ def _need_browser():
         pytest.skip(why)
 
 
-@pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    _need_browser()
-    kb = stairs_kb(tmp_path_factory)
+@contextlib.contextmanager
+def _serving(kb):
+    """``cogmap serve`` of knowledge base ``kb`` on a free port: its base URL."""
     proc = subprocess.Popen([sys.executable, "-m", "kbs", "serve", "--db", str(kb), "--port", "0"],
                             stderr=subprocess.PIPE, text=True)
     try:
@@ -68,7 +69,15 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def browser(server):
+def server(tmp_path_factory):
+    _need_browser()
+    with _serving(stairs_kb(tmp_path_factory)) as url:
+        yield url
+
+
+@pytest.fixture(scope="module")
+def browser():
+    _need_browser()
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
@@ -189,3 +198,50 @@ def test_did_you_mean_and_a_phone_sized_screen(server, browser):
         assert 0 < img.size["width"] <= inner
     finally:
         drv.set_window_size(1280, 900)
+
+
+@pytest.fixture(scope="module")
+def said_server(tmp_path_factory):
+    """The Open-RMF level of tests/test_why_not_drawn.py: its middle door is declared in
+    the YAML and drawn as wall."""
+    from test_rmf_drawn_doors import _building
+
+    _need_browser()
+    folder = tmp_path_factory.mktemp("said_web")
+    kb = folder / "kb.db"
+    subprocess.run([sys.executable, "-m", "kbs", "build", str(_building(folder, geometry=True)),
+                    "--db", f"sqlite:///{kb}"], check=True, capture_output=True)
+    with _serving(kb) as url:
+        yield url
+
+
+def test_the_route_panel_shows_the_answers_notes(said_server, browser):
+    """A route to the room behind the door the drawing leaves out: the panel lists the
+    note the text answer prints (docs/json.md `notes`) under the steps; a route through
+    drawn doors shows none."""
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    drv = browser
+    name = _api(said_server, "/api/buildings")[0]["name"]
+    drv.get(said_server + "/buildings/" + urllib.parse.quote(name))
+    _wait(drv, lambda d: d.find_elements(By.CSS_SELECTOR, "#tabs button"))
+
+    def ask(origin, target):
+        for box, text in (("from", origin), ("to", target)):
+            drv.find_element(By.ID, box).clear()
+            drv.find_element(By.ID, box).send_keys(text)
+        drv.find_element(By.ID, "to").send_keys(Keys.ENTER)
+        q = urllib.parse.urlencode({"from": origin, "to": target})
+        expected = _api(said_server, "/api/route?" + q)
+        _wait(drv, lambda d: [li.text.removesuffix(" why?") for li in
+                              d.find_elements(By.CSS_SELECTOR, "#steps li")]
+              == [s["text"] for s in expected["steps"]])
+        shown = [li.text for li in drv.find_elements(By.CSS_SELECTOR, "#notes li")]
+        return expected, shown, drv.find_element(By.ID, "notes").is_displayed()
+
+    expected, shown, visible = ask("corridor_place", "mid_place")
+    assert len(expected["notes"]) == 1 and "mid_door" in expected["notes"][0]["text"]
+    assert shown == [n["text"] for n in expected["notes"]] and visible
+    expected, shown, visible = ask("corridor_place", "west_place")
+    assert expected["notes"] == [] and shown == [] and not visible

@@ -111,7 +111,17 @@
     const ol = $('steps');
     ol.textContent = '';
     showMessage('');
+    // what the steps do not say (a door the building file declares and the drawing shows
+    // as wall: docs/json.md `notes`), under the steps as the text answer prints it
+    const notes = $('notes');
+    notes.textContent = '';
+    notes.hidden = !(a && a.notes && a.notes.length);
     if (!a) { $('links').hidden = true; draw(); return; }
+    for (const n of a.notes || []) {
+      const li = document.createElement('li');
+      li.textContent = n.text;
+      notes.append(li);
+    }
     const levels = a.from_level ? ` (${a.from_level} → ${a.to_level})` : '';
     $('summary').textContent = `From ${a.from_name} to ${a.to_name}${levels}: ` +
       `${Math.round(a.length_m)} m, ${a.turns} ${a.turns === 1 ? 'turning' : 'turnings'}`;
