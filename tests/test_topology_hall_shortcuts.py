@@ -164,7 +164,10 @@ def test_hall_stub_route_is_the_walk_round_the_stub():
     # the turn round the stub's end is at a turning node (directions turn only at nodes)
     assert any(top.nodes[n].kind == "turning" for n in nodes[1:-1])
     for e in (top.edges[x] for x in eids):
-        assert e.kind == "room" and "shortcut" in e.tags
+        # a piece from a door is the way through that door into the hall (kind doorway:
+        # what the rules say of doorways holds on it); between the turnings, the hall's
+        doorway = {e.u, e.v} & {a, z}
+        assert e.kind == ("doorway" if doorway else "room") and "shortcut" in e.tags
         assert e.min_clearance_m >= 0.5 * ROBOT_M - 1e-6
     # every bend of at least the turning threshold is at a node of the route
     at_nodes = {tuple(np.round(top.nodes[n].px, 3)) for n in nodes}
@@ -188,6 +191,41 @@ def test_room_to_room_route_through_the_hall():
     legs = sum(math.hypot(top.nodes[n].px[0] - x, top.nodes[n].px[1] - y) * M
                for n, (x, y) in ((a, truth["doors"][0]), (z, truth["doors"][1])))
     assert d <= legs + d_doors + 0.1
+
+
+def test_a_door_keeps_its_rules_on_the_shortcuts_through_it():
+    """The hall without its stub, the west door tagged staff-only: the walk between the two
+    doors is a shortcut whose first and last pieces are doorways (in by one door, out by
+    the other: "not through rooms" prices both, as on the hall node's way), and every edge
+    from the staff-only door into the hall carries its tag, so a rule on the door
+    (rules/policies.toml "staff only", kbs.routing.doorway_edges) holds on the shortcut
+    too."""
+    free, lab, doors, rooms, truth = _hall()
+    free[100:180, 216:224] = True
+    lab[100:180, 216:224] = 1
+    doors[0] = DoorIn(doors[0].centre_px, doors[0].width_m, doors[0].labels,
+                      tags=frozenset({"staff-only"}))
+    top = _build(free, lab, set(), doors, rooms + [RoomIn(1, "S1", "hall", (220.0, 300.0))])
+    a, z = (_door_node(top, d) for d in truth["doors"])
+    nodes, eids, d = _route(top.edges.values(), a, z)
+    pieces = [top.edges[x] for x in eids]
+    assert len(pieces) >= 2 and all("shortcut" in e.tags for e in pieces)
+    assert [e.kind for e in pieces] == ["doorway"] + ["room"] * (len(pieces) - 2) + ["doorway"]
+    assert ["staff-only" in e.tags for e in pieces] == [True] + [False] * (len(pieces) - 1)
+    into_hall = [e for e in top.edges.values() if a in (e.u, e.v)
+                 and top.nodes[e.v if e.u == a else e.u].space in ("S1", "S2")]
+    assert into_hall and all(e.kind == "doorway" and "staff-only" in e.tags for e in into_hall)
+
+
+def test_a_straight_shortcut_is_parted_at_its_half_length():
+    """Door to door straight across a room: the two doorway pieces meet at half the walk."""
+    from perception.topology.shortcuts import _halved
+
+    pts = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 1.0]])      # 4 px long
+    out, i = _halved(pts)
+    assert out[i].tolist() == [2.0, 0.0] and len(out) == 4
+    out, i = _halved(np.array([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0]]))
+    assert out[i].tolist() == [2.0, 0.0] and len(out) == 3
 
 
 def _corridor(shape, boxes, doors_at):

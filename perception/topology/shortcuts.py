@@ -407,15 +407,42 @@ def add_hall_shortcuts(b, door_recs, corridor_labels, robot_radius_m: float,
         made.append((tid, np.asarray(p, float)))
         return tid
 
+    # a room's shortcut from one of its doors is the way through that door into the room,
+    # as the door's own doorway edge is: kind "doorway" with the door's tags, so what the
+    # rules say of doorways and doors (rules/policies.toml "not through rooms", a
+    # staff-only door, close_narrow's door width) holds on it too
+    door_at = {rec["node"]: rec["door"] for rec in door_recs if rec.get("node") in b.nodes}
     for sc in cuts:
         kind = "corridor" if sc.label in corridor_labels else "room"
         pts = sc.polyline_px
         at = [i + 1 for i, a in enumerate(sc.bends_deg) if abs(a) >= turning_threshold_deg]
         stops = [(0, sc.u)] + [(i, turning_at(pts[i], sc.bends_deg[i - 1])) for i in at] \
             + [(len(pts) - 1, sc.v)]
+        if kind == "room" and not at and sc.u in door_at and sc.v in door_at:
+            # straight from door to door across the room: two doorways (in by one, out by
+            # the other), parted at a waypoint halfway (no bend, no choice there)
+            pts, mid = _halved(pts)
+            stops = [(0, sc.u), (mid, b.node("waypoint", pts[mid], None,
+                                             b.space_ids.get(sc.label))), (len(pts) - 1, sc.v)]
         for (i0, n0), (i1, n1) in zip(stops[:-1], stops[1:]):
             if n0 == n1 or frozenset((n0, n1)) in joined:
                 continue  # the same corner, or a piece another shortcut already laid
             joined.add(frozenset((n0, n1)))
-            b.edge(n0, n1, pts[i0:i1 + 1], kind, tags=frozenset({"shortcut"}))
+            door = door_at.get(n0) or door_at.get(n1) if kind == "room" else None
+            b.edge(n0, n1, pts[i0:i1 + 1], "doorway" if door is not None else kind,
+                   tags=frozenset({"shortcut"}) | (door.tags if door is not None else frozenset()))
     return turning_info
+
+
+def _halved(pts: np.ndarray) -> tuple[np.ndarray, int]:
+    """Polyline ``pts`` ((k, 2) px) with a vertex at half its length, and that vertex's
+    index."""
+    from perception.topology.geometry import _cum
+    cum = _cum(pts)
+    half = float(cum[-1]) / 2.0
+    i = int(np.searchsorted(cum, half))
+    if abs(float(cum[i]) - half) < 1e-9:
+        return pts, i
+    t = (half - float(cum[i - 1])) / (float(cum[i]) - float(cum[i - 1]))
+    p = pts[i - 1] + t * (pts[i] - pts[i - 1])
+    return np.vstack([pts[:i], p[None], pts[i:]]), i
