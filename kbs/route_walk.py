@@ -64,12 +64,18 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     out = doormod.leaving_heading(model, nodes, s0, end)
     if out is not None:
         px[s0 - 1] = px[s0] - np.asarray(out) / model.scale.m_per_px
+    # ... onto the walk's heading once it has settled: the centre line's bends within
+    # settle_m beyond the door are the leave turn's, not turns of their own (docs/angles.md,
+    # "Where the door count restarts and how the leave turn is measured")
+    fold = _leave_window(model, nodes, graph.length[edges] if edges else [], s0, end,
+                         rules.decision("settle_m"))
     # a route between levels: each level's stretch measured alone, no turn at a ride
     rides = bld.vertical_positions(model, [graph.edge_ids[j] for j in edges]) \
         if isinstance(model, bld.BuildingModel) else []
     cabins = tuple(k for k in rides if model.nodes[nodes[k]].kind == "lift")
     angles = np.round(bld.turn_angles_by_level(routing.turn_angles, px, graph.length[edges],
                                                rules.merge_within_m, anchor, rides, cabins), 2)
+    angles = _fold_leave(angles, s0, fold)
     # bends are grouped by their distance along the centre line (where they are drawn)
     cum = [0.0] + np.cumsum(graph.length[edges]).tolist() if edges else [0.0]
     decisions = routing.decision_points(graph, model, path,
@@ -177,6 +183,51 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+
+
+def _leave_window(model: PlanModel, nodes: list[str], seg_m, s0: int, end: int,
+                  settle_m: float) -> int:
+    """The last route position whose bend belongs to the leave turn at the origin room's
+    door (route position ``s0``, :func:`kbs.doors.walk_start`): the positions after it
+    nearer along the centre line (``seg_m``, the route's edge lengths in metres) than
+    ``settle_m``, up to (not including) the arrival ``end``, a room, a door passed through
+    (:func:`kbs.doors.doors_passed_through`) or a change of level. ``s0`` itself when there is none, or the walk does not leave a room.
+
+    A turn is where the heading changes and stays changed over ``settle_m`` (issue 11):
+    a door's node whose foot fell a few pixels beside a junction of the centre line (willow
+    room AH: 0.22 m east of it) has a first hop that heads sideways for a few centimetres
+    and then turns back along the way out; measured onto that hop the leave was "turn
+    normal right" at the door, and the hop's turn back cancelled the real turn 5 m on."""
+    if not 0 < s0 < end:
+        return s0
+    through = doormod.doors_passed_through(model, nodes, end, s0)
+    level = getattr(model, "level_of", None)
+    last, acc = s0, 0.0
+    for i in range(s0 + 1, end):
+        acc += float(seg_m[i - 1])
+        if acc >= settle_m or i in through or model.nodes[nodes[i]].kind == "room" \
+                or level is not None and level(nodes[i]) != level(nodes[s0]):
+            break
+        last = i
+    return last
+
+
+def _fold_leave(angles: np.ndarray, s0: int, last: int) -> np.ndarray:
+    """``angles`` (the turn at route position i is ``angles[i - 1]``, degrees, positive
+    right) with the bends at positions ``s0 + 1 .. last`` (:func:`_leave_window`) summed
+    into the leave turn at ``s0`` and set to 0: the leave is the turn from the way out of
+    the door onto the heading the walk keeps (a group of bends, as the turn groups of
+    :func:`kbs.directions.plan_instructions` sum theirs). Kept apart when the sum would pass
+    a half turn (a hairpin is no one turn)."""
+    if last <= s0 or s0 < 1:
+        return angles
+    total = float(np.sum(angles[s0 - 1:last]))
+    if abs(total) > 180.0 + 1e-6:
+        return angles
+    out = angles.copy()
+    out[s0 - 1] = round(total, 2)
+    out[s0:last] = 0.0
+    return out
 
 
 def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
