@@ -166,6 +166,10 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         half = max((float(model.nodes[nodes[i]].clearance_m or 0.0) for i in range(a, b + 1)
                     if model.nodes[nodes[i]].kind != "room"), default=0.0)
         away = max(max(gap[a:b + 1]), corner_rounding_m(half, net))
+        # a door passed through bounds the legs (the walker faces into the space entered
+        # there), whether or not its own step was a turn
+        lo = max([lo] + [i for i in through if i < a])
+        hi = min([hi] + [i for i in through if i > b])
         return legs_turn(line["px"], model.scale.m_per_px, float(at_m[a]), float(at_m[b]),
                          away, settle, float(at_m[lo]), float(at_m[hi]))
 
