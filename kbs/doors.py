@@ -608,6 +608,49 @@ def _point_at(path, cum, s: float):
     return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
 
 
+# A walked path's heading change of less than this (degrees) over a turn's reach is no
+# corner to restart the door count at (the node's own station is kept): well below the
+# smallest turn a step tells (routing.toml turning_threshold_deg), above the few degrees a
+# taut path's vertices wobble by along a straight corridor.
+CORNER_MIN_DEG = 20.0
+
+
+def walked_corner(path, cum, s_node: float, lo: float, hi: float) -> float:
+    """Walked distance (pixels) of the corner the walker turns at near the station
+    ``s_node`` (a turn's route node passed there): on the walked ``path`` (pixel polyline,
+    stations ``cum``) between ``lo`` and ``hi``, the vertex where the heading change over
+    that stretch is half done (a taut path rounds a corner over a few vertices; its turns are
+    summed in the direction of the whole change). ``s_node`` when the path turns by less
+    than :data:`CORNER_MIN_DEG` there, or the corner lies within a pixel of it.
+
+    In a corridor the centre line's corner and the walker's are one place; in a hall the
+    centre line's junction may lie metres before the corner the walker turns at along the
+    hall's wall (willow room AZ -> BA: 2.4 m), and the doors between are passed before the
+    turn (issue 11: "ordinals count the doors the walker passes on that side, in order, on
+    the stretch the rules name")."""
+    if hi - lo < 1e-6 or len(path) < 3:
+        return s_node
+    idx = [j for j in range(1, len(path) - 1) if lo - 1e-9 <= cum[j] <= hi + 1e-9]
+    turns = []
+    for j in idx:
+        a, b, c = path[j - 1], path[j], path[j + 1]
+        u = (b[0] - a[0], b[1] - a[1])
+        v = (c[0] - b[0], c[1] - b[1])
+        if math.hypot(*u) < 1e-9 or math.hypot(*v) < 1e-9:
+            continue
+        t = math.degrees(math.atan2(u[0] * v[1] - u[1] * v[0], u[0] * v[0] + u[1] * v[1]))
+        turns.append((cum[j], t))
+    total = sum(t for _, t in turns)
+    if abs(total) < CORNER_MIN_DEG:
+        return s_node
+    acc = 0.0
+    for sj, t in turns:
+        acc += t
+        if acc * total >= 0.5 * total * total - 1e-9:
+            return s_node if abs(sj - s_node) < 1.0 else sj
+    return s_node
+
+
 def _heading(path, cum, s: float, reach_px: float, lo: float, hi: float):
     """The walker's ``(from, to)`` at walked distance ``s``: the path from ``reach_px``
     before to ``reach_px`` after it, kept within the stretch ``lo..hi`` (so a door at a
@@ -938,6 +981,21 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     lo_s, hi_s = st[first], st[end]
     back = SIDE_BACK_M / m
     near = BESIDE_NEAR_M / m
+    passed = doors_passed_through(model, nodes, end, first)
+    # where each counting stretch begins on the walked path: the walk's start, a door passed
+    # through at its node, a turn at the walked path's corner (a hall's centre-line junction
+    # can lie metres before the corner the walker turns at: a door between them is passed
+    # before the turn, not after it)
+    bst = [st[first]]
+    for k in range(1, len(bounds)):
+        b = bounds[k]
+        if b in passed:
+            bst.append(st[b])
+            continue
+        reach = max(2.0 * float(model.nodes[nodes[b]].clearance_m or 0.0), BESIDE_NEAR_M) / m
+        nxt = st[bounds[k + 1]] if k + 1 < len(bounds) else hi_s
+        bst.append(walked_corner(path, cum, st[b], max(st[b] - reach, bst[-1]),
+                                 min(st[b] + reach, nxt)))
     walked_spaces = walker_spaces(model, nodes, first, end)
     through: set[str] = set()
     for i in range(len(nodes)):
@@ -948,7 +1006,6 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         through |= {d.id for d in doors_at(model).get(nodes[first], ())}
     # the doors passed through are walked through, not passed; after one, only doors onto
     # the spaces beyond it are counted (one back on its far side never is)
-    passed = doors_passed_through(model, nodes, end, first)
     through |= set(passed.values())
     beyond = {i: spaces_after_door(model, nodes, i, end) for i in passed}
 
@@ -989,11 +1046,10 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
 
     def stretch_heading(s: float):
         k = 0
-        for q, i in enumerate(bounds):
-            if s >= st[i] - 1e-9:
+        for q, b0 in enumerate(bst):
+            if s >= b0 - 1e-9:
                 k = q
-        a, b = _heading(path, cum, s, back, st[bounds[k]],
-                        st[bounds[k + 1]] if k + 1 < len(bounds) else top)
+        a, b = _heading(path, cum, s, back, bst[k], bst[k + 1] if k + 1 < len(bst) else top)
         return k, a, b
 
     def leg(i: int, step: int):
@@ -1011,7 +1067,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         # the stretch before: "the 1st door on your left" after a turn is in a wall along
         # the new way. The corridors' own headings (the centre line), since the taut path
         # may cut across the corner into the target's door
-        if k == 0 or n is None or s - st[bounds[k]] > near:
+        if k == 0 or n is None or s - bst[k] > near:
             return k
         h0, h1 = leg(bounds[k], -1), leg(bounds[k], 1)
         if h0 is None or h1 is None:
@@ -1034,7 +1090,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             # the heading is the walker's as they come up to it: the path before the door
             # node (where the walk along the corridor ends), not the step into the doorway
             arr = min(s, hi_s)
-            fa = _point_at(path, cum, max(arr - back, st[bounds[k]]))
+            fa = _point_at(path, cum, max(arr - back, bst[k]))
             fb = _point_at(path, cum, arr)
             if math.dist(fa, fb) > 0.25 * back:
                 a, b = fa, fb

@@ -22,7 +22,12 @@ def expected_side(truth, a: str, b: str) -> str | None:
     """The side the walker turns to on leaving room ``a`` for room ``b``, from the truth:
     out of ``a``'s door (from the door in the wall to its corridor's centre line), then
     along that corridor towards ``b``'s door, or the junction when ``b`` is on another
-    corridor. None when ``b``'s door is (almost) straight across."""
+    corridor. None when ``b``'s door (or the junction) is nearer along the corridor than
+    the rule base's ``settle_m`` (directions.toml [decisions], 2 m): the heading towards
+    it does not stay changed for that long, so the turn out of the door and the turn back
+    at it are one group of bends (issue 11, a turn is a heading that changes and stays
+    changed over settle_m; docs/angles.md, "Where the door count restarts and how the
+    leave turn is measured")."""
     rooms = {r["name"]: r for r in truth["rooms"]}
     doors = {d["id"]: d for d in truth["doors"]}
     da, db = doors[rooms[a]["doors"][0]], doors[rooms[b]["doors"][0]]
@@ -34,7 +39,7 @@ def expected_side(truth, a: str, b: str) -> str | None:
                        if {da["corridor"], db["corridor"]} <= set(j["corridors"]))
     out = (p[0] - da["centre_px"][0], p[1] - da["centre_px"][1])
     along = (towards[0] - p[0], towards[1] - p[1])
-    if math.hypot(*along) * truth["m_per_px"] < 1.5:
+    if math.hypot(*along) * truth["m_per_px"] < load_rules().decision("settle_m"):
         return None
     # rows grow downwards: a clockwise turn on screen (positive cross product) is right
     return "right" if out[0] * along[1] - out[1] * along[0] > 0 else "left"
