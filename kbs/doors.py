@@ -615,13 +615,25 @@ def _point_at(path, cum, s: float):
 CORNER_MIN_DEG = 20.0
 
 
-def walked_corner(path, cum, s_node: float, lo: float, hi: float) -> float:
+def _turn_sign(model: PlanModel, nodes: list[str], lo: int, i: int, hi: int) -> float:
+    """The sign (+1 right, -1 left, 0 none; pixels, rows down) of the route's turn at route
+    node ``i``: from the straight line from node ``lo`` (the stretch's start) to it onto the
+    one from it to node ``hi`` (the next stretch's start, or the arrival). The stretches'
+    own headings, not the hops at the node: a hall's centre line may dip and rise about it."""
+    a, p, b = (model.nodes[nodes[q]].px for q in (lo, i, hi))
+    cross = (p[0] - a[0]) * (b[1] - p[1]) - (p[1] - a[1]) * (b[0] - p[0])
+    return 1.0 if cross > 0 else -1.0 if cross < 0 else 0.0
+
+
+def walked_corner(path, cum, s_node: float, lo: float, hi: float, sign: float) -> float:
     """Walked distance (pixels) of the corner the walker turns at near the station
-    ``s_node`` (a turn's route node passed there): on the walked ``path`` (pixel polyline,
-    stations ``cum``) between ``lo`` and ``hi``, the vertex where the heading change over
-    that stretch is half done (a taut path rounds a corner over a few vertices; its turns are
-    summed in the direction of the whole change). ``s_node`` when the path turns by less
-    than :data:`CORNER_MIN_DEG` there, or the corner lies within a pixel of it.
+    ``s_node`` (a turn's route node passed there, turning the way ``sign`` says: +1 right,
+    -1 left, rows down): on the walked ``path`` (pixel polyline, stations ``cum``) between
+    ``lo`` and ``hi``, the vertex where the path's turning that way is half done (a taut
+    path rounds a corner over a few vertices; its bends the other way are not the turn's).
+    ``s_node`` when the path turns that way by less than :data:`CORNER_MIN_DEG` there (it
+    cuts the corner straight to a door just round it: the node's own station), or the
+    corner lies within a pixel of it.
 
     In a corridor the centre line's corner and the walker's are one place; in a hall the
     centre line's junction may lie metres before the corner the walker turns at along the
@@ -639,7 +651,8 @@ def walked_corner(path, cum, s_node: float, lo: float, hi: float) -> float:
         if math.hypot(*u) < 1e-9 or math.hypot(*v) < 1e-9:
             continue
         t = math.degrees(math.atan2(u[0] * v[1] - u[1] * v[0], u[0] * v[0] + u[1] * v[1]))
-        turns.append((cum[j], t))
+        if t * sign > 0:
+            turns.append((cum[j], t))
     total = sum(t for _, t in turns)
     if abs(total) < CORNER_MIN_DEG:
         return s_node
@@ -995,7 +1008,9 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         reach = max(2.0 * float(model.nodes[nodes[b]].clearance_m or 0.0), BESIDE_NEAR_M) / m
         nxt = st[bounds[k + 1]] if k + 1 < len(bounds) else hi_s
         bst.append(walked_corner(path, cum, st[b], max(st[b] - reach, bst[-1]),
-                                 min(st[b] + reach, nxt)))
+                                 min(st[b] + reach, nxt),
+                                 _turn_sign(model, nodes, bounds[k - 1], b,
+                                            bounds[k + 1] if k + 1 < len(bounds) else end)))
     walked_spaces = walker_spaces(model, nodes, first, end)
     through: set[str] = set()
     for i in range(len(nodes)):

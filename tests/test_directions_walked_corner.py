@@ -191,11 +191,15 @@ def test_the_count_restarts_at_the_walked_corner_not_at_a_hall_node_before_it():
 
 def test_the_walked_corner_is_where_the_walked_path_turns():
     """:func:`kbs.doors.walked_corner` on a right-angled taut path: the corner's station,
-    from a node's station metres before it; a straight path keeps the node's station."""
+    from a node's station metres before it; a straight path, or a bend the other way than
+    the route's turn, keeps the node's station."""
     path = [(0.0, 0.0), (100.0, 0.0), (100.0, 80.0)]
     cum = doormod._path_cum(path)
-    assert doormod.walked_corner(path, cum, 52.0, 0.0, 180.0) == pytest.approx(100.0)
-    assert doormod.walked_corner(path, cum, 99.5, 0.0, 180.0) == pytest.approx(99.5)
+    # rows down: east then south is a right turn (+1)
+    assert doormod.walked_corner(path, cum, 52.0, 0.0, 180.0, 1.0) == pytest.approx(100.0)
+    assert doormod.walked_corner(path, cum, 99.5, 0.0, 180.0, 1.0) == pytest.approx(99.5)
+    # a route turning left there: the path's right bend is no corner of that turn
+    assert doormod.walked_corner(path, cum, 52.0, 0.0, 180.0, -1.0) == pytest.approx(52.0)
     straight = [(0.0, 0.0), (100.0, 2.0), (200.0, 0.0)]
-    assert doormod.walked_corner(straight, doormod._path_cum(straight), 52.0, 0.0, 200.0) \
-        == pytest.approx(52.0)
+    assert doormod.walked_corner(straight, doormod._path_cum(straight), 52.0, 0.0, 200.0,
+                                 1.0) == pytest.approx(52.0)
