@@ -996,9 +996,9 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     near = BESIDE_NEAR_M / m
     passed = doors_passed_through(model, nodes, end, first)
     # where each counting stretch begins on the walked path: the walk's start, a door passed
-    # through at its node, a turn at the walked path's corner (a hall's centre-line junction
-    # can lie metres before the corner the walker turns at: a door between them is passed
-    # before the turn, not after it)
+    # through at its node, a turn at the walked path's corner when that lies beyond the
+    # node (a hall's centre-line junction can lie metres before the corner the walker turns
+    # at: a door between them is passed before the turn, not after it)
     bst = [st[first]]
     for k in range(1, len(bounds)):
         b = bounds[k]
@@ -1007,8 +1007,11 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             continue
         reach = max(2.0 * float(model.nodes[nodes[b]].clearance_m or 0.0), BESIDE_NEAR_M) / m
         nxt = st[bounds[k + 1]] if k + 1 < len(bounds) else hi_s
-        bst.append(walked_corner(path, cum, st[b], max(st[b] - reach, bst[-1]),
-                                 min(st[b] + reach, nxt),
+        # at or after the node's station: before it, the corner rule below (a door just past
+        # a turn in the wall along the way before) judges a door at a corner the taut path
+        # cuts (willow room L -> BD: a door in the end wall of the way before, at the corner,
+        # was counted after the turn when the restart moved back to the cut)
+        bst.append(walked_corner(path, cum, st[b], st[b], min(st[b] + reach, nxt),
                                  _turn_sign(model, nodes, bounds[k - 1], b,
                                             bounds[k + 1] if k + 1 < len(bounds) else end)))
     walked_spaces = walker_spaces(model, nodes, first, end)
