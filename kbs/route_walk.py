@@ -195,7 +195,8 @@ def _leave_window(model: PlanModel, nodes: list[str], seg_m, s0: int, end: int,
     door (route position ``s0``, :func:`kbs.doors.walk_start`): the positions after it
     nearer along the centre line (``seg_m``, the route's edge lengths in metres) than
     ``settle_m``, up to (not including) the arrival ``end``, a room, a door passed through
-    (:func:`kbs.doors.doors_passed_through`) or a change of level. ``s0`` itself when there is none, or the walk does not leave a room.
+    (:func:`kbs.doors.doors_passed_through`) or a change of level. ``s0`` itself when there
+    is none, or the walk does not leave a room.
 
     A turn is where the heading changes and stays changed over ``settle_m`` (issue 11):
     a door's node whose foot fell a few pixels beside a junction of the centre line (willow
