@@ -8,9 +8,9 @@ the text; angles in degrees, positive right.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
-from kbs.answer import Step
+from kbs.answer import Step, step_kind
 from kbs.rulebase import AHEAD_DEFAULTS, RuleBase, fill
 
 AHEAD = "ahead"   # kbs.doors.AHEAD: the target door's side when it is the door ahead
@@ -67,9 +67,56 @@ def _sentence(text: str) -> str:
     return text[:1].upper() + text[1:] if text else text
 
 
+#: A walk shorter than this (metres) is no step of its own: it rounds to 0 whole metres, less
+#: than one stride (about 0.75 m), so "start at Lift2 and go 0 m" or "go through the door and
+#: go 0 m" followed by a turn tells the walker nothing they can walk. Such a step is folded
+#: into its neighbour (:func:`_fold_short`, docs/angles.md "No 0 m steps").
+SHORT_WALK_M = 0.5
+
+#: Decisions of a "continue" that are passing a junction straight on (the rest: a door, or a
+#: lift/stairs taken inside one plan, which are never folded away).
+JUNCTION = ("", "junction")
+
+
+def _fold_short(items: list, cum_m: list[float], end: int) -> list:
+    """The instructions ``items`` (``(Direction, a)``: the step begins at route position
+    ``a``; it ends where the next begins, the last at ``end``) with every non-turn step whose
+    walk is under :data:`SHORT_WALK_M` folded into its neighbour, so that what the walker is
+    told stays true and no turn is lost or added (``turns`` = the turn steps):
+
+    * a junction passed straight on that close to the next instruction (or the arrival) is
+      no step: the step before it walks on over it;
+    * a door passed through straight on just before a turn is one step, the turn made
+      through the door ("turn normal right through the door", kind ``turn``, the door's id;
+      at the turn's node, where the door count restarts); just before a junction passed
+      straight on, one "go through the door" step walked on past it; just before another
+      door or the arrival, no step (the next door's step, or the arrival, says it);
+    * a turn, or a lift/stairs taken, stays a step however short (folding it would change the
+      route's turns)."""
+    out = list(items)
+    i = 0
+    while i < len(out):
+        d, a = out[i]
+        b = out[i + 1][1] if i + 1 < len(out) else end
+        if cum_m[b] - cum_m[a] >= SHORT_WALK_M or d.kind != "continue" or \
+                d.decision not in JUNCTION + ("door",):
+            i += 1
+            continue
+        nxt = out[i + 1][0] if i + 1 < len(out) else None
+        if d.decision == "door" and nxt is not None and nxt.decision != "door":
+            if nxt.kind == "turn":
+                out[i:i + 2] = [(replace(nxt, decision="door", door=d.door), a)]
+                continue
+            if nxt.kind == "continue" and nxt.decision in JUNCTION:
+                out[i:i + 2] = [(d, a)]
+                continue
+        del out[i]          # the step before walks on over it
+    return out
+
+
 def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: list[Direction],
                   rules: RuleBase, origin_name: str,
-                  landmarks: dict[str, str] | None = None) -> list[Step]:
+                  landmarks: dict[str, str] | None = None, fold_start: bool = True) -> list[Step]:
     """Steps from ``nodes[0]`` to ``nodes[end]``: a start step, then one step per
     instruction (:func:`plan_instructions`): a turn whose band does not merge, or a
     "continue" at a decision point passed straight on; everything between two instructions
@@ -79,29 +126,45 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     the words at interior positions ``1..end-1`` (any order; one of kind ``leave``, the turn
     out of the origin room's door, words the start step by ``text.start_turn``); ``landmarks`` the name of a
     landmark beside a turn node (:func:`landmarks_near`), worded by ``text.turn_at``.
+
+    No step walks less than :data:`SHORT_WALK_M` unless it is a turn or a ride
+    (:func:`_fold_short`); with ``fold_start`` (the walk that starts at the route's origin,
+    not the stretch after a ride, whose start :func:`kbs.building.ride_steps` words), a start
+    that short, with no turn out of a room's door, is one step with the instruction after
+    it: "leave Lift2, turn normal left and go 3 m" (``text.start_turn``), that instruction's
+    kind, direction and node (a turn stays a turn: docs/angles.md "No 0 m steps").
     """
     landmarks = landmarks or {}
     if end <= 0:
         return []           # already there: the arrival is the only step
     breaks = [d for d in sorted(directions, key=lambda d: d.index)
               if d.kind != "leave" and (d.kind == "continue" or not d.merge) and 0 < d.index < end]
-    starts = [0] + [d.index for d in breaks]
+    items = _fold_short([(d, d.index) for d in breaks], cum_m, end)
+    starts = [0] + [a for _, a in items]
     stops = starts[1:] + [end]
-    first = metres(cum_m[stops[0]] - cum_m[0])
     leave = next((d for d in directions if d.kind == "leave" and not d.merge
                   and 0 < d.index < stops[0]), None)
+    # a start under SHORT_WALK_M (a lift's door right at a corridor's corner, a corridor
+    # node): the first instruction is the start ("leave Lift2, turn normal left")
+    lead = fold_start and leave is None and bool(items) and \
+        cum_m[stops[0]] - cum_m[0] < SHORT_WALK_M and \
+        (items[0][0].kind == "turn" or items[0][0].decision in JUNCTION + ("door",))
+    if lead:
+        starts[1] = 0
+    first = metres(cum_m[stops[0]] - cum_m[0])
     text = fill(rules.text("start"), origin=origin_name, distance=first) if leave is None else \
         fill(rules.text("start_turn"), origin=origin_name,
              turn=fill(rules.text("turn"), word=leave.word, distance=first,
                        angle=f"{abs(leave.angle_deg):.0f}", node=leave.node))
-    steps = [Step(text=_sentence(text), direction="start",
-                  angle_deg=0.0 if leave is None else round(leave.angle_deg, 2),
-                  distance_m=round(cum_m[stops[0]] - cum_m[0], 3), node=nodes[0])]
+    steps = [] if lead else \
+        [Step(text=_sentence(text), direction="start",
+              angle_deg=0.0 if leave is None else round(leave.angle_deg, 2),
+              distance_m=round(cum_m[stops[0]] - cum_m[0], 3), node=nodes[0])]
     # junctions passed straight on one after another are one step: "continue straight past
     # 3 junctions and go 40 m" (the walker needs the next turn, not every side way)
     segs: list[list] = []
-    for d, a, b in zip(breaks, starts[1:], stops[1:]):
-        junction = d.kind == "continue" and d.decision in ("", "junction")
+    for (d, _), a, b in zip(items, starts[1:], stops[1:]):
+        junction = d.kind == "continue" and d.decision in JUNCTION
         if junction and segs and segs[-1][3]:
             segs[-1][2] = b
             segs[-1][4] += 1
@@ -145,6 +208,13 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
                                               angle=f"{abs(d.angle_deg):.0f}", node=d.node)),
                           direction=d.word, angle_deg=round(d.angle_deg, 2),
                           distance_m=round(dist, 3), node=d.node))
+    if lead:
+        # the first instruction is said as leaving the origin: "leave Lift2, turn normal
+        # left and go 3 m", keeping its kind (a turn is counted), direction and node
+        s = steps[0]
+        steps[0] = replace(s, text=_sentence(fill(rules.text("start_turn"), origin=origin_name,
+                                                  turn=s.text[:1].lower() + s.text[1:])),
+                           kind=s.kind or step_kind(s))
     return steps
 
 
@@ -351,6 +421,46 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     dropped += [x for x in judged if isinstance(x, DroppedBend)]
     return out, dropped
 
+
+
+def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend], at_m,
+                     threshold_deg: float, merges, breaks=()) -> tuple[list[Instruction],
+                                                                       list[DroppedBend]]:
+    """Two turns (or the turn out of the origin room's door, kind "leave", and a turn) that
+    the walk puts less than :data:`SHORT_WALK_M` apart are one turn, of their summed angle:
+    :func:`plan_instructions` never groups bends across a door passed through, so a door in
+    a corridor's corner gave "turn normal right through the door and go 0 m", then "turn
+    normal left" where the walker walks straight on through the door. ``at_m(i)``: the
+    walking distance (metres) to route position ``i`` (the walked path's, as the steps'
+    distances). The pair is one instruction at the door passed through if either is one
+    (the door is the place), else at the first: a turn when ``|sum| >= threshold_deg`` and
+    ``merges(sum)`` is false (a "leave" stays the start's), else a "continue" at a door or
+    junction, else dropped. Never across a ride (``breaks``: the edge ``k -> k + 1`` changes
+    level). Run once on a candidate's instructions (kbs.route_walk.candidate_walk), so its
+    turnings and its turn steps are the same (docs/angles.md "No 0 m steps")."""
+    out = sorted(instructions, key=lambda x: x.index)
+    dropped = list(dropped)
+    i = 0
+    while i + 1 < len(out):
+        x, y = out[i], out[i + 1]
+        if not (x.kind in ("turn", "leave") and y.kind == "turn"
+                and at_m(y.index) - at_m(x.index) < SHORT_WALK_M
+                and not any(x.index <= k < y.index for k in breaks)):
+            i += 1
+            continue
+        net = round(wrap_deg(x.angle_deg + y.angle_deg), 2)
+        bends = x.bends + y.bends
+        place = x if x.kind == "leave" or x.decision == "door" or y.decision != "door" else y
+        turn = abs(net) >= threshold_deg and not merges(net)
+        if turn or (place.decision and x.kind != "leave"):
+            out[i:i + 2] = [Instruction(index=place.index, node=place.node, angle_deg=net,
+                                        kind=x.kind if turn and x.kind == "leave" else
+                                        "turn" if turn else "continue",
+                                        bends=bends, decision=place.decision)]
+        else:
+            out[i:i + 2] = []
+            dropped.append(DroppedBend(bends=bends, angle_deg=net))
+    return out, dropped
 
 # --------------------------------------------------------------------------- landmarks
 

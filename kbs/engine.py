@@ -669,7 +669,14 @@ class RouteEngine(TracingEngine):
                                      (nodes[0], nodes[-1]), self.rules.landmark_not_tags) \
             if kinds and turn_nodes else {}
         marks = {n: self.rules.place_word(v) for n, v in marks.items()}   # expert renames
-        steps = bld.ride_steps(self.model, nodes, list(rides), dirs.compose_steps, self.rules,
+        def compose(sub, *args, **kw):
+            # only the walk from the route's origin folds a short start into its first
+            # instruction ("leave Lift2, turn normal left"): the stretch after a ride is
+            # worded by ride_steps ("leave the lift, turn left")
+            return dirs.compose_steps(sub, *args, **kw,
+                                      fold_start=list(sub) == nodes[:len(sub)])
+
+        steps = bld.ride_steps(self.model, nodes, list(rides), compose, self.rules,
                                list(cum), end, found, origin.name or origin.id,
                                landmarks=marks)
         self.explain(self._src("directions.toml", "text"),

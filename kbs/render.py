@@ -229,7 +229,7 @@ def route_doors(model: PlanModel, answer: RouteAnswer) -> list[tuple[str, str]]:
     index = {}
     for i, n in enumerate(nodes):
         index.setdefault(n, i)
-    restarts = {index[s.node] for s in answer.steps[1:]
+    restarts = {index[s.node] for s in answer.steps
                 if s.node in index and s.direction not in ("start", "arrive", "continue")}
     td = answer.target_door
     out = []

@@ -176,6 +176,12 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             doors=through)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through)
+    # two turns the walk puts centimetres apart (across a door, never grouped above) are one
+    # (docs/angles.md "No 0 m steps"): measured as the steps are, on the walked path
+    w = walk.get("w")
+    instr, dropped = dirs.fold_close_turns(
+        instr, dropped, (lambda i: cum[i]) if w is None else (lambda i: float(w.node_m[i])),
+        rules.turning_threshold_deg, lambda a: rules.band_for(a).merge, breaks=rides)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
