@@ -424,8 +424,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
 
 
 def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend], at_m,
-                     threshold_deg: float, merges, breaks=()) -> tuple[list[Instruction],
-                                                                       list[DroppedBend]]:
+                     threshold_deg: float, merges, breaks=(),
+                     end: int | None = None) -> tuple[list[Instruction], list[DroppedBend]]:
     """Two turns (or the turn out of the origin room's door, kind "leave", and a turn) that
     the walk puts less than :data:`SHORT_WALK_M` apart are one turn, of their summed angle:
     :func:`plan_instructions` never groups bends across a door passed through, so a door in
@@ -436,7 +436,10 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     (the door is the place), else at the first: a turn when ``|sum| >= threshold_deg`` and
     ``merges(sum)`` is false (a "leave" stays the start's), else a "continue" at a door or
     junction, else dropped. Never across a ride (``breaks``: the edge ``k -> k + 1`` changes
-    level). Run once on a candidate's instructions (kbs.route_walk.candidate_walk), so its
+    level). With ``end`` (the arrival's route position; ``at_m(end)``: where the walker
+    reaches the target, its door), a turn less than :data:`SHORT_WALK_M` before it is no
+    step: the walker has arrived ("turn normal right and go 0 m" said nothing).
+    Run once on a candidate's instructions (kbs.route_walk.candidate_walk), so its
     turnings and its turn steps are the same (docs/angles.md "No 0 m steps")."""
     out = sorted(instructions, key=lambda x: x.index)
     dropped = list(dropped)
@@ -460,6 +463,11 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
         else:
             out[i:i + 2] = []
             dropped.append(DroppedBend(bends=bends, angle_deg=net))
+    if end is not None:
+        late = [x for x in out if x.kind == "turn" and at_m(end) - at_m(x.index) < SHORT_WALK_M
+                and not any(x.index <= k < end for k in breaks)]
+        out = [x for x in out if x not in late]
+        dropped += [DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late]
     return out, dropped
 
 # --------------------------------------------------------------------------- landmarks

@@ -178,10 +178,22 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                                 lambda: facing()["normal"], through)
     # two turns the walk puts centimetres apart (across a door, never grouped above) are one
     # (docs/angles.md "No 0 m steps"): measured as the steps are, on the walked path
+    # a turn closer than that to the arrival is none: the walker has arrived; the arrival
+    # is where the walker reaches the target door, as kbs.engine.route_turns measures it
     w = walk.get("w")
-    instr, dropped = dirs.fold_close_turns(
-        instr, dropped, (lambda i: cum[i]) if w is None else (lambda i: float(w.node_m[i])),
-        rules.turning_threshold_deg, lambda a: rules.band_for(a).merge, breaks=rides)
+    at_m = (lambda i: cum[i]) if w is None else (lambda i: float(w.node_m[i]))
+    door = doormod.target_door(model, nodes, end)
+    if w is not None and door is not None and 0 < end < len(nodes) - 1 and \
+            not isinstance(model, bld.BuildingModel):
+        from kbs.walked import arrival_m
+
+        reach = arrival_m(w, model.scale.m_per_px, door.centre_px, float(w.node_m[end - 1]),
+                          float(w.node_m[end + 1]))
+        if reach is not None:
+            at_m = (lambda i: reach if i == end else float(w.node_m[i]))
+    instr, dropped = dirs.fold_close_turns(instr, dropped, at_m, rules.turning_threshold_deg,
+                                           lambda a: rules.band_for(a).merge, breaks=rides,
+                                           end=end)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
