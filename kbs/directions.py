@@ -132,7 +132,8 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     not the stretch after a ride, whose start :func:`kbs.building.ride_steps` words), a start
     that short, with no turn out of a room's door, is one step with the instruction after
     it: "leave Lift2, turn normal left and go 3 m" (``text.start_turn``), that instruction's
-    kind, direction and node (a turn stays a turn: docs/angles.md "No 0 m steps").
+    kind, direction and node (a turn stays a turn: docs/angles.md "No 0 m steps"); a
+    junction passed straight on there is no step (the start walks on over it).
     """
     landmarks = landmarks or {}
     if end <= 0:
@@ -149,6 +150,11 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     lead = fold_start and leave is None and bool(items) and \
         cum_m[stops[0]] - cum_m[0] < SHORT_WALK_M and \
         (items[0][0].kind == "turn" or items[0][0].decision in JUNCTION + ("door",))
+    if lead and items[0][0].kind == "continue" and items[0][0].decision in JUNCTION:
+        # a junction right at the start: the start walks on past it (no way to point)
+        items, lead = items[1:], False
+        starts = [0] + [a for _, a in items]
+        stops = starts[1:] + [end]
     if lead:
         starts[1] = 0
     first = metres(cum_m[stops[0]] - cum_m[0])
