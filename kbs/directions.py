@@ -443,8 +443,11 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     ``merges(sum)`` is false (a "leave" stays the start's), else a "continue" at a door or
     junction, else dropped. Never across a ride (``breaks``: the edge ``k -> k + 1`` changes
     level). With ``end`` (the arrival's route position; ``at_m(end)``: where the walker
-    reaches the target, its door), a turn less than :data:`SHORT_WALK_M` before it is no
-    step: the walker has arrived ("turn normal right and go 0 m" said nothing).
+    reaches the target, its door), a turn the walker reaches no earlier than that (within
+    the millimetre the steps' distances are rounded to) is no step: they have arrived before
+    turning ("turn normal right and go 0 m, you have arrived" said nothing). A turn a few
+    centimetres before the target's door is kept: it decides the wall, so the side, the door
+    is in (a door just round a corner).
     Run once on a candidate's instructions (kbs.route_walk.candidate_walk), so its
     turnings and its turn steps are the same (docs/angles.md "No 0 m steps")."""
     out = sorted(instructions, key=lambda x: x.index)
@@ -470,7 +473,7 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
             out[i:i + 2] = []
             dropped.append(DroppedBend(bends=bends, angle_deg=net))
     if end is not None:
-        late = [x for x in out if x.kind == "turn" and at_m(end) - at_m(x.index) < SHORT_WALK_M
+        late = [x for x in out if x.kind == "turn" and round(at_m(end) - at_m(x.index), 3) <= 0
                 and not any(x.index <= k < end for k in breaks)]
         out = [x for x in out if x not in late]
         dropped += [DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late]
