@@ -207,19 +207,25 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
                       breaks=(), leg_turn=None,
-                      doors=()) -> tuple[list[Instruction], list[DroppedBend]]:
+                      doors=(), settle_m: float | None = None
+                      ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
     (leaving the origin room and entering the target room are the start and the arrival);
     a turn at ``start`` itself (the origin room's door, ``start > 0``) that reaches the
     threshold is an instruction of kind "leave", said in the start step.
-    Bends (non-zero angles) and decision points (``decisions``: index -> what) closer along
-    the route than ``gap_m`` (metres, per position: the larger of the two ends' gaps) form
-    one group (as long as its bends sum to at most 180 degrees either way: more is two turns
-    the same way round), whose heading change is the sum of its bends (so a corner drawn as two bends
-    is one turn, a weave that swings back is none, and a route that overshoots a junction
-    and comes back gives the turn the walker makes, not a U-turn). A group is a "turn" when
+    Bends (non-zero angles) and decision points (``decisions``: index -> what) within
+    ``gap_m`` (metres, per position: the larger of the two ends' gaps) along the route of a
+    group's FIRST position join it, not transitively (bends each within a hall's width of
+    the next are no one corner over many metres), as long as its bends sum to at most 180
+    degrees either way (more is two turns the same way round) and a bend against the
+    group's turn does not come after the group's heading change held for more than
+    ``settle_m`` metres (a staircase, right, 3 m, left, is two turns; given, else the
+    smallest ``gap_m``). A group's heading change is the sum of its bends (so a corner drawn
+    as two bends is one turn, a weave that swings back within ``settle_m`` is none, and a
+    route that overshoots a junction and comes back gives the turn the walker makes, not a
+    U-turn). A group is a "turn" when
     ``|sum| >= threshold_deg`` and ``merges(sum)`` is false (its band is not the straight
     one), placed at its first decision point, else at its largest bend; a group holding a
     decision point that is not a turn is a "continue"; any other group is dropped.
@@ -228,12 +234,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     across the group's route positions ``first..last`` (``gap``: the group's distance in
     metres), None when it cannot tell: a group the walked path crosses turning by less than
     ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
-    line weaves between strands round pillars and seating; the walker walks on straight).
+    line weaves between strands round pillars and seating; the walker walks on straight);
+    kept as a "continue" at its decision point, its angle is the walked one.
 
     ``walked_m(i)`` (optional) is the walked distance (metres) to route position ``i``: two
     turns one after the other that the walked path puts closer than the decision distance
     (centre-line bends on either side of a room or a bay, one corner for the walker) are
-    one group again, judged as above.
+    one group again, judged as above (not two turns the opposite ways the walked path puts
+    more than ``settle_m`` apart).
 
     ``leg_turn(first, last, net, lo, hi)`` (optional) is the angle between the legs of a
     group whose summed bends ``net`` make a turn: the centre line's heading before it and
@@ -268,29 +276,49 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                                    bends=((nodes[start], a),), decision="door"))
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
+
+    def turning(a: float) -> bool:
+        return abs(a) >= threshold_deg and not merges(a)
+
+    def turns_back(total: float, a: float, held_m: float) -> bool:
+        # a bend the other way after the group's heading change held for more than
+        # settle_m metres is a turn
+        # of its own, the start of the next group: a staircase through a hall (right,
+        # 3 m, left) is two turns; a weave that swings back within settle_m stays one
+        return (turning(total) and total * a < 0.0
+                and held_m > settle + 1e-6)
+
+    # settle_m (metres): given, else the floor of every position's gap (route_walk's gap
+    # is max(settle_m, merge_widths corridor widths))
+    settle = settle_m if settle_m is not None else (min(gap_m) if len(gap_m) else 0.0)
     groups: list[list[int]] = []
     total = 0.0
+    bent = None         # the group's last position with a bend (None: none yet)
     for i in inner:
         a = float(angles[i - 1])
         if groups:
-            last = groups[-1][-1]
-            # a group is one corner: its bends sum to at most a half turn (two real turns
-            # the same way round, 130 then 90 degrees, are two turns, not a -140 one)
-            if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
+            first, last = groups[-1][0], groups[-1][-1]
+            # a group is one corner: it spans at most the decision distance from its FIRST
+            # position (not from its last: bends each within a hall's width of the next
+            # would chain over many metres, willow's six bends over 20 m summed to -8), and
+            # its bends sum to at most a half turn (two real turns the same way round, 130
+            # then 90 degrees, are two turns, not a -140 one)
+            if (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
                     and abs(total + a) <= 180.0 + 1e-6
+                    and not (abs(a) > 1e-6 and bent is not None
+                             and turns_back(total, a, cum_m[i] - cum_m[bent]))
                     and not any(last <= k < i for k in breaks)
                     and not any(last <= k < i for k in doors)):
                 groups[-1].append(i)
                 total += a
+                bent = i if abs(a) > 1e-6 else bent
                 continue
         groups.append([i])
         total = a
+        bent = i if abs(a) > 1e-6 else None
 
     def summed(g) -> float:
         return round(wrap_deg(sum(float(angles[i - 1]) for i in g)), 2)
-
-    def turning(a: float) -> bool:
-        return abs(a) >= threshold_deg and not merges(a)
 
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
@@ -309,8 +337,24 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         turn = turning(net)
         w = None
         if turn and walked_turn is not None:
-            w = walked_turn(g[0], g[-1], max(gap_m[i] for i in g))
-            turn = w is None or abs(w) >= threshold_deg
+            # the walked heading is taken gap_m before and after the group, but not across
+            # the neighbouring turns (their corners are theirs: in a wide hall gap_m is
+            # several metres, and a chord reaching back round the corner before measures
+            # that corner's turn again)
+            away = max(gap_m[i] for i in g)
+            k = next(j for j, x in enumerate(groups) if x is g)
+            before = next((groups[j][-1] for j in range(k - 1, -1, -1)
+                           if turning(summed(groups[j]))), None)
+            after = next((groups[j][0] for j in range(k + 1, len(groups))
+                          if turning(summed(groups[j]))), None)
+            room = [cum_m[g[0]] - cum_m[before] if before is not None else away + settle,
+                    cum_m[after] - cum_m[g[-1]] if after is not None else away + settle]
+            away = max(min(away, min(room) - settle), min(away, settle / 2.0))
+            w = walked_turn(g[0], g[-1], away)
+            # the walked path turns there too, and the same way (one swinging back the
+            # other way is the walker's next corner seen from this one, not this turn)
+            turn = w is None or (abs(w) >= threshold_deg
+                                 and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
         if turn or dec:
             # a door passed through in the group is where its step is (it is the choice)
             at = next((i for i in g if i in doors), dec[0]) if dec else \
@@ -323,7 +367,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     at = max(off, key=lambda i: abs(float(angles[i - 1])))
                 else:
                     turn = False
-            return Instruction(index=at, node=nodes[at], angle_deg=net,
+            # a step kept at its decision point where the walked path does not turn (a
+            # hall's centre line swinging round an island) is a "continue" with the
+            # walker's heading change, not the centre line's turning-band angle
+            said = net if turn or w is None else round(wrap_deg(w), 2)
+            return Instruction(index=at, node=nodes[at], angle_deg=said,
                                kind="turn" if turn else "continue", bends=bends,
                                decision=decisions.get(at, ""))
         return DroppedBend(bends=bends, angle_deg=net,
@@ -340,8 +388,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     and not any(a[-1] <= r < b[0] for r in doors)):
                 near = walked_m(b[0]) - walked_m(a[-1])
                 total = sum(float(angles[i - 1]) for i in a + b)
+                # not two turns the opposite ways each held over settle_m (as above)
                 if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])
-                        and abs(total) <= 180.0 + 1e-6):
+                        and abs(total) <= 180.0 + 1e-6
+                        and not (judged[k].angle_deg * judged[k + 1].angle_deg < 0.0
+                                 and near > settle + 1e-6)):
                     ab = a + b
                     groups[k:k + 2] = [ab]
                     judged[k:k + 2] = [judge(ab)]

@@ -173,7 +173,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             breaks=rides,
                                             leg_turn=None if rides or isinstance(
                                                 model, bld.BuildingModel) else legs,
-                                            doors=through)
+                                            doors=through, settle_m=settle)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
