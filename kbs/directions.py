@@ -294,6 +294,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     groups: list[list[int]] = []
     total = 0.0
     bent = None         # the group's last position with a bend (None: none yet)
+    # first positions of groups started where the old chaining would have gone on (a bend
+    # within the decision distance of the group's LAST position but not of its first, or
+    # one against the turn before, turns_back): the walked path must make both turns,
+    # else the two are one group again (below)
+    back_at: set[int] = set()
     for i in inner:
         a = float(angles[i - 1])
         if groups:
@@ -303,16 +308,18 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # would chain over many metres, willow's six bends over 20 m summed to -8), and
             # its bends sum to at most a half turn (two real turns the same way round, 130
             # then 90 degrees, are two turns, not a -140 one)
-            if (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
+            if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
                     and abs(total + a) <= 180.0 + 1e-6
-                    and not (abs(a) > 1e-6 and bent is not None
-                             and turns_back(total, a, cum_m[i] - cum_m[bent]))
                     and not any(last <= k < i for k in breaks)
                     and not any(last <= k < i for k in doors)):
-                groups[-1].append(i)
-                total += a
-                bent = i if abs(a) > 1e-6 else bent
-                continue
+                if (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
+                        and not (abs(a) > 1e-6 and bent is not None
+                                 and turns_back(total, a, cum_m[i] - cum_m[bent]))):
+                    groups[-1].append(i)
+                    total += a
+                    bent = i if abs(a) > 1e-6 else bent
+                    continue
+                back_at.add(i)
         groups.append([i])
         total = a
         bent = i if abs(a) > 1e-6 else None
@@ -338,23 +345,24 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         w = None
         if turn and walked_turn is not None:
             # the walked heading is taken gap_m before and after the group, but not across
-            # the neighbouring turns (their corners are theirs: in a wide hall gap_m is
+            # the turn step before it (its corner is its own: in a wide hall gap_m is
             # several metres, and a chord reaching back round the corner before measures
-            # that corner's turn again)
+            # that corner's turn again; warehouse N44 -87 then N18 +28 8 m on)
             away = max(gap_m[i] for i in g)
             k = next(j for j, x in enumerate(groups) if x is g)
             before = next((groups[j][-1] for j in range(k - 1, -1, -1)
-                           if turning(summed(groups[j]))), None)
-            after = next((groups[j][0] for j in range(k + 1, len(groups))
-                          if turning(summed(groups[j]))), None)
-            room = [cum_m[g[0]] - cum_m[before] if before is not None else away + settle,
-                    cum_m[after] - cum_m[g[-1]] if after is not None else away + settle]
-            away = max(min(away, min(room) - settle), min(away, settle / 2.0))
+                           if told.get(groups[j][0], False)), None)
+            if before is not None:
+                room = cum_m[g[0]] - cum_m[before]
+                away = max(min(away, room - settle), min(away, settle / 2.0))
             w = walked_turn(g[0], g[-1], away)
             # the walked path turns there too, and the same way (one swinging back the
             # other way is the walker's next corner seen from this one, not this turn)
             turn = w is None or (abs(w) >= threshold_deg
                                  and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
+            # a turn the walker makes much as drawn: the walked path turns by at least
+            # half the centre line's angle, the same way
+            solid[g[0]] = turn and w is not None and abs(w) >= abs(net) / 2.0
         if turn or dec:
             # a door passed through in the group is where its step is (it is the choice)
             at = next((i for i in g if i in doors), dec[0]) if dec else \
@@ -377,7 +385,44 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         return DroppedBend(bends=bends, angle_deg=net,
                            walked_deg=None if w is None else round(w, 2))
 
+    def turn_step(x) -> bool:
+        return isinstance(x, Instruction) and x.kind == "turn"
+
+    # whether a group judged so far is a turn step (by its first position): a neighbour
+    # the walked path vetoed is no corner the veto's chords must keep clear of
+    told: dict[int, bool] = {}
+    solid: dict[int, bool] = {}
+    judge_ = judge
+
+    def judge(g):
+        solid[g[0]] = False
+        x = judge_(g)
+        told[g[0]] = turn_step(x)
+        return x
+
     judged = [judge(g) for g in groups]
+
+    # a group started where the bends would have chained on (``back_at``: past the
+    # decision distance from the group's first bend, or against its turn after it held)
+    # stands when the walker makes both turns, or one of them much as drawn (the walked
+    # path turning by half its angle or more: the other is the walker's way on past a
+    # corner). Else (a hall's centre line hopping between strands round a row of pillars,
+    # 2-3 m apart, or weaving round seating, while the walker walks on or veers a little)
+    # the two are one group again, judged as one (their bends cancel: no turn)
+    k = 0
+    while k + 1 < len(groups):
+        if (groups[k + 1][0] in back_at
+                and not (turn_step(judged[k]) and turn_step(judged[k + 1]))
+                and not (solid[groups[k][0]] or solid[groups[k + 1][0]])
+                and abs(sum(float(angles[i - 1]) for i in groups[k] + groups[k + 1]))
+                <= 180.0 + 1e-6):
+            back_at.discard(groups[k + 1][0])
+            ab = groups[k] + groups[k + 1]
+            groups[k:k + 2] = [ab]
+            judged[k:k + 2] = [judge(ab)]
+            k = max(k - 1, 0)
+            continue
+        k += 1
     if walked_m is not None:
         k = 0
         while k + 1 < len(groups):
