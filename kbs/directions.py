@@ -8,6 +8,7 @@ the text; angles in degrees, positive right.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from kbs.answer import Step
@@ -352,8 +353,13 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             k = next(j for j, x in enumerate(groups) if x is g)
             before = next((groups[j][-1] for j in range(k - 1, -1, -1)
                            if told.get(groups[j][0], False)), None)
-            if before is not None:
-                room = cum_m[g[0]] - cum_m[before]
+            # nor across the next group the centre line turns at (a staircase's next
+            # corner, 3 m on, would cancel this one's turn)
+            after = next((groups[j][0] for j in range(k + 1, len(groups))
+                          if turning(summed(groups[j]))), None)
+            room = min(cum_m[g[0]] - cum_m[before] if before is not None else math.inf,
+                       cum_m[after] - cum_m[g[-1]] if after is not None else math.inf)
+            if room < math.inf:
                 away = max(min(away, room - settle), min(away, settle / 2.0))
             w = walked_turn(g[0], g[-1], away)
             # the walked path turns there too, and the same way (one swinging back the
