@@ -313,9 +313,13 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     and abs(total + a) <= 180.0 + 1e-6
                     and not any(last <= k < i for k in breaks)
                     and not any(last <= k < i for k in doors)):
-                if (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
-                        and not (abs(a) > 1e-6 and bent is not None
-                                 and turns_back(total, a, cum_m[i] - cum_m[bent]))):
+                # (bends within a decision distance and settle_m of the arrival chain on
+                # as before: the heading after them runs into the target's door, there is
+                # no chord of its own to tell two turns apart by the walked path)
+                if (cum_m[end] - cum_m[i] < max(gap_m[i], gap_m[last]) + settle
+                        or (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
+                            and not (abs(a) > 1e-6 and bent is not None
+                                     and turns_back(total, a, cum_m[i] - cum_m[bent])))):
                     groups[-1].append(i)
                     total += a
                     bent = i if abs(a) > 1e-6 else bent
@@ -359,7 +363,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                           if turning(summed(groups[j]))), None)
             room = min(cum_m[g[0]] - cum_m[before] if before is not None else math.inf,
                        cum_m[after] - cum_m[g[-1]] if after is not None else math.inf)
-            if room < math.inf:
+            # (a group whose chord after reaches the arrival keeps its own: heading_change
+            # judges the heading into the target's door there)
+            if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
                 away = max(min(away, room - settle), min(away, settle / 2.0))
             w = walked_turn(g[0], g[-1], away)
             # the walked path turns there too, and the same way (one swinging back the
