@@ -316,7 +316,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 # (bends within a decision distance and settle_m of the arrival chain on
                 # as before: the heading after them runs into the target's door, there is
                 # no chord of its own to tell two turns apart by the walked path)
+                # (a decision point with no bend of its own, or a door passed through,
+                # joins as before: it turns nothing, and a door is where its group's step
+                # is, "turn normal right through the door", not a turn 1 m before it)
                 if (cum_m[end] - cum_m[i] < max(gap_m[i], gap_m[last]) + settle
+                        or abs(a) <= 1e-6 or i in doors
                         or (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
                             and not (abs(a) > 1e-6 and bent is not None
                                      and turns_back(total, a, cum_m[i] - cum_m[bent])))):
@@ -445,11 +449,15 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     and not any(a[-1] <= r < b[0] for r in doors)):
                 near = walked_m(b[0]) - walked_m(a[-1])
                 total = sum(float(angles[i - 1]) for i in a + b)
-                # not two turns the opposite ways each held over settle_m (as above)
+                # not two turns the opposite ways the walker walks more than settle_m
+                # apart, from the one step's place to the other's (a right into a hall and
+                # a left through its door 4 m on: the groups' ends between them are closer)
+                ha, hb = walked_m(judged[k].index), walked_m(judged[k + 1].index)
+                held = 0.0 if ha is None or hb is None else hb - ha
                 if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])
                         and abs(total) <= 180.0 + 1e-6
                         and not (judged[k].angle_deg * judged[k + 1].angle_deg < 0.0
-                                 and near > settle + 1e-6)):
+                                 and held > settle + 1e-6)):
                     ab = a + b
                     groups[k:k + 2] = [ab]
                     judged[k:k + 2] = [judge(ab)]

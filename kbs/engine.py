@@ -514,9 +514,10 @@ class RouteEngine(TracingEngine):
         note = (f"route {r}: {len(instr)} instructions ({sum(x.kind == 'turn' for x in instr)} "
                 f"turns, {sum(x.kind == 'continue' for x in instr)} continue) from "
                 f"{sum(len(x.bends) for x in instr) + sum(len(d.bends) for d in dropped)} "
-                f"bends; bends closer than max(settle_m = {self.rules.decision('settle_m'):g} m, "
+                f"bends; bends within max(settle_m = {self.rules.decision('settle_m'):g} m, "
                 f"merge_widths = {self.rules.decision('merge_widths'):g} corridor widths) "
-                f"summed: {len(merged)} merged, {len(dropped)} dropped")
+                f"of a group's first bend summed (a turn back after settle_m is the next "
+                f"turn): {len(merged)} merged, {len(dropped)} dropped")
         parts = [f"merged {' '.join(m['bends'])} into {m['angle_deg']:+.0f} at {m['at']}"
                  for m in merged[:6]]
         parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f}"
