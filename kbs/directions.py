@@ -376,9 +376,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # other way is the walker's next corner seen from this one, not this turn)
             turn = w is None or (abs(w) >= threshold_deg
                                  and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
-            # a turn the walker makes much as drawn: the walked path turns by at least
-            # half the centre line's angle, the same way
-            solid[g[0]] = turn and w is not None and abs(w) >= abs(net) / 2.0
+            # a turn the walker makes much as drawn: the walked path turns by most of the
+            # centre line's angle (two thirds), the same way; a walker easing round seating
+            # turns by half of it or less (concourse: -25 walked at a -48 bend)
+            solid[g[0]] = turn and w is not None and abs(w) >= abs(net) * 2.0 / 3.0
         if turn or dec:
             # a door passed through in the group is where its step is (it is the choice)
             at = next((i for i in g if i in doors), dec[0]) if dec else \
