@@ -376,10 +376,12 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # other way is the walker's next corner seen from this one, not this turn)
             turn = w is None or (abs(w) >= threshold_deg
                                  and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
-            # a turn the walker makes much as drawn: the walked path turns by most of the
-            # centre line's angle (two thirds), the same way; a walker easing round seating
-            # turns by half of it or less (concourse: -25 walked at a -48 bend)
-            solid[g[0]] = turn and w is not None and abs(w) >= abs(net) * 2.0 / 3.0
+            # a turn the walker makes much as drawn: the walked path turns the same way by
+            # half the centre line's angle or more, and by twice the turning threshold (a
+            # walker easing round seating or across a hall to a door veers by less: -25
+            # walked at a -48 bend on the seated concourse, -26 at a -90 strand hop)
+            solid[g[0]] = (turn and w is not None
+                           and abs(w) >= max(abs(net) / 2.0, 2.0 * threshold_deg))
         if turn or dec:
             # a door passed through in the group is where its step is (it is the choice)
             at = next((i for i in g if i in doors), dec[0]) if dec else \
