@@ -8,6 +8,7 @@ the text; angles in degrees, positive right.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 from kbs.answer import Step, step_kind
@@ -283,19 +284,25 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
                       breaks=(), leg_turn=None,
-                      doors=()) -> tuple[list[Instruction], list[DroppedBend]]:
+                      doors=(), settle_m: float | None = None
+                      ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
     ``angles[i - 1]`` is the turn at ``nodes[i]``; only positions ``start < i < end`` count
     (leaving the origin room and entering the target room are the start and the arrival);
     a turn at ``start`` itself (the origin room's door, ``start > 0``) that reaches the
     threshold is an instruction of kind "leave", said in the start step.
-    Bends (non-zero angles) and decision points (``decisions``: index -> what) closer along
-    the route than ``gap_m`` (metres, per position: the larger of the two ends' gaps) form
-    one group (as long as its bends sum to at most 180 degrees either way: more is two turns
-    the same way round), whose heading change is the sum of its bends (so a corner drawn as two bends
-    is one turn, a weave that swings back is none, and a route that overshoots a junction
-    and comes back gives the turn the walker makes, not a U-turn). A group is a "turn" when
+    Bends (non-zero angles) and decision points (``decisions``: index -> what) within
+    ``gap_m`` (metres, per position: the larger of the two ends' gaps) along the route of a
+    group's FIRST position join it, not transitively (bends each within a hall's width of
+    the next are no one corner over many metres), as long as its bends sum to at most 180
+    degrees either way (more is two turns the same way round) and a bend against the
+    group's turn does not come after the group's heading change held for more than
+    ``settle_m`` metres (a staircase, right, 3 m, left, is two turns; given, else the
+    smallest ``gap_m``). A group's heading change is the sum of its bends (so a corner drawn
+    as two bends is one turn, a weave that swings back within ``settle_m`` is none, and a
+    route that overshoots a junction and comes back gives the turn the walker makes, not a
+    U-turn). A group is a "turn" when
     ``|sum| >= threshold_deg`` and ``merges(sum)`` is false (its band is not the straight
     one), placed at its first decision point, else at its largest bend; a group holding a
     decision point that is not a turn is a "continue"; any other group is dropped.
@@ -304,12 +311,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     across the group's route positions ``first..last`` (``gap``: the group's distance in
     metres), None when it cannot tell: a group the walked path crosses turning by less than
     ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
-    line weaves between strands round pillars and seating; the walker walks on straight).
+    line weaves between strands round pillars and seating; the walker walks on straight);
+    kept as a "continue" at its decision point, its angle is the walked one.
 
     ``walked_m(i)`` (optional) is the walked distance (metres) to route position ``i``: two
     turns one after the other that the walked path puts closer than the decision distance
     (centre-line bends on either side of a room or a bay, one corner for the walker) are
-    one group again, judged as above.
+    one group again, judged as above (not two turns the opposite ways the walked path puts
+    more than ``settle_m`` apart).
 
     ``leg_turn(first, last, net, lo, hi)`` (optional) is the angle between the legs of a
     group whose summed bends ``net`` make a turn: the centre line's heading before it and
@@ -344,29 +353,64 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                                    bends=((nodes[start], a),), decision="door"))
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
+
+    def turning(a: float) -> bool:
+        return abs(a) >= threshold_deg and not merges(a)
+
+    def turns_back(total: float, a: float, held_m: float) -> bool:
+        # a bend the other way after the group's heading change held for more than
+        # settle_m metres is a turn
+        # of its own, the start of the next group: a staircase through a hall (right,
+        # 3 m, left) is two turns; a weave that swings back within settle_m stays one
+        return (turning(total) and total * a < 0.0
+                and held_m > settle + 1e-6)
+
+    # settle_m (metres): given, else the floor of every position's gap (route_walk's gap
+    # is max(settle_m, merge_widths corridor widths))
+    settle = settle_m if settle_m is not None else (min(gap_m) if len(gap_m) else 0.0)
     groups: list[list[int]] = []
     total = 0.0
+    bent = None         # the group's last position with a bend (None: none yet)
+    # first positions of groups started where the old chaining would have gone on (a bend
+    # within the decision distance of the group's LAST position but not of its first, or
+    # one against the turn before, turns_back): the walked path must make both turns,
+    # else the two are one group again (below)
+    back_at: set[int] = set()
     for i in inner:
         a = float(angles[i - 1])
         if groups:
-            last = groups[-1][-1]
-            # a group is one corner: its bends sum to at most a half turn (two real turns
-            # the same way round, 130 then 90 degrees, are two turns, not a -140 one)
+            first, last = groups[-1][0], groups[-1][-1]
+            # a group is one corner: it spans at most the decision distance from its FIRST
+            # position (not from its last: bends each within a hall's width of the next
+            # would chain over many metres, willow's six bends over 20 m summed to -8), and
+            # its bends sum to at most a half turn (two real turns the same way round, 130
+            # then 90 degrees, are two turns, not a -140 one)
             if (cum_m[i] - cum_m[last] < max(gap_m[i], gap_m[last])
                     and abs(total + a) <= 180.0 + 1e-6
                     and not any(last <= k < i for k in breaks)
                     and not any(last <= k < i for k in doors)):
-                groups[-1].append(i)
-                total += a
-                continue
+                # (bends within a decision distance and settle_m of the arrival chain on
+                # as before: the heading after them runs into the target's door, there is
+                # no chord of its own to tell two turns apart by the walked path)
+                # (a decision point with no bend of its own, or a door passed through,
+                # joins as before: it turns nothing, and a door is where its group's step
+                # is, "turn normal right through the door", not a turn 1 m before it)
+                if (cum_m[end] - cum_m[i] < max(gap_m[i], gap_m[last]) + settle
+                        or abs(a) <= 1e-6 or i in doors
+                        or (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
+                            and not (abs(a) > 1e-6 and bent is not None
+                                     and turns_back(total, a, cum_m[i] - cum_m[bent])))):
+                    groups[-1].append(i)
+                    total += a
+                    bent = i if abs(a) > 1e-6 else bent
+                    continue
+                back_at.add(i)
         groups.append([i])
         total = a
+        bent = i if abs(a) > 1e-6 else None
 
     def summed(g) -> float:
         return round(wrap_deg(sum(float(angles[i - 1]) for i in g)), 2)
-
-    def turning(a: float) -> bool:
-        return abs(a) >= threshold_deg and not merges(a)
 
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
@@ -385,8 +429,35 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         turn = turning(net)
         w = None
         if turn and walked_turn is not None:
-            w = walked_turn(g[0], g[-1], max(gap_m[i] for i in g))
-            turn = w is None or abs(w) >= threshold_deg
+            # the walked heading is taken gap_m before and after the group, but not across
+            # the turn step before it (its corner is its own: in a wide hall gap_m is
+            # several metres, and a chord reaching back round the corner before measures
+            # that corner's turn again; warehouse N44 -87 then N18 +28 8 m on)
+            away = max(gap_m[i] for i in g)
+            k = next(j for j, x in enumerate(groups) if x is g)
+            before = next((groups[j][-1] for j in range(k - 1, -1, -1)
+                           if told.get(groups[j][0], False)), None)
+            # nor across the next group the centre line turns at (a staircase's next
+            # corner, 3 m on, would cancel this one's turn)
+            after = next((groups[j][0] for j in range(k + 1, len(groups))
+                          if turning(summed(groups[j]))), None)
+            room = min(cum_m[g[0]] - cum_m[before] if before is not None else math.inf,
+                       cum_m[after] - cum_m[g[-1]] if after is not None else math.inf)
+            # (a group whose chord after reaches the arrival keeps its own: heading_change
+            # judges the heading into the target's door there)
+            if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
+                away = max(min(away, room - settle), min(away, settle / 2.0))
+            w = walked_turn(g[0], g[-1], away)
+            # the walked path turns there too, and the same way (one swinging back the
+            # other way is the walker's next corner seen from this one, not this turn)
+            turn = w is None or (abs(w) >= threshold_deg
+                                 and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
+            # a turn the walker makes much as drawn: the walked path turns the same way by
+            # half the centre line's angle or more, and by twice the turning threshold (a
+            # walker easing round seating or across a hall to a door veers by less: -25
+            # walked at a -48 bend on the seated concourse, -26 at a -90 strand hop)
+            solid[g[0]] = (turn and w is not None
+                           and abs(w) >= max(abs(net) / 2.0, 2.0 * threshold_deg))
         if turn or dec:
             # a door passed through in the group is where its step is (it is the choice)
             at = next((i for i in g if i in doors), dec[0]) if dec else \
@@ -399,13 +470,54 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     at = max(off, key=lambda i: abs(float(angles[i - 1])))
                 else:
                     turn = False
-            return Instruction(index=at, node=nodes[at], angle_deg=net,
+            # a step kept at its decision point where the walked path does not turn (a
+            # hall's centre line swinging round an island) is a "continue" with the
+            # walker's heading change, not the centre line's turning-band angle
+            said = net if turn or w is None else round(wrap_deg(w), 2)
+            return Instruction(index=at, node=nodes[at], angle_deg=said,
                                kind="turn" if turn else "continue", bends=bends,
                                decision=decisions.get(at, ""))
         return DroppedBend(bends=bends, angle_deg=net,
                            walked_deg=None if w is None else round(w, 2))
 
+    def turn_step(x) -> bool:
+        return isinstance(x, Instruction) and x.kind == "turn"
+
+    # whether a group judged so far is a turn step (by its first position): a neighbour
+    # the walked path vetoed is no corner the veto's chords must keep clear of
+    told: dict[int, bool] = {}
+    solid: dict[int, bool] = {}
+    judge_ = judge
+
+    def judge(g):
+        solid[g[0]] = False
+        x = judge_(g)
+        told[g[0]] = turn_step(x)
+        return x
+
     judged = [judge(g) for g in groups]
+
+    # a group started where the bends would have chained on (``back_at``: past the
+    # decision distance from the group's first bend, or against its turn after it held)
+    # stands when the walker makes both turns, or one of them much as drawn (the walked
+    # path turning by half its angle or more: the other is the walker's way on past a
+    # corner). Else (a hall's centre line hopping between strands round a row of pillars,
+    # 2-3 m apart, or weaving round seating, while the walker walks on or veers a little)
+    # the two are one group again, judged as one (their bends cancel: no turn)
+    k = 0
+    while k + 1 < len(groups):
+        if (groups[k + 1][0] in back_at
+                and not (turn_step(judged[k]) and turn_step(judged[k + 1]))
+                and not (solid[groups[k][0]] or solid[groups[k + 1][0]])
+                and abs(sum(float(angles[i - 1]) for i in groups[k] + groups[k + 1]))
+                <= 180.0 + 1e-6):
+            back_at.discard(groups[k + 1][0])
+            ab = groups[k] + groups[k + 1]
+            groups[k:k + 2] = [ab]
+            judged[k:k + 2] = [judge(ab)]
+            k = max(k - 1, 0)
+            continue
+        k += 1
     if walked_m is not None:
         k = 0
         while k + 1 < len(groups):
@@ -416,8 +528,15 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     and not any(a[-1] <= r < b[0] for r in doors)):
                 near = walked_m(b[0]) - walked_m(a[-1])
                 total = sum(float(angles[i - 1]) for i in a + b)
+                # not two turns the opposite ways the walker walks more than settle_m
+                # apart, from the one step's place to the other's (a right into a hall and
+                # a left through its door 4 m on: the groups' ends between them are closer)
+                ha, hb = walked_m(judged[k].index), walked_m(judged[k + 1].index)
+                held = 0.0 if ha is None or hb is None else hb - ha
                 if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])
-                        and abs(total) <= 180.0 + 1e-6):
+                        and abs(total) <= 180.0 + 1e-6
+                        and not (judged[k].angle_deg * judged[k + 1].angle_deg < 0.0
+                                 and held > settle + 1e-6)):
                     ab = a + b
                     groups[k:k + 2] = [ab]
                     judged[k:k + 2] = [judge(ab)]
