@@ -108,8 +108,10 @@ def bare_graph_calls(model, rules, origin: str, target: str, chosen: tuple[str, 
                             d.get("ignore_tags", ()))
     kinds, within = rules.landmarks
     turn_nodes = [f.node for f in found if f.kind == "turn" and not f.merge]
+    unique, min_conf = rules.landmark_names
     marks = dirs.landmarks_near(model, turn_nodes, kinds, within, (nodes[0], nodes[-1]),
-                                rules.landmark_not_tags) \
+                                rules.landmark_not_tags, unique=unique,
+                                min_ocr_confidence=min_conf) \
         if kinds and turn_nodes else {}
     origin_node, t = model.nodes[nodes[0]], model.nodes[target]
     steps = dirs.compose_steps(nodes, cum, end, found, rules, origin_node.name or origin_node.id,

@@ -362,8 +362,26 @@ def _named(name: str | None) -> bool:
     return any(len(w) >= 3 and w.isalpha() and w.lower() != "room" for w in name.split())
 
 
+def _name_key(name: str) -> str:
+    """A name as a walker reads it: case and spacing do not tell two places apart."""
+    return " ".join(name.split()).casefold()
+
+
+def _ocr_confidence(space) -> float | None:
+    """The OCR confidence (0..1) of the name ``space`` is called by, when that name was read
+    off the plan (``names[0]``, source ``ocr``); None for a name from an annotation, a YAML
+    or a model that does not say where its names came from."""
+    names = getattr(space, "names", ()) or ()
+    first = names[0] if names else None
+    if first is None or first.source != "ocr" or first.name != space.name:
+        return None
+    return first.confidence
+
+
 def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
-                   route_ends=(), not_tags=()) -> dict[str, str]:
+                   route_ends=(), not_tags=(), *, unique: bool = False,
+                   min_ocr_confidence: float | None = None,
+                   skipped: dict[str, str] | None = None) -> dict[str, str]:
     """For each of ``node_ids`` (turn nodes), the nearest landmark within ``within_m``
     metres (straight-line, map metres), as the step names it: a node whose kind is in
     ``kinds`` (``lift``, ``stairs``, ``entrance``, ...: its name, else its kind) or, with
@@ -375,7 +393,14 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     room's door behind a wall or in the space beyond a door. A named
     place with one of ``not_tags`` (an Open-RMF charger, parking spot or cleaning zone: a
     place for robots) is no landmark either: "turn right at the clean_waiting_area" names
-    nothing a person sees."""
+    nothing a person sees.
+
+    A room's name must be one a person can use (directions.toml ``[landmarks]``): with
+    ``unique``, no other space (room or corridor) of the same level is called by it (case
+    and spacing aside: "DEPTO" printed on every flat names none of them), and when it was
+    read off the plan by OCR its confidence must be at least ``min_ocr_confidence`` (None:
+    any; "ilk", a misreading at 0.54). ``skipped``, when given, is filled with each room
+    name left out for that, and why (``{name: reason}``), for the fact trace."""
     import math
 
     from kbs.building import split
@@ -388,15 +413,41 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     # and its cabin node both carry the lift's name ("start at Lift2 ... turn left at the
     # Lift2", hotel L2)
     end_names = {model.nodes[n].name for n in route_ends if n in model.nodes} - {None, ""}
-    # (metres, name, level, spaces the door opens onto: None for a node kind)
-    places: list[tuple[tuple[float, float], str, str | None, frozenset | None]] = []
+    # (metres, name, level, spaces the door opens onto: None for a node kind, why the name
+    # is no landmark: None when it is one)
+    places: list[tuple[tuple[float, float], str, str | None, frozenset | None,
+                       str | None]] = []
     robots = {e.node for e in getattr(model, "entrances", {}).values()
               if e.node and set(e.tags) & set(not_tags)}
     for n in model.nodes.values():
         if (n.kind in kinds and n.kind != "room" and n.id not in route_ends
                 and n.id not in robots and not (n.name and n.name in end_names)):
-            places.append((n.m, n.name or n.kind, level(n.id), None))
+            places.append((n.m, n.name or n.kind, level(n.id), None, None))
     if "named_room" in kinds:
+        # how many spaces of each level are called by each name (rooms and corridors: a
+        # corridor called "DEPTO" makes the name no better a landmark)
+        called: dict[tuple[str | None, str], int] = {}
+        for sid, sp in model.spaces.items():
+            if sp.name:
+                key = (level(sid), _name_key(sp.name))
+                called[key] = called.get(key, 0) + 1
+        usable: dict[str, str | None] = {}
+
+        def unusable(sid: str, sp) -> str | None:
+            if sid in usable:
+                return usable[sid]
+            why = None
+            n = called.get((level(sid), _name_key(sp.name)), 0)
+            conf = _ocr_confidence(sp)
+            if unique and n > 1:
+                why = f"{n} spaces on the plan are called so (directions.toml [landmarks] unique)"
+            elif (min_ocr_confidence is not None and conf is not None
+                  and conf < min_ocr_confidence - 1e-12):
+                why = (f"read by OCR at confidence {conf:.2f}, under min_ocr_confidence "
+                       f"{min_ocr_confidence:g} (directions.toml [landmarks])")
+            usable[sid] = why
+            return why
+
         for d in model.doors.values():
             if d.node is None or d.node not in model.nodes:
                 continue
@@ -405,7 +456,7 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
                 if (sp is not None and sp.kind == "room" and sid not in exclude_spaces
                         and _named(sp.name)):
                     places.append((model.nodes[d.node].m, sp.name, level(d.node),
-                                   frozenset(d.spaces)))
+                                   frozenset(d.spaces), unusable(sid, sp)))
     out = {}
     for nid in node_ids:
         here, lv = model.nodes[nid].m, level(nid)
@@ -413,9 +464,16 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
         # one the walker sees there, not one through a wall (a suite's room beside a
         # corridor's corner, behind the suite's hall)
         at = model.nodes[nid].space
-        best = min(((math.dist(here, p), name) for p, name, plv, onto in places
-                    if plv == lv and (onto is None or at is None or at in onto)),
-                   default=None)
+        seen = [(math.dist(here, p), name, why) for p, name, plv, onto, why in places
+                if plv == lv and (onto is None or at is None or at in onto)]
+        best = min(((dd, name) for dd, name, why in seen if why is None), default=None)
         if best is not None and best[0] <= within_m:
             out[nid] = best[1]
+        if skipped is not None:
+            # the names a person cannot use that would have named this turn (nearer than
+            # the landmark it got, within within_m)
+            reach = min(within_m, best[0]) if best is not None else within_m
+            for dd, name, why in sorted(seen):
+                if why is not None and dd < reach:
+                    skipped.setdefault(name, why)
     return out

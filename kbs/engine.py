@@ -665,8 +665,12 @@ class RouteEngine(TracingEngine):
         kinds, within = self.rules.landmarks
         turn_nodes = [d.node for d in found if d.kind == "turn" and not d.merge
                       and d.decision != "door"]
+        unique, min_conf = self.rules.landmark_names
+        unusable: dict[str, str] = {}
         marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within,
-                                     (nodes[0], nodes[-1]), self.rules.landmark_not_tags) \
+                                     (nodes[0], nodes[-1]), self.rules.landmark_not_tags,
+                                     unique=unique, min_ocr_confidence=min_conf,
+                                     skipped=unusable) \
             if kinds and turn_nodes else {}
         marks = {n: self.rules.place_word(v) for n, v in marks.items()}   # expert renames
         steps = bld.ride_steps(self.model, nodes, list(rides), dirs.compose_steps, self.rules,
@@ -676,7 +680,9 @@ class RouteEngine(TracingEngine):
                      f"{len(steps)} steps: one per instruction, the walk between two "
                      "instructions one 'go N m'"
                      + ("; landmarks (directions.toml [landmarks]): "
-                        + ", ".join(f"{n} at the {v}" for n, v in marks.items()) if marks else ""))
+                        + ", ".join(f"{n} at the {v}" for n, v in marks.items()) if marks else "")
+                     + ("; not landmarks: " + ", ".join(f"the {k} ({v})" for k, v in unusable.items())
+                        if unusable else ""))
         self.declare(*[StepFact(order=i, **_step_fields(s)) for i, s in enumerate(steps, 1)],
                      StepsDone(n=len(steps)))
 

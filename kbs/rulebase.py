@@ -228,6 +228,15 @@ class RuleBase:
         lm = self.data["directions.toml"].get("landmarks", {})
         return tuple(lm.get("not_tags", LANDMARK_DEFAULTS["not_tags"]))
 
+    @property
+    def landmark_names(self) -> tuple[bool, float]:
+        """``(unique, min_ocr_confidence)`` of ``[landmarks]``: which room names a person can
+        use as a landmark (one no other space of the plan is called by; one read by OCR at
+        least this confident). Defaults (:data:`LANDMARK_DEFAULTS`) when absent."""
+        lm = self.data["directions.toml"].get("landmarks", {})
+        return (bool(lm.get("unique", LANDMARK_DEFAULTS["unique"])),
+                float(lm.get("min_ocr_confidence", LANDMARK_DEFAULTS["min_ocr_confidence"])))
+
     def decision_source(self, key: str) -> str:
         if "decisions" in self.data["directions.toml"]:
             return self.source("directions.toml", f"decisions.{key}")
@@ -349,7 +358,8 @@ _DECISIONS = {
 LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")
 LANDMARK_DEFAULTS = {"kinds": ("lift", "stairs", "entrance", "named_room"), "within_m": 3.0,
                      "not_tags": ("charger", "parking_spot", "spawn", "cleaning_zone",
-                                  "holding_point")}
+                                  "holding_point"),
+                     "unique": True, "min_ocr_confidence": 0.85}
 _LANDMARKS = {
     "kinds": Key("list[str]", required=False,
                  help="node kinds that are landmarks, and named_room for rooms with a name"),
@@ -357,6 +367,12 @@ _LANDMARKS = {
                     help="a landmark this close to a turn names it"),
     "not_tags": Key("list[str]", required=False,
                     help="named places with one of these tags (robot places) are no landmark"),
+    "unique": Key("bool", required=False,
+                  help="a room's name is a landmark only when no other space of the plan "
+                       "(level) is called by it"),
+    "min_ocr_confidence": Key("float", required=False, lo=0.0, hi=1.0,
+                              help="a room name read by OCR is a landmark only at this "
+                                   "confidence (0..1) or more"),
 }
 TEXT_PLACEHOLDERS = {
     "start": ("origin", "distance"),

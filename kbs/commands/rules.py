@@ -136,7 +136,9 @@ def _entries(rb):
     lm = rb.data["directions.toml"].get("landmarks", {})
     out.append(("landmarks", "landmarks", "directions.toml", "landmarks",
                 f"kinds = {list(kinds)!r}, within_m = {within:g}, "
-                f"not_tags = {list(rb.landmark_not_tags)!r}"
+                f"not_tags = {list(rb.landmark_not_tags)!r}, "
+                f"unique = {str(rb.landmark_names[0]).lower()}, "
+                f"min_ocr_confidence = {rb.landmark_names[1]:g}"
                 + ("" if lm else " (default)")))
     texts = rb.data["directions.toml"]["text"]
     for key in texts:   # every wording the file gives (rules check has vetted the keys)

@@ -10,6 +10,8 @@ scipy or experta.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import json
 from typing import Any
 
@@ -205,7 +207,15 @@ def plan_model(q: Reader, name: str, labels: bool) -> pm.PlanModel:
               for t in MODEL_TABLES}
     png = q.scalar("SELECT data FROM images WHERE plan_id = :pid AND kind = 'labels'",
                    pid=info.id) if labels else None
-    return from_rows.plan_model(info, tables, png)
+    model = from_rows.plan_model(info, tables, png)
+    # each space's names with their sources (an OCR name's confidence decides whether it is
+    # a landmark: directions.toml [landmarks] min_ocr_confidence)
+    sources = name_sources(q, info.id)
+    for k, sp in model.spaces.items():
+        names = sources.get((sp.kind, k))
+        if names:
+            model.spaces[k] = replace(sp, names=tuple(names))
+    return model
 
 
 def labels_png(q: Reader, pid: int) -> bytes | None:
