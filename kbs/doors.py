@@ -302,6 +302,27 @@ def faces_walker(into, heading, ahead_deg: float) -> bool:
     return cos >= math.cos(math.radians(ahead_deg)) - 1e-12
 
 
+def target_side(a, b, centre, normal, facing_deg: float, off_line_px: float) -> str:
+    """The side of the target door for the walker going ``a`` -> ``b`` (pixels) as they come
+    up to it, its centre ``centre``, ``normal`` its opening's normal out towards the
+    walker's side (None: unknown). A door is on the side its wall lies on (the normal
+    reversed: the same as its centre's, unless the taut path brushes its opening), but a
+    door whose wall faces them (the normal within ``facing_deg`` of head-on,
+    :func:`faces_walker`) with its centre more than ``off_line_px`` off their line continued
+    (``ahead_offset_m``: not in front of them) is on the side its centre lies: the side of
+    the normal there is the few degrees it is off head-on (floor848's room A: 0.7 degrees,
+    told "left" for a door 0.6 m to the right of the walked line)."""
+    h = (b[0] - a[0], b[1] - a[1])
+    hn = math.hypot(*h)
+    if normal is None or hn < 1e-9:
+        return side_of(a, b, centre)
+    if faces_walker((-normal[0], -normal[1]), h, facing_deg):
+        off = abs(h[0] * (centre[1] - b[1]) - h[1] * (centre[0] - b[0])) / hn
+        if off > off_line_px + 1e-9:
+            return side_of(a, b, centre)
+    return side_of((0.0, 0.0), h, (-normal[0], -normal[1]))
+
+
 def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
                walked_heading=None, normal=None, leg_start: int = 0) -> bool:
     """Is the target ``door`` at route index ``end`` the door ahead (``ahead`` =
@@ -1040,7 +1061,10 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                 a, b = fa, fb
             h = (b[0] - a[0], b[1] - a[1])
             # the door walked into: the side its wall lies on, seen arriving there
-            side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
+            # (without ``ahead``, the picture's count: the doors.toml defaults; the picture
+            # labels the target with the answer's own side anyway)
+            side = target_side(a, b, c, n, ahead[0] if ahead is not None else FACING_DEG,
+                               (ahead[2] if ahead is not None else 0.5) / m)
             if door_ahead(model, nodes, end, d, ahead, walked_heading=h, normal=n,
                           leg_start=bounds[k]):
                 side = AHEAD

@@ -170,12 +170,17 @@ def test_the_walk_to_the_room_behind_the_bar_goes_in_by_its_door(bay_w_m):
 
 
 @pytest.mark.xfail(strict=False, reason=(
-    "audit F1b, kbs (owner i11door): the walker walks straight into the door (walked heading "
-    "-12 deg, the door's way into the room -17 deg at bay 5 m) but the answer keeps the centre "
-    "line's bend at the bay's junction towards the door node as 'turn normal right and go 1 m' "
-    "and judges the door on that leg, 'the 1st door on your left', not the door ahead "
-    "(probably kbs/route_walk.py's walked veto and kbs/doors.py:door_ahead on the centre-line "
-    "leg)"))
+    "audit F1b, kbs (session 9, i11ahead: not fixed here): the walker walks straight into the "
+    "door (walked heading -12 deg, the door's way into the room -17 deg at bay 5 m) but the door "
+    "hangs on the bay's strand 2.5 m off, the centre line's last metres bend to that node (its "
+    "line misses the door by 0.9 m at bay 5 m, 0.6 m at 8 m; its arrival 50 deg off the normal "
+    "at 8 m), so kbs.doors.door_ahead says 'not ahead', and the side of a door walked into "
+    "head-on is the sign of those 5 degrees: 'left'. Taking the walker's line and heading from "
+    "the walked path instead fixes both widths but told 15 side doors of the held-out halls, "
+    "concourses, loop and office 'ahead' (bench directions --seed 101, with a first form of "
+    "the facing-door side rule: doors 754/758 -> 722/758): the truth's side there comes from the hall's way, which the walked path "
+    "crossing the hall does not show. Also: the centre line's bend is told as 'turn normal "
+    "right and go 3 m' (kbs/route_walk.py _round_corner_to_door keeps it)"))
 @pytest.mark.parametrize("bay_w_m", [5.0, 8.0], ids=lambda w: f"bay {w} m")
 def test_the_door_behind_the_bar_is_told_on_its_side(bay_w_m):
     """The truth: the walker crosses the bay towards room A's door, in the bay's east wall:
@@ -190,3 +195,27 @@ def _dist_to_segment(p, a, b) -> float:
     d = b - a
     t = 0.0 if not d.any() else float(np.clip((p - a) @ d / (d @ d), 0.0, 1.0))
     return float(np.hypot(*(a + t * d - p)))
+
+
+def test_a_facing_door_off_the_walkers_line_is_on_the_side_its_centre_lies():
+    """floor848, entrance -> room A (audit F1b): the door's wall faces the walker (its normal
+    0.7 degrees off their walked heading) and its centre lies 0.6 m right of their line,
+    beyond the 0.5 m of the door ahead (doors.toml ahead_offset_m): it is on the right, not
+    on the side of the 0.7 degrees ("the 1st door on your left" before). A door in a wall
+    along the way keeps the side its wall lies on, and a facing door on the walker's line
+    (not the door ahead for another reason) the side its wall lies on too."""
+    from kbs.doors import target_side
+
+    from kbs.rulebase import load_rules
+
+    deg, _, off_m = load_rules().door_ahead
+    off_px = off_m / M
+    a, b = (0.0, 0.0), (20.0, 0.0)            # walking east (col right, row down)
+    facing = (-1.0, 0.0123)                   # out of the opening towards the walker
+    right, near = (40.0, 0.6 / M), (40.0, 0.2 / M)
+    assert target_side(a, b, right, facing, deg, off_px) == "right"
+    assert target_side(a, b, (40.0, -0.6 / M), (-1.0, -0.0123), deg, off_px) == "left"
+    # on the line (0.2 m off): the side its wall lies on, as before
+    assert target_side(a, b, near, facing, deg, off_px) == "left"
+    # a side door (its normal across the walk, towards the walker) on the right
+    assert target_side(a, b, right, (0.0, -1.0), deg, off_px) == "right"
