@@ -209,11 +209,12 @@ def plan_model(q: Reader, name: str, labels: bool) -> pm.PlanModel:
                    pid=info.id) if labels else None
     model = from_rows.plan_model(info, tables, png)
     # each space's names with their sources (an OCR name's confidence decides whether it is
-    # a landmark: directions.toml [landmarks] min_ocr_confidence)
+    # a landmark: directions.toml [landmarks] min_ocr_confidence); a space saved without
+    # any (stored as its name from source "unknown") comes back without, as it was saved
     sources = name_sources(q, info.id)
     for k, sp in model.spaces.items():
         names = sources.get((sp.kind, k))
-        if names:
+        if names and any(n.source != "unknown" for n in names):
             model.spaces[k] = replace(sp, names=tuple(names))
     return model
 
