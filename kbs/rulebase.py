@@ -17,7 +17,8 @@ Five files make a rule base (``docs/rules.md``):
 :func:`load_rules` returns a :class:`RuleBase` or raises :class:`kbs.errors.RuleError` with
 every problem as ``(file, line, message)``; :func:`check_rules` returns that list.
 ``RuleBase.hash`` is the sha256 of the canonical parsed content (comments and layout do not
-change it), recorded with every derived answer. Units: angles in degrees, lengths and widths
+change it) and of the deriving code (:func:`derivation_code`), recorded with every derived
+answer. Units: angles in degrees, lengths and widths
 in metres.
 """
 
@@ -1039,13 +1040,28 @@ def check_rules(dir: str | os.PathLike | None = None) -> list[Problem]:
     return problems + _check_all(data, lines, display)
 
 
-def canonical_hash(data: dict) -> str:
-    """sha256 of the route files' parsed content (:data:`ROUTE_FILES`)."""
+def canonical_hash(data: dict, code: str = "") -> str:
+    """sha256 of the route files' parsed content (:data:`ROUTE_FILES`) and ``code`` (the
+    fingerprint of the code that derives routes with them, :func:`derivation_code`)."""
     # an expert.toml without rules changes no route (and leaves older hashes as they were)
     data = {k: v for k, v in data.items() if k in ROUTE_FILES
             and not (k == "expert.toml" and not v.get("rule"))}
     blob = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
-    return hashlib.sha256(blob.encode("utf-8")).hexdigest()
+    return hashlib.sha256((blob + code).encode("utf-8")).hexdigest()
+
+
+@lru_cache(maxsize=1)
+def derivation_code() -> str:
+    """sha256 of the source of the modules that turn a plan model and the rules into an
+    answer (``kbs/*.py``: the engine, the walk, the directions, the door counting, ...).
+    Part of :attr:`RuleBase.hash`, so a knowledge base built by an older cogmap does not go
+    on serving the answers that code gave: after an upgrade they are derived again on
+    demand (a few milliseconds to read; the modules' bytes, so a reinstall of the same
+    release keeps them current)."""
+    h = hashlib.sha256()
+    for f in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(f.name.encode("utf-8") + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 def load_rules(dir: str | os.PathLike | None = None) -> RuleBase:
@@ -1060,7 +1076,8 @@ def load_rules(dir: str | os.PathLike | None = None) -> RuleBase:
     if problems:
         raise RuleError(problems)
     return RuleBase(dir=path, files={n: path / n for n in FILES}, data=data,
-                    hash=canonical_hash(data), lines=lines, default=is_default)
+                    hash=canonical_hash(data, derivation_code()), lines=lines,
+                    default=is_default)
 
 
 def add_rules_argument(parser) -> None:

@@ -264,6 +264,28 @@ def test_edited_rules_recompute_and_store_under_their_hash(office, tmp_path):
     assert Store(db).counts("office") == before
 
 
+def test_answers_of_another_cogmap_are_derived_again(office, monkeypatch):
+    """A knowledge base built by another release of the deriving code (the same rules) does
+    not serve that code's answers: the rule set's hash covers the code
+    (kbs.rulebase.derivation_code), so after an upgrade the answer is derived again and
+    stored beside the old one, which stays."""
+    import kbs.rulebase as rulebase
+
+    db, _, _ = office
+    rc, out, _ = cli("ask", "how do I reach 107", "--db", db, "--json")
+    old = json.loads(out)
+    assert old["source"] == "knowledge base"
+    monkeypatch.setattr(rulebase, "derivation_code", lambda: "another release")
+    assert load_rules().hash != old["rules_hash"]
+    rc, out, _ = cli("ask", "how do I reach 107", "--db", db, "--json")
+    new = json.loads(out)
+    assert rc == 0 and new["source"] == "rule engine" and new["rules_hash"] == load_rules().hash
+    assert new["steps"] == old["steps"]          # the same code here: the same answer
+    monkeypatch.undo()
+    rc, out, _ = cli("ask", "how do I reach 107", "--db", db, "--json")
+    assert json.loads(out)["source"] == "knowledge base"
+
+
 def test_trace_prints_firings_live_and_from_the_kb(office):
     db, _, _ = office
     rc, out, err = cli("route", "--from", "kitchen", "--to", "101", "--db", db, "--trace")

@@ -64,7 +64,7 @@ def _graph(args) -> int:
 
 
 def _check(args) -> int:
-    from kbs.rulebase import FILES, canonical_hash, check_rules, resolve_rules_dir
+    from kbs.rulebase import FILES, check_rules, resolve_rules_dir
 
     problems = check_rules(args.rules)
     path, _ = resolve_rules_dir(args.rules)
@@ -77,7 +77,6 @@ def _check(args) -> int:
         return 2
     from kbs.rulebase import load_rules
     rb = load_rules(args.rules)
-    assert rb.hash == canonical_hash(rb.data)
     print(f"ok: {path} ({len(FILES)} files, {len(rb.bands)} bands, {len(rb.policies)} "
           f"policies, {len(rb.profiles)} profiles); rule set {rb.hash[:12]}")
     return 0
