@@ -51,13 +51,14 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # heading changes of the centre line (the corridors' own corners: the walked path cuts
     # a corner the walker still turns at), to 0.01 degree so a node on a band's edge is on
     # it; their distances are walked ones
-    # a room the route passes through is crossed from door to door, not via its centre
-    # node (an artefact of the room's star of edges): there, the centre is put on the line
-    # between its neighbours, so the turns are at the doors, where the walker makes them
+    # a room the route passes through is walked as a person walks it, not via its centre
+    # node (an artefact of the room's star of edges): in through its door along the door's
+    # normal, then on to the next door; its centre is put where that walk turns
+    # (room_crossing_px, docs/angles.md "A room passed through")
     px = graph.px[path].copy()
     for i in range(1, len(nodes) - 1):
         if model.nodes[nodes[i]].kind == "room":
-            px[i] = (px[i - 1] + px[i + 1]) / 2.0
+            px[i] = room_crossing_px(model, nodes, px, i)
     # leaving the origin's room: the turn at its door is from the way out of the opening
     # (the room's centre may lie to one side of the door), so "leave 112, turn left" is
     # the walker's turn into the corridor
@@ -177,6 +178,105 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+
+
+def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int) -> np.ndarray:
+    """Where the walker crossing the room at route position ``i`` (a room node between
+    two others, neither the route's end) turns inside it: pixels ``(x, y)``.
+
+    A walker passes a doorway facing along its normal (the wall's depth and the door leaf
+    set the way through) and walks into the room until they are in it, to the middle of
+    the room along that normal (half the chord from the door's centre to the wall
+    opposite, in the room's own pixels of ``model.labels``), unless the line they leave by
+    meets the line they came in on before: the exit door's normal back from its centre
+    (a door in the room's far wall, or one in a side wall of a hall entered at its end).
+    From there they walk to the next node. In a narrow hall entered through its long side
+    the turn inside is then half the hall's width in from the front door, on the hall's
+    middle line, and a door in the hall's side wall is passed beside the walker; in a room
+    whose doors lie on one line (in line, or facing across it) the point is on that line,
+    so the turns are at the doors; in a big room the corner of the walk in and out is
+    where the walker turns. Whether the turn inside is a step of its own is then the bend
+    rules' (docs/angles.md rules 2-3 and "A door passed through": bends within the
+    decision distance of a door passed through are its turn).
+
+    Falls back to the point on the line between the neighbours ``px[i - 1]`` and
+    ``px[i + 1]`` (the room crossed door to door) when the node before is no door of the
+    room, the labels do not show the door's normal or the room along it, or the point
+    found is not in the room."""
+    mid = (np.asarray(px[i - 1], dtype=float) + np.asarray(px[i + 1], dtype=float)) / 2.0
+    room = model.nodes[nodes[i]]
+    sp = model.spaces.get(room.space) if room.space is not None else None
+    if model.labels is None or sp is None:
+        return mid
+    labels = np.asarray(model.labels)
+    lab = sp.label
+
+    def door_of(k: int):
+        return next((d for d in sorted(doormod.doors_at(model).get(nodes[k], ()),
+                                       key=lambda d: d.id) if room.space in d.spaces), None)
+
+    into = door_of(i - 1)
+    n_in = doormod.door_normal(model, into, {lab}) if into is not None else None
+    if n_in is None:
+        return mid
+    c = np.asarray(into.centre_px, dtype=float)
+    n = np.asarray(n_in, dtype=float)
+    # the chord along the normal inside the room: from the first room pixel within a
+    # door's width of the centre (the doorway's own pixels may be either space's) to the
+    # first pixel past it that is not the room's (its wall opposite, or furniture)
+    h, w = labels.shape[:2]
+    step = 0.5
+    near = max(into.width_m, 0.5) / model.scale.m_per_px
+    t, t0, t1 = 0.0, None, None
+    while True:
+        q = c + t * n
+        x, y = int(round(q[0])), int(round(q[1]))
+        if not (0 <= x < w and 0 <= y < h):
+            break
+        here = int(labels[y, x]) == lab
+        if t0 is None and here:
+            t0 = t
+        elif t0 is None and t > near:
+            break
+        elif t0 is not None and not here:
+            break
+        t += step
+    if t0 is None:
+        return mid
+    t1 = t
+    depth = t1 / 2.0 if t1 / 2.0 > t0 else (t0 + t1) / 2.0
+    # the exit door's line: its normal out of the room, back from its centre
+    out = door_of(i + 1)
+    n_out = None
+    if out is not None and out is not into:
+        nxt = next((model.nodes[nodes[k]].space for k in range(i + 1, len(nodes))
+                    if model.nodes[nodes[k]].space not in (None, room.space)), None)
+        other = [s for s in out.spaces if s != room.space]
+        sid = nxt if nxt in out.spaces else (other[0] if other else None)
+        if sid in model.spaces:
+            n_out = doormod.door_normal(model, out, {model.spaces[sid].label})
+    if n_out is not None:
+        e = np.asarray(out.centre_px, dtype=float)
+        m_ = np.asarray(n_out, dtype=float)
+        # a door in a wall along the walker's line in, nearer that line than they walk
+        # into the room (its foot within the chord, its offset at most half the chord):
+        # beside them, walked to from the doorway (as the room crossed door to door)
+        s_f = float((e - c) @ n)
+        off = abs(float(n[0] * (e - c)[1] - n[1] * (e - c)[0]))
+        if abs(float(n @ m_)) < np.cos(np.radians(45.0)) and t0 <= s_f <= t1 \
+                and off <= t1 / 2.0:
+            return mid
+        # c + s n = e - u m: solve [n, m] (s, u) = e - c
+        a = np.array([[n[0], m_[0]], [n[1], m_[1]]])
+        if abs(float(np.linalg.det(a))) > np.sin(np.radians(10.0)):
+            s_, u_ = np.linalg.solve(a, e - c)
+            if t0 <= s_ <= t1 and u_ > 0:
+                depth = float(s_)
+    p = c + depth * n
+    x, y = int(round(p[0])), int(round(p[1]))
+    if not (0 <= x < w and 0 <= y < h) or int(labels[y, x]) != lab:
+        return mid
+    return p
 
 
 def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
