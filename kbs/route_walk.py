@@ -176,7 +176,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                                 model, bld.BuildingModel) else legs,
                                             doors=through)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
-                                                lambda: facing()["normal"], through)
+                                                lambda: facing()["normal"], through, px)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
@@ -341,14 +341,17 @@ def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum
 
 def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
                                instr: list, dropped: list, door_facing,
-                               through=()) -> tuple[list, list]:
+                               through=(), px=None) -> tuple[list, list]:
     """A target door in the wall straight ahead (kbs.doors.door_ahead, doors.toml
     ahead_deg / ahead_back_m) is walked to straight on: a turn at a corner within
     ahead_back_m before its node (the door in the corner's outer wall, projected onto the
     next leg's first centimetres) is no turn the walker makes; it is dropped. The turn
     through a door passed through (route positions ``through``) is never dropped, and the
     leg to the target door starts there at the latest.
-    ``door_facing()``: the target door's normal onto the walker's side (pixels), or None."""
+    ``door_facing()``: the target door's normal onto the walker's side (pixels), or None.
+    ``px``: the walk's node positions (pixels, candidate_walk's): a turn at a room passed
+    through is where the walk turns inside it (room_crossing_px), and it is within
+    ahead_back_m of the door's node only when that point is."""
     if isinstance(model, bld.BuildingModel) or end < 2:
         return instr, dropped
     door = doormod.target_door(model, nodes, end)
@@ -356,8 +359,15 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
         return instr, dropped
     deg, back_m, offset_m = rules.door_ahead
     j = doormod.arrival_from(model, nodes, end, back_m)
+    def near(i: int) -> bool:
+        # a room passed through turns where its walk does, not at its label point
+        if px is None or model.nodes[nodes[i]].kind != "room":
+            return True
+        return float(np.hypot(*(np.asarray(px[end]) - np.asarray(px[i])))) \
+            * model.scale.m_per_px < back_m
+
     late = [x for x in instr if x.kind == "turn" and j < x.index < end
-            and x.index not in through]
+            and x.index not in through and near(x.index)]
     if not late:
         return instr, dropped
     normal = door_facing() if model.labels is not None else None

@@ -33,10 +33,11 @@ from kbs.rulebase import load_rules
 RULES = load_rules()
 
 # (seed, target room) of routes into an along hall read as a room, seeds 1..14 (the
-# benchmark's are 101 on). The xfail ones miss for a reason outside the walk through the
-# room: the door-ahead rule (kbs.doors.door_ahead, and route_walk's
-# _straight_on_to_door_ahead through it) judges the last leg from the room node's own
-# position (the hall's label point), not from where the walk turns inside the hall.
+# benchmark's are 101 on). The xfail ones tell the target door's side wrongly for a reason
+# outside the walk through the room: the door-ahead rule (kbs.doors.door_ahead, from
+# kbs.doors.doors_along_path) judges the last leg from the room node's own position (the
+# hall's label point, on the centre line's node chain), not from where the walk turns
+# inside the hall (kbs.route_walk.room_crossing_px).
 AHEAD = "door ahead judged from the room node's own position (kbs.doors.door_ahead)"
 CASES = [
     (2, "A1", None), (2, "A2", AHEAD), (3, "C1", None), (3, "C2", None),
@@ -63,12 +64,9 @@ def _word(angle: float) -> str:
     return b.left if angle < 0 else b.right
 
 
-@pytest.mark.parametrize(
-    "seed,room",
-    [pytest.param(s, r, marks=pytest.mark.xfail(reason=why, strict=False)) if why
-     else pytest.param(s, r) for s, r, why in CASES],
-    ids=[f"s{s} {r}" for s, r, _ in CASES])
-def test_a_hall_read_as_a_room_is_walked_along(seed, room):
+def _answer(seed: int, room: str):
+    """The engine's answer into ``room`` and the truth's route, or a skip when the hall
+    is not an along hall read as a room on this seed."""
     m, tr = _plan(seed)
     route = next(r for r in tr["routes"] if r["to"] == room)
     front = {d["id"]: d for d in tr["doors"] if d.get("into")}
@@ -83,12 +81,29 @@ def test_a_hall_read_as_a_room_is_walked_along(seed, room):
     want = optimal(route)
     what = f"s{seed} {room}: truth {want['turn_angles_deg']} {want['side']} " \
            f"{want['ordinal_from_turn']}; {' | '.join(s.text for s in ans.steps)}"
+    return ans, want, what
+
+
+@pytest.mark.parametrize("seed,room", [(s, r) for s, r, _ in CASES],
+                         ids=[f"s{s} {r}" for s, r, _ in CASES])
+def test_the_turn_through_the_door_and_the_turn_inside_the_hall_are_two(seed, room):
+    ans, want, what = _answer(seed, room)
     turns = [s for s in ans.steps if s.kind == "turn"]
-    # the door's turn and the turn inside the hall: two steps, each its band's word
+    # the door's turn and the turn inside the hall: two steps (one where the target's door
+    # is straight on from the front door), each its band's word, counted in turns
     assert len(turns) == want["turns"] == ans.turns, what
     assert [s.direction for s in turns] == [_word(a) for a in want["turn_angles_deg"]], what
-    # the door through the front door's turn is the first of them
+    # the first is the turn through the front door, a step of its own
     assert turns[0].door is not None, what
+
+
+@pytest.mark.parametrize(
+    "seed,room",
+    [pytest.param(s, r, marks=pytest.mark.xfail(reason=why, strict=False)) if why
+     else pytest.param(s, r) for s, r, why in CASES],
+    ids=[f"s{s} {r}" for s, r, _ in CASES])
+def test_the_target_door_is_told_from_the_walk_along_the_hall(seed, room):
+    ans, want, what = _answer(seed, room)
     td = ans.target_door
     assert td is not None and (td.side, td.ordinal) == (want["side"],
                                                          want["ordinal_from_turn"]), what
