@@ -215,7 +215,19 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int)
         return next((d for d in sorted(doormod.doors_at(model).get(nodes[k], ()),
                                        key=lambda d: d.id) if room.space in d.spaces), None)
 
-    into = door_of(i - 1)
+    # the door the walker came in by: the last one before the node that joins the room to
+    # the space walked before it (a door of the room passed beside on the way to its
+    # centre, its space before being the room's own, is not)
+    into = None
+    for k in range(i - 1, -1, -1):
+        d = door_of(k)
+        if d is None:
+            break
+        before = next((model.nodes[nodes[j]].space for j in range(k - 1, -1, -1)
+                       if model.nodes[nodes[j]].space is not None), None)
+        if before is not None and before != room.space:
+            into = d
+            break
     n_in = doormod.door_normal(model, into, {lab}) if into is not None else None
     if n_in is None:
         return mid

@@ -107,3 +107,93 @@ def test_the_target_door_is_told_from_the_walk_along_the_hall(seed, room):
     td = ans.target_door
     assert td is not None and (td.side, td.ordinal) == (want["side"],
                                                          want["ordinal_from_turn"]), what
+
+
+# ---------------------------------------------------------------- a room turned in (F11's shape)
+
+def _l_room():
+    """Corridor A (east from the entrance) -> a door in its north wall -> room R, an L (a
+    2 m strip north, then a 2 m strip east at its top) -> a door in R's east end -> corridor
+    C east, room T off C's north wall. The walker turns left through R's door, walks north
+    up the strip, turns right at its top and walks east to the door into C, straight on
+    through it; T is the 1st door on the left after it. Returns ``(model, entrance node,
+    topology, truth)``; truth ``points``: the walk's corners (pixels), ``doors``: R's two
+    door centres, ``t_door``: T's door centre."""
+    import cv2
+    import numpy as np
+
+    from cognitive_map import Entrance, PlanModel, Scale, Space
+    from helpers_boxes import box_canvas
+    from perception.pipeline import centre_lines
+    from perception.topology import DoorIn, RoomIn, build_topology
+
+    M, ROBOT_M, SHAPE = 0.05, 0.25, (230, 320)
+    free, lab, box = box_canvas(SHAPE)
+    box(10, 310, 190, 226, 1)          # corridor A, 15 x 1.8 m
+    box(60, 100, 90, 186, 3)           # room R: the strip north, 2 x 4.8 m
+    box(60, 240, 90, 130, 3)           # room R: the strip east at its top, 9 x 2 m
+    box(244, 310, 92, 128, 2)          # corridor C
+    box(250, 300, 30, 88, 4)           # room T north of C
+    gaps = [(71, 89, 186, 190, 3), (240, 244, 101, 119, 3), (266, 284, 88, 92, 4)]
+    spaces_of = {0: ("S1", "S3"), 1: ("S2", "S3"), 2: ("S2", "S4")}
+    thin = lab.copy()
+    for a, z, p, q, k in gaps:
+        free[p:q, a:z] = True
+        lab[p:q, a:z] = k
+    centre = [((a + z) / 2, (p + q) / 2) for a, z, p, q, _ in gaps]
+    clear = cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, 5)
+    corr = np.isin(thin, [1, 2])
+    node_px, node_deg, branches = centre_lines(corr, M, walkable=(clear * M >= ROBOT_M) & corr)
+    names = {3: "R", 4: "T"}
+    label_pt = {k: tuple(float(v) for v in np.argwhere(thin == k).mean(axis=0)[::-1])
+                for k in names}
+    entrance = (12.0, 208.0)
+    doors = [DoorIn(c, 0.9, (int(a[1]), int(b[1]))) for c, (a, b) in
+             zip(centre, spaces_of.values())]
+    top = build_topology(branches, node_px, node_deg, scale=Scale(M, SHAPE[0]),
+                         clearance_px=clear, free=free, labels=lab,
+                         space_ids={i: f"S{i}" for i in range(1, 5)}, corridor_labels={1, 2},
+                         doors=doors, rooms=[RoomIn(k, f"S{k}", n, label_pt[k])
+                                             for k, n in names.items()],
+                         entrances=[("EN1", "entrance", entrance)], robot_radius_m=ROBOT_M)
+    spaces = {f"S{k}": Space(f"S{k}", "room", n, k, label_pt[k], 5.0, (), (), top.room_nodes[k])
+              for k, n in names.items()}
+    spaces["S1"] = Space("S1", "corridor", "corridor A", 1, entrance, 10.0)
+    spaces["S2"] = Space("S2", "corridor", "corridor C", 2, (280.0, 110.0), 10.0)
+    ent = Entrance("EN1", "entrance", entrance, top.entrance_nodes["EN1"])
+    m = PlanModel(name="L room", source="<test>", shape=SHAPE, scale=Scale(M, SHAPE[0]),
+                  robot_radius_m=ROBOT_M, nodes=top.nodes, edges=top.edges, doors=top.doors,
+                  spaces=spaces, corridors=top.corridors, turnings=top.turnings,
+                  junctions=top.junctions, entrances={"EN1": ent}, labels=lab)
+    # the walk: A's line to the door's foot, up the strip's middle to the top strip's
+    # middle line, east along it through R's east door onto C's line
+    points = [entrance, (80.0, 208.0), (80.0, 110.0), (242.0, 110.0), (300.0, 110.0)]
+    return m, ent.node, top, {"points": points, "doors": centre[:2], "t_door": centre[2]}
+
+
+def test_a_room_turned_in_has_its_turn_where_the_walker_makes_it():
+    """F11's shape (stage889, room AC -> V across room H): a room passed through whose
+    doors are not on one line and whose walk turns inside it. Walked door to door (the old
+    reading), the walk cut the L's corner diagonally: its 90 degrees were spread over the
+    two doors. Walked in along the door's normal to where the line out of the exit door
+    meets it, the turn is inside the room, and the exit door is passed straight on."""
+    from cognitive_map import turn_angle_deg
+    from kbs.engine import infer_routes
+
+    m, start, top, truth = _l_room()
+    p = truth["points"]
+    want = [turn_angle_deg(p[0], p[1], p[2]), turn_angle_deg(p[1], p[2], p[3])]
+    assert want[0] < -80 and want[1] > 80     # left through the door, right inside R
+    (ans,) = infer_routes(m, [(start, top.room_nodes[4])], RULES)
+    what = " | ".join(s.text for s in ans.steps)
+    turns = [s for s in ans.steps if s.kind == "turn"]
+    assert [s.direction for s in turns] == [_word(a) for a in want], what
+    assert ans.turns == 2, what
+    # the first is the turn through R's south door, the second has no door (inside R)
+    assert turns[0].door is not None and turns[1].door is None, what
+    # R's east door: passed through straight on, a step of its own after the turn inside
+    doors = [s for s in ans.steps if s.door is not None]
+    assert len(doors) == 2 and doors[1].kind == "continue" and doors[1].direction == "through", what
+    assert ans.steps.index(doors[1]) > ans.steps.index(turns[1]), what
+    td = ans.target_door
+    assert td is not None and (td.side, td.ordinal) == ("left", 1), what
