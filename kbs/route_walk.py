@@ -58,7 +58,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     px = graph.px[path].copy()
     for i in range(1, len(nodes) - 1):
         if model.nodes[nodes[i]].kind == "room":
-            px[i] = room_crossing_px(model, nodes, px, i)
+            px[i] = room_crossing_px(model, nodes, px, i, rules.door_ahead[0])
     # leaving the origin's room: the turn at its door is from the way out of the opening
     # (the room's centre may lie to one side of the door), so "leave 112, turn left" is
     # the walker's turn into the corridor
@@ -180,7 +180,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
 
 
-def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int) -> np.ndarray:
+def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
+                     ahead_deg: float = 45.0) -> np.ndarray:
     """Where the walker crossing the room at route position ``i`` (a room node between
     two others, neither the route's end) turns inside it: pixels ``(x, y)``.
 
@@ -190,9 +191,12 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int)
     opposite, in the room's own pixels of ``model.labels``), unless the line they leave by
     meets the line they came in on before: the exit door's normal back from its centre
     (a door in the room's far wall, or one in a side wall of a hall entered at its end).
-    From there they walk to the next node. In a narrow hall entered through its long side
-    the turn inside is then half the hall's width in from the front door, on the hall's
-    middle line, and a door in the hall's side wall is passed beside the walker; in a room
+    From there they walk to the next node. A next door in a wall along the way in
+    (its normal more than ``ahead_deg``, doors.toml, off the door's) and beside it (its
+    foot on the way in within the chord, its offset at most half the chord) is headed for
+    from the doorway: the point is on the line between the neighbours. In a narrow hall
+    entered through its long side the turn inside is then half the hall's width in from
+    the front door, on the hall's middle line, and a door in the hall's side wall is passed beside the walker; in a room
     whose doors lie on one line (in line, or facing across it) the point is on that line,
     so the turns are at the doors; in a big room the corner of the walk in and out is
     where the walker turns. Whether the turn inside is a step of its own is then the bend
@@ -200,9 +204,10 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int)
     decision distance of a door passed through are its turn).
 
     Falls back to the point on the line between the neighbours ``px[i - 1]`` and
-    ``px[i + 1]`` (the room crossed door to door) when the node before is no door of the
-    room, the labels do not show the door's normal or the room along it, or the point
-    found is not in the room."""
+    ``px[i + 1]`` (the room crossed door to door) when no door before the node joins the
+    room to the space walked before it, the labels do not show the door's normal or the
+    room along it, or the point found is not in the room. Pixels ``(x, y)`` throughout
+    (``model.labels`` indexed ``[row, col]``)."""
     mid = (np.asarray(px[i - 1], dtype=float) + np.asarray(px[i + 1], dtype=float)) / 2.0
     room = model.nodes[nodes[i]]
     sp = model.spaces.get(room.space) if room.space is not None else None
@@ -236,26 +241,10 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int)
     # the chord along the normal inside the room: from the first room pixel within a
     # door's width of the centre (the doorway's own pixels may be either space's) to the
     # first pixel past it that is not the room's (its wall opposite, or furniture)
-    h, w = labels.shape[:2]
-    step = 0.5
-    near = max(into.width_m, 0.5) / model.scale.m_per_px
-    t, t0, t1 = 0.0, None, None
-    while True:
-        q = c + t * n
-        x, y = int(round(q[0])), int(round(q[1]))
-        if not (0 <= x < w and 0 <= y < h):
-            break
-        here = int(labels[y, x]) == lab
-        if t0 is None and here:
-            t0 = t
-        elif t0 is None and t > near:
-            break
-        elif t0 is not None and not here:
-            break
-        t += step
-    if t0 is None:
+    chord = _room_chord(model, labels, into, n, lab)
+    if chord is None:
         return mid
-    t1 = t
+    t0, t1 = chord
     depth = t1 / 2.0 if t1 / 2.0 > t0 else (t0 + t1) / 2.0
     # the exit door's line: its normal out of the room, back from its centre
     out = door_of(i + 1)
@@ -275,20 +264,53 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int)
         # beside them, walked to from the doorway (as the room crossed door to door)
         s_f = float((e - c) @ n)
         off = abs(float(n[0] * (e - c)[1] - n[1] * (e - c)[0]))
-        if abs(float(n @ m_)) < np.cos(np.radians(45.0)) and t0 <= s_f <= t1 \
+        if abs(float(n @ m_)) < np.cos(np.radians(ahead_deg)) and t0 <= s_f <= t1 \
                 and off <= t1 / 2.0:
             return mid
-        # c + s n = e - u m: solve [n, m] (s, u) = e - c
+        # c + s n = e - u m: solve [n, m] (s, u) = e - c; lines within 10 degrees of
+        # parallel (doors facing across the room, or in line) meet far off or nowhere:
+        # the walker then goes on from the middle of the way in
         a = np.array([[n[0], m_[0]], [n[1], m_[1]]])
         if abs(float(np.linalg.det(a))) > np.sin(np.radians(10.0)):
             s_, u_ = np.linalg.solve(a, e - c)
             if t0 <= s_ <= t1 and u_ > 0:
                 depth = float(s_)
     p = c + depth * n
+    h, w = labels.shape[:2]
     x, y = int(round(p[0])), int(round(p[1]))
     if not (0 <= x < w and 0 <= y < h) or int(labels[y, x]) != lab:
         return mid
     return p
+
+
+def _room_chord(model: PlanModel, labels: np.ndarray, door, n: np.ndarray, lab: int):
+    """``(t0, t1)``: the stretch (pixels from the door's centre along the unit normal
+    ``n``, pixels ``(x, y)``) of the room labelled ``lab`` on the ray into it: from its
+    first pixel, found within a door's width of the centre, to the first pixel past it
+    that is not the room's; None when the ray meets no room pixel that near. Sampled every
+    half pixel; memoised per model, door and room."""
+    memo = doormod._cache(model).setdefault("room_chord", {})
+    key = (door.id, lab, float(n[0]), float(n[1]))
+    if key in memo:
+        return memo[key]
+    h, w = labels.shape[:2]
+    c = np.asarray(door.centre_px, dtype=float)
+    t = np.arange(0.0, float(np.hypot(h, w)), 0.5)
+    x = np.rint(c[0] + t * n[0]).astype(np.intp)
+    y = np.rint(c[1] + t * n[1]).astype(np.intp)
+    inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
+    stop = int(np.argmin(inside)) if not inside.all() else len(t)
+    here = labels[y[:stop], x[:stop]] == lab
+    near = max(door.width_m, 0.5) / model.scale.m_per_px
+    first = np.flatnonzero(here[: int(near / 0.5) + 1])
+    out = None
+    if first.size:
+        i0 = int(first[0])
+        past = np.flatnonzero(~here[i0:])
+        i1 = i0 + int(past[0]) if past.size else stop
+        out = (float(t[i0]), float(t[min(i1, len(t) - 1)]))
+    memo[key] = out
+    return out
 
 
 def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
