@@ -194,7 +194,9 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
     From there they walk to the next node. A next door in a wall along the way in
     (its normal more than ``ahead_deg``, doors.toml, off the door's) and beside it (its
     foot on the way in within the chord, its offset at most half the chord) is headed for
-    from the doorway: the point is on the line between the neighbours. In a narrow hall
+    from the doorway: the point is on the line between the neighbours, as it is for a next
+    door on the side the room was entered by (its normal out of the room within
+    ``ahead_deg`` of the way back: the walker steps in and turns back). In a narrow hall
     entered through its long side the turn inside is then half the hall's width in from
     the front door, on the hall's middle line, and a door in the hall's side wall is passed beside the walker; in a room
     whose doors lie on one line (in line, or facing across it) the point is on that line,
@@ -262,6 +264,10 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
         # a door in a wall along the walker's line in, nearer that line than they walk
         # into the room (its foot within the chord, its offset at most half the chord):
         # beside them, walked to from the doorway (as the room crossed door to door)
+        # a door on the side the room was entered by (its normal out within ahead_deg of
+        # the way back): the walker steps in and turns back to it, no middle to reach
+        if float(n @ m_) < -np.cos(np.radians(ahead_deg)):
+            return mid
         s_f = float((e - c) @ n)
         off = abs(float(n[0] * (e - c)[1] - n[1] * (e - c)[0]))
         if abs(float(n @ m_)) < np.cos(np.radians(ahead_deg)) and t0 <= s_f <= t1 \
