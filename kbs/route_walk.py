@@ -148,8 +148,9 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # least the decision distance): the medial axis rounds a sharp corner over more than a
     # corridor width, perception then draws it as a large bend and a small one some 2 m
     # on, and the small one, outside the group, would be missing from the corner's angle.
-    # Measured along the route's centre line (its edges' polylines; a room crossed, from
-    # door to door as above), in metres; a route between levels keeps the summed bends.
+    # Measured along the route's centre line (its edges' polylines; a room crossed, by
+    # where its walk turns as above), in metres; a route between levels keeps the summed
+    # bends.
     line: dict = {}
 
     def legs(a: int, b: int, net: float, lo: int, hi: int):
@@ -427,7 +428,7 @@ def _legs_line(model: PlanModel, graph, path: list[int], edges: list[int], px: n
     """The route's centre-line polyline (pixels) for measuring its legs, and the distance
     (metres) along it to each route node: each edge's polyline, but a straight line at a
     room node the route crosses (``px``: the node positions the turn angles are measured
-    on, a crossed room's centre on the line between its doors)."""
+    on, a crossed room's centre where its walk turns, :func:`room_crossing_px`)."""
     nodes = [graph.ids[i] for i in path]
     room = [0 < i < len(nodes) - 1 and model.nodes[n].kind == "room"
             for i, n in enumerate(nodes)]
