@@ -51,13 +51,14 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # heading changes of the centre line (the corridors' own corners: the walked path cuts
     # a corner the walker still turns at), to 0.01 degree so a node on a band's edge is on
     # it; their distances are walked ones
-    # a room the route passes through is crossed from door to door, not via its centre
-    # node (an artefact of the room's star of edges): there, the centre is put on the line
-    # between its neighbours, so the turns are at the doors, where the walker makes them
+    # a room the route passes through is walked as a person walks it, not via its centre
+    # node (an artefact of the room's star of edges): in through its door along the door's
+    # normal, then on to the next door; its centre is put where that walk turns
+    # (room_crossing_px, docs/angles.md "A room passed through")
     px = graph.px[path].copy()
     for i in range(1, len(nodes) - 1):
         if model.nodes[nodes[i]].kind == "room":
-            px[i] = (px[i - 1] + px[i + 1]) / 2.0
+            px[i] = room_crossing_px(model, nodes, px, i, rules.door_ahead[0])
     # leaving the origin's room: the turn at its door is from the way out of the opening
     # (the room's centre may lie to one side of the door), so "leave 112, turn left" is
     # the walker's turn into the corridor
@@ -153,8 +154,9 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # least the decision distance): the medial axis rounds a sharp corner over more than a
     # corridor width, perception then draws it as a large bend and a small one some 2 m
     # on, and the small one, outside the group, would be missing from the corner's angle.
-    # Measured along the route's centre line (its edges' polylines; a room crossed, from
-    # door to door as above), in metres; a route between levels keeps the summed bends.
+    # Measured along the route's centre line (its edges' polylines; a room crossed, by
+    # where its walk turns as above), in metres; a route between levels keeps the summed
+    # bends.
     line: dict = {}
 
     def legs(a: int, b: int, net: float, lo: int, hi: int):
@@ -185,7 +187,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                                 model, bld.BuildingModel) else legs,
                                             doors=through, settle_m=settle)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
-                                                lambda: facing()["normal"], through)
+                                                lambda: facing()["normal"], through, px)
     # two turns the walk puts centimetres apart (across a door, never grouped above) are one
     # (docs/angles.md "No 0 m steps"): measured as the steps are, on the walked path
     # a turn closer than that to the arrival is none: the walker has arrived; the arrival
@@ -253,6 +255,145 @@ def _fold_leave(angles: np.ndarray, s0: int, last: int) -> np.ndarray:
     return out
 
 
+def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
+                     ahead_deg: float = 45.0) -> np.ndarray:
+    """Where the walker crossing the room at route position ``i`` (a room node between
+    two others, neither the route's end) turns inside it: pixels ``(x, y)``.
+
+    A walker passes a doorway facing along its normal (the wall's depth and the door leaf
+    set the way through) and walks into the room until they are in it, to the middle of
+    the room along that normal (half the chord from the door's centre to the wall
+    opposite, in the room's own pixels of ``model.labels``), unless the line they leave by
+    meets the line they came in on before: the exit door's normal back from its centre
+    (a door in the room's far wall, or one in a side wall of a hall entered at its end).
+    From there they walk to the next node. A next door in a wall along the way in
+    (its normal more than ``ahead_deg``, doors.toml, off the door's) and beside it (its
+    foot on the way in within the chord, its offset at most half the chord) is headed for
+    from the doorway: the point is on the line between the neighbours, as it is for a next
+    door on the side the room was entered by (its normal out of the room within
+    ``ahead_deg`` of the way back: the walker steps in and turns back). In a narrow hall
+    entered through its long side the turn inside is then half the hall's width in from
+    the front door, on the hall's middle line, and a door in the hall's side wall is passed beside the walker; in a room
+    whose doors lie on one line (in line, or facing across it) the point is on that line,
+    so the turns are at the doors; in a big room the corner of the walk in and out is
+    where the walker turns. Whether the turn inside is a step of its own is then the bend
+    rules' (docs/angles.md rules 2-3 and "A door passed through": bends within the
+    decision distance of a door passed through are its turn).
+
+    Falls back to the point on the line between the neighbours ``px[i - 1]`` and
+    ``px[i + 1]`` (the room crossed door to door) when no door before the node joins the
+    room to the space walked before it, the labels do not show the door's normal or the
+    room along it, or the point found is not in the room. Pixels ``(x, y)`` throughout
+    (``model.labels`` indexed ``[row, col]``)."""
+    mid = (np.asarray(px[i - 1], dtype=float) + np.asarray(px[i + 1], dtype=float)) / 2.0
+    room = model.nodes[nodes[i]]
+    sp = model.spaces.get(room.space) if room.space is not None else None
+    if model.labels is None or sp is None:
+        return mid
+    labels = np.asarray(model.labels)
+    lab = sp.label
+
+    def door_of(k: int):
+        return next((d for d in sorted(doormod.doors_at(model).get(nodes[k], ()),
+                                       key=lambda d: d.id) if room.space in d.spaces), None)
+
+    # the door the walker came in by: the last one before the node that joins the room to
+    # the space walked before it (a door of the room passed beside on the way to its
+    # centre, its space before being the room's own, is not)
+    into = None
+    for k in range(i - 1, -1, -1):
+        d = door_of(k)
+        if d is None:
+            break
+        before = next((model.nodes[nodes[j]].space for j in range(k - 1, -1, -1)
+                       if model.nodes[nodes[j]].space is not None), None)
+        if before is not None and before != room.space:
+            into = d
+            break
+    n_in = doormod.door_normal(model, into, {lab}) if into is not None else None
+    if n_in is None:
+        return mid
+    c = np.asarray(into.centre_px, dtype=float)
+    n = np.asarray(n_in, dtype=float)
+    # the chord along the normal inside the room: from the first room pixel within a
+    # door's width of the centre (the doorway's own pixels may be either space's) to the
+    # first pixel past it that is not the room's (its wall opposite, or furniture)
+    chord = _room_chord(model, labels, into, n, lab)
+    if chord is None:
+        return mid
+    t0, t1 = chord
+    depth = t1 / 2.0 if t1 / 2.0 > t0 else (t0 + t1) / 2.0
+    # the exit door's line: its normal out of the room, back from its centre
+    out = door_of(i + 1)
+    n_out = None
+    if out is not None and out is not into:
+        nxt = next((model.nodes[nodes[k]].space for k in range(i + 1, len(nodes))
+                    if model.nodes[nodes[k]].space not in (None, room.space)), None)
+        other = [s for s in out.spaces if s != room.space]
+        sid = nxt if nxt in out.spaces else (other[0] if other else None)
+        if sid in model.spaces:
+            n_out = doormod.door_normal(model, out, {model.spaces[sid].label})
+    if n_out is not None:
+        e = np.asarray(out.centre_px, dtype=float)
+        m_ = np.asarray(n_out, dtype=float)
+        # a door in a wall along the walker's line in, nearer that line than they walk
+        # into the room (its foot within the chord, its offset at most half the chord):
+        # beside them, walked to from the doorway (as the room crossed door to door)
+        # a door on the side the room was entered by (its normal out within ahead_deg of
+        # the way back): the walker steps in and turns back to it, no middle to reach
+        if float(n @ m_) < -np.cos(np.radians(ahead_deg)):
+            return mid
+        s_f = float((e - c) @ n)
+        off = abs(float(n[0] * (e - c)[1] - n[1] * (e - c)[0]))
+        if abs(float(n @ m_)) < np.cos(np.radians(ahead_deg)) and t0 <= s_f <= t1 \
+                and off <= t1 / 2.0:
+            return mid
+        # c + s n = e - u m: solve [n, m] (s, u) = e - c; lines within 10 degrees of
+        # parallel (doors facing across the room, or in line) meet far off or nowhere:
+        # the walker then goes on from the middle of the way in
+        a = np.array([[n[0], m_[0]], [n[1], m_[1]]])
+        if abs(float(np.linalg.det(a))) > np.sin(np.radians(10.0)):
+            s_, u_ = np.linalg.solve(a, e - c)
+            if t0 <= s_ <= t1 and u_ > 0:
+                depth = float(s_)
+    p = c + depth * n
+    h, w = labels.shape[:2]
+    x, y = int(round(p[0])), int(round(p[1]))
+    if not (0 <= x < w and 0 <= y < h) or int(labels[y, x]) != lab:
+        return mid
+    return p
+
+
+def _room_chord(model: PlanModel, labels: np.ndarray, door, n: np.ndarray, lab: int):
+    """``(t0, t1)``: the stretch (pixels from the door's centre along the unit normal
+    ``n``, pixels ``(x, y)``) of the room labelled ``lab`` on the ray into it: from its
+    first pixel, found within a door's width of the centre, to the first pixel past it
+    that is not the room's; None when the ray meets no room pixel that near. Sampled every
+    half pixel; memoised per model, door and room."""
+    memo = doormod._cache(model).setdefault("room_chord", {})
+    key = (door.id, lab, float(n[0]), float(n[1]))
+    if key in memo:
+        return memo[key]
+    h, w = labels.shape[:2]
+    c = np.asarray(door.centre_px, dtype=float)
+    t = np.arange(0.0, float(np.hypot(h, w)), 0.5)
+    x = np.rint(c[0] + t * n[0]).astype(np.intp)
+    y = np.rint(c[1] + t * n[1]).astype(np.intp)
+    inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
+    stop = int(np.argmin(inside)) if not inside.all() else len(t)
+    here = labels[y[:stop], x[:stop]] == lab
+    near = max(door.width_m, 0.5) / model.scale.m_per_px
+    first = np.flatnonzero(here[: int(near / 0.5) + 1])
+    out = None
+    if first.size:
+        i0 = int(first[0])
+        past = np.flatnonzero(~here[i0:])
+        i1 = i0 + int(past[0]) if past.size else stop
+        out = (float(t[i0]), float(t[min(i1, len(t) - 1)]))
+    memo[key] = out
+    return out
+
+
 def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
              settle_m: float) -> str | None:
     """``"door"`` when the group of bends at route positions ``a..b`` is the turn through a
@@ -315,14 +456,17 @@ def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum
 
 def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
                                instr: list, dropped: list, door_facing,
-                               through=()) -> tuple[list, list]:
+                               through=(), px=None) -> tuple[list, list]:
     """A target door in the wall straight ahead (kbs.doors.door_ahead, doors.toml
     ahead_deg / ahead_back_m) is walked to straight on: a turn at a corner within
     ahead_back_m before its node (the door in the corner's outer wall, projected onto the
     next leg's first centimetres) is no turn the walker makes; it is dropped. The turn
     through a door passed through (route positions ``through``) is never dropped, and the
     leg to the target door starts there at the latest.
-    ``door_facing()``: the target door's normal onto the walker's side (pixels), or None."""
+    ``door_facing()``: the target door's normal onto the walker's side (pixels), or None.
+    ``px``: the walk's node positions (pixels, candidate_walk's): a turn at a room passed
+    through is where the walk turns inside it (room_crossing_px), and it is within
+    ahead_back_m of the door's node only when that point is."""
     if isinstance(model, bld.BuildingModel) or end < 2:
         return instr, dropped
     door = doormod.target_door(model, nodes, end)
@@ -330,8 +474,15 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
         return instr, dropped
     deg, back_m, offset_m = rules.door_ahead
     j = doormod.arrival_from(model, nodes, end, back_m)
+    def near(i: int) -> bool:
+        # a room passed through turns where its walk does, not at its label point
+        if px is None or model.nodes[nodes[i]].kind != "room":
+            return True
+        return float(np.hypot(*(np.asarray(px[end]) - np.asarray(px[i])))) \
+            * model.scale.m_per_px < back_m
+
     late = [x for x in instr if x.kind == "turn" and j < x.index < end
-            and x.index not in through]
+            and x.index not in through and near(x.index)]
     if not late:
         return instr, dropped
     normal = door_facing() if model.labels is not None else None
@@ -351,7 +502,7 @@ def _legs_line(model: PlanModel, graph, path: list[int], edges: list[int], px: n
     """The route's centre-line polyline (pixels) for measuring its legs, and the distance
     (metres) along it to each route node: each edge's polyline, but a straight line at a
     room node the route crosses (``px``: the node positions the turn angles are measured
-    on, a crossed room's centre on the line between its doors)."""
+    on, a crossed room's centre where its walk turns, :func:`room_crossing_px`)."""
     nodes = [graph.ids[i] for i in path]
     room = [0 < i < len(nodes) - 1 and model.nodes[n].kind == "room"
             for i, n in enumerate(nodes)]
