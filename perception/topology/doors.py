@@ -40,7 +40,15 @@ def attach_doors(b: _Builder, doors: Sequence[DoorIn], corridor_labels: set[int]
     nearest = dict(zip(on_corr, _nearest_edges(segs, [doors[k].centre_px for k in on_corr],
                                                [door_corr[k] for k in on_corr], edge_space,
                                                corridor_edges, b.free, b.labels))) if on_corr else {}
+    widths: dict = {}   # corridor space label -> width px (:func:`_space_width_px`)
     for k in on_corr:
+        # a doorway between two corridor spaces that a centre line runs through: the door
+        # is where that line passes through the opening (:func:`_through_opening`)
+        hit = _through_opening(b, segs, doors[k], corridor_labels, hubs, corridor_edges,
+                               widths)
+        if hit is not None:
+            nearest[k] = hit
+            continue
         # in a hall the nearest centre line can lie ahead of the door (a strand angling
         # round seating): the door is where a walker on the centre line draws level with it
         hit = _abreast(b, segs, doors[k], door_corr[k], edge_space, corridor_edges, nearest[k])
@@ -273,6 +281,86 @@ def _abreast(b: _Builder, segs: dict, d: DoorIn, corr: int, edge_space: dict,
         return None
     at = float(segs["start"][i] + u[i] * np.sqrt(segs["L2"][i]))
     return (float(t[i]), edge_ids[int(segs["owner"][i])], at, i, foot)
+
+
+def _space_width_px(b: _Builder, lab: int, corridor_edges: list[str],
+                    cache: dict) -> float:
+    """The width (px) of corridor space ``lab``: twice the median wall distance (to the
+    wall's edge, half a pixel nearer than the wall pixel's centre) along the centre-line
+    edges, over their samples on the space's own pixels (as a corridor run's ``width_m``);
+    0 when it has none. ``cache``: filled on the first call (every corridor edge sampled
+    once, each pixel's label and clearance) and per space."""
+    if lab not in cache:
+        if None not in cache:
+            pts = [b.edges[eid]["pts"] for eid in corridor_edges]
+            cache[None] = (np.concatenate([_sample(b.labels, p, 1.0) for p in pts]),
+                           np.concatenate([_sample(b.clear, p, 1.0) for p in pts]))
+        labs, clear = cache[None]
+        v = clear[labs == lab]
+        cache[lab] = 2.0 * max(float(np.median(v)) - 0.5, 0.0) if v.size else 0.0
+    return cache[lab]
+
+
+#: a line that passes through a doorway passes its centre closer than half the door's
+#: width (it runs between the jambs); this share of the half width leaves room for the
+#: cut's and the medial axis's pixel rounding while a line along the wall beside the
+#: opening (a corridor's, half its width off the wall) stays out
+THROUGH_SHARE = 0.5
+#: metres by which the opening must be narrower than each space it joins to be a doorway:
+#: a door narrows the way by at least its frame, about 5 cm each side, which is also more
+#: than the two widths' measuring jitter (the door's run between its jambs, the space's
+#: median wall distance: a pixel or two at 0.05 m/px). A cut between two corridor spaces
+#: as wide as the way there (a corridor segmented in two where it is no narrower: stage889's
+#: 2 m cut between 2.0 and 2.45 m corridors, its 1 m cuts in 1 m corridors) is no doorway
+THROUGH_MARGIN_M = 0.1
+
+
+def _through_opening(b: _Builder, segs: dict, d: DoorIn, corridor_labels: set[int],
+                     hubs: frozenset[int], edge_ids: list[str], widths: dict):
+    """The point where a centre line passes through a doorway between two corridor spaces,
+    as a :func:`_nearest_edges` record, or None.
+
+    Both spaces are corridors with centre lines, and the medial axis runs from one through
+    the opening into the other (the corridor's branch into a hall whose line runs along
+    the corridor's wall: the door in the hall's side). Hung on the nearest line of "its"
+    space the door node lands on the hall's line or the corridor's, beside the branch the
+    walker takes (at the turning in the hall, at the corridor's junction), and a route
+    through the opening passes no door: the turn into the branch and the turn out of it
+    cancel and the doors of the corridor are counted on in the hall. So the door sits on
+    the line through it: a corridor edge segment whose foot is within
+    :data:`THROUGH_SHARE` of the door's half width of its centre, the line a door width
+    before and after that foot (or the edge's end nodes, nearer) in the door's two spaces,
+    one each side (it runs from one space through the opening into the other); and the
+    opening is a doorway, narrower than each space (:func:`_space_width_px`) by at least
+    :data:`THROUGH_MARGIN_M`: an opening as wide as the ways it joins is a cut between two
+    parts of one way, not a door."""
+    la, lb = d.labels
+    if la == lb or not {la, lb} <= corridor_labels or la in hubs or lb in hubs:
+        return None
+    s = b.s
+    w = d.width_m / s
+    if any(_space_width_px(b, x, edge_ids, widths) - THROUGH_MARGIN_M / s < w
+           for x in (la, lb)):
+        return None
+    a, dd, L2 = segs["a"], segs["d"], segs["L2"]
+    c = np.asarray(d.centre_px, float)
+    t = np.clip(((c[0] - a[:, 0]) * dd[:, 0] + (c[1] - a[:, 1]) * dd[:, 1])
+                / np.maximum(L2, 1e-12), 0.0, 1.0)
+    fx, fy = a[:, 0] + dd[:, 0] * t, a[:, 1] + dd[:, 1] * t
+    dist = np.hypot(fx - c[0], fy - c[1])
+    for i in np.argsort(dist, kind="stable").tolist():
+        if dist[i] > THROUGH_SHARE * 0.5 * w:
+            break
+        eid = edge_ids[int(segs["owner"][i])]
+        pts = b.edges[eid]["pts"]
+        at = float(segs["start"][i] + t[i] * math.sqrt(L2[i]))
+        ends = {_label_at(b.labels, _point_at(pts, at - w)),
+                _label_at(b.labels, _point_at(pts, at + w))}
+        if ends != {la, lb}:
+            continue
+        foot = np.array([fx[i], fy[i]])
+        return (float(dist[i]), eid, at, i, foot)
+    return None
 
 
 #: a door between two corridor spaces is taken as already joining them when the graph's
