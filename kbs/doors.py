@@ -1016,6 +1016,12 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         h0, h1 = leg(bounds[k], -1), leg(bounds[k], 1)
         if h0 is None or h1 is None:
             return k
+        # no corner there (the restart is a door passed through straight on, both legs one
+        # line; under rules/routing.toml's turning_threshold_deg, 15, a bend is no turn):
+        # the comparison below would be a tie broken by pixel noise; the door is after it
+        if abs(h0[0] * h1[1] - h0[1] * h1[0]) < math.sin(math.radians(15.0)) * \
+                math.hypot(*h0) * math.hypot(*h1) and h0[0] * h1[0] + h0[1] * h1[1] > 0:
+            return k
         along0 = abs(n[0] * h0[0] + n[1] * h0[1]) / math.hypot(*h0)
         along1 = abs(n[0] * h1[0] + n[1] * h1[1]) / math.hypot(*h1)
         return k - 1 if along1 > along0 else k
