@@ -29,9 +29,10 @@ from perception.synth import generate
 
 from helpers_truth_graph import optimal
 
-#: seeds whose plans have a hall beside the corridor read as a corridor (checked below:
-#: the test fails if none has)
-SEEDS = (4, 9)
+#: seeds whose plans have halls beside the corridor read as corridors (checked below: the
+#: test fails if they have none); seed 6 has two halls across read as corridors, the first
+#: with a door 1.4 m past its front door (counted after the door passed through)
+SEEDS = (4, 9, 6)
 
 
 def _along(tr, door) -> bool:
@@ -52,22 +53,22 @@ def _space_at(m, px):
 
 
 def _hall_cases(seed):
-    """The perceived plan, its truth and the front doors of halls beside the corridor that
-    perception reads as a corridor space: (truth door, main corridor space, hall space)."""
+    """The perceived plan, its truth and the front doors of suite halls that perception reads
+    as a corridor space: (truth door, main corridor space, hall space, beside the corridor)."""
     plan = generate("suite", seed=seed)
     tr = plan.truth
     m = perceive_array(plan.image, tr["m_per_px"], plan.annotations, name="hall-door")
     main = tr["corridors"][0]
     out = []
     for d in tr["doors"]:
-        if not d.get("into") or not _along(tr, d):
+        if not d.get("into"):
             continue
         hall = next(x for x in tr["corridors"] if x["id"] == d["into"])
         (x0, y0), (x1, y1) = hall["centerline_px"][0], hall["centerline_px"][-1]
         h = _space_at(m, ((x0 + x1) / 2, (y0 + y1) / 2))
         c = _space_at(m, d["projection_px"])
         if h is not None and h.kind == "corridor":
-            out.append((d, c, h))
+            out.append((d, c, h, _along(tr, d)))
     assert main["name"] == "main corridor"
     return m, tr, out
 
@@ -75,7 +76,7 @@ def _hall_cases(seed):
 @pytest.fixture(scope="module")
 def cases():
     got = {seed: _hall_cases(seed) for seed in SEEDS}
-    assert sum(len(v[2]) for v in got.values()) >= 2, \
+    assert sum(along for v in got.values() for *_, along in v[2]) >= 2, \
         "no hall beside the corridor read as a corridor: the seeds no longer test this case"
     return got
 
@@ -87,7 +88,7 @@ def test_the_front_door_is_a_door_node_in_the_opening_between_corridor_and_hall(
     corridor's line a metre off."""
     for seed, (m, tr, found) in cases.items():
         s = tr["m_per_px"]
-        for d, corr, hall in found:
+        for d, corr, hall, _ in found:
             near = min(m.doors.values(), key=lambda x: math.dist(x.centre_px, d["centre_px"]))
             assert math.dist(near.centre_px, d["centre_px"]) * s <= 0.3, (seed, d["id"])
             assert set(near.spaces) == {corr.id, hall.id}, (seed, d["id"], near.spaces)
@@ -97,32 +98,33 @@ def test_the_front_door_is_a_door_node_in_the_opening_between_corridor_and_hall(
 
 
 def test_a_route_into_the_hall_turns_through_the_door_and_counts_in_the_hall(cases):
-    """Every route to a room of such a hall: the truth's two turns (into the door, along the
-    hall), the first at the front door passed through with the truth's sign, and the
-    target's door side and ordinal counted in the hall."""
+    """Every route to a room of such a hall: the truth's turns (beside the corridor two,
+    into the door and along the hall; across one), the first at the front door passed
+    through with the truth's sign, and the target's door side and ordinal counted in the
+    hall, after the door."""
     rules = load_rules()
-    checked = 0
+    checked = {True: 0, False: 0}
     for seed, (m, tr, found) in cases.items():
         ent = next(e.node for e in m.entrances.values())
         rooms = {sp.name: sp.node for sp in m.spaces.values() if sp.kind == "room"}
-        front = {d["id"]: d for d, _, _ in found}
+        front = {d["id"]: (d, along) for d, _, _, along in found}
         routes = [r for r in tr["routes"]
                   if r.get("doors_through") and r["doors_through"][-1] in front]
         assert all(r["to"] in rooms for r in routes), seed
         answers = infer_routes(m, [(ent, rooms[r["to"]]) for r in routes], rules)
         for r, ans in zip(routes, answers):
             want = optimal(r)
-            d = front[r["doors_through"][-1]]
+            d, along = front[r["doors_through"][-1]]
             door = min(m.doors.values(), key=lambda x: math.dist(x.centre_px, d["centre_px"]))
             turns = [st for st in ans.steps if st.kind == "turn"]
             label = (seed, r["to"], ans.text())
-            assert want["turns"] == 2, label
-            assert len(turns) == 2 and ans.turns == 2, label
+            assert want["turns"] == (2 if along else 1), label
+            assert len(turns) == want["turns"] and ans.turns == want["turns"], label
             assert [math.copysign(1, t.angle_deg) for t in turns] == \
                 [math.copysign(1, a) for a in want["turn_angles_deg"]], label
             assert turns[0].door == door.id, label
             td = ans.target_door
             assert td is not None and (td.side, td.ordinal) == \
                 (want["side"], want["ordinal_from_turn"]), label
-            checked += 1
-    assert checked >= 4
+            checked[along] += 1
+    assert checked[True] >= 4 and checked[False] >= 4, checked
