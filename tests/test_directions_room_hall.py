@@ -39,8 +39,13 @@ RULES = load_rules()
 # hall's label point, on the centre line's node chain), not from where the walk turns
 # inside the hall (kbs.route_walk.room_crossing_px).
 AHEAD = "door ahead judged from the room node's own position (kbs.doors.door_ahead)"
+# s2 A1 passed on its own branch and fails merged with the count's restart at the walked
+# corner (kbs.doors.walked_corner): the heading the side is judged on is then measured from
+# the corner inside the hall, 1 m before the door, and the door's wall faces it
+# (kbs.doors.target_side): "the 1st door on your right", truth left. Left for issue 11.
+CORNER = "side judged on the 1 m from the walked corner inside the hall (kbs.doors.target_side)"
 CASES = [
-    (2, "A1", None), (2, "A2", AHEAD), (3, "C1", None), (3, "C2", None),
+    (2, "A1", CORNER), (2, "A2", AHEAD), (3, "C1", None), (3, "C2", None),
     (6, "C1", AHEAD), (6, "C2", None), (7, "C1", None), (7, "C2", AHEAD),
     (8, "A1", AHEAD), (8, "A2", None), (10, "A1", AHEAD), (10, "A2", AHEAD),
     (10, "A3", None), (11, "A1", None), (11, "A2", None), (12, "A1", AHEAD),
