@@ -504,11 +504,16 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     # corner). Else (a hall's centre line hopping between strands round a row of pillars,
     # 2-3 m apart, or weaving round seating, while the walker walks on or veers a little)
     # the two are one group again, judged as one (their bends cancel: no turn)
+    # Whatever the walked path says, a heading held less than settle_m between the two
+    # (a jog of 1 m each way, told "turn light left and go 1 m, turn light right" when the
+    # group's reach from its first bend ended mid-jog) is no turn of its own (issue 11)
     k = 0
     while k + 1 < len(groups):
+        held = cum_m[groups[k + 1][0]] - cum_m[groups[k][-1]]
         if (groups[k + 1][0] in back_at
-                and not (turn_step(judged[k]) and turn_step(judged[k + 1]))
-                and not (solid[groups[k][0]] or solid[groups[k + 1][0]])
+                and (held < settle - 1e-9
+                     or (not (turn_step(judged[k]) and turn_step(judged[k + 1]))
+                         and not (solid[groups[k][0]] or solid[groups[k + 1][0]])))
                 and abs(sum(float(angles[i - 1]) for i in groups[k] + groups[k + 1]))
                 <= 180.0 + 1e-6):
             back_at.discard(groups[k + 1][0])

@@ -839,6 +839,13 @@ def walker_labels(model: PlanModel, nodes: list[str], first: int, end: int) -> s
             if s in model.spaces}
 
 
+def nearest_on_path(path, cum, c, lo: float, hi: float):
+    """``(distance, walked distance, foot)`` (pixels) of the point of polyline ``path``
+    (stations ``cum``, pixels) between walked distances ``lo`` and ``hi`` nearest to point
+    ``c``; None when the range is empty."""
+    return _nearest_on(path, cum, c, lo, hi)
+
+
 def _nearest_on(path, cum, c, lo: float, hi: float):
     """``(distance, walked distance, foot)`` of the point of the path between walked
     distances ``lo`` and ``hi`` (pixels) nearest to ``c``, None when the range is empty."""

@@ -8,7 +8,7 @@ Units: metres along the route, degrees (positive right), pixels ``(col, row)``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -140,7 +140,11 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
             return None
-        return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
+        # a room passed through is asked where the walk turns in it (_crossings_on_walk)
+        if "turns_at" not in walk:
+            walk["turns_at"] = _crossings_on_walk(w, graph.px[path], px, nodes, model).node_m
+        tm = walk["turns_at"]
+        return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, settle,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
                               start_heading=walk["start"],
                               start_facing=model.nodes[nodes[s0]].kind == "entrance")
@@ -207,6 +211,31 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                            lambda a: rules.band_for(a).merge, breaks=rides,
                                            end=end)
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+
+
+def _crossings_on_walk(w, node_px: np.ndarray, px: np.ndarray, nodes: list[str], model):
+    """Walked path ``w`` (:class:`kbs.walked.Walked`) with each room passed through
+    placed where the walk turns in it: the walked station (``node_m``, ``node_px``) of a
+    room node whose point :func:`room_crossing_px` moved (``px[i]`` against the node's own
+    ``node_px[i]``, pixels ``(x, y)``) is the walked path's point nearest ``px[i]`` between
+    its neighbours' stations. The walked path is pulled through the room's own node's
+    station; measured there (a room's label point on the straight leg beyond the corner),
+    the walked turn at a big room's corner read 0 and dropped a -67 degree turn
+    (stage889 AB -> F)."""
+    m = model.scale.m_per_px
+    from kbs.walked import stations
+
+    cum = stations(w)
+    node_m, node_at = w.node_m.astype(float).copy(), np.asarray(w.node_px, float).copy()
+    moved = False
+    for i in range(1, len(nodes) - 1):
+        if model.nodes[nodes[i]].kind != "room" or np.allclose(px[i], node_px[i]):
+            continue
+        hit = doormod.nearest_on_path(w.px, cum, px[i], node_m[i - 1] / m, node_m[i + 1] / m)
+        if hit is not None:
+            node_m[i], node_at[i] = hit[1] * m, hit[2]
+            moved = True
+    return replace(w, node_m=node_m, node_px=node_at) if moved else w
 
 
 def _leave_window(model: PlanModel, nodes: list[str], seg_m, s0: int, end: int,
