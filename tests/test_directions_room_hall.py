@@ -124,13 +124,7 @@ def _l_room(r_label=None):
     through it; T is the 1st door on the left after it. Returns ``(model, entrance node,
     topology, truth)``; truth ``points``: the walk's corners (pixels), ``doors``: R's two
     door centres, ``t_door``: T's door centre."""
-    import cv2
-    import numpy as np
-
-    from cognitive_map import Entrance, PlanModel, Scale, Space
-    from helpers_boxes import box_canvas
-    from perception.pipeline import centre_lines
-    from perception.topology import DoorIn, RoomIn, build_topology
+    from helpers_boxes import box_canvas, gapped_model
 
     M, ROBOT_M, SHAPE = 0.05, 0.25, (230, 320)
     free, lab, box = box_canvas(SHAPE)
@@ -140,38 +134,14 @@ def _l_room(r_label=None):
     box(244, 310, 92, 128, 2)          # corridor C
     box(250, 300, 30, 88, 4)           # room T north of C
     gaps = [(71, 89, 186, 190, 3), (240, 244, 101, 119, 3), (266, 284, 88, 92, 4)]
-    spaces_of = {0: ("S1", "S3"), 1: ("S2", "S3"), 2: ("S2", "S4")}
-    thin = lab.copy()
-    for a, z, p, q, k in gaps:
-        free[p:q, a:z] = True
-        lab[p:q, a:z] = k
-    centre = [((a + z) / 2, (p + q) / 2) for a, z, p, q, _ in gaps]
-    clear = cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, 5)
-    corr = np.isin(thin, [1, 2])
-    node_px, node_deg, branches = centre_lines(corr, M, walkable=(clear * M >= ROBOT_M) & corr)
-    names = {3: "R", 4: "T"}
-    label_pt = {k: tuple(float(v) for v in np.argwhere(thin == k).mean(axis=0)[::-1])
-                for k in names}
-    if r_label is not None:            # R's label point where a drawing printed its name
-        label_pt[3] = r_label
+    spaces_of = {0: (1, 3), 1: (2, 3), 2: (2, 4)}
     entrance = (12.0, 208.0)
-    doors = [DoorIn(c, 0.9, (int(a[1]), int(b[1]))) for c, (a, b) in
-             zip(centre, spaces_of.values())]
-    top = build_topology(branches, node_px, node_deg, scale=Scale(M, SHAPE[0]),
-                         clearance_px=clear, free=free, labels=lab,
-                         space_ids={i: f"S{i}" for i in range(1, 5)}, corridor_labels={1, 2},
-                         doors=doors, rooms=[RoomIn(k, f"S{k}", n, label_pt[k])
-                                             for k, n in names.items()],
-                         entrances=[("EN1", "entrance", entrance)], robot_radius_m=ROBOT_M)
-    spaces = {f"S{k}": Space(f"S{k}", "room", n, k, label_pt[k], 5.0, (), (), top.room_nodes[k])
-              for k, n in names.items()}
-    spaces["S1"] = Space("S1", "corridor", "corridor A", 1, entrance, 10.0)
-    spaces["S2"] = Space("S2", "corridor", "corridor C", 2, (280.0, 110.0), 10.0)
-    ent = Entrance("EN1", "entrance", entrance, top.entrance_nodes["EN1"])
-    m = PlanModel(name="L room", source="<test>", shape=SHAPE, scale=Scale(M, SHAPE[0]),
-                  robot_radius_m=ROBOT_M, nodes=top.nodes, edges=top.edges, doors=top.doors,
-                  spaces=spaces, corridors=top.corridors, turnings=top.turnings,
-                  junctions=top.junctions, entrances={"EN1": ent}, labels=lab)
+    m, top, centre, _ = gapped_model(
+        free, lab, gaps, spaces_of,
+        {3: "R", 4: "T"}, {1: ("corridor A", entrance), 2: ("corridor C", (280.0, 110.0))},
+        entrance, name="L room", m_per_px=M, robot_m=ROBOT_M,
+        label_px=None if r_label is None else {3: r_label})
+    ent = m.entrances["EN1"]
     # the walk: A's line to the door's foot, up the strip's middle to the top strip's
     # middle line, east along it through R's east door onto C's line
     points = [entrance, (80.0, 208.0), (80.0, 110.0), (242.0, 110.0), (300.0, 110.0)]

@@ -27,17 +27,13 @@ from __future__ import annotations
 
 import re
 
-import cv2
-import numpy as np
 import pytest
 
-from cognitive_map import Entrance, PlanModel, Scale, Space, side_of, turn_angle_deg
+from cognitive_map import side_of, turn_angle_deg
 from kbs.engine import infer_routes
 from kbs.explain import explain_door
 from kbs.rulebase import load_rules
-from perception.pipeline import centre_lines
-from perception.topology import DoorIn, RoomIn, build_topology
-from helpers_boxes import box_canvas
+from helpers_boxes import box_canvas, gapped_model
 from test_topology_small_hall import SHAPE, M, ROBOT_M, _door_node, hall_model
 
 RULES = load_rules()
@@ -167,33 +163,12 @@ def _rooms_between(turning: bool):
         spaces_of = {0: (1, 3), 1: (2, 3), 2: (1, 5), 3: (2, 6), 4: (2, 4)}
         entrance = (12.0, 177.5)
         a_row, c_row = 177.5, 73.5
-    thin = lab.copy()
-    for a, z, p, q, k in gaps:
-        free[p:q, a:z] = True
-        lab[p:q, a:z] = k
-    centre = [((a + z) / 2, (p + q) / 2) for a, z, p, q, _ in gaps]
-    clear = cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, 5)
-    corr = np.isin(thin, [1, 2])
-    node_px, node_deg, branches = centre_lines(corr, M, walkable=(clear * M >= ROBOT_M) & corr)
     names = {3: "R", 4: "T", 5: "P", 6: "U"}
-    label_pt = {k: tuple(float(v) for v in np.argwhere(thin == k).mean(axis=0)[::-1])
-                for k in names}
-    doors = [DoorIn(c, 0.9, spaces_of[i]) for i, c in enumerate(centre)]
-    top = build_topology(branches, node_px, node_deg, scale=Scale(M, SHAPE[0]),
-                         clearance_px=clear, free=free, labels=lab,
-                         space_ids={i: f"S{i}" for i in range(1, 7)}, corridor_labels={1, 2},
-                         doors=doors, rooms=[RoomIn(k, f"S{k}", n, label_pt[k])
-                                             for k, n in names.items()],
-                         entrances=[("EN1", "entrance", entrance)], robot_radius_m=ROBOT_M)
-    spaces = {f"S{k}": Space(f"S{k}", "room", n, k, label_pt[k], 5.0, (), (), top.room_nodes[k])
-              for k, n in names.items()}
-    spaces["S1"] = Space("S1", "corridor", "corridor A", 1, entrance, 10.0)
-    spaces["S2"] = Space("S2", "corridor", "corridor C", 2, (250.0, c_row), 10.0)
-    ent = Entrance("EN1", "entrance", entrance, top.entrance_nodes["EN1"])
-    m = PlanModel(name="rooms between", source="<test>", shape=SHAPE, scale=Scale(M, SHAPE[0]),
-                  robot_radius_m=ROBOT_M, nodes=top.nodes, edges=top.edges, doors=top.doors,
-                  spaces=spaces, corridors=top.corridors, turnings=top.turnings,
-                  junctions=top.junctions, entrances={"EN1": ent}, labels=lab)
+    m, top, centre, label_pt = gapped_model(
+        free, lab, gaps, spaces_of, names,
+        {1: ("corridor A", entrance), 2: ("corridor C", (250.0, c_row))}, entrance,
+        name="rooms between", m_per_px=M, robot_m=ROBOT_M)
+    ent = m.entrances["EN1"]
     a, b = centre[0], centre[1]
     # the truth's walk: along A's line to the first door's foot, across the room door to
     # door, and from the second door's foot on C's line east
