@@ -222,9 +222,9 @@ def _crossings_on_walk(w, node_px: np.ndarray, px: np.ndarray, nodes: list[str],
     station; measured there (a room's label point on the straight leg beyond the corner),
     the walked turn at a big room's corner read 0 and dropped a -67 degree turn
     (stage889 AB -> F)."""
-    m = model.scale.m_per_px
     from kbs.walked import stations
 
+    m = model.scale.m_per_px
     cum = stations(w)
     node_m, node_at = w.node_m.astype(float).copy(), np.asarray(w.node_px, float).copy()
     moved = False

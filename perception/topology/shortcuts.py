@@ -428,7 +428,7 @@ def add_hall_shortcuts(b, door_recs, corridor_labels, robot_radius_m: float,
             if n0 == n1 or frozenset((n0, n1)) in joined:
                 continue  # the same corner, or a piece another shortcut already laid
             joined.add(frozenset((n0, n1)))
-            door = door_at.get(n0) or door_at.get(n1) if kind == "room" else None
+            door = (door_at.get(n0) or door_at.get(n1)) if kind == "room" else None
             b.edge(n0, n1, pts[i0:i1 + 1], "doorway" if door is not None else kind,
                    tags=frozenset({"shortcut"}) | (door.tags if door is not None else frozenset()))
     return turning_info
