@@ -257,13 +257,30 @@ def run_long_concourse(seed, rules, sample, rng) -> Tally:
     return t
 
 
-def run_corners(seed, rules) -> Tally:
-    """One sharp corner of a 2 m corridor, 15 m legs, at held-out angles (a seeded jitter
-    of the band middles and edges, never within 3 degrees of a band edge)."""
+def sharp_corner(turn_deg: float):
+    """A 2 m corridor (40 px at 0.05 m/px) drawn as one corner of ``turn_deg`` (positive =
+    right in image coordinates, rows down) between two 15 m legs, perceived as an
+    occupancy map: (plan model, id of the start's dead end, id of the far end's)."""
     import cv2
 
     from perception.pipeline import perceive_array
 
+    img = np.zeros((900, 1000), np.uint8)
+    a = np.array([100.0, 200.0] if turn_deg > 0 else [100.0, 700.0])
+    b = a + [600, 0]
+    th = math.radians(turn_deg)
+    c = b + 600 * np.array([math.cos(th), math.sin(th)])
+    cv2.polylines(img, [np.array([a, b, c]).astype(np.int32)], False, 255, 40)
+    m = perceive_array(img, M_PER_PX, None, style="occupancy", name="corner")
+    ends = [n for n in m.nodes.values() if n.kind == "dead_end"]
+    s = min(ends, key=lambda n: math.dist(n.px, a))
+    e = min(ends, key=lambda n: math.dist(n.px, c))
+    return m, s.id, e.id
+
+
+def run_corners(seed, rules) -> Tally:
+    """One sharp corner of a 2 m corridor, 15 m legs, at held-out angles (a seeded jitter
+    of the band middles and edges, never within 3 degrees of a band edge)."""
     rng = random.Random(seed)
     edges = sorted({b.min_deg for b in rules.bands} | {b.max_deg for b in rules.bands})
     angles = []
@@ -274,24 +291,17 @@ def run_corners(seed, rules) -> Tally:
                 angles.append(sign * round(a, 1))
     t = Tally("sharp corners (2 m corridor)")
     for turn in angles:
-        img = np.zeros((900, 1000), np.uint8)
-        a = np.array([100.0, 200.0] if turn > 0 else [100.0, 700.0])
-        b = a + [600, 0]
-        th = math.radians(turn)
-        c = b + 600 * np.array([math.cos(th), math.sin(th)])
-        cv2.polylines(img, [np.array([a, b, c]).astype(np.int32)], False, 255, 40)
-        m = perceive_array(img, M_PER_PX, None, style="occupancy", name="corner")
-        ends = [n for n in m.nodes.values() if n.kind == "dead_end"]
-        s = min(ends, key=lambda n: math.dist(n.px, a))
-        e = min(ends, key=lambda n: math.dist(n.px, c))
-        (ans,) = answer_all(m, [(s.id, e.id)], rules)
+        m, s, e = sharp_corner(turn)
+        (ans,) = answer_all(m, [(s, e)], rules)
         t.check(ans, {"turns": 1, "turn_angles_deg": [turn]}, rules, label=f"{turn:+.1f} deg")
     return t
 
 
-def _building(layout: str, kind: str, thunk):
-    """Two levels of one generated plan joined by a ``kind`` link: 3 m into the corridor on
-    the ground floor, at the entrance on the upper floor."""
+def two_level_building(layout: str, kind: str, thunk):
+    """Two levels F0, F1 of one generated plan joined by a ``kind`` link (an annotation
+    ``links`` entry with the same id on both): 3 m into the corridor on the ground floor, at
+    the entrance on the upper floor. ``thunk()`` gives (image, generated plan). Returns
+    (joined building model, [F0 model, F1 model], the upper floor's truth)."""
     from kbs.building import join_levels
     from perception.pipeline import perceive_array
 
@@ -319,7 +329,7 @@ def run_building(seed, rules, sample, rng) -> Tally:
                               ("L", "stairs", lambda: _layout("L", seed)),
                               ("T", "lift", lambda: _layout("T", seed, rotation_deg=20.0)),
                               ("hall 8 m", "stairs", lambda: _hall(seed, 8.0, 1))]:
-        model, levels, truth = _building(name, kind, thunk)
+        model, levels, truth = two_level_building(name, kind, thunk)
         ent = next(qualify("F0", e.node) for e in levels[0].entrances.values() if not e.link)
         rooms = {s.name: qualify("F1", s.node) for s in levels[1].spaces.values()
                  if s.kind == "room"}

@@ -11,18 +11,15 @@ the generator's route from its entrance."""
 
 from __future__ import annotations
 
-import copy
-import math
-from dataclasses import replace
 
 import pytest
 
+from bench.directions_truth import two_level_building
 from kbs import render
-from kbs.building import join_levels, qualify, split
+from kbs.building import qualify, split
 from kbs.engine import infer_routes
 from kbs.explain import explain_door
 from kbs.rulebase import load_rules
-from perception.pipeline import perceive_array
 from perception.synth import generate
 from test_directions_halls import pillared_hall
 
@@ -30,24 +27,13 @@ from test_directions_halls import pillared_hall
 def building(layout: str, kind: str, opts: dict):
     """Two levels F0, F1 of one generated plan joined by a ``kind`` link; the upper
     floor's truth."""
-    levels, truth = [], None
-    for lv in ("F0", "F1"):
+    def thunk():
         if layout == "hall":
-            img, plan = pillared_hall(**opts)
-        else:
-            plan = generate(layout=layout, **opts)
-            img = plan.image
-        tr = plan.truth
-        ann = copy.deepcopy(plan.annotations)
-        e = tr["entrances"][0]["px"]
-        (x0, y0), (x1, y1) = tr["corridors"][0]["centerline_px"][:2]
-        k = (3.0 if lv == "F0" else 0.0) / tr["m_per_px"] / math.hypot(x1 - x0, y1 - y0)
-        ann["links"] = [{"id": "S", "kind": kind, "name": kind,
-                         "px": [e[0] + (x1 - x0) * k, e[1] + (y1 - y0) * k]}]
-        m = perceive_array(img, tr["m_per_px"], ann, name=f"{layout}_{lv}")
-        levels.append(replace(m, level=lv))
-        truth = tr
-    return join_levels("tower", levels), levels, truth
+            return pillared_hall(**opts)
+        plan = generate(layout=layout, **opts)
+        return plan.image, plan
+
+    return two_level_building(layout, kind, thunk)
 
 
 @pytest.mark.parametrize("layout,kind,opts", [

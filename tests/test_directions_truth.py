@@ -13,6 +13,7 @@ import re
 import numpy as np
 import pytest
 
+from bench.directions_truth import sharp_corner
 from helpers_graph import make_model
 from helpers_truth_graph import entrance_node, model_from_truth, room_node
 from kbs import doors as doormod
@@ -377,23 +378,8 @@ def test_a_sharp_corner_through_perception_is_one_turn_of_its_word(turn, word):
     """A 2 m corridor drawn with one corner of a known angle (15 m legs, 0.05 m/px),
     perceived: one turn step whose word is the band of the drawn angle, however the medial
     axis splits the corner."""
-    import math
-
-    import cv2
-
-    from perception.pipeline import perceive_array
-
-    img = np.zeros((900, 1000), np.uint8)
-    a = np.array([100.0, 200.0] if turn > 0 else [100.0, 700.0])
-    b = a + [600, 0]
-    th = math.radians(turn)
-    c = b + 600 * np.array([math.cos(th), math.sin(th)])
-    cv2.polylines(img, [np.array([a, b, c]).astype(np.int32)], False, 255, 40)
-    m = perceive_array(img, 0.05, None, style="occupancy", name="corner")
-    ends = [n for n in m.nodes.values() if n.kind == "dead_end"]
-    s = min(ends, key=lambda n: math.dist(n.px, a))
-    t = min(ends, key=lambda n: math.dist(n.px, c))
-    ans = infer_route(m, s.id, t.id, load_rules())
+    m, s, t = sharp_corner(turn)
+    ans = infer_route(m, s, t, load_rules())
     (step,) = turn_steps(ans)
     assert step.direction == word and step.angle_deg == pytest.approx(turn, abs=5)
     assert ans.turns == 1 == summary_turnings(ans)
