@@ -108,7 +108,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         return walk
 
     def veto(a: int, b: int, g: float):
-        from kbs.walked import heading_change
+        from kbs.walked import across_to_door, heading_change
 
         if "w" not in walk:
             walk["w"] = walked_of(model, graph, path, edges, clear_m)
@@ -140,6 +140,12 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
             return None
+        # bearing across a hall to the target door beside the way walked is no turn
+        # (kbs.walked.across_to_door), unless the bends hold a decision point
+        if not any(i in decisions for i in range(a, b + 1)) and across_to_door(
+                w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
+                float(wm[s0]), walk["normal"], walk["door"]):
+            return 0.0
         # a room passed through is asked where the walk turns in it (_crossings_on_walk)
         if "turns_at" not in walk:
             walk["turns_at"] = _crossings_on_walk(w, graph.px[path], px, nodes, model).node_m

@@ -525,6 +525,48 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     return _turn(before, after)
 
 
+def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
+                   chord_m: float, lo_m: float, door_normal, door_px) -> bool:
+    """True when the walk from a group of bends (walked metres ``a_m..b_m``) on to the
+    target door (centre ``door_px``, the unit normal of its opening ``door_normal``, pixels)
+    angles across the space the walker is in to a door in the wall alongside the way walked:
+    the walked path's last corner before the door lies within ``away_m`` of the group, from
+    it the walk runs straight to the door, less than 45 degrees off the heading before (over
+    ``chord_m`` ending ``away_m`` before ``a_m``, not before ``lo_m``), the door's wall runs
+    along that heading (within 45 degrees) more than along the way across, and the door lies
+    ahead. In a hall or concourse the walker bears across to the door they are counting on
+    that side, as they do from an entrance (docs/angles.md rule 6): the generated
+    concourse s115 told a 10 m concourse's last island, 17 m before the door, as "turn
+    normal left ... the 4th door on your left" for the 49th door on the left of a straight
+    walk. A corridor's corner is no such walk: the door is then in the new leg's wall."""
+    px = np.asarray(walked.px, dtype=float)
+    if len(px) < 3 or door_normal is None or door_px is None:
+        return False
+    cum = stations(walked) * m_per_px
+    q = np.asarray(door_px, dtype=float)
+    reach = arrival_m(walked, m_per_px, q, b_m)
+    if reach is None:
+        return False
+    # the walked path's corners before the door, ignoring a stride's veer into the doorway
+    inner = [j for j in range(1, len(px) - 1) if cum[j] < reach - STRIDE_M]
+    if not inner or not (a_m - away_m <= cum[inner[-1]] <= b_m + away_m):
+        return False
+    corner = px[inner[-1]]
+    s0, s1 = max(a_m - away_m - chord_m, lo_m, 0.0), max(a_m - away_m, lo_m, 0.0)
+    if s1 - s0 < MIN_CHORD_M:
+        return False
+    at = _at(px, cum, s1)
+    before, after = at - _at(px, cum, s0), q - corner
+    nb, na = float(np.hypot(*before)), float(np.hypot(*after))
+    if nb < 1e-9 or na < 1e-9 or abs(_turn(before, after)) >= 45.0:
+        return False
+    n = np.asarray(door_normal, dtype=float)
+    wall = np.array([-n[1], n[0]]) / (float(np.hypot(*n)) or 1.0)
+    along_b, along_a = abs(float(before @ wall)) / nb, abs(float(after @ wall)) / na
+    return bool(along_b >= np.cos(np.radians(45.0)) and along_b > along_a
+                and float(before @ (q - at)) > 0)
+
+
 def _turn(before, after) -> float:
     """Degrees from heading ``before`` to ``after`` (pixel vectors), positive right."""
     cross = before[0] * after[1] - before[1] * after[0]

@@ -31,16 +31,18 @@ def _reverses(px) -> bool:
     return False
 
 
-def misses(img, plan) -> list[str]:
-    """Every generated route from the entrance answered on the perceived plan, against the
-    truth: the room perceived, a route found, the number of turn steps, the target door's
-    side and ordinal (from the last turn), no reversal of 170 degrees or more."""
+def misses(img, plan, min_length_m: float = 0.0) -> list[str]:
+    """Every generated route from the entrance (of at least ``min_length_m``) answered on
+    the perceived plan, against the truth: the room perceived, a route found, the number of
+    turn steps, the target door's side and ordinal (from the last turn), no reversal of 170
+    degrees or more."""
     tr = plan.truth
     m = perceive_array(img, tr["m_per_px"], plan.annotations, name="held-out")
     ent = next(e.node for e in m.entrances.values())
     rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
-    out = [f"{r['to']}: not perceived" for r in tr["routes"] if r["to"] not in rooms]
-    routes = [r for r in tr["routes"] if r["to"] in rooms]
+    mine = [r for r in tr["routes"] if r["length_m"] >= min_length_m]
+    out = [f"{r['to']}: not perceived" for r in mine if r["to"] not in rooms]
+    routes = [r for r in mine if r["to"] in rooms]
     answers = infer_routes(m, [(ent, rooms[r["to"]]) for r in routes], load_rules())
     for r, ans in zip(routes, answers):
         want = optimal(r)
@@ -63,6 +65,16 @@ def test_a_concourse_open_end_keeps_its_centre_line_and_its_doors():
     101's door: no route to 107, and 'turn normal right and go 0 m' to 101)."""
     img, plan = seated_concourse(1, 20)
     assert misses(img, plan) == []
+
+
+def test_bearing_across_a_concourse_to_a_door_beside_the_walk_is_no_turn():
+    """On a 10 m concourse with 50 rooms a side the walker passes the last island of seating
+    on the south side and bears left across to room 179's door in the north wall, 15 m on:
+    the walk has no corner, so 'go 168 m, the 40th door on your left', not 'go 153 m, turn
+    normal left and go 15 m, the 4th door on your left'
+    (kbs.walked.across_to_door; held-out concourse s115 room 197 the same)."""
+    img, plan = seated_concourse(1, 50)
+    assert misses(img, plan, min_length_m=150.0) == []
 
 
 def test_a_walk_from_a_hall_entrance_angling_to_a_near_door_is_no_turn():

@@ -205,9 +205,21 @@ class _Router:
                 return px[i], px[i + 1]
             return heading(i)
 
+        def before_target(i: int, did: str) -> bool:
+            # a door projected onto the target's own node (the end of the walk) is passed
+            # only if it lies before the target door along the way the walker comes: one in
+            # the wall ahead of a corridor's end, beyond the target, is not passed
+            if i != len(nodes) - 1 or len(nodes) < 2:
+                return True
+            a, b = heading(i)
+            h = (b[0] - a[0], b[1] - a[1])
+            q, t = self._door_px[did], door_px
+            return (q[0] - t[0]) * h[0] + (q[1] - t[1]) * h[1] < 0
+
         same_side_ids = [(i, did) for i in range(max(lo, 1) if len(nodes) > 1 else 0, len(nodes))
                          for did in g.doors.get(nodes[i], ()) if did != door.id
-                         and side_of(*seen_from(i), self._door_px[did]) == side]
+                         and side_of(*seen_from(i), self._door_px[did]) == side
+                         and before_target(i, did)]
 
         def behind(i: int, did: str) -> bool:
             # a door projected onto the corner node itself belongs to the leg whose wall it
