@@ -441,8 +441,19 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # corner, 3 m on, would cancel this one's turn)
             after = next((groups[j][0] for j in range(k + 1, len(groups))
                           if turning(summed(groups[j]))), None)
-            room = min(cum_m[g[0]] - cum_m[before] if before is not None else math.inf,
-                       cum_m[after] - cum_m[g[-1]] if after is not None else math.inf)
+            # (metres as walked where the walked path is known: the veto's chords are
+            # taken on it, and it cuts the corner between two turns shorter than the
+            # centre line does: warehouse N33 -84 then N32 3.8 m on along the centre
+            # line, 2.9 m walked; kept 1.8 m clear by the centre line's metres, the chord
+            # before N32 reached back round N33's walked corner and read -59 where the
+            # walker walks straight on)
+            def apart(x: int, y: int) -> float:
+                wx, wy = (walked_m(x), walked_m(y)) if walked_m is not None else (None, None)
+                if wx is None or wy is None:
+                    return cum_m[y] - cum_m[x]
+                return min(wy - wx, cum_m[y] - cum_m[x])
+            room = min(apart(before, g[0]) if before is not None else math.inf,
+                       apart(g[-1], after) if after is not None else math.inf)
             # (a group whose chord after reaches the arrival keeps its own: heading_change
             # judges the heading into the target's door there)
             if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
