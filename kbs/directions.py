@@ -441,7 +441,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # corner, 3 m on, would cancel this one's turn)
             after = next((groups[j][0] for j in range(k + 1, len(groups))
                           if turning(summed(groups[j]))), None)
-            # (metres as walked where the walked path is known: the veto's chords are
+            # (from the turn told before: metres as walked where the walked path is known: the veto's chords are
             # taken on it, and it cuts the corner between two turns shorter than the
             # centre line does: warehouse N33 -84 then N32 3.8 m on along the centre
             # line, 2.9 m walked; kept 1.8 m clear by the centre line's metres, the chord
@@ -452,8 +452,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 if wx is None or wy is None:
                     return cum_m[y] - cum_m[x]
                 return min(wy - wx, cum_m[y] - cum_m[x])
+            # (the group after is the centre line's next turn, not one told: its distance
+            # stays the centre line's, so a weave round pillars the walker walks straight
+            # past is still measured clear of its own bends)
             room = min(apart(before, g[0]) if before is not None else math.inf,
-                       apart(g[-1], after) if after is not None else math.inf)
+                       cum_m[after] - cum_m[g[-1]] if after is not None else math.inf)
             # (a group whose chord after reaches the arrival keeps its own: heading_change
             # judges the heading into the target's door there)
             if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
