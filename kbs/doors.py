@@ -254,39 +254,74 @@ def walk_heading(model: PlanModel, nodes: list[str], i: int, forward: bool = Fal
 AHEAD = "ahead"   # the side of a target door in the wall straight ahead (docs/angles.md)
 
 
-def arrival_heading(model: PlanModel, nodes: list[str], end: int, back_m: float):
+def _chain(model: PlanModel, nodes: list[str], pts=None) -> list:
+    """The route's node chain in pixels ``(x, y)``: ``pts`` (one point per route node, e.g.
+    :func:`walk_points`) when given, else the nodes' own positions."""
+    if pts is not None:
+        return [(float(p[0]), float(p[1])) for p in pts]
+    return [tuple(model.nodes[n].px) for n in nodes]
+
+
+def walk_points(model: PlanModel, nodes: list[str], ahead_deg: float = 45.0) -> list:
+    """The route's node chain as the walker walks it (pixels ``(x, y)``, one point per route
+    node): the nodes' own positions, but a room passed through (a room node between two
+    others) at the point where the walk turns inside it
+    (:func:`kbs.route_walk.room_crossing_px`, in walking order, as
+    :func:`kbs.route_walk.candidate_walk` places it for the turn angles). A room node's own
+    position is its label point (a hall's is on its centre line's chain, metres from where
+    the walker turns along the hall); the last leg to a door at the far end of a hall read
+    as a room runs from the turn inside it (docs/angles.md, "The door ahead after a room
+    passed through")."""
+    import numpy as np
+
+    from kbs.route_walk import room_crossing_px
+
+    px = np.array([model.nodes[n].px for n in nodes], dtype=float).reshape(-1, 2)
+    for i in range(1, len(nodes) - 1):
+        if model.nodes[nodes[i]].kind == "room":
+            px[i] = room_crossing_px(model, nodes, px, i, ahead_deg)
+    return [(float(x), float(y)) for x, y in px]
+
+
+def arrival_heading(model: PlanModel, nodes: list[str], end: int, back_m: float, pts=None):
     """The walker's ``(from, to)`` pixels arriving at route index ``end`` along the centre
     line: from the last route node at least ``back_m`` metres (straight line) before it, so
     a stub of a leg shorter than that past a corner (a door in the corner's outer wall
-    projected onto the next leg) gives no heading of its own. None without such a node."""
+    projected onto the next leg) gives no heading of its own. None without such a node.
+    ``pts``: the node chain's points (:func:`walk_points`; default the nodes' own)."""
     if end < 1:
         return None
-    here = model.nodes[nodes[end]]
-    a = model.nodes[nodes[arrival_from(model, nodes, end, back_m)]].px
-    return None if math.dist(a, here.px) < 1e-9 else (a, here.px)
+    c = _chain(model, nodes, pts)
+    a = c[arrival_from(model, nodes, end, back_m, pts)]
+    return None if math.dist(a, c[end]) < 1e-9 else (a, c[end])
 
 
-def _route_point_back(model: PlanModel, nodes: list[str], end: int, back_m: float):
-    """The pixel point of the route's node chain ``back_m`` metres (along it) before route
-    index ``end`` (its first node when the chain is shorter)."""
+def _route_point_back(model: PlanModel, nodes: list[str], end: int, back_m: float, pts=None):
+    """The pixel point of the route's node chain (``pts``, :func:`_chain`) ``back_m`` metres
+    (along it) before route index ``end`` (its first node when the chain is shorter)."""
+    c = _chain(model, nodes, pts)
+    m = model.scale.m_per_px
     left = back_m
     for i in range(end, 0, -1):
-        a, b = model.nodes[nodes[i - 1]], model.nodes[nodes[i]]
-        seg = math.dist(a.m, b.m)
+        a, b = c[i - 1], c[i]
+        seg = math.dist(a, b) * m
         if seg >= left and seg > 0:
             t = left / seg
-            return (b.px[0] + (a.px[0] - b.px[0]) * t, b.px[1] + (a.px[1] - b.px[1]) * t)
+            return (b[0] + (a[0] - b[0]) * t, b[1] + (a[1] - b[1]) * t)
         left -= seg
-    return model.nodes[nodes[0]].px
+    return c[0]
 
 
-def arrival_from(model: PlanModel, nodes: list[str], end: int, back_m: float) -> int:
+def arrival_from(model: PlanModel, nodes: list[str], end: int, back_m: float,
+                 pts=None) -> int:
     """Index of the last route node at least ``back_m`` metres (straight line) before route
     index ``end`` (0 when none is): the walker's heading arriving at ``end`` is from it, and
-    the bends after it are not walked when the door there is the door ahead."""
-    here = model.nodes[nodes[end]]
+    the bends after it are not walked when the door there is the door ahead. ``pts``: the
+    node chain's points (:func:`walk_points`; default the nodes' own)."""
+    c = _chain(model, nodes, pts)
+    m = model.scale.m_per_px
     j = end - 1
-    while j > 0 and math.dist(model.nodes[nodes[j]].m, here.m) < back_m:
+    while j > 0 and math.dist(c[j], c[end]) * m < back_m:
         j -= 1
     return max(j, 0)
 
@@ -324,7 +359,7 @@ def target_side(a, b, centre, normal, facing_deg: float, off_line_px: float) -> 
 
 
 def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
-               walked_heading=None, normal=None, leg_start: int = 0) -> bool:
+               walked_heading=None, normal=None, leg_start: int = 0, pts=None) -> bool:
     """Is the target ``door`` at route index ``end`` the door ahead (``ahead`` =
     ``(ahead_deg, ahead_back_m, ahead_offset_m)``, doors.toml; None: never)? Its wall faces
     the walker along the last leg: the door's normal into its room (``normal``:
@@ -341,11 +376,16 @@ def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
     and its centre lies within ``ahead_offset_m`` of the walker's line: the way the route
     runs ``ahead_back_m`` before the door's node (from its point twice that far back),
     continued (in front of them, not in the wall beside a corner they turn at).
+
+    The route's node chain is ``pts`` (pixels, one point per route node: :func:`walk_points`,
+    a room passed through at the point its walk turns in) when given, else the nodes' own
+    positions.
     """
     if ahead is None or door is None:
         return False
     deg, back_m, offset_m = ahead
-    h = arrival_heading(model, nodes, end, back_m)
+    c = _chain(model, nodes, pts)
+    h = arrival_heading(model, nodes, end, back_m, c)
     if h is None:
         return False
     if normal is not None:
@@ -358,24 +398,24 @@ def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
         if p is not None:
             into = (p[0] - door.centre_px[0], p[1] - door.centre_px[1])
         else:
-            p = model.nodes[nodes[end]].px
+            p = c[end]
             into = (door.centre_px[0] - p[0], door.centre_px[1] - p[1])
     hc = (h[1][0] - h[0][0], h[1][1] - h[0][1])
     if not faces_walker(into, hc, deg):
         return False
     # in front of the walker: the door's centre near their line, the way they walk back_m
     # before the door's node (from the route's point twice that far back), continued
-    p = _route_point_back(model, nodes, end, back_m)
-    p0 = _route_point_back(model, nodes, end, 2.0 * back_m)
+    p = _route_point_back(model, nodes, end, back_m, c)
+    p0 = _route_point_back(model, nodes, end, 2.0 * back_m, c)
     u = (p[0] - p0[0], p[1] - p0[1])
     un = math.hypot(*u)
     if un > 1e-9:
         off = abs(u[0] * (door.centre_px[1] - p[1]) - u[1] * (door.centre_px[0] - p[0])) / un
         if off * model.scale.m_per_px > offset_m + 1e-9:
             return False
-    j = arrival_from(model, nodes, end, back_m)
-    a = model.nodes[nodes[min(max(leg_start, 0), end)]].px
-    b = model.nodes[nodes[j if j > leg_start else end]].px
+    j = arrival_from(model, nodes, end, back_m, c)
+    a = c[min(max(leg_start, 0), end)]
+    b = c[j if j > leg_start else end]
     leg = (b[0] - a[0], b[1] - a[1])
     if math.hypot(*leg) > 1e-9 and not faces_walker(into, leg, deg):
         return False
@@ -636,12 +676,25 @@ def _point_at(path, cum, s: float):
 CORNER_MIN_DEG = 20.0
 
 
-def _turn_sign(model: PlanModel, nodes: list[str], lo: int, i: int, hi: int) -> float:
+def _turn_sign(model: PlanModel, nodes: list[str], lo: int, i: int, hi: int,
+               pts=None) -> float:
     """The sign (+1 right, -1 left, 0 none; pixels, rows down) of the route's turn at route
     node ``i``: from the straight line from node ``lo`` (the stretch's start) to it onto the
     one from it to node ``hi`` (the next stretch's start, or the arrival). The stretches'
-    own headings, not the hops at the node: a hall's centre line may dip and rise about it."""
-    a, p, b = (model.nodes[nodes[q]].px for q in (lo, i, hi))
+    own headings, not the hops at the node: a hall's centre line may dip and rise about it.
+    ``pts``: the node chain's points (:func:`walk_points`, a room passed through where its
+    walk turns; default the nodes' own). At a room passed through the walker comes in
+    through its door along the door's normal (:func:`kbs.route_walk.room_crossing_px`):
+    the way before is from the last node at least :data:`HEADING_BACK_M` before the
+    room's point (its door), not the stretch's start (a turn through the front door just
+    before it, then the turn inside the hall, are two turns, not one summed)."""
+    c = _chain(model, nodes, pts)
+    if pts is not None and 0 < i < len(nodes) - 1 and model.nodes[nodes[i]].kind == "room":
+        j = i - 1
+        while j > lo and math.dist(c[j], c[i]) * model.scale.m_per_px < HEADING_BACK_M:
+            j -= 1
+        lo = max(lo, j)
+    a, p, b = (c[q] for q in (lo, i, hi))
     cross = (p[0] - a[0]) * (b[1] - p[1]) - (p[1] - a[1]) * (b[0] - p[0])
     return 1.0 if cross > 0 else -1.0 if cross < 0 else 0.0
 
@@ -1013,8 +1066,13 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     labels = np.asarray(labels)
     m = model.scale.m_per_px
     cum = _path_cum(path)
-    st = stations if stations is not None else node_stations(path, [model.nodes[n].px
-                                                                     for n in nodes])
+    # the route's node chain as walked: a room passed through at the point its walk turns
+    # in (walk_points), not at its label point (which may lie beyond the corner, on the
+    # hall's centre line: the count's restart there came after the doors passed along the
+    # hall, a right turn inside the hall read as a left one, and the door ahead at the
+    # hall's far end was judged from a diagonal leg)
+    chain = walk_points(model, nodes, ahead[0] if ahead is not None else FACING_DEG)
+    st = stations if stations is not None else node_stations(path, chain)
     first = walk_start(model, nodes)
     if end <= first:
         return []
@@ -1041,7 +1099,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         # was counted after the turn when the restart moved back to the cut)
         bst.append(walked_corner(path, cum, st[b], st[b], min(st[b] + reach, nxt),
                                  _turn_sign(model, nodes, bounds[k - 1], b,
-                                            bounds[k + 1] if k + 1 < len(bounds) else end)))
+                                            bounds[k + 1] if k + 1 < len(bounds) else end,
+                                            chain)))
     walked_spaces = walker_spaces(model, nodes, first, end)
     through: set[str] = set()
     for i in range(len(nodes)):
@@ -1100,9 +1159,10 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
 
     def leg(i: int, step: int):
         # the centre line's heading from route node i to the next distinct one that way
-        p = model.nodes[nodes[i]].px
+        # (on the chain as walked: a room passed through where its walk turns)
+        p = chain[i]
         for q in range(i + step, len(nodes) if step > 0 else -1, step):
-            r = model.nodes[nodes[q]].px
+            r = chain[q]
             if math.dist(p, r) > 1e-6:
                 return (r[0] - p[0], r[1] - p[1]) if step > 0 else (p[0] - r[0], p[1] - r[1])
         return None
@@ -1152,8 +1212,10 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             # labels the target with the answer's own side anyway)
             side = target_side(a, b, c, n, ahead[0] if ahead is not None else FACING_DEG,
                                (ahead[2] if ahead is not None else 0.5) / m)
+            # the last leg judged on the chain as walked: a room passed through at the
+            # point its walk turns in (walk_points), not at its label point
             if door_ahead(model, nodes, end, d, ahead, walked_heading=h, normal=n,
-                          leg_start=bounds[k]):
+                          leg_start=bounds[k], pts=chain):
                 side = AHEAD
             out.append(PathDoor(d.id, round(s, 6), side, k))
             continue

@@ -33,23 +33,15 @@ from kbs.rulebase import load_rules
 RULES = load_rules()
 
 # (seed, target room) of routes into an along hall read as a room, seeds 1..14 (the
-# benchmark's are 101 on). The xfail ones tell the target door's side wrongly for a reason
-# outside the walk through the room: the door-ahead rule (kbs.doors.door_ahead, from
-# kbs.doors.doors_along_path) judges the last leg from the room node's own position (the
-# hall's label point, on the centre line's node chain), not from where the walk turns
-# inside the hall (kbs.route_walk.room_crossing_px).
-AHEAD = "door ahead judged from the room node's own position (kbs.doors.door_ahead)"
-# s2 A1 passed on its own branch and fails merged with the count's restart at the walked
-# corner (kbs.doors.walked_corner): the heading the side is judged on is then measured from
-# the corner inside the hall, 1 m before the door, and the door's wall faces it
-# (kbs.doors.target_side): "the 1st door on your right", truth left. Left for issue 11.
-CORNER = "side judged on the 1 m from the walked corner inside the hall (kbs.doors.target_side)"
+# benchmark's are 101 on). The target door's side and ordinal are judged on the route's node
+# chain as walked (kbs.doors.walk_points: the hall at the point its walk turns in,
+# kbs.route_walk.room_crossing_px, not at its label point on the centre line's node chain):
+# the door ahead at the hall's far end (kbs.doors.door_ahead), the turn's sign inside the
+# hall and the count's restart there (kbs.doors.doors_along_path, kbs.doors.walked_corner).
 CASES = [
-    (2, "A1", CORNER), (2, "A2", AHEAD), (3, "C1", None), (3, "C2", None),
-    (6, "C1", AHEAD), (6, "C2", None), (7, "C1", None), (7, "C2", AHEAD),
-    (8, "A1", AHEAD), (8, "A2", None), (10, "A1", AHEAD), (10, "A2", AHEAD),
-    (10, "A3", None), (11, "A1", None), (11, "A2", None), (12, "A1", AHEAD),
-    (12, "A2", AHEAD),
+    (2, "A1"), (2, "A2"), (3, "C1"), (3, "C2"), (6, "C1"), (6, "C2"), (7, "C1"), (7, "C2"),
+    (8, "A1"), (8, "A2"), (10, "A1"), (10, "A2"), (10, "A3"), (11, "A1"), (11, "A2"),
+    (12, "A1"), (12, "A2"),
 ]
 
 
@@ -89,8 +81,7 @@ def _answer(seed: int, room: str):
     return ans, want, what
 
 
-@pytest.mark.parametrize("seed,room", [(s, r) for s, r, _ in CASES],
-                         ids=[f"s{s} {r}" for s, r, _ in CASES])
+@pytest.mark.parametrize("seed,room", CASES, ids=[f"s{s} {r}" for s, r in CASES])
 def test_the_turn_through_the_door_and_the_turn_inside_the_hall_are_two(seed, room):
     ans, want, what = _answer(seed, room)
     turns = [s for s in ans.steps if s.kind == "turn"]
@@ -102,11 +93,7 @@ def test_the_turn_through_the_door_and_the_turn_inside_the_hall_are_two(seed, ro
     assert turns[0].door is not None, what
 
 
-@pytest.mark.parametrize(
-    "seed,room",
-    [pytest.param(s, r, marks=pytest.mark.xfail(reason=why, strict=False)) if why
-     else pytest.param(s, r) for s, r, why in CASES],
-    ids=[f"s{s} {r}" for s, r, _ in CASES])
+@pytest.mark.parametrize("seed,room", CASES, ids=[f"s{s} {r}" for s, r in CASES])
 def test_the_target_door_is_told_from_the_walk_along_the_hall(seed, room):
     ans, want, what = _answer(seed, room)
     td = ans.target_door
