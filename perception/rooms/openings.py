@@ -127,3 +127,47 @@ def _line_chords(free, m_per_px, chords, width_m, struct=None):
         if np.min(np.hypot(*(have - c).T)) > lim:
             out.append((a, b, w))
     return out
+
+
+def _narrowing_once_closed(saddles, lines, free, dist, door_px, contrast, reach_px,
+                           opening_contrast=None):
+    """Which saddle chords (bool, one per chord) are still narrowings once the wall-line
+    chords ``lines`` (step 5b: the mouths of bays, cubicles, open offices) are drawn in.
+
+    A saddle is found on the free space as scanned, where a corridor between two rows of
+    bays open along it widens into every bay; the wall-line step then closes the bays'
+    mouths, and the corridor between the mouths is as wide as the gap between the
+    partitions' ends (lab_a_scan: 1.2 m everywhere, and each partition line was a
+    "doorway" that made the corridor a chain of rooms, audit F8). So the saddle test's own
+    criterion, a doorway is an opening ``contrast`` (1.25) times narrower than the free
+    space on both sides, is asked again on the plan as it is segmented: walking from the
+    chord's middle along its normal (up to ``reach_px``, to the first wall) on the free
+    space with ``lines`` drawn as wall, the largest clearance on each side must be
+    ``contrast`` times the chord's half width (``opening_contrast`` for chords wider than
+    ``door_px``, as step 5a). Only a chord that passes the same walk on the open plan
+    (``free``, ``dist``) and fails it on the closed one is False: a chord the walk cannot
+    confirm on the open plan either (a door off a corridor no wider than itself, found by
+    the saddle test's windows) is not judged here. Pixels (col, row); ``dist`` the EDT of
+    ``free`` in px."""
+    from perception.rooms.chords import _ipt
+    from perception.rooms.fill import _edt
+
+    ok = np.ones(len(saddles), bool)
+    if not saddles or not lines:
+        return ok
+    import cv2
+
+    closed = free.astype(np.uint8)
+    for a, b, _ in lines:
+        cv2.line(closed, _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
+    closed = closed.view(bool)
+    cdist = _edt(closed)
+    w = np.array([c[2] for c in saddles], np.float64)
+    ratio = np.where(w > door_px, opening_contrast or contrast, contrast)
+    for r in np.unique(ratio).tolist():
+        idx = np.flatnonzero(ratio == r)
+        part = [saddles[i] for i in idx.tolist()]
+        before = _wider_both_sides(part, free, dist, r, reach_px)
+        after = _wider_both_sides(part, closed, cdist, r, reach_px)
+        ok[idx] = ~before | after
+    return ok
