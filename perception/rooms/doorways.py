@@ -12,7 +12,8 @@ import numpy as np
 from perception.rooms.chords import _Rays, _best_chord, _chord, _ipt, _sides_of
 from perception.rooms.fill import _edt, _fill_through_holes
 from perception.rooms.merging import _merge_small
-from perception.rooms.openings import _clear_openings, _line_chords, _narrowing_once_closed
+from perception.rooms.openings import (_clear_openings, _closed_plan, _line_chords,
+                                       _narrowing_once_closed, _within_corridor)
 from perception.rooms.spaces import Doorway
 
 
@@ -262,14 +263,21 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         # (the widest by two pixels more: a 3 m gap drawn or scanned is 60-62 px at 5 cm)
         lines = _line_chords(free, m_per_px, chords,
                              (door_width_m[1] / 2, max_m + 2 * m_per_px), struct)
-        # a saddle whose narrowing was only the bays open beside it is no doorway once
-        # their mouths are closed (a corridor between rows of open offices, audit F8)
-        still = _narrowing_once_closed(chords, lines, free, free_dist, door_width_m[1] / m_per_px,
-                                       contrast, 2.5 / m_per_px,
+    else:
+        lines = []
+    if chords:
+        # a saddle is a doorway only when it is a narrowing of the plan as segmented (the
+        # bays' mouths closed): not where the narrowing was only the bays open beside it,
+        # nor a narrowing within one corridor that goes on as wide both ways (the door
+        # gaps and bays along it are a minority of its length; audit F8)
+        closed = _closed_plan(free, lines)
+        still = _narrowing_once_closed(chords, closed, free, free_dist,
+                                       door_width_m[1] / m_per_px, contrast, 2.5 / m_per_px,
                                        opening[1] if opening else None)
+        still &= ~_within_corridor(chords, closed, contrast, rise_m / m_per_px, 1.0 / m_per_px)
         chords = [c for c, k in zip(chords, still.tolist()) if k]
-        n_saddle = len(chords)
-        chords += lines
+    n_saddle = len(chords)
+    chords += lines
     # wall-line chords close a straight wall: no furniture gap, never merged for width
     structural = [False] * n_saddle + [True] * (len(chords) - n_saddle)
     # a cut is an opening in a wall: it crosses the wall's line with free space on both

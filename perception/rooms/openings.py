@@ -4,6 +4,8 @@ narrowing (the Voronoi critical-point test, step 5a), and the gaps of straight w
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -129,10 +131,26 @@ def _line_chords(free, m_per_px, chords, width_m, struct=None):
     return out
 
 
-def _narrowing_once_closed(saddles, lines, free, dist, door_px, contrast, reach_px,
+def _closed_plan(free, lines):
+    """``free`` (bool) with the chords ``lines`` ``((col, row), (col, row), width_px)``
+    drawn as wall (8-connected lines, as the labelling cuts them): the plan as segmented."""
+    import cv2
+
+    from perception.rooms.chords import _ipt
+
+    if not lines:
+        return free
+    closed = free.astype(np.uint8)
+    for a, b, _ in lines:
+        cv2.line(closed, _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
+    return closed.view(bool)
+
+
+def _narrowing_once_closed(saddles, closed, free, dist, door_px, contrast, reach_px,
                            opening_contrast=None):
     """Which saddle chords (bool, one per chord) are still narrowings once the wall-line
-    chords ``lines`` (step 5b: the mouths of bays, cubicles, open offices) are drawn in.
+    chords of step 5b (the mouths of bays, cubicles, open offices) are drawn in
+    (``closed``, :func:`_closed_plan`).
 
     A saddle is found on the free space as scanned, where a corridor between two rows of
     bays open along it widens into every bay; the wall-line step then closes the bays'
@@ -141,26 +159,18 @@ def _narrowing_once_closed(saddles, lines, free, dist, door_px, contrast, reach_
     "doorway" that made the corridor a chain of rooms, audit F8). So the saddle test's own
     criterion, a doorway is an opening ``contrast`` (1.25) times narrower than the free
     space on both sides, is asked again on the plan as it is segmented: walking from the
-    chord's middle along its normal (up to ``reach_px``, to the first wall) on the free
-    space with ``lines`` drawn as wall, the largest clearance on each side must be
-    ``contrast`` times the chord's half width (``opening_contrast`` for chords wider than
-    ``door_px``, as step 5a). Only a chord that passes the same walk on the open plan
-    (``free``, ``dist``) and fails it on the closed one is False: a chord the walk cannot
-    confirm on the open plan either (a door off a corridor no wider than itself, found by
-    the saddle test's windows) is not judged here. Pixels (col, row); ``dist`` the EDT of
-    ``free`` in px."""
-    from perception.rooms.chords import _ipt
+    chord's middle along its normal (up to ``reach_px``, to the first wall) on ``closed``,
+    the largest clearance on each side must be ``contrast`` times the chord's half width
+    (``opening_contrast`` for chords wider than ``door_px``, as step 5a). Only a chord
+    that passes the same walk on the open plan (``free``, ``dist``) and fails it on the
+    closed one is False: a chord the walk cannot confirm on the open plan either (a door
+    off a corridor no wider than itself, found by the saddle test's windows) is not
+    judged here. Pixels (col, row); ``dist`` the EDT of ``free`` in px."""
     from perception.rooms.fill import _edt
 
     ok = np.ones(len(saddles), bool)
-    if not saddles or not lines:
+    if not saddles or closed is free:
         return ok
-    import cv2
-
-    closed = free.astype(np.uint8)
-    for a, b, _ in lines:
-        cv2.line(closed, _ipt(a), _ipt(b), 0, 1, cv2.LINE_8)
-    closed = closed.view(bool)
     cdist = _edt(closed)
     w = np.array([c[2] for c in saddles], np.float64)
     ratio = np.where(w > door_px, opening_contrast or contrast, contrast)
@@ -171,3 +181,72 @@ def _narrowing_once_closed(saddles, lines, free, dist, door_px, contrast, reach_
         after = _wider_both_sides(part, closed, cdist, r, reach_px)
         ok[idx] = ~before | after
     return ok
+
+
+def _within_corridor(chords, free, contrast, rise_px, piece_px, depth=3.0):
+    """Which chords (bool, one per chord) lie *within* a corridor: a narrowing of one
+    corridor that goes on, about as wide as the chord, on both sides, not a doorway
+    between two spaces.
+
+    On each side, walking from the chord's middle along the corridor (of the directions
+    within 30 degrees of the chord's normal, the one with the longest free run: jambs
+    scanned a pixel or two apart along the corridor tilt the chord by up to 15-20
+    degrees), the width across the way (the free run at right angles, both ways) is
+    measured at every pixel up to ``depth`` (3, step 5b's corridor-cap test) chord widths
+    on; the side is a *corridor piece* when somewhere along it the width stays under
+    ``contrast`` times and ``2 * rise_px`` above the chord's width for ``piece_px`` or
+    more in a row (the caller: the larger of the chord's width and 1 m, a person's few
+    steps; a door in a wall, even a 0.45 m thick one, is narrow for the wall's depth only).
+    That is the saddle test's own criterion (a doorway is an opening ``door_contrast``
+    (1.25) times and ``door_rise_m`` narrower than the spaces it joins) asked of the
+    corridor beyond the chord instead of the widest clearance in a window beside it: a
+    corridor's side is interrupted by openings, and two office doors side by side either
+    side of a partition's end, or the bays between partitions, make the partition's end a
+    saddle of the clearance though the corridor is as wide on both sides (lab_a_scan's
+    south corridor: 1.3 m, with a 1.3 m "doorway" at every partition between two door
+    gaps, audit F8). A room behind a door is wider than the door all across its depth, and
+    a door in a wall across a corridor is much narrower than the corridor. ``free``: the
+    plan as segmented (the wall-line chords drawn in); pixels (col, row)."""
+    if not chords:
+        return np.zeros(0, bool)
+    a = np.array([c[0] for c in chords], np.float64)
+    b = np.array([c[1] for c in chords], np.float64)
+    w = np.array([c[2] for c in chords], np.float64) + 1.0
+    piece = np.maximum(np.asarray(piece_px, np.float64), w)
+    mid = (a + b) / 2
+    v = (b - a) / np.maximum(np.hypot(*(b - a).T), 1e-9)[:, None]
+    nrm = np.stack([-v[:, 1], v[:, 0]], 1)
+    wide_at = np.maximum(contrast * w, w + 2.0 * rise_px)
+    reach = float(depth * w.max()) + 2.0
+    side_reach = float(wide_at.max()) + 2.0
+    steps = np.arange(1.0, math.floor(reach) + 1.0)
+    inside = np.ones(len(chords), bool)
+    turns = np.deg2rad(np.arange(-30.0, 30.1, 7.5))
+    for sign in (1.0, -1.0):
+        best = np.full(len(chords), -1.0)
+        u = sign * nrm
+        way = u.copy()
+        for t in turns:
+            ct, st = math.cos(t), math.sin(t)
+            d = np.stack([u[:, 0] * ct - u[:, 1] * st, u[:, 0] * st + u[:, 1] * ct], 1)
+            r = _free_run(free, mid, d, reach)
+            better = r > best
+            best[better] = r[better]
+            way[better] = d[better]
+        across = np.stack([-way[:, 1], way[:, 0]], 1)
+        n, k = len(chords), steps.size
+        q = (mid[:, None, :] + way[:, None, :] * steps[None, :, None]).reshape(-1, 2)
+        acr = np.repeat(across, k, axis=0)
+        width = (_free_run(free, q, acr, side_reach) + _free_run(free, q, -acr, side_reach)
+                 + 1).reshape(n, k)
+        # only along the free run itself, up to depth chord widths
+        along = (steps[None, :] <= best[:, None]) & (steps[None, :] <= depth * w[:, None])
+        narrow = along & (width < wide_at[:, None])
+        # the longest stretch of consecutive narrow pixels
+        runs = np.zeros(n)
+        cur = np.zeros(n)
+        for j in range(k):
+            cur = np.where(narrow[:, j], cur + 1.0, 0.0)
+            runs = np.maximum(runs, cur)
+        inside &= runs >= piece
+    return inside
