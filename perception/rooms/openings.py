@@ -221,12 +221,15 @@ def _within_corridor(chords, free, contrast, rise_px, piece_px, depth=3.0):
     side_reach = float(wide_at.max()) + 2.0
     steps = np.arange(1.0, math.floor(reach) + 1.0)
     inside = np.ones(len(chords), bool)
-    turns = np.deg2rad(np.arange(-30.0, 30.1, 7.5))
+    # the normal first, then ever further from it: a tie (runs are followed only as far
+    # as they are measured) keeps the direction nearer the normal, so a run through a
+    # door gap into a room beside the corridor does not beat the corridor's own
+    turns = np.deg2rad([0.0, 7.5, -7.5, 15.0, -15.0, 22.5, -22.5, 30.0, -30.0])
     for sign in (1.0, -1.0):
         best = np.full(len(chords), -1.0)
         u = sign * nrm
         way = u.copy()
-        for t in turns:
+        for t in turns.tolist():
             ct, st = math.cos(t), math.sin(t)
             d = np.stack([u[:, 0] * ct - u[:, 1] * st, u[:, 0] * st + u[:, 1] * ct], 1)
             r = _free_run(free, mid, d, reach)
