@@ -271,7 +271,7 @@ def _detect(free, free_dist, m_per_px, seeds, door_width_m, contrast, rise_m, mi
         # nor a narrowing within one corridor that goes on as wide both ways (the door
         # gaps and bays along it are a minority of its length; audit F8)
         closed = _closed_plan(free, lines)
-        still = _narrowing_once_closed(chords, closed, free, free_dist,
+        still = _narrowing_once_closed(chords, lines, free, free_dist,
                                        door_width_m[1] / m_per_px, contrast, 2.5 / m_per_px,
                                        opening[1] if opening else None)
         still &= ~_within_corridor(chords, closed, contrast, rise_m / m_per_px, 1.0 / m_per_px)

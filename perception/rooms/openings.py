@@ -146,11 +146,11 @@ def _closed_plan(free, lines):
     return closed.view(bool)
 
 
-def _narrowing_once_closed(saddles, closed, free, dist, door_px, contrast, reach_px,
+def _narrowing_once_closed(saddles, lines, free, dist, door_px, contrast, reach_px,
                            opening_contrast=None):
     """Which saddle chords (bool, one per chord) are still narrowings once the wall-line
-    chords of step 5b (the mouths of bays, cubicles, open offices) are drawn in
-    (``closed``, :func:`_closed_plan`).
+    chords ``lines`` of step 5b (the mouths of bays, cubicles, open offices) beside the way
+    through them are drawn in.
 
     A saddle is found on the free space as scanned, where a corridor between two rows of
     bays open along it widens into every bay; the wall-line step then closes the bays'
@@ -158,28 +158,51 @@ def _narrowing_once_closed(saddles, closed, free, dist, door_px, contrast, reach
     partitions' ends (lab_a_scan: 1.2 m everywhere, and each partition line was a
     "doorway" that made the corridor a chain of rooms, audit F8). So the saddle test's own
     criterion, a doorway is an opening ``contrast`` (1.25) times narrower than the free
-    space on both sides, is asked again on the plan as it is segmented: walking from the
-    chord's middle along its normal (up to ``reach_px``, to the first wall) on ``closed``,
-    the largest clearance on each side must be ``contrast`` times the chord's half width
-    (``opening_contrast`` for chords wider than ``door_px``, as step 5a). Only a chord
-    that passes the same walk on the open plan (``free``, ``dist``) and fails it on the
-    closed one is False: a chord the walk cannot confirm on the open plan either (a door
-    off a corridor no wider than itself, found by the saddle test's windows) is not
-    judged here. Pixels (col, row); ``dist`` the EDT of ``free`` in px."""
+    space on both sides, is asked again with the mouths closed: walking from the chord's
+    middle along its normal (up to ``reach_px``, to the first wall), the largest clearance
+    on each side must be ``contrast`` times the chord's half width (``opening_contrast``
+    for chords wider than ``door_px``, as step 5a). Only the wall-line chords that run
+    along the way through (within 45 degrees of the chord's normal) are drawn in: they
+    close what opened *beside* the passage; one across the way ahead (a room's opening
+    on the far side of the corridor a door opens onto) is another space's doorway, not a
+    side of this passage. Only a chord that passes the same walk on the open plan
+    (``free``, ``dist``) and fails it on the closed one is False: a chord the walk cannot
+    confirm on the open plan either (a door off a corridor no wider than itself, found by
+    the saddle test's windows) is not judged here. Pixels (col, row); ``dist`` the EDT of
+    ``free`` in px."""
     from perception.rooms.fill import _edt
 
     ok = np.ones(len(saddles), bool)
-    if not saddles or closed is free:
+    if not saddles or not lines:
         return ok
-    cdist = _edt(closed)
+
+    def angle(p, q):  # direction of p -> q, degrees in [0, 180)
+        return math.degrees(math.atan2(q[1] - p[1], q[0] - p[0])) % 180.0
+
+    ref = angle(*lines[0][:2])
+
+    def family(ang):  # 0: within 45 degrees of the first line's direction, 1: across it
+        return int(round(((ang - ref) % 180.0) / 90.0)) % 2
+
+    fam_line = [family(angle(a, b)) for a, b, _ in lines]
+    # a saddle's way through is its normal: the chord's direction + 90 degrees
+    fam_saddle = np.array([family(angle(a, b) + 90.0) for a, b, _ in saddles])
     w = np.array([c[2] for c in saddles], np.float64)
     ratio = np.where(w > door_px, opening_contrast or contrast, contrast)
-    for r in np.unique(ratio).tolist():
-        idx = np.flatnonzero(ratio == r)
-        part = [saddles[i] for i in idx.tolist()]
-        before = _wider_both_sides(part, free, dist, r, reach_px)
-        after = _wider_both_sides(part, closed, cdist, r, reach_px)
-        ok[idx] = ~before | after
+    for fam in (0, 1):
+        beside = [c for c, f in zip(lines, fam_line) if f == fam]
+        if not beside:
+            continue
+        closed = _closed_plan(free, beside)
+        cdist = _edt(closed)
+        for r in np.unique(ratio).tolist():
+            idx = np.flatnonzero((ratio == r) & (fam_saddle == fam))
+            if idx.size == 0:
+                continue
+            part = [saddles[i] for i in idx.tolist()]
+            before = _wider_both_sides(part, free, dist, r, reach_px)
+            after = _wider_both_sides(part, closed, cdist, r, reach_px)
+            ok[idx] = ~before | after
     return ok
 
 
