@@ -507,9 +507,22 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     # Whatever the walked path says, a heading held less than settle_m between the two
     # (a jog of 1 m each way, told "turn light left and go 1 m, turn light right" when the
     # group's reach from its first bend ended mid-jog) is no turn of its own (issue 11)
+    def settled(g) -> int:
+        # where group g's heading has settled: its first position after which the bends
+        # left sum to under threshold_deg (a 6 degree wiggle at a junction 1.7 m past a
+        # 89 degree corner is no part of the turn: willow AH -> AY held the heading 3.5 m
+        # between a right and a left across the hall, measured from the wiggle 1.8 m)
+        tot = sum(float(angles[i - 1]) for i in g)
+        acc = 0.0
+        for i in g:
+            acc += float(angles[i - 1])
+            if abs(tot - acc) < threshold_deg:
+                return i
+        return g[-1]
+
     k = 0
     while k + 1 < len(groups):
-        held = cum_m[groups[k + 1][0]] - cum_m[groups[k][-1]]
+        held = cum_m[groups[k + 1][0]] - cum_m[settled(groups[k])]
         if (groups[k + 1][0] in back_at
                 and (held < settle - 1e-9
                      or (not (turn_step(judged[k]) and turn_step(judged[k + 1]))
