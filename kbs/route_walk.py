@@ -125,8 +125,9 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             if at == "after" and not isinstance(model, bld.BuildingModel):
                 # the first choice in the space beyond a door passed through: the walked
                 # path's heading change from the way through the door (the centre line
-                # from the door into the space: the walker passes the doorway facing into
-                # it) to the way the walk goes on. Within ahead_back_m of the target's
+                # from the door into the space, the leg the door's own turn is measured
+                # onto: the walker passes the doorway facing into it) to the way the walk
+                # goes on. Within ahead_back_m of the target's
                 # door (doors.toml) the leg gives the walker no heading of its own and the
                 # door's side decides (heading_change's arrival case); farther, in an
                 # open area entered by a door the centre line's node bend is the medial
@@ -134,8 +135,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                 # left to the door of S), so the walked path says whether and which way
                 # the walker turns (docs/angles.md, "The first choice beyond a door")
                 t = max(i for i in through if i < a)
-                ids = walk.setdefault("ids", doormod.doors_passed_through(model, nodes, end))
-                way = _way_through(model, nodes, px, t, ids)
+                way = next((px[q] - px[t] for q in range(t + 1, len(nodes))
+                            if float(np.hypot(*(px[q] - px[t]))) > 1e-9), None)
                 facing()
                 wm = w.node_m
                 return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g,
@@ -429,28 +430,6 @@ def _room_chord(model: PlanModel, labels: np.ndarray, door, n: np.ndarray, lab: 
         out = (float(t[i0]), float(t[min(i1, len(t) - 1)]))
     memo[key] = out
     return out
-
-
-def _way_through(model: PlanModel, nodes: list[str], px: np.ndarray, t: int, ids: dict):
-    """The way the walker faces passing through the door at route position ``t`` (pixels
-    ``(x, y)``, not unit): the door's normal into the space entered (the wall's depth and
-    the leaf set the way through, :func:`kbs.doors.door_normal`), else the centre line from
-    the door's node on into the space. The door's node lies on a centre line that may run
-    along the wall (a corridor's, the door's foot on it: office_a's west door, a box plan's
-    hall entered from a corridor), so the centre line's first hop from it can head along
-    the corridor, not through the door."""
-    way = next((px[q] - px[t] for q in range(t + 1, len(nodes))
-                if float(np.hypot(*(px[q] - px[t]))) > 1e-9), None)
-    door = model.doors.get(ids.get(t, ""))
-    if door is None or model.labels is None:
-        return way
-    after = next((model.nodes[nodes[j]].space for j in range(t + 1, len(nodes))
-                  if model.nodes[nodes[j]].space is not None), None)
-    sp = model.spaces.get(after) if after is not None else None
-    if sp is None or sp.label is None:
-        return way
-    n = doormod.door_normal(model, door, {sp.label})
-    return way if n is None else np.asarray(n, dtype=float)
 
 
 def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
