@@ -119,8 +119,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             at = _at_door(through, a, b, w.node_m, g, settle)
             # the leg after the choice, to the target's door node (metres, straight line)
             leg_m = float(np.hypot(*(px[end] - px[b]))) * model.scale.m_per_px
-            if at == "door" or (at == "after" and isinstance(model, bld.BuildingModel)
-                                and leg_m >= rules.door_ahead[1]):
+            # a room passed through turns where its walk turns (room_crossing_px: in along
+            # the door's normal to the room's middle, then on to the next door), a model of
+            # the walker of its own: its turn stands, as the taut path cuts across a small
+            # hall (the suite's 1.2-1.8 m hall read as a room, walked along after the door)
+            crossed = any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1))
+            if at == "door" or (at == "after" and leg_m >= rules.door_ahead[1]
+                                and (crossed or isinstance(model, bld.BuildingModel))):
                 return None
             if at == "after" and not isinstance(model, bld.BuildingModel):
                 # the first choice in the space beyond a door passed through: the walked
@@ -130,8 +135,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                 # goes on. Within ahead_back_m of the target's
                 # door (doors.toml) the leg gives the walker no heading of its own and the
                 # door's side decides (heading_change's arrival case); farther, in an
-                # open area entered by a door the centre line's node bend is the medial
-                # axis' (office_a G -> S: +32 "turn normal right" where the walker bears
+                # open area (a corridor space) entered by a door the centre line's node
+                # bend is the medial axis' (office_a G -> S: +32 "turn normal right" where the walker bears
                 # left to the door of S), so the walked path says whether and which way
                 # the walker turns (docs/angles.md, "The first choice beyond a door")
                 t = max(i for i in through if i < a)
