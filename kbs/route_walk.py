@@ -132,13 +132,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                 # path's heading change from the way through the door (the centre line
                 # from the door into the space, the leg the door's own turn is measured
                 # onto: the walker passes the doorway facing into it) to the way the walk
-                # goes on. Within ahead_back_m of the target's
-                # door (doors.toml) the leg gives the walker no heading of its own and the
-                # door's side decides (heading_change's arrival case); farther, in an
-                # open area (a corridor space) entered by a door the centre line's node
-                # bend is the medial axis' (office_a G -> S: +32 "turn normal right" where the walker bears
-                # left to the door of S), so the walked path says whether and which way
-                # the walker turns (docs/angles.md, "The first choice beyond a door")
+                # goes on. Within ahead_back_m of the target's door (doors.toml) the leg
+                # gives the walker no heading of its own and the door's side decides
+                # (heading_change's arrival case); farther, in an open area (a corridor
+                # space) entered by a door, the centre line's node bend is the medial
+                # axis' (office_a G -> S: +32 "turn normal right" where the walker bears
+                # left to S's door), so the walked path says whether and which way the
+                # walker turns (docs/angles.md, "The first choice beyond a door")
                 t = max(i for i in through if i < a)
                 way = next((px[q] - px[t] for q in range(t + 1, len(nodes))
                             if float(np.hypot(*(px[q] - px[t]))) > 1e-9), None)
