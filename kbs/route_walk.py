@@ -56,9 +56,10 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # normal, then on to the next door; its centre is put where that walk turns
     # (room_crossing_px, docs/angles.md "A room passed through")
     px = graph.px[path].copy()
+    crossed: dict[int, tuple] = {}     # a room passed through: its doors in and out
     for i in range(1, len(nodes) - 1):
         if model.nodes[nodes[i]].kind == "room":
-            px[i] = room_crossing_px(model, nodes, px, i, rules.door_ahead[0])
+            px[i], *crossed[i] = _room_crossing(model, nodes, px, i, rules.door_ahead[0])
     # leaving the origin's room: the turn at its door is from the way out of the opening
     # (the room's centre may lie to one side of the door), so "leave 112, turn left" is
     # the walker's turn into the corridor
@@ -77,8 +78,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     angles = np.round(bld.turn_angles_by_level(routing.turn_angles, px, graph.length[edges],
                                                rules.merge_within_m, anchor, rides, cabins), 2)
     angles = _fold_leave(angles, s0, fold)
-    # bends are grouped by their distance along the centre line (where they are drawn)
-    cum = [0.0] + np.cumsum(graph.length[edges]).tolist() if edges else [0.0]
+    # bends are grouped by their distance along the centre line (where they are drawn); a
+    # room passed through by the walk in and out of it (room_crossing_px): its bend is where
+    # that walk turns, not at its label point (a name printed on the far leg, 0.85 m from
+    # the exit door, grouped the turn inside with that door's: "turn right through the
+    # door", 7 m after the corner; docs/angles.md "Where a turn inside a room is told")
+    cum = [0.0] + np.cumsum(_crossed_lengths(model, graph.length[edges], px, crossed)
+                            ).tolist() if edges else [0.0]
     decisions = routing.decision_points(graph, model, path,
                                         stub_max_m=rules.decision("stub_max_m"),
                                         bypass_max_m=rules.decision("bypass_max_m"))
@@ -107,6 +113,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             walk["start"] = doormod.start_heading(model, nodes, s0, mine)
         return walk
 
+    def turns_at(w):
+        # the walked stations the veto asks a room passed through at: the walk's point
+        # nearest where it turns in the room (_crossings_on_walk without its doors)
+        if "turns_at" not in walk:
+            walk["turns_at"] = _crossings_on_walk(w, graph.px[path], px, nodes, model).node_m
+        return walk["turns_at"]
+
     def veto(a: int, b: int, g: float):
         from kbs.walked import heading_change
 
@@ -116,7 +129,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         if w is None:
             return None
         if through:
-            at = _at_door(through, a, b, w.node_m, g, settle)
+            # (a room passed through is where the walk turns in it: _crossings_on_walk)
+            at = _at_door(through, a, b, turns_at(w), g, settle)
             # the leg after the choice, to the target's door node (metres, straight line)
             leg_m = float(np.hypot(*(px[end] - px[b]))) * model.scale.m_per_px
             if at == "door" or (at == "after" and leg_m >= rules.door_ahead[1]):
@@ -141,17 +155,25 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
             return None
         # a room passed through is asked where the walk turns in it (_crossings_on_walk)
-        if "turns_at" not in walk:
-            walk["turns_at"] = _crossings_on_walk(w, graph.px[path], px, nodes, model).node_m
-        tm = walk["turns_at"]
+        tm = turns_at(w)
         return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, settle,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
                               start_heading=walk["start"],
                               start_facing=model.nodes[nodes[s0]].kind == "entrance")
 
+    def on_walk():
+        # the walked path with each room passed through at the station where the walk
+        # turns in it (_crossings_on_walk): the stations the steps are measured by
+        if "at" not in walk:
+            w = walk.get("w")
+            walk["at"] = w if w is None else _crossings_on_walk(w, graph.px[path], px, nodes,
+                                                                model, crossed)
+        return walk["at"]
+
     def walked_m(i: int):
-        w = walk.get("w")      # pulled by the veto of the turns it is asked about
-        return None if w is None else float(w.node_m[i])
+        if walk.get("w") is None:      # pulled by the veto of the turns it is asked about
+            return None
+        return float(on_walk().node_m[i])
 
     # a turn's angle is the angle between its legs, each measured over its straight length
     # (kbs.walked.legs_turn) beyond the corner's rounding (kbs.walked.corner_rounding_m, at
@@ -196,7 +218,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # (docs/angles.md "No 0 m steps"): measured as the steps are, on the walked path
     # a turn closer than that to the arrival is none: the walker has arrived; the arrival
     # is where the walker reaches the target door, as kbs.engine.route_turns measures it
-    w = walk.get("w")
+    w = on_walk() if walk.get("w") is not None else walk.get("w")
     at_m = (lambda i: cum[i]) if w is None else (lambda i: float(w.node_m[i]))
     door = doormod.target_door(model, nodes, end)
     if w is not None and door is not None and 0 < end < len(nodes) - 1 and \
@@ -210,31 +232,91 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr, dropped = dirs.fold_close_turns(instr, dropped, at_m, rules.turning_threshold_deg,
                                            lambda a: rules.band_for(a).merge, breaks=rides,
                                            end=end)
-    return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False))
+    # the walk the steps are measured on: each room passed through at its turn's station
+    return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False) if w is None
+                         else w)
 
 
-def _crossings_on_walk(w, node_px: np.ndarray, px: np.ndarray, nodes: list[str], model):
-    """Walked path ``w`` (:class:`kbs.walked.Walked`) with each room passed through
-    placed where the walk turns in it: the walked station (``node_m``, ``node_px``) of a
-    room node whose point :func:`room_crossing_px` moved (``px[i]`` against the node's own
-    ``node_px[i]``, pixels ``(x, y)``) is the walked path's point nearest ``px[i]`` between
-    its neighbours' stations. The walked path is pulled through the room's own node's
-    station; measured there (a room's label point on the straight leg beyond the corner),
-    the walked turn at a big room's corner read 0 and dropped a -67 degree turn
-    (stage889 AB -> F)."""
+def _crossed_lengths(model: PlanModel, seg_m, px: np.ndarray, crossed: dict) -> np.ndarray:
+    """The route's edge lengths ``seg_m`` (metres, edge ``k`` from route position ``k`` to
+    ``k + 1``) with the two edges at each room passed through whose turn point was found
+    from its door in (``crossed[i]``, :func:`_room_crossing`) replaced by the straight
+    walk from the node before to the turn point ``px[i]`` and on to the node after (the
+    lengths :func:`_legs_line` measures the legs on). The room's star edges run to its
+    label point, wherever the name is printed; the walker's turn is at ``px[i]``."""
+    out = np.asarray(seg_m, dtype=float).copy()
+    m = model.scale.m_per_px
+    for i, (d_in, _) in crossed.items():
+        if d_in is None or not 0 < i < len(out):
+            continue
+        out[i - 1] = float(np.hypot(*(np.asarray(px[i], float) - px[i - 1]))) * m
+        out[i] = float(np.hypot(*(np.asarray(px[i + 1], float) - px[i]))) * m
+    return out
+
+
+def _crossings_on_walk(w, node_px: np.ndarray, px: np.ndarray, nodes: list[str], model,
+                       crossed: dict | None = None):
+    """Walked path ``w`` (:class:`kbs.walked.Walked`) with each room passed through placed
+    where the walk turns in it: the walked station (``node_m``, ``node_px``) of a room node
+    whose point :func:`room_crossing_px` moved (``px[i]`` against the node's own
+    ``node_px[i]``, pixels ``(x, y)``), between its neighbours' stations.
+
+    The walked path is pulled through the room's own node, and that node (the room's label
+    point, wherever the drawing printed its name) is passed at its foot on the path: in a
+    big room on the straight leg beyond the corner (stage889 AB -> F: 14.1 m walked, where
+    the walk turns 8.3 m in), so the turn was told late and, checked there, read 0. The
+    walker turns where the walked path does, once through the door (``crossed[i]``: the
+    doors in and out, :func:`_room_crossing`):
+
+    * at its corner: the vertex where the walked path's turning the centre line's way at
+      the room (its sign at ``px[i]``) is half done (:func:`kbs.doors.walked_corner`),
+      from a door's width past the door in (the taut path rounds that door's jamb within
+      about a door's width of its centre, half a width off its middle, passed at the
+      walker's clearance: a corner there is the door's turn) to the door out;
+    * where the path turns less than :data:`kbs.doors.CORNER_MIN_DEG` that way beyond the
+      doorway, as far into the room as ``px[i]`` lies from the door in (its foot on the
+      path plus that depth): in a hall 1.5 m wide entered through its long side the taut
+      path turns round the door's jamb, the door's turn and the hall's one corner
+      centimetres apart, and walks on along the hall; the walker steps in to the hall's
+      middle line and turns along it (two steps, the first "go 1 m").
+
+    Without a door in (a room crossed door to door, :func:`room_crossing_px`'s fallback):
+    the path's point nearest ``px[i]``. A building's walk is returned as it is (its levels
+    share pixel coordinates). docs/angles.md, "Where a turn inside a room is told"."""
     from kbs.walked import stations
 
+    if isinstance(model, bld.BuildingModel):
+        return w
     m = model.scale.m_per_px
     cum = stations(w)
     node_m, node_at = w.node_m.astype(float).copy(), np.asarray(w.node_px, float).copy()
+    crossed = crossed or {}
     moved = False
     for i in range(1, len(nodes) - 1):
         if model.nodes[nodes[i]].kind != "room" or np.allclose(px[i], node_px[i]):
             continue
-        hit = doormod.nearest_on_path(w.px, cum, px[i], node_m[i - 1] / m, node_m[i + 1] / m)
-        if hit is not None:
-            node_m[i], node_at[i] = hit[1] * m, hit[2]
-            moved = True
+        lo, hi = node_m[i - 1] / m, node_m[i + 1] / m
+        hit = doormod.nearest_on_path(w.px, cum, px[i], lo, hi)
+        if hit is None:
+            continue
+        s = hit[1]
+        into, out = crossed.get(i, (None, None))
+        if into is not None:
+            c_in = np.asarray(into.centre_px, dtype=float)
+            s_in = doormod.nearest_on_path(w.px, cum, c_in, lo, hi)[1]
+            s_out = hi if out is None else \
+                doormod.nearest_on_path(w.px, cum, out.centre_px, s_in, hi)[1]
+            depth = float(np.hypot(*(np.asarray(px[i], dtype=float) - c_in)))
+            inside = min(s_in + depth, hi)
+            past = s_in + max(float(into.width_m), 0.5) / m
+            u = np.asarray(px[i], dtype=float) - np.asarray(px[i - 1], dtype=float)
+            v = np.asarray(px[i + 1], dtype=float) - np.asarray(px[i], dtype=float)
+            sign = float(np.sign(u[0] * v[1] - u[1] * v[0]))
+            s = doormod.walked_corner(w.px, cum, inside, past, s_out, sign) \
+                if sign and past < s_out else inside
+        node_m[i] = s * m
+        node_at[i] = (np.interp(s, cum, w.px[:, 0]), np.interp(s, cum, w.px[:, 1]))
+        moved = True
     return replace(w, node_m=node_m, node_px=node_at) if moved else w
 
 
@@ -286,8 +368,16 @@ def _fold_leave(angles: np.ndarray, s0: int, last: int) -> np.ndarray:
 
 def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
                      ahead_deg: float = 45.0) -> np.ndarray:
-    """Where the walker crossing the room at route position ``i`` (a room node between
-    two others, neither the route's end) turns inside it: pixels ``(x, y)``.
+    """Where the walker crossing the room at route position ``i`` turns inside it: pixels
+    ``(x, y)`` (:func:`_room_crossing`'s point)."""
+    return _room_crossing(model, nodes, px, i, ahead_deg)[0]
+
+
+def _room_crossing(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
+                   ahead_deg: float = 45.0):
+    """``(point, door in, door out)``: where the walker crossing the room at route position
+    ``i`` (a room node between two others, neither the route's end) turns inside it,
+    pixels ``(x, y)``, and the doors that point is measured from (below).
 
     A walker passes a doorway facing along its normal (the wall's depth and the door leaf
     set the way through) and walks into the room until they are in it, to the middle of
@@ -313,12 +403,17 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
     ``px[i + 1]`` (the room crossed door to door) when no door before the node joins the
     room to the space walked before it, the labels do not show the door's normal or the
     room along it, or the point found is not in the room. Pixels ``(x, y)`` throughout
-    (``model.labels`` indexed ``[row, col]``)."""
+    (``model.labels`` indexed ``[row, col]``).
+
+    ``door in``: the door (:class:`cognitive_map.Door`) the walker came in by when the
+    point is on its normal (None for the fallback); ``door out``: the door they leave by
+    when its normal was found (else None). :func:`_crossings_on_walk` measures the turn's
+    walked station from them."""
     mid = (np.asarray(px[i - 1], dtype=float) + np.asarray(px[i + 1], dtype=float)) / 2.0
     room = model.nodes[nodes[i]]
     sp = model.spaces.get(room.space) if room.space is not None else None
     if model.labels is None or sp is None:
-        return mid
+        return mid, None, None
     labels = np.asarray(model.labels)
     lab = sp.label
 
@@ -341,7 +436,7 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
             break
     n_in = doormod.door_normal(model, into, {lab}) if into is not None else None
     if n_in is None:
-        return mid
+        return mid, None, None
     c = np.asarray(into.centre_px, dtype=float)
     n = np.asarray(n_in, dtype=float)
     # the chord along the normal inside the room: from the first room pixel within a
@@ -349,7 +444,7 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
     # first pixel past it that is not the room's (its wall opposite, or furniture)
     chord = _room_chord(model, labels, into, n, lab)
     if chord is None:
-        return mid
+        return mid, None, None
     t0, t1 = chord
     depth = t1 / 2.0 if t1 / 2.0 > t0 else (t0 + t1) / 2.0
     # the exit door's line: its normal out of the room, back from its centre
@@ -371,12 +466,12 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
         # a door on the side the room was entered by (its normal out within ahead_deg of
         # the way back): the walker steps in and turns back to it, no middle to reach
         if float(n @ m_) < -np.cos(np.radians(ahead_deg)):
-            return mid
+            return mid, None, None
         s_f = float((e - c) @ n)
         off = abs(float(n[0] * (e - c)[1] - n[1] * (e - c)[0]))
         if abs(float(n @ m_)) < np.cos(np.radians(ahead_deg)) and t0 <= s_f <= t1 \
                 and off <= t1 / 2.0:
-            return mid
+            return mid, None, None
         # c + s n = e - u m: solve [n, m] (s, u) = e - c; lines within 10 degrees of
         # parallel (doors facing across the room, or in line) meet far off or nowhere:
         # the walker then goes on from the middle of the way in
@@ -389,8 +484,8 @@ def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
     h, w = labels.shape[:2]
     x, y = int(round(p[0])), int(round(p[1]))
     if not (0 <= x < w and 0 <= y < h) or int(labels[y, x]) != lab:
-        return mid
-    return p
+        return mid, None, None
+    return p, into, (out if n_out is not None else None)
 
 
 def _room_chord(model: PlanModel, labels: np.ndarray, door, n: np.ndarray, lab: int):
