@@ -423,15 +423,37 @@ def _draw_not_drawn_doors(img, model, answer, z, scale):
                    NOT_DRAWN_BGR)
 
 
+def step_places(model, answer) -> list:
+    """Where each step's number is drawn (plan pixels ``(col, row)``, None: not drawn): at its
+    node, but a step at a room the route passes through (its node a room between the
+    route's ends) at the walked point the steps' distances put it, the sum of the steps
+    before it along ``waypoints_px`` (the walked path of a one-plan answer): where the walk
+    turns in the room, not at the room's label point (docs/angles.md, "Where a turn inside a
+    room is told")."""
+    ends = set(answer.nodes[:1]) | set(answer.nodes[-1:])
+    wp = np.asarray(answer.waypoints_px, dtype=float).reshape(-1, 2)
+    walked = model.labels is not None and not answer.waypoint_levels and len(wp) >= 2
+    cum = np.r_[0.0, np.cumsum(np.hypot(*np.diff(wp, axis=0).T))] * model.scale.m_per_px \
+        if walked else None
+    out, at_m = [], 0.0
+    for step in answer.steps:
+        node = model.nodes.get(step.node) if step.node else None
+        p = None if node is None else tuple(map(float, node.px))
+        if node is not None and walked and node.kind == "room" and step.node not in ends:
+            p = (float(np.interp(at_m, cum, wp[:, 0])), float(np.interp(at_m, cum, wp[:, 1])))
+        out.append(p)
+        at_m += float(step.distance_m or 0.0)
+    return out
+
+
 def _draw_steps(img, model, answer, z, scale):
     fs = 0.45 * scale
     placed: list[tuple[float, float]] = []
     gap = 20 * scale  # about a disc's width
-    for i, step in enumerate(answer.steps, 1):
-        node = model.nodes.get(step.node) if step.node else None
-        if node is None:
+    for i, at in enumerate(step_places(model, answer), 1):
+        if at is None:
             continue
-        c, r = to_picture(node.px, z)
+        c, r = to_picture(at, z)
         # beside the node (which stays visible), on the diagonal farthest from the discs
         # already drawn, so the numbers of short steps do not cover each other
         spots = [(c + dx * 10 * scale, r + dy * 10 * scale)
