@@ -120,6 +120,30 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             walk["turns_at"] = _crossings_on_walk(w, graph.px[path], px, nodes, model).node_m
         return walk["turns_at"]
 
+    def _turns_to_door(a: int, b: int, through, w, g: float) -> bool:
+        # a choice whose heading after runs into the arrival (its chord after reaches the
+        # target's door) has no walked heading of its own: the centre line's turn stands
+        # when the target door lies that way from the way through the door, by at least
+        # threshold_deg (a 4 x 1.4 m hall entered through its long side, its west room's
+        # door 2 m along: "turn normal left", then the door ahead); a door the other way
+        # is for the walked check (office_a G -> S: the axis bends right, the walker bears
+        # left across the hall to S's door)
+        from kbs.walked import stations
+
+        q = facing()["door"]
+        if q is None or float(w.node_m[b]) + g + settle <= float(w.node_m[end]):
+            return False
+        t = max(i for i in through if i < a)
+        way = next((px[k] - px[t] for k in range(t + 1, len(nodes))
+                    if float(np.hypot(*(px[k] - px[t]))) > 1e-9), None)
+        if way is None:
+            return False
+        bend = float(sum(angles[i - 1] for i in range(a, b + 1)))
+        s_a, cum = float(w.node_m[a]) / model.scale.m_per_px, stations(w)
+        to = np.asarray(q, dtype=float) - [np.interp(s_a, cum, w.px[:, k]) for k in (0, 1)]
+        bearing = float(np.degrees(np.arctan2(way[0] * to[1] - way[1] * to[0], way @ to)))
+        return bearing * bend > 0 and abs(bearing) >= rules.turning_threshold_deg
+
     def veto(a: int, b: int, g: float):
         from kbs.walked import across_to_door, heading_change
 
@@ -139,7 +163,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             # hall (the suite's 1.2-1.8 m hall read as a room, walked along after the door)
             crossed = any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1))
             if at == "door" or (at == "after" and leg_m >= rules.door_ahead[1]
-                                and (crossed or isinstance(model, bld.BuildingModel))):
+                                and (crossed or isinstance(model, bld.BuildingModel)
+                                     or _turns_to_door(a, b, through, w, g))):
                 return None
             if at == "after" and not isinstance(model, bld.BuildingModel):
                 # the first choice in the space beyond a door passed through: the walked
