@@ -259,17 +259,23 @@ def run_long_concourse(seed, rules, sample, rng) -> Tally:
 
 def sharp_corner(turn_deg: float):
     """A 2 m corridor (40 px at 0.05 m/px) drawn as one corner of ``turn_deg`` (positive =
-    right in image coordinates, rows down) between two 15 m legs, perceived as an
+    right in image coordinates, rows down) between two 30 m legs (longer past 174 degrees,
+    below), perceived as an
     occupancy map: (plan model, id of the start's dead end, id of the far end's)."""
     import cv2
 
     from perception.pipeline import perceive_array
 
-    img = np.zeros((900, 1000), np.uint8)
-    a = np.array([100.0, 200.0] if turn_deg > 0 else [100.0, 700.0])
-    b = a + [600, 0]
     th = math.radians(turn_deg)
-    c = b + 600 * np.array([math.cos(th), math.sin(th)])
+    # legs of 30 m, longer at a hairpin: the legs of a 2 m corridor folded back by 176
+    # degrees overlap for 29 m from the corner, one wedge-shaped hall whose two far ends are
+    # 2 m apart (no corner to turn at: the truth's "hard right" is no walk); their far ends
+    # are kept 3 m apart, centre to centre (a wall of 1 m between the two corridors)
+    leg = max(600, int(math.ceil(60.0 / max(math.sin(math.pi - abs(th)), 1e-3))))
+    img = np.zeros((900, leg + 400), np.uint8)
+    a = np.array([100.0, 200.0] if turn_deg > 0 else [100.0, 700.0])
+    b = a + [leg, 0]
+    c = b + leg * np.array([math.cos(th), math.sin(th)])
     cv2.polylines(img, [np.array([a, b, c]).astype(np.int32)], False, 255, 40)
     m = perceive_array(img, M_PER_PX, None, style="occupancy", name="corner")
     ends = [n for n in m.nodes.values() if n.kind == "dead_end"]
@@ -279,7 +285,7 @@ def sharp_corner(turn_deg: float):
 
 
 def run_corners(seed, rules) -> Tally:
-    """One sharp corner of a 2 m corridor, 15 m legs, at held-out angles (a seeded jitter
+    """One sharp corner of a 2 m corridor (:func:`sharp_corner`) at held-out angles (a seeded jitter
     of the band middles and edges, never within 3 degrees of a band edge)."""
     rng = random.Random(seed)
     edges = sorted({b.min_deg for b in rules.bands} | {b.max_deg for b in rules.bands})

@@ -312,6 +312,39 @@ def _route_point_back(model: PlanModel, nodes: list[str], end: int, back_m: floa
     return c[0]
 
 
+def _line_start(model: PlanModel, nodes: list[str], end: int, back_m: float, c: list,
+                p, deg: float):
+    """Where the walker's line to the door's node at route index ``end`` starts: the route's
+    point ``2 back_m`` before it (along the chain ``c``, pixels), or the last corner between
+    that point and ``p`` (the point ``back_m`` before, :func:`_route_point_back`): a vertex
+    where the chain turns by more than ``deg``. A line across a corner is no way the walker
+    walks: 0.85 m from a suite's front door to its hall's door ahead, the line from 2 m back
+    ran from the corridor round the door's corner and put the door ahead 0.51 m off it."""
+    m = model.scale.m_per_px
+    left, i = back_m, end
+    while i > 0:               # p lies on the chain's segment (i - 1, i)
+        seg = math.dist(c[i - 1], c[i]) * m
+        if seg >= left and seg > 0:
+            break
+        left -= seg
+        i -= 1
+    back = [tuple(p)]
+    for k in range(i - 1, -1, -1):
+        if math.dist(c[k], back[-1]) > 1e-9:
+            back.append(c[k])
+    walked = 0.0
+    for j in range(1, len(back) - 1):
+        walked += math.dist(back[j - 1], back[j]) * m
+        if walked >= back_m:
+            break
+        u = (back[j - 1][0] - back[j][0], back[j - 1][1] - back[j][1])
+        v = (back[j][0] - back[j + 1][0], back[j][1] - back[j + 1][1])
+        turn = math.degrees(math.atan2(abs(u[0] * v[1] - u[1] * v[0]), u[0] * v[0] + u[1] * v[1]))
+        if turn > deg:
+            return back[j]
+    return _route_point_back(model, nodes, end, 2.0 * back_m, c)
+
+
 def arrival_from(model: PlanModel, nodes: list[str], end: int, back_m: float,
                  pts=None) -> int:
     """Index of the last route node at least ``back_m`` metres (straight line) before route
@@ -406,7 +439,7 @@ def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
     # in front of the walker: the door's centre near their line, the way they walk back_m
     # before the door's node (from the route's point twice that far back), continued
     p = _route_point_back(model, nodes, end, back_m, c)
-    p0 = _route_point_back(model, nodes, end, 2.0 * back_m, c)
+    p0 = _line_start(model, nodes, end, back_m, c, p, deg)
     u = (p[0] - p0[0], p[1] - p0[1])
     un = math.hypot(*u)
     if un > 1e-9:
