@@ -16,6 +16,7 @@ import pytest
 from kbs.directions import plan_instructions
 from kbs.engine import infer_routes
 from kbs.rulebase import load_rules
+from helpers_polyline import stations, turn_angles
 
 RULES = load_rules()
 M, ROBOT_M = 0.05, 0.25
@@ -82,18 +83,6 @@ def test_the_bend_after_a_door_into_a_hall_is_the_walkers_not_the_medial_axis():
     assert ans.turns == sum(s.kind == "turn" for s in ans.steps), what
 
 
-def _angles(pts):
-    from cognitive_map import turn_angle_deg
-
-    return np.array([turn_angle_deg(pts[i - 1], pts[i], pts[i + 1])
-                     for i in range(1, len(pts) - 1)])
-
-
-def _stations(pts):
-    return [0.0] + np.cumsum([math.dist(pts[i], pts[i + 1])
-                              for i in range(len(pts) - 1)]).tolist()
-
-
 @pytest.mark.parametrize("wiggle_deg", [0.0, 6.0, -6.0])
 def test_a_turn_held_past_settle_m_then_the_other_way_is_two_turns(wiggle_deg):
     """willow room AH -> AY's shape: out of a door south 4 m, right (west) 3.5 m, left
@@ -109,8 +98,8 @@ def test_a_turn_held_past_settle_m_then_the_other_way_is_two_turns(wiggle_deg):
     pts = [(0.0, 0.0), (0.0, 4.0), p2, p3, (p3[0], p3[1] + 6.0)]
     if abs(wiggle_deg) < 1e-9:
         pts = [pts[0], pts[1], pts[3], pts[4]]
-    ang = np.round(_angles(pts), 2)
-    cum = _stations(pts)
+    ang = np.round(turn_angles(pts), 2)
+    cum = stations(pts)
     nodes = [f"N{i}" for i in range(len(pts))]
     gap = [2.5] * len(pts)             # a corridor 1.25 m wide each side (willow's ~2.5 m)
     held = cum[-2] - cum[1]

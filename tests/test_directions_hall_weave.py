@@ -20,6 +20,7 @@ import pytest
 
 from kbs.directions import plan_instructions
 from kbs.rulebase import load_rules
+from helpers_polyline import stations, turn_angles
 
 SETTLE = 2.0
 HALL_GAP = 6.0     # merge_widths (1) x 2 x clearance (3 m)
@@ -30,22 +31,9 @@ def rules():
     return load_rules()
 
 
-def _angles(pts):
-    """Signed heading change (degrees, right positive, y south) at each inner point."""
-    out = []
-    for a, b, c in zip(pts, pts[1:], pts[2:]):
-        d1, d2 = np.subtract(b, a), np.subtract(c, b)
-        out.append(math.degrees(math.atan2(d1[0] * d2[1] - d1[1] * d2[0], float(d1 @ d2))))
-    return out
-
-
-def _stations(pts):
-    return [0.0] + np.cumsum([math.dist(a, b) for a, b in zip(pts, pts[1:])]).tolist()
-
-
 def _heading_at(pts, s):
     """Heading (radians) of polyline ``pts`` at station ``s`` metres (clamped)."""
-    st = _stations(pts)
+    st = stations(pts)
     s = min(max(s, 0.0), st[-1] - 1e-9)
     k = max(j for j in range(len(pts) - 1) if st[j] <= s)
     d = np.subtract(pts[k + 1], pts[k])
@@ -66,8 +54,8 @@ def _walked_turn(walked, cum):
 def _plan(pts, walked, rules, decisions=None):
     """The steps plan_instructions gives for centre line ``pts`` (metres) walked as
     ``walked``: [(kind, word, angle)]."""
-    ang = np.round(_angles(pts), 2)
-    cum = _stations(pts)
+    ang = np.round(turn_angles(pts), 2)
+    cum = stations(pts)
     nodes = [f"N{i}" for i in range(len(pts))]
     out, dropped = plan_instructions(
         nodes, cum, ang, 0, len(pts) - 1, decisions or {}, [HALL_GAP] * len(pts),

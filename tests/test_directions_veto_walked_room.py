@@ -21,6 +21,7 @@ import pytest
 
 from kbs.directions import plan_instructions
 from kbs.rulebase import load_rules
+from helpers_polyline import stations, turn_angles
 from kbs.walked import Walked, heading_change
 
 SETTLE = 2.0
@@ -40,21 +41,9 @@ LINE = [(12.0, 33.0), (12.75, 22.11), (28.84, 18.20), (28.83, 14.43), (26.31, 11
 WALK = [(12.0, 33.0), (12.75, 22.11), (28.83, 17.25), (22.86, 3.39)]
 
 
-def _angles(pts):
-    out = []
-    for a, b, c in zip(pts, pts[1:], pts[2:]):
-        d1, d2 = np.subtract(b, a), np.subtract(c, b)
-        out.append(math.degrees(math.atan2(d1[0] * d2[1] - d1[1] * d2[0], float(d1 @ d2))))
-    return out
-
-
-def _stations(pts):
-    return [0.0] + np.cumsum([math.dist(a, b) for a, b in zip(pts, pts[1:])]).tolist()
-
-
 def _on_walk(walk, q):
     """Station (metres) of point ``q``'s foot on polyline ``walk``."""
-    cum = _stations(walk)
+    cum = stations(walk)
     best = (math.inf, 0.0)
     for k, (a, b) in enumerate(zip(walk, walk[1:])):
         d = np.subtract(b, a)
@@ -66,9 +55,9 @@ def _on_walk(walk, q):
 
 def _plan(rules, walked_m_given=True):
     nodes = [f"N{i}" for i in range(len(LINE))]
-    cum = _stations(LINE)
+    cum = stations(LINE)
     node_m = np.maximum.accumulate([_on_walk(WALK, q) for q in LINE])
-    w = Walked(px=np.asarray(WALK, float), length_m=_stations(WALK)[-1], node_m=node_m,
+    w = Walked(px=np.asarray(WALK, float), length_m=stations(WALK)[-1], node_m=node_m,
                node_px=np.asarray(LINE, float))
     end = len(LINE) - 1
 
@@ -77,7 +66,7 @@ def _plan(rules, walked_m_given=True):
                               0.0, float(node_m[end]))
 
     out, dropped = plan_instructions(
-        nodes, cum, np.round(_angles(LINE), 2), 0, end, {}, [GAP] * len(LINE),
+        nodes, cum, np.round(turn_angles(LINE), 2), 0, end, {}, [GAP] * len(LINE),
         rules.turning_threshold_deg, lambda a: rules.band_for(a).merge, walked_turn,
         (lambda i: float(node_m[i])) if walked_m_given else None, settle_m=SETTLE)
     return out, dropped, node_m, cum

@@ -123,18 +123,23 @@ def _door_near(seg, x, y, r_m=0.5):
     return None
 
 
-def test_lab_wing_corridor_between_bays_is_one_corridor():
-    p, doors, p_door, pq_door = lab_wing()
-    seg = segment_spaces(p.free, M)
-    mid = (CY0 + CY1) / 2
-    along = [p.at(seg, x, mid) for x in np.arange(1.0, 29.0, 0.5)]
+def _one_corridor(p, seg, xs, y0: float, y1: float) -> int:
+    """The one corridor space along the line halfway between ``y0`` and ``y1`` (metres,
+    the corridor's walls) at ``xs`` (metres), with no doorway whose centre lies inside the
+    corridor (more than 0.1 m from both walls)."""
+    along = [p.at(seg, x, (y0 + y1) / 2) for x in xs]
     assert len(set(along)) == 1, f"the corridor is split into {sorted(set(along))}"
     corridor = along[0]
     assert seg.kinds[corridor] == "corridor"
-    # no doorway on the corridor's line: none whose centre lies inside the corridor
-    on_line = [d.centre_px for d in seg.doorways
-               if CY0 + STUB + 0.1 < d.centre_px[1] * M < CY1 - STUB - 0.1]
+    on_line = [d.centre_px for d in seg.doorways if y0 + 0.1 < d.centre_px[1] * M < y1 - 0.1]
     assert on_line == [], f"doorways across the corridor at {on_line}"
+    return corridor
+
+
+def test_lab_wing_corridor_between_bays_is_one_corridor():
+    p, doors, p_door, pq_door = lab_wing()
+    seg = segment_spaces(p.free, M)
+    corridor = _one_corridor(p, seg, np.arange(1.0, 29.0, 0.5), CY0 + STUB, CY1 - STUB)
     # every bay is a space of its own off the corridor (its mouth closed), a room
     for a, b in zip(PARTS[:-1], PARTS[1:]):
         for y in (2.5, 8.5):
@@ -173,14 +178,7 @@ def test_lab_wing_thresholds_hold_for_a_flush_or_stubbed_partition(stub_m, monke
 def test_office_row_corridor_with_paired_doors_is_one_corridor(stub_m):
     p, doors, xs, (y0, y1) = office_row(stub_m)
     seg = segment_spaces(p.free, M)
-    mid = (y0 + y1) / 2
-    along = [p.at(seg, x, mid) for x in np.arange(0.5, 23.5, 0.5)]
-    assert len(set(along)) == 1, f"the corridor is split into {sorted(set(along))}"
-    corridor = along[0]
-    assert seg.kinds[corridor] == "corridor"
-    on_line = [d.centre_px for d in seg.doorways
-               if y0 + 0.1 < d.centre_px[1] * M < y1 - stub_m - 0.1]
-    assert on_line == [], f"doorways across the corridor at {on_line}"
+    corridor = _one_corridor(p, seg, np.arange(0.5, 23.5, 0.5), y0, y1 - stub_m)
     # every office is a room with its door onto the corridor
     for (a, b), (x, y) in zip(zip(xs[:-1], xs[1:]), doors):
         office = p.at(seg, (a + b) / 2, 7.0)
