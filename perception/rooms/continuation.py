@@ -94,10 +94,17 @@ def _row_continuations(runs, across, lo: int, hi: int, stub: int, thick: int, to
         u, d = across.extent(c, r)
         faces[side] = (r - u, r + d)
     (top_a, bot_a), (top_b, bot_b) = faces["a"], faces["b"]
-    ok &= (np.abs(top_a - top_b) <= tol) | (np.abs(bot_a - bot_b) <= tol)
+    top_on, bot_on = np.abs(top_a - top_b) <= tol, np.abs(bot_a - bot_b) <= tol
+    ok &= top_on | bot_on
     i, r = i[ok], r[ok]
-    top = np.minimum(top_a, top_b)[ok]
-    bot = np.maximum(bot_a, bot_b)[ok]
+    # a face on one line is the outermost of the two pieces'; on the side where the faces
+    # are off one line, the piece reaching farther is a wall end running away there (the
+    # jamb of a side door just below the line, 0.4 m long): the wall's face is the
+    # nearer one, else the box closed through the wall takes in a strip of the space
+    # beyond it, wider than its refill reaches (reopen_continuations), and the door's
+    # side there read no space
+    top = np.where(top_on, np.minimum(top_a, top_b), np.maximum(top_a, top_b))[ok]
+    bot = np.where(bot_on, np.maximum(bot_a, bot_b), np.minimum(bot_a, bot_b))[ok]
     return np.stack([r, we_c[i], ws_c[i + 1] - 1, top, bot], axis=1)
 
 

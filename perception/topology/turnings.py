@@ -88,11 +88,24 @@ def _simplified(pts: np.ndarray, cl: np.ndarray, half: float, r_px: float,
     return keep
 
 
+#: a dead end's last bend reaching farther off the corridor's line than this many half
+#: widths (one corridor width: a door or an opening in the side wall near the end lies a
+#: half width off the line, and the tip's last half width is trimmed) is a leg of the
+#: space, not the medial axis' tip drawn toward the opening (_drop_end_bends)
+END_BEND_REACH = 2.0
+
+
 def _drop_end_bends(raw: np.ndarray, keep: np.ndarray, ends, half: float,
                     min_turn_deg: float) -> np.ndarray:
     """``keep`` without a dead end's last stretch bent off the corridor's line (the medial
     axis tip drawn toward a door or an opening near the end wall): that is no corner, the
-    cap continues the corridor's line to the wall."""
+    cap continues the corridor's line to the wall. A stretch whose end lies more than
+    :data:`END_BEND_REACH` half widths (one corridor width) off the line before it is
+    kept: such a tip would run through the corridor's side wall, so the space goes on that
+    way, a leg of its own (the suite's 1.8 x 5 m hall entered 1 m from its end: the
+    line from the door turns into the hall's length, 2.5 m to its dead end after the
+    tip's trim; dropped, the hall was a 2 m stub across it and the walker's turn into the
+    hall was lost)."""
     for end in ends:
         k = keep if end == "v" else keep[::-1]
         while len(k) >= 3:
@@ -100,7 +113,8 @@ def _drop_end_bends(raw: np.ndarray, keep: np.ndarray, ends, half: float,
             last = math.hypot(*(q[2] - q[1]))
             d0, d1 = q[1] - q[0], q[2] - q[1]
             ang = abs(math.degrees(math.atan2(d0[0] * d1[1] - d0[1] * d1[0], d0 @ d1)))
-            if last < 3.0 * half and ang >= min_turn_deg:
+            off = abs(d0[0] * d1[1] - d0[1] * d1[0]) / max(math.hypot(*d0), 1e-9)
+            if last < 3.0 * half and ang >= min_turn_deg and off <= END_BEND_REACH * half:
                 k = k[:-1]
             else:
                 break
