@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 from kbs.answer import Step, step_kind
 from kbs.rulebase import AHEAD_DEFAULTS, RuleBase, fill
+from kbs.walked import STRIDE_M
 
 AHEAD = "ahead"   # kbs.doors.AHEAD: the target door's side when it is the door ahead
 
@@ -280,6 +281,25 @@ def wrap_deg(a: float) -> float:
     return 180.0 if a <= -180.0 else a
 
 
+def _chord_within(room_m: float, away_m: float, settle_m: float) -> float:
+    """The length (metres) of the walked veto's chords on either side of a group whose
+    neighbouring turn lies ``room_m`` away (the nearer one; walked metres before, the
+    centre line's after, as :func:`plan_instructions` measures them) when the chords start
+    ``away_m`` from the group: ``settle_m`` cut to ``room_m - away_m``, so that the chord
+    ends short of the neighbour's bends; but at least a stride (:data:`kbs.walked.STRIDE_M`:
+    a shorter chord turns by degrees as a node moves centimetres), or half the room when
+    that is less (the caller then starts the chord nearer the group, at ``room_m`` minus
+    the chord). A chord reaching round the next corner measures part of that corner's turn
+    as this group's: office_a F -> Q, a -16 degree jog 2.2 m before a -77 degree corner,
+    away 1 m and a 2 m chord reaching 0.8 m round the corner, read -33 and was told "turn
+    light left" where the walked path runs straight (docs/angles.md "The veto's chords stop
+    short of the next turn")."""
+    fit = room_m - away_m
+    if fit >= settle_m:
+        return settle_m
+    return max(fit, min(STRIDE_M, room_m / 2.0))
+
+
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
@@ -309,7 +329,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
 
     ``walked_turn(first, last, gap)`` (optional) is the heading change of the walked path
     across the group's route positions ``first..last`` (``gap``: the group's distance in
-    metres), None when it cannot tell: a group the walked path crosses turning by less than
+    metres, from its bends to where each chord starts; each chord ``settle_m`` long, or
+    ``chord_m`` when given by keyword: shorter, so that neither chord reaches a
+    neighbouring turn's bends, :func:`_chord_within`), None when it cannot tell: a group the walked path crosses turning by less than
     ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
     line weaves between strands round pillars and seating; the walker walks on straight);
     kept as a "continue" at its decision point, its angle is the walked one.
@@ -459,9 +481,15 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                        cum_m[after] - cum_m[g[-1]] if after is not None else math.inf)
             # (a group whose chord after reaches the arrival keeps its own: heading_change
             # judges the heading into the target's door there)
+            chord = settle
             if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
                 away = max(min(away, room - settle), min(away, settle / 2.0))
-            w = walked_turn(g[0], g[-1], away)
+                chord = _chord_within(room, away, settle)
+                away = min(away, room - chord)
+            # (a chord cut short by a neighbouring turn is asked for by name: a veto
+            # written before chord_m existed takes (first, last, away) and settle_m)
+            w = walked_turn(g[0], g[-1], away) if chord >= settle else \
+                walked_turn(g[0], g[-1], away, chord_m=chord)
             # the walked path turns there too, and the same way (one swinging back the
             # other way is the walker's next corner seen from this one, not this turn)
             turn = w is None or (abs(w) >= threshold_deg
@@ -587,9 +615,15 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     the walk puts less than :data:`SHORT_WALK_M` apart are one turn, of their summed angle:
     :func:`plan_instructions` never groups bends across a door passed through, so a door in
     a corridor's corner gave "turn normal right through the door and go 0 m", then "turn
-    normal left" where the walker walks straight on through the door. ``at_m(i)``: the
+    normal left" where the walker walks straight on through the door. A door or junction
+    passed straight on (a "continue") that the walk puts between them, within the same
+    half metre, is part of that one turn (its heading change summed in): two rooms passed
+    through, the walk turning in each at the door between them, gave "turn normal right and
+    go 0 m", then "turn light right through the door" (the door's continue, 0 m on, worded
+    into the second turn), for one right turn. At most one door between them, and then
+    neither turn at a door of its own (each door keeps its place). ``at_m(i)``: the
     walking distance (metres) to route position ``i`` (the walked path's, as the steps'
-    distances). The pair is one instruction at the door passed through if either is one
+    distances). The turns are one instruction at the door passed through if any is one
     (the door is the place), else at the first: a turn when ``|sum| >= threshold_deg`` and
     ``merges(sum)`` is false (a "leave" stays the start's), else a "continue" at a door or
     junction, else dropped. Never across a ride (``breaks``: the edge ``k -> k + 1`` changes
@@ -603,26 +637,53 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     turnings and its turn steps are the same (docs/angles.md "No 0 m steps")."""
     out = sorted(instructions, key=lambda x: x.index)
     dropped = list(dropped)
+
+    def between(j: int) -> int:
+        # the position after out[j] of the next turn, past the decision points passed
+        # straight on (a door, a junction: no ride) that the walk puts as near out[j]
+        k = j + 1
+        while (k < len(out) and out[k].kind == "continue" and out[k].decision in
+               JUNCTION + ("door",) and at_m(out[k].index) - at_m(out[j].index) < SHORT_WALK_M):
+            k += 1
+        return k
+
+    def passable(x, inner, y) -> bool:
+        # one place for the folded turn: no door passed through between them, or one when
+        # neither turn is at a door of its own (two doors within half a metre keep theirs)
+        doors = sum(z.decision == "door" for z in inner)
+        return doors == 0 or (doors == 1 and "door" not in (x.decision, y.decision))
+
     i = 0
     while i + 1 < len(out):
-        x, y = out[i], out[i + 1]
-        if not (x.kind in ("turn", "leave") and y.kind == "turn"
+        x, k = out[i], between(i)
+        y = out[k] if k < len(out) else None
+        run = out[i:k + 1]
+        if not (y is not None and x.kind in ("turn", "leave") and y.kind == "turn"
                 and at_m(y.index) - at_m(x.index) < SHORT_WALK_M
-                and not any(x.index <= k < y.index for k in breaks)):
+                and not any(x.index <= r < y.index for r in breaks)
+                and passable(x, run[1:-1], y)):
             i += 1
             continue
-        net = round(wrap_deg(x.angle_deg + y.angle_deg), 2)
-        bends = x.bends + y.bends
-        place = x if x.kind == "leave" or x.decision == "door" or y.decision != "door" else y
+        # (a door or a junction passed straight on between them, at the same place as the
+        # walk puts them, is part of the one turn: willow AY -> Z, a right turn crossing
+        # room S40 and one crossing room S36 told "turn normal right and go 0 m, turn light
+        # right through the door" round the door between the rooms, one right turn for the
+        # walker; its own heading change, under the threshold, is summed in)
+        net = round(wrap_deg(sum(z.angle_deg for z in run)), 2)
+        bends = tuple(b for z in run for b in z.bends)
+        door = next((z for z in run if z.decision == "door"), None)
+        place = x if x.kind == "leave" or door is None else door
         turn = abs(net) >= threshold_deg and not merges(net)
         if turn or (place.decision and x.kind != "leave"):
-            out[i:i + 2] = [Instruction(index=place.index, node=place.node, angle_deg=net,
+            out[i:k + 1] = [Instruction(index=place.index, node=place.node, angle_deg=net,
                                         kind=x.kind if turn and x.kind == "leave" else
                                         "turn" if turn else "continue",
                                         bends=bends, decision=place.decision)]
         else:
-            out[i:i + 2] = []
-            dropped.append(DroppedBend(bends=bends, angle_deg=net))
+            # (only x and y turned: a junction between them is passed straight on; the
+            # door between them, if any, is the place, kept above)
+            out[i:k + 1] = run[1:-1]
+            dropped.append(DroppedBend(bends=x.bends + y.bends, angle_deg=net))
     if end is not None:
         late = [x for x in out if x.kind == "turn" and round(at_m(end) - at_m(x.index), 3) <= 0
                 and not any(x.index <= k < end for k in breaks)]

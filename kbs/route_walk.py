@@ -144,8 +144,12 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         bearing = float(np.degrees(np.arctan2(way[0] * to[1] - way[1] * to[0], way @ to)))
         return bearing * bend > 0 and abs(bearing) >= rules.turning_threshold_deg
 
-    def veto(a: int, b: int, g: float):
+    def veto(a: int, b: int, g: float, chord_m: float | None = None):
         from kbs.walked import across_to_door, heading_change
+
+        # the chords' length: settle_m, or shorter to keep clear of a neighbouring turn
+        # (kbs.directions._chord_within)
+        chord = settle if chord_m is None else chord_m
 
         if "w" not in walk:
             walk["w"] = walked_of(model, graph, path, edges, clear_m)
@@ -154,7 +158,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             return None
         if through:
             # (a room passed through is where the walk turns in it: _crossings_on_walk)
-            at = _at_door(through, a, b, turns_at(w), g, settle)
+            at = _at_door(through, a, b, turns_at(w), g, chord)
             # the leg after the choice, to the target's door node (metres, straight line)
             leg_m = float(np.hypot(*(px[end] - px[b]))) * model.scale.m_per_px
             # a room passed through turns where its walk turns (room_crossing_px: in along
@@ -184,24 +188,24 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                 facing()
                 wm = w.node_m
                 return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g,
-                                      settle, float(wm[a]), float(wm[end]), walk["normal"],
+                                      chord, float(wm[a]), float(wm[end]), walk["normal"],
                                       walk["door"], start_heading=way, start_facing=True)
         if isinstance(model, bld.BuildingModel):   # on the level the bends are on
-            return bld.level_heading_change(model, w, nodes, rides, a, b, g, settle, s0, end)
+            return bld.level_heading_change(model, w, nodes, rides, a, b, g, chord, s0, end)
         facing()
         wm = w.node_m
-        if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
+        if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, chord,
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
             return None
         # bearing across a hall to the target door beside the way walked is no turn
         # (kbs.walked.across_to_door), unless the bends hold a decision point
         if not any(i in decisions for i in range(a, b + 1)) and across_to_door(
-                w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, settle,
+                w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, chord,
                 float(wm[s0]), walk["normal"], walk["door"]):
             return 0.0
         # a room passed through is asked where the walk turns in it (_crossings_on_walk)
         tm = turns_at(w)
-        return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, settle,
+        return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, chord,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
                               start_heading=walk["start"],
                               start_facing=model.nodes[nodes[s0]].kind == "entrance")

@@ -41,12 +41,13 @@ def _heading_at(pts, s):
 
 
 def _walked_turn(walked, cum):
-    """``walked_turn(first, last, away)`` of plan_instructions on a walked polyline whose
-    stations are the centre line's (the walker walks the same distances): the change of
-    heading between ``away`` + half a settle distance before the group and as far after."""
-    def turn(first, last, away):
-        h0 = _heading_at(walked, cum[first] - away - SETTLE / 2)
-        h1 = _heading_at(walked, cum[last] + away + SETTLE / 2)
+    """``walked_turn(first, last, away, chord_m)`` of plan_instructions on a walked polyline
+    whose stations are the centre line's (the walker walks the same distances): the change
+    of heading between ``away`` + half a chord (settle_m unless cut) before the group and as
+    far after."""
+    def turn(first, last, away, chord_m=SETTLE):
+        h0 = _heading_at(walked, cum[first] - away - chord_m / 2)
+        h1 = _heading_at(walked, cum[last] + away + chord_m / 2)
         return math.degrees((h1 - h0 + math.pi) % (2 * math.pi) - math.pi)
     return turn
 

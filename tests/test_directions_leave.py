@@ -125,9 +125,9 @@ def test_two_bends_the_walked_path_puts_within_a_corner_are_one_turn():
     cum = [0.0, 3.0, 4.6, 6.2, 20.0, 23.0]
     angles = [-16.0, 0.0, -58.0, 0.0]     # at D1, B, D2, C
     args = (nodes, cum, angles, 0, 5, {}, [2.0] * 6, 15.0, lambda a: abs(a) < 15.0)
-    two, _ = plan_instructions(*args, walked_turn=lambda a, b, g: -70.0)
+    two, _ = plan_instructions(*args, walked_turn=lambda a, b, g, chord_m=None: -70.0)
     assert [(x.node, x.kind) for x in two] == [("D1", "turn"), ("D2", "turn")]
     walked = {1: 3.0, 3: 4.7}
-    one, _ = plan_instructions(*args, walked_turn=lambda a, b, g: -70.0,
+    one, _ = plan_instructions(*args, walked_turn=lambda a, b, g, chord_m=None: -70.0,
                                walked_m=lambda i: walked.get(i, cum[i]))
     assert [(x.node, x.kind, x.angle_deg) for x in one] == [("D2", "turn", -74.0)]

@@ -61,8 +61,8 @@ def _plan(rules, walked_m_given=True):
                node_px=np.asarray(LINE, float))
     end = len(LINE) - 1
 
-    def walked_turn(a, b, away):
-        return heading_change(w, 1.0, float(node_m[a]), float(node_m[b]), away, SETTLE,
+    def walked_turn(a, b, away, chord_m=SETTLE):
+        return heading_change(w, 1.0, float(node_m[a]), float(node_m[b]), away, chord_m,
                               0.0, float(node_m[end]))
 
     out, dropped = plan_instructions(
