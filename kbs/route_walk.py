@@ -148,7 +148,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         from kbs.walked import across_to_door, heading_change
 
         # the chords' length: settle_m, or shorter to keep clear of a neighbouring turn
-        # (kbs.directions._chord_within)
+        # (kbs.directions._chord_within); the headings are measured over it, the kind of
+        # place the group is (beyond a door, the last before the arrival) is not
         chord = settle if chord_m is None else chord_m
 
         if "w" not in walk:
@@ -158,7 +159,9 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             return None
         if through:
             # (a room passed through is where the walk turns in it: _crossings_on_walk)
-            at = _at_door(through, a, b, turns_at(w), g, chord)
+            # (which kind of choice it is stays by the full chord: a chord cut short of the
+            # door's own turn makes the first choice beyond it no less the first)
+            at = _at_door(through, a, b, turns_at(w), g, settle)
             # the leg after the choice, to the target's door node (metres, straight line)
             leg_m = float(np.hypot(*(px[end] - px[b]))) * model.scale.m_per_px
             # a room passed through turns where its walk turns (room_crossing_px: in along
@@ -194,7 +197,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             return bld.level_heading_change(model, w, nodes, rides, a, b, g, chord, s0, end)
         facing()
         wm = w.node_m
-        if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, chord,
+        if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
             return None
         # bearing across a hall to the target door beside the way walked is no turn
