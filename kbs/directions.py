@@ -286,18 +286,17 @@ def _chord_within(room_m: float, away_m: float, settle_m: float) -> float:
     neighbouring turn lies ``room_m`` away (the nearer one; walked metres before, the
     centre line's after, as :func:`plan_instructions` measures them) when the chords start
     ``away_m`` from the group: ``settle_m`` cut to ``room_m - away_m``, so that the chord
-    ends short of the neighbour's bends; but at least a stride (:data:`kbs.walked.STRIDE_M`:
-    a shorter chord turns by degrees as a node moves centimetres), or half the room when
-    that is less (the caller then starts the chord nearer the group, at ``room_m`` minus
-    the chord). A chord reaching round the next corner measures part of that corner's turn
-    as this group's: office_a F -> Q, a -16 degree jog 2.2 m before a -77 degree corner,
-    away 1 m and a 2 m chord reaching 0.8 m round the corner, read -33 and was told "turn
-    light left" where the walked path runs straight (docs/angles.md "The veto's chords stop
-    short of the next turn")."""
+    ends short of the neighbour's bends, when that leaves at least a stride
+    (:data:`kbs.walked.STRIDE_M`, 1 m: a shorter chord turns by degrees as a node moves
+    centimetres, and under 0.25 m gives no heading at all); else ``settle_m`` as before (a
+    neighbour that close, 0.2 m past a door's turn, is no corner of its own for the chords
+    to keep clear of: the two are folded or regrouped as one). A chord reaching round the
+    next corner measures part of that corner's turn as this group's: office_a F -> Q, a
+    -16 degree jog 2.2 m before a -77 degree corner, away 1 m and a 2 m chord reaching 0.8
+    m round the corner, read -33 and was told "turn light left" where the walked path runs
+    straight (docs/angles.md "The veto's chords stop short of the next turn")."""
     fit = room_m - away_m
-    if fit >= settle_m:
-        return settle_m
-    return max(fit, min(STRIDE_M, room_m / 2.0))
+    return min(fit, settle_m) if fit >= STRIDE_M else settle_m
 
 
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
@@ -485,7 +484,6 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
                 away = max(min(away, room - settle), min(away, settle / 2.0))
                 chord = _chord_within(room, away, settle)
-                away = min(away, room - chord)
             # (a chord cut short by a neighbouring turn is asked for by name: a veto
             # written before chord_m existed takes (first, last, away) and settle_m)
             w = walked_turn(g[0], g[-1], away) if chord >= settle else \
