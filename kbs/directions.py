@@ -280,6 +280,33 @@ def wrap_deg(a: float) -> float:
     return 180.0 if a <= -180.0 else a
 
 
+def _settled(g: list[int], angles, threshold_deg: float) -> int:
+    """Where group ``g``'s heading has settled (route positions; ``angles[i - 1]`` the bend
+    at position ``i``, degrees): its first position after which the bends left sum to under
+    ``threshold_deg`` (a few degrees of wiggle after a corner are no part of its turn)."""
+    tot = sum(float(angles[i - 1]) for i in g)
+    acc = 0.0
+    for i in g:
+        acc += float(angles[i - 1])
+        if abs(tot - acc) < threshold_deg:
+            return i
+    return g[-1]
+
+
+def _turn_start(g: list[int], angles, threshold_deg: float) -> int:
+    """Where group ``g``'s turn begins (route positions; ``angles[i - 1]`` the bend at
+    position ``i``, degrees): its last position before which the bends sum to under
+    ``threshold_deg`` (:func:`_settled` from the other end)."""
+    acc = 0.0
+    out = g[0]
+    for i in g:
+        if abs(acc) >= threshold_deg:
+            break
+        out = i
+        acc += float(angles[i - 1])
+    return out
+
+
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
@@ -424,7 +451,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             hi = next((groups[j][0] for j in range(k + 1, len(groups))
                        if turning(summed(groups[j]))), end)
             legs = leg_turn(g[0], g[-1], net, lo, hi)
-            if legs is not None:
+            # the legs refine the bends' sum by what the corner's rounding hides; legs
+            # turning past a half turn from it (+163 summed, +212 between the legs, read
+            # -148) measure two corners, and never flip the turn's side
+            if legs is not None and abs(net + wrap_deg(legs - net)) <= 180.0 + 1e-6:
                 net = round(wrap_deg(legs), 2)
         turn = turning(net)
         w = None
@@ -522,17 +552,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     # (a jog of 1 m each way, told "turn light left and go 1 m, turn light right" when the
     # group's reach from its first bend ended mid-jog) is no turn of its own (issue 11)
     def settled(g) -> int:
-        # where group g's heading has settled: its first position after which the bends
-        # left sum to under threshold_deg (a 6 degree wiggle at a junction 1.7 m past a
-        # 89 degree corner is no part of the turn: willow AH -> AY held the heading 3.5 m
-        # between a right and a left across the hall, measured from the wiggle 1.8 m)
-        tot = sum(float(angles[i - 1]) for i in g)
-        acc = 0.0
-        for i in g:
-            acc += float(angles[i - 1])
-            if abs(tot - acc) < threshold_deg:
-                return i
-        return g[-1]
+        # where group g's heading has settled (_settled: a 6 degree wiggle at a junction
+        # 1.7 m past a 89 degree corner is no part of the turn: willow AH -> AY held the
+        # heading 3.5 m between a right and a left across the hall, measured from the
+        # wiggle 1.8 m)
+        return _settled(g, angles, threshold_deg)
 
     k = 0
     while k + 1 < len(groups):
@@ -558,7 +582,13 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     and isinstance(judged[k + 1], Instruction) and judged[k + 1].kind == "turn"
                     and not any(a[-1] <= r < b[0] for r in breaks)
                     and not any(a[-1] <= r < b[0] for r in doors)):
-                near = walked_m(b[0]) - walked_m(a[-1])
+                # measured from where a's heading settled to where b's turn begins (a few
+                # degrees of wiggle at either end are no part of a corner: willow room Y ->
+                # T, a +0.7 bend 2.2 m walked past a +111 corner began the group of the
+                # next corner, -42 and +93 4 m on, and the two read as one +163 "hard")
+                wa, wb = walked_m(_settled(a, angles, threshold_deg)), \
+                    walked_m(_turn_start(b, angles, threshold_deg))
+                near = None if wa is None or wb is None else wb - wa
                 total = sum(float(angles[i - 1]) for i in a + b)
                 # not two turns the opposite ways the walker walks more than settle_m
                 # apart, from the one step's place to the other's (a right into a hall and
@@ -590,7 +620,9 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     normal left" where the walker walks straight on through the door. ``at_m(i)``: the
     walking distance (metres) to route position ``i`` (the walked path's, as the steps'
     distances). The pair is one instruction at the door passed through if either is one
-    (the door is the place), else at the first: a turn when ``|sum| >= threshold_deg`` and
+    (the door is the place), else at the first (doors passed through straight on between
+    the two within that short walk of the first are summed in, and the first of them is the
+    place): a turn when ``|sum| >= threshold_deg`` and
     ``merges(sum)`` is false (a "leave" stays the start's), else a "continue" at a door or
     junction, else dropped. Never across a ride (``breaks``: the edge ``k -> k + 1`` changes
     level). With ``end`` (the arrival's route position; ``at_m(end)``: where the walker
@@ -605,23 +637,34 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     dropped = list(dropped)
     i = 0
     while i + 1 < len(out):
-        x, y = out[i], out[i + 1]
+        x = out[i]
+        # doors passed through straight on between the two, within the short walk of the
+        # first (a room crossed whose walk turns at its exit door, then a small room
+        # crossed beyond it: willow room AY -> Z, "turn normal right and go 0 m, turn light
+        # right through the door" for one right turn at that door) are that turn's place
+        j = i + 1
+        while (j + 1 < len(out) and out[j].kind == "continue" and out[j].decision == "door"
+               and at_m(out[j].index) - at_m(x.index) < SHORT_WALK_M):
+            j += 1
+        y = out[j]
         if not (x.kind in ("turn", "leave") and y.kind == "turn"
                 and at_m(y.index) - at_m(x.index) < SHORT_WALK_M
                 and not any(x.index <= k < y.index for k in breaks)):
             i += 1
             continue
-        net = round(wrap_deg(x.angle_deg + y.angle_deg), 2)
-        bends = x.bends + y.bends
-        place = x if x.kind == "leave" or x.decision == "door" or y.decision != "door" else y
+        mid = out[i + 1:j]
+        net = round(wrap_deg(x.angle_deg + sum(z.angle_deg for z in mid) + y.angle_deg), 2)
+        bends = x.bends + tuple(b for z in mid for b in z.bends) + y.bends
+        place = x if x.kind == "leave" or x.decision == "door" else \
+            mid[0] if mid else x if y.decision != "door" else y
         turn = abs(net) >= threshold_deg and not merges(net)
         if turn or (place.decision and x.kind != "leave"):
-            out[i:i + 2] = [Instruction(index=place.index, node=place.node, angle_deg=net,
+            out[i:j + 1] = [Instruction(index=place.index, node=place.node, angle_deg=net,
                                         kind=x.kind if turn and x.kind == "leave" else
                                         "turn" if turn else "continue",
                                         bends=bends, decision=place.decision)]
         else:
-            out[i:i + 2] = []
+            out[i:j + 1] = []
             dropped.append(DroppedBend(bends=bends, angle_deg=net))
     if end is not None:
         late = [x for x in out if x.kind == "turn" and round(at_m(end) - at_m(x.index), 3) <= 0

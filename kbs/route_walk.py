@@ -243,6 +243,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         # there), whether or not its own step was a turn
         lo = max([lo] + [i for i in through if i < a])
         hi = min([hi] + [i for i in through if i > b])
+        # nor back past the bends folded into the leave turn (_leave_window): they are
+        # that turn's corner, and a leg reaching round it measures it again (floor302 room
+        # Y -> AB: out of the door north into a 1.3 m foyer, right, right, 2.4 m south and
+        # left through the corridor's door; the leg before reached back into room Y and
+        # the -81 at that door read -12, "go through the door")
+        if fold < a:
+            lo = max(lo, fold)
         return legs_turn(line["px"], model.scale.m_per_px, float(at_m[a]), float(at_m[b]),
                          away, settle, float(at_m[lo]), float(at_m[hi]))
 
