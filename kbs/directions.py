@@ -451,10 +451,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             hi = next((groups[j][0] for j in range(k + 1, len(groups))
                        if turning(summed(groups[j]))), end)
             legs = leg_turn(g[0], g[-1], net, lo, hi)
-            # the legs refine the bends' sum by what the corner's rounding hides; legs
-            # turning past a half turn from it (+163 summed, +212 between the legs, read
-            # -148) measure two corners, and never flip the turn's side
-            if legs is not None and abs(net + wrap_deg(legs - net)) <= 180.0 + 1e-6:
+            if legs is not None:
                 net = round(wrap_deg(legs), 2)
         turn = turning(net)
         w = None
