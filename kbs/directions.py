@@ -74,6 +74,10 @@ def _sentence(text: str) -> str:
 #: into its neighbour (:func:`_fold_short`, docs/angles.md "No 0 m steps").
 SHORT_WALK_M = 0.5
 
+#: A stride (metres, kbs.walked.STRIDE_M): the shortest chord of walked path a heading is
+#: taken over.
+_STRIDE_M = 1.0
+
 #: Decisions of a "continue" that are passing a junction straight on (the rest: a door, or a
 #: lift/stairs taken inside one plan, which are never folded away).
 JUNCTION = ("", "junction")
@@ -334,9 +338,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     one), placed at its first decision point, else at its largest bend; a group holding a
     decision point that is not a turn is a "continue"; any other group is dropped.
 
-    ``walked_turn(first, last, gap)`` (optional) is the heading change of the walked path
-    across the group's route positions ``first..last`` (``gap``: the group's distance in
-    metres), None when it cannot tell: a group the walked path crosses turning by less than
+    ``walked_turn(first, last, gap[, chord])`` (optional) is the heading change of the walked
+    path across the group's route positions ``first..last`` (``gap``: the group's distance in
+    metres; ``chord``: the length of the chord after it, metres, when the next turn is nearer
+    than ``gap`` plus ``settle_m``), None when it cannot tell: a group the walked path crosses turning by less than
     ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
     line weaves between strands round pillars and seating; the walker walks on straight);
     kept as a "continue" at its decision point, its angle is the walked one.
@@ -488,7 +493,18 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # judges the heading into the target's door there)
             if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
                 away = max(min(away, room - settle), min(away, settle / 2.0))
-            w = walked_turn(g[0], g[-1], away)
+            # the chord after ends where the walker reaches the centre line's next turn,
+            # given a stride of path before it: reaching round that corner it measures it
+            # too (office_a room F -> Q: a -16 jog at a junction 2.2 m before a -77 corner
+            # read -33 walked, "turn light left and go 2 m" where the walker walks straight
+            # past the junction)
+            chord = None
+            if after is not None and cum_m[end] - cum_m[g[-1]] >= away + settle:
+                left = apart(g[-1], after) - away
+                if _STRIDE_M <= left < settle:
+                    chord = left
+            w = walked_turn(g[0], g[-1], away) if chord is None else \
+                walked_turn(g[0], g[-1], away, chord)
             # the walked path turns there too, and the same way (one swinging back the
             # other way is the walker's next corner seen from this one, not this turn)
             turn = w is None or (abs(w) >= threshold_deg

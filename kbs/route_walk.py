@@ -144,7 +144,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         bearing = float(np.degrees(np.arctan2(way[0] * to[1] - way[1] * to[0], way @ to)))
         return bearing * bend > 0 and abs(bearing) >= rules.turning_threshold_deg
 
-    def veto(a: int, b: int, g: float):
+    def veto(a: int, b: int, g: float, chord: float | None = None):
         from kbs.walked import across_to_door, heading_change
 
         if "w" not in walk:
@@ -204,7 +204,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, settle,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
                               start_heading=walk["start"],
-                              start_facing=model.nodes[nodes[s0]].kind == "entrance")
+                              start_facing=model.nodes[nodes[s0]].kind == "entrance",
+                              after_chord_m=chord)
 
     def on_walk():
         # the walked path with each room passed through at the station where the walk

@@ -110,3 +110,37 @@ def test_one_turn_split_across_a_door_passed_straight_through_is_one_turn():
     (x,) = out
     assert x.kind == "turn" and x.index == 10 and x.decision == "door", out
     assert abs(x.angle_deg - (96.68 + 29.26)) < 0.01 and _word(x.angle_deg) == "normal right"
+
+
+def _junction_before_corner_plan():
+    """office_a room F -> Q's shape, drawn box by box (0.05 m/px, pixels ``(col, row)``): a
+    2.2 m corridor runs south from the entrance; a 2 m side corridor leaves it west 2.9 m
+    before its bottom, where it turns east; room T's door is in the east arm's south wall.
+    The medial axis jogs towards the side corridor at the junction (-16 degrees, then back),
+    2.4 m before the corner; the walker walks straight past the junction to the corner."""
+    from helpers_boxes import box_canvas, gapped_model
+
+    free, lab, box = box_canvas((380, 420))
+    box(100, 144, 10, 300, 1)          # corridor A, north-south
+    box(10, 100, 200, 240, 1)          # the side corridor, west
+    box(100, 400, 256, 300, 1)         # the east arm along the bottom
+    box(300, 360, 310, 360, 2)         # room T
+    m, top, centre, _ = gapped_model(free, lab, [(321, 339, 300, 310, 2)], {0: (1, 2)},
+                                     {2: "T"}, {1: ("corridor A", (122.0, 100.0))},
+                                     (122.0, 20.0), name="junction before corner",
+                                     m_per_px=0.05, robot_m=0.25)
+    return m, m.entrances["EN1"].node, top.room_nodes[2]
+
+
+def test_a_jog_at_a_junction_just_before_a_corner_is_no_turn():
+    """The walked check of the junction's jog takes its heading after over the walk up to
+    the corner, not round it: before, the chord after reached 0.8 m round the corner and the
+    jog was "turn light left and go 2 m", at a junction whose other way leaves to the left."""
+    m, start, target = _junction_before_corner_plan()
+    (ans,) = infer_routes(m, [(start, target)], RULES)
+    what = " | ".join(s.text for s in ans.steps)
+    turns = [s for s in ans.steps if s.kind == "turn"]
+    # one corner: south, then east (a left turn for a walker heading south)
+    assert len(turns) == 1 and turns[0].direction == "normal left", what
+    assert ans.turns == 1, what
+    assert ans.target_door is not None and ans.target_door.side == "right", what

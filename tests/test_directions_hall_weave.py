@@ -56,7 +56,9 @@ def _walked_turn(walked, cum):
     """``walked_turn(first, last, away)`` of plan_instructions on a walked polyline whose
     stations are the centre line's (the walker walks the same distances): the change of
     heading between ``away`` + half a settle distance before the group and as far after."""
-    def turn(first, last, away):
+    def turn(first, last, away, chord=None):
+        # (``chord``: the chord after ends at the walk's next corner; this polyline
+        # heading model takes a point heading either side, whatever its length)
         h0 = _heading_at(walked, cum[first] - away - SETTLE / 2)
         h1 = _heading_at(walked, cum[last] + away + SETTLE / 2)
         return math.degrees((h1 - h0 + math.pi) % (2 * math.pi) - math.pi)

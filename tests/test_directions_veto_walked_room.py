@@ -72,9 +72,9 @@ def _plan(rules, walked_m_given=True):
                node_px=np.asarray(LINE, float))
     end = len(LINE) - 1
 
-    def walked_turn(a, b, away):
+    def walked_turn(a, b, away, chord=None):
         return heading_change(w, 1.0, float(node_m[a]), float(node_m[b]), away, SETTLE,
-                              0.0, float(node_m[end]))
+                              0.0, float(node_m[end]), after_chord_m=chord)
 
     out, dropped = plan_instructions(
         nodes, cum, np.round(_angles(LINE), 2), 0, end, {}, [GAP] * len(LINE),
