@@ -1,6 +1,8 @@
 """One corner, one word (issue 11; audit 3 on the public real plans): a leave turn's folded
 corner is not measured again by the next turn's leg; two corners a few metres apart are not
-one because a wiggle of a degree started the second's group; one turn split across a door passed through straight on is one turn, no "go 0 m".
+one because a wiggle of a degree started the second's group; one turn split across a door
+passed through straight on is one turn, no "go 0 m"; a jog at a junction just before a corner
+is judged by the walk up to the corner, not round it.
 Truth is the generated geometry: the hand-made centre line's corners (docs/angles.md rules
 2, 7 and "No 0 m steps")."""
 
