@@ -299,6 +299,33 @@ def _chord_within(room_m: float, away_m: float, settle_m: float) -> float:
     return min(fit, settle_m) if fit >= STRIDE_M else settle_m
 
 
+def _settled(g: list[int], angles, threshold_deg: float) -> int:
+    """Where group ``g``'s heading has settled (route positions; ``angles[i - 1]`` the bend
+    at position ``i``, degrees): its first position after which the bends left sum to under
+    ``threshold_deg`` (a few degrees of wiggle after a corner are no part of its turn)."""
+    tot = sum(float(angles[i - 1]) for i in g)
+    acc = 0.0
+    for i in g:
+        acc += float(angles[i - 1])
+        if abs(tot - acc) < threshold_deg:
+            return i
+    return g[-1]
+
+
+def _turn_start(g: list[int], angles, threshold_deg: float) -> int:
+    """Where group ``g``'s turn begins (route positions; ``angles[i - 1]`` the bend at
+    position ``i``, degrees): its last position before which the bends sum to under
+    ``threshold_deg`` (:func:`_settled` from the other end)."""
+    acc = 0.0
+    out = g[0]
+    for i in g:
+        if abs(acc) >= threshold_deg:
+            break
+        out = i
+        acc += float(angles[i - 1])
+    return out
+
+
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
@@ -548,17 +575,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     # (a jog of 1 m each way, told "turn light left and go 1 m, turn light right" when the
     # group's reach from its first bend ended mid-jog) is no turn of its own (issue 11)
     def settled(g) -> int:
-        # where group g's heading has settled: its first position after which the bends
-        # left sum to under threshold_deg (a 6 degree wiggle at a junction 1.7 m past a
-        # 89 degree corner is no part of the turn: willow AH -> AY held the heading 3.5 m
-        # between a right and a left across the hall, measured from the wiggle 1.8 m)
-        tot = sum(float(angles[i - 1]) for i in g)
-        acc = 0.0
-        for i in g:
-            acc += float(angles[i - 1])
-            if abs(tot - acc) < threshold_deg:
-                return i
-        return g[-1]
+        # where group g's heading has settled (_settled: a 6 degree wiggle at a junction
+        # 1.7 m past a 89 degree corner is no part of the turn: willow AH -> AY held the
+        # heading 3.5 m between a right and a left across the hall, measured from the
+        # wiggle 1.8 m)
+        return _settled(g, angles, threshold_deg)
 
     k = 0
     while k + 1 < len(groups):
@@ -584,7 +605,13 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                     and isinstance(judged[k + 1], Instruction) and judged[k + 1].kind == "turn"
                     and not any(a[-1] <= r < b[0] for r in breaks)
                     and not any(a[-1] <= r < b[0] for r in doors)):
-                near = walked_m(b[0]) - walked_m(a[-1])
+                # measured from where a's heading settled to where b's turn begins (a few
+                # degrees of wiggle at either end are no part of a corner: willow room Y ->
+                # T, a +0.7 bend 2.2 m walked past a +111 corner began the group of the
+                # next corner, -42 and +93 4 m on, and the two read as one +163 "hard")
+                wa, wb = walked_m(_settled(a, angles, threshold_deg)), \
+                    walked_m(_turn_start(b, angles, threshold_deg))
+                near = None if wa is None or wb is None else wb - wa
                 total = sum(float(angles[i - 1]) for i in a + b)
                 # not two turns the opposite ways the walker walks more than settle_m
                 # apart, from the one step's place to the other's (a right into a hall and
@@ -603,7 +630,6 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     out += [x for x in judged if isinstance(x, Instruction)]
     dropped += [x for x in judged if isinstance(x, DroppedBend)]
     return out, dropped
-
 
 
 def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend], at_m,
