@@ -22,25 +22,16 @@ import pytest
 from bench.directions_suite import _hall_kinds, hall_kind
 from bench.directions_truth import answer_all, optimal
 from kbs.rulebase import load_rules
+from helpers_suite import band_word, suite_plan
 
 RULES = load_rules()
-
-
-def _word(angle: float) -> str:
-    b = RULES.band_for(abs(angle))
-    return b.left if angle < 0 else b.right
 
 
 # (seed, room): the front door and the room's door face each other across an along hall read
 # as a corridor; both were told as a side door before (left at 15, right at 32)
 @pytest.mark.parametrize("seed,room", [(15, "C1"), (32, "C1")])
 def test_the_door_facing_the_front_door_across_the_hall_is_the_door_ahead(seed, room):
-    from perception.pipeline import perceive_array
-    from perception.synth import generate
-
-    plan = generate("suite", seed=seed)
-    tr = plan.truth
-    m = perceive_array(plan.image, tr["m_per_px"], plan.annotations, name="test")
+    m, tr = suite_plan(seed)
     route = next(r for r in tr["routes"] if r["to"] == room)
     front = {d["id"]: d for d in tr["doors"] if d.get("into")}
     fd = front[route["doors_through"][-1]]
@@ -55,5 +46,5 @@ def test_the_door_facing_the_front_door_across_the_hall_is_the_door_ahead(seed, 
     assert (td.side, td.ordinal) == ("ahead", 1), what
     assert "door ahead" in ans.steps[-1].text, what
     turns = [s for s in ans.steps if s.kind == "turn"]
-    assert [s.direction for s in turns] == [_word(a) for a in want["turn_angles_deg"]], what
+    assert [s.direction for s in turns] == [band_word(RULES, a) for a in want["turn_angles_deg"]], what
     assert ans.to_json()["target_door"]["side"] == "ahead", what

@@ -22,13 +22,12 @@ is a room); a seed whose hall is not read so is skipped (the case is then not th
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import pytest
 
 from bench.directions_suite import _hall_kinds, hall_kind
 from bench.directions_truth import answer_all, optimal
 from kbs.rulebase import load_rules
+from helpers_suite import band_word, suite_plan
 
 RULES = load_rules()
 
@@ -45,26 +44,10 @@ CASES = [
 ]
 
 
-@lru_cache(maxsize=4)
-def _plan(seed: int):
-    from perception.pipeline import perceive_array
-    from perception.synth import generate
-
-    plan = generate("suite", seed=seed)
-    tr = plan.truth
-    m = perceive_array(plan.image, tr["m_per_px"], plan.annotations, name="test")
-    return m, tr
-
-
-def _word(angle: float) -> str:
-    b = RULES.band_for(abs(angle))
-    return b.left if angle < 0 else b.right
-
-
 def _answer(seed: int, room: str):
     """The engine's answer into ``room`` and the truth's route, or a skip when the hall
     is not an along hall read as a room on this seed."""
-    m, tr = _plan(seed)
+    m, tr = suite_plan(seed)
     route = next(r for r in tr["routes"] if r["to"] == room)
     front = {d["id"]: d for d in tr["doors"] if d.get("into")}
     fd = front[route["doors_through"][-1]]
@@ -88,7 +71,7 @@ def test_the_turn_through_the_door_and_the_turn_inside_the_hall_are_two(seed, ro
     # the door's turn and the turn inside the hall: two steps (one where the target's door
     # is straight on from the front door), each its band's word, counted in turns
     assert len(turns) == want["turns"] == ans.turns, what
-    assert [s.direction for s in turns] == [_word(a) for a in want["turn_angles_deg"]], what
+    assert [s.direction for s in turns] == [band_word(RULES, a) for a in want["turn_angles_deg"]], what
     # the first is the turn through the front door, a step of its own
     assert turns[0].door is not None, what
 
@@ -154,7 +137,7 @@ def test_a_room_turned_in_has_its_turn_where_the_walker_makes_it(r_label):
     (ans,) = infer_routes(m, [(start, top.room_nodes[4])], RULES)
     what = " | ".join(s.text for s in ans.steps)
     turns = [s for s in ans.steps if s.kind == "turn"]
-    assert [s.direction for s in turns] == [_word(a) for a in want], what
+    assert [s.direction for s in turns] == [band_word(RULES, a) for a in want], what
     assert ans.turns == 2, what
     if r_label is not None:
         # the turn's words and count hold; its step is still placed by the node's own

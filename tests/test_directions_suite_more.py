@@ -27,35 +27,18 @@ target door's side and ordinal. Three causes, all in perception:
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import pytest
 
 from bench.directions_truth import answer_all, optimal
 from kbs.rulebase import load_rules
+from helpers_suite import band_word, suite_plan
 
 RULES = load_rules()
 
 
-@lru_cache(maxsize=4)
-def _plan(seed: int):
-    from perception.pipeline import perceive_array
-    from perception.synth import generate
-
-    plan = generate("suite", seed=seed)
-    tr = plan.truth
-    m = perceive_array(plan.image, tr["m_per_px"], plan.annotations, name="test")
-    return m, tr
-
-
-def _word(angle: float) -> str:
-    b = RULES.band_for(abs(angle))
-    return b.left if angle < 0 else b.right
-
-
 def _answer(seed: int, room: str):
-    m, tr = _plan(seed)
+    m, tr = suite_plan(seed)
     route = next(r for r in tr["routes"] if r["to"] == room)
     rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
     assert room in rooms, f"room {room} not perceived"
@@ -79,7 +62,7 @@ def test_the_route_into_the_suite_turns_as_the_truth_does(seed, room):
     # the door's turn and (in a hall beside the corridor) the turn inside the hall, each
     # its band's word, counted in the summary
     assert len(turns) == want["turns"] == ans.turns, what
-    assert [s.direction for s in turns] == [_word(a) for a in want["turn_angles_deg"]], what
+    assert [s.direction for s in turns] == [band_word(RULES, a) for a in want["turn_angles_deg"]], what
 
 
 @pytest.mark.parametrize("seed,room", CASES, ids=[f"s{s} {r}" for s, r in CASES])
@@ -98,7 +81,7 @@ def _hall(tr, name: str) -> dict:
 def test_a_hall_turned_into_keeps_its_length_as_a_leg():
     """Seed 1's hall C: the centre line runs along the hall to within a half width of its
     east end wall (where C2's door is), not across it to the south wall."""
-    m, tr = _plan(1)
+    m, tr = suite_plan(1)
     c = _hall(tr, "suite C hall")
     (x0, y0), (x1, _) = c["centerline_px"][0], c["centerline_px"][-1]
     half = c["width_m"] / 2 / tr["m_per_px"]
@@ -117,7 +100,7 @@ def test_a_junction_stays_on_the_corridor_line_by_a_door_into_a_turning_hall():
     """Seed 37: the main corridor's junction at hall B's front door stays where the
     corridor's centre line meets the door's axis, within 0.25 m (an eighth of the 2 m
     corridor's width; it was 0.6 m off, 0.5 m along toward the door's jamb)."""
-    m, tr = _plan(37)
+    m, tr = suite_plan(37)
     main = tr["corridors"][0]
     y = main["centerline_px"][0][1]
     door = next(d for d in tr["doors"] if d.get("into") == _hall(tr, "suite B hall")["id"])
@@ -132,7 +115,7 @@ def test_a_junction_stays_on_the_corridor_line_by_a_door_into_a_turning_hall():
 def test_a_door_in_a_hall_end_wall_joins_the_hall_and_the_room():
     """Seed 22: B3's door (in hall B's end wall, a wall going on beyond it) joins two
     spaces, hall B's and B3's."""
-    m, tr = _plan(22)
+    m, tr = suite_plan(22)
     route = next(r for r in tr["routes"] if r["to"] == "B3")
     (cx, cy) = next(d for d in tr["doors"] if d["id"] == route["target_door"])["centre_px"]
     d = min(m.doors.values(), key=lambda x: np.hypot(x.centre_px[0] - cx, x.centre_px[1] - cy))

@@ -14,13 +14,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
-from kbs.directions import plan_instructions
 from kbs.rulebase import load_rules
-from helpers_polyline import stations, turn_angles
-from kbs.walked import Walked, heading_change
+from helpers_polyline import plan_on_walk, turn_angles
 
 SETTLE = 2.0
 GAP = 2.0        # a 2 m corridor: max(settle_m, 2 x clearance)
@@ -47,34 +44,8 @@ def rules():
     return load_rules()
 
 
-def _on_walk(walk, q):
-    """Station (metres) of point ``q``'s foot on polyline ``walk``."""
-    cum = stations(walk)
-    best = (math.inf, 0.0)
-    for k, (a, b) in enumerate(zip(walk, walk[1:])):
-        d = np.subtract(b, a)
-        t = min(max(float(np.subtract(q, a) @ d) / float(d @ d), 0.0), 1.0)
-        foot = np.add(a, t * d)
-        best = min(best, (math.dist(foot, q), cum[k] + t * math.dist(a, b)))
-    return best[1]
-
-
 def _plan(rules):
-    nodes = [f"N{i}" for i in range(len(LINE))]
-    cum = stations(LINE)
-    node_m = np.maximum.accumulate([_on_walk(WALK, q) for q in LINE])
-    w = Walked(px=np.asarray(WALK, float), length_m=stations(WALK)[-1], node_m=node_m,
-               node_px=np.asarray(LINE, float))
-    end = len(LINE) - 1
-
-    def walked_turn(a, b, away, chord_m=SETTLE):
-        return heading_change(w, 1.0, float(node_m[a]), float(node_m[b]), away, chord_m,
-                              0.0, float(node_m[end]))
-
-    return plan_instructions(
-        nodes, cum, np.round(turn_angles(LINE), 2), 0, end, {}, [GAP] * len(LINE),
-        rules.turning_threshold_deg, lambda a: rules.band_for(a).merge, walked_turn,
-        lambda i: float(node_m[i]), settle_m=SETTLE)
+    return plan_on_walk(rules, LINE, WALK, GAP, SETTLE)[:2]
 
 
 def test_geometry_is_the_case(rules):
