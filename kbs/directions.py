@@ -299,6 +299,26 @@ def _chord_within(room_m: float, away_m: float, settle_m: float) -> float:
     return min(fit, settle_m) if fit >= STRIDE_M else settle_m
 
 
+#: Degrees: a group whose bends sum to at least this much is within 30 degrees of a half turn,
+#: where its legs' angle (kbs.walked.legs_turn: the legs' headings refine the summed bends by
+#: what the corner's rounding hides, by up to a few tens of degrees) wraps past 180 and reads
+#: the other side. The bends' sum keeps each bend's own sign there.
+HALF_TURN_SIDE_DEG = 150.0
+
+
+def _side_kept(summed: float, legs: float) -> float:
+    """A group's angle (degrees, positive right) from its legs' angle ``legs``, on the side
+    of its summed bends ``summed`` when those sum to :data:`HALF_TURN_SIDE_DEG` or more:
+    floor302 room AW -> AL, a room crossed diagonally (+83) then a door into the corridor
+    (+92), one +175 group whose legs read -177, "turn hard left through the door" where the
+    walker turns right. Under that the legs may turn a group's side (lab_a_scan room J -> W:
+    a centre line's spur to a door and back sums -109, its legs +148 are the walker's right
+    turn, +104 walked)."""
+    if abs(summed) >= HALF_TURN_SIDE_DEG and summed * legs < 0:
+        return math.copysign(abs(legs), summed)
+    return legs
+
+
 def _settled(g: list[int], angles, threshold_deg: float) -> int:
     """Where group ``g``'s heading has settled (route positions; ``angles[i - 1]`` the bend
     at position ``i``, degrees): its first position after which the bends left sum to under
@@ -473,7 +493,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                        if turning(summed(groups[j]))), end)
             legs = leg_turn(g[0], g[-1], net, lo, hi)
             if legs is not None:
-                net = round(wrap_deg(legs), 2)
+                net = round(_side_kept(net, wrap_deg(legs)), 2)
         turn = turning(net)
         w = None
         if turn and walked_turn is not None:
