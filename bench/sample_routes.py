@@ -1,10 +1,11 @@
-"""Audit aid (issue 11, docs/audit-real-plans.md): sample routes between named rooms of a built knowledge base and print each answer.
+"""Audit aid (issue 11, docs/audit-real-plans.md): routes between random named rooms of a
+built knowledge base, each answer printed.
 
     .venv/bin/python bench/sample_routes.py DB N [SEED]
 
 DB: a SQLite file built by `cogmap build`. For a building (several levels), pairs may span
-levels. Add --png DIR handling yourself if you need pictures: `cogmap route --from A --to B
---db DB --png out.png` draws one."""
+levels. Answers are derived, not stored (copy a knowledge base you want kept as it is). A
+route's picture: `cogmap route --from A --to B --db DB --png out.png`."""
 import json
 import random
 import subprocess
