@@ -377,8 +377,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     across the group's route positions ``first..last`` (``gap``: the group's distance in
     metres, from its bends to where each chord starts; each chord ``settle_m`` long, or
     ``chord_m`` when given by keyword: shorter, so that neither chord reaches a
-    neighbouring turn's bends, :func:`_chord_within`), None when it cannot tell: a group the walked path crosses turning by less than
-    ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
+    neighbouring turn's bends, :func:`_chord_within`), None when it cannot tell: a group
+    the walked path crosses turning by less than ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
     line weaves between strands round pillars and seating; the walker walks on straight);
     kept as a "continue" at its decision point, its angle is the walked one.
 
@@ -509,9 +509,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # corner, 3 m on, would cancel this one's turn)
             after = next((groups[j][0] for j in range(k + 1, len(groups))
                           if turning(summed(groups[j]))), None)
-            # (from the turn told before: metres as walked where the walked path is known: the veto's chords are
-            # taken on it, and it cuts the corner between two turns shorter than the
-            # centre line does: warehouse N33 -84 then N32 3.8 m on along the centre
+            # (from the turn told before: metres as walked where the walked path is known:
+            # the veto's chords are taken on it, and it cuts the corner between two turns
+            # shorter than the centre line does: warehouse N33 -84 then N32 3.8 m on along the centre
             # line, 2.9 m walked; kept 1.8 m clear by the centre line's metres, the chord
             # before N32 reached back round N33's walked corner and read -59 where the
             # walker walks straight on)
@@ -594,16 +594,13 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     # Whatever the walked path says, a heading held less than settle_m between the two
     # (a jog of 1 m each way, told "turn light left and go 1 m, turn light right" when the
     # group's reach from its first bend ended mid-jog) is no turn of its own (issue 11)
-    def settled(g) -> int:
-        # where group g's heading has settled (_settled: a 6 degree wiggle at a junction
-        # 1.7 m past a 89 degree corner is no part of the turn: willow AH -> AY held the
-        # heading 3.5 m between a right and a left across the hall, measured from the
-        # wiggle 1.8 m)
-        return _settled(g, angles, threshold_deg)
-
+    # (held from where the first group's heading settled, _settled: a 6 degree wiggle at a
+    # junction 1.7 m past a 89 degree corner is no part of the turn: willow AH -> AY held
+    # the heading 3.5 m between a right and a left across the hall, measured from the
+    # wiggle 1.8 m)
     k = 0
     while k + 1 < len(groups):
-        held = cum_m[groups[k + 1][0]] - cum_m[settled(groups[k])]
+        held = cum_m[groups[k + 1][0]] - cum_m[_settled(groups[k], angles, threshold_deg)]
         if (groups[k + 1][0] in back_at
                 and (held < settle - 1e-9
                      or (not (turn_step(judged[k]) and turn_step(judged[k + 1]))

@@ -120,6 +120,13 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             walk["turns_at"] = _crossings_on_walk(w, graph.px[path], px, nodes, model).node_m
         return walk["turns_at"]
 
+    def way_in(a: int, through):
+        # the way through the last door passed through before route position a: the
+        # centre line from that door to the next distinct node (pixels), None if none
+        t = max(i for i in through if i < a)
+        return next((px[k] - px[t] for k in range(t + 1, len(nodes))
+                     if float(np.hypot(*(px[k] - px[t]))) > 1e-9), None)
+
     def _turns_to_door(a: int, b: int, through, w, g: float) -> bool:
         # a choice whose heading after runs into the arrival (its chord after reaches the
         # target's door) has no walked heading of its own: the centre line's turn stands
@@ -133,9 +140,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         q = facing()["door"]
         if q is None or float(w.node_m[b]) + g + settle <= float(w.node_m[end]):
             return False
-        t = max(i for i in through if i < a)
-        way = next((px[k] - px[t] for k in range(t + 1, len(nodes))
-                    if float(np.hypot(*(px[k] - px[t]))) > 1e-9), None)
+        way = way_in(a, through)
         if way is None:
             return False
         bend = float(sum(angles[i - 1] for i in range(a, b + 1)))
@@ -185,9 +190,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                 # axis' (office_a G -> S: +32 "turn normal right" where the walker bears
                 # left to S's door), so the walked path says whether and which way the
                 # walker turns (docs/angles.md, "The first choice beyond a door")
-                t = max(i for i in through if i < a)
-                way = next((px[q] - px[t] for q in range(t + 1, len(nodes))
-                            if float(np.hypot(*(px[q] - px[t]))) > 1e-9), None)
+                way = way_in(a, through)
                 facing()
                 wm = w.node_m
                 return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g,
@@ -277,7 +280,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # (docs/angles.md "No 0 m steps"): measured as the steps are, on the walked path
     # a turn closer than that to the arrival is none: the walker has arrived; the arrival
     # is where the walker reaches the target door, as kbs.engine.route_turns measures it
-    w = on_walk() if walk.get("w") is not None else walk.get("w")
+    w = on_walk() if walk.get("w") is not None else None
     at_m = (lambda i: cum[i]) if w is None else (lambda i: float(w.node_m[i]))
     door = doormod.target_door(model, nodes, end)
     if w is not None and door is not None and 0 < end < len(nodes) - 1 and \

@@ -453,8 +453,7 @@ STRIDE_M = 1.0
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, hi_m: float,
                    arrival_normal=None, arrival_px=None, start_heading=None,
-                   start_facing: bool = False, after_chord_m: float | None = None
-                   ) -> float | None:
+                   start_facing: bool = False) -> float | None:
     """The walked path's change of heading (degrees, (-180, 180], positive right) across
     the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
     direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
@@ -478,8 +477,7 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     ``start_facing`` (a walk from an entrance, where no step tells a turn) the way it faces
     is the heading before such a stretch when the heading after runs into the arrival: a
     door just inside, beside the way the walker came in, needs no turn however the walked
-    path angles across to it. ``after_chord_m`` (optional): the chord after the stretch is
-    that long instead of ``chord_m`` (it ends at the next corner)."""
+    path angles across to it."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 2:
         return None
@@ -503,23 +501,13 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     if before is None and start_heading is not None:
         # bends right at the walk's start: the way the walker faces there
         before = np.asarray(start_heading, dtype=float)
-    c_after = chord_m
-    if after_chord_m is not None:
-        # the next turn is near: the chord after ends at the walked path's corner there (its
-        # first vertex turning by CORNER_DEG or more a stride or more past the chord's
-        # start), at most after_chord_m on; with no such corner (a hall's centre line
-        # hopping between strands the walker walks straight past) it stays chord_m long
-        k = _corner_after(px, cum / m_per_px, (b_m + away_m + STRIDE_M) / m_per_px,
-                          (b_m + away_m + chord_m) / m_per_px)
-        if k is not None:
-            c_after = min(float(after_chord_m), float(cum[k]) - b_m - away_m)
-    s1 = min(b_m + away_m + c_after, hi)
-    after = chord(max(min(b_m + away_m, s1 - min(STRIDE_M, c_after)), b_m), s1)
+    s1 = min(b_m + away_m + chord_m, hi)
+    after = chord(max(min(b_m + away_m, s1 - need), b_m), s1)
     if before is None:
         return None
     # the heading after the bends runs into the arrival: that is the approach to the target
     # door (in a hall, angling across to it), no turn when the door is beside the walker
-    if after is None or b_m + away_m + c_after > hi + 1e-9:
+    if after is None or b_m + away_m + chord_m > hi + 1e-9:
         if start_facing and start_heading is not None and a_m - away_m - chord_m < lo:
             # a door within the first steps from an entrance: beside the way the walker
             # came in (the walked path angles off at once, across a hall to it)
@@ -535,25 +523,6 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
             return 0.0
         return None if after is None else _turn(before, after)
     return _turn(before, after)
-
-
-#: A vertex of the walked path turning by this much (degrees) is a corner of the walk: twice
-#: the turning threshold (rules/routing.toml, 15), the "much as drawn" of docs/angles.md rule 8.
-CORNER_DEG = 30.0
-
-
-def _corner_after(px: np.ndarray, st: np.ndarray, lo: float, hi: float) -> int | None:
-    """Index of the first vertex of the polyline ``px`` (pixels, stations ``st`` in pixels)
-    with its station in ``[lo, hi]`` that turns by :data:`CORNER_DEG` or more, else None."""
-    for k in range(1, len(px) - 1):
-        if st[k] < lo or st[k] > hi:
-            continue
-        d1, d2 = px[k] - px[k - 1], px[k + 1] - px[k]
-        if float(np.hypot(*d1)) < 1e-9 or float(np.hypot(*d2)) < 1e-9:
-            continue
-        if abs(_turn(d1, d2)) >= CORNER_DEG:
-            return k
-    return None
 
 
 def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
