@@ -18,9 +18,7 @@ def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
     over lines fitted to each branch from 1.5 to 3.5 clearances out), and let the branches
     run straight into it. The medial axis itself bends into the wider crossing area (a
     T's centre lines meet a quarter width off the crossing), which this undoes. A move
-    is kept only when short (< 1.5 clearances) and free of walls. A branch that bends
-    within its fitting stretch (:func:`_straight`) gives no line: it has no straight
-    stretch there to meet the others."""
+    is kept only when short (< 1.5 clearances) and free of walls."""
     node_px = np.asarray(node_px, float).copy()
     branches = [(np.asarray(p, float).copy(), u, v) for p, u, v in branches]
     for j in np.flatnonzero(np.asarray(node_degree) >= 3):
@@ -41,9 +39,7 @@ def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
                     continue
                 sel = q[(cum >= a0) & (cum <= a1)]
                 if len(sel) >= 3:
-                    line = _fit_line(sel)
-                    if _straight(sel, line, cj):
-                        lines.append(line)
+                    lines.append(_fit_line(sel))
         if len(lines) < 2:
             continue
         A = np.zeros((2, 2))
@@ -88,26 +84,6 @@ def refine_junctions(branches, node_px: np.ndarray, node_degree: np.ndarray,
 #: meet at no point a junction can be moved to: along them it is unbounded (the smallest
 #: eigenvalue of their projectors' sum is 1 - cos of the angle for two lines)
 MIN_CROSS_DEG = 15.0
-#: a branch's stretch is straight when its points lie within this many clearances of
-#: the line fitted to them (and within ZIGZAG_PX): the medial axis' pixel zig-zag is up
-#: to 2 px, a tenth of a 2 m corridor's clearance at 5 cm; a bend in the stretch puts
-#: its points farther (the door 1 m into a 1.6 m hall that turns at once: 0.31)
-STRAIGHT_FIT = 0.2
-ZIGZAG_PX = 2.0
-
-
-def _straight(sel: np.ndarray, line, cj: float) -> bool:
-    """Do the points ``sel`` (px) lie along ``line`` (a point, a unit direction), within
-    :data:`STRAIGHT_FIT` clearances ``cj`` (px) or :data:`ZIGZAG_PX`? A branch that turns
-    within 3.5 clearances of its junction (a door into a hall that turns just inside)
-    bends there: a line fitted across the bend points into the corner and pulled the
-    junction off the corridor's line toward the door's jamb (0.75 m in the suite's
-    corridor), so the line from it to the door cut the jamb."""
-    m, d = line
-    off = np.abs((sel[:, 0] - m[0]) * d[1] - (sel[:, 1] - m[1]) * d[0])
-    return float(off.max()) <= max(ZIGZAG_PX, STRAIGHT_FIT * cj)
-
-
 def _drop_doorway_spurs(branches, node_px, node_degree, doors, s, clearance_px):
     """Drop a branch from a junction to a dead end that ends in a doorway (the corridor's
     space reaching into a door opening): the doorway is reached through its door node on
