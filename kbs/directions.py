@@ -210,7 +210,7 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
             continue
         at = landmarks.get(d.node)
         template = rules.text("turn") if at is None else \
-            rules.data["directions.toml"]["text"].get("turn_at", TURN_AT_TEXT)
+            _article_for(rules.data["directions.toml"]["text"].get("turn_at", TURN_AT_TEXT), at)
         steps.append(Step(text=_sentence(fill(template, word=d.word, landmark=at,
                                               distance=metres(dist),
                                               angle=f"{abs(d.angle_deg):.0f}", node=d.node)),
@@ -733,6 +733,15 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     return out, dropped
 
 # --------------------------------------------------------------------------- landmarks
+def _article_for(template: str, landmark: str) -> str:
+    """``template`` (``text.turn_at``) for ``landmark``: a name holding a digit is a label
+    (Lift2, 104, L2-04) and is said without the template's "the" ("turn left at Lift2", as
+    ``text.ride`` says "take Lift2"); a common name keeps it ("at the lobby")."""
+    if any(ch.isdigit() for ch in landmark):
+        return template.replace("the {landmark}", "{landmark}")
+    return template
+
+
 
 def _named(name: str | None) -> bool:
     """A room name a walker can see and say ("kitchen", "meeting room"), not a number or a

@@ -61,7 +61,8 @@ def test_the_lift_just_left_names_no_turn_and_the_lift_words_are_rules(twofloor,
     kinds = [s["kind"] for s in a["steps"]]
     after = a["steps"][kinds.index("lift") + 1:]
     assert after[0]["text"].startswith("Leave the lift")
-    assert not any("at the LiftA" in s["text"] for s in after), [s["text"] for s in after]
+    assert not any("at the LiftA" in s["text"] or "at LiftA" in s["text"] for s in after), \
+        [s["text"] for s in after]
     # the wording of leaving is the rule file's
     rules = tmp_path / "rules"
     shutil.copytree(default_rules_dir(), rules)
@@ -115,4 +116,4 @@ def test_the_hotel_route_between_floors_is_walked(tmp_path):
     assert sum(s["distance_m"] for s in a["steps"]) <= a["length_m"] + 1e-6
     assert set(a["waypoint_levels"]) == {"L1", "L3"}
     kinds = [s["kind"] for s in a["steps"]]
-    assert not any("at the Lift2" in s["text"] for s in a["steps"][kinds.index("lift") + 1:])
+    assert not any("Lift2 and go" in s["text"] for s in a["steps"][kinds.index("lift") + 1:])

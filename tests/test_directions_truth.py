@@ -253,7 +253,8 @@ def test_the_lift_left_is_no_landmark_by_its_cabin_node():
     assert texts[1].startswith("Turn normal left and go"), texts
     m.nodes["A"] = replace(m.nodes["A"], name="landing")   # another place: a landmark
     texts = [s.text for s in infer_route(m, "A", "R:meeting room", load_rules()).steps]
-    assert texts[1].startswith("Turn normal left at the Lift2 and go"), texts
+    # a name holding a digit is a label, said without "the" (as "take Lift2 up to L3")
+    assert texts[1].startswith("Turn normal left at Lift2 and go"), texts
 
 
 @pytest.mark.parametrize("layout,opts", [
