@@ -519,10 +519,33 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         # ahead of where the walker was one decision distance before the bends
         ahead = arrival_px is None or float(before @ (np.asarray(arrival_px, dtype=float)
                                                       - _at(px, cum, max(a_m - away_m, lo)))) > 0
-        if along >= np.cos(np.radians(45.0)) and ahead:
+        if along >= np.cos(np.radians(45.0)) and ahead and not _back_to(
+                walked, m_per_px, cum, before, arrival_px, a_m, chord_m, lo):
             return 0.0
         return None if after is None else _turn(before, after)
     return _turn(before, after)
+
+
+def _back_to(walked: Walked, m_per_px: float, cum, before, door_px, from_m: float,
+             chord_m: float, lo_m: float) -> bool:
+    """True when the walked path reaches the door centred at ``door_px`` (pixels) heading
+    more than a right angle off ``before`` (a pixel vector): the walk turns back to it, up
+    a short link into the parallel corridor the door is on (lab_a_scan room AN -> AH: east
+    along one corridor, 2.6 m north up a link, west to AH's door), so the door is no door
+    beside the way walked however its wall runs along it and lies a few pixels ahead."""
+    if door_px is None:
+        return False
+    reach = arrival_m(walked, m_per_px, door_px, from_m)
+    if reach is None:
+        return False
+    px = np.asarray(walked.px, dtype=float)
+    s0 = max(reach - chord_m, lo_m, from_m)
+    if reach - s0 < MIN_CHORD_M:
+        return False
+    approach = _at(px, cum, reach) - _at(px, cum, s0)
+    if float(np.hypot(*approach)) < 1e-9:
+        return False
+    return abs(_turn(before, approach)) > 90.0
 
 
 def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
