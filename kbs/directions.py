@@ -600,7 +600,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     # wiggle 1.8 m)
     k = 0
     while k + 1 < len(groups):
-        held = cum_m[groups[k + 1][0]] - cum_m[_settled(groups[k], angles, threshold_deg)]
+        held = (cum_m[_turn_start(groups[k + 1], angles, threshold_deg)]
+                - cum_m[_settled(groups[k], angles, threshold_deg)])
         if (groups[k + 1][0] in back_at
                 and (held < settle - 1e-9
                      or (not (turn_step(judged[k]) and turn_step(judged[k + 1]))
