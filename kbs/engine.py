@@ -757,6 +757,9 @@ class RouteEngine(TracingEngine):
             closed = [f"{f['name']} ({f['edges']} edges)" for f in self._final(PolicyApplied)
                       if f["edges"]]
             gf = self._final(GraphFiltered)
+            cut = _cut_off(model, g, origin, target)
+            if cut:
+                raise UserError(cut)
             raise UserError(
                 f"no walkable route from {origin} to {target} in plan {model.name!r} for "
                 f"profile {profile!r}"
@@ -986,3 +989,28 @@ def distances(model: PlanModel, node_ids, sources=None) -> dict[tuple[str, str],
 
 
 __all__ = ["infer_route", "infer_routes", "distances", "RouteEngine"]
+
+
+def _place_of(model: PlanModel, node: str) -> str:
+    """How a question names node ``node``'s place: its room's or space's name, else its own."""
+    nd = model.nodes[node]
+    sp = getattr(model, "spaces", {}).get(nd.space) if nd.space else None
+    return (sp.name if sp is not None and sp.name else nd.name) or node
+
+
+def _cut_off(model: PlanModel, graph, origin: str, target: str) -> str | None:
+    """The error to give when no edges at all join ``origin`` and ``target`` (node ids):
+    which of the two is cut off from the rest of the plan (the smaller part: a room drawn
+    with no door, a space the drawing closes), and what to do; None when they are joined
+    and a profile or policy closed the way."""
+    part = set(routing.reachable(graph, origin))
+    if target in part:
+        return None
+    other = set(routing.reachable(graph, target))
+    lone, lone_part = (origin, part) if len(part) <= len(other) else (target, other)
+    return (f"no walkable route from {_place_of(model, origin)} to {_place_of(model, target)} "
+            f"on plan {model.name!r}: no way at all joins them, {_place_of(model, lone)} is cut "
+            f"off from the rest of the plan, no door the plan shows opens onto it ({len(lone_part)} of the plan's "
+            f"{graph.n} graph nodes are on its side). If the building has a door there, list "
+            f"the plan's doors in an annotation file (`doors:`, all of them: the list replaces "
+            f"door detection; docs/plan-formats.md) and build again")

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import csr_array
-from scipy.sparse.csgraph import dijkstra, yen
+from scipy.sparse.csgraph import connected_components, dijkstra, yen
 
 from cognitive_map import PlanModel
 
@@ -87,6 +87,17 @@ def graph_of(model: PlanModel) -> Graph:
     _CACHE.insert(0, (model, key, g))
     del _CACHE[4:]
     return g
+
+
+def reachable(graph: Graph, node: str) -> list[str]:
+    """The ids of the nodes joined to ``node`` by any edges of ``graph`` (itself included),
+    whatever a profile or policy closes: the part of the plan a walker could reach from it
+    at all (a room drawn with no door is a part of its own)."""
+    n = graph.n
+    adj = csr_array((np.ones(len(graph.u)), (graph.u, graph.v)), shape=(n, n))
+    _, label = connected_components(adj, directed=False)
+    mine = label[graph.index[node]]
+    return [graph.ids[i] for i in np.flatnonzero(label == mine)]
 
 
 @dataclass

@@ -92,3 +92,23 @@ def test_doorways_are_judged_by_their_door_width(rules):
     with pytest.raises(UserError, match="too narrow"):
         infer_route(m, "A", "R:x", rules, profile="wheelchair")
     assert infer_route(m, "A", "R:x", rules).nodes == ("A", "B", "R:x")   # walkers pass
+
+
+def test_a_room_no_door_opens_onto_is_named_as_cut_off_not_blamed_on_the_policies():
+    """hotel_L2 (a drawing) has three rooms whose doors the drawing closes: asking for one
+    said "no walkable route ... policies: not through rooms (16 edges); try another profile
+    or edit the policies", a wrong lead. The error names the room cut off and what to do;
+    the same question asked the other way round names the same room."""
+    pts = {"A": (0, 100), "B": (100, 100), "C": (200, 100), "Z": (600, 400)}
+    m = make_model(pts, [("A", "B"), ("B", "C")],
+                   rooms={"kitchen": ("B", (100, 50)), "store": ("Z", (600, 450))})
+    rules = load_rules()
+    for a, b in (("R:kitchen", "R:store"), ("R:store", "R:kitchen")):
+        with pytest.raises(UserError) as exc:
+            infer_route(m, a, b, rules)
+        msg = str(exc.value)
+        assert "no walkable route" in msg and "no way at all joins them" in msg, msg
+        assert "store is cut off from the rest of the plan" in msg, msg
+        assert "policies" not in msg and "doors:" in msg, msg
+    # places that are joined are answered as before
+    assert infer_route(m, "R:kitchen", "C", rules).nodes[-1] == "C"
