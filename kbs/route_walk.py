@@ -174,6 +174,17 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             # the walker of its own: its turn stands, as the taut path cuts across a small
             # hall (the suite's 1.2-1.8 m hall read as a room, walked along after the door)
             crossed = any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1))
+            if at == "door" and not isinstance(model, bld.BuildingModel):
+                # the door's turn drawn in bends before it, in the space before: the
+                # walker makes it only if their heading changes before the doorway
+                # (_straight_through_door; docs/angles.md "A weave before a door")
+                lo = max([float(w.node_m[s0])] + [float(w.node_m[i]) for i in through
+                                                  if i < a])
+                way = way_in(a, through) if any(i < a for i in through) else \
+                    facing()["start"]
+                return _straight_through_door(model, nodes, angles, s0, end, through, a, b,
+                                              w, turns_at(w), g, chord, lo, way,
+                                              rules.turning_threshold_deg)
             if at == "door" or (at == "after" and leg_m >= rules.door_ahead[1]
                                 and (crossed or isinstance(model, bld.BuildingModel)
                                      or _turns_to_door(a, b, through, w, g))):
@@ -597,6 +608,51 @@ def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
     if before and float(node_m[a]) - float(node_m[max(before)]) < away_m + settle_m:
         return "after"
     return None
+
+
+def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, end: int,
+                           through: list[int], a: int, b: int, w, node_m, away_m: float,
+                           chord_m: float, lo_m: float, start_heading,
+                           threshold_deg: float) -> float | None:
+    """The walked veto of the turn through a door passed through (the group of bends at
+    route positions ``a..b`` holds one of ``through``): the walked path's heading change
+    across the doorway (degrees, below ``threshold_deg``: no turn) when the door's node
+    turns by less than the threshold itself and the group's other bends lie in the space
+    the walker is in before the door, and the walker's heading before them (walked path
+    ``w``, stations ``node_m``, chords ``away_m``/``chord_m``, not before ``lo_m``,
+    ``start_heading`` nearer than that: kbs.walked.through_doorway) stays within the
+    threshold of the door's normal into the space entered and of the walked path's heading
+    across the doorway. Else None: the centre line's turn stands (rule 2 of docs/angles.md
+    "A door passed through": a walker turning into a side door, or turning beyond the
+    doorway onto the centre line of the space entered, as the door node's own bend says).
+
+    A centre line weaving before a door (a junction's bend towards a side opening, then
+    back) sums to a turn the walker walking straight through the doorway never makes:
+    willow AE -> J, +70 and -38 1.5-2.2 m before door D53 told "turn normal right through
+    the door" on a walk straight through it (docs/angles.md "A weave before a door")."""
+    from kbs.walked import through_doorway
+
+    t = next((i for i in through if a <= i <= b), None)
+    if t is None or t != b or abs(float(angles[t - 1])) >= threshold_deg:
+        return None
+    door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
+    door = model.doors.get(door_id) if door_id else None
+    before = next((model.nodes[nodes[j]].space for j in range(t - 1, -1, -1)
+                   if model.nodes[nodes[j]].space is not None), None)
+    if door is None or before is None or model.labels is None:
+        return None
+    if any(abs(float(angles[i - 1])) > 1e-6 and model.nodes[nodes[i]].space != before
+           for i in range(a, t)):
+        return None
+    entered = [s for s in door.spaces if s != before and s in model.spaces]
+    if len(entered) != 1:
+        return None
+    normal = doormod.door_normal(model, door, {model.spaces[entered[0]].label})
+    turn = through_doorway(w, model.scale.m_per_px, float(node_m[a]), float(node_m[t]),
+                           away_m, chord_m, lo_m, normal, start_heading)
+    if turn is None or max(abs(turn[0]), abs(turn[1])) >= threshold_deg:
+        return None
+    return turn[1]
 
 
 def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum: list[float],

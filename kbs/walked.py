@@ -525,6 +525,44 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     return _turn(before, after)
 
 
+def through_doorway(walked: Walked, m_per_px: float, a_m: float, door_m: float,
+                    away_m: float, chord_m: float, lo_m: float, normal,
+                    start_heading=None) -> tuple[float, float] | None:
+    """How the walker's heading changes at a doorway whose turn the centre line draws in
+    bends before it (walked metres ``a_m`` to the door's station ``door_m``):
+    ``(to_normal, across)``, degrees (positive right) from the walked heading before the
+    bends (over ``chord_m`` ending ``away_m`` before ``a_m``, not before ``lo_m``, slid
+    towards the bends to a stride as :func:`heading_change` does; ``start_heading``,
+    pixels, when less path than that is left) to the door's normal into the space entered
+    (``normal``, unit vector, pixels: the walker passes a doorway facing along it) and to
+    the walked path's own heading across the doorway (a stride, :data:`STRIDE_M`, centred
+    on ``door_m``). None when a heading is unknown."""
+    px = np.asarray(walked.px, dtype=float)
+    if len(px) < 2 or normal is None:
+        return None
+    cum = stations(walked) * m_per_px
+    lo, hi = max(lo_m, 0.0), float(cum[-1])
+
+    def chord(s0: float, s1: float):
+        s0, s1 = min(max(s0, lo), hi), min(max(s1, lo), hi)
+        if s1 - s0 < MIN_CHORD_M:
+            return None
+        d = _at(px, cum, s1) - _at(px, cum, s0)
+        return None if float(np.hypot(*d)) < 1e-9 else d
+
+    need = min(STRIDE_M, chord_m)
+    s0 = max(a_m - away_m - chord_m, lo)
+    before = chord(s0, min(max(a_m - away_m, s0 + need), a_m))
+    if before is None and start_heading is not None:
+        before = np.asarray(start_heading, dtype=float)
+    # (a doorway is crossed within a stride: the taut path turning through it bends at
+    # its jamb, inside this chord; one walked straight on has no vertex there)
+    across = chord(door_m - STRIDE_M / 2.0, door_m + STRIDE_M / 2.0)
+    if before is None or across is None:
+        return None
+    return _turn(before, np.asarray(normal, dtype=float)), _turn(before, across)
+
+
 def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, door_normal, door_px) -> bool:
     """True when the walk from a group of bends (walked metres ``a_m..b_m``) on to the
