@@ -450,6 +450,33 @@ MIN_CHORD_M = 0.25
 STRIDE_M = 1.0
 
 
+def _chord_on(px: np.ndarray, cum: np.ndarray, lo: float, hi: float, s0: float, s1: float):
+    """The walked path's displacement (pixels) from walked metre ``s0`` to ``s1`` (``cum``
+    the vertices' stations in metres), both kept within ``lo..hi``; None when that leaves
+    less than :data:`MIN_CHORD_M` or no displacement (no heading to tell)."""
+    s0, s1 = min(max(s0, lo), hi), min(max(s1, lo), hi)
+    if s1 - s0 < MIN_CHORD_M:
+        return None
+    d = _at(px, cum, s1) - _at(px, cum, s0)
+    return None if float(np.hypot(*d)) < 1e-9 else d
+
+
+def _heading_before(px: np.ndarray, cum: np.ndarray, lo: float, hi: float, a_m: float,
+                    away_m: float, chord_m: float, start_heading=None):
+    """The walker's heading (a pixel vector) before bends at walked metre ``a_m``: over
+    ``chord_m`` ending ``away_m`` before them, within ``lo..hi``. One the walk's start cuts
+    shorter than a stride slides towards the bends, a stride long, never past them (all the
+    path there is when they are nearer): so the heading moves by a few degrees at most as
+    the start moves a few centimetres. Bends right at the start: ``start_heading`` (pixels,
+    the way the walker faces there), else None."""
+    need = min(STRIDE_M, chord_m)
+    s0 = max(a_m - away_m - chord_m, lo)
+    before = _chord_on(px, cum, lo, hi, s0, min(max(a_m - away_m, s0 + need), a_m))
+    if before is None and start_heading is not None:
+        before = np.asarray(start_heading, dtype=float)
+    return before
+
+
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, hi_m: float,
                    arrival_normal=None, arrival_px=None, start_heading=None,
@@ -483,26 +510,12 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         return None
     cum = stations(walked) * m_per_px
     lo, hi = max(lo_m, 0.0), min(hi_m, float(cum[-1]))
-
-    def chord(s0: float, s1: float):
-        s0, s1 = min(max(s0, lo), hi), min(max(s1, lo), hi)
-        if s1 - s0 < MIN_CHORD_M:
-            return None
-        d = _at(px, cum, s1) - _at(px, cum, s0)
-        return None if float(np.hypot(*d)) < 1e-9 else d
-
-    # the chord before ends away_m before the bends, the chord after starts away_m after
-    # them; one the walk's start (end) cuts shorter than a stride slides towards the bends,
-    # a stride long, never past them (all the path there is when they are nearer): so the
-    # heading moves by a few degrees at most as the arrival moves a few centimetres
+    before = _heading_before(px, cum, lo, hi, a_m, away_m, chord_m, start_heading)
+    # the chord after starts away_m after the bends; one the walk's end cuts shorter than a
+    # stride slides towards them, as the chord before does (_heading_before)
     need = min(STRIDE_M, chord_m)
-    s0 = max(a_m - away_m - chord_m, lo)
-    before = chord(s0, min(max(a_m - away_m, s0 + need), a_m))
-    if before is None and start_heading is not None:
-        # bends right at the walk's start: the way the walker faces there
-        before = np.asarray(start_heading, dtype=float)
     s1 = min(b_m + away_m + chord_m, hi)
-    after = chord(max(min(b_m + away_m, s1 - need), b_m), s1)
+    after = _chord_on(px, cum, lo, hi, max(min(b_m + away_m, s1 - need), b_m), s1)
     if before is None:
         return None
     # the heading after the bends runs into the arrival: that is the approach to the target
@@ -565,22 +578,10 @@ def through_doorway(walked: Walked, m_per_px: float, a_m: float, door_m: float,
         return None
     cum = stations(walked) * m_per_px
     lo, hi = max(lo_m, 0.0), float(cum[-1])
-
-    def chord(s0: float, s1: float):
-        s0, s1 = min(max(s0, lo), hi), min(max(s1, lo), hi)
-        if s1 - s0 < MIN_CHORD_M:
-            return None
-        d = _at(px, cum, s1) - _at(px, cum, s0)
-        return None if float(np.hypot(*d)) < 1e-9 else d
-
-    need = min(STRIDE_M, chord_m)
-    s0 = max(a_m - away_m - chord_m, lo)
-    before = chord(s0, min(max(a_m - away_m, s0 + need), a_m))
-    if before is None and start_heading is not None:
-        before = np.asarray(start_heading, dtype=float)
+    before = _heading_before(px, cum, lo, hi, a_m, away_m, chord_m, start_heading)
     # (a doorway is crossed within a stride: the taut path turning through it bends at
     # its jamb, inside this chord; one walked straight on has no vertex there)
-    across = chord(door_m - STRIDE_M / 2.0, door_m + STRIDE_M / 2.0)
+    across = _chord_on(px, cum, lo, hi, door_m - STRIDE_M / 2.0, door_m + STRIDE_M / 2.0)
     if before is None or across is None:
         return None
     return _turn(before, np.asarray(normal, dtype=float)), _turn(before, across)

@@ -155,3 +155,13 @@ def entrance_node(model: PlanModel, name: str = "entrance") -> str:
         if n.kind == "entrance" and n.name == name:
             return n.id
     raise KeyError(name)
+
+
+def truth_and_perceived(plan, name: str):
+    """``(how, PlanModel)`` for a generated ``plan``: its truth's exact graph, then the plan
+    perceived from its image (named ``name``), so a test asks both the same question."""
+    from perception.pipeline import perceive_array
+
+    tr = plan.truth
+    yield "truth graph", model_from_truth(tr)
+    yield "perceived", perceive_array(plan.image, tr["m_per_px"], plan.annotations, name=name)

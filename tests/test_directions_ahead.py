@@ -14,7 +14,7 @@ from __future__ import annotations
 import pytest
 
 import perception.synth as synth
-from helpers_truth_graph import entrance_node, model_from_truth, room_node
+from helpers_truth_graph import entrance_node, room_node, truth_and_perceived
 from kbs import render
 from kbs.directions import ordinal
 from kbs.engine import infer_routes
@@ -132,14 +132,6 @@ def _names(m):
     return {s.name for s in m.spaces.values() if s.kind == "room"}
 
 
-def _models(plan):
-    from perception.pipeline import perceive_array
-
-    tr = plan.truth
-    yield "truth graph", model_from_truth(tr)
-    yield "perceived", perceive_array(plan.image, tr["m_per_px"], plan.annotations, name="ahead")
-
-
 def _door_of(truth, name):
     room = next(r for r in truth["rooms"] if r["name"] == name)
     return next(d for d in truth["doors"] if d["room"] == room["id"])
@@ -162,7 +154,7 @@ def test_the_door_in_a_dead_ends_wall_is_ahead_and_a_side_door_by_it_is_not(plan
     near = _route(tr, near_room)
     assert near["side"] == _door_of(tr, near_room)["side"] == "left" and near["ordinal_from_turn"] == 4
     assert sum(r["side"] == "ahead" for r in tr["routes"]) == 1
-    for how, m in _models(plan):
+    for how, m in truth_and_perceived(plan, "ahead"):
         sides = _check(m, tr, perceived=how == "perceived")
         assert sides[end_room] == ("ahead", 1), how
         assert sides[near_room] == ("left", 4), how
@@ -183,7 +175,7 @@ def test_the_door_in_a_turns_outer_wall_is_ahead_without_a_turn(plans, layout):
     # south; the door in the corner's outer wall is at their left shoulder as they turn:
     # passed beside them, it counts, so this is the 2nd on the left
     assert (s["turns"], s["side"], s["ordinal_from_turn"]) == (1, "left", 2)
-    for how, m in _models(plan):
+    for how, m in truth_and_perceived(plan, "ahead"):
         sides = _check(m, tr, perceived=how == "perceived")
         assert sides[ahead] == ("ahead", 1), how
         assert sides[side] == ("left", 2), how
@@ -199,7 +191,7 @@ def test_a_door_beside_the_corner_off_the_walkers_line_is_on_its_side_after_the_
     name = [r["name"] for r in tr["rooms"]][3]
     r = _route(tr, name)
     assert (r["side"], r["ordinal_from_turn"], r["turns"]) == ("left", 1, 1)
-    for how, m in _models(plan):
+    for how, m in truth_and_perceived(plan, "ahead"):
         sides = _check(m, tr, perceived=how == "perceived")
         assert sides[name] == ("left", 1), how
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import pytest
 
 import perception.synth as synth
-from helpers_truth_graph import entrance_node, model_from_truth, room_node
+from helpers_truth_graph import entrance_node, room_node, truth_and_perceived
 from kbs.engine import infer_route
 from kbs.rulebase import load_rules
 from perception.synth.building import Door, Room
@@ -45,15 +45,6 @@ def corner_door(o, rng, shift: float):
     return _finish(k.b)
 
 
-def _models(plan):
-    from perception.pipeline import perceive_array
-
-    tr = plan.truth
-    yield "truth graph", model_from_truth(tr)
-    yield "perceived", perceive_array(plan.image, tr["m_per_px"], plan.annotations,
-                                      name="corner_door")
-
-
 # 1.55 m straight and 1.6 m at 20 degrees were told one turn before the rule
 @pytest.mark.parametrize("shift,rotation", [(1.3, 0.0), (1.55, 0.0), (1.6, 20.0), (1.9, 20.0)])
 def test_the_turn_onto_the_doors_leg_is_told_and_the_door_is_on_its_side(monkeypatch, shift,
@@ -68,7 +59,7 @@ def test_the_turn_onto_the_doors_leg_is_told_and_the_door_is_on_its_side(monkeyp
     assert (r["turns"], r["side"], r["ordinal_from_turn"]) == (2, "right", 1)
     assert [round(a) for a in r["turn_angles_deg"]] == [90, -90]
     rules = load_rules()
-    for how, m in _models(plan):
+    for how, m in truth_and_perceived(plan, "corner_door"):
         ans = infer_route(m, entrance_node(m), room_node(m, name), rules)
         turns = [s for s in ans.steps if s.kind == "turn"]
         assert ans.turns == len(turns) == 2, (how, ans.text())

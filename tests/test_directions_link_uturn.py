@@ -13,7 +13,7 @@ from __future__ import annotations
 import pytest
 
 import perception.synth as synth
-from helpers_truth_graph import entrance_node, model_from_truth, room_node
+from helpers_truth_graph import entrance_node, room_node, truth_and_perceived
 from kbs.engine import infer_route
 from kbs.rulebase import load_rules
 from perception.synth.layouts import _Builder, _finish, _number
@@ -35,15 +35,6 @@ def link_uturn(o, rng):
     return _finish(k.b)
 
 
-def _models(plan):
-    from perception.pipeline import perceive_array
-
-    tr = plan.truth
-    yield "truth graph", model_from_truth(tr)
-    yield "perceived", perceive_array(plan.image, tr["m_per_px"], plan.annotations,
-                                      name="link_uturn")
-
-
 @pytest.mark.parametrize("rotation", [0.0, 25.0])
 def test_the_turn_back_up_a_link_is_told_and_the_door_counted_from_it(monkeypatch, rotation):
     monkeypatch.setitem(synth._ALL_LAYOUTS, "link_uturn", link_uturn)
@@ -55,7 +46,7 @@ def test_the_turn_back_up_a_link_is_told_and_the_door_counted_from_it(monkeypatc
     assert (r["side"], r["ordinal_from_turn"]) == ("right", 1)
     assert [round(a) for a in r["turn_angles_deg"]] == [-90, -90]
     rules = load_rules()
-    for how, m in _models(plan):
+    for how, m in truth_and_perceived(plan, "link_uturn"):
         ans = infer_route(m, entrance_node(m), room_node(m, name), rules)
         turns = [s for s in ans.steps if s.kind == "turn"]
         # two lefts, or one "hard left" where the link is within the corridor's width
