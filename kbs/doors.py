@@ -370,25 +370,58 @@ def faces_walker(into, heading, ahead_deg: float) -> bool:
     return cos >= math.cos(math.radians(ahead_deg)) - 1e-12
 
 
-def target_side(a, b, centre, normal, facing_deg: float, off_line_px: float) -> str:
+# degrees: a target door walked INTO through its opening (the walker's line crossing its
+# wall within the opening) at more than this off head-on is on the side the walk bears into
+# it, the side its room lies on; nearer head-on the walker goes straight in (under
+# rules/routing.toml's turning_threshold_deg, 15, a bend is no turn) and the opening's centre
+# tells its side (docs/angles.md, "A wide opening walked into off head-on").
+THROUGH_BEND_DEG = 15.0
+
+
+def through_opening(a, b, centre, normal, half_width_px: float) -> bool:
+    """Does the walker's line ``a`` -> ``b`` (pixels), continued, cross the target door's
+    wall within its opening: ``centre`` its centre, ``normal`` its opening's normal (either
+    way), ``half_width_px`` half its width? The crossing lies ``off / cos(angle)`` along the
+    wall from the centre (``off`` the centre's distance from the line, ``angle`` between the
+    walk and the normal); a line along the wall crosses it nowhere."""
+    h = (b[0] - a[0], b[1] - a[1])
+    hn, nn = math.hypot(*h), math.hypot(*normal)
+    if hn < 1e-9 or nn < 1e-9 or half_width_px <= 0.0:
+        return False
+    cos = abs(h[0] * normal[0] + h[1] * normal[1]) / (hn * nn)
+    off = abs(h[0] * (centre[1] - b[1]) - h[1] * (centre[0] - b[0])) / hn
+    return cos > 1e-6 and off / cos <= half_width_px + 1e-9
+
+
+def target_side(a, b, centre, normal, facing_deg: float, off_line_px: float,
+                half_width_px: float = 0.0) -> str:
     """The side of the target door for the walker going ``a`` -> ``b`` (pixels) as they come
     up to it, its centre ``centre``, ``normal`` its opening's normal out towards the
-    walker's side (None: unknown). A door is on the side its wall lies on (the normal
-    reversed: the same as its centre's, unless the taut path brushes its opening), but a
-    door whose wall faces them (the normal within ``facing_deg`` of head-on,
-    :func:`faces_walker`) with its centre more than ``off_line_px`` off their line continued
-    (``ahead_offset_m``: not in front of them) is on the side its centre lies: the side of
-    the normal there is the few degrees it is off head-on (floor848's room A: 0.7 degrees,
-    told "left" for a door 0.6 m to the right of the walked line)."""
+    walker's side (None: unknown), ``half_width_px`` half its width. A door is on the side
+    its wall lies on (the normal reversed: the same as its centre's, unless the taut path
+    brushes its opening), but a door whose wall faces them (the normal within
+    ``facing_deg`` of head-on, :func:`faces_walker`) with its centre more than
+    ``off_line_px`` off their line continued (``ahead_offset_m``: not in front of them) is
+    on the side its centre lies: the side of the normal there is the few degrees it is off
+    head-on (floor848's room A from the entrance: 0.7 degrees, told "left" for a door 0.6 m
+    to the right of the walked line). Not so where their line goes through the opening
+    (:func:`through_opening`) more than :data:`THROUGH_BEND_DEG` off head-on: they walk into
+    the room bearing to the side it lies on, the side of its wall, wherever the centre of
+    a wide opening is (floor848, room E -> room A: a 2.8 m opening walked into 40 degrees
+    off head-on near its east end, its centre 0.92 m left of the line, the room on the
+    right)."""
     h = (b[0] - a[0], b[1] - a[1])
     hn = math.hypot(*h)
     if normal is None or hn < 1e-9:
         return side_of(a, b, centre)
-    if faces_walker((-normal[0], -normal[1]), h, facing_deg):
+    into = (-normal[0], -normal[1])
+    if faces_walker(into, h, facing_deg):
         off = abs(h[0] * (centre[1] - b[1]) - h[1] * (centre[0] - b[0])) / hn
-        if off > off_line_px + 1e-9:
+        bears = not faces_walker(into, h, THROUGH_BEND_DEG)
+        if off > off_line_px + 1e-9 and not (
+                bears and through_opening(a, b, centre, normal, half_width_px)):
             return side_of(a, b, centre)
-    return side_of((0.0, 0.0), h, (-normal[0], -normal[1]))
+    return side_of((0.0, 0.0), h, into)
 
 
 def door_ahead(model: PlanModel, nodes: list[str], end: int, door: Door, ahead,
@@ -1244,7 +1277,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             # (without ``ahead``, the picture's count: the doors.toml defaults; the picture
             # labels the target with the answer's own side anyway)
             side = target_side(a, b, c, n, ahead[0] if ahead is not None else FACING_DEG,
-                               (ahead[2] if ahead is not None else 0.5) / m)
+                               (ahead[2] if ahead is not None else 0.5) / m,
+                               0.5 * d.width_m / m)
             # the last leg judged on the chain as walked: a room passed through at the
             # point its walk turns in (walk_points), not at its label point
             if door_ahead(model, nodes, end, d, ahead, walked_heading=h, normal=n,
