@@ -618,8 +618,18 @@ def _round_corner_to_door(model: PlanModel, rules: RuleBase, px: np.ndarray, cum
     way; the taut path cuts the corner straight into the doorway, so its heading barely
     changes, but a walker told no turn would have the door ahead of them, not on that side
     (docs/angles.md, "A turn onto the door's own leg"). Centre-line ``px`` (n x 2, x/y
-    pixels), ``cum`` metres along it."""
+    pixels), ``cum`` metres along it.
+
+    A group whose bends span more than ``away_m`` (its decision distance) of centre line is
+    no such corner: it is bends chained on to the arrival (kbs.directions.plan_instructions),
+    a centre line weaving between a wide space's strands, and the heading before its first
+    bend is no way the walker comes up to the door on: the walked path judges it (floor848,
+    room E -> room A: five bends over 10.4 m of a bay, its decision distance 7.4 m (twice
+    its clearance), the first 12 m before the door, told "turn normal left" (-104) where
+    the walker follows the hall and bears right into room A)."""
     if normal is None or door_px is None or b_walked_m + away_m + settle_m <= end_walked_m:
+        return False
+    if cum[b] - cum[a] > away_m + 1e-9:
         return False
     j = a - 1
     while j > s0 and cum[a] - cum[j] < settle_m:

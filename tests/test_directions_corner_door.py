@@ -76,3 +76,41 @@ def test_the_turn_onto_the_doors_leg_is_told_and_the_door_is_on_its_side(monkeyp
         td = ans.target_door
         assert (td.side, td.ordinal) == ("right", 1), (how, ans.text())
         assert ans.steps[-1].text == "The target is the 1st door on your right", (how, ans.text())
+
+
+def test_bends_chained_over_more_than_their_decision_distance_are_no_corner_to_the_door():
+    """floor848, room E -> room A (audit F1, its step 5): after a right turn the walker heads
+    NW; 2.5 m on, the centre line starts weaving between the strands of a 7.4 m bay (a left
+    bend, then a hop down to the door nodes' strand and back), bends chained on to the
+    arrival over 10.4 m. The target door's wall faces that NW heading and its centre is 7 m
+    off its line, but it is 12 m away along the hall, not round a corner: the group is no
+    corner onto the door's own leg (``kbs.route_walk._round_corner_to_door``), so the walked
+    path judges it (it bears right into the room; the centre line summed -104, "turn normal
+    left and go 3 m"). The same geometry with the group within its decision distance is
+    still such a corner. Hand-built centre line (pixels, 0.01 m/px, col right, row down)."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from kbs.route_walk import _round_corner_to_door
+
+    rules = load_rules()
+    model = SimpleNamespace(scale=SimpleNamespace(m_per_px=0.01))
+    # N86 (the right turn), then NW 4.5 m to N85, then the weave along the hall west
+    px = np.array([(1300.0, 700.0), (1000.0, 700.0), (680.0, 380.0), (430.0, 330.0),
+                   (300.0, 450.0), (260.0, 490.0), (-230.0, 200.0), (-420.0, 490.0)])
+    cum = [0.0]
+    for p, q in zip(px, px[1:]):
+        cum.append(cum[-1] + float(np.hypot(*(q - p))) * 0.01)
+    door = (-550.0, -50.0)                 # room A's opening, north of the hall's west end
+    normal = (0.33, 0.94)                  # out of the opening, towards the walker (south)
+    a, b, end = 2, 6, 7
+    away = 7.36
+    assert cum[b] - cum[a] > away
+    # the arrival within reach of the group: its heading after runs into the door
+    walked_b, walked_end = cum[b], cum[end]
+    assert not _round_corner_to_door(model, rules, px, cum, [f"N{i}" for i in range(8)], 0,
+                                     end, a, b, away, 2.0, walked_b, walked_end, normal, door)
+    # a group within its decision distance: the corner onto the door's leg, as before
+    assert _round_corner_to_door(model, rules, px, cum, [f"N{i}" for i in range(8)], 0, end,
+                                 a, 3, away, 2.0, walked_end - 1.0, walked_end, normal, door)
