@@ -350,7 +350,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
                       breaks=(), leg_turn=None,
-                      doors=(), settle_m: float | None = None
+                      doors=(), settle_m: float | None = None, rooms=()
                       ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
@@ -406,9 +406,18 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     it are the turn through the door, those beyond it the next choice, in the space
     entered: two steps), a group holding one is placed there, and the walked path does not
     join turns across one.
+
+    ``rooms`` are positions of rooms passed through (their bend is where the walker turns
+    inside the room, ``kbs.route_walk.room_crossing_px``): the walked path does not join a
+    turn holding one with the turn at the door the room is left by (two places the walker
+    turns, not one corner drawn as two bends: floor302 room AW -> AL, a room crossed
+    diagonally, +83, and its exit door, +92, summed to a "hard right" where the walker turns
+    +100 through the door; docs/angles.md "A room crossed is no part of its exit door's
+    turn").
     """
     breaks = set(breaks)
     doors = set(doors)
+    rooms = set(rooms)
     ride_ends = breaks | {k + 1 for k in breaks}
     out: list[Instruction] = []
     dropped: list[DroppedBend] = []
@@ -621,7 +630,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             if (isinstance(judged[k], Instruction) and judged[k].kind == "turn"
                     and isinstance(judged[k + 1], Instruction) and judged[k + 1].kind == "turn"
                     and not any(a[-1] <= r < b[0] for r in breaks)
-                    and not any(a[-1] <= r < b[0] for r in doors)):
+                    and not any(a[-1] <= r < b[0] for r in doors)
+                    # (nor a room's turn inside with the turn through its door out: the
+                    # room's bend is already where the walker turns in it, and the door's
+                    # is the turn they make there, its own step)
+                    and not (b[0] in doors and any(i in rooms for i in a))):
                 # measured from where a's heading settled to where b's turn begins (a few
                 # degrees of wiggle at either end are no part of a corner: willow room Y ->
                 # T, a +0.7 bend 2.2 m walked past a +111 corner began the group of the

@@ -273,7 +273,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             breaks=rides,
                                             leg_turn=None if rides or isinstance(
                                                 model, bld.BuildingModel) else legs,
-                                            doors=through, settle_m=settle)
+                                            doors=through, settle_m=settle,
+                                            rooms=tuple(crossed))
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)
     # two turns the walk puts centimetres apart (across a door, never grouped above) are one
