@@ -77,7 +77,10 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     cabins = tuple(k for k in rides if model.nodes[nodes[k]].kind == "lift")
     angles = np.round(bld.turn_angles_by_level(routing.turn_angles, px, graph.length[edges],
                                                rules.merge_within_m, anchor, rides, cabins), 2)
+    unfolded = angles
     angles = _fold_leave(angles, s0, fold)
+    # the last position whose bend went into the leave turn (s0: none was folded)
+    folded = fold if angles is not unfolded else s0
     # bends are grouped by their distance along the centre line (where they are drawn); a
     # room passed through by the walk in and out of it (room_crossing_px): its bend is where
     # that walk turns, not at its label point (a name printed on the far leg, 0.85 m from
@@ -275,6 +278,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                                 model, bld.BuildingModel) else legs,
                                             doors=through, settle_m=settle,
                                             rooms=tuple(crossed))
+    instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)
     # two turns the walk puts centimetres apart (across a door, never grouped above) are one
@@ -427,6 +431,26 @@ def _fold_leave(angles: np.ndarray, s0: int, last: int) -> np.ndarray:
     out[s0 - 1] = round(total, 2)
     out[s0:last] = 0.0
     return out
+
+
+def _said_by_leave(instr: list, angles: np.ndarray, s0: int, folded: int,
+                   threshold_deg: float) -> list:
+    """The instructions ``instr`` without a "continue" at a junction whose corner the leave
+    turn took in: one at a route position in ``s0 + 1 .. folded`` (the bends
+    :func:`_fold_leave` summed into the leave turn at ``s0``; ``angles`` the bends before
+    that, the turn at position i ``angles[i - 1]``, degrees) from which those bends turn by
+    ``threshold_deg`` or more, while the leave turn is told. The leave step says the way
+    taken there: lab_a_scan room K -> J, out of K's door 1.65 m from the corridor's end,
+    right, and right again at the end's junction, is "leave unnamed room K, turn hard
+    right"; the junction, its bend folded in, was passed "straight" and told "continue
+    straight past the junction and go 13 m" where the walker makes that hard right
+    (docs/angles.md "A junction at the leave turn's corner")."""
+    if folded <= s0 or not any(x.kind == "leave" for x in instr):
+        return instr
+    return [x for x in instr
+            if not (x.kind == "continue" and x.decision in dirs.JUNCTION
+                    and s0 < x.index <= folded
+                    and abs(float(np.sum(angles[x.index - 1:folded]))) >= threshold_deg)]
 
 
 def room_crossing_px(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
