@@ -311,7 +311,9 @@ def _side_kept(summed: float, legs: float) -> float:
     of its summed bends ``summed`` when those sum to :data:`HALF_TURN_SIDE_DEG` or more:
     floor302 room AW -> AL, a room crossed diagonally (+83) then a door into the corridor
     (+92), one +175 group whose legs read -177, "turn hard left through the door" where the
-    walker turns right. Under that the legs may turn a group's side (lab_a_scan room J -> W:
+    walker turns right (since session 12 that room's turn and its door's are two groups,
+    ``rooms`` of :func:`plan_instructions`; a corner drawn in bends summing past 150 keeps
+    the rule). Under that the legs may turn a group's side (lab_a_scan room J -> W:
     a centre line's spur to a door and back sums -109, its legs +148 are the walker's right
     turn, +104 walked)."""
     if abs(summed) >= HALF_TURN_SIDE_DEG and summed * legs < 0:
