@@ -521,11 +521,11 @@ def _room_crossing(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
     t0, t1 = chord
     depth = t1 / 2.0 if t1 / 2.0 > t0 else (t0 + t1) / 2.0
     # the exit door's line: its normal out of the room, back from its centre
-    out = door_of(i + 1)
+    nxt = next((model.nodes[nodes[k]].space for k in range(i + 1, len(nodes))
+                if model.nodes[nodes[k]].space not in (None, room.space)), None)
+    out = _exit_door(model, nodes, i, room.space, nxt, door_of)
     n_out = None
     if out is not None and out is not into:
-        nxt = next((model.nodes[nodes[k]].space for k in range(i + 1, len(nodes))
-                    if model.nodes[nodes[k]].space not in (None, room.space)), None)
         other = [s for s in out.spaces if s != room.space]
         sid = nxt if nxt in out.spaces else (other[0] if other else None)
         if sid in model.spaces:
@@ -559,6 +559,29 @@ def _room_crossing(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
     if not (0 <= x < w and 0 <= y < h) or int(labels[y, x]) != lab:
         return mid, None, None
     return p, into, (out if n_out is not None else None)
+
+
+def _exit_door(model: PlanModel, nodes: list[str], i: int, space: str, nxt, door_of):
+    """The door the route leaves the room (``space``) crossed at route position ``i`` by:
+    the next node's door (``door_of(i + 1)``), unless the route does not go through it
+    (the door joins the room to a space that is not ``nxt``, the next space the route
+    enters, and the route goes on in the room after it). Then it is the door of the first
+    node after that joins the room to ``nxt``, the route's nodes up to it all in the
+    room. A small closed room standing in a big one has its door's node on the big
+    room's lines, and a route round it passes that node without entering (stage889 Z ->
+    AA, room S15's inner room S34: its door D17 read as the door out, "beside the way in",
+    put the turn on the straight line between the doors, and the walk round the inner room
+    was told as one straight step)."""
+    out = door_of(i + 1)
+    if out is None or nxt is None or nxt in out.spaces:
+        return out
+    for k in range(i + 1, len(nodes) - 1):
+        if model.nodes[nodes[k]].space not in (None, space):
+            break
+        d = door_of(k)
+        if d is not None and nxt in d.spaces:
+            return d
+    return out
 
 
 def _room_chord(model: PlanModel, labels: np.ndarray, door, n: np.ndarray, lab: int):
