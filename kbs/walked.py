@@ -541,21 +541,27 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
 
 def _back_to(walked: Walked, m_per_px: float, cum, before, door_px, from_m: float,
              chord_m: float, lo_m: float) -> bool:
-    """True when the walked path reaches the door centred at ``door_px`` (pixels) heading
-    more than a right angle off ``before`` (a pixel vector): the walk turns back to it, up
-    a short link into the parallel corridor the door is on (lab_a_scan room AN -> AH: east
-    along one corridor, 2.6 m north up a link, west to AH's door), so the door is no door
-    beside the way walked however its wall runs along it and lies a few pixels ahead."""
+    """True when the walked path comes to the door centred at ``door_px`` (pixels) heading
+    more than a right angle off ``before`` (a pixel vector) over the ``chord_m`` before its
+    last stride into the doorway (not before walked metre ``from_m`` or ``lo_m``): the walk
+    turns back to it, up a short link into the parallel corridor the door is on (lab_a_scan
+    room AN -> AH: east along one corridor, 2.6 m north up a link, west to AH's door), so
+    the door is no door beside the way walked however its wall runs along it and lies a few
+    pixels ahead. (The last stride itself turns a right angle into a door beside the walker:
+    the seated concourse s123 room 130, the 15th door on the right, read as turned back to.)"""
     if door_px is None:
         return False
     reach = arrival_m(walked, m_per_px, door_px, from_m)
     if reach is None:
         return False
+    # (the last stride is the step into the doorway, a right angle off the way walked at a
+    # door beside it: the heading before that says whether the walk came back to it)
     px = np.asarray(walked.px, dtype=float)
-    s0 = max(reach - chord_m, lo_m, from_m)
-    if reach - s0 < MIN_CHORD_M:
+    s1 = reach - STRIDE_M
+    s0 = max(s1 - chord_m, lo_m, from_m)
+    if s1 - s0 < MIN_CHORD_M:
         return False
-    approach = _at(px, cum, reach) - _at(px, cum, s0)
+    approach = _at(px, cum, s1) - _at(px, cum, s0)
     if float(np.hypot(*approach)) < 1e-9:
         return False
     return abs(_turn(before, approach)) > 90.0
