@@ -352,7 +352,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
                       breaks=(), leg_turn=None,
-                      doors=(), settle_m: float | None = None, rooms=()
+                      doors=(), settle_m: float | None = None, rooms=(),
+                      stub: int | None = None
                       ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
@@ -416,6 +417,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     diagonally, +83, and its exit door, +92, summed to a "hard right" where the walker turns
     +100 through the door; docs/angles.md "A room crossed is no part of its exit door's
     turn").
+
+    ``stub`` (a route position, optional) is the centre line's step onto the target door's
+    node that turns away from the door ahead (``kbs.route_walk._stub_away_from_door``): it
+    groups as any bend, but is no part of its group's angle (the walker walks on to the
+    door; docs/angles.md "The step onto the door's node").
     """
     breaks = set(breaks)
     doors = set(doors)
@@ -493,7 +499,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
 
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
-                      if abs(float(angles[i - 1])) > 1e-6)
+                      if abs(float(angles[i - 1])) > 1e-6 and i != stub)
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
         if leg_turn is not None and turning(net):

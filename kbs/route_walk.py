@@ -81,6 +81,9 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     angles = _fold_leave(angles, s0, fold)
     # the last position whose bend went into the leave turn (s0: none was folded)
     folded = fold if angles is not unfolded else s0
+    # the centre line's step onto the target door's node, turning away from the door the
+    # walker has ahead, is no turn of theirs (_stub_away_from_door)
+    stub = _stub_away_from_door(model, nodes, px, angles, s0, end, rules.door_ahead[0])
     # bends are grouped by their distance along the centre line (where they are drawn); a
     # room passed through by the walk in and out of it (room_crossing_px): its bend is where
     # that walk turns, not at its label point (a name printed on the far leg, 0.85 m from
@@ -288,7 +291,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             leg_turn=None if rides or isinstance(
                                                 model, bld.BuildingModel) else legs,
                                             doors=through, settle_m=settle,
-                                            rooms=tuple(crossed))
+                                            rooms=tuple(crossed), stub=stub)
     instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)
@@ -424,6 +427,50 @@ def _leave_window(model: PlanModel, nodes: list[str], seg_m, s0: int, end: int,
             break
         last = i
     return last
+
+
+def _stub_away_from_door(model: PlanModel, nodes: list[str], px: np.ndarray,
+                        angles: np.ndarray, s0: int, end: int, ahead_deg: float) -> int | None:
+    """``end - 1`` (a route position) when the bend there (``angles[end - 2]``, degrees,
+    positive right), at the node before the target door's node ``end``, is the centre line's
+    step onto the door's node and turns away from the door, else None: the centre line runs
+    on from there less than a stride (kbs.walked.STRIDE_M, 1 m: no heading a walker takes)
+    to the door's node, and the door's centre, seen from
+    ``end - 1``, lies within ``ahead_deg`` (doors.toml, 45 degrees) of the way the route
+    arrives there (over at least a stride) on the other side from the bend. The walker
+    walks on towards the door; the bend is where the corridor turns on past it, and the
+    door's node is the door's foot on that next leg. Summed into the turn before it, it
+    turned the walker's turn into the leg: willow room AR -> AE, east, left (-89) up a
+    3.7 m leg, the corridor turning right (+69) at its end with the door's node 0.2 m on,
+    the door in the wall ahead 1 m left of the leg's line: "turn light left" (-26) for the
+    walker's left turn (docs/angles.md "The step onto the door's node"). A bend towards the
+    door (a door just round a corner, in the next leg's wall) is the walker's turn and
+    stays. ``px``: the node positions the angles are measured on (pixels ``(x, y)``)."""
+    k = end - 1
+    if k <= s0 or isinstance(model, bld.BuildingModel) or abs(float(angles[k - 1])) < 1e-6 \
+            or model.nodes[nodes[k]].kind in ("room", "door"):
+        return None
+    from kbs.walked import STRIDE_M
+
+    m = model.scale.m_per_px
+    corner = np.asarray(px[k], dtype=float)
+    if float(np.hypot(*(np.asarray(px[end], dtype=float) - corner))) * m >= STRIDE_M:
+        return None
+    door = doormod.target_door(model, nodes, end)
+    if door is None:
+        return None
+    # the way the route arrives at the corner: from its last node a stride or more back
+    j = k - 1
+    while j > 0 and float(np.hypot(*(corner - np.asarray(px[j], dtype=float)))) * m < STRIDE_M:
+        j -= 1
+    way = corner - np.asarray(px[j], dtype=float)
+    to = np.asarray(door.centre_px, dtype=float) - corner
+    if float(np.hypot(*way)) < 1e-9 or float(np.hypot(*to)) < 1e-9:
+        return None
+    bearing = float(np.degrees(np.arctan2(way[0] * to[1] - way[1] * to[0], float(way @ to))))
+    if abs(bearing) > ahead_deg or bearing * float(angles[k - 1]) >= 0.0:
+        return None
+    return k
 
 
 def _fold_leave(angles: np.ndarray, s0: int, last: int) -> np.ndarray:
