@@ -420,8 +420,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
 
     ``stub`` (a route position, optional) is the centre line's step onto the target door's
     node that turns away from the door ahead (``kbs.route_walk._stub_away_from_door``): it
-    groups as any bend, but is no part of its group's angle (the walker walks on to the
-    door; docs/angles.md "The step onto the door's node").
+    groups as any bend, but is no part of its group's angle when it turns back against the
+    rest of the group's turn (at least ``threshold_deg``) by no more than that (the walker
+    walks on to the door; docs/angles.md "The step onto the door's node").
     """
     breaks = set(breaks)
     doors = set(doors)
@@ -500,6 +501,16 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
                       if abs(float(angles[i - 1])) > 1e-6 and i != stub)
+        # the step onto the door's node stays in unless it turns back against the rest of
+        # its group's turn by no more than that (larger, it is the group's turn itself, or
+        # turns its side: willow room AU -> BF, -16 without its +34 stub, the walker
+        # turning right to a 2.5 m opening)
+        if stub in g and abs(float(angles[stub - 1])) > 1e-6:
+            rest = sum(a for _, a in bends)
+            a_stub = float(angles[stub - 1])
+            if not (turning(rest) and rest * a_stub < 0.0 and abs(a_stub) <= abs(rest) + 1e-6):
+                bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
+                              if abs(float(angles[i - 1])) > 1e-6)
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
         if leg_turn is not None and turning(net):
