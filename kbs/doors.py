@@ -1233,7 +1233,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                 return (r[0] - p[0], r[1] - p[1]) if step > 0 else (p[0] - r[0], p[1] - r[1])
         return None
 
-    def counted_in(k: int, s: float, n) -> int:
+    def counted_in(k: int, s: float, n, d) -> int:
         # a door at a corner, passed just after the turn, in a wall along the corridor
         # before it rather than the one after (the end wall of the way before) is one of
         # the stretch before: "the 1st door on your left" after a turn is in a wall along
@@ -1252,7 +1252,15 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             return k
         along0 = abs(n[0] * h0[0] + n[1] * h0[1]) / math.hypot(*h0)
         along1 = abs(n[0] * h1[0] + n[1] * h1[1]) / math.hypot(*h1)
-        return k - 1 if along1 > along0 else k
+        if along1 > along0:
+            return k - 1
+        # in the end wall of the way before but behind the turn, its opening wholly on the
+        # far side of the corner from the new way (hotel_L2 #L2-06 -> #L2-11: L2-12's door
+        # 0.8 m east of the junction the walker turns west at): seen ahead before the turn,
+        # never passed after it
+        q, e = chain[bounds[k]], d.centre_px
+        back_px = ((e[0] - q[0]) * h1[0] + (e[1] - q[1]) * h1[1]) / math.hypot(*h1)
+        return k - 1 if back_px < -0.5 * d.width_m / m else k
 
     later: list[int] = []
     for i, d in enumerate(cands):
@@ -1317,7 +1325,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             # lies, unless the path brushes its opening)
             h = (b[0] - a[0], b[1] - a[1])
             side = side_of((0.0, 0.0), h, (-n[0], -n[1])) if n is not None else side_of(a, b, c)
-            k = counted_in(k, s, n)
+            k = counted_in(k, s, n, d)
             if onto_stretch(d, k):
                 out.append(PathDoor(d.id, round(s, 6), side, k))
     # ... else where the walker draws level with it along its wall (a path crossing a hall
@@ -1332,7 +1340,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         if _clear_between(labels, d.centre_px, f,
                           walked_labels | {lab_of[x] for x in d.spaces if x in lab_of}):
             k, a, b = stretch_heading(s)
-            k = counted_in(k, s, normals[i])
+            k = counted_in(k, s, normals[i], d)
             if _beside(labels, d.centre_px, f, (b[0] - a[0], b[1] - a[1]), near) \
                     and onto_stretch(d, k):
                 out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
