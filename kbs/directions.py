@@ -381,7 +381,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     metres, from its bends to where each chord starts; each chord ``settle_m`` long, or
     ``chord_m`` when given by keyword: shorter, so that neither chord reaches a
     neighbouring turn's bends, :func:`_chord_within`), None when it cannot tell: a group
-    the walked path crosses turning by less than ``threshold_deg`` is no turn, however the centre line bends there (in a hall the centre
+    the walked path crosses turning by less than ``threshold_deg`` is no turn, however the
+    centre line bends there (in a hall the centre
     line weaves between strands round pillars and seating; the walker walks on straight);
     kept as a "continue" at its decision point, its angle is the walked one.
 
@@ -500,17 +501,16 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
 
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
-                      if abs(float(angles[i - 1])) > 1e-6 and i != stub)
-        # the step onto the door's node stays in unless it turns back against the rest of
+                      if abs(float(angles[i - 1])) > 1e-6)
+        # the step onto the door's node is left out when it turns back against the rest of
         # its group's turn by no more than that (larger, it is the group's turn itself, or
         # turns its side: willow room AU -> BF, -16 without its +34 stub, the walker
         # turning right to a 2.5 m opening)
         if stub in g and abs(float(angles[stub - 1])) > 1e-6:
-            rest = sum(a for _, a in bends)
-            a_stub = float(angles[stub - 1])
-            if not (turning(rest) and rest * a_stub < 0.0 and abs(a_stub) <= abs(rest) + 1e-6):
-                bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
-                              if abs(float(angles[i - 1])) > 1e-6)
+            rest = tuple(x for x in bends if x[0] != nodes[stub])
+            r, a_stub = sum(a for _, a in rest), float(angles[stub - 1])
+            if turning(r) and r * a_stub < 0.0 and abs(a_stub) <= abs(r) + 1e-6:
+                bends = rest
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
         if leg_turn is not None and turning(net):
@@ -766,6 +766,7 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
     return out, dropped
 
 # --------------------------------------------------------------------------- landmarks
+
 def _article_for(template: str, landmark: str) -> str:
     """``template`` (``text.turn_at``) for ``landmark``: a name holding a digit is a label
     (Lift2, 104, L2-04) and is said without the template's "the" ("turn left at Lift2", as
@@ -773,7 +774,6 @@ def _article_for(template: str, landmark: str) -> str:
     if any(ch.isdigit() for ch in landmark):
         return template.replace("the {landmark}", "{landmark}")
     return template
-
 
 
 def _named(name: str | None) -> bool:

@@ -1003,14 +1003,16 @@ def _cut_off(model: PlanModel, graph, origin: str, target: str) -> str | None:
     which of the two is cut off from the rest of the plan (the smaller part: a room drawn
     with no door, a space the drawing closes), and what to do; None when they are joined
     and a profile or policy closed the way."""
-    part = set(routing.reachable(graph, origin))
-    if target in part:
+    label = routing.parts(graph)
+    part = {n: label[graph.index[n]] for n in (origin, target)}
+    if part[origin] == part[target]:
         return None
-    other = set(routing.reachable(graph, target))
-    lone, lone_part = (origin, part) if len(part) <= len(other) else (target, other)
+    size = {n: int((label == part[n]).sum()) for n in part}
+    lone = min((origin, target), key=size.get)     # the smaller part (the origin on a tie)
     return (f"no walkable route from {_place_of(model, origin)} to {_place_of(model, target)} "
             f"on plan {model.name!r}: no way at all joins them, {_place_of(model, lone)} is cut "
-            f"off from the rest of the plan, no door the plan shows opens onto it ({len(lone_part)} of the plan's "
-            f"{graph.n} graph nodes are on its side). If the building has a door there, list "
-            f"the plan's doors in an annotation file (`doors:`, all of them: the list replaces "
+            f"off from the rest of the plan, no door the plan shows opens onto it "
+            f"({size[lone]} of the plan's {graph.n} graph nodes "
+            f"are on its side). If the building has a door there, list the plan's doors in an "
+            f"annotation file (`doors:`, all of them: the list replaces "
             f"door detection; docs/plan-formats.md) and build again")

@@ -89,15 +89,13 @@ def graph_of(model: PlanModel) -> Graph:
     return g
 
 
-def reachable(graph: Graph, node: str) -> list[str]:
-    """The ids of the nodes joined to ``node`` by any edges of ``graph`` (itself included),
-    whatever a profile or policy closes: the part of the plan a walker could reach from it
-    at all (a room drawn with no door is a part of its own)."""
+def parts(graph: Graph) -> np.ndarray:
+    """The part of the plan each node is in (``(n,)`` labels, node ``i`` is
+    ``graph.ids[i]``): nodes joined by any edges share one, whatever a profile or policy
+    closes (a room drawn with no door is a part of its own)."""
     n = graph.n
     adj = csr_array((np.ones(len(graph.u)), (graph.u, graph.v)), shape=(n, n))
-    _, label = connected_components(adj, directed=False)
-    mine = label[graph.index[node]]
-    return [graph.ids[i] for i in np.flatnonzero(label == mine)]
+    return connected_components(adj, directed=False)[1]
 
 
 @dataclass
