@@ -352,6 +352,39 @@ def run_building(seed, rules, sample, rng) -> Tally:
     return t
 
 
+# a door nearer the corner than this (metres along the leg after it) opens onto the first
+# leg: walked back, the walker leaving it already faces the way on and turns nowhere
+LEG_BACK_M = 3.0
+
+
+def run_building_back(seed, rules, sample, rng) -> Tally:
+    """The building's routes walked back: from each upper-floor room down to the ground
+    floor's entrance. Before the ride the walk is the truth's route reversed (each turn the
+    other way round, in reverse order); rooms round a corner within LEG_BACK_M of it are
+    left out. Checks the words of the corners walked from a room to a lift."""
+    from kbs.building import qualify
+
+    t = Tally("building, walked back from an upper room")
+    for name, kind, thunk in [("L", "stairs", lambda: _layout("L", seed)),
+                              ("T", "lift", lambda: _layout("T", seed, rotation_deg=20.0))]:
+        model, levels, truth = two_level_building(name, kind, thunk)
+        ent = next(qualify("F0", e.node) for e in levels[0].entrances.values() if not e.link)
+        rooms = {s.name: qualify("F1", s.node) for s in levels[1].spaces.values()
+                 if s.kind == "room"}
+        routes = [r for r in _pick(truth["routes"], sample, rng) if r["to"] in rooms
+                  and not (r["turns"] and r["leg_length_m"] < LEG_BACK_M)]
+        answers = answer_all(model, [(rooms[r["to"]], ent) for r in routes], rules)
+        for r, ans in zip(routes, answers):
+            back = {"turns": r["turns"],
+                    "turn_angles_deg": [-a for a in reversed(r["turn_angles_deg"])]}
+            kinds = [s.kind for s in ans.steps] if ans is not None else []
+            upper = ans.steps[:kinds.index(kind)] if kind in kinds else \
+                (ans.steps if ans is not None else [])
+            t.check(ans, back, rules, label=f"{name}/{r['to']} back",
+                    turn_steps=[s for s in upper if s.kind == "turn"])
+    return t
+
+
 def run(argv: list[str]) -> int:
     from kbs.rulebase import load_rules
 
@@ -380,6 +413,7 @@ def run(argv: list[str]) -> int:
         tallies.append(run_corners(args.seed, rules))
     if want("building"):
         tallies.append(run_building(args.seed, rules, args.sample, rng))
+        tallies.append(run_building_back(args.seed, rules, args.sample, rng))
     print(f"# directions against the generated truth, seeds {args.seed},{args.seed + 1}; "
           f"{platform.node()} ({platform.machine()}, {platform.python_version()}), "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {time.time() - t0:.0f} s")

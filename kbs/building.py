@@ -360,8 +360,14 @@ def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: 
         else:
             i += 1
     wm = np.asarray(walked.node_m, dtype=float)
-    base = float(wm[k0])
-    lo_m, hi_m = 0.0, float(wm[k1]) - base
+    # metres on the level's run count from its first vertex: the level's first route node
+    # (the landing, or the route's first node on the origin's level), not from ``k0`` (on
+    # the origin's level the walk out of the origin room: measured from its door, every
+    # chord fell that far short of its bends, and the corner after a room on the upper
+    # floor read as the turn out of the room: hotel #L3-14 -> #L2-06 lost its right turn)
+    kl = max([k + 1 for k in rides if k < a] + [0])
+    base = float(wm[kl])
+    lo_m, hi_m = float(wm[k0]) - base, float(wm[k1]) - base
     seg = np.hypot(*np.diff(px, axis=0).T) * plan.scale.m_per_px if len(px) > 1 else np.zeros(0)
     run = None
     for r0, r1 in runs:
@@ -371,7 +377,7 @@ def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: 
     if run is None:
         return None
     part = Walked(px=px[run[0]:run[1]], length_m=float(seg[run[0]:run[1] - 1].sum()),
-                  node_m=wm[k0:k1 + 1] - base, node_px=np.asarray(walked.node_px)[k0:k1 + 1])
+                  node_m=wm[kl:k1 + 1] - base, node_px=np.asarray(walked.node_px)[kl:k1 + 1])
     normal = door_px = None
     if k1 == end:
         local = [split(n)[1] for n in nodes[k0:]]

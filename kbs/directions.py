@@ -801,7 +801,7 @@ def _ocr_confidence(space) -> float | None:
 
 
 def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
-                   route_ends=(), not_tags=(), *, unique: bool = False,
+                   route_ends=(), not_tags=(), *, boards=(), unique: bool = False,
                    min_ocr_confidence: float | None = None,
                    skipped: dict[str, str] | None = None) -> dict[str, str]:
     """For each of ``node_ids`` (turn nodes), the nearest landmark within ``within_m``
@@ -815,7 +815,10 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
     room's door behind a wall or in the space beyond a door. A named
     place with one of ``not_tags`` (an Open-RMF charger, parking spot or cleaning zone: a
     place for robots) is no landmark either: "turn right at the clean_waiting_area" names
-    nothing a person sees.
+    nothing a person sees. On a level where the route boards a lift or stairs (``boards``:
+    the node ids it rides from), another lift or stairs of the same kind is no landmark
+    there: "turn right at Lift2" and then "take Lift1" sends the walker to the wrong door
+    (hotel L3, two lifts side by side); the one taken still names the turn to it.
 
     A room's name must be one a person can use (directions.toml ``[landmarks]``): with
     ``unique``, no other space (room or corridor) of the same level is called by it (case
@@ -841,9 +844,19 @@ def landmarks_near(model, node_ids: list[str], kinds, within_m: float,
                        str | None]] = []
     robots = {e.node for e in getattr(model, "entrances", {}).values()
               if e.node and set(e.tags) & set(not_tags)}
+    # (level, kind) -> the names of the lifts or stairs the route boards there; a node
+    # carrying another one's name (its landing, an Open-RMF entrance) is no landmark there
+    taken: dict[tuple[str | None, str], set] = {}
+    for b in boards:
+        if b in model.nodes:
+            taken.setdefault((level(b), model.nodes[b].kind), set()).add(model.nodes[b].name)
+    passed_by = {(level(n.id), n.name) for n in model.nodes.values()
+                 if n.name and (level(n.id), n.kind) in taken
+                 and n.name not in taken[(level(n.id), n.kind)]}
     for n in model.nodes.values():
         if (n.kind in kinds and n.kind != "room" and n.id not in route_ends
-                and n.id not in robots and not (n.name and n.name in end_names)):
+                and n.id not in robots and not (n.name and n.name in end_names)
+                and (level(n.id), n.name) not in passed_by):
             places.append((n.m, n.name or n.kind, level(n.id), None, None))
     if "named_room" in kinds:
         # how many spaces of each level are called by each name (rooms and corridors: a

@@ -670,7 +670,7 @@ class RouteEngine(TracingEngine):
         unusable: dict[str, str] = {}
         marks = dirs.landmarks_near(self.model, turn_nodes, kinds, within,
                                      (nodes[0], nodes[-1]), self.rules.landmark_not_tags,
-                                     unique=unique, min_ocr_confidence=min_conf,
+                                     boards=[nodes[k] for k in rides], unique=unique, min_ocr_confidence=min_conf,
                                      skipped=unusable) \
             if kinds and turn_nodes else {}
         marks = {n: self.rules.place_word(v) for n, v in marks.items()}   # expert renames
