@@ -353,7 +353,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       merges, walked_turn=None, walked_m=None,
                       breaks=(), leg_turn=None,
                       doors=(), settle_m: float | None = None, rooms=(),
-                      stub: int | None = None
+                      stub: int | None = None, jog_m: float | None = None
                       ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
@@ -424,6 +424,13 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     groups as any bend, but is no part of its group's angle when it turns back against the
     rest of the group's turn (at least ``threshold_deg``) by no more than that (the walker
     walks on to the door; docs/angles.md "The step onto the door's node").
+
+    ``jog_m`` (metres; default ``settle_m``): two bends the opposite ways at two junctions
+    (decision points of kind "junction") with the heading held at least this far between
+    them are two turns, two choices, whatever the walked path and the arrival say: a link
+    between two parallel corridors (right 2 m, left) is no "continue straight past the
+    junction", which sends the walker on along the first corridor (docs/angles.md "A
+    link between two corridors").
     """
     breaks = set(breaks)
     doors = set(doors)
@@ -444,17 +451,22 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     def turning(a: float) -> bool:
         return abs(a) >= threshold_deg and not merges(a)
 
-    def turns_back(total: float, a: float, held_m: float) -> bool:
+    def turns_back(total: float, a: float, held_m: float, lim: float | None = None) -> bool:
         # a bend the other way after the group's heading change held for more than
-        # settle_m metres is a turn
+        # settle_m metres (``lim``) is a turn
         # of its own, the start of the next group: a staircase through a hall (right,
         # 3 m, left) is two turns; a weave that swings back within settle_m stays one
         return (turning(total) and total * a < 0.0
-                and held_m > settle + 1e-6)
+                and held_m > (settle if lim is None else lim) + 1e-6)
+
+    def junctions(x, i) -> bool:
+        # the two bends are at junctions: each a choice (kind "junction")
+        return decisions.get(x) == "junction" and decisions.get(i) == "junction"
 
     # settle_m (metres): given, else the floor of every position's gap (route_walk's gap
     # is max(settle_m, merge_widths corridor widths))
     settle = settle_m if settle_m is not None else (min(gap_m) if len(gap_m) else 0.0)
+    jog_lim = settle if jog_m is None else jog_m
     groups: list[list[int]] = []
     total = 0.0
     bent = None         # the group's last position with a bend (None: none yet)
@@ -482,11 +494,20 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 # (a decision point with no bend of its own, or a door passed through,
                 # joins as before: it turns nothing, and a door is where its group's step
                 # is, "turn normal right through the door", not a turn 1 m before it)
-                if (cum_m[end] - cum_m[i] < max(gap_m[i], gap_m[last]) + settle
+                # (but not a bend the other way at a junction after the heading held for
+                # more than settle_m from a junction's turn: a link between two parallel
+                # corridors, right 2.6 m and left, is two choices however near the door:
+                # lab_a_scan B -> AR, "continue straight past the junction" sent the walker
+                # on along the upper corridor)
+                jog_here = bent is not None and junctions(bent, i) and turns_back(
+                    total, a, cum_m[i] - cum_m[bent], jog_lim)
+                if ((cum_m[end] - cum_m[i] < max(gap_m[i], gap_m[last]) + settle
+                     and not jog_here)
                         or abs(a) <= 1e-6 or i in doors
                         or (cum_m[i] - cum_m[first] < max(gap_m[i], gap_m[first])
                             and not (abs(a) > 1e-6 and bent is not None
-                                     and turns_back(total, a, cum_m[i] - cum_m[bent])))):
+                                     and turns_back(total, a, cum_m[i] - cum_m[bent]))
+                            and not jog_here)):
                     groups[-1].append(i)
                     total += a
                     bent = i if abs(a) > 1e-6 else bent
@@ -498,6 +519,19 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
 
     def summed(g) -> float:
         return round(wrap_deg(sum(float(angles[i - 1]) for i in g)), 2)
+
+    def jog(a, b) -> bool:
+        # two turns the opposite ways, each at a junction (a choice: another way leaves
+        # there), the heading held at least jog_m between them: a link between two
+        # parallel corridors, right and left, is two choices however the walked path
+        # angles across it (in a 2 m corridor it bears 40 degrees each way: lab_a_scan
+        # B -> AR)
+        sa, sb = summed(a), summed(b)
+        held = cum_m[_turn_start(b, angles, threshold_deg)] - \
+            cum_m[_settled(a, angles, threshold_deg)]
+        return (turning(sa) and turning(sb) and sa * sb < 0.0 and held >= jog_lim - 1e-6
+                and any(decisions.get(i) == "junction" for i in a)
+                and any(decisions.get(i) == "junction" for i in b))
 
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
@@ -524,7 +558,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 net = round(_side_kept(net, wrap_deg(legs)), 2)
         turn = turning(net)
         w = None
-        if turn and walked_turn is not None:
+        # a turn of a jog between two junctions is a choice of way, told however little
+        # the walked path veers across the link (in a 2 m corridor a 2 m link is crossed at
+        # 25 degrees, and "continue straight past 2 junctions" keeps the walker on the
+        # first corridor)
+        k = next(j for j, x in enumerate(groups) if x is g)
+        in_jog = turn and ((k > 0 and jog(groups[k - 1], g))
+                           or (k + 1 < len(groups) and jog(g, groups[k + 1])))
+        if turn and walked_turn is not None and not in_jog:
             # the walked heading is taken gap_m before and after the group, but not across
             # the turn step before it (its corner is its own: in a wide hall gap_m is
             # several metres, and a chord reaching back round the corner before measures
@@ -631,9 +672,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         held = (cum_m[_turn_start(groups[k + 1], angles, threshold_deg)]
                 - cum_m[_settled(groups[k], angles, threshold_deg)])
         if (groups[k + 1][0] in back_at
-                and (held < settle - 1e-9
+                and ((held < settle - 1e-9 and not jog(groups[k], groups[k + 1]))
                      or (not (turn_step(judged[k]) and turn_step(judged[k + 1]))
-                         and not (solid[groups[k][0]] or solid[groups[k + 1][0]])))
+                         and not (solid[groups[k][0]] or solid[groups[k + 1][0]])
+                         and not jog(groups[k], groups[k + 1])))
                 and abs(sum(float(angles[i - 1]) for i in groups[k] + groups[k + 1]))
                 <= 180.0 + 1e-6):
             back_at.discard(groups[k + 1][0])
@@ -669,7 +711,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 ha, hb = walked_m(judged[k].index), walked_m(judged[k + 1].index)
                 held = 0.0 if ha is None or hb is None else hb - ha
                 if (near is not None and near < max(gap_m[a[-1]], gap_m[b[0]])
-                        and abs(total) <= 180.0 + 1e-6
+                        and abs(total) <= 180.0 + 1e-6 and not jog(a, b)
                         and not (judged[k].angle_deg * judged[k + 1].angle_deg < 0.0
                                  and held > settle + 1e-6)):
                     ab = a + b

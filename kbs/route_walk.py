@@ -291,7 +291,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             leg_turn=None if rides or isinstance(
                                                 model, bld.BuildingModel) else legs,
                                             doors=through, settle_m=settle,
-                                            rooms=tuple(crossed), stub=stub)
+                                            rooms=tuple(crossed), stub=stub,
+                                            jog_m=rules.decision("jog_min_m"))
     instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)

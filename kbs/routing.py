@@ -570,13 +570,17 @@ def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max
 
     A side branch is another way unless it is a stub of the centre line (it dead-ends
     within ``stub_max_m`` metres at no place: no room, door, entrance, lift) or the other
-    side of an obstacle (it rejoins the route within ``bypass_max_m`` metres). A stub may be
+    side of an obstacle (it rejoins the route within ``bypass_max_m`` metres round no
+    room: a loop round a room's centre is a second corridor round a block of rooms, not
+    seating or a kiosk; lab_a_scan's link between two corridors, 2.6 m, left the lower
+    corridor's junction no choice, and its left turn was summed away). A stub may be
     as long as the space is wide at the junction (twice the node's clearance): the medial
     axis of a hall reaches into its corners that far. Doorway and
     room edges are never other ways: a door beside a corridor is passed, not chosen.
     """
     on_route = set(path)
     doors = {d.node for d in model.doors.values() if d.node is not None}
+    rooms = _room_centres(model)
     out: dict[int, str] = {}
     kinds = [model.edges[e].kind for e in graph.edge_ids]
     for i in range(len(path)):
@@ -595,7 +599,7 @@ def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max
                 continue
             stub = max(stub_max_m, 2.0 * float(model.nodes[graph.ids[n]].clearance_m))
             if i not in out and _is_way(graph, model, kinds, n, j, on_route, doors,
-                                        stub, bypass_max_m):
+                                        stub, bypass_max_m, path=path, rooms=rooms):
                 out[i] = "junction"
     # a door passed through (from one space into another: kbs.doors.doors_passed_through)
     # is a decision point of its own (issue 11: "a junction, a door, a lift"), whatever
@@ -610,8 +614,54 @@ def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max
     return out
 
 
+def _room_centres(model: PlanModel) -> dict:
+    """Pixel centres (nodes) of the plan's rooms by level (None on one plan): (k x 2)."""
+    level = (lambda nid: nid.split("/", 1)[0]) if getattr(model, "levels", None) else \
+        (lambda nid: None)
+    out: dict = {}
+    for sp in model.spaces.values():
+        node = model.nodes.get(sp.node) if sp.kind == "room" and sp.node else None
+        if node is not None:
+            out.setdefault(level(node.id), []).append(node.px)
+    return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+
+
+def _holds_any(ring: np.ndarray, pts: np.ndarray) -> bool:
+    """Does the closed polygon ``ring`` (m x 2 pixels) hold any of ``pts`` (k x 2)? Even-odd
+    rule: a point on the boundary may count either way."""
+    if len(ring) < 3 or not len(pts):
+        return False
+    x, y = pts[:, 0][:, None], pts[:, 1][:, None]
+    x0, y0 = ring[:, 0][None, :], ring[:, 1][None, :]
+    x1, y1 = np.roll(ring[:, 0], -1)[None, :], np.roll(ring[:, 1], -1)[None, :]
+    cross = (y0 > y) != (y1 > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    return bool(((cross & (x < xs)).sum(axis=1) % 2 == 1).any())
+
+
+def _round_rooms(graph: Graph, model: PlanModel, came: dict, cur: int, y: int, n: int,
+                 path, rooms) -> bool:
+    """Does the loop out of route node ``n`` along the branch (``came``: each node's
+    predecessor, back to ``n``) to ``cur``, onto the route at ``y`` and back along the
+    route to ``n`` hold a room's centre?"""
+    if path is None or not rooms:
+        return False
+    level = graph.ids[n].split("/", 1)[0] if getattr(model, "levels", None) else None
+    pts = rooms.get(level)
+    if pts is None:
+        return False
+    branch = [cur]
+    while branch[-1] != n:
+        branch.append(came[branch[-1]])
+    a, b = path.index(n), path.index(y)
+    back = path[b:a + 1] if b <= a else path[a:b + 1][::-1]
+    ring = [graph.px[k] for k in branch[::-1]] + [graph.px[k] for k in back]
+    return _holds_any(np.asarray(ring, dtype=float), pts)
+
+
 def _is_way(graph: Graph, model: PlanModel, kinds, n: int, j: int, on_route: set, doors: set,
-            stub_max_m: float, bypass_max_m: float) -> bool:
+            stub_max_m: float, bypass_max_m: float, path=None, rooms=None) -> bool:
     """Does edge ``j`` leaving route node ``n`` start another way (see decision_points)?
 
     The branch's region is searched (Dijkstra, not through route nodes) to ``bypass_max_m``:
@@ -625,6 +675,7 @@ def _is_way(graph: Graph, model: PlanModel, kinds, n: int, j: int, on_route: set
     if o in on_route:
         return float(graph.length[j]) > bypass_max_m
     best = {o: float(graph.length[j])}
+    came = {o: n}
     heap = [(best[o], o)]
     far, place = 0.0, False
     while heap:
@@ -642,10 +693,13 @@ def _is_way(graph: Graph, model: PlanModel, kinds, n: int, j: int, on_route: set
             y = graph.other_end(k, cur)
             if y in on_route:
                 if not (cur == o and y == n and k == j) and d + float(graph.length[k]) <= bypass_max_m:
+                    if _round_rooms(graph, model, came, cur, y, n, path, rooms):
+                        return True  # a second corridor round a block of rooms
                     return False     # back on the route soon: the other side of an obstacle
                 continue
             nd = d + float(graph.length[k])
             if nd < best.get(y, math.inf):
                 best[y] = nd
+                came[y] = cur
                 heapq.heappush(heap, (nd, y))
     return far > stub_max_m or place

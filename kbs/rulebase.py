@@ -344,7 +344,7 @@ _BAND = {
 }
 # directions.toml [decisions]: where a step is given (docs/rules.md, docs/angles.md).
 DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "stub_max_m": 2.0,
-                     "bypass_max_m": 20.0}
+                     "bypass_max_m": 20.0, "jog_min_m": 1.0}
 _DECISIONS = {
     "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                     help="a heading change must last this far; closer bends are summed"),
@@ -354,6 +354,8 @@ _DECISIONS = {
                       help="a side branch dead-ending within this is no way to choose"),
     "bypass_max_m": Key("float", required=False, lo=0.0, hi=500.0, unit="m",
                         help="a side branch rejoining the route within this is no way"),
+    "jog_min_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                     help="opposite turns at two junctions this far apart are two turns"),
 }
 # directions.toml [landmarks]: what may name a turn ("turn left at the lifts").
 LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")
