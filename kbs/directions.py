@@ -321,6 +321,27 @@ def _side_kept(summed: float, legs: float) -> float:
     return legs
 
 
+def walked_said(net: float, walked: float | None, turning, band_of, margin_deg: float) -> float:
+    """The angle (degrees, positive right) said for a turn whose centre line turns ``net``
+    and whose walked path turns ``walked`` (None: unknown): the walked one when it is a
+    turn itself (``turning``) and disagrees with the centre line's in side, or lies in
+    another band (``band_of``: an angle's band name; None compares sides only) by
+    ``margin_deg`` or more (a walked path cutting a sharp corner reads it a few tens of
+    degrees less: a 150 degree corner of a 2 m corridor stays "hard"); else ``net``. Two
+    turns both within 30 degrees of a half turn (:data:`HALF_TURN_SIDE_DEG`) keep ``net``:
+    their sides wrap."""
+    if walked is None or not turning(walked):
+        return net
+    if min(abs(net), abs(walked)) >= HALF_TURN_SIDE_DEG:
+        return net
+    if walked * net < 0.0:
+        return walked
+    if (band_of is not None and band_of(walked) != band_of(net)
+            and abs(abs(walked) - abs(net)) >= margin_deg):
+        return walked
+    return net
+
+
 def _settled(g: list[int], angles, threshold_deg: float) -> int:
     """Where group ``g``'s heading has settled (route positions; ``angles[i - 1]`` the bend
     at position ``i``, degrees): its first position after which the bends left sum to under
@@ -353,7 +374,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       merges, walked_turn=None, walked_m=None,
                       breaks=(), leg_turn=None,
                       doors=(), settle_m: float | None = None, rooms=(),
-                      stub: int | None = None
+                      stub: int | None = None, walked_angle=None, walked_leave=None,
+                      margin_deg: float = 30.0, band_of=None
                       ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
@@ -431,13 +453,6 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     ride_ends = breaks | {k + 1 for k in breaks}
     out: list[Instruction] = []
     dropped: list[DroppedBend] = []
-    if 0 < start < end:
-        # leaving the origin's room by its door onto the walk: a turn there is said in the
-        # first step ("leave 112, turn normal left"), and is no turning of the route
-        a = round(wrap_deg(float(angles[start - 1])), 2)
-        if abs(a) >= threshold_deg and not merges(a):
-            out.append(Instruction(index=start, node=nodes[start], angle_deg=a, kind="leave",
-                                   bends=((nodes[start], a),), decision="door"))
     inner = [i for i in range(start + 1, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
 
@@ -498,6 +513,25 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
 
     def summed(g) -> float:
         return round(wrap_deg(sum(float(angles[i - 1]) for i in g)), 2)
+
+    if 0 < start < end:
+        # leaving the origin's room by its door onto the walk: a turn there is said in the
+        # first step ("leave 112, turn normal left"), and is no turning of the route
+        a = round(wrap_deg(float(angles[start - 1])), 2)
+        if turning(a) and walked_leave is not None:
+            # the walker's own turn out of the door (its chord after short of the first
+            # turn the centre line makes): said where it disagrees with the centre line's
+            # (office_a S -> F: the leave turn measured at an opening 7 m on, -67, where
+            # the walker walks straight on north; docs/angles.md "The walked turn is said")
+            nxt = next((g[0] for g in groups if turning(summed(g))), end)
+            wl = walked_leave(nxt)
+            if wl is not None and not turning(wl) and abs(a - wl) >= margin_deg:
+                a = round(wrap_deg(wl), 2)
+            else:
+                a = round(walked_said(a, wl, turning, band_of, margin_deg), 2)
+        if turning(a):
+            out.append(Instruction(index=start, node=nodes[start], angle_deg=a, kind="leave",
+                                   bends=((nodes[start], a),), decision="door"))
 
     def judge(g):
         bends = tuple((nodes[i], round(float(angles[i - 1]), 2)) for i in g
@@ -571,6 +605,15 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # half the centre line's angle or more, and by twice the turning threshold (a
             # walker easing round seating or across a hall to a door veers by less: -25
             # walked at a -48 bend on the seated concourse, -26 at a -90 strand hop)
+            if turn and walked_angle is not None:
+                # the turn said is the one the walker makes: where the walked heading change
+                # over the group (chords clear of its bends and its neighbours') disagrees
+                # with the centre line's in side, or by a band and margin_deg, it is said
+                # (willow K -> S: a centre-line loop north through a junction summed to
+                # -154, "hard left", where the walker turns -55 through the door)
+                wa = walked_angle(g[0], g[-1], away) if chord >= settle else \
+                    walked_angle(g[0], g[-1], away, chord_m=chord)
+                net = round(walked_said(net, wa, turning, band_of, margin_deg), 2)
             solid[g[0]] = (turn and w is not None
                            and abs(w) >= max(abs(net) / 2.0, 2.0 * threshold_deg))
         if turn or dec:

@@ -8,6 +8,7 @@ Units: metres along the route, degrees (positive right), pixels ``(col, row)``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -233,6 +234,82 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                               start_heading=walk["start"],
                               start_facing=model.nodes[nodes[s0]].kind == "entrance")
 
+    def walked_angle(a: int, b: int, g: float, chord_m: float | None = None):
+        # the heading change the walker makes across the group of bends at route positions
+        # a..b (degrees, positive right; None when it cannot tell), to be said when it
+        # disagrees with the centre line's (kbs.directions.plan_instructions): the walked
+        # path's heading over chords g clear of the bends, or, at a door passed through, from
+        # that heading before to the door's normal into the space entered (the walker passes
+        # a doorway facing along it, however the taut path cuts through it)
+        from kbs.walked import heading_change, through_doorway
+
+        if isinstance(model, bld.BuildingModel) or model.labels is None:
+            return None
+        if "w" not in walk:
+            walk["w"] = walked_of(model, graph, path, edges, clear_m)
+        w = walk["w"]
+        if w is None:
+            return None
+        chord = settle if chord_m is None else chord_m
+        facing()
+        wm, tm = w.node_m, turns_at(w)
+        lo = max([float(wm[s0])] + [float(wm[i]) for i in through if i < a])
+        way = way_in(a, through) if any(i < a for i in through) else walk["start"]
+        t = next((i for i in through if a <= i <= b), None)
+        if t is not None:
+            normal = _entered_normal(model, nodes, s0, end, t)
+            got = through_doorway(w, model.scale.m_per_px, float(tm[a]), float(tm[t]), g,
+                                  chord, lo, normal, way)
+            if got is None or got[0] * got[1] <= 0.0 or \
+                    abs(got[1]) < rules.turning_threshold_deg:
+                # (only where the walked path's own heading across the doorway turns the
+                # same way, by the threshold: else the door's normal is no way walked, a
+                # wide opening drawn as a door, its normal across the walk, on willow's
+                # AU -> Y read +57 for a -67 left the walker makes)
+                return None
+            return got[0]
+        if (through and _at_door(through, a, b, tm, g, settle) == "after") or \
+                any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1)) or \
+                float(tm[b]) + g + chord > float(wm[end]) + 1e-9:
+            # (the first choice beyond a door, a room passed through (its walk turns where
+            # room_crossing_px puts it, a model of the walker of its own: the taut path cuts
+            # across a small hall read as a room, the suite's s10 hall A3 +90 walked +25),
+            # or a heading after that runs into the arrival: the existing veto judges those.
+            # By the arrival the walked heading
+            # is no leg's: a chord slid short of the target's door, or the bearing to it,
+            # measures the cut into the doorway, -125 for the generated turn back up a
+            # 2.6 m link to a door 2.5 m on, a U-turn, tests/test_directions_link_uturn.py)
+            return None
+        return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, chord,
+                              lo, float(wm[end]), start_heading=way)
+
+    def walked_leave(nxt: int):
+        # the walker's turn out of the origin's door: from the way they face stepping out
+        # of it (kbs.doors.start_heading) to the walked path's heading over a chord past
+        # the bends folded into the leave turn, up to settle_m long, starting up to half
+        # settle_m past them (the taut path's veer round the door's jamb is no heading),
+        # and ending a stride short of route position ``nxt`` (the centre line's next turn,
+        # or the arrival: the walked path cuts that corner before its node). None when the
+        # heading is unknown or that leaves less than a stride of path
+        from kbs.walked import STRIDE_M, heading_change
+
+        if isinstance(model, bld.BuildingModel) or model.labels is None:
+            return None
+        if "w" not in walk:
+            walk["w"] = walked_of(model, graph, path, edges, clear_m)
+        w = walk["w"]
+        if w is None or facing()["start"] is None:
+            return None
+        wm = w.node_m
+        a_m, b_m = float(wm[s0]), float(wm[folded])
+        stop = min(float(wm[nxt]), float(wm[end])) - STRIDE_M
+        start = min(b_m + min(gap[s0], settle / 2.0), stop - STRIDE_M)
+        if start < b_m:
+            return None
+        stop = min(stop, start + settle)
+        return heading_change(w, model.scale.m_per_px, a_m, b_m, start - b_m, stop - start,
+                              a_m, stop + 1e-6, start_heading=walk["start"])
+
     def on_walk():
         # the walked path with each room passed through at the station where the walk
         # turns in it (_crossings_on_walk): the stations the steps are measured by
@@ -291,7 +368,11 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             leg_turn=None if rides or isinstance(
                                                 model, bld.BuildingModel) else legs,
                                             doors=through, settle_m=settle,
-                                            rooms=tuple(crossed), stub=stub)
+                                            rooms=tuple(crossed), stub=stub,
+                                            walked_angle=walked_angle if walks else None,
+                                            walked_leave=walked_leave if walks else None,
+                                            margin_deg=rules.decision("walked_margin_deg"),
+                                            band_of=lambda a: rules.band_for(a).name)
     instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)
@@ -703,6 +784,22 @@ def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
     if before and float(node_m[a]) - float(node_m[max(before)]) < away_m + settle_m:
         return "after"
     return None
+
+
+def _entered_normal(model: PlanModel, nodes: list[str], s0: int, end: int, t: int):
+    """The unit normal (pixels) of the door passed through at route position ``t`` into
+    the space entered there (the way the walker faces passing its opening), None when the
+    door, the space before it or the one entered is not known."""
+    door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
+    door = model.doors.get(door_id) if door_id else None
+    before = next((model.nodes[nodes[j]].space for j in range(t - 1, -1, -1)
+                   if model.nodes[nodes[j]].space is not None), None)
+    if door is None or before is None or model.labels is None:
+        return None
+    entered = [s for s in door.spaces if s != before and s in model.spaces]
+    if len(entered) != 1:
+        return None
+    return doormod.door_normal(model, door, {model.spaces[entered[0]].label})
 
 
 def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, end: int,

@@ -344,7 +344,7 @@ _BAND = {
 }
 # directions.toml [decisions]: where a step is given (docs/rules.md, docs/angles.md).
 DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "stub_max_m": 2.0,
-                     "bypass_max_m": 20.0}
+                     "bypass_max_m": 20.0, "walked_margin_deg": 30.0}
 _DECISIONS = {
     "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                     help="a heading change must last this far; closer bends are summed"),
@@ -354,6 +354,8 @@ _DECISIONS = {
                       help="a side branch dead-ending within this is no way to choose"),
     "bypass_max_m": Key("float", required=False, lo=0.0, hi=500.0, unit="m",
                         help="a side branch rejoining the route within this is no way"),
+    "walked_margin_deg": Key("float", required=False, lo=0.0, hi=180.0, unit="deg",
+                             help="a walked turn this far from the centre line's is said"),
 }
 # directions.toml [landmarks]: what may name a turn ("turn left at the lifts").
 LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")
