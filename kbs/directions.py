@@ -596,11 +596,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         # a turn of a jog between two junctions is a choice of way, told however little
         # the walked path veers across the link (in a 2 m corridor a 2 m link is crossed at
         # 25 degrees, and "continue straight past 2 junctions" keeps the walker on the
-        # first corridor)
+        # first corridor): the veto below does not drop it
         k = next(j for j, x in enumerate(groups) if x is g)
         in_jog = turn and ((k > 0 and jog(groups[k - 1], g))
                            or (k + 1 < len(groups) and jog(g, groups[k + 1])))
-        if turn and walked_turn is not None and not in_jog:
+        if turn and walked_turn is not None:
             # the walked heading is taken gap_m before and after the group, but not across
             # the turn step before it (its corner is its own: in a wide hall gap_m is
             # several metres, and a chord reaching back round the corner before measures
@@ -641,8 +641,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 walked_turn(g[0], g[-1], away, chord_m=chord)
             # the walked path turns there too, and the same way (one swinging back the
             # other way is the walker's next corner seen from this one, not this turn)
-            turn = w is None or (abs(w) >= threshold_deg
-                                 and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
+            turn = in_jog or w is None or (abs(w) >= threshold_deg
+                                           and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
             # a turn the walker makes much as drawn: the walked path turns the same way by
             # half the centre line's angle or more, and by twice the turning threshold (a
             # walker easing round seating or across a hall to a door veers by less: -25
