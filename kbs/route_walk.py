@@ -116,6 +116,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             mine = doormod.walker_labels(model, nodes, s0, end)
             walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
             walk["door"] = door.centre_px if door else None
+            walk["mine"] = mine
             walk["start"] = doormod.start_heading(model, nodes, s0, mine)
         return walk
 
@@ -221,10 +222,14 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
             return None
         # bearing across a hall to the target door beside the way walked is no turn
-        # (kbs.walked.across_to_door), unless the bends hold a decision point
-        if not any(i in decisions for i in range(a, b + 1)) and across_to_door(
+        # (kbs.walked.across_to_door); at a junction among the bends, or crossing
+        # steeply, only to a door in the walker's own wall (kbs.walked.own_wall: a
+        # concourse's braid round its seating is no choice, a side corridor is)
+        held = [decisions[i] for i in range(a, b + 1) if i in decisions]
+        if all(k == "junction" for k in held) and across_to_door(
                 w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, chord,
-                float(wm[s0]), walk["normal"], walk["door"]):
+                float(wm[s0]), walk["normal"], walk["door"], labels=model.labels,
+                mine=walk["mine"], at_choice=bool(held)):
             return 0.0
         # a room passed through is asked where the walk turns in it (_crossings_on_walk)
         tm = turns_at(w)

@@ -594,7 +594,8 @@ def through_doorway(walked: Walked, m_per_px: float, a_m: float, door_m: float,
 
 
 def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
-                   chord_m: float, lo_m: float, door_normal, door_px) -> bool:
+                   chord_m: float, lo_m: float, door_normal, door_px, labels=None,
+                   mine=(), at_choice: bool = False) -> bool:
     """True when the walk from a group of bends (walked metres ``a_m..b_m``) on to the
     target door (centre ``door_px``, the unit normal of its opening ``door_normal``, pixels)
     angles across the space the walker is in to a door in the wall alongside the way walked:
@@ -606,7 +607,20 @@ def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     that side, as they do from an entrance (docs/angles.md rule 6): the generated
     concourse s115 told a 10 m concourse's last island, 17 m before the door, as "turn
     normal left ... the 4th door on your left" for the 49th door on the left of a straight
-    walk. A corridor's corner is no such walk: the door is then in the new leg's wall."""
+    walk. A corridor's corner is no such walk: the door is then in the new leg's wall.
+
+    A steeper crossing (45 to 90 degrees off the heading before: the door still ahead of
+    the corner), one curving over to the door (walked corners beyond the group, each
+    bending on towards the door's side: the walk from the group's last corner straight to
+    the door measures it) or one from a decision point (``at_choice``: a junction of the
+    centre line among the bends) is no turn only when the door is in the walker's own wall
+    (:func:`own_wall`, on the plan's ``labels`` with the walker's spaces ``mine``): the
+    walker who hugs one side of a 10 m concourse round its seating and crosses over to a
+    door in the far wall is still passing the doors on that side, and the junction is the
+    medial axis' braid round the seating, no choice of theirs (held-out concourse s123
+    room 131: "go 62 m, turn normal left and go 9 m, the 1st door on your left" for the
+    16th door on the left of a straight walk, crossed at 77 degrees; generated s18 room 135
+    crossed over 15 m in two bends). Without labels such a crossing stays a turn."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 3 or door_normal is None or door_px is None:
         return False
@@ -617,22 +631,79 @@ def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         return False
     # the walked path's corners before the door, ignoring a stride's veer into the doorway
     inner = [j for j in range(1, len(px) - 1) if cum[j] < reach - STRIDE_M]
-    if not inner or not (a_m - away_m <= cum[inner[-1]] <= b_m + away_m):
+    # (the taut path turns up to a chord before the centre line's bend where it cuts the
+    # corner short: s54's crossing turned 1.8 m before its bend, 1.65 m of decision distance)
+    near = [j for j in inner if a_m - max(away_m, chord_m) <= cum[j] <= b_m + away_m]
+    if not near:
         return False
-    corner = px[inner[-1]]
-    s0, s1 = max(a_m - away_m - chord_m, lo_m, 0.0), max(a_m - away_m, lo_m, 0.0)
+    # the crossing starts at the group's last walked corner; corners after it, beyond the
+    # group, are the crossing's own only when each bends on towards the door's side (a
+    # walk curving over to the door, a steep crossing: checked below)
+    first = near[-1]
+    corner = px[first]
+    # (the heading before is the walk's up to that corner at the latest)
+    s1 = max(min(a_m - away_m, float(cum[first])), lo_m, 0.0)
+    s0 = max(s1 - chord_m, lo_m, 0.0)
     if s1 - s0 < MIN_CHORD_M:
         return False
     at = _at(px, cum, s1)
     before, after = at - _at(px, cum, s0), q - corner
     nb, na = float(np.hypot(*before)), float(np.hypot(*after))
-    if nb < 1e-9 or na < 1e-9 or abs(_turn(before, after)) >= 45.0:
+    if nb < 1e-9 or na < 1e-9:
+        return False
+    side = _turn(before, after)
+    crossing = abs(side)
+    later = [j for j in inner if j > first]
+    if any(_turn(px[j] - px[j - 1], px[j + 1] - px[j]) * side < 0 for j in later):
+        return False
+    # (a crossing of 90 degrees or more turns back from the door's side: a turn)
+    steep = at_choice or crossing >= 45.0 or bool(later)
+    if crossing >= 90.0 or (steep and labels is None):
         return False
     n = np.asarray(door_normal, dtype=float)
     wall = np.array([-n[1], n[0]]) / (float(np.hypot(*n)) or 1.0)
     along_b, along_a = abs(float(before @ wall)) / nb, abs(float(after @ wall)) / na
-    return bool(along_b >= np.cos(np.radians(45.0)) and along_b > along_a
-                and float(before @ (q - at)) > 0)
+    if not (along_b >= np.cos(np.radians(45.0)) and along_b > along_a
+            and float(before @ (q - at)) > 0):
+        return False
+    return not steep or own_wall(labels, mine, at, q, n, m_per_px)
+
+
+# A door's wall is probed this far (metres) in front of its face, on the walker's side: clear
+# of a real plan's wall thickness (up to some 0.4 m, the door's centre in the middle of it)
+# and the jambs, and well within the 0.8 m or more of free floor a walker passes a wall at.
+WALL_INSET_M = 0.5
+
+
+def own_wall(labels, mine, at_px, door_px, door_normal, m_per_px: float) -> bool:
+    """Is the wall of the door at ``door_px`` (unit normal ``door_normal`` onto the
+    walker's side, pixels) the wall alongside a walker at ``at_px``: the straight line from
+    them to the door's wall (its foot :data:`WALL_INSET_M` in front of the wall's face) and
+    on along the wall to the door crosses only the walker's spaces (``mine``, label values
+    of ``labels``, the plan's label image; a space's own obstacles, seating or pillars,
+    carry its label: they are no wall). A wall or another space on the way (a side
+    corridor's end wall, the wall of a parallel corridor, a room) means the door is in
+    another wall, reached round a corner: a turn."""
+    if labels is None or not mine:
+        return False
+    lab = np.asarray(labels)
+    p, q = np.asarray(at_px, dtype=float), np.asarray(door_px, dtype=float)
+    n = np.asarray(door_normal, dtype=float)
+    n = n / (float(np.hypot(*n)) or 1.0)
+    wall = np.array([-n[1], n[0]])
+    front = q + n * (WALL_INSET_M / m_per_px)
+    foot = front + wall * float((p - front) @ wall)
+    ok = np.asarray(sorted(mine))
+    for a, b in ((p, foot), (foot, front)):
+        k = max(2, int(math.ceil(float(np.hypot(*(b - a))))) + 1)
+        t = np.linspace(0.0, 1.0, k)[:, None]
+        pts = np.rint(a + (b - a) * t).astype(int)
+        if ((pts[:, 0] < 0) | (pts[:, 1] < 0) | (pts[:, 0] >= lab.shape[1])
+                | (pts[:, 1] >= lab.shape[0])).any():
+            return False
+        if not np.isin(lab[pts[:, 1], pts[:, 0]], ok).all():
+            return False
+    return True
 
 
 def _turn(before, after) -> float:

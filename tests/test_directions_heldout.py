@@ -102,3 +102,14 @@ def test_doors_on_a_loop_are_counted_on_the_walls_walked_past(seed):
     it is in."""
     p = generate(layout="loop", seed=seed)
     assert misses(p.image, p) == []
+
+
+def test_crossing_a_concourse_to_a_door_in_its_far_wall_is_no_turn():
+    """On the seated concourse s18 the walk to room 135 hugs the south side round the
+    seating for 65 m and then crosses over 15 m to the door in the north wall: the walker
+    is still passing the doors on their left, and the centre line's junction there is its
+    braid round the seating, so 'go 75 m, the 18th door on your left', not 'go 62 m, turn
+    normal left and go 14 m, the 3rd door on your left' (kbs.walked.own_wall; held-out
+    concourse s123 rooms 131 and 133 the same, crossed at 77 degrees)."""
+    img, plan = seated_concourse(18, 20)
+    assert misses(img, plan) == []
