@@ -353,7 +353,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       merges, walked_turn=None, walked_m=None,
                       breaks=(), leg_turn=None,
                       doors=(), settle_m: float | None = None, rooms=(),
-                      stub: int | None = None
+                      stub: int | None = None, corner_max_m: float | None = None
                       ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
@@ -418,6 +418,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     diagonally, +83, and its exit door, +92, summed to a "hard right" where the walker turns
     +100 through the door; docs/angles.md "A room crossed is no part of its exit door's
     turn").
+
+    ``corner_max_m`` (metres, optional): two groups holding a door passed through are
+    joined again (rule 8, above) only when the joined group spans at most this far along the
+    route; None: whatever the span.
 
     ``stub`` (a route position, optional) is the centre line's step onto the target door's
     node that turns away from the door ahead (``kbs.route_walk._stub_away_from_door``): it
@@ -626,6 +630,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     # junction 1.7 m past a 89 degree corner is no part of the turn: willow AH -> AY held
     # the heading 3.5 m between a right and a left across the hall, measured from the
     # wiggle 1.8 m)
+    # Nor are two groups one again over more than corner_max_m when they hold a door passed
+    # through: the joined group's step would be placed at the door, metres from where the
+    # walker turns (willow BJ -> BN: a right turn, then a weave to a door 10 m on, told as
+    # "turn normal right through the door"); a weave alone still cancels over any length
     k = 0
     while k + 1 < len(groups):
         held = (cum_m[_turn_start(groups[k + 1], angles, threshold_deg)]
@@ -633,7 +641,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         if (groups[k + 1][0] in back_at
                 and (held < settle - 1e-9
                      or (not (turn_step(judged[k]) and turn_step(judged[k + 1]))
-                         and not (solid[groups[k][0]] or solid[groups[k + 1][0]])))
+                         and not (solid[groups[k][0]] or solid[groups[k + 1][0]])
+                         and (corner_max_m is None
+                              or cum_m[groups[k + 1][-1]] - cum_m[groups[k][0]]
+                              <= corner_max_m + 1e-9
+                              or not any(i in doors for i in groups[k] + groups[k + 1]))))
                 and abs(sum(float(angles[i - 1]) for i in groups[k] + groups[k + 1]))
                 <= 180.0 + 1e-6):
             back_at.discard(groups[k + 1][0])

@@ -99,6 +99,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # the leg leaving it into the next space
     through = sorted(i for i, k in decisions.items() if k == "door")
     settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
+    # (a corner is a few strides long: groups re-joined onto a door span no more)
+    corner_max = max(settle, rules.decision("merge_max_m"))
     # a corridor's (or hall's) width is twice the clearance of its centre line; a room
     # centre's clearance is no corridor width (two turns through a room are two turns)
     gap = [settle if model.nodes[n].kind == "room" else
@@ -296,7 +298,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             leg_turn=None if rides or isinstance(
                                                 model, bld.BuildingModel) else legs,
                                             doors=through, settle_m=settle,
-                                            rooms=tuple(crossed), stub=stub)
+                                            rooms=tuple(crossed), stub=stub,
+                                            corner_max_m=corner_max)
     instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)

@@ -343,13 +343,15 @@ _BAND = {
     "merge": Key("bool", required=False),
 }
 # directions.toml [decisions]: where a step is given (docs/rules.md, docs/angles.md).
-DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "stub_max_m": 2.0,
-                     "bypass_max_m": 20.0}
+DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "merge_max_m": 4.0,
+                     "stub_max_m": 2.0, "bypass_max_m": 20.0}
 _DECISIONS = {
     "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                     help="a heading change must last this far; closer bends are summed"),
     "merge_widths": Key("float", required=False, lo=0.0, hi=20.0,
                         help="bends closer than this many corridor widths are one turn"),
+    "merge_max_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
+                       help="groups re-joined onto a door span at most this"),
     "stub_max_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                       help="a side branch dead-ending within this is no way to choose"),
     "bypass_max_m": Key("float", required=False, lo=0.0, hi=500.0, unit="m",
