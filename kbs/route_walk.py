@@ -100,6 +100,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # the leg leaving it into the next space
     through = sorted(i for i, k in decisions.items() if k == "door")
     settle, widths = rules.decision("settle_m"), rules.decision("merge_widths")
+    # (a corner is a few strides long: groups re-joined onto a door span no more)
+    corner_max = max(settle, rules.decision("merge_max_m"))
     # a corridor's (or hall's) width is twice the clearance of its centre line; a room
     # centre's clearance is no corridor width (two turns through a room are two turns)
     gap = [settle if model.nodes[n].kind == "room" else
@@ -117,6 +119,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             mine = doormod.walker_labels(model, nodes, s0, end)
             walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
             walk["door"] = door.centre_px if door else None
+            walk["mine"] = mine
             walk["start"] = doormod.start_heading(model, nodes, s0, mine)
         return walk
 
@@ -222,10 +225,14 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                  float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
             return None
         # bearing across a hall to the target door beside the way walked is no turn
-        # (kbs.walked.across_to_door), unless the bends hold a decision point
-        if not any(i in decisions for i in range(a, b + 1)) and across_to_door(
+        # (kbs.walked.across_to_door); at a junction among the bends, or crossing
+        # steeply, only to a door in the walker's own wall (kbs.walked.own_wall: a
+        # concourse's braid round its seating is no choice, a side corridor is)
+        held = [decisions[i] for i in range(a, b + 1) if i in decisions]
+        if all(k == "junction" for k in held) and across_to_door(
                 w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, chord,
-                float(wm[s0]), walk["normal"], walk["door"]):
+                float(wm[s0]), walk["normal"], walk["door"], labels=model.labels,
+                mine=walk["mine"], at_choice=bool(held)):
             return 0.0
         # a room passed through is asked where the walk turns in it (_crossings_on_walk)
         tm = turns_at(w)
@@ -373,7 +380,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             walked_angle=walked_angle if walks else None,
                                             walked_leave=walked_leave if walks else None,
                                             margin_deg=rules.decision("walked_margin_deg"),
-                                            band_of=lambda a: rules.band_for(a).name)
+                                            band_of=lambda a: rules.band_for(a).name,
+                                            corner_max_m=corner_max)
     instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)
