@@ -375,6 +375,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       breaks=(), leg_turn=None,
                       doors=(), settle_m: float | None = None, rooms=(),
                       stub: int | None = None, jog_m: float | None = None,
+                      jog_width_m: float = math.inf,
                       walked_angle=None, walked_leave=None,
                       margin_deg: float = 30.0, band_of=None,
                       corner_max_m: float | None = None
@@ -458,7 +459,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     them are two turns, two choices, whatever the walked path and the arrival say: a link
     between two parallel corridors (right 2 m, left) is no "continue straight past the
     junction", which sends the walker on along the first corridor (docs/angles.md "A
-    link between two corridors").
+    link between two corridors"), where both junctions' decision distance (``gap_m``: their
+    width, at least ``settle_m``) is at most ``jog_width_m``: in a wider hall the walker sees
+    across, and the centre line hopping strands at two junctions is no link (a seated
+    concourse's braid, 10 m wide).
     """
     breaks = set(breaks)
     doors = set(doors)
@@ -481,8 +485,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 and held_m > (settle if lim is None else lim) + 1e-6)
 
     def junctions(x, i) -> bool:
-        # the two bends are at junctions: each a choice (kind "junction")
-        return decisions.get(x) == "junction" and decisions.get(i) == "junction"
+        # the two bends are at junctions of corridors: each a choice (kind "junction")
+        return (decisions.get(x) == "junction" and decisions.get(i) == "junction"
+                and max(gap_m[x], gap_m[i]) <= jog_width_m + 1e-9)
 
     # settle_m (metres): given, else the floor of every position's gap (route_walk's gap
     # is max(settle_m, merge_widths corridor widths))
@@ -551,8 +556,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         held = cum_m[_turn_start(b, angles, threshold_deg)] - \
             cum_m[_settled(a, angles, threshold_deg)]
         return (turning(sa) and turning(sb) and sa * sb < 0.0 and held >= jog_lim - 1e-6
-                and any(decisions.get(i) == "junction" for i in a)
-                and any(decisions.get(i) == "junction" for i in b))
+                and any(junctions(i, j) for i in a for j in b))
 
     if 0 < start < end:
         # leaving the origin's room by its door onto the walk: a turn there is said in the

@@ -377,6 +377,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             doors=through, settle_m=settle,
                                             rooms=tuple(crossed), stub=stub,
                                             jog_m=rules.decision("jog_min_m"),
+                                            jog_width_m=rules.decision("jog_max_width_m"),
                                             walked_angle=walked_angle if walks else None,
                                             walked_leave=walked_leave if walks else None,
                                             margin_deg=rules.decision("walked_margin_deg"),

@@ -345,7 +345,7 @@ _BAND = {
 # directions.toml [decisions]: where a step is given (docs/rules.md, docs/angles.md).
 DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "merge_max_m": 4.0,
                      "stub_max_m": 2.0, "bypass_max_m": 20.0, "jog_min_m": 1.0,
-                     "walked_margin_deg": 30.0}
+                     "jog_max_width_m": 4.0, "walked_margin_deg": 30.0}
 _DECISIONS = {
     "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                     help="a heading change must last this far; closer bends are summed"),
@@ -359,6 +359,8 @@ _DECISIONS = {
                         help="a side branch rejoining the route within this is no way"),
     "jog_min_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                      help="opposite turns at two junctions this far apart are two turns"),
+    "jog_max_width_m": Key("float", required=False, lo=0.0, hi=100.0, unit="m",
+                           help="... at junctions of corridors at most this wide"),
     "walked_margin_deg": Key("float", required=False, lo=0.0, hi=180.0, unit="deg",
                              help="a walked turn this far from the centre line's is said"),
 }
