@@ -375,7 +375,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       breaks=(), leg_turn=None,
                       doors=(), settle_m: float | None = None, rooms=(),
                       stub: int | None = None, jog_m: float | None = None,
-                      jog_width_m: float = math.inf,
+                      jog_width_m: float = math.inf, braids=(),
                       walked_angle=None, walked_leave=None,
                       margin_deg: float = 30.0, band_of=None,
                       corner_max_m: float | None = None
@@ -462,10 +462,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     link between two corridors"), where both junctions' decision distance (``gap_m``: their
     width, at least ``settle_m``) is at most ``jog_width_m``: in a wider hall the walker sees
     across, and the centre line hopping strands at two junctions is no link (a seated
-    concourse's braid, 10 m wide).
+    concourse's braid, 10 m wide); nor at a junction in ``braids`` (route positions with a
+    side branch round an obstacle, ``kbs.routing.decision_points``: a strand of the centre
+    line round seating, whose hop is no link however narrow the concourse is between its
+    rows).
     """
     breaks = set(breaks)
     doors = set(doors)
+    braids = set(braids)
     rooms = set(rooms)
     ride_ends = breaks | {k + 1 for k in breaks}
     out: list[Instruction] = []
@@ -487,7 +491,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     def junctions(x, i) -> bool:
         # the two bends are at junctions of corridors: each a choice (kind "junction")
         return (decisions.get(x) == "junction" and decisions.get(i) == "junction"
-                and max(gap_m[x], gap_m[i]) <= jog_width_m + 1e-9)
+                and max(gap_m[x], gap_m[i]) <= jog_width_m + 1e-9
+                and x not in braids and i not in braids)
 
     # settle_m (metres): given, else the floor of every position's gap (route_walk's gap
     # is max(settle_m, merge_widths corridor widths))

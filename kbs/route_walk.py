@@ -92,9 +92,11 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # door", 7 m after the corner; docs/angles.md "Where a turn inside a room is told")
     cum = [0.0] + np.cumsum(_crossed_lengths(model, graph.length[edges], px, crossed)
                             ).tolist() if edges else [0.0]
+    braids: set[int] = set()
     decisions = routing.decision_points(graph, model, path,
                                         stub_max_m=rules.decision("stub_max_m"),
-                                        bypass_max_m=rules.decision("bypass_max_m"))
+                                        bypass_max_m=rules.decision("bypass_max_m"),
+                                        braids=braids)
     # doors passed through (kbs.doors.doors_passed_through): decision points no group of
     # bends spans; their turn is the centre line's, from the leg arriving at the door to
     # the leg leaving it into the next space
@@ -378,6 +380,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             rooms=tuple(crossed), stub=stub,
                                             jog_m=rules.decision("jog_min_m"),
                                             jog_width_m=rules.decision("jog_max_width_m"),
+                                            braids=braids,
                                             walked_angle=walked_angle if walks else None,
                                             walked_leave=walked_leave if walks else None,
                                             margin_deg=rules.decision("walked_margin_deg"),

@@ -560,7 +560,7 @@ _PLACE_KINDS = ("room", "door", "entrance") + LEVEL_NODE_KINDS
 
 
 def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max_m: float,
-                    bypass_max_m: float) -> dict[int, str]:
+                    bypass_max_m: float, braids: set | None = None) -> dict[int, str]:
     """Route positions (indices into ``path``, a list of node indices) where a walker makes
     a choice: ``"door"`` at a door passed through (``kbs.doors.doors_passed_through``: from
     one space into another, neither the origin room's door nor the target's), ``"junction"``
@@ -573,7 +573,9 @@ def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max
     side of an obstacle (it rejoins the route within ``bypass_max_m`` metres round no
     room: a loop round a room's centre is a second corridor round a block of rooms, not
     seating or a kiosk; lab_a_scan's link between two corridors, 2.6 m, left the lower
-    corridor's junction no choice, and its left turn was summed away). A stub may be
+    corridor's junction no choice, and its left turn was summed away). ``braids``, when
+    given, is filled with the route positions that have such a side branch round an
+    obstacle (a strand of the centre line round seating), whatever else they are. A stub may be
     as long as the space is wide at the junction (twice the node's clearance): the medial
     axis of a hall reaches into its corners that far. Doorway and
     room edges are never other ways: a door beside a corridor is passed, not chosen.
@@ -598,9 +600,14 @@ def decision_points(graph: Graph, model: PlanModel, path: list[int], *, stub_max
             if kinds[j] in _NO_WAY_KINDS or kinds[j] in LEVEL_EDGE_KINDS or o == n:
                 continue
             stub = max(stub_max_m, 2.0 * float(model.nodes[graph.ids[n]].clearance_m))
-            if i not in out and _is_way(graph, model, kinds, n, j, on_route, doors,
-                                        stub, bypass_max_m, path=path, rooms=rooms):
+            if i in out and braids is None:
+                continue
+            way = _is_way(graph, model, kinds, n, j, on_route, doors, stub, bypass_max_m,
+                          path=path, rooms=rooms)
+            if way and i not in out:
                 out[i] = "junction"
+            elif way is None and braids is not None:
+                braids.add(i)
     # a door passed through (from one space into another: kbs.doors.doors_passed_through)
     # is a decision point of its own (issue 11: "a junction, a door, a lift"), whatever
     # else the place is: its step says the door, and no bend joins it from beyond the door
@@ -661,19 +668,20 @@ def _round_rooms(graph: Graph, model: PlanModel, came: dict, cur: int, y: int, n
 
 
 def _is_way(graph: Graph, model: PlanModel, kinds, n: int, j: int, on_route: set, doors: set,
-            stub_max_m: float, bypass_max_m: float, path=None, rooms=None) -> bool:
+            stub_max_m: float, bypass_max_m: float, path=None, rooms=None) -> bool | None:
     """Does edge ``j`` leaving route node ``n`` start another way (see decision_points)?
 
     The branch's region is searched (Dijkstra, not through route nodes) to ``bypass_max_m``:
     when it gets back onto the route within that walk it is the other side of an obstacle
     (a braid of centre lines round seating in a hall: no way); else it is another way when
     it reaches farther, or when, a dead end, it reaches beyond ``stub_max_m`` or holds a
-    place (a room, door, entrance, lift)."""
+    place (a room, door, entrance, lift). None (no way, falsy) for the other side of an
+    obstacle, False for a stub."""
     import heapq
 
     o = graph.other_end(j, n)
     if o in on_route:
-        return float(graph.length[j]) > bypass_max_m
+        return True if float(graph.length[j]) > bypass_max_m else None
     best = {o: float(graph.length[j])}
     came = {o: n}
     heap = [(best[o], o)]
@@ -695,7 +703,7 @@ def _is_way(graph: Graph, model: PlanModel, kinds, n: int, j: int, on_route: set
                 if not (cur == o and y == n and k == j) and d + float(graph.length[k]) <= bypass_max_m:
                     if _round_rooms(graph, model, came, cur, y, n, path, rooms):
                         return True  # a second corridor round a block of rooms
-                    return False     # back on the route soon: the other side of an obstacle
+                    return None      # back on the route soon: the other side of an obstacle
                 continue
             nd = d + float(graph.length[k])
             if nd < best.get(y, math.inf):
