@@ -1071,6 +1071,66 @@ def _beside(labels, c, f, h, near_px: float) -> bool:
     return False
 
 
+# A door passed lies in a wall of the corridor being walked: its centre no farther from the
+# walker than that corridor's full width there plus this (metres). The door's centre sits in
+# the middle of its opening, half a wall (up to 0.15 m for a 0.3 m wall) behind the wall's
+# face; the rest is the face's pixel noise on a scan. A door of a parallel corridor lies at
+# least a band of rooms (2 m and more) beyond the walked corridor's wall, one at the end of
+# a side link a link's length (docs/angles.md, "In the walked corridor's wall").
+WALL_ALLOW_M = 0.5
+
+
+def _walked_edt(model: PlanModel, walked_labels: set[int]):
+    """The distance (pixels) of each pixel of the walker's spaces (``walked_labels``) to the
+    nearest pixel outside them (a wall, an obstacle, another space); 0 outside. Cached."""
+    import numpy as np
+    from scipy import ndimage
+
+    c = _cache(model).setdefault("walked_edt", {})
+    key = frozenset(walked_labels)
+    if key not in c:
+        mask = np.isin(np.asarray(model.labels), list(key))
+        c[key] = ndimage.distance_transform_edt(mask)
+    return c[key]
+
+
+def in_walked_wall(edt, f, c, allow_px: float) -> bool:
+    """Is the door centred at ``c`` (pixels) in a wall of the space the walker at ``f``
+    walks, not beyond it? Its distance from ``f`` is at most that space's full width there
+    plus ``allow_px``: twice the widest free half-width ``edt`` shows near the walker (on the
+    line from ``f`` towards the door up to the first pixel outside the walker's space: a
+    corridor's half-width at its centre line; else within half the distance to the door of
+    ``f``: a hall's half-width, when the walker enters it by a corner). A door of a parallel
+    corridor behind a band of rooms, or at the end of a side link across a junction, is
+    farther (audit 4, lab_a_scan Z -> AE: doors 4.1 m from a walk in a 2.2 m corridor)."""
+    import numpy as np
+
+    d = math.dist(f, c)
+    n = max(2, int(math.ceil(d)) + 1)
+    t = np.arange(n) * (1.0 / (n - 1))
+    H, W = edt.shape
+    cols = np.minimum(np.maximum(np.rint(f[0] + (c[0] - f[0]) * t).astype(int), 0), W - 1)
+    rows = np.minimum(np.maximum(np.rint(f[1] + (c[1] - f[1]) * t).astype(int), 0), H - 1)
+    v = edt[rows, cols]
+    inside = v > 0
+    if not inside.any():
+        return True       # the labels do not show the walker's space here: no judgement
+    i0 = int(np.argmax(inside))
+    run = inside[i0:]
+    i1 = i0 + (int(np.argmin(run)) if not run.all() else len(run))
+    if d <= 2.0 * float(v[i0:i1].max()) + allow_px:
+        return True
+    r = 0.5 * d
+    x0, x1 = max(int(f[0] - r), 0), min(int(f[0] + r) + 1, W)
+    y0, y1 = max(int(f[1] - r), 0), min(int(f[1] + r) + 1, H)
+    if x0 >= x1 or y0 >= y1:
+        return False
+    win = edt[y0:y1, x0:x1]
+    yy, xx = np.ogrid[y0:y1, x0:x1]
+    disc = (xx - f[0]) ** 2 + (yy - f[1]) ** 2 <= r * r
+    return d <= 2.0 * float(win[disc].max(initial=0.0)) + allow_px
+
+
 def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
     """Where the walker comes abreast of each door: for door centre ``pts[i]`` (pixels)
     with unit normal ``normals[i]`` (out of its opening), the point of the path between
@@ -1108,6 +1168,30 @@ def _abreast_many(path, cum, pts, normals, lo: float, hi: float) -> list:
         else:
             out.append((float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1]))))
     return out
+
+
+def _way_from(chain: list, i: int, min_px: float):
+    """The direction (pixel vector) from ``chain[i]`` to the first later point of ``chain``
+    at least ``min_px`` from it (the way the walk leaves there); None when there is none."""
+    p = chain[i]
+    for r in chain[i + 1:]:
+        if math.dist(p, r) >= min_px:
+            return (r[0] - p[0], r[1] - p[1])
+    return None
+
+
+def behind_start(q, way, c, across_px: float) -> bool:
+    """Is the door centred at ``c`` behind a walker who starts at ``q`` heading ``way``
+    (pixels), or straight across from their own door? Its centre less than ``across_px``
+    ahead of the start along the way walked: the walker turns away from a door behind them
+    on stepping out of their room, and one straight across (most of its opening in front of
+    their own door) is where they stand, not a door they pass. The generator's truth counts
+    the doors projected onto the path after its start node, not one projected onto it
+    (audit 4, lab_a_scan Z -> AE: the next room's door 2.9 m behind Z's was "passed")."""
+    n = math.hypot(*way)
+    if n < 1e-9:
+        return False
+    return ((c[0] - q[0]) * way[0] + (c[1] - q[1]) * way[1]) / n < across_px
 
 
 def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: int,
@@ -1213,6 +1297,20 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         if box[0] <= c[0] <= box[2] and box[1] <= c[1] <= box[3]:
             cands.append(d)
     normals = [door_normal(model, d, walked_labels) for d in cands]
+    # passed only in a wall of the corridor walked (not a parallel corridor's, not at the end
+    # of a side link) and, leaving a room, not behind its door (docs/angles.md)
+    edt = _walked_edt(model, walked_labels)
+    allow = WALL_ALLOW_M / m
+    way0 = _way_from(chain, first, back) if first > 0 else None
+
+    def beside_walk(d, f, s: float) -> bool:
+        # straight across: its centre within a quarter of its width of the start's line;
+        # looked at where the foot is at the start (within a stride of it, where the foot
+        # of a door behind is clamped), not after the walk has turned
+        if way0 is not None and s < lo_s + back and behind_start(
+                chain[first], way0, d.centre_px, 0.25 * d.width_m / m):
+            return False
+        return in_walked_wall(edt, f, d.centre_px, allow)
     feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top)
 
     def stretch_heading(s: float):
@@ -1317,7 +1415,8 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                                  >= -0.5 * d.width_m / m)
                 if not facing:
                     later.append(i)      # a real foot; only its facing fails
-            if ok and _clear_between(labels, c, f, allowed) and _beside(labels, c, f, h, near):
+            if ok and _clear_between(labels, c, f, allowed) and _beside(labels, c, f, h, near) \
+                    and beside_walk(d, f, s):
                 placed = (s, k, a, b)
         if placed is not None:
             s, k, a, b = placed
@@ -1342,7 +1441,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
             k, a, b = stretch_heading(s)
             k = counted_in(k, s, normals[i], d)
             if _beside(labels, d.centre_px, f, (b[0] - a[0], b[1] - a[1]), near) \
-                    and onto_stretch(d, k):
+                    and beside_walk(d, f, s) and onto_stretch(d, k):
                 out.append(PathDoor(d.id, round(s, 6), side_of(a, b, d.centre_px), k))
     out.sort(key=lambda p: (p.s_px, p.door != (target.id if target else None), p.door))
     if target is not None:
