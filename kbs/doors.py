@@ -996,8 +996,17 @@ def _segments_between(path, cum, lo: float, hi: float):
     return P[:-1][keep], P[1:][keep], C[:-1][keep], C[1:][keep]
 
 
-def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
-    """:func:`_nearest_on` for many points at once (numpy)."""
+# metres: a foot on a segment of the path is the door's foot when no point of the path is
+# nearer by more than this. The taut path bends by a few degrees round seating, and a vertex
+# just past a door can lie a few centimetres nearer it than the segment the walker passes it
+# on (a 200 m concourse: 0.05 m), though the door lies outside the wedge of no bend there.
+FOOT_TIE_M = 0.25
+
+
+def _nearest_many(path, cum, pts, lo: float, hi: float, tie_px: float = 0.0) -> list:
+    """:func:`_nearest_on` for many points at once (numpy), each with how far (pixels) its
+    foot would fall beyond its segment's ends; a real foot (none) within ``tie_px`` of the
+    nearest point is taken instead of a nearer vertex's."""
     import numpy as np
 
     if not pts:
@@ -1023,6 +1032,14 @@ def _nearest_many(path, cum, pts, lo: float, hi: float) -> list:
     # at a vertex both segments give the foot: the smaller overshoot is the foot's
     best = dist[r, j][:, None]
     ov = np.where(dist <= best + 1e-6, over, np.inf).min(axis=1)
+    if tie_px > 0:
+        # a real foot nearly as near as a vertex whose feet both overshoot: the door is
+        # passed on that segment
+        real = np.where((over <= 1e-6) & (dist <= best + tie_px), dist, np.inf)
+        k = real.argmin(axis=1)
+        swap = (ov > 1e-6) & np.isfinite(real[r, k])
+        j = np.where(swap, k, j)
+        ov = np.where(swap, 0.0, ov)
     return [(float(dist[i, k]), float(s[i, k]), (float(F[i, k, 0]), float(F[i, k, 1])),
              float(ov[i]))
             for i, k in zip(r, j)]
@@ -1082,14 +1099,28 @@ WALL_ALLOW_M = 0.5
 
 def _walked_edt(model: PlanModel, walked_labels: set[int]):
     """The distance (pixels) of each pixel of the walker's spaces (``walked_labels``) to the
-    nearest pixel outside them (a wall, an obstacle, another space); 0 outside. Cached."""
+    nearest pixel outside them (a wall, another space); 0 outside. An obstacle inside them
+    (seating, a pillar, a kiosk: a patch of no space, enclosed by theirs, with no other space
+    in it) is of their space here: the space is as wide as its walls. A block of rooms that a
+    ring of corridor encloses is not (its rooms are other spaces). Cached."""
     import numpy as np
     from scipy import ndimage
 
     c = _cache(model).setdefault("walked_edt", {})
     key = frozenset(walked_labels)
     if key not in c:
-        mask = np.isin(np.asarray(model.labels), list(key))
+        labels = np.asarray(model.labels)
+        mask = np.isin(labels, list(key))
+        holes, n = ndimage.label(~mask)
+        if n:
+            # a patch touching the image's edge is outside; one holding another space's
+            # pixels is a block of rooms
+            bad = np.zeros(n + 1, dtype=bool)
+            bad[0] = True
+            for edge in (holes[0, :], holes[-1, :], holes[:, 0], holes[:, -1]):
+                bad[np.unique(edge)] = True
+            bad[np.unique(holes[labels > 0])] = True
+            mask |= ~bad[holes]
         c[key] = ndimage.distance_transform_edt(mask)
     return c[key]
 
@@ -1311,7 +1342,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
                 chain[first], way0, d.centre_px, 0.25 * d.width_m / m):
             return False
         return in_walked_wall(edt, f, d.centre_px, allow)
-    feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top)
+    feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top, FOOT_TIE_M / m)
 
     def stretch_heading(s: float):
         k = 0

@@ -82,3 +82,27 @@ def test_only_doors_in_the_walked_corridors_walls_ahead_of_the_start_are_counted
         assert (td.side, td.ordinal) == ("right", 3), (how, ans.text())
         assert ans.steps[-1].text == "The target is the 3rd door on your right", \
             (how, ans.text())
+
+
+def test_a_door_across_seating_is_in_the_concourses_wall():
+    """The walked space is as wide as its walls: a block of seating between the walker, on an
+    aisle 2 m from one wall, and a door in the other wall 8 m away is of the concourse (the
+    width from the free space alone, round the seating, would leave that door out: the 14th
+    door on the left for the 15th). The generated 10 m concourse at seed 6."""
+    from helpers_truth_graph import optimal
+    from perception.pipeline import perceive_array
+    from perception.synth.halls import seated_concourse
+
+    img, plan = seated_concourse(6, 20, m_per_px=0.05)
+    tr = plan.truth
+    m = perceive_array(img, tr["m_per_px"], plan.annotations, name="concourse")
+    ent = next(e.node for e in m.entrances.values())
+    rules = load_rules()
+    far = [r for r in tr["routes"] if r["to"] in {"129", "133", "139"}]
+    assert len(far) == 3
+    for r in far:
+        ans = infer_route(m, ent, room_node(m, r["to"]), rules)
+        o = optimal(r)
+        td = ans.target_door
+        assert (td.side, td.ordinal) == (o["side"], o["ordinal_from_turn"]), \
+            (r["to"], ans.text())
