@@ -1330,9 +1330,13 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
     normals = [door_normal(model, d, walked_labels) for d in cands]
     # passed only in a wall of the corridor walked (not a parallel corridor's, not at the end
     # of a side link) and, leaving a room, not behind its door (docs/angles.md)
-    edt = _walked_edt(model, walked_labels)
     allow = WALL_ALLOW_M / m
     way0 = _way_from(chain, first, back) if first > 0 else None
+    # the space walked as wide as its walls: the walker's spaces with every corridor's (one
+    # distance transform for all the routes that walk no room: it costs a quarter of a
+    # second on a 1000 x 1000 px plan; another corridor is beyond a wall anyway)
+    wall_labels = walked_labels | {sp.label for sp in model.spaces.values()
+                                   if sp.kind == "corridor"}
 
     def beside_walk(d, f, s: float) -> bool:
         # straight across: its centre within a quarter of its width of the start's line;
@@ -1341,7 +1345,11 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         if way0 is not None and s < lo_s + back and behind_start(
                 chain[first], way0, d.centre_px, 0.25 * d.width_m / m):
             return False
-        return in_walked_wall(edt, f, d.centre_px, allow)
+        # a door within BESIDE_NEAR_M is in the walked wall without looking (as for
+        # _beside: another corridor's wall that near would be behind under 1 m of room)
+        if math.dist(f, d.centre_px) <= near:
+            return True
+        return in_walked_wall(_walked_edt(model, wall_labels), f, d.centre_px, allow)
     feet = _nearest_many(path, cum, [d.centre_px for d in cands], lo_s, top, FOOT_TIE_M / m)
 
     def stretch_heading(s: float):

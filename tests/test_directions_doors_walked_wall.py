@@ -106,3 +106,28 @@ def test_a_door_across_seating_is_in_the_concourses_wall():
         td = ans.target_door
         assert (td.side, td.ordinal) == (o["side"], o["ordinal_from_turn"]), \
             (r["to"], ans.text())
+
+
+def test_a_door_passed_just_before_a_slight_bend_round_seating_is_counted():
+    """The taut path bends by a few degrees round seating just past room 129's door, and the
+    bend's vertex is a few centimetres nearer that door than the segment the walker passes it
+    on: a real foot nearly as near as the vertex is the door's foot (kbs.doors.FOOT_TIE_M;
+    before, "the 29th door on your left" for the 30th, on the held-out 200 m concourse at
+    seed 129 "the 48th" for the 49th). The generated 10 m concourse at seed 25, 50 rooms a
+    side: rooms 159 (132 m) and 195 (207 m)."""
+    from helpers_truth_graph import optimal
+    from perception.pipeline import perceive_array
+    from perception.synth.halls import seated_concourse
+
+    img, plan = seated_concourse(25, 50, m_per_px=0.05)
+    tr = plan.truth
+    m = perceive_array(img, tr["m_per_px"], plan.annotations, name="concourse")
+    ent = next(e.node for e in m.entrances.values())
+    rules = load_rules()
+    for name, ordinal in (("159", 30), ("195", 48)):
+        r = next(x for x in tr["routes"] if x["to"] == name)
+        o = optimal(r)
+        assert (o["side"], o["ordinal_from_turn"]) == ("left", ordinal)
+        ans = infer_route(m, ent, room_node(m, name), rules)
+        td = ans.target_door
+        assert (td.side, td.ordinal) == ("left", ordinal), (name, ans.text())
