@@ -94,12 +94,20 @@ def _fold_short(items: list, cum_m: list[float], end: int) -> list:
       straight on, one "go through the door" step walked on past it; just before another
       door or the arrival, no step (the next door's step, or the arrival, says it);
     * a turn, or a lift/stairs taken, stays a step however short (folding it would change the
-      route's turns)."""
+      route's turns); but a door passed through straight on that close after a turn through
+      a door is that doorway's other side (a thick wall drawn as two doors, floor302 D48 and
+      D41 at one station: "turn light left through the door and go 0 m / go through the
+      door"): the turn's step walks on over it."""
     out = list(items)
     i = 0
     while i < len(out):
         d, a = out[i]
         b = out[i + 1][1] if i + 1 < len(out) else end
+        if (cum_m[b] - cum_m[a] < SHORT_WALK_M and d.kind == "turn" and d.decision == "door"
+                and i + 1 < len(out) and out[i + 1][0].kind == "continue"
+                and out[i + 1][0].decision == "door"):
+            del out[i + 1]
+            continue
         if cum_m[b] - cum_m[a] >= SHORT_WALK_M or d.kind != "continue" or \
                 d.decision not in JUNCTION + ("door",):
             i += 1

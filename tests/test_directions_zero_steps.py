@@ -195,6 +195,25 @@ def test_short_continues_fold_away_and_never_a_turn():
     assert steps[1].door == "D2"
 
 
+def test_a_door_at_the_far_side_of_a_doorway_turned_through_is_no_step():
+    """A turn through a door and a door passed straight on at the same station (a thick wall
+    drawn as two doors: floor302 D48 and D41, "turn light left through the door and go 0 m /
+    go through the door and go 3 m"): one step, the turn through the doorway walked on over
+    its other side."""
+    nodes = ["S", "A", "B", "C", "D"]
+    cum = [0.0, 8.0, 8.0, 11.0, 14.0]
+    dirs = [Direction(1, "A", "light left", -25.0, False, kind="turn", decision="door",
+                      door="D48"),
+            Direction(2, "B", "straight", 0.0, True, kind="continue", decision="door",
+                      door="D41"),
+            Direction(3, "C", "normal right", 86.0, False)]
+    steps = compose_steps(nodes, cum, 4, dirs, RULES, "room 1")
+    assert [s.text for s in steps] == ["Start at room 1 and go 8 m",
+                                       "Turn light left through the door and go 3 m",
+                                       "Turn normal right and go 3 m"]
+    assert steps[1].door == "D48"
+
+
 # --------------------------------------------------------------------------- the building's lift
 
 @pytest.fixture(scope="module")
