@@ -805,14 +805,20 @@ def _entered_normal(model: PlanModel, nodes: list[str], s0: int, end: int, t: in
     door, the space before it or the one entered is not known."""
     door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
     door = model.doors.get(door_id) if door_id else None
-    before = next((model.nodes[nodes[j]].space for j in range(t - 1, -1, -1)
-                   if model.nodes[nodes[j]].space is not None), None)
+    before = _space_before(model, nodes, t)
     if door is None or before is None or model.labels is None:
         return None
     entered = [s for s in door.spaces if s != before and s in model.spaces]
     if len(entered) != 1:
         return None
     return doormod.door_normal(model, door, {model.spaces[entered[0]].label})
+
+
+def _space_before(model: PlanModel, nodes: list[str], t: int):
+    """The space the walker is in before route position ``t`` (the last node before it that
+    has one), None when none has."""
+    return next((model.nodes[nodes[j]].space for j in range(t - 1, -1, -1)
+                 if model.nodes[nodes[j]].space is not None), None)
 
 
 def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, end: int,
@@ -840,19 +846,14 @@ def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, 
     t = next((i for i in through if a <= i <= b), None)
     if t is None or t != b or abs(float(angles[t - 1])) >= threshold_deg:
         return None
-    door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
-    door = model.doors.get(door_id) if door_id else None
-    before = next((model.nodes[nodes[j]].space for j in range(t - 1, -1, -1)
-                   if model.nodes[nodes[j]].space is not None), None)
-    if door is None or before is None or model.labels is None:
-        return None
+    # the group's other bends lie in the space before the door
+    before = _space_before(model, nodes, t)
     if any(abs(float(angles[i - 1])) > 1e-6 and model.nodes[nodes[i]].space != before
            for i in range(a, t)):
         return None
-    entered = [s for s in door.spaces if s != before and s in model.spaces]
-    if len(entered) != 1:
+    normal = _entered_normal(model, nodes, s0, end, t)
+    if normal is None:
         return None
-    normal = doormod.door_normal(model, door, {model.spaces[entered[0]].label})
     turn = through_doorway(w, model.scale.m_per_px, float(node_m[a]), float(node_m[t]),
                            away_m, chord_m, lo_m, normal, start_heading)
     if turn is None or max(abs(turn[0]), abs(turn[1])) >= threshold_deg:
