@@ -604,8 +604,8 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 bends = rest
         net = round(wrap_deg(sum(a for _, a in bends)), 2)
         dec = [i for i in g if i in decisions]
+        k = next(j for j, x in enumerate(groups) if x is g)     # g's place among the groups
         if leg_turn is not None and turning(net):
-            k = next(j for j, x in enumerate(groups) if x is g)
             lo = next((groups[j][-1] for j in range(k - 1, -1, -1)
                        if turning(summed(groups[j]))), start)
             hi = next((groups[j][0] for j in range(k + 1, len(groups))
@@ -619,7 +619,6 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         # the walked path veers across the link (in a 2 m corridor a 2 m link is crossed at
         # 25 degrees, and "continue straight past 2 junctions" keeps the walker on the
         # first corridor): the veto below does not drop it
-        k = next(j for j, x in enumerate(groups) if x is g)
         in_jog = turn and ((k > 0 and jog(groups[k - 1], g))
                            or (k + 1 < len(groups) and jog(g, groups[k + 1])))
         if turn and walked_turn is not None:
@@ -628,7 +627,6 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # several metres, and a chord reaching back round the corner before measures
             # that corner's turn again; warehouse N44 -87 then N18 +28 8 m on)
             away = max(gap_m[i] for i in g)
-            k = next(j for j, x in enumerate(groups) if x is g)
             before = next((groups[j][-1] for j in range(k - 1, -1, -1)
                            if told.get(groups[j][0], False)), None)
             # nor across the next group the centre line turns at (a staircase's next

@@ -106,6 +106,13 @@ def _corridor_neighbours(model: PlanModel, node: str) -> list:
     return c["corr_adj"].get(node, [])
 
 
+def space_before(model: PlanModel, nodes: list[str], i: int):
+    """The space the walker is in before route position ``i``: that of the last node before
+    it that has one; None when none has."""
+    return next((model.nodes[nodes[j]].space for j in range(i - 1, -1, -1)
+                 if model.nodes[nodes[j]].space is not None), None)
+
+
 def walk_start(model: PlanModel, nodes: list[str]) -> int:
     """Index where corridor walking begins: the door node by which the route leaves the
     origin's room, else the origin itself. The origin may be the room's centre or any place
@@ -149,8 +156,7 @@ def doors_passed_through(model: PlanModel, nodes: list[str], end: int | None = N
         here = at.get(nodes[i])
         if not here:
             continue
-        before = next((model.nodes[nodes[j]].space for j in range(i - 1, -1, -1)
-                       if model.nodes[nodes[j]].space is not None), None)
+        before = space_before(model, nodes, i)
         after = next((model.nodes[nodes[j]].space for j in range(i + 1, len(nodes))
                       if model.nodes[nodes[j]].space is not None), None)
         if before is None or after is None or before == after:

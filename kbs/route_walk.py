@@ -668,8 +668,7 @@ def _room_crossing(model: PlanModel, nodes: list[str], px: np.ndarray, i: int,
         d = door_of(k)
         if d is None:
             break
-        before = next((model.nodes[nodes[j]].space for j in range(k - 1, -1, -1)
-                       if model.nodes[nodes[j]].space is not None), None)
+        before = doormod.space_before(model, nodes, k)
         if before is not None and before != room.space:
             into = d
             break
@@ -805,20 +804,13 @@ def _entered_normal(model: PlanModel, nodes: list[str], s0: int, end: int, t: in
     door, the space before it or the one entered is not known."""
     door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
     door = model.doors.get(door_id) if door_id else None
-    before = _space_before(model, nodes, t)
+    before = doormod.space_before(model, nodes, t)
     if door is None or before is None or model.labels is None:
         return None
     entered = [s for s in door.spaces if s != before and s in model.spaces]
     if len(entered) != 1:
         return None
     return doormod.door_normal(model, door, {model.spaces[entered[0]].label})
-
-
-def _space_before(model: PlanModel, nodes: list[str], t: int):
-    """The space the walker is in before route position ``t`` (the last node before it that
-    has one), None when none has."""
-    return next((model.nodes[nodes[j]].space for j in range(t - 1, -1, -1)
-                 if model.nodes[nodes[j]].space is not None), None)
 
 
 def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, end: int,
@@ -847,7 +839,7 @@ def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, 
     if t is None or t != b or abs(float(angles[t - 1])) >= threshold_deg:
         return None
     # the group's other bends lie in the space before the door
-    before = _space_before(model, nodes, t)
+    before = doormod.space_before(model, nodes, t)
     if any(abs(float(angles[i - 1])) > 1e-6 and model.nodes[nodes[i]].space != before
            for i in range(a, t)):
         return None
