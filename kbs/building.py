@@ -325,19 +325,38 @@ def walked_by_level(model: BuildingModel, nodes: list[str], edge_ids: list[str],
                   node_px=node_px, levels=tuple(levels))
 
 
-def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: list[int],
-                         a: int, b: int, away_m: float, chord_m: float, s0: int, end: int):
-    """:func:`kbs.walked.heading_change` of the bends at route positions ``a..b`` of a
-    route between levels, measured on the walked path of the level they are on alone (its
-    own vertices, pixels and scale: the levels' drawings are different pictures), kept
-    within that level's walk; on the target's level the target door's opening (in that
-    level's plan) tells an approach from a turn. Bends at the landing just stepped onto from
-    stairs are no turn (no heading yet, as at a route's start). None when the level has no
-    walked path or no heading can be told."""
+@dataclass(frozen=True)
+class LevelWalk:
+    """The walked path of one level's stretch of a route between levels: ``part`` (a
+    :class:`kbs.walked.Walked` of that level's own vertices, pixels of its plan ``plan``,
+    ``part.node_m[i]`` the metres to route position ``kl + i`` from the run's first
+    vertex), ``base`` the route's walked metres there, ``k0..k1`` the walk's stretch on the
+    level (route positions: from the origin's door or the ride's end to the next ride or
+    the arrival), ``lo_m..hi_m`` those in the run's metres."""
+
+    plan: PlanModel
+    part: object
+    base: float
+    kl: int
+    k0: int
+    k1: int
+    lo_m: float
+    hi_m: float
+
+    def m(self, i: int) -> float:
+        """Route position ``i``'s walked metres on the run."""
+        return float(self.part.node_m[i - self.kl])
+
+
+def level_walk(model: BuildingModel, walked, nodes: list[str], rides: list[int], a: int,
+               b: int, s0: int, end: int) -> LevelWalk | None:
+    """The level's run of the walked path (:class:`kbs.walked.Walked` with ``levels``,
+    :func:`walked_by_level`) holding route positions ``a..b``: its own vertices, pixels and
+    scale (the levels' drawings are different pictures). None when the level has no plan
+    or no run that long."""
     import numpy as np
 
-    from kbs import doors as doormod
-    from kbs.walked import Walked, heading_change
+    from kbs.walked import Walked
 
     lv = model.level_of(nodes[a])
     plan = (model.levels or {}).get(lv)
@@ -378,6 +397,28 @@ def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: 
         return None
     part = Walked(px=px[run[0]:run[1]], length_m=float(seg[run[0]:run[1] - 1].sum()),
                   node_m=wm[kl:k1 + 1] - base, node_px=np.asarray(walked.node_px)[kl:k1 + 1])
+    return LevelWalk(plan, part, base, kl, k0, k1, lo_m, hi_m)
+
+
+def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: list[int],
+                         a: int, b: int, away_m: float, chord_m: float, s0: int, end: int,
+                         lo_m: float | None = None):
+    """:func:`kbs.walked.heading_change` of the bends at route positions ``a..b`` of a
+    route between levels, measured on the walked path of the level they are on alone
+    (:func:`level_walk`), kept within that level's walk (from ``lo_m``, the route's walked
+    metres, when given: the origin's door where it lies before the walk's start node,
+    :func:`origin_door_m`); on the target's level the target door's opening (in that
+    level's plan) tells an approach from a turn. Bends at the landing just stepped onto from
+    stairs are no turn (no heading yet, as at a route's start). None when the level has no
+    walked path or no heading can be told."""
+    from kbs import doors as doormod
+    from kbs.walked import heading_change
+
+    lw = level_walk(model, walked, nodes, rides, a, b, s0, end)
+    if lw is None:
+        return None
+    plan, k0, k1 = lw.plan, lw.k0, lw.k1
+    lo = lw.lo_m if lo_m is None or k0 != s0 else lo_m - lw.base
     normal = door_px = None
     if k1 == end:
         local = [split(n)[1] for n in nodes[k0:]]
@@ -387,10 +428,128 @@ def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: 
             mine = doormod.walker_labels(plan, local, 0, end - k0)
             normal = doormod.door_normal(plan, ldoor, mine) if mine else None
             door_px = ldoor.centre_px
-    out = heading_change(part, plan.scale.m_per_px, float(wm[a]) - base, float(wm[b]) - base,
-                         away_m, chord_m, lo_m, hi_m, normal, door_px)
+    out = heading_change(lw.part, plan.scale.m_per_px, lw.m(a), lw.m(b), away_m, chord_m,
+                         lo, lw.hi_m, normal, door_px)
     if out is None and a == k0 > s0 and model.nodes[nodes[k0]].kind != "lift":
         # bends at the landing just stepped onto from the stairs: the walker has no heading
         # yet (a lift's cabin door gives one, stairs none), as at a route's start
         return 0.0
     return out
+
+
+def origin_door_far(model: PlanModel, nodes: list[str], s0: int, end: int, settle_m: float):
+    """The door by which a route between levels leaves the origin's room at route position
+    ``s0`` when it lies metres along the way from its node, not across the corridor: its
+    centre more than ``settle_m`` (metres, the distance a heading settles in, a corner's few
+    strides) beyond the node's clearance (half the corridor's width there: a door in the
+    corridor's wall is that far from its foot on the centre line). A graph whose room node
+    joins a junction by one doorway edge through the door has it (the Open-RMF hotel's
+    suite #L2-10: its door 7.4 m west of junction N6, the walker turning out of the door and
+    again at N6). None otherwise (or not a building)."""
+    import math
+
+    from kbs import doors as doormod
+
+    if not isinstance(model, BuildingModel) or not 0 < s0 < end:
+        return None
+    door = doormod.origin_door(model, nodes, s0)
+    if door is None:
+        return None
+    plan = (model.levels or {}).get(model.level_of(nodes[s0]))
+    mpp = (plan or model).scale.m_per_px
+    node = model.nodes[nodes[s0]]
+    off = math.dist(door.centre_px, node.px) * mpp - float(node.clearance_m or 0.0)
+    return door if off > settle_m else None
+
+
+def _walker_side(plan: PlanModel, nodes: list[str], lw: LevelWalk, s0: int) -> tuple:
+    """``(local node ids of the level's stretch, the walker's labels there)`` on the
+    level's own plan, from route position ``s0``."""
+    from kbs import doors as doormod
+
+    local = [split(n)[1] for n in nodes[lw.kl:lw.k1 + 1]]
+    if plan.labels is None or not all(n in plan.nodes for n in local):
+        return local, set()
+    return local, doormod.walker_labels(plan, local, s0 - lw.kl, lw.k1 - lw.kl)
+
+
+def door_station(model: BuildingModel, walked, nodes: list[str], rides: list[int], s0: int,
+                 end: int, door) -> float | None:
+    """The route's walked metres at which the walker passes the origin's ``door`` (the
+    walked path's nearest point to its centre before the walk's start node ``s0``), on the
+    level's own run; None when the level has no walked path."""
+    from kbs.walked import arrival_m
+
+    lw = level_walk(model, walked, nodes, rides, s0, s0, s0, end)
+    if lw is None:
+        return None
+    ldoor = lw.plan.doors.get(split(door.id)[1])
+    if ldoor is None:
+        return None
+    at = arrival_m(lw.part, lw.plan.scale.m_per_px, ldoor.centre_px, 0.0, lw.m(s0))
+    return None if at is None else at + lw.base
+
+
+def level_leave(model: BuildingModel, walked, nodes: list[str], rides: list[int], s0: int,
+                end: int, from_m: float, stop_m: float, away_m: float, settle_m: float,
+                door=None):
+    """The walker's turn out of the origin's door on a route between levels (degrees,
+    positive right; None when unknown), on the origin level's own walked run: from the way
+    they face stepping out of it (the door's normal onto their side, in the level's plan:
+    ``kbs.doors.door_normal``) to the walked path's heading over a chord from ``away_m`` (at
+    most half ``settle_m``) past ``from_m`` (route walked metres: the bends folded into the
+    leave turn, or the door itself when it lies before the start node, ``door``), up to
+    ``settle_m`` long, ending a stride short of ``stop_m`` (the next turn, or the start
+    node where the walk turns next): ``kbs.route_walk``'s walked leave on one plan, on the
+    level's pixels and scale."""
+    from kbs import doors as doormod
+    from kbs.walked import STRIDE_M, heading_change
+
+    lw = level_walk(model, walked, nodes, rides, s0, s0, s0, end)
+    if lw is None:
+        return None
+    plan = lw.plan
+    local, mine = _walker_side(plan, nodes, lw, s0)
+    if not mine:
+        return None
+    if door is not None:
+        ldoor = plan.doors.get(split(door.id)[1])
+        facing = doormod.door_normal(plan, ldoor, mine) if ldoor is not None else None
+    else:
+        facing = doormod.start_heading(plan, local, s0 - lw.kl, mine)
+    if facing is None:
+        return None
+    a_m = lw.m(s0) if door is None else from_m - lw.base
+    b_m = from_m - lw.base
+    stop = min(stop_m - lw.base, lw.hi_m) - STRIDE_M
+    start = min(b_m + min(away_m, settle_m / 2.0), stop - STRIDE_M)
+    if start < b_m:
+        return None
+    stop = min(stop, start + settle_m)
+    return heading_change(lw.part, plan.scale.m_per_px, a_m, b_m, start - b_m, stop - start,
+                          a_m, stop + 1e-6, start_heading=facing)
+
+
+def level_walked_angle(model: BuildingModel, walked, nodes: list[str], rides: list[int],
+                       a: int, b: int, away_m: float, chord_m: float, s0: int, end: int,
+                       lo_m: float | None = None):
+    """The walked path's heading change across the bends at route positions ``a..b`` (``b``
+    the last with a bend) on a route between levels, on the level's own run
+    (:func:`level_walk`), to be said where it disagrees with the centre line's
+    (``kbs.directions.walked_said``): ``kbs.walked.heading_change`` with no arrival's door.
+    Before a ride the chord after slides back to a stride before the lift or stairs (the
+    walker's heading into it: the hotel's Lift2, its cabin 1.2 m past the second of two
+    right-angle bends of the centre line, summed to +180 "hard right" where the walker
+    turns about +120 to its door); by the arrival None (the existing veto judges the
+    approach to the target's door). ``lo_m``: the route's walked metres the origin level's
+    walk starts at (the origin's door where it lies before the start node)."""
+    from kbs.walked import heading_change
+
+    lw = level_walk(model, walked, nodes, rides, a, b, s0, end)
+    if lw is None:
+        return None
+    if lw.k1 == end and lw.m(b) + away_m + chord_m > lw.hi_m + 1e-9:
+        return None
+    lo = lw.lo_m if lo_m is None or lw.k0 != s0 else lo_m - lw.base
+    return heading_change(lw.part, lw.plan.scale.m_per_px, lw.m(a), lw.m(b), away_m, chord_m,
+                          lo, lw.hi_m)

@@ -153,8 +153,10 @@ def compose_steps(nodes: list[str], cum_m: list[float], end: int, directions: li
     items = _fold_short([(d, d.index) for d in breaks], cum_m, end)
     starts = [0] + [a for _, a in items]
     stops = starts[1:] + [end]
+    # (a leave at the first instruction's own position: the origin's door lies before the
+    # walk's start node, whose turn is that instruction, plan_instructions' door_leave)
     leave = next((d for d in directions if d.kind == "leave" and not d.merge
-                  and 0 < d.index < stops[0]), None)
+                  and 0 < d.index <= stops[0]), None)
     # a start under SHORT_WALK_M (a lift's door right at a corridor's corner, a corridor
     # node): the first instruction is the start ("leave Lift2, turn normal left")
     lead = fold_start and leave is None and bool(items) and \
@@ -386,7 +388,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                       jog_width_m: float = math.inf, braids=(),
                       walked_angle=None, walked_leave=None,
                       margin_deg: float = 30.0, band_of=None,
-                      corner_max_m: float | None = None
+                      corner_max_m: float | None = None, door_leave=None
                       ) -> tuple[list[Instruction], list[DroppedBend]]:
     """Where a walker is told something, from the route's node-by-node heading changes.
 
@@ -474,6 +476,16 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     side branch round an obstacle, ``kbs.routing.decision_points``: a strand of the centre
     line round seating, whose hop is no link however narrow the concourse is between its
     rows).
+
+    ``door_leave`` (optional, a callable of no arguments): the origin room's door lies
+    metres before the walk's start node (``kbs.building.origin_door_far``: a room node
+    joined to a junction by one doorway edge through the door). The leave turn is then
+    ``door_leave()``, the walker's turn out of the door (degrees; None: unknown, none
+    said), and the centre line's bend at ``start`` (from the door to its node, onto the way
+    on) is a turn of its own, grouped and judged as any other: the walker turns there too
+    (the hotel's suite #L2-10: right out of its door, 7 m east, left at N6; the turn at N6
+    alone was told, as the leave turn). Its instruction shares route position ``start``
+    with the leave (the door is no route node).
     """
     breaks = set(breaks)
     doors = set(doors)
@@ -482,7 +494,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
     ride_ends = breaks | {k + 1 for k in breaks}
     out: list[Instruction] = []
     dropped: list[DroppedBend] = []
-    inner = [i for i in range(start + 1, end)
+    # (the start's own bend is a turn of its own when the origin's door lies before it)
+    first = start if door_leave is not None and 0 < start < end else start + 1
+    inner = [i for i in range(first, end)
              if i in decisions or abs(float(angles[i - 1])) > 1e-6]
 
     def turning(a: float) -> bool:
@@ -571,7 +585,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         return (turning(sa) and turning(sb) and sa * sb < 0.0 and held >= jog_lim - 1e-6
                 and any(junctions(i, j) for i in a for j in b))
 
-    if 0 < start < end:
+    if 0 < start < end and door_leave is not None:
+        # the walker's turn out of a door metres before the start node: the leave turn
+        a = door_leave()
+        if a is not None and turning(a):
+            a = round(wrap_deg(a), 2)
+            out.append(Instruction(index=start, node=nodes[start], angle_deg=a, kind="leave",
+                                   bends=((nodes[start], a),), decision="door"))
+    elif 0 < start < end:
         # leaving the origin's room by its door onto the walk: a turn there is said in the
         # first step ("leave 112, turn normal left"), and is no turning of the route
         a = round(wrap_deg(float(angles[start - 1])), 2)
@@ -846,7 +867,10 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
         x, k = out[i], between(i)
         y = out[k] if k < len(out) else None
         run = out[i:k + 1]
+        # (a leave at the turn's own position is the turn out of a door metres before it,
+        # plan_instructions' door_leave: two turns, the walk between them)
         if not (y is not None and x.kind in ("turn", "leave") and y.kind == "turn"
+                and not (x.kind == "leave" and x.index == y.index)
                 and at_m(y.index) - at_m(x.index) < SHORT_WALK_M
                 and not any(x.index <= r < y.index for r in breaks)
                 and passable(x, run[1:-1], y)):

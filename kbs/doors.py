@@ -830,8 +830,7 @@ def leaving_heading(model: PlanModel, nodes: list[str], start: int, end: int):
     The turn from it onto the walk is the "leave 112, turn left" of the first step."""
     if not 0 < start < end:
         return None
-    out = _walked_out_of(model, nodes, start)
-    door = next((d for d in doors_at(model).get(nodes[start], ()) if d.id in out), None)
+    door = origin_door(model, nodes, start)
     if door is None:
         return None
     if model.labels is not None:
@@ -845,6 +844,14 @@ def leaving_heading(model: PlanModel, nodes: list[str], start: int, end: int):
     if n * model.scale.m_per_px < HEADING_BACK_M:
         return None
     return (v[0] / n, v[1] / n)
+
+
+def origin_door(model: PlanModel, nodes: list[str], start: int):
+    """The door (:class:`cognitive_map.Door`) by which the route leaves the origin's room
+    at route position ``start`` (:func:`walk_start`: the doorway edge into it), None when
+    it leaves by none."""
+    out = _walked_out_of(model, nodes, start)
+    return next((d for d in doors_at(model).get(nodes[start], ()) if d.id in out), None)
 
 
 def door_normal(model: PlanModel, door: Door, walked_labels: set[int]):

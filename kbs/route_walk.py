@@ -70,8 +70,14 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # ... onto the walk's heading once it has settled: the centre line's bends within
     # settle_m beyond the door are the leave turn's, not turns of their own (docs/angles.md,
     # "Where the door count restarts and how the leave turn is measured")
-    fold = _leave_window(model, nodes, graph.length[edges] if edges else [], s0, end,
-                         rules.decision("settle_m"))
+    # a building's origin door metres before the start node (an Open-RMF-like graph: the
+    # room's node joined to a junction by one doorway edge through the door): the walker
+    # turns out of the door and again at the node (kbs.building.origin_door_far); the bends
+    # beyond the node are no part of the door's turn
+    far = bld.origin_door_far(model, nodes, s0, end, rules.decision("settle_m"))
+    fold = s0 if far is not None else \
+        _leave_window(model, nodes, graph.length[edges] if edges else [], s0, end,
+                      rules.decision("settle_m"))
     # a route between levels: each level's stretch measured alone, no turn at a ride
     rides = bld.vertical_positions(model, [graph.edge_ids[j] for j in edges]) \
         if isinstance(model, bld.BuildingModel) else []
@@ -220,7 +226,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                       chord, float(wm[a]), float(wm[end]), walk["normal"],
                                       walk["door"], start_heading=way, start_facing=True)
         if isinstance(model, bld.BuildingModel):   # on the level the bends are on
-            return bld.level_heading_change(model, w, nodes, rides, a, b, g, chord, s0, end)
+            return bld.level_heading_change(model, w, nodes, rides, a, b, g, chord, s0, end,
+                                            lo_m=door_m(w))
         facing()
         wm = w.node_m
         if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
@@ -243,6 +250,15 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                               start_heading=walk["start"],
                               start_facing=model.nodes[nodes[s0]].kind == "entrance")
 
+    def door_m(w):
+        # the route's walked metres at the origin's door metres before the start node (the
+        # walk on the origin's level starts there), None when there is none
+        if far is None or w is None:
+            return None
+        if "door_m" not in walk:
+            walk["door_m"] = bld.door_station(model, w, nodes, rides, s0, end, far)
+        return walk["door_m"]
+
     def walked_angle(a: int, b: int, g: float, chord_m: float | None = None):
         # the heading change the walker makes across the group of bends at route positions
         # a..b (degrees, positive right; None when it cannot tell), to be said when it
@@ -252,7 +268,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         # a doorway facing along it, however the taut path cuts through it)
         from kbs.walked import heading_change, through_doorway
 
-        if isinstance(model, bld.BuildingModel) or model.labels is None:
+        if not isinstance(model, bld.BuildingModel) and model.labels is None:
             return None
         if "w" not in walk:
             walk["w"] = walked_of(model, graph, path, edges, clear_m)
@@ -260,6 +276,19 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         if w is None:
             return None
         chord = settle if chord_m is None else chord_m
+        if isinstance(model, bld.BuildingModel):
+            # on the level the bends are on (kbs.building.level_walked_angle), to the group's
+            # last bend (a lift's cabin or landing after it bends nothing: the heading after
+            # is the way into it); a door passed through or the first choice beyond it, a
+            # room crossed: the veto's own (walked_angle's cases below need the plan's labels)
+            if any(a <= i <= b for i in through) or \
+                    (through and _at_door(through, a, b, turns_at(w), g, settle) == "after") or \
+                    any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1)):
+                return None
+            last = max((i for i in range(a, b + 1) if abs(float(angles[i - 1])) > 1e-6),
+                       default=b)
+            return bld.level_walked_angle(model, w, nodes, rides, a, last, g, chord, s0, end,
+                                          lo_m=door_m(w))
         facing()
         wm, tm = w.node_m, turns_at(w)
         lo = max([float(wm[s0])] + [float(wm[i]) for i in through if i < a])
@@ -302,14 +331,20 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         # heading is unknown or that leaves less than a stride of path
         from kbs.walked import STRIDE_M, heading_change
 
-        if isinstance(model, bld.BuildingModel) or model.labels is None:
+        if not isinstance(model, bld.BuildingModel) and model.labels is None:
             return None
         if "w" not in walk:
             walk["w"] = walked_of(model, graph, path, edges, clear_m)
         w = walk["w"]
-        if w is None or facing()["start"] is None:
+        if w is None:
             return None
         wm = w.node_m
+        if isinstance(model, bld.BuildingModel):
+            # on the origin level's own run and plan (kbs.building.level_leave)
+            return bld.level_leave(model, w, nodes, rides, s0, end, float(wm[folded]),
+                                   min(float(wm[nxt]), float(wm[end])), gap[s0], settle)
+        if facing()["start"] is None:
+            return None
         a_m, b_m = float(wm[s0]), float(wm[folded])
         stop = min(float(wm[nxt]), float(wm[end])) - STRIDE_M
         start = min(b_m + min(gap[s0], settle / 2.0), stop - STRIDE_M)
@@ -318,6 +353,18 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         stop = min(stop, start + settle)
         return heading_change(w, model.scale.m_per_px, a_m, b_m, start - b_m, stop - start,
                               a_m, stop + 1e-6, start_heading=walk["start"])
+
+    def door_leave():
+        # the walker's turn out of the origin's door metres before the start node: from its
+        # normal to the walked heading on the way to the node (kbs.building.level_leave)
+        if "w" not in walk:
+            walk["w"] = walked_of(model, graph, path, edges, clear_m)
+        w = walk["w"]
+        at = door_m(w)
+        if at is None:
+            return None
+        return bld.level_leave(model, w, nodes, rides, s0, end, at, float(w.node_m[s0]),
+                               settle / 2.0, settle, door=far)
 
     def on_walk():
         # the walked path with each room passed through at the station where the walk
@@ -385,7 +432,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                             walked_leave=walked_leave if walks else None,
                                             margin_deg=rules.decision("walked_margin_deg"),
                                             band_of=lambda a: rules.band_for(a).name,
-                                            corner_max_m=corner_max)
+                                            corner_max_m=corner_max,
+                                            door_leave=door_leave if far is not None else None)
     instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
                                                 lambda: facing()["normal"], through, px)
