@@ -550,6 +550,12 @@ def level_walked_angle(model: BuildingModel, walked, nodes: list[str], rides: li
         return None
     if lw.k1 == end and lw.m(b) + away_m + chord_m > lw.hi_m + 1e-9:
         return None
+    if lw.k0 > s0 and lw.m(a) - away_m - chord_m < lw.lo_m - 1e-9:
+        # a chord before reaching back to the lift or stairs just left: the taut path cuts
+        # from the cabin's door across the lobby, no heading the walker walks (the hotel's
+        # L3 after Lift2: out of the lift north, left along its 2.8 m lobby, right up the
+        # corridor, the turn read +28 "light right" after a left told as drawn)
+        return None
     lo = lw.lo_m if lo_m is None or lw.k0 != s0 else lo_m - lw.base
     return heading_change(lw.part, lw.plan.scale.m_per_px, lw.m(a), lw.m(b), away_m, chord_m,
                           lo, lw.hi_m)
