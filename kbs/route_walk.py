@@ -396,6 +396,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     w = on_walk() if walk.get("w") is not None else None
     at_m = (lambda i: cum[i]) if w is None else (lambda i: float(w.node_m[i]))
     door = doormod.target_door(model, nodes, end)
+    reach = None
     if w is not None and door is not None and 0 < end < len(nodes) - 1 and \
             not isinstance(model, bld.BuildingModel):
         from kbs.walked import arrival_m
@@ -404,6 +405,12 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                           float(w.node_m[end + 1]))
         if reach is not None:
             at_m = (lambda i: reach if i == end else float(w.node_m[i]))
+    # the last turn, too near the arrival for the walked check above, turns the walker
+    # onto the target door: measured from the walked heading before it to the way they
+    # face the door (docs/angles.md "The last turn onto the door")
+    if reach is not None:
+        instr = _last_turn_onto_door(model, rules, nodes, end, instr, w, reach, door,
+                                     lambda: facing()["normal"], gap, settle, through, s0, px)
     instr, dropped = dirs.fold_close_turns(instr, dropped, at_m, rules.turning_threshold_deg,
                                            lambda a: rules.band_for(a).merge, breaks=rides,
                                            end=end)
@@ -946,6 +953,60 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
         return instr, dropped
     return ([x for x in instr if x not in late],
             dropped + [dirs.DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late])
+
+
+def _last_turn_onto_door(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
+                         instr: list, w, reach_m: float, door, door_facing, gap: list[float],
+                         settle_m: float, through: list[int], s0: int, px) -> list:
+    """The last turn before the target ``door`` (route position ``end``), when it is too
+    near the arrival for the walked check of kbs.directions.plan_instructions (its chord
+    after, ``gap`` clear of the bends and ``settle_m`` long, would reach walked metre
+    ``reach_m``, where walked path ``w`` reaches the door): the walker's turn there is from
+    their walked heading before the bends (``settle_m`` long, ending the bends' decision
+    distance before them, not back past the step before) to the way they walk on to the
+    door (:func:`kbs.walked.heading_onto_door`); said in place of the centre line's when
+    kbs.directions.walked_said says so. The centre line's bends there may loop over
+    junctions or bend across a hall, and their sum is no turn the walker makes (willow
+    AU -> Y: -111 and -68 summed to "turn hard left (-180)", the walker turns about -100;
+    stage889 K -> N: "light left (-20)" where the walker turns about -68, 1.7 m before a
+    door on their right). A turn through a door passed through keeps its angle (the door's
+    own rule, kbs.walked.through_doorway)."""
+    from kbs.walked import heading_onto_door, stations
+
+    if isinstance(model, bld.BuildingModel) or not instr:
+        return instr
+    last = max(instr, key=lambda x: x.index)
+    if last.kind != "turn" or last.decision == "door" or not last.bends or \
+            not s0 < last.index < end:
+        return instr
+    # the group's bends: its route positions, from the step's back to its own
+    where = {n: i for i, n in enumerate(nodes) if s0 < i < end}
+    pos = sorted(where[n] for n, _ in last.bends if n in where)
+    if not pos or any(pos[0] <= i <= last.index for i in through):
+        return instr
+    a, b = pos[0], max(pos[-1], last.index)
+    g = max(gap[a:b + 1])
+    wm = [float(x) for x in w.node_m]
+    if wm[b] + g + settle_m <= reach_m + 1e-9:
+        return instr                   # measured by the walked check already
+    prev = max([s0] + [x.index for x in instr if x.index < last.index] +
+               [i for i in through if i < a])
+    normal = door_facing()
+    ahead = normal is not None and doormod.door_ahead(model, nodes, end, door,
+                                                      rules.door_ahead, normal=normal,
+                                                      leg_start=last.index)
+    leg = np.asarray(px[end], dtype=float) - np.asarray(px[b], dtype=float)
+    got = heading_onto_door(w, model.scale.m_per_px, wm[a], wm[b], g, settle_m, wm[prev],
+                            reach_m, door.centre_px, normal, ahead, leg)
+    if got is None:
+        return instr
+    turning = (lambda v: abs(v) >= rules.turning_threshold_deg
+               and not rules.band_for(v).merge)
+    said = dirs.walked_said(last.angle_deg, got, turning, lambda v: rules.band_for(v).name,
+                            rules.decision("walked_margin_deg"))
+    if said == last.angle_deg:
+        return instr
+    return [replace(x, angle_deg=round(said, 2)) if x is last else x for x in instr]
 
 
 def _legs_line(model: PlanModel, graph, path: list[int], edges: list[int], px: np.ndarray):

@@ -539,6 +539,62 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     return _turn(before, after)
 
 
+def heading_onto_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
+                      chord_m: float, lo_m: float, reach_m: float, door_px, door_normal,
+                      ahead: bool, leg=None) -> float | None:
+    """The walker's turn (degrees, (-180, 180], positive right) at bends ``a_m..b_m``
+    (walked metres) too near the arrival for a chord after them (:func:`heading_change`):
+    from the walked heading over ``chord_m`` ending ``away_m`` before ``a_m`` (not back
+    past ``lo_m``) to the way the walker walks on to the target door (centre ``door_px``,
+    pixels ``(x, y)``; reached at walked metre ``reach_m``):
+
+    * a door ahead (``ahead``, kbs.doors.door_ahead): into it, against ``door_normal``
+      (the unit normal of its opening onto the walker's side, pixels);
+    * else the walked path from ``a_m`` to the door, at least a stride long
+      (:data:`STRIDE_M`; less is the cut into the doorway, no heading): along the door's
+      wall, the way that path goes, when it or the centre line's last leg ``leg`` (a
+      pixel vector, from the bends to the door's node) runs within 45 degrees of that
+      wall (a door beside the way on: the taut path aims at the door's centre in the
+      wall, off the way the corridor runs by up to atan(half width / stride), and cuts
+      the corner of a turn back up a 2.6 m link to a door 2.5 m on, -125 for a U-turn,
+      tests/test_directions_link_uturn.py), else that path's own way (across to the
+      door). From the bends' first, not their last: the taut path, pulled greedily (each
+      kept point the farthest the last one sees), runs on to a point of a hook of the
+      centre line beyond a corner that the approach sees, and back; from there it has the
+      hook's own heading.
+
+    None when a heading is unknown."""
+    px = np.asarray(walked.px, dtype=float)
+    if len(px) < 2:
+        return None
+    cum = stations(walked) * m_per_px
+    lo, hi = max(lo_m, 0.0), min(reach_m, float(cum[-1]))
+    before = _heading_before(px, cum, lo, hi, a_m, away_m, chord_m)
+    if before is None:
+        return None
+    if ahead and door_normal is not None:
+        return _turn(before, -np.asarray(door_normal, dtype=float))
+    if hi - a_m < STRIDE_M:
+        return None
+    d = _at(px, cum, hi) - _at(px, cum, a_m)
+    L = float(np.hypot(*d))
+    if L < 1e-9:
+        return None
+    after = d
+    if door_normal is not None:
+        n = np.asarray(door_normal, dtype=float)
+        t = np.array([-n[1], n[0]])
+        along = float(d @ t) / (L * float(np.hypot(*t)))
+        c45 = np.cos(np.radians(45.0))
+        beside = abs(along) >= c45
+        if not beside and leg is not None and float(np.hypot(*leg)) > 1e-9:
+            beside = abs(float(np.asarray(leg, dtype=float) @ t)) / \
+                (float(np.hypot(*leg)) * float(np.hypot(*t))) >= c45
+        if beside and abs(along) > 1e-9:
+            after = t * np.sign(along)
+    return _turn(before, after)
+
+
 def _back_to(walked: Walked, m_per_px: float, cum, before, door_px, from_m: float,
              chord_m: float, lo_m: float) -> bool:
     """True when the walked path comes to the door centred at ``door_px`` (pixels) heading
