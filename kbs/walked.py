@@ -563,9 +563,14 @@ def heading_onto_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, a
       centre line beyond a corner that the approach sees, and back; from there it has the
       hook's own heading.
 
+    The heading before is one the walker holds: at least a stride of walked path clear of
+    the bends by ``away_m`` after ``lo_m`` (the step before); nearer, the walker is still in
+    that step's turn (a turn through a door and a left 1 m on across a small hall: the
+    taut path cuts diagonally between them, and a chord there read -29 for a -90 left).
+
     None when a heading is unknown."""
     px = np.asarray(walked.px, dtype=float)
-    if len(px) < 2:
+    if len(px) < 2 or a_m - away_m - max(lo_m, 0.0) < STRIDE_M:
         return None
     cum = stations(walked) * m_per_px
     lo, hi = max(lo_m, 0.0), min(reach_m, float(cum[-1]))

@@ -18,7 +18,8 @@ geometry): one right turn, a right angle, and 101 the 1st door on the right.
 The perceived centre line is then given a hook at the corner (as perception drew it on the
 real plans): from the corner to a node ``X`` in the south leg's free space and back onto the
 target door's node, so that the corner's bends sum to the last segment's way, ``hard``
-(141 degrees, west-south-west into the door's node) or ``light`` (26, east-south-east).
+(141 degrees, west-south-west into the door's node; 153 for ``hard, short``) or ``light``
+(26, east-south-east).
 The walked path, pulled taut, walks straight past the hook; the walker turns right by a
 right angle, "normal right"."""
 
@@ -44,7 +45,7 @@ A, B = 12.0, 7.0      # metres: the first leg and the leg south of the corner
 DOOR_M = 2.2          # metres: the target door past the corner's centre (willow: 2 m)
 # the hook's node X relative to the target door's node (metres, x east, y south): the
 # corner's bends then sum to the way from X to the door's node
-HOOKS = {"hard": (0.5, -0.4), "light": (-0.8, -0.4)}
+HOOKS = {"hard": (0.5, -0.4), "hard, short": (0.6, -0.3), "light": (-0.8, -0.4)}
 
 
 def hook_corner(o, rng):
