@@ -971,7 +971,7 @@ def _last_turn_onto_door(model: PlanModel, rules: RuleBase, nodes: list[str], en
     stage889 K -> N: "light left (-20)" where the walker turns about -68, 1.7 m before a
     door on their right). A turn through a door passed through keeps its angle (the door's
     own rule, kbs.walked.through_doorway)."""
-    from kbs.walked import heading_onto_door, stations
+    from kbs.walked import heading_onto_door
 
     if isinstance(model, bld.BuildingModel) or not instr:
         return instr
@@ -979,7 +979,8 @@ def _last_turn_onto_door(model: PlanModel, rules: RuleBase, nodes: list[str], en
     if last.kind != "turn" or last.decision == "door" or not last.bends or \
             not s0 < last.index < end:
         return instr
-    # the group's bends: its route positions, from the step's back to its own
+    # the group's bends' route positions (a group is told at one of its nodes and may
+    # hold bends after it: a U-turn up a link, told at its first corner)
     where = {n: i for i, n in enumerate(nodes) if s0 < i < end}
     pos = sorted(where[n] for n, _ in last.bends if n in where)
     if not pos or any(pos[0] <= i <= last.index for i in through):
@@ -988,7 +989,8 @@ def _last_turn_onto_door(model: PlanModel, rules: RuleBase, nodes: list[str], en
     g = max(gap[a:b + 1])
     wm = [float(x) for x in w.node_m]
     if wm[b] + g + settle_m <= reach_m + 1e-9:
-        return instr                   # measured by the walked check already
+        # its chord after fits before the arrival: the walked check measured it
+        return instr
     prev = max([s0] + [x.index for x in instr if x.index < last.index] +
                [i for i in through if i < a])
     normal = door_facing()
@@ -997,7 +999,7 @@ def _last_turn_onto_door(model: PlanModel, rules: RuleBase, nodes: list[str], en
                                                       leg_start=last.index)
     leg = np.asarray(px[end], dtype=float) - np.asarray(px[b], dtype=float)
     got = heading_onto_door(w, model.scale.m_per_px, wm[a], wm[b], g, settle_m, wm[prev],
-                            reach_m, door.centre_px, normal, ahead, leg)
+                            reach_m, normal, ahead, leg)
     if got is None:
         return instr
     turning = (lambda v: abs(v) >= rules.turning_threshold_deg

@@ -540,13 +540,13 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
 
 
 def heading_onto_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
-                      chord_m: float, lo_m: float, reach_m: float, door_px, door_normal,
-                      ahead: bool, leg=None) -> float | None:
+                      chord_m: float, lo_m: float, reach_m: float, door_normal, ahead: bool,
+                      leg=None) -> float | None:
     """The walker's turn (degrees, (-180, 180], positive right) at bends ``a_m..b_m``
     (walked metres) too near the arrival for a chord after them (:func:`heading_change`):
     from the walked heading over ``chord_m`` ending ``away_m`` before ``a_m`` (not back
-    past ``lo_m``) to the way the walker walks on to the target door (centre ``door_px``,
-    pixels ``(x, y)``; reached at walked metre ``reach_m``):
+    past ``lo_m``) to the way the walker walks on to the target door (reached at walked
+    metre ``reach_m``, :func:`arrival_m`):
 
     * a door ahead (``ahead``, kbs.doors.door_ahead): into it, against ``door_normal``
       (the unit normal of its opening onto the walker's side, pixels);
