@@ -496,6 +496,25 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         return (turning(total) and total * a < 0.0
                 and held_m > (settle if lim is None else lim) + 1e-6)
 
+    def links(sa: float, sb: float) -> bool:
+        # the two turns of a link between two corridors: the opposite ways (a jog, on
+        # along the parallel corridor) or the same way round to a half turn (back along it)
+        return sa * sb < 0.0 or abs(sa + sb) >= HALF_TURN_SIDE_DEG
+
+    def corner_from(i: int) -> float:
+        # the bends from position i on within its decision distance, up to a door or a
+        # ride: the corner that starts there, however many bends draw it (a link's foot
+        # drawn -45 at the junction and -45 a metre on)
+        acc = 0.0
+        for j in inner:
+            if j < i:
+                continue
+            if j > i and (cum_m[j] - cum_m[i] >= max(gap_m[i], gap_m[j])
+                          or any(i <= k < j for k in breaks) or j in doors):
+                break
+            acc += float(angles[j - 1])
+        return acc
+
     def junctions(x, i) -> bool:
         # the two bends are at junctions of corridors: each a choice (kind "junction")
         return (decisions.get(x) == "junction" and decisions.get(i) == "junction"
@@ -538,8 +557,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 # corridors, right 2.6 m and left, is two choices however near the door:
                 # lab_a_scan B -> AR, "continue straight past the junction" sent the walker
                 # on along the upper corridor)
-                jog_here = bent is not None and junctions(bent, i) and turns_back(
-                    total, a, cum_m[i] - cum_m[bent], jog_lim)
+                jog_here = bent is not None and junctions(bent, i) and (
+                    turns_back(total, a, cum_m[i] - cum_m[bent], jog_lim)
+                    or (turning(total) and total * a > 0.0 and links(total, corner_from(i))
+                        and cum_m[i] - cum_m[bent] >= jog_lim - 1e-6))
                 if ((cum_m[end] - cum_m[i] < max(gap_m[i], gap_m[last]) + settle
                      and not jog_here)
                         or abs(a) <= 1e-6 or i in doors
@@ -565,10 +586,14 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         # parallel corridors, right and left, is two choices however the walked path
         # angles across it (in a 2 m corridor it bears 40 degrees each way: lab_a_scan
         # B -> AR)
+        # Two turns the same way at two junctions that would sum to a turn back (within
+        # 30 degrees of a half turn) are a link too: up it and back along the parallel
+        # corridor, two choices; one "hard right" there is no way a walker can take at the
+        # first junction (lab_a_scan room AA -> AR, -180 round a 2.6 m link)
         sa, sb = summed(a), summed(b)
         held = cum_m[_turn_start(b, angles, threshold_deg)] - \
             cum_m[_settled(a, angles, threshold_deg)]
-        return (turning(sa) and turning(sb) and sa * sb < 0.0 and held >= jog_lim - 1e-6
+        return (turning(sa) and turning(sb) and links(sa, sb) and held >= jog_lim - 1e-6
                 and any(junctions(i, j) for i in a for j in b))
 
     if 0 < start < end:
@@ -652,9 +677,13 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # (a group whose chord after reaches the arrival keeps its own: heading_change
             # judges the heading into the target's door there)
             chord = settle
+            cramped = False
             if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
                 away = max(min(away, room - settle), min(away, settle / 2.0))
                 chord = _chord_within(room, away, settle)
+                # no stride of walked path between this turn and its neighbour: the chord
+                # reaches round the neighbour's corner
+                cramped = room - away < STRIDE_M
             # (a chord cut short by a neighbouring turn is asked for by name: a veto
             # written before chord_m existed takes (first, last, away) and settle_m)
             w = walked_turn(g[0], g[-1], away) if chord >= settle else \
@@ -667,7 +696,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # half the centre line's angle or more, and by twice the turning threshold (a
             # walker easing round seating or across a hall to a door veers by less: -25
             # walked at a -48 bend on the seated concourse, -26 at a -90 strand hop)
-            if turn and walked_angle is not None:
+            # (not a turn of a link whose other turn is within a stride of walked path: the
+            # chords measure both corners as one, +163 for a right up a 2.1 m link)
+            if turn and walked_angle is not None and not (in_jog and cramped):
                 # the turn said is the one the walker makes: where the walked heading change
                 # over the group (chords clear of its bends and its neighbours') disagrees
                 # with the centre line's in side, or by a band and margin_deg, it is said

@@ -115,3 +115,32 @@ def test_a_short_link_near_the_target_is_two_turns(monkeypatch, rotation):
             (how, ans.text())
         td = ans.target_door
         assert (td.side, td.ordinal) == ("right", 1), (how, ans.text())
+
+
+@pytest.mark.parametrize("rotation", [0.0, 20.0])
+@pytest.mark.parametrize("room", [5, 6])
+def test_up_a_link_and_back_along_the_parallel_corridor_is_two_turns(monkeypatch, rotation,
+                                                                     room):
+    """Right into the link and right again at its foot, back west along the lower corridor
+    (docs/angles.md "A link between two corridors"): the two bends at two junctions, 2.1 m
+    apart, were summed into one "turn hard right" (+176), a turn back the way the walker
+    came that no junction offers, and its walked angle was measured with chords reaching
+    round both corners (+163)."""
+    monkeypatch.setitem(synth._ALL_LAYOUTS, "jog", jog)
+    plan = synth.generate(layout="jog", seed=5, corridor_width_m=2.0,
+                          rotation_deg=rotation)
+    tr = plan.truth
+    name = tr["rooms"][room]["name"]        # west of the link's foot, on the lower corridor
+    r = next(x for x in tr["routes"] if x["to"] == name)
+    assert [round(a) for a in r["turn_angles_deg"]] == [90, 90]
+    rules = load_rules()
+    for how, m in truth_and_perceived(plan, "jog"):
+        ans = infer_route(m, entrance_node(m), room_node(m, name), rules)
+        turns = [s for s in ans.steps if s.kind == "turn"]
+        assert [s.direction for s in turns] == ["normal right", "normal right"], \
+            (how, ans.text())
+        assert ans.turns == 2 and all(abs(s.angle_deg) < 170 for s in ans.steps), \
+            (how, ans.text())
+        td = ans.target_door
+        assert (td.side, td.ordinal) == (r["side"], r["ordinal_from_turn"]), \
+            (how, ans.text())
