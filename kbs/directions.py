@@ -607,7 +607,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         sa, sb = summed(a), summed(b)
         held = cum_m[_turn_start(b, angles, threshold_deg)] - \
             cum_m[_settled(a, angles, threshold_deg)]
+        # (on one level: the two ends of a ride are no link)
         return (turning(sa) and turning(sb) and links(sa, sb) and held >= jog_lim - 1e-6
+                and not any(a[-1] <= r < b[0] for r in breaks)
                 and any(junctions(i, j) for i in a for j in b))
 
     if 0 < start < end and door_leave is not None:
@@ -665,8 +667,12 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         # the walked path veers across the link (in a 2 m corridor a 2 m link is crossed at
         # 25 degrees, and "continue straight past 2 junctions" keeps the walker on the
         # first corridor): the veto below does not drop it
-        in_jog = turn and ((k > 0 and jog(groups[k - 1], g))
-                           or (k + 1 < len(groups) and jog(g, groups[k + 1])))
+        jog_before = turn and k > 0 and jog(groups[k - 1], g)
+        jog_after = turn and k + 1 < len(groups) and jog(g, groups[k + 1])
+        in_jog = jog_before or jog_after
+        near_link = ((jog_before and cum_m[g[0]] - cum_m[groups[k - 1][-1]] < settle + STRIDE_M)
+                     or (jog_after and cum_m[groups[k + 1][0]] - cum_m[g[-1]]
+                         < settle + STRIDE_M))
         if turn and walked_turn is not None:
             # the walked heading is taken gap_m before and after the group, but not across
             # the turn step before it (its corner is its own: in a wide hall gap_m is
@@ -698,13 +704,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # (a group whose chord after reaches the arrival keeps its own: heading_change
             # judges the heading into the target's door there)
             chord = settle
-            cramped = False
             if room < math.inf and cum_m[end] - cum_m[g[-1]] >= away + settle:
                 away = max(min(away, room - settle), min(away, settle / 2.0))
                 chord = _chord_within(room, away, settle)
-                # no stride of walked path between this turn and its neighbour: the chord
-                # reaches round the neighbour's corner
-                cramped = room - away < STRIDE_M
             # (a chord cut short by a neighbouring turn is asked for by name: a veto
             # written before chord_m existed takes (first, last, away) and settle_m)
             w = walked_turn(g[0], g[-1], away) if chord >= settle else \
@@ -717,9 +719,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # half the centre line's angle or more, and by twice the turning threshold (a
             # walker easing round seating or across a hall to a door veers by less: -25
             # walked at a -48 bend on the seated concourse, -26 at a -90 strand hop)
-            # (not a turn of a link whose other turn is within a stride of walked path: the
+            # (not a turn of a link whose other turn lies within a chord and a stride: the
             # chords measure both corners as one, +163 for a right up a 2.1 m link)
-            if turn and walked_angle is not None and not (in_jog and cramped):
+            if turn and walked_angle is not None and not near_link:
                 # the turn said is the one the walker makes: where the walked heading change
                 # over the group (chords clear of its bends and its neighbours') disagrees
                 # with the centre line's in side, or by a band and margin_deg, it is said
