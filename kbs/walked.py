@@ -6,9 +6,12 @@ polyline and the plan's free space (``PlanModel.labels > 0`` without its obstacl
 :func:`walkable`) and keeps, greedily, the
 farthest centre-line point still visible from the last one kept through pixels at least
 ``clearance`` from every wall (never less than the clearance the centre line itself has
-there, so a doorway narrower than twice the clearance stays passable). The result is a
-polyline between the same ends, homotopic to the centre line, never closer to a wall than
-the profile allows, and at most as long.
+there, so a doorway narrower than twice the clearance stays passable), then moves each
+bend that stands a stride or more off the taut line onto the corners of the
+clearance-eroded free space that bind it (:meth:`_Puller.tighten`): a sample is rarely
+where the corner a chord cuts is. The result
+is a polyline between the same ends, homotopic to the centre line, never closer to a wall
+than the profile allows, and at most as long.
 
 Used when an answer is derived (numpy and scipy's distance transform); answers read from
 the knowledge base carry the result and never import this module. Pixels ``(col, row)``,
@@ -247,14 +250,15 @@ def walked_path(labels, m_per_px: float, polyline_px, node_at: list[int],
     if open_labels is not None and open_labels is not labels:
         open_labels = open_labels if isinstance(open_labels, np.ndarray) else \
             np.asarray(open_labels)
-        keep0 = _Puller(open_labels, pts, r).taut()
-        here = _Puller(labels, pts, r)
+        keep0 = _Puller(open_labels, pts, r, m_per_px).taut()
+        here = _Puller(labels, pts, r, m_per_px)
         ok = [here.visible(a, b) for a, b in zip(keep0[:-1], keep0[1:])]
         if all(ok):
-            return _walked(pts, keep0, at, m_per_px)
+            return _walked(pts, *here.tighten(keep0), at, m_per_px)
         pts, at = _mixed(pts, keep0, ok, at)
         pts, at = _resample(pts, at, step)
-    return _walked(pts, _Puller(labels, pts, r).taut(), at, m_per_px)
+    puller = _Puller(labels, pts, r, m_per_px)
+    return _walked(pts, *puller.tighten(puller.taut()), at, m_per_px)
 
 
 def _mixed(pts: np.ndarray, keep: list[int], ok: list[bool], at: list[int]
@@ -284,11 +288,71 @@ def _mixed(pts: np.ndarray, keep: list[int], ok: list[bool], at: list[int]
     return np.asarray(out), [where[s] for s in at]
 
 
+def _off(p, line) -> float:
+    """The distance (pixels) from the point ``p`` to the polyline ``line``."""
+    best = math.inf
+    for q0, q1 in zip(line[:-1], line[1:]):
+        e = q1 - q0
+        t = min(max(float((p - q0) @ e) / max(float(e @ e), 1e-12), 0.0), 1.0)
+        best = min(best, math.hypot(*(q0 + t * e - p)))
+    return best
+
+
+def _onto_sides(chain: np.ndarray, dist: np.ndarray, needs: np.ndarray, a, b, c) -> list:
+    """The corners of ``chain`` (pixels) whose distance from a wall ``dist`` is under their
+    ``needs``, moved to their nearest point on the sides ``a b`` and ``b c`` (a point of the
+    triangle the path ``a b c`` bounds); the others as they are."""
+    out = []
+    for q, d, need in zip(chain, dist, needs):
+        if d >= need:
+            out.append(q)
+            continue
+        best = None
+        for p0, p1 in ((a, b), (b, c)):
+            e = p1 - p0
+            t = min(max(float((q - p0) @ e) / max(float(e @ e), 1e-12), 0.0), 1.0)
+            f = p0 + t * e
+            if best is None or math.hypot(*(f - q)) < math.hypot(*(best - q)):
+                best = f
+        out.append(best)
+    return out
+
+
+# A bend moves onto the corner that binds it (:meth:`_Puller.tighten`): the pixels less than
+# this much (pixels) past a chord's required distance from a wall count as the corner. The
+# corner's chords run along the hull of those pixels' centres, and a chord's sample looks at
+# the pixel it falls in, up to 1.2 pixels inside that hull past its last pixel with the
+# distance the margin adds (a distance transform changes by at most the distance between
+# two pixels): 2.5 keeps that pixel clear by more than half a pixel, so the second margin
+# nearly always clears. The first, a pixel, mostly does too, and stands the bend 1 pixel
+# (5 cm at 0.05 m/px) outside the clearance-eroded free space, not 2.5 (12 cm, 1.6 % on a
+# 9.5 m walk through two doors a few metres apart: four corners).
+CORNER_MARGINS_PX = (1.0, 2.5)
+# The pixels of a corner are looked for this far (pixels) past the sides of the triangle a
+# bend stands in, too (:meth:`_Puller._corners`): a pixel's diagonal and a half.
+SIDE_SLACK_PX = 1.5
+# A bend whose neighbours' chord is less than this much (pixels) shorter than its two is
+# left: no corner could shorten the path more (a pixel's tenth: 5 mm at 0.05 m/px).
+MIN_GAIN_PX = 0.1
+# A bend the greedy pull put less than this far (metres) from the corners that bind it stays
+# where it is: at a doorway the direction rules read the door's turns off the greedy path's
+# bends (kbs.route_walk: the walked veto, the turn through a door), which stand on the
+# centre line in the rooms either side; the corner chain round a jamb bends there by half
+# as much or turns the whole way at once (generated suite s102: into a hall along the
+# corridor, "turn hard left through the door" for two lefts; the hall across, "go through
+# the door" for a right and a left). A bend this far off stood in open floor: office_a S ->
+# U 4.6 m, a concourse's bend 4 m from the jamb it passed.
+MAX_MOVE_M = 1.0
+# Passes of the tightening at most: each moves every bend with its neighbours held; a pass
+# that gains under a pixel ends it (one to three passes on real plans).
+TIGHTEN_PASSES = 8
+
+
 class _Puller:
     """The chords between samples ``pts`` (pixels) that keep ``r`` pixels (or the
     samples' own clearance, if less) from what is not free in ``labels``."""
 
-    def __init__(self, labels: np.ndarray, pts: np.ndarray, r: float):
+    def __init__(self, labels: np.ndarray, pts: np.ndarray, r: float, m_per_px: float):
         self.pts, self.r = pts, r
         pad = int(np.ceil(r)) + 3
         lo = np.floor(pts.min(axis=0)).astype(int) - pad
@@ -309,6 +373,8 @@ class _Puller:
         self.own = flat[ij[:, 1] * width + ij[:, 0]]
         self.look = _looker(flat, width, top, lo, f, half, pts)
         self.f = f
+        self.dist, self.lo, self.half = dist, lo, half
+        self.max_move = MAX_MOVE_M / m_per_px
 
     def needs(self, a: int, bs) -> np.ndarray:
         # float32, as the distances: the comparison the samples are held to
@@ -360,11 +426,228 @@ class _Puller:
             a = b
         return keep
 
+    def tighten(self, keep: list[int]) -> tuple[np.ndarray, list[float]]:
+        """The path through the samples ``pts[keep]`` (:meth:`taut`) with each bend moved
+        onto the corners of the free space that bind it: the vertices (m x 2 pixels) and,
+        for each, the sample position it stands for (``keep``'s indices; a corner the
+        nearest sample between its neighbours', non-decreasing). The greedy pull bends only
+        at centre-line samples, so where the corner it cuts is far from every sample (a
+        doorway's jamb, an obstacle's corner in an open hall) its bend stands off in open
+        floor: office_a room S -> U bent 4.6 m from the wall end it passed, "go 14 m" for
+        about 6. Each pass replaces every bend ``b`` between its neighbours ``a`` and ``c``
+        by :meth:`_corners` of the triangle ``a b c`` when that is shorter, its chords keep
+        the clearance and ``b`` stands :data:`MAX_MOVE_M` or more off it; a bend is tried
+        again only once a neighbour has moved, and
+        passes stop when one shortens the path by under a pixel."""
+        pts, own = self.pts, self.own
+        path = [pts[k] for k in keep]
+        pos = [float(k) for k in keep]
+        cap = [float(own[k]) for k in keep]
+        tried = [False] * len(path)       # the bend tried with the neighbours it has now
+        for _ in range(TIGHTEN_PASSES):
+            gained = 0.0
+            i = 1
+            while i < len(path) - 1:
+                if tried[i]:
+                    i += 1
+                    continue
+                new = self._bend(path[i - 1], path[i], path[i + 1], cap[i - 1], cap[i],
+                                 cap[i + 1], pos[i - 1], pos[i + 1])
+                if new is None:
+                    tried[i] = True
+                    i += 1
+                    continue
+                verts, vpos, vcap, gain = new
+                path[i:i + 1], pos[i:i + 1], cap[i:i + 1] = verts, vpos, vcap
+                tried[i:i + 1] = [False] * len(verts)
+                tried[i - 1] = False
+                if i + len(verts) < len(path):
+                    tried[i + len(verts)] = False
+                gained += gain
+                i += max(len(verts), 1)
+            if gained < 1.0 or all(tried[1:-1]):
+                break
+        # a corner's arc of pixels gives bends a pixel or two apart: those whose neighbours
+        # see each other clear are dropped (fewer, truer vertices for the headings)
+        i, r = 1, self.r
+        while i < len(path) - 1:
+            if min(cap[i - 1], cap[i + 1]) >= 1.0 and _chord_clear(
+                    self.look, path[i - 1], path[i + 1],
+                    np.float32(min(r, cap[i - 1], cap[i + 1]) - 0.5), self.f):
+                del path[i], pos[i], cap[i]
+            else:
+                i += 1
+        return np.asarray(path, dtype=float).reshape(-1, 2), pos
 
-def _walked(pts: np.ndarray, keep: list[int], at: list[int], m_per_px: float) -> Walked:
-    """The walked path through the samples ``pts[keep]``, each route node (sample ``at[k]``)
-    passed where its sample projects on the chord spanning it."""
-    path = pts[keep]
+    def _bend(self, a, b, c, ca: float, cb: float, cc: float, pa: float, pc: float):
+        """The corners that replace the bend ``b`` between ``a`` and ``c`` (pixels; ``ca``,
+        ``cb``, ``cc`` their clearances as in :meth:`needs`, ``pa``, ``pc`` the sample
+        positions of ``a`` and ``c``): ``(vertices, positions, clearances, pixels
+        gained)``, or None when none is shorter by a hundredth of a pixel with every chord
+        clear, or when ``b`` is within :data:`MAX_MOVE_M` of them. Each side keeps the
+        distance its chord kept (:meth:`needs`: a chord from a
+        doorway's sample may come as near a wall as the doorway's centre line does), and so
+        does a corner nearer that side, its chords too. A bend at a point outside the free
+        space (a lift cabin's node) stays."""
+        if min(ca, cb, cc) < 1.0:
+            return None
+        old = math.hypot(*(b - a)) + math.hypot(*(c - b))
+        if old - math.hypot(*(c - a)) < MIN_GAIN_PX:
+            return None
+        r = self.r
+        sides = (min(ca, cb), min(cb, cc))
+        tries = [(min(r, sides[0]) - 0.5, min(r, sides[1]) - 0.5)]
+        if min(tries[0]) < r - 0.5:
+            tries.append((r - 0.5, r - 0.5))
+        for needs, margin in ((nd, mg) for nd in tries for mg in CORNER_MARGINS_PX):
+            got = self._corners(a, b, c, needs, margin)
+            if got is None:
+                continue
+            chain, side = got
+            line = [a, *chain, c]
+            new = sum(math.hypot(*(q - p)) for p, q in zip(line[:-1], line[1:]))
+            if new > old - 0.01:
+                continue
+            if _off(b, line) < self.max_move:
+                # (a bend near the taut line stays: see MAX_MOVE_M)
+                return None
+            vcap = [sides[k] if needs[k] < r - 0.5 else r for k in side]
+            caps = [ca, *vcap, cc]
+            for attempt in range(2):
+                if all(_chord_clear(self.look, p, q, np.float32(min(r, cp, cq) - 0.5), self.f)
+                       for p, q, cp, cq in zip(line[:-1], line[1:], caps[:-1], caps[1:])):
+                    new = sum(math.hypot(*(q - p)) for p, q in zip(line[:-1], line[1:]))
+                    return line[1:-1], self._stand_for(chain, pa, pc), vcap, old - new
+                if attempt == 0:
+                    # a corner the triangle's side cuts (the pixels along a chord that clears
+                    # can be nearer a wall than the chord): onto that side, which is clear
+                    line = [a, *_onto_sides(chain, self.look(chain[:, 0], chain[:, 1]),
+                                            np.minimum(r, vcap), a, b, c), c]
+        return None
+
+    def _stand_for(self, chain, pa: float, pc: float) -> list[float]:
+        """For each corner of ``chain`` (pixels, in walking order) the nearest sample
+        between positions ``pa`` and ``pc`` (kept in walking order)."""
+        lo, hi = int(math.ceil(pa)), int(math.floor(pc))
+        if hi < lo:
+            return [pa] * len(chain)
+        seg = self.pts[lo:hi + 1]
+        pos, last = [], pa
+        for q in chain:
+            k = lo + int(np.argmin(np.hypot(seg[:, 0] - q[0], seg[:, 1] - q[1])))
+            last = max(last, float(k))
+            pos.append(last)
+        return pos
+
+    def _corners(self, a, b, c, needs: tuple[float, float], margin: float):
+        """The corners (k x 2 pixels, walking order, possibly none) of the shortest line
+        from ``a`` to ``c`` inside the triangle ``a b c`` that keeps every pixel closer to
+        a wall than its need plus ``margin`` (pixels) on the side away from ``b`` (the side
+        the path ``a b c`` keeps them on; a pixel's need is ``needs[0]`` when it is nearer
+        the side ``a b``, else ``needs[1]``): the upper chain of the convex hull of those
+        pixels' centres and ``a``, ``c``, in a frame whose x axis runs from ``a`` to ``c``
+        and whose y axis points towards ``b``; and for each corner the side it is nearer
+        (0 or 1). None for a triangle without area."""
+        import cv2
+
+        u = c - a
+        L = math.hypot(*u)
+        if L < 1e-6:
+            return None
+        u = u / L
+        n = np.array([-u[1], u[0]])
+        hb = float((b - a) @ n)
+        if abs(hb) < 1e-6:
+            return None
+        if hb < 0:
+            n = -n
+        f, lo, half, dist = self.f, self.lo, self.half, self.dist
+        g = (np.array([a, b, c]) - lo) / f + half - 0.5      # grid cells, centre at integers
+        i0, j0 = np.maximum(np.floor(g.min(axis=0)).astype(int), 0)
+        i1, j1 = np.minimum(np.ceil(g.max(axis=0)).astype(int),
+                            [dist.shape[1] - 1, dist.shape[0] - 1])
+        if i1 < i0 or j1 < j0:
+            return None
+        none = np.zeros((0, 2)), []
+        sub = dist[j0:j1 + 1, i0:i1 + 1]
+        jj, ii = np.nonzero(sub < max(needs) + margin)
+        if not len(ii):
+            return none
+        x = lo[0] + (ii + (i0 + 0.5 - half)) * f - a[0]
+        y = lo[1] + (jj + (j0 + 0.5 - half)) * f - a[1]
+        pu, pv = x * u[0] + y * u[1], x * n[0] + y * n[1]
+        # inside the triangle: above the chord, and on c's side of a->b and a's of b->c
+        bu, bv = float((b - a) @ u), hb if hb > 0 else -hb
+        lab, lbc = math.hypot(bu, bv), math.hypot(L - bu, bv)
+
+        def near_bc(qu, qv):
+            # nearer the side b c than the side a b (distances to the segments)
+            ta = np.clip((qu * bu + qv * bv) / (lab * lab), 0.0, 1.0)
+            tc = np.clip(((qu - L) * (bu - L) + qv * bv) / (lbc * lbc), 0.0, 1.0)
+            return np.hypot(qu - ta * bu, qv - ta * bv) > \
+                np.hypot(qu - L - tc * (bu - L), qv - tc * bv)
+
+        def outside_ab(qu, qv):
+            return (bu * qv - bv * qu) / lab          # pixels past the line a b, away from c
+
+        def outside_bc(qu, qv):
+            return ((L - bu) * qv + bv * (qu - L)) / lbc
+
+        # (and a pixel and a half past the sides: a corner the side a b grazes has pixels
+        # either side of it, and the chain round those inside alone ran within half a pixel
+        # of one nearer the wall than the chord may come)
+        inside = (pv > 0) & (outside_ab(pu, pv) <= SIDE_SLACK_PX) & \
+            (outside_bc(pu, pv) <= SIDE_SLACK_PX)
+        if needs[0] != needs[1]:
+            inside &= sub[jj, ii] < np.where(near_bc(pu, pv), needs[1], needs[0]) + margin
+        if not inside.any():
+            return none
+        # ... and of a wall inside the wedge the two sides bound (their nearest wall pixel,
+        # down the distance's gradient): the path a b c passes a wall across a b or b c on
+        # its far side, and the margin spills that wall's pixels into the triangle (a jamb
+        # of the doorway a b runs through: the corner chain went round it, 0.3 m a door)
+        jj, ii = jj[inside], ii[inside]
+        hgt, wid = sub.shape
+        # (central differences at those pixels alone, one-sided at the crop's edge)
+        il, ir = np.maximum(ii - 1, 0), np.minimum(ii + 1, wid - 1)
+        ju, jd = np.maximum(jj - 1, 0), np.minimum(jj + 1, hgt - 1)
+        d = sub[jj, ii]
+        g0 = (sub[jj, ir] - sub[jj, il]) / np.maximum(ir - il, 1)
+        g1 = (sub[jd, ii] - sub[ju, ii]) / np.maximum(jd - ju, 1)
+        gn = np.hypot(g0, g1)
+        k = np.where(gn > 0.1, d / np.maximum(gn, 1e-9), 0.0)
+        pu, pv = pu[inside], pv[inside]
+        wu = pu - k * (g0 * u[0] + g1 * u[1])
+        wv = pv - k * (g0 * n[0] + g1 * n[1])
+        mine = (outside_ab(wu, wv) <= 1.0) & (outside_bc(wu, wv) <= 1.0)
+        pu, pv = pu[mine], pv[mine]
+        # (a cell centred on a or c itself is that end, not a corner past it)
+        far = np.minimum(pu * pu + pv * pv, (pu - L) ** 2 + pv * pv) > 1e-4
+        pu, pv = pu[far], pv[far]
+        cloud = np.empty((len(pu) + 2, 2), dtype=np.float32)
+        cloud[0], cloud[1] = (0.0, 0.0), (L, 0.0)
+        cloud[2:, 0], cloud[2:, 1] = pu, pv
+        hull = cv2.convexHull(cloud, clockwise=False, returnPoints=False).ravel()
+        where = {int(h): k for k, h in enumerate(hull)}
+        if 0 not in where or 1 not in where:
+            return None
+        m = len(hull)
+        # counter-clockwise in (u, v) with v up: from c (index 1) round the top to a
+        k, chain = (where[1] + 1) % m, []
+        while hull[k] != 0:
+            chain.append(int(hull[k]))
+            k = (k + 1) % m
+        chain.reverse()                                       # walking order: from a
+        q = cloud[chain].astype(float)
+        side = near_bc(q[:, 0], q[:, 1]).astype(int).tolist() if len(q) else []
+        return a + q[:, :1] * u + q[:, 1:] * n, side
+
+
+def _walked(pts: np.ndarray, path: np.ndarray, keep: list[float], at: list[int],
+            m_per_px: float) -> Walked:
+    """The walked path through ``path`` (pixels), its vertices standing for the samples at
+    positions ``keep`` (non-decreasing), each route node (sample ``at[k]``) passed where its
+    sample projects on the chord spanning it."""
     seg = np.hypot(*np.diff(path, axis=0).T)
     cum = np.r_[0.0, np.cumsum(seg)]
     # where the walker passes each node: its sample projected on the chord spanning it

@@ -168,7 +168,9 @@ def test_the_walked_path_passes_a_pillar_on_the_side_it_lies():
     above = walked_path(walk, mpp, line, [0, 5], 0.3)
     w = walked_path(walk, mpp, line, [0, 5], 0.3, open_labels=labels)
     straight = math.hypot(440, 50) * mpp
-    assert above.length_m > straight + 0.5 and not segments_crossing(obstacles, above.px)
+    # (over the pillar's top, clear of its corners by 0.3 m: 0.36 m longer than straight;
+    # the greedy pull's bend stood 3 m past the pillar, 0.3 m more)
+    assert above.length_m > straight + 0.3 and not segments_crossing(obstacles, above.px)
     assert len(w.px) == 2 and w.length_m == pytest.approx(straight, abs=0.01)
     assert not segments_crossing(obstacles, w.px) and list(w.node_m) == pytest.approx([0, straight])
     obstacles[76:94, 242:258] = True                 # a second pillar, on that line

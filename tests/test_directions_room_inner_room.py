@@ -141,8 +141,14 @@ def answer():
 
 
 def _corner(wp):
-    """The walked path's vertex turning most (index, degrees)."""
-    return max(_walk_turns(wp), key=lambda c: abs(c[1]))
+    """The walked path's vertex turning most (index) and the turn (degrees) of the corner
+    it is on: its own and that of the vertices within half a metre of it (the taut path
+    rounds a corner it hugs over vertices a few pixels apart, kbs.walked._Puller.tighten)."""
+    turns = [(j, _turn(np.subtract(wp[j], wp[j - 1]), np.subtract(wp[j + 1], wp[j])))
+             for j in range(1, len(wp) - 1)]
+    j, _ = max(turns, key=lambda c: abs(c[1]))
+    near = [a for k, a in turns if np.hypot(*np.subtract(wp[k], wp[j])) * MPP <= 0.5]
+    return j, float(sum(near))
 
 
 def test_the_route_passes_the_inner_rooms_door(answer):
