@@ -1,0 +1,133 @@
+"""Issue 11's checks that need no ground truth, on real plans' knowledge bases: does every
+answer keep its own promises?
+
+Run:  python -m bench real DIR [--routes N] [--seed S] [--only NAME,...] [--show K]
+
+``DIR`` holds knowledge bases (``*.db``) built from real plans, e.g. by
+``../shared/tools/look-at-real-plans .venv/bin/cogmap DIR``. For every plan (every level of a
+building) in each, pick ``--routes`` seeded pairs of rooms, derive each route again with the
+rule engine under the rule set in force (``kbs.engine.infer_route`` on the stored plan: the
+knowledge base is only read, never written) and count the answers that break
+
+* ``sum``: the summary's turnings = the turn steps = ``turns`` in ``--json``;
+* ``rev``: a step turning by 170 degrees or more, or a walked-path vertex reversing that much
+  (the bar allows one only where the target needs it; without a truth every one is listed:
+  look at its picture with ``cogmap route ... --png``);
+* ``0 m``: a step that says "go 0 m";
+* ``flip``: a turn step followed, a metre or less on, by a turn the other way (a jog across a
+  door the walker walks straight through, or one corner told as two).
+
+Pairs with no route between them (a room perception left without a door) are counted apart.
+Prints a table and, per plan, up to ``--show`` offending pairs by graph node id (``cogmap
+route --db ... --from N12 --to N40`` asks one again). Generated plans with a truth are
+``bench directions``'s; this one is for the plans no truth comes with.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import random
+import re
+import time
+from pathlib import Path
+
+from bench.directions_truth import _reverses, _summary_turnings
+
+GO = re.compile(r"go (\d+) m")
+FLIP_M = 1          # metres (as the step says it, rounded): "go 1 m" between two opposite turns
+
+
+def offences(ans) -> list[str]:
+    """The checks ``ans`` (a :class:`kbs.answer.RouteAnswer`) breaks, by name."""
+    out = []
+    turns = [s for s in ans.steps if s.kind == "turn"]
+    if not (ans.turns == len(turns) == ans.to_json()["turns"] == _summary_turnings(ans)):
+        out.append("sum")
+    if any(abs(s.angle_deg) >= 170 for s in ans.steps) or \
+            _reverses(ans.waypoints_px, ans.waypoint_levels):
+        out.append("rev")
+    if any("go 0 m" in s.text for s in ans.steps):
+        out.append("0 m")
+    for x, y in zip(ans.steps, ans.steps[1:]):
+        go = GO.search(x.text)
+        if (x.kind in ("turn", "walk") and y.kind == "turn" and x.angle_deg * y.angle_deg < 0
+                and abs(x.angle_deg) >= 1e-6 and go and int(go.group(1)) <= FLIP_M):
+            out.append("flip")
+            break
+    return out
+
+
+def check_plan(model, rules, n: int, seed: int):
+    """``(pairs asked, pairs with no route, {check: [(origin, target), ...]})`` for ``n``
+    seeded room pairs of ``model``."""
+    from kbs.engine import infer_route
+    from kbs.errors import UserError
+
+    rooms = sorted(s.node for s in model.spaces.values() if s.kind == "room")
+    if len(rooms) < 2:
+        return 0, 0, {}
+    rng = random.Random(seed)
+    pairs = [tuple(rng.sample(rooms, 2)) for _ in range(n)]
+    unreachable, bad = 0, {}
+    for a, b in pairs:
+        try:
+            ans = infer_route(model, a, b, rules)
+        except UserError:
+            unreachable += 1
+            continue
+        for what in offences(ans):
+            bad.setdefault(what, []).append((a, b))
+    return len(pairs), unreachable, bad
+
+
+def run(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="python -m bench real", description=__doc__.split("\n")[0])
+    p.add_argument("dir", help="directory of knowledge bases (*.db) built from real plans")
+    p.add_argument("--routes", type=int, default=25, help="room pairs per plan (seeded)")
+    p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--only", default="", help="comma-separated .db file name prefixes")
+    p.add_argument("--show", type=int, default=4, help="offending pairs listed per plan")
+    a = p.parse_args(argv)
+    from kbs import wayfinding
+    from kbs.store import Store
+
+    rules = wayfinding.load_rules(None)
+    only = [x for x in a.only.split(",") if x]
+    dbs = [d for d in sorted(Path(a.dir).glob("*.db"))
+           if not only or any(d.name.startswith(x) for x in only)]
+    if not dbs:
+        print(f"no knowledge bases (*.db) in {a.dir}: build the real plans first "
+              "(../shared/tools/look-at-real-plans .venv/bin/cogmap DIR)")
+        return 2
+    t0 = time.time()
+    rows, notes, total = [], [], {"routes": 0, "none": 0}
+    for db in dbs:
+        store = Store(f"sqlite:///{db}", create=False)
+        with store.snapshot():
+            for info in store.plans():
+                model = store.load_model(info, labels=True)
+                n, none, bad = check_plan(model, rules, a.routes, a.seed)
+                if not n:
+                    continue
+                total["routes"] += n
+                total["none"] += none
+                counts = {k: len(bad.get(k, ())) for k in ("sum", "rev", "0 m", "flip")}
+                for k, v in counts.items():
+                    total[k] = total.get(k, 0) + v
+                rows.append(f"| {db.stem} / {info.name} | {n} | {none} | " +
+                            " | ".join(str(v) for v in counts.values()) + " |")
+                for k, ps in bad.items():
+                    for o, t in ps[:a.show]:
+                        notes.append(f"  {k}: {db.name} --from {o} --to {t}")
+    print(f"# issue 11 checks on real plans' knowledge bases in {a.dir}; "
+          f"{platform.node()} ({platform.machine()}, {platform.python_version()}), "
+          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {time.time() - t0:.0f} s")
+    print("| plan | routes | no route | summary != turn steps | reversals >= 170 | go 0 m | "
+          "opposite turns <= 1 m apart |")
+    print("|---|---|---|---|---|---|---|")
+    print("\n".join(rows))
+    print(f"| **all** | {total['routes']} | {total['none']} | " +
+          " | ".join(str(total.get(k, 0)) for k in ("sum", "rev", "0 m", "flip")) + " |")
+    print("\n".join(notes))
+    return 0
