@@ -1,0 +1,82 @@
+"""A target door ahead at the end of a short arm off a T-junction is reached by turning into
+the arm (docs/angles.md "A door at the end of a short arm"): from the entrance east along a
+side corridor to a junction, the main corridor runs north from it and a short arm (2.5-4 m)
+south ends at room 101's door. The junction lies within a decision distance + settle_m of
+the arrival, so the walked veto measured it with kbs.walked.heading_change's near-arrival
+case, which took the door for one beside the walker (its wall runs along the way walked
+east, the door lies ahead) though it is in the arm's end wall, 2.5-4 m off the walker's
+line in another corridor: "Continue straight past the junction and go 2 m, the target is
+the 2nd door on your left" for "turn normal right, the door ahead".
+
+Layout (metres, y down): the side corridor (-9, 12) -> (0, 12), the entrance at its west
+end; the main corridor (0, 12 + S) -> (0, 0); room 101 south of the arm's end; a room east
+of the arm, two rooms each side of the main corridor north of the junction."""
+
+from __future__ import annotations
+
+import pytest
+
+import perception.synth as synth
+from helpers_suite import band_word
+from helpers_truth_graph import entrance_node, room_node, truth_and_perceived
+from kbs.engine import infer_routes
+from kbs.rulebase import load_rules
+from perception.synth.building import Door, Room
+from perception.synth.layouts import _Builder, _finish, _number
+
+RULES = load_rules()
+
+
+def near_end(arm_m: float):
+    """The layout with a south arm of ``arm_m`` metres, junction to the arm's end."""
+
+    def layout(o, rng):
+        k = _Builder(o, rng)
+        t, depth = o.wall_m, o.room_depth_m
+        main = k.corridor("main corridor", [(0, 12 + arm_m), (0, 0)])
+        side = k.corridor("side corridor", [(0, 12), (-9, 12)])
+        k.entrance(side, 1)
+        y0 = 12 + arm_m + t
+        end = Room(f"R{len(k.b.rooms) + 1}", "", [(-2, y0), (2, y0), (2, y0 + depth),
+                                                   (-2, y0 + depth)], (0, y0 + depth / 2))
+        k.b.rooms.append(end)
+        # the arm's end wall: its door faces north, up the arm
+        k.b.doors.append(Door(f"D{len(k.b.doors) + 1}", main.id, end.id,
+                              (0, 12 + arm_m + t / 2), o.door_width_m, (1, 0), (0, 1), 1))
+        rooms = [end]
+        rooms += k.rooms(main, 0, "right", 0.3, arm_m + 1.0, 1)    # east of the arm
+        rooms += k.rooms(main, 0, "right", 5.5, 11.5, 2)
+        rooms += k.rooms(main, 0, "left", 5.5, 11.5, 2)
+        _number(rooms, 101)
+        return _finish(k.b)
+
+    return layout
+
+
+def _words(ans) -> list[str]:
+    return [s.direction for s in ans.steps if s.kind == "turn"]
+
+
+@pytest.mark.parametrize("arm_m,rotation", [(2.5, 0.0), (3.0, 0.0), (4.0, 0.0),
+                                            (3.0, 20.0)])
+def test_a_door_at_the_end_of_a_short_arm_is_a_turn_into_it(monkeypatch, arm_m, rotation):
+    monkeypatch.setitem(synth._ALL_LAYOUTS, "near_end", near_end(arm_m))
+    plan = synth.generate(layout="near_end", seed=3, rotation_deg=rotation)
+    tr = plan.truth
+    routes = {r["to"]: r for r in tr["routes"] if r["from"] == "entrance"}
+    r = routes["101"]
+    assert ([round(a) for a in r["turn_angles_deg"]], r["side"], r["ordinal_from_turn"]) \
+        == ([90], "ahead", 1)
+    for how, m in truth_and_perceived(plan, "near_end"):
+        names = sorted(routes)
+        answers = infer_routes(m, [(entrance_node(m), room_node(m, n)) for n in names], RULES)
+        for name, ans in zip(names, answers):
+            want = routes[name]
+            td = ans.target_door
+            # every room's answer: its turn words, door side and ordinal as the truth's
+            assert _words(ans) == [band_word(RULES, a) for a in want["turn_angles_deg"]], \
+                (how, name, ans.text())
+            assert (td.side, td.ordinal) == (want["side"], want["ordinal_from_turn"]), \
+                (how, name, ans.text())
+        ans = answers[names.index("101")]
+        assert ans.steps[-1].text == "The target is the door ahead", (how, ans.text())
