@@ -248,7 +248,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, chord,
                               float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
                               start_heading=walk["start"],
-                              start_facing=model.nodes[nodes[s0]].kind == "entrance")
+                              start_facing=model.nodes[nodes[s0]].kind == "entrance",
+                              labels=model.labels, mine=walk["mine"])
 
     def door_m(w):
         # the route's walked metres at the origin's door metres before the start node (the

@@ -763,7 +763,7 @@ def _heading_before(px: np.ndarray, cum: np.ndarray, lo: float, hi: float, a_m: 
 def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away_m: float,
                    chord_m: float, lo_m: float, hi_m: float,
                    arrival_normal=None, arrival_px=None, start_heading=None,
-                   start_facing: bool = False) -> float | None:
+                   start_facing: bool = False, labels=None, mine=()) -> float | None:
     """The walked path's change of heading (degrees, (-180, 180], positive right) across
     the stretch ``a_m..b_m`` (walked metres: a group of centre-line bends): between its
     direction over ``chord_m`` ending ``away_m`` before ``a_m`` and over ``chord_m``
@@ -778,8 +778,13 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     door's wall (``arrival_normal``: the unit normal of its opening, pixels) runs along the
     way already walked, within 45 degrees, and the door (centre ``arrival_px``) lies ahead of
     where the walker was ``away_m`` before the stretch (it is beside them: they need not turn
-    to reach it), else None (the door is round the corner or behind: the centre line's turn
-    stands). ``start_heading`` (pixels, optional): the way the walker faces at ``lo_m``, the
+    to reach it) and, given the plan's ``labels`` and the walker's spaces ``mine`` (label
+    values), in the walker's own wall (:func:`own_wall` from that point: no wall or other
+    space between them and the door's wall), else the walked turn when a chord after is
+    left, else None (the door is round the corner or behind: the centre line's turn
+    stands). A door at the end of a short arm off a junction (2.5-4 m), its wall parallel
+    to the way walked and ahead, is in the arm's end wall, round the junction's corner.
+    ``start_heading`` (pixels, optional): the way the walker faces at ``lo_m``, the
     heading before bends too near the start for a chord of their own. A stretch whose chord
     before would reach back past ``lo_m`` has the walked path's own heading from ``lo_m``
     to it: from an entrance the walker walks the way the path goes at once (across a hall
@@ -813,11 +818,19 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
         n = np.asarray(arrival_normal, dtype=float)
         along = abs(float(before @ np.array([-n[1], n[0]]))) / float(np.hypot(*before))
         # ahead of where the walker was one decision distance before the bends
+        at = _at(px, cum, max(a_m - away_m, lo))
         ahead = arrival_px is None or float(before @ (np.asarray(arrival_px, dtype=float)
-                                                      - _at(px, cum, max(a_m - away_m, lo)))) > 0
+                                                      - at)) > 0
         if along >= np.cos(np.radians(45.0)) and ahead and not _back_to(
                 walked, m_per_px, cum, before, arrival_px, a_m, chord_m, lo):
-            return 0.0
+            # ... and in the walker's own wall (own_wall, on the plan's labels): a door in
+            # another corridor's wall parallel to the way walked (the end wall of a short
+            # arm off a junction, across the arm) is reached round the bends, a turn. (No
+            # distance off the walker's line tells it: beside doors across a hall lie up to
+            # 5.7 m off it, the arm's end 2.5 m; a wall between them does.)
+            if labels is None or arrival_px is None or own_wall(labels, mine, at, arrival_px,
+                                                                 n, m_per_px):
+                return 0.0
         return None if after is None else _turn(before, after)
     return _turn(before, after)
 
