@@ -80,3 +80,50 @@ def test_a_door_at_the_end_of_a_short_arm_is_a_turn_into_it(monkeypatch, arm_m, 
                 (how, name, ans.text())
         ans = answers[names.index("101")]
         assert ans.steps[-1].text == "The target is the door ahead", (how, ans.text())
+
+
+def corner(arm_m: float):
+    """No junction: the side corridor turns south at x = 0 into an arm of ``arm_m`` metres
+    ending at room 101's door; a room east of the arm, two north of the side corridor."""
+
+    def layout(o, rng):
+        k = _Builder(o, rng)
+        t, depth = o.wall_m, o.room_depth_m
+        side = k.corridor("side corridor", [(-9, 12), (0, 12), (0, 12 + arm_m)])
+        k.entrance(side, 0)
+        y0 = 12 + arm_m + t
+        end = Room(f"R{len(k.b.rooms) + 1}", "", [(-2, y0), (2, y0), (2, y0 + depth),
+                                                   (-2, y0 + depth)], (0, y0 + depth / 2))
+        k.b.rooms.append(end)
+        k.b.doors.append(Door(f"D{len(k.b.doors) + 1}", side.id, end.id,
+                              (0, 12 + arm_m + t / 2), o.door_width_m, (1, 0), (0, 1), 1))
+        rooms = [end]
+        rooms += k.rooms(side, 1, "left", 0.3, arm_m - 0.6, 1)      # east of the arm
+        rooms += k.rooms(side, 0, "left", 1, 7, 2)
+        _number(rooms, 101)
+        return _finish(k.b)
+
+    return layout
+
+
+@pytest.mark.parametrize("arm_m,rotation", [(4.0, 0.0), (4.5, 0.0), (4.0, 20.0)])
+def test_a_door_at_the_end_of_a_short_arm_round_a_corner_is_a_turn_into_it(monkeypatch,
+                                                                            arm_m, rotation):
+    """The same arm at a corridor's corner (no junction): "go 11 m, the 4th door on your
+    left" (4 m) or "the 1st door on your right" (4.5 m) before. Shorter arms are not
+    perceived as a leg of the centre line at all (the door put at the corridor's end):
+    not fixed."""
+    monkeypatch.setitem(synth._ALL_LAYOUTS, "corner", corner(arm_m))
+    plan = synth.generate(layout="corner", seed=3, rotation_deg=rotation)
+    routes = {r["to"]: r for r in plan.truth["routes"] if r["from"] == "entrance"}
+    assert (routes["101"]["side"], len(routes["101"]["turn_angles_deg"])) == ("ahead", 1)
+    for how, m in truth_and_perceived(plan, "corner"):
+        names = sorted(routes)
+        answers = infer_routes(m, [(entrance_node(m), room_node(m, n)) for n in names], RULES)
+        for name, ans in zip(names, answers):
+            want = routes[name]
+            td = ans.target_door
+            assert _words(ans) == [band_word(RULES, a) for a in want["turn_angles_deg"]], \
+                (how, name, ans.text())
+            assert (td.side, td.ordinal) == (want["side"], want["ordinal_from_turn"]), \
+                (how, name, ans.text())
