@@ -879,6 +879,91 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
         dropped += [DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late]
     return out, dropped
 
+
+def _bent(x: Instruction) -> float:
+    """The centre line's summed bends (degrees, positive right) of step ``x``: the way the
+    line jogs there, whatever the walked path made of it."""
+    return sum(a for _, a in x.bends)
+
+
+def fold_jog_through_door(instructions: list[Instruction], at_m, across,
+                          threshold_deg: float, merges, within_m: float,
+                          breaks=()) -> list[Instruction]:
+    """A centre line jogging through a door: two steps whose bends turn the opposite ways,
+    the first a turn or the door passed straight on, the second a turn, with one door
+    passed through at or between them, that the walk puts less than ``within_m`` apart
+    (metres; ``at_m(i)``: walked metres to route position ``i``; settle_m, the distance a
+    heading change must last to be a turn), are the one turn the walker makes across that
+    door, or none. ``across(x, y, door, lo, hi)`` gives ``(to_door, total)`` (degrees,
+    positive right; None when it cannot tell: the steps stay), the walked heading change
+    from before the first step ``x`` to the normal of the door passed through at route
+    position ``door`` and to after the second ``y`` (chords within route positions
+    ``lo``/``hi``: the turn steps before and after, None: the walk's ends). ``total``
+    reaching ``threshold_deg`` (and ``merges`` false) is one turn through the door, of that
+    angle; else "go through the door" (a "continue" at it, its angle ``total``). After a
+    door passed straight on only the second turn's veto is asked (none: the door's step
+    stands alone; one: it stays, the first choice in the space entered). A door the walker
+    turns into and back from (``to_door`` and the rest, ``total - to_door``, each a turn,
+    the opposite ways: a door in the corridor's side wall, a room crossed diagonally beyond
+    it) keeps both steps.
+
+    :func:`plan_instructions` never groups bends across a door passed through and
+    :func:`fold_close_turns` joins only turns under :data:`SHORT_WALK_M` apart, so a door
+    in a wall across the way, the centre line jogging to it and back, was "turn normal
+    right through the door and go 1 m / turn normal left" where the walker bears on
+    through it (willow room AC -> V: +107 at the door, -66 0.6 m on, the walker bearing
+    +36 right, the door's normal 10 degrees off the way walked), or, the door's own turn
+    vetoed, "go through the door and go 1 m / turn light left" where the walker walks
+    straight on (two corridors offset by 1.2 m, tests/test_directions_jog_through_door.py).
+    A foyer where the walker turns, walks ``within_m`` or more and turns again keeps both
+    turns; so do two turns the same way (round a wall's end). Junctions and doors passed
+    straight on between them are part of it (at most one door in all: two doors keep their
+    places). Never across a ride (``breaks``: the edge ``k -> k + 1`` changes level).
+    docs/angles.md "A jog through a door"."""
+    out = sorted(instructions, key=lambda x: x.index)
+
+    def turning(a: float) -> bool:
+        return abs(a) >= threshold_deg and not merges(a)
+
+    i = 0
+    while i + 1 < len(out):
+        x = out[i]
+        k = i + 1
+        while (k < len(out) and out[k].kind == "continue" and out[k].decision in
+               JUNCTION + ("door",) and at_m(out[k].index) - at_m(x.index) < within_m):
+            k += 1
+        y = out[k] if k < len(out) else None
+        run = out[i:k + 1]
+        doors = [z for z in run if z.decision == "door"]
+        got = None
+        if (y is not None and y.kind == "turn"
+                and (x.kind == "turn" or (x.kind == "continue" and x.decision == "door"))
+                and _bent(x) * _bent(y) < 0.0 and len(doors) == 1
+                and at_m(y.index) - at_m(x.index) < within_m
+                and not any(x.index <= r < y.index for r in breaks)):
+            lo = next((z.index for z in reversed(out[:i]) if z.kind in ("turn", "leave")),
+                      None)
+            hi = next((z.index for z in out[k + 1:] if z.kind == "turn"), None)
+            got = across(x, y, doors[0].index, lo, hi)
+        if got is None:
+            i += 1
+            continue
+        to_door, total = got
+        rest = wrap_deg(total - to_door)
+        total = round(wrap_deg(total), 2)
+        if (turning(to_door) and turning(rest) and to_door * rest < 0.0) or \
+                (x.kind == "continue" and turning(total)):
+            # the walker turns through a door beside the way and back (two turns), or
+            # turns in the space entered beyond a door passed straight on (its choice)
+            i += 1
+            continue
+        out[i:k + 1] = [Instruction(index=doors[0].index, node=doors[0].node, angle_deg=total,
+                                    kind="turn" if turning(total) else "continue",
+                                    bends=tuple(b for z in run for b in z.bends),
+                                    decision="door")]
+        i += 1
+    return out
+
 # --------------------------------------------------------------------------- landmarks
 
 def _article_for(template: str, landmark: str) -> str:

@@ -407,6 +407,44 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr, dropped = dirs.fold_close_turns(instr, dropped, at_m, rules.turning_threshold_deg,
                                            lambda a: rules.band_for(a).merge, breaks=rides,
                                            end=end)
+
+    def walked_across(x, y, t: int, lo, hi):
+        # the walker's heading change from before turn x's bends to after turn y's on the
+        # walked path (kbs.walked.heading_change), with the one from before to the normal of
+        # the door passed through at route position t (kbs.walked.through_doorway: the
+        # walker passes a doorway facing along it); chords settle_m long, half of it clear
+        # of the bends (the taut path's veer round a door's jamb is no heading), not past
+        # the turn steps before (lo) and after (hi), nor doors passed through before x and
+        # after y. None when the door's normal or a heading is unknown
+        from kbs.walked import heading_change, through_doorway
+
+        # (the walk is pulled by the veto of the turns asked about: two turns, checked)
+        if w is None or isinstance(model, bld.BuildingModel):
+            return None
+        normal = _entered_normal(model, nodes, s0, end, t)
+        if normal is None:
+            return None
+        a = min(_bend_positions(nodes, x))
+        b = max(_bend_positions(nodes, y))
+        wm, m = w.node_m, model.scale.m_per_px
+        lo_m = max(float(wm[s0]), *(float(wm[k]) for k in through if k < x.index),
+                   float(wm[lo]) if lo is not None else 0.0)
+        hi_m = min(float(wm[end]), *(float(wm[k]) for k in through if k > y.index),
+                   float(wm[hi]) if hi is not None else math.inf)
+        way = way_in(a, through) if any(k < a for k in through) else facing()["start"]
+        total = heading_change(w, m, float(wm[a]), float(wm[b]), settle / 2.0, settle,
+                               lo_m, hi_m, start_heading=way)
+        door = through_doorway(w, m, float(wm[a]), float(wm[t]), settle / 2.0, settle, lo_m,
+                               normal, way)
+        if total is None or door is None:
+            return None
+        return door[0], total
+
+    # two turns the opposite ways across a door, closer than settle_m: the walker's one
+    # turn there, or none (a door in a wall across the way, the centre line jogging to it)
+    instr = dirs.fold_jog_through_door(instr, at_m, walked_across, rules.turning_threshold_deg,
+                                       lambda a: rules.band_for(a).merge, settle,
+                                       breaks=rides)
     # the walk the steps are measured on: each room passed through at its turn's station
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False) if w is None
                          else w)
@@ -1039,3 +1077,12 @@ def waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]
                 out.append(p)
                 levels.append(lv)
     return out, levels
+
+
+def _bend_positions(nodes: list[str], x) -> list[int]:
+    """The route positions of instruction ``x``'s bends (its group: the nodes of
+    ``x.bends`` nearest its place ``x.index``), its place alone without bends."""
+    def near(name: str) -> int:
+        return min((i for i, n in enumerate(nodes) if n == name),
+                   key=lambda i: abs(i - x.index), default=x.index)
+    return [near(n) for n, _ in x.bends] or [x.index]
