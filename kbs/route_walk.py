@@ -863,19 +863,29 @@ def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, 
     ``w``, stations ``node_m``, chords ``away_m``/``chord_m``, not before ``lo_m``,
     ``start_heading`` nearer than that: kbs.walked.through_doorway) stays within the
     threshold of the door's normal into the space entered and of the walked path's heading
-    across the doorway. Else None: the centre line's turn stands (rule 2 of docs/angles.md
-    "A door passed through": a walker turning into a side door, or turning beyond the
-    doorway onto the centre line of the space entered, as the door node's own bend says).
+    across the doorway. A door node turning by the threshold itself is walked straight
+    through only when the walked heading after the door stays within the threshold of
+    the heading before (the value returned then): a centre line jogging through a door in
+    a wall across the way, its bend the other way before the door dropped (docs/angles.md
+    "A jog through a door"). Else None: the centre line's turn stands (rule 2 of
+    docs/angles.md "A door passed through": a walker turning into a side door, or turning
+    beyond the doorway onto the centre line of the space entered, as the door node's own
+    bend says).
 
     A centre line weaving before a door (a junction's bend towards a side opening, then
     back) sums to a turn the walker walking straight through the doorway never makes:
     willow AE -> J, +70 and -38 1.5-2.2 m before door D53 told "turn normal right through
     the door" on a walk straight through it (docs/angles.md "A weave before a door")."""
-    from kbs.walked import through_doorway
+    from kbs.walked import heading_change, through_doorway
 
     t = next((i for i in through if a <= i <= b), None)
-    if t is None or t != b or abs(float(angles[t - 1])) >= threshold_deg:
+    if t is None or t != b:
         return None
+    # the door's node turning by the threshold itself: the jog of a centre line through a
+    # door in a wall across the way (its bend the other way dropped before it, the
+    # walked path not turning there) or the walker's turn into a side door; the walked
+    # heading after the door tells them apart (below)
+    own = abs(float(angles[t - 1])) >= threshold_deg
     # the group's other bends lie in the space before the door
     before = doormod.space_before(model, nodes, t)
     if any(abs(float(angles[i - 1])) > 1e-6 and model.nodes[nodes[i]].space != before
@@ -888,6 +898,17 @@ def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, 
                            away_m, chord_m, lo_m, normal, start_heading)
     if turn is None or max(abs(turn[0]), abs(turn[1])) >= threshold_deg:
         return None
+    if own:
+        # ... straight through only when the walked heading after the door stays the way
+        # through it too (two corridors end to end, the second's line 1.3 m aside: +35
+        # 2.3 m before the door, dropped, and the door's -36 told "turn normal left through
+        # the door" for a walk straight on; docs/angles.md "A jog through a door")
+        after = heading_change(w, model.scale.m_per_px, float(node_m[a]), float(node_m[t]),
+                               away_m, chord_m, lo_m, float(node_m[end]),
+                               start_heading=start_heading)
+        if after is None or abs(after) >= threshold_deg:
+            return None
+        return after
     return turn[1]
 
 

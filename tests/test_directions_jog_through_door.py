@@ -5,9 +5,9 @@ door, about +36).
 
 Generated plan (``perception.synth``, a layout made here from its builder): corridor west
 runs east 14 m from the entrance; beyond a 0.2 m wall across its east end, corridor east
-runs on east 14 m, its centre line :data:`OFFSET_M` to the right (south) of the first's; a
-door between the two corridors in that wall, where the corridors overlap (0.7 m wide, its
-normal east, along the way walked). Rooms 101-103 north of the west corridor, 104-106
+runs on east 14 m, its centre line 1.2 or 1.3 m (``offset``) to the right (south) of the
+first's; a door between the two corridors in that wall, where the corridors overlap (0.7 or
+0.6 m wide, its normal east, along the way walked). Rooms 101-103 north of the west corridor, 104-106
 south and 107-109 north of the east one. Perceived as the benchmark does, each room on the
 east corridor asked from the entrance.
 
@@ -16,11 +16,15 @@ door"), the target's door on its side, counted from the door passed through (the
 generator's truth, ``side`` and ``ordinal``). (The generator's own route graph jogs from
 the west corridor's line to the door's centre and on to the east corridor's, +80 and -80
 degrees 0.6 m apart: the graph of centre lines, not a walker's turns; the walker's
-heading is the corridors', east on both sides of the door.) The perceived centre line
-bends +28 1.3 m before the door (the door's own step, vetoed by the walked path: "go
-through the door") and -29 1.3 m after it, a turn of its own before this change: "go
-through the door and go 1 m / turn light left" (turn normal left with the plan rotated
-25 degrees), for a walk straight on.
+heading is the corridors', east on both sides of the door.) Offset 1.2 m: the perceived
+centre line bends +28 1.3 m before the door (the door's own step, vetoed by the walked
+path: "go through the door") and -29 1.3 m after it, a turn of its own before this change:
+"go through the door and go 1 m / turn light left" (turn normal left with the plan rotated
+25 degrees), for a walk straight on (``kbs.directions.fold_jog_through_door``). Offset
+1.3 m: +35 2.3 m before the door (dropped by the walked veto) and -36 at the door's node,
+"turn normal left through the door" (``kbs.route_walk._straight_through_door``: the walked
+heading after the door decides when the door's node turns itself). Rooms 105-109 (104's
+door is within a metre of the joint, its leg the arrival's).
 
 The unit tests below take :func:`kbs.directions.fold_jog_through_door` on hand-made steps:
 a side door turned into and back from keeps both turns, so do turns the same way and
@@ -39,12 +43,13 @@ from perception.synth.building import Door
 from perception.synth.layouts import _Builder, _finish, _number
 
 RULES = load_rules()
-OFFSET_M = 1.2        # the east corridor's line right of the west one's (corridors 2 m)
-LENGTH_M = 14.0       # each corridor's length
+LENGTH_M = 14.0       # each corridor's length (metres; corridors 2 m wide)
 
 
-def jog(o, rng):
-    """The two corridors and the door between them (metres, y down: south is +y)."""
+def jog(o, rng, offset_m: float):
+    """The two corridors, the east one's line ``offset_m`` right of the west one's, and the
+    door between them (metres, y down: south is +y)."""
+    OFFSET_M = offset_m
     k = _Builder(o, rng)
     w, t = o.corridor_width_m, o.wall_m
     west = k.corridor("corridor west", [(0.0, 0.0), (LENGTH_M, 0.0)])
@@ -63,24 +68,26 @@ def jog(o, rng):
     return _finish(k.b)
 
 
-def _perceived(monkeypatch, rotation: float):
+def _perceived(monkeypatch, offset: float, rotation: float):
     from perception.pipeline import perceive_array
 
-    monkeypatch.setitem(synth._ALL_LAYOUTS, "jog", jog)
+    monkeypatch.setitem(synth._ALL_LAYOUTS, "jog", lambda o, rng: jog(o, rng, offset))
     plan = synth.generate(layout="jog", seed=3, rotation_deg=rotation)
     tr = plan.truth
     return tr, perceive_array(plan.image, tr["m_per_px"], plan.annotations, name="jog")
 
 
+@pytest.mark.parametrize("offset", [1.2, 1.3])
 @pytest.mark.parametrize("rotation", [0.0, 25.0])
-def test_a_jog_through_a_door_across_the_way_is_walked_straight_on(monkeypatch, rotation):
-    tr, m = _perceived(monkeypatch, rotation)
-    for name in ("104", "105", "106", "107", "108", "109"):
+def test_a_jog_through_a_door_across_the_way_is_walked_straight_on(monkeypatch, offset,
+                                                                   rotation):
+    tr, m = _perceived(monkeypatch, offset, rotation)
+    for name in ("105", "106", "107", "108", "109"):
         route = next(r for r in tr["routes"] if r["to"] == name)
         assert len(route["doors_through"]) == 1 and sum(route["turn_angles_deg"]) == \
             pytest.approx(0.0, abs=0.1)
         ans = infer_route(m, entrance_node(m), room_node(m, name), RULES)
-        what = f"{name} @{rotation}: " + " | ".join(s.text for s in ans.steps)
+        what = f"{name} {offset} m @{rotation}: " + " | ".join(s.text for s in ans.steps)
         assert ans.turns == 0 and not [s for s in ans.steps if s.kind == "turn"], what
         assert ans.steps[1].text.startswith("Go through the door"), what
         td = ans.target_door
