@@ -463,6 +463,44 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr, dropped = dirs.fold_close_turns(instr, dropped, at_m, rules.turning_threshold_deg,
                                            lambda a: rules.band_for(a).merge, breaks=rides,
                                            end=end)
+
+    def walked_across(x, y, t: int, lo, hi):
+        # the walker's heading change from before turn x's bends to after turn y's on the
+        # walked path (kbs.walked.heading_change), with the one from before to the normal of
+        # the door passed through at route position t (kbs.walked.through_doorway: the
+        # walker passes a doorway facing along it); chords settle_m long, half of it clear
+        # of the bends (the taut path's veer round a door's jamb is no heading), not past
+        # the turn steps before (lo) and after (hi), nor doors passed through before x and
+        # after y. None when the door's normal or a heading is unknown
+        from kbs.walked import heading_change, through_doorway
+
+        # (the walk is pulled by the veto of the turns asked about: two turns, checked)
+        if w is None or isinstance(model, bld.BuildingModel):
+            return None
+        normal = _entered_normal(model, nodes, s0, end, t)
+        if normal is None:
+            return None
+        a = min(_bend_positions(nodes, x))
+        b = max(_bend_positions(nodes, y))
+        wm, m = w.node_m, model.scale.m_per_px
+        lo_m = max(float(wm[s0]), *(float(wm[k]) for k in through if k < x.index),
+                   float(wm[lo]) if lo is not None else 0.0)
+        hi_m = min(float(wm[end]), *(float(wm[k]) for k in through if k > y.index),
+                   float(wm[hi]) if hi is not None else math.inf)
+        way = way_in(a, through) if any(k < a for k in through) else facing()["start"]
+        total = heading_change(w, m, float(wm[a]), float(wm[b]), settle / 2.0, settle,
+                               lo_m, hi_m, start_heading=way)
+        door = through_doorway(w, m, float(wm[a]), float(wm[t]), settle / 2.0, settle, lo_m,
+                               normal, way)
+        if total is None or door is None:
+            return None
+        return door[0], total
+
+    # two turns the opposite ways across a door, closer than settle_m: the walker's one
+    # turn there, or none (a door in a wall across the way, the centre line jogging to it)
+    instr = dirs.fold_jog_through_door(instr, at_m, walked_across, rules.turning_threshold_deg,
+                                       lambda a: rules.band_for(a).merge, settle,
+                                       breaks=rides)
     # the walk the steps are measured on: each room passed through at its turn's station
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False) if w is None
                          else w)
@@ -881,19 +919,29 @@ def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, 
     ``w``, stations ``node_m``, chords ``away_m``/``chord_m``, not before ``lo_m``,
     ``start_heading`` nearer than that: kbs.walked.through_doorway) stays within the
     threshold of the door's normal into the space entered and of the walked path's heading
-    across the doorway. Else None: the centre line's turn stands (rule 2 of docs/angles.md
-    "A door passed through": a walker turning into a side door, or turning beyond the
-    doorway onto the centre line of the space entered, as the door node's own bend says).
+    across the doorway. A door node turning by the threshold itself is walked straight
+    through only when the walked heading after the door stays within the threshold of
+    the heading before (the value returned then): a centre line jogging through a door in
+    a wall across the way, its bend the other way before the door dropped (docs/angles.md
+    "A jog through a door"). Else None: the centre line's turn stands (rule 2 of
+    docs/angles.md "A door passed through": a walker turning into a side door, or turning
+    beyond the doorway onto the centre line of the space entered, as the door node's own
+    bend says).
 
     A centre line weaving before a door (a junction's bend towards a side opening, then
     back) sums to a turn the walker walking straight through the doorway never makes:
     willow AE -> J, +70 and -38 1.5-2.2 m before door D53 told "turn normal right through
     the door" on a walk straight through it (docs/angles.md "A weave before a door")."""
-    from kbs.walked import through_doorway
+    from kbs.walked import heading_change, through_doorway
 
     t = next((i for i in through if a <= i <= b), None)
-    if t is None or t != b or abs(float(angles[t - 1])) >= threshold_deg:
+    if t is None or t != b:
         return None
+    # the door's node turning by the threshold itself: the jog of a centre line through a
+    # door in a wall across the way (its bend the other way dropped before it, the
+    # walked path not turning there) or the walker's turn into a side door; the walked
+    # heading after the door tells them apart (below)
+    own = abs(float(angles[t - 1])) >= threshold_deg
     # the group's other bends lie in the space before the door
     before = doormod.space_before(model, nodes, t)
     if any(abs(float(angles[i - 1])) > 1e-6 and model.nodes[nodes[i]].space != before
@@ -906,6 +954,17 @@ def _straight_through_door(model: PlanModel, nodes: list[str], angles, s0: int, 
                            away_m, chord_m, lo_m, normal, start_heading)
     if turn is None or max(abs(turn[0]), abs(turn[1])) >= threshold_deg:
         return None
+    if own:
+        # ... straight through only when the walked heading after the door stays the way
+        # through it too (two corridors end to end, the second's line 1.3 m aside: +35
+        # 2.3 m before the door, dropped, and the door's -36 told "turn normal left through
+        # the door" for a walk straight on; docs/angles.md "A jog through a door")
+        after = heading_change(w, model.scale.m_per_px, float(node_m[a]), float(node_m[t]),
+                               away_m, chord_m, lo_m, float(node_m[end]),
+                               start_heading=start_heading)
+        if after is None or abs(after) >= threshold_deg:
+            return None
+        return after
     return turn[1]
 
 
@@ -1151,3 +1210,12 @@ def waypoints(model: PlanModel, nodes: list[str], edge_ids: list[str]
                 out.append(p)
                 levels.append(lv)
     return out, levels
+
+
+def _bend_positions(nodes: list[str], x) -> list[int]:
+    """The route positions of instruction ``x``'s bends (its group: the nodes of
+    ``x.bends`` nearest its place ``x.index``), its place alone without bends."""
+    def near(name: str) -> int:
+        return min((i for i, n in enumerate(nodes) if n == name),
+                   key=lambda i: abs(i - x.index), default=x.index)
+    return [near(n) for n, _ in x.bends] or [x.index]
