@@ -67,19 +67,26 @@ def test_a_door_at_the_end_of_a_short_arm_is_a_turn_into_it(monkeypatch, arm_m, 
     r = routes["101"]
     assert ([round(a) for a in r["turn_angles_deg"]], r["side"], r["ordinal_from_turn"]) \
         == ([90], "ahead", 1)
-    for how, m in truth_and_perceived(plan, "near_end"):
+    for how, answers in _every_room_as_the_truth(plan, "near_end", routes):
+        ans = answers["101"]
+        assert ans.steps[-1].text == "The target is the door ahead", (how, ans.text())
+
+
+def _every_room_as_the_truth(plan, layout: str, routes: dict):
+    """``(how, {room: answer})`` per graph (truth's, perceived) of ``plan``, each room's
+    answer from the entrance asserted against the truth's ``routes``: its turn words, door
+    side and ordinal."""
+    for how, m in truth_and_perceived(plan, layout):
         names = sorted(routes)
         answers = infer_routes(m, [(entrance_node(m), room_node(m, n)) for n in names], RULES)
         for name, ans in zip(names, answers):
             want = routes[name]
             td = ans.target_door
-            # every room's answer: its turn words, door side and ordinal as the truth's
             assert _words(ans) == [band_word(RULES, a) for a in want["turn_angles_deg"]], \
                 (how, name, ans.text())
             assert (td.side, td.ordinal) == (want["side"], want["ordinal_from_turn"]), \
                 (how, name, ans.text())
-        ans = answers[names.index("101")]
-        assert ans.steps[-1].text == "The target is the door ahead", (how, ans.text())
+        yield how, dict(zip(names, answers))
 
 
 def corner(arm_m: float):
@@ -117,13 +124,5 @@ def test_a_door_at_the_end_of_a_short_arm_round_a_corner_is_a_turn_into_it(monke
     plan = synth.generate(layout="corner", seed=3, rotation_deg=rotation)
     routes = {r["to"]: r for r in plan.truth["routes"] if r["from"] == "entrance"}
     assert (routes["101"]["side"], len(routes["101"]["turn_angles_deg"])) == ("ahead", 1)
-    for how, m in truth_and_perceived(plan, "corner"):
-        names = sorted(routes)
-        answers = infer_routes(m, [(entrance_node(m), room_node(m, n)) for n in names], RULES)
-        for name, ans in zip(names, answers):
-            want = routes[name]
-            td = ans.target_door
-            assert _words(ans) == [band_word(RULES, a) for a in want["turn_angles_deg"]], \
-                (how, name, ans.text())
-            assert (td.side, td.ordinal) == (want["side"], want["ordinal_from_turn"]), \
-                (how, name, ans.text())
+    for _ in _every_room_as_the_truth(plan, "corner", routes):
+        pass
