@@ -379,6 +379,36 @@ def _turn_start(g: list[int], angles, threshold_deg: float) -> int:
     return out
 
 
+def _walked_most(g: list[int], at: int, net: float, cum_m, angles, inner, walked_turn,
+                 settle_m: float, threshold_deg: float) -> int:
+    """The route position of group ``g``'s bends where the walked path turns most on the
+    side of the group's turn ``net`` (degrees, positive right), at least ``threshold_deg``;
+    else ``at`` (the place chosen before). Each bend's walked turn (``walked_turn(i, i,
+    away, chord_m=...)`` of :func:`plan_instructions`) is measured on chords that keep
+    clear of the neighbouring bends (``inner``: every bent or decision position; ``cum_m``
+    metres along the route): starting a quarter of the room to the nearer neighbour from
+    the bend (at most settle_m / 2, metres) and :func:`_chord_within` long, so that each
+    bend reads its own turn, not the one a few metres on."""
+    bent = [i for i in inner if abs(float(angles[i - 1])) > 1e-6]
+    best, best_w = at, None
+    for i in g:
+        if abs(float(angles[i - 1])) <= 1e-6:
+            continue
+        k = bent.index(i)
+        before = cum_m[i] - cum_m[bent[k - 1]] if k > 0 else math.inf
+        after = cum_m[bent[k + 1]] - cum_m[i] if k + 1 < len(bent) else math.inf
+        room = min(before, after)
+        away = min(settle_m / 2.0, room / 4.0)
+        chord = _chord_within(room, away, settle_m) if room < math.inf else settle_m
+        w = walked_turn(i, i, away, chord_m=chord)
+        if w is None:
+            continue
+        w = float(w) * (1.0 if net > 0.0 else -1.0)      # on the group's side
+        if w >= threshold_deg and (best_w is None or w > best_w):
+            best, best_w = i, w
+    return best
+
+
 def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, end: int,
                       decisions: dict[int, str], gap_m: list[float], threshold_deg: float,
                       merges, walked_turn=None, walked_m=None,
@@ -736,6 +766,15 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # a door passed through in the group is where its step is (it is the choice)
             at = next((i for i in g if i in doors), dec[0]) if dec else \
                 max(g, key=lambda i: abs(float(angles[i - 1])))
+            if turn and not dec and walked_turn is not None and corner_max_m is not None \
+                    and cum_m[g[-1]] - cum_m[g[0]] > corner_max_m + 1e-9:
+                # a group spanning more than a corner (corner_max_m, a few strides) in an
+                # open area, where the decision distance is the area's width: its step is
+                # where the walked path turns, not at its largest bend (floor848 room A ->
+                # D: +88, -74, +55, +35 over 10 m summed to one right, told at the +88
+                # where the walker walks straight on; they turn right 9 m later)
+                at = _walked_most(g, at, net, cum_m, angles, inner, walked_turn,
+                                  settle, threshold_deg)
             if turn and at in ride_ends:
                 # a turn is no step at a ride's ends (the ride step is told there): at its
                 # largest bend off them, else it is the ride's own (stepping into a lift)
