@@ -827,9 +827,13 @@ def heading_change(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
             # another corridor's wall parallel to the way walked (the end wall of a short
             # arm off a junction, across the arm) is reached round the bends, a turn. (No
             # distance off the walker's line tells it: beside doors across a hall lie up to
-            # 5.7 m off it, the arm's end 2.5 m; a wall between them does.)
-            if labels is None or arrival_px is None or own_wall(labels, mine, at, arrival_px,
-                                                                 n, m_per_px):
+            # 5.7 m off it, the arm's end 2.5 m; a wall between them does.) Not from the
+            # walk's start itself (the point clamped to lo_m): an entrance or a door stepped
+            # through lies in the space's boundary, and the line from it along that boundary
+            # runs in the wall (held-out concourse s125 room 105, 8 m from the entrance: a
+            # turn told for a door beside the walker).
+            if labels is None or arrival_px is None or a_m - away_m <= lo + 1e-9 or \
+                    own_wall(labels, mine, at, arrival_px, n, m_per_px):
                 return 0.0
         return None if after is None else _turn(before, after)
     return _turn(before, after)

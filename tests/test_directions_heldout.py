@@ -113,3 +113,17 @@ def test_crossing_a_concourse_to_a_door_in_its_far_wall_is_no_turn():
     concourse s123 rooms 131 and 133 the same, crossed at 77 degrees)."""
     img, plan = seated_concourse(18, 20)
     assert misses(img, plan) == []
+
+
+@pytest.mark.parametrize("seed", [10, 23])
+def test_a_door_beside_the_walk_just_inside_a_concourse_is_no_turn(seed):
+    """Room 105 of the seated concourse, 12 m from the entrance: its door's wall runs along
+    the way walked and it lies ahead, a door beside the walker. The check that such a door
+    is in the walker's own wall (kbs.walked.own_wall, for a door at the end of a short arm
+    off a junction) was made from the walk's start, the entrance in the concourse's end
+    wall, and its line along the door's wall ran inside that wall: "go 8 m, turn normal
+    left and go 4 m, the 1st door on your left" for "go 12 m, the 3rd door on your left"
+    (held-out s125 the same)."""
+    img, plan = seated_concourse(seed, 20)
+    near = [x for x in misses(img, plan) if int(x.split(":")[0]) <= 112]
+    assert near == []
