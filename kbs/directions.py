@@ -945,7 +945,7 @@ def _bent(x: Instruction) -> float:
 
 def fold_jog_through_door(instructions: list[Instruction], at_m, across,
                           threshold_deg: float, merges, within_m: float,
-                          breaks=()) -> list[Instruction]:
+                          breaks=(), oblique=None) -> list[Instruction]:
     """A centre line jogging through a door: two steps whose bends turn the opposite ways,
     the first a turn or the door passed straight on, the second a turn, with one door
     passed through at or between them, that the walk puts less than ``within_m`` apart
@@ -962,7 +962,11 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
     stands alone; one: it stays, the first choice in the space entered). A door the walker
     turns into and back from (``to_door`` and the rest, ``total - to_door``, each a turn,
     the opposite ways: a door in the corridor's side wall, a room crossed diagonally beyond
-    it) keeps both steps.
+    it) keeps both steps, unless ``oblique(door, to_door)`` (None: never) says the walker
+    passes that doorway on the heading before, ``to_door`` degrees off its normal (its
+    opening seen that way wide enough for them: no turn to face it). Nor is the pair asked
+    only when the centre line's bends turn the opposite ways: so may the two steps' own
+    (walked) angles.
 
     :func:`plan_instructions` never groups bends across a door passed through and
     :func:`fold_close_turns` joins only turns under :data:`SHORT_WALK_M` apart, so a door
@@ -982,6 +986,15 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
     def turning(a: float) -> bool:
         return abs(a) >= threshold_deg and not merges(a)
 
+    def opposite(x: Instruction, y: Instruction) -> bool:
+        # the centre line jogs (its bends the opposite ways), or the two steps say so: a
+        # turn's angle is the walked heading change over its group, which may turn the
+        # other way from the line's bends (office_a room S -> J: the door's group bent
+        # -62, +30 on the centre line, the walk across the open area bearing +53 right
+        # into the door, then "turn normal left" 1 m on where the walker bears left once)
+        return _bent(x) * _bent(y) < 0.0 or (x.kind == "turn"
+                                             and x.angle_deg * y.angle_deg < 0.0)
+
     i = 0
     while i + 1 < len(out):
         x = out[i]
@@ -995,7 +1008,7 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         got = None
         if (y is not None and y.kind == "turn"
                 and (x.kind == "turn" or (x.kind == "continue" and x.decision == "door"))
-                and _bent(x) * _bent(y) < 0.0 and len(doors) == 1
+                and opposite(x, y) and len(doors) == 1
                 and at_m(y.index) - at_m(x.index) < within_m
                 and not any(x.index <= r < y.index for r in breaks)):
             lo = next((z.index for z in reversed(out[:i]) if z.kind in ("turn", "leave")),
@@ -1008,8 +1021,13 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         to_door, total = got
         rest = wrap_deg(total - to_door)
         total = round(wrap_deg(total), 2)
-        if (turning(to_door) and turning(rest) and to_door * rest < 0.0) or \
-                (x.kind == "continue" and turning(total)):
+        # (a doorway passed obliquely is no side door: office_a room S -> J, across an open
+        # area heading NE to a 0.95 m door 53 degrees off, then north up the corridor
+        # beyond, was "turn normal right through the door and go 1 m / turn normal left"
+        # where the walker bears left once)
+        side = (turning(to_door) and turning(rest) and to_door * rest < 0.0
+                and not (oblique is not None and oblique(doors[0].index, to_door)))
+        if side or (x.kind == "continue" and turning(total)):
             # the walker turns through a door beside the way and back (two turns), or
             # turns in the space entered beyond a door passed straight on (its choice)
             i += 1

@@ -498,9 +498,18 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
 
     # two turns the opposite ways across a door, closer than settle_m: the walker's one
     # turn there, or none (a door in a wall across the way, the centre line jogging to it)
+    def oblique(t: int, to_door: float) -> bool:
+        # the walker passes the door at route position t on a heading to_door degrees off
+        # its normal: its opening seen along that heading (width x cos) is a shoulder
+        # breadth or more (directions.toml pass_width_m)
+        door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
+        d = model.doors.get(door_id) if door_id else None
+        return d is not None and d.width_m * max(math.cos(math.radians(to_door)), 0.0) >= \
+            rules.decision("pass_width_m") - 1e-9
+
     instr = dirs.fold_jog_through_door(instr, at_m, walked_across, rules.turning_threshold_deg,
                                        lambda a: rules.band_for(a).merge, settle,
-                                       breaks=rides)
+                                       breaks=rides, oblique=oblique)
     # the walk the steps are measured on: each room passed through at its turn's station
     return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False) if w is None
                          else w)

@@ -345,7 +345,8 @@ _BAND = {
 # directions.toml [decisions]: where a step is given (docs/rules.md, docs/angles.md).
 DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "merge_max_m": 4.0,
                      "stub_max_m": 2.0, "bypass_max_m": 20.0, "jog_min_m": 1.0,
-                     "jog_max_width_m": 4.0, "walked_margin_deg": 30.0}
+                     "jog_max_width_m": 4.0, "walked_margin_deg": 30.0,
+                     "pass_width_m": 0.5}
 _DECISIONS = {
     "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                     help="a heading change must last this far; closer bends are summed"),
@@ -363,6 +364,8 @@ _DECISIONS = {
                            help="... at junctions of corridors at most this wide"),
     "walked_margin_deg": Key("float", required=False, lo=0.0, hi=180.0, unit="deg",
                              help="a walked turn this far from the centre line's is said"),
+    "pass_width_m": Key("float", required=False, lo=0.0, hi=5.0, unit="m",
+                        help="a doorway this wide seen along the heading is passed on it"),
 }
 # directions.toml [landmarks]: what may name a turn ("turn left at the lifts").
 LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")

@@ -153,3 +153,40 @@ def test_turns_the_same_way_far_apart_or_without_a_door_stay():
     out, asked = _fold([_step(0, 45.0, decision="door"), _step(1, 50.0, decision="door"),
                         _step(2, -50.0), _step(5, 30.0)], (0.0, 0.0))
     assert asked == [(1, 2, 1, 0, 5)]
+
+
+def test_a_doorway_passed_obliquely_is_no_side_door():
+    # (office_a room S -> J: across an open area heading NE to a 0.95 m door 53 degrees off
+    # its normal, then north up the corridor beyond; the door's group bent -62, +30 on the
+    # centre line, walked +53: "turn normal right through the door and go 1 m / turn normal
+    # left" where the walker bears left once, about -32)
+    x = Instruction(1, "N1", 53.0, "turn", (("N0", -62.0), ("N1", 30.0)), "door")
+    steps = [x, _step(2, -75.0)]
+    asked = []
+
+    def oblique(door, to_door):
+        asked.append((door, to_door))
+        return True
+
+    out = fold_jog_through_door(steps, lambda i: AT_M[i], lambda *a: (53.0, -32.0),
+                                RULES.turning_threshold_deg,
+                                lambda a: RULES.band_for(a).merge, 2.0, oblique=oblique)
+    assert asked == [(1, 53.0)]
+    assert [(x.index, x.kind, x.decision, x.angle_deg) for x in out] == \
+        [(1, "turn", "door", -32.0)]
+    # a doorway the walker cannot pass on that heading (willow P -> BM, 89 degrees off): a
+    # side door, both turns kept; so without the oblique check
+    for ob in (lambda door, to_door: False, None):
+        out = fold_jog_through_door(steps, lambda i: AT_M[i], lambda *a: (53.0, -32.0),
+                                    RULES.turning_threshold_deg,
+                                    lambda a: RULES.band_for(a).merge, 2.0, oblique=ob)
+        assert [(x.index, x.kind) for x in out] == [(1, "turn"), (2, "turn")]
+
+
+def test_the_doorway_seen_along_the_heading_is_a_shoulder_breadth():
+    # directions.toml pass_width_m: a 0.95 m door 53 degrees off is passed on the heading
+    # (0.57 m seen that way); a 1.68 m door 89 degrees off is not (0.03 m)
+    import math
+
+    w = RULES.decision("pass_width_m")
+    assert 0.95 * math.cos(math.radians(53.0)) >= w > 1.68 * math.cos(math.radians(89.0))
