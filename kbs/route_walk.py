@@ -167,6 +167,12 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         bearing = float(np.degrees(np.arctan2(way[0] * to[1] - way[1] * to[0], way @ to)))
         return bearing * bend > 0 and abs(bearing) >= rules.turning_threshold_deg
 
+    def pulled():
+        # the route's walked path (kbs.walked), pulled once, on first asking (None: none)
+        if "w" not in walk:
+            walk["w"] = walked_of(model, graph, path, edges, clear_m)
+        return walk["w"]
+
     def veto(a: int, b: int, g: float, chord_m: float | None = None):
         from kbs.walked import across_to_door, heading_change
 
@@ -175,9 +181,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         # place the group is (beyond a door, the last before the arrival) is not
         chord = settle if chord_m is None else chord_m
 
-        if "w" not in walk:
-            walk["w"] = walked_of(model, graph, path, edges, clear_m)
-        w = walk["w"]
+        w = pulled()
         if w is None:
             return None
         if through:
@@ -271,9 +275,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
 
         if not isinstance(model, bld.BuildingModel) and model.labels is None:
             return None
-        if "w" not in walk:
-            walk["w"] = walked_of(model, graph, path, edges, clear_m)
-        w = walk["w"]
+        w = pulled()
         if w is None:
             return None
         chord = settle if chord_m is None else chord_m
@@ -334,9 +336,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
 
         if not isinstance(model, bld.BuildingModel) and model.labels is None:
             return None
-        if "w" not in walk:
-            walk["w"] = walked_of(model, graph, path, edges, clear_m)
-        w = walk["w"]
+        w = pulled()
         if w is None:
             return None
         wm = w.node_m
@@ -358,9 +358,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     def door_leave():
         # the walker's turn out of the origin's door metres before the start node: from its
         # normal to the walked heading on the way to the node (kbs.building.level_leave)
-        if "w" not in walk:
-            walk["w"] = walked_of(model, graph, path, edges, clear_m)
-        w = walk["w"]
+        w = pulled()
         at = door_m(w)
         if at is None:
             return None
@@ -502,8 +500,7 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         # the walker passes the door at route position t on a heading to_door degrees off
         # its normal: its opening seen along that heading (width x cos) is a shoulder
         # breadth or more (directions.toml pass_width_m)
-        door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
-        d = model.doors.get(door_id) if door_id else None
+        d = _door_through(model, nodes, end, s0, t)
         return d is not None and d.width_m * max(math.cos(math.radians(to_door)), 0.0) >= \
             rules.decision("pass_width_m") - 1e-9
 
@@ -901,12 +898,18 @@ def _at_door(through: list[int], a: int, b: int, node_m, away_m: float,
     return None
 
 
+def _door_through(model: PlanModel, nodes: list[str], end: int, s0: int, t: int):
+    """The door (:class:`cognitive_map.Door`) passed through at route position ``t``
+    (:func:`kbs.doors.doors_passed_through`), None when none is."""
+    door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
+    return model.doors.get(door_id) if door_id else None
+
+
 def _entered_normal(model: PlanModel, nodes: list[str], s0: int, end: int, t: int):
     """The unit normal (pixels) of the door passed through at route position ``t`` into
     the space entered there (the way the walker faces passing its opening), None when the
     door, the space before it or the one entered is not known."""
-    door_id = doormod.doors_passed_through(model, nodes, end, s0).get(t)
-    door = model.doors.get(door_id) if door_id else None
+    door = _door_through(model, nodes, end, s0, t)
     before = doormod.space_before(model, nodes, t)
     if door is None or before is None or model.labels is None:
         return None
@@ -1098,8 +1101,7 @@ def _last_turn_onto_door(model: PlanModel, rules: RuleBase, nodes: list[str], en
         return instr
     # the group's bends' route positions (a group is told at one of its nodes and may
     # hold bends after it: a U-turn up a link, told at its first corner)
-    where = {n: i for i, n in enumerate(nodes) if s0 < i < end}
-    pos = sorted(where[n] for n, _ in last.bends if n in where)
+    pos = sorted(i for i in _bend_positions(nodes, last) if s0 < i < end)
     if not pos or any(pos[0] <= i <= last.index for i in through):
         return instr
     a, b = pos[0], max(pos[-1], last.index)
