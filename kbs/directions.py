@@ -272,17 +272,70 @@ class Instruction:
     kind: str
     bends: tuple[tuple[str, float], ...]
     decision: str = ""
+    rule: str = ""      # the bend rule (BEND_RULES) that merged its bends; "" for one bend
+    why: str = ""       # what that rule found there, in words, for the trace
 
 
 @dataclass(frozen=True)
 class DroppedBend:
     """Bends of the centre line that give no instruction: their summed ``angle_deg`` is
     below the threshold (or in a merging band), or ``walked_deg``, the walked path's turn
-    across them, is (no turn the walker makes), and no decision is made there."""
+    across them, is (no turn the walker makes), and no decision is made there. ``rule``
+    (a key of :data:`BEND_RULES`) dropped them, ``why`` says what it found."""
 
     bends: tuple[tuple[str, float], ...]
     angle_deg: float
     walked_deg: float | None = None
+    rule: str = ""
+    why: str = ""
+
+
+#: The rules that merge a route's bends into one step or drop them (``Instruction.rule``,
+#: ``DroppedBend.rule``): what each says, and the rule-file settings (file, key) it reads.
+#: The fact trace names the rule of every MergedBends and DroppedBends fact with these
+#: settings' lines (kbs.engine route_turns, ``cogmap why``; docs/angles.md "Which rule
+#: merged a bend").
+BEND_RULES: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
+    "corner": ("bends within the decision distance (max(settle_m, merge_widths corridor "
+               "widths)) of a group's first bend are one corner, their summed angle",
+               (("directions.toml", "decisions.settle_m"),
+                ("directions.toml", "decisions.merge_widths"))),
+    "settle": ("a heading held less than settle_m between two turns is no turn of its own: "
+               "the two are one group again",
+               (("directions.toml", "decisions.settle_m"),)),
+    "weave": ("two groups the walked path does not both turn at (a strand hop, a weave "
+              "round seating) are one group again",
+              (("directions.toml", "decisions.settle_m"),
+               ("directions.toml", "decisions.merge_widths"))),
+    "walked-corner": ("two turns the walked path puts within the decision distance are one "
+                      "corner for the walker",
+                      (("directions.toml", "decisions.merge_widths"),)),
+    "below-threshold": ("a group whose bends sum to less than the turning threshold is no "
+                        "turn", (("routing.toml", "routing.turning_threshold_deg"),)),
+    "straight-band": ("a group whose summed angle lies in a band with merge = true is "
+                      "walked straight on", (("directions.toml", "band"),)),
+    "walked-veto": ("a group the walked path (chords settle_m long) crosses turning by less "
+                    "than the turning threshold, or the other way, is no turn",
+                    (("directions.toml", "decisions.settle_m"),
+                     ("routing.toml", "routing.turning_threshold_deg"))),
+    "ride": ("a turn at a ride's ends with no bend off them is the ride's own (stepping "
+             "into a lift)", ()),
+    "close-turns": (f"two turns the walk puts under {SHORT_WALK_M:g} m apart are one turn "
+                    "(no 0 m steps)", ()),
+    "after-arrival": ("a turn the walker reaches no earlier than the target's door is no "
+                      "step: they have arrived", ()),
+    "jog-through-door": ("a centre line jogging through a door (two turns the opposite ways "
+                         "within settle_m) is the walker's one turn across it, or none",
+                         (("directions.toml", "decisions.settle_m"),
+                          ("directions.toml", "decisions.pass_width_m"))),
+    "door-ahead": ("a turn onto the target door's node where the door lies ahead is none: "
+                   "the walker walks on into it",
+                   (("doors.toml", "doors.ahead_deg"), ("doors.toml", "doors.ahead_back_m"))),
+}
+
+
+def _bends_text(bends) -> str:
+    return " ".join(f"{n} {a:+.0f}" for n, a in bends)
 
 
 def wrap_deg(a: float) -> float:
@@ -692,6 +745,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             if legs is not None:
                 net = round(_side_kept(net, wrap_deg(legs)), 2)
         turn = turning(net)
+        gone = ""           # the rule that made a turning group no turn (BEND_RULES)
         w = None
         # a turn of a jog between two junctions is a choice of way, told however little
         # the walked path veers across the link (in a 2 m corridor a 2 m link is crossed at
@@ -745,6 +799,7 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
             # other way is the walker's next corner seen from this one, not this turn)
             turn = in_jog or w is None or (abs(w) >= threshold_deg
                                            and (w * net > 0.0 or min(abs(w), abs(net)) > 135.0))
+            gone = "" if turn else "walked-veto"
             # a turn the walker makes much as drawn: the walked path turns the same way by
             # half the centre line's angle or more, and by twice the turning threshold (a
             # walker easing round seating or across a hall to a door veers by less: -25
@@ -782,16 +837,43 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 if off:
                     at = max(off, key=lambda i: abs(float(angles[i - 1])))
                 else:
-                    turn = False
+                    turn, gone = False, "ride"
             # a step kept at its decision point where the walked path does not turn (a
             # hall's centre line swinging round an island) is a "continue" with the
             # walker's heading change, not the centre line's turning-band angle
             said = net if turn or w is None else round(wrap_deg(w), 2)
+            rule, why = because(g, bends, net, w, gone, kept=True)
             return Instruction(index=at, node=nodes[at], angle_deg=said,
                                kind="turn" if turn else "continue", bends=bends,
-                               decision=decisions.get(at, ""))
+                               decision=decisions.get(at, ""), rule=rule, why=why)
+        rule, why = because(g, bends, net, w, gone, kept=False)
         return DroppedBend(bends=bends, angle_deg=net,
-                           walked_deg=None if w is None else round(w, 2))
+                           walked_deg=None if w is None else round(w, 2), rule=rule, why=why)
+
+    # the rule a group was joined again by (its first position: (rule, why)), for the trace
+    joined: dict[int, tuple[str, str]] = {}
+
+    def because(g, bends, net: float, w, gone: str, kept: bool) -> tuple[str, str]:
+        # which bend rule (BEND_RULES) made group g one step, or none, and what it found
+        again = joined.get(g[0])
+        if gone == "walked-veto":
+            return gone, (f"the walked path turns {w:+.0f} across {_bends_text(bends)} "
+                          f"(summed {net:+.0f})")
+        if gone == "ride":
+            return gone, f"{_bends_text(bends)} at a ride's ends: the ride's own turn"
+        if kept:
+            if len(bends) < 2:
+                return again if again else ("", "")
+            span = cum_m[g[-1]] - cum_m[g[0]]
+            return again if again else (
+                "corner", f"{len(bends)} bends within {span:.1f} m of the first "
+                          f"(decision distance {max(gap_m[i] for i in g):.1f} m): one corner")
+        if abs(net) < threshold_deg:
+            rule, said = "below-threshold", f"{net:+.0f} is under {threshold_deg:g} degrees"
+        else:
+            rule, said = "straight-band", (f"{net:+.0f} lies in a band that merges"
+                                           + (f" ({band_of(net)})" if band_of else ""))
+        return (again[0], f"{again[1]}: summed {net:+.0f}, no turn") if again else (rule, said)
 
     def turn_step(x) -> bool:
         return isinstance(x, Instruction) and x.kind == "turn"
@@ -845,6 +927,11 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                 <= 180.0 + 1e-6):
             back_at.discard(groups[k + 1][0])
             ab = groups[k] + groups[k + 1]
+            where = f"{nodes[groups[k][0]]} and {nodes[groups[k + 1][0]]}"
+            joined[ab[0]] = (("settle", f"the heading held {held:.1f} m between {where}, "
+                                        f"under settle_m = {settle:g} m")
+                             if held < settle - 1e-9 else
+                             ("weave", f"the walker does not make both turns, at {where}"))
             groups[k:k + 2] = [ab]
             judged[k:k + 2] = [judge(ab)]
             k = max(k - 1, 0)
@@ -880,6 +967,10 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
                         and not (judged[k].angle_deg * judged[k + 1].angle_deg < 0.0
                                  and held > settle + 1e-6)):
                     ab = a + b
+                    joined[ab[0]] = ("walked-corner",
+                                     f"the walked path puts the turns at {nodes[a[0]]} and "
+                                     f"{nodes[b[0]]} {near:.1f} m apart, within the decision "
+                                     f"distance {max(gap_m[a[-1]], gap_m[b[0]]):.1f} m")
                     groups[k:k + 2] = [ab]
                     judged[k:k + 2] = [judge(ab)]
                     continue
@@ -958,21 +1049,27 @@ def fold_close_turns(instructions: list[Instruction], dropped: list[DroppedBend]
         door = next((z for z in run if z.decision == "door"), None)
         place = x if x.kind == "leave" or door is None else door
         turn = abs(net) >= threshold_deg and not merges(net)
+        why = (f"the turns at {x.node} and {y.node} are {at_m(y.index) - at_m(x.index):.2f} m "
+               f"apart on the walk, under {SHORT_WALK_M:g} m")
         if turn or (place.decision and x.kind != "leave"):
             out[i:k + 1] = [Instruction(index=place.index, node=place.node, angle_deg=net,
                                         kind=x.kind if turn and x.kind == "leave" else
                                         "turn" if turn else "continue",
-                                        bends=bends, decision=place.decision)]
+                                        bends=bends, decision=place.decision,
+                                        rule="close-turns", why=f"{why}: one of {net:+.0f}")]
         else:
             # (only x and y turned: a junction between them is passed straight on; the
             # door between them, if any, is the place, kept above)
             out[i:k + 1] = run[1:-1]
-            dropped.append(DroppedBend(bends=x.bends + y.bends, angle_deg=net))
+            dropped.append(DroppedBend(bends=x.bends + y.bends, angle_deg=net,
+                                       rule="close-turns", why=f"{why}: they sum to {net:+.0f}"))
     if end is not None:
         late = [x for x in out if x.kind == "turn" and round(at_m(end) - at_m(x.index), 3) <= 0
                 and not any(x.index <= k < end for k in breaks)]
         out = [x for x in out if x not in late]
-        dropped += [DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late]
+        dropped += [DroppedBend(bends=x.bends, angle_deg=x.angle_deg, rule="after-arrival",
+                                why=f"the turn at {x.node} is reached with the target's door")
+                    for x in late]
     return out, dropped
 
 
@@ -1074,7 +1171,11 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         out[i:k + 1] = [Instruction(index=doors[0].index, node=doors[0].node, angle_deg=total,
                                     kind="turn" if turning(total) else "continue",
                                     bends=tuple(b for z in run for b in z.bends),
-                                    decision="door")]
+                                    decision="door", rule="jog-through-door",
+                                    why=f"the centre line jogs through the door at "
+                                        f"{doors[0].node} ({x.node} to {y.node}, "
+                                        f"{at_m(y.index) - at_m(x.index):.1f} m): the walker "
+                                        f"turns {total:+.0f} across it")]
         i += 1
     return out
 

@@ -167,13 +167,25 @@ class Turn(Fact):
     decision, prev, next, door (the door passed through there, decision "door")."""
 
 
+def _by(fact) -> str:
+    """ " by <rule> [<settings>]: <why>" of a MergedBends or DroppedBends fact, for the
+    trace note (kbs.explain reads it back for ``cogmap why --step``)."""
+    if not fact.get("rule"):
+        return ""
+    return f" by {fact['rule']}" + (f" [{fact['settings']}]" if fact["settings"] else "") + \
+        f": {fact['why']}"
+
+
 class MergedBends(Fact):
-    """Bends of the centre line summed into the instruction at node ``at``: bends, angle_deg."""
+    """Bends of the centre line summed into the instruction at node ``at``: bends, angle_deg;
+    rule (the bend rule that merged them, kbs.directions.BEND_RULES), settings (the lines
+    of the rule-file settings it reads), why (what it found there)."""
 
 
 class DroppedBends(Fact):
     """Bends of the centre line that give no instruction: bends, angle_deg (their sum),
-    walked_deg (the walked path's turn across them, when that is why)."""
+    walked_deg (the walked path's turn across them, when that is why); rule, settings, why:
+    the bend rule that dropped them, as for MergedBends."""
 
 
 class Direction(Fact):
@@ -271,6 +283,13 @@ class RouteEngine(TracingEngine):
 
     def _src(self, file: str, key: str) -> str:
         return self.rules.source(file, key)
+
+    def _bend_rule(self, rule: str) -> dict:
+        # a bend rule's name and the lines of the settings it reads, for the trace
+        if not rule:
+            return {}
+        return {"rule": rule, "settings": ", ".join(f"{self.rules.source(f, k)} {k}"
+                                                    for f, k in dirs.BEND_RULES[rule][1])}
 
     # -- edge costs: the profile, then each policy in the order of the rule files
     @Rule(Request(profile=MATCH.p),
@@ -504,10 +523,12 @@ class RouteEngine(TracingEngine):
                       door=through.get(x.index, "") if x.decision == "door" else "")
                  for x in instr]
         merged = [MergedBends(at=x.node, angle_deg=x.angle_deg,
-                              bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends))
+                              bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends),
+                              why=x.why, **self._bend_rule(x.rule))
                   for x in instr if len(x.bends) > 1]
         gone = [DroppedBends(angle_deg=d.angle_deg,
                              bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]),
+                             why=d.why, **self._bend_rule(d.rule),
                              **({} if d.walked_deg is None else {"walked_deg": d.walked_deg}))
                 for d in dropped]
         src = self.rules.decision_source("settle_m")
@@ -519,11 +540,11 @@ class RouteEngine(TracingEngine):
                 f"of a group's first bend summed (a turn back after settle_m is the next "
                 f"turn): {len(merged)} merged, {len(dropped)} dropped")
         parts = [f"merged {' '.join(m['bends'])} into {m['angle_deg']:+.0f} at {m['at']}"
-                 for m in merged[:6]]
+                 f"{_by(m)}" for m in merged]
         parts += [f"dropped {' '.join(d['bends'])} (sum {d['angle_deg']:+.0f}"
                   + (f"; the walked path turns {d['walked_deg']:+.0f}" if "walked_deg" in d
-                     else "") + ")"
-                  for d in gone[:6]]
+                     else "") + f"){_by(d)}"
+                  for d in gone[:12]]
         self.explain(src, note + ("; " + "; ".join(parts) if parts else ""))
         label = "walked path" if walked is not None else "no walked path (centre line)"
         self.declare(RouteWalk(rank=r, nodes=ns, edges=edges, end=end, at=at,

@@ -133,6 +133,45 @@ def explain_route(answer: RouteAnswer) -> str:
     return "\n".join(lines)
 
 
+#: One merged group in the route_turns firing's note (kbs.engine, ``_by``): "merged <bends>
+#: into <angle> at <node>[ by <rule> [<settings>]: <why>]", parts separated by "; ".
+_MERGED = re.compile(r"merged (?P<bends>[^;]+?) into (?P<angle>[+-]?\d+) at (?P<at>[^\s;]+)"
+                     r"(?: by (?P<rule>[\w-]+)(?: \[(?P<settings>[^\]]*)\])?: (?P<why>[^;]*))?"
+                     r"(?=; |$)")
+
+
+#: One dropped group in that note: "dropped <bends> (sum <angle>[; the walked path turns
+#: <walked>])[ by <rule> [<settings>]: <why>]".
+_DROPPED = re.compile(r"dropped (?P<bends>[^;(]+?) \(sum (?P<angle>[+-]?\d+)"
+                      r"(?:; the walked path turns (?P<walked>[+-]?\d+))?\)"
+                      r"(?: by (?P<rule>[\w-]+)(?: \[(?P<settings>[^\]]*)\])?: (?P<why>[^;]*))?"
+                      r"(?=; |$)")
+
+
+def _dropped_text(ix: "_Index", answer: RouteAnswer, n: int) -> list[str]:
+    """The bends of the centre line on step ``n``'s stretch (from its node up to the next
+    step's) that give no step, each with the bend rule that dropped it."""
+    nodes = list(answer.nodes)
+    here = answer.steps[n - 1].node
+    nxt = next((s.node for s in answer.steps[n:] if s.node in nodes), None)
+    lo = nodes.index(here) if here in nodes else 0
+    hi = nodes.index(nxt) if nxt is not None else len(nodes)
+    on = set(nodes[lo:hi])
+    out = []
+    for f in ix.rule("route_turns"):
+        for got in _DROPPED.finditer(f.note):
+            if not set(got["bends"].split()[0::2]) & on:     # "<node> <angle>" pairs
+                continue
+            line = f"  dropped {got['bends']} (summed {got['angle']} degrees"
+            line += (f", the walked path turns {got['walked']})" if got["walked"] else ")")
+            if got["rule"]:
+                line += f" by the bend rule {got['rule']!r}" + \
+                    (f" [{got['settings']}]" if got["settings"] else "") + f": {got['why']}"
+            out.append(line)
+    return (["bends of the centre line on this step that give no step of their own:"] + out
+            if out else [])
+
+
 def explain_step(answer: RouteAnswer, n: int) -> str:
     """Why step ``n`` (1-based) says what it says: its band, angle and distance."""
     if not 1 <= n <= len(answer.steps):
@@ -147,12 +186,7 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
         lines.append(f"start at {step.node}: walk {step.distance_m:.1f} m"
                      + (f" to {nxt.node}, where the next instruction begins" if nxt and nxt.node
                         else ""))
-        dropped = [(f, a) for f in ix.rule("route_turns") for a in f.asserted
-                   if "DroppedBends(" in a]
-        if dropped:
-            lines.append("bends of the centre line that give no step (summed, below the "
-                         f"turning threshold; {dropped[0][0].source}):")
-            lines += [f"       {a.split(' ', 1)[-1]}" for _, a in dropped[:10]]
+        lines += _dropped_text(ix, answer, n)
         # the turn out of the origin room's door the step says ("leave 104, turn ...")
         leave = [f for f in ix.rule("classify_turn")
                  if any(" kind=leave," in a for a in f.asserted)]
@@ -171,10 +205,16 @@ def explain_step(answer: RouteAnswer, n: int) -> str:
         return "\n".join(lines)
     lines.append(fire.note)
     lines += [f"  from {m}" for m in fire.matched if " Turn(" in m]
-    merged = [(f, a) for f in ix.rule("route_turns") for a in f.asserted
-              if "MergedBends(" in a and f"at={step.node}," in a]
-    for f, a in merged:
-        lines.append(f"  the bends summed into it ({f.source}): {a.split(' ', 1)[-1]}")
+    for f in ix.rule("route_turns"):
+        for got in _MERGED.finditer(f.note):
+            if got["at"] != step.node:
+                continue
+            lines.append(f"  the bends summed into it: {got['bends']}, {got['angle']} degrees")
+            if got["rule"]:
+                lines.append(f"  merged by the bend rule {got['rule']!r}"
+                             + (f" [{got['settings']}]" if got["settings"] else "")
+                             + f": {got['why']}")
+    lines += _dropped_text(ix, answer, n)
     # sentences expert.toml `say` rules added to this step (Caution facts)
     said = [f for f in ix.firings if any(f"Caution(order={n}," in x for x in f.asserted)]
     for f in said:

@@ -1072,7 +1072,9 @@ def _straight_on_to_door_ahead(model: PlanModel, rules: RuleBase, nodes: list[st
                               leg_start=leg0):
         return instr, dropped
     return ([x for x in instr if x not in late],
-            dropped + [dirs.DroppedBend(bends=x.bends, angle_deg=x.angle_deg) for x in late])
+            dropped + [dirs.DroppedBend(bends=x.bends, angle_deg=x.angle_deg, rule="door-ahead",
+                                        why=f"the target door is ahead of the turn at {x.node}")
+                       for x in late])
 
 
 def _last_turn_onto_door(model: PlanModel, rules: RuleBase, nodes: list[str], end: int,
