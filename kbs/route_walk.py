@@ -331,8 +331,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
         # settle_m past them (the taut path's veer round the door's jamb is no heading),
         # and ending a stride short of route position ``nxt`` (the centre line's next turn,
         # or the arrival: the walked path cuts that corner before its node). None when the
-        # heading is unknown or that leaves less than a stride of path
-        from kbs.walked import STRIDE_M, heading_change
+        # heading is unknown or that leaves less than MIN_CHORD_M of path
+        from kbs.walked import MIN_CHORD_M, STRIDE_M, heading_change
 
         if not isinstance(model, bld.BuildingModel) and model.labels is None:
             return None
@@ -348,8 +348,12 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
             return None
         a_m, b_m = float(wm[s0]), float(wm[folded])
         stop = min(float(wm[nxt]), float(wm[end])) - STRIDE_M
-        start = min(b_m + min(gap[s0], settle / 2.0), stop - STRIDE_M)
-        if start < b_m:
+        # (with less than a stride of path left past the folded bends the chord is what
+        # is left, never before them, as kbs.walked.heading_change slides a chord the end
+        # cuts short: floor302 room AK -> C, a foyer crossed 1.3 m past the door and the
+        # next turn 2 m past it, left 0.98 m, and no walked leave at all)
+        start = max(b_m, min(b_m + min(gap[s0], settle / 2.0), stop - STRIDE_M))
+        if stop - start < MIN_CHORD_M:
             return None
         stop = min(stop, start + settle)
         return heading_change(w, model.scale.m_per_px, a_m, b_m, start - b_m, stop - start,
@@ -600,9 +604,14 @@ def _leave_window(model: PlanModel, nodes: list[str], seg_m, s0: int, end: int,
     """The last route position whose bend belongs to the leave turn at the origin room's
     door (route position ``s0``, :func:`kbs.doors.walk_start`): the positions after it
     nearer along the centre line (``seg_m``, the route's edge lengths in metres) than
-    ``settle_m``, up to (not including) the arrival ``end``, a room, a door passed through
+    ``settle_m``, up to (not including) the arrival ``end``, a door passed through
     (:func:`kbs.doors.doors_passed_through`) or a change of level. ``s0`` itself when there
-    is none, or the walk does not leave a room.
+    is none, or the walk does not leave a room. A room's node within ``settle_m`` of the
+    door is in it: a foyer the door opens into, crossed on the way out, is where the walker
+    turns out of the door, not a turn of its own (floor302 room AK -> C: the foyer's node
+    1.3 m past AK's door; stopped there, the leave was the door node's +22, "light right",
+    and the foyer's +85 a second right turn for the walker's one; docs/angles.md "Leaving a
+    room").
 
     A turn is where the heading changes and stays changed over ``settle_m`` (issue 11):
     a door's node whose foot fell a few pixels beside a junction of the centre line (willow
@@ -616,7 +625,7 @@ def _leave_window(model: PlanModel, nodes: list[str], seg_m, s0: int, end: int,
     last, acc = s0, 0.0
     for i in range(s0 + 1, end):
         acc += float(seg_m[i - 1])
-        if acc >= settle_m or i in through or model.nodes[nodes[i]].kind == "room" \
+        if acc >= settle_m or i in through \
                 or level is not None and level(nodes[i]) != level(nodes[s0]):
             break
         last = i
