@@ -961,7 +961,10 @@ def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     target door (centre ``door_px``, the unit normal of its opening ``door_normal``, pixels)
     angles across the space the walker is in to a door in the wall alongside the way walked:
     the walked path's last corner before the door lies within ``away_m`` of the group, from
-    it the walk runs straight to the door, less than 45 degrees off the heading before (over
+    it the walk runs straight to the door (to where the walked path reaches it, not to its
+    centre: a wide door's centre may lie metres aside of the way walked, floor848 room A ->
+    D, a 50 degree turn into a passage read as a 23 degree bearing to the centre of the
+    door at its end), less than 45 degrees off the heading before (over
     ``chord_m`` ending ``away_m`` before ``a_m``, not before ``lo_m``), the door's wall runs
     along that heading (within 45 degrees) more than along the way across, and the door lies
     ahead. In a hall or concourse the walker bears across to the door they are counting on
@@ -1008,7 +1011,9 @@ def across_to_door(walked: Walked, m_per_px: float, a_m: float, b_m: float, away
     if s1 - s0 < MIN_CHORD_M:
         return False
     at = _at(px, cum, s1)
-    before, after = at - _at(px, cum, s0), q - corner
+    # (the way on is the walked path's, from the corner to where it reaches the door: a
+    # wide door's centre lies metres aside of it, and the bearing to it is no way walked)
+    before, after = at - _at(px, cum, s0), _at(px, cum, reach) - corner
     nb, na = float(np.hypot(*before)), float(np.hypot(*after))
     if nb < 1e-9 or na < 1e-9:
         return False
