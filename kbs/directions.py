@@ -864,10 +864,16 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         if kept:
             if len(bends) < 2:
                 return again if again else ("", "")
-            span = cum_m[g[-1]] - cum_m[g[0]]
-            return again if again else (
-                "corner", f"{len(bends)} bends within {span:.1f} m of the first "
-                          f"(decision distance {max(gap_m[i] for i in g):.1f} m): one corner")
+            span, reach = cum_m[g[-1]] - cum_m[g[0]], max(gap_m[i] for i in g)
+            if again:
+                return again
+            if span <= reach + 1e-6:
+                return "corner", (f"{len(bends)} bends within {span:.1f} m of the first "
+                                  f"(decision distance {reach:.1f} m): one corner")
+            # (chained on past the first's reach: near the arrival, or onto a door)
+            return "corner", (f"{len(bends)} bends over {span:.1f} m, each within the "
+                              f"decision distance of the one before, up to the arrival or a "
+                              f"door passed through: one corner")
         if abs(net) < threshold_deg:
             rule, said = "below-threshold", f"{net:+.0f} is under {threshold_deg:g} degrees"
         else:
