@@ -1224,6 +1224,14 @@ def _way_from(chain: list, i: int, min_px: float):
     return None
 
 
+#: Metres: a door whose centre lies within this of straight across from the door walked
+#: through just before a turn (along the new way) is across it, not behind it: perception
+#: places a door's centre to a pixel or two (5-10 cm at 0.05 m/px), and two doors drawn
+#: face to face are told as the generator's truth counts them, the one across passed
+#: first after the turn (kbs.doors.doors_along_path).
+ACROSS_M = 0.1
+
+
 def behind_start(q, way, c, across_px: float) -> bool:
     """Is the door centred at ``c`` behind a walker who starts at ``q`` heading ``way``
     (pixels), or straight across from their own door? Its centre less than ``across_px``
@@ -1410,7 +1418,24 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         # never passed after it
         q, e = chain[bounds[k]], d.centre_px
         back_px = ((e[0] - q[0]) * h1[0] + (e[1] - q[1]) * h1[1]) / math.hypot(*h1)
-        return k - 1 if back_px < -0.5 * d.width_m / m else k
+        if back_px < -0.5 * d.width_m / m:
+            return k - 1
+        # stepping through a door into the corridor and turning at once, a door across the
+        # corridor whose centre lies behind the door walked through, along the new way, is
+        # straight ahead of the walker before the turn and never passed after it (the
+        # corridors' junction, where the restart is, may lie past the door walked through:
+        # a T whose stem's door is 0.3-0.6 m off its axis counted the door across as the
+        # 1st on the left for a right turn, tests/test_doors_across_a_door_walked_through.py)
+        t = max((i for i in passed if bounds[k - 1] <= i < bounds[k]), default=None)
+        if t is None or st[bounds[k]] - st[t] > max(2.0 * float(
+                model.nodes[nodes[bounds[k]]].clearance_m or 0.0), BESIDE_NEAR_M) / m:
+            return k
+        # (by more than ACROSS_M: one straight across, as perception places two door
+        # centres, is after the turn, as the generator's truth counts it: a suite's hall
+        # whose first door faces the front door 2.5 cm off)
+        g = model.doors[passed[t]].centre_px
+        back_px = ((e[0] - g[0]) * h1[0] + (e[1] - g[1]) * h1[1]) / math.hypot(*h1)
+        return k - 1 if back_px < -ACROSS_M / m else k
 
     later: list[int] = []
     for i, d in enumerate(cands):
