@@ -1,14 +1,15 @@
 """A candidate route as a walker walks it: turn angles, instructions, walked path and the
 route's pixel polyline. Pure functions over a plan model and its graph arrays
 (``kbs.routing.Graph``); the engine's rules call them (``count_turnings``, ``route_turns``,
-``k_shortest``) and the inference benchmark's baseline calls the same functions bare.
+``k_shortest``) and the inference benchmark's baseline calls the same functions bare. The
+questions a candidate's instructions ask of its walked path are
+:class:`kbs.walked_questions.WalkedQuestions`.
 
 Units: metres along the route, degrees (positive right), pixels ``(col, row)``.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -40,7 +41,14 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                    clear_m: float) -> CandidateWalk:
     """The walk of one candidate (node indices ``path``, edge indices ``edges`` of
     ``graph``): the functions the rules ``count_turnings`` and ``route_turns`` rest on, as
-    one pure function (the inference benchmark's baseline calls it too)."""
+    one pure function (the inference benchmark's baseline calls it too).
+
+    It measures the candidate's centre line (turn angles, distances, doors and rooms passed
+    through, the leave window), hands that geometry to
+    :class:`kbs.walked_questions.WalkedQuestions`, whose bound methods answer what
+    :func:`kbs.directions.plan_instructions` asks of the walked path, and then
+    post-processes the steps (the leave turn, the door ahead, the last turn onto the door,
+    close turns, jogs through a door) on the same walk."""
     nodes = [graph.ids[i] for i in path]
     # nodes merged into one place give its turn to the walk's start or end (so a room's
     # door next to another door does not turn the corridor), else to a junction/turning
@@ -115,336 +123,44 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     gap = [settle if model.nodes[n].kind == "room" else
            max(settle, widths * 2.0 * float(model.nodes[n].clearance_m)) for n in nodes]
     # a turn is one the walked path makes too (kbs.walked.heading_change); the path is
-    # pulled only for a candidate with a turn to check
-    walk: dict = {}
+    # pulled only for a candidate with a turn to check: the questions the instructions ask
+    # of it (kbs.walked_questions; imported here, as it imports this module's helpers)
+    from kbs.walked_questions import WalkedQuestions
 
-    def facing() -> dict:
-        # the target door's normal onto the walker's side and the way the walker faces at
-        # the walk's start (into the building from an entrance, out of the origin room's
-        # door: kbs.doors.start_heading), once per candidate
-        if "normal" not in walk:
-            door = doormod.target_door(model, nodes, end)
-            mine = doormod.walker_labels(model, nodes, s0, end)
-            walk["normal"] = doormod.door_normal(model, door, mine) if door and mine else None
-            walk["door"] = door.centre_px if door else None
-            walk["mine"] = mine
-            walk["start"] = doormod.start_heading(model, nodes, s0, mine)
-        return walk
-
-    def turns_at(w):
-        # the walked stations the veto asks a room passed through at: the walk's point
-        # nearest where it turns in the room (_crossings_on_walk without its doors)
-        if "turns_at" not in walk:
-            walk["turns_at"] = _crossings_on_walk(w, graph.px[path], px, nodes, model).node_m
-        return walk["turns_at"]
-
-    def way_in(a: int, through):
-        # the way through the last door passed through before route position a: the
-        # centre line from that door to the next distinct node (pixels), None if none
-        t = max(i for i in through if i < a)
-        return next((px[k] - px[t] for k in range(t + 1, len(nodes))
-                     if float(np.hypot(*(px[k] - px[t]))) > 1e-9), None)
-
-    def _turns_to_door(a: int, b: int, through, w, g: float) -> bool:
-        # a choice whose heading after runs into the arrival (its chord after reaches the
-        # target's door) has no walked heading of its own: the centre line's turn stands
-        # when the target door lies that way from the way through the door, by at least
-        # threshold_deg (a 4 x 1.4 m hall entered through its long side, its west room's
-        # door 2 m along: "turn normal left", then the door ahead); a door the other way
-        # is for the walked check (office_a G -> S: the axis bends right, the walker bears
-        # left across the hall to S's door)
-        from kbs.walked import stations
-
-        q = facing()["door"]
-        if q is None or float(w.node_m[b]) + g + settle <= float(w.node_m[end]):
-            return False
-        way = way_in(a, through)
-        if way is None:
-            return False
-        bend = float(sum(angles[i - 1] for i in range(a, b + 1)))
-        s_a, cum = float(w.node_m[a]) / model.scale.m_per_px, stations(w)
-        to = np.asarray(q, dtype=float) - [np.interp(s_a, cum, w.px[:, k]) for k in (0, 1)]
-        bearing = float(np.degrees(np.arctan2(way[0] * to[1] - way[1] * to[0], way @ to)))
-        return bearing * bend > 0 and abs(bearing) >= rules.turning_threshold_deg
-
-    def pulled():
-        # the route's walked path (kbs.walked), pulled once, on first asking (None: none)
-        if "w" not in walk:
-            walk["w"] = walked_of(model, graph, path, edges, clear_m)
-        return walk["w"]
-
-    def veto(a: int, b: int, g: float, chord_m: float | None = None):
-        from kbs.walked import across_to_door, heading_change
-
-        # the chords' length: settle_m, or shorter to keep clear of a neighbouring turn
-        # (kbs.directions._chord_within); the headings are measured over it, the kind of
-        # place the group is (beyond a door, the last before the arrival) is not
-        chord = settle if chord_m is None else chord_m
-
-        w = pulled()
-        if w is None:
-            return None
-        if through:
-            # (a room passed through is where the walk turns in it: _crossings_on_walk)
-            # (which kind of choice it is stays by the full chord: a chord cut short of the
-            # door's own turn makes the first choice beyond it no less the first)
-            at = _at_door(through, a, b, turns_at(w), g, settle)
-            # the leg after the choice, to the target's door node (metres, straight line)
-            leg_m = float(np.hypot(*(px[end] - px[b]))) * model.scale.m_per_px
-            # a room passed through turns where its walk turns (room_crossing_px: in along
-            # the door's normal to the room's middle, then on to the next door), a model of
-            # the walker of its own: its turn stands, as the taut path cuts across a small
-            # hall (the suite's 1.2-1.8 m hall read as a room, walked along after the door)
-            crossed = any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1))
-            if at == "door" and not isinstance(model, bld.BuildingModel):
-                # the door's turn drawn in bends before it, in the space before: the
-                # walker makes it only if their heading changes before the doorway
-                # (_straight_through_door; docs/angles.md "A weave before a door")
-                lo = max([float(w.node_m[s0])] + [float(w.node_m[i]) for i in through
-                                                  if i < a])
-                way = way_in(a, through) if any(i < a for i in through) else \
-                    facing()["start"]
-                return _straight_through_door(model, nodes, angles, s0, end, through, a, b,
-                                              w, turns_at(w), g, chord, lo, way,
-                                              rules.turning_threshold_deg)
-            if at == "door" or (at == "after" and leg_m >= rules.door_ahead[1]
-                                and (crossed or isinstance(model, bld.BuildingModel)
-                                     or _turns_to_door(a, b, through, w, g))):
-                return None
-            if at == "after" and not isinstance(model, bld.BuildingModel):
-                # the first choice in the space beyond a door passed through: the walked
-                # path's heading change from the way through the door (the centre line
-                # from the door into the space, the leg the door's own turn is measured
-                # onto: the walker passes the doorway facing into it) to the way the walk
-                # goes on. Within ahead_back_m of the target's door (doors.toml) the leg
-                # gives the walker no heading of its own and the door's side decides
-                # (heading_change's arrival case); farther, in an open area (a corridor
-                # space) entered by a door, the centre line's node bend is the medial
-                # axis' (office_a G -> S: +32 "turn normal right" where the walker bears
-                # left to S's door), so the walked path says whether and which way the
-                # walker turns (docs/angles.md, "The first choice beyond a door")
-                way = way_in(a, through)
-                facing()
-                wm = w.node_m
-                return heading_change(w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g,
-                                      chord, float(wm[a]), float(wm[end]), walk["normal"],
-                                      walk["door"], start_heading=way, start_facing=True)
-        if isinstance(model, bld.BuildingModel):   # on the level the bends are on
-            return bld.level_heading_change(model, w, nodes, rides, a, b, g, chord, s0, end,
-                                            lo_m=door_m(w))
-        facing()
-        wm = w.node_m
-        if _round_corner_to_door(model, rules, px, cum, nodes, s0, end, a, b, g, settle,
-                                 float(wm[b]), float(wm[end]), walk["normal"], walk["door"]):
-            return None
-        # bearing across a hall to the target door beside the way walked is no turn
-        # (kbs.walked.across_to_door); at a junction among the bends, or crossing
-        # steeply, only to a door in the walker's own wall (kbs.walked.own_wall: a
-        # concourse's braid round its seating is no choice, a side corridor is)
-        held = [decisions[i] for i in range(a, b + 1) if i in decisions]
-        if all(k == "junction" for k in held) and across_to_door(
-                w, model.scale.m_per_px, float(wm[a]), float(wm[b]), g, chord,
-                float(wm[s0]), walk["normal"], walk["door"], labels=model.labels,
-                mine=walk["mine"], at_choice=bool(held)):
-            return 0.0
-        # a room passed through is asked where the walk turns in it (_crossings_on_walk)
-        tm = turns_at(w)
-        return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, chord,
-                              float(wm[s0]), float(wm[end]), walk["normal"], walk["door"],
-                              start_heading=walk["start"],
-                              start_facing=model.nodes[nodes[s0]].kind == "entrance",
-                              labels=model.labels, mine=walk["mine"])
-
-    def door_m(w):
-        # the route's walked metres at the origin's door metres before the start node (the
-        # walk on the origin's level starts there), None when there is none
-        if far is None or w is None:
-            return None
-        if "door_m" not in walk:
-            walk["door_m"] = bld.door_station(model, w, nodes, rides, s0, end, far)
-        return walk["door_m"]
-
-    def walked_angle(a: int, b: int, g: float, chord_m: float | None = None):
-        # the heading change the walker makes across the group of bends at route positions
-        # a..b (degrees, positive right; None when it cannot tell), to be said when it
-        # disagrees with the centre line's (kbs.directions.plan_instructions): the walked
-        # path's heading over chords g clear of the bends, or, at a door passed through, from
-        # that heading before to the door's normal into the space entered (the walker passes
-        # a doorway facing along it, however the taut path cuts through it)
-        from kbs.walked import heading_change, through_doorway
-
-        if not isinstance(model, bld.BuildingModel) and model.labels is None:
-            return None
-        w = pulled()
-        if w is None:
-            return None
-        chord = settle if chord_m is None else chord_m
-        if isinstance(model, bld.BuildingModel):
-            # on the level the bends are on (kbs.building.level_walked_angle), to the group's
-            # last bend (a lift's cabin or landing after it bends nothing: the heading after
-            # is the way into it); a door passed through or the first choice beyond it, a
-            # room crossed: the veto's own (walked_angle's cases below need the plan's labels)
-            if any(a <= i <= b for i in through) or \
-                    (through and _at_door(through, a, b, turns_at(w), g, settle) == "after") or \
-                    any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1)):
-                return None
-            last = max((i for i in range(a, b + 1) if abs(float(angles[i - 1])) > 1e-6),
-                       default=b)
-            return bld.level_walked_angle(model, w, nodes, rides, a, last, g, chord, s0, end,
-                                          lo_m=door_m(w))
-        facing()
-        wm, tm = w.node_m, turns_at(w)
-        lo = max([float(wm[s0])] + [float(wm[i]) for i in through if i < a])
-        way = way_in(a, through) if any(i < a for i in through) else walk["start"]
-        t = next((i for i in through if a <= i <= b), None)
-        if t is not None:
-            normal = _entered_normal(model, nodes, s0, end, t)
-            got = through_doorway(w, model.scale.m_per_px, float(tm[a]), float(tm[t]), g,
-                                  chord, lo, normal, way)
-            if got is None or got[0] * got[1] <= 0.0 or \
-                    abs(got[1]) < rules.turning_threshold_deg:
-                # (only where the walked path's own heading across the doorway turns the
-                # same way, by the threshold: else the door's normal is no way walked, a
-                # wide opening drawn as a door, its normal across the walk, on willow's
-                # AU -> Y read +57 for a -67 left the walker makes)
-                return None
-            return got[0]
-        if (through and _at_door(through, a, b, tm, g, settle) == "after") or \
-                any(model.nodes[nodes[i]].kind == "room" for i in range(a, b + 1)) or \
-                float(tm[b]) + g + chord > float(wm[end]) + 1e-9:
-            # (the first choice beyond a door, a room passed through (its walk turns where
-            # room_crossing_px puts it, a model of the walker of its own: the taut path cuts
-            # across a small hall read as a room, the suite's s10 hall A3 +90 walked +25),
-            # or a heading after that runs into the arrival: the existing veto judges those.
-            # By the arrival the walked heading
-            # is no leg's: a chord slid short of the target's door, or the bearing to it,
-            # measures the cut into the doorway, -125 for the generated turn back up a
-            # 2.6 m link to a door 2.5 m on, a U-turn, tests/test_directions_link_uturn.py)
-            return None
-        return heading_change(w, model.scale.m_per_px, float(tm[a]), float(tm[b]), g, chord,
-                              lo, float(wm[end]), start_heading=way)
-
-    def walked_leave(nxt: int):
-        # the walker's turn out of the origin's door: from the way they face stepping out
-        # of it (kbs.doors.start_heading) to the walked path's heading over a chord past
-        # the bends folded into the leave turn, up to settle_m long, starting up to half
-        # settle_m past them (the taut path's veer round the door's jamb is no heading),
-        # and ending a stride short of route position ``nxt`` (the centre line's next turn,
-        # or the arrival: the walked path cuts that corner before its node). None when the
-        # heading is unknown or that leaves less than MIN_CHORD_M of path
-        from kbs.walked import MIN_CHORD_M, STRIDE_M, heading_change
-
-        if not isinstance(model, bld.BuildingModel) and model.labels is None:
-            return None
-        w = pulled()
-        if w is None:
-            return None
-        wm = w.node_m
-        if isinstance(model, bld.BuildingModel):
-            # on the origin level's own run and plan (kbs.building.level_leave)
-            return bld.level_leave(model, w, nodes, rides, s0, end, float(wm[folded]),
-                                   min(float(wm[nxt]), float(wm[end])), gap[s0], settle)
-        if facing()["start"] is None:
-            return None
-        a_m, b_m = float(wm[s0]), float(wm[folded])
-        stop = min(float(wm[nxt]), float(wm[end])) - STRIDE_M
-        # (with less than a stride of path left past the folded bends the chord is what
-        # is left, never before them, as kbs.walked.heading_change slides a chord the end
-        # cuts short: floor302 room AK -> C, a foyer crossed 1.3 m past the door and the
-        # next turn 2 m past it, left 0.98 m, and no walked leave at all)
-        start = max(b_m, min(b_m + min(gap[s0], settle / 2.0), stop - STRIDE_M))
-        if stop - start < MIN_CHORD_M:
-            return None
-        stop = min(stop, start + settle)
-        return heading_change(w, model.scale.m_per_px, a_m, b_m, start - b_m, stop - start,
-                              a_m, stop + 1e-6, start_heading=walk["start"])
-
-    def door_leave():
-        # the walker's turn out of the origin's door metres before the start node: from its
-        # normal to the walked heading on the way to the node (kbs.building.level_leave)
-        w = pulled()
-        at = door_m(w)
-        if at is None:
-            return None
-        return bld.level_leave(model, w, nodes, rides, s0, end, at, float(w.node_m[s0]),
-                               settle / 2.0, settle, door=far)
-
-    def on_walk():
-        # the walked path with each room passed through at the station where the walk
-        # turns in it (_crossings_on_walk): the stations the steps are measured by
-        if "at" not in walk:
-            w = walk.get("w")
-            walk["at"] = w if w is None else _crossings_on_walk(w, graph.px[path], px, nodes,
-                                                                model, crossed)
-        return walk["at"]
-
-    def walked_m(i: int):
-        if walk.get("w") is None:      # pulled by the veto of the turns it is asked about
-            return None
-        return float(on_walk().node_m[i])
-
-    # a turn's angle is the angle between its legs, each measured over its straight length
-    # (kbs.walked.legs_turn) beyond the corner's rounding (kbs.walked.corner_rounding_m, at
-    # least the decision distance): the medial axis rounds a sharp corner over more than a
-    # corridor width, perception then draws it as a large bend and a small one some 2 m
-    # on, and the small one, outside the group, would be missing from the corner's angle.
-    # Measured along the route's centre line (its edges' polylines; a room crossed, by
-    # where its walk turns as above), in metres; a route between levels keeps the summed
-    # bends.
-    line: dict = {}
-
-    def legs(a: int, b: int, net: float, lo: int, hi: int):
-        from kbs.walked import corner_rounding_m, legs_turn
-
-        if "px" not in line:
-            line["px"], line["m"] = _legs_line(model, graph, path, edges, px)
-        at_m = line["m"]
-        half = max((float(model.nodes[nodes[i]].clearance_m or 0.0) for i in range(a, b + 1)
-                    if model.nodes[nodes[i]].kind != "room"), default=0.0)
-        away = max(max(gap[a:b + 1]), corner_rounding_m(half, net))
-        # a door passed through bounds the legs (the walker faces into the space entered
-        # there), whether or not its own step was a turn
-        lo = max([lo] + [i for i in through if i < a])
-        hi = min([hi] + [i for i in through if i > b])
-        # nor back past the bends folded into the leave turn (_leave_window): they are
-        # that turn's corner, and a leg reaching round it measures it again (floor302 room
-        # Y -> AB: out of the door north into a 1.3 m foyer, right, right, 2.4 m south and
-        # left through the corridor's door; the leg before reached back into room Y and
-        # the -81 at that door read -12, "go through the door")
-        if fold < a:
-            lo = max(lo, fold)
-        return legs_turn(line["px"], model.scale.m_per_px, float(at_m[a]), float(at_m[b]),
-                         away, settle, float(at_m[lo]), float(at_m[hi]))
-
+    q = WalkedQuestions(model, rules, graph, path, edges, clear_m, nodes=nodes, px=px,
+                        angles=angles, cum=cum, s0=s0, end=end, decisions=decisions,
+                        through=through, crossed=crossed, rides=rides, far=far, fold=fold,
+                        folded=folded, settle=settle, gap=gap)
     # only a plan with free space (or a building of such levels) has a walked path to ask
     walks = model.labels is not None or isinstance(model, bld.BuildingModel)
     instr, dropped = dirs.plan_instructions(nodes, cum, angles, s0, end, decisions, gap,
                                             rules.turning_threshold_deg,
                                             lambda a: rules.band_for(a).merge,
-                                            veto if walks else None,
-                                            walked_m if walks else None,
+                                            q.veto if walks else None,
+                                            q.walked_m if walks else None,
                                             breaks=rides,
                                             leg_turn=None if rides or isinstance(
-                                                model, bld.BuildingModel) else legs,
+                                                model, bld.BuildingModel) else q.legs,
                                             doors=through, settle_m=settle,
                                             rooms=tuple(crossed), stub=stub,
                                             jog_m=rules.decision("jog_min_m"),
                                             jog_width_m=rules.decision("jog_max_width_m"),
                                             braids=braids,
-                                            walked_angle=walked_angle if walks else None,
-                                            walked_leave=walked_leave if walks else None,
+                                            walked_angle=q.walked_angle if walks else None,
+                                            walked_leave=q.walked_leave if walks else None,
                                             margin_deg=rules.decision("walked_margin_deg"),
                                             band_of=lambda a: rules.band_for(a).name,
                                             corner_max_m=corner_max,
-                                            door_leave=door_leave if far is not None else None)
+                                            door_leave=q.door_leave if far is not None
+                                            else None)
     instr = _said_by_leave(instr, unfolded, s0, folded, rules.turning_threshold_deg)
     instr, dropped = _straight_on_to_door_ahead(model, rules, nodes, end, instr, dropped,
-                                                lambda: facing()["normal"], through, px)
+                                                q.door_normal, through, px)
     # two turns the walk puts centimetres apart (across a door, never grouped above) are one
     # (docs/angles.md "No 0 m steps"): measured as the steps are, on the walked path
     # a turn closer than that to the arrival is none: the walker has arrived; the arrival
     # is where the walker reaches the target door, as kbs.engine.route_turns measures it
-    w = on_walk() if walk.get("w") is not None else None
+    w = q.measured()
     at_m = (lambda i: cum[i]) if w is None else (lambda i: float(w.node_m[i]))
     door = doormod.target_door(model, nodes, end)
     reach = None
@@ -461,59 +177,18 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     # face the door (docs/angles.md "The last turn onto the door")
     if reach is not None:
         instr = _last_turn_onto_door(model, rules, nodes, end, instr, w, reach, door,
-                                     lambda: facing()["normal"], gap, settle, through, s0, px)
+                                     q.door_normal, gap, settle, through, s0, px)
     instr, dropped = dirs.fold_close_turns(instr, dropped, at_m, rules.turning_threshold_deg,
                                            lambda a: rules.band_for(a).merge, breaks=rides,
                                            end=end)
-
-    def walked_across(x, y, t: int, lo, hi):
-        # the walker's heading change from before turn x's bends to after turn y's on the
-        # walked path (kbs.walked.heading_change), with the one from before to the normal of
-        # the door passed through at route position t (kbs.walked.through_doorway: the
-        # walker passes a doorway facing along it); chords settle_m long, half of it clear
-        # of the bends (the taut path's veer round a door's jamb is no heading), not past
-        # the turn steps before (lo) and after (hi), nor doors passed through before x and
-        # after y. None when the door's normal or a heading is unknown
-        from kbs.walked import heading_change, through_doorway
-
-        # (the walk is pulled by the veto of the turns asked about: two turns, checked)
-        if w is None or isinstance(model, bld.BuildingModel):
-            return None
-        normal = _entered_normal(model, nodes, s0, end, t)
-        if normal is None:
-            return None
-        a = min(_bend_positions(nodes, x))
-        b = max(_bend_positions(nodes, y))
-        wm, m = w.node_m, model.scale.m_per_px
-        lo_m = max(float(wm[s0]), *(float(wm[k]) for k in through if k < x.index),
-                   float(wm[lo]) if lo is not None else 0.0)
-        hi_m = min(float(wm[end]), *(float(wm[k]) for k in through if k > y.index),
-                   float(wm[hi]) if hi is not None else math.inf)
-        way = way_in(a, through) if any(k < a for k in through) else facing()["start"]
-        total = heading_change(w, m, float(wm[a]), float(wm[b]), settle / 2.0, settle,
-                               lo_m, hi_m, start_heading=way)
-        door = through_doorway(w, m, float(wm[a]), float(wm[t]), settle / 2.0, settle, lo_m,
-                               normal, way)
-        if total is None or door is None:
-            return None
-        return door[0], total
-
     # two turns the opposite ways across a door, closer than settle_m: the walker's one
-    # turn there, or none (a door in a wall across the way, the centre line jogging to it)
-    def oblique(t: int, to_door: float) -> bool:
-        # the walker passes the door at route position t on a heading to_door degrees off
-        # its normal: its opening seen along that heading (width x cos) is a shoulder
-        # breadth or more (directions.toml pass_width_m)
-        d = _door_through(model, nodes, end, s0, t)
-        return d is not None and d.width_m * max(math.cos(math.radians(to_door)), 0.0) >= \
-            rules.decision("pass_width_m") - 1e-9
-
-    instr = dirs.fold_jog_through_door(instr, at_m, walked_across, rules.turning_threshold_deg,
+    # turn there, or none (WalkedQuestions.walked_across, .oblique)
+    instr = dirs.fold_jog_through_door(instr, at_m, q.walked_across,
+                                       rules.turning_threshold_deg,
                                        lambda a: rules.band_for(a).merge, settle,
-                                       breaks=rides, oblique=oblique)
+                                       breaks=rides, oblique=q.oblique)
     # the walk the steps are measured on: each room passed through at its turn's station
-    return CandidateWalk(angles, cum, instr, dropped, rides, walk.get("w", False) if w is None
-                         else w)
+    return CandidateWalk(angles, cum, instr, dropped, rides, q.walked if w is None else w)
 
 
 def _crossed_lengths(model: PlanModel, seg_m, px: np.ndarray, crossed: dict) -> np.ndarray:
