@@ -296,6 +296,18 @@ class WalkedQuestions:
                               start_facing=model.nodes[nodes[s0]].kind == "entrance",
                               labels=model.labels, mine=facing.mine)
 
+    def _onto_corridor_at(self, t: int) -> bool:
+        """Does the door passed through at route position ``t`` open onto a corridor that
+        the route turns along at the door's node (its own bend at least the turning
+        threshold)?"""
+        model, nodes = self.model, self.nodes
+        if abs(float(self.angles[t - 1])) < self.rules.turning_threshold_deg:
+            return False
+        entered = next((model.nodes[nodes[k]].space for k in range(t + 1, len(nodes))
+                        if model.nodes[nodes[k]].space is not None), None)
+        sp = model.spaces.get(entered) if entered is not None else None
+        return sp is not None and sp.kind == "corridor"
+
     def walked_angle(self, a: int, b: int, g: float, chord_m: float | None = None):
         """The heading change the walker makes across the group of bends at route
         positions ``a..b`` (degrees, positive right; None when it cannot tell), to be said
@@ -333,6 +345,13 @@ class WalkedQuestions:
         lo = max([float(wm[s0])] + [float(wm[i]) for i in through if i < a])
         way = self.way_in(a) if any(i < a for i in through) else facing.start
         t = next((i for i in through if a <= i <= b), None)
+        if t is not None and self._onto_corridor_at(t):
+            # through a door onto a corridor, turning along it at the door's own node: the
+            # walker keeps no heading along the door's normal (floor302 room AV -> S: out of
+            # a flat's room north into the corridor and west along it, the centre line -107
+            # at the door's node, "turn light left through the door" from the -17 to the
+            # normal); the heading after is the corridor's, as for any turn (below)
+            t = None
         if t is not None:
             normal = _entered_normal(model, nodes, s0, end, t)
             got = through_doorway(w, model.scale.m_per_px, float(tm[a]), float(tm[t]), g,
