@@ -1087,7 +1087,7 @@ def _bent(x: Instruction) -> float:
 
 def fold_jog_through_door(instructions: list[Instruction], at_m, across,
                           threshold_deg: float, merges, within_m: float,
-                          breaks=(), oblique=None) -> list[Instruction]:
+                          breaks=(), oblique=None, end: int | None = None) -> list[Instruction]:
     """A centre line jogging through a door: two steps whose bends turn the opposite ways,
     the first a turn or the door passed straight on, the second a turn, with one door
     passed through at or between them, that the walk puts less than ``within_m`` apart
@@ -1122,6 +1122,13 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
     turns; so do two turns the same way (round a wall's end). Junctions and doors passed
     straight on between them are part of it (at most one door in all: two doors keep their
     places). Never across a ride (``breaks``: the edge ``k -> k + 1`` changes level).
+    With ``end`` (the arrival's route position), a pair whose second step is the last turn
+    before the arrival, whose centre line turns (its bends summed) where the walked total
+    does not, stays: the walked heading after it runs into the target's door, not along a
+    way, and the centre line's turn is onto the corridor the target door is counted along
+    (willow room AM -> BC: through a door south, -92 1.6 m on onto a corridor east, BC's
+    door 3 m along it; folded to "go through the door", the walker, never told to turn,
+    took "the 1st door on your right" facing south).
     docs/angles.md "A jog through a door"."""
     out = sorted(instructions, key=lambda x: x.index)
 
@@ -1163,6 +1170,10 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         to_door, total = got
         rest = wrap_deg(total - to_door)
         total = round(wrap_deg(total), 2)
+        if (end is not None and not turning(total) and turning(_bent(x) + _bent(y))
+                and not any(z.kind == "turn" and z.index < end for z in out[k + 1:])):
+            i += 1
+            continue
         # (a doorway passed obliquely is no side door: office_a room S -> J, across an open
         # area heading NE to a 0.95 m door 53 degrees off, then north up the corridor
         # beyond, was "turn normal right through the door and go 1 m / turn normal left"

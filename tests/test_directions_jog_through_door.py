@@ -190,3 +190,29 @@ def test_the_doorway_seen_along_the_heading_is_a_shoulder_breadth():
 
     w = RULES.decision("pass_width_m")
     assert 0.95 * math.cos(math.radians(53.0)) >= w > 1.68 * math.cos(math.radians(89.0))
+
+
+def test_the_last_turn_onto_the_targets_corridor_is_not_folded_into_a_door_passed():
+    """willow room AM -> BC: through a door south (the centre line +15 at it), -92 onto a
+    corridor east 1.6 m on, BC's door 3 m along it; the walked path cuts across to the door,
+    its total -1. Folded, "go through the door" left the walker facing south, the door
+    counted "on your right" along the corridor they were never told to take. The arrival
+    is route position 5 (AT_M: 25 m)."""
+    steps = [Instruction(1, "N1", 15.0, "continue", (("N0", 21.0), ("N1", -6.0)), "door"),
+             _step(2, -92.0)]
+    got = (5.0, -1.0)          # (to the door's normal, total): walked straight on
+
+    def fold(steps, end):
+        return fold_jog_through_door(steps, lambda i: AT_M[i], lambda *a: got,
+                                     RULES.turning_threshold_deg,
+                                     lambda a: RULES.band_for(a).merge, 2.0, end=end)
+
+    assert [(x.index, x.kind) for x in fold(steps, 5)] == [(1, "continue"), (2, "turn")]
+    # without the arrival known, or with a turn after it before the arrival, it is the jog
+    assert [(x.index, x.kind, x.rule) for x in fold(steps, None)] == \
+        [(1, "continue", "jog-through-door")]
+    later = steps + [_step(4, 90.0)]
+    assert [(x.index, x.kind) for x in fold(later, 5)] == [(1, "continue"), (4, "turn")]
+    # a centre line jogging back to its heading (bends cancelling) is still one step
+    jog = [steps[0], _step(2, -15.0)]
+    assert [(x.index, x.kind) for x in fold(jog, 5)] == [(1, "continue")]
