@@ -1087,7 +1087,8 @@ def _bent(x: Instruction) -> float:
 
 def fold_jog_through_door(instructions: list[Instruction], at_m, across,
                           threshold_deg: float, merges, within_m: float,
-                          breaks=(), oblique=None, end: int | None = None) -> list[Instruction]:
+                          breaks=(), oblique=None, end: int | None = None,
+                          walk_turns=None) -> list[Instruction]:
     """A centre line jogging through a door: two steps whose bends turn the opposite ways,
     the first a turn or the door passed straight on, the second a turn, with one door
     passed through at or between them, that the walk puts less than ``within_m`` apart
@@ -1124,11 +1125,15 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
     places). Never across a ride (``breaks``: the edge ``k -> k + 1`` changes level).
     With ``end`` (the arrival's route position), a pair whose second step is the last turn
     before the arrival, whose centre line turns (its bends summed) where the walked total
-    does not, stays: the walked heading after it runs into the target's door, not along a
-    way, and the centre line's turn is onto the corridor the target door is counted along
+    does not, stays when the walked path turns on the way from the first step to the
+    arrival (``walk_turns(i)``: a corner of at least ``threshold_deg`` between route
+    position ``i`` and the arrival; None: always): the walked heading after it runs into
+    the target's door, not along a way, and the centre line's turn is onto the corridor
+    the target door is counted along
     (willow room AM -> BC: through a door south, -92 1.6 m on onto a corridor east, BC's
     door 3 m along it; folded to "go through the door", the walker, never told to turn,
-    took "the 1st door on your right" facing south).
+    took "the 1st door on your right" facing south). A walk straight on to the arrival
+    (stage889 room W -> AG, the target's door ahead) is the jog's.
     docs/angles.md "A jog through a door"."""
     out = sorted(instructions, key=lambda x: x.index)
 
@@ -1171,7 +1176,8 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         rest = wrap_deg(total - to_door)
         total = round(wrap_deg(total), 2)
         if (end is not None and not turning(total) and turning(_bent(x) + _bent(y))
-                and not any(z.kind == "turn" and z.index < end for z in out[k + 1:])):
+                and not any(z.kind == "turn" and z.index < end for z in out[k + 1:])
+                and (walk_turns is None or walk_turns(x.index))):
             i += 1
             continue
         # (a doorway passed obliquely is no side door: office_a room S -> J, across an open

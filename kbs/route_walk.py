@@ -186,7 +186,8 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
     instr = dirs.fold_jog_through_door(instr, at_m, q.walked_across,
                                        rules.turning_threshold_deg,
                                        lambda a: rules.band_for(a).merge, settle,
-                                       breaks=rides, oblique=q.oblique, end=end)
+                                       breaks=rides, oblique=q.oblique, end=end,
+                                       walk_turns=lambda i: q.turns_between(at_m(i), at_m(end)))
     # the walk the steps are measured on: each room passed through at its turn's station
     return CandidateWalk(angles, cum, instr, dropped, rides, q.walked if w is None else w)
 

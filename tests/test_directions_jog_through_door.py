@@ -202,12 +202,18 @@ def test_the_last_turn_onto_the_targets_corridor_is_not_folded_into_a_door_passe
              _step(2, -92.0)]
     got = (5.0, -1.0)          # (to the door's normal, total): walked straight on
 
-    def fold(steps, end):
+    def fold(steps, end, walk_turns=None):
         return fold_jog_through_door(steps, lambda i: AT_M[i], lambda *a: got,
                                      RULES.turning_threshold_deg,
-                                     lambda a: RULES.band_for(a).merge, 2.0, end=end)
+                                     lambda a: RULES.band_for(a).merge, 2.0, end=end,
+                                     walk_turns=walk_turns)
 
     assert [(x.index, x.kind) for x in fold(steps, 5)] == [(1, "continue"), (2, "turn")]
+    assert [(x.index, x.kind) for x in fold(steps, 5, lambda i: True)] == \
+        [(1, "continue"), (2, "turn")]
+    # the walked path straight on from the door to the arrival (stage889 room W -> AG, the
+    # target's door ahead): the jog's
+    assert [(x.index, x.kind) for x in fold(steps, 5, lambda i: False)] == [(1, "continue")]
     # without the arrival known, or with a turn after it before the arrival, it is the jog
     assert [(x.index, x.kind, x.rule) for x in fold(steps, None)] == \
         [(1, "continue", "jog-through-door")]
