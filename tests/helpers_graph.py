@@ -80,3 +80,27 @@ def segments_crossing(mask, px) -> list:
         if mask[r, c].any():
             hits.append((tuple(a), tuple(b)))
     return hits
+
+
+def straight_edge(pts: dict, u: str, v: str, kind: str, m_per_px: float,
+                  clearance_m: float, corridor: str = "C1") -> Edge:
+    """A straight edge ``u -> v`` between the pixel positions ``pts``, its polyline sampled
+    a pixel apart, its length in metres; a corridor edge of corridor ``corridor``."""
+    a, b = pts[u], pts[v]
+    k = max(1, round(math.dist(a, b)))
+    poly = tuple((a[0] + (b[0] - a[0]) * i / k, a[1] + (b[1] - a[1]) * i / k)
+                 for i in range(k + 1))
+    return Edge(f"{u}-{v}", u, v, math.dist(a, b) * m_per_px, clearance_m, poly, kind,
+                corridor if kind == "corridor" else None)
+
+
+def labelled_spaces(lab: np.ndarray, specs, pts: dict, m_per_px: float) -> dict[str, Space]:
+    """Spaces from a label image ``lab`` (``[row, col]``): ``specs`` are ``(id, kind, name,
+    label, node id or None)``; a space's point is its node's pixel, else its pixels' mean,
+    its area its pixels' (square metres)."""
+    out = {}
+    for sid, kind, name, k, node in specs:
+        rows, cols = np.nonzero(lab == k)
+        at = pts[node] if node else (float(cols.mean()), float(rows.mean()))
+        out[sid] = Space(sid, kind, name, k, at, float(len(rows)) * m_per_px ** 2, node=node)
+    return out

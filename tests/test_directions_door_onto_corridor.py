@@ -24,7 +24,8 @@ import math
 import numpy as np
 import pytest
 
-from cognitive_map import Door, Edge, Node, PlanModel, Scale, Space
+from cognitive_map import Door, Node, PlanModel, Scale
+from helpers_graph import labelled_spaces, straight_edge
 from kbs.engine import infer_routes
 from kbs.rulebase import load_rules
 
@@ -58,30 +59,18 @@ def _plan():
     nodes = {n: Node(n, kinds[n], p, scale.to_m(p), clear[n], names.get(n), space[n])
              for n, p in pts.items()}
 
-    def edge(u, v, kind):
-        a, b = pts[u], pts[v]
-        k = max(1, round(math.dist(a, b)))
-        poly = tuple((a[0] + (b[0] - a[0]) * i / k, a[1] + (b[1] - a[1]) * i / k)
-                     for i in range(k + 1))
-        return Edge(f"{u}-{v}", u, v, math.dist(a, b) * MPP, 0.45, poly, kind,
-                    "C1" if kind == "corridor" else None)
-
     chain = [("rO", "dO", "doorway"), ("dO", "rR", "doorway"), ("rR", "dR", "doorway"),
              ("dR", "dT", "corridor"), ("dT", "rT", "doorway")]
-    edges = {e.id: e for e in (edge(u, v, k) for u, v, k in chain)}
+    edges = {e.id: e for e in (straight_edge(pts, u, v, k, MPP, 0.45) for u, v, k in chain)}
     doors = {
         "DO": Door("DO", DO, scale.to_m(DO), 0.9, ("S2", "S3"), node="dO"),
         "DR": Door("DR", DR, scale.to_m(DR), 0.9, ("S1", "S2"), node="dR"),
         "DT": Door("DT", (89.5, 38.0), scale.to_m((89.5, 38.0)), 0.9, ("S1", "S4"),
                    node="dT"),
     }
-    spaces = {}
-    for sid, kind, name, k, node in (("S1", "corridor", "corridor C", 1, None),
-                                     ("S2", "room", "R", 2, "rR"), ("S3", "room", "O", 3, "rO"),
-                                     ("S4", "room", "T", 4, "rT")):
-        rows, cols = np.nonzero(lab == k)
-        at = pts[node] if node else (float(cols.mean()), float(rows.mean()))
-        spaces[sid] = Space(sid, kind, name, k, at, float(len(rows)) * MPP ** 2, node=node)
+    spaces = labelled_spaces(lab, (("S1", "corridor", "corridor C", 1, None),
+                                   ("S2", "room", "R", 2, "rR"), ("S3", "room", "O", 3, "rO"),
+                                   ("S4", "room", "T", 4, "rT")), pts, MPP)
     return PlanModel("door onto a corridor", "<test>", SHAPE, scale, 0.25, nodes, edges,
                      doors, spaces, labels=lab)
 

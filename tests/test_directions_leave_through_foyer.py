@@ -21,12 +21,12 @@ of dO, right (west) through F, B and dH, right (north) in D to dT, ahead.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
 
-from cognitive_map import Door, Edge, Node, PlanModel, Scale, Space
+from cognitive_map import Door, Node, PlanModel, Scale
+from helpers_graph import labelled_spaces, straight_edge
 from kbs.engine import infer_routes
 from kbs.rulebase import load_rules
 
@@ -62,27 +62,18 @@ def _plan():
     nodes = {n: Node(n, kinds[n], p, scale.to_m(p), clear[n], names.get(n), space[n])
              for n, p in pts.items()}
 
-    def edge(u, v):
-        a, b = pts[u], pts[v]
-        k = max(1, round(math.dist(a, b)))
-        poly = tuple((a[0] + (b[0] - a[0]) * i / k, a[1] + (b[1] - a[1]) * i / k)
-                     for i in range(k + 1))
-        return Edge(f"{u}-{v}", u, v, math.dist(a, b) * MPP, 0.5, poly, "doorway", None)
-
     order = list(pts)
-    edges = {e.id: e for e in (edge(u, v) for u, v in zip(order, order[1:]))}
+    edges = {e.id: e for e in (straight_edge(pts, u, v, "doorway", MPP, 0.5)
+                               for u, v in zip(order, order[1:]))}
     doors = {
         "DO": Door("DO", pts["dO"], scale.to_m(pts["dO"]), 0.7, ("S1", "S2"), node="dO"),
         "DF": Door("DF", pts["dF"], scale.to_m(pts["dF"]), 2.3, ("S2", "S3"), node="dF"),
         "DH": Door("DH", pts["dH"], scale.to_m(pts["dH"]), 1.4, ("S3", "S4"), node="dH"),
         "DT": Door("DT", pts["dT"], scale.to_m(pts["dT"]), 1.0, ("S4", "S5"), node="dT"),
     }
-    spaces = {}
-    for sid, k, node in (("S1", 1, "rO"), ("S2", 2, "rF"), ("S3", 3, "rB"), ("S4", 4, "rD"),
-                         ("S5", 5, "rT")):
-        rows, _ = np.nonzero(lab == k)
-        spaces[sid] = Space(sid, "room", names[node], k, pts[node],
-                            float(len(rows)) * MPP ** 2, node=node)
+    spaces = labelled_spaces(lab, [(sid, "room", names[node], k, node) for sid, k, node in
+                                   (("S1", 1, "rO"), ("S2", 2, "rF"), ("S3", 3, "rB"),
+                                    ("S4", 4, "rD"), ("S5", 5, "rT"))], pts, MPP)
     return PlanModel("foyer", "<test>", SHAPE, scale, 0.25, nodes, edges, doors, spaces,
                      labels=lab)
 

@@ -28,7 +28,8 @@ import math
 import numpy as np
 import pytest
 
-from cognitive_map import Door, Edge, Node, PlanModel, Scale, Space
+from cognitive_map import Door, Node, PlanModel, Scale
+from helpers_graph import labelled_spaces, straight_edge
 from kbs.engine import infer_routes
 from kbs.rulebase import load_rules
 
@@ -61,29 +62,18 @@ def _plan():
     nodes = {n: Node(n, kinds[n], p, scale.to_m(p), clear[n], names.get(n), space[n])
              for n, p in pts.items()}
 
-    def edge(u, v, kind):
-        a, b = pts[u], pts[v]
-        k = max(1, round(math.dist(a, b)))
-        poly = tuple((a[0] + (b[0] - a[0]) * i / k, a[1] + (b[1] - a[1]) * i / k)
-                     for i in range(k + 1))
-        return Edge(f"{u}-{v}", u, v, math.dist(a, b) * MPP, 0.7, poly, kind,
-                    "C1" if kind == "corridor" else None)
-
     chain = [("rO", "dO", "doorway"), ("dO", "m", "corridor"), ("m", "dD", "corridor"),
              ("dD", "rD", "doorway")]
-    edges = {e.id: e for e in (edge(u, v, k) for u, v, k in chain)}
+    edges = {e.id: e for e in (straight_edge(pts, u, v, k, MPP, 0.7) for u, v, k in chain)}
     doors = {
         "DO": Door("DO", (60.0, 302.0), scale.to_m((60.0, 302.0)), 1.0, ("S1", "S4"),
                    node="dO"),
         "DD": Door("DD", (270.0, 58.0), scale.to_m((270.0, 58.0)), 3.0, ("S1", "S3"),
                    node="dD"),
     }
-    spaces = {}
-    for sid, kind, name, k, node in (("S1", "corridor", "hall", 1, None),
-                                     ("S3", "room", "D", 3, "rD"), ("S4", "room", "O", 4, "rO")):
-        rows, cols = np.nonzero(lab == k)
-        at = pts[node] if node else (float(cols.mean()), float(rows.mean()))
-        spaces[sid] = Space(sid, kind, name, k, at, float(len(rows)) * MPP ** 2, node=node)
+    spaces = labelled_spaces(lab, (("S1", "corridor", "hall", 1, None),
+                                   ("S3", "room", "D", 3, "rD"), ("S4", "room", "O", 4, "rO")),
+                             pts, MPP)
     return PlanModel("passage to a wide door", "<test>", SHAPE, scale, 0.25, nodes, edges,
                      doors, spaces, labels=lab)
 
