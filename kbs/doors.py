@@ -1426,6 +1426,7 @@ def doors_along_path(model: PlanModel, nodes: list[str], path, restarts, end: in
         # corridors' junction, where the restart is, may lie past the door walked through:
         # a T whose stem's door is 0.3-0.6 m off its axis counted the door across as the
         # 1st on the left for a right turn, tests/test_doors_across_a_door_walked_through.py)
+        # (the door walked through within the corridor's width before the turn's node)
         t = max((i for i in passed if bounds[k - 1] <= i < bounds[k]), default=None)
         if t is None or st[bounds[k]] - st[t] > max(2.0 * float(
                 model.nodes[nodes[bounds[k]]].clearance_m or 0.0), BESIDE_NEAR_M) / m:
