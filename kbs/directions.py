@@ -862,11 +862,9 @@ def plan_instructions(nodes: list[str], cum_m: list[float], angles, start: int, 
         if gone == "ride":
             return gone, f"{_bends_text(bends)} at a ride's ends: the ride's own turn"
         if kept:
-            if len(bends) < 2:
-                return again if again else ("", "")
+            if again or len(bends) < 2:
+                return again or ("", "")
             span, reach = cum_m[g[-1]] - cum_m[g[0]], max(gap_m[i] for i in g)
-            if again:
-                return again
             if span <= reach + 1e-6:
                 return "corner", (f"{len(bends)} bends within {span:.1f} m of the first "
                                   f"(decision distance {reach:.1f} m): one corner")

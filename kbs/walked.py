@@ -1078,6 +1078,17 @@ def _turn(before, after) -> float:
     return float(np.degrees(np.arctan2(cross, float(before @ after))))
 
 
+def turns_between(walked: Walked, m_per_px: float, a_m: float, b_m: float,
+                  threshold_deg: float) -> bool:
+    """Does the walked path turn by ``threshold_deg`` or more (degrees) at a vertex between
+    walked metres ``a_m`` and a stride (:data:`STRIDE_M`) before ``b_m``? The taut path's
+    veer into a doorway, within the last stride, is no turn of the walk."""
+    px = np.asarray(walked.px, dtype=float)
+    cum = stations(walked) * m_per_px
+    return any(abs(_turn(px[j] - px[j - 1], px[j + 1] - px[j])) >= threshold_deg
+               for j in range(1, len(px) - 1) if a_m <= cum[j] <= b_m - STRIDE_M)
+
+
 def corner_rounding_m(half_width_m: float, angle_deg: float) -> float:
     """How far (metres) along each leg from a corridor's corner its centre line is rounded
     at a corner turning by ``angle_deg`` in a corridor ``half_width_m`` wide each side:

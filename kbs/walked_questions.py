@@ -161,20 +161,11 @@ class WalkedQuestions:
         """Does the walked path (the steps' measured walk) turn by the turning threshold at
         a corner between walked metres ``a_m`` and a stride before ``b_m`` (the taut path's
         veer into a doorway is no turn of the walk)? False without a measured walk."""
-        from kbs.walked import STRIDE_M, stations
+        from kbs.walked import turns_between
 
         w = self.measured()
-        if w is None:
-            return False
-        px = np.asarray(w.px, dtype=float)
-        cum = stations(w) * self.model.scale.m_per_px
-        for j in range(1, len(px) - 1):
-            if a_m <= cum[j] <= b_m - STRIDE_M:
-                u, v = px[j] - px[j - 1], px[j + 1] - px[j]
-                turn = math.degrees(math.atan2(u[0] * v[1] - u[1] * v[0], float(u @ v)))
-                if abs(turn) >= self.rules.turning_threshold_deg:
-                    return True
-        return False
+        return w is not None and turns_between(w, self.model.scale.m_per_px, a_m, b_m,
+                                               self.rules.turning_threshold_deg)
 
     def _door_station(self, w):
         # the route's walked metres at the origin's door metres before the start node (the

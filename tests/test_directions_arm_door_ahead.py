@@ -27,23 +27,28 @@ from perception.synth.layouts import _Builder, _finish, _number
 RULES = load_rules()
 
 
+def _end_room(k, o, corridor, y_end: float):
+    """A 4 m wide room south of the arm's end wall (at ``y_end`` metres, y down) of
+    ``corridor``, its door in that wall facing north, up the arm."""
+    y0 = y_end + o.wall_m
+    depth = o.room_depth_m
+    end = Room(f"R{len(k.b.rooms) + 1}", "", [(-2, y0), (2, y0), (2, y0 + depth),
+                                               (-2, y0 + depth)], (0, y0 + depth / 2))
+    k.b.rooms.append(end)
+    k.b.doors.append(Door(f"D{len(k.b.doors) + 1}", corridor.id, end.id,
+                          (0, y_end + o.wall_m / 2), o.door_width_m, (1, 0), (0, 1), 1))
+    return end
+
+
 def near_end(arm_m: float):
     """The layout with a south arm of ``arm_m`` metres, junction to the arm's end."""
 
     def layout(o, rng):
         k = _Builder(o, rng)
-        t, depth = o.wall_m, o.room_depth_m
         main = k.corridor("main corridor", [(0, 12 + arm_m), (0, 0)])
         side = k.corridor("side corridor", [(0, 12), (-9, 12)])
         k.entrance(side, 1)
-        y0 = 12 + arm_m + t
-        end = Room(f"R{len(k.b.rooms) + 1}", "", [(-2, y0), (2, y0), (2, y0 + depth),
-                                                   (-2, y0 + depth)], (0, y0 + depth / 2))
-        k.b.rooms.append(end)
-        # the arm's end wall: its door faces north, up the arm
-        k.b.doors.append(Door(f"D{len(k.b.doors) + 1}", main.id, end.id,
-                              (0, 12 + arm_m + t / 2), o.door_width_m, (1, 0), (0, 1), 1))
-        rooms = [end]
+        rooms = [_end_room(k, o, main, 12 + arm_m)]
         rooms += k.rooms(main, 0, "right", 0.3, arm_m + 1.0, 1)    # east of the arm
         rooms += k.rooms(main, 0, "right", 5.5, 11.5, 2)
         rooms += k.rooms(main, 0, "left", 5.5, 11.5, 2)
@@ -95,16 +100,9 @@ def corner(arm_m: float):
 
     def layout(o, rng):
         k = _Builder(o, rng)
-        t, depth = o.wall_m, o.room_depth_m
         side = k.corridor("side corridor", [(-9, 12), (0, 12), (0, 12 + arm_m)])
         k.entrance(side, 0)
-        y0 = 12 + arm_m + t
-        end = Room(f"R{len(k.b.rooms) + 1}", "", [(-2, y0), (2, y0), (2, y0 + depth),
-                                                   (-2, y0 + depth)], (0, y0 + depth / 2))
-        k.b.rooms.append(end)
-        k.b.doors.append(Door(f"D{len(k.b.doors) + 1}", side.id, end.id,
-                              (0, 12 + arm_m + t / 2), o.door_width_m, (1, 0), (0, 1), 1))
-        rooms = [end]
+        rooms = [_end_room(k, o, side, 12 + arm_m)]
         rooms += k.rooms(side, 1, "left", 0.3, arm_m - 0.6, 1)      # east of the arm
         rooms += k.rooms(side, 0, "left", 1, 7, 2)
         _number(rooms, 101)

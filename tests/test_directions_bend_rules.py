@@ -121,16 +121,9 @@ def test_a_jog_through_a_door_is_merged_by_its_rule():
 
 @pytest.fixture(scope="module")
 def concourse_routes():
-    from perception.pipeline import perceive_array
-    from test_directions_truth import concourse
+    from test_directions_truth import concourse_walks
 
-    img, plan = concourse()
-    tr = plan.truth
-    m = perceive_array(img, tr["m_per_px"], plan.annotations, name="concourse")
-    ent = next(e.node for e in m.entrances.values())
-    rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
-    far = [r for r in tr["routes"] if r["length_m"] >= 200][:3]
-    return [infer_route(m, ent, rooms[r["to"]], RULES) for r in far]
+    return [ans for _, ans in concourse_walks()[1][:3]]
 
 
 def test_every_bend_merged_or_dropped_on_a_seated_concourse_names_its_rule(concourse_routes):

@@ -143,7 +143,9 @@ def concourse(obstacles: bool = True):
     return img, plan
 
 
-def test_a_straight_concourse_walk_is_at_most_three_steps():
+def concourse_walks():
+    """The perceived :func:`concourse` and its truth's routes of 200 m or more from the
+    entrance: ``(truth, [(route, answer), ...])``."""
     from perception.pipeline import perceive_array
 
     img, plan = concourse()
@@ -152,9 +154,13 @@ def test_a_straight_concourse_walk_is_at_most_three_steps():
     ent = next(e.node for e in m.entrances.values())
     rooms = {s.name: s.node for s in m.spaces.values() if s.kind == "room"}
     far = [r for r in tr["routes"] if r["length_m"] >= 200]
-    assert len(far) >= 4
-    for r in far:
-        ans = infer_route(m, ent, rooms[r["to"]], load_rules())
+    return tr, [(r, infer_route(m, ent, rooms[r["to"]], load_rules())) for r in far]
+
+
+def test_a_straight_concourse_walk_is_at_most_three_steps():
+    tr, walks = concourse_walks()
+    assert len(walks) >= 4
+    for r, ans in walks:
         assert len(ans.steps) <= 3, (r["to"], [s.text for s in ans.steps])
         assert ans.turns == len(turn_steps(ans)) == summary_turnings(ans)
         assert all(abs(s.angle_deg) < 170 for s in ans.steps)
