@@ -17,6 +17,6 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "fuzz": ("bench.fuzz", "hostile inputs for --minutes N: no traceback, hang, nonsense or changed knowledge base"),
     "directions": ("bench.directions_truth", "directions vs generated truth on held-out plans: corner words, door side/ordinal, turns, reversals, <= 3 steps on 200 m"),
     "memory": ("bench.build_memory", "peak RSS of cogmap build against the image's pixels and decoded bytes"),
-    "real": ("bench.real_checks", "issue 11's truth-free checks on real plans' knowledge bases: summary = turn steps, reversals, 0 m steps, opposite turns 1 m apart"),
+    "real": ("bench.real_checks", "issue 11's truth-free checks on real plans' knowledge bases: summary = turn steps, reversals, 0 m steps, opposite turns 1 m apart, untold walked corners"),
     "drawings": ("bench.drawings_bar", "issue 9 bar on the public drawings: builds, visible rooms found and reachable, edges and routes crossing a wall"),
 }

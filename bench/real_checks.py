@@ -15,7 +15,11 @@ knowledge base is only read, never written) and count the answers that break
   look at its picture with ``cogmap route ... --png``);
 * ``0 m``: a step that says "go 0 m";
 * ``flip``: a turn step followed, a metre or less on, by a turn the other way (a jog across a
-  door the walker walks straight through, or one corner told as two).
+  door the walker walks straight through, or one corner told as two);
+* ``untold``: a corner of the walked path (``kbs.walked.corners``: ``walked_corner_deg`` or
+  more, held ``settle_m`` both sides) that no turn step the same way within ``merge_max_m``
+  tells, nor the start step's turn out of the door, before the last ``settle_m`` to the
+  arrival (the veer into the target's door); a walk between levels is not asked.
 
 Pairs with no route between them (a room perception left without a door) are counted apart.
 Prints a table and, per plan, up to ``--show`` offending pairs by graph node id (``cogmap
@@ -35,11 +39,47 @@ from pathlib import Path
 from bench.directions_truth import _reverses, _summary_turnings
 
 GO = re.compile(r"go (\d+) m")
+CHECKS = ("sum", "rev", "0 m", "flip", "untold")   # the table's columns, in order
 FLIP_M = 1          # metres (as the step says it, rounded): "go 1 m" between two opposite turns
 
 
-def offences(ans) -> list[str]:
-    """The checks ``ans`` (a :class:`kbs.answer.RouteAnswer`) breaks, by name."""
+def untold_corners(ans, m_per_px: float, rules) -> list[tuple[float, float]]:
+    """The walked path's corners (metres along it, degrees) no step of ``ans`` tells: no
+    turn step the same way starts within ``merge_max_m`` of it, and the start step's turn
+    (out of the origin's door) tells only the first corner its way within its walk. The
+    steps' stations are their distances summed, as the walker counts them."""
+    import numpy as np
+
+    from kbs.walked import Walked, corners
+
+    if len(set(ans.waypoint_levels)) > 1 or len(ans.waypoints_px) < 3:
+        return []
+    settle, near = rules.decision("settle_m"), rules.decision("merge_max_m")
+    w = Walked(px=np.asarray(ans.waypoints_px, dtype=float), length_m=ans.length_m,
+               node_m=np.zeros(0), node_px=np.zeros((0, 2)))
+    found = corners(w, m_per_px, settle, rules.decision("walked_corner_deg"))
+    at, turns, lead = 0.0, [], None
+    for k, x in enumerate(ans.steps):
+        if k == 0 and abs(x.angle_deg) > 1e-6:
+            lead = (x.distance_m, x.angle_deg)
+        elif x.kind == "turn":
+            turns.append((at, x.angle_deg))
+        at += x.distance_m
+    out = []
+    for s, a in found:
+        if s > at - settle:
+            continue
+        if lead and s <= lead[0] + settle and lead[1] * a > 0:
+            lead = None
+            continue
+        if not any(abs(t - s) <= near and b * a > 0 for t, b in turns):
+            out.append((s, a))
+    return out
+
+
+def offences(ans, m_per_px: float | None = None, rules=None) -> list[str]:
+    """The checks ``ans`` (a :class:`kbs.answer.RouteAnswer`) breaks, by name (``untold``
+    only given the plan's scale ``m_per_px`` and the ``rules``)."""
     out = []
     turns = [s for s in ans.steps if s.kind == "turn"]
     if not (ans.turns == len(turns) == ans.to_json()["turns"] == _summary_turnings(ans)):
@@ -55,6 +95,8 @@ def offences(ans) -> list[str]:
                 and abs(x.angle_deg) >= 1e-6 and go and int(go.group(1)) <= FLIP_M):
             out.append("flip")
             break
+    if rules is not None and m_per_px and untold_corners(ans, m_per_px, rules):
+        out.append("untold")
     return out
 
 
@@ -76,7 +118,7 @@ def check_plan(model, rules, n: int, seed: int):
         except UserError:
             unreachable += 1
             continue
-        for what in offences(ans):
+        for what in offences(ans, model.scale.m_per_px, rules):
             bad.setdefault(what, []).append((a, b))
     return len(pairs), unreachable, bad
 
@@ -112,7 +154,7 @@ def run(argv: list[str]) -> int:
                     continue
                 total["routes"] += n
                 total["none"] += none
-                counts = {k: len(bad.get(k, ())) for k in ("sum", "rev", "0 m", "flip")}
+                counts = {k: len(bad.get(k, ())) for k in CHECKS}
                 for k, v in counts.items():
                     total[k] = total.get(k, 0) + v
                 rows.append(f"| {db.stem} / {info.name} | {n} | {none} | " +
@@ -124,10 +166,11 @@ def run(argv: list[str]) -> int:
           f"{platform.node()} ({platform.machine()}, {platform.python_version()}), "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {time.time() - t0:.0f} s")
     print("| plan | routes | no route | summary != turn steps | reversals >= 170 | go 0 m | "
-          "opposite turns <= 1 m apart |")
-    print("|---|---|---|---|---|---|---|")
+          "opposite turns <= 1 m apart | untold walked corners |")
+    print("|---|---|---|---|---|---|---|---|")
     print("\n".join(rows))
     print(f"| **all** | {total['routes']} | {total['none']} | " +
-          " | ".join(str(total.get(k, 0)) for k in ("sum", "rev", "0 m", "flip")) + " |")
+          " | ".join(str(total.get(k, 0)) for k in CHECKS)
+          + " |")
     print("\n".join(notes))
     return 0

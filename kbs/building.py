@@ -473,6 +473,33 @@ def _walker_side(plan: PlanModel, nodes: list[str], lw: LevelWalk, s0: int) -> t
     return local, doormod.walker_labels(plan, local, s0 - lw.kl, lw.k1 - lw.kl)
 
 
+def walked_corners(model: BuildingModel, walked, settle_m: float,
+                   min_deg: float) -> list[tuple[float, float]]:
+    """The corners (:func:`kbs.walked.corners`: ``(route walked metres, degrees)``) of a
+    route's walked path between levels, each level's run measured alone on its own plan's
+    scale (the levels share pixel coordinates; a ride adds no length)."""
+    import numpy as np
+
+    from kbs.walked import Walked, corners
+
+    px, levels = np.asarray(walked.px, dtype=float), list(walked.levels)
+    out, base, k = [], 0.0, 0
+    while k < len(px):
+        j = k
+        while j + 1 < len(px) and levels[j + 1] == levels[k]:
+            j += 1
+        plan = (model.levels or {}).get(levels[k])
+        run = px[k:j + 1]
+        if plan is not None and len(run) > 1:
+            mpp = plan.scale.m_per_px
+            length = float(np.sum(np.hypot(*np.diff(run, axis=0).T))) * mpp
+            part = Walked(px=run, length_m=length, node_m=np.zeros(0), node_px=np.zeros((0, 2)))
+            out += [(base + s, a) for s, a in corners(part, mpp, settle_m, min_deg)]
+            base += length
+        k = j + 1
+    return out
+
+
 def door_station(model: BuildingModel, walked, nodes: list[str], rides: list[int], s0: int,
                  end: int, door) -> float | None:
     """The route's walked metres at which the walker passes the origin's ``door`` (the

@@ -274,6 +274,8 @@ class Instruction:
     decision: str = ""
     rule: str = ""      # the bend rule (BEND_RULES) that merged its bends; "" for one bend
     why: str = ""       # what that rule found there, in words, for the trace
+    at_m: float | None = None   # where the walker turns (walked metres), when that is not
+    # at its node: a corner only the walked path makes (tell_walked_corners)
 
 
 @dataclass(frozen=True)
@@ -328,6 +330,12 @@ BEND_RULES: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
                          "within settle_m) is the walker's one turn across it, or none",
                          (("directions.toml", "decisions.settle_m"),
                           ("directions.toml", "decisions.pass_width_m"))),
+    "walked-only": ("a corner of the walked path (walked_corner_deg or more, the heading "
+                    "held settle_m before and after) that no step tells within merge_max_m is "
+                    "a turn of its own, told where the walker turns",
+                    (("directions.toml", "decisions.walked_corner_deg"),
+                     ("directions.toml", "decisions.settle_m"),
+                     ("directions.toml", "decisions.merge_max_m"))),
     "door-ahead": ("a turn onto the target door's node where the door lies ahead is none: "
                    "the walker walks on into it",
                    (("doors.toml", "doors.ahead_deg"), ("doors.toml", "doors.ahead_back_m"))),
@@ -1199,6 +1207,127 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
                                         f"turns {total:+.0f} across it")]
         i += 1
     return out
+
+def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: list[str],
+                        start: int, end: int, near_m: float, settle_m: float,
+                        margin_deg: float, breaks=(),
+                        door_m: float | None = None) -> list[Instruction]:
+    """The instructions with every corner of the walked path told, each by one step.
+
+    ``corners`` are the walked path's ``(metres, degrees)`` (:func:`kbs.walked.corners`:
+    heading changes held ``settle_m`` both sides, at least the rule's walked_corner_deg);
+    ``at_m(i)`` the walked metres to route position ``i``. A corner is told by a turn (or
+    the leave turn) the same way within ``near_m`` of it, or by several, whose angles cover
+    it with the corners they already tell (to within ``margin_deg``: one "hard right"
+    tells one corner, not two 4 m apart; two turns 1 m apart tell the one corner the walk
+    rounds them in). A corner no step
+    tells is told by, in this order:
+
+    * a turn the other way within ``near_m`` that tells no corner of its own: the walker
+      turns the walked path's way there (its angle is the corner's); a scanned map's axis
+      spiking off a corridor and back summed +270 into "turn normal left" where the walker
+      turns right (lab_a_scan room AA -> AS);
+    * a junction or door passed straight on within ``near_m``: the walker turns there (its
+      "continue" becomes the turn);
+    * else the route position between the neighbouring steps nearest the corner, with
+      ``at_m`` where the walker turns (the steps' distances run to the corner): the centre
+      line has no bend there a walker would know (a turn round a wall inside a big room
+      whose crossing it draws as one star of edges, stage889 room AA -> E; a hall crossed
+      corner to corner, office_a room L -> S).
+
+    A corner within ``settle_m`` of the origin's door (walked metres ``door_m`` when the
+    door lies metres before the start node, an Open-RMF lane through it: then a corner at
+    the start node itself is told there; else the start position's station) is the leave
+    turn's: with
+    none told (the centre line runs straight out of the door where the walker turns into
+    the corridor at it: an Open-RMF lane from a room's node through its door, hotel room
+    #L2-10 -> #L2-02; stage889 room F -> AB), the leave turn is told, of the corner's angle
+    (the walk's heading into the doorway to its heading on: the walker's own turn, where
+    the door's drawn normal may not be). Corners nearer the start (inside the origin's
+    room) or within twice ``settle_m`` of the arrival's station (the veer into the target's
+    door: the taut path angles into it over about a corridor's width, and a corner just
+    before it has that veer in its chord after: a door 2 m round a corner made its +90
+    a +163 with no step for the rest) are not asked; nor is a place across a ride
+    (``breaks``)."""
+    out = sorted(instructions, key=lambda x: x.index)
+
+    def station(x: Instruction) -> float:
+        # (a leave turn is made at the origin's door)
+        if x.kind == "leave" and door_m is not None:
+            return door_m
+        return x.at_m if x.at_m is not None else at_m(x.index)
+
+    def near(x: Instruction, s: float) -> bool:
+        return abs(station(x) - s) <= near_m
+
+    leave_m = at_m(start) if door_m is None else door_m
+    # (the approach to the target door: the taut path veers into it over about a corridor
+    # width, within the chord after a corner just before it)
+    lo_m, hi_m = leave_m + settle_m, at_m(end) - 2.0 * settle_m
+    first = leave_m - settle_m if start > 0 else lo_m
+    asked = [(s, a) for s, a in corners if first < s < hi_m]
+    told: dict[int, float] = {}       # id of a step -> the |angle| of the corners it tells
+    untold = []
+    for s, a in sorted(asked, key=lambda c: -abs(c[1])):
+        by = sorted((x for x in out if x.kind in ("turn", "leave") and x.angle_deg * a > 0
+                     and near(x, s)), key=lambda x: abs(station(x) - s))
+        left = [max(abs(x.angle_deg) - told.get(id(x), 0.0), 0.0) for x in by]
+        if not by or sum(left) + margin_deg < abs(a):
+            untold.append((s, a))
+            continue
+        need = abs(a)
+        for x, free in zip(by, left):
+            take = min(free, need) if x is not by[-1] else need
+            told[id(x)] = told.get(id(x), 0.0) + take
+            need -= take
+            if need <= 0:
+                break
+    for s, a in sorted(untold):
+        a = round(a, 2)
+        why = f"the walked path turns {a:+.0f} at {s:.1f} m, where no step turns so"
+        if s <= lo_m:
+            # the leave turn's corner: told when no leave turn is
+            if not any(x.kind == "leave" for x in out):
+                said = Instruction(index=start, node=nodes[start], angle_deg=a,
+                                   kind="leave", bends=((nodes[start], a),),
+                                   decision="door", rule="walked-only",
+                                   why=f"{why}: the leave turn")
+                out.append(said)
+                told[id(said)] = abs(a)
+                out.sort(key=lambda x: x.index)
+            continue
+        other = [x for x in out if x.kind == "turn" and x.angle_deg * a < 0 and near(x, s)
+                 and id(x) not in told]
+        on = [x for x in out if x.kind == "continue" and near(x, s)]
+        place = min(other or on, key=lambda x: abs(station(x) - s)) if other or on else None
+        if place is not None and not any(place.index - 1 <= r <= place.index for r in breaks):
+            said = replace(place, angle_deg=a, kind="turn",
+                           bends=place.bends or ((place.node, a),), rule="walked-only",
+                           why=f"{why}: at {place.node}"
+                               + (f" (the centre line's bends sum {place.angle_deg:+.0f})"
+                                  if other else ""))
+            out[out.index(place)] = said
+            told[id(said)] = abs(a)
+            continue
+        before = max((x.index for x in out if station(x) <= s), default=start)
+        after = min((x.index for x in out if station(x) > s), default=end)
+        # (the start node itself when the door lies before it and no turn is told there)
+        own = door_m is not None and not any(x.kind == "turn" and x.index == start for x in out)
+        free = [i for i in range(max(before, start) + (0 if own and before <= start else 1),
+                                 min(after, end))
+                if not any(i - 1 <= r <= i for r in breaks)]
+        if not free:
+            continue
+        i = min(free, key=lambda k: abs(at_m(k) - s))
+        said = Instruction(index=i, node=nodes[i], angle_deg=a, kind="turn",
+                           bends=((nodes[i], a),), rule="walked-only",
+                           why=f"{why}: told at {nodes[i]}, {abs(at_m(i) - s):.1f} m from it",
+                           at_m=round(min(max(s, at_m(i - 1)), at_m(i + 1)), 3))
+        out.append(said)
+        told[id(said)] = abs(a)
+        out.sort(key=lambda x: x.index)
+    return out
+
 
 # --------------------------------------------------------------------------- landmarks
 

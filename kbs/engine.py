@@ -513,6 +513,11 @@ class RouteEngine(TracingEngine):
                                                         cum[end + 1])
             cum[end] = cum[end] if reach is None else reach
         instr, dropped = walk.instructions, walk.dropped
+        # a turn only the walked path makes is told where the walker turns, not at its node
+        # (kbs.directions.tell_walked_corners): the steps' distances run to that corner
+        for x in instr:
+            if x.at_m is not None and walked is not None and 0 < x.index < len(cum) - 1:
+                cum[x.index] = min(max(x.at_m, cum[x.index - 1]), cum[x.index + 1])
         # one Turn per instruction, with the summed angle of the bends it stands for; the
         # bends merged into it and those dropped are facts too, so the trace shows them
         # a door passed through is a decision point of its own (kbs.doors, issue 11): its
@@ -525,7 +530,7 @@ class RouteEngine(TracingEngine):
         merged = [MergedBends(at=x.node, angle_deg=x.angle_deg,
                               bends=tuple(f"{n} {a:+.0f}" for n, a in x.bends),
                               why=x.why, **self._bend_rule(x.rule))
-                  for x in instr if len(x.bends) > 1]
+                  for x in instr if len(x.bends) > 1 or x.rule]
         gone = [DroppedBends(angle_deg=d.angle_deg,
                              bends=tuple(f"{n} {a:+.0f}" for n, a in d.bends[:12]),
                              why=d.why, **self._bend_rule(d.rule),

@@ -188,8 +188,49 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                        lambda a: rules.band_for(a).merge, settle,
                                        breaks=rides, oblique=q.oblique, end=end,
                                        walk_turns=lambda i: q.turns_between(at_m(i), at_m(end)))
+    # a corner only the walked path makes (no bend of the centre line tells it) is a turn
+    # of its own, told where the walker turns (kbs.directions.tell_walked_corners)
+    if walks and end > s0:
+        from kbs.walked import corners
+
+        q.pulled()
+        w = q.measured()
+        if w is not None:
+            reach_m = reach
+            at_w = (lambda i: reach_m if reach_m is not None and i == end
+                    else float(w.node_m[i]))
+            sharp = rules.decision("walked_corner_deg")
+            building = isinstance(model, bld.BuildingModel)
+            found = bld.walked_corners(model, w, settle, sharp) if building else \
+                corners(w, model.scale.m_per_px, settle, sharp)
+            door_m = q.door_station() if building else \
+                _door_before_start(model, nodes, s0, w, settle)
+            instr = dirs.tell_walked_corners(instr, found, at_w, nodes, s0, end, corner_max,
+                                             settle, rules.decision("walked_margin_deg"),
+                                             breaks=rides, door_m=door_m)
     # the walk the steps are measured on: each room passed through at its turn's station
     return CandidateWalk(angles, cum, instr, dropped, rides, q.walked if w is None else w)
+
+
+def _door_before_start(model: PlanModel, nodes: list[str], s0: int, w,
+                       settle_m: float) -> float | None:
+    """The walked metres (on walk ``w``) at which the walker passes the origin's door when
+    it lies metres before the walk's start node ``s0``: its centre more than ``settle_m``
+    beyond the node's clearance (kbs.building.origin_door_far's test, on one plan: a room's
+    node joined to a junction by one doorway edge through its door, as Open-RMF lanes run);
+    else None."""
+    import math
+
+    from kbs.walked import arrival_m
+
+    door = doormod.origin_door(model, nodes, s0) if 0 < s0 < len(nodes) else None
+    if door is None:
+        return None
+    m = model.scale.m_per_px
+    node = model.nodes[nodes[s0]]
+    if math.dist(door.centre_px, node.px) * m - float(node.clearance_m or 0.0) <= settle_m:
+        return None
+    return arrival_m(w, m, door.centre_px, 0.0, float(w.node_m[s0]))
 
 
 def _crossed_lengths(model: PlanModel, seg_m, px: np.ndarray, crossed: dict) -> np.ndarray:

@@ -346,7 +346,7 @@ _BAND = {
 DECISION_DEFAULTS = {"settle_m": 2.0, "merge_widths": 1.0, "merge_max_m": 4.0,
                      "stub_max_m": 2.0, "bypass_max_m": 20.0, "jog_min_m": 1.0,
                      "jog_max_width_m": 4.0, "walked_margin_deg": 30.0,
-                     "pass_width_m": 0.5}
+                     "pass_width_m": 0.5, "walked_corner_deg": 40.0}
 _DECISIONS = {
     "settle_m": Key("float", required=False, lo=0.0, hi=50.0, unit="m",
                     help="a heading change must last this far; closer bends are summed"),
@@ -366,6 +366,8 @@ _DECISIONS = {
                              help="a walked turn this far from the centre line's is said"),
     "pass_width_m": Key("float", required=False, lo=0.0, hi=5.0, unit="m",
                         help="a doorway this wide seen along the heading is passed on it"),
+    "walked_corner_deg": Key("float", required=False, lo=0.0, hi=180.0, unit="deg",
+                             help="a walked corner this sharp that no step tells is a turn"),
 }
 # directions.toml [landmarks]: what may name a turn ("turn left at the lifts").
 LANDMARK_KINDS = ("lift", "stairs", "escalator", "entrance", "named_room")

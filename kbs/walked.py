@@ -1089,6 +1089,52 @@ def turns_between(walked: Walked, m_per_px: float, a_m: float, b_m: float,
                for j in range(1, len(px) - 1) if a_m <= cum[j] <= b_m - STRIDE_M)
 
 
+def corners(walked: Walked, m_per_px: float, settle_m: float,
+            min_deg: float) -> list[tuple[float, float]]:
+    """The walked path's corners: ``(metres along it, degrees positive right)``. A vertex is
+    at a corner where the path's heading over the ``settle_m`` before it and over the
+    ``settle_m`` after it differ by ``min_deg`` or more (a heading changed and held, as a
+    walker turns). Such vertices within ``settle_m`` of one another turning the same way are
+    one corner the taut path rounds in several: its angle from the heading over
+    ``settle_m`` before the first to the heading over ``settle_m`` after the last (a
+    150-degree corner rounded in two vertices 1 m apart is one of 150, not two), its place
+    the vertex turning most. None within ``settle_m`` of either end (no heading held there
+    to measure) and none on a walk between levels (its levels share pixel coordinates)."""
+    px = np.asarray(walked.px, dtype=float)
+    if len(px) < 3 or len(walked.levels):
+        return []
+    cum = stations(walked)
+    s = settle_m / m_per_px
+
+    def before(j):
+        return px[j] - _at(px, cum, cum[j] - s)
+
+    def after(j):
+        return _at(px, cum, cum[j] + s) - px[j]
+
+    runs: list[list[tuple[int, float]]] = []
+    for j in range(1, len(px) - 1):
+        if cum[j] < s or cum[-1] - cum[j] < s:
+            continue
+        u, v = before(j), after(j)
+        if np.hypot(*u) < 1e-9 or np.hypot(*v) < 1e-9:
+            continue
+        a = _turn(u, v)
+        if abs(a) < min_deg:
+            continue
+        if runs and cum[j] - cum[runs[-1][-1][0]] < s and runs[-1][-1][1] * a > 0:
+            runs[-1].append((j, a))
+        else:
+            runs.append([(j, a)])
+    out = []
+    for run in runs:
+        j0, j1 = run[0][0], run[-1][0]
+        a = _turn(before(j0), after(j1)) if j1 > j0 else run[0][1]
+        top = max(run, key=lambda x: abs(x[1]))[0]
+        out.append((float(cum[top]) * m_per_px, a))
+    return out
+
+
 def corner_rounding_m(half_width_m: float, angle_deg: float) -> float:
     """How far (metres) along each leg from a corridor's corner its centre line is rounded
     at a corner turning by ``angle_deg`` in a corridor ``half_width_m`` wide each side:

@@ -167,6 +167,11 @@ class WalkedQuestions:
         return w is not None and turns_between(w, self.model.scale.m_per_px, a_m, b_m,
                                                self.rules.turning_threshold_deg)
 
+    def door_station(self):
+        """The walked metres at a building's origin door metres before the start node
+        (:func:`kbs.building.origin_door_far`), else None. Never pulls the walk."""
+        return self._door_station(self._pulled_so_far())
+
     def _door_station(self, w):
         # the route's walked metres at the origin's door metres before the start node (the
         # walk on the origin's level starts there), None when there is none

@@ -1,0 +1,181 @@
+"""Corners only the walked path makes are told (issue 11: "a walk with no decision is one
+step however the centre line bends", and every corner the walker turns at has its word).
+
+The steps come from the centre line's bends, checked against the walked path. Where the
+centre line has no bend a walker would know, the walker's turn went untold: a turn round a
+wall inside a big room crossed along its star of edges (stage889 room AA -> E: "leave AA,
+turn normal left and go 21 m" for a walk that turns right 100 degrees 10 m on), a hall
+crossed corner to corner (office_a room L -> S), a scanned map's axis spiking off the
+corridor and back (lab_a_scan room AA -> AS: +162, -25, +83, +50 summed to "turn normal
+left" where the walker turns right twice), an Open-RMF lane from a room's node through its
+door (hotel #L2-10: no turn out of the door). kbs.walked.corners finds the walked path's
+corners; kbs.directions.tell_walked_corners tells each one no step tells.
+
+Walked paths here are hand-made polylines (pixels ``(x, y)``, rows down, so a positive
+angle turns right; 0.05 m/px); the end-to-end case is a generated plan with the Open-RMF
+hotel's graph (tests/test_building_far_door.py's layout, on one level) and its truth.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers_suite import band_word
+from kbs.directions import Instruction, tell_walked_corners
+from kbs.rulebase import load_rules
+from kbs.walked import Walked, corners
+
+RULES = load_rules()
+MPP = 0.05
+SETTLE = RULES.decision("settle_m")
+MIN_DEG = RULES.decision("walked_corner_deg")
+NEAR = max(SETTLE, RULES.decision("merge_max_m"))
+MARGIN = RULES.decision("walked_margin_deg")
+
+
+def _walk(points_m) -> Walked:
+    px = np.asarray(points_m, dtype=float) / MPP
+    length = float(np.sum(np.hypot(*np.diff(px, axis=0).T))) * MPP
+    return Walked(px=px, length_m=length, node_m=np.zeros(0), node_px=np.zeros((0, 2)))
+
+
+# -- the walked path's corners -------------------------------------------------------------
+
+def test_a_right_angle_is_one_corner_where_the_walker_turns():
+    # east 10 m, then south (rows down: a right turn) 10 m
+    found = corners(_walk([(0, 0), (10, 0), (10, 10)]), MPP, SETTLE, MIN_DEG)
+    assert len(found) == 1
+    at, angle = found[0]
+    assert at == pytest.approx(10.0, abs=0.01) and angle == pytest.approx(90.0, abs=0.5)
+
+
+def test_a_corner_rounded_in_two_vertices_is_one_corner_of_their_sum():
+    # the taut path rounds a 150-degree corner in two vertices 1 m apart
+    v = np.array([np.cos(np.radians(75)), np.sin(np.radians(75))])
+    p1 = np.array([10.0, 0.0])
+    p2 = p1 + v * 1.0
+    p3 = p2 + np.array([np.cos(np.radians(150)), np.sin(np.radians(150))]) * 8.0
+    found = corners(_walk([(0, 0), tuple(p1), tuple(p2), tuple(p3)]), MPP, SETTLE, MIN_DEG)
+    assert len(found) == 1 and found[0][1] == pytest.approx(150.0, abs=25.0)
+
+
+def test_two_corners_held_apart_are_two_and_slants_are_none():
+    # right, 4 m, right: two corners; a 20-degree slant round a pillar: none
+    two = corners(_walk([(0, 0), (10, 0), (10, 4), (0, 4)]), MPP, SETTLE, MIN_DEG)
+    assert [round(a) for _, a in two] == [90, 90]
+    slant = np.array([np.cos(np.radians(20)), np.sin(np.radians(20))]) * 6.0
+    none = corners(_walk([(0, 0), (10, 0), tuple(np.array([10.0, 0]) + slant)]), MPP, SETTLE,
+                   MIN_DEG)
+    assert none == []
+
+
+# -- telling them --------------------------------------------------------------------------
+
+NODES = [f"N{i}" for i in range(8)]
+# walked metres to each route position: the origin room's node, its door (the walk's
+# start), four corridor nodes, the target's door (the arrival), the target's node
+STATION = [0.0, 2.0, 8.0, 14.0, 20.0, 26.0, 32.0, 35.0]
+
+
+def _at(i: int) -> float:
+    return STATION[i]
+
+
+def _turn(i: int, angle: float, kind: str = "turn", decision: str = "") -> Instruction:
+    return Instruction(index=i, node=NODES[i], angle_deg=angle, kind=kind,
+                       bends=((NODES[i], angle),), decision=decision)
+
+
+def _tell(instr, found, door_m=None):
+    return tell_walked_corners(instr, found, _at, NODES, 1, 6, NEAR, SETTLE, MARGIN,
+                               door_m=door_m)
+
+
+def test_a_corner_no_step_tells_is_a_turn_told_where_the_walker_turns():
+    out = _tell([_turn(3, -90.0)], [(14.5, -88.0), (23.0, 95.0)])
+    assert [(x.node, x.kind, round(x.angle_deg)) for x in out] == \
+        [("N3", "turn", -90), ("N4", "turn", 95)]
+    new = out[1]
+    # the step's distances run to the corner, 3 m past N4's station
+    assert new.rule == "walked-only" and new.at_m == pytest.approx(23.0)
+    assert band_word(RULES, new.angle_deg) == "normal right"
+
+
+def test_two_turns_a_metre_apart_tell_the_one_corner_the_walk_rounds_them_in():
+    instr = [_turn(3, 89.0), Instruction(index=4, node="N4", angle_deg=91.0, kind="turn",
+                                         bends=(("N4", 91.0),), at_m=15.0)]
+    out = _tell(instr, [(14.5, 121.0)])
+    assert out == instr
+
+
+def test_one_turn_does_not_tell_two_corners_held_four_metres_apart():
+    out = _tell([_turn(3, 91.0)], [(14.0, 91.0), (18.0, 88.0)])
+    assert [(x.node, round(x.angle_deg)) for x in out] == [("N3", 91), ("N4", 88)]
+    assert out[1].at_m == pytest.approx(18.0)
+
+
+def test_a_turn_the_other_way_with_no_corner_of_its_own_is_told_the_walkers_way():
+    # lab_a_scan AA -> AS: the centre line's bends summed -91 where the walker turns +91
+    out = _tell([_turn(3, -91.0)], [(14.2, 91.0)])
+    assert [(x.node, x.kind, round(x.angle_deg), x.rule) for x in out] == \
+        [("N3", "turn", 91, "walked-only")]
+
+
+def test_a_junction_passed_straight_on_where_the_walker_turns_is_that_turn():
+    out = _tell([_turn(4, 2.0, kind="continue", decision="junction")], [(21.0, -70.0)])
+    assert [(x.node, x.kind, round(x.angle_deg), x.decision) for x in out] == \
+        [("N4", "turn", -70, "junction")]
+
+
+def test_the_veer_into_the_target_door_and_corners_in_the_origin_room_are_not_asked():
+    # 1 m before the arrival (station 32), and 1 m out of the origin's node (the door at 2 m
+    # is the start: corners within settle_m of it are the leave turn's, earlier ones the
+    # room's own)
+    assert _tell([], [(31.0, 80.0)]) == []
+    assert _tell([], [(-0.5, 60.0)]) == []
+
+
+def test_a_leave_turn_the_centre_line_misses_is_told_from_the_corner_at_the_door():
+    out = _tell([], [(2.6, 72.0)])
+    assert [(x.node, x.kind, round(x.angle_deg)) for x in out] == [("N1", "leave", 72)]
+    # a leave turn already told is the corner's, whatever the walked angle says
+    told = [_turn(1, 65.0, kind="leave", decision="door")]
+    assert _tell(told, [(2.6, 72.0)]) == told
+
+
+def test_a_door_metres_before_the_start_node_leaves_the_start_nodes_corner_a_turn():
+    # an Open-RMF lane from the room's node through its door at 2.6 m to a junction at
+    # 8 m (the walk's start): out of the door right, at the junction left
+    out = tell_walked_corners([], [(2.6, 78.0), (8.5, -79.0)], _at, NODES, 2, 6, NEAR, SETTLE,
+                              MARGIN, door_m=2.6)
+    assert [(x.node, x.kind, round(x.angle_deg)) for x in out] == \
+        [("N2", "leave", 78), ("N2", "turn", -79)]
+
+
+# -- end to end: the Open-RMF hotel's lane from a room's node, on one plan -----------------
+
+def test_out_of_a_door_on_a_lane_from_the_rooms_node_both_turns_are_told():
+    """Room 101's node joined to the junction of corridors A and B by one doorway edge
+    through its door (the door no node: the hotel's suite #L2-10), on one plan: out of the
+    door facing north the walker turns right, walks 6 m east and turns left up B. The centre
+    line runs straight from the node to the junction and on north: "start at 101 and go 15
+    m" told neither turn."""
+    from test_building_far_door import _building, _truth
+    from kbs.engine import infer_routes
+
+    tr, levels, _, _, j, b, lift = _building()
+    leave, at_j, _ = _truth(tr, b, lift)
+    f0 = levels[0]
+    room = next(s.node for s in f0.spaces.values() if s.name == "101")
+    for name in ("106", "107"):
+        target = next(s.node for s in f0.spaces.values() if s.name == name)
+        ans = infer_routes(f0, [(room, target)], RULES)[0]
+        assert ans.steps[0].direction == "start" and \
+            band_word(RULES, ans.steps[0].angle_deg) == band_word(RULES, leave), ans.text()
+        turns = [s for s in ans.steps if s.kind == "turn"]
+        assert [s.direction for s in turns] == [band_word(RULES, at_j)], ans.text()
+        assert turns[0].node == j, ans.text()
+        # the walk out of the room to the junction's corner: the door and 6 m on
+        assert ans.steps[0].distance_m > 8.0, ans.text()
+        assert ans.turns == len(turns), ans.text()
