@@ -336,6 +336,10 @@ BEND_RULES: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
                     (("directions.toml", "decisions.walked_corner_deg"),
                      ("directions.toml", "decisions.settle_m"),
                      ("directions.toml", "decisions.merge_max_m"))),
+    "walked-straight": ("a shallow turn (under walked_corner_deg) that the walked path "
+                        "crosses turning by less than the turning threshold is none",
+                        (("directions.toml", "decisions.walked_corner_deg"),
+                         ("routing.toml", "routing.turning_threshold_deg"))),
     "door-ahead": ("a turn onto the target door's node where the door lies ahead is none: "
                    "the walker walks on into it",
                    (("doors.toml", "doors.ahead_deg"), ("doors.toml", "doors.ahead_back_m"))),
@@ -1208,10 +1212,55 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         i += 1
     return out
 
+def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedBend], at_m,
+                         end: int, walked_turn, threshold_deg: float,
+                         sharp_deg: float) -> tuple[list[Instruction], list[DroppedBend]]:
+    """The instructions without the shallow turns the walker does not make: a turn under
+    ``sharp_deg`` (the rule's walked_corner_deg: a light turn, or a shallow normal one)
+    across which the walked path turns by less than ``threshold_deg``
+    (``walked_turn(metres, lo, hi)``: its heading change at walked metres ``metres``, chords
+    kept within the steps before and after, ``lo`` and ``hi``; None when it cannot tell)
+    is none: at a junction or door a "continue" (passed straight on), else dropped (rule
+    ``walked-straight``). The centre line bends where the walker walks straight: two
+    bends summed across two doors 0 m apart (floor302 room Y -> AE, "turn light right
+    through the door" on a straight walk), a room's centre node off the walked line
+    (floor848 F -> D), a strand of a hall's axis (stage889 N -> AI, "turn light right" at
+    a door beside the walker). ``at_m(i)``: walked metres to route position ``i``."""
+    out = sorted(instructions, key=lambda x: x.index)
+    dropped = list(dropped)
+
+    def station(x: Instruction) -> float:
+        return x.at_m if x.at_m is not None else at_m(x.index)
+
+    k = 0
+    while k < len(out):
+        x = out[k]
+        if x.kind != "turn" or abs(x.angle_deg) >= sharp_deg:
+            k += 1
+            continue
+        lo = max([0.0] + [station(z) for z in out[:k] if z.kind in ("turn", "leave")])
+        hi = min([at_m(end)] + [station(z) for z in out[k + 1:] if z.kind == "turn"])
+        t = walked_turn(station(x), lo, hi)
+        if t is None or abs(t) >= threshold_deg:
+            k += 1
+            continue
+        why = (f"the walked path turns {t:+.0f} across {x.node}, under the threshold of "
+               f"{threshold_deg:g}: the walker walks straight on")
+        if x.decision:
+            out[k] = replace(x, kind="continue", angle_deg=round(t, 2), rule="walked-straight",
+                             why=why)
+            k += 1
+        else:
+            del out[k]
+        dropped.append(DroppedBend(bends=x.bends, angle_deg=x.angle_deg, walked_deg=round(t, 2),
+                                   rule="walked-straight", why=why))
+    return out, dropped
+
+
 def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: list[str],
                         start: int, end: int, near_m: float, settle_m: float,
-                        margin_deg: float, breaks=(),
-                        door_m: float | None = None) -> list[Instruction]:
+                        margin_deg: float, breaks=(), door_m: float | None = None,
+                        approach=None) -> list[Instruction]:
     """The instructions with every corner of the walked path told, each by one step.
 
     ``corners`` are the walked path's ``(metres, degrees)`` (:func:`kbs.walked.corners`:
@@ -1243,12 +1292,16 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     the corridor at it: an Open-RMF lane from a room's node through its door, hotel room
     #L2-10 -> #L2-02; stage889 room F -> AB), the leave turn is told, of the corner's angle
     (the walk's heading into the doorway to its heading on: the walker's own turn, where
-    the door's drawn normal may not be). Corners nearer the start (inside the origin's
-    room) or within twice ``settle_m`` of the arrival's station (the veer into the target's
-    door: the taut path angles into it over about a corridor's width, and a corner just
-    before it has that veer in its chord after: a door 2 m round a corner made its +90
-    a +163 with no step for the rest) are not asked; nor is a place across a ride
-    (``breaks``)."""
+    the door's drawn normal may not be). The last corner asked is not told when
+    ``approach(metres)`` says the target door is in the wall alongside the walker coming
+    to it (:func:`kbs.walked.door_alongside`): they still pass the doors on that side, and
+    the arrival step's "the 18th door on your left" tells them where to cross over (a
+    seated concourse hugged along its south side for 65 m, then crossed 15 m to a door in
+    its north wall). Corners nearer the start (inside the origin's
+    room) or within ``settle_m`` of the arrival's station (the veer into the target's door)
+    are not asked; nor is a place across a ride (``breaks``). A corner within twice
+    ``settle_m`` of the arrival has that veer in its chord after (a door 2 m round a corner
+    made the corner's +90 a walked +163): any turn its way near it tells it."""
     out = sorted(instructions, key=lambda x: x.index)
 
     def station(x: Instruction) -> float:
@@ -1261,9 +1314,7 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
         return abs(station(x) - s) <= near_m
 
     leave_m = at_m(start) if door_m is None else door_m
-    # (the approach to the target door: the taut path veers into it over about a corridor
-    # width, within the chord after a corner just before it)
-    lo_m, hi_m = leave_m + settle_m, at_m(end) - 2.0 * settle_m
+    lo_m, hi_m = leave_m + settle_m, at_m(end) - settle_m
     first = leave_m - settle_m if start > 0 else lo_m
     asked = [(s, a) for s, a in corners if first < s < hi_m]
     told: dict[int, float] = {}       # id of a step -> the |angle| of the corners it tells
@@ -1272,7 +1323,10 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
         by = sorted((x for x in out if x.kind in ("turn", "leave") and x.angle_deg * a > 0
                      and near(x, s)), key=lambda x: abs(station(x) - s))
         left = [max(abs(x.angle_deg) - told.get(id(x), 0.0), 0.0) for x in by]
-        if not by or sum(left) + margin_deg < abs(a):
+        # (a corner whose chord after reaches into the veer into the target's door has that
+        # veer in its angle: a door 2 m round a corner made the corner's +90 a +163)
+        veer = s + settle_m > hi_m
+        if not by or (sum(left) + margin_deg < abs(a) and not veer):
             untold.append((s, a))
             continue
         need = abs(a)
@@ -1282,7 +1336,10 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
             need -= take
             if need <= 0:
                 break
+    last = max((c for c in asked if c[0] > lo_m), default=None)
     for s, a in sorted(untold):
+        if (s, a) == last and approach is not None and approach(s):
+            continue
         a = round(a, 2)
         why = f"the walked path turns {a:+.0f} at {s:.1f} m, where no step turns so"
         if s <= lo_m:

@@ -205,9 +205,20 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                 corners(w, model.scale.m_per_px, settle, sharp)
             door_m = q.door_station() if building else \
                 _door_before_start(model, nodes, s0, w, settle)
+            if not building:
+                from kbs.walked import heading_change
+
+                def walked_turn(s, lo, hi):
+                    return heading_change(w, model.scale.m_per_px, s, s, settle / 2.0, settle,
+                                          lo, hi)
+
+                instr, dropped = dirs.drop_walked_straight(instr, dropped, at_w, end,
+                                                           walked_turn,
+                                                           rules.turning_threshold_deg, sharp)
             instr = dirs.tell_walked_corners(instr, found, at_w, nodes, s0, end, corner_max,
                                              settle, rules.decision("walked_margin_deg"),
-                                             breaks=rides, door_m=door_m)
+                                             breaks=rides, door_m=door_m,
+                                             approach=None if building else q.approach)
     # the walk the steps are measured on: each room passed through at its turn's station
     return CandidateWalk(angles, cum, instr, dropped, rides, q.walked if w is None else w)
 
