@@ -22,9 +22,9 @@ import numpy as np
 import pytest
 
 from helpers_suite import band_word
-from kbs.directions import Instruction, tell_walked_corners
+from kbs.directions import Instruction, drop_walked_straight, tell_walked_corners
 from kbs.rulebase import load_rules
-from kbs.walked import Walked, corners
+from kbs.walked import Walked, corners, door_alongside, heading_change
 
 RULES = load_rules()
 MPP = 0.05
@@ -151,6 +151,58 @@ def test_a_door_metres_before_the_start_node_leaves_the_start_nodes_corner_a_tur
                               MARGIN, door_m=2.6)
     assert [(x.node, x.kind, round(x.angle_deg)) for x in out] == \
         [("N2", "leave", 78), ("N2", "turn", -79)]
+
+
+def test_the_last_corner_to_a_door_in_the_wall_alongside_is_the_arrivals():
+    # a concourse hugged along its south side, then crossed to a door in its north wall
+    # ahead on the left: the walker is still passing the doors on their left
+    out = tell_walked_corners([], [(20.0, -60.0)], _at, NODES, 1, 6, NEAR, SETTLE, MARGIN,
+                              approach=lambda s: True)
+    assert out == []
+    # ... unless it is another wall (round a corner): then it is a turn
+    out = tell_walked_corners([], [(20.0, -60.0)], _at, NODES, 1, 6, NEAR, SETTLE, MARGIN,
+                              approach=lambda s: False)
+    assert [(x.node, round(x.angle_deg)) for x in out] == [("N4", -60)]
+
+
+def test_door_alongside_needs_the_wall_along_the_way_and_open_space_to_it():
+    # a 10 x 6 m hall (label 1) in a wall of label 0; the walker heads east along its south
+    # side (y = 5 m); a door in the north wall (y = 0) 8 m along, its normal south (into
+    # the hall) is alongside; a door in the east wall, normal west, is not (round a corner)
+    labels = np.zeros((int(6.4 / MPP), int(10.4 / MPP)), np.int32)
+    labels[int(0.2 / MPP):int(6.2 / MPP), int(0.2 / MPP):int(10.2 / MPP)] = 1
+    w = _walk([(0.5, 5.0), (6.0, 5.0), (8.0, 0.4)])
+    north = (8.0 / MPP, 0.2 / MPP)
+    assert door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, north, (0.0, 1.0))
+    east = (10.2 / MPP, 3.0 / MPP)
+    assert not door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, east, (-1.0, 0.0))
+    # a wall between them: the door is in a wall the walker reaches round it
+    labels[int(2.0 / MPP):int(2.3 / MPP), :] = 0
+    assert not door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, north, (0.0, 1.0))
+
+
+def test_a_shallow_turn_the_walker_does_not_make_is_none():
+    # the walked path runs straight east; the centre line's room node off it gave +25 at
+    # N3 (no decision there) and +28 at the door N4 (passed straight through)
+    w = _walk([(0, 0), (40, 0)])
+
+    def walked_turn(s, lo, hi):
+        return heading_change(w, MPP, s, s, SETTLE / 2, SETTLE, lo, hi)
+
+    instr = [_turn(3, 25.0), _turn(4, 28.0, decision="door"), _turn(5, 90.0)]
+    out, dropped = drop_walked_straight(instr, [], _at, 6, walked_turn,
+                                        RULES.turning_threshold_deg, MIN_DEG)
+    assert [(x.node, x.kind) for x in out] == [("N4", "continue"), ("N5", "turn")]
+    assert {d.rule for d in dropped} == {"walked-straight"} and len(dropped) == 2
+    # a light turn the walked path makes stays
+    bent = _walk([(0, 0), (14, 0), (34, 34 * np.tan(np.radians(25)))])
+
+    def bent_turn(s, lo, hi):
+        return heading_change(bent, MPP, s, s, SETTLE / 2, SETTLE, lo, hi)
+
+    out, _ = drop_walked_straight([_turn(3, 25.0)], [], _at, 6, bent_turn,
+                                  RULES.turning_threshold_deg, MIN_DEG)
+    assert [(x.node, x.kind) for x in out] == [("N3", "turn")]
 
 
 # -- end to end: the Open-RMF hotel's lane from a room's node, on one plan -----------------
