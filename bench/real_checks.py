@@ -18,8 +18,9 @@ knowledge base is only read, never written) and count the answers that break
   door the walker walks straight through, or one corner told as two);
 * ``untold``: a corner of the walked path (``kbs.walked.corners``: ``walked_corner_deg`` or
   more, held ``settle_m`` both sides) that no turn step the same way within ``merge_max_m``
-  tells, nor the start step's turn out of the door, before the last ``settle_m`` to the
-  arrival (the veer into the target's door); a walk between levels is not asked.
+  tells, nor the start step's turn out of the door, nor (the last corner) the arrival's
+  side, before the last ``settle_m`` to the arrival (the veer into the target's door); a
+  walk between levels is not asked.
 
 Pairs with no route between them (a room perception left without a door) are counted apart.
 Prints a table and, per plan, up to ``--show`` offending pairs by graph node id (``cogmap
@@ -45,9 +46,10 @@ FLIP_M = 1          # metres (as the step says it, rounded): "go 1 m" between tw
 
 def untold_corners(ans, m_per_px: float, rules) -> list[tuple[float, float]]:
     """The walked path's corners (metres along it, degrees) no step of ``ans`` tells: no
-    turn step the same way starts within ``merge_max_m`` of it, and the start step's turn
-    (out of the origin's door) tells only the first corner its way within its walk. The
-    steps' stations are their distances summed, as the walker counts them."""
+    turn step the same way starts within ``merge_max_m`` of it, the start step's turn (out
+    of the origin's door) tells only the first corner its way within its walk, and the
+    arrival's side the last corner its way. The steps' stations are their distances
+    summed, as the walker counts them."""
     import numpy as np
 
     from kbs.walked import Walked, corners
@@ -65,9 +67,15 @@ def untold_corners(ans, m_per_px: float, rules) -> list[tuple[float, float]]:
         elif x.kind == "turn":
             turns.append((at, x.angle_deg))
         at += x.distance_m
+    # the last corner before the arrival, turning the way the arrival's side says ("the
+    # 4th door on your right" after a right): the walk's approach to a door in the wall
+    # alongside (kbs.walked.door_alongside), told by the arrival step
+    td = ans.target_door
+    side = {"left": -1.0, "right": 1.0}.get(td.side, 0.0) if td else 0.0
+    last = max((c for c in found if c[0] <= at - settle), default=None)
     out = []
     for s, a in found:
-        if s > at - settle:
+        if s > at - settle or ((s, a) == last and side * a > 0):
             continue
         if lead and s <= lead[0] + settle and lead[1] * a > 0:
             lead = None

@@ -1292,9 +1292,10 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     the corridor at it: an Open-RMF lane from a room's node through its door, hotel room
     #L2-10 -> #L2-02; stage889 room F -> AB), the leave turn is told, of the corner's angle
     (the walk's heading into the doorway to its heading on: the walker's own turn, where
-    the door's drawn normal may not be). The last corner asked is not told when
-    ``approach(metres)`` says the target door is in the wall alongside the walker coming
-    to it (:func:`kbs.walked.door_alongside`): they still pass the doors on that side, and
+    the door's drawn normal may not be). The last corner asked is not told when it turns
+    the way ``approach(metres)`` (+1 right, -1 left, 0 neither) says the target door lies
+    in the wall alongside the walker coming to it (:func:`kbs.walked.door_alongside`):
+    they still pass the doors on that side, and
     the arrival step's "the 18th door on your left" tells them where to cross over (a
     seated concourse hugged along its south side for 65 m, then crossed 15 m to a door in
     its north wall). Corners nearer the start (inside the origin's
@@ -1338,7 +1339,7 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
                 break
     last = max((c for c in asked if c[0] > lo_m), default=None)
     for s, a in sorted(untold):
-        if (s, a) == last and approach is not None and approach(s):
+        if (s, a) == last and approach is not None and approach(s) * a > 0:
             continue
         a = round(a, 2)
         why = f"the walked path turns {a:+.0f} at {s:.1f} m, where no step turns so"

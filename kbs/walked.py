@@ -1136,28 +1136,31 @@ def corners(walked: Walked, m_per_px: float, settle_m: float,
 
 
 def door_alongside(walked: Walked, m_per_px: float, at_m: float, chord_m: float, labels,
-                   mine, door_px, door_normal) -> bool:
-    """Is the door at ``door_px`` (unit normal ``door_normal`` onto the walker's side,
-    pixels) in the wall alongside the walker coming to walked metres ``at_m``: that wall
-    runs along their heading over the ``chord_m`` before it (within 45 degrees), the door
-    lies ahead of them and on the side :func:`own_wall` finds open to it from there. A
-    corner there is the walk's approach to that door (across a concourse to a door in its
-    far wall, the walker still passing the doors on that side), told by the arrival's side,
-    not as a turn."""
+                   mine, door_px, door_normal) -> int:
+    """The side (+1 right, -1 left; 0: not alongside) of the walker coming to walked metres
+    ``at_m`` on which the door at ``door_px`` (unit normal ``door_normal`` onto the
+    walker's side, pixels) lies in the wall alongside them: that wall runs along their
+    heading over the ``chord_m`` before it (within 45 degrees), the door lies ahead of them
+    and :func:`own_wall` finds only their own space between them and it. A corner there,
+    turning that way, is the walk's approach to the door (across a concourse to a door in
+    its far wall, the walker still passing the doors on that side), told by the arrival's
+    side, not as a turn."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 2 or door_px is None or door_normal is None:
-        return False
+        return 0
     cum = stations(walked)
     a = at_m / m_per_px
     here = _at(px, cum, a)
     before = here - _at(px, cum, max(a - chord_m / m_per_px, 0.0))
     if np.hypot(*before) < 1e-9:
-        return False
+        return 0
     n = np.asarray(door_normal, dtype=float)
+    to = np.asarray(door_px, dtype=float) - here
     along = abs(float(before @ np.array([-n[1], n[0]]))) / float(np.hypot(*before))
-    ahead = float(before @ (np.asarray(door_px, dtype=float) - here)) > 0
-    return along >= math.cos(math.radians(45.0)) and ahead and \
-        own_wall(labels, mine, here, door_px, n, m_per_px)
+    if along < math.cos(math.radians(45.0)) or float(before @ to) <= 0 or \
+            not own_wall(labels, mine, here, door_px, n, m_per_px):
+        return 0
+    return 1 if _turn(before, to) > 0 else -1
 
 
 def corner_rounding_m(half_width_m: float, angle_deg: float) -> float:

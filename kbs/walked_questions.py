@@ -167,17 +167,18 @@ class WalkedQuestions:
         return w is not None and turns_between(w, self.model.scale.m_per_px, a_m, b_m,
                                                self.rules.turning_threshold_deg)
 
-    def approach(self, at_m: float) -> bool:
-        """Is a corner of the measured walk at walked metres ``at_m`` the walk's approach
-        to the target door, in the wall alongside the walker there
+    def approach(self, at_m: float) -> int:
+        """The side (+1 right, -1 left, 0 none) on which the target door lies in the wall
+        alongside the walker coming to walked metres ``at_m`` of the measured walk
         (:func:`kbs.walked.door_alongside`; ``approach`` of
-        :func:`kbs.directions.tell_walked_corners`)? Never pulls the walk."""
+        :func:`kbs.directions.tell_walked_corners`). Never pulls the walk."""
         from kbs.walked import door_alongside
 
         w, f = self.measured(), self.facing
-        return w is not None and door_alongside(w, self.model.scale.m_per_px, at_m,
-                                                self.settle, self.model.labels, f.mine,
-                                                f.door, f.normal)
+        if w is None:
+            return 0
+        return door_alongside(w, self.model.scale.m_per_px, at_m, self.settle,
+                              self.model.labels, f.mine, f.door, f.normal)
 
     def door_station(self):
         """The walked metres at a building's origin door metres before the start node

@@ -157,12 +157,13 @@ def test_the_last_corner_to_a_door_in_the_wall_alongside_is_the_arrivals():
     # a concourse hugged along its south side, then crossed to a door in its north wall
     # ahead on the left: the walker is still passing the doors on their left
     out = tell_walked_corners([], [(20.0, -60.0)], _at, NODES, 1, 6, NEAR, SETTLE, MARGIN,
-                              approach=lambda s: True)
+                              approach=lambda s: -1)
     assert out == []
-    # ... unless it is another wall (round a corner): then it is a turn
-    out = tell_walked_corners([], [(20.0, -60.0)], _at, NODES, 1, 6, NEAR, SETTLE, MARGIN,
-                              approach=lambda s: False)
-    assert [(x.node, round(x.angle_deg)) for x in out] == [("N4", -60)]
+    # ... unless it is another wall (round a corner), or on the other side: then a turn
+    for side in (0, 1):
+        out = tell_walked_corners([], [(20.0, -60.0)], _at, NODES, 1, 6, NEAR, SETTLE,
+                                  MARGIN, approach=lambda s: side)
+        assert [(x.node, round(x.angle_deg)) for x in out] == [("N4", -60)]
 
 
 def test_door_alongside_needs_the_wall_along_the_way_and_open_space_to_it():
@@ -173,12 +174,12 @@ def test_door_alongside_needs_the_wall_along_the_way_and_open_space_to_it():
     labels[int(0.2 / MPP):int(6.2 / MPP), int(0.2 / MPP):int(10.2 / MPP)] = 1
     w = _walk([(0.5, 5.0), (6.0, 5.0), (8.0, 0.4)])
     north = (8.0 / MPP, 0.2 / MPP)
-    assert door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, north, (0.0, 1.0))
+    assert door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, north, (0.0, 1.0)) == -1
     east = (10.2 / MPP, 3.0 / MPP)
-    assert not door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, east, (-1.0, 0.0))
+    assert door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, east, (-1.0, 0.0)) == 0
     # a wall between them: the door is in a wall the walker reaches round it
     labels[int(2.0 / MPP):int(2.3 / MPP), :] = 0
-    assert not door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, north, (0.0, 1.0))
+    assert door_alongside(w, MPP, 5.5, SETTLE, labels, {1}, north, (0.0, 1.0)) == 0
 
 
 def test_a_shallow_turn_the_walker_does_not_make_is_none():
