@@ -188,39 +188,52 @@ def candidate_walk(model: PlanModel, rules: RuleBase, graph, path: list[int], ed
                                        lambda a: rules.band_for(a).merge, settle,
                                        breaks=rides, oblique=q.oblique, end=end,
                                        walk_turns=lambda i: q.turns_between(at_m(i), at_m(end)))
-    # a corner only the walked path makes (no bend of the centre line tells it) is a turn
-    # of its own, told where the walker turns (kbs.directions.tell_walked_corners)
+    # the shallow turns the walker does not make go, and a corner only the walked path
+    # makes (no bend of the centre line tells it) is a turn of its own, told where the
+    # walker turns (kbs.directions.drop_walked_straight, tell_walked_corners)
     if walks and end > s0:
-        from kbs.walked import corners
-
-        q.pulled()
-        w = q.measured()
-        if w is not None:
-            reach_m = reach
-            at_w = (lambda i: reach_m if reach_m is not None and i == end
-                    else float(w.node_m[i]))
-            sharp = rules.decision("walked_corner_deg")
-            building = isinstance(model, bld.BuildingModel)
-            found = bld.walked_corners(model, w, settle, sharp) if building else \
-                corners(w, model.scale.m_per_px, settle, sharp)
-            door_m = q.door_station() if building else \
-                _door_before_start(model, nodes, s0, w, settle)
-            if not building:
-                from kbs.walked import heading_change
-
-                def walked_turn(s, lo, hi):
-                    return heading_change(w, model.scale.m_per_px, s, s, settle / 2.0, settle,
-                                          lo, hi)
-
-                instr, dropped = dirs.drop_walked_straight(instr, dropped, at_w, end,
-                                                           walked_turn,
-                                                           rules.turning_threshold_deg, sharp)
-            instr = dirs.tell_walked_corners(instr, found, at_w, nodes, s0, end, corner_max,
-                                             settle, rules.decision("walked_margin_deg"),
-                                             breaks=rides, door_m=door_m,
-                                             approach=None if building else q.approach)
+        instr, dropped, w = _as_walked(model, rules, q, nodes, instr, dropped, s0, end, reach,
+                                       corner_max, rides)
     # the walk the steps are measured on: each room passed through at its turn's station
     return CandidateWalk(angles, cum, instr, dropped, rides, q.walked if w is None else w)
+
+
+def _as_walked(model: PlanModel, rules: RuleBase, q, nodes: list[str], instr: list,
+               dropped: list, s0: int, end: int, reach: float | None, near_m: float,
+               rides: list[int]):
+    """``(instructions, dropped, walk)``: a candidate's instructions checked against its
+    walked path once every other rule has run (``q``: its
+    :class:`kbs.walked_questions.WalkedQuestions`, whose walk this pulls): on one plan the
+    shallow turns the walker does not make dropped (:func:`kbs.directions.drop_walked_straight`),
+    then every corner of the walk no step tells told (:func:`kbs.directions.tell_walked_corners`;
+    a building's levels each on their own scale). ``reach``: the walked metres where the
+    walker reaches the target door (None: at the end node); ``near_m`` the longest a
+    corner is (max(settle_m, merge_max_m)). The walk is None without free space."""
+    from kbs.walked import corners, heading_change
+
+    q.pulled()
+    w = q.measured()
+    if w is None:
+        return instr, dropped, None
+    settle, sharp = rules.decision("settle_m"), rules.decision("walked_corner_deg")
+
+    def at_m(i: int) -> float:
+        return reach if reach is not None and i == end else float(w.node_m[i])
+
+    building = isinstance(model, bld.BuildingModel)
+    if not building:
+        def walked_turn(s, lo, hi):
+            return heading_change(w, model.scale.m_per_px, s, s, settle / 2.0, settle, lo, hi)
+
+        instr, dropped = dirs.drop_walked_straight(instr, dropped, at_m, end, walked_turn,
+                                                   rules.turning_threshold_deg, sharp)
+    found = bld.walked_corners(model, w, settle, sharp) if building else \
+        corners(w, model.scale.m_per_px, settle, sharp)
+    door_m = q.door_station() if building else _door_before_start(model, nodes, s0, w, settle)
+    instr = dirs.tell_walked_corners(instr, found, at_m, nodes, s0, end, near_m, settle,
+                                     rules.decision("walked_margin_deg"), breaks=rides,
+                                     door_m=door_m, approach=None if building else q.approach)
+    return instr, dropped, w
 
 
 def _door_before_start(model: PlanModel, nodes: list[str], s0: int, w,
