@@ -1221,11 +1221,11 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
     (``walked_turn(metres, lo, hi)``: its heading change at walked metres ``metres``, chords
     kept within the steps before and after, ``lo`` and ``hi``; None when it cannot tell)
     is none: at a junction or door a "continue" (passed straight on), else dropped (rule
-    ``walked-straight``). The centre line bends where the walker walks straight: two
-    bends summed across two doors 0 m apart (floor302 room Y -> AE, "turn light right
-    through the door" on a straight walk), a room's centre node off the walked line
-    (floor848 F -> D), a strand of a hall's axis (stage889 N -> AI, "turn light right" at
-    a door beside the walker). ``at_m(i)``: walked metres to route position ``i``."""
+    ``walked-straight``; the dropped bends say so, a "continue" keeps no rule of its own).
+    The centre line bends where the walker walks straight: a room's centre node off the
+    walked line (floor848 F -> D, "turn light right" 4 m early on a straight crossing), a
+    strand of a hall's axis (stage889 N -> AI, "turn light right" at a door beside the
+    walker). ``at_m(i)``: walked metres to route position ``i``."""
     out = sorted(instructions, key=lambda x: x.index)
     dropped = list(dropped)
 
@@ -1247,14 +1247,18 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
         why = (f"the walked path turns {t:+.0f} across {x.node}, under the threshold of "
                f"{threshold_deg:g}: the walker walks straight on")
         if x.decision:
-            out[k] = replace(x, kind="continue", angle_deg=round(t, 2), rule="walked-straight",
-                             why=why)
+            out[k] = replace(x, kind="continue", angle_deg=round(t, 2), rule="", why="")
             k += 1
         else:
             del out[k]
         dropped.append(DroppedBend(bends=x.bends, angle_deg=x.angle_deg, walked_deg=round(t, 2),
                                    rule="walked-straight", why=why))
     return out, dropped
+
+
+def _key(x: Instruction) -> tuple[int, str]:
+    # a step's place among a candidate's instructions (a leave and a turn may share one)
+    return x.index, x.kind
 
 
 def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: list[str],
@@ -1318,12 +1322,12 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     lo_m, hi_m = leave_m + settle_m, at_m(end) - settle_m
     first = leave_m - settle_m if start > 0 else lo_m
     asked = [(s, a) for s, a in corners if first < s < hi_m]
-    told: dict[int, float] = {}       # id of a step -> the |angle| of the corners it tells
+    told: dict[tuple, float] = {}     # a step (_key) -> the |angle| of the corners it tells
     untold = []
     for s, a in sorted(asked, key=lambda c: -abs(c[1])):
         by = sorted((x for x in out if x.kind in ("turn", "leave") and x.angle_deg * a > 0
                      and near(x, s)), key=lambda x: abs(station(x) - s))
-        left = [max(abs(x.angle_deg) - told.get(id(x), 0.0), 0.0) for x in by]
+        left = [max(abs(x.angle_deg) - told.get(_key(x), 0.0), 0.0) for x in by]
         # (a corner whose chord after reaches into the veer into the target's door has that
         # veer in its angle: a door 2 m round a corner made the corner's +90 a +163)
         veer = s + settle_m > hi_m
@@ -1333,7 +1337,7 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
         need = abs(a)
         for x, free in zip(by, left):
             take = min(free, need) if x is not by[-1] else need
-            told[id(x)] = told.get(id(x), 0.0) + take
+            told[_key(x)] = told.get(_key(x), 0.0) + take
             need -= take
             if need <= 0:
                 break
@@ -1351,11 +1355,11 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
                                    decision="door", rule="walked-only",
                                    why=f"{why}: the leave turn")
                 out.append(said)
-                told[id(said)] = abs(a)
+                told[_key(said)] = abs(a)
                 out.sort(key=lambda x: x.index)
             continue
         other = [x for x in out if x.kind == "turn" and x.angle_deg * a < 0 and near(x, s)
-                 and id(x) not in told]
+                 and _key(x) not in told]
         on = [x for x in out if x.kind == "continue" and near(x, s)]
         place = min(other or on, key=lambda x: abs(station(x) - s)) if other or on else None
         if place is not None and not any(place.index - 1 <= r <= place.index for r in breaks):
@@ -1365,7 +1369,7 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
                                + (f" (the centre line's bends sum {place.angle_deg:+.0f})"
                                   if other else ""))
             out[out.index(place)] = said
-            told[id(said)] = abs(a)
+            told[_key(said)] = abs(a)
             continue
         before = max((x.index for x in out if station(x) <= s), default=start)
         after = min((x.index for x in out if station(x) > s), default=end)
@@ -1382,7 +1386,7 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
                            why=f"{why}: told at {nodes[i]}, {abs(at_m(i) - s):.1f} m from it",
                            at_m=round(min(max(s, at_m(i - 1)), at_m(i + 1)), 3))
         out.append(said)
-        told[id(said)] = abs(a)
+        told[_key(said)] = abs(a)
         out.sort(key=lambda x: x.index)
     return out
 
