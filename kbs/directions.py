@@ -1256,6 +1256,12 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
     return out, dropped
 
 
+#: degrees: a walked corner this sharp (or a sum of corners past it) turns the walker back
+#: the way they came; tell_walked_corners never tells one (issue 11's bar: no reversal of
+#: 170 degrees or more that the target does not need)
+REVERSAL_DEG = 170.0
+
+
 def _key(x: Instruction) -> tuple[int, str]:
     # a step's place among a candidate's instructions (a leave and a turn may share one)
     return x.index, x.kind
@@ -1344,6 +1350,10 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     last = max((c for c in asked if c[0] > lo_m), default=None)
     for s, a in sorted(untold):
         if (s, a) == last and approach is not None and approach(s) * a > 0:
+            continue
+        if abs(a) >= REVERSAL_DEG:
+            # a walked corner turning back on itself is no step of its own: a turn back
+            # is the route's to need (the rules' half turns), never the walked path's
             continue
         a = round(a, 2)
         why = f"the walked path turns {a:+.0f} at {s:.1f} m, where no step turns so"

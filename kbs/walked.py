@@ -1095,10 +1095,11 @@ def corners(walked: Walked, m_per_px: float, settle_m: float,
     at a corner where the path's heading over the ``settle_m`` before it and over the
     ``settle_m`` after it differ by ``min_deg`` or more (a heading changed and held, as a
     walker turns). Such vertices within ``settle_m`` of one another turning the same way are
-    one corner the taut path rounds in several: its angle from the heading over
-    ``settle_m`` before the first to the heading over ``settle_m`` after the last (a
-    150-degree corner rounded in two vertices 1 m apart is one of 150, not two), its place
-    the vertex turning most. None within ``settle_m`` of either end (no heading held there
+    one corner the taut path rounds in several: its angle the turns from the heading over
+    ``settle_m`` before the first, vertex by vertex, to the heading over ``settle_m`` after
+    the last (a 150-degree corner rounded in two vertices 1 m apart is one of 150, not two;
+    two rights 1 m apart are +184, beyond a half turn, not -176), its place the vertex
+    turning most. None within ``settle_m`` of either end (no heading held there
     to measure) and none on a walk between levels (its levels share pixel coordinates)."""
     px = np.asarray(walked.px, dtype=float)
     if len(px) < 3 or len(walked.levels):
@@ -1129,7 +1130,11 @@ def corners(walked: Walked, m_per_px: float, settle_m: float,
     out = []
     for run in runs:
         j0, j1 = run[0][0], run[-1][0]
-        a = _turn(before(j0), after(j1)) if j1 > j0 else run[0][1]
+        # (summed vertex by vertex, so a corner rounded past a half turn keeps its way: a
+        # right and a right 1 m apart are +184, not -176)
+        ways = [before(j0)] + [px[k + 1] - px[k] for k in range(j0, j1)] + [after(j1)]
+        ways = [v for v in ways if np.hypot(*v) > 1e-9]
+        a = sum(_turn(u, v) for u, v in zip(ways, ways[1:])) if j1 > j0 else run[0][1]
         top = max(run, key=lambda x: abs(x[1]))[0]
         out.append((float(cum[top]) * m_per_px, a))
     return out

@@ -70,6 +70,16 @@ def test_two_corners_held_apart_are_two_and_slants_are_none():
     assert none == []
 
 
+def test_two_rights_a_metre_apart_are_past_a_half_turn_and_never_told_as_a_reversal():
+    # east 10 m, south 1 m, west 8 m: one corner of +180, not -180 (the way is kept)
+    found = corners(_walk([(0, 0), (10, 0), (10, 1), (2, 1)]), MPP, SETTLE, MIN_DEG)
+    assert len(found) == 1 and found[0][1] == pytest.approx(180.0, abs=1.0)
+    # suite s121 A1: a right through a door and the veer right to the target's door 1 m
+    # on were a walked -176; told, "turn hard left through the door" sent the walker back
+    out = _tell([], [(20.0, 184.0)])
+    assert out == []
+
+
 # -- telling them --------------------------------------------------------------------------
 
 NODES = [f"N{i}" for i in range(8)]
