@@ -439,27 +439,16 @@ def level_heading_change(model: BuildingModel, walked, nodes: list[str], rides: 
 
 def origin_door_far(model: PlanModel, nodes: list[str], s0: int, end: int, settle_m: float):
     """The door by which a route between levels leaves the origin's room at route position
-    ``s0`` when it lies metres along the way from its node, not across the corridor: its
-    centre more than ``settle_m`` (metres, the distance a heading settles in, a corner's few
-    strides) beyond the node's clearance (half the corridor's width there: a door in the
-    corridor's wall is that far from its foot on the centre line). A graph whose room node
-    joins a junction by one doorway edge through the door has it (the Open-RMF hotel's
-    suite #L2-10: its door 7.4 m west of junction N6, the walker turning out of the door and
-    again at N6). None otherwise (or not a building)."""
-    import math
-
+    ``s0`` when it lies metres along the way from its node, not across the corridor
+    (:func:`kbs.doors.origin_door_before`, on the level's own scale): the walker turns out
+    of the door and again at the node. None otherwise (or not a building)."""
     from kbs import doors as doormod
 
     if not isinstance(model, BuildingModel) or not 0 < s0 < end:
         return None
-    door = doormod.origin_door(model, nodes, s0)
-    if door is None:
-        return None
     plan = (model.levels or {}).get(model.level_of(nodes[s0]))
-    mpp = (plan or model).scale.m_per_px
-    node = model.nodes[nodes[s0]]
-    off = math.dist(door.centre_px, node.px) * mpp - float(node.clearance_m or 0.0)
-    return door if off > settle_m else None
+    return doormod.origin_door_before(model, nodes, s0, settle_m,
+                                      (plan or model).scale.m_per_px)
 
 
 def _walker_side(plan: PlanModel, nodes: list[str], lw: LevelWalk, s0: int) -> tuple:

@@ -1212,6 +1212,11 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         i += 1
     return out
 
+def _turned_at(x: Instruction, at_m) -> float:
+    # walked metres where the step turns: its own corner's (Instruction.at_m) or its node's
+    return x.at_m if x.at_m is not None else at_m(x.index)
+
+
 def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedBend], at_m,
                          end: int, walked_turn, threshold_deg: float,
                          sharp_deg: float) -> tuple[list[Instruction], list[DroppedBend]]:
@@ -1229,18 +1234,15 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
     out = sorted(instructions, key=lambda x: x.index)
     dropped = list(dropped)
 
-    def station(x: Instruction) -> float:
-        return x.at_m if x.at_m is not None else at_m(x.index)
-
     k = 0
     while k < len(out):
         x = out[k]
         if x.kind != "turn" or abs(x.angle_deg) >= sharp_deg:
             k += 1
             continue
-        lo = max([0.0] + [station(z) for z in out[:k] if z.kind in ("turn", "leave")])
-        hi = min([at_m(end)] + [station(z) for z in out[k + 1:] if z.kind == "turn"])
-        t = walked_turn(station(x), lo, hi)
+        lo = max([0.0] + [_turned_at(z, at_m) for z in out[:k] if z.kind in ("turn", "leave")])
+        hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out[k + 1:] if z.kind == "turn"])
+        t = walked_turn(_turned_at(x, at_m), lo, hi)
         if t is None or abs(t) >= threshold_deg:
             k += 1
             continue
@@ -1319,7 +1321,7 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
         # (a leave turn is made at the origin's door)
         if x.kind == "leave" and door_m is not None:
             return door_m
-        return x.at_m if x.at_m is not None else at_m(x.index)
+        return _turned_at(x, at_m)
 
     def near(x: Instruction, s: float) -> bool:
         return abs(station(x) - s) <= near_m

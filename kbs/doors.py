@@ -854,6 +854,25 @@ def origin_door(model: PlanModel, nodes: list[str], start: int):
     return next((d for d in doors_at(model).get(nodes[start], ()) if d.id in out), None)
 
 
+def origin_door_before(model: PlanModel, nodes: list[str], start: int, settle_m: float,
+                       m_per_px: float):
+    """The origin's door (:func:`origin_door`) when it lies metres along the way before the
+    walk's start node at route position ``start``, not across the corridor from it: its
+    centre more than ``settle_m`` (metres) beyond the node's clearance (half the corridor's
+    width there: a door in the corridor's wall is that far from its foot on the centre
+    line); ``m_per_px`` the scale of the node's plan. A graph whose room node joins a
+    junction by one doorway edge through the door has it (Open-RMF lanes: the hotel's
+    suite #L2-10, its door 7.4 m west of junction N6). None otherwise."""
+    import math
+
+    door = origin_door(model, nodes, start) if 0 < start < len(nodes) else None
+    if door is None:
+        return None
+    node = model.nodes[nodes[start]]
+    off = math.dist(door.centre_px, node.px) * m_per_px - float(node.clearance_m or 0.0)
+    return door if off > settle_m else None
+
+
 def door_normal(model: PlanModel, door: Door, walked_labels: set[int]):
     """Unit vector (pixels) out of the door's opening onto the walker's side: from the mean
     of the pixels of its other space to the mean of those of the walker's space within a door

@@ -239,22 +239,14 @@ def _as_walked(model: PlanModel, rules: RuleBase, q, nodes: list[str], instr: li
 def _door_before_start(model: PlanModel, nodes: list[str], s0: int, w,
                        settle_m: float) -> float | None:
     """The walked metres (on walk ``w``) at which the walker passes the origin's door when
-    it lies metres before the walk's start node ``s0``: its centre more than ``settle_m``
-    beyond the node's clearance (kbs.building.origin_door_far's test, on one plan: a room's
-    node joined to a junction by one doorway edge through its door, as Open-RMF lanes run);
-    else None."""
-    import math
-
+    it lies metres before the walk's start node ``s0`` (:func:`kbs.doors.origin_door_before`
+    on one plan, as Open-RMF lanes run through a room's door); else None."""
     from kbs.walked import arrival_m
 
-    door = doormod.origin_door(model, nodes, s0) if 0 < s0 < len(nodes) else None
-    if door is None:
-        return None
     m = model.scale.m_per_px
-    node = model.nodes[nodes[s0]]
-    if math.dist(door.centre_px, node.px) * m - float(node.clearance_m or 0.0) <= settle_m:
-        return None
-    return arrival_m(w, m, door.centre_px, 0.0, float(w.node_m[s0]))
+    door = doormod.origin_door_before(model, nodes, s0, settle_m, m)
+    return None if door is None else arrival_m(w, m, door.centre_px, 0.0,
+                                               float(w.node_m[s0]))
 
 
 def _crossed_lengths(model: PlanModel, seg_m, px: np.ndarray, crossed: dict) -> np.ndarray:
