@@ -1284,10 +1284,12 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     rounds them in). A corner no step
     tells is told by, in this order:
 
-    * a turn the other way within ``near_m`` that tells no corner of its own: the walker
-      turns the walked path's way there (its angle is the corner's); a scanned map's axis
-      spiking off a corridor and back summed +270 into "turn normal left" where the walker
-      turns right (lab_a_scan room AA -> AS);
+    * a turn within ``near_m`` that tells no corner of its own (the other way, or the same
+      way by too little): the walker turns the walked path's way there (its angle is the
+      corner's); a scanned map's axis spiking off a corridor and back summed +270 into
+      "turn normal left" where the walker turns right (lab_a_scan room AA -> AS), a jog
+      through a door told -32 where the walker turns -65 (office_a room S -> J; a second
+      turn 1 m on would tell one corner twice);
     * a junction or door passed straight on within ``near_m``: the walker turns there (its
       "continue" becomes the turn);
     * else the route position between the neighbouring steps nearest the corner, with
@@ -1370,15 +1372,17 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
                 told[_key(said)] = abs(a)
                 out.sort(key=lambda x: x.index)
             continue
-        other = [x for x in out if x.kind == "turn" and x.angle_deg * a < 0 and near(x, s)
-                 and _key(x) not in told]
+        # (a turn near it that tells no corner of its own is the walker's turn there: the
+        # other way, or the same way by less, office_a S -> J: -32 told through a door for
+        # a walked -65, and a second "turn normal left" 1 m on)
+        other = [x for x in out if x.kind == "turn" and near(x, s) and _key(x) not in told]
         on = [x for x in out if x.kind == "continue" and near(x, s)]
         place = min(other or on, key=lambda x: abs(station(x) - s)) if other or on else None
         if place is not None and not any(place.index - 1 <= r <= place.index for r in breaks):
             said = replace(place, angle_deg=a, kind="turn",
                            bends=place.bends or ((place.node, a),), rule="walked-only",
                            why=f"{why}: at {place.node}"
-                               + (f" (the centre line's bends sum {place.angle_deg:+.0f})"
+                               + (f" (its step said {place.angle_deg:+.0f})"
                                   if other else ""))
             out[out.index(place)] = said
             told[_key(said)] = abs(a)

@@ -132,6 +132,15 @@ def test_a_turn_the_other_way_with_no_corner_of_its_own_is_told_the_walkers_way(
         [("N3", "turn", 91, "walked-only")]
 
 
+def test_a_turn_the_same_way_by_too_little_is_told_the_walkers_angle_not_twice():
+    # office_a S -> J: a jog through a door told -32 where the walker turns -65 1.3 m on;
+    # a second "turn normal left" 1 m after the door's would tell one corner twice
+    instr = [_turn(3, -32.0, decision="door")]
+    out = _tell(instr, [(15.3, -65.0)])
+    assert [(x.node, x.kind, round(x.angle_deg), x.decision) for x in out] == \
+        [("N3", "turn", -65, "door")]
+
+
 def test_a_junction_passed_straight_on_where_the_walker_turns_is_that_turn():
     out = _tell([_turn(4, 2.0, kind="continue", decision="junction")], [(21.0, -70.0)])
     assert [(x.node, x.kind, round(x.angle_deg), x.decision) for x in out] == \
