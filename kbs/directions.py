@@ -336,9 +336,11 @@ BEND_RULES: dict[str, tuple[str, tuple[tuple[str, str], ...]]] = {
                     (("directions.toml", "decisions.walked_corner_deg"),
                      ("directions.toml", "decisions.settle_m"),
                      ("directions.toml", "decisions.merge_max_m"))),
-    "walked-straight": ("a shallow turn (under walked_corner_deg) that the walked path "
-                        "crosses turning by less than the turning threshold is none",
+    "walked-straight": ("a turn that the walked path crosses turning by less than the "
+                        "turning threshold is none (one of walked_corner_deg or more only "
+                        "where the walk is measured 1.5 x settle_m each side of it)",
                         (("directions.toml", "decisions.walked_corner_deg"),
+                         ("directions.toml", "decisions.settle_m"),
                          ("routing.toml", "routing.turning_threshold_deg"))),
     "door-ahead": ("a turn onto the target door's node where the door lies ahead is none: "
                    "the walker walks on into it",
@@ -1219,30 +1221,40 @@ def _turned_at(x: Instruction, at_m) -> float:
 
 def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedBend], at_m,
                          end: int, walked_turn, threshold_deg: float,
-                         sharp_deg: float) -> tuple[list[Instruction], list[DroppedBend]]:
-    """The instructions without the shallow turns the walker does not make: a turn under
-    ``sharp_deg`` (the rule's walked_corner_deg: a light turn, or a shallow normal one)
-    across which the walked path turns by less than ``threshold_deg``
-    (``walked_turn(metres, lo, hi)``: its heading change at walked metres ``metres``, chords
-    kept within the steps before and after, ``lo`` and ``hi``; None when it cannot tell)
-    is none: at a junction or door a "continue" (passed straight on), else dropped (rule
-    ``walked-straight``; the dropped bends say so, a "continue" keeps no rule of its own).
+                         sharp_deg: float, measured_m: float = math.inf,
+                         ) -> tuple[list[Instruction], list[DroppedBend]]:
+    """The instructions without the turns the walker does not make: a turn across which
+    the walked path turns by less than ``threshold_deg`` (``walked_turn(metres, lo, hi)``:
+    its heading change at walked metres ``metres``, chords kept within the steps before and
+    after, ``lo`` and ``hi``; None when it cannot tell) is none: at a junction or door a
+    "continue" (passed straight on), else dropped (rule ``walked-straight``; the dropped
+    bends say so, a "continue" keeps no rule of its own). A turn under ``sharp_deg`` (the
+    rule's walked_corner_deg: a light turn, or a shallow normal one) is asked wherever it
+    is; a sharper one only with ``measured_m`` of walk or more between it and the steps
+    before and after (the walked path's two chords whole: near a step or the arrival a
+    chord cut short reads a real corner as straight).
     The centre line bends where the walker walks straight: a room's centre node off the
     walked line (floor848 F -> D, "turn light right" 4 m early on a straight crossing), a
     strand of a hall's axis (stage889 N -> AI, "turn light right" at a door beside the
-    walker). ``at_m(i)``: walked metres to route position ``i``."""
+    walker), a space split perception drew across a passage's bend (stage889 W -> AG,
+    "turn normal right through the door", +42, where the walk bends +13 between two
+    doors). ``at_m(i)``: walked metres to route position ``i``."""
     out = sorted(instructions, key=lambda x: x.index)
     dropped = list(dropped)
 
     k = 0
     while k < len(out):
         x = out[k]
-        if x.kind != "turn" or abs(x.angle_deg) >= sharp_deg:
+        if x.kind != "turn":
             k += 1
             continue
+        here = _turned_at(x, at_m)
         lo = max([0.0] + [_turned_at(z, at_m) for z in out[:k] if z.kind in ("turn", "leave")])
         hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out[k + 1:] if z.kind == "turn"])
-        t = walked_turn(_turned_at(x, at_m), lo, hi)
+        if abs(x.angle_deg) >= sharp_deg and min(here - lo, hi - here) < measured_m:
+            k += 1
+            continue
+        t = walked_turn(here, lo, hi)
         if t is None or abs(t) >= threshold_deg:
             k += 1
             continue

@@ -19,6 +19,7 @@ hotel's graph (tests/test_building_far_door.py's layout, on one level) and its t
 from __future__ import annotations
 
 import numpy as np
+from dataclasses import replace
 import pytest
 
 from helpers_suite import band_word
@@ -222,6 +223,44 @@ def test_a_shallow_turn_the_walker_does_not_make_is_none():
 
     out, _ = drop_walked_straight([_turn(3, 25.0)], [], _at, 6, bent_turn,
                                   RULES.turning_threshold_deg, MIN_DEG)
+    assert [(x.node, x.kind) for x in out] == [("N3", "turn")]
+
+
+def test_a_sharper_centre_line_turn_the_walk_does_not_make_is_none_where_it_is_measured():
+    """stage889 W -> AG: perception split a passage at its bend with a doorway, and the
+    centre line turned +42 through it ("turn normal right through the door") where the
+    walker walks on, bending +13. A turn of walked_corner_deg or more goes only where the
+    walk is measured in whole chords both sides (1.5 x settle_m): at the arrival a chord
+    cut short reads a real corner as straight (a loop's last corner 1 m before the door)."""
+    w = _walk([(0, 0), (40, 0)])
+
+    def walked_turn(s, lo, hi):
+        return heading_change(w, MPP, s, s, SETTLE / 2, SETTLE, lo, hi)
+
+    def drop(instr, end=6):
+        return drop_walked_straight(instr, [], _at, end, walked_turn,
+                                    RULES.turning_threshold_deg, MIN_DEG,
+                                    measured_m=1.5 * SETTLE)
+
+    sharp = MIN_DEG + 2.0
+    out, dropped = drop([_turn(3, sharp, decision="door")])
+    assert [(x.node, x.kind) for x in out] == [("N3", "continue")]
+    assert [d.rule for d in dropped] == ["walked-straight"]
+    assert dropped[0].angle_deg == sharp and abs(dropped[0].walked_deg) < 1.0
+    # the same turn 2 m before the arrival is kept: its chord after is cut short
+    out, dropped = drop([_turn(3, sharp, decision="door")], end=3)
+    assert [(x.node, x.kind) for x in out] == [("N3", "turn")] and dropped == []
+    out, dropped = drop([_turn(3, sharp, decision="door"),
+                         replace(_turn(4, 90.0), at_m=STATION[3] + 2.0)])
+    assert [(x.node, x.kind) for x in out] == [("N3", "turn"), ("N4", "turn")]
+    # and one that the walk turns with is kept wherever it is
+    bent = _walk([(0, 0), (14, 0), (14 + 20 * np.cos(np.radians(60)), 20 * np.sin(np.radians(60)))])
+
+    def bent_turn(s, lo, hi):
+        return heading_change(bent, MPP, s, s, SETTLE / 2, SETTLE, lo, hi)
+
+    out, _ = drop_walked_straight([_turn(3, 60.0)], [], _at, 6, bent_turn,
+                                  RULES.turning_threshold_deg, MIN_DEG, measured_m=1.5 * SETTLE)
     assert [(x.node, x.kind) for x in out] == [("N3", "turn")]
 
 
