@@ -1222,7 +1222,7 @@ def _turned_at(x: Instruction, at_m) -> float:
 def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedBend], at_m,
                          end: int, walked_turn, threshold_deg: float,
                          sharp_deg: float, measured_m: float = math.inf,
-                         ) -> tuple[list[Instruction], list[DroppedBend]]:
+                         corners=()) -> tuple[list[Instruction], list[DroppedBend]]:
     """The instructions without the turns the walker does not make: a turn across which
     the walked path turns by less than ``threshold_deg`` (``walked_turn(metres, lo, hi)``:
     its heading change at walked metres ``metres``, chords kept within the steps before and
@@ -1238,7 +1238,14 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
     strand of a hall's axis (stage889 N -> AI, "turn light right" at a door beside the
     walker), a space split perception drew across a passage's bend (stage889 W -> AG,
     "turn normal right through the door", +42, where the walk bends +13 between two
-    doors). ``at_m(i)``: walked metres to route position ``i``."""
+    doors). ``at_m(i)``: walked metres to route position ``i``.
+
+    ``corners``: the walked metres of the walked path's corners (:func:`kbs.walked.corners`).
+    The chords stop at a corner nearer another turn (or the leave) than this one, as at the
+    steps: a step's node may lie metres from the corner it tells (a leave turn's node at the
+    origin's door, its corner 1.4 m on, floor302 Y -> AE: measured from the door, +25 at a
+    door on the straight leg after it read +48). A corner nearest this turn is its own,
+    wherever its node lies (stage889 C -> L: the left 2.7 m before its node)."""
     out = sorted(instructions, key=lambda x: x.index)
     dropped = list(dropped)
 
@@ -1251,6 +1258,11 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
         here = _turned_at(x, at_m)
         lo = max([0.0] + [_turned_at(z, at_m) for z in out[:k] if z.kind in ("turn", "leave")])
         hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out[k + 1:] if z.kind == "turn"])
+        others = [_turned_at(z, at_m) for z in out if z is not x and z.kind in ("turn", "leave")]
+        theirs = [c for c in corners if min((abs(c - o) for o in others), default=math.inf)
+                  < abs(c - here)]
+        lo = max([lo] + [c for c in theirs if c < here])
+        hi = min([hi] + [c for c in theirs if c > here])
         if abs(x.angle_deg) >= sharp_deg and min(here - lo, hi - here) < measured_m:
             k += 1
             continue

@@ -221,6 +221,8 @@ def _as_walked(model: PlanModel, rules: RuleBase, q, nodes: list[str], instr: li
         return reach if reach is not None and i == end else float(w.node_m[i])
 
     building = isinstance(model, bld.BuildingModel)
+    found = bld.walked_corners(model, w, settle, sharp) if building else \
+        corners(w, model.scale.m_per_px, settle, sharp)
     if not building:
         def walked_turn(s, lo, hi):
             return heading_change(w, model.scale.m_per_px, s, s, settle / 2.0, settle, lo, hi)
@@ -228,9 +230,8 @@ def _as_walked(model: PlanModel, rules: RuleBase, q, nodes: list[str], instr: li
         # a chord settle_m long starting settle_m / 2 from the turn, each side
         instr, dropped = dirs.drop_walked_straight(instr, dropped, at_m, end, walked_turn,
                                                    rules.turning_threshold_deg, sharp,
-                                                   measured_m=1.5 * settle)
-    found = bld.walked_corners(model, w, settle, sharp) if building else \
-        corners(w, model.scale.m_per_px, settle, sharp)
+                                                   measured_m=1.5 * settle,
+                                                   corners=[c for c, _ in found])
     door_m = q.door_station() if building else _door_before_start(model, nodes, s0, w, settle)
     instr = dirs.tell_walked_corners(instr, found, at_m, nodes, s0, end, near_m, settle,
                                      rules.decision("walked_margin_deg"), breaks=rides,

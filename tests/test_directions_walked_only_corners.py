@@ -264,6 +264,35 @@ def test_a_sharper_centre_line_turn_the_walk_does_not_make_is_none_where_it_is_m
     assert [(x.node, x.kind) for x in out] == [("N3", "turn")]
 
 
+def test_the_chord_before_a_turn_starts_after_the_corner_the_leave_tells():
+    """floor302 Y -> AE: out of a closet's door the walker goes 1.4 m east and turns south
+    (the leave turn at the door's node tells that corner); at a door 2.4 m down the
+    straight south leg the centre line bent +25. Measured from the door's node, the chord
+    before took in the corner (+48, kept: "turn light right through the door"); it starts
+    at the corner, so the walker passes the door straight on."""
+    w = _walk([(0, 0), (2.7, 0), (2.7, 10)])
+
+    def walked_turn(s, lo, hi):
+        return heading_change(w, MPP, s, s, SETTLE / 2, SETTLE, lo, hi)
+
+    def drop(corners, angle=25.0):
+        instr = [replace(_turn(1, 173.0, kind="leave", decision="door"), at_m=1.3),
+                 replace(_turn(2, angle, decision="door"), at_m=5.1)]
+        out, _ = drop_walked_straight(instr, [], _at, 6, walked_turn,
+                                      RULES.turning_threshold_deg, MIN_DEG,
+                                      measured_m=1.5 * SETTLE, corners=corners)
+        return [(x.node, x.kind) for x in out]
+
+    found = [c for c, _ in corners(w, MPP, SETTLE, MIN_DEG)]
+    assert found == [pytest.approx(2.7, abs=0.05)]
+    assert drop(found) == [("N1", "leave"), ("N2", "continue")]
+    assert drop([]) == [("N1", "leave"), ("N2", "turn")]
+    # a corner nearest the turn itself is its own: the chords are not stopped there (a
+    # sharper turn stopped 0.5 m on would not be measured at all)
+    w = _walk([(0, 0), (0, 10)])
+    assert drop([4.6], MIN_DEG + 5.0) == [("N1", "leave"), ("N2", "continue")]
+
+
 # -- end to end: the Open-RMF hotel's lane from a room's node, on one plan -----------------
 
 def test_out_of_a_door_on_a_lane_from_the_rooms_node_both_turns_are_told():
