@@ -1431,6 +1431,52 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     return out
 
 
+def place_at_corners(instructions: list[Instruction], corners, at_m, end: int, near_m: float,
+                     min_m: float) -> list[Instruction]:
+    """The instructions with each turn that tells one corner of the walked path alone
+    placed where the walker turns: the turn and the corner (``(metres, degrees)``,
+    :func:`kbs.walked.corners`) turn the same way, lie within ``near_m`` of each other, and
+    each is the other's nearest (no other turn the same way nearer the corner, no other
+    corner nearer the turn, the turn nearest no other corner). Its ``at_m`` is the
+    corner's station when that lies ``min_m`` or more from its node's and from the steps
+    before and after it and the arrival (route position ``end``): the step distances run
+    from corner to corner, in the same order. Its angle stays the centre line's (a corner
+    summed over settle_m may take in a jog beside it: "hard" for a plain right angle on
+    generated plans). The centre line's nodes of a corridor's corner may lie a metre or
+    two from where the walker turns: lab_a_scan room AA -> AS, two rights 2.9 m apart told
+    at nodes 1.5 m apart, "turn normal right and go 1 m, turn normal right"; now "... go 3
+    m ...". ``at_m(i)``: walked metres to route position ``i``; a leave turn stays at its
+    door."""
+    out = list(instructions)
+    turns = [k for k, x in enumerate(out) if x.kind == "turn" and x.at_m is None]
+
+    def nearest(pool, here, key):
+        near = [p for p in pool if abs(key(p) - here) <= near_m]
+        return min(near, key=lambda p: abs(key(p) - here)) if near else None
+
+    def teller(c_m, c_deg):
+        return nearest([k for k in turns if out[k].angle_deg * c_deg > 0], c_m,
+                       lambda j: at_m(out[j].index))
+
+    tellers = [teller(*c) for c in corners]
+    for (c_m, c_deg), k in zip(corners, tellers):
+        # a turn nearest two corners tells neither alone
+        if k is None or tellers.count(k) > 1:
+            continue
+        x, here = out[k], at_m(out[k].index)
+        alike = [c for c in corners if c[1] * c_deg > 0]
+        if nearest(alike, here, lambda c: c[0]) != (c_m, c_deg) or abs(c_m - here) < min_m:
+            continue
+        # never past the steps either side (a door passed, the arrival): no step reordered
+        lo = max((_turned_at(z, at_m) for z in out if z.index < x.index), default=-math.inf)
+        hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out if z.index > x.index])
+        if not lo + min_m <= c_m <= hi - min_m:
+            continue
+        why = f"told where the walked path turns {c_deg:+.0f}, {abs(c_m - here):.1f} m from {x.node}"
+        out[k] = replace(x, at_m=round(c_m, 3), why=f"{x.why}; {why}" if x.why else why)
+    return out
+
+
 # --------------------------------------------------------------------------- landmarks
 
 def _article_for(template: str, landmark: str) -> str:

@@ -236,6 +236,8 @@ def _as_walked(model: PlanModel, rules: RuleBase, q, nodes: list[str], instr: li
     instr = dirs.tell_walked_corners(instr, found, at_m, nodes, s0, end, near_m, settle,
                                      rules.decision("walked_margin_deg"), breaks=rides,
                                      door_m=door_m, approach=None if building else q.approach)
+    if not building:
+        instr = dirs.place_at_corners(instr, found, at_m, end, near_m, dirs.SHORT_WALK_M)
     return instr, dropped, w
 
 

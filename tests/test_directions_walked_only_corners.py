@@ -293,6 +293,32 @@ def test_the_chord_before_a_turn_starts_after_the_corner_the_leave_tells():
     assert drop([4.6], MIN_DEG + 5.0) == [("N1", "leave"), ("N2", "continue")]
 
 
+def test_a_turn_that_tells_one_corner_alone_is_placed_where_the_walker_turns():
+    """lab_a_scan AA -> AS: two rights of the walked path 2.9 m apart, told by turns at
+    nodes 1.5 m apart ("turn normal right and go 1 m"): each turn is placed at its corner,
+    so the walk between them reads 3 m. A corner past the next step is not taken (no step
+    reordered), and a turn near two corners the same way keeps its node."""
+    from kbs.directions import SHORT_WALK_M, place_at_corners
+
+    instr = [_turn(3, 130.0), _turn(4, 50.0)]        # nodes at 14 and 20 m
+    found = [(12.5, 87.0), (21.4, 85.0)]
+    out = place_at_corners(instr, found, _at, 6, NEAR, SHORT_WALK_M)
+    assert [(x.node, x.at_m) for x in out] == [("N3", 12.5), ("N4", 21.4)]
+    assert [x.angle_deg for x in out] == [130.0, 50.0]
+    # the steps' distances follow: 8.9 m between the turns, not 6
+    assert out[1].at_m - out[0].at_m == pytest.approx(8.9)
+    # a corner the other way, or beyond the door passed next, stays where it is told
+    door = _turn(4, 0.0, kind="continue", decision="door")
+    out = place_at_corners([_turn(3, 90.0), door], [(20.5, 90.0)], _at, 6, NEAR, SHORT_WALK_M)
+    assert out[0].at_m is None
+    out = place_at_corners([_turn(3, -90.0)], [(15.5, 90.0)], _at, 6, NEAR, SHORT_WALK_M)
+    assert out[0].at_m is None
+    # two corners the same way either side of one turn: it tells neither alone
+    out = place_at_corners([_turn(3, 90.0)], [(12.8, 45.0), (15.2, 45.0)], _at, 6, NEAR,
+                           SHORT_WALK_M)
+    assert out[0].at_m is None
+
+
 # -- end to end: the Open-RMF hotel's lane from a room's node, on one plan -----------------
 
 def test_out_of_a_door_on_a_lane_from_the_rooms_node_both_turns_are_told():
