@@ -1258,7 +1258,8 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
         here = _turned_at(x, at_m)
         lo = max([0.0] + [_turned_at(z, at_m) for z in out[:k] if z.kind in ("turn", "leave")])
         hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out[k + 1:] if z.kind == "turn"])
-        others = [_turned_at(z, at_m) for z in out if z is not x and z.kind in ("turn", "leave")]
+        others = [_turned_at(z, at_m) for z in out
+                  if z is not x and z.kind in ("turn", "leave")]
         theirs = [c for c in corners if min((abs(c - o) for o in others), default=math.inf)
                   < abs(c - here)]
         lo = max([lo] + [c for c in theirs if c < here])
@@ -1472,7 +1473,8 @@ def place_at_corners(instructions: list[Instruction], corners, at_m, end: int, n
         hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out if z.index > x.index])
         if not lo + min_m <= c_m <= hi - min_m:
             continue
-        why = f"told where the walked path turns {c_deg:+.0f}, {abs(c_m - here):.1f} m from {x.node}"
+        why = (f"told where the walked path turns {c_deg:+.0f}, "
+               f"{abs(c_m - here):.1f} m from {x.node}")
         out[k] = replace(x, at_m=round(c_m, 3), why=f"{x.why}; {why}" if x.why else why)
     return out
 

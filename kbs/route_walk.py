@@ -204,11 +204,13 @@ def _as_walked(model: PlanModel, rules: RuleBase, q, nodes: list[str], instr: li
     """``(instructions, dropped, walk)``: a candidate's instructions checked against its
     walked path once every other rule has run (``q``: its
     :class:`kbs.walked_questions.WalkedQuestions`, whose walk this pulls): on one plan the
-    shallow turns the walker does not make dropped (:func:`kbs.directions.drop_walked_straight`),
+    turns the walker does not make dropped (:func:`kbs.directions.drop_walked_straight`),
     then every corner of the walk no step tells told (:func:`kbs.directions.tell_walked_corners`;
-    a building's levels each on their own scale). ``reach``: the walked metres where the
-    walker reaches the target door (None: at the end node); ``near_m`` the longest a
-    corner is (max(settle_m, merge_max_m)). The walk is None without free space."""
+    a building's levels each on their own scale), then on one plan each turn that tells
+    one corner alone placed at it (:func:`kbs.directions.place_at_corners`: the distances
+    run corner to corner). ``reach``: the walked metres where the walker reaches the
+    target door (None: at the end node); ``near_m`` the longest a corner is
+    (max(settle_m, merge_max_m)). The walk is None without free space."""
     from kbs.walked import corners, heading_change
 
     q.pulled()

@@ -254,7 +254,8 @@ def test_a_sharper_centre_line_turn_the_walk_does_not_make_is_none_where_it_is_m
                          replace(_turn(4, 90.0), at_m=STATION[3] + 2.0)])
     assert [(x.node, x.kind) for x in out] == [("N3", "turn"), ("N4", "turn")]
     # and one that the walk turns with is kept wherever it is
-    bent = _walk([(0, 0), (14, 0), (14 + 20 * np.cos(np.radians(60)), 20 * np.sin(np.radians(60)))])
+    leg = 20 * np.array([np.cos(np.radians(60)), np.sin(np.radians(60))])
+    bent = _walk([(0, 0), (14, 0), (14 + leg[0], leg[1])])
 
     def bent_turn(s, lo, hi):
         return heading_change(bent, MPP, s, s, SETTLE / 2, SETTLE, lo, hi)
