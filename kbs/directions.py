@@ -1307,17 +1307,19 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     it with the corners they already tell (to within ``margin_deg``: one "hard right"
     tells one corner, not two 4 m apart; two turns 1 m apart tell the one corner the walk
     rounds them in). A corner no step
-    tells is told by, in this order:
+    tells is told by the nearer of these two, within ``near_m``:
 
-    * a turn within ``near_m`` that tells no corner of its own (the other way, or the same
-      way by too little): the walker turns the walked path's way there (its angle is the
-      corner's); a scanned map's axis spiking off a corridor and back summed +270 into
-      "turn normal left" where the walker turns right (lab_a_scan room AA -> AS), a jog
-      through a door told -32 where the walker turns -65 (office_a room S -> J; a second
-      turn 1 m on would tell one corner twice);
-    * a junction or door passed straight on within ``near_m``: the walker turns there (its
-      "continue" becomes the turn);
-    * else the route position between the neighbouring steps nearest the corner, with
+    * a turn that tells no corner of its own (the other way, or the same way by too
+      little): the walker turns the walked path's way there (its angle is the corner's); a
+      scanned map's axis spiking off a corridor and back summed +270 into "turn normal
+      left" where the walker turns right (lab_a_scan room AA -> AS), a jog through a door
+      told -32 where the walker turns -65 (office_a room S -> J; a second turn 1 m on
+      would tell one corner twice);
+    * a junction or door passed straight on: the walker turns there (its "continue"
+      becomes the turn; willow P -> AN: a left at the door the walk passes, not the right
+      3 m before it turned left);
+
+    else the route position between the neighbouring steps nearest the corner, with
       ``at_m`` where the walker turns (the steps' distances run to the corner): the centre
       line has no bend there a walker would know (a turn round a wall inside a big room
       whose crossing it draws as one star of edges, stage889 room AA -> E; a hall crossed
@@ -1333,7 +1335,9 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     (the walk's heading into the doorway to its heading on: the walker's own turn, where
     the door's drawn normal may not be). The last corner asked is not told when it turns
     the way ``approach(metres)`` (+1 right, -1 left, 0 neither) says the target door lies
-    in the wall alongside the walker coming to it (:func:`kbs.walked.door_alongside`):
+    in the wall alongside the walker coming to it (:func:`kbs.walked.door_alongside`)
+    and no corner follows it before the arrival (one that does is the veer into the door,
+    its side counted on the leg after the corner):
     they still pass the doors on that side, and
     the arrival step's "the 18th door on your left" tells them where to cross over (a
     seated concourse hugged along its south side for 65 m, then crossed 15 m to a door in
@@ -1377,8 +1381,13 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
             if need <= 0:
                 break
     last = max((c for c in asked if c[0] > lo_m), default=None)
+    # (the approach is the walk's last corner before the door: another corner after it, in
+    # the veer into the door, means the walker turns again and the door's side is counted
+    # on that last leg: willow P -> AN, a left at a door and a right 2 m on into the
+    # target's, "the 1st door on your right" with no left turn told)
+    beyond = last is not None and any(last[0] < c < at_m(end) for c, _ in corners)
     for s, a in sorted(untold):
-        if (s, a) == last and approach is not None and approach(s) * a > 0:
+        if (s, a) == last and not beyond and approach is not None and approach(s) * a > 0:
             continue
         if abs(a) >= REVERSAL_DEG:
             # a walked corner turning back on itself is no step of its own: a turn back
@@ -1402,7 +1411,8 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
         # a walked -65, and a second "turn normal left" 1 m on)
         other = [x for x in out if x.kind == "turn" and near(x, s) and _key(x) not in told]
         on = [x for x in out if x.kind == "continue" and near(x, s)]
-        place = min(other or on, key=lambda x: abs(station(x) - s)) if other or on else None
+        # (the nearer of the two: a door passed at the corner, not a turn 3 m before it)
+        place = min(other + on, key=lambda x: abs(station(x) - s)) if other or on else None
         if place is not None and not any(place.index - 1 <= r <= place.index for r in breaks):
             said = replace(place, angle_deg=a, kind="turn",
                            bends=place.bends or ((place.node, a),), rule="walked-only",

@@ -320,6 +320,28 @@ def test_a_turn_that_tells_one_corner_alone_is_placed_where_the_walker_turns():
     assert out[0].at_m is None
 
 
+def test_a_left_at_the_door_before_the_veer_into_the_target_is_told_there():
+    """willow P -> AN: after a right 3 m before it (a bend the walk rounds under
+    walked_corner_deg) the walker turns -53 at the door they pass (N4, 20 m) and +88 into
+    the target's door 1.5 m before the arrival (26 m). The target's door lies on the left
+    of the heading before the -53 (the door-alongside test says so), but a corner follows
+    it before the arrival: it is no approach. The "continue" at the door, nearer than the
+    right turn, becomes the left; the right stays a right."""
+    right = replace(_turn(3, 95.0), at_m=17.0)
+    door = _turn(4, 4.0, kind="continue", decision="door")
+    found = [(20.2, -53.0), (24.5, 88.0)]
+
+    def tell(found, approach):
+        return [(x.node, x.kind, round(x.angle_deg)) for x in tell_walked_corners(
+            [right, door], found, _at, NODES, 1, 5, NEAR, SETTLE, MARGIN, approach=approach)]
+
+    told = [("N3", "turn", 95), ("N4", "turn", -53)]
+    assert tell(found, approach=lambda s: -1) == told
+    assert tell(found, approach=None) == told
+    # with nothing after it, the same corner is the approach to a door alongside: untold
+    assert tell(found[:1], approach=lambda s: -1) == [("N3", "turn", 95), ("N4", "continue", 4)]
+
+
 # -- end to end: the Open-RMF hotel's lane from a room's node, on one plan -----------------
 
 def test_out_of_a_door_on_a_lane_from_the_rooms_node_both_turns_are_told():
