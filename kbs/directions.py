@@ -1320,10 +1320,10 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
       3 m before it turned left);
 
     else the route position between the neighbouring steps nearest the corner, with
-      ``at_m`` where the walker turns (the steps' distances run to the corner): the centre
-      line has no bend there a walker would know (a turn round a wall inside a big room
-      whose crossing it draws as one star of edges, stage889 room AA -> E; a hall crossed
-      corner to corner, office_a room L -> S).
+    ``at_m`` where the walker turns (the steps' distances run to the corner): the centre
+    line has no bend there a walker would know (a turn round a wall inside a big room
+    whose crossing it draws as one star of edges, stage889 room AA -> E; a hall crossed
+    corner to corner, office_a room L -> S).
 
     A corner within ``settle_m`` of the origin's door (walked metres ``door_m`` when the
     door lies metres before the start node, an Open-RMF lane through it: then a corner at
