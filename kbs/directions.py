@@ -1297,7 +1297,7 @@ def _key(x: Instruction) -> tuple[int, str]:
 def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: list[str],
                         start: int, end: int, near_m: float, settle_m: float,
                         margin_deg: float, breaks=(), door_m: float | None = None,
-                        approach=None) -> list[Instruction]:
+                        approach=None, leave_straight: bool = False) -> list[Instruction]:
     """The instructions with every corner of the walked path told, each by one step.
 
     ``corners`` are the walked path's ``(metres, degrees)`` (:func:`kbs.walked.corners`:
@@ -1328,12 +1328,15 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
     A corner within ``settle_m`` of the origin's door (walked metres ``door_m`` when the
     door lies metres before the start node, an Open-RMF lane through it: then a corner at
     the start node itself is told there; else the start position's station) is the leave
-    turn's: with
-    none told (the centre line runs straight out of the door where the walker turns into
-    the corridor at it: an Open-RMF lane from a room's node through its door, hotel room
-    #L2-10 -> #L2-02; stage889 room F -> AB), the leave turn is told, of the corner's angle
+    turn's: with none told (the centre line runs straight out of the door where the
+    walker turns into the corridor at it: an Open-RMF lane from a room's node through its
+    door, hotel room #L2-10 -> #L2-02), the leave turn is told, of the corner's angle
     (the walk's heading into the doorway to its heading on: the walker's own turn, where
-    the door's drawn normal may not be). The last corner asked is not told when it turns
+    the door's drawn normal may not be); not when ``leave_straight`` (the walker's turn
+    from the way the door at the start node faces, measured, is under the threshold: the
+    corner is the walk's bend inside the room towards a door in its corner, office_a room
+    T -> M and stage889 room F -> AB, where the walker steps out and walks straight on).
+    The last corner asked is not told when it turns
     the way ``approach(metres)`` (+1 right, -1 left, 0 neither) says the target door lies
     in the wall alongside the walker coming to it (:func:`kbs.walked.door_alongside`)
     and no corner follows it before the arrival (one that does is the veer into the door,
@@ -1396,8 +1399,11 @@ def tell_walked_corners(instructions: list[Instruction], corners, at_m, nodes: l
         a = round(a, 2)
         why = f"the walked path turns {a:+.0f} at {s:.1f} m, where no step turns so"
         if s <= lo_m:
-            # the leave turn's corner: told when no leave turn is
-            if not any(x.kind == "leave" for x in out):
+            # the leave turn's corner: told when no leave turn is, unless the walker's turn
+            # from the way the door faces says they walk straight on (the corner is then
+            # the walk's bend inside the room, to a door in its corner: office_a T -> M,
+            # "leave T, turn normal right" where the walker steps out north and walks on)
+            if not any(x.kind == "leave" for x in out) and not leave_straight:
                 said = Instruction(index=start, node=nodes[start], angle_deg=a,
                                    kind="leave", bends=((nodes[start], a),),
                                    decision="door", rule="walked-only",

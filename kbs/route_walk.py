@@ -235,9 +235,15 @@ def _as_walked(model: PlanModel, rules: RuleBase, q, nodes: list[str], instr: li
                                                    measured_m=1.5 * settle,
                                                    corners=[c for c, _ in found])
     door_m = q.door_station() if building else _door_before_start(model, nodes, s0, w, settle)
+    # the walker's own turn out of the door at the start node, from the way it faces (None:
+    # not measured; a door metres before the start node has its corner told instead)
+    nxt = min((x.index for x in instr if x.kind == "turn"), default=end)
+    leave = None if building or door_m is not None else q.walked_leave(nxt)
     instr = dirs.tell_walked_corners(instr, found, at_m, nodes, s0, end, near_m, settle,
                                      rules.decision("walked_margin_deg"), breaks=rides,
-                                     door_m=door_m, approach=None if building else q.approach)
+                                     door_m=door_m, approach=None if building else q.approach,
+                                     leave_straight=leave is not None and
+                                     abs(leave) < rules.turning_threshold_deg)
     if not building:
         instr = dirs.place_at_corners(instr, found, at_m, end, near_m, dirs.SHORT_WALK_M)
     return instr, dropped, w

@@ -342,6 +342,21 @@ def test_a_left_at_the_door_before_the_veer_into_the_target_is_told_there():
     assert tell(found[:1], approach=lambda s: -1) == [("N3", "turn", 95), ("N4", "continue", 4)]
 
 
+def test_a_bend_inside_the_room_is_no_leave_turn_when_the_walker_steps_out_straight():
+    """office_a T -> M: T's door is in the room's corner and opens north onto the
+    corridor the walker walks on north; the walked path bends +41 at the door (from the
+    room's node to its door, then north). Measured from the way the door faces the
+    walker's turn out is straight (no leave step was made): that bend is no leave turn.
+    Without that measure it is the leave turn's corner, told (an Open-RMF lane through a
+    door, the hotel's suites)."""
+    found = [(2.4, 41.0)]
+    told = _tell([], found)
+    assert [(x.node, x.kind, round(x.angle_deg)) for x in told] == [("N1", "leave", 41)]
+    out = tell_walked_corners([], found, _at, NODES, 1, 6, NEAR, SETTLE, MARGIN,
+                              leave_straight=True)
+    assert out == []
+
+
 # -- end to end: the Open-RMF hotel's lane from a room's node, on one plan -----------------
 
 def test_out_of_a_door_on_a_lane_from_the_rooms_node_both_turns_are_told():
