@@ -1214,6 +1214,7 @@ def fold_jog_through_door(instructions: list[Instruction], at_m, across,
         i += 1
     return out
 
+
 def _turned_at(x: Instruction, at_m) -> float:
     # walked metres where the step turns: its own corner's (Instruction.at_m) or its node's
     return x.at_m if x.at_m is not None else at_m(x.index)
@@ -1256,14 +1257,15 @@ def drop_walked_straight(instructions: list[Instruction], dropped: list[DroppedB
             k += 1
             continue
         here = _turned_at(x, at_m)
-        lo = max([0.0] + [_turned_at(z, at_m) for z in out[:k] if z.kind in ("turn", "leave")])
-        hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out[k + 1:] if z.kind == "turn"])
+        # the chords stop at the steps either side and at corners nearer another step
         others = [_turned_at(z, at_m) for z in out
                   if z is not x and z.kind in ("turn", "leave")]
         theirs = [c for c in corners if min((abs(c - o) for o in others), default=math.inf)
                   < abs(c - here)]
-        lo = max([lo] + [c for c in theirs if c < here])
-        hi = min([hi] + [c for c in theirs if c > here])
+        lo = max([0.0] + [_turned_at(z, at_m) for z in out[:k] if z.kind in ("turn", "leave")]
+                 + [c for c in theirs if c < here])
+        hi = min([at_m(end)] + [_turned_at(z, at_m) for z in out[k + 1:] if z.kind == "turn"]
+                 + [c for c in theirs if c > here])
         if abs(x.angle_deg) >= sharp_deg and min(here - lo, hi - here) < measured_m:
             k += 1
             continue

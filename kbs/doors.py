@@ -863,8 +863,6 @@ def origin_door_before(model: PlanModel, nodes: list[str], start: int, settle_m:
     line); ``m_per_px`` the scale of the node's plan. A graph whose room node joins a
     junction by one doorway edge through the door has it (Open-RMF lanes: the hotel's
     suite #L2-10, its door 7.4 m west of junction N6). None otherwise."""
-    import math
-
     door = origin_door(model, nodes, start) if 0 < start < len(nodes) else None
     if door is None:
         return None
